@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.20)
+project(libgeo VERSION 0.1.0 LANGUAGES C CXX)
+
+option(GEO_WITH_CGAL "Build the CGAL shim (exact predicates, CDT, booleans, simplification)" ON)
+option(GEO_WITH_OPENMESH "Build the OpenMesh shim (decimater cross-check)" ON)
+option(GEO_WITH_OPENSUBDIV "Build the OpenSubdiv shim (subdivision surfaces)" ON)
+option(GEO_WITH_DRACO "Build the Draco shim (compression)" ON)
+option(GEO_WITH_VIEWER "Build geo-view and the GL renderer" ON)
+option(GEO_BUILD_TESTS "Build the test suite" ON)
+option(GEO_WERROR "Treat warnings as errors" ON)
+option(GEO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+
+# Warnings are errors; C also gets -Wpedantic. FMA contraction is off so that
+# seeded generators give the same bits at every optimisation level.
+set(GEO_WARNINGS -Wall -Wextra)
+if(GEO_WERROR)
+  list(APPEND GEO_WARNINGS -Werror)
+endif()
+add_compile_options(
+  "$<$<COMPILE_LANGUAGE:C>:${GEO_WARNINGS};-Wpedantic>"
+  "$<$<COMPILE_LANGUAGE:CXX>:${GEO_WARNINGS}>"
+  -ffp-contract=off)
+if(GEO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+
+add_subdirectory(libgeo)
+add_subdirectory(cli)
+if(GEO_WITH_VIEWER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/viewer/CMakeLists.txt)
+  add_subdirectory(viewer)
+endif()
+if(GEO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench EXCLUDE_FROM_ALL)
+endif()

@@ -1,0 +1,251 @@
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "geo/io.h"
+
+int cli_exit_code(geo_status status)
+{
+    switch (status) {
+    case GEO_OK: return CLI_EXIT_OK;
+    case GEO_ERR_INVALID_ARGUMENT: return CLI_EXIT_USAGE;
+    case GEO_ERR_IO: return CLI_EXIT_IO;
+    case GEO_ERR_UNSUPPORTED: return CLI_EXIT_UNSUPPORTED;
+    case GEO_ERR_INVALID_DATA:
+    case GEO_ERR_OUT_OF_MEMORY:
+    case GEO_ERR_LIMIT: return CLI_EXIT_DATA;
+    }
+    return CLI_EXIT_DATA;
+}
+
+int cli_fail(const char *command, geo_status status)
+{
+    fprintf(stderr, "geo %s: %s\n", command, geo_last_error());
+    return cli_exit_code(status);
+}
+
+int cli_usage_error(const char *command, const char *format, ...)
+{
+    va_list args;
+    fprintf(stderr, "geo %s: ", command);
+    va_start(args, format);
+    vfprintf(stderr, format, args);
+    va_end(args);
+    fprintf(stderr, "\nTry 'geo %s --help'.\n", command);
+    return CLI_EXIT_USAGE;
+}
+
+bool cli_parse_uint(const char *command, const char *option, const char *text, uint32_t min, uint32_t max,
+                    uint32_t *out)
+{
+    char *end;
+    errno = 0;
+    unsigned long long v = strtoull(text, &end, 10);
+    if (!*text || *end || errno || text[0] == '-' || v < min || v > max) {
+        cli_usage_error(command, "%s: expected a whole number from %u to %u, got '%s'", option, min, max, text);
+        return false;
+    }
+    *out = (uint32_t)v;
+    return true;
+}
+
+bool cli_parse_float(const char *command, const char *option, const char *text, float *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(text, &end);
+    if (!*text || *end || errno || !isfinite(v) || fabs(v) > 3.4e38) {
+        cli_usage_error(command, "%s: expected a finite number, got '%s'", option, text);
+        return false;
+    }
+    *out = (float)v;
+    return true;
+}
+
+bool cli_parse_vec3(const char *command, const char *option, const char *text, float out[3])
+{
+    const char *p = text;
+    for (int i = 0; i < 3; i++) {
+        char *end;
+        errno = 0;
+        double v = strtod(p, &end);
+        if (end == p || errno || !isfinite(v) || (i < 2 ? *end != ',' : *end != '\0')) {
+            cli_usage_error(command, "%s: expected X,Y,Z, got '%s'", option, text);
+            return false;
+        }
+        out[i] = (float)v;
+        p = end + 1;
+    }
+    return true;
+}
+
+const char *cli_path(char *buf, size_t size, const char *dir, const char *name)
+{
+    snprintf(buf, size, "%s/%s", dir, name);
+    return buf;
+}
+
+/* ---- JSON -------------------------------------------------------------- */
+
+static void json_prefix(cli_json *j, const char *key)
+{
+    if (j->need_comma[j->depth])
+        fputc(',', j->out);
+    j->need_comma[j->depth] = true;
+    if (key) {
+        cli_json_key(j, key);
+    }
+}
+
+static void json_escaped(FILE *out, const char *s)
+{
+    fputc('"', out);
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\')
+            fprintf(out, "\\%c", c);
+        else if (c < 0x20)
+            fprintf(out, "\\u%04x", c);
+        else
+            fputc(c, out);
+    }
+    fputc('"', out);
+}
+
+void cli_json_key(cli_json *j, const char *key)
+{
+    json_escaped(j->out, key);
+    fputc(':', j->out);
+}
+
+void cli_json_begin(cli_json *j, FILE *out)
+{
+    memset(j, 0, sizeof *j);
+    j->out = out;
+    fputc('{', out);
+    j->depth = 1;
+}
+
+void cli_json_end(cli_json *j)
+{
+    fputs("}\n", j->out);
+    fflush(j->out);
+}
+
+void cli_json_object_begin(cli_json *j, const char *key)
+{
+    json_prefix(j, key);
+    fputc('{', j->out);
+    if (j->depth < 31)
+        j->depth++;
+    j->need_comma[j->depth] = false;
+}
+
+void cli_json_object_end(cli_json *j)
+{
+    fputc('}', j->out);
+    j->depth--;
+}
+
+void cli_json_array_begin(cli_json *j, const char *key)
+{
+    json_prefix(j, key);
+    fputc('[', j->out);
+    if (j->depth < 31)
+        j->depth++;
+    j->need_comma[j->depth] = false;
+}
+
+void cli_json_array_end(cli_json *j)
+{
+    fputc(']', j->out);
+    j->depth--;
+}
+
+void cli_json_string(cli_json *j, const char *key, const char *value)
+{
+    json_prefix(j, key);
+    if (value)
+        json_escaped(j->out, value);
+    else
+        fputs("null", j->out);
+}
+
+void cli_json_number(cli_json *j, const char *key, double value)
+{
+    json_prefix(j, key);
+    if (isfinite(value))
+        fprintf(j->out, "%.17g", value);
+    else
+        fputs("null", j->out);
+}
+
+void cli_json_int(cli_json *j, const char *key, long long value)
+{
+    json_prefix(j, key);
+    fprintf(j->out, "%lld", value);
+}
+
+void cli_json_bool(cli_json *j, const char *key, bool value)
+{
+    json_prefix(j, key);
+    fputs(value ? "true" : "false", j->out);
+}
+
+void cli_json_null(cli_json *j, const char *key)
+{
+    json_prefix(j, key);
+    fputs("null", j->out);
+}
+
+static bool resolve_format(const char *command, const char *format, geo_format *out)
+{
+    *out = GEO_FORMAT_AUTO;
+    if (!format)
+        return true;
+    *out = geo_format_from_name(format);
+    if (*out == GEO_FORMAT_AUTO) {
+        cli_usage_error(command, "--format: unknown format '%s' (obj, off, ply, stl)", format);
+        return false;
+    }
+    return true;
+}
+
+int cli_read_mesh(const char *command, const char *path, const char *format, bool quiet, geo_mesh **out,
+                  geo_read_stats *stats)
+{
+    geo_read_options options = geo_read_options_default();
+    geo_read_stats local;
+    if (!stats)
+        stats = &local;
+    if (!resolve_format(command, format, &options.format))
+        return CLI_EXIT_USAGE;
+    if (strcmp(path, "-") == 0 && !format)
+        return cli_usage_error(command, "reading stdin needs --format");
+    geo_status s = geo_mesh_read(path, &options, out, stats);
+    if (s)
+        return cli_fail(command, s);
+    if (!quiet) {
+        uint32_t shown = stats->warning_count < GEO_MAX_WARNINGS ? stats->warning_count : GEO_MAX_WARNINGS;
+        for (uint32_t i = 0; i < shown; i++)
+            fprintf(stderr, "geo %s: warning: %s\n", command, stats->warnings[i]);
+        if (stats->warning_count > shown)
+            fprintf(stderr, "geo %s: %u more warnings\n", command, stats->warning_count - shown);
+    }
+    return CLI_EXIT_OK;
+}
+
+int cli_write_mesh(const char *command, const char *path, const char *format, const geo_mesh *mesh,
+                   const geo_write_options *options)
+{
+    geo_write_options o = options ? *options : geo_write_options_default();
+    if (format && !resolve_format(command, format, &o.format))
+        return CLI_EXIT_USAGE;
+    if (strcmp(path, "-") == 0 && o.format == GEO_FORMAT_AUTO)
+        return cli_usage_error(command, "writing stdout needs --format");
+    geo_status s = geo_mesh_write(path, mesh, &o);
+    return s ? cli_fail(command, s) : CLI_EXIT_OK;
+}

@@ -1,0 +1,90 @@
+/* geo normals IN -o OUT: recompute vertex normals (§7.7), with creases. */
+#include <getopt.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+#include "geo/io.h"
+#include "geo/mesh.h"
+
+static void usage(FILE *out)
+{
+    fprintf(out, "Usage: geo normals IN -o OUT [--weight area|angle|uniform] [--crease DEG]\n\n"
+                 "Computes per-vertex normals from the faces around each vertex.\n\n"
+                 "  --weight W      face weighting: area (default), angle, uniform\n"
+                 "  --crease DEG    split vertices where faces meet at more than DEG degrees\n"
+                 "                  (0 = smooth everywhere, the default)\n"
+                 "  --from FMT, --to FMT   formats for stdin/stdout\n"
+                 "  --json          statistics on stdout\n"
+                 "  -q, --quiet     no warnings\n");
+}
+
+static int run(int argc, char **argv)
+{
+    enum { O_WEIGHT = 256, O_CREASE, O_FROM, O_TO };
+    static const struct option longopts[] = {
+        {"output", required_argument, 0, 'o'}, {"weight", required_argument, 0, O_WEIGHT},
+        {"crease", required_argument, 0, O_CREASE}, {"from", required_argument, 0, O_FROM},
+        {"to", required_argument, 0, O_TO}, {"json", no_argument, 0, 'j'},
+        {"quiet", no_argument, 0, 'q'}, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
+    const char *output = NULL, *from = NULL, *to = NULL;
+    bool quiet = false, json = false;
+    geo_normal_options opt = geo_normal_options_default();
+    int c;
+    while ((c = getopt_long(argc, argv, "o:jqh", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'o': output = optarg; break;
+        case O_WEIGHT:
+            if (strcmp(optarg, "area") == 0)
+                opt.weight = GEO_NORMAL_WEIGHT_AREA;
+            else if (strcmp(optarg, "angle") == 0)
+                opt.weight = GEO_NORMAL_WEIGHT_ANGLE;
+            else if (strcmp(optarg, "uniform") == 0)
+                opt.weight = GEO_NORMAL_WEIGHT_UNIFORM;
+            else
+                return cli_usage_error("normals", "--weight: expected area, angle or uniform, got '%s'", optarg);
+            break;
+        case O_CREASE:
+            if (!cli_parse_float("normals", "--crease", optarg, &opt.crease_angle_degrees))
+                return CLI_EXIT_USAGE;
+            if (opt.crease_angle_degrees < 0 || opt.crease_angle_degrees > 180)
+                return cli_usage_error("normals", "--crease: expected 0 to 180 degrees, got '%s'", optarg);
+            break;
+        case O_FROM: from = optarg; break;
+        case O_TO: to = optarg; break;
+        case 'j': json = true; break;
+        case 'q': quiet = true; break;
+        case 'h': usage(stdout); return CLI_EXIT_OK;
+        default: return cli_usage_error("normals", "unknown option");
+        }
+    }
+    if (optind + 1 != argc || !output)
+        return cli_usage_error("normals", "expected one input file and -o OUTPUT");
+    geo_mesh *mesh;
+    int rc = cli_read_mesh("normals", argv[optind], from, quiet, &mesh, NULL);
+    if (rc)
+        return rc;
+    uint32_t before = mesh->vertex_count;
+    geo_status s = geo_mesh_compute_normals(mesh, &opt);
+    if (s) {
+        geo_mesh_destroy(mesh);
+        return cli_fail("normals", s);
+    }
+    rc = cli_write_mesh("normals", output, to, mesh, NULL);
+    if (!rc && json) {
+        cli_json j;
+        cli_json_begin(&j, stdout);
+        cli_json_int(&j, "vertices_in", before);
+        cli_json_int(&j, "vertices_out", mesh->vertex_count);
+        cli_json_int(&j, "faces", mesh->face_count);
+        cli_json_end(&j);
+    } else if (!rc && !quiet) {
+        fprintf(stderr, "geo normals: %u vertices (%u split on creases), %u faces -> %s\n", mesh->vertex_count,
+                mesh->vertex_count - before, mesh->face_count, output);
+    }
+    geo_mesh_destroy(mesh);
+    return rc;
+}
+
+const geo_cli_command geo_cli_cmd_normals = {"normals", "compute vertex normals (area/angle weighted, creases)",
+                                             run, NULL};

@@ -1,0 +1,63 @@
+/* libgeo core: version, status codes, the per-thread error message and
+ * allocator hooks. Every module header includes this one; <geo/geo.h> is the
+ * umbrella that includes them all.
+ */
+#ifndef GEO_CORE_H
+#define GEO_CORE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define GEO_VERSION_MAJOR 0
+#define GEO_VERSION_MINOR 1
+#define GEO_VERSION_PATCH 0
+#define GEO_VERSION_STRING "0.1.0"
+
+/* Status of every fallible call. GEO_OK is 0 so `if (status)` means failure. */
+typedef enum geo_status {
+    GEO_OK = 0,
+    GEO_ERR_INVALID_ARGUMENT, /* a parameter out of its documented range */
+    GEO_ERR_INVALID_DATA,     /* malformed or inconsistent input data (parse errors, NaN, bad indices) */
+    GEO_ERR_IO,               /* open/read/write/rename failed */
+    GEO_ERR_OUT_OF_MEMORY,    /* allocation failed */
+    GEO_ERR_LIMIT,            /* input would exceed a size or memory limit */
+    GEO_ERR_UNSUPPORTED       /* format, feature or backend not available in this build */
+} geo_status;
+
+/* Message describing the last failure on the calling thread, e.g.
+ * "bunny.obj:1234: face index 90210 out of range (35947 vertices)".
+ * Valid until the next failing libgeo call on the same thread; never NULL. */
+const char *geo_last_error(void);
+
+/* Short stable identifier of a status ("ok", "invalid-data", ...). */
+const char *geo_status_name(geo_status status);
+
+const char *geo_version_string(void);
+
+/* Allocator hooks for embedding applications. Objects created with an
+ * allocator keep a pointer to it and use it for every later (re)allocation,
+ * so it must outlive them. NULL everywhere means the C library allocator. */
+typedef struct geo_allocator {
+    void *(*allocate)(void *user, size_t size);
+    void *(*reallocate)(void *user, void *ptr, size_t old_size, size_t new_size);
+    void (*deallocate)(void *user, void *ptr, size_t size);
+    void *user;
+} geo_allocator;
+
+/* A borrowed, strided view of vertex data (as meshoptimizer's meshopt_Stream):
+ * element i starts at (const char *)data + i * stride. Lets an embedding
+ * application pass interleaved vertices without copying. */
+typedef struct geo_stream {
+    const void *data;
+    size_t stride; /* bytes between consecutive elements */
+} geo_stream;
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* GEO_CORE_H */

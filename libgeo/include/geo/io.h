@@ -1,0 +1,88 @@
+/* Mesh file I/O: Wavefront OBJ (+ MTL), OFF, PLY and STL (book §8.2).
+ *
+ * Readers never trust the file: every index, count and number is checked and
+ * a failure is reported as "path:line: message" through geo_last_error().
+ * Writers write a temporary file beside the target and rename it on success,
+ * so a failed write never leaves a partial file. The path "-" means standard
+ * input / output (the format must then be given in the options).
+ */
+#ifndef GEO_IO_H
+#define GEO_IO_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "geo/core.h"
+#include "geo/mesh.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum geo_format {
+    GEO_FORMAT_AUTO = 0, /* from the file extension */
+    GEO_FORMAT_OBJ,
+    GEO_FORMAT_OFF,
+    GEO_FORMAT_PLY,
+    GEO_FORMAT_STL,
+    GEO_FORMAT_DRC /* Draco, when built with GEO_WITH_DRACO */
+} geo_format;
+
+/* Format from a path's extension (case-insensitive); GEO_FORMAT_AUTO when unknown. */
+geo_format geo_format_from_path(const char *path);
+/* Format from a name such as "obj" or "ply"; GEO_FORMAT_AUTO when unknown. */
+geo_format geo_format_from_name(const char *name);
+const char *geo_format_name(geo_format format);
+
+typedef struct geo_read_options {
+    geo_format format;           /* 0: from the extension */
+    const geo_allocator *allocator;
+    bool skip_materials;         /* OBJ: do not open the mtllib file */
+    uint64_t memory_limit;       /* bytes a reader may allocate for declared counts; 0: default 16 GiB */
+} geo_read_options;
+geo_read_options geo_read_options_default(void);
+
+#define GEO_MAX_WARNINGS 8
+typedef struct geo_read_stats {
+    geo_format format;
+    uint64_t bytes;
+    uint64_t lines;              /* text formats: lines read */
+    /* OBJ element counts as found in the file, before welding */
+    uint64_t positions, texcoords, normals;
+    uint64_t faces, lines_elements, points;
+    uint32_t welded_vertices;    /* unique vertices after welding v/vt/vn triples */
+    uint32_t warning_count;      /* total warnings; the first GEO_MAX_WARNINGS are kept */
+    char warnings[GEO_MAX_WARNINGS][256];
+} geo_read_stats;
+
+/* Reads a mesh from a file (or "-" for stdin). `options` and `stats` may be NULL. */
+geo_status geo_mesh_read(const char *path, const geo_read_options *options, geo_mesh **out,
+                         geo_read_stats *stats);
+/* Reads from memory; `name` is used in messages ("name:line: ...") and, for
+ * OBJ, as the base for locating the mtllib (NULL or "-": no materials). */
+geo_status geo_mesh_read_memory(const void *data, size_t size, const char *name,
+                                const geo_read_options *options, geo_mesh **out,
+                                geo_read_stats *stats);
+
+typedef struct geo_write_options {
+    geo_format format;           /* 0: from the extension */
+    bool binary;                 /* PLY, STL: binary instead of ASCII */
+    bool big_endian;             /* binary PLY: big instead of little endian */
+    bool no_normals, no_uvs, no_colors; /* omit attributes the mesh has */
+    bool no_materials;           /* OBJ: write no .mtl file nor usemtl */
+} geo_write_options;
+geo_write_options geo_write_options_default(void);
+
+/* Writes a mesh atomically (or to stdout for "-"). OBJ with materials also
+ * writes `<basename>.mtl` beside it. */
+geo_status geo_mesh_write(const char *path, const geo_mesh *mesh, const geo_write_options *options);
+
+/* Parses an MTL file's text, appending its materials to `mesh`. */
+geo_status geo_mtl_read_memory(const void *data, size_t size, const char *name, geo_mesh *mesh,
+                               geo_read_stats *stats);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* GEO_IO_H */

@@ -1,0 +1,166 @@
+/* Format dispatch for mesh reading and writing. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <stdio.h>
+#include <string.h>
+#include <strings.h>
+
+#include "geo/io.h"
+#include "internal/error.h"
+#include "internal/formats.h"
+#include "internal/output.h"
+
+static const struct {
+    const char *name;
+    geo_format format;
+} format_names[] = {
+    {"obj", GEO_FORMAT_OBJ}, {"off", GEO_FORMAT_OFF}, {"ply", GEO_FORMAT_PLY},
+    {"stl", GEO_FORMAT_STL}, {"drc", GEO_FORMAT_DRC},
+};
+
+geo_format geo_format_from_name(const char *name)
+{
+    for (size_t i = 0; i < sizeof format_names / sizeof format_names[0]; i++)
+        if (strcasecmp(name, format_names[i].name) == 0)
+            return format_names[i].format;
+    return GEO_FORMAT_AUTO;
+}
+
+geo_format geo_format_from_path(const char *path)
+{
+    const char *dot = strrchr(path, '.');
+    const char *slash = strrchr(path, '/');
+    if (!dot || (slash && dot < slash))
+        return GEO_FORMAT_AUTO;
+    return geo_format_from_name(dot + 1);
+}
+
+const char *geo_format_name(geo_format format)
+{
+    for (size_t i = 0; i < sizeof format_names / sizeof format_names[0]; i++)
+        if (format_names[i].format == format)
+            return format_names[i].name;
+    return "auto";
+}
+
+geo_read_options geo_read_options_default(void)
+{
+    geo_read_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+geo_write_options geo_write_options_default(void)
+{
+    geo_write_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+static geo_status resolve_format(geo_format requested, const char *name, geo_format *out)
+{
+    geo_format f = requested ? requested : geo_format_from_path(name);
+    if (f == GEO_FORMAT_AUTO)
+        return geo_fail(GEO_ERR_UNSUPPORTED, "%s: unknown file format (use .obj, .off, .ply or .stl)", name);
+    if (f == GEO_FORMAT_DRC)
+        return geo_fail(GEO_ERR_UNSUPPORTED, "%s: Draco support is not built in", name);
+    *out = f;
+    return GEO_OK;
+}
+
+static geo_status read_stream(FILE *in, const char *name, const geo_read_options *options, geo_mesh **out,
+                              geo_read_stats *stats)
+{
+    geo_read_options defaults = geo_read_options_default();
+    geo_read_stats local;
+    if (!options)
+        options = &defaults;
+    if (!stats)
+        stats = &local;
+    memset(stats, 0, sizeof *stats);
+    *out = NULL;
+    geo_format format = GEO_FORMAT_AUTO;
+    geo_status s = resolve_format(options->format, name, &format);
+    if (s)
+        return s;
+    stats->format = format;
+    geo_mesh *mesh;
+    s = geo_mesh_create(options->allocator, &mesh);
+    if (s)
+        return s;
+    switch (format) {
+    case GEO_FORMAT_OBJ: s = geo_obj_read_stream(in, name, options, mesh, stats); break;
+    case GEO_FORMAT_OFF: s = geo_off_read_stream(in, name, options, mesh, stats); break;
+    case GEO_FORMAT_PLY: s = geo_ply_read_stream(in, name, options, mesh, stats); break;
+    case GEO_FORMAT_STL: s = geo_stl_read_stream(in, name, options, mesh, stats); break;
+    default: s = geo_fail(GEO_ERR_UNSUPPORTED, "%s: unsupported format", name); break;
+    }
+    if (s) {
+        geo_mesh_destroy(mesh);
+        return s;
+    }
+    *out = mesh;
+    return GEO_OK;
+}
+
+geo_status geo_mesh_read(const char *path, const geo_read_options *options, geo_mesh **out,
+                         geo_read_stats *stats)
+{
+    if (strcmp(path, "-") == 0)
+        return read_stream(stdin, path, options, out, stats);
+    FILE *in = fopen(path, "rb");
+    if (!in)
+        return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    geo_status s = read_stream(in, path, options, out, stats);
+    fclose(in);
+    return s;
+}
+
+geo_status geo_mesh_read_memory(const void *data, size_t size, const char *name,
+                                const geo_read_options *options, geo_mesh **out, geo_read_stats *stats)
+{
+    /* Some C libraries reject fmemopen of size 0: open a 1-byte buffer and
+     * consume its byte so the stream reads as empty. */
+    static const char empty[1] = {0};
+    FILE *in = fmemopen(size ? (void *)(uintptr_t)data : (void *)(uintptr_t)empty, size ? size : 1, "rb");
+    if (!in)
+        return geo_fail(GEO_ERR_IO, "%s: cannot open memory stream: %s", name ? name : "<memory>",
+                        strerror(errno));
+    if (!size)
+        fgetc(in); /* consume the placeholder byte so the stream reads as empty */
+    geo_read_options o = options ? *options : geo_read_options_default();
+    geo_status s = read_stream(in, name ? name : "<memory>", &o, out, stats);
+    fclose(in);
+    return s;
+}
+
+geo_status geo_mesh_write(const char *path, const geo_mesh *mesh, const geo_write_options *options)
+{
+    geo_write_options defaults = geo_write_options_default();
+    if (!options)
+        options = &defaults;
+    geo_format format = GEO_FORMAT_AUTO;
+    geo_status s = resolve_format(options->format, path, &format);
+    if (s)
+        return s;
+    s = geo_mesh_check(mesh);
+    if (s)
+        return s;
+    geo_output out;
+    s = geo_output_open(&out, path);
+    if (s)
+        return s;
+    const char *final_path = out.temp_path ? path : NULL;
+    switch (format) {
+    case GEO_FORMAT_OBJ: s = geo_obj_write_stream(out.file, final_path, mesh, options); break;
+    case GEO_FORMAT_OFF: s = geo_off_write_stream(out.file, final_path, mesh, options); break;
+    case GEO_FORMAT_PLY: s = geo_ply_write_stream(out.file, final_path, mesh, options); break;
+    case GEO_FORMAT_STL: s = geo_stl_write_stream(out.file, final_path, mesh, options); break;
+    default: s = geo_fail(GEO_ERR_UNSUPPORTED, "%s: unsupported format", path); break;
+    }
+    if (s) {
+        geo_output_abort(&out);
+        return s;
+    }
+    return geo_output_commit(&out);
+}

@@ -1,0 +1,16 @@
+/* placeholder until the ply reader/writer lands */
+#include "internal/error.h"
+#include "internal/formats.h"
+
+geo_status geo_ply_read_stream(FILE *in, const char *name, const geo_read_options *options, geo_mesh *mesh,
+                               geo_read_stats *stats)
+{
+    (void)in; (void)options; (void)mesh; (void)stats;
+    return geo_fail(GEO_ERR_UNSUPPORTED, "%s: ply reading not implemented", name);
+}
+
+geo_status geo_ply_write_stream(FILE *out, const char *path, const geo_mesh *mesh, const geo_write_options *options)
+{
+    (void)out; (void)mesh; (void)options;
+    return geo_fail(GEO_ERR_UNSUPPORTED, "%s: ply writing not implemented", path ? path : "-");
+}

@@ -1,0 +1,26 @@
+/* Helpers shared by the unit tests: data locations and temp paths. */
+#ifndef GEO_TESTUTIL_H
+#define GEO_TESTUTIL_H
+
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include "geo/mesh.h"
+
+/* Path of a file under ../shared/data, or NULL (after printing why) when that
+ * folder or file is missing, so the caller can skip(). */
+const char *test_shared_data(const char *relative, char *buf, size_t size);
+/* A fresh path under the build's test temp dir ("<tmp>/<name>"). */
+const char *test_tmp_path(const char *name, char *buf, size_t size);
+/* Asserts the call returned GEO_OK, printing geo_last_error() otherwise. */
+#define assert_geo_ok(call)                                                         \
+    do {                                                                            \
+        geo_status st_ = (call);                                                    \
+        if (st_ != GEO_OK)                                                          \
+            fail_msg("%s failed: %s (%s)", #call, geo_last_error(), geo_status_name(st_)); \
+    } while (0)
+
+#endif
