@@ -1,13 +1,1424 @@
-/* placeholder until the obj reader/writer lands */
+/* Wavefront OBJ reader and writer, and the MTL material library (book §8.2).
+ *
+ * Reading streams the file through a fixed-size buffer: only complete logical
+ * lines (a trailing '\' joins the next physical line) are parsed, the partial
+ * tail is carried to the front before the next fread, and the buffer grows
+ * only for a line longer than itself. Every number and index is checked;
+ * failures say "file:line: message".
+ *
+ * OBJ indexes positions, texture coordinates and normals separately, while a
+ * GPU mesh has one index per vertex. As the book describes, each distinct
+ * (v, vt, vn) triple becomes one vertex. The triples sharing a position are
+ * found through a per-position chain (head[v] -> vertex -> next vertex with the
+ * same v ...), which needs no hashing and touches memory in file order. While
+ * no corner has used vt or vn, vertices are the positions themselves (1:1, no
+ * table, vertex_origin NULL); the first corner that names a vt or vn switches
+ * to welding and re-maps the corners read so far.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "geo/io.h"
+#include "internal/alloc.h"
 #include "internal/error.h"
+#include "internal/float_text.h"
 #include "internal/formats.h"
+#include "internal/output.h"
+
+#define NONE UINT32_MAX
+#define READ_CHUNK ((size_t)1 << 20)
+
+/* ---- shared text helpers ----------------------------------------------- */
+
+static inline bool is_eol(char c) { return c == '\n' || c == '\r'; }
+static inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; }
+static inline bool is_digit(char c) { return (unsigned char)(c - '0') < 10; }
+
+/* Length of the line break at p (1 or 2 for CRLF); p points at '\r' or '\n'. */
+static inline int eol_length(const char *p) { return (p[0] == '\r' && p[1] == '\n') ? 2 : 1; }
+
+/* Skips blanks and '\'-newline continuations (counting the lines they join). */
+static const char *skip_blanks_slow(const char *p, uint64_t *line)
+{
+    for (;;) {
+        while (is_space(*p))
+            p++;
+        if (p[0] == '\\' && is_eol(p[1])) {
+            p += 1 + eol_length(p + 1);
+            ++*line;
+            continue;
+        }
+        return p;
+    }
+}
+
+static inline const char *skip_blanks(const char *p, uint64_t *line)
+{
+    while (*p == ' ' || *p == '\t')
+        p++;
+    if (*p == '\\' || is_space(*p))
+        p = skip_blanks_slow(p, line);
+    return p;
+}
+
+/* Skips to the end of the logical line (continuations included), not past it. */
+static const char *skip_to_eol(const char *p, uint64_t *line)
+{
+    for (;;) {
+        while (!is_eol(*p))
+            p++;
+        if (p[-1] == '\\') {
+            p += eol_length(p);
+            ++*line;
+            continue;
+        }
+        return p;
+    }
+}
+
+static inline bool ends_token(char c) { return is_space(c) || is_eol(c) || c == '\\'; }
+
+/* A short printable copy of the token at p for messages. */
+static const char *token_text(const char *p, char *buf, size_t size)
+{
+    size_t n = 0;
+    while (n + 1 < size && !is_space(p[n]) && !is_eol(p[n]) && p[n] != '\0') {
+        unsigned char c = (unsigned char)p[n];
+        buf[n] = (c < 32 || c == 127) ? '?' : (char)c;
+        n++;
+    }
+    buf[n] = '\0';
+    return buf;
+}
+
+/* Copies the rest of the logical line (continuations become a space),
+ * trimmed, into a growable text buffer; *p is left at the line break. */
+typedef struct text_buffer {
+    char *data;
+    size_t size, capacity;
+} text_buffer;
+
+static geo_status read_rest(const char **pp, uint64_t *line, text_buffer *t)
+{
+    const char *p = skip_blanks(*pp, line);
+    t->size = 0;
+    for (;;) {
+        const char *start = p;
+        while (!is_eol(*p) && !(p[0] == '\\' && is_eol(p[1])))
+            p++;
+        size_t n = (size_t)(p - start);
+        if (t->size + n + 2 > t->capacity) {
+            size_t cap = t->capacity ? t->capacity : 64;
+            while (cap < t->size + n + 2)
+                cap *= 2;
+            char *d = realloc(t->data, cap);
+            if (!d)
+                return geo_fail_oom();
+            t->data = d;
+            t->capacity = cap;
+        }
+        memcpy(t->data + t->size, start, n);
+        t->size += n;
+        if (*p == '\\') {
+            p += 1 + eol_length(p + 1);
+            ++*line;
+            t->data[t->size++] = ' ';
+            continue;
+        }
+        break;
+    }
+    while (t->size > 0 && is_space(t->data[t->size - 1]))
+        t->size--;
+    t->data[t->size] = '\0';
+    *pp = p;
+    return GEO_OK;
+}
+
+static void add_warning(geo_read_stats *stats, const char *format, ...) GEO_PRINTF(2, 3);
+static void add_warning(geo_read_stats *stats, const char *format, ...)
+{
+    if (stats->warning_count < GEO_MAX_WARNINGS) {
+        va_list ap;
+        va_start(ap, format);
+        vsnprintf(stats->warnings[stats->warning_count], sizeof stats->warnings[0], format, ap);
+        va_end(ap);
+    }
+    stats->warning_count++;
+}
+
+static char *dup_text(const geo_allocator *a, const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *p = geo_alloc(a, n);
+    if (p)
+        memcpy(p, s, n);
+    return p;
+}
+
+static void free_text(const geo_allocator *a, char *s)
+{
+    if (s)
+        geo_free(a, s, strlen(s) + 1);
+}
+
+/* Parses floats up to the end of the line into vals (at most max);
+ * returns the count or -1 after recording an error. */
+static int parse_floats(const char **pp, const char *end, uint64_t *line, const char *name, float *vals, int max)
+{
+    const char *p = *pp;
+    int n = 0;
+    for (;;) {
+        p = skip_blanks(p, line);
+        if (is_eol(*p))
+            break;
+        const char *q;
+        char tok[40];
+        if (n == max) {
+            geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: too many numbers (at most %d) at '%s'", name,
+                     (unsigned long long)*line, max, token_text(p, tok, sizeof tok));
+            return -1;
+        }
+        if (!geo_parse_float(p, end, &vals[n], &q) || !ends_token(*q)) {
+            const char *t = token_text(p, tok, sizeof tok);
+            const char *s = t + (*t == '-' || *t == '+');
+            bool nonfinite = (s[0] | 0x20) == 'n' || (s[0] | 0x20) == 'i';
+            bool digits_only = strspn(t, "0123456789+-.eE") == strlen(t);
+            geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: %s '%s'", name, (unsigned long long)*line,
+                     nonfinite ? "non-finite number" : digits_only ? "number out of float range" : "malformed number",
+                     t);
+            return -1;
+        }
+        p = q;
+        n++;
+    }
+    *pp = p;
+    return n;
+}
+
+/* ---- MTL ---------------------------------------------------------------- */
+
+static bool keyword_is(const char *kw, size_t n, const char *word)
+{
+    return strlen(word) == n && memcmp(kw, word, n) == 0;
+}
+
+/* Number of arguments each map_* option takes (-o/-s/-t take up to 3 numbers). */
+static int map_option_arguments(const char *opt, size_t n, bool *variable)
+{
+    static const struct {
+        const char *name;
+        int count;
+    } table[] = {{"-blendu", 1}, {"-blendv", 1}, {"-cc", 1}, {"-clamp", 1}, {"-mm", 2}, {"-texres", 1},
+                 {"-bm", 1}, {"-boost", 1}, {"-imfchan", 1}, {"-type", 1}, {"-o", 3}, {"-s", 3}, {"-t", 3}};
+    for (size_t i = 0; i < sizeof table / sizeof table[0]; i++)
+        if (keyword_is(opt, n, table[i].name)) {
+            *variable = table[i].count == 3;
+            return table[i].count;
+        }
+    return -1;
+}
+
+/* The file name of a map_* statement: options skipped, the rest (which may
+ * hold spaces) kept as written. */
+static const char *map_file_name(const char *text)
+{
+    const char *p = text;
+    for (;;) {
+        while (is_space(*p))
+            p++;
+        if (*p != '-')
+            return p;
+        const char *o = p;
+        while (*p && !is_space(*p))
+            p++;
+        bool variable = false;
+        int count = map_option_arguments(o, (size_t)(p - o), &variable);
+        if (count < 0)
+            return o; /* not an option: a name starting with '-' */
+        for (int i = 0; i < count; i++) {
+            while (is_space(*p))
+                p++;
+            const char *a = p;
+            if (!*a)
+                return a;
+            if (variable && i > 0) {
+                float v;
+                const char *q;
+                if (!geo_parse_float(a, a + strlen(a), &v, &q) || !(is_space(*q) || !*q))
+                    break;
+            }
+            while (*p && !is_space(*p))
+                p++;
+        }
+    }
+}
+
+static geo_status set_map(const geo_allocator *a, char **field, const char *text)
+{
+    const char *file = map_file_name(text);
+    char *copy = dup_text(a, file);
+    if (!copy)
+        return geo_fail_oom();
+    free_text(a, *field);
+    *field = copy;
+    return GEO_OK;
+}
+
+static void free_material_strings(const geo_allocator *a, geo_material *m)
+{
+    free_text(a, m->name);
+    free_text(a, m->map_ambient);
+    free_text(a, m->map_diffuse);
+    free_text(a, m->map_specular);
+    free_text(a, m->map_shininess);
+    free_text(a, m->map_opacity);
+    free_text(a, m->map_bump);
+}
+
+static uint32_t find_material(const geo_mesh *mesh, const char *name)
+{
+    for (uint32_t i = 0; i < mesh->material_count; i++)
+        if (strcmp(mesh->materials[i].name, name) == 0)
+            return i;
+    return NONE;
+}
+
+/* Stores the material being parsed into the mesh (replacing an earlier one of
+ * the same name, as a later definition wins in renderers). */
+static geo_status commit_material(geo_mesh *mesh, geo_material *m)
+{
+    uint32_t existing = find_material(mesh, m->name);
+    geo_status s;
+    if (existing != NONE) {
+        geo_material *dst = &mesh->materials[existing];
+        char *name = dst->name;
+        dst->name = NULL;
+        free_material_strings(mesh->allocator, dst);
+        *dst = *m;
+        free_text(mesh->allocator, dst->name);
+        dst->name = name;
+        s = GEO_OK;
+    } else {
+        s = geo_mesh_add_material(mesh, m, NULL);
+        free_material_strings(mesh->allocator, m);
+    }
+    geo_material_init(m);
+    return s;
+}
+
+static geo_status parse_color(const char **p, const char *end, uint64_t *line, const char *name, float rgb[3])
+{
+    const char *q = skip_blanks(*p, line);
+    if (strncmp(q, "spectral", 8) == 0 || strncmp(q, "xyz", 3) == 0) {
+        *p = skip_to_eol(q, line); /* rare CIE forms: keep the default colour */
+        return GEO_OK;
+    }
+    float v[3];
+    int n = parse_floats(p, end, line, name, v, 3);
+    if (n < 0)
+        return GEO_ERR_INVALID_DATA;
+    if (n != 1 && n != 3)
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: expected 1 or 3 colour components, got %d", name,
+                        (unsigned long long)*line, n);
+    for (int i = 0; i < 3; i++)
+        rgb[i] = v[n == 3 ? i : 0];
+    return GEO_OK;
+}
+
+static geo_status parse_scalar(const char **p, const char *end, uint64_t *line, const char *name, float *out)
+{
+    float v[1];
+    int n = parse_floats(p, end, line, name, v, 1);
+    if (n < 0)
+        return GEO_ERR_INVALID_DATA;
+    if (n != 1)
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: expected a number", name, (unsigned long long)*line);
+    *out = v[0];
+    return GEO_OK;
+}
+
+static geo_status parse_mtl_text(const char *text, const char *end, const char *name, geo_mesh *mesh, geo_read_stats *stats)
+{
+    const geo_allocator *a = mesh->allocator;
+    geo_material m;
+    geo_material_init(&m);
+    bool open = false;
+    text_buffer t = {NULL, 0, 0};
+    uint64_t line = 1, unknown = 0, unknown_line = 0;
+    char unknown_kw[32] = "";
+    geo_status s = GEO_OK;
+    const char *p = text;
+    if ((unsigned char)p[0] == 0xef && (unsigned char)p[1] == 0xbb && (unsigned char)p[2] == 0xbf)
+        p += 3;
+    while (*p && !s) {
+        p = skip_blanks(p, &line);
+        if (is_eol(*p)) {
+            p += eol_length(p);
+            line++;
+            continue;
+        }
+        if (*p == '\0')
+            break;
+        if (*p == '#') {
+            p = skip_to_eol(p, &line);
+            continue;
+        }
+        const char *kw = p;
+        while (!ends_token(*p) && *p)
+            p++;
+        size_t n = (size_t)(p - kw);
+        float *rgb = NULL;
+        char **map = NULL;
+        if (keyword_is(kw, n, "newmtl")) {
+            s = read_rest(&p, &line, &t);
+            if (!s && open)
+                s = commit_material(mesh, &m);
+            if (!s) {
+                m.name = dup_text(a, t.size ? t.data : "default");
+                if (!m.name)
+                    s = geo_fail_oom();
+                open = true;
+            }
+        } else if (!open) {
+            s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: '%.*s' before the first newmtl", name,
+                         (unsigned long long)line, (int)(n < 32 ? n : 32), kw);
+        } else if (keyword_is(kw, n, "Ka")) {
+            rgb = m.ambient;
+        } else if (keyword_is(kw, n, "Kd")) {
+            rgb = m.diffuse;
+        } else if (keyword_is(kw, n, "Ks")) {
+            rgb = m.specular;
+        } else if (keyword_is(kw, n, "Ke")) {
+            rgb = m.emissive;
+        } else if (keyword_is(kw, n, "Ns")) {
+            s = parse_scalar(&p, end, &line, name, &m.shininess);
+        } else if (keyword_is(kw, n, "d")) {
+            const char *q = skip_blanks(p, &line);
+            if (strncmp(q, "-halo", 5) == 0 && ends_token(q[5]))
+                p = q + 5;
+            s = parse_scalar(&p, end, &line, name, &m.opacity);
+        } else if (keyword_is(kw, n, "Tr")) {
+            float tr = 0;
+            s = parse_scalar(&p, end, &line, name, &tr);
+            m.opacity = 1.0f - tr;
+        } else if (keyword_is(kw, n, "Ni")) {
+            s = parse_scalar(&p, end, &line, name, &m.ior);
+        } else if (keyword_is(kw, n, "illum")) {
+            float v = 0;
+            s = parse_scalar(&p, end, &line, name, &v);
+            if (!s && (v != floorf(v) || v < 0 || v > 10))
+                s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: illum must be an integer 0..10", name,
+                             (unsigned long long)line);
+            m.illum = (int)v;
+        } else if (keyword_is(kw, n, "map_Ka")) {
+            map = &m.map_ambient;
+        } else if (keyword_is(kw, n, "map_Kd")) {
+            map = &m.map_diffuse;
+        } else if (keyword_is(kw, n, "map_Ks")) {
+            map = &m.map_specular;
+        } else if (keyword_is(kw, n, "map_Ns")) {
+            map = &m.map_shininess;
+        } else if (keyword_is(kw, n, "map_d")) {
+            map = &m.map_opacity;
+        } else if (keyword_is(kw, n, "map_bump") || keyword_is(kw, n, "bump") || keyword_is(kw, n, "map_Bump")) {
+            map = &m.map_bump;
+        } else if (keyword_is(kw, n, "Tf") || keyword_is(kw, n, "sharpness") || keyword_is(kw, n, "disp") ||
+                   keyword_is(kw, n, "decal") || keyword_is(kw, n, "refl") || keyword_is(kw, n, "map_aat") ||
+                   (n >= 2 && kw[0] == 'P') || keyword_is(kw, n, "aniso") || keyword_is(kw, n, "anisor") ||
+                   keyword_is(kw, n, "norm") || keyword_is(kw, n, "map_Ke") || (n > 4 && memcmp(kw, "map_", 4) == 0)) {
+            p = skip_to_eol(p, &line); /* known statements libgeo does not model */
+        } else {
+            if (!unknown++) {
+                unknown_line = line;
+                snprintf(unknown_kw, sizeof unknown_kw, "%.*s", (int)(n < 24 ? n : 24), kw);
+            }
+            p = skip_to_eol(p, &line);
+        }
+        if (!s && rgb)
+            s = parse_color(&p, end, &line, name, rgb);
+        if (!s && map) {
+            s = read_rest(&p, &line, &t);
+            if (!s && t.size)
+                s = set_map(a, map, t.data);
+        }
+        if (!s) {
+            p = skip_blanks(p, &line);
+            if (*p && !is_eol(*p)) {
+                char tok[40];
+                s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: unexpected '%s'", name, (unsigned long long)line,
+                             token_text(p, tok, sizeof tok));
+            }
+        }
+    }
+    if (!s && open)
+        s = commit_material(mesh, &m);
+    else
+        free_material_strings(a, &m);
+    free(t.data);
+    if (!s && unknown && stats)
+        add_warning(stats, "%s:%llu: skipped %llu unknown statement(s), the first '%s'", name,
+                    (unsigned long long)unknown_line, (unsigned long long)unknown, unknown_kw);
+    return s;
+}
+
+geo_status geo_mtl_read_memory(const void *data, size_t size, const char *name, geo_mesh *mesh,
+                               geo_read_stats *stats)
+{
+    if (!name)
+        name = "<memory>";
+    /* A private copy ending in "\n\0" lets the scanners stop on the
+     * terminator instead of checking bounds. */
+    char *text = malloc(size + 2);
+    if (!text)
+        return geo_fail_oom();
+    if (size)
+        memcpy(text, data, size);
+    if (memchr(text, '\0', size)) {
+        free(text);
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s: NUL byte in material library (UTF-16 is not supported)", name);
+    }
+    text[size] = '\n';
+    text[size + 1] = '\0';
+    geo_status s = parse_mtl_text(text, text + size + 1, name, mesh, stats);
+    free(text);
+    return s;
+}
+
+/* ---- OBJ reading -------------------------------------------------------- */
+
+typedef struct obj_reader {
+    const char *name;
+    const geo_read_options *options;
+    geo_mesh *mesh;
+    geo_read_stats *stats;
+    const geo_allocator *alloc;
+    uint64_t line;
+    const char *end; /* of the lines being parsed */
+
+    /* the file's elements, in file order */
+    float *pos;  /* 3 per v */
+    float *col;  /* 4 per v (rgba), NULL until a v has colours */
+    float *tex;  /* 2 per vt */
+    float *nrm;  /* 3 per vn */
+    uint32_t pos_count, tex_count, nrm_count;
+    size_t pos_cap, tex_cap, nrm_cap;
+
+    /* welding of (v, vt, vn) triples into vertices */
+    bool welding;
+    uint32_t *head;     /* per v: the first vertex made from it, or NONE */
+    uint32_t *next;     /* per vertex: the next vertex with the same v, or NONE */
+    uint64_t *key;      /* per vertex: vt << 32 | vn */
+    size_t vertex_cap;  /* capacity of the mesh's vertex arrays and next/key */
+    bool out_uvs, out_normals;
+
+    size_t face_cap, index_cap; /* mesh face_offsets (cap + 1), face arrays (cap), indices */
+    uint32_t material;
+    uint32_t smoothing;
+    char *material_name; /* of the current usemtl, to skip repeats */
+
+    uint64_t unknown, unknown_line;
+    char unknown_kw[32];
+    bool warned_undefined_material;
+    text_buffer text;
+} obj_reader;
+
+static geo_status fail_at(const obj_reader *r, const char *format, ...) GEO_PRINTF(2, 3);
+static geo_status fail_at(const obj_reader *r, const char *format, ...)
+{
+    char msg[512];
+    va_list ap;
+    va_start(ap, format);
+    vsnprintf(msg, sizeof msg, format, ap);
+    va_end(ap);
+    return geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: %s", r->name, (unsigned long long)r->line, msg);
+}
+
+/* Grows a buffer of `elem`-byte elements to hold `need`, doubling. */
+static bool grow_array(const geo_allocator *a, void **array, size_t *cap, size_t need, size_t elem)
+{
+    if (need <= *cap && *array)
+        return true;
+    size_t c = *cap ? *cap : 1024;
+    while (c < need)
+        c *= 2;
+    void *p = geo_realloc(a, *array, *cap * elem, c * elem);
+    if (!p)
+        return false;
+    *array = p;
+    *cap = c;
+    return true;
+}
+
+/* Same, for an array that shares capacity `old` -> `cap` with others (no doubling here). */
+static bool resize(const geo_allocator *a, void **array, size_t old, size_t cap, size_t elem)
+{
+    if (!*array)
+        return true;
+    void *p = geo_realloc(a, *array, old * elem, cap * elem);
+    if (!p)
+        return false;
+    *array = p;
+    return true;
+}
+
+static geo_status add_position(obj_reader *r, const float *v, int n)
+{
+    if (r->pos_count == NONE - 1)
+        return fail_at(r, "too many vertices (the limit is %u)", NONE - 1);
+    if (r->pos_count == r->pos_cap) {
+        size_t old = r->pos_cap, cap = old ? old * 2 : 4096;
+        if (cap > NONE)
+            cap = NONE;
+        if (!resize(NULL, (void **)&r->pos, old, cap, 12) || (!r->pos && !(r->pos = malloc(cap * 12))) ||
+            !resize(NULL, (void **)&r->col, old, cap, 16) || !resize(NULL, (void **)&r->head, old, cap, 4))
+            return geo_fail_oom();
+        r->pos_cap = cap;
+    }
+    float *p = r->pos + (size_t)r->pos_count * 3;
+    p[0] = v[0];
+    p[1] = v[1];
+    p[2] = v[2];
+    if (n == 6 && !r->col) {
+        r->col = malloc(r->pos_cap * 16);
+        if (!r->col)
+            return geo_fail_oom();
+        for (size_t i = 0; i < (size_t)r->pos_count * 4; i++)
+            r->col[i] = 1.0f;
+    }
+    if (r->col) {
+        float *c = r->col + (size_t)r->pos_count * 4;
+        if (n == 6) {
+            c[0] = v[3];
+            c[1] = v[4];
+            c[2] = v[5];
+        } else {
+            c[0] = c[1] = c[2] = 1.0f;
+        }
+        c[3] = 1.0f;
+    }
+    if (r->welding)
+        r->head[r->pos_count] = NONE;
+    r->pos_count++;
+    return GEO_OK;
+}
+
+/* Grows the mesh's vertex arrays (and next/key) in step. */
+static geo_status grow_vertices(obj_reader *r)
+{
+    geo_mesh *m = r->mesh;
+    size_t old = r->vertex_cap, cap = old ? old * 2 : 4096;
+    if (cap > NONE)
+        cap = NONE;
+    const geo_allocator *a = r->alloc;
+    if ((!m->positions && !(m->positions = geo_alloc(a, cap * 12))) ||
+        !resize(a, (void **)&m->positions, old, cap, 12) || !resize(a, (void **)&m->normals, old, cap, 12) ||
+        !resize(a, (void **)&m->uvs, old, cap, 8) || !resize(a, (void **)&m->colors, old, cap, 16) ||
+        (!m->vertex_origin && !(m->vertex_origin = geo_alloc(a, cap * 4))) ||
+        !resize(a, (void **)&m->vertex_origin, old, cap, 4) || (!r->next && !(r->next = malloc(cap * 4))) ||
+        !resize(NULL, (void **)&r->next, old, cap, 4) || (!r->key && !(r->key = malloc(cap * 8))) ||
+        !resize(NULL, (void **)&r->key, old, cap, 8))
+        return geo_fail_oom();
+    r->vertex_cap = cap;
+    m->vertex_capacity = (uint32_t)cap;
+    return GEO_OK;
+}
+
+static geo_status enable_out_attribute(obj_reader *r, float **array, size_t comps)
+{
+    /* calloc: zero pages cost nothing until written */
+    if (r->alloc) {
+        *array = geo_alloc(r->alloc, r->vertex_cap * comps * 4);
+        if (*array)
+            memset(*array, 0, r->vertex_cap * comps * 4);
+    } else {
+        *array = calloc(r->vertex_cap ? r->vertex_cap : 1, comps * 4);
+    }
+    return *array ? GEO_OK : geo_fail_oom();
+}
+
+/* The vertex for a (v, vt, vn) triple, made on first use (§8.2). */
+static geo_status weld(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32_t *out)
+{
+    uint64_t k = (uint64_t)t << 32 | n;
+    uint32_t last = NONE;
+    for (uint32_t i = r->head[v]; i != NONE; i = r->next[i]) {
+        if (r->key[i] == k) {
+            *out = i;
+            return GEO_OK;
+        }
+        last = i;
+    }
+    geo_mesh *m = r->mesh;
+    if (m->vertex_count == NONE - 1)
+        return fail_at(r, "too many vertices (the limit is %u)", NONE - 1);
+    if (m->vertex_count == r->vertex_cap) {
+        geo_status s = grow_vertices(r);
+        if (s)
+            return s;
+    }
+    if (t != NONE && !m->uvs) {
+        geo_status s = enable_out_attribute(r, &m->uvs, 2);
+        if (s)
+            return s;
+    }
+    if (n != NONE && !m->normals) {
+        geo_status s = enable_out_attribute(r, &m->normals, 3);
+        if (s)
+            return s;
+    }
+    if (r->col && !m->colors) {
+        /* vertices made so far came from colourless positions: white */
+        m->colors = geo_alloc(r->alloc, r->vertex_cap * 16);
+        if (!m->colors)
+            return geo_fail_oom();
+        for (size_t i = 0; i < (size_t)m->vertex_count * 4; i++)
+            m->colors[i] = 1.0f;
+    }
+    uint32_t id = m->vertex_count++;
+    memcpy(m->positions + (size_t)id * 3, r->pos + (size_t)v * 3, 12);
+    if (m->uvs) {
+        float *dst = m->uvs + (size_t)id * 2;
+        if (t != NONE)
+            memcpy(dst, r->tex + (size_t)t * 2, 8);
+        else
+            dst[0] = dst[1] = 0.0f;
+    }
+    if (m->normals) {
+        float *dst = m->normals + (size_t)id * 3;
+        if (n != NONE)
+            memcpy(dst, r->nrm + (size_t)n * 3, 12);
+        else
+            dst[0] = dst[1] = dst[2] = 0.0f;
+    }
+    if (m->colors)
+        memcpy(m->colors + (size_t)id * 4, r->col + (size_t)v * 4, 16);
+    m->vertex_origin[id] = v;
+    r->key[id] = k;
+    r->next[id] = NONE;
+    if (last == NONE)
+        r->head[v] = id;
+    else
+        r->next[last] = id;
+    *out = id;
+    return GEO_OK;
+}
+
+/* Switches from 1:1 vertices to welding; corners so far named positions only. */
+static geo_status start_welding(obj_reader *r)
+{
+    geo_mesh *m = r->mesh;
+    r->welding = true;
+    r->head = malloc((r->pos_cap ? r->pos_cap : 1) * 4);
+    if (!r->head)
+        return geo_fail_oom();
+    memset(r->head, 0xff, (size_t)r->pos_count * 4);
+    uint32_t *lists[3] = {m->indices, m->line_indices, m->point_indices};
+    uint64_t counts[3] = {m->face_offsets[m->face_count], m->line_count ? m->line_offsets[m->line_count] : 0,
+                          m->point_count};
+    for (int l = 0; l < 3; l++)
+        for (uint64_t i = 0; i < counts[l]; i++) {
+            geo_status s = weld(r, lists[l][i], NONE, NONE, &lists[l][i]);
+            if (s)
+                return s;
+        }
+    return GEO_OK;
+}
+
+/* Parses one index at *pp against `count` elements (negative: relative). */
+static inline geo_status parse_index(obj_reader *r, const char **pp, uint32_t count, const char *what,
+                                     uint32_t *out)
+{
+    const char *p = *pp, *start = *pp;
+    bool negative = false;
+    if (*p == '-') {
+        negative = true;
+        p++;
+    } else if (*p == '+') {
+        p++;
+    }
+    if (!is_digit(*p)) {
+        char tok[40];
+        return fail_at(r, "malformed %s index '%s'", what, token_text(*pp, tok, sizeof tok));
+    }
+    uint64_t v = 0;
+    int digits = 0;
+    while (is_digit(*p)) {
+        if (++digits > 12) {
+            while (is_digit(*p))
+                p++;
+            v = UINT64_MAX;
+            break;
+        }
+        v = v * 10 + (uint64_t)(*p++ - '0');
+    }
+    *pp = p;
+    if (v == 0)
+        return fail_at(r, "%s index 0 is invalid (OBJ indices start at 1)", what);
+    if (v > count) {
+        if (v == UINT64_MAX)
+        {
+            char tok[40];
+            return fail_at(r, "%s index %s out of range (%u %ss)", what, token_text(start, tok, sizeof tok),
+                           count, what);
+        }
+        return fail_at(r, "%s index %s%llu out of range (%u %ss)", what, negative ? "-" : "",
+                       (unsigned long long)v, count, what);
+    }
+    *out = negative ? (uint32_t)(count - v) : (uint32_t)(v - 1);
+    return GEO_OK;
+}
+
+/* Parses a v, v/vt, v//vn or v/vt/vn corner and returns its vertex. */
+static inline geo_status parse_corner(obj_reader *r, const char **pp, uint32_t *out)
+{
+    uint32_t v = 0, t = NONE, n = NONE;
+    geo_status s = parse_index(r, pp, r->pos_count, "vertex", &v);
+    if (s)
+        return s;
+    const char *p = *pp;
+    if (*p == '/') {
+        p++;
+        if (*p != '/') {
+            s = parse_index(r, &p, r->tex_count, "texture coordinate", &t);
+            if (s)
+                return s;
+        }
+        if (*p == '/') {
+            p++;
+            s = parse_index(r, &p, r->nrm_count, "normal", &n);
+            if (s)
+                return s;
+        }
+    }
+    if (!ends_token(*p)) {
+        char tok[40];
+        return fail_at(r, "malformed corner '%s'", token_text(*pp, tok, sizeof tok));
+    }
+    *pp = p;
+    if (!r->welding) {
+        if (t == NONE && n == NONE) {
+            *out = v;
+            return GEO_OK;
+        }
+        s = start_welding(r);
+        if (s)
+            return s;
+    }
+    return weld(r, v, t, n, out);
+}
+
+static geo_status grow_faces(obj_reader *r)
+{
+    geo_mesh *m = r->mesh;
+    size_t old = r->face_cap, cap = old * 2;
+    if (cap > NONE - 1)
+        cap = NONE - 1;
+    const geo_allocator *a = r->alloc;
+    uint32_t *off = geo_realloc(a, m->face_offsets, (old + 1) * 4, (cap + 1) * 4);
+    if (!off)
+        return geo_fail_oom();
+    m->face_offsets = off;
+    if (!resize(a, (void **)&m->face_materials, old, cap, 4) || !resize(a, (void **)&m->face_smoothing, old, cap, 4))
+        return geo_fail_oom();
+    r->face_cap = cap;
+    m->face_capacity = (uint32_t)cap;
+    return GEO_OK;
+}
+
+static geo_status parse_face(obj_reader *r, const char **pp)
+{
+    geo_mesh *m = r->mesh;
+    const char *p = *pp;
+    uint32_t base = m->face_offsets[m->face_count];
+    size_t count = base;
+    for (;;) {
+        p = skip_blanks(p, &r->line);
+        if (is_eol(*p))
+            break;
+        if (count == r->index_cap) {
+            if (count == NONE)
+                return fail_at(r, "too many face corners (the limit is %u)", NONE);
+            size_t cap = r->index_cap;
+            if (!grow_array(r->alloc, (void **)&m->indices, &cap, count + 1, 4))
+                return geo_fail_oom();
+            if (cap > NONE)
+                cap = NONE;
+            r->index_cap = cap;
+            m->index_capacity = (uint32_t)cap;
+        }
+        geo_status s = parse_corner(r, &p, &m->indices[count]);
+        if (s)
+            return s;
+        count++;
+    }
+    *pp = p;
+    if (count - base < 3)
+        return fail_at(r, "a face needs at least 3 vertices, got %u", (unsigned)(count - base));
+    if (m->face_count == NONE - 1)
+        return fail_at(r, "too many faces (the limit is %u)", NONE - 1);
+    if (m->face_count == r->face_cap) {
+        geo_status s = grow_faces(r);
+        if (s)
+            return s;
+    }
+    uint32_t f = m->face_count++;
+    m->face_offsets[f + 1] = (uint32_t)count;
+    if (m->face_materials)
+        m->face_materials[f] = r->material;
+    if (m->face_smoothing)
+        m->face_smoothing[f] = r->smoothing;
+    if (m->group_count)
+        m->groups[m->group_count - 1].face_count++;
+    r->stats->faces++;
+    return GEO_OK;
+}
+
+/* The mesh's line and point lists, appended directly: during 1:1 reading the
+ * vertices are still the reader's, so geo_mesh_add_line's check cannot run. */
+static geo_status append_line(obj_reader *r, const uint32_t *corners, uint32_t count)
+{
+    geo_mesh *m = r->mesh;
+    uint64_t base = m->line_count ? m->line_offsets[m->line_count] : 0;
+    if (base + count > NONE || m->line_count >= NONE - 2)
+        return fail_at(r, "too many line vertices (the limit is %u)", NONE);
+    size_t cap = m->line_capacity, icap = m->line_index_capacity;
+    if (!grow_array(r->alloc, (void **)&m->line_offsets, &cap, (size_t)m->line_count + 2, 4) ||
+        !grow_array(r->alloc, (void **)&m->line_indices, &icap, (size_t)(base + count), 4))
+        return geo_fail_oom();
+    m->line_capacity = (uint32_t)(cap < NONE ? cap : NONE);
+    m->line_index_capacity = (uint32_t)(icap < NONE ? icap : NONE);
+    memcpy(m->line_indices + base, corners, (size_t)count * 4);
+    m->line_offsets[m->line_count] = (uint32_t)base;
+    m->line_offsets[m->line_count + 1] = (uint32_t)(base + count);
+    m->line_count++;
+    return GEO_OK;
+}
+
+static geo_status append_points(obj_reader *r, const uint32_t *corners, uint32_t count)
+{
+    geo_mesh *m = r->mesh;
+    if ((uint64_t)m->point_count + count > NONE)
+        return fail_at(r, "too many points (the limit is %u)", NONE);
+    size_t cap = m->point_capacity;
+    if (!grow_array(r->alloc, (void **)&m->point_indices, &cap, (size_t)m->point_count + count, 4))
+        return geo_fail_oom();
+    m->point_capacity = (uint32_t)(cap < NONE ? cap : NONE);
+    memcpy(m->point_indices + m->point_count, corners, (size_t)count * 4);
+    m->point_count += count;
+    return GEO_OK;
+}
+
+/* `l` and `p`: corners into a scratch list, then onto the mesh's lists. */
+static geo_status parse_line_or_points(obj_reader *r, const char **pp, bool line)
+{
+    const char *p = *pp;
+    uint32_t *corners = NULL;
+    size_t count = 0, cap = 0;
+    geo_status s = GEO_OK;
+    for (;;) {
+        p = skip_blanks(p, &r->line);
+        if (is_eol(*p))
+            break;
+        if (!grow_array(NULL, (void **)&corners, &cap, count + 1, 4)) {
+            s = geo_fail_oom();
+            break;
+        }
+        s = parse_corner(r, &p, &corners[count]);
+        if (s)
+            break;
+        count++;
+    }
+    if (!s && line && count < 2)
+        s = fail_at(r, "a line needs at least 2 vertices, got %u", (unsigned)count);
+    if (!s && !line && count < 1)
+        s = fail_at(r, "a point statement needs at least 1 vertex");
+    if (!s && count > UINT32_MAX)
+        s = fail_at(r, "too many vertices in one element");
+    if (!s && line) {
+        s = append_line(r, corners, (uint32_t)count);
+        r->stats->lines_elements++;
+    }
+    if (!s && !line) {
+        s = append_points(r, corners, (uint32_t)count);
+        r->stats->points += count;
+    }
+    free(corners);
+    *pp = p;
+    return s;
+}
+
+static geo_status begin_group(obj_reader *r, const char *name)
+{
+    geo_mesh *m = r->mesh;
+    /* A group that got no faces (a `g` right after an `o`, say) is replaced. */
+    if (m->group_count && m->groups[m->group_count - 1].face_count == 0) {
+        m->group_count--;
+        free_text(m->allocator, m->groups[m->group_count].name);
+    }
+    return geo_mesh_begin_group(m, name);
+}
+
+static geo_status enable_face_array(obj_reader *r, uint32_t **array, uint32_t fill)
+{
+    geo_mesh *m = r->mesh;
+    *array = geo_alloc(r->alloc, r->face_cap * 4);
+    if (!*array)
+        return geo_fail_oom();
+    for (uint32_t f = 0; f < m->face_count; f++)
+        (*array)[f] = fill;
+    return GEO_OK;
+}
+
+static geo_status use_material(obj_reader *r, const char *name)
+{
+    geo_mesh *m = r->mesh;
+    if (r->material_name && strcmp(r->material_name, name) == 0)
+        return GEO_OK;
+    uint32_t id = find_material(m, name);
+    if (id == NONE) {
+        if (!r->warned_undefined_material) {
+            add_warning(r->stats, "%s:%llu: material '%s' is not defined in a material library", r->name,
+                        (unsigned long long)r->line, name);
+            r->warned_undefined_material = true;
+        }
+        geo_material mat;
+        geo_material_init(&mat);
+        mat.name = (char *)(uintptr_t)name;
+        geo_status s = geo_mesh_add_material(m, &mat, &id);
+        if (s)
+            return s;
+    }
+    if (!m->face_materials) {
+        geo_status s = enable_face_array(r, &m->face_materials, GEO_NO_MATERIAL);
+        if (s)
+            return s;
+    }
+    char *copy = dup_text(NULL, name);
+    if (!copy)
+        return geo_fail_oom();
+    free(r->material_name);
+    r->material_name = copy;
+    r->material = id;
+    return GEO_OK;
+}
+
+static geo_status read_file_whole(const char *path, char **data, size_t *size)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    size_t cap = 1 << 16, n = 0;
+    char *buf = malloc(cap);
+    while (buf) {
+        n += fread(buf + n, 1, cap - n, f);
+        if (n < cap)
+            break;
+        char *b = realloc(buf, cap * 2);
+        if (!b) {
+            free(buf);
+            buf = NULL;
+            break;
+        }
+        buf = b;
+        cap *= 2;
+    }
+    bool failed = ferror(f);
+    fclose(f);
+    if (!buf)
+        return geo_fail_oom();
+    if (failed) {
+        free(buf);
+        return geo_fail(GEO_ERR_IO, "%s: read error", path);
+    }
+    *data = buf;
+    *size = n;
+    return GEO_OK;
+}
+
+static geo_status load_library(obj_reader *r, const char *dir, size_t dir_len, const char *file, bool *found)
+{
+    size_t n = strlen(file);
+    char *path = malloc(dir_len + n + 1);
+    if (!path)
+        return geo_fail_oom();
+    memcpy(path, dir, dir_len);
+    memcpy(path + dir_len, file, n + 1);
+    char *data = NULL;
+    size_t size = 0;
+    *found = false;
+    if (read_file_whole(path, &data, &size) == GEO_OK) {
+        *found = true;
+        if (geo_mtl_read_memory(data, size, path, r->mesh, r->stats) != GEO_OK)
+            add_warning(r->stats, "%s:%llu: material library not used: %s", r->name, (unsigned long long)r->line,
+                        geo_last_error());
+        free(data);
+    }
+    free(path);
+    return GEO_OK;
+}
+
+/* mtllib: relative to the OBJ's directory. The whole text is tried as one
+ * name first (names may hold spaces), then as a list of names. */
+static geo_status parse_mtllib(obj_reader *r, const char *text)
+{
+    geo_mesh *m = r->mesh;
+    if (!m->material_library) {
+        m->material_library = dup_text(m->allocator, text);
+        if (!m->material_library)
+            return geo_fail_oom();
+    }
+    if (r->options->skip_materials)
+        return GEO_OK;
+    if (strcmp(r->name, "-") == 0 || strcmp(r->name, "<memory>") == 0) {
+        add_warning(r->stats, "%s:%llu: material library '%s' not loaded (no directory to look in)", r->name,
+                    (unsigned long long)r->line, text);
+        return GEO_OK;
+    }
+    const char *slash = strrchr(r->name, '/');
+    size_t dir_len = slash ? (size_t)(slash - r->name) + 1 : 0;
+    bool found;
+    geo_status s = load_library(r, r->name, dir_len, text, &found);
+    if (s || found || !strpbrk(text, " \t"))
+        goto done;
+    char *list = dup_text(NULL, text);
+    if (!list)
+        return geo_fail_oom();
+    bool all = true;
+    for (char *save = NULL, *tok = strtok_r(list, " \t", &save); tok && !s; tok = strtok_r(NULL, " \t", &save)) {
+        bool one;
+        s = load_library(r, r->name, dir_len, tok, &one);
+        all &= one;
+        found |= one;
+    }
+    free(list);
+    if (found && !all)
+        add_warning(r->stats, "%s:%llu: some of the material libraries '%s' were not found", r->name,
+                    (unsigned long long)r->line, text);
+    return s;
+done:
+    if (!s && !found)
+        add_warning(r->stats, "%s:%llu: material library '%s' not found", r->name, (unsigned long long)r->line, text);
+    return s;
+}
+
+static geo_status parse_smoothing(obj_reader *r, const char *text)
+{
+    uint32_t id;
+    if (strcmp(text, "off") == 0 || strcmp(text, "0") == 0 || text[0] == '\0') {
+        id = 0;
+    } else {
+        char *end;
+        errno = 0;
+        unsigned long long v = is_digit(text[0]) ? strtoull(text, &end, 10) : 0;
+        if (!is_digit(text[0]) || *end || errno || v > UINT32_MAX)
+            return fail_at(r, "malformed smoothing group '%.40s'", text);
+        id = (uint32_t)v;
+    }
+    if (id && !r->mesh->face_smoothing) {
+        geo_status s = enable_face_array(r, &r->mesh->face_smoothing, 0);
+        if (s)
+            return s;
+    }
+    r->smoothing = id;
+    return GEO_OK;
+}
+
+static geo_status parse_vertex_statement(obj_reader *r, const char **p, int kind)
+{
+    float v[7];
+    int n = parse_floats(p, r->end, &r->line, r->name, v, kind == 0 ? 7 : 3);
+    if (n < 0)
+        return GEO_ERR_INVALID_DATA;
+    if (kind == 0) {
+        if (n != 3 && n != 4 && n != 6)
+            return fail_at(r, "v needs x y z, x y z w or x y z r g b; got %d numbers", n);
+        r->stats->positions++;
+        return add_position(r, v, n);
+    }
+    if (kind == 1) {
+        if (n < 1)
+            return fail_at(r, "vt needs u [v [w]]");
+        if (r->tex_count == NONE - 1)
+            return fail_at(r, "too many texture coordinates");
+        if (!grow_array(NULL, (void **)&r->tex, &r->tex_cap, (size_t)r->tex_count + 1, 8))
+            return geo_fail_oom();
+        r->tex[(size_t)r->tex_count * 2] = v[0];
+        r->tex[(size_t)r->tex_count * 2 + 1] = n > 1 ? v[1] : 0.0f;
+        r->tex_count++;
+        r->stats->texcoords++;
+        return GEO_OK;
+    }
+    if (n != 3)
+        return fail_at(r, "vn needs 3 numbers, got %d", n);
+    if (r->nrm_count == NONE - 1)
+        return fail_at(r, "too many normals");
+    if (!grow_array(NULL, (void **)&r->nrm, &r->nrm_cap, (size_t)r->nrm_count + 1, 12))
+        return geo_fail_oom();
+    memcpy(r->nrm + (size_t)r->nrm_count * 3, v, 12);
+    r->nrm_count++;
+    r->stats->normals++;
+    return GEO_OK;
+}
+
+/* Parses the complete lines in [p, end); end[-1] is a line break and *end is
+ * readable (a terminator or the next data byte). */
+static geo_status parse_lines(obj_reader *r, const char *p, const char *end)
+{
+    geo_status s = GEO_OK;
+    r->end = end;
+    while (p < end) {
+        p = skip_blanks(p, &r->line);
+        const char c = *p;
+        if (c == '\n' || c == '\r') {
+            p += eol_length(p);
+            r->line++;
+            continue;
+        }
+        if (c == 'v' && ends_token(p[1])) {
+            p++;
+            s = parse_vertex_statement(r, &p, 0);
+        } else if (c == 'f' && ends_token(p[1])) {
+            p++;
+            s = parse_face(r, &p);
+        } else if (c == 'v' && p[1] == 't' && ends_token(p[2])) {
+            p += 2;
+            s = parse_vertex_statement(r, &p, 1);
+        } else if (c == 'v' && p[1] == 'n' && ends_token(p[2])) {
+            p += 2;
+            s = parse_vertex_statement(r, &p, 2);
+        } else if (c == '#') {
+            p = skip_to_eol(p, &r->line);
+        } else {
+            const char *kw = p;
+            while (!ends_token(*p))
+                p++;
+            size_t n = (size_t)(p - kw);
+            if (keyword_is(kw, n, "l") || keyword_is(kw, n, "p")) {
+                s = parse_line_or_points(r, &p, kw[0] == 'l');
+            } else if (keyword_is(kw, n, "g") || keyword_is(kw, n, "o")) {
+                s = read_rest(&p, &r->line, &r->text);
+                if (!s)
+                    s = begin_group(r, r->text.size ? r->text.data : "default");
+            } else if (keyword_is(kw, n, "usemtl")) {
+                s = read_rest(&p, &r->line, &r->text);
+                if (!s)
+                    s = use_material(r, r->text.size ? r->text.data : "default");
+            } else if (keyword_is(kw, n, "mtllib")) {
+                s = read_rest(&p, &r->line, &r->text);
+                if (!s && r->text.size)
+                    s = parse_mtllib(r, r->text.data);
+            } else if (keyword_is(kw, n, "s")) {
+                s = read_rest(&p, &r->line, &r->text);
+                if (!s)
+                    s = parse_smoothing(r, r->text.data);
+            } else {
+                if (!r->unknown++) {
+                    r->unknown_line = r->line;
+                    snprintf(r->unknown_kw, sizeof r->unknown_kw, "%.*s", (int)(n < 24 ? n : 24), kw);
+                }
+                p = skip_to_eol(p, &r->line);
+            }
+        }
+        if (s)
+            return s;
+        p = skip_blanks(p, &r->line);
+        if (!is_eol(*p)) {
+            char tok[40];
+            return fail_at(r, "unexpected '%s'", token_text(p, tok, sizeof tok));
+        }
+    }
+    return GEO_OK;
+}
+
+/* Where the complete logical lines of buf[0, len) end: just after the last
+ * line break that is not joined by '\' and is not a '\r' at the very end
+ * (whose '\n' may be in the next read). 0 when there is none. */
+static size_t complete_lines(const char *buf, size_t len)
+{
+    size_t i = len;
+    while (i > 0) {
+        i--;
+        char c = buf[i];
+        if (c != '\n' && c != '\r')
+            continue;
+        if (c == '\r' && i + 1 == len)
+            continue;
+        size_t start = (c == '\n' && i > 0 && buf[i - 1] == '\r') ? i - 1 : i;
+        if (start > 0 && buf[start - 1] == '\\')
+            continue;
+        return i + 1;
+    }
+    return 0;
+}
+
+static geo_status check_encoding(obj_reader *r, const unsigned char *b, size_t n)
+{
+    if (n >= 2 && ((b[0] == 0xff && b[1] == 0xfe) || (b[0] == 0xfe && b[1] == 0xff)))
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s:1: UTF-16 encoded file (byte order mark %02X %02X); "
+                        "convert it to UTF-8", r->name, b[0], b[1]);
+    if (n >= 2 && (b[0] == 0 || b[1] == 0))
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s:1: NUL bytes at the start: UTF-16 or binary data, not an "
+                        "OBJ text file", r->name);
+    return GEO_OK;
+}
+
+static void free_reader(obj_reader *r)
+{
+    free(r->pos);
+    free(r->col);
+    free(r->tex);
+    free(r->nrm);
+    free(r->head);
+    free(r->next);
+    free(r->key);
+    free(r->material_name);
+    free(r->text.data);
+}
+
+/* Hands the per-position arrays to the mesh when no welding happened. */
+static geo_status finish_mesh(obj_reader *r)
+{
+    geo_mesh *m = r->mesh;
+    if (!r->welding) {
+        size_t cap = r->pos_count ? r->pos_count : 1;
+        const geo_allocator *a = r->alloc;
+        float *pos, *col = NULL;
+        if (!a) {
+            /* moved, not copied: no second copy of the largest array */
+            pos = r->pos ? realloc(r->pos, cap * 12) : malloc(cap * 12);
+            if (!pos)
+                return geo_fail_oom();
+            r->pos = NULL;
+            if (r->col) {
+                col = realloc(r->col, cap * 16);
+                if (!col) {
+                    free(pos);
+                    return geo_fail_oom();
+                }
+                r->col = NULL;
+            }
+        } else {
+            pos = geo_alloc(a, cap * 12);
+            col = r->col ? geo_alloc(a, cap * 16) : NULL;
+            if (!pos || (r->col && !col)) {
+                geo_free(a, pos, cap * 12);
+                geo_free(a, col, cap * 16);
+                return geo_fail_oom();
+            }
+            if (r->pos_count)
+                memcpy(pos, r->pos, (size_t)r->pos_count * 12);
+            if (col)
+                memcpy(col, r->col, (size_t)r->pos_count * 16);
+        }
+        m->positions = pos;
+        m->colors = col;
+        m->vertex_count = r->pos_count;
+        m->vertex_capacity = (uint32_t)cap;
+    }
+    r->stats->welded_vertices = m->vertex_count;
+    return GEO_OK;
+}
 
 geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_options *options, geo_mesh *mesh,
                                geo_read_stats *stats)
 {
-    (void)in; (void)options; (void)mesh; (void)stats;
-    return geo_fail(GEO_ERR_UNSUPPORTED, "%s: obj reading not implemented", name);
+    obj_reader r;
+    memset(&r, 0, sizeof r);
+    r.name = name;
+    r.options = options;
+    r.mesh = mesh;
+    r.stats = stats;
+    r.alloc = mesh->allocator;
+    r.line = 1;
+    r.material = GEO_NO_MATERIAL;
+    r.face_cap = mesh->face_capacity;
+    r.index_cap = mesh->index_capacity;
+    if (r.face_cap == 0)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "%s: mesh not created by geo_mesh_create", name);
+
+    size_t cap = READ_CHUNK, len = 0;
+    char *buf = malloc(cap + 2);
+    if (!buf)
+        return geo_fail_oom();
+    geo_status s = GEO_OK;
+    bool first = true, eof = false;
+    while (!s && !eof) {
+        if (len == cap) {
+            /* a single line longer than the buffer */
+            char *b = realloc(buf, cap * 2 + 2);
+            if (!b) {
+                s = geo_fail_oom();
+                break;
+            }
+            buf = b;
+            cap *= 2;
+        }
+        size_t got = fread(buf + len, 1, cap - len, in);
+        if (got < cap - len) {
+            if (ferror(in)) {
+                s = geo_fail(GEO_ERR_IO, "%s: read error: %s", name, strerror(errno));
+                break;
+            }
+            eof = true;
+        }
+        stats->bytes += got;
+        len += got;
+        size_t start = 0;
+        if (first && (len >= 3 || eof)) {
+            first = false;
+            s = check_encoding(&r, (const unsigned char *)buf, len);
+            if (s)
+                break;
+            if (len >= 3 && (unsigned char)buf[0] == 0xef && (unsigned char)buf[1] == 0xbb &&
+                (unsigned char)buf[2] == 0xbf)
+                start = 3;
+        } else if (first) {
+            continue;
+        }
+        size_t cut;
+        if (eof) {
+            /* the last line may lack its line break: add one, and a terminator */
+            if (len == start || !is_eol(buf[len - 1]) || (len >= 2 && buf[len - 2] == '\\') ||
+                (len >= 3 && buf[len - 1] == '\n' && buf[len - 2] == '\r' && buf[len - 3] == '\\'))
+                buf[len++] = '\n';
+            cut = len;
+            buf[len] = '\0';
+        } else {
+            cut = complete_lines(buf + start, len - start);
+            if (cut == 0)
+                continue; /* no complete line yet: read more (growing the buffer) */
+            cut += start;
+        }
+        if (memchr(buf + start, '\0', cut - start)) {
+            size_t z = (size_t)((char *)memchr(buf + start, '\0', cut - start) - buf);
+            uint64_t line = r.line;
+            for (size_t i = start; i < z; i++)
+                line += buf[i] == '\n' || (buf[i] == '\r' && buf[i + 1] != '\n');
+            s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: NUL byte in the text (binary or UTF-16 data?)", name,
+                         (unsigned long long)line);
+            break;
+        }
+        s = parse_lines(&r, buf + start, buf + cut);
+        memmove(buf, buf + cut, len - cut);
+        len -= cut;
+    }
+    free(buf);
+    stats->lines = r.line > 1 ? r.line - 1 : 0;
+    if (!s)
+        s = finish_mesh(&r);
+    if (!s && r.unknown)
+        add_warning(stats, "%s:%llu: skipped %llu unknown statement(s), the first '%s'", name,
+                    (unsigned long long)r.unknown_line, (unsigned long long)r.unknown, r.unknown_kw);
+    free_reader(&r);
+    return s;
 }
+
+/* ---- OBJ writing -------------------------------------------------------- */
 
 geo_status geo_obj_write_stream(FILE *out, const char *path, const geo_mesh *mesh, const geo_write_options *options)
 {
