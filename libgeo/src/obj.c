@@ -1420,8 +1420,316 @@ geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_option
 
 /* ---- OBJ writing -------------------------------------------------------- */
 
+/* Text is formatted into a large buffer and written in big chunks. */
+#define WRITE_CHUNK ((size_t)1 << 20)
+#define WRITE_SLACK 4096 /* room for one statement's fixed part */
+
+typedef struct obj_writer {
+    FILE *out;
+    char *buf;
+    size_t len;
+    bool failed;
+} obj_writer;
+
+static void flush_out(obj_writer *w)
+{
+    if (w->len && !w->failed && fwrite(w->buf, 1, w->len, w->out) != w->len)
+        w->failed = true;
+    w->len = 0;
+}
+
+static inline void reserve_out(obj_writer *w, size_t n)
+{
+    if (w->len + n > WRITE_CHUNK + WRITE_SLACK - 64)
+        flush_out(w);
+}
+
+static void put_text(obj_writer *w, const char *text)
+{
+    size_t n = strlen(text);
+    while (n) {
+        reserve_out(w, 1);
+        size_t room = WRITE_CHUNK + WRITE_SLACK - 64 - w->len;
+        size_t k = n < room ? n : room;
+        memcpy(w->buf + w->len, text, k);
+        w->len += k;
+        text += k;
+        n -= k;
+    }
+}
+
+static inline void put_char(obj_writer *w, char c) { w->buf[w->len++] = c; }
+
+static inline void put_float(obj_writer *w, float v)
+{
+    w->len += (size_t)geo_format_float(w->buf + w->len, v);
+}
+
+static inline void put_u32(obj_writer *w, uint32_t v)
+{
+    char tmp[10];
+    int n = 0;
+    do {
+        tmp[n++] = (char)('0' + v % 10);
+        v /= 10;
+    } while (v);
+    char *p = w->buf + w->len;
+    for (int i = 0; i < n; i++)
+        p[i] = tmp[n - 1 - i];
+    w->len += (size_t)n;
+}
+
+/* One corner in the form shared by f, l and p: index, index/index, ... */
+static inline void put_corner(obj_writer *w, uint32_t index, bool uvs, bool normals)
+{
+    uint32_t i = index + 1;
+    put_u32(w, i);
+    if (uvs || normals) {
+        put_char(w, '/');
+        if (uvs)
+            put_u32(w, i);
+        if (normals) {
+            put_char(w, '/');
+            put_u32(w, i);
+        }
+    }
+}
+
+static void put_floats_line(obj_writer *w, const char *keyword, const float *v, int n)
+{
+    reserve_out(w, 16 + (size_t)n * GEO_FLOAT_TEXT_MAX);
+    for (const char *k = keyword; *k; k++)
+        put_char(w, *k);
+    for (int i = 0; i < n; i++) {
+        put_char(w, ' ');
+        put_float(w, v[i]);
+    }
+    put_char(w, '\n');
+}
+
+static bool all_finite(const float *v, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return false;
+    return true;
+}
+
+static void put_mtl_color(obj_writer *w, const char *keyword, const float *rgb)
+{
+    put_floats_line(w, keyword, rgb, 3);
+}
+
+static void put_mtl_map(obj_writer *w, const char *keyword, const char *file)
+{
+    if (!file)
+        return;
+    put_text(w, keyword);
+    put_text(w, " ");
+    put_text(w, file);
+    put_text(w, "\n");
+}
+
+static geo_status write_mtl(const char *mtl_path, const geo_mesh *mesh, char *buf)
+{
+    for (uint32_t i = 0; i < mesh->material_count; i++) {
+        const geo_material *m = &mesh->materials[i];
+        if (!all_finite(m->ambient, 3) || !all_finite(m->diffuse, 3) || !all_finite(m->specular, 3) ||
+            !all_finite(m->emissive, 3) || !isfinite(m->shininess) || !isfinite(m->opacity) || !isfinite(m->ior))
+            return geo_fail(GEO_ERR_INVALID_DATA, "%s: material '%s' has a non-finite value", mtl_path, m->name);
+    }
+    geo_output out;
+    geo_status s = geo_output_open(&out, mtl_path);
+    if (s)
+        return s;
+    obj_writer w = {out.file, buf, 0, false};
+    put_text(&w, "# libgeo " GEO_VERSION_STRING "\n");
+    for (uint32_t i = 0; i < mesh->material_count; i++) {
+        const geo_material *m = &mesh->materials[i];
+        put_text(&w, "\nnewmtl ");
+        put_text(&w, m->name && m->name[0] ? m->name : "default");
+        put_text(&w, "\n");
+        put_mtl_color(&w, "Ka", m->ambient);
+        put_mtl_color(&w, "Kd", m->diffuse);
+        put_mtl_color(&w, "Ks", m->specular);
+        put_mtl_color(&w, "Ke", m->emissive);
+        put_floats_line(&w, "Ns", &m->shininess, 1);
+        put_floats_line(&w, "d", &m->opacity, 1);
+        put_floats_line(&w, "Ni", &m->ior, 1);
+        reserve_out(&w, 32);
+        put_text(&w, "illum ");
+        put_u32(&w, (uint32_t)(m->illum < 0 ? 0 : m->illum));
+        put_char(&w, '\n');
+        put_mtl_map(&w, "map_Ka", m->map_ambient);
+        put_mtl_map(&w, "map_Kd", m->map_diffuse);
+        put_mtl_map(&w, "map_Ks", m->map_specular);
+        put_mtl_map(&w, "map_Ns", m->map_shininess);
+        put_mtl_map(&w, "map_d", m->map_opacity);
+        put_mtl_map(&w, "map_bump", m->map_bump);
+    }
+    flush_out(&w);
+    if (w.failed) {
+        geo_output_abort(&out);
+        return geo_fail(GEO_ERR_IO, "%s: write failed", mtl_path);
+    }
+    return geo_output_commit(&out);
+}
+
+/* "<dir>/<stem>.mtl" beside `path`. */
+static char *mtl_path_for(const char *path)
+{
+    size_t n = strlen(path);
+    const char *slash = strrchr(path, '/');
+    const char *dot = strrchr(path, '.');
+    size_t stem = (dot && (!slash || dot > slash)) ? (size_t)(dot - path) : n;
+    char *p = malloc(stem + 5);
+    if (p) {
+        memcpy(p, path, stem);
+        memcpy(p + stem, ".mtl", 5);
+    }
+    return p;
+}
+
+static int compare_groups(const void *a, const void *b)
+{
+    const geo_group *x = *(const geo_group *const *)a, *y = *(const geo_group *const *)b;
+    if (x->first_face != y->first_face)
+        return x->first_face < y->first_face ? -1 : 1;
+    return x < y ? -1 : x > y;
+}
+
 geo_status geo_obj_write_stream(FILE *out, const char *path, const geo_mesh *mesh, const geo_write_options *options)
 {
-    (void)out; (void)mesh; (void)options;
-    return geo_fail(GEO_ERR_UNSUPPORTED, "%s: obj writing not implemented", path ? path : "-");
+    const char *name = path ? path : "<stdout>";
+    const bool normals = mesh->normals && !options->no_normals;
+    const bool uvs = mesh->uvs && !options->no_uvs;
+    const bool colors = mesh->colors && !options->no_colors;
+    const bool materials = mesh->material_count && !options->no_materials;
+    const size_t nv = mesh->vertex_count;
+    if ((normals && !all_finite(mesh->normals, nv * 3)) || (uvs && !all_finite(mesh->uvs, nv * 2)) ||
+        (colors && !all_finite(mesh->colors, nv * 4)))
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s: mesh has a non-finite normal, uv or colour", name);
+
+    char *buf = malloc(WRITE_CHUNK + WRITE_SLACK);
+    const geo_group **groups = malloc(((size_t)mesh->group_count + 1) * sizeof *groups);
+    char *mtl_path = NULL;
+    geo_status s = GEO_OK;
+    if (!buf || !groups) {
+        s = geo_fail_oom();
+        goto done;
+    }
+    obj_writer w = {out, buf, 0, false};
+    put_text(&w, "# libgeo " GEO_VERSION_STRING "\n");
+    if (materials && path) {
+        mtl_path = mtl_path_for(path);
+        if (!mtl_path) {
+            s = geo_fail_oom();
+            goto done;
+        }
+        s = write_mtl(mtl_path, mesh, buf);
+        if (s)
+            goto done;
+        const char *slash = strrchr(mtl_path, '/');
+        put_text(&w, "mtllib ");
+        put_text(&w, slash ? slash + 1 : mtl_path);
+        put_text(&w, "\n");
+    }
+
+    for (size_t i = 0; i < nv; i++) {
+        const float *p = mesh->positions + i * 3;
+        reserve_out(&w, 8 + 6 * GEO_FLOAT_TEXT_MAX);
+        put_char(&w, 'v');
+        put_char(&w, ' ');
+        put_float(&w, p[0]);
+        put_char(&w, ' ');
+        put_float(&w, p[1]);
+        put_char(&w, ' ');
+        put_float(&w, p[2]);
+        if (colors) {
+            const float *c = mesh->colors + i * 4;
+            for (int k = 0; k < 3; k++) {
+                put_char(&w, ' ');
+                put_float(&w, c[k]);
+            }
+        }
+        put_char(&w, '\n');
+    }
+    if (uvs)
+        for (size_t i = 0; i < nv; i++)
+            put_floats_line(&w, "vt", mesh->uvs + i * 2, 2);
+    if (normals)
+        for (size_t i = 0; i < nv; i++)
+            put_floats_line(&w, "vn", mesh->normals + i * 3, 3);
+
+    for (uint32_t g = 0; g < mesh->group_count; g++)
+        groups[g] = &mesh->groups[g];
+    qsort(groups, mesh->group_count, sizeof *groups, compare_groups);
+    uint32_t next_group = 0;
+    uint32_t material = GEO_NO_MATERIAL, smoothing = 0;
+    const bool face_materials = materials && mesh->face_materials;
+    for (uint32_t f = 0; f < mesh->face_count; f++) {
+        while (next_group < mesh->group_count && groups[next_group]->first_face <= f) {
+            const geo_group *g = groups[next_group++];
+            if (g->first_face < f || (g->face_count == 0 && next_group < mesh->group_count &&
+                                      groups[next_group]->first_face == f))
+                continue; /* overlapping or empty ranges cannot be expressed */
+            put_text(&w, "g ");
+            put_text(&w, g->name && g->name[0] ? g->name : "default");
+            put_text(&w, "\n");
+        }
+        if (face_materials && mesh->face_materials[f] != material) {
+            material = mesh->face_materials[f];
+            if (material < mesh->material_count) {
+                put_text(&w, "usemtl ");
+                put_text(&w, mesh->materials[material].name);
+                put_text(&w, "\n");
+            }
+        }
+        if (mesh->face_smoothing && mesh->face_smoothing[f] != smoothing) {
+            smoothing = mesh->face_smoothing[f];
+            reserve_out(&w, 16);
+            put_char(&w, 's');
+            put_char(&w, ' ');
+            if (smoothing)
+                put_u32(&w, smoothing);
+            else
+                put_text(&w, "off");
+            put_char(&w, '\n');
+        }
+        const uint32_t *c = geo_mesh_face(mesh, f);
+        uint32_t n = geo_mesh_face_size(mesh, f);
+        reserve_out(&w, 4);
+        put_char(&w, 'f');
+        for (uint32_t k = 0; k < n; k++) {
+            reserve_out(&w, 40);
+            put_char(&w, ' ');
+            put_corner(&w, c[k], uvs, normals);
+        }
+        put_char(&w, '\n');
+    }
+    for (uint32_t l = 0; l < mesh->line_count; l++) {
+        reserve_out(&w, 4);
+        put_char(&w, 'l');
+        for (uint32_t i = mesh->line_offsets[l]; i < mesh->line_offsets[l + 1]; i++) {
+            reserve_out(&w, 40);
+            put_char(&w, ' ');
+            put_corner(&w, mesh->line_indices[i], uvs, normals);
+        }
+        put_char(&w, '\n');
+    }
+    for (uint32_t i = 0; i < mesh->point_count; i++) {
+        reserve_out(&w, 40);
+        put_char(&w, 'p');
+        put_char(&w, ' ');
+        put_corner(&w, mesh->point_indices[i], uvs, normals);
+        put_char(&w, '\n');
+    }
+    flush_out(&w);
+    if (w.failed)
+        s = geo_fail(GEO_ERR_IO, "%s: write failed: %s", name, strerror(errno));
+done:
+    free(buf);
+    free(groups);
+    free(mtl_path);
+    return s;
 }
