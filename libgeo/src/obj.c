@@ -8,20 +8,24 @@
  *
  * OBJ indexes positions, texture coordinates and normals separately, while a
  * GPU mesh has one index per vertex. As the book describes, each distinct
- * (v, vt, vn) triple becomes one vertex. The triples sharing a position are
- * found through a per-position chain (head[v] -> vertex -> next vertex with the
- * same v ...), which needs no hashing and touches memory in file order. While
- * no corner has used vt or vn, vertices are the positions themselves (1:1, no
- * table, vertex_origin NULL); the first corner that names a vt or vn switches
- * to welding and re-maps the corners read so far.
+ * (v, vt, vn) triple becomes one vertex. Vertex v is made from position v
+ * and the first triple seen with it, so the position (and colour) arrays are
+ * the mesh's own and no position is copied; a later, different triple with
+ * the same v becomes an extra vertex numbered after all positions, found
+ * through a short per-position chain (no hashing, memory touched in file
+ * order). While every corner has the same shape with vt and vn absent or
+ * equal to v (files written per vertex, and all files without vt/vn), no
+ * table is kept at all and the vt/vn arrays become the mesh's uvs/normals:
+ * vertices then map 1:1 to positions and vertex_origin stays NULL.
  */
-#define _POSIX_C_SOURCE 200809L
+#define _DEFAULT_SOURCE /* madvise, MADV_HUGEPAGE */
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 #include "geo/io.h"
 #include "internal/alloc.h"
@@ -187,9 +191,11 @@ static int parse_floats(const char **pp, const char *end, uint64_t *line, const 
             const char *t = token_text(p, tok, sizeof tok);
             const char *s = t + (*t == '-' || *t == '+');
             bool nonfinite = (s[0] | 0x20) == 'n' || (s[0] | 0x20) == 'i';
-            bool digits_only = strspn(t, "0123456789+-.eE") == strlen(t);
+            double wide;
+            const char *wq;
+            bool too_large = geo_parse_double(p, end, &wide, &wq) && ends_token(*wq);
             geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: %s '%s'", name, (unsigned long long)*line,
-                     nonfinite ? "non-finite number" : digits_only ? "number out of float range" : "malformed number",
+                     nonfinite ? "non-finite number" : too_large ? "number out of float range" : "malformed number",
                      t);
             return -1;
         }
@@ -491,6 +497,21 @@ geo_status geo_mtl_read_memory(const void *data, size_t size, const char *name, 
 
 /* ---- OBJ reading -------------------------------------------------------- */
 
+typedef struct vertex_slot {
+    uint32_t t, n; /* the triple (v, t, n) vertex v stands for; t == UNSET: none yet */
+    uint32_t more; /* first extra vertex with the same v, or NONE */
+} vertex_slot;
+
+typedef struct extra_vertex {
+    uint32_t v, t, n;
+    uint32_t next; /* next extra vertex with the same v, or NONE */
+} extra_vertex;
+
+#define UNSET (NONE - 1)
+/* Corners naming an extra vertex carry its number with this bit until the
+ * final vertex count is known. */
+#define EXTRA_BIT (UINT32_C(1) << 31)
+
 typedef struct obj_reader {
     const char *name;
     const geo_read_options *options;
@@ -500,21 +521,26 @@ typedef struct obj_reader {
     uint64_t line;
     const char *end; /* of the lines being parsed */
 
-    /* the file's elements, in file order */
-    float *pos;  /* 3 per v */
-    float *col;  /* 4 per v (rgba), NULL until a v has colours */
-    float *tex;  /* 2 per vt */
-    float *nrm;  /* 3 per vn */
+    /* The file's elements, in file order. Vertex v is position v, so pos
+     * and col become the mesh's arrays; so do tex and nrm while every corner
+     * has used vt == v and vn == v (files written per vertex). */
+    float *pos; /* 3 per v */
+    float *col; /* 4 per v (rgba), NULL until a v has colours */
+    float *tex; /* 2 per vt */
+    float *nrm; /* 3 per vn */
     uint32_t pos_count, tex_count, nrm_count;
     size_t pos_cap, tex_cap, nrm_cap;
 
-    /* welding of (v, vt, vn) triples into vertices */
-    bool welding;
-    uint32_t *head;     /* per v: the first vertex made from it, or NONE */
-    uint32_t *next;     /* per vertex: the next vertex with the same v, or NONE */
-    uint64_t *key;      /* per vertex: vt << 32 | vn */
-    size_t vertex_cap;  /* capacity of the mesh's vertex arrays and next/key */
-    bool out_uvs, out_normals;
+    /* Direct mode: every corner so far had the same shape, vt absent or
+     * equal to v, vn absent or equal to v: vertex = v, nothing to weld. */
+    bool direct, shape_known, shape_uv, shape_normal;
+    /* Welding (§8.2): vertex v keeps the first triple seen with v; other
+     * triples with that v become extra vertices, numbered after all positions. */
+    vertex_slot *slot;    /* per v */
+    float *out_uv;        /* 2 per v: vertex v's uv (welding only) */
+    float *out_nrm;       /* 3 per v */
+    extra_vertex *extra;
+    size_t extra_count, extra_cap;
 
     size_t face_cap, index_cap; /* mesh face_offsets (cap + 1), face arrays (cap), indices */
     uint32_t material;
@@ -538,6 +564,25 @@ static geo_status fail_at(const obj_reader *r, const char *format, ...)
     return geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: %s", r->name, (unsigned long long)r->line, msg);
 }
 
+/* Large arrays are asked to use transparent huge pages where the C library
+ * owns them: first-touch page faults are a large share of reading time. The
+ * whole pages around the block are advised, so the block's mapping stays one
+ * region and realloc can still grow it by remapping instead of copying. */
+static void advise_huge(const geo_allocator *a, void *p, size_t bytes)
+{
+#if defined(MADV_HUGEPAGE)
+    if (a || bytes < ((size_t)8 << 20))
+        return;
+    uintptr_t start = (uintptr_t)p & ~(uintptr_t)4095;
+    uintptr_t stop = ((uintptr_t)p + bytes + 4095) & ~(uintptr_t)4095;
+    madvise((void *)start, stop - start, MADV_HUGEPAGE);
+#else
+    (void)a;
+    (void)p;
+    (void)bytes;
+#endif
+}
+
 /* Grows a buffer of `elem`-byte elements to hold `need`, doubling. */
 static bool grow_array(const geo_allocator *a, void **array, size_t *cap, size_t need, size_t elem)
 {
@@ -549,12 +594,14 @@ static bool grow_array(const geo_allocator *a, void **array, size_t *cap, size_t
     void *p = geo_realloc(a, *array, *cap * elem, c * elem);
     if (!p)
         return false;
+    advise_huge(a, p, c * elem);
     *array = p;
     *cap = c;
     return true;
 }
 
-/* Same, for an array that shares capacity `old` -> `cap` with others (no doubling here). */
+/* Resizes an array that shares its capacity `old` -> `cap` with others;
+ * NULL arrays stay NULL. */
 static bool resize(const geo_allocator *a, void **array, size_t old, size_t cap, size_t elem)
 {
     if (!*array)
@@ -562,36 +609,53 @@ static bool resize(const geo_allocator *a, void **array, size_t old, size_t cap,
     void *p = geo_realloc(a, *array, old * elem, cap * elem);
     if (!p)
         return false;
+    advise_huge(a, p, cap * elem);
     *array = p;
     return true;
 }
 
+static float *zeroed_floats(const geo_allocator *a, size_t count)
+{
+    float *p;
+    if (a) {
+        p = geo_alloc(a, count * 4);
+        if (p)
+            memset(p, 0, count * 4);
+    } else {
+        p = calloc(count ? count : 1, 4); /* fresh zero pages cost nothing until written */
+    }
+    return p;
+}
+
 static geo_status add_position(obj_reader *r, const float *v, int n)
 {
-    if (r->pos_count == NONE - 1)
-        return fail_at(r, "too many vertices (the limit is %u)", NONE - 1);
+    if (r->pos_count == (r->direct ? UNSET : EXTRA_BIT))
+        return fail_at(r, "too many vertices (the limit is %u%s)", r->direct ? UNSET : EXTRA_BIT,
+                       r->direct ? "" : " when vt/vn indices differ from v");
     if (r->pos_count == r->pos_cap) {
         size_t old = r->pos_cap, cap = old ? old * 2 : 4096;
         if (cap > NONE)
             cap = NONE;
-        if (!resize(NULL, (void **)&r->pos, old, cap, 12) || (!r->pos && !(r->pos = malloc(cap * 12))) ||
-            !resize(NULL, (void **)&r->col, old, cap, 16) || !resize(NULL, (void **)&r->head, old, cap, 4))
+        const geo_allocator *a = r->alloc;
+        if (!r->pos && !(r->pos = geo_alloc(a, cap * 12)))
+            return geo_fail_oom();
+        if (!resize(a, (void **)&r->pos, old, cap, 12) || !resize(a, (void **)&r->col, old, cap, 16) ||
+            !resize(a, (void **)&r->out_uv, old, cap, 8) || !resize(a, (void **)&r->out_nrm, old, cap, 12) ||
+            !resize(NULL, (void **)&r->slot, old, cap, sizeof(vertex_slot)))
             return geo_fail_oom();
         r->pos_cap = cap;
     }
-    float *p = r->pos + (size_t)r->pos_count * 3;
-    p[0] = v[0];
-    p[1] = v[1];
-    p[2] = v[2];
+    size_t i = r->pos_count;
+    memcpy(r->pos + i * 3, v, 12);
     if (n == 6 && !r->col) {
-        r->col = malloc(r->pos_cap * 16);
+        r->col = geo_alloc(r->alloc, r->pos_cap * 16);
         if (!r->col)
             return geo_fail_oom();
-        for (size_t i = 0; i < (size_t)r->pos_count * 4; i++)
-            r->col[i] = 1.0f;
+        for (size_t k = 0; k < i * 4; k++)
+            r->col[k] = 1.0f;
     }
     if (r->col) {
-        float *c = r->col + (size_t)r->pos_count * 4;
+        float *c = r->col + i * 4;
         if (n == 6) {
             c[0] = v[3];
             c[1] = v[4];
@@ -601,137 +665,127 @@ static geo_status add_position(obj_reader *r, const float *v, int n)
         }
         c[3] = 1.0f;
     }
-    if (r->welding)
-        r->head[r->pos_count] = NONE;
+    if (r->slot) {
+        r->slot[i].t = UNSET;
+        r->slot[i].n = UNSET;
+        r->slot[i].more = NONE;
+    }
+    if (r->out_uv)
+        r->out_uv[i * 2] = r->out_uv[i * 2 + 1] = 0.0f;
+    if (r->out_nrm)
+        r->out_nrm[i * 3] = r->out_nrm[i * 3 + 1] = r->out_nrm[i * 3 + 2] = 0.0f;
     r->pos_count++;
     return GEO_OK;
 }
 
-/* Grows the mesh's vertex arrays (and next/key) in step. */
-static geo_status grow_vertices(obj_reader *r)
-{
-    geo_mesh *m = r->mesh;
-    size_t old = r->vertex_cap, cap = old ? old * 2 : 4096;
-    if (cap > NONE)
-        cap = NONE;
-    const geo_allocator *a = r->alloc;
-    if ((!m->positions && !(m->positions = geo_alloc(a, cap * 12))) ||
-        !resize(a, (void **)&m->positions, old, cap, 12) || !resize(a, (void **)&m->normals, old, cap, 12) ||
-        !resize(a, (void **)&m->uvs, old, cap, 8) || !resize(a, (void **)&m->colors, old, cap, 16) ||
-        (!m->vertex_origin && !(m->vertex_origin = geo_alloc(a, cap * 4))) ||
-        !resize(a, (void **)&m->vertex_origin, old, cap, 4) || (!r->next && !(r->next = malloc(cap * 4))) ||
-        !resize(NULL, (void **)&r->next, old, cap, 4) || (!r->key && !(r->key = malloc(cap * 8))) ||
-        !resize(NULL, (void **)&r->key, old, cap, 8))
-        return geo_fail_oom();
-    r->vertex_cap = cap;
-    m->vertex_capacity = (uint32_t)cap;
-    return GEO_OK;
-}
-
-static geo_status enable_out_attribute(obj_reader *r, float **array, size_t comps)
-{
-    /* calloc: zero pages cost nothing until written */
-    if (r->alloc) {
-        *array = geo_alloc(r->alloc, r->vertex_cap * comps * 4);
-        if (*array)
-            memset(*array, 0, r->vertex_cap * comps * 4);
-    } else {
-        *array = calloc(r->vertex_cap ? r->vertex_cap : 1, comps * 4);
-    }
-    return *array ? GEO_OK : geo_fail_oom();
-}
-
-/* The vertex for a (v, vt, vn) triple, made on first use (§8.2). */
-static geo_status weld(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32_t *out)
-{
-    uint64_t k = (uint64_t)t << 32 | n;
-    uint32_t last = NONE;
-    for (uint32_t i = r->head[v]; i != NONE; i = r->next[i]) {
-        if (r->key[i] == k) {
-            *out = i;
-            return GEO_OK;
-        }
-        last = i;
-    }
-    geo_mesh *m = r->mesh;
-    if (m->vertex_count == NONE - 1)
-        return fail_at(r, "too many vertices (the limit is %u)", NONE - 1);
-    if (m->vertex_count == r->vertex_cap) {
-        geo_status s = grow_vertices(r);
-        if (s)
-            return s;
-    }
-    if (t != NONE && !m->uvs) {
-        geo_status s = enable_out_attribute(r, &m->uvs, 2);
-        if (s)
-            return s;
-    }
-    if (n != NONE && !m->normals) {
-        geo_status s = enable_out_attribute(r, &m->normals, 3);
-        if (s)
-            return s;
-    }
-    if (r->col && !m->colors) {
-        /* vertices made so far came from colourless positions: white */
-        m->colors = geo_alloc(r->alloc, r->vertex_cap * 16);
-        if (!m->colors)
-            return geo_fail_oom();
-        for (size_t i = 0; i < (size_t)m->vertex_count * 4; i++)
-            m->colors[i] = 1.0f;
-    }
-    uint32_t id = m->vertex_count++;
-    memcpy(m->positions + (size_t)id * 3, r->pos + (size_t)v * 3, 12);
-    if (m->uvs) {
-        float *dst = m->uvs + (size_t)id * 2;
-        if (t != NONE)
-            memcpy(dst, r->tex + (size_t)t * 2, 8);
-        else
-            dst[0] = dst[1] = 0.0f;
-    }
-    if (m->normals) {
-        float *dst = m->normals + (size_t)id * 3;
-        if (n != NONE)
-            memcpy(dst, r->nrm + (size_t)n * 3, 12);
-        else
-            dst[0] = dst[1] = dst[2] = 0.0f;
-    }
-    if (m->colors)
-        memcpy(m->colors + (size_t)id * 4, r->col + (size_t)v * 4, 16);
-    m->vertex_origin[id] = v;
-    r->key[id] = k;
-    r->next[id] = NONE;
-    if (last == NONE)
-        r->head[v] = id;
-    else
-        r->next[last] = id;
-    *out = id;
-    return GEO_OK;
-}
-
-/* Switches from 1:1 vertices to welding; corners so far named positions only. */
+/* Leaves direct mode: vertex v's triple is the shape seen so far for every
+ * v a corner named, and the per-vertex attribute arrays are split from the
+ * file's vt/vn arrays. */
 static geo_status start_welding(obj_reader *r)
 {
     geo_mesh *m = r->mesh;
-    r->welding = true;
-    r->head = malloc((r->pos_cap ? r->pos_cap : 1) * 4);
-    if (!r->head)
+    if (r->pos_count > EXTRA_BIT)
+        return fail_at(r, "too many vertices (the limit is %u when vt/vn indices differ from v)", EXTRA_BIT);
+    r->direct = false;
+    size_t cap = r->pos_cap ? r->pos_cap : 1;
+    r->slot = malloc(cap * sizeof(vertex_slot));
+    if (!r->slot)
         return geo_fail_oom();
-    memset(r->head, 0xff, (size_t)r->pos_count * 4);
-    uint32_t *lists[3] = {m->indices, m->line_indices, m->point_indices};
+    for (size_t i = 0; i < r->pos_count; i++) {
+        r->slot[i].t = UNSET;
+        r->slot[i].n = UNSET;
+        r->slot[i].more = NONE;
+    }
+    const uint32_t *lists[3] = {m->indices, m->line_indices, m->point_indices};
     uint64_t counts[3] = {m->face_offsets[m->face_count], m->line_count ? m->line_offsets[m->line_count] : 0,
                           m->point_count};
     for (int l = 0; l < 3; l++)
         for (uint64_t i = 0; i < counts[l]; i++) {
-            geo_status s = weld(r, lists[l][i], NONE, NONE, &lists[l][i]);
-            if (s)
-                return s;
+            uint32_t v = lists[l][i];
+            r->slot[v].t = r->shape_uv ? v : NONE;
+            r->slot[v].n = r->shape_normal ? v : NONE;
         }
+    if (r->shape_uv) {
+        if (!(r->out_uv = zeroed_floats(r->alloc, cap * 2)))
+            return geo_fail_oom();
+        size_t n = r->pos_count < r->tex_count ? r->pos_count : r->tex_count;
+        memcpy(r->out_uv, r->tex, n * 8);
+    }
+    if (r->shape_normal) {
+        if (!(r->out_nrm = zeroed_floats(r->alloc, cap * 3)))
+            return geo_fail_oom();
+        size_t n = r->pos_count < r->nrm_count ? r->pos_count : r->nrm_count;
+        memcpy(r->out_nrm, r->nrm, n * 12);
+    }
     return GEO_OK;
+}
+
+/* The vertex for a (v, vt, vn) triple while welding. */
+static geo_status weld(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32_t *out)
+{
+    vertex_slot *s = &r->slot[v];
+    if (s->t == t && s->n == n) {
+        *out = v;
+        return GEO_OK;
+    }
+    if (s->t == UNSET) {
+        s->t = t;
+        s->n = n;
+        if (t != NONE) {
+            if (!r->out_uv && !(r->out_uv = zeroed_floats(r->alloc, r->pos_cap * 2)))
+                return geo_fail_oom();
+            memcpy(r->out_uv + (size_t)v * 2, r->tex + (size_t)t * 2, 8);
+        }
+        if (n != NONE) {
+            if (!r->out_nrm && !(r->out_nrm = zeroed_floats(r->alloc, r->pos_cap * 3)))
+                return geo_fail_oom();
+            memcpy(r->out_nrm + (size_t)v * 3, r->nrm + (size_t)n * 3, 12);
+        }
+        *out = v;
+        return GEO_OK;
+    }
+    for (uint32_t e = s->more; e != NONE; e = r->extra[e].next)
+        if (r->extra[e].t == t && r->extra[e].n == n) {
+            *out = EXTRA_BIT | e;
+            return GEO_OK;
+        }
+    if (r->extra_count == EXTRA_BIT - 1)
+        return fail_at(r, "too many vertices (the limit is %u when vt/vn indices differ from v)", EXTRA_BIT);
+    if (!grow_array(NULL, (void **)&r->extra, &r->extra_cap, r->extra_count + 1, sizeof(extra_vertex)))
+        return geo_fail_oom();
+    uint32_t e = (uint32_t)r->extra_count++;
+    r->extra[e].v = v;
+    r->extra[e].t = t;
+    r->extra[e].n = n;
+    r->extra[e].next = s->more;
+    s->more = e;
+    *out = EXTRA_BIT | e;
+    return GEO_OK;
+}
+
+/* The vertex of a corner (indices already checked). */
+static inline geo_status resolve_corner(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32_t *out)
+{
+    if (r->direct) {
+        if (!r->shape_known) {
+            r->shape_known = true;
+            r->shape_uv = t != NONE;
+            r->shape_normal = n != NONE;
+        }
+        if ((r->shape_uv ? t == v : t == NONE) && (r->shape_normal ? n == v : n == NONE)) {
+            *out = v;
+            return GEO_OK;
+        }
+        geo_status s = start_welding(r);
+        if (s)
+            return s;
+    }
+    return weld(r, v, t, n, out);
 }
 
 /* Parses one index at *pp against `count` elements (negative: relative). */
 static inline geo_status parse_index(obj_reader *r, const char **pp, uint32_t count, const char *what,
-                                     uint32_t *out)
+                                     const char *plural, uint32_t *out)
 {
     const char *p = *pp, *start = *pp;
     bool negative = false;
@@ -763,11 +817,11 @@ static inline geo_status parse_index(obj_reader *r, const char **pp, uint32_t co
         if (v == UINT64_MAX)
         {
             char tok[40];
-            return fail_at(r, "%s index %s out of range (%u %ss)", what, token_text(start, tok, sizeof tok),
-                           count, what);
+            return fail_at(r, "%s index %s out of range (%u %s)", what, token_text(start, tok, sizeof tok),
+                           count, plural);
         }
-        return fail_at(r, "%s index %s%llu out of range (%u %ss)", what, negative ? "-" : "",
-                       (unsigned long long)v, count, what);
+        return fail_at(r, "%s index %s%llu out of range (%u %s)", what, negative ? "-" : "",
+                       (unsigned long long)v, count, plural);
     }
     *out = negative ? (uint32_t)(count - v) : (uint32_t)(v - 1);
     return GEO_OK;
@@ -777,20 +831,20 @@ static inline geo_status parse_index(obj_reader *r, const char **pp, uint32_t co
 static inline geo_status parse_corner(obj_reader *r, const char **pp, uint32_t *out)
 {
     uint32_t v = 0, t = NONE, n = NONE;
-    geo_status s = parse_index(r, pp, r->pos_count, "vertex", &v);
+    geo_status s = parse_index(r, pp, r->pos_count, "vertex", "vertices", &v);
     if (s)
         return s;
     const char *p = *pp;
     if (*p == '/') {
         p++;
         if (*p != '/') {
-            s = parse_index(r, &p, r->tex_count, "texture coordinate", &t);
+            s = parse_index(r, &p, r->tex_count, "texture coordinate", "texture coordinates", &t);
             if (s)
                 return s;
         }
         if (*p == '/') {
             p++;
-            s = parse_index(r, &p, r->nrm_count, "normal", &n);
+            s = parse_index(r, &p, r->nrm_count, "normal", "normals", &n);
             if (s)
                 return s;
         }
@@ -800,16 +854,7 @@ static inline geo_status parse_corner(obj_reader *r, const char **pp, uint32_t *
         return fail_at(r, "malformed corner '%s'", token_text(*pp, tok, sizeof tok));
     }
     *pp = p;
-    if (!r->welding) {
-        if (t == NONE && n == NONE) {
-            *out = v;
-            return GEO_OK;
-        }
-        s = start_welding(r);
-        if (s)
-            return s;
-    }
-    return weld(r, v, t, n, out);
+    return resolve_corner(r, v, t, n, out);
 }
 
 static geo_status grow_faces(obj_reader *r)
@@ -1145,7 +1190,7 @@ static geo_status parse_vertex_statement(obj_reader *r, const char **p, int kind
             return fail_at(r, "vt needs u [v [w]]");
         if (r->tex_count == NONE - 1)
             return fail_at(r, "too many texture coordinates");
-        if (!grow_array(NULL, (void **)&r->tex, &r->tex_cap, (size_t)r->tex_count + 1, 8))
+        if (!grow_array(r->alloc, (void **)&r->tex, &r->tex_cap, (size_t)r->tex_count + 1, 8))
             return geo_fail_oom();
         r->tex[(size_t)r->tex_count * 2] = v[0];
         r->tex[(size_t)r->tex_count * 2 + 1] = n > 1 ? v[1] : 0.0f;
@@ -1157,7 +1202,7 @@ static geo_status parse_vertex_statement(obj_reader *r, const char **p, int kind
         return fail_at(r, "vn needs 3 numbers, got %d", n);
     if (r->nrm_count == NONE - 1)
         return fail_at(r, "too many normals");
-    if (!grow_array(NULL, (void **)&r->nrm, &r->nrm_cap, (size_t)r->nrm_count + 1, 12))
+    if (!grow_array(r->alloc, (void **)&r->nrm, &r->nrm_cap, (size_t)r->nrm_count + 1, 12))
         return geo_fail_oom();
     memcpy(r->nrm + (size_t)r->nrm_count * 3, v, 12);
     r->nrm_count++;
@@ -1269,58 +1314,88 @@ static geo_status check_encoding(obj_reader *r, const unsigned char *b, size_t n
 
 static void free_reader(obj_reader *r)
 {
-    free(r->pos);
-    free(r->col);
-    free(r->tex);
-    free(r->nrm);
-    free(r->head);
-    free(r->next);
-    free(r->key);
+    const geo_allocator *a = r->alloc;
+    geo_free(a, r->pos, r->pos_cap * 12);
+    geo_free(a, r->col, r->pos_cap * 16);
+    geo_free(a, r->out_uv, r->pos_cap * 8);
+    geo_free(a, r->out_nrm, r->pos_cap * 12);
+    geo_free(a, r->tex, r->tex_cap * 8);
+    geo_free(a, r->nrm, r->nrm_cap * 12);
+    free(r->slot);
+    free(r->extra);
     free(r->material_name);
     free(r->text.data);
 }
 
-/* Hands the per-position arrays to the mesh when no welding happened. */
+/* Takes *array (capacity `old` elements) for the mesh, resized to `count`;
+ * zero-fills from `valid` on. */
+static float *take_array(obj_reader *r, float **array, size_t old, size_t count, size_t valid, size_t comps)
+{
+    size_t n = count ? count : 1;
+    float *p = geo_realloc(r->alloc, *array, old * comps * 4, n * comps * 4);
+    if (!p)
+        return NULL;
+    *array = NULL;
+    if (valid < count)
+        memset(p + valid * comps, 0, (count - valid) * comps * 4);
+    return p;
+}
+
+/* Moves the arrays into the mesh: no copy of the large ones. In welding
+ * mode extra vertices are appended and corners naming them renumbered. */
 static geo_status finish_mesh(obj_reader *r)
 {
     geo_mesh *m = r->mesh;
-    if (!r->welding) {
-        size_t cap = r->pos_count ? r->pos_count : 1;
-        const geo_allocator *a = r->alloc;
-        float *pos, *col = NULL;
-        if (!a) {
-            /* moved, not copied: no second copy of the largest array */
-            pos = r->pos ? realloc(r->pos, cap * 12) : malloc(cap * 12);
-            if (!pos)
-                return geo_fail_oom();
-            r->pos = NULL;
-            if (r->col) {
-                col = realloc(r->col, cap * 16);
-                if (!col) {
-                    free(pos);
-                    return geo_fail_oom();
-                }
-                r->col = NULL;
-            }
-        } else {
-            pos = geo_alloc(a, cap * 12);
-            col = r->col ? geo_alloc(a, cap * 16) : NULL;
-            if (!pos || (r->col && !col)) {
-                geo_free(a, pos, cap * 12);
-                geo_free(a, col, cap * 16);
-                return geo_fail_oom();
-            }
-            if (r->pos_count)
-                memcpy(pos, r->pos, (size_t)r->pos_count * 12);
-            if (col)
-                memcpy(col, r->col, (size_t)r->pos_count * 16);
-        }
-        m->positions = pos;
-        m->colors = col;
-        m->vertex_count = r->pos_count;
-        m->vertex_capacity = (uint32_t)cap;
+    const size_t np = r->pos_count, ne = r->extra_count, nv = np + ne;
+    if (nv > UNSET)
+        return geo_fail(GEO_ERR_LIMIT, "%s: too many vertices (%zu; the limit is %u)", r->name, nv, UNSET);
+    float *uv_src = r->direct ? (r->shape_uv ? r->tex : NULL) : r->out_uv;
+    float *nrm_src = r->direct ? (r->shape_normal ? r->nrm : NULL) : r->out_nrm;
+    size_t uv_cap = r->direct ? r->tex_cap : r->pos_cap, nrm_cap = r->direct ? r->nrm_cap : r->pos_cap;
+    size_t uv_valid = r->direct ? (np < r->tex_count ? np : r->tex_count) : np;
+    size_t nrm_valid = r->direct ? (np < r->nrm_count ? np : r->nrm_count) : np;
+    float *pos = take_array(r, &r->pos, r->pos_cap, nv, np, 3);
+    float *col = r->col ? take_array(r, &r->col, r->pos_cap, nv, np, 4) : NULL;
+    float *uv = uv_src ? take_array(r, uv_src == r->tex ? &r->tex : &r->out_uv, uv_cap, nv, uv_valid, 2) : NULL;
+    float *nrm = nrm_src ? take_array(r, nrm_src == r->nrm ? &r->nrm : &r->out_nrm, nrm_cap, nv, nrm_valid, 3) : NULL;
+    uint32_t *origin = ne ? geo_alloc(r->alloc, nv * 4) : NULL;
+    /* hand over what was taken even on failure, so the mesh frees it */
+    m->positions = pos;
+    m->colors = col;
+    m->uvs = uv;
+    m->normals = nrm;
+    m->vertex_origin = origin;
+    m->vertex_capacity = (uint32_t)(nv ? nv : 1);
+    if (!pos || (r->col && !col) || (uv_src && !uv) || (nrm_src && !nrm) || (ne && !origin)) {
+        m->vertex_count = 0;
+        return geo_fail_oom();
     }
-    r->stats->welded_vertices = m->vertex_count;
+    for (size_t e = 0; e < ne; e++) {
+        const extra_vertex *x = &r->extra[e];
+        size_t i = np + e;
+        memcpy(pos + i * 3, pos + (size_t)x->v * 3, 12);
+        if (col)
+            memcpy(col + i * 4, col + (size_t)x->v * 4, 16);
+        if (uv && x->t != NONE)
+            memcpy(uv + i * 2, r->tex + (size_t)x->t * 2, 8);
+        if (nrm && x->n != NONE)
+            memcpy(nrm + i * 3, r->nrm + (size_t)x->n * 3, 12);
+    }
+    if (ne) {
+        for (size_t i = 0; i < np; i++)
+            origin[i] = (uint32_t)i;
+        for (size_t e = 0; e < ne; e++)
+            origin[np + e] = r->extra[e].v;
+        uint32_t *lists[3] = {m->indices, m->line_indices, m->point_indices};
+        size_t counts[3] = {m->face_offsets[m->face_count], m->line_count ? m->line_offsets[m->line_count] : 0,
+                            m->point_count};
+        for (int l = 0; l < 3; l++)
+            for (size_t i = 0; i < counts[l]; i++)
+                if (lists[l][i] & EXTRA_BIT)
+                    lists[l][i] = (uint32_t)(np + (lists[l][i] & ~EXTRA_BIT));
+    }
+    m->vertex_count = (uint32_t)nv;
+    r->stats->welded_vertices = (uint32_t)nv;
     return GEO_OK;
 }
 
@@ -1336,6 +1411,7 @@ geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_option
     r.alloc = mesh->allocator;
     r.line = 1;
     r.material = GEO_NO_MATERIAL;
+    r.direct = true;
     r.face_cap = mesh->face_capacity;
     r.index_cap = mesh->index_capacity;
     if (r.face_cap == 0)
@@ -1409,6 +1485,8 @@ geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_option
     }
     free(buf);
     stats->lines = r.line > 1 ? r.line - 1 : 0;
+    if (!s && r.pos_count == 0)
+        s = geo_fail(GEO_ERR_INVALID_DATA, "%s: no vertices (an empty file or not an OBJ file)", name);
     if (!s)
         s = finish_mesh(&r);
     if (!s && r.unknown)
