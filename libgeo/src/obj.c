@@ -187,7 +187,7 @@ static int parse_floats(const char **pp, const char *end, uint64_t *line, const 
                      (unsigned long long)*line, max, token_text(p, tok, sizeof tok));
             return -1;
         }
-        if (!geo_parse_float(p, end, &vals[n], &q) || !ends_token(*q)) {
+        if (!geo_parse_float_inline(p, end, &vals[n], &q) || !ends_token(*q)) {
             const char *t = token_text(p, tok, sizeof tok);
             const char *s = t + (*t == '-' || *t == '+');
             bool nonfinite = (s[0] | 0x20) == 'n' || (s[0] | 0x20) == 'i';
@@ -571,7 +571,7 @@ static geo_status fail_at(const obj_reader *r, const char *format, ...)
 static void advise_huge(const geo_allocator *a, void *p, size_t bytes)
 {
 #if defined(MADV_HUGEPAGE)
-    if (a || bytes < ((size_t)8 << 20))
+    if (a || bytes < ((size_t)2 << 20))
         return;
     uintptr_t start = (uintptr_t)p & ~(uintptr_t)4095;
     uintptr_t stop = ((uintptr_t)p + bytes + 4095) & ~(uintptr_t)4095;
@@ -728,19 +728,18 @@ static geo_status weld(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32
         *out = v;
         return GEO_OK;
     }
+    /* a new vertex: the mesh gets uvs / normals once any vertex has them */
+    if (t != NONE && !r->out_uv && !(r->out_uv = zeroed_floats(r->alloc, r->pos_cap * 2)))
+        return geo_fail_oom();
+    if (n != NONE && !r->out_nrm && !(r->out_nrm = zeroed_floats(r->alloc, r->pos_cap * 3)))
+        return geo_fail_oom();
     if (s->t == UNSET) {
         s->t = t;
         s->n = n;
-        if (t != NONE) {
-            if (!r->out_uv && !(r->out_uv = zeroed_floats(r->alloc, r->pos_cap * 2)))
-                return geo_fail_oom();
+        if (t != NONE)
             memcpy(r->out_uv + (size_t)v * 2, r->tex + (size_t)t * 2, 8);
-        }
-        if (n != NONE) {
-            if (!r->out_nrm && !(r->out_nrm = zeroed_floats(r->alloc, r->pos_cap * 3)))
-                return geo_fail_oom();
+        if (n != NONE)
             memcpy(r->out_nrm + (size_t)v * 3, r->nrm + (size_t)n * 3, 12);
-        }
         *out = v;
         return GEO_OK;
     }
@@ -799,18 +798,15 @@ static inline geo_status parse_index(obj_reader *r, const char **pp, uint32_t co
         char tok[40];
         return fail_at(r, "malformed %s index '%s'", what, token_text(*pp, tok, sizeof tok));
     }
+    while (*p == '0' && is_digit(p[1]))
+        p++;
+    const char *first = p;
     uint64_t v = 0;
-    int digits = 0;
-    while (is_digit(*p)) {
-        if (++digits > 12) {
-            while (is_digit(*p))
-                p++;
-            v = UINT64_MAX;
-            break;
-        }
-        v = v * 10 + (uint64_t)(*p++ - '0');
-    }
+    while (is_digit(*p))
+        v = v * 10 + (uint64_t)(*p++ - '0'); /* wraps only past 19 digits, caught below */
     *pp = p;
+    if (p - first > 10)
+        v = UINT64_MAX;
     if (v == 0)
         return fail_at(r, "%s index 0 is invalid (OBJ indices start at 1)", what);
     if (v > count) {
@@ -830,6 +826,7 @@ static inline geo_status parse_index(obj_reader *r, const char **pp, uint32_t co
 /* Parses a v, v/vt, v//vn or v/vt/vn corner and returns its vertex. */
 static inline geo_status parse_corner(obj_reader *r, const char **pp, uint32_t *out)
 {
+    const char *start = *pp;
     uint32_t v = 0, t = NONE, n = NONE;
     geo_status s = parse_index(r, pp, r->pos_count, "vertex", "vertices", &v);
     if (s)
@@ -851,7 +848,7 @@ static inline geo_status parse_corner(obj_reader *r, const char **pp, uint32_t *
     }
     if (!ends_token(*p)) {
         char tok[40];
-        return fail_at(r, "malformed corner '%s'", token_text(*pp, tok, sizeof tok));
+        return fail_at(r, "malformed corner '%s'", token_text(start, tok, sizeof tok));
     }
     *pp = p;
     return resolve_corner(r, v, t, n, out);
@@ -1144,7 +1141,8 @@ static geo_status parse_mtllib(obj_reader *r, const char *text)
     if (found && !all)
         add_warning(r->stats, "%s:%llu: some of the material libraries '%s' were not found", r->name,
                     (unsigned long long)r->line, text);
-    return s;
+    if (found)
+        return s;
 done:
     if (!s && !found)
         add_warning(r->stats, "%s:%llu: material library '%s' not found", r->name, (unsigned long long)r->line, text);
