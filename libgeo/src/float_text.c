@@ -513,12 +513,9 @@ static const char digit_pairs[200] = {
 
 static inline int decimal_length(uint32_t v)
 {
-    int n = 1;
-    while (v >= 10) {
-        v /= 10;
-        n++;
-    }
-    return n;
+    /* Ryu's output for binary32 has at most 9 digits */
+    return v >= 100000000 ? 9 : v >= 10000000 ? 8 : v >= 1000000 ? 7 : v >= 100000 ? 6 : v >= 10000 ? 5 :
+           v >= 1000 ? 4 : v >= 100 ? 3 : v >= 10 ? 2 : 1;
 }
 
 /* Writes the `length` digits of v ending just before dst + length. */
@@ -583,14 +580,11 @@ int geo_format_float(char *buf, float value)
             for (int i = 0; i < e10; i++)
                 *p++ = '0';
         } else {
-            /* dd.ddd */
-            char tmp[10];
-            write_digits(tmp, digits, length);
-            memcpy(p, tmp, (size_t)point);
-            p += point;
-            *p++ = '.';
-            memcpy(p, tmp + point, (size_t)(length - point));
-            p += length - point;
+            /* dd.ddd: the digits one place right, then the integer part moved in front of the point */
+            write_digits(p + 1, digits, length);
+            memmove(p, p + 1, (size_t)point);
+            p[point] = '.';
+            p += length + 1;
         }
     } else {
         char tmp[10];

@@ -1541,34 +1541,59 @@ static inline void put_float(obj_writer *w, float v)
     w->len += (size_t)geo_format_float(w->buf + w->len, v);
 }
 
+/* Decimal digits of v into tmp (right-aligned in 10 bytes); returns the count. */
+static inline int u32_digits(uint32_t v, char tmp[10])
+{
+    static const char pairs[] = "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+                                "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+                                "8081828384858687888990919293949596979899";
+    char *p = tmp + 10;
+    while (v >= 100) {
+        uint32_t r = v % 100;
+        v /= 100;
+        p -= 2;
+        memcpy(p, pairs + 2 * r, 2);
+    }
+    if (v >= 10) {
+        p -= 2;
+        memcpy(p, pairs + 2 * v, 2);
+    } else {
+        *--p = (char)('0' + v);
+    }
+    return (int)(tmp + 10 - p);
+}
+
 static inline void put_u32(obj_writer *w, uint32_t v)
 {
     char tmp[10];
-    int n = 0;
-    do {
-        tmp[n++] = (char)('0' + v % 10);
-        v /= 10;
-    } while (v);
-    char *p = w->buf + w->len;
-    for (int i = 0; i < n; i++)
-        p[i] = tmp[n - 1 - i];
+    int n = u32_digits(v, tmp);
+    memcpy(w->buf + w->len, tmp + 10 - n, (size_t)n);
     w->len += (size_t)n;
 }
 
-/* One corner in the form shared by f, l and p: index, index/index, ... */
+/* One corner in the form shared by f, l and p: i, i/i, i//i or i/i/i (the
+ * same welded index for v, vt and vn), formatted once. */
 static inline void put_corner(obj_writer *w, uint32_t index, bool uvs, bool normals)
 {
-    uint32_t i = index + 1;
-    put_u32(w, i);
+    char tmp[10];
+    int n = u32_digits(index + 1, tmp);
+    const char *d = tmp + 10 - n;
+    char *p = w->buf + w->len;
+    memcpy(p, d, (size_t)n);
+    p += n;
     if (uvs || normals) {
-        put_char(w, '/');
-        if (uvs)
-            put_u32(w, i);
+        *p++ = '/';
+        if (uvs) {
+            memcpy(p, d, (size_t)n);
+            p += n;
+        }
         if (normals) {
-            put_char(w, '/');
-            put_u32(w, i);
+            *p++ = '/';
+            memcpy(p, d, (size_t)n);
+            p += n;
         }
     }
+    w->len = (size_t)(p - w->buf);
 }
 
 static void put_floats_line(obj_writer *w, const char *keyword, const float *v, int n)
