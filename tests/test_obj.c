@@ -771,6 +771,66 @@ static void test_streaming_large_file(void **state)
     free(cont);
 }
 
+/* Random files mixing corner forms, per-vertex (vt == vn == v) stretches and
+ * late changes of pattern, checked against the reference reader. */
+static void test_random_welding(void **state)
+{
+    (void)state;
+    uint64_t rng = 2024;
+    char path[512];
+    test_tmp_path("random_weld.obj", path, sizeof path);
+    for (int round = 0; round < 24; round++) {
+        FILE *f = fopen(path, "wb");
+        assert_non_null(f);
+        int nv = 50 + round * 7, faces = 300;
+        for (int i = 0; i < nv; i++)
+            fprintf(f, "v %d %d.5 -%d\nvt 0.%d 0.%d\nvn 0 %d 1\n", i, i % 7, i % 5, i, i % 13, i % 3);
+        int style = round % 4;
+        for (int k = 0; k < faces; k++) {
+            fputc('f', f);
+            rng = rng * 6364136223846793005u + 1442695040888963407u;
+            int form = (int)((rng >> 40) % 4); /* v, v/vt, v//vn, v/vt/vn */
+            if (style == 0)
+                form = 3;
+            if (style == 1)
+                form = k < faces / 2 ? 0 : 3;
+            for (int c = 0; c < 3 + (int)((rng >> 50) % 3); c++) {
+                rng = rng * 6364136223846793005u + 1442695040888963407u;
+                int v = (int)((rng >> 33) % (uint64_t)nv) + 1;
+                int t = v, n = v;
+                bool breaks = style >= 2 ? (rng >> 20) % 4 == 0 : (k > faces * 3 / 4 && (rng >> 20) % 8 == 0);
+                if (breaks)
+                    t = (int)((rng >> 10) % (uint64_t)nv) + 1;
+                if (breaks && style == 3)
+                    n = (int)((rng >> 4) % (uint64_t)nv) + 1;
+                bool relative = (rng >> 62) & 1;
+                if (relative) {
+                    v -= nv + 1;
+                    t -= nv + 1;
+                    n -= nv + 1;
+                }
+                switch (form) {
+                case 0: fprintf(f, " %d", v); break;
+                case 1: fprintf(f, " %d/%d", v, t); break;
+                case 2: fprintf(f, " %d//%d", v, n); break;
+                default: fprintf(f, " %d/%d/%d", v, t, n); break;
+                }
+            }
+            fputc('\n', f);
+        }
+        fclose(f);
+        geo_mesh *m;
+        assert_geo_ok(geo_mesh_read(path, NULL, &m, NULL));
+        ref_obj ref;
+        ref_read(path, &ref);
+        char what[64];
+        snprintf(what, sizeof what, "random file %d", round);
+        check_against_reference(m, &ref, what);
+        ref_free(&ref);
+        geo_mesh_destroy(m);
+    }
+}
+
 /* ---- real models ------------------------------------------------------------ */
 
 static void check_model(const char *path)
@@ -977,6 +1037,7 @@ int main(void)
         cmocka_unit_test(test_groups_materials_smoothing),
         cmocka_unit_test(test_mtl_errors),
         cmocka_unit_test(test_streaming_large_file),
+        cmocka_unit_test(test_random_welding),
         cmocka_unit_test(test_real_models),
         cmocka_unit_test(test_spider_and_cornell_box),
         cmocka_unit_test(test_writer),

@@ -535,9 +535,16 @@ typedef struct obj_reader {
      * equal to v, vn absent or equal to v: vertex = v, nothing to weld. */
     bool direct, shape_known, shape_uv, shape_normal;
     /* Welding (§8.2): vertex v keeps the first triple seen with v; other
-     * triples with that v become extra vertices, numbered after all positions. */
+     * triples with that v become extra vertices, numbered after all positions.
+     * An attribute whose index has always been v (or absent) keeps using the
+     * file's array (uv_identity, normal_identity); the first other index
+     * splits it into a per-vertex array. */
     vertex_slot *slot;    /* per v */
-    float *out_uv;        /* 2 per v: vertex v's uv (welding only) */
+    bool uv_identity, normal_identity;
+    const uint32_t *pending; /* corners of the statement being read, not yet in the mesh */
+    size_t pending_count;
+    bool any_uv, any_normal; /* some triple names a vt / vn */
+    float *out_uv;        /* 2 per v: vertex v's uv once split */
     float *out_nrm;       /* 3 per v */
     extra_vertex *extra;
     size_t extra_count, extra_cap;
@@ -679,14 +686,16 @@ static geo_status add_position(obj_reader *r, const float *v, int n)
 }
 
 /* Leaves direct mode: vertex v's triple is the shape seen so far for every
- * v a corner named, and the per-vertex attribute arrays are split from the
- * file's vt/vn arrays. */
+ * v a corner named; both attributes stay identity-mapped. */
 static geo_status start_welding(obj_reader *r)
 {
     geo_mesh *m = r->mesh;
     if (r->pos_count > EXTRA_BIT)
         return fail_at(r, "too many vertices (the limit is %u when vt/vn indices differ from v)", EXTRA_BIT);
     r->direct = false;
+    r->uv_identity = r->normal_identity = true;
+    r->any_uv = r->shape_uv;
+    r->any_normal = r->shape_normal;
     size_t cap = r->pos_cap ? r->pos_cap : 1;
     r->slot = malloc(cap * sizeof(vertex_slot));
     if (!r->slot)
@@ -699,23 +708,36 @@ static geo_status start_welding(obj_reader *r)
     const uint32_t *lists[3] = {m->indices, m->line_indices, m->point_indices};
     uint64_t counts[3] = {m->face_offsets[m->face_count], m->line_count ? m->line_offsets[m->line_count] : 0,
                           m->point_count};
-    for (int l = 0; l < 3; l++)
-        for (uint64_t i = 0; i < counts[l]; i++) {
-            uint32_t v = lists[l][i];
+    for (int l = 0; l < 4; l++) {
+        const uint32_t *list = l < 3 ? lists[l] : r->pending;
+        uint64_t count = l < 3 ? counts[l] : r->pending_count;
+        for (uint64_t i = 0; i < count; i++) {
+            uint32_t v = list[i];
             r->slot[v].t = r->shape_uv ? v : NONE;
             r->slot[v].n = r->shape_normal ? v : NONE;
         }
-    if (r->shape_uv) {
-        if (!(r->out_uv = zeroed_floats(r->alloc, cap * 2)))
-            return geo_fail_oom();
-        size_t n = r->pos_count < r->tex_count ? r->pos_count : r->tex_count;
-        memcpy(r->out_uv, r->tex, n * 8);
     }
-    if (r->shape_normal) {
-        if (!(r->out_nrm = zeroed_floats(r->alloc, cap * 3)))
-            return geo_fail_oom();
-        size_t n = r->pos_count < r->nrm_count ? r->pos_count : r->nrm_count;
-        memcpy(r->out_nrm, r->nrm, n * 12);
+    return GEO_OK;
+}
+
+/* Gives an identity-mapped attribute its own per-vertex array: vertex v
+ * gets raw[v] where its triple names v, zero elsewhere. */
+static geo_status split_attribute(obj_reader *r, bool uv)
+{
+    size_t comps = uv ? 2 : 3;
+    float *out = zeroed_floats(r->alloc, r->pos_cap * comps);
+    if (!out)
+        return geo_fail_oom();
+    const float *raw = uv ? r->tex : r->nrm;
+    for (size_t v = 0; v < r->pos_count; v++)
+        if ((uv ? r->slot[v].t : r->slot[v].n) == v)
+            memcpy(out + v * comps, raw + v * comps, comps * 4);
+    if (uv) {
+        r->out_uv = out;
+        r->uv_identity = false;
+    } else {
+        r->out_nrm = out;
+        r->normal_identity = false;
     }
     return GEO_OK;
 }
@@ -728,26 +750,35 @@ static geo_status weld(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32
         *out = v;
         return GEO_OK;
     }
-    /* a new vertex: the mesh gets uvs / normals once any vertex has them */
-    if (t != NONE && !r->out_uv && !(r->out_uv = zeroed_floats(r->alloc, r->pos_cap * 2)))
-        return geo_fail_oom();
-    if (n != NONE && !r->out_nrm && !(r->out_nrm = zeroed_floats(r->alloc, r->pos_cap * 3)))
-        return geo_fail_oom();
+    if (s->t != UNSET) {
+        for (uint32_t e = s->more; e != NONE; e = r->extra[e].next)
+            if (r->extra[e].t == t && r->extra[e].n == n) {
+                *out = EXTRA_BIT | e;
+                return GEO_OK;
+            }
+    }
+    /* a new triple */
+    geo_status st;
+    if (t != NONE) {
+        r->any_uv = true;
+        if (t != v && r->uv_identity && (st = split_attribute(r, true)))
+            return st;
+    }
+    if (n != NONE) {
+        r->any_normal = true;
+        if (n != v && r->normal_identity && (st = split_attribute(r, false)))
+            return st;
+    }
     if (s->t == UNSET) {
         s->t = t;
         s->n = n;
-        if (t != NONE)
+        if (t != NONE && r->out_uv)
             memcpy(r->out_uv + (size_t)v * 2, r->tex + (size_t)t * 2, 8);
-        if (n != NONE)
+        if (n != NONE && r->out_nrm)
             memcpy(r->out_nrm + (size_t)v * 3, r->nrm + (size_t)n * 3, 12);
         *out = v;
         return GEO_OK;
     }
-    for (uint32_t e = s->more; e != NONE; e = r->extra[e].next)
-        if (r->extra[e].t == t && r->extra[e].n == n) {
-            *out = EXTRA_BIT | e;
-            return GEO_OK;
-        }
     if (r->extra_count == EXTRA_BIT - 1)
         return fail_at(r, "too many vertices (the limit is %u when vt/vn indices differ from v)", EXTRA_BIT);
     if (!grow_array(NULL, (void **)&r->extra, &r->extra_cap, r->extra_count + 1, sizeof(extra_vertex)))
@@ -893,11 +924,14 @@ static geo_status parse_face(obj_reader *r, const char **pp)
             r->index_cap = cap;
             m->index_capacity = (uint32_t)cap;
         }
+        r->pending = m->indices + base;
+        r->pending_count = count - base;
         geo_status s = parse_corner(r, &p, &m->indices[count]);
         if (s)
             return s;
         count++;
     }
+    r->pending_count = 0;
     *pp = p;
     if (count - base < 3)
         return fail_at(r, "a face needs at least 3 vertices, got %u", (unsigned)(count - base));
@@ -970,11 +1004,14 @@ static geo_status parse_line_or_points(obj_reader *r, const char **pp, bool line
             s = geo_fail_oom();
             break;
         }
+        r->pending = corners;
+        r->pending_count = count;
         s = parse_corner(r, &p, &corners[count]);
         if (s)
             break;
         count++;
     }
+    r->pending_count = 0;
     if (!s && line && count < 2)
         s = fail_at(r, "a line needs at least 2 vertices, got %u", (unsigned)count);
     if (!s && !line && count < 1)
@@ -1347,11 +1384,16 @@ static geo_status finish_mesh(obj_reader *r)
     const size_t np = r->pos_count, ne = r->extra_count, nv = np + ne;
     if (nv > UNSET)
         return geo_fail(GEO_ERR_LIMIT, "%s: too many vertices (%zu; the limit is %u)", r->name, nv, UNSET);
-    float *uv_src = r->direct ? (r->shape_uv ? r->tex : NULL) : r->out_uv;
-    float *nrm_src = r->direct ? (r->shape_normal ? r->nrm : NULL) : r->out_nrm;
-    size_t uv_cap = r->direct ? r->tex_cap : r->pos_cap, nrm_cap = r->direct ? r->nrm_cap : r->pos_cap;
-    size_t uv_valid = r->direct ? (np < r->tex_count ? np : r->tex_count) : np;
-    size_t nrm_valid = r->direct ? (np < r->nrm_count ? np : r->nrm_count) : np;
+    /* Each attribute comes from the file's array (direct mode, or welding
+     * with the identity kept) or from the split per-vertex array. */
+    const bool has_uv = r->direct ? r->shape_uv : r->any_uv;
+    const bool has_normal = r->direct ? r->shape_normal : r->any_normal;
+    const bool uv_raw = r->direct || r->uv_identity, normal_raw = r->direct || r->normal_identity;
+    float *uv_src = !has_uv ? NULL : uv_raw ? r->tex : r->out_uv;
+    float *nrm_src = !has_normal ? NULL : normal_raw ? r->nrm : r->out_nrm;
+    size_t uv_cap = uv_raw ? r->tex_cap : r->pos_cap, nrm_cap = normal_raw ? r->nrm_cap : r->pos_cap;
+    size_t uv_valid = uv_raw ? (np < r->tex_count ? np : r->tex_count) : np;
+    size_t nrm_valid = normal_raw ? (np < r->nrm_count ? np : r->nrm_count) : np;
     float *pos = take_array(r, &r->pos, r->pos_cap, nv, np, 3);
     float *col = r->col ? take_array(r, &r->col, r->pos_cap, nv, np, 4) : NULL;
     float *uv = uv_src ? take_array(r, uv_src == r->tex ? &r->tex : &r->out_uv, uv_cap, nv, uv_valid, 2) : NULL;
@@ -1368,6 +1410,9 @@ static geo_status finish_mesh(obj_reader *r)
         m->vertex_count = 0;
         return geo_fail_oom();
     }
+    /* extra vertices first: an identity-mapped attribute's source is the
+     * taken array itself, whose entries below are still the file's */
+    const float *uv_from = uv_raw ? uv : r->tex, *nrm_from = normal_raw ? nrm : r->nrm;
     for (size_t e = 0; e < ne; e++) {
         const extra_vertex *x = &r->extra[e];
         size_t i = np + e;
@@ -1375,9 +1420,18 @@ static geo_status finish_mesh(obj_reader *r)
         if (col)
             memcpy(col + i * 4, col + (size_t)x->v * 4, 16);
         if (uv && x->t != NONE)
-            memcpy(uv + i * 2, r->tex + (size_t)x->t * 2, 8);
+            memcpy(uv + i * 2, uv_from + (size_t)x->t * 2, 8);
         if (nrm && x->n != NONE)
-            memcpy(nrm + i * 3, r->nrm + (size_t)x->n * 3, 12);
+            memcpy(nrm + i * 3, nrm_from + (size_t)x->n * 3, 12);
+    }
+    if (!r->direct) {
+        /* identity-mapped attributes: vertices whose triple lacks them get zero */
+        for (size_t v = 0; v < np; v++) {
+            if (uv && uv_raw && r->slot[v].t != v)
+                uv[v * 2] = uv[v * 2 + 1] = 0.0f;
+            if (nrm && normal_raw && r->slot[v].n != v)
+                nrm[v * 3] = nrm[v * 3 + 1] = nrm[v * 3 + 2] = 0.0f;
+        }
     }
     if (ne) {
         for (size_t i = 0; i < np; i++)
