@@ -35,7 +35,7 @@
 #include "internal/output.h"
 
 #define NONE UINT32_MAX
-#define READ_CHUNK ((size_t)1 << 20)
+#define READ_CHUNK ((size_t)1 << 18) /* stays in L2 between read() and parsing */
 
 /* ---- shared text helpers ----------------------------------------------- */
 
