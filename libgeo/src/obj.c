@@ -479,7 +479,7 @@ geo_status geo_mtl_read_memory(const void *data, size_t size, const char *name, 
         name = "<memory>";
     /* A private copy ending in "\n\0" lets the scanners stop on the
      * terminator instead of checking bounds. */
-    char *text = malloc(size + 2);
+    char *text = malloc(size + 3);
     if (!text)
         return geo_fail_oom();
     if (size)
@@ -488,9 +488,11 @@ geo_status geo_mtl_read_memory(const void *data, size_t size, const char *name, 
         free(text);
         return geo_fail(GEO_ERR_INVALID_DATA, "%s: NUL byte in material library (UTF-16 is not supported)", name);
     }
+    /* two line breaks: a final '\' continuation still ends in one */
     text[size] = '\n';
-    text[size + 1] = '\0';
-    geo_status s = parse_mtl_text(text, text + size + 1, name, mesh, stats);
+    text[size + 1] = '\n';
+    text[size + 2] = '\0';
+    geo_status s = parse_mtl_text(text, text + size + 2, name, mesh, stats);
     free(text);
     return s;
 }
@@ -742,14 +744,11 @@ static geo_status split_attribute(obj_reader *r, bool uv)
     return GEO_OK;
 }
 
-/* The vertex for a (v, vt, vn) triple while welding. */
-static geo_status weld(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32_t *out)
+/* The vertex for a (v, vt, vn) triple while welding, when it is not
+ * vertex v's own triple. */
+static geo_status weld_other(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32_t *out)
 {
     vertex_slot *s = &r->slot[v];
-    if (s->t == t && s->n == n) {
-        *out = v;
-        return GEO_OK;
-    }
     if (s->t != UNSET) {
         for (uint32_t e = s->more; e != NONE; e = r->extra[e].next)
             if (r->extra[e].t == t && r->extra[e].n == n) {
@@ -791,6 +790,16 @@ static geo_status weld(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32
     s->more = e;
     *out = EXTRA_BIT | e;
     return GEO_OK;
+}
+
+static inline geo_status weld(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32_t *out)
+{
+    const vertex_slot *s = &r->slot[v];
+    if (s->t == t && s->n == n) {
+        *out = v;
+        return GEO_OK;
+    }
+    return weld_other(r, v, t, n, out);
 }
 
 /* The vertex of a corner (indices already checked). */
@@ -1470,7 +1479,7 @@ geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_option
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "%s: mesh not created by geo_mesh_create", name);
 
     size_t cap = READ_CHUNK, len = 0;
-    char *buf = malloc(cap + 2);
+    char *buf = malloc(cap + 4); /* room for added line breaks and a terminator */
     if (!buf)
         return geo_fail_oom();
     geo_status s = GEO_OK;
@@ -1478,7 +1487,7 @@ geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_option
     while (!s && !eof) {
         if (len == cap) {
             /* a single line longer than the buffer */
-            char *b = realloc(buf, cap * 2 + 2);
+            char *b = realloc(buf, cap * 2 + 4);
             if (!b) {
                 s = geo_fail_oom();
                 break;
@@ -1511,9 +1520,17 @@ geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_option
         size_t cut;
         if (eof) {
             /* the last line may lack its line break: add one, and a terminator */
-            if (len == start || !is_eol(buf[len - 1]) || (len >= 2 && buf[len - 2] == '\\') ||
-                (len >= 3 && buf[len - 1] == '\n' && buf[len - 2] == '\r' && buf[len - 3] == '\\'))
+            if (len == start || !is_eol(buf[len - 1]))
                 buf[len++] = '\n';
+            /* A '\' before that last line break would join it to nothing:
+             * end with one more (two, as a lone '\r' and '\n' pair up). */
+            size_t e = len - 1;
+            if (buf[e] == '\n' && e > start && buf[e - 1] == '\r')
+                e--;
+            if (e > start && buf[e - 1] == '\\') {
+                buf[len++] = '\n';
+                buf[len++] = '\n';
+            }
             cut = len;
             buf[len] = '\0';
         } else {
@@ -1670,6 +1687,9 @@ static bool all_finite(const float *v, size_t n)
     return true;
 }
 
+/* The name newmtl and usemtl use: an empty name would not read back. */
+static const char *material_name(const geo_material *m) { return m->name && m->name[0] ? m->name : "default"; }
+
 static void put_mtl_color(obj_writer *w, const char *keyword, const float *rgb)
 {
     put_floats_line(w, keyword, rgb, 3);
@@ -1702,7 +1722,7 @@ static geo_status write_mtl(const char *mtl_path, const geo_mesh *mesh, char *bu
     for (uint32_t i = 0; i < mesh->material_count; i++) {
         const geo_material *m = &mesh->materials[i];
         put_text(&w, "\nnewmtl ");
-        put_text(&w, m->name && m->name[0] ? m->name : "default");
+        put_text(&w, material_name(m));
         put_text(&w, "\n");
         put_mtl_color(&w, "Ka", m->ambient);
         put_mtl_color(&w, "Kd", m->diffuse);
@@ -1836,7 +1856,7 @@ geo_status geo_obj_write_stream(FILE *out, const char *path, const geo_mesh *mes
             material = mesh->face_materials[f];
             if (material < mesh->material_count) {
                 put_text(&w, "usemtl ");
-                put_text(&w, mesh->materials[material].name);
+                put_text(&w, material_name(&mesh->materials[material]));
                 put_text(&w, "\n");
             }
         }
