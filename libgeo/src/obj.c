@@ -11,12 +11,13 @@
  * (v, vt, vn) triple becomes one vertex. Vertex v is made from position v
  * and the first triple seen with it, so the position (and colour) arrays are
  * the mesh's own and no position is copied; a later, different triple with
- * the same v becomes an extra vertex numbered after all positions, found
- * through a short per-position chain (no hashing, memory touched in file
- * order). While every corner has the same shape with vt and vn absent or
- * equal to v (files written per vertex, and all files without vt/vn), no
- * table is kept at all and the vt/vn arrays become the mesh's uvs/normals:
- * vertices then map 1:1 to positions and vertex_origin stays NULL.
+ * the same v becomes an extra vertex numbered after all positions. While
+ * every corner has the same shape with vt and vn absent or equal to v (files
+ * written per vertex, and all files without vt/vn), nothing is looked up at
+ * all and the vt/vn arrays become the mesh's uvs/normals: vertices then map
+ * 1:1 to positions and vertex_origin stays NULL. After that, a byte per
+ * position tells whether vertex v has the usual triple; only exceptions
+ * (seams, mostly) go into a hash table.
  */
 #define _DEFAULT_SOURCE /* madvise, MADV_HUGEPAGE */
 #include <errno.h>
@@ -499,20 +500,19 @@ geo_status geo_mtl_read_memory(const void *data, size_t size, const char *name, 
 
 /* ---- OBJ reading -------------------------------------------------------- */
 
-typedef struct vertex_slot {
-    uint32_t t, n; /* the triple (v, t, n) vertex v stands for; t == UNSET: none yet */
-    uint32_t more; /* first extra vertex with the same v, or NONE */
-} vertex_slot;
-
-typedef struct extra_vertex {
+/* A welded triple other than a position's usual one (see obj_reader). */
+typedef struct triple_entry {
     uint32_t v, t, n;
-    uint32_t next; /* next extra vertex with the same v, or NONE */
-} extra_vertex;
+    uint32_t vertex; /* v itself, or EXTRA_BIT | extra number; NONE: empty slot */
+} triple_entry;
 
 #define UNSET (NONE - 1)
 /* Corners naming an extra vertex carry its number with this bit until the
  * final vertex count is known. */
 #define EXTRA_BIT (UINT32_C(1) << 31)
+
+/* what vertex v stands for while welding */
+enum { V_UNUSED = 0, V_USUAL = 1, V_OWN_TRIPLE = 2 };
 
 typedef struct obj_reader {
     const char *name;
@@ -524,8 +524,8 @@ typedef struct obj_reader {
     const char *end; /* of the lines being parsed */
 
     /* The file's elements, in file order. Vertex v is position v, so pos
-     * and col become the mesh's arrays; so do tex and nrm while every corner
-     * has used vt == v and vn == v (files written per vertex). */
+     * and col become the mesh's arrays; so do tex and nrm when the usual
+     * triple indexes them like v (patched where vertices differ). */
     float *pos; /* 3 per v */
     float *col; /* 4 per v (rgba), NULL until a v has colours */
     float *tex; /* 2 per vt */
@@ -537,19 +537,22 @@ typedef struct obj_reader {
      * equal to v, vn absent or equal to v: vertex = v, nothing to weld. */
     bool direct, shape_known, shape_uv, shape_normal;
     /* Welding (§8.2): vertex v keeps the first triple seen with v; other
-     * triples with that v become extra vertices, numbered after all positions.
-     * An attribute whose index has always been v (or absent) keeps using the
-     * file's array (uv_identity, normal_identity); the first other index
-     * splits it into a per-vertex array. */
-    vertex_slot *slot;    /* per v */
-    bool uv_identity, normal_identity;
+     * triples with that v become extra vertices, numbered after all
+     * positions. Most files index vt and vn like v nearly everywhere (seams
+     * are the exception), so a position's "usual" triple is the shape above
+     * with v: state[v] says whether vertex v has it (V_USUAL), has another
+     * triple of its own (V_OWN_TRIPLE, kept in the table) or is unused. Only
+     * the exceptions and extra vertices go into an open-addressing table, so
+     * the per-corner check is one byte, and at the end the file's vt/vn
+     * arrays become the mesh's, patched where vertices differ. */
+    uint8_t *state; /* per v */
+    triple_entry *table;
+    size_t table_count, table_cap; /* power of two */
+    triple_entry *extra;           /* extra vertices in order */
+    size_t extra_count, extra_cap;
+    bool any_uv, any_normal; /* some triple names a vt / vn */
     const uint32_t *pending; /* corners of the statement being read, not yet in the mesh */
     size_t pending_count;
-    bool any_uv, any_normal; /* some triple names a vt / vn */
-    float *out_uv;        /* 2 per v: vertex v's uv once split */
-    float *out_nrm;       /* 3 per v */
-    extra_vertex *extra;
-    size_t extra_count, extra_cap;
 
     size_t face_cap, index_cap; /* mesh face_offsets (cap + 1), face arrays (cap), indices */
     uint32_t material;
@@ -648,10 +651,14 @@ static geo_status add_position(obj_reader *r, const float *v, int n)
         const geo_allocator *a = r->alloc;
         if (!r->pos && !(r->pos = geo_alloc(a, cap * 12)))
             return geo_fail_oom();
-        if (!resize(a, (void **)&r->pos, old, cap, 12) || !resize(a, (void **)&r->col, old, cap, 16) ||
-            !resize(a, (void **)&r->out_uv, old, cap, 8) || !resize(a, (void **)&r->out_nrm, old, cap, 12) ||
-            !resize(NULL, (void **)&r->slot, old, cap, sizeof(vertex_slot)))
+        if (!resize(a, (void **)&r->pos, old, cap, 12) || !resize(a, (void **)&r->col, old, cap, 16))
             return geo_fail_oom();
+        if (r->state) {
+            uint8_t *st = realloc(r->state, cap);
+            if (!st)
+                return geo_fail_oom();
+            r->state = st;
+        }
         r->pos_cap = cap;
     }
     size_t i = r->pos_count;
@@ -674,132 +681,126 @@ static geo_status add_position(obj_reader *r, const float *v, int n)
         }
         c[3] = 1.0f;
     }
-    if (r->slot) {
-        r->slot[i].t = UNSET;
-        r->slot[i].n = UNSET;
-        r->slot[i].more = NONE;
-    }
-    if (r->out_uv)
-        r->out_uv[i * 2] = r->out_uv[i * 2 + 1] = 0.0f;
-    if (r->out_nrm)
-        r->out_nrm[i * 3] = r->out_nrm[i * 3 + 1] = r->out_nrm[i * 3 + 2] = 0.0f;
+    if (r->state)
+        r->state[i] = V_UNUSED;
     r->pos_count++;
     return GEO_OK;
 }
 
-/* Leaves direct mode: vertex v's triple is the shape seen so far for every
- * v a corner named; both attributes stay identity-mapped. */
+/* Leaves direct mode: every v a corner named so far has its usual triple. */
 static geo_status start_welding(obj_reader *r)
 {
     geo_mesh *m = r->mesh;
     if (r->pos_count > EXTRA_BIT)
         return fail_at(r, "too many vertices (the limit is %u when vt/vn indices differ from v)", EXTRA_BIT);
     r->direct = false;
-    r->uv_identity = r->normal_identity = true;
     r->any_uv = r->shape_uv;
     r->any_normal = r->shape_normal;
-    size_t cap = r->pos_cap ? r->pos_cap : 1;
-    r->slot = malloc(cap * sizeof(vertex_slot));
-    if (!r->slot)
+    r->state = calloc(r->pos_cap ? r->pos_cap : 1, 1);
+    r->table_cap = 1024;
+    r->table = malloc(r->table_cap * sizeof *r->table);
+    if (!r->state || !r->table)
         return geo_fail_oom();
-    for (size_t i = 0; i < r->pos_count; i++) {
-        r->slot[i].t = UNSET;
-        r->slot[i].n = UNSET;
-        r->slot[i].more = NONE;
-    }
-    const uint32_t *lists[3] = {m->indices, m->line_indices, m->point_indices};
-    uint64_t counts[3] = {m->face_offsets[m->face_count], m->line_count ? m->line_offsets[m->line_count] : 0,
-                          m->point_count};
-    for (int l = 0; l < 4; l++) {
-        const uint32_t *list = l < 3 ? lists[l] : r->pending;
-        uint64_t count = l < 3 ? counts[l] : r->pending_count;
-        for (uint64_t i = 0; i < count; i++) {
-            uint32_t v = list[i];
-            r->slot[v].t = r->shape_uv ? v : NONE;
-            r->slot[v].n = r->shape_normal ? v : NONE;
-        }
-    }
+    for (size_t i = 0; i < r->table_cap; i++)
+        r->table[i].vertex = NONE;
+    const uint32_t *lists[4] = {m->indices, m->line_indices, m->point_indices, r->pending};
+    uint64_t counts[4] = {m->face_offsets[m->face_count], m->line_count ? m->line_offsets[m->line_count] : 0,
+                          m->point_count, r->pending_count};
+    for (int l = 0; l < 4; l++)
+        for (uint64_t i = 0; i < counts[l]; i++)
+            r->state[lists[l][i]] = V_USUAL;
     return GEO_OK;
 }
 
-/* Gives an identity-mapped attribute its own per-vertex array: vertex v
- * gets raw[v] where its triple names v, zero elsewhere. */
-static geo_status split_attribute(obj_reader *r, bool uv)
+static inline size_t triple_hash(uint32_t v, uint32_t t, uint32_t n)
 {
-    size_t comps = uv ? 2 : 3;
-    float *out = zeroed_floats(r->alloc, r->pos_cap * comps);
-    if (!out)
-        return geo_fail_oom();
-    const float *raw = uv ? r->tex : r->nrm;
-    for (size_t v = 0; v < r->pos_count; v++)
-        if ((uv ? r->slot[v].t : r->slot[v].n) == v)
-            memcpy(out + v * comps, raw + v * comps, comps * 4);
-    if (uv) {
-        r->out_uv = out;
-        r->uv_identity = false;
-    } else {
-        r->out_nrm = out;
-        r->normal_identity = false;
-    }
-    return GEO_OK;
+    uint64_t h = ((uint64_t)v * 0x9e3779b97f4a7c15u) ^ ((uint64_t)t * 0xc2b2ae3d27d4eb4fu) ^
+                 ((uint64_t)n * 0x165667b19e3779f9u);
+    return (size_t)(h ^ (h >> 29));
 }
 
-/* The vertex for a (v, vt, vn) triple while welding, when it is not
- * vertex v's own triple. */
-static geo_status weld_other(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32_t *out)
+static uint32_t table_find(const obj_reader *r, uint32_t v, uint32_t t, uint32_t n)
 {
-    vertex_slot *s = &r->slot[v];
-    if (s->t != UNSET) {
-        for (uint32_t e = s->more; e != NONE; e = r->extra[e].next)
-            if (r->extra[e].t == t && r->extra[e].n == n) {
-                *out = EXTRA_BIT | e;
-                return GEO_OK;
+    size_t mask = r->table_cap - 1;
+    for (size_t i = triple_hash(v, t, n) & mask;; i = (i + 1) & mask) {
+        const triple_entry *e = &r->table[i];
+        if (e->vertex == NONE)
+            return NONE;
+        if (e->v == v && e->t == t && e->n == n)
+            return e->vertex;
+    }
+}
+
+static geo_status table_insert(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32_t vertex)
+{
+    if ((r->table_count + 1) * 2 > r->table_cap) {
+        size_t cap = r->table_cap * 2;
+        triple_entry *old = r->table, *table = malloc(cap * sizeof *table);
+        if (!table)
+            return geo_fail_oom();
+        for (size_t i = 0; i < cap; i++)
+            table[i].vertex = NONE;
+        for (size_t i = 0; i < r->table_cap; i++)
+            if (old[i].vertex != NONE) {
+                size_t j = triple_hash(old[i].v, old[i].t, old[i].n) & (cap - 1);
+                while (table[j].vertex != NONE)
+                    j = (j + 1) & (cap - 1);
+                table[j] = old[i];
             }
+        free(old);
+        r->table = table;
+        r->table_cap = cap;
     }
-    /* a new triple */
-    geo_status st;
-    if (t != NONE) {
-        r->any_uv = true;
-        if (t != v && r->uv_identity && (st = split_attribute(r, true)))
-            return st;
-    }
-    if (n != NONE) {
-        r->any_normal = true;
-        if (n != v && r->normal_identity && (st = split_attribute(r, false)))
-            return st;
-    }
-    if (s->t == UNSET) {
-        s->t = t;
-        s->n = n;
-        if (t != NONE && r->out_uv)
-            memcpy(r->out_uv + (size_t)v * 2, r->tex + (size_t)t * 2, 8);
-        if (n != NONE && r->out_nrm)
-            memcpy(r->out_nrm + (size_t)v * 3, r->nrm + (size_t)n * 3, 12);
+    size_t mask = r->table_cap - 1, i = triple_hash(v, t, n) & mask;
+    while (r->table[i].vertex != NONE)
+        i = (i + 1) & mask;
+    r->table[i].v = v;
+    r->table[i].t = t;
+    r->table[i].n = n;
+    r->table[i].vertex = vertex;
+    r->table_count++;
+    return GEO_OK;
+}
+
+/* The vertex for a triple that is not simply vertex v's usual one. */
+static geo_status weld_other(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, bool usual, uint32_t *out)
+{
+    r->any_uv |= t != NONE;
+    r->any_normal |= n != NONE;
+    uint8_t *st = &r->state[v];
+    if (*st == V_UNUSED) {
+        /* the first triple with this v: it is vertex v's */
+        *st = usual ? V_USUAL : V_OWN_TRIPLE;
         *out = v;
+        return usual ? GEO_OK : table_insert(r, v, t, n, v);
+    }
+    uint32_t found = table_find(r, v, t, n);
+    if (found != NONE) {
+        *out = found;
         return GEO_OK;
     }
     if (r->extra_count == EXTRA_BIT - 1)
         return fail_at(r, "too many vertices (the limit is %u when vt/vn indices differ from v)", EXTRA_BIT);
-    if (!grow_array(NULL, (void **)&r->extra, &r->extra_cap, r->extra_count + 1, sizeof(extra_vertex)))
+    if (!grow_array(NULL, (void **)&r->extra, &r->extra_cap, r->extra_count + 1, sizeof(triple_entry)))
         return geo_fail_oom();
-    uint32_t e = (uint32_t)r->extra_count++;
-    r->extra[e].v = v;
-    r->extra[e].t = t;
-    r->extra[e].n = n;
-    r->extra[e].next = s->more;
-    s->more = e;
-    *out = EXTRA_BIT | e;
-    return GEO_OK;
+    uint32_t id = EXTRA_BIT | (uint32_t)r->extra_count;
+    triple_entry *e = &r->extra[r->extra_count++];
+    e->v = v;
+    e->t = t;
+    e->n = n;
+    e->vertex = id;
+    *out = id;
+    return table_insert(r, v, t, n, id);
 }
 
 static inline geo_status weld(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32_t *out)
 {
-    const vertex_slot *s = &r->slot[v];
-    if (s->t == t && s->n == n) {
+    bool usual = (r->shape_uv ? t == v : t == NONE) && (r->shape_normal ? n == v : n == NONE);
+    if (usual && r->state[v] == V_USUAL) {
         *out = v;
         return GEO_OK;
     }
-    return weld_other(r, v, t, n, out);
+    return weld_other(r, v, t, n, usual, out);
 }
 
 /* The vertex of a corner (indices already checked). */
@@ -1361,11 +1362,10 @@ static void free_reader(obj_reader *r)
     const geo_allocator *a = r->alloc;
     geo_free(a, r->pos, r->pos_cap * 12);
     geo_free(a, r->col, r->pos_cap * 16);
-    geo_free(a, r->out_uv, r->pos_cap * 8);
-    geo_free(a, r->out_nrm, r->pos_cap * 12);
     geo_free(a, r->tex, r->tex_cap * 8);
     geo_free(a, r->nrm, r->nrm_cap * 12);
-    free(r->slot);
+    free(r->state);
+    free(r->table);
     free(r->extra);
     free(r->material_name);
     free(r->text.data);
@@ -1385,28 +1385,63 @@ static float *take_array(obj_reader *r, float **array, size_t old, size_t count,
     return p;
 }
 
-/* Moves the arrays into the mesh: no copy of the large ones. In welding
- * mode extra vertices are appended and corners naming them renumbered. */
+/* Moves the arrays into the mesh: no copy of the large ones. The file's
+ * vt/vn arrays become the per-vertex uvs/normals when the usual triple
+ * indexes them like v; vertices with a triple of their own, and the extra
+ * vertices (appended, corners renumbered), are patched in, their values
+ * gathered first because the patched arrays are those same file arrays. */
 static geo_status finish_mesh(obj_reader *r)
 {
     geo_mesh *m = r->mesh;
     const size_t np = r->pos_count, ne = r->extra_count, nv = np + ne;
     if (nv > UNSET)
         return geo_fail(GEO_ERR_LIMIT, "%s: too many vertices (%zu; the limit is %u)", r->name, nv, UNSET);
-    /* Each attribute comes from the file's array (direct mode, or welding
-     * with the identity kept) or from the split per-vertex array. */
     const bool has_uv = r->direct ? r->shape_uv : r->any_uv;
     const bool has_normal = r->direct ? r->shape_normal : r->any_normal;
-    const bool uv_raw = r->direct || r->uv_identity, normal_raw = r->direct || r->normal_identity;
-    float *uv_src = !has_uv ? NULL : uv_raw ? r->tex : r->out_uv;
-    float *nrm_src = !has_normal ? NULL : normal_raw ? r->nrm : r->out_nrm;
-    size_t uv_cap = uv_raw ? r->tex_cap : r->pos_cap, nrm_cap = normal_raw ? r->nrm_cap : r->pos_cap;
-    size_t uv_valid = uv_raw ? (np < r->tex_count ? np : r->tex_count) : np;
-    size_t nrm_valid = normal_raw ? (np < r->nrm_count ? np : r->nrm_count) : np;
+
+    /* patches: vertex, uv, normal */
+    size_t np_own = 0;
+    for (size_t i = 0; !r->direct && i < r->table_cap; i++)
+        np_own += r->table[i].vertex < EXTRA_BIT;
+    const size_t k = np_own + ne;
+    uint32_t *patch_vertex = k ? malloc(k * 4) : NULL;
+    float *patch_uv = k && has_uv ? malloc(k * 8) : NULL;
+    float *patch_nrm = k && has_normal ? malloc(k * 12) : NULL;
+    if (k && (!patch_vertex || (has_uv && !patch_uv) || (has_normal && !patch_nrm))) {
+        free(patch_vertex);
+        free(patch_uv);
+        free(patch_nrm);
+        return geo_fail_oom();
+    }
+    size_t j = 0;
+    for (size_t pass = 0; pass < 2; pass++) {
+        const triple_entry *list = pass == 0 ? r->table : r->extra;
+        size_t count = r->direct ? 0 : pass == 0 ? r->table_cap : ne;
+        for (size_t i = 0; i < count; i++) {
+            const triple_entry *e = &list[i];
+            if (pass == 0 && e->vertex >= EXTRA_BIT)
+                continue; /* empty slot, or an extra vertex (the second pass) */
+            patch_vertex[j] = e->vertex < EXTRA_BIT ? e->vertex : (uint32_t)(np + (e->vertex & ~EXTRA_BIT));
+            if (patch_uv) {
+                patch_uv[j * 2] = e->t != NONE ? r->tex[(size_t)e->t * 2] : 0.0f;
+                patch_uv[j * 2 + 1] = e->t != NONE ? r->tex[(size_t)e->t * 2 + 1] : 0.0f;
+            }
+            if (patch_nrm)
+                for (int c = 0; c < 3; c++)
+                    patch_nrm[j * 3 + c] = e->n != NONE ? r->nrm[(size_t)e->n * 3 + c] : 0.0f;
+            j++;
+        }
+    }
+
     float *pos = take_array(r, &r->pos, r->pos_cap, nv, np, 3);
     float *col = r->col ? take_array(r, &r->col, r->pos_cap, nv, np, 4) : NULL;
-    float *uv = uv_src ? take_array(r, uv_src == r->tex ? &r->tex : &r->out_uv, uv_cap, nv, uv_valid, 2) : NULL;
-    float *nrm = nrm_src ? take_array(r, nrm_src == r->nrm ? &r->nrm : &r->out_nrm, nrm_cap, nv, nrm_valid, 3) : NULL;
+    float *uv = NULL, *nrm = NULL;
+    if (has_uv)
+        uv = r->shape_uv ? take_array(r, &r->tex, r->tex_cap, nv, np < r->tex_count ? np : r->tex_count, 2)
+                         : zeroed_floats(r->alloc, nv * 2);
+    if (has_normal)
+        nrm = r->shape_normal ? take_array(r, &r->nrm, r->nrm_cap, nv, np < r->nrm_count ? np : r->nrm_count, 3)
+                              : zeroed_floats(r->alloc, nv * 3);
     uint32_t *origin = ne ? geo_alloc(r->alloc, nv * 4) : NULL;
     /* hand over what was taken even on failure, so the mesh frees it */
     m->positions = pos;
@@ -1415,32 +1450,37 @@ static geo_status finish_mesh(obj_reader *r)
     m->normals = nrm;
     m->vertex_origin = origin;
     m->vertex_capacity = (uint32_t)(nv ? nv : 1);
-    if (!pos || (r->col && !col) || (uv_src && !uv) || (nrm_src && !nrm) || (ne && !origin)) {
+    if (!pos || (r->col && !col) || (has_uv && !uv) || (has_normal && !nrm) || (ne && !origin)) {
         m->vertex_count = 0;
+        free(patch_vertex);
+        free(patch_uv);
+        free(patch_nrm);
         return geo_fail_oom();
     }
-    /* extra vertices first: an identity-mapped attribute's source is the
-     * taken array itself, whose entries below are still the file's */
-    const float *uv_from = uv_raw ? uv : r->tex, *nrm_from = normal_raw ? nrm : r->nrm;
-    for (size_t e = 0; e < ne; e++) {
-        const extra_vertex *x = &r->extra[e];
-        size_t i = np + e;
-        memcpy(pos + i * 3, pos + (size_t)x->v * 3, 12);
-        if (col)
-            memcpy(col + i * 4, col + (size_t)x->v * 4, 16);
-        if (uv && x->t != NONE)
-            memcpy(uv + i * 2, uv_from + (size_t)x->t * 2, 8);
-        if (nrm && x->n != NONE)
-            memcpy(nrm + i * 3, nrm_from + (size_t)x->n * 3, 12);
+    if (!r->direct)
+        for (size_t v = 0; v < np; v++)
+            if (r->state[v] == V_UNUSED) {
+                /* no corner names it: no attribute either */
+                if (uv)
+                    uv[v * 2] = uv[v * 2 + 1] = 0.0f;
+                if (nrm)
+                    nrm[v * 3] = nrm[v * 3 + 1] = nrm[v * 3 + 2] = 0.0f;
+            }
+    for (size_t i = 0; i < k; i++) {
+        size_t v = patch_vertex[i];
+        if (uv)
+            memcpy(uv + v * 2, patch_uv + i * 2, 8);
+        if (nrm)
+            memcpy(nrm + v * 3, patch_nrm + i * 3, 12);
     }
-    if (!r->direct) {
-        /* identity-mapped attributes: vertices whose triple lacks them get zero */
-        for (size_t v = 0; v < np; v++) {
-            if (uv && uv_raw && r->slot[v].t != v)
-                uv[v * 2] = uv[v * 2 + 1] = 0.0f;
-            if (nrm && normal_raw && r->slot[v].n != v)
-                nrm[v * 3] = nrm[v * 3 + 1] = nrm[v * 3 + 2] = 0.0f;
-        }
+    free(patch_vertex);
+    free(patch_uv);
+    free(patch_nrm);
+    for (size_t e = 0; e < ne; e++) {
+        size_t i = np + e, v = r->extra[e].v;
+        memcpy(pos + i * 3, pos + v * 3, 12);
+        if (col)
+            memcpy(col + i * 4, col + v * 4, 16);
     }
     if (ne) {
         for (size_t i = 0; i < np; i++)
