@@ -779,10 +779,12 @@ static void test_random_welding(void **state)
     uint64_t rng = 2024;
     char path[512];
     test_tmp_path("random_weld.obj", path, sizeof path);
-    for (int round = 0; round < 24; round++) {
+    /* the last two rounds are large, with most vt numbered apart from v
+     * (from the start, or from half way), as many exporters write them */
+    for (int round = 0; round < 26; round++) {
         FILE *f = fopen(path, "wb");
         assert_non_null(f);
-        int nv = 50 + round * 7, faces = 300;
+        int nv = round < 24 ? 50 + round * 7 : 12000, faces = round < 24 ? 300 : 9000;
         for (int i = 0; i < nv; i++)
             fprintf(f, "v %d %d.5 -%d\nvt 0.%d 0.%d\nvn 0 %d 1\n", i, i % 7, i % 5, i, i % 13, i % 3);
         int style = round % 4;
@@ -803,6 +805,8 @@ static void test_random_welding(void **state)
                     t = (int)((rng >> 10) % (uint64_t)nv) + 1;
                 if (breaks && style == 3)
                     n = (int)((rng >> 4) % (uint64_t)nv) + 1;
+                if (round >= 24 && (round == 24 || k > faces / 2))
+                    t = nv + 1 - v; /* vt in reverse order */
                 bool relative = (rng >> 62) & 1;
                 if (relative) {
                     v -= nv + 1;

@@ -549,6 +549,11 @@ typedef struct obj_reader {
     triple_entry *table;
     size_t table_count, table_cap; /* power of two */
     triple_entry *extra;           /* extra vertices in order */
+    /* When many positions have triples of their own (vt/vn numbered apart
+     * from v, as many exporters do), those move from the table into a
+     * per-position array: one direct load per corner instead of a hash. */
+    uint32_t (*own)[2];            /* per v: t, n of vertex v's own triple; NULL until needed */
+    size_t own_in_table;
     size_t extra_count, extra_cap;
     bool any_uv, any_normal; /* some triple names a vt / vn */
     const uint32_t *pending; /* corners of the statement being read, not yet in the mesh */
@@ -659,6 +664,12 @@ static geo_status add_position(obj_reader *r, const float *v, int n)
                 return geo_fail_oom();
             r->state = st;
         }
+        if (r->own) {
+            uint32_t(*own)[2] = realloc(r->own, cap * sizeof *own);
+            if (!own)
+                return geo_fail_oom();
+            r->own = own;
+        }
         r->pos_cap = cap;
     }
     size_t i = r->pos_count;
@@ -762,17 +773,56 @@ static geo_status table_insert(obj_reader *r, uint32_t v, uint32_t t, uint32_t n
     return GEO_OK;
 }
 
+/* Moves the own triples out of the table into the per-position array. */
+static geo_status move_own_triples(obj_reader *r)
+{
+    r->own = malloc((r->pos_cap ? r->pos_cap : 1) * sizeof *r->own);
+    if (!r->own)
+        return geo_fail_oom();
+    for (size_t i = 0; i < r->table_cap; i++) {
+        const triple_entry *e = &r->table[i];
+        if (e->vertex < EXTRA_BIT) {
+            r->own[e->vertex][0] = e->t;
+            r->own[e->vertex][1] = e->n;
+        }
+        r->table[i].vertex = NONE;
+    }
+    r->table_count = 0;
+    r->own_in_table = 0;
+    for (size_t i = 0; i < r->extra_count; i++) {
+        const triple_entry *e = &r->extra[i];
+        geo_status s = table_insert(r, e->v, e->t, e->n, e->vertex);
+        if (s)
+            return s;
+    }
+    return GEO_OK;
+}
+
 /* The vertex for a triple that is not simply vertex v's usual one. */
 static geo_status weld_other(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, bool usual, uint32_t *out)
 {
+    uint8_t *st = &r->state[v];
+    if (*st == V_OWN_TRIPLE && r->own && r->own[v][0] == t && r->own[v][1] == n) {
+        *out = v;
+        return GEO_OK;
+    }
     r->any_uv |= t != NONE;
     r->any_normal |= n != NONE;
-    uint8_t *st = &r->state[v];
     if (*st == V_UNUSED) {
         /* the first triple with this v: it is vertex v's */
         *st = usual ? V_USUAL : V_OWN_TRIPLE;
         *out = v;
-        return usual ? GEO_OK : table_insert(r, v, t, n, v);
+        if (usual)
+            return GEO_OK;
+        if (r->own) {
+            r->own[v][0] = t;
+            r->own[v][1] = n;
+            return GEO_OK;
+        }
+        geo_status s = table_insert(r, v, t, n, v);
+        if (!s && ++r->own_in_table > 4096 && r->own_in_table > r->pos_count / 16)
+            s = move_own_triples(r);
+        return s;
     }
     uint32_t found = table_find(r, v, t, n);
     if (found != NONE) {
@@ -1365,6 +1415,7 @@ static void free_reader(obj_reader *r)
     geo_free(a, r->tex, r->tex_cap * 8);
     geo_free(a, r->nrm, r->nrm_cap * 12);
     free(r->state);
+    free(r->own);
     free(r->table);
     free(r->extra);
     free(r->material_name);
@@ -1399,11 +1450,13 @@ static geo_status finish_mesh(obj_reader *r)
     const bool has_uv = r->direct ? r->shape_uv : r->any_uv;
     const bool has_normal = r->direct ? r->shape_normal : r->any_normal;
 
-    /* patches: vertex, uv, normal */
+    /* With many own triples (r->own) the attributes are gathered into new
+     * arrays; otherwise the few differing vertices are patched. */
+    const bool gather = r->own != NULL;
     size_t np_own = 0;
-    for (size_t i = 0; !r->direct && i < r->table_cap; i++)
+    for (size_t i = 0; !r->direct && !gather && i < r->table_cap; i++)
         np_own += r->table[i].vertex < EXTRA_BIT;
-    const size_t k = np_own + ne;
+    const size_t k = gather ? 0 : np_own + ne;
     uint32_t *patch_vertex = k ? malloc(k * 4) : NULL;
     float *patch_uv = k && has_uv ? malloc(k * 8) : NULL;
     float *patch_nrm = k && has_normal ? malloc(k * 12) : NULL;
@@ -1416,7 +1469,7 @@ static geo_status finish_mesh(obj_reader *r)
     size_t j = 0;
     for (size_t pass = 0; pass < 2; pass++) {
         const triple_entry *list = pass == 0 ? r->table : r->extra;
-        size_t count = r->direct ? 0 : pass == 0 ? r->table_cap : ne;
+        size_t count = r->direct || gather ? 0 : pass == 0 ? r->table_cap : ne;
         for (size_t i = 0; i < count; i++) {
             const triple_entry *e = &list[i];
             if (pass == 0 && e->vertex >= EXTRA_BIT)
@@ -1436,12 +1489,41 @@ static geo_status finish_mesh(obj_reader *r)
     float *pos = take_array(r, &r->pos, r->pos_cap, nv, np, 3);
     float *col = r->col ? take_array(r, &r->col, r->pos_cap, nv, np, 4) : NULL;
     float *uv = NULL, *nrm = NULL;
-    if (has_uv)
-        uv = r->shape_uv ? take_array(r, &r->tex, r->tex_cap, nv, np < r->tex_count ? np : r->tex_count, 2)
-                         : zeroed_floats(r->alloc, nv * 2);
-    if (has_normal)
-        nrm = r->shape_normal ? take_array(r, &r->nrm, r->nrm_cap, nv, np < r->nrm_count ? np : r->nrm_count, 3)
-                              : zeroed_floats(r->alloc, nv * 3);
+    if (gather) {
+        for (int a = 0; a < 2; a++) {
+            const bool has = a == 0 ? has_uv : has_normal, shape = a == 0 ? r->shape_uv : r->shape_normal;
+            const size_t comps = a == 0 ? 2 : 3;
+            const float *raw = a == 0 ? r->tex : r->nrm;
+            float *out = has ? geo_alloc(r->alloc, (nv ? nv : 1) * comps * 4) : NULL;
+            if (out) {
+                for (size_t v = 0; v < nv; v++) {
+                    uint32_t i;
+                    if (v >= np)
+                        i = a == 0 ? r->extra[v - np].t : r->extra[v - np].n;
+                    else if (r->state[v] == V_USUAL)
+                        i = shape ? (uint32_t)v : NONE;
+                    else if (r->state[v] == V_OWN_TRIPLE)
+                        i = r->own[v][a];
+                    else
+                        i = NONE;
+                    for (size_t c = 0; c < comps; c++)
+                        out[v * comps + c] = i != NONE ? raw[(size_t)i * comps + c] : 0.0f;
+                }
+            }
+            if (a == 0)
+                uv = out;
+            else
+                nrm = out;
+        }
+    } else {
+        if (has_uv)
+            uv = r->shape_uv ? take_array(r, &r->tex, r->tex_cap, nv, np < r->tex_count ? np : r->tex_count, 2)
+                             : zeroed_floats(r->alloc, nv * 2);
+        if (has_normal)
+            nrm = r->shape_normal
+                      ? take_array(r, &r->nrm, r->nrm_cap, nv, np < r->nrm_count ? np : r->nrm_count, 3)
+                      : zeroed_floats(r->alloc, nv * 3);
+    }
     uint32_t *origin = ne ? geo_alloc(r->alloc, nv * 4) : NULL;
     /* hand over what was taken even on failure, so the mesh frees it */
     m->positions = pos;
@@ -1457,7 +1539,7 @@ static geo_status finish_mesh(obj_reader *r)
         free(patch_nrm);
         return geo_fail_oom();
     }
-    if (!r->direct)
+    if (!r->direct && !gather)
         for (size_t v = 0; v < np; v++)
             if (r->state[v] == V_UNUSED) {
                 /* no corner names it: no attribute either */
