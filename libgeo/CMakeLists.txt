@@ -66,5 +66,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/libgeoConfig.cmake ${CMAKE_CURRENT_BIN
 
 list(TRANSFORM GEO_PRIVATE_LIBS PREPEND "-l" OUTPUT_VARIABLE GEO_PC_LIBS_PRIVATE)
 string(JOIN " " GEO_PC_LIBS_PRIVATE ${GEO_PC_LIBS_PRIVATE})
+# Relocatable: the prefix is found from the .pc file's own location.
+file(RELATIVE_PATH GEO_PC_PREFIX_FROM_PCDIR "/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/")
+string(REGEX REPLACE "/$" "" GEO_PC_PREFIX_FROM_PCDIR "${GEO_PC_PREFIX_FROM_PCDIR}")
 configure_file(libgeo.pc.in ${CMAKE_CURRENT_BINARY_DIR}/libgeo.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/libgeo.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -8,6 +8,7 @@ get_filename_component(GEO_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" AB
 set(GEO_TEST_ENV
   "GEO=$<TARGET_FILE:geo_cli>"
   "GEO_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  "GEO_BUILD_DIR=${PROJECT_BINARY_DIR}"
   "GEO_SHARED_DATA=${GEO_SHARED_DATA}"
   "GEO_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp"
   "ASSIMP_MODELS=/usr/share/assimp/models"

@@ -8,6 +8,5 @@
 #include "geo/vecmath.h"
 #include "geo/mesh.h"
 #include "geo/io.h"
-#include "geo/shapes.h"
 
 #endif /* GEO_GEO_H */

@@ -1,0 +1,25 @@
+#!/bin/bash
+# Installs libgeo into a temporary prefix and builds the README's C example
+# against it twice: through find_package(libgeo) and through pkg-config.
+set -euo pipefail
+: "${GEO_BUILD_DIR:?}" "${GEO_SOURCE_DIR:?}" "${GEO_TEST_TMP:?}"
+work=$GEO_TEST_TMP/install
+rm -rf "$work" && mkdir -p "$work/consumer"
+cmake --install "$GEO_BUILD_DIR" --prefix "$work/prefix" >/dev/null
+
+# The example is the first ```c block of the README.
+awk '/^```c$/{on=1; next} /^```$/{if(on){exit}} on' "$GEO_SOURCE_DIR/README.md" > "$work/consumer/example.c"
+test -s "$work/consumer/example.c"
+cp "$GEO_SOURCE_DIR/tests/consumer/CMakeLists.txt" "$work/consumer/"
+
+cmake -S "$work/consumer" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
+cmake --build "$work/build" >/dev/null
+LD_LIBRARY_PATH="$work/prefix/lib:$work/prefix/lib/x86_64-linux-gnu" "$work/build/consumer" > "$work/out1.txt"
+grep -q "faces" "$work/out1.txt"
+
+pcdir=$(dirname "$(find "$work/prefix" -name libgeo.pc | head -1)")
+PKG_CONFIG_PATH=$pcdir cc -std=c11 -Wall -Wextra -Werror "$work/consumer/example.c" -o "$work/consumer_pc" \
+    $(PKG_CONFIG_PATH=$pcdir pkg-config --cflags --libs libgeo)
+LD_LIBRARY_PATH="$(dirname "$pcdir")" "$work/consumer_pc" > "$work/out2.txt"
+cmp "$work/out1.txt" "$work/out2.txt"
+echo "installed libgeo: find_package and pkg-config consumers agree"
