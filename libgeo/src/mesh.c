@@ -1,4 +1,5 @@
 /* geo_mesh: storage, building and basic queries (book §8.1). */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -737,12 +738,19 @@ geo_status geo_mesh_check(const geo_mesh *m)
 {
     if (!m->face_offsets || m->face_offsets[0] != 0)
         return geo_fail(GEO_ERR_INVALID_DATA, "mesh: face_offsets must start at 0");
+    /* In 64 bits: an offset near 2^32 must not wrap round and pass. */
     for (uint32_t f = 0; f < m->face_count; f++) {
-        if (m->face_offsets[f + 1] < m->face_offsets[f] + 3)
-            return geo_fail(GEO_ERR_INVALID_DATA, "mesh: face %u has %d corners (need at least 3)", f,
-                            (int)(m->face_offsets[f + 1] - m->face_offsets[f]));
+        if ((uint64_t)m->face_offsets[f + 1] < (uint64_t)m->face_offsets[f] + 3)
+            return geo_fail(GEO_ERR_INVALID_DATA, "mesh: face %u has %lld corners (need at least 3)", f,
+                            (long long)m->face_offsets[f + 1] - (long long)m->face_offsets[f]);
     }
     uint32_t ni = m->face_offsets[m->face_count];
+    if ((ni && !m->indices) || (m->vertex_count && !m->positions))
+        return geo_fail(GEO_ERR_INVALID_DATA, "mesh: index or position array missing");
+    if (m->line_count && !m->line_offsets)
+        return geo_fail(GEO_ERR_INVALID_DATA, "mesh: line_offsets missing");
+    if (m->point_count && !m->point_indices)
+        return geo_fail(GEO_ERR_INVALID_DATA, "mesh: point_indices missing");
     for (uint32_t i = 0; i < ni; i++)
         if (m->indices[i] >= m->vertex_count) {
             /* locate the face for the message */
@@ -757,9 +765,15 @@ geo_status geo_mesh_check(const geo_mesh *m)
             return geo_fail(GEO_ERR_INVALID_DATA, "mesh: face %u: vertex index %u out of range (%u vertices)",
                             lo, m->indices[i], m->vertex_count);
         }
-    for (uint32_t i = 0; i < (uint64_t)m->vertex_count * 3; i++)
+    for (size_t i = 0; i < (size_t)m->vertex_count * 3; i++)
         if (!isfinite(m->positions[i]))
-            return geo_fail(GEO_ERR_INVALID_DATA, "mesh: vertex %u has a non-finite coordinate", i / 3);
+            return geo_fail(GEO_ERR_INVALID_DATA, "mesh: vertex %u has a non-finite coordinate",
+                            (uint32_t)(i / 3));
+    if (m->line_count && m->line_offsets[0] != 0)
+        return geo_fail(GEO_ERR_INVALID_DATA, "mesh: line_offsets must start at 0");
+    for (uint32_t l = 0; l < m->line_count; l++)
+        if (m->line_offsets[l + 1] < m->line_offsets[l])
+            return geo_fail(GEO_ERR_INVALID_DATA, "mesh: line %u has a negative vertex count", l);
     for (uint32_t l = 0; l < m->line_count; l++)
         for (uint32_t i = m->line_offsets[l]; i < m->line_offsets[l + 1]; i++)
             if (m->line_indices[i] >= m->vertex_count)
@@ -772,19 +786,1444 @@ geo_status geo_mesh_check(const geo_mesh *m)
     return GEO_OK;
 }
 
-/* ---- pending: replaced by the mesh processing implementation ----------- */
+
+/* ---- processing: shared machinery --------------------------------------
+ *
+ * Everything below runs in time linear in the corner count (plus inverse-
+ * Ackermann union-find factors): edges are grouped by bucketing half-edges
+ * on their smaller endpoint (a counting sort, then tiny per-bucket sorts),
+ * vertex identity is found by hashing, and scratch arrays are a handful of
+ * flat allocations per call, never one per vertex or face. */
+
+/* Scratch arrays go through the mesh's allocator too, so an embedding
+ * application sees every byte libgeo uses. */
+static void *scratch_alloc(const geo_allocator *a, uint64_t count, size_t elem)
+{
+    size_t bytes = geo_array_bytes(count, elem);
+    if (bytes == SIZE_MAX)
+        return NULL;
+    return geo_alloc(a, bytes);
+}
+
+static void scratch_free(const geo_allocator *a, void *p, uint64_t count, size_t elem)
+{
+    geo_free(a, p, geo_array_bytes(count ? count : 1, elem));
+}
+
+static inline uint64_t hash_mix(uint64_t h)
+{
+    h ^= h >> 33;
+    h *= 0xff51afd7ed558ccdULL;
+    h ^= h >> 33;
+    h *= 0xc4ceb9fe1a85ec53ULL;
+    h ^= h >> 33;
+    return h;
+}
+
+static inline uint64_t hash_words(const uint32_t *w, unsigned n)
+{
+    uint64_t h = 0x243f6a8885a308d3ULL;
+    for (unsigned i = 0; i < n; i++)
+        h = (h ^ w[i]) * 0x9e3779b97f4a7c15ULL;
+    return hash_mix(h);
+}
+
+/* Bits of a float for hashing and comparison, with -0 folded into +0 so
+ * that generators producing sin(pi) = -0 still weld with +0. */
+static inline uint32_t float_key(float f)
+{
+    uint32_t u;
+    if (f == 0.0f)
+        f = 0.0f;
+    memcpy(&u, &f, sizeof u);
+    return u;
+}
+
+/* Open-addressing hash set of element ids. Each slot holds (tag << 32 | id)
+ * so most mismatches are rejected without touching the element; the table
+ * doubles at half load, recomputing hashes through `rehash`. */
+#define ID_EMPTY UINT64_MAX
+typedef struct id_table {
+    uint64_t *slots;
+    size_t mask, used;
+    const geo_allocator *allocator;
+    uint64_t (*rehash)(const void *context, uint32_t id);
+    const void *context;
+} id_table;
+
+static geo_status id_table_init(id_table *t, const geo_allocator *a, size_t expected,
+                                uint64_t (*rehash)(const void *, uint32_t), const void *context)
+{
+    size_t cap = 256;
+    while (cap / 2 < expected && cap < ((size_t)1 << 40))
+        cap *= 2;
+    t->slots = scratch_alloc(a, cap, sizeof(uint64_t));
+    if (!t->slots)
+        return geo_fail_oom();
+    memset(t->slots, 0xff, cap * sizeof(uint64_t));
+    t->mask = cap - 1;
+    t->used = 0;
+    t->allocator = a;
+    t->rehash = rehash;
+    t->context = context;
+    return GEO_OK;
+}
+
+static void id_table_free(id_table *t)
+{
+    scratch_free(t->allocator, t->slots, t->mask + 1, sizeof(uint64_t));
+    t->slots = NULL;
+}
+
+static geo_status id_table_grow(id_table *t)
+{
+    size_t cap = (t->mask + 1) * 2;
+    uint64_t *slots = scratch_alloc(t->allocator, cap, sizeof(uint64_t));
+    if (!slots)
+        return geo_fail_oom();
+    memset(slots, 0xff, cap * sizeof(uint64_t));
+    for (size_t i = 0; i <= t->mask; i++) {
+        uint64_t e = t->slots[i];
+        if (e == ID_EMPTY)
+            continue;
+        uint64_t h = t->rehash(t->context, (uint32_t)e);
+        size_t j = (size_t)h & (cap - 1);
+        while (slots[j] != ID_EMPTY)
+            j = (j + 1) & (cap - 1);
+        slots[j] = e;
+    }
+    scratch_free(t->allocator, t->slots, t->mask + 1, sizeof(uint64_t));
+    t->slots = slots;
+    t->mask = cap - 1;
+    return GEO_OK;
+}
+
+/* Stores `id` in the free slot `slot` found by a failed probe. */
+static geo_status id_table_insert_at(id_table *t, size_t slot, uint64_t hash, uint32_t id)
+{
+    t->slots[slot] = (hash & 0xffffffff00000000ULL) | id;
+    t->used++;
+    if (t->used * 2 > t->mask + 1)
+        return id_table_grow(t);
+    return GEO_OK;
+}
+
+static inline uint32_t slot_id(uint64_t e) { return (uint32_t)e; }
+static inline bool slot_tag_matches(uint64_t e, uint64_t hash)
+{
+    return (e >> 32) == (hash >> 32);
+}
+
+/* Union-find whose root is always the smallest element of its set, which
+ * lets callers number sets in one ascending pass. Path halving keeps finds
+ * near constant time. */
+static inline uint32_t uf_find(uint32_t *parent, uint32_t x)
+{
+    while (parent[x] != x) {
+        parent[x] = parent[parent[x]];
+        x = parent[x];
+    }
+    return x;
+}
+
+static inline void uf_union(uint32_t *parent, uint32_t a, uint32_t b)
+{
+    a = uf_find(parent, a);
+    b = uf_find(parent, b);
+    if (a < b)
+        parent[b] = a;
+    else if (b < a)
+        parent[a] = b;
+}
+
+/* next[c]: the corner after c in its face, so half-edge c runs from
+ * indices[c] to indices[next[c]]. */
+static uint32_t *corner_next_build(const geo_mesh *m)
+{
+    uint32_t ni = m->face_offsets[m->face_count];
+    uint32_t *next = scratch_alloc(m->allocator, ni, 4);
+    if (!next)
+        return NULL;
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        uint32_t b = m->face_offsets[f], e = m->face_offsets[f + 1];
+        for (uint32_t c = b; c + 1 < e; c++)
+            next[c] = c + 1;
+        next[e - 1] = b;
+    }
+    return next;
+}
+
+/* Half-edges grouped by their smaller endpoint key: bucket u holds entries
+ * (other endpoint << 32 | corner) sorted, so each run of equal "other"
+ * endpoints is one undirected edge and its length the number of faces using
+ * it. `key` maps vertices to the identity edges are built on (NULL: the
+ * vertex index itself); half-edges whose endpoints share a key are skipped. */
+typedef struct edge_buckets {
+    uint32_t keys;
+    uint32_t *offsets; /* keys + 1 */
+    uint64_t *entries;
+    uint32_t count;
+} edge_buckets;
+
+static int compare_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+static void sort_u64(uint64_t *v, uint32_t n)
+{
+    if (n > 24) {
+        qsort(v, n, sizeof *v, compare_u64);
+        return;
+    }
+    for (uint32_t i = 1; i < n; i++) {
+        uint64_t x = v[i];
+        uint32_t j = i;
+        while (j > 0 && v[j - 1] > x) {
+            v[j] = v[j - 1];
+            j--;
+        }
+        v[j] = x;
+    }
+}
+
+static geo_status edge_buckets_build(const geo_mesh *m, const uint32_t *next, const uint32_t *key,
+                                     uint32_t keys, edge_buckets *eb)
+{
+    const geo_allocator *a = m->allocator;
+    const uint32_t *idx = m->indices;
+    uint32_t ni = m->face_offsets[m->face_count];
+    memset(eb, 0, sizeof *eb);
+    eb->keys = keys;
+    eb->offsets = scratch_alloc(a, (uint64_t)keys + 1, 4);
+    if (!eb->offsets)
+        return geo_fail_oom();
+    memset(eb->offsets, 0, ((size_t)keys + 1) * 4);
+    for (uint32_t c = 0; c < ni; c++) {
+        uint32_t u = idx[c], w = idx[next[c]];
+        if (key) {
+            u = key[u];
+            w = key[w];
+        }
+        if (u != w)
+            eb->offsets[(u < w ? u : w) + 1]++;
+    }
+    for (uint32_t k = 0; k < keys; k++)
+        eb->offsets[k + 1] += eb->offsets[k];
+    eb->count = eb->offsets[keys];
+    eb->entries = scratch_alloc(a, eb->count, 8);
+    if (!eb->entries) {
+        scratch_free(a, eb->offsets, (uint64_t)keys + 1, 4);
+        return geo_fail_oom();
+    }
+    /* Scatter with offsets[k] as a cursor; afterwards offsets[k] is the end
+     * of bucket k, so shifting by one restores the starts. */
+    for (uint32_t c = 0; c < ni; c++) {
+        uint32_t u = idx[c], w = idx[next[c]];
+        if (key) {
+            u = key[u];
+            w = key[w];
+        }
+        if (u == w)
+            continue;
+        uint32_t lo = u < w ? u : w, hi = u < w ? w : u;
+        eb->entries[eb->offsets[lo]++] = ((uint64_t)hi << 32) | c;
+    }
+    memmove(eb->offsets + 1, eb->offsets, (size_t)keys * 4);
+    eb->offsets[0] = 0;
+    for (uint32_t k = 0; k < keys; k++)
+        sort_u64(eb->entries + eb->offsets[k], eb->offsets[k + 1] - eb->offsets[k]);
+    return GEO_OK;
+}
+
+static void edge_buckets_free(const geo_mesh *m, edge_buckets *eb)
+{
+    scratch_free(m->allocator, eb->offsets, (uint64_t)eb->keys + 1, 4);
+    scratch_free(m->allocator, eb->entries, eb->count, 8);
+    memset(eb, 0, sizeof *eb);
+}
+
+/* Vector area of a face times two: its direction is the face normal, its
+ * length twice the area. Newell's method (sum over edges of
+ * (y_i - y_j)(z_i + z_j), ...) is exact for planar polygons and a
+ * least-squares normal for warped ones; for a triangle it reduces to one
+ * cross product, computed directly so collinear corners give exactly zero.
+ * Coordinates are taken relative to the first corner, in double, to avoid
+ * cancellation far from the origin. */
+static void face_vector_area(const float *pos, const uint32_t *c, uint32_t n, double out[3])
+{
+    const float *p0 = pos + (size_t)c[0] * 3;
+    if (n == 3) {
+        const float *p1 = pos + (size_t)c[1] * 3, *p2 = pos + (size_t)c[2] * 3;
+        double ax = (double)p1[0] - p0[0], ay = (double)p1[1] - p0[1], az = (double)p1[2] - p0[2];
+        double bx = (double)p2[0] - p0[0], by = (double)p2[1] - p0[1], bz = (double)p2[2] - p0[2];
+        out[0] = ay * bz - az * by;
+        out[1] = az * bx - ax * bz;
+        out[2] = ax * by - ay * bx;
+        return;
+    }
+    double nx = 0, ny = 0, nz = 0;
+    double px = 0, py = 0, pz = 0; /* corner i relative to corner 0 */
+    for (uint32_t i = 0; i < n; i++) {
+        const float *q = pos + (size_t)c[i + 1 < n ? i + 1 : 0] * 3;
+        double qx = (double)q[0] - p0[0], qy = (double)q[1] - p0[1], qz = (double)q[2] - p0[2];
+        nx += (py - qy) * (pz + qz);
+        ny += (pz - qz) * (px + qx);
+        nz += (px - qx) * (py + qy);
+        px = qx;
+        py = qy;
+        pz = qz;
+    }
+    out[0] = nx;
+    out[1] = ny;
+    out[2] = nz;
+}
+
+static void sort_u32(uint32_t *v, uint32_t n);
+
+static int compare_u32(const void *a, const void *b)
+{
+    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+static void sort_u32(uint32_t *v, uint32_t n)
+{
+    if (n > 24) {
+        qsort(v, n, sizeof *v, compare_u32);
+        return;
+    }
+    for (uint32_t i = 1; i < n; i++) {
+        uint32_t x = v[i];
+        uint32_t j = i;
+        while (j > 0 && v[j - 1] > x) {
+            v[j] = v[j - 1];
+            j--;
+        }
+        v[j] = x;
+    }
+}
+
+/* ---- validate ---------------------------------------------------------- */
+
+/* Context for hashing faces by their sorted corner list. */
+typedef struct face_set_context {
+    const geo_mesh *mesh;
+    uint32_t *scratch; /* max face size */
+} face_set_context;
+
+static uint32_t face_sorted(const geo_mesh *m, uint32_t f, uint32_t *out)
+{
+    uint32_t n = geo_mesh_face_size(m, f);
+    memcpy(out, geo_mesh_face(m, f), (size_t)n * 4);
+    sort_u32(out, n);
+    return n;
+}
+
+static uint64_t face_set_hash(const uint32_t *sorted, uint32_t n)
+{
+    uint64_t h = 0x452821e638d01377ULL ^ n;
+    for (uint32_t i = 0; i < n; i++)
+        h = (h ^ sorted[i]) * 0x9e3779b97f4a7c15ULL;
+    return hash_mix(h);
+}
+
+static uint64_t face_set_rehash(const void *context, uint32_t f)
+{
+    const face_set_context *fc = context;
+    uint32_t n = face_sorted(fc->mesh, f, fc->scratch);
+    return face_set_hash(fc->scratch, n);
+}
+
+/* Degenerate faces (repeated corner or zero vector area) and faces with the
+ * same sorted corner list as an earlier face. */
+static geo_status count_degenerate_and_duplicate(const geo_mesh *m, geo_mesh_report *out)
+{
+    const geo_allocator *a = m->allocator;
+    uint32_t max_n = 3;
+    for (uint32_t f = 0; f < m->face_count; f++)
+        if (geo_mesh_face_size(m, f) > max_n)
+            max_n = geo_mesh_face_size(m, f);
+    uint32_t *sorted = scratch_alloc(a, (uint64_t)max_n * 3, 4);
+    if (!sorted)
+        return geo_fail_oom();
+    uint32_t *other = sorted + max_n;
+    face_set_context fc = {m, sorted + 2 * (size_t)max_n};
+    id_table table;
+    memset(&table, 0, sizeof table);
+    geo_status s = id_table_init(&table, a, m->face_count, face_set_rehash, &fc);
+    for (uint32_t f = 0; f < m->face_count && !s; f++) {
+        uint32_t n = face_sorted(m, f, sorted);
+        bool repeated = false;
+        for (uint32_t i = 0; i + 1 < n; i++)
+            repeated |= sorted[i] == sorted[i + 1];
+        double area[3];
+        face_vector_area(m->positions, geo_mesh_face(m, f), n, area);
+        if (repeated || (area[0] == 0 && area[1] == 0 && area[2] == 0))
+            out->degenerate_faces++;
+
+        uint64_t h = face_set_hash(sorted, n);
+        size_t i = (size_t)h & table.mask;
+        bool duplicate = false;
+        for (; table.slots[i] != ID_EMPTY; i = (i + 1) & table.mask) {
+            uint64_t e = table.slots[i];
+            if (!slot_tag_matches(e, h) || geo_mesh_face_size(m, slot_id(e)) != n)
+                continue;
+            face_sorted(m, slot_id(e), other);
+            if (memcmp(sorted, other, (size_t)n * 4) == 0) {
+                duplicate = true;
+                break;
+            }
+        }
+        if (duplicate)
+            out->duplicate_faces++;
+        else
+            s = id_table_insert_at(&table, i, h, f);
+    }
+    if (table.slots)
+        id_table_free(&table);
+    scratch_free(a, sorted, (uint64_t)max_n * 3, 4);
+    return s;
+}
+
 geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
 {
-    (void)m; memset(out, 0, sizeof *out);
-    return geo_fail(GEO_ERR_UNSUPPORTED, "geo_mesh_validate: not implemented");
+    memset(out, 0, sizeof *out);
+    geo_status s = geo_mesh_check(m);
+    if (s)
+        return s;
+    const geo_allocator *a = m->allocator;
+    const uint32_t nv = m->vertex_count, nf = m->face_count, ni = m->face_offsets[nf];
+    const uint32_t *idx = m->indices;
+    out->vertices = nv;
+    out->faces = nf;
+
+    uint32_t *next = corner_next_build(m);
+    uint32_t *fan = scratch_alloc(a, ni, 4);           /* union-find over corners */
+    uint32_t *component = scratch_alloc(a, nv, 4);     /* union-find over vertices */
+    uint8_t *fans_at = scratch_alloc(a, nv, 1);        /* 0, 1 or "2 or more" */
+    edge_buckets eb = {0, NULL, NULL, 0};
+    if (!next || !fan || !component || !fans_at)
+        s = geo_fail_oom();
+    if (!s)
+        s = edge_buckets_build(m, next, NULL, nv, &eb);
+    if (s)
+        goto done;
+
+    /* Edges. Two faces sharing an edge join their corners at both endpoints
+     * into one fan; a vertex whose corners end up in several fans is a
+     * non-manifold ("bow-tie") vertex. Edges used by 3+ faces join nothing,
+     * so their endpoints are non-manifold too. */
+    for (uint32_t c = 0; c < ni; c++)
+        fan[c] = c;
+    for (uint32_t u = 0; u < nv; u++) {
+        uint32_t b = eb.offsets[u], e = eb.offsets[u + 1];
+        while (b < e) {
+            uint32_t run = b + 1;
+            while (run < e && (eb.entries[run] >> 32) == (eb.entries[b] >> 32))
+                run++;
+            uint32_t uses = run - b;
+            out->edges++;
+            if (uses == 1) {
+                out->boundary_edges++;
+            } else if (uses == 2) {
+                uint32_t c1 = (uint32_t)eb.entries[b], c2 = (uint32_t)eb.entries[b + 1];
+                bool forward1 = idx[c1] == u, forward2 = idx[c2] == u;
+                if (forward1 == forward2) {
+                    out->inconsistent_edges++;
+                    uf_union(fan, c1, c2);
+                    uf_union(fan, next[c1], next[c2]);
+                } else {
+                    uf_union(fan, c1, next[c2]);
+                    uf_union(fan, next[c1], c2);
+                }
+            } else {
+                out->nonmanifold_edges++;
+            }
+            b = run;
+        }
+    }
+    memset(fans_at, 0, nv);
+    for (uint32_t c = 0; c < ni; c++)
+        if (fan[c] == c && fans_at[idx[c]] < 2)
+            fans_at[idx[c]]++;
+    uint32_t referenced = 0;
+    for (uint32_t v = 0; v < nv; v++) {
+        referenced += fans_at[v] != 0;
+        out->nonmanifold_vertices += fans_at[v] > 1;
+    }
+    out->unreferenced_vertices = nv - referenced;
+
+    /* Components: faces connected through shared vertices. */
+    for (uint32_t v = 0; v < nv; v++)
+        component[v] = v;
+    for (uint32_t f = 0; f < nf; f++) {
+        uint32_t b = m->face_offsets[f], e = m->face_offsets[f + 1];
+        for (uint32_t c = b + 1; c < e; c++)
+            uf_union(component, idx[b], idx[c]);
+    }
+    for (uint32_t v = 0; v < nv; v++)
+        out->components += fans_at[v] != 0 && component[v] == v;
+
+    s = count_degenerate_and_duplicate(m, out);
+    if (s)
+        goto done;
+    out->euler = (int64_t)referenced - (int64_t)out->edges + (int64_t)nf;
+    out->closed = out->boundary_edges == 0 && out->nonmanifold_edges == 0;
+    out->manifold = out->nonmanifold_edges == 0 && out->nonmanifold_vertices == 0;
+    out->oriented = out->inconsistent_edges == 0;
+done:
+    edge_buckets_free(m, &eb);
+    scratch_free(a, next, ni, 4);
+    scratch_free(a, fan, ni, 4);
+    scratch_free(a, component, nv, 4);
+    scratch_free(a, fans_at, nv, 1);
+    if (s) {
+        uint32_t v = out->vertices, f = out->faces;
+        memset(out, 0, sizeof *out);
+        out->vertices = v;
+        out->faces = f;
+    }
+    return s;
 }
-geo_status geo_mesh_triangulate_fan(geo_mesh *m) { (void)m; return geo_fail(GEO_ERR_UNSUPPORTED, "not implemented"); }
-geo_weld_options geo_weld_options_default(void) { geo_weld_options o; memset(&o, 0, sizeof o); return o; }
-geo_status geo_mesh_weld(geo_mesh *m, const geo_weld_options *o, uint32_t *r, geo_weld_stats *s)
-{ (void)m; (void)o; (void)r; (void)s; return geo_fail(GEO_ERR_UNSUPPORTED, "not implemented"); }
-geo_status geo_mesh_remove_unreferenced(geo_mesh *m, uint32_t *r) { (void)m; (void)r; return geo_fail(GEO_ERR_UNSUPPORTED, "not implemented"); }
-geo_normal_options geo_normal_options_default(void) { geo_normal_options o; memset(&o, 0, sizeof o); return o; }
-geo_status geo_mesh_compute_normals(geo_mesh *m, const geo_normal_options *o) { (void)m; (void)o; return geo_fail(GEO_ERR_UNSUPPORTED, "not implemented"); }
-void geo_mesh_face_normals(const geo_mesh *m, float *out) { (void)m; (void)out; }
-geo_status geo_mesh_transform(geo_mesh *m, const float x[16]) { (void)m; (void)x; return geo_fail(GEO_ERR_UNSUPPORTED, "not implemented"); }
-void geo_mesh_flip(geo_mesh *m) { (void)m; }
+
+/* ---- triangulate ------------------------------------------------------- */
+
+geo_status geo_mesh_triangulate_fan(geo_mesh *m)
+{
+    geo_status s = geo_mesh_check(m);
+    if (s)
+        return s;
+    if (geo_mesh_is_triangles(m))
+        return GEO_OK;
+    const geo_allocator *a = m->allocator;
+    const uint32_t nf = m->face_count;
+    uint64_t nt = geo_mesh_triangle_count(m);
+    if (nt * 3 > UINT32_MAX)
+        return geo_fail(GEO_ERR_LIMIT, "triangulate: %llu triangles exceed the 32-bit index limit",
+                        (unsigned long long)nt);
+    uint32_t t = (uint32_t)nt;
+    uint32_t *indices = geo_alloc(a, (size_t)t * 12);
+    uint32_t *offsets = geo_alloc(a, ((size_t)t + 1) * 4);
+    uint32_t *materials = m->face_materials ? geo_alloc(a, (size_t)t * 4) : NULL;
+    uint32_t *smoothing = m->face_smoothing ? geo_alloc(a, (size_t)t * 4) : NULL;
+    uint32_t *first_triangle = m->group_count ? scratch_alloc(a, (uint64_t)nf + 1, 4) : NULL;
+    if (!indices || !offsets || (m->face_materials && !materials) || (m->face_smoothing && !smoothing) ||
+        (m->group_count && !first_triangle)) {
+        geo_free(a, indices, (size_t)t * 12);
+        geo_free(a, offsets, ((size_t)t + 1) * 4);
+        geo_free(a, materials, (size_t)t * 4);
+        geo_free(a, smoothing, (size_t)t * 4);
+        scratch_free(a, first_triangle, (uint64_t)nf + 1, 4);
+        return geo_fail_oom();
+    }
+    /* §4.13: polygon v1..vn becomes triangles (v1, v_i+1, v_i+2). */
+    uint32_t out = 0;
+    for (uint32_t f = 0; f < nf; f++) {
+        const uint32_t *c = geo_mesh_face(m, f);
+        uint32_t n = geo_mesh_face_size(m, f);
+        if (first_triangle)
+            first_triangle[f] = out;
+        for (uint32_t i = 1; i + 1 < n; i++, out++) {
+            indices[(size_t)out * 3 + 0] = c[0];
+            indices[(size_t)out * 3 + 1] = c[i];
+            indices[(size_t)out * 3 + 2] = c[i + 1];
+            offsets[out] = out * 3;
+            if (materials)
+                materials[out] = m->face_materials[f];
+            if (smoothing)
+                smoothing[out] = m->face_smoothing[f];
+        }
+    }
+    offsets[t] = t * 3;
+    if (first_triangle) {
+        first_triangle[nf] = t;
+        for (uint32_t g = 0; g < m->group_count; g++) {
+            geo_group *gr = &m->groups[g];
+            uint32_t b = gr->first_face < nf ? gr->first_face : nf;
+            uint64_t end = (uint64_t)gr->first_face + gr->face_count;
+            uint32_t e = end < nf ? (uint32_t)end : nf;
+            gr->first_face = first_triangle[b];
+            gr->face_count = first_triangle[e] - first_triangle[b];
+        }
+        scratch_free(a, first_triangle, (uint64_t)nf + 1, 4);
+    }
+    geo_free(a, m->indices, (size_t)m->index_capacity * 4);
+    geo_free(a, m->face_offsets, ((size_t)m->face_capacity + 1) * 4);
+    geo_free(a, m->face_materials, (size_t)m->face_capacity * 4);
+    geo_free(a, m->face_smoothing, (size_t)m->face_capacity * 4);
+    m->indices = indices;
+    m->face_offsets = offsets;
+    m->face_materials = materials;
+    m->face_smoothing = smoothing;
+    m->face_count = t;
+    m->face_capacity = t;
+    m->index_capacity = t * 3;
+    return GEO_OK;
+}
+
+/* ---- vertex compaction shared by weld and remove_unreferenced ----------- */
+
+/* Moves every kept vertex to its new slot. Kept vertices are those whose
+ * remap value equals the running count of kept vertices before them (new
+ * indices are handed out in ascending order); the rest map onto an earlier
+ * vertex or to UINT32_MAX. Moving only ever goes downwards, so it is in
+ * place. */
+static void compact_vertices(geo_mesh *m, const uint32_t *remap)
+{
+    uint32_t kept = 0;
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        if (remap[v] != kept)
+            continue;
+        if (kept != v) {
+            memcpy(m->positions + (size_t)kept * 3, m->positions + (size_t)v * 3, 12);
+            if (m->normals)
+                memcpy(m->normals + (size_t)kept * 3, m->normals + (size_t)v * 3, 12);
+            if (m->uvs)
+                memcpy(m->uvs + (size_t)kept * 2, m->uvs + (size_t)v * 2, 8);
+            if (m->colors)
+                memcpy(m->colors + (size_t)kept * 4, m->colors + (size_t)v * 4, 16);
+            if (m->vertex_origin)
+                m->vertex_origin[kept] = m->vertex_origin[v];
+        }
+        kept++;
+    }
+    m->vertex_count = kept;
+}
+
+/* Rewrites lines and points through remap; consecutive repeats in a line are
+ * merged and lines left with fewer than two vertices disappear. */
+static void remap_lines_and_points(geo_mesh *m, const uint32_t *remap)
+{
+    uint32_t out_lines = 0, w = 0;
+    for (uint32_t l = 0; l < m->line_count; l++) {
+        uint32_t b = m->line_offsets[l], e = m->line_offsets[l + 1], start = w;
+        for (uint32_t i = b; i < e; i++) {
+            uint32_t v = remap[m->line_indices[i]];
+            if (w == start || m->line_indices[w - 1] != v)
+                m->line_indices[w++] = v;
+        }
+        if (w - start < 2) {
+            w = start;
+            continue;
+        }
+        m->line_offsets[out_lines] = start;
+        m->line_offsets[++out_lines] = w;
+    }
+    m->line_count = out_lines;
+    if (m->line_offsets && out_lines == 0)
+        m->line_offsets[0] = 0;
+    for (uint32_t p = 0; p < m->point_count; p++)
+        m->point_indices[p] = remap[m->point_indices[p]];
+}
+
+/* Rewrites face corners through remap. Unless keep_degenerate, repeated
+ * consecutive corners (cyclically) are merged, and faces left with fewer
+ * than three corners are removed together with their material and
+ * smoothing entries; group ranges shrink accordingly. Returns the number of
+ * faces removed, or UINT32_MAX when scratch memory ran out. */
+static uint32_t remap_faces(geo_mesh *m, const uint32_t *remap, bool keep_degenerate)
+{
+    const uint32_t nf = m->face_count;
+    uint32_t *idx = m->indices;
+    if (keep_degenerate) {
+        for (uint32_t i = 0; i < m->face_offsets[nf]; i++)
+            idx[i] = remap[idx[i]];
+        return 0;
+    }
+    uint32_t *kept_before = m->group_count ? scratch_alloc(m->allocator, (uint64_t)nf + 1, 4) : NULL;
+    if (m->group_count && !kept_before)
+        return UINT32_MAX;
+    uint32_t out = 0, w = 0, b = 0;
+    for (uint32_t f = 0; f < nf; f++) {
+        uint32_t e = m->face_offsets[f + 1], start = w;
+        if (kept_before)
+            kept_before[f] = out;
+        for (uint32_t i = b; i < e; i++) {
+            uint32_t v = remap[idx[i]];
+            if (w == start || idx[w - 1] != v)
+                idx[w++] = v;
+        }
+        while (w - start > 1 && idx[w - 1] == idx[start])
+            w--;
+        b = e;
+        if (w - start < 3) {
+            w = start;
+            continue;
+        }
+        if (m->face_materials)
+            m->face_materials[out] = m->face_materials[f];
+        if (m->face_smoothing)
+            m->face_smoothing[out] = m->face_smoothing[f];
+        m->face_offsets[++out] = w;
+    }
+    m->face_count = out;
+    if (kept_before) {
+        kept_before[nf] = out;
+        for (uint32_t g = 0; g < m->group_count; g++) {
+            geo_group *gr = &m->groups[g];
+            uint32_t gb = gr->first_face < nf ? gr->first_face : nf;
+            uint64_t end = (uint64_t)gr->first_face + gr->face_count;
+            uint32_t ge = end < nf ? (uint32_t)end : nf;
+            gr->first_face = kept_before[gb];
+            gr->face_count = kept_before[ge] - kept_before[gb];
+        }
+        scratch_free(m->allocator, kept_before, (uint64_t)nf + 1, 4);
+    }
+    return nf - out;
+}
+
+/* ---- weld -------------------------------------------------------------- */
+
+geo_weld_options geo_weld_options_default(void)
+{
+    geo_weld_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+/* The words a vertex is compared on: position, then (unless positions_only)
+ * normal, uv and colour, each float with -0 folded into +0. */
+typedef struct weld_context {
+    const geo_mesh *mesh;
+    bool positions_only;
+    /* epsilon mode */
+    double cell_size, epsilon;
+} weld_context;
+
+static unsigned vertex_words(const weld_context *w, uint32_t v, uint32_t *out)
+{
+    const geo_mesh *m = w->mesh;
+    unsigned n = 0;
+    for (int k = 0; k < 3; k++)
+        out[n++] = float_key(m->positions[(size_t)v * 3 + k]);
+    if (w->positions_only)
+        return n;
+    if (m->normals)
+        for (int k = 0; k < 3; k++)
+            out[n++] = float_key(m->normals[(size_t)v * 3 + k]);
+    if (m->uvs)
+        for (int k = 0; k < 2; k++)
+            out[n++] = float_key(m->uvs[(size_t)v * 2 + k]);
+    if (m->colors)
+        for (int k = 0; k < 4; k++)
+            out[n++] = float_key(m->colors[(size_t)v * 4 + k]);
+    return n;
+}
+
+static uint64_t vertex_rehash(const void *context, uint32_t v)
+{
+    uint32_t words[12];
+    unsigned n = vertex_words(context, v, words);
+    return hash_words(words, n);
+}
+
+/* Exact weld: a hash set of first occurrences. remap[v] receives the new
+ * index; returns the number of distinct vertices (or UINT32_MAX on OOM). */
+static geo_status weld_exact(const weld_context *w, uint32_t *remap, uint32_t *unique)
+{
+    const geo_mesh *m = w->mesh;
+    id_table table;
+    geo_status s = id_table_init(&table, m->allocator, m->vertex_count / 4, vertex_rehash, w);
+    if (s)
+        return s;
+    uint32_t count = 0;
+    for (uint32_t v = 0; v < m->vertex_count && !s; v++) {
+        uint32_t words[12], other[12];
+        unsigned n = vertex_words(w, v, words);
+        uint64_t h = hash_words(words, n);
+        size_t i = (size_t)h & table.mask;
+        uint32_t found = UINT32_MAX;
+        for (; table.slots[i] != ID_EMPTY; i = (i + 1) & table.mask) {
+            uint64_t e = table.slots[i];
+            if (!slot_tag_matches(e, h))
+                continue;
+            vertex_words(w, slot_id(e), other);
+            if (memcmp(words, other, n * 4) == 0) {
+                found = slot_id(e);
+                break;
+            }
+        }
+        if (found != UINT32_MAX) {
+            remap[v] = remap[found];
+        } else {
+            remap[v] = count++;
+            s = id_table_insert_at(&table, i, h, v);
+        }
+    }
+    id_table_free(&table);
+    *unique = count;
+    return s;
+}
+
+/* Epsilon weld on a uniform grid of cells 2*epsilon wide. Vertices are taken
+ * in order; each one joins the nearest earlier representative within
+ * epsilon, or becomes a representative itself. A point within epsilon of p
+ * lies in p's cell or, per axis, in the neighbour on the side of the cell
+ * p is nearer to, so 8 cells are searched. Representatives are pairwise more
+ * than epsilon apart (when attributes agree), which bounds how many share a
+ * cell and keeps the whole pass linear. Cells are a hash table keyed by the
+ * integer cell coordinates, each holding a chain of its representatives. */
+typedef struct grid_cell { int64_t c[3]; } grid_cell;
+
+static inline int64_t grid_coordinate(double t)
+{
+    const double limit = 4611686018427387904.0; /* 2^62: room for +-1 */
+    double f = floor(t);
+    if (f > limit)
+        f = limit;
+    if (f < -limit)
+        f = -limit;
+    return (int64_t)f;
+}
+
+static inline grid_cell grid_cell_of(const weld_context *w, uint32_t v)
+{
+    grid_cell g;
+    for (int k = 0; k < 3; k++)
+        g.c[k] = grid_coordinate((double)w->mesh->positions[(size_t)v * 3 + k] / w->cell_size);
+    return g;
+}
+
+static inline uint64_t grid_hash(grid_cell g)
+{
+    uint64_t h = hash_mix((uint64_t)g.c[0] * 0x9e3779b97f4a7c15ULL);
+    h = hash_mix(h ^ ((uint64_t)g.c[1] * 0xc2b2ae3d27d4eb4fULL));
+    return hash_mix(h ^ ((uint64_t)g.c[2] * 0x165667b19e3779f9ULL));
+}
+
+static uint64_t grid_rehash(const void *context, uint32_t v)
+{
+    return grid_hash(grid_cell_of(context, v));
+}
+
+static bool attributes_within(const geo_mesh *m, uint32_t a, uint32_t b, float eps)
+{
+    if (m->normals)
+        for (int k = 0; k < 3; k++)
+            if (!(fabsf(m->normals[(size_t)a * 3 + k] - m->normals[(size_t)b * 3 + k]) <= eps))
+                return false;
+    if (m->uvs)
+        for (int k = 0; k < 2; k++)
+            if (!(fabsf(m->uvs[(size_t)a * 2 + k] - m->uvs[(size_t)b * 2 + k]) <= eps))
+                return false;
+    if (m->colors)
+        for (int k = 0; k < 4; k++)
+            if (!(fabsf(m->colors[(size_t)a * 4 + k] - m->colors[(size_t)b * 4 + k]) <= eps))
+                return false;
+    return true;
+}
+
+static geo_status weld_epsilon(const weld_context *w, float eps, uint32_t *remap, uint32_t *unique)
+{
+    const geo_mesh *m = w->mesh;
+    const geo_allocator *a = m->allocator;
+    uint32_t *chain = scratch_alloc(a, m->vertex_count, 4); /* next representative in the cell */
+    if (!chain)
+        return geo_fail_oom();
+    id_table table;
+    geo_status s = id_table_init(&table, a, m->vertex_count / 4, grid_rehash, w);
+    if (s) {
+        scratch_free(a, chain, m->vertex_count, 4);
+        return s;
+    }
+    const double eps2 = (double)eps * eps;
+    uint32_t count = 0;
+    for (uint32_t v = 0; v < m->vertex_count && !s; v++) {
+        const float *p = m->positions + (size_t)v * 3;
+        grid_cell home;
+        int64_t side[3];
+        for (int k = 0; k < 3; k++) {
+            double t = (double)p[k] / w->cell_size;
+            home.c[k] = grid_coordinate(t);
+            side[k] = t - floor(t) < 0.5 ? -1 : 1;
+        }
+        uint32_t best = UINT32_MAX;
+        double best_d2 = INFINITY;
+        size_t home_slot = 0;
+        for (int n = 0; n < 8; n++) {
+            grid_cell g = home;
+            for (int k = 0; k < 3; k++)
+                if (n & (1 << k))
+                    g.c[k] += side[k];
+            uint64_t h = grid_hash(g);
+            size_t i = (size_t)h & table.mask;
+            for (; table.slots[i] != ID_EMPTY; i = (i + 1) & table.mask) {
+                uint64_t e = table.slots[i];
+                if (!slot_tag_matches(e, h))
+                    continue;
+                grid_cell o = grid_cell_of(w, slot_id(e));
+                if (o.c[0] != g.c[0] || o.c[1] != g.c[1] || o.c[2] != g.c[2])
+                    continue;
+                for (uint32_t r = slot_id(e); r != UINT32_MAX; r = chain[r]) {
+                    const float *q = m->positions + (size_t)r * 3;
+                    double d2 = 0;
+                    for (int k = 0; k < 3; k++)
+                        d2 += ((double)p[k] - q[k]) * ((double)p[k] - q[k]);
+                    if (d2 > eps2 || (d2 == best_d2 && r > best) || d2 > best_d2)
+                        continue;
+                    if (!w->positions_only && !attributes_within(m, v, r, eps))
+                        continue;
+                    best = r;
+                    best_d2 = d2;
+                }
+                break;
+            }
+            if (n == 0)
+                home_slot = i;
+        }
+        if (best != UINT32_MAX) {
+            remap[v] = remap[best];
+            continue;
+        }
+        remap[v] = count++;
+        uint64_t e = table.slots[home_slot];
+        if (e != ID_EMPTY) {
+            /* Append after the cell's head so earlier representatives come first. */
+            chain[v] = chain[slot_id(e)];
+            chain[slot_id(e)] = v;
+        } else {
+            chain[v] = UINT32_MAX;
+            s = id_table_insert_at(&table, home_slot, grid_hash(home), v);
+        }
+    }
+    id_table_free(&table);
+    scratch_free(a, chain, m->vertex_count, 4);
+    *unique = count;
+    return s;
+}
+
+geo_status geo_mesh_weld(geo_mesh *m, const geo_weld_options *options, uint32_t *remap,
+                         geo_weld_stats *stats)
+{
+    geo_weld_options o = options ? *options : geo_weld_options_default();
+    if (stats)
+        memset(stats, 0, sizeof *stats);
+    if (!(o.epsilon >= 0.0f) || !isfinite(o.epsilon))
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "weld: epsilon must be finite and >= 0, got %g",
+                        (double)o.epsilon);
+    geo_status s = geo_mesh_check(m);
+    if (s)
+        return s;
+    const uint32_t nv = m->vertex_count;
+    uint32_t *map = remap ? remap : scratch_alloc(m->allocator, nv, 4);
+    if (!map)
+        return geo_fail_oom();
+    weld_context w = {m, o.positions_only, 2.0 * o.epsilon, o.epsilon};
+    uint32_t unique = 0;
+    if (o.epsilon == 0.0f)
+        s = weld_exact(&w, map, &unique);
+    else
+        s = weld_epsilon(&w, o.epsilon, map, &unique);
+    uint32_t dropped = 0;
+    if (!s) {
+        compact_vertices(m, map);
+        dropped = remap_faces(m, map, o.keep_degenerate);
+        if (dropped == UINT32_MAX) {
+            /* Only the group bookkeeping failed to allocate; the faces are
+             * still intact but unmapped, so map them without dropping. */
+            remap_faces(m, map, true);
+            dropped = 0;
+            s = geo_fail_oom();
+        }
+        remap_lines_and_points(m, map);
+    }
+    if (!remap)
+        scratch_free(m->allocator, map, nv, 4);
+    if (stats) {
+        stats->vertices_before = nv;
+        stats->vertices_after = m->vertex_count;
+        stats->faces_dropped = dropped;
+    }
+    return s;
+}
+
+/* ---- remove unreferenced ----------------------------------------------- */
+
+geo_status geo_mesh_remove_unreferenced(geo_mesh *m, uint32_t *remap)
+{
+    geo_status s = geo_mesh_check(m);
+    if (s)
+        return s;
+    const uint32_t nv = m->vertex_count;
+    uint32_t *map = remap ? remap : scratch_alloc(m->allocator, nv, 4);
+    if (!map)
+        return geo_fail_oom();
+    /* Mark with 0, then number the marked vertices in order; the rest keep
+     * UINT32_MAX (which is also what `remap` reports for removed vertices). */
+    memset(map, 0xff, (size_t)nv * 4);
+    for (uint32_t i = 0; i < m->face_offsets[m->face_count]; i++)
+        map[m->indices[i]] = 0;
+    if (m->line_count)
+        for (uint32_t i = 0; i < m->line_offsets[m->line_count]; i++)
+            map[m->line_indices[i]] = 0;
+    for (uint32_t p = 0; p < m->point_count; p++)
+        map[m->point_indices[p]] = 0;
+    uint32_t kept = 0;
+    for (uint32_t v = 0; v < nv; v++)
+        if (map[v] == 0)
+            map[v] = kept++;
+    compact_vertices(m, map);
+    for (uint32_t i = 0; i < m->face_offsets[m->face_count]; i++)
+        m->indices[i] = map[m->indices[i]];
+    if (m->line_count)
+        for (uint32_t i = 0; i < m->line_offsets[m->line_count]; i++)
+            m->line_indices[i] = map[m->line_indices[i]];
+    for (uint32_t p = 0; p < m->point_count; p++)
+        m->point_indices[p] = map[m->point_indices[p]];
+    if (!remap)
+        scratch_free(m->allocator, map, nv, 4);
+    return GEO_OK;
+}
+
+/* ---- normals ----------------------------------------------------------- */
+
+geo_normal_options geo_normal_options_default(void)
+{
+    geo_normal_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+void geo_mesh_face_normals(const geo_mesh *m, float *out)
+{
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        double n[3];
+        face_vector_area(m->positions, geo_mesh_face(m, f), geo_mesh_face_size(m, f), n);
+        double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        for (int k = 0; k < 3; k++)
+            out[(size_t)f * 3 + k] = len > 0 ? (float)(n[k] / len) : 0.0f;
+    }
+}
+
+/* For each vertex, the first vertex with the same position (by value, so
+ * -0 == +0). Normals are shared through positions rather than indices:
+ * vertices split only for a uv or colour seam must still shade alike. */
+static uint64_t position_rehash(const void *context, uint32_t v)
+{
+    const float *p = (const float *)context + (size_t)v * 3;
+    uint32_t w[3] = {float_key(p[0]), float_key(p[1]), float_key(p[2])};
+    return hash_words(w, 3);
+}
+
+static geo_status position_representatives(const geo_mesh *m, uint32_t *rep, bool *all_unique)
+{
+    id_table table;
+    geo_status s = id_table_init(&table, m->allocator, m->vertex_count, position_rehash, m->positions);
+    if (s)
+        return s;
+    *all_unique = true;
+    for (uint32_t v = 0; v < m->vertex_count && !s; v++) {
+        const float *p = m->positions + (size_t)v * 3;
+        uint32_t w[3] = {float_key(p[0]), float_key(p[1]), float_key(p[2])};
+        uint64_t h = hash_words(w, 3);
+        size_t i = (size_t)h & table.mask;
+        uint32_t found = UINT32_MAX;
+        for (; table.slots[i] != ID_EMPTY; i = (i + 1) & table.mask) {
+            uint64_t e = table.slots[i];
+            if (!slot_tag_matches(e, h))
+                continue;
+            const float *q = m->positions + (size_t)slot_id(e) * 3;
+            if (q[0] == p[0] && q[1] == p[1] && q[2] == p[2]) {
+                found = slot_id(e);
+                break;
+            }
+        }
+        if (found != UINT32_MAX) {
+            rep[v] = found;
+            *all_unique = false;
+        } else {
+            rep[v] = v;
+            s = id_table_insert_at(&table, i, h, v);
+        }
+    }
+    id_table_free(&table);
+    return s;
+}
+
+/* Per face: unit normal and area. */
+typedef struct face_frame {
+    float n[3];
+    float area;
+} face_frame;
+
+static void face_frames(const geo_mesh *m, face_frame *out)
+{
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        double n[3];
+        face_vector_area(m->positions, geo_mesh_face(m, f), geo_mesh_face_size(m, f), n);
+        double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        for (int k = 0; k < 3; k++)
+            out[f].n[k] = len > 0 ? (float)(n[k] / len) : 0.0f;
+        out[f].area = (float)(0.5 * len);
+    }
+}
+
+/* Weight of the face's normal at corner i: its area, the corner angle
+ * (Thürmer and Wüthrich's "mean weighted by angle", which does not depend on
+ * how the surface is tessellated around the vertex) or 1. */
+static float corner_weight(const geo_mesh *m, geo_normal_weight weight, const face_frame *fr,
+                           const uint32_t *c, uint32_t n, uint32_t i)
+{
+    if (weight == GEO_NORMAL_WEIGHT_AREA)
+        return fr->area;
+    if (weight == GEO_NORMAL_WEIGHT_UNIFORM)
+        return 1.0f;
+    const float *p = m->positions;
+    geo_vec3 v = geo_v3_load(p + (size_t)c[i] * 3);
+    geo_vec3 a = geo_v3_sub(geo_v3_load(p + (size_t)c[i ? i - 1 : n - 1] * 3), v);
+    geo_vec3 b = geo_v3_sub(geo_v3_load(p + (size_t)c[i + 1 < n ? i + 1 : 0] * 3), v);
+    /* atan2 of |a x b| and a.b stays accurate for angles near 0 and pi. */
+    return atan2f(geo_v3_length(geo_v3_cross(a, b)), geo_v3_dot(a, b));
+}
+
+static inline bool vec_is_zero(const float *v) { return v[0] == 0 && v[1] == 0 && v[2] == 0; }
+
+static void store_unit(float *dst, const float *v)
+{
+    geo_vec3 n = geo_v3_normalize(geo_v3_load(v));
+    geo_v3_store(n, dst);
+}
+
+/* Smooth normals shared by all vertices at one position. */
+static geo_status normals_smooth(geo_mesh *m, geo_normal_weight weight, const face_frame *frames,
+                                 const uint32_t *rep)
+{
+    float *acc = m->normals;
+    memset(acc, 0, (size_t)m->vertex_count * 12);
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        const uint32_t *c = geo_mesh_face(m, f);
+        uint32_t n = geo_mesh_face_size(m, f);
+        for (uint32_t i = 0; i < n; i++) {
+            float w = corner_weight(m, weight, &frames[f], c, n, i);
+            float *d = acc + (size_t)rep[c[i]] * 3;
+            d[0] += w * frames[f].n[0];
+            d[1] += w * frames[f].n[1];
+            d[2] += w * frames[f].n[2];
+        }
+    }
+    for (uint32_t v = 0; v < m->vertex_count; v++)
+        if (rep[v] == v)
+            store_unit(acc + (size_t)v * 3, acc + (size_t)v * 3);
+    for (uint32_t v = 0; v < m->vertex_count; v++)
+        if (rep[v] != v)
+            memcpy(acc + (size_t)v * 3, acc + (size_t)rep[v] * 3, 12);
+    return GEO_OK;
+}
+
+/* Normals with creases. Around each position the corners of its faces are
+ * joined across every edge shared by exactly two faces whose normals are at
+ * most the crease angle apart (a union-find over corners); each resulting
+ * cluster of corners is one smooth sheet and gets one normal. A vertex whose
+ * corners fall into several clusters is split, one copy per cluster, so both
+ * sides of a crease stay sharp. Corners of degenerate faces (no normal) join
+ * the vertex's first real cluster rather than getting a zero normal. */
+static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const face_frame *frames,
+                                  const uint32_t *rep, float crease_degrees)
+{
+    const geo_allocator *a = m->allocator;
+    const uint32_t nv = m->vertex_count, nf = m->face_count, ni = m->face_offsets[nf];
+    uint32_t *idx = m->indices;
+    const bool triangles = ni == (uint64_t)nf * 3;
+    const float cos_crease = cosf(crease_degrees * (float)(3.14159265358979323846 / 180.0));
+    geo_status s = GEO_OK;
+    uint32_t *next = corner_next_build(m);
+    uint32_t *cluster = scratch_alloc(a, ni, 4);
+    uint32_t *corner_face = triangles ? NULL : scratch_alloc(a, ni, 4);
+    uint32_t *vertex_start = scratch_alloc(a, (uint64_t)nv + 1, 4);
+    uint32_t *vertex_corners = scratch_alloc(a, ni, 4);
+    float *acc = NULL;
+    uint32_t *stamp = NULL, *assign = NULL, clusters = 0;
+    edge_buckets eb = {0, NULL, NULL, 0};
+    if (!next || !cluster || (!triangles && !corner_face) || !vertex_start || !vertex_corners) {
+        s = geo_fail_oom();
+        goto done;
+    }
+    if (!triangles)
+        for (uint32_t f = 0; f < nf; f++)
+            for (uint32_t c = m->face_offsets[f]; c < m->face_offsets[f + 1]; c++)
+                corner_face[c] = f;
+    s = edge_buckets_build(m, next, rep, nv, &eb);
+    if (s)
+        goto done;
+
+    for (uint32_t c = 0; c < ni; c++)
+        cluster[c] = c;
+    for (uint32_t u = 0; u < nv; u++) {
+        uint32_t b = eb.offsets[u], e = eb.offsets[u + 1];
+        while (b < e) {
+            uint32_t run = b + 1;
+            while (run < e && (eb.entries[run] >> 32) == (eb.entries[b] >> 32))
+                run++;
+            if (run - b == 2) {
+                uint32_t c1 = (uint32_t)eb.entries[b], c2 = (uint32_t)eb.entries[b + 1];
+                uint32_t f1 = triangles ? c1 / 3 : corner_face[c1];
+                uint32_t f2 = triangles ? c2 / 3 : corner_face[c2];
+                const float *n1 = frames[f1].n, *n2 = frames[f2].n;
+                bool smooth = !vec_is_zero(n1) && !vec_is_zero(n2) &&
+                              n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2] >= cos_crease;
+                if (smooth) {
+                    bool forward1 = rep[idx[c1]] == u, forward2 = rep[idx[c2]] == u;
+                    if (forward1 != forward2) {
+                        uf_union(cluster, c1, next[c2]);
+                        uf_union(cluster, next[c1], c2);
+                    } else {
+                        uf_union(cluster, c1, c2);
+                        uf_union(cluster, next[c1], next[c2]);
+                    }
+                }
+            }
+            b = run;
+        }
+    }
+    edge_buckets_free(m, &eb);
+    scratch_free(a, next, ni, 4);
+    next = NULL;
+
+    /* Number the clusters in place: roots are their sets' smallest corner, so
+     * one ascending pass sees every root before its members. */
+    for (uint32_t c = 0; c < ni; c++)
+        cluster[c] = uf_find(cluster, c);
+    for (uint32_t c = 0; c < ni; c++)
+        cluster[c] = cluster[c] == c ? clusters++ : cluster[cluster[c]];
+
+    acc = scratch_alloc(a, (uint64_t)clusters * 3, 4);
+    stamp = scratch_alloc(a, clusters, 4);
+    assign = scratch_alloc(a, clusters, 4);
+    if (!acc || !stamp || !assign) {
+        s = geo_fail_oom();
+        goto done;
+    }
+    memset(acc, 0, (size_t)clusters * 12);
+    for (uint32_t f = 0; f < nf; f++) {
+        const uint32_t *c = geo_mesh_face(m, f);
+        uint32_t n = geo_mesh_face_size(m, f), base = m->face_offsets[f];
+        for (uint32_t i = 0; i < n; i++) {
+            float w = corner_weight(m, weight, &frames[f], c, n, i);
+            float *d = acc + (size_t)cluster[base + i] * 3;
+            d[0] += w * frames[f].n[0];
+            d[1] += w * frames[f].n[1];
+            d[2] += w * frames[f].n[2];
+        }
+    }
+
+    /* Corners grouped by vertex (counting sort). */
+    memset(vertex_start, 0, ((size_t)nv + 1) * 4);
+    for (uint32_t c = 0; c < ni; c++)
+        vertex_start[idx[c] + 1]++;
+    for (uint32_t v = 0; v < nv; v++)
+        vertex_start[v + 1] += vertex_start[v];
+    for (uint32_t c = 0; c < ni; c++)
+        vertex_corners[vertex_start[idx[c]]++] = c;
+    memmove(vertex_start + 1, vertex_start, (size_t)nv * 4);
+    vertex_start[0] = 0;
+
+    /* Two passes over each vertex's clusters: count the copies needed, grow
+     * the vertex arrays once, then assign. The first cluster met at a vertex
+     * keeps the vertex's own index. */
+    uint64_t extra = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        memset(stamp, 0, (size_t)clusters * 4);
+        uint32_t next_new = nv;
+        for (uint32_t v = 0; v < nv; v++) {
+            uint32_t b = vertex_start[v], e = vertex_start[v + 1];
+            if (b == e)
+                continue;
+            uint32_t main_cluster = cluster[vertex_corners[b]];
+            for (uint32_t i = b; i < e; i++)
+                if (!vec_is_zero(acc + (size_t)cluster[vertex_corners[i]] * 3)) {
+                    main_cluster = cluster[vertex_corners[i]];
+                    break;
+                }
+            bool first = true;
+            for (uint32_t i = b; i < e; i++) {
+                uint32_t c = vertex_corners[i], k = cluster[c];
+                if (vec_is_zero(acc + (size_t)k * 3))
+                    k = main_cluster;
+                if (stamp[k] != v + 1) {
+                    stamp[k] = v + 1;
+                    if (pass == 0) {
+                        extra += !first;
+                    } else {
+                        uint32_t out = v;
+                        if (!first) {
+                            out = next_new++;
+                            memcpy(m->positions + (size_t)out * 3, m->positions + (size_t)v * 3, 12);
+                            if (m->uvs)
+                                memcpy(m->uvs + (size_t)out * 2, m->uvs + (size_t)v * 2, 8);
+                            if (m->colors)
+                                memcpy(m->colors + (size_t)out * 4, m->colors + (size_t)v * 4, 16);
+                            if (m->vertex_origin)
+                                m->vertex_origin[out] = m->vertex_origin[v];
+                        }
+                        assign[k] = out;
+                        store_unit(m->normals + (size_t)out * 3, acc + (size_t)k * 3);
+                    }
+                    first = false;
+                }
+                if (pass == 1)
+                    idx[c] = assign[k];
+            }
+        }
+        if (pass == 0) {
+            if ((uint64_t)nv + extra > UINT32_MAX) {
+                s = geo_fail(GEO_ERR_LIMIT, "normals: splitting creases needs %llu vertices, over the 32-bit limit",
+                             (unsigned long long)(nv + extra));
+                goto done;
+            }
+            s = geo_mesh_add_vertices(m, (uint32_t)extra, NULL);
+            if (s)
+                goto done;
+            memset(m->normals, 0, (size_t)nv * 12); /* unreferenced vertices keep (0, 0, 0) */
+        }
+    }
+done:
+    edge_buckets_free(m, &eb);
+    scratch_free(a, next, ni, 4);
+    scratch_free(a, cluster, ni, 4);
+    scratch_free(a, corner_face, ni, 4);
+    scratch_free(a, vertex_start, (uint64_t)nv + 1, 4);
+    scratch_free(a, vertex_corners, ni, 4);
+    scratch_free(a, acc, (uint64_t)clusters * 3, 4);
+    scratch_free(a, stamp, clusters, 4);
+    scratch_free(a, assign, clusters, 4);
+    return s;
+}
+
+geo_status geo_mesh_compute_normals(geo_mesh *m, const geo_normal_options *options)
+{
+    geo_normal_options o = options ? *options : geo_normal_options_default();
+    if (o.weight != GEO_NORMAL_WEIGHT_AREA && o.weight != GEO_NORMAL_WEIGHT_ANGLE &&
+        o.weight != GEO_NORMAL_WEIGHT_UNIFORM)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "normals: unknown weighting %d", (int)o.weight);
+    if (!(o.crease_angle_degrees >= 0.0f && o.crease_angle_degrees <= 180.0f))
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "normals: crease angle must be 0 to 180 degrees, got %g",
+                        (double)o.crease_angle_degrees);
+    geo_status s = geo_mesh_check(m);
+    if (s)
+        return s;
+    const geo_allocator *a = m->allocator;
+    const uint32_t nv = m->vertex_count, nf = m->face_count;
+    s = geo_mesh_enable_attributes(m, GEO_ATTR_NORMAL);
+    if (s)
+        return s;
+    face_frame *frames = scratch_alloc(a, nf, sizeof(face_frame));
+    uint32_t *rep = scratch_alloc(a, nv, 4);
+    bool unique = true;
+    if (!frames || !rep)
+        s = geo_fail_oom();
+    if (!s)
+        s = position_representatives(m, rep, &unique);
+    if (!s) {
+        face_frames(m, frames);
+        if (o.crease_angle_degrees > 0.0f)
+            s = normals_creased(m, o.weight, frames, rep, o.crease_angle_degrees);
+        else
+            s = normals_smooth(m, o.weight, frames, rep);
+    }
+    scratch_free(a, frames, nf, sizeof(face_frame));
+    scratch_free(a, rep, nv, 4);
+    return s;
+}
+
+/* ---- transform and flip ------------------------------------------------ */
+
+static void reverse_winding(geo_mesh *m)
+{
+    /* The first corner stays first so the fan apex (§4.13) is unchanged. */
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        uint32_t *c = m->indices + m->face_offsets[f];
+        uint32_t n = geo_mesh_face_size(m, f);
+        for (uint32_t i = 1, j = n - 1; i < j; i++, j--) {
+            uint32_t t = c[i];
+            c[i] = c[j];
+            c[j] = t;
+        }
+    }
+}
+
+void geo_mesh_flip(geo_mesh *m)
+{
+    reverse_winding(m);
+    if (m->normals)
+        for (size_t i = 0; i < (size_t)m->vertex_count * 3; i++)
+            m->normals[i] = -m->normals[i];
+}
+
+static inline void transform_point(const double *t, bool projective, const float *p, double *out)
+{
+    double x = p[0], y = p[1], z = p[2];
+    out[0] = t[0] * x + t[4] * y + t[8] * z + t[12];
+    out[1] = t[1] * x + t[5] * y + t[9] * z + t[13];
+    out[2] = t[2] * x + t[6] * y + t[10] * z + t[14];
+    if (projective) {
+        double w = t[3] * x + t[7] * y + t[11] * z + t[15];
+        out[0] /= w;
+        out[1] /= w;
+        out[2] /= w;
+    }
+}
+
+geo_status geo_mesh_transform(geo_mesh *m, const float matrix[16])
+{
+    geo_status s = geo_mesh_check(m);
+    if (s)
+        return s;
+    double t[16];
+    for (int i = 0; i < 16; i++) {
+        if (!isfinite(matrix[i]))
+            return geo_fail(GEO_ERR_INVALID_ARGUMENT, "transform: matrix element %d is not finite", i);
+        t[i] = matrix[i];
+    }
+    bool projective = t[3] != 0 || t[7] != 0 || t[11] != 0 || t[15] != 1;
+    /* Check every result first so a failure leaves the mesh untouched. */
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        double q[3];
+        transform_point(t, projective, m->positions + (size_t)v * 3, q);
+        for (int k = 0; k < 3; k++)
+            if (!(fabs(q[k]) <= FLT_MAX))
+                return geo_fail(GEO_ERR_INVALID_ARGUMENT,
+                                "transform: vertex %u maps outside the float range (or to infinity)", v);
+    }
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        double q[3];
+        transform_point(t, projective, m->positions + (size_t)v * 3, q);
+        for (int k = 0; k < 3; k++)
+            m->positions[(size_t)v * 3 + k] = (float)q[k];
+    }
+
+    /* §7.11: normals go through the inverse transpose of the linear part,
+     * (R^-1)^T = cofactor(R) / det(R). Only the direction matters, so the
+     * cofactor matrix times the sign of det serves, and stays defined for a
+     * singular matrix (flattening), where it gives the flattened normal. */
+    double r[3][3]; /* r[row][col] */
+    for (int row = 0; row < 3; row++)
+        for (int col = 0; col < 3; col++)
+            r[row][col] = t[col * 4 + row];
+    double cof[3][3];
+    for (int row = 0; row < 3; row++)
+        for (int col = 0; col < 3; col++) {
+            int r1 = (row + 1) % 3, r2 = (row + 2) % 3, c1 = (col + 1) % 3, c2 = (col + 2) % 3;
+            cof[row][col] = r[r1][c1] * r[r2][c2] - r[r1][c2] * r[r2][c1];
+        }
+    double det = r[0][0] * cof[0][0] + r[0][1] * cof[0][1] + r[0][2] * cof[0][2];
+    double sign = det < 0 ? -1.0 : 1.0;
+    if (m->normals)
+        for (uint32_t v = 0; v < m->vertex_count; v++) {
+            float *n = m->normals + (size_t)v * 3;
+            double q[3], len2 = 0;
+            for (int k = 0; k < 3; k++) {
+                q[k] = sign * (cof[k][0] * n[0] + cof[k][1] * n[1] + cof[k][2] * n[2]);
+                len2 += q[k] * q[k];
+            }
+            double inv = len2 > 0 && isfinite(len2) ? 1.0 / sqrt(len2) : 0.0;
+            for (int k = 0; k < 3; k++)
+                n[k] = (float)(q[k] * inv);
+        }
+    /* A mirror turns counter-clockwise faces clockwise; re-wind so they keep
+     * facing out. */
+    if (det < 0)
+        reverse_winding(m);
+    return GEO_OK;
+}
