@@ -8,5 +8,6 @@
 #include "geo/vecmath.h"
 #include "geo/mesh.h"
 #include "geo/io.h"
+#include "geo/uv.h"
 
 #endif /* GEO_GEO_H */

@@ -1,0 +1,177 @@
+/* geo uv IN --map ... -o OUT: generate texture coordinates (§10.2). */
+#include <getopt.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+#include "geo/io.h"
+#include "geo/mesh.h"
+#include "geo/uv.h"
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "Usage: geo uv IN --map planar|cylindrical|spherical|box|lscm -o OUT [options]\n\n"
+            "Generates texture coordinates by projecting the mesh onto a plane, cylinder, sphere\n"
+            "or box. Faces across the 0/2pi cut get duplicated vertices, pole vertices one\n"
+            "duplicate per face, so every face spans less than half the texture.\n\n"
+            "  --map M          projection (default: spherical)\n"
+            "  --axis A         x, y, z or X,Y,Z: pole axis / planar direction (default z)\n"
+            "  --center X,Y,Z   centre of the projection (default: bounding-box centre)\n"
+            "  --scale S        repeat the texture S times (or SU,SV)\n"
+            "  --offset U,V     shift the coordinates\n"
+            "  --no-seams       raw coordinates, no duplication (to inspect the problem)\n"
+            "  --from FMT, --to FMT   formats for stdin/stdout\n"
+            "  --json           statistics on stdout: duplicated_vertices, max_u_span, max_v_span,\n"
+            "                   stretch_l2, stretch_linf, ...\n"
+            "  -q, --quiet      no summary\n"
+            "Vertices on the axis of a cylindrical or spherical map (poles, cap centres) take the\n"
+            "mean s of each incident face's other corners.\n");
+}
+
+static bool parse_map(const char *text, geo_uv_map *out)
+{
+    static const char *names[] = {"planar", "cylindrical", "spherical", "box", "lscm"};
+    for (int i = 0; i < 5; i++)
+        if (strcmp(text, names[i]) == 0) {
+            *out = (geo_uv_map)i;
+            return true;
+        }
+    return false;
+}
+
+static bool parse_axis(const char *text, float out[3])
+{
+    out[0] = out[1] = out[2] = 0;
+    if (strlen(text) == 1 && strchr("xyzXYZ", text[0]) && text[0]) {
+        out[(text[0] | 0x20) - 'x'] = 1;
+        return true;
+    }
+    if (!cli_parse_vec3("uv", "--axis", text, out))
+        return false;
+    if (out[0] == 0 && out[1] == 0 && out[2] == 0) {
+        cli_usage_error("uv", "--axis: the direction must not be zero");
+        return false;
+    }
+    return true;
+}
+
+static bool parse_pair(const char *option, const char *text, float out[2], float fallback)
+{
+    char a[64];
+    const char *comma = strchr(text, ',');
+    if (!comma) {
+        if (!cli_parse_float("uv", option, text, &out[0]))
+            return false;
+        out[1] = out[0];
+        (void)fallback;
+        return true;
+    }
+    size_t n = (size_t)(comma - text);
+    if (n >= sizeof a)
+        n = sizeof a - 1;
+    memcpy(a, text, n);
+    a[n] = '\0';
+    return cli_parse_float("uv", option, a, &out[0]) && cli_parse_float("uv", option, comma + 1, &out[1]);
+}
+
+static void print_stats(const geo_uv_stats *st, bool json)
+{
+    if (json) {
+        cli_json j;
+        cli_json_begin(&j, stdout);
+        cli_json_int(&j, "vertices_in", st->vertices_before);
+        cli_json_int(&j, "vertices_out", st->vertices_after);
+        cli_json_int(&j, "duplicated_vertices", st->duplicated_vertices);
+        cli_json_int(&j, "seam_vertices", st->seam_vertices);
+        cli_json_int(&j, "pole_vertices", st->pole_vertices);
+        cli_json_int(&j, "seam_faces", st->seam_faces);
+        cli_json_number(&j, "max_u_span", st->max_u_span);
+        cli_json_number(&j, "max_v_span", st->max_v_span);
+        cli_json_number(&j, "stretch_l2", st->stretch_l2);
+        cli_json_number(&j, "stretch_linf", st->stretch_linf);
+        cli_json_number(&j, "area_distortion", st->area_distortion);
+        cli_json_int(&j, "flipped_faces", st->flipped_faces);
+        cli_json_end(&j);
+    } else {
+        fprintf(stderr,
+                "geo uv: %u -> %u vertices (%u duplicated: %u on the seam, %u poles), max span %.3g x %.3g,\n"
+                "        stretch L2 %.4g, Linf %.4g, area distortion %.4g\n",
+                st->vertices_before, st->vertices_after, st->duplicated_vertices, st->seam_vertices,
+                st->pole_vertices, st->max_u_span, st->max_v_span, st->stretch_l2, st->stretch_linf,
+                st->area_distortion);
+    }
+}
+
+static int run(int argc, char **argv)
+{
+    enum { O_MAP = 256, O_AXIS, O_CENTER, O_SCALE, O_OFFSET, O_NOSEAMS, O_FROM, O_TO };
+    static const struct option longopts[] = {
+        {"output", required_argument, 0, 'o'}, {"map", required_argument, 0, O_MAP},
+        {"axis", required_argument, 0, O_AXIS}, {"center", required_argument, 0, O_CENTER},
+        {"scale", required_argument, 0, O_SCALE}, {"offset", required_argument, 0, O_OFFSET},
+        {"no-seams", no_argument, 0, O_NOSEAMS}, {"from", required_argument, 0, O_FROM},
+        {"to", required_argument, 0, O_TO}, {"json", no_argument, 0, 'j'},
+        {"quiet", no_argument, 0, 'q'}, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
+    geo_uv_options o = geo_uv_options_default();
+    o.map = GEO_UV_SPHERICAL;
+    const char *output = NULL, *from = NULL, *to = NULL;
+    bool json = false, quiet = false;
+    int c;
+    while ((c = getopt_long(argc, argv, "o:jqh", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'o': output = optarg; break;
+        case O_MAP:
+            if (!parse_map(optarg, &o.map))
+                return cli_usage_error("uv", "--map: expected planar, cylindrical, spherical, box or lscm, got '%s'",
+                                       optarg);
+            break;
+        case O_AXIS:
+            if (!parse_axis(optarg, o.axis))
+                return CLI_EXIT_USAGE;
+            break;
+        case O_CENTER:
+            if (!cli_parse_vec3("uv", "--center", optarg, o.center))
+                return CLI_EXIT_USAGE;
+            o.has_center = true;
+            break;
+        case O_SCALE:
+            if (!parse_pair("--scale", optarg, o.scale, 1))
+                return CLI_EXIT_USAGE;
+            if (o.scale[0] == 0 || o.scale[1] == 0)
+                return cli_usage_error("uv", "--scale: must not be zero");
+            break;
+        case O_OFFSET:
+            if (!parse_pair("--offset", optarg, o.offset, 0))
+                return CLI_EXIT_USAGE;
+            break;
+        case O_NOSEAMS: o.no_seams = true; break;
+        case O_FROM: from = optarg; break;
+        case O_TO: to = optarg; break;
+        case 'j': json = true; break;
+        case 'q': quiet = true; break;
+        case 'h': usage(stdout); return CLI_EXIT_OK;
+        default: return cli_usage_error("uv", "unknown option");
+        }
+    }
+    if (optind + 1 != argc || !output)
+        return cli_usage_error("uv", "expected one input file and -o OUTPUT");
+    geo_mesh *mesh;
+    int rc = cli_read_mesh("uv", argv[optind], from, quiet, &mesh, NULL);
+    if (rc)
+        return rc;
+    geo_uv_stats st;
+    geo_status s = geo_mesh_generate_uvs(mesh, &o, &st);
+    if (s) {
+        geo_mesh_destroy(mesh);
+        return cli_fail("uv", s);
+    }
+    rc = cli_write_mesh("uv", output, to, mesh, NULL);
+    if (!rc && (json || !quiet))
+        print_stats(&st, json);
+    geo_mesh_destroy(mesh);
+    return rc;
+}
+
+const geo_cli_command geo_cli_cmd_uv = {"uv", "generate texture coordinates with seam and pole duplication", run,
+                                        NULL};
