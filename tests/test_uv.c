@@ -336,6 +336,43 @@ static void test_bad_input(void **state)
     geo_mesh_destroy(m);
 }
 
+static void test_lscm_disk(void **state)
+{
+    (void)state;
+    /* A curved disk-like patch: the grid lifted onto a paraboloid. */
+    geo_mesh *m = make_grid(16, 16, 2, 2);
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        float x = m->positions[v * 3] - 1, y = m->positions[v * 3 + 1] - 1;
+        m->positions[v * 3 + 2] = 0.3f * (x * x + y * y);
+    }
+    geo_uv_options o = geo_uv_options_default();
+    o.map = GEO_UV_LSCM;
+    geo_uv_stats st;
+    geo_status s = geo_mesh_generate_uvs(m, &o, &st);
+    if (s == GEO_ERR_UNSUPPORTED) {
+        geo_mesh_destroy(m);
+        skip();
+    }
+    assert_geo_ok(s);
+    assert_uvs_finite(m);
+    print_message("lscm: stretch L2 %.4f Linf %.4f area distortion %.4f flipped %u\n", st.stretch_l2,
+                  st.stretch_linf, st.area_distortion, st.flipped_faces);
+    assert_int_equal(st.flipped_faces, 0);
+    assert_true(st.stretch_l2 < 1.1); /* conformal and nearly isometric on this gentle patch */
+    geo_mesh_destroy(m);
+
+    /* A flat grid is mapped isometrically up to scale. */
+    m = make_grid(8, 8, 2, 2);
+    assert_geo_ok(geo_mesh_generate_uvs(m, &o, &st));
+    assert_float_equal(st.stretch_l2, 1.0, 1e-4);
+
+    /* A closed surface is not a disk. */
+    geo_mesh_destroy(m);
+    m = make_sphere(8, 16);
+    assert_int_equal(geo_mesh_generate_uvs(m, &o, &st), GEO_ERR_INVALID_DATA);
+    geo_mesh_destroy(m);
+}
+
 /* Real scanned models: after mapping about their up axis no face spans more
  * than half the texture. */
 static void map_model(const char *relative, geo_uv_map map)
@@ -345,11 +382,32 @@ static void map_model(const char *relative, geo_uv_map map)
         skip();
     geo_mesh *m;
     assert_geo_ok(geo_mesh_read(path, NULL, &m, NULL));
+    /* Topology by position: the file's own uv seams split vertices too. */
+    geo_weld_options w = geo_weld_options_default();
+    w.positions_only = true;
+    geo_mesh *original;
+    assert_geo_ok(geo_mesh_copy(m, &original));
+    assert_geo_ok(geo_mesh_weld(original, &w, NULL, NULL));
+    geo_mesh_report before;
+    assert_geo_ok(geo_mesh_validate(original, &before));
+    geo_mesh_destroy(original);
+    double area = geo_mesh_area(m);
     geo_uv_options o = geo_uv_options_default();
     o.map = map;
     o.axis[1] = 1;
     geo_uv_stats st;
     assert_geo_ok(geo_mesh_generate_uvs(m, &o, &st));
+    /* Splitting faces on the axis keeps the surface, and welding the seam
+     * copies back by position gives the original topology. */
+    assert_float_equal(geo_mesh_area(m), area, area * 1e-6);
+    geo_mesh *welded;
+    assert_geo_ok(geo_mesh_copy(m, &welded));
+    assert_geo_ok(geo_mesh_weld(welded, &w, NULL, NULL));
+    geo_mesh_report after;
+    assert_geo_ok(geo_mesh_validate(welded, &after));
+    assert_int_equal(after.boundary_edges, before.boundary_edges);
+    assert_int_equal(after.nonmanifold_edges, before.nonmanifold_edges);
+    geo_mesh_destroy(welded);
     assert_uvs_finite(m);
     print_message("%s: %u -> %u vertices, %u seam, %u poles, span %.3f x %.3f, stretch L2 %.3f\n", relative,
                   st.vertices_before, st.vertices_after, st.seam_vertices, st.pole_vertices, st.max_u_span,
@@ -377,7 +435,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_sphere_seam_and_poles), cmocka_unit_test(test_cylinder_caps),
         cmocka_unit_test(test_planar_stretch_is_exact), cmocka_unit_test(test_box_cube),
-        cmocka_unit_test(test_bad_input),           cmocka_unit_test(test_bunny_spherical),
+        cmocka_unit_test(test_bad_input),           cmocka_unit_test(test_lscm_disk),
+        cmocka_unit_test(test_bunny_spherical),
         cmocka_unit_test(test_spot_cylindrical),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -92,6 +92,19 @@ static void to_frame(const frame *f, const float *p, double out[3])
     out[2] = d[0] * f->axis[0] + d[1] * f->axis[1] + d[2] * f->axis[2];
 }
 
+/* Within this distance of the axis a point counts as on it: a millionth of
+ * the mesh's size, where the angle about the axis is noise, not geometry. */
+static double axis_epsilon(const geo_mesh *m, const frame *f)
+{
+    double rmax = 0;
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        double q[3];
+        to_frame(f, m->positions + (size_t)v * 3, q);
+        rmax = fmax(rmax, sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]));
+    }
+    return 1e-6 * (rmax > 0 ? rmax : 1);
+}
+
 /* ---- vertex duplication ------------------------------------------------ */
 
 /* A copy of vertex v (all attributes) appended to the mesh. */
@@ -121,17 +134,14 @@ static geo_status angle_coordinates(geo_mesh *m, const frame *f, bool spherical,
                                     uint32_t *pole_count)
 {
     uint32_t n = m->vertex_count;
-    double zmin = INFINITY, zmax = -INFINITY, rmax = 0;
+    double zmin = INFINITY, zmax = -INFINITY;
     for (uint32_t v = 0; v < n; v++) {
         double q[3];
         to_frame(f, m->positions + (size_t)v * 3, q);
         zmin = fmin(zmin, q[2]);
         zmax = fmax(zmax, q[2]);
-        rmax = fmax(rmax, sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]));
     }
-    /* On the axis means within a millionth of the mesh's size: the angle of
-     * such a point is noise, not geometry. */
-    double eps = 1e-6 * (rmax > 0 ? rmax : 1);
+    double eps = axis_epsilon(m, f);
     *pole_count = 0;
     for (uint32_t v = 0; v < n; v++) {
         double q[3];
@@ -162,8 +172,12 @@ static geo_status fix_seams_and_poles(geo_mesh *m, const uint8_t *pole, geo_uv_s
 {
     uint32_t n0 = m->vertex_count;
     uint32_t *shifted = malloc((size_t)n0 * sizeof *shifted); /* the placeholder array of §10.2.4 */
-    if (!shifted)
+    uint8_t *pole_used = calloc(n0 ? n0 : 1, 1);
+    if (!shifted || !pole_used) {
+        free(shifted);
+        free(pole_used);
         return geo_fail_oom();
+    }
     for (uint32_t v = 0; v < n0; v++)
         shifted[v] = NONE;
     geo_status s = GEO_OK;
@@ -210,8 +224,12 @@ static geo_status fix_seams_and_poles(geo_mesh *m, const uint8_t *pole, geo_uv_s
             uint32_t v = m->indices[i];
             if (!(v < n0 && pole[v]))
                 continue;
-            uint32_t d;
-            s = duplicate_vertex(m, v, &d);
+            /* The first face at a pole keeps the vertex itself, so no
+             * placeholder is left unused. */
+            uint32_t d = v;
+            if (pole_used[v])
+                s = duplicate_vertex(m, v, &d);
+            pole_used[v] = 1;
             if (!s) {
                 m->uvs[(size_t)d * 2] = count ? (float)(sum / count) : 0.5f;
                 m->indices[i] = d;
@@ -219,6 +237,288 @@ static geo_status fix_seams_and_poles(geo_mesh *m, const uint8_t *pole, geo_uv_s
         }
     }
     free(shifted);
+    free(pole_used);
+    return s;
+}
+
+/* ---- faces the axis passes through ------------------------------------- */
+
+/* The axis is a line of poles. Where it passes through a face's interior or
+ * through an edge, the face has corners on both sides of the pole and no
+ * unwrapping gives it a span under half the texture. Such a face is split
+ * around the point where the axis meets it: a new vertex on the axis —
+ * shared by both faces of a pierced edge, so the mesh stays watertight —
+ * which is then a pole like any other. The surface itself does not change. */
+
+typedef struct edge_split {
+    uint64_t edge;
+    double t; /* from the lower to the higher vertex index */
+    uint32_t vertex;
+} edge_split;
+
+static uint64_t edge_key(uint32_t a, uint32_t b)
+{
+    return a < b ? ((uint64_t)a << 32) | b : ((uint64_t)b << 32) | a;
+}
+
+static int compare_splits(const void *x, const void *y)
+{
+    uint64_t a = ((const edge_split *)x)->edge, b = ((const edge_split *)y)->edge;
+    return (a > b) - (a < b);
+}
+
+static const edge_split *find_split(const edge_split *splits, size_t count, uint32_t a, uint32_t b)
+{
+    edge_split key = {edge_key(a, b), 0, 0};
+    return count ? bsearch(&key, splits, count, sizeof key, compare_splits) : NULL;
+}
+
+static void across_axis(const geo_mesh *m, const frame *f, uint32_t v, double out[2])
+{
+    double q[3];
+    to_frame(f, m->positions + (size_t)v * 3, q);
+    out[0] = q[0];
+    out[1] = q[1];
+}
+
+/* Where segment a→b passes within eps of the axis strictly between its
+ * ends, the parameter of that point; else -1 (ends on the axis are poles). */
+static double axis_crossing(const double a[2], const double b[2], double eps)
+{
+    if (a[0] * a[0] + a[1] * a[1] <= eps * eps || b[0] * b[0] + b[1] * b[1] <= eps * eps)
+        return -1;
+    double dx = b[0] - a[0], dy = b[1] - a[1], len2 = dx * dx + dy * dy;
+    if (len2 == 0)
+        return -1;
+    double t = -(a[0] * dx + a[1] * dy) / len2;
+    if (t <= 0 || t >= 1)
+        return -1;
+    double px = a[0] + t * dx, py = a[1] + t * dy;
+    return px * px + py * py <= eps * eps ? t : -1;
+}
+
+/* True when the corners wind once around the axis (no corner on it). */
+static bool encircles_axis(const geo_mesh *m, const frame *f, const uint32_t *c, uint32_t n, double eps)
+{
+    double turn = 0, prev = 0;
+    for (uint32_t i = 0; i <= n; i++) {
+        double q[2];
+        across_axis(m, f, c[i < n ? i : 0], q);
+        if (q[0] * q[0] + q[1] * q[1] <= eps * eps)
+            return false;
+        double a = atan2(q[1], q[0]);
+        if (i > 0) {
+            double d = a - prev;
+            turn += d > PI ? d - 2 * PI : (d < -PI ? d + 2 * PI : d);
+        }
+        prev = a;
+    }
+    return fabs(turn) > PI;
+}
+
+/* Appends a vertex at `position` whose other attributes blend `count`
+ * vertices with `weights`; it has no source position (vertex_origin UINT32_MAX). */
+static geo_status add_blended_vertex(geo_mesh *m, const double position[3], const uint32_t *from,
+                                     const double *weights, uint32_t count, uint32_t *out)
+{
+    uint32_t p;
+    geo_status s = geo_mesh_add_vertices(m, 1, &p);
+    if (s)
+        return s;
+    for (int k = 0; k < 3; k++)
+        m->positions[(size_t)p * 3 + k] = (float)position[k];
+    double normal[3] = {0, 0, 0}, color[4] = {0, 0, 0, 0};
+    for (uint32_t i = 0; i < count; i++) {
+        for (int k = 0; k < 3 && m->normals; k++)
+            normal[k] += weights[i] * m->normals[(size_t)from[i] * 3 + k];
+        for (int k = 0; k < 4 && m->colors; k++)
+            color[k] += weights[i] * m->colors[(size_t)from[i] * 4 + k];
+    }
+    if (m->normals) {
+        double len = sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+        for (int k = 0; k < 3; k++)
+            m->normals[(size_t)p * 3 + k] = len > 0 ? (float)(normal[k] / len) : 0.0f;
+    }
+    for (int k = 0; k < 4 && m->colors; k++)
+        m->colors[(size_t)p * 4 + k] = (float)color[k];
+    if (m->vertex_origin)
+        m->vertex_origin[p] = UINT32_MAX;
+    *out = p;
+    return GEO_OK;
+}
+
+/* The point where the axis meets the plane of a face (Newell's normal). */
+static geo_status add_pierce_point(geo_mesh *m, const frame *fr, const uint32_t *c, uint32_t n, uint32_t *out)
+{
+    double nrm[3] = {0, 0, 0}, centroid[3] = {0, 0, 0};
+    double w[64];
+    for (uint32_t i = 0; i < n; i++) {
+        const float *a = m->positions + (size_t)c[i] * 3, *b = m->positions + (size_t)c[(i + 1) % n] * 3;
+        nrm[0] += ((double)a[1] - b[1]) * ((double)a[2] + b[2]);
+        nrm[1] += ((double)a[2] - b[2]) * ((double)a[0] + b[0]);
+        nrm[2] += ((double)a[0] - b[0]) * ((double)a[1] + b[1]);
+        for (int k = 0; k < 3; k++)
+            centroid[k] += (double)a[k] / n;
+    }
+    double denom = nrm[0] * fr->axis[0] + nrm[1] * fr->axis[1] + nrm[2] * fr->axis[2], t = 0;
+    if (denom != 0)
+        t = (nrm[0] * (centroid[0] - fr->center[0]) + nrm[1] * (centroid[1] - fr->center[1]) +
+             nrm[2] * (centroid[2] - fr->center[2])) / denom;
+    double position[3];
+    for (int k = 0; k < 3; k++)
+        position[k] = fr->center[k] + t * fr->axis[k];
+    uint32_t count = n < 64 ? n : 64; /* attributes: the mean of (up to 64) corners */
+    for (uint32_t i = 0; i < count; i++)
+        w[i] = 1.0 / count;
+    return add_blended_vertex(m, position, c, w, count, out);
+}
+
+/* Finds every edge the axis passes through, in canonical direction, and
+ * adds its split vertex. */
+static geo_status split_edges_on_axis(geo_mesh *m, const frame *fr, double eps, edge_split **out, size_t *count)
+{
+    edge_split *splits = NULL;
+    size_t n = 0, cap = 0;
+    uint32_t nf = m->face_count;
+    for (uint32_t f = 0; f < nf; f++)
+        for (uint32_t i = m->face_offsets[f]; i < m->face_offsets[f + 1]; i++) {
+            uint32_t a = m->indices[i];
+            uint32_t b = m->indices[i + 1 < m->face_offsets[f + 1] ? i + 1 : m->face_offsets[f]];
+            uint32_t lo = a < b ? a : b, hi = a < b ? b : a;
+            double pa[2], pb[2];
+            across_axis(m, fr, lo, pa);
+            across_axis(m, fr, hi, pb);
+            double t = axis_crossing(pa, pb, eps);
+            if (t < 0)
+                continue;
+            if (n == cap) {
+                cap = cap ? cap * 2 : 16;
+                edge_split *grown = realloc(splits, cap * sizeof *grown);
+                if (!grown) {
+                    free(splits);
+                    return geo_fail_oom();
+                }
+                splits = grown;
+            }
+            splits[n].edge = edge_key(lo, hi);
+            splits[n].t = t;
+            n++;
+        }
+    if (n)
+        qsort(splits, n, sizeof *splits, compare_splits);
+    size_t unique = 0;
+    for (size_t i = 0; i < n; i++)
+        if (unique == 0 || splits[unique - 1].edge != splits[i].edge)
+            splits[unique++] = splits[i];
+    geo_status s = GEO_OK;
+    for (size_t i = 0; i < unique && !s; i++) {
+        uint32_t ends[2] = {(uint32_t)(splits[i].edge >> 32), (uint32_t)splits[i].edge};
+        double w[2] = {1 - splits[i].t, splits[i].t}, position[3];
+        for (int k = 0; k < 3; k++)
+            position[k] = w[0] * m->positions[(size_t)ends[0] * 3 + k] + w[1] * m->positions[(size_t)ends[1] * 3 + k];
+        s = add_blended_vertex(m, position, ends, w, 2, &splits[i].vertex);
+    }
+    *out = splits;
+    *count = unique;
+    return s;
+}
+
+static geo_status split_faces_on_axis(geo_mesh *m, const frame *fr, geo_uv_stats *st)
+{
+    double eps = axis_epsilon(m, fr);
+    uint32_t nf = m->face_count, v0 = m->vertex_count;
+    edge_split *splits = NULL;
+    size_t split_count = 0;
+    geo_status s = split_edges_on_axis(m, fr, eps, &splits, &split_count);
+    uint32_t pierced = 0;
+    for (uint32_t f = 0; f < nf && !s && !split_count; f++)
+        pierced += encircles_axis(m, fr, m->indices + m->face_offsets[f],
+                                  m->face_offsets[f + 1] - m->face_offsets[f], eps);
+    if (s || (!split_count && !pierced)) {
+        free(splits);
+        return s;
+    }
+    size_t ni = m->face_offsets[nf];
+    uint32_t max_corners = 0;
+    for (uint32_t f = 0; f < nf; f++)
+        if (m->face_offsets[f + 1] - m->face_offsets[f] > max_corners)
+            max_corners = m->face_offsets[f + 1] - m->face_offsets[f];
+    uint32_t *offsets = malloc(((size_t)nf + 1) * sizeof *offsets);
+    uint32_t *indices = malloc((ni ? ni : 1) * sizeof *indices);
+    uint32_t *ring = malloc((size_t)max_corners * 2 * sizeof *ring);
+    uint32_t *materials = m->face_materials ? malloc((size_t)nf * sizeof *materials) : NULL;
+    uint32_t *smoothing = m->face_smoothing ? malloc((size_t)nf * sizeof *smoothing) : NULL;
+    uint32_t *new_first = malloc(((size_t)nf + 1) * sizeof *new_first);
+    if (!offsets || !indices || !ring || !new_first || (m->face_materials && !materials) ||
+        (m->face_smoothing && !smoothing)) {
+        s = geo_fail_oom();
+        goto done;
+    }
+    memcpy(offsets, m->face_offsets, ((size_t)nf + 1) * sizeof *offsets);
+    memcpy(indices, m->indices, ni * sizeof *indices);
+    if (materials)
+        memcpy(materials, m->face_materials, (size_t)nf * sizeof *materials);
+    if (smoothing)
+        memcpy(smoothing, m->face_smoothing, (size_t)nf * sizeof *smoothing);
+
+    /* Rebuild the face list in order, so groups keep contiguous ranges. */
+    m->face_count = 0;
+    pierced = 0;
+    for (uint32_t f = 0; f < nf && !s; f++) {
+        new_first[f] = m->face_count;
+        const uint32_t *c = indices + offsets[f];
+        uint32_t n = offsets[f + 1] - offsets[f], len = 0, first_split = UINT32_MAX;
+        for (uint32_t i = 0; i < n; i++) {
+            ring[len++] = c[i];
+            const edge_split *e = find_split(splits, split_count, c[i], c[(i + 1) % n]);
+            if (e) {
+                if (first_split == UINT32_MAX)
+                    first_split = len;
+                ring[len++] = e->vertex;
+            }
+        }
+        uint32_t before = m->face_count;
+        if (first_split != UINT32_MAX) {
+            /* Fan from the split point over the polygon's other edges. */
+            for (uint32_t k = 1; k + 1 < len && !s; k++) {
+                uint32_t t[3] = {ring[first_split], ring[(first_split + k) % len], ring[(first_split + k + 1) % len]};
+                s = geo_mesh_add_face(m, t, 3);
+            }
+            pierced++;
+        } else if (encircles_axis(m, fr, c, n, eps)) {
+            uint32_t p;
+            s = add_pierce_point(m, fr, c, n, &p);
+            for (uint32_t i = 0; i < n && !s; i++) {
+                uint32_t t[3] = {p, c[i], c[(i + 1) % n]};
+                s = geo_mesh_add_face(m, t, 3);
+            }
+            pierced++;
+        } else {
+            s = geo_mesh_add_face(m, c, n);
+        }
+        for (uint32_t g = before; g < m->face_count && !s; g++) {
+            if (materials)
+                m->face_materials[g] = materials[f];
+            if (smoothing)
+                m->face_smoothing[g] = smoothing[f];
+        }
+    }
+    new_first[nf] = m->face_count;
+    for (uint32_t g = 0; g < m->group_count && !s; g++) {
+        uint32_t a = m->groups[g].first_face, z = a + m->groups[g].face_count;
+        m->groups[g].first_face = new_first[a < nf ? a : nf];
+        m->groups[g].face_count = new_first[z < nf ? z : nf] - m->groups[g].first_face;
+    }
+    st->pierced_faces = pierced;
+    st->axis_points = m->vertex_count - v0;
+done:
+    free(splits);
+    free(offsets);
+    free(indices);
+    free(ring);
+    free(materials);
+    free(smoothing);
+    free(new_first);
     return s;
 }
 
@@ -431,7 +731,16 @@ geo_status geo_mesh_generate_uvs(geo_mesh *m, const geo_uv_options *options, geo
         uint8_t *pole = malloc(m->vertex_count ? m->vertex_count : 1);
         if (!pole)
             return geo_fail_oom();
-        s = angle_coordinates(m, &f, o.map == GEO_UV_SPHERICAL, pole, &st->pole_vertices);
+        s = o.no_seams ? GEO_OK : split_faces_on_axis(m, &f, st);
+        if (!s) {
+            uint8_t *grown_pole = realloc(pole, m->vertex_count ? m->vertex_count : 1);
+            if (!grown_pole)
+                s = geo_fail_oom();
+            else
+                pole = grown_pole;
+        }
+        if (!s)
+            s = angle_coordinates(m, &f, o.map == GEO_UV_SPHERICAL, pole, &st->pole_vertices);
         if (!s && !o.no_seams)
             s = fix_seams_and_poles(m, pole, st);
         free(pole);
@@ -452,14 +761,8 @@ geo_status geo_mesh_generate_uvs(geo_mesh *m, const geo_uv_options *options, geo
     }
     if (s)
         return s;
-    uint32_t grown = m->vertex_count;
-    /* Vertices whose every use moved to a duplicate (poles) are the unused
-     * placeholders the book drops. */
-    s = geo_mesh_remove_unreferenced(m, NULL);
-    if (s)
-        return s;
     st->vertices_after = m->vertex_count;
-    st->duplicated_vertices = grown - st->vertices_before;
+    st->duplicated_vertices = m->vertex_count - st->vertices_before - st->axis_points;
     s = geo_uv_measure(m, st);
     if (s)
         return s;

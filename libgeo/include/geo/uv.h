@@ -8,7 +8,11 @@
  * draws with one index buffer. Vertices on the map's axis (the poles of a
  * sphere, the centres of cylinder caps) have no defined angle: they get one
  * duplicate per incident face with s = the mean s of that face's other
- * corners, so pole triangles are not smeared.
+ * corners, so pole triangles are not smeared. A face the axis passes through
+ * (inside, or across an edge) is split into a fan around that point, which
+ * becomes such a pole; both faces of a pierced edge share the new vertex, so
+ * the mesh stays watertight (its vertex_origin is UINT32_MAX: it has no
+ * source position).
  */
 #ifndef GEO_UV_H
 #define GEO_UV_H
@@ -51,10 +55,12 @@ geo_uv_options geo_uv_options_default(void);
 
 typedef struct geo_uv_stats {
     uint32_t vertices_before, vertices_after;
-    uint32_t duplicated_vertices; /* vertices_after - vertices_before + dropped placeholders */
+    uint32_t duplicated_vertices; /* copies made for seams, poles and atlas cells */
     uint32_t seam_vertices;       /* vertices that received a shifted duplicate */
     uint32_t pole_vertices;       /* vertices on the axis */
     uint32_t seam_faces;          /* faces that straddled the cut */
+    uint32_t pierced_faces;       /* faces the axis passes through (inside or across an edge), split there */
+    uint32_t axis_points;         /* vertices added where the axis meets those faces */
     /* Largest extent of any face's uvs along s and t, in texture units. */
     double max_u_span, max_v_span;
     /* Sander et al. 2001 texture stretch over triangles (fan-triangulated
@@ -68,9 +74,9 @@ typedef struct geo_uv_stats {
 } geo_uv_stats;
 
 /* Generates texture coordinates for every vertex (replacing existing ones),
- * duplicating vertices along seams and at poles. All other attributes,
- * vertex_origin, faces, lines and points are remapped; unused vertices are
- * dropped. `stats` may be NULL. */
+ * duplicating vertices along seams and at poles. Duplicates copy every other
+ * attribute and vertex_origin; faces are re-indexed in place, so groups,
+ * materials, lines and points stay valid. `stats` may be NULL. */
 geo_status geo_mesh_generate_uvs(geo_mesh *mesh, const geo_uv_options *options, geo_uv_stats *stats);
 
 /* Span, stretch and distortion figures of the mesh's existing uvs. */
