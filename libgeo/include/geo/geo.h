@@ -9,5 +9,7 @@
 #include "geo/mesh.h"
 #include "geo/io.h"
 #include "geo/uv.h"
+#include "geo/lod.h"
+#include "geo/compare.h"
 
 #endif /* GEO_GEO_H */

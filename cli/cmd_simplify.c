@@ -1,0 +1,200 @@
+/* geo simplify IN -o OUT: edge-collapse LOD (§13.8). */
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "geo/io.h"
+#include "geo/lod.h"
+#include "geo/mesh.h"
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "Usage: geo simplify IN -o OUT (--ratio R | --triangles N | --error E) [options]\n\n"
+            "Simplifies a mesh by collapsing edges cheapest first under the quadric error metric.\n\n"
+            "  --ratio R           keep this fraction of the triangles (default 0.5)\n"
+            "  --triangles N       keep this many triangles\n"
+            "  --error E           stop before the error exceeds E x the bounding-box diagonal\n"
+            "  --mode M            collapse (optimal placement, default) or halfedge (vertices keep\n"
+            "                      their original data, the book's vertex removal)\n"
+            "  --lock-border       boundary vertices never move\n"
+            "  --levels R1,R2,...  write several levels from one pass; -o takes a %%d for the level\n"
+            "                      number, e.g. -o out_%%d.obj\n"
+            "  --progressive F     also write the progressive mesh (collapse records) to F\n"
+            "  --from FMT, --to FMT   formats for stdin/stdout\n"
+            "  --json              statistics on stdout: triangles_in, triangles_out, error, seconds\n"
+            "  -q, --quiet         no summary\n"
+            "Vertices on texture seams stay in place, so textured meshes keep their atlas.\n");
+}
+
+static bool parse_ratio(const char *text, double *out)
+{
+    char *end;
+    double v = strtod(text, &end);
+    if (end == text || *end || !(v > 0 && v <= 1))
+        return false;
+    *out = v;
+    return true;
+}
+
+static void print_stats(const geo_lod_stats *st, const char *output, bool json, bool quiet)
+{
+    if (json) {
+        cli_json j;
+        cli_json_begin(&j, stdout);
+        cli_json_string(&j, "output", output);
+        cli_json_int(&j, "triangles_in", (long long)st->triangles_in);
+        cli_json_int(&j, "triangles_out", (long long)st->triangles_out);
+        cli_json_int(&j, "vertices_in", st->vertices_in);
+        cli_json_int(&j, "vertices_out", st->vertices_out);
+        cli_json_number(&j, "error", st->error);
+        cli_json_number(&j, "error_relative", st->error_relative);
+        cli_json_int(&j, "collapses", st->collapses);
+        cli_json_int(&j, "rejected_flip", st->rejected_flip);
+        cli_json_int(&j, "rejected_topology", st->rejected_topology);
+        cli_json_int(&j, "locked_vertices", st->locked_vertices);
+        cli_json_number(&j, "seconds", st->seconds);
+        cli_json_end(&j);
+    } else if (!quiet) {
+        fprintf(stderr, "geo simplify: %llu -> %llu triangles, error %.3g (%.3g of the diagonal), %.3f s -> %s\n",
+                (unsigned long long)st->triangles_in, (unsigned long long)st->triangles_out, st->error,
+                st->error_relative, st->seconds, output);
+    }
+}
+
+static int run(int argc, char **argv)
+{
+    enum { O_RATIO = 256, O_TRIS, O_ERROR, O_MODE, O_LOCK, O_LEVELS, O_PM, O_FROM, O_TO };
+    static const struct option longopts[] = {
+        {"output", required_argument, 0, 'o'},      {"ratio", required_argument, 0, O_RATIO},
+        {"triangles", required_argument, 0, O_TRIS}, {"error", required_argument, 0, O_ERROR},
+        {"mode", required_argument, 0, O_MODE},      {"lock-border", no_argument, 0, O_LOCK},
+        {"levels", required_argument, 0, O_LEVELS},  {"progressive", required_argument, 0, O_PM},
+        {"from", required_argument, 0, O_FROM},      {"to", required_argument, 0, O_TO},
+        {"json", no_argument, 0, 'j'},               {"quiet", no_argument, 0, 'q'},
+        {"help", no_argument, 0, 'h'},               {0, 0, 0, 0}};
+    geo_lod_options o = geo_lod_options_default();
+    const char *output = NULL, *from = NULL, *to = NULL, *levels_text = NULL, *pm_path = NULL;
+    bool json = false, quiet = false;
+    int c;
+    while ((c = getopt_long(argc, argv, "o:jqh", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'o': output = optarg; break;
+        case O_RATIO:
+            if (!parse_ratio(optarg, &o.target_ratio))
+                return cli_usage_error("simplify", "--ratio: expected a number in (0, 1], got '%s'", optarg);
+            break;
+        case O_TRIS: {
+            uint32_t n;
+            if (!cli_parse_uint("simplify", "--triangles", optarg, 1, UINT32_MAX, &n))
+                return CLI_EXIT_USAGE;
+            o.target_triangles = n;
+            break;
+        }
+        case O_ERROR: {
+            float e;
+            if (!cli_parse_float("simplify", "--error", optarg, &e))
+                return CLI_EXIT_USAGE;
+            if (e <= 0)
+                return cli_usage_error("simplify", "--error: must be positive, got '%s'", optarg);
+            o.max_error = e;
+            break;
+        }
+        case O_MODE:
+            if (strcmp(optarg, "collapse") == 0)
+                o.mode = GEO_LOD_COLLAPSE;
+            else if (strcmp(optarg, "halfedge") == 0)
+                o.mode = GEO_LOD_HALFEDGE;
+            else
+                return cli_usage_error("simplify", "--mode: expected collapse or halfedge, got '%s'", optarg);
+            break;
+        case O_LOCK: o.lock_border = true; break;
+        case O_LEVELS: levels_text = optarg; break;
+        case O_PM: pm_path = optarg; break;
+        case O_FROM: from = optarg; break;
+        case O_TO: to = optarg; break;
+        case 'j': json = true; break;
+        case 'q': quiet = true; break;
+        case 'h': usage(stdout); return CLI_EXIT_OK;
+        default: return cli_usage_error("simplify", "unknown option");
+        }
+    }
+    if (optind + 1 != argc || !output)
+        return cli_usage_error("simplify", "expected one input file and -o OUTPUT");
+    double levels[32];
+    uint32_t level_count = 0;
+    if (levels_text) {
+        const char *p = levels_text;
+        while (*p) {
+            char *end;
+            double v = strtod(p, &end);
+            if (end == p || !(v > 0 && v <= 1) || level_count == 32 || (level_count && v > levels[level_count - 1]))
+                return cli_usage_error("simplify", "--levels: expected decreasing ratios in (0, 1], got '%s'",
+                                       levels_text);
+            levels[level_count++] = v;
+            p = *end == ',' ? end + 1 : end;
+            if (*end && *end != ',')
+                return cli_usage_error("simplify", "--levels: expected R1,R2,..., got '%s'", levels_text);
+        }
+        if (!strstr(output, "%d"))
+            return cli_usage_error("simplify", "--levels: the output name needs a %%d for the level number");
+    }
+
+    geo_mesh *mesh;
+    int rc = cli_read_mesh("simplify", argv[optind], from, quiet, &mesh, NULL);
+    if (rc)
+        return rc;
+    geo_mesh_report report;
+    if (!quiet && geo_mesh_validate(mesh, &report) == GEO_OK && !report.manifold)
+        fprintf(stderr, "geo simplify: warning: the input is not manifold (%llu non-manifold edges, %u vertices); "
+                        "those parts are kept as they are\n",
+                (unsigned long long)report.nonmanifold_edges, report.nonmanifold_vertices);
+    uint64_t in_tris = geo_mesh_triangle_count(mesh);
+    if (!quiet && o.target_triangles >= in_tris && o.target_triangles)
+        fprintf(stderr, "geo simplify: warning: target %llu triangles is not below the input's %llu; nothing to do\n",
+                (unsigned long long)o.target_triangles, (unsigned long long)in_tris);
+    geo_status s;
+    if (level_count) {
+        geo_mesh *out[32];
+        geo_lod_stats st[32];
+        s = geo_lod_simplify_levels(mesh, &o, levels, level_count, out, st);
+        for (uint32_t i = 0; i < level_count && !s; i++) {
+            char path[4096];
+            snprintf(path, sizeof path, output, (int)i);
+            rc = rc ? rc : cli_write_mesh("simplify", path, to, out[i], NULL);
+            if (!rc)
+                print_stats(&st[i], path, json, quiet);
+        }
+        for (uint32_t i = 0; i < level_count && !s; i++)
+            geo_mesh_destroy(out[i]);
+    } else {
+        geo_lod_stats st;
+        geo_mesh *original = NULL;
+        s = pm_path ? geo_mesh_copy(mesh, &original) : GEO_OK;
+        if (!s)
+            s = geo_lod_simplify(mesh, &o, &st);
+        if (!s) {
+            rc = cli_write_mesh("simplify", output, to, mesh, NULL);
+            if (!rc)
+                print_stats(&st, output, json, quiet);
+        }
+        if (!s && !rc && pm_path) {
+            geo_progressive_mesh *pm;
+            s = geo_lod_progressive(original, &o, &pm, NULL);
+            if (!s) {
+                s = geo_progressive_write(pm, pm_path);
+                geo_progressive_destroy(pm);
+            }
+        }
+        geo_mesh_destroy(original);
+    }
+    geo_mesh_destroy(mesh);
+    if (s)
+        return cli_fail("simplify", s);
+    return rc;
+}
+
+const geo_cli_command geo_cli_cmd_simplify = {"simplify", "simplify a mesh by quadric edge collapse (LOD)", run,
+                                              NULL};

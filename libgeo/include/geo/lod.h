@@ -1,0 +1,104 @@
+/* Level of detail by edge collapse (book §13.8, Figures 144–145).
+ *
+ * Edges are collapsed cheapest first, the cost being the quadric error metric
+ * of Garland and Heckbert (1997): each vertex accumulates the planes of its
+ * faces (area-weighted), and a collapse costs the summed squared distance of
+ * its new position to those planes. In GEO_LOD_COLLAPSE mode the new vertex
+ * goes to the position minimising that error (solving the 3x3 system), which
+ * compensates the volume loss the book warns about; GEO_LOD_HALFEDGE moves
+ * one vertex onto the other (the book's vertex removal), so every surviving
+ * vertex keeps its original data — what progressive meshes need.
+ *
+ * Collapses that would flip a face by more than 90°, make an edge or vertex
+ * non-manifold, or fold the mesh are rejected. Boundaries are kept by
+ * perpendicular constraint planes (or locked); vertices on texture seams
+ * (split vertices sharing a position, see geo_mesh.vertex_origin, or marked
+ * by their uv discontinuity) never move, so a textured mesh keeps its seams.
+ */
+#ifndef GEO_LOD_H
+#define GEO_LOD_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "geo/core.h"
+#include "geo/mesh.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum geo_lod_mode {
+    GEO_LOD_COLLAPSE = 0, /* edge collapse to the optimal position (Figure 144) */
+    GEO_LOD_HALFEDGE = 1  /* vertex removal onto a neighbour (Figure 145) */
+} geo_lod_mode;
+
+typedef struct geo_lod_options {
+    geo_lod_mode mode;
+    /* Stop at this many triangles (0: not a criterion). */
+    uint64_t target_triangles;
+    /* Or at this fraction of the input triangles (0: not a criterion). */
+    double target_ratio;
+    /* Or before the first collapse whose error exceeds this fraction of the
+     * bounding-box diagonal (0: no limit). With several criteria the first
+     * reached stops. With none, the ratio defaults to 0.5. */
+    double max_error;
+    bool lock_border;        /* boundary vertices never move (default: constrained by planes) */
+    float border_weight;     /* weight of the boundary constraint planes; 0: 10 */
+    bool keep_seams_free;    /* let seam vertices move (breaks the texture atlas; off by default) */
+} geo_lod_options;
+geo_lod_options geo_lod_options_default(void);
+
+typedef struct geo_lod_stats {
+    uint64_t triangles_in, triangles_out;
+    uint32_t vertices_in, vertices_out;
+    uint32_t collapses;
+    uint32_t rejected_flip, rejected_topology; /* candidate collapses refused */
+    uint32_t locked_vertices;                  /* seam (and, with lock_border, boundary) vertices */
+    double error;          /* largest collapse error (absolute distance, RMS to the quadric's planes) */
+    double error_relative; /* error / bounding-box diagonal */
+    double seconds;
+} geo_lod_stats;
+
+/* Simplifies `mesh` in place. Polygons are fan-triangulated first; the result
+ * is a triangle mesh with unreferenced vertices removed. Groups keep their
+ * (shrunken) face ranges, face materials are kept, lines and points dropped.
+ * `stats` may be NULL. */
+geo_status geo_lod_simplify(geo_mesh *mesh, const geo_lod_options *options, geo_lod_stats *stats);
+
+/* One simplification pass writing several levels: out[i] receives a new mesh
+ * at target ratio ratios[i] (ratios in decreasing order, each in (0, 1]).
+ * stats[i] may be NULL (stats may be NULL). */
+geo_status geo_lod_simplify_levels(const geo_mesh *mesh, const geo_lod_options *options, const double *ratios,
+                                   uint32_t count, geo_mesh **out, geo_lod_stats *stats);
+
+/* A progressive mesh (Hoppe 1996) in vertex-collapse form: vertices ordered
+ * so that level n keeps vertices [0, n); collapse_to[v] (< v) is where v goes
+ * when it is removed; triangles ordered by the level at which they vanish.
+ * Drawing at n vertices: map every index through collapse_to until it is
+ * < n, and draw the first triangle_count(n) triangles. Built in halfedge
+ * mode, so every vertex keeps its original attributes (geomorphs interpolate
+ * between a vertex and its collapse target). */
+typedef struct geo_progressive_mesh {
+    geo_mesh *mesh;          /* all vertices, reordered; all triangles, reordered */
+    uint32_t *collapse_to;   /* vertex_count entries; collapse_to[v] == v for the base vertices */
+    uint32_t *face_level;    /* per triangle: the vertex count below which it disappears */
+    uint32_t base_vertices;  /* vertices of the coarsest level */
+} geo_progressive_mesh;
+
+geo_status geo_lod_progressive(const geo_mesh *mesh, const geo_lod_options *options, geo_progressive_mesh **out,
+                               geo_lod_stats *stats);
+/* Triangles of level `vertex_count` (the count of faces whose level is below it). */
+uint32_t geo_progressive_triangle_count(const geo_progressive_mesh *pm, uint32_t vertex_count);
+/* Extracts level `vertex_count` as a standalone mesh. */
+geo_status geo_progressive_extract(const geo_progressive_mesh *pm, uint32_t vertex_count, geo_mesh **out);
+/* Writes the progressive mesh as text: "geopm 1", counts, then per vertex
+ * "v x y z collapse_to", per triangle "f a b c level" (0-based). */
+geo_status geo_progressive_write(const geo_progressive_mesh *pm, const char *path);
+void geo_progressive_destroy(geo_progressive_mesh *pm);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* GEO_LOD_H */

@@ -1,0 +1,452 @@
+/* Surface distances between meshes (Metro-style) over an AABB tree. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "geo/compare.h"
+#include "internal/error.h"
+
+geo_compare_options geo_compare_options_default(void)
+{
+    geo_compare_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+/* ---- AABB tree --------------------------------------------------------- */
+
+typedef struct bvh_node {
+    float lo[3], hi[3];
+    uint32_t first; /* leaf: first triangle; inner: left child (right = left + 1) */
+    uint32_t count; /* triangles in a leaf, 0 for inner nodes */
+} bvh_node;
+
+struct geo_mesh_bvh {
+    uint32_t tri_count, node_count;
+    float *tri;        /* 9 floats per triangle, in tree order */
+    uint32_t *tri_id;  /* tree order -> triangle index */
+    bvh_node *nodes;
+};
+
+#define LEAF_SIZE 4
+
+typedef struct build_item {
+    float centroid[3];
+    uint32_t id;
+} build_item;
+
+static void item_bounds(const float *tri, const build_item *items, uint32_t n, float lo[3], float hi[3])
+{
+    for (int k = 0; k < 3; k++) {
+        lo[k] = INFINITY;
+        hi[k] = -INFINITY;
+    }
+    for (uint32_t i = 0; i < n; i++) {
+        const float *t = tri + (size_t)items[i].id * 9;
+        for (int v = 0; v < 3; v++)
+            for (int k = 0; k < 3; k++) {
+                lo[k] = fminf(lo[k], t[v * 3 + k]);
+                hi[k] = fmaxf(hi[k], t[v * 3 + k]);
+            }
+    }
+}
+
+/* Partitions items around the median centroid along `axis` (quickselect). */
+static void select_median(build_item *items, uint32_t n, int axis)
+{
+    uint32_t lo = 0, hi = n - 1, k = n / 2;
+    while (lo < hi) {
+        float pivot = items[(lo + hi) / 2].centroid[axis];
+        uint32_t i = lo, j = hi;
+        while (i <= j) {
+            while (items[i].centroid[axis] < pivot)
+                i++;
+            while (items[j].centroid[axis] > pivot)
+                j--;
+            if (i <= j) {
+                build_item t = items[i];
+                items[i] = items[j];
+                items[j] = t;
+                i++;
+                if (j == 0)
+                    break;
+                j--;
+            }
+        }
+        if (k <= j)
+            hi = j;
+        else if (k >= i)
+            lo = i;
+        else
+            break;
+    }
+}
+
+geo_status geo_mesh_bvh_create(const geo_mesh *m, geo_mesh_bvh **out)
+{
+    *out = NULL;
+    uint64_t nt64 = geo_mesh_triangle_count(m);
+    if (nt64 == 0)
+        return geo_fail(GEO_ERR_INVALID_DATA, "compare: the mesh has no faces");
+    if (nt64 > UINT32_MAX / 9)
+        return geo_fail(GEO_ERR_LIMIT, "compare: too many triangles");
+    uint32_t nt = (uint32_t)nt64;
+    geo_mesh_bvh *b = calloc(1, sizeof *b);
+    float *tri = malloc((size_t)nt * 9 * sizeof *tri);
+    build_item *items = malloc((size_t)nt * sizeof *items);
+    /* A median-split tree over n leaves of <= LEAF_SIZE has < 2n/LEAF_SIZE*2 nodes. */
+    uint32_t max_nodes = 2 * nt + 1;
+    bvh_node *nodes = malloc((size_t)max_nodes * sizeof *nodes);
+    uint32_t (*stack)[3] = malloc(sizeof(uint32_t[3]) * 128);
+    if (!b || !tri || !items || !nodes || !stack) {
+        free(b), free(tri), free(items), free(nodes), free(stack);
+        return geo_fail_oom();
+    }
+    uint32_t t = 0;
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        const uint32_t *c = geo_mesh_face(m, f);
+        for (uint32_t i = 1; i + 1 < geo_mesh_face_size(m, f); i++, t++) {
+            uint32_t v[3] = {c[0], c[i], c[i + 1]};
+            for (int j = 0; j < 3; j++)
+                memcpy(tri + (size_t)t * 9 + j * 3, m->positions + (size_t)v[j] * 3, 12);
+            items[t].id = t;
+            for (int k = 0; k < 3; k++)
+                items[t].centroid[k] =
+                    (tri[(size_t)t * 9 + k] + tri[(size_t)t * 9 + 3 + k] + tri[(size_t)t * 9 + 6 + k]) / 3;
+        }
+    }
+    /* Iterative build: (node, first item, count). */
+    uint32_t node_count = 1, top = 0;
+    stack[top][0] = 0, stack[top][1] = 0, stack[top][2] = nt, top++;
+    while (top) {
+        top--;
+        uint32_t node = stack[top][0], first = stack[top][1], count = stack[top][2];
+        bvh_node *nd = &nodes[node];
+        item_bounds(tri, items + first, count, nd->lo, nd->hi);
+        if (count <= LEAF_SIZE) {
+            nd->first = first;
+            nd->count = count;
+            continue;
+        }
+        float clo[3] = {INFINITY, INFINITY, INFINITY}, chi[3] = {-INFINITY, -INFINITY, -INFINITY};
+        for (uint32_t i = first; i < first + count; i++)
+            for (int k = 0; k < 3; k++) {
+                clo[k] = fminf(clo[k], items[i].centroid[k]);
+                chi[k] = fmaxf(chi[k], items[i].centroid[k]);
+            }
+        int axis = 0;
+        for (int k = 1; k < 3; k++)
+            if (chi[k] - clo[k] > chi[axis] - clo[axis])
+                axis = k;
+        select_median(items + first, count, axis);
+        uint32_t half = count / 2;
+        nd->first = node_count;
+        nd->count = 0;
+        node_count += 2;
+        /* The stack holds at most one pending sibling per level: depth ~ log2(n). */
+        stack[top][0] = nd->first, stack[top][1] = first, stack[top][2] = half, top++;
+        stack[top][0] = nd->first + 1, stack[top][1] = first + half, stack[top][2] = count - half, top++;
+    }
+    /* Triangles in tree order, for locality in queries. */
+    b->tri = malloc((size_t)nt * 9 * sizeof *b->tri);
+    b->tri_id = malloc((size_t)nt * sizeof *b->tri_id);
+    if (!b->tri || !b->tri_id) {
+        free(tri), free(items), free(nodes), free(stack), free(b->tri), free(b->tri_id), free(b);
+        return geo_fail_oom();
+    }
+    for (uint32_t i = 0; i < nt; i++) {
+        memcpy(b->tri + (size_t)i * 9, tri + (size_t)items[i].id * 9, 36);
+        b->tri_id[i] = items[i].id;
+    }
+    free(tri);
+    free(items);
+    free(stack);
+    b->nodes = nodes;
+    b->node_count = node_count;
+    b->tri_count = nt;
+    *out = b;
+    return GEO_OK;
+}
+
+void geo_mesh_bvh_destroy(geo_mesh_bvh *b)
+{
+    if (!b)
+        return;
+    free(b->tri);
+    free(b->tri_id);
+    free(b->nodes);
+    free(b);
+}
+
+/* Closest point on triangle abc to p (Ericson, Real-Time Collision
+ * Detection, 5.1.5), in double; returns the squared distance. */
+static double closest_on_triangle(const double p[3], const float *t, double q[3])
+{
+    double a[3], b[3], c[3], ab[3], ac[3], ap[3];
+    for (int k = 0; k < 3; k++) {
+        a[k] = t[k], b[k] = t[3 + k], c[k] = t[6 + k];
+        ab[k] = b[k] - a[k], ac[k] = c[k] - a[k], ap[k] = p[k] - a[k];
+    }
+#define DOT(x, y) ((x)[0] * (y)[0] + (x)[1] * (y)[1] + (x)[2] * (y)[2])
+    double d1 = DOT(ab, ap), d2 = DOT(ac, ap);
+    double v, w;
+    if (d1 <= 0 && d2 <= 0) {
+        memcpy(q, a, sizeof a);
+        goto done;
+    }
+    double bp[3] = {p[0] - b[0], p[1] - b[1], p[2] - b[2]};
+    double d3 = DOT(ab, bp), d4 = DOT(ac, bp);
+    if (d3 >= 0 && d4 <= d3) {
+        memcpy(q, b, sizeof b);
+        goto done;
+    }
+    double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+        v = d1 / (d1 - d3);
+        for (int k = 0; k < 3; k++)
+            q[k] = a[k] + v * ab[k];
+        goto done;
+    }
+    double cp[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]};
+    double d5 = DOT(ab, cp), d6 = DOT(ac, cp);
+    if (d6 >= 0 && d5 <= d6) {
+        memcpy(q, c, sizeof c);
+        goto done;
+    }
+    double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+        w = d2 / (d2 - d6);
+        for (int k = 0; k < 3; k++)
+            q[k] = a[k] + w * ac[k];
+        goto done;
+    }
+    double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+        w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        for (int k = 0; k < 3; k++)
+            q[k] = b[k] + w * (c[k] - b[k]);
+        goto done;
+    }
+    {
+        double denom = 1.0 / (va + vb + vc);
+        v = vb * denom;
+        w = vc * denom;
+        for (int k = 0; k < 3; k++)
+            q[k] = a[k] + ab[k] * v + ac[k] * w;
+    }
+done:;
+    double d[3] = {p[0] - q[0], p[1] - q[1], p[2] - q[2]};
+    return DOT(d, d);
+#undef DOT
+}
+
+static double box_distance2(const bvh_node *n, const double p[3])
+{
+    double d2 = 0;
+    for (int k = 0; k < 3; k++) {
+        double d = p[k] < n->lo[k] ? n->lo[k] - p[k] : (p[k] > n->hi[k] ? p[k] - n->hi[k] : 0);
+        d2 += d * d;
+    }
+    return d2;
+}
+
+/* Squared distance to the nearest triangle; *slot is its position in tree order. */
+static double nearest2(const geo_mesh_bvh *b, const float pf[3], uint32_t *slot, double bq[3])
+{
+    double p[3] = {pf[0], pf[1], pf[2]}, best = INFINITY;
+    uint32_t best_tri = 0;
+    uint32_t stack[128];
+    int top = 0;
+    stack[top++] = 0;
+    while (top) {
+        const bvh_node *n = &b->nodes[stack[--top]];
+        if (box_distance2(n, p) >= best)
+            continue;
+        if (n->count) {
+            for (uint32_t i = n->first; i < n->first + n->count; i++) {
+                double q[3];
+                double d2 = closest_on_triangle(p, b->tri + (size_t)i * 9, q);
+                if (d2 < best) {
+                    best = d2;
+                    best_tri = i;
+                    memcpy(bq, q, sizeof q);
+                }
+            }
+            continue;
+        }
+        const bvh_node *l = &b->nodes[n->first], *r = &b->nodes[n->first + 1];
+        double dl = box_distance2(l, p), dr = box_distance2(r, p);
+        /* Nearer child last, so it is popped first. */
+        if (top + 2 > 128)
+            top = 0; /* cannot happen for a median tree of < 2^60 triangles */
+        if (dl < dr) {
+            if (dr < best)
+                stack[top++] = n->first + 1;
+            if (dl < best)
+                stack[top++] = n->first;
+        } else {
+            if (dl < best)
+                stack[top++] = n->first;
+            if (dr < best)
+                stack[top++] = n->first + 1;
+        }
+    }
+    *slot = best_tri;
+    return best;
+}
+
+double geo_mesh_bvh_nearest(const geo_mesh_bvh *b, const float p[3], uint32_t *triangle, float closest[3])
+{
+    uint32_t slot;
+    double q[3] = {0, 0, 0};
+    double d2 = nearest2(b, p, &slot, q);
+    if (triangle)
+        *triangle = b->tri_id[slot];
+    if (closest)
+        for (int k = 0; k < 3; k++)
+            closest[k] = (float)q[k];
+    return sqrt(d2);
+}
+
+/* ---- sampling ---------------------------------------------------------- */
+
+static uint64_t splitmix(uint64_t *state)
+{
+    uint64_t z = (*state += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+
+static double uniform01(uint64_t *state)
+{
+    return (splitmix(state) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+typedef struct one_sided {
+    double max, sum, sum2;
+    uint64_t count;
+} one_sided;
+
+/* Distances from samples of `from` (its vertices, then `samples` points
+ * spread over its area) to the surface in `to`. */
+static void sample_distances(const geo_mesh *from, const geo_mesh_bvh *to, uint32_t samples, uint64_t seed,
+                             one_sided *r)
+{
+    memset(r, 0, sizeof *r);
+    for (uint32_t v = 0; v < from->vertex_count; v++) {
+        double d = geo_mesh_bvh_nearest(to, from->positions + (size_t)v * 3, NULL, NULL);
+        r->max = fmax(r->max, d);
+    }
+    double total = geo_mesh_area(from);
+    if (!(total > 0))
+        return;
+    uint64_t rng = seed ^ 0x5eedu;
+    double carry = 0; /* systematic sampling: each triangle gets its share of the count */
+    for (uint32_t f = 0; f < from->face_count; f++) {
+        const uint32_t *c = geo_mesh_face(from, f);
+        for (uint32_t i = 1; i + 1 < geo_mesh_face_size(from, f); i++) {
+            const float *a = from->positions + (size_t)c[0] * 3, *b = from->positions + (size_t)c[i] * 3,
+                        *cc = from->positions + (size_t)c[i + 1] * 3;
+            double e1[3], e2[3];
+            for (int k = 0; k < 3; k++) {
+                e1[k] = (double)b[k] - a[k];
+                e2[k] = (double)cc[k] - a[k];
+            }
+            double x = e1[1] * e2[2] - e1[2] * e2[1], y = e1[2] * e2[0] - e1[0] * e2[2],
+                   z = e1[0] * e2[1] - e1[1] * e2[0];
+            double share = samples * 0.5 * sqrt(x * x + y * y + z * z) / total + carry;
+            uint32_t n = (uint32_t)share;
+            carry = share - n;
+            for (uint32_t s = 0; s < n; s++) {
+                double r1 = sqrt(uniform01(&rng)), r2 = uniform01(&rng);
+                float p[3];
+                for (int k = 0; k < 3; k++)
+                    p[k] = (float)((1 - r1) * a[k] + r1 * (1 - r2) * b[k] + r1 * r2 * cc[k]);
+                double d = geo_mesh_bvh_nearest(to, p, NULL, NULL);
+                r->max = fmax(r->max, d);
+                r->sum += d;
+                r->sum2 += d * d;
+                r->count++;
+            }
+        }
+    }
+}
+
+static void triangle_normal(const float *t, double n[3])
+{
+    double e1[3] = {(double)t[3] - t[0], (double)t[4] - t[1], (double)t[5] - t[2]};
+    double e2[3] = {(double)t[6] - t[0], (double)t[7] - t[1], (double)t[8] - t[2]};
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+}
+
+geo_status geo_mesh_compare(const geo_mesh *a, const geo_mesh *b, const geo_compare_options *options,
+                            geo_compare_stats *out)
+{
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    geo_compare_options o = options ? *options : geo_compare_options_default();
+    uint32_t samples = o.samples ? o.samples : 1000000;
+    memset(out, 0, sizeof *out);
+    geo_status s = geo_mesh_check(a);
+    if (!s)
+        s = geo_mesh_check(b);
+    if (s)
+        return s;
+    geo_mesh_bvh *ta, *tb;
+    s = geo_mesh_bvh_create(a, &ta);
+    if (s)
+        return s;
+    s = geo_mesh_bvh_create(b, &tb);
+    if (s) {
+        geo_mesh_bvh_destroy(ta);
+        return s;
+    }
+    one_sided ab, ba;
+    sample_distances(a, tb, samples, o.seed, &ab);
+    sample_distances(b, ta, samples, o.seed + 1, &ba);
+    out->hausdorff_a_to_b = ab.max;
+    out->hausdorff_b_to_a = ba.max;
+    out->hausdorff = fmax(ab.max, ba.max);
+    double ma = ab.count ? ab.sum / ab.count : 0, mb = ba.count ? ba.sum / ba.count : 0;
+    double qa = ab.count ? ab.sum2 / ab.count : 0, qb = ba.count ? ba.sum2 / ba.count : 0;
+    out->mean = 0.5 * (ma + mb);
+    out->rms = sqrt(0.5 * (qa + qb));
+    out->samples_a = (uint32_t)ab.count;
+    out->samples_b = (uint32_t)ba.count;
+    out->diag = geo_mesh_diagonal(a);
+    if (out->diag > 0) {
+        out->hausdorff_rel = out->hausdorff / out->diag;
+        out->mean_rel = out->mean / out->diag;
+        out->rms_rel = out->rms / out->diag;
+    }
+    /* Flips: each triangle of B against the triangle of A nearest its centroid. */
+    for (uint32_t i = 0; i < tb->tri_count; i++) {
+        const float *t = tb->tri + (size_t)i * 9;
+        float centroid[3];
+        for (int k = 0; k < 3; k++)
+            centroid[k] = (t[k] + t[3 + k] + t[6 + k]) / 3;
+        uint32_t slot;
+        double q[3];
+        nearest2(ta, centroid, &slot, q);
+        double nb[3], na[3];
+        triangle_normal(t, nb);
+        triangle_normal(ta->tri + (size_t)slot * 9, na);
+        if (na[0] * nb[0] + na[1] * nb[1] + na[2] * nb[2] < 0)
+            out->flips++;
+    }
+    geo_mesh_report ra, rb;
+    if (geo_mesh_validate(a, &ra) == GEO_OK)
+        out->manifold_a = ra.manifold;
+    if (geo_mesh_validate(b, &rb) == GEO_OK)
+        out->manifold_b = rb.manifold;
+    geo_mesh_bvh_destroy(ta);
+    geo_mesh_bvh_destroy(tb);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    out->seconds = (t1.tv_sec - t0.tv_sec) + (t1.tv_nsec - t0.tv_nsec) * 1e-9;
+    return GEO_OK;
+}

@@ -1,0 +1,1205 @@
+/* Edge-collapse simplification driven by quadric error metrics (book §13.8;
+ * Garland & Heckbert 1997), with half-edge collapse (the book's vertex
+ * removal) for progressive meshes.
+ *
+ * Working state: triangles as index triples, per-vertex quadrics, and per
+ * vertex a singly linked list of the corners that use it (so a collapse
+ * re-points b's corners to a in O(degree)). Candidate collapses live in a
+ * binary heap keyed by cost; entries are never updated in place: each carries
+ * the time it was pushed, and an entry whose vertices changed since is stale
+ * and skipped when popped (lazy deletion keeps the heap simple and fast). */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "geo/lod.h"
+#include "internal/error.h"
+#include "internal/float_text.h"
+#include "internal/output.h"
+
+#define NONE UINT32_MAX
+
+geo_lod_options geo_lod_options_default(void)
+{
+    geo_lod_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+/* ---- quadrics ---------------------------------------------------------- */
+
+/* Symmetric 4x4 quadric [A b; b' c] of the squared distances to a set of
+ * planes, plus the planes' total weight (to turn cost into a distance). */
+typedef struct quadric {
+    double a00, a01, a02, a11, a12, a22, b0, b1, b2, c, w;
+} quadric;
+
+static void quadric_add_plane(quadric *q, double nx, double ny, double nz, double d, double w)
+{
+    q->a00 += w * nx * nx;
+    q->a01 += w * nx * ny;
+    q->a02 += w * nx * nz;
+    q->a11 += w * ny * ny;
+    q->a12 += w * ny * nz;
+    q->a22 += w * nz * nz;
+    q->b0 += w * nx * d;
+    q->b1 += w * ny * d;
+    q->b2 += w * nz * d;
+    q->c += w * d * d;
+    q->w += w;
+}
+
+static void quadric_sum(quadric *out, const quadric *x, const quadric *y)
+{
+    out->a00 = x->a00 + y->a00;
+    out->a01 = x->a01 + y->a01;
+    out->a02 = x->a02 + y->a02;
+    out->a11 = x->a11 + y->a11;
+    out->a12 = x->a12 + y->a12;
+    out->a22 = x->a22 + y->a22;
+    out->b0 = x->b0 + y->b0;
+    out->b1 = x->b1 + y->b1;
+    out->b2 = x->b2 + y->b2;
+    out->c = x->c + y->c;
+    out->w = x->w + y->w;
+}
+
+static double quadric_eval(const quadric *q, double x, double y, double z)
+{
+    double e = q->a00 * x * x + q->a11 * y * y + q->a22 * z * z +
+               2 * (q->a01 * x * y + q->a02 * x * z + q->a12 * y * z) +
+               2 * (q->b0 * x + q->b1 * y + q->b2 * z) + q->c;
+    return e > 0 ? e : 0;
+}
+
+/* The position minimising q: solves A p = -b by Cramer's rule when A is well
+ * conditioned relative to its scale (otherwise the minimum is a line or a
+ * plane and the caller picks a point on the edge). */
+static bool quadric_optimum(const quadric *q, double p[3])
+{
+    double c00 = q->a11 * q->a22 - q->a12 * q->a12;
+    double c01 = q->a02 * q->a12 - q->a01 * q->a22;
+    double c02 = q->a01 * q->a12 - q->a02 * q->a11;
+    double det = q->a00 * c00 + q->a01 * c01 + q->a02 * c02;
+    double scale = q->a00 + q->a11 + q->a22;
+    if (!(fabs(det) > 1e-9 * scale * scale * scale))
+        return false;
+    double c11 = q->a00 * q->a22 - q->a02 * q->a02;
+    double c12 = q->a01 * q->a02 - q->a00 * q->a12;
+    double c22 = q->a00 * q->a11 - q->a01 * q->a01;
+    double inv = -1.0 / det;
+    p[0] = inv * (c00 * q->b0 + c01 * q->b1 + c02 * q->b2);
+    p[1] = inv * (c01 * q->b0 + c11 * q->b1 + c12 * q->b2);
+    p[2] = inv * (c02 * q->b0 + c12 * q->b1 + c22 * q->b2);
+    return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
+}
+
+/* ---- heap of candidate collapses --------------------------------------- */
+
+typedef struct candidate {
+    float cost;
+    uint32_t a, b;
+    uint32_t stamp; /* the clock when pushed */
+} candidate;
+
+typedef struct heap {
+    candidate *items;
+    size_t count, capacity;
+} heap;
+
+static void heap_sift_down(heap *h, size_t i)
+{
+    candidate x = h->items[i];
+    for (;;) {
+        size_t l = 2 * i + 1;
+        if (l >= h->count)
+            break;
+        size_t m = l + 1 < h->count && h->items[l + 1].cost < h->items[l].cost ? l + 1 : l;
+        if (!(h->items[m].cost < x.cost))
+            break;
+        h->items[i] = h->items[m];
+        i = m;
+    }
+    h->items[i] = x;
+}
+
+static bool heap_push(heap *h, candidate c)
+{
+    if (h->count == h->capacity) {
+        size_t cap = h->capacity ? h->capacity * 2 : 1024;
+        candidate *p = realloc(h->items, cap * sizeof *p);
+        if (!p)
+            return false;
+        h->items = p;
+        h->capacity = cap;
+    }
+    size_t i = h->count++;
+    while (i > 0) {
+        size_t parent = (i - 1) / 2;
+        if (!(c.cost < h->items[parent].cost))
+            break;
+        h->items[i] = h->items[parent];
+        i = parent;
+    }
+    h->items[i] = c;
+    return true;
+}
+
+static candidate heap_pop(heap *h)
+{
+    candidate top = h->items[0];
+    h->items[0] = h->items[--h->count];
+    if (h->count)
+        heap_sift_down(h, 0);
+    return top;
+}
+
+/* ---- working state ----------------------------------------------------- */
+
+typedef struct collapse_record {
+    uint32_t removed, kept;
+} collapse_record;
+
+typedef struct lod {
+    geo_lod_options opt;
+    const geo_mesh *src;
+    uint32_t nv, nt;
+    float *pos;          /* 3 nv, updated by collapses */
+    float *normals, *uvs, *colors; /* copies of the source attributes, or NULL */
+    uint32_t *tri;       /* 3 nt; tri[3t] == NONE when dead */
+    uint32_t *tri_face;  /* source face of each triangle */
+    quadric *q;
+    uint32_t *first_corner, *next_corner;
+    uint32_t *touched;   /* clock of the last change of each vertex */
+    uint32_t *mark;      /* scratch tags for neighbourhood tests */
+    uint8_t *locked, *border, *dead;
+    uint32_t clock, tag;
+    uint64_t live_tris;
+    heap h;
+    collapse_record *records;
+    uint32_t record_count;
+    double max_error_abs, diag;
+    geo_lod_stats *stats;
+} lod;
+
+static void lod_free(lod *s)
+{
+    free(s->pos);
+    free(s->normals);
+    free(s->uvs);
+    free(s->colors);
+    free(s->tri);
+    free(s->tri_face);
+    free(s->q);
+    free(s->first_corner);
+    free(s->next_corner);
+    free(s->touched);
+    free(s->mark);
+    free(s->locked);
+    free(s->border);
+    free(s->dead);
+    free(s->h.items);
+    free(s->records);
+}
+
+static uint64_t edge_key(uint32_t a, uint32_t b)
+{
+    return a < b ? ((uint64_t)a << 32) | b : ((uint64_t)b << 32) | a;
+}
+
+static int compare_u64(const void *x, const void *y)
+{
+    uint64_t a = *(const uint64_t *)x, b = *(const uint64_t *)y;
+    return (a > b) - (a < b);
+}
+
+/* Radix sort of 64-bit keys (edge lists of big meshes: qsort is 5x slower). */
+static bool sort_keys(uint64_t *keys, size_t n)
+{
+    if (n < 4096) {
+        qsort(keys, n, sizeof *keys, compare_u64);
+        return true;
+    }
+    uint64_t *tmp = malloc(n * sizeof *tmp);
+    if (!tmp)
+        return false;
+    uint64_t *from = keys, *to = tmp;
+    for (int shift = 0; shift < 64; shift += 16) {
+        size_t count[65537] = {0};
+        for (size_t i = 0; i < n; i++)
+            count[((from[i] >> shift) & 0xffff) + 1]++;
+        for (int i = 0; i < 65536; i++)
+            count[i + 1] += count[i];
+        for (size_t i = 0; i < n; i++)
+            to[count[(from[i] >> shift) & 0xffff]++] = from[i];
+        uint64_t *t = from;
+        from = to;
+        to = t;
+    }
+    free(tmp); /* four passes: the result is back in keys */
+    return true;
+}
+
+/* Seam vertices: several vertices at one position (texture or normal seams
+ * split them). They stay where they are so the atlas stays valid. */
+static geo_status mark_seams(lod *s)
+{
+    uint32_t n = s->nv;
+    uint32_t *order = malloc((size_t)n * sizeof *order);
+    uint64_t *hash = malloc((size_t)n * sizeof *hash);
+    if (!order || !hash) {
+        free(order);
+        free(hash);
+        return geo_fail_oom();
+    }
+    /* Sort vertex ids by a hash of their position bits, then compare runs exactly. */
+    for (uint32_t v = 0; v < n; v++) {
+        uint32_t bits[3];
+        memcpy(bits, s->pos + (size_t)v * 3, sizeof bits);
+        uint64_t h = 1469598103934665603ull;
+        for (int k = 0; k < 3; k++)
+            h = (h ^ (bits[k] == 0x80000000u ? 0 : bits[k])) * 1099511628211ull;
+        hash[v] = (h & ~0xffffffffull) | v; /* 32 hash bits + the id: sort once */
+    }
+    bool ok = sort_keys(hash, n);
+    for (uint32_t i = 0; ok && i < n; i++)
+        order[i] = (uint32_t)hash[i];
+    for (uint32_t i = 0; ok && i < n;) {
+        uint32_t j = i + 1;
+        while (j < n && (hash[j] >> 32) == (hash[i] >> 32))
+            j++;
+        for (uint32_t x = i; x < j; x++)
+            for (uint32_t y = x + 1; y < j; y++) {
+                const float *p = s->pos + (size_t)order[x] * 3, *r = s->pos + (size_t)order[y] * 3;
+                if (p[0] == r[0] && p[1] == r[1] && p[2] == r[2])
+                    s->locked[order[x]] = s->locked[order[y]] = 1;
+            }
+        i = j;
+    }
+    free(order);
+    free(hash);
+    return ok ? GEO_OK : geo_fail_oom();
+}
+
+/* Cost and placement of collapsing edge (a, b); *keep is the surviving index. */
+static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint32_t *keep)
+{
+    quadric q;
+    quadric_sum(&q, &s->q[a], &s->q[b]);
+    const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
+    bool la = s->locked[a], lb = s->locked[b];
+    if (la && lb)
+        return INFINITY;
+    if (s->opt.mode == GEO_LOD_HALFEDGE || la || lb) {
+        double ea = lb ? INFINITY : quadric_eval(&q, pa[0], pa[1], pa[2]); /* b moves onto a */
+        double eb = la ? INFINITY : quadric_eval(&q, pb[0], pb[1], pb[2]);
+        const float *t = ea <= eb ? pa : pb;
+        *keep = ea <= eb ? a : b;
+        for (int k = 0; k < 3; k++)
+            p[k] = t[k];
+        return ea <= eb ? ea : eb;
+    }
+    *keep = a;
+    double best;
+    if (quadric_optimum(&q, p)) {
+        best = quadric_eval(&q, p[0], p[1], p[2]);
+        /* Far from the edge, the optimum of a nearly flat region is noise:
+         * keep it within the edge's neighbourhood. */
+        double mid[3], len2 = 0, off2 = 0;
+        for (int k = 0; k < 3; k++) {
+            mid[k] = 0.5 * ((double)pa[k] + pb[k]);
+            len2 += ((double)pb[k] - pa[k]) * ((double)pb[k] - pa[k]);
+            off2 += (p[k] - mid[k]) * (p[k] - mid[k]);
+        }
+        if (off2 <= 4 * len2)
+            return best;
+    }
+    /* Best of the ends and the midpoint. */
+    double cand[3][3];
+    for (int k = 0; k < 3; k++) {
+        cand[0][k] = pa[k];
+        cand[1][k] = pb[k];
+        cand[2][k] = 0.5 * ((double)pa[k] + pb[k]);
+    }
+    best = INFINITY;
+    for (int i = 0; i < 3; i++) {
+        double e = quadric_eval(&q, cand[i][0], cand[i][1], cand[i][2]);
+        if (e < best) {
+            best = e;
+            memcpy(p, cand[i], sizeof cand[i]);
+        }
+    }
+    return best;
+}
+
+static bool push_edge(lod *s, uint32_t a, uint32_t b)
+{
+    double p[3];
+    uint32_t keep;
+    double cost = edge_cost(s, a, b, p, &keep);
+    if (!isfinite(cost))
+        return true;
+    candidate c = {(float)cost, a, b, s->clock};
+    return heap_push(&s->h, c);
+}
+
+/* ---- set-up ------------------------------------------------------------ */
+
+static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *options, geo_lod_stats *stats)
+{
+    memset(s, 0, sizeof *s);
+    s->opt = options ? *options : geo_lod_options_default();
+    if (s->opt.border_weight <= 0)
+        s->opt.border_weight = 10;
+    s->src = m;
+    s->stats = stats;
+    geo_status st = geo_mesh_check(m);
+    if (st)
+        return st;
+    if (!isfinite(s->opt.target_ratio) || s->opt.target_ratio < 0 || s->opt.target_ratio > 1)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "simplify: the ratio must be in [0, 1]");
+    if (!isfinite(s->opt.max_error) || s->opt.max_error < 0)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "simplify: the error must be finite and non-negative");
+    uint64_t nt = geo_mesh_triangle_count(m);
+    if (nt > UINT32_MAX / 3)
+        return geo_fail(GEO_ERR_LIMIT, "simplify: %llu triangles exceed the limit", (unsigned long long)nt);
+    s->nv = m->vertex_count;
+    s->nt = (uint32_t)nt;
+    size_t nv = s->nv ? s->nv : 1, ntri = s->nt ? s->nt : 1;
+    s->pos = malloc(nv * 3 * sizeof *s->pos);
+    s->tri = malloc(ntri * 3 * sizeof *s->tri);
+    s->tri_face = malloc(ntri * sizeof *s->tri_face);
+    s->q = calloc(nv, sizeof *s->q);
+    s->first_corner = malloc(nv * sizeof *s->first_corner);
+    s->next_corner = malloc(ntri * 3 * sizeof *s->next_corner);
+    s->touched = calloc(nv, sizeof *s->touched);
+    s->mark = calloc(nv, sizeof *s->mark);
+    s->locked = calloc(nv, 1);
+    s->border = calloc(nv, 1);
+    s->dead = calloc(nv, 1);
+    if (m->normals)
+        s->normals = malloc(nv * 3 * sizeof(float));
+    if (m->uvs)
+        s->uvs = malloc(nv * 2 * sizeof(float));
+    if (m->colors)
+        s->colors = malloc(nv * 4 * sizeof(float));
+    if (!s->pos || !s->tri || !s->tri_face || !s->q || !s->first_corner || !s->next_corner || !s->touched ||
+        !s->mark || !s->locked || !s->border || !s->dead || (m->normals && !s->normals) || (m->uvs && !s->uvs) ||
+        (m->colors && !s->colors))
+        return geo_fail_oom();
+    memcpy(s->pos, m->positions, (size_t)s->nv * 3 * sizeof(float));
+    if (s->normals)
+        memcpy(s->normals, m->normals, (size_t)s->nv * 3 * sizeof(float));
+    if (s->uvs)
+        memcpy(s->uvs, m->uvs, (size_t)s->nv * 2 * sizeof(float));
+    if (s->colors)
+        memcpy(s->colors, m->colors, (size_t)s->nv * 4 * sizeof(float));
+
+    /* Fan-triangulate; drop triangles with a repeated index (they have no plane). */
+    uint32_t t = 0;
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        const uint32_t *c = geo_mesh_face(m, f);
+        for (uint32_t i = 1; i + 1 < geo_mesh_face_size(m, f); i++) {
+            uint32_t x = c[0], y = c[i], z = c[i + 1];
+            if (x == y || y == z || x == z)
+                continue;
+            s->tri[t * 3] = x, s->tri[t * 3 + 1] = y, s->tri[t * 3 + 2] = z;
+            s->tri_face[t++] = f;
+        }
+    }
+    s->nt = t;
+    s->live_tris = t;
+    if (stats) {
+        memset(stats, 0, sizeof *stats);
+        stats->triangles_in = nt;
+        stats->vertices_in = s->nv;
+    }
+
+    /* Corner lists. */
+    for (uint32_t v = 0; v < s->nv; v++)
+        s->first_corner[v] = NONE;
+    for (uint32_t c = s->nt * 3; c-- > 0;) {
+        uint32_t v = s->tri[c];
+        s->next_corner[c] = s->first_corner[v];
+        s->first_corner[v] = c;
+    }
+
+    /* Face quadrics, area-weighted. */
+    for (uint32_t i = 0; i < s->nt; i++) {
+        const float *p0 = s->pos + (size_t)s->tri[i * 3] * 3, *p1 = s->pos + (size_t)s->tri[i * 3 + 1] * 3,
+                    *p2 = s->pos + (size_t)s->tri[i * 3 + 2] * 3;
+        double e1[3] = {(double)p1[0] - p0[0], (double)p1[1] - p0[1], (double)p1[2] - p0[2]};
+        double e2[3] = {(double)p2[0] - p0[0], (double)p2[1] - p0[1], (double)p2[2] - p0[2]};
+        double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (len == 0)
+            continue;
+        double area = 0.5 * len;
+        for (int k = 0; k < 3; k++)
+            n[k] /= len;
+        double d = -(n[0] * p0[0] + n[1] * p0[1] + n[2] * p0[2]);
+        for (int k = 0; k < 3; k++)
+            quadric_add_plane(&s->q[s->tri[i * 3 + k]], n[0], n[1], n[2], d, area);
+    }
+
+    /* Edges: each directed half-edge once; an undirected edge used by one
+     * triangle is a boundary (constraint plane), by more is non-manifold
+     * (its vertices are locked: the collapse cannot be made safe there). */
+    size_t nh = (size_t)s->nt * 3;
+    uint64_t *keys = malloc((nh ? nh : 1) * sizeof *keys);
+    if (!keys)
+        return geo_fail_oom();
+    for (uint32_t i = 0; i < s->nt; i++)
+        for (int k = 0; k < 3; k++)
+            keys[i * 3 + k] = edge_key(s->tri[i * 3 + k], s->tri[i * 3 + (k + 1) % 3]);
+    if (!sort_keys(keys, nh)) {
+        free(keys);
+        return geo_fail_oom();
+    }
+    for (size_t i = 0; i < nh;) {
+        size_t j = i + 1;
+        while (j < nh && keys[j] == keys[i])
+            j++;
+        uint32_t a = (uint32_t)(keys[i] >> 32), b = (uint32_t)keys[i];
+        if (j - i == 1) {
+            s->border[a] = s->border[b] = 1;
+        } else if (j - i > 2) {
+            s->locked[a] = s->locked[b] = 1;
+        }
+        i = j;
+    }
+    /* Boundary constraint planes: through the edge, perpendicular to its face. */
+    for (uint32_t i = 0; i < s->nt; i++)
+        for (int k = 0; k < 3; k++) {
+            uint32_t a = s->tri[i * 3 + k], b = s->tri[i * 3 + (k + 1) % 3];
+            if (!s->border[a] || !s->border[b])
+                continue;
+            uint64_t key = edge_key(a, b);
+            const uint64_t *hit = bsearch(&key, keys, nh, sizeof *keys, compare_u64);
+            if (!hit || (hit + 1 < keys + nh && hit[1] == key) || (hit > keys && hit[-1] == key))
+                continue; /* interior edge between two boundary vertices */
+            const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
+            const float *pc = s->pos + (size_t)s->tri[i * 3 + (k + 2) % 3] * 3;
+            double e[3] = {(double)pb[0] - pa[0], (double)pb[1] - pa[1], (double)pb[2] - pa[2]};
+            double f[3] = {(double)pc[0] - pa[0], (double)pc[1] - pa[1], (double)pc[2] - pa[2]};
+            double n[3] = {e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]};
+            double m[3] = {e[1] * n[2] - e[2] * n[1], e[2] * n[0] - e[0] * n[2], e[0] * n[1] - e[1] * n[0]};
+            double len = sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+            if (len == 0)
+                continue;
+            for (int j = 0; j < 3; j++)
+                m[j] /= len;
+            double d = -(m[0] * pa[0] + m[1] * pa[1] + m[2] * pa[2]);
+            double w = s->opt.border_weight * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+            quadric_add_plane(&s->q[a], m[0], m[1], m[2], d, w);
+            quadric_add_plane(&s->q[b], m[0], m[1], m[2], d, w);
+        }
+    if (s->opt.lock_border)
+        for (uint32_t v = 0; v < s->nv; v++)
+            s->locked[v] |= s->border[v];
+    st = s->opt.keep_seams_free ? GEO_OK : mark_seams(s);
+    if (st) {
+        free(keys);
+        return st;
+    }
+    if (stats)
+        for (uint32_t v = 0; v < s->nv; v++)
+            stats->locked_vertices += s->locked[v];
+
+    /* Initial candidates: every unique edge, heapified in O(E). */
+    size_t unique = 0;
+    for (size_t i = 0; i < nh; i++)
+        if (unique == 0 || keys[unique - 1] != keys[i])
+            keys[unique++] = keys[i];
+    s->h.items = malloc((unique ? unique : 1) * 2 * sizeof *s->h.items);
+    if (!s->h.items) {
+        free(keys);
+        return geo_fail_oom();
+    }
+    s->h.capacity = (unique ? unique : 1) * 2;
+    for (size_t i = 0; i < unique; i++) {
+        uint32_t a = (uint32_t)(keys[i] >> 32), b = (uint32_t)keys[i];
+        double p[3];
+        uint32_t keep;
+        double cost = edge_cost(s, a, b, p, &keep);
+        if (isfinite(cost)) {
+            candidate c = {(float)cost, a, b, 0};
+            s->h.items[s->h.count++] = c;
+        }
+    }
+    free(keys);
+    for (size_t i = s->h.count / 2; i-- > 0;)
+        heap_sift_down(&s->h, i);
+    s->diag = geo_mesh_diagonal(m);
+    return GEO_OK;
+}
+
+/* ---- one collapse ------------------------------------------------------ */
+
+static bool tri_dead(const lod *s, uint32_t t)
+{
+    return s->tri[t * 3] == NONE;
+}
+
+/* Normal of triangle t with vertex `moved` placed at p (p may be NULL: as is). */
+static void tri_normal(const lod *s, uint32_t t, uint32_t moved, const double *p, double n[3])
+{
+    double v[3][3];
+    for (int k = 0; k < 3; k++) {
+        uint32_t x = s->tri[t * 3 + k];
+        for (int j = 0; j < 3; j++)
+            v[k][j] = (p && x == moved) ? p[j] : s->pos[(size_t)x * 3 + j];
+    }
+    double e1[3] = {v[1][0] - v[0][0], v[1][1] - v[0][1], v[1][2] - v[0][2]};
+    double e2[3] = {v[2][0] - v[0][0], v[2][1] - v[0][1], v[2][2] - v[0][2]};
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+}
+
+/* Whether moving `v` to p keeps every triangle around v (except those also
+ * containing `other`, which vanish) within 90° of its normal and non-degenerate. */
+static bool keeps_orientation(lod *s, uint32_t v, uint32_t other, const double p[3])
+{
+    for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
+        uint32_t t = c / 3;
+        if (tri_dead(s, t))
+            continue;
+        const uint32_t *x = s->tri + t * 3;
+        if (x[0] == other || x[1] == other || x[2] == other)
+            continue;
+        double n0[3], n1[3];
+        tri_normal(s, t, v, NULL, n0);
+        tri_normal(s, t, v, p, n1);
+        double dot = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
+        double l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+        double l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
+        if (!(dot > 0) || l1 <= 1e-12 * l0)
+            return false;
+    }
+    return true;
+}
+
+/* Removes dead triangles' corners from v's list (so walks stay short). */
+static void prune_corners(lod *s, uint32_t v)
+{
+    uint32_t *link = &s->first_corner[v];
+    while (*link != NONE) {
+        uint32_t c = *link;
+        if (tri_dead(s, c / 3))
+            *link = s->next_corner[c];
+        else
+            link = &s->next_corner[c];
+    }
+}
+
+/* Link condition (Dey et al.): the vertices adjacent to both a and b must be
+ * exactly the apexes of the triangles on edge ab; anything else pinches the
+ * surface. Also refuses collapses that would stack two triangles on the same
+ * three vertices (a tetrahedron's). */
+static bool link_condition(lod *s, uint32_t a, uint32_t b, uint32_t *shared, uint32_t *shared_count)
+{
+    uint32_t tag_a = ++s->tag, tag_apex = ++s->tag;
+    *shared_count = 0;
+    for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
+        uint32_t t = c / 3;
+        const uint32_t *x = s->tri + t * 3;
+        bool has_b = x[0] == b || x[1] == b || x[2] == b;
+        for (int k = 0; k < 3; k++)
+            if (x[k] != a && x[k] != b && s->mark[x[k]] != tag_apex)
+                s->mark[x[k]] = has_b ? tag_apex : tag_a;
+        if (has_b) {
+            if (*shared_count == 2)
+                return false; /* non-manifold edge */
+            shared[(*shared_count)++] = t;
+        }
+    }
+    for (uint32_t c = s->first_corner[b]; c != NONE; c = s->next_corner[c]) {
+        uint32_t t = c / 3;
+        const uint32_t *x = s->tri + t * 3;
+        if (x[0] == a || x[1] == a || x[2] == a)
+            continue;
+        int apexes = 0;
+        for (int k = 0; k < 3; k++) {
+            if (x[k] == b)
+                continue;
+            if (s->mark[x[k]] == tag_a)
+                return false; /* a common neighbour that is no apex */
+            apexes += s->mark[x[k]] == tag_apex;
+        }
+        if (apexes == 2)
+            return false; /* b's triangle over both apexes would double a's */
+    }
+    return *shared_count > 0;
+}
+
+static void lerp_attributes(lod *s, uint32_t keep, uint32_t gone, const double p[3])
+{
+    const float *pk = s->pos + (size_t)keep * 3, *pg = s->pos + (size_t)gone * 3;
+    double d[3] = {(double)pg[0] - pk[0], (double)pg[1] - pk[1], (double)pg[2] - pk[2]};
+    double len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    double t = len2 > 0 ? ((p[0] - pk[0]) * d[0] + (p[1] - pk[1]) * d[1] + (p[2] - pk[2]) * d[2]) / len2 : 0;
+    t = t < 0 ? 0 : (t > 1 ? 1 : t);
+    float u = (float)t;
+    if (s->uvs)
+        for (int k = 0; k < 2; k++)
+            s->uvs[(size_t)keep * 2 + k] += u * (s->uvs[(size_t)gone * 2 + k] - s->uvs[(size_t)keep * 2 + k]);
+    if (s->colors)
+        for (int k = 0; k < 4; k++)
+            s->colors[(size_t)keep * 4 + k] += u * (s->colors[(size_t)gone * 4 + k] - s->colors[(size_t)keep * 4 + k]);
+    if (s->normals) {
+        float *n = s->normals + (size_t)keep * 3;
+        const float *g = s->normals + (size_t)gone * 3;
+        for (int k = 0; k < 3; k++)
+            n[k] += u * (g[k] - n[k]);
+        float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (len > 0)
+            for (int k = 0; k < 3; k++)
+                n[k] /= len;
+    }
+}
+
+/* Tries the popped candidate; true when it collapsed. */
+static geo_status try_collapse(lod *s, candidate c, bool *done)
+{
+    *done = false;
+    uint32_t a = c.a, b = c.b;
+    if (s->dead[a] || s->dead[b] || s->touched[a] > c.stamp || s->touched[b] > c.stamp)
+        return GEO_OK; /* stale */
+    double p[3];
+    uint32_t keep;
+    double cost = edge_cost(s, a, b, p, &keep);
+    if (!isfinite(cost))
+        return GEO_OK;
+    uint32_t gone = keep == a ? b : a;
+    prune_corners(s, a);
+    prune_corners(s, b);
+    uint32_t shared[2], shared_count;
+    if (!link_condition(s, a, b, shared, &shared_count)) {
+        if (s->stats)
+            s->stats->rejected_topology++;
+        return GEO_OK;
+    }
+    /* An interior edge joining two boundary vertices would pinch the surface. */
+    if (s->border[a] && s->border[b] && shared_count == 2) {
+        if (s->stats)
+            s->stats->rejected_topology++;
+        return GEO_OK;
+    }
+    if (!keeps_orientation(s, gone, keep, p) || !keeps_orientation(s, keep, gone, p)) {
+        if (s->stats)
+            s->stats->rejected_flip++;
+        return GEO_OK;
+    }
+    double error = sqrt(cost / fmax(s->q[a].w + s->q[b].w, 1e-300));
+    if (s->max_error_abs > 0 && error > s->max_error_abs) {
+        *done = true; /* signals the caller to stop */
+        return GEO_OK;
+    }
+    if (s->stats && error > s->stats->error)
+        s->stats->error = error;
+
+    s->clock++;
+    if (s->opt.mode == GEO_LOD_COLLAPSE)
+        lerp_attributes(s, keep, gone, p);
+    for (int k = 0; k < 3; k++)
+        s->pos[(size_t)keep * 3 + k] = (float)p[k];
+    quadric_sum(&s->q[keep], &s->q[keep], &s->q[gone]);
+    s->border[keep] |= s->border[gone];
+    s->dead[gone] = 1;
+    s->touched[keep] = s->clock;
+    for (uint32_t i = 0; i < shared_count; i++)
+        s->tri[shared[i] * 3] = NONE;
+    s->live_tris -= shared_count;
+    /* Re-point the removed vertex's corners and splice its list onto keep's. */
+    uint32_t last = NONE;
+    for (uint32_t cn = s->first_corner[gone]; cn != NONE; cn = s->next_corner[cn]) {
+        if (!tri_dead(s, cn / 3))
+            s->tri[cn] = keep;
+        last = cn;
+    }
+    if (last != NONE) {
+        s->next_corner[last] = s->first_corner[keep];
+        s->first_corner[keep] = s->first_corner[gone];
+    }
+    s->first_corner[gone] = NONE;
+    prune_corners(s, keep);
+    if (s->records) {
+        s->records[s->record_count].removed = gone;
+        s->records[s->record_count].kept = keep;
+        s->record_count++;
+    }
+    if (s->stats)
+        s->stats->collapses++;
+    /* Fresh candidates for every edge at the moved vertex. */
+    uint32_t tag = ++s->tag;
+    for (uint32_t cn = s->first_corner[keep]; cn != NONE; cn = s->next_corner[cn]) {
+        const uint32_t *x = s->tri + (cn / 3) * 3;
+        for (int k = 0; k < 3; k++) {
+            uint32_t w = x[k];
+            if (w == keep || s->mark[w] == tag)
+                continue;
+            s->mark[w] = tag;
+            if (!push_edge(s, keep, w))
+                return geo_fail_oom();
+        }
+    }
+    *done = false;
+    return GEO_OK;
+}
+
+/* Collapses until the triangle count reaches `target` (or the error limit). */
+static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
+{
+    *exhausted = false;
+    while (s->live_tris > target) {
+        if (s->h.count == 0) {
+            *exhausted = true;
+            return GEO_OK;
+        }
+        candidate c = heap_pop(&s->h);
+        bool stop;
+        geo_status st = try_collapse(s, c, &stop);
+        if (st)
+            return st;
+        if (stop) {
+            *exhausted = true;
+            return GEO_OK;
+        }
+    }
+    return GEO_OK;
+}
+
+/* The current state as a compact mesh: live triangles in their original
+ * order (so groups stay contiguous), referenced vertices in theirs. */
+static geo_status snapshot(const lod *s, geo_mesh **out)
+{
+    const geo_mesh *m = s->src;
+    geo_mesh *r;
+    geo_status st = geo_mesh_create(m->allocator, &r);
+    if (st)
+        return st;
+    uint32_t *remap = malloc(((size_t)s->nv + 1) * sizeof *remap);
+    if (!remap) {
+        geo_mesh_destroy(r);
+        return geo_fail_oom();
+    }
+    for (uint32_t v = 0; v < s->nv; v++)
+        remap[v] = NONE;
+    uint32_t nv = 0;
+    for (uint32_t t = 0; t < s->nt; t++)
+        if (!tri_dead(s, t))
+            for (int k = 0; k < 3; k++)
+                if (remap[s->tri[t * 3 + k]] == NONE)
+                    remap[s->tri[t * 3 + k]] = 0;
+    for (uint32_t v = 0; v < s->nv; v++)
+        if (remap[v] != NONE)
+            remap[v] = nv++;
+    unsigned attrs = (s->normals ? GEO_ATTR_NORMAL : 0u) | (s->uvs ? GEO_ATTR_UV : 0u) | (s->colors ? GEO_ATTR_COLOR : 0u);
+    st = geo_mesh_enable_attributes(r, attrs);
+    if (!st)
+        st = geo_mesh_reserve(r, nv, (uint32_t)s->live_tris, (uint32_t)s->live_tris * 3);
+    if (!st)
+        st = geo_mesh_add_vertices(r, nv, NULL);
+    if (!st && m->vertex_origin) {
+        r->vertex_origin = malloc((size_t)r->vertex_capacity * sizeof *r->vertex_origin);
+        if (!r->vertex_origin)
+            st = geo_fail_oom();
+    }
+    for (uint32_t v = 0; v < s->nv && !st; v++) {
+        uint32_t n = remap[v];
+        if (n == NONE)
+            continue;
+        memcpy(r->positions + (size_t)n * 3, s->pos + (size_t)v * 3, 12);
+        if (s->normals)
+            memcpy(r->normals + (size_t)n * 3, s->normals + (size_t)v * 3, 12);
+        if (s->uvs)
+            memcpy(r->uvs + (size_t)n * 2, s->uvs + (size_t)v * 2, 8);
+        if (s->colors)
+            memcpy(r->colors + (size_t)n * 4, s->colors + (size_t)v * 4, 16);
+        if (r->vertex_origin)
+            r->vertex_origin[n] = m->vertex_origin[v];
+    }
+    for (uint32_t i = 0; i < m->material_count && !st; i++)
+        st = geo_mesh_add_material(r, &m->materials[i], NULL);
+    if (!st && m->face_materials) {
+        r->face_materials = malloc((size_t)r->face_capacity * sizeof *r->face_materials);
+        if (!r->face_materials)
+            st = geo_fail_oom();
+    }
+    uint32_t group = 0;
+    for (uint32_t t = 0; t < s->nt && !st; t++) {
+        if (tri_dead(s, t))
+            continue;
+        uint32_t f = s->tri_face[t];
+        /* Open the groups whose range starts at or before this face. */
+        while (group < m->group_count && m->groups[group].first_face <= f) {
+            st = geo_mesh_begin_group(r, m->groups[group].name);
+            group++;
+            if (st)
+                break;
+        }
+        if (st)
+            break;
+        uint32_t tri[3] = {remap[s->tri[t * 3]], remap[s->tri[t * 3 + 1]], remap[s->tri[t * 3 + 2]]};
+        st = geo_mesh_add_face(r, tri, 3);
+        if (!st && r->face_materials)
+            r->face_materials[r->face_count - 1] = m->face_materials[f];
+    }
+    if (!st && m->material_library) {
+        size_t n = strlen(m->material_library) + 1;
+        r->material_library = malloc(n);
+        if (r->material_library)
+            memcpy(r->material_library, m->material_library, n);
+    }
+    free(remap);
+    if (st) {
+        geo_mesh_destroy(r);
+        return st;
+    }
+    *out = r;
+    return GEO_OK;
+}
+
+static uint64_t target_of(const lod *s, double ratio)
+{
+    uint64_t t = 0;
+    if (s->opt.target_triangles)
+        t = s->opt.target_triangles;
+    if (ratio > 0) {
+        uint64_t r = (uint64_t)llround(ratio * (double)s->nt);
+        t = t > r ? t : r;
+    }
+    return t;
+}
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static void finish_stats(const lod *s, const geo_mesh *r, geo_lod_stats *stats, double t0)
+{
+    if (!stats)
+        return;
+    stats->triangles_out = r->face_count;
+    stats->vertices_out = r->vertex_count;
+    stats->error_relative = s->diag > 0 ? stats->error / s->diag : 0;
+    stats->seconds = now_seconds() - t0;
+}
+
+geo_status geo_lod_simplify_levels(const geo_mesh *mesh, const geo_lod_options *options, const double *ratios,
+                                   uint32_t count, geo_mesh **out, geo_lod_stats *stats)
+{
+    double t0 = now_seconds();
+    for (uint32_t i = 0; i < count; i++) {
+        out[i] = NULL;
+        if (!(ratios[i] > 0 && ratios[i] <= 1) || (i > 0 && ratios[i] > ratios[i - 1]))
+            return geo_fail(GEO_ERR_INVALID_ARGUMENT,
+                            "simplify: level ratios must lie in (0, 1] and decrease (got %g)", ratios[i]);
+    }
+    lod s;
+    geo_lod_stats running;
+    geo_status st = lod_init(&s, mesh, options, &running);
+    s.max_error_abs = s.opt.max_error * s.diag;
+    bool exhausted = false;
+    for (uint32_t i = 0; i < count && !st; i++) {
+        if (!exhausted)
+            st = run_until(&s, target_of(&s, ratios[i]), &exhausted);
+        if (!st)
+            st = snapshot(&s, &out[i]);
+        if (!st && stats) {
+            stats[i] = running;
+            finish_stats(&s, out[i], &stats[i], t0);
+        }
+    }
+    lod_free(&s);
+    if (st)
+        for (uint32_t i = 0; i < count; i++) {
+            geo_mesh_destroy(out[i]);
+            out[i] = NULL;
+        }
+    return st;
+}
+
+geo_status geo_lod_simplify(geo_mesh *mesh, const geo_lod_options *options, geo_lod_stats *stats)
+{
+    geo_lod_options o = options ? *options : geo_lod_options_default();
+    double ratio = o.target_ratio;
+    if (ratio == 0 && o.target_triangles == 0 && o.max_error == 0)
+        ratio = 0.5;
+    if (ratio == 0)
+        ratio = 1e-300; /* the other criteria decide; a ratio of ~0 never binds */
+    geo_mesh *r;
+    geo_status st = geo_lod_simplify_levels(mesh, &o, &ratio, 1, &r, stats);
+    if (st)
+        return st;
+    /* Swap contents so the caller's pointer now holds the result. */
+    geo_mesh tmp = *mesh;
+    *mesh = *r;
+    *r = tmp;
+    geo_mesh_destroy(r);
+    return GEO_OK;
+}
+
+/* ---- progressive meshes ------------------------------------------------ */
+
+geo_status geo_lod_progressive(const geo_mesh *mesh, const geo_lod_options *options, geo_progressive_mesh **out,
+                               geo_lod_stats *stats)
+{
+    double t0 = now_seconds();
+    *out = NULL;
+    geo_lod_options o = options ? *options : geo_lod_options_default();
+    o.mode = GEO_LOD_HALFEDGE; /* vertices must keep their data across levels */
+    lod s;
+    geo_lod_stats running;
+    geo_status st = lod_init(&s, mesh, &o, &running);
+    geo_progressive_mesh *pm = NULL;
+    uint32_t *order = NULL, *rank = NULL, *level = NULL, *tri_order = NULL;
+    if (!st) {
+        s.records = malloc(((size_t)s.nv + 1) * sizeof *s.records);
+        if (!s.records)
+            st = geo_fail_oom();
+    }
+    bool exhausted;
+    s.max_error_abs = s.opt.max_error * s.diag;
+    double ratio = o.target_ratio;
+    if (!st)
+        st = run_until(&s, ratio > 0 || o.target_triangles ? target_of(&s, ratio) : 0, &exhausted);
+    if (st) {
+        lod_free(&s);
+        return st;
+    }
+    /* Vertex order: survivors first (in index order), then removed vertices,
+     * last removed first, so every collapse target precedes its source. */
+    uint32_t nv = s.nv;
+    order = malloc(((size_t)nv + 1) * sizeof *order);
+    rank = malloc(((size_t)nv + 1) * sizeof *rank);
+    level = malloc(((size_t)s.nt + 1) * sizeof *level);
+    tri_order = malloc(((size_t)s.nt + 1) * sizeof *tri_order);
+    pm = calloc(1, sizeof *pm);
+    if (!order || !rank || !level || !tri_order || !pm) {
+        st = geo_fail_oom();
+        goto done;
+    }
+    uint32_t n = 0;
+    for (uint32_t v = 0; v < nv; v++)
+        if (!s.dead[v])
+            order[n++] = v;
+    pm->base_vertices = n;
+    for (uint32_t r = s.record_count; r-- > 0;)
+        order[n++] = s.records[r].removed;
+    for (uint32_t i = 0; i < nv; i++)
+        rank[order[i]] = i;
+    pm->collapse_to = malloc(((size_t)nv + 1) * sizeof *pm->collapse_to);
+    pm->face_level = malloc(((size_t)s.nt + 1) * sizeof *pm->face_level);
+    if (!pm->collapse_to || !pm->face_level) {
+        st = geo_fail_oom();
+        goto done;
+    }
+    for (uint32_t i = 0; i < nv; i++)
+        pm->collapse_to[i] = i;
+    for (uint32_t r = 0; r < s.record_count; r++)
+        pm->collapse_to[rank[s.records[r].removed]] = rank[s.records[r].kept];
+    /* A triangle vanishes with the first of its vertices whose collapse lands
+     * on another of its vertices; replaying the collapses finds it. Replay
+     * on the source triangles: level = rank of the removed vertex. */
+    {
+        const geo_mesh *m = mesh;
+        uint32_t t = 0;
+        for (uint32_t f = 0; f < m->face_count; f++) {
+            const uint32_t *c = geo_mesh_face(m, f);
+            for (uint32_t i = 1; i + 1 < geo_mesh_face_size(m, f); i++) {
+                uint32_t x[3] = {c[0], c[i], c[i + 1]};
+                if (x[0] == x[1] || x[1] == x[2] || x[0] == x[2])
+                    continue;
+                uint32_t r3[3] = {rank[x[0]], rank[x[1]], rank[x[2]]};
+                /* Walk the levels down: at each step the highest-ranked
+                 * vertex is the next to collapse. */
+                for (;;) {
+                    int hi = r3[0] > r3[1] ? (r3[0] > r3[2] ? 0 : 2) : (r3[1] > r3[2] ? 1 : 2);
+                    if (r3[hi] < pm->base_vertices) {
+                        level[t] = 0;
+                        break;
+                    }
+                    uint32_t to = pm->collapse_to[r3[hi]];
+                    if (to == r3[(hi + 1) % 3] || to == r3[(hi + 2) % 3]) {
+                        level[t] = r3[hi];
+                        break;
+                    }
+                    r3[hi] = to;
+                }
+                tri_order[t] = t;
+                t++;
+            }
+        }
+    }
+    /* Triangles by level, ascending (counting sort over vertex ranks). */
+    {
+        uint32_t *count = calloc((size_t)nv + 2, sizeof *count);
+        if (!count) {
+            st = geo_fail_oom();
+            goto done;
+        }
+        for (uint32_t t = 0; t < s.nt; t++)
+            count[level[t] + 1]++;
+        for (uint32_t i = 0; i <= nv; i++)
+            count[i + 1] += count[i];
+        for (uint32_t t = 0; t < s.nt; t++)
+            tri_order[count[level[t]]++] = t;
+        free(count);
+    }
+    st = geo_mesh_create(mesh->allocator, &pm->mesh);
+    unsigned attrs = geo_mesh_attributes(mesh);
+    if (!st)
+        st = geo_mesh_enable_attributes(pm->mesh, attrs);
+    if (!st)
+        st = geo_mesh_reserve(pm->mesh, nv, s.nt, s.nt * 3);
+    if (!st)
+        st = geo_mesh_add_vertices(pm->mesh, nv, NULL);
+    for (uint32_t i = 0; i < nv && !st; i++) {
+        uint32_t v = order[i];
+        memcpy(pm->mesh->positions + (size_t)i * 3, mesh->positions + (size_t)v * 3, 12);
+        if (mesh->normals)
+            memcpy(pm->mesh->normals + (size_t)i * 3, mesh->normals + (size_t)v * 3, 12);
+        if (mesh->uvs)
+            memcpy(pm->mesh->uvs + (size_t)i * 2, mesh->uvs + (size_t)v * 2, 8);
+        if (mesh->colors)
+            memcpy(pm->mesh->colors + (size_t)i * 4, mesh->colors + (size_t)v * 4, 16);
+    }
+    if (!st) {
+        /* The source triangles (in set-up order, ranked indices), reordered by level. */
+        uint32_t *src_tri = malloc(((size_t)s.nt * 3 + 1) * sizeof *src_tri);
+        if (!src_tri) {
+            st = geo_fail_oom();
+            goto done;
+        }
+        uint32_t t = 0;
+        for (uint32_t f = 0; f < mesh->face_count; f++) {
+            const uint32_t *c = geo_mesh_face(mesh, f);
+            for (uint32_t i = 1; i + 1 < geo_mesh_face_size(mesh, f); i++) {
+                if (c[0] == c[i] || c[i] == c[i + 1] || c[0] == c[i + 1])
+                    continue;
+                src_tri[t * 3] = rank[c[0]], src_tri[t * 3 + 1] = rank[c[i]], src_tri[t * 3 + 2] = rank[c[i + 1]];
+                t++;
+            }
+        }
+        for (uint32_t i = 0; i < s.nt && !st; i++) {
+            uint32_t tt = tri_order[i];
+            st = geo_mesh_add_face(pm->mesh, src_tri + (size_t)tt * 3, 3);
+            pm->face_level[i] = level[tt];
+        }
+        free(src_tri);
+    }
+    if (!st && stats) {
+        *stats = running;
+        stats->triangles_out = geo_progressive_triangle_count(pm, pm->base_vertices);
+        stats->vertices_out = pm->base_vertices;
+        stats->error_relative = s.diag > 0 ? stats->error / s.diag : 0;
+        stats->seconds = now_seconds() - t0;
+    }
+done:
+    free(order);
+    free(rank);
+    free(level);
+    free(tri_order);
+    lod_free(&s);
+    if (st) {
+        geo_progressive_destroy(pm);
+        return st;
+    }
+    *out = pm;
+    return GEO_OK;
+}
+
+uint32_t geo_progressive_triangle_count(const geo_progressive_mesh *pm, uint32_t vertex_count)
+{
+    /* face_level is ascending: count the levels below vertex_count. */
+    uint32_t lo = 0, hi = pm->mesh->face_count;
+    while (lo < hi) {
+        uint32_t mid = lo + (hi - lo) / 2;
+        if (pm->face_level[mid] < vertex_count)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+geo_status geo_progressive_extract(const geo_progressive_mesh *pm, uint32_t vertex_count, geo_mesh **out)
+{
+    const geo_mesh *m = pm->mesh;
+    if (vertex_count < pm->base_vertices || vertex_count > m->vertex_count)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "progressive mesh: level %u outside [%u, %u]", vertex_count,
+                        pm->base_vertices, m->vertex_count);
+    geo_mesh *r;
+    geo_status st = geo_mesh_create(m->allocator, &r);
+    if (!st)
+        st = geo_mesh_enable_attributes(r, geo_mesh_attributes(m));
+    if (!st)
+        st = geo_mesh_add_vertices(r, vertex_count, NULL);
+    if (st) {
+        geo_mesh_destroy(r);
+        return st;
+    }
+    memcpy(r->positions, m->positions, (size_t)vertex_count * 12);
+    if (m->normals)
+        memcpy(r->normals, m->normals, (size_t)vertex_count * 12);
+    if (m->uvs)
+        memcpy(r->uvs, m->uvs, (size_t)vertex_count * 8);
+    if (m->colors)
+        memcpy(r->colors, m->colors, (size_t)vertex_count * 16);
+    uint32_t nt = geo_progressive_triangle_count(pm, vertex_count);
+    for (uint32_t t = 0; t < nt && !st; t++) {
+        uint32_t tri[3];
+        for (int k = 0; k < 3; k++) {
+            uint32_t v = m->indices[t * 3 + k];
+            while (v >= vertex_count)
+                v = pm->collapse_to[v];
+            tri[k] = v;
+        }
+        st = geo_mesh_add_face(r, tri, 3);
+    }
+    if (st) {
+        geo_mesh_destroy(r);
+        return st;
+    }
+    *out = r;
+    return GEO_OK;
+}
+
+geo_status geo_progressive_write(const geo_progressive_mesh *pm, const char *path)
+{
+    geo_output out;
+    geo_status st = geo_output_open(&out, path);
+    if (st)
+        return st;
+    const geo_mesh *m = pm->mesh;
+    fprintf(out.file, "geopm 1\nvertices %u base %u triangles %u\n", m->vertex_count, pm->base_vertices,
+            m->face_count);
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        char x[3][GEO_FLOAT_TEXT_MAX];
+        for (int k = 0; k < 3; k++)
+            geo_format_float(x[k], m->positions[v * 3 + k]);
+        fprintf(out.file, "v %s %s %s %u\n", x[0], x[1], x[2], pm->collapse_to[v]);
+    }
+    for (uint32_t t = 0; t < m->face_count; t++)
+        fprintf(out.file, "f %u %u %u %u\n", m->indices[t * 3], m->indices[t * 3 + 1], m->indices[t * 3 + 2],
+                pm->face_level[t]);
+    return geo_output_commit(&out);
+}
+
+void geo_progressive_destroy(geo_progressive_mesh *pm)
+{
+    if (!pm)
+        return;
+    geo_mesh_destroy(pm->mesh);
+    free(pm->collapse_to);
+    free(pm->face_level);
+    free(pm);
+}
