@@ -4,10 +4,8 @@
  *
  * Working state: triangles as index triples, per-vertex quadrics, and per
  * vertex a singly linked list of the corners that use it (so a collapse
- * re-points b's corners to a in O(degree)). Candidate collapses live in a
- * binary heap keyed by cost; entries are never updated in place: each carries
- * the time it was pushed, and an entry whose vertices changed since is stale
- * and skipped when popped (lazy deletion keeps the heap simple and fast). */
+ * re-points b's corners to a in O(degree)). Collapses run in passes: every
+ * edge is costed and the edges sorted by cost once per pass (see run_until). */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -97,65 +95,13 @@ static bool quadric_optimum(const quadric *q, double p[3])
     return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
 }
 
-/* ---- heap of candidate collapses --------------------------------------- */
+/* ---- candidate collapses --------------------------------------------- */
 
 typedef struct candidate {
     float cost;
     uint32_t a, b;
-    uint32_t stamp; /* the clock when pushed */
+    uint32_t stamp; /* the clock when costed: a vertex changed since is stale */
 } candidate;
-
-typedef struct heap {
-    candidate *items;
-    size_t count, capacity;
-} heap;
-
-static void heap_sift_down(heap *h, size_t i)
-{
-    candidate x = h->items[i];
-    for (;;) {
-        size_t l = 2 * i + 1;
-        if (l >= h->count)
-            break;
-        size_t m = l + 1 < h->count && h->items[l + 1].cost < h->items[l].cost ? l + 1 : l;
-        if (!(h->items[m].cost < x.cost))
-            break;
-        h->items[i] = h->items[m];
-        i = m;
-    }
-    h->items[i] = x;
-}
-
-static bool heap_push(heap *h, candidate c)
-{
-    if (h->count == h->capacity) {
-        size_t cap = h->capacity ? h->capacity * 2 : 1024;
-        candidate *p = realloc(h->items, cap * sizeof *p);
-        if (!p)
-            return false;
-        h->items = p;
-        h->capacity = cap;
-    }
-    size_t i = h->count++;
-    while (i > 0) {
-        size_t parent = (i - 1) / 2;
-        if (!(c.cost < h->items[parent].cost))
-            break;
-        h->items[i] = h->items[parent];
-        i = parent;
-    }
-    h->items[i] = c;
-    return true;
-}
-
-static candidate heap_pop(heap *h)
-{
-    candidate top = h->items[0];
-    h->items[0] = h->items[--h->count];
-    if (h->count)
-        heap_sift_down(h, 0);
-    return top;
-}
 
 /* ---- working state ----------------------------------------------------- */
 
@@ -172,13 +118,15 @@ typedef struct lod {
     uint32_t *tri;       /* 3 nt; tri[3t] == NONE when dead */
     uint32_t *tri_face;  /* source face of each triangle */
     quadric *q;
+    float *area_normal; /* 3 nv: area-weighted normals of the original faces each vertex stands for */
     uint32_t *first_corner, *next_corner;
     uint32_t *touched;   /* clock of the last change of each vertex */
+    float *corner_cost;  /* cost of the edge leaving each corner, as last computed */
+    uint32_t *corner_stamp; /* the clock then (NONE: never) */
     uint32_t *mark;      /* scratch tags for neighbourhood tests */
     uint8_t *locked, *border, *dead;
     uint32_t clock, tag;
     uint64_t live_tris;
-    heap h;
     collapse_record *records;
     uint32_t record_count;
     double max_error_abs, diag;
@@ -194,14 +142,16 @@ static void lod_free(lod *s)
     free(s->tri);
     free(s->tri_face);
     free(s->q);
+    free(s->area_normal);
     free(s->first_corner);
     free(s->next_corner);
     free(s->touched);
+    free(s->corner_cost);
+    free(s->corner_stamp);
     free(s->mark);
     free(s->locked);
     free(s->border);
     free(s->dead);
-    free(s->h.items);
     free(s->records);
 }
 
@@ -216,31 +166,57 @@ static int compare_u64(const void *x, const void *y)
     return (a > b) - (a < b);
 }
 
-/* Radix sort of 64-bit keys (edge lists of big meshes: qsort is 5x slower). */
-static bool sort_keys(uint64_t *keys, size_t n)
+/* LSD radix sort of 64-bit keys on bits [lo, hi), 11 bits a pass: edge
+ * lists of big meshes sort several times faster than with qsort. */
+static bool radix_sort(uint64_t *keys, size_t n, int lo, int hi)
 {
-    if (n < 4096) {
-        qsort(keys, n, sizeof *keys, compare_u64);
+    if (n < 2)
         return true;
-    }
     uint64_t *tmp = malloc(n * sizeof *tmp);
     if (!tmp)
         return false;
     uint64_t *from = keys, *to = tmp;
-    for (int shift = 0; shift < 64; shift += 16) {
-        size_t count[65537] = {0};
+    for (int shift = lo; shift < hi; shift += 11) {
+        size_t count[2049] = {0};
         for (size_t i = 0; i < n; i++)
-            count[((from[i] >> shift) & 0xffff) + 1]++;
-        for (int i = 0; i < 65536; i++)
+            count[((from[i] >> shift) & 2047) + 1]++;
+        if (count[((from[0] >> shift) & 2047) + 1] == n)
+            continue; /* this digit is the same everywhere */
+        for (int i = 0; i < 2048; i++)
             count[i + 1] += count[i];
         for (size_t i = 0; i < n; i++)
-            to[count[(from[i] >> shift) & 0xffff]++] = from[i];
+            to[count[(from[i] >> shift) & 2047]++] = from[i];
         uint64_t *t = from;
         from = to;
         to = t;
     }
-    free(tmp); /* four passes: the result is back in keys */
+    if (from != keys)
+        memcpy(keys, from, n * sizeof *keys);
+    free(tmp);
     return true;
+}
+
+/* Bits needed for values below n. */
+static int bits_for(uint32_t n)
+{
+    int b = 1;
+    while (b < 32 && (1u << b) < n)
+        b++;
+    return b;
+}
+
+/* Sorts edge keys (a << 32 | b, both < nv). */
+static bool sort_edges(uint64_t *keys, size_t n, uint32_t nv)
+{
+    int bits = bits_for(nv);
+    uint64_t mask = (1ull << bits) - 1;
+    /* Pack to 2 * bits so the sort only runs over bits that vary. */
+    for (size_t i = 0; i < n; i++)
+        keys[i] = ((keys[i] >> 32) << bits) | (keys[i] & mask);
+    bool ok = radix_sort(keys, n, 0, 2 * bits);
+    for (size_t i = 0; i < n; i++)
+        keys[i] = ((keys[i] >> bits) << 32) | (keys[i] & mask);
+    return ok;
 }
 
 /* Seam vertices: several vertices at one position (texture or normal seams
@@ -264,7 +240,7 @@ static geo_status mark_seams(lod *s)
             h = (h ^ (bits[k] == 0x80000000u ? 0 : bits[k])) * 1099511628211ull;
         hash[v] = (h & ~0xffffffffull) | v; /* 32 hash bits + the id: sort once */
     }
-    bool ok = sort_keys(hash, n);
+    bool ok = radix_sort(hash, n, 32, 64);
     for (uint32_t i = 0; ok && i < n; i++)
         order[i] = (uint32_t)hash[i];
     for (uint32_t i = 0; ok && i < n;) {
@@ -335,17 +311,6 @@ static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint3
     return best;
 }
 
-static bool push_edge(lod *s, uint32_t a, uint32_t b)
-{
-    double p[3];
-    uint32_t keep;
-    double cost = edge_cost(s, a, b, p, &keep);
-    if (!isfinite(cost))
-        return true;
-    candidate c = {(float)cost, a, b, s->clock};
-    return heap_push(&s->h, c);
-}
-
 /* ---- set-up ------------------------------------------------------------ */
 
 static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *options, geo_lod_stats *stats)
@@ -373,9 +338,12 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     s->tri = malloc(ntri * 3 * sizeof *s->tri);
     s->tri_face = malloc(ntri * sizeof *s->tri_face);
     s->q = calloc(nv, sizeof *s->q);
+    s->area_normal = calloc(nv * 3, sizeof *s->area_normal);
     s->first_corner = malloc(nv * sizeof *s->first_corner);
     s->next_corner = malloc(ntri * 3 * sizeof *s->next_corner);
     s->touched = calloc(nv, sizeof *s->touched);
+    s->corner_cost = malloc(ntri * 3 * sizeof *s->corner_cost);
+    s->corner_stamp = malloc(ntri * 3 * sizeof *s->corner_stamp);
     s->mark = calloc(nv, sizeof *s->mark);
     s->locked = calloc(nv, 1);
     s->border = calloc(nv, 1);
@@ -386,7 +354,7 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         s->uvs = malloc(nv * 2 * sizeof(float));
     if (m->colors)
         s->colors = malloc(nv * 4 * sizeof(float));
-    if (!s->pos || !s->tri || !s->tri_face || !s->q || !s->first_corner || !s->next_corner || !s->touched ||
+    if (!s->pos || !s->tri || !s->tri_face || !s->q || !s->area_normal || !s->first_corner || !s->next_corner || !s->touched || !s->corner_cost || !s->corner_stamp ||
         !s->mark || !s->locked || !s->border || !s->dead || (m->normals && !s->normals) || (m->uvs && !s->uvs) ||
         (m->colors && !s->colors))
         return geo_fail_oom();
@@ -418,6 +386,8 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         stats->vertices_in = s->nv;
     }
 
+    for (size_t c = 0; c < (size_t)s->nt * 3; c++)
+        s->corner_stamp[c] = NONE;
     /* Corner lists. */
     for (uint32_t v = 0; v < s->nv; v++)
         s->first_corner[v] = NONE;
@@ -439,6 +409,9 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
             continue;
         double area = 0.5 * len;
         for (int k = 0; k < 3; k++)
+            for (int j = 0; j < 3; j++)
+                s->area_normal[(size_t)s->tri[i * 3 + k] * 3 + j] += (float)(0.5 * n[j]);
+        for (int k = 0; k < 3; k++)
             n[k] /= len;
         double d = -(n[0] * p0[0] + n[1] * p0[1] + n[2] * p0[2]);
         for (int k = 0; k < 3; k++)
@@ -455,7 +428,7 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     for (uint32_t i = 0; i < s->nt; i++)
         for (int k = 0; k < 3; k++)
             keys[i * 3 + k] = edge_key(s->tri[i * 3 + k], s->tri[i * 3 + (k + 1) % 3]);
-    if (!sort_keys(keys, nh)) {
+    if (!sort_edges(keys, nh, s->nv)) {
         free(keys);
         return geo_fail_oom();
     }
@@ -509,30 +482,7 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         for (uint32_t v = 0; v < s->nv; v++)
             stats->locked_vertices += s->locked[v];
 
-    /* Initial candidates: every unique edge, heapified in O(E). */
-    size_t unique = 0;
-    for (size_t i = 0; i < nh; i++)
-        if (unique == 0 || keys[unique - 1] != keys[i])
-            keys[unique++] = keys[i];
-    s->h.items = malloc((unique ? unique : 1) * 2 * sizeof *s->h.items);
-    if (!s->h.items) {
-        free(keys);
-        return geo_fail_oom();
-    }
-    s->h.capacity = (unique ? unique : 1) * 2;
-    for (size_t i = 0; i < unique; i++) {
-        uint32_t a = (uint32_t)(keys[i] >> 32), b = (uint32_t)keys[i];
-        double p[3];
-        uint32_t keep;
-        double cost = edge_cost(s, a, b, p, &keep);
-        if (isfinite(cost)) {
-            candidate c = {(float)cost, a, b, 0};
-            s->h.items[s->h.count++] = c;
-        }
-    }
     free(keys);
-    for (size_t i = s->h.count / 2; i-- > 0;)
-        heap_sift_down(&s->h, i);
     s->diag = geo_mesh_diagonal(m);
     return GEO_OK;
 }
@@ -579,6 +529,13 @@ static bool keeps_orientation(lod *s, uint32_t v, uint32_t other, const double p
         double l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
         if (!(dot > 0) || l1 <= 1e-12 * l0)
             return false;
+        /* Many small turns can add up to a flip: also compare with the
+         * original surface the triangle's corners stand for. */
+        for (int k = 0; k < 3; k++) {
+            const float *o = s->area_normal + (size_t)x[k] * 3;
+            if (!(n1[0] * o[0] + n1[1] * o[1] + n1[2] * o[2] > 0))
+                return false;
+        }
     }
     return true;
 }
@@ -708,6 +665,8 @@ static geo_status try_collapse(lod *s, candidate c, bool *done)
     for (int k = 0; k < 3; k++)
         s->pos[(size_t)keep * 3 + k] = (float)p[k];
     quadric_sum(&s->q[keep], &s->q[keep], &s->q[gone]);
+    for (int k = 0; k < 3; k++)
+        s->area_normal[(size_t)keep * 3 + k] += s->area_normal[(size_t)gone * 3 + k];
     s->border[keep] |= s->border[gone];
     s->dead[gone] = 1;
     s->touched[keep] = s->clock;
@@ -734,43 +693,133 @@ static geo_status try_collapse(lod *s, candidate c, bool *done)
     }
     if (s->stats)
         s->stats->collapses++;
-    /* Fresh candidates for every edge at the moved vertex. */
-    uint32_t tag = ++s->tag;
-    for (uint32_t cn = s->first_corner[keep]; cn != NONE; cn = s->next_corner[cn]) {
-        const uint32_t *x = s->tri + (cn / 3) * 3;
-        for (int k = 0; k < 3; k++) {
-            uint32_t w = x[k];
-            if (w == keep || s->mark[w] == tag)
-                continue;
-            s->mark[w] = tag;
-            if (!push_edge(s, keep, w))
-                return geo_fail_oom();
-        }
-    }
     *done = false;
     return GEO_OK;
 }
 
-/* Collapses until the triangle count reaches `target` (or the error limit). */
+/* Whether directed edge a->b has no twin b->a in a live triangle. */
+static bool is_boundary_edge(const lod *s, uint32_t a, uint32_t b)
+{
+    for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
+        uint32_t t = c / 3;
+        if (tri_dead(s, t))
+            continue;
+        /* a sits at corner c; the edge arriving at a comes from the previous corner. */
+        uint32_t prev = s->tri[t * 3 + (c % 3 + 2) % 3];
+        if (prev == b)
+            return false;
+    }
+    return true;
+}
+
+/* Collapses until the triangle count reaches `target` (or the error limit),
+ * in passes (as meshoptimizer does): each pass costs every edge, sorts them,
+ * and collapses them cheapest first while neither end has moved in this
+ * pass, up to about half of what remains to remove. Greedy within a pass,
+ * sequential in memory, no heap to maintain. */
 static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
 {
     *exhausted = false;
-    while (s->live_tris > target) {
-        if (s->h.count == 0) {
-            *exhausted = true;
-            return GEO_OK;
+    uint64_t *keys = NULL, *order = NULL;
+    float *cost = NULL;
+    size_t cap = 0;
+    geo_status st = GEO_OK;
+    while (s->live_tris > target && !st) {
+        /* Every live edge once: a manifold interior edge is met once in each
+         * direction, so take it where a < b; a boundary edge only has one
+         * direction, so take it there whichever way it runs. */
+        size_t e = 0;
+        size_t need = (size_t)s->live_tris * 3;
+        if (need > cap) {
+            free(keys), free(order), free(cost);
+            cap = need;
+            keys = malloc(cap * sizeof *keys);
+            order = malloc(cap * sizeof *order);
+            cost = malloc(cap * sizeof *cost);
+            if (!keys || !order || !cost) {
+                st = geo_fail_oom();
+                break;
+            }
         }
-        candidate c = heap_pop(&s->h);
-        bool stop;
-        geo_status st = try_collapse(s, c, &stop);
-        if (st)
-            return st;
-        if (stop) {
+        for (uint32_t t = 0; t < s->nt; t++) {
+            if (tri_dead(s, t))
+                continue;
+            const uint32_t *x = s->tri + t * 3;
+            for (int k = 0; k < 3; k++) {
+                uint32_t a = x[k], b = x[(k + 1) % 3];
+                if (a < b || (s->border[a] && s->border[b] && is_boundary_edge(s, a, b)))
+                    keys[e++] = ((uint64_t)(t * 3 + k) << 32) | b; /* the corner names the edge */
+            }
+        }
+        /* Costs, then edge ids ordered by cost (float bits sort like the
+         * non-negative floats they encode). An edge whose ends did not change
+         * since its corner was last costed keeps that cost. */
+        size_t m = 0;
+        for (size_t i = 0; i < e; i++) {
+            uint32_t corner = (uint32_t)(keys[i] >> 32), a = s->tri[corner], b = (uint32_t)keys[i];
+            float f;
+            if (s->corner_stamp[corner] != NONE && s->corner_stamp[corner] >= s->touched[a] &&
+                s->corner_stamp[corner] >= s->touched[b]) {
+                f = s->corner_cost[corner];
+            } else {
+                double p[3];
+                uint32_t keep;
+                double c = edge_cost(s, a, b, p, &keep);
+                f = isfinite(c) ? (float)c : INFINITY;
+                s->corner_cost[corner] = f;
+                s->corner_stamp[corner] = s->clock;
+            }
+            if (!isfinite(f))
+                continue;
+            uint32_t bits;
+            memcpy(&bits, &f, sizeof bits);
+            cost[i] = f;
+            order[m++] = ((uint64_t)bits << 32) | (uint32_t)i;
+        }
+        if (m == 0) {
             *exhausted = true;
-            return GEO_OK;
+            break;
+        }
+        if (!radix_sort(order, m, 32, 64)) {
+            st = geo_fail_oom();
+            break;
+        }
+        /* Each collapse removes about two triangles; aim for half the excess. */
+        uint64_t goal = (s->live_tris - target) / 4 + 1;
+        float limit = goal < m ? 1.5f * cost[(uint32_t)order[goal]] : INFINITY;
+        uint32_t stamp = s->clock, done_here = 0;
+        for (size_t i = 0; i < m && s->live_tris > target; i++) {
+            uint32_t id = (uint32_t)order[i];
+            if (cost[id] > limit && done_here >= goal)
+                break;
+            uint32_t corner = (uint32_t)(keys[id] >> 32);
+            if (tri_dead(s, corner / 3))
+                continue; /* removed by an earlier collapse of this pass */
+            candidate c = {cost[id], s->tri[corner], (uint32_t)keys[id], stamp};
+            bool stop;
+            uint32_t before = s->stats ? s->stats->collapses : 0;
+            uint64_t tris = s->live_tris;
+            st = try_collapse(s, c, &stop);
+            if (st)
+                break;
+            if (stop) {
+                *exhausted = true;
+                break;
+            }
+            done_here += s->live_tris < tris;
+            (void)before;
+        }
+        if (*exhausted)
+            break;
+        if (done_here == 0) {
+            *exhausted = true;
+            break;
         }
     }
-    return GEO_OK;
+    free(keys);
+    free(order);
+    free(cost);
+    return st;
 }
 
 /* The current state as a compact mesh: live triangles in their original
