@@ -354,16 +354,20 @@ static void test_bad_input(void **state)
     geo_curve_options o = geo_curve_options_default();
     float pts[15] = {0, 0, 0, 1, 0, 0, 2, 0, 0, 3, 0, 0, 4, 0, 0};
     geo_stream s = {pts, 12};
-    assert_int_equal(geo_curve_create(s, 5, &o, NULL, &c), GEO_ERR_INVALID_ARGUMENT); /* 5 != 3k+1 */
+    assert_int_equal(geo_curve_create(s, 5, &o, NULL, &c), GEO_ERR_INVALID_DATA); /* 5 != 3k+1 */
     assert_non_null(strstr(geo_last_error(), "3*k + 1"));
     o.degree = 4;
     assert_geo_ok(geo_curve_create(s, 5, &o, NULL, &c)); /* one quartic */
     assert_int_equal(c->segment_count, 1);
     geo_curve_destroy(c);
     o.type = GEO_CURVE_HERMITE;
-    assert_int_equal(geo_curve_create(s, 5, &o, NULL, &c), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(geo_curve_create(s, 5, &o, NULL, &c), GEO_ERR_INVALID_DATA);
     o.type = GEO_CURVE_BSPLINE;
-    assert_int_equal(geo_curve_create(s, 3, &o, NULL, &c), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(geo_curve_create(s, 3, &o, NULL, &c), GEO_ERR_INVALID_DATA);
+    o.type = GEO_CURVE_NATURAL;
+    o.closed = true;
+    assert_int_equal(geo_curve_create(s, 5, &o, NULL, &c), GEO_ERR_INVALID_ARGUMENT);
+    o.closed = false;
     pts[4] = NAN;
     o.type = GEO_CURVE_CATMULL_ROM;
     assert_int_equal(geo_curve_create(s, 5, &o, NULL, &c), GEO_ERR_INVALID_DATA);

@@ -1,11 +1,16 @@
 /* Curves: Bézier chains built from every spline type, and their evaluation
  * (book §8.7–8.11, §8.14–8.15). */
+#include <errno.h>
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "geo/curve.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
+#include "internal/float_text.h"
+#include "internal/output.h"
 
 /* ---- single Bézier segments ------------------------------------------------ */
 
@@ -331,7 +336,7 @@ static geo_status build_cardinal(const double *pts, uint32_t count, const geo_cu
 {
     bool closed = o->closed;
     if (count < (closed ? 3u : 2u))
-        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "curve: %s needs at least %u points (got %u)",
+        return geo_fail(GEO_ERR_INVALID_DATA, "curve: %s needs at least %u points (got %u)",
                         type_name(o->type), closed ? 3u : 2u, count);
     uint32_t segs = closed ? count : count - 1;
     geo_curve *c;
@@ -390,7 +395,7 @@ static geo_status build_bspline(const double *pts, uint32_t count, bool closed, 
 {
     uint32_t need = closed ? 3u : 4u;
     if (count < need)
-        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "curve: bspline needs at least %u points (got %u)", need, count);
+        return geo_fail(GEO_ERR_INVALID_DATA, "curve: bspline needs at least %u points (got %u)", need, count);
     uint32_t segs = closed ? count : count - 3;
     geo_curve *c;
     geo_status s = curve_alloc(allocator, 3, segs, &c);
@@ -423,7 +428,7 @@ static geo_status build_natural(const double *pts, uint32_t count, const geo_cur
     if (o->closed)
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "curve: closed natural splines are not supported");
     if (count < 2)
-        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "curve: natural spline needs at least 2 points (got %u)", count);
+        return geo_fail(GEO_ERR_INVALID_DATA, "curve: natural spline needs at least 2 points (got %u)", count);
     uint32_t n = count;
     double *h = geo_alloc(NULL, geo_array_bytes(n, sizeof(double)));
     double *cprime = geo_alloc(NULL, geo_array_bytes(n, sizeof(double)));
@@ -524,7 +529,7 @@ geo_status geo_curve_create(geo_stream points, uint32_t count, const geo_curve_o
             break;
         }
         if (count < o.degree + 1 || (count - 1) % o.degree != 0) {
-            s = geo_fail(GEO_ERR_INVALID_ARGUMENT,
+            s = geo_fail(GEO_ERR_INVALID_DATA,
                          "curve: a chain of degree-%u Bézier segments needs %u*k + 1 points (got %u)", o.degree,
                          o.degree, count);
             break;
@@ -552,7 +557,7 @@ geo_status geo_curve_create(geo_stream points, uint32_t count, const geo_curve_o
         break;
     case GEO_CURVE_HERMITE: {
         if (count < 4 || count % 2 != 0) {
-            s = geo_fail(GEO_ERR_INVALID_ARGUMENT,
+            s = geo_fail(GEO_ERR_INVALID_DATA,
                          "curve: hermite needs an even number >= 4 of points (position, tangent pairs; got %u)",
                          count);
             break;
@@ -843,4 +848,172 @@ geo_status geo_curve_to_polyline(const geo_curve *c, uint32_t steps, const geo_f
         stats->max_chord_error = max_error;
     }
     return s;
+}
+
+/* ---- files ------------------------------------------------------------------------ */
+
+void geo_points_free(const geo_allocator *allocator, float *points, uint32_t count)
+{
+    geo_free(allocator, points, (size_t)count * 3 * sizeof(float));
+}
+
+geo_status geo_points_read_memory(const void *data, size_t size, const char *name, const geo_allocator *allocator,
+                                  float **points, uint32_t *count)
+{
+    *points = NULL;
+    *count = 0;
+    const char *p = data, *end = p + size;
+    uint32_t n = 0, cap = 0, line = 0;
+    float *pts = NULL;
+    geo_status s = GEO_OK;
+    while (p < end && !s) {
+        line++;
+        const char *eol = memchr(p, '\n', (size_t)(end - p));
+        if (!eol)
+            eol = end;
+        const char *q = p;
+        float v[3] = {0, 0, 0};
+        int k = 0;
+        for (;;) {
+            while (q < eol && (*q == ' ' || *q == '\t' || *q == ',' || *q == '\r'))
+                q++;
+            if (q == eol || *q == '#')
+                break;
+            if (k == 3) {
+                s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: more than 3 numbers on a line", name, line);
+                break;
+            }
+            const char *next;
+            if (!geo_parse_float(q, eol, &v[k], &next) ||
+                (next < eol && !(*next == ' ' || *next == '\t' || *next == ',' || *next == '\r' || *next == '#'))) {
+                s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: not a finite number: '%.*s'", name, line,
+                             (int)((eol - q) > 32 ? 32 : (eol - q)), q);
+                break;
+            }
+            k++;
+            q = next;
+        }
+        if (!s && k == 1)
+            s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: expected \"x y\" or \"x y z\", got one number", name, line);
+        if (!s && k >= 2) {
+            if (n == cap) {
+                uint32_t nc = cap ? cap * 2 : 64;
+                if (cap > (1u << 27)) {
+                    s = geo_fail(GEO_ERR_LIMIT, "%s:%u: more than 2^28 points", name, line);
+                    break;
+                }
+                float *np = geo_realloc(allocator, pts, (size_t)cap * 12, (size_t)nc * 12);
+                if (!np) {
+                    s = geo_fail_oom();
+                    break;
+                }
+                pts = np;
+                cap = nc;
+            }
+            memcpy(pts + (size_t)n * 3, v, sizeof v);
+            n++;
+        }
+        p = eol < end ? eol + 1 : end;
+    }
+    if (!s && n == 0)
+        s = geo_fail(GEO_ERR_INVALID_DATA, "%s: no points", name);
+    if (s) {
+        geo_free(allocator, pts, (size_t)cap * 12);
+        return s;
+    }
+    /* Shrink to the exact size so geo_points_free knows it. */
+    float *exact = geo_realloc(allocator, pts, (size_t)cap * 12, (size_t)n * 12);
+    *points = exact ? exact : pts;
+    if (!exact) {
+        geo_free(allocator, pts, (size_t)cap * 12);
+        return geo_fail_oom();
+    }
+    *count = n;
+    return GEO_OK;
+}
+
+geo_status geo_points_read(const char *path, const geo_allocator *allocator, float **points, uint32_t *count)
+{
+    *points = NULL;
+    *count = 0;
+    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
+    if (!f)
+        return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    size_t cap = 1 << 16, len = 0;
+    char *buf = malloc(cap);
+    geo_status s = GEO_OK;
+    while (buf) {
+        if (len == cap) {
+            if (cap > ((size_t)1 << 32)) {
+                s = geo_fail(GEO_ERR_LIMIT, "%s: file larger than 4 GiB", path);
+                break;
+            }
+            char *nb = realloc(buf, cap * 2);
+            if (!nb)
+                break;
+            buf = nb;
+            cap *= 2;
+        }
+        size_t r = fread(buf + len, 1, cap - len, f);
+        len += r;
+        if (r == 0)
+            break;
+    }
+    if (!buf)
+        s = geo_fail_oom();
+    else if (!s && ferror(f))
+        s = geo_fail(GEO_ERR_IO, "%s: read error", path);
+    if (f != stdin)
+        fclose(f);
+    if (!s)
+        s = geo_points_read_memory(buf, len, path, allocator, points, count);
+    free(buf);
+    return s;
+}
+
+geo_status geo_polyline_write_svg(const char *path, const geo_mesh *mesh, uint32_t size)
+{
+    if (size == 0)
+        size = 512;
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (uint32_t i = 0; i < mesh->vertex_count; i++)
+        for (int d = 0; d < 2; d++) {
+            double v = mesh->positions[(size_t)i * 3 + d];
+            lo[d] = v < lo[d] ? v : lo[d];
+            hi[d] = v > hi[d] ? v : hi[d];
+        }
+    if (mesh->vertex_count == 0)
+        lo[0] = lo[1] = hi[0] = hi[1] = 0;
+    double span = fmax(hi[0] - lo[0], hi[1] - lo[1]);
+    double margin = 8, scale = span > 0 ? (size - 2 * margin) / span : 1;
+    geo_output out;
+    geo_status s = geo_output_open(&out, path);
+    if (s)
+        return s;
+    FILE *f = out.file;
+    char xb[GEO_FLOAT_TEXT_MAX], yb[GEO_FLOAT_TEXT_MAX];
+    fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+               "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%u\" height=\"%u\" viewBox=\"0 0 %u %u\">\n"
+               "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n",
+            size, size, size, size);
+#define SVG_XY(i)                                                                                  \
+    do {                                                                                           \
+        geo_format_float(xb, (float)(margin + (mesh->positions[(size_t)(i) * 3] - lo[0]) * scale)); \
+        geo_format_float(yb, (float)(size - margin - (mesh->positions[(size_t)(i) * 3 + 1] - lo[1]) * scale)); \
+    } while (0)
+    for (uint32_t l = 0; l < mesh->line_count; l++) {
+        fputs("<polyline fill=\"none\" stroke=\"black\" stroke-width=\"1.5\" points=\"", f);
+        for (uint32_t k = mesh->line_offsets[l]; k < mesh->line_offsets[l + 1]; k++) {
+            SVG_XY(mesh->line_indices[k]);
+            fprintf(f, "%s%s,%s", k == mesh->line_offsets[l] ? "" : " ", xb, yb);
+        }
+        fputs("\"/>\n", f);
+    }
+    for (uint32_t k = 0; k < mesh->point_count; k++) {
+        SVG_XY(mesh->point_indices[k]);
+        fprintf(f, "<circle cx=\"%s\" cy=\"%s\" r=\"3\" fill=\"red\"/>\n", xb, yb);
+    }
+#undef SVG_XY
+    fputs("</svg>\n", f);
+    return geo_output_commit(&out);
 }

@@ -96,8 +96,8 @@ typedef struct geo_curve {
 } geo_curve;
 
 /* Builds the Bézier chain of a spline through/near `count` points (xyz float,
- * strided). Fails with GEO_ERR_INVALID_DATA on non-finite points and with
- * GEO_ERR_INVALID_ARGUMENT when the count does not suit the type. */
+ * strided). Fails with GEO_ERR_INVALID_DATA on non-finite points or a count
+ * that does not suit the type, GEO_ERR_INVALID_ARGUMENT on bad options. */
 geo_status geo_curve_create(geo_stream points, uint32_t count, const geo_curve_options *options,
                             const geo_allocator *allocator, geo_curve **out);
 void geo_curve_destroy(geo_curve *curve);
@@ -149,6 +149,21 @@ typedef struct geo_curve_stats {
  * `steps_per_segment` > 0, else adaptive by the flatness options. */
 geo_status geo_curve_to_polyline(const geo_curve *curve, uint32_t steps_per_segment,
                                  const geo_flatten_options *flatten, geo_mesh *mesh, geo_curve_stats *stats);
+
+/* ---- files ----------------------------------------------------------------------- */
+
+/* Reads a plain text point list: one point per line as "x y" or "x y z"
+ * (spaces, tabs or commas between numbers; '#' starts a comment; blank
+ * lines are skipped). *points (xyz float, z = 0 for 2D lines) is allocated
+ * with `allocator` and has *count * 3 floats. Errors name "path:line". */
+geo_status geo_points_read(const char *path, const geo_allocator *allocator, float **points, uint32_t *count);
+geo_status geo_points_read_memory(const void *data, size_t size, const char *name, const geo_allocator *allocator,
+                                  float **points, uint32_t *count);
+void geo_points_free(const geo_allocator *allocator, float *points, uint32_t count);
+
+/* Writes the mesh's polylines (and points, as dots) as an SVG drawing of
+ * their x/y projection, y up, scaled to fit `size` pixels; atomically. */
+geo_status geo_polyline_write_svg(const char *path, const geo_mesh *mesh, uint32_t size);
 
 #ifdef __cplusplus
 }
