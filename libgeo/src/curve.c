@@ -10,6 +10,7 @@
 #include "internal/alloc.h"
 #include "internal/error.h"
 #include "internal/float_text.h"
+#include "internal/forward_difference.h"
 #include "internal/output.h"
 
 /* ---- single Bézier segments ------------------------------------------------ */
@@ -130,8 +131,8 @@ void geo_bezier_split(const double *control, uint32_t degree, double u, double *
  * whose drift over 64 steps is ~1e-14 relative; restarting lets independent
  * blocks run side by side, which is what makes the loop fast (four chains of
  * dependent additions instead of one). */
-#define FD_BLOCK 64u
-#define FD_LANES 4u
+#define FD_BLOCK GEO_FD_BLOCK
+#define FD_LANES GEO_FD_LANES
 
 /* Initial differences Δ^k g(0), k = 0..degree, of g(i) = f(u0 + i*h) per
  * coordinate, computed analytically (never by differencing sampled values,
@@ -187,14 +188,17 @@ static void fd_block_generic(const double *a, uint32_t degree, double u0, double
     }
 }
 
-/* FD_LANES full blocks of a cubic in lockstep; the state is laid out as
- * [difference order][lane * 3 + coordinate] so the inner loops vectorise. */
-static void fd_cubic_lanes(const double *a, double u0, double h, float *out)
+/* Up to FD_LANES cubics in lockstep, `count` <= FD_BLOCK points each, lane
+ * l starting at u0[l]; the state is laid out as [difference order][lane * 3
+ * + coordinate] so the inner loops vectorise. */
+void geo_fd_cubic_lanes(const double *const a[], const double u0[], uint32_t lanes, double h, uint32_t count,
+                        float *const out[])
 {
     double f[FD_LANES * 3], d1[FD_LANES * 3], d2[FD_LANES * 3], d3[FD_LANES * 3];
     for (uint32_t lane = 0; lane < FD_LANES; lane++) {
         double delta[12];
-        fd_setup(a, 3, u0 + (double)(lane * FD_BLOCK) * h, h, delta);
+        uint32_t src = lane < lanes ? lane : 0;
+        fd_setup(a[src], 3, u0[src], h, delta);
         for (int d = 0; d < 3; d++) {
             f[lane * 3 + d] = delta[d];
             d1[lane * 3 + d] = delta[3 + d];
@@ -202,9 +206,11 @@ static void fd_cubic_lanes(const double *a, double u0, double h, float *out)
             d3[lane * 3 + d] = delta[9 + d];
         }
     }
-    for (uint32_t i = 0; i < FD_BLOCK; i++) {
-        for (uint32_t lane = 0; lane < FD_LANES; lane++) {
-            float *o = out + ((size_t)lane * FD_BLOCK + i) * 3;
+    if (count > FD_BLOCK)
+        count = FD_BLOCK;
+    for (uint32_t i = 0; i < count; i++) {
+        for (uint32_t lane = 0; lane < lanes; lane++) {
+            float *o = out[lane] + (size_t)i * 3;
             o[0] = (float)f[lane * 3 + 0];
             o[1] = (float)f[lane * 3 + 1];
             o[2] = (float)f[lane * 3 + 2];
@@ -215,6 +221,20 @@ static void fd_cubic_lanes(const double *a, double u0, double h, float *out)
             d2[k] += d3[k];
         }
     }
+}
+
+/* FD_LANES consecutive full blocks of one cubic, side by side. */
+static void fd_cubic_blocks(const double *a, double u0, double h, float *out)
+{
+    const double *coef[FD_LANES];
+    double starts[FD_LANES];
+    float *outs[FD_LANES];
+    for (uint32_t lane = 0; lane < FD_LANES; lane++) {
+        coef[lane] = a;
+        starts[lane] = u0 + (double)(lane * FD_BLOCK) * h;
+        outs[lane] = out + (size_t)lane * FD_BLOCK * 3;
+    }
+    geo_fd_cubic_lanes(coef, starts, FD_LANES, h, FD_BLOCK, outs);
 }
 
 void geo_power_forward_difference(const double *a, uint32_t degree, uint32_t steps, float *out)
@@ -230,7 +250,7 @@ void geo_power_forward_difference(const double *a, uint32_t degree, uint32_t ste
     uint64_t total = (uint64_t)steps + 1, done = 0;
     if (degree == 3)
         while (total - done >= (uint64_t)FD_LANES * FD_BLOCK) {
-            fd_cubic_lanes(a, (double)done * h, h, out + done * 3);
+            fd_cubic_blocks(a, (double)done * h, h, out + done * 3);
             done += (uint64_t)FD_LANES * FD_BLOCK;
         }
     while (done < total) {

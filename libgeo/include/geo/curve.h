@@ -111,10 +111,10 @@ geo_continuity geo_curve_join_continuity(const geo_curve *curve, uint32_t segmen
 void geo_curve_make_smooth(geo_curve *curve, bool c1);
 
 typedef enum geo_eval_method {
-    GEO_EVAL_CASTELJAU = 0,
+    GEO_EVAL_FORWARD_DIFFERENCE = 0, /* the fast path for uniform steps (§8.14) */
+    GEO_EVAL_CASTELJAU,
     GEO_EVAL_BERNSTEIN,
-    GEO_EVAL_HORNER,
-    GEO_EVAL_FORWARD_DIFFERENCE
+    GEO_EVAL_HORNER
 } geo_eval_method;
 
 /* Point at global parameter t in [0, segment_count] (clamped). */

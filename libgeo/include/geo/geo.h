@@ -10,5 +10,6 @@
 #include "geo/io.h"
 #include "geo/shapes.h"
 #include "geo/curve.h"
+#include "geo/patch.h"
 
 #endif /* GEO_GEO_H */

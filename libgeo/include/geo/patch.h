@@ -1,0 +1,137 @@
+/* Surface patches (book §8.12–8.15): bicubic Bézier patches read from .bpt
+ * and Newell's indexed teaset format, tessellated uniformly by row-wise
+ * forward differencing or adaptively by a flatness tolerance; and curved PN
+ * triangles (Vlachos et al. 2001) over any triangle mesh.
+ *
+ * Both tessellators are watertight: a vertex on an edge shared by two
+ * patches (or PN triangles) is evaluated once from that edge's own control
+ * points in a fixed orientation, so both sides get bit-identical positions,
+ * which are then merged into one vertex.
+ */
+#ifndef GEO_PATCH_H
+#define GEO_PATCH_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "geo/core.h"
+#include "geo/curve.h"
+#include "geo/mesh.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- bicubic Bézier patches ------------------------------------------------- */
+
+/* control[(p * 16 + i * 4 + j) * 3 + c] is P_ij of patch p: i runs along u, j along v. */
+typedef struct geo_patch_set {
+    uint32_t patch_count;
+    double *control;
+    const geo_allocator *allocator;
+} geo_patch_set;
+
+/* An empty set with room for `patch_count` patches (control points zeroed). */
+geo_status geo_patch_set_create(const geo_allocator *allocator, uint32_t patch_count, geo_patch_set **out);
+void geo_patch_set_destroy(geo_patch_set *set);
+
+/* Reads either format, told apart by content: `.bpt` (a patch count, then per
+ * patch a "3 3" degree line and 16 "x y z" lines) or Newell's teaset format
+ * (a patch count, that many lines of 16 comma-separated 1-based indices, a
+ * vertex count, that many "x,y,z" lines). Errors name "path:line". */
+geo_status geo_patch_set_read(const char *path, const geo_allocator *allocator, geo_patch_set **out);
+geo_status geo_patch_set_read_memory(const void *data, size_t size, const char *name,
+                                     const geo_allocator *allocator, geo_patch_set **out);
+
+/* P(u, v) and its unit normal (∂P/∂u × ∂P/∂v, with the degenerate-corner
+ * fallback described below); normal may be NULL. */
+void geo_patch_evaluate(const geo_patch_set *set, uint32_t patch, double u, double v, double position[3],
+                        double normal[3]);
+
+typedef struct geo_tessellate_options {
+    /* Uniform: level x level quads per patch (split into triangles). */
+    uint32_t level;
+    /* > 0: adaptive instead; each patch direction gets the smallest step count
+     * whose flatness bound (Filip et al. 1986, from the control net's second
+     * differences) keeps the triangles within `tolerance` of the surface.
+     * Counts are made equal across shared edges, so the result stays
+     * watertight. `level` then caps the count (0: 256). */
+    double tolerance;
+    geo_eval_method method;  /* uniform only; default forward differencing */
+    bool no_normals;         /* skip normals */
+    bool uvs;                /* per-patch (u, v); a vertex shared by patches keeps the first one's */
+    bool no_weld;            /* keep every patch's vertices separate (shared edges still bit-identical) */
+    bool quads;              /* quads instead of triangle pairs */
+    /* Faces wind counter-clockwise around ∂P/∂u × ∂P/∂v; flip reverses
+     * winding and normals (Newell's tea set needs it: its patches face inwards). */
+    bool flip;
+    uint64_t max_vertices;   /* refuse larger outputs before allocating; 0: 2^28 */
+} geo_tessellate_options;
+geo_tessellate_options geo_tessellate_options_default(void);
+
+typedef struct geo_tessellate_stats {
+    uint64_t points_evaluated;   /* grid points before welding */
+    uint32_t vertices, faces;
+    uint32_t degenerate_faces_dropped; /* faces collapsed by a degenerate patch edge */
+    uint32_t degenerate_normals;       /* points where ∂P/∂u × ∂P/∂v vanished */
+    uint32_t min_steps, max_steps;     /* per-direction step counts used */
+    double seconds;                    /* CPU time of the evaluation */
+} geo_tessellate_stats;
+
+/* Output vertex count of a uniform tessellation before welding (patches * (level+1)^2). */
+uint64_t geo_patch_set_estimate(const geo_patch_set *set, uint32_t level);
+
+/* Tessellates the patches into a new mesh. Normals: at a corner where a
+ * patch edge collapses to a point (teapot lid and bottom) the cross product
+ * vanishes; the normal is then taken a short way (1e-3 in u and v) inside
+ * the patch, which converges to the limit normal, and merged vertices
+ * average their patches' normals. Level 0, or an output over max_vertices,
+ * fails before anything is allocated. */
+geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessellate_options *options,
+                                    geo_mesh **out, geo_tessellate_stats *stats);
+
+/* Writes the patches as a .bpt file (atomically). */
+geo_status geo_patch_set_write_bpt(const char *path, const geo_patch_set *set);
+
+/* A built-in example: a wavy 2x2 patch sheet (4 patches with C1 joins) so
+ * demos work without data files. */
+geo_status geo_patch_set_example(const geo_allocator *allocator, geo_patch_set **out);
+
+/* ---- curved PN triangles (§8.13) -------------------------------------------------- */
+
+typedef struct geo_pn_options {
+    uint32_t level;       /* segments per edge, >= 1 */
+    bool linear_normals;  /* interpolate normals linearly instead of the quadratic field */
+    bool no_normals;
+    uint64_t max_vertices; /* 0: 2^28 */
+} geo_pn_options;
+geo_pn_options geo_pn_options_default(void);
+
+typedef struct geo_pn_stats {
+    uint32_t triangles_in;
+    uint64_t points_evaluated;
+    uint32_t vertices, faces;
+    double seconds;
+} geo_pn_stats;
+
+/* The 10 cubic control points (b300, b030, b003, b210, b120, b021, b012,
+ * b102, b201, b111) and 6 quadratic normal coefficients (n200, n020, n002,
+ * n110, n011, n101) of one PN triangle from its corner positions and unit
+ * normals, exactly as in Vlachos et al. 2001. */
+void geo_pn_control_points(const float p[3][3], const float n[3][3], double b[10][3], double nq[6][3]);
+/* b(u, v) with w = 1 - u - v: b300 at w = 1, b030 at u = 1, b003 at v = 1. */
+void geo_pn_evaluate(const double b[10][3], const double nq[6][3], double u, double v, double position[3],
+                     double normal[3]);
+
+/* Replaces every triangle of `mesh` (triangles only; its normals, or
+ * area-weighted ones when it has none) by a PN triangle tessellated at the
+ * level. Faces that share an edge and agree on its end normals meet
+ * without cracks. */
+geo_status geo_pn_tessellate(const geo_mesh *mesh, const geo_pn_options *options, geo_mesh **out,
+                             geo_pn_stats *stats);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* GEO_PATCH_H */

@@ -1,0 +1,1050 @@
+/* Bicubic Bézier patches and curved PN triangles (book §8.12–8.15). */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "geo/patch.h"
+#include "internal/alloc.h"
+#include "internal/error.h"
+#include "internal/float_text.h"
+#include "internal/forward_difference.h"
+#include "internal/output.h"
+
+#define DEFAULT_MAX_VERTICES (1ull << 28)
+
+static double cpu_seconds(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
+}
+
+/* ---- patch sets --------------------------------------------------------------- */
+
+geo_status geo_patch_set_create(const geo_allocator *allocator, uint32_t patch_count, geo_patch_set **out)
+{
+    *out = NULL;
+    if (patch_count > (1u << 24))
+        return geo_fail(GEO_ERR_LIMIT, "patch set: %u patches (limit 2^24)", patch_count);
+    geo_patch_set *s = geo_alloc(allocator, sizeof *s);
+    if (!s)
+        return geo_fail_oom();
+    s->patch_count = patch_count;
+    s->allocator = allocator;
+    size_t bytes = (size_t)patch_count * 48 * sizeof(double);
+    s->control = geo_alloc(allocator, bytes);
+    if (!s->control) {
+        geo_free(allocator, s, sizeof *s);
+        return geo_fail_oom();
+    }
+    memset(s->control, 0, bytes);
+    *out = s;
+    return GEO_OK;
+}
+
+void geo_patch_set_destroy(geo_patch_set *s)
+{
+    if (!s)
+        return;
+    geo_free(s->allocator, s->control, (size_t)s->patch_count * 48 * sizeof(double));
+    geo_free(s->allocator, s, sizeof *s);
+}
+
+/* ---- reading -------------------------------------------------------------------- */
+
+typedef struct line_reader {
+    const char *p, *end, *name;
+    const char *line, *eol; /* current line */
+    uint32_t number;
+} line_reader;
+
+/* Advances to the next non-blank line; false at the end of the data. */
+static bool next_line(line_reader *r)
+{
+    while (r->p < r->end) {
+        const char *eol = memchr(r->p, '\n', (size_t)(r->end - r->p));
+        if (!eol)
+            eol = r->end;
+        r->line = r->p;
+        r->eol = eol;
+        r->number++;
+        r->p = eol < r->end ? eol + 1 : r->end;
+        const char *q = r->line;
+        while (q < eol && (*q == ' ' || *q == '\t' || *q == '\r'))
+            q++;
+        if (q < eol)
+            return true;
+    }
+    r->line = r->eol = r->end;
+    return false;
+}
+
+static bool is_sep(char c) { return c == ' ' || c == '\t' || c == '\r' || c == ','; }
+
+/* Parses exactly `n` numbers (doubles) from the current line, separated by
+ * blanks or commas; `what` names the line's role in messages. */
+static geo_status parse_numbers(const line_reader *r, double *out, int n, const char *what)
+{
+    const char *q = r->line;
+    for (int k = 0; k < n; k++) {
+        while (q < r->eol && is_sep(*q))
+            q++;
+        const char *next;
+        if (q == r->eol)
+            return geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: %s: expected %d numbers, found %d", r->name, r->number,
+                            what, n, k);
+        if (!geo_parse_double(q, r->eol, &out[k], &next) || (next < r->eol && !is_sep(*next)))
+            return geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: %s: not a finite number: '%.*s'", r->name, r->number,
+                            what, (int)(r->eol - q > 24 ? 24 : r->eol - q), q);
+        q = next;
+    }
+    while (q < r->eol && is_sep(*q))
+        q++;
+    if (q != r->eol)
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: %s: expected %d numbers, found more", r->name, r->number,
+                        what, n);
+    return GEO_OK;
+}
+
+static geo_status parse_count(const line_reader *r, uint64_t limit, const char *what, uint32_t *out)
+{
+    double v;
+    geo_status s = parse_numbers(r, &v, 1, what);
+    if (s)
+        return s;
+    if (v != floor(v) || v < 1 || v > (double)limit)
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: %s %g is not an integer in 1..%llu", r->name, r->number, what,
+                        v, (unsigned long long)limit);
+    *out = (uint32_t)v;
+    return GEO_OK;
+}
+
+static geo_status read_bpt(line_reader *r, uint32_t n, const geo_allocator *allocator, geo_patch_set **out)
+{
+    geo_patch_set *set;
+    geo_status s = geo_patch_set_create(allocator, n, &set);
+    if (s)
+        return s;
+    for (uint32_t p = 0; p < n && !s; p++) {
+        if (!next_line(r)) {
+            s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: unexpected end of file: %u patches declared, %u found",
+                         r->name, r->number, n, p);
+            break;
+        }
+        double deg[2];
+        s = parse_numbers(r, deg, 2, "patch degree line");
+        if (s)
+            break;
+        if (deg[0] != 3 || deg[1] != 3) {
+            s = geo_fail(GEO_ERR_UNSUPPORTED, "%s:%u: patch %u has degree %g x %g; only bicubic (3 3) is supported",
+                         r->name, r->number, p + 1, deg[0], deg[1]);
+            break;
+        }
+        for (int k = 0; k < 16 && !s; k++) {
+            if (!next_line(r)) {
+                s = geo_fail(GEO_ERR_INVALID_DATA,
+                             "%s:%u: unexpected end of file in patch %u: 16 control points needed, %d found", r->name,
+                             r->number, p + 1, k);
+                break;
+            }
+            s = parse_numbers(r, set->control + ((size_t)p * 16 + k) * 3, 3, "control point");
+        }
+    }
+    if (!s && next_line(r))
+        s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: data after the %u declared patches", r->name, r->number, n);
+    if (s) {
+        geo_patch_set_destroy(set);
+        return s;
+    }
+    *out = set;
+    return GEO_OK;
+}
+
+static geo_status read_newell(line_reader *r, uint32_t n, const geo_allocator *allocator, geo_patch_set **out)
+{
+    uint32_t *idx = malloc((size_t)n * 16 * sizeof(uint32_t));
+    uint32_t *idx_line = malloc((size_t)n * sizeof(uint32_t));
+    double *verts = NULL;
+    geo_patch_set *set = NULL;
+    geo_status s = GEO_OK;
+    if (!idx || !idx_line) {
+        s = geo_fail_oom();
+        goto done;
+    }
+    for (uint32_t p = 0; p < n && !s; p++) {
+        if (p > 0 && !next_line(r)) {
+            s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: unexpected end of file: %u patches declared, %u found",
+                         r->name, r->number, n, p);
+            break;
+        }
+        double v[16];
+        s = parse_numbers(r, v, 16, "patch (16 control point indices)");
+        for (int k = 0; k < 16 && !s; k++) {
+            if (v[k] != floor(v[k]) || v[k] < 1 || v[k] > 4294967295.0)
+                s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: index %g is not a positive integer (indices are 1-based)",
+                             r->name, r->number, v[k]);
+            idx[p * 16 + k] = (uint32_t)v[k];
+        }
+        idx_line[p] = r->number;
+    }
+    uint32_t nv = 0;
+    if (!s) {
+        if (!next_line(r))
+            s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: unexpected end of file: vertex count missing", r->name,
+                         r->number);
+        else
+            s = parse_count(r, (uint64_t)(r->end - r->p) / 5 + 1, "vertex count", &nv);
+    }
+    if (!s) {
+        verts = malloc((size_t)nv * 3 * sizeof(double));
+        if (!verts)
+            s = geo_fail_oom();
+    }
+    for (uint32_t i = 0; i < nv && !s; i++) {
+        if (!next_line(r)) {
+            s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: unexpected end of file: %u vertices declared, %u found",
+                         r->name, r->number, nv, i);
+            break;
+        }
+        s = parse_numbers(r, verts + (size_t)i * 3, 3, "vertex");
+    }
+    if (!s && next_line(r))
+        s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: data after the %u declared vertices", r->name, r->number, nv);
+    if (!s)
+        s = geo_patch_set_create(allocator, n, &set);
+    for (uint32_t p = 0; p < n && !s; p++)
+        for (int k = 0; k < 16 && !s; k++) {
+            uint32_t i = idx[p * 16 + k];
+            if (i > nv)
+                s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: index %u out of range (%u vertices)", r->name,
+                             idx_line[p], i, nv);
+            else
+                memcpy(set->control + ((size_t)p * 16 + k) * 3, verts + (size_t)(i - 1) * 3, 3 * sizeof(double));
+        }
+    if (s) {
+        geo_patch_set_destroy(set);
+        set = NULL;
+    }
+done:
+    free(idx);
+    free(idx_line);
+    free(verts);
+    if (!s)
+        *out = set;
+    return s;
+}
+
+geo_status geo_patch_set_read_memory(const void *data, size_t size, const char *name, const geo_allocator *allocator,
+                                     geo_patch_set **out)
+{
+    *out = NULL;
+    line_reader r = {data, (const char *)data + size, name ? name : "<memory>", NULL, NULL, 0};
+    if (!next_line(&r))
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s: empty file", r.name);
+    uint32_t n;
+    /* Every patch takes at least 17 lines of a few bytes (bpt) or one line of
+     * 16 indices (teaset): a count beyond size / 30 cannot be honest. */
+    geo_status s = parse_count(&r, size / 30 + 1, "patch count", &n);
+    if (s)
+        return s;
+    if (!next_line(&r))
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: unexpected end of file after the patch count", r.name, r.number);
+    /* Told apart by the second line: "3 3" for .bpt, 16 indices for teaset. */
+    bool newell = memchr(r.line, ',', (size_t)(r.eol - r.line)) != NULL;
+    if (newell)
+        return read_newell(&r, n, allocator, out);
+    r.p = r.line; /* the bpt reader starts at the degree line */
+    r.number--;
+    return read_bpt(&r, n, allocator, out);
+}
+
+geo_status geo_patch_set_read(const char *path, const geo_allocator *allocator, geo_patch_set **out)
+{
+    *out = NULL;
+    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
+    if (!f)
+        return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    size_t cap = 1 << 16, len = 0;
+    char *buf = malloc(cap);
+    geo_status s = GEO_OK;
+    while (buf) {
+        if (len == cap) {
+            if (cap >= ((size_t)1 << 31)) {
+                s = geo_fail(GEO_ERR_LIMIT, "%s: file larger than 2 GiB", path);
+                break;
+            }
+            char *nb = realloc(buf, cap * 2);
+            if (!nb) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = nb;
+            cap *= 2;
+        }
+        size_t got = fread(buf + len, 1, cap - len, f);
+        len += got;
+        if (got == 0)
+            break;
+    }
+    if (!buf)
+        s = geo_fail_oom();
+    else if (!s && ferror(f))
+        s = geo_fail(GEO_ERR_IO, "%s: read error", path);
+    if (f != stdin)
+        fclose(f);
+    if (!s)
+        s = geo_patch_set_read_memory(buf, len, path, allocator, out);
+    free(buf);
+    return s;
+}
+
+geo_status geo_patch_set_write_bpt(const char *path, const geo_patch_set *set)
+{
+    geo_output out;
+    geo_status s = geo_output_open(&out, path);
+    if (s)
+        return s;
+    fprintf(out.file, "%u\n", set->patch_count);
+    char b[3][GEO_FLOAT_TEXT_MAX];
+    for (uint32_t p = 0; p < set->patch_count; p++) {
+        fputs("3 3\n", out.file);
+        for (int k = 0; k < 16; k++) {
+            const double *c = set->control + ((size_t)p * 16 + k) * 3;
+            for (int d = 0; d < 3; d++)
+                geo_format_float(b[d], (float)c[d]);
+            fprintf(out.file, "%s %s %s\n", b[0], b[1], b[2]);
+        }
+    }
+    return geo_output_commit(&out);
+}
+
+geo_status geo_patch_set_example(const geo_allocator *allocator, geo_patch_set **out)
+{
+    /* A 7x7 net of heights over [0,3]^2: four patches sharing edges, with the
+     * three points around every interior join collinear (C1, §8.12). */
+    static const double z[7][7] = {{0, 0.4, 0.8, 0.6, 0.4, 0.2, 0},     {0.3, 0.9, 1.2, 1.0, 0.8, 0.5, 0.2},
+                                   {0.5, 1.2, 1.8, 1.5, 1.2, 0.8, 0.4}, {0.4, 1.0, 1.4, 1.1, 0.8, 0.5, 0.3},
+                                   {0.3, 0.8, 1.0, 0.7, 0.4, 0.2, 0.2}, {0.1, 0.4, 0.5, 0.3, 0.0, -0.2, 0},
+                                   {0, 0.1, 0.2, 0.1, -0.3, -0.5, -0.2}};
+    geo_status s = geo_patch_set_create(allocator, 4, out);
+    if (s)
+        return s;
+    for (uint32_t p = 0; p < 4; p++) {
+        uint32_t pi = p / 2, pj = p % 2;
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++) {
+                double *c = (*out)->control + ((size_t)p * 16 + i * 4 + j) * 3;
+                int gi = (int)pi * 3 + i, gj = (int)pj * 3 + j;
+                double h = z[gi][gj];
+                /* Enforce the C1 condition at the interior joins by averaging. */
+                if (gi == 3)
+                    h = 0.5 * (z[2][gj] + z[4][gj]);
+                if (gj == 3)
+                    h = 0.5 * ((gi == 3 ? 0.5 * (z[2][2] + z[4][2]) : z[gi][2]) +
+                               (gi == 3 ? 0.5 * (z[2][4] + z[4][4]) : z[gi][4]));
+                c[0] = 0.5 * gi;
+                c[1] = 0.5 * gj;
+                c[2] = h;
+            }
+    }
+    return GEO_OK;
+}
+
+/* ---- evaluation ------------------------------------------------------------------- */
+
+static void bernstein3(double t, double w[4], double dw[4])
+{
+    double s = 1.0 - t;
+    w[0] = s * s * s;
+    w[1] = 3 * t * s * s;
+    w[2] = 3 * t * t * s;
+    w[3] = t * t * t;
+    if (dw) {
+        dw[0] = -3 * s * s;
+        dw[1] = 3 * s * s - 6 * t * s;
+        dw[2] = 6 * t * s - 3 * t * t;
+        dw[3] = 3 * t * t;
+    }
+}
+
+/* Position and the two partial derivatives by the double Bernstein sum (§8.12). */
+static void patch_eval_direct(const double *cp, double u, double v, double p[3], double du[3], double dv[3])
+{
+    double wu[4], wv[4], dwu[4], dwv[4];
+    bernstein3(u, wu, dwu);
+    bernstein3(v, wv, dwv);
+    for (int d = 0; d < 3; d++) {
+        double sp = 0, su = 0, sv = 0;
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++) {
+                double c = cp[(i * 4 + j) * 3 + d];
+                sp += wu[i] * wv[j] * c;
+                su += dwu[i] * wv[j] * c;
+                sv += wu[i] * dwv[j] * c;
+            }
+        p[d] = sp;
+        if (du)
+            du[d] = su;
+        if (dv)
+            dv[d] = sv;
+    }
+}
+
+static double patch_scale2(const double *cp)
+{
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int k = 0; k < 16; k++)
+        for (int d = 0; d < 3; d++) {
+            lo[d] = fmin(lo[d], cp[k * 3 + d]);
+            hi[d] = fmax(hi[d], cp[k * 3 + d]);
+        }
+    double e = 0;
+    for (int d = 0; d < 3; d++)
+        e += (hi[d] - lo[d]) * (hi[d] - lo[d]);
+    return e;
+}
+
+/* Unit normal from the partial derivatives; where they are parallel or
+ * vanish (a collapsed edge), the normal a short way inside the patch. */
+static bool patch_normal(const double *cp, double u, double v, const double du[3], const double dv[3],
+                         double scale2, double n[3])
+{
+    double x = du[1] * dv[2] - du[2] * dv[1], y = du[2] * dv[0] - du[0] * dv[2], z = du[0] * dv[1] - du[1] * dv[0];
+    double len2 = x * x + y * y + z * z;
+    bool degenerate = !(len2 > 1e-20 * scale2 * scale2);
+    if (degenerate) {
+        double p[3], a[3], b[3];
+        double uu = u < 0.5 ? u + 1e-3 : u - 1e-3, vv = v < 0.5 ? v + 1e-3 : v - 1e-3;
+        patch_eval_direct(cp, uu, vv, p, a, b);
+        x = a[1] * b[2] - a[2] * b[1];
+        y = a[2] * b[0] - a[0] * b[2];
+        z = a[0] * b[1] - a[1] * b[0];
+        len2 = x * x + y * y + z * z;
+    }
+    double inv = len2 > 0 ? 1.0 / sqrt(len2) : 0.0;
+    n[0] = x * inv;
+    n[1] = y * inv;
+    n[2] = z * inv;
+    return degenerate;
+}
+
+void geo_patch_evaluate(const geo_patch_set *set, uint32_t patch, double u, double v, double position[3],
+                        double normal[3])
+{
+    const double *cp = set->control + (size_t)patch * 48;
+    double du[3], dv[3];
+    patch_eval_direct(cp, u, v, position, du, dv);
+    if (normal)
+        patch_normal(cp, u, v, du, dv, patch_scale2(cp), normal);
+}
+
+/* ---- exact vertex welding ------------------------------------------------------------ */
+
+/* Open-addressing table from a position's bit pattern to a vertex index.
+ * Only exactly equal positions merge: shared edges are made bit-identical
+ * beforehand, so no epsilon (and none of its false merges) is needed. */
+typedef struct welder {
+    uint32_t *slots; /* vertex index + 1, 0 = empty */
+    uint64_t mask;
+    const float *positions; /* the mesh's, re-read after growth */
+} welder;
+
+static geo_status welder_init(welder *w, uint64_t expected)
+{
+    uint64_t cap = 64;
+    while (cap < expected * 2)
+        cap *= 2;
+    w->slots = calloc(cap, sizeof(uint32_t));
+    w->mask = cap - 1;
+    return w->slots ? GEO_OK : geo_fail_oom();
+}
+
+static uint64_t hash_bits(const float p[3])
+{
+    uint32_t b[3];
+    memcpy(b, p, sizeof b);
+    uint64_t h = ((uint64_t)b[0] * 0x9e3779b97f4a7c15ull) ^ ((uint64_t)b[1] * 0xc2b2ae3d27d4eb4full) ^
+                 ((uint64_t)b[2] * 0x165667b19e3779f9ull);
+    return h ^ (h >> 29);
+}
+
+/* Index of the vertex at exactly p in mesh, adding it when new (*added set). */
+static geo_status weld_vertex(welder *w, geo_mesh *m, const float p[3], uint32_t *index, bool *added)
+{
+    uint64_t h = hash_bits(p) & w->mask;
+    for (;;) {
+        uint32_t s = w->slots[h];
+        if (s == 0)
+            break;
+        const float *q = m->positions + (size_t)(s - 1) * 3;
+        if (memcmp(q, p, 3 * sizeof(float)) == 0) {
+            *index = s - 1;
+            *added = false;
+            return GEO_OK;
+        }
+        h = (h + 1) & w->mask;
+    }
+    geo_status st = geo_mesh_add_vertex(m, p[0], p[1], p[2], index);
+    if (st)
+        return st;
+    w->slots[h] = *index + 1;
+    *added = true;
+    return GEO_OK;
+}
+
+static void canonical_zero(float *p)
+{
+    for (int d = 0; d < 3; d++)
+        if (p[d] == 0.0f)
+            p[d] = 0.0f; /* -0 and +0 must weld */
+}
+
+/* ---- tessellation ------------------------------------------------------------------- */
+
+geo_tessellate_options geo_tessellate_options_default(void)
+{
+    geo_tessellate_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+uint64_t geo_patch_set_estimate(const geo_patch_set *set, uint32_t level)
+{
+    return (uint64_t)set->patch_count * ((uint64_t)level + 1) * ((uint64_t)level + 1);
+}
+
+/* Control points of edge e of a patch in the patch's own direction:
+ * e = 0: v = 0 (i = 0..3, j = 0) along u;  1: v = 1 along u;
+ *     2: u = 0 (j = 0..3) along v;         3: u = 1 along v. */
+static void patch_edge(const double *cp, int e, double out[12])
+{
+    for (int k = 0; k < 4; k++) {
+        int i = e == 0 || e == 1 ? k : (e == 2 ? 0 : 3);
+        int j = e == 2 || e == 3 ? k : (e == 0 ? 0 : 3);
+        memcpy(out + k * 3, cp + (i * 4 + j) * 3, 3 * sizeof(double));
+    }
+}
+
+/* Lexicographic comparison of the point sequence with its reverse: the
+ * smaller one is the edge's canonical orientation, the same from both sides. */
+static bool edge_reversed(const double e[12])
+{
+    for (int k = 0; k < 4; k++)
+        for (int d = 0; d < 3; d++) {
+            double a = e[k * 3 + d], b = e[(3 - k) * 3 + d];
+            if (a != b)
+                return b < a;
+        }
+    return false;
+}
+
+static bool edge_degenerate(const double e[12])
+{
+    for (int k = 1; k < 4; k++)
+        if (memcmp(e, e + k * 3, 3 * sizeof(double)) != 0)
+            return false;
+    return true;
+}
+
+/* Union-find over patch directions (node 2p: u steps, 2p+1: v steps). */
+static uint32_t uf_find(uint32_t *parent, uint32_t x)
+{
+    while (parent[x] != x) {
+        parent[x] = parent[parent[x]];
+        x = parent[x];
+    }
+    return x;
+}
+
+typedef struct edge_key {
+    double c[12]; /* canonical control points */
+    uint32_t node;
+} edge_key;
+
+static int edge_key_cmp(const void *a, const void *b)
+{
+    const edge_key *x = a, *y = b;
+    for (int k = 0; k < 12; k++)
+        if (x->c[k] != y->c[k])
+            return x->c[k] < y->c[k] ? -1 : 1;
+    return 0;
+}
+
+/* Steps per direction from a flatness tolerance: the piecewise-linear
+ * interpolant on an m x n grid of a bicubic deviates by at most
+ * (1/8)(Duu/m^2 + 2 Duv/(m n) + Dvv/n^2), with Duu = 6 max|Δ²_u P|,
+ * Dvv = 6 max|Δ²_v P|, Duv = 9 max|Δ_u Δ_v P| (Filip, Magedson, Markot 1986). */
+static void flatness_steps(const double *cp, double tol, uint32_t cap, uint32_t *nu, uint32_t *nv)
+{
+    double duu = 0, dvv = 0, duv = 0;
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            const double *p = cp + (i * 4 + j) * 3;
+            double a = 0, b = 0, c = 0;
+            for (int d = 0; d < 3; d++) {
+                if (i < 2) {
+                    double t = p[d] - 2 * p[12 + d] + p[24 + d];
+                    a += t * t;
+                }
+                if (j < 2) {
+                    double t = p[d] - 2 * p[3 + d] + p[6 + d];
+                    b += t * t;
+                }
+                if (i < 3 && j < 3) {
+                    double t = p[d] - p[12 + d] - p[3 + d] + p[15 + d];
+                    c += t * t;
+                }
+            }
+            duu = fmax(duu, sqrt(a));
+            dvv = fmax(dvv, sqrt(b));
+            duv = fmax(duv, sqrt(c));
+        }
+    duu *= 6;
+    dvv *= 6;
+    duv *= 9;
+    /* Each term gets a third of the budget. */
+    double m = ceil(sqrt(duu * 3.0 / (8.0 * tol))), n = ceil(sqrt(dvv * 3.0 / (8.0 * tol)));
+    m = fmax(m, 1);
+    n = fmax(n, 1);
+    while (2 * duv / (m * n) * 3.0 / 8.0 > tol && (m < cap || n < cap)) {
+        if (m <= n && m < cap)
+            m++;
+        else if (n < cap)
+            n++;
+        else
+            m++;
+    }
+    *nu = m > cap ? cap : (uint32_t)m;
+    *nv = n > cap ? cap : (uint32_t)n;
+}
+
+static geo_status plan_adaptive(const geo_patch_set *set, double tol, uint32_t cap, uint32_t *steps)
+{
+    uint32_t nodes = set->patch_count * 2;
+    uint32_t *parent = malloc((size_t)nodes * sizeof(uint32_t));
+    edge_key *keys = malloc((size_t)set->patch_count * 4 * sizeof(edge_key));
+    if (!parent || !keys) {
+        free(parent);
+        free(keys);
+        return geo_fail_oom();
+    }
+    for (uint32_t i = 0; i < nodes; i++)
+        parent[i] = i;
+    uint32_t nk = 0;
+    for (uint32_t p = 0; p < set->patch_count; p++) {
+        const double *cp = set->control + (size_t)p * 48;
+        flatness_steps(cp, tol, cap, &steps[2 * p], &steps[2 * p + 1]);
+        for (int e = 0; e < 4; e++) {
+            double c[12];
+            patch_edge(cp, e, c);
+            if (edge_degenerate(c))
+                continue;
+            edge_key *k = &keys[nk++];
+            bool rev = edge_reversed(c);
+            for (int q = 0; q < 4; q++)
+                memcpy(k->c + q * 3, c + (rev ? 3 - q : q) * 3, 3 * sizeof(double));
+            k->node = 2 * p + (e < 2 ? 0 : 1);
+        }
+    }
+    qsort(keys, nk, sizeof *keys, edge_key_cmp);
+    for (uint32_t i = 1; i < nk; i++)
+        if (edge_key_cmp(&keys[i - 1], &keys[i]) == 0) {
+            uint32_t a = uf_find(parent, keys[i - 1].node), b = uf_find(parent, keys[i].node);
+            if (a != b)
+                parent[a] = b;
+        }
+    /* Each class takes its largest demand, so every member meets the tolerance. */
+    uint32_t *best = calloc(nodes, sizeof(uint32_t));
+    if (!best) {
+        free(parent);
+        free(keys);
+        return geo_fail_oom();
+    }
+    for (uint32_t i = 0; i < nodes; i++) {
+        uint32_t r = uf_find(parent, i);
+        best[r] = steps[i] > best[r] ? steps[i] : best[r];
+    }
+    for (uint32_t i = 0; i < nodes; i++)
+        steps[i] = best[uf_find(parent, i)];
+    free(best);
+    free(parent);
+    free(keys);
+    return GEO_OK;
+}
+
+/* Grid of (nu+1) x (nv+1) points of one patch, row k (v = k/nv) contiguous:
+ * pos[(k * (nu+1) + i) * 3]. Forward differencing runs along the rows,
+ * four rows side by side; each row's cubic comes from the four column
+ * cubics evaluated at its v. */
+static void grid_forward_difference(const double *cp, uint32_t nu, uint32_t nv, float *pos, float *du, float *dv)
+{
+    double hu = 1.0 / nu;
+    uint32_t rows = nv + 1, cols = nu + 1;
+    for (uint32_t k0 = 0; k0 < rows; k0 += GEO_FD_LANES) {
+        uint32_t lanes = rows - k0 < GEO_FD_LANES ? rows - k0 : GEO_FD_LANES;
+        double a[GEO_FD_LANES][12], ad[GEO_FD_LANES][12], av[GEO_FD_LANES][12];
+        const double *pa[GEO_FD_LANES], *pad[GEO_FD_LANES], *pav[GEO_FD_LANES];
+        for (uint32_t l = 0; l < lanes; l++) {
+            double v = (double)(k0 + l) / nv, wv[4], dwv[4], q[12], qv[12], qd[12];
+            bernstein3(v, wv, dwv);
+            /* Q_i(v) = sum_j B_j(v) P_ij: the row's Bézier control points. */
+            for (int i = 0; i < 4; i++)
+                for (int d = 0; d < 3; d++) {
+                    double s = 0, sv = 0;
+                    for (int j = 0; j < 4; j++) {
+                        s += wv[j] * cp[(i * 4 + j) * 3 + d];
+                        sv += dwv[j] * cp[(i * 4 + j) * 3 + d];
+                    }
+                    q[i * 3 + d] = s;
+                    qv[i * 3 + d] = sv;
+                }
+            geo_bezier_to_power(q, 3, a[l]);
+            pa[l] = a[l];
+            if (du) {
+                /* ∂/∂u: the hodograph, a quadratic, run as a cubic with a zero top term. */
+                geo_bezier_derivative(q, 3, qd);
+                geo_bezier_to_power(qd, 2, ad[l]);
+                ad[l][9] = ad[l][10] = ad[l][11] = 0;
+                geo_bezier_to_power(qv, 3, av[l]);
+                pad[l] = ad[l];
+                pav[l] = av[l];
+            }
+        }
+        for (uint32_t i0 = 0; i0 < cols; i0 += GEO_FD_BLOCK) {
+            uint32_t count = cols - i0 < GEO_FD_BLOCK ? cols - i0 : GEO_FD_BLOCK;
+            double u0[GEO_FD_LANES];
+            float *out[GEO_FD_LANES];
+            for (uint32_t l = 0; l < GEO_FD_LANES; l++)
+                u0[l] = (double)i0 * hu;
+            for (uint32_t l = 0; l < lanes; l++)
+                out[l] = pos + ((size_t)(k0 + l) * cols + i0) * 3;
+            geo_fd_cubic_lanes(pa, u0, lanes, hu, count, out);
+            if (du) {
+                for (uint32_t l = 0; l < lanes; l++)
+                    out[l] = du + ((size_t)(k0 + l) * cols + i0) * 3;
+                geo_fd_cubic_lanes(pad, u0, lanes, hu, count, out);
+                for (uint32_t l = 0; l < lanes; l++)
+                    out[l] = dv + ((size_t)(k0 + l) * cols + i0) * 3;
+                geo_fd_cubic_lanes(pav, u0, lanes, hu, count, out);
+            }
+        }
+    }
+}
+
+/* The same grid by a direct method per point (for comparison and checks). */
+static void grid_direct(const double *cp, uint32_t nu, uint32_t nv, geo_eval_method method, float *pos)
+{
+    uint32_t cols = nu + 1;
+    double power[4][4][3]; /* power[a][b]: coefficient of u^a v^b */
+    if (method == GEO_EVAL_HORNER) {
+        double tmp[4][12];
+        for (int i = 0; i < 4; i++) /* along v for each i */
+            geo_bezier_to_power(cp + i * 12, 3, tmp[i]);
+        for (int b = 0; b < 4; b++) {
+            double col[12], pc[12];
+            for (int i = 0; i < 4; i++)
+                memcpy(col + i * 3, tmp[i] + b * 3, 3 * sizeof(double));
+            geo_bezier_to_power(col, 3, pc);
+            for (int a = 0; a < 4; a++)
+                memcpy(power[a][b], pc + a * 3, 3 * sizeof(double));
+        }
+    }
+    for (uint32_t k = 0; k <= nv; k++) {
+        double v = (double)k / nv, row[12];
+        if (method == GEO_EVAL_HORNER)
+            for (int a = 0; a < 4; a++)
+                for (int d = 0; d < 3; d++)
+                    row[a * 3 + d] = ((power[a][3][d] * v + power[a][2][d]) * v + power[a][1][d]) * v + power[a][0][d];
+        for (uint32_t i = 0; i <= nu; i++) {
+            double u = (double)i / nu, p[3];
+            if (method == GEO_EVAL_HORNER) {
+                geo_power_eval_horner(row, 3, u, p);
+            } else if (method == GEO_EVAL_CASTELJAU) {
+                double q[12];
+                for (int r = 0; r < 4; r++)
+                    geo_bezier_eval_casteljau(cp + r * 12, 3, v, q + r * 3);
+                geo_bezier_eval_casteljau(q, 3, u, p);
+            } else {
+                patch_eval_direct(cp, u, v, p, NULL, NULL);
+            }
+            float *o = pos + ((size_t)k * cols + i) * 3;
+            o[0] = (float)p[0];
+            o[1] = (float)p[1];
+            o[2] = (float)p[2];
+        }
+    }
+}
+
+/* Overwrites the grid's border with each edge evaluated in its canonical
+ * orientation, so neighbouring patches produce the same bits there. */
+static void grid_canonical_edges(const double *cp, uint32_t nu, uint32_t nv, float *pos)
+{
+    uint32_t cols = nu + 1;
+    for (int e = 0; e < 4; e++) {
+        double c[12], cc[12];
+        patch_edge(cp, e, c);
+        bool rev = edge_reversed(c);
+        for (int q = 0; q < 4; q++)
+            memcpy(cc + q * 3, c + (rev ? 3 - q : q) * 3, 3 * sizeof(double));
+        uint32_t n = e < 2 ? nu : nv;
+        for (uint32_t t = 0; t <= n; t++) {
+            double p[3];
+            geo_bezier_eval_casteljau(cc, 3, (double)t / n, p);
+            uint32_t s = rev ? n - t : t; /* position along the patch's own direction */
+            uint32_t i = e < 2 ? s : (e == 2 ? 0 : nu);
+            uint32_t k = e < 2 ? (e == 0 ? 0 : nv) : s;
+            float *o = pos + ((size_t)k * cols + i) * 3;
+            o[0] = (float)p[0];
+            o[1] = (float)p[1];
+            o[2] = (float)p[2];
+            canonical_zero(o);
+        }
+    }
+}
+
+typedef struct mesh_builder {
+    geo_mesh *mesh;
+    welder weld;
+    bool use_weld;
+    float *normal_sum; /* accumulated normals of welded vertices, 3 per vertex */
+    uint32_t *map;     /* grid point -> vertex, scratch */
+    uint32_t degenerate_faces;
+} mesh_builder;
+
+/* Adds face corners, dropping corners repeated by collapsed edges. */
+static geo_status add_cell(mesh_builder *b, const uint32_t *c, uint32_t n, bool split_quads)
+{
+    uint32_t u[4], m = 0;
+    for (uint32_t k = 0; k < n; k++) {
+        bool dup = false;
+        for (uint32_t q = 0; q < m; q++)
+            dup = dup || u[q] == c[k];
+        if (!dup)
+            u[m++] = c[k];
+    }
+    if (m < 3) {
+        b->degenerate_faces++;
+        return GEO_OK;
+    }
+    if (m == 4 && split_quads) {
+        uint32_t t1[3] = {u[0], u[1], u[2]}, t2[3] = {u[0], u[2], u[3]};
+        geo_status s = geo_mesh_add_face(b->mesh, t1, 3);
+        return s ? s : geo_mesh_add_face(b->mesh, t2, 3);
+    }
+    if (m == 3 && n == 3)
+        return geo_mesh_add_face(b->mesh, u, 3);
+    if (m == 3 && split_quads) {
+        /* a quad with one collapsed side: one triangle plus one dropped */
+        b->degenerate_faces++;
+    }
+    return geo_mesh_add_face(b->mesh, u, m);
+}
+
+/* Emits a grid of points (with optional normals and uvs) into the mesh.
+ * `border(k, i)` says whether a grid point lies on the patch boundary and
+ * must go through the welder. */
+static geo_status emit_vertex(mesh_builder *b, const float *p, const float *n, const float *uv, bool border,
+                              uint32_t *index)
+{
+    geo_mesh *m = b->mesh;
+    bool added = true;
+    geo_status s;
+    if (border && b->use_weld)
+        s = weld_vertex(&b->weld, m, p, index, &added);
+    else
+        s = geo_mesh_add_vertex(m, p[0], p[1], p[2], index);
+    if (s)
+        return s;
+    if (n) {
+        float *sum = b->normal_sum + (size_t)*index * 3;
+        if (added) {
+            sum[0] = n[0];
+            sum[1] = n[1];
+            sum[2] = n[2];
+        } else {
+            sum[0] += n[0];
+            sum[1] += n[1];
+            sum[2] += n[2];
+        }
+    }
+    if (uv && added) {
+        m->uvs[(size_t)*index * 2] = uv[0];
+        m->uvs[(size_t)*index * 2 + 1] = uv[1];
+    }
+    return GEO_OK;
+}
+
+static geo_status builder_finish_normals(mesh_builder *b)
+{
+    geo_mesh *m = b->mesh;
+    if (!b->normal_sum)
+        return GEO_OK;
+    geo_status s = geo_mesh_enable_attributes(m, GEO_ATTR_NORMAL);
+    if (s)
+        return s;
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        const float *n = b->normal_sum + (size_t)v * 3;
+        double len = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
+        double inv = len > 0 ? 1.0 / len : 0.0;
+        for (int d = 0; d < 3; d++)
+            m->normals[(size_t)v * 3 + d] = (float)(n[d] * inv);
+    }
+    return GEO_OK;
+}
+
+geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessellate_options *options, geo_mesh **out,
+                                    geo_tessellate_stats *stats)
+{
+    *out = NULL;
+    geo_tessellate_options o = options ? *options : geo_tessellate_options_default();
+    geo_tessellate_stats st;
+    memset(&st, 0, sizeof st);
+    uint64_t limit = o.max_vertices ? o.max_vertices : DEFAULT_MAX_VERTICES;
+    if (limit > UINT32_MAX) /* 32-bit indices */
+        limit = UINT32_MAX;
+    bool adaptive = o.tolerance > 0;
+    if (!(o.tolerance >= 0) || !isfinite(o.tolerance))
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "tessellate: tolerance must be a finite value >= 0");
+    if (!adaptive && o.level == 0)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "tessellate: level must be at least 1");
+    if (set->patch_count == 0)
+        return geo_fail(GEO_ERR_INVALID_DATA, "tessellate: no patches");
+    for (uint64_t i = 0; i < (uint64_t)set->patch_count * 48; i++)
+        if (!isfinite(set->control[i]))
+            return geo_fail(GEO_ERR_INVALID_DATA, "tessellate: patch %llu has a non-finite control point",
+                            (unsigned long long)(i / 48));
+    uint32_t cap = adaptive ? (o.level ? o.level : 256) : o.level;
+    /* Estimate first: refuse before allocating anything big. */
+    if (!adaptive && geo_patch_set_estimate(set, o.level) > limit)
+        return geo_fail(GEO_ERR_LIMIT,
+                        "tessellate: level %u gives %llu vertices for %u patches (limit %llu); use a lower level",
+                        o.level, (unsigned long long)geo_patch_set_estimate(set, o.level), set->patch_count,
+                        (unsigned long long)limit);
+    uint32_t *steps = malloc((size_t)set->patch_count * 2 * sizeof(uint32_t));
+    if (!steps)
+        return geo_fail_oom();
+    geo_status s = GEO_OK;
+    if (adaptive)
+        s = plan_adaptive(set, o.tolerance, cap, steps);
+    else
+        for (uint32_t i = 0; i < set->patch_count * 2; i++)
+            steps[i] = o.level;
+    uint64_t total = 0, max_grid = 0;
+    st.min_steps = UINT32_MAX;
+    for (uint32_t p = 0; p < set->patch_count && !s; p++) {
+        uint64_t g = ((uint64_t)steps[2 * p] + 1) * ((uint64_t)steps[2 * p + 1] + 1);
+        total += g;
+        max_grid = g > max_grid ? g : max_grid;
+        for (int d = 0; d < 2; d++) {
+            st.min_steps = steps[2 * p + d] < st.min_steps ? steps[2 * p + d] : st.min_steps;
+            st.max_steps = steps[2 * p + d] > st.max_steps ? steps[2 * p + d] : st.max_steps;
+        }
+    }
+    if (!s && total > limit)
+        s = geo_fail(GEO_ERR_LIMIT, "tessellate: tolerance %g needs %llu vertices (limit %llu)", o.tolerance,
+                     (unsigned long long)total, (unsigned long long)limit);
+    if (s) {
+        free(steps);
+        return s;
+    }
+
+    bool normals = !o.no_normals;
+    mesh_builder b;
+    memset(&b, 0, sizeof b);
+    b.use_weld = !o.no_weld;
+    /* total <= limit <= 2^32 here, so these sizes cannot overflow */
+    size_t grid_bytes = (size_t)max_grid * 3 * sizeof(float);
+    float *pos = malloc(grid_bytes);
+    float *du = normals ? malloc(grid_bytes) : NULL;
+    float *dv = normals ? malloc(grid_bytes) : NULL;
+    b.map = malloc((size_t)max_grid * sizeof(uint32_t));
+    b.normal_sum = normals ? malloc((size_t)total * 3 * sizeof(float)) : NULL;
+    if (!pos || !b.map || (normals && (!du || !dv || !b.normal_sum)))
+        s = geo_fail_oom();
+    if (!s)
+        s = geo_mesh_create(NULL, &b.mesh);
+    if (!s)
+        s = geo_mesh_reserve(b.mesh, (uint32_t)total, 0, 0);
+    if (!s && o.uvs)
+        s = geo_mesh_enable_attributes(b.mesh, GEO_ATTR_UV);
+    if (!s && b.use_weld)
+        s = welder_init(&b.weld, (uint64_t)set->patch_count * 4 * (cap + 1));
+    double t0 = cpu_seconds();
+    for (uint32_t p = 0; p < set->patch_count && !s; p++) {
+        const double *cp = set->control + (size_t)p * 48;
+        uint32_t nu = steps[2 * p], nv = steps[2 * p + 1], cols = nu + 1;
+        if (o.method == GEO_EVAL_FORWARD_DIFFERENCE)
+            grid_forward_difference(cp, nu, nv, pos, du, dv);
+        else {
+            grid_direct(cp, nu, nv, o.method, pos);
+            if (normals)
+                for (uint32_t k = 0; k <= nv; k++)
+                    for (uint32_t i = 0; i <= nu; i++) {
+                        double pp[3], a[3], c[3];
+                        patch_eval_direct(cp, (double)i / nu, (double)k / nv, pp, a, c);
+                        for (int d = 0; d < 3; d++) {
+                            du[((size_t)k * cols + i) * 3 + d] = (float)a[d];
+                            dv[((size_t)k * cols + i) * 3 + d] = (float)c[d];
+                        }
+                    }
+        }
+        grid_canonical_edges(cp, nu, nv, pos);
+        st.points_evaluated += (uint64_t)cols * (nv + 1);
+        double scale2 = normals ? patch_scale2(cp) : 0;
+        for (uint32_t k = 0; k <= nv && !s; k++)
+            for (uint32_t i = 0; i <= nu && !s; i++) {
+                size_t g = (size_t)k * cols + i;
+                float nf[3], uv[2] = {(float)i / nu, (float)k / nv};
+                if (normals) {
+                    double a[3] = {du[g * 3], du[g * 3 + 1], du[g * 3 + 2]};
+                    double c[3] = {dv[g * 3], dv[g * 3 + 1], dv[g * 3 + 2]}, n[3];
+                    if (patch_normal(cp, (double)i / nu, (double)k / nv, a, c, scale2, n))
+                        st.degenerate_normals++;
+                    double sign = o.flip ? -1.0 : 1.0;
+                    nf[0] = (float)(sign * n[0]);
+                    nf[1] = (float)(sign * n[1]);
+                    nf[2] = (float)(sign * n[2]);
+                }
+                bool border = i == 0 || k == 0 || i == nu || k == nv;
+                s = emit_vertex(&b, pos + g * 3, normals ? nf : NULL, o.uvs ? uv : NULL, border, &b.map[g]);
+            }
+        for (uint32_t k = 0; k < nv && !s; k++)
+            for (uint32_t i = 0; i < nu && !s; i++) {
+                /* (u, v) order: du x dv is the face normal's direction */
+                uint32_t c[4] = {b.map[(size_t)k * cols + i], b.map[(size_t)k * cols + i + 1],
+                                 b.map[(size_t)(k + 1) * cols + i + 1], b.map[(size_t)(k + 1) * cols + i]};
+                if (o.flip) {
+                    uint32_t t = c[1];
+                    c[1] = c[3];
+                    c[3] = t;
+                }
+                s = add_cell(&b, c, 4, !o.quads);
+            }
+    }
+    if (!s)
+        s = builder_finish_normals(&b);
+    st.seconds = cpu_seconds() - t0;
+    free(pos);
+    free(du);
+    free(dv);
+    free(b.map);
+    free(b.normal_sum);
+    free(b.weld.slots);
+    free(steps);
+    if (s) {
+        geo_mesh_destroy(b.mesh);
+        return s;
+    }
+    st.vertices = b.mesh->vertex_count;
+    st.faces = b.mesh->face_count;
+    st.degenerate_faces_dropped = b.degenerate_faces;
+    if (stats)
+        *stats = st;
+    *out = b.mesh;
+    return GEO_OK;
+}

@@ -1,0 +1,489 @@
+/* Patches: both file formats agree, tessellation matches direct evaluation,
+ * shared edges are watertight, adaptive tessellation meets its tolerance,
+ * bad input fails cleanly. */
+#include "testutil.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "geo/patch.h"
+
+typedef struct edge_counts {
+    uint64_t edges, boundary, nonmanifold, inconsistent;
+} edge_counts;
+
+static int cmp_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Undirected edge use counts, computed here independently of libgeo. Bit 0
+ * of each record keeps the direction, so two uses in the same direction
+ * (inconsistent orientation) are seen too. */
+static edge_counts count_edges(const geo_mesh *m, uint64_t **boundary_out, size_t *nb_out)
+{
+    size_t n = m->face_offsets[m->face_count];
+    uint64_t *e = malloc(n * sizeof *e);
+    size_t k = 0;
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        const uint32_t *c = geo_mesh_face(m, f);
+        uint32_t s = geo_mesh_face_size(m, f);
+        for (uint32_t i = 0; i < s; i++) {
+            uint32_t a = c[i], b = c[(i + 1) % s];
+            uint32_t lo = a < b ? a : b, hi = a < b ? b : a;
+            e[k++] = (((uint64_t)lo << 32 | hi) << 1 | (a < b)) ;
+        }
+    }
+    qsort(e, k, sizeof *e, cmp_u64);
+    edge_counts r = {0, 0, 0, 0};
+    uint64_t *boundary = malloc((k + 1) * sizeof *boundary);
+    size_t nb = 0;
+    for (size_t i = 0; i < k;) {
+        size_t j = i;
+        while (j < k && e[j] >> 1 == e[i] >> 1)
+            j++;
+        r.edges++;
+        if (j - i == 1)
+            boundary[nb++] = e[i] >> 1, r.boundary++;
+        else if (j - i > 2)
+            r.nonmanifold++;
+        else if ((e[i] & 1) == (e[i + 1] & 1))
+            r.inconsistent++;
+        i = j;
+    }
+    free(e);
+    if (boundary_out) {
+        *boundary_out = boundary;
+        *nb_out = nb;
+    } else {
+        free(boundary);
+    }
+    return r;
+}
+
+static geo_patch_set *subset(const geo_patch_set *s, const uint32_t *which, uint32_t n)
+{
+    geo_patch_set *out;
+    assert_geo_ok(geo_patch_set_create(NULL, n, &out));
+    for (uint32_t i = 0; i < n; i++)
+        memcpy(out->control + (size_t)i * 48, s->control + (size_t)which[i] * 48, 48 * sizeof(double));
+    return out;
+}
+
+static geo_patch_set *read_shared(const char *rel)
+{
+    char buf[4096];
+    const char *path = test_shared_data(rel, buf, sizeof buf);
+    if (!path)
+        return NULL;
+    geo_patch_set *s;
+    assert_geo_ok(geo_patch_set_read(path, NULL, &s));
+    return s;
+}
+
+static void test_formats_agree(void **state)
+{
+    (void)state;
+    geo_patch_set *newell = read_shared("patches/teapot");
+    geo_patch_set *bpt = read_shared("models/newell_teaset/teapot.bpt");
+    if (!newell || !bpt) {
+        geo_patch_set_destroy(newell);
+        geo_patch_set_destroy(bpt);
+        skip();
+    }
+    assert_int_equal(newell->patch_count, 32);
+    assert_int_equal(bpt->patch_count, 32);
+    for (size_t i = 0; i < 32 * 48; i++)
+        assert_true(fabs(newell->control[i] - bpt->control[i]) < 1e-12);
+    /* The documented quirk: lid-top patch 21 collapses its first row to (0, 0, 3.15). */
+    for (int j = 0; j < 4; j++) {
+        const double *c = newell->control + (20 * 16 + j) * 3;
+        assert_true(c[0] == 0 && c[1] == 0 && c[2] == 3.15);
+    }
+    geo_patch_set_destroy(newell);
+    geo_patch_set_destroy(bpt);
+}
+
+static double set_extent(const geo_patch_set *s)
+{
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (size_t i = 0; i < (size_t)s->patch_count * 16; i++)
+        for (int d = 0; d < 3; d++) {
+            lo[d] = fmin(lo[d], s->control[i * 3 + d]);
+            hi[d] = fmax(hi[d], s->control[i * 3 + d]);
+        }
+    return sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
+/* Every method's vertices against the double Bernstein sum at their (u, v). */
+static void test_uniform_matches_direct(void **state)
+{
+    (void)state;
+    geo_patch_set *ex;
+    assert_geo_ok(geo_patch_set_example(NULL, &ex));
+    const geo_eval_method methods[] = {GEO_EVAL_FORWARD_DIFFERENCE, GEO_EVAL_CASTELJAU, GEO_EVAL_BERNSTEIN,
+                                       GEO_EVAL_HORNER};
+    const uint32_t levels[] = {1, 5, 64, 130};
+    double extent = set_extent(ex);
+    for (int mi = 0; mi < 4; mi++)
+        for (int li = 0; li < 4; li++) {
+            for (uint32_t p = 0; p < ex->patch_count; p++) {
+                geo_patch_set *one = subset(ex, &p, 1);
+                geo_tessellate_options o = geo_tessellate_options_default();
+                o.level = levels[li];
+                o.method = methods[mi];
+                o.uvs = true;
+                o.no_weld = true;
+                geo_mesh *m;
+                geo_tessellate_stats st;
+                assert_geo_ok(geo_patch_set_tessellate(one, &o, &m, &st));
+                assert_int_equal(m->vertex_count, (levels[li] + 1) * (levels[li] + 1));
+                assert_int_equal(st.points_evaluated, m->vertex_count);
+                double worst = 0, worst_n = 0;
+                for (uint32_t v = 0; v < m->vertex_count; v += (v % 7) + 1) {
+                    double pos[3], nrm[3];
+                    geo_patch_evaluate(one, 0, m->uvs[v * 2], m->uvs[v * 2 + 1], pos, nrm);
+                    for (int d = 0; d < 3; d++) {
+                        worst = fmax(worst, fabs(pos[d] - m->positions[v * 3 + d]));
+                        worst_n = fmax(worst_n, fabs(nrm[d] - m->normals[v * 3 + d]));
+                    }
+                }
+                if (worst > 2e-6 * extent)
+                    fail_msg("method %d level %u: deviation %g > 2e-6 * %g", mi, levels[li], worst, extent);
+                assert_true(worst_n < 1e-4);
+                geo_mesh_destroy(m);
+                geo_patch_set_destroy(one);
+            }
+        }
+    geo_patch_set_destroy(ex);
+}
+
+static void test_example_watertight(void **state)
+{
+    (void)state;
+    geo_patch_set *ex;
+    assert_geo_ok(geo_patch_set_example(NULL, &ex));
+    const uint32_t N = 9;
+    geo_tessellate_options o = geo_tessellate_options_default();
+    o.level = N;
+    geo_mesh *m;
+    assert_geo_ok(geo_patch_set_tessellate(ex, &o, &m, NULL));
+    /* A 2x2 sheet of N x N grids welds into one (2N+1)^2 grid. */
+    assert_int_equal(m->vertex_count, (2 * N + 1) * (2 * N + 1));
+    assert_int_equal(m->face_count, 4 * N * N * 2);
+    edge_counts e = count_edges(m, NULL, NULL);
+    assert_int_equal(e.boundary, 8 * N);
+    assert_int_equal(e.nonmanifold, 0);
+    assert_int_equal(e.inconsistent, 0);
+    geo_mesh_destroy(m);
+
+    /* Unwelded, the shared border points are still bit-identical: the
+     * distinct positions are exactly those of the welded grid. */
+    o.no_weld = true;
+    assert_geo_ok(geo_patch_set_tessellate(ex, &o, &m, NULL));
+    assert_int_equal(m->vertex_count, 4 * (N + 1) * (N + 1));
+    uint64_t *keys = malloc(m->vertex_count * sizeof *keys * 2);
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        uint32_t b[3];
+        memcpy(b, m->positions + v * 3, sizeof b);
+        keys[v] = ((uint64_t)b[0] << 32 | b[1]) ^ ((uint64_t)b[2] * 0x9e3779b97f4a7c15ull);
+    }
+    qsort(keys, m->vertex_count, sizeof *keys, cmp_u64);
+    uint32_t distinct = 0;
+    for (uint32_t v = 0; v < m->vertex_count; v++)
+        distinct += v == 0 || keys[v] != keys[v - 1];
+    assert_int_equal(distinct, (2 * N + 1) * (2 * N + 1));
+    free(keys);
+    geo_mesh_destroy(m);
+    geo_patch_set_destroy(ex);
+}
+
+/* The acceptance test: the teapot body (rim, body, bottom) has 0
+ * non-manifold edges and only its true boundary, the rim's 4 curves. */
+static void test_teapot_watertight(void **state)
+{
+    (void)state;
+    geo_patch_set *tp = read_shared("patches/teapot");
+    if (!tp)
+        skip();
+    const uint32_t body[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 28, 29, 30, 31};
+    geo_patch_set *bs = subset(tp, body, 16);
+    const uint32_t levels[] = {1, 2, 8, 33};
+    for (int li = 0; li < 4; li++) {
+        uint32_t N = levels[li];
+        geo_tessellate_options o = geo_tessellate_options_default();
+        o.level = N;
+        geo_mesh *m;
+        geo_tessellate_stats st;
+        assert_geo_ok(geo_patch_set_tessellate(bs, &o, &m, &st));
+        edge_counts e = count_edges(m, NULL, NULL);
+        assert_int_equal(e.nonmanifold, 0);
+        assert_int_equal(e.boundary, 4 * N);
+        geo_mesh_report rep;
+        if (geo_mesh_validate(m, &rep) == GEO_OK) {
+            assert_int_equal(rep.nonmanifold_edges, 0);
+            assert_int_equal(rep.boundary_edges, 4 * N);
+        }
+        /* the bottom's centre collapses a row: degenerate normals found and handled */
+        assert_true(st.degenerate_normals > 0);
+        for (uint32_t v = 0; v < m->vertex_count; v++) {
+            const float *n = m->normals + v * 3;
+            assert_true(fabs(sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) - 1) < 1e-5);
+        }
+        geo_mesh_destroy(m);
+
+        /* Flipped, the body's normals point away from its axis and agree with the winding. */
+        o.flip = true;
+        assert_geo_ok(geo_patch_set_tessellate(bs, &o, &m, &st));
+        o.flip = false;
+        for (uint32_t v = 0; v < m->vertex_count; v++) {
+            const float *p = m->positions + v * 3, *n = m->normals + v * 3;
+            if (p[2] > 0.3f && p[2] < 2.2f)
+                assert_true(p[0] * n[0] + p[1] * n[1] > 0);
+        }
+        for (uint32_t f = 0; f < m->face_count; f++) {
+            const uint32_t *c = geo_mesh_face(m, f);
+            const float *a = m->positions + c[0] * 3, *b = m->positions + c[1] * 3, *d = m->positions + c[2] * 3;
+            double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+            double fn[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+            double n[3] = {0, 0, 0};
+            for (int k = 0; k < 3; k++)
+                for (int d = 0; d < 3; d++)
+                    n[d] += m->normals[c[k] * 3 + d];
+            if (N >= 8)
+                assert_true(fn[0] * n[0] + fn[1] * n[1] + fn[2] * n[2] > 0);
+        }
+        assert_int_equal(count_edges(m, NULL, NULL).inconsistent, 0);
+        geo_mesh_destroy(m);
+
+        /* Whole teapot: the 16 true boundary curves (rim, lid edge, handle and
+         * spout ends). At level 1 the handle and spout tubes flatten (their two
+         * halves share all four corners), so start at 2. */
+        if (N == 1)
+            continue;
+        assert_geo_ok(geo_patch_set_tessellate(tp, &o, &m, &st));
+        e = count_edges(m, NULL, NULL);
+        assert_int_equal(e.nonmanifold, 0);
+        assert_int_equal(e.boundary, 16 * N);
+        /* The lid's top point (0, 0, 3.15) is one vertex with a vertical normal. */
+        uint32_t found = 0;
+        for (uint32_t v = 0; v < m->vertex_count; v++) {
+            const float *p = m->positions + v * 3;
+            if (p[0] == 0 && p[1] == 0 && p[2] == 3.15f) {
+                found++;
+                assert_true(fabs(fabs(m->normals[v * 3 + 2]) - 1) < 1e-4);
+            }
+        }
+        assert_int_equal(found, 1);
+        geo_mesh_destroy(m);
+    }
+    geo_patch_set_destroy(bs);
+    geo_patch_set_destroy(tp);
+}
+
+/* Adaptive: every triangle is within tolerance of the surface (checked by
+ * sampling in parameter space), and the result stays watertight. */
+static void test_adaptive(void **state)
+{
+    (void)state;
+    geo_patch_set *ex;
+    assert_geo_ok(geo_patch_set_example(NULL, &ex));
+    const double tol = 2e-3;
+    for (uint32_t p = 0; p < ex->patch_count; p++) {
+        geo_patch_set *one = subset(ex, &p, 1);
+        geo_tessellate_options o = geo_tessellate_options_default();
+        o.tolerance = tol;
+        o.uvs = true;
+        geo_mesh *m;
+        geo_tessellate_stats st;
+        assert_geo_ok(geo_patch_set_tessellate(one, &o, &m, &st));
+        assert_true(st.max_steps > 1);
+        double worst = 0;
+        for (uint32_t f = 0; f < m->face_count; f++) {
+            const uint32_t *c = geo_mesh_face(m, f);
+            for (int s = 1; s < 10; s++)
+                for (int t = 1; s + t < 10; t++) {
+                    double w[3] = {s / 10.0, t / 10.0, 1 - s / 10.0 - t / 10.0}, uv[2] = {0, 0}, lin[3] = {0, 0, 0};
+                    for (int k = 0; k < 3; k++) {
+                        for (int d = 0; d < 2; d++)
+                            uv[d] += w[k] * m->uvs[c[k] * 2 + d];
+                        for (int d = 0; d < 3; d++)
+                            lin[d] += w[k] * m->positions[c[k] * 3 + d];
+                    }
+                    double surf[3];
+                    geo_patch_evaluate(one, 0, uv[0], uv[1], surf, NULL);
+                    double dd = sqrt((surf[0] - lin[0]) * (surf[0] - lin[0]) + (surf[1] - lin[1]) * (surf[1] - lin[1]) +
+                                     (surf[2] - lin[2]) * (surf[2] - lin[2]));
+                    worst = fmax(worst, dd);
+                }
+        }
+        if (worst > tol)
+            fail_msg("patch %u: deviation %g > tolerance %g", p, worst, tol);
+        geo_mesh_destroy(m);
+        geo_patch_set_destroy(one);
+    }
+    /* All four: different step demands are unified along shared edges, so
+     * the only boundary is the outer square. */
+    geo_tessellate_options o = geo_tessellate_options_default();
+    o.tolerance = tol;
+    geo_mesh *m;
+    geo_tessellate_stats st;
+    assert_geo_ok(geo_patch_set_tessellate(ex, &o, &m, &st));
+    uint64_t *bnd;
+    size_t nb;
+    edge_counts e = count_edges(m, &bnd, &nb);
+    assert_int_equal(e.nonmanifold, 0);
+    for (size_t i = 0; i < nb; i++) {
+        uint32_t v[2] = {(uint32_t)(bnd[i] >> 32), (uint32_t)bnd[i]};
+        for (int k = 0; k < 2; k++) {
+            const float *q = m->positions + v[k] * 3;
+            assert_true(q[0] == 0 || q[0] == 3 || q[1] == 0 || q[1] == 3);
+        }
+    }
+    free(bnd);
+    geo_mesh_destroy(m);
+    geo_patch_set_destroy(ex);
+
+    geo_patch_set *tp = read_shared("patches/teapot");
+    if (!tp)
+        return;
+    o.tolerance = 1e-3;
+    assert_geo_ok(geo_patch_set_tessellate(tp, &o, &m, &st));
+    e = count_edges(m, NULL, NULL);
+    assert_int_equal(e.nonmanifold, 0);
+    assert_true(st.min_steps < st.max_steps);
+    geo_mesh_destroy(m);
+    geo_patch_set_destroy(tp);
+}
+
+static geo_status read_text(const char *text, geo_patch_set **out)
+{
+    return geo_patch_set_read_memory(text, strlen(text), "t.bpt", NULL, out);
+}
+
+static char *bpt_text(int patches_declared, int patches, int points_in_last, const char *degree, const char *poison)
+{
+    char *buf = malloc(1 << 16);
+    size_t n = (size_t)sprintf(buf, "%d\n", patches_declared);
+    for (int p = 0; p < patches; p++) {
+        n += (size_t)sprintf(buf + n, "%s\n", degree);
+        int pts = p == patches - 1 ? points_in_last : 16;
+        for (int k = 0; k < pts; k++)
+            n += (size_t)sprintf(buf + n, "%d %d %s\n", k / 4, k % 4, p == 0 && k == 5 && poison ? poison : "0.5");
+    }
+    return buf;
+}
+
+static void test_bad_input(void **state)
+{
+    (void)state;
+    geo_patch_set *s = NULL;
+    char *t = bpt_text(2, 2, 16, "3 3", NULL);
+    assert_geo_ok(read_text(t, &s));
+    assert_int_equal(s->patch_count, 2);
+    geo_patch_set_destroy(s);
+    free(t);
+
+    t = bpt_text(2, 2, 15, "3 3", NULL); /* a point missing */
+    assert_int_equal(read_text(t, &s), GEO_ERR_INVALID_DATA);
+    assert_non_null(strstr(geo_last_error(), "t.bpt:"));
+    assert_non_null(strstr(geo_last_error(), "15 found"));
+    free(t);
+    t = bpt_text(3, 2, 16, "3 3", NULL); /* fewer patches than declared */
+    assert_int_equal(read_text(t, &s), GEO_ERR_INVALID_DATA);
+    assert_non_null(strstr(geo_last_error(), "3 patches declared, 2 found"));
+    free(t);
+    t = bpt_text(1, 2, 16, "3 3", NULL); /* more */
+    assert_int_equal(read_text(t, &s), GEO_ERR_INVALID_DATA);
+    assert_non_null(strstr(geo_last_error(), "t.bpt:19:"));
+    free(t);
+    t = bpt_text(1, 1, 16, "3 3", "nan"); /* NaN on line 8 */
+    assert_int_equal(read_text(t, &s), GEO_ERR_INVALID_DATA);
+    assert_non_null(strstr(geo_last_error(), "t.bpt:8:"));
+    free(t);
+    t = bpt_text(1, 1, 16, "3 3", "1e999"); /* overflow */
+    assert_int_equal(read_text(t, &s), GEO_ERR_INVALID_DATA);
+    free(t);
+    t = bpt_text(1, 1, 16, "3 2", NULL);
+    assert_int_equal(read_text(t, &s), GEO_ERR_UNSUPPORTED);
+    assert_non_null(strstr(geo_last_error(), "t.bpt:2:"));
+    free(t);
+    /* A lying header is refused before allocating for it. */
+    assert_int_equal(read_text("4000000000\n3 3\n", &s), GEO_ERR_INVALID_DATA);
+    assert_int_equal(read_text("99999\n3 3\n0 0 0\n", &s), GEO_ERR_INVALID_DATA);
+    assert_int_equal(read_text("-1\n", &s), GEO_ERR_INVALID_DATA);
+    assert_int_equal(read_text("", &s), GEO_ERR_INVALID_DATA);
+    /* Newell format: index out of range, 0-based index, wrong field count. */
+    const char *newell_ok = "1\n1,2,3,4,1,2,3,4,1,2,3,4,1,2,3,4\n4\n0,0,0\n1,0,0\n0,1,0\n1,1,1\n";
+    assert_geo_ok(read_text(newell_ok, &s));
+    assert_int_equal(s->patch_count, 1);
+    assert_true(s->control[3 * 3 + 2] == 1.0);
+    geo_patch_set_destroy(s);
+    assert_int_equal(read_text("1\n1,2,3,4,1,2,3,4,1,2,3,4,1,2,3,5\n4\n0,0,0\n1,0,0\n0,1,0\n1,1,1\n", &s),
+                     GEO_ERR_INVALID_DATA);
+    assert_non_null(strstr(geo_last_error(), "t.bpt:2: index 5 out of range"));
+    assert_int_equal(read_text("1\n0,2,3,4,1,2,3,4,1,2,3,4,1,2,3,4\n4\n0,0,0\n1,0,0\n0,1,0\n1,1,1\n", &s),
+                     GEO_ERR_INVALID_DATA);
+    assert_int_equal(read_text("1\n1,2,3,4,1,2,3,4,1,2,3,4,1,2,3\n4\n0,0,0\n1,0,0\n0,1,0\n1,1,1\n", &s),
+                     GEO_ERR_INVALID_DATA);
+    assert_int_equal(read_text("1\n1,2,3,4,1,2,3,4,1,2,3,4,1,2,3,4\n4\n0,0,0\n1,0,0\n0,1,0\n", &s),
+                     GEO_ERR_INVALID_DATA);
+
+    /* Level 0 and huge levels fail before allocating, with the estimate. */
+    geo_patch_set *ex;
+    assert_geo_ok(geo_patch_set_example(NULL, &ex));
+    geo_tessellate_options o = geo_tessellate_options_default();
+    geo_mesh *m = NULL;
+    assert_int_equal(geo_patch_set_tessellate(ex, &o, &m, NULL), GEO_ERR_INVALID_ARGUMENT);
+    assert_non_null(strstr(geo_last_error(), "level"));
+    o.level = 1u << 20;
+    assert_int_equal(geo_patch_set_tessellate(ex, &o, &m, NULL), GEO_ERR_LIMIT);
+    assert_non_null(strstr(geo_last_error(), "4398054899716 vertices"));
+    o.level = 100;
+    o.max_vertices = 1000;
+    assert_int_equal(geo_patch_set_tessellate(ex, &o, &m, NULL), GEO_ERR_LIMIT);
+    o.max_vertices = 0;
+    o.level = 0;
+    o.tolerance = 1e-9; /* an absurd tolerance is capped per direction by level */
+    o.level = 16;
+    geo_tessellate_stats st;
+    assert_geo_ok(geo_patch_set_tessellate(ex, &o, &m, &st));
+    assert_int_equal(st.max_steps, 16);
+    geo_mesh_destroy(m);
+    o.level = 0;
+    o.tolerance = NAN;
+    assert_int_equal(geo_patch_set_tessellate(ex, &o, &m, NULL), GEO_ERR_INVALID_ARGUMENT);
+    assert_null(m);
+    geo_patch_set_destroy(ex);
+}
+
+static void test_bpt_roundtrip(void **state)
+{
+    (void)state;
+    geo_patch_set *ex, *back;
+    assert_geo_ok(geo_patch_set_example(NULL, &ex));
+    char path[4096];
+    test_tmp_path("roundtrip.bpt", path, sizeof path);
+    assert_geo_ok(geo_patch_set_write_bpt(path, ex));
+    assert_geo_ok(geo_patch_set_read(path, NULL, &back));
+    assert_int_equal(back->patch_count, ex->patch_count);
+    for (size_t i = 0; i < (size_t)ex->patch_count * 48; i++)
+        assert_true((float)back->control[i] == (float)ex->control[i]);
+    geo_patch_set_destroy(ex);
+    geo_patch_set_destroy(back);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_formats_agree),    cmocka_unit_test(test_uniform_matches_direct),
+        cmocka_unit_test(test_example_watertight), cmocka_unit_test(test_teapot_watertight),
+        cmocka_unit_test(test_adaptive),         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_bpt_roundtrip),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
