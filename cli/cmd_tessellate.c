@@ -1,0 +1,196 @@
+/* geo tessellate: bicubic Bézier patches (.bpt or Newell's teaset format) to a mesh (book §8.12, §8.14). */
+#define _POSIX_C_SOURCE 200809L
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "geo/io.h"
+#include "geo/mesh.h"
+#include "geo/patch.h"
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "Usage: geo tessellate IN [--level N | --tolerance T] [options] -o OUT\n\n"
+            "Tessellates bicubic Bézier patches read from IN (.bpt, or Newell's indexed teaset\n"
+            "format) into a watertight mesh: shared patch edges get bit-identical, welded vertices.\n\n"
+            "  --level N         N x N quads per patch (default 8), by forward differencing\n"
+            "  --tolerance T     adaptive: steps per patch direction from a flatness bound so the\n"
+            "                    triangles stay within T of the surface (--level then caps them)\n"
+            "  --method M        fd (default) | casteljau | bernstein | horner\n"
+            "  --flip            reverse winding and normals (Newell's tea set faces inwards)\n"
+            "  --quads           quads instead of triangles\n"
+            "  --no-normals      no vertex normals\n"
+            "  --uvs             per-patch (u, v) texture coordinates\n"
+            "  -o, --output OUT  output mesh (format from the extension)\n"
+            "  --json            statistics as JSON on stdout\n"
+            "  -q, --quiet       no summary on stderr\n");
+}
+
+static int write_stats(const char *in, const geo_tessellate_stats *st, uint32_t patches, bool json, bool quiet,
+                       const char *out)
+{
+    if (json) {
+        cli_json j;
+        cli_json_begin(&j, stdout);
+        cli_json_string(&j, "input", in);
+        cli_json_int(&j, "patches", patches);
+        cli_json_int(&j, "points_evaluated", (long long)st->points_evaluated);
+        cli_json_int(&j, "vertices", st->vertices);
+        cli_json_int(&j, "faces", st->faces);
+        cli_json_int(&j, "degenerate_faces_dropped", st->degenerate_faces_dropped);
+        cli_json_int(&j, "degenerate_normals", st->degenerate_normals);
+        cli_json_int(&j, "min_steps", st->min_steps);
+        cli_json_int(&j, "max_steps", st->max_steps);
+        cli_json_number(&j, "seconds", st->seconds);
+        cli_json_end(&j);
+    }
+    if (!quiet)
+        fprintf(stderr, "geo tessellate: %u patches, %u..%u steps -> %u vertices, %u faces -> %s\n", patches,
+                st->min_steps, st->max_steps, st->vertices, st->faces, out);
+    return CLI_EXIT_OK;
+}
+
+static int run(int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        {"level", required_argument, 0, 'l'}, {"tolerance", required_argument, 0, 't'},
+        {"method", required_argument, 0, 'm'}, {"flip", no_argument, 0, 'f'},
+        {"quads", no_argument, 0, 'Q'},        {"no-normals", no_argument, 0, 'N'},
+        {"uvs", no_argument, 0, 'u'},          {"output", required_argument, 0, 'o'},
+        {"json", no_argument, 0, 'j'},         {"quiet", no_argument, 0, 'q'},
+        {"help", no_argument, 0, 'h'},         {0, 0, 0, 0}};
+    geo_tessellate_options o = geo_tessellate_options_default();
+    o.level = 8;
+    bool json = false, quiet = false, have_level = false;
+    const char *out_path = NULL;
+    float tol = 0;
+    int c;
+    while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'l':
+            /* the limit on the output is checked by the library, from its estimate */
+            if (!cli_parse_uint("tessellate", "--level", optarg, 1, UINT32_MAX - 1, &o.level))
+                return CLI_EXIT_USAGE;
+            have_level = true;
+            break;
+        case 't':
+            if (!cli_parse_float("tessellate", "--tolerance", optarg, &tol))
+                return CLI_EXIT_USAGE;
+            if (!(tol > 0))
+                return cli_usage_error("tessellate", "--tolerance must be positive");
+            o.tolerance = tol;
+            break;
+        case 'm':
+            if (strcmp(optarg, "fd") == 0)
+                o.method = GEO_EVAL_FORWARD_DIFFERENCE;
+            else if (strcmp(optarg, "casteljau") == 0)
+                o.method = GEO_EVAL_CASTELJAU;
+            else if (strcmp(optarg, "bernstein") == 0)
+                o.method = GEO_EVAL_BERNSTEIN;
+            else if (strcmp(optarg, "horner") == 0)
+                o.method = GEO_EVAL_HORNER;
+            else
+                return cli_usage_error("tessellate", "--method: expected fd, casteljau, bernstein or horner");
+            break;
+        case 'f': o.flip = true; break;
+        case 'Q': o.quads = true; break;
+        case 'N': o.no_normals = true; break;
+        case 'u': o.uvs = true; break;
+        case 'o': out_path = optarg; break;
+        case 'j': json = true; break;
+        case 'q': quiet = true; break;
+        case 'h': usage(stdout); return CLI_EXIT_OK;
+        default: return cli_usage_error("tessellate", "unknown option");
+        }
+    }
+    if (optind + 1 != argc)
+        return cli_usage_error("tessellate", "expected exactly one input file");
+    if (!out_path)
+        return cli_usage_error("tessellate", "-o is required");
+    if (o.tolerance > 0 && !have_level)
+        o.level = 0; /* adaptive: default cap */
+    const char *in = argv[optind];
+    geo_patch_set *set;
+    geo_status s = geo_patch_set_read(in, NULL, &set);
+    if (s)
+        return cli_fail("tessellate", s);
+    geo_mesh *mesh;
+    geo_tessellate_stats st;
+    s = geo_patch_set_tessellate(set, &o, &mesh, &st);
+    uint32_t patches = set->patch_count;
+    geo_patch_set_destroy(set);
+    if (s)
+        return cli_fail("tessellate", s);
+    int rc = cli_write_mesh("tessellate", out_path, NULL, mesh, NULL);
+    geo_mesh_destroy(mesh);
+    if (rc)
+        return rc;
+    return write_stats(in, &st, patches, json, quiet, out_path);
+}
+
+/* Newell's teapot from the shared data when a copy is reachable, else the built-in patch sheet. */
+static const char *find_teapot(char *buf, size_t size)
+{
+    const char *roots[] = {getenv("GEO_SHARED_DATA"), "../shared/data", "../../shared/data"};
+    for (size_t i = 0; i < sizeof roots / sizeof roots[0]; i++) {
+        if (!roots[i])
+            continue;
+        snprintf(buf, size, "%s/patches/teapot", roots[i]);
+        if (access(buf, R_OK) == 0)
+            return buf;
+    }
+    return NULL;
+}
+
+static int demo(const char *dir, FILE *log)
+{
+    char src[4096], path[4096];
+    const char *teapot = find_teapot(src, sizeof src);
+    geo_patch_set *set;
+    geo_status s = teapot ? geo_patch_set_read(teapot, NULL, &set) : geo_patch_set_example(NULL, &set);
+    if (s)
+        return cli_fail("tessellate", s);
+    geo_tessellate_options o = geo_tessellate_options_default();
+    o.level = 16;
+    o.flip = teapot != NULL;
+    geo_mesh *mesh;
+    geo_tessellate_stats st;
+    const char *name = teapot ? "teapot.obj" : "patch_sheet.obj";
+    s = geo_patch_set_tessellate(set, &o, &mesh, &st);
+    if (!s) {
+        int rc = cli_write_mesh("tessellate", cli_path(path, sizeof path, dir, name), NULL, mesh, NULL);
+        geo_mesh_destroy(mesh);
+        if (rc) {
+            geo_patch_set_destroy(set);
+            return rc;
+        }
+        fprintf(log, "%s: %s, %u patches at 16x16 by forward differencing, watertight (%u vertices, %u triangles)\n",
+                name, teapot ? "Newell's teapot" : "built-in 2x2 Bézier patch sheet", set->patch_count, st.vertices,
+                st.faces);
+    }
+    if (!s) {
+        o.level = 0;
+        o.tolerance = teapot ? 2e-3 : 1e-3;
+        s = geo_patch_set_tessellate(set, &o, &mesh, &st);
+    }
+    if (!s) {
+        name = teapot ? "teapot_adaptive.obj" : "patch_sheet_adaptive.obj";
+        int rc = cli_write_mesh("tessellate", cli_path(path, sizeof path, dir, name), NULL, mesh, NULL);
+        geo_mesh_destroy(mesh);
+        if (rc) {
+            geo_patch_set_destroy(set);
+            return rc;
+        }
+        fprintf(log, "%s: adaptive within %g, %u..%u steps per patch direction (%u triangles)\n", name, o.tolerance,
+                st.min_steps, st.max_steps, st.faces);
+    }
+    geo_patch_set_destroy(set);
+    return s ? cli_fail("tessellate", s) : CLI_EXIT_OK;
+}
+
+const geo_cli_command geo_cli_cmd_tessellate = {"tessellate", "tessellate Bézier patches (.bpt, teaset) into a watertight mesh",
+                                                run, demo};
