@@ -477,13 +477,237 @@ static void test_bpt_roundtrip(void **state)
     geo_patch_set_destroy(back);
 }
 
+/* ---- PN triangles ---------------------------------------------------------------- */
+
+static geo_mesh *octahedron(bool separate)
+{
+    static const float v[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    static const uint32_t f[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
+                                     {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_create(NULL, &m));
+    if (separate) { /* every triangle its own vertices: must still come out watertight */
+        for (int t = 0; t < 8; t++) {
+            uint32_t c[3];
+            for (int k = 0; k < 3; k++) {
+                const float *p = v[f[t][k]];
+                assert_geo_ok(geo_mesh_add_vertex(m, p[0], p[1], p[2], &c[k]));
+            }
+            assert_geo_ok(geo_mesh_add_face(m, c, 3));
+        }
+    } else {
+        for (int i = 0; i < 6; i++)
+            assert_geo_ok(geo_mesh_add_vertex(m, v[i][0], v[i][1], v[i][2], NULL));
+        assert_geo_ok(geo_mesh_add_faces(m, &f[0][0], 8, 3));
+    }
+    assert_geo_ok(geo_mesh_enable_attributes(m, GEO_ATTR_NORMAL));
+    memcpy(m->normals, m->positions, (size_t)m->vertex_count * 12); /* the sphere's normals */
+    return m;
+}
+
+/* With the corner normals of a flat triangle, the PN patch is that triangle
+ * with its linear parameterisation: b(u,v) = w P1 + u P2 + v P3. This pins
+ * the b201 term the book misprints (a second b210 there breaks it). */
+static void test_pn_flat(void **state)
+{
+    (void)state;
+    const float p[9] = {0.5f, 0.2f, 1, 3, 0.7f, 2, 1.1f, 2.9f, -0.5f};
+    double e1[3] = {p[3] - p[0], p[4] - p[1], p[5] - p[2]}, e2[3] = {p[6] - p[0], p[7] - p[1], p[8] - p[2]};
+    float nf[3] = {(float)(e1[1] * e2[2] - e1[2] * e2[1]), (float)(e1[2] * e2[0] - e1[0] * e2[2]),
+                   (float)(e1[0] * e2[1] - e1[1] * e2[0])};
+    float n[9];
+    for (int k = 0; k < 9; k++)
+        n[k] = nf[k % 3];
+    geo_pn_triangle t;
+    geo_pn_control_points(p, n, &t);
+    for (int i = 0; i <= 10; i++)
+        for (int j = 0; i + j <= 10; j++) {
+            double u = i / 10.0, v = j / 10.0, w = 1 - u - v, pos[3], nrm[3];
+            geo_pn_evaluate(&t, u, v, pos, nrm);
+            for (int d = 0; d < 3; d++) {
+                assert_true(fabs(pos[d] - (w * p[d] + u * p[3 + d] + v * p[6 + d])) < 1e-5);
+            }
+            double len = sqrt((double)nf[0] * nf[0] + (double)nf[1] * nf[1] + (double)nf[2] * nf[2]);
+            for (int d = 0; d < 3; d++)
+                assert_true(fabs(nrm[d] - nf[d] / len) < 1e-6);
+        }
+
+    /* A flat mesh (a 4x4 grid of quads at z = 1, fan-triangulated) stays exactly flat. */
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_create(NULL, &m));
+    for (int y = 0; y <= 4; y++)
+        for (int x = 0; x <= 4; x++)
+            assert_geo_ok(geo_mesh_add_vertex(m, (float)x + 0.1f * (float)(y % 2), (float)y, 1, NULL));
+    for (int y = 0; y < 4; y++)
+        for (int x = 0; x < 4; x++) {
+            uint32_t q[4] = {(uint32_t)(y * 5 + x), (uint32_t)(y * 5 + x + 1), (uint32_t)((y + 1) * 5 + x + 1),
+                             (uint32_t)((y + 1) * 5 + x)};
+            assert_geo_ok(geo_mesh_add_face(m, q, 4));
+        }
+    geo_pn_options o = geo_pn_options_default();
+    o.level = 7;
+    geo_mesh *out;
+    geo_pn_stats st;
+    assert_geo_ok(geo_pn_tessellate(m, &o, &out, &st));
+    assert_int_equal(st.triangles_in, 32);
+    for (uint32_t v = 0; v < out->vertex_count; v++) {
+        assert_true(out->positions[v * 3 + 2] == 1.0f);
+        assert_true(fabs(out->normals[v * 3 + 2] - 1) < 1e-6);
+    }
+    assert_true(fabs(geo_mesh_area(out) - geo_mesh_area(m)) < 1e-4);
+    edge_counts e = count_edges(out, NULL, NULL);
+    assert_int_equal(e.nonmanifold, 0);
+    assert_int_equal(e.boundary, 16 * 7);
+    geo_mesh_destroy(out);
+    geo_mesh_destroy(m);
+}
+
+/* The octahedron with the sphere's normals: PN approximates the unit sphere
+ * far better than the flat subdivision at the same level, and comes out
+ * closed and watertight, also from unshared per-triangle vertices. */
+static void test_pn_octahedron(void **state)
+{
+    (void)state;
+    for (int separate = 0; separate < 2; separate++) {
+        geo_mesh *oct = octahedron(separate);
+        geo_pn_options o = geo_pn_options_default();
+        o.level = 8;
+        geo_mesh *out;
+        assert_geo_ok(geo_pn_tessellate(oct, &o, &out, NULL));
+        double pn_err = 0, normal_err = 0, pn_sq = 0;
+        for (uint32_t v = 0; v < out->vertex_count; v++) {
+            const float *p = out->positions + v * 3, *n = out->normals + v * 3;
+            double r = sqrt((double)p[0] * p[0] + (double)p[1] * p[1] + (double)p[2] * p[2]);
+            pn_err = fmax(pn_err, fabs(r - 1));
+            pn_sq += (r - 1) * (r - 1);
+            normal_err = fmax(normal_err, acos(fmin(1, (p[0] * n[0] + p[1] * n[1] + p[2] * n[2]) / r)));
+        }
+        /* The flat (linear) subdivision at the same level, over one face (all are alike). */
+        double flat_err = 0, flat_sq = 0;
+        uint32_t flat_n = 0;
+        for (int i = 0; i <= 8; i++)
+            for (int j = 0; i + j <= 8; j++, flat_n++) {
+                double u = i / 8.0, w = j / 8.0, x = 1 - u - w, r = sqrt(u * u + w * w + x * x);
+                flat_err = fmax(flat_err, fabs(r - 1));
+                flat_sq += (r - 1) * (r - 1);
+            }
+        double pn_rms = sqrt(pn_sq / out->vertex_count), flat_rms = sqrt(flat_sq / flat_n);
+        print_message("octahedron -> sphere at level 8: PN max %.4f rms %.4f, flat max %.4f rms %.4f, PN normals %.4f rad\n",
+                      pn_err, pn_rms, flat_err, flat_rms, normal_err);
+        assert_true(pn_err < 0.6 * flat_err);
+        assert_true(pn_rms < 0.6 * flat_rms);
+        assert_true(normal_err < 0.1);
+        assert_int_equal(out->vertex_count, 4 * 8 * 8 + 2); /* V = F/2 + 2 for a closed triangle mesh */
+        edge_counts e = count_edges(out, NULL, NULL);
+        assert_int_equal(e.boundary, 0);
+        assert_int_equal(e.nonmanifold, 0);
+        assert_int_equal(e.inconsistent, 0);
+        geo_mesh_report rep;
+        assert_geo_ok(geo_mesh_validate(out, &rep));
+        assert_true(rep.closed && rep.manifold && rep.oriented);
+        assert_int_equal(rep.euler, 2);
+        geo_mesh_destroy(out);
+        geo_mesh_destroy(oct);
+    }
+}
+
+/* An S-shaped edge (parallel end normals, tilted edge): the quadratic normal
+ * field follows the inflection that linear interpolation cannot see. */
+static void test_pn_quadratic_normals(void **state)
+{
+    (void)state;
+    const float p[9] = {0, 0, 0, 1, 0, 1, 0, 1, 0};
+    const float n[9] = {0, 0, 1, 0, 0, 1, 0, 0, 1};
+    geo_pn_triangle t;
+    geo_pn_control_points(p, n, &t);
+    double err_quad = 0, err_lin = 0;
+    for (int i = 1; i < 20; i++)
+        for (int j = 1; i + j < 20; j++) {
+            double u = i / 20.0, v = j / 20.0, pos[3], nq[3], a[3], b[3], h = 1e-6;
+            geo_pn_evaluate(&t, u, v, pos, nq);
+            /* the geometric normal from central differences of the cubic patch */
+            double pu0[3], pu1[3], pv0[3], pv1[3];
+            geo_pn_evaluate(&t, u - h, v, pu0, NULL);
+            geo_pn_evaluate(&t, u + h, v, pu1, NULL);
+            geo_pn_evaluate(&t, u, v - h, pv0, NULL);
+            geo_pn_evaluate(&t, u, v + h, pv1, NULL);
+            for (int d = 0; d < 3; d++) {
+                a[d] = pu1[d] - pu0[d];
+                b[d] = pv1[d] - pv0[d];
+            }
+            double g[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+            double gl = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+            double w = 1 - u - v, lin[3] = {0, 0, w * n[2] + u * n[5] + v * n[8]};
+            double ll = sqrt(lin[0] * lin[0] + lin[1] * lin[1] + lin[2] * lin[2]);
+            err_quad = fmax(err_quad, acos(fmin(1, (g[0] * nq[0] + g[1] * nq[1] + g[2] * nq[2]) / gl)));
+            err_lin = fmax(err_lin, acos(fmin(1, (g[0] * lin[0] + g[1] * lin[1] + g[2] * lin[2]) / (gl * ll))));
+        }
+    assert_true(err_quad < 0.75 * err_lin);
+}
+
+/* The FD grid against direct evaluation of the paper's formula. */
+static void test_pn_grid_matches_direct(void **state)
+{
+    (void)state;
+    const float p[9] = {0, 0, 0, 2, 0, 0.3f, 0.4f, 1.7f, -0.2f};
+    const float n[9] = {0.1f, -0.2f, 1, -0.3f, 0.1f, 1, 0.2f, 0.4f, 1};
+    geo_pn_triangle t;
+    geo_pn_control_points(p, n, &t);
+    const uint32_t levels[] = {1, 3, 64, 100};
+    for (int li = 0; li < 4; li++) {
+        uint32_t L = levels[li];
+        size_t count = (size_t)(L + 1) * (L + 2) / 2;
+        float *pos = malloc(count * 12), *nrm = malloc(count * 12);
+        geo_pn_grid(&t, L, pos, nrm);
+        size_t g = 0;
+        double worst = 0, worst_n = 0;
+        for (uint32_t j = 0; j <= L; j++)
+            for (uint32_t i = 0; i + j <= L; i++, g++) {
+                double q[3], qn[3];
+                geo_pn_evaluate(&t, (double)i / L, (double)j / L, q, qn);
+                for (int d = 0; d < 3; d++) {
+                    worst = fmax(worst, fabs(q[d] - pos[g * 3 + d]));
+                    worst_n = fmax(worst_n, fabs(qn[d] - nrm[g * 3 + d]));
+                }
+            }
+        assert_int_equal(g, count);
+        assert_true(worst < 1e-6);
+        assert_true(worst_n < 1e-6);
+        free(pos);
+        free(nrm);
+    }
+}
+
+static void test_pn_bad_input(void **state)
+{
+    (void)state;
+    geo_mesh *oct = octahedron(false), *out = NULL;
+    geo_pn_options o = geo_pn_options_default();
+    o.level = 0;
+    assert_int_equal(geo_pn_tessellate(oct, &o, &out, NULL), GEO_ERR_INVALID_ARGUMENT);
+    o.level = 100000;
+    assert_int_equal(geo_pn_tessellate(oct, &o, &out, NULL), GEO_ERR_LIMIT);
+    assert_non_null(strstr(geo_last_error(), "40001200008 vertices"));
+    o.level = 4;
+    oct->positions[4] = NAN;
+    assert_int_equal(geo_pn_tessellate(oct, &o, &out, NULL), GEO_ERR_INVALID_DATA);
+    assert_null(out);
+    geo_mesh_destroy(oct);
+    geo_mesh *empty;
+    assert_geo_ok(geo_mesh_create(NULL, &empty));
+    assert_int_equal(geo_pn_tessellate(empty, &o, &out, NULL), GEO_ERR_INVALID_DATA);
+    geo_mesh_destroy(empty);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_formats_agree),    cmocka_unit_test(test_uniform_matches_direct),
         cmocka_unit_test(test_example_watertight), cmocka_unit_test(test_teapot_watertight),
         cmocka_unit_test(test_adaptive),         cmocka_unit_test(test_bad_input),
-        cmocka_unit_test(test_bpt_roundtrip),
+        cmocka_unit_test(test_bpt_roundtrip),    cmocka_unit_test(test_pn_flat),
+        cmocka_unit_test(test_pn_octahedron),    cmocka_unit_test(test_pn_quadratic_normals),
+        cmocka_unit_test(test_pn_grid_matches_direct), cmocka_unit_test(test_pn_bad_input),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

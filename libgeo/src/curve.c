@@ -191,8 +191,8 @@ static void fd_block_generic(const double *a, uint32_t degree, double u0, double
 /* Up to FD_LANES cubics in lockstep, `count` <= FD_BLOCK points each, lane
  * l starting at u0[l]; the state is laid out as [difference order][lane * 3
  * + coordinate] so the inner loops vectorise. */
-void geo_fd_cubic_lanes(const double *const a[], const double u0[], uint32_t lanes, double h, uint32_t count,
-                        float *const out[])
+void geo_fd_cubic_lanes(const double *const a[], const double u0[], uint32_t lanes, double h,
+                        const uint32_t count[], float *const out[])
 {
     double f[FD_LANES * 3], d1[FD_LANES * 3], d2[FD_LANES * 3], d3[FD_LANES * 3];
     for (uint32_t lane = 0; lane < FD_LANES; lane++) {
@@ -206,10 +206,15 @@ void geo_fd_cubic_lanes(const double *const a[], const double u0[], uint32_t lan
             d3[lane * 3 + d] = delta[9 + d];
         }
     }
-    if (count > FD_BLOCK)
-        count = FD_BLOCK;
-    for (uint32_t i = 0; i < count; i++) {
+    uint32_t longest = 0;
+    for (uint32_t lane = 0; lane < lanes; lane++)
+        longest = count[lane] > longest ? count[lane] : longest;
+    if (longest > FD_BLOCK)
+        longest = FD_BLOCK;
+    for (uint32_t i = 0; i < longest; i++) {
         for (uint32_t lane = 0; lane < lanes; lane++) {
+            if (i >= count[lane])
+                continue;
             float *o = out[lane] + (size_t)i * 3;
             o[0] = (float)f[lane * 3 + 0];
             o[1] = (float)f[lane * 3 + 1];
@@ -228,13 +233,15 @@ static void fd_cubic_blocks(const double *a, double u0, double h, float *out)
 {
     const double *coef[FD_LANES];
     double starts[FD_LANES];
+    uint32_t counts[FD_LANES];
     float *outs[FD_LANES];
     for (uint32_t lane = 0; lane < FD_LANES; lane++) {
         coef[lane] = a;
+        counts[lane] = FD_BLOCK;
         starts[lane] = u0 + (double)(lane * FD_BLOCK) * h;
         outs[lane] = out + (size_t)lane * FD_BLOCK * 3;
     }
-    geo_fd_cubic_lanes(coef, starts, FD_LANES, h, FD_BLOCK, outs);
+    geo_fd_cubic_lanes(coef, starts, FD_LANES, h, counts, outs);
 }
 
 void geo_power_forward_difference(const double *a, uint32_t degree, uint32_t steps, float *out)

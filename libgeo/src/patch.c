@@ -718,19 +718,22 @@ static void grid_forward_difference(const double *cp, uint32_t nu, uint32_t nv, 
         for (uint32_t i0 = 0; i0 < cols; i0 += GEO_FD_BLOCK) {
             uint32_t count = cols - i0 < GEO_FD_BLOCK ? cols - i0 : GEO_FD_BLOCK;
             double u0[GEO_FD_LANES];
+            uint32_t counts[GEO_FD_LANES];
             float *out[GEO_FD_LANES];
-            for (uint32_t l = 0; l < GEO_FD_LANES; l++)
+            for (uint32_t l = 0; l < GEO_FD_LANES; l++) {
                 u0[l] = (double)i0 * hu;
+                counts[l] = count;
+            }
             for (uint32_t l = 0; l < lanes; l++)
                 out[l] = pos + ((size_t)(k0 + l) * cols + i0) * 3;
-            geo_fd_cubic_lanes(pa, u0, lanes, hu, count, out);
+            geo_fd_cubic_lanes(pa, u0, lanes, hu, counts, out);
             if (du) {
                 for (uint32_t l = 0; l < lanes; l++)
                     out[l] = du + ((size_t)(k0 + l) * cols + i0) * 3;
-                geo_fd_cubic_lanes(pad, u0, lanes, hu, count, out);
+                geo_fd_cubic_lanes(pad, u0, lanes, hu, counts, out);
                 for (uint32_t l = 0; l < lanes; l++)
                     out[l] = dv + ((size_t)(k0 + l) * cols + i0) * 3;
-                geo_fd_cubic_lanes(pav, u0, lanes, hu, count, out);
+                geo_fd_cubic_lanes(pav, u0, lanes, hu, counts, out);
             }
         }
     }
@@ -1043,6 +1046,441 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
     st.vertices = b.mesh->vertex_count;
     st.faces = b.mesh->face_count;
     st.degenerate_faces_dropped = b.degenerate_faces;
+    if (stats)
+        *stats = st;
+    *out = b.mesh;
+    return GEO_OK;
+}
+
+geo_status geo_patch_grid(const geo_patch_set *set, uint32_t patch, uint32_t nu, uint32_t nv, geo_eval_method method,
+                          float *positions)
+{
+    if (patch >= set->patch_count || nu == 0 || nv == 0)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "patch grid: patch %u of %u, %u x %u steps", patch,
+                        set->patch_count, nu, nv);
+    const double *cp = set->control + (size_t)patch * 48;
+    if (method == GEO_EVAL_FORWARD_DIFFERENCE)
+        grid_forward_difference(cp, nu, nv, positions, NULL, NULL);
+    else
+        grid_direct(cp, nu, nv, method, positions);
+    grid_canonical_edges(cp, nu, nv, positions);
+    return GEO_OK;
+}
+
+/* ---- curved PN triangles (§8.13) ------------------------------------------------------ */
+
+geo_pn_options geo_pn_options_default(void)
+{
+    geo_pn_options o;
+    memset(&o, 0, sizeof o);
+    o.level = 4;
+    return o;
+}
+
+enum { B300, B030, B003, B210, B120, B021, B012, B102, B201, B111 };
+enum { N200, N020, N002, N110, N011, N101 };
+
+/* Edge control point near corner a on edge a-b: the point a third of the way
+ * along, projected onto a's tangent plane (Vlachos et al.: w_ij = (Pj - Pi) . Ni). */
+static void pn_edge_point(const double a[3], const double na[3], const double b[3], double out[3])
+{
+    double w = (b[0] - a[0]) * na[0] + (b[1] - a[1]) * na[1] + (b[2] - a[2]) * na[2];
+    for (int d = 0; d < 3; d++)
+        out[d] = (2.0 * a[d] + b[d] - w * na[d]) / 3.0;
+}
+
+/* Mid-edge normal coefficient: the average of the end normals reflected in
+ * the plane perpendicular to the edge, v_ij = 2 (Pj - Pi).(Ni + Nj) / |Pj - Pi|^2. */
+static void pn_edge_normal(const double a[3], const double na[3], const double b[3], const double nb[3],
+                           double out[3])
+{
+    double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    double len2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+    double v = len2 > 0 ? 2.0 * (e[0] * (na[0] + nb[0]) + e[1] * (na[1] + nb[1]) + e[2] * (na[2] + nb[2])) / len2 : 0.0;
+    double n[3], l = 0;
+    for (int d = 0; d < 3; d++) {
+        n[d] = na[d] + nb[d] - v * e[d];
+        l += n[d] * n[d];
+    }
+    l = l > 0 ? 1.0 / sqrt(l) : 0.0;
+    for (int d = 0; d < 3; d++)
+        out[d] = n[d] * l;
+}
+
+static void normalize3(double n[3])
+{
+    double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (l > 0)
+        for (int d = 0; d < 3; d++)
+            n[d] /= l;
+}
+
+void geo_pn_control_points(const float p[9], const float n[9], geo_pn_triangle *t)
+{
+    double P[3][3], N[3][3];
+    double (*b)[3] = t->b, (*nq)[3] = t->n;
+    for (int k = 0; k < 3; k++)
+        for (int d = 0; d < 3; d++) {
+            P[k][d] = p[k * 3 + d];
+            N[k][d] = n[k * 3 + d];
+        }
+    for (int k = 0; k < 3; k++)
+        normalize3(N[k]);
+    for (int d = 0; d < 3; d++) {
+        b[B300][d] = P[0][d];
+        b[B030][d] = P[1][d];
+        b[B003][d] = P[2][d];
+    }
+    pn_edge_point(P[0], N[0], P[1], b[B210]);
+    pn_edge_point(P[1], N[1], P[0], b[B120]);
+    pn_edge_point(P[1], N[1], P[2], b[B021]);
+    pn_edge_point(P[2], N[2], P[1], b[B012]);
+    pn_edge_point(P[2], N[2], P[0], b[B102]);
+    pn_edge_point(P[0], N[0], P[2], b[B201]);
+    /* b111 = E + (E - V) / 2 (the paper); the book's ((V + E) / 2) is a
+     * different, flatter centre that loses quadratic precision. */
+    for (int d = 0; d < 3; d++) {
+        double E = (b[B210][d] + b[B120][d] + b[B021][d] + b[B012][d] + b[B102][d] + b[B201][d]) / 6.0;
+        double V = (P[0][d] + P[1][d] + P[2][d]) / 3.0;
+        b[B111][d] = E + (E - V) / 2.0;
+    }
+    for (int d = 0; d < 3; d++) {
+        nq[N200][d] = N[0][d];
+        nq[N020][d] = N[1][d];
+        nq[N002][d] = N[2][d];
+    }
+    pn_edge_normal(P[0], N[0], P[1], N[1], nq[N110]);
+    pn_edge_normal(P[1], N[1], P[2], N[2], nq[N011]);
+    pn_edge_normal(P[2], N[2], P[0], N[0], nq[N101]);
+}
+
+void geo_pn_evaluate(const geo_pn_triangle *t, double u, double v, double position[3], double normal[3])
+{
+    const double (*b)[3] = t->b, (*nq)[3] = t->n;
+    double w = 1.0 - u - v;
+    /* b(u,v) = sum over i+j+k=3 of b_ijk 3!/(i!j!k!) w^i u^j v^k; the book's
+     * printed sum has b210 twice: the w^2 v term belongs to b201. */
+    for (int d = 0; d < 3; d++) {
+        position[d] = b[B300][d] * w * w * w + b[B030][d] * u * u * u + b[B003][d] * v * v * v +
+                      b[B210][d] * 3 * w * w * u + b[B120][d] * 3 * w * u * u + b[B201][d] * 3 * w * w * v +
+                      b[B021][d] * 3 * u * u * v + b[B102][d] * 3 * w * v * v + b[B012][d] * 3 * u * v * v +
+                      b[B111][d] * 6 * w * u * v;
+        if (normal)
+            normal[d] = nq[N200][d] * w * w + nq[N020][d] * u * u + nq[N002][d] * v * v + nq[N110][d] * w * u +
+                        nq[N011][d] * u * v + nq[N101][d] * w * v;
+    }
+    if (normal)
+        normalize3(normal);
+}
+
+/* Power-basis coefficients in u of the cubic row v = const, with w = s - u, s = 1 - v. */
+static void pn_row_cubic(const geo_pn_triangle *tri, double v, double a[12])
+{
+    const double (*b)[3] = tri->b;
+    double s = 1.0 - v;
+    /* each term: control point index, its coefficient in u^0..u^3 */
+    const double terms[10][4] = {
+        {s * s * s, -3 * s * s, 3 * s, -1},                /* b300 w^3 */
+        {0, 0, 0, 1},                                      /* b030 u^3 */
+        {v * v * v, 0, 0, 0},                              /* b003 v^3 */
+        {0, 3 * s * s, -6 * s, 3},                         /* b210 3 w^2 u */
+        {0, 0, 3 * s, -3},                                 /* b120 3 w u^2 */
+        {0, 0, 3 * v, 0},                                  /* b021 3 u^2 v */
+        {0, 3 * v * v, 0, 0},                              /* b012 3 u v^2 */
+        {3 * v * v * s, -3 * v * v, 0, 0},                 /* b102 3 w v^2 */
+        {3 * v * s * s, -6 * v * s, 3 * v, 0},             /* b201 3 w^2 v */
+        {0, 6 * v * s, -6 * v, 0}};                        /* b111 6 w u v */
+    static const int order[10] = {B300, B030, B003, B210, B120, B021, B012, B102, B201, B111};
+    memset(a, 0, 12 * sizeof(double));
+    for (int t = 0; t < 10; t++)
+        for (int k = 0; k < 4; k++)
+            for (int d = 0; d < 3; d++)
+                a[k * 3 + d] += terms[t][k] * b[order[t]][d];
+}
+
+static void pn_row_normal(const geo_pn_triangle *tri, double v, double a[12])
+{
+    const double (*nq)[3] = tri->n;
+    double s = 1.0 - v;
+    const double terms[6][3] = {
+        {s * s, -2 * s, 1}, /* n200 w^2 */
+        {0, 0, 1},          /* n020 u^2 */
+        {v * v, 0, 0},      /* n002 v^2 */
+        {0, s, -1},         /* n110 w u */
+        {0, v, 0},          /* n011 u v */
+        {v * s, -v, 0}};    /* n101 w v */
+    memset(a, 0, 12 * sizeof(double));
+    for (int t = 0; t < 6; t++)
+        for (int k = 0; k < 3; k++)
+            for (int d = 0; d < 3; d++)
+                a[k * 3 + d] += terms[t][k] * nq[t][d];
+}
+
+static void pn_grid_impl(const geo_pn_triangle *tri, uint32_t level, float *pos, float *nrm, bool linear_normals)
+{
+    const double (*nq)[3] = tri->n;
+    double h = 1.0 / level;
+    uint32_t rows = level + 1;
+    /* row j starts at index j*(level+1) - j*(j-1)/2 */
+    for (uint32_t j0 = 0; j0 < rows; j0 += GEO_FD_LANES) {
+        uint32_t lanes = rows - j0 < GEO_FD_LANES ? rows - j0 : GEO_FD_LANES;
+        double a[GEO_FD_LANES][12], an[GEO_FD_LANES][12];
+        const double *pa[GEO_FD_LANES], *pan[GEO_FD_LANES];
+        size_t start[GEO_FD_LANES];
+        uint32_t len[GEO_FD_LANES];
+        for (uint32_t l = 0; l < lanes; l++) {
+            uint32_t j = j0 + l;
+            double v = (double)j * h;
+            pn_row_cubic(tri, v, a[l]);
+            pa[l] = a[l];
+            if (nrm) {
+                if (linear_normals) {
+                    /* w N1 + u N2 + v N3 with w = s - u */
+                    memset(an[l], 0, sizeof an[l]);
+                    for (int d = 0; d < 3; d++) {
+                        an[l][d] = (1.0 - v) * nq[N200][d] + v * nq[N002][d];
+                        an[l][3 + d] = nq[N020][d] - nq[N200][d];
+                    }
+                } else {
+                    pn_row_normal(tri, v, an[l]);
+                }
+                pan[l] = an[l];
+            }
+            start[l] = (size_t)j * (level + 1) - (j ? (size_t)j * (j - 1) / 2 : 0);
+            len[l] = level - j + 1;
+        }
+        for (uint32_t i0 = 0; i0 < level + 1; i0 += GEO_FD_BLOCK) {
+            double u0[GEO_FD_LANES];
+            uint32_t counts[GEO_FD_LANES];
+            float *out[GEO_FD_LANES];
+            uint32_t any = 0;
+            for (uint32_t l = 0; l < GEO_FD_LANES; l++) {
+                u0[l] = (double)i0 * h;
+                counts[l] = 0;
+                if (l < lanes && len[l] > i0) {
+                    counts[l] = len[l] - i0 < GEO_FD_BLOCK ? len[l] - i0 : GEO_FD_BLOCK;
+                    any += counts[l];
+                }
+                out[l] = l < lanes ? pos + (start[l] + i0) * 3 : pos;
+            }
+            if (!any)
+                break;
+            geo_fd_cubic_lanes(pa, u0, lanes, h, counts, out);
+            if (nrm) {
+                for (uint32_t l = 0; l < lanes; l++)
+                    out[l] = nrm + (start[l] + i0) * 3;
+                geo_fd_cubic_lanes(pan, u0, lanes, h, counts, out);
+            }
+        }
+    }
+    if (nrm) {
+        size_t n = (size_t)(level + 1) * (level + 2) / 2;
+        for (size_t i = 0; i < n; i++) {
+            float *q = nrm + i * 3;
+            float l2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2];
+            float inv = l2 > 0 ? 1.0f / sqrtf(l2) : 0.0f;
+            q[0] *= inv;
+            q[1] *= inv;
+            q[2] *= inv;
+        }
+    }
+}
+
+void geo_pn_grid(const geo_pn_triangle *t, uint32_t level, float *positions, float *normals)
+{
+    if (level == 0)
+        return;
+    pn_grid_impl(t, level, positions, normals, false);
+}
+
+/* Edge e of a PN triangle evaluated in its canonical orientation (the
+ * endpoint with the smaller (position, normal) first) at t = k / level, so
+ * both triangles sharing it produce the same bits. Writes positions and
+ * normals of the level + 1 points in the triangle's own edge direction. */
+static void pn_canonical_edge(const float pa[3], const float na[3], const float pb[3], const float nb[3],
+                              uint32_t level, bool linear_normals, float *pos_out, float *nrm_out, size_t stride_pts,
+                              bool reverse_out)
+{
+    bool swap = false;
+    for (int d = 0; d < 6; d++) {
+        float x = d < 3 ? pa[d] : na[d - 3], y = d < 3 ? pb[d] : nb[d - 3];
+        if (x != y) {
+            swap = y < x;
+            break;
+        }
+    }
+    const float *p0 = swap ? pb : pa, *n0 = swap ? nb : na, *p1 = swap ? pa : pb, *n1 = swap ? na : nb;
+    double A[3], B[3], NA[3], NB[3], c[12], nm[3];
+    for (int d = 0; d < 3; d++) {
+        A[d] = p0[d];
+        B[d] = p1[d];
+        NA[d] = n0[d];
+        NB[d] = n1[d];
+    }
+    normalize3(NA);
+    normalize3(NB);
+    memcpy(c, A, sizeof A);
+    pn_edge_point(A, NA, B, c + 3);
+    pn_edge_point(B, NB, A, c + 6);
+    memcpy(c + 9, B, sizeof B);
+    pn_edge_normal(A, NA, B, NB, nm);
+    for (uint32_t k = 0; k <= level; k++) {
+        double t = (double)k / level, p[3], n[3], s = 1.0 - t;
+        geo_bezier_eval_cubic(c, t, p);
+        for (int d = 0; d < 3; d++)
+            n[d] = linear_normals ? s * NA[d] + t * NB[d] : NA[d] * s * s + NB[d] * t * t + nm[d] * s * t;
+        normalize3(n);
+        uint32_t idx = swap ? level - k : k;
+        if (reverse_out)
+            idx = level - idx;
+        float *po = pos_out + (size_t)idx * stride_pts * 3;
+        for (int d = 0; d < 3; d++) {
+            po[d] = (float)p[d];
+            if (nrm_out)
+                nrm_out[(size_t)idx * stride_pts * 3 + d] = (float)n[d];
+        }
+        canonical_zero(po);
+    }
+}
+
+static geo_status pn_prepare(const geo_mesh *in, geo_mesh **work)
+{
+    geo_status s = geo_mesh_copy(in, work);
+    if (s)
+        return s;
+    geo_mesh *m = *work;
+    if (!geo_mesh_is_triangles(m))
+        s = geo_mesh_triangulate_fan(m);
+    if (!s && !m->normals) {
+        geo_normal_options no = geo_normal_options_default();
+        no.weight = GEO_NORMAL_WEIGHT_ANGLE;
+        s = geo_mesh_compute_normals(m, &no);
+    }
+    if (s) {
+        geo_mesh_destroy(m);
+        *work = NULL;
+    }
+    return s;
+}
+
+geo_status geo_pn_tessellate(const geo_mesh *mesh, const geo_pn_options *options, geo_mesh **out, geo_pn_stats *stats)
+{
+    *out = NULL;
+    geo_pn_options o = options ? *options : geo_pn_options_default();
+    if (o.level == 0)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "pn: level must be at least 1");
+    uint64_t limit = o.max_vertices ? o.max_vertices : DEFAULT_MAX_VERTICES;
+    if (limit > UINT32_MAX)
+        limit = UINT32_MAX;
+    geo_status s = geo_mesh_check(mesh);
+    if (s)
+        return s;
+    uint64_t tris = geo_mesh_triangle_count(mesh);
+    if (tris == 0)
+        return geo_fail(GEO_ERR_INVALID_DATA, "pn: the mesh has no faces");
+    uint64_t per = ((uint64_t)o.level + 1) * ((uint64_t)o.level + 2) / 2;
+    if (o.level > (1u << 20) || tris * per > limit)
+        return geo_fail(GEO_ERR_LIMIT, "pn: level %u gives %llu vertices for %llu triangles (limit %llu); use a lower level",
+                        o.level, (unsigned long long)(o.level > (1u << 20) ? UINT64_MAX : tris * per),
+                        (unsigned long long)tris, (unsigned long long)limit);
+    geo_mesh *work;
+    s = pn_prepare(mesh, &work);
+    if (s)
+        return s;
+    geo_pn_stats st;
+    memset(&st, 0, sizeof st);
+    st.triangles_in = work->face_count;
+    bool normals = !o.no_normals;
+    mesh_builder b;
+    memset(&b, 0, sizeof b);
+    b.use_weld = true;
+    uint64_t total = (uint64_t)work->face_count * per;
+    float *pos = malloc((size_t)per * 3 * sizeof(float));
+    float *nrm = malloc((size_t)per * 3 * sizeof(float));
+    float *edge_pos = malloc(((size_t)o.level + 1) * 3 * sizeof(float));
+    float *edge_nrm = malloc(((size_t)o.level + 1) * 3 * sizeof(float));
+    b.map = malloc((size_t)per * sizeof(uint32_t));
+    b.normal_sum = normals ? malloc((size_t)total * 3 * sizeof(float)) : NULL;
+    if (!pos || !nrm || !edge_pos || !edge_nrm || !b.map || (normals && !b.normal_sum))
+        s = geo_fail_oom();
+    if (!s)
+        s = geo_mesh_create(NULL, &b.mesh);
+    if (!s)
+        s = geo_mesh_reserve(b.mesh, (uint32_t)total, 0, 0);
+    if (!s)
+        s = welder_init(&b.weld, (uint64_t)work->face_count * 3 * o.level);
+    double t0 = cpu_seconds();
+    uint32_t L = o.level;
+    for (uint32_t f = 0; f < work->face_count && !s; f++) {
+        const uint32_t *c = geo_mesh_face(work, f);
+        float P[3][3], N[3][3], pf[9], nf[9];
+        for (int k = 0; k < 3; k++) {
+            memcpy(P[k], work->positions + (size_t)c[k] * 3, sizeof P[k]);
+            memcpy(N[k], work->normals + (size_t)c[k] * 3, sizeof N[k]);
+            memcpy(pf + k * 3, P[k], sizeof P[k]);
+            memcpy(nf + k * 3, N[k], sizeof N[k]);
+        }
+        geo_pn_triangle tri;
+        geo_pn_control_points(pf, nf, &tri);
+        pn_grid_impl(&tri, L, pos, nrm, o.linear_normals);
+        /* Border from the shared edges: P1->P2 is row 0; P2->P3 is the last
+         * point of each row; P3->P1 is the first point of each row, so they
+         * are written point by point through the row starts. */
+        for (int e = 0; e < 3; e++) {
+            int a = e, bidx = (e + 1) % 3;
+            pn_canonical_edge(P[a], N[a], P[bidx], N[bidx], L, o.linear_normals, edge_pos, edge_nrm, 1, false);
+            for (uint32_t k = 0; k <= L; k++) {
+                size_t g;
+                if (e == 0)
+                    g = k; /* row 0, i = k */
+                else if (e == 1) {
+                    uint32_t j = k; /* from P2 (i=L, j=0) to P3 (i=0, j=L) */
+                    g = (size_t)j * (L + 1) - (j ? (size_t)j * (j - 1) / 2 : 0) + (L - j);
+                } else {
+                    uint32_t j = L - k; /* from P3 (j=L) to P1 (j=0), i = 0 */
+                    g = (size_t)j * (L + 1) - (j ? (size_t)j * (j - 1) / 2 : 0);
+                }
+                memcpy(pos + g * 3, edge_pos + (size_t)k * 3, 12);
+                memcpy(nrm + g * 3, edge_nrm + (size_t)k * 3, 12);
+            }
+        }
+        st.points_evaluated += per;
+        size_t g = 0;
+        for (uint32_t j = 0; j <= L && !s; j++)
+            for (uint32_t i = 0; i + j <= L && !s; i++, g++) {
+                bool border = j == 0 || i == 0 || i + j == L;
+                s = emit_vertex(&b, pos + g * 3, normals ? nrm + g * 3 : NULL, NULL, border, &b.map[g]);
+            }
+        for (uint32_t j = 0; j < L && !s; j++) {
+            size_t r0 = (size_t)j * (L + 1) - (j ? (size_t)j * (j - 1) / 2 : 0);
+            size_t r1 = r0 + (L - j + 1);
+            for (uint32_t i = 0; i + j < L && !s; i++) {
+                uint32_t up[3] = {b.map[r0 + i], b.map[r0 + i + 1], b.map[r1 + i]};
+                s = add_cell(&b, up, 3, false);
+                if (!s && i + j + 1 < L) {
+                    uint32_t down[3] = {b.map[r0 + i + 1], b.map[r1 + i + 1], b.map[r1 + i]};
+                    s = add_cell(&b, down, 3, false);
+                }
+            }
+        }
+    }
+    if (!s)
+        s = builder_finish_normals(&b);
+    st.seconds = cpu_seconds() - t0;
+    free(pos);
+    free(nrm);
+    free(edge_pos);
+    free(edge_nrm);
+    free(b.map);
+    free(b.normal_sum);
+    free(b.weld.slots);
+    geo_mesh_destroy(work);
+    if (s) {
+        geo_mesh_destroy(b.mesh);
+        return s;
+    }
+    st.vertices = b.mesh->vertex_count;
+    st.faces = b.mesh->face_count;
     if (stats)
         *stats = st;
     *out = b.mesh;

@@ -90,6 +90,13 @@ uint64_t geo_patch_set_estimate(const geo_patch_set *set, uint32_t level);
 geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessellate_options *options,
                                     geo_mesh **out, geo_tessellate_stats *stats);
 
+/* The (nu+1) x (nv+1) grid of points of one patch into positions
+ * (row k = v index contiguous: positions[(k * (nu+1) + i) * 3]), exactly as
+ * the tessellator computes it, border included; no allocation. For
+ * benchmarks and for callers that build their own meshes. */
+geo_status geo_patch_grid(const geo_patch_set *set, uint32_t patch, uint32_t nu, uint32_t nv, geo_eval_method method,
+                          float *positions);
+
 /* Writes the patches as a .bpt file (atomically). */
 geo_status geo_patch_set_write_bpt(const char *path, const geo_patch_set *set);
 
@@ -114,14 +121,25 @@ typedef struct geo_pn_stats {
     double seconds;
 } geo_pn_stats;
 
-/* The 10 cubic control points (b300, b030, b003, b210, b120, b021, b012,
- * b102, b201, b111) and 6 quadratic normal coefficients (n200, n020, n002,
- * n110, n011, n101) of one PN triangle from its corner positions and unit
- * normals, exactly as in Vlachos et al. 2001. */
-void geo_pn_control_points(const float p[3][3], const float n[3][3], double b[10][3], double nq[6][3]);
-/* b(u, v) with w = 1 - u - v: b300 at w = 1, b030 at u = 1, b003 at v = 1. */
-void geo_pn_evaluate(const double b[10][3], const double nq[6][3], double u, double v, double position[3],
-                     double normal[3]);
+/* One PN triangle: the 10 cubic control points in the order b300, b030,
+ * b003, b210, b120, b021, b012, b102, b201, b111 and the 6 quadratic normal
+ * coefficients n200, n020, n002, n110, n011, n101. */
+typedef struct geo_pn_triangle {
+    double b[10][3];
+    double n[6][3];
+} geo_pn_triangle;
+
+/* Control points from the corner positions p (3 x xyz) and normals n,
+ * exactly as in Vlachos et al. 2001. */
+void geo_pn_control_points(const float p[9], const float n[9], geo_pn_triangle *out);
+/* b(u, v) with w = 1 - u - v: b300 at w = 1, b030 at u = 1, b003 at v = 1;
+ * normal (unit, quadratic field) may be NULL. */
+void geo_pn_evaluate(const geo_pn_triangle *t, double u, double v, double position[3], double normal[3]);
+
+/* The (level+1)(level+2)/2 points of one PN triangle, row j (v = j/level)
+ * holding i = 0..level-j (u = i/level), rows consecutive, by forward
+ * differencing; normals (unit, quadratic field) may be NULL. No allocation. */
+void geo_pn_grid(const geo_pn_triangle *t, uint32_t level, float *positions, float *normals);
 
 /* Replaces every triangle of `mesh` (triangles only; its normals, or
  * area-weighted ones when it has none) by a PN triangle tessellated at the

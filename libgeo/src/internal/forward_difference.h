@@ -10,9 +10,9 @@
 #define GEO_FD_LANES 4u
 
 /* Evaluates `lanes` (<= GEO_FD_LANES) cubics given by power-basis
- * coefficients a[l] (4 x xyz) at u0[l] + i*h, i < count (<= GEO_FD_BLOCK),
+ * coefficients a[l] (4 x xyz) at u0[l] + i*h, i < count[l] (<= GEO_FD_BLOCK),
  * into out[l][i * 3 ...]. */
-void geo_fd_cubic_lanes(const double *const a[], const double u0[], uint32_t lanes, double h, uint32_t count,
-                        float *const out[]);
+void geo_fd_cubic_lanes(const double *const a[], const double u0[], uint32_t lanes, double h,
+                        const uint32_t count[], float *const out[]);
 
 #endif
