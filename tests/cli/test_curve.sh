@@ -50,4 +50,49 @@ expect_rc 2 "$GEO" curve --type bspline --points "$tmp/pts.txt" --segments 0 -o 
 expect_rc 2 "$GEO" curve --type bspline --points "$tmp/pts.txt" --segments 4 --tolerance 0.1 -o "$tmp/x.svg"
 expect_rc 3 "$GEO" curve --type bspline --points "$tmp/missing.txt" --segments 4 -o "$tmp/x.svg"
 expect_rc 0 "$GEO" curve --help
+
+# ---- tessellate: two patches sharing an edge, written as .bpt here
+{
+    echo 2
+    for p in 0 1; do
+        echo "3 3"
+        for i in 0 1 2 3; do for j in 0 1 2 3; do
+            echo "$((p * 3 + i)) $j $(( (p * 3 + i + j) % 2 ))"
+        done; done
+    done
+} >"$tmp/two.bpt"
+expect_rc 0 "$GEO" tessellate "$tmp/two.bpt" --level 4 -o "$tmp/two.obj" --json -q
+grep -q '"vertices": *45' "$tmp/out" || fail "two patches at level 4 should weld into 9x5 = 45 vertices: $(cat "$tmp/out")"
+expect_rc 0 "$GEO" info "$tmp/two.obj" --json
+grep -q '"nonmanifold_edges": *0' "$tmp/out" || fail "non-manifold edges: $(cat "$tmp/out")"
+grep -q '"boundary_edges": *24' "$tmp/out" || fail "expected 24 boundary edges: $(cat "$tmp/out")"
+expect_rc 0 "$GEO" tessellate "$tmp/two.bpt" --tolerance 0.01 -o "$tmp/two_adaptive.obj" --json -q
+# bad input: level 0, absurd level (refused from the estimate), wrong counts, NaN
+expect_rc 2 "$GEO" tessellate "$tmp/two.bpt" --level 0 -o "$tmp/x.obj"
+expect_rc 1 "$GEO" tessellate "$tmp/two.bpt" --level 1000000 -o "$tmp/x.obj"
+grep -q 'limit' "$tmp/err" || fail "huge level: $(cat "$tmp/err")"
+head -n 30 "$tmp/two.bpt" >"$tmp/short.bpt"
+expect_rc 1 "$GEO" tessellate "$tmp/short.bpt" --level 4 -o "$tmp/x.obj"
+grep -q 'short.bpt:30: unexpected end of file' "$tmp/err" || grep -q 'short.bpt:31' "$tmp/err" || fail "short file: $(cat "$tmp/err")"
+sed '5s/.*/0 1 nan/' "$tmp/two.bpt" >"$tmp/nan.bpt"
+expect_rc 1 "$GEO" tessellate "$tmp/nan.bpt" --level 4 -o "$tmp/x.obj"
+grep -q 'nan.bpt:5:' "$tmp/err" || fail "NaN line: $(cat "$tmp/err")"
+[ ! -e "$tmp/x.obj" ] || fail "partial output after an error"
+
+if [ -n "${GEO_SHARED_DATA:-}" ] && [ -r "$GEO_SHARED_DATA/patches/teapot" ]; then
+    expect_rc 0 "$GEO" tessellate "$GEO_SHARED_DATA/patches/teapot" --level 10 --flip -o "$tmp/teapot.obj" -q
+    expect_rc 0 "$GEO" info "$tmp/teapot.obj" --json
+    grep -q '"nonmanifold_edges": *0' "$tmp/out" || fail "teapot non-manifold: $(cat "$tmp/out")"
+    grep -q '"boundary_edges": *160' "$tmp/out" || fail "teapot boundary (16 curves x 10): $(cat "$tmp/out")"
+    expect_rc 0 "$GEO" tessellate "$GEO_SHARED_DATA/models/newell_teaset/teapot.bpt" --level 10 -o "$tmp/teapot2.obj" -q
+fi
+
+# ---- pn: a tessellated patch pair smoothed; level 0 refused
+expect_rc 0 "$GEO" pn "$tmp/two.obj" --level 3 -o "$tmp/two_pn.obj" --json -q
+grep -q '"triangles_in": *64' "$tmp/out" || fail "pn input triangles: $(cat "$tmp/out")"
+expect_rc 0 "$GEO" info "$tmp/two_pn.obj" --json
+grep -q '"nonmanifold_edges": *0' "$tmp/out" || fail "pn non-manifold: $(cat "$tmp/out")"
+grep -q '"boundary_edges": *72' "$tmp/out" || fail "pn boundary 24 x 3: $(cat "$tmp/out")"
+expect_rc 2 "$GEO" pn "$tmp/two.obj" --level 0 -o "$tmp/x.obj"
+expect_rc 1 "$GEO" pn "$tmp/two.obj" --level 100000 -o "$tmp/x.obj"
 exit 0
