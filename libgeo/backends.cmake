@@ -1,2 +1,19 @@
 # External libraries the C modules and shim files use. Each module adds its
 # own block here; keep C++ heavy headers (CGAL) inside shim files only.
+
+# OpenSubdiv (Debian libosd-dev): Far uniform refinement behind
+# geo_mesh_subdivide. The C Loop / Catmull-Clark implementation covers builds
+# without it.
+if(GEO_WITH_OPENSUBDIV)
+  find_path(GEO_OPENSUBDIV_INCLUDE opensubdiv/far/topologyRefiner.h)
+  find_library(GEO_OPENSUBDIV_LIBRARY osdCPU)
+  if(GEO_OPENSUBDIV_INCLUDE AND GEO_OPENSUBDIV_LIBRARY)
+    geo_backend(OPENSUBDIV GEO_WITH_OPENSUBDIV opensubdiv.cpp)
+    if(GEO_HAVE_OPENSUBDIV)
+      list(APPEND GEO_PRIVATE_INCLUDES ${GEO_OPENSUBDIV_INCLUDE})
+      list(APPEND GEO_PRIVATE_LIBS osdCPU)
+    endif()
+  else()
+    message(STATUS "OpenSubdiv not found (libosd-dev): geo subdivide uses its C implementation")
+  endif()
+endif()

@@ -95,4 +95,18 @@ grep -q '"nonmanifold_edges": *0' "$tmp/out" || fail "pn non-manifold: $(cat "$t
 grep -q '"boundary_edges": *72' "$tmp/out" || fail "pn boundary 24 x 3: $(cat "$tmp/out")"
 expect_rc 2 "$GEO" pn "$tmp/two.obj" --level 0 -o "$tmp/x.obj"
 expect_rc 1 "$GEO" pn "$tmp/two.obj" --level 100000 -o "$tmp/x.obj"
+
+# ---- subdivide: the tessellated patch pair, both schemes, both backends when present
+expect_rc 0 "$GEO" subdivide "$tmp/two.obj" --scheme loop --level 2 -o "$tmp/sub_loop.obj" --json -q
+grep -q '"faces": *1024' "$tmp/out" || fail "loop 64 triangles x 16: $(cat "$tmp/out")"
+expect_rc 0 "$GEO" subdivide "$tmp/two.obj" --scheme catmark --level 1 --limit --backend builtin -o "$tmp/sub_cc.obj" --json -q
+grep -q '"faces": *192' "$tmp/out" || fail "catmark 64 triangles x 3: $(cat "$tmp/out")"
+"$GEO" subdivide "$tmp/two.obj" --backend opensubdiv -o "$tmp/sub_osd.obj" -q 2>"$tmp/err"
+rc=$?
+[ $rc -eq 0 ] || [ $rc -eq 4 ] || { cat "$tmp/err" >&2; fail "opensubdiv backend exit $rc"; }
+expect_rc 1 "$GEO" subdivide "$tmp/two.obj" --level 30 -o "$tmp/x.obj"
+grep -q 'limit' "$tmp/err" || fail "huge level: $(cat "$tmp/err")"
+expect_rc 2 "$GEO" subdivide "$tmp/two.obj" --level 0 -o "$tmp/x.obj"
+expect_rc 2 "$GEO" subdivide "$tmp/two.obj" --scheme sqrt3 -o "$tmp/x.obj"
+[ ! -e "$tmp/x.obj" ] || fail "partial output after an error"
 exit 0

@@ -11,5 +11,6 @@
 #include "geo/shapes.h"
 #include "geo/curve.h"
 #include "geo/patch.h"
+#include "geo/subdivide.h"
 
 #endif /* GEO_GEO_H */

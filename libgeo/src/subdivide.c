@@ -1,0 +1,748 @@
+/* Subdivision surfaces: Catmull-Clark and Loop, in C and through OpenSubdiv. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "geo/opensubdiv.h"
+#include "geo/subdivide.h"
+#include "internal/error.h"
+
+#define DEFAULT_MAX_FACES (1ull << 26)
+
+static double cpu_seconds(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
+}
+
+geo_subdivide_options geo_subdivide_options_default(void)
+{
+    geo_subdivide_options o;
+    memset(&o, 0, sizeof o);
+    o.level = 1;
+    return o;
+}
+
+void geo_subdivision_result_free(geo_subdivision_result *r)
+{
+    if (!r)
+        return;
+    free(r->positions);
+    free(r->normals);
+    free(r->face_offsets);
+    free(r->indices);
+    free(r->corner_uvs);
+    memset(r, 0, sizeof *r);
+}
+
+#ifndef GEO_HAVE_OPENSUBDIV
+bool geo_opensubdiv_available(void) { return false; }
+geo_status geo_opensubdiv_refine(int scheme, uint32_t level, bool limit, uint32_t vertex_count, const float *positions,
+                                 uint32_t face_count, const uint32_t *face_offsets, const uint32_t *indices,
+                                 const float *corner_uvs, geo_subdivision_result *out)
+{
+    (void)scheme; (void)level; (void)limit; (void)vertex_count; (void)positions; (void)face_count;
+    (void)face_offsets; (void)indices; (void)corner_uvs;
+    memset(out, 0, sizeof *out);
+    return geo_fail(GEO_ERR_UNSUPPORTED, "subdivide: libgeo was built without OpenSubdiv (GEO_WITH_OPENSUBDIV=OFF)");
+}
+#endif
+
+uint64_t geo_subdivide_estimate(const geo_mesh *m, geo_subdivision_scheme scheme, uint32_t level)
+{
+    uint64_t faces;
+    if (scheme == GEO_SUBDIVISION_LOOP) {
+        faces = geo_mesh_triangle_count(m);
+        for (uint32_t l = 0; l < level; l++) {
+            if (faces > (UINT64_MAX >> 2))
+                return UINT64_MAX;
+            faces *= 4;
+        }
+    } else {
+        faces = m->face_offsets[m->face_count]; /* the first level makes one quad per corner */
+        for (uint32_t l = 1; l < level; l++) {
+            if (faces > (UINT64_MAX >> 2))
+                return UINT64_MAX;
+            faces *= 4;
+        }
+    }
+    return faces;
+}
+
+/* ---- the C implementation ----------------------------------------------------- */
+
+/* Working level: positions (double), faces in CSR, optional per-corner uvs. */
+typedef struct level_mesh {
+    uint32_t nv, nf;
+    double *p;
+    uint32_t *off, *idx;
+    double *uv; /* 2 per corner or NULL */
+} level_mesh;
+
+static void level_free(level_mesh *m)
+{
+    free(m->p);
+    free(m->off);
+    free(m->idx);
+    free(m->uv);
+    memset(m, 0, sizeof *m);
+}
+
+/* Unique undirected edges: corner c (edge from its vertex to the next in
+ * its face) -> edge id; per edge the endpoints, face count and up to two
+ * incident corners. */
+typedef struct edge_table {
+    uint32_t ne;
+    uint32_t *corner_edge; /* per corner */
+    uint32_t *a, *b;       /* endpoints */
+    uint32_t *count;       /* faces using the edge */
+    uint32_t *c0, *c1;     /* first two corners using it */
+    uint32_t *corner_face; /* per corner */
+} edge_table;
+
+static void edges_free(edge_table *e)
+{
+    free(e->corner_edge);
+    free(e->a);
+    free(e->b);
+    free(e->count);
+    free(e->c0);
+    free(e->c1);
+    free(e->corner_face);
+    memset(e, 0, sizeof *e);
+}
+
+typedef struct key_corner {
+    uint64_t key;
+    uint32_t corner;
+} key_corner;
+
+static int key_cmp(const void *x, const void *y)
+{
+    const key_corner *a = x, *b = y;
+    if (a->key != b->key)
+        return a->key < b->key ? -1 : 1;
+    return a->corner < b->corner ? -1 : a->corner > b->corner;
+}
+
+static uint32_t next_corner(const level_mesh *m, const uint32_t *cf, uint32_t c)
+{
+    uint32_t f = cf[c];
+    return c + 1 < m->off[f + 1] ? c + 1 : m->off[f];
+}
+
+static geo_status edges_build(const level_mesh *m, edge_table *e)
+{
+    memset(e, 0, sizeof *e);
+    uint32_t nc = m->off[m->nf];
+    key_corner *k = malloc((size_t)nc * sizeof *k);
+    e->corner_edge = malloc((size_t)nc * 4);
+    e->corner_face = malloc((size_t)nc * 4);
+    if (!k || !e->corner_edge || !e->corner_face) {
+        free(k);
+        edges_free(e);
+        return geo_fail_oom();
+    }
+    for (uint32_t f = 0; f < m->nf; f++)
+        for (uint32_t c = m->off[f]; c < m->off[f + 1]; c++)
+            e->corner_face[c] = f;
+    for (uint32_t c = 0; c < nc; c++) {
+        uint32_t a = m->idx[c], b = m->idx[next_corner(m, e->corner_face, c)];
+        uint32_t lo = a < b ? a : b, hi = a < b ? b : a;
+        k[c].key = (uint64_t)lo << 32 | hi;
+        k[c].corner = c;
+    }
+    qsort(k, nc, sizeof *k, key_cmp);
+    uint32_t ne = 0;
+    for (uint32_t i = 0; i < nc; i++)
+        ne += i == 0 || k[i].key != k[i - 1].key;
+    e->ne = ne;
+    e->a = malloc((size_t)ne * 4);
+    e->b = malloc((size_t)ne * 4);
+    e->count = calloc(ne ? ne : 1, 4);
+    e->c0 = malloc((size_t)ne * 4 + 4);
+    e->c1 = malloc((size_t)ne * 4 + 4);
+    if (!e->a || !e->b || !e->count || !e->c0 || !e->c1) {
+        free(k);
+        edges_free(e);
+        return geo_fail_oom();
+    }
+    uint32_t id = UINT32_MAX;
+    for (uint32_t i = 0; i < nc; i++) {
+        if (i == 0 || k[i].key != k[i - 1].key) {
+            id++;
+            e->a[id] = (uint32_t)(k[i].key >> 32);
+            e->b[id] = (uint32_t)k[i].key;
+            e->c0[id] = k[i].corner;
+        } else if (e->count[id] == 1) {
+            e->c1[id] = k[i].corner;
+        }
+        e->count[id]++;
+        e->corner_edge[k[i].corner] = id;
+    }
+    free(k);
+    return GEO_OK;
+}
+
+/* Per vertex: neighbour sum and count over edges, and the boundary
+ * neighbours (edges with one face, or more than two). A vertex with exactly
+ * two boundary edges follows the boundary curve; with one or more than two
+ * it is a corner and stays put. */
+typedef struct vertex_ring {
+    double *nsum, *bsum;
+    uint32_t *n, *nb, *nf; /* neighbours, boundary neighbours, incident faces */
+} vertex_ring;
+
+static void ring_free(vertex_ring *r)
+{
+    free(r->nsum);
+    free(r->bsum);
+    free(r->n);
+    free(r->nb);
+    free(r->nf);
+}
+
+/* A boundary vertex of a single face is a corner and stays put
+ * (OpenSubdiv's VTX_BOUNDARY_EDGE_AND_CORNER). */
+static bool on_boundary_curve(const vertex_ring *r, uint32_t v)
+{
+    return r->nb[v] == 2 && r->nf[v] > 1;
+}
+
+static geo_status ring_build(const level_mesh *m, const edge_table *e, vertex_ring *r)
+{
+    r->nsum = calloc((size_t)m->nv * 3 + 1, sizeof(double));
+    r->bsum = calloc((size_t)m->nv * 3 + 1, sizeof(double));
+    r->n = calloc((size_t)m->nv + 1, 4);
+    r->nb = calloc((size_t)m->nv + 1, 4);
+    r->nf = calloc((size_t)m->nv + 1, 4);
+    if (!r->nsum || !r->bsum || !r->n || !r->nb || !r->nf) {
+        ring_free(r);
+        return geo_fail_oom();
+    }
+    for (uint32_t c = 0; c < m->off[m->nf]; c++)
+        r->nf[m->idx[c]]++;
+    for (uint32_t i = 0; i < e->ne; i++) {
+        uint32_t a = e->a[i], b = e->b[i];
+        bool boundary = e->count[i] != 2;
+        for (int d = 0; d < 3; d++) {
+            r->nsum[(size_t)a * 3 + d] += m->p[(size_t)b * 3 + d];
+            r->nsum[(size_t)b * 3 + d] += m->p[(size_t)a * 3 + d];
+            if (boundary) {
+                r->bsum[(size_t)a * 3 + d] += m->p[(size_t)b * 3 + d];
+                r->bsum[(size_t)b * 3 + d] += m->p[(size_t)a * 3 + d];
+            }
+        }
+        r->n[a]++;
+        r->n[b]++;
+        if (boundary) {
+            r->nb[a]++;
+            r->nb[b]++;
+        }
+    }
+    return GEO_OK;
+}
+
+/* Loop's weight for the one-ring of an interior vertex of valence n. */
+static double loop_beta(uint32_t n)
+{
+    double c = 3.0 / 8.0 + 0.25 * cos(2.0 * 3.14159265358979323846 / (double)n);
+    return (5.0 / 8.0 - c * c) / (double)n;
+}
+
+static geo_status alloc_level(level_mesh *o, uint32_t nv, uint32_t nf, uint64_t corners, bool uv)
+{
+    memset(o, 0, sizeof *o);
+    if (corners > UINT32_MAX || nv == UINT32_MAX)
+        return geo_fail(GEO_ERR_LIMIT, "subdivide: more than 2^32 corners");
+    o->nv = nv;
+    o->nf = nf;
+    o->p = malloc((size_t)nv * 3 * sizeof(double) + 8);
+    o->off = malloc(((size_t)nf + 1) * 4);
+    o->idx = malloc((size_t)corners * 4 + 4);
+    o->uv = uv ? malloc((size_t)corners * 2 * sizeof(double) + 8) : NULL;
+    if (!o->p || !o->off || !o->idx || (uv && !o->uv)) {
+        level_free(o);
+        return geo_fail_oom();
+    }
+    return GEO_OK;
+}
+
+static geo_status loop_level(const level_mesh *m, level_mesh *o)
+{
+    edge_table e;
+    geo_status s = edges_build(m, &e);
+    if (s)
+        return s;
+    vertex_ring r = {0};
+    s = ring_build(m, &e, &r);
+    if (!s)
+        s = alloc_level(o, m->nv + e.ne, m->nf * 4, (uint64_t)m->nf * 12, m->uv != NULL);
+    if (s) {
+        ring_free(&r);
+        edges_free(&e);
+        return s;
+    }
+    for (uint32_t v = 0; v < m->nv; v++) {
+        const double *p = m->p + (size_t)v * 3;
+        double *q = o->p + (size_t)v * 3;
+        if (on_boundary_curve(&r, v)) {
+            for (int d = 0; d < 3; d++)
+                q[d] = 0.75 * p[d] + 0.125 * r.bsum[(size_t)v * 3 + d];
+        } else if (r.nb[v] == 0 && r.n[v] > 0) {
+            double beta = loop_beta(r.n[v]);
+            for (int d = 0; d < 3; d++)
+                q[d] = (1.0 - r.n[v] * beta) * p[d] + beta * r.nsum[(size_t)v * 3 + d];
+        } else {
+            memcpy(q, p, 3 * sizeof(double));
+        }
+    }
+    for (uint32_t i = 0; i < e.ne; i++) {
+        const double *a = m->p + (size_t)e.a[i] * 3, *b = m->p + (size_t)e.b[i] * 3;
+        double *q = o->p + ((size_t)m->nv + i) * 3;
+        if (e.count[i] == 2) {
+            /* 3/8 of the ends, 1/8 of the two opposite corners */
+            uint32_t c0 = e.c0[i], c1 = e.c1[i];
+            const double *x = m->p + (size_t)m->idx[next_corner(m, e.corner_face, next_corner(m, e.corner_face, c0))] * 3;
+            const double *y = m->p + (size_t)m->idx[next_corner(m, e.corner_face, next_corner(m, e.corner_face, c1))] * 3;
+            for (int d = 0; d < 3; d++)
+                q[d] = 0.375 * (a[d] + b[d]) + 0.125 * (x[d] + y[d]);
+        } else {
+            for (int d = 0; d < 3; d++)
+                q[d] = 0.5 * (a[d] + b[d]);
+        }
+    }
+    for (uint32_t f = 0; f < m->nf; f++) {
+        uint32_t c = m->off[f];
+        uint32_t v[3] = {m->idx[c], m->idx[c + 1], m->idx[c + 2]};
+        uint32_t ev[3] = {m->nv + e.corner_edge[c], m->nv + e.corner_edge[c + 1], m->nv + e.corner_edge[c + 2]};
+        /* corners: (v0, e01, e20), (e01, v1, e12), (e20, e12, v2), (e01, e12, e20) */
+        uint32_t t[12] = {v[0], ev[0], ev[2], ev[0], v[1], ev[1], ev[2], ev[1], v[2], ev[0], ev[1], ev[2]};
+        memcpy(o->idx + (size_t)f * 12, t, sizeof t);
+        if (m->uv) {
+            const double *u0 = m->uv + (size_t)c * 2, *u1 = u0 + 2, *u2 = u0 + 4;
+            double m01[2] = {0.5 * (u0[0] + u1[0]), 0.5 * (u0[1] + u1[1])};
+            double m12[2] = {0.5 * (u1[0] + u2[0]), 0.5 * (u1[1] + u2[1])};
+            double m20[2] = {0.5 * (u2[0] + u0[0]), 0.5 * (u2[1] + u0[1])};
+            const double *uvs[12] = {u0, m01, m20, m01, u1, m12, m20, m12, u2, m01, m12, m20};
+            for (int k = 0; k < 12; k++)
+                memcpy(o->uv + ((size_t)f * 12 + k) * 2, uvs[k], 2 * sizeof(double));
+        }
+    }
+    for (uint32_t f = 0; f <= o->nf; f++)
+        o->off[f] = f * 3;
+    ring_free(&r);
+    edges_free(&e);
+    return GEO_OK;
+}
+
+static geo_status catmark_level(const level_mesh *m, level_mesh *o)
+{
+    edge_table e;
+    geo_status s = edges_build(m, &e);
+    if (s)
+        return s;
+    vertex_ring r = {0};
+    s = ring_build(m, &e, &r);
+    uint32_t nc = m->off[m->nf];
+    double *fsum = calloc((size_t)m->nv * 3 + 1, sizeof(double)); /* sum of adjacent face points */
+    uint32_t *fcount = calloc((size_t)m->nv + 1, 4);
+    if (!s && (!fsum || !fcount))
+        s = geo_fail_oom();
+    if (!s)
+        s = alloc_level(o, m->nv + e.ne + m->nf, nc, (uint64_t)nc * 4, m->uv != NULL);
+    if (s) {
+        free(fsum);
+        free(fcount);
+        ring_free(&r);
+        edges_free(&e);
+        return s;
+    }
+    uint32_t fp0 = m->nv + e.ne;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        double *q = o->p + ((size_t)fp0 + f) * 3;
+        q[0] = q[1] = q[2] = 0;
+        uint32_t n = m->off[f + 1] - m->off[f];
+        for (uint32_t c = m->off[f]; c < m->off[f + 1]; c++)
+            for (int d = 0; d < 3; d++)
+                q[d] += m->p[(size_t)m->idx[c] * 3 + d];
+        for (int d = 0; d < 3; d++)
+            q[d] /= (double)n;
+        for (uint32_t c = m->off[f]; c < m->off[f + 1]; c++) {
+            uint32_t v = m->idx[c];
+            for (int d = 0; d < 3; d++)
+                fsum[(size_t)v * 3 + d] += q[d];
+            fcount[v]++;
+        }
+    }
+    for (uint32_t i = 0; i < e.ne; i++) {
+        const double *a = m->p + (size_t)e.a[i] * 3, *b = m->p + (size_t)e.b[i] * 3;
+        double *q = o->p + ((size_t)m->nv + i) * 3;
+        if (e.count[i] == 2) {
+            const double *f0 = o->p + ((size_t)fp0 + e.corner_face[e.c0[i]]) * 3;
+            const double *f1 = o->p + ((size_t)fp0 + e.corner_face[e.c1[i]]) * 3;
+            for (int d = 0; d < 3; d++)
+                q[d] = 0.25 * (a[d] + b[d] + f0[d] + f1[d]);
+        } else {
+            for (int d = 0; d < 3; d++)
+                q[d] = 0.5 * (a[d] + b[d]);
+        }
+    }
+    for (uint32_t v = 0; v < m->nv; v++) {
+        const double *p = m->p + (size_t)v * 3;
+        double *q = o->p + (size_t)v * 3;
+        uint32_t n = r.n[v];
+        if (on_boundary_curve(&r, v)) {
+            for (int d = 0; d < 3; d++)
+                q[d] = 0.75 * p[d] + 0.125 * r.bsum[(size_t)v * 3 + d];
+        } else if (r.nb[v] == 0 && n > 0 && fcount[v] == n) {
+            /* ((n-2) P + Q + F) / n with Q, F the averages of the neighbours and face points */
+            for (int d = 0; d < 3; d++)
+                q[d] = ((double)(n - 2) * p[d] + r.nsum[(size_t)v * 3 + d] / n + fsum[(size_t)v * 3 + d] / n) / n;
+        } else {
+            memcpy(q, p, 3 * sizeof(double));
+        }
+    }
+    uint32_t oc = 0;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        uint32_t b0 = m->off[f], n = m->off[f + 1] - b0;
+        double fuv[2] = {0, 0};
+        if (m->uv) {
+            for (uint32_t c = b0; c < b0 + n; c++) {
+                fuv[0] += m->uv[(size_t)c * 2] / n;
+                fuv[1] += m->uv[(size_t)c * 2 + 1] / n;
+            }
+        }
+        for (uint32_t k = 0; k < n; k++) {
+            uint32_t c = b0 + k, prev = b0 + (k + n - 1) % n, next = b0 + (k + 1) % n;
+            uint32_t quad[4] = {m->idx[c], m->nv + e.corner_edge[c], fp0 + f, m->nv + e.corner_edge[prev]};
+            memcpy(o->idx + oc, quad, sizeof quad);
+            if (m->uv) {
+                const double *uc = m->uv + (size_t)c * 2, *un = m->uv + (size_t)next * 2, *up = m->uv + (size_t)prev * 2;
+                double q[8] = {uc[0], uc[1], 0.5 * (uc[0] + un[0]), 0.5 * (uc[1] + un[1]), fuv[0], fuv[1],
+                               0.5 * (uc[0] + up[0]), 0.5 * (uc[1] + up[1])};
+                memcpy(o->uv + (size_t)oc * 2, q, sizeof q);
+            }
+            oc += 4;
+        }
+    }
+    for (uint32_t f = 0; f <= o->nf; f++)
+        o->off[f] = f * 4;
+    free(fsum);
+    free(fcount);
+    ring_free(&r);
+    edges_free(&e);
+    return GEO_OK;
+}
+
+/* Limit positions by the schemes' masks (no ordered ring needed). */
+static geo_status builtin_limit(level_mesh *m, bool loop)
+{
+    edge_table e;
+    geo_status s = edges_build(m, &e);
+    if (s)
+        return s;
+    vertex_ring r = {0};
+    s = ring_build(m, &e, &r);
+    double *diag = loop ? NULL : calloc((size_t)m->nv * 3 + 1, sizeof(double));
+    double *out = malloc((size_t)m->nv * 3 * sizeof(double) + 8);
+    if (!s && ((!loop && !diag) || !out))
+        s = geo_fail_oom();
+    if (s) {
+        free(diag);
+        free(out);
+        ring_free(&r);
+        edges_free(&e);
+        return s;
+    }
+    if (!loop) /* sum of the opposite corner of every quad around each vertex */
+        for (uint32_t f = 0; f < m->nf; f++)
+            for (uint32_t k = 0; k < 4; k++) {
+                uint32_t v = m->idx[m->off[f] + k], opp = m->idx[m->off[f] + (k + 2) % 4];
+                for (int d = 0; d < 3; d++)
+                    diag[(size_t)v * 3 + d] += m->p[(size_t)opp * 3 + d];
+            }
+    for (uint32_t v = 0; v < m->nv; v++) {
+        const double *p = m->p + (size_t)v * 3;
+        double *q = out + (size_t)v * 3;
+        uint32_t n = r.n[v];
+        if (on_boundary_curve(&r, v)) {
+            for (int d = 0; d < 3; d++) /* the cubic B-spline limit of the boundary curve */
+                q[d] = (4.0 * p[d] + r.bsum[(size_t)v * 3 + d]) / 6.0;
+        } else if (r.nb[v] == 0 && n > 0) {
+            if (loop) {
+                double chi = 1.0 / (3.0 / (8.0 * loop_beta(n)) + n);
+                for (int d = 0; d < 3; d++)
+                    q[d] = (1.0 - n * chi) * p[d] + chi * r.nsum[(size_t)v * 3 + d];
+            } else {
+                for (int d = 0; d < 3; d++)
+                    q[d] = ((double)n * n * p[d] + 4.0 * r.nsum[(size_t)v * 3 + d] + diag[(size_t)v * 3 + d]) /
+                           ((double)n * (n + 5));
+            }
+        } else {
+            memcpy(q, p, 3 * sizeof(double));
+        }
+    }
+    free(m->p);
+    m->p = out;
+    free(diag);
+    ring_free(&r);
+    edges_free(&e);
+    return GEO_OK;
+}
+
+static geo_status builtin_refine(int scheme, uint32_t level, bool limit, level_mesh *cur, geo_subdivision_result *out)
+{
+    geo_status s = GEO_OK;
+    for (uint32_t l = 0; l < level && !s; l++) {
+        level_mesh next;
+        s = scheme == 1 ? loop_level(cur, &next) : catmark_level(cur, &next);
+        if (!s) {
+            level_free(cur);
+            *cur = next;
+        }
+    }
+    if (!s && limit)
+        s = builtin_limit(cur, scheme == 1);
+    if (s)
+        return s;
+    memset(out, 0, sizeof *out);
+    uint32_t nc = cur->off[cur->nf];
+    out->vertex_count = cur->nv;
+    out->face_count = cur->nf;
+    out->positions = malloc((size_t)cur->nv * 12 + 4);
+    out->corner_uvs = cur->uv ? malloc((size_t)nc * 8 + 4) : NULL;
+    if (!out->positions || (cur->uv && !out->corner_uvs)) {
+        geo_subdivision_result_free(out);
+        return geo_fail_oom();
+    }
+    for (size_t i = 0; i < (size_t)cur->nv * 3; i++)
+        out->positions[i] = (float)cur->p[i];
+    if (cur->uv)
+        for (size_t i = 0; i < (size_t)nc * 2; i++)
+            out->corner_uvs[i] = (float)cur->uv[i];
+    out->face_offsets = cur->off;
+    out->indices = cur->idx;
+    cur->off = cur->idx = NULL;
+    return GEO_OK;
+}
+
+/* ---- the public entry ---------------------------------------------------------- */
+
+/* Output vertices: one per distinct (position vertex, uv) pair. */
+static geo_status build_mesh(const geo_subdivision_result *r, geo_mesh **out)
+{
+    geo_mesh *m;
+    geo_status s = geo_mesh_create(NULL, &m);
+    if (s)
+        return s;
+    uint32_t nc = r->face_offsets[r->face_count];
+    unsigned attrs = (r->normals ? GEO_ATTR_NORMAL : 0u) | (r->corner_uvs ? GEO_ATTR_UV : 0u);
+    uint32_t *corner_vertex = NULL;
+    if (!r->corner_uvs) {
+        s = geo_mesh_reserve(m, r->vertex_count, r->face_count, nc);
+        if (!s)
+            s = geo_mesh_add_vertices(m, r->vertex_count, NULL);
+        if (!s && attrs)
+            s = geo_mesh_enable_attributes(m, attrs);
+        if (!s) {
+            memcpy(m->positions, r->positions, (size_t)r->vertex_count * 12);
+            if (r->normals)
+                memcpy(m->normals, r->normals, (size_t)r->vertex_count * 12);
+        }
+    } else {
+        /* sort corners by (vertex, uv bits) and give each distinct pair a vertex */
+        key_corner *k = malloc((size_t)nc * sizeof *k + 8);
+        corner_vertex = malloc((size_t)nc * 4 + 4);
+        if (!k || !corner_vertex)
+            s = geo_fail_oom();
+        for (uint32_t c = 0; c < nc && !s; c++) {
+            uint32_t ub[2];
+            memcpy(ub, r->corner_uvs + (size_t)c * 2, 8);
+            k[c].key = (uint64_t)r->indices[c] << 32 | (uint32_t)((ub[0] * 0x9e3779b1u) ^ ub[1]);
+            k[c].corner = c;
+        }
+        if (!s)
+            qsort(k, nc, sizeof *k, key_cmp);
+        if (!s)
+            s = geo_mesh_reserve(m, nc / 2 + 16, r->face_count, nc);
+        if (!s)
+            s = geo_mesh_enable_attributes(m, attrs);
+        uint32_t prev_corner = UINT32_MAX;
+        for (uint32_t i = 0; i < nc && !s; i++) {
+            uint32_t c = k[i].corner;
+            bool same = prev_corner != UINT32_MAX && r->indices[prev_corner] == r->indices[c] &&
+                        memcmp(r->corner_uvs + (size_t)prev_corner * 2, r->corner_uvs + (size_t)c * 2, 8) == 0;
+            if (!same) {
+                /* a hash collision can interleave equal pairs; scan back over equal keys */
+                for (uint32_t j = i; j-- > 0 && k[j].key == k[i].key;) {
+                    uint32_t cj = k[j].corner;
+                    if (r->indices[cj] == r->indices[c] &&
+                        memcmp(r->corner_uvs + (size_t)cj * 2, r->corner_uvs + (size_t)c * 2, 8) == 0) {
+                        corner_vertex[c] = corner_vertex[cj];
+                        same = true;
+                        break;
+                    }
+                }
+                if (same) {
+                    prev_corner = c;
+                    continue;
+                }
+                const float *p = r->positions + (size_t)r->indices[c] * 3;
+                uint32_t v;
+                s = geo_mesh_add_vertex(m, p[0], p[1], p[2], &v);
+                if (s)
+                    break;
+                if (r->normals)
+                    memcpy(m->normals + (size_t)v * 3, r->normals + (size_t)r->indices[c] * 3, 12);
+                memcpy(m->uvs + (size_t)v * 2, r->corner_uvs + (size_t)c * 2, 8);
+                corner_vertex[c] = v;
+            } else {
+                corner_vertex[c] = corner_vertex[prev_corner];
+            }
+            prev_corner = c;
+        }
+        free(k);
+    }
+    for (uint32_t f = 0; f < r->face_count && !s; f++) {
+        uint32_t b = r->face_offsets[f], n = r->face_offsets[f + 1] - b;
+        uint32_t tmp[64];
+        const uint32_t *corners = r->indices + b;
+        if (corner_vertex) {
+            for (uint32_t k2 = 0; k2 < n && k2 < 64; k2++)
+                tmp[k2] = corner_vertex[b + k2];
+            corners = tmp;
+        }
+        s = geo_mesh_add_face(m, corners, n);
+    }
+    free(corner_vertex);
+    if (s) {
+        geo_mesh_destroy(m);
+        return s;
+    }
+    *out = m;
+    return GEO_OK;
+}
+
+geo_status geo_mesh_subdivide(const geo_mesh *mesh, const geo_subdivide_options *options, geo_mesh **out,
+                              geo_subdivide_stats *stats)
+{
+    *out = NULL;
+    geo_subdivide_options o = options ? *options : geo_subdivide_options_default();
+    if (o.level == 0)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "subdivide: level must be at least 1");
+    if (o.scheme != GEO_SUBDIVISION_CATMULL_CLARK && o.scheme != GEO_SUBDIVISION_LOOP)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "subdivide: unknown scheme %d", (int)o.scheme);
+    geo_status s = geo_mesh_check(mesh);
+    if (s)
+        return s;
+    if (mesh->face_count == 0)
+        return geo_fail(GEO_ERR_INVALID_DATA, "subdivide: the mesh has no faces");
+    uint64_t limit = o.max_faces ? o.max_faces : DEFAULT_MAX_FACES;
+    uint64_t est = o.level > 32 ? UINT64_MAX : geo_subdivide_estimate(mesh, o.scheme, o.level);
+    if (est > limit)
+        return geo_fail(GEO_ERR_LIMIT, "subdivide: level %u gives %s%llu faces (limit %llu); use a lower level",
+                        o.level, est == UINT64_MAX ? "more than " : "",
+                        (unsigned long long)(est == UINT64_MAX ? UINT64_MAX : est), (unsigned long long)limit);
+    bool use_osd = o.backend == GEO_SUBDIVISION_OPENSUBDIV ||
+                   (o.backend == GEO_SUBDIVISION_AUTO && geo_opensubdiv_available());
+    if (o.backend == GEO_SUBDIVISION_OPENSUBDIV && !geo_opensubdiv_available())
+        return geo_opensubdiv_refine(0, 0, false, 0, NULL, 0, NULL, NULL, NULL, &(geo_subdivision_result){0});
+
+    /* Topology on positions: vertex_origin merges vertices split for UV seams. */
+    geo_mesh *tri = NULL;
+    const geo_mesh *src = mesh;
+    if (o.scheme == GEO_SUBDIVISION_LOOP && !geo_mesh_is_triangles(mesh)) {
+        s = geo_mesh_copy(mesh, &tri);
+        if (!s)
+            s = geo_mesh_triangulate_fan(tri);
+        if (s) {
+            geo_mesh_destroy(tri);
+            return s;
+        }
+        src = tri;
+    }
+    level_mesh lm;
+    memset(&lm, 0, sizeof lm);
+    uint32_t nc = src->face_offsets[src->face_count];
+    uint32_t npos = src->vertex_count;
+    uint32_t *posid = malloc((size_t)src->vertex_count * 4 + 4);
+    if (!posid)
+        s = geo_fail_oom();
+    if (!s) {
+        if (src->vertex_origin) {
+            npos = 0;
+            for (uint32_t v = 0; v < src->vertex_count; v++)
+                npos = src->vertex_origin[v] + 1 > npos ? src->vertex_origin[v] + 1 : npos;
+            for (uint32_t v = 0; v < src->vertex_count; v++)
+                posid[v] = src->vertex_origin[v];
+        } else {
+            for (uint32_t v = 0; v < src->vertex_count; v++)
+                posid[v] = v;
+        }
+        s = alloc_level(&lm, npos, src->face_count, nc, src->uvs != NULL);
+    }
+    if (!s) {
+        memset(lm.p, 0, (size_t)npos * 3 * sizeof(double));
+        for (uint32_t v = 0; v < src->vertex_count; v++)
+            for (int d = 0; d < 3; d++)
+                lm.p[(size_t)posid[v] * 3 + d] = src->positions[(size_t)v * 3 + d];
+        memcpy(lm.off, src->face_offsets, ((size_t)src->face_count + 1) * 4);
+        for (uint32_t c = 0; c < nc; c++) {
+            uint32_t v = src->indices[c];
+            lm.idx[c] = posid[v];
+            if (lm.uv) {
+                lm.uv[(size_t)c * 2] = src->uvs[(size_t)v * 2];
+                lm.uv[(size_t)c * 2 + 1] = src->uvs[(size_t)v * 2 + 1];
+            }
+        }
+    }
+    free(posid);
+    geo_subdivision_result res;
+    memset(&res, 0, sizeof res);
+    double t0 = cpu_seconds();
+    if (!s && use_osd) {
+        float *pf = malloc((size_t)npos * 12 + 4), *uvf = lm.uv ? malloc((size_t)nc * 8 + 4) : NULL;
+        if (!pf || (lm.uv && !uvf))
+            s = geo_fail_oom();
+        for (size_t i = 0; !s && i < (size_t)npos * 3; i++)
+            pf[i] = (float)lm.p[i];
+        for (size_t i = 0; !s && uvf && i < (size_t)nc * 2; i++)
+            uvf[i] = (float)lm.uv[i];
+        if (!s)
+            s = geo_opensubdiv_refine(o.scheme == GEO_SUBDIVISION_LOOP, o.level, o.limit, npos, pf, lm.nf, lm.off,
+                                      lm.idx, uvf, &res);
+        free(pf);
+        free(uvf);
+    } else if (!s) {
+        s = builtin_refine(o.scheme == GEO_SUBDIVISION_LOOP, o.level, o.limit, &lm, &res);
+    }
+    double t1 = cpu_seconds();
+    level_free(&lm);
+    geo_mesh_destroy(tri);
+    if (!s)
+        s = build_mesh(&res, out);
+    geo_subdivision_result_free(&res);
+    if (!s && o.limit && !(*out)->normals) {
+        geo_normal_options no = geo_normal_options_default();
+        no.weight = GEO_NORMAL_WEIGHT_ANGLE;
+        s = geo_mesh_compute_normals(*out, &no);
+        if (s) {
+            geo_mesh_destroy(*out);
+            *out = NULL;
+        }
+    }
+    if (s)
+        return s;
+    if (stats) {
+        stats->vertices = (*out)->vertex_count;
+        stats->faces = (*out)->face_count;
+        stats->estimated_faces = est;
+        stats->backend = use_osd ? "opensubdiv" : "builtin";
+        stats->seconds = t1 - t0;
+    }
+    return GEO_OK;
+}
