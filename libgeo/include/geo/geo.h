@@ -11,5 +11,8 @@
 #include "geo/uv.h"
 #include "geo/lod.h"
 #include "geo/compare.h"
+#include "geo/curve.h"
+#include "geo/patch.h"
+#include "geo/subdivide.h"
 
 #endif /* GEO_GEO_H */
