@@ -849,6 +849,7 @@ typedef struct id_table {
     const geo_allocator *allocator;
     uint64_t (*rehash)(const void *context, uint32_t id);
     const void *context;
+    bool borrowed; /* slots belong to the caller */
 } id_table;
 
 static geo_status id_table_init(id_table *t, const geo_allocator *a, size_t expected,
@@ -866,12 +867,40 @@ static geo_status id_table_init(id_table *t, const geo_allocator *a, size_t expe
     t->allocator = a;
     t->rehash = rehash;
     t->context = context;
+    t->borrowed = false;
     return GEO_OK;
+}
+
+/* A table in caller memory that is already paged in (reusing a finished
+ * scratch array is much cheaper than faulting in a fresh one). Uses the
+ * largest power of two of `slots` that leaves room for `expected` ids at
+ * half load; false when the memory is too small. */
+static bool id_table_init_borrowed(id_table *t, const geo_allocator *a, uint64_t *memory, size_t slots,
+                                   size_t expected, uint64_t (*rehash)(const void *, uint32_t),
+                                   const void *context)
+{
+    size_t cap = 256;
+    if (!memory || slots < cap)
+        return false;
+    while (cap * 2 <= slots)
+        cap *= 2;
+    if (cap / 2 < expected)
+        return false;
+    t->slots = memory;
+    memset(t->slots, 0xff, cap * sizeof(uint64_t));
+    t->mask = cap - 1;
+    t->used = 0;
+    t->allocator = a;
+    t->rehash = rehash;
+    t->context = context;
+    t->borrowed = true;
+    return true;
 }
 
 static void id_table_free(id_table *t)
 {
-    scratch_free(t->allocator, t->slots, t->mask + 1, sizeof(uint64_t));
+    if (!t->borrowed)
+        scratch_free(t->allocator, t->slots, t->mask + 1, sizeof(uint64_t));
     t->slots = NULL;
 }
 
@@ -892,7 +921,9 @@ static geo_status id_table_grow(id_table *t)
             j = (j + 1) & (cap - 1);
         slots[j] = e;
     }
-    scratch_free(t->allocator, t->slots, t->mask + 1, sizeof(uint64_t));
+    if (!t->borrowed)
+        scratch_free(t->allocator, t->slots, t->mask + 1, sizeof(uint64_t));
+    t->borrowed = false;
     t->slots = slots;
     t->mask = cap - 1;
     return GEO_OK;
@@ -936,21 +967,44 @@ static inline void uf_union(uint32_t *parent, uint32_t a, uint32_t b)
         parent[a] = b;
 }
 
-/* next[c]: the corner after c in its face, so half-edge c runs from
- * indices[c] to indices[next[c]]. */
-static uint32_t *corner_next_build(const geo_mesh *m)
+/* The corner after c in its face, so half-edge c runs from indices[c] to
+ * indices[next(c)]. Triangle meshes compute it; polygon meshes keep a table.
+ * (Every face has >= 3 corners, so 3 * face_count corners means all
+ * triangles.) */
+typedef struct corner_ring {
+    uint32_t *next; /* NULL for triangle meshes */
+    uint32_t corners;
+} corner_ring;
+
+static inline uint32_t ring_next(const corner_ring *r, uint32_t c)
+{
+    return r->next ? r->next[c] : (c % 3 == 2 ? c - 2 : c + 1);
+}
+
+static geo_status corner_ring_build(const geo_mesh *m, corner_ring *r)
 {
     uint32_t ni = m->face_offsets[m->face_count];
-    uint32_t *next = scratch_alloc(m->allocator, ni, 4);
-    if (!next)
-        return NULL;
+    r->corners = ni;
+    r->next = NULL;
+    if (ni == (uint64_t)m->face_count * 3)
+        return GEO_OK;
+    r->next = scratch_alloc(m->allocator, ni, 4);
+    if (!r->next)
+        return geo_fail_oom();
     for (uint32_t f = 0; f < m->face_count; f++) {
         uint32_t b = m->face_offsets[f], e = m->face_offsets[f + 1];
         for (uint32_t c = b; c + 1 < e; c++)
-            next[c] = c + 1;
-        next[e - 1] = b;
+            r->next[c] = c + 1;
+        r->next[e - 1] = b;
     }
-    return next;
+    return GEO_OK;
+}
+
+static void corner_ring_free(const geo_mesh *m, corner_ring *r)
+{
+    if (r->next)
+        scratch_free(m->allocator, r->next, r->corners, 4);
+    r->next = NULL;
 }
 
 /* Half-edges grouped by their smaller endpoint key: bucket u holds entries
@@ -988,7 +1042,7 @@ static void sort_u64(uint64_t *v, uint32_t n)
     }
 }
 
-static geo_status edge_buckets_build(const geo_mesh *m, const uint32_t *next, const uint32_t *key,
+static geo_status edge_buckets_build(const geo_mesh *m, const corner_ring *ring, const uint32_t *key,
                                      uint32_t keys, edge_buckets *eb)
 {
     const geo_allocator *a = m->allocator;
@@ -1001,7 +1055,7 @@ static geo_status edge_buckets_build(const geo_mesh *m, const uint32_t *next, co
         return geo_fail_oom();
     memset(eb->offsets, 0, ((size_t)keys + 1) * 4);
     for (uint32_t c = 0; c < ni; c++) {
-        uint32_t u = idx[c], w = idx[next[c]];
+        uint32_t u = idx[c], w = idx[ring_next(ring, c)];
         if (key) {
             u = key[u];
             w = key[w];
@@ -1020,7 +1074,7 @@ static geo_status edge_buckets_build(const geo_mesh *m, const uint32_t *next, co
     /* Scatter with offsets[k] as a cursor; afterwards offsets[k] is the end
      * of bucket k, so shifting by one restores the starts. */
     for (uint32_t c = 0; c < ni; c++) {
-        uint32_t u = idx[c], w = idx[next[c]];
+        uint32_t u = idx[c], w = idx[ring_next(ring, c)];
         if (key) {
             u = key[u];
             w = key[w];
@@ -1138,7 +1192,8 @@ static uint64_t face_set_rehash(const void *context, uint32_t f)
 
 /* Degenerate faces (repeated corner or zero vector area) and faces with the
  * same sorted corner list as an earlier face. */
-static geo_status count_degenerate_and_duplicate(const geo_mesh *m, geo_mesh_report *out)
+static geo_status count_degenerate_and_duplicate(const geo_mesh *m, geo_mesh_report *out, uint64_t *spare,
+                                                 size_t spare_slots)
 {
     const geo_allocator *a = m->allocator;
     uint32_t max_n = 3;
@@ -1152,7 +1207,9 @@ static geo_status count_degenerate_and_duplicate(const geo_mesh *m, geo_mesh_rep
     face_set_context fc = {m, sorted + 2 * (size_t)max_n};
     id_table table;
     memset(&table, 0, sizeof table);
-    geo_status s = id_table_init(&table, a, m->face_count, face_set_rehash, &fc);
+    geo_status s = GEO_OK;
+    if (!id_table_init_borrowed(&table, a, spare, spare_slots, m->face_count, face_set_rehash, &fc))
+        s = id_table_init(&table, a, m->face_count, face_set_rehash, &fc);
     for (uint32_t f = 0; f < m->face_count && !s; f++) {
         uint32_t n = face_sorted(m, f, sorted);
         bool repeated = false;
@@ -1199,15 +1256,19 @@ geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
     out->vertices = nv;
     out->faces = nf;
 
-    uint32_t *next = corner_next_build(m);
+    corner_ring ring;
+    s = corner_ring_build(m, &ring);
+    if (s)
+        return s;
     uint32_t *fan = scratch_alloc(a, ni, 4);           /* union-find over corners */
-    uint32_t *component = scratch_alloc(a, nv, 4);     /* union-find over vertices */
+    uint32_t *component = NULL;                        /* union-find over vertices */
+    bool component_in_fan = false;
     uint8_t *fans_at = scratch_alloc(a, nv, 1);        /* 0, 1 or "2 or more" */
     edge_buckets eb = {0, NULL, NULL, 0};
-    if (!next || !fan || !component || !fans_at)
+    if (!fan || !fans_at)
         s = geo_fail_oom();
     if (!s)
-        s = edge_buckets_build(m, next, NULL, nv, &eb);
+        s = edge_buckets_build(m, &ring, NULL, nv, &eb);
     if (s)
         goto done;
 
@@ -1233,10 +1294,10 @@ geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
                 if (forward1 == forward2) {
                     out->inconsistent_edges++;
                     uf_union(fan, c1, c2);
-                    uf_union(fan, next[c1], next[c2]);
+                    uf_union(fan, ring_next(&ring, c1), ring_next(&ring, c2));
                 } else {
-                    uf_union(fan, c1, next[c2]);
-                    uf_union(fan, next[c1], c2);
+                    uf_union(fan, c1, ring_next(&ring, c2));
+                    uf_union(fan, ring_next(&ring, c1), c2);
                 }
             } else {
                 out->nonmanifold_edges++;
@@ -1255,7 +1316,15 @@ geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
     }
     out->unreferenced_vertices = nv - referenced;
 
-    /* Components: faces connected through shared vertices. */
+    /* Components: faces connected through shared vertices. The corner
+     * union-find is done with, so its memory serves when large enough. */
+    if (ni >= nv) {
+        component = fan;
+        component_in_fan = true;
+    } else if (!(component = scratch_alloc(a, nv, 4))) {
+        s = geo_fail_oom();
+        goto done;
+    }
     for (uint32_t v = 0; v < nv; v++)
         component[v] = v;
     for (uint32_t f = 0; f < nf; f++) {
@@ -1266,7 +1335,7 @@ geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
     for (uint32_t v = 0; v < nv; v++)
         out->components += fans_at[v] != 0 && component[v] == v;
 
-    s = count_degenerate_and_duplicate(m, out);
+    s = count_degenerate_and_duplicate(m, out, eb.entries, eb.count);
     if (s)
         goto done;
     out->euler = (int64_t)referenced - (int64_t)out->edges + (int64_t)nf;
@@ -1275,9 +1344,10 @@ geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
     out->oriented = out->inconsistent_edges == 0;
 done:
     edge_buckets_free(m, &eb);
-    scratch_free(a, next, ni, 4);
+    corner_ring_free(m, &ring);
     scratch_free(a, fan, ni, 4);
-    scratch_free(a, component, nv, 4);
+    if (!component_in_fan)
+        scratch_free(a, component, nv, 4);
     scratch_free(a, fans_at, nv, 1);
     if (s) {
         uint32_t v = out->vertices, f = out->faces;
@@ -1488,8 +1558,8 @@ geo_weld_options geo_weld_options_default(void)
 typedef struct weld_context {
     const geo_mesh *mesh;
     bool positions_only;
-    /* epsilon mode */
-    double cell_size, epsilon;
+    /* epsilon mode: 1 / (2 epsilon) */
+    double inverse_cell;
 } weld_context;
 
 static unsigned vertex_words(const weld_context *w, uint32_t v, uint32_t *out)
@@ -1559,9 +1629,10 @@ static geo_status weld_exact(const weld_context *w, uint32_t *remap, uint32_t *u
 
 /* Epsilon weld on a uniform grid of cells 2*epsilon wide. Vertices are taken
  * in order; each one joins the nearest earlier representative within
- * epsilon, or becomes a representative itself. A point within epsilon of p
- * lies in p's cell or, per axis, in the neighbour on the side of the cell
- * p is nearer to, so 8 cells are searched. Representatives are pairwise more
+ * epsilon in its own cell, else the nearest within epsilon in the
+ * neighbouring cells, or becomes a representative itself. A point within
+ * epsilon of p lies in p's cell or, per axis, in the neighbour on the side
+ * of the cell p is nearer to, so at most 8 cells are searched. Representatives are pairwise more
  * than epsilon apart (when attributes agree), which bounds how many share a
  * cell and keeps the whole pass linear. Cells are a hash table keyed by the
  * integer cell coordinates, each holding a chain of its representatives. */
@@ -1582,15 +1653,14 @@ static inline grid_cell grid_cell_of(const weld_context *w, uint32_t v)
 {
     grid_cell g;
     for (int k = 0; k < 3; k++)
-        g.c[k] = grid_coordinate((double)w->mesh->positions[(size_t)v * 3 + k] / w->cell_size);
+        g.c[k] = grid_coordinate((double)w->mesh->positions[(size_t)v * 3 + k] * w->inverse_cell);
     return g;
 }
 
 static inline uint64_t grid_hash(grid_cell g)
 {
-    uint64_t h = hash_mix((uint64_t)g.c[0] * 0x9e3779b97f4a7c15ULL);
-    h = hash_mix(h ^ ((uint64_t)g.c[1] * 0xc2b2ae3d27d4eb4fULL));
-    return hash_mix(h ^ ((uint64_t)g.c[2] * 0x165667b19e3779f9ULL));
+    return hash_mix((uint64_t)g.c[0] * 0x9e3779b97f4a7c15ULL ^ (uint64_t)g.c[1] * 0xc2b2ae3d27d4eb4fULL ^
+                    (uint64_t)g.c[2] * 0x165667b19e3779f9ULL);
 }
 
 static uint64_t grid_rehash(const void *context, uint32_t v)
@@ -1635,7 +1705,7 @@ static geo_status weld_epsilon(const weld_context *w, float eps, uint32_t *remap
         grid_cell home;
         int64_t side[3];
         for (int k = 0; k < 3; k++) {
-            double t = (double)p[k] / w->cell_size;
+            double t = (double)p[k] * w->inverse_cell;
             home.c[k] = grid_coordinate(t);
             side[k] = t - floor(t) < 0.5 ? -1 : 1;
         }
@@ -1670,8 +1740,11 @@ static geo_status weld_epsilon(const weld_context *w, float eps, uint32_t *remap
                 }
                 break;
             }
-            if (n == 0)
+            if (n == 0) {
                 home_slot = i;
+                if (best != UINT32_MAX)
+                    break; /* the usual case: a representative in its own cell */
+            }
         }
         if (best != UINT32_MAX) {
             remap[v] = remap[best];
@@ -1710,7 +1783,7 @@ geo_status geo_mesh_weld(geo_mesh *m, const geo_weld_options *options, uint32_t 
     uint32_t *map = remap ? remap : scratch_alloc(m->allocator, nv, 4);
     if (!map)
         return geo_fail_oom();
-    weld_context w = {m, o.positions_only, 2.0 * o.epsilon, o.epsilon};
+    weld_context w = {m, o.positions_only, o.epsilon > 0 ? 0.5 / o.epsilon : 0};
     uint32_t unique = 0;
     if (o.epsilon == 0.0f)
         s = weld_exact(&w, map, &unique);
@@ -1848,16 +1921,14 @@ typedef struct face_frame {
     float area;
 } face_frame;
 
-static void face_frames(const geo_mesh *m, face_frame *out)
+static inline void face_frame_of(const geo_mesh *m, uint32_t f, face_frame *out)
 {
-    for (uint32_t f = 0; f < m->face_count; f++) {
-        double n[3];
-        face_vector_area(m->positions, geo_mesh_face(m, f), geo_mesh_face_size(m, f), n);
-        double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        for (int k = 0; k < 3; k++)
-            out[f].n[k] = len > 0 ? (float)(n[k] / len) : 0.0f;
-        out[f].area = (float)(0.5 * len);
-    }
+    double n[3];
+    face_vector_area(m->positions, geo_mesh_face(m, f), geo_mesh_face_size(m, f), n);
+    double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (int k = 0; k < 3; k++)
+        out->n[k] = len > 0 ? (float)(n[k] / len) : 0.0f;
+    out->area = (float)(0.5 * len);
 }
 
 /* Weight of the face's normal at corner i: its area, the corner angle
@@ -1887,20 +1958,21 @@ static void store_unit(float *dst, const float *v)
 }
 
 /* Smooth normals shared by all vertices at one position. */
-static geo_status normals_smooth(geo_mesh *m, geo_normal_weight weight, const face_frame *frames,
-                                 const uint32_t *rep)
+static geo_status normals_smooth(geo_mesh *m, geo_normal_weight weight, const uint32_t *rep)
 {
     float *acc = m->normals;
     memset(acc, 0, (size_t)m->vertex_count * 12);
     for (uint32_t f = 0; f < m->face_count; f++) {
         const uint32_t *c = geo_mesh_face(m, f);
         uint32_t n = geo_mesh_face_size(m, f);
+        face_frame frame;
+        face_frame_of(m, f, &frame);
         for (uint32_t i = 0; i < n; i++) {
-            float w = corner_weight(m, weight, &frames[f], c, n, i);
+            float w = corner_weight(m, weight, &frame, c, n, i);
             float *d = acc + (size_t)rep[c[i]] * 3;
-            d[0] += w * frames[f].n[0];
-            d[1] += w * frames[f].n[1];
-            d[2] += w * frames[f].n[2];
+            d[0] += w * frame.n[0];
+            d[1] += w * frame.n[1];
+            d[2] += w * frame.n[2];
         }
     }
     for (uint32_t v = 0; v < m->vertex_count; v++)
@@ -1928,15 +2000,19 @@ static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const f
     const bool triangles = ni == (uint64_t)nf * 3;
     const float cos_crease = cosf(crease_degrees * (float)(3.14159265358979323846 / 180.0));
     geo_status s = GEO_OK;
-    uint32_t *next = corner_next_build(m);
+    corner_ring ring = {NULL, ni};
+    s = corner_ring_build(m, &ring);
+    if (s)
+        return s;
     uint32_t *cluster = scratch_alloc(a, ni, 4);
     uint32_t *corner_face = triangles ? NULL : scratch_alloc(a, ni, 4);
-    uint32_t *vertex_start = scratch_alloc(a, (uint64_t)nv + 1, 4);
-    uint32_t *vertex_corners = scratch_alloc(a, ni, 4);
+    uint32_t *vertex_start = NULL, *vertex_corners = NULL;
     float *acc = NULL;
     uint32_t *stamp = NULL, *assign = NULL, clusters = 0;
+    void *block = NULL; /* vertex_corners, acc, stamp, assign */
+    size_t block_bytes = 0;
     edge_buckets eb = {0, NULL, NULL, 0};
-    if (!next || !cluster || (!triangles && !corner_face) || !vertex_start || !vertex_corners) {
+    if (!cluster || (!triangles && !corner_face)) {
         s = geo_fail_oom();
         goto done;
     }
@@ -1944,7 +2020,7 @@ static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const f
         for (uint32_t f = 0; f < nf; f++)
             for (uint32_t c = m->face_offsets[f]; c < m->face_offsets[f + 1]; c++)
                 corner_face[c] = f;
-    s = edge_buckets_build(m, next, rep, nv, &eb);
+    s = edge_buckets_build(m, &ring, rep, nv, &eb);
     if (s)
         goto done;
 
@@ -1966,20 +2042,18 @@ static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const f
                 if (smooth) {
                     bool forward1 = rep[idx[c1]] == u, forward2 = rep[idx[c2]] == u;
                     if (forward1 != forward2) {
-                        uf_union(cluster, c1, next[c2]);
-                        uf_union(cluster, next[c1], c2);
+                        uf_union(cluster, c1, ring_next(&ring, c2));
+                        uf_union(cluster, ring_next(&ring, c1), c2);
                     } else {
                         uf_union(cluster, c1, c2);
-                        uf_union(cluster, next[c1], next[c2]);
+                        uf_union(cluster, ring_next(&ring, c1), ring_next(&ring, c2));
                     }
                 }
             }
             b = run;
         }
     }
-    edge_buckets_free(m, &eb);
-    scratch_free(a, next, ni, 4);
-    next = NULL;
+    corner_ring_free(m, &ring);
 
     /* Number the clusters in place: roots are their sets' smallest corner, so
      * one ascending pass sees every root before its members. */
@@ -1988,13 +2062,21 @@ static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const f
     for (uint32_t c = 0; c < ni; c++)
         cluster[c] = cluster[c] == c ? clusters++ : cluster[cluster[c]];
 
-    acc = scratch_alloc(a, (uint64_t)clusters * 3, 4);
-    stamp = scratch_alloc(a, clusters, 4);
-    assign = scratch_alloc(a, clusters, 4);
-    if (!acc || !stamp || !assign) {
+    /* The edge buckets are done with; their memory, already paged in, holds
+     * the per-vertex corner lists and the per-cluster sums when it is big
+     * enough (it usually is: one cluster per vertex or so). */
+    vertex_start = eb.offsets;
+    block_bytes = (size_t)ni * 4 + (size_t)clusters * 20;
+    if (block_bytes <= (size_t)eb.count * 8) {
+        block = eb.entries;
+    } else if (!(block = scratch_alloc(a, block_bytes, 1))) {
         s = geo_fail_oom();
         goto done;
     }
+    acc = block;
+    stamp = (uint32_t *)(acc + (size_t)clusters * 3);
+    assign = stamp + clusters;
+    vertex_corners = assign + clusters;
     memset(acc, 0, (size_t)clusters * 12);
     for (uint32_t f = 0; f < nf; f++) {
         const uint32_t *c = geo_mesh_face(m, f);
@@ -2079,15 +2161,12 @@ static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const f
         }
     }
 done:
+    if (block && block != (void *)eb.entries)
+        scratch_free(a, block, block_bytes, 1);
     edge_buckets_free(m, &eb);
-    scratch_free(a, next, ni, 4);
+    corner_ring_free(m, &ring);
     scratch_free(a, cluster, ni, 4);
     scratch_free(a, corner_face, ni, 4);
-    scratch_free(a, vertex_start, (uint64_t)nv + 1, 4);
-    scratch_free(a, vertex_corners, ni, 4);
-    scratch_free(a, acc, (uint64_t)clusters * 3, 4);
-    scratch_free(a, stamp, clusters, 4);
-    scratch_free(a, assign, clusters, 4);
     return s;
 }
 
@@ -2108,19 +2187,20 @@ geo_status geo_mesh_compute_normals(geo_mesh *m, const geo_normal_options *optio
     s = geo_mesh_enable_attributes(m, GEO_ATTR_NORMAL);
     if (s)
         return s;
-    face_frame *frames = scratch_alloc(a, nf, sizeof(face_frame));
+    const bool creased = o.crease_angle_degrees > 0.0f;
+    face_frame *frames = creased ? scratch_alloc(a, nf, sizeof(face_frame)) : NULL;
     uint32_t *rep = scratch_alloc(a, nv, 4);
     bool unique = true;
-    if (!frames || !rep)
+    if ((creased && !frames) || !rep)
         s = geo_fail_oom();
     if (!s)
         s = position_representatives(m, rep, &unique);
-    if (!s) {
-        face_frames(m, frames);
-        if (o.crease_angle_degrees > 0.0f)
-            s = normals_creased(m, o.weight, frames, rep, o.crease_angle_degrees);
-        else
-            s = normals_smooth(m, o.weight, frames, rep);
+    if (!s && creased) {
+        for (uint32_t f = 0; f < nf; f++)
+            face_frame_of(m, f, &frames[f]);
+        s = normals_creased(m, o.weight, frames, rep, o.crease_angle_degrees);
+    } else if (!s) {
+        s = normals_smooth(m, o.weight, rep);
     }
     scratch_free(a, frames, nf, sizeof(face_frame));
     scratch_free(a, rep, nv, 4);
