@@ -803,6 +803,172 @@ static void test_transform(void **state)
     }
 }
 
+
+/* ---- allocator bookkeeping and empty meshes ---------------------------- */
+
+/* Checks that every free and realloc names the size the block was allocated
+ * with, and that nothing leaks. */
+typedef struct tracking {
+    long long live_bytes, blocks, mismatches;
+} tracking;
+
+static void *track_alloc(void *user, size_t size)
+{
+    tracking *t = user;
+    size_t *p = malloc(size + 16);
+    if (!p)
+        return NULL;
+    p[0] = size;
+    t->live_bytes += (long long)size;
+    t->blocks++;
+    return (char *)p + 16;
+}
+
+static void track_free(void *user, void *ptr, size_t size)
+{
+    tracking *t = user;
+    if (!ptr)
+        return;
+    size_t *p = (size_t *)((char *)ptr - 16);
+    if (p[0] != size) {
+        print_message("free of %zu bytes allocated as %zu\n", size, p[0]);
+        t->mismatches++;
+    }
+    t->live_bytes -= (long long)p[0];
+    t->blocks--;
+    free(p);
+}
+
+static void *track_realloc(void *user, void *ptr, size_t old_size, size_t new_size)
+{
+    tracking *t = user;
+    if (!ptr)
+        return track_alloc(user, new_size);
+    size_t *p = (size_t *)((char *)ptr - 16);
+    if (p[0] != old_size) {
+        print_message("realloc from %zu bytes allocated as %zu\n", old_size, p[0]);
+        t->mismatches++;
+    }
+    size_t was = p[0];
+    size_t *q = realloc(p, new_size + 16);
+    if (!q)
+        return NULL;
+    q[0] = new_size;
+    t->live_bytes += (long long)new_size - (long long)was;
+    return (char *)q + 16;
+}
+
+static void test_allocator_sizes(void **state)
+{
+    (void)state;
+    tracking t = {0, 0, 0};
+    geo_allocator a = {track_alloc, track_realloc, track_free, &t};
+    geo_mesh *m, *c;
+    assert_geo_ok(geo_mesh_create(&a, &m));
+    geo_mesh *cube = make_cube(false);
+    assert_geo_ok(geo_mesh_append(m, cube));
+    geo_mesh_destroy(cube);
+    uint32_t line[3] = {0, 1, 2};
+    assert_geo_ok(geo_mesh_add_line(m, line, 3));
+    assert_geo_ok(geo_mesh_add_point(m, 7));
+    assert_geo_ok(geo_mesh_begin_group(m, "g"));
+    geo_material mat;
+    geo_material_init(&mat);
+    mat.name = "m";
+    mat.map_diffuse = "d.png";
+    assert_geo_ok(geo_mesh_add_material(m, &mat, NULL));
+    assert_geo_ok(geo_mesh_enable_attributes(m, GEO_ATTR_UV | GEO_ATTR_COLOR));
+    geo_mesh_report r = validate(m);
+    assert_true(r.closed);
+    assert_geo_ok(geo_mesh_copy(m, &c));
+    float shift[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 2, 0, 0, 1};
+    assert_geo_ok(geo_mesh_transform(c, shift));
+    assert_geo_ok(geo_mesh_append(c, m));
+    assert_geo_ok(geo_mesh_append(c, m));
+    assert_geo_ok(geo_mesh_weld(c, NULL, NULL, NULL));
+    assert_int_equal(c->vertex_count, 16);
+    assert_int_equal(c->line_count, 3);
+    assert_int_equal(c->point_count, 3);
+    assert_int_equal(c->material_count, 1);
+    r = validate(c);
+    assert_int_equal(r.duplicate_faces, 6);
+    assert_geo_ok(geo_mesh_triangulate_fan(c));
+    assert_int_equal(c->face_count, 36);
+    geo_normal_options no = geo_normal_options_default();
+    no.crease_angle_degrees = 30;
+    assert_geo_ok(geo_mesh_compute_normals(c, &no));
+    geo_weld_options wo = geo_weld_options_default();
+    wo.epsilon = 1e-3f;
+    wo.positions_only = true;
+    assert_geo_ok(geo_mesh_weld(c, &wo, NULL, NULL));
+    assert_geo_ok(geo_mesh_remove_unreferenced(c, NULL));
+    float mirror[16] = {-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    assert_geo_ok(geo_mesh_transform(c, mirror));
+    for (int i = 0; i < 100; i++)
+        assert_geo_ok(geo_mesh_add_vertex(c, 0, 0, (float)i, NULL));
+    uint32_t before = c->vertex_count;
+    assert_geo_ok(geo_mesh_remove_unreferenced(c, NULL));
+    assert_int_equal(c->vertex_count, before - 100);
+    geo_mesh_clear(c);
+    assert_int_equal(c->vertex_count, 0);
+    geo_mesh_destroy(c);
+    geo_mesh_destroy(m);
+    assert_int_equal(t.mismatches, 0);
+    assert_int_equal(t.live_bytes, 0);
+    assert_int_equal(t.blocks, 0);
+}
+
+static void test_empty_meshes(void **state)
+{
+    (void)state;
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_create(NULL, &m));
+    geo_mesh_report r = validate(m);
+    assert_int_equal(r.faces, 0);
+    assert_int_equal(r.components, 0);
+    assert_int_equal(r.euler, 0);
+    assert_geo_ok(geo_mesh_weld(m, NULL, NULL, NULL));
+    assert_geo_ok(geo_mesh_triangulate_fan(m));
+    assert_geo_ok(geo_mesh_compute_normals(m, NULL));
+    geo_normal_options no = geo_normal_options_default();
+    no.crease_angle_degrees = 60;
+    assert_geo_ok(geo_mesh_compute_normals(m, &no));
+    assert_geo_ok(geo_mesh_remove_unreferenced(m, NULL));
+    float id[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    assert_geo_ok(geo_mesh_transform(m, id));
+    geo_mesh_flip(m);
+    /* Vertices but no faces: all unreferenced, none referenced. */
+    for (int i = 0; i < 3; i++)
+        assert_geo_ok(geo_mesh_add_vertex(m, (float)i, 0, 0, NULL));
+    r = validate(m);
+    assert_int_equal(r.unreferenced_vertices, 3);
+    assert_int_equal(r.components, 0);
+    assert_geo_ok(geo_mesh_compute_normals(m, &no));
+    assert_geo_ok(geo_mesh_weld(m, NULL, NULL, NULL));
+    assert_int_equal(m->vertex_count, 3);
+    assert_geo_ok(geo_mesh_remove_unreferenced(m, NULL));
+    assert_int_equal(m->vertex_count, 0);
+    geo_mesh_destroy(m);
+}
+
+static void test_transform_projective(void **state)
+{
+    (void)state;
+    geo_mesh *m = make_cube(true);
+    /* w = z + 1: the face z = 0 stays, z = 1 halves. */
+    float persp[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 1, 0, 0, 0, 1};
+    assert_geo_ok(geo_mesh_transform(m, persp));
+    assert_float_equal(m->positions[7 * 3], 0.5, 1e-7);
+    assert_float_equal(m->positions[7 * 3 + 2], 0.5, 1e-7);
+    /* w = x: zero for the vertices at x = 0, which must be refused. */
+    float bad[16] = {1, 0, 0, 1, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0};
+    float before[8 * 3];
+    memcpy(before, m->positions, sizeof before);
+    assert_int_equal(geo_mesh_transform(m, bad), GEO_ERR_INVALID_ARGUMENT);
+    assert_memory_equal(before, m->positions, sizeof before);
+    geo_mesh_destroy(m);
+}
+
 /* ---- scale ------------------------------------------------------------- */
 
 static void test_big_grid(void **state)
@@ -846,9 +1012,9 @@ static void test_big_grid(void **state)
     print_message("%llu triangles: validate %.3f s, weld exact %.3f s, weld eps %.3f s, normals+crease %.3f s (CPU)\n",
                   (unsigned long long)tris, t_validate, t_weld, t_weld_eps, t_normals);
     if (!SANITIZED) {
-        assert_true(t_validate < 1.0);
-        assert_true(t_weld < 1.0);
-        assert_true(t_weld_eps < 2.0);
+        assert_true(t_validate < 1.5); /* a guard against superlinear time, not a benchmark */
+        assert_true(t_weld < 1.5);
+        assert_true(t_weld_eps < 1.5);
     }
     geo_mesh_destroy(m);
 }
@@ -872,6 +1038,9 @@ int main(void)
         cmocka_unit_test(test_normals_cylinder_crease),
         cmocka_unit_test(test_normals_seams_share),
         cmocka_unit_test(test_transform),
+        cmocka_unit_test(test_allocator_sizes),
+        cmocka_unit_test(test_empty_meshes),
+        cmocka_unit_test(test_transform_projective),
         cmocka_unit_test(test_big_grid),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -64,23 +64,33 @@ static geo_status grow_vertices(geo_mesh *m, uint64_t needed)
         cap = UINT32_MAX;
     uint32_t old = m->positions ? m->vertex_capacity : 0;
     uint32_t c = (uint32_t)cap;
-    geo_status s = resize_array(m->allocator, &m->positions, old, c, 3, false);
-    if (!s && m->normals)
-        s = resize_array(m->allocator, &m->normals, old, c, 3, true);
-    if (!s && m->uvs)
-        s = resize_array(m->allocator, &m->uvs, old, c, 2, true);
-    if (!s && m->colors)
-        s = resize_array(m->allocator, &m->colors, old, c, 4, true);
-    if (!s && m->vertex_origin) {
-        uint32_t *p = geo_realloc(m->allocator, m->vertex_origin, geo_array_bytes(old, 4),
-                                  geo_array_bytes(c, 4));
-        if (!p)
-            s = geo_fail_oom();
-        else
-            m->vertex_origin = p;
+    /* Every array of the vertex set grows to the same capacity, or (on
+     * failure) the ones already grown shrink back, so vertex_capacity keeps
+     * describing all of them and an allocator is told true sizes. */
+    float **arrays[5] = {&m->positions, &m->normals, &m->uvs, &m->colors, (float **)&m->vertex_origin};
+    static const size_t comps[5] = {3, 3, 2, 4, 1};
+    int grown = 0;
+    geo_status s = GEO_OK;
+    for (; grown < 5; grown++) {
+        if (grown > 0 && !*arrays[grown])
+            continue;
+        s = resize_array(m->allocator, arrays[grown], old, c, comps[grown], grown >= 1 && grown <= 3);
+        if (s)
+            break;
     }
-    if (s)
-        return s; /* arrays already grown keep working: capacity stays the old one */
+    if (s) {
+        for (int i = 0; i < grown; i++) {
+            if (!*arrays[i])
+                continue;
+            if (old) {
+                resize_array(m->allocator, arrays[i], c, old, comps[i], false);
+            } else {
+                geo_free(m->allocator, *arrays[i], geo_array_bytes(c, comps[i] * sizeof(float)));
+                *arrays[i] = NULL;
+            }
+        }
+        return s;
+    }
     m->vertex_capacity = c;
     return GEO_OK;
 }
@@ -534,7 +544,7 @@ geo_status geo_mesh_append(geo_mesh *dst, const geo_mesh *src)
 
     /* Materials: merged by name so appending parts of one model keeps one table. */
     if (src->face_materials) {
-        uint32_t *map = malloc(((size_t)src->material_count + 1) * 4);
+        uint32_t *map = geo_alloc(dst->allocator, ((size_t)src->material_count + 1) * 4);
         if (!map)
             return geo_fail_oom();
         for (uint32_t i = 0; i < src->material_count && !s; i++) {
@@ -546,7 +556,7 @@ geo_status geo_mesh_append(geo_mesh *dst, const geo_mesh *src)
             uint32_t id = src->face_materials[f];
             dst->face_materials[f0 + f] = id < src->material_count ? map[id] : GEO_NO_MATERIAL;
         }
-        free(map);
+        geo_free(dst->allocator, map, ((size_t)src->material_count + 1) * 4);
     } else if (dst->face_materials) {
         for (uint32_t f = 0; f < src->face_count; f++)
             dst->face_materials[f0 + f] = GEO_NO_MATERIAL;
@@ -566,15 +576,22 @@ geo_status geo_mesh_append(geo_mesh *dst, const geo_mesh *src)
             dst->groups[dst->group_count - 1].face_count = src->groups[g].face_count;
         }
     }
-    for (uint32_t l = 0; l < src->line_count && !s; l++) {
-        uint32_t b = src->line_offsets[l], e = src->line_offsets[l + 1];
-        uint32_t *tmp = malloc((size_t)(e - b) * 4);
-        if (!tmp)
-            return geo_fail_oom();
-        for (uint32_t i = b; i < e; i++)
-            tmp[i - b] = src->line_indices[i] + v0;
-        s = geo_mesh_add_line(dst, tmp, e - b);
-        free(tmp);
+    if (!s && src->line_count) {
+        /* All polylines at once: one growth, no per-line scratch. */
+        uint32_t l0 = dst->line_count, base = l0 ? dst->line_offsets[l0] : 0;
+        uint32_t n = src->line_offsets[src->line_count];
+        s = grow(dst->allocator, (void **)&dst->line_offsets, &dst->line_capacity,
+                 (uint64_t)l0 + src->line_count + 1, 4);
+        if (!s)
+            s = grow(dst->allocator, (void **)&dst->line_indices, &dst->line_index_capacity,
+                     (uint64_t)base + n, 4);
+        if (s)
+            return s;
+        for (uint32_t l = 0; l <= src->line_count; l++)
+            dst->line_offsets[l0 + l] = base + src->line_offsets[l];
+        for (uint32_t i = 0; i < n; i++)
+            dst->line_indices[base + i] = src->line_indices[i] + v0;
+        dst->line_count = l0 + src->line_count;
     }
     for (uint32_t p = 0; p < src->point_count && !s; p++)
         s = geo_mesh_add_point(dst, src->point_indices[p] + v0);
@@ -807,7 +824,8 @@ static void *scratch_alloc(const geo_allocator *a, uint64_t count, size_t elem)
 
 static void scratch_free(const geo_allocator *a, void *p, uint64_t count, size_t elem)
 {
-    geo_free(a, p, geo_array_bytes(count ? count : 1, elem));
+    size_t bytes = geo_array_bytes(count, elem);
+    geo_free(a, p, bytes ? bytes : 1); /* geo_alloc rounds 0 up to 1 */
 }
 
 static inline uint64_t hash_mix(uint64_t h)
