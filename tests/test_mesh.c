@@ -562,7 +562,10 @@ static void test_weld_collapse_and_attributes(void **state)
     for (int i = 0; i < 6; i++)
         assert_geo_ok(geo_mesh_add_vertex(m, p[i][0], p[i][1], p[i][2], NULL));
     uint32_t tris[9] = {0, 1, 2, 0, 2, 3, 4, 2, 5};
-    assert_geo_ok(geo_mesh_add_faces(m, tris, 3, 3));
+    assert_geo_ok(geo_mesh_begin_group(m, "sliver"));
+    assert_geo_ok(geo_mesh_add_faces(m, tris, 1, 3));
+    assert_geo_ok(geo_mesh_begin_group(m, "rest"));
+    assert_geo_ok(geo_mesh_add_faces(m, tris + 3, 2, 3));
     uint32_t line[3] = {1, 2, 3};
     assert_geo_ok(geo_mesh_add_line(m, line, 3));
     assert_geo_ok(geo_mesh_add_point(m, 4));
@@ -594,6 +597,10 @@ static void test_weld_collapse_and_attributes(void **state)
     assert_int_equal(remap[2], remap[1]);
     assert_int_equal(st.faces_dropped, 1);
     assert_int_equal(m->face_count, 2);
+    assert_int_equal(m->groups[0].first_face, 0);
+    assert_int_equal(m->groups[0].face_count, 0);
+    assert_int_equal(m->groups[1].first_face, 0);
+    assert_int_equal(m->groups[1].face_count, 2);
     assert_int_equal(m->line_count, 1);
     assert_int_equal(m->line_offsets[1] - m->line_offsets[0], 2); /* 1,2 merged */
     geo_mesh_report r = validate(m);

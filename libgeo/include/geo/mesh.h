@@ -215,11 +215,15 @@ typedef struct geo_weld_stats {
     uint32_t faces_dropped; /* faces that became degenerate */
 } geo_weld_stats;
 /* Merges duplicate vertices. If `remap` is non-NULL it receives, for every old
- * vertex, its new index (array of the old vertex_count). */
+ * vertex, its new index (array of the old vertex_count). Exact mode treats
+ * -0 and +0 as equal. Faces left with fewer than 3 distinct consecutive
+ * corners are dropped (faces_dropped); groups, materials and smoothing
+ * follow. */
 geo_status geo_mesh_weld(geo_mesh *mesh, const geo_weld_options *options, uint32_t *remap,
                          geo_weld_stats *stats);
 
-/* Drops vertices no face, line or point references, compacting the arrays. */
+/* Drops vertices no face, line or point references, compacting the arrays.
+ * `remap` (old vertex_count entries) gets UINT32_MAX for dropped vertices. */
 geo_status geo_mesh_remove_unreferenced(geo_mesh *mesh, uint32_t *remap);
 
 typedef enum geo_normal_weight {
@@ -237,8 +241,10 @@ typedef struct geo_normal_options {
 } geo_normal_options;
 geo_normal_options geo_normal_options_default(void);
 
-/* Computes per-vertex normals (allocating `normals` if needed). With a crease
- * angle, vertices on creases are duplicated, so vertex_count may grow. */
+/* Computes per-vertex normals (allocating `normals` if needed). Vertices at
+ * the same position share a normal even when split by uv or colour seams.
+ * With a crease angle, vertices on creases are duplicated, so vertex_count
+ * may grow. */
 geo_status geo_mesh_compute_normals(geo_mesh *mesh, const geo_normal_options *options);
 
 /* Unit normal of every face by Newell's method, into out[3 * face_count];
