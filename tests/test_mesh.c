@@ -976,6 +976,120 @@ static void test_transform_projective(void **state)
     geo_mesh_destroy(m);
 }
 
+
+/* ---- real models -------------------------------------------------------- */
+
+/* A minimal reader for the `v x y z` / `f a b c ...` subset the shared test
+ * models use, so these tests do not depend on the OBJ module. */
+static geo_mesh *read_plain_obj(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_create(NULL, &m));
+    char line[4096];
+    while (fgets(line, sizeof line, f)) {
+        if (line[0] == 'v' && line[1] == ' ') {
+            char *p = line + 2, *end;
+            float x = strtof(p, &end);
+            float y = strtof(end, &end);
+            float z = strtof(end, &end);
+            assert_geo_ok(geo_mesh_add_vertex(m, x, y, z, NULL));
+        } else if (line[0] == 'f' && line[1] == ' ') {
+            uint32_t c[64], n = 0;
+            char *p = line + 2;
+            for (;;) {
+                char *end;
+                long v = strtol(p, &end, 10);
+                if (end == p)
+                    break;
+                assert_true(n < 64);
+                c[n++] = (uint32_t)(v - 1);
+                p = end;
+                while (*p && *p != ' ' && *p != '\t')
+                    p++;
+            }
+            assert_geo_ok(geo_mesh_add_face(m, c, n));
+        }
+    }
+    fclose(f);
+    return m;
+}
+
+static void test_real_models(void **state)
+{
+    (void)state;
+    char buf[1024];
+    const char *path = test_shared_data("models/armadillo-26k.obj", buf, sizeof buf);
+    if (!path)
+        skip();
+    geo_mesh *m = read_plain_obj(path);
+    assert_int_equal(m->vertex_count, 26002);
+    geo_mesh_report r = validate(m);
+    /* Closed triangle mesh: every edge has two faces, so E = 3F/2, and the
+     * armadillo is a sphere topologically. */
+    assert_true(r.closed && r.manifold && r.oriented);
+    assert_int_equal(r.edges, 3 * (uint64_t)m->face_count / 2);
+    assert_int_equal(r.euler, 2);
+    assert_int_equal(r.components, 1);
+    assert_true(geo_mesh_volume(m) > 0);
+    /* Soup and weld back. */
+    geo_mesh *soup = make_soup(m);
+    geo_weld_stats st;
+    assert_geo_ok(geo_mesh_weld(soup, NULL, NULL, &st));
+    assert_int_equal(st.vertices_after, m->vertex_count);
+    assert_float_equal(geo_mesh_area(soup), geo_mesh_area(m), 1e-9 * geo_mesh_area(m));
+    geo_mesh_destroy(soup);
+    geo_mesh_destroy(m);
+
+    path = test_shared_data("models/stanford-bunny.obj", buf, sizeof buf);
+    if (!path)
+        skip();
+    m = read_plain_obj(path);
+    r = validate(m);
+    /* Open scan: with no non-manifold edge, 2E = 3F + boundary edges. */
+    assert_false(r.closed);
+    assert_true(r.boundary_edges > 0);
+    if (r.nonmanifold_edges == 0)
+        assert_int_equal(2 * r.edges, 3 * (uint64_t)m->face_count + r.boundary_edges);
+    geo_mesh_destroy(m);
+
+    path = test_shared_data("models/fandisk.obj", buf, sizeof buf);
+    if (!path)
+        skip();
+    m = read_plain_obj(path);
+    r = validate(m);
+    assert_true(r.closed && r.manifold);
+    uint32_t nv = m->vertex_count;
+    geo_normal_options o = geo_normal_options_default();
+    o.weight = GEO_NORMAL_WEIGHT_ANGLE;
+    o.crease_angle_degrees = 40;
+    assert_geo_ok(geo_mesh_compute_normals(m, &o));
+    assert_true(m->vertex_count > nv); /* the CAD part's feature lines split */
+    /* Flat regions stay flat: a corner's normal never leans further from its
+     * face than the faces it was averaged with, i.e. well under 90 degrees. */
+    float *fn = malloc((size_t)m->face_count * 12);
+    assert_non_null(fn);
+    geo_mesh_face_normals(m, fn);
+    double worst = 0;
+    for (uint32_t f = 0; f < m->face_count; f++)
+        for (int i = 0; i < 3; i++) {
+            double want[3] = {fn[f * 3], fn[f * 3 + 1], fn[f * 3 + 2]};
+            double a = angle_between(m->normals + (size_t)geo_mesh_face(m, f)[i] * 3, want);
+            if (a > worst)
+                worst = a;
+        }
+    free(fn);
+    assert_true(worst < PI / 2);
+    /* Welding positions back undoes exactly the splits. */
+    geo_weld_options wo = geo_weld_options_default();
+    wo.positions_only = true;
+    assert_geo_ok(geo_mesh_weld(m, &wo, NULL, &st));
+    assert_int_equal(m->vertex_count, nv);
+    assert_true(validate(m).closed);
+    geo_mesh_destroy(m);
+}
+
 /* ---- scale ------------------------------------------------------------- */
 
 static void test_big_grid(void **state)
@@ -1048,6 +1162,7 @@ int main(void)
         cmocka_unit_test(test_allocator_sizes),
         cmocka_unit_test(test_empty_meshes),
         cmocka_unit_test(test_transform_projective),
+        cmocka_unit_test(test_real_models),
         cmocka_unit_test(test_big_grid),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
