@@ -590,8 +590,26 @@ static void test_weld_collapse_and_attributes(void **state)
     assert_int_equal(c->point_indices[0], remap[3]);
     geo_mesh_destroy(c);
 
-    o.epsilon = 1e-4f;
+    /* -0 and +0 are the same coordinate. */
+    geo_mesh *z;
+    assert_geo_ok(geo_mesh_create(NULL, &z));
+    assert_geo_ok(geo_mesh_add_vertex(z, -0.0f, 1, 2, NULL));
+    assert_geo_ok(geo_mesh_add_vertex(z, 0.0f, 1, 2, NULL));
+    assert_geo_ok(geo_mesh_weld(z, NULL, NULL, &st));
+    assert_int_equal(st.vertices_after, 1);
+    geo_mesh_destroy(z);
+
+    /* An epsilon far below float spacing behaves like the exact weld. */
+    geo_mesh *tiny;
+    assert_geo_ok(geo_mesh_copy(m, &tiny));
+    tiny->positions[0] = 1e30f;
+    o.epsilon = 1e-30f;
     o.positions_only = false;
+    assert_geo_ok(geo_mesh_weld(tiny, &o, NULL, &st));
+    assert_int_equal(st.vertices_after, 6);
+    geo_mesh_destroy(tiny);
+
+    o.epsilon = 1e-4f;
     assert_geo_ok(geo_mesh_weld(m, &o, remap, &st));
     assert_int_equal(st.vertices_after, 5);
     assert_int_equal(remap[2], remap[1]);
@@ -751,6 +769,46 @@ static void test_normals_seams_share(void **state)
     }
     geo_mesh_destroy(soup);
     geo_mesh_destroy(sphere);
+}
+
+
+static void test_normals_bowtie_and_degenerate(void **state)
+{
+    (void)state;
+    /* Coplanar bow-tie: two fans at vertex 0, each its own sheet. */
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_create(NULL, &m));
+    float q[5][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}};
+    for (int i = 0; i < 5; i++)
+        assert_geo_ok(geo_mesh_add_vertex(m, q[i][0], q[i][1], q[i][2], NULL));
+    uint32_t bow[6] = {0, 1, 2, 0, 3, 4};
+    assert_geo_ok(geo_mesh_add_faces(m, bow, 2, 3));
+    geo_normal_options o = geo_normal_options_default();
+    o.crease_angle_degrees = 30;
+    assert_geo_ok(geo_mesh_compute_normals(m, &o));
+    assert_int_equal(m->vertex_count, 6);
+    for (uint32_t v = 0; v < 6; v++)
+        assert_true(m->normals[v * 3 + 2] == 1.0f);
+    geo_mesh_destroy(m);
+
+    /* A zero-area sliver glued along a cube edge: its corners at the cube's
+     * vertices get the real normals there, not (0,0,0). (Its middle vertex
+     * touches no face with a normal, so it has none.) */
+    m = make_cube(true);
+    uint32_t mid;
+    assert_geo_ok(geo_mesh_add_vertex(m, 0.5f, 0, 0, &mid));
+    uint32_t sliver[3] = {0, mid, 1};
+    assert_geo_ok(geo_mesh_add_face(m, sliver, 3));
+    assert_geo_ok(geo_mesh_compute_normals(m, &o));
+    assert_int_equal(validate(m).degenerate_faces, 1);
+    for (uint32_t c = 0; c < m->face_offsets[m->face_count]; c++) {
+        if (m->indices[c] == mid)
+            continue;
+        const float *n = m->normals + (size_t)m->indices[c] * 3;
+        assert_float_equal(n[0] * n[0] + n[1] * n[1] + n[2] * n[2], 1.0, 1e-6);
+    }
+    assert_true(m->normals[mid * 3] == 0 && m->normals[mid * 3 + 1] == 0 && m->normals[mid * 3 + 2] == 0);
+    geo_mesh_destroy(m);
 }
 
 /* ---- transform --------------------------------------------------------- */
@@ -1158,6 +1216,7 @@ int main(void)
         cmocka_unit_test(test_normals_cube_crease),
         cmocka_unit_test(test_normals_cylinder_crease),
         cmocka_unit_test(test_normals_seams_share),
+        cmocka_unit_test(test_normals_bowtie_and_degenerate),
         cmocka_unit_test(test_transform),
         cmocka_unit_test(test_allocator_sizes),
         cmocka_unit_test(test_empty_meshes),

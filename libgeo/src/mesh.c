@@ -1803,7 +1803,17 @@ geo_status geo_mesh_weld(geo_mesh *m, const geo_weld_options *options, uint32_t 
         return geo_fail_oom();
     weld_context w = {m, o.positions_only, o.epsilon > 0 ? 0.5 / o.epsilon : 0};
     uint32_t unique = 0;
-    if (o.epsilon == 0.0f)
+    /* An epsilon below the float spacing of the coordinates cannot merge
+     * distinct positions, and its grid cells would overflow 64-bit
+     * coordinates; then the exact weld gives the same answer. */
+    bool exact = o.epsilon == 0.0f;
+    if (!exact) {
+        float largest = 0;
+        for (size_t i = 0; i < (size_t)nv * 3; i++)
+            largest = fmaxf(largest, fabsf(m->positions[i]));
+        exact = (double)largest * w.inverse_cell >= 2305843009213693952.0; /* 2^61 */
+    }
+    if (exact)
         s = weld_exact(&w, map, &unique);
     else
         s = weld_epsilon(&w, o.epsilon, map, &unique);
@@ -2007,8 +2017,10 @@ static geo_status normals_smooth(geo_mesh *m, geo_normal_weight weight, const ui
  * most the crease angle apart (a union-find over corners); each resulting
  * cluster of corners is one smooth sheet and gets one normal. A vertex whose
  * corners fall into several clusters is split, one copy per cluster, so both
- * sides of a crease stay sharp. Corners of degenerate faces (no normal) join
- * the vertex's first real cluster rather than getting a zero normal. */
+ * sides of a crease stay sharp. Fans that touch only at the vertex (a
+ * bow-tie) or across a non-manifold edge are separate sheets and get their
+ * own copies too. Corners of degenerate faces (no normal) join the vertex's
+ * first real cluster rather than getting a zero normal. */
 static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const face_frame *frames,
                                   const uint32_t *rep, float crease_degrees)
 {
