@@ -867,7 +867,6 @@ typedef struct id_table {
     const geo_allocator *allocator;
     uint64_t (*rehash)(const void *context, uint32_t id);
     const void *context;
-    bool borrowed; /* slots belong to the caller */
 } id_table;
 
 static geo_status id_table_init(id_table *t, const geo_allocator *a, size_t expected,
@@ -885,40 +884,12 @@ static geo_status id_table_init(id_table *t, const geo_allocator *a, size_t expe
     t->allocator = a;
     t->rehash = rehash;
     t->context = context;
-    t->borrowed = false;
     return GEO_OK;
-}
-
-/* A table in caller memory that is already paged in (reusing a finished
- * scratch array is much cheaper than faulting in a fresh one). Uses the
- * largest power of two of `slots` that leaves room for `expected` ids at
- * half load; false when the memory is too small. */
-static bool id_table_init_borrowed(id_table *t, const geo_allocator *a, uint64_t *memory, size_t slots,
-                                   size_t expected, uint64_t (*rehash)(const void *, uint32_t),
-                                   const void *context)
-{
-    size_t cap = 256;
-    if (!memory || slots < cap)
-        return false;
-    while (cap * 2 <= slots)
-        cap *= 2;
-    if (cap / 2 < expected)
-        return false;
-    t->slots = memory;
-    memset(t->slots, 0xff, cap * sizeof(uint64_t));
-    t->mask = cap - 1;
-    t->used = 0;
-    t->allocator = a;
-    t->rehash = rehash;
-    t->context = context;
-    t->borrowed = true;
-    return true;
 }
 
 static void id_table_free(id_table *t)
 {
-    if (!t->borrowed)
-        scratch_free(t->allocator, t->slots, t->mask + 1, sizeof(uint64_t));
+    scratch_free(t->allocator, t->slots, t->mask + 1, sizeof(uint64_t));
     t->slots = NULL;
 }
 
@@ -939,9 +910,7 @@ static geo_status id_table_grow(id_table *t)
             j = (j + 1) & (cap - 1);
         slots[j] = e;
     }
-    if (!t->borrowed)
-        scratch_free(t->allocator, t->slots, t->mask + 1, sizeof(uint64_t));
-    t->borrowed = false;
+    scratch_free(t->allocator, t->slots, t->mask + 1, sizeof(uint64_t));
     t->slots = slots;
     t->mask = cap - 1;
     return GEO_OK;
@@ -1179,12 +1148,6 @@ static void sort_u32(uint32_t *v, uint32_t n)
 
 /* ---- validate ---------------------------------------------------------- */
 
-/* Context for hashing faces by their sorted corner list. */
-typedef struct face_set_context {
-    const geo_mesh *mesh;
-    uint32_t *scratch; /* max face size */
-} face_set_context;
-
 static uint32_t face_sorted(const geo_mesh *m, uint32_t f, uint32_t *out)
 {
     uint32_t n = geo_mesh_face_size(m, f);
@@ -1193,42 +1156,43 @@ static uint32_t face_sorted(const geo_mesh *m, uint32_t f, uint32_t *out)
     return n;
 }
 
-static uint64_t face_set_hash(const uint32_t *sorted, uint32_t n)
+static uint32_t face_set_hash(const uint32_t *sorted, uint32_t n)
 {
     uint64_t h = 0x452821e638d01377ULL ^ n;
     for (uint32_t i = 0; i < n; i++)
         h = (h ^ sorted[i]) * 0x9e3779b97f4a7c15ULL;
-    return hash_mix(h);
-}
-
-static uint64_t face_set_rehash(const void *context, uint32_t f)
-{
-    const face_set_context *fc = context;
-    uint32_t n = face_sorted(fc->mesh, f, fc->scratch);
-    return face_set_hash(fc->scratch, n);
+    return (uint32_t)(hash_mix(h) >> 32);
 }
 
 /* Degenerate faces (repeated corner or zero vector area) and faces with the
- * same sorted corner list as an earlier face. */
-static geo_status count_degenerate_and_duplicate(const geo_mesh *m, geo_mesh_report *out, uint64_t *spare,
-                                                 size_t spare_slots)
+ * same sorted corner list as an earlier face. Duplicates share their
+ * smallest vertex, so faces are bucketed on it (a counting sort whose
+ * writes follow the mesh's own locality, unlike a global hash table whose
+ * every probe is a cache miss) and each bucket is sorted by a hash of the
+ * corner list; equal hashes are then compared in full. `offsets` (vertex
+ * count + 1) and `spare` (spare_slots) are scratch memory the caller has
+ * finished with. */
+static geo_status count_degenerate_and_duplicate(const geo_mesh *m, geo_mesh_report *out, uint32_t *offsets,
+                                                 uint64_t *spare, size_t spare_slots)
 {
     const geo_allocator *a = m->allocator;
+    const uint32_t nv = m->vertex_count, nf = m->face_count;
     uint32_t max_n = 3;
-    for (uint32_t f = 0; f < m->face_count; f++)
+    for (uint32_t f = 0; f < nf; f++)
         if (geo_mesh_face_size(m, f) > max_n)
             max_n = geo_mesh_face_size(m, f);
-    uint32_t *sorted = scratch_alloc(a, (uint64_t)max_n * 3, 4);
-    if (!sorted)
+    uint32_t *sorted = scratch_alloc(a, (uint64_t)max_n * 2, 4);
+    uint64_t *entries = spare_slots >= nf ? spare : scratch_alloc(a, nf, 8);
+    if (!sorted || !entries) {
+        scratch_free(a, sorted, (uint64_t)max_n * 2, 4);
+        if (entries != spare)
+            scratch_free(a, entries, nf, 8);
         return geo_fail_oom();
+    }
     uint32_t *other = sorted + max_n;
-    face_set_context fc = {m, sorted + 2 * (size_t)max_n};
-    id_table table;
-    memset(&table, 0, sizeof table);
-    geo_status s = GEO_OK;
-    if (!id_table_init_borrowed(&table, a, spare, spare_slots, m->face_count, face_set_rehash, &fc))
-        s = id_table_init(&table, a, m->face_count, face_set_rehash, &fc);
-    for (uint32_t f = 0; f < m->face_count && !s; f++) {
+
+    memset(offsets, 0, ((size_t)nv + 1) * 4);
+    for (uint32_t f = 0; f < nf; f++) {
         uint32_t n = face_sorted(m, f, sorted);
         bool repeated = false;
         for (uint32_t i = 0; i + 1 < n; i++)
@@ -1237,29 +1201,46 @@ static geo_status count_degenerate_and_duplicate(const geo_mesh *m, geo_mesh_rep
         face_vector_area(m->positions, geo_mesh_face(m, f), n, area);
         if (repeated || (area[0] == 0 && area[1] == 0 && area[2] == 0))
             out->degenerate_faces++;
-
-        uint64_t h = face_set_hash(sorted, n);
-        size_t i = (size_t)h & table.mask;
-        bool duplicate = false;
-        for (; table.slots[i] != ID_EMPTY; i = (i + 1) & table.mask) {
-            uint64_t e = table.slots[i];
-            if (!slot_tag_matches(e, h) || geo_mesh_face_size(m, slot_id(e)) != n)
-                continue;
-            face_sorted(m, slot_id(e), other);
-            if (memcmp(sorted, other, (size_t)n * 4) == 0) {
-                duplicate = true;
-                break;
-            }
-        }
-        if (duplicate)
-            out->duplicate_faces++;
-        else
-            s = id_table_insert_at(&table, i, h, f);
+        offsets[sorted[0] + 1]++;
     }
-    if (table.slots)
-        id_table_free(&table);
-    scratch_free(a, sorted, (uint64_t)max_n * 3, 4);
-    return s;
+    for (uint32_t v = 0; v < nv; v++)
+        offsets[v + 1] += offsets[v];
+    for (uint32_t f = 0; f < nf; f++) {
+        uint32_t n = face_sorted(m, f, sorted);
+        entries[offsets[sorted[0]]++] = ((uint64_t)face_set_hash(sorted, n) << 32) | f;
+    }
+    memmove(offsets + 1, offsets, (size_t)nv * 4);
+    offsets[0] = 0;
+
+    for (uint32_t v = 0; v < nv; v++) {
+        uint32_t b = offsets[v], e = offsets[v + 1];
+        if (e - b < 2)
+            continue;
+        sort_u64(entries + b, e - b);
+        while (b < e) {
+            uint32_t run = b + 1;
+            while (run < e && (entries[run] >> 32) == (entries[b] >> 32))
+                run++;
+            /* Within a run faces ascend, so "an earlier face" is an earlier entry. */
+            for (uint32_t i = b + 1; i < run; i++) {
+                uint32_t f = (uint32_t)entries[i];
+                uint32_t n = face_sorted(m, f, sorted);
+                for (uint32_t j = b; j < i; j++) {
+                    uint32_t g = (uint32_t)entries[j];
+                    if (geo_mesh_face_size(m, g) == n && (face_sorted(m, g, other), 1) &&
+                        memcmp(sorted, other, (size_t)n * 4) == 0) {
+                        out->duplicate_faces++;
+                        break;
+                    }
+                }
+            }
+            b = run;
+        }
+    }
+    scratch_free(a, sorted, (uint64_t)max_n * 2, 4);
+    if (entries != spare)
+        scratch_free(a, entries, nf, 8);
+    return GEO_OK;
 }
 
 geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
@@ -1353,7 +1334,7 @@ geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
     for (uint32_t v = 0; v < nv; v++)
         out->components += fans_at[v] != 0 && component[v] == v;
 
-    s = count_degenerate_and_duplicate(m, out, eb.entries, eb.count);
+    s = count_degenerate_and_duplicate(m, out, eb.offsets, eb.entries, eb.count);
     if (s)
         goto done;
     out->euler = (int64_t)referenced - (int64_t)out->edges + (int64_t)nf;
