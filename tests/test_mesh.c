@@ -826,13 +826,14 @@ static void test_transform(void **state)
     (void)state;
     geo_mat4 shear = geo_m4_identity();
     shear.m[4] = 0.7f; /* x += 0.7 y */
-    geo_mat4 cases[4] = {
+    geo_mat4 cases[5] = {
         geo_m4_mul(geo_m4_translate(1, -2, 3), geo_m4_rotate(0.9f, 0.48f, 0.6f, 0.64f)),
         geo_m4_scale(2, 3, 0.5f),
         geo_m4_scale(-1, 1, 1),
         geo_m4_mul(geo_m4_scale(1, -2, 1.5f), shear),
+        geo_m4_scale(-1.5f, -1.5f, -1.5f), /* uniform, mirroring: area x 2.25 */
     };
-    for (int t = 0; t < 4; t++) {
+    for (int t = 0; t < 5; t++) {
         /* A sphere with flat (creased) normals: after the transform every
          * vertex normal must still be its faces' normal. */
         geo_mesh *m = make_sphere(8, 12, 1.0f);
@@ -846,6 +847,8 @@ static void test_transform(void **state)
         assert_float_equal(geo_mesh_volume(m), volume * fabs(det), 1e-5 * volume * fabs(det));
         if (t == 0 || t == 2)
             assert_float_equal(geo_mesh_area(m), area, 1e-5 * area);
+        if (t == 4)
+            assert_float_equal(geo_mesh_area(m), area * 2.25, 1e-5 * area);
         float *fn = malloc((size_t)m->face_count * 12);
         assert_non_null(fn);
         geo_mesh_face_normals(m, fn);
@@ -868,6 +871,32 @@ static void test_transform(void **state)
     }
 }
 
+
+
+static void test_bounds(void **state)
+{
+    (void)state;
+    geo_mesh *m = make_sphere(32, 64, 2.0f);
+    float shift[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 10, -5, 3, 1};
+    assert_geo_ok(geo_mesh_transform(m, shift));
+    geo_bounds b;
+    geo_mesh_bounds(m, &b);
+    assert_float_equal(b.min[0], 8, 1e-5);
+    assert_float_equal(b.max[0], 12, 1e-5);
+    assert_float_equal(b.min[2], 1, 1e-6);
+    assert_float_equal(b.max[2], 5, 1e-6);
+    /* Ritter's sphere contains every point and is near the minimal one (r = 2). */
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        const float *p = m->positions + (size_t)v * 3;
+        double d2 = 0;
+        for (int k = 0; k < 3; k++)
+            d2 += ((double)p[k] - b.center[k]) * ((double)p[k] - b.center[k]);
+        assert_true(d2 <= (double)b.radius * b.radius);
+    }
+    assert_true(b.radius >= 2.0f - 1e-5f && b.radius < 2.0f * 1.05f);
+    assert_float_equal(geo_mesh_diagonal(m), sqrt(3 * 16.0), 1e-4);
+    geo_mesh_destroy(m);
+}
 
 /* ---- allocator bookkeeping and empty meshes ---------------------------- */
 
@@ -1218,6 +1247,7 @@ int main(void)
         cmocka_unit_test(test_normals_seams_share),
         cmocka_unit_test(test_normals_bowtie_and_degenerate),
         cmocka_unit_test(test_transform),
+        cmocka_unit_test(test_bounds),
         cmocka_unit_test(test_allocator_sizes),
         cmocka_unit_test(test_empty_meshes),
         cmocka_unit_test(test_transform_projective),
