@@ -846,6 +846,16 @@ static inline uint64_t hash_words(const uint32_t *w, unsigned n)
     return hash_mix(h);
 }
 
+/* Hash-table lookups over millions of vertices are bound by cache misses,
+ * not arithmetic: the loops below hash a few vertices ahead and ask for
+ * their slots early. A hint only; other compilers get a no-op. */
+#if defined(__GNUC__)
+#define GEO_PREFETCH(address) __builtin_prefetch(address)
+#else
+#define GEO_PREFETCH(address) ((void)(address))
+#endif
+enum { LOOKAHEAD = 16 };
+
 /* Bits of a float for hashing and comparison, with -0 folded into +0 so
  * that generators producing sin(pi) = -0 still weld with +0. */
 static inline uint32_t float_key(float f)
@@ -1598,10 +1608,19 @@ static geo_status weld_exact(const weld_context *w, uint32_t *remap, uint32_t *u
     if (s)
         return s;
     uint32_t count = 0;
-    for (uint32_t v = 0; v < m->vertex_count && !s; v++) {
+    const uint32_t nv = m->vertex_count;
+    uint64_t ahead[LOOKAHEAD];
+    for (uint32_t v = 0; v < LOOKAHEAD && v < nv; v++)
+        ahead[v] = vertex_rehash(w, v);
+    for (uint32_t v = 0; v < nv && !s; v++) {
         uint32_t words[12], other[12];
         unsigned n = vertex_words(w, v, words);
-        uint64_t h = hash_words(words, n);
+        uint64_t h = ahead[v % LOOKAHEAD];
+        if (v + LOOKAHEAD < nv) {
+            uint64_t later = vertex_rehash(w, v + LOOKAHEAD);
+            ahead[v % LOOKAHEAD] = later;
+            GEO_PREFETCH(&table.slots[(size_t)later & table.mask]);
+        }
         size_t i = (size_t)h & table.mask;
         uint32_t found = UINT32_MAX;
         for (; table.slots[i] != ID_EMPTY; i = (i + 1) & table.mask) {
@@ -1700,6 +1719,8 @@ static geo_status weld_epsilon(const weld_context *w, float eps, uint32_t *remap
     const double eps2 = (double)eps * eps;
     uint32_t count = 0;
     for (uint32_t v = 0; v < m->vertex_count && !s; v++) {
+        if (v + LOOKAHEAD < m->vertex_count)
+            GEO_PREFETCH(&table.slots[(size_t)grid_rehash(w, v + LOOKAHEAD) & table.mask]);
         const float *p = m->positions + (size_t)v * 3;
         grid_cell home;
         int64_t side[3];
@@ -1897,6 +1918,8 @@ static geo_status position_representatives(const geo_mesh *m, uint32_t *rep, boo
         return s;
     *all_unique = true;
     for (uint32_t v = 0; v < m->vertex_count && !s; v++) {
+        if (v + LOOKAHEAD < m->vertex_count)
+            GEO_PREFETCH(&table.slots[(size_t)position_rehash(m->positions, v + LOOKAHEAD) & table.mask]);
         const float *p = m->positions + (size_t)v * 3;
         uint32_t w[3] = {float_key(p[0]), float_key(p[1]), float_key(p[2])};
         uint64_t h = hash_words(w, 3);
