@@ -1131,8 +1131,6 @@ static void face_vector_area(const float *pos, const uint32_t *c, uint32_t n, do
     out[2] = nz;
 }
 
-static void sort_u32(uint32_t *v, uint32_t n);
-
 static int compare_u32(const void *a, const void *b)
 {
     uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
@@ -1599,7 +1597,7 @@ static uint64_t vertex_rehash(const void *context, uint32_t v)
 }
 
 /* Exact weld: a hash set of first occurrences. remap[v] receives the new
- * index; returns the number of distinct vertices (or UINT32_MAX on OOM). */
+ * index and *unique the number of distinct vertices. */
 static geo_status weld_exact(const weld_context *w, uint32_t *remap, uint32_t *unique)
 {
     const geo_mesh *m = w->mesh;
@@ -1910,13 +1908,12 @@ static uint64_t position_rehash(const void *context, uint32_t v)
     return hash_words(w, 3);
 }
 
-static geo_status position_representatives(const geo_mesh *m, uint32_t *rep, bool *all_unique)
+static geo_status position_representatives(const geo_mesh *m, uint32_t *rep)
 {
     id_table table;
     geo_status s = id_table_init(&table, m->allocator, m->vertex_count, position_rehash, m->positions);
     if (s)
         return s;
-    *all_unique = true;
     for (uint32_t v = 0; v < m->vertex_count && !s; v++) {
         if (v + LOOKAHEAD < m->vertex_count)
             GEO_PREFETCH(&table.slots[(size_t)position_rehash(m->positions, v + LOOKAHEAD) & table.mask]);
@@ -1937,7 +1934,6 @@ static geo_status position_representatives(const geo_mesh *m, uint32_t *rep, boo
         }
         if (found != UINT32_MAX) {
             rep[v] = found;
-            *all_unique = false;
         } else {
             rep[v] = v;
             s = id_table_insert_at(&table, i, h, v);
@@ -2224,11 +2220,10 @@ geo_status geo_mesh_compute_normals(geo_mesh *m, const geo_normal_options *optio
     const bool creased = o.crease_angle_degrees > 0.0f;
     face_frame *frames = creased ? scratch_alloc(a, nf, sizeof(face_frame)) : NULL;
     uint32_t *rep = scratch_alloc(a, nv, 4);
-    bool unique = true;
     if ((creased && !frames) || !rep)
         s = geo_fail_oom();
     if (!s)
-        s = position_representatives(m, rep, &unique);
+        s = position_representatives(m, rep);
     if (!s && creased) {
         for (uint32_t f = 0; f < nf; f++)
             face_frame_of(m, f, &frames[f]);
