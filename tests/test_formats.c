@@ -39,12 +39,11 @@ static float unit_float(uint64_t *state)
 }
 
 /* A mesh with every attribute and faces of 3, 4, 5 and 300 corners. */
-static geo_mesh *make_mesh(bool byte_colors)
+static geo_mesh *make_mesh_sized(bool byte_colors, uint32_t n)
 {
     geo_mesh *m;
     assert_geo_ok(geo_mesh_create(NULL, &m));
     assert_geo_ok(geo_mesh_enable_attributes(m, GEO_ATTR_NORMAL | GEO_ATTR_UV | GEO_ATTR_COLOR));
-    const uint32_t n = 400;
     assert_geo_ok(geo_mesh_add_vertices(m, n, NULL));
     uint64_t rng = 42;
     for (uint32_t i = 0; i < n * 3; i++) {
@@ -66,10 +65,17 @@ static geo_mesh *make_mesh(bool byte_colors)
             c[i] = (uint32_t)(splitmix(&rng) % n);
         assert_geo_ok(geo_mesh_add_face(m, c, k));
     }
-    for (uint32_t i = 0; i < 300; i++)
-        c[i] = i;
-    assert_geo_ok(geo_mesh_add_face(m, c, 300));
+    if (n >= 300) {
+        for (uint32_t i = 0; i < 300; i++)
+            c[i] = i;
+        assert_geo_ok(geo_mesh_add_face(m, c, 300));
+    }
     return m;
+}
+
+static geo_mesh *make_mesh(bool byte_colors)
+{
+    return make_mesh_sized(byte_colors, 400);
 }
 
 static void assert_same_floats(const float *a, const float *b, size_t n, const char *what)
@@ -413,14 +419,13 @@ static void test_bad_indices_and_numbers(void **state)
 static void test_truncated_files(void **state)
 {
     (void)state;
-    geo_mesh *m = make_mesh(true);
+    geo_mesh *m = make_mesh_sized(true, 12);
     static const encoding encodings[] = {
         {"tr.off", false, false}, {"tr.ply", false, false}, {"tr_le.ply", true, false},
         {"tr_be.ply", true, true}, {"tr.stl", false, false}, {"tr_bin.stl", true, false},
     };
     /* a small mesh keeps this quick: the first 4 faces only */
-    uint32_t keep = 4;
-    m->face_count = keep;
+    m->face_count = 4;
     for (size_t e = 0; e < sizeof encodings / sizeof encodings[0]; e++) {
         char path[512];
         test_tmp_path(encodings[e].file, path, sizeof path);
@@ -433,8 +438,7 @@ static void test_truncated_files(void **state)
         size_t last_line = size - 1;
         while (last_line > 0 && data[last_line - 1] != '\n')
             last_line--;
-        size_t step = size > 4000 ? 7 : 1;
-        for (size_t len = 0; len < size; len += step) {
+        for (size_t len = 0; len < size; len++) {
             geo_mesh *back = NULL;
             geo_status s = geo_mesh_read_memory(data, len, encodings[e].file, NULL, &back, NULL);
             if (s == GEO_OK) {
@@ -448,7 +452,7 @@ static void test_truncated_files(void **state)
         }
         free(data);
     }
-    m->face_count = 61;
+    m->face_count = 60;
     geo_mesh_destroy(m);
 }
 
@@ -790,5 +794,7 @@ int main(void)
         cmocka_unit_test(test_assimp_models),
         cmocka_unit_test(test_cgal_data),
     };
+    if (getenv("GEO_TEST_FILTER"))
+        cmocka_set_test_filter(getenv("GEO_TEST_FILTER"));
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

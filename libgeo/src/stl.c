@@ -213,8 +213,8 @@ static geo_status read_ascii(geo_source *src, geo_mesh *mesh, geo_read_stats *st
         }
         if (geo_token_is_nocase(&tok, "endsolid")) {
             in_solid = false;
-            if (src->pos < src->end && src->buf[src->pos] != '\n')
-                geo_text_skip_line(src);
+            while (geo_text_next(src, false, 0, &tok))
+                ; /* the solid's name */
             continue;
         }
         if (!geo_token_is_nocase(&tok, "facet") || !in_solid) {
