@@ -25,6 +25,7 @@ foreach(src ${GEO_UNIT_TESTS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/libgeo/src)
   target_compile_definitions(${name} PRIVATE ${GEO_PRIVATE_DEFINES})
   target_link_libraries(${name} PRIVATE geo_testutil)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/${name}.cmake OPTIONAL) # extra links (e.g. a peer library) for one test
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "${GEO_TEST_ENV}" SKIP_RETURN_CODE 77 TIMEOUT 900)
 endforeach()

@@ -11,6 +11,12 @@
 
 #include "geo/io.h"
 
+#ifdef GEO_TEST_HAVE_ASSIMP
+#include <assimp/cimport.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#endif
+
 /* ---- helpers -------------------------------------------------------------- */
 
 static uint64_t splitmix(uint64_t *state)
@@ -650,6 +656,140 @@ static void expect_counts(const char *path, geo_format format, uint32_t vertices
     geo_mesh_destroy(m);
 }
 
+#ifdef GEO_TEST_HAVE_ASSIMP
+/* Distinct tuples of `width` floats among `count` (by value, -0 == +0 as the
+ * STL weld treats them; no NaN reaches here). */
+static const float *tuple_base;
+static size_t tuple_width;
+static int tuple_compare(const void *a, const void *b)
+{
+    const float *x = tuple_base + *(const uint32_t *)a * tuple_width;
+    const float *y = tuple_base + *(const uint32_t *)b * tuple_width;
+    for (size_t i = 0; i < tuple_width; i++)
+        if (x[i] != y[i])
+            return x[i] < y[i] ? -1 : 1;
+    return 0;
+}
+
+static uint32_t distinct_tuples(const float *data, size_t width, const uint32_t *subset, uint32_t count)
+{
+    if (!count)
+        return 0;
+    uint32_t *order = malloc((size_t)count * 4);
+    memcpy(order, subset, (size_t)count * 4);
+    tuple_base = data;
+    tuple_width = width;
+    qsort(order, count, 4, tuple_compare);
+    uint32_t distinct = 1;
+    for (uint32_t i = 1; i < count; i++)
+        distinct += tuple_compare(&order[i - 1], &order[i]) != 0;
+    free(order);
+    return distinct;
+}
+
+/* Vertices faces reference (all of them for a point cloud), deduplicated. */
+static uint32_t referenced(const geo_mesh *m, uint32_t **out)
+{
+    uint32_t n = 0;
+    unsigned char *used = calloc(m->vertex_count + 1, 1);
+    for (uint32_t i = 0; i < m->face_offsets[m->face_count]; i++)
+        used[m->indices[i]] = 1;
+    *out = malloc(((size_t)m->vertex_count + 1) * 4);
+    for (uint32_t v = 0; v < m->vertex_count; v++)
+        if (used[v] || m->face_count == 0)
+            (*out)[n++] = v;
+    free(used);
+    return n;
+}
+
+/* Our vertices as interleaved tuples of position and the attributes given. */
+static float *interleave(const geo_mesh *m, unsigned attrs, size_t *width)
+{
+    size_t w = 3 + ((attrs & GEO_ATTR_NORMAL) ? 3 : 0) + ((attrs & GEO_ATTR_UV) ? 2 : 0) +
+               ((attrs & GEO_ATTR_COLOR) ? 4 : 0);
+    float *t = malloc(((size_t)m->vertex_count + 1) * w * 4);
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        float *p = t + v * w;
+        memcpy(p, m->positions + v * 3, 12);
+        p += 3;
+        if (attrs & GEO_ATTR_NORMAL) {
+            memcpy(p, m->normals + v * 3, 12);
+            p += 3;
+        }
+        if (attrs & GEO_ATTR_UV) {
+            memcpy(p, m->uvs + v * 2, 8);
+            p += 2;
+        }
+        if (attrs & GEO_ATTR_COLOR)
+            memcpy(p, m->colors + v * 4, 16);
+    }
+    *width = w;
+    return t;
+}
+
+/* Assimp, after JoinIdenticalVertices, against our reader: equal face
+ * counts, equal numbers of distinct positions, and for OFF/PLY (where
+ * assimp's vertex carries the file's attributes) the vertex count once our
+ * identical vertices are merged too. STL vertices in assimp also carry the
+ * facet normal, so only positions compare there. */
+static void compare_with_assimp(const char *path, geo_format format)
+{
+    geo_read_options o = geo_read_options_default();
+    o.format = format;
+    geo_mesh *m;
+    if (geo_mesh_read(path, &o, &m, NULL) != GEO_OK)
+        return; /* rejected: load_directory checked the message */
+    const struct aiScene *scene = aiImportFile(path, aiProcess_JoinIdenticalVertices);
+    if (!scene) {
+        print_message("  assimp cannot read %s: %s\n", path, aiGetErrorString());
+        geo_mesh_destroy(m);
+        return;
+    }
+    uint32_t faces = 0, vertices = 0;
+    for (unsigned i = 0; i < scene->mNumMeshes; i++) {
+        const struct aiMesh *am = scene->mMeshes[i];
+        vertices += am->mNumVertices;
+        for (unsigned f = 0; f < am->mNumFaces; f++)
+            faces += am->mFaces[f].mNumIndices >= 3;
+    }
+    float *apos = malloc(((size_t)vertices + 1) * 12);
+    uint32_t *all = malloc(((size_t)vertices + 1) * 4);
+    uint32_t k = 0;
+    for (unsigned i = 0; i < scene->mNumMeshes; i++)
+        for (unsigned v = 0; v < scene->mMeshes[i]->mNumVertices; v++, k++) {
+            const struct aiVector3D *p = &scene->mMeshes[i]->mVertices[v];
+            apos[k * 3] = p->x;
+            apos[k * 3 + 1] = p->y;
+            apos[k * 3 + 2] = p->z;
+            all[k] = k;
+        }
+    uint32_t assimp_positions = distinct_tuples(apos, 3, all, vertices);
+    uint32_t *ref;
+    uint32_t nref = referenced(m, &ref);
+    uint32_t our_positions = distinct_tuples(m->positions, 3, ref, nref);
+    if (faces != m->face_count || assimp_positions != our_positions)
+        fail_msg("%s: assimp %u faces %u positions, libgeo %u faces %u positions", path, faces, assimp_positions,
+                 m->face_count, our_positions);
+    if (format != GEO_FORMAT_STL) {
+        size_t width;
+        float *tuples = interleave(m, geo_mesh_attributes(m), &width);
+        uint32_t ours = distinct_tuples(tuples, width, ref, nref);
+        free(tuples);
+        /* assimp merges attributes within 1e-5 (its epsilon), we keep every
+         * distinct value: equal without attributes, a little above with them */
+        bool exact = geo_mesh_attributes(m) == 0;
+        if (exact ? ours != vertices : (ours < vertices || ours > vertices + vertices / 100))
+            fail_msg("%s: assimp %u vertices, libgeo %u after merging identical ones", path, vertices, ours);
+    }
+    print_message("  %s: %u faces and %u distinct positions, as assimp\n", path, faces, our_positions);
+    free(ref);
+    free(apos);
+    free(all);
+    aiReleaseImport(scene);
+    geo_mesh_destroy(m);
+}
+#endif
+
 static void test_assimp_models(void **state)
 {
     (void)state;
@@ -676,6 +816,23 @@ static void test_assimp_models(void **state)
             total += n;
     }
     print_message("  %d of %d files loaded\n", loaded, total);
+#ifdef GEO_TEST_HAVE_ASSIMP
+    for (size_t i = 0; i < 3; i++) {
+        snprintf(dir, sizeof dir, "%s/%s", root, dirs[i].sub);
+        DIR *d = opendir(dir);
+        struct dirent *e;
+        while (d && (e = readdir(d))) {
+            char path[1536];
+            snprintf(path, sizeof path, "%.1000s/%.255s", dir, e->d_name);
+            if (e->d_name[0] != '.' && strcmp(e->d_name, "formatDetection") != 0)
+                compare_with_assimp(path, dirs[i].format);
+        }
+        if (d)
+            closedir(d);
+    }
+#else
+    print_message("  (built without assimp: no comparison of counts)\n");
+#endif
     assert_int_equal(loaded, total - 6);
 
     /* counts from the files' own headers, and the same model in two encodings */
