@@ -418,6 +418,26 @@ static void test_bad_indices_and_numbers(void **state)
     put_f32((unsigned char *)buf + h + 16, INFINITY);
     snprintf(needle, sizeof needle, "byte %zu: vertex 1: property 'y' is not a finite", h + 12);
     expect_failure(buf, n, "inf.ply", GEO_ERR_INVALID_DATA, needle);
+
+    /* a double beyond float range */
+    expect_failure(TEXT("ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nproperty double y\n"
+                        "property double z\nend_header\n0 1e300 0\n"),
+                   "d.ply", GEO_ERR_INVALID_DATA, "d.ply:8: vertex 0: property 'y' is not a finite");
+
+    /* writers refuse what readers would reject, and leave no file */
+    m = make_mesh(false);
+    m->normals[7] = NAN;
+    char path[512];
+    test_tmp_path("nan_normal.ply", path, sizeof path);
+    remove(path);
+    assert_int_equal(geo_mesh_write(path, m, NULL), GEO_ERR_INVALID_DATA);
+    assert_non_null(strstr(geo_last_error(), "vertex 2 has a non-finite normal"));
+    FILE *f = fopen(path, "rb");
+    assert_null(f);
+    geo_write_options wo = geo_write_options_default();
+    wo.no_normals = true;
+    assert_geo_ok(geo_mesh_write(path, m, &wo));
+    geo_mesh_destroy(m);
 }
 
 /* Every strict prefix of a binary file fails; a text prefix fails unless the

@@ -3,6 +3,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <float.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <sys/stat.h>
@@ -71,6 +72,8 @@ geo_status geo_source_open(geo_source *src, FILE *in, const char *name, const ge
     off_t here = ftello(in);
     struct stat st;
     bool known = false;
+    if (fd >= 0 && fstat(fd, &st) == 0 && S_ISDIR(st.st_mode))
+        return geo_fail(GEO_ERR_IO, "%s: is a directory", name);
     if (fd >= 0 && here >= 0 && fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
         src->size = st.st_size > here ? (uint64_t)(st.st_size - here) : 0;
         known = true;
@@ -385,6 +388,29 @@ geo_status geo_check_declared(const geo_source *src, const char *where, const ch
                         src->name, where, what, (unsigned long long)memory_bytes,
                         (unsigned long long)src->memory_limit);
     return GEO_OK;
+}
+
+static geo_status check_finite(const float *values, size_t count, size_t width, const char *what,
+                               const char *path)
+{
+    for (size_t i = 0; i < count; i++)
+        if (!isfinite(values[i]))
+            return geo_fail(GEO_ERR_INVALID_DATA, "%s: vertex %zu has a non-finite %s", path, i / width, what);
+    return GEO_OK;
+}
+
+geo_status geo_check_attributes_finite(const geo_mesh *mesh, const geo_write_options *options, const char *path)
+{
+    size_t n = mesh->vertex_count;
+    geo_status s = GEO_OK;
+    path = path ? path : "-";
+    if (mesh->normals && !options->no_normals)
+        s = check_finite(mesh->normals, n * 3, 3, "normal", path);
+    if (!s && mesh->uvs && !options->no_uvs)
+        s = check_finite(mesh->uvs, n * 2, 2, "texture coordinate", path);
+    if (!s && mesh->colors && !options->no_colors)
+        s = check_finite(mesh->colors, n * 4, 4, "colour", path);
+    return s;
 }
 
 /* ---- writing ------------------------------------------------------------ */

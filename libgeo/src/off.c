@@ -412,6 +412,9 @@ done:
 
 geo_status geo_off_write_stream(FILE *out, const char *path, const geo_mesh *mesh, const geo_write_options *options)
 {
+    geo_status check = geo_check_attributes_finite(mesh, options, path);
+    if (check)
+        return check;
     bool normals = mesh->normals && !options->no_normals;
     bool colors = mesh->colors && !options->no_colors;
     bool uvs = mesh->uvs && !options->no_uvs;

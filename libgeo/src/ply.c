@@ -9,6 +9,7 @@
  * and property is skipped, lists included. All declared counts are checked
  * against the bytes that follow the header before any allocation.
  */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 
@@ -392,6 +393,8 @@ static inline int64_t load_integer(const unsigned char *p, ply_type t, bool big)
 /* Stores a vertex property value; v is the vertex index. */
 static inline bool store_vertex_value(geo_mesh *m, uint32_t v, int slot, ply_type type, double value, float fvalue)
 {
+    if (type != T_F32 && !(fabs(value) <= FLT_MAX))
+        return slot == S_NONE || slot == S_INDICES; /* a double beyond float range is not representable */
     float f = type == T_F32 ? fvalue : (float)value;
     switch (slot) {
     case S_X: case S_Y: case S_Z: m->positions[(size_t)v * 3 + (size_t)(slot - S_X)] = f; break;
@@ -749,6 +752,9 @@ static bool colors_are_bytes(const geo_mesh *m)
 
 geo_status geo_ply_write_stream(FILE *out, const char *path, const geo_mesh *mesh, const geo_write_options *options)
 {
+    geo_status check = geo_check_attributes_finite(mesh, options, path);
+    if (check)
+        return check;
     bool normals = mesh->normals && !options->no_normals;
     bool colors = mesh->colors && !options->no_colors;
     bool uvs = mesh->uvs && !options->no_uvs;

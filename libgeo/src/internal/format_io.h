@@ -142,6 +142,9 @@ geo_status geo_check_declared(const geo_source *src, const char *where, const ch
 
 /* ---- writing ------------------------------------------------------------ */
 
+/* Writers refuse attributes a reader would reject (NaN, infinity). */
+geo_status geo_check_attributes_finite(const geo_mesh *mesh, const geo_write_options *options, const char *path);
+
 typedef struct geo_sink {
     FILE *file;
     const char *name;
