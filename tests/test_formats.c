@@ -482,6 +482,61 @@ static void test_truncated_files(void **state)
     geo_mesh_destroy(m);
 }
 
+/* Random byte edits of valid files (deterministic): each read loads a mesh
+ * that passes geo_mesh_check or fails with invalid-data / limit, never worse. */
+static void test_mutated_inputs(void **state)
+{
+    (void)state;
+    geo_mesh *m = make_mesh_sized(true, 12);
+    m->face_count = 4;
+    static const encoding encodings[] = {
+        {"mu.off", false, false}, {"mu.ply", false, false}, {"mu_le.ply", true, false},
+        {"mu_be.ply", true, true}, {"mu.stl", false, false}, {"mu_bin.stl", true, false},
+    };
+    static const char alphabet[] = "0123456789 -+.eE\n#\xff\x00nainf";
+    uint64_t rng = 7;
+    /* GEO_TEST_MUTATIONS=N runs a longer search locally */
+    int trials = getenv("GEO_TEST_MUTATIONS") ? atoi(getenv("GEO_TEST_MUTATIONS")) : 400;
+    for (size_t e = 0; e < sizeof encodings / sizeof encodings[0]; e++) {
+        char path[512];
+        test_tmp_path(encodings[e].file, path, sizeof path);
+        geo_write_options wo = geo_write_options_default();
+        wo.binary = encodings[e].binary;
+        wo.big_endian = encodings[e].big_endian;
+        assert_geo_ok(geo_mesh_write(path, m, &wo));
+        size_t size;
+        unsigned char *data = slurp(path, &size);
+        unsigned char *copy = malloc(size + 16);
+        for (int trial = 0; trial < trials; trial++) {
+            memcpy(copy, data, size);
+            size_t n = size;
+            int edits = 1 + (int)(splitmix(&rng) % 4);
+            for (int k = 0; k < edits; k++) {
+                size_t at = (size_t)(splitmix(&rng) % n);
+                uint64_t kind = splitmix(&rng) % 3;
+                if (kind == 0)
+                    copy[at] = (unsigned char)splitmix(&rng);
+                else if (kind == 1)
+                    copy[at] = (unsigned char)alphabet[splitmix(&rng) % (sizeof alphabet - 1)];
+                else
+                    copy[at] ^= (unsigned char)(1u << (splitmix(&rng) % 8));
+            }
+            geo_mesh *back = NULL;
+            geo_status s = geo_mesh_read_memory(copy, n, encodings[e].file, NULL, &back, NULL);
+            if (s == GEO_OK) {
+                assert_geo_ok(geo_mesh_check(back));
+                geo_mesh_destroy(back);
+            } else if (s != GEO_ERR_INVALID_DATA && s != GEO_ERR_LIMIT) {
+                fail_msg("%s trial %d: %s: %s", encodings[e].file, trial, geo_status_name(s), geo_last_error());
+            }
+        }
+        free(copy);
+        free(data);
+    }
+    m->face_count = 60;
+    geo_mesh_destroy(m);
+}
+
 /* ---- format variants ------------------------------------------------------ */
 
 static void test_off_variants(void **state)
@@ -966,6 +1021,7 @@ int main(void)
         cmocka_unit_test(test_huge_counts_fail_fast),
         cmocka_unit_test(test_bad_indices_and_numbers),
         cmocka_unit_test(test_truncated_files),
+        cmocka_unit_test(test_mutated_inputs),
         cmocka_unit_test(test_off_variants),
         cmocka_unit_test(test_ply_layouts),
         cmocka_unit_test(test_assimp_models),

@@ -180,8 +180,9 @@ static geo_status read_header(ply_reader *r)
     for (;;) {
         uint64_t line = r->src.line;
         if (!geo_text_line(&r->src, max_line, &text, &length))
-            return geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: header ends without end_header", r->src.name,
-                            (unsigned long long)line);
+            return geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: %s", r->src.name, (unsigned long long)line,
+                            geo_source_remaining(&r->src) ? "header line longer than 64 KiB"
+                                                          : "header ends without end_header");
         const char *w[8];
         size_t n[8];
         int count;
