@@ -149,11 +149,6 @@ geo_status geo_source_truncated(const geo_source *src, const char *what)
 
 /* ---- text tokens -------------------------------------------------------- */
 
-static inline bool is_space(unsigned char c)
-{
-    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
-}
-
 static void skip_to_newline(geo_source *src)
 {
     for (;;) {
@@ -168,8 +163,13 @@ static void skip_to_newline(geo_source *src)
     }
 }
 
+/* 1 for the bytes that end a token */
+static const unsigned char token_end[256] = {[' '] = 1, ['\t'] = 1, ['\r'] = 1, ['\n'] = 1, ['\v'] = 1, ['\f'] = 1};
+
 bool geo_text_next(geo_source *src, bool cross_lines, char comment, geo_token *tok)
 {
+    /* an int that no byte equals when there are no comments */
+    int comment_byte = comment ? (unsigned char)comment : 256;
     for (;;) {
         if (src->pos == src->end && geo_source_fill(src, 1) == 0)
             return false;
@@ -179,22 +179,25 @@ bool geo_text_next(geo_source *src, bool cross_lines, char comment, geo_token *t
                 return false;
             src->line++;
             src->pos++;
-        } else if (is_space(c)) {
+        } else if (token_end[c]) {
             src->pos++;
-        } else if (comment && c == (unsigned char)comment) {
+        } else if (c == comment_byte) {
             skip_to_newline(src);
         } else {
             break;
         }
     }
     size_t i = src->pos;
+    const unsigned char *buf = src->buf;
     for (;;) {
-        while (i < src->end && !is_space(src->buf[i]) && !(comment && src->buf[i] == (unsigned char)comment))
+        size_t end = src->end;
+        while (i < end && !token_end[buf[i]] && buf[i] != comment_byte)
             i++;
         size_t length = i - src->pos;
         if (i < src->end || src->exhausted || length >= TOKEN_MAX)
             break;
         geo_source_fill(src, length + 1);
+        buf = src->buf;
         i = src->pos + length;
         if (src->end - src->pos == length)
             break;
