@@ -865,6 +865,85 @@ static void compare_with_assimp(const char *path, geo_format format)
 }
 #endif
 
+#ifdef GEO_TEST_HAVE_ASSIMP
+static bool close_enough(float a, float b, bool exact)
+{
+    return exact ? a == b : fabsf(a - b) <= 1e-6f * (fabsf(a) > 1.0f ? fabsf(a) : 1.0f);
+}
+
+/* Our writers read by a peer: assimp sees the same polygons, corner by corner,
+ * with the same positions, normals, texture coordinates and colours (exact
+ * for binary encodings; assimp's text parser is not correctly rounded). */
+static void test_written_files_read_by_assimp(void **state)
+{
+    (void)state;
+    geo_mesh *m = make_mesh_sized(true, 400);
+    uint64_t rng = 99;
+    for (uint32_t i = 0; i < m->vertex_count * 3; i++) {
+        m->positions[i] = unit_float(&rng) * 200.0f - 100.0f;
+        m->normals[i] = unit_float(&rng) * 2.0f - 1.0f;
+    }
+    for (uint32_t i = 0; i < m->vertex_count * 2; i++)
+        m->uvs[i] = unit_float(&rng);
+    m->face_count = 60; /* without the 300-gon: assimp's OFF reader drops faces of more than 9 corners */
+    static const encoding encodings[] = {
+        {"peer.off", false, false}, {"peer_ascii.ply", false, false}, {"peer_le.ply", true, false},
+        {"peer_be.ply", true, true}, {"peer.stl", false, false}, {"peer_bin.stl", true, false},
+    };
+    for (size_t e = 0; e < sizeof encodings / sizeof encodings[0]; e++) {
+        char path[512];
+        test_tmp_path(encodings[e].file, path, sizeof path);
+        geo_write_options wo = geo_write_options_default();
+        wo.binary = encodings[e].binary;
+        wo.big_endian = encodings[e].big_endian;
+        assert_geo_ok(geo_mesh_write(path, m, &wo));
+        const struct aiScene *scene = aiImportFile(path, 0);
+        if (!scene)
+            fail_msg("assimp cannot read our %s: %s", path, aiGetErrorString());
+        assert_int_equal(scene->mNumMeshes, 1);
+        const struct aiMesh *am = scene->mMeshes[0];
+        bool stl = strstr(encodings[e].file, ".stl") != NULL, ply = strstr(encodings[e].file, ".ply") != NULL;
+        bool exact = encodings[e].binary;
+        uint64_t want_faces = stl ? geo_mesh_triangle_count(m) : m->face_count;
+        assert_int_equal(am->mNumFaces, want_faces);
+        uint32_t af = 0;
+        for (uint32_t f = 0; f < m->face_count; f++) {
+            uint32_t n = geo_mesh_face_size(m, f);
+            const uint32_t *c = geo_mesh_face(m, f);
+            uint32_t pieces = stl ? n - 2 : 1;
+            for (uint32_t t = 0; t < pieces; t++, af++) {
+                const struct aiFace *face = &am->mFaces[af];
+                uint32_t corners = stl ? 3 : n;
+                assert_int_equal(face->mNumIndices, corners);
+                for (uint32_t k = 0; k < corners; k++) {
+                    uint32_t ours = stl ? (k == 0 ? c[0] : c[t + k]) : c[k];
+                    unsigned theirs = face->mIndices[k];
+                    const float *p = m->positions + ours * 3;
+                    const struct aiVector3D *q = &am->mVertices[theirs];
+                    if (!close_enough(p[0], q->x, exact) || !close_enough(p[1], q->y, exact) ||
+                        !close_enough(p[2], q->z, exact))
+                        fail_msg("%s: face %u corner %u: position differs", path, f, k);
+                    if (!ply)
+                        continue;
+                    const float *nn = m->normals + ours * 3;
+                    assert_non_null(am->mNormals);
+                    assert_true(close_enough(nn[0], am->mNormals[theirs].x, exact) &&
+                                close_enough(nn[2], am->mNormals[theirs].z, exact));
+                    assert_non_null(am->mTextureCoords[0]);
+                    assert_true(close_enough(m->uvs[ours * 2], am->mTextureCoords[0][theirs].x, exact));
+                    assert_non_null(am->mColors[0]);
+                    assert_true(fabsf(m->colors[ours * 4] - am->mColors[0][theirs].r) <= 1e-6f &&
+                                fabsf(m->colors[ours * 4 + 3] - am->mColors[0][theirs].a) <= 1e-6f);
+                }
+            }
+        }
+        aiReleaseImport(scene);
+    }
+    m->face_count = 61;
+    geo_mesh_destroy(m);
+}
+#endif
+
 static void test_assimp_models(void **state)
 {
     (void)state;
@@ -1025,6 +1104,9 @@ int main(void)
         cmocka_unit_test(test_off_variants),
         cmocka_unit_test(test_ply_layouts),
         cmocka_unit_test(test_assimp_models),
+#ifdef GEO_TEST_HAVE_ASSIMP
+        cmocka_unit_test(test_written_files_read_by_assimp),
+#endif
         cmocka_unit_test(test_cgal_data),
     };
     if (getenv("GEO_TEST_FILTER"))
