@@ -203,7 +203,7 @@ static geo_status read_ascii(geo_source *src, geo_mesh *mesh, geo_read_stats *st
     geo_token tok;
     uint32_t *corners = NULL;
     size_t corner_capacity = 0;
-    uint64_t facets = 0, corner_total = 0, small = 0, bad_normals = 0;
+    uint64_t corner_total = 0, small = 0, bad_normals = 0;
     bool in_solid = false, any_solid = false;
     while (!s && geo_text_next(src, true, 0, &tok)) {
         if (geo_token_is_nocase(&tok, "solid")) {
@@ -278,7 +278,6 @@ static geo_status read_ascii(geo_source *src, geo_mesh *mesh, geo_read_stats *st
         }
         if (s || (s = expect_word(src, "endfacet", "a facet")))
             break;
-        facets++;
         corner_total += n;
         if (n < 3) {
             small++;
@@ -299,13 +298,12 @@ static geo_status read_ascii(geo_source *src, geo_mesh *mesh, geo_read_stats *st
         geo_read_warn(stats, "%s: %llu facets with fewer than 3 vertices skipped", src->name,
                       (unsigned long long)small);
     if (!s && bad_normals)
-        geo_read_warn(stats, "%s: %llu facets with unreadable normals (normals are recomputed anyway)", src->name,
+        geo_read_warn(stats, "%s: %llu facets with unreadable normals (facet normals are not kept)", src->name,
                       (unsigned long long)bad_normals);
     geo_free(src->allocator, corners, corner_capacity * 4);
     weld_free(&weld);
     if (stats)
         stats->positions = corner_total;
-    (void)facets;
     return s;
 }
 
