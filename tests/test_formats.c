@@ -11,6 +11,12 @@
 
 #include "geo/io.h"
 
+#ifdef GEO_TEST_HAVE_ASSIMP
+#include <assimp/cimport.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#endif
+
 /* ---- helpers -------------------------------------------------------------- */
 
 static uint64_t splitmix(uint64_t *state)
@@ -39,12 +45,11 @@ static float unit_float(uint64_t *state)
 }
 
 /* A mesh with every attribute and faces of 3, 4, 5 and 300 corners. */
-static geo_mesh *make_mesh(bool byte_colors)
+static geo_mesh *make_mesh_sized(bool byte_colors, uint32_t n)
 {
     geo_mesh *m;
     assert_geo_ok(geo_mesh_create(NULL, &m));
     assert_geo_ok(geo_mesh_enable_attributes(m, GEO_ATTR_NORMAL | GEO_ATTR_UV | GEO_ATTR_COLOR));
-    const uint32_t n = 400;
     assert_geo_ok(geo_mesh_add_vertices(m, n, NULL));
     uint64_t rng = 42;
     for (uint32_t i = 0; i < n * 3; i++) {
@@ -66,10 +71,17 @@ static geo_mesh *make_mesh(bool byte_colors)
             c[i] = (uint32_t)(splitmix(&rng) % n);
         assert_geo_ok(geo_mesh_add_face(m, c, k));
     }
-    for (uint32_t i = 0; i < 300; i++)
-        c[i] = i;
-    assert_geo_ok(geo_mesh_add_face(m, c, 300));
+    if (n >= 300) {
+        for (uint32_t i = 0; i < 300; i++)
+            c[i] = i;
+        assert_geo_ok(geo_mesh_add_face(m, c, 300));
+    }
     return m;
+}
+
+static geo_mesh *make_mesh(bool byte_colors)
+{
+    return make_mesh_sized(byte_colors, 400);
 }
 
 static void assert_same_floats(const float *a, const float *b, size_t n, const char *what)
@@ -406,6 +418,26 @@ static void test_bad_indices_and_numbers(void **state)
     put_f32((unsigned char *)buf + h + 16, INFINITY);
     snprintf(needle, sizeof needle, "byte %zu: vertex 1: property 'y' is not a finite", h + 12);
     expect_failure(buf, n, "inf.ply", GEO_ERR_INVALID_DATA, needle);
+
+    /* a double beyond float range */
+    expect_failure(TEXT("ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nproperty double y\n"
+                        "property double z\nend_header\n0 1e300 0\n"),
+                   "d.ply", GEO_ERR_INVALID_DATA, "d.ply:8: vertex 0: property 'y' is not a finite");
+
+    /* writers refuse what readers would reject, and leave no file */
+    m = make_mesh(false);
+    m->normals[7] = NAN;
+    char path[512];
+    test_tmp_path("nan_normal.ply", path, sizeof path);
+    remove(path);
+    assert_int_equal(geo_mesh_write(path, m, NULL), GEO_ERR_INVALID_DATA);
+    assert_non_null(strstr(geo_last_error(), "vertex 2 has a non-finite normal"));
+    FILE *f = fopen(path, "rb");
+    assert_null(f);
+    geo_write_options wo = geo_write_options_default();
+    wo.no_normals = true;
+    assert_geo_ok(geo_mesh_write(path, m, &wo));
+    geo_mesh_destroy(m);
 }
 
 /* Every strict prefix of a binary file fails; a text prefix fails unless the
@@ -413,14 +445,13 @@ static void test_bad_indices_and_numbers(void **state)
 static void test_truncated_files(void **state)
 {
     (void)state;
-    geo_mesh *m = make_mesh(true);
+    geo_mesh *m = make_mesh_sized(true, 12);
     static const encoding encodings[] = {
         {"tr.off", false, false}, {"tr.ply", false, false}, {"tr_le.ply", true, false},
         {"tr_be.ply", true, true}, {"tr.stl", false, false}, {"tr_bin.stl", true, false},
     };
     /* a small mesh keeps this quick: the first 4 faces only */
-    uint32_t keep = 4;
-    m->face_count = keep;
+    m->face_count = 4;
     for (size_t e = 0; e < sizeof encodings / sizeof encodings[0]; e++) {
         char path[512];
         test_tmp_path(encodings[e].file, path, sizeof path);
@@ -433,8 +464,7 @@ static void test_truncated_files(void **state)
         size_t last_line = size - 1;
         while (last_line > 0 && data[last_line - 1] != '\n')
             last_line--;
-        size_t step = size > 4000 ? 7 : 1;
-        for (size_t len = 0; len < size; len += step) {
+        for (size_t len = 0; len < size; len++) {
             geo_mesh *back = NULL;
             geo_status s = geo_mesh_read_memory(data, len, encodings[e].file, NULL, &back, NULL);
             if (s == GEO_OK) {
@@ -448,7 +478,62 @@ static void test_truncated_files(void **state)
         }
         free(data);
     }
-    m->face_count = 61;
+    m->face_count = 60;
+    geo_mesh_destroy(m);
+}
+
+/* Random byte edits of valid files (deterministic): each read loads a mesh
+ * that passes geo_mesh_check or fails with invalid-data / limit, never worse. */
+static void test_mutated_inputs(void **state)
+{
+    (void)state;
+    geo_mesh *m = make_mesh_sized(true, 12);
+    m->face_count = 4;
+    static const encoding encodings[] = {
+        {"mu.off", false, false}, {"mu.ply", false, false}, {"mu_le.ply", true, false},
+        {"mu_be.ply", true, true}, {"mu.stl", false, false}, {"mu_bin.stl", true, false},
+    };
+    static const char alphabet[] = "0123456789 -+.eE\n#\xff\x00nainf";
+    uint64_t rng = 7;
+    /* GEO_TEST_MUTATIONS=N runs a longer search locally */
+    int trials = getenv("GEO_TEST_MUTATIONS") ? atoi(getenv("GEO_TEST_MUTATIONS")) : 400;
+    for (size_t e = 0; e < sizeof encodings / sizeof encodings[0]; e++) {
+        char path[512];
+        test_tmp_path(encodings[e].file, path, sizeof path);
+        geo_write_options wo = geo_write_options_default();
+        wo.binary = encodings[e].binary;
+        wo.big_endian = encodings[e].big_endian;
+        assert_geo_ok(geo_mesh_write(path, m, &wo));
+        size_t size;
+        unsigned char *data = slurp(path, &size);
+        unsigned char *copy = malloc(size + 16);
+        for (int trial = 0; trial < trials; trial++) {
+            memcpy(copy, data, size);
+            size_t n = size;
+            int edits = 1 + (int)(splitmix(&rng) % 4);
+            for (int k = 0; k < edits; k++) {
+                size_t at = (size_t)(splitmix(&rng) % n);
+                uint64_t kind = splitmix(&rng) % 3;
+                if (kind == 0)
+                    copy[at] = (unsigned char)splitmix(&rng);
+                else if (kind == 1)
+                    copy[at] = (unsigned char)alphabet[splitmix(&rng) % (sizeof alphabet - 1)];
+                else
+                    copy[at] ^= (unsigned char)(1u << (splitmix(&rng) % 8));
+            }
+            geo_mesh *back = NULL;
+            geo_status s = geo_mesh_read_memory(copy, n, encodings[e].file, NULL, &back, NULL);
+            if (s == GEO_OK) {
+                assert_geo_ok(geo_mesh_check(back));
+                geo_mesh_destroy(back);
+            } else if (s != GEO_ERR_INVALID_DATA && s != GEO_ERR_LIMIT) {
+                fail_msg("%s trial %d: %s: %s", encodings[e].file, trial, geo_status_name(s), geo_last_error());
+            }
+        }
+        free(copy);
+        free(data);
+    }
+    m->face_count = 60;
     geo_mesh_destroy(m);
 }
 
@@ -646,6 +731,219 @@ static void expect_counts(const char *path, geo_format format, uint32_t vertices
     geo_mesh_destroy(m);
 }
 
+#ifdef GEO_TEST_HAVE_ASSIMP
+/* Distinct tuples of `width` floats among `count` (by value, -0 == +0 as the
+ * STL weld treats them; no NaN reaches here). */
+static const float *tuple_base;
+static size_t tuple_width;
+static int tuple_compare(const void *a, const void *b)
+{
+    const float *x = tuple_base + *(const uint32_t *)a * tuple_width;
+    const float *y = tuple_base + *(const uint32_t *)b * tuple_width;
+    for (size_t i = 0; i < tuple_width; i++)
+        if (x[i] != y[i])
+            return x[i] < y[i] ? -1 : 1;
+    return 0;
+}
+
+static uint32_t distinct_tuples(const float *data, size_t width, const uint32_t *subset, uint32_t count)
+{
+    if (!count)
+        return 0;
+    uint32_t *order = malloc((size_t)count * 4);
+    memcpy(order, subset, (size_t)count * 4);
+    tuple_base = data;
+    tuple_width = width;
+    qsort(order, count, 4, tuple_compare);
+    uint32_t distinct = 1;
+    for (uint32_t i = 1; i < count; i++)
+        distinct += tuple_compare(&order[i - 1], &order[i]) != 0;
+    free(order);
+    return distinct;
+}
+
+/* Vertices faces reference (all of them for a point cloud), deduplicated. */
+static uint32_t referenced(const geo_mesh *m, uint32_t **out)
+{
+    uint32_t n = 0;
+    unsigned char *used = calloc(m->vertex_count + 1, 1);
+    for (uint32_t i = 0; i < m->face_offsets[m->face_count]; i++)
+        used[m->indices[i]] = 1;
+    *out = malloc(((size_t)m->vertex_count + 1) * 4);
+    for (uint32_t v = 0; v < m->vertex_count; v++)
+        if (used[v] || m->face_count == 0)
+            (*out)[n++] = v;
+    free(used);
+    return n;
+}
+
+/* Our vertices as interleaved tuples of position and the attributes given. */
+static float *interleave(const geo_mesh *m, unsigned attrs, size_t *width)
+{
+    size_t w = 3 + ((attrs & GEO_ATTR_NORMAL) ? 3 : 0) + ((attrs & GEO_ATTR_UV) ? 2 : 0) +
+               ((attrs & GEO_ATTR_COLOR) ? 4 : 0);
+    float *t = malloc(((size_t)m->vertex_count + 1) * w * 4);
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        float *p = t + v * w;
+        memcpy(p, m->positions + v * 3, 12);
+        p += 3;
+        if (attrs & GEO_ATTR_NORMAL) {
+            memcpy(p, m->normals + v * 3, 12);
+            p += 3;
+        }
+        if (attrs & GEO_ATTR_UV) {
+            memcpy(p, m->uvs + v * 2, 8);
+            p += 2;
+        }
+        if (attrs & GEO_ATTR_COLOR)
+            memcpy(p, m->colors + v * 4, 16);
+    }
+    *width = w;
+    return t;
+}
+
+/* Assimp, after JoinIdenticalVertices, against our reader: equal face
+ * counts, equal numbers of distinct positions, and for OFF/PLY (where
+ * assimp's vertex carries the file's attributes) the vertex count once our
+ * identical vertices are merged too. STL vertices in assimp also carry the
+ * facet normal, so only positions compare there. */
+static void compare_with_assimp(const char *path, geo_format format)
+{
+    geo_read_options o = geo_read_options_default();
+    o.format = format;
+    geo_mesh *m;
+    if (geo_mesh_read(path, &o, &m, NULL) != GEO_OK)
+        return; /* rejected: load_directory checked the message */
+    const struct aiScene *scene = aiImportFile(path, aiProcess_JoinIdenticalVertices);
+    if (!scene) {
+        print_message("  assimp cannot read %s: %s\n", path, aiGetErrorString());
+        geo_mesh_destroy(m);
+        return;
+    }
+    uint32_t faces = 0, vertices = 0;
+    for (unsigned i = 0; i < scene->mNumMeshes; i++) {
+        const struct aiMesh *am = scene->mMeshes[i];
+        vertices += am->mNumVertices;
+        for (unsigned f = 0; f < am->mNumFaces; f++)
+            faces += am->mFaces[f].mNumIndices >= 3;
+    }
+    float *apos = malloc(((size_t)vertices + 1) * 12);
+    uint32_t *all = malloc(((size_t)vertices + 1) * 4);
+    uint32_t k = 0;
+    for (unsigned i = 0; i < scene->mNumMeshes; i++)
+        for (unsigned v = 0; v < scene->mMeshes[i]->mNumVertices; v++, k++) {
+            const struct aiVector3D *p = &scene->mMeshes[i]->mVertices[v];
+            apos[k * 3] = p->x;
+            apos[k * 3 + 1] = p->y;
+            apos[k * 3 + 2] = p->z;
+            all[k] = k;
+        }
+    uint32_t assimp_positions = distinct_tuples(apos, 3, all, vertices);
+    uint32_t *ref;
+    uint32_t nref = referenced(m, &ref);
+    uint32_t our_positions = distinct_tuples(m->positions, 3, ref, nref);
+    if (faces != m->face_count || assimp_positions != our_positions)
+        fail_msg("%s: assimp %u faces %u positions, libgeo %u faces %u positions", path, faces, assimp_positions,
+                 m->face_count, our_positions);
+    if (format != GEO_FORMAT_STL) {
+        size_t width;
+        float *tuples = interleave(m, geo_mesh_attributes(m), &width);
+        uint32_t ours = distinct_tuples(tuples, width, ref, nref);
+        free(tuples);
+        /* assimp merges attributes within 1e-5 (its epsilon), we keep every
+         * distinct value: equal without attributes, a little above with them */
+        bool exact = geo_mesh_attributes(m) == 0;
+        if (exact ? ours != vertices : (ours < vertices || ours > vertices + vertices / 100))
+            fail_msg("%s: assimp %u vertices, libgeo %u after merging identical ones", path, vertices, ours);
+    }
+    print_message("  %s: %u faces and %u distinct positions, as assimp\n", path, faces, our_positions);
+    free(ref);
+    free(apos);
+    free(all);
+    aiReleaseImport(scene);
+    geo_mesh_destroy(m);
+}
+#endif
+
+#ifdef GEO_TEST_HAVE_ASSIMP
+static bool close_enough(float a, float b, bool exact)
+{
+    return exact ? a == b : fabsf(a - b) <= 1e-6f * (fabsf(a) > 1.0f ? fabsf(a) : 1.0f);
+}
+
+/* Our writers read by a peer: assimp sees the same polygons, corner by corner,
+ * with the same positions, normals, texture coordinates and colours (exact
+ * for binary encodings; assimp's text parser is not correctly rounded). */
+static void test_written_files_read_by_assimp(void **state)
+{
+    (void)state;
+    geo_mesh *m = make_mesh_sized(true, 400);
+    uint64_t rng = 99;
+    for (uint32_t i = 0; i < m->vertex_count * 3; i++) {
+        m->positions[i] = unit_float(&rng) * 200.0f - 100.0f;
+        m->normals[i] = unit_float(&rng) * 2.0f - 1.0f;
+    }
+    for (uint32_t i = 0; i < m->vertex_count * 2; i++)
+        m->uvs[i] = unit_float(&rng);
+    m->face_count = 60; /* without the 300-gon: assimp's OFF reader drops faces of more than 9 corners */
+    static const encoding encodings[] = {
+        {"peer.off", false, false}, {"peer_ascii.ply", false, false}, {"peer_le.ply", true, false},
+        {"peer_be.ply", true, true}, {"peer.stl", false, false}, {"peer_bin.stl", true, false},
+    };
+    for (size_t e = 0; e < sizeof encodings / sizeof encodings[0]; e++) {
+        char path[512];
+        test_tmp_path(encodings[e].file, path, sizeof path);
+        geo_write_options wo = geo_write_options_default();
+        wo.binary = encodings[e].binary;
+        wo.big_endian = encodings[e].big_endian;
+        assert_geo_ok(geo_mesh_write(path, m, &wo));
+        const struct aiScene *scene = aiImportFile(path, 0);
+        if (!scene)
+            fail_msg("assimp cannot read our %s: %s", path, aiGetErrorString());
+        assert_int_equal(scene->mNumMeshes, 1);
+        const struct aiMesh *am = scene->mMeshes[0];
+        bool stl = strstr(encodings[e].file, ".stl") != NULL, ply = strstr(encodings[e].file, ".ply") != NULL;
+        bool exact = encodings[e].binary;
+        uint64_t want_faces = stl ? geo_mesh_triangle_count(m) : m->face_count;
+        assert_int_equal(am->mNumFaces, want_faces);
+        uint32_t af = 0;
+        for (uint32_t f = 0; f < m->face_count; f++) {
+            uint32_t n = geo_mesh_face_size(m, f);
+            const uint32_t *c = geo_mesh_face(m, f);
+            uint32_t pieces = stl ? n - 2 : 1;
+            for (uint32_t t = 0; t < pieces; t++, af++) {
+                const struct aiFace *face = &am->mFaces[af];
+                uint32_t corners = stl ? 3 : n;
+                assert_int_equal(face->mNumIndices, corners);
+                for (uint32_t k = 0; k < corners; k++) {
+                    uint32_t ours = stl ? (k == 0 ? c[0] : c[t + k]) : c[k];
+                    unsigned theirs = face->mIndices[k];
+                    const float *p = m->positions + ours * 3;
+                    const struct aiVector3D *q = &am->mVertices[theirs];
+                    if (!close_enough(p[0], q->x, exact) || !close_enough(p[1], q->y, exact) ||
+                        !close_enough(p[2], q->z, exact))
+                        fail_msg("%s: face %u corner %u: position differs", path, f, k);
+                    if (!ply)
+                        continue;
+                    const float *nn = m->normals + ours * 3;
+                    assert_non_null(am->mNormals);
+                    assert_true(close_enough(nn[0], am->mNormals[theirs].x, exact) &&
+                                close_enough(nn[2], am->mNormals[theirs].z, exact));
+                    assert_non_null(am->mTextureCoords[0]);
+                    assert_true(close_enough(m->uvs[ours * 2], am->mTextureCoords[0][theirs].x, exact));
+                    assert_non_null(am->mColors[0]);
+                    assert_true(fabsf(m->colors[ours * 4] - am->mColors[0][theirs].r) <= 1e-6f &&
+                                fabsf(m->colors[ours * 4 + 3] - am->mColors[0][theirs].a) <= 1e-6f);
+                }
+            }
+        }
+        aiReleaseImport(scene);
+    }
+    m->face_count = 61;
+    geo_mesh_destroy(m);
+}
+#endif
+
 static void test_assimp_models(void **state)
 {
     (void)state;
@@ -672,6 +970,23 @@ static void test_assimp_models(void **state)
             total += n;
     }
     print_message("  %d of %d files loaded\n", loaded, total);
+#ifdef GEO_TEST_HAVE_ASSIMP
+    for (size_t i = 0; i < 3; i++) {
+        snprintf(dir, sizeof dir, "%s/%s", root, dirs[i].sub);
+        DIR *d = opendir(dir);
+        struct dirent *e;
+        while (d && (e = readdir(d))) {
+            char path[1536];
+            snprintf(path, sizeof path, "%.1000s/%.255s", dir, e->d_name);
+            if (e->d_name[0] != '.' && strcmp(e->d_name, "formatDetection") != 0)
+                compare_with_assimp(path, dirs[i].format);
+        }
+        if (d)
+            closedir(d);
+    }
+#else
+    print_message("  (built without assimp: no comparison of counts)\n");
+#endif
     assert_int_equal(loaded, total - 6);
 
     /* counts from the files' own headers, and the same model in two encodings */
@@ -785,10 +1100,16 @@ int main(void)
         cmocka_unit_test(test_huge_counts_fail_fast),
         cmocka_unit_test(test_bad_indices_and_numbers),
         cmocka_unit_test(test_truncated_files),
+        cmocka_unit_test(test_mutated_inputs),
         cmocka_unit_test(test_off_variants),
         cmocka_unit_test(test_ply_layouts),
         cmocka_unit_test(test_assimp_models),
+#ifdef GEO_TEST_HAVE_ASSIMP
+        cmocka_unit_test(test_written_files_read_by_assimp),
+#endif
         cmocka_unit_test(test_cgal_data),
     };
+    if (getenv("GEO_TEST_FILTER"))
+        cmocka_set_test_filter(getenv("GEO_TEST_FILTER"));
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -64,23 +64,33 @@ static geo_status grow_vertices(geo_mesh *m, uint64_t needed)
         cap = UINT32_MAX;
     uint32_t old = m->positions ? m->vertex_capacity : 0;
     uint32_t c = (uint32_t)cap;
-    geo_status s = resize_array(m->allocator, &m->positions, old, c, 3, false);
-    if (!s && m->normals)
-        s = resize_array(m->allocator, &m->normals, old, c, 3, true);
-    if (!s && m->uvs)
-        s = resize_array(m->allocator, &m->uvs, old, c, 2, true);
-    if (!s && m->colors)
-        s = resize_array(m->allocator, &m->colors, old, c, 4, true);
-    if (!s && m->vertex_origin) {
-        uint32_t *p = geo_realloc(m->allocator, m->vertex_origin, geo_array_bytes(old, 4),
-                                  geo_array_bytes(c, 4));
-        if (!p)
-            s = geo_fail_oom();
-        else
-            m->vertex_origin = p;
+    /* Every array of the vertex set grows to the same capacity, or (on
+     * failure) the ones already grown shrink back, so vertex_capacity keeps
+     * describing all of them and an allocator is told true sizes. */
+    float **arrays[5] = {&m->positions, &m->normals, &m->uvs, &m->colors, (float **)&m->vertex_origin};
+    static const size_t comps[5] = {3, 3, 2, 4, 1};
+    int grown = 0;
+    geo_status s = GEO_OK;
+    for (; grown < 5; grown++) {
+        if (grown > 0 && !*arrays[grown])
+            continue;
+        s = resize_array(m->allocator, arrays[grown], old, c, comps[grown], grown >= 1 && grown <= 3);
+        if (s)
+            break;
     }
-    if (s)
-        return s; /* arrays already grown keep working: capacity stays the old one */
+    if (s) {
+        for (int i = 0; i < grown; i++) {
+            if (!*arrays[i])
+                continue;
+            if (old) {
+                resize_array(m->allocator, arrays[i], c, old, comps[i], false);
+            } else {
+                geo_free(m->allocator, *arrays[i], geo_array_bytes(c, comps[i] * sizeof(float)));
+                *arrays[i] = NULL;
+            }
+        }
+        return s;
+    }
     m->vertex_capacity = c;
     return GEO_OK;
 }
@@ -534,7 +544,7 @@ geo_status geo_mesh_append(geo_mesh *dst, const geo_mesh *src)
 
     /* Materials: merged by name so appending parts of one model keeps one table. */
     if (src->face_materials) {
-        uint32_t *map = malloc(((size_t)src->material_count + 1) * 4);
+        uint32_t *map = geo_alloc(dst->allocator, ((size_t)src->material_count + 1) * 4);
         if (!map)
             return geo_fail_oom();
         for (uint32_t i = 0; i < src->material_count && !s; i++) {
@@ -546,7 +556,7 @@ geo_status geo_mesh_append(geo_mesh *dst, const geo_mesh *src)
             uint32_t id = src->face_materials[f];
             dst->face_materials[f0 + f] = id < src->material_count ? map[id] : GEO_NO_MATERIAL;
         }
-        free(map);
+        geo_free(dst->allocator, map, ((size_t)src->material_count + 1) * 4);
     } else if (dst->face_materials) {
         for (uint32_t f = 0; f < src->face_count; f++)
             dst->face_materials[f0 + f] = GEO_NO_MATERIAL;
@@ -566,15 +576,22 @@ geo_status geo_mesh_append(geo_mesh *dst, const geo_mesh *src)
             dst->groups[dst->group_count - 1].face_count = src->groups[g].face_count;
         }
     }
-    for (uint32_t l = 0; l < src->line_count && !s; l++) {
-        uint32_t b = src->line_offsets[l], e = src->line_offsets[l + 1];
-        uint32_t *tmp = malloc((size_t)(e - b) * 4);
-        if (!tmp)
-            return geo_fail_oom();
-        for (uint32_t i = b; i < e; i++)
-            tmp[i - b] = src->line_indices[i] + v0;
-        s = geo_mesh_add_line(dst, tmp, e - b);
-        free(tmp);
+    if (!s && src->line_count) {
+        /* All polylines at once: one growth, no per-line scratch. */
+        uint32_t l0 = dst->line_count, base = l0 ? dst->line_offsets[l0] : 0;
+        uint32_t n = src->line_offsets[src->line_count];
+        s = grow(dst->allocator, (void **)&dst->line_offsets, &dst->line_capacity,
+                 (uint64_t)l0 + src->line_count + 1, 4);
+        if (!s)
+            s = grow(dst->allocator, (void **)&dst->line_indices, &dst->line_index_capacity,
+                     (uint64_t)base + n, 4);
+        if (s)
+            return s;
+        for (uint32_t l = 0; l <= src->line_count; l++)
+            dst->line_offsets[l0 + l] = base + src->line_offsets[l];
+        for (uint32_t i = 0; i < n; i++)
+            dst->line_indices[base + i] = src->line_indices[i] + v0;
+        dst->line_count = l0 + src->line_count;
     }
     for (uint32_t p = 0; p < src->point_count && !s; p++)
         s = geo_mesh_add_point(dst, src->point_indices[p] + v0);
@@ -807,7 +824,8 @@ static void *scratch_alloc(const geo_allocator *a, uint64_t count, size_t elem)
 
 static void scratch_free(const geo_allocator *a, void *p, uint64_t count, size_t elem)
 {
-    geo_free(a, p, geo_array_bytes(count ? count : 1, elem));
+    size_t bytes = geo_array_bytes(count, elem);
+    geo_free(a, p, bytes ? bytes : 1); /* geo_alloc rounds 0 up to 1 */
 }
 
 static inline uint64_t hash_mix(uint64_t h)
@@ -827,6 +845,16 @@ static inline uint64_t hash_words(const uint32_t *w, unsigned n)
         h = (h ^ w[i]) * 0x9e3779b97f4a7c15ULL;
     return hash_mix(h);
 }
+
+/* Hash-table lookups over millions of vertices are bound by cache misses,
+ * not arithmetic: the loops below hash a few vertices ahead and ask for
+ * their slots early. A hint only; other compilers get a no-op. */
+#if defined(__GNUC__)
+#define GEO_PREFETCH(address) __builtin_prefetch(address)
+#else
+#define GEO_PREFETCH(address) ((void)(address))
+#endif
+enum { LOOKAHEAD = 16 };
 
 /* Bits of a float for hashing and comparison, with -0 folded into +0 so
  * that generators producing sin(pi) = -0 still weld with +0. */
@@ -936,21 +964,44 @@ static inline void uf_union(uint32_t *parent, uint32_t a, uint32_t b)
         parent[a] = b;
 }
 
-/* next[c]: the corner after c in its face, so half-edge c runs from
- * indices[c] to indices[next[c]]. */
-static uint32_t *corner_next_build(const geo_mesh *m)
+/* The corner after c in its face, so half-edge c runs from indices[c] to
+ * indices[next(c)]. Triangle meshes compute it; polygon meshes keep a table.
+ * (Every face has >= 3 corners, so 3 * face_count corners means all
+ * triangles.) */
+typedef struct corner_ring {
+    uint32_t *next; /* NULL for triangle meshes */
+    uint32_t corners;
+} corner_ring;
+
+static inline uint32_t ring_next(const corner_ring *r, uint32_t c)
+{
+    return r->next ? r->next[c] : (c % 3 == 2 ? c - 2 : c + 1);
+}
+
+static geo_status corner_ring_build(const geo_mesh *m, corner_ring *r)
 {
     uint32_t ni = m->face_offsets[m->face_count];
-    uint32_t *next = scratch_alloc(m->allocator, ni, 4);
-    if (!next)
-        return NULL;
+    r->corners = ni;
+    r->next = NULL;
+    if (ni == (uint64_t)m->face_count * 3)
+        return GEO_OK;
+    r->next = scratch_alloc(m->allocator, ni, 4);
+    if (!r->next)
+        return geo_fail_oom();
     for (uint32_t f = 0; f < m->face_count; f++) {
         uint32_t b = m->face_offsets[f], e = m->face_offsets[f + 1];
         for (uint32_t c = b; c + 1 < e; c++)
-            next[c] = c + 1;
-        next[e - 1] = b;
+            r->next[c] = c + 1;
+        r->next[e - 1] = b;
     }
-    return next;
+    return GEO_OK;
+}
+
+static void corner_ring_free(const geo_mesh *m, corner_ring *r)
+{
+    if (r->next)
+        scratch_free(m->allocator, r->next, r->corners, 4);
+    r->next = NULL;
 }
 
 /* Half-edges grouped by their smaller endpoint key: bucket u holds entries
@@ -988,7 +1039,7 @@ static void sort_u64(uint64_t *v, uint32_t n)
     }
 }
 
-static geo_status edge_buckets_build(const geo_mesh *m, const uint32_t *next, const uint32_t *key,
+static geo_status edge_buckets_build(const geo_mesh *m, const corner_ring *ring, const uint32_t *key,
                                      uint32_t keys, edge_buckets *eb)
 {
     const geo_allocator *a = m->allocator;
@@ -1001,7 +1052,7 @@ static geo_status edge_buckets_build(const geo_mesh *m, const uint32_t *next, co
         return geo_fail_oom();
     memset(eb->offsets, 0, ((size_t)keys + 1) * 4);
     for (uint32_t c = 0; c < ni; c++) {
-        uint32_t u = idx[c], w = idx[next[c]];
+        uint32_t u = idx[c], w = idx[ring_next(ring, c)];
         if (key) {
             u = key[u];
             w = key[w];
@@ -1020,7 +1071,7 @@ static geo_status edge_buckets_build(const geo_mesh *m, const uint32_t *next, co
     /* Scatter with offsets[k] as a cursor; afterwards offsets[k] is the end
      * of bucket k, so shifting by one restores the starts. */
     for (uint32_t c = 0; c < ni; c++) {
-        uint32_t u = idx[c], w = idx[next[c]];
+        uint32_t u = idx[c], w = idx[ring_next(ring, c)];
         if (key) {
             u = key[u];
             w = key[w];
@@ -1080,8 +1131,6 @@ static void face_vector_area(const float *pos, const uint32_t *c, uint32_t n, do
     out[2] = nz;
 }
 
-static void sort_u32(uint32_t *v, uint32_t n);
-
 static int compare_u32(const void *a, const void *b)
 {
     uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
@@ -1107,12 +1156,6 @@ static void sort_u32(uint32_t *v, uint32_t n)
 
 /* ---- validate ---------------------------------------------------------- */
 
-/* Context for hashing faces by their sorted corner list. */
-typedef struct face_set_context {
-    const geo_mesh *mesh;
-    uint32_t *scratch; /* max face size */
-} face_set_context;
-
 static uint32_t face_sorted(const geo_mesh *m, uint32_t f, uint32_t *out)
 {
     uint32_t n = geo_mesh_face_size(m, f);
@@ -1121,39 +1164,43 @@ static uint32_t face_sorted(const geo_mesh *m, uint32_t f, uint32_t *out)
     return n;
 }
 
-static uint64_t face_set_hash(const uint32_t *sorted, uint32_t n)
+static uint32_t face_set_hash(const uint32_t *sorted, uint32_t n)
 {
     uint64_t h = 0x452821e638d01377ULL ^ n;
     for (uint32_t i = 0; i < n; i++)
         h = (h ^ sorted[i]) * 0x9e3779b97f4a7c15ULL;
-    return hash_mix(h);
-}
-
-static uint64_t face_set_rehash(const void *context, uint32_t f)
-{
-    const face_set_context *fc = context;
-    uint32_t n = face_sorted(fc->mesh, f, fc->scratch);
-    return face_set_hash(fc->scratch, n);
+    return (uint32_t)(hash_mix(h) >> 32);
 }
 
 /* Degenerate faces (repeated corner or zero vector area) and faces with the
- * same sorted corner list as an earlier face. */
-static geo_status count_degenerate_and_duplicate(const geo_mesh *m, geo_mesh_report *out)
+ * same sorted corner list as an earlier face. Duplicates share their
+ * smallest vertex, so faces are bucketed on it (a counting sort whose
+ * writes follow the mesh's own locality, unlike a global hash table whose
+ * every probe is a cache miss) and each bucket is sorted by a hash of the
+ * corner list; equal hashes are then compared in full. `offsets` (vertex
+ * count + 1) and `spare` (spare_slots) are scratch memory the caller has
+ * finished with. */
+static geo_status count_degenerate_and_duplicate(const geo_mesh *m, geo_mesh_report *out, uint32_t *offsets,
+                                                 uint64_t *spare, size_t spare_slots)
 {
     const geo_allocator *a = m->allocator;
+    const uint32_t nv = m->vertex_count, nf = m->face_count;
     uint32_t max_n = 3;
-    for (uint32_t f = 0; f < m->face_count; f++)
+    for (uint32_t f = 0; f < nf; f++)
         if (geo_mesh_face_size(m, f) > max_n)
             max_n = geo_mesh_face_size(m, f);
-    uint32_t *sorted = scratch_alloc(a, (uint64_t)max_n * 3, 4);
-    if (!sorted)
+    uint32_t *sorted = scratch_alloc(a, (uint64_t)max_n * 2, 4);
+    uint64_t *entries = spare_slots >= nf ? spare : scratch_alloc(a, nf, 8);
+    if (!sorted || !entries) {
+        scratch_free(a, sorted, (uint64_t)max_n * 2, 4);
+        if (entries != spare)
+            scratch_free(a, entries, nf, 8);
         return geo_fail_oom();
+    }
     uint32_t *other = sorted + max_n;
-    face_set_context fc = {m, sorted + 2 * (size_t)max_n};
-    id_table table;
-    memset(&table, 0, sizeof table);
-    geo_status s = id_table_init(&table, a, m->face_count, face_set_rehash, &fc);
-    for (uint32_t f = 0; f < m->face_count && !s; f++) {
+
+    memset(offsets, 0, ((size_t)nv + 1) * 4);
+    for (uint32_t f = 0; f < nf; f++) {
         uint32_t n = face_sorted(m, f, sorted);
         bool repeated = false;
         for (uint32_t i = 0; i + 1 < n; i++)
@@ -1162,29 +1209,46 @@ static geo_status count_degenerate_and_duplicate(const geo_mesh *m, geo_mesh_rep
         face_vector_area(m->positions, geo_mesh_face(m, f), n, area);
         if (repeated || (area[0] == 0 && area[1] == 0 && area[2] == 0))
             out->degenerate_faces++;
-
-        uint64_t h = face_set_hash(sorted, n);
-        size_t i = (size_t)h & table.mask;
-        bool duplicate = false;
-        for (; table.slots[i] != ID_EMPTY; i = (i + 1) & table.mask) {
-            uint64_t e = table.slots[i];
-            if (!slot_tag_matches(e, h) || geo_mesh_face_size(m, slot_id(e)) != n)
-                continue;
-            face_sorted(m, slot_id(e), other);
-            if (memcmp(sorted, other, (size_t)n * 4) == 0) {
-                duplicate = true;
-                break;
-            }
-        }
-        if (duplicate)
-            out->duplicate_faces++;
-        else
-            s = id_table_insert_at(&table, i, h, f);
+        offsets[sorted[0] + 1]++;
     }
-    if (table.slots)
-        id_table_free(&table);
-    scratch_free(a, sorted, (uint64_t)max_n * 3, 4);
-    return s;
+    for (uint32_t v = 0; v < nv; v++)
+        offsets[v + 1] += offsets[v];
+    for (uint32_t f = 0; f < nf; f++) {
+        uint32_t n = face_sorted(m, f, sorted);
+        entries[offsets[sorted[0]]++] = ((uint64_t)face_set_hash(sorted, n) << 32) | f;
+    }
+    memmove(offsets + 1, offsets, (size_t)nv * 4);
+    offsets[0] = 0;
+
+    for (uint32_t v = 0; v < nv; v++) {
+        uint32_t b = offsets[v], e = offsets[v + 1];
+        if (e - b < 2)
+            continue;
+        sort_u64(entries + b, e - b);
+        while (b < e) {
+            uint32_t run = b + 1;
+            while (run < e && (entries[run] >> 32) == (entries[b] >> 32))
+                run++;
+            /* Within a run faces ascend, so "an earlier face" is an earlier entry. */
+            for (uint32_t i = b + 1; i < run; i++) {
+                uint32_t f = (uint32_t)entries[i];
+                uint32_t n = face_sorted(m, f, sorted);
+                for (uint32_t j = b; j < i; j++) {
+                    uint32_t g = (uint32_t)entries[j];
+                    if (geo_mesh_face_size(m, g) == n && (face_sorted(m, g, other), 1) &&
+                        memcmp(sorted, other, (size_t)n * 4) == 0) {
+                        out->duplicate_faces++;
+                        break;
+                    }
+                }
+            }
+            b = run;
+        }
+    }
+    scratch_free(a, sorted, (uint64_t)max_n * 2, 4);
+    if (entries != spare)
+        scratch_free(a, entries, nf, 8);
+    return GEO_OK;
 }
 
 geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
@@ -1199,15 +1263,19 @@ geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
     out->vertices = nv;
     out->faces = nf;
 
-    uint32_t *next = corner_next_build(m);
+    corner_ring ring;
+    s = corner_ring_build(m, &ring);
+    if (s)
+        return s;
     uint32_t *fan = scratch_alloc(a, ni, 4);           /* union-find over corners */
-    uint32_t *component = scratch_alloc(a, nv, 4);     /* union-find over vertices */
+    uint32_t *component = NULL;                        /* union-find over vertices */
+    bool component_in_fan = false;
     uint8_t *fans_at = scratch_alloc(a, nv, 1);        /* 0, 1 or "2 or more" */
     edge_buckets eb = {0, NULL, NULL, 0};
-    if (!next || !fan || !component || !fans_at)
+    if (!fan || !fans_at)
         s = geo_fail_oom();
     if (!s)
-        s = edge_buckets_build(m, next, NULL, nv, &eb);
+        s = edge_buckets_build(m, &ring, NULL, nv, &eb);
     if (s)
         goto done;
 
@@ -1233,10 +1301,10 @@ geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
                 if (forward1 == forward2) {
                     out->inconsistent_edges++;
                     uf_union(fan, c1, c2);
-                    uf_union(fan, next[c1], next[c2]);
+                    uf_union(fan, ring_next(&ring, c1), ring_next(&ring, c2));
                 } else {
-                    uf_union(fan, c1, next[c2]);
-                    uf_union(fan, next[c1], c2);
+                    uf_union(fan, c1, ring_next(&ring, c2));
+                    uf_union(fan, ring_next(&ring, c1), c2);
                 }
             } else {
                 out->nonmanifold_edges++;
@@ -1255,7 +1323,15 @@ geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
     }
     out->unreferenced_vertices = nv - referenced;
 
-    /* Components: faces connected through shared vertices. */
+    /* Components: faces connected through shared vertices. The corner
+     * union-find is done with, so its memory serves when large enough. */
+    if (ni >= nv) {
+        component = fan;
+        component_in_fan = true;
+    } else if (!(component = scratch_alloc(a, nv, 4))) {
+        s = geo_fail_oom();
+        goto done;
+    }
     for (uint32_t v = 0; v < nv; v++)
         component[v] = v;
     for (uint32_t f = 0; f < nf; f++) {
@@ -1266,7 +1342,7 @@ geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
     for (uint32_t v = 0; v < nv; v++)
         out->components += fans_at[v] != 0 && component[v] == v;
 
-    s = count_degenerate_and_duplicate(m, out);
+    s = count_degenerate_and_duplicate(m, out, eb.offsets, eb.entries, eb.count);
     if (s)
         goto done;
     out->euler = (int64_t)referenced - (int64_t)out->edges + (int64_t)nf;
@@ -1275,9 +1351,10 @@ geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
     out->oriented = out->inconsistent_edges == 0;
 done:
     edge_buckets_free(m, &eb);
-    scratch_free(a, next, ni, 4);
+    corner_ring_free(m, &ring);
     scratch_free(a, fan, ni, 4);
-    scratch_free(a, component, nv, 4);
+    if (!component_in_fan)
+        scratch_free(a, component, nv, 4);
     scratch_free(a, fans_at, nv, 1);
     if (s) {
         uint32_t v = out->vertices, f = out->faces;
@@ -1488,8 +1565,8 @@ geo_weld_options geo_weld_options_default(void)
 typedef struct weld_context {
     const geo_mesh *mesh;
     bool positions_only;
-    /* epsilon mode */
-    double cell_size, epsilon;
+    /* epsilon mode: 1 / (2 epsilon) */
+    double inverse_cell;
 } weld_context;
 
 static unsigned vertex_words(const weld_context *w, uint32_t v, uint32_t *out)
@@ -1520,7 +1597,7 @@ static uint64_t vertex_rehash(const void *context, uint32_t v)
 }
 
 /* Exact weld: a hash set of first occurrences. remap[v] receives the new
- * index; returns the number of distinct vertices (or UINT32_MAX on OOM). */
+ * index and *unique the number of distinct vertices. */
 static geo_status weld_exact(const weld_context *w, uint32_t *remap, uint32_t *unique)
 {
     const geo_mesh *m = w->mesh;
@@ -1529,10 +1606,19 @@ static geo_status weld_exact(const weld_context *w, uint32_t *remap, uint32_t *u
     if (s)
         return s;
     uint32_t count = 0;
-    for (uint32_t v = 0; v < m->vertex_count && !s; v++) {
+    const uint32_t nv = m->vertex_count;
+    uint64_t ahead[LOOKAHEAD];
+    for (uint32_t v = 0; v < LOOKAHEAD && v < nv; v++)
+        ahead[v] = vertex_rehash(w, v);
+    for (uint32_t v = 0; v < nv && !s; v++) {
         uint32_t words[12], other[12];
         unsigned n = vertex_words(w, v, words);
-        uint64_t h = hash_words(words, n);
+        uint64_t h = ahead[v % LOOKAHEAD];
+        if (v + LOOKAHEAD < nv) {
+            uint64_t later = vertex_rehash(w, v + LOOKAHEAD);
+            ahead[v % LOOKAHEAD] = later;
+            GEO_PREFETCH(&table.slots[(size_t)later & table.mask]);
+        }
         size_t i = (size_t)h & table.mask;
         uint32_t found = UINT32_MAX;
         for (; table.slots[i] != ID_EMPTY; i = (i + 1) & table.mask) {
@@ -1559,9 +1645,10 @@ static geo_status weld_exact(const weld_context *w, uint32_t *remap, uint32_t *u
 
 /* Epsilon weld on a uniform grid of cells 2*epsilon wide. Vertices are taken
  * in order; each one joins the nearest earlier representative within
- * epsilon, or becomes a representative itself. A point within epsilon of p
- * lies in p's cell or, per axis, in the neighbour on the side of the cell
- * p is nearer to, so 8 cells are searched. Representatives are pairwise more
+ * epsilon in its own cell, else the nearest within epsilon in the
+ * neighbouring cells, or becomes a representative itself. A point within
+ * epsilon of p lies in p's cell or, per axis, in the neighbour on the side
+ * of the cell p is nearer to, so at most 8 cells are searched. Representatives are pairwise more
  * than epsilon apart (when attributes agree), which bounds how many share a
  * cell and keeps the whole pass linear. Cells are a hash table keyed by the
  * integer cell coordinates, each holding a chain of its representatives. */
@@ -1582,15 +1669,14 @@ static inline grid_cell grid_cell_of(const weld_context *w, uint32_t v)
 {
     grid_cell g;
     for (int k = 0; k < 3; k++)
-        g.c[k] = grid_coordinate((double)w->mesh->positions[(size_t)v * 3 + k] / w->cell_size);
+        g.c[k] = grid_coordinate((double)w->mesh->positions[(size_t)v * 3 + k] * w->inverse_cell);
     return g;
 }
 
 static inline uint64_t grid_hash(grid_cell g)
 {
-    uint64_t h = hash_mix((uint64_t)g.c[0] * 0x9e3779b97f4a7c15ULL);
-    h = hash_mix(h ^ ((uint64_t)g.c[1] * 0xc2b2ae3d27d4eb4fULL));
-    return hash_mix(h ^ ((uint64_t)g.c[2] * 0x165667b19e3779f9ULL));
+    return hash_mix((uint64_t)g.c[0] * 0x9e3779b97f4a7c15ULL ^ (uint64_t)g.c[1] * 0xc2b2ae3d27d4eb4fULL ^
+                    (uint64_t)g.c[2] * 0x165667b19e3779f9ULL);
 }
 
 static uint64_t grid_rehash(const void *context, uint32_t v)
@@ -1631,11 +1717,13 @@ static geo_status weld_epsilon(const weld_context *w, float eps, uint32_t *remap
     const double eps2 = (double)eps * eps;
     uint32_t count = 0;
     for (uint32_t v = 0; v < m->vertex_count && !s; v++) {
+        if (v + LOOKAHEAD < m->vertex_count)
+            GEO_PREFETCH(&table.slots[(size_t)grid_rehash(w, v + LOOKAHEAD) & table.mask]);
         const float *p = m->positions + (size_t)v * 3;
         grid_cell home;
         int64_t side[3];
         for (int k = 0; k < 3; k++) {
-            double t = (double)p[k] / w->cell_size;
+            double t = (double)p[k] * w->inverse_cell;
             home.c[k] = grid_coordinate(t);
             side[k] = t - floor(t) < 0.5 ? -1 : 1;
         }
@@ -1670,8 +1758,11 @@ static geo_status weld_epsilon(const weld_context *w, float eps, uint32_t *remap
                 }
                 break;
             }
-            if (n == 0)
+            if (n == 0) {
                 home_slot = i;
+                if (best != UINT32_MAX)
+                    break; /* the usual case: a representative in its own cell */
+            }
         }
         if (best != UINT32_MAX) {
             remap[v] = remap[best];
@@ -1710,9 +1801,19 @@ geo_status geo_mesh_weld(geo_mesh *m, const geo_weld_options *options, uint32_t 
     uint32_t *map = remap ? remap : scratch_alloc(m->allocator, nv, 4);
     if (!map)
         return geo_fail_oom();
-    weld_context w = {m, o.positions_only, 2.0 * o.epsilon, o.epsilon};
+    weld_context w = {m, o.positions_only, o.epsilon > 0 ? 0.5 / o.epsilon : 0};
     uint32_t unique = 0;
-    if (o.epsilon == 0.0f)
+    /* An epsilon below the float spacing of the coordinates cannot merge
+     * distinct positions, and its grid cells would overflow 64-bit
+     * coordinates; then the exact weld gives the same answer. */
+    bool exact = o.epsilon == 0.0f;
+    if (!exact) {
+        float largest = 0;
+        for (size_t i = 0; i < (size_t)nv * 3; i++)
+            largest = fmaxf(largest, fabsf(m->positions[i]));
+        exact = (double)largest * w.inverse_cell >= 2305843009213693952.0; /* 2^61 */
+    }
+    if (exact)
         s = weld_exact(&w, map, &unique);
     else
         s = weld_epsilon(&w, o.epsilon, map, &unique);
@@ -1807,14 +1908,15 @@ static uint64_t position_rehash(const void *context, uint32_t v)
     return hash_words(w, 3);
 }
 
-static geo_status position_representatives(const geo_mesh *m, uint32_t *rep, bool *all_unique)
+static geo_status position_representatives(const geo_mesh *m, uint32_t *rep)
 {
     id_table table;
     geo_status s = id_table_init(&table, m->allocator, m->vertex_count, position_rehash, m->positions);
     if (s)
         return s;
-    *all_unique = true;
     for (uint32_t v = 0; v < m->vertex_count && !s; v++) {
+        if (v + LOOKAHEAD < m->vertex_count)
+            GEO_PREFETCH(&table.slots[(size_t)position_rehash(m->positions, v + LOOKAHEAD) & table.mask]);
         const float *p = m->positions + (size_t)v * 3;
         uint32_t w[3] = {float_key(p[0]), float_key(p[1]), float_key(p[2])};
         uint64_t h = hash_words(w, 3);
@@ -1832,7 +1934,6 @@ static geo_status position_representatives(const geo_mesh *m, uint32_t *rep, boo
         }
         if (found != UINT32_MAX) {
             rep[v] = found;
-            *all_unique = false;
         } else {
             rep[v] = v;
             s = id_table_insert_at(&table, i, h, v);
@@ -1848,16 +1949,14 @@ typedef struct face_frame {
     float area;
 } face_frame;
 
-static void face_frames(const geo_mesh *m, face_frame *out)
+static inline void face_frame_of(const geo_mesh *m, uint32_t f, face_frame *out)
 {
-    for (uint32_t f = 0; f < m->face_count; f++) {
-        double n[3];
-        face_vector_area(m->positions, geo_mesh_face(m, f), geo_mesh_face_size(m, f), n);
-        double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        for (int k = 0; k < 3; k++)
-            out[f].n[k] = len > 0 ? (float)(n[k] / len) : 0.0f;
-        out[f].area = (float)(0.5 * len);
-    }
+    double n[3];
+    face_vector_area(m->positions, geo_mesh_face(m, f), geo_mesh_face_size(m, f), n);
+    double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (int k = 0; k < 3; k++)
+        out->n[k] = len > 0 ? (float)(n[k] / len) : 0.0f;
+    out->area = (float)(0.5 * len);
 }
 
 /* Weight of the face's normal at corner i: its area, the corner angle
@@ -1887,20 +1986,21 @@ static void store_unit(float *dst, const float *v)
 }
 
 /* Smooth normals shared by all vertices at one position. */
-static geo_status normals_smooth(geo_mesh *m, geo_normal_weight weight, const face_frame *frames,
-                                 const uint32_t *rep)
+static geo_status normals_smooth(geo_mesh *m, geo_normal_weight weight, const uint32_t *rep)
 {
     float *acc = m->normals;
     memset(acc, 0, (size_t)m->vertex_count * 12);
     for (uint32_t f = 0; f < m->face_count; f++) {
         const uint32_t *c = geo_mesh_face(m, f);
         uint32_t n = geo_mesh_face_size(m, f);
+        face_frame frame;
+        face_frame_of(m, f, &frame);
         for (uint32_t i = 0; i < n; i++) {
-            float w = corner_weight(m, weight, &frames[f], c, n, i);
+            float w = corner_weight(m, weight, &frame, c, n, i);
             float *d = acc + (size_t)rep[c[i]] * 3;
-            d[0] += w * frames[f].n[0];
-            d[1] += w * frames[f].n[1];
-            d[2] += w * frames[f].n[2];
+            d[0] += w * frame.n[0];
+            d[1] += w * frame.n[1];
+            d[2] += w * frame.n[2];
         }
     }
     for (uint32_t v = 0; v < m->vertex_count; v++)
@@ -1917,8 +2017,10 @@ static geo_status normals_smooth(geo_mesh *m, geo_normal_weight weight, const fa
  * most the crease angle apart (a union-find over corners); each resulting
  * cluster of corners is one smooth sheet and gets one normal. A vertex whose
  * corners fall into several clusters is split, one copy per cluster, so both
- * sides of a crease stay sharp. Corners of degenerate faces (no normal) join
- * the vertex's first real cluster rather than getting a zero normal. */
+ * sides of a crease stay sharp. Fans that touch only at the vertex (a
+ * bow-tie) or across a non-manifold edge are separate sheets and get their
+ * own copies too. Corners of degenerate faces (no normal) join the vertex's
+ * first real cluster rather than getting a zero normal. */
 static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const face_frame *frames,
                                   const uint32_t *rep, float crease_degrees)
 {
@@ -1928,15 +2030,19 @@ static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const f
     const bool triangles = ni == (uint64_t)nf * 3;
     const float cos_crease = cosf(crease_degrees * (float)(3.14159265358979323846 / 180.0));
     geo_status s = GEO_OK;
-    uint32_t *next = corner_next_build(m);
+    corner_ring ring = {NULL, ni};
+    s = corner_ring_build(m, &ring);
+    if (s)
+        return s;
     uint32_t *cluster = scratch_alloc(a, ni, 4);
     uint32_t *corner_face = triangles ? NULL : scratch_alloc(a, ni, 4);
-    uint32_t *vertex_start = scratch_alloc(a, (uint64_t)nv + 1, 4);
-    uint32_t *vertex_corners = scratch_alloc(a, ni, 4);
+    uint32_t *vertex_start = NULL, *vertex_corners = NULL;
     float *acc = NULL;
     uint32_t *stamp = NULL, *assign = NULL, clusters = 0;
+    void *block = NULL; /* vertex_corners, acc, stamp, assign */
+    size_t block_bytes = 0;
     edge_buckets eb = {0, NULL, NULL, 0};
-    if (!next || !cluster || (!triangles && !corner_face) || !vertex_start || !vertex_corners) {
+    if (!cluster || (!triangles && !corner_face)) {
         s = geo_fail_oom();
         goto done;
     }
@@ -1944,7 +2050,7 @@ static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const f
         for (uint32_t f = 0; f < nf; f++)
             for (uint32_t c = m->face_offsets[f]; c < m->face_offsets[f + 1]; c++)
                 corner_face[c] = f;
-    s = edge_buckets_build(m, next, rep, nv, &eb);
+    s = edge_buckets_build(m, &ring, rep, nv, &eb);
     if (s)
         goto done;
 
@@ -1966,20 +2072,18 @@ static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const f
                 if (smooth) {
                     bool forward1 = rep[idx[c1]] == u, forward2 = rep[idx[c2]] == u;
                     if (forward1 != forward2) {
-                        uf_union(cluster, c1, next[c2]);
-                        uf_union(cluster, next[c1], c2);
+                        uf_union(cluster, c1, ring_next(&ring, c2));
+                        uf_union(cluster, ring_next(&ring, c1), c2);
                     } else {
                         uf_union(cluster, c1, c2);
-                        uf_union(cluster, next[c1], next[c2]);
+                        uf_union(cluster, ring_next(&ring, c1), ring_next(&ring, c2));
                     }
                 }
             }
             b = run;
         }
     }
-    edge_buckets_free(m, &eb);
-    scratch_free(a, next, ni, 4);
-    next = NULL;
+    corner_ring_free(m, &ring);
 
     /* Number the clusters in place: roots are their sets' smallest corner, so
      * one ascending pass sees every root before its members. */
@@ -1988,13 +2092,21 @@ static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const f
     for (uint32_t c = 0; c < ni; c++)
         cluster[c] = cluster[c] == c ? clusters++ : cluster[cluster[c]];
 
-    acc = scratch_alloc(a, (uint64_t)clusters * 3, 4);
-    stamp = scratch_alloc(a, clusters, 4);
-    assign = scratch_alloc(a, clusters, 4);
-    if (!acc || !stamp || !assign) {
+    /* The edge buckets are done with; their memory, already paged in, holds
+     * the per-vertex corner lists and the per-cluster sums when it is big
+     * enough (it usually is: one cluster per vertex or so). */
+    vertex_start = eb.offsets;
+    block_bytes = (size_t)ni * 4 + (size_t)clusters * 20;
+    if (block_bytes <= (size_t)eb.count * 8) {
+        block = eb.entries;
+    } else if (!(block = scratch_alloc(a, block_bytes, 1))) {
         s = geo_fail_oom();
         goto done;
     }
+    acc = block;
+    stamp = (uint32_t *)(acc + (size_t)clusters * 3);
+    assign = stamp + clusters;
+    vertex_corners = assign + clusters;
     memset(acc, 0, (size_t)clusters * 12);
     for (uint32_t f = 0; f < nf; f++) {
         const uint32_t *c = geo_mesh_face(m, f);
@@ -2079,15 +2191,12 @@ static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const f
         }
     }
 done:
+    if (block && block != (void *)eb.entries)
+        scratch_free(a, block, block_bytes, 1);
     edge_buckets_free(m, &eb);
-    scratch_free(a, next, ni, 4);
+    corner_ring_free(m, &ring);
     scratch_free(a, cluster, ni, 4);
     scratch_free(a, corner_face, ni, 4);
-    scratch_free(a, vertex_start, (uint64_t)nv + 1, 4);
-    scratch_free(a, vertex_corners, ni, 4);
-    scratch_free(a, acc, (uint64_t)clusters * 3, 4);
-    scratch_free(a, stamp, clusters, 4);
-    scratch_free(a, assign, clusters, 4);
     return s;
 }
 
@@ -2108,19 +2217,19 @@ geo_status geo_mesh_compute_normals(geo_mesh *m, const geo_normal_options *optio
     s = geo_mesh_enable_attributes(m, GEO_ATTR_NORMAL);
     if (s)
         return s;
-    face_frame *frames = scratch_alloc(a, nf, sizeof(face_frame));
+    const bool creased = o.crease_angle_degrees > 0.0f;
+    face_frame *frames = creased ? scratch_alloc(a, nf, sizeof(face_frame)) : NULL;
     uint32_t *rep = scratch_alloc(a, nv, 4);
-    bool unique = true;
-    if (!frames || !rep)
+    if ((creased && !frames) || !rep)
         s = geo_fail_oom();
     if (!s)
-        s = position_representatives(m, rep, &unique);
-    if (!s) {
-        face_frames(m, frames);
-        if (o.crease_angle_degrees > 0.0f)
-            s = normals_creased(m, o.weight, frames, rep, o.crease_angle_degrees);
-        else
-            s = normals_smooth(m, o.weight, frames, rep);
+        s = position_representatives(m, rep);
+    if (!s && creased) {
+        for (uint32_t f = 0; f < nf; f++)
+            face_frame_of(m, f, &frames[f]);
+        s = normals_creased(m, o.weight, frames, rep, o.crease_angle_degrees);
+    } else if (!s) {
+        s = normals_smooth(m, o.weight, rep);
     }
     scratch_free(a, frames, nf, sizeof(face_frame));
     scratch_free(a, rep, nv, 4);
