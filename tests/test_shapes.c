@@ -228,6 +228,23 @@ static void check_case_topology(const shape_case *c)
         assert_int_equal(t.boundary, 0);
     t = topology(m, false);
     assert_int_equal(t.vertices, m->vertex_count);
+    /* as the header promises: geo_mesh_weld by position restores the watertight mesh */
+    geo_weld_options w = geo_weld_options_default();
+    w.positions_only = true;
+    geo_weld_stats ws;
+    geo_status s = geo_mesh_weld(m, &w, NULL, &ws);
+    if (s != GEO_ERR_UNSUPPORTED) {
+        assert_geo_ok(s);
+        assert_int_equal(m->vertex_count, c->vertices);
+        assert_int_equal(ws.faces_dropped, 0);
+        geo_mesh_report r;
+        if (validated(m, &r)) {
+            assert_int_equal(r.boundary_edges, c->closed ? 0 : r.boundary_edges);
+            assert_int_equal(r.nonmanifold_edges, 0);
+            assert_int_equal(r.euler, c->euler);
+            assert_true(r.oriented);
+        }
+    }
     geo_mesh_destroy(m);
 }
 
