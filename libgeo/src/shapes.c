@@ -8,6 +8,7 @@
  * positions are bit-identical; the default, watertight layout is then made
  * by welding equal positions and averaging their normals.
  */
+#include <assert.h>
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
@@ -210,19 +211,19 @@ static geo_status resolve(geo_shape_kind kind, const geo_shape_options *o, shape
 typedef struct builder {
     geo_mesh *mesh;
     geo_status status;
+    uint32_t cursor; /* next vertex to fill; the counted vertices are added up front */
     uint32_t pending;
     uint32_t buffer[3 * 512]; /* triangles are handed to the mesh in batches */
 } builder;
 
 static uint32_t add_vertex(builder *b, const double pos[3], const double normal[3], double u, double v)
 {
-    uint32_t i = 0;
-    if (b->status)
-        return 0;
-    b->status = geo_mesh_add_vertices(b->mesh, 1, &i);
-    if (b->status)
-        return 0;
     geo_mesh *m = b->mesh;
+    if (!b->status && b->cursor == m->vertex_count) /* icosphere seam copies */
+        b->status = geo_mesh_add_vertices(m, 1, NULL);
+    if (b->status)
+        return 0;
+    uint32_t i = b->cursor++;
     for (int k = 0; k < 3; k++) {
         m->positions[(size_t)i * 3 + k] = (float)pos[k];
         m->normals[(size_t)i * 3 + k] = (float)normal[k];
@@ -386,7 +387,7 @@ static void build_surface(builder *b, const surface *s, uint32_t *rows)
         bool pole = (iv == 0 && s->pole_low) || (iv == nv && s->pole_high);
         uint32_t row_iv = s->periodic_v && iv == nv ? 0 : iv;
         double v = (double)iv / (double)nv;
-        rows[iv] = b->mesh->vertex_count;
+        rows[iv] = b->cursor;
         if (pole) {
             s->eval(s, 0, row_iv, pos, normal);
             for (uint32_t iu = 0; iu < nu; iu++) {
@@ -429,7 +430,7 @@ static void build_cap(builder *b, const surface *side, uint32_t iv, bool top)
     double pos[3], normal[3], up[3] = {0.0, 0.0, top ? 1.0 : -1.0};
     double centre[3] = {0.0, 0.0, (top ? 0.5 : -0.5) * side->p->height};
     uint32_t c = add_vertex(b, centre, up, 0.5, 0.5);
-    uint32_t first = b->mesh->vertex_count;
+    uint32_t first = b->cursor;
     for (uint32_t iu = 0; iu < nu; iu++) {
         side->eval(side, iu, iv, pos, normal);
         double theta = angle_around(iu, nu);
@@ -515,7 +516,7 @@ static void build_box(builder *b, const shape_params *p)
         const int *d = faces[f];
         double normal[3] = {0.0, 0.0, 0.0}, pos[3];
         normal[d[0]] = d[1];
-        uint32_t first = b->mesh->vertex_count;
+        uint32_t first = b->cursor;
         for (uint32_t j = 0; j <= n; j++)
             for (uint32_t i = 0; i <= n; i++) {
                 pos[d[0]] = lattice(p->size[d[0]], d[1] > 0 ? n : 0, n);
@@ -617,7 +618,6 @@ static void build_icosphere(builder *b, const shape_params *p)
     size_t table_size = 64;
     while (table_size < nface) /* > 2x the 3/8 nface edges of the last level subdivided */
         table_size *= 2;
-    t.mask = table_size - 1;
     if (p->level > 0) {
         t.keys = geo_alloc(al, geo_array_bytes(table_size, sizeof(uint64_t)));
         t.values = geo_alloc(al, geo_array_bytes(table_size, sizeof(uint32_t)));
@@ -654,7 +654,12 @@ static void build_icosphere(builder *b, const shape_params *p)
     /* Loop subdivision's topology without its smoothing: each triangle
      * becomes four, the new vertices pushed out to the sphere. */
     for (uint32_t level = 0; level < p->level; level++) {
-        memset(t.keys, 0xff, table_size * sizeof(uint64_t));
+        /* this level's 3/2 faces edges at a load of at most one half */
+        size_t used = 64;
+        while (used < (size_t)faces * 3)
+            used *= 2;
+        t.mask = used - 1;
+        memset(t.keys, 0xff, used * sizeof(uint64_t));
         for (uint32_t f = 0; f < faces; f++) {
             const uint32_t *v = tri + (size_t)f * 3;
             uint32_t ab = midpoint(&t, pos, &count, v[0], v[1]);
@@ -703,14 +708,14 @@ static void build_icosphere(builder *b, const shape_params *p)
                 extra++; /* one copy per face, less the originals below */
                 continue;
             }
-            double u = sphere_u(c);
+            double u = b->mesh->uvs[(size_t)v[k] * 2];
             lo = u < lo ? u : lo;
             hi = u > hi ? u : hi;
         }
         if (hi - lo > 0.5)
             for (int k = 0; k < 3; k++) {
                 const double *c = pos + (size_t)v[k] * 3;
-                if (!is_pole(c) && sphere_u(c) < 0.5 && plus_one[v[k]] == UINT32_MAX) {
+                if (!is_pole(c) && b->mesh->uvs[(size_t)v[k] * 2] < 0.5 && plus_one[v[k]] == UINT32_MAX) {
                     plus_one[v[k]] = 0; /* marked; assigned below */
                     extra++;
                 }
@@ -741,7 +746,7 @@ static void build_icosphere(builder *b, const shape_params *p)
                 pole = k;
                 continue;
             }
-            double u = sphere_u(c);
+            double u = b->mesh->uvs[(size_t)v[k] * 2];
             lo = u < lo ? u : lo;
             hi = u > hi ? u : hi;
         }
@@ -749,7 +754,7 @@ static void build_icosphere(builder *b, const shape_params *p)
         for (int k = 0; k < 3; k++) {
             if (k == pole)
                 continue;
-            if (hi - lo > 0.5 && sphere_u(pos + (size_t)v[k] * 3) < 0.5)
+            if (hi - lo > 0.5 && b->mesh->uvs[(size_t)v[k] * 2] < 0.5)
                 v[k] = plus_one[v[k]];
             usum += b->mesh->uvs[(size_t)v[k] * 2];
         }
@@ -792,106 +797,130 @@ static uint64_t position_hash(const float *p)
     return h;
 }
 
-/* Whether welded vertex w already has a copy with v's normal (bit-equal);
- * records v's otherwise. Entries are old vertex indices, already remapped. */
-static bool normal_seen(const geo_mesh *m, uint32_t *seen, size_t size, const uint32_t *remap, uint32_t w,
-                        uint32_t v)
-{
-    const float *n = m->normals + (size_t)v * 3;
-    uint32_t bits[3];
-    memcpy(bits, n, sizeof bits);
-    size_t slot = (size_t)mix64(mix64(mix64(w ^ ((uint64_t)bits[0] << 32)) ^ bits[1]) ^ bits[2]) & (size - 1);
-    while (seen[slot] != UINT32_MAX) {
-        uint32_t e = seen[slot];
-        if (remap[e] == w && memcmp(m->normals + (size_t)e * 3, n, sizeof bits) == 0)
-            return true;
-        slot = (slot + 1) & (size - 1);
-    }
-    seen[slot] = v;
-    return false;
-}
-
 /* Merges vertices with equal positions, keeping the first copy's UV and the
  * normalised sum of the copies' distinct normals: a crease gets the mean of
  * its sides' analytic normals, however many seam copies each side has. New
- * indices keep the order of first copies. */
+ * indices keep the order of first copies. Copies are few (seams and
+ * creases), so only they go through the normal bookkeeping. */
 static geo_status weld_positions(geo_mesh *m)
 {
     const geo_allocator *al = m->allocator;
     uint32_t n = m->vertex_count;
-    size_t size = 64;
+    size_t size = 64, seen_size = 64, copy_capacity = 0, copy_count = 0;
     while (size < (size_t)n * 2)
         size *= 2;
     uint32_t *table = geo_alloc(al, size * sizeof(uint32_t));
-    uint32_t *seen = geo_alloc(al, size * sizeof(uint32_t));
     uint32_t *remap = geo_alloc(al, (size_t)n * sizeof(uint32_t));
-    double *sum = geo_alloc(al, geo_array_bytes(n, 3 * sizeof(double)));
-    if (!table || !seen || !remap || !sum) {
-        geo_free(al, table, size * sizeof(uint32_t));
-        geo_free(al, seen, size * sizeof(uint32_t));
-        geo_free(al, remap, (size_t)n * sizeof(uint32_t));
-        geo_free(al, sum, (size_t)n * 3 * sizeof(double));
-        return geo_fail_oom();
+    uint32_t *copies = NULL; /* pairs: copy, its first copy (old indices) */
+    uint32_t *seen = NULL;
+    geo_status status = GEO_OK;
+    if (!table || !remap) {
+        status = geo_fail_oom();
+        goto done;
     }
     memset(table, 0xff, size * sizeof(uint32_t));
-    memset(seen, 0xff, size * sizeof(uint32_t));
     uint32_t kept = 0;
     for (uint32_t v = 0; v < n; v++) {
         const float *p = m->positions + (size_t)v * 3;
         size_t slot = (size_t)position_hash(p) & (size - 1);
-        uint32_t found = UINT32_MAX;
         while (table[slot] != UINT32_MAX) {
             const float *q = m->positions + (size_t)table[slot] * 3;
-            if (q[0] == p[0] && q[1] == p[1] && q[2] == p[2]) {
-                found = table[slot];
+            if (q[0] == p[0] && q[1] == p[1] && q[2] == p[2])
                 break;
-            }
             slot = (slot + 1) & (size - 1);
         }
-        const float *nv = m->normals + (size_t)v * 3;
-        if (found != UINT32_MAX) {
-            uint32_t w = remap[found];
-            remap[v] = w;
-            if (normal_seen(m, seen, size, remap, w, v))
-                continue; /* a seam copy, not another side of a crease */
-            for (int k = 0; k < 3; k++)
-                sum[(size_t)w * 3 + k] += nv[k];
+        if (table[slot] == UINT32_MAX) {
+            table[slot] = v;
+            remap[v] = kept++;
             continue;
         }
-        /* table entries name old indices: positions are compacted only
-         * after this loop, so they still hold the old ones */
-        table[slot] = v;
-        remap[v] = kept;
-        normal_seen(m, seen, size, remap, kept, v);
-        for (int k = 0; k < 3; k++)
-            sum[(size_t)kept * 3 + k] = nv[k];
-        kept++;
+        remap[v] = remap[table[slot]];
+        if (copy_count == copy_capacity) {
+            size_t grown = copy_capacity ? copy_capacity * 2 : 256;
+            uint32_t *c = geo_realloc(al, copies, copy_capacity * 2 * sizeof(uint32_t),
+                                      grown * 2 * sizeof(uint32_t));
+            if (!c) {
+                status = geo_fail_oom();
+                goto done;
+            }
+            copies = c;
+            copy_capacity = grown;
+        }
+        copies[copy_count * 2] = v;
+        copies[copy_count * 2 + 1] = table[slot];
+        copy_count++;
     }
-    /* Compact in increasing order: first copies move down, never past an
-     * unread one. Done after hashing, which still needs the old positions. */
+
+    /* A copy adds its normal to its first copy's unless a copy of the same
+     * vertex (the first included) already has that normal, bit for bit: a
+     * seam copy repeats its side's normal, a crease brings a new one. The
+     * decisions read the original normals, so they are all made before any
+     * sum is written; a copy's slot in `copies` is cleared when it repeats. */
+    while (seen_size < copy_count * 4)
+        seen_size *= 2;
+    seen = geo_alloc(al, seen_size * sizeof(uint32_t));
+    if (!seen) {
+        status = geo_fail_oom();
+        goto done;
+    }
+    memset(seen, 0xff, seen_size * sizeof(uint32_t));
+    for (size_t i = 0; i < copy_count * 2; i++) {
+        /* visit every first copy before the copies, so theirs is never dropped */
+        size_t c = i < copy_count ? i * 2 + 1 : (i - copy_count) * 2;
+        uint32_t v = copies[c];
+        const float *nv = m->normals + (size_t)v * 3;
+        uint32_t bits[3];
+        memcpy(bits, nv, sizeof bits);
+        uint32_t w = remap[v];
+        size_t slot = (size_t)mix64(mix64(mix64(w ^ ((uint64_t)bits[0] << 32)) ^ bits[1]) ^ bits[2]) &
+                      (seen_size - 1);
+        bool repeated = false;
+        while (seen[slot] != UINT32_MAX) {
+            uint32_t e = seen[slot];
+            if (remap[e] == w && memcmp(m->normals + (size_t)e * 3, nv, sizeof bits) == 0) {
+                repeated = true;
+                break;
+            }
+            slot = (slot + 1) & (seen_size - 1);
+        }
+        if (!repeated)
+            seen[slot] = v;
+        else if (i >= copy_count)
+            copies[c] = UINT32_MAX;
+    }
+    for (size_t i = 0; i < copy_count; i++)
+        if (copies[i * 2] != UINT32_MAX)
+            for (int k = 0; k < 3; k++)
+                m->normals[(size_t)copies[i * 2 + 1] * 3 + k] += m->normals[(size_t)copies[i * 2] * 3 + k];
+    for (size_t i = 0; i < copy_count; i++) {
+        float *nf = m->normals + (size_t)copies[i * 2 + 1] * 3;
+        double d[3] = {nf[0], nf[1], nf[2]};
+        normalize3(d); /* idempotent for first copies met twice, up to rounding */
+        for (int k = 0; k < 3; k++)
+            nf[k] = (float)d[k];
+    }
+
+    /* Compact in increasing order: each first copy moves down to its new
+     * index, never over one not yet moved. */
     uint32_t next_new = 0;
     for (uint32_t v = 0; v < n; v++) {
         if (remap[v] != next_new)
-            continue; /* a later copy (its representative came earlier) */
+            continue; /* a later copy */
         memmove(m->positions + (size_t)next_new * 3, m->positions + (size_t)v * 3, 3 * sizeof(float));
+        memmove(m->normals + (size_t)next_new * 3, m->normals + (size_t)v * 3, 3 * sizeof(float));
         memmove(m->uvs + (size_t)next_new * 2, m->uvs + (size_t)v * 2, 2 * sizeof(float));
         next_new++;
-    }
-    for (uint32_t w = 0; w < kept; w++) {
-        double *s = sum + (size_t)w * 3;
-        normalize3(s);
-        for (int k = 0; k < 3; k++)
-            m->normals[(size_t)w * 3 + k] = (float)s[k];
     }
     uint32_t corners = m->face_offsets[m->face_count];
     for (uint32_t i = 0; i < corners; i++)
         m->indices[i] = remap[m->indices[i]];
     m->vertex_count = kept; /* only shrinks: capacities stay valid */
+done:
     geo_free(al, table, size * sizeof(uint32_t));
-    geo_free(al, seen, size * sizeof(uint32_t));
     geo_free(al, remap, (size_t)n * sizeof(uint32_t));
-    geo_free(al, sum, (size_t)n * 3 * sizeof(double));
-    return GEO_OK;
+    geo_free(al, copies, copy_capacity * 2 * sizeof(uint32_t));
+    geo_free(al, seen, seen_size * sizeof(uint32_t));
+    return status;
 }
 
 /* ---- entry point ------------------------------------------------------- */
@@ -910,11 +939,14 @@ geo_status geo_shape_create(geo_shape_kind kind, const geo_shape_options *option
     builder b;
     b.status = geo_mesh_create(options->allocator, &b.mesh);
     b.pending = 0;
+    b.cursor = 0;
     if (b.status)
         return b.status;
     b.status = geo_mesh_enable_attributes(b.mesh, GEO_ATTR_NORMAL | GEO_ATTR_UV);
     if (!b.status)
         b.status = geo_mesh_reserve(b.mesh, (uint32_t)p.vertices, (uint32_t)p.faces, (uint32_t)(p.faces * 3));
+    if (!b.status)
+        b.status = geo_mesh_add_vertices(b.mesh, (uint32_t)p.vertices, NULL);
     if (!b.status) {
         switch (kind) {
         case GEO_SHAPE_ICOSPHERE: build_icosphere(&b, &p); break;
@@ -923,6 +955,7 @@ geo_status geo_shape_create(geo_shape_kind kind, const geo_shape_options *option
         default: build_revolution(&b, &p); break;
         }
         flush_faces(&b);
+        assert(b.status || b.cursor == b.mesh->vertex_count); /* resolve() counted every vertex */
     }
     /* The icosphere is generated welded; the grid has nothing to weld. */
     if (!b.status && !p.seams && kind != GEO_SHAPE_ICOSPHERE && kind != GEO_SHAPE_GRID)
