@@ -623,6 +623,7 @@ static void build_icosphere(builder *b, const shape_params *p)
         t.values = geo_alloc(al, geo_array_bytes(table_size, sizeof(uint32_t)));
     }
     uint32_t *plus_one = NULL; /* seam layout: index of each vertex's u + 1 copy */
+    uint32_t count = 0, faces = 20;
     if (!pos || !tri || !next || (p->level > 0 && (!t.keys || !t.values))) {
         b->status = geo_fail_oom();
         goto done;
@@ -630,7 +631,6 @@ static void build_icosphere(builder *b, const shape_params *p)
 
     /* The icosahedron with a vertex at each pole: two rings of five at
      * z = ±1/sqrt(5), the lower ring turned by π/5. */
-    uint32_t count = 0, faces = 20;
     double z = 1.0 / sqrt(5.0), rho = 2.0 / sqrt(5.0);
     pos[0] = 0.0, pos[1] = 0.0, pos[2] = 1.0;
     count = 1;
