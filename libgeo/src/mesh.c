@@ -64,23 +64,33 @@ static geo_status grow_vertices(geo_mesh *m, uint64_t needed)
         cap = UINT32_MAX;
     uint32_t old = m->positions ? m->vertex_capacity : 0;
     uint32_t c = (uint32_t)cap;
-    geo_status s = resize_array(m->allocator, &m->positions, old, c, 3, false);
-    if (!s && m->normals)
-        s = resize_array(m->allocator, &m->normals, old, c, 3, true);
-    if (!s && m->uvs)
-        s = resize_array(m->allocator, &m->uvs, old, c, 2, true);
-    if (!s && m->colors)
-        s = resize_array(m->allocator, &m->colors, old, c, 4, true);
-    if (!s && m->vertex_origin) {
-        uint32_t *p = geo_realloc(m->allocator, m->vertex_origin, geo_array_bytes(old, 4),
-                                  geo_array_bytes(c, 4));
-        if (!p)
-            s = geo_fail_oom();
-        else
-            m->vertex_origin = p;
+    /* Every array of the vertex set grows to the same capacity, or (on
+     * failure) the ones already grown shrink back, so vertex_capacity keeps
+     * describing all of them and an allocator is told true sizes. */
+    float **arrays[5] = {&m->positions, &m->normals, &m->uvs, &m->colors, (float **)&m->vertex_origin};
+    static const size_t comps[5] = {3, 3, 2, 4, 1};
+    int grown = 0;
+    geo_status s = GEO_OK;
+    for (; grown < 5; grown++) {
+        if (grown > 0 && !*arrays[grown])
+            continue;
+        s = resize_array(m->allocator, arrays[grown], old, c, comps[grown], grown >= 1 && grown <= 3);
+        if (s)
+            break;
     }
-    if (s)
-        return s; /* arrays already grown keep working: capacity stays the old one */
+    if (s) {
+        for (int i = 0; i < grown; i++) {
+            if (!*arrays[i])
+                continue;
+            if (old) {
+                resize_array(m->allocator, arrays[i], c, old, comps[i], false);
+            } else {
+                geo_free(m->allocator, *arrays[i], geo_array_bytes(c, comps[i] * sizeof(float)));
+                *arrays[i] = NULL;
+            }
+        }
+        return s;
+    }
     m->vertex_capacity = c;
     return GEO_OK;
 }
@@ -534,7 +544,7 @@ geo_status geo_mesh_append(geo_mesh *dst, const geo_mesh *src)
 
     /* Materials: merged by name so appending parts of one model keeps one table. */
     if (src->face_materials) {
-        uint32_t *map = malloc(((size_t)src->material_count + 1) * 4);
+        uint32_t *map = geo_alloc(dst->allocator, ((size_t)src->material_count + 1) * 4);
         if (!map)
             return geo_fail_oom();
         for (uint32_t i = 0; i < src->material_count && !s; i++) {
@@ -546,7 +556,7 @@ geo_status geo_mesh_append(geo_mesh *dst, const geo_mesh *src)
             uint32_t id = src->face_materials[f];
             dst->face_materials[f0 + f] = id < src->material_count ? map[id] : GEO_NO_MATERIAL;
         }
-        free(map);
+        geo_free(dst->allocator, map, ((size_t)src->material_count + 1) * 4);
     } else if (dst->face_materials) {
         for (uint32_t f = 0; f < src->face_count; f++)
             dst->face_materials[f0 + f] = GEO_NO_MATERIAL;
@@ -566,15 +576,22 @@ geo_status geo_mesh_append(geo_mesh *dst, const geo_mesh *src)
             dst->groups[dst->group_count - 1].face_count = src->groups[g].face_count;
         }
     }
-    for (uint32_t l = 0; l < src->line_count && !s; l++) {
-        uint32_t b = src->line_offsets[l], e = src->line_offsets[l + 1];
-        uint32_t *tmp = malloc((size_t)(e - b) * 4);
-        if (!tmp)
-            return geo_fail_oom();
-        for (uint32_t i = b; i < e; i++)
-            tmp[i - b] = src->line_indices[i] + v0;
-        s = geo_mesh_add_line(dst, tmp, e - b);
-        free(tmp);
+    if (!s && src->line_count) {
+        /* All polylines at once: one growth, no per-line scratch. */
+        uint32_t l0 = dst->line_count, base = l0 ? dst->line_offsets[l0] : 0;
+        uint32_t n = src->line_offsets[src->line_count];
+        s = grow(dst->allocator, (void **)&dst->line_offsets, &dst->line_capacity,
+                 (uint64_t)l0 + src->line_count + 1, 4);
+        if (!s)
+            s = grow(dst->allocator, (void **)&dst->line_indices, &dst->line_index_capacity,
+                     (uint64_t)base + n, 4);
+        if (s)
+            return s;
+        for (uint32_t l = 0; l <= src->line_count; l++)
+            dst->line_offsets[l0 + l] = base + src->line_offsets[l];
+        for (uint32_t i = 0; i < n; i++)
+            dst->line_indices[base + i] = src->line_indices[i] + v0;
+        dst->line_count = l0 + src->line_count;
     }
     for (uint32_t p = 0; p < src->point_count && !s; p++)
         s = geo_mesh_add_point(dst, src->point_indices[p] + v0);
@@ -807,7 +824,8 @@ static void *scratch_alloc(const geo_allocator *a, uint64_t count, size_t elem)
 
 static void scratch_free(const geo_allocator *a, void *p, uint64_t count, size_t elem)
 {
-    geo_free(a, p, geo_array_bytes(count ? count : 1, elem));
+    size_t bytes = geo_array_bytes(count, elem);
+    geo_free(a, p, bytes ? bytes : 1); /* geo_alloc rounds 0 up to 1 */
 }
 
 static inline uint64_t hash_mix(uint64_t h)
@@ -849,7 +867,6 @@ typedef struct id_table {
     const geo_allocator *allocator;
     uint64_t (*rehash)(const void *context, uint32_t id);
     const void *context;
-    bool borrowed; /* slots belong to the caller */
 } id_table;
 
 static geo_status id_table_init(id_table *t, const geo_allocator *a, size_t expected,
@@ -867,40 +884,12 @@ static geo_status id_table_init(id_table *t, const geo_allocator *a, size_t expe
     t->allocator = a;
     t->rehash = rehash;
     t->context = context;
-    t->borrowed = false;
     return GEO_OK;
-}
-
-/* A table in caller memory that is already paged in (reusing a finished
- * scratch array is much cheaper than faulting in a fresh one). Uses the
- * largest power of two of `slots` that leaves room for `expected` ids at
- * half load; false when the memory is too small. */
-static bool id_table_init_borrowed(id_table *t, const geo_allocator *a, uint64_t *memory, size_t slots,
-                                   size_t expected, uint64_t (*rehash)(const void *, uint32_t),
-                                   const void *context)
-{
-    size_t cap = 256;
-    if (!memory || slots < cap)
-        return false;
-    while (cap * 2 <= slots)
-        cap *= 2;
-    if (cap / 2 < expected)
-        return false;
-    t->slots = memory;
-    memset(t->slots, 0xff, cap * sizeof(uint64_t));
-    t->mask = cap - 1;
-    t->used = 0;
-    t->allocator = a;
-    t->rehash = rehash;
-    t->context = context;
-    t->borrowed = true;
-    return true;
 }
 
 static void id_table_free(id_table *t)
 {
-    if (!t->borrowed)
-        scratch_free(t->allocator, t->slots, t->mask + 1, sizeof(uint64_t));
+    scratch_free(t->allocator, t->slots, t->mask + 1, sizeof(uint64_t));
     t->slots = NULL;
 }
 
@@ -921,9 +910,7 @@ static geo_status id_table_grow(id_table *t)
             j = (j + 1) & (cap - 1);
         slots[j] = e;
     }
-    if (!t->borrowed)
-        scratch_free(t->allocator, t->slots, t->mask + 1, sizeof(uint64_t));
-    t->borrowed = false;
+    scratch_free(t->allocator, t->slots, t->mask + 1, sizeof(uint64_t));
     t->slots = slots;
     t->mask = cap - 1;
     return GEO_OK;
@@ -1161,12 +1148,6 @@ static void sort_u32(uint32_t *v, uint32_t n)
 
 /* ---- validate ---------------------------------------------------------- */
 
-/* Context for hashing faces by their sorted corner list. */
-typedef struct face_set_context {
-    const geo_mesh *mesh;
-    uint32_t *scratch; /* max face size */
-} face_set_context;
-
 static uint32_t face_sorted(const geo_mesh *m, uint32_t f, uint32_t *out)
 {
     uint32_t n = geo_mesh_face_size(m, f);
@@ -1175,42 +1156,43 @@ static uint32_t face_sorted(const geo_mesh *m, uint32_t f, uint32_t *out)
     return n;
 }
 
-static uint64_t face_set_hash(const uint32_t *sorted, uint32_t n)
+static uint32_t face_set_hash(const uint32_t *sorted, uint32_t n)
 {
     uint64_t h = 0x452821e638d01377ULL ^ n;
     for (uint32_t i = 0; i < n; i++)
         h = (h ^ sorted[i]) * 0x9e3779b97f4a7c15ULL;
-    return hash_mix(h);
-}
-
-static uint64_t face_set_rehash(const void *context, uint32_t f)
-{
-    const face_set_context *fc = context;
-    uint32_t n = face_sorted(fc->mesh, f, fc->scratch);
-    return face_set_hash(fc->scratch, n);
+    return (uint32_t)(hash_mix(h) >> 32);
 }
 
 /* Degenerate faces (repeated corner or zero vector area) and faces with the
- * same sorted corner list as an earlier face. */
-static geo_status count_degenerate_and_duplicate(const geo_mesh *m, geo_mesh_report *out, uint64_t *spare,
-                                                 size_t spare_slots)
+ * same sorted corner list as an earlier face. Duplicates share their
+ * smallest vertex, so faces are bucketed on it (a counting sort whose
+ * writes follow the mesh's own locality, unlike a global hash table whose
+ * every probe is a cache miss) and each bucket is sorted by a hash of the
+ * corner list; equal hashes are then compared in full. `offsets` (vertex
+ * count + 1) and `spare` (spare_slots) are scratch memory the caller has
+ * finished with. */
+static geo_status count_degenerate_and_duplicate(const geo_mesh *m, geo_mesh_report *out, uint32_t *offsets,
+                                                 uint64_t *spare, size_t spare_slots)
 {
     const geo_allocator *a = m->allocator;
+    const uint32_t nv = m->vertex_count, nf = m->face_count;
     uint32_t max_n = 3;
-    for (uint32_t f = 0; f < m->face_count; f++)
+    for (uint32_t f = 0; f < nf; f++)
         if (geo_mesh_face_size(m, f) > max_n)
             max_n = geo_mesh_face_size(m, f);
-    uint32_t *sorted = scratch_alloc(a, (uint64_t)max_n * 3, 4);
-    if (!sorted)
+    uint32_t *sorted = scratch_alloc(a, (uint64_t)max_n * 2, 4);
+    uint64_t *entries = spare_slots >= nf ? spare : scratch_alloc(a, nf, 8);
+    if (!sorted || !entries) {
+        scratch_free(a, sorted, (uint64_t)max_n * 2, 4);
+        if (entries != spare)
+            scratch_free(a, entries, nf, 8);
         return geo_fail_oom();
+    }
     uint32_t *other = sorted + max_n;
-    face_set_context fc = {m, sorted + 2 * (size_t)max_n};
-    id_table table;
-    memset(&table, 0, sizeof table);
-    geo_status s = GEO_OK;
-    if (!id_table_init_borrowed(&table, a, spare, spare_slots, m->face_count, face_set_rehash, &fc))
-        s = id_table_init(&table, a, m->face_count, face_set_rehash, &fc);
-    for (uint32_t f = 0; f < m->face_count && !s; f++) {
+
+    memset(offsets, 0, ((size_t)nv + 1) * 4);
+    for (uint32_t f = 0; f < nf; f++) {
         uint32_t n = face_sorted(m, f, sorted);
         bool repeated = false;
         for (uint32_t i = 0; i + 1 < n; i++)
@@ -1219,29 +1201,46 @@ static geo_status count_degenerate_and_duplicate(const geo_mesh *m, geo_mesh_rep
         face_vector_area(m->positions, geo_mesh_face(m, f), n, area);
         if (repeated || (area[0] == 0 && area[1] == 0 && area[2] == 0))
             out->degenerate_faces++;
-
-        uint64_t h = face_set_hash(sorted, n);
-        size_t i = (size_t)h & table.mask;
-        bool duplicate = false;
-        for (; table.slots[i] != ID_EMPTY; i = (i + 1) & table.mask) {
-            uint64_t e = table.slots[i];
-            if (!slot_tag_matches(e, h) || geo_mesh_face_size(m, slot_id(e)) != n)
-                continue;
-            face_sorted(m, slot_id(e), other);
-            if (memcmp(sorted, other, (size_t)n * 4) == 0) {
-                duplicate = true;
-                break;
-            }
-        }
-        if (duplicate)
-            out->duplicate_faces++;
-        else
-            s = id_table_insert_at(&table, i, h, f);
+        offsets[sorted[0] + 1]++;
     }
-    if (table.slots)
-        id_table_free(&table);
-    scratch_free(a, sorted, (uint64_t)max_n * 3, 4);
-    return s;
+    for (uint32_t v = 0; v < nv; v++)
+        offsets[v + 1] += offsets[v];
+    for (uint32_t f = 0; f < nf; f++) {
+        uint32_t n = face_sorted(m, f, sorted);
+        entries[offsets[sorted[0]]++] = ((uint64_t)face_set_hash(sorted, n) << 32) | f;
+    }
+    memmove(offsets + 1, offsets, (size_t)nv * 4);
+    offsets[0] = 0;
+
+    for (uint32_t v = 0; v < nv; v++) {
+        uint32_t b = offsets[v], e = offsets[v + 1];
+        if (e - b < 2)
+            continue;
+        sort_u64(entries + b, e - b);
+        while (b < e) {
+            uint32_t run = b + 1;
+            while (run < e && (entries[run] >> 32) == (entries[b] >> 32))
+                run++;
+            /* Within a run faces ascend, so "an earlier face" is an earlier entry. */
+            for (uint32_t i = b + 1; i < run; i++) {
+                uint32_t f = (uint32_t)entries[i];
+                uint32_t n = face_sorted(m, f, sorted);
+                for (uint32_t j = b; j < i; j++) {
+                    uint32_t g = (uint32_t)entries[j];
+                    if (geo_mesh_face_size(m, g) == n && (face_sorted(m, g, other), 1) &&
+                        memcmp(sorted, other, (size_t)n * 4) == 0) {
+                        out->duplicate_faces++;
+                        break;
+                    }
+                }
+            }
+            b = run;
+        }
+    }
+    scratch_free(a, sorted, (uint64_t)max_n * 2, 4);
+    if (entries != spare)
+        scratch_free(a, entries, nf, 8);
+    return GEO_OK;
 }
 
 geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
@@ -1335,7 +1334,7 @@ geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
     for (uint32_t v = 0; v < nv; v++)
         out->components += fans_at[v] != 0 && component[v] == v;
 
-    s = count_degenerate_and_duplicate(m, out, eb.entries, eb.count);
+    s = count_degenerate_and_duplicate(m, out, eb.offsets, eb.entries, eb.count);
     if (s)
         goto done;
     out->euler = (int64_t)referenced - (int64_t)out->edges + (int64_t)nf;
@@ -1785,7 +1784,17 @@ geo_status geo_mesh_weld(geo_mesh *m, const geo_weld_options *options, uint32_t 
         return geo_fail_oom();
     weld_context w = {m, o.positions_only, o.epsilon > 0 ? 0.5 / o.epsilon : 0};
     uint32_t unique = 0;
-    if (o.epsilon == 0.0f)
+    /* An epsilon below the float spacing of the coordinates cannot merge
+     * distinct positions, and its grid cells would overflow 64-bit
+     * coordinates; then the exact weld gives the same answer. */
+    bool exact = o.epsilon == 0.0f;
+    if (!exact) {
+        float largest = 0;
+        for (size_t i = 0; i < (size_t)nv * 3; i++)
+            largest = fmaxf(largest, fabsf(m->positions[i]));
+        exact = (double)largest * w.inverse_cell >= 2305843009213693952.0; /* 2^61 */
+    }
+    if (exact)
         s = weld_exact(&w, map, &unique);
     else
         s = weld_epsilon(&w, o.epsilon, map, &unique);
@@ -1989,8 +1998,10 @@ static geo_status normals_smooth(geo_mesh *m, geo_normal_weight weight, const ui
  * most the crease angle apart (a union-find over corners); each resulting
  * cluster of corners is one smooth sheet and gets one normal. A vertex whose
  * corners fall into several clusters is split, one copy per cluster, so both
- * sides of a crease stay sharp. Corners of degenerate faces (no normal) join
- * the vertex's first real cluster rather than getting a zero normal. */
+ * sides of a crease stay sharp. Fans that touch only at the vertex (a
+ * bow-tie) or across a non-manifold edge are separate sheets and get their
+ * own copies too. Corners of degenerate faces (no normal) join the vertex's
+ * first real cluster rather than getting a zero normal. */
 static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const face_frame *frames,
                                   const uint32_t *rep, float crease_degrees)
 {
