@@ -268,6 +268,61 @@ static void test_topology(void **state)
     }
 }
 
+/* Every small combination: valid ones give the right topology in both
+ * layouts, invalid ones are refused. */
+static void test_parameter_sweep(void **state)
+{
+    (void)state;
+    static const uint32_t counts[] = {1, 2, 3, 4, 5, 8};
+    for (unsigned k = 0; k < GEO_SHAPE_KIND_COUNT; k++) {
+        geo_shape_kind kind = (geo_shape_kind)k;
+        if (kind == GEO_SHAPE_ICOSPHERE)
+            continue; /* its levels are covered above */
+        for (size_t i = 0; i < 6; i++)
+            for (size_t j = 0; j < 6; j++)
+                for (int variant = 0; variant < 4; variant++) {
+                    geo_shape_options o = geo_shape_options_default();
+                    o.segments = counts[i];
+                    o.rings = counts[j];
+                    o.seams = variant & 1;
+                    o.no_caps = variant & 2;
+                    uint32_t min_segments = kind == GEO_SHAPE_BOX || kind == GEO_SHAPE_GRID ? 1 : 3;
+                    uint32_t min_rings = kind == GEO_SHAPE_SPHERE || kind == GEO_SHAPE_ELLIPSOID ? 2
+                                         : kind == GEO_SHAPE_TORUS                              ? 3
+                                                                                                : 1;
+                    if (kind == GEO_SHAPE_BOX)
+                        min_rings = 0; /* unused */
+                    geo_mesh *m = NULL;
+                    geo_status st = geo_shape_create(kind, &o, &m);
+                    if (o.segments < min_segments || o.rings < min_rings) {
+                        assert_int_equal(st, GEO_ERR_INVALID_ARGUMENT);
+                        assert_null(m);
+                        continue;
+                    }
+                    assert_geo_ok(st);
+                    bool closed = geo_shape_is_closed(kind, &o);
+                    int euler = kind == GEO_SHAPE_TORUS ? 0 : closed ? 2 : kind == GEO_SHAPE_CYLINDER ? 0 : 1;
+                    topo t = topology(m, o.seams);
+                    if (t.duplicated || t.components != 1 || t.euler != euler || (closed && t.boundary))
+                        fail_msg("%s %ux%u seams=%d no_caps=%d: duplicated %llu, components %u, euler %lld, "
+                                 "boundary %llu",
+                                 geo_shape_kind_name(kind), o.segments, o.rings, o.seams, o.no_caps,
+                                 (unsigned long long)t.duplicated, t.components, (long long)t.euler,
+                                 (unsigned long long)t.boundary);
+                    geo_mesh_report r;
+                    if (!o.seams && validated(m, &r)) {
+                        assert_int_equal(r.degenerate_faces, 0);
+                        assert_int_equal(r.duplicate_faces, 0);
+                        assert_int_equal(r.nonmanifold_vertices, 0);
+                        assert_int_equal(r.closed, closed);
+                    }
+                    if (closed)
+                        assert_true(geo_mesh_volume(m) > 0);
+                    geo_mesh_destroy(m);
+                }
+    }
+}
+
 static void test_open_ends(void **state)
 {
     (void)state;
@@ -987,6 +1042,14 @@ static void test_invalid_and_limits(void **state)
     o = geo_shape_options_default();
     o.max_vertices = 100;
     expect_failure(GEO_SHAPE_SPHERE, &o, GEO_ERR_LIMIT, "100");
+    /* sample points that round to one float position cannot make a watertight mesh */
+    o = geo_shape_options_default();
+    o.radius = 1e-44f;
+    geo_mesh *tiny = NULL;
+    assert_int_equal(geo_shape_create(GEO_SHAPE_SPHERE, &o, &tiny), GEO_ERR_INVALID_ARGUMENT);
+    assert_null(tiny);
+    assert_non_null(strstr(geo_last_error(), "precision"));
+    o = geo_shape_options_default();
     /* the icosphere's seam copies count too */
     o.max_vertices = 642;
     o.seams = true;
@@ -1033,6 +1096,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_topology),
+        cmocka_unit_test(test_parameter_sweep),
         cmocka_unit_test(test_open_ends),
         cmocka_unit_test(test_revolution_exact),
         cmocka_unit_test(test_torus_volume),

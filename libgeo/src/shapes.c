@@ -66,6 +66,7 @@ typedef struct shape_params {
     double size[3];
     bool seams, caps;
     uint64_t vertices, faces; /* in the seam layout (icosphere: before seam copies) */
+    uint64_t distinct;        /* distinct positions: the vertices of the welded layout */
     uint64_t max_vertices;
 } shape_params;
 
@@ -128,6 +129,7 @@ static geo_status resolve(geo_shape_kind kind, const geo_shape_options *o, shape
         /* two pole rows of one vertex per slice, nv - 1 rows closed by a seam copy */
         p->vertices = 2 * nu + (nv - 1) * (nu + 1);
         p->faces = 2 * nu * (nv - 1);
+        p->distinct = nu * (nv - 1) + 2;
         break;
     case GEO_SHAPE_ICOSPHERE:
         p->level = o->level == GEO_SHAPE_LEVEL_ZERO ? 0 : o->level ? o->level : 3;
@@ -138,6 +140,7 @@ static geo_status resolve(geo_shape_kind kind, const geo_shape_options *o, shape
         p->radii[1] = p->radii[2] = p->radii[0];
         p->vertices = 10 * ((uint64_t)1 << (2 * p->level)) + 2;
         p->faces = 20 * ((uint64_t)1 << (2 * p->level));
+        p->distinct = p->vertices;
         break;
     case GEO_SHAPE_TORUS:
         s = check_count(name, "segments", o->segments, 48, 3, &p->nu);
@@ -156,6 +159,7 @@ static geo_status resolve(geo_shape_kind kind, const geo_shape_options *o, shape
         nu = p->nu, nv = p->nv;
         p->vertices = (nu + 1) * (nv + 1);
         p->faces = 2 * nu * nv;
+        p->distinct = nu * nv;
         break;
     case GEO_SHAPE_CONE:
     case GEO_SHAPE_CYLINDER:
@@ -170,10 +174,12 @@ static geo_status resolve(geo_shape_kind kind, const geo_shape_options *o, shape
         if (kind == GEO_SHAPE_CYLINDER) {
             p->vertices = (nu + 1) * (nv + 1) + (p->caps ? 2 * (nu + 1) : 0);
             p->faces = 2 * nu * nv + (p->caps ? 2 * nu : 0);
+            p->distinct = nu * (nv + 1) + (p->caps ? 2 : 0);
         } else {
             /* the apex row has one vertex per slice */
             p->vertices = (nu + 1) * nv + nu + (p->caps ? nu + 1 : 0);
             p->faces = 2 * nu * nv - nu + (p->caps ? nu : 0);
+            p->distinct = nu * nv + 1 + (p->caps ? 1 : 0);
         }
         break;
     case GEO_SHAPE_BOX:
@@ -183,6 +189,7 @@ static geo_status resolve(geo_shape_kind kind, const geo_shape_options *o, shape
         nu = p->nu;
         p->vertices = 6 * (nu + 1) * (nu + 1);
         p->faces = 12 * nu * nu;
+        p->distinct = 6 * nu * nu + 2;
         break;
     case GEO_SHAPE_GRID:
         s = check_count(name, "segments", o->segments, 10, 1, &p->nu);
@@ -193,6 +200,7 @@ static geo_status resolve(geo_shape_kind kind, const geo_shape_options *o, shape
         nu = p->nu, nv = p->nv;
         p->vertices = (nu + 1) * (nv + 1);
         p->faces = 2 * nu * nv;
+        p->distinct = p->vertices;
         break;
     }
     if (s)
@@ -958,8 +966,17 @@ geo_status geo_shape_create(geo_shape_kind kind, const geo_shape_options *option
         assert(b.status || b.cursor == b.mesh->vertex_count); /* resolve() counted every vertex */
     }
     /* The icosphere is generated welded; the grid has nothing to weld. */
-    if (!b.status && !p.seams && kind != GEO_SHAPE_ICOSPHERE && kind != GEO_SHAPE_GRID)
+    if (!b.status && !p.seams && kind != GEO_SHAPE_ICOSPHERE && kind != GEO_SHAPE_GRID) {
         b.status = weld_positions(b.mesh);
+        /* Points closer than float spacing collapse into one: the surface
+         * would no longer be the watertight one promised, so refuse. */
+        if (!b.status && b.mesh->vertex_count != p.distinct)
+            b.status = geo_fail(GEO_ERR_INVALID_ARGUMENT,
+                                "%s: the tessellation is finer than float precision resolves "
+                                "(%u distinct positions, %llu expected); use fewer segments or rings",
+                                geo_shape_kind_name(kind), b.mesh->vertex_count,
+                                (unsigned long long)p.distinct);
+    }
     if (b.status) {
         geo_mesh_destroy(b.mesh);
         return b.status;

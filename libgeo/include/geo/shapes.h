@@ -114,7 +114,9 @@ geo_shape_options geo_shape_options_default(void);
 /* Builds the shape as a new triangle mesh with normals and UVs.
  * `options` may be NULL (defaults). Returns GEO_ERR_INVALID_ARGUMENT for
  * out-of-range parameters and GEO_ERR_LIMIT when the result would exceed
- * max_vertices, both before allocating. */
+ * max_vertices, both before allocating; GEO_ERR_INVALID_ARGUMENT also when
+ * sizes are so small (denormal) that distinct sample points round to one
+ * float position and the welded layout could not be watertight. */
 geo_status geo_shape_create(geo_shape_kind kind, const geo_shape_options *options, geo_mesh **out);
 
 /* True when the shape with these options is a closed surface (every shape
