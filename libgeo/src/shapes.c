@@ -561,18 +561,9 @@ static void build_grid(builder *b, const shape_params *p)
 
 /* ---- icosphere --------------------------------------------------------- */
 
-/* Midpoints are shared between the two faces of an edge through a hash
- * table keyed by the edge's (smaller, larger) vertex pair, so the
- * subdivided mesh stays watertight. */
-typedef struct edge_table {
-    uint64_t *keys; /* UINT64_MAX: empty */
-    uint32_t *values;
-    size_t mask;
-} edge_table;
-
 static uint64_t mix64(uint64_t x)
 {
-    /* SplitMix64 finaliser: spreads consecutive vertex pairs over the table */
+    /* SplitMix64 finaliser: spreads nearby keys over a hash table */
     x ^= x >> 30;
     x *= 0xbf58476d1ce4e5b9ull;
     x ^= x >> 27;
@@ -580,22 +571,36 @@ static uint64_t mix64(uint64_t x)
     return x ^ (x >> 31);
 }
 
-static uint32_t midpoint(edge_table *t, double *pos, uint32_t *count, uint32_t a, uint32_t b)
+/* ---- icosphere --------------------------------------------------------- */
+
+/* Midpoints are shared between the two faces of an edge, so the subdivided
+ * mesh stays watertight. Edge (a, b) with a < b is recorded in one of a's
+ * slots as (b, midpoint): no vertex of a subdivided icosahedron has more
+ * than 6 neighbours, and a vertex's slots sit together in memory, which a
+ * hash table's would not. */
+#define ICOSPHERE_SLOTS 6
+
+static uint32_t midpoint(uint32_t *slots, double *pos, uint32_t *count, uint32_t a, uint32_t b)
 {
-    uint64_t key = a < b ? ((uint64_t)a << 32) | b : ((uint64_t)b << 32) | a;
-    size_t slot = (size_t)mix64(key) & t->mask;
-    while (t->keys[slot] != UINT64_MAX) {
-        if (t->keys[slot] == key)
-            return t->values[slot];
-        slot = (slot + 1) & t->mask;
+    if (a > b) {
+        uint32_t t = a;
+        a = b;
+        b = t;
     }
+    uint32_t *s = slots + (size_t)a * 2 * ICOSPHERE_SLOTS;
+    int i = 0;
+    while (i < ICOSPHERE_SLOTS - 1 && s[2 * i] != UINT32_MAX && s[2 * i] != b)
+        i++;
+    assert(s[2 * i] == UINT32_MAX || s[2 * i] == b);
+    if (s[2 * i] == b)
+        return s[2 * i + 1];
     uint32_t m = (*count)++;
     double *pm = pos + (size_t)m * 3;
     for (int k = 0; k < 3; k++)
         pm[k] = 0.5 * (pos[(size_t)a * 3 + k] + pos[(size_t)b * 3 + k]);
     normalize3(pm); /* project the edge midpoint onto the sphere */
-    t->keys[slot] = key;
-    t->values[slot] = m;
+    s[2 * i] = b;
+    s[2 * i + 1] = m;
     return m;
 }
 
@@ -622,17 +627,14 @@ static void build_icosphere(builder *b, const shape_params *p)
     double *pos = geo_alloc(al, geo_array_bytes(nvert, 3 * sizeof(double)));
     uint32_t *tri = geo_alloc(al, geo_array_bytes(nface, 3 * sizeof(uint32_t)));
     uint32_t *next = geo_alloc(al, geo_array_bytes(nface, 3 * sizeof(uint32_t)));
-    edge_table t = {NULL, NULL, 0};
-    size_t table_size = 64;
-    while (table_size < nface) /* > 2x the 3/8 nface edges of the last level subdivided */
-        table_size *= 2;
-    if (p->level > 0) {
-        t.keys = geo_alloc(al, geo_array_bytes(table_size, sizeof(uint64_t)));
-        t.values = geo_alloc(al, geo_array_bytes(table_size, sizeof(uint32_t)));
-    }
+    /* slots for the vertices of the last level subdivided */
+    size_t slot_words = p->level > 0 ? (size_t)(10 * ((uint64_t)1 << (2 * (p->level - 1))) + 2) * 2 *
+                                           ICOSPHERE_SLOTS
+                                     : 0;
+    uint32_t *slots = p->level > 0 ? geo_alloc(al, geo_array_bytes(slot_words, sizeof(uint32_t))) : NULL;
     uint32_t *plus_one = NULL; /* seam layout: index of each vertex's u + 1 copy */
     uint32_t count = 0, faces = 20;
-    if (!pos || !tri || !next || (p->level > 0 && (!t.keys || !t.values))) {
+    if (!pos || !tri || !next || (p->level > 0 && !slots)) {
         b->status = geo_fail_oom();
         goto done;
     }
@@ -662,17 +664,12 @@ static void build_icosphere(builder *b, const shape_params *p)
     /* Loop subdivision's topology without its smoothing: each triangle
      * becomes four, the new vertices pushed out to the sphere. */
     for (uint32_t level = 0; level < p->level; level++) {
-        /* this level's 3/2 faces edges at a load of at most one half */
-        size_t used = 64;
-        while (used < (size_t)faces * 3)
-            used *= 2;
-        t.mask = used - 1;
-        memset(t.keys, 0xff, used * sizeof(uint64_t));
+        memset(slots, 0xff, (size_t)count * 2 * ICOSPHERE_SLOTS * sizeof(uint32_t));
         for (uint32_t f = 0; f < faces; f++) {
             const uint32_t *v = tri + (size_t)f * 3;
-            uint32_t ab = midpoint(&t, pos, &count, v[0], v[1]);
-            uint32_t bc = midpoint(&t, pos, &count, v[1], v[2]);
-            uint32_t ca = midpoint(&t, pos, &count, v[2], v[0]);
+            uint32_t ab = midpoint(slots, pos, &count, v[0], v[1]);
+            uint32_t bc = midpoint(slots, pos, &count, v[1], v[2]);
+            uint32_t ca = midpoint(slots, pos, &count, v[2], v[0]);
             uint32_t *o = next + (size_t)f * 12;
             o[0] = v[0], o[1] = ab, o[2] = ca;
             o[3] = ab, o[4] = v[1], o[5] = bc;
@@ -784,8 +781,7 @@ static void build_icosphere(builder *b, const shape_params *p)
 
 done:
     geo_free(al, plus_one, (size_t)count * sizeof(uint32_t));
-    geo_free(al, t.keys, table_size * sizeof(uint64_t));
-    geo_free(al, t.values, table_size * sizeof(uint32_t));
+    geo_free(al, slots, slot_words * sizeof(uint32_t));
     geo_free(al, pos, nvert * 3 * sizeof(double));
     geo_free(al, tri, nface * 3 * sizeof(uint32_t));
     geo_free(al, next, nface * 3 * sizeof(uint32_t));
