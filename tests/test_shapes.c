@@ -813,6 +813,35 @@ static void check_normals(geo_shape_kind kind, const geo_shape_options *o)
     geo_mesh_destroy(m);
 }
 
+/* With seams, each apex copy of the cone faces the middle of its slice: the
+ * cone's normal at the mean direction of the face's two base corners. */
+static void test_cone_apex_normals(void **state)
+{
+    (void)state;
+    geo_shape_options o = geo_shape_options_default();
+    o.seams = true;
+    o.segments = 7, o.rings = 2, o.radius = 0.9f, o.height = 1.6f;
+    geo_mesh *m = make(GEO_SHAPE_CONE, &o);
+    uint32_t apex_faces = 0;
+    double len = sqrt(0.9 * 0.9 + 1.6 * 1.6);
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        const uint32_t *c = geo_mesh_face(m, f);
+        for (int i = 0; i < 3; i++) {
+            const float *p = m->positions + (size_t)c[i] * 3;
+            if (!(p[0] == 0 && p[1] == 0 && p[2] == 0.8f))
+                continue;
+            const float *a = m->positions + (size_t)c[(i + 1) % 3] * 3, *b = m->positions + (size_t)c[(i + 2) % 3] * 3;
+            double theta = atan2((double)a[1] + b[1], (double)a[0] + b[0]);
+            double want[3] = {1.6 * cos(theta) / len, 1.6 * sin(theta) / len, 0.9 / len};
+            if (distance3(want, m->normals + (size_t)c[i] * 3) > 1e-5)
+                fail_msg("apex of face %u: normal off its slice's middle", f);
+            apex_faces++;
+        }
+    }
+    assert_int_equal(apex_faces, 7);
+    geo_mesh_destroy(m);
+}
+
 static void test_normals(void **state)
 {
     (void)state;
@@ -1104,6 +1133,7 @@ int main(void)
         cmocka_unit_test(test_icosphere),
         cmocka_unit_test(test_box_and_grid),
         cmocka_unit_test(test_normals),
+        cmocka_unit_test(test_cone_apex_normals),
         cmocka_unit_test(test_uvs),
         cmocka_unit_test(test_defaults_and_determinism),
         cmocka_unit_test(test_invalid_and_limits),
