@@ -846,6 +846,16 @@ static inline uint64_t hash_words(const uint32_t *w, unsigned n)
     return hash_mix(h);
 }
 
+/* Hash-table lookups over millions of vertices are bound by cache misses,
+ * not arithmetic: the loops below hash a few vertices ahead and ask for
+ * their slots early. A hint only; other compilers get a no-op. */
+#if defined(__GNUC__)
+#define GEO_PREFETCH(address) __builtin_prefetch(address)
+#else
+#define GEO_PREFETCH(address) ((void)(address))
+#endif
+enum { LOOKAHEAD = 16 };
+
 /* Bits of a float for hashing and comparison, with -0 folded into +0 so
  * that generators producing sin(pi) = -0 still weld with +0. */
 static inline uint32_t float_key(float f)
@@ -1120,8 +1130,6 @@ static void face_vector_area(const float *pos, const uint32_t *c, uint32_t n, do
     out[1] = ny;
     out[2] = nz;
 }
-
-static void sort_u32(uint32_t *v, uint32_t n);
 
 static int compare_u32(const void *a, const void *b)
 {
@@ -1589,7 +1597,7 @@ static uint64_t vertex_rehash(const void *context, uint32_t v)
 }
 
 /* Exact weld: a hash set of first occurrences. remap[v] receives the new
- * index; returns the number of distinct vertices (or UINT32_MAX on OOM). */
+ * index and *unique the number of distinct vertices. */
 static geo_status weld_exact(const weld_context *w, uint32_t *remap, uint32_t *unique)
 {
     const geo_mesh *m = w->mesh;
@@ -1598,10 +1606,19 @@ static geo_status weld_exact(const weld_context *w, uint32_t *remap, uint32_t *u
     if (s)
         return s;
     uint32_t count = 0;
-    for (uint32_t v = 0; v < m->vertex_count && !s; v++) {
+    const uint32_t nv = m->vertex_count;
+    uint64_t ahead[LOOKAHEAD];
+    for (uint32_t v = 0; v < LOOKAHEAD && v < nv; v++)
+        ahead[v] = vertex_rehash(w, v);
+    for (uint32_t v = 0; v < nv && !s; v++) {
         uint32_t words[12], other[12];
         unsigned n = vertex_words(w, v, words);
-        uint64_t h = hash_words(words, n);
+        uint64_t h = ahead[v % LOOKAHEAD];
+        if (v + LOOKAHEAD < nv) {
+            uint64_t later = vertex_rehash(w, v + LOOKAHEAD);
+            ahead[v % LOOKAHEAD] = later;
+            GEO_PREFETCH(&table.slots[(size_t)later & table.mask]);
+        }
         size_t i = (size_t)h & table.mask;
         uint32_t found = UINT32_MAX;
         for (; table.slots[i] != ID_EMPTY; i = (i + 1) & table.mask) {
@@ -1700,6 +1717,8 @@ static geo_status weld_epsilon(const weld_context *w, float eps, uint32_t *remap
     const double eps2 = (double)eps * eps;
     uint32_t count = 0;
     for (uint32_t v = 0; v < m->vertex_count && !s; v++) {
+        if (v + LOOKAHEAD < m->vertex_count)
+            GEO_PREFETCH(&table.slots[(size_t)grid_rehash(w, v + LOOKAHEAD) & table.mask]);
         const float *p = m->positions + (size_t)v * 3;
         grid_cell home;
         int64_t side[3];
@@ -1889,14 +1908,15 @@ static uint64_t position_rehash(const void *context, uint32_t v)
     return hash_words(w, 3);
 }
 
-static geo_status position_representatives(const geo_mesh *m, uint32_t *rep, bool *all_unique)
+static geo_status position_representatives(const geo_mesh *m, uint32_t *rep)
 {
     id_table table;
     geo_status s = id_table_init(&table, m->allocator, m->vertex_count, position_rehash, m->positions);
     if (s)
         return s;
-    *all_unique = true;
     for (uint32_t v = 0; v < m->vertex_count && !s; v++) {
+        if (v + LOOKAHEAD < m->vertex_count)
+            GEO_PREFETCH(&table.slots[(size_t)position_rehash(m->positions, v + LOOKAHEAD) & table.mask]);
         const float *p = m->positions + (size_t)v * 3;
         uint32_t w[3] = {float_key(p[0]), float_key(p[1]), float_key(p[2])};
         uint64_t h = hash_words(w, 3);
@@ -1914,7 +1934,6 @@ static geo_status position_representatives(const geo_mesh *m, uint32_t *rep, boo
         }
         if (found != UINT32_MAX) {
             rep[v] = found;
-            *all_unique = false;
         } else {
             rep[v] = v;
             s = id_table_insert_at(&table, i, h, v);
@@ -2201,11 +2220,10 @@ geo_status geo_mesh_compute_normals(geo_mesh *m, const geo_normal_options *optio
     const bool creased = o.crease_angle_degrees > 0.0f;
     face_frame *frames = creased ? scratch_alloc(a, nf, sizeof(face_frame)) : NULL;
     uint32_t *rep = scratch_alloc(a, nv, 4);
-    bool unique = true;
     if ((creased && !frames) || !rep)
         s = geo_fail_oom();
     if (!s)
-        s = position_representatives(m, rep, &unique);
+        s = position_representatives(m, rep);
     if (!s && creased) {
         for (uint32_t f = 0; f < nf; f++)
             face_frame_of(m, f, &frames[f]);
