@@ -1,2 +1,26 @@
 # External libraries the C modules and shim files use. Each module adds its
 # own block here; keep C++ heavy headers (CGAL) inside shim files only.
+
+# FFTW (single precision) for FFT terrain synthesis and spectral analysis;
+# the threads library provides fftwf_make_planner_thread_safe.
+pkg_check_modules(GEO_FFTW3F QUIET fftw3f)
+find_library(GEO_FFTW3F_THREADS_LIB fftw3f_threads)
+if(GEO_FFTW3F_FOUND AND GEO_FFTW3F_THREADS_LIB)
+  list(APPEND GEO_PRIVATE_LIBS fftw3f_threads fftw3f pthread)
+  list(APPEND GEO_PRIVATE_INCLUDES ${GEO_FFTW3F_INCLUDE_DIRS})
+  list(APPEND GEO_PRIVATE_DEFINES GEO_HAVE_FFTW=1)
+  set(GEO_HAVE_FFTW ON)
+else()
+  message(STATUS "libgeo: FFTW (fftw3f + fftw3f_threads) not found: FFT terrain disabled")
+endif()
+
+# libpng for PNG image output and input.
+pkg_check_modules(GEO_LIBPNG QUIET libpng)
+if(GEO_LIBPNG_FOUND)
+  list(APPEND GEO_PRIVATE_LIBS png16 z)
+  list(APPEND GEO_PRIVATE_INCLUDES ${GEO_LIBPNG_INCLUDE_DIRS})
+  list(APPEND GEO_PRIVATE_DEFINES GEO_HAVE_PNG=1)
+  set(GEO_HAVE_PNG ON)
+else()
+  message(STATUS "libgeo: libpng not found: PNG output disabled")
+endif()

@@ -1,0 +1,36 @@
+/* Renames the public functions of noise.c and terrain.c when they are compiled
+ * a second time at -O0 into the determinism test (tests/terrain.cmake), so
+ * both copies link into one binary and their outputs can be compared. */
+#ifndef GEO_INTERNAL_O0_RENAME_H
+#define GEO_INTERNAL_O0_RENAME_H
+#define geo_fbm2 o0_geo_fbm2
+#define geo_fbm2_row o0_geo_fbm2_row
+#define geo_fbm_options_default o0_geo_fbm_options_default
+#define geo_fbm_options_resolve o0_geo_fbm_options_resolve
+#define geo_heightfield_create o0_geo_heightfield_create
+#define geo_heightfield_destroy o0_geo_heightfield_destroy
+#define geo_heightfield_normalize o0_geo_heightfield_normalize
+#define geo_heightfield_spectral_slope o0_geo_heightfield_spectral_slope
+#define geo_heightfield_summarize o0_geo_heightfield_summarize
+#define geo_heightfield_to_mesh o0_geo_heightfield_to_mesh
+#define geo_perlin2 o0_geo_perlin2
+#define geo_perlin2_periodic o0_geo_perlin2_periodic
+#define geo_perlin2_row o0_geo_perlin2_row
+#define geo_perlin3 o0_geo_perlin3
+#define geo_simplex2 o0_geo_simplex2
+#define geo_simplex3 o0_geo_simplex3
+#define geo_terrain_diamond_square o0_geo_terrain_diamond_square
+#define geo_terrain_erode_hydraulic o0_geo_terrain_erode_hydraulic
+#define geo_terrain_erode_thermal o0_geo_terrain_erode_thermal
+#define geo_terrain_fft o0_geo_terrain_fft
+#define geo_terrain_generate o0_geo_terrain_generate
+#define geo_terrain_lod_allowed_error o0_geo_terrain_lod_allowed_error
+#define geo_terrain_lod_mesh o0_geo_terrain_lod_mesh
+#define geo_terrain_method_from_name o0_geo_terrain_method_from_name
+#define geo_terrain_method_name o0_geo_terrain_method_name
+#define geo_terrain_midpoint_1d o0_geo_terrain_midpoint_1d
+#define geo_terrain_noise o0_geo_terrain_noise
+#define geo_terrain_options_default o0_geo_terrain_options_default
+#define geo_terrain_square_square o0_geo_terrain_square_square
+#define geo_terrain_valid_size o0_geo_terrain_valid_size
+#endif

@@ -1,0 +1,546 @@
+/* Gradient noise (book §9.6): improved Perlin noise, simplex noise, fractal sums.
+ *
+ * Determinism: only IEEE +, -, *, /, floor and comparisons, in a fixed order,
+ * with FMA contraction off; the SSE2 row kernel performs exactly the scalar
+ * operations lane by lane, so rows and points agree bit for bit.
+ */
+#ifdef GEO_O0_COPY
+#include "internal/o0_rename.h"
+#endif
+
+#include <math.h>
+#include <string.h>
+
+#include "geo/noise.h"
+#include "internal/error.h"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+/* ---- lattice hashing ---------------------------------------------------- */
+
+/* MurmurHash3's finaliser: a bijection on 32 bits with full avalanche. */
+static inline uint32_t mix32(uint32_t h)
+{
+    h ^= h >> 16;
+    h *= 0x85EBCA6Bu;
+    h ^= h >> 13;
+    h *= 0xC2B2AE35u;
+    h ^= h >> 16;
+    return h;
+}
+
+/* The hash of lattice row iy (per seed); combined with a column by hash_cell. */
+static inline uint32_t hash_row(int32_t iy, uint32_t seed)
+{
+    return mix32((uint32_t)iy * 0x9E3779B1u ^ mix32(seed ^ 0x68E31DA4u));
+}
+
+static inline uint32_t hash_cell(int32_t ix, uint32_t row)
+{
+    return mix32((uint32_t)ix * 0x27D4EB2Fu + row);
+}
+
+/* Integer lattice coordinate of x; out-of-range values (|x| >= 2^31, NaN)
+ * map to 0 so nothing overflows. */
+static inline int32_t lattice_floor(float x, float *cell)
+{
+    float f = floorf(x);
+    if (!(f > -2147483648.0f && f < 2147483648.0f))
+        f = 0.0f;
+    *cell = f;
+    return (int32_t)f;
+}
+
+static inline int32_t wrap(int32_t i, uint32_t period)
+{
+    if (period == 0)
+        return i;
+    int64_t r = (int64_t)i % (int64_t)period;
+    return (int32_t)(r < 0 ? r + period : r);
+}
+
+/* Perlin's quintic fade 6t^5 - 15t^4 + 10t^3 (C2 continuous, §9.6). */
+static inline float fade(float t)
+{
+    return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f);
+}
+
+static inline float clamp1(float v)
+{
+    return v < -1.0f ? -1.0f : v > 1.0f ? 1.0f : v;
+}
+
+/* ---- 2D Perlin: the row form ------------------------------------------
+ *
+ * With gradients g = (sx, sy), sx, sy in {-1, +1}, the four corner
+ * contributions are affine in fx for a fixed row, so interpolating in y
+ * first leaves n = A + u (B - A) with A = a0 + a1 fx and B = b0 + b1 fx.
+ * This is Perlin's improved noise, evaluated in an order that lets a row be
+ * filled with a handful of vector operations per four samples. */
+typedef struct perlin_cell {
+    float a0, a1, b0, b1;
+} perlin_cell;
+
+static inline float gradient_sign(uint32_t h, int bit)
+{
+    return (h >> bit) & 1u ? -1.0f : 1.0f;
+}
+
+typedef struct perlin_row {
+    uint32_t row0, row1;   /* hashes of lattice rows iy and iy + 1 */
+    float fy, fy1, v;      /* fy, fy - 1, fade(fy) */
+    uint32_t period_x;
+} perlin_row;
+
+static inline void perlin_row_init(perlin_row *r, float y, uint32_t period_y, uint32_t period_x,
+                                   uint32_t seed)
+{
+    float cy;
+    int32_t iy = lattice_floor(y, &cy);
+    r->fy = y - cy;
+    r->fy1 = r->fy - 1.0f;
+    r->v = fade(r->fy);
+    r->row0 = hash_row(wrap(iy, period_y), seed);
+    r->row1 = hash_row(wrap((int32_t)((int64_t)iy + 1 > INT32_MAX ? iy : iy + 1), period_y), seed);
+    r->period_x = period_x;
+}
+
+static inline void perlin_cell_init(perlin_cell *c, const perlin_row *r, int32_t ix)
+{
+    int32_t x0 = wrap(ix, r->period_x);
+    int32_t x1 = wrap(ix == INT32_MAX ? ix : ix + 1, r->period_x);
+    uint32_t h00 = hash_cell(x0, r->row0), h01 = hash_cell(x0, r->row1);
+    uint32_t h10 = hash_cell(x1, r->row0), h11 = hash_cell(x1, r->row1);
+    float v = r->v;
+    float gx00 = gradient_sign(h00, 31), gy00 = gradient_sign(h00, 30);
+    float gx01 = gradient_sign(h01, 31), gy01 = gradient_sign(h01, 30);
+    float gx10 = gradient_sign(h10, 31), gy10 = gradient_sign(h10, 30);
+    float gx11 = gradient_sign(h11, 31), gy11 = gradient_sign(h11, 30);
+    float c00 = gy00 * r->fy, c01 = gy01 * r->fy1;
+    float c10 = gy10 * r->fy, c11 = gy11 * r->fy1;
+    c->a1 = gx00 + v * (gx01 - gx00);
+    c->a0 = c00 + v * (c01 - c00);
+    c->b1 = gx10 + v * (gx11 - gx10);
+    c->b0 = (c10 + v * (c11 - c10)) - c->b1;
+}
+
+static inline float perlin_cell_eval(const perlin_cell *c, float fx)
+{
+    float a = c->a0 + c->a1 * fx;
+    float b = c->b0 + c->b1 * fx;
+    float u = fx * fx * fx * (fx * (fx * 6.0f - 15.0f) + 10.0f);
+    return clamp1(a + u * (b - a));
+}
+
+float geo_perlin2_periodic(float x, float y, uint32_t period_x, uint32_t period_y, uint32_t seed)
+{
+    perlin_row r;
+    perlin_cell c;
+    float cx;
+    perlin_row_init(&r, y, period_y, period_x, seed);
+    int32_t ix = lattice_floor(x, &cx);
+    perlin_cell_init(&c, &r, ix);
+    return perlin_cell_eval(&c, x - cx);
+}
+
+float geo_perlin2(float x, float y, uint32_t seed)
+{
+    return geo_perlin2_periodic(x, y, 0, 0, seed);
+}
+
+/* How a row kernel combines noise n into out[i]. */
+enum { ROW_STORE = 0, ROW_ADD_SUM = 1, ROW_ADD_TURBULENCE = 2, ROW_ADD_RIDGED = 3 };
+
+static inline float row_combine(int mode, float prev, float amplitude, float n)
+{
+    if (mode == ROW_STORE)
+        return n;
+    if (mode == ROW_ADD_SUM)
+        return prev + amplitude * n;
+    if (mode == ROW_ADD_TURBULENCE)
+        return prev + amplitude * fabsf(n);
+    float r = 1.0f - fabsf(n);
+    return prev + amplitude * (r * r);
+}
+
+/* One sample by the scalar path, keeping the cached cell up to date. */
+static inline void row_scalar(const perlin_row *r, perlin_cell *c, int32_t *cell, float *cellf, float x0, float dx,
+                              uint32_t k, int mode, float amplitude, float *out)
+{
+    float xs = x0 + (float)k * dx, cf;
+    int32_t ix = lattice_floor(xs, &cf);
+    if (ix != *cell) {
+        *cell = ix;
+        *cellf = cf;
+        perlin_cell_init(c, r, ix);
+    }
+    out[k] = row_combine(mode, out[k], amplitude, perlin_cell_eval(c, xs - cf));
+}
+
+#if defined(__SSE2__)
+static inline __m128 select_ps(__m128 mask, __m128 a, __m128 b) /* mask ? a : b */
+{
+    return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
+}
+#endif
+
+/* The row kernel: four samples per step while the four lie in at most two
+ * neighbouring cells (any cell at least 3 samples wide), else one by one. */
+static inline void perlin_row_kernel(float x0, float dx, float y, uint32_t count, uint32_t period_x,
+                                     uint32_t period_y, uint32_t seed, int mode, float amplitude, float *out)
+{
+    perlin_row r;
+    perlin_cell c;
+    perlin_row_init(&r, y, period_y, period_x, seed);
+    float cellf;
+    int32_t cell = lattice_floor(x0, &cellf);
+    perlin_cell_init(&c, &r, cell);
+    uint32_t i = 0;
+#if defined(__SSE2__)
+    if (dx > 0.0f && count <= (1u << 24)) {
+        const __m128 one = _mm_set1_ps(1.0f), minus_one = _mm_set1_ps(-1.0f);
+        const __m128 six = _mm_set1_ps(6.0f), fifteen = _mm_set1_ps(15.0f), ten = _mm_set1_ps(10.0f);
+        const __m128 vx0 = _mm_set1_ps(x0), vdx = _mm_set1_ps(dx), vamp = _mm_set1_ps(amplitude);
+        const __m128 four = _mm_set1_ps(4.0f);
+        const __m128 sign = _mm_set1_ps(-0.0f);
+        __m128 index = _mm_setr_ps(0.0f, 1.0f, 2.0f, 3.0f); /* exact integers below 2^24 */
+        perlin_cell next = c;
+        int32_t next_cell = cell;
+        bool have_next = false;
+        __m128 va0 = _mm_set1_ps(c.a0), va1 = _mm_set1_ps(c.a1);
+        __m128 vb0 = _mm_set1_ps(c.b0), vb1 = _mm_set1_ps(c.b1), vcell = _mm_set1_ps(cellf);
+        for (; i + 4 <= count; i += 4, index = _mm_add_ps(index, four)) {
+            __m128 x = _mm_add_ps(vx0, _mm_mul_ps(index, vdx));
+            __m128 fx = _mm_sub_ps(x, vcell);
+            __m128 beyond = _mm_cmpge_ps(fx, one);
+            int beyond_mask = _mm_movemask_ps(beyond);
+            __m128 a0 = va0, a1 = va1, b0 = vb0, b1 = vb1;
+            if (beyond_mask) {
+                /* Some lanes are in the next cell: blend its coefficients in. */
+                if (cell == INT32_MAX)
+                    goto scalar_group;
+                if (!have_next || next_cell != cell + 1) {
+                    next_cell = cell + 1;
+                    perlin_cell_init(&next, &r, next_cell);
+                    have_next = true;
+                }
+                __m128 ncell = _mm_set1_ps((float)next_cell);
+                __m128 fxn = _mm_sub_ps(x, ncell);
+                if (_mm_movemask_ps(_mm_cmplt_ps(fxn, one)) != 0xF)
+                    goto scalar_group;
+                a0 = select_ps(beyond, _mm_set1_ps(next.a0), va0);
+                a1 = select_ps(beyond, _mm_set1_ps(next.a1), va1);
+                b0 = select_ps(beyond, _mm_set1_ps(next.b0), vb0);
+                b1 = select_ps(beyond, _mm_set1_ps(next.b1), vb1);
+                fx = select_ps(beyond, fxn, fx);
+            }
+            {
+                __m128 a = _mm_add_ps(a0, _mm_mul_ps(a1, fx));
+                __m128 b = _mm_add_ps(b0, _mm_mul_ps(b1, fx));
+                __m128 u = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(fx, fx), fx),
+                                      _mm_add_ps(_mm_mul_ps(fx, _mm_sub_ps(_mm_mul_ps(fx, six), fifteen)), ten));
+                __m128 n = _mm_add_ps(a, _mm_mul_ps(u, _mm_sub_ps(b, a)));
+                n = _mm_min_ps(_mm_max_ps(n, minus_one), one);
+                if (mode == ROW_STORE) {
+                    _mm_storeu_ps(out + i, n);
+                } else {
+                    __m128 v = n;
+                    if (mode == ROW_ADD_TURBULENCE)
+                        v = _mm_andnot_ps(sign, n);
+                    else if (mode == ROW_ADD_RIDGED) {
+                        __m128 rr = _mm_sub_ps(one, _mm_andnot_ps(sign, n));
+                        v = _mm_mul_ps(rr, rr);
+                    }
+                    _mm_storeu_ps(out + i, _mm_add_ps(_mm_loadu_ps(out + i), _mm_mul_ps(vamp, v)));
+                }
+            }
+            if (beyond_mask & 8) { /* the last lane moved on: so does the cache */
+                cell = next_cell;
+                cellf = (float)next_cell;
+                c = next;
+                have_next = false;
+                va0 = _mm_set1_ps(c.a0);
+                va1 = _mm_set1_ps(c.a1);
+                vb0 = _mm_set1_ps(c.b0);
+                vb1 = _mm_set1_ps(c.b1);
+                vcell = _mm_set1_ps(cellf);
+            }
+            continue;
+        scalar_group:
+            for (uint32_t k = i; k < i + 4; k++)
+                row_scalar(&r, &c, &cell, &cellf, x0, dx, k, mode, amplitude, out);
+            have_next = false;
+            va0 = _mm_set1_ps(c.a0);
+            va1 = _mm_set1_ps(c.a1);
+            vb0 = _mm_set1_ps(c.b0);
+            vb1 = _mm_set1_ps(c.b1);
+            vcell = _mm_set1_ps(cellf);
+        }
+    }
+#endif
+    for (; i < count; i++)
+        row_scalar(&r, &c, &cell, &cellf, x0, dx, i, mode, amplitude, out);
+}
+
+void geo_perlin2_row(float x0, float dx, float y, uint32_t count, uint32_t period_x,
+                     uint32_t period_y, uint32_t seed, float *out)
+{
+    perlin_row_kernel(x0, dx, y, count, period_x, period_y, seed, ROW_STORE, 1.0f, out);
+}
+
+/* ---- 3D Perlin (Perlin 2002, 12 edge gradients) ------------------------- */
+
+/* 1 / 1.036324: the largest value of sum_i w_i max_g |g . d_i| over the cell
+ * (each corner taking its best edge gradient), from a dense search of the
+ * cell; the maximum is not at the centre (where it is 1) but off-axis. */
+#define GEO_PERLIN3_SCALE 0.96494f
+
+static inline float grad3(uint32_t h, float x, float y, float z)
+{
+    /* Perlin's reference selection: 12 edge directions, 4 of them doubled. */
+    uint32_t k = h >> 28;
+    float u = k < 8 ? x : y;
+    float v = k < 4 ? y : (k == 12 || k == 14) ? x : z;
+    return ((k & 1) ? -u : u) + ((k & 2) ? -v : v);
+}
+
+static inline float lerp(float t, float a, float b)
+{
+    return a + t * (b - a);
+}
+
+float geo_perlin3(float x, float y, float z, uint32_t seed)
+{
+    float cx, cy, cz;
+    int32_t ix = lattice_floor(x, &cx), iy = lattice_floor(y, &cy), iz = lattice_floor(z, &cz);
+    float fx = x - cx, fy = y - cy, fz = z - cz;
+    float u = fade(fx), v = fade(fy), w = fade(fz);
+    uint32_t base = mix32(seed ^ 0x3C6EF372u);
+    uint32_t zr0 = mix32((uint32_t)iz * 0x9E3779B1u ^ base), zr1 = mix32((uint32_t)(iz + 1) * 0x9E3779B1u ^ base);
+    uint32_t h[8];
+    for (int k = 0; k < 8; k++) {
+        uint32_t zr = (k & 4) ? zr1 : zr0;
+        int32_t yy = iy + ((k >> 1) & 1), xx = ix + (k & 1);
+        h[k] = mix32((uint32_t)xx * 0x27D4EB2Fu + mix32((uint32_t)yy * 0x165667B1u + zr));
+    }
+    float fx1 = fx - 1.0f, fy1 = fy - 1.0f, fz1 = fz - 1.0f;
+    float x00 = lerp(u, grad3(h[0], fx, fy, fz), grad3(h[1], fx1, fy, fz));
+    float x10 = lerp(u, grad3(h[2], fx, fy1, fz), grad3(h[3], fx1, fy1, fz));
+    float x01 = lerp(u, grad3(h[4], fx, fy, fz1), grad3(h[5], fx1, fy, fz1));
+    float x11 = lerp(u, grad3(h[6], fx, fy1, fz1), grad3(h[7], fx1, fy1, fz1));
+    float n = lerp(w, lerp(v, x00, x10), lerp(v, x01, x11));
+    return clamp1(n * GEO_PERLIN3_SCALE);
+}
+
+/* ---- simplex noise (Gustavsson's formulation) --------------------------- */
+
+/* 1 / max of the kernel sum with every corner's gradient chosen to maximise
+ * it, found by a dense search over the simplex (see tests/test_noise.c). */
+#define GEO_SIMPLEX2_SCALE 51.1683f /* 1 / 0.0195433 */
+#define GEO_SIMPLEX3_SCALE 32.6977f /* 1 / 0.0305832 */
+
+static inline float grad2s(uint32_t h, float x, float y)
+{
+    /* 8 directions: the diagonals and the axes. */
+    switch (h >> 29) {
+    case 0: return x + y;
+    case 1: return -x + y;
+    case 2: return x - y;
+    case 3: return -x - y;
+    case 4: return x + x;
+    case 5: return -x - x;
+    case 6: return y + y;
+    default: return -y - y;
+    }
+}
+
+float geo_simplex2(float x, float y, uint32_t seed)
+{
+    const float F2 = 0.36602540378443865f; /* (sqrt(3) - 1) / 2 */
+    const float G2 = 0.21132486540518713f; /* (3 - sqrt(3)) / 6 */
+    float s = (x + y) * F2;
+    float ci, cj;
+    int32_t i = lattice_floor(x + s, &ci), j = lattice_floor(y + s, &cj);
+    float t = (ci + cj) * G2;
+    float x0 = x - (ci - t), y0 = y - (cj - t);
+    int32_t i1 = x0 > y0 ? 1 : 0, j1 = 1 - i1;
+    float x1 = x0 - (float)i1 + G2, y1 = y0 - (float)j1 + G2;
+    float x2 = x0 - 1.0f + 2.0f * G2, y2 = y0 - 1.0f + 2.0f * G2;
+    uint32_t r0 = hash_row(j, seed), r1 = hash_row(j + j1, seed), r2 = hash_row(j + 1, seed);
+    float n = 0.0f;
+    float t0 = 0.5f - x0 * x0 - y0 * y0;
+    if (t0 > 0.0f) {
+        t0 *= t0;
+        n += t0 * t0 * grad2s(hash_cell(i, r0), x0, y0);
+    }
+    float t1 = 0.5f - x1 * x1 - y1 * y1;
+    if (t1 > 0.0f) {
+        t1 *= t1;
+        n += t1 * t1 * grad2s(hash_cell(i + i1, r1), x1, y1);
+    }
+    float t2 = 0.5f - x2 * x2 - y2 * y2;
+    if (t2 > 0.0f) {
+        t2 *= t2;
+        n += t2 * t2 * grad2s(hash_cell(i + 1, r2), x2, y2);
+    }
+    return clamp1(n * GEO_SIMPLEX2_SCALE);
+}
+
+float geo_simplex3(float x, float y, float z, uint32_t seed)
+{
+    const float F3 = 1.0f / 3.0f, G3 = 1.0f / 6.0f;
+    float s = (x + y + z) * F3;
+    float ci, cj, ck;
+    int32_t i = lattice_floor(x + s, &ci), j = lattice_floor(y + s, &cj), k = lattice_floor(z + s, &ck);
+    float t = (ci + cj + ck) * G3;
+    float d[4][3];
+    d[0][0] = x - (ci - t);
+    d[0][1] = y - (cj - t);
+    d[0][2] = z - (ck - t);
+    int o1[3], o2[3];
+    float X = d[0][0], Y = d[0][1], Z = d[0][2];
+    if (X >= Y) {
+        if (Y >= Z) { o1[0] = 1; o1[1] = 0; o1[2] = 0; o2[0] = 1; o2[1] = 1; o2[2] = 0; }
+        else if (X >= Z) { o1[0] = 1; o1[1] = 0; o1[2] = 0; o2[0] = 1; o2[1] = 0; o2[2] = 1; }
+        else { o1[0] = 0; o1[1] = 0; o1[2] = 1; o2[0] = 1; o2[1] = 0; o2[2] = 1; }
+    } else {
+        if (Y < Z) { o1[0] = 0; o1[1] = 0; o1[2] = 1; o2[0] = 0; o2[1] = 1; o2[2] = 1; }
+        else if (X < Z) { o1[0] = 0; o1[1] = 1; o1[2] = 0; o2[0] = 0; o2[1] = 1; o2[2] = 1; }
+        else { o1[0] = 0; o1[1] = 1; o1[2] = 0; o2[0] = 1; o2[1] = 1; o2[2] = 0; }
+    }
+    int off[4][3] = {{0, 0, 0}, {o1[0], o1[1], o1[2]}, {o2[0], o2[1], o2[2]}, {1, 1, 1}};
+    for (int c = 1; c < 4; c++)
+        for (int a = 0; a < 3; a++)
+            d[c][a] = d[0][a] - (float)off[c][a] + (float)c * G3;
+    uint32_t base = mix32(seed ^ 0xBB67AE85u);
+    float n = 0.0f;
+    for (int c = 0; c < 4; c++) {
+        float tc = 0.6f - d[c][0] * d[c][0] - d[c][1] * d[c][1] - d[c][2] * d[c][2];
+        if (tc <= 0.0f)
+            continue;
+        uint32_t h = mix32((uint32_t)(i + off[c][0]) * 0x27D4EB2Fu +
+                           mix32((uint32_t)(j + off[c][1]) * 0x165667B1u +
+                                 mix32((uint32_t)(k + off[c][2]) * 0x9E3779B1u ^ base)));
+        tc *= tc;
+        n += tc * tc * grad3(h, d[c][0], d[c][1], d[c][2]);
+    }
+    return clamp1(n * GEO_SIMPLEX3_SCALE);
+}
+
+/* ---- fractal sums ------------------------------------------------------- */
+
+geo_fbm_options geo_fbm_options_default(void)
+{
+    geo_fbm_options o;
+    memset(&o, 0, sizeof o);
+    o.octaves = 6;
+    o.lacunarity = 2.0f;
+    o.gain = 0.5f;
+    return o;
+}
+
+geo_status geo_fbm_options_resolve(const geo_fbm_options *options, geo_fbm_options *out)
+{
+    geo_fbm_options o = options ? *options : geo_fbm_options_default();
+    if (o.octaves == 0)
+        o.octaves = 6;
+    if (o.lacunarity == 0.0f)
+        o.lacunarity = 2.0f;
+    if (o.gain == 0.0f)
+        o.gain = 0.5f;
+    if (o.octaves > 24)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "fbm: %u octaves (at most 24)", o.octaves);
+    if (!(o.lacunarity >= 1.0f && o.lacunarity <= 16.0f))
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "fbm: lacunarity %g outside [1, 16]", (double)o.lacunarity);
+    if (!(o.gain > 0.0f && o.gain <= 1.0f))
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "fbm: gain %g outside (0, 1]", (double)o.gain);
+    if ((unsigned)o.kind > GEO_FBM_TURBULENCE || (unsigned)o.basis > GEO_NOISE_SIMPLEX)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "fbm: unknown kind or basis");
+    if (o.period) {
+        if (o.basis != GEO_NOISE_PERLIN)
+            return geo_fail(GEO_ERR_INVALID_ARGUMENT, "fbm: a periodic sum needs the Perlin basis");
+        if (o.lacunarity != floorf(o.lacunarity))
+            return geo_fail(GEO_ERR_INVALID_ARGUMENT, "fbm: a periodic sum needs an integer lacunarity, got %g",
+                            (double)o.lacunarity);
+        double top = (double)o.period * pow((double)o.lacunarity, (double)(o.octaves - 1));
+        if (top > 1073741824.0)
+            return geo_fail(GEO_ERR_INVALID_ARGUMENT, "fbm: period %u x lacunarity^%u overflows",
+                            o.period, o.octaves - 1);
+    }
+    *out = o;
+    return GEO_OK;
+}
+
+/* Seeded per-octave lattice seed and sub-cell offset in [1/8, 7/8). */
+static inline void octave_setup(uint32_t seed, uint32_t k, uint32_t *octave_seed, float *ox, float *oy)
+{
+    uint32_t h = mix32(seed + 0x9E3779B9u * (k + 1));
+    *octave_seed = h;
+    uint32_t hx = mix32(h ^ 0x85EBCA6Bu), hy = mix32(h ^ 0xC2B2AE35u);
+    *ox = 0.125f + (float)(hx >> 8) * (0.75f / 16777216.0f);
+    *oy = 0.125f + (float)(hy >> 8) * (0.75f / 16777216.0f);
+}
+
+static inline float clamp_kind(geo_fbm_kind kind, float v)
+{
+    float lo = kind == GEO_FBM_SUM ? -1.0f : 0.0f;
+    return v < lo ? lo : v > 1.0f ? 1.0f : v;
+}
+
+float geo_fbm2(float x, float y, const geo_fbm_options *options, uint32_t seed)
+{
+    float out, scratch;
+    if (geo_fbm2_row(x, 0.0f, y, 1, options, seed, &out, &scratch) != GEO_OK)
+        return 0.0f;
+    return out;
+}
+
+geo_status geo_fbm2_row(float x0, float dx, float y, uint32_t count, const geo_fbm_options *options,
+                        uint32_t seed, float *out, float *scratch)
+{
+    geo_fbm_options o;
+    geo_status s = geo_fbm_options_resolve(options, &o);
+    if (s)
+        return s;
+    const int mode = o.kind == GEO_FBM_TURBULENCE ? ROW_ADD_TURBULENCE
+                     : o.kind == GEO_FBM_RIDGED   ? ROW_ADD_RIDGED
+                                                  : ROW_ADD_SUM;
+    float frequency = 1.0f, amplitude = 1.0f, total = 0.0f;
+    uint32_t period = o.period;
+    memset(out, 0, (size_t)count * sizeof(float));
+    for (uint32_t k = 0; k < o.octaves; k++) {
+        uint32_t ks;
+        float ox, oy;
+        octave_setup(seed, k, &ks, &ox, &oy);
+        if (o.no_octave_offsets) {
+            ox = oy = 0.0f;
+            ks = seed;
+        }
+        float xs = x0 * frequency + ox, ys = y * frequency + oy, step = dx * frequency;
+        if (o.basis == GEO_NOISE_PERLIN) {
+            if (mode == ROW_ADD_SUM)
+                perlin_row_kernel(xs, step, ys, count, period, period, ks, ROW_ADD_SUM, amplitude, out);
+            else if (mode == ROW_ADD_TURBULENCE)
+                perlin_row_kernel(xs, step, ys, count, period, period, ks, ROW_ADD_TURBULENCE, amplitude, out);
+            else
+                perlin_row_kernel(xs, step, ys, count, period, period, ks, ROW_ADD_RIDGED, amplitude, out);
+        } else {
+            for (uint32_t i = 0; i < count; i++)
+                scratch[i] = geo_simplex2(xs + (float)i * step, ys, ks);
+            for (uint32_t i = 0; i < count; i++)
+                out[i] = row_combine(mode, out[i], amplitude, scratch[i]);
+        }
+        total += amplitude;
+        amplitude *= o.gain;
+        frequency *= o.lacunarity;
+        period *= (uint32_t)o.lacunarity;
+    }
+    if (o.octaves == 1 && o.kind == GEO_FBM_SUM)
+        return GEO_OK; /* already in [-1, 1], and bit-identical to the plain noise */
+    const float norm = 1.0f / total;
+    for (uint32_t i = 0; i < count; i++)
+        out[i] = clamp_kind(o.kind, out[i] * norm);
+    return GEO_OK;
+}
