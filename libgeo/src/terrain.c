@@ -436,13 +436,21 @@ geo_status geo_terrain_fft(geo_heightfield *f, float beta, uint32_t seed)
 
 geo_status geo_heightfield_spectral_slope(const geo_heightfield *f, uint32_t n, bool window, double *beta)
 {
+    return geo_heightfield_spectral_slope_range(f, n, window, 1.0, n / 4.0, beta);
+}
+
+geo_status geo_heightfield_spectral_slope_range(const geo_heightfield *f, uint32_t n, bool window, double f_lo,
+                                                double f_hi, double *beta)
+{
 #if !defined(GEO_HAVE_FFTW)
-    (void)f; (void)n; (void)window; (void)beta;
+    (void)f; (void)n; (void)window; (void)f_lo; (void)f_hi; (void)beta;
     return geo_fail(GEO_ERR_UNSUPPORTED, "spectral slope: this build has no FFTW");
 #else
     if (n < 16 || n > f->width || n > f->height)
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "spectral slope: block %u outside 16..min(%u, %u)", n,
                         f->width, f->height);
+    if (!(f_lo >= 1.0 && f_hi > f_lo && f_hi <= n / 2.0))
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "spectral slope: range [%g, %g) outside [1, %u]", f_lo, f_hi, n / 2);
     const uint32_t hc = n / 2 + 1;
     float *in = fftwf_malloc(sizeof(float) * (size_t)n * n);
     fftwf_complex *out = fftwf_malloc(sizeof(fftwf_complex) * (size_t)n * hc);
@@ -471,12 +479,12 @@ geo_status geo_heightfield_spectral_slope(const geo_heightfield *f, uint32_t n, 
     enum { PER_OCTAVE = 4, MAX_BINS = 4 * 32 };
     double power[MAX_BINS] = {0}, logr[MAX_BINS] = {0};
     uint64_t count[MAX_BINS] = {0};
-    const double rmax = n / 4.0;
+    const double rmax = f_hi;
     for (uint32_t ky = 0; ky < n; ky++) {
         double fy = ky <= n / 2 ? (double)ky : (double)ky - n;
         for (uint32_t kx = 0; kx < hc; kx++) {
             double r = sqrt(fy * fy + (double)kx * kx);
-            if (r < 1.0 || r >= rmax)
+            if (r < f_lo || r >= rmax)
                 continue;
             int bin = (int)floor(PER_OCTAVE * log2(r));
             if (bin < 0 || bin >= MAX_BINS)

@@ -175,6 +175,9 @@ geo_status geo_terrain_generate(const geo_terrain_options *options, geo_heightfi
  * a Hann window first (for fields that do not tile). Needs FFTW. */
 geo_status geo_heightfield_spectral_slope(const geo_heightfield *field, uint32_t n, bool window,
                                           double *beta);
+/* The same fit over f_lo <= |f| < f_hi (1 <= f_lo < f_hi <= n/2). */
+geo_status geo_heightfield_spectral_slope_range(const geo_heightfield *field, uint32_t n, bool window, double f_lo,
+                                                double f_hi, double *beta);
 
 /* ---- meshes ------------------------------------------------------------- */
 

@@ -1,6 +1,7 @@
 /* Renames the public functions of noise.c and terrain.c when they are compiled
- * a second time at -O0 into the determinism test (tests/terrain.cmake), so
- * both copies link into one binary and their outputs can be compared. */
+ * a second time at -O0 into the determinism test (tests/cmake/terrain.cmake),
+ * so both copies link into one binary and their outputs can be compared.
+ * A function missing here shows up as a duplicate symbol when linking. */
 #ifndef GEO_INTERNAL_O0_RENAME_H
 #define GEO_INTERNAL_O0_RENAME_H
 #define geo_fbm2 o0_geo_fbm2
@@ -11,6 +12,7 @@
 #define geo_heightfield_destroy o0_geo_heightfield_destroy
 #define geo_heightfield_normalize o0_geo_heightfield_normalize
 #define geo_heightfield_spectral_slope o0_geo_heightfield_spectral_slope
+#define geo_heightfield_spectral_slope_range o0_geo_heightfield_spectral_slope_range
 #define geo_heightfield_summarize o0_geo_heightfield_summarize
 #define geo_heightfield_to_mesh o0_geo_heightfield_to_mesh
 #define geo_perlin2 o0_geo_perlin2
