@@ -505,6 +505,13 @@ static void test_lod_mesh(void **state)
     assert_int_equal(interior_boundary, 0);
     assert_int_equal(overused, 0);
     assert_true(border > 0);
+    /* The mesh module's own topology report agrees. */
+    geo_mesh_report report;
+    assert_geo_ok(geo_mesh_validate(m, &report));
+    assert_int_equal(report.boundary_edges, border);
+    assert_int_equal(report.nonmanifold_edges, 0);
+    assert_true(report.oriented && report.manifold);
+    assert_int_equal(report.components, 1);
 
     /* The triangles cover the terrain exactly once and no full-grid sample
      * is further from the LOD surface than its patch was allowed. */

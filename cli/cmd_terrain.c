@@ -1,0 +1,415 @@
+/* geo terrain: heightmaps from fractal, spectral and noise generators
+ * (§9.2, §9.6), optional erosion, a grid or geomipmapped LOD mesh (§13.10). */
+#define _POSIX_C_SOURCE 200809L
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "cli.h"
+#include "geo/io.h"
+#include "geo/mesh.h"
+#include "geo/raster.h"
+#include "geo/terrain.h"
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "Usage: geo terrain --method M --size N [options] -o OUT.(png|pgm|pfm|r16|r32)\n\n"
+            "Generates a heightmap. Methods: midpoint (1D profile), diamond-square, square-square,\n"
+            "fft, perlin, simplex, fbm, ridged, turbulence.\n\n"
+            "  --method M         generator (default fft)\n"
+            "  --size N           side in samples; diamond-square/midpoint need 2^n+1, square-square\n"
+            "                     2^n, fft an even size: other sizes are rounded up with a warning\n"
+            "  --strict-size      reject such sizes instead of rounding\n"
+            "  --seed S           random seed (default 1)\n"
+            "  --beta B           fft: power spectrum falls as 1/|f|^B (default 2)\n"
+            "  --roughness H      midpoint/diamond-square/square-square: Hurst exponent (default 1; 0.5 in 1D)\n"
+            "  --frequency F      noise: base cells across the map (default 8)\n"
+            "  --octaves K --lacunarity L --gain G   noise octaves (default 6, 2, 0.5)\n"
+            "  --tile             seamless: diamond-square wrap, periodic noise (fft and\n"
+            "                     square-square always tile)\n"
+            "  --erode thermal|hydraulic --iterations I   erosion (iterations, or droplets for hydraulic)\n"
+            "  -o, --output OUT   heightmap: .png/.pgm/.r16 16-bit normalised to min..max, .pfm/.r32 raw floats\n"
+            "  --mesh OUT         grid mesh with normals and UVs (heights normalised to 0..--height)\n"
+            "  --height H         mesh height of the highest sample (default size/8)\n"
+            "  --lod-eye X,Y,Z    build the geomipmapped LOD mesh for a camera at X,Y,Z instead\n"
+            "  --lod-error E      allowed screen-space error in pixels (default 1, 1080p, 60 degrees)\n"
+            "  --patch P          LOD patch size, 2^p+1 (default 33)\n"
+            "  --memory-limit MB  refuse sizes needing more (default 1024)\n"
+            "  --json             stats on stdout: size, min, max, mean, beta_measured, seconds\n"
+            "  -q, --quiet        no summary or warnings on stderr\n");
+}
+
+typedef struct terrain_args {
+    geo_terrain_options gen;
+    const char *output, *mesh, *erode;
+    uint32_t iterations, patch;
+    float height, lod_error, eye[3];
+    bool lod, json, quiet, have_height;
+} terrain_args;
+
+static bool is_periodic(const terrain_args *a)
+{
+    return a->gen.method == GEO_TERRAIN_FFT || a->gen.method == GEO_TERRAIN_SQUARE_SQUARE || a->gen.tile;
+}
+
+static int write_heightmap(const char *path, const geo_heightfield *f, const geo_heightfield_summary *sum)
+{
+    geo_image_format format = geo_image_format_from_path(path);
+    const char *dot = strrchr(path, '.');
+    bool floats = format == GEO_IMAGE_PFM || (dot && (!strcmp(dot, ".r32") || !strcmp(dot, ".R32")));
+    if (format == GEO_IMAGE_AUTO)
+        return cli_usage_error("terrain", "%s: unknown heightmap format (use .png, .pgm, .pfm, .r16, .r32)", path);
+    geo_image *im;
+    geo_status s = geo_image_from_floats(f->data, f->width, f->height, sum->min, sum->max,
+                                         floats ? GEO_PIXEL_F32 : GEO_PIXEL_U16, &im);
+    if (!s)
+        s = geo_image_write(path, im, format);
+    geo_image_destroy(im);
+    return s ? cli_fail("terrain", s) : CLI_EXIT_OK;
+}
+
+/* The LOD mesh needs (2^n + 1)^2: a periodic 2^n field gains its wrapped row and column. */
+static geo_status lod_field(const terrain_args *a, const geo_heightfield *f, geo_heightfield **out, bool *copied)
+{
+    *copied = false;
+    uint32_t p = (a->patch ? a->patch : 33) - 1;
+    if (f->width == f->height && (f->width - 1) % p == 0) {
+        *out = (geo_heightfield *)f;
+        return GEO_OK;
+    }
+    if (!(is_periodic(a) && f->width == f->height && f->width % p == 0)) {
+        fprintf(stderr, "geo terrain: the LOD mesh needs a size of k*%u + 1 (e.g. 2^n + 1)\n", p);
+        return GEO_ERR_INVALID_ARGUMENT;
+    }
+    geo_heightfield *g;
+    geo_status s = geo_heightfield_create(NULL, f->width + 1, f->height + 1, 0, &g);
+    if (s)
+        return s;
+    for (uint32_t y = 0; y <= f->height; y++)
+        for (uint32_t x = 0; x <= f->width; x++)
+            g->data[(size_t)y * g->width + x] = f->data[(size_t)(y % f->height) * f->width + x % f->width];
+    *out = g;
+    *copied = true;
+    return GEO_OK;
+}
+
+static int write_mesh(const terrain_args *a, geo_heightfield *f, const geo_heightfield_summary *sum, cli_json *j)
+{
+    /* Normalise a copy to 0..height so the mesh has sensible proportions. */
+    geo_heightfield *n;
+    geo_status s = geo_heightfield_create(NULL, f->width, f->height, 0, &n);
+    if (s)
+        return cli_fail("terrain", s);
+    memcpy(n->data, f->data, (size_t)f->width * f->height * sizeof(float));
+    (void)sum;
+    geo_heightfield_normalize(n, 0.0f, 1.0f);
+    float height = a->have_height ? a->height : (float)f->width / 8.0f;
+    geo_mesh *m = NULL;
+    geo_terrain_lod_stats st;
+    if (a->lod) {
+        geo_heightfield *g;
+        bool copied;
+        s = lod_field(a, n, &g, &copied);
+        if (!s) {
+            geo_terrain_lod_options o;
+            memset(&o, 0, sizeof o);
+            memcpy(o.eye, a->eye, sizeof o.eye);
+            o.pixel_error = a->lod_error;
+            o.patch_size = a->patch;
+            o.mesh.height_scale = height;
+            s = geo_terrain_lod_mesh(g, &o, &m, &st, NULL, NULL);
+            if (copied)
+                geo_heightfield_destroy(g);
+        }
+    } else {
+        geo_terrain_mesh_options o = {1.0f, height};
+        s = geo_heightfield_to_mesh(n, &o, &m);
+    }
+    geo_heightfield_destroy(n);
+    if (s)
+        return cli_fail("terrain", s);
+    int rc = cli_write_mesh("terrain", a->mesh, NULL, m, NULL);
+    if (!rc && j) {
+        cli_json_object_begin(j, "mesh");
+        cli_json_string(j, "file", a->mesh);
+        cli_json_int(j, "vertices", m->vertex_count);
+        cli_json_int(j, "triangles", m->face_count);
+        if (a->lod) {
+            cli_json_int(j, "full_triangles", st.full_triangles);
+            cli_json_int(j, "patches", st.patches);
+            cli_json_array_begin(j, "patches_per_level");
+            for (uint32_t l = 0; l < st.levels; l++)
+                cli_json_int(j, NULL, st.level_histogram[l]);
+            cli_json_array_end(j);
+            cli_json_number(j, "max_error_bound", st.max_error_bound);
+        }
+        cli_json_object_end(j);
+    }
+    if (!rc && !a->quiet && !a->json) {
+        if (a->lod)
+            fprintf(stderr, "  LOD mesh %s: %u triangles (full grid %u), %u patches, error bound %g\n", a->mesh,
+                    m->face_count, st.full_triangles, st.patches, (double)st.max_error_bound);
+        else
+            fprintf(stderr, "  mesh %s: %u vertices, %u triangles\n", a->mesh, m->vertex_count, m->face_count);
+    }
+    geo_mesh_destroy(m);
+    return rc;
+}
+
+static int parse(int argc, char **argv, terrain_args *a)
+{
+    enum { O_METHOD = 256, O_SIZE, O_SEED, O_BETA, O_ROUGH, O_FREQ, O_OCT, O_LAC, O_GAIN, O_TILE, O_ERODE, O_ITER,
+           O_MESH, O_HEIGHT, O_EYE, O_LODERR, O_PATCH, O_MEM, O_STRICT };
+    static const struct option longopts[] = {
+        {"method", required_argument, 0, O_METHOD}, {"size", required_argument, 0, O_SIZE},
+        {"seed", required_argument, 0, O_SEED},     {"beta", required_argument, 0, O_BETA},
+        {"roughness", required_argument, 0, O_ROUGH}, {"frequency", required_argument, 0, O_FREQ},
+        {"octaves", required_argument, 0, O_OCT},   {"lacunarity", required_argument, 0, O_LAC},
+        {"gain", required_argument, 0, O_GAIN},     {"tile", no_argument, 0, O_TILE},
+        {"erode", required_argument, 0, O_ERODE},   {"iterations", required_argument, 0, O_ITER},
+        {"mesh", required_argument, 0, O_MESH},     {"height", required_argument, 0, O_HEIGHT},
+        {"lod-eye", required_argument, 0, O_EYE},   {"lod-error", required_argument, 0, O_LODERR},
+        {"patch", required_argument, 0, O_PATCH},   {"memory-limit", required_argument, 0, O_MEM},
+        {"strict-size", no_argument, 0, O_STRICT},  {"output", required_argument, 0, 'o'},
+        {"json", no_argument, 0, 'j'},              {"quiet", no_argument, 0, 'q'},
+        {"help", no_argument, 0, 'h'},              {0, 0, 0, 0}};
+    const char *cmd = "terrain";
+    uint32_t u, mem = 1024;
+    int c;
+    a->gen.seed = 1;
+    while ((c = getopt_long(argc, argv, "o:jqh", longopts, NULL)) != -1) {
+        switch (c) {
+        case O_METHOD:
+            if (!geo_terrain_method_from_name(optarg, &a->gen.method))
+                return cli_usage_error(cmd, "--method: unknown method '%s'", optarg);
+            break;
+        case O_SIZE:
+            if (!cli_parse_uint(cmd, "--size", optarg, 2, GEO_TERRAIN_MAX_SIZE, &a->gen.size))
+                return CLI_EXIT_USAGE;
+            break;
+        case O_SEED:
+            if (!cli_parse_uint(cmd, "--seed", optarg, 0, UINT32_MAX, &a->gen.seed))
+                return CLI_EXIT_USAGE;
+            break;
+        case O_BETA:
+            if (!cli_parse_float(cmd, "--beta", optarg, &a->gen.beta))
+                return CLI_EXIT_USAGE;
+            if (!(a->gen.beta > 0.0f && a->gen.beta <= 8.0f))
+                return cli_usage_error(cmd, "--beta: expected a value in (0, 8], got '%s'", optarg);
+            break;
+        case O_ROUGH:
+            if (!cli_parse_float(cmd, "--roughness", optarg, &a->gen.roughness))
+                return CLI_EXIT_USAGE;
+            if (!(a->gen.roughness > 0.0f && a->gen.roughness <= 2.0f))
+                return cli_usage_error(cmd, "--roughness: expected a value in (0, 2], got '%s'", optarg);
+            break;
+        case O_FREQ:
+            if (!cli_parse_float(cmd, "--frequency", optarg, &a->gen.frequency))
+                return CLI_EXIT_USAGE;
+            if (!(a->gen.frequency > 0.0f && a->gen.frequency <= 65536.0f))
+                return cli_usage_error(cmd, "--frequency: expected a value in (0, 65536], got '%s'", optarg);
+            break;
+        case O_OCT:
+            if (!cli_parse_uint(cmd, "--octaves", optarg, 1, 24, &a->gen.fbm.octaves))
+                return CLI_EXIT_USAGE;
+            break;
+        case O_LAC:
+            if (!cli_parse_float(cmd, "--lacunarity", optarg, &a->gen.fbm.lacunarity))
+                return CLI_EXIT_USAGE;
+            if (!(a->gen.fbm.lacunarity >= 1.0f && a->gen.fbm.lacunarity <= 16.0f))
+                return cli_usage_error(cmd, "--lacunarity: expected a value in [1, 16], got '%s'", optarg);
+            break;
+        case O_GAIN:
+            if (!cli_parse_float(cmd, "--gain", optarg, &a->gen.fbm.gain))
+                return CLI_EXIT_USAGE;
+            if (!(a->gen.fbm.gain > 0.0f && a->gen.fbm.gain <= 1.0f))
+                return cli_usage_error(cmd, "--gain: expected a value in (0, 1], got '%s'", optarg);
+            break;
+        case O_TILE: a->gen.tile = true; break;
+        case O_ERODE:
+            if (strcmp(optarg, "thermal") && strcmp(optarg, "hydraulic"))
+                return cli_usage_error(cmd, "--erode: expected thermal or hydraulic, got '%s'", optarg);
+            a->erode = optarg;
+            break;
+        case O_ITER:
+            if (!cli_parse_uint(cmd, "--iterations", optarg, 1, 100000000, &a->iterations))
+                return CLI_EXIT_USAGE;
+            break;
+        case O_MESH: a->mesh = optarg; break;
+        case O_HEIGHT:
+            if (!cli_parse_float(cmd, "--height", optarg, &a->height))
+                return CLI_EXIT_USAGE;
+            a->have_height = true;
+            break;
+        case O_EYE:
+            if (!cli_parse_vec3(cmd, "--lod-eye", optarg, a->eye))
+                return CLI_EXIT_USAGE;
+            a->lod = true;
+            break;
+        case O_LODERR:
+            if (!cli_parse_float(cmd, "--lod-error", optarg, &a->lod_error))
+                return CLI_EXIT_USAGE;
+            if (!(a->lod_error > 0.0f))
+                return cli_usage_error(cmd, "--lod-error: expected a positive number of pixels, got '%s'", optarg);
+            break;
+        case O_PATCH:
+            if (!cli_parse_uint(cmd, "--patch", optarg, 3, 4097, &a->patch))
+                return CLI_EXIT_USAGE;
+            if ((a->patch - 1) & (a->patch - 2))
+                return cli_usage_error(cmd, "--patch: expected 2^p + 1, got %u", a->patch);
+            break;
+        case O_MEM:
+            if (!cli_parse_uint(cmd, "--memory-limit", optarg, 1, 1u << 20, &mem))
+                return CLI_EXIT_USAGE;
+            break;
+        case O_STRICT: a->gen.reject_bad_size = true; break;
+        case 'o': a->output = optarg; break;
+        case 'j': a->json = true; break;
+        case 'q': a->quiet = true; break;
+        case 'h': usage(stdout); return -1;
+        default: return cli_usage_error(cmd, "unknown option");
+        }
+    }
+    (void)u;
+    a->gen.memory_limit = (uint64_t)mem << 20;
+    if (optind != argc)
+        return cli_usage_error(cmd, "unexpected argument '%s'", argv[optind]);
+    if (!a->output && !a->mesh)
+        return cli_usage_error(cmd, "nothing to write: give -o OUT and/or --mesh OUT");
+    if ((a->lod || a->lod_error > 0.0f || a->patch) && !a->mesh)
+        return cli_usage_error(cmd, "--lod-eye, --lod-error and --patch need --mesh");
+    if (a->lod_error > 0.0f && !a->lod)
+        return cli_usage_error(cmd, "--lod-error needs --lod-eye");
+    if (a->iterations && !a->erode)
+        return cli_usage_error(cmd, "--iterations needs --erode");
+    if (a->gen.method == GEO_TERRAIN_MIDPOINT && (a->mesh || a->erode))
+        return cli_usage_error(cmd, "midpoint makes a 1D profile: no --mesh or --erode");
+    if (a->output && geo_image_format_from_path(a->output) == GEO_IMAGE_AUTO)
+        return cli_usage_error(cmd, "%s: unknown heightmap format (use .png, .pgm, .pfm, .r16, .r32)", a->output);
+    return CLI_EXIT_OK;
+}
+
+static int run_terrain(const terrain_args *a)
+{
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    geo_heightfield *f;
+    geo_terrain_stats st;
+    geo_status s = geo_terrain_generate(&a->gen, &f, &st);
+    if (s)
+        return cli_fail("terrain", s);
+    if (st.size_rounded && !a->quiet)
+        fprintf(stderr, "geo terrain: warning: %s\n", st.warning);
+    if (a->erode && !strcmp(a->erode, "thermal")) {
+        geo_thermal_options o = {a->iterations, 0.0f, 0.0f};
+        /* The default talus is relative to a 0..1 range. */
+        geo_heightfield_normalize(f, 0.0f, 1.0f);
+        s = geo_terrain_erode_thermal(f, &o);
+    } else if (a->erode) {
+        geo_hydraulic_options o;
+        memset(&o, 0, sizeof o);
+        o.droplets = a->iterations;
+        o.seed = a->gen.seed;
+        geo_heightfield_normalize(f, 0.0f, 1.0f);
+        s = geo_terrain_erode_hydraulic(f, &o);
+    }
+    if (s) {
+        geo_heightfield_destroy(f);
+        return cli_fail("terrain", s);
+    }
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    double seconds = (double)(t1.tv_sec - t0.tv_sec) + (double)(t1.tv_nsec - t0.tv_nsec) * 1e-9;
+    geo_heightfield_summary sum;
+    geo_heightfield_summarize(f, &sum);
+    double beta = NAN;
+    if (f->height > 1 && f->width == f->height && f->width >= 16) {
+        uint32_t n = f->width & ~1u; /* 2^n + 1 fields: the periodic (or windowed) 2^n block */
+        bool window = !is_periodic(a);
+        if (geo_heightfield_spectral_slope(f, n, window, &beta) != GEO_OK)
+            beta = NAN;
+    }
+    int rc = CLI_EXIT_OK;
+    if (a->output)
+        rc = write_heightmap(a->output, f, &sum);
+    cli_json j;
+    if (a->json) {
+        cli_json_begin(&j, stdout);
+        cli_json_string(&j, "method", geo_terrain_method_name(a->gen.method));
+        cli_json_int(&j, "size", f->width);
+        cli_json_int(&j, "height_samples", f->height);
+        cli_json_int(&j, "requested_size", st.requested_size);
+        cli_json_bool(&j, "size_rounded", st.size_rounded);
+        cli_json_int(&j, "seed", a->gen.seed);
+        cli_json_number(&j, "min", sum.min);
+        cli_json_number(&j, "max", sum.max);
+        cli_json_number(&j, "mean", sum.mean);
+        cli_json_number(&j, "beta_measured", beta);
+        cli_json_number(&j, "seconds", seconds);
+        if (a->output)
+            cli_json_string(&j, "output", a->output);
+    }
+    if (!rc && a->mesh)
+        rc = write_mesh(a, f, &sum, a->json ? &j : NULL);
+    if (a->json)
+        cli_json_end(&j);
+    if (!rc && !a->quiet && !a->json)
+        fprintf(stderr, "geo terrain: %s %ux%u, heights %g..%g (mean %g), beta %.3f, %.3f s%s%s\n",
+                geo_terrain_method_name(a->gen.method), f->width, f->height, (double)sum.min, (double)sum.max,
+                sum.mean, beta, seconds, a->output ? " -> " : "", a->output ? a->output : "");
+    geo_heightfield_destroy(f);
+    return rc;
+}
+
+static int run(int argc, char **argv)
+{
+    terrain_args a;
+    memset(&a, 0, sizeof a);
+    int rc = parse(argc, argv, &a);
+    if (rc)
+        return rc < 0 ? CLI_EXIT_OK : rc;
+    return run_terrain(&a);
+}
+
+static int demo(const char *dir, FILE *log)
+{
+    char png[1024], obj[1024], full[1024];
+    cli_path(png, sizeof png, dir, "terrain_fft.png");
+    cli_path(obj, sizeof obj, dir, "terrain_fft_lod.obj");
+    cli_path(full, sizeof full, dir, "terrain_fft_full.obj");
+    terrain_args a;
+    memset(&a, 0, sizeof a);
+    a.gen.method = GEO_TERRAIN_FFT;
+    a.gen.size = 256;
+    a.gen.seed = 7;
+    a.gen.beta = 2.4f;
+    a.output = png;
+    a.mesh = obj;
+    a.lod = true;
+    a.eye[0] = 40.0f;
+    a.eye[1] = 60.0f;
+    a.eye[2] = 40.0f;
+    a.lod_error = 1.0f;
+    a.patch = 17;
+    a.quiet = true;
+    int rc = run_terrain(&a);
+    if (rc)
+        return rc;
+    a.output = NULL;
+    a.mesh = full;
+    a.lod = false;
+    a.lod_error = 0.0f;
+    rc = run_terrain(&a);
+    if (rc)
+        return rc;
+    fprintf(log, "  %s: FFT 1/f^2.4 terrain, 256x256, 16-bit heightmap\n", png);
+    fprintf(log, "  %s: its geomipmapped LOD mesh for an eye at (40, 60, 40), 1 px error, crack-free\n", obj);
+    fprintf(log, "  %s: the same terrain as a full-resolution grid, for comparison\n", full);
+    return CLI_EXIT_OK;
+}
+
+const geo_cli_command geo_cli_cmd_terrain = {"terrain", "generate heightmaps (FFT, diamond-square, noise), LOD meshes",
+                                             run, demo};

@@ -1,0 +1,93 @@
+#!/bin/bash
+# geo terrain end to end: every method and output format, JSON figures,
+# LOD mesh read back and checked with geo info, size rounding, limits and
+# usage errors with their exit codes, no partial outputs.
+set -euo pipefail
+: "${GEO:?}" "${GEO_TEST_TMP:?}"
+dir=$GEO_TEST_TMP/cli_terrain
+rm -rf "$dir" && mkdir -p "$dir"
+
+for m in fft diamond-square square-square perlin simplex fbm ridged turbulence; do
+    "$GEO" terrain --method $m --size 128 --seed 3 -o "$dir/$m.pgm" --json > "$dir/$m.json"
+    python3 - "$dir/$m.json" "$dir/$m.pgm" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+for key in ("size", "min", "max", "mean", "beta_measured", "seconds"):
+    assert key in s, key
+assert s["min"] < s["mean"] < s["max"], s
+data = open(sys.argv[2], "rb").read()
+head = data.split(b"\n", 3)
+assert head[0] == b"P5" and head[2] == b"65535", head[:3]
+w, h = map(int, head[1].split())
+assert w == h == s["size"], (w, h, s["size"])
+assert len(head[3]) == 2 * w * h
+PY
+done
+
+# FFT: the measured slope follows --beta.
+"$GEO" terrain --method fft --size 256 --beta 3 -o "$dir/b3.png" --json \
+    | python3 -c 'import json,sys; s=json.load(sys.stdin); assert abs(s["beta_measured"] - 3) < 0.1, s'
+# Same seed, same bytes; another seed, other bytes.
+"$GEO" terrain --method fbm --size 96 --seed 5 -o "$dir/a.r32" -q
+"$GEO" terrain --method fbm --size 96 --seed 5 -o "$dir/b.r32" -q
+"$GEO" terrain --method fbm --size 96 --seed 6 -o "$dir/c.r32" -q
+cmp -s "$dir/a.r32" "$dir/b.r32"
+! cmp -s "$dir/a.r32" "$dir/c.r32"
+[ "$(stat -c %s "$dir/a.r32")" -eq $((96 * 96 * 4)) ]
+"$GEO" terrain --method ridged --size 64 -o "$dir/r.r16" -q
+[ "$(stat -c %s "$dir/r.r16")" -eq $((64 * 64 * 2)) ]
+"$GEO" terrain --method perlin --size 64 -o "$dir/p.pfm" -q
+head -c 2 "$dir/p.pfm" | grep -qx Pf
+"$GEO" terrain --method midpoint --size 65 -o "$dir/profile.r32" --json \
+    | python3 -c 'import json,sys; s=json.load(sys.stdin); assert s["size"] == 65 and s["height_samples"] == 1, s'
+# Erosion runs and keeps the map finite.
+"$GEO" terrain --method diamond-square --size 129 --erode thermal --iterations 20 -o "$dir/th.pgm" -q
+"$GEO" terrain --method diamond-square --size 129 --erode hydraulic --iterations 5000 -o "$dir/hy.pgm" -q
+
+# Sizes that are not 2^n+1 are rounded with a warning, or rejected with --strict-size.
+"$GEO" terrain --method diamond-square --size 100 -o "$dir/ds.png" --json 2>"$dir/warn.txt" \
+    | python3 -c 'import json,sys; s=json.load(sys.stdin); assert s["size"] == 129 and s["size_rounded"], s'
+grep -q "rounded up to 129" "$dir/warn.txt"
+
+# Grid mesh and LOD mesh: read back, the LOD mesh has no cracks (its only
+# boundary is the terrain's outline: 4 * 128 edges at most) and fewer triangles.
+"$GEO" terrain --method diamond-square --size 129 --mesh "$dir/grid.obj" -q
+"$GEO" terrain --method diamond-square --size 129 --mesh "$dir/lod.obj" --lod-eye 0,40,0 --lod-error 8 --patch 17 --json > "$dir/lod.json"
+"$GEO" info "$dir/grid.obj" --json > "$dir/grid_info.json"
+"$GEO" info "$dir/lod.obj" --json > "$dir/lod_info.json"
+python3 - "$dir/lod.json" "$dir/grid_info.json" "$dir/lod_info.json" <<'PY'
+import json, sys
+lod, grid, info = (json.load(open(p)) for p in sys.argv[1:])
+assert grid["triangles"] == 2 * 128 * 128, grid
+assert grid["boundary_edges"] == 4 * 128, grid
+assert info["triangles"] == lod["mesh"]["triangles"] < grid["triangles"], (info, lod)
+assert 16 <= info["boundary_edges"] <= 4 * 128, info
+assert info["nonmanifold_edges"] == 0 and info["components"] == 1, info
+assert sum(1 for n in lod["mesh"]["patches_per_level"] if n) >= 2, lod
+PY
+
+# Errors: exit codes and no partial files.
+set +e
+"$GEO" terrain --method bogus -o "$dir/x1.png" 2>/dev/null; rc=$?
+[ $rc -eq 2 ] || { echo "unknown method: exit $rc"; exit 1; }
+"$GEO" terrain --method fft -o "$dir/x2.txt" 2>/dev/null; rc=$?
+[ $rc -eq 2 ] || { echo "unknown format: exit $rc"; exit 1; }
+"$GEO" terrain --method diamond-square --size 100 --strict-size -o "$dir/x3.png" 2>/dev/null; rc=$?
+[ $rc -eq 2 ] || { echo "strict size: exit $rc"; exit 1; }
+"$GEO" terrain --method fft --size 40000 -o "$dir/x4.png" 2>"$dir/err.txt"; rc=$?
+[ $rc -eq 1 ] || { echo "memory limit: exit $rc"; exit 1; }
+grep -q "limit" "$dir/err.txt"
+"$GEO" terrain --method fft --beta nan -o "$dir/x5.png" 2>/dev/null; rc=$?
+[ $rc -eq 2 ] || { echo "nan beta: exit $rc"; exit 1; }
+"$GEO" terrain --method fft --size 64 -o "$dir/missing/dir/x6.png" 2>/dev/null; rc=$?
+[ $rc -eq 3 ] || { echo "unwritable: exit $rc"; exit 1; }
+"$GEO" terrain --method fft --size 100 --mesh "$dir/x7.obj" --lod-eye 1,2 2>/dev/null; rc=$?
+[ $rc -eq 2 ] || { echo "bad eye: exit $rc"; exit 1; }
+"$GEO" terrain --method perlin --size 100 --mesh "$dir/x8.obj" --lod-eye 1,2,3 2>/dev/null; rc=$?
+[ $rc -eq 2 ] || { echo "lod size: exit $rc"; exit 1; }
+set -e
+for f in x1.png x2.txt x3.png x4.png x5.png x7.obj x8.obj; do
+    [ ! -e "$dir/$f" ] || { echo "partial output $f"; exit 1; }
+done
+ls "$dir" | grep -q '\.tmp\.' && { echo "temp file left"; exit 1; }
+echo ok
