@@ -90,4 +90,32 @@ for f in x1.png x2.txt x3.png x4.png x5.png x7.obj x8.obj; do
     [ ! -e "$dir/$f" ] || { echo "partial output $f"; exit 1; }
 done
 ls "$dir" | grep -q '\.tmp\.' && { echo "temp file left"; exit 1; }
+# geo fractal: Koch curve dimension ln4/ln3 within 0.03 through SVG and OBJ,
+# a tree mesh, escape-time images, and its errors.
+"$GEO" fractal koch --depth 7 -o "$dir/koch.svg" -q
+"$GEO" fractal koch --depth 6 -o "$dir/koch.obj" -q
+for f in koch.svg koch.obj; do
+    "$GEO" fractal dimension "$dir/$f" --json \
+        | python3 -c 'import json,sys,math; s=json.load(sys.stdin); assert abs(s["dimension"] - math.log(4)/math.log(3)) < 0.03, s'
+done
+"$GEO" fractal tree --depth 5 --seed 4 -o "$dir/tree.obj" --json \
+    | python3 -c 'import json,sys; s=json.load(sys.stdin); assert s["leaves"] == 3**5 and s["branches"] == 121, s'
+"$GEO" info "$dir/tree.obj" --json | python3 -c 'import json,sys; s=json.load(sys.stdin); assert s["triangles"] == 121*12 + 243*2, s'
+"$GEO" fractal mandelbrot --size 200x150 -o "$dir/m.png" -q
+"$GEO" fractal julia --size 200x150 --c -0.8,0.156 -o "$dir/j.png" -q
+"$GEO" fractal dimension "$dir/m.png" --json | python3 -c 'import json,sys; s=json.load(sys.stdin); assert 1.5 < s["dimension"] <= 2.0, s'
+set +e
+"$GEO" fractal koch --depth 11 -o "$dir/y1.svg" 2>/dev/null; rc=$?
+[ $rc -eq 2 ] || { echo "koch depth: exit $rc"; exit 1; }
+"$GEO" fractal mandelbrot -o "$dir/y2.obj" 2>/dev/null; rc=$?
+[ $rc -eq 2 ] || { echo "set format: exit $rc"; exit 1; }
+"$GEO" fractal dragon -o "$dir/y3.obj" 2>/dev/null; rc=$?
+[ $rc -eq 2 ] || { echo "unknown fractal: exit $rc"; exit 1; }
+printf '<svg><polyline points="0,0 nan,1"/></svg>' > "$dir/bad.svg"
+"$GEO" fractal dimension "$dir/bad.svg" 2>/dev/null; rc=$?
+[ $rc -eq 1 ] || { echo "bad svg: exit $rc"; exit 1; }
+"$GEO" fractal dimension "$dir/none.png" 2>/dev/null; rc=$?
+[ $rc -eq 3 ] || { echo "missing file: exit $rc"; exit 1; }
+set -e
+[ ! -e "$dir/y1.svg" ] && [ ! -e "$dir/y2.obj" ]
 echo ok

@@ -9,5 +9,9 @@
 #include "geo/mesh.h"
 #include "geo/io.h"
 #include "geo/shapes.h"
+#include "geo/raster.h"
+#include "geo/noise.h"
+#include "geo/terrain.h"
+#include "geo/fractal.h"
 
 #endif /* GEO_GEO_H */
