@@ -81,6 +81,7 @@ static inline float clamp1(float v)
  * filled with a handful of vector operations per four samples. */
 typedef struct perlin_cell {
     float a0, a1, b0, b1;
+    float r0, r1; /* the right column's terms: the next cell's a0, a1 */
 } perlin_cell;
 
 static inline float gradient_sign(uint32_t h, int bit)
@@ -107,23 +108,39 @@ static inline void perlin_row_init(perlin_row *r, float y, uint32_t period_y, ui
     r->period_x = period_x;
 }
 
+/* One lattice column's y-interpolated terms: the coefficient of fx and the
+ * constant, from the gradients at (x, iy) and (x, iy + 1). */
+static inline void perlin_column(const perlin_row *r, int32_t x, float *k1, float *k0)
+{
+    uint32_t h0 = hash_cell(x, r->row0), h1 = hash_cell(x, r->row1);
+    float gx0 = gradient_sign(h0, 31), gy0 = gradient_sign(h0, 30);
+    float gx1 = gradient_sign(h1, 31), gy1 = gradient_sign(h1, 30);
+    float c0 = gy0 * r->fy, c1 = gy1 * r->fy1;
+    *k1 = gx0 + r->v * (gx1 - gx0);
+    *k0 = c0 + r->v * (c1 - c0);
+}
+
+static inline void perlin_cell_finish(perlin_cell *c)
+{
+    c->b1 = c->r1;
+    c->b0 = c->r0 - c->r1;
+}
+
 static inline void perlin_cell_init(perlin_cell *c, const perlin_row *r, int32_t ix)
 {
-    int32_t x0 = wrap(ix, r->period_x);
-    int32_t x1 = wrap(ix == INT32_MAX ? ix : ix + 1, r->period_x);
-    uint32_t h00 = hash_cell(x0, r->row0), h01 = hash_cell(x0, r->row1);
-    uint32_t h10 = hash_cell(x1, r->row0), h11 = hash_cell(x1, r->row1);
-    float v = r->v;
-    float gx00 = gradient_sign(h00, 31), gy00 = gradient_sign(h00, 30);
-    float gx01 = gradient_sign(h01, 31), gy01 = gradient_sign(h01, 30);
-    float gx10 = gradient_sign(h10, 31), gy10 = gradient_sign(h10, 30);
-    float gx11 = gradient_sign(h11, 31), gy11 = gradient_sign(h11, 30);
-    float c00 = gy00 * r->fy, c01 = gy01 * r->fy1;
-    float c10 = gy10 * r->fy, c11 = gy11 * r->fy1;
-    c->a1 = gx00 + v * (gx01 - gx00);
-    c->a0 = c00 + v * (c01 - c00);
-    c->b1 = gx10 + v * (gx11 - gx10);
-    c->b0 = (c10 + v * (c11 - c10)) - c->b1;
+    perlin_column(r, wrap(ix, r->period_x), &c->a1, &c->a0);
+    perlin_column(r, wrap(ix == INT32_MAX ? ix : ix + 1, r->period_x), &c->r1, &c->r0);
+    perlin_cell_finish(c);
+}
+
+/* The cell right of `prev` (cell ix): its left column is prev's right one,
+ * the same values, so only one new column is hashed. */
+static inline void perlin_cell_next(perlin_cell *c, const perlin_row *r, const perlin_cell *prev, int32_t ix)
+{
+    c->a1 = prev->r1;
+    c->a0 = prev->r0;
+    perlin_column(r, wrap(ix == INT32_MAX ? ix : ix + 1, r->period_x), &c->r1, &c->r0);
+    perlin_cell_finish(c);
 }
 
 static inline float perlin_cell_eval(const perlin_cell *c, float fx)
@@ -150,33 +167,53 @@ float geo_perlin2(float x, float y, uint32_t seed)
     return geo_perlin2_periodic(x, y, 0, 0, seed);
 }
 
-/* How a row kernel combines noise n into out[i]. */
+/* How a row kernel combines noise n into out[i]: stored as is, or shaped
+ * and weighted by the octave's amplitude, then added (or stored, for the
+ * first octave); the last octave also normalises and clamps the sum. */
 enum { ROW_STORE = 0, ROW_ADD_SUM = 1, ROW_ADD_TURBULENCE = 2, ROW_ADD_RIDGED = 3 };
 
-static inline float row_combine(int mode, float prev, float amplitude, float n)
+typedef struct row_mode {
+    int mode;
+    bool first, last;
+    float amplitude, norm, lo;
+} row_mode;
+
+static inline float row_combine(const row_mode *m, float prev, float n)
 {
-    if (mode == ROW_STORE)
+    if (m->mode == ROW_STORE)
         return n;
-    if (mode == ROW_ADD_SUM)
-        return prev + amplitude * n;
-    if (mode == ROW_ADD_TURBULENCE)
-        return prev + amplitude * fabsf(n);
-    float r = 1.0f - fabsf(n);
-    return prev + amplitude * (r * r);
+    float v = n;
+    if (m->mode == ROW_ADD_TURBULENCE)
+        v = fabsf(n);
+    else if (m->mode == ROW_ADD_RIDGED) {
+        float r = 1.0f - fabsf(n);
+        v = r * r;
+    }
+    float acc = m->first ? m->amplitude * v : prev + m->amplitude * v;
+    if (m->last) {
+        acc = acc * m->norm;
+        acc = acc < m->lo ? m->lo : acc > 1.0f ? 1.0f : acc;
+    }
+    return acc;
 }
 
 /* One sample by the scalar path, keeping the cached cell up to date. */
 static inline void row_scalar(const perlin_row *r, perlin_cell *c, int32_t *cell, float *cellf, float x0, float dx,
-                              uint32_t k, int mode, float amplitude, float *out)
+                              uint32_t k, const row_mode *m, float *out)
 {
     float xs = x0 + (float)k * dx, cf;
     int32_t ix = lattice_floor(xs, &cf);
     if (ix != *cell) {
+        if (*cell != INT32_MAX && ix == *cell + 1) {
+            perlin_cell prev = *c;
+            perlin_cell_next(c, r, &prev, ix);
+        } else {
+            perlin_cell_init(c, r, ix);
+        }
         *cell = ix;
         *cellf = cf;
-        perlin_cell_init(c, r, ix);
     }
-    out[k] = row_combine(mode, out[k], amplitude, perlin_cell_eval(c, xs - cf));
+    out[k] = row_combine(m, out[k], perlin_cell_eval(c, xs - cf));
 }
 
 #if defined(__SSE2__)
@@ -189,8 +226,9 @@ static inline __m128 select_ps(__m128 mask, __m128 a, __m128 b) /* mask ? a : b 
 /* The row kernel: four samples per step while the four lie in at most two
  * neighbouring cells (any cell at least 3 samples wide), else one by one. */
 static inline void perlin_row_kernel(float x0, float dx, float y, uint32_t count, uint32_t period_x,
-                                     uint32_t period_y, uint32_t seed, int mode, float amplitude, float *out)
+                                     uint32_t period_y, uint32_t seed, const row_mode *m, float *out)
 {
+    const int mode = m->mode;
     perlin_row r;
     perlin_cell c;
     perlin_row_init(&r, y, period_y, period_x, seed);
@@ -202,7 +240,8 @@ static inline void perlin_row_kernel(float x0, float dx, float y, uint32_t count
     if (dx > 0.0f && count <= (1u << 24)) {
         const __m128 one = _mm_set1_ps(1.0f), minus_one = _mm_set1_ps(-1.0f);
         const __m128 six = _mm_set1_ps(6.0f), fifteen = _mm_set1_ps(15.0f), ten = _mm_set1_ps(10.0f);
-        const __m128 vx0 = _mm_set1_ps(x0), vdx = _mm_set1_ps(dx), vamp = _mm_set1_ps(amplitude);
+        const __m128 vx0 = _mm_set1_ps(x0), vdx = _mm_set1_ps(dx), vamp = _mm_set1_ps(m->amplitude);
+        const __m128 vnorm = _mm_set1_ps(m->norm), vlo = _mm_set1_ps(m->lo);
         const __m128 four = _mm_set1_ps(4.0f);
         const __m128 sign = _mm_set1_ps(-0.0f);
         __m128 index = _mm_setr_ps(0.0f, 1.0f, 2.0f, 3.0f); /* exact integers below 2^24 */
@@ -223,7 +262,7 @@ static inline void perlin_row_kernel(float x0, float dx, float y, uint32_t count
                     goto scalar_group;
                 if (!have_next || next_cell != cell + 1) {
                     next_cell = cell + 1;
-                    perlin_cell_init(&next, &r, next_cell);
+                    perlin_cell_next(&next, &r, &c, next_cell);
                     have_next = true;
                 }
                 __m128 ncell = _mm_set1_ps((float)next_cell);
@@ -253,7 +292,12 @@ static inline void perlin_row_kernel(float x0, float dx, float y, uint32_t count
                         __m128 rr = _mm_sub_ps(one, _mm_andnot_ps(sign, n));
                         v = _mm_mul_ps(rr, rr);
                     }
-                    _mm_storeu_ps(out + i, _mm_add_ps(_mm_loadu_ps(out + i), _mm_mul_ps(vamp, v)));
+                    __m128 acc = _mm_mul_ps(vamp, v);
+                    if (!m->first)
+                        acc = _mm_add_ps(_mm_loadu_ps(out + i), acc);
+                    if (m->last)
+                        acc = _mm_min_ps(_mm_max_ps(_mm_mul_ps(acc, vnorm), vlo), one);
+                    _mm_storeu_ps(out + i, acc);
                 }
             }
             if (beyond_mask & 8) { /* the last lane moved on: so does the cache */
@@ -270,7 +314,7 @@ static inline void perlin_row_kernel(float x0, float dx, float y, uint32_t count
             continue;
         scalar_group:
             for (uint32_t k = i; k < i + 4; k++)
-                row_scalar(&r, &c, &cell, &cellf, x0, dx, k, mode, amplitude, out);
+                row_scalar(&r, &c, &cell, &cellf, x0, dx, k, m, out);
             have_next = false;
             va0 = _mm_set1_ps(c.a0);
             va1 = _mm_set1_ps(c.a1);
@@ -281,13 +325,14 @@ static inline void perlin_row_kernel(float x0, float dx, float y, uint32_t count
     }
 #endif
     for (; i < count; i++)
-        row_scalar(&r, &c, &cell, &cellf, x0, dx, i, mode, amplitude, out);
+        row_scalar(&r, &c, &cell, &cellf, x0, dx, i, m, out);
 }
 
 void geo_perlin2_row(float x0, float dx, float y, uint32_t count, uint32_t period_x,
                      uint32_t period_y, uint32_t seed, float *out)
 {
-    perlin_row_kernel(x0, dx, y, count, period_x, period_y, seed, ROW_STORE, 1.0f, out);
+    const row_mode m = {ROW_STORE, true, false, 1.0f, 1.0f, -1.0f};
+    perlin_row_kernel(x0, dx, y, count, period_x, period_y, seed, &m, out);
 }
 
 /* ---- 3D Perlin (Perlin 2002, 12 edge gradients) ------------------------- */
@@ -483,12 +528,6 @@ static inline void octave_setup(uint32_t seed, uint32_t k, uint32_t *octave_seed
     *oy = 0.125f + (float)(hy >> 8) * (0.75f / 16777216.0f);
 }
 
-static inline float clamp_kind(geo_fbm_kind kind, float v)
-{
-    float lo = kind == GEO_FBM_SUM ? -1.0f : 0.0f;
-    return v < lo ? lo : v > 1.0f ? 1.0f : v;
-}
-
 float geo_fbm2(float x, float y, const geo_fbm_options *options, uint32_t seed)
 {
     float out, scratch;
@@ -507,9 +546,14 @@ geo_status geo_fbm2_row(float x0, float dx, float y, uint32_t count, const geo_f
     const int mode = o.kind == GEO_FBM_TURBULENCE ? ROW_ADD_TURBULENCE
                      : o.kind == GEO_FBM_RIDGED   ? ROW_ADD_RIDGED
                                                   : ROW_ADD_SUM;
-    float frequency = 1.0f, amplitude = 1.0f, total = 0.0f;
+    float total = 0.0f, a = 1.0f;
+    for (uint32_t k = 0; k < o.octaves; k++, a *= o.gain)
+        total += a;
+    row_mode m = {mode, true, false, 1.0f, 1.0f / total, o.kind == GEO_FBM_SUM ? -1.0f : 0.0f};
+    if (o.octaves == 1 && o.kind == GEO_FBM_SUM)
+        m.mode = ROW_STORE; /* plain noise, bit-identical to geo_perlin2 / geo_simplex2 */
+    float frequency = 1.0f;
     uint32_t period = o.period;
-    memset(out, 0, (size_t)count * sizeof(float));
     for (uint32_t k = 0; k < o.octaves; k++) {
         uint32_t ks;
         float ox, oy;
@@ -518,29 +562,34 @@ geo_status geo_fbm2_row(float x0, float dx, float y, uint32_t count, const geo_f
             ox = oy = 0.0f;
             ks = seed;
         }
+        m.first = k == 0;
+        m.last = k + 1 == o.octaves;
         float xs = x0 * frequency + ox, ys = y * frequency + oy, step = dx * frequency;
         if (o.basis == GEO_NOISE_PERLIN) {
-            if (mode == ROW_ADD_SUM)
-                perlin_row_kernel(xs, step, ys, count, period, period, ks, ROW_ADD_SUM, amplitude, out);
-            else if (mode == ROW_ADD_TURBULENCE)
-                perlin_row_kernel(xs, step, ys, count, period, period, ks, ROW_ADD_TURBULENCE, amplitude, out);
-            else
-                perlin_row_kernel(xs, step, ys, count, period, period, ks, ROW_ADD_RIDGED, amplitude, out);
+            /* Separate calls per mode, so each inlined kernel has its mode constant. */
+            row_mode c = m;
+            if (m.mode == ROW_STORE) {
+                c.mode = ROW_STORE;
+                perlin_row_kernel(xs, step, ys, count, period, period, ks, &c, out);
+            } else if (mode == ROW_ADD_SUM) {
+                c.mode = ROW_ADD_SUM;
+                perlin_row_kernel(xs, step, ys, count, period, period, ks, &c, out);
+            } else if (mode == ROW_ADD_TURBULENCE) {
+                c.mode = ROW_ADD_TURBULENCE;
+                perlin_row_kernel(xs, step, ys, count, period, period, ks, &c, out);
+            } else {
+                c.mode = ROW_ADD_RIDGED;
+                perlin_row_kernel(xs, step, ys, count, period, period, ks, &c, out);
+            }
         } else {
             for (uint32_t i = 0; i < count; i++)
                 scratch[i] = geo_simplex2(xs + (float)i * step, ys, ks);
             for (uint32_t i = 0; i < count; i++)
-                out[i] = row_combine(mode, out[i], amplitude, scratch[i]);
+                out[i] = row_combine(&m, out[i], scratch[i]);
         }
-        total += amplitude;
-        amplitude *= o.gain;
+        m.amplitude *= o.gain;
         frequency *= o.lacunarity;
         period *= (uint32_t)o.lacunarity;
     }
-    if (o.octaves == 1 && o.kind == GEO_FBM_SUM)
-        return GEO_OK; /* already in [-1, 1], and bit-identical to the plain noise */
-    const float norm = 1.0f / total;
-    for (uint32_t i = 0; i < count; i++)
-        out[i] = clamp_kind(o.kind, out[i] * norm);
     return GEO_OK;
 }
