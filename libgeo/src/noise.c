@@ -225,8 +225,15 @@ static inline __m128 select_ps(__m128 mask, __m128 a, __m128 b) /* mask ? a : b 
 
 /* The row kernel: four samples per step while the four lie in at most two
  * neighbouring cells (any cell at least 3 samples wide), else one by one. */
-static inline void perlin_row_kernel(float x0, float dx, float y, uint32_t count, uint32_t period_x,
-                                     uint32_t period_y, uint32_t seed, const row_mode *m, float *out)
+/* Inlined into each caller so that the mode is a constant there and the
+ * per-group branches on it disappear. */
+#if defined(__GNUC__)
+#define GEO_ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define GEO_ALWAYS_INLINE inline
+#endif
+static GEO_ALWAYS_INLINE void perlin_row_kernel(float x0, float dx, float y, uint32_t count, uint32_t period_x,
+                                                uint32_t period_y, uint32_t seed, const row_mode *m, float *out)
 {
     const int mode = m->mode;
     perlin_row r;
