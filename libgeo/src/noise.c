@@ -236,6 +236,7 @@ static GEO_ALWAYS_INLINE void perlin_row_kernel(float x0, float dx, float y, uin
                                                 uint32_t period_y, uint32_t seed, const row_mode *m, float *out)
 {
     const int mode = m->mode;
+    (void)mode; /* only the vector path branches on it directly */
     perlin_row r;
     perlin_cell c;
     perlin_row_init(&r, y, period_y, period_x, seed);
