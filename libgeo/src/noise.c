@@ -575,20 +575,34 @@ geo_status geo_fbm2_row(float x0, float dx, float y, uint32_t count, const geo_f
         float xs = x0 * frequency + ox, ys = y * frequency + oy, step = dx * frequency;
         if (o.basis == GEO_NOISE_PERLIN) {
             /* Separate calls per mode, so each inlined kernel has its mode constant. */
-            row_mode c = m;
-            if (m.mode == ROW_STORE) {
-                c.mode = ROW_STORE;
-                perlin_row_kernel(xs, step, ys, count, period, period, ks, &c, out);
-            } else if (mode == ROW_ADD_SUM) {
-                c.mode = ROW_ADD_SUM;
-                perlin_row_kernel(xs, step, ys, count, period, period, ks, &c, out);
-            } else if (mode == ROW_ADD_TURBULENCE) {
-                c.mode = ROW_ADD_TURBULENCE;
-                perlin_row_kernel(xs, step, ys, count, period, period, ks, &c, out);
-            } else {
-                c.mode = ROW_ADD_RIDGED;
-                perlin_row_kernel(xs, step, ys, count, period, period, ks, &c, out);
-            }
+            /* Constant mode, first and last in every inlined kernel, so no
+             * per-sample branch remains on them. */
+#define GEO_OCTAVE(MODE, FIRST, LAST)                                                               \
+    do {                                                                                            \
+        const row_mode c = {MODE, FIRST, LAST, m.amplitude, m.norm, m.lo};                          \
+        perlin_row_kernel(xs, step, ys, count, period, period, ks, &c, out);                        \
+    } while (0)
+#define GEO_OCTAVE_MODE(MODE)                                                                       \
+    do {                                                                                            \
+        if (m.first && m.last)                                                                      \
+            GEO_OCTAVE(MODE, true, true);                                                           \
+        else if (m.first)                                                                           \
+            GEO_OCTAVE(MODE, true, false);                                                          \
+        else if (m.last)                                                                            \
+            GEO_OCTAVE(MODE, false, true);                                                          \
+        else                                                                                        \
+            GEO_OCTAVE(MODE, false, false);                                                         \
+    } while (0)
+            if (m.mode == ROW_STORE)
+                GEO_OCTAVE(ROW_STORE, true, false);
+            else if (mode == ROW_ADD_SUM)
+                GEO_OCTAVE_MODE(ROW_ADD_SUM);
+            else if (mode == ROW_ADD_TURBULENCE)
+                GEO_OCTAVE_MODE(ROW_ADD_TURBULENCE);
+            else
+                GEO_OCTAVE_MODE(ROW_ADD_RIDGED);
+#undef GEO_OCTAVE_MODE
+#undef GEO_OCTAVE
         } else {
             for (uint32_t i = 0; i < count; i++)
                 scratch[i] = geo_simplex2(xs + (float)i * step, ys, ks);
