@@ -769,15 +769,16 @@ geo_status geo_terrain_generate(const geo_terrain_options *options, geo_heightfi
     uint32_t size = geo_terrain_valid_size(o.method, o.size);
     st.requested_size = o.size;
     if (size != o.size) {
-        const char *need = o.method == GEO_TERRAIN_SQUARE_SQUARE ? "2^n"
-                           : o.method == GEO_TERRAIN_FFT         ? "even"
+        const char *need = o.method == GEO_TERRAIN_SQUARE_SQUARE ? "a size of 2^n"
+                           : o.method == GEO_TERRAIN_FFT         ? "an even size"
                            : o.method == GEO_TERRAIN_DIAMOND_SQUARE || o.method == GEO_TERRAIN_MIDPOINT
-                               ? "2^n + 1"
-                               : ">= 2";
+                               ? "a size of 2^n + 1"
+                               : "a size of at least 2";
         if (o.reject_bad_size)
-            return geo_fail(GEO_ERR_INVALID_ARGUMENT, "terrain %s: size %u is not %s", name, o.size, need);
+            return geo_fail(GEO_ERR_INVALID_ARGUMENT, "terrain %s: size %u rejected, the method needs %s", name,
+                            o.size, need);
         st.size_rounded = true;
-        snprintf(st.warning, sizeof st.warning, "%s needs a size of %s: %u rounded up to %u", name, need, o.size,
+        snprintf(st.warning, sizeof st.warning, "%s needs %s: %u rounded up to %u", name, need, o.size,
                  size);
     }
     if (size > GEO_TERRAIN_MAX_SIZE)
