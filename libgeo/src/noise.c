@@ -143,12 +143,18 @@ static inline void perlin_cell_next(perlin_cell *c, const perlin_row *r, const p
     perlin_cell_finish(c);
 }
 
-static inline float perlin_cell_eval(const perlin_cell *c, float fx)
+/* The noise before clamping: within [-1, 1] but for rounding. */
+static inline float perlin_cell_eval_raw(const perlin_cell *c, float fx)
 {
     float a = c->a0 + c->a1 * fx;
     float b = c->b0 + c->b1 * fx;
     float u = fx * fx * fx * (fx * (fx * 6.0f - 15.0f) + 10.0f);
-    return clamp1(a + u * (b - a));
+    return a + u * (b - a);
+}
+
+static inline float perlin_cell_eval(const perlin_cell *c, float fx)
+{
+    return clamp1(perlin_cell_eval_raw(c, fx));
 }
 
 float geo_perlin2_periodic(float x, float y, uint32_t period_x, uint32_t period_y, uint32_t seed)
@@ -213,7 +219,9 @@ static inline void row_scalar(const perlin_row *r, perlin_cell *c, int32_t *cell
         *cell = ix;
         *cellf = cf;
     }
-    out[k] = row_combine(m, out[k], perlin_cell_eval(c, xs - cf));
+    /* Octaves of a sum are not clamped one by one: the sum is, at the end. */
+    float n = m->mode == ROW_STORE ? perlin_cell_eval(c, xs - cf) : perlin_cell_eval_raw(c, xs - cf);
+    out[k] = row_combine(m, out[k], n);
 }
 
 #if defined(__SSE2__)
@@ -289,9 +297,8 @@ static GEO_ALWAYS_INLINE void perlin_row_kernel(float x0, float dx, float y, uin
                 __m128 u = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(fx, fx), fx),
                                       _mm_add_ps(_mm_mul_ps(fx, _mm_sub_ps(_mm_mul_ps(fx, six), fifteen)), ten));
                 __m128 n = _mm_add_ps(a, _mm_mul_ps(u, _mm_sub_ps(b, a)));
-                n = _mm_min_ps(_mm_max_ps(n, minus_one), one);
                 if (mode == ROW_STORE) {
-                    _mm_storeu_ps(out + i, n);
+                    _mm_storeu_ps(out + i, _mm_min_ps(_mm_max_ps(n, minus_one), one));
                 } else {
                     __m128 v = n;
                     if (mode == ROW_ADD_TURBULENCE)
