@@ -10,5 +10,9 @@
 #include "geo/io.h"
 #include "geo/shapes.h"
 #include "geo/uv.h"
+#include "geo/raster.h"
+#include "geo/noise.h"
+#include "geo/terrain.h"
+#include "geo/fractal.h"
 
 #endif /* GEO_GEO_H */
