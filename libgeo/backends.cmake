@@ -10,6 +10,7 @@ if(GEO_WITH_CGAL)
     target_link_libraries(geo_objects PRIVATE CGAL::CGAL Eigen3::Eigen)
     list(APPEND GEO_PRIVATE_LIBS gmp mpfr)
   endif()
+endif()
 
 # FFTW (single precision) for FFT terrain synthesis and spectral analysis;
 # the threads library provides fftwf_make_planner_thread_safe.
