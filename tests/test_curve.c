@@ -100,13 +100,14 @@ static void test_forward_difference_error(void **state)
     (void)state;
     uint64_t seed = 42;
     const uint32_t degrees[] = {1, 2, 3, 5};
-    const uint32_t steps[] = {1, 7, 256, 4096, 100000};
+    const uint32_t steps[] = {1, 3, 7, 63, 64, 67, 128, 256, 4096, 100000};
+    double worst_ratio = 0;
     for (size_t di = 0; di < 4; di++)
-        for (size_t si = 0; si < 5; si++)
-            for (int trial = 0; trial < 3; trial++) {
+        for (size_t si = 0; si < 10; si++)
+            for (int trial = 0; trial < 4; trial++) {
                 uint32_t n = degrees[di], N = steps[si];
                 double b[6 * 3], a[6 * 3];
-                double offset = trial == 2 ? 100.0 : 0.0; /* away from the origin */
+                double offset = trial >= 2 ? 100.0 : 0.0; /* away from the origin */
                 for (uint32_t i = 0; i < (n + 1) * 3; i++)
                     b[i] = offset + uniform(&seed) * 20 - 10;
                 geo_bezier_to_power(b, n, a);
@@ -121,14 +122,19 @@ static void test_forward_difference_error(void **state)
                     }
                 double extent = dist3(lo, hi), worst = 0;
                 for (uint32_t i = 0; i <= N; i++) {
+                    /* direct evaluation delivers floats too: compare with its rounded result */
                     double p[3], q[3] = {out[i * 3], out[i * 3 + 1], out[i * 3 + 2]};
                     geo_bezier_eval_casteljau(b, n, (double)i / N, p);
+                    for (int d = 0; d < 3; d++)
+                        p[d] = (float)p[d];
                     worst = fmax(worst, dist3(p, q));
                 }
                 if (worst > 2e-6 * extent)
                     fail_msg("degree %u, N %u: deviation %g > 2e-6 * extent %g", n, N, worst, extent);
+                worst_ratio = fmax(worst_ratio, worst / extent);
                 free(out);
             }
+    print_message("forward differencing: worst deviation %.2e x extent (bound 2e-6)\n", worst_ratio);
 }
 
 static geo_curve *make_curve(const float *pts, uint32_t count, geo_curve_type type, float tension,

@@ -6,6 +6,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "geo/curve.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
@@ -127,12 +131,9 @@ void geo_bezier_split(const double *control, uint32_t degree, double u, double *
 
 /* ---- forward differencing --------------------------------------------------- */
 
-/* Steps between restarts. Within a block the differences accumulate in double,
- * whose drift over 64 steps is ~1e-14 relative; restarting lets independent
- * blocks run side by side, which is what makes the loop fast (four chains of
- * dependent additions instead of one). */
+/* Restarts: every GEO_FD_BLOCK points the differences are set up afresh
+ * from the polynomial (in double), so drift cannot build up at any N. */
 #define FD_BLOCK GEO_FD_BLOCK
-#define FD_LANES GEO_FD_LANES
 
 /* Initial differences Δ^k g(0), k = 0..degree, of g(i) = f(u0 + i*h) per
  * coordinate, computed analytically (never by differencing sampled values,
@@ -152,10 +153,20 @@ static void fd_setup(const double *a, uint32_t degree, double u0, double h, doub
             c[k * 3 + d] *= hk;
         hk *= h;
     }
+    if (degree == 3) { /* the book's cubic case, from the scaled coefficients */
+        for (int d = 0; d < 3; d++) {
+            delta[d] = c[d];
+            delta[3 + d] = c[3 + d] + c[6 + d] + c[9 + d];
+            delta[6 + d] = 2.0 * c[6 + d] + 6.0 * c[9 + d];
+            delta[9 + d] = 6.0 * c[9 + d];
+        }
+        return;
+    }
     /* Δ^k i^j at i = 0 is k! S(j, k) (Stirling numbers of the second kind). */
     double stirling[GEO_BEZIER_MAX_DEGREE + 1][GEO_BEZIER_MAX_DEGREE + 1];
-    memset(stirling, 0, sizeof stirling);
-    stirling[0][0] = 1.0;
+    for (uint32_t j = 0; j <= degree; j++)
+        for (uint32_t k = 0; k <= degree; k++)
+            stirling[j][k] = j == 0 && k == 0 ? 1.0 : 0.0;
     for (uint32_t j = 1; j <= degree; j++)
         for (uint32_t k = 1; k <= j; k++)
             stirling[j][k] = (double)k * stirling[j - 1][k] + stirling[j - 1][k - 1];
@@ -164,10 +175,10 @@ static void fd_setup(const double *a, uint32_t degree, double u0, double h, doub
         if (k > 0)
             factorial *= (double)k;
         for (int d = 0; d < 3; d++) {
-            double s = 0.0;
+            double sum = 0.0;
             for (uint32_t j = k; j <= degree; j++)
-                s += c[j * 3 + d] * stirling[j][k];
-            delta[k * 3 + d] = s * factorial;
+                sum += c[j * 3 + d] * stirling[j][k];
+            delta[k * 3 + d] = sum * factorial;
         }
     }
 }
@@ -188,60 +199,92 @@ static void fd_block_generic(const double *a, uint32_t degree, double u0, double
     }
 }
 
-/* Up to FD_LANES cubics in lockstep, `count` <= FD_BLOCK points each, lane
- * l starting at u0[l]; the state is laid out as [difference order][lane * 3
- * + coordinate] so the inner loops vectorise. */
-void geo_fd_cubic_lanes(const double *const a[], const double u0[], uint32_t lanes, double h,
-                        const uint32_t count[], float *const out[])
+/* One block of a cubic, `count` (a multiple of 4) points from
+ * u0 with step h. Four consecutive points run side by side as four
+ * difference chains with step 4h, so the state (12 floats each for f, its
+ * first, second and third differences) has exactly the layout of the 12
+ * output floats: the loop is three vector stores and nine vector additions
+ * per 4 points. The chains accumulate in float, but only the offset from
+ * the block's first point, which is small, and only for count/4 steps: the
+ * error stays a few float ulps of the curve's travel within the block. */
+static void fd_cubic_block4(const double *a, double u0, double h, uint32_t count, float *out)
 {
-    double f[FD_LANES * 3], d1[FD_LANES * 3], d2[FD_LANES * 3], d3[FD_LANES * 3];
-    for (uint32_t lane = 0; lane < FD_LANES; lane++) {
-        double delta[12];
-        uint32_t src = lane < lanes ? lane : 0;
-        fd_setup(a[src], 3, u0[src], h, delta);
-        for (int d = 0; d < 3; d++) {
-            f[lane * 3 + d] = delta[d];
-            d1[lane * 3 + d] = delta[3 + d];
-            d2[lane * 3 + d] = delta[6 + d];
-            d3[lane * 3 + d] = delta[9 + d];
+    double delta[12];
+    fd_setup(a, 3, u0, h, delta); /* f, Δf, Δ²f, Δ³f at u0 with step h */
+    float base0[3] = {(float)delta[0], (float)delta[1], (float)delta[2]};
+    float base[12], f[12], d1[12], d2[12], d3[12];
+    for (uint32_t k = 0; k < 4; k++) {
+        for (int c = 0; c < 3; c++) {
+            double s1 = delta[3 + c], s2 = delta[6 + c], s3 = delta[9 + c];
+            base[k * 3 + c] = base0[c];
+            /* offsets from the rounded base, so the final addition restores it exactly */
+            f[k * 3 + c] = (float)(delta[c] - (double)base0[c]);
+            /* step-4h differences from step-h ones: E^4 - 1 = 4Δ + 6Δ² + 4Δ³ (+Δ⁴ = 0) */
+            d1[k * 3 + c] = (float)(4 * s1 + 6 * s2 + 4 * s3);
+            d2[k * 3 + c] = (float)(16 * s2 + 48 * s3);
+            d3[k * 3 + c] = (float)(64 * s3);
+        }
+        /* advance the double state by one step h to the next lane's start */
+        for (int c = 0; c < 3; c++) {
+            delta[c] += delta[3 + c];
+            delta[3 + c] += delta[6 + c];
+            delta[6 + c] += delta[9 + c];
         }
     }
-    uint32_t longest = 0;
-    for (uint32_t lane = 0; lane < lanes; lane++)
-        longest = count[lane] > longest ? count[lane] : longest;
-    if (longest > FD_BLOCK)
-        longest = FD_BLOCK;
-    for (uint32_t i = 0; i < longest; i++) {
-        for (uint32_t lane = 0; lane < lanes; lane++) {
-            if (i >= count[lane])
-                continue;
-            float *o = out[lane] + (size_t)i * 3;
-            o[0] = (float)f[lane * 3 + 0];
-            o[1] = (float)f[lane * 3 + 1];
-            o[2] = (float)f[lane * 3 + 2];
-        }
-        for (uint32_t k = 0; k < FD_LANES * 3; k++) {
+#if defined(__SSE2__)
+    /* The compilers do not vectorise this reliably; spelled out it is 15
+     * registers and 12 additions + 3 stores per 4 points. */
+    __m128 b0 = _mm_loadu_ps(base), b1 = _mm_loadu_ps(base + 4), b2 = _mm_loadu_ps(base + 8);
+    __m128 f0 = _mm_loadu_ps(f), f1 = _mm_loadu_ps(f + 4), f2 = _mm_loadu_ps(f + 8);
+    __m128 p0 = _mm_loadu_ps(d1), p1 = _mm_loadu_ps(d1 + 4), p2 = _mm_loadu_ps(d1 + 8);
+    __m128 q0 = _mm_loadu_ps(d2), q1 = _mm_loadu_ps(d2 + 4), q2 = _mm_loadu_ps(d2 + 8);
+    __m128 r0 = _mm_loadu_ps(d3), r1 = _mm_loadu_ps(d3 + 4), r2 = _mm_loadu_ps(d3 + 8);
+    for (uint32_t j = 0; j < count / 4; j++) {
+        float *o = out + (size_t)j * 12;
+        _mm_storeu_ps(o, _mm_add_ps(b0, f0));
+        _mm_storeu_ps(o + 4, _mm_add_ps(b1, f1));
+        _mm_storeu_ps(o + 8, _mm_add_ps(b2, f2));
+        f0 = _mm_add_ps(f0, p0);
+        f1 = _mm_add_ps(f1, p1);
+        f2 = _mm_add_ps(f2, p2);
+        p0 = _mm_add_ps(p0, q0);
+        p1 = _mm_add_ps(p1, q1);
+        p2 = _mm_add_ps(p2, q2);
+        q0 = _mm_add_ps(q0, r0);
+        q1 = _mm_add_ps(q1, r1);
+        q2 = _mm_add_ps(q2, r2);
+    }
+#else
+    for (uint32_t j = 0; j < count / 4; j++) {
+        float *o = out + (size_t)j * 12;
+        for (int k = 0; k < 12; k++)
+            o[k] = base[k] + f[k];
+        for (int k = 0; k < 12; k++) {
             f[k] += d1[k];
             d1[k] += d2[k];
             d2[k] += d3[k];
         }
     }
+#endif
 }
 
-/* FD_LANES consecutive full blocks of one cubic, side by side. */
-static void fd_cubic_blocks(const double *a, double u0, double h, float *out)
+void geo_fd_cubic(const double *a, double u0, double h, uint32_t count, float *out)
 {
-    const double *coef[FD_LANES];
-    double starts[FD_LANES];
-    uint32_t counts[FD_LANES];
-    float *outs[FD_LANES];
-    for (uint32_t lane = 0; lane < FD_LANES; lane++) {
-        coef[lane] = a;
-        counts[lane] = FD_BLOCK;
-        starts[lane] = u0 + (double)(lane * FD_BLOCK) * h;
-        outs[lane] = out + (size_t)lane * FD_BLOCK * 3;
+    /* The float chains drift by about (points per block)^2 / (4 N) float
+     * ulps of the curve's length; blocks of N/16 points (64 to 256) keep
+     * that near 4 ulps whatever N is, while long blocks amortise the setup. */
+    double per_unit = 1.0 / h;
+    uint32_t block = per_unit >= 16.0 * FD_BLOCK ? FD_BLOCK
+                     : per_unit <= 16.0 * 64 ? 64u
+                                             : ((uint32_t)(per_unit / 16.0) & ~3u);
+    uint32_t done = 0;
+    while (count - done >= 4) {
+        uint32_t n = count - done >= block ? block : (count - done) & ~3u;
+        fd_cubic_block4(a, u0 + (double)done * h, h, n, out + (size_t)done * 3);
+        done += n;
     }
-    geo_fd_cubic_lanes(coef, starts, FD_LANES, h, counts, outs);
+    if (done < count)
+        fd_block_generic(a, 3, u0 + (double)done * h, h, count - done, out + (size_t)done * 3);
 }
 
 void geo_power_forward_difference(const double *a, uint32_t degree, uint32_t steps, float *out)
@@ -255,11 +298,10 @@ void geo_power_forward_difference(const double *a, uint32_t degree, uint32_t ste
     }
     double h = 1.0 / (double)steps;
     uint64_t total = (uint64_t)steps + 1, done = 0;
-    if (degree == 3)
-        while (total - done >= (uint64_t)FD_LANES * FD_BLOCK) {
-            fd_cubic_blocks(a, (double)done * h, h, out + done * 3);
-            done += (uint64_t)FD_LANES * FD_BLOCK;
-        }
+    if (degree == 3) {
+        geo_fd_cubic(a, 0.0, h, (uint32_t)total, out);
+        return;
+    }
     while (done < total) {
         uint32_t n = total - done < FD_BLOCK ? (uint32_t)(total - done) : FD_BLOCK;
         fd_block_generic(a, degree, (double)done * h, h, n, out + done * 3);

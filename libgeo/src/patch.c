@@ -451,7 +451,6 @@ void geo_patch_evaluate(const geo_patch_set *set, uint32_t patch, double u, doub
 typedef struct welder {
     uint32_t *slots; /* vertex index + 1, 0 = empty */
     uint64_t mask;
-    const float *positions; /* the mesh's, re-read after growth */
 } welder;
 
 static geo_status welder_init(welder *w, uint64_t expected)
@@ -473,28 +472,16 @@ static uint64_t hash_bits(const float p[3])
     return h ^ (h >> 29);
 }
 
-/* Index of the vertex at exactly p in mesh, adding it when new (*added set). */
-static geo_status weld_vertex(welder *w, geo_mesh *m, const float p[3], uint32_t *index, bool *added)
+/* The slot for p: an existing vertex at exactly p among `positions`, or the empty slot to claim. */
+static uint32_t *weld_slot(welder *w, const float *positions, const float p[3])
 {
     uint64_t h = hash_bits(p) & w->mask;
     for (;;) {
-        uint32_t s = w->slots[h];
-        if (s == 0)
-            break;
-        const float *q = m->positions + (size_t)(s - 1) * 3;
-        if (memcmp(q, p, 3 * sizeof(float)) == 0) {
-            *index = s - 1;
-            *added = false;
-            return GEO_OK;
-        }
+        uint32_t *slot = &w->slots[h];
+        if (*slot == 0 || memcmp(positions + (size_t)(*slot - 1) * 3, p, 3 * sizeof(float)) == 0)
+            return slot;
         h = (h + 1) & w->mask;
     }
-    geo_status st = geo_mesh_add_vertex(m, p[0], p[1], p[2], index);
-    if (st)
-        return st;
-    w->slots[h] = *index + 1;
-    *added = true;
-    return GEO_OK;
 }
 
 static void canonical_zero(float *p)
@@ -684,57 +671,31 @@ static geo_status plan_adaptive(const geo_patch_set *set, double tol, uint32_t c
 static void grid_forward_difference(const double *cp, uint32_t nu, uint32_t nv, float *pos, float *du, float *dv)
 {
     double hu = 1.0 / nu;
-    uint32_t rows = nv + 1, cols = nu + 1;
-    for (uint32_t k0 = 0; k0 < rows; k0 += GEO_FD_LANES) {
-        uint32_t lanes = rows - k0 < GEO_FD_LANES ? rows - k0 : GEO_FD_LANES;
-        double a[GEO_FD_LANES][12], ad[GEO_FD_LANES][12], av[GEO_FD_LANES][12];
-        const double *pa[GEO_FD_LANES], *pad[GEO_FD_LANES], *pav[GEO_FD_LANES];
-        for (uint32_t l = 0; l < lanes; l++) {
-            double v = (double)(k0 + l) / nv, wv[4], dwv[4], q[12], qv[12], qd[12];
-            bernstein3(v, wv, dwv);
-            /* Q_i(v) = sum_j B_j(v) P_ij: the row's Bézier control points. */
-            for (int i = 0; i < 4; i++)
-                for (int d = 0; d < 3; d++) {
-                    double s = 0, sv = 0;
-                    for (int j = 0; j < 4; j++) {
-                        s += wv[j] * cp[(i * 4 + j) * 3 + d];
-                        sv += dwv[j] * cp[(i * 4 + j) * 3 + d];
-                    }
-                    q[i * 3 + d] = s;
-                    qv[i * 3 + d] = sv;
+    uint32_t cols = nu + 1;
+    for (uint32_t k = 0; k <= nv; k++) {
+        double v = (double)k / nv, wv[4], dwv[4], q[12], qv[12], qd[12], a[12];
+        bernstein3(v, wv, dwv);
+        /* Q_i(v) = sum_j B_j(v) P_ij: the row's Bézier control points. */
+        for (int i = 0; i < 4; i++)
+            for (int d = 0; d < 3; d++) {
+                double s = 0, sv = 0;
+                for (int j = 0; j < 4; j++) {
+                    s += wv[j] * cp[(i * 4 + j) * 3 + d];
+                    sv += dwv[j] * cp[(i * 4 + j) * 3 + d];
                 }
-            geo_bezier_to_power(q, 3, a[l]);
-            pa[l] = a[l];
-            if (du) {
-                /* ∂/∂u: the hodograph, a quadratic, run as a cubic with a zero top term. */
-                geo_bezier_derivative(q, 3, qd);
-                geo_bezier_to_power(qd, 2, ad[l]);
-                ad[l][9] = ad[l][10] = ad[l][11] = 0;
-                geo_bezier_to_power(qv, 3, av[l]);
-                pad[l] = ad[l];
-                pav[l] = av[l];
+                q[i * 3 + d] = s;
+                qv[i * 3 + d] = sv;
             }
-        }
-        for (uint32_t i0 = 0; i0 < cols; i0 += GEO_FD_BLOCK) {
-            uint32_t count = cols - i0 < GEO_FD_BLOCK ? cols - i0 : GEO_FD_BLOCK;
-            double u0[GEO_FD_LANES];
-            uint32_t counts[GEO_FD_LANES];
-            float *out[GEO_FD_LANES];
-            for (uint32_t l = 0; l < GEO_FD_LANES; l++) {
-                u0[l] = (double)i0 * hu;
-                counts[l] = count;
-            }
-            for (uint32_t l = 0; l < lanes; l++)
-                out[l] = pos + ((size_t)(k0 + l) * cols + i0) * 3;
-            geo_fd_cubic_lanes(pa, u0, lanes, hu, counts, out);
-            if (du) {
-                for (uint32_t l = 0; l < lanes; l++)
-                    out[l] = du + ((size_t)(k0 + l) * cols + i0) * 3;
-                geo_fd_cubic_lanes(pad, u0, lanes, hu, counts, out);
-                for (uint32_t l = 0; l < lanes; l++)
-                    out[l] = dv + ((size_t)(k0 + l) * cols + i0) * 3;
-                geo_fd_cubic_lanes(pav, u0, lanes, hu, counts, out);
-            }
+        geo_bezier_to_power(q, 3, a);
+        geo_fd_cubic(a, 0.0, hu, cols, pos + (size_t)k * cols * 3);
+        if (du) {
+            /* ∂/∂u: the hodograph, a quadratic, run as a cubic with a zero top term */
+            geo_bezier_derivative(q, 3, qd);
+            geo_bezier_to_power(qd, 2, a);
+            a[9] = a[10] = a[11] = 0;
+            geo_fd_cubic(a, 0.0, hu, cols, du + (size_t)k * cols * 3);
+            geo_bezier_to_power(qv, 3, a);
+            geo_fd_cubic(a, 0.0, hu, cols, dv + (size_t)k * cols * 3);
         }
     }
 }
@@ -810,17 +771,56 @@ static void grid_canonical_edges(const double *cp, uint32_t nu, uint32_t nv, flo
     }
 }
 
+/* Output under construction in plain arrays sized from the estimate up
+ * front (no growth, no per-element calls), handed to a geo_mesh at the end. */
 typedef struct mesh_builder {
-    geo_mesh *mesh;
     welder weld;
     bool use_weld;
-    float *normal_sum; /* accumulated normals of welded vertices, 3 per vertex */
-    uint32_t *map;     /* grid point -> vertex, scratch */
+    uint32_t nv, nf, ni;
+    float *pos, *normal_sum, *uv; /* 3, 3, 2 per vertex; normal_sum/uv may be NULL */
+    uint32_t *idx;
+    uint8_t *face_size;
+    uint32_t *map; /* grid point -> vertex, scratch */
     uint32_t degenerate_faces;
 } mesh_builder;
 
-/* Adds face corners, dropping corners repeated by collapsed edges. */
-static geo_status add_cell(mesh_builder *b, const uint32_t *c, uint32_t n, bool split_quads)
+static geo_status builder_init(mesh_builder *b, uint64_t vertices, uint64_t faces, uint64_t corners, bool normals,
+                               bool uvs, uint64_t grid, bool weld, uint64_t weld_expected)
+{
+    memset(b, 0, sizeof *b);
+    b->use_weld = weld;
+    b->pos = malloc((size_t)vertices * 12 + 12);
+    b->normal_sum = normals ? malloc((size_t)vertices * 12 + 12) : NULL;
+    b->uv = uvs ? malloc((size_t)vertices * 8 + 8) : NULL;
+    b->idx = malloc((size_t)corners * 4 + 4);
+    b->face_size = malloc((size_t)faces + 1);
+    b->map = malloc((size_t)grid * 4 + 4);
+    if (!b->pos || (normals && !b->normal_sum) || (uvs && !b->uv) || !b->idx || !b->face_size || !b->map)
+        return geo_fail_oom();
+    return weld ? welder_init(&b->weld, weld_expected) : GEO_OK;
+}
+
+static void builder_free(mesh_builder *b)
+{
+    free(b->pos);
+    free(b->normal_sum);
+    free(b->uv);
+    free(b->idx);
+    free(b->face_size);
+    free(b->map);
+    free(b->weld.slots);
+    memset(b, 0, sizeof *b);
+}
+
+static void push_face(mesh_builder *b, const uint32_t *c, uint32_t n)
+{
+    memcpy(b->idx + b->ni, c, n * sizeof(uint32_t));
+    b->ni += n;
+    b->face_size[b->nf++] = (uint8_t)n;
+}
+
+/* Adds a cell's face(s), dropping corners repeated by collapsed edges. */
+static void add_cell(mesh_builder *b, const uint32_t *c, uint32_t n, bool split_quads)
 {
     uint32_t u[4], m = 0;
     for (uint32_t k = 0; k < n; k++) {
@@ -832,71 +832,84 @@ static geo_status add_cell(mesh_builder *b, const uint32_t *c, uint32_t n, bool 
     }
     if (m < 3) {
         b->degenerate_faces++;
-        return GEO_OK;
+        return;
     }
     if (m == 4 && split_quads) {
         uint32_t t1[3] = {u[0], u[1], u[2]}, t2[3] = {u[0], u[2], u[3]};
-        geo_status s = geo_mesh_add_face(b->mesh, t1, 3);
-        return s ? s : geo_mesh_add_face(b->mesh, t2, 3);
+        push_face(b, t1, 3);
+        push_face(b, t2, 3);
+        return;
     }
-    if (m == 3 && n == 3)
-        return geo_mesh_add_face(b->mesh, u, 3);
-    if (m == 3 && split_quads) {
-        /* a quad with one collapsed side: one triangle plus one dropped */
-        b->degenerate_faces++;
-    }
-    return geo_mesh_add_face(b->mesh, u, m);
+    if (m == 3 && n == 4 && split_quads)
+        b->degenerate_faces++; /* a quad with one collapsed side: one of its triangles vanished */
+    push_face(b, u, m);
 }
 
-/* Emits a grid of points (with optional normals and uvs) into the mesh.
- * `border(k, i)` says whether a grid point lies on the patch boundary and
- * must go through the welder. */
-static geo_status emit_vertex(mesh_builder *b, const float *p, const float *n, const float *uv, bool border,
-                              uint32_t *index)
+/* Adds a grid point as a vertex; border points go through the welder. */
+static void emit_vertex(mesh_builder *b, const float *p, const float *n, const float *uv, bool border, uint32_t *index)
 {
-    geo_mesh *m = b->mesh;
-    bool added = true;
-    geo_status s;
-    if (border && b->use_weld)
-        s = weld_vertex(&b->weld, m, p, index, &added);
-    else
-        s = geo_mesh_add_vertex(m, p[0], p[1], p[2], index);
-    if (s)
-        return s;
-    if (n) {
-        float *sum = b->normal_sum + (size_t)*index * 3;
-        if (added) {
-            sum[0] = n[0];
-            sum[1] = n[1];
-            sum[2] = n[2];
-        } else {
+    uint32_t *slot = border && b->use_weld ? weld_slot(&b->weld, b->pos, p) : NULL;
+    if (slot && *slot) {
+        *index = *slot - 1;
+        if (n) {
+            float *sum = b->normal_sum + (size_t)*index * 3;
             sum[0] += n[0];
             sum[1] += n[1];
             sum[2] += n[2];
         }
+        return;
     }
-    if (uv && added) {
-        m->uvs[(size_t)*index * 2] = uv[0];
-        m->uvs[(size_t)*index * 2 + 1] = uv[1];
-    }
-    return GEO_OK;
+    uint32_t v = b->nv++;
+    memcpy(b->pos + (size_t)v * 3, p, 12);
+    if (n)
+        memcpy(b->normal_sum + (size_t)v * 3, n, 12);
+    if (uv)
+        memcpy(b->uv + (size_t)v * 2, uv, 8);
+    if (slot)
+        *slot = v + 1;
+    *index = v;
 }
 
-static geo_status builder_finish_normals(mesh_builder *b)
+static geo_status builder_finish(mesh_builder *b, geo_mesh **out)
 {
-    geo_mesh *m = b->mesh;
-    if (!b->normal_sum)
-        return GEO_OK;
-    geo_status s = geo_mesh_enable_attributes(m, GEO_ATTR_NORMAL);
-    if (s)
+    geo_mesh *m;
+    geo_status s = geo_mesh_create(NULL, &m);
+    if (!s)
+        s = geo_mesh_reserve(m, b->nv, b->nf, b->ni);
+    if (!s)
+        s = geo_mesh_add_vertices(m, b->nv, NULL);
+    if (!s)
+        s = geo_mesh_enable_attributes(m, (b->normal_sum ? GEO_ATTR_NORMAL : 0u) | (b->uv ? GEO_ATTR_UV : 0u));
+    if (s) {
+        geo_mesh_destroy(m);
         return s;
-    for (uint32_t v = 0; v < m->vertex_count; v++) {
-        const float *n = b->normal_sum + (size_t)v * 3;
-        double len = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
-        double inv = len > 0 ? 1.0 / len : 0.0;
-        for (int d = 0; d < 3; d++)
-            m->normals[(size_t)v * 3 + d] = (float)(n[d] * inv);
     }
+    memcpy(m->positions, b->pos, (size_t)b->nv * 12);
+    if (b->uv)
+        memcpy(m->uvs, b->uv, (size_t)b->nv * 8);
+    if (b->normal_sum)
+        for (uint32_t v = 0; v < b->nv; v++) {
+            const float *n = b->normal_sum + (size_t)v * 3;
+            double len = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
+            double inv = len > 0 ? 1.0 / len : 0.0;
+            for (int d = 0; d < 3; d++)
+                m->normals[(size_t)v * 3 + d] = (float)(n[d] * inv);
+        }
+    /* faces in runs of equal size, one bulk call each */
+    uint32_t f = 0, c = 0;
+    while (f < b->nf && !s) {
+        uint32_t run = 1, size = b->face_size[f];
+        while (f + run < b->nf && b->face_size[f + run] == size)
+            run++;
+        s = geo_mesh_add_faces(m, b->idx + c, run, size);
+        f += run;
+        c += run * size;
+    }
+    if (s) {
+        geo_mesh_destroy(m);
+        return s;
+    }
+    *out = m;
     return GEO_OK;
 }
 
@@ -957,26 +970,21 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
     }
 
     bool normals = !o.no_normals;
+    uint64_t cells = 0;
+    for (uint32_t p = 0; p < set->patch_count; p++)
+        cells += (uint64_t)steps[2 * p] * steps[2 * p + 1];
     mesh_builder b;
     memset(&b, 0, sizeof b);
-    b.use_weld = !o.no_weld;
     /* total <= limit <= 2^32 here, so these sizes cannot overflow */
     size_t grid_bytes = (size_t)max_grid * 3 * sizeof(float);
     float *pos = malloc(grid_bytes);
     float *du = normals ? malloc(grid_bytes) : NULL;
     float *dv = normals ? malloc(grid_bytes) : NULL;
-    b.map = malloc((size_t)max_grid * sizeof(uint32_t));
-    b.normal_sum = normals ? malloc((size_t)total * 3 * sizeof(float)) : NULL;
-    if (!pos || !b.map || (normals && (!du || !dv || !b.normal_sum)))
+    if (!pos || (normals && (!du || !dv)))
         s = geo_fail_oom();
     if (!s)
-        s = geo_mesh_create(NULL, &b.mesh);
-    if (!s)
-        s = geo_mesh_reserve(b.mesh, (uint32_t)total, 0, 0);
-    if (!s && o.uvs)
-        s = geo_mesh_enable_attributes(b.mesh, GEO_ATTR_UV);
-    if (!s && b.use_weld)
-        s = welder_init(&b.weld, (uint64_t)set->patch_count * 4 * (cap + 1));
+        s = builder_init(&b, total, cells * 2, cells * 6, normals, o.uvs, max_grid, !o.no_weld,
+                         (uint64_t)set->patch_count * 4 * (cap + 1));
     double t0 = cpu_seconds();
     for (uint32_t p = 0; p < set->patch_count && !s; p++) {
         const double *cp = set->control + (size_t)p * 48;
@@ -1014,7 +1022,7 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
                     nf[2] = (float)(sign * n[2]);
                 }
                 bool border = i == 0 || k == 0 || i == nu || k == nv;
-                s = emit_vertex(&b, pos + g * 3, normals ? nf : NULL, o.uvs ? uv : NULL, border, &b.map[g]);
+                emit_vertex(&b, pos + g * 3, normals ? nf : NULL, o.uvs ? uv : NULL, border, &b.map[g]);
             }
         for (uint32_t k = 0; k < nv && !s; k++)
             for (uint32_t i = 0; i < nu && !s; i++) {
@@ -1026,29 +1034,26 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
                     c[1] = c[3];
                     c[3] = t;
                 }
-                s = add_cell(&b, c, 4, !o.quads);
+                add_cell(&b, c, 4, !o.quads);
             }
     }
+    geo_mesh *mesh = NULL;
     if (!s)
-        s = builder_finish_normals(&b);
+        s = builder_finish(&b, &mesh);
     st.seconds = cpu_seconds() - t0;
     free(pos);
     free(du);
     free(dv);
-    free(b.map);
-    free(b.normal_sum);
-    free(b.weld.slots);
     free(steps);
-    if (s) {
-        geo_mesh_destroy(b.mesh);
-        return s;
-    }
-    st.vertices = b.mesh->vertex_count;
-    st.faces = b.mesh->face_count;
     st.degenerate_faces_dropped = b.degenerate_faces;
+    builder_free(&b);
+    if (s)
+        return s;
+    st.vertices = mesh->vertex_count;
+    st.faces = mesh->face_count;
     if (stats)
         *stats = st;
-    *out = b.mesh;
+    *out = mesh;
     return GEO_OK;
 }
 
@@ -1220,58 +1225,26 @@ static void pn_grid_impl(const geo_pn_triangle *tri, uint32_t level, float *pos,
 {
     const double (*nq)[3] = tri->n;
     double h = 1.0 / level;
-    uint32_t rows = level + 1;
-    /* row j starts at index j*(level+1) - j*(j-1)/2 */
-    for (uint32_t j0 = 0; j0 < rows; j0 += GEO_FD_LANES) {
-        uint32_t lanes = rows - j0 < GEO_FD_LANES ? rows - j0 : GEO_FD_LANES;
-        double a[GEO_FD_LANES][12], an[GEO_FD_LANES][12];
-        const double *pa[GEO_FD_LANES], *pan[GEO_FD_LANES];
-        size_t start[GEO_FD_LANES];
-        uint32_t len[GEO_FD_LANES];
-        for (uint32_t l = 0; l < lanes; l++) {
-            uint32_t j = j0 + l;
-            double v = (double)j * h;
-            pn_row_cubic(tri, v, a[l]);
-            pa[l] = a[l];
-            if (nrm) {
-                if (linear_normals) {
-                    /* w N1 + u N2 + v N3 with w = s - u */
-                    memset(an[l], 0, sizeof an[l]);
-                    for (int d = 0; d < 3; d++) {
-                        an[l][d] = (1.0 - v) * nq[N200][d] + v * nq[N002][d];
-                        an[l][3 + d] = nq[N020][d] - nq[N200][d];
-                    }
-                } else {
-                    pn_row_normal(tri, v, an[l]);
+    size_t start = 0;
+    for (uint32_t j = 0; j <= level; j++) {
+        double v = (double)j * h, a[12];
+        uint32_t len = level - j + 1;
+        pn_row_cubic(tri, v, a);
+        geo_fd_cubic(a, 0.0, h, len, pos + start * 3);
+        if (nrm) {
+            if (linear_normals) {
+                /* w N1 + u N2 + v N3 with w = s - u */
+                memset(a, 0, sizeof a);
+                for (int d = 0; d < 3; d++) {
+                    a[d] = (1.0 - v) * nq[N200][d] + v * nq[N002][d];
+                    a[3 + d] = nq[N020][d] - nq[N200][d];
                 }
-                pan[l] = an[l];
+            } else {
+                pn_row_normal(tri, v, a);
             }
-            start[l] = (size_t)j * (level + 1) - (j ? (size_t)j * (j - 1) / 2 : 0);
-            len[l] = level - j + 1;
+            geo_fd_cubic(a, 0.0, h, len, nrm + start * 3);
         }
-        for (uint32_t i0 = 0; i0 < level + 1; i0 += GEO_FD_BLOCK) {
-            double u0[GEO_FD_LANES];
-            uint32_t counts[GEO_FD_LANES];
-            float *out[GEO_FD_LANES];
-            uint32_t any = 0;
-            for (uint32_t l = 0; l < GEO_FD_LANES; l++) {
-                u0[l] = (double)i0 * h;
-                counts[l] = 0;
-                if (l < lanes && len[l] > i0) {
-                    counts[l] = len[l] - i0 < GEO_FD_BLOCK ? len[l] - i0 : GEO_FD_BLOCK;
-                    any += counts[l];
-                }
-                out[l] = l < lanes ? pos + (start[l] + i0) * 3 : pos;
-            }
-            if (!any)
-                break;
-            geo_fd_cubic_lanes(pa, u0, lanes, h, counts, out);
-            if (nrm) {
-                for (uint32_t l = 0; l < lanes; l++)
-                    out[l] = nrm + (start[l] + i0) * 3;
-                geo_fd_cubic_lanes(pan, u0, lanes, h, counts, out);
-            }
-        }
+        start += len;
     }
     if (nrm) {
         size_t n = (size_t)(level + 1) * (level + 2) / 2;
@@ -1393,22 +1366,17 @@ geo_status geo_pn_tessellate(const geo_mesh *mesh, const geo_pn_options *options
     bool normals = !o.no_normals;
     mesh_builder b;
     memset(&b, 0, sizeof b);
-    b.use_weld = true;
     uint64_t total = (uint64_t)work->face_count * per;
+    uint64_t small = (uint64_t)work->face_count * o.level * o.level;
     float *pos = malloc((size_t)per * 3 * sizeof(float));
     float *nrm = malloc((size_t)per * 3 * sizeof(float));
     float *edge_pos = malloc(((size_t)o.level + 1) * 3 * sizeof(float));
     float *edge_nrm = malloc(((size_t)o.level + 1) * 3 * sizeof(float));
-    b.map = malloc((size_t)per * sizeof(uint32_t));
-    b.normal_sum = normals ? malloc((size_t)total * 3 * sizeof(float)) : NULL;
-    if (!pos || !nrm || !edge_pos || !edge_nrm || !b.map || (normals && !b.normal_sum))
+    if (!pos || !nrm || !edge_pos || !edge_nrm)
         s = geo_fail_oom();
     if (!s)
-        s = geo_mesh_create(NULL, &b.mesh);
-    if (!s)
-        s = geo_mesh_reserve(b.mesh, (uint32_t)total, 0, 0);
-    if (!s)
-        s = welder_init(&b.weld, (uint64_t)work->face_count * 3 * o.level);
+        s = builder_init(&b, total, small, small * 3, normals, false, per, true,
+                         (uint64_t)work->face_count * 3 * o.level);
     double t0 = cpu_seconds();
     uint32_t L = o.level;
     for (uint32_t f = 0; f < work->face_count && !s; f++) {
@@ -1449,40 +1417,37 @@ geo_status geo_pn_tessellate(const geo_mesh *mesh, const geo_pn_options *options
         for (uint32_t j = 0; j <= L && !s; j++)
             for (uint32_t i = 0; i + j <= L && !s; i++, g++) {
                 bool border = j == 0 || i == 0 || i + j == L;
-                s = emit_vertex(&b, pos + g * 3, normals ? nrm + g * 3 : NULL, NULL, border, &b.map[g]);
+                emit_vertex(&b, pos + g * 3, normals ? nrm + g * 3 : NULL, NULL, border, &b.map[g]);
             }
         for (uint32_t j = 0; j < L && !s; j++) {
             size_t r0 = (size_t)j * (L + 1) - (j ? (size_t)j * (j - 1) / 2 : 0);
             size_t r1 = r0 + (L - j + 1);
             for (uint32_t i = 0; i + j < L && !s; i++) {
                 uint32_t up[3] = {b.map[r0 + i], b.map[r0 + i + 1], b.map[r1 + i]};
-                s = add_cell(&b, up, 3, false);
-                if (!s && i + j + 1 < L) {
+                add_cell(&b, up, 3, false);
+                if (i + j + 1 < L) {
                     uint32_t down[3] = {b.map[r0 + i + 1], b.map[r1 + i + 1], b.map[r1 + i]};
-                    s = add_cell(&b, down, 3, false);
+                    add_cell(&b, down, 3, false);
                 }
             }
         }
     }
+    geo_mesh *result = NULL;
     if (!s)
-        s = builder_finish_normals(&b);
+        s = builder_finish(&b, &result);
     st.seconds = cpu_seconds() - t0;
     free(pos);
     free(nrm);
     free(edge_pos);
     free(edge_nrm);
-    free(b.map);
-    free(b.normal_sum);
-    free(b.weld.slots);
+    builder_free(&b);
     geo_mesh_destroy(work);
-    if (s) {
-        geo_mesh_destroy(b.mesh);
+    if (s)
         return s;
-    }
-    st.vertices = b.mesh->vertex_count;
-    st.faces = b.mesh->face_count;
+    st.vertices = result->vertex_count;
+    st.faces = result->face_count;
     if (stats)
         *stats = st;
-    *out = b.mesh;
+    *out = result;
     return GEO_OK;
 }
