@@ -7,6 +7,10 @@
 #include <string.h>
 #include <time.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "geo/patch.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
@@ -1221,6 +1225,39 @@ static void pn_row_normal(const geo_pn_triangle *tri, double v, double a[12])
                 a[k * 3 + d] += terms[t][k] * nq[t][d];
 }
 
+/* Scales `count` xyz vectors to unit length (zero stays zero). Four at a
+ * time, the square roots and divisions run as one vector operation each. */
+static void normalize_xyz(float *v, size_t count)
+{
+    size_t i = 0;
+#if defined(__SSE2__)
+    for (; i + 4 <= count; i += 4) {
+        float *q = v + i * 3;
+        float l2[4];
+        for (int k = 0; k < 4; k++)
+            l2[k] = q[k * 3] * q[k * 3] + q[k * 3 + 1] * q[k * 3 + 1] + q[k * 3 + 2] * q[k * 3 + 2];
+        __m128 len2 = _mm_loadu_ps(l2);
+        __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(len2));
+        inv = _mm_and_ps(inv, _mm_cmpgt_ps(len2, _mm_setzero_ps()));
+        float s[4];
+        _mm_storeu_ps(s, inv);
+        for (int k = 0; k < 4; k++) {
+            q[k * 3] *= s[k];
+            q[k * 3 + 1] *= s[k];
+            q[k * 3 + 2] *= s[k];
+        }
+    }
+#endif
+    for (; i < count; i++) {
+        float *q = v + i * 3;
+        float l2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2];
+        float inv = l2 > 0 ? 1.0f / sqrtf(l2) : 0.0f;
+        q[0] *= inv;
+        q[1] *= inv;
+        q[2] *= inv;
+    }
+}
+
 static void pn_grid_impl(const geo_pn_triangle *tri, uint32_t level, float *pos, float *nrm, bool linear_normals)
 {
     const double (*nq)[3] = tri->n;
@@ -1246,17 +1283,8 @@ static void pn_grid_impl(const geo_pn_triangle *tri, uint32_t level, float *pos,
         }
         start += len;
     }
-    if (nrm) {
-        size_t n = (size_t)(level + 1) * (level + 2) / 2;
-        for (size_t i = 0; i < n; i++) {
-            float *q = nrm + i * 3;
-            float l2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2];
-            float inv = l2 > 0 ? 1.0f / sqrtf(l2) : 0.0f;
-            q[0] *= inv;
-            q[1] *= inv;
-            q[2] *= inv;
-        }
-    }
+    if (nrm)
+        normalize_xyz(nrm, (size_t)(level + 1) * (level + 2) / 2);
 }
 
 void geo_pn_grid(const geo_pn_triangle *t, uint32_t level, float *positions, float *normals)
