@@ -12,5 +12,6 @@
 #include "geo/curve.h"
 #include "geo/patch.h"
 #include "geo/subdivide.h"
+#include "geo/opensubdiv.h"
 
 #endif /* GEO_GEO_H */
