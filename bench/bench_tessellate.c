@@ -11,6 +11,7 @@
 #define _DEFAULT_SOURCE /* wait4 */
 #include <GL/glu.h>
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -436,7 +437,7 @@ static void bench_subdivision(const geo_patch_set *set)
     if (!geo_opensubdiv_available())
         printf("(built without OpenSubdiv: C only)\n");
     geo_tessellate_options to = geo_tessellate_options_default();
-    to.level = 6;
+    to.level = 12;
     geo_mesh *m;
     if (geo_patch_set_tessellate(set, &to, &m, NULL) != GEO_OK)
         return;
@@ -470,7 +471,18 @@ static void bench_subdivision(const geo_patch_set *set)
     geo_mesh_destroy(m);
 }
 
-int main(void)
+/* bench_tessellate [curve|patches|pn|subdivision...]: all sections when none are named. */
+static bool wanted(int argc, char **argv, const char *section)
+{
+    if (argc < 2)
+        return true;
+    for (int i = 1; i < argc; i++)
+        if (strcmp(argv[i], section) == 0)
+            return true;
+    return false;
+}
+
+int main(int argc, char **argv)
 {
     const char *root = getenv("GEO_SHARED_DATA");
     char path[4096];
@@ -485,10 +497,14 @@ int main(void)
         fprintf(stderr, "bench_tessellate: %s\n", geo_last_error());
         return 1;
     }
-    bench_curve();
-    bench_patches(set, name);
-    bench_pn();
-    bench_subdivision(set);
+    if (wanted(argc, argv, "curve"))
+        bench_curve();
+    if (wanted(argc, argv, "patches"))
+        bench_patches(set, name);
+    if (wanted(argc, argv, "pn"))
+        bench_pn();
+    if (wanted(argc, argv, "subdivision"))
+        bench_subdivision(set);
     geo_patch_set_destroy(set);
     return 0;
 }

@@ -149,13 +149,41 @@ static geo_status edges_build(const level_mesh *m, edge_table *e)
     for (uint32_t f = 0; f < m->nf; f++)
         for (uint32_t c = m->off[f]; c < m->off[f + 1]; c++)
             e->corner_face[c] = f;
+    /* Sorted by (lo, hi, corner) with two stable counting passes over the
+     * vertex ids (by hi, then by lo): linear time, where a comparison sort
+     * was most of a level's cost. */
+    key_corner *tmp = malloc((size_t)nc * sizeof *tmp + 8);
+    uint32_t *bucket = calloc((size_t)m->nv + 1, sizeof(uint32_t));
+    if (!tmp || !bucket) {
+        free(k);
+        free(tmp);
+        free(bucket);
+        edges_free(e);
+        return geo_fail_oom();
+    }
     for (uint32_t c = 0; c < nc; c++) {
         uint32_t a = m->idx[c], b = m->idx[next_corner(m, e->corner_face, c)];
         uint32_t lo = a < b ? a : b, hi = a < b ? b : a;
-        k[c].key = (uint64_t)lo << 32 | hi;
-        k[c].corner = c;
+        tmp[c].key = (uint64_t)lo << 32 | hi;
+        tmp[c].corner = c;
     }
-    qsort(k, nc, sizeof *k, key_cmp);
+    for (int pass = 0; pass < 2; pass++) {
+        key_corner *src = pass ? k : tmp, *dst = pass ? tmp : k;
+        memset(bucket, 0, ((size_t)m->nv + 1) * sizeof(uint32_t));
+        for (uint32_t c = 0; c < nc; c++)
+            bucket[pass ? (uint32_t)(src[c].key >> 32) : (uint32_t)src[c].key]++;
+        uint32_t sum = 0;
+        for (uint32_t v = 0; v <= m->nv; v++) {
+            uint32_t n = bucket[v];
+            bucket[v] = sum;
+            sum += n;
+        }
+        for (uint32_t c = 0; c < nc; c++)
+            dst[bucket[pass ? (uint32_t)(src[c].key >> 32) : (uint32_t)src[c].key]++] = src[c];
+    }
+    memcpy(k, tmp, (size_t)nc * sizeof *k);
+    free(tmp);
+    free(bucket);
     uint32_t ne = 0;
     for (uint32_t i = 0; i < nc; i++)
         ne += i == 0 || k[i].key != k[i - 1].key;
