@@ -82,7 +82,7 @@ static GLUnurbs *glu_create(void)
     return nurb;
 }
 
-/* ---- helpers ---------------------------------------------------------------------- */
+/* ---- measuring ---------------------------------------------------------------------- */
 
 static double extent_of(const geo_patch_set *s)
 {
@@ -111,20 +111,23 @@ static double grid_error(const geo_patch_set *s, uint32_t p, uint32_t n, const f
     return worst;
 }
 
-/* Runs `fn` RUNS times, each repeated until it used >= 30 ms of CPU; median seconds per call. */
+/* Runs `fn` RUNS times, each repeated until it used >= 30 ms of CPU; median CPU seconds per call. */
 typedef void (*work_fn)(void *ctx);
 static double measure(work_fn fn, void *ctx)
 {
     double t[RUNS];
     for (int r = 0; r < RUNS; r++) {
-        uint32_t reps = 0;
+        /* batches that double, so reading the clock (a system call) stays out of short calls */
+        uint64_t reps = 0, batch = 1;
         double t0 = bench_cpu_seconds(), t1;
         do {
-            fn(ctx);
-            reps++;
+            for (uint64_t i = 0; i < batch; i++)
+                fn(ctx);
+            reps += batch;
+            batch *= 2;
             t1 = bench_cpu_seconds();
         } while (t1 - t0 < 0.03);
-        t[r] = (t1 - t0) / reps;
+        t[r] = (t1 - t0) / (double)reps;
     }
     return bench_median(t, RUNS);
 }
@@ -319,7 +322,7 @@ static void bench_curve(void)
                 for (int d = 0; d < 3; d++)
                     err = fmax(err, fabs(q[d] - out[i * 3 + d]));
             }
-            printf("%-8u %-34s %14.1f %14.2e\n", n, naive ? "float accumulation (book's loop)" : "libgeo (double, restarted, 4 lanes)",
+            printf("%-8u %-34s %14.1f %14.2e\n", n, naive ? "float accumulation (book's loop)" : "libgeo (restarted, 4-point SIMD)",
                    (n + 1) / t / 1e6, err);
         }
         free(out);

@@ -47,9 +47,12 @@ void geo_bezier_split(const double *control, uint32_t degree, double u, double *
 
 /* Forward differencing (§8.14): writes the points at u = i / steps for
  * i = 0..steps (steps + 1 points, xyz float) using only additions after the
- * setup. Differences are accumulated in double and restarted from a directly
- * evaluated point every few dozen steps, so the deviation from direct
- * evaluation stays at the float rounding of the output for any step count. */
+ * setup. The differences are set up afresh from the polynomial (in double)
+ * every 64-256 points, and between restarts four neighbouring points advance
+ * side by side as float offsets from the block's exact first point, so the
+ * deviation from direct evaluation stays within a few float ulps of the
+ * curve's size at any step count (plain float accumulation drifts without
+ * bound). Other degrees accumulate in double, restarted the same way. */
 void geo_power_forward_difference(const double *coefficients, uint32_t degree, uint32_t steps, float *out);
 
 /* Cubic Hermite segment from end points and end tangents (§8.8), as Bézier points. */
