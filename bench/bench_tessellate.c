@@ -6,16 +6,18 @@
  *  - PN triangles: grid points per second;
  *  - uniform Catmull-Clark / Loop: the C implementation against OpenSubdiv Far,
  *    CPU time and peak memory (each measured in a forked child).
- * Times are CPU seconds (user + sys), medians of several runs. */
+ * Times are CPU seconds (user + sys), medians of several runs, with freed memory kept
+ * for reuse (warm); peak memory is the RSS growth of one run in a fresh-heap child. */
 #define _POSIX_C_SOURCE 200809L
 #define _DEFAULT_SOURCE /* wait4 */
 #include <GL/glu.h>
+#include <malloc.h>
 #include <math.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/resource.h>
+#include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -415,23 +417,53 @@ static void run_subdiv(void *c)
     }
 }
 
-/* Peak RSS growth (MB) of one run in a forked child, above a child that does nothing. */
+static double proc_status_kb(const char *field)
+{
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    double kb = 0;
+    size_t n = strlen(field);
+    while (f && fgets(line, sizeof line, f))
+        if (strncmp(line, field, n) == 0)
+            kb = atof(line + n);
+    if (f)
+        fclose(f);
+    return kb;
+}
+
+/* Peak RSS growth (MB) of one run in a forked child: the child hands the
+ * inherited free heap back, maps large blocks afresh, resets its high-water
+ * mark (clear_refs 5) and reports VmHWM minus its RSS before the run. */
 static double child_peak_mb(subdiv_job *j)
 {
-    double peak[2];
-    for (int pass = 0; pass < 2; pass++) {
-        pid_t pid = fork();
-        if (pid == 0) {
-            if (pass == 1)
-                run_subdiv(j);
-            _exit(0);
+    int fd[2];
+    if (pipe(fd) != 0)
+        return -1;
+    pid_t pid = fork();
+    if (pid == 0) {
+        close(fd[0]);
+        malloc_trim(0);
+        mallopt(M_MMAP_THRESHOLD, 64 * 1024);
+        FILE *c = fopen("/proc/self/clear_refs", "w");
+        if (c) {
+            fputs("5", c);
+            fclose(c);
         }
-        int status;
-        struct rusage ru;
-        wait4(pid, &status, 0, &ru);
-        peak[pass] = ru.ru_maxrss / 1024.0;
+        double base = proc_status_kb("VmRSS:");
+        run_subdiv(j);
+        double mb = (proc_status_kb("VmHWM:") - base) / 1024.0;
+        if (write(fd[1], &mb, sizeof mb) != (ssize_t)sizeof mb)
+            _exit(1);
+        _exit(0);
     }
-    return peak[1] - peak[0];
+    close(fd[1]);
+    double mb = -1;
+    if (read(fd[0], &mb, sizeof mb) != (ssize_t)sizeof mb)
+        mb = -1;
+    close(fd[0]);
+    int status;
+    waitpid(pid, &status, 0);
+    return mb;
 }
 
 static void bench_subdivision(const geo_patch_set *set)
@@ -487,6 +519,11 @@ static bool wanted(int argc, char **argv, const char *section)
 
 int main(int argc, char **argv)
 {
+    /* Freed memory stays in the process and is reused, as in an application
+     * that tessellates repeatedly: glibc's default would sometimes return it
+     * and sometimes not, and page faults are costly and erratic on a VM. */
+    mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
     const char *root = getenv("GEO_SHARED_DATA");
     char path[4096];
     geo_patch_set *set = NULL;
