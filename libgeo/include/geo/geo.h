@@ -14,5 +14,9 @@
 #include "geo/noise.h"
 #include "geo/terrain.h"
 #include "geo/fractal.h"
+#include "geo/curve.h"
+#include "geo/patch.h"
+#include "geo/subdivide.h"
+#include "geo/opensubdiv.h"
 
 #endif /* GEO_GEO_H */
