@@ -3,6 +3,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <float.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <sys/stat.h>
@@ -71,6 +72,8 @@ geo_status geo_source_open(geo_source *src, FILE *in, const char *name, const ge
     off_t here = ftello(in);
     struct stat st;
     bool known = false;
+    if (fd >= 0 && fstat(fd, &st) == 0 && S_ISDIR(st.st_mode))
+        return geo_fail(GEO_ERR_IO, "%s: is a directory", name);
     if (fd >= 0 && here >= 0 && fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
         src->size = st.st_size > here ? (uint64_t)(st.st_size - here) : 0;
         known = true;
@@ -146,11 +149,6 @@ geo_status geo_source_truncated(const geo_source *src, const char *what)
 
 /* ---- text tokens -------------------------------------------------------- */
 
-static inline bool is_space(unsigned char c)
-{
-    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
-}
-
 static void skip_to_newline(geo_source *src)
 {
     for (;;) {
@@ -165,8 +163,13 @@ static void skip_to_newline(geo_source *src)
     }
 }
 
+/* 1 for the bytes that end a token */
+static const unsigned char token_end[256] = {[' '] = 1, ['\t'] = 1, ['\r'] = 1, ['\n'] = 1, ['\v'] = 1, ['\f'] = 1};
+
 bool geo_text_next(geo_source *src, bool cross_lines, char comment, geo_token *tok)
 {
+    /* an int that no byte equals when there are no comments */
+    int comment_byte = comment ? (unsigned char)comment : 256;
     for (;;) {
         if (src->pos == src->end && geo_source_fill(src, 1) == 0)
             return false;
@@ -176,22 +179,25 @@ bool geo_text_next(geo_source *src, bool cross_lines, char comment, geo_token *t
                 return false;
             src->line++;
             src->pos++;
-        } else if (is_space(c)) {
+        } else if (token_end[c]) {
             src->pos++;
-        } else if (comment && c == (unsigned char)comment) {
+        } else if (c == comment_byte) {
             skip_to_newline(src);
         } else {
             break;
         }
     }
     size_t i = src->pos;
+    const unsigned char *buf = src->buf;
     for (;;) {
-        while (i < src->end && !is_space(src->buf[i]) && !(comment && src->buf[i] == (unsigned char)comment))
+        size_t end = src->end;
+        while (i < end && !token_end[buf[i]] && buf[i] != comment_byte)
             i++;
         size_t length = i - src->pos;
         if (i < src->end || src->exhausted || length >= TOKEN_MAX)
             break;
         geo_source_fill(src, length + 1);
+        buf = src->buf;
         i = src->pos + length;
         if (src->end - src->pos == length)
             break;
@@ -385,6 +391,29 @@ geo_status geo_check_declared(const geo_source *src, const char *where, const ch
                         src->name, where, what, (unsigned long long)memory_bytes,
                         (unsigned long long)src->memory_limit);
     return GEO_OK;
+}
+
+static geo_status check_finite(const float *values, size_t count, size_t width, const char *what,
+                               const char *path)
+{
+    for (size_t i = 0; i < count; i++)
+        if (!isfinite(values[i]))
+            return geo_fail(GEO_ERR_INVALID_DATA, "%s: vertex %zu has a non-finite %s", path, i / width, what);
+    return GEO_OK;
+}
+
+geo_status geo_check_attributes_finite(const geo_mesh *mesh, const geo_write_options *options, const char *path)
+{
+    size_t n = mesh->vertex_count;
+    geo_status s = GEO_OK;
+    path = path ? path : "-";
+    if (mesh->normals && !options->no_normals)
+        s = check_finite(mesh->normals, n * 3, 3, "normal", path);
+    if (!s && mesh->uvs && !options->no_uvs)
+        s = check_finite(mesh->uvs, n * 2, 2, "texture coordinate", path);
+    if (!s && mesh->colors && !options->no_colors)
+        s = check_finite(mesh->colors, n * 4, 4, "colour", path);
+    return s;
 }
 
 /* ---- writing ------------------------------------------------------------ */

@@ -168,13 +168,10 @@ static int compare_u64(const void *x, const void *y)
 
 /* LSD radix sort of 64-bit keys on bits [lo, hi), 11 bits a pass: edge
  * lists of big meshes sort several times faster than with qsort. */
-static bool radix_sort(uint64_t *keys, size_t n, int lo, int hi)
+static bool radix_sort(uint64_t *keys, size_t n, int lo, int hi, uint64_t *tmp)
 {
     if (n < 2)
         return true;
-    uint64_t *tmp = malloc(n * sizeof *tmp);
-    if (!tmp)
-        return false;
     uint64_t *from = keys, *to = tmp;
     for (int shift = lo; shift < hi; shift += 11) {
         size_t count[2049] = {0};
@@ -192,7 +189,6 @@ static bool radix_sort(uint64_t *keys, size_t n, int lo, int hi)
     }
     if (from != keys)
         memcpy(keys, from, n * sizeof *keys);
-    free(tmp);
     return true;
 }
 
@@ -208,15 +204,19 @@ static int bits_for(uint32_t n)
 /* Sorts edge keys (a << 32 | b, both < nv). */
 static bool sort_edges(uint64_t *keys, size_t n, uint32_t nv)
 {
+    uint64_t *tmp = malloc((n ? n : 1) * sizeof *tmp);
+    if (!tmp)
+        return false;
     int bits = bits_for(nv);
     uint64_t mask = (1ull << bits) - 1;
     /* Pack to 2 * bits so the sort only runs over bits that vary. */
     for (size_t i = 0; i < n; i++)
         keys[i] = ((keys[i] >> 32) << bits) | (keys[i] & mask);
-    bool ok = radix_sort(keys, n, 0, 2 * bits);
+    radix_sort(keys, n, 0, 2 * bits, tmp);
+    free(tmp);
     for (size_t i = 0; i < n; i++)
         keys[i] = ((keys[i] >> bits) << 32) | (keys[i] & mask);
-    return ok;
+    return true;
 }
 
 /* Seam vertices: several vertices at one position (texture or normal seams
@@ -240,7 +240,11 @@ static geo_status mark_seams(lod *s)
             h = (h ^ (bits[k] == 0x80000000u ? 0 : bits[k])) * 1099511628211ull;
         hash[v] = (h & ~0xffffffffull) | v; /* 32 hash bits + the id: sort once */
     }
-    bool ok = radix_sort(hash, n, 32, 64);
+    uint64_t *tmp = malloc((size_t)(n ? n : 1) * sizeof *tmp);
+    bool ok = tmp != NULL;
+    if (ok)
+        radix_sort(hash, n, 32, 64, tmp);
+    free(tmp);
     for (uint32_t i = 0; ok && i < n; i++)
         order[i] = (uint32_t)hash[i];
     for (uint32_t i = 0; ok && i < n;) {
@@ -283,14 +287,14 @@ static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint3
     if (quadric_optimum(&q, p)) {
         best = quadric_eval(&q, p[0], p[1], p[2]);
         /* Far from the edge, the optimum of a nearly flat region is noise:
-         * keep it within the edge's neighbourhood. */
+         * keep it within an edge length of the midpoint. */
         double mid[3], len2 = 0, off2 = 0;
         for (int k = 0; k < 3; k++) {
             mid[k] = 0.5 * ((double)pa[k] + pb[k]);
             len2 += ((double)pb[k] - pa[k]) * ((double)pb[k] - pa[k]);
             off2 += (p[k] - mid[k]) * (p[k] - mid[k]);
         }
-        if (off2 <= 4 * len2)
+        if (off2 <= len2)
             return best;
     }
     /* Best of the ends and the midpoint. */
@@ -531,11 +535,12 @@ static bool keeps_orientation(lod *s, uint32_t v, uint32_t other, const double p
             return false;
         /* Many small turns can add up to a flip: also compare with the
          * original surface the triangle's corners stand for. */
-        for (int k = 0; k < 3; k++) {
-            const float *o = s->area_normal + (size_t)x[k] * 3;
-            if (!(n1[0] * o[0] + n1[1] * o[1] + n1[2] * o[2] > 0))
-                return false;
-        }
+        double orig[3] = {0, 0, 0};
+        for (int k = 0; k < 3; k++)
+            for (int j = 0; j < 3; j++)
+                orig[j] += s->area_normal[(size_t)x[k] * 3 + j];
+        if (!(n1[0] * orig[0] + n1[1] * orig[1] + n1[2] * orig[2] > 0))
+            return false;
     }
     return true;
 }
@@ -720,9 +725,10 @@ static bool is_boundary_edge(const lod *s, uint32_t a, uint32_t b)
 static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
 {
     *exhausted = false;
-    uint64_t *keys = NULL, *order = NULL;
+    uint64_t *keys = NULL, *order = NULL, *scratch = NULL;
     float *cost = NULL;
     size_t cap = 0;
+    bool rescue = false;
     geo_status st = GEO_OK;
     while (s->live_tris > target && !st) {
         /* Every live edge once: a manifold interior edge is met once in each
@@ -731,12 +737,13 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
         size_t e = 0;
         size_t need = (size_t)s->live_tris * 3;
         if (need > cap) {
-            free(keys), free(order), free(cost);
+            free(keys), free(order), free(cost), free(scratch);
             cap = need;
             keys = malloc(cap * sizeof *keys);
             order = malloc(cap * sizeof *order);
             cost = malloc(cap * sizeof *cost);
-            if (!keys || !order || !cost) {
+            scratch = malloc(cap * sizeof *scratch);
+            if (!keys || !order || !cost || !scratch) {
                 st = geo_fail_oom();
                 break;
             }
@@ -780,24 +787,26 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
             *exhausted = true;
             break;
         }
-        if (!radix_sort(order, m, 32, 64)) {
-            st = geo_fail_oom();
-            break;
-        }
+        radix_sort(order, m, 32, 64, scratch);
         /* Each collapse removes about two triangles; aim for half the excess. */
         uint64_t goal = (s->live_tris - target) / 4 + 1;
-        float limit = goal < m ? 1.5f * cost[(uint32_t)order[goal]] : INFINITY;
+        /* Collapses near the goal's cost only: many cheap candidates are
+         * refused (shared vertices, flips), and those past the limit must
+         * wait for a pass that has seen the new costs. When every candidate
+         * under the limit is refused, a rescue pass takes a few of the
+         * cheapest that are allowed, whatever their cost. */
+        float limit = rescue ? INFINITY : (goal < m ? 1.5f * cost[(uint32_t)order[goal]] : INFINITY);
+        uint64_t allowed = rescue ? goal / 16 + 1 : goal;
         uint32_t stamp = s->clock, done_here = 0;
-        for (size_t i = 0; i < m && s->live_tris > target; i++) {
+        for (size_t i = 0; i < m && s->live_tris > target && done_here < allowed; i++) {
             uint32_t id = (uint32_t)order[i];
-            if (cost[id] > limit && done_here >= goal)
+            if (cost[id] > limit)
                 break;
             uint32_t corner = (uint32_t)(keys[id] >> 32);
             if (tri_dead(s, corner / 3))
                 continue; /* removed by an earlier collapse of this pass */
             candidate c = {cost[id], s->tri[corner], (uint32_t)keys[id], stamp};
             bool stop;
-            uint32_t before = s->stats ? s->stats->collapses : 0;
             uint64_t tris = s->live_tris;
             st = try_collapse(s, c, &stop);
             if (st)
@@ -807,18 +816,19 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
                 break;
             }
             done_here += s->live_tris < tris;
-            (void)before;
         }
         if (*exhausted)
             break;
-        if (done_here == 0) {
+        if (done_here == 0 && rescue) {
             *exhausted = true;
             break;
         }
+        rescue = done_here == 0;
     }
     free(keys);
     free(order);
     free(cost);
+    free(scratch);
     return st;
 }
 

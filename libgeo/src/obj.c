@@ -11,12 +11,13 @@
  * (v, vt, vn) triple becomes one vertex. Vertex v is made from position v
  * and the first triple seen with it, so the position (and colour) arrays are
  * the mesh's own and no position is copied; a later, different triple with
- * the same v becomes an extra vertex numbered after all positions, found
- * through a short per-position chain (no hashing, memory touched in file
- * order). While every corner has the same shape with vt and vn absent or
- * equal to v (files written per vertex, and all files without vt/vn), no
- * table is kept at all and the vt/vn arrays become the mesh's uvs/normals:
- * vertices then map 1:1 to positions and vertex_origin stays NULL.
+ * the same v becomes an extra vertex numbered after all positions. While
+ * every corner has the same shape with vt and vn absent or equal to v (files
+ * written per vertex, and all files without vt/vn), nothing is looked up at
+ * all and the vt/vn arrays become the mesh's uvs/normals: vertices then map
+ * 1:1 to positions and vertex_origin stays NULL. After that, a byte per
+ * position tells whether vertex v has the usual triple; only exceptions
+ * (seams, mostly) go into a hash table.
  */
 #define _DEFAULT_SOURCE /* madvise, MADV_HUGEPAGE */
 #include <errno.h>
@@ -35,7 +36,7 @@
 #include "internal/output.h"
 
 #define NONE UINT32_MAX
-#define READ_CHUNK ((size_t)1 << 20)
+#define READ_CHUNK ((size_t)1 << 18) /* stays in L2 between read() and parsing */
 
 /* ---- shared text helpers ----------------------------------------------- */
 
@@ -187,7 +188,7 @@ static int parse_floats(const char **pp, const char *end, uint64_t *line, const 
                      (unsigned long long)*line, max, token_text(p, tok, sizeof tok));
             return -1;
         }
-        if (!geo_parse_float(p, end, &vals[n], &q) || !ends_token(*q)) {
+        if (!geo_parse_float_inline(p, end, &vals[n], &q) || !ends_token(*q)) {
             const char *t = token_text(p, tok, sizeof tok);
             const char *s = t + (*t == '-' || *t == '+');
             bool nonfinite = (s[0] | 0x20) == 'n' || (s[0] | 0x20) == 'i';
@@ -479,7 +480,7 @@ geo_status geo_mtl_read_memory(const void *data, size_t size, const char *name, 
         name = "<memory>";
     /* A private copy ending in "\n\0" lets the scanners stop on the
      * terminator instead of checking bounds. */
-    char *text = malloc(size + 2);
+    char *text = malloc(size + 3);
     if (!text)
         return geo_fail_oom();
     if (size)
@@ -488,29 +489,30 @@ geo_status geo_mtl_read_memory(const void *data, size_t size, const char *name, 
         free(text);
         return geo_fail(GEO_ERR_INVALID_DATA, "%s: NUL byte in material library (UTF-16 is not supported)", name);
     }
+    /* two line breaks: a final '\' continuation still ends in one */
     text[size] = '\n';
-    text[size + 1] = '\0';
-    geo_status s = parse_mtl_text(text, text + size + 1, name, mesh, stats);
+    text[size + 1] = '\n';
+    text[size + 2] = '\0';
+    geo_status s = parse_mtl_text(text, text + size + 2, name, mesh, stats);
     free(text);
     return s;
 }
 
 /* ---- OBJ reading -------------------------------------------------------- */
 
-typedef struct vertex_slot {
-    uint32_t t, n; /* the triple (v, t, n) vertex v stands for; t == UNSET: none yet */
-    uint32_t more; /* first extra vertex with the same v, or NONE */
-} vertex_slot;
-
-typedef struct extra_vertex {
+/* A welded triple other than a position's usual one (see obj_reader). */
+typedef struct triple_entry {
     uint32_t v, t, n;
-    uint32_t next; /* next extra vertex with the same v, or NONE */
-} extra_vertex;
+    uint32_t vertex; /* v itself, or EXTRA_BIT | extra number; NONE: empty slot */
+} triple_entry;
 
 #define UNSET (NONE - 1)
 /* Corners naming an extra vertex carry its number with this bit until the
  * final vertex count is known. */
 #define EXTRA_BIT (UINT32_C(1) << 31)
+
+/* what vertex v stands for while welding */
+enum { V_UNUSED = 0, V_USUAL = 1, V_OWN_TRIPLE = 2 };
 
 typedef struct obj_reader {
     const char *name;
@@ -522,8 +524,8 @@ typedef struct obj_reader {
     const char *end; /* of the lines being parsed */
 
     /* The file's elements, in file order. Vertex v is position v, so pos
-     * and col become the mesh's arrays; so do tex and nrm while every corner
-     * has used vt == v and vn == v (files written per vertex). */
+     * and col become the mesh's arrays; so do tex and nrm when the usual
+     * triple indexes them like v (patched where vertices differ). */
     float *pos; /* 3 per v */
     float *col; /* 4 per v (rgba), NULL until a v has colours */
     float *tex; /* 2 per vt */
@@ -535,12 +537,22 @@ typedef struct obj_reader {
      * equal to v, vn absent or equal to v: vertex = v, nothing to weld. */
     bool direct, shape_known, shape_uv, shape_normal;
     /* Welding (§8.2): vertex v keeps the first triple seen with v; other
-     * triples with that v become extra vertices, numbered after all positions. */
-    vertex_slot *slot;    /* per v */
-    float *out_uv;        /* 2 per v: vertex v's uv (welding only) */
-    float *out_nrm;       /* 3 per v */
-    extra_vertex *extra;
+     * triples with that v become extra vertices, numbered after all
+     * positions. Most files index vt and vn like v nearly everywhere (seams
+     * are the exception), so a position's "usual" triple is the shape above
+     * with v: state[v] says whether vertex v has it (V_USUAL), has another
+     * triple of its own (V_OWN_TRIPLE, kept in the table) or is unused. Only
+     * the exceptions and extra vertices go into an open-addressing table, so
+     * the per-corner check is one byte, and at the end the file's vt/vn
+     * arrays become the mesh's, patched where vertices differ. */
+    uint8_t *state; /* per v */
+    triple_entry *table;
+    size_t table_count, table_cap; /* power of two */
+    triple_entry *extra;           /* extra vertices in order */
     size_t extra_count, extra_cap;
+    bool any_uv, any_normal; /* some triple names a vt / vn */
+    const uint32_t *pending; /* corners of the statement being read, not yet in the mesh */
+    size_t pending_count;
 
     size_t face_cap, index_cap; /* mesh face_offsets (cap + 1), face arrays (cap), indices */
     uint32_t material;
@@ -571,7 +583,7 @@ static geo_status fail_at(const obj_reader *r, const char *format, ...)
 static void advise_huge(const geo_allocator *a, void *p, size_t bytes)
 {
 #if defined(MADV_HUGEPAGE)
-    if (a || bytes < ((size_t)8 << 20))
+    if (a || bytes < ((size_t)2 << 20))
         return;
     uintptr_t start = (uintptr_t)p & ~(uintptr_t)4095;
     uintptr_t stop = ((uintptr_t)p + bytes + 4095) & ~(uintptr_t)4095;
@@ -639,10 +651,14 @@ static geo_status add_position(obj_reader *r, const float *v, int n)
         const geo_allocator *a = r->alloc;
         if (!r->pos && !(r->pos = geo_alloc(a, cap * 12)))
             return geo_fail_oom();
-        if (!resize(a, (void **)&r->pos, old, cap, 12) || !resize(a, (void **)&r->col, old, cap, 16) ||
-            !resize(a, (void **)&r->out_uv, old, cap, 8) || !resize(a, (void **)&r->out_nrm, old, cap, 12) ||
-            !resize(NULL, (void **)&r->slot, old, cap, sizeof(vertex_slot)))
+        if (!resize(a, (void **)&r->pos, old, cap, 12) || !resize(a, (void **)&r->col, old, cap, 16))
             return geo_fail_oom();
+        if (r->state) {
+            uint8_t *st = realloc(r->state, cap);
+            if (!st)
+                return geo_fail_oom();
+            r->state = st;
+        }
         r->pos_cap = cap;
     }
     size_t i = r->pos_count;
@@ -665,102 +681,126 @@ static geo_status add_position(obj_reader *r, const float *v, int n)
         }
         c[3] = 1.0f;
     }
-    if (r->slot) {
-        r->slot[i].t = UNSET;
-        r->slot[i].n = UNSET;
-        r->slot[i].more = NONE;
-    }
-    if (r->out_uv)
-        r->out_uv[i * 2] = r->out_uv[i * 2 + 1] = 0.0f;
-    if (r->out_nrm)
-        r->out_nrm[i * 3] = r->out_nrm[i * 3 + 1] = r->out_nrm[i * 3 + 2] = 0.0f;
+    if (r->state)
+        r->state[i] = V_UNUSED;
     r->pos_count++;
     return GEO_OK;
 }
 
-/* Leaves direct mode: vertex v's triple is the shape seen so far for every
- * v a corner named, and the per-vertex attribute arrays are split from the
- * file's vt/vn arrays. */
+/* Leaves direct mode: every v a corner named so far has its usual triple. */
 static geo_status start_welding(obj_reader *r)
 {
     geo_mesh *m = r->mesh;
     if (r->pos_count > EXTRA_BIT)
         return fail_at(r, "too many vertices (the limit is %u when vt/vn indices differ from v)", EXTRA_BIT);
     r->direct = false;
-    size_t cap = r->pos_cap ? r->pos_cap : 1;
-    r->slot = malloc(cap * sizeof(vertex_slot));
-    if (!r->slot)
+    r->any_uv = r->shape_uv;
+    r->any_normal = r->shape_normal;
+    r->state = calloc(r->pos_cap ? r->pos_cap : 1, 1);
+    r->table_cap = 1024;
+    r->table = malloc(r->table_cap * sizeof *r->table);
+    if (!r->state || !r->table)
         return geo_fail_oom();
-    for (size_t i = 0; i < r->pos_count; i++) {
-        r->slot[i].t = UNSET;
-        r->slot[i].n = UNSET;
-        r->slot[i].more = NONE;
-    }
-    const uint32_t *lists[3] = {m->indices, m->line_indices, m->point_indices};
-    uint64_t counts[3] = {m->face_offsets[m->face_count], m->line_count ? m->line_offsets[m->line_count] : 0,
-                          m->point_count};
-    for (int l = 0; l < 3; l++)
-        for (uint64_t i = 0; i < counts[l]; i++) {
-            uint32_t v = lists[l][i];
-            r->slot[v].t = r->shape_uv ? v : NONE;
-            r->slot[v].n = r->shape_normal ? v : NONE;
-        }
-    if (r->shape_uv) {
-        if (!(r->out_uv = zeroed_floats(r->alloc, cap * 2)))
-            return geo_fail_oom();
-        size_t n = r->pos_count < r->tex_count ? r->pos_count : r->tex_count;
-        memcpy(r->out_uv, r->tex, n * 8);
-    }
-    if (r->shape_normal) {
-        if (!(r->out_nrm = zeroed_floats(r->alloc, cap * 3)))
-            return geo_fail_oom();
-        size_t n = r->pos_count < r->nrm_count ? r->pos_count : r->nrm_count;
-        memcpy(r->out_nrm, r->nrm, n * 12);
-    }
+    for (size_t i = 0; i < r->table_cap; i++)
+        r->table[i].vertex = NONE;
+    const uint32_t *lists[4] = {m->indices, m->line_indices, m->point_indices, r->pending};
+    uint64_t counts[4] = {m->face_offsets[m->face_count], m->line_count ? m->line_offsets[m->line_count] : 0,
+                          m->point_count, r->pending_count};
+    for (int l = 0; l < 4; l++)
+        for (uint64_t i = 0; i < counts[l]; i++)
+            r->state[lists[l][i]] = V_USUAL;
     return GEO_OK;
 }
 
-/* The vertex for a (v, vt, vn) triple while welding. */
-static geo_status weld(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32_t *out)
+static inline size_t triple_hash(uint32_t v, uint32_t t, uint32_t n)
 {
-    vertex_slot *s = &r->slot[v];
-    if (s->t == t && s->n == n) {
+    uint64_t h = ((uint64_t)v * 0x9e3779b97f4a7c15u) ^ ((uint64_t)t * 0xc2b2ae3d27d4eb4fu) ^
+                 ((uint64_t)n * 0x165667b19e3779f9u);
+    return (size_t)(h ^ (h >> 29));
+}
+
+static uint32_t table_find(const obj_reader *r, uint32_t v, uint32_t t, uint32_t n)
+{
+    size_t mask = r->table_cap - 1;
+    for (size_t i = triple_hash(v, t, n) & mask;; i = (i + 1) & mask) {
+        const triple_entry *e = &r->table[i];
+        if (e->vertex == NONE)
+            return NONE;
+        if (e->v == v && e->t == t && e->n == n)
+            return e->vertex;
+    }
+}
+
+static geo_status table_insert(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32_t vertex)
+{
+    if ((r->table_count + 1) * 2 > r->table_cap) {
+        size_t cap = r->table_cap * 2;
+        triple_entry *old = r->table, *table = malloc(cap * sizeof *table);
+        if (!table)
+            return geo_fail_oom();
+        for (size_t i = 0; i < cap; i++)
+            table[i].vertex = NONE;
+        for (size_t i = 0; i < r->table_cap; i++)
+            if (old[i].vertex != NONE) {
+                size_t j = triple_hash(old[i].v, old[i].t, old[i].n) & (cap - 1);
+                while (table[j].vertex != NONE)
+                    j = (j + 1) & (cap - 1);
+                table[j] = old[i];
+            }
+        free(old);
+        r->table = table;
+        r->table_cap = cap;
+    }
+    size_t mask = r->table_cap - 1, i = triple_hash(v, t, n) & mask;
+    while (r->table[i].vertex != NONE)
+        i = (i + 1) & mask;
+    r->table[i].v = v;
+    r->table[i].t = t;
+    r->table[i].n = n;
+    r->table[i].vertex = vertex;
+    r->table_count++;
+    return GEO_OK;
+}
+
+/* The vertex for a triple that is not simply vertex v's usual one. */
+static geo_status weld_other(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, bool usual, uint32_t *out)
+{
+    r->any_uv |= t != NONE;
+    r->any_normal |= n != NONE;
+    uint8_t *st = &r->state[v];
+    if (*st == V_UNUSED) {
+        /* the first triple with this v: it is vertex v's */
+        *st = usual ? V_USUAL : V_OWN_TRIPLE;
         *out = v;
+        return usual ? GEO_OK : table_insert(r, v, t, n, v);
+    }
+    uint32_t found = table_find(r, v, t, n);
+    if (found != NONE) {
+        *out = found;
         return GEO_OK;
     }
-    if (s->t == UNSET) {
-        s->t = t;
-        s->n = n;
-        if (t != NONE) {
-            if (!r->out_uv && !(r->out_uv = zeroed_floats(r->alloc, r->pos_cap * 2)))
-                return geo_fail_oom();
-            memcpy(r->out_uv + (size_t)v * 2, r->tex + (size_t)t * 2, 8);
-        }
-        if (n != NONE) {
-            if (!r->out_nrm && !(r->out_nrm = zeroed_floats(r->alloc, r->pos_cap * 3)))
-                return geo_fail_oom();
-            memcpy(r->out_nrm + (size_t)v * 3, r->nrm + (size_t)n * 3, 12);
-        }
-        *out = v;
-        return GEO_OK;
-    }
-    for (uint32_t e = s->more; e != NONE; e = r->extra[e].next)
-        if (r->extra[e].t == t && r->extra[e].n == n) {
-            *out = EXTRA_BIT | e;
-            return GEO_OK;
-        }
     if (r->extra_count == EXTRA_BIT - 1)
         return fail_at(r, "too many vertices (the limit is %u when vt/vn indices differ from v)", EXTRA_BIT);
-    if (!grow_array(NULL, (void **)&r->extra, &r->extra_cap, r->extra_count + 1, sizeof(extra_vertex)))
+    if (!grow_array(NULL, (void **)&r->extra, &r->extra_cap, r->extra_count + 1, sizeof(triple_entry)))
         return geo_fail_oom();
-    uint32_t e = (uint32_t)r->extra_count++;
-    r->extra[e].v = v;
-    r->extra[e].t = t;
-    r->extra[e].n = n;
-    r->extra[e].next = s->more;
-    s->more = e;
-    *out = EXTRA_BIT | e;
-    return GEO_OK;
+    uint32_t id = EXTRA_BIT | (uint32_t)r->extra_count;
+    triple_entry *e = &r->extra[r->extra_count++];
+    e->v = v;
+    e->t = t;
+    e->n = n;
+    e->vertex = id;
+    *out = id;
+    return table_insert(r, v, t, n, id);
+}
+
+static inline geo_status weld(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32_t *out)
+{
+    bool usual = (r->shape_uv ? t == v : t == NONE) && (r->shape_normal ? n == v : n == NONE);
+    if (usual && r->state[v] == V_USUAL) {
+        *out = v;
+        return GEO_OK;
+    }
+    return weld_other(r, v, t, n, usual, out);
 }
 
 /* The vertex of a corner (indices already checked). */
@@ -799,18 +839,15 @@ static inline geo_status parse_index(obj_reader *r, const char **pp, uint32_t co
         char tok[40];
         return fail_at(r, "malformed %s index '%s'", what, token_text(*pp, tok, sizeof tok));
     }
+    while (*p == '0' && is_digit(p[1]))
+        p++;
+    const char *first = p;
     uint64_t v = 0;
-    int digits = 0;
-    while (is_digit(*p)) {
-        if (++digits > 12) {
-            while (is_digit(*p))
-                p++;
-            v = UINT64_MAX;
-            break;
-        }
-        v = v * 10 + (uint64_t)(*p++ - '0');
-    }
+    while (is_digit(*p))
+        v = v * 10 + (uint64_t)(*p++ - '0'); /* wraps only past 19 digits, caught below */
     *pp = p;
+    if (p - first > 10)
+        v = UINT64_MAX;
     if (v == 0)
         return fail_at(r, "%s index 0 is invalid (OBJ indices start at 1)", what);
     if (v > count) {
@@ -830,6 +867,7 @@ static inline geo_status parse_index(obj_reader *r, const char **pp, uint32_t co
 /* Parses a v, v/vt, v//vn or v/vt/vn corner and returns its vertex. */
 static inline geo_status parse_corner(obj_reader *r, const char **pp, uint32_t *out)
 {
+    const char *start = *pp;
     uint32_t v = 0, t = NONE, n = NONE;
     geo_status s = parse_index(r, pp, r->pos_count, "vertex", "vertices", &v);
     if (s)
@@ -851,7 +889,7 @@ static inline geo_status parse_corner(obj_reader *r, const char **pp, uint32_t *
     }
     if (!ends_token(*p)) {
         char tok[40];
-        return fail_at(r, "malformed corner '%s'", token_text(*pp, tok, sizeof tok));
+        return fail_at(r, "malformed corner '%s'", token_text(start, tok, sizeof tok));
     }
     *pp = p;
     return resolve_corner(r, v, t, n, out);
@@ -896,11 +934,14 @@ static geo_status parse_face(obj_reader *r, const char **pp)
             r->index_cap = cap;
             m->index_capacity = (uint32_t)cap;
         }
+        r->pending = m->indices + base;
+        r->pending_count = count - base;
         geo_status s = parse_corner(r, &p, &m->indices[count]);
         if (s)
             return s;
         count++;
     }
+    r->pending_count = 0;
     *pp = p;
     if (count - base < 3)
         return fail_at(r, "a face needs at least 3 vertices, got %u", (unsigned)(count - base));
@@ -973,11 +1014,14 @@ static geo_status parse_line_or_points(obj_reader *r, const char **pp, bool line
             s = geo_fail_oom();
             break;
         }
+        r->pending = corners;
+        r->pending_count = count;
         s = parse_corner(r, &p, &corners[count]);
         if (s)
             break;
         count++;
     }
+    r->pending_count = 0;
     if (!s && line && count < 2)
         s = fail_at(r, "a line needs at least 2 vertices, got %u", (unsigned)count);
     if (!s && !line && count < 1)
@@ -1144,7 +1188,8 @@ static geo_status parse_mtllib(obj_reader *r, const char *text)
     if (found && !all)
         add_warning(r->stats, "%s:%llu: some of the material libraries '%s' were not found", r->name,
                     (unsigned long long)r->line, text);
-    return s;
+    if (found)
+        return s;
 done:
     if (!s && !found)
         add_warning(r->stats, "%s:%llu: material library '%s' not found", r->name, (unsigned long long)r->line, text);
@@ -1317,11 +1362,10 @@ static void free_reader(obj_reader *r)
     const geo_allocator *a = r->alloc;
     geo_free(a, r->pos, r->pos_cap * 12);
     geo_free(a, r->col, r->pos_cap * 16);
-    geo_free(a, r->out_uv, r->pos_cap * 8);
-    geo_free(a, r->out_nrm, r->pos_cap * 12);
     geo_free(a, r->tex, r->tex_cap * 8);
     geo_free(a, r->nrm, r->nrm_cap * 12);
-    free(r->slot);
+    free(r->state);
+    free(r->table);
     free(r->extra);
     free(r->material_name);
     free(r->text.data);
@@ -1341,23 +1385,63 @@ static float *take_array(obj_reader *r, float **array, size_t old, size_t count,
     return p;
 }
 
-/* Moves the arrays into the mesh: no copy of the large ones. In welding
- * mode extra vertices are appended and corners naming them renumbered. */
+/* Moves the arrays into the mesh: no copy of the large ones. The file's
+ * vt/vn arrays become the per-vertex uvs/normals when the usual triple
+ * indexes them like v; vertices with a triple of their own, and the extra
+ * vertices (appended, corners renumbered), are patched in, their values
+ * gathered first because the patched arrays are those same file arrays. */
 static geo_status finish_mesh(obj_reader *r)
 {
     geo_mesh *m = r->mesh;
     const size_t np = r->pos_count, ne = r->extra_count, nv = np + ne;
     if (nv > UNSET)
         return geo_fail(GEO_ERR_LIMIT, "%s: too many vertices (%zu; the limit is %u)", r->name, nv, UNSET);
-    float *uv_src = r->direct ? (r->shape_uv ? r->tex : NULL) : r->out_uv;
-    float *nrm_src = r->direct ? (r->shape_normal ? r->nrm : NULL) : r->out_nrm;
-    size_t uv_cap = r->direct ? r->tex_cap : r->pos_cap, nrm_cap = r->direct ? r->nrm_cap : r->pos_cap;
-    size_t uv_valid = r->direct ? (np < r->tex_count ? np : r->tex_count) : np;
-    size_t nrm_valid = r->direct ? (np < r->nrm_count ? np : r->nrm_count) : np;
+    const bool has_uv = r->direct ? r->shape_uv : r->any_uv;
+    const bool has_normal = r->direct ? r->shape_normal : r->any_normal;
+
+    /* patches: vertex, uv, normal */
+    size_t np_own = 0;
+    for (size_t i = 0; !r->direct && i < r->table_cap; i++)
+        np_own += r->table[i].vertex < EXTRA_BIT;
+    const size_t k = np_own + ne;
+    uint32_t *patch_vertex = k ? malloc(k * 4) : NULL;
+    float *patch_uv = k && has_uv ? malloc(k * 8) : NULL;
+    float *patch_nrm = k && has_normal ? malloc(k * 12) : NULL;
+    if (k && (!patch_vertex || (has_uv && !patch_uv) || (has_normal && !patch_nrm))) {
+        free(patch_vertex);
+        free(patch_uv);
+        free(patch_nrm);
+        return geo_fail_oom();
+    }
+    size_t j = 0;
+    for (size_t pass = 0; pass < 2; pass++) {
+        const triple_entry *list = pass == 0 ? r->table : r->extra;
+        size_t count = r->direct ? 0 : pass == 0 ? r->table_cap : ne;
+        for (size_t i = 0; i < count; i++) {
+            const triple_entry *e = &list[i];
+            if (pass == 0 && e->vertex >= EXTRA_BIT)
+                continue; /* empty slot, or an extra vertex (the second pass) */
+            patch_vertex[j] = e->vertex < EXTRA_BIT ? e->vertex : (uint32_t)(np + (e->vertex & ~EXTRA_BIT));
+            if (patch_uv) {
+                patch_uv[j * 2] = e->t != NONE ? r->tex[(size_t)e->t * 2] : 0.0f;
+                patch_uv[j * 2 + 1] = e->t != NONE ? r->tex[(size_t)e->t * 2 + 1] : 0.0f;
+            }
+            if (patch_nrm)
+                for (int c = 0; c < 3; c++)
+                    patch_nrm[j * 3 + c] = e->n != NONE ? r->nrm[(size_t)e->n * 3 + c] : 0.0f;
+            j++;
+        }
+    }
+
     float *pos = take_array(r, &r->pos, r->pos_cap, nv, np, 3);
     float *col = r->col ? take_array(r, &r->col, r->pos_cap, nv, np, 4) : NULL;
-    float *uv = uv_src ? take_array(r, uv_src == r->tex ? &r->tex : &r->out_uv, uv_cap, nv, uv_valid, 2) : NULL;
-    float *nrm = nrm_src ? take_array(r, nrm_src == r->nrm ? &r->nrm : &r->out_nrm, nrm_cap, nv, nrm_valid, 3) : NULL;
+    float *uv = NULL, *nrm = NULL;
+    if (has_uv)
+        uv = r->shape_uv ? take_array(r, &r->tex, r->tex_cap, nv, np < r->tex_count ? np : r->tex_count, 2)
+                         : zeroed_floats(r->alloc, nv * 2);
+    if (has_normal)
+        nrm = r->shape_normal ? take_array(r, &r->nrm, r->nrm_cap, nv, np < r->nrm_count ? np : r->nrm_count, 3)
+                              : zeroed_floats(r->alloc, nv * 3);
     uint32_t *origin = ne ? geo_alloc(r->alloc, nv * 4) : NULL;
     /* hand over what was taken even on failure, so the mesh frees it */
     m->positions = pos;
@@ -1366,20 +1450,37 @@ static geo_status finish_mesh(obj_reader *r)
     m->normals = nrm;
     m->vertex_origin = origin;
     m->vertex_capacity = (uint32_t)(nv ? nv : 1);
-    if (!pos || (r->col && !col) || (uv_src && !uv) || (nrm_src && !nrm) || (ne && !origin)) {
+    if (!pos || (r->col && !col) || (has_uv && !uv) || (has_normal && !nrm) || (ne && !origin)) {
         m->vertex_count = 0;
+        free(patch_vertex);
+        free(patch_uv);
+        free(patch_nrm);
         return geo_fail_oom();
     }
+    if (!r->direct)
+        for (size_t v = 0; v < np; v++)
+            if (r->state[v] == V_UNUSED) {
+                /* no corner names it: no attribute either */
+                if (uv)
+                    uv[v * 2] = uv[v * 2 + 1] = 0.0f;
+                if (nrm)
+                    nrm[v * 3] = nrm[v * 3 + 1] = nrm[v * 3 + 2] = 0.0f;
+            }
+    for (size_t i = 0; i < k; i++) {
+        size_t v = patch_vertex[i];
+        if (uv)
+            memcpy(uv + v * 2, patch_uv + i * 2, 8);
+        if (nrm)
+            memcpy(nrm + v * 3, patch_nrm + i * 3, 12);
+    }
+    free(patch_vertex);
+    free(patch_uv);
+    free(patch_nrm);
     for (size_t e = 0; e < ne; e++) {
-        const extra_vertex *x = &r->extra[e];
-        size_t i = np + e;
-        memcpy(pos + i * 3, pos + (size_t)x->v * 3, 12);
+        size_t i = np + e, v = r->extra[e].v;
+        memcpy(pos + i * 3, pos + v * 3, 12);
         if (col)
-            memcpy(col + i * 4, col + (size_t)x->v * 4, 16);
-        if (uv && x->t != NONE)
-            memcpy(uv + i * 2, r->tex + (size_t)x->t * 2, 8);
-        if (nrm && x->n != NONE)
-            memcpy(nrm + i * 3, r->nrm + (size_t)x->n * 3, 12);
+            memcpy(col + i * 4, col + v * 4, 16);
     }
     if (ne) {
         for (size_t i = 0; i < np; i++)
@@ -1418,7 +1519,7 @@ geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_option
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "%s: mesh not created by geo_mesh_create", name);
 
     size_t cap = READ_CHUNK, len = 0;
-    char *buf = malloc(cap + 2);
+    char *buf = malloc(cap + 4); /* room for added line breaks and a terminator */
     if (!buf)
         return geo_fail_oom();
     geo_status s = GEO_OK;
@@ -1426,7 +1527,7 @@ geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_option
     while (!s && !eof) {
         if (len == cap) {
             /* a single line longer than the buffer */
-            char *b = realloc(buf, cap * 2 + 2);
+            char *b = realloc(buf, cap * 2 + 4);
             if (!b) {
                 s = geo_fail_oom();
                 break;
@@ -1459,9 +1560,17 @@ geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_option
         size_t cut;
         if (eof) {
             /* the last line may lack its line break: add one, and a terminator */
-            if (len == start || !is_eol(buf[len - 1]) || (len >= 2 && buf[len - 2] == '\\') ||
-                (len >= 3 && buf[len - 1] == '\n' && buf[len - 2] == '\r' && buf[len - 3] == '\\'))
+            if (len == start || !is_eol(buf[len - 1]))
                 buf[len++] = '\n';
+            /* A '\' before that last line break would join it to nothing:
+             * end with one more (two, as a lone '\r' and '\n' pair up). */
+            size_t e = len - 1;
+            if (buf[e] == '\n' && e > start && buf[e - 1] == '\r')
+                e--;
+            if (e > start && buf[e - 1] == '\\') {
+                buf[len++] = '\n';
+                buf[len++] = '\n';
+            }
             cut = len;
             buf[len] = '\0';
         } else {
@@ -1543,34 +1652,59 @@ static inline void put_float(obj_writer *w, float v)
     w->len += (size_t)geo_format_float(w->buf + w->len, v);
 }
 
+/* Decimal digits of v into tmp (right-aligned in 10 bytes); returns the count. */
+static inline int u32_digits(uint32_t v, char tmp[10])
+{
+    static const char pairs[] = "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+                                "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+                                "8081828384858687888990919293949596979899";
+    char *p = tmp + 10;
+    while (v >= 100) {
+        uint32_t r = v % 100;
+        v /= 100;
+        p -= 2;
+        memcpy(p, pairs + 2 * r, 2);
+    }
+    if (v >= 10) {
+        p -= 2;
+        memcpy(p, pairs + 2 * v, 2);
+    } else {
+        *--p = (char)('0' + v);
+    }
+    return (int)(tmp + 10 - p);
+}
+
 static inline void put_u32(obj_writer *w, uint32_t v)
 {
     char tmp[10];
-    int n = 0;
-    do {
-        tmp[n++] = (char)('0' + v % 10);
-        v /= 10;
-    } while (v);
-    char *p = w->buf + w->len;
-    for (int i = 0; i < n; i++)
-        p[i] = tmp[n - 1 - i];
+    int n = u32_digits(v, tmp);
+    memcpy(w->buf + w->len, tmp + 10 - n, (size_t)n);
     w->len += (size_t)n;
 }
 
-/* One corner in the form shared by f, l and p: index, index/index, ... */
+/* One corner in the form shared by f, l and p: i, i/i, i//i or i/i/i (the
+ * same welded index for v, vt and vn), formatted once. */
 static inline void put_corner(obj_writer *w, uint32_t index, bool uvs, bool normals)
 {
-    uint32_t i = index + 1;
-    put_u32(w, i);
+    char tmp[10];
+    int n = u32_digits(index + 1, tmp);
+    const char *d = tmp + 10 - n;
+    char *p = w->buf + w->len;
+    memcpy(p, d, (size_t)n);
+    p += n;
     if (uvs || normals) {
-        put_char(w, '/');
-        if (uvs)
-            put_u32(w, i);
+        *p++ = '/';
+        if (uvs) {
+            memcpy(p, d, (size_t)n);
+            p += n;
+        }
         if (normals) {
-            put_char(w, '/');
-            put_u32(w, i);
+            *p++ = '/';
+            memcpy(p, d, (size_t)n);
+            p += n;
         }
     }
+    w->len = (size_t)(p - w->buf);
 }
 
 static void put_floats_line(obj_writer *w, const char *keyword, const float *v, int n)
@@ -1592,6 +1726,9 @@ static bool all_finite(const float *v, size_t n)
             return false;
     return true;
 }
+
+/* The name newmtl and usemtl use: an empty name would not read back. */
+static const char *material_name(const geo_material *m) { return m->name && m->name[0] ? m->name : "default"; }
 
 static void put_mtl_color(obj_writer *w, const char *keyword, const float *rgb)
 {
@@ -1625,7 +1762,7 @@ static geo_status write_mtl(const char *mtl_path, const geo_mesh *mesh, char *bu
     for (uint32_t i = 0; i < mesh->material_count; i++) {
         const geo_material *m = &mesh->materials[i];
         put_text(&w, "\nnewmtl ");
-        put_text(&w, m->name && m->name[0] ? m->name : "default");
+        put_text(&w, material_name(m));
         put_text(&w, "\n");
         put_mtl_color(&w, "Ka", m->ambient);
         put_mtl_color(&w, "Kd", m->diffuse);
@@ -1759,7 +1896,7 @@ geo_status geo_obj_write_stream(FILE *out, const char *path, const geo_mesh *mes
             material = mesh->face_materials[f];
             if (material < mesh->material_count) {
                 put_text(&w, "usemtl ");
-                put_text(&w, mesh->materials[material].name);
+                put_text(&w, material_name(&mesh->materials[material]));
                 put_text(&w, "\n");
             }
         }
