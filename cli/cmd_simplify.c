@@ -156,7 +156,11 @@ static int run(int argc, char **argv)
         fprintf(stderr, "geo simplify: warning: target %llu triangles is not below the input's %llu; nothing to do\n",
                 (unsigned long long)o.target_triangles, (unsigned long long)in_tris);
     geo_status s;
-    if (level_count) {
+    /* The progressive mesh is built from the input, so keep it when the
+     * simplification below works in place. */
+    geo_mesh *original = NULL;
+    s = pm_path && !level_count ? geo_mesh_copy(mesh, &original) : GEO_OK;
+    if (!s && level_count) {
         geo_mesh *out[32];
         geo_lod_stats st[32];
         s = geo_lod_simplify_levels(mesh, &o, levels, level_count, out, st);
@@ -169,27 +173,24 @@ static int run(int argc, char **argv)
         }
         for (uint32_t i = 0; i < level_count && !s; i++)
             geo_mesh_destroy(out[i]);
-    } else {
+    } else if (!s) {
         geo_lod_stats st;
-        geo_mesh *original = NULL;
-        s = pm_path ? geo_mesh_copy(mesh, &original) : GEO_OK;
-        if (!s)
-            s = geo_lod_simplify(mesh, &o, &st);
+        s = geo_lod_simplify(mesh, &o, &st);
         if (!s) {
             rc = cli_write_mesh("simplify", output, to, mesh, NULL);
             if (!rc)
                 print_stats(&st, output, json, quiet);
         }
-        if (!s && !rc && pm_path) {
-            geo_progressive_mesh *pm;
-            s = geo_lod_progressive(original, &o, &pm, NULL);
-            if (!s) {
-                s = geo_progressive_write(pm, pm_path);
-                geo_progressive_destroy(pm);
-            }
-        }
-        geo_mesh_destroy(original);
     }
+    if (!s && !rc && pm_path) {
+        geo_progressive_mesh *pm;
+        s = geo_lod_progressive(original ? original : mesh, &o, &pm, NULL);
+        if (!s) {
+            s = geo_progressive_write(pm, pm_path);
+            geo_progressive_destroy(pm);
+        }
+    }
+    geo_mesh_destroy(original);
     geo_mesh_destroy(mesh);
     if (s)
         return cli_fail("simplify", s);
