@@ -1,2 +1,54 @@
 # External libraries the C modules and shim files use. Each module adds its
 # own block here; keep C++ heavy headers (CGAL) inside shim files only.
+
+# CGAL parameterization (LSCM): header-only CGAL + Eigen, in its own shim file.
+if(GEO_WITH_CGAL)
+  find_package(CGAL QUIET)
+  find_package(Eigen3 3.3 QUIET NO_MODULE)
+  if(CGAL_FOUND AND TARGET Eigen3::Eigen)
+    geo_backend(CGAL_UV GEO_WITH_CGAL cgal_uv.cpp)
+    target_link_libraries(geo_objects PRIVATE CGAL::CGAL Eigen3::Eigen)
+    list(APPEND GEO_PRIVATE_LIBS gmp mpfr)
+  endif()
+endif()
+
+# FFTW (single precision) for FFT terrain synthesis and spectral analysis;
+# the threads library provides fftwf_make_planner_thread_safe.
+pkg_check_modules(GEO_FFTW3F QUIET fftw3f)
+find_library(GEO_FFTW3F_THREADS_LIB fftw3f_threads)
+if(GEO_FFTW3F_FOUND AND GEO_FFTW3F_THREADS_LIB)
+  list(APPEND GEO_PRIVATE_LIBS fftw3f_threads fftw3f pthread)
+  list(APPEND GEO_PRIVATE_INCLUDES ${GEO_FFTW3F_INCLUDE_DIRS})
+  list(APPEND GEO_PRIVATE_DEFINES GEO_HAVE_FFTW=1)
+  set(GEO_HAVE_FFTW ON)
+else()
+  message(STATUS "libgeo: FFTW (fftw3f + fftw3f_threads) not found: FFT terrain disabled")
+endif()
+
+# libpng for PNG image output and input.
+pkg_check_modules(GEO_LIBPNG QUIET libpng)
+if(GEO_LIBPNG_FOUND)
+  list(APPEND GEO_PRIVATE_LIBS png16 z)
+  list(APPEND GEO_PRIVATE_INCLUDES ${GEO_LIBPNG_INCLUDE_DIRS})
+  list(APPEND GEO_PRIVATE_DEFINES GEO_HAVE_PNG=1)
+  set(GEO_HAVE_PNG ON)
+else()
+  message(STATUS "libgeo: libpng not found: PNG output disabled")
+endif()
+
+# OpenSubdiv (Debian libosd-dev): Far uniform refinement behind
+# geo_mesh_subdivide. The C Loop / Catmull-Clark implementation covers builds
+# without it.
+if(GEO_WITH_OPENSUBDIV)
+  find_path(GEO_OPENSUBDIV_INCLUDE opensubdiv/far/topologyRefiner.h)
+  find_library(GEO_OPENSUBDIV_LIBRARY osdCPU)
+  if(GEO_OPENSUBDIV_INCLUDE AND GEO_OPENSUBDIV_LIBRARY)
+    geo_backend(OPENSUBDIV GEO_WITH_OPENSUBDIV opensubdiv.cpp)
+    if(GEO_HAVE_OPENSUBDIV)
+      list(APPEND GEO_PRIVATE_INCLUDES ${GEO_OPENSUBDIV_INCLUDE})
+      list(APPEND GEO_PRIVATE_LIBS osdCPU)
+    endif()
+  else()
+    message(STATUS "OpenSubdiv not found (libosd-dev): geo subdivide uses its C implementation")
+  endif()
+endif()

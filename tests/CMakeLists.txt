@@ -8,6 +8,7 @@ get_filename_component(GEO_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" AB
 set(GEO_TEST_ENV
   "GEO=$<TARGET_FILE:geo_cli>"
   "GEO_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  "GEO_BUILD_DIR=${PROJECT_BINARY_DIR}"
   "GEO_SHARED_DATA=${GEO_SHARED_DATA}"
   "GEO_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp"
   "ASSIMP_MODELS=/usr/share/assimp/models"
@@ -25,6 +26,7 @@ foreach(src ${GEO_UNIT_TESTS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/libgeo/src)
   target_compile_definitions(${name} PRIVATE ${GEO_PRIVATE_DEFINES})
   target_link_libraries(${name} PRIVATE geo_testutil)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/${name}.cmake OPTIONAL) # extra links (e.g. a peer library) for one test
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "${GEO_TEST_ENV}" SKIP_RETURN_CODE 77 TIMEOUT 900)
 endforeach()

@@ -9,5 +9,16 @@
 #include "geo/mesh.h"
 #include "geo/io.h"
 #include "geo/shapes.h"
+#include "geo/uv.h"
+#include "geo/raster.h"
+#include "geo/noise.h"
+#include "geo/terrain.h"
+#include "geo/fractal.h"
+#include "geo/curve.h"
+#include "geo/patch.h"
+#include "geo/subdivide.h"
+#include "geo/opensubdiv.h"
+#include "geo/lod.h"
+#include "geo/compare.h"
 
 #endif /* GEO_GEO_H */

@@ -1,0 +1,300 @@
+/* Edge-collapse simplification, progressive meshes and mesh comparison. */
+#include "testutil.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "geo/compare.h"
+#include "geo/io.h"
+#include "geo/lod.h"
+
+#define PI 3.14159265358979323846
+
+/* A closed latitude-longitude unit sphere (single pole vertices). */
+static geo_mesh *make_sphere(int stacks, int slices)
+{
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_create(NULL, &m));
+    assert_geo_ok(geo_mesh_add_vertex(m, 0, 0, -1, NULL));
+    for (int i = 1; i < stacks; i++) {
+        double phi = -PI / 2 + PI * i / stacks;
+        for (int j = 0; j < slices; j++) {
+            double th = 2 * PI * j / slices;
+            assert_geo_ok(geo_mesh_add_vertex(m, (float)(cos(phi) * cos(th)), (float)(cos(phi) * sin(th)),
+                                              (float)sin(phi), NULL));
+        }
+    }
+    uint32_t top;
+    assert_geo_ok(geo_mesh_add_vertex(m, 0, 0, 1, &top));
+    for (int j = 0; j < slices; j++) {
+        uint32_t t[3] = {0, 1 + (j + 1) % slices, 1 + j};
+        assert_geo_ok(geo_mesh_add_face(m, t, 3));
+    }
+    for (int i = 1; i + 1 < stacks; i++)
+        for (int j = 0; j < slices; j++) {
+            uint32_t a = 1 + (i - 1) * slices + j, b = 1 + (i - 1) * slices + (j + 1) % slices;
+            uint32_t t[6] = {a, b, b + slices, a, b + slices, a + slices};
+            assert_geo_ok(geo_mesh_add_faces(m, t, 2, 3));
+        }
+    uint32_t ring = 1 + (stacks - 2) * slices;
+    for (int j = 0; j < slices; j++) {
+        uint32_t t[3] = {ring + j, ring + (j + 1) % slices, top};
+        assert_geo_ok(geo_mesh_add_face(m, t, 3));
+    }
+    return m;
+}
+
+/* A flat square grid (open), z = 0. */
+static geo_mesh *make_grid(int n)
+{
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_create(NULL, &m));
+    for (int y = 0; y <= n; y++)
+        for (int x = 0; x <= n; x++)
+            assert_geo_ok(geo_mesh_add_vertex(m, (float)x / n, (float)y / n, 0, NULL));
+    for (int y = 0; y < n; y++)
+        for (int x = 0; x < n; x++) {
+            uint32_t a = y * (n + 1) + x;
+            uint32_t t[6] = {a, a + 1, a + n + 2, a, a + n + 2, a + n + 1};
+            assert_geo_ok(geo_mesh_add_faces(m, t, 2, 3));
+        }
+    return m;
+}
+
+static void test_sphere_keeps_shape_and_topology(void **state)
+{
+    (void)state;
+    geo_mesh *m = make_sphere(64, 128);
+    geo_mesh_report before;
+    assert_geo_ok(geo_mesh_validate(m, &before));
+    uint32_t target = m->face_count / 10;
+    geo_lod_options o = geo_lod_options_default();
+    o.target_triangles = target;
+    geo_lod_stats st;
+    assert_geo_ok(geo_lod_simplify(m, &o, &st));
+    assert_true(m->face_count <= target + 1 && m->face_count + 2 >= target);
+    assert_int_equal(st.triangles_out, m->face_count);
+    geo_mesh_report after;
+    assert_geo_ok(geo_mesh_validate(m, &after));
+    assert_true(after.closed && after.manifold && after.oriented);
+    assert_int_equal(after.euler, before.euler);
+    assert_int_equal(after.degenerate_faces, 0);
+    /* Every vertex stays near the unit sphere: the quadrics of a sphere's
+     * facets have their optimum close to the surface. */
+    double worst = 0;
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        const float *p = m->positions + (size_t)v * 3;
+        worst = fmax(worst, fabs(sqrt((double)p[0] * p[0] + (double)p[1] * p[1] + (double)p[2] * p[2]) - 1));
+    }
+    print_message("sphere 10%%: %u faces, worst radial error %.5f, quadric error %.5f\n", m->face_count, worst,
+                  st.error);
+    assert_true(worst < 0.02);
+    geo_mesh_destroy(m);
+}
+
+/* The book (§13.8): vertex removal shrinks a convex shape; placing the new
+ * vertex by the quadric compensates. */
+static void test_collapse_keeps_volume_better_than_vertex_removal(void **state)
+{
+    (void)state;
+    double loss[2];
+    for (int mode = 0; mode < 2; mode++) {
+        geo_mesh *m = make_sphere(48, 96);
+        double v0 = geo_mesh_volume(m);
+        geo_lod_options o = geo_lod_options_default();
+        o.mode = mode ? GEO_LOD_HALFEDGE : GEO_LOD_COLLAPSE;
+        o.target_ratio = 0.05;
+        assert_geo_ok(geo_lod_simplify(m, &o, NULL));
+        loss[mode] = fabs(geo_mesh_volume(m) - v0) / v0;
+        geo_mesh_destroy(m);
+    }
+    print_message("volume change: collapse %.4f%%, vertex removal %.4f%%\n", 100 * loss[0], 100 * loss[1]);
+    assert_true(loss[0] < loss[1]);
+}
+
+static void test_flat_grid_border(void **state)
+{
+    (void)state;
+    /* A flat open grid simplifies without leaving its plane or its square. */
+    geo_mesh *m = make_grid(40);
+    double area = geo_mesh_area(m);
+    geo_lod_options o = geo_lod_options_default();
+    o.target_ratio = 0.05;
+    geo_lod_stats st;
+    assert_geo_ok(geo_lod_simplify(m, &o, &st));
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        assert_float_equal(m->positions[v * 3 + 2], 0.0, 1e-6);
+        for (int k = 0; k < 2; k++)
+            assert_true(m->positions[v * 3 + k] >= -1e-6f && m->positions[v * 3 + k] <= 1 + 1e-6f);
+    }
+    assert_float_equal(geo_mesh_area(m), area, 1e-4);
+    /* Locked borders never move. */
+    geo_mesh_destroy(m);
+    m = make_grid(20);
+    o.lock_border = true;
+    assert_geo_ok(geo_lod_simplify(m, &o, &st));
+    uint32_t on_border = 0;
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        float x = m->positions[v * 3], y = m->positions[v * 3 + 1];
+        on_border += x == 0 || y == 0 || x == 1 || y == 1;
+    }
+    assert_int_equal(on_border, 80); /* all 4 * 20 boundary vertices survive */
+    geo_mesh_destroy(m);
+}
+
+static void test_levels_and_progressive(void **state)
+{
+    (void)state;
+    geo_mesh *m = make_sphere(32, 64);
+    const double ratios[3] = {0.5, 0.1, 0.02};
+    geo_mesh *out[3];
+    geo_lod_stats st[3];
+    assert_geo_ok(geo_lod_simplify_levels(m, NULL, ratios, 3, out, st));
+    for (int i = 0; i < 3; i++) {
+        uint64_t want = (uint64_t)llround(ratios[i] * m->face_count);
+        assert_true(out[i]->face_count <= want + 1);
+        if (i)
+            assert_true(out[i]->face_count < out[i - 1]->face_count);
+        geo_mesh_report r;
+        assert_geo_ok(geo_mesh_validate(out[i], &r));
+        assert_true(r.closed && r.manifold);
+        geo_mesh_destroy(out[i]);
+    }
+
+    geo_progressive_mesh *pm;
+    geo_lod_options o = geo_lod_options_default();
+    o.target_ratio = 0.02;
+    assert_geo_ok(geo_lod_progressive(m, &o, &pm, NULL));
+    assert_int_equal(pm->mesh->vertex_count, m->vertex_count);
+    assert_int_equal(geo_progressive_triangle_count(pm, pm->mesh->vertex_count), m->face_count);
+    for (uint32_t v = 0; v < pm->mesh->vertex_count; v++)
+        assert_true(pm->collapse_to[v] <= v);
+    /* Every level between base and full is a closed manifold, and the full
+     * level has exactly the input's area. */
+    uint32_t levels[4] = {pm->base_vertices, (pm->base_vertices + pm->mesh->vertex_count) / 2,
+                          pm->mesh->vertex_count - 1, pm->mesh->vertex_count};
+    for (int i = 0; i < 4; i++) {
+        geo_mesh *lv;
+        assert_geo_ok(geo_progressive_extract(pm, levels[i], &lv));
+        geo_mesh_report r;
+        assert_geo_ok(geo_mesh_validate(lv, &r));
+        assert_int_equal(r.degenerate_faces, 0);
+        assert_true(r.closed && r.manifold);
+        if (i == 3)
+            assert_float_equal(geo_mesh_area(lv), geo_mesh_area(m), 1e-9 * geo_mesh_area(m));
+        geo_mesh_destroy(lv);
+    }
+    geo_progressive_destroy(pm);
+    geo_mesh_destroy(m);
+}
+
+static void test_compare_measures_known_distances(void **state)
+{
+    (void)state;
+    /* Two parallel unit squares 0.25 apart: every distance is 0.25. */
+    geo_mesh *a = make_grid(4), *b = make_grid(7);
+    for (uint32_t v = 0; v < b->vertex_count; v++)
+        b->positions[v * 3 + 2] = 0.25f;
+    geo_compare_options o = geo_compare_options_default();
+    o.samples = 20000;
+    geo_compare_stats st;
+    assert_geo_ok(geo_mesh_compare(a, b, &o, &st));
+    assert_float_equal(st.hausdorff, 0.25, 1e-6);
+    assert_float_equal(st.mean, 0.25, 1e-6);
+    assert_float_equal(st.rms, 0.25, 1e-6);
+    assert_int_equal(st.flips, 0);
+    /* Reversed faces on B all count as flipped. */
+    geo_mesh_flip(b);
+    assert_geo_ok(geo_mesh_compare(a, b, &o, &st));
+    assert_int_equal(st.flips, b->face_count);
+    geo_mesh_destroy(b);
+    /* A sphere against itself scaled by 1.1: vertices lie 0.1 off; the
+     * one-sided maximum is within the chord error of 0.1. */
+    geo_mesh *s = make_sphere(24, 48), *t = make_sphere(24, 48);
+    for (uint32_t v = 0; v < t->vertex_count * 3; v++)
+        t->positions[v] *= 1.1f;
+    assert_geo_ok(geo_mesh_compare(s, t, &o, &st));
+    assert_true(st.hausdorff >= 0.1 - 1e-6 && st.hausdorff < 0.1 + 0.01);
+    geo_mesh_destroy(s);
+    geo_mesh_destroy(t);
+    geo_mesh_destroy(a);
+}
+
+static void test_bad_input(void **state)
+{
+    (void)state;
+    geo_mesh *m = make_grid(4);
+    geo_lod_options o = geo_lod_options_default();
+    o.target_ratio = 1.5;
+    assert_int_equal(geo_lod_simplify(m, &o, NULL), GEO_ERR_INVALID_ARGUMENT);
+    o.target_ratio = 0;
+    o.target_triangles = 1000; /* more than the input: nothing to do */
+    uint32_t faces = m->face_count;
+    assert_geo_ok(geo_lod_simplify(m, &o, NULL));
+    assert_int_equal(m->face_count, faces);
+    m->positions[4] = NAN;
+    o.target_triangles = 4;
+    assert_int_equal(geo_lod_simplify(m, &o, NULL), GEO_ERR_INVALID_DATA);
+    geo_mesh_destroy(m);
+}
+
+/* A textured real model: seam vertices (several vertices at one position)
+ * keep their positions and uvs, so the atlas stays valid. */
+static void test_textured_seams(void **state)
+{
+    (void)state;
+    char path[1024];
+    if (!test_shared_data("models/spot/spot_triangulated.obj", path, sizeof path))
+        skip();
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_read(path, NULL, &m, NULL));
+    geo_mesh *orig;
+    assert_geo_ok(geo_mesh_copy(m, &orig));
+    geo_lod_options o = geo_lod_options_default();
+    o.target_ratio = 0.1;
+    geo_lod_stats st;
+    assert_geo_ok(geo_lod_simplify(m, &o, &st));
+    print_message("spot 10%%: %llu -> %llu triangles, %u seam vertices locked\n",
+                  (unsigned long long)st.triangles_in, (unsigned long long)st.triangles_out, st.locked_vertices);
+    assert_true(st.locked_vertices > 0);
+    assert_true(st.triangles_out <= st.triangles_in / 10 + st.locked_vertices);
+    /* Each output vertex at a seam position equals an input seam vertex exactly. */
+    uint32_t checked = 0;
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        const float *p = m->positions + (size_t)v * 3;
+        uint32_t same_pos = 0;
+        bool match = false;
+        for (uint32_t w = 0; w < orig->vertex_count; w++) {
+            const float *q = orig->positions + (size_t)w * 3;
+            if (p[0] != q[0] || p[1] != q[1] || p[2] != q[2])
+                continue;
+            same_pos++;
+            match |= m->uvs[v * 2] == orig->uvs[w * 2] && m->uvs[v * 2 + 1] == orig->uvs[w * 2 + 1];
+        }
+        if (same_pos > 1) {
+            assert_true(match);
+            checked++;
+        }
+    }
+    assert_true(checked > 0);
+    geo_mesh_report r;
+    assert_geo_ok(geo_mesh_validate(m, &r));
+    assert_int_equal(r.nonmanifold_edges, 0);
+    geo_mesh_destroy(orig);
+    geo_mesh_destroy(m);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_sphere_keeps_shape_and_topology),
+        cmocka_unit_test(test_collapse_keeps_volume_better_than_vertex_removal),
+        cmocka_unit_test(test_flat_grid_border),
+        cmocka_unit_test(test_levels_and_progressive),
+        cmocka_unit_test(test_compare_measures_known_distances),
+        cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_textured_seams),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
