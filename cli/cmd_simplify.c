@@ -8,6 +8,7 @@
 #include "geo/io.h"
 #include "geo/lod.h"
 #include "geo/mesh.h"
+#include "geo/shapes.h"
 
 static void usage(FILE *out)
 {
@@ -197,5 +198,43 @@ static int run(int argc, char **argv)
     return rc;
 }
 
+/* `geo demo`: an LOD chain of the Stanford bunny when the shared data set is
+ * beside the checkout, else of a finely tessellated torus. */
+static int demo(const char *dir, FILE *log)
+{
+    const char *env = getenv("GEO_SHARED_DATA");
+    char source[4096];
+    snprintf(source, sizeof source, "%s/models/stanford-bunny.obj", env ? env : "../shared/data");
+    geo_mesh *mesh = NULL;
+    const char *what = "Stanford bunny";
+    if (geo_mesh_read(source, NULL, &mesh, NULL) != GEO_OK) {
+        geo_shape_options so = geo_shape_options_default();
+        so.segments = 256;
+        geo_status s = geo_shape_create(GEO_SHAPE_TORUS, &so, &mesh);
+        if (s)
+            return cli_fail("simplify", s);
+        what = "torus";
+    }
+    const double ratios[3] = {0.25, 0.05, 0.01};
+    geo_mesh *out[3];
+    geo_lod_stats st[3];
+    geo_status s = geo_lod_simplify_levels(mesh, NULL, ratios, 3, out, st);
+    geo_mesh_destroy(mesh);
+    if (s)
+        return cli_fail("simplify", s);
+    int rc = CLI_EXIT_OK;
+    for (int i = 0; i < 3; i++) {
+        char name[64], path[4096];
+        snprintf(name, sizeof name, "lod_%d.obj", i);
+        if (!rc)
+            rc = cli_write_mesh("simplify", cli_path(path, sizeof path, dir, name), NULL, out[i], NULL);
+        if (!rc)
+            fprintf(log, "  %s: %s at %g%% of its %llu triangles by quadric edge collapse (error %.2g of the size)\n",
+                    path, what, ratios[i] * 100, (unsigned long long)st[i].triangles_in, st[i].error_relative);
+        geo_mesh_destroy(out[i]);
+    }
+    return rc;
+}
+
 const geo_cli_command geo_cli_cmd_simplify = {"simplify", "simplify a mesh by quadric edge collapse (LOD)", run,
-                                              NULL};
+                                              demo};

@@ -6,6 +6,7 @@
 #include "cli.h"
 #include "geo/io.h"
 #include "geo/mesh.h"
+#include "geo/shapes.h"
 #include "geo/uv.h"
 
 static void usage(FILE *out)
@@ -173,5 +174,42 @@ static int run(int argc, char **argv)
     return rc;
 }
 
+/* `geo demo`: a sphere and a torus mapped from scratch, seams and poles handled. */
+static int demo(const char *dir, FILE *log)
+{
+    static const struct {
+        const char *file;
+        geo_shape_kind kind;
+        geo_uv_map map;
+        const char *what;
+    } items[] = {
+        {"uv_sphere_spherical.obj", GEO_SHAPE_SPHERE, GEO_UV_SPHERICAL, "UV sphere re-mapped spherically"},
+        {"uv_torus_cylindrical.obj", GEO_SHAPE_TORUS, GEO_UV_CYLINDRICAL, "torus mapped cylindrically"},
+        {"uv_cylinder_box.obj", GEO_SHAPE_CYLINDER, GEO_UV_BOX, "capped cylinder box-mapped into a 3x2 atlas"},
+    };
+    for (size_t i = 0; i < sizeof items / sizeof items[0]; i++) {
+        geo_shape_options so = geo_shape_options_default();
+        geo_mesh *mesh;
+        geo_status s = geo_shape_create(items[i].kind, &so, &mesh);
+        if (s)
+            return cli_fail("uv", s);
+        geo_mesh_drop_attributes(mesh, GEO_ATTR_UV);
+        geo_uv_options o = geo_uv_options_default();
+        o.map = items[i].map;
+        geo_uv_stats st;
+        s = geo_mesh_generate_uvs(mesh, &o, &st);
+        char path[4096];
+        int rc = s ? cli_fail("uv", s)
+                   : cli_write_mesh("uv", cli_path(path, sizeof path, dir, items[i].file), NULL, mesh, NULL);
+        if (!rc)
+            fprintf(log, "  %s: %s, %u duplicated vertices, max face span %.2f x %.2f of the texture\n", path,
+                    items[i].what, st.duplicated_vertices, st.max_u_span, st.max_v_span);
+        geo_mesh_destroy(mesh);
+        if (rc)
+            return rc;
+    }
+    return CLI_EXIT_OK;
+}
+
 const geo_cli_command geo_cli_cmd_uv = {"uv", "generate texture coordinates with seam and pole duplication", run,
-                                        NULL};
+                                        demo};
