@@ -122,6 +122,8 @@ typedef struct lod {
     uint32_t *first_corner, *next_corner;
     uint32_t *touched;   /* clock of the last change of each vertex */
     float *corner_cost;  /* cost of the edge leaving each corner, as last computed */
+    uint32_t *corner_refused; /* clock when that edge's collapse was refused (NONE: not) */
+    uint32_t *ring_touched;   /* clock of the last change in each vertex's 1-ring */
     uint32_t *corner_stamp; /* the clock then (NONE: never) */
     uint32_t *mark;      /* scratch tags for neighbourhood tests */
     uint8_t *locked, *border, *dead;
@@ -148,6 +150,8 @@ static void lod_free(lod *s)
     free(s->touched);
     free(s->corner_cost);
     free(s->corner_stamp);
+    free(s->corner_refused);
+    free(s->ring_touched);
     free(s->mark);
     free(s->locked);
     free(s->border);
@@ -348,6 +352,8 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     s->touched = calloc(nv, sizeof *s->touched);
     s->corner_cost = malloc(ntri * 3 * sizeof *s->corner_cost);
     s->corner_stamp = malloc(ntri * 3 * sizeof *s->corner_stamp);
+    s->corner_refused = malloc(ntri * 3 * sizeof *s->corner_refused);
+    s->ring_touched = calloc(nv, sizeof *s->ring_touched);
     s->mark = calloc(nv, sizeof *s->mark);
     s->locked = calloc(nv, 1);
     s->border = calloc(nv, 1);
@@ -358,7 +364,7 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         s->uvs = malloc(nv * 2 * sizeof(float));
     if (m->colors)
         s->colors = malloc(nv * 4 * sizeof(float));
-    if (!s->pos || !s->tri || !s->tri_face || !s->q || !s->area_normal || !s->first_corner || !s->next_corner || !s->touched || !s->corner_cost || !s->corner_stamp ||
+    if (!s->pos || !s->tri || !s->tri_face || !s->q || !s->area_normal || !s->first_corner || !s->next_corner || !s->touched || !s->corner_cost || !s->corner_stamp || !s->corner_refused || !s->ring_touched ||
         !s->mark || !s->locked || !s->border || !s->dead || (m->normals && !s->normals) || (m->uvs && !s->uvs) ||
         (m->colors && !s->colors))
         return geo_fail_oom();
@@ -391,7 +397,7 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     }
 
     for (size_t c = 0; c < (size_t)s->nt * 3; c++)
-        s->corner_stamp[c] = NONE;
+        s->corner_stamp[c] = s->corner_refused[c] = NONE;
     /* Corner lists. */
     for (uint32_t v = 0; v < s->nv; v++)
         s->first_corner[v] = NONE;
@@ -625,9 +631,12 @@ static void lerp_attributes(lod *s, uint32_t keep, uint32_t gone, const double p
 }
 
 /* Tries the popped candidate; true when it collapsed. */
-static geo_status try_collapse(lod *s, candidate c, bool *done)
+/* Tries a candidate; *done asks the caller to stop (error limit), *refused
+ * says the collapse was invalid where it stands (topology or orientation). */
+static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
 {
     *done = false;
+    *refused = false;
     uint32_t a = c.a, b = c.b;
     if (s->dead[a] || s->dead[b] || s->touched[a] > c.stamp || s->touched[b] > c.stamp)
         return GEO_OK; /* stale */
@@ -640,20 +649,17 @@ static geo_status try_collapse(lod *s, candidate c, bool *done)
     prune_corners(s, a);
     prune_corners(s, b);
     uint32_t shared[2], shared_count;
-    if (!link_condition(s, a, b, shared, &shared_count)) {
-        if (s->stats)
-            s->stats->rejected_topology++;
-        return GEO_OK;
-    }
     /* An interior edge joining two boundary vertices would pinch the surface. */
-    if (s->border[a] && s->border[b] && shared_count == 2) {
+    if (!link_condition(s, a, b, shared, &shared_count) || (s->border[a] && s->border[b] && shared_count == 2)) {
         if (s->stats)
             s->stats->rejected_topology++;
+        *refused = true;
         return GEO_OK;
     }
     if (!keeps_orientation(s, gone, keep, p) || !keeps_orientation(s, keep, gone, p)) {
         if (s->stats)
             s->stats->rejected_flip++;
+        *refused = true;
         return GEO_OK;
     }
     double error = sqrt(cost / fmax(s->q[a].w + s->q[b].w, 1e-300));
@@ -691,6 +697,14 @@ static geo_status try_collapse(lod *s, candidate c, bool *done)
     }
     s->first_corner[gone] = NONE;
     prune_corners(s, keep);
+    /* Whether a collapse is valid depends on the triangles around its ends,
+     * so every vertex of keep's new ring sees its refusals expire. */
+    s->ring_touched[keep] = s->clock;
+    for (uint32_t cn = s->first_corner[keep]; cn != NONE; cn = s->next_corner[cn]) {
+        const uint32_t *x = s->tri + (cn / 3) * 3;
+        for (int k = 0; k < 3; k++)
+            s->ring_touched[x[k]] = s->clock;
+    }
     if (s->records) {
         s->records[s->record_count].removed = gone;
         s->records[s->record_count].kept = keep;
@@ -764,6 +778,9 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
         size_t m = 0;
         for (size_t i = 0; i < e; i++) {
             uint32_t corner = (uint32_t)(keys[i] >> 32), a = s->tri[corner], b = (uint32_t)keys[i];
+            uint32_t refused = s->corner_refused[corner];
+            if (refused != NONE && refused >= s->ring_touched[a] && refused >= s->ring_touched[b])
+                continue; /* refused before, and nothing around it has changed since */
             float f;
             if (s->corner_stamp[corner] != NONE && s->corner_stamp[corner] >= s->touched[a] &&
                 s->corner_stamp[corner] >= s->touched[b]) {
@@ -806,11 +823,13 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
             if (tri_dead(s, corner / 3))
                 continue; /* removed by an earlier collapse of this pass */
             candidate c = {cost[id], s->tri[corner], (uint32_t)keys[id], stamp};
-            bool stop;
+            bool stop, refused;
             uint64_t tris = s->live_tris;
-            st = try_collapse(s, c, &stop);
+            st = try_collapse(s, c, &stop, &refused);
             if (st)
                 break;
+            if (refused)
+                s->corner_refused[corner] = s->clock;
             if (stop) {
                 *exhausted = true;
                 break;
