@@ -9,5 +9,6 @@
 #include "geo/mesh.h"
 #include "geo/io.h"
 #include "geo/shapes.h"
+#include "geo/polygon.h"
 
 #endif /* GEO_GEO_H */

@@ -1,0 +1,490 @@
+/* Polygon toolkit: planes, side tests, intersections, splitting and the
+ * triangulation methods, checked against invariants (area, coverage,
+ * orientation) and against earcut's own expected results on its fixtures. */
+#define _POSIX_C_SOURCE 200809L
+#include "testutil.h"
+
+#include <dirent.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "geo/polygon.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+static char *read_text(const char *path, size_t *size)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *buf = malloc((size_t)n + 1);
+    if (buf && fread(buf, 1, (size_t)n, f) != (size_t)n) {
+        free(buf);
+        buf = NULL;
+    }
+    fclose(f);
+    if (buf) {
+        buf[n] = 0;
+        *size = (size_t)n;
+    }
+    return buf;
+}
+
+/* The number stored under "section": { ... "name": value ... } in
+ * expected.json, or `fallback`. */
+static double expected_value(const char *json, const char *section, const char *name, double fallback)
+{
+    char key[128];
+    snprintf(key, sizeof key, "\"%s\"", section);
+    const char *s = strstr(json, key);
+    if (!s)
+        return fallback;
+    const char *end = strchr(s, '}');
+    snprintf(key, sizeof key, "\"%s\":", name);
+    const char *p = strstr(s, key);
+    if (!p || p > end)
+        return fallback;
+    return strtod(p + strlen(key), NULL);
+}
+
+/* ---- planes, side tests, intersections ---------------------------------- */
+
+static void test_newell_plane(void **state)
+{
+    (void)state;
+    /* a concave L in the plane z = 2 x + 1 (first three corners would do
+     * too, but not if they were collinear: put a collinear triple first) */
+    float pos[] = {0, 0, 1, 1, 0, 3, 2, 0, 5, 2, 1, 5, 1, 1, 3, 1, 2, 3, 0, 2, 1};
+    geo_plane pl;
+    assert_geo_ok(geo_plane_from_polygon(pos, NULL, 7, &pl));
+    double expect[3] = {-2 / sqrt(5.0), 0, 1 / sqrt(5.0)};
+    for (int k = 0; k < 3; k++)
+        assert_float_equal(pl.n[k], expect[k], 1e-12);
+    for (int i = 0; i < 7; i++) {
+        double p[3] = {pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]};
+        assert_float_equal(geo_plane_distance(&pl, p), 0, 1e-6);
+    }
+    double above[3] = {0, 0, 2}, below[3] = {0, 0, 0};
+    assert_int_equal(geo_plane_classify_point(&pl, above, 1e-6), GEO_SIDE_FRONT);
+    assert_int_equal(geo_plane_classify_point(&pl, below, 1e-6), GEO_SIDE_BACK);
+    double near[3] = {0, 0, 1 + 1e-9};
+    assert_int_equal(geo_plane_classify_point(&pl, near, geo_plane_tolerance(3.0)), GEO_SIDE_ON);
+    float line[] = {0, 0, 0, 1, 1, 1, 2, 2, 2};
+    assert_int_equal(geo_plane_from_polygon(line, NULL, 3, &pl), GEO_ERR_INVALID_DATA);
+}
+
+static void test_exact_orientation(void **state)
+{
+    (void)state;
+    /* Points so nearly collinear that the double-precision determinant
+     * gives the wrong answer or 0; the exact predicate must not. */
+    double a[2] = {0.5, 0.5}, b[2] = {12, 12}, c[2] = {24, 24};
+    geo_side s;
+    geo_status st = geo_orient2d_exact(a, b, c, &s);
+    if (st == GEO_ERR_UNSUPPORTED) {
+        skip();
+    }
+    assert_geo_ok(st);
+    assert_int_equal(s, GEO_SIDE_ON);
+    double c2[2] = {24, nextafter(24.0, 25.0)};
+    assert_geo_ok(geo_orient2d_exact(a, b, c2, &s));
+    assert_int_equal(s, GEO_SIDE_FRONT);
+    double p[3] = {0, 0, 0}, q[3] = {1, 0, 0}, r[3] = {0, 1, 0};
+    double up[3] = {0.3, 0.3, 1e-300}, on[3] = {0.3, 0.3, 0};
+    assert_geo_ok(geo_orient3d_exact(p, q, r, up, &s));
+    assert_int_equal(s, GEO_SIDE_FRONT);
+    assert_geo_ok(geo_orient3d_exact(p, q, r, on, &s));
+    assert_int_equal(s, GEO_SIDE_ON);
+}
+
+static void test_intersections(void **state)
+{
+    (void)state;
+    geo_plane pl = {{0, 0, 1}, -1}; /* z = 1 */
+    double a[3] = {0, 0, 0}, b[3] = {2, 4, 4}, hit[3], mu;
+    assert_true(geo_segment_plane_intersect(a, b, &pl, &mu, hit));
+    assert_float_equal(mu, 0.25, 1e-15);
+    assert_float_equal(hit[0], 0.5, 1e-15);
+    assert_float_equal(hit[1], 1.0, 1e-15);
+    double c[3] = {0, 0, 0.5};
+    assert_false(geo_segment_plane_intersect(a, c, &pl, &mu, hit));
+
+    double t0[3] = {0, 0, 0}, t1[3] = {1, 0, 0}, t2[3] = {0, 1, 0};
+    double o[3] = {0.25, 0.25, 5}, d[3] = {0, 0, -1}, t, u, v;
+    assert_true(geo_ray_triangle_intersect(o, d, t0, t1, t2, &t, &u, &v));
+    assert_float_equal(t, 5, 1e-12);
+    assert_float_equal(u, 0.25, 1e-12);
+    assert_float_equal(v, 0.25, 1e-12);
+    double o2[3] = {0.75, 0.75, 5};
+    assert_false(geo_ray_triangle_intersect(o2, d, t0, t1, t2, &t, &u, &v));
+    double d2[3] = {0, 0, 1};
+    assert_false(geo_ray_triangle_intersect(o, d2, t0, t1, t2, &t, &u, &v)); /* behind the origin */
+
+    double center[3] = {0, 0, 0}, po[3] = {-5, 0.6, 0}, dir[3] = {2, 0, 0}, m[2];
+    assert_int_equal(geo_line_sphere_intersect(po, dir, center, 1.0, m), 2);
+    /* x = -5 + 2 mu = ±0.8 */
+    assert_float_equal(m[0], 2.1, 1e-12);
+    assert_float_equal(m[1], 2.9, 1e-12);
+    double far[3] = {-5, 2, 0};
+    assert_int_equal(geo_line_sphere_intersect(far, dir, center, 1.0, m), 0);
+}
+
+static double poly_area3(const geo_poly_vertex *p, uint32_t n, const double axis[3])
+{
+    double s[3] = {0, 0, 0};
+    for (uint32_t i = 0; i < n; i++) {
+        const double *a = p[i].position, *b = p[(i + 1) % n].position;
+        s[0] += a[1] * b[2] - a[2] * b[1];
+        s[1] += a[2] * b[0] - a[0] * b[2];
+        s[2] += a[0] * b[1] - a[1] * b[0];
+    }
+    return 0.5 * (s[0] * axis[0] + s[1] * axis[1] + s[2] * axis[2]);
+}
+
+static void test_polygon_split(void **state)
+{
+    (void)state;
+    /* concave "U" in z = 0, split by x = 1.5: both arms are cut */
+    double xy[][2] = {{0, 0}, {3, 0}, {3, 3}, {2, 3}, {2, 1}, {1, 1}, {1, 3}, {0, 3}};
+    geo_poly_vertex poly[8];
+    memset(poly, 0, sizeof poly);
+    for (int i = 0; i < 8; i++) {
+        poly[i].position[0] = xy[i][0];
+        poly[i].position[1] = xy[i][1];
+        poly[i].uv[0] = (float)xy[i][0] / 3;
+        poly[i].uv[1] = (float)xy[i][1] / 3;
+        poly[i].normal[2] = 1;
+        poly[i].color[0] = (float)xy[i][0] / 3;
+    }
+    geo_plane pl = {{1, 0, 0}, -1.5};
+    geo_poly_vertex front[16], back[16];
+    uint32_t nf, nb;
+    geo_split_result r = geo_polygon_split(poly, 8, &pl, 1e-9, NULL, front, &nf, back, &nb);
+    assert_int_equal(r, GEO_SPLIT_SPANNING);
+    double z[3] = {0, 0, 1};
+    double total = poly_area3(poly, 8, z);
+    assert_float_equal(total, 7.0, 1e-12);
+    assert_float_equal(poly_area3(front, nf, z) + poly_area3(back, nb, z), total, 1e-12);
+    assert_float_equal(poly_area3(back, nb, z), 1.5 * 3 - 0.5 * 2, 1e-12);
+    for (uint32_t i = 0; i < nf; i++) {
+        assert_true(front[i].position[0] >= 1.5 - 1e-12);
+        /* attributes interpolated linearly: uv = position / 3 */
+        assert_float_equal(front[i].uv[0], front[i].position[0] / 3, 1e-6);
+        assert_float_equal(front[i].color[0], front[i].position[0] / 3, 1e-6);
+        assert_float_equal(front[i].normal[2], 1, 1e-6);
+    }
+    for (uint32_t i = 0; i < nb; i++)
+        assert_true(back[i].position[0] <= 1.5 + 1e-12);
+
+    /* a plane through a corner and an edge: no duplicate, no sliver */
+    geo_plane through = {{1, 0, 0}, -1}; /* x = 1 passes through corners 5 and 6 */
+    r = geo_polygon_split(poly, 8, &through, 1e-9, NULL, front, &nf, back, &nb);
+    assert_int_equal(r, GEO_SPLIT_SPANNING);
+    assert_float_equal(poly_area3(back, nb, z), 2.0 + 1.0, 1e-12);
+    assert_float_equal(poly_area3(front, nf, z), 4.0, 1e-12);
+    for (uint32_t i = 0; i < nf; i++) {
+        const double *p = front[i].position, *q = front[(i + 1) % nf].position;
+        assert_false(p[0] == q[0] && p[1] == q[1] && p[2] == q[2]);
+    }
+    /* coplanar: goes to the side its normal faces */
+    geo_plane zplane = {{0, 0, -1}, 0};
+    r = geo_polygon_split(poly, 8, &zplane, 1e-9, NULL, front, &nf, back, &nb);
+    assert_int_equal(r, GEO_SPLIT_COPLANAR_BACK);
+    assert_int_equal(nb, 8);
+    assert_int_equal(nf, 0);
+}
+
+/* ---- triangulation -------------------------------------------------------- */
+
+static double signed_tri_area(const double *xy, const uint32_t *t)
+{
+    const double *a = xy + 2 * t[0], *b = xy + 2 * t[1], *c = xy + 2 * t[2];
+    return 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
+}
+
+/* Even-odd point-in-polygon over all rings. */
+static bool inside_rings(const geo_polygon2d *p, double x, double y)
+{
+    bool in = false;
+    for (uint32_t r = 0; r < p->ring_count; r++) {
+        uint32_t s = p->ring_offsets[r], e = p->ring_offsets[r + 1];
+        for (uint32_t i = s, j = e - 1; i < e; j = i++) {
+            double xi = p->xy[2 * i], yi = p->xy[2 * i + 1], xj = p->xy[2 * j], yj = p->xy[2 * j + 1];
+            if ((yi > y) != (yj > y) && x < (xj - xi) * (y - yi) / (yj - yi) + xi)
+                in = !in;
+        }
+    }
+    return in;
+}
+
+static void check_triangulation(const geo_polygon2d *poly, geo_triangulate_method method, double max_dev)
+{
+    geo_triangulate_options o = {method};
+    geo_triangulation t;
+    geo_triangulate_stats st;
+    assert_geo_ok(geo_polygon2d_triangulate(poly, &o, &t, &st));
+    assert_int_equal(st.triangles, t.triangle_count);
+    assert_true(st.deviation <= max_dev);
+    /* counter-clockwise, and every triangle centroid inside the polygon */
+    for (uint32_t k = 0; k < t.triangle_count; k++) {
+        assert_true(signed_tri_area(t.points, t.triangles + 3 * k) >= 0);
+        const double *a = t.points + 2 * t.triangles[3 * k], *b = t.points + 2 * t.triangles[3 * k + 1],
+                     *c = t.points + 2 * t.triangles[3 * k + 2];
+        if (signed_tri_area(t.points, t.triangles + 3 * k) > 1e-9)
+            assert_true(inside_rings(poly, (a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3));
+    }
+    geo_triangulation_free(&t);
+}
+
+static void test_methods_simple_polygons(void **state)
+{
+    (void)state;
+    /* a comb (many concave corners), clockwise on input */
+    double comb[2 * 12];
+    double pts[][2] = {{0, 0}, {0, 4}, {1, 4}, {1, 1}, {2, 1}, {2, 4}, {3, 4}, {3, 1}, {4, 1}, {4, 4}, {5, 4}, {5, 0}};
+    for (int i = 0; i < 12; i++) {
+        comb[2 * i] = pts[i][0];
+        comb[2 * i + 1] = pts[i][1];
+    }
+    uint32_t off[2] = {0, 12};
+    geo_polygon2d poly = {comb, off, 1};
+    assert_float_equal(geo_polygon2d_area(&poly), 5 * 4 - 2 * 3, 1e-12);
+    check_triangulation(&poly, GEO_TRIANGULATE_EAR, 0);
+    check_triangulation(&poly, GEO_TRIANGULATE_VECTOR, 1e-12);
+    geo_triangulate_options o = {GEO_TRIANGULATE_EAR};
+    geo_triangulation t;
+    geo_triangulate_stats st;
+    assert_geo_ok(geo_polygon2d_triangulate(&poly, &o, &t, &st));
+    assert_int_equal(t.triangle_count, 10); /* n - 2 */
+    geo_triangulation_free(&t);
+    o.method = GEO_TRIANGULATE_VECTOR;
+    assert_geo_ok(geo_polygon2d_triangulate(&poly, &o, &t, &st));
+    assert_true(st.steiner_points > 0); /* the book's method adds split points */
+    geo_triangulation_free(&t);
+    if (geo_polygon2d_triangulate(&poly, &(geo_triangulate_options){GEO_TRIANGULATE_CDT}, &t, &st) == GEO_OK) {
+        assert_int_equal(t.triangle_count, 10);
+        assert_true(st.deviation < 1e-15);
+        geo_triangulation_free(&t);
+    }
+
+    /* convex hexagon, closed ring: fan gives n - 2 */
+    double hex[14];
+    for (int i = 0; i < 7; i++) {
+        hex[2 * i] = cos(i * M_PI / 3);
+        hex[2 * i + 1] = sin(i * M_PI / 3);
+    }
+    hex[12] = hex[0];
+    hex[13] = hex[1];
+    uint32_t hoff[2] = {0, 7};
+    geo_polygon2d hp = {hex, hoff, 1};
+    o.method = GEO_TRIANGULATE_FAN;
+    assert_geo_ok(geo_polygon2d_triangulate(&hp, &o, &t, &st));
+    assert_int_equal(t.triangle_count, 4);
+    assert_true(st.deviation < 1e-12);
+    geo_triangulation_free(&t);
+
+    /* bad input */
+    double nan_xy[6] = {0, 0, 1, NAN, 1, 1};
+    uint32_t noff[2] = {0, 3};
+    geo_polygon2d np = {nan_xy, noff, 1};
+    assert_int_equal(geo_polygon2d_triangulate(&np, NULL, &t, &st), GEO_ERR_INVALID_DATA);
+    assert_non_null(strstr(geo_last_error(), "point 1"));
+}
+
+static void test_json_rings(void **state)
+{
+    (void)state;
+    const char *text = "[[[0,0],[10,0],[10,10],[0,10],[0,0]],\n [[2,2],[2,4],[4,4],[4,2]]]";
+    double *xy;
+    uint32_t *off, rings;
+    assert_geo_ok(geo_polygon2d_parse_json(text, strlen(text), "t.json", &xy, &off, &rings));
+    assert_int_equal(rings, 2);
+    assert_int_equal(off[1], 5);
+    assert_int_equal(off[2], 9);
+    geo_polygon2d p = {xy, off, rings};
+    assert_float_equal(geo_polygon2d_area(&p), 96, 1e-12);
+    check_triangulation(&p, GEO_TRIANGULATE_EAR, 0);
+    free(xy);
+    free(off);
+    const char *bad = "[[[0,0],[1,0],\n[1]]]";
+    assert_int_equal(geo_polygon2d_parse_json(bad, strlen(bad), "bad.json", &xy, &off, &rings),
+                     GEO_ERR_INVALID_DATA);
+    assert_non_null(strstr(geo_last_error(), "bad.json:2"));
+}
+
+static int compare_names(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+/* Runs a method over every earcut fixture. */
+static void run_fixtures(geo_triangulate_method method)
+{
+    char dirbuf[4096], expbuf[4096];
+    const char *dir = test_shared_data("polygons/fixtures", dirbuf, sizeof dirbuf);
+    const char *exp = test_shared_data("polygons/expected.json", expbuf, sizeof expbuf);
+    if (!dir || !exp) {
+        skip();
+        return;
+    }
+    size_t esize;
+    char *expected = read_text(exp, &esize);
+    assert_non_null(expected);
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    char *names[256];
+    size_t count = 0;
+    struct dirent *e;
+    while ((e = readdir(d)) && count < 256) {
+        size_t len = strlen(e->d_name);
+        if (len > 5 && strcmp(e->d_name + len - 5, ".json") == 0)
+            names[count++] = strdup(e->d_name);
+    }
+    closedir(d);
+    qsort(names, count, sizeof names[0], compare_names);
+    assert_int_equal(count, 59);
+    int failures = 0;
+    for (size_t i = 0; i < count; i++) {
+        char path[8192], id[256];
+        snprintf(path, sizeof path, "%s/%s", dir, names[i]);
+        snprintf(id, sizeof id, "%.*s", (int)(strlen(names[i]) - 5), names[i]);
+        size_t size;
+        char *text = read_text(path, &size);
+        assert_non_null(text);
+        double *xy;
+        uint32_t *off, rings;
+        assert_geo_ok(geo_polygon2d_parse_json(text, size, path, &xy, &off, &rings));
+        geo_polygon2d p = {xy, off, rings};
+        geo_triangulate_options o = {method};
+        geo_triangulation t;
+        geo_triangulate_stats st;
+        geo_status s = geo_polygon2d_triangulate(&p, &o, &t, &st);
+        double want_tris = expected_value(expected, "triangles", id, -1);
+        double want_dev = expected_value(expected, "errors", id, 0);
+        if (method == GEO_TRIANGULATE_EAR) {
+            assert_geo_ok(s);
+            /* degenerate fixtures (expected area 0 or known invalid) may give fewer */
+            bool ok = st.triangles == (uint64_t)want_tris ||
+                      (st.triangles < (uint64_t)want_tris && st.deviation <= want_dev);
+            ok = ok && st.deviation <= want_dev;
+            if (!ok) {
+                print_message("%s: %llu triangles (expected %.0f), deviation %g (allowed %g)\n", id,
+                              (unsigned long long)st.triangles, want_tris, st.deviation, want_dev);
+                failures++;
+            }
+            geo_triangulation_free(&t);
+        } else {
+            /* CDT: exact coverage on every valid polygon. A polygon counts
+             * as valid when earcut itself needs no error allowance. */
+            if (s == GEO_ERR_UNSUPPORTED) {
+                free(xy), free(off), free(text);
+                for (size_t k = 0; k < count; k++)
+                    free(names[k]);
+                free(expected);
+                skip();
+                return;
+            }
+            bool valid = want_dev == 0;
+            if (s != GEO_OK) {
+                if (valid) {
+                    print_message("%s: cdt failed: %s\n", id, geo_last_error());
+                    failures++;
+                }
+            } else {
+                if (valid && st.deviation > 1e-14) {
+                    print_message("%s: cdt deviation %g\n", id, st.deviation);
+                    failures++;
+                }
+                geo_triangulation_free(&t);
+            }
+        }
+        free(xy);
+        free(off);
+        free(text);
+    }
+    for (size_t i = 0; i < count; i++)
+        free(names[i]);
+    free(expected);
+    assert_int_equal(failures, 0);
+}
+
+static void test_earcut_fixtures(void **state)
+{
+    (void)state;
+    run_fixtures(GEO_TRIANGULATE_EAR);
+}
+
+static void test_cdt_fixtures(void **state)
+{
+    (void)state;
+    run_fixtures(GEO_TRIANGULATE_CDT);
+}
+
+static void test_mesh_triangulate(void **state)
+{
+    (void)state;
+    /* an L-shaped hexagon tilted in 3D plus a quad and a triangle */
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_create(NULL, &m));
+    double l[][2] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
+    for (int i = 0; i < 6; i++) {
+        double x = l[i][0], y = l[i][1];
+        assert_geo_ok(geo_mesh_add_vertex(m, (float)x, (float)(y * 0.6), (float)(y * 0.8 + 0.5 * x), NULL));
+    }
+    uint32_t hexa[6] = {0, 1, 2, 3, 4, 5};
+    assert_geo_ok(geo_mesh_add_face(m, hexa, 6));
+    uint32_t tri[3] = {0, 1, 2};
+    assert_geo_ok(geo_mesh_add_face(m, tri, 3));
+    uint32_t degenerate[4] = {0, 1, 0, 1};
+    assert_geo_ok(geo_mesh_add_face(m, degenerate, 4));
+    double area = geo_mesh_area(m);
+    for (int method = 0; method < 4; method++) {
+        geo_mesh *c;
+        assert_geo_ok(geo_mesh_copy(m, &c));
+        geo_triangulate_options o = {(geo_triangulate_method)method};
+        geo_triangulate_stats st;
+        geo_status s = geo_mesh_triangulate(c, &o, &st);
+        if (s == GEO_ERR_UNSUPPORTED) {
+            geo_mesh_destroy(c);
+            continue;
+        }
+        assert_geo_ok(s);
+        assert_true(geo_mesh_is_triangles(c));
+        assert_int_equal(st.degenerate, 1);
+        assert_true(fabs(geo_mesh_area(c) - area) <= 1e-6 * area);
+        /* winding kept: every triangle's normal agrees with the face's */
+        geo_plane ref, pl;
+        assert_geo_ok(geo_plane_from_polygon(m->positions, hexa, 6, &ref));
+        for (uint32_t f = 0; f < c->face_count; f++) {
+            assert_geo_ok(geo_plane_from_polygon(c->positions, geo_mesh_face(c, f), 3, &pl));
+            assert_true(pl.n[0] * ref.n[0] + pl.n[1] * ref.n[1] + pl.n[2] * ref.n[2] > 0.999);
+        }
+        if (method == GEO_TRIANGULATE_EAR)
+            assert_int_equal(c->face_count, 4 + 1);
+        geo_mesh_destroy(c);
+    }
+    geo_mesh_destroy(m);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_newell_plane),
+        cmocka_unit_test(test_exact_orientation),
+        cmocka_unit_test(test_intersections),
+        cmocka_unit_test(test_polygon_split),
+        cmocka_unit_test(test_methods_simple_polygons),
+        cmocka_unit_test(test_json_rings),
+        cmocka_unit_test(test_earcut_fixtures),
+        cmocka_unit_test(test_cdt_fixtures),
+        cmocka_unit_test(test_mesh_triangulate),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
