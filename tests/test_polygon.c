@@ -319,6 +319,103 @@ static void test_json_rings(void **state)
     assert_non_null(strstr(geo_last_error(), "bad.json:2"));
 }
 
+
+/* ---- polygon validity, for grading CDT ------------------------------------ */
+
+typedef struct seg {
+    double min_x, max_x;
+    const double *a, *b;
+} seg;
+
+static int compare_segs(const void *pa, const void *pb)
+{
+    const seg *a = pa, *b = pb;
+    return a->min_x < b->min_x ? -1 : a->min_x > b->min_x;
+}
+
+/* Exact when CGAL is in (the CDT test needs it anyway): a hole vertex a
+ * hair outside the outline must count as a crossing. */
+static int orient_sign(const double *a, const double *b, const double *c)
+{
+    geo_side s;
+    if (geo_orient2d_exact(a, b, c, &s) == GEO_OK)
+        return s == GEO_SIDE_FRONT ? 1 : s == GEO_SIDE_BACK ? -1 : 0;
+    double v = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+    return (v > 0) - (v < 0);
+}
+
+static double ring_area(const geo_polygon2d *p, uint32_t r)
+{
+    double s = 0;
+    uint32_t b = p->ring_offsets[r], e = p->ring_offsets[r + 1];
+    for (uint32_t i = b, j = e - 1; i < e; j = i++)
+        s += p->xy[2 * j] * p->xy[2 * i + 1] - p->xy[2 * i] * p->xy[2 * j + 1];
+    return s / 2;
+}
+
+static bool inside_ring(const geo_polygon2d *p, uint32_t r, double x, double y)
+{
+    bool in = false;
+    uint32_t s = p->ring_offsets[r], e = p->ring_offsets[r + 1];
+    for (uint32_t i = s, j = e - 1; i < e; j = i++) {
+        double xi = p->xy[2 * i], yi = p->xy[2 * i + 1], xj = p->xy[2 * j], yj = p->xy[2 * j + 1];
+        if ((yi > y) != (yj > y) && x < (xj - xi) * (y - yi) / (yj - yi) + xi)
+            in = !in;
+    }
+    return in;
+}
+
+/* A polygon with holes is valid here when its outline has area, its area
+ * (outline minus holes) is not vanishingly small, no two ring segments cross
+ * properly (touching at vertices and shared edges are allowed: earcut's
+ * fixtures are full of them), and every hole starts inside the outline and
+ * outside the other holes. Those are the polygons whose even-odd area is
+ * |outline| - sum |holes|. */
+static bool polygon_is_valid(const geo_polygon2d *p)
+{
+    double outline = fabs(ring_area(p, 0));
+    if (!(outline > 0) || geo_polygon2d_area(p) <= 1e-9 * outline)
+        return false;
+    uint32_t total = p->ring_offsets[p->ring_count];
+    seg *segs = malloc((total + 1) * sizeof *segs);
+    size_t n = 0;
+    for (uint32_t r = 0; r < p->ring_count; r++) {
+        uint32_t s = p->ring_offsets[r], e = p->ring_offsets[r + 1];
+        for (uint32_t i = s, j = e - 1; i < e; j = i++) {
+            const double *a = p->xy + 2 * j, *b = p->xy + 2 * i;
+            if (a[0] == b[0] && a[1] == b[1])
+                continue;
+            segs[n++] = (seg){fmin(a[0], b[0]), fmax(a[0], b[0]), a, b};
+        }
+    }
+    qsort(segs, n, sizeof *segs, compare_segs);
+    bool ok = true;
+    for (size_t i = 0; i < n && ok; i++)
+        for (size_t j = i + 1; j < n && segs[j].min_x <= segs[i].max_x; j++) {
+            const seg *s = &segs[i], *t = &segs[j];
+            if (orient_sign(s->a, s->b, t->a) * orient_sign(s->a, s->b, t->b) < 0 &&
+                orient_sign(t->a, t->b, s->a) * orient_sign(t->a, t->b, s->b) < 0) {
+                ok = false;
+                break;
+            }
+        }
+    free(segs);
+    for (uint32_t r = 1; r < p->ring_count && ok; r++) {
+        uint32_t s = p->ring_offsets[r], e = p->ring_offsets[r + 1];
+        if (e - s < 2)
+            continue;
+        /* midpoint of the first edge: off the outline's vertices */
+        double x = (p->xy[2 * s] + p->xy[2 * s + 2]) / 2, y = (p->xy[2 * s + 1] + p->xy[2 * s + 3]) / 2;
+        if (!inside_ring(p, 0, x, y))
+            ok = false;
+        for (uint32_t q = 1; q < p->ring_count && ok; q++)
+            if (q != r && p->ring_offsets[q + 1] - p->ring_offsets[q] >= 3 && inside_ring(p, q, x, y) &&
+                fabs(ring_area(p, q)) > 0)
+                ok = false;
+    }
+    return ok;
+}
+
 static int compare_names(const void *a, const void *b)
 {
     return strcmp(*(char *const *)a, *(char *const *)b);
@@ -350,7 +447,8 @@ static void run_fixtures(geo_triangulate_method method)
     closedir(d);
     qsort(names, count, sizeof names[0], compare_names);
     assert_int_equal(count, 59);
-    int failures = 0;
+    int failures = 0, valid_count = 0;
+    double worst = 0;
     for (size_t i = 0; i < count; i++) {
         char path[8192], id[256];
         snprintf(path, sizeof path, "%s/%s", dir, names[i]);
@@ -381,8 +479,7 @@ static void run_fixtures(geo_triangulate_method method)
             }
             geo_triangulation_free(&t);
         } else {
-            /* CDT: exact coverage on every valid polygon. A polygon counts
-             * as valid when earcut itself needs no error allowance. */
+            /* CDT: exact coverage on every valid polygon */
             if (s == GEO_ERR_UNSUPPORTED) {
                 free(xy), free(off), free(text);
                 for (size_t k = 0; k < count; k++)
@@ -391,14 +488,17 @@ static void run_fixtures(geo_triangulate_method method)
                 skip();
                 return;
             }
-            bool valid = want_dev == 0;
+            bool valid = polygon_is_valid(&p);
+            valid_count += valid;
             if (s != GEO_OK) {
                 if (valid) {
                     print_message("%s: cdt failed: %s\n", id, geo_last_error());
                     failures++;
                 }
             } else {
-                if (valid && st.deviation > 1e-14) {
+                if (valid)
+                    worst = fmax(worst, st.deviation);
+                if (valid && st.deviation > 0) {
                     print_message("%s: cdt deviation %g\n", id, st.deviation);
                     failures++;
                 }
@@ -412,6 +512,10 @@ static void run_fixtures(geo_triangulate_method method)
     for (size_t i = 0; i < count; i++)
         free(names[i]);
     free(expected);
+    if (method == GEO_TRIANGULATE_CDT) {
+        print_message("cdt: %d of %zu fixtures are valid polygons, worst deviation %g\n", valid_count, count, worst);
+        assert_true(valid_count >= 45);
+    }
     assert_int_equal(failures, 0);
 }
 

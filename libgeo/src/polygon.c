@@ -1380,32 +1380,72 @@ void geo_triangulation_free(geo_triangulation *t)
     memset(t, 0, sizeof *t);
 }
 
-double geo_polygon2d_area(const geo_polygon2d *poly)
+/* Areas are summed relative to the first point (smaller products, less
+ * cancellation for map coordinates far from the origin) in long double with
+ * Neumaier's compensation, so an exact tiling reports a deviation at the
+ * level of the input's own rounding, not of the summation's. */
+typedef struct area_sum {
+    long double sum, c;
+} area_sum;
+
+static void area_add(area_sum *s, long double v)
 {
-    if (poly->ring_count == 0)
-        return 0;
-    double area = fabs(ring_signed_area(poly->xy, poly->ring_offsets[0], poly->ring_offsets[1]));
-    for (uint32_t r = 1; r < poly->ring_count; r++)
-        if (poly->ring_offsets[r + 1] > poly->ring_offsets[r])
-            area -= fabs(ring_signed_area(poly->xy, poly->ring_offsets[r], poly->ring_offsets[r + 1]));
-    /* holes larger than the outline (a collapsed outline) leave nothing to cover */
-    return area > 0 ? area / 2 : 0;
+    long double t = s->sum + v;
+    if (fabsl(s->sum) >= fabsl(v))
+        s->c += (s->sum - t) + v;
+    else
+        s->c += (v - t) + s->sum;
+    s->sum = t;
 }
 
-static double triangles_area(const double *xy, const uint32_t *t, size_t count)
+static long double ring_area2(const double *xy, uint32_t start, uint32_t end, double ox, double oy)
 {
-    double sum = 0;
+    area_sum s = {0, 0};
+    for (uint32_t i = start, j = end - 1; i < end; j = i++) {
+        long double xj = (long double)xy[2 * j] - ox, yj = (long double)xy[2 * j + 1] - oy;
+        long double xi = (long double)xy[2 * i] - ox, yi = (long double)xy[2 * i + 1] - oy;
+        area_add(&s, xj * yi - xi * yj);
+    }
+    return s.sum + s.c;
+}
+
+double geo_polygon2d_area(const geo_polygon2d *poly)
+{
+    if (poly->ring_count == 0 || poly->ring_offsets[1] == 0)
+        return 0;
+    double ox = poly->xy[0], oy = poly->xy[1];
+    area_sum s = {0, 0};
+    area_add(&s, fabsl(ring_area2(poly->xy, poly->ring_offsets[0], poly->ring_offsets[1], ox, oy)));
+    for (uint32_t r = 1; r < poly->ring_count; r++)
+        if (poly->ring_offsets[r + 1] > poly->ring_offsets[r])
+            area_add(&s, -fabsl(ring_area2(poly->xy, poly->ring_offsets[r], poly->ring_offsets[r + 1], ox, oy)));
+    long double area = s.sum + s.c;
+    /* holes larger than the outline (a collapsed outline) leave nothing to cover */
+    return area > 0 ? (double)(area / 2) : 0;
+}
+
+static double triangles_area(const double *xy, const uint32_t *t, size_t count, double ox, double oy)
+{
+    area_sum s = {0, 0};
     for (size_t k = 0; k < count; k++) {
         const double *a = xy + 2 * t[3 * k], *b = xy + 2 * t[3 * k + 1], *c = xy + 2 * t[3 * k + 2];
-        sum += fabs((a[0] - c[0]) * (b[1] - a[1]) - (a[0] - b[0]) * (c[1] - a[1]));
+        long double ax = (long double)a[0] - ox, ay = (long double)a[1] - oy;
+        long double bx = (long double)b[0] - ox, by = (long double)b[1] - oy;
+        long double cx = (long double)c[0] - ox, cy = (long double)c[1] - oy;
+        area_add(&s, fabsl((bx - ax) * (cy - ay) - (by - ay) * (cx - ax)));
     }
-    return sum / 2;
+    return (double)((s.sum + s.c) / 2);
 }
 
 double geo_polygon2d_deviation(const geo_polygon2d *poly, const geo_triangulation *t)
 {
     double polygon_area = geo_polygon2d_area(poly);
-    double tri_area = triangles_area(t->points, t->triangles, t->triangle_count);
+    double ox = 0, oy = 0;
+    if (poly->ring_count > 0 && poly->ring_offsets[1] > 0) {
+        ox = poly->xy[0];
+        oy = poly->xy[1];
+    }
+    double tri_area = triangles_area(t->points, t->triangles, t->triangle_count, ox, oy);
     if (polygon_area == 0 && tri_area == 0)
         return 0;
     return fabs((tri_area - polygon_area) / polygon_area);
@@ -1542,7 +1582,8 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
         stats->triangles = out->triangle_count;
         stats->steiner_points = steiner;
         stats->area_before = geo_polygon2d_area(poly);
-        stats->area_after = triangles_area(out->points, out->triangles, out->triangle_count);
+        stats->area_after = triangles_area(out->points, out->triangles, out->triangle_count,
+                                           total ? poly->xy[0] : 0, total ? poly->xy[1] : 0);
         stats->deviation = geo_polygon2d_deviation(poly, out);
         stats->degenerate = out->triangle_count == 0 ? 1 : 0;
         stats->seconds = t1 - t0;

@@ -10,5 +10,6 @@
 #include "geo/io.h"
 #include "geo/shapes.h"
 #include "geo/polygon.h"
+#include "geo/bsp.h"
 
 #endif /* GEO_GEO_H */

@@ -1,0 +1,307 @@
+/* geo triangulate IN -o OUT [--method ear|cdt|fan|vector] [--json]:
+ * triangulates every n-gon of a mesh, or a planar polygon with holes given
+ * as JSON rings (the earcut fixture format), writing triangles. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "geo/io.h"
+#include "geo/mesh.h"
+#include "geo/polygon.h"
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "Usage: geo triangulate IN -o OUT [--method ear|cdt|fan|vector] [--json]\n\n"
+            "Triangulates every face of more than three corners (faces are projected on their\n"
+            "dominant plane; faces without area are dropped and counted). IN may also be a\n"
+            "planar polygon with holes as JSON (.json): an array of rings, each an array of\n"
+            "[x, y] points, ring 0 the outline, the others holes, open or closed, any winding.\n\n"
+            "  -o, --output OUT   output mesh (format from the extension; .obj for polygons)\n"
+            "  -m, --method M     ear (default: ear clipping with hole bridging), cdt\n"
+            "                     (constrained Delaunay, needs CGAL), fan (convex only),\n"
+            "                     vector (the book's concave-corner splitting)\n"
+            "      --format FMT   input mesh format (default from the extension)\n"
+            "      --json         statistics as JSON on stdout\n"
+            "  -q, --quiet        no summary or warnings on stderr\n");
+}
+
+static bool has_suffix(const char *s, const char *suffix)
+{
+    size_t n = strlen(s), m = strlen(suffix);
+    if (n < m)
+        return false;
+    for (size_t i = 0; i < m; i++) {
+        char c = s[n - m + i];
+        if (c >= 'A' && c <= 'Z')
+            c = (char)(c - 'A' + 'a');
+        if (c != suffix[i])
+            return false;
+    }
+    return true;
+}
+
+static int read_file(const char *path, char **text, size_t *size)
+{
+    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
+    if (!f) {
+        fprintf(stderr, "geo triangulate: %s: %s\n", path, strerror(errno));
+        return CLI_EXIT_IO;
+    }
+    size_t cap = 1 << 16, n = 0;
+    char *buf = malloc(cap);
+    while (buf) {
+        if (n == cap) {
+            char *b = cap > ((size_t)1 << 31) ? NULL : realloc(buf, cap * 2);
+            if (!b) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = b;
+            cap *= 2;
+        }
+        size_t got = fread(buf + n, 1, cap - n, f);
+        n += got;
+        if (got == 0)
+            break;
+    }
+    bool error = ferror(f);
+    if (f != stdin)
+        fclose(f);
+    if (!buf) {
+        fprintf(stderr, "geo triangulate: %s: out of memory\n", path);
+        return CLI_EXIT_IO;
+    }
+    if (error) {
+        free(buf);
+        fprintf(stderr, "geo triangulate: %s: read error\n", path);
+        return CLI_EXIT_IO;
+    }
+    *text = buf;
+    *size = n;
+    return CLI_EXIT_OK;
+}
+
+static void print_stats(bool json, bool quiet, const char *input, geo_triangulate_method method,
+                        const geo_triangulate_stats *st)
+{
+    if (json) {
+        cli_json j;
+        cli_json_begin(&j, stdout);
+        cli_json_string(&j, "input", input);
+        cli_json_string(&j, "method", geo_triangulate_method_name(method));
+        cli_json_int(&j, "polygons", (long long)st->polygons);
+        cli_json_int(&j, "triangles", (long long)st->triangles);
+        cli_json_int(&j, "degenerate", (long long)st->degenerate);
+        cli_json_int(&j, "nonplanar", (long long)st->nonplanar);
+        cli_json_int(&j, "steiner_points", (long long)st->steiner_points);
+        cli_json_number(&j, "area_before", st->area_before);
+        cli_json_number(&j, "area_after", st->area_after);
+        cli_json_number(&j, "deviation", st->deviation);
+        cli_json_number(&j, "seconds", st->seconds);
+        cli_json_end(&j);
+    }
+    if (!quiet) {
+        fprintf(stderr, "geo triangulate: %s: %llu triangles (%s), area %.9g -> %.9g (deviation %.3g)\n", input,
+                (unsigned long long)st->triangles, geo_triangulate_method_name(method), st->area_before,
+                st->area_after, st->deviation);
+        if (st->degenerate)
+            fprintf(stderr, "geo triangulate: warning: %llu degenerate polygons dropped\n",
+                    (unsigned long long)st->degenerate);
+        if (st->nonplanar)
+            fprintf(stderr, "geo triangulate: warning: %llu non-planar faces triangulated on their best plane\n",
+                    (unsigned long long)st->nonplanar);
+    }
+}
+
+/* Polygon with holes from JSON -> triangle mesh in the z = 0 plane. */
+static int run_polygon(const char *input, geo_triangulate_method method, geo_mesh **mesh_out,
+                       geo_triangulate_stats *stats)
+{
+    char *text;
+    size_t size;
+    int rc = read_file(input, &text, &size);
+    if (rc)
+        return rc;
+    double *xy;
+    uint32_t *offsets, rings;
+    geo_status s = geo_polygon2d_parse_json(text, size, input, &xy, &offsets, &rings);
+    free(text);
+    if (s)
+        return cli_fail("triangulate", s);
+    geo_polygon2d poly = {xy, offsets, rings};
+    geo_triangulate_options o = {method};
+    geo_triangulation t;
+    s = geo_polygon2d_triangulate(&poly, &o, &t, stats);
+    free(xy);
+    free(offsets);
+    if (s)
+        return cli_fail("triangulate", s);
+    geo_mesh *mesh;
+    s = geo_mesh_create(NULL, &mesh);
+    if (!s)
+        s = geo_mesh_reserve(mesh, t.point_count, t.triangle_count, 3 * t.triangle_count);
+    uint32_t first = 0;
+    if (!s && t.point_count)
+        s = geo_mesh_add_vertices(mesh, t.point_count, &first);
+    if (!s) {
+        for (uint32_t i = 0; i < t.point_count; i++) {
+            mesh->positions[3 * i] = (float)t.points[2 * i];
+            mesh->positions[3 * i + 1] = (float)t.points[2 * i + 1];
+            mesh->positions[3 * i + 2] = 0.0f;
+        }
+        s = geo_mesh_add_faces(mesh, t.triangles, t.triangle_count, 3);
+    }
+    geo_triangulation_free(&t);
+    if (s) {
+        geo_mesh_destroy(mesh);
+        return cli_fail("triangulate", s);
+    }
+    *mesh_out = mesh;
+    return CLI_EXIT_OK;
+}
+
+static int run(int argc, char **argv)
+{
+    static const struct option longopts[] = {{"output", required_argument, 0, 'o'},
+                                             {"method", required_argument, 0, 'm'},
+                                             {"format", required_argument, 0, 'f'},
+                                             {"json", no_argument, 0, 'j'},
+                                             {"quiet", no_argument, 0, 'q'},
+                                             {"help", no_argument, 0, 'h'},
+                                             {0, 0, 0, 0}};
+    const char *output = NULL, *format = NULL;
+    geo_triangulate_method method = GEO_TRIANGULATE_EAR;
+    bool json = false, quiet = false;
+    int c;
+    while ((c = getopt_long(argc, argv, "o:m:f:jqh", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'o': output = optarg; break;
+        case 'm':
+            if (!geo_triangulate_method_parse(optarg, &method))
+                return cli_usage_error("triangulate", "unknown method '%s' (ear, cdt, fan, vector)", optarg);
+            break;
+        case 'f': format = optarg; break;
+        case 'j': json = true; break;
+        case 'q': quiet = true; break;
+        case 'h': usage(stdout); return CLI_EXIT_OK;
+        default: return cli_usage_error("triangulate", "unknown option");
+        }
+    }
+    if (optind + 1 != argc)
+        return cli_usage_error("triangulate", "expected exactly one input file");
+    if (!output)
+        return cli_usage_error("triangulate", "missing -o OUTPUT");
+    const char *input = argv[optind];
+    geo_mesh *mesh = NULL;
+    geo_triangulate_stats st;
+    int rc;
+    bool polygon = has_suffix(input, ".json") || (format && strcmp(format, "json") == 0);
+    if (polygon) {
+        rc = run_polygon(input, method, &mesh, &st);
+        if (rc)
+            return rc;
+        format = NULL;
+    } else {
+        rc = cli_read_mesh("triangulate", input, format, quiet || json, &mesh, NULL);
+        if (rc)
+            return rc;
+        geo_triangulate_options o = {method};
+        geo_status s = geo_mesh_triangulate(mesh, &o, &st);
+        if (s) {
+            geo_mesh_destroy(mesh);
+            return cli_fail("triangulate", s);
+        }
+        format = NULL;
+    }
+    rc = cli_write_mesh("triangulate", output, format, mesh, NULL);
+    geo_mesh_destroy(mesh);
+    if (rc)
+        return rc;
+    print_stats(json, quiet, input, method, &st);
+    return CLI_EXIT_OK;
+}
+
+/* Demo: earcut's own "dude" drawing would need the shared data; build a
+ * polygon with two holes here instead, and triangulate it by ear clipping
+ * and (when CGAL is in) by constrained Delaunay, for comparison. */
+static int demo(const char *dir, FILE *log)
+{
+    double xy[2 * 64];
+    uint32_t offsets[4];
+    uint32_t n = 0;
+    offsets[0] = 0;
+    /* outline: a 24-point star */
+    for (int i = 0; i < 24; i++) {
+        double a = i * 3.14159265358979323846 / 12, r = (i % 2) ? 6.0 : 10.0;
+        xy[2 * n] = r * cos(a);
+        xy[2 * n + 1] = r * sin(a);
+        n++;
+    }
+    offsets[1] = n;
+    /* hole: a square, and a triangle */
+    double sq[][2] = {{-2, -2}, {-2, 2}, {2, 2}, {2, -2}};
+    for (int i = 0; i < 4; i++, n++) {
+        xy[2 * n] = sq[i][0] - 1;
+        xy[2 * n + 1] = sq[i][1];
+    }
+    offsets[2] = n;
+    double tr[][2] = {{3, -1}, {4.5, 1}, {3, 2}};
+    for (int i = 0; i < 3; i++, n++) {
+        xy[2 * n] = tr[i][0];
+        xy[2 * n + 1] = tr[i][1];
+    }
+    offsets[3] = n;
+    geo_polygon2d poly = {xy, offsets, 3};
+    const geo_triangulate_method methods[] = {GEO_TRIANGULATE_EAR, GEO_TRIANGULATE_CDT};
+    for (int k = 0; k < 2; k++) {
+        geo_triangulate_options o = {methods[k]};
+        geo_triangulation t;
+        geo_triangulate_stats st;
+        geo_status s = geo_polygon2d_triangulate(&poly, &o, &t, &st);
+        if (s == GEO_ERR_UNSUPPORTED) {
+            fprintf(log, "  triangulate-cdt: skipped (%s)\n", geo_last_error());
+            continue;
+        }
+        if (s)
+            return cli_fail("triangulate", s);
+        geo_mesh *mesh;
+        s = geo_mesh_create(NULL, &mesh);
+        uint32_t first;
+        if (!s)
+            s = geo_mesh_add_vertices(mesh, t.point_count, &first);
+        if (!s) {
+            for (uint32_t i = 0; i < t.point_count; i++) {
+                mesh->positions[3 * i] = (float)t.points[2 * i];
+                mesh->positions[3 * i + 1] = (float)t.points[2 * i + 1];
+                mesh->positions[3 * i + 2] = 0;
+            }
+            s = geo_mesh_add_faces(mesh, t.triangles, t.triangle_count, 3);
+        }
+        geo_triangulation_free(&t);
+        if (s) {
+            geo_mesh_destroy(mesh);
+            return cli_fail("triangulate", s);
+        }
+        char name[64], path[4096];
+        snprintf(name, sizeof name, "triangulate-%s.obj", geo_triangulate_method_name(methods[k]));
+        int rc = cli_write_mesh("triangulate", cli_path(path, sizeof path, dir, name), NULL, mesh, NULL);
+        geo_mesh_destroy(mesh);
+        if (rc)
+            return rc;
+        fprintf(log, "  %s: star with two holes, %llu triangles by %s, area %.6g (deviation %.2g)\n", name,
+                (unsigned long long)st.triangles,
+                methods[k] == GEO_TRIANGULATE_EAR ? "ear clipping" : "constrained Delaunay", st.area_after,
+                st.deviation);
+    }
+    return CLI_EXIT_OK;
+}
+
+const geo_cli_command geo_cli_cmd_triangulate = {"triangulate", "triangulate polygons (ear clipping, CDT, fan, vector)",
+                                                 run, demo};

@@ -1,0 +1,803 @@
+/* BSP trees (book §12.5–12.6, §13.5) and CSG on solid BSP trees. See
+ * geo/bsp.h.
+ *
+ * One mutable tree structure serves both uses: nodes own a list of the
+ * polygons lying in their plane, polygons live in a shared pool with their
+ * corners and their own plane. Building is "insert a list of polygons into
+ * a (possibly empty) tree", which is also what CSG's final merge needs, and
+ * everything that walks the tree uses an explicit stack. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "geo/bsp.h"
+#include "internal/error.h"
+#ifdef GEO_HAVE_CGAL
+#include "geo/cgal.h"
+#endif
+
+typedef struct bsp_poly {
+    uint32_t first, count; /* corners in the vertex pool */
+    uint32_t source;       /* mesh face */
+    geo_plane plane;       /* the polygon's own plane (Newell) */
+} bsp_poly;
+
+typedef struct bsp_node {
+    geo_plane plane;
+    int32_t front, back; /* child nodes, -1 for none */
+    uint32_t *polys;     /* polygons in the plane */
+    uint32_t count, capacity;
+    uint32_t depth;
+} bsp_node;
+
+struct geo_bsp {
+    geo_poly_vertex *verts;
+    size_t vert_count, vert_capacity;
+    bsp_poly *polys;
+    size_t poly_count, poly_capacity;
+    bsp_node *nodes;
+    size_t node_count, node_capacity;
+    int32_t root;
+    double epsilon;
+    geo_bsp_options options;
+    uint64_t bytes, peak, limit;
+    uint32_t splits;
+    bool failed;            /* out of memory or over the limit */
+    geo_status fail_status;
+    /* the fragment list of the finished tree, for geo_bsp_fragment */
+    uint32_t *fragments;
+    uint32_t fragment_count;
+};
+
+typedef struct id_list {
+    uint32_t *v;
+    uint32_t n, cap;
+} id_list;
+
+/* ---- memory accounting --------------------------------------------------- */
+
+static bool bsp_charge(geo_bsp *b, int64_t delta)
+{
+    if (delta < 0 && (uint64_t)(-delta) > b->bytes)
+        b->bytes = 0;
+    else
+        b->bytes += (uint64_t)delta;
+    if (b->bytes > b->peak)
+        b->peak = b->bytes;
+    if (b->bytes > b->limit) {
+        if (!b->failed)
+            b->fail_status = geo_fail(GEO_ERR_LIMIT,
+                                      "BSP: fragments would exceed the memory limit of %llu bytes "
+                                      "(%zu polygons, %zu nodes so far)",
+                                      (unsigned long long)b->limit, b->poly_count, b->node_count);
+        b->failed = true;
+        return false;
+    }
+    return true;
+}
+
+static bool bsp_grow(geo_bsp *b, void **array, size_t *capacity, size_t needed, size_t elem)
+{
+    if (needed <= *capacity)
+        return true;
+    size_t cap = *capacity ? *capacity : 64;
+    while (cap < needed)
+        cap *= 2;
+    if (!bsp_charge(b, (int64_t)((cap - *capacity) * elem)))
+        return false;
+    void *p = realloc(*array, cap * elem);
+    if (!p) {
+        if (!b->failed)
+            b->fail_status = geo_fail_oom();
+        b->failed = true;
+        return false;
+    }
+    *array = p;
+    *capacity = cap;
+    return true;
+}
+
+static bool list_push(geo_bsp *b, id_list *l, uint32_t id)
+{
+    if (l->n == l->cap) {
+        uint32_t cap = l->cap ? l->cap * 2 : 8;
+        if (!bsp_charge(b, (int64_t)(cap - l->cap) * 4))
+            return false;
+        uint32_t *v = realloc(l->v, (size_t)cap * 4);
+        if (!v) {
+            if (!b->failed)
+                b->fail_status = geo_fail_oom();
+            b->failed = true;
+            return false;
+        }
+        l->v = v;
+        l->cap = cap;
+    }
+    l->v[l->n++] = id;
+    return true;
+}
+
+static void list_free(geo_bsp *b, id_list *l)
+{
+    bsp_charge(b, -(int64_t)l->cap * 4);
+    free(l->v);
+    l->v = NULL;
+    l->n = l->cap = 0;
+}
+
+static bool node_add_poly(geo_bsp *b, bsp_node *n, uint32_t id)
+{
+    id_list l = {n->polys, n->count, n->capacity};
+    bool ok = list_push(b, &l, id);
+    n->polys = l.v;
+    n->count = l.n;
+    n->capacity = l.cap;
+    return ok;
+}
+
+/* ---- polygons ------------------------------------------------------------ */
+
+static void newell(const geo_poly_vertex *v, uint32_t n, double out[3])
+{
+    out[0] = out[1] = out[2] = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        const double *a = v[i].position, *c = v[(i + 1) % n].position;
+        out[0] += (a[1] - c[1]) * (a[2] + c[2]);
+        out[1] += (a[2] - c[2]) * (a[0] + c[0]);
+        out[2] += (a[0] - c[0]) * (a[1] + c[1]);
+    }
+}
+
+/* Appends a polygon with the given corners; plane NULL: computed. Returns
+ * the id, or UINT32_MAX (degenerate polygons are refused there too). */
+static uint32_t bsp_add_poly(geo_bsp *b, const geo_poly_vertex *v, uint32_t n, uint32_t source,
+                             const geo_plane *plane)
+{
+    geo_plane pl;
+    if (plane) {
+        pl = *plane;
+    } else {
+        double nn[3];
+        newell(v, n, nn);
+        double len = sqrt(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
+        if (!(len > 0))
+            return UINT32_MAX;
+        double c[3] = {0, 0, 0};
+        for (uint32_t i = 0; i < n; i++)
+            for (int k = 0; k < 3; k++)
+                c[k] += v[i].position[k];
+        for (int k = 0; k < 3; k++)
+            pl.n[k] = nn[k] / len;
+        pl.d = -(pl.n[0] * c[0] + pl.n[1] * c[1] + pl.n[2] * c[2]) / n;
+    }
+    if (!bsp_grow(b, (void **)&b->verts, &b->vert_capacity, b->vert_count + n, sizeof(geo_poly_vertex)) ||
+        !bsp_grow(b, (void **)&b->polys, &b->poly_capacity, b->poly_count + 1, sizeof(bsp_poly)))
+        return UINT32_MAX;
+    bsp_poly *p = &b->polys[b->poly_count];
+    p->first = (uint32_t)b->vert_count;
+    p->count = n;
+    p->source = source;
+    p->plane = pl;
+    memcpy(b->verts + b->vert_count, v, n * sizeof *v);
+    b->vert_count += n;
+    return (uint32_t)b->poly_count++;
+}
+
+/* Bit set of the sides (GEO_SIDE_FRONT | GEO_SIDE_BACK) the polygon's
+ * corners are on; 0 when all are within epsilon of the plane. */
+static unsigned classify_poly(const geo_bsp *b, uint32_t id, const geo_plane *plane)
+{
+    const bsp_poly *p = &b->polys[id];
+    const geo_poly_vertex *v = b->verts + p->first;
+    unsigned sides = 0;
+    for (uint32_t i = 0; i < p->count; i++) {
+        double s = geo_plane_distance(plane, v[i].position);
+        if (s > b->epsilon)
+            sides |= GEO_SIDE_FRONT;
+        else if (s < -b->epsilon)
+            sides |= GEO_SIDE_BACK;
+    }
+    return sides;
+}
+
+typedef enum { PART_COPLANAR_FRONT, PART_COPLANAR_BACK, PART_FRONT, PART_BACK, PART_SPLIT } part_kind;
+
+/* Classifies polygon id against plane; a straddler is split (§4.9) into
+ * *front_id / *back_id (UINT32_MAX for a part that vanished). */
+static part_kind partition_poly(geo_bsp *b, uint32_t id, const geo_plane *plane, uint32_t *front_id,
+                                uint32_t *back_id, geo_poly_vertex *scratch, uint32_t scratch_half)
+{
+    unsigned sides = classify_poly(b, id, plane);
+    *front_id = *back_id = UINT32_MAX;
+    if (sides == 0) {
+        const geo_plane *own = &b->polys[id].plane;
+        double dot = own->n[0] * plane->n[0] + own->n[1] * plane->n[1] + own->n[2] * plane->n[2];
+        return dot >= 0 ? PART_COPLANAR_FRONT : PART_COPLANAR_BACK;
+    }
+    if (sides == GEO_SIDE_FRONT)
+        return PART_FRONT;
+    if (sides == GEO_SIDE_BACK)
+        return PART_BACK;
+    bsp_poly p = b->polys[id];
+    uint32_t nf, nb;
+    geo_poly_vertex *front = scratch, *back = scratch + scratch_half;
+    geo_polygon_split(b->verts + p.first, p.count, plane, b->epsilon, p.plane.n, front, &nf, back, &nb);
+    b->splits++;
+    if (nf >= 3)
+        *front_id = bsp_add_poly(b, front, nf, p.source, &p.plane);
+    if (nb >= 3)
+        *back_id = bsp_add_poly(b, back, nb, p.source, &p.plane);
+    return PART_SPLIT;
+}
+
+/* ---- building --------------------------------------------------------------- */
+
+static uint64_t splitmix64(uint64_t x)
+{
+    x += 0x9E3779B97F4A7C15ull;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return x ^ (x >> 31);
+}
+
+static uint32_t choose_splitter(geo_bsp *b, const id_list *list, uint64_t counter)
+{
+    const geo_bsp_options *o = &b->options;
+    if (o->strategy == GEO_BSP_FIRST || list->n == 1)
+        return 0;
+    uint64_t h = splitmix64(o->seed ^ splitmix64(counter));
+    if (o->strategy == GEO_BSP_RANDOM)
+        return (uint32_t)(h % list->n);
+    uint32_t candidates = list->n < o->candidates ? list->n : o->candidates;
+    uint32_t sample = list->n < o->score_sample ? list->n : o->score_sample;
+    double best = INFINITY;
+    uint32_t best_index = 0;
+    for (uint32_t c = 0; c < candidates; c++) {
+        uint32_t index = candidates == list->n ? c : (uint32_t)(splitmix64(h + c) % list->n);
+        const geo_plane *plane = &b->polys[list->v[index]].plane;
+        uint32_t front = 0, back = 0, spans = 0;
+        for (uint32_t s = 0; s < sample; s++) {
+            uint32_t k = sample == list->n ? s : (uint32_t)(((uint64_t)s * list->n) / sample);
+            unsigned sides = classify_poly(b, list->v[k], plane);
+            if (sides == GEO_SIDE_FRONT)
+                front++;
+            else if (sides == GEO_SIDE_BACK)
+                back++;
+            else if (sides)
+                spans++;
+        }
+        double score = spans * (double)o->split_weight + fabs((double)front - (double)back);
+        if (score < best) {
+            best = score;
+            best_index = index;
+        }
+    }
+    return best_index;
+}
+
+typedef struct build_item {
+    int32_t node;   /* existing node to insert into, or -1: make one */
+    int32_t parent; /* for a new node: the parent (-1: root) */
+    bool front;     /* ... and which side */
+    uint32_t depth;
+    id_list list;
+} build_item;
+
+typedef struct build_stack {
+    build_item *v;
+    size_t n, cap;
+} build_stack;
+
+static bool stack_push(geo_bsp *b, build_stack *s, build_item item)
+{
+    if (!bsp_grow(b, (void **)&s->v, &s->cap, s->n + 1, sizeof *s->v))
+        return false;
+    s->v[s->n++] = item;
+    return true;
+}
+
+static int32_t new_node(geo_bsp *b, const geo_plane *plane, uint32_t depth)
+{
+    if (!bsp_grow(b, (void **)&b->nodes, &b->node_capacity, b->node_count + 1, sizeof(bsp_node)))
+        return -1;
+    bsp_node *n = &b->nodes[b->node_count];
+    memset(n, 0, sizeof *n);
+    n->plane = *plane;
+    n->front = n->back = -1;
+    n->depth = depth;
+    return (int32_t)b->node_count++;
+}
+
+/* Inserts the polygons of `list` (consumed) into the tree rooted at *root
+ * (-1: empty), BuildBSP of §12.5.1 without recursion. */
+static bool bsp_insert(geo_bsp *b, int32_t *root, id_list list)
+{
+    build_stack stack = {0};
+    uint32_t max_corners = 3;
+    for (size_t i = 0; i < b->poly_count; i++)
+        if (b->polys[i].count > max_corners)
+            max_corners = b->polys[i].count;
+    geo_poly_vertex *scratch = malloc((size_t)4 * max_corners * sizeof *scratch);
+    if (!scratch) {
+        list_free(b, &list);
+        b->fail_status = geo_fail_oom();
+        b->failed = true;
+        return false;
+    }
+    build_item first = {*root, -1, false, 1, list};
+    if (!stack_push(b, &stack, first))
+        list_free(b, &list);
+    uint64_t counter = b->node_count;
+    while (stack.n > 0 && !b->failed) {
+        build_item it = stack.v[--stack.n];
+        if (it.list.n == 0) {
+            list_free(b, &it.list);
+            continue;
+        }
+        int32_t node = it.node;
+        uint32_t depth = it.depth;
+        if (node < 0) {
+            if (depth > b->options.max_depth) {
+                b->fail_status = geo_fail(GEO_ERR_LIMIT, "BSP: depth would exceed %u", b->options.max_depth);
+                b->failed = true;
+                list_free(b, &it.list);
+                break;
+            }
+            uint32_t s = choose_splitter(b, &it.list, counter++);
+            geo_plane plane = b->polys[it.list.v[s]].plane;
+            node = new_node(b, &plane, depth);
+            if (node < 0) {
+                list_free(b, &it.list);
+                break;
+            }
+            if (it.parent < 0)
+                *root = node;
+            else if (it.front)
+                b->nodes[it.parent].front = node;
+            else
+                b->nodes[it.parent].back = node;
+        } else {
+            depth = b->nodes[node].depth;
+        }
+        id_list front = {0}, back = {0};
+        geo_plane plane = b->nodes[node].plane;
+        for (uint32_t i = 0; i < it.list.n && !b->failed; i++) {
+            uint32_t id = it.list.v[i], fid, bid;
+            uint32_t corners = b->polys[id].count;
+            if (corners > max_corners) {
+                geo_poly_vertex *s2 = realloc(scratch, (size_t)4 * corners * sizeof *s2);
+                if (!s2) {
+                    b->fail_status = geo_fail_oom();
+                    b->failed = true;
+                    break;
+                }
+                scratch = s2;
+                max_corners = corners;
+            }
+            switch (partition_poly(b, id, &plane, &fid, &bid, scratch, 2 * max_corners)) {
+            case PART_COPLANAR_FRONT:
+            case PART_COPLANAR_BACK: node_add_poly(b, &b->nodes[node], id); break;
+            case PART_FRONT: list_push(b, &front, id); break;
+            case PART_BACK: list_push(b, &back, id); break;
+            case PART_SPLIT:
+                if (fid != UINT32_MAX)
+                    list_push(b, &front, fid);
+                if (bid != UINT32_MAX)
+                    list_push(b, &back, bid);
+                break;
+            }
+        }
+        list_free(b, &it.list);
+        const bsp_node *n = &b->nodes[node];
+        build_item fi = {n->front, node, true, depth + 1, front};
+        build_item bi = {n->back, node, false, depth + 1, back};
+        if (b->failed || !stack_push(b, &stack, bi)) {
+            list_free(b, &front);
+            list_free(b, &back);
+            break;
+        }
+        if (!stack_push(b, &stack, fi)) {
+            list_free(b, &front);
+            break;
+        }
+    }
+    while (stack.n > 0)
+        list_free(b, &stack.v[--stack.n].list);
+    bsp_charge(b, -(int64_t)(stack.cap * sizeof *stack.v));
+    free(stack.v);
+    free(scratch);
+    return !b->failed;
+}
+
+static geo_bsp *bsp_create(const geo_bsp_options *options, double diagonal)
+{
+    geo_bsp *b = calloc(1, sizeof *b);
+    if (!b)
+        return NULL;
+    b->options = options ? *options : geo_bsp_options_default();
+    if (!b->options.candidates)
+        b->options.candidates = GEO_BSP_DEFAULT_CANDIDATES;
+    if (!(b->options.split_weight > 0))
+        b->options.split_weight = GEO_BSP_DEFAULT_SPLIT_WEIGHT;
+    if (!b->options.score_sample)
+        b->options.score_sample = GEO_BSP_DEFAULT_SCORE_SAMPLE;
+    if (!b->options.memory_limit)
+        b->options.memory_limit = GEO_BSP_DEFAULT_MEMORY_LIMIT;
+    if (!b->options.max_depth)
+        b->options.max_depth = GEO_BSP_DEFAULT_MAX_DEPTH;
+    b->limit = b->options.memory_limit;
+    b->epsilon = b->options.epsilon > 0 ? b->options.epsilon : geo_plane_tolerance(diagonal);
+    b->root = -1;
+    return b;
+}
+
+/* The mesh's faces as polygons, attributes included; returns their ids. */
+static geo_status add_mesh_polys(geo_bsp *b, const geo_mesh *mesh, id_list *ids, uint32_t *degenerate)
+{
+    geo_status s = geo_mesh_check(mesh);
+    if (s)
+        return s;
+    uint32_t max_corners = 3;
+    for (uint32_t f = 0; f < mesh->face_count; f++)
+        if (geo_mesh_face_size(mesh, f) > max_corners)
+            max_corners = geo_mesh_face_size(mesh, f);
+    geo_poly_vertex *v = calloc(max_corners, sizeof *v);
+    if (!v)
+        return geo_fail_oom();
+    *degenerate = 0;
+    for (uint32_t f = 0; f < mesh->face_count && !b->failed; f++) {
+        const uint32_t *c = geo_mesh_face(mesh, f);
+        uint32_t n = geo_mesh_face_size(mesh, f);
+        for (uint32_t i = 0; i < n; i++) {
+            uint32_t k = c[i];
+            memset(&v[i], 0, sizeof v[i]);
+            for (int j = 0; j < 3; j++)
+                v[i].position[j] = mesh->positions[3 * (size_t)k + j];
+            if (mesh->normals)
+                memcpy(v[i].normal, mesh->normals + 3 * (size_t)k, 3 * sizeof(float));
+            if (mesh->uvs)
+                memcpy(v[i].uv, mesh->uvs + 2 * (size_t)k, 2 * sizeof(float));
+            if (mesh->colors)
+                memcpy(v[i].color, mesh->colors + 4 * (size_t)k, 4 * sizeof(float));
+        }
+        uint32_t id = bsp_add_poly(b, v, n, f, NULL);
+        if (id == UINT32_MAX) {
+            if (b->failed)
+                break;
+            (*degenerate)++;
+            continue;
+        }
+        list_push(b, ids, id);
+    }
+    free(v);
+    return b->failed ? b->fail_status : GEO_OK;
+}
+
+static double cpu_seconds(void)
+{
+    return (double)clock() / CLOCKS_PER_SEC;
+}
+
+const char *geo_bsp_strategy_name(geo_bsp_strategy strategy)
+{
+    switch (strategy) {
+    case GEO_BSP_BALANCED: return "balanced";
+    case GEO_BSP_FIRST: return "first";
+    case GEO_BSP_RANDOM: return "random";
+    }
+    return "unknown";
+}
+
+bool geo_bsp_strategy_parse(const char *name, geo_bsp_strategy *out)
+{
+    static const geo_bsp_strategy all[] = {GEO_BSP_BALANCED, GEO_BSP_FIRST, GEO_BSP_RANDOM};
+    for (int i = 0; i < 3; i++)
+        if (strcmp(name, geo_bsp_strategy_name(all[i])) == 0) {
+            *out = all[i];
+            return true;
+        }
+    return false;
+}
+
+geo_bsp_options geo_bsp_options_default(void)
+{
+    geo_bsp_options o;
+    memset(&o, 0, sizeof o);
+    o.candidates = GEO_BSP_DEFAULT_CANDIDATES;
+    o.split_weight = GEO_BSP_DEFAULT_SPLIT_WEIGHT;
+    o.score_sample = GEO_BSP_DEFAULT_SCORE_SAMPLE;
+    o.memory_limit = GEO_BSP_DEFAULT_MEMORY_LIMIT;
+    o.max_depth = GEO_BSP_DEFAULT_MAX_DEPTH;
+    return o;
+}
+
+void geo_bsp_destroy(geo_bsp *b)
+{
+    if (!b)
+        return;
+    for (size_t i = 0; i < b->node_count; i++)
+        free(b->nodes[i].polys);
+    free(b->nodes);
+    free(b->polys);
+    free(b->verts);
+    free(b->fragments);
+    free(b);
+}
+
+/* Lists the polygons stored in the tree (in node order) as its fragments. */
+static geo_status collect_fragments(geo_bsp *b)
+{
+    uint64_t total = 0;
+    for (size_t i = 0; i < b->node_count; i++)
+        total += b->nodes[i].count;
+    free(b->fragments);
+    b->fragments = malloc((size_t)(total ? total : 1) * sizeof(uint32_t));
+    if (!b->fragments)
+        return geo_fail_oom();
+    uint32_t k = 0;
+    for (size_t i = 0; i < b->node_count; i++)
+        for (uint32_t j = 0; j < b->nodes[i].count; j++)
+            b->fragments[k++] = b->nodes[i].polys[j];
+    b->fragment_count = k;
+    return GEO_OK;
+}
+
+geo_status geo_bsp_build(const geo_mesh *mesh, const geo_bsp_options *options, geo_bsp **out,
+                         geo_bsp_stats *stats)
+{
+    *out = NULL;
+    double t0 = cpu_seconds();
+    geo_bsp *b = bsp_create(options, geo_mesh_diagonal(mesh));
+    if (!b)
+        return geo_fail_oom();
+    id_list ids = {0};
+    uint32_t degenerate = 0;
+    geo_status s = add_mesh_polys(b, mesh, &ids, &degenerate);
+    if (s) {
+        free(ids.v);
+        geo_bsp_destroy(b);
+        return s;
+    }
+    uint32_t input = ids.n;
+    b->splits = 0;
+    if (!bsp_insert(b, &b->root, ids)) {
+        s = b->fail_status;
+        geo_bsp_destroy(b);
+        return s;
+    }
+    s = collect_fragments(b);
+    if (s) {
+        geo_bsp_destroy(b);
+        return s;
+    }
+    if (stats) {
+        memset(stats, 0, sizeof *stats);
+        stats->input_polygons = input;
+        stats->degenerate = degenerate;
+        stats->nodes = (uint32_t)b->node_count;
+        stats->fragments = b->fragment_count;
+        stats->splits = b->splits;
+        stats->growth = input ? (double)b->fragment_count / input : 0;
+        uint64_t leaves = 0, leaf_depth = 0;
+        for (size_t i = 0; i < b->node_count; i++) {
+            const bsp_node *n = &b->nodes[i];
+            if (n->depth > stats->max_depth)
+                stats->max_depth = n->depth;
+            if (n->front < 0 && n->back < 0) {
+                leaves++;
+                leaf_depth += n->depth;
+            }
+        }
+        stats->mean_leaf_depth = leaves ? (double)leaf_depth / leaves : 0;
+        stats->memory_bytes = b->peak;
+        stats->seconds = cpu_seconds() - t0;
+    }
+    *out = b;
+    return GEO_OK;
+}
+
+uint32_t geo_bsp_fragment_count(const geo_bsp *b)
+{
+    return b->fragment_count;
+}
+
+const geo_poly_vertex *geo_bsp_fragment(const geo_bsp *b, uint32_t fragment, uint32_t *corner_count,
+                                        uint32_t *source_face)
+{
+    if (fragment >= b->fragment_count)
+        return NULL;
+    const bsp_poly *p = &b->polys[b->fragments[fragment]];
+    if (corner_count)
+        *corner_count = p->count;
+    if (source_face)
+        *source_face = p->source;
+    return b->verts + p->first;
+}
+
+/* ---- traversal ------------------------------------------------------------ */
+
+typedef struct walk_item {
+    int32_t node;
+    bool emit; /* emit the node's own polygons (else: visit the subtree) */
+} walk_item;
+
+geo_status geo_bsp_order(const geo_bsp *b, const double eye[3], bool front_to_back, const double (*frustum)[3],
+                         uint32_t *order, uint32_t *count)
+{
+    *count = 0;
+    if (b->root < 0)
+        return GEO_OK;
+    /* fragment index of each pool polygon, to report fragment numbers */
+    uint32_t *index_of = malloc(b->poly_count * sizeof *index_of);
+    walk_item *stack = malloc((2 * b->node_count + 2) * sizeof *stack);
+    if (!index_of || !stack) {
+        free(index_of);
+        free(stack);
+        return geo_fail_oom();
+    }
+    for (uint32_t f = 0; f < b->fragment_count; f++)
+        index_of[b->fragments[f]] = f;
+    size_t top = 0;
+    stack[top++] = (walk_item){b->root, false};
+    uint32_t k = 0;
+    while (top > 0) {
+        walk_item it = stack[--top];
+        const bsp_node *n = &b->nodes[it.node];
+        if (it.emit) {
+            for (uint32_t i = 0; i < n->count; i++)
+                order[k++] = index_of[n->polys[i]];
+            continue;
+        }
+        if (frustum) {
+            int front = 0, back = 0;
+            for (int c = 0; c < 8; c++) {
+                double s = geo_plane_distance(&n->plane, frustum[c]);
+                front += s > b->epsilon;
+                back += s < -b->epsilon;
+            }
+            if (front == 8) { /* the frustum is wholly in front: nothing behind, nor in the plane, is seen */
+                if (n->front >= 0)
+                    stack[top++] = (walk_item){n->front, false};
+                continue;
+            }
+            if (back == 8) {
+                if (n->back >= 0)
+                    stack[top++] = (walk_item){n->back, false};
+                continue;
+            }
+        }
+        /* §12.5.2: if n · prp > -D (the eye is in front) draw back, node, front */
+        bool eye_front = geo_plane_distance(&n->plane, eye) > 0;
+        int32_t far = eye_front ? n->back : n->front, near = eye_front ? n->front : n->back;
+        /* pushed in reverse: far is popped first */
+        if (near >= 0)
+            stack[top++] = (walk_item){near, false};
+        stack[top++] = (walk_item){it.node, true};
+        if (far >= 0)
+            stack[top++] = (walk_item){far, false};
+    }
+    if (front_to_back)
+        for (uint32_t i = 0, j = k ? k - 1 : 0; i < j; i++, j--) {
+            uint32_t t = order[i];
+            order[i] = order[j];
+            order[j] = t;
+        }
+    *count = k;
+    free(index_of);
+    free(stack);
+    return GEO_OK;
+}
+
+static geo_status polys_to_mesh(const geo_bsp *b, const uint32_t *ids, uint32_t count, geo_mesh **out)
+{
+    geo_mesh *m;
+    geo_status s = geo_mesh_create(NULL, &m);
+    if (s)
+        return s;
+    uint64_t corners = 0;
+    for (uint32_t i = 0; i < count; i++)
+        corners += b->polys[ids[i]].count;
+    if (corners > UINT32_MAX) {
+        geo_mesh_destroy(m);
+        return geo_fail(GEO_ERR_LIMIT, "BSP: too many fragment corners for one mesh");
+    }
+    s = geo_mesh_reserve(m, (uint32_t)corners, count, (uint32_t)corners);
+    if (!s)
+        s = geo_mesh_enable_attributes(m, GEO_ATTR_NORMAL | GEO_ATTR_UV | GEO_ATTR_COLOR);
+    uint32_t *face = NULL;
+    uint32_t face_cap = 0;
+    for (uint32_t i = 0; i < count && !s; i++) {
+        const bsp_poly *p = &b->polys[ids[i]];
+        uint32_t first;
+        s = geo_mesh_add_vertices(m, p->count, &first);
+        if (s)
+            break;
+        if (p->count > face_cap) {
+            uint32_t *f2 = realloc(face, p->count * sizeof *f2);
+            if (!f2) {
+                s = geo_fail_oom();
+                break;
+            }
+            face = f2;
+            face_cap = p->count;
+        }
+        for (uint32_t c = 0; c < p->count; c++) {
+            const geo_poly_vertex *v = b->verts + p->first + c;
+            uint32_t k = first + c;
+            for (int j = 0; j < 3; j++) {
+                m->positions[3 * (size_t)k + j] = (float)v->position[j];
+                m->normals[3 * (size_t)k + j] = v->normal[j];
+            }
+            memcpy(m->uvs + 2 * (size_t)k, v->uv, sizeof v->uv);
+            memcpy(m->colors + 4 * (size_t)k, v->color, sizeof v->color);
+            face[c] = k;
+        }
+        s = geo_mesh_add_face(m, face, p->count);
+    }
+    free(face);
+    if (s) {
+        geo_mesh_destroy(m);
+        return s;
+    }
+    *out = m;
+    return GEO_OK;
+}
+
+geo_status geo_bsp_fragments_mesh(const geo_bsp *b, const uint32_t *order, uint32_t count, geo_mesh **out)
+{
+    *out = NULL;
+    uint32_t *ids = malloc(((size_t)(order ? count : b->fragment_count) + 1) * sizeof *ids);
+    if (!ids)
+        return geo_fail_oom();
+    uint32_t n = 0;
+    if (order) {
+        for (uint32_t i = 0; i < count; i++) {
+            if (order[i] >= b->fragment_count) {
+                free(ids);
+                return geo_fail(GEO_ERR_INVALID_ARGUMENT, "BSP: fragment %u out of range (%u fragments)", order[i],
+                                b->fragment_count);
+            }
+            ids[n++] = b->fragments[order[i]];
+        }
+    } else {
+        memcpy(ids, b->fragments, b->fragment_count * sizeof *ids);
+        n = b->fragment_count;
+    }
+    geo_status s = polys_to_mesh(b, ids, n, out);
+    free(ids);
+    return s;
+}
+
+geo_side geo_bsp_classify_point(const geo_bsp *b, const double p[3])
+{
+    if (b->root < 0)
+        return GEO_SIDE_FRONT;
+    /* Points in a node's plane descend both ways; they are on the surface
+     * when the two ways disagree. */
+    int32_t *stack = malloc((b->node_count + 1) * sizeof *stack);
+    if (!stack)
+        return GEO_SIDE_ON;
+    size_t top = 0;
+    stack[top++] = b->root;
+    unsigned seen = 0;
+    size_t visits = 0;
+    while (top > 0 && visits++ < b->node_count + 1) {
+        const bsp_node *n = &b->nodes[stack[--top]];
+        double s = geo_plane_distance(&n->plane, p);
+        if (s >= -b->epsilon) {
+            if (n->front >= 0)
+                stack[top++] = n->front;
+            else
+                seen |= GEO_SIDE_FRONT;
+        }
+        if (s <= b->epsilon) {
+            if (n->back >= 0)
+                stack[top++] = n->back;
+            else
+                seen |= GEO_SIDE_BACK;
+        }
+    }
+    free(stack);
+    return seen == GEO_SIDE_FRONT ? GEO_SIDE_FRONT : seen == GEO_SIDE_BACK ? GEO_SIDE_BACK : GEO_SIDE_ON;
+}

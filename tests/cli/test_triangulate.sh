@@ -1,0 +1,96 @@
+#!/bin/bash
+# geo triangulate: JSON polygons with holes and mesh n-gons, stats, errors.
+set -u
+: "${GEO:?GEO must point at the geo binary}"
+tmp=$(mktemp -d "${GEO_TEST_TMP:-/tmp}/triangulate.XXXXXX")
+trap 'rm -rf "$tmp"' EXIT
+failures=0
+check() { # description, command...
+    local what=$1; shift
+    if "$@"; then echo "ok: $what"; else echo "FAIL: $what"; failures=$((failures + 1)); fi
+}
+json_value() { # file key -> value
+    sed -n "s/.*\"$2\": *\([^,}]*\).*/\1/p" "$1" | head -1 | tr -d '"'
+}
+near() { # a b relative-tolerance
+    awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d; s = b < 0 ? -b : b; exit !(d <= t * s + 1e-300) }'
+}
+
+# a 10x10 square with a 2x2 hole, closed outline, open hole
+printf '[[[0,0],[10,0],[10,10],[0,10],[0,0]],\n [[2,2],[2,4],[4,4],[4,2]]]\n' > "$tmp/square.json"
+for method in ear cdt; do
+    "$GEO" triangulate "$tmp/square.json" -o "$tmp/square-$method.obj" --method $method --json -q \
+        > "$tmp/square-$method.txt"
+    rc=$?
+    if [ $method = cdt ] && [ $rc = 4 ]; then echo "skip: cdt unsupported in this build"; continue; fi
+    check "$method: exit 0" [ $rc = 0 ]
+    check "$method: 8 triangles" [ "$(json_value "$tmp/square-$method.txt" triangles)" = 8 ]
+    check "$method: area_before 96" near "$(json_value "$tmp/square-$method.txt" area_before)" 96 1e-12
+    check "$method: area_after 96" near "$(json_value "$tmp/square-$method.txt" area_after)" 96 1e-12
+    check "$method: method named" [ "$(json_value "$tmp/square-$method.txt" method)" = $method ]
+    check "$method: seconds reported" [ -n "$(json_value "$tmp/square-$method.txt" seconds)" ]
+    check "$method: OBJ has 8 triangles" [ "$(grep -c '^f ' "$tmp/square-$method.obj")" = 8 ]
+done
+
+# a real fixture, when the shared data is there
+fixture="${GEO_SHARED_DATA:-}/polygons/fixtures/water.json"
+if [ -r "$fixture" ]; then
+    "$GEO" triangulate "$fixture" -o "$tmp/water.obj" --json -q > "$tmp/water.txt"
+    check "water: exit 0" [ $? = 0 ]
+    check "water: earcut's 2482 triangles" [ "$(json_value "$tmp/water.txt" triangles)" = 2482 ]
+    dev=$(json_value "$tmp/water.txt" deviation)
+    check "water: deviation $dev <= 0.0009" awk -v d="$dev" 'BEGIN { exit !(d <= 0.0009) }'
+fi
+
+# mesh n-gons: an L-shaped hexagon and a quad (OBJ)
+cat > "$tmp/ngons.obj" <<'OBJ'
+v 0 0 0
+v 2 0 0
+v 2 1 0
+v 1 1 0
+v 1 2 0
+v 0 2 0
+v 3 0 1
+v 4 0 1
+v 4 1 1
+v 3 1 1
+f 1 2 3 4 5 6
+f 7 8 9 10
+OBJ
+for method in ear vector fan; do
+    "$GEO" triangulate "$tmp/ngons.obj" -o "$tmp/ngons-$method.obj" --method $method --json -q > "$tmp/ngons-$method.txt"
+    check "mesh $method: exit 0" [ $? = 0 ]
+    check "mesh $method: only triangles" [ "$(awk '/^f / && NF != 4' "$tmp/ngons-$method.obj" | wc -l)" = 0 ]
+    before=$(json_value "$tmp/ngons-$method.txt" area_before)
+    after=$(json_value "$tmp/ngons-$method.txt" area_after)
+    if [ $method != fan ]; then
+        check "mesh $method: area preserved ($before -> $after)" near "$after" "$before" 1e-6
+    fi
+done
+check "mesh ear: 4 + 2 triangles" [ "$(grep -c '^f ' "$tmp/ngons-ear.obj")" = 6 ]
+
+# bad input: clear errors, right exit codes, no partial output
+printf '[[[0,0],[1,0],\n[1]]]' > "$tmp/bad.json"
+"$GEO" triangulate "$tmp/bad.json" -o "$tmp/bad.obj" 2> "$tmp/bad.err"
+check "malformed JSON: exit 1" [ $? = 1 ]
+check "malformed JSON: names file:line" grep -q 'bad.json:2' "$tmp/bad.err"
+check "malformed JSON: no output" [ ! -e "$tmp/bad.obj" ]
+printf '[[[0,0],[1,0],[1,1e999]]]' > "$tmp/inf.json"
+"$GEO" triangulate "$tmp/inf.json" -o "$tmp/inf.obj" 2> /dev/null
+check "non-finite coordinate: exit 1" [ $? = 1 ]
+"$GEO" triangulate "$tmp/square.json" -o "$tmp/x.obj" --method nope 2> /dev/null
+check "unknown method: exit 2" [ $? = 2 ]
+"$GEO" triangulate "$tmp/square.json" 2> /dev/null
+check "missing -o: exit 2" [ $? = 2 ]
+"$GEO" triangulate "$tmp/missing.json" -o "$tmp/x.obj" 2> /dev/null
+check "missing input: exit 3" [ $? = 3 ]
+"$GEO" triangulate "$tmp/square.json" -o "$tmp/x.obj" --method fan 2> /dev/null
+check "fan with holes: exit 4" [ $? = 4 ]
+"$GEO" triangulate --help > /dev/null
+check "--help: exit 0" [ $? = 0 ]
+
+if [ $failures -ne 0 ]; then
+    echo "$failures checks failed"
+    exit 1
+fi
+echo "all checks passed"
