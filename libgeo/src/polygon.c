@@ -300,6 +300,23 @@ geo_split_result geo_polygon_split(const geo_poly_vertex *polygon, uint32_t coun
 /* This follows earcut 3.2 (Mapbox, ISC licence) step for step, so that the
  * triangles match the reference implementation's on its own fixtures. */
 
+static inline double min2(double a, double b)
+{
+    return a < b ? a : b;
+}
+static inline double max2(double a, double b)
+{
+    return a > b ? a : b;
+}
+static inline double min3(double a, double b, double c)
+{
+    return min2(a, min2(b, c));
+}
+static inline double max3(double a, double b, double c)
+{
+    return max2(a, max2(b, c));
+}
+
 typedef struct ec_node {
     double x, y;
     struct ec_node *prev, *next;
@@ -309,9 +326,12 @@ typedef struct ec_node {
     bool steiner; /* a single-point hole: never filtered away */
 } ec_node;
 
+/* Nodes are 64 bytes; the header pads the array to a cache-line boundary
+ * so that no node straddles two lines (the z-order walks touch many). */
 typedef struct ec_chunk {
     struct ec_chunk *next;
     size_t used, capacity;
+    char pad[64 - sizeof(void *) - 2 * sizeof(size_t)];
     ec_node nodes[];
 } ec_chunk;
 
@@ -346,7 +366,8 @@ static ec_node *ec_alloc(ec_ctx *c, uint32_t i, double x, double y)
     ec_chunk *ch = c->chunks;
     if (!ch || ch->used == ch->capacity) {
         size_t cap = c->chunk_size;
-        ec_chunk *n = malloc(sizeof *n + cap * sizeof(ec_node));
+        size_t bytes = (sizeof(ec_chunk) + cap * sizeof(ec_node) + 63) / 64 * 64;
+        ec_chunk *n = aligned_alloc(64, bytes);
         if (!n) {
             c->failed = true;
             return NULL;
@@ -526,6 +547,8 @@ static inline uint32_t spread_bits(uint32_t x)
  * well-defined code. */
 static inline uint32_t to_u32_wrap(double v)
 {
+    if (v >= 0 && v < 4294967296.0)
+        return (uint32_t)v; /* truncates, as the reference's `| 0` does */
     if (!isfinite(v))
         return 0;
     double t = trunc(v);
@@ -568,8 +591,8 @@ static inline bool ec_blocks(const ec_node *p, const ec_node *a, const ec_node *
 static bool ec_is_ear(const ec_node *ear)
 {
     const ec_node *a = ear->prev, *b = ear, *c = ear->next;
-    double x0 = fmin(a->x, fmin(b->x, c->x)), y0 = fmin(a->y, fmin(b->y, c->y));
-    double x1 = fmax(a->x, fmax(b->x, c->x)), y1 = fmax(a->y, fmax(b->y, c->y));
+    double x0 = min3(a->x, b->x, c->x), y0 = min3(a->y, b->y, c->y);
+    double x1 = max3(a->x, b->x, c->x), y1 = max3(a->y, b->y, c->y);
     for (const ec_node *p = c->next; p != a; p = p->next)
         if (ec_blocks(p, a, b, c, x0, y0, x1, y1))
             return false;
@@ -582,8 +605,8 @@ static bool ec_is_ear(const ec_node *ear)
 static bool ec_is_ear_hashed(const ec_ctx *ctx, const ec_node *ear)
 {
     const ec_node *a = ear->prev, *b = ear, *c = ear->next;
-    double x0 = fmin(a->x, fmin(b->x, c->x)), y0 = fmin(a->y, fmin(b->y, c->y));
-    double x1 = fmax(a->x, fmax(b->x, c->x)), y1 = fmax(a->y, fmax(b->y, c->y));
+    double x0 = min3(a->x, b->x, c->x), y0 = min3(a->y, b->y, c->y);
+    double x1 = max3(a->x, b->x, c->x), y1 = max3(a->y, b->y, c->y);
     int32_t min_z = ec_z_order(x0, y0, ctx->min_x, ctx->min_y, ctx->inv_size);
     int32_t max_z = ec_z_order(x1, y1, ctx->min_x, ctx->min_y, ctx->inv_size);
     for (const ec_node *p = ear->prev_z; p && p->z >= min_z; p = p->prev_z)
@@ -597,8 +620,8 @@ static bool ec_is_ear_hashed(const ec_ctx *ctx, const ec_node *ear)
 
 static inline bool on_segment(const ec_node *p, const ec_node *q, const ec_node *r)
 {
-    return q->x <= fmax(p->x, r->x) && q->x >= fmin(p->x, r->x) && q->y <= fmax(p->y, r->y) &&
-           q->y >= fmin(p->y, r->y);
+    return q->x <= max2(p->x, r->x) && q->x >= min2(p->x, r->x) && q->y <= max2(p->y, r->y) &&
+           q->y >= min2(p->y, r->y);
 }
 
 /* Segments p1q1 and p2q2 cross; with include_boundary, touching counts. */
@@ -624,8 +647,8 @@ static bool ec_intersects(const ec_node *p1, const ec_node *q1, const ec_node *p
 
 static bool ec_intersects_polygon(const ec_node *a, const ec_node *b)
 {
-    double min_x = fmin(a->x, b->x), max_x = fmax(a->x, b->x);
-    double min_y = fmin(a->y, b->y), max_y = fmax(a->y, b->y);
+    double min_x = min2(a->x, b->x), max_x = max2(a->x, b->x);
+    double min_y = min2(a->y, b->y), max_y = max2(a->y, b->y);
     const ec_node *p = a;
     do {
         const ec_node *n = p->next;
@@ -927,10 +950,10 @@ static void ec_index_segment(ec_ctx *c, ec_node *head, ec_node *stop)
         do {
             ec_node *n = p->next;
             p->z = (int32_t)index;
-            b->min_x = fmin(b->min_x, fmin(p->x, n->x));
-            b->max_x = fmax(b->max_x, fmax(p->x, n->x));
-            b->min_y = fmin(b->min_y, fmin(p->y, n->y));
-            b->max_y = fmax(b->max_y, fmax(p->y, n->y));
+            b->min_x = min2(b->min_x, min2(p->x, n->x));
+            b->max_x = max2(b->max_x, max2(p->x, n->x));
+            b->min_y = min2(b->min_y, min2(p->y, n->y));
+            b->max_y = max2(b->max_y, max2(p->y, n->y));
             p = n;
         } while (++k < EC_BLOCK && p != stop);
         b->stop = p;
@@ -993,7 +1016,7 @@ static ec_node *ec_find_hole_bridge(ec_ctx *c, ec_node *hole, ec_node *outer)
     if (!m)
         return NULL;
     double mx = m->x, my = m->y, tan_min = INFINITY;
-    double tmin_y = fmin(hy, my), tmax_y = fmax(hy, my);
+    double tmin_y = min2(hy, my), tmax_y = max2(hy, my);
     for (size_t bi = 0; bi < c->block_count; bi++) {
         ec_block *b = &c->blocks[bi];
         if (b->max_x < mx || b->min_x > hx || b->max_y < tmin_y || b->min_y > tmax_y)
@@ -1093,6 +1116,11 @@ static geo_status earcut_triangulate(const geo_polygon2d *poly, uint32_t **tris,
     memset(&c, 0, sizeof c);
     uint32_t total = poly->ring_offsets[poly->ring_count];
     c.chunk_size = (size_t)total + 2 * poly->ring_count + 64;
+    /* a triangle per node at most: no reallocation in the common case */
+    c.tri_capacity = c.chunk_size;
+    c.tris = malloc(geo_array_bytes(c.tri_capacity, 3 * sizeof(uint32_t)));
+    if (!c.tris)
+        return geo_fail_oom();
     *tris = NULL;
     *tri_count = 0;
     uint32_t outer_len = poly->ring_offsets[1];
@@ -1110,7 +1138,7 @@ static geo_status earcut_triangulate(const geo_polygon2d *poly, uint32_t **tris,
                 if (x > max_x) max_x = x;
                 if (y > max_y) max_y = y;
             }
-            double size = fmax(max_x - min_x, max_y - min_y);
+            double size = max2(max_x - min_x, max_y - min_y);
             c.min_x = min_x;
             c.min_y = min_y;
             c.inv_size = size != 0 ? 32767.0 / size : 0;
