@@ -185,18 +185,40 @@ static uint32_t bsp_add_poly(geo_bsp *b, const geo_poly_vertex *v, uint32_t n, u
 }
 
 /* Bit set of the sides (GEO_SIDE_FRONT | GEO_SIDE_BACK) the polygon's
- * corners are on; 0 when all are within epsilon of the plane. */
+ * corners are on; 0 when all are within epsilon of the plane. Corners of a
+ * polygon that is not in the plane are judged by their distance within the
+ * polygon's plane, as geo_polygon_split does. */
 static unsigned classify_poly(const geo_bsp *b, uint32_t id, const geo_plane *plane)
 {
     const bsp_poly *p = &b->polys[id];
     const geo_poly_vertex *v = b->verts + p->first;
+    bool coplanar = true;
+    for (uint32_t i = 0; i < p->count && coplanar; i++)
+        coplanar = fabs(geo_plane_distance(plane, v[i].position)) <= b->epsilon;
+    if (coplanar)
+        return 0;
+    const double *n = p->plane.n, *m = plane->n;
+    double c[3] = {n[1] * m[2] - n[2] * m[1], n[2] * m[0] - n[0] * m[2], n[0] * m[1] - n[1] * m[0]};
+    double sine = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    double eps = b->epsilon * (sine < 1 ? sine : 1);
     unsigned sides = 0;
     for (uint32_t i = 0; i < p->count; i++) {
         double s = geo_plane_distance(plane, v[i].position);
-        if (s > b->epsilon)
+        if (s > eps)
             sides |= GEO_SIDE_FRONT;
-        else if (s < -b->epsilon)
+        else if (s < -eps)
             sides |= GEO_SIDE_BACK;
+    }
+    /* all corners within the in-plane tolerance but not coplanar: a plane
+     * through a corner or an edge; the polygon is on the side of its far corner */
+    if (sides == 0) {
+        double far = 0;
+        for (uint32_t i = 0; i < p->count; i++) {
+            double s = geo_plane_distance(plane, v[i].position);
+            if (fabs(s) > fabs(far))
+                far = s;
+        }
+        sides = far > 0 ? GEO_SIDE_FRONT : GEO_SIDE_BACK;
     }
     return sides;
 }

@@ -230,20 +230,37 @@ static void newell_normal_d(const geo_poly_vertex *p, uint32_t n, double out[3])
     }
 }
 
+/* The tolerance for corners of a polygon that is not in the plane: epsilon
+ * is a distance measured within the polygon's own plane, from the line where
+ * the two planes meet, so it shrinks with the sine of the angle between
+ * them. A plane grazing a small polygon must not lump corners that are far
+ * apart along the polygon into "on the plane" (that would make the front and
+ * back parts overlap). */
+static double inplane_epsilon(const double polygon_normal[3], const geo_plane *plane, double epsilon)
+{
+    const double *n = polygon_normal, *m = plane->n;
+    double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 0))
+        return epsilon;
+    double c[3] = {n[1] * m[2] - n[2] * m[1], n[2] * m[0] - n[0] * m[2], n[0] * m[1] - n[1] * m[0]};
+    double sine = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) / len;
+    return epsilon * (sine < 1 ? sine : 1);
+}
+
 geo_split_result geo_polygon_split(const geo_poly_vertex *polygon, uint32_t count, const geo_plane *plane,
                                    double epsilon, const double *polygon_normal, geo_poly_vertex *front,
                                    uint32_t *front_count, geo_poly_vertex *back, uint32_t *back_count)
 {
     *front_count = *back_count = 0;
-    unsigned sides = 0;
-    for (uint32_t i = 0; i < count; i++)
-        sides |= (unsigned)geo_plane_classify_point(plane, polygon[i].position, epsilon);
-    if (sides == GEO_SIDE_ON) {
-        double n[3];
-        if (polygon_normal)
-            memcpy(n, polygon_normal, sizeof n);
-        else
-            newell_normal_d(polygon, count, n);
+    double n[3];
+    if (polygon_normal)
+        memcpy(n, polygon_normal, sizeof n);
+    else
+        newell_normal_d(polygon, count, n);
+    bool coplanar = true;
+    for (uint32_t i = 0; i < count && coplanar; i++)
+        coplanar = fabs(geo_plane_distance(plane, polygon[i].position)) <= epsilon;
+    if (coplanar) {
         bool facing = n[0] * plane->n[0] + n[1] * plane->n[1] + n[2] * plane->n[2] >= 0;
         geo_poly_vertex *dst = facing ? front : back;
         uint32_t *dst_count = facing ? front_count : back_count;
@@ -252,6 +269,10 @@ geo_split_result geo_polygon_split(const geo_poly_vertex *polygon, uint32_t coun
         finish_part(dst, dst_count);
         return facing ? GEO_SPLIT_COPLANAR_FRONT : GEO_SPLIT_COPLANAR_BACK;
     }
+    double eps = inplane_epsilon(n, plane, epsilon);
+    unsigned sides = 0;
+    for (uint32_t i = 0; i < count; i++)
+        sides |= (unsigned)geo_plane_classify_point(plane, polygon[i].position, eps);
     if (!(sides & GEO_SIDE_BACK)) {
         for (uint32_t i = 0; i < count; i++)
             emit(front, front_count, &polygon[i]);
@@ -269,11 +290,11 @@ geo_split_result geo_polygon_split(const geo_poly_vertex *polygon, uint32_t coun
      * outputs; p then goes to its own side (both when it is on the plane). */
     uint32_t prev = count - 1;
     double prev_dist = geo_plane_distance(plane, polygon[prev].position);
-    geo_side prev_side = geo_plane_classify_point(plane, polygon[prev].position, epsilon);
+    geo_side prev_side = geo_plane_classify_point(plane, polygon[prev].position, eps);
     for (uint32_t i = 0; i < count; i++) {
         const geo_poly_vertex *p = &polygon[i];
         double dist = geo_plane_distance(plane, p->position);
-        geo_side side = geo_plane_classify_point(plane, p->position, epsilon);
+        geo_side side = geo_plane_classify_point(plane, p->position, eps);
         if ((prev_side == GEO_SIDE_FRONT && side == GEO_SIDE_BACK) ||
             (prev_side == GEO_SIDE_BACK && side == GEO_SIDE_FRONT)) {
             geo_poly_vertex s;
