@@ -471,6 +471,118 @@ static void test_limits_and_bad_input(void **state)
     geo_mesh_destroy(m);
 }
 
+/* Centres the mesh at the origin and scales it to unit bounding radius,
+ * then moves it by `offset`. */
+static void normalise(geo_mesh *m, const float offset[3])
+{
+    geo_bounds b;
+    geo_mesh_bounds(m, &b);
+    float s = 1.0f / b.radius;
+    float mat[16] = {s, 0, 0, 0, 0, s, 0, 0, 0, 0, s, 0,
+                     -b.center[0] * s + offset[0], -b.center[1] * s + offset[1], -b.center[2] * s + offset[2], 1};
+    assert_geo_ok(geo_mesh_transform(m, mat));
+}
+
+static double csg_volume(geo_csg_op op, const geo_mesh *a, const geo_mesh *b, geo_csg_backend backend,
+                         bool *unsupported)
+{
+    geo_csg_options o;
+    memset(&o, 0, sizeof o);
+    o.backend = backend;
+    geo_mesh *out;
+    geo_csg_stats st;
+    geo_status s = geo_csg(op, a, b, &o, &out, &st);
+    if (s == GEO_ERR_UNSUPPORTED) {
+        *unsupported = true;
+        return 0;
+    }
+    assert_geo_ok(s);
+    /* an independent volume: the result's own faces by the divergence theorem */
+    double v = geo_mesh_volume(out);
+    assert_float_equal(v, st.volume_out, 1e-9 * fabs(v) + 1e-12);
+    geo_mesh_destroy(out);
+    return v;
+}
+
+static void check_pair(const char *na, const char *nb, const float offset_b[3], const geo_csg_op *ops, int nops)
+{
+    geo_mesh *a = load_cgal(na), *b = load_cgal(nb);
+    if (!a || !b) {
+        geo_mesh_destroy(a);
+        geo_mesh_destroy(b);
+        skip();
+        return;
+    }
+    float zero[3] = {0, 0, 0};
+    if (offset_b) {
+        normalise(a, zero);
+        normalise(b, offset_b);
+    }
+    double va = geo_mesh_volume(a), vb = geo_mesh_volume(b);
+    double v_union = -1, v_inter = -1;
+    for (int k = 0; k < nops; k++) {
+        bool unsupported = false;
+        double bsp = csg_volume(ops[k], a, b, GEO_CSG_BSP, &unsupported);
+        double cgal = csg_volume(ops[k], a, b, GEO_CSG_CGAL, &unsupported);
+        if (ops[k] == GEO_CSG_UNION)
+            v_union = bsp;
+        if (ops[k] == GEO_CSG_INTERSECTION)
+            v_inter = bsp;
+        /* the operation did something: strictly between the trivial answers */
+        assert_true(bsp > 0);
+        if (ops[k] == GEO_CSG_UNION)
+            assert_true(bsp > fmax(va, vb) * 1.001 && bsp < (va + vb) * 0.999);
+        else
+            assert_true(bsp < fmin(va, vb) * 0.999 || ops[k] == GEO_CSG_DIFFERENCE);
+        if (unsupported) {
+            print_message("%s %s %s: bsp volume %.6g (cgal backend absent)\n", na, geo_csg_op_name(ops[k]), nb, bsp);
+            continue;
+        }
+        double rel = fabs(bsp - cgal) / cgal;
+        print_message("%s %s %s: bsp %.6g, cgal %.6g, relative difference %.2e\n", na, geo_csg_op_name(ops[k]), nb,
+                      bsp, cgal, rel);
+        assert_true(rel <= 0.005);
+    }
+    if (v_union >= 0 && v_inter >= 0) /* inclusion-exclusion */
+        assert_float_equal(v_union + v_inter, va + vb, 1e-3 * (va + vb));
+    geo_mesh_destroy(a);
+    geo_mesh_destroy(b);
+}
+
+static void test_csg_volumes(void **state)
+{
+    (void)state;
+    /* CGAL's own corefinement example pair, the elephant against a shifted
+     * copy of itself, and two meshes that overlap where the files put them */
+    const geo_csg_op all[] = {GEO_CSG_UNION, GEO_CSG_INTERSECTION, GEO_CSG_DIFFERENCE};
+    check_pair("blobby.off", "eight.off", NULL, all, 3);
+    const float shift[3] = {0.35f, 0.1f, 0.05f};
+    const geo_csg_op diff[] = {GEO_CSG_DIFFERENCE};
+    check_pair("elephant.off", "elephant.off", shift, diff, 1);
+    const geo_csg_op inter[] = {GEO_CSG_INTERSECTION};
+    check_pair("knot1.off", "dino.off", NULL, inter, 1);
+}
+
+static void test_csg_bad_input(void **state)
+{
+    (void)state;
+    geo_mesh *open = load_cgal("elephant-with-holes.off"), *closed = load_cgal("eight.off");
+    if (!open || !closed) {
+        geo_mesh_destroy(open);
+        geo_mesh_destroy(closed);
+        skip();
+        return;
+    }
+    geo_mesh *out;
+    assert_int_equal(geo_csg(GEO_CSG_UNION, open, closed, NULL, &out, NULL), GEO_ERR_INVALID_DATA);
+    assert_non_null(strstr(geo_last_error(), "A: mesh is not closed"));
+    assert_null(out);
+    assert_int_equal(geo_csg(GEO_CSG_UNION, closed, open, NULL, &out, NULL), GEO_ERR_INVALID_DATA);
+    assert_non_null(strstr(geo_last_error(), "B: mesh is not closed"));
+    geo_mesh_destroy(open);
+    geo_mesh_destroy(closed);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -479,6 +591,8 @@ int main(void)
         cmocka_unit_test(test_front_to_back_and_culling),
         cmocka_unit_test(test_classify_point),
         cmocka_unit_test(test_limits_and_bad_input),
+        cmocka_unit_test(test_csg_volumes),
+        cmocka_unit_test(test_csg_bad_input),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

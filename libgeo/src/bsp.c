@@ -823,3 +823,403 @@ geo_side geo_bsp_classify_point(const geo_bsp *b, const double p[3])
     free(stack);
     return seen == GEO_SIDE_FRONT ? GEO_SIDE_FRONT : seen == GEO_SIDE_BACK ? GEO_SIDE_BACK : GEO_SIDE_ON;
 }
+
+/* ---- CSG on solid BSP trees ------------------------------------------------ */
+
+/* csg.js's operations (Evan Wallace, MIT), on trees sharing one pool:
+ * clip removes the parts of polygons inside the other solid, invert turns a
+ * solid inside out. */
+
+static void bsp_flip_poly(geo_bsp *b, uint32_t id)
+{
+    bsp_poly *p = &b->polys[id];
+    geo_poly_vertex *v = b->verts + p->first;
+    for (uint32_t i = 0, j = p->count - 1; i < j; i++, j--) {
+        geo_poly_vertex t = v[i];
+        v[i] = v[j];
+        v[j] = t;
+    }
+    for (uint32_t i = 0; i < p->count; i++)
+        for (int k = 0; k < 3; k++)
+            v[i].normal[k] = -v[i].normal[k];
+    for (int k = 0; k < 3; k++)
+        p->plane.n[k] = -p->plane.n[k];
+    p->plane.d = -p->plane.d;
+}
+
+/* Node indices of the tree, parents first. */
+static bool tree_nodes(geo_bsp *b, int32_t root, id_list *out)
+{
+    out->n = 0;
+    if (root < 0)
+        return true;
+    if (!list_push(b, out, (uint32_t)root))
+        return false;
+    for (uint32_t i = 0; i < out->n; i++) {
+        const bsp_node *n = &b->nodes[out->v[i]];
+        if (n->front >= 0 && !list_push(b, out, (uint32_t)n->front))
+            return false;
+        if (n->back >= 0 && !list_push(b, out, (uint32_t)n->back))
+            return false;
+    }
+    return true;
+}
+
+static bool csg_invert(geo_bsp *b, int32_t root)
+{
+    id_list nodes = {0};
+    if (!tree_nodes(b, root, &nodes))
+        return false;
+    for (uint32_t i = 0; i < nodes.n; i++) {
+        bsp_node *n = &b->nodes[nodes.v[i]];
+        for (uint32_t k = 0; k < n->count; k++)
+            bsp_flip_poly(b, n->polys[k]);
+        for (int k = 0; k < 3; k++)
+            n->plane.n[k] = -n->plane.n[k];
+        n->plane.d = -n->plane.d;
+        int32_t t = n->front;
+        n->front = n->back;
+        n->back = t;
+    }
+    list_free(b, &nodes);
+    return true;
+}
+
+typedef struct clip_item {
+    int32_t node;
+    id_list list;
+} clip_item;
+
+/* The parts of the polygons of `in` (consumed) outside the solid of the
+ * tree rooted at root, into *out. Coplanar polygons follow their facing:
+ * same facing as the node counts as in front. */
+static bool csg_clip_polygons(geo_bsp *b, int32_t root, id_list in, id_list *out, geo_poly_vertex **scratch,
+                              uint32_t *scratch_corners)
+{
+    if (root < 0) {
+        for (uint32_t i = 0; i < in.n; i++)
+            list_push(b, out, in.v[i]);
+        list_free(b, &in);
+        return !b->failed;
+    }
+    clip_item *stack = NULL;
+    size_t top = 0, cap = 0;
+    if (!bsp_grow(b, (void **)&stack, &cap, 1, sizeof *stack)) {
+        list_free(b, &in);
+        return false;
+    }
+    stack[top++] = (clip_item){root, in};
+    while (top > 0 && !b->failed) {
+        clip_item it = stack[--top];
+        const bsp_node *n = &b->nodes[it.node];
+        geo_plane plane = n->plane;
+        int32_t fchild = n->front, bchild = n->back;
+        id_list front = {0}, back = {0};
+        for (uint32_t i = 0; i < it.list.n && !b->failed; i++) {
+            uint32_t id = it.list.v[i], fid, bid;
+            uint32_t corners = b->polys[id].count;
+            if (corners > *scratch_corners) {
+                geo_poly_vertex *s2 = realloc(*scratch, (size_t)4 * corners * sizeof *s2);
+                if (!s2) {
+                    b->fail_status = geo_fail_oom();
+                    b->failed = true;
+                    break;
+                }
+                *scratch = s2;
+                *scratch_corners = corners;
+            }
+            switch (partition_poly(b, id, &plane, &fid, &bid, *scratch, 2 * *scratch_corners)) {
+            case PART_COPLANAR_FRONT:
+            case PART_FRONT: list_push(b, &front, id); break;
+            case PART_COPLANAR_BACK:
+            case PART_BACK: list_push(b, &back, id); break;
+            case PART_SPLIT:
+                if (fid != UINT32_MAX)
+                    list_push(b, &front, fid);
+                if (bid != UINT32_MAX)
+                    list_push(b, &back, bid);
+                break;
+            }
+        }
+        list_free(b, &it.list);
+        /* empty lists end here: walking on would visit the whole subtree */
+        if (front.n == 0)
+            list_free(b, &front);
+        else if (fchild >= 0) {
+            if (!bsp_grow(b, (void **)&stack, &cap, top + 1, sizeof *stack))
+                break;
+            stack[top++] = (clip_item){fchild, front};
+        } else {
+            for (uint32_t i = 0; i < front.n; i++)
+                list_push(b, out, front.v[i]);
+            list_free(b, &front);
+        }
+        if (back.n > 0 && bchild >= 0) {
+            if (!bsp_grow(b, (void **)&stack, &cap, top + 1, sizeof *stack))
+                break;
+            stack[top++] = (clip_item){bchild, back};
+        } else {
+            list_free(b, &back); /* inside the solid */
+        }
+    }
+    while (top > 0)
+        list_free(b, &stack[--top].list);
+    bsp_charge(b, -(int64_t)(cap * sizeof *stack));
+    free(stack);
+    return !b->failed;
+}
+
+/* Clips every node's polygons of tree a by the solid of tree b. */
+static bool csg_clip_to(geo_bsp *b, int32_t a, int32_t other)
+{
+    id_list nodes = {0};
+    if (!tree_nodes(b, a, &nodes))
+        return false;
+    geo_poly_vertex *scratch = NULL;
+    uint32_t scratch_corners = 0;
+    for (uint32_t i = 0; i < nodes.n && !b->failed; i++) {
+        bsp_node *n = &b->nodes[nodes.v[i]];
+        id_list in = {n->polys, n->count, n->capacity}, out = {0};
+        n->polys = NULL;
+        n->count = n->capacity = 0;
+        if (!csg_clip_polygons(b, other, in, &out, &scratch, &scratch_corners))
+            break;
+        n = &b->nodes[nodes.v[i]];
+        n->polys = out.v;
+        n->count = out.n;
+        n->capacity = out.cap;
+    }
+    free(scratch);
+    list_free(b, &nodes);
+    return !b->failed;
+}
+
+static bool csg_all_polygons(geo_bsp *b, int32_t root, id_list *out)
+{
+    id_list nodes = {0};
+    if (!tree_nodes(b, root, &nodes))
+        return false;
+    for (uint32_t i = 0; i < nodes.n && !b->failed; i++) {
+        const bsp_node *n = &b->nodes[nodes.v[i]];
+        for (uint32_t k = 0; k < n->count; k++)
+            list_push(b, out, n->polys[k]);
+    }
+    list_free(b, &nodes);
+    return !b->failed;
+}
+
+const char *geo_csg_op_name(geo_csg_op op)
+{
+    switch (op) {
+    case GEO_CSG_UNION: return "union";
+    case GEO_CSG_INTERSECTION: return "intersection";
+    case GEO_CSG_DIFFERENCE: return "difference";
+    }
+    return "unknown";
+}
+
+bool geo_csg_op_parse(const char *name, geo_csg_op *out)
+{
+    static const geo_csg_op all[] = {GEO_CSG_UNION, GEO_CSG_INTERSECTION, GEO_CSG_DIFFERENCE};
+    for (int i = 0; i < 3; i++)
+        if (strcmp(name, geo_csg_op_name(all[i])) == 0) {
+            *out = all[i];
+            return true;
+        }
+    return false;
+}
+
+/* A solid must be closed; inward-facing solids are flipped. */
+static geo_status check_solid(const geo_mesh *m, const char *name, bool *inward)
+{
+    geo_status s = geo_mesh_check(m);
+    if (s)
+        return geo_fail(s, "%s: %s", name, geo_last_error());
+    geo_mesh_report r;
+    s = geo_mesh_validate(m, &r);
+    if (s)
+        return s;
+    if (m->face_count == 0)
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s: mesh is empty", name);
+    if (!r.closed)
+        return geo_fail(GEO_ERR_INVALID_DATA,
+                        "%s: mesh is not closed (%llu boundary edges, %llu non-manifold edges): CSG needs solids",
+                        name, (unsigned long long)r.boundary_edges, (unsigned long long)r.nonmanifold_edges);
+    if (!r.oriented)
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s: faces are not consistently oriented", name);
+    *inward = geo_mesh_volume(m) < 0;
+    return GEO_OK;
+}
+
+static geo_status csg_bsp(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb, const geo_bsp_options *options,
+                          geo_mesh **out)
+{
+    double diag = geo_mesh_diagonal(ma) > geo_mesh_diagonal(mb) ? geo_mesh_diagonal(ma) : geo_mesh_diagonal(mb);
+    geo_bsp *b = bsp_create(options, diag);
+    if (!b)
+        return geo_fail_oom();
+    id_list la = {0}, lb = {0}, result = {0};
+    uint32_t degenerate;
+    int32_t a = -1, t = -1;
+    geo_status s = add_mesh_polys(b, ma, &la, &degenerate);
+    if (!s)
+        s = add_mesh_polys(b, mb, &lb, &degenerate);
+    if (s) {
+        free(la.v);
+        free(lb.v);
+        geo_bsp_destroy(b);
+        return s;
+    }
+    bool ia, ib;
+    check_solid(ma, "A", &ia);
+    check_solid(mb, "B", &ib);
+    if (ia)
+        for (uint32_t i = 0; i < la.n; i++)
+            bsp_flip_poly(b, la.v[i]);
+    if (ib)
+        for (uint32_t i = 0; i < lb.n; i++)
+            bsp_flip_poly(b, lb.v[i]);
+    bool ok = bsp_insert(b, &a, la) && bsp_insert(b, &t, lb);
+    if (ok) {
+        switch (op) {
+        case GEO_CSG_UNION:
+            ok = csg_clip_to(b, a, t) && csg_clip_to(b, t, a) && csg_invert(b, t) && csg_clip_to(b, t, a) &&
+                 csg_invert(b, t) && csg_all_polygons(b, t, &result) && bsp_insert(b, &a, result);
+            result = (id_list){0};
+            break;
+        case GEO_CSG_DIFFERENCE:
+            ok = csg_invert(b, a) && csg_clip_to(b, a, t) && csg_clip_to(b, t, a) && csg_invert(b, t) &&
+                 csg_clip_to(b, t, a) && csg_invert(b, t) && csg_all_polygons(b, t, &result) &&
+                 bsp_insert(b, &a, result) && csg_invert(b, a);
+            result = (id_list){0};
+            break;
+        case GEO_CSG_INTERSECTION:
+            ok = csg_invert(b, a) && csg_clip_to(b, t, a) && csg_invert(b, t) && csg_clip_to(b, a, t) &&
+                 csg_clip_to(b, t, a) && csg_all_polygons(b, t, &result) && bsp_insert(b, &a, result) &&
+                 csg_invert(b, a);
+            result = (id_list){0};
+            break;
+        }
+    }
+    if (ok)
+        ok = csg_all_polygons(b, a, &result);
+    if (!ok) {
+        s = b->fail_status ? b->fail_status : geo_fail_oom();
+        list_free(b, &result);
+        geo_bsp_destroy(b);
+        return s;
+    }
+    geo_mesh *m = NULL;
+    s = polys_to_mesh(b, result.v, result.n, &m);
+    list_free(b, &result);
+    geo_bsp_destroy(b);
+    if (s)
+        return s;
+    /* one vertex per position, so the result reads as a connected surface */
+    geo_mesh_drop_attributes(m, GEO_ATTR_NORMAL | GEO_ATTR_UV | GEO_ATTR_COLOR);
+    geo_weld_options w = geo_weld_options_default();
+    w.positions_only = true;
+    s = geo_mesh_weld(m, &w, NULL, NULL);
+    if (s) {
+        geo_mesh_destroy(m);
+        return s;
+    }
+    *out = m;
+    return GEO_OK;
+}
+
+static geo_status triangulated_copy(const geo_mesh *m, geo_mesh **out)
+{
+    geo_status s = geo_mesh_copy(m, out);
+    if (s)
+        return s;
+    if (!geo_mesh_is_triangles(*out)) {
+        s = geo_mesh_triangulate(*out, NULL, NULL);
+        if (s) {
+            geo_mesh_destroy(*out);
+            *out = NULL;
+        }
+    }
+    return s;
+}
+
+static geo_status csg_cgal(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb, geo_mesh **out)
+{
+#ifdef GEO_HAVE_CGAL
+    geo_mesh *ta = NULL, *tb = NULL;
+    geo_status s = triangulated_copy(ma, &ta);
+    if (!s)
+        s = triangulated_copy(mb, &tb);
+    double *pos = NULL;
+    uint32_t *tris = NULL, nv = 0, nt = 0;
+    if (!s)
+        s = geo_cgal_boolean((int)op, ta->positions, ta->vertex_count, ta->indices, ta->face_count, tb->positions,
+                             tb->vertex_count, tb->indices, tb->face_count, &pos, &nv, &tris, &nt);
+    geo_mesh_destroy(ta);
+    geo_mesh_destroy(tb);
+    if (s)
+        return s;
+    geo_mesh *m;
+    s = geo_mesh_create(NULL, &m);
+    uint32_t first;
+    if (!s && nv)
+        s = geo_mesh_add_vertices(m, nv, &first);
+    if (!s) {
+        for (size_t i = 0; i < 3 * (size_t)nv; i++)
+            m->positions[i] = (float)pos[i];
+        s = geo_mesh_add_faces(m, tris, nt, 3);
+    }
+    free(pos);
+    free(tris);
+    if (s) {
+        geo_mesh_destroy(m);
+        return s;
+    }
+    *out = m;
+    return GEO_OK;
+#else
+    (void)op;
+    (void)ma;
+    (void)mb;
+    *out = NULL;
+    return geo_fail(GEO_ERR_UNSUPPORTED, "the cgal CSG backend needs CGAL (built with GEO_WITH_CGAL=OFF)");
+#endif
+}
+
+geo_status geo_csg(geo_csg_op op, const geo_mesh *a, const geo_mesh *b, const geo_csg_options *options,
+                   geo_mesh **out, geo_csg_stats *stats)
+{
+    *out = NULL;
+    geo_csg_options defaults;
+    memset(&defaults, 0, sizeof defaults);
+    if (!options)
+        options = &defaults;
+    if ((unsigned)op > GEO_CSG_DIFFERENCE)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "csg: unknown operation %d", (int)op);
+    double t0 = cpu_seconds();
+    bool inward;
+    geo_status s = check_solid(a, "A", &inward);
+    if (!s)
+        s = check_solid(b, "B", &inward);
+    if (s)
+        return s;
+    if (options->backend == GEO_CSG_CGAL)
+        s = csg_cgal(op, a, b, out);
+    else if (options->backend == GEO_CSG_BSP)
+        s = csg_bsp(op, a, b, &options->bsp, out);
+    else
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "csg: unknown backend %d", (int)options->backend);
+    if (s)
+        return s;
+    if (stats) {
+        memset(stats, 0, sizeof *stats);
+        stats->polygons_a = a->face_count;
+        stats->polygons_b = b->face_count;
+        stats->polygons_out = (*out)->face_count;
+        stats->volume_a = fabs(geo_mesh_volume(a));
+        stats->volume_b = fabs(geo_mesh_volume(b));
+        stats->volume_out = geo_mesh_volume(*out);
+        stats->seconds = cpu_seconds() - t0;
+    }
+    return GEO_OK;
+}
