@@ -1128,6 +1128,7 @@ static geo_status csg_bsp(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb,
     return GEO_OK;
 }
 
+#ifdef GEO_HAVE_CGAL
 static geo_status triangulated_copy(const geo_mesh *m, geo_mesh **out)
 {
     geo_status s = geo_mesh_copy(m, out);
@@ -1142,6 +1143,8 @@ static geo_status triangulated_copy(const geo_mesh *m, geo_mesh **out)
     }
     return s;
 }
+
+#endif
 
 static geo_status csg_cgal(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb, geo_mesh **out)
 {
