@@ -137,6 +137,7 @@ static int run(int argc, char **argv)
         cli_json_int(&j, "seed", (long long)options.seed);
         cli_json_int(&j, "polygons", st.input_polygons);
         cli_json_int(&j, "degenerate", st.degenerate);
+        cli_json_int(&j, "nonplanar", st.nonplanar);
         cli_json_int(&j, "nodes", st.nodes);
         cli_json_int(&j, "fragments", st.fragments);
         cli_json_int(&j, "splits", st.splits);
@@ -153,6 +154,8 @@ static int run(int argc, char **argv)
                 "mean leaf %.1f, %.1f ms (%s)\n",
                 input, st.input_polygons, st.fragments, st.growth, st.splits, st.nodes, st.max_depth,
                 st.mean_leaf_depth, st.seconds * 1e3, geo_bsp_strategy_name(options.strategy));
+    if (!quiet && st.nonplanar)
+        fprintf(stderr, "geo bsp: warning: %u non-planar polygons triangulated first\n", st.nonplanar);
     if (!quiet && st.degenerate)
         fprintf(stderr, "geo bsp: warning: %u degenerate polygons dropped\n", st.degenerate);
     return CLI_EXIT_OK;

@@ -465,6 +465,25 @@ static void test_limits_and_bad_input(void **state)
     assert_int_equal(st.degenerate, 1);
     assert_int_equal(st.input_polygons, 300);
     geo_bsp_destroy(b);
+    /* a twisted quad is triangulated first, counted, and kept whole */
+    uint32_t q0;
+    assert_geo_ok(geo_mesh_add_vertices(m, 4, &q0));
+    float twisted[12] = {5, 5, 5, 6, 5, 5, 6, 6, 5.5f, 5, 6, 5};
+    memcpy(m->positions + 3 * q0, twisted, sizeof twisted);
+    uint32_t quad[4] = {q0, q0 + 1, q0 + 2, q0 + 3};
+    assert_geo_ok(geo_mesh_add_face(m, quad, 4));
+    assert_geo_ok(geo_bsp_build(m, NULL, &b, &st));
+    assert_int_equal(st.nonplanar, 1);
+    assert_int_equal(st.input_polygons, 302);
+    double twisted_area = 0;
+    for (uint32_t f = 0; f < geo_bsp_fragment_count(b); f++) {
+        uint32_t n, src;
+        const geo_poly_vertex *v = geo_bsp_fragment(b, f, &n, &src);
+        if (src == m->face_count - 1)
+            twisted_area += poly_area(v, n);
+    }
+    assert_true(twisted_area > 1.0 && twisted_area < 1.2);
+    geo_bsp_destroy(b);
     m->positions[3 * first + 1] = NAN;
     assert_int_equal(geo_bsp_build(m, NULL, &b, &st), GEO_ERR_INVALID_DATA);
     assert_non_null(strstr(geo_last_error(), "vertex"));

@@ -454,8 +454,77 @@ static geo_bsp *bsp_create(const geo_bsp_options *options, double diagonal)
     return b;
 }
 
-/* The mesh's faces as polygons, attributes included; returns their ids. */
-static geo_status add_mesh_polys(geo_bsp *b, const geo_mesh *mesh, id_list *ids, uint32_t *degenerate)
+static bool is_planar(const geo_poly_vertex *v, uint32_t n, double eps)
+{
+    double nn[3], c[3] = {0, 0, 0};
+    newell(v, n, nn);
+    double len = sqrt(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
+    if (!(len > 0))
+        return true; /* degenerate: dropped later */
+    for (uint32_t i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++)
+            c[k] += v[i].position[k] / n;
+    for (uint32_t i = 0; i < n; i++) {
+        double d = 0;
+        for (int k = 0; k < 3; k++)
+            d += (v[i].position[k] - c[k]) * nn[k] / len;
+        if (fabs(d) > eps)
+            return false;
+    }
+    return true;
+}
+
+/* Ear-clips a polygon (projected on its dominant plane) into triangles. */
+static geo_status add_triangulated(geo_bsp *b, const geo_poly_vertex *v, uint32_t n, uint32_t source, id_list *ids,
+                                   uint32_t *degenerate)
+{
+    double nn[3];
+    newell(v, n, nn);
+    int axis = 0;
+    for (int k = 1; k < 3; k++)
+        if (fabs(nn[k]) > fabs(nn[axis]))
+            axis = k;
+    int u = (axis + 1) % 3, w = (axis + 2) % 3;
+    double *xy = malloc((size_t)n * 2 * sizeof *xy);
+    if (!xy)
+        return geo_fail_oom();
+    for (uint32_t i = 0; i < n; i++) {
+        xy[2 * i] = v[i].position[u];
+        xy[2 * i + 1] = v[i].position[w];
+    }
+    uint32_t offsets[2] = {0, n};
+    geo_polygon2d poly = {xy, offsets, 1};
+    geo_triangulation t;
+    geo_status s = geo_polygon2d_triangulate(&poly, NULL, &t, NULL);
+    free(xy);
+    if (s)
+        return s;
+    for (uint32_t k = 0; k < t.triangle_count && !b->failed; k++) {
+        geo_poly_vertex tri[3];
+        for (int c = 0; c < 3; c++)
+            tri[c] = v[t.triangles[3 * k + c]];
+        /* keep the face's winding: the projection may have mirrored it */
+        if (nn[axis] < 0) {
+            geo_poly_vertex tmp = tri[1];
+            tri[1] = tri[2];
+            tri[2] = tmp;
+        }
+        uint32_t id = bsp_add_poly(b, tri, 3, source, NULL);
+        if (id == UINT32_MAX) {
+            if (!b->failed)
+                (*degenerate)++;
+            continue;
+        }
+        list_push(b, ids, id);
+    }
+    geo_triangulation_free(&t);
+    return b->failed ? b->fail_status : GEO_OK;
+}
+
+/* The mesh's faces as polygons, attributes included; returns their ids.
+ * Non-planar faces are triangulated first and counted. */
+static geo_status add_mesh_polys(geo_bsp *b, const geo_mesh *mesh, id_list *ids, uint32_t *degenerate,
+                                 uint32_t *nonplanar)
 {
     geo_status s = geo_mesh_check(mesh);
     if (s)
@@ -468,6 +537,7 @@ static geo_status add_mesh_polys(geo_bsp *b, const geo_mesh *mesh, id_list *ids,
     if (!v)
         return geo_fail_oom();
     *degenerate = 0;
+    *nonplanar = 0;
     for (uint32_t f = 0; f < mesh->face_count && !b->failed; f++) {
         const uint32_t *c = geo_mesh_face(mesh, f);
         uint32_t n = geo_mesh_face_size(mesh, f);
@@ -483,6 +553,14 @@ static geo_status add_mesh_polys(geo_bsp *b, const geo_mesh *mesh, id_list *ids,
             if (mesh->colors)
                 memcpy(v[i].color, mesh->colors + 4 * (size_t)k, 4 * sizeof(float));
         }
+        if (n > 3 && !is_planar(v, n, b->epsilon)) {
+            /* a split assumes a planar polygon: triangulate this one first */
+            s = add_triangulated(b, v, n, f, ids, degenerate);
+            if (s)
+                break;
+            (*nonplanar)++;
+            continue;
+        }
         uint32_t id = bsp_add_poly(b, v, n, f, NULL);
         if (id == UINT32_MAX) {
             if (b->failed)
@@ -493,6 +571,8 @@ static geo_status add_mesh_polys(geo_bsp *b, const geo_mesh *mesh, id_list *ids,
         list_push(b, ids, id);
     }
     free(v);
+    if (s)
+        return s;
     return b->failed ? b->fail_status : GEO_OK;
 }
 
@@ -574,8 +654,8 @@ geo_status geo_bsp_build(const geo_mesh *mesh, const geo_bsp_options *options, g
     if (!b)
         return geo_fail_oom();
     id_list ids = {0};
-    uint32_t degenerate = 0;
-    geo_status s = add_mesh_polys(b, mesh, &ids, &degenerate);
+    uint32_t degenerate = 0, nonplanar = 0;
+    geo_status s = add_mesh_polys(b, mesh, &ids, &degenerate, &nonplanar);
     if (s) {
         free(ids.v);
         geo_bsp_destroy(b);
@@ -597,6 +677,7 @@ geo_status geo_bsp_build(const geo_mesh *mesh, const geo_bsp_options *options, g
         memset(stats, 0, sizeof *stats);
         stats->input_polygons = input;
         stats->degenerate = degenerate;
+        stats->nonplanar = nonplanar;
         stats->nodes = (uint32_t)b->node_count;
         stats->fragments = b->fragment_count;
         stats->splits = b->splits;
@@ -1059,11 +1140,11 @@ static geo_status csg_bsp(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb,
     if (!b)
         return geo_fail_oom();
     id_list la = {0}, lb = {0}, result = {0};
-    uint32_t degenerate;
+    uint32_t degenerate, nonplanar;
     int32_t a = -1, t = -1;
-    geo_status s = add_mesh_polys(b, ma, &la, &degenerate);
+    geo_status s = add_mesh_polys(b, ma, &la, &degenerate, &nonplanar);
     if (!s)
-        s = add_mesh_polys(b, mb, &lb, &degenerate);
+        s = add_mesh_polys(b, mb, &lb, &degenerate, &nonplanar);
     if (s) {
         free(la.v);
         free(lb.v);

@@ -59,12 +59,13 @@ geo_bsp_options geo_bsp_options_default(void);
 typedef struct geo_bsp_stats {
     uint32_t input_polygons; /* faces of the mesh that had an area */
     uint32_t degenerate;     /* faces dropped: no area */
+    uint32_t nonplanar;      /* faces off their plane by more than epsilon: ear-clipped first */
     uint32_t nodes;
     uint32_t fragments;      /* polygons stored in the tree */
     uint32_t splits;         /* polygons split in two */
     double growth;           /* fragments / input_polygons */
     uint32_t max_depth;      /* deepest node (root = 1) */
-    double mean_leaf_depth;  /* mean depth of the empty subtrees below the nodes */
+    double mean_leaf_depth;  /* mean depth of the nodes without children */
     uint64_t memory_bytes;   /* peak bytes of fragments, nodes and work lists */
     double seconds;          /* CPU time of the build */
 } geo_bsp_stats;
