@@ -364,6 +364,15 @@ typedef struct ec_block {
     ec_node *head, *stop; /* first node, and the node just past the run */
 } ec_block;
 
+/* The union box of EC_GROUP consecutive blocks: a group the ray cannot
+ * reach is skipped whole. The skip tests only get stricter as the search
+ * goes on, so skipping a group skips exactly the blocks that would each have
+ * been skipped, and the blocks are still visited in the same order. */
+#define EC_GROUP 16
+typedef struct ec_box {
+    double min_x, min_y, max_x, max_y;
+} ec_box;
+
 typedef struct ec_ctx {
     ec_chunk *chunks;
     size_t chunk_size;
@@ -373,6 +382,8 @@ typedef struct ec_ctx {
     size_t stack_count, stack_capacity;
     ec_block *blocks;
     size_t block_count, block_capacity;
+    ec_box *groups;
+    size_t group_capacity;
     bool index_active;  /* blocks are live (during hole elimination) */
     bool filtered_out;  /* the last ec_filter removed something */
     ec_node **sort_a, **sort_b;
@@ -418,6 +429,7 @@ static void ec_free(ec_ctx *c)
     }
     free(c->stack);
     free(c->blocks);
+    free(c->groups);
     free(c->sort_a);
     free(c->sort_b);
     free(c->z_a);
@@ -481,6 +493,11 @@ static void ec_grow_block(ec_ctx *c, const ec_node *head, const ec_node *tail)
     if (tail->y < b->min_y) b->min_y = tail->y;
     if (tail->x > b->max_x) b->max_x = tail->x;
     if (tail->y > b->max_y) b->max_y = tail->y;
+    ec_box *g = &c->groups[head->z / EC_GROUP];
+    if (tail->x < g->min_x) g->min_x = tail->x;
+    if (tail->y < g->min_y) g->min_y = tail->y;
+    if (tail->x > g->max_x) g->max_x = tail->x;
+    if (tail->y > g->max_y) g->max_y = tail->y;
 }
 
 static void ec_remove(ec_ctx *c, ec_node *p)
@@ -962,6 +979,17 @@ static void ec_index_segment(ec_ctx *c, ec_node *head, ec_node *stop)
             c->blocks = b;
             c->block_capacity = cap;
         }
+        size_t group = c->block_count / EC_GROUP;
+        if (group >= c->group_capacity) {
+            size_t cap = c->group_capacity ? c->group_capacity * 2 : 16;
+            ec_box *g = realloc(c->groups, cap * sizeof *g);
+            if (!g) {
+                c->failed = true;
+                return;
+            }
+            c->groups = g;
+            c->group_capacity = cap;
+        }
         size_t index = c->block_count++;
         ec_block *b = &c->blocks[index];
         b->head = p;
@@ -978,6 +1006,18 @@ static void ec_index_segment(ec_ctx *c, ec_node *head, ec_node *stop)
             p = n;
         } while (++k < EC_BLOCK && p != stop);
         b->stop = p;
+        ec_box *g = &c->groups[group];
+        if (index % EC_GROUP == 0) {
+            g->min_x = b->min_x;
+            g->min_y = b->min_y;
+            g->max_x = b->max_x;
+            g->max_y = b->max_y;
+        } else {
+            g->min_x = min2(g->min_x, b->min_x);
+            g->min_y = min2(g->min_y, b->min_y);
+            g->max_x = max2(g->max_x, b->max_x);
+            g->max_y = max2(g->max_y, b->max_y);
+        }
     } while (p != stop);
 }
 
@@ -1012,6 +1052,13 @@ static ec_node *ec_find_hole_bridge(ec_ctx *c, ec_node *hole, ec_node *outer)
     if (ec_equals(hole, p))
         return p;
     for (size_t bi = 0; bi < c->block_count; bi++) {
+        if (bi % EC_GROUP == 0) {
+            const ec_box *g = &c->groups[bi / EC_GROUP];
+            if (hy < g->min_y || hy > g->max_y || g->min_x > hx || g->max_x <= qx) {
+                bi += EC_GROUP - 1;
+                continue;
+            }
+        }
         ec_block *b = &c->blocks[bi];
         if (hy < b->min_y || hy > b->max_y || b->min_x > hx || b->max_x <= qx)
             continue;
@@ -1039,6 +1086,13 @@ static ec_node *ec_find_hole_bridge(ec_ctx *c, ec_node *hole, ec_node *outer)
     double mx = m->x, my = m->y, tan_min = INFINITY;
     double tmin_y = min2(hy, my), tmax_y = max2(hy, my);
     for (size_t bi = 0; bi < c->block_count; bi++) {
+        if (bi % EC_GROUP == 0) {
+            const ec_box *g = &c->groups[bi / EC_GROUP];
+            if (g->max_x < mx || g->min_x > hx || g->max_y < tmin_y || g->min_y > tmax_y) {
+                bi += EC_GROUP - 1;
+                continue;
+            }
+        }
         ec_block *b = &c->blocks[bi];
         if (b->max_x < mx || b->min_x > hx || b->max_y < tmin_y || b->min_y > tmax_y)
             continue;
