@@ -117,10 +117,15 @@ typedef enum geo_split_result {
 /* Splits a (convex or not) polygon by a plane, walking its segments as the
  * book does (§4.9): corners go to the side they are on, and every segment
  * that crosses the plane contributes its intersection to both outputs, with
- * all attributes interpolated there (normals re-normalised). Corners within
- * epsilon of the plane go to both sides, so no sliver is created next to the
- * plane, and consecutive duplicates are not emitted. Outputs with fewer than
- * three corners are returned empty (*front_count / *back_count = 0).
+ * all attributes interpolated there (normals re-normalised). A polygon whose
+ * corners are all within epsilon of the plane is coplanar. Otherwise a
+ * corner counts as on the plane (and goes to both sides, so no sliver is
+ * created next to it) when it is within epsilon of the intersection line
+ * measured in the polygon's own plane, i.e. within epsilon * sin(angle
+ * between the planes) of the plane: a plane grazing a small polygon must not
+ * lump far-apart corners together, which would make the parts overlap.
+ * Consecutive duplicates are not emitted; outputs with fewer than three
+ * corners are returned empty (*front_count / *back_count = 0).
  * `front` and `back` each need room for 2 * count corners. `polygon_normal`
  * decides the coplanar case (may be NULL: computed by Newell's method). */
 geo_split_result geo_polygon_split(const geo_poly_vertex *polygon, uint32_t count, const geo_plane *plane,
