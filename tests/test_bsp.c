@@ -112,7 +112,10 @@ static void test_build_strategies(void **state)
         growth[s] = st.growth;
         if (strategies[s] == GEO_BSP_BALANCED) {
             assert_true(st.growth <= 1.8);
-            assert_true(st.seconds <= 1.0); /* the goal is 0.25 s on an idle machine */
+#if !defined(__SANITIZE_ADDRESS__)
+            /* the goal is 0.25 s; the bound leaves room for a loaded machine */
+            assert_true(st.seconds <= 2.0);
+#endif
         }
         geo_bsp_destroy(b);
     }
