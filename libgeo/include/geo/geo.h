@@ -20,5 +20,7 @@
 #include "geo/opensubdiv.h"
 #include "geo/lod.h"
 #include "geo/compare.h"
+#include "geo/polygon.h"
+#include "geo/bsp.h"
 
 #endif /* GEO_GEO_H */
