@@ -12,8 +12,9 @@
  *   a mesh only; libgeo keeps one vertex per distinct OBJ v/vt/vn triple (or
  *   per file vertex) across the whole mesh. Both sides are therefore reduced
  *   to the number of distinct vertex values (position plus the attributes
- *   both sides carry) over the vertices that faces, lines or points use (all
- *   vertices for a point cloud). Both raw counts are printed too.
+ *   both sides carry, joined by assimp's rule, see count_distinct) over the
+ *   vertices that faces, lines or points use (all vertices for a point
+ *   cloud), across all meshes. Both raw counts are printed too.
  * Files libgeo rejects on purpose are listed below with the reason. Where
  * assimp itself fails (or finds no mesh), libgeo must fail too: there is no
  * count it could match.
@@ -45,8 +46,24 @@ static const struct {
     const char *reason;
 } expected_failures[] = {
     {"OBJ/box_UTF16BE.obj", "UTF-16", "UTF-16 text is rejected with a message saying so (issue 2)"},
+    {"OBJ/number_formats.obj", "malformed number",
+     "holds numbers such as '3.1+e2'; issue 2 rejects malformed numbers (assimp reads 3.1 and drops the rest)"},
     {"OFF/invalid.off", "invalid.off",
      "declares faces of 0 and 220 corners without their indices; assimp returns a partial mesh"},
+    {"PLY/issue623.ply", "issue623.ply",
+     "its vertex element declares a vertex_indices list the rows do not have; assimp ignores it"},
+    {"PLY/pond.0.ply", "pond.0.ply",
+     "binary body 69 bytes shorter than its 70051 declared vertices need; assimp reads past the data it has"},
+    {"invalid/malformed2.obj", "malformed2.obj:23",
+     "line 23 is an `f` without vertices (assimp skips it; the file's missing material alone would only warn)"},
+};
+
+/* Files assimp is not asked about, and why: it then counts as failing. */
+static const struct {
+    const char *file;
+    const char *reason;
+} assimp_skipped[] = {
+    {"invalid/OutOfMemory.off", "assimp allocates for 353535235358 vertices until std::bad_alloc, for minutes"},
 };
 
 /* A folder's files that are not meshes to load directly. */
@@ -72,26 +89,79 @@ typedef struct counts {
 
 enum { KEY_MAX = 12 };
 typedef struct vertex_key {
-    float v[KEY_MAX];
+    float v[KEY_MAX]; /* position, then the shared attributes */
+    size_t order;     /* position in the source, for first-come merging */
 } vertex_key;
 
-static int key_width;
 static int compare_keys(const void *a, const void *b)
 {
-    return memcmp(a, b, sizeof(float) * (size_t)key_width);
+    const vertex_key *x = a, *y = b;
+    int c = memcmp(x->v, y->v, 3 * sizeof(float));
+    if (c)
+        return c;
+    return (x->order > y->order) - (x->order < y->order);
 }
 
-/* Sorts keys (width floats each) and returns how many distinct ones there are. */
-static uint64_t count_distinct(vertex_key *keys, size_t n, int width)
+/* assimp's JoinIdenticalVertices merges a vertex into the first earlier unique
+ * one with an identical position whose every attribute (normal, uv, colour)
+ * lies within 1e-5 in Euclidean distance: files written with 6 decimals can
+ * hold rows that differ by 1e-6 and are merged. Both sides are counted by that
+ * rule, in float arithmetic as assimp computes it (in double, PLY/Wuson.ply
+ * comes out 4 vertices apart). `groups` lists the attribute widths after the
+ * 3 position floats. */
+static bool attributes_close(const vertex_key *a, const vertex_key *b, const int *groups, int group_count)
 {
-    if (n == 0)
-        return 0;
-    key_width = width;
+    int at = 3;
+    for (int g = 0; g < group_count; g++) {
+        float d2 = 0;
+        for (int i = 0; i < groups[g]; i++, at++) {
+            float d = a->v[at] - b->v[at];
+            d2 += d * d;
+        }
+        if (d2 > 1e-5f * 1e-5f)
+            return false;
+    }
+    return true;
+}
+
+static uint64_t count_distinct(vertex_key *keys, size_t n, const int *groups, int group_count)
+{
     qsort(keys, n, sizeof *keys, compare_keys);
-    uint64_t distinct = 1;
-    for (size_t i = 1; i < n; i++)
-        distinct += memcmp(&keys[i - 1], &keys[i], sizeof(float) * (size_t)width) != 0;
+    uint64_t distinct = 0;
+    for (size_t run = 0; run < n;) {
+        size_t end = run + 1;
+        while (end < n && memcmp(keys[end].v, keys[run].v, 3 * sizeof(float)) == 0)
+            end++;
+        /* Within a run of equal positions (in source order) the unique
+         * vertices are moved to the front of the run. */
+        size_t uniques = run;
+        for (size_t i = run; i < end; i++) {
+            bool merged = false;
+            for (size_t u = run; u < uniques && !merged; u++)
+                merged = attributes_close(&keys[i], &keys[u], groups, group_count);
+            if (!merged)
+                keys[uniques++] = keys[i];
+        }
+        distinct += uniques - run;
+        run = end;
+    }
     return distinct;
+}
+
+typedef struct shared_attributes {
+    bool normals, uvs, colors;
+} shared_attributes;
+
+static int attribute_groups(shared_attributes a, int *groups)
+{
+    int n = 0;
+    if (a.normals)
+        groups[n++] = 3;
+    if (a.uvs)
+        groups[n++] = 2;
+    if (a.colors)
+        groups[n++] = 4;
+    return n;
 }
 
 /* Equal values compare equal bitwise: -0 becomes 0 (both parse "-0"). */
@@ -101,10 +171,6 @@ static int put(vertex_key *k, int at, const float *values, int count)
         k->v[at + i] = values[i] == 0.0f ? 0.0f : values[i];
     return at + count;
 }
-
-typedef struct shared_attributes {
-    bool normals, uvs, colors;
-} shared_attributes;
 
 static void libgeo_counts(const geo_mesh *m, shared_attributes attr, counts *out)
 {
@@ -126,21 +192,21 @@ static void libgeo_counts(const geo_mesh *m, shared_attributes attr, counts *out
     for (uint32_t i = 0; i < m->point_count; i++)
         used[m->point_indices[i]] = true;
     size_t n = 0;
-    int width = 0;
     for (uint32_t v = 0; v < m->vertex_count; v++) {
         if (!used[v] && !point_cloud)
             continue;
         vertex_key *k = &keys[n++];
+        k->order = v;
         int at = put(k, 0, m->positions + 3 * (size_t)v, 3);
         if (attr.normals)
             at = put(k, at, m->normals + 3 * (size_t)v, 3);
         if (attr.uvs)
             at = put(k, at, m->uvs + 2 * (size_t)v, 2);
         if (attr.colors)
-            at = put(k, at, m->colors + 4 * (size_t)v, 4);
-        width = at;
+            put(k, at, m->colors + 4 * (size_t)v, 4);
     }
-    out->distinct_vertices = count_distinct(keys, n, width);
+    int groups[3];
+    out->distinct_vertices = count_distinct(keys, n, groups, attribute_groups(attr, groups));
     free(keys);
     free(used);
 }
@@ -171,7 +237,6 @@ static void assimp_counts(const struct aiScene *s, shared_attributes attr, count
     vertex_key *keys = calloc(total ? total : 1, sizeof *keys);
     assert_non_null(keys);
     size_t n = 0;
-    int width = 0;
     for (unsigned i = 0; i < s->mNumMeshes; i++) {
         const struct aiMesh *am = s->mMeshes[i];
         for (unsigned f = 0; f < am->mNumFaces; f++) {
@@ -185,18 +250,19 @@ static void assimp_counts(const struct aiScene *s, shared_attributes attr, count
         }
         out->raw_vertices += am->mNumVertices;
         for (unsigned v = 0; v < am->mNumVertices; v++) {
-            vertex_key *key = &keys[n++];
+            vertex_key *key = &keys[n];
+            key->order = n++;
             int at = put(key, 0, &am->mVertices[v].x, 3);
             if (attr.normals)
                 at = put(key, at, &am->mNormals[v].x, 3);
             if (attr.uvs)
                 at = put(key, at, &am->mTextureCoords[0][v].x, 2);
             if (attr.colors)
-                at = put(key, at, &am->mColors[0][v].r, 4);
-            width = at;
+                put(key, at, &am->mColors[0][v].r, 4);
         }
     }
-    out->distinct_vertices = count_distinct(keys, n, width);
+    int groups[3];
+    out->distinct_vertices = count_distinct(keys, n, groups, attribute_groups(attr, groups));
     free(keys);
 }
 #endif
@@ -265,10 +331,14 @@ static void check_file(const char *root, const char *dir, const char *name, repo
         note(r, true, "%s: loaded, but should be rejected (%s)", rel, reason);
 
 #ifdef GEO_TEST_HAVE_ASSIMP
-    const struct aiScene *scene = aiImportFile(path, aiProcess_JoinIdenticalVertices);
+    const char *assimp_skip = NULL;
+    for (size_t i = 0; i < sizeof assimp_skipped / sizeof assimp_skipped[0]; i++)
+        if (strcmp(rel, assimp_skipped[i].file) == 0)
+            assimp_skip = assimp_skipped[i].reason;
+    const struct aiScene *scene = assimp_skip ? NULL : aiImportFile(path, aiProcess_JoinIdenticalVertices);
     bool assimp_has_mesh = scene && scene->mNumMeshes > 0;
     char assimp_error[512];
-    snprintf(assimp_error, sizeof assimp_error, "%s", scene ? "no mesh" : aiGetErrorString());
+    snprintf(assimp_error, sizeof assimp_error, "%s", assimp_skip ? assimp_skip : scene ? "no mesh" : aiGetErrorString());
     if (status != GEO_OK) {
         if (expected_message)
             note(r, false, "%s: rejected as expected (%s): %s", rel, reason, message);
