@@ -49,7 +49,7 @@ static const struct {
     {"OBJ/number_formats.obj", "malformed number",
      "holds numbers such as '3.1+e2'; issue 2 rejects malformed numbers (assimp reads 3.1 and drops the rest)"},
     {"OFF/invalid.off", "invalid.off",
-     "declares faces of 0 and 220 corners without their indices; assimp returns a partial mesh"},
+     "3 vertices, then a face of 0 corners and one indexing vertex 20 (\"2\\r20\"); assimp returns a partial mesh"},
     {"PLY/issue623.ply", "issue623.ply",
      "its vertex element declares a vertex_indices list the rows do not have; assimp ignores it"},
     {"PLY/pond.0.ply", "pond.0.ply",
