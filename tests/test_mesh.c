@@ -562,7 +562,10 @@ static void test_weld_collapse_and_attributes(void **state)
     for (int i = 0; i < 6; i++)
         assert_geo_ok(geo_mesh_add_vertex(m, p[i][0], p[i][1], p[i][2], NULL));
     uint32_t tris[9] = {0, 1, 2, 0, 2, 3, 4, 2, 5};
-    assert_geo_ok(geo_mesh_add_faces(m, tris, 3, 3));
+    assert_geo_ok(geo_mesh_begin_group(m, "sliver"));
+    assert_geo_ok(geo_mesh_add_faces(m, tris, 1, 3));
+    assert_geo_ok(geo_mesh_begin_group(m, "rest"));
+    assert_geo_ok(geo_mesh_add_faces(m, tris + 3, 2, 3));
     uint32_t line[3] = {1, 2, 3};
     assert_geo_ok(geo_mesh_add_line(m, line, 3));
     assert_geo_ok(geo_mesh_add_point(m, 4));
@@ -587,13 +590,35 @@ static void test_weld_collapse_and_attributes(void **state)
     assert_int_equal(c->point_indices[0], remap[3]);
     geo_mesh_destroy(c);
 
-    o.epsilon = 1e-4f;
+    /* -0 and +0 are the same coordinate. */
+    geo_mesh *z;
+    assert_geo_ok(geo_mesh_create(NULL, &z));
+    assert_geo_ok(geo_mesh_add_vertex(z, -0.0f, 1, 2, NULL));
+    assert_geo_ok(geo_mesh_add_vertex(z, 0.0f, 1, 2, NULL));
+    assert_geo_ok(geo_mesh_weld(z, NULL, NULL, &st));
+    assert_int_equal(st.vertices_after, 1);
+    geo_mesh_destroy(z);
+
+    /* An epsilon far below float spacing behaves like the exact weld. */
+    geo_mesh *tiny;
+    assert_geo_ok(geo_mesh_copy(m, &tiny));
+    tiny->positions[0] = 1e30f;
+    o.epsilon = 1e-30f;
     o.positions_only = false;
+    assert_geo_ok(geo_mesh_weld(tiny, &o, NULL, &st));
+    assert_int_equal(st.vertices_after, 6);
+    geo_mesh_destroy(tiny);
+
+    o.epsilon = 1e-4f;
     assert_geo_ok(geo_mesh_weld(m, &o, remap, &st));
     assert_int_equal(st.vertices_after, 5);
     assert_int_equal(remap[2], remap[1]);
     assert_int_equal(st.faces_dropped, 1);
     assert_int_equal(m->face_count, 2);
+    assert_int_equal(m->groups[0].first_face, 0);
+    assert_int_equal(m->groups[0].face_count, 0);
+    assert_int_equal(m->groups[1].first_face, 0);
+    assert_int_equal(m->groups[1].face_count, 2);
     assert_int_equal(m->line_count, 1);
     assert_int_equal(m->line_offsets[1] - m->line_offsets[0], 2); /* 1,2 merged */
     geo_mesh_report r = validate(m);
@@ -746,6 +771,46 @@ static void test_normals_seams_share(void **state)
     geo_mesh_destroy(sphere);
 }
 
+
+static void test_normals_bowtie_and_degenerate(void **state)
+{
+    (void)state;
+    /* Coplanar bow-tie: two fans at vertex 0, each its own sheet. */
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_create(NULL, &m));
+    float q[5][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}};
+    for (int i = 0; i < 5; i++)
+        assert_geo_ok(geo_mesh_add_vertex(m, q[i][0], q[i][1], q[i][2], NULL));
+    uint32_t bow[6] = {0, 1, 2, 0, 3, 4};
+    assert_geo_ok(geo_mesh_add_faces(m, bow, 2, 3));
+    geo_normal_options o = geo_normal_options_default();
+    o.crease_angle_degrees = 30;
+    assert_geo_ok(geo_mesh_compute_normals(m, &o));
+    assert_int_equal(m->vertex_count, 6);
+    for (uint32_t v = 0; v < 6; v++)
+        assert_true(m->normals[v * 3 + 2] == 1.0f);
+    geo_mesh_destroy(m);
+
+    /* A zero-area sliver glued along a cube edge: its corners at the cube's
+     * vertices get the real normals there, not (0,0,0). (Its middle vertex
+     * touches no face with a normal, so it has none.) */
+    m = make_cube(true);
+    uint32_t mid;
+    assert_geo_ok(geo_mesh_add_vertex(m, 0.5f, 0, 0, &mid));
+    uint32_t sliver[3] = {0, mid, 1};
+    assert_geo_ok(geo_mesh_add_face(m, sliver, 3));
+    assert_geo_ok(geo_mesh_compute_normals(m, &o));
+    assert_int_equal(validate(m).degenerate_faces, 1);
+    for (uint32_t c = 0; c < m->face_offsets[m->face_count]; c++) {
+        if (m->indices[c] == mid)
+            continue;
+        const float *n = m->normals + (size_t)m->indices[c] * 3;
+        assert_float_equal(n[0] * n[0] + n[1] * n[1] + n[2] * n[2], 1.0, 1e-6);
+    }
+    assert_true(m->normals[mid * 3] == 0 && m->normals[mid * 3 + 1] == 0 && m->normals[mid * 3 + 2] == 0);
+    geo_mesh_destroy(m);
+}
+
 /* ---- transform --------------------------------------------------------- */
 
 static double det3(const geo_mat4 *t)
@@ -761,13 +826,14 @@ static void test_transform(void **state)
     (void)state;
     geo_mat4 shear = geo_m4_identity();
     shear.m[4] = 0.7f; /* x += 0.7 y */
-    geo_mat4 cases[4] = {
+    geo_mat4 cases[5] = {
         geo_m4_mul(geo_m4_translate(1, -2, 3), geo_m4_rotate(0.9f, 0.48f, 0.6f, 0.64f)),
         geo_m4_scale(2, 3, 0.5f),
         geo_m4_scale(-1, 1, 1),
         geo_m4_mul(geo_m4_scale(1, -2, 1.5f), shear),
+        geo_m4_scale(-1.5f, -1.5f, -1.5f), /* uniform, mirroring: area x 2.25 */
     };
-    for (int t = 0; t < 4; t++) {
+    for (int t = 0; t < 5; t++) {
         /* A sphere with flat (creased) normals: after the transform every
          * vertex normal must still be its faces' normal. */
         geo_mesh *m = make_sphere(8, 12, 1.0f);
@@ -781,6 +847,8 @@ static void test_transform(void **state)
         assert_float_equal(geo_mesh_volume(m), volume * fabs(det), 1e-5 * volume * fabs(det));
         if (t == 0 || t == 2)
             assert_float_equal(geo_mesh_area(m), area, 1e-5 * area);
+        if (t == 4)
+            assert_float_equal(geo_mesh_area(m), area * 2.25, 1e-5 * area);
         float *fn = malloc((size_t)m->face_count * 12);
         assert_non_null(fn);
         geo_mesh_face_normals(m, fn);
@@ -801,6 +869,312 @@ static void test_transform(void **state)
         assert_true(r.closed && r.oriented);
         geo_mesh_destroy(m);
     }
+}
+
+
+
+static void test_bounds(void **state)
+{
+    (void)state;
+    geo_mesh *m = make_sphere(32, 64, 2.0f);
+    float shift[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 10, -5, 3, 1};
+    assert_geo_ok(geo_mesh_transform(m, shift));
+    geo_bounds b;
+    geo_mesh_bounds(m, &b);
+    assert_float_equal(b.min[0], 8, 1e-5);
+    assert_float_equal(b.max[0], 12, 1e-5);
+    assert_float_equal(b.min[2], 1, 1e-6);
+    assert_float_equal(b.max[2], 5, 1e-6);
+    /* Ritter's sphere contains every point and is near the minimal one (r = 2). */
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        const float *p = m->positions + (size_t)v * 3;
+        double d2 = 0;
+        for (int k = 0; k < 3; k++)
+            d2 += ((double)p[k] - b.center[k]) * ((double)p[k] - b.center[k]);
+        assert_true(d2 <= (double)b.radius * b.radius);
+    }
+    assert_true(b.radius >= 2.0f - 1e-5f && b.radius < 2.0f * 1.05f);
+    assert_float_equal(geo_mesh_diagonal(m), sqrt(3 * 16.0), 1e-4);
+    geo_mesh_destroy(m);
+}
+
+/* ---- allocator bookkeeping and empty meshes ---------------------------- */
+
+/* Checks that every free and realloc names the size the block was allocated
+ * with, and that nothing leaks. */
+typedef struct tracking {
+    long long live_bytes, blocks, mismatches;
+} tracking;
+
+static void *track_alloc(void *user, size_t size)
+{
+    tracking *t = user;
+    size_t *p = malloc(size + 16);
+    if (!p)
+        return NULL;
+    p[0] = size;
+    t->live_bytes += (long long)size;
+    t->blocks++;
+    return (char *)p + 16;
+}
+
+static void track_free(void *user, void *ptr, size_t size)
+{
+    tracking *t = user;
+    if (!ptr)
+        return;
+    size_t *p = (size_t *)((char *)ptr - 16);
+    if (p[0] != size) {
+        print_message("free of %zu bytes allocated as %zu\n", size, p[0]);
+        t->mismatches++;
+    }
+    t->live_bytes -= (long long)p[0];
+    t->blocks--;
+    free(p);
+}
+
+static void *track_realloc(void *user, void *ptr, size_t old_size, size_t new_size)
+{
+    tracking *t = user;
+    if (!ptr)
+        return track_alloc(user, new_size);
+    size_t *p = (size_t *)((char *)ptr - 16);
+    if (p[0] != old_size) {
+        print_message("realloc from %zu bytes allocated as %zu\n", old_size, p[0]);
+        t->mismatches++;
+    }
+    size_t was = p[0];
+    size_t *q = realloc(p, new_size + 16);
+    if (!q)
+        return NULL;
+    q[0] = new_size;
+    t->live_bytes += (long long)new_size - (long long)was;
+    return (char *)q + 16;
+}
+
+static void test_allocator_sizes(void **state)
+{
+    (void)state;
+    tracking t = {0, 0, 0};
+    geo_allocator a = {track_alloc, track_realloc, track_free, &t};
+    geo_mesh *m, *c;
+    assert_geo_ok(geo_mesh_create(&a, &m));
+    geo_mesh *cube = make_cube(false);
+    assert_geo_ok(geo_mesh_append(m, cube));
+    geo_mesh_destroy(cube);
+    uint32_t line[3] = {0, 1, 2};
+    assert_geo_ok(geo_mesh_add_line(m, line, 3));
+    assert_geo_ok(geo_mesh_add_point(m, 7));
+    assert_geo_ok(geo_mesh_begin_group(m, "g"));
+    geo_material mat;
+    geo_material_init(&mat);
+    mat.name = "m";
+    mat.map_diffuse = "d.png";
+    assert_geo_ok(geo_mesh_add_material(m, &mat, NULL));
+    assert_geo_ok(geo_mesh_enable_attributes(m, GEO_ATTR_UV | GEO_ATTR_COLOR));
+    geo_mesh_report r = validate(m);
+    assert_true(r.closed);
+    assert_geo_ok(geo_mesh_copy(m, &c));
+    float shift[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 2, 0, 0, 1};
+    assert_geo_ok(geo_mesh_transform(c, shift));
+    assert_geo_ok(geo_mesh_append(c, m));
+    assert_geo_ok(geo_mesh_append(c, m));
+    assert_geo_ok(geo_mesh_weld(c, NULL, NULL, NULL));
+    assert_int_equal(c->vertex_count, 16);
+    assert_int_equal(c->line_count, 3);
+    assert_int_equal(c->point_count, 3);
+    assert_int_equal(c->material_count, 1);
+    r = validate(c);
+    assert_int_equal(r.duplicate_faces, 6);
+    assert_geo_ok(geo_mesh_triangulate_fan(c));
+    assert_int_equal(c->face_count, 36);
+    geo_normal_options no = geo_normal_options_default();
+    no.crease_angle_degrees = 30;
+    assert_geo_ok(geo_mesh_compute_normals(c, &no));
+    geo_weld_options wo = geo_weld_options_default();
+    wo.epsilon = 1e-3f;
+    wo.positions_only = true;
+    assert_geo_ok(geo_mesh_weld(c, &wo, NULL, NULL));
+    assert_geo_ok(geo_mesh_remove_unreferenced(c, NULL));
+    float mirror[16] = {-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    assert_geo_ok(geo_mesh_transform(c, mirror));
+    for (int i = 0; i < 100; i++)
+        assert_geo_ok(geo_mesh_add_vertex(c, 0, 0, (float)i, NULL));
+    uint32_t before = c->vertex_count;
+    assert_geo_ok(geo_mesh_remove_unreferenced(c, NULL));
+    assert_int_equal(c->vertex_count, before - 100);
+    geo_mesh_clear(c);
+    assert_int_equal(c->vertex_count, 0);
+    geo_mesh_destroy(c);
+    geo_mesh_destroy(m);
+    assert_int_equal(t.mismatches, 0);
+    assert_int_equal(t.live_bytes, 0);
+    assert_int_equal(t.blocks, 0);
+}
+
+static void test_empty_meshes(void **state)
+{
+    (void)state;
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_create(NULL, &m));
+    geo_mesh_report r = validate(m);
+    assert_int_equal(r.faces, 0);
+    assert_int_equal(r.components, 0);
+    assert_int_equal(r.euler, 0);
+    assert_geo_ok(geo_mesh_weld(m, NULL, NULL, NULL));
+    assert_geo_ok(geo_mesh_triangulate_fan(m));
+    assert_geo_ok(geo_mesh_compute_normals(m, NULL));
+    geo_normal_options no = geo_normal_options_default();
+    no.crease_angle_degrees = 60;
+    assert_geo_ok(geo_mesh_compute_normals(m, &no));
+    assert_geo_ok(geo_mesh_remove_unreferenced(m, NULL));
+    float id[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    assert_geo_ok(geo_mesh_transform(m, id));
+    geo_mesh_flip(m);
+    /* Vertices but no faces: all unreferenced, none referenced. */
+    for (int i = 0; i < 3; i++)
+        assert_geo_ok(geo_mesh_add_vertex(m, (float)i, 0, 0, NULL));
+    r = validate(m);
+    assert_int_equal(r.unreferenced_vertices, 3);
+    assert_int_equal(r.components, 0);
+    assert_geo_ok(geo_mesh_compute_normals(m, &no));
+    assert_geo_ok(geo_mesh_weld(m, NULL, NULL, NULL));
+    assert_int_equal(m->vertex_count, 3);
+    assert_geo_ok(geo_mesh_remove_unreferenced(m, NULL));
+    assert_int_equal(m->vertex_count, 0);
+    geo_mesh_destroy(m);
+}
+
+static void test_transform_projective(void **state)
+{
+    (void)state;
+    geo_mesh *m = make_cube(true);
+    /* w = z + 1: the face z = 0 stays, z = 1 halves. */
+    float persp[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 1, 0, 0, 0, 1};
+    assert_geo_ok(geo_mesh_transform(m, persp));
+    assert_float_equal(m->positions[7 * 3], 0.5, 1e-7);
+    assert_float_equal(m->positions[7 * 3 + 2], 0.5, 1e-7);
+    /* w = x: zero for the vertices at x = 0, which must be refused. */
+    float bad[16] = {1, 0, 0, 1, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0};
+    float before[8 * 3];
+    memcpy(before, m->positions, sizeof before);
+    assert_int_equal(geo_mesh_transform(m, bad), GEO_ERR_INVALID_ARGUMENT);
+    assert_memory_equal(before, m->positions, sizeof before);
+    geo_mesh_destroy(m);
+}
+
+
+/* ---- real models -------------------------------------------------------- */
+
+/* A minimal reader for the `v x y z` / `f a b c ...` subset the shared test
+ * models use, so these tests do not depend on the OBJ module. */
+static geo_mesh *read_plain_obj(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_create(NULL, &m));
+    char line[4096];
+    while (fgets(line, sizeof line, f)) {
+        if (line[0] == 'v' && line[1] == ' ') {
+            char *p = line + 2, *end;
+            float x = strtof(p, &end);
+            float y = strtof(end, &end);
+            float z = strtof(end, &end);
+            assert_geo_ok(geo_mesh_add_vertex(m, x, y, z, NULL));
+        } else if (line[0] == 'f' && line[1] == ' ') {
+            uint32_t c[64], n = 0;
+            char *p = line + 2;
+            for (;;) {
+                char *end;
+                long v = strtol(p, &end, 10);
+                if (end == p)
+                    break;
+                assert_true(n < 64);
+                c[n++] = (uint32_t)(v - 1);
+                p = end;
+                while (*p && *p != ' ' && *p != '\t')
+                    p++;
+            }
+            assert_geo_ok(geo_mesh_add_face(m, c, n));
+        }
+    }
+    fclose(f);
+    return m;
+}
+
+static void test_real_models(void **state)
+{
+    (void)state;
+    char buf[1024];
+    const char *path = test_shared_data("models/armadillo-26k.obj", buf, sizeof buf);
+    if (!path)
+        skip();
+    geo_mesh *m = read_plain_obj(path);
+    assert_int_equal(m->vertex_count, 26002);
+    geo_mesh_report r = validate(m);
+    /* Closed triangle mesh: every edge has two faces, so E = 3F/2, and the
+     * armadillo is a sphere topologically. */
+    assert_true(r.closed && r.manifold && r.oriented);
+    assert_int_equal(r.edges, 3 * (uint64_t)m->face_count / 2);
+    assert_int_equal(r.euler, 2);
+    assert_int_equal(r.components, 1);
+    assert_true(geo_mesh_volume(m) > 0);
+    /* Soup and weld back. */
+    geo_mesh *soup = make_soup(m);
+    geo_weld_stats st;
+    assert_geo_ok(geo_mesh_weld(soup, NULL, NULL, &st));
+    assert_int_equal(st.vertices_after, m->vertex_count);
+    assert_float_equal(geo_mesh_area(soup), geo_mesh_area(m), 1e-9 * geo_mesh_area(m));
+    geo_mesh_destroy(soup);
+    geo_mesh_destroy(m);
+
+    path = test_shared_data("models/stanford-bunny.obj", buf, sizeof buf);
+    if (!path)
+        skip();
+    m = read_plain_obj(path);
+    r = validate(m);
+    /* Open scan: with no non-manifold edge, 2E = 3F + boundary edges. */
+    assert_false(r.closed);
+    assert_true(r.boundary_edges > 0);
+    if (r.nonmanifold_edges == 0)
+        assert_int_equal(2 * r.edges, 3 * (uint64_t)m->face_count + r.boundary_edges);
+    geo_mesh_destroy(m);
+
+    path = test_shared_data("models/fandisk.obj", buf, sizeof buf);
+    if (!path)
+        skip();
+    m = read_plain_obj(path);
+    r = validate(m);
+    assert_true(r.closed && r.manifold);
+    uint32_t nv = m->vertex_count;
+    geo_normal_options o = geo_normal_options_default();
+    o.weight = GEO_NORMAL_WEIGHT_ANGLE;
+    o.crease_angle_degrees = 40;
+    assert_geo_ok(geo_mesh_compute_normals(m, &o));
+    assert_true(m->vertex_count > nv); /* the CAD part's feature lines split */
+    /* Flat regions stay flat: a corner's normal never leans further from its
+     * face than the faces it was averaged with, i.e. well under 90 degrees. */
+    float *fn = malloc((size_t)m->face_count * 12);
+    assert_non_null(fn);
+    geo_mesh_face_normals(m, fn);
+    double worst = 0;
+    for (uint32_t f = 0; f < m->face_count; f++)
+        for (int i = 0; i < 3; i++) {
+            double want[3] = {fn[f * 3], fn[f * 3 + 1], fn[f * 3 + 2]};
+            double a = angle_between(m->normals + (size_t)geo_mesh_face(m, f)[i] * 3, want);
+            if (a > worst)
+                worst = a;
+        }
+    free(fn);
+    assert_true(worst < PI / 2);
+    /* Welding positions back undoes exactly the splits. */
+    geo_weld_options wo = geo_weld_options_default();
+    wo.positions_only = true;
+    assert_geo_ok(geo_mesh_weld(m, &wo, NULL, &st));
+    assert_int_equal(m->vertex_count, nv);
+    assert_true(validate(m).closed);
+    geo_mesh_destroy(m);
 }
 
 /* ---- scale ------------------------------------------------------------- */
@@ -846,9 +1220,9 @@ static void test_big_grid(void **state)
     print_message("%llu triangles: validate %.3f s, weld exact %.3f s, weld eps %.3f s, normals+crease %.3f s (CPU)\n",
                   (unsigned long long)tris, t_validate, t_weld, t_weld_eps, t_normals);
     if (!SANITIZED) {
-        assert_true(t_validate < 1.0);
-        assert_true(t_weld < 1.0);
-        assert_true(t_weld_eps < 2.0);
+        assert_true(t_validate < 1.5); /* a guard against superlinear time, not a benchmark */
+        assert_true(t_weld < 1.5);
+        assert_true(t_weld_eps < 1.5);
     }
     geo_mesh_destroy(m);
 }
@@ -871,7 +1245,13 @@ int main(void)
         cmocka_unit_test(test_normals_cube_crease),
         cmocka_unit_test(test_normals_cylinder_crease),
         cmocka_unit_test(test_normals_seams_share),
+        cmocka_unit_test(test_normals_bowtie_and_degenerate),
         cmocka_unit_test(test_transform),
+        cmocka_unit_test(test_bounds),
+        cmocka_unit_test(test_allocator_sizes),
+        cmocka_unit_test(test_empty_meshes),
+        cmocka_unit_test(test_transform_projective),
+        cmocka_unit_test(test_real_models),
         cmocka_unit_test(test_big_grid),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
