@@ -701,21 +701,20 @@ struct Series {
     }
 };
 
-Series measure(const std::string &name, int runs, const std::function<Sample(int)> &one)
+// One measurement of a series; after a failure the series stops.
+void measure(Series &s, int run, const std::function<Sample(int)> &one)
 {
-    Series s{name, {}, {}};
-    for (int i = 0; i < runs; i++) {
-        Sample r = one(i);
-        if (!r.ok) {
-            s.error = r.msg;
-            fprintf(stderr, "bench_io: %s: %s\n", name.c_str(), r.msg);
-            break;
-        }
-        if (r.msg[0])
-            fprintf(stderr, "bench_io: %s: %s\n", name.c_str(), r.msg);
-        s.samples.push_back(r);
+    if (!s.error.empty())
+        return;
+    Sample r = one(run);
+    if (!r.ok) {
+        s.error = r.msg;
+        fprintf(stderr, "bench_io: %s: %s\n", s.name.c_str(), r.msg);
+        return;
     }
-    return s;
+    if (r.msg[0] && run == 0)
+        fprintf(stderr, "bench_io: %s: %s\n", s.name.c_str(), r.msg);
+    s.samples.push_back(r);
 }
 
 std::string load_average()
@@ -765,20 +764,23 @@ int main()
     }
     const double input_mb = mb(meta.bytes);
 
-    Series geo_read = measure("libgeo read+write", runs, [&](int i) {
-        return run_child([&](Sample &r) { libgeo_child(r, input, meta, out_geo, i == 0); });
-    });
-    Series tiny = measure("tinyobjloader read", runs, [&](int) {
-        return run_child([&](Sample &r) { tinyobj_child(r, input); });
-    });
-    // assimp's export takes ~2x its import: measured in the first run only.
-    Series assimp = measure("assimp read+export", slow_runs, [&](int i) {
-        return run_child([&](Sample &r) { assimp_child(r, input, i == 0 ? out_assimp : std::string()); });
-    });
+    // Runs are interleaved (one of each per round) so that the load other
+    // processes put on the machine falls on every series alike.
     const std::string geo = geo_binary();
-    Series convert = measure("geo convert", runs, [&](int) {
-        return run_convert(geo, input, out_ply, cache + "/io-convert.log");
-    });
+    Series geo_read{"libgeo read+write", {}, {}}, tiny{"tinyobjloader read", {}, {}};
+    Series assimp{"assimp read+export", {}, {}}, convert{"geo convert", {}, {}};
+    for (int i = 0; i < runs; i++) {
+        measure(geo_read, i, [&](int run) {
+            return run_child([&](Sample &r) { libgeo_child(r, input, meta, out_geo, run == 0); });
+        });
+        measure(tiny, i, [&](int) { return run_child([&](Sample &r) { tinyobj_child(r, input); }); });
+        // assimp's export takes ~2x its import: measured in the first run only.
+        if (i < slow_runs)
+            measure(assimp, i, [&](int run) {
+                return run_child([&](Sample &r) { assimp_child(r, input, run == 0 ? out_assimp : std::string()); });
+            });
+        measure(convert, i, [&](int) { return run_convert(geo, input, out_ply, cache + "/io-convert.log"); });
+    }
     unlink(out_geo.c_str());
     unlink(out_assimp.c_str());
     unlink(out_ply.c_str());
@@ -786,12 +788,12 @@ int main()
     printf("input: %s\n       %.1f MB, %llu v, %llu vt, %llu vn, %llu triangles -> %llu welded v/vt/vn vertices\n",
            input.c_str(), input_mb, (unsigned long long)meta.positions, (unsigned long long)meta.texcoords,
            (unsigned long long)meta.normals, (unsigned long long)meta.faces, (unsigned long long)meta.welded);
-    printf("medians of %d runs (assimp read %d, assimp export 1); each run in its own process; CPU = user+sys\n",
+    printf("medians of %d interleaved runs (assimp read %d, assimp export 1); each run in its own process; CPU = user+sys\n",
            runs, slow_runs);
     printf("load average before/after: %s / %s on %ld CPUs; bench took %.0f s wall\n\n", load_before.c_str(),
            load_average().c_str(), sysconf(_SC_NPROCESSORS_ONLN), total.wall_elapsed());
-    printf("%-30s %8s %8s %9s %9s %9s %9s %10s\n", "", "CPU s", "wall s", "MB/s CPU", "MB/s wall", "peak RSS", "arrays",
-           "CPU ratio");
+    printf("%-30s %8s %13s %8s %9s %9s %9s %9s %10s\n", "", "CPU s", "(min-max)", "wall s", "MB/s CPU", "MB/s wall",
+           "peak RSS", "arrays", "CPU ratio");
     const double tiny_cpu = tiny.ok() ? tiny.median(&Sample::cpu) : 0;
     const double tiny_wall = tiny.ok() ? tiny.median(&Sample::wall) : 0;
     auto row = [&](const char *label, const Series &s, double Sample::*cpu, double Sample::*wall, double Sample::*rss,
@@ -801,7 +803,14 @@ int main()
             return;
         }
         double c = s.median(cpu), w = s.median(wall);
-        printf("%-30s %8.3f %8.3f %9.0f %9.0f %7.0f MB", label, c, w, bytes_mb / c, bytes_mb / w, s.median(rss));
+        double lo = 1e300, hi = 0;
+        for (const auto &x : s.samples)
+            if (x.*cpu > 0)
+                lo = std::min(lo, x.*cpu), hi = std::max(hi, x.*cpu);
+        char range[32];
+        snprintf(range, sizeof range, "(%.2f-%.2f)", lo, hi);
+        printf("%-30s %8.3f %13s %8.3f %9.0f %9.0f %7.0f MB", label, c, range, w, bytes_mb / c, bytes_mb / w,
+               s.median(rss));
         if (arrays)
             printf(" %6.0f MB", s.median(&Sample::arrays_mb));
         else
