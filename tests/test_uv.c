@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "geo/io.h"
+#include "geo/shapes.h"
 #include "geo/uv.h"
 
 #define PI 3.14159265358979323846
@@ -373,6 +374,44 @@ static void test_lscm_disk(void **state)
     geo_mesh_destroy(m);
 }
 
+/* The library's own shapes with their uvs dropped, as `geo shape` writes
+ * them: the seam column gets one copy per ring, poles one per face. */
+static void test_generated_shapes(void **state)
+{
+    (void)state;
+    geo_shape_options so = geo_shape_options_default();
+    so.segments = 48;
+    so.rings = 24;
+    geo_mesh *m;
+    assert_geo_ok(geo_shape_create(GEO_SHAPE_SPHERE, &so, &m));
+    geo_mesh_drop_attributes(m, GEO_ATTR_UV);
+    geo_uv_options o = geo_uv_options_default();
+    o.map = GEO_UV_SPHERICAL;
+    geo_uv_stats st;
+    assert_geo_ok(geo_mesh_generate_uvs(m, &o, &st));
+    assert_uvs_finite(m);
+    print_message("shape sphere: %u seam, %u poles, %u duplicated, span %.3f x %.3f\n", st.seam_vertices,
+                  st.pole_vertices, st.duplicated_vertices, st.max_u_span, st.max_v_span);
+    assert_true(st.max_u_span < 0.5 && st.max_v_span < 0.5);
+    assert_int_equal(st.pole_vertices, 2);
+    /* vertices on the cut: one per ring between the poles */
+    assert_int_equal(st.seam_vertices, so.rings - 1);
+    assert_true(checker_mismatch(m, true, 256) < 0.005);
+    geo_mesh_destroy(m);
+
+    assert_geo_ok(geo_shape_create(GEO_SHAPE_CYLINDER, &so, &m));
+    geo_mesh_drop_attributes(m, GEO_ATTR_UV);
+    /* the shape stands on z in [-1, 1] with radius 1, as the render assumes */
+    o.map = GEO_UV_CYLINDRICAL;
+    assert_geo_ok(geo_mesh_generate_uvs(m, &o, &st));
+    assert_uvs_finite(m);
+    assert_true(st.max_u_span < 0.5 && st.max_v_span < 0.5);
+    assert_int_equal(st.pole_vertices, 2);
+    assert_true(st.seam_vertices >= 2);
+    assert_true(checker_mismatch(m, false, 256) < 0.005);
+    geo_mesh_destroy(m);
+}
+
 /* Real scanned models: after mapping about their up axis no face spans more
  * than half the texture. */
 static void map_model(const char *relative, geo_uv_map map)
@@ -436,7 +475,7 @@ int main(void)
         cmocka_unit_test(test_sphere_seam_and_poles), cmocka_unit_test(test_cylinder_caps),
         cmocka_unit_test(test_planar_stretch_is_exact), cmocka_unit_test(test_box_cube),
         cmocka_unit_test(test_bad_input),           cmocka_unit_test(test_lscm_disk),
-        cmocka_unit_test(test_bunny_spherical),
+        cmocka_unit_test(test_generated_shapes),    cmocka_unit_test(test_bunny_spherical),
         cmocka_unit_test(test_spot_cylindrical),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
