@@ -12,13 +12,18 @@ awk '/^```c$/{on=1; next} /^```$/{if(on){exit}} on' "$GEO_SOURCE_DIR/README.md" 
 test -s "$work/consumer/example.c"
 cp "$GEO_SOURCE_DIR/tests/consumer/CMakeLists.txt" "$work/consumer/"
 
-cmake -S "$work/consumer" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
+# A sanitized libgeo needs its consumers built with the same runtime.
+flags=""
+[ "${GEO_TEST_SANITIZE:-0}" = 1 ] && flags="-fsanitize=address,undefined"
+cmake -S "$work/consumer" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_C_FLAGS="$flags" \
+    -DCMAKE_EXE_LINKER_FLAGS="$flags" >/dev/null
 cmake --build "$work/build" >/dev/null
 LD_LIBRARY_PATH="$work/prefix/lib:$work/prefix/lib/x86_64-linux-gnu" "$work/build/consumer" > "$work/out1.txt"
 grep -q "faces" "$work/out1.txt"
 
 pcdir=$(dirname "$(find "$work/prefix" -name libgeo.pc | head -1)")
-PKG_CONFIG_PATH=$pcdir cc -std=c11 -Wall -Wextra -Werror "$work/consumer/example.c" -o "$work/consumer_pc" \
+# shellcheck disable=SC2086
+PKG_CONFIG_PATH=$pcdir cc -std=c11 -Wall -Wextra -Werror $flags "$work/consumer/example.c" -o "$work/consumer_pc" \
     $(PKG_CONFIG_PATH=$pcdir pkg-config --cflags --libs libgeo)
 LD_LIBRARY_PATH="$(dirname "$pcdir")" "$work/consumer_pc" > "$work/out2.txt"
 cmp "$work/out1.txt" "$work/out2.txt"
