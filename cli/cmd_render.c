@@ -1,0 +1,357 @@
+/* geo render IN -o OUT.png: headless snapshots through the GL renderer
+ * (EGL surfaceless, OSMesa fallback; book §7, §12). */
+#define _POSIX_C_SOURCE 200809L
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "cli.h"
+#include "geo/mesh.h"
+#include "geo/raster.h"
+#include "geo/shapes.h"
+#ifdef GEO_HAVE_RENDER
+#include "render.h"
+#endif
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "Usage: geo render IN -o OUT.png [options]\n\n"
+            "Renders a mesh offscreen (no display needed): Blinn-Phong lighting, back faces\n"
+            "culled, depth-tested. The camera frames the bounding box unless --camera is given.\n\n"
+            "  -o, --output OUT.png   image to write (atomically)\n"
+            "  --size WxH             image size (default 512x512)\n"
+            "  --view V               iso|front|back|left|right|top|bottom (default iso; Y up)\n"
+            "  --camera E,T,U         eye, target and up: nine numbers x,y,z,x,y,z,x,y,z\n"
+            "  --fov DEG              vertical field of view (default 35)\n"
+            "  --shading flat|smooth  face normals or interpolated vertex normals (default smooth)\n"
+            "  --wireframe            draw the edges over the surface\n"
+            "  --uv-checker           8x8 checker texture from the UVs (magenta without UVs)\n"
+            "  --no-cull              draw back faces too\n"
+            "  --background R,G,B     background colour, 0..1 each (default 0.32,0.34,0.38)\n"
+            "  --samples N            multisampling (default 4; 0 = off)\n"
+            "  --turntable N          N frames rotating about the up axis: OUT_000.png ...\n"
+            "  --backend egl|osmesa   GL backend (default: EGL, then OSMesa)\n"
+            "  --format FMT           input format (obj, off, ply, stl); default from the extension\n"
+            "  --json                 statistics on stdout\n"
+            "  -q, --quiet            no summary on stderr\n\n"
+            "Exit code 4 when no GL backend can start.\n");
+}
+
+#ifdef GEO_HAVE_RENDER
+
+static bool parse_size(const char *text, uint32_t *w, uint32_t *h)
+{
+    char *end;
+    unsigned long a = strtoul(text, &end, 10);
+    if (end == text || (*end != 'x' && *end != 'X'))
+        return false;
+    const char *rest = end + 1;
+    unsigned long b = strtoul(rest, &end, 10);
+    if (end == rest || *end || a < 1 || b < 1 || a > 16384 || b > 16384 || text[0] == '-' || rest[0] == '-')
+        return false;
+    *w = (uint32_t)a;
+    *h = (uint32_t)b;
+    return true;
+}
+
+static bool parse_camera(const char *text, geo_render_options *o)
+{
+    float v[9];
+    const char *p = text;
+    for (int i = 0; i < 9; i++) {
+        char *end;
+        v[i] = strtof(p, &end);
+        if (end == p || !(v[i] == v[i]) || v[i] > 3e38f || v[i] < -3e38f)
+            return false;
+        p = end;
+        if (i < 8) {
+            if (*p != ',')
+                return false;
+            p++;
+        }
+    }
+    if (*p)
+        return false;
+    memcpy(o->eye, v, sizeof o->eye);
+    memcpy(o->target, v + 3, sizeof o->target);
+    memcpy(o->up, v + 6, sizeof o->up);
+    float dx = v[3] - v[0], dy = v[4] - v[1], dz = v[5] - v[2];
+    if (dx * dx + dy * dy + dz * dz == 0.0f || v[6] * v[6] + v[7] * v[7] + v[8] * v[8] == 0.0f)
+        return false;
+    o->use_camera = true;
+    return true;
+}
+
+/* "out.png" -> "out_007.png" */
+static void frame_path(char *buf, size_t size, const char *path, uint32_t frame)
+{
+    const char *slash = strrchr(path, '/');
+    const char *dot = strrchr(path, '.');
+    if (!dot || (slash && dot < slash))
+        dot = path + strlen(path);
+    snprintf(buf, size, "%.*s_%03u%s", (int)(dot - path), path, frame, dot);
+}
+
+static double seconds(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
+}
+
+/* One context and renderer for a batch of images. */
+typedef struct session {
+    geo_render_context *context;
+    geo_renderer *renderer;
+} session;
+
+static geo_status session_start(session *s, geo_render_backend backend, uint32_t w, uint32_t h, uint32_t samples)
+{
+    s->renderer = NULL;
+    geo_status st = geo_render_context_create(backend, w, h, samples, &s->context);
+    if (st)
+        return st;
+    st = geo_renderer_create(geo_render_context_gl(s->context), &s->renderer);
+    if (st) {
+        geo_render_context_destroy(s->context);
+        s->context = NULL;
+    }
+    return st;
+}
+
+static void session_stop(session *s)
+{
+    geo_renderer_destroy(s->renderer);
+    geo_render_context_destroy(s->context);
+}
+
+static geo_status render_to_file(session *s, const geo_render_options *o, uint32_t w, uint32_t h, const char *path)
+{
+    geo_render_context_bind(s->context);
+    geo_status st = geo_renderer_draw(s->renderer, o, w, h);
+    if (st)
+        return st;
+    geo_image *img;
+    st = geo_render_context_read(s->context, &img);
+    if (st)
+        return st;
+    st = geo_image_write(path, img, GEO_IMAGE_AUTO);
+    geo_image_destroy(img);
+    return st;
+}
+
+static int run(int argc, char **argv)
+{
+    enum { OPT_SIZE = 256, OPT_VIEW, OPT_CAMERA, OPT_FOV, OPT_SHADING, OPT_WIREFRAME, OPT_UV_CHECKER, OPT_NO_CULL,
+           OPT_BACKGROUND, OPT_SAMPLES, OPT_TURNTABLE, OPT_BACKEND, OPT_FORMAT, OPT_JSON };
+    static const struct option longopts[] = {
+        {"output", required_argument, 0, 'o'},       {"size", required_argument, 0, OPT_SIZE},
+        {"view", required_argument, 0, OPT_VIEW},    {"camera", required_argument, 0, OPT_CAMERA},
+        {"fov", required_argument, 0, OPT_FOV},      {"shading", required_argument, 0, OPT_SHADING},
+        {"wireframe", no_argument, 0, OPT_WIREFRAME}, {"uv-checker", no_argument, 0, OPT_UV_CHECKER},
+        {"no-cull", no_argument, 0, OPT_NO_CULL},    {"background", required_argument, 0, OPT_BACKGROUND},
+        {"samples", required_argument, 0, OPT_SAMPLES}, {"turntable", required_argument, 0, OPT_TURNTABLE},
+        {"backend", required_argument, 0, OPT_BACKEND}, {"format", required_argument, 0, OPT_FORMAT},
+        {"json", no_argument, 0, OPT_JSON},          {"quiet", no_argument, 0, 'q'},
+        {"help", no_argument, 0, 'h'},               {0, 0, 0, 0}};
+    geo_render_options o = geo_render_options_default();
+    geo_render_backend backend = GEO_RENDER_BACKEND_AUTO;
+    uint32_t width = 512, height = 512, samples = 4, frames = 0;
+    const char *output = NULL, *format = NULL;
+    bool json = false, quiet = false;
+    int c;
+    while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'o': output = optarg; break;
+        case OPT_SIZE:
+            if (!parse_size(optarg, &width, &height))
+                return cli_usage_error("render", "--size wants WxH with sides 1..16384, not '%s'", optarg);
+            break;
+        case OPT_VIEW:
+            if (!geo_render_view_from_name(optarg, &o.view))
+                return cli_usage_error("render", "unknown view '%s' (iso, front, back, left, right, top, bottom)",
+                                       optarg);
+            break;
+        case OPT_CAMERA:
+            if (!parse_camera(optarg, &o))
+                return cli_usage_error("render", "--camera wants eye,target,up as nine finite numbers "
+                                                 "with eye != target and up != 0");
+            break;
+        case OPT_FOV:
+            if (!cli_parse_float("render", "--fov", optarg, &o.fov_degrees))
+                return CLI_EXIT_USAGE;
+            if (!(o.fov_degrees >= 1.0f && o.fov_degrees <= 170.0f))
+                return cli_usage_error("render", "--fov must be between 1 and 170 degrees");
+            break;
+        case OPT_SHADING:
+            if (strcmp(optarg, "flat") == 0)
+                o.shading = GEO_SHADING_FLAT;
+            else if (strcmp(optarg, "smooth") == 0)
+                o.shading = GEO_SHADING_SMOOTH;
+            else
+                return cli_usage_error("render", "--shading is flat or smooth, not '%s'", optarg);
+            break;
+        case OPT_WIREFRAME: o.wireframe = true; break;
+        case OPT_UV_CHECKER: o.uv_checker = true; break;
+        case OPT_NO_CULL: o.no_cull = true; break;
+        case OPT_BACKGROUND:
+            if (!cli_parse_vec3("render", "--background", optarg, o.background))
+                return CLI_EXIT_USAGE;
+            for (int k = 0; k < 3; k++)
+                if (!(o.background[k] >= 0.0f && o.background[k] <= 1.0f))
+                    return cli_usage_error("render", "--background components must be in 0..1");
+            o.has_background = true;
+            break;
+        case OPT_SAMPLES:
+            if (!cli_parse_uint("render", "--samples", optarg, 0, 64, &samples))
+                return CLI_EXIT_USAGE;
+            break;
+        case OPT_TURNTABLE:
+            if (!cli_parse_uint("render", "--turntable", optarg, 1, 3600, &frames))
+                return CLI_EXIT_USAGE;
+            break;
+        case OPT_BACKEND:
+            if (!geo_render_backend_from_name(optarg, &backend))
+                return cli_usage_error("render", "--backend is egl or osmesa, not '%s'", optarg);
+            break;
+        case OPT_FORMAT: format = optarg; break;
+        case OPT_JSON: json = true; break;
+        case 'q': quiet = true; break;
+        case 'h': usage(stdout); return CLI_EXIT_OK;
+        default: return cli_usage_error("render", "unknown option");
+        }
+    }
+    if (optind + 1 != argc)
+        return cli_usage_error("render", "expected exactly one input file");
+    if (!output)
+        return cli_usage_error("render", "missing -o OUT.png");
+    if (strcmp(output, "-") == 0 && frames)
+        return cli_usage_error("render", "--turntable writes several files; give a file name");
+
+    double t0 = seconds();
+    geo_mesh *mesh;
+    int rc = cli_read_mesh("render", argv[optind], format, quiet || json, &mesh, NULL);
+    if (rc)
+        return rc;
+    double t_read = seconds();
+    session s;
+    geo_status st = session_start(&s, backend, width, height, samples);
+    if (st) {
+        geo_mesh_destroy(mesh);
+        return cli_fail("render", st);
+    }
+    double t_context = seconds();
+    st = geo_renderer_upload(s.renderer, mesh);
+    double t_upload = seconds();
+    uint64_t triangles = geo_mesh_triangle_count(mesh);
+    uint32_t written = 0;
+    for (uint32_t f = 0; !st && f < (frames ? frames : 1); f++) {
+        char path[4096];
+        if (frames) {
+            frame_path(path, sizeof path, output, f);
+            o.spin_degrees = 360.0f * (float)f / (float)frames;
+        } else {
+            snprintf(path, sizeof path, "%s", output);
+        }
+        st = render_to_file(&s, &o, width, height, path);
+        if (!st)
+            written++;
+    }
+    double t_done = seconds();
+    geo_render_backend used = geo_render_context_backend(s.context);
+    char renderer_name[256];
+    snprintf(renderer_name, sizeof renderer_name, "%s", geo_render_context_renderer(s.context));
+    session_stop(&s);
+    geo_mesh_destroy(mesh);
+    if (st)
+        return cli_fail("render", st);
+    if (json) {
+        cli_json j;
+        cli_json_begin(&j, stdout);
+        cli_json_string(&j, "output", output);
+        cli_json_int(&j, "width", width);
+        cli_json_int(&j, "height", height);
+        cli_json_int(&j, "frames", written);
+        cli_json_int(&j, "triangles", (long long)triangles);
+        cli_json_string(&j, "backend", geo_render_backend_name(used));
+        cli_json_string(&j, "renderer", renderer_name);
+        cli_json_number(&j, "read_seconds", t_read - t0);
+        cli_json_number(&j, "context_seconds", t_context - t_read);
+        cli_json_number(&j, "upload_seconds", t_upload - t_context);
+        cli_json_number(&j, "draw_seconds", t_done - t_upload);
+        cli_json_end(&j);
+    }
+    if (!quiet)
+        fprintf(stderr, "geo render: %s: %u image%s %ux%u, %llu triangles, %s (%s), %.0f ms\n", output, written,
+                written == 1 ? "" : "s", width, height, (unsigned long long)triangles,
+                geo_render_backend_name(used), renderer_name, (t_done - t0) * 1e3);
+    return CLI_EXIT_OK;
+}
+
+/* `geo demo`: a few generated shapes shaded in each mode. */
+static int demo(const char *dir, FILE *log)
+{
+    static const struct {
+        const char *file;
+        geo_shape_kind kind;
+        geo_render_shading shading;
+        bool wireframe, checker;
+        const char *what;
+    } items[] = {
+        {"render_torus.png", GEO_SHAPE_TORUS, GEO_SHADING_SMOOTH, false, false, "torus, smooth Blinn-Phong"},
+        {"render_icosphere_wire.png", GEO_SHAPE_ICOSPHERE, GEO_SHADING_FLAT, true, false,
+         "icosphere level 3, flat shading with wireframe"},
+        {"render_sphere_uv.png", GEO_SHAPE_SPHERE, GEO_SHADING_SMOOTH, false, true, "UV sphere, UV checker"},
+        {"render_cylinder.png", GEO_SHAPE_CYLINDER, GEO_SHADING_FLAT, true, false, "capped cylinder, flat + wire"},
+    };
+    session s;
+    geo_status st = session_start(&s, GEO_RENDER_BACKEND_AUTO, 384, 384, 4);
+    if (st) {
+        fprintf(log, "render: skipped, %s\n", geo_last_error());
+        return CLI_EXIT_OK;
+    }
+    int rc = CLI_EXIT_OK;
+    for (size_t i = 0; i < sizeof items / sizeof items[0] && !rc; i++) {
+        geo_mesh *mesh = NULL;
+        st = geo_shape_create(items[i].kind, NULL, &mesh);
+        if (!st)
+            st = geo_renderer_upload(s.renderer, mesh);
+        char path[4096];
+        cli_path(path, sizeof path, dir, items[i].file);
+        if (!st) {
+            geo_render_options o = geo_render_options_default();
+            o.shading = items[i].shading;
+            o.wireframe = items[i].wireframe;
+            o.uv_checker = items[i].checker;
+            st = render_to_file(&s, &o, 384, 384, path);
+        }
+        if (st)
+            rc = cli_fail("render", st);
+        else
+            fprintf(log, "%s: %s (%u triangles)\n", path, items[i].what, mesh->face_count);
+        geo_mesh_destroy(mesh);
+    }
+    session_stop(&s);
+    return rc;
+}
+
+#else /* !GEO_HAVE_RENDER */
+
+static int run(int argc, char **argv)
+{
+    for (int i = 1; i < argc; i++)
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            usage(stdout);
+            return CLI_EXIT_OK;
+        }
+    fprintf(stderr, "geo render: built without the renderer (GEO_WITH_VIEWER=OFF or no EGL/OSMesa headers)\n");
+    return CLI_EXIT_UNSUPPORTED;
+}
+#define demo NULL
+
+#endif
+
+const geo_cli_command geo_cli_cmd_render = {"render", "render a mesh to a PNG offscreen (EGL or OSMesa)", run, demo};

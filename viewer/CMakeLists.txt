@@ -1,0 +1,19 @@
+# The GL renderer (headless `geo render`, and the core `geo-view` builds on).
+# Only headers are needed at build time: libEGL and libOSMesa are opened at
+# run time, so no GL library is linked (see gl.h for why that matters).
+find_path(GEO_EGL_INCLUDE_DIR EGL/egl.h)
+find_path(GEO_OSMESA_INCLUDE_DIR GL/osmesa.h)
+find_path(GEO_GLCOREARB_INCLUDE_DIR GL/glcorearb.h)
+if(NOT GEO_EGL_INCLUDE_DIR OR NOT GEO_OSMESA_INCLUDE_DIR OR NOT GEO_GLCOREARB_INCLUDE_DIR)
+  message(STATUS "libgeo: EGL, OSMesa or glcorearb headers not found: renderer disabled")
+  return()
+endif()
+
+add_library(geo_render STATIC renderer.c headless.c)
+target_include_directories(geo_render
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+  PRIVATE ${PROJECT_SOURCE_DIR}/libgeo/src ${GEO_EGL_INCLUDE_DIR} ${GEO_OSMESA_INCLUDE_DIR})
+target_link_libraries(geo_render PUBLIC geo ${CMAKE_DL_LIBS})
+
+target_link_libraries(geo_cli PRIVATE geo_render)
+target_compile_definitions(geo_cli PRIVATE GEO_HAVE_RENDER=1)

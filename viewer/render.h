@@ -1,0 +1,114 @@
+/* The rendering core shared by `geo render` (headless) and `geo-view`:
+ * OpenGL 3.3 core, shaders embedded in the binary (book §7, §12).
+ *
+ * geo_renderer draws one uploaded mesh into the current GL context with a
+ * camera, Blinn-Phong lighting and optional wireframe / UV checker overlays.
+ * geo_render_context is a headless GL context (EGL surfaceless first, OSMesa
+ * as the fallback) with an offscreen framebuffer, read back as an RGB image.
+ */
+#ifndef GEO_VIEWER_RENDER_H
+#define GEO_VIEWER_RENDER_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "geo/core.h"
+#include "geo/mesh.h"
+#include "geo/raster.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum geo_render_view {
+    GEO_VIEW_ISO = 0, /* from +X +Y +Z (front-right-top) */
+    GEO_VIEW_FRONT,   /* eye on +Z looking down -Z, Y up */
+    GEO_VIEW_BACK,    /* eye on -Z */
+    GEO_VIEW_LEFT,    /* eye on -X */
+    GEO_VIEW_RIGHT,   /* eye on +X */
+    GEO_VIEW_TOP,     /* eye on +Y, -Z up */
+    GEO_VIEW_BOTTOM   /* eye on -Y, +Z up */
+} geo_render_view;
+#define GEO_VIEW_COUNT 7
+const char *geo_render_view_name(geo_render_view view);
+bool geo_render_view_from_name(const char *name, geo_render_view *out);
+
+typedef enum geo_render_shading {
+    GEO_SHADING_SMOOTH = 0, /* per-vertex normals interpolated, lit per fragment (Phong, §7.8) */
+    GEO_SHADING_FLAT        /* one normal per face (§7.6) */
+} geo_render_shading;
+
+typedef struct geo_render_options {
+    geo_render_view view;
+    /* When set, eye/target/up replace `view` (world coordinates). */
+    bool use_camera;
+    float eye[3], target[3], up[3];
+    float fov_degrees;       /* vertical field of view; 0: 35 */
+    geo_render_shading shading;
+    bool wireframe;          /* edges over the shaded surface, fading where triangles are small on screen */
+    bool uv_checker;         /* 8x8 checker from the mesh's UVs (magenta where it has none) */
+    bool no_cull;            /* draw back faces too (lit from behind) instead of culling them (§12.1) */
+    bool no_vertex_colors;   /* ignore the mesh's vertex colours */
+    bool has_background;     /* else a neutral grey */
+    float background[3];     /* 0..1 */
+    /* Rotation of the model about the camera's up axis through the bounds'
+     * centre, in degrees (turntable frames). */
+    float spin_degrees;
+} geo_render_options;
+geo_render_options geo_render_options_default(void);
+
+/* ---- renderer: needs a current GL 3.3 core context -------------------- */
+
+struct geo_gl;
+typedef struct geo_renderer geo_renderer;
+
+geo_status geo_renderer_create(const struct geo_gl *gl, geo_renderer **out);
+void geo_renderer_destroy(geo_renderer *renderer);
+/* Copies the mesh's triangles (polygons fanned), positions, normals
+ * (area-weighted when the mesh has none), UVs and colours to the GPU.
+ * Lines and points are not drawn. */
+geo_status geo_renderer_upload(geo_renderer *renderer, const geo_mesh *mesh);
+/* Draws into the bound framebuffer of size width x height. */
+geo_status geo_renderer_draw(geo_renderer *renderer, const geo_render_options *options, uint32_t width,
+                             uint32_t height);
+
+/* The camera a draw would use, for callers that project points themselves:
+ * column-major view and projection matrices (OpenGL conventions). */
+void geo_renderer_camera(const geo_renderer *renderer, const geo_render_options *options, uint32_t width,
+                         uint32_t height, float view[16], float projection[16]);
+
+/* ---- headless context ---------------------------------------------------- */
+
+typedef enum geo_render_backend {
+    GEO_RENDER_BACKEND_AUTO = 0, /* EGL, then OSMesa */
+    GEO_RENDER_BACKEND_EGL,
+    GEO_RENDER_BACKEND_OSMESA
+} geo_render_backend;
+const char *geo_render_backend_name(geo_render_backend backend);
+bool geo_render_backend_from_name(const char *name, geo_render_backend *out);
+
+typedef struct geo_render_context geo_render_context;
+
+/* Starts a GL 3.3 core context with a width x height offscreen target
+ * (`samples` MSAA samples, 0 or 1: none; clamped to what the driver has).
+ * When no backend can start: GEO_ERR_UNSUPPORTED with the reasons in
+ * geo_last_error(). The libraries are opened at run time, so a machine
+ * without them still runs everything else. The environment variables
+ * GEO_RENDER_LIBEGL / GEO_RENDER_LIBOSMESA name other library files. */
+geo_status geo_render_context_create(geo_render_backend backend, uint32_t width, uint32_t height, uint32_t samples,
+                                     geo_render_context **out);
+void geo_render_context_destroy(geo_render_context *context);
+/* The backend that started (EGL or OSMesa) and the GL renderer string. */
+geo_render_backend geo_render_context_backend(const geo_render_context *context);
+const char *geo_render_context_renderer(const geo_render_context *context);
+const struct geo_gl *geo_render_context_gl(const geo_render_context *context);
+/* Binds the offscreen framebuffer (what geo_renderer_draw then draws into). */
+void geo_render_context_bind(geo_render_context *context);
+/* Resolves and reads the framebuffer as a top-row-first RGB8 image. */
+geo_status geo_render_context_read(geo_render_context *context, geo_image **out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

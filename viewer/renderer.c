@@ -1,0 +1,632 @@
+/* The rendering core: shaders, mesh upload and one draw (book §7, §12).
+ *
+ * One program per feature set, built from the same embedded sources with
+ * #defines: the wireframe variant adds a geometry shader that gives every
+ * fragment its distance in pixels to the triangle's three edges (the
+ * barycentric single-pass wireframe), so edges are anti-aliased and need no
+ * second pass or line primitives (which core profiles limit to 1 px).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "geo/vecmath.h"
+#include "gl.h"
+#include "internal/error.h"
+#include "render.h"
+
+bool geo_gl_load(geo_gl *gl, geo_gl_get_proc get_proc, void *user, const char **missing)
+{
+#define GEO_GL_LOAD(type, name)                                         \
+    {                                                                   \
+        geo_gl_proc proc = get_proc(user, "gl" #name);                  \
+        if (!proc) {                                                    \
+            *missing = "gl" #name;                                      \
+            return false;                                               \
+        }                                                               \
+        gl->name = (type)proc;                                          \
+    }
+    GEO_GL_FUNCTIONS(GEO_GL_LOAD)
+#undef GEO_GL_LOAD
+    return true;
+}
+
+/* ---- shaders ------------------------------------------------------------ */
+
+enum { ATTR_POSITION = 0, ATTR_NORMAL = 1, ATTR_UV = 2, ATTR_COLOR = 3 };
+
+static const char *const vertex_source =
+    "in vec3 a_position;\n"
+    "in vec3 a_normal;\n"
+    "in vec2 a_uv;\n"
+    "in vec4 a_color;\n"
+    "uniform mat4 u_model_view;\n"
+    "uniform mat4 u_projection;\n"
+    /* Normals transform by the inverse transpose of the model-view's linear
+     * part so they stay perpendicular under non-uniform scaling (§7.11). */
+    "uniform mat3 u_normal_matrix;\n"
+    "out vec3 vs_position;\n"
+    "out vec3 vs_normal;\n"
+    "out vec2 vs_uv;\n"
+    "out vec4 vs_color;\n"
+    "void main() {\n"
+    "    vec4 p = u_model_view * vec4(a_position, 1.0);\n"
+    "    vs_position = p.xyz;\n"
+    "    vs_normal = u_normal_matrix * a_normal;\n"
+    "    vs_uv = a_uv;\n"
+    "    vs_color = a_color;\n"
+    "    gl_Position = u_projection * p;\n"
+    "}\n";
+
+static const char *const geometry_source =
+    "layout(triangles) in;\n"
+    "layout(triangle_strip, max_vertices = 3) out;\n"
+    "in vec3 vs_position[];\n"
+    "in vec3 vs_normal[];\n"
+    "in vec2 vs_uv[];\n"
+    "in vec4 vs_color[];\n"
+    "out vec3 fs_position;\n"
+    "out vec3 fs_normal;\n"
+    "out vec2 fs_uv;\n"
+    "out vec4 fs_color;\n"
+    "noperspective out vec3 fs_edge;\n"
+    "flat out float fs_wire_weight;\n"
+    "uniform vec2 u_viewport;\n"
+    "void main() {\n"
+    "    vec2 s[3];\n"
+    "    bool behind = false;\n"
+    "    for (int i = 0; i < 3; i++) {\n"
+    "        behind = behind || gl_in[i].gl_Position.w <= 0.0;\n"
+    "        s[i] = 0.5 * u_viewport * gl_in[i].gl_Position.xy / gl_in[i].gl_Position.w;\n"
+    "    }\n"
+    /* Altitudes in pixels: twice the area over each opposite edge. */
+    "    float area2 = abs((s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[2].x - s[0].x) * (s[1].y - s[0].y));\n"
+    "    vec3 h = vec3(area2 / max(length(s[2] - s[1]), 1e-6), area2 / max(length(s[2] - s[0]), 1e-6),\n"
+    "                  area2 / max(length(s[1] - s[0]), 1e-6));\n"
+    /* Where triangles are only a few pixels tall the edges would paint the
+     * whole surface: fade the wire out with the triangle's smallest altitude. */
+    "    float weight = behind ? 0.0 : smoothstep(2.0, 8.0, min(h.x, min(h.y, h.z)));\n"
+    "    for (int i = 0; i < 3; i++) {\n"
+    "        fs_position = vs_position[i];\n"
+    "        fs_normal = vs_normal[i];\n"
+    "        fs_uv = vs_uv[i];\n"
+    "        fs_color = vs_color[i];\n"
+    "        fs_edge = vec3(0.0);\n"
+    "        fs_edge[i] = h[i];\n"
+    "        fs_wire_weight = weight;\n"
+    "        gl_Position = gl_in[i].gl_Position;\n"
+    "        EmitVertex();\n"
+    "    }\n"
+    "    EndPrimitive();\n"
+    "}\n";
+
+static const char *const fragment_source =
+    "in vec3 fs_position;\n"
+    "in vec3 fs_normal;\n"
+    "in vec2 fs_uv;\n"
+    "in vec4 fs_color;\n"
+    "#ifdef WIREFRAME\n"
+    "noperspective in vec3 fs_edge;\n"
+    "flat in float fs_wire_weight;\n"
+    "#endif\n"
+    "uniform int u_flat;\n"
+    "uniform int u_checker;\n"
+    "uniform int u_has_uv;\n"
+    "uniform vec3 u_light;\n"      /* direction towards the light, eye space */
+    "uniform vec3 u_ambient;\n"    /* the three components of §7.1 */
+    "uniform vec3 u_diffuse;\n"
+    "uniform vec3 u_specular;\n"
+    "uniform float u_shininess;\n"
+    "uniform vec3 u_wire_color;\n"
+    "out vec4 frag_color;\n"
+    "void main() {\n"
+    "    vec3 n;\n"
+    "    if (u_flat != 0) {\n"
+    /* The face normal from screen-space derivatives of the eye position:
+     * exact for planar triangles, needs no per-face vertex copies, and
+     * always points at the viewer (so back faces are lit from their side). */
+    "        n = normalize(cross(dFdx(fs_position), dFdy(fs_position)));\n"
+    "    } else {\n"
+    "        n = normalize(fs_normal);\n"
+    "        if (!gl_FrontFacing) n = -n;\n"
+    "    }\n"
+    "    vec3 base = fs_color.rgb;\n"
+    "    if (u_checker != 0) {\n"
+    "        if (u_has_uv != 0) {\n"
+    "            vec2 cell = floor(fs_uv * 8.0);\n"
+    "            float odd = mod(cell.x + cell.y, 2.0);\n"
+    "            base = mix(vec3(0.95, 0.95, 0.95), vec3(0.2, 0.35, 0.85), odd);\n"
+    "        } else {\n"
+    "            base = vec3(1.0, 0.0, 1.0);\n"
+    "        }\n"
+    "    }\n"
+    "    vec3 l = normalize(u_light);\n"
+    "    vec3 v = normalize(-fs_position);\n"
+    "    vec3 hv = normalize(l + v);\n"  /* Blinn's half vector */
+    "    float diffuse = max(dot(n, l), 0.0);\n"
+    "    float specular = diffuse > 0.0 ? pow(max(dot(n, hv), 0.0), u_shininess) : 0.0;\n"
+    "    vec3 c = base * (u_ambient + diffuse * u_diffuse) + specular * u_specular;\n"
+    "#ifdef WIREFRAME\n"
+    "    float d = min(fs_edge.x, min(fs_edge.y, fs_edge.z));\n"
+    "    float line = (1.0 - smoothstep(0.5, 1.5, d)) * fs_wire_weight;\n"
+    "    c = mix(c, u_wire_color, line);\n"
+    "#endif\n"
+    "    frag_color = vec4(clamp(c, 0.0, 1.0), 1.0);\n"
+    "}\n";
+
+enum { PROGRAM_PLAIN = 0, PROGRAM_WIREFRAME = 1, PROGRAM_COUNT };
+
+typedef struct program {
+    GLuint id;
+    GLint model_view, projection, normal_matrix, viewport;
+    GLint flat, checker, has_uv, light, ambient, diffuse, specular, shininess, wire_color;
+} program;
+
+struct geo_renderer {
+    const geo_gl *gl;
+    program programs[PROGRAM_COUNT];
+    GLuint vao, buffers[5]; /* positions, normals, uvs, colors, indices */
+    GLsizei index_count;
+    bool has_uv, has_color;
+    float center[3], radius;
+};
+
+static geo_status compile(const geo_gl *gl, GLenum kind, const char *defines, const char *source, GLuint *out)
+{
+    const char *parts[3] = {"#version 330 core\n", defines, source};
+    GLuint shader = gl->CreateShader(kind);
+    gl->ShaderSource(shader, 3, parts, NULL);
+    gl->CompileShader(shader);
+    GLint ok = 0;
+    gl->GetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[1024] = "";
+        gl->GetShaderInfoLog(shader, sizeof log, NULL, log);
+        gl->DeleteShader(shader);
+        return geo_fail(GEO_ERR_UNSUPPORTED, "renderer: shader compilation failed: %s", log);
+    }
+    *out = shader;
+    return GEO_OK;
+}
+
+static geo_status build_program(const geo_gl *gl, bool wireframe, program *out)
+{
+    /* Without the geometry stage the vertex shader feeds the fragment shader directly. */
+    const char *vs_defines = wireframe ? "" :
+        "#define vs_position fs_position\n#define vs_normal fs_normal\n"
+        "#define vs_uv fs_uv\n#define vs_color fs_color\n";
+    const char *fs_defines = wireframe ? "#define WIREFRAME 1\n" : "";
+    GLuint shaders[3] = {0, 0, 0};
+    int count = 0;
+    geo_status s = compile(gl, GL_VERTEX_SHADER, vs_defines, vertex_source, &shaders[count]);
+    if (s)
+        return s;
+    count++;
+    if (wireframe) {
+        s = compile(gl, GL_GEOMETRY_SHADER, "", geometry_source, &shaders[count]);
+        if (s)
+            goto done;
+        count++;
+    }
+    s = compile(gl, GL_FRAGMENT_SHADER, fs_defines, fragment_source, &shaders[count]);
+    if (s)
+        goto done;
+    count++;
+    GLuint id = gl->CreateProgram();
+    for (int i = 0; i < count; i++)
+        gl->AttachShader(id, shaders[i]);
+    gl->BindAttribLocation(id, ATTR_POSITION, "a_position");
+    gl->BindAttribLocation(id, ATTR_NORMAL, "a_normal");
+    gl->BindAttribLocation(id, ATTR_UV, "a_uv");
+    gl->BindAttribLocation(id, ATTR_COLOR, "a_color");
+    gl->BindFragDataLocation(id, 0, "frag_color");
+    gl->LinkProgram(id);
+    GLint ok = 0;
+    gl->GetProgramiv(id, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[1024] = "";
+        gl->GetProgramInfoLog(id, sizeof log, NULL, log);
+        gl->DeleteProgram(id);
+        s = geo_fail(GEO_ERR_UNSUPPORTED, "renderer: shader link failed: %s", log);
+        goto done;
+    }
+    out->id = id;
+#define UNIFORM(field, name) out->field = gl->GetUniformLocation(id, name)
+    UNIFORM(model_view, "u_model_view");
+    UNIFORM(projection, "u_projection");
+    UNIFORM(normal_matrix, "u_normal_matrix");
+    UNIFORM(viewport, "u_viewport");
+    UNIFORM(flat, "u_flat");
+    UNIFORM(checker, "u_checker");
+    UNIFORM(has_uv, "u_has_uv");
+    UNIFORM(light, "u_light");
+    UNIFORM(ambient, "u_ambient");
+    UNIFORM(diffuse, "u_diffuse");
+    UNIFORM(specular, "u_specular");
+    UNIFORM(shininess, "u_shininess");
+    UNIFORM(wire_color, "u_wire_color");
+#undef UNIFORM
+done:
+    for (int i = 0; i < count; i++)
+        gl->DeleteShader(shaders[i]);
+    return s;
+}
+
+geo_status geo_renderer_create(const geo_gl *gl, geo_renderer **out)
+{
+    *out = NULL;
+    geo_renderer *r = calloc(1, sizeof *r);
+    if (!r)
+        return geo_fail_oom();
+    r->gl = gl;
+    for (int p = 0; p < PROGRAM_COUNT; p++) {
+        geo_status s = build_program(gl, p == PROGRAM_WIREFRAME, &r->programs[p]);
+        if (s) {
+            geo_renderer_destroy(r);
+            return s;
+        }
+    }
+    gl->GenVertexArrays(1, &r->vao);
+    gl->GenBuffers(5, r->buffers);
+    *out = r;
+    return GEO_OK;
+}
+
+void geo_renderer_destroy(geo_renderer *r)
+{
+    if (!r)
+        return;
+    const geo_gl *gl = r->gl;
+    for (int p = 0; p < PROGRAM_COUNT; p++)
+        if (r->programs[p].id)
+            gl->DeleteProgram(r->programs[p].id);
+    if (r->vao) {
+        gl->DeleteVertexArrays(1, &r->vao);
+        gl->DeleteBuffers(5, r->buffers);
+    }
+    free(r);
+}
+
+/* ---- upload ------------------------------------------------------------- */
+
+/* Area-weighted vertex normals (the cross product's length is twice the area). */
+static float *area_weighted_normals(const geo_mesh *mesh, const uint32_t *tri, size_t triangles)
+{
+    float *n = calloc((size_t)mesh->vertex_count * 3 + 1, sizeof *n);
+    if (!n)
+        return NULL;
+    const float *p = mesh->positions;
+    for (size_t t = 0; t < triangles; t++) {
+        const uint32_t a = tri[3 * t], b = tri[3 * t + 1], c = tri[3 * t + 2];
+        geo_vec3 pa = geo_v3_load(p + 3 * (size_t)a);
+        geo_vec3 fn = geo_v3_cross(geo_v3_sub(geo_v3_load(p + 3 * (size_t)b), pa),
+                                   geo_v3_sub(geo_v3_load(p + 3 * (size_t)c), pa));
+        for (int k = 0; k < 3; k++) {
+            float *dst = n + 3 * (size_t)tri[3 * t + k];
+            dst[0] += fn.x;
+            dst[1] += fn.y;
+            dst[2] += fn.z;
+        }
+    }
+    for (uint32_t v = 0; v < mesh->vertex_count; v++) {
+        geo_vec3 x = geo_v3_load(n + 3 * (size_t)v);
+        float len = geo_v3_length(x);
+        geo_v3_store(len > 0.0f ? geo_v3_scale(x, 1.0f / len) : geo_v3(0, 0, 1), n + 3 * (size_t)v);
+    }
+    return n;
+}
+
+geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
+{
+    geo_status s = geo_mesh_check(mesh);
+    if (s)
+        return s;
+    uint64_t triangles = 0;
+    for (uint32_t f = 0; f < mesh->face_count; f++) {
+        uint32_t n = geo_mesh_face_size(mesh, f);
+        if (n >= 3)
+            triangles += n - 2;
+    }
+    if (triangles * 3 > (uint64_t)INT32_MAX)
+        return geo_fail(GEO_ERR_LIMIT, "renderer: %llu triangles exceed one draw call",
+                        (unsigned long long)triangles);
+    uint32_t *tri = malloc((size_t)triangles * 3 * sizeof *tri + 1);
+    if (!tri)
+        return geo_fail_oom();
+    size_t k = 0;
+    /* Polygons as fans from their first corner, as geo_mesh_triangulate_fan does. */
+    for (uint32_t f = 0; f < mesh->face_count; f++) {
+        const uint32_t *c = geo_mesh_face(mesh, f);
+        uint32_t n = geo_mesh_face_size(mesh, f);
+        for (uint32_t i = 1; i + 1 < n; i++) {
+            tri[k++] = c[0];
+            tri[k++] = c[i];
+            tri[k++] = c[i + 1];
+        }
+    }
+    float *normals = NULL;
+    if (!mesh->normals) {
+        normals = area_weighted_normals(mesh, tri, (size_t)triangles);
+        if (!normals) {
+            free(tri);
+            return geo_fail_oom();
+        }
+    }
+    const geo_gl *gl = r->gl;
+    const GLsizeiptr nv = (GLsizeiptr)mesh->vertex_count;
+    gl->BindVertexArray(r->vao);
+    gl->BindBuffer(GL_ARRAY_BUFFER, r->buffers[0]);
+    gl->BufferData(GL_ARRAY_BUFFER, nv * 3 * (GLsizeiptr)sizeof(float), mesh->positions, GL_STATIC_DRAW);
+    gl->VertexAttribPointer(ATTR_POSITION, 3, GL_FLOAT, GL_FALSE, 0, NULL);
+    gl->EnableVertexAttribArray(ATTR_POSITION);
+    gl->BindBuffer(GL_ARRAY_BUFFER, r->buffers[1]);
+    gl->BufferData(GL_ARRAY_BUFFER, nv * 3 * (GLsizeiptr)sizeof(float), mesh->normals ? mesh->normals : normals,
+                   GL_STATIC_DRAW);
+    gl->VertexAttribPointer(ATTR_NORMAL, 3, GL_FLOAT, GL_FALSE, 0, NULL);
+    gl->EnableVertexAttribArray(ATTR_NORMAL);
+    r->has_uv = mesh->uvs != NULL;
+    if (r->has_uv) {
+        gl->BindBuffer(GL_ARRAY_BUFFER, r->buffers[2]);
+        gl->BufferData(GL_ARRAY_BUFFER, nv * 2 * (GLsizeiptr)sizeof(float), mesh->uvs, GL_STATIC_DRAW);
+        gl->VertexAttribPointer(ATTR_UV, 2, GL_FLOAT, GL_FALSE, 0, NULL);
+        gl->EnableVertexAttribArray(ATTR_UV);
+    } else {
+        gl->DisableVertexAttribArray(ATTR_UV);
+    }
+    r->has_color = mesh->colors != NULL;
+    if (r->has_color) {
+        gl->BindBuffer(GL_ARRAY_BUFFER, r->buffers[3]);
+        gl->BufferData(GL_ARRAY_BUFFER, nv * 4 * (GLsizeiptr)sizeof(float), mesh->colors, GL_STATIC_DRAW);
+        gl->VertexAttribPointer(ATTR_COLOR, 4, GL_FLOAT, GL_FALSE, 0, NULL);
+        gl->EnableVertexAttribArray(ATTR_COLOR);
+    } else {
+        gl->DisableVertexAttribArray(ATTR_COLOR);
+    }
+    gl->BindBuffer(GL_ELEMENT_ARRAY_BUFFER, r->buffers[4]);
+    gl->BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(triangles * 3 * sizeof(uint32_t)), tri, GL_STATIC_DRAW);
+    gl->BindVertexArray(0);
+    free(tri);
+    free(normals);
+    r->index_count = (GLsizei)(triangles * 3);
+
+    /* Frame the axis-aligned box: its half diagonal bounds every view. */
+    geo_bounds b;
+    geo_mesh_bounds(mesh, &b);
+    float d2 = 0.0f;
+    for (int a = 0; a < 3; a++) {
+        r->center[a] = 0.5f * (b.min[a] + b.max[a]);
+        d2 += (b.max[a] - b.min[a]) * (b.max[a] - b.min[a]);
+    }
+    r->radius = 0.5f * sqrtf(d2);
+    if (!(r->radius > 0.0f))
+        r->radius = 1.0f;
+    GLenum err = gl->GetError();
+    if (err == GL_OUT_OF_MEMORY)
+        return geo_fail(GEO_ERR_OUT_OF_MEMORY, "renderer: out of GPU memory for %llu triangles",
+                        (unsigned long long)triangles);
+    if (err != GL_NO_ERROR)
+        return geo_fail(GEO_ERR_UNSUPPORTED, "renderer: GL error 0x%04x while uploading the mesh", err);
+    return GEO_OK;
+}
+
+/* ---- camera ------------------------------------------------------------- */
+
+static const char *const view_names[GEO_VIEW_COUNT] = {"iso", "front", "back", "left", "right", "top", "bottom"};
+
+const char *geo_render_view_name(geo_render_view view)
+{
+    return (unsigned)view < GEO_VIEW_COUNT ? view_names[view] : "?";
+}
+
+bool geo_render_view_from_name(const char *name, geo_render_view *out)
+{
+    for (int v = 0; v < GEO_VIEW_COUNT; v++)
+        if (strcmp(name, view_names[v]) == 0) {
+            *out = (geo_render_view)v;
+            return true;
+        }
+    return false;
+}
+
+geo_render_options geo_render_options_default(void)
+{
+    geo_render_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+/* Eye direction (from the target) and up vector of each standard view. */
+static void standard_view(geo_render_view view, geo_vec3 *dir, geo_vec3 *up)
+{
+    *up = geo_v3(0, 1, 0);
+    switch (view) {
+    case GEO_VIEW_FRONT: *dir = geo_v3(0, 0, 1); break;
+    case GEO_VIEW_BACK: *dir = geo_v3(0, 0, -1); break;
+    case GEO_VIEW_LEFT: *dir = geo_v3(-1, 0, 0); break;
+    case GEO_VIEW_RIGHT: *dir = geo_v3(1, 0, 0); break;
+    case GEO_VIEW_TOP: *dir = geo_v3(0, 1, 0); *up = geo_v3(0, 0, -1); break;
+    case GEO_VIEW_BOTTOM: *dir = geo_v3(0, -1, 0); *up = geo_v3(0, 0, 1); break;
+    case GEO_VIEW_ISO:
+    default: *dir = geo_v3_normalize(geo_v3(1, 1, 1)); break;
+    }
+}
+
+/* gluLookAt: rows of the rotation are the camera's right, up and back axes (§6.6). */
+static geo_mat4 look_at(geo_vec3 eye, geo_vec3 target, geo_vec3 up)
+{
+    geo_vec3 f = geo_v3_normalize(geo_v3_sub(target, eye));
+    geo_vec3 s = geo_v3_cross(f, up);
+    if (geo_v3_length(s) < 1e-6f) /* up parallel to the view direction: pick any perpendicular */
+        s = geo_v3_cross(f, fabsf(f.x) < 0.9f ? geo_v3(1, 0, 0) : geo_v3(0, 1, 0));
+    s = geo_v3_normalize(s);
+    geo_vec3 u = geo_v3_cross(s, f);
+    geo_mat4 m = geo_m4_identity();
+    m.m[0] = s.x; m.m[4] = s.y; m.m[8] = s.z;
+    m.m[1] = u.x; m.m[5] = u.y; m.m[9] = u.z;
+    m.m[2] = -f.x; m.m[6] = -f.y; m.m[10] = -f.z;
+    m.m[12] = -geo_v3_dot(s, eye);
+    m.m[13] = -geo_v3_dot(u, eye);
+    m.m[14] = geo_v3_dot(f, eye);
+    return m;
+}
+
+static geo_mat4 perspective(float fovy, float aspect, float near, float far)
+{
+    float f = 1.0f / tanf(0.5f * fovy);
+    geo_mat4 m;
+    memset(&m, 0, sizeof m);
+    m.m[0] = f / aspect;
+    m.m[5] = f;
+    m.m[10] = (far + near) / (near - far);
+    m.m[11] = -1.0f;
+    m.m[14] = 2.0f * far * near / (near - far);
+    return m;
+}
+
+typedef struct camera {
+    geo_mat4 model, view, projection;
+    geo_vec3 up;
+} camera;
+
+static void make_camera(const geo_renderer *r, const geo_render_options *o, uint32_t width, uint32_t height,
+                        camera *cam)
+{
+    const float pi = 3.14159265358979f;
+    float fov = (o->fov_degrees > 0.0f && o->fov_degrees < 179.0f ? o->fov_degrees : 35.0f) * pi / 180.0f;
+    float aspect = (float)width / (float)(height ? height : 1);
+    geo_vec3 center = geo_v3_load(r->center), eye, target, up;
+    if (o->use_camera) {
+        eye = geo_v3_load(o->eye);
+        target = geo_v3_load(o->target);
+        up = geo_v3_load(o->up);
+    } else {
+        geo_vec3 dir;
+        standard_view(o->view, &dir, &up);
+        /* Distance at which the bounding sphere fits the narrower field of view. */
+        float half = 0.5f * fov;
+        if (aspect < 1.0f)
+            half = atanf(tanf(half) * aspect);
+        float dist = r->radius / sinf(half) * 1.02f;
+        target = center;
+        eye = geo_v3_add(center, geo_v3_scale(dir, dist));
+    }
+    float dist = geo_v3_length(geo_v3_sub(center, eye));
+    float near = dist - 1.05f * r->radius, far = dist + 1.05f * r->radius;
+    if (near < 1e-3f * r->radius)
+        near = 1e-3f * r->radius;
+    if (far <= near)
+        far = near * 2.0f;
+    cam->view = look_at(eye, target, up);
+    cam->projection = perspective(fov, aspect, near, far);
+    cam->up = geo_v3_normalize(up);
+    cam->model = geo_m4_identity();
+    if (o->spin_degrees != 0.0f) {
+        geo_mat4 to = geo_m4_translate(-center.x, -center.y, -center.z);
+        geo_mat4 rot = geo_m4_rotate(o->spin_degrees * pi / 180.0f, cam->up.x, cam->up.y, cam->up.z);
+        geo_mat4 back = geo_m4_translate(center.x, center.y, center.z);
+        cam->model = geo_m4_mul(back, geo_m4_mul(rot, to));
+    }
+}
+
+void geo_renderer_camera(const geo_renderer *r, const geo_render_options *o, uint32_t width, uint32_t height,
+                         float view[16], float projection[16])
+{
+    camera cam;
+    make_camera(r, o, width, height, &cam);
+    geo_mat4 mv = geo_m4_mul(cam.view, cam.model);
+    memcpy(view, mv.m, sizeof mv.m);
+    memcpy(projection, cam.projection.m, sizeof cam.projection.m);
+}
+
+/* Inverse transpose of the upper 3x3 of a column-major 4x4: the cofactor
+ * matrix divided by the determinant (§7.11). */
+static void normal_matrix(const geo_mat4 *a, float out[9])
+{
+    const float *m = a->m;
+#define M(r, c) m[(c) * 4 + (r)]
+    float cof[3][3];
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) {
+            int r1 = (r + 1) % 3, r2 = (r + 2) % 3, c1 = (c + 1) % 3, c2 = (c + 2) % 3;
+            cof[r][c] = M(r1, c1) * M(r2, c2) - M(r1, c2) * M(r2, c1);
+        }
+    float det = M(0, 0) * cof[0][0] + M(0, 1) * cof[0][1] + M(0, 2) * cof[0][2];
+#undef M
+    float inv = det != 0.0f ? 1.0f / det : 1.0f;
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++)
+            out[c * 3 + r] = cof[r][c] * inv;
+}
+
+geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint32_t width, uint32_t height)
+{
+    const geo_gl *gl = r->gl;
+    geo_render_options defaults = geo_render_options_default();
+    if (!o)
+        o = &defaults;
+    camera cam;
+    make_camera(r, o, width, height, &cam);
+    geo_mat4 mv = geo_m4_mul(cam.view, cam.model);
+    float nm[9];
+    normal_matrix(&mv, nm);
+
+    gl->Viewport(0, 0, (GLsizei)width, (GLsizei)height);
+    if (o->has_background)
+        gl->ClearColor(o->background[0], o->background[1], o->background[2], 1.0f);
+    else
+        gl->ClearColor(0.32f, 0.34f, 0.38f, 1.0f);
+    gl->ClearDepth(1.0);
+    gl->Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    /* Hidden surfaces (§12.1–12.3): back faces culled as the cheap first
+     * step, the z-buffer for the rest. */
+    gl->Enable(GL_DEPTH_TEST);
+    gl->DepthFunc(GL_LESS);
+    gl->FrontFace(GL_CCW);
+    if (o->no_cull) {
+        gl->Disable(GL_CULL_FACE);
+    } else {
+        gl->Enable(GL_CULL_FACE);
+        gl->CullFace(GL_BACK);
+    }
+    if (r->index_count == 0)
+        return GEO_OK;
+
+    const program *p = &r->programs[o->wireframe ? PROGRAM_WIREFRAME : PROGRAM_PLAIN];
+    gl->UseProgram(p->id);
+    gl->UniformMatrix4fv(p->model_view, 1, GL_FALSE, mv.m);
+    gl->UniformMatrix4fv(p->projection, 1, GL_FALSE, cam.projection.m);
+    gl->UniformMatrix3fv(p->normal_matrix, 1, GL_FALSE, nm);
+    gl->Uniform2f(p->viewport, (float)width, (float)height);
+    gl->Uniform1i(p->flat, o->shading == GEO_SHADING_FLAT);
+    gl->Uniform1i(p->checker, o->uv_checker);
+    gl->Uniform1i(p->has_uv, r->has_uv);
+    /* A key light above-left of the viewer, fixed in eye space. */
+    const float light[3] = {-0.35f, 0.55f, 0.75f};
+    const float ambient[3] = {0.18f, 0.18f, 0.2f}, diffuse[3] = {0.8f, 0.8f, 0.78f};
+    const float specular[3] = {0.25f, 0.25f, 0.25f}, wire[3] = {0.05f, 0.05f, 0.08f};
+    gl->Uniform3fv(p->light, 1, light);
+    gl->Uniform3fv(p->ambient, 1, ambient);
+    gl->Uniform3fv(p->diffuse, 1, diffuse);
+    gl->Uniform3fv(p->specular, 1, specular);
+    gl->Uniform1f(p->shininess, 48.0f);
+    gl->Uniform3fv(p->wire_color, 1, wire);
+
+    gl->BindVertexArray(r->vao);
+    /* Constant attributes stand in for the ones the mesh lacks. */
+    if (!r->has_uv)
+        gl->VertexAttrib2f(ATTR_UV, 0.0f, 0.0f);
+    if (!r->has_color || o->no_vertex_colors) {
+        gl->DisableVertexAttribArray(ATTR_COLOR);
+        gl->VertexAttrib4f(ATTR_COLOR, 0.78f, 0.8f, 0.84f, 1.0f);
+    } else {
+        gl->EnableVertexAttribArray(ATTR_COLOR);
+    }
+    gl->DrawElements(GL_TRIANGLES, r->index_count, GL_UNSIGNED_INT, NULL);
+    gl->BindVertexArray(0);
+    gl->UseProgram(0);
+    GLenum err = gl->GetError();
+    if (err != GL_NO_ERROR)
+        return geo_fail(GEO_ERR_UNSUPPORTED, "renderer: GL error 0x%04x while drawing", err);
+    return GEO_OK;
+}
