@@ -95,10 +95,11 @@ static void frame_path(char *buf, size_t size, const char *path, uint32_t frame)
     snprintf(buf, size, "%.*s_%03u%s", (int)(dot - path), path, frame, dot);
 }
 
+/* CPU time of the whole process, GL driver threads included. */
 static double seconds(void)
 {
     struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
     return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
 }
 
@@ -278,16 +279,16 @@ static int run(int argc, char **argv)
         cli_json_int(&j, "triangles", (long long)triangles);
         cli_json_string(&j, "backend", geo_render_backend_name(used));
         cli_json_string(&j, "renderer", renderer_name);
-        cli_json_number(&j, "read_seconds", t_read - t0);
-        cli_json_number(&j, "context_seconds", t_context - t_read);
-        cli_json_number(&j, "upload_seconds", t_upload - t_context);
-        cli_json_number(&j, "draw_seconds", t_done - t_upload);
+        cli_json_number(&j, "read_cpu_seconds", t_read - t0);
+        cli_json_number(&j, "context_cpu_seconds", t_context - t_read);
+        cli_json_number(&j, "upload_cpu_seconds", t_upload - t_context);
+        cli_json_number(&j, "draw_cpu_seconds", t_done - t_upload);
         cli_json_end(&j);
     }
     if (!quiet)
-        fprintf(stderr, "geo render: %s: %u image%s %ux%u, %llu triangles, %s (%s), %.0f ms\n", output, written,
+        fprintf(stderr, "geo render: %s: %u image%s %ux%u, %llu triangles, %s (%s), %.2f CPU-s\n", output, written,
                 written == 1 ? "" : "s", width, height, (unsigned long long)triangles,
-                geo_render_backend_name(used), renderer_name, (t_done - t0) * 1e3);
+                geo_render_backend_name(used), renderer_name, t_done - t0);
     return CLI_EXIT_OK;
 }
 

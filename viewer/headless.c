@@ -49,6 +49,7 @@ struct geo_render_context {
     OSMesaContext osmesa_context;
     unsigned char osmesa_buffer[16 * 16 * 4];
     OSMESAproc (*osmesa_get_proc)(const char *);
+    GLboolean (*osmesa_make_current)(OSMesaContext, void *, GLenum, GLsizei, GLsizei);
     void (*osmesa_destroy)(OSMesaContext);
 };
 
@@ -214,6 +215,7 @@ static bool start_osmesa(geo_render_context *c, char *why, size_t size)
     }
     c->osmesa_get_proc = (get_proc_fn)get_proc;
     c->osmesa_destroy = (destroy_fn)destroy;
+    c->osmesa_make_current = (make_current_fn)make_current;
     const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_PROFILE,
                            OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
                            OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
@@ -365,12 +367,22 @@ geo_status geo_render_context_create(geo_render_backend backend, uint32_t width,
     return GEO_OK;
 }
 
+/* Several contexts may live in one process: each call makes its own current. */
+static void make_current(geo_render_context *c)
+{
+    if (c->backend == GEO_RENDER_BACKEND_EGL)
+        c->egl_make_current(c->egl_display, c->egl_surface, c->egl_surface, c->egl_context);
+    else
+        c->osmesa_make_current(c->osmesa_context, c->osmesa_buffer, GL_UNSIGNED_BYTE, 16, 16);
+}
+
 void geo_render_context_destroy(geo_render_context *c)
 {
     if (!c)
         return;
     const geo_gl *gl = &c->gl;
     if (gl->DeleteFramebuffers) {
+        make_current(c);
         gl->BindFramebuffer(GL_FRAMEBUFFER, 0);
         GLuint fbos[2] = {c->fbo, c->resolve_fbo}, rbos[3] = {c->color, c->depth, c->resolve_color};
         gl->DeleteFramebuffers(2, fbos);
@@ -389,6 +401,7 @@ const geo_gl *geo_render_context_gl(const geo_render_context *c) { return &c->gl
 
 void geo_render_context_bind(geo_render_context *c)
 {
+    make_current(c);
     c->gl.BindFramebuffer(GL_FRAMEBUFFER, c->fbo);
     c->gl.Viewport(0, 0, (GLsizei)c->width, (GLsizei)c->height);
 }
@@ -396,6 +409,7 @@ void geo_render_context_bind(geo_render_context *c)
 geo_status geo_render_context_read(geo_render_context *c, geo_image **out)
 {
     *out = NULL;
+    make_current(c);
     const geo_gl *gl = &c->gl;
     GLsizei w = (GLsizei)c->width, h = (GLsizei)c->height;
     if (c->samples) {

@@ -102,7 +102,10 @@ void geo_render_context_destroy(geo_render_context *context);
 geo_render_backend geo_render_context_backend(const geo_render_context *context);
 const char *geo_render_context_renderer(const geo_render_context *context);
 const struct geo_gl *geo_render_context_gl(const geo_render_context *context);
-/* Binds the offscreen framebuffer (what geo_renderer_draw then draws into). */
+/* Makes the context current and binds its offscreen framebuffer (what
+ * geo_renderer_draw then draws into). A geo_renderer belongs to the context
+ * that was current when it was created: bind that context before using or
+ * destroying it. */
 void geo_render_context_bind(geo_render_context *context);
 /* Resolves and reads the framebuffer as a top-row-first RGB8 image. */
 geo_status geo_render_context_read(geo_render_context *context, geo_image **out);

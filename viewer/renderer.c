@@ -390,17 +390,11 @@ geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
     free(normals);
     r->index_count = (GLsizei)(triangles * 3);
 
-    /* Frame the axis-aligned box: its half diagonal bounds every view. */
+    /* Frame the bounding sphere: it bounds the mesh from every direction. */
     geo_bounds b;
     geo_mesh_bounds(mesh, &b);
-    float d2 = 0.0f;
-    for (int a = 0; a < 3; a++) {
-        r->center[a] = 0.5f * (b.min[a] + b.max[a]);
-        d2 += (b.max[a] - b.min[a]) * (b.max[a] - b.min[a]);
-    }
-    r->radius = 0.5f * sqrtf(d2);
-    if (!(r->radius > 0.0f))
-        r->radius = 1.0f;
+    memcpy(r->center, b.center, sizeof r->center);
+    r->radius = b.radius > 0.0f ? b.radius : 1.0f;
     GLenum err = gl->GetError();
     if (err == GL_OUT_OF_MEMORY)
         return geo_fail(GEO_ERR_OUT_OF_MEMORY, "renderer: out of GPU memory for %llu triangles",
