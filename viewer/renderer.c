@@ -39,8 +39,14 @@ enum { ATTR_POSITION = 0, ATTR_NORMAL = 1, ATTR_UV = 2, ATTR_COLOR = 3 };
 static const char *const vertex_source =
     "in vec3 a_position;\n"
     "in vec3 a_normal;\n"
+    "#ifdef USE_UV\n"
     "in vec2 a_uv;\n"
+    "out vec2 vs_uv;\n"
+    "#endif\n"
+    "#ifdef USE_COLOR\n"
     "in vec4 a_color;\n"
+    "out vec4 vs_color;\n"
+    "#endif\n"
     "uniform mat4 u_model_view;\n"
     "uniform mat4 u_projection;\n"
     /* Normals transform by the inverse transpose of the model-view's linear
@@ -48,14 +54,16 @@ static const char *const vertex_source =
     "uniform mat3 u_normal_matrix;\n"
     "out vec3 vs_position;\n"
     "out vec3 vs_normal;\n"
-    "out vec2 vs_uv;\n"
-    "out vec4 vs_color;\n"
     "void main() {\n"
     "    vec4 p = u_model_view * vec4(a_position, 1.0);\n"
     "    vs_position = p.xyz;\n"
     "    vs_normal = u_normal_matrix * a_normal;\n"
+    "#ifdef USE_UV\n"
     "    vs_uv = a_uv;\n"
+    "#endif\n"
+    "#ifdef USE_COLOR\n"
     "    vs_color = a_color;\n"
+    "#endif\n"
     "    gl_Position = u_projection * p;\n"
     "}\n";
 
@@ -64,12 +72,16 @@ static const char *const geometry_source =
     "layout(triangle_strip, max_vertices = 3) out;\n"
     "in vec3 vs_position[];\n"
     "in vec3 vs_normal[];\n"
-    "in vec2 vs_uv[];\n"
-    "in vec4 vs_color[];\n"
     "out vec3 fs_position;\n"
     "out vec3 fs_normal;\n"
+    "#ifdef USE_UV\n"
+    "in vec2 vs_uv[];\n"
     "out vec2 fs_uv;\n"
+    "#endif\n"
+    "#ifdef USE_COLOR\n"
+    "in vec4 vs_color[];\n"
     "out vec4 fs_color;\n"
+    "#endif\n"
     "noperspective out vec3 fs_edge;\n"
     "flat out float fs_wire_weight;\n"
     "uniform vec2 u_viewport;\n"
@@ -90,8 +102,12 @@ static const char *const geometry_source =
     "    for (int i = 0; i < 3; i++) {\n"
     "        fs_position = vs_position[i];\n"
     "        fs_normal = vs_normal[i];\n"
+    "#ifdef USE_UV\n"
     "        fs_uv = vs_uv[i];\n"
+    "#endif\n"
+    "#ifdef USE_COLOR\n"
     "        fs_color = vs_color[i];\n"
+    "#endif\n"
     "        fs_edge = vec3(0.0);\n"
     "        fs_edge[i] = h[i];\n"
     "        fs_wire_weight = weight;\n"
@@ -104,15 +120,19 @@ static const char *const geometry_source =
 static const char *const fragment_source =
     "in vec3 fs_position;\n"
     "in vec3 fs_normal;\n"
+    "#ifdef USE_UV\n"
     "in vec2 fs_uv;\n"
+    "#endif\n"
+    "#ifdef USE_COLOR\n"
     "in vec4 fs_color;\n"
+    "#endif\n"
     "#ifdef WIREFRAME\n"
     "noperspective in vec3 fs_edge;\n"
     "flat in float fs_wire_weight;\n"
     "#endif\n"
     "uniform int u_flat;\n"
     "uniform int u_checker;\n"
-    "uniform int u_has_uv;\n"
+    "uniform vec3 u_base_color;\n"
     "uniform vec3 u_light;\n"      /* direction towards the light, eye space */
     "uniform vec3 u_ambient;\n"    /* the three components of §7.1 */
     "uniform vec3 u_diffuse;\n"
@@ -131,16 +151,18 @@ static const char *const fragment_source =
     "        n = normalize(fs_normal);\n"
     "        if (!gl_FrontFacing) n = -n;\n"
     "    }\n"
+    "#ifdef USE_COLOR\n"
     "    vec3 base = fs_color.rgb;\n"
-    "    if (u_checker != 0) {\n"
-    "        if (u_has_uv != 0) {\n"
-    "            vec2 cell = floor(fs_uv * 8.0);\n"
-    "            float odd = mod(cell.x + cell.y, 2.0);\n"
-    "            base = mix(vec3(0.95, 0.95, 0.95), vec3(0.2, 0.35, 0.85), odd);\n"
-    "        } else {\n"
-    "            base = vec3(1.0, 0.0, 1.0);\n"
-    "        }\n"
-    "    }\n"
+    "#else\n"
+    "    vec3 base = u_base_color;\n"
+    "#endif\n"
+    "#ifdef USE_UV\n"
+    "    vec2 cell = floor(fs_uv * 8.0);\n"
+    "    float odd = mod(cell.x + cell.y, 2.0);\n"
+    "    base = mix(vec3(0.95, 0.95, 0.95), vec3(0.2, 0.35, 0.85), odd);\n"
+    "#else\n"
+    "    if (u_checker != 0) base = vec3(1.0, 0.0, 1.0);\n" /* asked for a checker, but no UVs */
+    "#endif\n"
     "    vec3 l = normalize(u_light);\n"
     "    vec3 v = normalize(-fs_position);\n"
     "    vec3 hv = normalize(l + v);\n"  /* Blinn's half vector */
@@ -155,12 +177,14 @@ static const char *const fragment_source =
     "    frag_color = vec4(clamp(c, 0.0, 1.0), 1.0);\n"
     "}\n";
 
-enum { PROGRAM_PLAIN = 0, PROGRAM_WIREFRAME = 1, PROGRAM_COUNT };
+/* Program variants, compiled on first use: interpolating only the varyings
+ * a draw needs keeps llvmpipe's per-vertex outputs and triangle setup small. */
+enum { PROGRAM_WIREFRAME = 1, PROGRAM_UV = 2, PROGRAM_COLOR = 4, PROGRAM_COUNT = 8 };
 
 typedef struct program {
     GLuint id;
     GLint model_view, projection, normal_matrix, viewport;
-    GLint flat, checker, has_uv, light, ambient, diffuse, specular, shininess, wire_color;
+    GLint flat, checker, base_color, light, ambient, diffuse, specular, shininess, wire_color;
 } program;
 
 struct geo_renderer {
@@ -190,13 +214,18 @@ static geo_status compile(const geo_gl *gl, GLenum kind, const char *defines, co
     return GEO_OK;
 }
 
-static geo_status build_program(const geo_gl *gl, bool wireframe, program *out)
+static geo_status build_program(const geo_gl *gl, unsigned variant, program *out)
 {
+    bool wireframe = variant & PROGRAM_WIREFRAME;
+    char defines[512];
+    snprintf(defines, sizeof defines, "%s%s%s", wireframe ? "#define WIREFRAME 1\n" : "",
+             variant & PROGRAM_UV ? "#define USE_UV 1\n" : "", variant & PROGRAM_COLOR ? "#define USE_COLOR 1\n" : "");
     /* Without the geometry stage the vertex shader feeds the fragment shader directly. */
-    const char *vs_defines = wireframe ? "" :
-        "#define vs_position fs_position\n#define vs_normal fs_normal\n"
-        "#define vs_uv fs_uv\n#define vs_color fs_color\n";
-    const char *fs_defines = wireframe ? "#define WIREFRAME 1\n" : "";
+    char vs_defines[768];
+    snprintf(vs_defines, sizeof vs_defines, "%s%s", defines,
+             wireframe ? "" : "#define vs_position fs_position\n#define vs_normal fs_normal\n"
+                              "#define vs_uv fs_uv\n#define vs_color fs_color\n");
+    const char *fs_defines = defines;
     GLuint shaders[3] = {0, 0, 0};
     int count = 0;
     geo_status s = compile(gl, GL_VERTEX_SHADER, vs_defines, vertex_source, &shaders[count]);
@@ -204,7 +233,7 @@ static geo_status build_program(const geo_gl *gl, bool wireframe, program *out)
         return s;
     count++;
     if (wireframe) {
-        s = compile(gl, GL_GEOMETRY_SHADER, "", geometry_source, &shaders[count]);
+        s = compile(gl, GL_GEOMETRY_SHADER, defines, geometry_source, &shaders[count]);
         if (s)
             goto done;
         count++;
@@ -239,7 +268,7 @@ static geo_status build_program(const geo_gl *gl, bool wireframe, program *out)
     UNIFORM(viewport, "u_viewport");
     UNIFORM(flat, "u_flat");
     UNIFORM(checker, "u_checker");
-    UNIFORM(has_uv, "u_has_uv");
+    UNIFORM(base_color, "u_base_color");
     UNIFORM(light, "u_light");
     UNIFORM(ambient, "u_ambient");
     UNIFORM(diffuse, "u_diffuse");
@@ -260,12 +289,11 @@ geo_status geo_renderer_create(const geo_gl *gl, geo_renderer **out)
     if (!r)
         return geo_fail_oom();
     r->gl = gl;
-    for (int p = 0; p < PROGRAM_COUNT; p++) {
-        geo_status s = build_program(gl, p == PROGRAM_WIREFRAME, &r->programs[p]);
-        if (s) {
-            geo_renderer_destroy(r);
-            return s;
-        }
+    /* The plain variant now, so a context that cannot run our shaders fails here. */
+    geo_status s = build_program(gl, 0, &r->programs[0]);
+    if (s) {
+        geo_renderer_destroy(r);
+        return s;
     }
     gl->GenVertexArrays(1, &r->vao);
     gl->GenBuffers(5, r->buffers);
@@ -586,7 +614,15 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
     if (r->index_count == 0)
         return GEO_OK;
 
-    const program *p = &r->programs[o->wireframe ? PROGRAM_WIREFRAME : PROGRAM_PLAIN];
+    bool use_color = r->has_color && !o->no_vertex_colors;
+    unsigned variant = (o->wireframe ? PROGRAM_WIREFRAME : 0u) | (o->uv_checker && r->has_uv ? PROGRAM_UV : 0u) |
+                       (use_color ? PROGRAM_COLOR : 0u);
+    program *p = &r->programs[variant];
+    if (!p->id) {
+        geo_status s = build_program(gl, variant, p);
+        if (s)
+            return s;
+    }
     gl->UseProgram(p->id);
     gl->UniformMatrix4fv(p->model_view, 1, GL_FALSE, mv.m);
     gl->UniformMatrix4fv(p->projection, 1, GL_FALSE, cam.projection.m);
@@ -594,7 +630,8 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
     gl->Uniform2f(p->viewport, (float)width, (float)height);
     gl->Uniform1i(p->flat, o->shading == GEO_SHADING_FLAT);
     gl->Uniform1i(p->checker, o->uv_checker);
-    gl->Uniform1i(p->has_uv, r->has_uv);
+    const float base_color[3] = {0.78f, 0.8f, 0.84f};
+    gl->Uniform3fv(p->base_color, 1, base_color);
     /* A key light above-left of the viewer, fixed in eye space. */
     const float light[3] = {-0.35f, 0.55f, 0.75f};
     const float ambient[3] = {0.18f, 0.18f, 0.2f}, diffuse[3] = {0.8f, 0.8f, 0.78f};
@@ -607,15 +644,15 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
     gl->Uniform3fv(p->wire_color, 1, wire);
 
     gl->BindVertexArray(r->vao);
-    /* Constant attributes stand in for the ones the mesh lacks. */
-    if (!r->has_uv)
-        gl->VertexAttrib2f(ATTR_UV, 0.0f, 0.0f);
-    if (!r->has_color || o->no_vertex_colors) {
-        gl->DisableVertexAttribArray(ATTR_COLOR);
-        gl->VertexAttrib4f(ATTR_COLOR, 0.78f, 0.8f, 0.84f, 1.0f);
-    } else {
+    /* Arrays the variant does not read are switched off so they are not fetched. */
+    if (variant & PROGRAM_UV)
+        gl->EnableVertexAttribArray(ATTR_UV);
+    else
+        gl->DisableVertexAttribArray(ATTR_UV);
+    if (use_color)
         gl->EnableVertexAttribArray(ATTR_COLOR);
-    }
+    else
+        gl->DisableVertexAttribArray(ATTR_COLOR);
     gl->DrawElements(GL_TRIANGLES, r->index_count, GL_UNSIGNED_INT, NULL);
     gl->BindVertexArray(0);
     gl->UseProgram(0);
