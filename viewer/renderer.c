@@ -359,25 +359,31 @@ geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
     if (triangles * 3 > (uint64_t)INT32_MAX)
         return geo_fail(GEO_ERR_LIMIT, "renderer: %llu triangles exceed one draw call",
                         (unsigned long long)triangles);
-    uint32_t *tri = malloc((size_t)triangles * 3 * sizeof *tri + 1);
-    if (!tri)
-        return geo_fail_oom();
-    size_t k = 0;
-    /* Polygons as fans from their first corner, as geo_mesh_triangulate_fan does. */
-    for (uint32_t f = 0; f < mesh->face_count; f++) {
-        const uint32_t *c = geo_mesh_face(mesh, f);
-        uint32_t n = geo_mesh_face_size(mesh, f);
-        for (uint32_t i = 1; i + 1 < n; i++) {
-            tri[k++] = c[0];
-            tri[k++] = c[i];
-            tri[k++] = c[i + 1];
+    /* A pure triangle mesh's index array is the index buffer as it is;
+     * polygons become fans from their first corner, as geo_mesh_triangulate_fan does. */
+    const uint32_t *tri = mesh->indices;
+    uint32_t *fanned = NULL;
+    if (triangles != mesh->face_count || (uint64_t)mesh->face_offsets[mesh->face_count] != triangles * 3) {
+        fanned = malloc((size_t)triangles * 3 * sizeof *fanned + 1);
+        if (!fanned)
+            return geo_fail_oom();
+        size_t k = 0;
+        for (uint32_t f = 0; f < mesh->face_count; f++) {
+            const uint32_t *c = geo_mesh_face(mesh, f);
+            uint32_t n = geo_mesh_face_size(mesh, f);
+            for (uint32_t i = 1; i + 1 < n; i++) {
+                fanned[k++] = c[0];
+                fanned[k++] = c[i];
+                fanned[k++] = c[i + 1];
+            }
         }
+        tri = fanned;
     }
     float *normals = NULL;
     if (!mesh->normals) {
         normals = area_weighted_normals(mesh, tri, (size_t)triangles);
         if (!normals) {
-            free(tri);
+            free(fanned);
             return geo_fail_oom();
         }
     }
@@ -414,7 +420,7 @@ geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
     gl->BindBuffer(GL_ELEMENT_ARRAY_BUFFER, r->buffers[4]);
     gl->BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(triangles * 3 * sizeof(uint32_t)), tri, GL_STATIC_DRAW);
     gl->BindVertexArray(0);
-    free(tri);
+    free(fanned);
     free(normals);
     r->index_count = (GLsizei)(triangles * 3);
 
