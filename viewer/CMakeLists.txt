@@ -17,3 +17,16 @@ target_link_libraries(geo_render PUBLIC geo ${CMAKE_DL_LIBS})
 
 target_link_libraries(geo_cli PRIVATE geo_render)
 target_compile_definitions(geo_cli PRIVATE GEO_HAVE_RENDER=1)
+
+# geo-view: the interactive viewer, when GLFW is installed. GLFW opens libGL
+# itself at run time; nothing here links it.
+pkg_check_modules(GEO_GLFW QUIET glfw3)
+if(GEO_GLFW_FOUND)
+  add_executable(geo_view view.c)
+  set_target_properties(geo_view PROPERTIES OUTPUT_NAME geo-view)
+  target_include_directories(geo_view PRIVATE ${GEO_GLFW_INCLUDE_DIRS})
+  target_link_libraries(geo_view PRIVATE geo_render ${GEO_GLFW_LIBRARIES})
+  install(TARGETS geo_view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+else()
+  message(STATUS "libgeo: GLFW not found: geo-view disabled")
+endif()

@@ -420,36 +420,8 @@ geo_status geo_render_context_read(geo_render_context *c, geo_image **out)
     } else {
         gl->BindFramebuffer(GL_READ_FRAMEBUFFER, c->fbo);
     }
-    size_t row = (size_t)c->width * 4;
-    unsigned char *rgba = malloc(row * c->height);
-    if (!rgba)
-        return geo_fail_oom();
-    gl->PixelStorei(GL_PACK_ALIGNMENT, 1);
-    gl->ReadBuffer(GL_COLOR_ATTACHMENT0);
-    gl->ReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
+    geo_status s = geo_gl_read_image(gl, c->width, c->height, out);
     gl->BindFramebuffer(GL_FRAMEBUFFER, c->fbo);
-    GLenum err = gl->GetError();
-    if (err != GL_NO_ERROR) {
-        free(rgba);
-        return geo_fail(GEO_ERR_UNSUPPORTED, "render: GL error 0x%04x reading pixels", err);
-    }
-    geo_image *img;
-    geo_status s = geo_image_create(NULL, c->width, c->height, 3, GEO_PIXEL_U8, 0, &img);
-    if (s) {
-        free(rgba);
-        return s;
-    }
-    /* GL rows run bottom-up; images top-down. */
-    for (uint32_t y = 0; y < c->height; y++) {
-        const unsigned char *src = rgba + (size_t)(c->height - 1 - y) * row;
-        unsigned char *dst = geo_image_row(img, y);
-        for (uint32_t x = 0; x < c->width; x++) {
-            dst[3 * x] = src[4 * x];
-            dst[3 * x + 1] = src[4 * x + 1];
-            dst[3 * x + 2] = src[4 * x + 2];
-        }
-    }
-    free(rgba);
-    *out = img;
-    return GEO_OK;
+    return s;
 }
+

@@ -77,6 +77,13 @@ geo_status geo_renderer_draw(geo_renderer *renderer, const geo_render_options *o
 void geo_renderer_camera(const geo_renderer *renderer, const geo_render_options *options, uint32_t width,
                          uint32_t height, float view[16], float projection[16]);
 
+/* The bounding sphere the default cameras frame (valid after an upload). */
+void geo_renderer_bounds(const geo_renderer *renderer, float center[3], float *radius);
+
+/* Reads the bound read framebuffer's colour (width x height from the lower
+ * left) as a top-row-first RGB8 image. */
+geo_status geo_gl_read_image(const struct geo_gl *gl, uint32_t width, uint32_t height, geo_image **out);
+
 /* ---- headless context ---------------------------------------------------- */
 
 typedef enum geo_render_backend {

@@ -667,3 +667,44 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
         return geo_fail(GEO_ERR_UNSUPPORTED, "renderer: GL error 0x%04x while drawing", err);
     return GEO_OK;
 }
+
+void geo_renderer_bounds(const geo_renderer *r, float center[3], float *radius)
+{
+    memcpy(center, r->center, sizeof r->center);
+    *radius = r->radius;
+}
+
+geo_status geo_gl_read_image(const geo_gl *gl, uint32_t width, uint32_t height, geo_image **out)
+{
+    *out = NULL;
+    size_t row = (size_t)width * 4;
+    unsigned char *rgba = malloc(row * height);
+    if (!rgba)
+        return geo_fail_oom();
+    gl->PixelStorei(GL_PACK_ALIGNMENT, 1);
+    gl->ReadPixels(0, 0, (GLsizei)width, (GLsizei)height, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
+    GLenum err = gl->GetError();
+    if (err != GL_NO_ERROR) {
+        free(rgba);
+        return geo_fail(GEO_ERR_UNSUPPORTED, "render: GL error 0x%04x reading pixels", err);
+    }
+    geo_image *img;
+    geo_status s = geo_image_create(NULL, width, height, 3, GEO_PIXEL_U8, 0, &img);
+    if (s) {
+        free(rgba);
+        return s;
+    }
+    /* GL rows run bottom-up; images top-down. */
+    for (uint32_t y = 0; y < height; y++) {
+        const unsigned char *src = rgba + (size_t)(height - 1 - y) * row;
+        unsigned char *dst = geo_image_row(img, y);
+        for (uint32_t x = 0; x < width; x++) {
+            dst[3 * x] = src[4 * x];
+            dst[3 * x + 1] = src[4 * x + 1];
+            dst[3 * x + 2] = src[4 * x + 2];
+        }
+    }
+    free(rgba);
+    *out = img;
+    return GEO_OK;
+}
