@@ -43,7 +43,6 @@ struct geo_render_context {
     PFNEGLMAKECURRENTPROC egl_make_current;
     PFNEGLDESTROYCONTEXTPROC egl_destroy_context;
     PFNEGLDESTROYSURFACEPROC egl_destroy_surface;
-    PFNEGLTERMINATEPROC egl_terminate;
     /* OSMesa */
     void *osmesa_lib;
     OSMesaContext osmesa_context;
@@ -111,12 +110,10 @@ static bool start_egl(geo_render_context *c, char *why, size_t size)
     EGL_SYM(PFNEGLMAKECURRENTPROC, make_current, "eglMakeCurrent")
     EGL_SYM(PFNEGLDESTROYCONTEXTPROC, destroy_context, "eglDestroyContext")
     EGL_SYM(PFNEGLDESTROYSURFACEPROC, destroy_surface, "eglDestroySurface")
-    EGL_SYM(PFNEGLTERMINATEPROC, terminate, "eglTerminate")
     c->egl_get_proc = get_proc;
     c->egl_make_current = make_current;
     c->egl_destroy_context = destroy_context;
     c->egl_destroy_surface = destroy_surface;
-    c->egl_terminate = terminate;
 
     const char *client_ext = query_string(EGL_NO_DISPLAY, EGL_EXTENSIONS);
     if (!client_ext || !strstr(client_ext, "EGL_MESA_platform_surfaceless")) {
@@ -179,7 +176,8 @@ static void stop_egl(geo_render_context *c)
             c->egl_destroy_surface(c->egl_display, c->egl_surface);
         if (c->egl_context != EGL_NO_CONTEXT)
             c->egl_destroy_context(c->egl_display, c->egl_context);
-        c->egl_terminate(c->egl_display);
+        /* eglTerminate would unload the DRI driver while Mesa still holds
+         * allocations from it; the display lives until exit instead. */
     }
     c->egl_display = EGL_NO_DISPLAY;
     c->egl_context = EGL_NO_CONTEXT;
@@ -425,3 +423,10 @@ geo_status geo_render_context_read(geo_render_context *c, geo_image **out)
     return s;
 }
 
+
+#if defined(__SANITIZE_ADDRESS__)
+/* OSMesa never frees the framebuffer it attaches in OSMesaMakeCurrent, even
+ * after OSMesaDestroyContext; that is Mesa's leak, not ours. */
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
+#endif

@@ -7,6 +7,10 @@ set -euo pipefail
 VIEW=$GEO_BUILD_DIR/viewer/geo-view
 [ -x "$VIEW" ] || { echo "skip: geo-view not built"; exit 77; }
 command -v xvfb-run > /dev/null || { echo "skip: xvfb-run not installed"; exit 77; }
+# GLFW unloads libGL at exit, and Mesa's GLX driver leaves its driconf
+# strings behind; LeakSanitizer cannot attribute (or be told to ignore)
+# frames of an unloaded library, so leak checks stay with the headless tests.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 dir=$GEO_TEST_TMP/cli_view
 rm -rf "$dir" && mkdir -p "$dir"
 cd "$dir"
