@@ -28,6 +28,7 @@ static void usage(FILE *out)
             "  --fov DEG              vertical field of view (default 35)\n"
             "  --shading flat|smooth  face normals or interpolated vertex normals (default smooth)\n"
             "  --wireframe            draw the edges over the surface\n"
+            "  --normals              draw vertex normals as short segments\n"
             "  --uv-checker           8x8 checker texture from the UVs (magenta without UVs)\n"
             "  --no-cull              draw back faces too\n"
             "  --background R,G,B     background colour, 0..1 each (default 0.32,0.34,0.38)\n"
@@ -146,13 +147,14 @@ static geo_status render_to_file(session *s, const geo_render_options *o, uint32
 
 static int run(int argc, char **argv)
 {
-    enum { OPT_SIZE = 256, OPT_VIEW, OPT_CAMERA, OPT_FOV, OPT_SHADING, OPT_WIREFRAME, OPT_UV_CHECKER, OPT_NO_CULL,
+    enum { OPT_SIZE = 256, OPT_VIEW, OPT_CAMERA, OPT_FOV, OPT_SHADING, OPT_WIREFRAME, OPT_NORMALS, OPT_UV_CHECKER, OPT_NO_CULL,
            OPT_BACKGROUND, OPT_SAMPLES, OPT_TURNTABLE, OPT_BACKEND, OPT_FORMAT, OPT_JSON };
     static const struct option longopts[] = {
         {"output", required_argument, 0, 'o'},       {"size", required_argument, 0, OPT_SIZE},
         {"view", required_argument, 0, OPT_VIEW},    {"camera", required_argument, 0, OPT_CAMERA},
         {"fov", required_argument, 0, OPT_FOV},      {"shading", required_argument, 0, OPT_SHADING},
         {"wireframe", no_argument, 0, OPT_WIREFRAME}, {"uv-checker", no_argument, 0, OPT_UV_CHECKER},
+        {"normals", no_argument, 0, OPT_NORMALS},
         {"no-cull", no_argument, 0, OPT_NO_CULL},    {"background", required_argument, 0, OPT_BACKGROUND},
         {"samples", required_argument, 0, OPT_SAMPLES}, {"turntable", required_argument, 0, OPT_TURNTABLE},
         {"backend", required_argument, 0, OPT_BACKEND}, {"format", required_argument, 0, OPT_FORMAT},
@@ -197,6 +199,7 @@ static int run(int argc, char **argv)
             break;
         case OPT_WIREFRAME: o.wireframe = true; break;
         case OPT_UV_CHECKER: o.uv_checker = true; break;
+        case OPT_NORMALS: o.normals = true; break;
         case OPT_NO_CULL: o.no_cull = true; break;
         case OPT_BACKGROUND:
             if (!cli_parse_vec3("render", "--background", optarg, o.background))

@@ -423,6 +423,31 @@ static void test_spin_full_turn(void **state)
     geo_mesh_destroy(m);
 }
 
+/* Normals stick out of the silhouette in the overlay colour, and only with the option. */
+static void test_normals_overlay(void **state)
+{
+    (void)state;
+    geo_mesh *m = shape(GEO_SHAPE_ICOSPHERE, NULL);
+    geo_render_options o = geo_render_options_default();
+    o.has_background = true;
+    memcpy(o.background, green, sizeof green);
+    o.fov_degrees = 50.0f;
+    geo_image *plain = render(plain_context, plain_renderer, m, &o);
+    o.normals = true;
+    geo_image *with = render(plain_context, plain_renderer, m, &o);
+    size_t yellow = 0;
+    for (uint32_t y = 0; y < SIZE; y++)
+        for (uint32_t x = 0; x < SIZE; x++) {
+            const unsigned char *p = (const unsigned char *)geo_image_row(with, y) + 3 * x;
+            yellow += p[0] > 200 && p[1] > 150 && p[1] < 230 && p[2] < 80;
+        }
+    assert_true(coverage(with) > coverage(plain) + 20);
+    assert_true(yellow > 100);
+    geo_image_destroy(plain);
+    geo_image_destroy(with);
+    geo_mesh_destroy(m);
+}
+
 /* EGL and OSMesa both drive llvmpipe here: the same image to the pixel. */
 static void test_backends_agree(void **state)
 {
@@ -537,6 +562,7 @@ int main(void)
         cmocka_unit_test(test_depth_test),
         cmocka_unit_test(test_empty_mesh_is_background),
         cmocka_unit_test(test_spin_full_turn),
+        cmocka_unit_test(test_normals_overlay),
         cmocka_unit_test(test_bad_mesh_rejected),
         cmocka_unit_test(test_backends_agree),
         cmocka_unit_test(test_no_backend),

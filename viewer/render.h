@@ -46,6 +46,7 @@ typedef struct geo_render_options {
     float fov_degrees;       /* vertical field of view; 0: 35 */
     geo_render_shading shading;
     bool wireframe;          /* edges over the shaded surface, fading where triangles are small on screen */
+    bool normals;            /* vertex normals as short yellow segments */
     bool uv_checker;         /* 8x8 checker from the mesh's UVs (magenta where it has none) */
     bool no_cull;            /* draw back faces too (lit from behind) instead of culling them (§12.1) */
     bool no_vertex_colors;   /* ignore the mesh's vertex colours */

@@ -177,6 +177,36 @@ static const char *const fragment_source =
     "    frag_color = vec4(clamp(c, 0.0, 1.0), 1.0);\n"
     "}\n";
 
+/* Vertex normals as short line segments: each vertex, drawn as a point,
+ * becomes a line along its eye-space normal in the geometry stage. */
+static const char *const normals_vertex_source =
+    "in vec3 a_position;\n"
+    "in vec3 a_normal;\n"
+    "uniform mat4 u_model_view;\n"
+    "uniform mat3 u_normal_matrix;\n"
+    "out vec3 vs_normal;\n"
+    "void main() {\n"
+    "    gl_Position = u_model_view * vec4(a_position, 1.0);\n"
+    "    vs_normal = normalize(u_normal_matrix * a_normal);\n"
+    "}\n";
+static const char *const normals_geometry_source =
+    "layout(points) in;\n"
+    "layout(line_strip, max_vertices = 2) out;\n"
+    "in vec3 vs_normal[];\n"
+    "uniform mat4 u_projection;\n"
+    "uniform float u_length;\n"
+    "void main() {\n"
+    "    vec4 p = gl_in[0].gl_Position;\n"
+    "    gl_Position = u_projection * p;\n"
+    "    EmitVertex();\n"
+    "    gl_Position = u_projection * vec4(p.xyz + u_length * vs_normal[0], 1.0);\n"
+    "    EmitVertex();\n"
+    "    EndPrimitive();\n"
+    "}\n";
+static const char *const normals_fragment_source =
+    "out vec4 frag_color;\n"
+    "void main() { frag_color = vec4(0.95, 0.75, 0.1, 1.0); }\n";
+
 /* Program variants, compiled on first use: interpolating only the varyings
  * a draw needs keeps llvmpipe's per-vertex outputs and triangle setup small. */
 enum { PROGRAM_WIREFRAME = 1, PROGRAM_UV = 2, PROGRAM_COLOR = 4, PROGRAM_COUNT = 8 };
@@ -190,6 +220,9 @@ typedef struct program {
 struct geo_renderer {
     const geo_gl *gl;
     program programs[PROGRAM_COUNT];
+    GLuint normals_program;
+    GLint normals_model_view, normals_projection, normals_matrix, normals_length;
+    GLsizei vertex_count;
     GLuint vao, buffers[5]; /* positions, normals, uvs, colors, indices */
     GLsizei index_count;
     bool has_uv, has_color;
@@ -282,6 +315,45 @@ done:
     return s;
 }
 
+static geo_status build_normals_program(geo_renderer *r)
+{
+    const geo_gl *gl = r->gl;
+    GLuint shaders[3];
+    geo_status s = compile(gl, GL_VERTEX_SHADER, "", normals_vertex_source, &shaders[0]);
+    if (s)
+        return s;
+    if ((s = compile(gl, GL_GEOMETRY_SHADER, "", normals_geometry_source, &shaders[1]))) {
+        gl->DeleteShader(shaders[0]);
+        return s;
+    }
+    if ((s = compile(gl, GL_FRAGMENT_SHADER, "", normals_fragment_source, &shaders[2]))) {
+        gl->DeleteShader(shaders[0]);
+        gl->DeleteShader(shaders[1]);
+        return s;
+    }
+    GLuint id = gl->CreateProgram();
+    for (int i = 0; i < 3; i++)
+        gl->AttachShader(id, shaders[i]);
+    gl->BindAttribLocation(id, ATTR_POSITION, "a_position");
+    gl->BindAttribLocation(id, ATTR_NORMAL, "a_normal");
+    gl->BindFragDataLocation(id, 0, "frag_color");
+    gl->LinkProgram(id);
+    for (int i = 0; i < 3; i++)
+        gl->DeleteShader(shaders[i]);
+    GLint ok = 0;
+    gl->GetProgramiv(id, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        gl->DeleteProgram(id);
+        return geo_fail(GEO_ERR_UNSUPPORTED, "renderer: normals program link failed");
+    }
+    r->normals_program = id;
+    r->normals_model_view = gl->GetUniformLocation(id, "u_model_view");
+    r->normals_projection = gl->GetUniformLocation(id, "u_projection");
+    r->normals_matrix = gl->GetUniformLocation(id, "u_normal_matrix");
+    r->normals_length = gl->GetUniformLocation(id, "u_length");
+    return GEO_OK;
+}
+
 geo_status geo_renderer_create(const geo_gl *gl, geo_renderer **out)
 {
     *out = NULL;
@@ -309,6 +381,8 @@ void geo_renderer_destroy(geo_renderer *r)
     for (int p = 0; p < PROGRAM_COUNT; p++)
         if (r->programs[p].id)
             gl->DeleteProgram(r->programs[p].id);
+    if (r->normals_program)
+        gl->DeleteProgram(r->normals_program);
     if (r->vao) {
         gl->DeleteVertexArrays(1, &r->vao);
         gl->DeleteBuffers(5, r->buffers);
@@ -423,6 +497,7 @@ geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
     free(fanned);
     free(normals);
     r->index_count = (GLsizei)(triangles * 3);
+    r->vertex_count = (GLsizei)mesh->vertex_count;
 
     /* Frame the bounding sphere: it bounds the mesh from every direction. */
     geo_bounds b;
@@ -660,6 +735,23 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
     else
         gl->DisableVertexAttribArray(ATTR_COLOR);
     gl->DrawElements(GL_TRIANGLES, r->index_count, GL_UNSIGNED_INT, NULL);
+    if (o->normals) {
+        if (!r->normals_program) {
+            geo_status s = build_normals_program(r);
+            if (s) {
+                gl->BindVertexArray(0);
+                return s;
+            }
+        }
+        gl->DisableVertexAttribArray(ATTR_UV);
+        gl->DisableVertexAttribArray(ATTR_COLOR);
+        gl->UseProgram(r->normals_program);
+        gl->UniformMatrix4fv(r->normals_model_view, 1, GL_FALSE, mv.m);
+        gl->UniformMatrix4fv(r->normals_projection, 1, GL_FALSE, cam.projection.m);
+        gl->UniformMatrix3fv(r->normals_matrix, 1, GL_FALSE, nm);
+        gl->Uniform1f(r->normals_length, 0.05f * r->radius);
+        gl->DrawArrays(GL_POINTS, 0, r->vertex_count);
+    }
     gl->BindVertexArray(0);
     gl->UseProgram(0);
     GLenum err = gl->GetError();

@@ -26,7 +26,7 @@ static void usage(FILE *out)
             "Mouse: left drag rotates (virtual trackball), right or middle drag pans,\n"
             "       wheel zooms.\n"
             "Keys:  1 front  2 back  3 left  4 right  5 top  6 bottom  0 iso  (standard views)\n"
-            "       F flat/smooth shading   W wireframe   U UV checker   C back-face culling\n"
+            "       F flat/smooth shading   W wireframe   N normals   U UV checker   C culling\n"
             "       R reset view   P screenshot (geo-view-NNN.png)   Q / Esc quit\n\n"
             "--script FILE runs one command a line, then exits:\n"
             "       view NAME | key K | drag X0 Y0 X1 Y1 | pan DX DY | zoom FACTOR |\n"
@@ -165,6 +165,7 @@ static void key(viewer *v, int k)
         v->options.shading = v->options.shading == GEO_SHADING_FLAT ? GEO_SHADING_SMOOTH : GEO_SHADING_FLAT;
         break;
     case GLFW_KEY_W: v->options.wireframe = !v->options.wireframe; break;
+    case GLFW_KEY_N: v->options.normals = !v->options.normals; break;
     case GLFW_KEY_U: v->options.uv_checker = !v->options.uv_checker; break;
     case GLFW_KEY_C: v->options.no_cull = !v->options.no_cull; break;
     case GLFW_KEY_P: {
