@@ -240,6 +240,11 @@ static int run(int argc, char **argv)
     int rc = cli_read_mesh("render", argv[optind], format, quiet || json, &mesh, NULL);
     if (rc)
         return rc;
+    if (mesh->face_count == 0) {
+        fprintf(stderr, "geo render: %s: no faces to draw\n", argv[optind]);
+        geo_mesh_destroy(mesh);
+        return CLI_EXIT_DATA;
+    }
     double t_read = seconds();
     session s;
     geo_status st = session_start(&s, backend, width, height, samples);

@@ -778,7 +778,7 @@ geo_status geo_gl_read_image(const geo_gl *gl, uint32_t width, uint32_t height, 
     GLenum err = gl->GetError();
     if (err != GL_NO_ERROR) {
         free(rgba);
-        return geo_fail(GEO_ERR_UNSUPPORTED, "render: GL error 0x%04x reading pixels", err);
+        return geo_fail(GEO_ERR_UNSUPPORTED, "GL error 0x%04x reading pixels", err);
     }
     geo_image *img;
     geo_status s = geo_image_create(NULL, width, height, 3, GEO_PIXEL_U8, 0, &img);
