@@ -448,6 +448,45 @@ static void test_normals_overlay(void **state)
     geo_mesh_destroy(m);
 }
 
+static size_t count_red(const geo_image *img)
+{
+    size_t n = 0;
+    for (uint32_t y = 0; y < img->height; y++)
+        for (uint32_t x = 0; x < img->width; x++) {
+            const unsigned char *p = (const unsigned char *)geo_image_row(img, y) + 3 * x;
+            n += p[0] > 120 && p[1] < 60 && p[2] < 60;
+        }
+    return n;
+}
+
+/* The UV checker marks the seam of a sphere built watertight (one vertex,
+ * one UV at u = 0/1) and nothing on the one whose seam vertices are split. */
+static void test_uv_seam_highlight(void **state)
+{
+    (void)state;
+    geo_render_options o = geo_render_options_default();
+    o.uv_checker = true;
+    o.use_camera = true;
+    const float eye[3] = {-3.0f, -1.0f, 0.5f}, target[3] = {0, 0, 0}, up[3] = {0, 0, 1};
+    memcpy(o.eye, eye, sizeof eye);
+    memcpy(o.target, target, sizeof target);
+    memcpy(o.up, up, sizeof up);
+    geo_shape_options so = geo_shape_options_default();
+    geo_mesh *welded = shape(GEO_SHAPE_SPHERE, &so);
+    so.seams = true;
+    geo_mesh *split = shape(GEO_SHAPE_SPHERE, &so);
+    geo_image *a = render(msaa_context, msaa_renderer, welded, &o);
+    geo_image *b = render(msaa_context, msaa_renderer, split, &o);
+    size_t red_welded = count_red(a), red_split = count_red(b);
+    print_message("seam pixels: welded %zu, split %zu\n", red_welded, red_split);
+    assert_true(red_welded > 300);
+    assert_true(red_split < 10);
+    geo_image_destroy(a);
+    geo_image_destroy(b);
+    geo_mesh_destroy(welded);
+    geo_mesh_destroy(split);
+}
+
 /* EGL and OSMesa both drive llvmpipe here: the same image to the pixel. */
 static void test_backends_agree(void **state)
 {
@@ -563,6 +602,7 @@ int main(void)
         cmocka_unit_test(test_empty_mesh_is_background),
         cmocka_unit_test(test_spin_full_turn),
         cmocka_unit_test(test_normals_overlay),
+        cmocka_unit_test(test_uv_seam_highlight),
         cmocka_unit_test(test_bad_mesh_rejected),
         cmocka_unit_test(test_backends_agree),
         cmocka_unit_test(test_no_backend),

@@ -133,6 +133,7 @@ static const char *const fragment_source =
     "uniform int u_flat;\n"
     "uniform int u_checker;\n"
     "uniform vec3 u_base_color;\n"
+    "uniform float u_seam_stretch;\n"
     "uniform vec3 u_light;\n"      /* direction towards the light, eye space */
     "uniform vec3 u_ambient;\n"    /* the three components of §7.1 */
     "uniform vec3 u_diffuse;\n"
@@ -160,6 +161,11 @@ static const char *const fragment_source =
     "    vec2 cell = floor(fs_uv * 8.0);\n"
     "    float odd = mod(cell.x + cell.y, 2.0);\n"
     "    base = mix(vec3(0.95, 0.95, 0.95), vec3(0.2, 0.35, 0.85), odd);\n"
+    /* Seams the mesh does not split: a triangle interpolating across the
+     * texture changes UV far faster per unit of surface than its neighbours
+     * (screen-space derivatives of both, so distance and angle cancel). */
+    "    float stretch = length(fwidth(fs_uv)) / max(length(fwidth(fs_position)), 1e-20);\n"
+    "    if (stretch > u_seam_stretch) base = vec3(0.9, 0.1, 0.1);\n"
     "#else\n"
     "    if (u_checker != 0) base = vec3(1.0, 0.0, 1.0);\n" /* asked for a checker, but no UVs */
     "#endif\n"
@@ -214,7 +220,7 @@ enum { PROGRAM_WIREFRAME = 1, PROGRAM_UV = 2, PROGRAM_COLOR = 4, PROGRAM_COUNT =
 typedef struct program {
     GLuint id;
     GLint model_view, projection, normal_matrix, viewport;
-    GLint flat, checker, base_color, light, ambient, diffuse, specular, shininess, wire_color;
+    GLint flat, checker, base_color, seam_stretch, light, ambient, diffuse, specular, shininess, wire_color;
 } program;
 
 struct geo_renderer {
@@ -302,6 +308,7 @@ static geo_status build_program(const geo_gl *gl, unsigned variant, program *out
     UNIFORM(flat, "u_flat");
     UNIFORM(checker, "u_checker");
     UNIFORM(base_color, "u_base_color");
+    UNIFORM(seam_stretch, "u_seam_stretch");
     UNIFORM(light, "u_light");
     UNIFORM(ambient, "u_ambient");
     UNIFORM(diffuse, "u_diffuse");
@@ -713,6 +720,9 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
     gl->Uniform1i(p->checker, o->uv_checker);
     const float base_color[3] = {0.78f, 0.8f, 0.84f};
     gl->Uniform3fv(p->base_color, 1, base_color);
+    /* A UV map spreading [0,1] over the model changes UV by about 1/radius
+     * per unit length (about 0.35 on a UV sphere); above 1.5 / radius is a seam. */
+    gl->Uniform1f(p->seam_stretch, 1.5f / r->radius);
     /* A key light above-left of the viewer, fixed in eye space. */
     const float light[3] = {-0.35f, 0.55f, 0.75f};
     const float ambient[3] = {0.18f, 0.18f, 0.2f}, diffuse[3] = {0.8f, 0.8f, 0.78f};
