@@ -105,12 +105,12 @@ static double seconds(void)
 }
 
 /* One context and renderer for a batch of images. */
-typedef struct session {
+typedef struct render_target {
     geo_render_context *context;
     geo_renderer *renderer;
-} session;
+} render_target;
 
-static geo_status session_start(session *s, geo_render_backend backend, uint32_t w, uint32_t h, uint32_t samples)
+static geo_status target_start(render_target *s, geo_render_backend backend, uint32_t w, uint32_t h, uint32_t samples)
 {
     s->renderer = NULL;
     geo_status st = geo_render_context_create(backend, w, h, samples, &s->context);
@@ -124,13 +124,13 @@ static geo_status session_start(session *s, geo_render_backend backend, uint32_t
     return st;
 }
 
-static void session_stop(session *s)
+static void target_stop(render_target *s)
 {
     geo_renderer_destroy(s->renderer);
     geo_render_context_destroy(s->context);
 }
 
-static geo_status render_to_file(session *s, const geo_render_options *o, uint32_t w, uint32_t h, const char *path)
+static geo_status render_to_file(render_target *s, const geo_render_options *o, uint32_t w, uint32_t h, const char *path)
 {
     geo_render_context_bind(s->context);
     geo_status st = geo_renderer_draw(s->renderer, o, w, h);
@@ -246,8 +246,8 @@ static int run(int argc, char **argv)
         return CLI_EXIT_DATA;
     }
     double t_read = seconds();
-    session s;
-    geo_status st = session_start(&s, backend, width, height, samples);
+    render_target s;
+    geo_status st = target_start(&s, backend, width, height, samples);
     if (st) {
         geo_mesh_destroy(mesh);
         return cli_fail("render", st);
@@ -273,7 +273,7 @@ static int run(int argc, char **argv)
     geo_render_backend used = geo_render_context_backend(s.context);
     char renderer_name[256];
     snprintf(renderer_name, sizeof renderer_name, "%s", geo_render_context_renderer(s.context));
-    session_stop(&s);
+    target_stop(&s);
     geo_mesh_destroy(mesh);
     if (st)
         return cli_fail("render", st);
@@ -316,8 +316,8 @@ static int demo(const char *dir, FILE *log)
         {"render_sphere_uv.png", GEO_SHAPE_SPHERE, GEO_SHADING_SMOOTH, false, true, "UV sphere, UV checker"},
         {"render_cylinder.png", GEO_SHAPE_CYLINDER, GEO_SHADING_FLAT, true, false, "capped cylinder, flat + wire"},
     };
-    session s;
-    geo_status st = session_start(&s, GEO_RENDER_BACKEND_AUTO, 384, 384, 4);
+    render_target s;
+    geo_status st = target_start(&s, GEO_RENDER_BACKEND_AUTO, 384, 384, 4);
     if (st) {
         fprintf(log, "render: skipped, %s\n", geo_last_error());
         return CLI_EXIT_OK;
@@ -343,7 +343,7 @@ static int demo(const char *dir, FILE *log)
             fprintf(log, "%s: %s (%u triangles)\n", path, items[i].what, mesh->face_count);
         geo_mesh_destroy(mesh);
     }
-    session_stop(&s);
+    target_stop(&s);
     return rc;
 }
 
