@@ -8,40 +8,17 @@
 #include "geo/compare.h"
 #include "geo/io.h"
 #include "geo/lod.h"
+#include "geo/shapes.h"
 
-#define PI 3.14159265358979323846
-
-/* A closed latitude-longitude unit sphere (single pole vertices). */
+/* A closed, watertight unit sphere: `slices` around, `stacks` pole to pole. */
 static geo_mesh *make_sphere(int stacks, int slices)
 {
+    geo_shape_options o = geo_shape_options_default();
+    o.segments = (uint32_t)slices;
+    o.rings = (uint32_t)stacks;
     geo_mesh *m;
-    assert_geo_ok(geo_mesh_create(NULL, &m));
-    assert_geo_ok(geo_mesh_add_vertex(m, 0, 0, -1, NULL));
-    for (int i = 1; i < stacks; i++) {
-        double phi = -PI / 2 + PI * i / stacks;
-        for (int j = 0; j < slices; j++) {
-            double th = 2 * PI * j / slices;
-            assert_geo_ok(geo_mesh_add_vertex(m, (float)(cos(phi) * cos(th)), (float)(cos(phi) * sin(th)),
-                                              (float)sin(phi), NULL));
-        }
-    }
-    uint32_t top;
-    assert_geo_ok(geo_mesh_add_vertex(m, 0, 0, 1, &top));
-    for (int j = 0; j < slices; j++) {
-        uint32_t t[3] = {0, 1 + (j + 1) % slices, 1 + j};
-        assert_geo_ok(geo_mesh_add_face(m, t, 3));
-    }
-    for (int i = 1; i + 1 < stacks; i++)
-        for (int j = 0; j < slices; j++) {
-            uint32_t a = 1 + (i - 1) * slices + j, b = 1 + (i - 1) * slices + (j + 1) % slices;
-            uint32_t t[6] = {a, b, b + slices, a, b + slices, a + slices};
-            assert_geo_ok(geo_mesh_add_faces(m, t, 2, 3));
-        }
-    uint32_t ring = 1 + (stacks - 2) * slices;
-    for (int j = 0; j < slices; j++) {
-        uint32_t t[3] = {ring + j, ring + (j + 1) % slices, top};
-        assert_geo_ok(geo_mesh_add_face(m, t, 3));
-    }
+    assert_geo_ok(geo_shape_create(GEO_SHAPE_SPHERE, &o, &m));
+    geo_mesh_drop_attributes(m, GEO_ATTR_NORMAL | GEO_ATTR_UV);
     return m;
 }
 
