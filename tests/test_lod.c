@@ -136,8 +136,9 @@ static void test_levels_and_progressive(void **state)
         geo_mesh_report r;
         assert_geo_ok(geo_mesh_validate(out[i], &r));
         assert_true(r.closed && r.manifold);
-        geo_mesh_destroy(out[i]);
     }
+    for (int i = 0; i < 3; i++)
+        geo_mesh_destroy(out[i]);
 
     geo_progressive_mesh *pm;
     geo_lod_options o = geo_lod_options_default();
