@@ -6,6 +6,7 @@
 #include <strings.h>
 
 #include "geo/io.h"
+#include "internal/draco_io.h"
 #include "internal/error.h"
 #include "internal/formats.h"
 #include "internal/output.h"
@@ -62,8 +63,10 @@ static geo_status resolve_format(geo_format requested, const char *name, geo_for
     geo_format f = requested ? requested : geo_format_from_path(name);
     if (f == GEO_FORMAT_AUTO)
         return geo_fail(GEO_ERR_UNSUPPORTED, "%s: unknown file format (use .obj, .off, .ply or .stl)", name);
+#ifndef GEO_HAVE_DRACO
     if (f == GEO_FORMAT_DRC)
         return geo_fail(GEO_ERR_UNSUPPORTED, "%s: Draco support is not built in", name);
+#endif
     *out = f;
     return GEO_OK;
 }
@@ -93,6 +96,9 @@ static geo_status read_stream(FILE *in, const char *name, const geo_read_options
     case GEO_FORMAT_OFF: s = geo_off_read_stream(in, name, options, mesh, stats); break;
     case GEO_FORMAT_PLY: s = geo_ply_read_stream(in, name, options, mesh, stats); break;
     case GEO_FORMAT_STL: s = geo_stl_read_stream(in, name, options, mesh, stats); break;
+#ifdef GEO_HAVE_DRACO
+    case GEO_FORMAT_DRC: s = geo_drc_read_stream(in, name, options, mesh, stats); break;
+#endif
     default: s = geo_fail(GEO_ERR_UNSUPPORTED, "%s: unsupported format", name); break;
     }
     if (s) {
@@ -156,6 +162,9 @@ geo_status geo_mesh_write(const char *path, const geo_mesh *mesh, const geo_writ
     case GEO_FORMAT_OFF: s = geo_off_write_stream(out.file, final_path, mesh, options); break;
     case GEO_FORMAT_PLY: s = geo_ply_write_stream(out.file, final_path, mesh, options); break;
     case GEO_FORMAT_STL: s = geo_stl_write_stream(out.file, final_path, mesh, options); break;
+#ifdef GEO_HAVE_DRACO
+    case GEO_FORMAT_DRC: s = geo_drc_write_stream(out.file, final_path, mesh, options); break;
+#endif
     default: s = geo_fail(GEO_ERR_UNSUPPORTED, "%s: unsupported format", path); break;
     }
     if (s) {

@@ -8,6 +8,7 @@
 #include "geo/vecmath.h"
 #include "geo/mesh.h"
 #include "geo/io.h"
+#include "geo/draco.h"
 #include "geo/uv.h"
 
 #endif /* GEO_GEO_H */

@@ -1,0 +1,102 @@
+/* geo compress IN -o OUT.drc: Draco compression with draco_encoder's knobs. */
+#include <getopt.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+#include "geo/draco.h"
+#include "geo/io.h"
+#include "geo/mesh.h"
+
+static void usage(FILE *out)
+{
+    fprintf(out, "Usage: geo compress IN -o OUT.drc [options]\n\n"
+                 "Compresses a mesh with Draco (Edgebreaker connectivity, quantised attributes).\n"
+                 "Positions are kept within (bounding box extent) / 2^qp per coordinate.\n"
+                 "Read .drc back with any command, e.g. geo convert OUT.drc OUT.obj.\n\n"
+                 "  -o, --output FILE  output (.drc; '-' for stdout)\n"
+                 "  --qp BITS       position quantisation, 1..30 (default 11)\n"
+                 "  --qt BITS       texture coordinate quantisation, 1..30 (default 10)\n"
+                 "  --qn BITS       normal quantisation, 1..30 (default 8)\n"
+                 "  --cl LEVEL      compression level 0..10, higher is smaller and slower (default 7)\n"
+                 "  --from FMT      input format (needed for stdin '-')\n"
+                 "  --no-normals, --no-uvs   drop attributes\n"
+                 "  --json          stats on stdout\n"
+                 "  -q, --quiet     no summary or warnings\n");
+}
+
+static int run(int argc, char **argv)
+{
+    enum { O_QP = 256, O_QT, O_QN, O_CL, O_FROM, O_NN, O_NU, O_JSON };
+    static const struct option longopts[] = {
+        {"output", required_argument, 0, 'o'}, {"qp", required_argument, 0, O_QP},
+        {"qt", required_argument, 0, O_QT},     {"qn", required_argument, 0, O_QN},
+        {"cl", required_argument, 0, O_CL},     {"from", required_argument, 0, O_FROM},
+        {"no-normals", no_argument, 0, O_NN},   {"no-uvs", no_argument, 0, O_NU},
+        {"json", no_argument, 0, O_JSON},       {"quiet", no_argument, 0, 'q'},
+        {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
+    const char *from = NULL, *output = NULL;
+    bool quiet = false, json = false;
+    geo_draco_options o = geo_draco_options_default();
+    uint32_t value;
+    int c;
+    while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'o': output = optarg; break;
+        case O_QP:
+        case O_QT:
+        case O_QN:
+            if (!cli_parse_uint("compress", c == O_QP ? "--qp" : c == O_QT ? "--qt" : "--qn", optarg, 1, 30, &value))
+                return CLI_EXIT_USAGE;
+            *(c == O_QP ? &o.position_bits : c == O_QT ? &o.uv_bits : &o.normal_bits) = (int)value;
+            break;
+        case O_CL:
+            if (!cli_parse_uint("compress", "--cl", optarg, 0, 10, &value))
+                return CLI_EXIT_USAGE;
+            o.compression_level = value ? (int)value : GEO_DRACO_LEVEL_FASTEST;
+            break;
+        case O_FROM: from = optarg; break;
+        case O_NN: o.no_normals = true; break;
+        case O_NU: o.no_uvs = true; break;
+        case O_JSON: json = true; break;
+        case 'q': quiet = true; break;
+        case 'h': usage(stdout); return CLI_EXIT_OK;
+        default: return cli_usage_error("compress", "unknown option");
+        }
+    }
+    if (optind + 1 != argc || !output)
+        return cli_usage_error("compress", "expected one input file and -o OUTPUT");
+    if (!geo_draco_available()) {
+        fprintf(stderr, "geo compress: Draco support is not built in (GEO_WITH_DRACO=OFF)\n");
+        return CLI_EXIT_UNSUPPORTED;
+    }
+    geo_mesh *mesh;
+    geo_read_stats rs;
+    int rc = cli_read_mesh("compress", argv[optind], from, quiet || json, &mesh, &rs);
+    if (rc)
+        return rc;
+    geo_draco_stats st;
+    memset(&st, 0, sizeof st);
+    geo_status s = geo_draco_write(output, mesh, &o, &st);
+    geo_mesh_destroy(mesh);
+    if (s)
+        return cli_fail("compress", s);
+    if (json) {
+        cli_json j;
+        cli_json_begin(&j, stdout);
+        cli_json_string(&j, "input", argv[optind]);
+        cli_json_string(&j, "output", output);
+        cli_json_int(&j, "input_bytes", (long long)rs.bytes);
+        cli_json_int(&j, "bytes", (long long)st.bytes);
+        cli_json_int(&j, "vertices", st.vertices);
+        cli_json_int(&j, "triangles", st.triangles);
+        cli_json_number(&j, "bits_per_vertex", st.bits_per_vertex);
+        cli_json_end(&j);
+    }
+    if (!quiet)
+        fprintf(stderr, "geo compress: %s: %zu bytes, %u vertices, %u triangles, %.2f bits/vertex\n", output,
+                st.bytes, st.vertices, st.triangles, st.bits_per_vertex);
+    return CLI_EXIT_OK;
+}
+
+const geo_cli_command geo_cli_cmd_compress = {"compress", "compress a mesh with Draco (.drc)", run, NULL};

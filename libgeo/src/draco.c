@@ -1,0 +1,173 @@
+/* Draco: options, atomic writing and the .drc stream reader/writer. The
+ * coding itself is in shim/draco.cpp; without it every call reports
+ * GEO_ERR_UNSUPPORTED. */
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "geo/draco.h"
+#include "internal/draco_io.h"
+#include "internal/error.h"
+#include "internal/output.h"
+
+geo_draco_options geo_draco_options_default(void)
+{
+    geo_draco_options o;
+    memset(&o, 0, sizeof o);
+    o.position_bits = 11;
+    o.uv_bits = 10;
+    o.normal_bits = 8;
+    o.compression_level = 7;
+    return o;
+}
+
+#ifdef GEO_HAVE_DRACO
+
+bool geo_draco_available(void)
+{
+    return true;
+}
+
+geo_status geo_draco_decode(const void *data, size_t size, const char *name, const geo_allocator *allocator,
+                            geo_mesh **out)
+{
+    *out = NULL;
+    geo_mesh *mesh;
+    geo_status s = geo_mesh_create(allocator, &mesh);
+    if (s)
+        return s;
+    s = geo_draco_decode_into(data, size, name, mesh);
+    if (s) {
+        geo_mesh_destroy(mesh);
+        return s;
+    }
+    *out = mesh;
+    return GEO_OK;
+}
+
+#else
+
+static geo_status not_built(void)
+{
+    return geo_fail(GEO_ERR_UNSUPPORTED, "draco: Draco support is not built in (GEO_WITH_DRACO=OFF)");
+}
+
+bool geo_draco_available(void)
+{
+    return false;
+}
+
+geo_status geo_draco_encode(const geo_mesh *mesh, const geo_draco_options *options, void **data, size_t *size,
+                            geo_draco_stats *stats)
+{
+    (void)mesh, (void)options, (void)stats;
+    *data = NULL;
+    *size = 0;
+    return not_built();
+}
+
+void geo_draco_free(void *data)
+{
+    free(data);
+}
+
+geo_status geo_draco_decode_into(const void *data, size_t size, const char *name, geo_mesh *mesh)
+{
+    (void)data, (void)size, (void)name, (void)mesh;
+    return not_built();
+}
+
+geo_status geo_draco_decode(const void *data, size_t size, const char *name, const geo_allocator *allocator,
+                            geo_mesh **out)
+{
+    (void)data, (void)size, (void)name, (void)allocator;
+    *out = NULL;
+    return not_built();
+}
+
+#endif
+
+static geo_status write_encoded(FILE *out, const char *name, const void *data, size_t size)
+{
+    if (fwrite(data, 1, size, out) != size)
+        return geo_fail(GEO_ERR_IO, "%s: write failed: %s", name, strerror(errno));
+    return GEO_OK;
+}
+
+geo_status geo_draco_write(const char *path, const geo_mesh *mesh, const geo_draco_options *options,
+                           geo_draco_stats *stats)
+{
+    void *data;
+    size_t size;
+    geo_status s = geo_draco_encode(mesh, options, &data, &size, stats);
+    if (s)
+        return s;
+    geo_output out;
+    s = geo_output_open(&out, path);
+    if (s) {
+        geo_draco_free(data);
+        return s;
+    }
+    s = write_encoded(out.file, path, data, size);
+    geo_draco_free(data);
+    if (s) {
+        geo_output_abort(&out);
+        return s;
+    }
+    return geo_output_commit(&out);
+}
+
+geo_status geo_drc_read_stream(FILE *in, const char *name, const geo_read_options *options, geo_mesh *mesh,
+                               geo_read_stats *stats)
+{
+    uint64_t limit = options && options->memory_limit ? options->memory_limit : (uint64_t)16 << 30;
+    size_t capacity = 1 << 16, size = 0;
+    unsigned char *data = malloc(capacity);
+    if (!data)
+        return geo_fail_oom();
+    for (;;) {
+        size_t got = fread(data + size, 1, capacity - size, in);
+        size += got;
+        if (size < capacity) {
+            if (ferror(in)) {
+                int err = errno;
+                free(data);
+                return geo_fail(GEO_ERR_IO, "%s: read failed: %s", name, strerror(err));
+            }
+            break;
+        }
+        if ((uint64_t)capacity * 2 > limit) {
+            free(data);
+            return geo_fail(GEO_ERR_LIMIT, "%s: Draco file larger than the memory limit (%llu bytes)", name,
+                            (unsigned long long)limit);
+        }
+        unsigned char *grown = realloc(data, capacity * 2);
+        if (!grown) {
+            free(data);
+            return geo_fail_oom();
+        }
+        data = grown;
+        capacity *= 2;
+    }
+    if (stats)
+        stats->bytes = size;
+    geo_status s = geo_draco_decode_into(data, size, name, mesh);
+    free(data);
+    return s;
+}
+
+geo_status geo_drc_write_stream(FILE *out, const char *path, const geo_mesh *mesh,
+                                const geo_write_options *options)
+{
+    geo_draco_options o = geo_draco_options_default();
+    o.no_normals = options->no_normals;
+    o.no_uvs = options->no_uvs;
+    void *data;
+    size_t size;
+    geo_status s = geo_draco_encode(mesh, &o, &data, &size, NULL);
+    if (s)
+        return s;
+    s = write_encoded(out, path ? path : "<stdout>", data, size);
+    geo_draco_free(data);
+    return s;
+}
