@@ -1,0 +1,112 @@
+/* Replays every input kept in tests/fuzz/regressions/ (findings of the fuzz
+ * targets) through the reader its extension names: each must fail cleanly or
+ * give a mesh that passes geo_mesh_check; a crash or sanitizer report fails
+ * the test. */
+#define _POSIX_C_SOURCE 200809L
+#include "testutil.h"
+
+#include <dirent.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#include "geo/io.h"
+
+static void *slurp(const char *path, size_t *size)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        fail_msg("cannot open %s", path);
+    size_t capacity = 4096, n = 0;
+    char *data = malloc(capacity);
+    assert_non_null(data);
+    size_t got;
+    while ((got = fread(data + n, 1, capacity - n, f)) > 0) {
+        n += got;
+        if (n == capacity) {
+            capacity *= 2;
+            data = realloc(data, capacity);
+            assert_non_null(data);
+        }
+    }
+    fclose(f);
+    *size = n;
+    return data;
+}
+
+static void replay(const char *path, const char *name)
+{
+    size_t size;
+    void *data = slurp(path, &size);
+    const char *dot = strrchr(name, '.');
+    geo_mesh *mesh = NULL;
+    geo_status s;
+    if (dot && strcasecmp(dot, ".mtl") == 0) {
+        assert_geo_ok(geo_mesh_create(NULL, &mesh));
+        s = geo_mtl_read_memory(data, size, name, mesh, NULL);
+    } else {
+        geo_read_options o = geo_read_options_default();
+        o.format = geo_format_from_path(name);
+        if (o.format == GEO_FORMAT_AUTO)
+            fail_msg("%s: name it after its format (.obj, .mtl, .off, .ply, .stl, .drc)", path);
+        o.skip_materials = true;
+        o.memory_limit = 256u << 20;
+        s = geo_mesh_read_memory(data, size, name, &o, &mesh, NULL);
+        if (s == GEO_OK)
+            assert_geo_ok(geo_mesh_check(mesh));
+    }
+    print_message("  %-40s %zu bytes: %s%s%s\n", name, size, geo_status_name(s), s ? ": " : "",
+                  s ? geo_last_error() : "");
+    geo_mesh_destroy(mesh);
+    free(data);
+}
+
+static void test_regressions(void **state)
+{
+    (void)state;
+    const char *root = getenv("GEO_SOURCE_DIR");
+    if (!root)
+        skip();
+    char dir[4096], path[8192];
+    snprintf(dir, sizeof dir, "%s/tests/fuzz/regressions", root);
+    DIR *d = opendir(dir);
+    if (!d) {
+        print_message("  %s: not found\n", dir);
+        skip();
+    }
+    /* sorted, so the log reads the same on every run */
+    char **names = NULL;
+    size_t count = 0;
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL) {
+        if (e->d_name[0] == '.')
+            continue;
+        names = realloc(names, (count + 1) * sizeof *names);
+        assert_non_null(names);
+        names[count] = malloc(strlen(e->d_name) + 1);
+        assert_non_null(names[count]);
+        strcpy(names[count++], e->d_name);
+    }
+    closedir(d);
+    for (size_t i = 0; i < count; i++)
+        for (size_t j = i + 1; j < count; j++)
+            if (strcmp(names[j], names[i]) < 0) {
+                char *t = names[i];
+                names[i] = names[j];
+                names[j] = t;
+            }
+    for (size_t i = 0; i < count; i++) {
+        snprintf(path, sizeof path, "%s/%s", dir, names[i]);
+        replay(path, names[i]);
+        free(names[i]);
+    }
+    free(names);
+    print_message("  %zu regression inputs replayed\n", count);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {cmocka_unit_test(test_regressions)};
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
