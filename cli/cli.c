@@ -242,6 +242,8 @@ int cli_write_mesh(const char *command, const char *path, const char *format, co
                    const geo_write_options *options)
 {
     geo_write_options o = options ? *options : geo_write_options_default();
+    if (!o.temp_file_hook)
+        o.temp_file_hook = cli_track_temp_file;
     if (format && !resolve_format(command, format, &o.format))
         return CLI_EXIT_USAGE;
     if (strcmp(path, "-") == 0 && o.format == GEO_FORMAT_AUTO)

@@ -80,5 +80,8 @@ int cli_read_mesh(const char *command, const char *path, const char *format, boo
 /* Writes a mesh atomically; `format` may be NULL. Returns an exit code. */
 int cli_write_mesh(const char *command, const char *path, const char *format,
                    const struct geo_mesh *mesh, const struct geo_write_options *options);
+/* geo_temp_file_hook for every write: remembers the temporary file so that
+ * SIGINT/SIGTERM/SIGHUP remove it before exiting with 128 + signal. */
+void cli_track_temp_file(void *user, const char *temp_path);
 /* The commands table, for `geo demo`. */
 const geo_cli_command *const *cli_commands(size_t *count);

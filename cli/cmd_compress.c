@@ -38,6 +38,7 @@ static int run(int argc, char **argv)
     const char *from = NULL, *output = NULL;
     bool quiet = false, json = false;
     geo_draco_options o = geo_draco_options_default();
+    o.temp_file_hook = cli_track_temp_file;
     uint32_t value;
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {

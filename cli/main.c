@@ -1,8 +1,10 @@
 /* `geo SUBCOMMAND [options] INPUT... -o OUTPUT` */
 #define _POSIX_C_SOURCE 200809L
 #include <getopt.h>
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "geo/core.h"
@@ -25,6 +27,53 @@ const geo_cli_command *const *cli_commands(size_t *count)
     return commands;
 }
 
+/* The temporary file of the write in progress, for the signal handler. The
+ * hook runs with the signals blocked, so the handler never sees half a name. */
+static char temp_file[4096];
+static volatile sig_atomic_t temp_file_set;
+static const int cleanup_signals[] = {SIGINT, SIGTERM, SIGHUP};
+
+void cli_track_temp_file(void *user, const char *temp_path)
+{
+    (void)user;
+    sigset_t block, old;
+    sigemptyset(&block);
+    for (size_t i = 0; i < sizeof cleanup_signals / sizeof cleanup_signals[0]; i++)
+        sigaddset(&block, cleanup_signals[i]);
+    sigprocmask(SIG_BLOCK, &block, &old);
+    size_t len = temp_path ? strlen(temp_path) : 0;
+    temp_file_set = 0;
+    if (temp_path && len < sizeof temp_file) {
+        memcpy(temp_file, temp_path, len + 1);
+        temp_file_set = 1;
+    }
+    sigprocmask(SIG_SETMASK, &old, NULL);
+}
+
+static void on_signal(int sig)
+{
+    if (temp_file_set)
+        unlink(temp_file); /* async-signal-safe, as is _exit */
+    _exit(128 + sig);
+}
+
+static void install_signal_handlers(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    for (size_t i = 0; i < sizeof cleanup_signals / sizeof cleanup_signals[0]; i++)
+        sigaddset(&sa.sa_mask, cleanup_signals[i]);
+    for (size_t i = 0; i < sizeof cleanup_signals / sizeof cleanup_signals[0]; i++) {
+        struct sigaction previous;
+        /* a signal the parent set to be ignored (nohup, background jobs) stays ignored */
+        if (sigaction(cleanup_signals[i], NULL, &previous) == 0 && previous.sa_handler == SIG_IGN)
+            continue;
+        sigaction(cleanup_signals[i], &sa, NULL);
+    }
+}
+
 static void usage(FILE *out)
 {
     fprintf(out,
@@ -42,6 +91,7 @@ static void usage(FILE *out)
 
 int main(int argc, char **argv)
 {
+    install_signal_handlers();
     if (argc < 2) {
         usage(stderr);
         return CLI_EXIT_USAGE;

@@ -18,6 +18,7 @@
 #include <stdint.h>
 
 #include "geo/core.h"
+#include "geo/io.h"
 #include "geo/mesh.h"
 
 #ifdef __cplusplus
@@ -34,6 +35,8 @@ typedef struct geo_draco_options {
     int normal_bits;       /* normals, 1..30; 0: 8 (-qn) */
     int compression_level; /* 1..10, higher is smaller and slower; 0: 7 (-cl); GEO_DRACO_LEVEL_FASTEST: 0 */
     bool no_normals, no_uvs; /* leave out attributes the mesh has */
+    geo_temp_file_hook temp_file_hook; /* geo_draco_write: as in geo_write_options; may be NULL */
+    void *temp_file_user;
 } geo_draco_options;
 geo_draco_options geo_draco_options_default(void);
 

@@ -64,12 +64,19 @@ geo_status geo_mesh_read_memory(const void *data, size_t size, const char *name,
                                 const geo_read_options *options, geo_mesh **out,
                                 geo_read_stats *stats);
 
+/* Told the name of a write's temporary file while it has one (NULL once it
+ * is renamed over the target or removed), so that a program's signal handler
+ * can remove it. Called on the writing thread. */
+typedef void (*geo_temp_file_hook)(void *user, const char *temp_path);
+
 typedef struct geo_write_options {
     geo_format format;           /* 0: from the extension */
     bool binary;                 /* PLY, STL: binary instead of ASCII */
     bool big_endian;             /* binary PLY: big instead of little endian */
     bool no_normals, no_uvs, no_colors; /* omit attributes the mesh has */
     bool no_materials;           /* OBJ: write no .mtl file nor usemtl */
+    geo_temp_file_hook temp_file_hook; /* may be NULL */
+    void *temp_file_user;
 } geo_write_options;
 geo_write_options geo_write_options_default(void);
 
