@@ -62,6 +62,90 @@ geo_status check_bits(const char *what, int bits)
     return GEO_OK;
 }
 
+// libdraco allocates for the counts a file declares before it notices that
+// the data cannot hold them (a 40-byte file can ask for 6 GB). This reads the
+// declared counts of the current bitstream (2.2) with its own bounds checks,
+// following draco's PointCloudDecoder::Decode, so they can be checked first.
+struct Reader {
+    const unsigned char *p, *end;
+    bool byte(uint32_t *v)
+    {
+        if (p >= end)
+            return false;
+        *v = *p++;
+        return true;
+    }
+    bool skip(uint32_t n)
+    {
+        if (static_cast<size_t>(end - p) < n)
+            return false;
+        p += n;
+        return true;
+    }
+    bool varint(uint64_t *v)
+    {
+        *v = 0;
+        for (int shift = 0; shift < 64; shift += 7) {
+            uint32_t b;
+            if (!byte(&b))
+                return false;
+            *v |= static_cast<uint64_t>(b & 0x7f) << shift;
+            if (!(b & 0x80))
+                return true;
+        }
+        return false;
+    }
+    bool metadata(int depth) // draco's MetadataDecoder::DecodeMetadata
+    {
+        uint64_t entries, subs;
+        if (depth > 64 || !varint(&entries))
+            return false;
+        for (uint64_t i = 0; i < entries; i++) {
+            uint32_t key, value;
+            if (!byte(&key) || !skip(key) || !byte(&value) || !skip(value))
+                return false;
+        }
+        if (!varint(&subs))
+            return false;
+        for (uint64_t i = 0; i < subs; i++) {
+            uint32_t name;
+            if (!byte(&name) || !skip(name) || !metadata(depth + 1))
+                return false;
+        }
+        return true;
+    }
+};
+
+// Declared faces and points, or false when the layout is not one this knows
+// (older bitstreams): then draco's own checks are all there is.
+bool declared_counts(const void *data, size_t size, uint64_t *faces, uint64_t *points)
+{
+    Reader r{static_cast<const unsigned char *>(data), static_cast<const unsigned char *>(data) + size};
+    uint32_t major, minor, type, method, flags_lo, flags_hi;
+    if (size < 11 || std::memcmp(data, "DRACO", 5) != 0 || !r.skip(5) || !r.byte(&major) || !r.byte(&minor) ||
+        !r.byte(&type) || !r.byte(&method) || !r.byte(&flags_lo) || !r.byte(&flags_hi))
+        return false;
+    if (major != 2 || minor != 2 || type != 1)
+        return false;
+    if ((flags_lo | flags_hi << 8) & 0x8000) { // metadata: per-attribute, then the geometry's
+        uint64_t count, id;
+        if (!r.varint(&count))
+            return false;
+        for (uint64_t i = 0; i < count; i++)
+            if (!r.varint(&id) || !r.metadata(0))
+                return false;
+        if (!r.metadata(0))
+            return false;
+    }
+    if (method == 1) { // Edgebreaker: traversal type, vertices, faces
+        uint32_t traversal;
+        return r.byte(&traversal) && r.varint(points) && r.varint(faces);
+    }
+    if (method == 0) // sequential: faces, points
+        return r.varint(faces) && r.varint(points);
+    return false;
+}
+
 } // namespace
 
 extern "C" geo_status geo_draco_encode(const geo_mesh *m, const geo_draco_options *options, void **data,
@@ -140,10 +224,20 @@ extern "C" geo_status geo_draco_encode(const geo_mesh *m, const geo_draco_option
 
 extern "C" void geo_draco_free(void *data) { std::free(data); }
 
-extern "C" geo_status geo_draco_decode_into(const void *data, size_t size, const char *name, geo_mesh *mesh)
+extern "C" geo_status geo_draco_decode_into(const void *data, size_t size, const char *name,
+                                            uint64_t memory_limit, geo_mesh *mesh)
 {
     if (!name)
         name = "<memory>";
+    if (!memory_limit)
+        memory_limit = static_cast<uint64_t>(16) << 30;
+    uint64_t faces = 0, points = 0;
+    // draco's corner table, its mesh and ours: well under 64 bytes a face and a point
+    if (declared_counts(data, size, &faces, &points) &&
+        (faces > (UINT32_MAX / 3) || points > UINT32_MAX || 64 * (faces + points) > memory_limit))
+        return geo_fail(GEO_ERR_LIMIT, "%s: Draco header declares %llu faces and %llu points, over the memory limit "
+                        "(%llu bytes)", name, (unsigned long long)faces, (unsigned long long)points,
+                        (unsigned long long)memory_limit);
     try {
         draco::DecoderBuffer buffer;
         buffer.Init(static_cast<const char *>(data), size);
@@ -159,7 +253,8 @@ extern "C" geo_status geo_draco_decode_into(const void *data, size_t size, const
         std::unique_ptr<draco::Mesh> dm = std::move(decoded).value();
         if (!dm)
             return geo_fail(GEO_ERR_INVALID_DATA, "%s: corrupt Draco data", name);
-        uint64_t points = dm->num_points(), faces = dm->num_faces();
+        points = dm->num_points();
+        faces = dm->num_faces();
         if (points > UINT32_MAX || faces > UINT32_MAX / 3)
             return geo_fail(GEO_ERR_LIMIT, "%s: %llu points, %llu faces are too many", name,
                             (unsigned long long)points, (unsigned long long)faces);

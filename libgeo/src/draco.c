@@ -28,15 +28,15 @@ bool geo_draco_available(void)
     return true;
 }
 
-geo_status geo_draco_decode(const void *data, size_t size, const char *name, const geo_allocator *allocator,
+geo_status geo_draco_decode(const void *data, size_t size, const char *name, const geo_read_options *options,
                             geo_mesh **out)
 {
     *out = NULL;
     geo_mesh *mesh;
-    geo_status s = geo_mesh_create(allocator, &mesh);
+    geo_status s = geo_mesh_create(options ? options->allocator : NULL, &mesh);
     if (s)
         return s;
-    s = geo_draco_decode_into(data, size, name, mesh);
+    s = geo_draco_decode_into(data, size, name, options ? options->memory_limit : 0, mesh);
     if (s) {
         geo_mesh_destroy(mesh);
         return s;
@@ -71,16 +71,17 @@ void geo_draco_free(void *data)
     free(data);
 }
 
-geo_status geo_draco_decode_into(const void *data, size_t size, const char *name, geo_mesh *mesh)
+geo_status geo_draco_decode_into(const void *data, size_t size, const char *name, uint64_t memory_limit,
+                                 geo_mesh *mesh)
 {
-    (void)data, (void)size, (void)name, (void)mesh;
+    (void)data, (void)size, (void)name, (void)memory_limit, (void)mesh;
     return not_built();
 }
 
-geo_status geo_draco_decode(const void *data, size_t size, const char *name, const geo_allocator *allocator,
+geo_status geo_draco_decode(const void *data, size_t size, const char *name, const geo_read_options *options,
                             geo_mesh **out)
 {
-    (void)data, (void)size, (void)name, (void)allocator;
+    (void)data, (void)size, (void)name, (void)options;
     *out = NULL;
     return not_built();
 }
@@ -152,7 +153,7 @@ geo_status geo_drc_read_stream(FILE *in, const char *name, const geo_read_option
     }
     if (stats)
         stats->bytes = size;
-    geo_status s = geo_draco_decode_into(data, size, name, mesh);
+    geo_status s = geo_draco_decode_into(data, size, name, limit, mesh);
     free(data);
     return s;
 }

@@ -57,8 +57,10 @@ geo_status geo_draco_encode(const geo_mesh *mesh, const geo_draco_options *optio
 void geo_draco_free(void *data);
 
 /* Decodes a Draco triangle mesh from memory; `name` (may be NULL) prefixes
- * error messages. `allocator` may be NULL. */
-geo_status geo_draco_decode(const void *data, size_t size, const char *name, const geo_allocator *allocator,
+ * error messages. `options` (may be NULL) gives the allocator and the memory
+ * limit: the face and vertex counts a file declares are checked against it
+ * before libdraco allocates for them. */
+geo_status geo_draco_decode(const void *data, size_t size, const char *name, const geo_read_options *options,
                             geo_mesh **out);
 
 /* Encodes and writes atomically to `path` ("-" for stdout). */

@@ -11,8 +11,9 @@
 extern "C" {
 #endif
 
-/* Decodes into an empty mesh (the shim). */
-geo_status geo_draco_decode_into(const void *data, size_t size, const char *name, geo_mesh *mesh);
+/* Decodes into an empty mesh (the shim); memory_limit 0 means the default. */
+geo_status geo_draco_decode_into(const void *data, size_t size, const char *name, uint64_t memory_limit,
+                                 geo_mesh *mesh);
 
 /* Reads the whole stream (bounded by options->memory_limit) and decodes it. */
 geo_status geo_drc_read_stream(FILE *in, const char *name, const geo_read_options *options, geo_mesh *mesh,
