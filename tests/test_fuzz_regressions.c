@@ -1,7 +1,7 @@
 /* Replays every input kept in tests/fuzz/regressions/ (findings of the fuzz
  * targets) through the reader its extension names: each must fail cleanly or
  * give a mesh that passes geo_mesh_check; a crash or sanitizer report fails
- * the test. */
+ * the test. NAME.txt beside an input describes the finding (its stack). */
 #define _POSIX_C_SOURCE 200809L
 #include "testutil.h"
 
@@ -80,7 +80,8 @@ static void test_regressions(void **state)
     size_t count = 0;
     struct dirent *e;
     while ((e = readdir(d)) != NULL) {
-        if (e->d_name[0] == '.')
+        size_t len = strlen(e->d_name);
+        if (e->d_name[0] == '.' || (len > 4 && strcmp(e->d_name + len - 4, ".txt") == 0))
             continue;
         names = realloc(names, (count + 1) * sizeof *names);
         assert_non_null(names);
