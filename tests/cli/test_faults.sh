@@ -29,17 +29,27 @@ wait_for_write() {
 }
 
 for sig in KILL INT; do
-    "$GEO" convert "$tmp/small.off" "$tmp/out/mesh.ply" --ascii -q || fail "first write"
-    cp "$tmp/out/mesh.ply" "$tmp/previous.ply"
-    # job control on: a background job of a script otherwise starts with SIGINT ignored
-    set -m
-    "$GEO" convert "$tmp/big.off" "$tmp/out/mesh.ply" --ascii -q &
-    pid=$!
-    set +m
-    wait_for_write $pid || fail "SIG$sig: never saw the write in progress"
-    kill -s $sig $pid
-    wait $pid
-    rc=$?
+    # Under load the write may finish between seeing it and the signal: retry then.
+    for attempt in 1 2 3 4 5; do
+        "$GEO" convert "$tmp/small.off" "$tmp/out/mesh.ply" --ascii -q || fail "first write"
+        cp "$tmp/out/mesh.ply" "$tmp/previous.ply"
+        # job control on: a background job of a script otherwise starts with SIGINT ignored
+        set -m
+        "$GEO" convert "$tmp/big.off" "$tmp/out/mesh.ply" --ascii -q &
+        pid=$!
+        set +m
+        if ! wait_for_write $pid; then
+            wait $pid
+            rc=$?
+            [ $rc -eq 0 ] && continue
+            fail "SIG$sig: never saw the write in progress (exit $rc)"
+        fi
+        kill -s $sig $pid
+        wait $pid
+        rc=$?
+        [ $rc -eq 0 ] || break
+        echo "SIG$sig came after the write finished (attempt $attempt); again"
+    done
     case $sig in
     KILL) [ $rc -eq 137 ] || fail "SIGKILL: exit $rc" ;;
     INT) [ $rc -eq 130 ] || fail "SIGINT: exit $rc, expected 130" ;;
