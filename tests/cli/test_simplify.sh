@@ -1,0 +1,38 @@
+#!/bin/bash
+# geo simplify / geo compare end to end on a generated sphere: JSON keys,
+# levels from one pass, progressive output, and errors with their exit codes.
+set -euo pipefail
+: "${GEO:?}" "${GEO_TEST_TMP:?}"
+dir=$GEO_TEST_TMP/cli_simplify
+rm -rf "$dir" && mkdir -p "$dir"
+"$GEO" shape sphere --segments 64 --rings 32 -o "$dir/sphere.obj" -q
+
+"$GEO" simplify "$dir/sphere.obj" --ratio 0.1 -o "$dir/s10.obj" --json > "$dir/s.json"
+"$GEO" compare "$dir/sphere.obj" "$dir/s10.obj" --samples 20000 --json > "$dir/c.json"
+python3 - "$dir/s.json" "$dir/c.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1])); c = json.load(open(sys.argv[2]))
+for k in ("triangles_in", "triangles_out", "error", "seconds"):
+    assert k in s, k
+assert abs(s["triangles_out"] - round(0.1 * s["triangles_in"])) <= 1, s
+for k in ("hausdorff", "mean", "rms", "diag", "hausdorff_rel", "rms_rel", "flips", "manifold_a", "manifold_b"):
+    assert k in c, k
+assert c["manifold_b"] and c["hausdorff_rel"] < 0.02, c
+PY
+"$GEO" info "$dir/s10.obj" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["boundary_edges"] == 0 and d["euler"] == 2, d'
+
+"$GEO" simplify "$dir/sphere.obj" --levels 0.5,0.1,0.01 -o "$dir/lv_%d.obj" -q --progressive "$dir/sphere.pm"
+for i in 0 1 2; do test -s "$dir/lv_$i.obj"; done
+head -1 "$dir/sphere.pm" | grep -qx "geopm 1"
+
+set +e
+"$GEO" simplify "$dir/sphere.obj" --ratio 2 -o "$dir/bad.obj" 2>/dev/null; rc=$?
+[ $rc -eq 2 ] || { echo "ratio 2: exit $rc"; exit 1; }
+"$GEO" simplify "$dir/sphere.obj" --levels 0.1,0.5 -o "$dir/bad_%d.obj" 2>/dev/null; rc=$?
+[ $rc -eq 2 ] || { echo "increasing levels: exit $rc"; exit 1; }
+printf 'v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n' > "$dir/nan.obj"
+"$GEO" simplify "$dir/nan.obj" -o "$dir/bad.obj" 2>/dev/null; rc=$?
+[ $rc -eq 1 ] || { echo "nan: exit $rc"; exit 1; }
+set -e
+[ ! -e "$dir/bad.obj" ] && [ ! -e "$dir/bad_0.obj" ]
+echo "geo simplify: ok"
