@@ -9,6 +9,7 @@
 #include "geo/mesh.h"
 #include "geo/io.h"
 #include "geo/uv.h"
+#include "geo/draco.h"
 #include "geo/shapes.h"
 #include "geo/uv.h"
 #include "geo/raster.h"
