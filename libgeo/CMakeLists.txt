@@ -23,6 +23,9 @@ include(backends.cmake OPTIONAL)
 if(GEO_SHIM_SOURCES)
   target_sources(geo_objects PRIVATE ${GEO_SHIM_SOURCES})
   list(APPEND GEO_PRIVATE_LIBS stdc++)
+  # GCC 12 reports maybe-uninitialized inside CGAL/Boost/Eigen templates once
+  # the sanitizers change inlining; the reports are in those headers, not ours.
+  set_property(SOURCE ${GEO_SHIM_SOURCES} APPEND PROPERTY COMPILE_OPTIONS -Wno-maybe-uninitialized)
 endif()
 
 set_target_properties(geo_objects PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET default)
