@@ -25,7 +25,9 @@ if(GEO_SHIM_SOURCES)
   list(APPEND GEO_PRIVATE_LIBS stdc++)
   # GCC 12 reports maybe-uninitialized inside CGAL/Boost/Eigen templates once
   # the sanitizers change inlining; the reports are in those headers, not ours.
-  set_property(SOURCE ${GEO_SHIM_SOURCES} APPEND PROPERTY COMPILE_OPTIONS -Wno-maybe-uninitialized)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    set_property(SOURCE ${GEO_SHIM_SOURCES} APPEND PROPERTY COMPILE_OPTIONS -Wno-maybe-uninitialized)
+  endif()
 endif()
 
 set_target_properties(geo_objects PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET default)
