@@ -13,6 +13,7 @@
 #include "geo/curve.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
+#include "internal/format_io.h"
 #include "internal/float_text.h"
 #include "internal/forward_difference.h"
 #include "internal/output.h"
@@ -1005,35 +1006,9 @@ geo_status geo_points_read(const char *path, const geo_allocator *allocator, flo
 {
     *points = NULL;
     *count = 0;
-    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
-    if (!f)
-        return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
-    size_t cap = 1 << 16, len = 0;
-    char *buf = malloc(cap);
-    geo_status s = GEO_OK;
-    while (buf) {
-        if (len == cap) {
-            if (cap > ((size_t)1 << 32)) {
-                s = geo_fail(GEO_ERR_LIMIT, "%s: file larger than 4 GiB", path);
-                break;
-            }
-            char *nb = realloc(buf, cap * 2);
-            if (!nb)
-                break;
-            buf = nb;
-            cap *= 2;
-        }
-        size_t r = fread(buf + len, 1, cap - len, f);
-        len += r;
-        if (r == 0)
-            break;
-    }
-    if (!buf)
-        s = geo_fail_oom();
-    else if (!s && ferror(f))
-        s = geo_fail(GEO_ERR_IO, "%s: read error", path);
-    if (f != stdin)
-        fclose(f);
+    char *buf;
+    size_t len;
+    geo_status s = geo_read_whole_file(path, 4, &buf, &len);
     if (!s)
         s = geo_points_read_memory(buf, len, path, allocator, points, count);
     free(buf);

@@ -6,6 +6,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
+#include <string.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 
@@ -465,4 +466,49 @@ void geo_sink_float(geo_sink *sink, float value)
 {
     char *p = geo_sink_room(sink, GEO_FLOAT_TEXT_MAX);
     sink->used += (size_t)geo_format_float(p, value);
+}
+
+geo_status geo_read_whole_file(const char *path, unsigned limit_gib, char **data, size_t *size)
+{
+    *data = NULL;
+    *size = 0;
+    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
+    if (!f)
+        return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    size_t cap = 1 << 16, len = 0;
+    char *buf = malloc(cap);
+    geo_status s = GEO_OK;
+    while (buf) {
+        if (len == cap) {
+            if (cap >= ((size_t)limit_gib << 30)) {
+                s = geo_fail(GEO_ERR_LIMIT, "%s: file larger than %u GiB", path, limit_gib);
+                break;
+            }
+            char *grown = realloc(buf, cap * 2);
+            if (!grown) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = grown;
+            cap *= 2;
+        }
+        size_t got = fread(buf + len, 1, cap - len, f);
+        len += got;
+        if (got == 0)
+            break;
+    }
+    if (!buf)
+        s = geo_fail_oom();
+    else if (!s && ferror(f))
+        s = geo_fail(GEO_ERR_IO, "%s: read error", path);
+    if (f != stdin)
+        fclose(f);
+    if (s) {
+        free(buf);
+        return s;
+    }
+    *data = buf;
+    *size = len;
+    return GEO_OK;
 }

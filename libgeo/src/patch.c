@@ -14,6 +14,7 @@
 #include "geo/patch.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
+#include "internal/format_io.h"
 #include "internal/float_text.h"
 #include "internal/forward_difference.h"
 #include "internal/output.h"
@@ -269,38 +270,9 @@ geo_status geo_patch_set_read_memory(const void *data, size_t size, const char *
 geo_status geo_patch_set_read(const char *path, const geo_allocator *allocator, geo_patch_set **out)
 {
     *out = NULL;
-    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
-    if (!f)
-        return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
-    size_t cap = 1 << 16, len = 0;
-    char *buf = malloc(cap);
-    geo_status s = GEO_OK;
-    while (buf) {
-        if (len == cap) {
-            if (cap >= ((size_t)1 << 31)) {
-                s = geo_fail(GEO_ERR_LIMIT, "%s: file larger than 2 GiB", path);
-                break;
-            }
-            char *nb = realloc(buf, cap * 2);
-            if (!nb) {
-                free(buf);
-                buf = NULL;
-                break;
-            }
-            buf = nb;
-            cap *= 2;
-        }
-        size_t got = fread(buf + len, 1, cap - len, f);
-        len += got;
-        if (got == 0)
-            break;
-    }
-    if (!buf)
-        s = geo_fail_oom();
-    else if (!s && ferror(f))
-        s = geo_fail(GEO_ERR_IO, "%s: read error", path);
-    if (f != stdin)
-        fclose(f);
+    char *buf;
+    size_t len;
+    geo_status s = geo_read_whole_file(path, 2, &buf, &len);
     if (!s)
         s = geo_patch_set_read_memory(buf, len, path, allocator, out);
     free(buf);

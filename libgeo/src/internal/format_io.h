@@ -34,6 +34,11 @@ typedef struct geo_source {
     uint64_t memory_limit;
 } geo_source;
 
+/* Reads a whole file (or stdin for "-") into a malloc'ed buffer, for the
+ * small text formats parsed from memory (point lists, patch files). Files
+ * above `limit_gib` GiB fail with GEO_ERR_LIMIT before growing further. */
+geo_status geo_read_whole_file(const char *path, unsigned limit_gib, char **data, size_t *size);
+
 /* Determines the input size (fstat or seek for files and memory streams;
  * a pipe is read whole, within memory_limit) and prepares the buffer. */
 geo_status geo_source_open(geo_source *src, FILE *in, const char *name, const geo_read_options *options);
