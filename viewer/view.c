@@ -673,7 +673,7 @@ static int draw(viewer *v)
     double t0 = now_seconds();
     geo_status s = geo_renderer_draw(reduced ? v->reduced_renderer : v->renderer, &v->options, (uint32_t)w,
                                      (uint32_t)h);
-    if (!s && v->show_stats) {
+    if (!s && (v->show_stats || v->scripted)) {
         /* Only when the figure is shown: waiting for the GPU costs the overlap of CPU and GPU. */
         v->gl.Finish();
         double ms = 1000.0 * (now_seconds() - t0);
@@ -747,10 +747,14 @@ static void key(viewer *v, int k, int mods)
     case GLFW_KEY_U: v->options.uv_checker = !v->options.uv_checker; break;
     case GLFW_KEY_C: v->options.no_cull = !v->options.no_cull; break;
     case GLFW_KEY_S: v->show_stats = !v->show_stats; break;
-    case GLFW_KEY_LEFT_BRACKET: step_level(v, -1); break;
-    case GLFW_KEY_RIGHT_BRACKET: step_level(v, +1); break;
-    case GLFW_KEY_HOME: set_level_fraction(v, 0.0); break;
-    case GLFW_KEY_END: set_level_fraction(v, 1.0); break;
+    case GLFW_KEY_LEFT_BRACKET: case GLFW_KEY_RIGHT_BRACKET: case GLFW_KEY_HOME: case GLFW_KEY_END:
+        if (k == GLFW_KEY_HOME || k == GLFW_KEY_END)
+            set_level_fraction(v, k == GLFW_KEY_HOME ? 0.0 : 1.0);
+        else
+            step_level(v, k == GLFW_KEY_LEFT_BRACKET ? -1 : +1);
+        if (v->scripted)
+            print_lod(v);
+        break;
     case GLFW_KEY_P: {
         char path[64];
         snprintf(path, sizeof path, "geo-view-%03d.png", v->screenshots++);
@@ -802,7 +806,8 @@ static void mouse_button(viewer *v, int button, bool down, double x, double y, i
         if (on_slider(v, x, y, &fraction)) {
             v->slider_drag = true;
             set_level_fraction(v, fraction);
-            print_lod(v);
+            if (v->scripted)
+                print_lod(v);
         } else if (mods & GLFW_MOD_SHIFT) {
             v->panning = true;
         } else {
@@ -931,9 +936,9 @@ static void print_stats(viewer *v)
 {
     bool reduced;
     uint64_t drawn = drawn_triangles(v, &reduced);
-    printf("stats vertices %u triangles %llu drawn %llu%s\n", v->mesh->vertex_count,
+    printf("stats vertices %u triangles %llu drawn %llu%s frame_ms %.3f\n", v->mesh->vertex_count,
            (unsigned long long)geo_mesh_triangle_count(v->mesh), (unsigned long long)drawn,
-           reduced ? " reduced" : "");
+           reduced ? " reduced" : "", v->frame_ms);
     fflush(stdout);
 }
 

@@ -1,7 +1,12 @@
 #!/bin/bash
 # geo-view under Xvfb, driven by --script: a standard view's screenshot is
 # the image `geo render` makes of the same view; trackball drags, zoom and
-# toggles change it; script errors exit 2 and no display exits 4.
+# toggles change it; script errors exit 2 and no display exits 4. Then the
+# interactive features, each checked against the input files themselves:
+# picking (face, position and barycentrics against the ray computed here),
+# the stats overlay's text pixels, watch-mode reloads, the LOD slider
+# (triangle counts against the .pm file's levels), the reduced mesh while
+# dragging, drag-and-drop, turntable mode and fit-to-view.
 set -euo pipefail
 : "${GEO:?}" "${GEO_TEST_TMP:?}" "${GEO_BUILD_DIR:?}"
 VIEW=$GEO_BUILD_DIR/viewer/geo-view
@@ -40,7 +45,7 @@ set -e
 if [ $rc -eq 4 ]; then echo "skip: no GL 3.3 under Xvfb: $(cat view.err)"; exit 77; fi
 [ $rc -eq 0 ] || { echo "geo-view: exit $rc"; cat view.err; exit 1; }
 
-python3 - <<'PY'
+cat > png.py <<'PY'
 import struct, zlib
 def load(path):
     d = open(path, "rb").read(); i = 8; idat = b""
@@ -67,6 +72,9 @@ def differing(a, b, tol):
         for x in range(0, len(ra), 3):
             n += max(abs(ra[x + k] - rb[x + k]) for k in range(3)) > tol
     return n
+PY
+python3 - <<'PY'
+from png import load, differing
 w, h, front = load("front.png"); assert (w, h) == (160, 120), (w, h)
 _, _, ref = load("ref.png")
 _, _, dragged = load("dragged.png")
@@ -91,4 +99,229 @@ env -u DISPLAY -u WAYLAND_DISPLAY "$VIEW" torus.obj --script script.txt 2> nodis
 "$VIEW" 2>/dev/null; rc=$?
 [ $rc -eq 2 ] || { echo "no file: exit $rc"; exit 1; }
 set -e
+for word in pick turntable "fit to view" "stats overlay" "--watch" "LOD slider" screenshot "drop a file"; do
+    "$VIEW" --help | grep -q -- "$word" || { echo "--help does not mention '$word'"; exit 1; }
+done
+
+run_view() { # run_view OUT ERR ARGS...: geo-view under Xvfb, failing the test on a non-zero exit
+    local out=$1 err=$2
+    shift 2
+    set +e
+    timeout 120 xvfb-run -a -s "-screen 0 640x480x24" "$VIEW" "$@" > "$out" 2> "$err"; local rc=$?
+    set -e
+    [ $rc -eq 0 ] || { echo "geo-view $*: exit $rc"; cat "$err"; exit 1; }
+}
+
+# ---- picking: a cube of quads (an OFF file, so face ids and vertex indices
+# are the file's), clicked from the front view.
+cat > cube.off <<'MESH'
+OFF
+8 6 0
+-0.5 -0.5 -0.5
+0.5 -0.5 -0.5
+0.5 0.5 -0.5
+-0.5 0.5 -0.5
+-0.5 -0.5 0.5
+0.5 -0.5 0.5
+0.5 0.5 0.5
+-0.5 0.5 0.5
+4 0 3 2 1
+4 4 5 6 7
+4 0 1 5 4
+4 2 3 7 6
+4 0 4 7 3
+4 1 2 6 5
+MESH
+cat > pick.txt <<'SCRIPT'
+view front
+click 100 50
+click 57.5 80.25
+click 3 3
+key c                  # culling off: the back face is still behind the front one
+click 100 50
+view back
+key c
+click 100 50
+SCRIPT
+run_view pick.out pick.err cube.off --size 160x120 --script pick.txt
+python3 - <<'PY'
+import math
+lines = [l.split() for l in open("pick.out")]
+picks = [l for l in lines if l[0] == "pick"]
+assert len(picks) == 5, picks
+vs, faces = [], []
+rows = [l.split() for l in open("cube.off")][2:]
+vs = [tuple(map(float, r)) for r in rows[:8]]
+faces = [tuple(map(int, r[1:])) for r in rows[8:]]
+# The front view's camera, from the framing geo render documents: the bounding
+# sphere (radius = half the box diagonal) fills the narrower 35 degree field of view.
+w, h = 160, 120
+half = math.radians(35) / 2
+radius = math.sqrt(3) / 2
+def check(p, x, y, facing):
+    # facing +1: the front view (eye on +Z, right = +X); -1: the back view
+    # (eye on -Z, right = -X). Either way the hit lies on the face z = 0.5 facing.
+    face = int(p[2]); corners = list(map(int, p[4:7]))
+    pos = list(map(float, p[8:11])); bary = list(map(float, p[12:15]))
+    f = faces[face]
+    zf = 0.5 * facing
+    assert all(abs(vs[c][2] - zf) < 1e-9 for c in f), ("not the face towards the camera", p)
+    assert corners[0] == f[0] and any(corners[1:] == [f[i], f[i + 1]] for i in range(1, len(f) - 1)), \
+        ("not a fan triangle of the face", p, f)
+    assert abs(sum(bary) - 1) < 1e-6 and min(bary) >= -1e-6, p
+    recon = [sum(b * vs[c][k] for b, c in zip(bary, corners)) for k in range(3)]
+    assert max(abs(a - b) for a, b in zip(recon, pos)) < 1e-5, (recon, pos)
+    depth = radius / math.sin(half) * 1.02 - 0.5
+    nx, ny = 2 * x / w - 1, 1 - 2 * y / h
+    want = (facing * nx * math.tan(half) * w / h * depth, ny * math.tan(half) * depth, zf)
+    assert max(abs(a - b) for a, b in zip(want, pos)) < 2e-3, (want, pos)
+check(picks[0], 100, 50, 1)
+check(picks[1], 57.5, 80.25, 1)
+assert picks[2] == ["pick", "none"], picks[2]
+check(picks[3], 100, 50, 1)
+check(picks[4], 100, 50, -1)
+PY
+
+# ---- stats overlay: text-coloured pixels in the top left corner only when shown.
+cat > overlay.txt <<'SCRIPT'
+view front
+screenshot plain.png
+key s
+screenshot stats.png
+stats
+SCRIPT
+run_view overlay.out overlay.err torus.obj --size 320x240 --script overlay.txt
+grep -q "^stats vertices [0-9]* triangles [0-9]* drawn" overlay.out
+python3 - <<'PY'
+from png import load
+def text_pixels(path):
+    w, h, rows = load(path); n = 0
+    for y in range(0, 60):
+        r = rows[y]
+        for x in range(0, 200):
+            if r[3 * x] > 200 and 160 < r[3 * x + 1] < 240 and r[3 * x + 2] < 100: n += 1
+    return n
+plain, stats = text_pixels("plain.png"), text_pixels("stats.png")
+assert plain == 0, plain
+assert stats > 200, stats
+PY
+
+# ---- watch mode: the file is replaced while geo-view runs; it reloads and
+# keeps the camera (a zoomed view stays zoomed).
+"$GEO" shape box -o watched.obj -q
+"$GEO" shape sphere -o sphere.obj -q
+cat > watch.txt <<'SCRIPT'
+view front
+zoom 1.5
+screenshot watch1.png
+stats
+wait-reload 60
+stats
+screenshot watch2.png
+SCRIPT
+rm -f watch1.png watch2.png
+set +e
+timeout 120 xvfb-run -a -s "-screen 0 640x480x24" "$VIEW" watched.obj --watch --size 160x120 --script watch.txt \
+    > watch.out 2> watch.err &
+pid=$!
+for _ in $(seq 600); do [ -s watch1.png ] && break; sleep 0.1; done
+sleep 0.2
+cp sphere.obj watched.tmp && mv watched.tmp watched.obj
+wait $pid; rc=$?
+set -e
+[ $rc -eq 0 ] || { echo "watch: exit $rc"; cat watch.err; exit 1; }
+grep -q "reloaded" watch.err
+python3 - <<'PY'
+from png import load, differing
+lines = [l.split() for l in open("watch.out") if l.startswith("stats")]
+sphere = sum(1 for l in open("sphere.obj") if l.startswith("f "))
+assert lines[0][4] == "12" and lines[1][4] == str(sphere), lines
+w, h, a = load("watch1.png"); _, _, b = load("watch2.png")
+assert differing(a, b, 8) > 0.05 * w * h, "the reload did not change the picture"
+PY
+
+# ---- LOD slider on a progressive mesh: triangle counts follow the file's levels.
+"$GEO" simplify sphere.obj -o sphere_s.obj --ratio 0.1 --progressive sphere.pm -q
+cat > lod.txt <<'SCRIPT'
+view iso
+lod 1
+screenshot lod_full.png
+lod 0
+screenshot lod_base.png
+key ]
+key ]
+key [
+lod 0.5
+key end
+key home
+click 88 226          # on the slider, a quarter of the way along
+stats
+SCRIPT
+run_view lod.out lod.err sphere.pm --size 320x240 --script lod.txt
+python3 - <<'PY'
+from png import load, differing
+rows = [l.split() for l in open("sphere.pm")]
+nv, base, nt = int(rows[1][1]), int(rows[1][3]), int(rows[1][5])
+levels = [int(r[4]) for r in rows if r[0] == "f"]
+def triangles(n): return sum(1 for l in levels if l < n)
+got = [(int(l[2]), int(l[4])) for l in (x.split() for x in open("lod.out")) if l[0] == "lod"]
+assert len(got) == 9, got  # the slider click prints the ninth
+for vertices, tris in got:
+    assert tris == triangles(vertices), (vertices, tris, triangles(vertices))
+assert got[0] == (nv, nt) and got[1][0] == base, got
+assert got[1][1] < got[2][1] < got[3][1] and got[4][1] == got[2][1], got
+assert abs(got[5][0] - (base + (nv - base) / 2)) <= 1, got[5]
+assert got[6][0] == nv and got[7][0] == base, got
+stats = [l.split() for l in open("lod.out") if l.startswith("stats")][0]
+# The slider's track runs from 12 px to width - 12 px.
+quarter = base + (nv - base) * (88 - 12) / (320 - 24)
+assert abs(got[8][0] - quarter) <= 0.02 * (nv - base), (got[8], quarter)
+assert int(stats[2]) == got[8][0], stats
+w, h, a = load("lod_full.png"); _, _, b = load("lod_base.png")
+assert differing(a, b, 8) > 0.002 * w * h, "the coarsest level looks like the finest"
+PY
+
+# ---- reduced mesh while the camera moves, drag-and-drop, turntable, fit-to-view.
+cat > interact.txt <<'SCRIPT'
+view front
+stats
+press 20 20
+move 60 40
+stats                  # dragging: the reduced mesh
+release 60 40
+stats
+view front
+screenshot fit_ref.png
+pan 30 -20
+zoom 2
+key z                  # fit to view: centred and framed again, same direction
+screenshot fit.png
+key o                  # turntable: a horizontal drag keeps the up axis vertical
+drag 40 60 100 60
+screenshot turntable.png
+drop cube.off
+stats
+SCRIPT
+run_view interact.out interact.err torus.obj --size 160x120 --reduce-above 200 --script interact.txt
+python3 - <<'PY'
+from png import load, differing
+s = [l.split() for l in open("interact.out") if l.startswith("stats")]
+full = int(s[0][4])
+assert s[0][6] == str(full) and "reduced" not in s[0], s[0]
+assert "reduced" in s[1] and 0 < int(s[1][6]) <= 50, s[1]
+assert int(s[2][6]) == full and "reduced" not in s[2], s[2]
+assert s[3][2] == "8" and s[3][4] == "12", s[3]
+w, h, ref = load("fit_ref.png"); _, _, fit = load("fit.png"); _, _, tt = load("turntable.png")
+assert differing(ref, fit, 8) <= 0.002 * w * h, "fit to view did not restore the framing"
+assert differing(fit, tt, 8) > 0.01 * w * h, "the turntable drag did not turn the view"
+PY
+grep -q "opened cube.off" interact.err
+
+# ---- a corrupt progressive mesh: exit 1 naming the line, with or without a display.
+printf 'geopm 1\nvertices 2 base 1 triangles 0\nv 0 0 0 0\nv 1 0 0 1\n' > bad.pm
+set +e
+env -u DISPLAY -u WAYLAND_DISPLAY "$VIEW" bad.pm > /dev/null 2> badpm.err; rc=$?
+set -e
+[ $rc -eq 1 ] || { echo "bad .pm: exit $rc"; cat badpm.err; exit 1; }
+grep -q "bad.pm:4" badpm.err
 echo ok
