@@ -105,7 +105,8 @@ typedef struct viewer {
 
     /* Overlay. */
     bool show_stats;
-    double frame_ms; /* smoothed time of the scene draw */
+    double frame_ms;      /* smoothed time of the scene draw */
+    double last_frame_ms; /* the last frame's */
     bool has_hit;
     geo_pick_hit hit;
     int screenshots;
@@ -678,6 +679,7 @@ static int draw(viewer *v)
         v->gl.Finish();
         double ms = 1000.0 * (now_seconds() - t0);
         v->frame_ms = v->frame_ms > 0.0 ? 0.8 * v->frame_ms + 0.2 * ms : ms;
+        v->last_frame_ms = ms;
     }
     if (!s) {
         draw_overlay(v, w, h);
@@ -936,9 +938,9 @@ static void print_stats(viewer *v)
 {
     bool reduced;
     uint64_t drawn = drawn_triangles(v, &reduced);
-    printf("stats vertices %u triangles %llu drawn %llu%s frame_ms %.3f\n", v->mesh->vertex_count,
+    printf("stats vertices %u triangles %llu drawn %llu%s frame_ms %.3f last_frame_ms %.3f\n", v->mesh->vertex_count,
            (unsigned long long)geo_mesh_triangle_count(v->mesh), (unsigned long long)drawn,
-           reduced ? " reduced" : "", v->frame_ms);
+           reduced ? " reduced" : "", v->frame_ms, v->last_frame_ms);
     fflush(stdout);
 }
 
