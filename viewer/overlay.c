@@ -1,7 +1,11 @@
-/* The overlay's geometry is rebuilt on the CPU each frame: a font pixel is
- * a quad (horizontal runs of inked pixels merged into one), so the whole
- * text needs one vertex buffer, no texture and one draw call. A few
- * thousand quads per frame are negligible next to the scene. */
+/* The overlay's geometry is rebuilt on the CPU each frame. §11.5 draws a
+ * character as one rectangle textured from a pre-rendered character set;
+ * here, as in the book's SimpleFont before it became a texture font (a
+ * bitmap font defined in code, drawn with glBitmap), every inked font pixel
+ * is drawn: each horizontal run of them is one small quad. No texture or
+ * sampler state, text stays crisp at integer scales, and the whole overlay
+ * is one vertex buffer and one draw call; a few thousand quads a frame are
+ * negligible next to the scene. */
 #include <stdlib.h>
 #include <string.h>
 
