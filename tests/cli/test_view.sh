@@ -134,6 +134,7 @@ OFF
 MESH
 cat > pick.txt <<'SCRIPT'
 view front
+click 80 60            # the centre: the front quad's midpoint, on its fan diagonal
 click 100 50
 click 57.5 80.25
 click 3 3
@@ -148,7 +149,7 @@ python3 - <<'PY'
 import math
 lines = [l.split() for l in open("pick.out")]
 picks = [l for l in lines if l[0] == "pick"]
-assert len(picks) == 5, picks
+assert len(picks) == 6, picks
 vs, faces = [], []
 rows = [l.split() for l in open("cube.off")][2:]
 vs = [tuple(map(float, r)) for r in rows[:8]]
@@ -175,11 +176,17 @@ def check(p, x, y, facing):
     nx, ny = 2 * x / w - 1, 1 - 2 * y / h
     want = (facing * nx * math.tan(half) * w / h * depth, ny * math.tan(half) * depth, zf)
     assert max(abs(a - b) for a, b in zip(want, pos)) < 2e-3, (want, pos)
-check(picks[0], 100, 50, 1)
-check(picks[1], 57.5, 80.25, 1)
-assert picks[2] == ["pick", "none"], picks[2]
-check(picks[3], 100, 50, 1)
-check(picks[4], 100, 50, -1)
+check(picks[0], 80, 60, 1)
+centre = picks[0]
+assert int(centre[2]) == 1, centre  # the quad 4 5 6 7 on z = +0.5
+# On the diagonal from corner 4 to corner 6: half of each, none of the third corner.
+weights = dict(zip(map(int, centre[4:7]), map(float, centre[12:15])))
+assert abs(weights[4] - 0.5) < 1e-6 and abs(weights[6] - 0.5) < 1e-6, centre
+check(picks[1], 100, 50, 1)
+check(picks[2], 57.5, 80.25, 1)
+assert picks[3] == ["pick", "none"], picks[3]
+check(picks[4], 100, 50, 1)
+check(picks[5], 100, 50, -1)
 PY
 
 # ---- stats overlay: text-coloured pixels in the top left corner only when shown.
