@@ -155,7 +155,8 @@ rows = [l.split() for l in open("cube.off")][2:]
 vs = [tuple(map(float, r)) for r in rows[:8]]
 faces = [tuple(map(int, r[1:])) for r in rows[8:]]
 # The front view's camera, from the framing geo render documents: the bounding
-# sphere (radius = half the box diagonal) fills the narrower 35 degree field of view.
+# sphere (for this cube the sphere through its corners, radius half the
+# diagonal) fills the narrower 35 degree field of view, with 2% margin.
 w, h = 160, 120
 half = math.radians(35) / 2
 radius = math.sqrt(3) / 2
@@ -196,6 +197,9 @@ screenshot plain.png
 key s
 screenshot stats.png
 stats
+key s
+click 255 120          # on the torus' tube, right of the hole
+screenshot picked.png
 SCRIPT
 run_view overlay.out overlay.err torus.obj --size 320x240 --script overlay.txt
 grep -q "^stats vertices [0-9]* triangles [0-9]* drawn" overlay.out
@@ -211,6 +215,15 @@ def text_pixels(path):
 plain, stats = text_pixels("plain.png"), text_pixels("stats.png")
 assert plain == 0, plain
 assert stats > 200, stats
+# A pick shows its face and barycentrics at the bottom left, and a marker on the point.
+w, h, rows = load("picked.png")
+info = sum(1 for y in range(h - 40, h) for x in range(0, 200)
+           if rows[y][3 * x] > 200 and 160 < rows[y][3 * x + 1] < 240 and rows[y][3 * x + 2] < 100)
+assert info > 100, info
+marker = sum(1 for y in range(110, 131) for x in range(245, 266)
+             if rows[y][3 * x] > 200 and rows[y][3 * x + 1] < 90 and 110 < rows[y][3 * x + 2] < 190)
+assert marker >= 10, marker
+assert text_pixels("picked.png") == 0  # the stats are off again
 PY
 
 # ---- watch mode: the file is replaced while geo-view runs; it reloads and
