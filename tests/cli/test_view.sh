@@ -227,7 +227,8 @@ assert text_pixels("picked.png") == 0  # the stats are off again
 PY
 
 # ---- watch mode: the file is replaced while geo-view runs; it reloads and
-# keeps the camera (a zoomed view stays zoomed).
+# keeps the camera (a zoomed view stays zoomed); a broken version in between
+# is reported and skipped.
 "$GEO" shape box -o watched.obj -q
 "$GEO" shape sphere -o sphere.obj -q
 cat > watch.txt <<'SCRIPT'
@@ -246,11 +247,15 @@ timeout 120 xvfb-run -a -s "-screen 0 640x480x24" "$VIEW" watched.obj --watch --
 pid=$!
 for _ in $(seq 600); do [ -s watch1.png ] && break; sleep 0.1; done
 sleep 0.2
+# First a broken file: reported, and the last good model stays; then the sphere.
+printf 'v 0 0 0\nf 1 2 3\n' > watched.tmp && mv watched.tmp watched.obj
+for _ in $(seq 600); do grep -q "reload failed" watch.err && break; sleep 0.1; done
 cp sphere.obj watched.tmp && mv watched.tmp watched.obj
 wait $pid; rc=$?
 set -e
 [ $rc -eq 0 ] || { echo "watch: exit $rc"; cat watch.err; exit 1; }
 grep -q "reloaded" watch.err
+grep -q "reload failed, keeping the last good model: .*watched.obj" watch.err
 python3 - <<'PY'
 from png import load, differing
 lines = [l.split() for l in open("watch.out") if l.startswith("stats")]
