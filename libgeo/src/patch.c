@@ -640,40 +640,314 @@ static geo_status plan_adaptive(const geo_patch_set *set, double tol, uint32_t c
     return GEO_OK;
 }
 
-/* Grid of (nu+1) x (nv+1) points of one patch, row k (v = k/nv) contiguous:
- * pos[(k * (nu+1) + i) * 3]. Forward differencing runs along the rows,
- * four rows side by side; each row's cubic comes from the four column
- * cubics evaluated at its v. */
-static void grid_forward_difference(const double *cp, uint32_t nu, uint32_t nv, float *pos, float *du, float *dv)
+/* ---- the grid by row-wise forward differencing (§8.14) ------------------------------ */
+
+/* Rows between restarts from the exact polynomial. Within a block each
+ * column accumulates in float only its offset from the block's first row,
+ * which grows to about rows/n of the patch's size, so the rounding stays a
+ * few ulps of that offset per row: blocks of n/16 rows (64 to 256) keep the
+ * drift near 4 float ulps of the extent at any n while long blocks amortise
+ * the restarts. */
+static uint32_t fd_rows_per_block(uint32_t n)
 {
-    double hu = 1.0 / nu;
-    uint32_t cols = nu + 1;
-    for (uint32_t k = 0; k <= nv; k++) {
-        double v = (double)k / nv, wv[4], dwv[4], q[12], qv[12], qd[12], a[12];
-        bernstein3(v, wv, dwv);
-        /* Q_i(v) = sum_j B_j(v) P_ij: the row's Bézier control points. */
-        for (int i = 0; i < 4; i++)
-            for (int d = 0; d < 3; d++) {
-                double s = 0, sv = 0;
-                for (int j = 0; j < 4; j++) {
-                    s += wv[j] * cp[(i * 4 + j) * 3 + d];
-                    sv += dwv[j] * cp[(i * 4 + j) * 3 + d];
-                }
-                q[i * 3 + d] = s;
-                qv[i * 3 + d] = sv;
+    uint32_t k = n / 16;
+    return k < 64 ? 64 : k > 256 ? 256 : k;
+}
+
+/* Cubic Bernstein weights at t/n in float, computed from t and n - t alike,
+ * so that the weights at n - t are exactly those at t in reverse order. */
+static void bernstein_weights_f(uint32_t t, uint32_t n, float w[4])
+{
+    float u = (float)t / (float)n, s = (float)(n - t) / (float)n;
+    float uu = u * u, ss = s * s;
+    w[0] = ss * s;
+    w[1] = 3.0f * (u * ss);
+    w[2] = 3.0f * (s * uu);
+    w[3] = uu * u;
+}
+
+/* The Bernstein sum in float, paired as the vector code pairs it. */
+static float bernstein_sum_f(const float w[4], float p0, float p1, float p2, float p3)
+{
+    return (w[0] * p0 + w[3] * p3) + (w[1] * p1 + w[2] * p2);
+}
+
+/* f, Δf, Δ²f, Δ³f at v with step h of the cubic with power-basis
+ * coefficients c (4 x xyz), rounded to float: st[m][xyz]. */
+static void cubic_state(const double c[12], double v, double h, float st[4][3])
+{
+    for (int d = 0; d < 3; d++) {
+        double c0 = c[d], c1 = c[3 + d], c2 = c[6 + d], c3 = c[9 + d];
+        double f = ((c3 * v + c2) * v + c1) * v + c0;
+        double g1 = ((3 * c3 * v + 2 * c2) * v + c1) * h; /* Taylor terms f' h, f''/2 h², f'''/6 h³ */
+        double g2 = (3 * c3 * v + c2) * h * h;
+        double g3 = c3 * h * h * h;
+        st[0][d] = (float)f;
+        st[1][d] = (float)(g1 + g2 + g3);
+        st[2][d] = (float)(2 * g2 + 6 * g3);
+        st[3][d] = (float)(6 * g3);
+    }
+}
+
+/* Rows `row[m]` (m < count) of the grid: column i is the Bernstein sum in u
+ * of the four control curves' values st[a][m]. For the state of a block
+ * (count 4) that is its first row and, in the next three rows' storage, the
+ * row differences Δ, Δ², Δ³ of every column. */
+static void state_rows(const float st[4][4][3], uint32_t nu, float *row0, size_t stride, int count)
+{
+#if defined(__SSE2__)
+    if (count == 4) {
+        /* xyz of the four states side by side: 12 floats, three vectors per control curve */
+        __m128 x[4][3];
+        for (int a = 0; a < 4; a++)
+            for (int q = 0; q < 3; q++)
+                x[a][q] = _mm_loadu_ps(&st[a][0][0] + q * 4);
+        for (uint32_t i = 0; i <= nu; i++) {
+            float w[4], out[12];
+            bernstein_weights_f(i, nu, w);
+            __m128 w0 = _mm_set1_ps(w[0]), w1 = _mm_set1_ps(w[1]), w2 = _mm_set1_ps(w[2]), w3 = _mm_set1_ps(w[3]);
+            for (int q = 0; q < 3; q++) {
+                __m128 s = _mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, x[0][q]), _mm_mul_ps(w3, x[3][q])),
+                                      _mm_add_ps(_mm_mul_ps(w1, x[1][q]), _mm_mul_ps(w2, x[2][q])));
+                _mm_storeu_ps(out + q * 4, s);
             }
-        geo_bezier_to_power(q, 3, a);
-        geo_fd_cubic(a, 0.0, hu, cols, pos + (size_t)k * cols * 3);
-        if (du) {
-            /* ∂/∂u: the hodograph, a quadratic, run as a cubic with a zero top term */
-            geo_bezier_derivative(q, 3, qd);
-            geo_bezier_to_power(qd, 2, a);
-            a[9] = a[10] = a[11] = 0;
-            geo_fd_cubic(a, 0.0, hu, cols, du + (size_t)k * cols * 3);
-            geo_bezier_to_power(qv, 3, a);
-            geo_fd_cubic(a, 0.0, hu, cols, dv + (size_t)k * cols * 3);
+            for (int m = 0; m < 4; m++)
+                memcpy(row0 + (size_t)m * stride + (size_t)i * 3, out + m * 3, 3 * sizeof(float));
+        }
+        return;
+    }
+#endif
+    for (uint32_t i = 0; i <= nu; i++) {
+        float w[4];
+        bernstein_weights_f(i, nu, w);
+        for (int m = 0; m < count; m++)
+            for (int d = 0; d < 3; d++)
+                row0[(size_t)m * stride + (size_t)i * 3 + d] =
+                    bernstein_sum_f(w, st[0][m][d], st[1][m][d], st[2][m][d], st[3][m][d]);
+    }
+}
+
+/* Steps a block of `rows` rows (>= 4) down the columns: rows 0..3 hold the
+ * first row and the differences Δ, Δ², Δ³ (state_rows); each next row is
+ * row + Δ, Δ += Δ², Δ² += Δ³, for every float of the row at once. Floats run
+ * in independent lanes (each is one coordinate of one column), so any
+ * grouping of them gives the same bits. The state of a group stays in
+ * registers while it walks down the block: one store per four floats and
+ * row. */
+static void fd_block_rows(float *g, size_t stride, uint32_t rows)
+{
+    size_t j = 0;
+#if defined(__SSE2__)
+    /* the last, possibly overlapping vector reads its state before any is overwritten */
+    size_t tail = stride & 3 ? stride - 4 : stride;
+    __m128 tb = _mm_setzero_ps(), tp = tb, tq = tb, tr = tb;
+    if (tail < stride) {
+        tb = _mm_loadu_ps(g + tail);
+        tp = _mm_loadu_ps(g + stride + tail);
+        tq = _mm_loadu_ps(g + 2 * stride + tail);
+        tr = _mm_loadu_ps(g + 3 * stride + tail);
+    }
+    for (; j + 12 <= stride; j += 12) {
+        float *c = g + j;
+        __m128 b0 = _mm_loadu_ps(c), b1 = _mm_loadu_ps(c + 4), b2 = _mm_loadu_ps(c + 8);
+        __m128 p0 = _mm_loadu_ps(c + stride), p1 = _mm_loadu_ps(c + stride + 4), p2 = _mm_loadu_ps(c + stride + 8);
+        __m128 q0 = _mm_loadu_ps(c + 2 * stride), q1 = _mm_loadu_ps(c + 2 * stride + 4),
+               q2 = _mm_loadu_ps(c + 2 * stride + 8);
+        __m128 r0 = _mm_loadu_ps(c + 3 * stride), r1 = _mm_loadu_ps(c + 3 * stride + 4),
+               r2 = _mm_loadu_ps(c + 3 * stride + 8);
+        __m128 f0 = _mm_setzero_ps(), f1 = f0, f2 = f0;
+        for (uint32_t k = 1; k < rows; k++) {
+            float *o = c + (size_t)k * stride;
+            f0 = _mm_add_ps(f0, p0);
+            f1 = _mm_add_ps(f1, p1);
+            f2 = _mm_add_ps(f2, p2);
+            p0 = _mm_add_ps(p0, q0);
+            p1 = _mm_add_ps(p1, q1);
+            p2 = _mm_add_ps(p2, q2);
+            q0 = _mm_add_ps(q0, r0);
+            q1 = _mm_add_ps(q1, r1);
+            q2 = _mm_add_ps(q2, r2);
+            _mm_storeu_ps(o, _mm_add_ps(b0, f0));
+            _mm_storeu_ps(o + 4, _mm_add_ps(b1, f1));
+            _mm_storeu_ps(o + 8, _mm_add_ps(b2, f2));
         }
     }
+    for (; j + 4 <= stride; j += 4) {
+        float *c = g + j;
+        __m128 b = _mm_loadu_ps(c), p = _mm_loadu_ps(c + stride), q = _mm_loadu_ps(c + 2 * stride),
+               r = _mm_loadu_ps(c + 3 * stride), f = _mm_setzero_ps();
+        for (uint32_t k = 1; k < rows; k++) {
+            f = _mm_add_ps(f, p);
+            p = _mm_add_ps(p, q);
+            q = _mm_add_ps(q, r);
+            _mm_storeu_ps(c + (size_t)k * stride, _mm_add_ps(b, f));
+        }
+    }
+    if (tail < stride) {
+        __m128 f = _mm_setzero_ps();
+        for (uint32_t k = 1; k < rows; k++) {
+            f = _mm_add_ps(f, tp);
+            tp = _mm_add_ps(tp, tq);
+            tq = _mm_add_ps(tq, tr);
+            _mm_storeu_ps(g + (size_t)k * stride + tail, _mm_add_ps(tb, f));
+        }
+    }
+    j = stride;
+#endif
+    for (; j < stride; j++) {
+        float b = g[j], p = g[stride + j], q = g[2 * stride + j], r = g[3 * stride + j], f = 0.0f;
+        for (uint32_t k = 1; k < rows; k++) {
+            f += p;
+            p += q;
+            q += r;
+            g[(size_t)k * stride + j] = b + f;
+        }
+    }
+}
+
+/* The (nu+1) x (nv+1) grid of sum_a B_a(u) C_a(v), where the four control
+ * curves C_a are cubics in v with power-basis coefficients c[a]. Row k
+ * (v = k/nv) is contiguous: out[(k * (nu+1) + i) * 3]. The last row is
+ * left out when the caller fills it (the patch's own v = 1 edge). */
+static void fd_grid(const double c[4][12], uint32_t nu, uint32_t nv, bool last_row, float *out)
+{
+    size_t stride = (size_t)(nu + 1) * 3;
+    double h = 1.0 / nv;
+    uint32_t per = fd_rows_per_block(nv), blocks = (nv + per - 1) / per, r0 = 0;
+    float st[4][4][3];
+    for (uint32_t b = 0; b < blocks; b++) {
+        uint32_t len = (nv - r0) / (blocks - b);
+        float *g = out + (size_t)r0 * stride;
+        if (len >= 4) {
+            for (int a = 0; a < 4; a++)
+                cubic_state(c[a], (double)r0 * h, h, st[a]);
+            state_rows((const float(*)[4][3])st, nu, g, stride, 4);
+            fd_block_rows(g, stride, len);
+        } else {
+            for (uint32_t k = 0; k < len; k++) {
+                for (int a = 0; a < 4; a++)
+                    cubic_state(c[a], (double)(r0 + k) * h, h, st[a]);
+                state_rows((const float(*)[4][3])st, nu, g + (size_t)k * stride, stride, 1);
+            }
+        }
+        r0 += len;
+    }
+    if (last_row) {
+        for (int a = 0; a < 4; a++)
+            cubic_state(c[a], 1.0, h, st[a]);
+        state_rows((const float(*)[4][3])st, nu, out + (size_t)nv * stride, stride, 1);
+    }
+}
+
+/* A border curve ready for exact evaluation: the anchor A = (P0 + P3) / 2
+ * and the control points' offsets P_a - A, in float. Both are unchanged
+ * (A) or reversed (offsets) when the curve is reversed, and a coordinate
+ * that is constant along the curve (a collapsed edge, a planar border)
+ * has zero offsets, so it comes out exactly. */
+typedef struct border_curve {
+    float anchor[3];
+    float offset[4][3];
+    float end[2][3]; /* P0 and P3 themselves: corners are shared beyond the edge */
+} border_curve;
+
+static void border_curves(const double *cp, border_curve e[4])
+{
+    /* edge 0 is v = 0 (P_a0), 1 is v = 1 (P_a3), 2 is u = 0 (P_0b), 3 is u = 1 (P_3b) */
+    static const int first[4] = {0, 3, 0, 12}, step[4] = {4, 4, 1, 1};
+    for (int c = 0; c < 4; c++) {
+        float p[4][3];
+        for (int q = 0; q < 4; q++)
+            for (int d = 0; d < 3; d++)
+                p[q][d] = (float)cp[(first[c] + q * step[c]) * 3 + d];
+        for (int d = 0; d < 3; d++) {
+            e[c].end[0][d] = p[0][d] == 0.0f ? 0.0f : p[0][d];
+            e[c].end[1][d] = p[3][d] == 0.0f ? 0.0f : p[3][d];
+            e[c].anchor[d] = (p[0][d] + p[3][d]) * 0.5f;
+            for (int q = 0; q < 4; q++)
+                e[c].offset[q][d] = p[q][d] - e[c].anchor[d];
+        }
+    }
+}
+
+/* Point t/n of a border curve: the anchor plus the Bernstein sum of the
+ * offsets paired symmetrically, so reversed control points with reversed
+ * weights give the same bits (float addition commutes) and an edge shared
+ * by two patches comes out identical whichever way each runs along it.
+ * Zeros are made +0 so that they weld. */
+static void border_point(const border_curve *e, const float w[4], float *o)
+{
+    for (int d = 0; d < 3; d++) {
+        o[d] = e->anchor[d] + ((w[0] * e->offset[0][d] + w[3] * e->offset[3][d]) +
+                               (w[1] * e->offset[1][d] + w[2] * e->offset[2][d]));
+        if (o[d] == 0.0f)
+            o[d] = 0.0f;
+    }
+}
+
+/* Overwrites the grid's border with each edge curve evaluated from its own
+ * control points, so that neighbouring patches produce the same bits there. */
+static void grid_exact_edges(const double *cp, uint32_t nu, uint32_t nv, float *pos)
+{
+    size_t cols = (size_t)nu + 1;
+    border_curve e[4];
+    border_curves(cp, e);
+    for (int r = 0; r < 2; r++) {
+        float *o = pos + (r ? (size_t)nv * cols * 3 : 0);
+        memcpy(o, e[2].end[r], sizeof e[2].end[r]);
+        memcpy(o + (size_t)nu * 3, e[3].end[r], sizeof e[3].end[r]);
+    }
+    for (uint32_t k = 1; k < nv; k++) {
+        float w[4], *o = pos + (size_t)k * cols * 3;
+        bernstein_weights_f(k, nv, w);
+        border_point(&e[2], w, o);
+        border_point(&e[3], w, o + (size_t)nu * 3);
+    }
+    for (uint32_t i = 1; i < nu; i++) {
+        float w[4];
+        bernstein_weights_f(i, nu, w);
+        border_point(&e[0], w, pos + (size_t)i * 3);
+        border_point(&e[1], w, pos + ((size_t)nv * cols + i) * 3);
+    }
+}
+
+/* Grid of (nu+1) x (nv+1) points of one patch, row k (v = k/nv) contiguous:
+ * pos[(k * (nu+1) + i) * 3]. The patch is sum_a B_a(u) Q_a(v) with the
+ * four control curves Q_a(v) = sum_b B_b(v) P_ab; fd_grid forward-differences
+ * all columns down the rows at once. Its first and last rows are the v
+ * edges exactly; the u = 0 and u = 1 columns are then evaluated exactly
+ * too. The partial derivatives (for normals) run through the same kernel:
+ * ∂/∂u is the hodograph of the control polygon in u, raised back to degree
+ * 3; ∂/∂v differentiates each control curve. */
+static void grid_forward_difference(const double *cp, uint32_t nu, uint32_t nv, float *pos, float *du, float *dv)
+{
+    double c[4][12];
+    for (int a = 0; a < 4; a++)
+        geo_bezier_to_power(cp + a * 12, 3, c[a]);
+    fd_grid((const double(*)[12])c, nu, nv, false, pos);
+    grid_exact_edges(cp, nu, nv, pos);
+    if (!du)
+        return;
+    double hc[3][12], cu[4][12], cv[4][12];
+    for (int a = 0; a < 3; a++)
+        for (int x = 0; x < 12; x++)
+            hc[a][x] = 3 * (c[a + 1][x] - c[a][x]);
+    for (int x = 0; x < 12; x++) {
+        cu[0][x] = hc[0][x];
+        cu[1][x] = (hc[0][x] + 2 * hc[1][x]) / 3;
+        cu[2][x] = (2 * hc[1][x] + hc[2][x]) / 3;
+        cu[3][x] = hc[2][x];
+    }
+    for (int a = 0; a < 4; a++)
+        for (int d = 0; d < 3; d++) {
+            cv[a][d] = c[a][3 + d];
+            cv[a][3 + d] = 2 * c[a][6 + d];
+            cv[a][6 + d] = 3 * c[a][9 + d];
+            cv[a][9 + d] = 0;
+        }
+    const double(*curves[2])[12] = {(const double(*)[12])cu, (const double(*)[12])cv};
+    float *grids[2] = {du, dv};
+    for (int g = 0; g < 2; g++)
+        fd_grid(curves[g], nu, nv, true, grids[g]);
 }
 
 /* The same grid by a direct method per point (for comparison and checks). */
@@ -716,33 +990,6 @@ static void grid_direct(const double *cp, uint32_t nu, uint32_t nv, geo_eval_met
             o[0] = (float)p[0];
             o[1] = (float)p[1];
             o[2] = (float)p[2];
-        }
-    }
-}
-
-/* Overwrites the grid's border with each edge evaluated in its canonical
- * orientation, so neighbouring patches produce the same bits there. */
-static void grid_canonical_edges(const double *cp, uint32_t nu, uint32_t nv, float *pos)
-{
-    uint32_t cols = nu + 1;
-    for (int e = 0; e < 4; e++) {
-        double c[12], cc[12];
-        patch_edge(cp, e, c);
-        bool rev = edge_reversed(c);
-        for (int q = 0; q < 4; q++)
-            memcpy(cc + q * 3, c + (rev ? 3 - q : q) * 3, 3 * sizeof(double));
-        uint32_t n = e < 2 ? nu : nv;
-        for (uint32_t t = 0; t <= n; t++) {
-            double p[3];
-            geo_bezier_eval_casteljau(cc, 3, (double)t / n, p);
-            uint32_t s = rev ? n - t : t; /* position along the patch's own direction */
-            uint32_t i = e < 2 ? s : (e == 2 ? 0 : nu);
-            uint32_t k = e < 2 ? (e == 0 ? 0 : nv) : s;
-            float *o = pos + ((size_t)k * cols + i) * 3;
-            o[0] = (float)p[0];
-            o[1] = (float)p[1];
-            o[2] = (float)p[2];
-            canonical_zero(o);
         }
     }
 }
@@ -980,7 +1227,8 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
                         }
                     }
         }
-        grid_canonical_edges(cp, nu, nv, pos);
+        if (o.method != GEO_EVAL_FORWARD_DIFFERENCE)
+            grid_exact_edges(cp, nu, nv, pos);
         st.points_evaluated += (uint64_t)cols * (nv + 1);
         double scale2 = normals ? patch_scale2(cp) : 0;
         for (uint32_t k = 0; k <= nv && !s; k++)
@@ -1040,11 +1288,12 @@ geo_status geo_patch_grid(const geo_patch_set *set, uint32_t patch, uint32_t nu,
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "patch grid: patch %u of %u, %u x %u steps", patch,
                         set->patch_count, nu, nv);
     const double *cp = set->control + (size_t)patch * 48;
-    if (method == GEO_EVAL_FORWARD_DIFFERENCE)
+    if (method == GEO_EVAL_FORWARD_DIFFERENCE) {
         grid_forward_difference(cp, nu, nv, positions, NULL, NULL);
-    else
+    } else {
         grid_direct(cp, nu, nv, method, positions);
-    grid_canonical_edges(cp, nu, nv, positions);
+        grid_exact_edges(cp, nu, nv, positions);
+    }
     return GEO_OK;
 }
 
