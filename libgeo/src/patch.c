@@ -666,26 +666,68 @@ static void bernstein_weights_f(uint32_t t, uint32_t n, float w[4])
     w[3] = uu * u;
 }
 
-/* The Bernstein sum in float, paired as the vector code pairs it. */
-static float bernstein_sum_f(const float w[4], float p0, float p1, float p2, float p3)
+/* The weights at t/n for t = 0..n, on the stack, computed once per grid
+ * for the steps that need them; past the table's size (where rows are long
+ * and the weights' cost vanishes beside them) they are computed per use. */
+#define FD_WEIGHT_TABLE 257
+typedef struct weight_table {
+    uint32_t n;
+    bool filled;
+    float w[FD_WEIGHT_TABLE][4];
+} weight_table;
+
+static void weight_table_init(weight_table *t, uint32_t n)
 {
-    return (w[0] * p0 + w[3] * p3) + (w[1] * p1 + w[2] * p2);
+    t->n = n;
+    t->filled = n < FD_WEIGHT_TABLE;
+    if (t->filled)
+        for (uint32_t i = 0; i <= n; i++)
+            bernstein_weights_f(i, n, t->w[i]);
 }
 
-/* f, Δf, Δ²f, Δ³f at v with step h of the cubic with power-basis
- * coefficients c (4 x xyz), rounded to float: st[m][xyz]. */
-static void cubic_state(const double c[12], double v, double h, float st[4][3])
+static const float *weights_at(const weight_table *t, uint32_t i, float scratch[4])
 {
-    for (int d = 0; d < 3; d++) {
-        double c0 = c[d], c1 = c[3 + d], c2 = c[6 + d], c3 = c[9 + d];
-        double f = ((c3 * v + c2) * v + c1) * v + c0;
+    if (t->filled)
+        return t->w[i];
+    bernstein_weights_f(i, t->n, scratch);
+    return scratch;
+}
+
+/* The patch as sum_a B_a(u) Q_a(v) with the four control curves
+ * Q_a(v) = sum_b B_b(v) P_ab in power form, side by side:
+ * c[p][a * 3 + xyz] is the coefficient of v^p of Q_a. */
+static void patch_control_curves(const double *cp, double c[4][12])
+{
+    for (int l = 0; l < 12; l++) {
+        const double *p = cp + (l / 3) * 12 + l % 3; /* P_a0 of lane l; P_ab is b * 3 further */
+        double p0 = p[0], p1 = p[3], p2 = p[6], p3 = p[9];
+        c[0][l] = p0;
+        c[1][l] = 3 * (p1 - p0);
+        c[2][l] = 3 * (p2 - 2 * p1 + p0);
+        c[3][l] = p3 - 3 * (p2 - p1) - p0;
+    }
+}
+
+/* f, Δf, Δ²f, Δ³f at v with step h of each control curve, rounded to
+ * float: st[a][m][xyz]. */
+static void curve_states(const double c[4][12], double v, double h, float st[4][4][3])
+{
+    double f[12], d1[12], d2[12], d3[12];
+    for (int l = 0; l < 12; l++) {
+        double c1 = c[1][l], c2 = c[2][l], c3 = c[3][l];
+        f[l] = ((c3 * v + c2) * v + c1) * v + c[0][l];
         double g1 = ((3 * c3 * v + 2 * c2) * v + c1) * h; /* Taylor terms f' h, f''/2 h², f'''/6 h³ */
         double g2 = (3 * c3 * v + c2) * h * h;
         double g3 = c3 * h * h * h;
-        st[0][d] = (float)f;
-        st[1][d] = (float)(g1 + g2 + g3);
-        st[2][d] = (float)(2 * g2 + 6 * g3);
-        st[3][d] = (float)(6 * g3);
+        d1[l] = g1 + g2 + g3;
+        d2[l] = 2 * g2 + 6 * g3;
+        d3[l] = 6 * g3;
+    }
+    for (int l = 0; l < 12; l++) {
+        st[l / 3][0][l % 3] = (float)f[l];
+        st[l / 3][1][l % 3] = (float)d1[l];
+        st[l / 3][2][l % 3] = (float)d2[l];
+        st[l / 3][3][l % 3] = (float)d3[l];
     }
 }
 
@@ -693,8 +735,9 @@ static void cubic_state(const double c[12], double v, double h, float st[4][3])
  * of the four control curves' values st[a][m]. For the state of a block
  * (count 4) that is its first row and, in the next three rows' storage, the
  * row differences Δ, Δ², Δ³ of every column. */
-static void state_rows(const float st[4][4][3], uint32_t nu, float *row0, size_t stride, int count)
+static void state_rows(const float st[4][4][3], const weight_table *wu, float *row0, size_t stride, int count)
 {
+    uint32_t nu = wu->n;
 #if defined(__SSE2__)
     if (count == 4) {
         /* xyz of the four states side by side: 12 floats, three vectors per control curve */
@@ -703,8 +746,8 @@ static void state_rows(const float st[4][4][3], uint32_t nu, float *row0, size_t
             for (int q = 0; q < 3; q++)
                 x[a][q] = _mm_loadu_ps(&st[a][0][0] + q * 4);
         for (uint32_t i = 0; i <= nu; i++) {
-            float w[4], out[12];
-            bernstein_weights_f(i, nu, w);
+            float scratch[4], out[12];
+            const float *w = weights_at(wu, i, scratch);
             __m128 w0 = _mm_set1_ps(w[0]), w1 = _mm_set1_ps(w[1]), w2 = _mm_set1_ps(w[2]), w3 = _mm_set1_ps(w[3]);
             for (int q = 0; q < 3; q++) {
                 __m128 s = _mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, x[0][q]), _mm_mul_ps(w3, x[3][q])),
@@ -718,15 +761,14 @@ static void state_rows(const float st[4][4][3], uint32_t nu, float *row0, size_t
     }
 #endif
     for (uint32_t i = 0; i <= nu; i++) {
-        float w[4];
-        bernstein_weights_f(i, nu, w);
+        float scratch[4];
+        const float *w = weights_at(wu, i, scratch);
         for (int m = 0; m < count; m++)
             for (int d = 0; d < 3; d++)
                 row0[(size_t)m * stride + (size_t)i * 3 + d] =
-                    bernstein_sum_f(w, st[0][m][d], st[1][m][d], st[2][m][d], st[3][m][d]);
+                    (w[0] * st[0][m][d] + w[3] * st[3][m][d]) + (w[1] * st[1][m][d] + w[2] * st[2][m][d]);
     }
 }
-
 /* Steps a block of `rows` rows (>= 4) down the columns: rows 0..3 hold the
  * first row and the differences Δ, Δ², Δ³ (state_rows); each next row is
  * row + Δ, Δ += Δ², Δ² += Δ³, for every float of the row at once. Floats run
@@ -805,13 +847,13 @@ static void fd_block_rows(float *g, size_t stride, uint32_t rows)
     }
 }
 
-/* The (nu+1) x (nv+1) grid of sum_a B_a(u) C_a(v), where the four control
- * curves C_a are cubics in v with power-basis coefficients c[a]. Row k
- * (v = k/nv) is contiguous: out[(k * (nu+1) + i) * 3]. The last row is
- * left out when the caller fills it (the patch's own v = 1 edge). */
-static void fd_grid(const double c[4][12], uint32_t nu, uint32_t nv, bool last_row, float *out)
+/* The (nu+1) x (nv+1) grid of sum_a B_a(u) C_a(v) for four control curves
+ * C_a, cubics in v with coefficients c[p][a * 3 + xyz]. Row k (v = k/nv)
+ * is contiguous: out[(k * (nu+1) + i) * 3]. The last row is left out when
+ * the caller fills it (the patch's own v = 1 edge). */
+static void fd_grid(const double c[4][12], const weight_table *wu, uint32_t nv, bool last_row, float *out)
 {
-    size_t stride = (size_t)(nu + 1) * 3;
+    size_t stride = (size_t)(wu->n + 1) * 3;
     double h = 1.0 / nv;
     uint32_t per = fd_rows_per_block(nv), blocks = (nv + per - 1) / per, r0 = 0;
     float st[4][4][3];
@@ -819,34 +861,32 @@ static void fd_grid(const double c[4][12], uint32_t nu, uint32_t nv, bool last_r
         uint32_t len = (nv - r0) / (blocks - b);
         float *g = out + (size_t)r0 * stride;
         if (len >= 4) {
-            for (int a = 0; a < 4; a++)
-                cubic_state(c[a], (double)r0 * h, h, st[a]);
-            state_rows((const float(*)[4][3])st, nu, g, stride, 4);
+            curve_states(c, (double)r0 * h, h, st);
+            state_rows((const float(*)[4][3])st, wu, g, stride, 4);
             fd_block_rows(g, stride, len);
         } else {
             for (uint32_t k = 0; k < len; k++) {
-                for (int a = 0; a < 4; a++)
-                    cubic_state(c[a], (double)(r0 + k) * h, h, st[a]);
-                state_rows((const float(*)[4][3])st, nu, g + (size_t)k * stride, stride, 1);
+                curve_states(c, (double)(r0 + k) * h, h, st);
+                state_rows((const float(*)[4][3])st, wu, g + (size_t)k * stride, stride, 1);
             }
         }
         r0 += len;
     }
     if (last_row) {
-        for (int a = 0; a < 4; a++)
-            cubic_state(c[a], 1.0, h, st[a]);
-        state_rows((const float(*)[4][3])st, nu, out + (size_t)nv * stride, stride, 1);
+        curve_states(c, 1.0, h, st);
+        state_rows((const float(*)[4][3])st, wu, out + (size_t)nv * stride, stride, 1);
     }
 }
 
 /* A border curve ready for exact evaluation: the anchor A = (P0 + P3) / 2
- * and the control points' offsets P_a - A, in float. Both are unchanged
- * (A) or reversed (offsets) when the curve is reversed, and a coordinate
- * that is constant along the curve (a collapsed edge, a planar border)
- * has zero offsets, so it comes out exactly. */
+ * and the control points' offsets P_a - A, in float. A is unchanged and the
+ * offsets reverse when the curve is reversed, and a coordinate that is
+ * constant along the curve (a collapsed edge, a planar border) has zero
+ * offsets, so it comes out exactly. Zeros are +0 (they must weld), so no
+ * sum below can be -0. */
 typedef struct border_curve {
-    float anchor[3];
-    float offset[4][3];
+    float anchor[4];
+    float offset[4][4];
     float end[2][3]; /* P0 and P3 themselves: corners are shared beyond the edge */
 } border_curve;
 
@@ -854,14 +894,17 @@ static void border_curves(const double *cp, border_curve e[4])
 {
     /* edge 0 is v = 0 (P_a0), 1 is v = 1 (P_a3), 2 is u = 0 (P_0b), 3 is u = 1 (P_3b) */
     static const int first[4] = {0, 3, 0, 12}, step[4] = {4, 4, 1, 1};
+    memset(e, 0, 4 * sizeof *e);
     for (int c = 0; c < 4; c++) {
         float p[4][3];
         for (int q = 0; q < 4; q++)
-            for (int d = 0; d < 3; d++)
-                p[q][d] = (float)cp[(first[c] + q * step[c]) * 3 + d];
+            for (int d = 0; d < 3; d++) {
+                float x = (float)cp[(first[c] + q * step[c]) * 3 + d];
+                p[q][d] = x == 0.0f ? 0.0f : x;
+            }
         for (int d = 0; d < 3; d++) {
-            e[c].end[0][d] = p[0][d] == 0.0f ? 0.0f : p[0][d];
-            e[c].end[1][d] = p[3][d] == 0.0f ? 0.0f : p[3][d];
+            e[c].end[0][d] = p[0][d];
+            e[c].end[1][d] = p[3][d];
             e[c].anchor[d] = (p[0][d] + p[3][d]) * 0.5f;
             for (int q = 0; q < 4; q++)
                 e[c].offset[q][d] = p[q][d] - e[c].anchor[d];
@@ -872,22 +915,28 @@ static void border_curves(const double *cp, border_curve e[4])
 /* Point t/n of a border curve: the anchor plus the Bernstein sum of the
  * offsets paired symmetrically, so reversed control points with reversed
  * weights give the same bits (float addition commutes) and an edge shared
- * by two patches comes out identical whichever way each runs along it.
- * Zeros are made +0 so that they weld. */
+ * by two patches comes out identical whichever way each runs along it. */
 static void border_point(const border_curve *e, const float w[4], float *o)
 {
-    for (int d = 0; d < 3; d++) {
+#if defined(__SSE2__)
+    __m128 w0 = _mm_set1_ps(w[0]), w1 = _mm_set1_ps(w[1]), w2 = _mm_set1_ps(w[2]), w3 = _mm_set1_ps(w[3]);
+    __m128 s = _mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, _mm_loadu_ps(e->offset[0])), _mm_mul_ps(w3, _mm_loadu_ps(e->offset[3]))),
+                          _mm_add_ps(_mm_mul_ps(w1, _mm_loadu_ps(e->offset[1])), _mm_mul_ps(w2, _mm_loadu_ps(e->offset[2]))));
+    float r[4];
+    _mm_storeu_ps(r, _mm_add_ps(_mm_loadu_ps(e->anchor), s));
+    memcpy(o, r, 3 * sizeof(float));
+#else
+    for (int d = 0; d < 3; d++)
         o[d] = e->anchor[d] + ((w[0] * e->offset[0][d] + w[3] * e->offset[3][d]) +
                                (w[1] * e->offset[1][d] + w[2] * e->offset[2][d]));
-        if (o[d] == 0.0f)
-            o[d] = 0.0f;
-    }
+#endif
 }
 
 /* Overwrites the grid's border with each edge curve evaluated from its own
  * control points, so that neighbouring patches produce the same bits there. */
-static void grid_exact_edges(const double *cp, uint32_t nu, uint32_t nv, float *pos)
+static void grid_exact_edges(const double *cp, const weight_table *wu, const weight_table *wv, float *pos)
 {
+    uint32_t nu = wu->n, nv = wv->n;
     size_t cols = (size_t)nu + 1;
     border_curve e[4];
     border_curves(cp, e);
@@ -897,57 +946,58 @@ static void grid_exact_edges(const double *cp, uint32_t nu, uint32_t nv, float *
         memcpy(o + (size_t)nu * 3, e[3].end[r], sizeof e[3].end[r]);
     }
     for (uint32_t k = 1; k < nv; k++) {
-        float w[4], *o = pos + (size_t)k * cols * 3;
-        bernstein_weights_f(k, nv, w);
+        float scratch[4], *o = pos + (size_t)k * cols * 3;
+        const float *w = weights_at(wv, k, scratch);
         border_point(&e[2], w, o);
         border_point(&e[3], w, o + (size_t)nu * 3);
     }
     for (uint32_t i = 1; i < nu; i++) {
-        float w[4];
-        bernstein_weights_f(i, nu, w);
+        float scratch[4];
+        const float *w = weights_at(wu, i, scratch);
         border_point(&e[0], w, pos + (size_t)i * 3);
         border_point(&e[1], w, pos + ((size_t)nv * cols + i) * 3);
     }
 }
 
 /* Grid of (nu+1) x (nv+1) points of one patch, row k (v = k/nv) contiguous:
- * pos[(k * (nu+1) + i) * 3]. The patch is sum_a B_a(u) Q_a(v) with the
- * four control curves Q_a(v) = sum_b B_b(v) P_ab; fd_grid forward-differences
- * all columns down the rows at once. Its first and last rows are the v
- * edges exactly; the u = 0 and u = 1 columns are then evaluated exactly
- * too. The partial derivatives (for normals) run through the same kernel:
- * ∂/∂u is the hodograph of the control polygon in u, raised back to degree
- * 3; ∂/∂v differentiates each control curve. */
+ * pos[(k * (nu+1) + i) * 3]: fd_grid forward-differences all columns down
+ * the rows at once, then the border is evaluated exactly. The partial
+ * derivatives (for normals) run through the same kernel: ∂/∂u is the
+ * hodograph of the control polygon in u, raised back to degree 3; ∂/∂v
+ * differentiates each control curve. */
 static void grid_forward_difference(const double *cp, uint32_t nu, uint32_t nv, float *pos, float *du, float *dv)
 {
+    weight_table wu, wv_own;
+    weight_table_init(&wu, nu);
+    const weight_table *wv = &wu;
+    if (nv != nu) {
+        weight_table_init(&wv_own, nv);
+        wv = &wv_own;
+    }
     double c[4][12];
-    for (int a = 0; a < 4; a++)
-        geo_bezier_to_power(cp + a * 12, 3, c[a]);
-    fd_grid((const double(*)[12])c, nu, nv, false, pos);
-    grid_exact_edges(cp, nu, nv, pos);
+    patch_control_curves(cp, c);
+    fd_grid((const double(*)[12])c, &wu, nv, false, pos);
+    grid_exact_edges(cp, &wu, wv, pos);
     if (!du)
         return;
-    double hc[3][12], cu[4][12], cv[4][12];
-    for (int a = 0; a < 3; a++)
-        for (int x = 0; x < 12; x++)
-            hc[a][x] = 3 * (c[a + 1][x] - c[a][x]);
-    for (int x = 0; x < 12; x++) {
-        cu[0][x] = hc[0][x];
-        cu[1][x] = (hc[0][x] + 2 * hc[1][x]) / 3;
-        cu[2][x] = (2 * hc[1][x] + hc[2][x]) / 3;
-        cu[3][x] = hc[2][x];
-    }
-    for (int a = 0; a < 4; a++)
+    double cu[4][12], cv[4][12];
+    for (int p = 0; p < 4; p++)
         for (int d = 0; d < 3; d++) {
-            cv[a][d] = c[a][3 + d];
-            cv[a][3 + d] = 2 * c[a][6 + d];
-            cv[a][6 + d] = 3 * c[a][9 + d];
-            cv[a][9 + d] = 0;
+            double h0 = 3 * (c[p][3 + d] - c[p][d]), h1 = 3 * (c[p][6 + d] - c[p][3 + d]),
+                   h2 = 3 * (c[p][9 + d] - c[p][6 + d]);
+            cu[p][d] = h0;
+            cu[p][3 + d] = (h0 + 2 * h1) / 3;
+            cu[p][6 + d] = (2 * h1 + h2) / 3;
+            cu[p][9 + d] = h2;
         }
-    const double(*curves[2])[12] = {(const double(*)[12])cu, (const double(*)[12])cv};
-    float *grids[2] = {du, dv};
-    for (int g = 0; g < 2; g++)
-        fd_grid(curves[g], nu, nv, true, grids[g]);
+    for (int l = 0; l < 12; l++) {
+        cv[0][l] = c[1][l];
+        cv[1][l] = 2 * c[2][l];
+        cv[2][l] = 3 * c[3][l];
+        cv[3][l] = 0;
+    }
+    fd_grid((const double(*)[12])cu, &wu, nv, true, du);
+    fd_grid((const double(*)[12])cv, &wu, nv, true, dv);
 }
 
 /* The same grid by a direct method per point (for comparison and checks). */
@@ -992,6 +1042,15 @@ static void grid_direct(const double *cp, uint32_t nu, uint32_t nv, geo_eval_met
             o[2] = (float)p[2];
         }
     }
+}
+
+/* grid_exact_edges with its own weight tables, for the direct methods. */
+static void grid_exact_edges_n(const double *cp, uint32_t nu, uint32_t nv, float *pos)
+{
+    weight_table wu, wv;
+    weight_table_init(&wu, nu);
+    weight_table_init(&wv, nv);
+    grid_exact_edges(cp, &wu, &wv, pos);
 }
 
 /* Output under construction in plain arrays sized from the estimate up
@@ -1228,7 +1287,7 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
                     }
         }
         if (o.method != GEO_EVAL_FORWARD_DIFFERENCE)
-            grid_exact_edges(cp, nu, nv, pos);
+            grid_exact_edges_n(cp, nu, nv, pos);
         st.points_evaluated += (uint64_t)cols * (nv + 1);
         double scale2 = normals ? patch_scale2(cp) : 0;
         for (uint32_t k = 0; k <= nv && !s; k++)
@@ -1292,7 +1351,7 @@ geo_status geo_patch_grid(const geo_patch_set *set, uint32_t patch, uint32_t nu,
         grid_forward_difference(cp, nu, nv, positions, NULL, NULL);
     } else {
         grid_direct(cp, nu, nv, method, positions);
-        grid_exact_edges(cp, nu, nv, positions);
+        grid_exact_edges_n(cp, nu, nv, positions);
     }
     return GEO_OK;
 }
