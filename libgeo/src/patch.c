@@ -658,7 +658,7 @@ static uint32_t fd_rows_per_block(uint32_t n)
  * so that the weights at n - t are exactly those at t in reverse order. */
 static void bernstein_weights_f(uint32_t t, uint32_t n, float w[4])
 {
-    float u = (float)t / (float)n, s = (float)(n - t) / (float)n;
+    float inv = 1.0f / (float)n, u = (float)t * inv, s = (float)(n - t) * inv;
     float uu = u * u, ss = s * s;
     w[0] = ss * s;
     w[1] = 3.0f * (u * ss);
@@ -666,9 +666,9 @@ static void bernstein_weights_f(uint32_t t, uint32_t n, float w[4])
     w[3] = uu * u;
 }
 
-/* The weights at t/n for t = 0..n, on the stack, computed once per grid
- * for the steps that need them; past the table's size (where rows are long
- * and the weights' cost vanishes beside them) they are computed per use. */
+/* The weights at t/n for t = 0..n, on the stack, computed once per grid;
+ * past the table's size (where rows are long and the weights' cost
+ * vanishes beside them) they are computed per use. */
 #define FD_WEIGHT_TABLE 257
 typedef struct weight_table {
     uint32_t n;
@@ -698,64 +698,81 @@ static const float *weights_at(const weight_table *t, uint32_t i, float scratch[
  * c[p][a * 3 + xyz] is the coefficient of v^p of Q_a. */
 static void patch_control_curves(const double *cp, double c[4][12])
 {
+    double p[4][12];
+    for (int a = 0; a < 4; a++)
+        for (int b = 0; b < 4; b++)
+            memcpy(&p[b][a * 3], cp + (a * 4 + b) * 3, 3 * sizeof(double));
     for (int l = 0; l < 12; l++) {
-        const double *p = cp + (l / 3) * 12 + l % 3; /* P_a0 of lane l; P_ab is b * 3 further */
-        double p0 = p[0], p1 = p[3], p2 = p[6], p3 = p[9];
-        c[0][l] = p0;
-        c[1][l] = 3 * (p1 - p0);
-        c[2][l] = 3 * (p2 - 2 * p1 + p0);
-        c[3][l] = p3 - 3 * (p2 - p1) - p0;
+        c[0][l] = p[0][l];
+        c[1][l] = 3 * (p[1][l] - p[0][l]);
+        c[2][l] = 3 * (p[2][l] - 2 * p[1][l] + p[0][l]);
+        c[3][l] = p[3][l] - 3 * (p[2][l] - p[1][l]) - p[0][l];
     }
 }
 
-/* f, Δf, Δ²f, Δ³f at v with step h of each control curve, rounded to
- * float: st[a][m][xyz]. */
-static void curve_states(const double c[4][12], double v, double h, float st[4][4][3])
+/* The state of a block: per control curve a, its value and differences
+ * Δ, Δ², Δ³ in v (xyz each) as 12 floats st[a][m * 3 + xyz], padded. */
+typedef float fd_state[4][16];
+
+/* The state at v with step h from the control curves, rounded to float. */
+static void curve_states(const double c[4][12], double v, double h, fd_state st)
 {
     double f[12], d1[12], d2[12], d3[12];
     for (int l = 0; l < 12; l++) {
         double c1 = c[1][l], c2 = c[2][l], c3 = c[3][l];
         f[l] = ((c3 * v + c2) * v + c1) * v + c[0][l];
-        double g1 = ((3 * c3 * v + 2 * c2) * v + c1) * h; /* Taylor terms f' h, f''/2 h², f'''/6 h³ */
+        /* Taylor terms f' h, f''/2 h^2, f'''/6 h^3 */
+        double g1 = ((3 * c3 * v + 2 * c2) * v + c1) * h;
         double g2 = (3 * c3 * v + c2) * h * h;
         double g3 = c3 * h * h * h;
         d1[l] = g1 + g2 + g3;
         d2[l] = 2 * g2 + 6 * g3;
         d3[l] = 6 * g3;
     }
-    for (int l = 0; l < 12; l++) {
-        st[l / 3][0][l % 3] = (float)f[l];
-        st[l / 3][1][l % 3] = (float)d1[l];
-        st[l / 3][2][l % 3] = (float)d2[l];
-        st[l / 3][3][l % 3] = (float)d3[l];
-    }
+    for (int a = 0; a < 4; a++)
+        for (int d = 0; d < 3; d++) {
+            st[a][d] = (float)f[a * 3 + d];
+            st[a][3 + d] = (float)d1[a * 3 + d];
+            st[a][6 + d] = (float)d2[a * 3 + d];
+            st[a][9 + d] = (float)d3[a * 3 + d];
+        }
 }
 
 /* Rows `row[m]` (m < count) of the grid: column i is the Bernstein sum in u
- * of the four control curves' values st[a][m]. For the state of a block
- * (count 4) that is its first row and, in the next three rows' storage, the
- * row differences Δ, Δ², Δ³ of every column. */
-static void state_rows(const float st[4][4][3], const weight_table *wu, float *row0, size_t stride, int count)
+ * of the four control curves' values st[a][m], plus `anchor` (xyz) in row
+ * 0. For the state of a block (count 4) that is its first row and, in the
+ * next three rows' storage, the row differences Δ, Δ², Δ³ of every column.
+ * The sum is paired as border_point pairs it, so a first row given as
+ * offsets from its edge's anchor has exactly that edge's bits. */
+static void state_rows(const fd_state st, const float anchor[4], const weight_table *wu, float *row0, size_t stride,
+                       int count)
 {
     uint32_t nu = wu->n;
 #if defined(__SSE2__)
     if (count == 4) {
-        /* xyz of the four states side by side: 12 floats, three vectors per control curve */
-        __m128 x[4][3];
+        __m128 x[4][3], an = _mm_loadu_ps(anchor);
         for (int a = 0; a < 4; a++)
             for (int q = 0; q < 3; q++)
-                x[a][q] = _mm_loadu_ps(&st[a][0][0] + q * 4);
+                x[a][q] = _mm_loadu_ps(st[a] + q * 4);
         for (uint32_t i = 0; i <= nu; i++) {
-            float scratch[4], out[12];
-            const float *w = weights_at(wu, i, scratch);
-            __m128 w0 = _mm_set1_ps(w[0]), w1 = _mm_set1_ps(w[1]), w2 = _mm_set1_ps(w[2]), w3 = _mm_set1_ps(w[3]);
+            float scratch[4], out[16];
+            __m128 w = _mm_loadu_ps(weights_at(wu, i, scratch));
+            __m128 w0 = _mm_shuffle_ps(w, w, 0x00), w1 = _mm_shuffle_ps(w, w, 0x55), w2 = _mm_shuffle_ps(w, w, 0xaa),
+                   w3 = _mm_shuffle_ps(w, w, 0xff);
             for (int q = 0; q < 3; q++) {
                 __m128 s = _mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, x[0][q]), _mm_mul_ps(w3, x[3][q])),
                                       _mm_add_ps(_mm_mul_ps(w1, x[1][q]), _mm_mul_ps(w2, x[2][q])));
-                _mm_storeu_ps(out + q * 4, s);
+                _mm_storeu_ps(out + q * 4, q == 0 ? _mm_add_ps(an, s) : s);
             }
-            for (int m = 0; m < 4; m++)
-                memcpy(row0 + (size_t)m * stride + (size_t)i * 3, out + m * 3, 3 * sizeof(float));
+            float *o = row0 + (size_t)i * 3;
+            if (i < nu) {
+                /* four floats where three belong: the next column overwrites the spill */
+                for (int m = 0; m < 4; m++)
+                    _mm_storeu_ps(o + (size_t)m * stride, _mm_loadu_ps(out + m * 3));
+            } else {
+                for (int m = 0; m < 4; m++)
+                    memcpy(o + (size_t)m * stride, out + m * 3, 3 * sizeof(float));
+            }
         }
         return;
     }
@@ -764,11 +781,14 @@ static void state_rows(const float st[4][4][3], const weight_table *wu, float *r
         float scratch[4];
         const float *w = weights_at(wu, i, scratch);
         for (int m = 0; m < count; m++)
-            for (int d = 0; d < 3; d++)
-                row0[(size_t)m * stride + (size_t)i * 3 + d] =
-                    (w[0] * st[0][m][d] + w[3] * st[3][m][d]) + (w[1] * st[1][m][d] + w[2] * st[2][m][d]);
+            for (int d = 0; d < 3; d++) {
+                int l = m * 3 + d;
+                float sum = (w[0] * st[0][l] + w[3] * st[3][l]) + (w[1] * st[1][l] + w[2] * st[2][l]);
+                row0[(size_t)m * stride + (size_t)i * 3 + d] = m == 0 ? anchor[d] + sum : sum;
+            }
     }
 }
+
 /* Steps a block of `rows` rows (>= 4) down the columns: rows 0..3 hold the
  * first row and the differences Δ, Δ², Δ³ (state_rows); each next row is
  * row + Δ, Δ += Δ², Δ² += Δ³, for every float of the row at once. Floats run
@@ -849,32 +869,42 @@ static void fd_block_rows(float *g, size_t stride, uint32_t rows)
 
 /* The (nu+1) x (nv+1) grid of sum_a B_a(u) C_a(v) for four control curves
  * C_a, cubics in v with coefficients c[p][a * 3 + xyz]. Row k (v = k/nv)
- * is contiguous: out[(k * (nu+1) + i) * 3]. The last row is left out when
- * the caller fills it (the patch's own v = 1 edge). */
-static void fd_grid(const double c[4][12], const weight_table *wu, uint32_t nv, bool last_row, float *out)
+ * is contiguous: out[(k * (nu+1) + i) * 3]. `first` (with `anchor`), when
+ * given, replaces the state at v = 0; c is then needed only for later
+ * blocks and short grids. The last row is left out when the caller fills
+ * it (the patch's own v = 1 edge). */
+static void fd_grid(const double c[4][12], const fd_state first, const float anchor[4], const weight_table *wu,
+                    uint32_t nv, bool last_row, float *out)
 {
+    static const float no_anchor[4] = {0, 0, 0, 0};
     size_t stride = (size_t)(wu->n + 1) * 3;
     double h = 1.0 / nv;
     uint32_t per = fd_rows_per_block(nv), blocks = (nv + per - 1) / per, r0 = 0;
-    float st[4][4][3];
+    fd_state st;
     for (uint32_t b = 0; b < blocks; b++) {
         uint32_t len = (nv - r0) / (blocks - b);
         float *g = out + (size_t)r0 * stride;
-        if (len >= 4) {
-            curve_states(c, (double)r0 * h, h, st);
-            state_rows((const float(*)[4][3])st, wu, g, stride, 4);
-            fd_block_rows(g, stride, len);
-        } else {
-            for (uint32_t k = 0; k < len; k++) {
+        for (uint32_t k = 0; k < len; k++) {
+            const float *an = no_anchor;
+            const float(*state)[16] = (const float(*)[16])st;
+            if (r0 + k == 0 && first) {
+                state = first;
+                an = anchor;
+            } else {
                 curve_states(c, (double)(r0 + k) * h, h, st);
-                state_rows((const float(*)[4][3])st, wu, g + (size_t)k * stride, stride, 1);
             }
+            if (len >= 4) {
+                state_rows(state, an, wu, g, stride, 4);
+                fd_block_rows(g, stride, len);
+                break;
+            }
+            state_rows(state, an, wu, g + (size_t)k * stride, stride, 1);
         }
         r0 += len;
     }
     if (last_row) {
         curve_states(c, 1.0, h, st);
-        state_rows((const float(*)[4][3])st, wu, out + (size_t)nv * stride, stride, 1);
+        state_rows((const float(*)[16])st, no_anchor, wu, out + (size_t)nv * stride, stride, 1);
     }
 }
 
@@ -887,29 +917,53 @@ static void fd_grid(const double c[4][12], const weight_table *wu, uint32_t nv, 
 typedef struct border_curve {
     float anchor[4];
     float offset[4][4];
-    float end[2][3]; /* P0 and P3 themselves: corners are shared beyond the edge */
+    float end[2][4]; /* P0 and P3 themselves: corners are shared beyond the edge */
 } border_curve;
 
-static void border_curves(const double *cp, border_curve e[4])
+/* The patch's control points in float, (x, y, z, 0) each, zeros made +0: p[a][b] = P_ab. */
+static void patch_controls_f(const double *cp, float p[4][4][4])
+{
+    for (int k = 0; k < 16; k++) {
+        for (int d = 0; d < 3; d++) {
+            float x = (float)cp[k * 3 + d];
+            p[k / 4][k % 4][d] = x == 0.0f ? 0.0f : x;
+        }
+        p[k / 4][k % 4][3] = 0.0f;
+    }
+}
+
+static void border_curves(const float p[4][4][4], border_curve e[4])
 {
     /* edge 0 is v = 0 (P_a0), 1 is v = 1 (P_a3), 2 is u = 0 (P_0b), 3 is u = 1 (P_3b) */
-    static const int first[4] = {0, 3, 0, 12}, step[4] = {4, 4, 1, 1};
-    memset(e, 0, 4 * sizeof *e);
     for (int c = 0; c < 4; c++) {
-        float p[4][3];
-        for (int q = 0; q < 4; q++)
-            for (int d = 0; d < 3; d++) {
-                float x = (float)cp[(first[c] + q * step[c]) * 3 + d];
-                p[q][d] = x == 0.0f ? 0.0f : x;
-            }
-        for (int d = 0; d < 3; d++) {
-            e[c].end[0][d] = p[0][d];
-            e[c].end[1][d] = p[3][d];
-            e[c].anchor[d] = (p[0][d] + p[3][d]) * 0.5f;
-            for (int q = 0; q < 4; q++)
-                e[c].offset[q][d] = p[q][d] - e[c].anchor[d];
+        const float *q[4];
+        for (int k = 0; k < 4; k++)
+            q[k] = c < 2 ? p[k][c ? 3 : 0] : p[c == 2 ? 0 : 3][k];
+        for (int d = 0; d < 4; d++) {
+            e[c].end[0][d] = q[0][d];
+            e[c].end[1][d] = q[3][d];
+            e[c].anchor[d] = (q[0][d] + q[3][d]) * 0.5f;
+            for (int k = 0; k < 4; k++)
+                e[c].offset[k][d] = q[k][d] - e[c].anchor[d];
         }
     }
+}
+
+/* The block state at v = 0 in float from the control points: the control
+ * curves' values as offsets from edge 0's anchor, and their differences. */
+static void first_state(const float p[4][4][4], const border_curve *edge0, uint32_t nv, fd_state st)
+{
+    float h = 1.0f / (float)nv, h3 = 3 * h, h3h = 3 * h * h, hhh = h * h * h;
+    for (int a = 0; a < 4; a++)
+        for (int d = 0; d < 3; d++) {
+            float p0 = p[a][0][d], p1 = p[a][1][d], p2 = p[a][2][d], p3 = p[a][3][d];
+            float e1 = (p2 - p1) - (p1 - p0), e2 = (p3 - p2) - (p2 - p1);
+            float g1 = (p1 - p0) * h3, g2 = e1 * h3h, g3 = (e2 - e1) * hhh;
+            st[a][d] = p0 - edge0->anchor[d];
+            st[a][3 + d] = g1 + g2 + g3;
+            st[a][6 + d] = 2 * g2 + 6 * g3;
+            st[a][9 + d] = 6 * g3;
+        }
 }
 
 /* Point t/n of a border curve: the anchor plus the Bernstein sum of the
@@ -919,7 +973,9 @@ static void border_curves(const double *cp, border_curve e[4])
 static void border_point(const border_curve *e, const float w[4], float *o)
 {
 #if defined(__SSE2__)
-    __m128 w0 = _mm_set1_ps(w[0]), w1 = _mm_set1_ps(w[1]), w2 = _mm_set1_ps(w[2]), w3 = _mm_set1_ps(w[3]);
+    __m128 wv = _mm_loadu_ps(w);
+    __m128 w0 = _mm_shuffle_ps(wv, wv, 0x00), w1 = _mm_shuffle_ps(wv, wv, 0x55), w2 = _mm_shuffle_ps(wv, wv, 0xaa),
+           w3 = _mm_shuffle_ps(wv, wv, 0xff);
     __m128 s = _mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, _mm_loadu_ps(e->offset[0])), _mm_mul_ps(w3, _mm_loadu_ps(e->offset[3]))),
                           _mm_add_ps(_mm_mul_ps(w1, _mm_loadu_ps(e->offset[1])), _mm_mul_ps(w2, _mm_loadu_ps(e->offset[2]))));
     float r[4];
@@ -933,17 +989,17 @@ static void border_point(const border_curve *e, const float w[4], float *o)
 }
 
 /* Overwrites the grid's border with each edge curve evaluated from its own
- * control points, so that neighbouring patches produce the same bits there. */
-static void grid_exact_edges(const double *cp, const weight_table *wu, const weight_table *wv, float *pos)
+ * control points, so that neighbouring patches produce the same bits there;
+ * row 0 only when asked (the forward differences start from it exactly). */
+static void grid_exact_edges(const border_curve e[4], const weight_table *wu, const weight_table *wv, bool row0,
+                             float *pos)
 {
     uint32_t nu = wu->n, nv = wv->n;
     size_t cols = (size_t)nu + 1;
-    border_curve e[4];
-    border_curves(cp, e);
     for (int r = 0; r < 2; r++) {
         float *o = pos + (r ? (size_t)nv * cols * 3 : 0);
-        memcpy(o, e[2].end[r], sizeof e[2].end[r]);
-        memcpy(o + (size_t)nu * 3, e[3].end[r], sizeof e[3].end[r]);
+        memcpy(o, e[2].end[r], 3 * sizeof(float));
+        memcpy(o + (size_t)nu * 3, e[3].end[r], 3 * sizeof(float));
     }
     for (uint32_t k = 1; k < nv; k++) {
         float scratch[4], *o = pos + (size_t)k * cols * 3;
@@ -954,17 +1010,18 @@ static void grid_exact_edges(const double *cp, const weight_table *wu, const wei
     for (uint32_t i = 1; i < nu; i++) {
         float scratch[4];
         const float *w = weights_at(wu, i, scratch);
-        border_point(&e[0], w, pos + (size_t)i * 3);
+        if (row0)
+            border_point(&e[0], w, pos + (size_t)i * 3);
         border_point(&e[1], w, pos + ((size_t)nv * cols + i) * 3);
     }
 }
 
 /* Grid of (nu+1) x (nv+1) points of one patch, row k (v = k/nv) contiguous:
  * pos[(k * (nu+1) + i) * 3]: fd_grid forward-differences all columns down
- * the rows at once, then the border is evaluated exactly. The partial
- * derivatives (for normals) run through the same kernel: ∂/∂u is the
- * hodograph of the control polygon in u, raised back to degree 3; ∂/∂v
- * differentiates each control curve. */
+ * the rows at once, from row 0 evaluated as the v = 0 edge; the rest of the
+ * border is then evaluated exactly. The partial derivatives (for normals)
+ * run through the same kernel: d/du is the hodograph of the control polygon
+ * in u, raised back to degree 3; d/dv differentiates each control curve. */
 static void grid_forward_difference(const double *cp, uint32_t nu, uint32_t nv, float *pos, float *du, float *dv)
 {
     weight_table wu, wv_own;
@@ -974,21 +1031,28 @@ static void grid_forward_difference(const double *cp, uint32_t nu, uint32_t nv, 
         weight_table_init(&wv_own, nv);
         wv = &wv_own;
     }
+    float p[4][4][4];
+    border_curve e[4];
+    fd_state first;
+    patch_controls_f(cp, p);
+    border_curves((const float(*)[4][4])p, e);
+    first_state((const float(*)[4][4])p, &e[0], nv, first);
     double c[4][12];
-    patch_control_curves(cp, c);
-    fd_grid((const double(*)[12])c, &wu, nv, false, pos);
-    grid_exact_edges(cp, &wu, wv, pos);
+    if (du || nv < 4 || nv > fd_rows_per_block(nv))
+        patch_control_curves(cp, c);
+    fd_grid((const double(*)[12])c, (const float(*)[16])first, e[0].anchor, &wu, nv, false, pos);
+    grid_exact_edges(e, &wu, wv, false, pos);
     if (!du)
         return;
     double cu[4][12], cv[4][12];
-    for (int p = 0; p < 4; p++)
+    for (int q = 0; q < 4; q++)
         for (int d = 0; d < 3; d++) {
-            double h0 = 3 * (c[p][3 + d] - c[p][d]), h1 = 3 * (c[p][6 + d] - c[p][3 + d]),
-                   h2 = 3 * (c[p][9 + d] - c[p][6 + d]);
-            cu[p][d] = h0;
-            cu[p][3 + d] = (h0 + 2 * h1) / 3;
-            cu[p][6 + d] = (2 * h1 + h2) / 3;
-            cu[p][9 + d] = h2;
+            double h0 = 3 * (c[q][3 + d] - c[q][d]), h1 = 3 * (c[q][6 + d] - c[q][3 + d]),
+                   h2 = 3 * (c[q][9 + d] - c[q][6 + d]);
+            cu[q][d] = h0;
+            cu[q][3 + d] = (h0 + 2 * h1) / 3;
+            cu[q][6 + d] = (2 * h1 + h2) / 3;
+            cu[q][9 + d] = h2;
         }
     for (int l = 0; l < 12; l++) {
         cv[0][l] = c[1][l];
@@ -996,8 +1060,8 @@ static void grid_forward_difference(const double *cp, uint32_t nu, uint32_t nv, 
         cv[2][l] = 3 * c[3][l];
         cv[3][l] = 0;
     }
-    fd_grid((const double(*)[12])cu, &wu, nv, true, du);
-    fd_grid((const double(*)[12])cv, &wu, nv, true, dv);
+    fd_grid((const double(*)[12])cu, NULL, NULL, &wu, nv, true, du);
+    fd_grid((const double(*)[12])cv, NULL, NULL, &wu, nv, true, dv);
 }
 
 /* The same grid by a direct method per point (for comparison and checks). */
@@ -1050,7 +1114,11 @@ static void grid_exact_edges_n(const double *cp, uint32_t nu, uint32_t nv, float
     weight_table wu, wv;
     weight_table_init(&wu, nu);
     weight_table_init(&wv, nv);
-    grid_exact_edges(cp, &wu, &wv, pos);
+    float p[4][4][4];
+    border_curve e[4];
+    patch_controls_f(cp, p);
+    border_curves((const float(*)[4][4])p, e);
+    grid_exact_edges(e, &wu, &wv, true, pos);
 }
 
 /* Output under construction in plain arrays sized from the estimate up
