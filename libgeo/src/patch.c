@@ -920,15 +920,19 @@ typedef struct border_curve {
     float end[2][4]; /* P0 and P3 themselves: corners are shared beyond the edge */
 } border_curve;
 
-/* The patch's control points in float, (x, y, z, 0) each, zeros made +0: p[a][b] = P_ab. */
+/* The patch's control points in float, (x, y, z, 0) each, zeros made +0
+ * (adding +0 does that and nothing else): p[a][b] = P_ab. */
 static void patch_controls_f(const double *cp, float p[4][4][4])
 {
     for (int k = 0; k < 16; k++) {
-        for (int d = 0; d < 3; d++) {
-            float x = (float)cp[k * 3 + d];
-            p[k / 4][k % 4][d] = x == 0.0f ? 0.0f : x;
-        }
+#if defined(__SSE2__)
+        __m128 xy = _mm_cvtpd_ps(_mm_loadu_pd(cp + k * 3)), z = _mm_cvtpd_ps(_mm_load_sd(cp + k * 3 + 2));
+        _mm_storeu_ps(p[k / 4][k % 4], _mm_add_ps(_mm_movelh_ps(xy, z), _mm_setzero_ps()));
+#else
+        for (int d = 0; d < 3; d++)
+            p[k / 4][k % 4][d] = (float)cp[k * 3 + d] + 0.0f;
         p[k / 4][k % 4][3] = 0.0f;
+#endif
     }
 }
 
@@ -939,6 +943,15 @@ static void border_curves(const float p[4][4][4], border_curve e[4])
         const float *q[4];
         for (int k = 0; k < 4; k++)
             q[k] = c < 2 ? p[k][c ? 3 : 0] : p[c == 2 ? 0 : 3][k];
+#if defined(__SSE2__)
+        __m128 q0 = _mm_loadu_ps(q[0]), q3 = _mm_loadu_ps(q[3]);
+        __m128 an = _mm_mul_ps(_mm_add_ps(q0, q3), _mm_set1_ps(0.5f));
+        _mm_storeu_ps(e[c].end[0], q0);
+        _mm_storeu_ps(e[c].end[1], q3);
+        _mm_storeu_ps(e[c].anchor, an);
+        for (int k = 0; k < 4; k++)
+            _mm_storeu_ps(e[c].offset[k], _mm_sub_ps(_mm_loadu_ps(q[k]), an));
+#else
         for (int d = 0; d < 4; d++) {
             e[c].end[0][d] = q[0][d];
             e[c].end[1][d] = q[3][d];
@@ -946,24 +959,45 @@ static void border_curves(const float p[4][4][4], border_curve e[4])
             for (int k = 0; k < 4; k++)
                 e[c].offset[k][d] = q[k][d] - e[c].anchor[d];
         }
+#endif
     }
 }
 
 /* The block state at v = 0 in float from the control points: the control
- * curves' values as offsets from edge 0's anchor, and their differences. */
+ * curves' values as offsets from edge 0's anchor (edge 0's own offsets),
+ * and their differences. */
 static void first_state(const float p[4][4][4], const border_curve *edge0, uint32_t nv, fd_state st)
 {
-    float h = 1.0f / (float)nv, h3 = 3 * h, h3h = 3 * h * h, hhh = h * h * h;
+    float h = 1.0f / (float)nv;
+#if defined(__SSE2__)
+    __m128 h3 = _mm_set1_ps(3 * h), h3h = _mm_set1_ps(3 * h * h), hhh = _mm_set1_ps(h * h * h);
+    __m128 two = _mm_set1_ps(2.0f), six = _mm_set1_ps(6.0f);
+    for (int a = 0; a < 4; a++) {
+        __m128 p0 = _mm_loadu_ps(p[a][0]), p1 = _mm_loadu_ps(p[a][1]), p2 = _mm_loadu_ps(p[a][2]),
+               p3 = _mm_loadu_ps(p[a][3]);
+        __m128 d0 = _mm_sub_ps(p1, p0), d1 = _mm_sub_ps(p2, p1), d2 = _mm_sub_ps(p3, p2);
+        __m128 e1 = _mm_sub_ps(d1, d0), e2 = _mm_sub_ps(d2, d1);
+        __m128 g1 = _mm_mul_ps(d0, h3), g2 = _mm_mul_ps(e1, h3h), g3 = _mm_mul_ps(_mm_sub_ps(e2, e1), hhh);
+        __m128 g36 = _mm_mul_ps(six, g3);
+        /* four-float stores three floats apart, in order: each overwrites the last one's spill */
+        _mm_storeu_ps(st[a], _mm_loadu_ps(edge0->offset[a]));
+        _mm_storeu_ps(st[a] + 3, _mm_add_ps(_mm_add_ps(g1, g2), g3));
+        _mm_storeu_ps(st[a] + 6, _mm_add_ps(_mm_mul_ps(two, g2), g36));
+        _mm_storeu_ps(st[a] + 9, g36);
+    }
+#else
+    float h3 = 3 * h, h3h = 3 * h * h, hhh = h * h * h;
     for (int a = 0; a < 4; a++)
         for (int d = 0; d < 3; d++) {
             float p0 = p[a][0][d], p1 = p[a][1][d], p2 = p[a][2][d], p3 = p[a][3][d];
             float e1 = (p2 - p1) - (p1 - p0), e2 = (p3 - p2) - (p2 - p1);
             float g1 = (p1 - p0) * h3, g2 = e1 * h3h, g3 = (e2 - e1) * hhh;
-            st[a][d] = p0 - edge0->anchor[d];
-            st[a][3 + d] = g1 + g2 + g3;
+            st[a][d] = edge0->offset[a][d];
+            st[a][3 + d] = (g1 + g2) + g3;
             st[a][6 + d] = 2 * g2 + 6 * g3;
             st[a][9 + d] = 6 * g3;
         }
+#endif
 }
 
 /* Point t/n of a border curve: the anchor plus the Bernstein sum of the
