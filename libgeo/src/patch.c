@@ -1564,70 +1564,60 @@ void geo_pn_evaluate(const geo_pn_triangle *t, double u, double v, double positi
         normalize3(normal);
 }
 
-/* Power-basis coefficients in u of the cubic row v = const, with w = s - u, s = 1 - v. */
+/* Power-basis coefficients in u of the cubic row v = const (w = s - u,
+ * s = 1 - v): collecting the paper's sum by powers of u, each coefficient
+ * is a Bézier polynomial in v of the control net's differences. */
 static void pn_row_cubic(const geo_pn_triangle *tri, double v, double a[12])
 {
-    const double (*b)[3] = tri->b;
-    double s = 1.0 - v;
-    /* each term: control point index, its coefficient in u^0..u^3 */
-    const double terms[10][4] = {
-        {s * s * s, -3 * s * s, 3 * s, -1},                /* b300 w^3 */
-        {0, 0, 0, 1},                                      /* b030 u^3 */
-        {v * v * v, 0, 0, 0},                              /* b003 v^3 */
-        {0, 3 * s * s, -6 * s, 3},                         /* b210 3 w^2 u */
-        {0, 0, 3 * s, -3},                                 /* b120 3 w u^2 */
-        {0, 0, 3 * v, 0},                                  /* b021 3 u^2 v */
-        {0, 3 * v * v, 0, 0},                              /* b012 3 u v^2 */
-        {3 * v * v * s, -3 * v * v, 0, 0},                 /* b102 3 w v^2 */
-        {3 * v * s * s, -6 * v * s, 3 * v, 0},             /* b201 3 w^2 v */
-        {0, 6 * v * s, -6 * v, 0}};                        /* b111 6 w u v */
-    static const int order[10] = {B300, B030, B003, B210, B120, B021, B012, B102, B201, B111};
-    memset(a, 0, 12 * sizeof(double));
-    for (int t = 0; t < 10; t++)
-        for (int k = 0; k < 4; k++)
-            for (int d = 0; d < 3; d++)
-                a[k * 3 + d] += terms[t][k] * b[order[t]][d];
+    const double(*b)[3] = tri->b;
+    double s = 1.0 - v, c0 = s * s * s, c1 = 3 * s * s * v, c2 = 3 * s * v * v, c3 = v * v * v;
+    double q0 = s * s, q1 = 2 * s * v, q2 = v * v;
+    for (int d = 0; d < 3; d++) {
+        a[d] = c0 * b[B300][d] + c1 * b[B201][d] + c2 * b[B102][d] + c3 * b[B003][d];
+        a[3 + d] = 3 * (q0 * (b[B210][d] - b[B300][d]) + q1 * (b[B111][d] - b[B201][d]) +
+                        q2 * (b[B012][d] - b[B102][d]));
+        a[6 + d] = 3 * (s * (b[B300][d] - 2 * b[B210][d] + b[B120][d]) + v * (b[B201][d] - 2 * b[B111][d] + b[B021][d]));
+        a[9 + d] = b[B030][d] - b[B300][d] + 3 * (b[B210][d] - b[B120][d]);
+    }
 }
 
+/* The same for the quadratic normal field (a[9..11] = 0). */
 static void pn_row_normal(const geo_pn_triangle *tri, double v, double a[12])
 {
-    const double (*nq)[3] = tri->n;
+    const double(*nq)[3] = tri->n;
     double s = 1.0 - v;
-    const double terms[6][3] = {
-        {s * s, -2 * s, 1}, /* n200 w^2 */
-        {0, 0, 1},          /* n020 u^2 */
-        {v * v, 0, 0},      /* n002 v^2 */
-        {0, s, -1},         /* n110 w u */
-        {0, v, 0},          /* n011 u v */
-        {v * s, -v, 0}};    /* n101 w v */
-    memset(a, 0, 12 * sizeof(double));
-    for (int t = 0; t < 6; t++)
-        for (int k = 0; k < 3; k++)
-            for (int d = 0; d < 3; d++)
-                a[k * 3 + d] += terms[t][k] * nq[t][d];
+    for (int d = 0; d < 3; d++) {
+        a[d] = s * s * nq[N200][d] + v * v * nq[N002][d] + v * s * nq[N101][d];
+        a[3 + d] = s * (nq[N110][d] - 2 * nq[N200][d]) + v * (nq[N011][d] - nq[N101][d]);
+        a[6 + d] = nq[N200][d] + nq[N020][d] - nq[N110][d];
+        a[9 + d] = 0;
+    }
 }
 
 /* Scales `count` xyz vectors to unit length (zero stays zero). Four at a
- * time, the square roots and divisions run as one vector operation each. */
+ * time: the interleaved x0y0z0x1 y1z1x2y2 z2x3y3z3 is transposed by
+ * shuffles to x, y, z vectors, so the lengths, square roots and divisions
+ * are one vector operation each, then the factors are spread back. */
 static void normalize_xyz(float *v, size_t count)
 {
     size_t i = 0;
 #if defined(__SSE2__)
     for (; i + 4 <= count; i += 4) {
         float *q = v + i * 3;
-        float l2[4];
-        for (int k = 0; k < 4; k++)
-            l2[k] = q[k * 3] * q[k * 3] + q[k * 3 + 1] * q[k * 3 + 1] + q[k * 3 + 2] * q[k * 3 + 2];
-        __m128 len2 = _mm_loadu_ps(l2);
+        __m128 v0 = _mm_loadu_ps(q), v1 = _mm_loadu_ps(q + 4), v2 = _mm_loadu_ps(q + 8);
+        __m128 b = _mm_shuffle_ps(v1, v2, _MM_SHUFFLE(0, 1, 0, 2));                 /* x2 . x3 . */
+        __m128 x = _mm_shuffle_ps(v0, b, _MM_SHUFFLE(2, 0, 3, 0));                  /* x0 x1 x2 x3 */
+        __m128 ya = _mm_shuffle_ps(v0, v1, _MM_SHUFFLE(0, 0, 0, 1));                /* y0 . y1 . */
+        __m128 yb = _mm_shuffle_ps(v1, v2, _MM_SHUFFLE(0, 2, 0, 3));                /* y2 . y3 . */
+        __m128 y = _mm_shuffle_ps(ya, yb, _MM_SHUFFLE(2, 0, 2, 0));                 /* y0 y1 y2 y3 */
+        __m128 za = _mm_shuffle_ps(v0, v1, _MM_SHUFFLE(0, 1, 0, 2));                /* z0 . z1 . */
+        __m128 z = _mm_shuffle_ps(za, v2, _MM_SHUFFLE(3, 0, 2, 0));                 /* z0 z1 z2 z3 */
+        __m128 len2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z));
         __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(len2));
         inv = _mm_and_ps(inv, _mm_cmpgt_ps(len2, _mm_setzero_ps()));
-        float s[4];
-        _mm_storeu_ps(s, inv);
-        for (int k = 0; k < 4; k++) {
-            q[k * 3] *= s[k];
-            q[k * 3 + 1] *= s[k];
-            q[k * 3 + 2] *= s[k];
-        }
+        _mm_storeu_ps(q, _mm_mul_ps(v0, _mm_shuffle_ps(inv, inv, _MM_SHUFFLE(1, 0, 0, 0))));
+        _mm_storeu_ps(q + 4, _mm_mul_ps(v1, _mm_shuffle_ps(inv, inv, _MM_SHUFFLE(2, 2, 1, 1))));
+        _mm_storeu_ps(q + 8, _mm_mul_ps(v2, _mm_shuffle_ps(inv, inv, _MM_SHUFFLE(3, 3, 3, 2))));
     }
 #endif
     for (; i < count; i++) {
@@ -1640,33 +1630,128 @@ static void normalize_xyz(float *v, size_t count)
     }
 }
 
+/* Forward differences with step h from u = 0 of a row's polynomial in u
+ * (power coefficients a, 4 x xyz): f, Δ, Δ², Δ³ (xyz each). */
+static void pn_row_state(const double a[12], double h, double s[12])
+{
+    for (int d = 0; d < 3; d++) {
+        double a1 = a[3 + d], a2 = a[6 + d], a3 = a[9 + d];
+        s[d] = a[d];
+        s[3 + d] = ((a3 * h + a2) * h + a1) * h;
+        s[6 + d] = (6 * a3 * h + 2 * a2) * h * h;
+        s[9 + d] = 6 * a3 * h * h * h;
+    }
+}
+
+/* The rows' states as a polynomial in v stepped by forward differences
+ * too: each row state component has degree <= `degree` in v, so its
+ * values at v = 0, h, .., degree*h give its differences down the rows
+ * (t[r] = Δ^r in v of the row state, 12 doubles each). Double precision:
+ * these run over all rows, and cost a few additions per row. */
+static void pn_row_states(const geo_pn_triangle *tri, bool normals, bool linear, double h, int degree, double t[4][12])
+{
+    double s[4][12];
+    for (int r = 0; r <= degree; r++) {
+        double v = r * h, a[12];
+        if (!normals) {
+            pn_row_cubic(tri, v, a);
+        } else if (linear) {
+            /* w N1 + u N2 + v N3 with w = s - u */
+            memset(a, 0, sizeof a);
+            for (int d = 0; d < 3; d++) {
+                a[d] = (1.0 - v) * tri->n[N200][d] + v * tri->n[N002][d];
+                a[3 + d] = tri->n[N020][d] - tri->n[N200][d];
+            }
+        } else {
+            pn_row_normal(tri, v, a);
+        }
+        pn_row_state(a, h, s[r]);
+    }
+    /* Δ^r from the samples: repeated differences, in place */
+    for (int r = 1; r <= degree; r++)
+        for (int k = degree; k >= r; k--)
+            for (int l = 0; l < 12; l++)
+                s[k][l] -= s[k - 1][l];
+    memset(t, 0, 4 * sizeof t[0]);
+    memcpy(t, s, (size_t)(degree + 1) * sizeof s[0]);
+}
+
+/* One row of `len` points from its state (f, Δ, Δ², Δ³ in u, xyz each):
+ * f += Δ, Δ += Δ², Δ² += Δ³ per point, in double, rounded to float on
+ * output. `spill` allows a four-float store at the last point (whose
+ * fourth float the next row overwrites). */
+static void pn_row(const double s[12], uint32_t len, bool spill, float *out)
+{
+    uint32_t i = 0;
+#if defined(__SSE2__)
+    __m128d fxy = _mm_loadu_pd(s), fz = _mm_load_sd(s + 2), pxy = _mm_loadu_pd(s + 3), pz = _mm_load_sd(s + 5),
+            qxy = _mm_loadu_pd(s + 6), qz = _mm_load_sd(s + 8), rxy = _mm_loadu_pd(s + 9), rz = _mm_load_sd(s + 11);
+    uint32_t full = spill ? len : len - 1;
+    for (; i < full; i++) {
+        _mm_storeu_ps(out + (size_t)i * 3, _mm_movelh_ps(_mm_cvtpd_ps(fxy), _mm_cvtpd_ps(fz)));
+        fxy = _mm_add_pd(fxy, pxy);
+        fz = _mm_add_pd(fz, pz);
+        pxy = _mm_add_pd(pxy, qxy);
+        pz = _mm_add_pd(pz, qz);
+        qxy = _mm_add_pd(qxy, rxy);
+        qz = _mm_add_pd(qz, rz);
+    }
+    if (i < len) {
+        double f[4];
+        _mm_storeu_pd(f, fxy);
+        _mm_storeu_pd(f + 2, fz);
+        for (int d = 0; d < 3; d++)
+            out[(size_t)i * 3 + d] = (float)f[d];
+    }
+#else
+    double f[3], p[3], q[3], r[3];
+    for (int d = 0; d < 3; d++) {
+        f[d] = s[d];
+        p[d] = s[3 + d];
+        q[d] = s[6 + d];
+        r[d] = s[9 + d];
+    }
+    (void)spill;
+    for (; i < len; i++)
+        for (int d = 0; d < 3; d++) {
+            out[(size_t)i * 3 + d] = (float)f[d];
+            f[d] += p[d];
+            p[d] += q[d];
+            q[d] += r[d];
+        }
+#endif
+}
+
+/* The grid row by row, each row by forward differencing in u from a state
+ * that is itself forward-differenced down the rows (§8.14 in two
+ * directions), so a row costs a dozen additions to set up. */
 static void pn_grid_impl(const geo_pn_triangle *tri, uint32_t level, float *pos, float *nrm, bool linear_normals)
 {
-    const double (*nq)[3] = tri->n;
-    double h = 1.0 / level;
+    double h = 1.0 / level, tp[4][12], tn[4][12];
+    pn_row_states(tri, false, false, h, 3, tp);
+    if (nrm)
+        pn_row_states(tri, true, linear_normals, h, 2, tn);
     size_t start = 0;
     for (uint32_t j = 0; j <= level; j++) {
-        double v = (double)j * h, a[12];
         uint32_t len = level - j + 1;
-        pn_row_cubic(tri, v, a);
-        geo_fd_cubic(a, 0.0, h, len, pos + start * 3);
+        bool spill = j < level;
+        pn_row(tp[0], len, spill, pos + start * 3);
+        for (int l = 0; l < 12; l++) {
+            tp[0][l] += tp[1][l];
+            tp[1][l] += tp[2][l];
+            tp[2][l] += tp[3][l];
+        }
         if (nrm) {
-            if (linear_normals) {
-                /* w N1 + u N2 + v N3 with w = s - u */
-                memset(a, 0, sizeof a);
-                for (int d = 0; d < 3; d++) {
-                    a[d] = (1.0 - v) * nq[N200][d] + v * nq[N002][d];
-                    a[3 + d] = nq[N020][d] - nq[N200][d];
-                }
-            } else {
-                pn_row_normal(tri, v, a);
+            pn_row(tn[0], len, spill, nrm + start * 3);
+            for (int l = 0; l < 12; l++) {
+                tn[0][l] += tn[1][l];
+                tn[1][l] += tn[2][l];
             }
-            geo_fd_cubic(a, 0.0, h, len, nrm + start * 3);
         }
         start += len;
     }
     if (nrm)
-        normalize_xyz(nrm, (size_t)(level + 1) * (level + 2) / 2);
+        normalize_xyz(nrm, start);
 }
 
 void geo_pn_grid(const geo_pn_triangle *t, uint32_t level, float *positions, float *normals)
