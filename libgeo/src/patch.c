@@ -1564,33 +1564,75 @@ void geo_pn_evaluate(const geo_pn_triangle *t, double u, double v, double positi
         normalize3(normal);
 }
 
-/* Power-basis coefficients in u of the cubic row v = const (w = s - u,
- * s = 1 - v): collecting the paper's sum by powers of u, each coefficient
- * is a Bézier polynomial in v of the control net's differences. */
-static void pn_row_cubic(const geo_pn_triangle *tri, double v, double a[12])
+/* A PN triangle's rows v = const as polynomials in u (w = s - u,
+ * s = 1 - v): collecting the paper's sum by powers of u, the coefficient of
+ * u^k is a Bézier polynomial in v of degree 3 - k whose control points are
+ * differences of the control net; c[k][i] is its i-th control point. The
+ * normal field's rows likewise, one degree lower. */
+typedef struct pn_rows {
+    double c[4][4][3];
+    int degree;
+} pn_rows;
+
+static void pn_rows_cubic(const geo_pn_triangle *tri, pn_rows *r)
 {
     const double(*b)[3] = tri->b;
-    double s = 1.0 - v, c0 = s * s * s, c1 = 3 * s * s * v, c2 = 3 * s * v * v, c3 = v * v * v;
-    double q0 = s * s, q1 = 2 * s * v, q2 = v * v;
+    r->degree = 3;
     for (int d = 0; d < 3; d++) {
-        a[d] = c0 * b[B300][d] + c1 * b[B201][d] + c2 * b[B102][d] + c3 * b[B003][d];
-        a[3 + d] = 3 * (q0 * (b[B210][d] - b[B300][d]) + q1 * (b[B111][d] - b[B201][d]) +
-                        q2 * (b[B012][d] - b[B102][d]));
-        a[6 + d] = 3 * (s * (b[B300][d] - 2 * b[B210][d] + b[B120][d]) + v * (b[B201][d] - 2 * b[B111][d] + b[B021][d]));
-        a[9 + d] = b[B030][d] - b[B300][d] + 3 * (b[B210][d] - b[B120][d]);
+        r->c[0][0][d] = b[B300][d];
+        r->c[0][1][d] = b[B201][d];
+        r->c[0][2][d] = b[B102][d];
+        r->c[0][3][d] = b[B003][d];
+        r->c[1][0][d] = 3 * (b[B210][d] - b[B300][d]);
+        r->c[1][1][d] = 3 * (b[B111][d] - b[B201][d]);
+        r->c[1][2][d] = 3 * (b[B012][d] - b[B102][d]);
+        r->c[2][0][d] = 3 * (b[B300][d] - 2 * b[B210][d] + b[B120][d]);
+        r->c[2][1][d] = 3 * (b[B201][d] - 2 * b[B111][d] + b[B021][d]);
+        r->c[3][0][d] = b[B030][d] - b[B300][d] + 3 * (b[B210][d] - b[B120][d]);
     }
 }
 
-/* The same for the quadratic normal field (a[9..11] = 0). */
-static void pn_row_normal(const geo_pn_triangle *tri, double v, double a[12])
+static void pn_rows_normal(const geo_pn_triangle *tri, bool linear, pn_rows *r)
 {
     const double(*nq)[3] = tri->n;
-    double s = 1.0 - v;
+    memset(r, 0, sizeof *r);
+    r->degree = 2;
     for (int d = 0; d < 3; d++) {
-        a[d] = s * s * nq[N200][d] + v * v * nq[N002][d] + v * s * nq[N101][d];
-        a[3 + d] = s * (nq[N110][d] - 2 * nq[N200][d]) + v * (nq[N011][d] - nq[N101][d]);
-        a[6 + d] = nq[N200][d] + nq[N020][d] - nq[N110][d];
-        a[9 + d] = 0;
+        if (linear) {
+            /* w N1 + u N2 + v N3 */
+            r->c[0][0][d] = nq[N200][d];
+            r->c[0][1][d] = 0.5 * (nq[N200][d] + nq[N002][d]);
+            r->c[0][2][d] = nq[N002][d];
+            r->c[1][0][d] = r->c[1][1][d] = nq[N020][d] - nq[N200][d];
+            continue;
+        }
+        r->c[0][0][d] = nq[N200][d];
+        r->c[0][1][d] = 0.5 * nq[N101][d];
+        r->c[0][2][d] = nq[N002][d];
+        r->c[1][0][d] = nq[N110][d] - 2 * nq[N200][d];
+        r->c[1][1][d] = nq[N011][d] - nq[N101][d];
+        r->c[2][0][d] = nq[N200][d] + nq[N020][d] - nq[N110][d];
+    }
+}
+
+/* Power-basis coefficients in u (4 x xyz) of the row at v. */
+static void pn_row_at(const pn_rows *r, double v, double a[12])
+{
+    double s = 1.0 - v;
+    double b3[4] = {s * s * s, 3 * s * s * v, 3 * s * v * v, v * v * v}, b2[3] = {s * s, 2 * s * v, v * v};
+    const double(*c)[4][3] = r->c;
+    for (int d = 0; d < 3; d++) {
+        if (r->degree == 3) {
+            a[d] = b3[0] * c[0][0][d] + b3[1] * c[0][1][d] + b3[2] * c[0][2][d] + b3[3] * c[0][3][d];
+            a[3 + d] = b2[0] * c[1][0][d] + b2[1] * c[1][1][d] + b2[2] * c[1][2][d];
+            a[6 + d] = s * c[2][0][d] + v * c[2][1][d];
+            a[9 + d] = c[3][0][d];
+        } else {
+            a[d] = b2[0] * c[0][0][d] + b2[1] * c[0][1][d] + b2[2] * c[0][2][d];
+            a[3 + d] = s * c[1][0][d] + v * c[1][1][d];
+            a[6 + d] = c[2][0][d];
+            a[9 + d] = 0;
+        }
     }
 }
 
@@ -1648,32 +1690,22 @@ static void pn_row_state(const double a[12], double h, double s[12])
  * values at v = 0, h, .., degree*h give its differences down the rows
  * (t[r] = Δ^r in v of the row state, 12 doubles each). Double precision:
  * these run over all rows, and cost a few additions per row. */
-static void pn_row_states(const geo_pn_triangle *tri, bool normals, bool linear, double h, int degree, double t[4][12])
+static void pn_row_states(const pn_rows *rows, double h, double t[4][12])
 {
     double s[4][12];
+    int degree = rows->degree;
     for (int r = 0; r <= degree; r++) {
-        double v = r * h, a[12];
-        if (!normals) {
-            pn_row_cubic(tri, v, a);
-        } else if (linear) {
-            /* w N1 + u N2 + v N3 with w = s - u */
-            memset(a, 0, sizeof a);
-            for (int d = 0; d < 3; d++) {
-                a[d] = (1.0 - v) * tri->n[N200][d] + v * tri->n[N002][d];
-                a[3 + d] = tri->n[N020][d] - tri->n[N200][d];
-            }
-        } else {
-            pn_row_normal(tri, v, a);
-        }
+        double a[12];
+        pn_row_at(rows, r * h, a);
         pn_row_state(a, h, s[r]);
     }
-    /* Δ^r from the samples: repeated differences, in place */
-    for (int r = 1; r <= degree; r++)
-        for (int k = degree; k >= r; k--)
-            for (int l = 0; l < 12; l++)
-                s[k][l] -= s[k - 1][l];
-    memset(t, 0, 4 * sizeof t[0]);
-    memcpy(t, s, (size_t)(degree + 1) * sizeof s[0]);
+    /* Δ^r from the samples */
+    for (int l = 0; l < 12; l++) {
+        t[0][l] = s[0][l];
+        t[1][l] = s[1][l] - s[0][l];
+        t[2][l] = s[2][l] - 2 * s[1][l] + s[0][l];
+        t[3][l] = degree == 3 ? s[3][l] - 3 * s[2][l] + 3 * s[1][l] - s[0][l] : 0.0;
+    }
 }
 
 /* One row of `len` points from its state (f, Δ, Δ², Δ³ in u, xyz each):
@@ -1722,31 +1754,42 @@ static void pn_row(const double s[12], uint32_t len, bool spill, float *out)
 #endif
 }
 
+/* The next row's state: t[0] += t[1], t[1] += t[2], ... */
+static void pn_step_rows(double t[4][12], int degree)
+{
+    for (int r = 0; r < degree; r++) {
+#if defined(__SSE2__)
+        for (int l = 0; l < 12; l += 2)
+            _mm_storeu_pd(t[r] + l, _mm_add_pd(_mm_loadu_pd(t[r] + l), _mm_loadu_pd(t[r + 1] + l)));
+#else
+        for (int l = 0; l < 12; l++)
+            t[r][l] += t[r + 1][l];
+#endif
+    }
+}
+
 /* The grid row by row, each row by forward differencing in u from a state
  * that is itself forward-differenced down the rows (§8.14 in two
  * directions), so a row costs a dozen additions to set up. */
 static void pn_grid_impl(const geo_pn_triangle *tri, uint32_t level, float *pos, float *nrm, bool linear_normals)
 {
     double h = 1.0 / level, tp[4][12], tn[4][12];
-    pn_row_states(tri, false, false, h, 3, tp);
-    if (nrm)
-        pn_row_states(tri, true, linear_normals, h, 2, tn);
+    pn_rows rows;
+    pn_rows_cubic(tri, &rows);
+    pn_row_states(&rows, h, tp);
+    if (nrm) {
+        pn_rows_normal(tri, linear_normals, &rows);
+        pn_row_states(&rows, h, tn);
+    }
     size_t start = 0;
     for (uint32_t j = 0; j <= level; j++) {
         uint32_t len = level - j + 1;
         bool spill = j < level;
         pn_row(tp[0], len, spill, pos + start * 3);
-        for (int l = 0; l < 12; l++) {
-            tp[0][l] += tp[1][l];
-            tp[1][l] += tp[2][l];
-            tp[2][l] += tp[3][l];
-        }
+        pn_step_rows(tp, 3);
         if (nrm) {
             pn_row(tn[0], len, spill, nrm + start * 3);
-            for (int l = 0; l < 12; l++) {
-                tn[0][l] += tn[1][l];
-                tn[1][l] += tn[2][l];
-            }
+            pn_step_rows(tn, 2);
         }
         start += len;
     }
