@@ -1,7 +1,11 @@
 /* Tessellation and subdivision throughput, libgeo against its peers in the same run:
  *  - Newell's teapot at N = 8, 64, 256: direct (Bernstein), de Casteljau, Horner and
  *    forward differencing against GLU's NURBS tessellator (callback mode, no GL context),
- *    positions only on both sides; plus libgeo's whole tessellator (normals, weld, mesh);
+ *    positions only on both sides; plus libgeo's whole tessellator (normals, weld, mesh).
+ *    A "point" is one grid position (x, y, z); GLU's count is its vertex callbacks.
+ *    The grid rows write into one reused patch-sized buffer (warm: the first touch of
+ *    fresh pages costs more than computing them); the "cold" row maps fresh pages for
+ *    all patches' grids on every call, page faults included;
  *  - one cubic at N = 4096 by forward differencing: speed and error against direct;
  *  - PN triangles: grid points per second;
  *  - uniform Catmull-Clark / Loop: the C implementation against OpenSubdiv Far,
@@ -17,6 +21,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -149,6 +154,20 @@ static void run_grid(void *c)
     sink += g->grid[3];
 }
 
+/* All patches' grids into freshly mapped pages, unmapped after: first-touch cost included. */
+static void run_grid_cold(void *c)
+{
+    grid_ctx *g = c;
+    size_t per = (size_t)(g->n + 1) * (g->n + 1) * 3, bytes = per * g->set->patch_count * sizeof(float);
+    float *all = mmap(NULL, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (all == MAP_FAILED)
+        return;
+    for (uint32_t p = 0; p < g->set->patch_count; p++)
+        geo_patch_grid(g->set, p, g->n, g->n, g->method, all + per * p);
+    sink += all[3];
+    munmap(all, bytes);
+}
+
 typedef struct tess_ctx {
     const geo_patch_set *set;
     uint32_t n;
@@ -191,7 +210,9 @@ static void bench_patches(const geo_patch_set *set, const char *name)
     for (size_t i = 0; i < (size_t)set->patch_count * 48; i++)
         ctl[i] = (float)set->control[i];
     GLUnurbs *nurb = glu_create();
-    printf("\n%s: %u bicubic patches, extent %.3f; M points/s = grid points (patches x (N+1)^2) per CPU second\n",
+    printf("\n%s: %u bicubic patches, extent %.3f; M points/s = grid positions (patches x (N+1)^2, xyz float)\n"
+           "per CPU second, single thread; warm = output buffer reused, cold = fresh pages every call;\n"
+           "normals: only the mesh row (normals from both partial derivatives, weld, faces)\n",
            name, set->patch_count, extent);
     printf("%-6s %-28s %12s %14s %12s %10s\n", "N", "method", "ms/call", "M points/s", "max error", "vs GLU");
     for (int li = 0; li < 3; li++) {
@@ -230,7 +251,7 @@ static void bench_patches(const geo_patch_set *set, const char *name)
             {GEO_EVAL_BERNSTEIN, "libgeo direct (Bernstein)"},
             {GEO_EVAL_CASTELJAU, "libgeo de Casteljau"},
             {GEO_EVAL_HORNER, "libgeo Horner"},
-            {GEO_EVAL_FORWARD_DIFFERENCE, "libgeo forward differencing"}};
+            {GEO_EVAL_FORWARD_DIFFERENCE, "libgeo forward diff. (warm)"}};
         for (int mi = 0; mi < 4; mi++) {
             grid_ctx g = {set, n, methods[mi].m, grid};
             double t = measure(run_grid, &g);
@@ -241,11 +262,35 @@ static void bench_patches(const geo_patch_set *set, const char *name)
             }
             printf("%-6u %-28s %12.3f %14.1f %12.2e %9.1fx\n", n, methods[mi].name, t * 1e3, points / t / 1e6, err,
                    t_glu / t);
+            if (methods[mi].m == GEO_EVAL_FORWARD_DIFFERENCE) {
+                double tc = measure(run_grid_cold, &g);
+                printf("%-6u %-28s %12.3f %14.1f %12s %9.1fx   (%.2f MB of fresh pages per call)\n", n,
+                       "libgeo FD, cold pages", tc * 1e3, points / tc / 1e6, "(=FD)", t_glu / tc,
+                       points * 12.0 / 1e6);
+            }
         }
         tess_ctx tc = {set, n};
         double t = measure(run_tessellate, &tc);
         printf("%-6u %-28s %12.3f %14.1f %12s %9.1fx\n", n, "libgeo tessellate (mesh)", t * 1e3, points / t / 1e6,
                "(=FD)", t_glu / t);
+        free(grid);
+    }
+    /* the forward differences run down the rows: 4096 rows is the long case */
+    {
+        uint32_t nu = 16, nv = 4096;
+        float *grid = malloc((size_t)(nu + 1) * (nv + 1) * 12);
+        double err = 0;
+        for (uint32_t p = 0; p < set->patch_count; p++) {
+            geo_patch_grid(set, p, nu, nv, GEO_EVAL_FORWARD_DIFFERENCE, grid);
+            for (uint32_t k = 0; k <= nv; k += 3)
+                for (uint32_t i = 0; i <= nu; i++) {
+                    double q[3];
+                    geo_patch_evaluate(set, p, (double)i / nu, (double)k / nv, q, NULL);
+                    for (int d = 0; d < 3; d++)
+                        err = fmax(err, fabs(q[d] - grid[((size_t)k * (nu + 1) + i) * 3 + d]));
+                }
+        }
+        printf("%-6s %-28s %12s %14s %12.2e\n", "16x4096", "libgeo forward differencing", "", "", err);
         free(grid);
     }
     printf("error bound: 2e-6 x extent = %.2e\n", 2e-6 * extent);
@@ -349,7 +394,8 @@ static void run_pn(void *c)
 
 static void bench_pn(void)
 {
-    printf("\nPN triangles (Vlachos et al.), geo_pn_grid: positions + quadratic normals, single thread\n");
+    printf("\nPN triangles (Vlachos et al.), geo_pn_grid, single thread, output buffers reused; M points/s =\n"
+           "grid points ((L+1)(L+2)/2 per triangle) per CPU second, with or without their unit normals\n");
     printf("%-6s %-20s %14s %14s\n", "level", "output", "M points/s", "vs direct");
     uint32_t count = 64;
     geo_pn_triangle *tris = malloc(count * sizeof *tris);
