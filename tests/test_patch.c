@@ -162,6 +162,86 @@ static void test_uniform_matches_direct(void **state)
     geo_patch_set_destroy(ex);
 }
 
+/* Forward differencing over 4096 steps in either direction stays within
+ * 2e-6 of the extent of the double Bernstein sum (the rows are where the
+ * differences accumulate; the columns come from per-column sums). */
+static void test_grid_long_runs(void **state)
+{
+    (void)state;
+    geo_patch_set *ex;
+    assert_geo_ok(geo_patch_set_example(NULL, &ex));
+    double extent = set_extent(ex);
+    const uint32_t shapes[2][2] = {{8, 4096}, {4096, 8}};
+    for (int si = 0; si < 2; si++) {
+        uint32_t nu = shapes[si][0], nv = shapes[si][1];
+        float *grid = malloc((size_t)(nu + 1) * (nv + 1) * 12);
+        for (uint32_t p = 0; p < ex->patch_count; p++) {
+            assert_geo_ok(geo_patch_grid(ex, p, nu, nv, GEO_EVAL_FORWARD_DIFFERENCE, grid));
+            double worst = 0;
+            for (uint32_t k = 0; k <= nv; k += nv > 8 ? 5 : 1)
+                for (uint32_t i = 0; i <= nu; i += nu > 8 ? 5 : 1) {
+                    double q[3];
+                    geo_patch_evaluate(ex, p, (double)i / nu, (double)k / nv, q, NULL);
+                    for (int d = 0; d < 3; d++)
+                        worst = fmax(worst, fabs(q[d] - grid[((size_t)k * (nu + 1) + i) * 3 + d]));
+                }
+            if (worst > 2e-6 * extent)
+                fail_msg("%u x %u, patch %u: deviation %g > 2e-6 * %g", nu, nv, p, worst, extent);
+        }
+        free(grid);
+    }
+    geo_patch_set_destroy(ex);
+}
+
+/* A shared edge comes out bit-identical whichever way the neighbour runs
+ * along it: as its u = 0 column, reversed, or as its v = 0 row (transposed
+ * control net), for every method and for unequal step counts. */
+static void test_grid_shared_edge_bits(void **state)
+{
+    (void)state;
+    geo_patch_set *ex;
+    assert_geo_ok(geo_patch_set_example(NULL, &ex));
+    /* patches 0 and 2 share patch 0's u = 1 column and patch 2's u = 0 column */
+    geo_patch_set *nb;
+    assert_geo_ok(geo_patch_set_create(NULL, 4, &nb));
+    for (int variant = 0; variant < 4; variant++)
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++) {
+                /* transposed: P_ij from P_ji; reversed along the edge: j -> 3 - j */
+                int ti = variant & 2 ? j : i, tj = variant & 2 ? i : j;
+                int src_i = ti, src_j = variant & 1 ? 3 - tj : tj;
+                memcpy(nb->control + ((size_t)variant * 16 + i * 4 + j) * 3, ex->control + (2 * 16 + src_i * 4 + src_j) * 3,
+                       3 * sizeof(double));
+            }
+    const geo_eval_method methods[] = {GEO_EVAL_FORWARD_DIFFERENCE, GEO_EVAL_CASTELJAU, GEO_EVAL_BERNSTEIN,
+                                       GEO_EVAL_HORNER};
+    const uint32_t shapes[3][2] = {{5, 7}, {9, 9}, {3, 130}};
+    for (int mi = 0; mi < 4; mi++)
+        for (int si = 0; si < 3; si++) {
+            uint32_t nu = shapes[si][0], nv = shapes[si][1];
+            float *a = malloc((size_t)(nu + 1) * (nv + 1) * 12), *b = malloc((size_t)(nu + 1) * (nv + 1) * 12);
+            assert_geo_ok(geo_patch_grid(ex, 0, nu, nv, methods[mi], a));
+            for (int variant = 0; variant < 4; variant++) {
+                bool transposed = variant & 2, reversed = variant & 1;
+                /* the neighbour's steps along the shared edge must match: nv */
+                uint32_t bu = transposed ? nv : nu, bv = transposed ? nu : nv;
+                assert_geo_ok(geo_patch_grid(nb, (uint32_t)variant, bu, bv, methods[mi], b));
+                for (uint32_t k = 0; k <= nv; k++) {
+                    const float *pa = a + ((size_t)k * (nu + 1) + nu) * 3;
+                    uint32_t t = reversed ? nv - k : k;
+                    const float *pb = transposed ? b + (size_t)t * 3 : b + (size_t)t * (bu + 1) * 3;
+                    if (memcmp(pa, pb, 3 * sizeof(float)) != 0)
+                        fail_msg("method %d, %u x %u, variant %d, point %u: (%.9g %.9g %.9g) vs (%.9g %.9g %.9g)", mi,
+                                 nu, nv, variant, k, pa[0], pa[1], pa[2], pb[0], pb[1], pb[2]);
+                }
+            }
+            free(a);
+            free(b);
+        }
+    geo_patch_set_destroy(nb);
+    geo_patch_set_destroy(ex);
+}
+
 static void test_example_watertight(void **state)
 {
     (void)state;
@@ -708,6 +788,7 @@ int main(void)
         cmocka_unit_test(test_bpt_roundtrip),    cmocka_unit_test(test_pn_flat),
         cmocka_unit_test(test_pn_octahedron),    cmocka_unit_test(test_pn_quadratic_normals),
         cmocka_unit_test(test_pn_grid_matches_direct), cmocka_unit_test(test_pn_bad_input),
+        cmocka_unit_test(test_grid_long_runs),   cmocka_unit_test(test_grid_shared_edge_bits),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
