@@ -1754,17 +1754,15 @@ static void pn_row(const double s[12], uint32_t len, bool spill, float *out)
 #endif
 }
 
-/* The next row's state: t[0] += t[1], t[1] += t[2], ... */
+/* The next row's state: t[0] += t[1], t[1] += t[2], ... Row state
+ * component m (f, Δ, Δ², Δ³ in u) has degree `degree` - m in v, so its
+ * differences above that order are zero and are not added. */
 static void pn_step_rows(double t[4][12], int degree)
 {
     for (int r = 0; r < degree; r++) {
-#if defined(__SSE2__)
-        for (int l = 0; l < 12; l += 2)
-            _mm_storeu_pd(t[r] + l, _mm_add_pd(_mm_loadu_pd(t[r] + l), _mm_loadu_pd(t[r + 1] + l)));
-#else
-        for (int l = 0; l < 12; l++)
+        int n = 3 * (degree - r);
+        for (int l = 0; l < n; l++)
             t[r][l] += t[r + 1][l];
-#endif
     }
 }
 
