@@ -1708,48 +1708,83 @@ static void pn_row_states(const pn_rows *rows, double h, double t[4][12])
     }
 }
 
-/* One row of `len` points from its state (f, Δ, Δ², Δ³ in u, xyz each):
- * f += Δ, Δ += Δ², Δ² += Δ³ per point, in double, rounded to float on
- * output. `spill` allows a four-float store at the last point (whose
- * fourth float the next row overwrites). */
-static void pn_row(const double s[12], uint32_t len, bool spill, float *out)
+/* One row of `len` points from its position state (f, Δ, Δ², Δ³ in u,
+ * xyz each) and, when nrm is given, its normal state (f, Δ, Δ²): f += Δ,
+ * Δ += Δ², Δ² += Δ³ per point, in double, rounded to float on output.
+ * `spill` allows four-float stores at the last point (whose fourth float
+ * the next row overwrites). */
+static void pn_row(const double *sp, const double *sn, uint32_t len, bool spill, float *pos, float *nrm)
 {
     uint32_t i = 0;
 #if defined(__SSE2__)
-    __m128d fxy = _mm_loadu_pd(s), fz = _mm_load_sd(s + 2), pxy = _mm_loadu_pd(s + 3), pz = _mm_load_sd(s + 5),
-            qxy = _mm_loadu_pd(s + 6), qz = _mm_load_sd(s + 8), rxy = _mm_loadu_pd(s + 9), rz = _mm_load_sd(s + 11);
+    __m128d fxy = _mm_loadu_pd(sp), fz = _mm_load_sd(sp + 2), pxy = _mm_loadu_pd(sp + 3), pz = _mm_load_sd(sp + 5),
+            qxy = _mm_loadu_pd(sp + 6), qz = _mm_load_sd(sp + 8), rxy = _mm_loadu_pd(sp + 9), rz = _mm_load_sd(sp + 11);
     uint32_t full = spill ? len : len - 1;
-    for (; i < full; i++) {
-        _mm_storeu_ps(out + (size_t)i * 3, _mm_movelh_ps(_mm_cvtpd_ps(fxy), _mm_cvtpd_ps(fz)));
-        fxy = _mm_add_pd(fxy, pxy);
-        fz = _mm_add_pd(fz, pz);
-        pxy = _mm_add_pd(pxy, qxy);
-        pz = _mm_add_pd(pz, qz);
-        qxy = _mm_add_pd(qxy, rxy);
-        qz = _mm_add_pd(qz, rz);
+    if (nrm) {
+        __m128d nxy = _mm_loadu_pd(sn), nz = _mm_load_sd(sn + 2), mxy = _mm_loadu_pd(sn + 3), mz = _mm_load_sd(sn + 5),
+                kxy = _mm_loadu_pd(sn + 6), kz = _mm_load_sd(sn + 8);
+        for (; i < full; i++) {
+            _mm_storeu_ps(pos + (size_t)i * 3, _mm_movelh_ps(_mm_cvtpd_ps(fxy), _mm_cvtpd_ps(fz)));
+            _mm_storeu_ps(nrm + (size_t)i * 3, _mm_movelh_ps(_mm_cvtpd_ps(nxy), _mm_cvtpd_ps(nz)));
+            fxy = _mm_add_pd(fxy, pxy);
+            fz = _mm_add_pd(fz, pz);
+            pxy = _mm_add_pd(pxy, qxy);
+            pz = _mm_add_pd(pz, qz);
+            qxy = _mm_add_pd(qxy, rxy);
+            qz = _mm_add_pd(qz, rz);
+            nxy = _mm_add_pd(nxy, mxy);
+            nz = _mm_add_pd(nz, mz);
+            mxy = _mm_add_pd(mxy, kxy);
+            mz = _mm_add_pd(mz, kz);
+        }
+        if (i < len) {
+            double f[4];
+            _mm_storeu_pd(f, nxy);
+            _mm_storeu_pd(f + 2, nz);
+            for (int d = 0; d < 3; d++)
+                nrm[(size_t)i * 3 + d] = (float)f[d];
+        }
+    } else {
+        for (; i < full; i++) {
+            _mm_storeu_ps(pos + (size_t)i * 3, _mm_movelh_ps(_mm_cvtpd_ps(fxy), _mm_cvtpd_ps(fz)));
+            fxy = _mm_add_pd(fxy, pxy);
+            fz = _mm_add_pd(fz, pz);
+            pxy = _mm_add_pd(pxy, qxy);
+            pz = _mm_add_pd(pz, qz);
+            qxy = _mm_add_pd(qxy, rxy);
+            qz = _mm_add_pd(qz, rz);
+        }
     }
     if (i < len) {
         double f[4];
         _mm_storeu_pd(f, fxy);
         _mm_storeu_pd(f + 2, fz);
         for (int d = 0; d < 3; d++)
-            out[(size_t)i * 3 + d] = (float)f[d];
+            pos[(size_t)i * 3 + d] = (float)f[d];
     }
 #else
-    double f[3], p[3], q[3], r[3];
+    double f[3], p[3], q[3], r[3], n[3], m[3], k[3];
     for (int d = 0; d < 3; d++) {
-        f[d] = s[d];
-        p[d] = s[3 + d];
-        q[d] = s[6 + d];
-        r[d] = s[9 + d];
+        f[d] = sp[d];
+        p[d] = sp[3 + d];
+        q[d] = sp[6 + d];
+        r[d] = sp[9 + d];
+        n[d] = nrm ? sn[d] : 0;
+        m[d] = nrm ? sn[3 + d] : 0;
+        k[d] = nrm ? sn[6 + d] : 0;
     }
     (void)spill;
     for (; i < len; i++)
         for (int d = 0; d < 3; d++) {
-            out[(size_t)i * 3 + d] = (float)f[d];
+            pos[(size_t)i * 3 + d] = (float)f[d];
             f[d] += p[d];
             p[d] += q[d];
             q[d] += r[d];
+            if (nrm) {
+                nrm[(size_t)i * 3 + d] = (float)n[d];
+                n[d] += m[d];
+                m[d] += k[d];
+            }
         }
 #endif
 }
@@ -1771,7 +1806,7 @@ static void pn_step_rows(double t[4][12], int degree)
  * directions), so a row costs a dozen additions to set up. */
 static void pn_grid_impl(const geo_pn_triangle *tri, uint32_t level, float *pos, float *nrm, bool linear_normals)
 {
-    double h = 1.0 / level, tp[4][12], tn[4][12];
+    double h = 1.0 / level, tp[4][12], tn[4][12] = {{0}};
     pn_rows rows;
     pn_rows_cubic(tri, &rows);
     pn_row_states(&rows, h, tp);
@@ -1783,12 +1818,10 @@ static void pn_grid_impl(const geo_pn_triangle *tri, uint32_t level, float *pos,
     for (uint32_t j = 0; j <= level; j++) {
         uint32_t len = level - j + 1;
         bool spill = j < level;
-        pn_row(tp[0], len, spill, pos + start * 3);
+        pn_row(tp[0], tn[0], len, spill, pos + start * 3, nrm ? nrm + start * 3 : NULL);
         pn_step_rows(tp, 3);
-        if (nrm) {
-            pn_row(tn[0], len, spill, nrm + start * 3);
+        if (nrm)
             pn_step_rows(tn, 2);
-        }
         start += len;
     }
     if (nrm)
