@@ -1615,27 +1615,6 @@ static void pn_rows_normal(const geo_pn_triangle *tri, bool linear, pn_rows *r)
     }
 }
 
-/* Power-basis coefficients in u (4 x xyz) of the row at v. */
-static void pn_row_at(const pn_rows *r, double v, double a[12])
-{
-    double s = 1.0 - v;
-    double b3[4] = {s * s * s, 3 * s * s * v, 3 * s * v * v, v * v * v}, b2[3] = {s * s, 2 * s * v, v * v};
-    const double(*c)[4][3] = r->c;
-    for (int d = 0; d < 3; d++) {
-        if (r->degree == 3) {
-            a[d] = b3[0] * c[0][0][d] + b3[1] * c[0][1][d] + b3[2] * c[0][2][d] + b3[3] * c[0][3][d];
-            a[3 + d] = b2[0] * c[1][0][d] + b2[1] * c[1][1][d] + b2[2] * c[1][2][d];
-            a[6 + d] = s * c[2][0][d] + v * c[2][1][d];
-            a[9 + d] = c[3][0][d];
-        } else {
-            a[d] = b2[0] * c[0][0][d] + b2[1] * c[0][1][d] + b2[2] * c[0][2][d];
-            a[3 + d] = s * c[1][0][d] + v * c[1][1][d];
-            a[6 + d] = c[2][0][d];
-            a[9 + d] = 0;
-        }
-    }
-}
-
 /* Scales `count` xyz vectors to unit length (zero stays zero). Four at a
  * time: the interleaved x0y0z0x1 y1z1x2y2 z2x3y3z3 is transposed by
  * shuffles to x, y, z vectors, so the lengths, square roots and divisions
@@ -1672,39 +1651,57 @@ static void normalize_xyz(float *v, size_t count)
     }
 }
 
-/* Forward differences with step h from u = 0 of a row's polynomial in u
- * (power coefficients a, 4 x xyz): f, Δ, Δ², Δ³ (xyz each). */
-static void pn_row_state(const double a[12], double h, double s[12])
-{
-    for (int d = 0; d < 3; d++) {
-        double a1 = a[3 + d], a2 = a[6 + d], a3 = a[9 + d];
-        s[d] = a[d];
-        s[3 + d] = ((a3 * h + a2) * h + a1) * h;
-        s[6 + d] = (6 * a3 * h + 2 * a2) * h * h;
-        s[9 + d] = 6 * a3 * h * h * h;
-    }
-}
-
-/* The rows' states as a polynomial in v stepped by forward differences
- * too: each row state component has degree <= `degree` in v, so its
- * values at v = 0, h, .., degree*h give its differences down the rows
- * (t[r] = Δ^r in v of the row state, 12 doubles each). Double precision:
- * these run over all rows, and cost a few additions per row. */
+/* The rows' states down the rows. A row's state is its polynomial in u as
+ * forward differences with step h from u = 0: f = a_0, Δ = a_1 h + a_2 h^2
+ * + a_3 h^3, Δ² = 2 a_2 h^2 + 6 a_3 h^3, Δ³ = 6 a_3 h^3 (xyz each), and as
+ * every a_k is a polynomial in v, so is each state component: its own
+ * forward differences in v (t[r] = Δ^r in v, 12 doubles each) step it from
+ * row to row (§8.14 in two directions). Double precision: these run over
+ * all rows, at a few additions per row. */
 static void pn_row_states(const pn_rows *rows, double h, double t[4][12])
 {
-    double s[4][12];
-    int degree = rows->degree;
-    for (int r = 0; r <= degree; r++) {
-        double a[12];
-        pn_row_at(rows, r * h, a);
-        pn_row_state(a, h, s[r]);
-    }
-    /* Δ^r from the samples */
-    for (int l = 0; l < 12; l++) {
-        t[0][l] = s[0][l];
-        t[1][l] = s[1][l] - s[0][l];
-        t[2][l] = s[2][l] - 2 * s[1][l] + s[0][l];
-        t[3][l] = degree == 3 ? s[3][l] - 3 * s[2][l] + 3 * s[1][l] - s[0][l] : 0.0;
+    for (int d = 0; d < 3; d++) {
+        /* p[k][j]: coefficient of u^k v^j, from the Bézier controls in v */
+        double p[4][4] = {{0}};
+        for (int k = 0; k < 4; k++) {
+            const double(*c)[3] = rows->c[k];
+            switch (rows->degree - k) {
+            case 3:
+                p[k][0] = c[0][d];
+                p[k][1] = 3 * (c[1][d] - c[0][d]);
+                p[k][2] = 3 * (c[2][d] - 2 * c[1][d] + c[0][d]);
+                p[k][3] = c[3][d] - 3 * c[2][d] + 3 * c[1][d] - c[0][d];
+                break;
+            case 2:
+                p[k][0] = c[0][d];
+                p[k][1] = 2 * (c[1][d] - c[0][d]);
+                p[k][2] = c[2][d] - 2 * c[1][d] + c[0][d];
+                break;
+            case 1:
+                p[k][0] = c[0][d];
+                p[k][1] = c[1][d] - c[0][d];
+                break;
+            case 0:
+                p[k][0] = c[0][d];
+                break;
+            default:
+                break;
+            }
+        }
+        double h2 = h * h, h3 = h2 * h, q[4][4]; /* q[m][j]: state component m in powers of v */
+        for (int j = 0; j < 4; j++) {
+            q[0][j] = p[0][j];
+            q[1][j] = h * p[1][j] + h2 * p[2][j] + h3 * p[3][j];
+            q[2][j] = 2 * h2 * p[2][j] + 6 * h3 * p[3][j];
+            q[3][j] = 6 * h3 * p[3][j];
+        }
+        for (int m = 0; m < 4; m++) {
+            const double *qm = q[m];
+            t[0][m * 3 + d] = qm[0];
+            t[1][m * 3 + d] = ((qm[3] * h + qm[2]) * h + qm[1]) * h;
+            t[2][m * 3 + d] = (6 * qm[3] * h + 2 * qm[2]) * h2;
+            t[3][m * 3 + d] = 6 * qm[3] * h3;
+        }
     }
 }
 
@@ -1792,12 +1789,26 @@ static void pn_row(const double *sp, const double *sn, uint32_t len, bool spill,
 /* The next row's state: t[0] += t[1], t[1] += t[2], ... Row state
  * component m (f, Δ, Δ², Δ³ in u) has degree `degree` - m in v, so its
  * differences above that order are zero and are not added. */
+static void add_lanes(double *a, const double *b, int n)
+{
+    int l = 0;
+#if defined(__SSE2__)
+    for (; l + 2 <= n; l += 2)
+        _mm_storeu_pd(a + l, _mm_add_pd(_mm_loadu_pd(a + l), _mm_loadu_pd(b + l)));
+#endif
+    for (; l < n; l++)
+        a[l] += b[l];
+}
+
 static void pn_step_rows(double t[4][12], int degree)
 {
-    for (int r = 0; r < degree; r++) {
-        int n = 3 * (degree - r);
-        for (int l = 0; l < n; l++)
-            t[r][l] += t[r + 1][l];
+    if (degree == 3) {
+        add_lanes(t[0], t[1], 9);
+        add_lanes(t[1], t[2], 6);
+        add_lanes(t[2], t[3], 3);
+    } else {
+        add_lanes(t[0], t[1], 6);
+        add_lanes(t[1], t[2], 3);
     }
 }
 
