@@ -4,8 +4,9 @@
  * triangles (Vlachos et al. 2001) over any triangle mesh.
  *
  * Both tessellators are watertight: a vertex on an edge shared by two
- * patches (or PN triangles) is evaluated once from that edge's own control
- * points in a fixed orientation, so both sides get bit-identical positions,
+ * patches (or PN triangles) is evaluated from that edge's own control
+ * points only, by an expression that gives the same bits whichever way a
+ * side runs along the edge, so both sides get bit-identical positions,
  * which are then merged into one vertex.
  */
 #ifndef GEO_PATCH_H
@@ -93,7 +94,10 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
 /* The (nu+1) x (nv+1) grid of points of one patch into positions
  * (row k = v index contiguous: positions[(k * (nu+1) + i) * 3]), exactly as
  * the tessellator computes it, border included; no allocation. For
- * benchmarks and for callers that build their own meshes. */
+ * benchmarks and for callers that build their own meshes. Forward
+ * differencing runs down the rows for all columns at once, restarted from
+ * the exact polynomial every nv/16 rows (64 to 256); the border is
+ * evaluated directly, bit-identical to any neighbour's. */
 geo_status geo_patch_grid(const geo_patch_set *set, uint32_t patch, uint32_t nu, uint32_t nv, geo_eval_method method,
                           float *positions);
 
