@@ -16,7 +16,6 @@
 #include "internal/error.h"
 #include "internal/format_io.h"
 #include "internal/float_text.h"
-#include "internal/forward_difference.h"
 #include "internal/output.h"
 
 #define DEFAULT_MAX_VERTICES (1ull << 28)
