@@ -1659,8 +1659,11 @@ static void normalize_xyz(float *v, size_t count)
  * all rows, at a few additions per row. */
 static void pn_row_states(const pn_rows *rows, double h, double t[4][12])
 {
+    double h2 = h * h, h3 = h2 * h;
+    memset(t, 0, 4 * sizeof t[0]);
     for (int d = 0; d < 3; d++) {
-        /* p[k][j]: coefficient of u^k v^j, from the Bézier controls in v */
+        /* p[k][j]: coefficient of u^k v^j, from the Bézier controls in v
+         * (a cubic field; the normals' quadratic one has zero top terms) */
         double p[4][4] = {{0}};
         for (int k = 0; k < 4; k++) {
             const double(*c)[3] = rows->c[k];
@@ -1687,20 +1690,21 @@ static void pn_row_states(const pn_rows *rows, double h, double t[4][12])
                 break;
             }
         }
-        double h2 = h * h, h3 = h2 * h, q[4][4]; /* q[m][j]: state component m in powers of v */
-        for (int j = 0; j < 4; j++) {
-            q[0][j] = p[0][j];
-            q[1][j] = h * p[1][j] + h2 * p[2][j] + h3 * p[3][j];
-            q[2][j] = 2 * h2 * p[2][j] + 6 * h3 * p[3][j];
-            q[3][j] = 6 * h3 * p[3][j];
-        }
-        for (int m = 0; m < 4; m++) {
-            const double *qm = q[m];
-            t[0][m * 3 + d] = qm[0];
-            t[1][m * 3 + d] = ((qm[3] * h + qm[2]) * h + qm[1]) * h;
-            t[2][m * 3 + d] = (6 * qm[3] * h + 2 * qm[2]) * h2;
-            t[3][m * 3 + d] = 6 * qm[3] * h3;
-        }
+        /* component m in powers of v (degree 3 - m), then its differences in v:
+         * q0 + q1 v + q2 v^2 + q3 v^3 -> q0, ((q3 h + q2) h + q1) h, (6 q3 h + 2 q2) h^2, 6 q3 h^3 */
+        double f1 = p[0][1], f2 = p[0][2], f3 = p[0][3];
+        t[0][d] = p[0][0];
+        t[1][d] = ((f3 * h + f2) * h + f1) * h;
+        t[2][d] = (6 * f3 * h + 2 * f2) * h2;
+        t[3][d] = 6 * f3 * h3;
+        double e0 = h * p[1][0] + h2 * p[2][0] + h3 * p[3][0], e1 = h * p[1][1] + h2 * p[2][1], e2 = h * p[1][2];
+        t[0][3 + d] = e0;
+        t[1][3 + d] = (e2 * h + e1) * h;
+        t[2][3 + d] = 2 * e2 * h2;
+        double g0 = 2 * h2 * p[2][0] + 6 * h3 * p[3][0], g1 = 2 * h2 * p[2][1];
+        t[0][6 + d] = g0;
+        t[1][6 + d] = g1 * h;
+        t[0][9 + d] = 6 * h3 * p[3][0];
     }
 }
 
