@@ -16,7 +16,6 @@
 #include "internal/error.h"
 #include "internal/format_io.h"
 #include "internal/float_text.h"
-#include "internal/forward_difference.h"
 #include "internal/output.h"
 
 #define DEFAULT_MAX_VERTICES (1ull << 28)
@@ -640,40 +639,462 @@ static geo_status plan_adaptive(const geo_patch_set *set, double tol, uint32_t c
     return GEO_OK;
 }
 
-/* Grid of (nu+1) x (nv+1) points of one patch, row k (v = k/nv) contiguous:
- * pos[(k * (nu+1) + i) * 3]. Forward differencing runs along the rows,
- * four rows side by side; each row's cubic comes from the four column
- * cubics evaluated at its v. */
-static void grid_forward_difference(const double *cp, uint32_t nu, uint32_t nv, float *pos, float *du, float *dv)
+/* ---- the grid by row-wise forward differencing (§8.14) ------------------------------ */
+
+/* Rows between restarts from the exact polynomial. Within a block each
+ * column accumulates in float only its offset from the block's first row,
+ * which grows to about rows/n of the patch's size, so the rounding stays a
+ * few ulps of that offset per row: blocks of n/16 rows (64 to 256) keep the
+ * drift near 4 float ulps of the extent at any n while long blocks amortise
+ * the restarts. */
+static uint32_t fd_rows_per_block(uint32_t n)
 {
-    double hu = 1.0 / nu;
-    uint32_t cols = nu + 1;
-    for (uint32_t k = 0; k <= nv; k++) {
-        double v = (double)k / nv, wv[4], dwv[4], q[12], qv[12], qd[12], a[12];
-        bernstein3(v, wv, dwv);
-        /* Q_i(v) = sum_j B_j(v) P_ij: the row's Bézier control points. */
-        for (int i = 0; i < 4; i++)
-            for (int d = 0; d < 3; d++) {
-                double s = 0, sv = 0;
-                for (int j = 0; j < 4; j++) {
-                    s += wv[j] * cp[(i * 4 + j) * 3 + d];
-                    sv += dwv[j] * cp[(i * 4 + j) * 3 + d];
-                }
-                q[i * 3 + d] = s;
-                qv[i * 3 + d] = sv;
+    uint32_t k = n / 16;
+    return k < 64 ? 64 : k > 256 ? 256 : k;
+}
+
+/* Cubic Bernstein weights at t/n in float, computed from t and n - t alike,
+ * so that the weights at n - t are exactly those at t in reverse order. */
+static void bernstein_weights_f(uint32_t t, uint32_t n, float w[4])
+{
+    float inv = 1.0f / (float)n, u = (float)t * inv, s = (float)(n - t) * inv;
+    float uu = u * u, ss = s * s;
+    w[0] = ss * s;
+    w[1] = 3.0f * (u * ss);
+    w[2] = 3.0f * (s * uu);
+    w[3] = uu * u;
+}
+
+/* The weights at t/n for t = 0..n, on the stack, computed once per grid;
+ * past the table's size (where rows are long and the weights' cost
+ * vanishes beside them) they are computed per use. */
+#define FD_WEIGHT_TABLE 257
+typedef struct weight_table {
+    uint32_t n;
+    bool filled;
+    float w[FD_WEIGHT_TABLE][4];
+} weight_table;
+
+static void weight_table_init(weight_table *t, uint32_t n)
+{
+    t->n = n;
+    t->filled = n < FD_WEIGHT_TABLE;
+    if (t->filled)
+        for (uint32_t i = 0; i <= n; i++)
+            bernstein_weights_f(i, n, t->w[i]);
+}
+
+static const float *weights_at(const weight_table *t, uint32_t i, float scratch[4])
+{
+    if (t->filled)
+        return t->w[i];
+    bernstein_weights_f(i, t->n, scratch);
+    return scratch;
+}
+
+/* The patch as sum_a B_a(u) Q_a(v) with the four control curves
+ * Q_a(v) = sum_b B_b(v) P_ab in power form, side by side:
+ * c[p][a * 3 + xyz] is the coefficient of v^p of Q_a. */
+static void patch_control_curves(const double *cp, double c[4][12])
+{
+    double p[4][12];
+    for (int a = 0; a < 4; a++)
+        for (int b = 0; b < 4; b++)
+            memcpy(&p[b][a * 3], cp + (a * 4 + b) * 3, 3 * sizeof(double));
+    for (int l = 0; l < 12; l++) {
+        c[0][l] = p[0][l];
+        c[1][l] = 3 * (p[1][l] - p[0][l]);
+        c[2][l] = 3 * (p[2][l] - 2 * p[1][l] + p[0][l]);
+        c[3][l] = p[3][l] - 3 * (p[2][l] - p[1][l]) - p[0][l];
+    }
+}
+
+/* The state of a block: per control curve a, its value and differences
+ * Δ, Δ², Δ³ in v (xyz each) as 12 floats st[a][m * 3 + xyz], padded. */
+typedef float fd_state[4][16];
+
+/* The state at v with step h from the control curves, rounded to float. */
+static void curve_states(const double c[4][12], double v, double h, fd_state st)
+{
+    double f[12], d1[12], d2[12], d3[12];
+    for (int l = 0; l < 12; l++) {
+        double c1 = c[1][l], c2 = c[2][l], c3 = c[3][l];
+        f[l] = ((c3 * v + c2) * v + c1) * v + c[0][l];
+        /* Taylor terms f' h, f''/2 h^2, f'''/6 h^3 */
+        double g1 = ((3 * c3 * v + 2 * c2) * v + c1) * h;
+        double g2 = (3 * c3 * v + c2) * h * h;
+        double g3 = c3 * h * h * h;
+        d1[l] = g1 + g2 + g3;
+        d2[l] = 2 * g2 + 6 * g3;
+        d3[l] = 6 * g3;
+    }
+    for (int a = 0; a < 4; a++)
+        for (int d = 0; d < 3; d++) {
+            st[a][d] = (float)f[a * 3 + d];
+            st[a][3 + d] = (float)d1[a * 3 + d];
+            st[a][6 + d] = (float)d2[a * 3 + d];
+            st[a][9 + d] = (float)d3[a * 3 + d];
+        }
+}
+
+/* Rows `row[m]` (m < count) of the grid: column i is the Bernstein sum in u
+ * of the four control curves' values st[a][m], plus `anchor` (xyz) in row
+ * 0. For the state of a block (count 4) that is its first row and, in the
+ * next three rows' storage, the row differences Δ, Δ², Δ³ of every column.
+ * The sum is paired as border_point pairs it, so a first row given as
+ * offsets from its edge's anchor has exactly that edge's bits. */
+static void state_rows(const fd_state st, const float anchor[4], const weight_table *wu, float *row0, size_t stride,
+                       int count)
+{
+    uint32_t nu = wu->n;
+#if defined(__SSE2__)
+    if (count == 4) {
+        __m128 x[4][3], an = _mm_loadu_ps(anchor);
+        for (int a = 0; a < 4; a++)
+            for (int q = 0; q < 3; q++)
+                x[a][q] = _mm_loadu_ps(st[a] + q * 4);
+        for (uint32_t i = 0; i <= nu; i++) {
+            float scratch[4], out[16];
+            __m128 w = _mm_loadu_ps(weights_at(wu, i, scratch));
+            __m128 w0 = _mm_shuffle_ps(w, w, 0x00), w1 = _mm_shuffle_ps(w, w, 0x55), w2 = _mm_shuffle_ps(w, w, 0xaa),
+                   w3 = _mm_shuffle_ps(w, w, 0xff);
+            for (int q = 0; q < 3; q++) {
+                __m128 s = _mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, x[0][q]), _mm_mul_ps(w3, x[3][q])),
+                                      _mm_add_ps(_mm_mul_ps(w1, x[1][q]), _mm_mul_ps(w2, x[2][q])));
+                _mm_storeu_ps(out + q * 4, q == 0 ? _mm_add_ps(an, s) : s);
             }
-        geo_bezier_to_power(q, 3, a);
-        geo_fd_cubic(a, 0.0, hu, cols, pos + (size_t)k * cols * 3);
-        if (du) {
-            /* ∂/∂u: the hodograph, a quadratic, run as a cubic with a zero top term */
-            geo_bezier_derivative(q, 3, qd);
-            geo_bezier_to_power(qd, 2, a);
-            a[9] = a[10] = a[11] = 0;
-            geo_fd_cubic(a, 0.0, hu, cols, du + (size_t)k * cols * 3);
-            geo_bezier_to_power(qv, 3, a);
-            geo_fd_cubic(a, 0.0, hu, cols, dv + (size_t)k * cols * 3);
+            float *o = row0 + (size_t)i * 3;
+            if (i < nu) {
+                /* four floats where three belong: the next column overwrites the spill */
+                for (int m = 0; m < 4; m++)
+                    _mm_storeu_ps(o + (size_t)m * stride, _mm_loadu_ps(out + m * 3));
+            } else {
+                for (int m = 0; m < 4; m++)
+                    memcpy(o + (size_t)m * stride, out + m * 3, 3 * sizeof(float));
+            }
+        }
+        return;
+    }
+#endif
+    for (uint32_t i = 0; i <= nu; i++) {
+        float scratch[4];
+        const float *w = weights_at(wu, i, scratch);
+        for (int m = 0; m < count; m++)
+            for (int d = 0; d < 3; d++) {
+                int l = m * 3 + d;
+                float sum = (w[0] * st[0][l] + w[3] * st[3][l]) + (w[1] * st[1][l] + w[2] * st[2][l]);
+                row0[(size_t)m * stride + (size_t)i * 3 + d] = m == 0 ? anchor[d] + sum : sum;
+            }
+    }
+}
+
+/* Steps a block of `rows` rows (>= 4) down the columns: rows 0..3 hold the
+ * first row and the differences Δ, Δ², Δ³ (state_rows); each next row is
+ * row + Δ, Δ += Δ², Δ² += Δ³, for every float of the row at once. Floats run
+ * in independent lanes (each is one coordinate of one column), so any
+ * grouping of them gives the same bits. The state of a group stays in
+ * registers while it walks down the block: one store per four floats and
+ * row. */
+static void fd_block_rows(float *g, size_t stride, uint32_t rows)
+{
+    size_t j = 0;
+#if defined(__SSE2__)
+    /* the last, possibly overlapping vector reads its state before any is overwritten */
+    size_t tail = stride & 3 ? stride - 4 : stride;
+    __m128 tb = _mm_setzero_ps(), tp = tb, tq = tb, tr = tb;
+    if (tail < stride) {
+        tb = _mm_loadu_ps(g + tail);
+        tp = _mm_loadu_ps(g + stride + tail);
+        tq = _mm_loadu_ps(g + 2 * stride + tail);
+        tr = _mm_loadu_ps(g + 3 * stride + tail);
+    }
+    for (; j + 12 <= stride; j += 12) {
+        float *c = g + j;
+        __m128 b0 = _mm_loadu_ps(c), b1 = _mm_loadu_ps(c + 4), b2 = _mm_loadu_ps(c + 8);
+        __m128 p0 = _mm_loadu_ps(c + stride), p1 = _mm_loadu_ps(c + stride + 4), p2 = _mm_loadu_ps(c + stride + 8);
+        __m128 q0 = _mm_loadu_ps(c + 2 * stride), q1 = _mm_loadu_ps(c + 2 * stride + 4),
+               q2 = _mm_loadu_ps(c + 2 * stride + 8);
+        __m128 r0 = _mm_loadu_ps(c + 3 * stride), r1 = _mm_loadu_ps(c + 3 * stride + 4),
+               r2 = _mm_loadu_ps(c + 3 * stride + 8);
+        __m128 f0 = _mm_setzero_ps(), f1 = f0, f2 = f0;
+        for (uint32_t k = 1; k < rows; k++) {
+            float *o = c + (size_t)k * stride;
+            f0 = _mm_add_ps(f0, p0);
+            f1 = _mm_add_ps(f1, p1);
+            f2 = _mm_add_ps(f2, p2);
+            p0 = _mm_add_ps(p0, q0);
+            p1 = _mm_add_ps(p1, q1);
+            p2 = _mm_add_ps(p2, q2);
+            q0 = _mm_add_ps(q0, r0);
+            q1 = _mm_add_ps(q1, r1);
+            q2 = _mm_add_ps(q2, r2);
+            _mm_storeu_ps(o, _mm_add_ps(b0, f0));
+            _mm_storeu_ps(o + 4, _mm_add_ps(b1, f1));
+            _mm_storeu_ps(o + 8, _mm_add_ps(b2, f2));
         }
     }
+    for (; j + 4 <= stride; j += 4) {
+        float *c = g + j;
+        __m128 b = _mm_loadu_ps(c), p = _mm_loadu_ps(c + stride), q = _mm_loadu_ps(c + 2 * stride),
+               r = _mm_loadu_ps(c + 3 * stride), f = _mm_setzero_ps();
+        for (uint32_t k = 1; k < rows; k++) {
+            f = _mm_add_ps(f, p);
+            p = _mm_add_ps(p, q);
+            q = _mm_add_ps(q, r);
+            _mm_storeu_ps(c + (size_t)k * stride, _mm_add_ps(b, f));
+        }
+    }
+    if (tail < stride) {
+        __m128 f = _mm_setzero_ps();
+        for (uint32_t k = 1; k < rows; k++) {
+            f = _mm_add_ps(f, tp);
+            tp = _mm_add_ps(tp, tq);
+            tq = _mm_add_ps(tq, tr);
+            _mm_storeu_ps(g + (size_t)k * stride + tail, _mm_add_ps(tb, f));
+        }
+    }
+    j = stride;
+#endif
+    for (; j < stride; j++) {
+        float b = g[j], p = g[stride + j], q = g[2 * stride + j], r = g[3 * stride + j], f = 0.0f;
+        for (uint32_t k = 1; k < rows; k++) {
+            f += p;
+            p += q;
+            q += r;
+            g[(size_t)k * stride + j] = b + f;
+        }
+    }
+}
+
+/* The (nu+1) x (nv+1) grid of sum_a B_a(u) C_a(v) for four control curves
+ * C_a, cubics in v with coefficients c[p][a * 3 + xyz]. Row k (v = k/nv)
+ * is contiguous: out[(k * (nu+1) + i) * 3]. `first` (with `anchor`), when
+ * given, replaces the state at v = 0; c is then needed only for later
+ * blocks and short grids. The last row is left out when the caller fills
+ * it (the patch's own v = 1 edge). */
+static void fd_grid(const double c[4][12], const fd_state first, const float anchor[4], const weight_table *wu,
+                    uint32_t nv, bool last_row, float *out)
+{
+    static const float no_anchor[4] = {0, 0, 0, 0};
+    size_t stride = (size_t)(wu->n + 1) * 3;
+    double h = 1.0 / nv;
+    uint32_t per = fd_rows_per_block(nv), blocks = (nv + per - 1) / per, r0 = 0;
+    fd_state st;
+    for (uint32_t b = 0; b < blocks; b++) {
+        uint32_t len = (nv - r0) / (blocks - b);
+        float *g = out + (size_t)r0 * stride;
+        for (uint32_t k = 0; k < len; k++) {
+            const float *an = no_anchor;
+            const float(*state)[16] = (const float(*)[16])st;
+            if (r0 + k == 0 && first) {
+                state = first;
+                an = anchor;
+            } else {
+                curve_states(c, (double)(r0 + k) * h, h, st);
+            }
+            if (len >= 4) {
+                state_rows(state, an, wu, g, stride, 4);
+                fd_block_rows(g, stride, len);
+                break;
+            }
+            state_rows(state, an, wu, g + (size_t)k * stride, stride, 1);
+        }
+        r0 += len;
+    }
+    if (last_row) {
+        curve_states(c, 1.0, h, st);
+        state_rows((const float(*)[16])st, no_anchor, wu, out + (size_t)nv * stride, stride, 1);
+    }
+}
+
+/* A border curve ready for exact evaluation: the anchor A = (P0 + P3) / 2
+ * and the control points' offsets P_a - A, in float. A is unchanged and the
+ * offsets reverse when the curve is reversed, and a coordinate that is
+ * constant along the curve (a collapsed edge, a planar border) has zero
+ * offsets, so it comes out exactly. Zeros are +0 (they must weld), so no
+ * sum below can be -0. */
+typedef struct border_curve {
+    float anchor[4];
+    float offset[4][4];
+    float end[2][4]; /* P0 and P3 themselves: corners are shared beyond the edge */
+} border_curve;
+
+/* The patch's control points in float, (x, y, z, 0) each, zeros made +0
+ * (adding +0 does that and nothing else): p[a][b] = P_ab. */
+static void patch_controls_f(const double *cp, float p[4][4][4])
+{
+    for (int k = 0; k < 16; k++) {
+#if defined(__SSE2__)
+        __m128 xy = _mm_cvtpd_ps(_mm_loadu_pd(cp + k * 3)), z = _mm_cvtpd_ps(_mm_load_sd(cp + k * 3 + 2));
+        _mm_storeu_ps(p[k / 4][k % 4], _mm_add_ps(_mm_movelh_ps(xy, z), _mm_setzero_ps()));
+#else
+        for (int d = 0; d < 3; d++)
+            p[k / 4][k % 4][d] = (float)cp[k * 3 + d] + 0.0f;
+        p[k / 4][k % 4][3] = 0.0f;
+#endif
+    }
+}
+
+static void border_curves(const float p[4][4][4], border_curve e[4])
+{
+    /* edge 0 is v = 0 (P_a0), 1 is v = 1 (P_a3), 2 is u = 0 (P_0b), 3 is u = 1 (P_3b) */
+    for (int c = 0; c < 4; c++) {
+        const float *q[4];
+        for (int k = 0; k < 4; k++)
+            q[k] = c < 2 ? p[k][c ? 3 : 0] : p[c == 2 ? 0 : 3][k];
+#if defined(__SSE2__)
+        __m128 q0 = _mm_loadu_ps(q[0]), q3 = _mm_loadu_ps(q[3]);
+        __m128 an = _mm_mul_ps(_mm_add_ps(q0, q3), _mm_set1_ps(0.5f));
+        _mm_storeu_ps(e[c].end[0], q0);
+        _mm_storeu_ps(e[c].end[1], q3);
+        _mm_storeu_ps(e[c].anchor, an);
+        for (int k = 0; k < 4; k++)
+            _mm_storeu_ps(e[c].offset[k], _mm_sub_ps(_mm_loadu_ps(q[k]), an));
+#else
+        for (int d = 0; d < 4; d++) {
+            e[c].end[0][d] = q[0][d];
+            e[c].end[1][d] = q[3][d];
+            e[c].anchor[d] = (q[0][d] + q[3][d]) * 0.5f;
+            for (int k = 0; k < 4; k++)
+                e[c].offset[k][d] = q[k][d] - e[c].anchor[d];
+        }
+#endif
+    }
+}
+
+/* The block state at v = 0 in float from the control points: the control
+ * curves' values as offsets from edge 0's anchor (edge 0's own offsets),
+ * and their differences. */
+static void first_state(const float p[4][4][4], const border_curve *edge0, uint32_t nv, fd_state st)
+{
+    float h = 1.0f / (float)nv;
+#if defined(__SSE2__)
+    __m128 h3 = _mm_set1_ps(3 * h), h3h = _mm_set1_ps(3 * h * h), hhh = _mm_set1_ps(h * h * h);
+    __m128 two = _mm_set1_ps(2.0f), six = _mm_set1_ps(6.0f);
+    for (int a = 0; a < 4; a++) {
+        __m128 p0 = _mm_loadu_ps(p[a][0]), p1 = _mm_loadu_ps(p[a][1]), p2 = _mm_loadu_ps(p[a][2]),
+               p3 = _mm_loadu_ps(p[a][3]);
+        __m128 d0 = _mm_sub_ps(p1, p0), d1 = _mm_sub_ps(p2, p1), d2 = _mm_sub_ps(p3, p2);
+        __m128 e1 = _mm_sub_ps(d1, d0), e2 = _mm_sub_ps(d2, d1);
+        __m128 g1 = _mm_mul_ps(d0, h3), g2 = _mm_mul_ps(e1, h3h), g3 = _mm_mul_ps(_mm_sub_ps(e2, e1), hhh);
+        __m128 g36 = _mm_mul_ps(six, g3);
+        /* four-float stores three floats apart, in order: each overwrites the last one's spill */
+        _mm_storeu_ps(st[a], _mm_loadu_ps(edge0->offset[a]));
+        _mm_storeu_ps(st[a] + 3, _mm_add_ps(_mm_add_ps(g1, g2), g3));
+        _mm_storeu_ps(st[a] + 6, _mm_add_ps(_mm_mul_ps(two, g2), g36));
+        _mm_storeu_ps(st[a] + 9, g36);
+    }
+#else
+    float h3 = 3 * h, h3h = 3 * h * h, hhh = h * h * h;
+    for (int a = 0; a < 4; a++)
+        for (int d = 0; d < 3; d++) {
+            float p0 = p[a][0][d], p1 = p[a][1][d], p2 = p[a][2][d], p3 = p[a][3][d];
+            float e1 = (p2 - p1) - (p1 - p0), e2 = (p3 - p2) - (p2 - p1);
+            float g1 = (p1 - p0) * h3, g2 = e1 * h3h, g3 = (e2 - e1) * hhh;
+            st[a][d] = edge0->offset[a][d];
+            st[a][3 + d] = (g1 + g2) + g3;
+            st[a][6 + d] = 2 * g2 + 6 * g3;
+            st[a][9 + d] = 6 * g3;
+        }
+#endif
+}
+
+/* Point t/n of a border curve: the anchor plus the Bernstein sum of the
+ * offsets paired symmetrically, so reversed control points with reversed
+ * weights give the same bits (float addition commutes) and an edge shared
+ * by two patches comes out identical whichever way each runs along it. */
+static void border_point(const border_curve *e, const float w[4], float *o)
+{
+#if defined(__SSE2__)
+    __m128 wv = _mm_loadu_ps(w);
+    __m128 w0 = _mm_shuffle_ps(wv, wv, 0x00), w1 = _mm_shuffle_ps(wv, wv, 0x55), w2 = _mm_shuffle_ps(wv, wv, 0xaa),
+           w3 = _mm_shuffle_ps(wv, wv, 0xff);
+    __m128 s = _mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, _mm_loadu_ps(e->offset[0])), _mm_mul_ps(w3, _mm_loadu_ps(e->offset[3]))),
+                          _mm_add_ps(_mm_mul_ps(w1, _mm_loadu_ps(e->offset[1])), _mm_mul_ps(w2, _mm_loadu_ps(e->offset[2]))));
+    float r[4];
+    _mm_storeu_ps(r, _mm_add_ps(_mm_loadu_ps(e->anchor), s));
+    memcpy(o, r, 3 * sizeof(float));
+#else
+    for (int d = 0; d < 3; d++)
+        o[d] = e->anchor[d] + ((w[0] * e->offset[0][d] + w[3] * e->offset[3][d]) +
+                               (w[1] * e->offset[1][d] + w[2] * e->offset[2][d]));
+#endif
+}
+
+/* Overwrites the grid's border with each edge curve evaluated from its own
+ * control points, so that neighbouring patches produce the same bits there;
+ * row 0 only when asked (the forward differences start from it exactly). */
+static void grid_exact_edges(const border_curve e[4], const weight_table *wu, const weight_table *wv, bool row0,
+                             float *pos)
+{
+    uint32_t nu = wu->n, nv = wv->n;
+    size_t cols = (size_t)nu + 1;
+    for (int r = 0; r < 2; r++) {
+        float *o = pos + (r ? (size_t)nv * cols * 3 : 0);
+        memcpy(o, e[2].end[r], 3 * sizeof(float));
+        memcpy(o + (size_t)nu * 3, e[3].end[r], 3 * sizeof(float));
+    }
+    for (uint32_t k = 1; k < nv; k++) {
+        float scratch[4], *o = pos + (size_t)k * cols * 3;
+        const float *w = weights_at(wv, k, scratch);
+        border_point(&e[2], w, o);
+        border_point(&e[3], w, o + (size_t)nu * 3);
+    }
+    for (uint32_t i = 1; i < nu; i++) {
+        float scratch[4];
+        const float *w = weights_at(wu, i, scratch);
+        if (row0)
+            border_point(&e[0], w, pos + (size_t)i * 3);
+        border_point(&e[1], w, pos + ((size_t)nv * cols + i) * 3);
+    }
+}
+
+/* Grid of (nu+1) x (nv+1) points of one patch, row k (v = k/nv) contiguous:
+ * pos[(k * (nu+1) + i) * 3]: fd_grid forward-differences all columns down
+ * the rows at once, from row 0 evaluated as the v = 0 edge; the rest of the
+ * border is then evaluated exactly. The partial derivatives (for normals)
+ * run through the same kernel: d/du is the hodograph of the control polygon
+ * in u, raised back to degree 3; d/dv differentiates each control curve. */
+static void grid_forward_difference(const double *cp, uint32_t nu, uint32_t nv, float *pos, float *du, float *dv)
+{
+    weight_table wu, wv_own;
+    weight_table_init(&wu, nu);
+    const weight_table *wv = &wu;
+    if (nv != nu) {
+        weight_table_init(&wv_own, nv);
+        wv = &wv_own;
+    }
+    float p[4][4][4];
+    border_curve e[4];
+    fd_state first;
+    patch_controls_f(cp, p);
+    border_curves((const float(*)[4][4])p, e);
+    first_state((const float(*)[4][4])p, &e[0], nv, first);
+    double c[4][12];
+    if (du || nv < 4 || nv > fd_rows_per_block(nv))
+        patch_control_curves(cp, c);
+    fd_grid((const double(*)[12])c, (const float(*)[16])first, e[0].anchor, &wu, nv, false, pos);
+    grid_exact_edges(e, &wu, wv, false, pos);
+    if (!du)
+        return;
+    double cu[4][12], cv[4][12];
+    for (int q = 0; q < 4; q++)
+        for (int d = 0; d < 3; d++) {
+            double h0 = 3 * (c[q][3 + d] - c[q][d]), h1 = 3 * (c[q][6 + d] - c[q][3 + d]),
+                   h2 = 3 * (c[q][9 + d] - c[q][6 + d]);
+            cu[q][d] = h0;
+            cu[q][3 + d] = (h0 + 2 * h1) / 3;
+            cu[q][6 + d] = (2 * h1 + h2) / 3;
+            cu[q][9 + d] = h2;
+        }
+    for (int l = 0; l < 12; l++) {
+        cv[0][l] = c[1][l];
+        cv[1][l] = 2 * c[2][l];
+        cv[2][l] = 3 * c[3][l];
+        cv[3][l] = 0;
+    }
+    fd_grid((const double(*)[12])cu, NULL, NULL, &wu, nv, true, du);
+    fd_grid((const double(*)[12])cv, NULL, NULL, &wu, nv, true, dv);
 }
 
 /* The same grid by a direct method per point (for comparison and checks). */
@@ -720,31 +1141,17 @@ static void grid_direct(const double *cp, uint32_t nu, uint32_t nv, geo_eval_met
     }
 }
 
-/* Overwrites the grid's border with each edge evaluated in its canonical
- * orientation, so neighbouring patches produce the same bits there. */
-static void grid_canonical_edges(const double *cp, uint32_t nu, uint32_t nv, float *pos)
+/* grid_exact_edges with its own weight tables, for the direct methods. */
+static void grid_exact_edges_n(const double *cp, uint32_t nu, uint32_t nv, float *pos)
 {
-    uint32_t cols = nu + 1;
-    for (int e = 0; e < 4; e++) {
-        double c[12], cc[12];
-        patch_edge(cp, e, c);
-        bool rev = edge_reversed(c);
-        for (int q = 0; q < 4; q++)
-            memcpy(cc + q * 3, c + (rev ? 3 - q : q) * 3, 3 * sizeof(double));
-        uint32_t n = e < 2 ? nu : nv;
-        for (uint32_t t = 0; t <= n; t++) {
-            double p[3];
-            geo_bezier_eval_casteljau(cc, 3, (double)t / n, p);
-            uint32_t s = rev ? n - t : t; /* position along the patch's own direction */
-            uint32_t i = e < 2 ? s : (e == 2 ? 0 : nu);
-            uint32_t k = e < 2 ? (e == 0 ? 0 : nv) : s;
-            float *o = pos + ((size_t)k * cols + i) * 3;
-            o[0] = (float)p[0];
-            o[1] = (float)p[1];
-            o[2] = (float)p[2];
-            canonical_zero(o);
-        }
-    }
+    weight_table wu, wv;
+    weight_table_init(&wu, nu);
+    weight_table_init(&wv, nv);
+    float p[4][4][4];
+    border_curve e[4];
+    patch_controls_f(cp, p);
+    border_curves((const float(*)[4][4])p, e);
+    grid_exact_edges(e, &wu, &wv, true, pos);
 }
 
 /* Output under construction in plain arrays sized from the estimate up
@@ -980,7 +1387,8 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
                         }
                     }
         }
-        grid_canonical_edges(cp, nu, nv, pos);
+        if (o.method != GEO_EVAL_FORWARD_DIFFERENCE)
+            grid_exact_edges_n(cp, nu, nv, pos);
         st.points_evaluated += (uint64_t)cols * (nv + 1);
         double scale2 = normals ? patch_scale2(cp) : 0;
         for (uint32_t k = 0; k <= nv && !s; k++)
@@ -1040,11 +1448,12 @@ geo_status geo_patch_grid(const geo_patch_set *set, uint32_t patch, uint32_t nu,
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "patch grid: patch %u of %u, %u x %u steps", patch,
                         set->patch_count, nu, nv);
     const double *cp = set->control + (size_t)patch * 48;
-    if (method == GEO_EVAL_FORWARD_DIFFERENCE)
+    if (method == GEO_EVAL_FORWARD_DIFFERENCE) {
         grid_forward_difference(cp, nu, nv, positions, NULL, NULL);
-    else
+    } else {
         grid_direct(cp, nu, nv, method, positions);
-    grid_canonical_edges(cp, nu, nv, positions);
+        grid_exact_edges_n(cp, nu, nv, positions);
+    }
     return GEO_OK;
 }
 
@@ -1154,70 +1563,81 @@ void geo_pn_evaluate(const geo_pn_triangle *t, double u, double v, double positi
         normalize3(normal);
 }
 
-/* Power-basis coefficients in u of the cubic row v = const, with w = s - u, s = 1 - v. */
-static void pn_row_cubic(const geo_pn_triangle *tri, double v, double a[12])
+/* A PN triangle's rows v = const as polynomials in u (w = s - u,
+ * s = 1 - v): collecting the paper's sum by powers of u, the coefficient of
+ * u^k is a Bézier polynomial in v of degree 3 - k whose control points are
+ * differences of the control net; c[k][i] is its i-th control point. The
+ * normal field's rows likewise, one degree lower. */
+typedef struct pn_rows {
+    double c[4][4][3];
+    int degree;
+} pn_rows;
+
+static void pn_rows_cubic(const geo_pn_triangle *tri, pn_rows *r)
 {
-    const double (*b)[3] = tri->b;
-    double s = 1.0 - v;
-    /* each term: control point index, its coefficient in u^0..u^3 */
-    const double terms[10][4] = {
-        {s * s * s, -3 * s * s, 3 * s, -1},                /* b300 w^3 */
-        {0, 0, 0, 1},                                      /* b030 u^3 */
-        {v * v * v, 0, 0, 0},                              /* b003 v^3 */
-        {0, 3 * s * s, -6 * s, 3},                         /* b210 3 w^2 u */
-        {0, 0, 3 * s, -3},                                 /* b120 3 w u^2 */
-        {0, 0, 3 * v, 0},                                  /* b021 3 u^2 v */
-        {0, 3 * v * v, 0, 0},                              /* b012 3 u v^2 */
-        {3 * v * v * s, -3 * v * v, 0, 0},                 /* b102 3 w v^2 */
-        {3 * v * s * s, -6 * v * s, 3 * v, 0},             /* b201 3 w^2 v */
-        {0, 6 * v * s, -6 * v, 0}};                        /* b111 6 w u v */
-    static const int order[10] = {B300, B030, B003, B210, B120, B021, B012, B102, B201, B111};
-    memset(a, 0, 12 * sizeof(double));
-    for (int t = 0; t < 10; t++)
-        for (int k = 0; k < 4; k++)
-            for (int d = 0; d < 3; d++)
-                a[k * 3 + d] += terms[t][k] * b[order[t]][d];
+    const double(*b)[3] = tri->b;
+    r->degree = 3;
+    for (int d = 0; d < 3; d++) {
+        r->c[0][0][d] = b[B300][d];
+        r->c[0][1][d] = b[B201][d];
+        r->c[0][2][d] = b[B102][d];
+        r->c[0][3][d] = b[B003][d];
+        r->c[1][0][d] = 3 * (b[B210][d] - b[B300][d]);
+        r->c[1][1][d] = 3 * (b[B111][d] - b[B201][d]);
+        r->c[1][2][d] = 3 * (b[B012][d] - b[B102][d]);
+        r->c[2][0][d] = 3 * (b[B300][d] - 2 * b[B210][d] + b[B120][d]);
+        r->c[2][1][d] = 3 * (b[B201][d] - 2 * b[B111][d] + b[B021][d]);
+        r->c[3][0][d] = b[B030][d] - b[B300][d] + 3 * (b[B210][d] - b[B120][d]);
+    }
 }
 
-static void pn_row_normal(const geo_pn_triangle *tri, double v, double a[12])
+static void pn_rows_normal(const geo_pn_triangle *tri, bool linear, pn_rows *r)
 {
-    const double (*nq)[3] = tri->n;
-    double s = 1.0 - v;
-    const double terms[6][3] = {
-        {s * s, -2 * s, 1}, /* n200 w^2 */
-        {0, 0, 1},          /* n020 u^2 */
-        {v * v, 0, 0},      /* n002 v^2 */
-        {0, s, -1},         /* n110 w u */
-        {0, v, 0},          /* n011 u v */
-        {v * s, -v, 0}};    /* n101 w v */
-    memset(a, 0, 12 * sizeof(double));
-    for (int t = 0; t < 6; t++)
-        for (int k = 0; k < 3; k++)
-            for (int d = 0; d < 3; d++)
-                a[k * 3 + d] += terms[t][k] * nq[t][d];
+    const double(*nq)[3] = tri->n;
+    memset(r, 0, sizeof *r);
+    r->degree = 2;
+    for (int d = 0; d < 3; d++) {
+        if (linear) {
+            /* w N1 + u N2 + v N3 */
+            r->c[0][0][d] = nq[N200][d];
+            r->c[0][1][d] = 0.5 * (nq[N200][d] + nq[N002][d]);
+            r->c[0][2][d] = nq[N002][d];
+            r->c[1][0][d] = r->c[1][1][d] = nq[N020][d] - nq[N200][d];
+            continue;
+        }
+        r->c[0][0][d] = nq[N200][d];
+        r->c[0][1][d] = 0.5 * nq[N101][d];
+        r->c[0][2][d] = nq[N002][d];
+        r->c[1][0][d] = nq[N110][d] - 2 * nq[N200][d];
+        r->c[1][1][d] = nq[N011][d] - nq[N101][d];
+        r->c[2][0][d] = nq[N200][d] + nq[N020][d] - nq[N110][d];
+    }
 }
 
 /* Scales `count` xyz vectors to unit length (zero stays zero). Four at a
- * time, the square roots and divisions run as one vector operation each. */
+ * time: the interleaved x0y0z0x1 y1z1x2y2 z2x3y3z3 is transposed by
+ * shuffles to x, y, z vectors, so the lengths, square roots and divisions
+ * are one vector operation each, then the factors are spread back. */
 static void normalize_xyz(float *v, size_t count)
 {
     size_t i = 0;
 #if defined(__SSE2__)
     for (; i + 4 <= count; i += 4) {
         float *q = v + i * 3;
-        float l2[4];
-        for (int k = 0; k < 4; k++)
-            l2[k] = q[k * 3] * q[k * 3] + q[k * 3 + 1] * q[k * 3 + 1] + q[k * 3 + 2] * q[k * 3 + 2];
-        __m128 len2 = _mm_loadu_ps(l2);
+        __m128 v0 = _mm_loadu_ps(q), v1 = _mm_loadu_ps(q + 4), v2 = _mm_loadu_ps(q + 8);
+        __m128 b = _mm_shuffle_ps(v1, v2, _MM_SHUFFLE(0, 1, 0, 2));                 /* x2 . x3 . */
+        __m128 x = _mm_shuffle_ps(v0, b, _MM_SHUFFLE(2, 0, 3, 0));                  /* x0 x1 x2 x3 */
+        __m128 ya = _mm_shuffle_ps(v0, v1, _MM_SHUFFLE(0, 0, 0, 1));                /* y0 . y1 . */
+        __m128 yb = _mm_shuffle_ps(v1, v2, _MM_SHUFFLE(0, 2, 0, 3));                /* y2 . y3 . */
+        __m128 y = _mm_shuffle_ps(ya, yb, _MM_SHUFFLE(2, 0, 2, 0));                 /* y0 y1 y2 y3 */
+        __m128 za = _mm_shuffle_ps(v0, v1, _MM_SHUFFLE(0, 1, 0, 2));                /* z0 . z1 . */
+        __m128 z = _mm_shuffle_ps(za, v2, _MM_SHUFFLE(3, 0, 2, 0));                 /* z0 z1 z2 z3 */
+        __m128 len2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z));
         __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(len2));
         inv = _mm_and_ps(inv, _mm_cmpgt_ps(len2, _mm_setzero_ps()));
-        float s[4];
-        _mm_storeu_ps(s, inv);
-        for (int k = 0; k < 4; k++) {
-            q[k * 3] *= s[k];
-            q[k * 3 + 1] *= s[k];
-            q[k * 3 + 2] *= s[k];
-        }
+        _mm_storeu_ps(q, _mm_mul_ps(v0, _mm_shuffle_ps(inv, inv, _MM_SHUFFLE(1, 0, 0, 0))));
+        _mm_storeu_ps(q + 4, _mm_mul_ps(v1, _mm_shuffle_ps(inv, inv, _MM_SHUFFLE(2, 2, 1, 1))));
+        _mm_storeu_ps(q + 8, _mm_mul_ps(v2, _mm_shuffle_ps(inv, inv, _MM_SHUFFLE(3, 3, 3, 2))));
     }
 #endif
     for (; i < count; i++) {
@@ -1230,33 +1650,196 @@ static void normalize_xyz(float *v, size_t count)
     }
 }
 
+/* The rows' states down the rows. A row's state is its polynomial in u as
+ * forward differences with step h from u = 0: f = a_0, Δ = a_1 h + a_2 h^2
+ * + a_3 h^3, Δ² = 2 a_2 h^2 + 6 a_3 h^3, Δ³ = 6 a_3 h^3 (xyz each), and as
+ * every a_k is a polynomial in v, so is each state component: its own
+ * forward differences in v (t[r] = Δ^r in v, 12 doubles each) step it from
+ * row to row (§8.14 in two directions). Double precision: these run over
+ * all rows, at a few additions per row. */
+static void pn_row_states(const pn_rows *rows, double h, double t[4][12])
+{
+    double h2 = h * h, h3 = h2 * h;
+    memset(t, 0, 4 * sizeof t[0]);
+    for (int d = 0; d < 3; d++) {
+        /* p[k][j]: coefficient of u^k v^j, from the Bézier controls in v
+         * (a cubic field; the normals' quadratic one has zero top terms) */
+        double p[4][4] = {{0}};
+        for (int k = 0; k < 4; k++) {
+            const double(*c)[3] = rows->c[k];
+            switch (rows->degree - k) {
+            case 3:
+                p[k][0] = c[0][d];
+                p[k][1] = 3 * (c[1][d] - c[0][d]);
+                p[k][2] = 3 * (c[2][d] - 2 * c[1][d] + c[0][d]);
+                p[k][3] = c[3][d] - 3 * c[2][d] + 3 * c[1][d] - c[0][d];
+                break;
+            case 2:
+                p[k][0] = c[0][d];
+                p[k][1] = 2 * (c[1][d] - c[0][d]);
+                p[k][2] = c[2][d] - 2 * c[1][d] + c[0][d];
+                break;
+            case 1:
+                p[k][0] = c[0][d];
+                p[k][1] = c[1][d] - c[0][d];
+                break;
+            case 0:
+                p[k][0] = c[0][d];
+                break;
+            default:
+                break;
+            }
+        }
+        /* component m in powers of v (degree 3 - m), then its differences in v:
+         * q0 + q1 v + q2 v^2 + q3 v^3 -> q0, ((q3 h + q2) h + q1) h, (6 q3 h + 2 q2) h^2, 6 q3 h^3 */
+        double f1 = p[0][1], f2 = p[0][2], f3 = p[0][3];
+        t[0][d] = p[0][0];
+        t[1][d] = ((f3 * h + f2) * h + f1) * h;
+        t[2][d] = (6 * f3 * h + 2 * f2) * h2;
+        t[3][d] = 6 * f3 * h3;
+        double e0 = h * p[1][0] + h2 * p[2][0] + h3 * p[3][0], e1 = h * p[1][1] + h2 * p[2][1], e2 = h * p[1][2];
+        t[0][3 + d] = e0;
+        t[1][3 + d] = (e2 * h + e1) * h;
+        t[2][3 + d] = 2 * e2 * h2;
+        double g0 = 2 * h2 * p[2][0] + 6 * h3 * p[3][0], g1 = 2 * h2 * p[2][1];
+        t[0][6 + d] = g0;
+        t[1][6 + d] = g1 * h;
+        t[0][9 + d] = 6 * h3 * p[3][0];
+    }
+}
+
+/* One row of `len` points from its position state (f, Δ, Δ², Δ³ in u,
+ * xyz each) and, when nrm is given, its normal state (f, Δ, Δ²): f += Δ,
+ * Δ += Δ², Δ² += Δ³ per point, in double, rounded to float on output.
+ * `spill` allows four-float stores at the last point (whose fourth float
+ * the next row overwrites). */
+static void pn_row(const double *sp, const double *sn, uint32_t len, bool spill, float *pos, float *nrm)
+{
+    uint32_t i = 0;
+#if defined(__SSE2__)
+    __m128d fxy = _mm_loadu_pd(sp), fz = _mm_load_sd(sp + 2), pxy = _mm_loadu_pd(sp + 3), pz = _mm_load_sd(sp + 5),
+            qxy = _mm_loadu_pd(sp + 6), qz = _mm_load_sd(sp + 8), rxy = _mm_loadu_pd(sp + 9), rz = _mm_load_sd(sp + 11);
+    uint32_t full = spill ? len : len - 1;
+    if (nrm) {
+        __m128d nxy = _mm_loadu_pd(sn), nz = _mm_load_sd(sn + 2), mxy = _mm_loadu_pd(sn + 3), mz = _mm_load_sd(sn + 5),
+                kxy = _mm_loadu_pd(sn + 6), kz = _mm_load_sd(sn + 8);
+        for (; i < full; i++) {
+            _mm_storeu_ps(pos + (size_t)i * 3, _mm_movelh_ps(_mm_cvtpd_ps(fxy), _mm_cvtpd_ps(fz)));
+            _mm_storeu_ps(nrm + (size_t)i * 3, _mm_movelh_ps(_mm_cvtpd_ps(nxy), _mm_cvtpd_ps(nz)));
+            fxy = _mm_add_pd(fxy, pxy);
+            fz = _mm_add_pd(fz, pz);
+            pxy = _mm_add_pd(pxy, qxy);
+            pz = _mm_add_pd(pz, qz);
+            qxy = _mm_add_pd(qxy, rxy);
+            qz = _mm_add_pd(qz, rz);
+            nxy = _mm_add_pd(nxy, mxy);
+            nz = _mm_add_pd(nz, mz);
+            mxy = _mm_add_pd(mxy, kxy);
+            mz = _mm_add_pd(mz, kz);
+        }
+        if (i < len) {
+            double f[4];
+            _mm_storeu_pd(f, nxy);
+            _mm_storeu_pd(f + 2, nz);
+            for (int d = 0; d < 3; d++)
+                nrm[(size_t)i * 3 + d] = (float)f[d];
+        }
+    } else {
+        for (; i < full; i++) {
+            _mm_storeu_ps(pos + (size_t)i * 3, _mm_movelh_ps(_mm_cvtpd_ps(fxy), _mm_cvtpd_ps(fz)));
+            fxy = _mm_add_pd(fxy, pxy);
+            fz = _mm_add_pd(fz, pz);
+            pxy = _mm_add_pd(pxy, qxy);
+            pz = _mm_add_pd(pz, qz);
+            qxy = _mm_add_pd(qxy, rxy);
+            qz = _mm_add_pd(qz, rz);
+        }
+    }
+    if (i < len) {
+        double f[4];
+        _mm_storeu_pd(f, fxy);
+        _mm_storeu_pd(f + 2, fz);
+        for (int d = 0; d < 3; d++)
+            pos[(size_t)i * 3 + d] = (float)f[d];
+    }
+#else
+    double f[3], p[3], q[3], r[3], n[3], m[3], k[3];
+    for (int d = 0; d < 3; d++) {
+        f[d] = sp[d];
+        p[d] = sp[3 + d];
+        q[d] = sp[6 + d];
+        r[d] = sp[9 + d];
+        n[d] = nrm ? sn[d] : 0;
+        m[d] = nrm ? sn[3 + d] : 0;
+        k[d] = nrm ? sn[6 + d] : 0;
+    }
+    (void)spill;
+    for (; i < len; i++)
+        for (int d = 0; d < 3; d++) {
+            pos[(size_t)i * 3 + d] = (float)f[d];
+            f[d] += p[d];
+            p[d] += q[d];
+            q[d] += r[d];
+            if (nrm) {
+                nrm[(size_t)i * 3 + d] = (float)n[d];
+                n[d] += m[d];
+                m[d] += k[d];
+            }
+        }
+#endif
+}
+
+/* The next row's state: t[0] += t[1], t[1] += t[2], ... Row state
+ * component m (f, Δ, Δ², Δ³ in u) has degree `degree` - m in v, so its
+ * differences above that order are zero and are not added. */
+static void add_lanes(double *a, const double *b, int n)
+{
+    int l = 0;
+#if defined(__SSE2__)
+    for (; l + 2 <= n; l += 2)
+        _mm_storeu_pd(a + l, _mm_add_pd(_mm_loadu_pd(a + l), _mm_loadu_pd(b + l)));
+#endif
+    for (; l < n; l++)
+        a[l] += b[l];
+}
+
+static void pn_step_rows(double t[4][12], int degree)
+{
+    if (degree == 3) {
+        add_lanes(t[0], t[1], 9);
+        add_lanes(t[1], t[2], 6);
+        add_lanes(t[2], t[3], 3);
+    } else {
+        add_lanes(t[0], t[1], 6);
+        add_lanes(t[1], t[2], 3);
+    }
+}
+
+/* The grid row by row, each row by forward differencing in u from a state
+ * that is itself forward-differenced down the rows (§8.14 in two
+ * directions), so a row costs a dozen additions to set up. */
 static void pn_grid_impl(const geo_pn_triangle *tri, uint32_t level, float *pos, float *nrm, bool linear_normals)
 {
-    const double (*nq)[3] = tri->n;
-    double h = 1.0 / level;
+    double h = 1.0 / level, tp[4][12], tn[4][12] = {{0}};
+    pn_rows rows;
+    pn_rows_cubic(tri, &rows);
+    pn_row_states(&rows, h, tp);
+    if (nrm) {
+        pn_rows_normal(tri, linear_normals, &rows);
+        pn_row_states(&rows, h, tn);
+    }
     size_t start = 0;
     for (uint32_t j = 0; j <= level; j++) {
-        double v = (double)j * h, a[12];
         uint32_t len = level - j + 1;
-        pn_row_cubic(tri, v, a);
-        geo_fd_cubic(a, 0.0, h, len, pos + start * 3);
-        if (nrm) {
-            if (linear_normals) {
-                /* w N1 + u N2 + v N3 with w = s - u */
-                memset(a, 0, sizeof a);
-                for (int d = 0; d < 3; d++) {
-                    a[d] = (1.0 - v) * nq[N200][d] + v * nq[N002][d];
-                    a[3 + d] = nq[N020][d] - nq[N200][d];
-                }
-            } else {
-                pn_row_normal(tri, v, a);
-            }
-            geo_fd_cubic(a, 0.0, h, len, nrm + start * 3);
-        }
+        bool spill = j < level;
+        pn_row(tp[0], tn[0], len, spill, pos + start * 3, nrm ? nrm + start * 3 : NULL);
+        pn_step_rows(tp, 3);
+        if (nrm)
+            pn_step_rows(tn, 2);
         start += len;
     }
     if (nrm)
-        normalize_xyz(nrm, (size_t)(level + 1) * (level + 2) / 2);
+        normalize_xyz(nrm, start);
 }
 
 void geo_pn_grid(const geo_pn_triangle *t, uint32_t level, float *positions, float *normals)
