@@ -171,11 +171,56 @@ static void test_seeds(void **state)
     assert_true(repeats < 20);
 }
 
+/* The grid path shares its per-octave plan between rows; each of its rows
+ * must still be exactly the row function's (and so the point function's at
+ * the row start), for every kind, with and without a period, for cells
+ * wider than a vector group and for octaves finer than one sample per cell
+ * (groups straddling several cells), and for widths that are not a
+ * multiple of four. */
+static void test_grid_matches_rows(void **state)
+{
+    (void)state;
+    enum { W = 301, H = 7 };
+    static float grid[H * (W + 5)], row[W], scratch[W];
+    const size_t stride = W + 5;
+    for (int kind = 0; kind < 3; kind++)
+        for (int periodic = 0; periodic < 2; periodic++)
+            for (int basis = 0; basis < 2; basis++) {
+                if (periodic && basis)
+                    continue;
+                geo_fbm_options o = geo_fbm_options_default();
+                o.kind = (geo_fbm_kind)kind;
+                o.basis = (geo_noise_basis)basis;
+                o.octaves = 9; /* the finest octave has about 3 cells per sample */
+                o.period = periodic ? 3u : 0u;
+                const float x0 = periodic ? 0.0f : -2.7f, dx = 3.0f / 301.0f, y0 = 0.35f, dy = 0.041f;
+                memset(grid, 0xFF, sizeof grid);
+                assert_geo_ok(geo_fbm2_grid(NULL, x0, dx, y0, dy, W, H, &o, 17, grid, stride));
+                for (uint32_t j = 0; j < H; j++) {
+                    const float y = y0 + (float)j * dy;
+                    assert_geo_ok(geo_fbm2_row(x0, dx, y, W, &o, 17, row, scratch));
+                    assert_memory_equal(grid + j * stride, row, sizeof row);
+                    assert_true(grid[j * stride] == geo_fbm2(x0, y, &o, 17));
+                }
+            }
+    /* Plain Perlin noise (one octave) through the grid equals the point function. */
+    geo_fbm_options one = geo_fbm_options_default();
+    one.octaves = 1;
+    one.no_octave_offsets = true;
+    assert_geo_ok(geo_fbm2_grid(NULL, 0.5f, 0.0625f, 3.25f, 0.5f, W, 2, &one, 1, grid, W));
+    for (uint32_t j = 0; j < 2; j++)
+        for (uint32_t i = 0; i < W; i++)
+            assert_true(grid[j * W + i] == geo_perlin2(0.5f + (float)i * 0.0625f, 3.25f + (float)j * 0.5f, 1));
+    assert_int_equal(geo_fbm2_grid(NULL, 0.0f, 0.1f, 0.0f, 0.1f, W, 1, &one, 1, grid, W - 1),
+                     GEO_ERR_INVALID_ARGUMENT);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ranges),     cmocka_unit_test(test_lattice_and_rows), cmocka_unit_test(test_periodic),
         cmocka_unit_test(test_pinning),    cmocka_unit_test(test_continuity),       cmocka_unit_test(test_seeds),
+        cmocka_unit_test(test_grid_matches_rows),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "geo/noise.h"
+#include "internal/alloc.h"
 #include "internal/error.h"
 
 #if defined(__SSE2__)
@@ -620,5 +621,301 @@ geo_status geo_fbm2_row(float x0, float dx, float y, uint32_t count, const geo_f
         frequency *= o.lacunarity;
         period *= (uint32_t)o.lacunarity;
     }
+    return GEO_OK;
+}
+
+/* ---- fractal sums over a grid -------------------------------------------
+ *
+ * A grid's rows all sample the same x coordinates, so everything that
+ * depends on x alone is computed once per octave and reused by every row:
+ * each sample's fractional position fx and fade u(fx), the lattice cells
+ * the row crosses ("runs" of samples in one cell) and the column factors of
+ * their hashes. A row then costs, per octave, one column hash per cell and
+ * a few vector operations per four samples, which the compiler cannot
+ * derive from the row kernel because it does not know the rows agree.
+ * The arithmetic per sample is the row kernel's, operation for operation,
+ * so the grid equals geo_fbm2_row row by row, bit for bit. */
+
+typedef struct grid_run {
+    int32_t col0, col1; /* the cell's (wrapped) left and right lattice columns */
+    bool shares_left;   /* col0 is the previous run's col1: its terms are reused */
+} grid_run;
+
+typedef struct grid_segment {
+    uint32_t group_begin, group_end; /* groups of four samples */
+    uint32_t run[4];                 /* each lane's run; all equal on a uniform segment */
+    bool uniform;
+} grid_segment;
+
+typedef struct grid_octave {
+    float *fx, *u; /* per sample, padded to whole groups */
+    grid_run *runs;
+    grid_segment *segments;
+    uint32_t run_count, segment_count;
+    uint32_t seed, period;
+    float oy, frequency, amplitude;
+} grid_octave;
+
+static void grid_octave_plan(grid_octave *g, float xs0, float step, uint32_t count, uint32_t padded)
+{
+    int32_t prev_ix = 0;
+    uint32_t runs = 0, segments = 0;
+    uint32_t lane[4] = {0, 0, 0, 0};
+    for (uint32_t i = 0; i < padded; i++) {
+        /* The padding lanes repeat the last sample, so they stay in its cell. */
+        float xs = xs0 + (float)(i < count ? i : count - 1) * step, cf;
+        int32_t ix = lattice_floor(xs, &cf);
+        float fx = xs - cf;
+        g->fx[i] = fx;
+        g->u[i] = fx * fx * fx * (fx * (fx * 6.0f - 15.0f) + 10.0f);
+        if (i == 0 || ix != prev_ix) {
+            grid_run *r = &g->runs[runs];
+            r->col0 = wrap(ix, g->period);
+            r->col1 = wrap(ix == INT32_MAX ? ix : ix + 1, g->period);
+            r->shares_left = runs > 0 && ix == prev_ix + 1;
+            runs++;
+            prev_ix = ix;
+        }
+        lane[i & 3] = runs - 1;
+        if ((i & 3) != 3)
+            continue;
+        /* Segments: maximal stretches of groups whose four lanes share one
+         * run, and single groups that straddle runs. */
+        const uint32_t gi = i / 4;
+        const bool uniform = lane[0] == lane[3];
+        grid_segment *last = segments ? &g->segments[segments - 1] : NULL;
+        if (uniform && last && last->uniform && last->run[0] == lane[0]) {
+            last->group_end = gi + 1;
+            continue;
+        }
+        grid_segment *s = &g->segments[segments++];
+        s->group_begin = gi;
+        s->group_end = gi + 1;
+        s->uniform = uniform;
+        memcpy(s->run, lane, sizeof lane);
+    }
+    g->run_count = runs;
+    g->segment_count = segments;
+}
+
+/* The cell coefficients (a0, a1, b0, b1) of every run of one octave in one row. */
+static void grid_row_cells(const grid_octave *g, const perlin_row *r, float *cells)
+{
+    float k1 = 0.0f, k0 = 0.0f;
+    for (uint32_t i = 0; i < g->run_count; i++) {
+        const grid_run *run = &g->runs[i];
+        float a1, a0, r1, r0;
+        if (run->shares_left) {
+            a1 = k1;
+            a0 = k0;
+        } else {
+            perlin_column(r, run->col0, &a1, &a0);
+        }
+        perlin_column(r, run->col1, &r1, &r0);
+        k1 = r1;
+        k0 = r0;
+        float *c = cells + 4 * (size_t)i;
+        c[0] = a0;
+        c[1] = a1;
+        c[2] = r0 - r1; /* b0, as perlin_cell_finish */
+        c[3] = r1;
+    }
+}
+
+static GEO_ALWAYS_INLINE void grid_row_eval(const grid_octave *g, const float *cells, const row_mode *m,
+                                            uint32_t count, float *out)
+{
+    const int mode = m->mode;
+#if defined(__SSE2__)
+    const __m128 one = _mm_set1_ps(1.0f), minus_one = _mm_set1_ps(-1.0f), sign = _mm_set1_ps(-0.0f);
+    const __m128 vamp = _mm_set1_ps(m->amplitude), vnorm = _mm_set1_ps(m->norm), vlo = _mm_set1_ps(m->lo);
+    const uint32_t full = count / 4;
+    for (uint32_t si = 0; si < g->segment_count; si++) {
+        const grid_segment *s = &g->segments[si];
+        __m128 a0, a1, b0, b1;
+        if (s->uniform) {
+            __m128 c = _mm_loadu_ps(cells + 4 * (size_t)s->run[0]);
+            a0 = _mm_shuffle_ps(c, c, 0x00);
+            a1 = _mm_shuffle_ps(c, c, 0x55);
+            b0 = _mm_shuffle_ps(c, c, 0xAA);
+            b1 = _mm_shuffle_ps(c, c, 0xFF);
+        } else {
+            const float *c0 = cells + 4 * (size_t)s->run[0], *c1 = cells + 4 * (size_t)s->run[1];
+            const float *c2 = cells + 4 * (size_t)s->run[2], *c3 = cells + 4 * (size_t)s->run[3];
+            a0 = _mm_setr_ps(c0[0], c1[0], c2[0], c3[0]);
+            a1 = _mm_setr_ps(c0[1], c1[1], c2[1], c3[1]);
+            b0 = _mm_setr_ps(c0[2], c1[2], c2[2], c3[2]);
+            b1 = _mm_setr_ps(c0[3], c1[3], c2[3], c3[3]);
+        }
+        for (uint32_t gi = s->group_begin; gi < s->group_end; gi++) {
+            const uint32_t i = gi * 4;
+            __m128 fx = _mm_loadu_ps(g->fx + i), u = _mm_loadu_ps(g->u + i);
+            __m128 a = _mm_add_ps(a0, _mm_mul_ps(a1, fx));
+            __m128 b = _mm_add_ps(b0, _mm_mul_ps(b1, fx));
+            __m128 n = _mm_add_ps(a, _mm_mul_ps(u, _mm_sub_ps(b, a)));
+            float tail[4];
+            float *dst = gi < full ? out + i : tail;
+            if (gi >= full) {
+                memset(tail, 0, sizeof tail);
+                for (uint32_t k = i; k < count; k++)
+                    tail[k - i] = out[k];
+            }
+            if (mode == ROW_STORE) {
+                _mm_storeu_ps(dst, _mm_min_ps(_mm_max_ps(n, minus_one), one));
+            } else {
+                __m128 v = n;
+                if (mode == ROW_ADD_TURBULENCE)
+                    v = _mm_andnot_ps(sign, n);
+                else if (mode == ROW_ADD_RIDGED) {
+                    __m128 rr = _mm_sub_ps(one, _mm_andnot_ps(sign, n));
+                    v = _mm_mul_ps(rr, rr);
+                }
+                __m128 acc = _mm_mul_ps(vamp, v);
+                if (!m->first)
+                    acc = _mm_add_ps(_mm_loadu_ps(dst), acc);
+                if (m->last)
+                    acc = _mm_min_ps(_mm_max_ps(_mm_mul_ps(acc, vnorm), vlo), one);
+                _mm_storeu_ps(dst, acc);
+            }
+            if (gi >= full)
+                for (uint32_t k = i; k < count; k++)
+                    out[k] = tail[k - i];
+        }
+    }
+#else
+    for (uint32_t si = 0; si < g->segment_count; si++) {
+        const grid_segment *s = &g->segments[si];
+        for (uint32_t gi = s->group_begin; gi < s->group_end; gi++)
+            for (uint32_t k = 0; k < 4 && gi * 4 + k < count; k++) {
+                const uint32_t i = gi * 4 + k;
+                const float *c = cells + 4 * (size_t)s->run[k];
+                float fx = g->fx[i], a = c[0] + c[1] * fx, b = c[2] + c[3] * fx;
+                float n = a + g->u[i] * (b - a);
+                out[i] = row_combine(m, out[i], mode == ROW_STORE ? clamp1(n) : n);
+            }
+    }
+#endif
+}
+
+/* One octave over one row, with the mode, first and last flags constant in
+ * each inlined copy of the evaluation loop. */
+static void grid_row_octave(const grid_octave *g, const float *cells, const row_mode *m, uint32_t count,
+                            float *out)
+{
+#define GEO_GRID(MODE, FIRST, LAST)                                                                 \
+    do {                                                                                            \
+        const row_mode c = {MODE, FIRST, LAST, m->amplitude, m->norm, m->lo};                       \
+        grid_row_eval(g, cells, &c, count, out);                                                    \
+    } while (0)
+#define GEO_GRID_MODE(MODE)                                                                         \
+    do {                                                                                            \
+        if (m->first && m->last)                                                                    \
+            GEO_GRID(MODE, true, true);                                                             \
+        else if (m->first)                                                                          \
+            GEO_GRID(MODE, true, false);                                                            \
+        else if (m->last)                                                                           \
+            GEO_GRID(MODE, false, true);                                                            \
+        else                                                                                        \
+            GEO_GRID(MODE, false, false);                                                           \
+    } while (0)
+    if (m->mode == ROW_STORE)
+        GEO_GRID(ROW_STORE, true, false);
+    else if (m->mode == ROW_ADD_SUM)
+        GEO_GRID_MODE(ROW_ADD_SUM);
+    else if (m->mode == ROW_ADD_TURBULENCE)
+        GEO_GRID_MODE(ROW_ADD_TURBULENCE);
+    else
+        GEO_GRID_MODE(ROW_ADD_RIDGED);
+#undef GEO_GRID_MODE
+#undef GEO_GRID
+}
+
+geo_status geo_fbm2_grid(const geo_allocator *allocator, float x0, float dx, float y0, float dy, uint32_t width,
+                         uint32_t height, const geo_fbm_options *options, uint32_t seed, float *out, size_t stride)
+{
+    geo_fbm_options o;
+    geo_status s = geo_fbm_options_resolve(options, &o);
+    if (s)
+        return s;
+    if (width == 0 || height == 0)
+        return GEO_OK;
+    if (stride < width)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "fbm grid: stride %zu below the width %u", stride, width);
+    if (o.basis != GEO_NOISE_PERLIN || !(dx > 0.0f) || width > (1u << 24)) {
+        /* Simplex, or rows that the plan does not cover: row by row. */
+        float *scratch = geo_alloc(allocator, geo_array_bytes(width, sizeof(float)));
+        if (!scratch)
+            return geo_fail_oom();
+        for (uint32_t j = 0; j < height && !s; j++)
+            s = geo_fbm2_row(x0, dx, y0 + (float)j * dy, width, &o, seed, out + (size_t)j * stride, scratch);
+        geo_free(allocator, scratch, (size_t)width * sizeof(float));
+        return s;
+    }
+    const uint32_t padded = (width + 3u) & ~3u, groups = padded / 4;
+    /* Per octave: fx and u (2 floats a sample), a run per sample and a
+     * segment per group at most; one row of cells. */
+    const size_t per_octave = 2 * (size_t)padded * sizeof(float) + (size_t)padded * sizeof(grid_run) +
+                              (size_t)groups * sizeof(grid_segment);
+    const size_t bytes = o.octaves * (per_octave + sizeof(grid_octave)) + 4 * (size_t)padded * sizeof(float);
+    char *block = geo_alloc(allocator, bytes);
+    if (!block)
+        return geo_fail_oom();
+    /* Carved in order of decreasing alignment: floats and structs of ints. */
+    grid_octave *oct = (grid_octave *)(void *)block;
+    char *p = block + o.octaves * sizeof(grid_octave);
+    float *cells = (float *)(void *)p;
+    p += 4 * (size_t)padded * sizeof(float);
+
+    const int mode = o.kind == GEO_FBM_TURBULENCE ? ROW_ADD_TURBULENCE
+                     : o.kind == GEO_FBM_RIDGED   ? ROW_ADD_RIDGED
+                                                  : ROW_ADD_SUM;
+    float total = 0.0f, a = 1.0f;
+    for (uint32_t k = 0; k < o.octaves; k++, a *= o.gain)
+        total += a;
+    row_mode m = {mode, true, false, 1.0f, 1.0f / total, o.kind == GEO_FBM_SUM ? -1.0f : 0.0f};
+    if (o.octaves == 1 && o.kind == GEO_FBM_SUM)
+        m.mode = ROW_STORE;
+    float frequency = 1.0f, amplitude = 1.0f;
+    uint32_t period = o.period;
+    for (uint32_t k = 0; k < o.octaves; k++) {
+        grid_octave *g = &oct[k];
+        g->fx = (float *)(void *)p;
+        p += (size_t)padded * sizeof(float);
+        g->u = (float *)(void *)p;
+        p += (size_t)padded * sizeof(float);
+        g->runs = (grid_run *)(void *)p;
+        p += (size_t)padded * sizeof(grid_run);
+        g->segments = (grid_segment *)(void *)p;
+        p += (size_t)groups * sizeof(grid_segment);
+        float ox, oy;
+        octave_setup(seed, k, &g->seed, &ox, &oy);
+        if (o.no_octave_offsets) {
+            ox = oy = 0.0f;
+            g->seed = seed;
+        }
+        g->oy = oy;
+        g->frequency = frequency;
+        g->amplitude = amplitude;
+        g->period = period;
+        grid_octave_plan(g, x0 * frequency + ox, dx * frequency, width, padded);
+        amplitude *= o.gain;
+        frequency *= o.lacunarity;
+        period *= (uint32_t)o.lacunarity;
+    }
+    for (uint32_t j = 0; j < height; j++) {
+        const float y = y0 + (float)j * dy;
+        float *row = out + (size_t)j * stride;
+        for (uint32_t k = 0; k < o.octaves; k++) {
+            const grid_octave *g = &oct[k];
+            perlin_row r;
+            perlin_row_init(&r, y * g->frequency + g->oy, g->period, g->period, g->seed);
+            grid_row_cells(g, &r, cells);
+            m.first = k == 0;
+            m.last = k + 1 == o.octaves;
+            m.amplitude = g->amplitude;
+            grid_row_octave(g, cells, &m, width, row);
+        }
+    }
+    geo_free(allocator, block, bytes);
     return GEO_OK;
 }

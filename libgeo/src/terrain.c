@@ -551,14 +551,8 @@ geo_status geo_terrain_noise(geo_heightfield *f, const geo_fbm_options *options,
         if (s)
             return s;
     }
-    float *scratch = geo_alloc(f->allocator, (size_t)f->width * sizeof(float));
-    if (!scratch)
-        return geo_fail_oom();
     const float dx = frequency / (float)f->width;
-    for (uint32_t y = 0; y < f->height && !s; y++)
-        s = geo_fbm2_row(0.0f, dx, (float)y * dx, f->width, &o, seed, f->data + (size_t)y * f->width, scratch);
-    geo_free(f->allocator, scratch, (size_t)f->width * sizeof(float));
-    return s;
+    return geo_fbm2_grid(f->allocator, 0.0f, dx, 0.0f, dx, f->width, f->height, &o, seed, f->data, f->width);
 }
 
 /* ---- erosion ------------------------------------------------------------ */

@@ -27,6 +27,7 @@
 #define GEO_NOISE_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "geo/core.h"
@@ -95,6 +96,15 @@ float geo_fbm2(float x, float y, const geo_fbm_options *options, uint32_t seed);
  * geo_fbm2 to rounding. `scratch` holds `count` floats. */
 geo_status geo_fbm2_row(float x0, float dx, float y, uint32_t count, const geo_fbm_options *options,
                         uint32_t seed, float *out, float *scratch);
+
+/* Fills a width x height grid, out[j * stride + i] = the fractal sum at
+ * (x0 + i * dx, y0 + j * dy): each row is bit for bit the row that
+ * geo_fbm2_row gives for y = y0 + (float)j * dy, but as the rows share
+ * their x coordinates, the per-sample lattice positions and fades are
+ * computed once per octave for all rows. Allocates that plan (about 20
+ * bytes per sample of a row and octave) through `allocator` (NULL: malloc). */
+geo_status geo_fbm2_grid(const geo_allocator *allocator, float x0, float dx, float y0, float dy, uint32_t width,
+                         uint32_t height, const geo_fbm_options *options, uint32_t seed, float *out, size_t stride);
 
 #ifdef __cplusplus
 }

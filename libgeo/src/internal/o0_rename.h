@@ -5,6 +5,7 @@
 #ifndef GEO_INTERNAL_O0_RENAME_H
 #define GEO_INTERNAL_O0_RENAME_H
 #define geo_fbm2 o0_geo_fbm2
+#define geo_fbm2_grid o0_geo_fbm2_grid
 #define geo_fbm2_row o0_geo_fbm2_row
 #define geo_fbm_options_default o0_geo_fbm_options_default
 #define geo_fbm_options_resolve o0_geo_fbm_options_resolve
