@@ -118,11 +118,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_terrain: %s\n", geo_last_error());
         return 1;
     }
-    geo_terrain_diamond_square(ds, 1.0f, false, 1);
+    geo_terrain_diamond_square(ds, 4.0f, false, 1);
     double ds_first = (bench_cpu_seconds() - c0) * 1e3;
     for (int i = 0; i < runs; i++) {
         c0 = bench_cpu_seconds();
-        geo_terrain_diamond_square(ds, 1.0f, false, 1 + i);
+        geo_terrain_diamond_square(ds, 4.0f, false, 1 + i);
         t[i] = (bench_cpu_seconds() - c0) * 1e3;
     }
     sink += checksum(ds->data, (size_t)(N + 1) * (N + 1));

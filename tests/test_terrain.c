@@ -20,8 +20,8 @@ geo_status o0_geo_fbm2_row(float x0, float dx, float y, uint32_t count, const ge
 float o0_geo_perlin3(float x, float y, float z, uint32_t seed);
 float o0_geo_simplex2(float x, float y, uint32_t seed);
 float o0_geo_simplex3(float x, float y, float z, uint32_t seed);
-geo_status o0_geo_terrain_diamond_square(geo_heightfield *field, float roughness, bool wrap, uint32_t seed);
-geo_status o0_geo_terrain_square_square(geo_heightfield *field, float roughness, uint32_t seed);
+geo_status o0_geo_terrain_diamond_square(geo_heightfield *field, float beta, bool wrap, uint32_t seed);
+geo_status o0_geo_terrain_square_square(geo_heightfield *field, float beta, uint32_t seed);
 geo_status o0_geo_terrain_fft(geo_heightfield *field, float beta, uint32_t seed);
 geo_status o0_geo_terrain_midpoint_1d(float *out, uint32_t count, float roughness, uint32_t seed);
 geo_status o0_geo_terrain_erode_thermal(geo_heightfield *field, const geo_thermal_options *options);
@@ -78,8 +78,8 @@ static void test_determinism_across_optimisation(void **state)
 
     geo_heightfield *a = field(257, 257), *b = field(257, 257);
     for (int wrap = 0; wrap < 2; wrap++) {
-        assert_geo_ok(geo_terrain_diamond_square(a, 0.8f, wrap, 77));
-        assert_geo_ok(o0_geo_terrain_diamond_square(b, 0.8f, wrap, 77));
+        assert_geo_ok(geo_terrain_diamond_square(a, 3.6f, wrap, 77));
+        assert_geo_ok(o0_geo_terrain_diamond_square(b, 3.6f, wrap, 77));
         assert_same_field(a, b, "diamond-square");
     }
     geo_thermal_options th = {20, 0.01f, 0.5f};
@@ -102,8 +102,8 @@ static void test_determinism_across_optimisation(void **state)
 
     a = field(256, 256);
     b = field(256, 256);
-    assert_geo_ok(geo_terrain_square_square(a, 0.7f, 12));
-    assert_geo_ok(o0_geo_terrain_square_square(b, 0.7f, 12));
+    assert_geo_ok(geo_terrain_square_square(a, 3.4f, 12));
+    assert_geo_ok(o0_geo_terrain_square_square(b, 3.4f, 12));
     assert_same_field(a, b, "square-square");
     geo_fbm_options o = geo_fbm_options_default();
     assert_geo_ok(geo_terrain_noise(a, &o, 4, true, 3));
@@ -130,10 +130,10 @@ static void test_known_hashes(void **state)
     geo_perlin2_row(0.5f, 0.0625f, 3.25f, 512, 0, 0, 1, row);
     uint64_t h_perlin = fnv1a(row, sizeof row);
     geo_heightfield *f = field(129, 129);
-    assert_geo_ok(geo_terrain_diamond_square(f, 1.0f, false, 1));
+    assert_geo_ok(geo_terrain_diamond_square(f, 4.0f, false, 1));
     uint64_t h_ds = fnv1a(f->data, (size_t)129 * 129 * 4);
     geo_heightfield_destroy(f);
-    if (h_perlin != 0x90c2dd5cd8a5de07ull || h_ds != 0xa8e06eedd82fb9b6ull)
+    if (h_perlin != 0x90c2dd5cd8a5de07ull || h_ds != 0x4d4d3ede3aadc841ull)
         fail_msg("hashes changed: perlin %016llx diamond-square %016llx", (unsigned long long)h_perlin,
                  (unsigned long long)h_ds);
 }
@@ -203,33 +203,43 @@ static void test_spectral_slopes(void **state)
         fail_msg("fbm: beta measured %g, expected 3", b);
     geo_heightfield_destroy(f);
 
-    /* Diamond-square and square-square with Hurst H: beta = 2H + 2 at large
-     * scales (|f| < n/16); the finest octaves are rougher, because no later
-     * level smooths the last offsets, so the fit up to n/4 comes out about
-     * 0.25 low. Both facts are checked, so a change either way shows. */
+    /* Diamond-square and square-square: the same estimator, over the same
+     * fit range (1 <= |f| < n/4), within 0.1 of the requested beta = 2H + 2;
+     * and the spectrum is straight, not just right on average: the fit
+     * below n/16 agrees too. Two seeds each, averaged. */
+    const float betas_ds[] = {2.0f, 2.4f, 3.0f, 4.0f};
     f = field(513, 513);
-    const float hs[] = {0.5f, 1.0f};
-    for (int k = 0; k < 2; k++) {
-        double low = 0.0, full = 0.0, expect = 2.0 * hs[k] + 2.0, b;
+    for (int k = 0; k < 4; k++) {
+        double full = 0.0, low = 0.0, b;
         for (uint32_t s = 0; s < 2; s++) {
-            assert_geo_ok(geo_terrain_diamond_square(f, hs[k], true, 30 + s));
+            assert_geo_ok(geo_terrain_diamond_square(f, betas_ds[k], true, 30 + s));
+            full += slope_of(f, 512, false) / 2.0;
             assert_geo_ok(geo_heightfield_spectral_slope_range(f, 512, false, 1.0, 32.0, &b));
             low += b / 2.0;
-            full += slope_of(f, 512, false) / 2.0;
         }
-        if (fabs(low - expect) > 0.1)
-            fail_msg("diamond-square H %g: beta measured %g below n/16, expected %g", (double)hs[k], low, expect);
-        if (!(full < expect - 0.1 && full > expect - 0.4))
-            fail_msg("diamond-square H %g: beta measured %g up to n/4 (known: 0.2-0.3 low)", (double)hs[k], full);
+        if (fabs(full - betas_ds[k]) > 0.1 || fabs(low - betas_ds[k]) > 0.1)
+            fail_msg("diamond-square beta %g: measured %g (1 <= |f| < n/4), %g (below n/16)", (double)betas_ds[k],
+                     full, low);
     }
+    /* Without wrap-around the field does not tile: windowed. */
+    assert_geo_ok(geo_terrain_diamond_square(f, 3.0f, false, 33));
+    b = slope_of(f, 512, true);
+    if (fabs(b - 3.0) > 0.1)
+        fail_msg("diamond-square beta 3 without wrap: measured %g (Hann window)", b);
     geo_heightfield_destroy(f);
     f = field(512, 512);
-    for (int k = 0; k < 2; k++) {
-        double b, expect = 2.0 * hs[k] + 2.0;
-        assert_geo_ok(geo_terrain_square_square(f, hs[k], 40));
-        assert_geo_ok(geo_heightfield_spectral_slope_range(f, 512, false, 1.0, 32.0, &b));
-        if (fabs(b - expect) > 0.1)
-            fail_msg("square-square H %g: beta measured %g below n/16, expected %g", (double)hs[k], b, expect);
+    const float betas_ss[] = {2.0f, 2.4f, 3.0f, 4.0f, 5.0f};
+    for (int k = 0; k < 5; k++) {
+        double full = 0.0, low = 0.0, lowb;
+        for (uint32_t s = 0; s < 2; s++) {
+            assert_geo_ok(geo_terrain_square_square(f, betas_ss[k], 40 + s));
+            full += slope_of(f, 512, false) / 2.0;
+            assert_geo_ok(geo_heightfield_spectral_slope_range(f, 512, false, 1.0, 32.0, &lowb));
+            low += lowb / 2.0;
+        }
+        if (fabs(full - betas_ss[k]) > 0.1 || fabs(low - betas_ss[k]) > 0.1)
+            fail_msg("square-square beta %g: measured %g (1 <= |f| < n/4), %g (below n/16)", (double)betas_ss[k],
+                     full, low);
     }
     geo_heightfield_destroy(f);
 #endif
@@ -237,7 +247,7 @@ static void test_spectral_slopes(void **state)
 
 /* Mean |difference| across the wrap-around seam (last column to first, last
  * row to first) divided by the mean |difference| between interior
- * neighbours: about 1 for a field that tiles. */
+ * neighbours: about 1 for a field that tiles. The period must be even. */
 static double seam_ratio(const geo_heightfield *f, uint32_t period)
 {
     double seam = 0.0, inner = 0.0;
@@ -247,7 +257,10 @@ static double seam_ratio(const geo_heightfield *f, uint32_t period)
         const float *row = f->data + (size_t)y * w;
         seam += fabs((double)row[period - 1] - row[0]);
         ns++;
-        for (uint32_t x = 0; x + 1 < period; x++) {
+        /* Interior pairs of the seam's parity (odd x, even x + 1): a pyramid
+         * level refined without noise has different differences within
+         * and across its parents' 2 x 2 blocks, and the seam is across. */
+        for (uint32_t x = 1; x + 1 < period; x += 2) {
             inner += fabs((double)row[x + 1] - row[x]);
             ni++;
         }
@@ -275,12 +288,12 @@ static void test_tiling(void **state)
     assert_geo_ok(geo_terrain_noise(f, &o, 4, false, 3));
     double plain = seam_ratio(f, 256);
     assert_true(plain > 5.0); /* the check does see a seam when there is one */
-    assert_geo_ok(geo_terrain_square_square(f, 1.0f, 3));
+    assert_geo_ok(geo_terrain_square_square(f, 4.0f, 3));
     double ss = seam_ratio(f, 256);
     assert_true(ss > 0.8 && ss < 1.25);
     geo_heightfield_destroy(f);
     f = field(257, 257);
-    assert_geo_ok(geo_terrain_diamond_square(f, 1.0f, true, 3));
+    assert_geo_ok(geo_terrain_diamond_square(f, 4.0f, true, 3));
     /* Wrapped diamond-square repeats its first row and column: period 256. */
     for (uint32_t i = 0; i < 257; i++) {
         assert_true(f->data[i] == f->data[(size_t)256 * 257 + i]);
@@ -338,8 +351,8 @@ static void test_sizes_and_limits(void **state)
     assert_int_equal(geo_terrain_generate(&o, &f, &st), GEO_ERR_LIMIT);
     assert_non_null(strstr(geo_last_error(), "limit"));
     f = field(100, 100);
-    assert_int_equal(geo_terrain_diamond_square(f, 1.0f, false, 1), GEO_ERR_INVALID_ARGUMENT);
-    assert_int_equal(geo_terrain_square_square(f, 1.0f, 1), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(geo_terrain_diamond_square(f, 4.0f, false, 1), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(geo_terrain_square_square(f, 4.0f, 1), GEO_ERR_INVALID_ARGUMENT);
     geo_heightfield_destroy(f);
     f = field(3, 3);
     assert_int_equal(geo_terrain_diamond_square(f, -1.0f, false, 1), GEO_ERR_INVALID_ARGUMENT);
@@ -357,7 +370,7 @@ static void test_erosion(void **state)
 {
     (void)state;
     geo_heightfield *f = field(129, 129);
-    assert_geo_ok(geo_terrain_diamond_square(f, 0.6f, false, 5));
+    assert_geo_ok(geo_terrain_diamond_square(f, 3.2f, false, 5));
     double before = 0.0, after = 0.0, slope_before = 0.0, slope_after = 0.0;
     for (size_t i = 0; i < 129u * 129u; i++)
         before += f->data[i];
@@ -436,7 +449,7 @@ static void test_lod_mesh(void **state)
     (void)state;
     const uint32_t n = 257;
     geo_heightfield *f = field(n, n);
-    assert_geo_ok(geo_terrain_diamond_square(f, 1.0f, false, 9));
+    assert_geo_ok(geo_terrain_diamond_square(f, 4.0f, false, 9));
     geo_terrain_lod_options o;
     memset(&o, 0, sizeof o);
     o.eye[0] = 10.0f;

@@ -227,21 +227,77 @@ static geo_status check_ds_field(const geo_heightfield *f, const char *what)
     return GEO_OK;
 }
 
-geo_status geo_terrain_diamond_square(geo_heightfield *f, float roughness, bool wrap, uint32_t seed)
+/* Calibrated offsets of the two finest levels (§9.2's 1/sqrt(2) per phase
+ * holds for all coarser ones).
+ *
+ * Offsets scaled by spacing^H make a cascade whose power spectrum falls as
+ * 1/|f|^(2H + 2) only where every frequency has finer levels below it: the
+ * last level's offsets are white noise that no later interpolation (or
+ * filter) smooths, and the level before is smoothed once, so the top two
+ * octaves carry too much power and a fit up to n/4 comes out 0.15-0.3 low.
+ * The cascade is linear in its offsets, so its expected spectrum is
+ * P(f) = sum_k sigma_k^2 T_k(f), with T_k the spectrum that unit offsets at
+ * level k alone produce (measured once on 512^2 fields, 16 seeds, binned as
+ * geo_heightfield_spectral_slope bins). For each target beta the factors
+ * below scale sigma of the finest level (last) and the one before (second)
+ * so that log P is a straight line of slope -beta over 1 <= |f| < n/4 in
+ * that model. The T_k are self-similar from the finest level down, so the
+ * same factors hold for every size. Tabulated every 0.25 from beta = 2,
+ * linearly interpolated. */
+typedef struct level_calibration {
+    float last, second;
+} level_calibration;
+
+static const level_calibration ds_calibration[] = {
+    {0.860f, 1.030f}, {0.800f, 1.015f}, {0.745f, 1.000f}, {0.695f, 0.985f}, {0.645f, 0.970f}, {0.590f, 0.955f},
+    {0.525f, 0.940f}, {0.450f, 0.920f}, {0.335f, 0.895f}, {0.000f, 0.860f}, {0.000f, 0.750f}};
+/* Square-square's (9, 3, 3, 1)/16 filter smooths more than diamond-square's
+ * interpolation, so from beta 3.5 on its finest level needs no noise at all. */
+static const level_calibration ss_calibration[] = {
+    {0.720f, 1.040f}, {0.645f, 1.025f}, {0.565f, 1.015f}, {0.475f, 1.005f}, {0.340f, 1.000f}, {0.050f, 0.995f},
+    {0.000f, 0.960f}, {0.000f, 0.935f}, {0.000f, 0.915f}, {0.000f, 0.895f}, {0.000f, 0.880f}, {0.000f, 0.870f},
+    {0.000f, 0.860f}, {0.000f, 0.850f}, {0.000f, 0.845f}, {0.000f, 0.845f}, {0.000f, 0.840f}};
+#define DS_BETA_MAX 4.5f
+#define SS_BETA_MAX 6.0f
+
+static level_calibration calibration_at(const level_calibration *table, size_t entries, float beta)
+{
+    double t = ((double)beta - 2.0) * 4.0;
+    size_t i = (size_t)t;
+    if (i + 1 >= entries)
+        return table[entries - 1];
+    double w = t - (double)i;
+    level_calibration c;
+    c.last = (float)(table[i].last + w * (table[i + 1].last - table[i].last));
+    c.second = (float)(table[i].second + w * (table[i + 1].second - table[i].second));
+    return c;
+}
+
+static geo_status resolve_fractal_beta(float *beta, float max, const char *what)
+{
+    if (*beta == 0.0f)
+        *beta = 4.0f;
+    if (!(*beta >= 2.0f && *beta <= max))
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "%s: beta %g outside [2, %g]", what, (double)*beta, (double)max);
+    return GEO_OK;
+}
+
+geo_status geo_terrain_diamond_square(geo_heightfield *f, float beta, bool wrap, uint32_t seed)
 {
     geo_status s = check_ds_field(f, "diamond-square");
     if (s)
         return s;
-    if (roughness == 0.0f)
-        roughness = 1.0f;
-    if (!(roughness > 0.0f && roughness <= 2.0f))
-        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "diamond-square: roughness %g outside (0, 2]",
-                        (double)roughness);
+    s = resolve_fractal_beta(&beta, DS_BETA_MAX, "diamond-square");
+    if (s)
+        return s;
+    const level_calibration cal = calibration_at(ds_calibration, sizeof ds_calibration / sizeof *ds_calibration, beta);
     const uint32_t n = f->width, m = n - 1;
     float *h = f->data;
     const uint64_t key = stream_key(seed, 0x44535152u);
-    /* Offset amplitude ~ spacing^H; the spacing shrinks by 1/sqrt(2) per phase. */
-    const float phase_factor = (float)exp2_det(-0.5 * (double)roughness);
+    /* Offset amplitude ~ spacing^H, H = (beta - 2) / 2; the spacing shrinks
+     * by 1/sqrt(2) per phase, so the amplitude by 2^(-H/2): 1/sqrt(2) for the
+     * book's H = 1 (beta = 4). */
+    const float phase_factor = (float)exp2_det(-0.25 * ((double)beta - 2.0));
     float amplitude = 1.0f;
     if (wrap) {
         float c = uniform_signed(draw(key, 0));
@@ -254,20 +310,23 @@ geo_status geo_terrain_diamond_square(geo_heightfield *f, float roughness, bool 
     }
     for (uint32_t step = m; step > 1; step /= 2) {
         const uint32_t half = step / 2;
+        const float level_scale = step == 2 ? cal.last : step == 4 ? cal.second : 1.0f;
         /* Diamond phase: the centre of every square, from its four corners. */
         amplitude *= phase_factor;
+        const float diamond_amplitude = amplitude * level_scale;
         for (uint32_t y = half; y < n; y += step) {
             const float *up = h + (size_t)(y - half) * n, *down = h + (size_t)(y + half) * n;
             float *row = h + (size_t)y * n;
             const uint64_t base = (uint64_t)y * n;
             for (uint32_t x = half; x < n; x += step) {
                 float avg = ((up[x - half] + up[x + half]) + (down[x - half] + down[x + half])) * 0.25f;
-                row[x] = avg + amplitude * uniform_signed(draw(key, base + x));
+                row[x] = avg + diamond_amplitude * uniform_signed(draw(key, base + x));
             }
         }
         /* Square phase: the centre of every diamond, from its four tips
          * (three at the border unless wrapping). */
         amplitude *= phase_factor;
+        const float square_amplitude = amplitude * level_scale;
         for (uint32_t y = 0; y < n; y += half) {
             const bool odd_row = (y / half) & 1;
             const uint32_t x0 = odd_row ? 0 : half;
@@ -287,7 +346,7 @@ geo_status geo_terrain_diamond_square(geo_heightfield *f, float roughness, bool 
                 else if (wrap) { sum += row[half]; cnt += 1.0f; }
                 if (up) { sum += up[x]; cnt += 1.0f; }
                 if (down) { sum += down[x]; cnt += 1.0f; }
-                row[x] = sum / cnt + amplitude * uniform_signed(draw(key, base + x));
+                row[x] = sum / cnt + square_amplitude * uniform_signed(draw(key, base + x));
             }
             if (wrap && x0 == 0)
                 row[m] = row[0];
@@ -300,50 +359,135 @@ geo_status geo_terrain_diamond_square(geo_heightfield *f, float roughness, bool 
 
 /* ---- square-square ------------------------------------------------------ */
 
-geo_status geo_terrain_square_square(geo_heightfield *f, float roughness, uint32_t seed)
+typedef struct ss_plan {
+    uint32_t levels; /* refinements: the finest level is 2^levels wide */
+    uint64_t key;
+    float factor;    /* amplitude ratio per level, 2^-H */
+    level_calibration cal;
+} ss_plan;
+
+static geo_status ss_plan_init(ss_plan *p, uint32_t n, float beta, uint32_t seed)
 {
-    if (f->width != f->height || !is_pow2(f->width) || f->width < 2)
+    if (!is_pow2(n) || n < 2)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "square-square: size %u is not 2^n", n);
+    geo_status s = resolve_fractal_beta(&beta, SS_BETA_MAX, "square-square");
+    if (s)
+        return s;
+    p->levels = 0;
+    while ((1u << p->levels) < n)
+        p->levels++;
+    p->key = stream_key(seed, 0x53515351u);
+    p->factor = (float)exp2_det(-0.5 * ((double)beta - 2.0)); /* spacing halves per level */
+    p->cal = calibration_at(ss_calibration, sizeof ss_calibration / sizeof *ss_calibration, beta);
+    return GEO_OK;
+}
+
+/* Level k + 1 (2m x 2m) from level k (m x m, m = 2^k): every sample splits
+ * into a 2 x 2 block with the (9, 3, 3, 1)/16 filter towards each child's
+ * own side (a periodic biquadratic B-spline refinement), plus noise. */
+static void ss_refine(const ss_plan *p, uint32_t k, float amplitude, const float *src, float *dst)
+{
+    const uint32_t m = 1u << k, m2 = 2 * m, mask = m - 1;
+    if (k + 1 == p->levels)
+        amplitude *= p->cal.last;
+    else if (k + 2 == p->levels)
+        amplitude *= p->cal.second;
+    for (uint32_t y = 0; y < m2; y++) {
+        const uint32_t py = y >> 1, qy = (y & 1) ? ((py + 1) & mask) : ((py + mask) & mask);
+        const float *r0 = src + (size_t)py * m, *r1 = src + (size_t)qy * m;
+        float *out = dst + (size_t)y * m2;
+        const uint64_t base = ((uint64_t)k << 40) + (uint64_t)y * m2;
+        for (uint32_t x = 0; x < m2; x++) {
+            const uint32_t px = x >> 1, qx = (x & 1) ? ((px + 1) & mask) : ((px + mask) & mask);
+            float v = (9.0f * r0[px] + 3.0f * r0[qx] + 3.0f * r1[px] + r1[qx]) * 0.0625f;
+            out[x] = v + amplitude * uniform_signed(draw(p->key, base + x));
+        }
+    }
+}
+
+geo_status geo_terrain_square_square(geo_heightfield *f, float beta, uint32_t seed)
+{
+    if (f->width != f->height)
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "square-square: size %ux%u is not (2^n)^2", f->width,
                         f->height);
-    if (roughness == 0.0f)
-        roughness = 1.0f;
-    if (!(roughness > 0.0f && roughness <= 2.0f))
-        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "square-square: roughness %g outside (0, 2]",
-                        (double)roughness);
+    ss_plan p;
+    geo_status s = ss_plan_init(&p, f->width, beta, seed);
+    if (s)
+        return s;
     const uint32_t n = f->width;
     float *tmp = geo_alloc(f->allocator, (size_t)n * n * sizeof(float));
     if (!tmp)
         return geo_fail_oom();
-    const uint64_t key = stream_key(seed, 0x53515351u);
-    const float factor = (float)exp2_det(-(double)roughness); /* spacing halves per level */
     /* Levels alternate between the two buffers so the last lands in f->data. */
-    uint32_t levels = 0;
-    while ((1u << levels) < n)
-        levels++;
-    float *src = (levels & 1) ? tmp : f->data, *dst = (levels & 1) ? f->data : tmp;
+    float *src = (p.levels & 1) ? tmp : f->data, *dst = (p.levels & 1) ? f->data : tmp;
     src[0] = 0.0f;
     float amplitude = 1.0f;
-    for (uint32_t k = 0, m = 1; k < levels; k++, m *= 2) {
-        const uint32_t m2 = 2 * m, mask = m - 1;
-        amplitude *= factor;
-        for (uint32_t y = 0; y < m2; y++) {
-            const uint32_t py = y >> 1, qy = (y & 1) ? ((py + 1) & mask) : ((py + mask) & mask);
-            const float *r0 = src + (size_t)py * m, *r1 = src + (size_t)qy * m;
-            float *out = dst + (size_t)y * m2;
-            const uint64_t base = ((uint64_t)k << 40) + (uint64_t)y * m2;
-            for (uint32_t x = 0; x < m2; x++) {
-                const uint32_t px = x >> 1, qx = (x & 1) ? ((px + 1) & mask) : ((px + mask) & mask);
-                /* (9, 3, 3, 1)/16 towards the child's own side: a periodic bicubic B-spline refinement. */
-                float v = (9.0f * r0[px] + 3.0f * r0[qx] + 3.0f * r1[px] + r1[qx]) * 0.0625f;
-                out[x] = v + amplitude * uniform_signed(draw(key, base + x));
-            }
-        }
+    for (uint32_t k = 0; k < p.levels; k++) {
+        amplitude *= p.factor;
+        ss_refine(&p, k, amplitude, src, dst);
         float *t = src;
         src = dst;
         dst = t;
     }
     geo_free(f->allocator, tmp, (size_t)n * n * sizeof(float));
     return GEO_OK;
+}
+
+geo_status geo_terrain_square_square_pyramid(const geo_allocator *allocator, uint32_t size, float beta, uint32_t seed,
+                                             uint64_t memory_limit, geo_terrain_pyramid **out)
+{
+    *out = NULL;
+    if (size > GEO_TERRAIN_MAX_SIZE)
+        return geo_fail(GEO_ERR_LIMIT, "square-square: size %u exceeds %u", size, GEO_TERRAIN_MAX_SIZE);
+    ss_plan p;
+    geo_status s = ss_plan_init(&p, size, beta, seed);
+    if (s)
+        return s;
+    /* Every level, checked before the first allocation: about 4/3 of the finest. */
+    uint64_t bytes = sizeof(geo_terrain_pyramid) + (p.levels + 1) * (uint64_t)sizeof(geo_heightfield *);
+    for (uint32_t k = 0; k <= p.levels; k++)
+        bytes += field_floats(1u << k, 1u << k) * sizeof(float) + 64 + sizeof(geo_heightfield);
+    s = check_bytes(bytes, memory_limit, "square-square pyramid");
+    if (s)
+        return s;
+    geo_terrain_pyramid *py = geo_alloc(allocator, sizeof *py);
+    if (!py)
+        return geo_fail_oom();
+    memset(py, 0, sizeof *py);
+    py->allocator = allocator;
+    py->capacity = p.levels + 1;
+    py->level = geo_alloc(allocator, py->capacity * sizeof *py->level);
+    if (!py->level) {
+        geo_free(allocator, py, sizeof *py);
+        return geo_fail_oom();
+    }
+    float amplitude = 1.0f;
+    for (uint32_t k = 0; k <= p.levels; k++) {
+        s = geo_heightfield_create(allocator, 1u << k, 1u << k, memory_limit, &py->level[k]);
+        if (s) {
+            geo_terrain_pyramid_destroy(py);
+            return s;
+        }
+        py->levels = k + 1;
+        if (k == 0) {
+            py->level[0]->data[0] = 0.0f;
+            continue;
+        }
+        amplitude *= p.factor;
+        ss_refine(&p, k - 1, amplitude, py->level[k - 1]->data, py->level[k]->data);
+    }
+    *out = py;
+    return GEO_OK;
+}
+
+void geo_terrain_pyramid_destroy(geo_terrain_pyramid *py)
+{
+    if (!py)
+        return;
+    for (uint32_t k = 0; k < py->levels; k++)
+        geo_heightfield_destroy(py->level[k]);
+    geo_free(py->allocator, py->level, py->capacity * sizeof *py->level);
+    geo_free(py->allocator, py, sizeof *py);
 }
 
 /* ---- FFT spectral synthesis --------------------------------------------- */
@@ -791,10 +935,12 @@ geo_status geo_terrain_generate(const geo_terrain_options *options, geo_heightfi
     if (s)
         return s;
     geo_fbm_options fbm = o.fbm;
+    /* Diamond-square and square-square take beta; a roughness H means 2H + 2. */
+    const float fractal_beta = o.beta != 0.0f ? o.beta : o.roughness != 0.0f ? 2.0f * o.roughness + 2.0f : 0.0f;
     switch (o.method) {
     case GEO_TERRAIN_FFT: s = geo_terrain_fft(f, o.beta, o.seed); break;
-    case GEO_TERRAIN_DIAMOND_SQUARE: s = geo_terrain_diamond_square(f, o.roughness, o.tile, o.seed); break;
-    case GEO_TERRAIN_SQUARE_SQUARE: s = geo_terrain_square_square(f, o.roughness, o.seed); break;
+    case GEO_TERRAIN_DIAMOND_SQUARE: s = geo_terrain_diamond_square(f, fractal_beta, o.tile, o.seed); break;
+    case GEO_TERRAIN_SQUARE_SQUARE: s = geo_terrain_square_square(f, fractal_beta, o.seed); break;
     case GEO_TERRAIN_MIDPOINT: s = geo_terrain_midpoint_1d(f->data, size, o.roughness, o.seed); break;
     case GEO_TERRAIN_PERLIN:
     case GEO_TERRAIN_SIMPLEX:

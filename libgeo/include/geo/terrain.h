@@ -64,18 +64,44 @@ geo_status geo_terrain_midpoint_1d(float *out, uint32_t count, float roughness, 
 /* Diamond-square (§9.2, Figure 93) on a (2^n + 1)^2 field: each phase
  * interpolates the centre of a square (then of a diamond) from its four
  * neighbours and adds a uniform random offset scaled by the current spacing
- * to the power H; the spacing shrinks by 1/sqrt(2) per phase, so the offset
- * shrinks by 2^(-H/2) per phase — 1/sqrt(2) for the book's H = 1. `wrap`
- * makes the field seamless (the last row and column repeat the first), so it
- * tiles with period 2^n. Values are not normalised. */
-geo_status geo_terrain_diamond_square(geo_heightfield *field, float roughness, bool wrap, uint32_t seed);
+ * to the power H = (beta - 2) / 2; the spacing shrinks by 1/sqrt(2) per
+ * phase, so the offset shrinks by 2^(-H/2) per phase — 1/sqrt(2) for the
+ * book's H = 1, beta = 4 (the default, beta = 0). beta is the exponent of
+ * the power spectrum, 1/|f|^beta, in [2, 4.5]; the offsets of the two finest
+ * levels are calibrated so that the measured slope
+ * (geo_heightfield_spectral_slope) is beta within 0.1 over the whole fit
+ * range (see terrain.c). Beyond 4.5 the interpolation's own spectrum
+ * (about 1/|f|^4.8) caps the slope. `wrap` makes the field seamless (the
+ * last row and column repeat the first), so it tiles with period 2^n.
+ * Values are not normalised. */
+geo_status geo_terrain_diamond_square(geo_heightfield *field, float beta, bool wrap, uint32_t seed);
 
 /* Square-square (§9.2 Figure 94, §9.6): a resolution pyramid from 1 x 1 to
  * 2^n x 2^n; each level splits every sample into a 2 x 2 block with the
  * (9, 3, 3, 1)/16 filter over the 2 x 2 neighbourhood and adds noise whose
- * amplitude is proportional to the spacing to the power H. Periodic. The
- * field must be 2^n x 2^n. */
-geo_status geo_terrain_square_square(geo_heightfield *field, float roughness, uint32_t seed);
+ * amplitude is proportional to the spacing to the power H = (beta - 2) / 2,
+ * beta in [2, 6] (0: 4), the two finest levels calibrated as for
+ * diamond-square. Periodic. The field must be 2^n x 2^n; it receives the
+ * finest level. */
+geo_status geo_terrain_square_square(geo_heightfield *field, float beta, uint32_t seed);
+
+/* The whole square-square pyramid: level[k] is 2^k x 2^k for k = 0 .. levels - 1
+ * (level[0] the single starting sample, 0), each the (9, 3, 3, 1)/16
+ * refinement of the previous plus that level's noise; the finest level is
+ * bit for bit what geo_terrain_square_square gives for the same size, beta
+ * and seed. The pyramid owns its heightfields: free it all with
+ * geo_terrain_pyramid_destroy. */
+typedef struct geo_terrain_pyramid {
+    uint32_t levels;
+    geo_heightfield **level;
+    const geo_allocator *allocator; /* private */
+    uint32_t capacity;              /* private */
+} geo_terrain_pyramid;
+/* `size` = 2^n; fails with GEO_ERR_LIMIT, before allocating, when all levels
+ * together exceed `memory_limit` (0: GEO_TERRAIN_MEMORY_LIMIT_DEFAULT). */
+geo_status geo_terrain_square_square_pyramid(const geo_allocator *allocator, uint32_t size, float beta, uint32_t seed,
+                                             uint64_t memory_limit, geo_terrain_pyramid **out);
+void geo_terrain_pyramid_destroy(geo_terrain_pyramid *pyramid);
 
 /* FFT spectral synthesis (§9.6): a random spectrum (approximately Gaussian
  * real and imaginary parts) with amplitude 1/|f|^(beta/2), so the power
@@ -141,8 +167,10 @@ typedef struct geo_terrain_options {
     geo_terrain_method method;
     uint32_t size;        /* side; 0: 257 (diamond-square), 256 (others) */
     uint32_t seed;
-    float beta;           /* fft: power-spectrum exponent, 0: 2 */
-    float roughness;      /* midpoint, diamond-square, square-square: H, 0: 1 (2D) or 0.5 (1D) */
+    float beta;           /* power-spectrum exponent: fft (0: 2), diamond-square and square-square
+                             (0: from roughness, beta = 2H + 2) */
+    float roughness;      /* midpoint, diamond-square, square-square: H, 0: 1 (2D) or 0.5 (1D);
+                             diamond-square and square-square use it only when beta is 0 */
     float frequency;      /* noise: base cells across the map, 0: 8 */
     geo_fbm_options fbm;  /* noise octaves, lacunarity, gain (kind is set by the method) */
     bool tile;            /* seamless: diamond-square wrap, periodic noise (fft, square-square always) */

@@ -35,5 +35,7 @@
 #define geo_terrain_noise o0_geo_terrain_noise
 #define geo_terrain_options_default o0_geo_terrain_options_default
 #define geo_terrain_square_square o0_geo_terrain_square_square
+#define geo_terrain_square_square_pyramid o0_geo_terrain_square_square_pyramid
+#define geo_terrain_pyramid_destroy o0_geo_terrain_pyramid_destroy
 #define geo_terrain_valid_size o0_geo_terrain_valid_size
 #endif
