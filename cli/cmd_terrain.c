@@ -25,8 +25,12 @@ static void usage(FILE *out)
             "                     2^n, fft an even size: other sizes are rounded up with a warning\n"
             "  --strict-size      reject such sizes instead of rounding\n"
             "  --seed S           random seed (default 1)\n"
-            "  --beta B           fft: power spectrum falls as 1/|f|^B (default 2)\n"
-            "  --roughness H      midpoint/diamond-square/square-square: Hurst exponent (default 1; 0.5 in 1D)\n"
+            "  --beta B           power spectrum falls as 1/|f|^B: fft (default 2), diamond-square\n"
+            "                     (2..4.5) and square-square (2..6) (default 4, i.e. 2H + 2)\n"
+            "  --roughness H      midpoint/diamond-square/square-square: Hurst exponent (default 1; 0.5 in 1D);\n"
+            "                     for diamond-square and square-square the same as --beta 2H+2\n"
+            "  --pyramid          square-square: also write every level k of its resolution pyramid\n"
+            "                     (2^k x 2^k) to OUT_k.ext beside -o OUT.ext\n"
             "  --frequency F      noise: base cells across the map (default 8)\n"
             "  --octaves K --lacunarity L --gain G   noise octaves (default 6, 2, 0.5)\n"
             "  --tile             seamless: diamond-square wrap, periodic noise (fft and\n"
@@ -48,7 +52,7 @@ typedef struct terrain_args {
     const char *output, *mesh, *erode;
     uint32_t iterations, patch;
     float height, lod_error, eye[3];
-    bool lod, json, quiet, have_height;
+    bool lod, json, quiet, have_height, pyramid;
 } terrain_args;
 
 static bool is_periodic(const terrain_args *a)
@@ -163,7 +167,7 @@ static int write_mesh(const terrain_args *a, geo_heightfield *f, const geo_heigh
 static int parse(int argc, char **argv, terrain_args *a)
 {
     enum { O_METHOD = 256, O_SIZE, O_SEED, O_BETA, O_ROUGH, O_FREQ, O_OCT, O_LAC, O_GAIN, O_TILE, O_ERODE, O_ITER,
-           O_MESH, O_HEIGHT, O_EYE, O_LODERR, O_PATCH, O_MEM, O_STRICT };
+           O_MESH, O_HEIGHT, O_EYE, O_LODERR, O_PATCH, O_MEM, O_STRICT, O_PYRAMID };
     static const struct option longopts[] = {
         {"method", required_argument, 0, O_METHOD}, {"size", required_argument, 0, O_SIZE},
         {"seed", required_argument, 0, O_SEED},     {"beta", required_argument, 0, O_BETA},
@@ -175,6 +179,7 @@ static int parse(int argc, char **argv, terrain_args *a)
         {"lod-eye", required_argument, 0, O_EYE},   {"lod-error", required_argument, 0, O_LODERR},
         {"patch", required_argument, 0, O_PATCH},   {"memory-limit", required_argument, 0, O_MEM},
         {"strict-size", no_argument, 0, O_STRICT},  {"output", required_argument, 0, 'o'},
+        {"pyramid", no_argument, 0, O_PYRAMID},
         {"json", no_argument, 0, 'j'},              {"quiet", no_argument, 0, 'q'},
         {"help", no_argument, 0, 'h'},              {0, 0, 0, 0}};
     const char *cmd = "terrain";
@@ -268,6 +273,7 @@ static int parse(int argc, char **argv, terrain_args *a)
             break;
         case O_STRICT: a->gen.reject_bad_size = true; break;
         case 'o': a->output = optarg; break;
+        case O_PYRAMID: a->pyramid = true; break;
         case 'j': a->json = true; break;
         case 'q': a->quiet = true; break;
         case 'h': usage(stdout); return -1;
@@ -286,10 +292,90 @@ static int parse(int argc, char **argv, terrain_args *a)
         return cli_usage_error(cmd, "--lod-error needs --lod-eye");
     if (a->iterations && !a->erode)
         return cli_usage_error(cmd, "--iterations needs --erode");
+    if (a->pyramid && a->gen.method != GEO_TERRAIN_SQUARE_SQUARE)
+        return cli_usage_error(cmd, "--pyramid needs --method square-square");
+    if (a->pyramid && !a->output)
+        return cli_usage_error(cmd, "--pyramid needs -o OUT (the levels go beside it)");
+    if (a->gen.method == GEO_TERRAIN_DIAMOND_SQUARE || a->gen.method == GEO_TERRAIN_SQUARE_SQUARE) {
+        const float max = a->gen.method == GEO_TERRAIN_DIAMOND_SQUARE ? 4.5f : 6.0f;
+        const float beta = a->gen.beta != 0.0f ? a->gen.beta : 2.0f * a->gen.roughness + 2.0f;
+        if ((a->gen.beta != 0.0f || a->gen.roughness != 0.0f) && !(beta >= 2.0f && beta <= max))
+            return cli_usage_error(cmd, "%s: beta %g (--beta, or 2 * --roughness + 2) outside [2, %g]",
+                                   geo_terrain_method_name(a->gen.method), (double)beta, (double)max);
+    }
     if (a->gen.method == GEO_TERRAIN_MIDPOINT && (a->mesh || a->erode))
         return cli_usage_error(cmd, "midpoint makes a 1D profile: no --mesh or --erode");
     if (a->output && geo_image_format_from_path(a->output) == GEO_IMAGE_AUTO)
         return cli_usage_error(cmd, "%s: unknown heightmap format (use .png, .pgm, .pfm, .r16, .r32)", a->output);
+    return CLI_EXIT_OK;
+}
+
+/* OUT.ext -> OUT_k.ext */
+static bool level_path(char *buf, size_t size, const char *output, uint32_t k)
+{
+    const char *dot = strrchr(output, '.');
+    int len = snprintf(buf, size, "%.*s_%u%s", (int)(dot - output), output, k, dot);
+    return len > 0 && (size_t)len < size;
+}
+
+/* Every level of the square-square pyramid (the generator's, before any
+ * erosion), each normalised to its own range like the main output. A
+ * failure removes the levels already written. */
+static int write_pyramid(const terrain_args *a, uint32_t size, cli_json *j)
+{
+    const float beta = a->gen.beta != 0.0f ? a->gen.beta
+                       : a->gen.roughness != 0.0f ? 2.0f * a->gen.roughness + 2.0f
+                                                  : 0.0f;
+    geo_terrain_pyramid *py;
+    geo_status s = geo_terrain_square_square_pyramid(NULL, size, beta, a->gen.seed, a->gen.memory_limit, &py);
+    if (s)
+        return cli_fail("terrain", s);
+    char path[4096];
+    int rc = CLI_EXIT_OK;
+    uint32_t written = 0;
+    for (uint32_t k = 0; k < py->levels && !rc; k++) {
+        if (!level_path(path, sizeof path, a->output, k)) {
+            rc = cli_usage_error("terrain", "%s: path too long for the pyramid levels", a->output);
+            break;
+        }
+        geo_heightfield_summary sum;
+        geo_heightfield_summarize(py->level[k], &sum);
+        rc = write_heightmap(path, py->level[k], &sum);
+        if (!rc)
+            written++;
+    }
+    if (rc) {
+        for (uint32_t k = 0; k < written; k++)
+            if (level_path(path, sizeof path, a->output, k))
+                remove(path);
+        geo_terrain_pyramid_destroy(py);
+        return rc;
+    }
+    if (j) {
+        cli_json_array_begin(j, "pyramid");
+        for (uint32_t k = 0; k < py->levels; k++) {
+            geo_heightfield_summary sum;
+            geo_heightfield_summarize(py->level[k], &sum);
+            level_path(path, sizeof path, a->output, k);
+            cli_json_object_begin(j, NULL);
+            cli_json_int(j, "level", k);
+            cli_json_int(j, "size", py->level[k]->width);
+            cli_json_string(j, "file", path);
+            cli_json_number(j, "min", sum.min);
+            cli_json_number(j, "max", sum.max);
+            cli_json_number(j, "mean", sum.mean);
+            cli_json_object_end(j);
+        }
+        cli_json_array_end(j);
+    }
+    if (!a->quiet && !a->json) {
+        char first[4096];
+        level_path(first, sizeof first, a->output, 0);
+        level_path(path, sizeof path, a->output, py->levels - 1);
+        fprintf(stderr, "geo terrain: square-square pyramid, %u levels (1x1 .. %ux%u) -> %s .. %s\n", py->levels,
+                size, size, first, path);
+    }
+    geo_terrain_pyramid_destroy(py);
     return CLI_EXIT_OK;
 }
 
@@ -352,6 +438,8 @@ static int run_terrain(const terrain_args *a)
         if (a->output)
             cli_json_string(&j, "output", a->output);
     }
+    if (!rc && a->pyramid)
+        rc = write_pyramid(a, f->width, a->json ? &j : NULL);
     if (!rc && a->mesh)
         rc = write_mesh(a, f, &sum, a->json ? &j : NULL);
     if (a->json)

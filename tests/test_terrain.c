@@ -245,6 +245,76 @@ static void test_spectral_slopes(void **state)
 #endif
 }
 
+/* The square-square pyramid: sizes double from 1 x 1, the finest level is
+ * the single-field generator's output, and every level is the (9, 3, 3, 1)/16
+ * refinement of the one before (recomputed here) plus white noise whose
+ * amplitude falls by 2^-H per level (H = (beta - 2) / 2). */
+static double refinement_residual(const geo_heightfield *coarse, const geo_heightfield *fine, uint32_t x, uint32_t y)
+{
+    const uint32_t m = coarse->width;
+    const uint32_t px = x / 2, py = y / 2;
+    const uint32_t qx = (x & 1) ? (px + 1) % m : (px + m - 1) % m, qy = (y & 1) ? (py + 1) % m : (py + m - 1) % m;
+    const float *c = coarse->data;
+    double v = (9.0 * c[py * m + px] + 3.0 * c[py * m + qx] + 3.0 * c[qy * m + px] + c[qy * m + qx]) / 16.0;
+    return (double)fine->data[(size_t)y * fine->width + x] - v;
+}
+
+static void test_square_square_pyramid(void **state)
+{
+    (void)state;
+    const uint32_t n = 256;
+    const float beta = 3.0f;
+    geo_terrain_pyramid *py;
+    assert_geo_ok(geo_terrain_square_square_pyramid(NULL, n, beta, 40, 0, &py));
+    assert_int_equal(py->levels, 9);
+    for (uint32_t k = 0; k < py->levels; k++) {
+        assert_int_equal(py->level[k]->width, 1u << k);
+        assert_int_equal(py->level[k]->height, 1u << k);
+    }
+    geo_heightfield *f = field(n, n);
+    assert_geo_ok(geo_terrain_square_square(f, beta, 40));
+    assert_memory_equal(f->data, py->level[py->levels - 1]->data, (size_t)n * n * sizeof(float));
+    geo_heightfield_destroy(f);
+
+    double rms[9] = {0};
+    for (uint32_t k = 1; k < py->levels; k++) {
+        const geo_heightfield *coarse = py->level[k - 1], *fine = py->level[k];
+        const uint32_t m = fine->width;
+        double sum = 0.0, sum2 = 0.0, lag = 0.0, peak = 0.0;
+        for (uint32_t y = 0; y < m; y++)
+            for (uint32_t x = 0; x < m; x++) {
+                double r = refinement_residual(coarse, fine, x, y);
+                sum += r;
+                sum2 += r * r;
+                lag += r * refinement_residual(coarse, fine, (x + 1) % m, y);
+                peak = fmax(peak, fabs(r));
+            }
+        const double count = (double)m * m;
+        rms[k] = sqrt(sum2 / count);
+        if (k >= 5) {
+            /* White: no correlation between neighbours' noise, zero mean. */
+            assert_true(fabs(lag / sum2) < 0.1);
+            assert_true(fabs(sum / count) < 0.1 * rms[k]);
+            /* Uniform noise: peak / rms = sqrt(3). */
+            assert_true(peak <= sqrt(3.0) * rms[k] * 1.05 && peak >= sqrt(3.0) * rms[k] * 0.9);
+        }
+    }
+    /* Amplitude 2^-H per level below the two calibrated finest levels... */
+    for (uint32_t k = 4; k + 2 < py->levels; k++)
+        assert_float_equal(rms[k] / rms[k - 1], 0.70710678, 0.1);
+    /* ... which carry less noise than that rule (the spectrum's top octaves
+     * would otherwise be too strong). */
+    assert_true(rms[8] < 0.5 * 0.70710678 * rms[7]);
+    geo_terrain_pyramid_destroy(py);
+
+    /* Sizes and limits are checked before anything is allocated. */
+    assert_int_equal(geo_terrain_square_square_pyramid(NULL, 100, beta, 1, 0, &py), GEO_ERR_INVALID_ARGUMENT);
+    assert_null(py);
+    assert_int_equal(geo_terrain_square_square_pyramid(NULL, 256, 1.5f, 1, 0, &py), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(geo_terrain_square_square_pyramid(NULL, 8192, beta, 1, 64u << 20, &py), GEO_ERR_LIMIT);
+    assert_null(py);
+}
+
 /* Mean |difference| across the wrap-around seam (last column to first, last
  * row to first) divided by the mean |difference| between interior
  * neighbours: about 1 for a field that tiles. The period must be even. */
@@ -612,6 +682,7 @@ int main(void)
         cmocka_unit_test(test_known_hashes),
         cmocka_unit_test(test_slope_estimator),
         cmocka_unit_test(test_spectral_slopes),
+        cmocka_unit_test(test_square_square_pyramid),
         cmocka_unit_test(test_tiling),
         cmocka_unit_test(test_noise_terrain_pinning),
         cmocka_unit_test(test_sizes_and_limits),

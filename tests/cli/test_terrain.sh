@@ -27,6 +27,31 @@ done
 # FFT: the measured slope follows --beta.
 "$GEO" terrain --method fft --size 256 --beta 3 -o "$dir/b3.png" --json \
     | python3 -c 'import json,sys; s=json.load(sys.stdin); assert abs(s["beta_measured"] - 3) < 0.1, s'
+# Diamond-square and square-square: the slope follows --beta (or --roughness H
+# as beta = 2H + 2) over the whole fit range too.
+for spec in "diamond-square 513 2.4 --tile" "diamond-square 513 3" "square-square 512 2" "square-square 512 4"; do
+    set -- $spec
+    "$GEO" terrain --method $1 --size $2 --beta $3 ${4:-} -o "$dir/slope.pfm" --json \
+        | python3 -c 'import json,sys; s=json.load(sys.stdin); b=float(sys.argv[1]); assert abs(s["beta_measured"] - b) < 0.1, (b, s)' $3
+done
+"$GEO" terrain --method diamond-square --size 513 --roughness 0.5 --tile -o "$dir/slope.pfm" --json \
+    | python3 -c 'import json,sys; s=json.load(sys.stdin); assert abs(s["beta_measured"] - 3) < 0.1, s'
+# The square-square pyramid: OUT_k.ext for every level, sizes doubling from 1,
+# listed in the JSON; the finest level is the main output.
+"$GEO" terrain --method square-square --size 64 --beta 3 --seed 2 --pyramid -o "$dir/pyr.pgm" --json > "$dir/pyr.json"
+python3 - "$dir/pyr.json" "$dir" <<'PY'
+import json, os, sys
+s = json.load(open(sys.argv[1]))
+levels = s["pyramid"]
+assert [l["level"] for l in levels] == list(range(7)), levels
+for l in levels:
+    assert l["size"] == 2 ** l["level"], l
+    assert os.path.basename(l["file"]) == "pyr_%d.pgm" % l["level"], l
+    head = open(l["file"], "rb").read().split(b"\n", 3)
+    assert head[0] == b"P5" and list(map(int, head[1].split())) == [l["size"]] * 2, (l, head[:2])
+assert open(levels[-1]["file"], "rb").read() == open(os.path.join(sys.argv[2], "pyr.pgm"), "rb").read()
+assert levels[-1]["min"] == s["min"] and levels[-1]["max"] == s["max"]
+PY
 # Same seed, same bytes; another seed, other bytes.
 "$GEO" terrain --method fbm --size 96 --seed 5 -o "$dir/a.r32" -q
 "$GEO" terrain --method fbm --size 96 --seed 5 -o "$dir/b.r32" -q
@@ -85,8 +110,14 @@ grep -q "limit" "$dir/err.txt"
 [ $rc -eq 2 ] || { echo "bad eye: exit $rc"; exit 1; }
 "$GEO" terrain --method perlin --size 100 --mesh "$dir/x8.obj" --lod-eye 1,2,3 2>/dev/null; rc=$?
 [ $rc -eq 2 ] || { echo "lod size: exit $rc"; exit 1; }
+"$GEO" terrain --method diamond-square --beta 5 -o "$dir/x9.png" 2>/dev/null; rc=$?
+[ $rc -eq 2 ] || { echo "diamond-square beta: exit $rc"; exit 1; }
+"$GEO" terrain --method fft --pyramid -o "$dir/x10.png" 2>/dev/null; rc=$?
+[ $rc -eq 2 ] || { echo "pyramid method: exit $rc"; exit 1; }
+"$GEO" terrain --method square-square --size 64 --pyramid -o "$dir/missing/dir/x11.png" 2>/dev/null; rc=$?
+[ $rc -eq 3 ] || { echo "pyramid unwritable: exit $rc"; exit 1; }
 set -e
-for f in x1.png x2.txt x3.png x4.png x5.png x7.obj x8.obj; do
+for f in x1.png x2.txt x3.png x4.png x5.png x7.obj x8.obj x9.png x10.png x10_0.png; do
     [ ! -e "$dir/$f" ] || { echo "partial output $f"; exit 1; }
 done
 ls "$dir" | grep -q '\.tmp\.' && { echo "temp file left"; exit 1; }
