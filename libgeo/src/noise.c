@@ -672,7 +672,7 @@ static void grid_octave_plan(grid_octave *g, float xs0, float step, uint32_t cou
             grid_run *r = &g->runs[runs];
             r->col0 = wrap(ix, g->period);
             r->col1 = wrap(ix == INT32_MAX ? ix : ix + 1, g->period);
-            r->shares_left = runs > 0 && ix == prev_ix + 1;
+            r->shares_left = runs > 0 && (int64_t)ix == (int64_t)prev_ix + 1;
             runs++;
             prev_ix = ix;
         }

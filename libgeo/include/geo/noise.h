@@ -49,8 +49,7 @@ float geo_simplex2(float x, float y, uint32_t seed);
 float geo_simplex3(float x, float y, float z, uint32_t seed);
 
 /* Fills out[i] = geo_perlin2_periodic(x0 + i * dx, y, period_x, 0, seed) for
- * i < count, bit-identical to the point function but vectorised (SSE2):
- * this is the row primitive behind heightmap generation. */
+ * i < count, bit-identical to the point function but vectorised (SSE2). */
 void geo_perlin2_row(float x0, float dx, float y, uint32_t count, uint32_t period_x,
                      uint32_t period_y, uint32_t seed, float *out);
 
@@ -101,8 +100,9 @@ geo_status geo_fbm2_row(float x0, float dx, float y, uint32_t count, const geo_f
  * (x0 + i * dx, y0 + j * dy): each row is bit for bit the row that
  * geo_fbm2_row gives for y = y0 + (float)j * dy, but as the rows share
  * their x coordinates, the per-sample lattice positions and fades are
- * computed once per octave for all rows. Allocates that plan (about 20
- * bytes per sample of a row and octave) through `allocator` (NULL: malloc). */
+ * computed once per octave for all rows (heightmaps use this). Allocates
+ * that plan (about 28 bytes per sample of a row and octave) through
+ * `allocator` (NULL: malloc). */
 geo_status geo_fbm2_grid(const geo_allocator *allocator, float x0, float dx, float y0, float dy, uint32_t width,
                          uint32_t height, const geo_fbm_options *options, uint32_t seed, float *out, size_t stride);
 
