@@ -5,6 +5,7 @@
 #ifndef GEO_INTERNAL_O0_RENAME_H
 #define GEO_INTERNAL_O0_RENAME_H
 #define geo_fbm2 o0_geo_fbm2
+#define geo_fbm2_grid o0_geo_fbm2_grid
 #define geo_fbm2_row o0_geo_fbm2_row
 #define geo_fbm_options_default o0_geo_fbm_options_default
 #define geo_fbm_options_resolve o0_geo_fbm_options_resolve
@@ -34,5 +35,7 @@
 #define geo_terrain_noise o0_geo_terrain_noise
 #define geo_terrain_options_default o0_geo_terrain_options_default
 #define geo_terrain_square_square o0_geo_terrain_square_square
+#define geo_terrain_square_square_pyramid o0_geo_terrain_square_square_pyramid
+#define geo_terrain_pyramid_destroy o0_geo_terrain_pyramid_destroy
 #define geo_terrain_valid_size o0_geo_terrain_valid_size
 #endif
