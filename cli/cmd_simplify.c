@@ -7,6 +7,7 @@
 #include "cli.h"
 #include "geo/io.h"
 #include "geo/lod.h"
+#include "geo/lod_peer.h"
 #include "geo/mesh.h"
 #include "geo/shapes.h"
 
@@ -24,6 +25,13 @@ static void usage(FILE *out)
             "  --levels R1,R2,...  write several levels from one pass; -o takes a %%d for the level\n"
             "                      number, e.g. -o out_%%d.obj\n"
             "  --progressive F     also write the progressive mesh (collapse records) to F\n"
+            "  --backend B         geo (default), or a peer for cross-checking: openmesh (Decimater,\n"
+            "                      ModQuadric + ModNormalFlipping) or cgal (edge_collapse with the\n"
+            "                      Garland-Heckbert plane policies). Peers need an oriented manifold\n"
+            "                      input, keep positions only, and take neither --levels nor\n"
+            "                      --progressive; their error is the RMS distance to the planes of the\n"
+            "                      worst collapse in their own quadrics (area-weighted for openmesh,\n"
+            "                      unweighted for cgal)\n"
             "  --from FMT, --to FMT   formats for stdin/stdout\n"
             "  --json              statistics on stdout: triangles_in, triangles_out, error, seconds\n"
             "  -q, --quiet         no summary\n"
@@ -40,12 +48,13 @@ static bool parse_ratio(const char *text, double *out)
     return true;
 }
 
-static void print_stats(const geo_lod_stats *st, const char *output, bool json, bool quiet)
+static void print_stats(const geo_lod_stats *st, geo_lod_backend backend, const char *output, bool json, bool quiet)
 {
     if (json) {
         cli_json j;
         cli_json_begin(&j, stdout);
         cli_json_string(&j, "output", output);
+        cli_json_string(&j, "backend", geo_lod_backend_name(backend));
         cli_json_int(&j, "triangles_in", (long long)st->triangles_in);
         cli_json_int(&j, "triangles_out", (long long)st->triangles_out);
         cli_json_int(&j, "vertices_in", st->vertices_in);
@@ -59,7 +68,8 @@ static void print_stats(const geo_lod_stats *st, const char *output, bool json, 
         cli_json_number(&j, "seconds", st->seconds);
         cli_json_end(&j);
     } else if (!quiet) {
-        fprintf(stderr, "geo simplify: %llu -> %llu triangles, error %.3g (%.3g of the diagonal), %.3f s -> %s\n",
+        fprintf(stderr, "geo simplify%s%s: %llu -> %llu triangles, error %.3g (%.3g of the diagonal), %.3f s -> %s\n",
+                backend ? " --backend " : "", backend ? geo_lod_backend_name(backend) : "",
                 (unsigned long long)st->triangles_in, (unsigned long long)st->triangles_out, st->error,
                 st->error_relative, st->seconds, output);
     }
@@ -67,18 +77,20 @@ static void print_stats(const geo_lod_stats *st, const char *output, bool json, 
 
 static int run(int argc, char **argv)
 {
-    enum { O_RATIO = 256, O_TRIS, O_ERROR, O_MODE, O_LOCK, O_LEVELS, O_PM, O_FROM, O_TO };
+    enum { O_RATIO = 256, O_TRIS, O_ERROR, O_MODE, O_LOCK, O_LEVELS, O_PM, O_FROM, O_TO, O_BACKEND };
     static const struct option longopts[] = {
         {"output", required_argument, 0, 'o'},      {"ratio", required_argument, 0, O_RATIO},
         {"triangles", required_argument, 0, O_TRIS}, {"error", required_argument, 0, O_ERROR},
         {"mode", required_argument, 0, O_MODE},      {"lock-border", no_argument, 0, O_LOCK},
         {"levels", required_argument, 0, O_LEVELS},  {"progressive", required_argument, 0, O_PM},
         {"from", required_argument, 0, O_FROM},      {"to", required_argument, 0, O_TO},
+        {"backend", required_argument, 0, O_BACKEND},
         {"json", no_argument, 0, 'j'},               {"quiet", no_argument, 0, 'q'},
         {"help", no_argument, 0, 'h'},               {0, 0, 0, 0}};
     geo_lod_options o = geo_lod_options_default();
     const char *output = NULL, *from = NULL, *to = NULL, *levels_text = NULL, *pm_path = NULL;
     bool json = false, quiet = false;
+    geo_lod_backend backend = GEO_LOD_BACKEND_GEO;
     int c;
     while ((c = getopt_long(argc, argv, "o:jqh", longopts, NULL)) != -1) {
         switch (c) {
@@ -114,6 +126,10 @@ static int run(int argc, char **argv)
         case O_LOCK: o.lock_border = true; break;
         case O_LEVELS: levels_text = optarg; break;
         case O_PM: pm_path = optarg; break;
+        case O_BACKEND:
+            if (geo_lod_backend_parse(optarg, &backend))
+                return cli_usage_error("simplify", "--backend: expected geo, openmesh or cgal, got '%s'", optarg);
+            break;
         case O_FROM: from = optarg; break;
         case O_TO: to = optarg; break;
         case 'j': json = true; break;
@@ -124,6 +140,13 @@ static int run(int argc, char **argv)
     }
     if (optind + 1 != argc || !output)
         return cli_usage_error("simplify", "expected one input file and -o OUTPUT");
+    if (backend != GEO_LOD_BACKEND_GEO && (levels_text || pm_path))
+        return cli_usage_error("simplify", "--levels and --progressive need --backend geo");
+    if (!geo_lod_backend_available(backend)) {
+        fprintf(stderr, "geo simplify: the %s backend is not built in (libgeo was built without %s)\n",
+                geo_lod_backend_name(backend), backend == GEO_LOD_BACKEND_CGAL ? "CGAL" : "OpenMesh");
+        return CLI_EXIT_UNSUPPORTED;
+    }
     double levels[32];
     uint32_t level_count = 0;
     if (levels_text) {
@@ -148,7 +171,7 @@ static int run(int argc, char **argv)
     if (rc)
         return rc;
     geo_mesh_report report;
-    if (!quiet && geo_mesh_validate(mesh, &report) == GEO_OK && !report.manifold)
+    if (!quiet && backend == GEO_LOD_BACKEND_GEO && geo_mesh_validate(mesh, &report) == GEO_OK && !report.manifold)
         fprintf(stderr, "geo simplify: warning: the input is not manifold (%llu non-manifold edges, %u vertices); "
                         "those parts are kept as they are\n",
                 (unsigned long long)report.nonmanifold_edges, report.nonmanifold_vertices);
@@ -170,17 +193,17 @@ static int run(int argc, char **argv)
             snprintf(path, sizeof path, output, (int)i);
             rc = rc ? rc : cli_write_mesh("simplify", path, to, out[i], NULL);
             if (!rc)
-                print_stats(&st[i], path, json, quiet);
+                print_stats(&st[i], backend, path, json, quiet);
         }
         for (uint32_t i = 0; i < level_count && !s; i++)
             geo_mesh_destroy(out[i]);
     } else if (!s) {
         geo_lod_stats st;
-        s = geo_lod_simplify(mesh, &o, &st);
+        s = geo_lod_peer_simplify(mesh, backend, &o, &st);
         if (!s) {
             rc = cli_write_mesh("simplify", output, to, mesh, NULL);
             if (!rc)
-                print_stats(&st, output, json, quiet);
+                print_stats(&st, backend, output, json, quiet);
         }
     }
     if (!s && !rc && pm_path) {

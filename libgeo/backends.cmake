@@ -84,3 +84,32 @@ if(GEO_WITH_DRACO)
     message(STATUS "libdraco not found: building without Draco (apt-get install libdraco-dev)")
   endif()
 endif()
+
+# OpenMesh (libopenmesh-dev): its Decimater is the first peer simplifier of
+# geo/lod_peer.h, in shim/openmesh_lod.cpp.
+if(GEO_WITH_OPENMESH)
+  find_path(GEO_OPENMESH_INCLUDE_DIR OpenMesh/Tools/Decimater/DecimaterT.hh)
+  find_library(GEO_OPENMESH_CORE_LIBRARY OpenMeshCore)
+  find_library(GEO_OPENMESH_TOOLS_LIBRARY OpenMeshTools)
+  if(GEO_OPENMESH_INCLUDE_DIR AND GEO_OPENMESH_CORE_LIBRARY AND GEO_OPENMESH_TOOLS_LIBRARY)
+    geo_backend(OPENMESH GEO_WITH_OPENMESH openmesh_lod.cpp)
+    list(APPEND GEO_PRIVATE_INCLUDES ${GEO_OPENMESH_INCLUDE_DIR})
+    list(APPEND GEO_PRIVATE_LIBS OpenMeshTools OpenMeshCore)
+    set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/shim/openmesh_lod.cpp PROPERTIES
+                                COMPILE_DEFINITIONS _USE_MATH_DEFINES)
+  else()
+    message(STATUS "OpenMesh not found (libopenmesh-dev): building without the OpenMesh simplification peer")
+  endif()
+endif()
+
+# CGAL Surface_mesh_simplification with the Garland-Heckbert policies (which
+# need Eigen): the second peer simplifier, in shim/cgal_lod.cpp.
+if(GEO_WITH_CGAL)
+  find_package(CGAL QUIET)
+  find_package(Eigen3 3.3 QUIET NO_MODULE)
+  if(CGAL_FOUND AND TARGET Eigen3::Eigen)
+    geo_backend(CGAL_LOD GEO_WITH_CGAL cgal_lod.cpp)
+    target_link_libraries(geo_objects PRIVATE CGAL::CGAL Eigen3::Eigen)
+    list(APPEND GEO_PRIVATE_LIBS gmp mpfr)
+  endif()
+endif()

@@ -21,6 +21,7 @@
 #include "geo/subdivide.h"
 #include "geo/opensubdiv.h"
 #include "geo/lod.h"
+#include "geo/lod_peer.h"
 #include "geo/compare.h"
 #include "geo/polygon.h"
 #include "geo/bsp.h"
