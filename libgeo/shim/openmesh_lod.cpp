@@ -120,6 +120,10 @@ extern "C" geo_status geo_openmesh_lod_run(geo_lod_peer_job *job)
                     job->locked_vertices++;
                 }
 
+        // ModNormalFlipping needs face normals and prints a notice when it
+        // has to compute them itself.
+        mesh.request_face_normals();
+        mesh.update_face_normals();
         OpenMesh::Decimater::DecimaterT<Mesh> decimater(mesh);
         ModQuadricMeasured::Handle quadric;
         OpenMesh::Decimater::ModNormalFlippingT<Mesh>::Handle flipping;

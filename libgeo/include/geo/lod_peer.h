@@ -60,8 +60,13 @@ geo_status geo_lod_backend_parse(const char *name, geo_lod_backend *out);
  * sqrt(cost / weight), the weight being the summed face area for OpenMesh
  * (its quadrics are area-weighted, as libgeo's) and the plane count for CGAL
  * (unweighted; its border planes, scaled by 100, are not counted, so the
- * figure is large next to borders). The same figure bounds max_error.
- * rejected_flip, rejected_topology and locked_vertices are not counted (0). */
+ * figure is large next to borders). The same figure bounds max_error; CGAL
+ * re-costs every edge at a changed vertex, so its bound holds exactly, while
+ * OpenMesh checks it when a collapse is queued and re-queues only the ring
+ * of the removed vertex, so a collapse whose target's quadric grew since may
+ * overshoot it slightly (the error reported is the one actually reached).
+ * locked_vertices counts the boundary vertices lock_border froze;
+ * rejected_flip and rejected_topology are not counted (0). */
 geo_status geo_lod_peer_simplify(geo_mesh *mesh, geo_lod_backend backend, const geo_lod_options *options,
                                  geo_lod_stats *stats);
 
