@@ -20,12 +20,17 @@ if(GEO_WITH_CGAL)
   endif()
 endif()
 
-# CGAL parameterization (LSCM): header-only CGAL + Eigen, in its own shim file.
+# CGAL packages built on Eigen, in one shim file: parameterization (LSCM)
+# and Surface_mesh_simplification with the Garland-Heckbert policies (the
+# CGAL peer simplifier of geo/lod_peer.h).
 if(GEO_WITH_CGAL)
   find_package(CGAL QUIET)
   find_package(Eigen3 3.3 QUIET NO_MODULE)
   if(CGAL_FOUND AND TARGET Eigen3::Eigen)
     geo_backend(CGAL_UV GEO_WITH_CGAL cgal_uv.cpp)
+    if(GEO_HAVE_CGAL_UV)
+      list(APPEND GEO_PRIVATE_DEFINES GEO_HAVE_CGAL_LOD=1)
+    endif()
     target_link_libraries(geo_objects PRIVATE CGAL::CGAL Eigen3::Eigen)
     list(APPEND GEO_PRIVATE_LIBS gmp mpfr)
   endif()
@@ -102,14 +107,3 @@ if(GEO_WITH_OPENMESH)
   endif()
 endif()
 
-# CGAL Surface_mesh_simplification with the Garland-Heckbert policies (which
-# need Eigen): the second peer simplifier, in shim/cgal_lod.cpp.
-if(GEO_WITH_CGAL)
-  find_package(CGAL QUIET)
-  find_package(Eigen3 3.3 QUIET NO_MODULE)
-  if(CGAL_FOUND AND TARGET Eigen3::Eigen)
-    geo_backend(CGAL_LOD GEO_WITH_CGAL cgal_lod.cpp)
-    target_link_libraries(geo_objects PRIVATE CGAL::CGAL Eigen3::Eigen)
-    list(APPEND GEO_PRIVATE_LIBS gmp mpfr)
-  endif()
-endif()

@@ -1,7 +1,13 @@
-// LSCM parameterization through CGAL, behind the C API in geo/cgal_uv.h.
-// Its own translation unit: CGAL's parameterization headers are heavy, and
-// keeping them apart from the other CGAL code keeps rebuilds short.
+// The CGAL packages that build on Eigen, over Surface_mesh with a double
+// kernel: LSCM parameterization (geo/cgal_uv.h) and Garland-Heckbert edge
+// collapse, the CGAL peer simplifier of geo/lod_peer.h. Kept apart from
+// shim/cgal.cpp (exact kernel, CDT, corefinement) so rebuilds stay short,
+// and together because each CGAL translation unit costs its own ~20 CPU-s
+// of common headers: one file is ~27 CPU-s and 1.0 GB to compile, two were
+// ~42 CPU-s.
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <new>
 #include <vector>
@@ -13,10 +19,15 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/Surface_mesh_parameterization/LSCM_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/parameterize.h>
+#include <CGAL/Surface_mesh_simplification/Edge_collapse_visitor_base.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Constrained_placement.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/GarlandHeckbert_plane_policies.h>
+#include <CGAL/Surface_mesh_simplification/edge_collapse.h>
 
 extern "C" {
 #include "geo/cgal_uv.h"
 #include "internal/error.h"
+#include "internal/lod_peer.h"
 }
 
 namespace {
@@ -81,5 +92,137 @@ extern "C" geo_status geo_cgal_uv_lscm(geo_mesh *m)
         return geo_fail_oom();
     } catch (const std::exception &e) {
         return geo_fail(GEO_ERR_INVALID_DATA, "uv: LSCM failed: %s", e.what());
+    }
+}
+
+// ---- Garland-Heckbert edge collapse (geo/lod_peer.h) ----
+
+namespace {
+
+using Vertex = Mesh::Vertex_index;
+namespace SMS = CGAL::Surface_mesh_simplification;
+using PlaneCount = Mesh::Property_map<Vertex, double>;
+
+// The GH plane quadric is an unweighted sum of squared plane distances, so
+// cost / planes is the mean square distance; the planes a vertex gathered
+// are its incident faces at the start, summed over its collapses.
+double rms(double cost, double planes)
+{
+    return std::sqrt(std::max(0.0, cost) / std::max(planes, 1.0));
+}
+
+// Stops at the triangle target (CGAL's own count predicates count edges,
+// which equals a face count only on closed meshes) or before the cheapest
+// remaining collapse exceeds max_error.
+struct Stop {
+    const Mesh *mesh;
+    size_t target;
+    double max_error;
+    PlaneCount planes;
+
+    template <typename FT, typename Profile>
+    bool operator()(const FT &cost, const Profile &profile, std::size_t, std::size_t) const
+    {
+        if (mesh->number_of_faces() <= target)
+            return true;
+        return max_error > 0 && rms(cost, planes[profile.v0()] + planes[profile.v1()]) > max_error;
+    }
+};
+
+// Carries the plane counts through the collapses and records the worst error.
+struct Visitor : SMS::Edge_collapse_visitor_base<Mesh> {
+    PlaneCount planes;
+    double *worst;
+    uint32_t *collapses;
+    double pending_cost = 0, pending_planes = 0;
+
+    Visitor(PlaneCount p, double *w, uint32_t *c) : planes(p), worst(w), collapses(c) {}
+
+    template <typename Profile, typename Cost, typename Size>
+    void OnSelected(const Profile &profile, const Cost &cost, Size, Size)
+    {
+        pending_cost = cost ? (double)*cost : 0.0;
+        pending_planes = planes[profile.v0()] + planes[profile.v1()];
+    }
+    template <typename Profile>
+    void OnCollapsed(const Profile &, const Vertex &kept)
+    {
+        planes[kept] = pending_planes;
+        *worst = std::max(*worst, rms(pending_cost, pending_planes));
+        ++*collapses;
+    }
+};
+
+} // namespace
+
+extern "C" geo_status geo_cgal_lod_run(geo_lod_peer_job *job)
+{
+    try {
+        Mesh sm;
+        std::vector<Vertex> vertex(job->vertex_count);
+        for (uint32_t v = 0; v < job->vertex_count; v++) {
+            const float *p = job->positions + (size_t)v * 3;
+            vertex[v] = sm.add_vertex(Kernel::Point_3(p[0], p[1], p[2]));
+        }
+        for (uint32_t t = 0; t < job->triangle_count; t++) {
+            const uint32_t *c = job->triangles + (size_t)t * 3;
+            if (sm.add_face(vertex[c[0]], vertex[c[1]], vertex[c[2]]) == Mesh::null_face())
+                return geo_fail(GEO_ERR_INVALID_DATA,
+                                "simplify: triangle %u does not fit CGAL's manifold half-edge structure", t);
+        }
+        PlaneCount planes = sm.add_property_map<Vertex, double>("v:geo_planes", 0.0).first;
+        for (auto f : sm.faces())
+            for (auto v : CGAL::vertices_around_face(sm.halfedge(f), sm))
+                planes[v] += 1;
+
+        Stop stop{&sm, (size_t)job->target_triangles, job->max_error, planes};
+        Visitor visitor(planes, &job->error, &job->collapses);
+        SMS::GarlandHeckbert_plane_policies<Mesh, Kernel> policies(sm);
+        if (job->lock_border) {
+            // Border edges are constrained (never collapsed) and a collapse
+            // touching a constrained vertex keeps that vertex's position.
+            auto constrained = sm.add_property_map<Mesh::Edge_index, bool>("e:geo_constrained", false).first;
+            std::vector<bool> on_border(sm.number_of_vertices(), false);
+            for (auto e : sm.edges())
+                if (sm.is_border(e)) {
+                    constrained[e] = true;
+                    on_border[sm.vertex(e, 0)] = on_border[sm.vertex(e, 1)] = true;
+                }
+            job->locked_vertices = (uint32_t)std::count(on_border.begin(), on_border.end(), true);
+            SMS::Constrained_placement<SMS::GarlandHeckbert_plane_policies<Mesh, Kernel>, decltype(constrained)>
+                placement(constrained, policies);
+            SMS::edge_collapse(sm, stop,
+                               CGAL::parameters::get_cost(policies.get_cost())
+                                   .get_placement(placement)
+                                   .edge_is_constrained_map(constrained)
+                                   .visitor(visitor));
+        } else {
+            SMS::edge_collapse(sm, stop,
+                               CGAL::parameters::get_cost(policies.get_cost())
+                                   .get_placement(policies.get_placement())
+                                   .visitor(visitor));
+        }
+        sm.collect_garbage();
+
+        job->out_vertex_count = (uint32_t)sm.number_of_vertices();
+        job->out_triangle_count = (uint32_t)sm.number_of_faces();
+        job->out_positions = (float *)std::malloc(((size_t)job->out_vertex_count + 1) * 3 * sizeof(float));
+        job->out_triangles = (uint32_t *)std::malloc(((size_t)job->out_triangle_count + 1) * 3 * sizeof(uint32_t));
+        if (!job->out_positions || !job->out_triangles)
+            return geo_fail_oom();
+        for (auto v : sm.vertices()) {
+            const Kernel::Point_3 &p = sm.point(v);
+            for (int k = 0; k < 3; k++)
+                job->out_positions[(size_t)v.idx() * 3 + k] = (float)p[k];
+        }
+        size_t n = 0;
+        for (auto f : sm.faces())
+            for (auto v : CGAL::vertices_around_face(sm.halfedge(f), sm))
+                job->out_triangles[n++] = (uint32_t)v.idx();
+        return GEO_OK;
+    } catch (const std::bad_alloc &) {
+        return geo_fail_oom();
+    } catch (const std::exception &e) {
+        return geo_fail(GEO_ERR_INVALID_DATA, "simplify: CGAL's edge collapse failed: %s", e.what());
     }
 }

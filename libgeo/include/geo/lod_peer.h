@@ -12,7 +12,7 @@
  *                             (unweighted plane quadrics, optimal placement,
  *                             GEO_LOD_COLLAPSE's counterpart).
  *
- * Both work in shim files (shim/openmesh_lod.cpp, shim/cgal_lod.cpp) and
+ * Both work in shim files (shim/openmesh_lod.cpp, shim/cgal_uv.cpp) and
  * report GEO_ERR_UNSUPPORTED when libgeo is built without the library.
  */
 #ifndef GEO_LOD_PEER_H

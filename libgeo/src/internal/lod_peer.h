@@ -1,5 +1,5 @@
 /* The contract between lod_peer.c and the peer simplifiers in the shim
- * (shim/openmesh_lod.cpp, shim/cgal_lod.cpp). lod_peer.c validates the input
+ * (shim/openmesh_lod.cpp, shim/cgal_uv.cpp). lod_peer.c validates the input
  * first, so the shim receives an oriented manifold triangle list with
  * in-range indices, finite positions and no repeated corner. */
 #ifndef GEO_INTERNAL_LOD_PEER_H
