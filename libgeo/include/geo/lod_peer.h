@@ -53,7 +53,8 @@ geo_status geo_lod_backend_parse(const char *name, geo_lod_backend *out);
  * The result keeps positions only: normals, uvs, colours, groups, materials,
  * lines and points are dropped, unreferenced vertices removed. A target not
  * below the input's triangle count, or an input without triangles, leaves
- * the mesh as it is.
+ * the mesh as it is. Vertices split along texture seams are unconnected to
+ * the peers, so a seam is a border to them (lock_border keeps it closed).
  *
  * stats->error for a peer is the largest, over the collapses it made, RMS
  * distance of the new vertex to the face planes gathered in its quadric:
