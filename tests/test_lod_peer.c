@@ -162,7 +162,13 @@ static void test_cross_check_real_meshes(void **state)
         skip();
     }
     static const char *names[] = {"bunny00.off", "elephant.off"};
-    for (int i = 0; i < 2; i++) {
+    /* The peers' templates under ASan take minutes on bunny00's 75k
+     * triangles; the sanitizer run checks memory, elephant covers that. */
+    const char *sanitize = getenv("GEO_TEST_SANITIZE");
+    int first = sanitize && strcmp(sanitize, "1") == 0 ? 1 : 0;
+    if (first)
+        print_message("bunny00 left out under the sanitizers\n");
+    for (int i = first; i < 2; i++) {
         geo_mesh *in = load_cgal(names[i]);
         if (!in)
             skip();
