@@ -244,6 +244,8 @@ int main(int argc, char **argv)
     if (argc > 1)
         names.assign(argv + 1, argv + argc);
     const double ratios[] = {0.5, 0.1, 0.01};
+    // GEO_BENCH_LOD_PEERS=libgeo,meshopt narrows the run (libgeo always runs: it is the base).
+    const char *only = getenv("GEO_BENCH_LOD_PEERS");
     printf("libgeo simplify vs meshoptimizer %d.%d, CGAL GH plane, OpenMesh Decimater (quadric + normal flipping)\n",
            MESHOPTIMIZER_VERSION / 1000, MESHOPTIMIZER_VERSION % 1000 / 10);
     printf("CPU = median user+sys of %d runs of the simplification alone; RSS = peak of the child process;\n"
@@ -283,6 +285,8 @@ int main(int argc, char **argv)
         for (double ratio : ratios) {
             double base_cpu = NAN;
             for (int peer = 0; peer < 4; peer++) {
+                if (only && peer > 0 && !strstr(only, kPeers[peer]))
+                    continue;
                 std::string out = cache + "/lod-" + name + "-" + kPeers[peer] + ".off";
                 Result r = measure(path, mesh, ratio, peer, out);
                 if (!r.ok) {

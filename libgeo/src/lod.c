@@ -7,6 +7,7 @@
  * re-points b's corners to a in O(degree)). Collapses run in passes: every
  * edge is costed and the edges sorted by cost once per pass (see run_until). */
 #define _POSIX_C_SOURCE 200809L
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -92,7 +93,7 @@ static bool quadric_optimum(const quadric *q, double p[3])
     p[0] = inv * (c00 * q->b0 + c01 * q->b1 + c02 * q->b2);
     p[1] = inv * (c01 * q->b0 + c11 * q->b1 + c12 * q->b2);
     p[2] = inv * (c02 * q->b0 + c12 * q->b1 + c22 * q->b2);
-    return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
+    return isfinite(p[0] + p[1] + p[2]);
 }
 
 /* ---- candidate collapses --------------------------------------------- */
@@ -159,17 +160,6 @@ static void lod_free(lod *s)
     free(s->records);
 }
 
-static uint64_t edge_key(uint32_t a, uint32_t b)
-{
-    return a < b ? ((uint64_t)a << 32) | b : ((uint64_t)b << 32) | a;
-}
-
-static int compare_u64(const void *x, const void *y)
-{
-    uint64_t a = *(const uint64_t *)x, b = *(const uint64_t *)y;
-    return (a > b) - (a < b);
-}
-
 /* LSD radix sort of 64-bit keys on bits [lo, hi), 11 bits a pass: edge
  * lists of big meshes sort several times faster than with qsort. */
 static bool radix_sort(uint64_t *keys, size_t n, int lo, int hi, uint64_t *tmp)
@@ -193,33 +183,6 @@ static bool radix_sort(uint64_t *keys, size_t n, int lo, int hi, uint64_t *tmp)
     }
     if (from != keys)
         memcpy(keys, from, n * sizeof *keys);
-    return true;
-}
-
-/* Bits needed for values below n. */
-static int bits_for(uint32_t n)
-{
-    int b = 1;
-    while (b < 32 && (1u << b) < n)
-        b++;
-    return b;
-}
-
-/* Sorts edge keys (a << 32 | b, both < nv). */
-static bool sort_edges(uint64_t *keys, size_t n, uint32_t nv)
-{
-    uint64_t *tmp = malloc((n ? n : 1) * sizeof *tmp);
-    if (!tmp)
-        return false;
-    int bits = bits_for(nv);
-    uint64_t mask = (1ull << bits) - 1;
-    /* Pack to 2 * bits so the sort only runs over bits that vary. */
-    for (size_t i = 0; i < n; i++)
-        keys[i] = ((keys[i] >> 32) << bits) | (keys[i] & mask);
-    radix_sort(keys, n, 0, 2 * bits, tmp);
-    free(tmp);
-    for (size_t i = 0; i < n; i++)
-        keys[i] = ((keys[i] >> bits) << 32) | (keys[i] & mask);
     return true;
 }
 
@@ -287,19 +250,17 @@ static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint3
         return ea <= eb ? ea : eb;
     }
     *keep = a;
-    double best;
     if (quadric_optimum(&q, p)) {
-        best = quadric_eval(&q, p[0], p[1], p[2]);
         /* Far from the edge, the optimum of a nearly flat region is noise:
          * keep it within an edge length of the midpoint. */
-        double mid[3], len2 = 0, off2 = 0;
-        for (int k = 0; k < 3; k++) {
-            mid[k] = 0.5 * ((double)pa[k] + pb[k]);
-            len2 += ((double)pb[k] - pa[k]) * ((double)pb[k] - pa[k]);
-            off2 += (p[k] - mid[k]) * (p[k] - mid[k]);
+        float d[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
+        float o[3] = {(float)(2 * p[0]) - pa[0] - pb[0], (float)(2 * p[1]) - pa[1] - pb[1],
+                      (float)(2 * p[2]) - pa[2] - pb[2]};
+        if (o[0] * o[0] + o[1] * o[1] + o[2] * o[2] <= 4 * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2])) {
+            /* At the optimum A p = -b, so p'Ap + 2b'p + c = b'p + c. */
+            double e = q.b0 * p[0] + q.b1 * p[1] + q.b2 * p[2] + q.c;
+            return e > 0 ? e : 0;
         }
-        if (off2 <= len2)
-            return best;
     }
     /* Best of the ends and the midpoint. */
     double cand[3][3];
@@ -308,7 +269,7 @@ static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint3
         cand[1][k] = pb[k];
         cand[2][k] = 0.5 * ((double)pa[k] + pb[k]);
     }
-    best = INFINITY;
+    double best = INFINITY;
     for (int i = 0; i < 3; i++) {
         double e = quadric_eval(&q, cand[i][0], cand[i][1], cand[i][2]);
         if (e < best) {
@@ -428,71 +389,75 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
             quadric_add_plane(&s->q[s->tri[i * 3 + k]], n[0], n[1], n[2], d, area);
     }
 
-    /* Edges: each directed half-edge once; an undirected edge used by one
-     * triangle is a boundary (constraint plane), by more is non-manifold
-     * (its vertices are locked: the collapse cannot be made safe there). */
-    size_t nh = (size_t)s->nt * 3;
-    uint64_t *keys = malloc((nh ? nh : 1) * sizeof *keys);
-    if (!keys)
-        return geo_fail_oom();
-    for (uint32_t i = 0; i < s->nt; i++)
-        for (int k = 0; k < 3; k++)
-            keys[i * 3 + k] = edge_key(s->tri[i * 3 + k], s->tri[i * 3 + (k + 1) % 3]);
-    if (!sort_edges(keys, nh, s->nv)) {
-        free(keys);
+    /* Edges, from each vertex's corners: an edge used by one triangle is a
+     * boundary (constraint plane), by more than two non-manifold (its
+     * vertices are locked: the collapse cannot be made safe there). */
+    uint32_t *uses = malloc(((size_t)s->nv + 1) * sizeof *uses), *via = malloc(((size_t)s->nv + 1) * sizeof *via);
+    if (!uses || !via) {
+        free(uses);
+        free(via);
         return geo_fail_oom();
     }
-    for (size_t i = 0; i < nh;) {
-        size_t j = i + 1;
-        while (j < nh && keys[j] == keys[i])
-            j++;
-        uint32_t a = (uint32_t)(keys[i] >> 32), b = (uint32_t)keys[i];
-        if (j - i == 1) {
-            s->border[a] = s->border[b] = 1;
-        } else if (j - i > 2) {
-            s->locked[a] = s->locked[b] = 1;
+    for (uint32_t a = 0; a < s->nv; a++) {
+        uint32_t tag = ++s->tag;
+        for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
+            uint32_t t = c / 3, j = c - t * 3;
+            uint32_t ends[2] = {s->tri[t * 3 + (j == 2 ? 0 : j + 1)], s->tri[t * 3 + (j == 0 ? 2 : j - 1)]};
+            for (int k = 0; k < 2; k++) {
+                uint32_t b = ends[k];
+                if (s->mark[b] != tag) {
+                    s->mark[b] = tag;
+                    uses[b] = 0;
+                }
+                uses[b]++;
+                via[b] = t;
+            }
         }
-        i = j;
+        for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
+            uint32_t t = c / 3, j = c - t * 3;
+            uint32_t ends[2] = {s->tri[t * 3 + (j == 2 ? 0 : j + 1)], s->tri[t * 3 + (j == 0 ? 2 : j - 1)]};
+            for (int k = 0; k < 2; k++) {
+                uint32_t b = ends[k];
+                if (b < a || s->mark[b] != tag)
+                    continue; /* each edge once, from its lower end */
+                s->mark[b] = 0;
+                if (uses[b] > 2)
+                    s->locked[a] = s->locked[b] = 1;
+                if (uses[b] != 1)
+                    continue;
+                s->border[a] = s->border[b] = 1;
+                /* Boundary constraint plane: through the edge, perpendicular to its face. */
+                const uint32_t *x = s->tri + (size_t)via[b] * 3;
+                uint32_t other = x[0] != a && x[0] != b ? x[0] : (x[1] != a && x[1] != b ? x[1] : x[2]);
+                const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
+                const float *pc = s->pos + (size_t)other * 3;
+                double e[3] = {(double)pb[0] - pa[0], (double)pb[1] - pa[1], (double)pb[2] - pa[2]};
+                double f[3] = {(double)pc[0] - pa[0], (double)pc[1] - pa[1], (double)pc[2] - pa[2]};
+                double n[3] = {e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]};
+                double m[3] = {e[1] * n[2] - e[2] * n[1], e[2] * n[0] - e[0] * n[2], e[0] * n[1] - e[1] * n[0]};
+                double len = sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+                if (len == 0)
+                    continue;
+                for (int i = 0; i < 3; i++)
+                    m[i] /= len;
+                double d = -(m[0] * pa[0] + m[1] * pa[1] + m[2] * pa[2]);
+                double w = s->opt.border_weight * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+                quadric_add_plane(&s->q[a], m[0], m[1], m[2], d, w);
+                quadric_add_plane(&s->q[b], m[0], m[1], m[2], d, w);
+            }
+        }
     }
-    /* Boundary constraint planes: through the edge, perpendicular to its face. */
-    for (uint32_t i = 0; i < s->nt; i++)
-        for (int k = 0; k < 3; k++) {
-            uint32_t a = s->tri[i * 3 + k], b = s->tri[i * 3 + (k + 1) % 3];
-            if (!s->border[a] || !s->border[b])
-                continue;
-            uint64_t key = edge_key(a, b);
-            const uint64_t *hit = bsearch(&key, keys, nh, sizeof *keys, compare_u64);
-            if (!hit || (hit + 1 < keys + nh && hit[1] == key) || (hit > keys && hit[-1] == key))
-                continue; /* interior edge between two boundary vertices */
-            const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
-            const float *pc = s->pos + (size_t)s->tri[i * 3 + (k + 2) % 3] * 3;
-            double e[3] = {(double)pb[0] - pa[0], (double)pb[1] - pa[1], (double)pb[2] - pa[2]};
-            double f[3] = {(double)pc[0] - pa[0], (double)pc[1] - pa[1], (double)pc[2] - pa[2]};
-            double n[3] = {e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]};
-            double m[3] = {e[1] * n[2] - e[2] * n[1], e[2] * n[0] - e[0] * n[2], e[0] * n[1] - e[1] * n[0]};
-            double len = sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
-            if (len == 0)
-                continue;
-            for (int j = 0; j < 3; j++)
-                m[j] /= len;
-            double d = -(m[0] * pa[0] + m[1] * pa[1] + m[2] * pa[2]);
-            double w = s->opt.border_weight * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-            quadric_add_plane(&s->q[a], m[0], m[1], m[2], d, w);
-            quadric_add_plane(&s->q[b], m[0], m[1], m[2], d, w);
-        }
+    free(uses);
+    free(via);
     if (s->opt.lock_border)
         for (uint32_t v = 0; v < s->nv; v++)
             s->locked[v] |= s->border[v];
     st = s->opt.keep_seams_free ? GEO_OK : mark_seams(s);
-    if (st) {
-        free(keys);
+    if (st)
         return st;
-    }
     if (stats)
         for (uint32_t v = 0; v < s->nv; v++)
             stats->locked_vertices += s->locked[v];
-
-    free(keys);
     s->diag = geo_mesh_diagonal(m);
     return GEO_OK;
 }
@@ -504,48 +469,40 @@ static bool tri_dead(const lod *s, uint32_t t)
     return s->tri[t * 3] == NONE;
 }
 
-/* Normal of triangle t with vertex `moved` placed at p (p may be NULL: as is). */
-static void tri_normal(const lod *s, uint32_t t, uint32_t moved, const double *p, double n[3])
-{
-    double v[3][3];
-    for (int k = 0; k < 3; k++) {
-        uint32_t x = s->tri[t * 3 + k];
-        for (int j = 0; j < 3; j++)
-            v[k][j] = (p && x == moved) ? p[j] : s->pos[(size_t)x * 3 + j];
-    }
-    double e1[3] = {v[1][0] - v[0][0], v[1][1] - v[0][1], v[1][2] - v[0][2]};
-    double e2[3] = {v[2][0] - v[0][0], v[2][1] - v[0][1], v[2][2] - v[0][2]};
-    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
-    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
-    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
-}
-
 /* Whether moving `v` to p keeps every triangle around v (except those also
  * containing `other`, which vanish) within 90° of its normal and non-degenerate. */
-static bool keeps_orientation(lod *s, uint32_t v, uint32_t other, const double p[3])
+static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const double p[3])
 {
+    const float *pv = s->pos + (size_t)v * 3;
     for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
-        uint32_t t = c / 3;
-        if (tri_dead(s, t))
+        uint32_t t = c / 3, j = c - t * 3;
+        const uint32_t *x = s->tri + (size_t)t * 3;
+        if (x[0] == NONE)
             continue;
-        const uint32_t *x = s->tri + t * 3;
-        if (x[0] == other || x[1] == other || x[2] == other)
+        /* v's corner and the two after it, in the triangle's winding. */
+        uint32_t u = x[j == 2 ? 0 : j + 1], w = x[j == 0 ? 2 : j - 1];
+        if (u == other || w == other)
             continue;
-        double n0[3], n1[3];
-        tri_normal(s, t, v, NULL, n0);
-        tri_normal(s, t, v, p, n1);
-        double dot = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
-        double l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
-        double l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
-        if (!(dot > 0) || l1 <= 1e-12 * l0)
+        /* Single precision is plenty for signs and a 1e-6 area ratio. */
+        const float *pu = s->pos + (size_t)u * 3, *pw = s->pos + (size_t)w * 3;
+        float q[3] = {(float)p[0], (float)p[1], (float)p[2]};
+        float e1[3] = {pu[0] - pv[0], pu[1] - pv[1], pu[2] - pv[2]};
+        float e2[3] = {pw[0] - pv[0], pw[1] - pv[1], pw[2] - pv[2]};
+        float f1[3] = {pu[0] - q[0], pu[1] - q[1], pu[2] - q[2]};
+        float f2[3] = {pw[0] - q[0], pw[1] - q[1], pw[2] - q[2]};
+        float n0[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        float n1[3] = {f1[1] * f2[2] - f1[2] * f2[1], f1[2] * f2[0] - f1[0] * f2[2], f1[0] * f2[1] - f1[1] * f2[0]};
+        float dot = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
+        float l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+        float l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
+        if (!(dot > 0) || l1 <= 1e-12f * l0)
             return false;
         /* Many small turns can add up to a flip: also compare with the
          * original surface the triangle's corners stand for. */
-        double orig[3] = {0, 0, 0};
-        for (int k = 0; k < 3; k++)
-            for (int j = 0; j < 3; j++)
-                orig[j] += s->area_normal[(size_t)x[k] * 3 + j];
-        if (!(n1[0] * orig[0] + n1[1] * orig[1] + n1[2] * orig[2] > 0))
+        const float *ov = s->area_normal + (size_t)v * 3, *ou = s->area_normal + (size_t)u * 3,
+                    *ow = s->area_normal + (size_t)w * 3;
+        float orig = n1[0] * (ov[0] + ou[0] + ow[0]) + n1[1] * (ov[1] + ou[1] + ow[1]) + n1[2] * (ov[2] + ou[2] + ow[2]);
+        if (!(orig > 0))
             return false;
     }
     return true;
@@ -731,98 +688,132 @@ static bool is_boundary_edge(const lod *s, uint32_t a, uint32_t b)
     return true;
 }
 
+/* Orders ids [0, n) by their non-negative float costs (given as bits):
+ * two 11-bit counting passes over the top 22 bits (exponent and 14 bits of
+ * mantissa, ties in id order). Finer differences than 1 part in 16384 do not
+ * matter to a pass that takes everything up to 1.5 x its goal's cost. */
+static void sort_by_cost(const uint32_t *bits, uint32_t n, uint32_t *order, uint32_t *tmp)
+{
+    uint32_t lo[2049] = {0}, hi[2049] = {0};
+    for (uint32_t i = 0; i < n; i++) {
+        lo[((bits[i] >> 9) & 2047) + 1]++;
+        hi[((bits[i] >> 20) & 2047) + 1]++;
+    }
+    for (int i = 0; i < 2048; i++) {
+        lo[i + 1] += lo[i];
+        hi[i + 1] += hi[i];
+    }
+    for (uint32_t i = 0; i < n; i++)
+        tmp[lo[(bits[i] >> 9) & 2047]++] = i;
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t id = tmp[i];
+        order[hi[(bits[id] >> 20) & 2047]++] = id;
+    }
+}
+
 /* Collapses until the triangle count reaches `target` (or the error limit),
  * in passes (as meshoptimizer does): each pass costs every edge, sorts them,
  * and collapses them cheapest first while neither end has moved in this
- * pass, up to about half of what remains to remove. Greedy within a pass,
- * sequential in memory, no heap to maintain. */
+ * pass. Greedy within a pass, sequential in memory, no heap to maintain. */
 static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
 {
     *exhausted = false;
-    uint64_t *keys = NULL, *order = NULL, *scratch = NULL;
-    float *cost = NULL;
+    uint32_t *corners = NULL, *bits = NULL, *order = NULL, *scratch = NULL, *live = NULL;
     size_t cap = 0;
     bool rescue = false;
     geo_status st = GEO_OK;
+    /* Live triangles, compacted as each pass walks them. */
+    uint32_t live_count = 0;
+    live = malloc(((size_t)s->nt + 1) * sizeof *live);
+    if (!live)
+        return geo_fail_oom();
+    for (uint32_t t = 0; t < s->nt; t++)
+        if (!tri_dead(s, t))
+            live[live_count++] = t;
     while (s->live_tris > target && !st) {
-        /* Every live edge once: a manifold interior edge is met once in each
-         * direction, so take it where a < b; a boundary edge only has one
-         * direction, so take it there whichever way it runs. */
-        size_t e = 0;
         size_t need = (size_t)s->live_tris * 3;
         if (need > cap) {
-            free(keys), free(order), free(cost), free(scratch);
+            free(corners), free(bits), free(order), free(scratch);
             cap = need;
-            keys = malloc(cap * sizeof *keys);
+            corners = malloc(cap * sizeof *corners);
+            bits = malloc(cap * sizeof *bits);
             order = malloc(cap * sizeof *order);
-            cost = malloc(cap * sizeof *cost);
             scratch = malloc(cap * sizeof *scratch);
-            if (!keys || !order || !cost || !scratch) {
+            if (!corners || !bits || !order || !scratch) {
                 st = geo_fail_oom();
                 break;
             }
         }
-        for (uint32_t t = 0; t < s->nt; t++) {
+        /* Every live edge once, named by the corner it leaves: a manifold
+         * interior edge is met once in each direction, so take it where
+         * a < b; a boundary edge only has one direction, so take it there
+         * whichever way it runs. Its cost is reused while neither end has
+         * changed since it was computed; an edge refused before is skipped
+         * until something around it changes. */
+        uint32_t m = 0, kept = 0;
+        for (uint32_t i = 0; i < live_count; i++) {
+            uint32_t t = live[i];
             if (tri_dead(s, t))
                 continue;
-            const uint32_t *x = s->tri + t * 3;
-            for (int k = 0; k < 3; k++) {
-                uint32_t a = x[k], b = x[(k + 1) % 3];
-                if (a < b || (s->border[a] && s->border[b] && is_boundary_edge(s, a, b)))
-                    keys[e++] = ((uint64_t)(t * 3 + k) << 32) | b; /* the corner names the edge */
+            live[kept++] = t;
+            const uint32_t *x = s->tri + (size_t)t * 3;
+            for (uint32_t k = 0; k < 3; k++) {
+                uint32_t a = x[k], b = x[k == 2 ? 0 : k + 1];
+                if (!(a < b || (s->border[a] && s->border[b] && is_boundary_edge(s, a, b))))
+                    continue;
+                uint32_t corner = t * 3 + k;
+                uint32_t refused = s->corner_refused[corner];
+                if (refused != NONE && refused >= s->ring_touched[a] && refused >= s->ring_touched[b])
+                    continue;
+                float f;
+                uint32_t stamp = s->corner_stamp[corner];
+                if (stamp != NONE && stamp >= s->touched[a] && stamp >= s->touched[b]) {
+                    f = s->corner_cost[corner];
+                } else {
+                    double p[3];
+                    uint32_t keep;
+                    double c = edge_cost(s, a, b, p, &keep);
+                    f = isfinite(c) && c < (double)FLT_MAX ? (float)c : INFINITY;
+                    s->corner_cost[corner] = f;
+                    s->corner_stamp[corner] = s->clock;
+                }
+                if (!isfinite(f))
+                    continue;
+                memcpy(&bits[m], &f, sizeof f); /* non-negative floats sort like their bits */
+                corners[m++] = corner;
             }
         }
-        /* Costs, then edge ids ordered by cost (float bits sort like the
-         * non-negative floats they encode). An edge whose ends did not change
-         * since its corner was last costed keeps that cost. */
-        size_t m = 0;
-        for (size_t i = 0; i < e; i++) {
-            uint32_t corner = (uint32_t)(keys[i] >> 32), a = s->tri[corner], b = (uint32_t)keys[i];
-            uint32_t refused = s->corner_refused[corner];
-            if (refused != NONE && refused >= s->ring_touched[a] && refused >= s->ring_touched[b])
-                continue; /* refused before, and nothing around it has changed since */
-            float f;
-            if (s->corner_stamp[corner] != NONE && s->corner_stamp[corner] >= s->touched[a] &&
-                s->corner_stamp[corner] >= s->touched[b]) {
-                f = s->corner_cost[corner];
-            } else {
-                double p[3];
-                uint32_t keep;
-                double c = edge_cost(s, a, b, p, &keep);
-                f = isfinite(c) ? (float)c : INFINITY;
-                s->corner_cost[corner] = f;
-                s->corner_stamp[corner] = s->clock;
-            }
-            if (!isfinite(f))
-                continue;
-            uint32_t bits;
-            memcpy(&bits, &f, sizeof bits);
-            cost[i] = f;
-            order[m++] = ((uint64_t)bits << 32) | (uint32_t)i;
-        }
+        live_count = kept;
         if (m == 0) {
             *exhausted = true;
             break;
         }
-        radix_sort(order, m, 32, 64, scratch);
-        /* Each collapse removes about two triangles; aim for half the excess. */
-        uint64_t goal = (s->live_tris - target) / 4 + 1;
-        /* Collapses near the goal's cost only: many cheap candidates are
-         * refused (shared vertices, flips), and those past the limit must
-         * wait for a pass that has seen the new costs. When every candidate
-         * under the limit is refused, a rescue pass takes a few of the
-         * cheapest that are allowed, whatever their cost. */
-        float limit = rescue ? INFINITY : (goal < m ? 1.5f * cost[(uint32_t)order[goal]] : INFINITY);
+        sort_by_cost(bits, m, order, scratch);
+        /* The pass aims at the whole excess (each collapse removes about two
+         * triangles), but only takes collapses up to 1.5 x the cost of the
+         * one at its goal: many cheap candidates are refused (shared
+         * vertices, flips), and those far past the goal must wait for a pass
+         * that has seen the new costs. When every candidate under the limit
+         * is refused, a rescue pass takes a few of the cheapest that are
+         * allowed, whatever their cost. */
+        uint64_t excess = s->live_tris - target;
+        uint64_t goal = excess / 2 + 1;
+        float goal_cost;
+        memcpy(&goal_cost, &bits[order[goal < m ? goal : m - 1]], sizeof goal_cost);
+        float limit = rescue || goal >= m ? INFINITY : 1.5f * goal_cost;
         uint64_t allowed = rescue ? goal / 16 + 1 : goal;
         uint32_t stamp = s->clock, done_here = 0;
-        for (size_t i = 0; i < m && s->live_tris > target && done_here < allowed; i++) {
-            uint32_t id = (uint32_t)order[i];
-            if (cost[id] > limit)
+        for (uint32_t i = 0; i < m && s->live_tris > target && done_here < allowed; i++) {
+            uint32_t id = order[i];
+            float f;
+            memcpy(&f, &bits[id], sizeof f);
+            if (f > limit)
                 break;
-            uint32_t corner = (uint32_t)(keys[id] >> 32);
+            uint32_t corner = corners[id];
             if (tri_dead(s, corner / 3))
                 continue; /* removed by an earlier collapse of this pass */
-            candidate c = {cost[id], s->tri[corner], (uint32_t)keys[id], stamp};
+            const uint32_t *x = s->tri + (size_t)(corner / 3) * 3;
+            candidate c = {f, x[corner % 3], x[corner % 3 == 2 ? 0 : corner % 3 + 1], stamp};
             bool stop, refused;
             uint64_t tris = s->live_tris;
             st = try_collapse(s, c, &stop, &refused);
@@ -844,10 +835,11 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
         }
         rescue = done_here == 0;
     }
-    free(keys);
+    free(corners);
+    free(bits);
     free(order);
-    free(cost);
     free(scratch);
+    free(live);
     return st;
 }
 
