@@ -1,6 +1,7 @@
 /* Surface distances between meshes (Metro-style) over an AABB tree. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -37,51 +38,71 @@ typedef struct build_item {
     uint32_t id;
 } build_item;
 
-static void item_bounds(const float *tri, const build_item *items, uint32_t n, float lo[3], float hi[3])
+/* Spreads the low 10 bits of x to every third bit. */
+static uint32_t spread3(uint32_t x)
 {
-    for (int k = 0; k < 3; k++) {
-        lo[k] = INFINITY;
-        hi[k] = -INFINITY;
-    }
-    for (uint32_t i = 0; i < n; i++) {
-        const float *t = tri + (size_t)items[i].id * 9;
-        for (int v = 0; v < 3; v++)
-            for (int k = 0; k < 3; k++) {
-                lo[k] = fminf(lo[k], t[v * 3 + k]);
-                hi[k] = fmaxf(hi[k], t[v * 3 + k]);
-            }
-    }
+    x &= 0x3ff;
+    x = (x | (x << 16)) & 0x030000ff;
+    x = (x | (x << 8)) & 0x0300f00f;
+    x = (x | (x << 4)) & 0x030c30c3;
+    x = (x | (x << 2)) & 0x09249249;
+    return x;
 }
 
-/* Partitions items around the median centroid along `axis` (quickselect). */
-static void select_median(build_item *items, uint32_t n, int axis)
+/* Orders items along a Morton curve of their centroids (30-bit codes, LSD
+ * radix sort, ties in input order): halving a run of this order splits
+ * space about as well as a median split, in linear time. */
+static bool morton_order(build_item *items, uint32_t n)
 {
-    uint32_t lo = 0, hi = n - 1, k = n / 2;
-    while (lo < hi) {
-        float pivot = items[(lo + hi) / 2].centroid[axis];
-        uint32_t i = lo, j = hi;
-        while (i <= j) {
-            while (items[i].centroid[axis] < pivot)
-                i++;
-            while (items[j].centroid[axis] > pivot)
-                j--;
-            if (i <= j) {
-                build_item t = items[i];
-                items[i] = items[j];
-                items[j] = t;
-                i++;
-                if (j == 0)
-                    break;
-                j--;
-            }
+    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (uint32_t i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++) {
+            float c = items[i].centroid[k];
+            lo[k] = c < lo[k] ? c : lo[k];
+            hi[k] = c > hi[k] ? c : hi[k];
         }
-        if (k <= j)
-            hi = j;
-        else if (k >= i)
-            lo = i;
-        else
-            break;
+    uint32_t *code = malloc((size_t)n * 2 * sizeof *code);
+    build_item *tmp = malloc((size_t)n * sizeof *tmp);
+    if (!code || !tmp) {
+        free(code);
+        free(tmp);
+        return false;
     }
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t q[3];
+        for (int k = 0; k < 3; k++) {
+            float ext = hi[k] - lo[k];
+            float f = ext > 0 ? (items[i].centroid[k] - lo[k]) / ext * 1023.0f : 0.0f;
+            q[k] = f >= 0 ? (uint32_t)f : 0;
+        }
+        code[i] = spread3(q[0]) << 2 | spread3(q[1]) << 1 | spread3(q[2]);
+    }
+    uint32_t *code_tmp = code + n;
+    build_item *from = items, *to = tmp;
+    uint32_t *cfrom = code, *cto = code_tmp;
+    for (int shift = 0; shift < 30; shift += 10) {
+        uint32_t count[1025] = {0};
+        for (uint32_t i = 0; i < n; i++)
+            count[((cfrom[i] >> shift) & 1023) + 1]++;
+        for (int i = 0; i < 1024; i++)
+            count[i + 1] += count[i];
+        for (uint32_t i = 0; i < n; i++) {
+            uint32_t d = count[(cfrom[i] >> shift) & 1023]++;
+            to[d] = from[i];
+            cto[d] = cfrom[i];
+        }
+        build_item *t = from;
+        from = to;
+        to = t;
+        uint32_t *ct = cfrom;
+        cfrom = cto;
+        cto = ct;
+    }
+    if (from != items)
+        memcpy(items, from, (size_t)n * sizeof *items);
+    free(code);
+    free(tmp);
+    return true;
 }
 
 geo_status geo_mesh_bvh_create(const geo_mesh *m, geo_mesh_bvh **out)
@@ -117,30 +138,23 @@ geo_status geo_mesh_bvh_create(const geo_mesh *m, geo_mesh_bvh **out)
                     (tri[(size_t)t * 9 + k] + tri[(size_t)t * 9 + 3 + k] + tri[(size_t)t * 9 + 6 + k]) / 3;
         }
     }
-    /* Iterative build: (node, first item, count). */
+    if (!morton_order(items, nt)) {
+        free(b), free(tri), free(items), free(nodes), free(stack);
+        return geo_fail_oom();
+    }
+    /* Iterative build: (node, first item, count); every child gets a higher
+     * index than its parent, so one backward sweep fills in the bounds. */
     uint32_t node_count = 1, top = 0;
     stack[top][0] = 0, stack[top][1] = 0, stack[top][2] = nt, top++;
     while (top) {
         top--;
         uint32_t node = stack[top][0], first = stack[top][1], count = stack[top][2];
         bvh_node *nd = &nodes[node];
-        item_bounds(tri, items + first, count, nd->lo, nd->hi);
         if (count <= LEAF_SIZE) {
             nd->first = first;
             nd->count = count;
             continue;
         }
-        float clo[3] = {INFINITY, INFINITY, INFINITY}, chi[3] = {-INFINITY, -INFINITY, -INFINITY};
-        for (uint32_t i = first; i < first + count; i++)
-            for (int k = 0; k < 3; k++) {
-                clo[k] = fminf(clo[k], items[i].centroid[k]);
-                chi[k] = fmaxf(chi[k], items[i].centroid[k]);
-            }
-        int axis = 0;
-        for (int k = 1; k < 3; k++)
-            if (chi[k] - clo[k] > chi[axis] - clo[axis])
-                axis = k;
-        select_median(items + first, count, axis);
         uint32_t half = count / 2;
         nd->first = node_count;
         nd->count = 0;
@@ -148,6 +162,29 @@ geo_status geo_mesh_bvh_create(const geo_mesh *m, geo_mesh_bvh **out)
         /* The stack holds at most one pending sibling per level: depth ~ log2(n). */
         stack[top][0] = nd->first, stack[top][1] = first, stack[top][2] = half, top++;
         stack[top][0] = nd->first + 1, stack[top][1] = first + half, stack[top][2] = count - half, top++;
+    }
+    for (uint32_t i = node_count; i-- > 0;) {
+        bvh_node *nd = &nodes[i];
+        for (int k = 0; k < 3; k++) {
+            nd->lo[k] = INFINITY;
+            nd->hi[k] = -INFINITY;
+        }
+        if (nd->count) {
+            for (uint32_t j = nd->first; j < nd->first + nd->count; j++) {
+                const float *t = tri + (size_t)items[j].id * 9;
+                for (int v = 0; v < 9; v++) {
+                    float x = t[v];
+                    nd->lo[v % 3] = x < nd->lo[v % 3] ? x : nd->lo[v % 3];
+                    nd->hi[v % 3] = x > nd->hi[v % 3] ? x : nd->hi[v % 3];
+                }
+            }
+        } else {
+            const bvh_node *l = &nodes[nd->first], *r = &nodes[nd->first + 1];
+            for (int k = 0; k < 3; k++) {
+                nd->lo[k] = l->lo[k] < r->lo[k] ? l->lo[k] : r->lo[k];
+                nd->hi[k] = l->hi[k] > r->hi[k] ? l->hi[k] : r->hi[k];
+            }
+        }
     }
     /* Triangles in tree order, for locality in queries. */
     b->tri = malloc((size_t)nt * 9 * sizeof *b->tri);

@@ -14,6 +14,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "geo/compare.h"
 #include "geo/lod.h"
 #include "internal/error.h"
 #include "internal/float_text.h"
@@ -134,6 +135,11 @@ typedef struct lod {
     uint32_t record_count;
     double max_error_abs, diag;
     geo_lod_stats *stats;
+    /* Big faces can fold over thin parts while every local test passes, so
+     * coarse results are also checked against the original surface nearest
+     * each face's centroid, through a BVH of the source built on first need. */
+    geo_mesh_bvh *bvh;
+    float *fan_normal; /* per fan triangle of the source, in the BVH's numbering */
 } lod;
 
 static void lod_free(lod *s)
@@ -158,6 +164,8 @@ static void lod_free(lod *s)
     free(s->border);
     free(s->dead);
     free(s->records);
+    geo_mesh_bvh_destroy(s->bvh);
+    free(s->fan_normal);
 }
 
 /* LSD radix sort of 64-bit keys on bits [lo, hi), 11 bits a pass: edge
@@ -257,9 +265,7 @@ static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint3
         float o[3] = {(float)(2 * p[0]) - pa[0] - pb[0], (float)(2 * p[1]) - pa[1] - pb[1],
                       (float)(2 * p[2]) - pa[2] - pb[2]};
         if (o[0] * o[0] + o[1] * o[1] + o[2] * o[2] <= 4 * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2])) {
-            /* At the optimum A p = -b, so p'Ap + 2b'p + c = b'p + c. */
-            double e = q.b0 * p[0] + q.b1 * p[1] + q.b2 * p[2] + q.c;
-            return e > 0 ? e : 0;
+            return quadric_eval(&q, p[0], p[1], p[2]);
         }
     }
     /* Best of the ends and the midpoint. */
@@ -483,25 +489,24 @@ static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const do
         uint32_t u = x[j == 2 ? 0 : j + 1], w = x[j == 0 ? 2 : j - 1];
         if (u == other || w == other)
             continue;
-        /* Single precision is plenty for signs and a 1e-6 area ratio. */
         const float *pu = s->pos + (size_t)u * 3, *pw = s->pos + (size_t)w * 3;
-        float q[3] = {(float)p[0], (float)p[1], (float)p[2]};
-        float e1[3] = {pu[0] - pv[0], pu[1] - pv[1], pu[2] - pv[2]};
-        float e2[3] = {pw[0] - pv[0], pw[1] - pv[1], pw[2] - pv[2]};
-        float f1[3] = {pu[0] - q[0], pu[1] - q[1], pu[2] - q[2]};
-        float f2[3] = {pw[0] - q[0], pw[1] - q[1], pw[2] - q[2]};
-        float n0[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-        float n1[3] = {f1[1] * f2[2] - f1[2] * f2[1], f1[2] * f2[0] - f1[0] * f2[2], f1[0] * f2[1] - f1[1] * f2[0]};
-        float dot = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
-        float l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
-        float l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
-        if (!(dot > 0) || l1 <= 1e-12f * l0)
+        double e1[3] = {(double)pu[0] - pv[0], (double)pu[1] - pv[1], (double)pu[2] - pv[2]};
+        double e2[3] = {(double)pw[0] - pv[0], (double)pw[1] - pv[1], (double)pw[2] - pv[2]};
+        double f1[3] = {pu[0] - p[0], pu[1] - p[1], pu[2] - p[2]};
+        double f2[3] = {pw[0] - p[0], pw[1] - p[1], pw[2] - p[2]};
+        double n0[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        double n1[3] = {f1[1] * f2[2] - f1[2] * f2[1], f1[2] * f2[0] - f1[0] * f2[2], f1[0] * f2[1] - f1[1] * f2[0]};
+        double dot = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
+        double l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+        double l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
+        if (!(dot > 0) || l1 <= 1e-12 * l0)
             return false;
         /* Many small turns can add up to a flip: also compare with the
          * original surface the triangle's corners stand for. */
         const float *ov = s->area_normal + (size_t)v * 3, *ou = s->area_normal + (size_t)u * 3,
                     *ow = s->area_normal + (size_t)w * 3;
-        float orig = n1[0] * (ov[0] + ou[0] + ow[0]) + n1[1] * (ov[1] + ou[1] + ow[1]) + n1[2] * (ov[2] + ou[2] + ow[2]);
+        double orig = n1[0] * ((double)ov[0] + ou[0] + ow[0]) + n1[1] * ((double)ov[1] + ou[1] + ow[1]) +
+                      n1[2] * ((double)ov[2] + ou[2] + ow[2]);
         if (!(orig > 0))
             return false;
     }
@@ -587,6 +592,34 @@ static void lerp_attributes(lod *s, uint32_t keep, uint32_t gone, const double p
     }
 }
 
+/* The BVH of the source and the normal of each of its fan triangles. */
+static bool prepare_deep_test(lod *s)
+{
+    const geo_mesh *m = s->src;
+    uint64_t fans = geo_mesh_triangle_count(m);
+    s->fan_normal = malloc(((size_t)fans + 1) * 3 * sizeof *s->fan_normal);
+    if (!s->fan_normal || geo_mesh_bvh_create(m, &s->bvh) != GEO_OK) {
+        free(s->fan_normal);
+        s->fan_normal = NULL;
+        s->bvh = NULL;
+        return false;
+    }
+    size_t t = 0;
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        const uint32_t *c = geo_mesh_face(m, f);
+        for (uint32_t i = 1; i + 1 < geo_mesh_face_size(m, f); i++, t++) {
+            const float *p0 = m->positions + (size_t)c[0] * 3, *p1 = m->positions + (size_t)c[i] * 3,
+                        *p2 = m->positions + (size_t)c[i + 1] * 3;
+            double e1[3] = {(double)p1[0] - p0[0], (double)p1[1] - p0[1], (double)p1[2] - p0[2]};
+            double e2[3] = {(double)p2[0] - p0[0], (double)p2[1] - p0[1], (double)p2[2] - p0[2]};
+            s->fan_normal[t * 3] = (float)(e1[1] * e2[2] - e1[2] * e2[1]);
+            s->fan_normal[t * 3 + 1] = (float)(e1[2] * e2[0] - e1[0] * e2[2]);
+            s->fan_normal[t * 3 + 2] = (float)(e1[0] * e2[1] - e1[1] * e2[0]);
+        }
+    }
+    return true;
+}
+
 /* Tries the popped candidate; true when it collapsed. */
 /* Tries a candidate; *done asks the caller to stop (error limit), *refused
  * says the collapse was invalid where it stands (topology or orientation). */
@@ -613,13 +646,13 @@ static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
         *refused = true;
         return GEO_OK;
     }
+    double error = sqrt(cost / fmax(s->q[a].w + s->q[b].w, 1e-300));
     if (!keeps_orientation(s, gone, keep, p) || !keeps_orientation(s, keep, gone, p)) {
         if (s->stats)
             s->stats->rejected_flip++;
         *refused = true;
         return GEO_OK;
     }
-    double error = sqrt(cost / fmax(s->q[a].w + s->q[b].w, 1e-300));
     if (s->max_error_abs > 0 && error > s->max_error_abs) {
         *done = true; /* signals the caller to stop */
         return GEO_OK;
@@ -686,6 +719,140 @@ static bool is_boundary_edge(const lod *s, uint32_t a, uint32_t b)
             return false;
     }
     return true;
+}
+
+/* ---- fold repair ------------------------------------------------------- */
+
+/* Whether a face with (unnormalised) normal n and centroid c faces the same
+ * way as the original surface nearest c. */
+static bool agrees_with_source(const lod *s, const float n[3], const float c[3])
+{
+    uint32_t near;
+    float closest[3];
+    geo_mesh_bvh_nearest(s->bvh, c, &near, closest);
+    const float *nf = s->fan_normal + (size_t)near * 3;
+    return n[0] * nf[0] + n[1] * nf[1] + n[2] * nf[2] > 0;
+}
+
+static void face_normal_centroid(const lod *s, uint32_t x, uint32_t y, uint32_t z, float n[3], float c[3])
+{
+    const float *p0 = s->pos + (size_t)x * 3, *p1 = s->pos + (size_t)y * 3, *p2 = s->pos + (size_t)z * 3;
+    float e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+    float e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    for (int k = 0; k < 3; k++)
+        c[k] = (p0[k] + p1[k] + p2[k]) / 3;
+}
+
+static bool face_agrees(const lod *s, uint32_t t)
+{
+    const uint32_t *x = s->tri + (size_t)t * 3;
+    float n[3], c[3];
+    face_normal_centroid(s, x[0], x[1], x[2], n, c);
+    return agrees_with_source(s, n, c);
+}
+
+/* Moves corner c from its vertex's list to v's. */
+static void move_corner(lod *s, uint32_t c, uint32_t v)
+{
+    uint32_t *link = &s->first_corner[s->tri[c]];
+    while (*link != c)
+        link = &s->next_corner[*link];
+    *link = s->next_corner[c];
+    s->tri[c] = v;
+    s->next_corner[c] = s->first_corner[v];
+    s->first_corner[v] = c;
+}
+
+/* Tries to swap the diagonal of the quad around edge corner c -> next of
+ * face t (the book's Figure 144 in reverse: no vertex moves, the face count
+ * stays), keeping it only when both new faces agree with the source. */
+static bool flip_repairs(lod *s, uint32_t t, uint32_t j)
+{
+    uint32_t c1w = t * 3 + (j == 2 ? 0 : j + 1);
+    uint32_t u = s->tri[t * 3 + j], w = s->tri[c1w], x = s->tri[t * 3 + (j == 0 ? 2 : j - 1)];
+    if (s->locked[u] && s->locked[w] && s->locked[x])
+        return false;
+    /* The twin face (w, u, y). */
+    uint32_t c2u = NONE, y = NONE, twins = 0;
+    for (uint32_t c = s->first_corner[u]; c != NONE; c = s->next_corner[c]) {
+        uint32_t t2 = c / 3, k = c - t2 * 3;
+        if (t2 == t || s->tri[t2 * 3] == NONE)
+            continue;
+        const uint32_t *z = s->tri + (size_t)t2 * 3;
+        if (z[k == 0 ? 2 : k - 1] == w) {
+            c2u = c;
+            y = z[k == 2 ? 0 : k + 1];
+            twins++;
+        } else if (z[k == 2 ? 0 : k + 1] == w) {
+            twins++; /* w -> u the other way round: not a simple interior edge */
+        }
+    }
+    if (twins != 1 || y == x)
+        return false;
+    /* u and w each lose a face: at three they would be left with two faces
+     * on the same two neighbours. */
+    uint32_t faces_u = 0, faces_w = 0;
+    for (uint32_t c = s->first_corner[u]; c != NONE; c = s->next_corner[c])
+        faces_u += s->tri[(c / 3) * 3] != NONE;
+    for (uint32_t c = s->first_corner[w]; c != NONE; c = s->next_corner[c])
+        faces_w += s->tri[(c / 3) * 3] != NONE;
+    if (faces_u <= 3 || faces_w <= 3 || s->border[u] || s->border[w])
+        return false;
+    /* The new diagonal x-y must not exist already. */
+    for (uint32_t c = s->first_corner[x]; c != NONE; c = s->next_corner[c]) {
+        const uint32_t *z = s->tri + (size_t)(c / 3) * 3;
+        if (z[0] != NONE && (z[0] == y || z[1] == y || z[2] == y))
+            return false;
+    }
+    /* New faces (u, y, x) and (y, w, x): both must face the way of the
+     * source and of the old pair (no fold of the quad). */
+    float n1[3], c1[3], n2[3], c2[3], no[3], co[3];
+    face_normal_centroid(s, u, y, x, n1, c1);
+    face_normal_centroid(s, y, w, x, n2, c2);
+    face_normal_centroid(s, u, w, x, no, co);
+    float d = n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2];
+    if (!(d > 0) || !agrees_with_source(s, n1, c1) || !agrees_with_source(s, n2, c2))
+        return false;
+    move_corner(s, c1w, y);
+    move_corner(s, c2u, x);
+    s->clock++;
+    uint32_t v4[4] = {u, w, x, y};
+    for (int k = 0; k < 4; k++)
+        s->touched[v4[k]] = s->ring_touched[v4[k]] = s->clock;
+    return true;
+}
+
+/* Final check of a coarse result: faces that turned against the source are
+ * repaired by swapping one of their edges where that helps. Progressive
+ * meshes are left alone (their records know only collapses). Costs a BVH
+ * query per face, so only coarse targets (at most 1/32 of the input) are
+ * checked: that is where folds appear. */
+static geo_status repair_folds(lod *s, uint64_t target)
+{
+    if (s->records || target * 32 > s->nt || s->live_tris == 0)
+        return GEO_OK;
+    if (!s->bvh && !prepare_deep_test(s))
+        return geo_fail_oom();
+    for (int round = 0; round < 4; round++) {
+        uint32_t repaired = 0, left = 0;
+        for (uint32_t t = 0; t < s->nt; t++) {
+            if (s->tri[t * 3] == NONE || face_agrees(s, t))
+                continue;
+            bool ok = false;
+            for (uint32_t j = 0; j < 3 && !ok; j++)
+                ok = flip_repairs(s, t, j);
+            repaired += ok;
+            left += !ok;
+        }
+        if (s->stats)
+            s->stats->repaired_folds += repaired;
+        if (repaired == 0 || left == 0)
+            break;
+    }
+    return GEO_OK;
 }
 
 /* Orders ids [0, n) by their non-negative float costs (given as bits):
@@ -840,6 +1007,8 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
     free(order);
     free(scratch);
     free(live);
+    if (!st)
+        st = repair_folds(s, target);
     return st;
 }
 

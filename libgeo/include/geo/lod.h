@@ -54,6 +54,7 @@ typedef struct geo_lod_stats {
     uint32_t vertices_in, vertices_out;
     uint32_t collapses;
     uint32_t rejected_flip, rejected_topology; /* candidate collapses refused */
+    uint32_t repaired_folds;                   /* faces turned against the source, fixed by an edge swap */
     uint32_t locked_vertices;                  /* seam (and, with lock_border, boundary) vertices */
     double error;          /* largest collapse error (absolute distance, RMS to the quadric's planes) */
     double error_relative; /* error / bounding-box diagonal */
