@@ -140,6 +140,8 @@ typedef struct lod {
      * each face's centroid, through a BVH of the source built on first need. */
     geo_mesh_bvh *bvh;
     float *fan_normal; /* per fan triangle of the source, in the BVH's numbering */
+    bool deep;         /* collapses also check their new faces against the source */
+    double worst;      /* largest collapse error so far */
 } lod;
 
 static void lod_free(lod *s)
@@ -475,6 +477,9 @@ static bool tri_dead(const lod *s, uint32_t t)
     return s->tri[t * 3] == NONE;
 }
 
+static bool agrees_with_source_at(const lod *s, const double n[3], const double p[3], const float *pu,
+                                  const float *pw);
+
 /* Whether moving `v` to p keeps every triangle around v (except those also
  * containing `other`, which vanish) within 90° of its normal and non-degenerate. */
 static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const double p[3])
@@ -508,6 +513,8 @@ static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const do
         double orig = n1[0] * ((double)ov[0] + ou[0] + ow[0]) + n1[1] * ((double)ov[1] + ou[1] + ow[1]) +
                       n1[2] * ((double)ov[2] + ou[2] + ow[2]);
         if (!(orig > 0))
+            return false;
+        if (s->deep && !agrees_with_source_at(s, n1, p, pu, pw))
             return false;
     }
     return true;
@@ -659,6 +666,7 @@ static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
     }
     if (s->stats && error > s->stats->error)
         s->stats->error = error;
+    s->worst = error > s->worst ? error : s->worst;
 
     s->clock++;
     if (s->opt.mode == GEO_LOD_COLLAPSE)
@@ -732,6 +740,16 @@ static bool agrees_with_source(const lod *s, const float n[3], const float c[3])
     geo_mesh_bvh_nearest(s->bvh, c, &near, closest);
     const float *nf = s->fan_normal + (size_t)near * 3;
     return n[0] * nf[0] + n[1] * nf[1] + n[2] * nf[2] > 0;
+}
+
+static bool agrees_with_source_at(const lod *s, const double n[3], const double p[3], const float *pu,
+                                  const float *pw)
+{
+    float nf[3] = {(float)n[0], (float)n[1], (float)n[2]};
+    float c[3];
+    for (int k = 0; k < 3; k++)
+        c[k] = ((float)p[k] + pu[k] + pw[k]) / 3;
+    return agrees_with_source(s, nf, c);
 }
 
 static void face_normal_centroid(const lod *s, uint32_t x, uint32_t y, uint32_t z, float n[3], float c[3])
@@ -844,6 +862,24 @@ static geo_status repair_folds(lod *s, uint64_t target)
             bool ok = false;
             for (uint32_t j = 0; j < 3 && !ok; j++)
                 ok = flip_repairs(s, t, j);
+            /* Otherwise collapse one of its edges away (two faces under
+             * the target) if that costs no more than the worst collapse so
+             * far, the new faces checked against the source too. */
+            for (uint32_t j = 0; j < 3 && !ok && s->tri[t * 3] != NONE; j++) {
+                const uint32_t *x = s->tri + (size_t)t * 3;
+                candidate c = {0, x[j], x[j == 2 ? 0 : j + 1], s->clock};
+                bool stop, refused;
+                uint64_t before = s->live_tris;
+                double limit = s->max_error_abs;
+                s->max_error_abs = s->worst; /* no worse than what the target already cost */
+                s->deep = true;
+                geo_status st = try_collapse(s, c, &stop, &refused);
+                s->deep = false;
+                s->max_error_abs = limit;
+                if (st)
+                    return st;
+                ok = s->live_tris < before;
+            }
             repaired += ok;
             left += !ok;
         }
