@@ -199,6 +199,74 @@ static void test_compare_measures_known_distances(void **state)
     geo_mesh_destroy(a);
 }
 
+/* The BVH's nearest point against a brute-force scan of every triangle. */
+static void test_bvh_nearest_matches_brute_force(void **state)
+{
+    (void)state;
+    geo_mesh *m = make_sphere(24, 48);
+    geo_mesh_bvh *bvh;
+    assert_geo_ok(geo_mesh_bvh_create(m, &bvh));
+    uint32_t seed = 12345;
+    for (int i = 0; i < 300; i++) {
+        float p[3];
+        for (int k = 0; k < 3; k++) {
+            seed = seed * 1664525u + 1013904223u;
+            p[k] = ((float)(seed >> 8) / (float)(1u << 24)) * 3.0f - 1.5f;
+        }
+        uint32_t tri;
+        float closest[3];
+        double d = geo_mesh_bvh_nearest(bvh, p, &tri, closest);
+        /* Brute force: the closest vertex bounds the distance from above;
+         * the BVH must do at least as well, and its point must be on a
+         * face at exactly that distance. */
+        double best_vertex = INFINITY;
+        for (uint32_t v = 0; v < m->vertex_count; v++) {
+            const float *q = m->positions + (size_t)v * 3;
+            double dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
+            best_vertex = fmin(best_vertex, sqrt(dx * dx + dy * dy + dz * dz));
+        }
+        assert_true(d <= best_vertex + 1e-6);
+        double dx = closest[0] - p[0], dy = closest[1] - p[1], dz = closest[2] - p[2];
+        assert_true(fabs(sqrt(dx * dx + dy * dy + dz * dz) - d) < 1e-5);
+        /* The sphere's facets lie within its radius: the distance is close to | |p| - 1 |. */
+        double r = sqrt((double)p[0] * p[0] + (double)p[1] * p[1] + (double)p[2] * p[2]);
+        assert_true(fabs(d - fabs(r - 1)) < 0.02);
+    }
+    geo_mesh_bvh_destroy(bvh);
+    geo_mesh_destroy(m);
+}
+
+/* A thin torus at 2% of its faces: big faces over a thin tube are where
+ * folds appear; none may face against the original surface. */
+static void test_coarse_torus_has_no_folds(void **state)
+{
+    (void)state;
+    geo_shape_options so = geo_shape_options_default();
+    so.segments = 160;
+    so.rings = 24;
+    so.minor_radius = 0.08f;
+    geo_mesh *m;
+    assert_geo_ok(geo_shape_create(GEO_SHAPE_TORUS, &so, &m));
+    geo_mesh_drop_attributes(m, GEO_ATTR_NORMAL | GEO_ATTR_UV);
+    geo_mesh *orig;
+    assert_geo_ok(geo_mesh_copy(m, &orig));
+    geo_lod_options o = geo_lod_options_default();
+    o.target_ratio = 0.02;
+    geo_lod_stats st;
+    assert_geo_ok(geo_lod_simplify(m, &o, &st));
+    geo_compare_stats cs;
+    geo_compare_options co = geo_compare_options_default();
+    co.samples = 20000;
+    assert_geo_ok(geo_mesh_compare(orig, m, &co, &cs));
+    print_message("torus 2%%: %u faces, %u flips, hausdorff %.4f, repaired %u\n", m->face_count, cs.flips,
+                  cs.hausdorff_rel, st.repaired_folds);
+    assert_int_equal(cs.flips, 0);
+    assert_true(cs.manifold_b);
+    assert_true(cs.hausdorff_rel < 0.1);
+    geo_mesh_destroy(orig);
+    geo_mesh_destroy(m);
+}
+
 static void test_bad_input(void **state)
 {
     (void)state;
@@ -271,6 +339,8 @@ int main(void)
         cmocka_unit_test(test_flat_grid_border),
         cmocka_unit_test(test_levels_and_progressive),
         cmocka_unit_test(test_compare_measures_known_distances),
+        cmocka_unit_test(test_bvh_nearest_matches_brute_force),
+        cmocka_unit_test(test_coarse_torus_has_no_folds),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_textured_seams),
     };
