@@ -267,6 +267,65 @@ static void test_coarse_torus_has_no_folds(void **state)
     geo_mesh_destroy(m);
 }
 
+/* Colour error in the quadric: a flat grid whose colour varies along x
+ * only. Geometry alone cannot tell where to keep vertices; with a colour
+ * weight, the result must follow the colour field more closely (measured
+ * by sampling each output face against the analytic field). */
+static float colour_field(float x)
+{
+    return 0.5f + 0.5f * sinf(9.0f * x);
+}
+
+static double colour_error(const geo_mesh *m)
+{
+    double sum = 0;
+    uint32_t n = 0;
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        const uint32_t *t = m->indices + (size_t)f * 3;
+        for (int i = 0; i <= 4; i++)
+            for (int j = 0; i + j <= 4; j++) {
+                float u = i / 4.0f, v = j / 4.0f, w = 1 - u - v;
+                float x = u * m->positions[t[0] * 3] + v * m->positions[t[1] * 3] + w * m->positions[t[2] * 3];
+                float c = u * m->colors[t[0] * 4] + v * m->colors[t[1] * 4] + w * m->colors[t[2] * 4];
+                double e = c - colour_field(x);
+                sum += e * e;
+                n++;
+            }
+    }
+    return sqrt(sum / n);
+}
+
+static void test_colour_weight_follows_the_field(void **state)
+{
+    (void)state;
+    double error[2];
+    for (int weighted = 0; weighted < 2; weighted++) {
+        geo_mesh *m = make_grid(48);
+        assert_geo_ok(geo_mesh_enable_attributes(m, GEO_ATTR_COLOR));
+        for (uint32_t v = 0; v < m->vertex_count; v++) {
+            float c = colour_field(m->positions[v * 3]);
+            for (int k = 0; k < 3; k++)
+                m->colors[v * 4 + k] = c;
+            m->colors[v * 4 + 3] = 1;
+        }
+        geo_lod_options o = geo_lod_options_default();
+        o.target_ratio = 0.1;
+        o.attribute_weights[2] = weighted ? 1.0f : 0.0f;
+        geo_lod_stats st;
+        assert_geo_ok(geo_lod_simplify(m, &o, &st));
+        geo_mesh_report r;
+        assert_geo_ok(geo_mesh_validate(m, &r));
+        assert_true(r.manifold);
+        /* Still flat: the colour never pulls vertices off the plane. */
+        for (uint32_t v = 0; v < m->vertex_count; v++)
+            assert_true(fabsf(m->positions[v * 3 + 2]) < 1e-5f);
+        error[weighted] = colour_error(m);
+        geo_mesh_destroy(m);
+    }
+    print_message("grid colour RMS at 10%%: %.4f without weight, %.4f with\n", error[0], error[1]);
+    assert_true(error[1] < 0.7 * error[0]);
+}
+
 static void test_bad_input(void **state)
 {
     (void)state;
@@ -287,9 +346,8 @@ static void test_bad_input(void **state)
 
 /* A textured real model: seam vertices (several vertices at one position)
  * keep their positions and uvs, so the atlas stays valid. */
-static void test_textured_seams(void **state)
+static void check_textured_seams(float uv_weight, float normal_weight)
 {
-    (void)state;
     char path[1024];
     if (!test_shared_data("models/spot/spot_triangulated.obj", path, sizeof path))
         skip();
@@ -299,10 +357,12 @@ static void test_textured_seams(void **state)
     assert_geo_ok(geo_mesh_copy(m, &orig));
     geo_lod_options o = geo_lod_options_default();
     o.target_ratio = 0.1;
+    o.attribute_weights[0] = uv_weight;
+    o.attribute_weights[1] = normal_weight;
     geo_lod_stats st;
     assert_geo_ok(geo_lod_simplify(m, &o, &st));
-    print_message("spot 10%%: %llu -> %llu triangles, %u seam vertices locked\n",
-                  (unsigned long long)st.triangles_in, (unsigned long long)st.triangles_out, st.locked_vertices);
+    print_message("spot 10%% (uv weight %g, normal weight %g): %llu -> %llu triangles, %u seam vertices locked\n",
+                  uv_weight, normal_weight, (unsigned long long)st.triangles_in, (unsigned long long)st.triangles_out, st.locked_vertices);
     assert_true(st.locked_vertices > 0);
     assert_true(st.triangles_out <= st.triangles_in / 10 + st.locked_vertices);
     /* Each output vertex at a seam position equals an input seam vertex exactly. */
@@ -331,6 +391,19 @@ static void test_textured_seams(void **state)
     geo_mesh_destroy(m);
 }
 
+static void test_textured_seams(void **state)
+{
+    (void)state;
+    check_textured_seams(0, 0);
+}
+
+/* The attribute quadrics must not move seams either. */
+static void test_textured_seams_with_attribute_weights(void **state)
+{
+    (void)state;
+    check_textured_seams(1, 0.1f);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -341,8 +414,10 @@ int main(void)
         cmocka_unit_test(test_compare_measures_known_distances),
         cmocka_unit_test(test_bvh_nearest_matches_brute_force),
         cmocka_unit_test(test_coarse_torus_has_no_folds),
+        cmocka_unit_test(test_colour_weight_follows_the_field),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_textured_seams),
+        cmocka_unit_test(test_textured_seams_with_attribute_weights),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -141,6 +141,16 @@ typedef struct lod {
     geo_mesh_bvh *bvh;
     float *fan_normal; /* per fan triangle of the source, in the BVH's numbering */
     bool deep;         /* collapses also check their new faces against the source */
+    /* Attribute error in the quadric (Hoppe 1999): per vertex and attribute
+     * channel j, the area-weighted sums G_j (3) and D_j of the faces' linear
+     * fits s_j(p) = g_j.p + d_j, then one shared weight sum (attr_stride
+     * doubles a vertex); their A, b, c terms are already in q. */
+    uint32_t attr_channels, attr_stride;
+    double *attr_q;
+    float *attr_src[9];   /* channel j reads attr_src[j][v * attr_step[j]] */
+    uint32_t attr_step[9];
+    double attr_w[9];     /* the channel's weight, in squared diagonals */
+    bool attr_normals;    /* normals are channels (renormalised after placing) */
     double worst;      /* largest collapse error so far */
 } lod;
 
@@ -168,6 +178,7 @@ static void lod_free(lod *s)
     free(s->records);
     geo_mesh_bvh_destroy(s->bvh);
     free(s->fan_normal);
+    free(s->attr_q);
 }
 
 /* LSD radix sort of 64-bit keys on bits [lo, hi), 11 bits a pass: edge
@@ -241,6 +252,125 @@ static geo_status mark_seams(lod *s)
     return ok ? GEO_OK : geo_fail_oom();
 }
 
+/* ---- attribute quadrics ---------------------------------------------- */
+
+/* With each attribute at its best value for a position p, s_j = (G_j.p +
+ * D_j) / W, the attribute part of the error is a quadric in p alone:
+ * subtract sum_j (G_j.p + D_j)^2 / W from the summed face terms (Hoppe 1999,
+ * section 4, with the attributes eliminated). */
+static void attribute_reduce(const lod *s, uint32_t a, uint32_t b, quadric *q)
+{
+    const double *qa = s->attr_q + (size_t)a * s->attr_stride, *qb = s->attr_q + (size_t)b * s->attr_stride;
+    double area = qa[s->attr_stride - 1] + qb[s->attr_stride - 1];
+    if (!(area > 0))
+        return;
+    for (uint32_t j = 0; j < s->attr_channels; j++) {
+        double inv = 1 / (s->attr_w[j] * area);
+        double g0 = qa[j * 4] + qb[j * 4], g1 = qa[j * 4 + 1] + qb[j * 4 + 1], g2 = qa[j * 4 + 2] + qb[j * 4 + 2];
+        double d = qa[j * 4 + 3] + qb[j * 4 + 3];
+        q->a00 -= g0 * g0 * inv;
+        q->a01 -= g0 * g1 * inv;
+        q->a02 -= g0 * g2 * inv;
+        q->a11 -= g1 * g1 * inv;
+        q->a12 -= g1 * g2 * inv;
+        q->a22 -= g2 * g2 * inv;
+        q->b0 -= g0 * d * inv;
+        q->b1 -= g1 * d * inv;
+        q->b2 -= g2 * d * inv;
+        q->c -= d * d * inv;
+    }
+}
+
+/* Adds face v with area `area` to its vertices' attribute sums and, through each channel's in-plane linear fit, to their
+ * quadrics. */
+static void attribute_add_face(lod *s, const uint32_t v[3], double area)
+{
+    const float *p0 = s->pos + (size_t)v[0] * 3, *p1 = s->pos + (size_t)v[1] * 3, *p2 = s->pos + (size_t)v[2] * 3;
+    double e1[3] = {(double)p1[0] - p0[0], (double)p1[1] - p0[1], (double)p1[2] - p0[2]};
+    double e2[3] = {(double)p2[0] - p0[0], (double)p2[1] - p0[1], (double)p2[2] - p0[2]};
+    double m11 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2], m12 = e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2];
+    double m22 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2];
+    double det = m11 * m22 - m12 * m12;
+    if (!(det > 0))
+        return;
+    for (uint32_t j = 0; j < s->attr_channels; j++) {
+        const float *src = s->attr_src[j];
+        uint32_t step = s->attr_step[j];
+        double w = area * s->attr_w[j];
+        double s0 = src[(size_t)v[0] * step], s1 = src[(size_t)v[1] * step], s2 = src[(size_t)v[2] * step];
+        /* g = alpha e1 + beta e2 with g.e1 = s1 - s0, g.e2 = s2 - s0. */
+        double r1 = s1 - s0, r2 = s2 - s0;
+        double alpha = (m22 * r1 - m12 * r2) / det, beta = (m11 * r2 - m12 * r1) / det;
+        double g[3] = {alpha * e1[0] + beta * e2[0], alpha * e1[1] + beta * e2[1], alpha * e1[2] + beta * e2[2]};
+        double d = s0 - (g[0] * p0[0] + g[1] * p0[1] + g[2] * p0[2]);
+        for (int k = 0; k < 3; k++) {
+            quadric *q = &s->q[v[k]];
+            /* w (g.p + d - s)^2 contributes w g g', w g d, w d^2 (the
+             * s terms are eliminated in attribute_reduce). */
+            q->a00 += w * g[0] * g[0];
+            q->a01 += w * g[0] * g[1];
+            q->a02 += w * g[0] * g[2];
+            q->a11 += w * g[1] * g[1];
+            q->a12 += w * g[1] * g[2];
+            q->a22 += w * g[2] * g[2];
+            q->b0 += w * g[0] * d;
+            q->b1 += w * g[1] * d;
+            q->b2 += w * g[2] * d;
+            q->c += w * d * d;
+            double *aq = s->attr_q + (size_t)v[k] * s->attr_stride;
+            aq[j * 4] += w * g[0];
+            aq[j * 4 + 1] += w * g[1];
+            aq[j * 4 + 2] += w * g[2];
+            aq[j * 4 + 3] += w * d;
+        }
+    }
+    /* The area is shared: a channel's weight sum is attr_w[j] times it. */
+    for (int k = 0; k < 3; k++)
+        s->attr_q[(size_t)v[k] * s->attr_stride + s->attr_stride - 1] += area;
+}
+
+/* The attribute terms of the summed quadric of a and b when the survivor is
+ * v at its own position with its own attributes: sum_j -2 s_j (G_j.p + D_j)
+ * + s_j^2 W_j (the w (g.p + d)^2 part is in the position quadric). */
+static double attribute_fixed(const lod *s, uint32_t a, uint32_t b, uint32_t v)
+{
+    const double *qa = s->attr_q + (size_t)a * s->attr_stride, *qb = s->attr_q + (size_t)b * s->attr_stride;
+    double area = qa[s->attr_stride - 1] + qb[s->attr_stride - 1];
+    const float *p = s->pos + (size_t)v * 3;
+    double e = 0;
+    for (uint32_t j = 0; j < s->attr_channels; j++) {
+        double value = s->attr_src[j][(size_t)v * s->attr_step[j]];
+        double fit = (qa[j * 4] + qb[j * 4]) * p[0] + (qa[j * 4 + 1] + qb[j * 4 + 1]) * p[1] +
+                     (qa[j * 4 + 2] + qb[j * 4 + 2]) * p[2] + qa[j * 4 + 3] + qb[j * 4 + 3];
+        e += -2 * value * fit + value * value * s->attr_w[j] * area;
+    }
+    return e;
+}
+
+/* The new vertex's attributes: each channel's best value at p. */
+static void attribute_place(lod *s, uint32_t keep, uint32_t gone, const double p[3])
+{
+    double *qk = s->attr_q + (size_t)keep * s->attr_stride;
+    const double *qg = s->attr_q + (size_t)gone * s->attr_stride;
+    double area = qk[s->attr_stride - 1] + qg[s->attr_stride - 1];
+    for (uint32_t j = 0; j < s->attr_channels && area > 0; j++) {
+        double g0 = qk[j * 4] + qg[j * 4], g1 = qk[j * 4 + 1] + qg[j * 4 + 1], g2 = qk[j * 4 + 2] + qg[j * 4 + 2];
+        double d = qk[j * 4 + 3] + qg[j * 4 + 3];
+        float value = (float)((g0 * p[0] + g1 * p[1] + g2 * p[2] + d) / (s->attr_w[j] * area));
+        if (isfinite(value))
+            s->attr_src[j][(size_t)keep * s->attr_step[j]] = value;
+    }
+    if (s->attr_normals) {
+        float *n = s->normals + (size_t)keep * 3;
+        float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (len > 0)
+            for (int k = 0; k < 3; k++)
+                n[k] /= len;
+    }
+    for (uint32_t i = 0; i < s->attr_stride; i++)
+        qk[i] += qg[i];
+}
+
 /* Cost and placement of collapsing edge (a, b); *keep is the surviving index. */
 static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint32_t *keep)
 {
@@ -251,8 +381,13 @@ static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint3
     if (la && lb)
         return INFINITY;
     if (s->opt.mode == GEO_LOD_HALFEDGE || la || lb) {
+        /* The survivor keeps its position and its attributes. */
         double ea = lb ? INFINITY : quadric_eval(&q, pa[0], pa[1], pa[2]); /* b moves onto a */
         double eb = la ? INFINITY : quadric_eval(&q, pb[0], pb[1], pb[2]);
+        if (s->attr_channels) {
+            ea = lb ? INFINITY : fmax(ea + attribute_fixed(s, a, b, a), 0);
+            eb = la ? INFINITY : fmax(eb + attribute_fixed(s, a, b, b), 0);
+        }
         const float *t = ea <= eb ? pa : pb;
         *keep = ea <= eb ? a : b;
         for (int k = 0; k < 3; k++)
@@ -260,6 +395,8 @@ static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint3
         return ea <= eb ? ea : eb;
     }
     *keep = a;
+    if (s->attr_channels)
+        attribute_reduce(s, a, b, &q);
     if (quadric_optimum(&q, p)) {
         /* Far from the edge, the optimum of a nearly flat region is noise:
          * keep it within an edge length of the midpoint. */
@@ -376,6 +513,32 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         s->first_corner[v] = c;
     }
 
+    /* Attribute channels that enter the quadric (Hoppe 1999). */
+    s->diag = geo_mesh_diagonal(m);
+    {
+        const float weights[3] = {s->opt.attribute_weights[0], s->opt.attribute_weights[1],
+                                  s->opt.attribute_weights[2]};
+        float *base[3] = {s->uvs, s->normals, s->colors};
+        const uint32_t width[3] = {2, 3, 4};
+        for (int kind = 0; kind < 3; kind++) {
+            if (!base[kind] || !(weights[kind] > 0) || !isfinite(weights[kind]))
+                continue;
+            for (uint32_t k = 0; k < width[kind]; k++) {
+                uint32_t j = s->attr_channels++;
+                s->attr_src[j] = base[kind] + k;
+                s->attr_step[j] = width[kind];
+                s->attr_w[j] = (double)weights[kind] * (s->diag > 0 ? s->diag * s->diag : 1);
+            }
+            s->attr_normals |= kind == 1;
+        }
+        if (s->attr_channels) {
+            s->attr_stride = s->attr_channels * 4 + 1;
+            s->attr_q = calloc(nv * s->attr_stride, sizeof *s->attr_q);
+            if (!s->attr_q)
+                return geo_fail_oom();
+        }
+    }
+
     /* Face quadrics, area-weighted. */
     for (uint32_t i = 0; i < s->nt; i++) {
         const float *p0 = s->pos + (size_t)s->tri[i * 3] * 3, *p1 = s->pos + (size_t)s->tri[i * 3 + 1] * 3,
@@ -395,6 +558,8 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         double d = -(n[0] * p0[0] + n[1] * p0[1] + n[2] * p0[2]);
         for (int k = 0; k < 3; k++)
             quadric_add_plane(&s->q[s->tri[i * 3 + k]], n[0], n[1], n[2], d, area);
+        if (s->attr_channels)
+            attribute_add_face(s, s->tri + (size_t)i * 3, area);
     }
 
     /* Edges, from each vertex's corners: an edge used by one triangle is a
@@ -466,7 +631,6 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     if (stats)
         for (uint32_t v = 0; v < s->nv; v++)
             stats->locked_vertices += s->locked[v];
-    s->diag = geo_mesh_diagonal(m);
     return GEO_OK;
 }
 
@@ -671,6 +835,16 @@ static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
     s->clock++;
     if (s->opt.mode == GEO_LOD_COLLAPSE)
         lerp_attributes(s, keep, gone, p);
+    if (s->attr_channels) {
+        if (s->opt.mode == GEO_LOD_COLLAPSE && !s->locked[keep]) {
+            attribute_place(s, keep, gone, p);
+        } else {
+            double *qk = s->attr_q + (size_t)keep * s->attr_stride;
+            const double *qg = s->attr_q + (size_t)gone * s->attr_stride;
+            for (uint32_t i = 0; i < s->attr_stride; i++)
+                qk[i] += qg[i];
+        }
+    }
     for (int k = 0; k < 3; k++)
         s->pos[(size_t)keep * 3 + k] = (float)p[k];
     quadric_sum(&s->q[keep], &s->q[keep], &s->q[gone]);

@@ -9,6 +9,9 @@
  * one vertex onto the other (the book's vertex removal), so every surviving
  * vertex keeps its original data — what progressive meshes need.
  *
+ * With attribute weights, uv, normal and colour error enter the quadric
+ * (Hoppe 1999), so collapses keep where attributes change.
+ *
  * Collapses that would flip a face by more than 90°, make an edge or vertex
  * non-manifold, or fold the mesh are rejected. Boundaries are kept by
  * perpendicular constraint planes (or locked); vertices on texture seams
@@ -46,6 +49,14 @@ typedef struct geo_lod_options {
     bool lock_border;        /* boundary vertices never move (default: constrained by planes) */
     float border_weight;     /* weight of the boundary constraint planes; 0: 10 */
     bool keep_seams_free;    /* let seam vertices move (breaks the texture atlas; off by default) */
+    /* Attribute error in the quadric (Garland & Heckbert 1998, Hoppe 1999):
+     * weights of the uv, normal and colour error, {uv, normal, color}. A
+     * weight w counts an attribute difference of 1 like a distance of
+     * sqrt(w) bounding-box diagonals; 0 leaves the attribute out (it is
+     * still interpolated). In collapse mode the new vertex takes each
+     * attribute's best value for its position; in halfedge mode the
+     * survivor keeps its own and the error is measured with them. */
+    float attribute_weights[3];
 } geo_lod_options;
 geo_lod_options geo_lod_options_default(void);
 
