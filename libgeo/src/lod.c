@@ -658,24 +658,27 @@ static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const do
         uint32_t u = x[j == 2 ? 0 : j + 1], w = x[j == 0 ? 2 : j - 1];
         if (u == other || w == other)
             continue;
+        /* Single precision is plenty for signs and a 1e-6 ratio of areas. */
         const float *pu = s->pos + (size_t)u * 3, *pw = s->pos + (size_t)w * 3;
-        double e1[3] = {(double)pu[0] - pv[0], (double)pu[1] - pv[1], (double)pu[2] - pv[2]};
-        double e2[3] = {(double)pw[0] - pv[0], (double)pw[1] - pv[1], (double)pw[2] - pv[2]};
-        double f1[3] = {pu[0] - p[0], pu[1] - p[1], pu[2] - p[2]};
-        double f2[3] = {pw[0] - p[0], pw[1] - p[1], pw[2] - p[2]};
-        double n0[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-        double n1[3] = {f1[1] * f2[2] - f1[2] * f2[1], f1[2] * f2[0] - f1[0] * f2[2], f1[0] * f2[1] - f1[1] * f2[0]};
-        double dot = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
-        double l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
-        double l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
-        if (!(dot > 0) || l1 <= 1e-12 * l0)
+        float q[3] = {(float)p[0], (float)p[1], (float)p[2]};
+        float e1[3] = {pu[0] - pv[0], pu[1] - pv[1], pu[2] - pv[2]};
+        float e2[3] = {pw[0] - pv[0], pw[1] - pv[1], pw[2] - pv[2]};
+        float f1[3] = {pu[0] - q[0], pu[1] - q[1], pu[2] - q[2]};
+        float f2[3] = {pw[0] - q[0], pw[1] - q[1], pw[2] - q[2]};
+        float n0[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        float n1f[3] = {f1[1] * f2[2] - f1[2] * f2[1], f1[2] * f2[0] - f1[0] * f2[2], f1[0] * f2[1] - f1[1] * f2[0]};
+        float dot = n0[0] * n1f[0] + n0[1] * n1f[1] + n0[2] * n1f[2];
+        float l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+        float l1 = n1f[0] * n1f[0] + n1f[1] * n1f[1] + n1f[2] * n1f[2];
+        if (!(dot > 0) || l1 <= 1e-12f * l0)
             return false;
         /* Many small turns can add up to a flip: also compare with the
          * original surface the triangle's corners stand for. */
         const float *ov = s->area_normal + (size_t)v * 3, *ou = s->area_normal + (size_t)u * 3,
                     *ow = s->area_normal + (size_t)w * 3;
-        double orig = n1[0] * ((double)ov[0] + ou[0] + ow[0]) + n1[1] * ((double)ov[1] + ou[1] + ow[1]) +
-                      n1[2] * ((double)ov[2] + ou[2] + ow[2]);
+        float orig = n1f[0] * (ov[0] + ou[0] + ow[0]) + n1f[1] * (ov[1] + ou[1] + ow[1]) +
+                     n1f[2] * (ov[2] + ou[2] + ow[2]);
+        double n1[3] = {n1f[0], n1f[1], n1f[2]};
         if (!(orig > 0))
             return false;
         if (s->deep && !agrees_with_source_at(s, n1, p, pu, pw))
@@ -1028,10 +1031,21 @@ static geo_status repair_folds(lod *s, uint64_t target)
         return GEO_OK;
     if (!s->bvh && !prepare_deep_test(s))
         return geo_fail_oom();
-    for (int round = 0; round < 4; round++) {
+    /* Every face is queried once; later rounds revisit the ones left (a
+     * repair checks the faces it makes itself). */
+    uint32_t *bad = NULL, bad_count = 0;
+    for (uint32_t t = 0; t < s->nt; t++) {
+        if (s->tri[t * 3] == NONE || face_agrees(s, t))
+            continue;
+        if (!bad && !(bad = malloc(((size_t)s->live_tris + 1) * sizeof *bad)))
+            return geo_fail_oom();
+        bad[bad_count++] = t;
+    }
+    for (int round = 0; round < 4 && bad_count; round++) {
         uint32_t repaired = 0, left = 0;
-        for (uint32_t t = 0; t < s->nt; t++) {
-            if (s->tri[t * 3] == NONE || face_agrees(s, t))
+        for (uint32_t i = 0; i < bad_count; i++) {
+            uint32_t t = bad[i];
+            if (s->tri[t * 3] == NONE || (round > 0 && face_agrees(s, t)))
                 continue;
             bool ok = false;
             for (uint32_t j = 0; j < 3 && !ok; j++)
@@ -1050,18 +1064,23 @@ static geo_status repair_folds(lod *s, uint64_t target)
                 geo_status st = try_collapse(s, c, &stop, &refused);
                 s->deep = false;
                 s->max_error_abs = limit;
-                if (st)
+                if (st) {
+                    free(bad);
                     return st;
+                }
                 ok = s->live_tris < before;
             }
             repaired += ok;
-            left += !ok;
+            if (!ok)
+                bad[left++] = t;
         }
+        bad_count = left;
         if (s->stats)
             s->stats->repaired_folds += repaired;
-        if (repaired == 0 || left == 0)
+        if (repaired == 0)
             break;
     }
+    free(bad);
     return GEO_OK;
 }
 
