@@ -126,7 +126,6 @@ typedef struct lod {
     float *corner_cost;  /* cost of the edge leaving each corner, as last computed */
     uint32_t *corner_refused; /* clock when that edge's collapse was refused (NONE: not) */
     uint32_t *ring_touched;   /* clock of the last change in each vertex's 1-ring */
-    uint32_t *corner_stamp; /* the clock then (NONE: never) */
     uint32_t *mark;      /* scratch tags for neighbourhood tests */
     uint8_t *locked, *border, *dead;
     uint32_t clock, tag;
@@ -168,7 +167,6 @@ static void lod_free(lod *s)
     free(s->next_corner);
     free(s->touched);
     free(s->corner_cost);
-    free(s->corner_stamp);
     free(s->corner_refused);
     free(s->ring_touched);
     free(s->mark);
@@ -457,7 +455,6 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     s->next_corner = malloc(ntri * 3 * sizeof *s->next_corner);
     s->touched = calloc(nv, sizeof *s->touched);
     s->corner_cost = malloc(ntri * 3 * sizeof *s->corner_cost);
-    s->corner_stamp = malloc(ntri * 3 * sizeof *s->corner_stamp);
     s->corner_refused = malloc(ntri * 3 * sizeof *s->corner_refused);
     s->ring_touched = calloc(nv, sizeof *s->ring_touched);
     s->mark = calloc(nv, sizeof *s->mark);
@@ -470,7 +467,7 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         s->uvs = malloc(nv * 2 * sizeof(float));
     if (m->colors)
         s->colors = malloc(nv * 4 * sizeof(float));
-    if (!s->pos || !s->tri || !s->tri_face || !s->q || !s->area_normal || !s->first_corner || !s->next_corner || !s->touched || !s->corner_cost || !s->corner_stamp || !s->corner_refused || !s->ring_touched ||
+    if (!s->pos || !s->tri || !s->tri_face || !s->q || !s->area_normal || !s->first_corner || !s->next_corner || !s->touched || !s->corner_cost || !s->corner_refused || !s->ring_touched ||
         !s->mark || !s->locked || !s->border || !s->dead || (m->normals && !s->normals) || (m->uvs && !s->uvs) ||
         (m->colors && !s->colors))
         return geo_fail_oom();
@@ -503,7 +500,7 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     }
 
     for (size_t c = 0; c < (size_t)s->nt * 3; c++)
-        s->corner_stamp[c] = s->corner_refused[c] = NONE;
+        s->corner_cost[c] = NAN, s->corner_refused[c] = NONE; /* NaN: not costed yet */
     /* Corner lists. */
     for (uint32_t v = 0; v < s->nv; v++)
         s->first_corner[v] = NONE;
@@ -876,9 +873,14 @@ static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
      * so every vertex of keep's new ring sees its refusals expire. */
     s->ring_touched[keep] = s->clock;
     for (uint32_t cn = s->first_corner[keep]; cn != NONE; cn = s->next_corner[cn]) {
-        const uint32_t *x = s->tri + (cn / 3) * 3;
+        uint32_t t = cn / 3, j = cn - t * 3;
+        const uint32_t *x = s->tri + (size_t)t * 3;
         for (int k = 0; k < 3; k++)
             s->ring_touched[x[k]] = s->clock;
+        /* Every edge at keep is in one of these faces, named by keep's
+         * corner (keep -> next) or the one before it (prev -> keep). */
+        s->corner_cost[cn] = NAN;
+        s->corner_cost[t * 3 + (j == 0 ? 2 : j - 1)] = NAN;
     }
     if (s->records) {
         s->records[s->record_count].removed = gone;
@@ -1013,6 +1015,8 @@ static bool flip_repairs(lod *s, uint32_t t, uint32_t j)
         return false;
     move_corner(s, c1w, y);
     move_corner(s, c2u, x);
+    for (uint32_t k = 0; k < 3; k++)
+        s->corner_cost[t * 3 + k] = s->corner_cost[(c2u / 3) * 3 + k] = NAN;
     s->clock++;
     uint32_t v4[4] = {u, w, x, y};
     for (int k = 0; k < 4; k++)
@@ -1161,17 +1165,13 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
                 uint32_t refused = s->corner_refused[corner];
                 if (refused != NONE && refused >= s->ring_touched[a] && refused >= s->ring_touched[b])
                     continue;
-                float f;
-                uint32_t stamp = s->corner_stamp[corner];
-                if (stamp != NONE && stamp >= s->touched[a] && stamp >= s->touched[b]) {
-                    f = s->corner_cost[corner];
-                } else {
+                float f = s->corner_cost[corner];
+                if (f != f) {
                     double p[3];
                     uint32_t keep;
                     double c = edge_cost(s, a, b, p, &keep);
                     f = isfinite(c) && c < (double)FLT_MAX ? (float)c : INFINITY;
                     s->corner_cost[corner] = f;
-                    s->corner_stamp[corner] = s->clock;
                 }
                 if (!isfinite(f))
                     continue;
