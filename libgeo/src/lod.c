@@ -123,7 +123,7 @@ typedef struct lod {
     float *area_normal; /* 3 nv: area-weighted normals of the original faces each vertex stands for */
     uint32_t *first_corner, *next_corner;
     uint32_t *touched;   /* clock of the last change of each vertex */
-    float *corner_cost;  /* cost of the edge leaving each corner, as last computed */
+    float *corner_cost;  /* cost of the edge leaving each corner (NaN: to be computed) */
     uint32_t *corner_refused; /* clock when that edge's collapse was refused (NONE: not) */
     uint32_t *ring_touched;   /* clock of the last change in each vertex's 1-ring */
     uint32_t *mark;      /* scratch tags for neighbourhood tests */
