@@ -199,6 +199,133 @@ static void test_compare_measures_known_distances(void **state)
     geo_mesh_destroy(a);
 }
 
+/* The BVH's nearest point against a brute-force scan of every triangle. */
+static void test_bvh_nearest_matches_brute_force(void **state)
+{
+    (void)state;
+    geo_mesh *m = make_sphere(24, 48);
+    geo_mesh_bvh *bvh;
+    assert_geo_ok(geo_mesh_bvh_create(m, &bvh));
+    uint32_t seed = 12345;
+    for (int i = 0; i < 300; i++) {
+        float p[3];
+        for (int k = 0; k < 3; k++) {
+            seed = seed * 1664525u + 1013904223u;
+            p[k] = ((float)(seed >> 8) / (float)(1u << 24)) * 3.0f - 1.5f;
+        }
+        uint32_t tri;
+        float closest[3];
+        double d = geo_mesh_bvh_nearest(bvh, p, &tri, closest);
+        /* Brute force: the closest vertex bounds the distance from above;
+         * the BVH must do at least as well, and its point must be on a
+         * face at exactly that distance. */
+        double best_vertex = INFINITY;
+        for (uint32_t v = 0; v < m->vertex_count; v++) {
+            const float *q = m->positions + (size_t)v * 3;
+            double dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
+            best_vertex = fmin(best_vertex, sqrt(dx * dx + dy * dy + dz * dz));
+        }
+        assert_true(d <= best_vertex + 1e-6);
+        double dx = closest[0] - p[0], dy = closest[1] - p[1], dz = closest[2] - p[2];
+        assert_true(fabs(sqrt(dx * dx + dy * dy + dz * dz) - d) < 1e-5);
+        /* The sphere's facets lie within its radius: the distance is close to | |p| - 1 |. */
+        double r = sqrt((double)p[0] * p[0] + (double)p[1] * p[1] + (double)p[2] * p[2]);
+        assert_true(fabs(d - fabs(r - 1)) < 0.02);
+    }
+    geo_mesh_bvh_destroy(bvh);
+    geo_mesh_destroy(m);
+}
+
+/* A thin torus at 2% of its faces: big faces over a thin tube are where
+ * folds appear; none may face against the original surface. */
+static void test_coarse_torus_has_no_folds(void **state)
+{
+    (void)state;
+    geo_shape_options so = geo_shape_options_default();
+    so.segments = 160;
+    so.rings = 24;
+    so.minor_radius = 0.08f;
+    geo_mesh *m;
+    assert_geo_ok(geo_shape_create(GEO_SHAPE_TORUS, &so, &m));
+    geo_mesh_drop_attributes(m, GEO_ATTR_NORMAL | GEO_ATTR_UV);
+    geo_mesh *orig;
+    assert_geo_ok(geo_mesh_copy(m, &orig));
+    geo_lod_options o = geo_lod_options_default();
+    o.target_ratio = 0.02;
+    geo_lod_stats st;
+    assert_geo_ok(geo_lod_simplify(m, &o, &st));
+    geo_compare_stats cs;
+    geo_compare_options co = geo_compare_options_default();
+    co.samples = 20000;
+    assert_geo_ok(geo_mesh_compare(orig, m, &co, &cs));
+    print_message("torus 2%%: %u faces, %u flips, hausdorff %.4f, repaired %u\n", m->face_count, cs.flips,
+                  cs.hausdorff_rel, st.repaired_folds);
+    assert_int_equal(cs.flips, 0);
+    assert_true(cs.manifold_b);
+    assert_true(cs.hausdorff_rel < 0.1);
+    geo_mesh_destroy(orig);
+    geo_mesh_destroy(m);
+}
+
+/* Colour error in the quadric: a flat grid whose colour varies along x
+ * only. Geometry alone cannot tell where to keep vertices; with a colour
+ * weight, the result must follow the colour field more closely (measured
+ * by sampling each output face against the analytic field). */
+static float colour_field(float x)
+{
+    return 0.5f + 0.5f * sinf(9.0f * x);
+}
+
+static double colour_error(const geo_mesh *m)
+{
+    double sum = 0;
+    uint32_t n = 0;
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        const uint32_t *t = m->indices + (size_t)f * 3;
+        for (int i = 0; i <= 4; i++)
+            for (int j = 0; i + j <= 4; j++) {
+                float u = i / 4.0f, v = j / 4.0f, w = 1 - u - v;
+                float x = u * m->positions[t[0] * 3] + v * m->positions[t[1] * 3] + w * m->positions[t[2] * 3];
+                float c = u * m->colors[t[0] * 4] + v * m->colors[t[1] * 4] + w * m->colors[t[2] * 4];
+                double e = c - colour_field(x);
+                sum += e * e;
+                n++;
+            }
+    }
+    return sqrt(sum / n);
+}
+
+static void test_colour_weight_follows_the_field(void **state)
+{
+    (void)state;
+    double error[2];
+    for (int weighted = 0; weighted < 2; weighted++) {
+        geo_mesh *m = make_grid(48);
+        assert_geo_ok(geo_mesh_enable_attributes(m, GEO_ATTR_COLOR));
+        for (uint32_t v = 0; v < m->vertex_count; v++) {
+            float c = colour_field(m->positions[v * 3]);
+            for (int k = 0; k < 3; k++)
+                m->colors[v * 4 + k] = c;
+            m->colors[v * 4 + 3] = 1;
+        }
+        geo_lod_options o = geo_lod_options_default();
+        o.target_ratio = 0.1;
+        o.attribute_weights[2] = weighted ? 1.0f : 0.0f;
+        geo_lod_stats st;
+        assert_geo_ok(geo_lod_simplify(m, &o, &st));
+        geo_mesh_report r;
+        assert_geo_ok(geo_mesh_validate(m, &r));
+        assert_true(r.manifold);
+        /* Still flat: the colour never pulls vertices off the plane. */
+        for (uint32_t v = 0; v < m->vertex_count; v++)
+            assert_true(fabsf(m->positions[v * 3 + 2]) < 1e-5f);
+        error[weighted] = colour_error(m);
+        geo_mesh_destroy(m);
+    }
+    print_message("grid colour RMS at 10%%: %.4f without weight, %.4f with\n", error[0], error[1]);
+    assert_true(error[1] < 0.7 * error[0]);
+}
+
 static void test_bad_input(void **state)
 {
     (void)state;
@@ -219,9 +346,8 @@ static void test_bad_input(void **state)
 
 /* A textured real model: seam vertices (several vertices at one position)
  * keep their positions and uvs, so the atlas stays valid. */
-static void test_textured_seams(void **state)
+static void check_textured_seams(float uv_weight, float normal_weight)
 {
-    (void)state;
     char path[1024];
     if (!test_shared_data("models/spot/spot_triangulated.obj", path, sizeof path))
         skip();
@@ -231,10 +357,12 @@ static void test_textured_seams(void **state)
     assert_geo_ok(geo_mesh_copy(m, &orig));
     geo_lod_options o = geo_lod_options_default();
     o.target_ratio = 0.1;
+    o.attribute_weights[0] = uv_weight;
+    o.attribute_weights[1] = normal_weight;
     geo_lod_stats st;
     assert_geo_ok(geo_lod_simplify(m, &o, &st));
-    print_message("spot 10%%: %llu -> %llu triangles, %u seam vertices locked\n",
-                  (unsigned long long)st.triangles_in, (unsigned long long)st.triangles_out, st.locked_vertices);
+    print_message("spot 10%% (uv weight %g, normal weight %g): %llu -> %llu triangles, %u seam vertices locked\n",
+                  uv_weight, normal_weight, (unsigned long long)st.triangles_in, (unsigned long long)st.triangles_out, st.locked_vertices);
     assert_true(st.locked_vertices > 0);
     assert_true(st.triangles_out <= st.triangles_in / 10 + st.locked_vertices);
     /* Each output vertex at a seam position equals an input seam vertex exactly. */
@@ -263,6 +391,19 @@ static void test_textured_seams(void **state)
     geo_mesh_destroy(m);
 }
 
+static void test_textured_seams(void **state)
+{
+    (void)state;
+    check_textured_seams(0, 0);
+}
+
+/* The attribute quadrics must not move seams either. */
+static void test_textured_seams_with_attribute_weights(void **state)
+{
+    (void)state;
+    check_textured_seams(1, 0.1f);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -271,8 +412,12 @@ int main(void)
         cmocka_unit_test(test_flat_grid_border),
         cmocka_unit_test(test_levels_and_progressive),
         cmocka_unit_test(test_compare_measures_known_distances),
+        cmocka_unit_test(test_bvh_nearest_matches_brute_force),
+        cmocka_unit_test(test_coarse_torus_has_no_folds),
+        cmocka_unit_test(test_colour_weight_follows_the_field),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_textured_seams),
+        cmocka_unit_test(test_textured_seams_with_attribute_weights),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

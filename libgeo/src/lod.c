@@ -7,12 +7,14 @@
  * re-points b's corners to a in O(degree)). Collapses run in passes: every
  * edge is costed and the edges sorted by cost once per pass (see run_until). */
 #define _POSIX_C_SOURCE 200809L
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
+#include "geo/compare.h"
 #include "geo/lod.h"
 #include "internal/error.h"
 #include "internal/float_text.h"
@@ -92,7 +94,7 @@ static bool quadric_optimum(const quadric *q, double p[3])
     p[0] = inv * (c00 * q->b0 + c01 * q->b1 + c02 * q->b2);
     p[1] = inv * (c01 * q->b0 + c11 * q->b1 + c12 * q->b2);
     p[2] = inv * (c02 * q->b0 + c12 * q->b1 + c22 * q->b2);
-    return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
+    return isfinite(p[0] + p[1] + p[2]);
 }
 
 /* ---- candidate collapses --------------------------------------------- */
@@ -121,10 +123,9 @@ typedef struct lod {
     float *area_normal; /* 3 nv: area-weighted normals of the original faces each vertex stands for */
     uint32_t *first_corner, *next_corner;
     uint32_t *touched;   /* clock of the last change of each vertex */
-    float *corner_cost;  /* cost of the edge leaving each corner, as last computed */
+    float *corner_cost;  /* cost of the edge leaving each corner (NaN: to be computed) */
     uint32_t *corner_refused; /* clock when that edge's collapse was refused (NONE: not) */
     uint32_t *ring_touched;   /* clock of the last change in each vertex's 1-ring */
-    uint32_t *corner_stamp; /* the clock then (NONE: never) */
     uint32_t *mark;      /* scratch tags for neighbourhood tests */
     uint8_t *locked, *border, *dead;
     uint32_t clock, tag;
@@ -133,6 +134,23 @@ typedef struct lod {
     uint32_t record_count;
     double max_error_abs, diag;
     geo_lod_stats *stats;
+    /* Big faces can fold over thin parts while every local test passes, so
+     * coarse results are also checked against the original surface nearest
+     * each face's centroid, through a BVH of the source built on first need. */
+    geo_mesh_bvh *bvh;
+    float *fan_normal; /* per fan triangle of the source, in the BVH's numbering */
+    bool deep;         /* collapses also check their new faces against the source */
+    /* Attribute error in the quadric (Hoppe 1999): per vertex and attribute
+     * channel j, the area-weighted sums G_j (3) and D_j of the faces' linear
+     * fits s_j(p) = g_j.p + d_j, then one shared weight sum (attr_stride
+     * doubles a vertex); their A, b, c terms are already in q. */
+    uint32_t attr_channels, attr_stride;
+    double *attr_q;
+    float *attr_src[9];   /* channel j reads attr_src[j][v * attr_step[j]] */
+    uint32_t attr_step[9];
+    double attr_w[9];     /* the channel's weight, in squared diagonals */
+    bool attr_normals;    /* normals are channels (renormalised after placing) */
+    double worst;      /* largest collapse error so far */
 } lod;
 
 static void lod_free(lod *s)
@@ -149,7 +167,6 @@ static void lod_free(lod *s)
     free(s->next_corner);
     free(s->touched);
     free(s->corner_cost);
-    free(s->corner_stamp);
     free(s->corner_refused);
     free(s->ring_touched);
     free(s->mark);
@@ -157,17 +174,9 @@ static void lod_free(lod *s)
     free(s->border);
     free(s->dead);
     free(s->records);
-}
-
-static uint64_t edge_key(uint32_t a, uint32_t b)
-{
-    return a < b ? ((uint64_t)a << 32) | b : ((uint64_t)b << 32) | a;
-}
-
-static int compare_u64(const void *x, const void *y)
-{
-    uint64_t a = *(const uint64_t *)x, b = *(const uint64_t *)y;
-    return (a > b) - (a < b);
+    geo_mesh_bvh_destroy(s->bvh);
+    free(s->fan_normal);
+    free(s->attr_q);
 }
 
 /* LSD radix sort of 64-bit keys on bits [lo, hi), 11 bits a pass: edge
@@ -193,33 +202,6 @@ static bool radix_sort(uint64_t *keys, size_t n, int lo, int hi, uint64_t *tmp)
     }
     if (from != keys)
         memcpy(keys, from, n * sizeof *keys);
-    return true;
-}
-
-/* Bits needed for values below n. */
-static int bits_for(uint32_t n)
-{
-    int b = 1;
-    while (b < 32 && (1u << b) < n)
-        b++;
-    return b;
-}
-
-/* Sorts edge keys (a << 32 | b, both < nv). */
-static bool sort_edges(uint64_t *keys, size_t n, uint32_t nv)
-{
-    uint64_t *tmp = malloc((n ? n : 1) * sizeof *tmp);
-    if (!tmp)
-        return false;
-    int bits = bits_for(nv);
-    uint64_t mask = (1ull << bits) - 1;
-    /* Pack to 2 * bits so the sort only runs over bits that vary. */
-    for (size_t i = 0; i < n; i++)
-        keys[i] = ((keys[i] >> 32) << bits) | (keys[i] & mask);
-    radix_sort(keys, n, 0, 2 * bits, tmp);
-    free(tmp);
-    for (size_t i = 0; i < n; i++)
-        keys[i] = ((keys[i] >> bits) << 32) | (keys[i] & mask);
     return true;
 }
 
@@ -268,6 +250,125 @@ static geo_status mark_seams(lod *s)
     return ok ? GEO_OK : geo_fail_oom();
 }
 
+/* ---- attribute quadrics ---------------------------------------------- */
+
+/* With each attribute at its best value for a position p, s_j = (G_j.p +
+ * D_j) / W, the attribute part of the error is a quadric in p alone:
+ * subtract sum_j (G_j.p + D_j)^2 / W from the summed face terms (Hoppe 1999,
+ * section 4, with the attributes eliminated). */
+static void attribute_reduce(const lod *s, uint32_t a, uint32_t b, quadric *q)
+{
+    const double *qa = s->attr_q + (size_t)a * s->attr_stride, *qb = s->attr_q + (size_t)b * s->attr_stride;
+    double area = qa[s->attr_stride - 1] + qb[s->attr_stride - 1];
+    if (!(area > 0))
+        return;
+    for (uint32_t j = 0; j < s->attr_channels; j++) {
+        double inv = 1 / (s->attr_w[j] * area);
+        double g0 = qa[j * 4] + qb[j * 4], g1 = qa[j * 4 + 1] + qb[j * 4 + 1], g2 = qa[j * 4 + 2] + qb[j * 4 + 2];
+        double d = qa[j * 4 + 3] + qb[j * 4 + 3];
+        q->a00 -= g0 * g0 * inv;
+        q->a01 -= g0 * g1 * inv;
+        q->a02 -= g0 * g2 * inv;
+        q->a11 -= g1 * g1 * inv;
+        q->a12 -= g1 * g2 * inv;
+        q->a22 -= g2 * g2 * inv;
+        q->b0 -= g0 * d * inv;
+        q->b1 -= g1 * d * inv;
+        q->b2 -= g2 * d * inv;
+        q->c -= d * d * inv;
+    }
+}
+
+/* Adds face v with area `area` to its vertices' attribute sums and, through each channel's in-plane linear fit, to their
+ * quadrics. */
+static void attribute_add_face(lod *s, const uint32_t v[3], double area)
+{
+    const float *p0 = s->pos + (size_t)v[0] * 3, *p1 = s->pos + (size_t)v[1] * 3, *p2 = s->pos + (size_t)v[2] * 3;
+    double e1[3] = {(double)p1[0] - p0[0], (double)p1[1] - p0[1], (double)p1[2] - p0[2]};
+    double e2[3] = {(double)p2[0] - p0[0], (double)p2[1] - p0[1], (double)p2[2] - p0[2]};
+    double m11 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2], m12 = e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2];
+    double m22 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2];
+    double det = m11 * m22 - m12 * m12;
+    if (!(det > 0))
+        return;
+    for (uint32_t j = 0; j < s->attr_channels; j++) {
+        const float *src = s->attr_src[j];
+        uint32_t step = s->attr_step[j];
+        double w = area * s->attr_w[j];
+        double s0 = src[(size_t)v[0] * step], s1 = src[(size_t)v[1] * step], s2 = src[(size_t)v[2] * step];
+        /* g = alpha e1 + beta e2 with g.e1 = s1 - s0, g.e2 = s2 - s0. */
+        double r1 = s1 - s0, r2 = s2 - s0;
+        double alpha = (m22 * r1 - m12 * r2) / det, beta = (m11 * r2 - m12 * r1) / det;
+        double g[3] = {alpha * e1[0] + beta * e2[0], alpha * e1[1] + beta * e2[1], alpha * e1[2] + beta * e2[2]};
+        double d = s0 - (g[0] * p0[0] + g[1] * p0[1] + g[2] * p0[2]);
+        for (int k = 0; k < 3; k++) {
+            quadric *q = &s->q[v[k]];
+            /* w (g.p + d - s)^2 contributes w g g', w g d, w d^2 (the
+             * s terms are eliminated in attribute_reduce). */
+            q->a00 += w * g[0] * g[0];
+            q->a01 += w * g[0] * g[1];
+            q->a02 += w * g[0] * g[2];
+            q->a11 += w * g[1] * g[1];
+            q->a12 += w * g[1] * g[2];
+            q->a22 += w * g[2] * g[2];
+            q->b0 += w * g[0] * d;
+            q->b1 += w * g[1] * d;
+            q->b2 += w * g[2] * d;
+            q->c += w * d * d;
+            double *aq = s->attr_q + (size_t)v[k] * s->attr_stride;
+            aq[j * 4] += w * g[0];
+            aq[j * 4 + 1] += w * g[1];
+            aq[j * 4 + 2] += w * g[2];
+            aq[j * 4 + 3] += w * d;
+        }
+    }
+    /* The area is shared: a channel's weight sum is attr_w[j] times it. */
+    for (int k = 0; k < 3; k++)
+        s->attr_q[(size_t)v[k] * s->attr_stride + s->attr_stride - 1] += area;
+}
+
+/* The attribute terms of the summed quadric of a and b when the survivor is
+ * v at its own position with its own attributes: sum_j -2 s_j (G_j.p + D_j)
+ * + s_j^2 W_j (the w (g.p + d)^2 part is in the position quadric). */
+static double attribute_fixed(const lod *s, uint32_t a, uint32_t b, uint32_t v)
+{
+    const double *qa = s->attr_q + (size_t)a * s->attr_stride, *qb = s->attr_q + (size_t)b * s->attr_stride;
+    double area = qa[s->attr_stride - 1] + qb[s->attr_stride - 1];
+    const float *p = s->pos + (size_t)v * 3;
+    double e = 0;
+    for (uint32_t j = 0; j < s->attr_channels; j++) {
+        double value = s->attr_src[j][(size_t)v * s->attr_step[j]];
+        double fit = (qa[j * 4] + qb[j * 4]) * p[0] + (qa[j * 4 + 1] + qb[j * 4 + 1]) * p[1] +
+                     (qa[j * 4 + 2] + qb[j * 4 + 2]) * p[2] + qa[j * 4 + 3] + qb[j * 4 + 3];
+        e += -2 * value * fit + value * value * s->attr_w[j] * area;
+    }
+    return e;
+}
+
+/* The new vertex's attributes: each channel's best value at p. */
+static void attribute_place(lod *s, uint32_t keep, uint32_t gone, const double p[3])
+{
+    double *qk = s->attr_q + (size_t)keep * s->attr_stride;
+    const double *qg = s->attr_q + (size_t)gone * s->attr_stride;
+    double area = qk[s->attr_stride - 1] + qg[s->attr_stride - 1];
+    for (uint32_t j = 0; j < s->attr_channels && area > 0; j++) {
+        double g0 = qk[j * 4] + qg[j * 4], g1 = qk[j * 4 + 1] + qg[j * 4 + 1], g2 = qk[j * 4 + 2] + qg[j * 4 + 2];
+        double d = qk[j * 4 + 3] + qg[j * 4 + 3];
+        float value = (float)((g0 * p[0] + g1 * p[1] + g2 * p[2] + d) / (s->attr_w[j] * area));
+        if (isfinite(value))
+            s->attr_src[j][(size_t)keep * s->attr_step[j]] = value;
+    }
+    if (s->attr_normals) {
+        float *n = s->normals + (size_t)keep * 3;
+        float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (len > 0)
+            for (int k = 0; k < 3; k++)
+                n[k] /= len;
+    }
+    for (uint32_t i = 0; i < s->attr_stride; i++)
+        qk[i] += qg[i];
+}
+
 /* Cost and placement of collapsing edge (a, b); *keep is the surviving index. */
 static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint32_t *keep)
 {
@@ -278,8 +379,13 @@ static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint3
     if (la && lb)
         return INFINITY;
     if (s->opt.mode == GEO_LOD_HALFEDGE || la || lb) {
+        /* The survivor keeps its position and its attributes. */
         double ea = lb ? INFINITY : quadric_eval(&q, pa[0], pa[1], pa[2]); /* b moves onto a */
         double eb = la ? INFINITY : quadric_eval(&q, pb[0], pb[1], pb[2]);
+        if (s->attr_channels) {
+            ea = lb ? INFINITY : fmax(ea + attribute_fixed(s, a, b, a), 0);
+            eb = la ? INFINITY : fmax(eb + attribute_fixed(s, a, b, b), 0);
+        }
         const float *t = ea <= eb ? pa : pb;
         *keep = ea <= eb ? a : b;
         for (int k = 0; k < 3; k++)
@@ -287,19 +393,17 @@ static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint3
         return ea <= eb ? ea : eb;
     }
     *keep = a;
-    double best;
+    if (s->attr_channels)
+        attribute_reduce(s, a, b, &q);
     if (quadric_optimum(&q, p)) {
-        best = quadric_eval(&q, p[0], p[1], p[2]);
         /* Far from the edge, the optimum of a nearly flat region is noise:
          * keep it within an edge length of the midpoint. */
-        double mid[3], len2 = 0, off2 = 0;
-        for (int k = 0; k < 3; k++) {
-            mid[k] = 0.5 * ((double)pa[k] + pb[k]);
-            len2 += ((double)pb[k] - pa[k]) * ((double)pb[k] - pa[k]);
-            off2 += (p[k] - mid[k]) * (p[k] - mid[k]);
+        float d[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
+        float o[3] = {(float)(2 * p[0]) - pa[0] - pb[0], (float)(2 * p[1]) - pa[1] - pb[1],
+                      (float)(2 * p[2]) - pa[2] - pb[2]};
+        if (o[0] * o[0] + o[1] * o[1] + o[2] * o[2] <= 4 * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2])) {
+            return quadric_eval(&q, p[0], p[1], p[2]);
         }
-        if (off2 <= len2)
-            return best;
     }
     /* Best of the ends and the midpoint. */
     double cand[3][3];
@@ -308,7 +412,7 @@ static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint3
         cand[1][k] = pb[k];
         cand[2][k] = 0.5 * ((double)pa[k] + pb[k]);
     }
-    best = INFINITY;
+    double best = INFINITY;
     for (int i = 0; i < 3; i++) {
         double e = quadric_eval(&q, cand[i][0], cand[i][1], cand[i][2]);
         if (e < best) {
@@ -351,7 +455,6 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     s->next_corner = malloc(ntri * 3 * sizeof *s->next_corner);
     s->touched = calloc(nv, sizeof *s->touched);
     s->corner_cost = malloc(ntri * 3 * sizeof *s->corner_cost);
-    s->corner_stamp = malloc(ntri * 3 * sizeof *s->corner_stamp);
     s->corner_refused = malloc(ntri * 3 * sizeof *s->corner_refused);
     s->ring_touched = calloc(nv, sizeof *s->ring_touched);
     s->mark = calloc(nv, sizeof *s->mark);
@@ -364,7 +467,7 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         s->uvs = malloc(nv * 2 * sizeof(float));
     if (m->colors)
         s->colors = malloc(nv * 4 * sizeof(float));
-    if (!s->pos || !s->tri || !s->tri_face || !s->q || !s->area_normal || !s->first_corner || !s->next_corner || !s->touched || !s->corner_cost || !s->corner_stamp || !s->corner_refused || !s->ring_touched ||
+    if (!s->pos || !s->tri || !s->tri_face || !s->q || !s->area_normal || !s->first_corner || !s->next_corner || !s->touched || !s->corner_cost || !s->corner_refused || !s->ring_touched ||
         !s->mark || !s->locked || !s->border || !s->dead || (m->normals && !s->normals) || (m->uvs && !s->uvs) ||
         (m->colors && !s->colors))
         return geo_fail_oom();
@@ -397,7 +500,7 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     }
 
     for (size_t c = 0; c < (size_t)s->nt * 3; c++)
-        s->corner_stamp[c] = s->corner_refused[c] = NONE;
+        s->corner_cost[c] = NAN, s->corner_refused[c] = NONE; /* NaN: not costed yet */
     /* Corner lists. */
     for (uint32_t v = 0; v < s->nv; v++)
         s->first_corner[v] = NONE;
@@ -405,6 +508,32 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         uint32_t v = s->tri[c];
         s->next_corner[c] = s->first_corner[v];
         s->first_corner[v] = c;
+    }
+
+    /* Attribute channels that enter the quadric (Hoppe 1999). */
+    s->diag = geo_mesh_diagonal(m);
+    {
+        const float weights[3] = {s->opt.attribute_weights[0], s->opt.attribute_weights[1],
+                                  s->opt.attribute_weights[2]};
+        float *base[3] = {s->uvs, s->normals, s->colors};
+        const uint32_t width[3] = {2, 3, 4};
+        for (int kind = 0; kind < 3; kind++) {
+            if (!base[kind] || !(weights[kind] > 0) || !isfinite(weights[kind]))
+                continue;
+            for (uint32_t k = 0; k < width[kind]; k++) {
+                uint32_t j = s->attr_channels++;
+                s->attr_src[j] = base[kind] + k;
+                s->attr_step[j] = width[kind];
+                s->attr_w[j] = (double)weights[kind] * (s->diag > 0 ? s->diag * s->diag : 1);
+            }
+            s->attr_normals |= kind == 1;
+        }
+        if (s->attr_channels) {
+            s->attr_stride = s->attr_channels * 4 + 1;
+            s->attr_q = calloc(nv * s->attr_stride, sizeof *s->attr_q);
+            if (!s->attr_q)
+                return geo_fail_oom();
+        }
     }
 
     /* Face quadrics, area-weighted. */
@@ -426,74 +555,79 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         double d = -(n[0] * p0[0] + n[1] * p0[1] + n[2] * p0[2]);
         for (int k = 0; k < 3; k++)
             quadric_add_plane(&s->q[s->tri[i * 3 + k]], n[0], n[1], n[2], d, area);
+        if (s->attr_channels)
+            attribute_add_face(s, s->tri + (size_t)i * 3, area);
     }
 
-    /* Edges: each directed half-edge once; an undirected edge used by one
-     * triangle is a boundary (constraint plane), by more is non-manifold
-     * (its vertices are locked: the collapse cannot be made safe there). */
-    size_t nh = (size_t)s->nt * 3;
-    uint64_t *keys = malloc((nh ? nh : 1) * sizeof *keys);
-    if (!keys)
-        return geo_fail_oom();
-    for (uint32_t i = 0; i < s->nt; i++)
-        for (int k = 0; k < 3; k++)
-            keys[i * 3 + k] = edge_key(s->tri[i * 3 + k], s->tri[i * 3 + (k + 1) % 3]);
-    if (!sort_edges(keys, nh, s->nv)) {
-        free(keys);
+    /* Edges, from each vertex's corners: an edge used by one triangle is a
+     * boundary (constraint plane), by more than two non-manifold (its
+     * vertices are locked: the collapse cannot be made safe there). */
+    uint32_t *uses = malloc(((size_t)s->nv + 1) * sizeof *uses), *via = malloc(((size_t)s->nv + 1) * sizeof *via);
+    if (!uses || !via) {
+        free(uses);
+        free(via);
         return geo_fail_oom();
     }
-    for (size_t i = 0; i < nh;) {
-        size_t j = i + 1;
-        while (j < nh && keys[j] == keys[i])
-            j++;
-        uint32_t a = (uint32_t)(keys[i] >> 32), b = (uint32_t)keys[i];
-        if (j - i == 1) {
-            s->border[a] = s->border[b] = 1;
-        } else if (j - i > 2) {
-            s->locked[a] = s->locked[b] = 1;
+    for (uint32_t a = 0; a < s->nv; a++) {
+        uint32_t tag = ++s->tag;
+        for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
+            uint32_t t = c / 3, j = c - t * 3;
+            uint32_t ends[2] = {s->tri[t * 3 + (j == 2 ? 0 : j + 1)], s->tri[t * 3 + (j == 0 ? 2 : j - 1)]};
+            for (int k = 0; k < 2; k++) {
+                uint32_t b = ends[k];
+                if (s->mark[b] != tag) {
+                    s->mark[b] = tag;
+                    uses[b] = 0;
+                }
+                uses[b]++;
+                via[b] = t;
+            }
         }
-        i = j;
+        for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
+            uint32_t t = c / 3, j = c - t * 3;
+            uint32_t ends[2] = {s->tri[t * 3 + (j == 2 ? 0 : j + 1)], s->tri[t * 3 + (j == 0 ? 2 : j - 1)]};
+            for (int k = 0; k < 2; k++) {
+                uint32_t b = ends[k];
+                if (b < a || s->mark[b] != tag)
+                    continue; /* each edge once, from its lower end */
+                s->mark[b] = 0;
+                if (uses[b] > 2)
+                    s->locked[a] = s->locked[b] = 1;
+                if (uses[b] != 1)
+                    continue;
+                s->border[a] = s->border[b] = 1;
+                /* Boundary constraint plane: through the edge, perpendicular to its face. */
+                const uint32_t *x = s->tri + (size_t)via[b] * 3;
+                uint32_t other = x[0] != a && x[0] != b ? x[0] : (x[1] != a && x[1] != b ? x[1] : x[2]);
+                const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
+                const float *pc = s->pos + (size_t)other * 3;
+                double e[3] = {(double)pb[0] - pa[0], (double)pb[1] - pa[1], (double)pb[2] - pa[2]};
+                double f[3] = {(double)pc[0] - pa[0], (double)pc[1] - pa[1], (double)pc[2] - pa[2]};
+                double n[3] = {e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]};
+                double m[3] = {e[1] * n[2] - e[2] * n[1], e[2] * n[0] - e[0] * n[2], e[0] * n[1] - e[1] * n[0]};
+                double len = sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+                if (len == 0)
+                    continue;
+                for (int i = 0; i < 3; i++)
+                    m[i] /= len;
+                double d = -(m[0] * pa[0] + m[1] * pa[1] + m[2] * pa[2]);
+                double w = s->opt.border_weight * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+                quadric_add_plane(&s->q[a], m[0], m[1], m[2], d, w);
+                quadric_add_plane(&s->q[b], m[0], m[1], m[2], d, w);
+            }
+        }
     }
-    /* Boundary constraint planes: through the edge, perpendicular to its face. */
-    for (uint32_t i = 0; i < s->nt; i++)
-        for (int k = 0; k < 3; k++) {
-            uint32_t a = s->tri[i * 3 + k], b = s->tri[i * 3 + (k + 1) % 3];
-            if (!s->border[a] || !s->border[b])
-                continue;
-            uint64_t key = edge_key(a, b);
-            const uint64_t *hit = bsearch(&key, keys, nh, sizeof *keys, compare_u64);
-            if (!hit || (hit + 1 < keys + nh && hit[1] == key) || (hit > keys && hit[-1] == key))
-                continue; /* interior edge between two boundary vertices */
-            const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
-            const float *pc = s->pos + (size_t)s->tri[i * 3 + (k + 2) % 3] * 3;
-            double e[3] = {(double)pb[0] - pa[0], (double)pb[1] - pa[1], (double)pb[2] - pa[2]};
-            double f[3] = {(double)pc[0] - pa[0], (double)pc[1] - pa[1], (double)pc[2] - pa[2]};
-            double n[3] = {e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]};
-            double m[3] = {e[1] * n[2] - e[2] * n[1], e[2] * n[0] - e[0] * n[2], e[0] * n[1] - e[1] * n[0]};
-            double len = sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
-            if (len == 0)
-                continue;
-            for (int j = 0; j < 3; j++)
-                m[j] /= len;
-            double d = -(m[0] * pa[0] + m[1] * pa[1] + m[2] * pa[2]);
-            double w = s->opt.border_weight * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-            quadric_add_plane(&s->q[a], m[0], m[1], m[2], d, w);
-            quadric_add_plane(&s->q[b], m[0], m[1], m[2], d, w);
-        }
+    free(uses);
+    free(via);
     if (s->opt.lock_border)
         for (uint32_t v = 0; v < s->nv; v++)
             s->locked[v] |= s->border[v];
     st = s->opt.keep_seams_free ? GEO_OK : mark_seams(s);
-    if (st) {
-        free(keys);
+    if (st)
         return st;
-    }
     if (stats)
         for (uint32_t v = 0; v < s->nv; v++)
             stats->locked_vertices += s->locked[v];
-
-    free(keys);
-    s->diag = geo_mesh_diagonal(m);
     return GEO_OK;
 }
 
@@ -504,48 +638,47 @@ static bool tri_dead(const lod *s, uint32_t t)
     return s->tri[t * 3] == NONE;
 }
 
-/* Normal of triangle t with vertex `moved` placed at p (p may be NULL: as is). */
-static void tri_normal(const lod *s, uint32_t t, uint32_t moved, const double *p, double n[3])
-{
-    double v[3][3];
-    for (int k = 0; k < 3; k++) {
-        uint32_t x = s->tri[t * 3 + k];
-        for (int j = 0; j < 3; j++)
-            v[k][j] = (p && x == moved) ? p[j] : s->pos[(size_t)x * 3 + j];
-    }
-    double e1[3] = {v[1][0] - v[0][0], v[1][1] - v[0][1], v[1][2] - v[0][2]};
-    double e2[3] = {v[2][0] - v[0][0], v[2][1] - v[0][1], v[2][2] - v[0][2]};
-    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
-    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
-    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
-}
+static bool agrees_with_source_at(const lod *s, const double n[3], const double p[3], const float *pu,
+                                  const float *pw);
 
 /* Whether moving `v` to p keeps every triangle around v (except those also
  * containing `other`, which vanish) within 90° of its normal and non-degenerate. */
-static bool keeps_orientation(lod *s, uint32_t v, uint32_t other, const double p[3])
+static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const double p[3])
 {
+    const float *pv = s->pos + (size_t)v * 3;
     for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
-        uint32_t t = c / 3;
-        if (tri_dead(s, t))
+        uint32_t t = c / 3, j = c - t * 3;
+        const uint32_t *x = s->tri + (size_t)t * 3;
+        if (x[0] == NONE)
             continue;
-        const uint32_t *x = s->tri + t * 3;
-        if (x[0] == other || x[1] == other || x[2] == other)
+        /* v's corner and the two after it, in the triangle's winding. */
+        uint32_t u = x[j == 2 ? 0 : j + 1], w = x[j == 0 ? 2 : j - 1];
+        if (u == other || w == other)
             continue;
-        double n0[3], n1[3];
-        tri_normal(s, t, v, NULL, n0);
-        tri_normal(s, t, v, p, n1);
-        double dot = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
-        double l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
-        double l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
-        if (!(dot > 0) || l1 <= 1e-12 * l0)
+        /* Single precision is plenty for signs and a 1e-6 ratio of areas. */
+        const float *pu = s->pos + (size_t)u * 3, *pw = s->pos + (size_t)w * 3;
+        float q[3] = {(float)p[0], (float)p[1], (float)p[2]};
+        float e1[3] = {pu[0] - pv[0], pu[1] - pv[1], pu[2] - pv[2]};
+        float e2[3] = {pw[0] - pv[0], pw[1] - pv[1], pw[2] - pv[2]};
+        float f1[3] = {pu[0] - q[0], pu[1] - q[1], pu[2] - q[2]};
+        float f2[3] = {pw[0] - q[0], pw[1] - q[1], pw[2] - q[2]};
+        float n0[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        float n1f[3] = {f1[1] * f2[2] - f1[2] * f2[1], f1[2] * f2[0] - f1[0] * f2[2], f1[0] * f2[1] - f1[1] * f2[0]};
+        float dot = n0[0] * n1f[0] + n0[1] * n1f[1] + n0[2] * n1f[2];
+        float l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+        float l1 = n1f[0] * n1f[0] + n1f[1] * n1f[1] + n1f[2] * n1f[2];
+        if (!(dot > 0) || l1 <= 1e-12f * l0)
             return false;
         /* Many small turns can add up to a flip: also compare with the
          * original surface the triangle's corners stand for. */
-        double orig[3] = {0, 0, 0};
-        for (int k = 0; k < 3; k++)
-            for (int j = 0; j < 3; j++)
-                orig[j] += s->area_normal[(size_t)x[k] * 3 + j];
-        if (!(n1[0] * orig[0] + n1[1] * orig[1] + n1[2] * orig[2] > 0))
+        const float *ov = s->area_normal + (size_t)v * 3, *ou = s->area_normal + (size_t)u * 3,
+                    *ow = s->area_normal + (size_t)w * 3;
+        float orig = n1f[0] * (ov[0] + ou[0] + ow[0]) + n1f[1] * (ov[1] + ou[1] + ow[1]) +
+                     n1f[2] * (ov[2] + ou[2] + ow[2]);
+        double n1[3] = {n1f[0], n1f[1], n1f[2]};
+        if (!(orig > 0))
+            return false;
+        if (s->deep && !agrees_with_source_at(s, n1, p, pu, pw))
             return false;
     }
     return true;
@@ -630,6 +763,34 @@ static void lerp_attributes(lod *s, uint32_t keep, uint32_t gone, const double p
     }
 }
 
+/* The BVH of the source and the normal of each of its fan triangles. */
+static bool prepare_deep_test(lod *s)
+{
+    const geo_mesh *m = s->src;
+    uint64_t fans = geo_mesh_triangle_count(m);
+    s->fan_normal = malloc(((size_t)fans + 1) * 3 * sizeof *s->fan_normal);
+    if (!s->fan_normal || geo_mesh_bvh_create(m, &s->bvh) != GEO_OK) {
+        free(s->fan_normal);
+        s->fan_normal = NULL;
+        s->bvh = NULL;
+        return false;
+    }
+    size_t t = 0;
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        const uint32_t *c = geo_mesh_face(m, f);
+        for (uint32_t i = 1; i + 1 < geo_mesh_face_size(m, f); i++, t++) {
+            const float *p0 = m->positions + (size_t)c[0] * 3, *p1 = m->positions + (size_t)c[i] * 3,
+                        *p2 = m->positions + (size_t)c[i + 1] * 3;
+            double e1[3] = {(double)p1[0] - p0[0], (double)p1[1] - p0[1], (double)p1[2] - p0[2]};
+            double e2[3] = {(double)p2[0] - p0[0], (double)p2[1] - p0[1], (double)p2[2] - p0[2]};
+            s->fan_normal[t * 3] = (float)(e1[1] * e2[2] - e1[2] * e2[1]);
+            s->fan_normal[t * 3 + 1] = (float)(e1[2] * e2[0] - e1[0] * e2[2]);
+            s->fan_normal[t * 3 + 2] = (float)(e1[0] * e2[1] - e1[1] * e2[0]);
+        }
+    }
+    return true;
+}
+
 /* Tries the popped candidate; true when it collapsed. */
 /* Tries a candidate; *done asks the caller to stop (error limit), *refused
  * says the collapse was invalid where it stands (topology or orientation). */
@@ -656,23 +817,34 @@ static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
         *refused = true;
         return GEO_OK;
     }
+    double error = sqrt(cost / fmax(s->q[a].w + s->q[b].w, 1e-300));
     if (!keeps_orientation(s, gone, keep, p) || !keeps_orientation(s, keep, gone, p)) {
         if (s->stats)
             s->stats->rejected_flip++;
         *refused = true;
         return GEO_OK;
     }
-    double error = sqrt(cost / fmax(s->q[a].w + s->q[b].w, 1e-300));
     if (s->max_error_abs > 0 && error > s->max_error_abs) {
         *done = true; /* signals the caller to stop */
         return GEO_OK;
     }
     if (s->stats && error > s->stats->error)
         s->stats->error = error;
+    s->worst = error > s->worst ? error : s->worst;
 
     s->clock++;
     if (s->opt.mode == GEO_LOD_COLLAPSE)
         lerp_attributes(s, keep, gone, p);
+    if (s->attr_channels) {
+        if (s->opt.mode == GEO_LOD_COLLAPSE && !s->locked[keep]) {
+            attribute_place(s, keep, gone, p);
+        } else {
+            double *qk = s->attr_q + (size_t)keep * s->attr_stride;
+            const double *qg = s->attr_q + (size_t)gone * s->attr_stride;
+            for (uint32_t i = 0; i < s->attr_stride; i++)
+                qk[i] += qg[i];
+        }
+    }
     for (int k = 0; k < 3; k++)
         s->pos[(size_t)keep * 3 + k] = (float)p[k];
     quadric_sum(&s->q[keep], &s->q[keep], &s->q[gone]);
@@ -701,9 +873,14 @@ static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
      * so every vertex of keep's new ring sees its refusals expire. */
     s->ring_touched[keep] = s->clock;
     for (uint32_t cn = s->first_corner[keep]; cn != NONE; cn = s->next_corner[cn]) {
-        const uint32_t *x = s->tri + (cn / 3) * 3;
+        uint32_t t = cn / 3, j = cn - t * 3;
+        const uint32_t *x = s->tri + (size_t)t * 3;
         for (int k = 0; k < 3; k++)
             s->ring_touched[x[k]] = s->clock;
+        /* Every edge at keep is in one of these faces, named by keep's
+         * corner (keep -> next) or the one before it (prev -> keep). */
+        s->corner_cost[cn] = NAN;
+        s->corner_cost[t * 3 + (j == 0 ? 2 : j - 1)] = NAN;
     }
     if (s->records) {
         s->records[s->record_count].removed = gone;
@@ -731,98 +908,308 @@ static bool is_boundary_edge(const lod *s, uint32_t a, uint32_t b)
     return true;
 }
 
+/* ---- fold repair ------------------------------------------------------- */
+
+/* Whether a face with (unnormalised) normal n and centroid c faces the same
+ * way as the original surface nearest c. */
+static bool agrees_with_source(const lod *s, const float n[3], const float c[3])
+{
+    uint32_t near;
+    float closest[3];
+    geo_mesh_bvh_nearest(s->bvh, c, &near, closest);
+    const float *nf = s->fan_normal + (size_t)near * 3;
+    return n[0] * nf[0] + n[1] * nf[1] + n[2] * nf[2] > 0;
+}
+
+static bool agrees_with_source_at(const lod *s, const double n[3], const double p[3], const float *pu,
+                                  const float *pw)
+{
+    float nf[3] = {(float)n[0], (float)n[1], (float)n[2]};
+    float c[3];
+    for (int k = 0; k < 3; k++)
+        c[k] = ((float)p[k] + pu[k] + pw[k]) / 3;
+    return agrees_with_source(s, nf, c);
+}
+
+static void face_normal_centroid(const lod *s, uint32_t x, uint32_t y, uint32_t z, float n[3], float c[3])
+{
+    const float *p0 = s->pos + (size_t)x * 3, *p1 = s->pos + (size_t)y * 3, *p2 = s->pos + (size_t)z * 3;
+    float e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+    float e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    for (int k = 0; k < 3; k++)
+        c[k] = (p0[k] + p1[k] + p2[k]) / 3;
+}
+
+static bool face_agrees(const lod *s, uint32_t t)
+{
+    const uint32_t *x = s->tri + (size_t)t * 3;
+    float n[3], c[3];
+    face_normal_centroid(s, x[0], x[1], x[2], n, c);
+    return agrees_with_source(s, n, c);
+}
+
+/* Moves corner c from its vertex's list to v's. */
+static void move_corner(lod *s, uint32_t c, uint32_t v)
+{
+    uint32_t *link = &s->first_corner[s->tri[c]];
+    while (*link != c)
+        link = &s->next_corner[*link];
+    *link = s->next_corner[c];
+    s->tri[c] = v;
+    s->next_corner[c] = s->first_corner[v];
+    s->first_corner[v] = c;
+}
+
+/* Tries to swap the diagonal of the quad around edge corner c -> next of
+ * face t (the book's Figure 144 in reverse: no vertex moves, the face count
+ * stays), keeping it only when both new faces agree with the source. */
+static bool flip_repairs(lod *s, uint32_t t, uint32_t j)
+{
+    uint32_t c1w = t * 3 + (j == 2 ? 0 : j + 1);
+    uint32_t u = s->tri[t * 3 + j], w = s->tri[c1w], x = s->tri[t * 3 + (j == 0 ? 2 : j - 1)];
+    if (s->locked[u] && s->locked[w] && s->locked[x])
+        return false;
+    /* The twin face (w, u, y). */
+    uint32_t c2u = NONE, y = NONE, twins = 0;
+    for (uint32_t c = s->first_corner[u]; c != NONE; c = s->next_corner[c]) {
+        uint32_t t2 = c / 3, k = c - t2 * 3;
+        if (t2 == t || s->tri[t2 * 3] == NONE)
+            continue;
+        const uint32_t *z = s->tri + (size_t)t2 * 3;
+        if (z[k == 0 ? 2 : k - 1] == w) {
+            c2u = c;
+            y = z[k == 2 ? 0 : k + 1];
+            twins++;
+        } else if (z[k == 2 ? 0 : k + 1] == w) {
+            twins++; /* w -> u the other way round: not a simple interior edge */
+        }
+    }
+    if (twins != 1 || y == x)
+        return false;
+    /* u and w each lose a face: at three they would be left with two faces
+     * on the same two neighbours. */
+    uint32_t faces_u = 0, faces_w = 0;
+    for (uint32_t c = s->first_corner[u]; c != NONE; c = s->next_corner[c])
+        faces_u += s->tri[(c / 3) * 3] != NONE;
+    for (uint32_t c = s->first_corner[w]; c != NONE; c = s->next_corner[c])
+        faces_w += s->tri[(c / 3) * 3] != NONE;
+    if (faces_u <= 3 || faces_w <= 3 || s->border[u] || s->border[w])
+        return false;
+    /* The new diagonal x-y must not exist already. */
+    for (uint32_t c = s->first_corner[x]; c != NONE; c = s->next_corner[c]) {
+        const uint32_t *z = s->tri + (size_t)(c / 3) * 3;
+        if (z[0] != NONE && (z[0] == y || z[1] == y || z[2] == y))
+            return false;
+    }
+    /* New faces (u, y, x) and (y, w, x): both must face the way of the
+     * source and of the old pair (no fold of the quad). */
+    float n1[3], c1[3], n2[3], c2[3], no[3], co[3];
+    face_normal_centroid(s, u, y, x, n1, c1);
+    face_normal_centroid(s, y, w, x, n2, c2);
+    face_normal_centroid(s, u, w, x, no, co);
+    float d = n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2];
+    if (!(d > 0) || !agrees_with_source(s, n1, c1) || !agrees_with_source(s, n2, c2))
+        return false;
+    move_corner(s, c1w, y);
+    move_corner(s, c2u, x);
+    for (uint32_t k = 0; k < 3; k++)
+        s->corner_cost[t * 3 + k] = s->corner_cost[(c2u / 3) * 3 + k] = NAN;
+    s->clock++;
+    uint32_t v4[4] = {u, w, x, y};
+    for (int k = 0; k < 4; k++)
+        s->touched[v4[k]] = s->ring_touched[v4[k]] = s->clock;
+    return true;
+}
+
+/* Final check of a coarse result: faces that turned against the source are
+ * repaired by swapping one of their edges where that helps. Progressive
+ * meshes are left alone (their records know only collapses). Costs a BVH
+ * query per face, so only coarse targets (at most 1/32 of the input) are
+ * checked: that is where folds appear. */
+static geo_status repair_folds(lod *s, uint64_t target)
+{
+    if (s->records || target * 32 > s->nt || s->live_tris == 0)
+        return GEO_OK;
+    if (!s->bvh && !prepare_deep_test(s))
+        return geo_fail_oom();
+    /* Every face is queried once; later rounds revisit the ones left (a
+     * repair checks the faces it makes itself). */
+    uint32_t *bad = NULL, bad_count = 0;
+    for (uint32_t t = 0; t < s->nt; t++) {
+        if (s->tri[t * 3] == NONE || face_agrees(s, t))
+            continue;
+        if (!bad && !(bad = malloc(((size_t)s->live_tris + 1) * sizeof *bad)))
+            return geo_fail_oom();
+        bad[bad_count++] = t;
+    }
+    for (int round = 0; round < 4 && bad_count; round++) {
+        uint32_t repaired = 0, left = 0;
+        for (uint32_t i = 0; i < bad_count; i++) {
+            uint32_t t = bad[i];
+            if (s->tri[t * 3] == NONE || (round > 0 && face_agrees(s, t)))
+                continue;
+            bool ok = false;
+            for (uint32_t j = 0; j < 3 && !ok; j++)
+                ok = flip_repairs(s, t, j);
+            /* Otherwise collapse one of its edges away (two faces under
+             * the target) if that costs no more than the worst collapse so
+             * far, the new faces checked against the source too. */
+            for (uint32_t j = 0; j < 3 && !ok && s->tri[t * 3] != NONE; j++) {
+                const uint32_t *x = s->tri + (size_t)t * 3;
+                candidate c = {0, x[j], x[j == 2 ? 0 : j + 1], s->clock};
+                bool stop, refused;
+                uint64_t before = s->live_tris;
+                double limit = s->max_error_abs;
+                s->max_error_abs = s->worst; /* no worse than what the target already cost */
+                s->deep = true;
+                geo_status st = try_collapse(s, c, &stop, &refused);
+                s->deep = false;
+                s->max_error_abs = limit;
+                if (st) {
+                    free(bad);
+                    return st;
+                }
+                ok = s->live_tris < before;
+            }
+            repaired += ok;
+            if (!ok)
+                bad[left++] = t;
+        }
+        bad_count = left;
+        if (s->stats)
+            s->stats->repaired_folds += repaired;
+        if (repaired == 0)
+            break;
+    }
+    free(bad);
+    return GEO_OK;
+}
+
+/* Orders ids [0, n) by their non-negative float costs (given as bits):
+ * two 11-bit counting passes over the top 22 bits (exponent and 14 bits of
+ * mantissa, ties in id order). Finer differences than 1 part in 16384 do not
+ * matter to a pass that takes everything up to 1.5 x its goal's cost. */
+static void sort_by_cost(const uint32_t *bits, uint32_t n, uint32_t *order, uint32_t *tmp)
+{
+    uint32_t lo[2049] = {0}, hi[2049] = {0};
+    for (uint32_t i = 0; i < n; i++) {
+        lo[((bits[i] >> 9) & 2047) + 1]++;
+        hi[((bits[i] >> 20) & 2047) + 1]++;
+    }
+    for (int i = 0; i < 2048; i++) {
+        lo[i + 1] += lo[i];
+        hi[i + 1] += hi[i];
+    }
+    for (uint32_t i = 0; i < n; i++)
+        tmp[lo[(bits[i] >> 9) & 2047]++] = i;
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t id = tmp[i];
+        order[hi[(bits[id] >> 20) & 2047]++] = id;
+    }
+}
+
 /* Collapses until the triangle count reaches `target` (or the error limit),
  * in passes (as meshoptimizer does): each pass costs every edge, sorts them,
  * and collapses them cheapest first while neither end has moved in this
- * pass, up to about half of what remains to remove. Greedy within a pass,
- * sequential in memory, no heap to maintain. */
+ * pass. Greedy within a pass, sequential in memory, no heap to maintain. */
 static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
 {
     *exhausted = false;
-    uint64_t *keys = NULL, *order = NULL, *scratch = NULL;
-    float *cost = NULL;
+    uint32_t *corners = NULL, *bits = NULL, *order = NULL, *scratch = NULL, *live = NULL;
     size_t cap = 0;
     bool rescue = false;
     geo_status st = GEO_OK;
+    /* Live triangles, compacted as each pass walks them. */
+    uint32_t live_count = 0;
+    live = malloc(((size_t)s->nt + 1) * sizeof *live);
+    if (!live)
+        return geo_fail_oom();
+    for (uint32_t t = 0; t < s->nt; t++)
+        if (!tri_dead(s, t))
+            live[live_count++] = t;
     while (s->live_tris > target && !st) {
-        /* Every live edge once: a manifold interior edge is met once in each
-         * direction, so take it where a < b; a boundary edge only has one
-         * direction, so take it there whichever way it runs. */
-        size_t e = 0;
         size_t need = (size_t)s->live_tris * 3;
         if (need > cap) {
-            free(keys), free(order), free(cost), free(scratch);
+            free(corners), free(bits), free(order), free(scratch);
             cap = need;
-            keys = malloc(cap * sizeof *keys);
+            corners = malloc(cap * sizeof *corners);
+            bits = malloc(cap * sizeof *bits);
             order = malloc(cap * sizeof *order);
-            cost = malloc(cap * sizeof *cost);
             scratch = malloc(cap * sizeof *scratch);
-            if (!keys || !order || !cost || !scratch) {
+            if (!corners || !bits || !order || !scratch) {
                 st = geo_fail_oom();
                 break;
             }
         }
-        for (uint32_t t = 0; t < s->nt; t++) {
+        /* Every live edge once, named by the corner it leaves: a manifold
+         * interior edge is met once in each direction, so take it where
+         * a < b; a boundary edge only has one direction, so take it there
+         * whichever way it runs. Its cost is reused while neither end has
+         * changed since it was computed; an edge refused before is skipped
+         * until something around it changes. */
+        uint32_t m = 0, kept = 0;
+        for (uint32_t i = 0; i < live_count; i++) {
+            uint32_t t = live[i];
             if (tri_dead(s, t))
                 continue;
-            const uint32_t *x = s->tri + t * 3;
-            for (int k = 0; k < 3; k++) {
-                uint32_t a = x[k], b = x[(k + 1) % 3];
-                if (a < b || (s->border[a] && s->border[b] && is_boundary_edge(s, a, b)))
-                    keys[e++] = ((uint64_t)(t * 3 + k) << 32) | b; /* the corner names the edge */
+            live[kept++] = t;
+            const uint32_t *x = s->tri + (size_t)t * 3;
+            for (uint32_t k = 0; k < 3; k++) {
+                uint32_t a = x[k], b = x[k == 2 ? 0 : k + 1];
+                if (!(a < b || (s->border[a] && s->border[b] && is_boundary_edge(s, a, b))))
+                    continue;
+                uint32_t corner = t * 3 + k;
+                uint32_t refused = s->corner_refused[corner];
+                if (refused != NONE && refused >= s->ring_touched[a] && refused >= s->ring_touched[b])
+                    continue;
+                float f = s->corner_cost[corner];
+                if (f != f) {
+                    double p[3];
+                    uint32_t keep;
+                    double c = edge_cost(s, a, b, p, &keep);
+                    f = isfinite(c) && c < (double)FLT_MAX ? (float)c : INFINITY;
+                    s->corner_cost[corner] = f;
+                }
+                if (!isfinite(f))
+                    continue;
+                memcpy(&bits[m], &f, sizeof f); /* non-negative floats sort like their bits */
+                corners[m++] = corner;
             }
         }
-        /* Costs, then edge ids ordered by cost (float bits sort like the
-         * non-negative floats they encode). An edge whose ends did not change
-         * since its corner was last costed keeps that cost. */
-        size_t m = 0;
-        for (size_t i = 0; i < e; i++) {
-            uint32_t corner = (uint32_t)(keys[i] >> 32), a = s->tri[corner], b = (uint32_t)keys[i];
-            uint32_t refused = s->corner_refused[corner];
-            if (refused != NONE && refused >= s->ring_touched[a] && refused >= s->ring_touched[b])
-                continue; /* refused before, and nothing around it has changed since */
-            float f;
-            if (s->corner_stamp[corner] != NONE && s->corner_stamp[corner] >= s->touched[a] &&
-                s->corner_stamp[corner] >= s->touched[b]) {
-                f = s->corner_cost[corner];
-            } else {
-                double p[3];
-                uint32_t keep;
-                double c = edge_cost(s, a, b, p, &keep);
-                f = isfinite(c) ? (float)c : INFINITY;
-                s->corner_cost[corner] = f;
-                s->corner_stamp[corner] = s->clock;
-            }
-            if (!isfinite(f))
-                continue;
-            uint32_t bits;
-            memcpy(&bits, &f, sizeof bits);
-            cost[i] = f;
-            order[m++] = ((uint64_t)bits << 32) | (uint32_t)i;
-        }
+        live_count = kept;
         if (m == 0) {
             *exhausted = true;
             break;
         }
-        radix_sort(order, m, 32, 64, scratch);
-        /* Each collapse removes about two triangles; aim for half the excess. */
-        uint64_t goal = (s->live_tris - target) / 4 + 1;
-        /* Collapses near the goal's cost only: many cheap candidates are
-         * refused (shared vertices, flips), and those past the limit must
-         * wait for a pass that has seen the new costs. When every candidate
-         * under the limit is refused, a rescue pass takes a few of the
-         * cheapest that are allowed, whatever their cost. */
-        float limit = rescue ? INFINITY : (goal < m ? 1.5f * cost[(uint32_t)order[goal]] : INFINITY);
+        sort_by_cost(bits, m, order, scratch);
+        /* The pass aims at the whole excess (each collapse removes about two
+         * triangles), but only takes collapses up to 1.5 x the cost of the
+         * one at its goal: many cheap candidates are refused (shared
+         * vertices, flips), and those far past the goal must wait for a pass
+         * that has seen the new costs. When every candidate under the limit
+         * is refused, a rescue pass takes a few of the cheapest that are
+         * allowed, whatever their cost. */
+        uint64_t excess = s->live_tris - target;
+        uint64_t goal = excess / 2 + 1;
+        float goal_cost;
+        memcpy(&goal_cost, &bits[order[goal < m ? goal : m - 1]], sizeof goal_cost);
+        float limit = rescue || goal >= m ? INFINITY : 1.5f * goal_cost;
         uint64_t allowed = rescue ? goal / 16 + 1 : goal;
         uint32_t stamp = s->clock, done_here = 0;
-        for (size_t i = 0; i < m && s->live_tris > target && done_here < allowed; i++) {
-            uint32_t id = (uint32_t)order[i];
-            if (cost[id] > limit)
+        for (uint32_t i = 0; i < m && s->live_tris > target && done_here < allowed; i++) {
+            uint32_t id = order[i];
+            float f;
+            memcpy(&f, &bits[id], sizeof f);
+            if (f > limit)
                 break;
-            uint32_t corner = (uint32_t)(keys[id] >> 32);
+            uint32_t corner = corners[id];
             if (tri_dead(s, corner / 3))
                 continue; /* removed by an earlier collapse of this pass */
-            candidate c = {cost[id], s->tri[corner], (uint32_t)keys[id], stamp};
+            const uint32_t *x = s->tri + (size_t)(corner / 3) * 3;
+            candidate c = {f, x[corner % 3], x[corner % 3 == 2 ? 0 : corner % 3 + 1], stamp};
             bool stop, refused;
             uint64_t tris = s->live_tris;
             st = try_collapse(s, c, &stop, &refused);
@@ -844,10 +1231,13 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
         }
         rescue = done_here == 0;
     }
-    free(keys);
+    free(corners);
+    free(bits);
     free(order);
-    free(cost);
     free(scratch);
+    free(live);
+    if (!st)
+        st = repair_folds(s, target);
     return st;
 }
 
