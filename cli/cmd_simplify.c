@@ -22,6 +22,9 @@ static void usage(FILE *out)
             "  --mode M            collapse (optimal placement, default) or halfedge (vertices keep\n"
             "                      their original data, the book's vertex removal)\n"
             "  --lock-border       boundary vertices never move\n"
+            "  --attribute-weights uv=W,normal=W,color=W\n"
+            "                      let these attributes' error enter the quadric with weight W\n"
+            "                      (0, the default, leaves an attribute out)\n"
             "  --levels R1,R2,...  write several levels from one pass; -o takes a %%d for the level\n"
             "                      number, e.g. -o out_%%d.obj\n"
             "  --progressive F     also write the progressive mesh (collapse records) to F\n"
@@ -48,6 +51,33 @@ static bool parse_ratio(const char *text, double *out)
     return true;
 }
 
+/* "uv=W,normal=W,color=W" (any subset, any order) into weights[uv, normal, colour]. */
+static bool parse_attribute_weights(const char *text, float weights[3])
+{
+    static const char *const names[3] = {"uv", "normal", "color"};
+    const char *p = text;
+    while (*p) {
+        int which = -1;
+        for (int i = 0; i < 3; i++) {
+            size_t len = strlen(names[i]);
+            if (strncmp(p, names[i], len) == 0 && p[len] == '=') {
+                which = i;
+                p += len + 1;
+                break;
+            }
+        }
+        if (which < 0)
+            return false;
+        char *end;
+        double w = strtod(p, &end);
+        if (end == p || !(w >= 0 && w <= 1e6) || (*end && *end != ','))
+            return false;
+        weights[which] = (float)w;
+        p = *end ? end + 1 : end;
+    }
+    return p != text;
+}
+
 static void print_stats(const geo_lod_stats *st, geo_lod_backend backend, const char *output, bool json, bool quiet)
 {
     if (json) {
@@ -65,6 +95,7 @@ static void print_stats(const geo_lod_stats *st, geo_lod_backend backend, const 
         cli_json_int(&j, "rejected_flip", st->rejected_flip);
         cli_json_int(&j, "rejected_topology", st->rejected_topology);
         cli_json_int(&j, "locked_vertices", st->locked_vertices);
+        cli_json_int(&j, "repaired_folds", st->repaired_folds);
         cli_json_number(&j, "seconds", st->seconds);
         cli_json_end(&j);
     } else if (!quiet) {
@@ -77,14 +108,14 @@ static void print_stats(const geo_lod_stats *st, geo_lod_backend backend, const 
 
 static int run(int argc, char **argv)
 {
-    enum { O_RATIO = 256, O_TRIS, O_ERROR, O_MODE, O_LOCK, O_LEVELS, O_PM, O_FROM, O_TO, O_BACKEND };
+    enum { O_RATIO = 256, O_TRIS, O_ERROR, O_MODE, O_LOCK, O_LEVELS, O_PM, O_FROM, O_TO, O_BACKEND, O_WEIGHTS };
     static const struct option longopts[] = {
         {"output", required_argument, 0, 'o'},      {"ratio", required_argument, 0, O_RATIO},
         {"triangles", required_argument, 0, O_TRIS}, {"error", required_argument, 0, O_ERROR},
         {"mode", required_argument, 0, O_MODE},      {"lock-border", no_argument, 0, O_LOCK},
         {"levels", required_argument, 0, O_LEVELS},  {"progressive", required_argument, 0, O_PM},
         {"from", required_argument, 0, O_FROM},      {"to", required_argument, 0, O_TO},
-        {"backend", required_argument, 0, O_BACKEND},
+        {"backend", required_argument, 0, O_BACKEND}, {"attribute-weights", required_argument, 0, O_WEIGHTS},
         {"json", no_argument, 0, 'j'},               {"quiet", no_argument, 0, 'q'},
         {"help", no_argument, 0, 'h'},               {0, 0, 0, 0}};
     geo_lod_options o = geo_lod_options_default();
@@ -124,6 +155,11 @@ static int run(int argc, char **argv)
                 return cli_usage_error("simplify", "--mode: expected collapse or halfedge, got '%s'", optarg);
             break;
         case O_LOCK: o.lock_border = true; break;
+        case O_WEIGHTS:
+            if (!parse_attribute_weights(optarg, o.attribute_weights))
+                return cli_usage_error("simplify", "--attribute-weights: expected uv=W,normal=W,color=W with W >= 0, got '%s'",
+                                       optarg);
+            break;
         case O_LEVELS: levels_text = optarg; break;
         case O_PM: pm_path = optarg; break;
         case O_BACKEND:
