@@ -1,17 +1,22 @@
 /* Replays every input kept in tests/fuzz/regressions/ (findings of the fuzz
- * targets) through the reader its extension names: each must fail cleanly or
- * give a mesh that passes geo_mesh_check; a crash or sanitizer report fails
- * the test. NAME.txt beside an input describes the finding (its stack). */
+ * targets) through the reader its extension names (.bpt: patches, either
+ * format; .pts: a `geo curve --points` list): each must fail cleanly or give
+ * a result that passes the same checks as in its fuzz target; a crash or
+ * sanitizer report fails the test. NAME.txt beside an input describes the
+ * finding (its stack). */
 #define _POSIX_C_SOURCE 200809L
 #include "testutil.h"
 
 #include <dirent.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 
+#include "geo/curve.h"
 #include "geo/io.h"
+#include "geo/patch.h"
 
 static void *slurp(const char *path, size_t *size)
 {
@@ -42,14 +47,40 @@ static void replay(const char *path, const char *name)
     const char *dot = strrchr(name, '.');
     geo_mesh *mesh = NULL;
     geo_status s;
-    if (dot && strcasecmp(dot, ".mtl") == 0) {
+    if (dot && strcasecmp(dot, ".bpt") == 0) {
+        geo_patch_set *set = NULL;
+        s = geo_patch_set_read_memory(data, size, name, NULL, &set);
+        if (s == GEO_OK) {
+            geo_tessellate_options t = geo_tessellate_options_default();
+            t.level = 3;
+            if (geo_patch_set_tessellate(set, &t, &mesh, NULL) == GEO_OK)
+                assert_geo_ok(geo_mesh_check(mesh));
+        }
+        geo_patch_set_destroy(set);
+    } else if (dot && strcasecmp(dot, ".pts") == 0) {
+        float *points = NULL;
+        uint32_t count = 0;
+        s = geo_points_read_memory(data, size, name, NULL, &points, &count);
+        for (uint32_t i = 0; s == GEO_OK && i < count * 3; i++)
+            assert_true(isfinite(points[i]));
+        geo_curve_options c = geo_curve_options_default();
+        c.type = GEO_CURVE_CATMULL_ROM;
+        geo_curve *curve = NULL;
+        if (s == GEO_OK && geo_curve_create((geo_stream){points, 0}, count, &c, NULL, &curve) == GEO_OK) {
+            assert_geo_ok(geo_mesh_create(NULL, &mesh));
+            if (geo_curve_to_polyline(curve, 4, NULL, mesh, NULL) == GEO_OK)
+                assert_geo_ok(geo_mesh_check(mesh));
+            geo_curve_destroy(curve);
+        }
+        geo_points_free(NULL, points, count);
+    } else if (dot && strcasecmp(dot, ".mtl") == 0) {
         assert_geo_ok(geo_mesh_create(NULL, &mesh));
         s = geo_mtl_read_memory(data, size, name, mesh, NULL);
     } else {
         geo_read_options o = geo_read_options_default();
         o.format = geo_format_from_path(name);
         if (o.format == GEO_FORMAT_AUTO)
-            fail_msg("%s: name it after its format (.obj, .mtl, .off, .ply, .stl, .drc)", path);
+            fail_msg("%s: name it after its format (.obj, .mtl, .off, .ply, .stl, .drc, .bpt, .pts)", path);
         o.skip_materials = true;
         o.memory_limit = 256u << 20;
         s = geo_mesh_read_memory(data, size, name, &o, &mesh, NULL);

@@ -192,7 +192,8 @@ static geo_status read_newell(line_reader *r, uint32_t n, const geo_allocator *a
             if (v[k] != floor(v[k]) || v[k] < 1 || v[k] > 4294967295.0)
                 s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: index %g is not a positive integer (indices are 1-based)",
                              r->name, r->number, v[k]);
-            idx[p * 16 + k] = (uint32_t)v[k];
+            else
+                idx[p * 16 + k] = (uint32_t)v[k];
         }
         idx_line[p] = r->number;
     }
