@@ -53,8 +53,11 @@ static void replay(const char *path, const char *name)
         if (s == GEO_OK) {
             geo_tessellate_options t = geo_tessellate_options_default();
             t.level = 3;
-            if (geo_patch_set_tessellate(set, &t, &mesh, NULL) == GEO_OK)
+            if (geo_patch_set_tessellate(set, &t, &mesh, NULL) == GEO_OK) {
                 assert_geo_ok(geo_mesh_check(mesh));
+                for (size_t i = 0; mesh->normals && i < (size_t)mesh->vertex_count * 3; i++)
+                    assert_true(isfinite(mesh->normals[i]));
+            }
         }
         geo_patch_set_destroy(set);
     } else if (dot && strcasecmp(dot, ".pts") == 0) {

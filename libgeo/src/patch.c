@@ -1,6 +1,7 @@
 /* Bicubic Bézier patches and curved PN triangles (book §8.12–8.15). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -115,6 +116,22 @@ static geo_status parse_numbers(const line_reader *r, double *out, int n, const 
     return GEO_OK;
 }
 
+/* The tessellator's outputs are float, and its float forward-difference
+ * chains carry power-basis coefficients and derivatives of up to 8 times the
+ * control points' magnitude: coordinates beyond FLT_MAX / 16 would give
+ * infinite vertices and normals. */
+#define PATCH_COORDINATE_MAX ((double)FLT_MAX / 16)
+
+static geo_status parse_coordinates(const line_reader *r, double out[3], const char *what)
+{
+    geo_status s = parse_numbers(r, out, 3, what);
+    for (int d = 0; d < 3 && !s; d++)
+        if (!(fabs(out[d]) <= PATCH_COORDINATE_MAX))
+            s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: %s: coordinate %g beyond the float range (+-%g)", r->name,
+                         r->number, what, out[d], PATCH_COORDINATE_MAX);
+    return s;
+}
+
 static geo_status parse_count(const line_reader *r, uint64_t limit, const char *what, uint32_t *out)
 {
     double v;
@@ -156,7 +173,7 @@ static geo_status read_bpt(line_reader *r, uint32_t n, const geo_allocator *allo
                              r->number, p + 1, k);
                 break;
             }
-            s = parse_numbers(r, set->control + ((size_t)p * 16 + k) * 3, 3, "control point");
+            s = parse_coordinates(r, set->control + ((size_t)p * 16 + k) * 3, "control point");
         }
     }
     if (!s && next_line(r))
@@ -216,7 +233,7 @@ static geo_status read_newell(line_reader *r, uint32_t n, const geo_allocator *a
                          r->name, r->number, nv, i);
             break;
         }
-        s = parse_numbers(r, verts + (size_t)i * 3, 3, "vertex");
+        s = parse_coordinates(r, verts + (size_t)i * 3, "vertex");
     }
     if (!s && next_line(r))
         s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: data after the %u declared vertices", r->name, r->number, nv);

@@ -1,8 +1,9 @@
 /* libFuzzer target: the patch reader (.bpt and Newell's indexed teaset
  * format, told apart by content) on arbitrary bytes must fail cleanly or give
  * patches that tessellate, uniformly and adaptively, into meshes passing
- * geo_mesh_check. Tessellation is kept small so the fuzzer spends its time on
- * the parser. */
+ * geo_mesh_check with finite normals. Tessellation is kept small so the
+ * fuzzer spends its time on the parser. */
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 
@@ -16,6 +17,9 @@ static void tessellate(const geo_patch_set *set, const geo_tessellate_options *o
     if (geo_patch_set_tessellate(set, options, &mesh, NULL) == GEO_OK) {
         if (geo_mesh_check(mesh) != GEO_OK)
             abort();
+        for (size_t i = 0; mesh->normals && i < (size_t)mesh->vertex_count * 3; i++)
+            if (!isfinite(mesh->normals[i]))
+                abort();
         geo_mesh_destroy(mesh);
     }
 }
