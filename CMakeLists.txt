@@ -9,6 +9,7 @@ option(GEO_WITH_VIEWER "Build geo-view and the GL renderer" ON)
 option(GEO_BUILD_TESTS "Build the test suite" ON)
 option(GEO_WERROR "Treat warnings as errors" ON)
 option(GEO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(GEO_SANITIZE_THREAD "Build with ThreadSanitizer (for tests/test_threads.c)" OFF)
 option(GEO_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
 
 set(CMAKE_C_STANDARD 11)
@@ -36,6 +37,14 @@ add_compile_options(
 if(GEO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(GEO_SANITIZE_THREAD)
+  if(GEO_SANITIZE)
+    message(FATAL_ERROR "GEO_SANITIZE_THREAD and GEO_SANITIZE exclude each other: use two build dirs")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 find_package(PkgConfig REQUIRED)
