@@ -1,10 +1,15 @@
-/* O_TMPFILE and linkat's /proc/self/fd form are Linux interfaces. */
+/* O_TMPFILE and linkat's /proc/self/fd form are Linux interfaces; kill and
+ * fstatat are POSIX. */
 #define _GNU_SOURCE
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <signal.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "internal/error.h"
@@ -30,10 +35,60 @@ static const char *directory_of(const char *path, char *buf, size_t size)
     return buf;
 }
 
+/* Temporary names: DIR/.BASE.geo-tmp-PID-N for the target DIR/BASE. Hidden,
+ * in the target's directory (so rename stays on one file system), tied to
+ * the target and to the writing process, so a stale one can be recognised. */
+#define TEMP_TAG ".geo-tmp-"
+#define TEMP_EXTRA 48 /* "/." + TEMP_TAG + pid + "-" + attempt + NUL, with room */
+
+static const char *base_of(const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    return slash ? slash + 1 : path;
+}
+
+static void temp_name(char *out, size_t size, const char *path, unsigned attempt)
+{
+    const char *base = base_of(path);
+    snprintf(out, size, "%.*s.%s" TEMP_TAG "%ld-%u", (int)(base - path), path, base, (long)getpid(), attempt);
+}
+
+/* Tests force the named fallback with GEO_OUTPUT_NAMED_TEMP=1; it is also the
+ * way out on systems where O_TMPFILE or linkat through /proc misbehaves. */
+static bool named_temp_forced(void)
+{
+    const char *v = getenv("GEO_OUTPUT_NAMED_TEMP");
+    return v && v[0] && strcmp(v, "0") != 0;
+}
+
+/* A fresh named temp file for `path`. The hook learns each name before the
+ * file exists, so a signal at any moment finds the name of anything created;
+ * the pid in the name keeps another process's files out of reach. */
+static int open_named(geo_output *out, const char *path, size_t size)
+{
+    for (unsigned attempt = 0; attempt < 1000; attempt++) {
+        temp_name(out->temp_path, size, path, attempt);
+        tell(out, out->temp_path);
+        int fd = open(out->temp_path, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+        if (fd >= 0)
+            return fd;
+        int err = errno;
+        tell(out, NULL);
+        if (err != EEXIST) {
+            errno = err;
+            return -1;
+        }
+    }
+    errno = EEXIST;
+    return -1;
+}
+
 /* An unnamed file in the target's directory, or -1 when the system or file
- * system cannot make one (the caller falls back to mkstemp). */
+ * system cannot make one (the caller falls back to a named file). */
 static int open_unnamed(const char *path)
 {
+    if (named_temp_forced())
+        return -1;
 #ifdef O_TMPFILE
     char buf[4096];
     const char *dir = directory_of(path, buf, sizeof buf);
@@ -62,7 +117,7 @@ geo_status geo_output_open_hooked(geo_output *out, const char *path, geo_temp_fi
     }
     size_t len = strlen(path);
     out->final_path = malloc(len + 1);
-    out->temp_path = malloc(len + 16);
+    out->temp_path = malloc(len + TEMP_EXTRA);
     if (!out->final_path || !out->temp_path) {
         free(out->final_path);
         free(out->temp_path);
@@ -70,16 +125,11 @@ geo_status geo_output_open_hooked(geo_output *out, const char *path, geo_temp_fi
         return geo_fail_oom();
     }
     memcpy(out->final_path, path, len + 1);
-    /* Same directory as the target so rename() stays on one file system. */
-    memcpy(out->temp_path, path, len);
-    memcpy(out->temp_path + len, ".tmp.XXXXXX", 12);
+    out->temp_path[0] = '\0';
     int fd = open_unnamed(path);
     out->unnamed = fd >= 0;
-    if (fd < 0) {
-        fd = mkstemp(out->temp_path);
-        if (fd >= 0)
-            tell(out, out->temp_path);
-    }
+    if (fd < 0)
+        fd = open_named(out, path, len + TEMP_EXTRA);
     if (fd < 0) {
         int err = errno;
         free(out->final_path);
@@ -111,9 +161,9 @@ static int link_unnamed(geo_output *out)
 {
     char proc[64];
     snprintf(proc, sizeof proc, "/proc/self/fd/%d", fileno(out->file));
-    size_t len = strlen(out->final_path);
+    size_t size = strlen(out->final_path) + TEMP_EXTRA;
     for (unsigned attempt = 0; attempt < 100; attempt++) {
-        snprintf(out->temp_path + len, 16, ".tmp.%05u%03u", (unsigned)getpid() % 100000u, attempt);
+        temp_name(out->temp_path, size, out->final_path, attempt);
         tell(out, out->temp_path); /* before linkat: a signal right after it must know the name */
         if (linkat(AT_FDCWD, proc, AT_FDCWD, out->temp_path, AT_SYMLINK_FOLLOW) == 0)
             return 0;
@@ -135,6 +185,50 @@ static void sync_directory(const char *path)
         fsync(fd);
         close(fd);
     }
+}
+
+/* Named temp files of `path` older than this whose process is gone are
+ * leftovers of a killed write (SIGKILL, power loss) and are removed by the
+ * next successful write of the same target. */
+#define STALE_TEMP_SECONDS (15 * 60)
+
+/* Removes DIR/.BASE.geo-tmp-PID-N files left by dead writers of `path`. Only
+ * regular files of this user, of this exact target, untouched for
+ * STALE_TEMP_SECONDS, whose PID is not a live process here: a live writer
+ * (here or, by its recent mtime, on another host sharing the directory) is
+ * never disturbed. Best effort: errors are ignored. */
+static void remove_stale_temps(const char *path)
+{
+    char buf[4096];
+    const char *dir = directory_of(path, buf, sizeof buf);
+    const char *base = base_of(path);
+    char prefix[512];
+    int n = snprintf(prefix, sizeof prefix, ".%s" TEMP_TAG, base);
+    if (!dir || n <= 0 || (size_t)n >= sizeof prefix)
+        return;
+    DIR *d = opendir(dir);
+    if (!d)
+        return;
+    int dfd = dirfd(d);
+    time_t now = time(NULL);
+    long self = (long)getpid();
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL) {
+        if (strncmp(e->d_name, prefix, (size_t)n) != 0)
+            continue;
+        char *end;
+        long pid = strtol(e->d_name + n, &end, 10);
+        if (pid <= 0 || pid == self || *end != '-' || end[1] < '0' || end[1] > '9')
+            continue;
+        struct stat st;
+        if (fstatat(dfd, e->d_name, &st, AT_SYMLINK_NOFOLLOW) != 0 || !S_ISREG(st.st_mode) ||
+            st.st_uid != geteuid() || now - st.st_mtime < STALE_TEMP_SECONDS)
+            continue;
+        if (kill((pid_t)pid, 0) == 0 || errno != ESRCH)
+            continue; /* that process (or one reusing its pid) is alive */
+        unlinkat(dfd, e->d_name, 0);
+    }
+    closedir(d);
 }
 
 geo_status geo_output_commit(geo_output *out)
@@ -169,8 +263,10 @@ geo_status geo_output_commit(geo_output *out)
             unlink(out->temp_path);
         if (named)
             tell(out, NULL);
-        if (!failed)
+        if (!failed) {
             sync_directory(out->final_path);
+            remove_stale_temps(out->final_path);
+        }
         free(out->temp_path);
     }
     geo_status status = GEO_OK;

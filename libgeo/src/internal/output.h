@@ -4,9 +4,20 @@
  *
  * On Linux the temporary file is created unnamed (O_TMPFILE) and only gets a
  * name (linkat) just before the rename, so a process killed even by SIGKILL
- * while writing leaves nothing behind. Elsewhere, or on file systems without
- * O_TMPFILE, it is a named mkstemp file from the start. Either way `hook` is
- * told the name while one exists, so a signal handler can remove it. */
+ * while writing leaves nothing behind. Elsewhere, on file systems without
+ * O_TMPFILE, or with GEO_OUTPUT_NAMED_TEMP=1 in the environment (how the
+ * tests reach this path), it is a named file from the start.
+ *
+ * Temporary names are DIR/.BASE.geo-tmp-PID-N for the target DIR/BASE.
+ * Policy: a failed write (any error up to and including the rename) removes
+ * its temp file before returning; `hook` is told each name before the file
+ * exists and NULL once it is gone, so a signal handler (the CLI's, for
+ * SIGINT/SIGTERM/SIGHUP) can remove it too. Only an uncatchable end (SIGKILL,
+ * power loss) while a named temp file exists can leave one behind; the next
+ * successful write of the same target removes such files when they are
+ * regular files of the same user, untouched for 15 minutes, and their PID is
+ * not a live process. Files of other targets or other users, and temps of
+ * live writers, are never touched. */
 #ifndef GEO_INTERNAL_OUTPUT_H
 #define GEO_INTERNAL_OUTPUT_H
 
