@@ -47,10 +47,21 @@ static const char *base_of(const char *path)
     return slash ? slash + 1 : path;
 }
 
+/* Characters of BASE kept in a temp name, so that it stays within NAME_MAX
+ * (255) even for the longest target names. */
+#define TEMP_BASE_MAX 200
+
+static int temp_base_length(const char *base)
+{
+    size_t n = strlen(base);
+    return (int)(n < TEMP_BASE_MAX ? n : TEMP_BASE_MAX);
+}
+
 static void temp_name(char *out, size_t size, const char *path, unsigned attempt)
 {
     const char *base = base_of(path);
-    snprintf(out, size, "%.*s.%s" TEMP_TAG "%ld-%u", (int)(base - path), path, base, (long)getpid(), attempt);
+    snprintf(out, size, "%.*s.%.*s" TEMP_TAG "%ld-%u", (int)(base - path), path, temp_base_length(base), base,
+             (long)getpid(), attempt);
 }
 
 /* Tests force the named fallback with GEO_OUTPUT_NAMED_TEMP=1; it is also the
@@ -203,7 +214,7 @@ static void remove_stale_temps(const char *path)
     const char *dir = directory_of(path, buf, sizeof buf);
     const char *base = base_of(path);
     char prefix[512];
-    int n = snprintf(prefix, sizeof prefix, ".%s" TEMP_TAG, base);
+    int n = snprintf(prefix, sizeof prefix, ".%.*s" TEMP_TAG, temp_base_length(base), base);
     if (!dir || n <= 0 || (size_t)n >= sizeof prefix)
         return;
     DIR *d = opendir(dir);

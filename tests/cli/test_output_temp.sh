@@ -99,4 +99,9 @@ grep -q "mesh.ply.*File too large" "$tmp/err" || fail "EFBIG: $(cat "$tmp/err")"
 left=$(ls -A "$tmp/out" | grep -v -x -e mesh.ply -e adir)
 [ -z "$left" ] || fail "failed writes left behind: $left"
 "$GEO" info "$tmp/out/mesh.ply" --json | grep -q '"faces": *1\b' || fail "a failed write changed mesh.ply"
+# A target name near NAME_MAX still gets a temp name that fits, either way.
+long=$(printf 'm%.0s' $(seq 246)).ply
+"$GEO" convert "$tmp/small.off" "$tmp/out/$long" -q || fail "named temp for a 250-byte target name"
+GEO_OUTPUT_NAMED_TEMP=0 "$GEO" convert "$tmp/small.off" "$tmp/out/$long" -q ||
+    fail "O_TMPFILE write of a 250-byte target name"
 echo "ok"

@@ -8,7 +8,8 @@
  * O_TMPFILE, or with GEO_OUTPUT_NAMED_TEMP=1 in the environment (how the
  * tests reach this path), it is a named file from the start.
  *
- * Temporary names are DIR/.BASE.geo-tmp-PID-N for the target DIR/BASE.
+ * Temporary names are DIR/.BASE.geo-tmp-PID-N for the target DIR/BASE (BASE
+ * cut to 200 bytes, so the name fits NAME_MAX).
  * Policy: a failed write (any error up to and including the rename) removes
  * its temp file before returning; `hook` is told each name before the file
  * exists and NULL once it is gone, so a signal handler (the CLI's, for
