@@ -225,7 +225,7 @@ static void remove_stale_temps(const char *path)
     long self = (long)getpid();
     struct dirent *e;
     while ((e = readdir(d)) != NULL) {
-        if (strncmp(e->d_name, prefix, (size_t)n) != 0)
+        if (strncmp(e->d_name, prefix, (size_t)n) != 0 || e->d_name[n] < '0' || e->d_name[n] > '9')
             continue;
         char *end;
         long pid = strtol(e->d_name + n, &end, 10);
