@@ -200,7 +200,7 @@ static void sync_directory(const char *path)
 
 /* Named temp files of `path` older than this whose process is gone are
  * leftovers of a killed write (SIGKILL, power loss) and are removed by the
- * next successful write of the same target. */
+ * next write of the same target that got as far as its rename. */
 #define STALE_TEMP_SECONDS (15 * 60)
 
 /* Removes DIR/.BASE.geo-tmp-PID-N files left by dead writers of `path`. Only
@@ -266,6 +266,11 @@ geo_status geo_output_commit(geo_output *out)
             failed = 1;
             err = errno;
         }
+        /* Before the rename, so that the time between it and the exit of a
+         * CLI run (where a signal would report failure for a finished
+         * write) stays as short as it was. */
+        if (!failed)
+            remove_stale_temps(out->final_path);
         if (!failed && rename(out->temp_path, out->final_path) != 0) {
             failed = 1;
             err = errno;
@@ -274,10 +279,8 @@ geo_status geo_output_commit(geo_output *out)
             unlink(out->temp_path);
         if (named)
             tell(out, NULL);
-        if (!failed) {
+        if (!failed)
             sync_directory(out->final_path);
-            remove_stale_temps(out->final_path);
-        }
         free(out->temp_path);
     }
     geo_status status = GEO_OK;
