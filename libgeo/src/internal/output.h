@@ -16,10 +16,10 @@
  * SIGINT/SIGTERM/SIGHUP) can remove it too. Only an uncatchable end (SIGKILL,
  * power loss) while a named temp file exists can leave one behind; the next
  * write of the same target (once its data is written and synced, just before
- * its rename) removes such files when they are
- * regular files of the same user, untouched for 15 minutes, and their PID is
- * not a live process. Files of other targets or other users, and temps of
- * live writers, are never touched. */
+ * its rename) removes such files when they are regular files of the same
+ * user, untouched for 15 minutes, and their PID is not a live process. Files
+ * of other targets or other users, and temps of live writers, are never
+ * touched. */
 #ifndef GEO_INTERNAL_OUTPUT_H
 #define GEO_INTERNAL_OUTPUT_H
 
