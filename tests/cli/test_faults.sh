@@ -14,6 +14,9 @@ awk 'BEGIN { n = 700; print "OFF"; print n * n, 2 * (n - 1) * (n - 1), 0;
                  a = j * n + i; printf "3 %d %d %d\n3 %d %d %d\n", a, a + 1, a + n, a + 1, a + n + 1, a + n } }' \
     > "$tmp/big.off" || fail "cannot make the input"
 printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n' > "$tmp/small.off"
+# What a complete conversion writes: a signal that lands after the rename
+# leaves this in place, which is correct, but tests nothing.
+"$GEO" convert "$tmp/big.off" "$tmp/complete.ply" --ascii -q || fail "reference write"
 
 # Waits until $1 has a file open for writing in $tmp/out (an unnamed O_TMPFILE
 # shows as "#inode (deleted)"), i.e. is mid-write; fails after ~20 s.
@@ -47,7 +50,7 @@ for sig in KILL INT; do
         kill -s $sig $pid
         wait $pid
         rc=$?
-        [ $rc -eq 0 ] || break
+        if [ $rc -ne 0 ] && ! cmp -s "$tmp/out/mesh.ply" "$tmp/complete.ply"; then break; fi
         echo "SIG$sig came after the write finished (attempt $attempt); again"
     done
     case $sig in
