@@ -70,7 +70,7 @@ static bool parse_attribute_weights(const char *text, float weights[3])
             return false;
         char *end;
         double w = strtod(p, &end);
-        if (end == p || !(w >= 0 && w <= 1e6) || (*end && *end != ','))
+        if (end == p || !(w >= 0 && w <= 1e6) || (*end && (*end != ',' || !end[1])))
             return false;
         weights[which] = (float)w;
         p = *end ? end + 1 : end;

@@ -25,7 +25,14 @@ PY
 for i in 0 1 2; do test -s "$dir/lv_$i.obj"; done
 head -1 "$dir/sphere.pm" | grep -qx "geopm 1"
 
+"$GEO" simplify "$dir/sphere.obj" --ratio 0.1 --attribute-weights uv=1,normal=0.5 -o "$dir/w10.obj" --json > "$dir/w.json"
+python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); assert abs(s["triangles_out"] - round(0.1 * s["triangles_in"])) <= 1, s' "$dir/w.json"
+
 set +e
+for spec in uv normal=1,uv= colour=1 uv=-1 uv=1,; do
+    "$GEO" simplify "$dir/sphere.obj" --attribute-weights "$spec" -o "$dir/bad.obj" 2>/dev/null; rc=$?
+    [ $rc -eq 2 ] || { echo "--attribute-weights $spec: exit $rc"; exit 1; }
+done
 "$GEO" simplify "$dir/sphere.obj" --ratio 2 -o "$dir/bad.obj" 2>/dev/null; rc=$?
 [ $rc -eq 2 ] || { echo "ratio 2: exit $rc"; exit 1; }
 "$GEO" simplify "$dir/sphere.obj" --levels 0.1,0.5 -o "$dir/bad_%d.obj" 2>/dev/null; rc=$?
