@@ -665,14 +665,17 @@ static void bernstein_weights_f(uint32_t t, uint32_t n, float w[4])
     w[3] = uu * u;
 }
 
-/* The weights at t/n for t = 0..n, on the stack, computed once per grid;
- * past the table's size (where rows are long and the weights' cost
+/* The weights at t/n for t = 0..n, computed once per grid call and shared
+ * by all its patches, each also splatted (w_a in all four lanes: the
+ * kernels multiply by it from memory and keep their registers for the
+ * state); past the table's size (where rows are long and the weights' cost
  * vanishes beside them) they are computed per use. */
 #define FD_WEIGHT_TABLE 257
 typedef struct weight_table {
     uint32_t n;
     bool filled;
     float w[FD_WEIGHT_TABLE][4];
+    _Alignas(16) float splat[FD_WEIGHT_TABLE][16];
 } weight_table;
 
 static void weight_table_init(weight_table *t, uint32_t n)
@@ -680,8 +683,11 @@ static void weight_table_init(weight_table *t, uint32_t n)
     t->n = n;
     t->filled = n < FD_WEIGHT_TABLE;
     if (t->filled)
-        for (uint32_t i = 0; i <= n; i++)
+        for (uint32_t i = 0; i <= n; i++) {
             bernstein_weights_f(i, n, t->w[i]);
+            for (int a = 0; a < 16; a++)
+                t->splat[i][a] = t->w[i][a / 4];
+        }
 }
 
 static const float *weights_at(const weight_table *t, uint32_t i, float scratch[4])
@@ -690,6 +696,34 @@ static const float *weights_at(const weight_table *t, uint32_t i, float scratch[
         return t->w[i];
     bernstein_weights_f(i, t->n, scratch);
     return scratch;
+}
+
+/* The splatted weights at i (scratch holds 16 floats, 16-byte aligned). */
+static const float *splat_at(const weight_table *t, uint32_t i, float *scratch)
+{
+    if (t->filled)
+        return t->splat[i];
+    float w[4];
+    bernstein_weights_f(i, t->n, w);
+    for (int a = 0; a < 16; a++)
+        scratch[a] = w[a / 4];
+    return scratch;
+}
+
+/* Both directions' tables of one grid call: nu x nv steps. */
+typedef struct fd_plan {
+    weight_table wu, wv_own;
+    const weight_table *wv;
+} fd_plan;
+
+static void fd_plan_init(fd_plan *plan, uint32_t nu, uint32_t nv)
+{
+    weight_table_init(&plan->wu, nu);
+    plan->wv = &plan->wu;
+    if (nv != nu) {
+        weight_table_init(&plan->wv_own, nv);
+        plan->wv = &plan->wv_own;
+    }
 }
 
 /* The patch as sum_a B_a(u) Q_a(v) with the four control curves
@@ -749,28 +783,31 @@ static void state_rows(const fd_state st, const float anchor[4], const weight_ta
     uint32_t nu = wu->n;
 #if defined(__SSE2__)
     if (count == 4) {
-        __m128 x[4][3], an = _mm_loadu_ps(anchor);
+        /* x[a][m]: row m's xyz of control curve a, lane 3 cleared (it reads
+         * the next row's x, or padding) */
+        const __m128 xyz = _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1));
+        __m128 x[4][4], an = _mm_loadu_ps(anchor);
         for (int a = 0; a < 4; a++)
-            for (int q = 0; q < 3; q++)
-                x[a][q] = _mm_loadu_ps(st[a] + q * 4);
+            for (int m = 0; m < 4; m++)
+                x[a][m] = _mm_and_ps(_mm_loadu_ps(st[a] + m * 3), xyz);
         for (uint32_t i = 0; i <= nu; i++) {
-            float scratch[4], out[16];
-            __m128 w = _mm_loadu_ps(weights_at(wu, i, scratch));
-            __m128 w0 = _mm_shuffle_ps(w, w, 0x00), w1 = _mm_shuffle_ps(w, w, 0x55), w2 = _mm_shuffle_ps(w, w, 0xaa),
-                   w3 = _mm_shuffle_ps(w, w, 0xff);
-            for (int q = 0; q < 3; q++) {
-                __m128 s = _mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, x[0][q]), _mm_mul_ps(w3, x[3][q])),
-                                      _mm_add_ps(_mm_mul_ps(w1, x[1][q]), _mm_mul_ps(w2, x[2][q])));
-                _mm_storeu_ps(out + q * 4, q == 0 ? _mm_add_ps(an, s) : s);
-            }
+            _Alignas(16) float scratch[16];
+            const float *w = splat_at(wu, i, scratch);
+            __m128 s[4];
+            for (int m = 0; m < 4; m++)
+                s[m] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_load_ps(w), x[0][m]), _mm_mul_ps(_mm_load_ps(w + 12), x[3][m])),
+                                  _mm_add_ps(_mm_mul_ps(_mm_load_ps(w + 4), x[1][m]), _mm_mul_ps(_mm_load_ps(w + 8), x[2][m])));
+            s[0] = _mm_add_ps(an, s[0]);
             float *o = row0 + (size_t)i * 3;
             if (i < nu) {
                 /* four floats where three belong: the next column overwrites the spill */
                 for (int m = 0; m < 4; m++)
-                    _mm_storeu_ps(o + (size_t)m * stride, _mm_loadu_ps(out + m * 3));
+                    _mm_storeu_ps(o + (size_t)m * stride, s[m]);
             } else {
-                for (int m = 0; m < 4; m++)
-                    memcpy(o + (size_t)m * stride, out + m * 3, 3 * sizeof(float));
+                for (int m = 0; m < 4; m++) {
+                    _mm_storel_pi((__m64 *)(void *)(o + (size_t)m * stride), s[m]);
+                    _mm_store_ss(o + (size_t)m * stride + 2, _mm_movehl_ps(s[m], s[m]));
+                }
             }
         }
         return;
@@ -1003,23 +1040,53 @@ static void first_state(const float p[4][4][4], const border_curve *edge0, uint3
  * offsets paired symmetrically, so reversed control points with reversed
  * weights give the same bits (float addition commutes) and an edge shared
  * by two patches comes out identical whichever way each runs along it. */
+#if !defined(__SSE2__)
 static void border_point(const border_curve *e, const float w[4], float *o)
 {
-#if defined(__SSE2__)
-    __m128 wv = _mm_loadu_ps(w);
-    __m128 w0 = _mm_shuffle_ps(wv, wv, 0x00), w1 = _mm_shuffle_ps(wv, wv, 0x55), w2 = _mm_shuffle_ps(wv, wv, 0xaa),
-           w3 = _mm_shuffle_ps(wv, wv, 0xff);
-    __m128 s = _mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, _mm_loadu_ps(e->offset[0])), _mm_mul_ps(w3, _mm_loadu_ps(e->offset[3]))),
-                          _mm_add_ps(_mm_mul_ps(w1, _mm_loadu_ps(e->offset[1])), _mm_mul_ps(w2, _mm_loadu_ps(e->offset[2]))));
-    float r[4];
-    _mm_storeu_ps(r, _mm_add_ps(_mm_loadu_ps(e->anchor), s));
-    memcpy(o, r, 3 * sizeof(float));
-#else
     for (int d = 0; d < 3; d++)
         o[d] = e->anchor[d] + ((w[0] * e->offset[0][d] + w[3] * e->offset[3][d]) +
                                (w[1] * e->offset[1][d] + w[2] * e->offset[2][d]));
-#endif
 }
+#endif
+
+#if defined(__SSE2__)
+/* A border curve's anchor and offsets in registers, and its point at the
+ * splatted weights w, paired exactly as border_point pairs them. */
+typedef struct border_regs {
+    __m128 an, o0, o1, o2, o3;
+} border_regs;
+
+static border_regs border_load(const border_curve *e)
+{
+    border_regs r = {_mm_loadu_ps(e->anchor), _mm_loadu_ps(e->offset[0]), _mm_loadu_ps(e->offset[1]),
+                     _mm_loadu_ps(e->offset[2]), _mm_loadu_ps(e->offset[3])};
+    return r;
+}
+
+static __m128 border_at(const border_regs *r, const float *w)
+{
+    __m128 s = _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_load_ps(w), r->o0), _mm_mul_ps(_mm_load_ps(w + 12), r->o3)),
+                          _mm_add_ps(_mm_mul_ps(_mm_load_ps(w + 4), r->o1), _mm_mul_ps(_mm_load_ps(w + 8), r->o2)));
+    return _mm_add_ps(r->an, s);
+}
+
+static void store3(float *o, __m128 v)
+{
+    _mm_storel_pi((__m64 *)(void *)o, v);
+    _mm_store_ss(o + 2, _mm_movehl_ps(v, v));
+}
+
+/* Interior points of a row edge (i = 1..n-1), four-float stores whose spill
+ * the next point, and at the end the corner, overwrites. */
+static void border_row(const border_curve *e, const weight_table *wu, float *row)
+{
+    border_regs r = border_load(e);
+    for (uint32_t i = 1; i < wu->n; i++) {
+        _Alignas(16) float scratch[16];
+        _mm_storeu_ps(row + (size_t)i * 3, border_at(&r, splat_at(wu, i, scratch)));
+    }
+}
+#endif
 
 /* Overwrites the grid's border with each edge curve evaluated from its own
  * control points, so that neighbouring patches produce the same bits there;
@@ -1029,11 +1096,24 @@ static void grid_exact_edges(const border_curve e[4], const weight_table *wu, co
 {
     uint32_t nu = wu->n, nv = wv->n;
     size_t cols = (size_t)nu + 1;
-    for (int r = 0; r < 2; r++) {
-        float *o = pos + (r ? (size_t)nv * cols * 3 : 0);
-        memcpy(o, e[2].end[r], 3 * sizeof(float));
-        memcpy(o + (size_t)nu * 3, e[3].end[r], 3 * sizeof(float));
+#if defined(__SSE2__)
+    {
+        /* columns u = 0 and u = 1 share their weights; u = 1's four-float
+         * store spills into the next row's u = 0 point, written next (the
+         * last into a corner, written last) */
+        border_regs r2 = border_load(&e[2]), r3 = border_load(&e[3]);
+        for (uint32_t k = 1; k < nv; k++) {
+            _Alignas(16) float scratch[16];
+            const float *w = splat_at(wv, k, scratch);
+            float *o = pos + (size_t)k * cols * 3;
+            store3(o, border_at(&r2, w));
+            _mm_storeu_ps(o + (size_t)nu * 3, border_at(&r3, w));
+        }
+        if (row0)
+            border_row(&e[0], wu, pos);
+        border_row(&e[1], wu, pos + (size_t)nv * cols * 3);
     }
+#else
     for (uint32_t k = 1; k < nv; k++) {
         float scratch[4], *o = pos + (size_t)k * cols * 3;
         const float *w = weights_at(wv, k, scratch);
@@ -1047,6 +1127,12 @@ static void grid_exact_edges(const border_curve e[4], const weight_table *wu, co
             border_point(&e[0], w, pos + (size_t)i * 3);
         border_point(&e[1], w, pos + ((size_t)nv * cols + i) * 3);
     }
+#endif
+    for (int r = 0; r < 2; r++) {
+        float *o = pos + (r ? (size_t)nv * cols * 3 : 0);
+        memcpy(o, e[2].end[r], 3 * sizeof(float));
+        memcpy(o + (size_t)nu * 3, e[3].end[r], 3 * sizeof(float));
+    }
 }
 
 /* Grid of (nu+1) x (nv+1) points of one patch, row k (v = k/nv) contiguous:
@@ -1055,15 +1141,10 @@ static void grid_exact_edges(const border_curve e[4], const weight_table *wu, co
  * border is then evaluated exactly. The partial derivatives (for normals)
  * run through the same kernel: d/du is the hodograph of the control polygon
  * in u, raised back to degree 3; d/dv differentiates each control curve. */
-static void grid_forward_difference(const double *cp, uint32_t nu, uint32_t nv, float *pos, float *du, float *dv)
+static void grid_forward_difference(const fd_plan *plan, const double *cp, float *pos, float *du, float *dv)
 {
-    weight_table wu, wv_own;
-    weight_table_init(&wu, nu);
-    const weight_table *wv = &wu;
-    if (nv != nu) {
-        weight_table_init(&wv_own, nv);
-        wv = &wv_own;
-    }
+    const weight_table *wu = &plan->wu, *wv = plan->wv;
+    uint32_t nv = wv->n;
     float p[4][4][4];
     border_curve e[4];
     fd_state first;
@@ -1073,8 +1154,8 @@ static void grid_forward_difference(const double *cp, uint32_t nu, uint32_t nv, 
     double c[4][12];
     if (du || nv < 4 || nv > fd_rows_per_block(nv))
         patch_control_curves(cp, c);
-    fd_grid((const double(*)[12])c, (const float(*)[16])first, e[0].anchor, &wu, nv, false, pos);
-    grid_exact_edges(e, &wu, wv, false, pos);
+    fd_grid((const double(*)[12])c, (const float(*)[16])first, e[0].anchor, wu, nv, false, pos);
+    grid_exact_edges(e, wu, wv, false, pos);
     if (!du)
         return;
     double cu[4][12], cv[4][12];
@@ -1093,8 +1174,8 @@ static void grid_forward_difference(const double *cp, uint32_t nu, uint32_t nv, 
         cv[2][l] = 3 * c[3][l];
         cv[3][l] = 0;
     }
-    fd_grid((const double(*)[12])cu, NULL, NULL, &wu, nv, true, du);
-    fd_grid((const double(*)[12])cv, NULL, NULL, &wu, nv, true, dv);
+    fd_grid((const double(*)[12])cu, NULL, NULL, wu, nv, true, du);
+    fd_grid((const double(*)[12])cv, NULL, NULL, wu, nv, true, dv);
 }
 
 /* The same grid by a direct method per point (for comparison and checks). */
@@ -1368,13 +1449,19 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
     if (!s)
         s = builder_init(&b, total, cells * 2, cells * 6, normals, o.uvs, max_grid, !o.no_weld,
                          (uint64_t)set->patch_count * 4 * (cap + 1));
+    fd_plan *plan = NULL;
+    if (!s && o.method == GEO_EVAL_FORWARD_DIFFERENCE && !(plan = malloc(sizeof *plan)))
+        s = geo_fail_oom();
     double t0 = cpu_seconds();
     for (uint32_t p = 0; p < set->patch_count && !s; p++) {
         const double *cp = set->control + (size_t)p * 48;
         uint32_t nu = steps[2 * p], nv = steps[2 * p + 1], cols = nu + 1;
-        if (o.method == GEO_EVAL_FORWARD_DIFFERENCE)
-            grid_forward_difference(cp, nu, nv, pos, du, dv);
-        else {
+        if (o.method == GEO_EVAL_FORWARD_DIFFERENCE) {
+            /* adaptive step counts change from patch to patch; uniform ones never */
+            if (p == 0 || nu != plan->wu.n || nv != plan->wv->n)
+                fd_plan_init(plan, nu, nv);
+            grid_forward_difference(plan, cp, pos, du, dv);
+        } else {
             grid_direct(cp, nu, nv, o.method, pos);
             if (normals)
                 for (uint32_t k = 0; k <= nv; k++)
@@ -1425,6 +1512,7 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
     if (!s)
         s = builder_finish(&b, &mesh);
     st.seconds = cpu_seconds() - t0;
+    free(plan);
     free(pos);
     free(du);
     free(dv);
@@ -1441,20 +1529,35 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
     return GEO_OK;
 }
 
+geo_status geo_patch_grids(const geo_patch_set *set, uint32_t first, uint32_t count, uint32_t nu, uint32_t nv,
+                           geo_eval_method method, float *positions)
+{
+    if (first > set->patch_count || count > set->patch_count - first || nu == 0 || nv == 0)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "patch grid: patches %u..+%u of %u, %u x %u steps", first, count,
+                        set->patch_count, nu, nv);
+    size_t per = (size_t)(nu + 1) * (nv + 1) * 3;
+    if (method == GEO_EVAL_FORWARD_DIFFERENCE) {
+        fd_plan plan;
+        fd_plan_init(&plan, nu, nv);
+        for (uint32_t p = 0; p < count; p++)
+            grid_forward_difference(&plan, set->control + (size_t)(first + p) * 48, positions + per * p, NULL, NULL);
+    } else {
+        for (uint32_t p = 0; p < count; p++) {
+            const double *cp = set->control + (size_t)(first + p) * 48;
+            grid_direct(cp, nu, nv, method, positions + per * p);
+            grid_exact_edges_n(cp, nu, nv, positions + per * p);
+        }
+    }
+    return GEO_OK;
+}
+
 geo_status geo_patch_grid(const geo_patch_set *set, uint32_t patch, uint32_t nu, uint32_t nv, geo_eval_method method,
                           float *positions)
 {
-    if (patch >= set->patch_count || nu == 0 || nv == 0)
+    if (patch >= set->patch_count)
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "patch grid: patch %u of %u, %u x %u steps", patch,
                         set->patch_count, nu, nv);
-    const double *cp = set->control + (size_t)patch * 48;
-    if (method == GEO_EVAL_FORWARD_DIFFERENCE) {
-        grid_forward_difference(cp, nu, nv, positions, NULL, NULL);
-    } else {
-        grid_direct(cp, nu, nv, method, positions);
-        grid_exact_edges_n(cp, nu, nv, positions);
-    }
-    return GEO_OK;
+    return geo_patch_grids(set, patch, 1, nu, nv, method, positions);
 }
 
 /* ---- curved PN triangles (§8.13) ------------------------------------------------------ */

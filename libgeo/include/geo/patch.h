@@ -100,6 +100,12 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
  * evaluated directly, bit-identical to any neighbour's. */
 geo_status geo_patch_grid(const geo_patch_set *set, uint32_t patch, uint32_t nu, uint32_t nv, geo_eval_method method,
                           float *positions);
+/* The grids of patches first..first+count-1, each (nu+1) x (nv+1) x 3 floats
+ * right after the previous one, bit-identical to geo_patch_grid's; the
+ * per-step tables are computed once for all of them (at small N they cost
+ * as much as a patch). */
+geo_status geo_patch_grids(const geo_patch_set *set, uint32_t first, uint32_t count, uint32_t nu, uint32_t nv,
+                           geo_eval_method method, float *positions);
 
 /* Writes the patches as a .bpt file (atomically). */
 geo_status geo_patch_set_write_bpt(const char *path, const geo_patch_set *set);
