@@ -144,13 +144,24 @@ typedef struct grid_ctx {
     uint32_t n;
     geo_eval_method method;
     float *grid;
+    uint32_t chunk; /* patches per geo_patch_grids call, their grids side by side in `grid` */
 } grid_ctx;
+
+/* Patches per call whose grids fit in 256 KB (at least one): a warm buffer
+ * that stays in cache, and per-call tables shared where patches are small. */
+static uint32_t grid_chunk(uint32_t n, uint32_t patches)
+{
+    size_t per = (size_t)(n + 1) * (n + 1) * 3, c = 65536 / per;
+    return c < 1 ? 1 : c > patches ? patches : (uint32_t)c;
+}
 
 static void run_grid(void *c)
 {
     grid_ctx *g = c;
-    for (uint32_t p = 0; p < g->set->patch_count; p++)
-        geo_patch_grid(g->set, p, g->n, g->n, g->method, g->grid);
+    for (uint32_t p = 0; p < g->set->patch_count; p += g->chunk) {
+        uint32_t left = g->set->patch_count - p;
+        geo_patch_grids(g->set, p, left < g->chunk ? left : g->chunk, g->n, g->n, g->method, g->grid);
+    }
     sink += g->grid[3];
 }
 
@@ -162,8 +173,7 @@ static void run_grid_cold(void *c)
     float *all = mmap(NULL, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     if (all == MAP_FAILED)
         return;
-    for (uint32_t p = 0; p < g->set->patch_count; p++)
-        geo_patch_grid(g->set, p, g->n, g->n, g->method, all + per * p);
+    geo_patch_grids(g->set, 0, g->set->patch_count, g->n, g->n, g->method, all);
     sink += all[3];
     munmap(all, bytes);
 }
@@ -211,7 +221,8 @@ static void bench_patches(const geo_patch_set *set, const char *name)
         ctl[i] = (float)set->control[i];
     GLUnurbs *nurb = glu_create();
     printf("\n%s: %u bicubic patches, extent %.3f; M points/s = grid positions (patches x (N+1)^2, xyz float)\n"
-           "per CPU second, single thread; warm = output buffer reused, cold = fresh pages every call;\n"
+           "per CPU second, single thread; warm = output buffer reused (patches batched per geo_patch_grids\n"
+           "call up to 256 KB of grids), cold = all patches in one call into fresh pages;\n"
            "normals: only the mesh row (normals from both partial derivatives, weld, faces)\n",
            name, set->patch_count, extent);
     printf("%-6s %-28s %12s %14s %12s %10s\n", "N", "method", "ms/call", "M points/s", "max error", "vs GLU");
@@ -246,14 +257,15 @@ static void bench_patches(const geo_patch_set *set, const char *name)
         printf("%-6u %-28s %12.3f %14.1f %12.2e %10s   (%llu vertex callbacks)\n", n, "GLU gluNurbsSurface", t_glu * 1e3,
                points / t_glu / 1e6, glu_err, "1.00x", (unsigned long long)gc.vertices);
 
-        float *grid = malloc((size_t)(n + 1) * (n + 1) * 12);
+        uint32_t chunk = grid_chunk(n, set->patch_count);
+        float *grid = malloc((size_t)(n + 1) * (n + 1) * 12 * chunk);
         static const struct { geo_eval_method m; const char *name; } methods[] = {
             {GEO_EVAL_BERNSTEIN, "libgeo direct (Bernstein)"},
             {GEO_EVAL_CASTELJAU, "libgeo de Casteljau"},
             {GEO_EVAL_HORNER, "libgeo Horner"},
             {GEO_EVAL_FORWARD_DIFFERENCE, "libgeo forward diff. (warm)"}};
         for (int mi = 0; mi < 4; mi++) {
-            grid_ctx g = {set, n, methods[mi].m, grid};
+            grid_ctx g = {set, n, methods[mi].m, grid, chunk};
             double t = measure(run_grid, &g);
             double err = 0;
             for (uint32_t p = 0; p < set->patch_count; p++) {

@@ -242,6 +242,39 @@ static void test_grid_shared_edge_bits(void **state)
     geo_patch_set_destroy(ex);
 }
 
+/* A batch of patches through one call gives each patch's own grid bits
+ * (per-call tables are shared, nothing else), and a batch past the end fails. */
+static void test_grids_batch(void **state)
+{
+    (void)state;
+    geo_patch_set *ex;
+    assert_geo_ok(geo_patch_set_example(NULL, &ex));
+    const uint32_t shapes[3][2] = {{8, 8}, {5, 11}, {300, 2}};
+    for (int si = 0; si < 3; si++) {
+        uint32_t nu = shapes[si][0], nv = shapes[si][1];
+        size_t per = (size_t)(nu + 1) * (nv + 1) * 3;
+        float *all = malloc(per * ex->patch_count * sizeof(float)), *one = malloc(per * sizeof(float));
+        assert_geo_ok(geo_patch_grids(ex, 0, ex->patch_count, nu, nv, GEO_EVAL_FORWARD_DIFFERENCE, all));
+        for (uint32_t p = 0; p < ex->patch_count; p++) {
+            assert_geo_ok(geo_patch_grid(ex, p, nu, nv, GEO_EVAL_FORWARD_DIFFERENCE, one));
+            assert_memory_equal(all + per * p, one, per * sizeof(float));
+            /* and each point is on the patch */
+            for (size_t g = 0; g < per / 3; g++) {
+                double q[3];
+                geo_patch_evaluate(ex, p, (double)(g % (nu + 1)) / nu, (double)(g / (nu + 1)) / nv, q, NULL);
+                for (int d = 0; d < 3; d++)
+                    assert_true(fabs(q[d] - one[g * 3 + d]) < 1e-5);
+            }
+        }
+        free(all);
+        free(one);
+    }
+    float dummy[27];
+    assert_int_equal(geo_patch_grids(ex, 1, ex->patch_count, 2, 2, GEO_EVAL_FORWARD_DIFFERENCE, dummy),
+                     GEO_ERR_INVALID_ARGUMENT);
+    geo_patch_set_destroy(ex);
+}
+
 static void test_example_watertight(void **state)
 {
     (void)state;
@@ -789,6 +822,7 @@ int main(void)
         cmocka_unit_test(test_pn_octahedron),    cmocka_unit_test(test_pn_quadratic_normals),
         cmocka_unit_test(test_pn_grid_matches_direct), cmocka_unit_test(test_pn_bad_input),
         cmocka_unit_test(test_grid_long_runs),   cmocka_unit_test(test_grid_shared_edge_bits),
+        cmocka_unit_test(test_grids_batch),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
