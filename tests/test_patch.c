@@ -766,8 +766,8 @@ static void test_pn_grid_matches_direct(void **state)
     const float n[9] = {0.1f, -0.2f, 1, -0.3f, 0.1f, 1, 0.2f, 0.4f, 1};
     geo_pn_triangle t;
     geo_pn_control_points(p, n, &t);
-    const uint32_t levels[] = {1, 3, 64, 100};
-    for (int li = 0; li < 4; li++) {
+    const uint32_t levels[] = {1, 3, 8, 9, 10, 64, 100};
+    for (int li = 0; li < 7; li++) {
         uint32_t L = levels[li];
         size_t count = (size_t)(L + 1) * (L + 2) / 2;
         float *pos = malloc(count * 12), *nrm = malloc(count * 12);

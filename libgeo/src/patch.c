@@ -1763,51 +1763,46 @@ static void normalize_xyz(float *v, size_t count)
 static void pn_row_states(const pn_rows *rows, double h, double t[4][12])
 {
     double h2 = h * h, h3 = h2 * h;
-    memset(t, 0, 4 * sizeof t[0]);
+    const double(*c0)[3] = rows->c[0], (*c1)[3] = rows->c[1], (*c2)[3] = rows->c[2], (*c3)[3] = rows->c[3];
+    bool cubic = rows->degree == 3;
+    /* Straight-line per coordinate, the degree tested once: the per-triangle
+     * setup is a third of a small triangle's cost. Only the lanes that
+     * pn_row and pn_step_rows read are written. */
     for (int d = 0; d < 3; d++) {
-        /* p[k][j]: coefficient of u^k v^j, from the Bézier controls in v
-         * (a cubic field; the normals' quadratic one has zero top terms) */
-        double p[4][4] = {{0}};
-        for (int k = 0; k < 4; k++) {
-            const double(*c)[3] = rows->c[k];
-            switch (rows->degree - k) {
-            case 3:
-                p[k][0] = c[0][d];
-                p[k][1] = 3 * (c[1][d] - c[0][d]);
-                p[k][2] = 3 * (c[2][d] - 2 * c[1][d] + c[0][d]);
-                p[k][3] = c[3][d] - 3 * c[2][d] + 3 * c[1][d] - c[0][d];
-                break;
-            case 2:
-                p[k][0] = c[0][d];
-                p[k][1] = 2 * (c[1][d] - c[0][d]);
-                p[k][2] = c[2][d] - 2 * c[1][d] + c[0][d];
-                break;
-            case 1:
-                p[k][0] = c[0][d];
-                p[k][1] = c[1][d] - c[0][d];
-                break;
-            case 0:
-                p[k][0] = c[0][d];
-                break;
-            default:
-                break;
-            }
+        /* p_kj: coefficient of u^k v^j, from the Bézier controls in v (a
+         * cubic field; the normals' quadratic one has zero top terms) */
+        double p00 = c0[0][d], p01, p02, p03, p10 = c1[0][d], p11, p12, p20 = c2[0][d], p21, p30;
+        if (cubic) {
+            p01 = 3 * (c0[1][d] - c0[0][d]);
+            p02 = 3 * (c0[2][d] - 2 * c0[1][d] + c0[0][d]);
+            p03 = c0[3][d] - 3 * c0[2][d] + 3 * c0[1][d] - c0[0][d];
+            p11 = 2 * (c1[1][d] - c1[0][d]);
+            p12 = c1[2][d] - 2 * c1[1][d] + c1[0][d];
+            p21 = c2[1][d] - c2[0][d];
+            p30 = c3[0][d];
+        } else {
+            p01 = 2 * (c0[1][d] - c0[0][d]);
+            p02 = c0[2][d] - 2 * c0[1][d] + c0[0][d];
+            p03 = 0;
+            p11 = c1[1][d] - c1[0][d];
+            p12 = 0;
+            p21 = 0;
+            p30 = 0;
         }
         /* component m in powers of v (degree 3 - m), then its differences in v:
          * q0 + q1 v + q2 v^2 + q3 v^3 -> q0, ((q3 h + q2) h + q1) h, (6 q3 h + 2 q2) h^2, 6 q3 h^3 */
-        double f1 = p[0][1], f2 = p[0][2], f3 = p[0][3];
-        t[0][d] = p[0][0];
-        t[1][d] = ((f3 * h + f2) * h + f1) * h;
-        t[2][d] = (6 * f3 * h + 2 * f2) * h2;
-        t[3][d] = 6 * f3 * h3;
-        double e0 = h * p[1][0] + h2 * p[2][0] + h3 * p[3][0], e1 = h * p[1][1] + h2 * p[2][1], e2 = h * p[1][2];
+        t[0][d] = p00;
+        t[1][d] = ((p03 * h + p02) * h + p01) * h;
+        t[2][d] = (6 * p03 * h + 2 * p02) * h2;
+        t[3][d] = 6 * p03 * h3;
+        double e0 = h * p10 + h2 * p20 + h3 * p30, e1 = h * p11 + h2 * p21, e2 = h * p12;
         t[0][3 + d] = e0;
         t[1][3 + d] = (e2 * h + e1) * h;
         t[2][3 + d] = 2 * e2 * h2;
-        double g0 = 2 * h2 * p[2][0] + 6 * h3 * p[3][0], g1 = 2 * h2 * p[2][1];
+        double g0 = 2 * h2 * p20 + 6 * h3 * p30, g1 = 2 * h2 * p21;
         t[0][6 + d] = g0;
         t[1][6 + d] = g1 * h;
-        t[0][9 + d] = 6 * h3 * p[3][0];
+        t[0][9 + d] = 6 * h3 * p30;
     }
 }
 
@@ -1816,10 +1811,61 @@ static void pn_row_states(const pn_rows *rows, double h, double t[4][12])
  * Δ += Δ², Δ² += Δ³ per point, in double, rounded to float on output.
  * `spill` allows four-float stores at the last point (whose fourth float
  * the next row overwrites). */
+#if defined(__SSE2__)
+/* Rows of at most PN_FLOAT_ROW points step in float, xyz in one register:
+ * from a start rounded once, at most PN_FLOAT_ROW - 1 additions can drift
+ * by a few float ulps of the triangle's size, like the final rounding of a
+ * double row; the short rows are where the setup dominates. */
+#define PN_FLOAT_ROW 9
+
+static __m128 xyz_from_double(const double *v)
+{
+    return _mm_movelh_ps(_mm_cvtpd_ps(_mm_loadu_pd(v)), _mm_cvtpd_ps(_mm_load_sd(v + 2)));
+}
+
+static void pn_row_float(const double *sp, const double *sn, uint32_t len, bool spill, float *pos, float *nrm)
+{
+    __m128 f = xyz_from_double(sp), p = xyz_from_double(sp + 3), q = xyz_from_double(sp + 6),
+           r = xyz_from_double(sp + 9);
+    uint32_t full = spill ? len : len - 1, i = 0;
+    if (nrm) {
+        __m128 n = xyz_from_double(sn), m = xyz_from_double(sn + 3), k = xyz_from_double(sn + 6);
+        for (; i < full; i++) {
+            _mm_storeu_ps(pos + (size_t)i * 3, f);
+            _mm_storeu_ps(nrm + (size_t)i * 3, n);
+            f = _mm_add_ps(f, p);
+            p = _mm_add_ps(p, q);
+            q = _mm_add_ps(q, r);
+            n = _mm_add_ps(n, m);
+            m = _mm_add_ps(m, k);
+        }
+        if (i < len) {
+            _mm_storel_pi((__m64 *)(void *)(nrm + (size_t)i * 3), n);
+            _mm_store_ss(nrm + (size_t)i * 3 + 2, _mm_movehl_ps(n, n));
+        }
+    } else {
+        for (; i < full; i++) {
+            _mm_storeu_ps(pos + (size_t)i * 3, f);
+            f = _mm_add_ps(f, p);
+            p = _mm_add_ps(p, q);
+            q = _mm_add_ps(q, r);
+        }
+    }
+    if (i < len) {
+        _mm_storel_pi((__m64 *)(void *)(pos + (size_t)i * 3), f);
+        _mm_store_ss(pos + (size_t)i * 3 + 2, _mm_movehl_ps(f, f));
+    }
+}
+#endif
+
 static void pn_row(const double *sp, const double *sn, uint32_t len, bool spill, float *pos, float *nrm)
 {
     uint32_t i = 0;
 #if defined(__SSE2__)
+    if (len <= PN_FLOAT_ROW) {
+        pn_row_float(sp, sn, len, spill, pos, nrm);
+        return;
+    }
     __m128d fxy = _mm_loadu_pd(sp), fz = _mm_load_sd(sp + 2), pxy = _mm_loadu_pd(sp + 3), pz = _mm_load_sd(sp + 5),
             qxy = _mm_loadu_pd(sp + 6), qz = _mm_load_sd(sp + 8), rxy = _mm_loadu_pd(sp + 9), rz = _mm_load_sd(sp + 11);
     uint32_t full = spill ? len : len - 1;
@@ -1923,7 +1969,7 @@ static void pn_step_rows(double t[4][12], int degree)
  * directions), so a row costs a dozen additions to set up. */
 static void pn_grid_impl(const geo_pn_triangle *tri, uint32_t level, float *pos, float *nrm, bool linear_normals)
 {
-    double h = 1.0 / level, tp[4][12], tn[4][12] = {{0}};
+    double h = 1.0 / level, tp[4][12], tn[4][12];
     pn_rows rows;
     pn_rows_cubic(tri, &rows);
     pn_row_states(&rows, h, tp);
