@@ -698,6 +698,7 @@ static const float *weights_at(const weight_table *t, uint32_t i, float scratch[
     return scratch;
 }
 
+#if defined(__SSE2__)
 /* The splatted weights at i (scratch holds 16 floats, 16-byte aligned). */
 static const float *splat_at(const weight_table *t, uint32_t i, float *scratch)
 {
@@ -709,6 +710,7 @@ static const float *splat_at(const weight_table *t, uint32_t i, float *scratch)
         scratch[a] = w[a / 4];
     return scratch;
 }
+#endif
 
 /* Both directions' tables of one grid call: nu x nv steps. */
 typedef struct fd_plan {
