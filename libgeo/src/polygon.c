@@ -341,14 +341,30 @@ static inline double max3(double a, double b, double c)
 typedef struct ec_node {
     double x, y;
     struct ec_node *prev, *next;
-    struct ec_node *prev_z, *next_z; /* the same nodes sorted by z-order */
-    uint32_t i;                      /* index of the input point */
-    int32_t z;    /* Morton code; during hole elimination, the owning bridge-index block */
-    bool steiner; /* a single-point hole: never filtered away */
+    uint32_t i;     /* index of the input point */
+    int32_t z;      /* Morton code; during hole elimination, the owning bridge-index block */
+    uint32_t zslot; /* entry in the z-order index (EC_NO_SLOT: none) */
+    bool steiner;   /* a single-point hole: never filtered away */
 } ec_node;
 
-/* Nodes are 64 bytes; the header pads the array to a cache-line boundary
- * so that no node straddles two lines (the z-order walks touch many). */
+#define EC_NO_SLOT UINT32_MAX
+
+/* The z-order index of the ring being clipped: its points sorted by Morton
+ * code in one array, as the reference keeps them in a second linked list.
+ * The ear test scans the array both ways from the ear; a scan over an array
+ * has no chain of dependent loads, so it runs several times faster than the
+ * same walk over list links. A clipped point stays in place, marked dead
+ * (coordinates NaN, so no box test accepts it); the array is compacted when
+ * half of it is dead. Either way the scan sees exactly the points the
+ * reference's list walk sees, in its order. */
+typedef struct ec_zentry {
+    double x, y;
+    int32_t z;
+    uint32_t live;
+    ec_node *node;
+} ec_zentry;
+
+/* The header pads the node array to a cache-line boundary. */
 typedef struct ec_chunk {
     struct ec_chunk *next;
     size_t used, capacity;
@@ -389,6 +405,9 @@ typedef struct ec_ctx {
     ec_node **sort_a, **sort_b;
     uint32_t *z_a, *z_b;
     size_t sort_capacity;
+    ec_zentry *zindex;
+    size_t zcount, zdead, zcapacity;
+    bool z_exact; /* every code of the index is an exact 15-bit interleave */
     double min_x, min_y, inv_size;
     bool failed; /* out of memory */
 } ec_ctx;
@@ -414,8 +433,8 @@ static ec_node *ec_alloc(ec_ctx *c, uint32_t i, double x, double y)
     p->y = y;
     p->i = i;
     p->z = 0;
+    p->zslot = EC_NO_SLOT;
     p->prev = p->next = NULL;
-    p->prev_z = p->next_z = NULL;
     p->steiner = false;
     return p;
 }
@@ -434,6 +453,7 @@ static void ec_free(ec_ctx *c)
     free(c->sort_b);
     free(c->z_a);
     free(c->z_b);
+    free(c->zindex);
 }
 
 static void ec_emit(ec_ctx *c, const ec_node *a, const ec_node *b, const ec_node *d)
@@ -500,14 +520,33 @@ static void ec_grow_block(ec_ctx *c, const ec_node *head, const ec_node *tail)
     if (tail->y > g->max_y) g->max_y = tail->y;
 }
 
+/* Drops the dead entries of the z-order index, keeping the order. */
+static void ec_compact_zindex(ec_ctx *c)
+{
+    size_t k = 0;
+    for (size_t j = 0; j < c->zcount; j++) {
+        if (!c->zindex[j].live)
+            continue;
+        c->zindex[k] = c->zindex[j];
+        c->zindex[k].node->zslot = (uint32_t)k;
+        k++;
+    }
+    c->zcount = k;
+    c->zdead = 0;
+}
+
 static void ec_remove(ec_ctx *c, ec_node *p)
 {
     p->next->prev = p->prev;
     p->prev->next = p->next;
-    if (p->prev_z)
-        p->prev_z->next_z = p->next_z;
-    if (p->next_z)
-        p->next_z->prev_z = p->prev_z;
+    if (p->zslot < c->zcount && c->zindex[p->zslot].node == p) {
+        ec_zentry *e = &c->zindex[p->zslot];
+        e->x = e->y = NAN;
+        e->live = 0;
+        p->zslot = EC_NO_SLOT;
+        if (++c->zdead > 64 && 2 * c->zdead > c->zcount)
+            ec_compact_zindex(c);
+    }
     if (c->index_active)
         ec_grow_block(c, p->prev, p->next);
 }
@@ -637,9 +676,109 @@ static bool ec_is_ear(const ec_node *ear)
     return true;
 }
 
+/* Can the index entry e stop a, b, c from being an ear (as ec_blocks)? */
+static inline bool ec_entry_blocks(const ec_zentry *e, const ec_node *a, const ec_node *b, const ec_node *c,
+                                   double x0, double y0, double x1, double y1)
+{
+    double px = e->x, py = e->y;
+    if (!(px >= x0 && px <= x1 && py >= y0 && py <= y1) || e->node == c || (a->x == px && a->y == py))
+        return false;
+    if (!point_in_triangle(a->x, a->y, b->x, b->y, c->x, c->y, px, py))
+        return false;
+    const ec_node *p = e->node;
+    return ec_area(p->prev, p, p->next) >= 0;
+}
+
+/* Morton codes interleave x in the even bits and y in the odd ones. */
+#define EC_X_BITS 0x55555555u
+#define EC_Y_BITS 0xAAAAAAAAu
+
+#define EC_Z_DEPTH 2
+#define EC_Z_WINDOW 32
+
+/* Splits the cell box zmin..zmax (codes of its corners) in halves along
+ * its highest differing bit, as BIGMIN/LITMAX do (Tropf and Herzog): the
+ * lower half ends at *litmax, the upper half starts at *bigmin, and no code
+ * between them is inside the box. */
+static inline void ec_z_split(uint32_t zmin, uint32_t zmax, uint32_t *litmax, uint32_t *bigmin)
+{
+    uint32_t diff = zmin ^ zmax;
+    int bit = 31;
+    while (!(diff >> bit))
+        bit--;
+    uint32_t mask = 1u << bit, below = ((bit & 1) ? EC_Y_BITS : EC_X_BITS) & (mask - 1);
+    *litmax = (zmax & ~mask) | below;
+    *bigmin = (zmin | mask) & ~below;
+}
+
+/* Code ranges covering the cell box zmin..zmax, in ascending order: the
+ * box halved `depth` times (fewer when it is a single cell). */
+static int ec_z_ranges(uint32_t zmin, uint32_t zmax, int depth, uint32_t *out)
+{
+    if (depth == 0 || zmin == zmax) {
+        out[0] = zmin;
+        out[1] = zmax;
+        return 1;
+    }
+    uint32_t litmax, bigmin;
+    ec_z_split(zmin, zmax, &litmax, &bigmin);
+    int n = ec_z_ranges(zmin, litmax, depth - 1, out);
+    return n + ec_z_ranges(bigmin, zmax, depth - 1, out + 2 * n);
+}
+
+/* First index entry in [from, count) whose code is >= z (codes ascend). */
+static size_t ec_z_lower_bound(const ec_zentry *zi, size_t from, size_t count, int32_t z)
+{
+    size_t step = 1, lo = from, hi = from;
+    while (hi < count && zi[hi].z < z) {
+        lo = hi + 1;
+        hi += step;
+        step *= 2;
+    }
+    if (hi > count)
+        hi = count;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (zi[mid].z < z)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+/* First entry at or before `at` whose code is >= z, given that the code at
+ * `at` is: galloping backwards, as the start is usually close. */
+static size_t ec_z_lower_bound_back(const ec_zentry *zi, size_t at, int32_t z)
+{
+    size_t hi = at, lo = 0, step = 1;
+    while (hi >= step) {
+        size_t probe = hi - step;
+        if (zi[probe].z < z) {
+            lo = probe + 1;
+            break;
+        }
+        hi = probe;
+        step *= 2;
+    }
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (zi[mid].z < z)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
 /* The ear test with the z-order index: only points whose Morton code lies
  * between those of the triangle's box corners can be inside it, and they
- * are found by walking the z-sorted list both ways from the ear. */
+ * are found by scanning the z-sorted index both ways from the ear. When
+ * every code is a plain 15-bit interleave (all points in the grid: the
+ * usual case), the scan covers the code range upwards from the lowest
+ * code and jumps over runs of cells outside the triangle's box with
+ * BIGMIN; it tests the same points as the two-way walk, so the answer is
+ * the same. */
 static bool ec_is_ear_hashed(const ec_ctx *ctx, const ec_node *ear)
 {
     const ec_node *a = ear->prev, *b = ear, *c = ear->next;
@@ -647,12 +786,62 @@ static bool ec_is_ear_hashed(const ec_ctx *ctx, const ec_node *ear)
     double x1 = max3(a->x, b->x, c->x), y1 = max3(a->y, b->y, c->y);
     int32_t min_z = ec_z_order(x0, y0, ctx->min_x, ctx->min_y, ctx->inv_size);
     int32_t max_z = ec_z_order(x1, y1, ctx->min_x, ctx->min_y, ctx->inv_size);
-    for (const ec_node *p = ear->prev_z; p && p->z >= min_z; p = p->prev_z)
-        if (p != c && ec_blocks(p, a, b, c, x0, y0, x1, y1))
+    const ec_zentry *zi = ctx->zindex;
+    size_t slot = ear->zslot, count = ctx->zcount;
+    if (slot >= count)
+        return ec_is_ear(ear);
+    /* blockers are usually close to the ear in z-order: look there first */
+    size_t window = ctx->z_exact ? EC_Z_WINDOW : count;
+    size_t first = slot > window ? slot - window : 0, last = count - slot > window ? slot + window : count - 1;
+    bool low_done = false, high_done = false;
+    for (size_t k = slot; k-- > first;) {
+        const ec_zentry *e = &zi[k];
+        if (e->z < min_z) {
+            if (e->live) {
+                low_done = true;
+                break;
+            }
+            continue;
+        }
+        if (ec_entry_blocks(e, a, b, c, x0, y0, x1, y1))
             return false;
-    for (const ec_node *n = ear->next_z; n && n->z <= max_z; n = n->next_z)
-        if (n != c && ec_blocks(n, a, b, c, x0, y0, x1, y1))
+    }
+    for (size_t k = slot + 1; k <= last; k++) {
+        const ec_zentry *e = &zi[k];
+        if (e->z > max_z) {
+            if (e->live) {
+                high_done = true;
+                break;
+            }
+            continue;
+        }
+        if (ec_entry_blocks(e, a, b, c, x0, y0, x1, y1))
             return false;
+    }
+    low_done = low_done || first == 0;
+    high_done = high_done || last == count - 1;
+    if (low_done && high_done)
+        return true;
+    /* the rest of the code range, halved EC_Z_DEPTH times so as to skip
+     * runs of cells outside the box (only with exact codes: window < count) */
+    uint32_t ranges[2 << EC_Z_DEPTH];
+    int n = ec_z_ranges((uint32_t)min_z, (uint32_t)max_z, EC_Z_DEPTH, ranges);
+    size_t k = low_done ? first : ec_z_lower_bound_back(zi, first, min_z);
+    for (int r = 0; r < n; r++) {
+        int32_t lo = (int32_t)ranges[2 * r], hi = (int32_t)ranges[2 * r + 1];
+        if (r > 0)
+            k = ec_z_lower_bound(zi, k, count, lo);
+        for (; k < count && zi[k].z <= hi; k++) {
+            if (k >= first && k <= last) {
+                if (high_done)
+                    return true;
+                k = last;
+                continue;
+            }
+            if (ec_entry_blocks(&zi[k], a, b, c, x0, y0, x1, y1))
+                return false;
+        }
+    }
     return true;
 }
 
@@ -890,14 +1079,30 @@ static void ec_index_curve(ec_ctx *c, ec_node *start)
         ec_radix_pass(n, c->sort_a, c->z_a, c->sort_b, c->z_b, 16);
         ec_radix_pass(n, c->sort_b, c->z_b, c->sort_a, c->z_a, 24);
     }
-    ec_node *prev = NULL;
-    for (size_t i = 0; i < n; i++) {
-        arr[i]->prev_z = prev;
-        if (prev)
-            prev->next_z = arr[i];
-        prev = arr[i];
+    if (n > c->zcapacity) {
+        ec_zentry *z = realloc(c->zindex, n * 2 * sizeof *z);
+        if (!z) {
+            c->failed = true;
+            return;
+        }
+        c->zindex = z;
+        c->zcapacity = n * 2;
     }
-    prev->next_z = NULL;
+    c->z_exact = true;
+    for (size_t i = 0; i < n; i++) {
+        ec_zentry *e = &c->zindex[i];
+        double gx = (arr[i]->x - c->min_x) * c->inv_size, gy = (arr[i]->y - c->min_y) * c->inv_size;
+        if (!(gx >= 0 && gx < 32768.0 && gy >= 0 && gy < 32768.0))
+            c->z_exact = false;
+        e->x = arr[i]->x;
+        e->y = arr[i]->y;
+        e->z = arr[i]->z;
+        e->live = 1;
+        e->node = arr[i];
+        arr[i]->zslot = (uint32_t)i;
+    }
+    c->zcount = n;
+    c->zdead = 0;
 }
 
 /* The main ear slicing loop. When a lap finds no ear it filters collinear
