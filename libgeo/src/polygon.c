@@ -389,6 +389,11 @@ typedef struct ec_box {
     double min_x, min_y, max_x, max_y;
 } ec_box;
 
+typedef struct ec_candidate {
+    double max_x;
+    uint32_t index;
+} ec_candidate;
+
 typedef struct ec_ctx {
     ec_chunk *chunks;
     size_t chunk_size;
@@ -408,6 +413,8 @@ typedef struct ec_ctx {
     ec_zentry *zindex;
     size_t zcount, zdead, zcapacity;
     bool z_exact; /* every code of the index is an exact 15-bit interleave */
+    ec_candidate *cand; /* blocks a hole's bridge ray may reach */
+    size_t cand_capacity;
     double min_x, min_y, inv_size;
     bool failed; /* out of memory */
 } ec_ctx;
@@ -454,6 +461,7 @@ static void ec_free(ec_ctx *c)
     free(c->z_a);
     free(c->z_b);
     free(c->zindex);
+    free(c->cand);
 }
 
 static void ec_emit(ec_ctx *c, const ec_node *a, const ec_node *b, const ec_node *d)
@@ -1245,6 +1253,15 @@ static ec_node *ec_live_head(ec_block *b)
     return b->head;
 }
 
+/* Rightmost box first; block order among equals. */
+static int ec_compare_candidates(const void *pa, const void *pb)
+{
+    const ec_candidate *a = pa, *b = pb;
+    if (a->max_x != b->max_x)
+        return a->max_x > b->max_x ? -1 : 1;
+    return a->index < b->index ? -1 : a->index > b->index;
+}
+
 /* David Eberly's bridge: cast a ray left from the hole's leftmost point,
  * take the nearest outline segment it hits, and connect to that segment's
  * endpoint unless an outline corner lies inside the triangle so formed, in
@@ -1256,36 +1273,77 @@ static ec_node *ec_find_hole_bridge(ec_ctx *c, ec_node *hole, ec_node *outer)
     double hx = hole->x, hy = hole->y, qx = -INFINITY;
     if (ec_equals(hole, p))
         return p;
+    /* The blocks the leftward ray can reach, rightmost first: the nearest
+     * hit is found early and the rest are cut off by their boxes. The
+     * result must be the one a scan in block order gives (the first hit in
+     * that order wins ties, and the first node found on the hole point
+     * ends the search), so every visit carries its position in that order. */
+    size_t cand_count = 0;
     for (size_t bi = 0; bi < c->block_count; bi++) {
         if (bi % EC_GROUP == 0) {
             const ec_box *g = &c->groups[bi / EC_GROUP];
-            if (hy < g->min_y || hy > g->max_y || g->min_x > hx || g->max_x <= qx) {
+            if (hy < g->min_y || hy > g->max_y || g->min_x > hx) {
                 bi += EC_GROUP - 1;
                 continue;
             }
         }
-        ec_block *b = &c->blocks[bi];
-        if (hy < b->min_y || hy > b->max_y || b->min_x > hx || b->max_x <= qx)
+        const ec_block *b = &c->blocks[bi];
+        if (hy < b->min_y || hy > b->max_y || b->min_x > hx)
             continue;
+        if (cand_count == c->cand_capacity) {
+            size_t cap = c->cand_capacity ? c->cand_capacity * 2 : 64;
+            ec_candidate *n = realloc(c->cand, cap * sizeof *n);
+            if (!n) {
+                c->failed = true;
+                return NULL;
+            }
+            c->cand = n;
+            c->cand_capacity = cap;
+        }
+        c->cand[cand_count].max_x = b->max_x;
+        c->cand[cand_count].index = (uint32_t)bi;
+        cand_count++;
+    }
+    qsort(c->cand, cand_count, sizeof *c->cand, ec_compare_candidates);
+    uint64_t m_order = UINT64_MAX, touch_order = UINT64_MAX;
+    ec_node *touch = NULL;
+    for (size_t k = 0; k < cand_count; k++) {
+        ec_block *b = &c->blocks[c->cand[k].index];
+        /* touching nodes lie in boxes reaching the hole point */
+        if (b->max_x < qx || (touch && b->max_x < hx))
+            break;
+        uint64_t order = (uint64_t)c->cand[k].index << 32;
         ec_node *stop = ec_live_stop(b);
         p = ec_live_head(b);
         do {
             if (!ec_dead(p)) {
-                if (ec_equals(hole, p->next))
-                    return p->next;
+                if (order >= touch_order)
+                    break;
+                if (ec_equals(hole, p->next)) {
+                    touch = p->next;
+                    touch_order = order;
+                    break;
+                }
                 if (hy <= p->y && hy >= p->next->y && p->next->y != p->y) {
                     double x = p->x + (hy - p->y) * (p->next->x - p->x) / (p->next->y - p->y);
-                    if (x <= hx && x > qx) {
+                    if (x <= hx && (x > qx || (x == qx && order < m_order))) {
                         qx = x;
+                        m_order = order;
                         m = p->x < p->next->x ? p : p->next;
-                        if (x == hx)
-                            return m; /* the hole touches the outline */
+                        if (x == hx) { /* the hole touches the outline */
+                            touch = m;
+                            touch_order = order;
+                            break;
+                        }
                     }
                 }
             }
+            order += 2;
             p = p->next;
         } while (p != stop);
     }
+    if (touch)
+        return touch;
     if (!m)
         return NULL;
     double mx = m->x, my = m->y, tan_min = INFINITY;
