@@ -389,6 +389,13 @@ typedef struct ec_box {
     double min_x, min_y, max_x, max_y;
 } ec_box;
 
+/* Blocks whose box overlaps one horizontal strip of the outline's box: a
+ * bridge ray at height y only meets blocks listed in y's strip. */
+typedef struct ec_strip {
+    uint32_t *blocks;
+    uint32_t count, capacity;
+} ec_strip;
+
 typedef struct ec_candidate {
     double max_x;
     uint32_t index;
@@ -415,6 +422,9 @@ typedef struct ec_ctx {
     bool z_exact; /* every code of the index is an exact 15-bit interleave */
     ec_candidate *cand; /* blocks a hole's bridge ray may reach */
     size_t cand_capacity;
+    ec_strip *strips;
+    uint32_t strip_count;
+    double strip_min_y, strip_scale;
     double min_x, min_y, inv_size;
     bool failed; /* out of memory */
 } ec_ctx;
@@ -462,6 +472,38 @@ static void ec_free(ec_ctx *c)
     free(c->z_b);
     free(c->zindex);
     free(c->cand);
+    for (uint32_t s = 0; s < c->strip_count; s++)
+        free(c->strips[s].blocks);
+    free(c->strips);
+}
+
+static uint32_t ec_strip_of(const ec_ctx *c, double y)
+{
+    double t = (y - c->strip_min_y) * c->strip_scale;
+    if (!(t >= 0))
+        return 0;
+    if (t >= (double)(c->strip_count - 1))
+        return c->strip_count - 1;
+    return (uint32_t)t;
+}
+
+/* Lists block `index` in strips first..last. */
+static void ec_strips_add(ec_ctx *c, uint32_t index, uint32_t first, uint32_t last)
+{
+    for (uint32_t s = first; s <= last && s < c->strip_count; s++) {
+        ec_strip *st = &c->strips[s];
+        if (st->count == st->capacity) {
+            uint32_t cap = st->capacity ? st->capacity * 2 : 16;
+            uint32_t *v = realloc(st->blocks, (size_t)cap * sizeof *v);
+            if (!v) {
+                c->failed = true;
+                return;
+            }
+            st->blocks = v;
+            st->capacity = cap;
+        }
+        st->blocks[st->count++] = index;
+    }
 }
 
 static void ec_emit(ec_ctx *c, const ec_node *a, const ec_node *b, const ec_node *d)
@@ -517,10 +559,16 @@ static void ec_grow_block(ec_ctx *c, const ec_node *head, const ec_node *tail)
     if (head->z < 0 || (size_t)head->z >= c->block_count)
         return;
     ec_block *b = &c->blocks[head->z];
+    uint32_t s0 = ec_strip_of(c, b->min_y), s1 = ec_strip_of(c, b->max_y);
     if (tail->x < b->min_x) b->min_x = tail->x;
     if (tail->y < b->min_y) b->min_y = tail->y;
     if (tail->x > b->max_x) b->max_x = tail->x;
     if (tail->y > b->max_y) b->max_y = tail->y;
+    uint32_t t0 = ec_strip_of(c, b->min_y), t1 = ec_strip_of(c, b->max_y);
+    if (t0 < s0)
+        ec_strips_add(c, (uint32_t)head->z, t0, s0 - 1);
+    if (t1 > s1)
+        ec_strips_add(c, (uint32_t)head->z, s1 + 1, t1);
     ec_box *g = &c->groups[head->z / EC_GROUP];
     if (tail->x < g->min_x) g->min_x = tail->x;
     if (tail->y < g->min_y) g->min_y = tail->y;
@@ -1219,6 +1267,7 @@ static void ec_index_segment(ec_ctx *c, ec_node *head, ec_node *stop)
             p = n;
         } while (++k < EC_BLOCK && p != stop);
         b->stop = p;
+        ec_strips_add(c, (uint32_t)index, ec_strip_of(c, b->min_y), ec_strip_of(c, b->max_y));
         ec_box *g = &c->groups[group];
         if (index % EC_GROUP == 0) {
             g->min_x = b->min_x;
@@ -1279,14 +1328,9 @@ static ec_node *ec_find_hole_bridge(ec_ctx *c, ec_node *hole, ec_node *outer)
      * that order wins ties, and the first node found on the hole point
      * ends the search), so every visit carries its position in that order. */
     size_t cand_count = 0;
-    for (size_t bi = 0; bi < c->block_count; bi++) {
-        if (bi % EC_GROUP == 0) {
-            const ec_box *g = &c->groups[bi / EC_GROUP];
-            if (hy < g->min_y || hy > g->max_y || g->min_x > hx) {
-                bi += EC_GROUP - 1;
-                continue;
-            }
-        }
+    const ec_strip *strip = &c->strips[ec_strip_of(c, hy)];
+    for (uint32_t si = 0; si < strip->count; si++) {
+        uint32_t bi = strip->blocks[si];
         const ec_block *b = &c->blocks[bi];
         if (hy < b->min_y || hy > b->max_y || b->min_x > hx)
             continue;
@@ -1426,6 +1470,27 @@ static ec_node *ec_eliminate_holes(ec_ctx *c, const geo_polygon2d *poly, ec_node
     }
     qsort(queue, n, sizeof *queue, ec_compare_holes);
     c->block_count = 0;
+    /* about 32 points per strip */
+    {
+        double min_y = outer->y, max_y = outer->y;
+        const ec_node *p = outer;
+        do {
+            min_y = min2(min_y, p->y);
+            max_y = max2(max_y, p->y);
+            p = p->next;
+        } while (p != outer);
+        uint32_t total = poly->ring_offsets[poly->ring_count];
+        uint32_t strips = max_y > min_y ? total / 32 + 1 : 1;
+        if (strips > 4096)
+            strips = 4096;
+        c->strips = calloc(strips, sizeof *c->strips);
+        if (!c->strips)
+            c->failed = true;
+        else
+            c->strip_count = strips;
+        c->strip_min_y = min_y;
+        c->strip_scale = max_y > min_y ? strips / (max_y - min_y) : 0;
+    }
     if (!c->failed)
         ec_index_segment(c, outer, outer);
     c->index_active = true;
