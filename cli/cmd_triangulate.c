@@ -19,7 +19,11 @@ static void usage(FILE *out)
     fprintf(out,
             "Usage: geo triangulate IN -o OUT [--method ear|cdt|fan|vector] [--json]\n\n"
             "Triangulates every face of more than three corners (faces are projected on their\n"
-            "dominant plane; faces without area are dropped and counted). IN may also be a\n"
+            "dominant plane; faces without area are dropped and counted). A non-planar face has\n"
+            "no single area: it is measured on its best plane (its vector area), where every\n"
+            "method must keep it, and the area its triangles cover in space is reported apart\n"
+            "(surface_area_after, nonplanar_area, nonplanar_surface_area), with a warning.\n"
+            "IN may also be a\n"
             "planar polygon with holes as JSON (.json): an array of rings, each an array of\n"
             "[x, y] points, ring 0 the outline, the others holes, open or closed, any winding.\n\n"
             "  -o, --output OUT   output mesh (format from the extension; .obj for polygons)\n"
@@ -88,7 +92,7 @@ static int read_file(const char *path, char **text, size_t *size)
     return CLI_EXIT_OK;
 }
 
-static void print_stats(bool json, bool quiet, const char *input, geo_triangulate_method method,
+static void print_stats(bool json, bool quiet, bool mesh, const char *input, geo_triangulate_method method,
                         const geo_triangulate_stats *st)
 {
     if (json) {
@@ -105,6 +109,11 @@ static void print_stats(bool json, bool quiet, const char *input, geo_triangulat
         cli_json_number(&j, "area_after", st->area_after);
         cli_json_number(&j, "deviation", st->deviation);
         cli_json_number(&j, "seconds", st->seconds);
+        if (mesh) {
+            cli_json_number(&j, "surface_area_after", st->surface_area_after);
+            cli_json_number(&j, "nonplanar_area", st->nonplanar_area);
+            cli_json_number(&j, "nonplanar_surface_area", st->nonplanar_surface_area);
+        }
         cli_json_end(&j);
     }
     if (!quiet) {
@@ -114,9 +123,18 @@ static void print_stats(bool json, bool quiet, const char *input, geo_triangulat
         if (st->degenerate)
             fprintf(stderr, "geo triangulate: warning: %llu degenerate polygons dropped\n",
                     (unsigned long long)st->degenerate);
-        if (st->nonplanar)
-            fprintf(stderr, "geo triangulate: warning: %llu non-planar faces triangulated on their best plane\n",
-                    (unsigned long long)st->nonplanar);
+        if (st->nonplanar) {
+            /* a bent face has no single area: say what this choice of diagonals made of it */
+            double excess = st->nonplanar_area > 0
+                                ? (st->nonplanar_surface_area - st->nonplanar_area) / st->nonplanar_area
+                                : 0;
+            fprintf(stderr,
+                    "geo triangulate: warning: %llu non-planar faces, triangulated on their best planes "
+                    "(area %.9g there); bent, their triangles cover %.9g in space (%+.3g%%, depends on "
+                    "the diagonals the method chose)\n",
+                    (unsigned long long)st->nonplanar, st->nonplanar_area, st->nonplanar_surface_area,
+                    100 * excess);
+        }
     }
 }
 
@@ -224,7 +242,7 @@ static int run(int argc, char **argv)
     geo_mesh_destroy(mesh);
     if (rc)
         return rc;
-    print_stats(json, quiet, input, method, &st);
+    print_stats(json, quiet, !polygon, input, method, &st);
     return CLI_EXIT_OK;
 }
 

@@ -577,6 +577,94 @@ static void test_mesh_triangulate(void **state)
     geo_mesh_destroy(m);
 }
 
+/* Area of mesh faces: a planar concave face whose fan from corner 0 folds
+ * over (so the fan area, 9, is not its area, 7), laid in a tilted plane;
+ * every method must cover exactly its area, measured in space. */
+static void test_mesh_triangulate_planar_area(void **state)
+{
+    (void)state;
+    /* a U: 3 x 3 square less the 1 x 2 notch, starting inside the notch */
+    double u[][2] = {{1, 1}, {1, 3}, {0, 3}, {0, 0}, {3, 0}, {3, 3}, {2, 3}, {2, 1}};
+    const double U[3] = {0.6, 0, 0.8}, V[3] = {0, 1, 0}, O[3] = {5, -2, 1};
+    for (int method = 0; method < 4; method++) {
+        if (method == GEO_TRIANGULATE_FAN)
+            continue; /* convex faces only */
+        geo_mesh *m;
+        assert_geo_ok(geo_mesh_create(NULL, &m));
+        for (int i = 0; i < 8; i++) {
+            float p[3];
+            for (int k = 0; k < 3; k++)
+                p[k] = (float)(O[k] + u[i][0] * U[k] + u[i][1] * V[k]);
+            assert_geo_ok(geo_mesh_add_vertex(m, p[0], p[1], p[2], NULL));
+        }
+        uint32_t face[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+        assert_geo_ok(geo_mesh_add_face(m, face, 8));
+        geo_triangulate_options o = {(geo_triangulate_method)method};
+        geo_triangulate_stats st;
+        geo_status s = geo_mesh_triangulate(m, &o, &st);
+        if (s == GEO_ERR_UNSUPPORTED) {
+            geo_mesh_destroy(m);
+            continue;
+        }
+        assert_geo_ok(s);
+        assert_int_equal(st.nonplanar, 0);
+        assert_true(fabs(st.area_before - 7) <= 1e-6 * 7);
+        assert_true(st.deviation <= 1e-6);
+        /* in space, by mesh.c's own triangle areas */
+        assert_true(fabs(geo_mesh_area(m) - 7) <= 1e-6 * 7);
+        assert_true(fabs(st.surface_area_after - 7) <= 1e-6 * 7);
+        geo_mesh_destroy(m);
+    }
+}
+
+/* A bent quad has two surfaces, one per diagonal; its vector area
+ * (|(p2 - p0) x (p3 - p1)| / 2 for a quad) is the area every method must
+ * cover on its best plane, and is below both surfaces. */
+static void test_mesh_triangulate_nonplanar(void **state)
+{
+    (void)state;
+    const double h = 0.4;
+    const double q[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, h}, {0, 1, 0}};
+    double d1[3], d2[3];
+    for (int k = 0; k < 3; k++) {
+        d1[k] = q[2][k] - q[0][k];
+        d2[k] = q[3][k] - q[1][k];
+    }
+    double vx = d1[1] * d2[2] - d1[2] * d2[1], vy = d1[2] * d2[0] - d1[0] * d2[2], vz = d1[0] * d2[1] - d1[1] * d2[0];
+    double vector_area = sqrt(vx * vx + vy * vy + vz * vz) / 2;
+    /* diagonal 0-2: triangles (0,1,2), (0,2,3); diagonal 1-3: (0,1,3), (1,2,3) */
+    double along02 = 0.5 * sqrt(1 + h * h) + 0.5 * sqrt(1 + h * h);
+    double along13 = 0.5 + 0.5 * sqrt(1 + 2 * h * h);
+    for (int method = 0; method < 4; method++) {
+        geo_mesh *m;
+        assert_geo_ok(geo_mesh_create(NULL, &m));
+        for (int i = 0; i < 4; i++)
+            assert_geo_ok(geo_mesh_add_vertex(m, (float)q[i][0], (float)q[i][1], (float)q[i][2], NULL));
+        uint32_t face[4] = {0, 1, 2, 3};
+        assert_geo_ok(geo_mesh_add_face(m, face, 4));
+        geo_triangulate_options o = {(geo_triangulate_method)method};
+        geo_triangulate_stats st;
+        geo_status s = geo_mesh_triangulate(m, &o, &st);
+        if (s == GEO_ERR_UNSUPPORTED) {
+            geo_mesh_destroy(m);
+            continue;
+        }
+        assert_geo_ok(s);
+        assert_int_equal(st.nonplanar, 1);
+        assert_int_equal(m->face_count, 2);
+        assert_true(fabs(st.area_before - vector_area) <= 1e-6 * vector_area);
+        assert_true(vector_area < fmin(along02, along13));
+        assert_true(st.deviation <= 1e-6);
+        /* the surface is one of the two, as the output's own area says */
+        double surface = geo_mesh_area(m);
+        assert_true(fabs(surface - along02) <= 1e-6 || fabs(surface - along13) <= 1e-6);
+        assert_true(fabs(st.surface_area_after - surface) <= 1e-6 * surface);
+        assert_true(fabs(st.nonplanar_surface_area - surface) <= 1e-6 * surface);
+        assert_true(fabs(st.nonplanar_area - vector_area) <= 1e-6 * vector_area);
+        geo_mesh_destroy(m);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -589,6 +677,8 @@ int main(void)
         cmocka_unit_test(test_earcut_fixtures),
         cmocka_unit_test(test_cdt_fixtures),
         cmocka_unit_test(test_mesh_triangulate),
+        cmocka_unit_test(test_mesh_triangulate_planar_area),
+        cmocka_unit_test(test_mesh_triangulate_nonplanar),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -2164,6 +2164,29 @@ fail:
 
 /* ---- mesh faces ---------------------------------------------------------- */
 
+/* Twice the vector area of a face (Newell's sum, taken about its first
+ * corner so that models far from the origin keep their digits): its length
+ * is twice the area of the face's projection on its best plane, which is
+ * the face's area when it is planar. */
+static void face_vector_area2(const float *positions, const uint32_t *corners, uint32_t n, double out[3])
+{
+    const float *o = positions + 3 * (size_t)corners[0];
+    out[0] = out[1] = out[2] = 0;
+    for (uint32_t i = 1; i + 1 < n; i++) {
+        const float *p = positions + 3 * (size_t)corners[i], *q = positions + 3 * (size_t)corners[i + 1];
+        double a[3] = {(double)p[0] - o[0], (double)p[1] - o[1], (double)p[2] - o[2]};
+        double b[3] = {(double)q[0] - o[0], (double)q[1] - o[1], (double)q[2] - o[2]};
+        out[0] += a[1] * b[2] - a[2] * b[1];
+        out[1] += a[2] * b[0] - a[0] * b[2];
+        out[2] += a[0] * b[1] - a[1] * b[0];
+    }
+}
+
+static double vec_length(const double v[3])
+{
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
 geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *options,
                                 geo_triangulate_stats *stats)
 {
@@ -2176,7 +2199,7 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
     if (s)
         return s;
     double t0 = cpu_seconds();
-    st.area_before = geo_mesh_area(mesh);
+    double surface_after = 0, nonplanar_area = 0, nonplanar_surface = 0;
     double eps = geo_plane_tolerance(geo_mesh_diagonal(mesh));
     uint32_t old_faces = mesh->face_count;
     uint32_t old_index_count = mesh->face_offsets[old_faces];
@@ -2207,11 +2230,17 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
         const uint32_t *corners = old_indices + old_offsets[f];
         uint32_t n = old_offsets[f + 1] - old_offsets[f];
         tris.n = 0;
+        double normal2[3];
+        face_vector_area2(mesh->positions, corners, n, normal2);
+        double face_area = vec_length(normal2) / 2;
+        st.area_before += face_area;
         if (n == 3) {
             if (!list_push(&tris, corners[0]) || !list_push(&tris, corners[1]) || !list_push(&tris, corners[2])) {
                 s = geo_fail_oom();
                 goto restore;
             }
+            st.area_after += face_area;
+            surface_after += face_area;
         } else {
             geo_plane plane;
             if (geo_plane_from_polygon(mesh->positions, corners, n, &plane) != GEO_OK) {
@@ -2225,8 +2254,10 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
                 double q[3] = {p[0], p[1], p[2]};
                 worst = fmax(worst, fabs(geo_plane_distance(&plane, q)));
             }
-            if (worst > eps)
+            if (worst > eps) {
                 st.nonplanar++;
+                nonplanar_area += face_area;
+            }
             /* project on the dominant plane, keeping the winding */
             int axis = 0;
             for (int k = 1; k < 3; k++)
@@ -2304,6 +2335,20 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
                 }
             }
             geo_triangulation_free(&t);
+            /* each triangle measured on the face's plane (what a triangulation
+             * must cover exactly) and in space (what the surface becomes) */
+            double scale = face_area > 0 ? 1 / (2 * face_area) : 0;
+            double unit[3] = {normal2[0] * scale, normal2[1] * scale, normal2[2] * scale};
+            for (size_t k = 0; k < tris.n; k += 3) {
+                double cross[3];
+                face_vector_area2(mesh->positions, tris.v + k, 3, cross);
+                double planar = fabs(cross[0] * unit[0] + cross[1] * unit[1] + cross[2] * unit[2]) / 2;
+                double spatial = vec_length(cross) / 2;
+                st.area_after += planar;
+                surface_after += spatial;
+                if (worst > eps)
+                    nonplanar_surface += spatial;
+            }
         }
         uint32_t count = (uint32_t)(tris.n / 3);
         uint32_t first = mesh->face_count;
@@ -2327,7 +2372,9 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
         gr->face_count = face_map[b] - face_map[a];
     }
     st.triangles = mesh->face_count;
-    st.area_after = geo_mesh_area(mesh);
+    st.surface_area_after = surface_after;
+    st.nonplanar_area = nonplanar_area;
+    st.nonplanar_surface_area = nonplanar_surface;
     st.deviation = st.area_before > 0 ? fabs(st.area_after - st.area_before) / st.area_before
                                       : (st.area_after > 0 ? 1.0 : 0.0);
     st.seconds = cpu_seconds() - t0;

@@ -69,6 +69,46 @@ for method in ear vector fan; do
 done
 check "mesh ear: 4 + 2 triangles" [ "$(grep -c '^f ' "$tmp/ngons-ear.obj")" = 6 ]
 
+# a U-shaped octagon whose fan from its first corner folds over (fan area 9,
+# true area 7), and a quad bent by 0.4 at one corner: warned about, measured
+# on its best plane
+cat > "$tmp/bent.obj" <<'OBJ'
+v 1 1 0
+v 1 3 0
+v 0 3 0
+v 0 0 0
+v 3 0 0
+v 3 3 0
+v 2 3 0
+v 2 1 0
+v 10 0 0
+v 11 0 0
+v 11 1 0.4
+v 10 1 0
+f 1 2 3 4 5 6 7 8
+f 9 10 11 12
+OBJ
+# vector area of the quad: |(p2 - p0) x (p3 - p1)| / 2 = |(1,1,0.4) x (-1,1,0)| / 2
+quad=$(awk 'BEGIN { printf "%.12g", sqrt(0.4 * 0.4 + 0.4 * 0.4 + 4) / 2 }')
+want=$(awk -v q="$quad" 'BEGIN { printf "%.12g", 7 + q }')
+for method in ear cdt vector; do
+    "$GEO" triangulate "$tmp/bent.obj" -o "$tmp/bent-$method.obj" --method $method --json \
+        > "$tmp/bent-$method.txt" 2> "$tmp/bent-$method.err"
+    rc=$?
+    if [ $method = cdt ] && [ $rc = 4 ]; then echo "skip: cdt unsupported in this build"; continue; fi
+    check "bent $method: exit 0" [ $rc = 0 ]
+    check "bent $method: one non-planar face" [ "$(json_value "$tmp/bent-$method.txt" nonplanar)" = 1 ]
+    check "bent $method: warned" grep -q 'warning: 1 non-planar faces' "$tmp/bent-$method.err"
+    before=$(json_value "$tmp/bent-$method.txt" area_before)
+    after=$(json_value "$tmp/bent-$method.txt" area_after)
+    check "bent $method: area_before $before = 7 + vector area of the quad" near "$before" "$want" 1e-6
+    check "bent $method: area kept on the faces' planes ($after)" near "$after" "$before" 1e-6
+    surface=$(json_value "$tmp/bent-$method.txt" surface_area_after)
+    check "bent $method: the bent quad covers more in space ($surface)" \
+        awk -v s="$surface" -v a="$after" 'BEGIN { exit !(s > a + 1e-3) }'
+    check "bent $method: 6 + 2 triangles" [ "$(grep -c '^f ' "$tmp/bent-$method.obj")" = 8 ]
+done
+
 # bad input: clear errors, right exit codes, no partial output
 printf '[[[0,0],[1,0],\n[1]]]' > "$tmp/bad.json"
 "$GEO" triangulate "$tmp/bad.json" -o "$tmp/bad.obj" 2> "$tmp/bad.err"

@@ -150,16 +150,36 @@ typedef struct geo_triangulate_options {
 } geo_triangulate_options;
 geo_triangulate_options geo_triangulate_options_default(void);
 
+/* Area of mesh faces. A planar face has one area, and every triangulation
+ * of it must keep it. A non-planar face has none: the two diagonals of a
+ * bent quad give two surfaces of different area, and neither is "the"
+ * face. What stays well defined is the face's vector area (half its Newell
+ * sum), whose length is the area of the face projected on its best plane:
+ * the same for planar faces, independent of the diagonals otherwise, and
+ * a lower bound for any surface spanning the face. So for meshes
+ * area_before sums the faces' vector areas, area_after sums each triangle's
+ * area projected on its face's best plane (exactly its area for planar
+ * faces), and `deviation` measures the triangulation itself: it is 0 up
+ * to rounding for every method that covers each face once, planar or not.
+ * What bending does to the surface is reported apart: surface_area_after
+ * (the triangles' areas in space) and, for the non-planar faces alone,
+ * nonplanar_area (their vector areas) against nonplanar_surface_area (the
+ * area of their triangles in space), which depends on the diagonals the
+ * method chose. */
 typedef struct geo_triangulate_stats {
     uint64_t polygons;      /* polygons (faces of more than 3 corners, or rings sets) triangulated */
     uint64_t triangles;     /* triangles produced */
     uint64_t degenerate;    /* polygons dropped because they have no area */
     uint64_t nonplanar;     /* mesh faces further than the tolerance from their Newell plane */
     uint64_t steiner_points; /* points added (vector method split points, CDT intersections) */
-    double area_before;     /* polygon area: |outline| - sum |holes|, or the mesh's area */
-    double area_after;      /* sum of |triangle areas| */
+    double area_before;     /* polygon area: |outline| - sum |holes|; for meshes, the faces' areas as above */
+    double area_after;      /* sum of |triangle areas| (for meshes measured on each face's plane) */
     double deviation;       /* |area_after - area_before| / area_before (0 when both are 0) */
     double seconds;         /* CPU time of the triangulation */
+    /* meshes only (0 for 2D polygons): */
+    double surface_area_after;     /* sum of the triangles' areas in space */
+    double nonplanar_area;         /* vector area of the non-planar faces */
+    double nonplanar_surface_area; /* area in space of their triangles (>= nonplanar_area) */
 } geo_triangulate_stats;
 
 /* A planar polygon with holes: ring r has the points
@@ -212,7 +232,8 @@ geo_status geo_polygon2d_parse_json(const char *text, size_t size, const char *n
  * their order; a face becomes consecutive triangles; groups' face ranges and
  * per-face materials follow). Faces are projected on the dominant plane of
  * their Newell normal; faces without area are dropped and counted; non-
- * planar faces are counted and triangulated anyway. */
+ * planar faces are counted and triangulated anyway on their best plane
+ * (see geo_triangulate_stats for what area means for them). */
 geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *options,
                                 geo_triangulate_stats *stats);
 
