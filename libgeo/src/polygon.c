@@ -345,6 +345,7 @@ typedef struct ec_node {
     int32_t z;      /* Morton code; during hole elimination, the owning bridge-index block */
     uint32_t zslot; /* entry in the z-order index (EC_NO_SLOT: none) */
     bool steiner;   /* a single-point hole: never filtered away */
+    const struct ec_node *blocker; /* the point that last kept this corner from being an ear */
 } ec_node;
 
 #define EC_NO_SLOT UINT32_MAX
@@ -451,6 +452,7 @@ static ec_node *ec_alloc(ec_ctx *c, uint32_t i, double x, double y)
     p->i = i;
     p->z = 0;
     p->zslot = EC_NO_SLOT;
+    p->blocker = NULL;
     p->prev = p->next = NULL;
     p->steiner = false;
     return p;
@@ -759,27 +761,49 @@ static inline bool ec_entry_blocks(const ec_zentry *e, const ec_node *a, const e
 static inline void ec_z_split(uint32_t zmin, uint32_t zmax, uint32_t *litmax, uint32_t *bigmin)
 {
     uint32_t diff = zmin ^ zmax;
+#if defined(__GNUC__) || defined(__clang__)
+    int bit = 31 - __builtin_clz(diff);
+#else
     int bit = 31;
     while (!(diff >> bit))
         bit--;
+#endif
     uint32_t mask = 1u << bit, below = ((bit & 1) ? EC_Y_BITS : EC_X_BITS) & (mask - 1);
     *litmax = (zmax & ~mask) | below;
     *bigmin = (zmin | mask) & ~below;
 }
 
 /* Code ranges covering the cell box zmin..zmax, in ascending order: the
- * box halved `depth` times (fewer when it is a single cell). */
-static int ec_z_ranges(uint32_t zmin, uint32_t zmax, int depth, uint32_t *out)
+ * box halved EC_Z_DEPTH times (boxes of a single cell are not split). */
+static int ec_z_ranges(uint32_t zmin, uint32_t zmax, uint32_t *out)
 {
-    if (depth == 0 || zmin == zmax) {
-        out[0] = zmin;
-        out[1] = zmax;
-        return 1;
+    int n = 1;
+    out[0] = zmin;
+    out[1] = zmax;
+    for (int d = 0; d < EC_Z_DEPTH; d++) {
+        /* split in place from the end, so the order stays ascending */
+        int m = n;
+        for (int r = n - 1; r >= 0; r--)
+            m += out[2 * r] != out[2 * r + 1];
+        for (int r = n - 1, w = m - 1; r >= 0; r--) {
+            uint32_t lo = out[2 * r], hi = out[2 * r + 1];
+            if (lo == hi) {
+                out[2 * w] = lo;
+                out[2 * w + 1] = hi;
+                w--;
+                continue;
+            }
+            uint32_t litmax, bigmin;
+            ec_z_split(lo, hi, &litmax, &bigmin);
+            out[2 * w] = bigmin;
+            out[2 * w + 1] = hi;
+            out[2 * w - 2] = lo;
+            out[2 * w - 1] = litmax;
+            w -= 2;
+        }
+        n = m;
     }
-    uint32_t litmax, bigmin;
-    ec_z_split(zmin, zmax, &litmax, &bigmin);
-    int n = ec_z_ranges(zmin, litmax, depth - 1, out);
-    return n + ec_z_ranges(bigmin, zmax, depth - 1, out + 2 * n);
+    return n;
 }
 
 /* First index entry in [from, count) whose code is >= z (codes ascend). */
@@ -835,17 +859,24 @@ static size_t ec_z_lower_bound_back(const ec_zentry *zi, size_t at, int32_t z)
  * code and jumps over runs of cells outside the triangle's box with
  * BIGMIN; it tests the same points as the two-way walk, so the answer is
  * the same. */
-static bool ec_is_ear_hashed(const ec_ctx *ctx, const ec_node *ear)
+static bool ec_is_ear_hashed(const ec_ctx *ctx, ec_node *ear)
 {
     const ec_node *a = ear->prev, *b = ear, *c = ear->next;
     double x0 = min3(a->x, b->x, c->x), y0 = min3(a->y, b->y, c->y);
     double x1 = max3(a->x, b->x, c->x), y1 = max3(a->y, b->y, c->y);
-    int32_t min_z = ec_z_order(x0, y0, ctx->min_x, ctx->min_y, ctx->inv_size);
-    int32_t max_z = ec_z_order(x1, y1, ctx->min_x, ctx->min_y, ctx->inv_size);
     const ec_zentry *zi = ctx->zindex;
     size_t slot = ear->zslot, count = ctx->zcount;
     if (slot >= count)
         return ec_is_ear(ear);
+    /* the point that blocked this corner last time often still does; it
+     * is one of the points the scans below would test, so finding it
+     * settles the answer */
+    const ec_node *last_blocker = ear->blocker;
+    if (last_blocker && last_blocker->zslot < count && zi[last_blocker->zslot].node == last_blocker &&
+        last_blocker != ear && ec_entry_blocks(&zi[last_blocker->zslot], a, b, c, x0, y0, x1, y1))
+        return false;
+    int32_t min_z = ec_z_order(x0, y0, ctx->min_x, ctx->min_y, ctx->inv_size);
+    int32_t max_z = ec_z_order(x1, y1, ctx->min_x, ctx->min_y, ctx->inv_size);
     /* blockers are usually close to the ear in z-order: look there first */
     size_t window = ctx->z_exact ? EC_Z_WINDOW : count;
     size_t first = slot > window ? slot - window : 0, last = count - slot > window ? slot + window : count - 1;
@@ -859,8 +890,10 @@ static bool ec_is_ear_hashed(const ec_ctx *ctx, const ec_node *ear)
             }
             continue;
         }
-        if (ec_entry_blocks(e, a, b, c, x0, y0, x1, y1))
+        if (ec_entry_blocks(e, a, b, c, x0, y0, x1, y1)) {
+            ear->blocker = e->node;
             return false;
+        }
     }
     for (size_t k = slot + 1; k <= last; k++) {
         const ec_zentry *e = &zi[k];
@@ -871,8 +904,10 @@ static bool ec_is_ear_hashed(const ec_ctx *ctx, const ec_node *ear)
             }
             continue;
         }
-        if (ec_entry_blocks(e, a, b, c, x0, y0, x1, y1))
+        if (ec_entry_blocks(e, a, b, c, x0, y0, x1, y1)) {
+            ear->blocker = e->node;
             return false;
+        }
     }
     low_done = low_done || first == 0;
     high_done = high_done || last == count - 1;
@@ -881,7 +916,7 @@ static bool ec_is_ear_hashed(const ec_ctx *ctx, const ec_node *ear)
     /* the rest of the code range, halved EC_Z_DEPTH times so as to skip
      * runs of cells outside the box (only with exact codes: window < count) */
     uint32_t ranges[2 << EC_Z_DEPTH];
-    int n = ec_z_ranges((uint32_t)min_z, (uint32_t)max_z, EC_Z_DEPTH, ranges);
+    int n = ec_z_ranges((uint32_t)min_z, (uint32_t)max_z, ranges);
     size_t k = low_done ? first : ec_z_lower_bound_back(zi, first, min_z);
     for (int r = 0; r < n; r++) {
         int32_t lo = (int32_t)ranges[2 * r], hi = (int32_t)ranges[2 * r + 1];
@@ -894,8 +929,10 @@ static bool ec_is_ear_hashed(const ec_ctx *ctx, const ec_node *ear)
                 k = last;
                 continue;
             }
-            if (ec_entry_blocks(&zi[k], a, b, c, x0, y0, x1, y1))
+            if (ec_entry_blocks(&zi[k], a, b, c, x0, y0, x1, y1)) {
+                ear->blocker = zi[k].node;
                 return false;
+            }
         }
     }
     return true;
@@ -1056,7 +1093,8 @@ static bool ec_reserve_sort(ec_ctx *c, size_t n)
 {
     if (n <= c->sort_capacity)
         return true;
-    size_t cap = n * 2;
+    /* the first ring indexed is the largest but for a few bridge copies */
+    size_t cap = n + n / 8 + 16;
     ec_node **a = realloc(c->sort_a, cap * sizeof *a);
     if (a)
         c->sort_a = a;
@@ -1136,13 +1174,14 @@ static void ec_index_curve(ec_ctx *c, ec_node *start)
         ec_radix_pass(n, c->sort_b, c->z_b, c->sort_a, c->z_a, 24);
     }
     if (n > c->zcapacity) {
-        ec_zentry *z = realloc(c->zindex, n * 2 * sizeof *z);
+        size_t cap = n + n / 8 + 16;
+        ec_zentry *z = realloc(c->zindex, cap * sizeof *z);
         if (!z) {
             c->failed = true;
             return;
         }
         c->zindex = z;
-        c->zcapacity = n * 2;
+        c->zcapacity = cap;
     }
     c->z_exact = true;
     for (size_t i = 0; i < n; i++) {
@@ -1348,7 +1387,19 @@ static ec_node *ec_find_hole_bridge(ec_ctx *c, ec_node *hole, ec_node *outer)
         c->cand[cand_count].index = (uint32_t)bi;
         cand_count++;
     }
-    qsort(c->cand, cand_count, sizeof *c->cand, ec_compare_candidates);
+    if (cand_count <= 16) {
+        for (size_t i = 1; i < cand_count; i++) {
+            ec_candidate x = c->cand[i];
+            size_t j = i;
+            while (j > 0 && ec_compare_candidates(&c->cand[j - 1], &x) > 0) {
+                c->cand[j] = c->cand[j - 1];
+                j--;
+            }
+            c->cand[j] = x;
+        }
+    } else {
+        qsort(c->cand, cand_count, sizeof *c->cand, ec_compare_candidates);
+    }
     uint64_t m_order = UINT64_MAX, touch_order = UINT64_MAX;
     ec_node *touch = NULL;
     for (size_t k = 0; k < cand_count; k++) {
