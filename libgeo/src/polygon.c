@@ -425,6 +425,8 @@ typedef struct ec_ctx {
     size_t cand_capacity;
     ec_strip *strips;
     uint32_t strip_count;
+    uint32_t *stamps; /* per block: the query that last listed it */
+    uint32_t stamp;
     double strip_min_y, strip_scale;
     double min_x, min_y, inv_size;
     bool failed; /* out of memory */
@@ -477,6 +479,7 @@ static void ec_free(ec_ctx *c)
     for (uint32_t s = 0; s < c->strip_count; s++)
         free(c->strips[s].blocks);
     free(c->strips);
+    free(c->stamps);
 }
 
 static uint32_t ec_strip_of(const ec_ctx *c, double y)
@@ -1277,6 +1280,13 @@ static void ec_index_segment(ec_ctx *c, ec_node *head, ec_node *stop)
                 return;
             }
             c->blocks = b;
+            uint32_t *st = realloc(c->stamps, cap * sizeof *st);
+            if (!st) {
+                c->failed = true;
+                return;
+            }
+            memset(st + c->block_capacity, 0, (cap - c->block_capacity) * sizeof *st);
+            c->stamps = st;
             c->block_capacity = cap;
         }
         size_t group = c->block_count / EC_GROUP;
@@ -1341,6 +1351,24 @@ static ec_node *ec_live_head(ec_block *b)
     return b->head;
 }
 
+static bool ec_push_candidate(ec_ctx *c, size_t *count, double max_x, uint32_t index)
+{
+    if (*count == c->cand_capacity) {
+        size_t cap = c->cand_capacity ? c->cand_capacity * 2 : 64;
+        ec_candidate *n = realloc(c->cand, cap * sizeof *n);
+        if (!n) {
+            c->failed = true;
+            return false;
+        }
+        c->cand = n;
+        c->cand_capacity = cap;
+    }
+    c->cand[*count].max_x = max_x;
+    c->cand[*count].index = index;
+    ++*count;
+    return true;
+}
+
 /* Rightmost box first; block order among equals. */
 static int ec_compare_candidates(const void *pa, const void *pb)
 {
@@ -1373,19 +1401,8 @@ static ec_node *ec_find_hole_bridge(ec_ctx *c, ec_node *hole, ec_node *outer)
         const ec_block *b = &c->blocks[bi];
         if (hy < b->min_y || hy > b->max_y || b->min_x > hx)
             continue;
-        if (cand_count == c->cand_capacity) {
-            size_t cap = c->cand_capacity ? c->cand_capacity * 2 : 64;
-            ec_candidate *n = realloc(c->cand, cap * sizeof *n);
-            if (!n) {
-                c->failed = true;
-                return NULL;
-            }
-            c->cand = n;
-            c->cand_capacity = cap;
-        }
-        c->cand[cand_count].max_x = b->max_x;
-        c->cand[cand_count].index = (uint32_t)bi;
-        cand_count++;
+        if (!ec_push_candidate(c, &cand_count, b->max_x, bi))
+            return NULL;
     }
     if (cand_count <= 16) {
         for (size_t i = 1; i < cand_count; i++) {
@@ -1443,17 +1460,41 @@ static ec_node *ec_find_hole_bridge(ec_ctx *c, ec_node *hole, ec_node *outer)
         return NULL;
     double mx = m->x, my = m->y, tan_min = INFINITY;
     double tmin_y = min2(hy, my), tmax_y = max2(hy, my);
-    for (size_t bi = 0; bi < c->block_count; bi++) {
-        if (bi % EC_GROUP == 0) {
-            const ec_box *g = &c->groups[bi / EC_GROUP];
-            if (g->max_x < mx || g->min_x > hx || g->max_y < tmin_y || g->min_y > tmax_y) {
-                bi += EC_GROUP - 1;
+    /* the blocks whose boxes meet the triangle's, from the strips it
+     * spans, each once, in block order (ties depend on the order) */
+    cand_count = 0;
+    if (++c->stamp == 0) {
+        memset(c->stamps, 0, c->block_count * sizeof *c->stamps);
+        c->stamp = 1;
+    }
+    for (uint32_t si = ec_strip_of(c, tmin_y), s1 = ec_strip_of(c, tmax_y); si <= s1; si++) {
+        const ec_strip *st = &c->strips[si];
+        for (uint32_t k = 0; k < st->count; k++) {
+            uint32_t bi = st->blocks[k];
+            const ec_block *b = &c->blocks[bi];
+            if (c->stamps[bi] == c->stamp || b->max_x < mx || b->min_x > hx || b->max_y < tmin_y ||
+                b->min_y > tmax_y)
                 continue;
-            }
+            c->stamps[bi] = c->stamp;
+            if (!ec_push_candidate(c, &cand_count, 0, bi))
+                return NULL;
         }
-        ec_block *b = &c->blocks[bi];
-        if (b->max_x < mx || b->min_x > hx || b->max_y < tmin_y || b->min_y > tmax_y)
-            continue;
+    }
+    if (cand_count <= 16) {
+        for (size_t i = 1; i < cand_count; i++) {
+            ec_candidate x = c->cand[i];
+            size_t j = i;
+            while (j > 0 && c->cand[j - 1].index > x.index) {
+                c->cand[j] = c->cand[j - 1];
+                j--;
+            }
+            c->cand[j] = x;
+        }
+    } else {
+        qsort(c->cand, cand_count, sizeof *c->cand, ec_compare_candidates);
+    }
+    for (size_t k = 0; k < cand_count; k++) {
+        ec_block *b = &c->blocks[c->cand[k].index];
         ec_node *stop = ec_live_stop(b);
         p = ec_live_head(b);
         do {
