@@ -415,10 +415,7 @@ typedef struct ec_ctx {
     size_t group_capacity;
     bool index_active;  /* blocks are live (during hole elimination) */
     bool filtered_out;  /* the last ec_filter removed something */
-    ec_node **sort_a, **sort_b;
-    uint32_t *z_a, *z_b;
-    size_t sort_capacity;
-    ec_zentry *zindex;
+    ec_zentry *zindex, *zscratch;
     size_t zcount, zdead, zcapacity;
     bool z_exact; /* every code of the index is an exact 15-bit interleave */
     ec_candidate *cand; /* blocks a hole's bridge ray may reach */
@@ -470,10 +467,7 @@ static void ec_free(ec_ctx *c)
     free(c->stack);
     free(c->blocks);
     free(c->groups);
-    free(c->sort_a);
-    free(c->sort_b);
-    free(c->z_a);
-    free(c->z_b);
+    free(c->zscratch);
     free(c->zindex);
     free(c->cand);
     for (uint32_t s = 0; s < c->strip_count; s++)
@@ -1092,54 +1086,49 @@ static void ec_split_earcut(ec_ctx *c, ec_node *start)
     } while (a != start);
 }
 
-static bool ec_reserve_sort(ec_ctx *c, size_t n)
+static bool ec_reserve_index(ec_ctx *c, size_t n)
 {
-    if (n <= c->sort_capacity)
+    if (n <= c->zcapacity)
         return true;
     /* the first ring indexed is the largest but for a few bridge copies */
     size_t cap = n + n / 8 + 16;
-    ec_node **a = realloc(c->sort_a, cap * sizeof *a);
+    ec_zentry *a = realloc(c->zindex, cap * sizeof *a);
     if (a)
-        c->sort_a = a;
-    ec_node **b = realloc(c->sort_b, cap * sizeof *b);
+        c->zindex = a;
+    ec_zentry *b = realloc(c->zscratch, cap * sizeof *b);
     if (b)
-        c->sort_b = b;
-    uint32_t *za = realloc(c->z_a, cap * sizeof *za);
-    if (za)
-        c->z_a = za;
-    uint32_t *zb = realloc(c->z_b, cap * sizeof *zb);
-    if (zb)
-        c->z_b = zb;
-    if (!a || !b || !za || !zb) {
+        c->zscratch = b;
+    if (!a || !b) {
         c->failed = true;
         return false;
     }
-    c->sort_capacity = cap;
+    c->zcapacity = cap;
     return true;
 }
 
-static void ec_radix_pass(size_t n, ec_node **src, const uint32_t *src_z, ec_node **dst, uint32_t *dst_z,
-                          unsigned shift)
+/* One stable counting pass of the radix sort on byte `shift` of the codes
+ * taken as unsigned; false (and nothing moved) when all share that byte. */
+static bool ec_radix_pass(size_t n, const ec_zentry *src, ec_zentry *dst, unsigned shift)
 {
     size_t counts[256] = {0};
     for (size_t i = 0; i < n; i++)
-        counts[(src_z[i] >> shift) & 0xff]++;
+        counts[((uint32_t)src[i].z >> shift) & 0xff]++;
+    if (counts[((uint32_t)src[0].z >> shift) & 0xff] == n)
+        return false;
     size_t sum = 0;
     for (int b = 0; b < 256; b++) {
         size_t k = counts[b];
         counts[b] = sum;
         sum += k;
     }
-    for (size_t i = 0; i < n; i++) {
-        size_t pos = counts[(src_z[i] >> shift) & 0xff]++;
-        dst[pos] = src[i];
-        dst_z[pos] = src_z[i];
-    }
+    for (size_t i = 0; i < n; i++)
+        dst[counts[((uint32_t)src[i].z >> shift) & 0xff]++] = src[i];
+    return true;
 }
 
-/* Links the ring's nodes in z-order: a stable sort of the ring (insertion
- * sort on the signed codes for short rings, else LSD radix on the codes as
- * unsigned, as the reference does). */
+/* Builds the z-order index of the ring: its points in ring order, then a
+ * stable sort by code (insertion sort on the signed codes for short rings,
+ * else LSD radix on the codes as unsigned, as the reference does). */
 static void ec_index_curve(ec_ctx *c, ec_node *start)
 {
     size_t n = 0;
@@ -1148,57 +1137,52 @@ static void ec_index_curve(ec_ctx *c, ec_node *start)
         n++;
         p = p->next;
     } while (p != start);
-    if (!ec_reserve_sort(c, n))
+    if (!ec_reserve_index(c, n))
         return;
-    ec_node **arr = c->sort_a;
+    ec_zentry *zi = c->zindex;
     n = 0;
     p = start;
+    c->z_exact = true;
     do {
+        double gx = (p->x - c->min_x) * c->inv_size, gy = (p->y - c->min_y) * c->inv_size;
+        if (!(gx >= 0 && gx < 32768.0 && gy >= 0 && gy < 32768.0))
+            c->z_exact = false;
         p->z = ec_z_order(p->x, p->y, c->min_x, c->min_y, c->inv_size);
-        arr[n++] = p;
+        ec_zentry *e = &zi[n++];
+        e->x = p->x;
+        e->y = p->y;
+        e->z = p->z;
+        e->live = 1;
+        e->node = p;
         p = p->next;
     } while (p != start);
     if (n <= 32) {
         for (size_t i = 1; i < n; i++) {
-            ec_node *node = arr[i];
+            ec_zentry x = zi[i];
             size_t j = i;
-            while (j > 0 && arr[j - 1]->z > node->z) {
-                arr[j] = arr[j - 1];
+            while (j > 0 && zi[j - 1].z > x.z) {
+                zi[j] = zi[j - 1];
                 j--;
             }
-            arr[j] = node;
+            zi[j] = x;
         }
     } else {
-        for (size_t i = 0; i < n; i++)
-            memcpy(&c->z_a[i], &arr[i]->z, sizeof(uint32_t));
-        ec_radix_pass(n, c->sort_a, c->z_a, c->sort_b, c->z_b, 0);
-        ec_radix_pass(n, c->sort_b, c->z_b, c->sort_a, c->z_a, 8);
-        ec_radix_pass(n, c->sort_a, c->z_a, c->sort_b, c->z_b, 16);
-        ec_radix_pass(n, c->sort_b, c->z_b, c->sort_a, c->z_a, 24);
-    }
-    if (n > c->zcapacity) {
-        size_t cap = n + n / 8 + 16;
-        ec_zentry *z = realloc(c->zindex, cap * sizeof *z);
-        if (!z) {
-            c->failed = true;
-            return;
+        ec_zentry *src = zi, *dst = c->zscratch;
+        for (unsigned shift = 0; shift < 32; shift += 8) {
+            if (ec_radix_pass(n, src, dst, shift)) {
+                ec_zentry *t = src;
+                src = dst;
+                dst = t;
+            }
         }
-        c->zindex = z;
-        c->zcapacity = cap;
+        if (src != zi) {
+            c->zindex = src;
+            c->zscratch = zi;
+            zi = src;
+        }
     }
-    c->z_exact = true;
-    for (size_t i = 0; i < n; i++) {
-        ec_zentry *e = &c->zindex[i];
-        double gx = (arr[i]->x - c->min_x) * c->inv_size, gy = (arr[i]->y - c->min_y) * c->inv_size;
-        if (!(gx >= 0 && gx < 32768.0 && gy >= 0 && gy < 32768.0))
-            c->z_exact = false;
-        e->x = arr[i]->x;
-        e->y = arr[i]->y;
-        e->z = arr[i]->z;
-        e->live = 1;
-        e->node = arr[i];
-        arr[i]->zslot = (uint32_t)i;
-    }
+    for (size_t i = 0; i < n; i++)
+        zi[i].node->zslot = (uint32_t)i;
     c->zcount = n;
     c->zdead = 0;
 }
