@@ -2,9 +2,11 @@
  * run: libgeo's ear clipping against the GLU tessellator (Mesa's libGLU,
  * odd winding rule, no GL context needed) and CGAL's constrained Delaunay
  * triangulation through libgeo's shim. CPU time (user + sys), medians of
- * several runs of the whole set, every peer measured in the same process. */
+ * several runs of the whole set, every peer measured in the same process
+ * and in the same runs (GEO_BENCH_VERBOSE=1 adds per-fixture times). */
 #define _POSIX_C_SOURCE 200809L
 #include <dirent.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -165,18 +167,6 @@ static long run_glu(const fixture *fx, int n, double **xyz)
 #endif
 
 
-static double measure(long (*pass)(const fixture *, int, geo_triangulate_method), const fixture *fx, int n,
-                      geo_triangulate_method method, long *triangles)
-{
-    double t[RUNS];
-    for (int r = 0; r < RUNS; r++) {
-        double c0 = bench_cpu_seconds();
-        *triangles = pass(fx, n, method);
-        t[r] = bench_cpu_seconds() - c0;
-    }
-    return bench_median(t, RUNS);
-}
-
 int main(void)
 {
     const char *root = getenv("GEO_SHARED_DATA");
@@ -193,28 +183,20 @@ int main(void)
         points += fx[i].offsets[fx[i].rings];
     printf("%d earcut fixtures, %ld points; CPU ms for the whole set, medians of %d runs\n", n, points, RUNS);
     printf("%-28s %10s %10s %12s\n", "method", "cpu ms", "triangles", "vs libgeo ear");
-    long tris;
     if (getenv("GEO_BENCH_VERBOSE")) {
         /* per-fixture times, to see where the time goes */
         for (int i = 0; i < n; i++) {
             double t[RUNS];
             for (int r = 0; r < RUNS; r++) {
-                double c0 = bench_wall_seconds();
+                double c0 = bench_cpu_seconds();
                 run_libgeo(fx + i, 1, GEO_TRIANGULATE_EAR);
-                t[r] = bench_wall_seconds() - c0;
+                t[r] = bench_cpu_seconds() - c0;
             }
             printf("  %-24s %8u points %8.3f ms\n", fx[i].name, fx[i].offsets[fx[i].rings], bench_median(t, RUNS) * 1e3);
         }
     }
-    run_libgeo(fx, n, GEO_TRIANGULATE_EAR); /* warm-up */
-    double ear = measure(run_libgeo, fx, n, GEO_TRIANGULATE_EAR, &tris);
-    printf("%-28s %10.2f %10ld %12s\n", "libgeo ear clipping", ear * 1e3, tris, "1.00x");
-    if (run_libgeo(fx, n, GEO_TRIANGULATE_CDT) >= 0) {
-        double cdt = measure(run_libgeo, fx, n, GEO_TRIANGULATE_CDT, &tris);
-        printf("%-28s %10.2f %10ld %11.2fx\n", "CGAL CDT (libgeo shim)", cdt * 1e3, tris, cdt / ear);
-    } else {
-        printf("%-28s %10s\n", "CGAL CDT (libgeo shim)", "n/a (built without CGAL)");
-    }
+    /* the methods take turns within each run, so that a change in the
+     * machine's load shifts them all alike and the ratios hold */
 #ifdef GEO_BENCH_HAVE_GLU
     double *xyz[MAX_FIXTURES];
     for (int i = 0; i < n; i++) {
@@ -227,14 +209,41 @@ int main(void)
         }
     }
     run_glu(fx, n, xyz);
-    double t[RUNS];
+    long glu_tris = 0;
+    double glu_t[RUNS];
+#endif
+    bool have_cdt = run_libgeo(fx, n, GEO_TRIANGULATE_CDT) >= 0;
+    run_libgeo(fx, n, GEO_TRIANGULATE_EAR); /* warm-up */
+    long ear_tris = 0, cdt_tris = 0;
+    double ear_t[RUNS], cdt_t[RUNS];
     for (int r = 0; r < RUNS; r++) {
         double c0 = bench_cpu_seconds();
-        tris = run_glu(fx, n, xyz);
-        t[r] = bench_cpu_seconds() - c0;
+        ear_tris = run_libgeo(fx, n, GEO_TRIANGULATE_EAR);
+        double c1 = bench_cpu_seconds();
+        ear_t[r] = c1 - c0;
+        if (have_cdt) {
+            cdt_tris = run_libgeo(fx, n, GEO_TRIANGULATE_CDT);
+            cdt_t[r] = bench_cpu_seconds() - c1;
+        }
+#ifdef GEO_BENCH_HAVE_GLU
+        double c2 = bench_cpu_seconds();
+        glu_tris = run_glu(fx, n, xyz);
+        glu_t[r] = bench_cpu_seconds() - c2;
+#endif
     }
-    double glu = bench_median(t, RUNS);
-    printf("%-28s %10.2f %10ld %11.2fx\n", "GLU tessellator (odd rule)", glu * 1e3, tris, glu / ear);
+    double ear = bench_median(ear_t, RUNS);
+    printf("%-28s %10.2f %10ld %12s\n", "libgeo ear clipping", ear * 1e3, ear_tris, "1.00x");
+    if (have_cdt) {
+        double cdt = bench_median(cdt_t, RUNS);
+        printf("%-28s %10.2f %10ld %11.2fx\n", "CGAL CDT (libgeo shim)", cdt * 1e3, cdt_tris, cdt / ear);
+    } else {
+        printf("%-28s %10s\n", "CGAL CDT (libgeo shim)", "n/a (built without CGAL)");
+    }
+#ifdef GEO_BENCH_HAVE_GLU
+    double glu = bench_median(glu_t, RUNS);
+    printf("%-28s %10.2f %10ld %11.2fx\n", "GLU tessellator (odd rule)", glu * 1e3, glu_tris, glu / ear);
+    printf("goal: <= 30 ms and >= 3x faster than GLU: %.2f ms, %.2fx (%s)\n", ear * 1e3, glu / ear,
+           ear <= 0.030 && glu / ear >= 3 ? "met" : "not met");
     for (int i = 0; i < n; i++)
         free(xyz[i]);
 #else

@@ -2088,10 +2088,14 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
         stats->polygons = 1;
         stats->triangles = out->triangle_count;
         stats->steiner_points = steiner;
-        stats->area_before = geo_polygon2d_area(poly);
-        stats->area_after = triangles_area(out->points, out->triangles, out->triangle_count,
-                                           total ? poly->xy[0] : 0, total ? poly->xy[1] : 0);
-        stats->deviation = geo_polygon2d_deviation(poly, out);
+        /* the same sums as geo_polygon2d_deviation, each taken once */
+        double before = geo_polygon2d_area(poly);
+        double after = triangles_area(out->points, out->triangles, out->triangle_count,
+                                      total && poly->ring_offsets[1] ? poly->xy[0] : 0,
+                                      total && poly->ring_offsets[1] ? poly->xy[1] : 0);
+        stats->area_before = before;
+        stats->area_after = after;
+        stats->deviation = before == 0 && after == 0 ? 0 : fabs((after - before) / before);
         stats->degenerate = out->triangle_count == 0 ? 1 : 0;
         stats->seconds = t1 - t0;
     }
