@@ -105,6 +105,8 @@ static void print_stats(bool json, bool quiet, bool mesh, const char *input, geo
         cli_json_int(&j, "degenerate", (long long)st->degenerate);
         cli_json_int(&j, "nonplanar", (long long)st->nonplanar);
         cli_json_int(&j, "steiner_points", (long long)st->steiner_points);
+        if (mesh)
+            cli_json_int(&j, "fallbacks", (long long)st->fallbacks);
         cli_json_number(&j, "area_before", st->area_before);
         cli_json_number(&j, "area_after", st->area_after);
         cli_json_number(&j, "deviation", st->deviation);
@@ -123,6 +125,9 @@ static void print_stats(bool json, bool quiet, bool mesh, const char *input, geo
         if (st->degenerate)
             fprintf(stderr, "geo triangulate: warning: %llu degenerate polygons dropped\n",
                     (unsigned long long)st->degenerate);
+        if (st->fallbacks)
+            fprintf(stderr, "geo triangulate: warning: %llu faces cross themselves, ear-clipped instead\n",
+                    (unsigned long long)st->fallbacks);
         if (st->nonplanar) {
             /* a bent face has no single area: say what this choice of diagonals made of it */
             double excess = st->nonplanar_area > 0

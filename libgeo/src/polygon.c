@@ -2349,11 +2349,46 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
                 u = v;
                 v = tmp;
             }
+            /* A planar face keeps its exact float coordinates on the dominant
+             * plane. A bent face goes on its own best plane instead: the
+             * dominant plane's view of it is skewed by how far each corner is
+             * off that plane, and can fold (a strongly bent quad may even
+             * cross itself there). t1, t2, n is a right-handed frame, so the
+             * winding is kept. */
+            bool bent = worst > eps;
+            double origin[3] = {0, 0, 0}, t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0};
+            if (bent) {
+                const double *nn = plane.n;
+                int least = 0;
+                for (int k = 1; k < 3; k++)
+                    if (fabs(nn[k]) < fabs(nn[least]))
+                        least = k;
+                double e[3] = {0, 0, 0};
+                e[least] = 1;
+                t1[0] = nn[1] * e[2] - nn[2] * e[1];
+                t1[1] = nn[2] * e[0] - nn[0] * e[2];
+                t1[2] = nn[0] * e[1] - nn[1] * e[0];
+                double len = vec_length(t1);
+                for (int k = 0; k < 3; k++)
+                    t1[k] /= len;
+                t2[0] = nn[1] * t1[2] - nn[2] * t1[1];
+                t2[1] = nn[2] * t1[0] - nn[0] * t1[2];
+                t2[2] = nn[0] * t1[1] - nn[1] * t1[0];
+                const float *o = mesh->positions + 3 * (size_t)corners[0];
+                for (int k = 0; k < 3; k++)
+                    origin[k] = o[k];
+            }
             ring2d.n = 0;
             for (uint32_t i = 0; i < n; i++) {
                 const float *p = mesh->positions + 3 * (size_t)corners[i];
+                double pu = p[u], pv = p[v];
+                if (bent) {
+                    double d[3] = {p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]};
+                    pu = d[0] * t1[0] + d[1] * t1[1] + d[2] * t1[2];
+                    pv = d[0] * t2[0] + d[1] * t2[1] + d[2] * t2[2];
+                }
                 uint32_t idx;
-                if (!points_push(&ring2d, p[u], p[v], &idx)) {
+                if (!points_push(&ring2d, pu, pv, &idx)) {
                     s = geo_fail_oom();
                     goto restore;
                 }
@@ -2363,6 +2398,13 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
             geo_triangulation t;
             geo_triangulate_stats fst;
             s = geo_polygon2d_triangulate(&poly, options, &t, &fst);
+            if (s == GEO_ERR_INVALID_DATA && options->method == GEO_TRIANGULATE_VECTOR) {
+                /* the vector method takes simple polygons only; a face that
+                 * crosses itself (in its plane) is ear-clipped, and counted */
+                geo_triangulate_options ear = {GEO_TRIANGULATE_EAR};
+                s = geo_polygon2d_triangulate(&poly, &ear, &t, &fst);
+                st.fallbacks++;
+            }
             if (s)
                 goto restore;
             if (t.triangle_count == 0) {
@@ -2393,9 +2435,18 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
                     }
                     uint32_t vtx = first_new + (k - n), src = corners[nearest];
                     float *dst = mesh->positions + 3 * (size_t)vtx;
-                    dst[u] = (float)pu;
-                    dst[v] = (float)pv;
-                    dst[axis] = (float)(-(plane.d + plane.n[u] * pu + plane.n[v] * pv) / plane.n[axis]);
+                    if (bent) {
+                        double q[3];
+                        for (int c = 0; c < 3; c++)
+                            q[c] = origin[c] + pu * t1[c] + pv * t2[c];
+                        double off = geo_plane_distance(&plane, q);
+                        for (int c = 0; c < 3; c++)
+                            dst[c] = (float)(q[c] - off * plane.n[c]);
+                    } else {
+                        dst[u] = (float)pu;
+                        dst[v] = (float)pv;
+                        dst[axis] = (float)(-(plane.d + plane.n[u] * pu + plane.n[v] * pv) / plane.n[axis]);
+                    }
                     if (mesh->normals)
                         memcpy(mesh->normals + 3 * (size_t)vtx, mesh->normals + 3 * (size_t)src, 3 * sizeof(float));
                     if (mesh->uvs)

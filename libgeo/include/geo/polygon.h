@@ -172,6 +172,7 @@ typedef struct geo_triangulate_stats {
     uint64_t degenerate;    /* polygons dropped because they have no area */
     uint64_t nonplanar;     /* mesh faces further than the tolerance from their Newell plane */
     uint64_t steiner_points; /* points added (vector method split points, CDT intersections) */
+    uint64_t fallbacks;     /* mesh faces the vector method cannot take (not simple): ear-clipped */
     double area_before;     /* polygon area: |outline| - sum |holes|; for meshes, the faces' areas as above */
     double area_after;      /* sum of |triangle areas| (for meshes measured on each face's plane) */
     double deviation;       /* |area_after - area_before| / area_before (0 when both are 0) */
