@@ -109,6 +109,19 @@ for method in ear cdt vector; do
     check "bent $method: 6 + 2 triangles" [ "$(grep -c '^f ' "$tmp/bent-$method.obj")" = 8 ]
 done
 
+# a real quad mesh with strongly bent faces (some cross themselves even on
+# their best plane): every method goes through, the vector method hands
+# those faces to ear clipping and says so
+spot="${GEO_SHARED_DATA:-}/models/spot/spot_control_mesh.obj"
+if [ -r "$spot" ]; then
+    "$GEO" triangulate "$spot" -o "$tmp/spot.obj" --method vector --json > "$tmp/spot.txt" 2> "$tmp/spot.err"
+    check "spot vector: exit 0" [ $? = 0 ]
+    check "spot vector: faces handed to ear clipping counted" \
+        awk -v n="$(json_value "$tmp/spot.txt" fallbacks)" 'BEGIN { exit !(n > 0) }'
+    check "spot vector: warned about them" grep -q 'cross themselves' "$tmp/spot.err"
+    check "spot vector: only triangles" [ "$(awk '/^f / && NF != 4' "$tmp/spot.obj" | wc -l)" = 0 ]
+fi
+
 # bad input: clear errors, right exit codes, no partial output
 printf '[[[0,0],[1,0],\n[1]]]' > "$tmp/bad.json"
 "$GEO" triangulate "$tmp/bad.json" -o "$tmp/bad.obj" 2> "$tmp/bad.err"
