@@ -351,13 +351,12 @@ typedef struct ec_node {
 #define EC_NO_SLOT UINT32_MAX
 
 /* The z-order index of the ring being clipped: its points sorted by Morton
- * code in one array, as the reference keeps them in a second linked list.
- * The ear test scans the array both ways from the ear; a scan over an array
- * has no chain of dependent loads, so it runs several times faster than the
- * same walk over list links. A clipped point stays in place, marked dead
- * (coordinates NaN, so no box test accepts it); the array is compacted when
- * half of it is dead. Either way the scan sees exactly the points the
- * reference's list walk sees, in its order. */
+ * code in one array, where the reference keeps them in a second linked
+ * list. A scan over an array has no chain of dependent loads, so it runs
+ * much faster than the same walk over list links, and it can jump. A
+ * clipped point stays in place, marked dead (coordinates NaN, so no box
+ * test accepts it); the array is compacted, in order, when half of it is
+ * dead. The points a scan can see are those the reference's walk sees. */
 typedef struct ec_zentry {
     double x, y;
     int32_t z;
@@ -849,13 +848,15 @@ static size_t ec_z_lower_bound_back(const ec_zentry *zi, size_t at, int32_t z)
 }
 
 /* The ear test with the z-order index: only points whose Morton code lies
- * between those of the triangle's box corners can be inside it, and they
- * are found by scanning the z-sorted index both ways from the ear. When
- * every code is a plain 15-bit interleave (all points in the grid: the
- * usual case), the scan covers the code range upwards from the lowest
- * code and jumps over runs of cells outside the triangle's box with
- * BIGMIN; it tests the same points as the two-way walk, so the answer is
- * the same. */
+ * between those of the triangle's box corners can be inside it. The answer
+ * is whether any of them blocks the ear, so the order they are tested in
+ * is free: first the corner's last blocker, then the EC_Z_WINDOW entries
+ * on each side of the ear (blockers are usually near it in z-order), as
+ * the reference's two-way walk does; what is left of the code range is
+ * then scanned as EC_Z_DEPTH-times-halved sub-ranges of the box, which
+ * skips the cells between them, all outside the box. The skipping needs
+ * codes that are plain 15-bit interleaves (every point in the grid, the
+ * usual case: z_exact); otherwise the two-way walk goes on to the end. */
 static bool ec_is_ear_hashed(const ec_ctx *ctx, ec_node *ear)
 {
     const ec_node *a = ear->prev, *b = ear, *c = ear->next;
