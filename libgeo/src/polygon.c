@@ -341,14 +341,30 @@ static inline double max3(double a, double b, double c)
 typedef struct ec_node {
     double x, y;
     struct ec_node *prev, *next;
-    struct ec_node *prev_z, *next_z; /* the same nodes sorted by z-order */
-    uint32_t i;                      /* index of the input point */
-    int32_t z;    /* Morton code; during hole elimination, the owning bridge-index block */
-    bool steiner; /* a single-point hole: never filtered away */
+    uint32_t i;     /* index of the input point */
+    int32_t z;      /* Morton code; during hole elimination, the owning bridge-index block */
+    uint32_t zslot; /* entry in the z-order index (EC_NO_SLOT: none) */
+    bool steiner;   /* a single-point hole: never filtered away */
+    const struct ec_node *blocker; /* the point that last kept this corner from being an ear */
 } ec_node;
 
-/* Nodes are 64 bytes; the header pads the array to a cache-line boundary
- * so that no node straddles two lines (the z-order walks touch many). */
+#define EC_NO_SLOT UINT32_MAX
+
+/* The z-order index of the ring being clipped: its points sorted by Morton
+ * code in one array, where the reference keeps them in a second linked
+ * list. A scan over an array has no chain of dependent loads, so it runs
+ * much faster than the same walk over list links, and it can jump. A
+ * clipped point stays in place, marked dead (coordinates NaN, so no box
+ * test accepts it); the array is compacted, in order, when half of it is
+ * dead. The points a scan can see are those the reference's walk sees. */
+typedef struct ec_zentry {
+    double x, y;
+    int32_t z;
+    uint32_t live;
+    ec_node *node;
+} ec_zentry;
+
+/* The header pads the node array to a cache-line boundary. */
 typedef struct ec_chunk {
     struct ec_chunk *next;
     size_t used, capacity;
@@ -373,6 +389,18 @@ typedef struct ec_box {
     double min_x, min_y, max_x, max_y;
 } ec_box;
 
+/* Blocks whose box overlaps one horizontal strip of the outline's box: a
+ * bridge ray at height y only meets blocks listed in y's strip. */
+typedef struct ec_strip {
+    uint32_t *blocks;
+    uint32_t count, capacity;
+} ec_strip;
+
+typedef struct ec_candidate {
+    double max_x;
+    uint32_t index;
+} ec_candidate;
+
 typedef struct ec_ctx {
     ec_chunk *chunks;
     size_t chunk_size;
@@ -386,9 +414,16 @@ typedef struct ec_ctx {
     size_t group_capacity;
     bool index_active;  /* blocks are live (during hole elimination) */
     bool filtered_out;  /* the last ec_filter removed something */
-    ec_node **sort_a, **sort_b;
-    uint32_t *z_a, *z_b;
-    size_t sort_capacity;
+    ec_zentry *zindex, *zscratch;
+    size_t zcount, zdead, zcapacity;
+    bool z_exact; /* every code of the index is an exact 15-bit interleave */
+    ec_candidate *cand; /* blocks a hole's bridge ray may reach */
+    size_t cand_capacity;
+    ec_strip *strips;
+    uint32_t strip_count;
+    uint32_t *stamps; /* per block: the query that last listed it */
+    uint32_t stamp;
+    double strip_min_y, strip_scale;
     double min_x, min_y, inv_size;
     bool failed; /* out of memory */
 } ec_ctx;
@@ -414,8 +449,9 @@ static ec_node *ec_alloc(ec_ctx *c, uint32_t i, double x, double y)
     p->y = y;
     p->i = i;
     p->z = 0;
+    p->zslot = EC_NO_SLOT;
+    p->blocker = NULL;
     p->prev = p->next = NULL;
-    p->prev_z = p->next_z = NULL;
     p->steiner = false;
     return p;
 }
@@ -430,10 +466,42 @@ static void ec_free(ec_ctx *c)
     free(c->stack);
     free(c->blocks);
     free(c->groups);
-    free(c->sort_a);
-    free(c->sort_b);
-    free(c->z_a);
-    free(c->z_b);
+    free(c->zscratch);
+    free(c->zindex);
+    free(c->cand);
+    for (uint32_t s = 0; s < c->strip_count; s++)
+        free(c->strips[s].blocks);
+    free(c->strips);
+    free(c->stamps);
+}
+
+static uint32_t ec_strip_of(const ec_ctx *c, double y)
+{
+    double t = (y - c->strip_min_y) * c->strip_scale;
+    if (!(t >= 0))
+        return 0;
+    if (t >= (double)(c->strip_count - 1))
+        return c->strip_count - 1;
+    return (uint32_t)t;
+}
+
+/* Lists block `index` in strips first..last. */
+static void ec_strips_add(ec_ctx *c, uint32_t index, uint32_t first, uint32_t last)
+{
+    for (uint32_t s = first; s <= last && s < c->strip_count; s++) {
+        ec_strip *st = &c->strips[s];
+        if (st->count == st->capacity) {
+            uint32_t cap = st->capacity ? st->capacity * 2 : 16;
+            uint32_t *v = realloc(st->blocks, (size_t)cap * sizeof *v);
+            if (!v) {
+                c->failed = true;
+                return;
+            }
+            st->blocks = v;
+            st->capacity = cap;
+        }
+        st->blocks[st->count++] = index;
+    }
 }
 
 static void ec_emit(ec_ctx *c, const ec_node *a, const ec_node *b, const ec_node *d)
@@ -489,10 +557,16 @@ static void ec_grow_block(ec_ctx *c, const ec_node *head, const ec_node *tail)
     if (head->z < 0 || (size_t)head->z >= c->block_count)
         return;
     ec_block *b = &c->blocks[head->z];
+    uint32_t s0 = ec_strip_of(c, b->min_y), s1 = ec_strip_of(c, b->max_y);
     if (tail->x < b->min_x) b->min_x = tail->x;
     if (tail->y < b->min_y) b->min_y = tail->y;
     if (tail->x > b->max_x) b->max_x = tail->x;
     if (tail->y > b->max_y) b->max_y = tail->y;
+    uint32_t t0 = ec_strip_of(c, b->min_y), t1 = ec_strip_of(c, b->max_y);
+    if (t0 < s0)
+        ec_strips_add(c, (uint32_t)head->z, t0, s0 - 1);
+    if (t1 > s1)
+        ec_strips_add(c, (uint32_t)head->z, s1 + 1, t1);
     ec_box *g = &c->groups[head->z / EC_GROUP];
     if (tail->x < g->min_x) g->min_x = tail->x;
     if (tail->y < g->min_y) g->min_y = tail->y;
@@ -500,14 +574,33 @@ static void ec_grow_block(ec_ctx *c, const ec_node *head, const ec_node *tail)
     if (tail->y > g->max_y) g->max_y = tail->y;
 }
 
+/* Drops the dead entries of the z-order index, keeping the order. */
+static void ec_compact_zindex(ec_ctx *c)
+{
+    size_t k = 0;
+    for (size_t j = 0; j < c->zcount; j++) {
+        if (!c->zindex[j].live)
+            continue;
+        c->zindex[k] = c->zindex[j];
+        c->zindex[k].node->zslot = (uint32_t)k;
+        k++;
+    }
+    c->zcount = k;
+    c->zdead = 0;
+}
+
 static void ec_remove(ec_ctx *c, ec_node *p)
 {
     p->next->prev = p->prev;
     p->prev->next = p->next;
-    if (p->prev_z)
-        p->prev_z->next_z = p->next_z;
-    if (p->next_z)
-        p->next_z->prev_z = p->prev_z;
+    if (p->zslot < c->zcount && c->zindex[p->zslot].node == p) {
+        ec_zentry *e = &c->zindex[p->zslot];
+        e->x = e->y = NAN;
+        e->live = 0;
+        p->zslot = EC_NO_SLOT;
+        if (++c->zdead > 64 && 2 * c->zdead > c->zcount)
+            ec_compact_zindex(c);
+    }
     if (c->index_active)
         ec_grow_block(c, p->prev, p->next);
 }
@@ -637,22 +730,209 @@ static bool ec_is_ear(const ec_node *ear)
     return true;
 }
 
+/* Can the index entry e stop a, b, c from being an ear (as ec_blocks)? */
+static inline bool ec_entry_blocks(const ec_zentry *e, const ec_node *a, const ec_node *b, const ec_node *c,
+                                   double x0, double y0, double x1, double y1)
+{
+    double px = e->x, py = e->y;
+    if (!(px >= x0 && px <= x1 && py >= y0 && py <= y1) || e->node == c || (a->x == px && a->y == py))
+        return false;
+    if (!point_in_triangle(a->x, a->y, b->x, b->y, c->x, c->y, px, py))
+        return false;
+    const ec_node *p = e->node;
+    return ec_area(p->prev, p, p->next) >= 0;
+}
+
+/* Morton codes interleave x in the even bits and y in the odd ones. */
+#define EC_X_BITS 0x55555555u
+#define EC_Y_BITS 0xAAAAAAAAu
+
+#define EC_Z_DEPTH 2
+#define EC_Z_WINDOW 32
+
+/* Splits the cell box zmin..zmax (codes of its corners) in halves along
+ * its highest differing bit, as BIGMIN/LITMAX do (Tropf and Herzog): the
+ * lower half ends at *litmax, the upper half starts at *bigmin, and no code
+ * between them is inside the box. */
+static inline void ec_z_split(uint32_t zmin, uint32_t zmax, uint32_t *litmax, uint32_t *bigmin)
+{
+    uint32_t diff = zmin ^ zmax;
+#if defined(__GNUC__) || defined(__clang__)
+    int bit = 31 - __builtin_clz(diff);
+#else
+    int bit = 31;
+    while (!(diff >> bit))
+        bit--;
+#endif
+    uint32_t mask = 1u << bit, below = ((bit & 1) ? EC_Y_BITS : EC_X_BITS) & (mask - 1);
+    *litmax = (zmax & ~mask) | below;
+    *bigmin = (zmin | mask) & ~below;
+}
+
+/* Code ranges covering the cell box zmin..zmax, in ascending order: the
+ * box halved EC_Z_DEPTH times (boxes of a single cell are not split). */
+static int ec_z_ranges(uint32_t zmin, uint32_t zmax, uint32_t *out)
+{
+    int n = 1;
+    out[0] = zmin;
+    out[1] = zmax;
+    for (int d = 0; d < EC_Z_DEPTH; d++) {
+        /* split in place from the end, so the order stays ascending */
+        int m = n;
+        for (int r = n - 1; r >= 0; r--)
+            m += out[2 * r] != out[2 * r + 1];
+        for (int r = n - 1, w = m - 1; r >= 0; r--) {
+            uint32_t lo = out[2 * r], hi = out[2 * r + 1];
+            if (lo == hi) {
+                out[2 * w] = lo;
+                out[2 * w + 1] = hi;
+                w--;
+                continue;
+            }
+            uint32_t litmax, bigmin;
+            ec_z_split(lo, hi, &litmax, &bigmin);
+            out[2 * w] = bigmin;
+            out[2 * w + 1] = hi;
+            out[2 * w - 2] = lo;
+            out[2 * w - 1] = litmax;
+            w -= 2;
+        }
+        n = m;
+    }
+    return n;
+}
+
+/* First index entry in [from, count) whose code is >= z (codes ascend). */
+static size_t ec_z_lower_bound(const ec_zentry *zi, size_t from, size_t count, int32_t z)
+{
+    size_t step = 1, lo = from, hi = from;
+    while (hi < count && zi[hi].z < z) {
+        lo = hi + 1;
+        hi += step;
+        step *= 2;
+    }
+    if (hi > count)
+        hi = count;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (zi[mid].z < z)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+/* First entry at or before `at` whose code is >= z, given that the code at
+ * `at` is: galloping backwards, as the start is usually close. */
+static size_t ec_z_lower_bound_back(const ec_zentry *zi, size_t at, int32_t z)
+{
+    size_t hi = at, lo = 0, step = 1;
+    while (hi >= step) {
+        size_t probe = hi - step;
+        if (zi[probe].z < z) {
+            lo = probe + 1;
+            break;
+        }
+        hi = probe;
+        step *= 2;
+    }
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (zi[mid].z < z)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
 /* The ear test with the z-order index: only points whose Morton code lies
- * between those of the triangle's box corners can be inside it, and they
- * are found by walking the z-sorted list both ways from the ear. */
-static bool ec_is_ear_hashed(const ec_ctx *ctx, const ec_node *ear)
+ * between those of the triangle's box corners can be inside it. The answer
+ * is whether any of them blocks the ear, so the order they are tested in
+ * is free: first the corner's last blocker, then the EC_Z_WINDOW entries
+ * on each side of the ear (blockers are usually near it in z-order), as
+ * the reference's two-way walk does; what is left of the code range is
+ * then scanned as EC_Z_DEPTH-times-halved sub-ranges of the box, which
+ * skips the cells between them, all outside the box. The skipping needs
+ * codes that are plain 15-bit interleaves (every point in the grid, the
+ * usual case: z_exact); otherwise the two-way walk goes on to the end. */
+static bool ec_is_ear_hashed(const ec_ctx *ctx, ec_node *ear)
 {
     const ec_node *a = ear->prev, *b = ear, *c = ear->next;
     double x0 = min3(a->x, b->x, c->x), y0 = min3(a->y, b->y, c->y);
     double x1 = max3(a->x, b->x, c->x), y1 = max3(a->y, b->y, c->y);
+    const ec_zentry *zi = ctx->zindex;
+    size_t slot = ear->zslot, count = ctx->zcount;
+    if (slot >= count)
+        return ec_is_ear(ear);
+    /* the point that blocked this corner last time often still does; it
+     * is one of the points the scans below would test, so finding it
+     * settles the answer */
+    const ec_node *last_blocker = ear->blocker;
+    if (last_blocker && last_blocker->zslot < count && zi[last_blocker->zslot].node == last_blocker &&
+        last_blocker != ear && ec_entry_blocks(&zi[last_blocker->zslot], a, b, c, x0, y0, x1, y1))
+        return false;
     int32_t min_z = ec_z_order(x0, y0, ctx->min_x, ctx->min_y, ctx->inv_size);
     int32_t max_z = ec_z_order(x1, y1, ctx->min_x, ctx->min_y, ctx->inv_size);
-    for (const ec_node *p = ear->prev_z; p && p->z >= min_z; p = p->prev_z)
-        if (p != c && ec_blocks(p, a, b, c, x0, y0, x1, y1))
+    /* blockers are usually close to the ear in z-order: look there first */
+    size_t window = ctx->z_exact ? EC_Z_WINDOW : count;
+    size_t first = slot > window ? slot - window : 0, last = count - slot > window ? slot + window : count - 1;
+    bool low_done = false, high_done = false;
+    for (size_t k = slot; k-- > first;) {
+        const ec_zentry *e = &zi[k];
+        if (e->z < min_z) {
+            if (e->live) {
+                low_done = true;
+                break;
+            }
+            continue;
+        }
+        if (ec_entry_blocks(e, a, b, c, x0, y0, x1, y1)) {
+            ear->blocker = e->node;
             return false;
-    for (const ec_node *n = ear->next_z; n && n->z <= max_z; n = n->next_z)
-        if (n != c && ec_blocks(n, a, b, c, x0, y0, x1, y1))
+        }
+    }
+    for (size_t k = slot + 1; k <= last; k++) {
+        const ec_zentry *e = &zi[k];
+        if (e->z > max_z) {
+            if (e->live) {
+                high_done = true;
+                break;
+            }
+            continue;
+        }
+        if (ec_entry_blocks(e, a, b, c, x0, y0, x1, y1)) {
+            ear->blocker = e->node;
             return false;
+        }
+    }
+    low_done = low_done || first == 0;
+    high_done = high_done || last == count - 1;
+    if (low_done && high_done)
+        return true;
+    /* the rest of the code range, halved EC_Z_DEPTH times so as to skip
+     * runs of cells outside the box (only with exact codes: window < count) */
+    uint32_t ranges[2 << EC_Z_DEPTH];
+    int n = ec_z_ranges((uint32_t)min_z, (uint32_t)max_z, ranges);
+    size_t k = low_done ? first : ec_z_lower_bound_back(zi, first, min_z);
+    for (int r = 0; r < n; r++) {
+        int32_t lo = (int32_t)ranges[2 * r], hi = (int32_t)ranges[2 * r + 1];
+        if (r > 0)
+            k = ec_z_lower_bound(zi, k, count, lo);
+        for (; k < count && zi[k].z <= hi; k++) {
+            if (k >= first && k <= last) {
+                if (high_done)
+                    return true;
+                k = last;
+                continue;
+            }
+            if (ec_entry_blocks(&zi[k], a, b, c, x0, y0, x1, y1)) {
+                ear->blocker = zi[k].node;
+                return false;
+            }
+        }
+    }
     return true;
 }
 
@@ -807,53 +1087,49 @@ static void ec_split_earcut(ec_ctx *c, ec_node *start)
     } while (a != start);
 }
 
-static bool ec_reserve_sort(ec_ctx *c, size_t n)
+static bool ec_reserve_index(ec_ctx *c, size_t n)
 {
-    if (n <= c->sort_capacity)
+    if (n <= c->zcapacity)
         return true;
-    size_t cap = n * 2;
-    ec_node **a = realloc(c->sort_a, cap * sizeof *a);
+    /* the first ring indexed is the largest but for a few bridge copies */
+    size_t cap = n + n / 8 + 16;
+    ec_zentry *a = realloc(c->zindex, cap * sizeof *a);
     if (a)
-        c->sort_a = a;
-    ec_node **b = realloc(c->sort_b, cap * sizeof *b);
+        c->zindex = a;
+    ec_zentry *b = realloc(c->zscratch, cap * sizeof *b);
     if (b)
-        c->sort_b = b;
-    uint32_t *za = realloc(c->z_a, cap * sizeof *za);
-    if (za)
-        c->z_a = za;
-    uint32_t *zb = realloc(c->z_b, cap * sizeof *zb);
-    if (zb)
-        c->z_b = zb;
-    if (!a || !b || !za || !zb) {
+        c->zscratch = b;
+    if (!a || !b) {
         c->failed = true;
         return false;
     }
-    c->sort_capacity = cap;
+    c->zcapacity = cap;
     return true;
 }
 
-static void ec_radix_pass(size_t n, ec_node **src, const uint32_t *src_z, ec_node **dst, uint32_t *dst_z,
-                          unsigned shift)
+/* One stable counting pass of the radix sort on byte `shift` of the codes
+ * taken as unsigned; false (and nothing moved) when all share that byte. */
+static bool ec_radix_pass(size_t n, const ec_zentry *src, ec_zentry *dst, unsigned shift)
 {
     size_t counts[256] = {0};
     for (size_t i = 0; i < n; i++)
-        counts[(src_z[i] >> shift) & 0xff]++;
+        counts[((uint32_t)src[i].z >> shift) & 0xff]++;
+    if (counts[((uint32_t)src[0].z >> shift) & 0xff] == n)
+        return false;
     size_t sum = 0;
     for (int b = 0; b < 256; b++) {
         size_t k = counts[b];
         counts[b] = sum;
         sum += k;
     }
-    for (size_t i = 0; i < n; i++) {
-        size_t pos = counts[(src_z[i] >> shift) & 0xff]++;
-        dst[pos] = src[i];
-        dst_z[pos] = src_z[i];
-    }
+    for (size_t i = 0; i < n; i++)
+        dst[counts[((uint32_t)src[i].z >> shift) & 0xff]++] = src[i];
+    return true;
 }
 
-/* Links the ring's nodes in z-order: a stable sort of the ring (insertion
- * sort on the signed codes for short rings, else LSD radix on the codes as
- * unsigned, as the reference does). */
+/* Builds the z-order index of the ring: its points in ring order, then a
+ * stable sort by code (insertion sort on the signed codes for short rings,
+ * else LSD radix on the codes as unsigned, as the reference does). */
 static void ec_index_curve(ec_ctx *c, ec_node *start)
 {
     size_t n = 0;
@@ -862,42 +1138,54 @@ static void ec_index_curve(ec_ctx *c, ec_node *start)
         n++;
         p = p->next;
     } while (p != start);
-    if (!ec_reserve_sort(c, n))
+    if (!ec_reserve_index(c, n))
         return;
-    ec_node **arr = c->sort_a;
+    ec_zentry *zi = c->zindex;
     n = 0;
     p = start;
+    c->z_exact = true;
     do {
+        double gx = (p->x - c->min_x) * c->inv_size, gy = (p->y - c->min_y) * c->inv_size;
+        if (!(gx >= 0 && gx < 32768.0 && gy >= 0 && gy < 32768.0))
+            c->z_exact = false;
         p->z = ec_z_order(p->x, p->y, c->min_x, c->min_y, c->inv_size);
-        arr[n++] = p;
+        ec_zentry *e = &zi[n++];
+        e->x = p->x;
+        e->y = p->y;
+        e->z = p->z;
+        e->live = 1;
+        e->node = p;
         p = p->next;
     } while (p != start);
     if (n <= 32) {
         for (size_t i = 1; i < n; i++) {
-            ec_node *node = arr[i];
+            ec_zentry x = zi[i];
             size_t j = i;
-            while (j > 0 && arr[j - 1]->z > node->z) {
-                arr[j] = arr[j - 1];
+            while (j > 0 && zi[j - 1].z > x.z) {
+                zi[j] = zi[j - 1];
                 j--;
             }
-            arr[j] = node;
+            zi[j] = x;
         }
     } else {
-        for (size_t i = 0; i < n; i++)
-            memcpy(&c->z_a[i], &arr[i]->z, sizeof(uint32_t));
-        ec_radix_pass(n, c->sort_a, c->z_a, c->sort_b, c->z_b, 0);
-        ec_radix_pass(n, c->sort_b, c->z_b, c->sort_a, c->z_a, 8);
-        ec_radix_pass(n, c->sort_a, c->z_a, c->sort_b, c->z_b, 16);
-        ec_radix_pass(n, c->sort_b, c->z_b, c->sort_a, c->z_a, 24);
+        ec_zentry *src = zi, *dst = c->zscratch;
+        for (unsigned shift = 0; shift < 32; shift += 8) {
+            if (ec_radix_pass(n, src, dst, shift)) {
+                ec_zentry *t = src;
+                src = dst;
+                dst = t;
+            }
+        }
+        if (src != zi) {
+            c->zindex = src;
+            c->zscratch = zi;
+            zi = src;
+        }
     }
-    ec_node *prev = NULL;
-    for (size_t i = 0; i < n; i++) {
-        arr[i]->prev_z = prev;
-        if (prev)
-            prev->next_z = arr[i];
-        prev = arr[i];
-    }
-    prev->next_z = NULL;
+    for (size_t i = 0; i < n; i++)
+        zi[i].node->zslot = (uint32_t)i;
+    c->zcount = n;
+    c->zdead = 0;
 }
 
 /* The main ear slicing loop. When a lap finds no ear it filters collinear
@@ -977,6 +1265,13 @@ static void ec_index_segment(ec_ctx *c, ec_node *head, ec_node *stop)
                 return;
             }
             c->blocks = b;
+            uint32_t *st = realloc(c->stamps, cap * sizeof *st);
+            if (!st) {
+                c->failed = true;
+                return;
+            }
+            memset(st + c->block_capacity, 0, (cap - c->block_capacity) * sizeof *st);
+            c->stamps = st;
             c->block_capacity = cap;
         }
         size_t group = c->block_count / EC_GROUP;
@@ -1006,6 +1301,7 @@ static void ec_index_segment(ec_ctx *c, ec_node *head, ec_node *stop)
             p = n;
         } while (++k < EC_BLOCK && p != stop);
         b->stop = p;
+        ec_strips_add(c, (uint32_t)index, ec_strip_of(c, b->min_y), ec_strip_of(c, b->max_y));
         ec_box *g = &c->groups[group];
         if (index % EC_GROUP == 0) {
             g->min_x = b->min_x;
@@ -1040,6 +1336,33 @@ static ec_node *ec_live_head(ec_block *b)
     return b->head;
 }
 
+static bool ec_push_candidate(ec_ctx *c, size_t *count, double max_x, uint32_t index)
+{
+    if (*count == c->cand_capacity) {
+        size_t cap = c->cand_capacity ? c->cand_capacity * 2 : 64;
+        ec_candidate *n = realloc(c->cand, cap * sizeof *n);
+        if (!n) {
+            c->failed = true;
+            return false;
+        }
+        c->cand = n;
+        c->cand_capacity = cap;
+    }
+    c->cand[*count].max_x = max_x;
+    c->cand[*count].index = index;
+    ++*count;
+    return true;
+}
+
+/* Rightmost box first; block order among equals. */
+static int ec_compare_candidates(const void *pa, const void *pb)
+{
+    const ec_candidate *a = pa, *b = pb;
+    if (a->max_x != b->max_x)
+        return a->max_x > b->max_x ? -1 : 1;
+    return a->index < b->index ? -1 : a->index > b->index;
+}
+
 /* David Eberly's bridge: cast a ray left from the hole's leftmost point,
  * take the nearest outline segment it hits, and connect to that segment's
  * endpoint unless an outline corner lies inside the triangle so formed, in
@@ -1051,51 +1374,112 @@ static ec_node *ec_find_hole_bridge(ec_ctx *c, ec_node *hole, ec_node *outer)
     double hx = hole->x, hy = hole->y, qx = -INFINITY;
     if (ec_equals(hole, p))
         return p;
-    for (size_t bi = 0; bi < c->block_count; bi++) {
-        if (bi % EC_GROUP == 0) {
-            const ec_box *g = &c->groups[bi / EC_GROUP];
-            if (hy < g->min_y || hy > g->max_y || g->min_x > hx || g->max_x <= qx) {
-                bi += EC_GROUP - 1;
-                continue;
-            }
-        }
-        ec_block *b = &c->blocks[bi];
-        if (hy < b->min_y || hy > b->max_y || b->min_x > hx || b->max_x <= qx)
+    /* The blocks the leftward ray can reach, rightmost first: the nearest
+     * hit is found early and the rest are cut off by their boxes. The
+     * result must be the one a scan in block order gives (the first hit in
+     * that order wins ties, and the first node found on the hole point
+     * ends the search), so every visit carries its position in that order. */
+    size_t cand_count = 0;
+    const ec_strip *strip = &c->strips[ec_strip_of(c, hy)];
+    for (uint32_t si = 0; si < strip->count; si++) {
+        uint32_t bi = strip->blocks[si];
+        const ec_block *b = &c->blocks[bi];
+        if (hy < b->min_y || hy > b->max_y || b->min_x > hx)
             continue;
+        if (!ec_push_candidate(c, &cand_count, b->max_x, bi))
+            return NULL;
+    }
+    if (cand_count <= 16) {
+        for (size_t i = 1; i < cand_count; i++) {
+            ec_candidate x = c->cand[i];
+            size_t j = i;
+            while (j > 0 && ec_compare_candidates(&c->cand[j - 1], &x) > 0) {
+                c->cand[j] = c->cand[j - 1];
+                j--;
+            }
+            c->cand[j] = x;
+        }
+    } else {
+        qsort(c->cand, cand_count, sizeof *c->cand, ec_compare_candidates);
+    }
+    uint64_t m_order = UINT64_MAX, touch_order = UINT64_MAX;
+    ec_node *touch = NULL;
+    for (size_t k = 0; k < cand_count; k++) {
+        ec_block *b = &c->blocks[c->cand[k].index];
+        /* touching nodes lie in boxes reaching the hole point */
+        if (b->max_x < qx || (touch && b->max_x < hx))
+            break;
+        uint64_t order = (uint64_t)c->cand[k].index << 32;
         ec_node *stop = ec_live_stop(b);
         p = ec_live_head(b);
         do {
             if (!ec_dead(p)) {
-                if (ec_equals(hole, p->next))
-                    return p->next;
+                if (order >= touch_order)
+                    break;
+                if (ec_equals(hole, p->next)) {
+                    touch = p->next;
+                    touch_order = order;
+                    break;
+                }
                 if (hy <= p->y && hy >= p->next->y && p->next->y != p->y) {
                     double x = p->x + (hy - p->y) * (p->next->x - p->x) / (p->next->y - p->y);
-                    if (x <= hx && x > qx) {
+                    if (x <= hx && (x > qx || (x == qx && order < m_order))) {
                         qx = x;
+                        m_order = order;
                         m = p->x < p->next->x ? p : p->next;
-                        if (x == hx)
-                            return m; /* the hole touches the outline */
+                        if (x == hx) { /* the hole touches the outline */
+                            touch = m;
+                            touch_order = order;
+                            break;
+                        }
                     }
                 }
             }
+            order += 2;
             p = p->next;
         } while (p != stop);
     }
+    if (touch)
+        return touch;
     if (!m)
         return NULL;
     double mx = m->x, my = m->y, tan_min = INFINITY;
     double tmin_y = min2(hy, my), tmax_y = max2(hy, my);
-    for (size_t bi = 0; bi < c->block_count; bi++) {
-        if (bi % EC_GROUP == 0) {
-            const ec_box *g = &c->groups[bi / EC_GROUP];
-            if (g->max_x < mx || g->min_x > hx || g->max_y < tmin_y || g->min_y > tmax_y) {
-                bi += EC_GROUP - 1;
+    /* the blocks whose boxes meet the triangle's, from the strips it
+     * spans, each once, in block order (ties depend on the order) */
+    cand_count = 0;
+    if (++c->stamp == 0) {
+        memset(c->stamps, 0, c->block_count * sizeof *c->stamps);
+        c->stamp = 1;
+    }
+    for (uint32_t si = ec_strip_of(c, tmin_y), s1 = ec_strip_of(c, tmax_y); si <= s1; si++) {
+        const ec_strip *st = &c->strips[si];
+        for (uint32_t k = 0; k < st->count; k++) {
+            uint32_t bi = st->blocks[k];
+            const ec_block *b = &c->blocks[bi];
+            if (c->stamps[bi] == c->stamp || b->max_x < mx || b->min_x > hx || b->max_y < tmin_y ||
+                b->min_y > tmax_y)
                 continue;
-            }
+            c->stamps[bi] = c->stamp;
+            if (!ec_push_candidate(c, &cand_count, 0, bi))
+                return NULL;
         }
-        ec_block *b = &c->blocks[bi];
-        if (b->max_x < mx || b->min_x > hx || b->max_y < tmin_y || b->min_y > tmax_y)
-            continue;
+    }
+    if (cand_count <= 16) {
+        for (size_t i = 1; i < cand_count; i++) {
+            ec_candidate x = c->cand[i];
+            size_t j = i;
+            while (j > 0 && c->cand[j - 1].index > x.index) {
+                c->cand[j] = c->cand[j - 1];
+                j--;
+            }
+            c->cand[j] = x;
+        }
+    } else {
+        qsort(c->cand, cand_count, sizeof *c->cand, ec_compare_candidates);
+    }
+    for (size_t k = 0; k < cand_count; k++) {
+        ec_block *b = &c->blocks[c->cand[k].index];
         ec_node *stop = ec_live_stop(b);
         p = ec_live_head(b);
         do {
@@ -1163,6 +1547,27 @@ static ec_node *ec_eliminate_holes(ec_ctx *c, const geo_polygon2d *poly, ec_node
     }
     qsort(queue, n, sizeof *queue, ec_compare_holes);
     c->block_count = 0;
+    /* about 32 points per strip */
+    {
+        double min_y = outer->y, max_y = outer->y;
+        const ec_node *p = outer;
+        do {
+            min_y = min2(min_y, p->y);
+            max_y = max2(max_y, p->y);
+            p = p->next;
+        } while (p != outer);
+        uint32_t total = poly->ring_offsets[poly->ring_count];
+        uint32_t strips = max_y > min_y ? total / 32 + 1 : 1;
+        if (strips > 4096)
+            strips = 4096;
+        c->strips = calloc(strips, sizeof *c->strips);
+        if (!c->strips)
+            c->failed = true;
+        else
+            c->strip_count = strips;
+        c->strip_min_y = min_y;
+        c->strip_scale = max_y > min_y ? strips / (max_y - min_y) : 0;
+    }
     if (!c->failed)
         ec_index_segment(c, outer, outer);
     c->index_active = true;
@@ -1684,10 +2089,14 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
         stats->polygons = 1;
         stats->triangles = out->triangle_count;
         stats->steiner_points = steiner;
-        stats->area_before = geo_polygon2d_area(poly);
-        stats->area_after = triangles_area(out->points, out->triangles, out->triangle_count,
-                                           total ? poly->xy[0] : 0, total ? poly->xy[1] : 0);
-        stats->deviation = geo_polygon2d_deviation(poly, out);
+        /* the same sums as geo_polygon2d_deviation, each taken once */
+        double before = geo_polygon2d_area(poly);
+        double after = triangles_area(out->points, out->triangles, out->triangle_count,
+                                      total && poly->ring_offsets[1] ? poly->xy[0] : 0,
+                                      total && poly->ring_offsets[1] ? poly->xy[1] : 0);
+        stats->area_before = before;
+        stats->area_after = after;
+        stats->deviation = before == 0 && after == 0 ? 0 : fabs((after - before) / before);
         stats->degenerate = out->triangle_count == 0 ? 1 : 0;
         stats->seconds = t1 - t0;
     }
@@ -1836,6 +2245,29 @@ fail:
 
 /* ---- mesh faces ---------------------------------------------------------- */
 
+/* Twice the vector area of a face (Newell's sum, taken about its first
+ * corner so that models far from the origin keep their digits): its length
+ * is twice the area of the face's projection on its best plane, which is
+ * the face's area when it is planar. */
+static void face_vector_area2(const float *positions, const uint32_t *corners, uint32_t n, double out[3])
+{
+    const float *o = positions + 3 * (size_t)corners[0];
+    out[0] = out[1] = out[2] = 0;
+    for (uint32_t i = 1; i + 1 < n; i++) {
+        const float *p = positions + 3 * (size_t)corners[i], *q = positions + 3 * (size_t)corners[i + 1];
+        double a[3] = {(double)p[0] - o[0], (double)p[1] - o[1], (double)p[2] - o[2]};
+        double b[3] = {(double)q[0] - o[0], (double)q[1] - o[1], (double)q[2] - o[2]};
+        out[0] += a[1] * b[2] - a[2] * b[1];
+        out[1] += a[2] * b[0] - a[0] * b[2];
+        out[2] += a[0] * b[1] - a[1] * b[0];
+    }
+}
+
+static double vec_length(const double v[3])
+{
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
 geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *options,
                                 geo_triangulate_stats *stats)
 {
@@ -1848,7 +2280,7 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
     if (s)
         return s;
     double t0 = cpu_seconds();
-    st.area_before = geo_mesh_area(mesh);
+    double surface_after = 0, nonplanar_area = 0, nonplanar_surface = 0;
     double eps = geo_plane_tolerance(geo_mesh_diagonal(mesh));
     uint32_t old_faces = mesh->face_count;
     uint32_t old_index_count = mesh->face_offsets[old_faces];
@@ -1879,11 +2311,17 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
         const uint32_t *corners = old_indices + old_offsets[f];
         uint32_t n = old_offsets[f + 1] - old_offsets[f];
         tris.n = 0;
+        double normal2[3];
+        face_vector_area2(mesh->positions, corners, n, normal2);
+        double face_area = vec_length(normal2) / 2;
+        st.area_before += face_area;
         if (n == 3) {
             if (!list_push(&tris, corners[0]) || !list_push(&tris, corners[1]) || !list_push(&tris, corners[2])) {
                 s = geo_fail_oom();
                 goto restore;
             }
+            st.area_after += face_area;
+            surface_after += face_area;
         } else {
             geo_plane plane;
             if (geo_plane_from_polygon(mesh->positions, corners, n, &plane) != GEO_OK) {
@@ -1897,8 +2335,10 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
                 double q[3] = {p[0], p[1], p[2]};
                 worst = fmax(worst, fabs(geo_plane_distance(&plane, q)));
             }
-            if (worst > eps)
+            if (worst > eps) {
                 st.nonplanar++;
+                nonplanar_area += face_area;
+            }
             /* project on the dominant plane, keeping the winding */
             int axis = 0;
             for (int k = 1; k < 3; k++)
@@ -1910,11 +2350,46 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
                 u = v;
                 v = tmp;
             }
+            /* A planar face keeps its exact float coordinates on the dominant
+             * plane. A bent face goes on its own best plane instead: the
+             * dominant plane's view of it is skewed by how far each corner is
+             * off that plane, and can fold (a strongly bent quad may even
+             * cross itself there). t1, t2, n is a right-handed frame, so the
+             * winding is kept. */
+            bool bent = worst > eps;
+            double origin[3] = {0, 0, 0}, t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0};
+            if (bent) {
+                const double *nn = plane.n;
+                int least = 0;
+                for (int k = 1; k < 3; k++)
+                    if (fabs(nn[k]) < fabs(nn[least]))
+                        least = k;
+                double e[3] = {0, 0, 0};
+                e[least] = 1;
+                t1[0] = nn[1] * e[2] - nn[2] * e[1];
+                t1[1] = nn[2] * e[0] - nn[0] * e[2];
+                t1[2] = nn[0] * e[1] - nn[1] * e[0];
+                double len = vec_length(t1);
+                for (int k = 0; k < 3; k++)
+                    t1[k] /= len;
+                t2[0] = nn[1] * t1[2] - nn[2] * t1[1];
+                t2[1] = nn[2] * t1[0] - nn[0] * t1[2];
+                t2[2] = nn[0] * t1[1] - nn[1] * t1[0];
+                const float *o = mesh->positions + 3 * (size_t)corners[0];
+                for (int k = 0; k < 3; k++)
+                    origin[k] = o[k];
+            }
             ring2d.n = 0;
             for (uint32_t i = 0; i < n; i++) {
                 const float *p = mesh->positions + 3 * (size_t)corners[i];
+                double pu = p[u], pv = p[v];
+                if (bent) {
+                    double d[3] = {p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]};
+                    pu = d[0] * t1[0] + d[1] * t1[1] + d[2] * t1[2];
+                    pv = d[0] * t2[0] + d[1] * t2[1] + d[2] * t2[2];
+                }
                 uint32_t idx;
-                if (!points_push(&ring2d, p[u], p[v], &idx)) {
+                if (!points_push(&ring2d, pu, pv, &idx)) {
                     s = geo_fail_oom();
                     goto restore;
                 }
@@ -1924,6 +2399,13 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
             geo_triangulation t;
             geo_triangulate_stats fst;
             s = geo_polygon2d_triangulate(&poly, options, &t, &fst);
+            if (s == GEO_ERR_INVALID_DATA && options->method == GEO_TRIANGULATE_VECTOR) {
+                /* the vector method takes simple polygons only; a face that
+                 * crosses itself (in its plane) is ear-clipped, and counted */
+                geo_triangulate_options ear = {GEO_TRIANGULATE_EAR};
+                s = geo_polygon2d_triangulate(&poly, &ear, &t, &fst);
+                st.fallbacks++;
+            }
             if (s)
                 goto restore;
             if (t.triangle_count == 0) {
@@ -1954,9 +2436,18 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
                     }
                     uint32_t vtx = first_new + (k - n), src = corners[nearest];
                     float *dst = mesh->positions + 3 * (size_t)vtx;
-                    dst[u] = (float)pu;
-                    dst[v] = (float)pv;
-                    dst[axis] = (float)(-(plane.d + plane.n[u] * pu + plane.n[v] * pv) / plane.n[axis]);
+                    if (bent) {
+                        double q[3];
+                        for (int c = 0; c < 3; c++)
+                            q[c] = origin[c] + pu * t1[c] + pv * t2[c];
+                        double off = geo_plane_distance(&plane, q);
+                        for (int c = 0; c < 3; c++)
+                            dst[c] = (float)(q[c] - off * plane.n[c]);
+                    } else {
+                        dst[u] = (float)pu;
+                        dst[v] = (float)pv;
+                        dst[axis] = (float)(-(plane.d + plane.n[u] * pu + plane.n[v] * pv) / plane.n[axis]);
+                    }
                     if (mesh->normals)
                         memcpy(mesh->normals + 3 * (size_t)vtx, mesh->normals + 3 * (size_t)src, 3 * sizeof(float));
                     if (mesh->uvs)
@@ -1976,6 +2467,20 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
                 }
             }
             geo_triangulation_free(&t);
+            /* each triangle measured on the face's plane (what a triangulation
+             * must cover exactly) and in space (what the surface becomes) */
+            double scale = face_area > 0 ? 1 / (2 * face_area) : 0;
+            double unit[3] = {normal2[0] * scale, normal2[1] * scale, normal2[2] * scale};
+            for (size_t k = 0; k < tris.n; k += 3) {
+                double cross[3];
+                face_vector_area2(mesh->positions, tris.v + k, 3, cross);
+                double planar = fabs(cross[0] * unit[0] + cross[1] * unit[1] + cross[2] * unit[2]) / 2;
+                double spatial = vec_length(cross) / 2;
+                st.area_after += planar;
+                surface_after += spatial;
+                if (worst > eps)
+                    nonplanar_surface += spatial;
+            }
         }
         uint32_t count = (uint32_t)(tris.n / 3);
         uint32_t first = mesh->face_count;
@@ -1999,7 +2504,9 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
         gr->face_count = face_map[b] - face_map[a];
     }
     st.triangles = mesh->face_count;
-    st.area_after = geo_mesh_area(mesh);
+    st.surface_area_after = surface_after;
+    st.nonplanar_area = nonplanar_area;
+    st.nonplanar_surface_area = nonplanar_surface;
     st.deviation = st.area_before > 0 ? fabs(st.area_after - st.area_before) / st.area_before
                                       : (st.area_after > 0 ? 1.0 : 0.0);
     st.seconds = cpu_seconds() - t0;
