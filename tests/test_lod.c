@@ -10,18 +10,6 @@
 #include "geo/lod.h"
 #include "geo/shapes.h"
 
-/* A closed, watertight unit sphere: `slices` around, `stacks` pole to pole. */
-static geo_mesh *make_sphere(int stacks, int slices)
-{
-    geo_shape_options o = geo_shape_options_default();
-    o.segments = (uint32_t)slices;
-    o.rings = (uint32_t)stacks;
-    geo_mesh *m;
-    assert_geo_ok(geo_shape_create(GEO_SHAPE_SPHERE, &o, &m));
-    geo_mesh_drop_attributes(m, GEO_ATTR_NORMAL | GEO_ATTR_UV);
-    return m;
-}
-
 /* A flat square grid (open), z = 0. */
 static geo_mesh *make_grid(int n)
 {
@@ -42,7 +30,7 @@ static geo_mesh *make_grid(int n)
 static void test_sphere_keeps_shape_and_topology(void **state)
 {
     (void)state;
-    geo_mesh *m = make_sphere(64, 128);
+    geo_mesh *m = test_make_sphere(64, 128);
     geo_mesh_report before;
     assert_geo_ok(geo_mesh_validate(m, &before));
     uint32_t target = m->face_count / 10;
@@ -77,7 +65,7 @@ static void test_collapse_keeps_volume_better_than_vertex_removal(void **state)
     (void)state;
     double loss[2];
     for (int mode = 0; mode < 2; mode++) {
-        geo_mesh *m = make_sphere(48, 96);
+        geo_mesh *m = test_make_sphere(48, 96);
         double v0 = geo_mesh_volume(m);
         geo_lod_options o = geo_lod_options_default();
         o.mode = mode ? GEO_LOD_HALFEDGE : GEO_LOD_COLLAPSE;
@@ -123,7 +111,7 @@ static void test_flat_grid_border(void **state)
 static void test_levels_and_progressive(void **state)
 {
     (void)state;
-    geo_mesh *m = make_sphere(32, 64);
+    geo_mesh *m = test_make_sphere(32, 64);
     const double ratios[3] = {0.5, 0.1, 0.02};
     geo_mesh *out[3];
     geo_lod_stats st[3];
@@ -189,7 +177,7 @@ static void test_compare_measures_known_distances(void **state)
     geo_mesh_destroy(b);
     /* A sphere against itself scaled by 1.1: vertices lie 0.1 off; the
      * one-sided maximum is within the chord error of 0.1. */
-    geo_mesh *s = make_sphere(24, 48), *t = make_sphere(24, 48);
+    geo_mesh *s = test_make_sphere(24, 48), *t = test_make_sphere(24, 48);
     for (uint32_t v = 0; v < t->vertex_count * 3; v++)
         t->positions[v] *= 1.1f;
     assert_geo_ok(geo_mesh_compare(s, t, &o, &st));
@@ -203,7 +191,7 @@ static void test_compare_measures_known_distances(void **state)
 static void test_bvh_nearest_matches_brute_force(void **state)
 {
     (void)state;
-    geo_mesh *m = make_sphere(24, 48);
+    geo_mesh *m = test_make_sphere(24, 48);
     geo_mesh_bvh *bvh;
     assert_geo_ok(geo_mesh_bvh_create(m, &bvh));
     uint32_t seed = 12345;

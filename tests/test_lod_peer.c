@@ -21,17 +21,6 @@
 static const geo_lod_backend peers[] = {GEO_LOD_BACKEND_OPENMESH, GEO_LOD_BACKEND_CGAL};
 #define PEER_COUNT 2
 
-static geo_mesh *make_sphere(int stacks, int slices)
-{
-    geo_shape_options o = geo_shape_options_default();
-    o.segments = (uint32_t)slices;
-    o.rings = (uint32_t)stacks;
-    geo_mesh *m;
-    assert_geo_ok(geo_shape_create(GEO_SHAPE_SPHERE, &o, &m));
-    geo_mesh_drop_attributes(m, GEO_ATTR_NORMAL | GEO_ATTR_UV);
-    return m;
-}
-
 /* A flat square grid (open), z = 0, with a slight bump so that interior
  * collapses have a cost. */
 static geo_mesh *make_grid(int n)
@@ -108,7 +97,7 @@ static void test_backend_names(void **state)
     for (int p = 0; p < PEER_COUNT; p++) {
         if (geo_lod_backend_available(peers[p]))
             continue;
-        geo_mesh *m = make_sphere(8, 16);
+        geo_mesh *m = test_make_sphere(8, 16);
         uint32_t faces = m->face_count;
         assert_int_equal(geo_lod_peer_simplify(m, peers[p], NULL, NULL), GEO_ERR_UNSUPPORTED);
         assert_non_null(strstr(geo_last_error(), "built without"));
@@ -127,7 +116,7 @@ static void test_sphere(void **state)
         if (!geo_lod_backend_available(peers[p]))
             continue;
         ran++;
-        geo_mesh *m = make_sphere(32, 64), *orig;
+        geo_mesh *m = test_make_sphere(32, 64), *orig;
         assert_geo_ok(geo_mesh_copy(m, &orig));
         geo_lod_options o = geo_lod_options_default();
         o.target_triangles = m->face_count / 10;
@@ -219,7 +208,7 @@ static void test_max_error(void **state)
         uint32_t kept[2];
         const double limits[2] = {0.002, 0.0005};
         for (int k = 0; k < 2; k++) {
-            geo_mesh *m = make_sphere(32, 64);
+            geo_mesh *m = test_make_sphere(32, 64);
             double diag = geo_mesh_diagonal(m);
             uint32_t faces = m->face_count;
             geo_lod_options o = geo_lod_options_default();
@@ -315,7 +304,7 @@ static void test_bad_input(void **state)
         geo_mesh_destroy(m);
 
         /* Inconsistent orientation: one sphere face reversed. */
-        m = make_sphere(8, 16);
+        m = test_make_sphere(8, 16);
         uint32_t *c = m->indices + m->face_offsets[5];
         uint32_t t = c[1];
         c[1] = c[2], c[2] = t;
@@ -324,7 +313,7 @@ static void test_bad_input(void **state)
         geo_mesh_destroy(m);
 
         /* NaN, bad ratio, a target above the input, an empty mesh. */
-        m = make_sphere(8, 16);
+        m = test_make_sphere(8, 16);
         uint32_t faces = m->face_count;
         o.target_triangles = 0;
         o.target_ratio = 1.5;

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include "geo/shapes.h"
 #include "testutil.h"
 
 const char *test_shared_data(const char *relative, char *buf, size_t size)
@@ -25,4 +26,15 @@ const char *test_tmp_path(const char *name, char *buf, size_t size)
     const char *root = getenv("GEO_TEST_TMP");
     snprintf(buf, size, "%s/%s", root ? root : "/tmp", name);
     return buf;
+}
+
+geo_mesh *test_make_sphere(int stacks, int slices)
+{
+    geo_shape_options o = geo_shape_options_default();
+    o.segments = (uint32_t)slices;
+    o.rings = (uint32_t)stacks;
+    geo_mesh *m;
+    assert_geo_ok(geo_shape_create(GEO_SHAPE_SPHERE, &o, &m));
+    geo_mesh_drop_attributes(m, GEO_ATTR_NORMAL | GEO_ATTR_UV);
+    return m;
 }

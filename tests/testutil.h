@@ -15,6 +15,9 @@
 const char *test_shared_data(const char *relative, char *buf, size_t size);
 /* A fresh path under the build's test temp dir ("<tmp>/<name>"). */
 const char *test_tmp_path(const char *name, char *buf, size_t size);
+/* A closed, watertight unit sphere (geo's built-in shape, positions only):
+ * `slices` around, `stacks` pole to pole. */
+geo_mesh *test_make_sphere(int stacks, int slices);
 /* Asserts the call returned GEO_OK, printing geo_last_error() otherwise. */
 #define assert_geo_ok(call)                                                         \
     do {                                                                            \
