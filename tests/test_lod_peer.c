@@ -16,7 +16,6 @@
 #include "geo/io.h"
 #include "geo/lod.h"
 #include "geo/lod_peer.h"
-#include "geo/shapes.h"
 
 static const geo_lod_backend peers[] = {GEO_LOD_BACKEND_OPENMESH, GEO_LOD_BACKEND_CGAL};
 #define PEER_COUNT 2
