@@ -76,7 +76,15 @@
     X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                                            \
     X(PFNGLRENDERBUFFERSTORAGEPROC, RenderbufferStorage)                                      \
     X(PFNGLRENDERBUFFERSTORAGEMULTISAMPLEPROC, RenderbufferStorageMultisample)                \
-    X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)
+    X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)                                              \
+    X(PFNGLGENTEXTURESPROC, GenTextures)                                                      \
+    X(PFNGLDELETETEXTURESPROC, DeleteTextures)                                                \
+    X(PFNGLBINDTEXTUREPROC, BindTexture)                                                      \
+    X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                                                  \
+    X(PFNGLTEXBUFFERPROC, TexBuffer)                                                          \
+    X(PFNGLBUFFERSUBDATAPROC, BufferSubData)                                                  \
+    X(PFNGLMAPBUFFERRANGEPROC, MapBufferRange)                                                \
+    X(PFNGLUNMAPBUFFERPROC, UnmapBuffer)
 
 typedef struct geo_gl {
 #define GEO_GL_MEMBER(type, name) type name;

@@ -55,6 +55,12 @@ typedef struct geo_render_options {
     /* Rotation of the model about the camera's up axis through the bounds'
      * centre, in degrees (turntable frames). */
     float spin_degrees;
+    /* A ground grid on the plane y = lowest point of the model (world
+     * units, spacing a round 1, 2 or 5 times a power of ten), fading out
+     * towards its rim; the model turns on it in turntable frames. */
+    bool grid;
+    /* An orientation triad in the lower-left corner: X red, Y green, Z blue. */
+    bool axes;
 } geo_render_options;
 geo_render_options geo_render_options_default(void);
 
@@ -65,10 +71,31 @@ typedef struct geo_renderer geo_renderer;
 
 geo_status geo_renderer_create(const struct geo_gl *gl, geo_renderer **out);
 void geo_renderer_destroy(geo_renderer *renderer);
-/* Copies the mesh's triangles (polygons fanned), positions, normals
+
+/* Whether uploads reorder the triangles for the post-transform vertex cache
+ * (geo_mesh_optimize_vertex_cache). AUTO does it when a simulated cache
+ * says the order the mesh has is poor, so well-ordered meshes do not pay
+ * for an optimisation that would not make the draw faster. */
+typedef enum geo_render_reorder {
+    GEO_RENDER_REORDER_AUTO = 0,
+    GEO_RENDER_REORDER_ALWAYS,
+    GEO_RENDER_REORDER_NEVER
+} geo_render_reorder;
+void geo_renderer_set_reorder(geo_renderer *renderer, geo_render_reorder mode);
+
+/* Copies the mesh's triangles (polygons fanned; the wireframe shows the
+ * polygons' own edges, not the fan's diagonals), positions, normals
  * (area-weighted when the mesh has none), UVs and colours to the GPU.
  * Lines and points are not drawn. */
 geo_status geo_renderer_upload(geo_renderer *renderer, const geo_mesh *mesh);
+
+typedef struct geo_render_upload_stats {
+    uint64_t triangles;
+    bool reordered;     /* the triangles went up in vertex cache order */
+    double acmr_before; /* FIFO-32 cache misses per triangle of the mesh's own order */
+    double acmr_after;  /* ... of the order uploaded */
+} geo_render_upload_stats;
+void geo_renderer_upload_stats(const geo_renderer *renderer, geo_render_upload_stats *out);
 /* Draws into the bound framebuffer of size width x height. */
 geo_status geo_renderer_draw(geo_renderer *renderer, const geo_render_options *options, uint32_t width,
                              uint32_t height);

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "geo/mesh_order.h"
 #include "geo/vecmath.h"
 #include "gl.h"
 #include "internal/error.h"
@@ -85,7 +86,12 @@ static const char *const geometry_source =
     "noperspective out vec3 fs_edge;\n"
     "flat out float fs_wire_weight;\n"
     "uniform vec2 u_viewport;\n"
+    /* Bit k set: the edge opposite corner k is an edge of the mesh's own
+     * polygon, not a diagonal of its fan, one texel per triangle. */
+    "uniform usamplerBuffer u_edge_mask;\n"
+    "uniform int u_use_edge_mask;\n"
     "void main() {\n"
+    "    uint mask = u_use_edge_mask != 0 ? texelFetch(u_edge_mask, gl_PrimitiveIDIn).r : 7u;\n"
     "    vec2 s[3];\n"
     "    bool behind = false;\n"
     "    for (int i = 0; i < 3; i++) {\n"
@@ -108,8 +114,9 @@ static const char *const geometry_source =
     "#ifdef USE_COLOR\n"
     "        fs_color = vs_color[i];\n"
     "#endif\n"
-    "        fs_edge = vec3(0.0);\n"
-    "        fs_edge[i] = h[i];\n"
+    "        for (int k = 0; k < 3; k++)\n"
+    /* A diagonal gets a distance no fragment comes near, at all corners. */
+    "            fs_edge[k] = (mask & (1u << uint(k))) == 0u ? 1e6 : (k == i ? h[i] : 0.0);\n"
     "        fs_wire_weight = weight;\n"
     "        gl_Position = gl_in[i].gl_Position;\n"
     "        EmitVertex();\n"
@@ -219,7 +226,7 @@ enum { PROGRAM_WIREFRAME = 1, PROGRAM_UV = 2, PROGRAM_COLOR = 4, PROGRAM_COUNT =
 
 typedef struct program {
     GLuint id;
-    GLint model_view, projection, normal_matrix, viewport;
+    GLint model_view, projection, normal_matrix, viewport, edge_mask, use_edge_mask;
     GLint flat, checker, base_color, seam_stretch, light, ambient, diffuse, specular, shininess, wire_color;
 } program;
 
@@ -231,8 +238,13 @@ struct geo_renderer {
     GLsizei vertex_count;
     GLuint vao, buffers[5]; /* positions, normals, uvs, colors, indices */
     GLsizei index_count;
-    bool has_uv, has_color;
-    float center[3], radius;
+    bool has_uv, has_color, has_edge_mask;
+    GLuint edge_texture, edge_buffer; /* per-triangle polygon edge bits (a buffer texture) */
+    geo_render_reorder reorder;
+    geo_render_upload_stats upload_stats;
+    GLuint line_program, line_vao, line_buffer; /* grid and axes */
+    GLint line_mvp;
+    float center[3], radius, box_min[3];
 };
 
 static geo_status compile(const geo_gl *gl, GLenum kind, const char *defines, const char *source, GLuint *out)
@@ -305,6 +317,8 @@ static geo_status build_program(const geo_gl *gl, unsigned variant, program *out
     UNIFORM(projection, "u_projection");
     UNIFORM(normal_matrix, "u_normal_matrix");
     UNIFORM(viewport, "u_viewport");
+    UNIFORM(edge_mask, "u_edge_mask");
+    UNIFORM(use_edge_mask, "u_use_edge_mask");
     UNIFORM(flat, "u_flat");
     UNIFORM(checker, "u_checker");
     UNIFORM(base_color, "u_base_color");
@@ -394,6 +408,15 @@ void geo_renderer_destroy(geo_renderer *r)
         gl->DeleteVertexArrays(1, &r->vao);
         gl->DeleteBuffers(5, r->buffers);
     }
+    if (r->edge_texture) {
+        gl->DeleteTextures(1, &r->edge_texture);
+        gl->DeleteBuffers(1, &r->edge_buffer);
+    }
+    if (r->line_program) {
+        gl->DeleteProgram(r->line_program);
+        gl->DeleteVertexArrays(1, &r->line_vao);
+        gl->DeleteBuffers(1, &r->line_buffer);
+    }
     free(r);
 }
 
@@ -426,6 +449,18 @@ static float *area_weighted_normals(const geo_mesh *mesh, const uint32_t *tri, s
     return n;
 }
 
+void geo_renderer_set_reorder(geo_renderer *r, geo_render_reorder mode) { r->reorder = mode; }
+
+void geo_renderer_upload_stats(const geo_renderer *r, geo_render_upload_stats *out) { *out = r->upload_stats; }
+
+/* The order a mesh already has is kept when a 32-entry FIFO misses less than
+ * this per triangle: well-ordered meshes (scanned, subdivided, or written by
+ * a tool that optimised them) sit at 0.6-0.9 and gain too little on the
+ * driver's cache to repay the optimisation; a shuffled or badly exported
+ * mesh misses 2-3 times per triangle, and reordering it makes llvmpipe's
+ * vertex stage several times faster. */
+#define REORDER_ACMR_THRESHOLD 1.2
+
 geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
 {
     geo_status s = geo_mesh_check(mesh);
@@ -440,32 +475,79 @@ geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
     if (triangles * 3 > (uint64_t)INT32_MAX)
         return geo_fail(GEO_ERR_LIMIT, "renderer: %llu triangles exceed one draw call",
                         (unsigned long long)triangles);
-    /* A pure triangle mesh's index array is the index buffer as it is;
-     * polygons become fans from their first corner, as geo_mesh_triangulate_fan does. */
-    const uint32_t *tri = mesh->indices;
-    uint32_t *fanned = NULL;
-    if (triangles != mesh->face_count || (uint64_t)mesh->face_offsets[mesh->face_count] != triangles * 3) {
-        fanned = malloc((size_t)triangles * 3 * sizeof *fanned + 1);
-        if (!fanned)
-            return geo_fail_oom();
-        size_t k = 0;
+    const size_t index_count = (size_t)triangles * 3;
+    /* Polygons become fans from their first corner, as geo_mesh_triangulate_fan
+     * does; each fan triangle records which of its edges are the polygon's
+     * (bit k: the edge opposite corner k) so the wireframe skips diagonals. */
+    bool pure_triangles = triangles == mesh->face_count && (uint64_t)mesh->face_offsets[mesh->face_count] == index_count;
+    /* A pure triangle mesh's index array goes up as it is unless reordered. */
+    const uint32_t *upload = mesh->indices;
+    uint32_t *tri = pure_triangles ? NULL : malloc(index_count * sizeof *tri + 4);
+    unsigned char *edge_mask = pure_triangles ? NULL : malloc((size_t)triangles + 1);
+    uint32_t *order = NULL;
+    float *normals = NULL;
+    if (!pure_triangles && (!tri || !edge_mask)) {
+        s = geo_fail_oom();
+        goto done;
+    }
+    if (!pure_triangles) {
+        upload = tri;
+        size_t k = 0, t = 0;
         for (uint32_t f = 0; f < mesh->face_count; f++) {
             const uint32_t *c = geo_mesh_face(mesh, f);
             uint32_t n = geo_mesh_face_size(mesh, f);
             for (uint32_t i = 1; i + 1 < n; i++) {
-                fanned[k++] = c[0];
-                fanned[k++] = c[i];
-                fanned[k++] = c[i + 1];
+                tri[k++] = c[0];
+                tri[k++] = c[i];
+                tri[k++] = c[i + 1];
+                edge_mask[t++] = (unsigned char)(1u | (i + 2 == n ? 2u : 0u) | (i == 1 ? 4u : 0u));
             }
         }
-        tri = fanned;
     }
-    float *normals = NULL;
+    memset(&r->upload_stats, 0, sizeof r->upload_stats);
+    r->upload_stats.triangles = triangles;
+    if (r->reorder != GEO_RENDER_REORDER_NEVER && triangles > 0) {
+        geo_vertex_cache_stats before;
+        s = geo_vertex_cache_analyze(upload, index_count, mesh->vertex_count, 32, &before);
+        if (s)
+            goto done;
+        r->upload_stats.acmr_before = r->upload_stats.acmr_after = before.acmr;
+        if (r->reorder == GEO_RENDER_REORDER_ALWAYS || before.acmr > REORDER_ACMR_THRESHOLD) {
+            if (edge_mask && !(order = malloc((size_t)triangles * sizeof *order))) {
+                s = geo_fail_oom();
+                goto done;
+            }
+            if (!tri && !(tri = malloc(index_count * sizeof *tri + 4))) {
+                s = geo_fail_oom();
+                goto done;
+            }
+            s = geo_mesh_optimize_vertex_cache(tri, upload, index_count, mesh->vertex_count, NULL, order);
+            if (s)
+                goto done;
+            upload = tri;
+            if (edge_mask) {
+                /* The masks follow their triangles. */
+                unsigned char *moved = malloc((size_t)triangles + 1);
+                if (!moved) {
+                    s = geo_fail_oom();
+                    goto done;
+                }
+                for (size_t t = 0; t < (size_t)triangles; t++)
+                    moved[t] = edge_mask[order[t]];
+                free(edge_mask);
+                edge_mask = moved;
+            }
+            geo_vertex_cache_stats after;
+            geo_vertex_cache_analyze(upload, index_count, mesh->vertex_count, 32, &after);
+            r->upload_stats.acmr_after = after.acmr;
+            r->upload_stats.reordered = true;
+        }
+    }
     if (!mesh->normals) {
-        normals = area_weighted_normals(mesh, tri, (size_t)triangles);
+        normals = area_weighted_normals(mesh, upload, (size_t)triangles);
         if (!normals) {
-            free(fanned);
-            return geo_fail_oom();
+            s = geo_fail_oom();
+            goto done;
         }
     }
     const geo_gl *gl = r->gl;
@@ -499,25 +581,39 @@ geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
         gl->DisableVertexAttribArray(ATTR_COLOR);
     }
     gl->BindBuffer(GL_ELEMENT_ARRAY_BUFFER, r->buffers[4]);
-    gl->BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(triangles * 3 * sizeof(uint32_t)), tri, GL_STATIC_DRAW);
+    gl->BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(index_count * sizeof(uint32_t)), upload, GL_STATIC_DRAW);
     gl->BindVertexArray(0);
-    free(fanned);
-    free(normals);
-    r->index_count = (GLsizei)(triangles * 3);
+    r->has_edge_mask = edge_mask != NULL;
+    if (edge_mask) {
+        if (!r->edge_texture) {
+            gl->GenTextures(1, &r->edge_texture);
+            gl->GenBuffers(1, &r->edge_buffer);
+        }
+        gl->BindBuffer(GL_TEXTURE_BUFFER, r->edge_buffer);
+        gl->BufferData(GL_TEXTURE_BUFFER, (GLsizeiptr)triangles, edge_mask, GL_STATIC_DRAW);
+        gl->BindBuffer(GL_TEXTURE_BUFFER, 0);
+    }
+    r->index_count = (GLsizei)index_count;
     r->vertex_count = (GLsizei)mesh->vertex_count;
 
     /* Frame the bounding sphere: it bounds the mesh from every direction. */
     geo_bounds b;
     geo_mesh_bounds(mesh, &b);
     memcpy(r->center, b.center, sizeof r->center);
+    memcpy(r->box_min, b.min, sizeof r->box_min);
     r->radius = b.radius > 0.0f ? b.radius : 1.0f;
     GLenum err = gl->GetError();
     if (err == GL_OUT_OF_MEMORY)
-        return geo_fail(GEO_ERR_OUT_OF_MEMORY, "renderer: out of GPU memory for %llu triangles",
-                        (unsigned long long)triangles);
-    if (err != GL_NO_ERROR)
-        return geo_fail(GEO_ERR_UNSUPPORTED, "renderer: GL error 0x%04x while uploading the mesh", err);
-    return GEO_OK;
+        s = geo_fail(GEO_ERR_OUT_OF_MEMORY, "renderer: out of GPU memory for %llu triangles",
+                     (unsigned long long)triangles);
+    else if (err != GL_NO_ERROR)
+        s = geo_fail(GEO_ERR_UNSUPPORTED, "renderer: GL error 0x%04x while uploading the mesh", err);
+done:
+    free(tri);
+    free(edge_mask);
+    free(order);
+    free(normals);
+    return s;
 }
 
 /* ---- camera ------------------------------------------------------------- */
@@ -716,6 +812,15 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
     gl->UniformMatrix4fv(p->projection, 1, GL_FALSE, cam.projection.m);
     gl->UniformMatrix3fv(p->normal_matrix, 1, GL_FALSE, nm);
     gl->Uniform2f(p->viewport, (float)width, (float)height);
+    if (variant & PROGRAM_WIREFRAME) {
+        gl->Uniform1i(p->use_edge_mask, r->has_edge_mask);
+        if (r->has_edge_mask) {
+            gl->ActiveTexture(GL_TEXTURE0);
+            gl->BindTexture(GL_TEXTURE_BUFFER, r->edge_texture);
+            gl->TexBuffer(GL_TEXTURE_BUFFER, GL_R8UI, r->edge_buffer);
+            gl->Uniform1i(p->edge_mask, 0);
+        }
+    }
     gl->Uniform1i(p->flat, o->shading == GEO_SHADING_FLAT);
     gl->Uniform1i(p->checker, o->uv_checker);
     const float base_color[3] = {0.78f, 0.8f, 0.84f};

@@ -24,5 +24,6 @@
 #include "geo/compare.h"
 #include "geo/polygon.h"
 #include "geo/bsp.h"
+#include "geo/mesh_order.h"
 
 #endif /* GEO_GEO_H */

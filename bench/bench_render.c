@@ -1,0 +1,373 @@
+/* Rendering benchmark: the 1.2 M-triangle thumbnail `geo render` makes end to
+ * end (CPU-s medians and peak RSS of the whole process, llvmpipe threads
+ * included), beside f3d when it is installed (run under xvfb-run: it needs a
+ * display); the same path in phases in-process; the interactive frame time
+ * on that mesh; and vertex cache order against meshoptimizer (ACMR / ATVR
+ * on a 16-entry FIFO, and the time each optimiser takes).
+ *
+ * The mesh is CGAL's bunny00 refined twice with Loop subdivision (cached as
+ * binary PLY), or the file given as the first argument. GEO_BENCH_GEO names
+ * the geo executable (default: ../cli/geo beside this binary).
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "benchutil.h"
+#include "geo/geo.h"
+#ifdef GEO_BENCH_HAVE_MESHOPT
+#include <meshoptimizer.h>
+#endif
+#ifdef GEO_BENCH_HAVE_RENDER
+#include "gl.h"
+#include "render.h"
+#endif
+
+enum { RUNS = 7 };
+
+static bool exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+/* Loop level 2 of bunny00 (1 206 528 triangles), made once. */
+static bool make_input(char *path, size_t size)
+{
+    snprintf(path, size, "%s/bunny00_loop2.ply", bench_cache_dir());
+    if (exists(path))
+        return true;
+    char off[PATH_MAX];
+    snprintf(off, sizeof off, "%s/cgal/data/meshes/bunny00.off", bench_cache_dir());
+    if (!exists(off)) {
+        char cmd[2 * PATH_MAX];
+        snprintf(cmd, sizeof cmd, "mkdir -p '%s/cgal' && tar -xzf /usr/share/doc/libcgal-dev/data.tar.gz -C '%s/cgal' "
+                                  "data/meshes/bunny00.off",
+                 bench_cache_dir(), bench_cache_dir());
+        if (system(cmd) != 0 || !exists(off))
+            return false;
+    }
+    geo_mesh *m, *fine;
+    if (geo_mesh_read(off, NULL, &m, NULL))
+        return false;
+    geo_subdivide_options o = geo_subdivide_options_default();
+    o.scheme = GEO_SUBDIVISION_LOOP;
+    o.level = 2;
+    geo_status s = geo_mesh_subdivide(m, &o, &fine, NULL);
+    geo_mesh_destroy(m);
+    if (s)
+        return false;
+    s = geo_mesh_write(path, fine, NULL);
+    geo_mesh_destroy(fine);
+    return s == GEO_OK;
+}
+
+/* Runs argv to completion; CPU-s (user+sys, all threads) and peak RSS of the child. */
+static bool run_child(char *const argv[], double *cpu, double *rss_mb)
+{
+    pid_t pid = fork();
+    if (pid < 0)
+        return false;
+    if (pid == 0) {
+        if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr))
+            _exit(127);
+        execvp(argv[0], argv);
+        _exit(127);
+    }
+    int status;
+    struct rusage u;
+    if (wait4(pid, &status, 0, &u) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        return false;
+    *cpu = u.ru_utime.tv_sec + u.ru_utime.tv_usec * 1e-6 + u.ru_stime.tv_sec + u.ru_stime.tv_usec * 1e-6;
+    *rss_mb = u.ru_maxrss / 1024.0;
+    return true;
+}
+
+static const char *find_geo(void)
+{
+    static char path[PATH_MAX];
+    const char *env = getenv("GEO_BENCH_GEO");
+    if (env)
+        return env;
+    ssize_t n = readlink("/proc/self/exe", path, sizeof path - 32);
+    if (n <= 0)
+        return "geo";
+    path[n] = 0;
+    char *slash = strrchr(path, '/');
+    if (slash)
+        *slash = 0;
+    slash = strrchr(path, '/');
+    if (slash)
+        *slash = 0;
+    strcat(path, "/cli/geo");
+    return path;
+}
+
+static bool on_path(const char *name)
+{
+    char cmd[256];
+    snprintf(cmd, sizeof cmd, "command -v %s >/dev/null 2>&1", name);
+    return system(cmd) == 0;
+}
+
+typedef struct row {
+    const char *name;
+    double cpu[RUNS], rss;
+    int ok;
+} row;
+
+static void measure(row *r, char *const argv[])
+{
+    r->ok = 0;
+    r->rss = 0;
+    for (int i = 0; i < RUNS; i++) {
+        double cpu, rss;
+        if (!run_child(argv, &cpu, &rss))
+            return;
+        r->cpu[i] = cpu;
+        if (rss > r->rss)
+            r->rss = rss;
+    }
+    r->ok = 1;
+}
+
+static void end_to_end(const char *input)
+{
+    const char *geo = find_geo();
+    char out[PATH_MAX];
+    snprintf(out, sizeof out, "%s/bench_render.png", bench_cache_dir());
+    printf("-- end to end, 512x512 thumbnail of %s (%d runs, CPU-s = user+sys of the process)\n", input, RUNS);
+    char *geo_default[] = {(char *)geo, "render", (char *)input, "-o", out, "-q", NULL};
+    char *geo_nomsaa[] = {(char *)geo, "render", (char *)input, "-o", out, "-q", "--samples", "0", NULL};
+    char *geo_osmesa[] = {(char *)geo, "render", (char *)input, "-o", out, "-q", "--backend", "osmesa", NULL};
+    char *f3d[] = {"xvfb-run", "-a", "f3d", "--resolution=512,512", "--output", out, (char *)input, NULL};
+    row rows[4] = {{"geo render (4x MSAA, EGL)", {0}, 0, 0},
+                   {"geo render --samples 0", {0}, 0, 0},
+                   {"geo render --backend osmesa", {0}, 0, 0},
+                   {"f3d 1.3 (xvfb-run, GLX llvmpipe)", {0}, 0, 0}};
+    measure(&rows[0], geo_default);
+    measure(&rows[1], geo_nomsaa);
+    measure(&rows[2], geo_osmesa);
+    if (on_path("f3d") && on_path("xvfb-run"))
+        measure(&rows[3], f3d);
+    double base = rows[0].ok ? bench_median(rows[0].cpu, RUNS) : 0;
+    printf("%-36s %10s %10s %10s %10s\n", "program", "median s", "min s", "peak MB", "vs geo");
+    for (int i = 0; i < 4; i++) {
+        if (!rows[i].ok) {
+            printf("%-36s %10s\n", rows[i].name, "n/a");
+            continue;
+        }
+        double med = bench_median(rows[i].cpu, RUNS);
+        printf("%-36s %10.3f %10.3f %10.1f %9.2fx\n", rows[i].name, med, rows[i].cpu[0], rows[i].rss,
+               base > 0 ? med / base : 0);
+    }
+}
+
+#ifdef GEO_BENCH_HAVE_RENDER
+static void phases(const char *input)
+{
+    enum { PHASES = 7 };
+    const char *names[PHASES] = {"read",  "context", "renderer (shaders)", "upload (normals, order)",
+                                 "draw + finish", "resolve + read back", "PNG encode"};
+    double t[PHASES][RUNS];
+    char out[PATH_MAX];
+    snprintf(out, sizeof out, "%s/bench_render_phases.png", bench_cache_dir());
+    for (int run = 0; run < RUNS; run++) {
+        double c0 = bench_cpu_seconds();
+        geo_mesh *mesh;
+        if (geo_mesh_read(input, NULL, &mesh, NULL))
+            return;
+        double c1 = bench_cpu_seconds();
+        geo_render_context *ctx;
+        if (geo_render_context_create(GEO_RENDER_BACKEND_AUTO, 512, 512, 4, &ctx)) {
+            printf("-- phases: skipped (%s)\n", geo_last_error());
+            geo_mesh_destroy(mesh);
+            return;
+        }
+        double c2 = bench_cpu_seconds();
+        geo_renderer *r;
+        if (geo_renderer_create(geo_render_context_gl(ctx), &r))
+            return;
+        double c3 = bench_cpu_seconds();
+        if (geo_renderer_upload(r, mesh))
+            return;
+        double c4 = bench_cpu_seconds();
+        geo_render_context_bind(ctx);
+        geo_render_options o = geo_render_options_default();
+        geo_renderer_draw(r, &o, 512, 512);
+        geo_render_context_gl(ctx)->Finish();
+        double c5 = bench_cpu_seconds();
+        geo_image *img;
+        if (geo_render_context_read(ctx, &img))
+            return;
+        double c6 = bench_cpu_seconds();
+        geo_image_write(out, img, GEO_IMAGE_PNG);
+        double c7 = bench_cpu_seconds();
+        geo_image_destroy(img);
+        geo_renderer_destroy(r);
+        geo_render_context_destroy(ctx);
+        geo_mesh_destroy(mesh);
+        double c[PHASES + 1] = {c0, c1, c2, c3, c4, c5, c6, c7};
+        for (int p = 0; p < PHASES; p++)
+            t[p][run] = c[p + 1] - c[p];
+    }
+    printf("-- in-process phases (CPU-s medians of %d runs; the first run pays the driver's one-time start-up)\n",
+           RUNS);
+    double total = 0;
+    for (int p = 0; p < PHASES; p++) {
+        double m = bench_median(t[p], RUNS);
+        total += m;
+        printf("   %-28s %8.3f\n", names[p], m);
+    }
+    printf("   %-28s %8.3f\n", "sum", total);
+}
+
+/* Frames of a turntable in an 800x600 4x MSAA target, as geo-view draws them. */
+static void frame_loop(const geo_mesh *mesh, const char *label, geo_render_reorder reorder)
+{
+    enum { FRAMES = 12 };
+    geo_render_context *ctx;
+    if (geo_render_context_create(GEO_RENDER_BACKEND_AUTO, 800, 600, 4, &ctx))
+        return;
+    geo_renderer *r;
+    if (geo_renderer_create(geo_render_context_gl(ctx), &r)) {
+        geo_render_context_destroy(ctx);
+        return;
+    }
+    geo_renderer_set_reorder(r, reorder);
+    double u0 = bench_cpu_seconds();
+    geo_renderer_upload(r, mesh);
+    double upload = bench_cpu_seconds() - u0;
+    geo_render_context_bind(ctx);
+    const geo_gl *gl = geo_render_context_gl(ctx);
+    double wall[FRAMES], cpu[FRAMES];
+    for (int f = -1; f < FRAMES; f++) { /* frame -1 compiles the shaders */
+        geo_render_options o = geo_render_options_default();
+        o.spin_degrees = 360.0f * (float)(f + 1) / FRAMES;
+        double w0 = bench_wall_seconds(), c0 = bench_cpu_seconds();
+        geo_renderer_draw(r, &o, 800, 600);
+        gl->Finish();
+        if (f >= 0) {
+            wall[f] = (bench_wall_seconds() - w0) * 1e3;
+            cpu[f] = (bench_cpu_seconds() - c0) * 1e3;
+        }
+    }
+    printf("   %-34s %9.1f %9.1f %9.3f\n", label, bench_median(wall, FRAMES), bench_median(cpu, FRAMES), upload);
+    geo_renderer_destroy(r);
+    geo_render_context_destroy(ctx);
+}
+
+static void frames(const char *input)
+{
+    geo_mesh *mesh;
+    if (geo_mesh_read(input, NULL, &mesh, NULL))
+        return;
+    printf("-- interactive frames, %u triangles, 800x600 4x MSAA (median of 12 turntable frames)\n",
+           mesh->face_count);
+    printf("   %-34s %9s %9s %9s\n", "index order", "wall ms", "CPU ms", "upload s");
+    frame_loop(mesh, "as read, reorder never", GEO_RENDER_REORDER_NEVER);
+    frame_loop(mesh, "as read, reorder auto", GEO_RENDER_REORDER_AUTO);
+    frame_loop(mesh, "as read, reorder always", GEO_RENDER_REORDER_ALWAYS);
+    /* Triangles shuffled (a seeded Fisher-Yates): the order a file written
+     * without locality has. */
+    uint64_t state = 0x9e3779b97f4a7c15ull;
+    for (uint32_t i = mesh->face_count - 1; i > 0; i--) {
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        uint32_t j = (uint32_t)((state >> 33) % (i + 1));
+        uint32_t tmp[3];
+        memcpy(tmp, mesh->indices + 3 * (size_t)i, sizeof tmp);
+        memcpy(mesh->indices + 3 * (size_t)i, mesh->indices + 3 * (size_t)j, sizeof tmp);
+        memcpy(mesh->indices + 3 * (size_t)j, tmp, sizeof tmp);
+    }
+    frame_loop(mesh, "shuffled, reorder never", GEO_RENDER_REORDER_NEVER);
+    frame_loop(mesh, "shuffled, reorder auto", GEO_RENDER_REORDER_AUTO);
+    geo_mesh_destroy(mesh);
+}
+#endif
+
+static void cache_order(const char *path, const char *label, bool shuffle)
+{
+    geo_mesh *mesh;
+    if (geo_mesh_read(path, NULL, &mesh, NULL))
+        return;
+    size_t n = 3 * (size_t)mesh->face_count, nv = mesh->vertex_count;
+    if (mesh->face_offsets[mesh->face_count] != n) {
+        geo_mesh_destroy(mesh);
+        return;
+    }
+    if (shuffle) {
+        uint64_t state = 12345;
+        for (uint32_t i = mesh->face_count - 1; i > 0; i--) {
+            state = state * 6364136223846793005ull + 1442695040888963407ull;
+            uint32_t j = (uint32_t)((state >> 33) % (i + 1));
+            uint32_t tmp[3];
+            memcpy(tmp, mesh->indices + 3 * (size_t)i, sizeof tmp);
+            memcpy(mesh->indices + 3 * (size_t)i, mesh->indices + 3 * (size_t)j, sizeof tmp);
+            memcpy(mesh->indices + 3 * (size_t)j, tmp, sizeof tmp);
+        }
+    }
+    uint32_t *ours = malloc(n * sizeof *ours), *peer = malloc(n * sizeof *peer);
+    double t_ours[RUNS], t_peer[RUNS];
+    for (int i = 0; i < RUNS; i++) {
+        double c0 = bench_cpu_seconds();
+        geo_mesh_optimize_vertex_cache(ours, mesh->indices, n, nv, NULL, NULL);
+        t_ours[i] = bench_cpu_seconds() - c0;
+#ifdef GEO_BENCH_HAVE_MESHOPT
+        c0 = bench_cpu_seconds();
+        meshopt_optimizeVertexCache(peer, mesh->indices, n, nv);
+        t_peer[i] = bench_cpu_seconds() - c0;
+#else
+        t_peer[i] = 0;
+#endif
+    }
+    geo_vertex_cache_stats in, a;
+    geo_vertex_cache_analyze(mesh->indices, n, nv, 16, &in);
+    geo_vertex_cache_analyze(ours, n, nv, 16, &a);
+    printf("   %-24s %9zu %7.3f %7.3f %7.3f", label, n / 3, in.acmr, a.acmr, a.atvr);
+#ifdef GEO_BENCH_HAVE_MESHOPT
+    struct meshopt_VertexCacheStatistics m = meshopt_analyzeVertexCache(peer, n, nv, 16, 0, 0);
+    struct meshopt_VertexCacheStatistics mo = meshopt_analyzeVertexCache(ours, n, nv, 16, 0, 0);
+    double tp = bench_median(t_peer, RUNS);
+    printf(" %7.3f %7.3f %7.3f %6.3f %6.3f %5.2fx", mo.acmr, m.acmr, m.atvr, bench_median(t_ours, RUNS), tp,
+           bench_median(t_ours, RUNS) / tp);
+#else
+    printf("  (meshoptimizer not built in)");
+#endif
+    printf("\n");
+    free(ours);
+    free(peer);
+    geo_mesh_destroy(mesh);
+}
+
+int main(int argc, char **argv)
+{
+    char input[PATH_MAX];
+    if (argc > 1)
+        snprintf(input, sizeof input, "%s", argv[1]);
+    else if (!make_input(input, sizeof input)) {
+        fprintf(stderr, "bench_render: cannot make the input mesh (CGAL data missing?)\n");
+        return 1;
+    }
+    printf("-- vertex cache order: FIFO-16 ACMR of the input, libgeo (Forsyth, LRU 32) and meshopt_optimizeVertexCache\n");
+    printf("   %-24s %9s %7s %7s %7s %7s %7s %7s %6s %6s %6s\n", "mesh", "tris", "input", "geo", "atvr", "geo/mo",
+           "meshopt", "atvr", "geo s", "mo s", "ratio");
+    char bunny[PATH_MAX];
+    snprintf(bunny, sizeof bunny, "%s/cgal/data/meshes/bunny00.off", bench_cache_dir());
+    cache_order(bunny, "bunny00", false);
+    cache_order(bunny, "bunny00 shuffled", true);
+    cache_order(input, "bunny00 loop 2", false);
+    cache_order(input, "bunny00 loop 2 shuffled", true);
+#ifdef GEO_BENCH_HAVE_RENDER
+    phases(input);
+    frames(input);
+#endif
+    end_to_end(input);
+    printf("peak RSS of the bench process itself: %.1f MB\n", bench_peak_rss_mb());
+    return 0;
+}
