@@ -9,7 +9,7 @@
  * binary PLY), or the file given as the first argument. GEO_BENCH_GEO names
  * the geo executable (default: ../cli/geo beside this binary).
  */
-#define _POSIX_C_SOURCE 200809L
+#define _DEFAULT_SOURCE /* wait4 */
 #include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>

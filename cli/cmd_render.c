@@ -256,6 +256,11 @@ static int run(int argc, char **argv)
     st = geo_renderer_upload(s.renderer, mesh);
     double t_upload = seconds();
     uint64_t triangles = geo_mesh_triangle_count(mesh);
+    geo_render_upload_stats upload_stats;
+    geo_renderer_upload_stats(s.renderer, &upload_stats);
+    /* The GPU has its copy: the memory goes back before the draw needs its own. */
+    geo_mesh_destroy(mesh);
+    mesh = NULL;
     uint32_t written = 0;
     for (uint32_t f = 0; !st && f < (frames ? frames : 1); f++) {
         char path[4096];
@@ -274,7 +279,6 @@ static int run(int argc, char **argv)
     char renderer_name[256];
     snprintf(renderer_name, sizeof renderer_name, "%s", geo_render_context_renderer(s.context));
     target_stop(&s);
-    geo_mesh_destroy(mesh);
     if (st)
         return cli_fail("render", st);
     if (json) {
@@ -285,6 +289,9 @@ static int run(int argc, char **argv)
         cli_json_int(&j, "height", height);
         cli_json_int(&j, "frames", written);
         cli_json_int(&j, "triangles", (long long)triangles);
+        cli_json_bool(&j, "reordered", upload_stats.reordered);
+        cli_json_number(&j, "acmr_before", upload_stats.acmr_before);
+        cli_json_number(&j, "acmr_after", upload_stats.acmr_after);
         cli_json_string(&j, "backend", geo_render_backend_name(used));
         cli_json_string(&j, "renderer", renderer_name);
         cli_json_number(&j, "read_cpu_seconds", t_read - t0);

@@ -29,6 +29,7 @@
     X(PFNGLREADBUFFERPROC, ReadBuffer)                                                        \
     X(PFNGLDRAWBUFFERPROC, DrawBuffer)                                                        \
     X(PFNGLFINISHPROC, Finish)                                                                \
+    X(PFNGLFLUSHPROC, Flush)                                                                  \
     X(PFNGLDRAWELEMENTSPROC, DrawElements)                                                    \
     X(PFNGLDRAWARRAYSPROC, DrawArrays)                                                        \
     X(PFNGLGENBUFFERSPROC, GenBuffers)                                                        \
