@@ -455,6 +455,8 @@ static float *area_weighted_normals(const geo_mesh *mesh, const uint32_t *tri, s
 
 void geo_renderer_set_reorder(geo_renderer *r, geo_render_reorder mode) { r->reorder = mode; }
 
+void geo_renderer_upload_stats(const geo_renderer *r, geo_render_upload_stats *out) { *out = r->upload_stats; }
+
 /* The order a mesh already has is kept when a 32-entry FIFO misses less than
  * this per triangle: well-ordered meshes (scanned, subdivided, or written by
  * a tool that optimised them) sit at 0.6-0.9 and gain too little on the
