@@ -31,6 +31,8 @@ static void usage(FILE *out)
             "  --normals              draw vertex normals as short segments\n"
             "  --uv-checker           8x8 checker texture from the UVs (magenta without UVs)\n"
             "  --no-cull              draw back faces too\n"
+            "  --grid                 a ground grid under the model (round world spacing)\n"
+            "  --axes                 an orientation triad in the lower-left corner (X red, Y green, Z blue)\n"
             "  --background R,G,B     background colour, 0..1 each (default 0.32,0.34,0.38)\n"
             "  --samples N            multisampling (default 4; 0 = off)\n"
             "  --turntable N          N frames rotating about the up axis: OUT_000.png ...\n"
@@ -148,7 +150,7 @@ static geo_status render_to_file(render_target *s, const geo_render_options *o, 
 static int run(int argc, char **argv)
 {
     enum { OPT_SIZE = 256, OPT_VIEW, OPT_CAMERA, OPT_FOV, OPT_SHADING, OPT_WIREFRAME, OPT_NORMALS, OPT_UV_CHECKER, OPT_NO_CULL,
-           OPT_BACKGROUND, OPT_SAMPLES, OPT_TURNTABLE, OPT_BACKEND, OPT_FORMAT, OPT_JSON };
+           OPT_BACKGROUND, OPT_SAMPLES, OPT_TURNTABLE, OPT_BACKEND, OPT_FORMAT, OPT_JSON, OPT_GRID, OPT_AXES };
     static const struct option longopts[] = {
         {"output", required_argument, 0, 'o'},       {"size", required_argument, 0, OPT_SIZE},
         {"view", required_argument, 0, OPT_VIEW},    {"camera", required_argument, 0, OPT_CAMERA},
@@ -159,6 +161,7 @@ static int run(int argc, char **argv)
         {"samples", required_argument, 0, OPT_SAMPLES}, {"turntable", required_argument, 0, OPT_TURNTABLE},
         {"backend", required_argument, 0, OPT_BACKEND}, {"format", required_argument, 0, OPT_FORMAT},
         {"json", no_argument, 0, OPT_JSON},          {"quiet", no_argument, 0, 'q'},
+        {"grid", no_argument, 0, OPT_GRID},          {"axes", no_argument, 0, OPT_AXES},
         {"help", no_argument, 0, 'h'},               {0, 0, 0, 0}};
     geo_render_options o = geo_render_options_default();
     geo_render_backend backend = GEO_RENDER_BACKEND_AUTO;
@@ -201,6 +204,8 @@ static int run(int argc, char **argv)
         case OPT_UV_CHECKER: o.uv_checker = true; break;
         case OPT_NORMALS: o.normals = true; break;
         case OPT_NO_CULL: o.no_cull = true; break;
+        case OPT_GRID: o.grid = true; break;
+        case OPT_AXES: o.axes = true; break;
         case OPT_BACKGROUND:
             if (!cli_parse_vec3("render", "--background", optarg, o.background))
                 return CLI_EXIT_USAGE;

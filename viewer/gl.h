@@ -23,6 +23,7 @@
     X(PFNGLCULLFACEPROC, CullFace)                                                            \
     X(PFNGLFRONTFACEPROC, FrontFace)                                                          \
     X(PFNGLDEPTHFUNCPROC, DepthFunc)                                                          \
+    X(PFNGLDEPTHMASKPROC, DepthMask)                                                          \
     X(PFNGLBLENDFUNCPROC, BlendFunc)                                                          \
     X(PFNGLPIXELSTOREIPROC, PixelStorei)                                                      \
     X(PFNGLREADPIXELSPROC, ReadPixels)                                                        \

@@ -221,6 +221,21 @@ static const char *const normals_fragment_source =
     "out vec4 frag_color;\n"
     "void main() { frag_color = vec4(0.95, 0.75, 0.1, 1.0); }\n";
 
+/* Grid and axes: coloured lines, blended (the grid fades towards its rim). */
+static const char *const line_vertex_source =
+    "in vec3 a_position;\n"
+    "in vec4 a_color;\n"
+    "uniform mat4 u_mvp;\n"
+    "out vec4 vs_color;\n"
+    "void main() {\n"
+    "    vs_color = a_color;\n"
+    "    gl_Position = u_mvp * vec4(a_position, 1.0);\n"
+    "}\n";
+static const char *const line_fragment_source =
+    "in vec4 vs_color;\n"
+    "out vec4 frag_color;\n"
+    "void main() { frag_color = vs_color; }\n";
+
 /* Program variants, compiled on first use: interpolating only the varyings
  * a draw needs keeps llvmpipe's per-vertex outputs and triangle setup small. */
 enum { DRAW_BATCH_TRIANGLES = 16384 };
@@ -693,6 +708,189 @@ static geo_mat4 perspective(float fovy, float aspect, float near, float far)
     return m;
 }
 
+/* ---- grid and axes ------------------------------------------------------- */
+
+/* A round grid spacing: 1, 2 or 5 times a power of ten, at least `x`. */
+static float nice_step(float x)
+{
+    float p = powf(10.0f, floorf(log10f(x)));
+    if (x <= p)
+        return p;
+    if (x <= 2.0f * p)
+        return 2.0f * p;
+    if (x <= 5.0f * p)
+        return 5.0f * p;
+    return 10.0f * p;
+}
+
+typedef struct grid_layout {
+    float step, half, cx, cz, y;
+    int lines; /* per direction */
+} grid_layout;
+
+/* About twelve cells across a square of twice the bounding sphere's
+ * diameter, aligned to multiples of the step in world coordinates so the
+ * lines mark round values. */
+static grid_layout layout_grid(const geo_renderer *r)
+{
+    grid_layout g;
+    g.step = nice_step(4.0f * r->radius / 12.0f);
+    int cells = (int)ceilf(2.0f * r->radius / g.step);
+    if (cells < 1)
+        cells = 1;
+    g.half = (float)cells * g.step;
+    g.lines = 2 * cells + 1;
+    g.cx = roundf(r->center[0] / g.step) * g.step;
+    g.cz = roundf(r->center[2] / g.step) * g.step;
+    g.y = r->box_min[1];
+    return g;
+}
+
+/* Distance from the bounding sphere's centre to the grid's farthest corner. */
+static float grid_reach(const geo_renderer *r)
+{
+    grid_layout g = layout_grid(r);
+    float dx = fabsf(g.cx - r->center[0]) + g.half, dz = fabsf(g.cz - r->center[2]) + g.half;
+    float dy = r->center[1] - g.y;
+    float d = sqrtf(dx * dx + dy * dy + dz * dz);
+    return d > r->radius ? d : r->radius;
+}
+
+static geo_status build_line_program(geo_renderer *r)
+{
+    const geo_gl *gl = r->gl;
+    GLuint vs, fs;
+    geo_status s = compile(gl, GL_VERTEX_SHADER, "", line_vertex_source, &vs);
+    if (s)
+        return s;
+    if ((s = compile(gl, GL_FRAGMENT_SHADER, "", line_fragment_source, &fs))) {
+        gl->DeleteShader(vs);
+        return s;
+    }
+    GLuint id = gl->CreateProgram();
+    gl->AttachShader(id, vs);
+    gl->AttachShader(id, fs);
+    gl->BindAttribLocation(id, ATTR_POSITION, "a_position");
+    gl->BindAttribLocation(id, ATTR_COLOR, "a_color");
+    gl->BindFragDataLocation(id, 0, "frag_color");
+    gl->LinkProgram(id);
+    gl->DeleteShader(vs);
+    gl->DeleteShader(fs);
+    GLint ok = 0;
+    gl->GetProgramiv(id, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        gl->DeleteProgram(id);
+        return geo_fail(GEO_ERR_UNSUPPORTED, "renderer: line program link failed");
+    }
+    r->line_program = id;
+    r->line_mvp = gl->GetUniformLocation(id, "u_mvp");
+    gl->GenVertexArrays(1, &r->line_vao);
+    gl->GenBuffers(1, &r->line_buffer);
+    gl->BindVertexArray(r->line_vao);
+    gl->BindBuffer(GL_ARRAY_BUFFER, r->line_buffer);
+    gl->VertexAttribPointer(ATTR_POSITION, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float), NULL);
+    gl->EnableVertexAttribArray(ATTR_POSITION);
+    gl->VertexAttribPointer(ATTR_COLOR, 4, GL_FLOAT, GL_FALSE, 7 * sizeof(float), (const void *)(3 * sizeof(float)));
+    gl->EnableVertexAttribArray(ATTR_COLOR);
+    gl->BindVertexArray(0);
+    return GEO_OK;
+}
+
+static float *put_vertex(float *v, float x, float y, float z, const float rgb[3], float alpha)
+{
+    v[0] = x, v[1] = y, v[2] = z, v[3] = rgb[0], v[4] = rgb[1], v[5] = rgb[2], v[6] = alpha;
+    return v + 7;
+}
+
+static void draw_lines(geo_renderer *r, const float *vertices, GLsizei count, const geo_mat4 *mvp)
+{
+    const geo_gl *gl = r->gl;
+    gl->UseProgram(r->line_program);
+    gl->UniformMatrix4fv(r->line_mvp, 1, GL_FALSE, mvp->m);
+    gl->BindVertexArray(r->line_vao);
+    gl->BindBuffer(GL_ARRAY_BUFFER, r->line_buffer);
+    gl->BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)count * 7 * (GLsizeiptr)sizeof(float), vertices, GL_STREAM_DRAW);
+    gl->DrawArrays(GL_LINES, 0, count);
+    gl->BindVertexArray(0);
+}
+
+/* Each grid line runs in two halves from transparent at the rim to its
+ * full strength at the middle, and lines further out are fainter, so the
+ * grid has no hard border. The lines through the world axes are tinted
+ * (X red, Z blue) when they fall inside it. */
+static geo_status draw_grid(geo_renderer *r, const geo_render_options *o, const geo_mat4 *view_projection)
+{
+    grid_layout g = layout_grid(r);
+    size_t count = (size_t)g.lines * 2 * 4;
+    float *v = malloc(count * 7 * sizeof *v);
+    if (!v)
+        return geo_fail_oom();
+    float bg[3] = {0.32f, 0.34f, 0.38f};
+    if (o->has_background)
+        memcpy(bg, o->background, sizeof bg);
+    float luminance = 0.3f * bg[0] + 0.59f * bg[1] + 0.11f * bg[2];
+    const float plain[3] = {luminance > 0.5f ? 0.15f : 0.85f, luminance > 0.5f ? 0.15f : 0.85f,
+                            luminance > 0.5f ? 0.17f : 0.87f};
+    const float x_axis[3] = {0.85f, 0.25f, 0.25f}, z_axis[3] = {0.3f, 0.45f, 0.95f};
+    float *w = v;
+    for (int i = 0; i < g.lines; i++) {
+        float offset = (float)(i - g.lines / 2) * g.step;
+        float alpha = 0.55f * (1.0f - 0.8f * fabsf(offset) / g.half);
+        float x = g.cx + offset, z = g.cz + offset;
+        /* a line of constant x runs along z: it is the Z axis where x = 0 */
+        const float *cz = fabsf(x) < 1e-3f * g.step ? z_axis : plain;
+        const float *cx = fabsf(z) < 1e-3f * g.step ? x_axis : plain;
+        w = put_vertex(w, x, g.y, g.cz - g.half, cz, 0.0f);
+        w = put_vertex(w, x, g.y, g.cz, cz, alpha);
+        w = put_vertex(w, x, g.y, g.cz, cz, alpha);
+        w = put_vertex(w, x, g.y, g.cz + g.half, cz, 0.0f);
+        w = put_vertex(w, g.cx - g.half, g.y, z, cx, 0.0f);
+        w = put_vertex(w, g.cx, g.y, z, cx, alpha);
+        w = put_vertex(w, g.cx, g.y, z, cx, alpha);
+        w = put_vertex(w, g.cx + g.half, g.y, z, cx, 0.0f);
+    }
+    const geo_gl *gl = r->gl;
+    gl->Enable(GL_BLEND);
+    gl->BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    gl->DepthMask(GL_FALSE);
+    draw_lines(r, v, (GLsizei)count, view_projection);
+    gl->DepthMask(GL_TRUE);
+    gl->Disable(GL_BLEND);
+    free(v);
+    return GEO_OK;
+}
+
+/* The world axes as seen by the camera, in a square in the lower-left
+ * corner: the view's rotation only, orthographic, over everything. */
+static void draw_axes(geo_renderer *r, const geo_mat4 *view, uint32_t width, uint32_t height)
+{
+    const geo_gl *gl = r->gl;
+    uint32_t side = (width < height ? width : height) / 5;
+    if (side < 24)
+        side = width < height ? width : height;
+    geo_mat4 m = *view;
+    m.m[12] = m.m[13] = m.m[14] = 0.0f;
+    const float scale = 1.0f / 1.25f;
+    for (int c = 0; c < 3; c++) {
+        m.m[4 * c + 0] *= scale;
+        m.m[4 * c + 1] *= scale;
+        m.m[4 * c + 2] *= -scale; /* eye space looks down -z; clip space depth grows away */
+    }
+    const float red[3] = {0.95f, 0.25f, 0.2f}, green[3] = {0.3f, 0.85f, 0.3f}, blue[3] = {0.3f, 0.5f, 1.0f};
+    float v[6 * 7], *w = v;
+    w = put_vertex(w, 0, 0, 0, red, 1.0f);
+    w = put_vertex(w, 1, 0, 0, red, 1.0f);
+    w = put_vertex(w, 0, 0, 0, green, 1.0f);
+    w = put_vertex(w, 0, 1, 0, green, 1.0f);
+    w = put_vertex(w, 0, 0, 0, blue, 1.0f);
+    put_vertex(w, 0, 0, 1, blue, 1.0f);
+    gl->Disable(GL_DEPTH_TEST);
+    gl->Viewport(0, 0, (GLsizei)side, (GLsizei)side);
+    draw_lines(r, v, 6, &m);
+    gl->Viewport(0, 0, (GLsizei)width, (GLsizei)height);
+    gl->Enable(GL_DEPTH_TEST);
+}
+
 typedef struct camera {
     geo_mat4 model, view, projection;
     geo_vec3 up;
@@ -721,7 +919,9 @@ static void make_camera(const geo_renderer *r, const geo_render_options *o, uint
         eye = geo_v3_add(center, geo_v3_scale(dir, dist));
     }
     float dist = geo_v3_length(geo_v3_sub(center, eye));
-    float near = dist - 1.05f * r->radius, far = dist + 1.05f * r->radius;
+    /* The depth range holds the bounding sphere, and the grid when it is drawn. */
+    float reach = o->grid ? grid_reach(r) : r->radius;
+    float near = dist - 1.05f * reach, far = dist + 1.05f * reach;
     if (near < 1e-3f * r->radius)
         near = 1e-3f * r->radius;
     if (far <= near)
@@ -886,6 +1086,21 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
         gl->DrawArrays(GL_POINTS, 0, r->vertex_count);
     }
     gl->BindVertexArray(0);
+    if (o->grid || o->axes) {
+        if (!r->line_program) {
+            geo_status s = build_line_program(r);
+            if (s)
+                return s;
+        }
+        if (o->grid) {
+            geo_mat4 vp = geo_m4_mul(cam.projection, cam.view); /* world space: the model turns, the floor does not */
+            geo_status s = draw_grid(r, o, &vp);
+            if (s)
+                return s;
+        }
+        if (o->axes)
+            draw_axes(r, &cam.view, width, height);
+    }
     gl->UseProgram(0);
     GLenum err = gl->GetError();
     if (err != GL_NO_ERROR)
