@@ -556,6 +556,198 @@ static void test_no_backend(void **state)
     assert_non_null(strstr(geo_last_error(), "OSMesa"));
 }
 
+/* ---- polygon wireframe, grid and axes, upload order ------------------------- */
+
+static bool is_dark(const unsigned char *p) { return p[0] < 70 && p[1] < 70 && p[2] < 80; }
+
+/* Darkest pixel (sum of channels) in the 5x5 block around (x, y). */
+static bool dark_near(const geo_image *img, uint32_t x, uint32_t y)
+{
+    for (uint32_t j = y - 2; j <= y + 2; j++)
+        for (uint32_t i = x - 2; i <= x + 2; i++)
+            if (is_dark((const unsigned char *)geo_image_row(img, j) + 3 * i))
+                return true;
+    return false;
+}
+
+/* A square facing the camera, as one quad and as its two fan triangles
+ * (the same triangles the renderer makes). Only the triangle mesh shows
+ * the diagonal through the centre; both show the outline. `filler`
+ * back-facing triangles come first so the quad's triangles are drawn in a
+ * later batch than the first (the edge bits are looked up per batch). */
+static geo_mesh *square(bool as_quad, uint32_t filler)
+{
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_create(NULL, &m));
+    for (uint32_t f = 0; f < filler; f++) {
+        uint32_t base;
+        float x = -0.5f + (float)(f % 100) * 0.01f, y = -0.5f + (float)(f / 100 % 100) * 0.01f;
+        assert_geo_ok(geo_mesh_add_vertex(m, x, y, -0.5f, &base));
+        assert_geo_ok(geo_mesh_add_vertex(m, x, y + 0.005f, -0.5f, NULL));
+        assert_geo_ok(geo_mesh_add_vertex(m, x + 0.005f, y, -0.5f, NULL)); /* clockwise from +Z: culled */
+        const uint32_t t[3] = {base, base + 1, base + 2};
+        assert_geo_ok(geo_mesh_add_face(m, t, 3));
+    }
+    uint32_t b;
+    assert_geo_ok(geo_mesh_add_vertex(m, -1, -1, 0, &b));
+    assert_geo_ok(geo_mesh_add_vertex(m, 1, -1, 0, NULL));
+    assert_geo_ok(geo_mesh_add_vertex(m, 1, 1, 0, NULL));
+    assert_geo_ok(geo_mesh_add_vertex(m, -1, 1, 0, NULL));
+    if (as_quad) {
+        const uint32_t q[4] = {b, b + 1, b + 2, b + 3};
+        assert_geo_ok(geo_mesh_add_face(m, q, 4));
+    } else {
+        const uint32_t t0[3] = {b, b + 1, b + 2}, t1[3] = {b, b + 2, b + 3};
+        assert_geo_ok(geo_mesh_add_face(m, t0, 3));
+        assert_geo_ok(geo_mesh_add_face(m, t1, 3));
+    }
+    return m;
+}
+
+static void check_square_wireframe(uint32_t filler, geo_render_reorder reorder)
+{
+    geo_render_options o = geo_render_options_default();
+    o.view = GEO_VIEW_FRONT;
+    o.wireframe = true;
+    o.shading = GEO_SHADING_FLAT;
+    geo_renderer_set_reorder(plain_renderer, reorder);
+    geo_mesh *quad = square(true, filler), *tris = square(false, filler);
+    geo_image *a = render(plain_context, plain_renderer, quad, &o);
+    geo_image *b = render(plain_context, plain_renderer, tris, &o);
+    geo_renderer_set_reorder(plain_renderer, GEO_RENDER_REORDER_AUTO);
+    /* The square's screen extent: its outline is dark in both images. */
+    uint32_t left = SIZE, right = 0;
+    for (uint32_t x = 0; x < SIZE; x++)
+        if (!is_dark((const unsigned char *)geo_image_row(a, SIZE / 2) + 3 * x) &&
+            ((const unsigned char *)geo_image_row(a, SIZE / 2))[3 * x] > 100) {
+            left = x < left ? x : left;
+            right = x > right ? x : right;
+        }
+    assert_true(right > left + SIZE / 4);
+    assert_true(dark_near(a, left - 1, SIZE / 2) && dark_near(b, left - 1, SIZE / 2));
+    /* The diagonal crosses the centre and the quarter points of the square. */
+    uint32_t q = (right - left) / 4;
+    assert_true(dark_near(b, SIZE / 2, SIZE / 2));
+    assert_true(dark_near(b, left + q, SIZE / 2 + q) || dark_near(b, left + q, SIZE / 2 - q));
+    assert_false(dark_near(a, SIZE / 2, SIZE / 2));
+    assert_false(dark_near(a, left + q, SIZE / 2 + q) || dark_near(a, left + q, SIZE / 2 - q));
+    geo_image_destroy(a);
+    geo_image_destroy(b);
+    geo_mesh_destroy(quad);
+    geo_mesh_destroy(tris);
+}
+
+static void test_polygon_wireframe_hides_diagonals(void **state)
+{
+    (void)state;
+    check_square_wireframe(0, GEO_RENDER_REORDER_AUTO);
+    /* 40000 triangles before the square: three draw batches, reordered or not. */
+    check_square_wireframe(40000, GEO_RENDER_REORDER_NEVER);
+    check_square_wireframe(40000, GEO_RENDER_REORDER_ALWAYS);
+}
+
+static bool is_pure(const unsigned char *p, int channel)
+{
+    for (int c = 0; c < 3; c++)
+        if (c == channel ? p[c] < 180 : p[c] > 140)
+            return false;
+    return true;
+}
+
+/* The grid adds pixels outside the model's silhouette (below it, from the
+ * iso view), the axes add red, green and blue ones in the lower-left
+ * corner, and neither changes pixels where the model is. */
+static void test_grid_and_axes(void **state)
+{
+    (void)state;
+    geo_mesh *m = shape(GEO_SHAPE_TORUS, NULL);
+    geo_render_options o = geo_render_options_default();
+    o.has_background = true;
+    o.background[0] = o.background[1] = o.background[2] = 0.0f;
+    geo_image *plain = render(plain_context, plain_renderer, m, &o);
+    o.grid = true;
+    geo_image *grid = render(plain_context, plain_renderer, m, &o);
+    o.grid = false;
+    o.axes = true;
+    geo_image *axes = render(plain_context, plain_renderer, m, &o);
+    size_t grid_only = 0, changed_model = 0, rgb[3] = {0, 0, 0};
+    for (uint32_t y = 0; y < SIZE; y++)
+        for (uint32_t x = 0; x < SIZE; x++) {
+            const unsigned char *p = (const unsigned char *)geo_image_row(plain, y) + 3 * x;
+            const unsigned char *g = (const unsigned char *)geo_image_row(grid, y) + 3 * x;
+            const unsigned char *a = (const unsigned char *)geo_image_row(axes, y) + 3 * x;
+            bool background = p[0] == 0 && p[1] == 0 && p[2] == 0;
+            if (background && (g[0] | g[1] | g[2]))
+                grid_only++;
+            if (!background && memcmp(p, g, 3) != 0)
+                changed_model++;
+            if (x < SIZE / 5 && y >= SIZE - SIZE / 5)
+                for (int c = 0; c < 3; c++)
+                    rgb[c] += is_pure(a, c);
+            else
+                assert_memory_equal(p, a, 3);
+        }
+    assert_true(grid_only > 200);
+    /* Grid lines only show in front of the model where the floor is nearer, never here: the torus lies on it. */
+    assert_true(changed_model < SIZE * SIZE / 100);
+    for (int c = 0; c < 3; c++)
+        assert_true(rgb[c] >= 5);
+    geo_image_destroy(plain);
+    geo_image_destroy(grid);
+    geo_image_destroy(axes);
+    geo_mesh_destroy(m);
+}
+
+/* A shuffled sphere uploads in cache order (AUTO), draws the same image
+ * as the order it came in, and a well-ordered one is left alone. */
+static void test_upload_reorder(void **state)
+{
+    (void)state;
+    geo_shape_options so = geo_shape_options_default();
+    so.level = 4;
+    geo_mesh *m = shape(GEO_SHAPE_ICOSPHERE, &so);
+    uint64_t seed = 99;
+    for (uint32_t i = m->face_count - 1; i > 0; i--) {
+        seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+        uint32_t j = (uint32_t)((seed >> 33) % (i + 1)), t[3];
+        memcpy(t, m->indices + 3 * (size_t)i, sizeof t);
+        memcpy(m->indices + 3 * (size_t)i, m->indices + 3 * (size_t)j, sizeof t);
+        memcpy(m->indices + 3 * (size_t)j, t, sizeof t);
+    }
+    geo_render_options o = geo_render_options_default();
+    o.wireframe = true;
+    geo_renderer_set_reorder(msaa_renderer, GEO_RENDER_REORDER_NEVER);
+    geo_image *as_is = render(msaa_context, msaa_renderer, m, &o);
+    geo_render_upload_stats st;
+    geo_renderer_upload_stats(msaa_renderer, &st);
+    assert_false(st.reordered);
+    geo_renderer_set_reorder(msaa_renderer, GEO_RENDER_REORDER_AUTO);
+    geo_image *reordered = render(msaa_context, msaa_renderer, m, &o);
+    geo_renderer_upload_stats(msaa_renderer, &st);
+    assert_true(st.reordered);
+    assert_int_equal(st.triangles, m->face_count);
+    assert_true(st.acmr_before > 2.0 && st.acmr_after < 0.8);
+    size_t differ = 0;
+    for (uint32_t y = 0; y < SIZE; y++)
+        for (uint32_t x = 0; x < SIZE; x++) {
+            const unsigned char *p = (const unsigned char *)geo_image_row(as_is, y) + 3 * x;
+            const unsigned char *q = (const unsigned char *)geo_image_row(reordered, y) + 3 * x;
+            for (int c = 0; c < 3; c++)
+                differ += abs((int)p[c] - (int)q[c]) > 2;
+        }
+    assert_true(differ <= SIZE * SIZE / 1000);
+    geo_image_destroy(as_is);
+    geo_image_destroy(reordered);
+    geo_mesh_destroy(m);
+    geo_mesh *torus = shape(GEO_SHAPE_TORUS, NULL); /* generated row by row: already cache-friendly */
+    geo_image *img = render(msaa_context, msaa_renderer, torus, &o);
+    geo_renderer_upload_stats(msaa_renderer, &st);
+    assert_false(st.reordered);
+    assert_true(st.acmr_before < 1.2);
+    geo_image_destroy(img);
+    geo_mesh_destroy(torus);
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -606,6 +798,9 @@ int main(void)
         cmocka_unit_test(test_bad_mesh_rejected),
         cmocka_unit_test(test_backends_agree),
         cmocka_unit_test(test_no_backend),
+        cmocka_unit_test(test_polygon_wireframe_hides_diagonals),
+        cmocka_unit_test(test_grid_and_axes),
+        cmocka_unit_test(test_upload_reorder),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
