@@ -570,15 +570,9 @@ static bool dark_near(const geo_image *img, uint32_t x, uint32_t y)
     return false;
 }
 
-/* A square facing the camera, as one quad and as its two fan triangles
- * (the same triangles the renderer makes). Only the triangle mesh shows
- * the diagonal through the centre; both show the outline. `filler`
- * back-facing triangles come first so the quad's triangles are drawn in a
- * later batch than the first (the edge bits are looked up per batch). */
-static geo_mesh *square(bool as_quad, uint32_t filler)
+/* Back-facing (culled) little triangles behind the square. */
+static void add_filler(geo_mesh *m, uint32_t filler)
 {
-    geo_mesh *m;
-    assert_geo_ok(geo_mesh_create(NULL, &m));
     for (uint32_t f = 0; f < filler; f++) {
         uint32_t base;
         float x = -0.5f + (float)(f % 100) * 0.01f, y = -0.5f + (float)(f / 100 % 100) * 0.01f;
@@ -588,6 +582,19 @@ static geo_mesh *square(bool as_quad, uint32_t filler)
         const uint32_t t[3] = {base, base + 1, base + 2};
         assert_geo_ok(geo_mesh_add_face(m, t, 3));
     }
+}
+
+/* A square facing the camera, as one quad and as its two fan triangles
+ * (the same triangles the renderer makes). Only the triangle mesh shows
+ * the diagonal through the centre; both show the outline. With the filler
+ * first, the quad's triangles are drawn in a later batch than the first
+ * (the edge bits are looked up per batch). */
+static geo_mesh *square(bool as_quad, uint32_t filler, bool filler_first)
+{
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_create(NULL, &m));
+    if (filler_first)
+        add_filler(m, filler);
     uint32_t b;
     assert_geo_ok(geo_mesh_add_vertex(m, -1, -1, 0, &b));
     assert_geo_ok(geo_mesh_add_vertex(m, 1, -1, 0, NULL));
@@ -601,17 +608,19 @@ static geo_mesh *square(bool as_quad, uint32_t filler)
         assert_geo_ok(geo_mesh_add_face(m, t0, 3));
         assert_geo_ok(geo_mesh_add_face(m, t1, 3));
     }
+    if (!filler_first)
+        add_filler(m, filler);
     return m;
 }
 
-static void check_square_wireframe(uint32_t filler, geo_render_reorder reorder)
+static void check_square_wireframe(uint32_t filler, bool filler_first, geo_render_reorder reorder)
 {
     geo_render_options o = geo_render_options_default();
     o.view = GEO_VIEW_FRONT;
     o.wireframe = true;
     o.shading = GEO_SHADING_FLAT;
     geo_renderer_set_reorder(plain_renderer, reorder);
-    geo_mesh *quad = square(true, filler), *tris = square(false, filler);
+    geo_mesh *quad = square(true, filler, filler_first), *tris = square(false, filler, filler_first);
     geo_image *a = render(plain_context, plain_renderer, quad, &o);
     geo_image *b = render(plain_context, plain_renderer, tris, &o);
     geo_renderer_set_reorder(plain_renderer, GEO_RENDER_REORDER_AUTO);
@@ -640,10 +649,12 @@ static void check_square_wireframe(uint32_t filler, geo_render_reorder reorder)
 static void test_polygon_wireframe_hides_diagonals(void **state)
 {
     (void)state;
-    check_square_wireframe(0, GEO_RENDER_REORDER_AUTO);
-    /* 40000 triangles before the square: three draw batches, reordered or not. */
-    check_square_wireframe(40000, GEO_RENDER_REORDER_NEVER);
-    check_square_wireframe(40000, GEO_RENDER_REORDER_ALWAYS);
+    check_square_wireframe(0, true, GEO_RENDER_REORDER_AUTO);
+    /* 40000 triangles before the square: three draw batches, reordered or
+     * not; after it: the cache order moves the square, its bits move along. */
+    check_square_wireframe(40000, true, GEO_RENDER_REORDER_NEVER);
+    check_square_wireframe(40000, true, GEO_RENDER_REORDER_ALWAYS);
+    check_square_wireframe(40000, false, GEO_RENDER_REORDER_ALWAYS);
 }
 
 static bool is_pure(const unsigned char *p, int channel)
