@@ -35,6 +35,30 @@ w, h = struct.unpack(">II", png[16:24])
 assert (w, h) == (96, 64), (w, h)
 PY
 
+# Grid and axes change the picture (the model's pixels aside, checked in test_render).
+"$GEO" render "$dir/torus.obj" -o "$dir/plain.png" --size 64x64 -q
+"$GEO" render "$dir/torus.obj" -o "$dir/grid.png" --size 64x64 --grid --axes -q
+! cmp -s "$dir/plain.png" "$dir/grid.png"
+
+# geo demo renders every model it wrote onto a contact sheet: one tile per
+# model with faces, in a square-ish grid of 160 px tiles with 4 px gaps.
+"$GEO" demo -o "$dir/demo" > "$dir/demo.log"
+grep -q "gallery.png: contact sheet of the [0-9]* models" "$dir/demo.log"
+python3 - "$dir/demo" <<'PY'
+import math, os, re, struct, sys
+d = sys.argv[1]
+log = open(os.path.join(os.path.dirname(d), "demo.log")).read()
+tiles = int(re.search(r"contact sheet of the (\d+) models", log).group(1))
+models = [f for f in os.listdir(d) if f.rsplit(".", 1)[-1] in ("obj", "off", "ply", "stl")]
+assert 0 < tiles <= len(models), (tiles, len(models))
+png = open(os.path.join(d, "gallery.png"), "rb").read()
+assert png[:8] == b"\x89PNG\r\n\x1a\n"
+w, h = struct.unpack(">II", png[16:24])
+cols = math.ceil(math.sqrt(len(models)))
+rows = math.ceil(tiles / cols)
+assert (w, h) == (4 + cols * 164, 4 + rows * 176), (w, h, cols, rows)
+PY
+
 # Both backends by name, when they work here.
 for b in egl osmesa; do
     set +e
