@@ -268,15 +268,16 @@ geo_status geo_vertex_cache_analyze(const uint32_t *indices, size_t index_count,
         return s;
     if (cache_size == 0)
         cache_size = 16;
-    /* A FIFO as a ring of timestamps: vertex v is cached while fewer than
-     * cache_size misses happened since it was last loaded. */
-    uint64_t *loaded = malloc((vertex_count + 1) * sizeof *loaded);
+    /* A FIFO as timestamps: vertex v is cached while fewer than cache_size
+     * misses happened since it was last loaded. Misses never exceed the
+     * index count, which check_indices keeps below 2^32 - 1. */
+    uint32_t *loaded = malloc((vertex_count + 1) * sizeof *loaded);
     if (!loaded)
         return geo_fail_oom();
-    const uint64_t never = UINT64_MAX;
+    const uint32_t never = UINT32_MAX;
     for (size_t v = 0; v < vertex_count; v++)
         loaded[v] = never;
-    uint64_t misses = 0;
+    uint32_t misses = 0;
     size_t used = 0;
     for (size_t i = 0; i < index_count; i++) {
         uint32_t v = indices[i];
