@@ -6,6 +6,7 @@
 #include "cli.h"
 #include "geo/io.h"
 #include "geo/mesh.h"
+#include "geo/mesh_order.h"
 
 static void usage(FILE *out)
 {
@@ -17,21 +18,24 @@ static void usage(FILE *out)
                  "  --ascii         PLY/STL: write text (default for STL and PLY: binary)\n"
                  "  --big-endian    binary PLY: big-endian\n"
                  "  --no-normals, --no-uvs, --no-colors, --no-materials   drop attributes\n"
+                 "  --optimize-order  triangles in vertex cache order, then vertices in first-use\n"
+                 "                  order (triangle meshes; groups keep their faces)\n"
                  "  -q, --quiet     no warnings\n");
 }
 
 static int run(int argc, char **argv)
 {
-    enum { O_FROM = 256, O_TO, O_ASCII, O_BIG, O_NN, O_NU, O_NC, O_NM };
+    enum { O_FROM = 256, O_TO, O_ASCII, O_BIG, O_NN, O_NU, O_NC, O_NM, O_ORDER };
     static const struct option longopts[] = {
         {"output", required_argument, 0, 'o'}, {"from", required_argument, 0, O_FROM},
         {"to", required_argument, 0, O_TO},     {"ascii", no_argument, 0, O_ASCII},
         {"big-endian", no_argument, 0, O_BIG},  {"no-normals", no_argument, 0, O_NN},
         {"no-uvs", no_argument, 0, O_NU},       {"no-colors", no_argument, 0, O_NC},
         {"no-materials", no_argument, 0, O_NM}, {"quiet", no_argument, 0, 'q'},
+        {"optimize-order", no_argument, 0, O_ORDER},
         {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
     const char *from = NULL, *to = NULL, *output = NULL;
-    bool quiet = false;
+    bool quiet = false, optimize_order = false;
     geo_write_options w = geo_write_options_default();
     w.binary = true;
     int c;
@@ -46,6 +50,7 @@ static int run(int argc, char **argv)
         case O_NU: w.no_uvs = true; break;
         case O_NC: w.no_colors = true; break;
         case O_NM: w.no_materials = true; break;
+        case O_ORDER: optimize_order = true; break;
         case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("convert", "unknown option");
@@ -60,6 +65,13 @@ static int run(int argc, char **argv)
     int rc = cli_read_mesh("convert", argv[optind], from, quiet, &mesh, NULL);
     if (rc)
         return rc;
+    if (optimize_order) {
+        geo_status st = geo_mesh_optimize_order(mesh, NULL);
+        if (st) {
+            geo_mesh_destroy(mesh);
+            return cli_fail("convert", st);
+        }
+    }
     rc = cli_write_mesh("convert", output, to, mesh, &w);
     geo_mesh_destroy(mesh);
     return rc;

@@ -59,6 +59,23 @@ rows = math.ceil(tiles / cols)
 assert (w, h) == (4 + cols * 164, 4 + rows * 176), (w, h, cols, rows)
 PY
 
+# geo convert --optimize-order keeps the surface (counts, area) and refuses polygons.
+"$GEO" convert "$dir/torus.obj" "$dir/torus_ordered.ply" --optimize-order -q
+"$GEO" info "$dir/torus.obj" --json > "$dir/info_a.json"
+"$GEO" info "$dir/torus_ordered.ply" --json > "$dir/info_b.json"
+python3 - "$dir/info_a.json" "$dir/info_b.json" <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:])
+for k in ("vertices", "faces"):
+    assert a[k] == b[k], (k, a[k], b[k])
+assert abs(a["area"] - b["area"]) <= 1e-5 * a["area"], (a["area"], b["area"])
+PY
+printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n' > "$dir/quad.obj"
+set +e
+"$GEO" convert "$dir/quad.obj" "$dir/quad_ordered.obj" --optimize-order 2>/dev/null; rc=$?
+set -e
+[ $rc -ne 0 ] && [ ! -e "$dir/quad_ordered.obj" ] || { echo "polygons with --optimize-order: exit $rc"; exit 1; }
+
 # Both backends by name, when they work here.
 for b in egl osmesa; do
     set +e
