@@ -71,6 +71,7 @@ static bool make_input(char *path, size_t size)
 /* Runs argv to completion; CPU-s (user+sys, all threads) and peak RSS of the child. */
 static bool run_child(char *const argv[], double *cpu, double *rss_mb)
 {
+    fflush(stdout); /* or the child's copy of the buffer is printed again */
     pid_t pid = fork();
     if (pid < 0)
         return false;
@@ -118,7 +119,7 @@ static bool on_path(const char *name)
 
 typedef struct row {
     const char *name;
-    double cpu[RUNS], rss;
+    double cpu[RUNS], rss, min;
     int ok;
 } row;
 
@@ -133,6 +134,8 @@ static void measure(row *r, char *const argv[])
         r->cpu[i] = cpu;
         if (rss > r->rss)
             r->rss = rss;
+        if (i == 0 || cpu < r->min)
+            r->min = cpu;
     }
     r->ok = 1;
 }
@@ -147,24 +150,32 @@ static void end_to_end(const char *input)
     char *geo_nomsaa[] = {(char *)geo, "render", (char *)input, "-o", out, "-q", "--samples", "0", NULL};
     char *geo_osmesa[] = {(char *)geo, "render", (char *)input, "-o", out, "-q", "--backend", "osmesa", NULL};
     char *f3d[] = {"xvfb-run", "-a", "f3d", "--resolution=512,512", "--output", out, (char *)input, NULL};
-    row rows[4] = {{"geo render (4x MSAA, EGL)", {0}, 0, 0},
-                   {"geo render --samples 0", {0}, 0, 0},
-                   {"geo render --backend osmesa", {0}, 0, 0},
-                   {"f3d 1.3 (xvfb-run, GLX llvmpipe)", {0}, 0, 0}};
+    row rows[5] = {{"geo render (4x MSAA, EGL)", {0}, 0, 0, 0},
+                   {"geo render --samples 0", {0}, 0, 0, 0},
+                   {"geo render --backend osmesa", {0}, 0, 0, 0},
+                   {"f3d 1.3 (xvfb-run, GLX llvmpipe)", {0}, 0, 0, 0},
+                   {"$GEO_BENCH_BASELINE render (4x MSAA)", {0}, 0, 0, 0}};
+    /* An earlier geo build to compare with, measured in the same run. */
+    const char *baseline = getenv("GEO_BENCH_BASELINE");
+    char *geo_baseline[] = {(char *)baseline, "render", (char *)input, "-o", out, "-q", NULL};
     measure(&rows[0], geo_default);
     measure(&rows[1], geo_nomsaa);
     measure(&rows[2], geo_osmesa);
     if (on_path("f3d") && on_path("xvfb-run"))
         measure(&rows[3], f3d);
+    if (baseline)
+        measure(&rows[4], geo_baseline);
     double base = rows[0].ok ? bench_median(rows[0].cpu, RUNS) : 0;
     printf("%-36s %10s %10s %10s %10s\n", "program", "median s", "min s", "peak MB", "vs geo");
-    for (int i = 0; i < 4; i++) {
+    for (int i = 0; i < 5; i++) {
+        if (i == 4 && !baseline)
+            continue;
         if (!rows[i].ok) {
             printf("%-36s %10s\n", rows[i].name, "n/a");
             continue;
         }
         double med = bench_median(rows[i].cpu, RUNS);
-        printf("%-36s %10.3f %10.3f %10.1f %9.2fx\n", rows[i].name, med, rows[i].cpu[0], rows[i].rss,
+        printf("%-36s %10.3f %10.3f %10.1f %9.2fx\n", rows[i].name, med, rows[i].min, rows[i].rss,
                base > 0 ? med / base : 0);
     }
 }
@@ -217,15 +228,16 @@ static void phases(const char *input)
         for (int p = 0; p < PHASES; p++)
             t[p][run] = c[p + 1] - c[p];
     }
-    printf("-- in-process phases (CPU-s medians of %d runs; the first run pays the driver's one-time start-up)\n",
-           RUNS);
-    double total = 0;
+    printf("-- in-process phases, CPU-s: the first run (as geo render pays it: fresh memory, driver start-up)\n"
+           "   and the median of the %d that follow (memory and driver state reused)\n", RUNS - 1);
+    double cold = 0, warm = 0;
     for (int p = 0; p < PHASES; p++) {
-        double m = bench_median(t[p], RUNS);
-        total += m;
-        printf("   %-28s %8.3f\n", names[p], m);
+        double first = t[p][0], m = bench_median(t[p] + 1, RUNS - 1);
+        cold += first;
+        warm += m;
+        printf("   %-28s %8.3f %8.3f\n", names[p], first, m);
     }
-    printf("   %-28s %8.3f\n", "sum", total);
+    printf("   %-28s %8.3f %8.3f\n", "sum", cold, warm);
 }
 
 /* Frames of a turntable in an 800x600 4x MSAA target, as geo-view draws them. */
@@ -354,6 +366,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_render: cannot make the input mesh (CGAL data missing?)\n");
         return 1;
     }
+#ifdef GEO_BENCH_HAVE_RENDER
+    phases(input); /* first, while the process's memory is still fresh */
+#endif
     printf("-- vertex cache order: FIFO-16 ACMR of the input, libgeo (Forsyth, LRU 32) and meshopt_optimizeVertexCache\n");
     printf("   %-24s %9s %7s %7s %7s %7s %7s %7s %6s %6s %6s\n", "mesh", "tris", "input", "geo", "atvr", "geo/mo",
            "meshopt", "atvr", "geo s", "mo s", "ratio");
@@ -364,7 +379,6 @@ int main(int argc, char **argv)
     cache_order(input, "bunny00 loop 2", false);
     cache_order(input, "bunny00 loop 2 shuffled", true);
 #ifdef GEO_BENCH_HAVE_RENDER
-    phases(input);
     frames(input);
 #endif
     end_to_end(input);

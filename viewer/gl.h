@@ -24,6 +24,7 @@
     X(PFNGLFRONTFACEPROC, FrontFace)                                                          \
     X(PFNGLDEPTHFUNCPROC, DepthFunc)                                                          \
     X(PFNGLDEPTHMASKPROC, DepthMask)                                                          \
+    X(PFNGLLINEWIDTHPROC, LineWidth)                                                          \
     X(PFNGLBLENDFUNCPROC, BlendFunc)                                                          \
     X(PFNGLPIXELSTOREIPROC, PixelStorei)                                                      \
     X(PFNGLREADPIXELSPROC, ReadPixels)                                                        \
@@ -92,6 +93,11 @@ typedef struct geo_gl {
 #define GEO_GL_MEMBER(type, name) type name;
     GEO_GL_FUNCTIONS(GEO_GL_MEMBER)
 #undef GEO_GL_MEMBER
+    /* Framebuffer pixels per image pixel along each axis (0 means 1): a
+     * headless context that supersamples sets 2, and the renderer draws
+     * width x height images into a framebuffer that many times larger,
+     * keeping line and wire widths in image pixels. */
+    unsigned pixel_scale;
 } geo_gl;
 
 typedef void (*geo_gl_proc)(void);

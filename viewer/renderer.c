@@ -19,6 +19,7 @@
 
 bool geo_gl_load(geo_gl *gl, geo_gl_get_proc get_proc, void *user, const char **missing)
 {
+    gl->pixel_scale = 0; /* a window: one framebuffer pixel per image pixel */
 #define GEO_GL_LOAD(type, name)                                         \
     {                                                                   \
         geo_gl_proc proc = get_proc(user, "gl" #name);                  \
@@ -862,19 +863,20 @@ static geo_status draw_grid(geo_renderer *r, const geo_render_options *o, const 
 
 /* The world axes as seen by the camera, in a square in the lower-left
  * corner: the view's rotation only, orthographic, over everything. */
-static void draw_axes(geo_renderer *r, const geo_mat4 *view, uint32_t width, uint32_t height)
+static void draw_axes(geo_renderer *r, const geo_mat4 *view, uint32_t width, uint32_t height, unsigned scale)
 {
     const geo_gl *gl = r->gl;
     uint32_t side = (width < height ? width : height) / 5;
     if (side < 24)
         side = width < height ? width : height;
+    side *= scale;
     geo_mat4 m = *view;
     m.m[12] = m.m[13] = m.m[14] = 0.0f;
-    const float scale = 1.0f / 1.25f;
+    const float shrink = 1.0f / 1.25f;
     for (int c = 0; c < 3; c++) {
-        m.m[4 * c + 0] *= scale;
-        m.m[4 * c + 1] *= scale;
-        m.m[4 * c + 2] *= -scale; /* eye space looks down -z; clip space depth grows away */
+        m.m[4 * c + 0] *= shrink;
+        m.m[4 * c + 1] *= shrink;
+        m.m[4 * c + 2] *= -shrink; /* eye space looks down -z; clip space depth grows away */
     }
     const float red[3] = {0.95f, 0.25f, 0.2f}, green[3] = {0.3f, 0.85f, 0.3f}, blue[3] = {0.3f, 0.5f, 1.0f};
     float v[6 * 7], *w = v;
@@ -887,7 +889,7 @@ static void draw_axes(geo_renderer *r, const geo_mat4 *view, uint32_t width, uin
     gl->Disable(GL_DEPTH_TEST);
     gl->Viewport(0, 0, (GLsizei)side, (GLsizei)side);
     draw_lines(r, v, 6, &m);
-    gl->Viewport(0, 0, (GLsizei)width, (GLsizei)height);
+    gl->Viewport(0, 0, (GLsizei)(width * scale), (GLsizei)(height * scale));
     gl->Enable(GL_DEPTH_TEST);
 }
 
@@ -980,7 +982,9 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
     float nm[9];
     normal_matrix(&mv, nm);
 
-    gl->Viewport(0, 0, (GLsizei)width, (GLsizei)height);
+    const unsigned scale = gl->pixel_scale ? gl->pixel_scale : 1;
+    gl->Viewport(0, 0, (GLsizei)(width * scale), (GLsizei)(height * scale));
+    gl->LineWidth((float)scale);
     if (o->has_background)
         gl->ClearColor(o->background[0], o->background[1], o->background[2], 1.0f);
     else
@@ -1099,7 +1103,7 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
                 return s;
         }
         if (o->axes)
-            draw_axes(r, &cam.view, width, height);
+            draw_axes(r, &cam.view, width, height, scale);
     }
     gl->UseProgram(0);
     GLenum err = gl->GetError();
