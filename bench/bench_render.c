@@ -150,11 +150,11 @@ static void end_to_end(const char *input)
     char *geo_nomsaa[] = {(char *)geo, "render", (char *)input, "-o", out, "-q", "--samples", "0", NULL};
     char *geo_osmesa[] = {(char *)geo, "render", (char *)input, "-o", out, "-q", "--backend", "osmesa", NULL};
     char *f3d[] = {"xvfb-run", "-a", "f3d", "--resolution=512,512", "--output", out, (char *)input, NULL};
-    row rows[5] = {{"geo render (4x MSAA, EGL)", {0}, 0, 0, 0},
+    row rows[5] = {{"geo render (default: 4 samples, EGL)", {0}, 0, 0, 0},
                    {"geo render --samples 0", {0}, 0, 0, 0},
                    {"geo render --backend osmesa", {0}, 0, 0, 0},
                    {"f3d 1.3 (xvfb-run, GLX llvmpipe)", {0}, 0, 0, 0},
-                   {"$GEO_BENCH_BASELINE render (4x MSAA)", {0}, 0, 0, 0}};
+                   {"$GEO_BENCH_BASELINE render (default)", {0}, 0, 0, 0}};
     /* An earlier geo build to compare with, measured in the same run. */
     const char *baseline = getenv("GEO_BENCH_BASELINE");
     char *geo_baseline[] = {(char *)baseline, "render", (char *)input, "-o", out, "-q", NULL};
@@ -280,7 +280,7 @@ static void frames(const char *input)
     geo_mesh *mesh;
     if (geo_mesh_read(input, NULL, &mesh, NULL))
         return;
-    printf("-- interactive frames, %u triangles, 800x600 4x MSAA (median of 12 turntable frames)\n",
+    printf("-- interactive frames, %u triangles, 800x600, 4 samples per pixel (median of 12 turntable frames)\n",
            mesh->face_count);
     printf("   %-34s %9s %9s %9s\n", "index order", "wall ms", "CPU ms", "upload s");
     frame_loop(mesh, "as read, reorder never", GEO_RENDER_REORDER_NEVER);
