@@ -475,10 +475,11 @@ void geo_renderer_upload_stats(const geo_renderer *r, geo_render_upload_stats *o
 
 /* The order a mesh already has is kept when a 32-entry FIFO misses less than
  * this per triangle: well-ordered meshes (scanned, subdivided, or written by
- * a tool that optimised them) sit at 0.6-0.9 and gain too little on the
- * driver's cache to repay the optimisation; a shuffled or badly exported
- * mesh misses 2-3 times per triangle, and reordering it makes llvmpipe's
- * vertex stage several times faster. */
+ * a tool that optimised them) sit at 0.6-0.9, and on llvmpipe a reordered
+ * copy of CGAL's bunny refined to 1.2 M triangles draws no faster than the
+ * original, so the optimisation (0.4 CPU-s there) would not pay for itself;
+ * a shuffled or badly exported mesh misses 2-3 times per triangle, and the
+ * same bunny shuffled draws in half the time once reordered (bench_render). */
 #define REORDER_ACMR_THRESHOLD 1.2
 
 geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
@@ -487,10 +488,12 @@ geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
     if (s)
         return s;
     uint64_t triangles = 0;
+    bool pure_triangles = true;
     for (uint32_t f = 0; f < mesh->face_count; f++) {
         uint32_t n = geo_mesh_face_size(mesh, f);
         if (n >= 3)
             triangles += n - 2;
+        pure_triangles = pure_triangles && n == 3;
     }
     if (triangles * 3 > (uint64_t)INT32_MAX)
         return geo_fail(GEO_ERR_LIMIT, "renderer: %llu triangles exceed one draw call",
@@ -499,7 +502,6 @@ geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
     /* Polygons become fans from their first corner, as geo_mesh_triangulate_fan
      * does; each fan triangle records which of its edges are the polygon's
      * (bit k: the edge opposite corner k) so the wireframe skips diagonals. */
-    bool pure_triangles = triangles == mesh->face_count && (uint64_t)mesh->face_offsets[mesh->face_count] == index_count;
     /* A pure triangle mesh's index array goes up as it is unless reordered. */
     const uint32_t *upload = mesh->indices;
     uint32_t *tri = pure_triangles ? NULL : malloc(index_count * sizeof *tri + 4);
