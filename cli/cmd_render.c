@@ -31,8 +31,11 @@ static void usage(FILE *out)
             "  --normals              draw vertex normals as short segments\n"
             "  --uv-checker           8x8 checker texture from the UVs (magenta without UVs)\n"
             "  --no-cull              draw back faces too\n"
+            "  --grid                 a ground grid under the model (round world spacing)\n"
+            "  --axes                 an orientation triad in the lower-left corner (X red, Y green, Z blue)\n"
             "  --background R,G,B     background colour, 0..1 each (default 0.32,0.34,0.38)\n"
-            "  --samples N            multisampling (default 4; 0 = off)\n"
+            "  --samples N            antialiasing samples per pixel (default 4; 0 = off); on a\n"
+            "                         software rasteriser (llvmpipe) 4 samples are 2x2 supersampling\n"
             "  --turntable N          N frames rotating about the up axis: OUT_000.png ...\n"
             "  --backend egl|osmesa   GL backend (default: EGL, then OSMesa)\n"
             "  --format FMT           input format (obj, off, ply, stl); default from the extension\n"
@@ -148,7 +151,7 @@ static geo_status render_to_file(render_target *s, const geo_render_options *o, 
 static int run(int argc, char **argv)
 {
     enum { OPT_SIZE = 256, OPT_VIEW, OPT_CAMERA, OPT_FOV, OPT_SHADING, OPT_WIREFRAME, OPT_NORMALS, OPT_UV_CHECKER, OPT_NO_CULL,
-           OPT_BACKGROUND, OPT_SAMPLES, OPT_TURNTABLE, OPT_BACKEND, OPT_FORMAT, OPT_JSON };
+           OPT_BACKGROUND, OPT_SAMPLES, OPT_TURNTABLE, OPT_BACKEND, OPT_FORMAT, OPT_JSON, OPT_GRID, OPT_AXES };
     static const struct option longopts[] = {
         {"output", required_argument, 0, 'o'},       {"size", required_argument, 0, OPT_SIZE},
         {"view", required_argument, 0, OPT_VIEW},    {"camera", required_argument, 0, OPT_CAMERA},
@@ -159,6 +162,7 @@ static int run(int argc, char **argv)
         {"samples", required_argument, 0, OPT_SAMPLES}, {"turntable", required_argument, 0, OPT_TURNTABLE},
         {"backend", required_argument, 0, OPT_BACKEND}, {"format", required_argument, 0, OPT_FORMAT},
         {"json", no_argument, 0, OPT_JSON},          {"quiet", no_argument, 0, 'q'},
+        {"grid", no_argument, 0, OPT_GRID},          {"axes", no_argument, 0, OPT_AXES},
         {"help", no_argument, 0, 'h'},               {0, 0, 0, 0}};
     geo_render_options o = geo_render_options_default();
     geo_render_backend backend = GEO_RENDER_BACKEND_AUTO;
@@ -201,6 +205,8 @@ static int run(int argc, char **argv)
         case OPT_UV_CHECKER: o.uv_checker = true; break;
         case OPT_NORMALS: o.normals = true; break;
         case OPT_NO_CULL: o.no_cull = true; break;
+        case OPT_GRID: o.grid = true; break;
+        case OPT_AXES: o.axes = true; break;
         case OPT_BACKGROUND:
             if (!cli_parse_vec3("render", "--background", optarg, o.background))
                 return CLI_EXIT_USAGE;
@@ -256,6 +262,11 @@ static int run(int argc, char **argv)
     st = geo_renderer_upload(s.renderer, mesh);
     double t_upload = seconds();
     uint64_t triangles = geo_mesh_triangle_count(mesh);
+    geo_render_upload_stats upload_stats;
+    geo_renderer_upload_stats(s.renderer, &upload_stats);
+    /* The GPU has its copy: the memory goes back before the draw needs its own. */
+    geo_mesh_destroy(mesh);
+    mesh = NULL;
     uint32_t written = 0;
     for (uint32_t f = 0; !st && f < (frames ? frames : 1); f++) {
         char path[4096];
@@ -274,7 +285,6 @@ static int run(int argc, char **argv)
     char renderer_name[256];
     snprintf(renderer_name, sizeof renderer_name, "%s", geo_render_context_renderer(s.context));
     target_stop(&s);
-    geo_mesh_destroy(mesh);
     if (st)
         return cli_fail("render", st);
     if (json) {
@@ -285,6 +295,9 @@ static int run(int argc, char **argv)
         cli_json_int(&j, "height", height);
         cli_json_int(&j, "frames", written);
         cli_json_int(&j, "triangles", (long long)triangles);
+        cli_json_bool(&j, "reordered", upload_stats.reordered);
+        cli_json_number(&j, "acmr_before", upload_stats.acmr_before);
+        cli_json_number(&j, "acmr_after", upload_stats.acmr_after);
         cli_json_string(&j, "backend", geo_render_backend_name(used));
         cli_json_string(&j, "renderer", renderer_name);
         cli_json_number(&j, "read_cpu_seconds", t_read - t0);

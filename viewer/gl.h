@@ -23,12 +23,15 @@
     X(PFNGLCULLFACEPROC, CullFace)                                                            \
     X(PFNGLFRONTFACEPROC, FrontFace)                                                          \
     X(PFNGLDEPTHFUNCPROC, DepthFunc)                                                          \
+    X(PFNGLDEPTHMASKPROC, DepthMask)                                                          \
+    X(PFNGLLINEWIDTHPROC, LineWidth)                                                          \
     X(PFNGLBLENDFUNCPROC, BlendFunc)                                                          \
     X(PFNGLPIXELSTOREIPROC, PixelStorei)                                                      \
     X(PFNGLREADPIXELSPROC, ReadPixels)                                                        \
     X(PFNGLREADBUFFERPROC, ReadBuffer)                                                        \
     X(PFNGLDRAWBUFFERPROC, DrawBuffer)                                                        \
     X(PFNGLFINISHPROC, Finish)                                                                \
+    X(PFNGLFLUSHPROC, Flush)                                                                  \
     X(PFNGLDRAWELEMENTSPROC, DrawElements)                                                    \
     X(PFNGLDRAWARRAYSPROC, DrawArrays)                                                        \
     X(PFNGLGENBUFFERSPROC, GenBuffers)                                                        \
@@ -76,12 +79,25 @@
     X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                                            \
     X(PFNGLRENDERBUFFERSTORAGEPROC, RenderbufferStorage)                                      \
     X(PFNGLRENDERBUFFERSTORAGEMULTISAMPLEPROC, RenderbufferStorageMultisample)                \
-    X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)
+    X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)                                              \
+    X(PFNGLGENTEXTURESPROC, GenTextures)                                                      \
+    X(PFNGLDELETETEXTURESPROC, DeleteTextures)                                                \
+    X(PFNGLBINDTEXTUREPROC, BindTexture)                                                      \
+    X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                                                  \
+    X(PFNGLTEXBUFFERPROC, TexBuffer)                                                          \
+    X(PFNGLBUFFERSUBDATAPROC, BufferSubData)                                                  \
+    X(PFNGLMAPBUFFERRANGEPROC, MapBufferRange)                                                \
+    X(PFNGLUNMAPBUFFERPROC, UnmapBuffer)
 
 typedef struct geo_gl {
 #define GEO_GL_MEMBER(type, name) type name;
     GEO_GL_FUNCTIONS(GEO_GL_MEMBER)
 #undef GEO_GL_MEMBER
+    /* Framebuffer pixels per image pixel along each axis (0 means 1): a
+     * headless context that supersamples sets 2, and the renderer draws
+     * width x height images into a framebuffer that many times larger,
+     * keeping line and wire widths in image pixels. */
+    unsigned pixel_scale;
 } geo_gl;
 
 typedef void (*geo_gl_proc)(void);

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "geo/mesh_order.h"
 #include "geo/vecmath.h"
 #include "gl.h"
 #include "internal/error.h"
@@ -18,6 +19,7 @@
 
 bool geo_gl_load(geo_gl *gl, geo_gl_get_proc get_proc, void *user, const char **missing)
 {
+    gl->pixel_scale = 0; /* a window: one framebuffer pixel per image pixel */
 #define GEO_GL_LOAD(type, name)                                         \
     {                                                                   \
         geo_gl_proc proc = get_proc(user, "gl" #name);                  \
@@ -85,7 +87,13 @@ static const char *const geometry_source =
     "noperspective out vec3 fs_edge;\n"
     "flat out float fs_wire_weight;\n"
     "uniform vec2 u_viewport;\n"
+    /* Bit k set: the edge opposite corner k is an edge of the mesh's own
+     * polygon, not a diagonal of its fan, one texel per triangle. */
+    "uniform usamplerBuffer u_edge_mask;\n"
+    "uniform int u_use_edge_mask;\n"
+    "uniform int u_primitive_base;\n"
     "void main() {\n"
+    "    uint mask = u_use_edge_mask != 0 ? texelFetch(u_edge_mask, u_primitive_base + gl_PrimitiveIDIn).r : 7u;\n"
     "    vec2 s[3];\n"
     "    bool behind = false;\n"
     "    for (int i = 0; i < 3; i++) {\n"
@@ -108,8 +116,9 @@ static const char *const geometry_source =
     "#ifdef USE_COLOR\n"
     "        fs_color = vs_color[i];\n"
     "#endif\n"
-    "        fs_edge = vec3(0.0);\n"
-    "        fs_edge[i] = h[i];\n"
+    "        for (int k = 0; k < 3; k++)\n"
+    /* A diagonal gets a distance no fragment comes near, at all corners. */
+    "            fs_edge[k] = (mask & (1u << uint(k))) == 0u ? 1e6 : (k == i ? h[i] : 0.0);\n"
     "        fs_wire_weight = weight;\n"
     "        gl_Position = gl_in[i].gl_Position;\n"
     "        EmitVertex();\n"
@@ -213,13 +222,30 @@ static const char *const normals_fragment_source =
     "out vec4 frag_color;\n"
     "void main() { frag_color = vec4(0.95, 0.75, 0.1, 1.0); }\n";
 
+/* Grid and axes: coloured lines, blended (the grid fades towards its rim). */
+static const char *const line_vertex_source =
+    "in vec3 a_position;\n"
+    "in vec4 a_color;\n"
+    "uniform mat4 u_mvp;\n"
+    "out vec4 vs_color;\n"
+    "void main() {\n"
+    "    vs_color = a_color;\n"
+    "    gl_Position = u_mvp * vec4(a_position, 1.0);\n"
+    "}\n";
+static const char *const line_fragment_source =
+    "in vec4 vs_color;\n"
+    "out vec4 frag_color;\n"
+    "void main() { frag_color = vs_color; }\n";
+
 /* Program variants, compiled on first use: interpolating only the varyings
  * a draw needs keeps llvmpipe's per-vertex outputs and triangle setup small. */
+enum { DRAW_BATCH_TRIANGLES = 16384 };
+
 enum { PROGRAM_WIREFRAME = 1, PROGRAM_UV = 2, PROGRAM_COLOR = 4, PROGRAM_COUNT = 8 };
 
 typedef struct program {
     GLuint id;
-    GLint model_view, projection, normal_matrix, viewport;
+    GLint model_view, projection, normal_matrix, viewport, edge_mask, use_edge_mask, primitive_base;
     GLint flat, checker, base_color, seam_stretch, light, ambient, diffuse, specular, shininess, wire_color;
 } program;
 
@@ -231,8 +257,13 @@ struct geo_renderer {
     GLsizei vertex_count;
     GLuint vao, buffers[5]; /* positions, normals, uvs, colors, indices */
     GLsizei index_count;
-    bool has_uv, has_color;
-    float center[3], radius;
+    bool has_uv, has_color, has_edge_mask;
+    GLuint edge_texture, edge_buffer; /* per-triangle polygon edge bits (a buffer texture) */
+    geo_render_reorder reorder;
+    geo_render_upload_stats upload_stats;
+    GLuint line_program, line_vao, line_buffer; /* grid and axes */
+    GLint line_mvp;
+    float center[3], radius, box_min[3];
 };
 
 static geo_status compile(const geo_gl *gl, GLenum kind, const char *defines, const char *source, GLuint *out)
@@ -305,6 +336,9 @@ static geo_status build_program(const geo_gl *gl, unsigned variant, program *out
     UNIFORM(projection, "u_projection");
     UNIFORM(normal_matrix, "u_normal_matrix");
     UNIFORM(viewport, "u_viewport");
+    UNIFORM(edge_mask, "u_edge_mask");
+    UNIFORM(use_edge_mask, "u_use_edge_mask");
+    UNIFORM(primitive_base, "u_primitive_base");
     UNIFORM(flat, "u_flat");
     UNIFORM(checker, "u_checker");
     UNIFORM(base_color, "u_base_color");
@@ -394,6 +428,15 @@ void geo_renderer_destroy(geo_renderer *r)
         gl->DeleteVertexArrays(1, &r->vao);
         gl->DeleteBuffers(5, r->buffers);
     }
+    if (r->edge_texture) {
+        gl->DeleteTextures(1, &r->edge_texture);
+        gl->DeleteBuffers(1, &r->edge_buffer);
+    }
+    if (r->line_program) {
+        gl->DeleteProgram(r->line_program);
+        gl->DeleteVertexArrays(1, &r->line_vao);
+        gl->DeleteBuffers(1, &r->line_buffer);
+    }
     free(r);
 }
 
@@ -426,46 +469,113 @@ static float *area_weighted_normals(const geo_mesh *mesh, const uint32_t *tri, s
     return n;
 }
 
+void geo_renderer_set_reorder(geo_renderer *r, geo_render_reorder mode) { r->reorder = mode; }
+
+void geo_renderer_upload_stats(const geo_renderer *r, geo_render_upload_stats *out) { *out = r->upload_stats; }
+
+/* The order a mesh already has is kept when a 32-entry FIFO misses less than
+ * this per triangle: well-ordered meshes (scanned, subdivided, or written by
+ * a tool that optimised them) sit at 0.6-0.9, and on llvmpipe a reordered
+ * copy of CGAL's bunny refined to 1.2 M triangles draws no faster than the
+ * original, so the optimisation (0.4 CPU-s there) would not pay for itself;
+ * a shuffled or badly exported mesh misses 2-3 times per triangle, and the
+ * same bunny shuffled draws in half the time once reordered (bench_render). */
+#define REORDER_ACMR_THRESHOLD 1.2
+
 geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
 {
     geo_status s = geo_mesh_check(mesh);
     if (s)
         return s;
     uint64_t triangles = 0;
+    bool pure_triangles = true;
     for (uint32_t f = 0; f < mesh->face_count; f++) {
         uint32_t n = geo_mesh_face_size(mesh, f);
         if (n >= 3)
             triangles += n - 2;
+        pure_triangles = pure_triangles && n == 3;
     }
     if (triangles * 3 > (uint64_t)INT32_MAX)
         return geo_fail(GEO_ERR_LIMIT, "renderer: %llu triangles exceed one draw call",
                         (unsigned long long)triangles);
-    /* A pure triangle mesh's index array is the index buffer as it is;
-     * polygons become fans from their first corner, as geo_mesh_triangulate_fan does. */
-    const uint32_t *tri = mesh->indices;
-    uint32_t *fanned = NULL;
-    if (triangles != mesh->face_count || (uint64_t)mesh->face_offsets[mesh->face_count] != triangles * 3) {
-        fanned = malloc((size_t)triangles * 3 * sizeof *fanned + 1);
-        if (!fanned)
-            return geo_fail_oom();
-        size_t k = 0;
+    const size_t index_count = (size_t)triangles * 3;
+    /* Polygons become fans from their first corner, as geo_mesh_triangulate_fan
+     * does; each fan triangle records which of its edges are the polygon's
+     * (bit k: the edge opposite corner k) so the wireframe skips diagonals. */
+    /* A pure triangle mesh's index array goes up as it is unless reordered. */
+    const uint32_t *upload = mesh->indices;
+    uint32_t *tri = pure_triangles ? NULL : malloc(index_count * sizeof *tri + 4);
+    unsigned char *edge_mask = pure_triangles ? NULL : malloc((size_t)triangles + 1);
+    uint32_t *order = NULL;
+    float *normals = NULL;
+    if (!pure_triangles && (!tri || !edge_mask)) {
+        s = geo_fail_oom();
+        goto done;
+    }
+    if (!pure_triangles) {
+        upload = tri;
+        size_t k = 0, t = 0;
         for (uint32_t f = 0; f < mesh->face_count; f++) {
             const uint32_t *c = geo_mesh_face(mesh, f);
             uint32_t n = geo_mesh_face_size(mesh, f);
             for (uint32_t i = 1; i + 1 < n; i++) {
-                fanned[k++] = c[0];
-                fanned[k++] = c[i];
-                fanned[k++] = c[i + 1];
+                tri[k++] = c[0];
+                tri[k++] = c[i];
+                tri[k++] = c[i + 1];
+                edge_mask[t++] = (unsigned char)(1u | (i + 2 == n ? 2u : 0u) | (i == 1 ? 4u : 0u));
             }
         }
-        tri = fanned;
     }
-    float *normals = NULL;
+    memset(&r->upload_stats, 0, sizeof r->upload_stats);
+    r->upload_stats.triangles = triangles;
     if (!mesh->normals) {
-        normals = area_weighted_normals(mesh, tri, (size_t)triangles);
+        normals = area_weighted_normals(mesh, upload, (size_t)triangles);
         if (!normals) {
-            free(fanned);
-            return geo_fail_oom();
+            s = geo_fail_oom();
+            goto done;
+        }
+    }
+    /* Frame the bounding sphere: it bounds the mesh from every direction. */
+    geo_bounds b;
+    geo_mesh_bounds(mesh, &b);
+    memcpy(r->center, b.center, sizeof r->center);
+    memcpy(r->box_min, b.min, sizeof r->box_min);
+    r->radius = b.radius > 0.0f ? b.radius : 1.0f;
+    if (r->reorder != GEO_RENDER_REORDER_NEVER && triangles > 0) {
+        geo_vertex_cache_stats before;
+        s = geo_vertex_cache_analyze(upload, index_count, mesh->vertex_count, 32, &before);
+        if (s)
+            goto done;
+        r->upload_stats.acmr_before = r->upload_stats.acmr_after = before.acmr;
+        if (r->reorder == GEO_RENDER_REORDER_ALWAYS || before.acmr > REORDER_ACMR_THRESHOLD) {
+            if (edge_mask && !(order = malloc((size_t)triangles * sizeof *order))) {
+                s = geo_fail_oom();
+                goto done;
+            }
+            if (!tri && !(tri = malloc(index_count * sizeof *tri + 4))) {
+                s = geo_fail_oom();
+                goto done;
+            }
+            s = geo_mesh_optimize_vertex_cache(tri, upload, index_count, mesh->vertex_count, NULL, order);
+            if (s)
+                goto done;
+            upload = tri;
+            if (edge_mask) {
+                /* The masks follow their triangles. */
+                unsigned char *moved = malloc((size_t)triangles + 1);
+                if (!moved) {
+                    s = geo_fail_oom();
+                    goto done;
+                }
+                for (size_t t = 0; t < (size_t)triangles; t++)
+                    moved[t] = edge_mask[order[t]];
+                free(edge_mask);
+                edge_mask = moved;
+            }
+            geo_vertex_cache_stats after;
+            geo_vertex_cache_analyze(upload, index_count, mesh->vertex_count, 32, &after);
+            r->upload_stats.acmr_after = after.acmr;
+            r->upload_stats.reordered = true;
         }
     }
     const geo_gl *gl = r->gl;
@@ -499,25 +609,32 @@ geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
         gl->DisableVertexAttribArray(ATTR_COLOR);
     }
     gl->BindBuffer(GL_ELEMENT_ARRAY_BUFFER, r->buffers[4]);
-    gl->BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(triangles * 3 * sizeof(uint32_t)), tri, GL_STATIC_DRAW);
+    gl->BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(index_count * sizeof(uint32_t)), upload, GL_STATIC_DRAW);
     gl->BindVertexArray(0);
-    free(fanned);
-    free(normals);
-    r->index_count = (GLsizei)(triangles * 3);
+    r->has_edge_mask = edge_mask != NULL;
+    if (edge_mask) {
+        if (!r->edge_texture) {
+            gl->GenTextures(1, &r->edge_texture);
+            gl->GenBuffers(1, &r->edge_buffer);
+        }
+        gl->BindBuffer(GL_TEXTURE_BUFFER, r->edge_buffer);
+        gl->BufferData(GL_TEXTURE_BUFFER, (GLsizeiptr)triangles, edge_mask, GL_STATIC_DRAW);
+        gl->BindBuffer(GL_TEXTURE_BUFFER, 0);
+    }
+    r->index_count = (GLsizei)index_count;
     r->vertex_count = (GLsizei)mesh->vertex_count;
-
-    /* Frame the bounding sphere: it bounds the mesh from every direction. */
-    geo_bounds b;
-    geo_mesh_bounds(mesh, &b);
-    memcpy(r->center, b.center, sizeof r->center);
-    r->radius = b.radius > 0.0f ? b.radius : 1.0f;
     GLenum err = gl->GetError();
     if (err == GL_OUT_OF_MEMORY)
-        return geo_fail(GEO_ERR_OUT_OF_MEMORY, "renderer: out of GPU memory for %llu triangles",
-                        (unsigned long long)triangles);
-    if (err != GL_NO_ERROR)
-        return geo_fail(GEO_ERR_UNSUPPORTED, "renderer: GL error 0x%04x while uploading the mesh", err);
-    return GEO_OK;
+        s = geo_fail(GEO_ERR_OUT_OF_MEMORY, "renderer: out of GPU memory for %llu triangles",
+                     (unsigned long long)triangles);
+    else if (err != GL_NO_ERROR)
+        s = geo_fail(GEO_ERR_UNSUPPORTED, "renderer: GL error 0x%04x while uploading the mesh", err);
+done:
+    free(tri);
+    free(edge_mask);
+    free(order);
+    free(normals);
+    return s;
 }
 
 /* ---- camera ------------------------------------------------------------- */
@@ -594,6 +711,190 @@ static geo_mat4 perspective(float fovy, float aspect, float near, float far)
     return m;
 }
 
+/* ---- grid and axes ------------------------------------------------------- */
+
+/* A round grid spacing: 1, 2 or 5 times a power of ten, at least `x`. */
+static float nice_step(float x)
+{
+    float p = powf(10.0f, floorf(log10f(x)));
+    if (x <= p)
+        return p;
+    if (x <= 2.0f * p)
+        return 2.0f * p;
+    if (x <= 5.0f * p)
+        return 5.0f * p;
+    return 10.0f * p;
+}
+
+typedef struct grid_layout {
+    float step, half, cx, cz, y;
+    int lines; /* per direction */
+} grid_layout;
+
+/* About twelve cells across a square of twice the bounding sphere's
+ * diameter, aligned to multiples of the step in world coordinates so the
+ * lines mark round values. */
+static grid_layout layout_grid(const geo_renderer *r)
+{
+    grid_layout g;
+    g.step = nice_step(4.0f * r->radius / 12.0f);
+    int cells = (int)ceilf(2.0f * r->radius / g.step);
+    if (cells < 1)
+        cells = 1;
+    g.half = (float)cells * g.step;
+    g.lines = 2 * cells + 1;
+    g.cx = roundf(r->center[0] / g.step) * g.step;
+    g.cz = roundf(r->center[2] / g.step) * g.step;
+    g.y = r->box_min[1];
+    return g;
+}
+
+/* Distance from the bounding sphere's centre to the grid's farthest corner. */
+static float grid_reach(const geo_renderer *r)
+{
+    grid_layout g = layout_grid(r);
+    float dx = fabsf(g.cx - r->center[0]) + g.half, dz = fabsf(g.cz - r->center[2]) + g.half;
+    float dy = r->center[1] - g.y;
+    float d = sqrtf(dx * dx + dy * dy + dz * dz);
+    return d > r->radius ? d : r->radius;
+}
+
+static geo_status build_line_program(geo_renderer *r)
+{
+    const geo_gl *gl = r->gl;
+    GLuint vs, fs;
+    geo_status s = compile(gl, GL_VERTEX_SHADER, "", line_vertex_source, &vs);
+    if (s)
+        return s;
+    if ((s = compile(gl, GL_FRAGMENT_SHADER, "", line_fragment_source, &fs))) {
+        gl->DeleteShader(vs);
+        return s;
+    }
+    GLuint id = gl->CreateProgram();
+    gl->AttachShader(id, vs);
+    gl->AttachShader(id, fs);
+    gl->BindAttribLocation(id, ATTR_POSITION, "a_position");
+    gl->BindAttribLocation(id, ATTR_COLOR, "a_color");
+    gl->BindFragDataLocation(id, 0, "frag_color");
+    gl->LinkProgram(id);
+    gl->DeleteShader(vs);
+    gl->DeleteShader(fs);
+    GLint ok = 0;
+    gl->GetProgramiv(id, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        gl->DeleteProgram(id);
+        return geo_fail(GEO_ERR_UNSUPPORTED, "renderer: line program link failed");
+    }
+    r->line_program = id;
+    r->line_mvp = gl->GetUniformLocation(id, "u_mvp");
+    gl->GenVertexArrays(1, &r->line_vao);
+    gl->GenBuffers(1, &r->line_buffer);
+    gl->BindVertexArray(r->line_vao);
+    gl->BindBuffer(GL_ARRAY_BUFFER, r->line_buffer);
+    gl->VertexAttribPointer(ATTR_POSITION, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float), NULL);
+    gl->EnableVertexAttribArray(ATTR_POSITION);
+    gl->VertexAttribPointer(ATTR_COLOR, 4, GL_FLOAT, GL_FALSE, 7 * sizeof(float), (const void *)(3 * sizeof(float)));
+    gl->EnableVertexAttribArray(ATTR_COLOR);
+    gl->BindVertexArray(0);
+    return GEO_OK;
+}
+
+static float *put_vertex(float *v, float x, float y, float z, const float rgb[3], float alpha)
+{
+    v[0] = x, v[1] = y, v[2] = z, v[3] = rgb[0], v[4] = rgb[1], v[5] = rgb[2], v[6] = alpha;
+    return v + 7;
+}
+
+static void draw_lines(geo_renderer *r, const float *vertices, GLsizei count, const geo_mat4 *mvp)
+{
+    const geo_gl *gl = r->gl;
+    gl->UseProgram(r->line_program);
+    gl->UniformMatrix4fv(r->line_mvp, 1, GL_FALSE, mvp->m);
+    gl->BindVertexArray(r->line_vao);
+    gl->BindBuffer(GL_ARRAY_BUFFER, r->line_buffer);
+    gl->BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)count * 7 * (GLsizeiptr)sizeof(float), vertices, GL_STREAM_DRAW);
+    gl->DrawArrays(GL_LINES, 0, count);
+    gl->BindVertexArray(0);
+}
+
+/* Each grid line runs in two halves from transparent at the rim to its
+ * full strength at the middle, and lines further out are fainter, so the
+ * grid has no hard border. The lines through the world axes are tinted
+ * (X red, Z blue) when they fall inside it. */
+static geo_status draw_grid(geo_renderer *r, const geo_render_options *o, const geo_mat4 *view_projection)
+{
+    grid_layout g = layout_grid(r);
+    size_t count = (size_t)g.lines * 2 * 4;
+    float *v = malloc(count * 7 * sizeof *v);
+    if (!v)
+        return geo_fail_oom();
+    float bg[3] = {0.32f, 0.34f, 0.38f};
+    if (o->has_background)
+        memcpy(bg, o->background, sizeof bg);
+    float luminance = 0.3f * bg[0] + 0.59f * bg[1] + 0.11f * bg[2];
+    const float plain[3] = {luminance > 0.5f ? 0.15f : 0.85f, luminance > 0.5f ? 0.15f : 0.85f,
+                            luminance > 0.5f ? 0.17f : 0.87f};
+    const float x_axis[3] = {0.85f, 0.25f, 0.25f}, z_axis[3] = {0.3f, 0.45f, 0.95f};
+    float *w = v;
+    for (int i = 0; i < g.lines; i++) {
+        float offset = (float)(i - g.lines / 2) * g.step;
+        float alpha = 0.55f * (1.0f - 0.8f * fabsf(offset) / g.half);
+        float x = g.cx + offset, z = g.cz + offset;
+        /* a line of constant x runs along z: it is the Z axis where x = 0 */
+        const float *cz = fabsf(x) < 1e-3f * g.step ? z_axis : plain;
+        const float *cx = fabsf(z) < 1e-3f * g.step ? x_axis : plain;
+        w = put_vertex(w, x, g.y, g.cz - g.half, cz, 0.0f);
+        w = put_vertex(w, x, g.y, g.cz, cz, alpha);
+        w = put_vertex(w, x, g.y, g.cz, cz, alpha);
+        w = put_vertex(w, x, g.y, g.cz + g.half, cz, 0.0f);
+        w = put_vertex(w, g.cx - g.half, g.y, z, cx, 0.0f);
+        w = put_vertex(w, g.cx, g.y, z, cx, alpha);
+        w = put_vertex(w, g.cx, g.y, z, cx, alpha);
+        w = put_vertex(w, g.cx + g.half, g.y, z, cx, 0.0f);
+    }
+    const geo_gl *gl = r->gl;
+    gl->Enable(GL_BLEND);
+    gl->BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    gl->DepthMask(GL_FALSE);
+    draw_lines(r, v, (GLsizei)count, view_projection);
+    gl->DepthMask(GL_TRUE);
+    gl->Disable(GL_BLEND);
+    free(v);
+    return GEO_OK;
+}
+
+/* The world axes as seen by the camera, in a square in the lower-left
+ * corner: the view's rotation only, orthographic, over everything. */
+static void draw_axes(geo_renderer *r, const geo_mat4 *view, uint32_t width, uint32_t height, unsigned scale)
+{
+    const geo_gl *gl = r->gl;
+    uint32_t side = (width < height ? width : height) / 5;
+    if (side < 24)
+        side = width < height ? width : height;
+    side *= scale;
+    geo_mat4 m = *view;
+    m.m[12] = m.m[13] = m.m[14] = 0.0f;
+    const float shrink = 1.0f / 1.25f;
+    for (int c = 0; c < 3; c++) {
+        m.m[4 * c + 0] *= shrink;
+        m.m[4 * c + 1] *= shrink;
+        m.m[4 * c + 2] *= -shrink; /* eye space looks down -z; clip space depth grows away */
+    }
+    const float red[3] = {0.95f, 0.25f, 0.2f}, green[3] = {0.3f, 0.85f, 0.3f}, blue[3] = {0.3f, 0.5f, 1.0f};
+    float v[6 * 7], *w = v;
+    w = put_vertex(w, 0, 0, 0, red, 1.0f);
+    w = put_vertex(w, 1, 0, 0, red, 1.0f);
+    w = put_vertex(w, 0, 0, 0, green, 1.0f);
+    w = put_vertex(w, 0, 1, 0, green, 1.0f);
+    w = put_vertex(w, 0, 0, 0, blue, 1.0f);
+    put_vertex(w, 0, 0, 1, blue, 1.0f);
+    gl->Disable(GL_DEPTH_TEST);
+    gl->Viewport(0, 0, (GLsizei)side, (GLsizei)side);
+    draw_lines(r, v, 6, &m);
+    gl->Viewport(0, 0, (GLsizei)(width * scale), (GLsizei)(height * scale));
+    gl->Enable(GL_DEPTH_TEST);
+}
+
 typedef struct camera {
     geo_mat4 model, view, projection;
     geo_vec3 up;
@@ -622,7 +923,9 @@ static void make_camera(const geo_renderer *r, const geo_render_options *o, uint
         eye = geo_v3_add(center, geo_v3_scale(dir, dist));
     }
     float dist = geo_v3_length(geo_v3_sub(center, eye));
-    float near = dist - 1.05f * r->radius, far = dist + 1.05f * r->radius;
+    /* The depth range holds the bounding sphere, and the grid when it is drawn. */
+    float reach = o->grid ? grid_reach(r) : r->radius;
+    float near = dist - 1.05f * reach, far = dist + 1.05f * reach;
     if (near < 1e-3f * r->radius)
         near = 1e-3f * r->radius;
     if (far <= near)
@@ -681,7 +984,9 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
     float nm[9];
     normal_matrix(&mv, nm);
 
-    gl->Viewport(0, 0, (GLsizei)width, (GLsizei)height);
+    const unsigned scale = gl->pixel_scale ? gl->pixel_scale : 1;
+    gl->Viewport(0, 0, (GLsizei)(width * scale), (GLsizei)(height * scale));
+    gl->LineWidth((float)scale);
     if (o->has_background)
         gl->ClearColor(o->background[0], o->background[1], o->background[2], 1.0f);
     else
@@ -716,6 +1021,15 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
     gl->UniformMatrix4fv(p->projection, 1, GL_FALSE, cam.projection.m);
     gl->UniformMatrix3fv(p->normal_matrix, 1, GL_FALSE, nm);
     gl->Uniform2f(p->viewport, (float)width, (float)height);
+    if (variant & PROGRAM_WIREFRAME) {
+        gl->Uniform1i(p->use_edge_mask, r->has_edge_mask);
+        if (r->has_edge_mask) {
+            gl->ActiveTexture(GL_TEXTURE0);
+            gl->BindTexture(GL_TEXTURE_BUFFER, r->edge_texture);
+            gl->TexBuffer(GL_TEXTURE_BUFFER, GL_R8UI, r->edge_buffer);
+            gl->Uniform1i(p->edge_mask, 0);
+        }
+    }
     gl->Uniform1i(p->flat, o->shading == GEO_SHADING_FLAT);
     gl->Uniform1i(p->checker, o->uv_checker);
     const float base_color[3] = {0.78f, 0.8f, 0.84f};
@@ -744,7 +1058,22 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
         gl->EnableVertexAttribArray(ATTR_COLOR);
     else
         gl->DisableVertexAttribArray(ATTR_COLOR);
-    gl->DrawElements(GL_TRIANGLES, r->index_count, GL_UNSIGNED_INT, NULL);
+    /* Large meshes go in batches with a flush after each: a software
+     * rasteriser such as llvmpipe bins a whole batch before rasterising it,
+     * and a million tiny triangles binned at once take a hundred megabytes
+     * of fresh memory (and its page faults) that a batch of this size
+     * recycles. Measured on llvmpipe with 1.2 M triangles: 30% less CPU. The
+     * image does not change: the triangles are drawn in the same order. */
+    for (GLsizei first = 0; first < r->index_count; first += 3 * DRAW_BATCH_TRIANGLES) {
+        GLsizei n = r->index_count - first;
+        if (n > 3 * DRAW_BATCH_TRIANGLES)
+            n = 3 * DRAW_BATCH_TRIANGLES;
+        if (variant & PROGRAM_WIREFRAME)
+            gl->Uniform1i(p->primitive_base, first / 3); /* gl_PrimitiveIDIn restarts with every draw call */
+        gl->DrawElements(GL_TRIANGLES, n, GL_UNSIGNED_INT, (const void *)((size_t)first * sizeof(uint32_t)));
+        if (r->index_count > 3 * DRAW_BATCH_TRIANGLES)
+            gl->Flush();
+    }
     if (o->normals) {
         if (!r->normals_program) {
             geo_status s = build_normals_program(r);
@@ -763,6 +1092,21 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
         gl->DrawArrays(GL_POINTS, 0, r->vertex_count);
     }
     gl->BindVertexArray(0);
+    if (o->grid || o->axes) {
+        if (!r->line_program) {
+            geo_status s = build_line_program(r);
+            if (s)
+                return s;
+        }
+        if (o->grid) {
+            geo_mat4 vp = geo_m4_mul(cam.projection, cam.view); /* world space: the model turns, the floor does not */
+            geo_status s = draw_grid(r, o, &vp);
+            if (s)
+                return s;
+        }
+        if (o->axes)
+            draw_axes(r, &cam.view, width, height, scale);
+    }
     gl->UseProgram(0);
     GLenum err = gl->GetError();
     if (err != GL_NO_ERROR)
