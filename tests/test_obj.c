@@ -685,6 +685,9 @@ static void test_mtl_errors(void **state)
     assert_non_null(strstr(geo_last_error(), "x.mtl:2: malformed number 'abc'"));
     bad = "newmtl a\nillum 2.5\n";
     assert_int_equal(geo_mtl_read_memory(bad, strlen(bad), "x.mtl", m, NULL), GEO_ERR_INVALID_DATA);
+    bad = "newmtl a\nillum 9999999999999999\n";
+    assert_int_equal(geo_mtl_read_memory(bad, strlen(bad), "x.mtl", m, NULL), GEO_ERR_INVALID_DATA);
+    assert_non_null(strstr(geo_last_error(), "x.mtl:2: illum must be an integer 0..10"));
     const char *good = "\xef\xbb\xbfnewmtl  name with  spaces \r\nKd 0.5 0.5 0.5\r\nnewmtl b\nnewmtl name with  spaces\nKs 1\n";
     assert_geo_ok(geo_mtl_read_memory(good, strlen(good), "x.mtl", m, NULL));
     /* a later definition of the same name replaces the earlier one */

@@ -421,7 +421,8 @@ static geo_status parse_mtl_text(const char *text, const char *end, const char *
             if (!s && (v != floorf(v) || v < 0 || v > 10))
                 s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: illum must be an integer 0..10", name,
                              (unsigned long long)line);
-            m.illum = (int)v;
+            else if (!s)
+                m.illum = (int)v;
         } else if (keyword_is(kw, n, "map_Ka")) {
             map = &m.map_ambient;
         } else if (keyword_is(kw, n, "map_Kd")) {
