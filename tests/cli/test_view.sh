@@ -16,6 +16,19 @@ command -v xvfb-run > /dev/null || { echo "skip: xvfb-run not installed"; exit 7
 # strings behind; LeakSanitizer cannot attribute (or be told to ignore)
 # frames of an unloaded library, so leak checks stay with the headless tests.
 export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
+# xvfb-run under a time limit. Exit 5 is xvfb-run's own failure to clean up
+# its temporary directory after the program ran (seen under load), never
+# geo-view's: run again then.
+xrun() {
+    local rc attempt
+    for attempt in 1 2 3; do
+        timeout 120 xvfb-run -a -s "-screen 0 640x480x24" "$@"
+        rc=$?
+        [ $rc -eq 5 ] || return $rc
+        echo "xvfb-run could not clean up (attempt $attempt); again" >&2
+    done
+    return $rc
+}
 dir=$GEO_TEST_TMP/cli_view
 rm -rf "$dir" && mkdir -p "$dir"
 cd "$dir"
@@ -39,7 +52,7 @@ pan 8 -4
 screenshot wire.png
 SCRIPT
 set +e
-timeout 120 xvfb-run -a -s "-screen 0 640x480x24" "$VIEW" torus.obj --size 160x120 --script script.txt \
+xrun "$VIEW" torus.obj --size 160x120 --script script.txt \
     2> view.err; rc=$?
 set -e
 if [ $rc -eq 4 ]; then echo "skip: no GL 3.3 under Xvfb: $(cat view.err)"; exit 77; fi
@@ -89,7 +102,7 @@ PY
 # A bad script line: exit 2 naming the line.
 printf 'view front\nspin 3\n' > bad.txt
 set +e
-timeout 120 xvfb-run -a -s "-screen 0 640x480x24" "$VIEW" torus.obj --size 64x64 --script bad.txt 2> bad.err; rc=$?
+xrun "$VIEW" torus.obj --size 64x64 --script bad.txt 2> bad.err; rc=$?
 [ $rc -eq 2 ] || { echo "bad script: exit $rc"; exit 1; }
 grep -q "bad.txt:2" bad.err
 # No display at all: exit 4 with a message, not a crash.
@@ -107,7 +120,7 @@ run_view() { # run_view OUT ERR ARGS...: geo-view under Xvfb, failing the test o
     local out=$1 err=$2
     shift 2
     set +e
-    timeout 120 xvfb-run -a -s "-screen 0 640x480x24" "$VIEW" "$@" > "$out" 2> "$err"; local rc=$?
+    xrun "$VIEW" "$@" > "$out" 2> "$err"; local rc=$?
     set -e
     [ $rc -eq 0 ] || { echo "geo-view $*: exit $rc"; cat "$err"; exit 1; }
 }
@@ -253,7 +266,9 @@ for _ in $(seq 600); do grep -q "reload failed" watch.err && break; sleep 0.1; d
 cp sphere.obj watched.tmp && mv watched.tmp watched.obj
 wait $pid; rc=$?
 set -e
-[ $rc -eq 0 ] || { echo "watch: exit $rc"; cat watch.err; exit 1; }
+# (exit 5 after geo-view finished is xvfb-run failing to clean up, as above)
+[ $rc -eq 0 ] || { [ $rc -eq 5 ] && grep -q "problem while cleaning up" watch.err; } ||
+    { echo "watch: exit $rc"; cat watch.err; exit 1; }
 grep -q "reloaded" watch.err
 grep -q "reload failed, keeping the last good model: .*watched.obj" watch.err
 python3 - <<'PY'
