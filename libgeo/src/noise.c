@@ -241,6 +241,33 @@ static inline __m128 select_ps(__m128 mask, __m128 a, __m128 b) /* mask ? a : b 
 #else
 #define GEO_ALWAYS_INLINE inline
 #endif
+#if defined(__SSE2__)
+/* Four noise samples n of one octave into dst by the row mode: stored
+ * (clamped to [-1, 1]), or weighted and added to the octaves before, the
+ * last octave normalising the sum. */
+static GEO_ALWAYS_INLINE void octave_store4(const row_mode *m, __m128 n, float *dst)
+{
+    const __m128 one = _mm_set1_ps(1.0f), sign = _mm_set1_ps(-0.0f);
+    if (m->mode == ROW_STORE) {
+        _mm_storeu_ps(dst, _mm_min_ps(_mm_max_ps(n, _mm_set1_ps(-1.0f)), one));
+        return;
+    }
+    __m128 v = n;
+    if (m->mode == ROW_ADD_TURBULENCE)
+        v = _mm_andnot_ps(sign, n);
+    else if (m->mode == ROW_ADD_RIDGED) {
+        __m128 rr = _mm_sub_ps(one, _mm_andnot_ps(sign, n));
+        v = _mm_mul_ps(rr, rr);
+    }
+    __m128 acc = _mm_mul_ps(_mm_set1_ps(m->amplitude), v);
+    if (!m->first)
+        acc = _mm_add_ps(_mm_loadu_ps(dst), acc);
+    if (m->last)
+        acc = _mm_min_ps(_mm_max_ps(_mm_mul_ps(acc, _mm_set1_ps(m->norm)), _mm_set1_ps(m->lo)), one);
+    _mm_storeu_ps(dst, acc);
+}
+#endif
+
 static GEO_ALWAYS_INLINE void perlin_row_kernel(float x0, float dx, float y, uint32_t count, uint32_t period_x,
                                                 uint32_t period_y, uint32_t seed, const row_mode *m, float *out)
 {
@@ -255,12 +282,10 @@ static GEO_ALWAYS_INLINE void perlin_row_kernel(float x0, float dx, float y, uin
     uint32_t i = 0;
 #if defined(__SSE2__)
     if (dx > 0.0f && count <= (1u << 24)) {
-        const __m128 one = _mm_set1_ps(1.0f), minus_one = _mm_set1_ps(-1.0f);
+        const __m128 one = _mm_set1_ps(1.0f);
         const __m128 six = _mm_set1_ps(6.0f), fifteen = _mm_set1_ps(15.0f), ten = _mm_set1_ps(10.0f);
-        const __m128 vx0 = _mm_set1_ps(x0), vdx = _mm_set1_ps(dx), vamp = _mm_set1_ps(m->amplitude);
-        const __m128 vnorm = _mm_set1_ps(m->norm), vlo = _mm_set1_ps(m->lo);
+        const __m128 vx0 = _mm_set1_ps(x0), vdx = _mm_set1_ps(dx);
         const __m128 four = _mm_set1_ps(4.0f);
-        const __m128 sign = _mm_set1_ps(-0.0f);
         __m128 index = _mm_setr_ps(0.0f, 1.0f, 2.0f, 3.0f); /* exact integers below 2^24 */
         perlin_cell next = c;
         int32_t next_cell = cell;
@@ -298,23 +323,7 @@ static GEO_ALWAYS_INLINE void perlin_row_kernel(float x0, float dx, float y, uin
                 __m128 u = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(fx, fx), fx),
                                       _mm_add_ps(_mm_mul_ps(fx, _mm_sub_ps(_mm_mul_ps(fx, six), fifteen)), ten));
                 __m128 n = _mm_add_ps(a, _mm_mul_ps(u, _mm_sub_ps(b, a)));
-                if (mode == ROW_STORE) {
-                    _mm_storeu_ps(out + i, _mm_min_ps(_mm_max_ps(n, minus_one), one));
-                } else {
-                    __m128 v = n;
-                    if (mode == ROW_ADD_TURBULENCE)
-                        v = _mm_andnot_ps(sign, n);
-                    else if (mode == ROW_ADD_RIDGED) {
-                        __m128 rr = _mm_sub_ps(one, _mm_andnot_ps(sign, n));
-                        v = _mm_mul_ps(rr, rr);
-                    }
-                    __m128 acc = _mm_mul_ps(vamp, v);
-                    if (!m->first)
-                        acc = _mm_add_ps(_mm_loadu_ps(out + i), acc);
-                    if (m->last)
-                        acc = _mm_min_ps(_mm_max_ps(_mm_mul_ps(acc, vnorm), vlo), one);
-                    _mm_storeu_ps(out + i, acc);
-                }
+                octave_store4(m, n, out + i);
             }
             if (beyond_mask & 8) { /* the last lane moved on: so does the cache */
                 cell = next_cell;
@@ -725,10 +734,7 @@ static void grid_row_cells(const grid_octave *g, const perlin_row *r, float *cel
 static GEO_ALWAYS_INLINE void grid_row_eval(const grid_octave *g, const float *cells, const row_mode *m,
                                             uint32_t count, float *out)
 {
-    const int mode = m->mode;
 #if defined(__SSE2__)
-    const __m128 one = _mm_set1_ps(1.0f), minus_one = _mm_set1_ps(-1.0f), sign = _mm_set1_ps(-0.0f);
-    const __m128 vamp = _mm_set1_ps(m->amplitude), vnorm = _mm_set1_ps(m->norm), vlo = _mm_set1_ps(m->lo);
     const uint32_t full = count / 4;
     for (uint32_t si = 0; si < g->segment_count; si++) {
         const grid_segment *s = &g->segments[si];
@@ -760,23 +766,7 @@ static GEO_ALWAYS_INLINE void grid_row_eval(const grid_octave *g, const float *c
                 for (uint32_t k = i; k < count; k++)
                     tail[k - i] = out[k];
             }
-            if (mode == ROW_STORE) {
-                _mm_storeu_ps(dst, _mm_min_ps(_mm_max_ps(n, minus_one), one));
-            } else {
-                __m128 v = n;
-                if (mode == ROW_ADD_TURBULENCE)
-                    v = _mm_andnot_ps(sign, n);
-                else if (mode == ROW_ADD_RIDGED) {
-                    __m128 rr = _mm_sub_ps(one, _mm_andnot_ps(sign, n));
-                    v = _mm_mul_ps(rr, rr);
-                }
-                __m128 acc = _mm_mul_ps(vamp, v);
-                if (!m->first)
-                    acc = _mm_add_ps(_mm_loadu_ps(dst), acc);
-                if (m->last)
-                    acc = _mm_min_ps(_mm_max_ps(_mm_mul_ps(acc, vnorm), vlo), one);
-                _mm_storeu_ps(dst, acc);
-            }
+            octave_store4(m, n, dst);
             if (gi >= full)
                 for (uint32_t k = i; k < count; k++)
                     out[k] = tail[k - i];
@@ -791,7 +781,7 @@ static GEO_ALWAYS_INLINE void grid_row_eval(const grid_octave *g, const float *c
                 const float *c = cells + 4 * (size_t)s->run[k];
                 float fx = g->fx[i], a = c[0] + c[1] * fx, b = c[2] + c[3] * fx;
                 float n = a + g->u[i] * (b - a);
-                out[i] = row_combine(m, out[i], mode == ROW_STORE ? clamp1(n) : n);
+                out[i] = row_combine(m, out[i], m->mode == ROW_STORE ? clamp1(n) : n);
             }
     }
 #endif
