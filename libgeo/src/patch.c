@@ -1,5 +1,6 @@
 /* Bicubic Bézier patches and curved PN triangles (book §8.12–8.15). */
 #define _POSIX_C_SOURCE 200809L
+#define _DEFAULT_SOURCE /* madvise */
 #include <errno.h>
 #include <float.h>
 #include <math.h>
@@ -10,6 +11,9 @@
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
+#endif
+#if defined(__linux__)
+#include <sys/mman.h>
 #endif
 
 #include "geo/patch.h"
@@ -484,6 +488,28 @@ static void canonical_zero(float *p)
             p[d] = 0.0f; /* -0 and +0 must weld */
 }
 
+/* Welding by topology. Which grid points of different patches are one vertex is decided from the
+ * control points before anything is evaluated. The grid's border points are
+ * computed from float copies of their own edge's control points, by an
+ * expression that gives the same bits whichever way a side runs along the
+ * edge; so two patch edges with equal float control points (up to reversal)
+ * carry bit-identical points, and corners with equal float control points
+ * are one point. Only those border points are welded, by that topology;
+ * interior grid points are unique by construction and need no lookup.
+ * Knowing the classes up front also gives the exact vertex count, so the
+ * mesh is allocated once at its final size. */
+
+#define NO_VERTEX UINT32_MAX
+enum { EDGE_REVERSED = 1, EDGE_DEGENERATE = 2 };
+
+/* The float copy of a control point the grid kernels start from; + 0.0f
+ * turns -0 into +0, so the two zeros weld. */
+static void control_point_f(const double *cp, float out[3])
+{
+    for (int d = 0; d < 3; d++)
+        out[d] = (float)cp[d] + 0.0f;
+}
+
 /* ---- tessellation ------------------------------------------------------------------- */
 
 geo_tessellate_options geo_tessellate_options_default(void)
@@ -501,32 +527,33 @@ uint64_t geo_patch_set_estimate(const geo_patch_set *set, uint32_t level)
 /* Control points of edge e of a patch in the patch's own direction:
  * e = 0: v = 0 (i = 0..3, j = 0) along u;  1: v = 1 along u;
  *     2: u = 0 (j = 0..3) along v;         3: u = 1 along v. */
-static void patch_edge(const double *cp, int e, double out[12])
+static void patch_edge(const double *cp, int e, float out[12])
 {
     for (int k = 0; k < 4; k++) {
         int i = e == 0 || e == 1 ? k : (e == 2 ? 0 : 3);
         int j = e == 2 || e == 3 ? k : (e == 0 ? 0 : 3);
-        memcpy(out + k * 3, cp + (i * 4 + j) * 3, 3 * sizeof(double));
+        control_point_f(cp + (i * 4 + j) * 3, out + k * 3);
     }
 }
 
 /* Lexicographic comparison of the point sequence with its reverse: the
  * smaller one is the edge's canonical orientation, the same from both sides. */
-static bool edge_reversed(const double e[12])
+static bool edge_reversed(const float e[12])
 {
     for (int k = 0; k < 4; k++)
         for (int d = 0; d < 3; d++) {
-            double a = e[k * 3 + d], b = e[(3 - k) * 3 + d];
+            float a = e[k * 3 + d], b = e[(3 - k) * 3 + d];
             if (a != b)
                 return b < a;
         }
     return false;
 }
 
-static bool edge_degenerate(const double e[12])
+/* All four control points equal: the edge collapses to its corner (teapot lid and bottom). */
+static bool edge_degenerate(const float e[12])
 {
     for (int k = 1; k < 4; k++)
-        if (memcmp(e, e + k * 3, 3 * sizeof(double)) != 0)
+        if (memcmp(e, e + k * 3, 3 * sizeof(float)) != 0)
             return false;
     return true;
 }
@@ -541,9 +568,13 @@ static uint32_t uf_find(uint32_t *parent, uint32_t x)
     return x;
 }
 
+/* A patch edge (slot 4p + e) or corner (slot 4p + c) by its float control
+ * points in canonical orientation; for edges also the steps along it, so
+ * edges tessellated differently never share a class. */
 typedef struct edge_key {
-    double c[12]; /* canonical control points */
-    uint32_t node;
+    float c[12];
+    uint32_t steps;
+    uint32_t slot;
 } edge_key;
 
 static int edge_key_cmp(const void *a, const void *b)
@@ -552,7 +583,154 @@ static int edge_key_cmp(const void *a, const void *b)
     for (int k = 0; k < 12; k++)
         if (x->c[k] != y->c[k])
             return x->c[k] < y->c[k] ? -1 : 1;
-    return 0;
+    if (x->steps != y->steps)
+        return x->steps < y->steps ? -1 : 1;
+    /* slots break ties, so the order (and each class's first slot) is the same on every run */
+    return x->slot < y->slot ? -1 : x->slot > y->slot;
+}
+
+static bool edge_key_same(const edge_key *x, const edge_key *y)
+{
+    return x->steps == y->steps && memcmp(x->c, y->c, sizeof x->c) == 0;
+}
+
+/* Sorts the keys and sets class[slot] to the smallest slot of its class. */
+static void classify_keys(edge_key *keys, uint32_t n, uint32_t *class_of)
+{
+    qsort(keys, n, sizeof *keys, edge_key_cmp);
+    for (uint32_t i = 0, first = 0; i < n; i++) {
+        if (i > 0 && !edge_key_same(&keys[i - 1], &keys[i]))
+            first = i;
+        class_of[keys[i].slot] = keys[first].slot;
+    }
+}
+
+/* Edge classes of all patches: class_of[4p + e] and flags[4p + e]
+ * (EDGE_REVERSED, EDGE_DEGENERATE; degenerate edges get no class).
+ * steps: per patch (nu, nv), or NULL to ignore step counts. */
+static geo_status classify_edges(const geo_patch_set *set, const uint32_t *steps, uint32_t *class_of, uint8_t *flags)
+{
+    edge_key *keys = malloc((size_t)set->patch_count * 4 * sizeof *keys);
+    if (!keys)
+        return geo_fail_oom();
+    uint32_t nk = 0;
+    for (uint32_t p = 0; p < set->patch_count; p++)
+        for (int e = 0; e < 4; e++) {
+            uint32_t slot = 4 * p + (uint32_t)e;
+            float c[12];
+            patch_edge(set->control + (size_t)p * 48, e, c);
+            class_of[slot] = slot;
+            flags[slot] = 0;
+            if (edge_degenerate(c)) {
+                flags[slot] = EDGE_DEGENERATE;
+                continue;
+            }
+            edge_key *k = &keys[nk++];
+            bool rev = edge_reversed(c);
+            for (int q = 0; q < 4; q++)
+                memcpy(k->c + q * 3, c + (rev ? 3 - q : q) * 3, 3 * sizeof(float));
+            k->steps = steps ? steps[2 * p + (e < 2 ? 0 : 1)] : 0;
+            k->slot = slot;
+            flags[slot] = rev ? EDGE_REVERSED : 0;
+        }
+    classify_keys(keys, nk, class_of);
+    free(keys);
+    return GEO_OK;
+}
+
+/* Which vertex each patch's corners and border edges use: border vertices
+ * are numbered 0..border_vertices-1 in the order patches first reach them,
+ * then each patch's (nu-1) x (nv-1) interior block in patch order. */
+typedef struct edge_welder {
+    uint32_t border_vertices, vertex_count;
+    uint32_t *corner;         /* 4 per patch: grid corners (0,0), (nu,0), (0,nv), (nu,nv) */
+    uint32_t *edge_first;     /* 4 per patch: the vertex of the edge's canonical point 1; NO_VERTEX if collapsed */
+    uint8_t *edge_flags;      /* 4 per patch */
+    uint32_t *interior_first; /* per patch */
+} edge_welder;
+
+static void edge_welder_free(edge_welder *w)
+{
+    free(w->corner);
+    free(w->edge_first);
+    free(w->edge_flags);
+    free(w->interior_first);
+    memset(w, 0, sizeof *w);
+}
+
+static geo_status edge_welder_init(edge_welder *w, const geo_patch_set *set, const uint32_t *steps)
+{
+    static const int corner_cp[4] = {0, 12, 3, 15}; /* P_00, P_30, P_03, P_33 */
+    uint32_t slots = set->patch_count * 4;
+    memset(w, 0, sizeof *w);
+    w->corner = malloc((size_t)slots * sizeof(uint32_t));
+    w->edge_first = malloc((size_t)slots * sizeof(uint32_t));
+    w->edge_flags = malloc(slots);
+    w->interior_first = malloc((size_t)set->patch_count * sizeof(uint32_t));
+    uint32_t *edge_class = malloc((size_t)slots * sizeof(uint32_t));
+    uint32_t *corner_class = malloc((size_t)slots * sizeof(uint32_t));
+    edge_key *keys = malloc((size_t)slots * sizeof *keys);
+    geo_status s = GEO_OK;
+    if (!w->corner || !w->edge_first || !w->edge_flags || !w->interior_first || !edge_class || !corner_class || !keys)
+        s = geo_fail_oom();
+    if (!s)
+        s = classify_edges(set, steps, edge_class, w->edge_flags);
+    if (!s) {
+        for (uint32_t p = 0; p < set->patch_count; p++)
+            for (uint32_t c = 0; c < 4; c++) {
+                edge_key *k = &keys[4 * p + c];
+                memset(k, 0, sizeof *k);
+                control_point_f(set->control + (size_t)p * 48 + corner_cp[c] * 3, k->c);
+                k->slot = 4 * p + c;
+            }
+        classify_keys(keys, slots, corner_class);
+        /* A class's first slot is its smallest, so it is numbered when its
+         * first patch is reached; these arrays then hold the class's vertex. */
+        /* every vertex stands for at least one grid point, so the count stays within the checked total */
+        uint32_t next = 0;
+        for (uint32_t p = 0; p < set->patch_count; p++) {
+            for (uint32_t c = 0; c < 4; c++) {
+                uint32_t slot = 4 * p + c, first = corner_class[slot];
+                w->corner[slot] = first == slot ? next++ : w->corner[first];
+            }
+            for (uint32_t e = 0; e < 4; e++) {
+                uint32_t slot = 4 * p + e, first = edge_class[slot], n = steps[2 * p + (e < 2 ? 0 : 1)];
+                if (w->edge_flags[slot] & EDGE_DEGENERATE) {
+                    w->edge_first[slot] = NO_VERTEX;
+                } else if (first == slot) {
+                    w->edge_first[slot] = next;
+                    next += n - 1;
+                } else {
+                    w->edge_first[slot] = w->edge_first[first];
+                }
+            }
+        }
+        w->border_vertices = next;
+        for (uint32_t p = 0; p < set->patch_count; p++) {
+            w->interior_first[p] = next;
+            next += (steps[2 * p] - 1) * (steps[2 * p + 1] - 1);
+        }
+        w->vertex_count = next;
+    }
+    free(edge_class);
+    free(corner_class);
+    free(keys);
+    if (s)
+        edge_welder_free(w);
+    return s;
+}
+
+/* The vertices along edge e of patch p, ids[0..n] in the patch's own
+ * direction (n steps), corners included; a collapsed edge is its corner. */
+static void edge_welder_ids(const edge_welder *w, uint32_t p, uint32_t e, uint32_t n, uint32_t *ids)
+{
+    static const uint32_t ends[4][2] = {{0, 1}, {2, 3}, {0, 2}, {1, 3}};
+    uint32_t slot = 4 * p + e, a = w->corner[4 * p + ends[e][0]], first = w->edge_first[slot];
+    bool rev = w->edge_flags[slot] & EDGE_REVERSED;
+    ids[0] = a;
+    ids[n] = w->corner[4 * p + ends[e][1]];
+    for (uint32_t t = 1; t < n; t++)
+        ids[t] = first == NO_VERTEX ? a : first + (rev ? n - t : t) - 1;
 }
 
 /* Steps per direction from a flatness tolerance: the piecewise-linear
@@ -603,58 +781,45 @@ static void flatness_steps(const double *cp, double tol, uint32_t cap, uint32_t 
     *nv = n > cap ? cap : (uint32_t)n;
 }
 
+/* Step counts per patch direction; directions joined by a shared edge (the
+ * same edge classes the edge_welder uses) take their class's largest demand, so
+ * every member meets the tolerance and shared edges get equal counts. */
 static geo_status plan_adaptive(const geo_patch_set *set, double tol, uint32_t cap, uint32_t *steps)
 {
-    uint32_t nodes = set->patch_count * 2;
+    uint32_t nodes = set->patch_count * 2, slots = set->patch_count * 4;
     uint32_t *parent = malloc((size_t)nodes * sizeof(uint32_t));
-    edge_key *keys = malloc((size_t)set->patch_count * 4 * sizeof(edge_key));
-    if (!parent || !keys) {
-        free(parent);
-        free(keys);
-        return geo_fail_oom();
-    }
-    for (uint32_t i = 0; i < nodes; i++)
-        parent[i] = i;
-    uint32_t nk = 0;
-    for (uint32_t p = 0; p < set->patch_count; p++) {
-        const double *cp = set->control + (size_t)p * 48;
-        flatness_steps(cp, tol, cap, &steps[2 * p], &steps[2 * p + 1]);
-        for (int e = 0; e < 4; e++) {
-            double c[12];
-            patch_edge(cp, e, c);
-            if (edge_degenerate(c))
+    uint32_t *best = calloc(nodes, sizeof(uint32_t));
+    uint32_t *class_of = malloc((size_t)slots * sizeof(uint32_t));
+    uint8_t *flags = malloc(slots);
+    geo_status s = parent && best && class_of && flags ? GEO_OK : geo_fail_oom();
+    if (!s)
+        s = classify_edges(set, NULL, class_of, flags);
+    if (!s) {
+        for (uint32_t i = 0; i < nodes; i++)
+            parent[i] = i;
+        for (uint32_t p = 0; p < set->patch_count; p++)
+            flatness_steps(set->control + (size_t)p * 48, tol, cap, &steps[2 * p], &steps[2 * p + 1]);
+        for (uint32_t slot = 0; slot < slots; slot++) {
+            uint32_t first = class_of[slot];
+            if (flags[slot] & EDGE_DEGENERATE || first == slot)
                 continue;
-            edge_key *k = &keys[nk++];
-            bool rev = edge_reversed(c);
-            for (int q = 0; q < 4; q++)
-                memcpy(k->c + q * 3, c + (rev ? 3 - q : q) * 3, 3 * sizeof(double));
-            k->node = 2 * p + (e < 2 ? 0 : 1);
-        }
-    }
-    qsort(keys, nk, sizeof *keys, edge_key_cmp);
-    for (uint32_t i = 1; i < nk; i++)
-        if (edge_key_cmp(&keys[i - 1], &keys[i]) == 0) {
-            uint32_t a = uf_find(parent, keys[i - 1].node), b = uf_find(parent, keys[i].node);
+            uint32_t a = uf_find(parent, 2 * (first / 4) + (first % 4 < 2 ? 0 : 1));
+            uint32_t b = uf_find(parent, 2 * (slot / 4) + (slot % 4 < 2 ? 0 : 1));
             if (a != b)
                 parent[a] = b;
         }
-    /* Each class takes its largest demand, so every member meets the tolerance. */
-    uint32_t *best = calloc(nodes, sizeof(uint32_t));
-    if (!best) {
-        free(parent);
-        free(keys);
-        return geo_fail_oom();
+        for (uint32_t i = 0; i < nodes; i++) {
+            uint32_t r = uf_find(parent, i);
+            best[r] = steps[i] > best[r] ? steps[i] : best[r];
+        }
+        for (uint32_t i = 0; i < nodes; i++)
+            steps[i] = best[uf_find(parent, i)];
     }
-    for (uint32_t i = 0; i < nodes; i++) {
-        uint32_t r = uf_find(parent, i);
-        best[r] = steps[i] > best[r] ? steps[i] : best[r];
-    }
-    for (uint32_t i = 0; i < nodes; i++)
-        steps[i] = best[uf_find(parent, i)];
-    free(best);
     free(parent);
-    free(keys);
-    return GEO_OK;
+    free(best);
+    free(class_of);
+    free(flags);
+    return s;
 }
 
 /* ---- the grid by row-wise forward differencing (§8.14) ------------------------------ */
@@ -1397,6 +1562,295 @@ static geo_status builder_finish(mesh_builder *b, geo_mesh **out)
     return GEO_OK;
 }
 
+/* Output arrays are written once, front to back, right after allocation.
+ * Fresh pages of a large block fault in one 4 KB page at a time, which on a
+ * virtual machine costs more than computing their contents; transparent
+ * huge pages make that one fault per 2 MB. Advised only for the C library's
+ * allocator, whose blocks are plain anonymous memory. */
+static void *output_alloc(const geo_allocator *a, size_t bytes)
+{
+    void *p = geo_alloc(a, bytes);
+#if defined(MADV_HUGEPAGE)
+    const uintptr_t huge = (uintptr_t)2 << 20;
+    if (p && !a && bytes >= 4 * huge) {
+        uintptr_t lo = ((uintptr_t)p + huge - 1) & ~(huge - 1), hi = ((uintptr_t)p + bytes) & ~(huge - 1);
+        if (hi > lo)
+            (void)madvise((void *)lo, (size_t)(hi - lo), MADV_HUGEPAGE);
+    }
+#endif
+    return p;
+}
+
+/* The output mesh, allocated at its exact final size and written in place.
+ * With mesh == NULL the same calls only count faces and corners, which
+ * gives those exact sizes before anything is allocated. */
+typedef struct mesh_writer {
+    geo_mesh *mesh;
+    bool split_quads;
+    uint64_t nf, ni; /* faces and corners so far */
+    uint32_t degenerate_faces;
+    /* border vertices 0..border-1: normals summed over the patches and
+     * points that meet there; whether the first one's position is in */
+    uint32_t border;
+    double *normal_sum;
+    uint8_t *written;
+} mesh_writer;
+
+static geo_status writer_init(mesh_writer *b, uint32_t vertices, uint32_t border, bool normals, bool uvs)
+{
+    uint32_t faces = (uint32_t)b->nf, corners = (uint32_t)b->ni; /* checked by the caller */
+    bool split = b->split_quads;
+    memset(b, 0, sizeof *b);
+    b->split_quads = split;
+    b->border = border;
+    geo_status s = geo_mesh_create(NULL, &b->mesh);
+    if (s)
+        return s;
+    geo_mesh *m = b->mesh;
+    /* replace create's small arrays by exactly sized ones; the capacities
+     * keep describing them, so geo_mesh_destroy frees them on any path */
+    geo_free(m->allocator, m->face_offsets, ((size_t)m->face_capacity + 1) * 4);
+    m->face_capacity = faces;
+    m->vertex_capacity = vertices;
+    m->index_capacity = corners > 0 ? corners : 1;
+    m->face_offsets = output_alloc(m->allocator, ((size_t)faces + 1) * 4);
+    m->indices = output_alloc(m->allocator, (size_t)m->index_capacity * 4);
+    m->positions = output_alloc(m->allocator, (size_t)vertices * 12);
+    m->normals = normals ? output_alloc(m->allocator, (size_t)vertices * 12) : NULL;
+    m->uvs = uvs ? output_alloc(m->allocator, (size_t)vertices * 8) : NULL;
+    b->normal_sum = normals ? calloc((size_t)border * 3 + 3, sizeof(double)) : NULL;
+    b->written = calloc((size_t)border + 1, 1);
+    if (!m->face_offsets || !m->indices || !m->positions || (normals && (!m->normals || !b->normal_sum)) ||
+        (uvs && !m->uvs) || !b->written)
+        return geo_fail_oom();
+    m->face_offsets[0] = 0;
+    return GEO_OK;
+}
+
+static void writer_free(mesh_writer *b)
+{
+    geo_mesh_destroy(b->mesh);
+    free(b->normal_sum);
+    free(b->written);
+    memset(b, 0, sizeof *b);
+}
+
+static void writer_face(mesh_writer *b, const uint32_t *c, uint32_t n)
+{
+    if (b->mesh) {
+        memcpy(b->mesh->indices + b->ni, c, n * sizeof(uint32_t));
+        b->mesh->face_offsets[b->nf + 1] = (uint32_t)(b->ni + n);
+    }
+    b->ni += n;
+    b->nf++;
+}
+
+/* Adds a cell's face(s), dropping corners repeated by collapsed edges. */
+static void writer_cell(mesh_writer *b, const uint32_t *c, uint32_t n)
+{
+    uint32_t u[4], m = 0;
+    for (uint32_t k = 0; k < n; k++) {
+        bool dup = false;
+        for (uint32_t q = 0; q < m; q++)
+            dup = dup || u[q] == c[k];
+        if (!dup)
+            u[m++] = c[k];
+    }
+    if (m < 3) {
+        b->degenerate_faces++;
+        return;
+    }
+    if (m == 4 && b->split_quads) {
+        uint32_t t1[3] = {u[0], u[1], u[2]}, t2[3] = {u[0], u[2], u[3]};
+        writer_face(b, t1, 3);
+        writer_face(b, t2, 3);
+        return;
+    }
+    if (m == 3 && n == 4 && b->split_quads)
+        b->degenerate_faces++; /* a quad with one collapsed side: one of its triangles vanished */
+    writer_face(b, u, m);
+}
+
+/* A border grid point's contribution to its vertex: the first point to
+ * reach a vertex gives its position (and uv); normals add up. */
+static void writer_vertex(mesh_writer *b, uint32_t v, const float *p, const float *n, const float *uv)
+{
+    geo_mesh *m = b->mesh;
+    if (!b->written[v]) {
+        b->written[v] = 1;
+        memcpy(m->positions + (size_t)v * 3, p, 12);
+        if (uv)
+            memcpy(m->uvs + (size_t)v * 2, uv, 8);
+    }
+    if (n)
+        for (int d = 0; d < 3; d++)
+            b->normal_sum[(size_t)v * 3 + d] += n[d];
+}
+
+static geo_status writer_finish(mesh_writer *b, uint32_t vertices, geo_mesh **out)
+{
+    geo_mesh *m = b->mesh;
+    if (b->normal_sum)
+        for (uint32_t v = 0; v < b->border; v++) {
+            const double *n = b->normal_sum + (size_t)v * 3;
+            double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            double inv = len > 0 ? 1.0 / len : 0.0;
+            for (int d = 0; d < 3; d++)
+                m->normals[(size_t)v * 3 + d] = (float)(n[d] * inv);
+        }
+    m->vertex_count = vertices;
+    m->face_count = (uint32_t)b->nf;
+    *out = m;
+    b->mesh = NULL;
+    return GEO_OK;
+}
+
+/* Vertex ids of one patch's grid points: the border from the edge_welder (or
+ * the patch's own block), the interior as ibase + k * istride + i. */
+typedef struct patch_ids {
+    uint32_t nu, nv;
+    const uint32_t *row0, *row_last, *col0, *col_last; /* k = 0, k = nv (nu+1 each); i = 0, i = nu (nv+1 each) */
+    int64_t ibase, istride;
+    bool all_distinct; /* unwelded: every cell has four distinct corners */
+} patch_ids;
+
+static uint32_t vertex_at(const patch_ids *g, uint32_t i, uint32_t k)
+{
+    if (k == 0)
+        return g->row0[i];
+    if (k == g->nv)
+        return g->row_last[i];
+    if (i == 0)
+        return g->col0[k];
+    if (i == g->nu)
+        return g->col_last[k];
+    return (uint32_t)(g->ibase + (int64_t)k * g->istride + i);
+}
+
+/* The patch's cells row by row; a cell whose corners are all interior (or
+ * all distinct, unwelded) is written straight from the index arithmetic,
+ * the others go through writer_cell. Counts only when b->mesh is NULL. */
+static void emit_cells(mesh_writer *b, const patch_ids *g, bool flip)
+{
+    uint32_t nu = g->nu, nv = g->nv, per = b->split_quads ? 2 : 1, corners = b->split_quads ? 6 : 4;
+    for (uint32_t k = 0; k < nv; k++) {
+        uint32_t lo = 0, hi = 0; /* [lo, hi): the fast cells of this row */
+        if (g->all_distinct) {
+            hi = nu;
+        } else if (k > 0 && k + 1 < nv && nu > 2) {
+            lo = 1;
+            hi = nu - 1;
+        }
+        for (uint32_t i = 0; i < nu; i++) {
+            if (i == lo && hi > lo) {
+                if (!b->mesh) {
+                    b->nf += (hi - lo) * per;
+                    b->ni += (hi - lo) * corners;
+                } else {
+                    uint32_t *idx = b->mesh->indices + b->ni, *off = b->mesh->face_offsets + b->nf + 1;
+                    uint32_t o = (uint32_t)b->ni;
+                    uint32_t a = (uint32_t)(g->ibase + (int64_t)k * g->istride), up = (uint32_t)g->istride;
+                    for (uint32_t q = lo; q < hi; q++) {
+                        /* (u, v) order: du x dv is the face normal's direction */
+                        uint32_t c0 = a + q, c1 = a + q + 1, c2 = a + up + q + 1, c3 = a + up + q;
+                        if (flip) {
+                            uint32_t t = c1;
+                            c1 = c3;
+                            c3 = t;
+                        }
+                        if (b->split_quads) {
+                            idx[0] = c0, idx[1] = c1, idx[2] = c2, idx[3] = c0, idx[4] = c2, idx[5] = c3;
+                            off[0] = o + 3, off[1] = o + 6;
+                            idx += 6, off += 2, o += 6;
+                        } else {
+                            idx[0] = c0, idx[1] = c1, idx[2] = c2, idx[3] = c3;
+                            off[0] = o + 4;
+                            idx += 4, off += 1, o += 4;
+                        }
+                    }
+                    b->nf += (hi - lo) * per;
+                    b->ni = o;
+                }
+                i = hi - 1;
+                continue;
+            }
+            uint32_t c[4] = {vertex_at(g, i, k), vertex_at(g, i + 1, k), vertex_at(g, i + 1, k + 1),
+                             vertex_at(g, i, k + 1)};
+            if (flip) {
+                uint32_t t = c[1];
+                c[1] = c[3];
+                c[3] = t;
+            }
+            writer_cell(b, c, 4);
+        }
+    }
+}
+
+/* Border and interior ids of patch p (ids: 2 (nu+1) + 2 (nv+1) scratch). */
+static void patch_ids_init(patch_ids *g, const edge_welder *w, uint32_t p, uint32_t nu, uint32_t nv, uint32_t block_first,
+                           uint32_t *ids)
+{
+    uint32_t *r0 = ids, *r1 = r0 + nu + 1, *c0 = r1 + nu + 1, *c1 = c0 + nv + 1;
+    g->nu = nu;
+    g->nv = nv;
+    g->row0 = r0;
+    g->row_last = r1;
+    g->col0 = c0;
+    g->col_last = c1;
+    g->all_distinct = w == NULL;
+    if (w) {
+        edge_welder_ids(w, p, 0, nu, r0);
+        edge_welder_ids(w, p, 1, nu, r1);
+        edge_welder_ids(w, p, 2, nv, c0);
+        edge_welder_ids(w, p, 3, nv, c1);
+        g->istride = (int64_t)nu - 1;
+        g->ibase = (int64_t)w->interior_first[p] - g->istride - 1;
+    } else {
+        uint32_t cols = nu + 1;
+        for (uint32_t i = 0; i <= nu; i++) {
+            r0[i] = block_first + i;
+            r1[i] = block_first + nv * cols + i;
+        }
+        for (uint32_t k = 0; k <= nv; k++) {
+            c0[k] = block_first + k * cols;
+            c1[k] = block_first + k * cols + nu;
+        }
+        g->istride = cols;
+        g->ibase = block_first;
+    }
+}
+
+/* Unit normals of grid points i0..i1-1 of row k from the partial
+ * derivatives, as patch_normal gives them (its inner fallback where they
+ * vanish); returns the number of such degenerate points. */
+static uint32_t normals_row(const double *cp, const float *du, const float *dv, uint32_t k, uint32_t i0, uint32_t i1,
+                            uint32_t nu, uint32_t nv, double scale2, double sign, float *out)
+{
+    size_t row = (size_t)k * (nu + 1);
+    double small = 1e-20 * scale2 * scale2;
+    uint32_t degenerate = 0;
+    for (uint32_t i = i0; i < i1; i++, out += 3) {
+        const float *a = du + (row + i) * 3, *c = dv + (row + i) * 3;
+        double x = (double)a[1] * c[2] - (double)a[2] * c[1], y = (double)a[2] * c[0] - (double)a[0] * c[2],
+               z = (double)a[0] * c[1] - (double)a[1] * c[0];
+        double len2 = x * x + y * y + z * z;
+        if (len2 > small) {
+            double inv = 1.0 / sqrt(len2);
+            out[0] = (float)(sign * (x * inv));
+            out[1] = (float)(sign * (y * inv));
+            out[2] = (float)(sign * (z * inv));
+            continue;
+        }
+        double da[3] = {a[0], a[1], a[2]}, dc[3] = {c[0], c[1], c[2]}, n[3];
+        patch_normal(cp, (double)i / nu, (double)k / nv, da, dc, scale2, n);
+        out[0] = (float)(sign * n[0]);
+        out[1] = (float)(sign * n[1]);
+        out[2] = (float)(sign * n[2]);
+        degenerate++;
+    }
+    return degenerate;
+}
+
 geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessellate_options *options, geo_mesh **out,
                                     geo_tessellate_stats *stats)
 {
@@ -1435,6 +1889,7 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
         for (uint32_t i = 0; i < set->patch_count * 2; i++)
             steps[i] = o.level;
     uint64_t total = 0, max_grid = 0;
+    uint32_t max_steps_any = 0;
     st.min_steps = UINT32_MAX;
     for (uint32_t p = 0; p < set->patch_count && !s; p++) {
         uint64_t g = ((uint64_t)steps[2 * p] + 1) * ((uint64_t)steps[2 * p + 1] + 1);
@@ -1445,6 +1900,7 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
             st.max_steps = steps[2 * p + d] > st.max_steps ? steps[2 * p + d] : st.max_steps;
         }
     }
+    max_steps_any = st.max_steps;
     if (!s && total > limit)
         s = geo_fail(GEO_ERR_LIMIT, "tessellate: tolerance %g needs %llu vertices (limit %llu)", o.tolerance,
                      (unsigned long long)total, (unsigned long long)limit);
@@ -1453,27 +1909,43 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
         return s;
     }
 
-    bool normals = !o.no_normals;
-    uint64_t cells = 0;
-    for (uint32_t p = 0; p < set->patch_count; p++)
-        cells += (uint64_t)steps[2 * p] * steps[2 * p + 1];
-    mesh_builder b;
+    double t0 = cpu_seconds();
+    bool normals = !o.no_normals, weld = !o.no_weld;
+    edge_welder w;
+    memset(&w, 0, sizeof w);
+    mesh_writer b;
     memset(&b, 0, sizeof b);
+    b.split_quads = !o.quads;
     /* total <= limit <= 2^32 here, so these sizes cannot overflow */
+    uint32_t *ids = malloc(((size_t)max_steps_any + 1) * 4 * sizeof(uint32_t));
     size_t grid_bytes = (size_t)max_grid * 3 * sizeof(float);
     float *pos = malloc(grid_bytes);
     float *du = normals ? malloc(grid_bytes) : NULL;
     float *dv = normals ? malloc(grid_bytes) : NULL;
-    if (!pos || (normals && (!du || !dv)))
+    float *row_normals = normals ? malloc(((size_t)max_steps_any + 1) * 3 * sizeof(float)) : NULL;
+    fd_plan *plan = o.method == GEO_EVAL_FORWARD_DIFFERENCE ? malloc(sizeof *plan) : NULL;
+    if (!ids || !pos || (normals && (!du || !dv || !row_normals)) ||
+        (o.method == GEO_EVAL_FORWARD_DIFFERENCE && !plan))
         s = geo_fail_oom();
+    if (!s && weld)
+        s = edge_welder_init(&w, set, steps);
+    uint32_t vertex_count = weld ? w.vertex_count : (uint32_t)total;
+    /* exact face and corner counts: the cell pass without a mesh */
+    patch_ids g;
+    for (uint32_t p = 0, first = 0; p < set->patch_count && !s; p++) {
+        uint32_t nu = steps[2 * p], nv = steps[2 * p + 1];
+        patch_ids_init(&g, weld ? &w : NULL, p, nu, nv, first, ids);
+        first += (nu + 1) * (nv + 1);
+        emit_cells(&b, &g, o.flip);
+    }
+    if (!s && b.ni > UINT32_MAX)
+        s = geo_fail(GEO_ERR_LIMIT, "tessellate: %llu face corners exceed the 32-bit limit",
+                     (unsigned long long)b.ni);
     if (!s)
-        s = builder_init(&b, total, cells * 2, cells * 6, normals, o.uvs, max_grid, !o.no_weld,
-                         (uint64_t)set->patch_count * 4 * (cap + 1));
-    fd_plan *plan = NULL;
-    if (!s && o.method == GEO_EVAL_FORWARD_DIFFERENCE && !(plan = malloc(sizeof *plan)))
-        s = geo_fail_oom();
-    double t0 = cpu_seconds();
-    for (uint32_t p = 0; p < set->patch_count && !s; p++) {
+        s = writer_init(&b, vertex_count, weld ? w.border_vertices : 0, normals, o.uvs);
+    geo_mesh *m = b.mesh;
+    double sign = o.flip ? -1.0 : 1.0;
+    for (uint32_t p = 0, first = 0; p < set->patch_count && !s; p++) {
         const double *cp = set->control + (size_t)p * 48;
         uint32_t nu = steps[2 * p], nv = steps[2 * p + 1], cols = nu + 1;
         if (o.method == GEO_EVAL_FORWARD_DIFFERENCE) {
@@ -1483,6 +1955,7 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
             grid_forward_difference(plan, cp, pos, du, dv);
         } else {
             grid_direct(cp, nu, nv, o.method, pos);
+            grid_exact_edges_n(cp, nu, nv, pos);
             if (normals)
                 for (uint32_t k = 0; k <= nv; k++)
                     for (uint32_t i = 0; i <= nu; i++) {
@@ -1494,58 +1967,56 @@ geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessella
                         }
                     }
         }
-        if (o.method != GEO_EVAL_FORWARD_DIFFERENCE)
-            grid_exact_edges_n(cp, nu, nv, pos);
         st.points_evaluated += (uint64_t)cols * (nv + 1);
         double scale2 = normals ? patch_scale2(cp) : 0;
-        for (uint32_t k = 0; k <= nv && !s; k++)
-            for (uint32_t i = 0; i <= nu && !s; i++) {
-                size_t g = (size_t)k * cols + i;
-                float nf[3], uv[2] = {(float)i / nu, (float)k / nv};
-                if (normals) {
-                    double a[3] = {du[g * 3], du[g * 3 + 1], du[g * 3 + 2]};
-                    double c[3] = {dv[g * 3], dv[g * 3 + 1], dv[g * 3 + 2]}, n[3];
-                    if (patch_normal(cp, (double)i / nu, (double)k / nv, a, c, scale2, n))
-                        st.degenerate_normals++;
-                    double sign = o.flip ? -1.0 : 1.0;
-                    nf[0] = (float)(sign * n[0]);
-                    nf[1] = (float)(sign * n[1]);
-                    nf[2] = (float)(sign * n[2]);
+        patch_ids_init(&g, weld ? &w : NULL, p, nu, nv, first, ids);
+        first += cols * (nv + 1);
+        /* the rows' own points (interior; all of them unwelded) straight into the mesh */
+        uint32_t k0 = weld ? 1 : 0, k1 = weld ? nv : nv + 1, i0 = weld ? 1 : 0, i1 = weld ? nu : nu + 1;
+        for (uint32_t k = k0; k < k1 && i1 > i0; k++) {
+            size_t v = (size_t)(g.ibase + (int64_t)k * g.istride + i0);
+            memcpy(m->positions + v * 3, pos + ((size_t)k * cols + i0) * 3, (size_t)(i1 - i0) * 12);
+            if (normals)
+                st.degenerate_normals += normals_row(cp, du, dv, k, i0, i1, nu, nv, scale2, sign, m->normals + v * 3);
+            if (o.uvs)
+                for (uint32_t i = i0; i < i1; i++) {
+                    m->uvs[(v + i - i0) * 2] = (float)i / nu;
+                    m->uvs[(v + i - i0) * 2 + 1] = (float)k / nv;
                 }
-                bool border = i == 0 || k == 0 || i == nu || k == nv;
-                emit_vertex(&b, pos + g * 3, normals ? nf : NULL, o.uvs ? uv : NULL, border, &b.map[g]);
+        }
+        /* welded border points in grid order, so the first to reach a vertex is the grid's first */
+        for (uint32_t k = 0; k <= nv && weld; k++) {
+            bool full = k == 0 || k == nv;
+            for (uint32_t i = 0; i <= nu; i = full || i == nu ? i + 1 : nu) {
+                float *nf = row_normals, uv[2] = {(float)i / nu, (float)k / nv};
+                if (normals)
+                    st.degenerate_normals += normals_row(cp, du, dv, k, i, i + 1, nu, nv, scale2, sign, nf);
+                writer_vertex(&b, vertex_at(&g, i, k), pos + ((size_t)k * cols + i) * 3, normals ? nf : NULL,
+                            o.uvs ? uv : NULL);
             }
-        for (uint32_t k = 0; k < nv && !s; k++)
-            for (uint32_t i = 0; i < nu && !s; i++) {
-                /* (u, v) order: du x dv is the face normal's direction */
-                uint32_t c[4] = {b.map[(size_t)k * cols + i], b.map[(size_t)k * cols + i + 1],
-                                 b.map[(size_t)(k + 1) * cols + i + 1], b.map[(size_t)(k + 1) * cols + i]};
-                if (o.flip) {
-                    uint32_t t = c[1];
-                    c[1] = c[3];
-                    c[3] = t;
-                }
-                add_cell(&b, c, 4, !o.quads);
-            }
+        }
+        emit_cells(&b, &g, o.flip);
     }
-    geo_mesh *mesh = NULL;
     if (!s)
-        s = builder_finish(&b, &mesh);
+        s = writer_finish(&b, vertex_count, &m);
     st.seconds = cpu_seconds() - t0;
+    st.degenerate_faces_dropped = b.degenerate_faces;
     free(plan);
     free(pos);
     free(du);
     free(dv);
+    free(row_normals);
+    free(ids);
     free(steps);
-    st.degenerate_faces_dropped = b.degenerate_faces;
-    builder_free(&b);
+    edge_welder_free(&w);
+    writer_free(&b);
     if (s)
         return s;
-    st.vertices = mesh->vertex_count;
-    st.faces = mesh->face_count;
+    st.vertices = m->vertex_count;
+    st.faces = m->face_count;
     if (stats)
         *stats = st;
-    *out = mesh;
+    *out = m;
     return GEO_OK;
 }
 
