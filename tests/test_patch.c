@@ -398,6 +398,115 @@ static void test_teapot_watertight(void **state)
     geo_patch_set_destroy(tp);
 }
 
+/* Positions by their bits (x, y, z), for sorting and exact lookups. */
+typedef struct bit_point {
+    uint32_t b[3];
+    uint32_t vertex;
+} bit_point;
+
+static int cmp_bit_point(const void *a, const void *b)
+{
+    const bit_point *x = a, *y = b;
+    for (int d = 0; d < 3; d++)
+        if (x->b[d] != y->b[d])
+            return x->b[d] < y->b[d] ? -1 : 1;
+    return 0;
+}
+
+static bit_point *sorted_points(const geo_mesh *m)
+{
+    bit_point *p = malloc(m->vertex_count * sizeof *p);
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        memcpy(p[v].b, m->positions + v * 3, sizeof p[v].b);
+        p[v].vertex = v;
+    }
+    qsort(p, m->vertex_count, sizeof *p, cmp_bit_point);
+    return p;
+}
+
+/* The welded teapot against its unwelded grids, checked without the
+ * tessellator's own bookkeeping: the welded vertices are exactly the
+ * distinct bit patterns of the unwelded points (so V = patches (N+1)^2 minus
+ * the duplicates on shared edges and collapsed corners, every welded copy
+ * bit-identical), each unwelded point lies within 2e-6 of the extent of the
+ * direct evaluation at its (u, v), normals inside a patch agree with the
+ * direct ones and border normals (averaged) are unit length, faces cover
+ * every cell, and a second run gives the same bytes. */
+static void test_teapot_weld_matches_grids(void **state)
+{
+    (void)state;
+    geo_patch_set *tp = read_shared("patches/teapot");
+    if (!tp)
+        skip();
+    double extent = set_extent(tp);
+    const uint32_t levels[] = {3, 16, 41};
+    for (int li = 0; li < 3; li++) {
+        uint32_t N = levels[li], per = (N + 1) * (N + 1);
+        geo_tessellate_options o = geo_tessellate_options_default();
+        o.level = N;
+        o.no_weld = true;
+        o.uvs = true;
+        geo_mesh *u, *w, *w2;
+        geo_tessellate_stats su, sw;
+        assert_geo_ok(geo_patch_set_tessellate(tp, &o, &u, &su));
+        assert_int_equal(u->vertex_count, tp->patch_count * per);
+        o.no_weld = false;
+        assert_geo_ok(geo_patch_set_tessellate(tp, &o, &w, &sw));
+        assert_geo_ok(geo_patch_set_tessellate(tp, &o, &w2, NULL));
+
+        bit_point *pu = sorted_points(u), *pw = sorted_points(w);
+        uint32_t distinct = 0;
+        for (uint32_t v = 0; v < u->vertex_count; v++)
+            if (v == 0 || cmp_bit_point(&pu[v - 1], &pu[v]) != 0)
+                pu[distinct++] = pu[v];
+        assert_int_equal(w->vertex_count, distinct);
+        for (uint32_t v = 0; v < distinct; v++)
+            assert_int_equal(cmp_bit_point(&pu[v], &pw[v]), 0);
+        free(pu);
+
+        double worst = 0, worst_n = 0;
+        for (uint32_t v = 0; v < u->vertex_count; v++) {
+            double q[3], n[3];
+            geo_patch_evaluate(tp, v / per, u->uvs[v * 2], u->uvs[v * 2 + 1], q, n);
+            for (int d = 0; d < 3; d++)
+                worst = fmax(worst, fabs(q[d] - u->positions[v * 3 + d]));
+            bit_point key;
+            memcpy(key.b, u->positions + v * 3, sizeof key.b);
+            const bit_point *hit = bsearch(&key, pw, w->vertex_count, sizeof *pw, cmp_bit_point);
+            assert_non_null(hit);
+            const float *nw = w->normals + hit->vertex * 3;
+            /* inside a patch a vertex is that patch's alone; on a border its
+             * normal is the average over the patches meeting there */
+            bool inside = u->uvs[v * 2] > 0 && u->uvs[v * 2] < 1 && u->uvs[v * 2 + 1] > 0 && u->uvs[v * 2 + 1] < 1;
+            for (int d = 0; d < 3 && inside; d++)
+                worst_n = fmax(worst_n, fabs(n[d] - nw[d]));
+            if (!inside)
+                assert_true(fabs(sqrt(nw[0] * nw[0] + nw[1] * nw[1] + nw[2] * nw[2]) - 1) < 1e-5);
+        }
+        free(pw);
+        if (worst > 2e-6 * extent)
+            fail_msg("level %u: deviation %g > 2e-6 * %g", N, worst, extent);
+        if (worst_n > 1e-4)
+            fail_msg("level %u: a normal is %g away from the direct one", N, worst_n);
+
+        /* every cell is two triangles, less the halves a collapsed edge removes */
+        assert_int_equal(w->face_count + sw.degenerate_faces_dropped, 2 * tp->patch_count * N * N);
+        assert_int_equal(u->face_count, 2 * tp->patch_count * N * N);
+        assert_int_equal(su.degenerate_faces_dropped, 0);
+
+        assert_int_equal(w2->vertex_count, w->vertex_count);
+        assert_int_equal(w2->face_count, w->face_count);
+        assert_memory_equal(w2->positions, w->positions, (size_t)w->vertex_count * 12);
+        assert_memory_equal(w2->normals, w->normals, (size_t)w->vertex_count * 12);
+        assert_memory_equal(w2->uvs, w->uvs, (size_t)w->vertex_count * 8);
+        assert_memory_equal(w2->indices, w->indices, (size_t)w->face_offsets[w->face_count] * 4);
+        geo_mesh_destroy(u);
+        geo_mesh_destroy(w);
+        geo_mesh_destroy(w2);
+    }
+    geo_patch_set_destroy(tp);
+}
+
 /* Adaptive: every triangle is within tolerance of the surface (checked by
  * sampling in parameter space), and the result stays watertight. */
 static void test_adaptive(void **state)
@@ -822,7 +931,7 @@ int main(void)
         cmocka_unit_test(test_pn_octahedron),    cmocka_unit_test(test_pn_quadratic_normals),
         cmocka_unit_test(test_pn_grid_matches_direct), cmocka_unit_test(test_pn_bad_input),
         cmocka_unit_test(test_grid_long_runs),   cmocka_unit_test(test_grid_shared_edge_bits),
-        cmocka_unit_test(test_grids_batch),
+        cmocka_unit_test(test_grids_batch),      cmocka_unit_test(test_teapot_weld_matches_grids),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
