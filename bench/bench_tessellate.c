@@ -1,7 +1,8 @@
 /* Tessellation and subdivision throughput, libgeo against its peers in the same run:
  *  - Newell's teapot at N = 8, 64, 256: direct (Bernstein), de Casteljau, Horner and
  *    forward differencing against GLU's NURBS tessellator (callback mode, no GL context),
- *    positions only on both sides; plus libgeo's whole tessellator (normals, weld, mesh).
+ *    positions only on both sides; plus libgeo's whole tessellator (normals, weld, mesh) with its
+ *    peak memory and GLU's, each from one call in a forked child.
  *    A "point" is one grid position (x, y, z); GLU's count is its vertex callbacks.
  *    The grid rows write into one reused patch-sized buffer (warm: the first touch of
  *    fresh pages costs more than computing them); the "cold" row maps fresh pages for
@@ -195,6 +196,42 @@ static void run_tessellate(void *c)
     }
 }
 
+static double proc_status_kb(const char *field);
+
+/* Peak RSS growth (MB) of one call of fn in a forked child with a fresh
+ * heap for large blocks (as child_peak_mb below does for subdivision). */
+static double fork_peak_mb(work_fn fn, void *ctx)
+{
+    int fd[2];
+    if (pipe(fd) != 0)
+        return -1;
+    pid_t pid = fork();
+    if (pid == 0) {
+        close(fd[0]);
+        malloc_trim(0);
+        mallopt(M_MMAP_THRESHOLD, 64 * 1024);
+        FILE *c = fopen("/proc/self/clear_refs", "w");
+        if (c) {
+            fputs("5", c);
+            fclose(c);
+        }
+        double base = proc_status_kb("VmRSS:");
+        fn(ctx);
+        double mb = (proc_status_kb("VmHWM:") - base) / 1024.0;
+        if (write(fd[1], &mb, sizeof mb) != (ssize_t)sizeof mb)
+            _exit(1);
+        _exit(0);
+    }
+    close(fd[1]);
+    double mb = -1;
+    if (read(fd[0], &mb, sizeof mb) != (ssize_t)sizeof mb)
+        mb = -1;
+    close(fd[0]);
+    int status;
+    waitpid(pid, &status, 0);
+    return mb;
+}
+
 typedef struct glu_ctx {
     GLUnurbs *nurb;
     const geo_patch_set *set;
@@ -283,8 +320,18 @@ static void bench_patches(const geo_patch_set *set, const char *name)
         }
         tess_ctx tc = {set, n};
         double t = measure(run_tessellate, &tc);
-        printf("%-6u %-28s %12.3f %14.1f %12s %9.1fx\n", n, "libgeo tessellate (mesh)", t * 1e3, points / t / 1e6,
-               "(=FD)", t_glu / t);
+        /* the mesh's own bytes: positions, normals, triangle indices and offsets */
+        geo_tessellate_options to = geo_tessellate_options_default();
+        to.level = n;
+        geo_mesh *tm = NULL;
+        double out_mb = 0;
+        if (geo_patch_set_tessellate(set, &to, &tm, NULL) == GEO_OK)
+            out_mb = ((double)tm->vertex_count * 24 + (double)tm->face_offsets[tm->face_count] * 4 +
+                      ((double)tm->face_count + 1) * 4) / 1e6;
+        geo_mesh_destroy(tm);
+        printf("%-6u %-28s %12.3f %14.1f %12s %9.1fx   (peak +%.1f MB, output %.1f MB; GLU peak +%.1f MB)\n", n,
+               "libgeo tessellate (mesh)", t * 1e3, points / t / 1e6, "(=FD)", t_glu / t,
+               fork_peak_mb(run_tessellate, &tc), out_mb, fork_peak_mb(run_glu, &gc));
         free(grid);
     }
     /* the forward differences run down the rows: 4096 rows is the long case */

@@ -1820,34 +1820,91 @@ static void patch_ids_init(patch_ids *g, const edge_welder *w, uint32_t p, uint3
     }
 }
 
-/* Unit normals of grid points i0..i1-1 of row k from the partial
- * derivatives, as patch_normal gives them (its inner fallback where they
- * vanish); returns the number of such degenerate points. */
+/* Unit normal of grid point i of row k from the partial derivatives, as
+ * patch_normal gives it (its inner fallback where they vanish); true when
+ * it took the fallback. */
+static bool normal_exact(const double *cp, const float *a, const float *c, uint32_t i, uint32_t k, uint32_t nu,
+                         uint32_t nv, double scale2, double sign, float *out)
+{
+    double x = (double)a[1] * c[2] - (double)a[2] * c[1], y = (double)a[2] * c[0] - (double)a[0] * c[2],
+           z = (double)a[0] * c[1] - (double)a[1] * c[0];
+    double len2 = x * x + y * y + z * z;
+    if (len2 > 1e-20 * scale2 * scale2) {
+        double inv = 1.0 / sqrt(len2);
+        out[0] = (float)(sign * (x * inv));
+        out[1] = (float)(sign * (y * inv));
+        out[2] = (float)(sign * (z * inv));
+        return false;
+    }
+    double da[3] = {a[0], a[1], a[2]}, dc[3] = {c[0], c[1], c[2]}, n[3];
+    patch_normal(cp, (double)i / nu, (double)k / nv, da, dc, scale2, n);
+    out[0] = (float)(sign * n[0]);
+    out[1] = (float)(sign * n[1]);
+    out[2] = (float)(sign * n[2]);
+    return true;
+}
+
+#if defined(__SSE2__)
+/* x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3 -> x0..x3, y0..y3, z0..z3 and back. */
+static void xyz4_split(const float *p, __m128 *x, __m128 *y, __m128 *z)
+{
+    __m128 a0 = _mm_loadu_ps(p), a1 = _mm_loadu_ps(p + 4), a2 = _mm_loadu_ps(p + 8);
+    __m128 u = _mm_shuffle_ps(a1, a2, _MM_SHUFFLE(0, 1, 0, 2));
+    *x = _mm_shuffle_ps(a0, u, _MM_SHUFFLE(2, 0, 3, 0));
+    __m128 p01 = _mm_shuffle_ps(a0, a1, _MM_SHUFFLE(0, 0, 1, 1)), q01 = _mm_shuffle_ps(a1, a2, _MM_SHUFFLE(2, 2, 3, 3));
+    *y = _mm_shuffle_ps(p01, q01, _MM_SHUFFLE(2, 0, 2, 0));
+    __m128 p02 = _mm_shuffle_ps(a0, a1, _MM_SHUFFLE(1, 1, 2, 2));
+    *z = _mm_shuffle_ps(p02, a2, _MM_SHUFFLE(3, 0, 2, 0));
+}
+
+static void xyz4_join(__m128 x, __m128 y, __m128 z, float *p)
+{
+    __m128 xy_lo = _mm_unpacklo_ps(x, y), zx = _mm_shuffle_ps(z, x, _MM_SHUFFLE(1, 1, 0, 0));
+    __m128 yz = _mm_shuffle_ps(y, z, _MM_SHUFFLE(1, 1, 1, 1)), xy_hi = _mm_unpackhi_ps(x, y);
+    __m128 zx3 = _mm_shuffle_ps(z, x, _MM_SHUFFLE(3, 3, 2, 2)), yz3 = _mm_shuffle_ps(y, z, _MM_SHUFFLE(3, 3, 3, 3));
+    _mm_storeu_ps(p, _mm_shuffle_ps(xy_lo, zx, _MM_SHUFFLE(2, 0, 1, 0)));
+    _mm_storeu_ps(p + 4, _mm_shuffle_ps(yz, xy_hi, _MM_SHUFFLE(1, 0, 2, 0)));
+    _mm_storeu_ps(p + 8, _mm_shuffle_ps(zx3, yz3, _MM_SHUFFLE(2, 0, 2, 0)));
+}
+#endif
+
+/* Unit normals of grid points i0..i1-1 of row k; returns how many took
+ * patch_normal's fallback. Four points at a time in float where the
+ * derivatives are far from parallel (the cross product's angle over
+ * 0.57 degrees keeps float cancellation near 1e-6); the rest, where the
+ * fallback may apply, exactly in double. */
 static uint32_t normals_row(const double *cp, const float *du, const float *dv, uint32_t k, uint32_t i0, uint32_t i1,
                             uint32_t nu, uint32_t nv, double scale2, double sign, float *out)
 {
     size_t row = (size_t)k * (nu + 1);
+    uint32_t degenerate = 0, i = i0;
+#if defined(__SSE2__)
     double small = 1e-20 * scale2 * scale2;
-    uint32_t degenerate = 0;
-    for (uint32_t i = i0; i < i1; i++, out += 3) {
-        const float *a = du + (row + i) * 3, *c = dv + (row + i) * 3;
-        double x = (double)a[1] * c[2] - (double)a[2] * c[1], y = (double)a[2] * c[0] - (double)a[0] * c[2],
-               z = (double)a[0] * c[1] - (double)a[1] * c[0];
-        double len2 = x * x + y * y + z * z;
-        if (len2 > small) {
-            double inv = 1.0 / sqrt(len2);
-            out[0] = (float)(sign * (x * inv));
-            out[1] = (float)(sign * (y * inv));
-            out[2] = (float)(sign * (z * inv));
-            continue;
-        }
-        double da[3] = {a[0], a[1], a[2]}, dc[3] = {c[0], c[1], c[2]}, n[3];
-        patch_normal(cp, (double)i / nu, (double)k / nv, da, dc, scale2, n);
-        out[0] = (float)(sign * n[0]);
-        out[1] = (float)(sign * n[1]);
-        out[2] = (float)(sign * n[2]);
-        degenerate++;
+    /* float's range: below it the double path decides */
+    __m128 floor2 = _mm_set1_ps(small > 1e-30 ? (float)(small * 4) : 1e-30f);
+    __m128 rel = _mm_set1_ps(1e-4f), sgn = _mm_set1_ps((float)sign);
+    for (; i + 4 <= i1; i += 4, out += 12) {
+        __m128 ax, ay, az, cx, cy, cz;
+        xyz4_split(du + (row + i) * 3, &ax, &ay, &az);
+        xyz4_split(dv + (row + i) * 3, &cx, &cy, &cz);
+        __m128 nx = _mm_sub_ps(_mm_mul_ps(ay, cz), _mm_mul_ps(az, cy));
+        __m128 ny = _mm_sub_ps(_mm_mul_ps(az, cx), _mm_mul_ps(ax, cz));
+        __m128 nz = _mm_sub_ps(_mm_mul_ps(ax, cy), _mm_mul_ps(ay, cx));
+        __m128 len2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, nx), _mm_mul_ps(ny, ny)), _mm_mul_ps(nz, nz));
+        __m128 a2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, ax), _mm_mul_ps(ay, ay)), _mm_mul_ps(az, az));
+        __m128 c2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(cx, cx), _mm_mul_ps(cy, cy)), _mm_mul_ps(cz, cz));
+        __m128 good = _mm_and_ps(_mm_cmpgt_ps(len2, floor2), _mm_cmpgt_ps(len2, _mm_mul_ps(rel, _mm_mul_ps(a2, c2))));
+        __m128 inv = _mm_div_ps(sgn, _mm_sqrt_ps(len2));
+        xyz4_join(_mm_mul_ps(nx, inv), _mm_mul_ps(ny, inv), _mm_mul_ps(nz, inv), out);
+        int mask = _mm_movemask_ps(good);
+        for (int q = 0; q < 4 && mask != 15; q++)
+            if (!(mask >> q & 1))
+                degenerate += normal_exact(cp, du + (row + i + q) * 3, dv + (row + i + q) * 3, i + q, k, nu, nv,
+                                           scale2, sign, out + q * 3);
     }
+#endif
+    for (; i < i1; i++, out += 3)
+        degenerate += normal_exact(cp, du + (row + i) * 3, dv + (row + i) * 3, i, k, nu, nv, scale2, sign, out);
     return degenerate;
 }
 
