@@ -488,8 +488,9 @@ static void canonical_zero(float *p)
             p[d] = 0.0f; /* -0 and +0 must weld */
 }
 
-/* Welding by topology. Which grid points of different patches are one vertex is decided from the
- * control points before anything is evaluated. The grid's border points are
+/* Welding by topology (the patch tessellator's). Which grid points of
+ * different patches are one vertex is decided from the control points
+ * before anything is evaluated. The grid's border points are
  * computed from float copies of their own edge's control points, by an
  * expression that gives the same bits whichever way a side runs along the
  * edge; so two patch edges with equal float control points (up to reversal)
@@ -1648,6 +1649,13 @@ static void writer_face(mesh_writer *b, const uint32_t *c, uint32_t n)
 /* Adds a cell's face(s), dropping corners repeated by collapsed edges. */
 static void writer_cell(mesh_writer *b, const uint32_t *c, uint32_t n)
 {
+    if (n == 4 && b->split_quads && c[0] != c[1] && c[0] != c[2] && c[0] != c[3] && c[1] != c[2] && c[1] != c[3] &&
+        c[2] != c[3]) {
+        uint32_t t[6] = {c[0], c[1], c[2], c[0], c[2], c[3]};
+        writer_face(b, t, 3);
+        writer_face(b, t + 3, 3);
+        return;
+    }
     uint32_t u[4], m = 0;
     for (uint32_t k = 0; k < n; k++) {
         bool dup = false;
@@ -1870,9 +1878,9 @@ static void xyz4_join(__m128 x, __m128 y, __m128 z, float *p)
 
 /* Unit normals of grid points i0..i1-1 of row k; returns how many took
  * patch_normal's fallback. Four points at a time in float where the
- * derivatives are far from parallel (the cross product's angle over
- * 0.57 degrees keeps float cancellation near 1e-6); the rest, where the
- * fallback may apply, exactly in double. */
+ * derivatives are far from parallel (an angle over 0.57 degrees keeps the
+ * float cross product's cancellation error under 1e-5 of its length); the
+ * rest, where the fallback may apply, exactly in double. */
 static uint32_t normals_row(const double *cp, const float *du, const float *dv, uint32_t k, uint32_t i0, uint32_t i1,
                             uint32_t nu, uint32_t nv, double scale2, double sign, float *out)
 {
