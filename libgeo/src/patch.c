@@ -1155,30 +1155,87 @@ static void grid_exact_edges(const border_curve e[4], const weight_table *wu, co
     }
 }
 
-/* Grid of (nu+1) x (nv+1) points of one patch, row k (v = k/nv) contiguous:
- * pos[(k * (nu+1) + i) * 3]: fd_grid forward-differences all columns down
- * the rows at once, from row 0 evaluated as the v = 0 edge; the rest of the
- * border is then evaluated exactly. The partial derivatives (for normals)
- * run through the same kernel: d/du is the hodograph of the control polygon
- * in u, raised back to degree 3; d/dv differentiates each control curve. */
-static void grid_forward_difference(const fd_plan *plan, const double *cp, float *pos, float *du, float *dv)
+#if defined(__SSE2__)
+/* Grids of at most this many steps each way take grid_small: at such sizes
+ * the per-patch setup of the row-wise path (control curves in double, the
+ * block state, its Bernstein sums per column) costs as much as the
+ * differencing itself. Sixteen float steps in u and sixteen in v keep the
+ * accumulated rounding near a dozen ulps of the patch's coordinates, well
+ * inside the 2e-6 x extent bound. */
+#define FD_SMALL 16
+
+/* The forward differences (§8.14) at t = 0 of the cubic Bézier with control
+ * points q0..q3 and step h (h3 = 3h, h3h = 3h^2, hhh = h^3): d[0] the value,
+ * d[1..3] Δ, Δ², Δ³. The power-form coefficients are 3(q1 - q0),
+ * 3(q2 - 2q1 + q0) and q3 - 3q2 + 3q1 - q0, as differences of differences. */
+static void bezier_differences(__m128 q0, __m128 q1, __m128 q2, __m128 q3, __m128 h3, __m128 h3h, __m128 hhh,
+                               __m128 d[4])
 {
-    const weight_table *wu = &plan->wu, *wv = plan->wv;
-    uint32_t nv = wv->n;
+    __m128 d0 = _mm_sub_ps(q1, q0), d1 = _mm_sub_ps(q2, q1), d2 = _mm_sub_ps(q3, q2);
+    __m128 e1 = _mm_sub_ps(d1, d0), e2 = _mm_sub_ps(d2, d1);
+    __m128 g1 = _mm_mul_ps(d0, h3), g2 = _mm_mul_ps(e1, h3h), g3 = _mm_mul_ps(_mm_sub_ps(e2, e1), hhh);
+    __m128 g36 = _mm_mul_ps(_mm_set1_ps(6.0f), g3);
+    d[0] = q0;
+    d[1] = _mm_add_ps(_mm_add_ps(g1, g2), g3);
+    d[2] = _mm_add_ps(_mm_add_ps(g2, g2), g36);
+    d[3] = g36;
+}
+
+/* One patch's grid in a single pass, all state in registers: forward
+ * differencing in two directions. Each control curve Q_a(v) (a along u)
+ * gets its differences Δv^m at v = 0; for each m the four of them are the
+ * control points of a cubic in u, whose differences Δu^p give the table
+ * D[m][p] = Δu^p Δv^m P(0, 0). Stepping the table along u gives, column by
+ * column, the value and v-differences of that column, which the book's loop
+ * then steps down the rows. Only the interior is kept: the border is each
+ * edge curve evaluated exactly from its own control points (grid_exact_edges),
+ * so that neighbours share its bits. */
+static void grid_small(const weight_table *wu, const weight_table *wv, const double *cp, float *pos)
+{
+    uint32_t nu = wu->n, nv = wv->n;
+    size_t stride = ((size_t)nu + 1) * 3;
     float p[4][4][4];
     border_curve e[4];
-    fd_state first;
     patch_controls_f(cp, p);
     border_curves((const float(*)[4][4])p, e);
-    first_state((const float(*)[4][4])p, &e[0], nv, first);
-    double c[4][12];
-    if (du || nv < 4 || nv > fd_rows_per_block(nv))
-        patch_control_curves(cp, c);
-    fd_grid((const double(*)[12])c, (const float(*)[16])first, e[0].anchor, wu, nv, false, pos);
-    grid_exact_edges(e, wu, wv, false, pos);
-    if (!du)
-        return;
-    double cu[4][12], cv[4][12];
+    float hu = 1.0f / (float)nu, hv = 1.0f / (float)nv;
+    __m128 s[4][4], d[4][4];
+    for (int a = 0; a < 4; a++)
+        bezier_differences(_mm_loadu_ps(p[a][0]), _mm_loadu_ps(p[a][1]), _mm_loadu_ps(p[a][2]),
+                           _mm_loadu_ps(p[a][3]), _mm_set1_ps(3 * hv), _mm_set1_ps(3 * hv * hv),
+                           _mm_set1_ps(hv * hv * hv), s[a]);
+    for (int m = 0; m < 4; m++)
+        bezier_differences(s[0][m], s[1][m], s[2][m], s[3][m], _mm_set1_ps(3 * hu), _mm_set1_ps(3 * hu * hu),
+                           _mm_set1_ps(hu * hu * hu), d[m]);
+    for (uint32_t i = 1; i < nu; i++) {
+        for (int m = 0; m < 4; m++) {
+            d[m][0] = _mm_add_ps(d[m][0], d[m][1]);
+            d[m][1] = _mm_add_ps(d[m][1], d[m][2]);
+            d[m][2] = _mm_add_ps(d[m][2], d[m][3]);
+        }
+        /* column i: its value and Δv, Δv², Δv³ at v = 0 */
+        __m128 f = d[0][0], f1 = d[1][0], f2 = d[2][0], f3 = d[3][0];
+        float *o = pos + (size_t)i * 3;
+        for (uint32_t k = 1; k < nv; k++) {
+            f = _mm_add_ps(f, f1);
+            f1 = _mm_add_ps(f1, f2);
+            f2 = _mm_add_ps(f2, f3);
+            /* four floats where three belong: the spill lands on the next
+             * column (written after this one) or on the border (after all) */
+            _mm_storeu_ps(o + (size_t)k * stride, f);
+        }
+    }
+    grid_exact_edges(e, wu, wv, true, pos);
+}
+#endif
+
+/* The partial derivatives' grids (for normals) through the row-wise kernel:
+ * d/du is the hodograph of the control polygon in u, raised back to degree
+ * 3; d/dv differentiates each control curve. */
+static void grid_derivatives(const weight_table *wu, uint32_t nv, const double *cp, float *du, float *dv)
+{
+    double c[4][12], cu[4][12], cv[4][12];
+    patch_control_curves(cp, c);
     for (int q = 0; q < 4; q++)
         for (int d = 0; d < 3; d++) {
             double h0 = 3 * (c[q][3 + d] - c[q][d]), h1 = 3 * (c[q][6 + d] - c[q][3 + d]),
@@ -1196,6 +1253,38 @@ static void grid_forward_difference(const fd_plan *plan, const double *cp, float
     }
     fd_grid((const double(*)[12])cu, NULL, NULL, wu, nv, true, du);
     fd_grid((const double(*)[12])cv, NULL, NULL, wu, nv, true, dv);
+}
+
+/* Grid of (nu+1) x (nv+1) points of one patch, row k (v = k/nv) contiguous:
+ * pos[(k * (nu+1) + i) * 3]. Small grids take grid_small; otherwise fd_grid
+ * forward-differences all columns down the rows at once, from row 0
+ * evaluated as the v = 0 edge, and the rest of the border is then evaluated
+ * exactly. du and dv (both or neither) receive the partial derivatives. */
+static void grid_forward_difference(const fd_plan *plan, const double *cp, float *pos, float *du, float *dv)
+{
+    const weight_table *wu = &plan->wu, *wv = plan->wv;
+    uint32_t nv = wv->n;
+#if defined(__SSE2__)
+    if (wu->n <= FD_SMALL && nv <= FD_SMALL) {
+        grid_small(wu, wv, cp, pos);
+        if (du)
+            grid_derivatives(wu, nv, cp, du, dv);
+        return;
+    }
+#endif
+    float p[4][4][4];
+    border_curve e[4];
+    fd_state first;
+    patch_controls_f(cp, p);
+    border_curves((const float(*)[4][4])p, e);
+    first_state((const float(*)[4][4])p, &e[0], nv, first);
+    double c[4][12];
+    if (nv < 4 || nv > fd_rows_per_block(nv))
+        patch_control_curves(cp, c);
+    fd_grid((const double(*)[12])c, (const float(*)[16])first, e[0].anchor, wu, nv, false, pos);
+    grid_exact_edges(e, wu, wv, false, pos);
+    if (du)
+        grid_derivatives(wu, nv, cp, du, dv);
 }
 
 /* The same grid by a direct method per point (for comparison and checks). */
