@@ -1160,7 +1160,7 @@ static void grid_exact_edges(const border_curve e[4], const weight_table *wu, co
  * the per-patch setup of the row-wise path (control curves in double, the
  * block state, its Bernstein sums per column) costs as much as the
  * differencing itself. Sixteen float steps in u and sixteen in v keep the
- * accumulated rounding near a dozen ulps of the patch's coordinates, well
+ * accumulated rounding under a dozen ulps of the patch's coordinates, well
  * inside the 2e-6 x extent bound. */
 #define FD_SMALL 16
 
@@ -1181,6 +1181,58 @@ static void bezier_differences(__m128 q0, __m128 q1, __m128 q2, __m128 q3, __m12
     d[3] = g36;
 }
 
+/* A border curve's registers straight from its control points, the same
+ * operations as border_curves (so the same bits as the row-wise path). */
+static border_regs border_from(__m128 q0, __m128 q1, __m128 q2, __m128 q3)
+{
+    __m128 an = _mm_mul_ps(_mm_add_ps(q0, q3), _mm_set1_ps(0.5f));
+    border_regs r = {an, _mm_sub_ps(q0, an), _mm_sub_ps(q1, an), _mm_sub_ps(q2, an), _mm_sub_ps(q3, an)};
+    return r;
+}
+
+/* One column of the interior (rows 1..nv-1, every stride floats from o)
+ * from its value and v-differences at v = 0: the book's loop, f += Δ,
+ * Δ += Δ², Δ² += Δ³, storing four floats where three belong (the spill
+ * lands on the next column, written after this one, or on the u = 1
+ * border, written after the interior). Two columns at a time share the
+ * loop. */
+static void column_pair(__m128 a0, __m128 a1, __m128 a2, __m128 a3, __m128 b0, __m128 b1, __m128 b2, __m128 b3,
+                        float *o, size_t stride, uint32_t rows)
+{
+    for (uint32_t k = 1; k < rows; k++) {
+        o += stride;
+        a0 = _mm_add_ps(a0, a1);
+        a1 = _mm_add_ps(a1, a2);
+        a2 = _mm_add_ps(a2, a3);
+        b0 = _mm_add_ps(b0, b1);
+        b1 = _mm_add_ps(b1, b2);
+        b2 = _mm_add_ps(b2, b3);
+        _mm_storeu_ps(o, a0);
+        _mm_storeu_ps(o + 3, b0);
+    }
+}
+
+static void column_one(__m128 a0, __m128 a1, __m128 a2, __m128 a3, float *o, size_t stride, uint32_t rows)
+{
+    for (uint32_t k = 1; k < rows; k++) {
+        o += stride;
+        a0 = _mm_add_ps(a0, a1);
+        a1 = _mm_add_ps(a1, a2);
+        a2 = _mm_add_ps(a2, a3);
+        _mm_storeu_ps(o, a0);
+    }
+}
+
+/* Steps the table D[m][p] one column along u. */
+static void table_step(__m128 d[4][4])
+{
+    for (int m = 0; m < 4; m++) {
+        d[m][0] = _mm_add_ps(d[m][0], d[m][1]);
+        d[m][1] = _mm_add_ps(d[m][1], d[m][2]);
+        d[m][2] = _mm_add_ps(d[m][2], d[m][3]);
+    }
+}
+
 /* One patch's grid in a single pass, all state in registers: forward
  * differencing in two directions. Each control curve Q_a(v) (a along u)
  * gets its differences Δv^m at v = 0; for each m the four of them are the
@@ -1188,44 +1240,73 @@ static void bezier_differences(__m128 q0, __m128 q1, __m128 q2, __m128 q3, __m12
  * D[m][p] = Δu^p Δv^m P(0, 0). Stepping the table along u gives, column by
  * column, the value and v-differences of that column, which the book's loop
  * then steps down the rows. Only the interior is kept: the border is each
- * edge curve evaluated exactly from its own control points (grid_exact_edges),
- * so that neighbours share its bits. */
+ * edge curve evaluated exactly from its own control points, as
+ * grid_exact_edges evaluates it, so that neighbours share its bits. */
 static void grid_small(const weight_table *wu, const weight_table *wv, const double *cp, float *pos)
 {
     uint32_t nu = wu->n, nv = wv->n;
     size_t stride = ((size_t)nu + 1) * 3;
-    float p[4][4][4];
-    border_curve e[4];
-    patch_controls_f(cp, p);
-    border_curves((const float(*)[4][4])p, e);
+    float *last = pos + (size_t)nv * stride;
+    _Alignas(16) float p[4][4][4]; /* P_ab as (x, y, z, 0), zeros made +0 as patch_controls_f makes them */
+    for (int k = 0; k < 16; k++) {
+        __m128 xy = _mm_cvtpd_ps(_mm_loadu_pd(cp + k * 3)), z = _mm_cvtpd_ps(_mm_load_sd(cp + k * 3 + 2));
+        _mm_store_ps(p[k / 4][k % 4], _mm_add_ps(_mm_movelh_ps(xy, z), _mm_setzero_ps()));
+    }
+#define P(a, b) _mm_load_ps(p[a][b])
+
+    /* The border, edge 0 (v = 0, P_a0) and 1 (v = 1, P_a3) first: the
+     * interior's stores never reach rows 0 and nv; each four-float store's
+     * spill lands on the next point, the last on a corner written after.
+     * The splat tables are always filled at these sizes. */
+    {
+        border_regs e0 = border_from(P(0, 0), P(1, 0), P(2, 0), P(3, 0));
+        border_regs e1 = border_from(P(0, 3), P(1, 3), P(2, 3), P(3, 3));
+        for (uint32_t j = 1; j < nu; j++) {
+            const float *w = wu->splat[j];
+            _mm_storeu_ps(pos + (size_t)j * 3, border_at(&e0, w));
+            _mm_storeu_ps(last + (size_t)j * 3, border_at(&e1, w));
+        }
+    }
+
     float hu = 1.0f / (float)nu, hv = 1.0f / (float)nv;
     __m128 s[4][4], d[4][4];
     for (int a = 0; a < 4; a++)
-        bezier_differences(_mm_loadu_ps(p[a][0]), _mm_loadu_ps(p[a][1]), _mm_loadu_ps(p[a][2]),
-                           _mm_loadu_ps(p[a][3]), _mm_set1_ps(3 * hv), _mm_set1_ps(3 * hv * hv),
+        bezier_differences(P(a, 0), P(a, 1), P(a, 2), P(a, 3), _mm_set1_ps(3 * hv), _mm_set1_ps(3 * hv * hv),
                            _mm_set1_ps(hv * hv * hv), s[a]);
     for (int m = 0; m < 4; m++)
         bezier_differences(s[0][m], s[1][m], s[2][m], s[3][m], _mm_set1_ps(3 * hu), _mm_set1_ps(3 * hu * hu),
                            _mm_set1_ps(hu * hu * hu), d[m]);
-    for (uint32_t i = 1; i < nu; i++) {
-        for (int m = 0; m < 4; m++) {
-            d[m][0] = _mm_add_ps(d[m][0], d[m][1]);
-            d[m][1] = _mm_add_ps(d[m][1], d[m][2]);
-            d[m][2] = _mm_add_ps(d[m][2], d[m][3]);
-        }
-        /* column i: its value and Δv, Δv², Δv³ at v = 0 */
-        __m128 f = d[0][0], f1 = d[1][0], f2 = d[2][0], f3 = d[3][0];
-        float *o = pos + (size_t)i * 3;
+    uint32_t i = 1;
+    for (; i + 1 < nu; i += 2) {
+        table_step(d);
+        __m128 a0 = d[0][0], a1 = d[1][0], a2 = d[2][0], a3 = d[3][0];
+        table_step(d);
+        column_pair(a0, a1, a2, a3, d[0][0], d[1][0], d[2][0], d[3][0], pos + (size_t)i * 3, stride, nv);
+    }
+    if (i < nu) {
+        table_step(d);
+        column_one(d[0][0], d[1][0], d[2][0], d[3][0], pos + (size_t)i * 3, stride, nv);
+    }
+
+    /* edges 2 (u = 0, P_0b) and 3 (u = 1, P_3b) after the interior, whose
+     * last column spills onto u = 1; u = 1's own spill lands on the next
+     * row's u = 0 point, written next (the last on a corner, written last) */
+    {
+        border_regs e2 = border_from(P(0, 0), P(0, 1), P(0, 2), P(0, 3));
+        border_regs e3 = border_from(P(3, 0), P(3, 1), P(3, 2), P(3, 3));
         for (uint32_t k = 1; k < nv; k++) {
-            f = _mm_add_ps(f, f1);
-            f1 = _mm_add_ps(f1, f2);
-            f2 = _mm_add_ps(f2, f3);
-            /* four floats where three belong: the spill lands on the next
-             * column (written after this one) or on the border (after all) */
-            _mm_storeu_ps(o + (size_t)k * stride, f);
+            const float *w = wv->splat[k];
+            float *o = pos + (size_t)k * stride;
+            store3(o, border_at(&e2, w));
+            _mm_storeu_ps(o + (size_t)nu * 3, border_at(&e3, w));
         }
     }
-    grid_exact_edges(e, wu, wv, true, pos);
+    /* the corners are the control points themselves */
+    store3(pos, P(0, 0));
+    store3(pos + (size_t)nu * 3, P(3, 0));
+    store3(last, P(0, 3));
+    store3(last + (size_t)nu * 3, P(3, 3));
+#undef P
 }
 #endif
 
