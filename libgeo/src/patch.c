@@ -683,17 +683,31 @@ static void bernstein_weights_f(uint32_t t, uint32_t n, float w[4])
     w[3] = uu * u;
 }
 
+/* A border point's weights regrouped by the curve's symmetry: halved sums
+ * and differences of the outer (w0, w3) and inner (w1, w2) pairs. At n - t
+ * the sums are the same and the differences change sign, exactly, since
+ * the weights there are those at t reversed. */
+static void border_weights(const float w[4], float b[4])
+{
+    b[0] = 0.5f * (w[0] + w[3]);
+    b[1] = 0.5f * (w[1] + w[2]);
+    b[2] = 0.5f * (w[0] - w[3]);
+    b[3] = 0.5f * (w[1] - w[2]);
+}
+
 /* The weights at t/n for t = 0..n, computed once per grid call and shared
  * by all its patches, each also splatted (w_a in all four lanes: the
  * kernels multiply by it from memory and keep their registers for the
- * state); past the table's size (where rows are long and the weights' cost
- * vanishes beside them) they are computed per use. */
+ * state), and the border weights splatted likewise; past the table's size
+ * (where rows are long and the weights' cost vanishes beside them) they are
+ * computed per use. */
 #define FD_WEIGHT_TABLE 257
 typedef struct weight_table {
     uint32_t n;
     bool filled;
     float w[FD_WEIGHT_TABLE][4];
     _Alignas(16) float splat[FD_WEIGHT_TABLE][16];
+    _Alignas(16) float border[FD_WEIGHT_TABLE][16];
 } weight_table;
 
 static void weight_table_init(weight_table *t, uint32_t n)
@@ -702,9 +716,13 @@ static void weight_table_init(weight_table *t, uint32_t n)
     t->filled = n < FD_WEIGHT_TABLE;
     if (t->filled)
         for (uint32_t i = 0; i <= n; i++) {
+            float b[4];
             bernstein_weights_f(i, n, t->w[i]);
-            for (int a = 0; a < 16; a++)
+            border_weights(t->w[i], b);
+            for (int a = 0; a < 16; a++) {
                 t->splat[i][a] = t->w[i][a / 4];
+                t->border[i][a] = b[a / 4];
+            }
         }
 }
 
@@ -726,6 +744,19 @@ static const float *splat_at(const weight_table *t, uint32_t i, float *scratch)
     bernstein_weights_f(i, t->n, w);
     for (int a = 0; a < 16; a++)
         scratch[a] = w[a / 4];
+    return scratch;
+}
+
+/* The splatted border weights at i (scratch as for splat_at). */
+static const float *border_splat_at(const weight_table *t, uint32_t i, float *scratch)
+{
+    if (t->filled)
+        return t->border[i];
+    float w[4], b[4];
+    bernstein_weights_f(i, t->n, w);
+    border_weights(w, b);
+    for (int a = 0; a < 16; a++)
+        scratch[a] = b[a / 4];
     return scratch;
 }
 #endif
@@ -795,8 +826,8 @@ static void curve_states(const double c[4][12], double v, double h, fd_state st)
  * of the four control curves' values st[a][m], plus `anchor` (xyz) in row
  * 0. For the state of a block (count 4) that is its first row and, in the
  * next three rows' storage, the row differences Δ, Δ², Δ³ of every column.
- * The sum is paired as border_point pairs it, so a first row given as
- * offsets from its edge's anchor has exactly that edge's bits. */
+ * A first row given as offsets from its edge's anchor stays within rounding
+ * of that edge; grid_exact_edges then writes the edge's own bits over it. */
 static void state_rows(const fd_state st, const float anchor[4], const weight_table *wu, float *row0, size_t stride,
                        int count)
 {
@@ -965,14 +996,17 @@ static void fd_grid(const double c[4][12], const fd_state first, const float anc
 }
 
 /* A border curve ready for exact evaluation: the anchor A = (P0 + P3) / 2
- * and the control points' offsets P_a - A, in float. A is unchanged and the
- * offsets reverse when the curve is reversed, and a coordinate that is
- * constant along the curve (a collapsed edge, a planar border) has zero
- * offsets, so it comes out exactly. Zeros are +0 (they must weld), so no
- * sum below can be -0. */
+ * and the control points' offsets O_a = P_a - A, in float, and from those
+ * the sums O_0 + O_3, O_1 + O_2 and differences O_0 - O_3, O_1 - O_2. When
+ * the curve is reversed, A, the offsets' order and the sums stay and the
+ * differences change sign, exactly; a coordinate that is constant along the
+ * curve (a collapsed edge, a planar border) has zero offsets, so it comes
+ * out exactly. Zeros are +0 (they must weld): no offset, sum or difference
+ * is -0, and so no point is. */
 typedef struct border_curve {
     float anchor[4];
     float offset[4][4];
+    float sum[2][4], diff[2][4];
     float end[2][4]; /* P0 and P3 themselves: corners are shared beyond the edge */
 } border_curve;
 
@@ -1005,8 +1039,15 @@ static void border_curves(const float p[4][4][4], border_curve e[4])
         _mm_storeu_ps(e[c].end[0], q0);
         _mm_storeu_ps(e[c].end[1], q3);
         _mm_storeu_ps(e[c].anchor, an);
-        for (int k = 0; k < 4; k++)
-            _mm_storeu_ps(e[c].offset[k], _mm_sub_ps(_mm_loadu_ps(q[k]), an));
+        __m128 o[4];
+        for (int k = 0; k < 4; k++) {
+            o[k] = _mm_sub_ps(_mm_loadu_ps(q[k]), an);
+            _mm_storeu_ps(e[c].offset[k], o[k]);
+        }
+        _mm_storeu_ps(e[c].sum[0], _mm_add_ps(o[0], o[3]));
+        _mm_storeu_ps(e[c].sum[1], _mm_add_ps(o[1], o[2]));
+        _mm_storeu_ps(e[c].diff[0], _mm_sub_ps(o[0], o[3]));
+        _mm_storeu_ps(e[c].diff[1], _mm_sub_ps(o[1], o[2]));
 #else
         for (int d = 0; d < 4; d++) {
             e[c].end[0][d] = q[0][d];
@@ -1014,6 +1055,10 @@ static void border_curves(const float p[4][4][4], border_curve e[4])
             e[c].anchor[d] = (q[0][d] + q[3][d]) * 0.5f;
             for (int k = 0; k < 4; k++)
                 e[c].offset[k][d] = q[k][d] - e[c].anchor[d];
+            e[c].sum[0][d] = e[c].offset[0][d] + e[c].offset[3][d];
+            e[c].sum[1][d] = e[c].offset[1][d] + e[c].offset[2][d];
+            e[c].diff[0][d] = e[c].offset[0][d] - e[c].offset[3][d];
+            e[c].diff[1][d] = e[c].offset[1][d] - e[c].offset[2][d];
         }
 #endif
     }
@@ -1057,37 +1102,63 @@ static void first_state(const float p[4][4][4], const border_curve *edge0, uint3
 }
 
 /* Point t/n of a border curve: the anchor plus the Bernstein sum of the
- * offsets paired symmetrically, so reversed control points with reversed
- * weights give the same bits (float addition commutes) and an edge shared
- * by two patches comes out identical whichever way each runs along it. */
+ * offsets, split into the part even under reversal (sums times sums of
+ * weights) and the odd part (differences times differences):
+ * w0 O0 + w3 O3 = ((w0 + w3)(O0 + O3) + (w0 - w3)(O0 - O3)) / 2, likewise
+ * for 1 and 2. Reversed control points with reversed weights flip the sign
+ * of both factors of each odd product, so an edge shared by two patches
+ * comes out bit-identical whichever way each runs along it, and the points
+ * at t and n - t share both parts (border_pair). */
 #if !defined(__SSE2__)
 static void border_point(const border_curve *e, const float w[4], float *o)
 {
-    for (int d = 0; d < 3; d++)
-        o[d] = e->anchor[d] + ((w[0] * e->offset[0][d] + w[3] * e->offset[3][d]) +
-                               (w[1] * e->offset[1][d] + w[2] * e->offset[2][d]));
+    float b[4];
+    border_weights(w, b);
+    for (int d = 0; d < 3; d++) {
+        float even = b[0] * e->sum[0][d] + b[1] * e->sum[1][d];
+        float odd = b[2] * e->diff[0][d] + b[3] * e->diff[1][d];
+        o[d] = e->anchor[d] + (even + odd);
+    }
 }
 #endif
 
 #if defined(__SSE2__)
-/* A border curve's anchor and offsets in registers, and its point at the
- * splatted weights w, paired exactly as border_point pairs them. */
+/* A border curve's anchor, sums and differences in registers, and its
+ * point at the splatted border weights b, as border_point computes it. */
 typedef struct border_regs {
-    __m128 an, o0, o1, o2, o3;
+    __m128 an, s0, s1, d0, d1;
 } border_regs;
 
 static border_regs border_load(const border_curve *e)
 {
-    border_regs r = {_mm_loadu_ps(e->anchor), _mm_loadu_ps(e->offset[0]), _mm_loadu_ps(e->offset[1]),
-                     _mm_loadu_ps(e->offset[2]), _mm_loadu_ps(e->offset[3])};
+    border_regs r = {_mm_loadu_ps(e->anchor), _mm_loadu_ps(e->sum[0]), _mm_loadu_ps(e->sum[1]),
+                     _mm_loadu_ps(e->diff[0]), _mm_loadu_ps(e->diff[1])};
     return r;
 }
 
-static __m128 border_at(const border_regs *r, const float *w)
+static __m128 border_even(const border_regs *r, const float *b)
 {
-    __m128 s = _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_load_ps(w), r->o0), _mm_mul_ps(_mm_load_ps(w + 12), r->o3)),
-                          _mm_add_ps(_mm_mul_ps(_mm_load_ps(w + 4), r->o1), _mm_mul_ps(_mm_load_ps(w + 8), r->o2)));
-    return _mm_add_ps(r->an, s);
+    return _mm_add_ps(_mm_mul_ps(_mm_load_ps(b), r->s0), _mm_mul_ps(_mm_load_ps(b + 4), r->s1));
+}
+
+static __m128 border_odd(const border_regs *r, const float *b)
+{
+    return _mm_add_ps(_mm_mul_ps(_mm_load_ps(b + 8), r->d0), _mm_mul_ps(_mm_load_ps(b + 12), r->d1));
+}
+
+static __m128 border_at(const border_regs *r, const float *b)
+{
+    return _mm_add_ps(r->an, _mm_add_ps(border_even(r, b), border_odd(r, b)));
+}
+
+/* Points t and n - t at once from the border weights at t: the even part
+ * is shared, the odd part's sign flips, and x - y is x + (-y) exactly, so
+ * both are border_at's bits. */
+static void border_pair(const border_regs *r, const float *b, __m128 *at_t, __m128 *at_n_t)
+{
+    __m128 even = border_even(r, b), odd = border_odd(r, b);
+    *at_t = _mm_add_ps(r->an, _mm_add_ps(even, odd));
+    *at_n_t = _mm_add_ps(r->an, _mm_sub_ps(even, odd));
 }
 
 static void store3(float *o, __m128 v)
@@ -1103,16 +1174,14 @@ static void border_row(const border_curve *e, const weight_table *wu, float *row
     border_regs r = border_load(e);
     for (uint32_t i = 1; i < wu->n; i++) {
         _Alignas(16) float scratch[16];
-        _mm_storeu_ps(row + (size_t)i * 3, border_at(&r, splat_at(wu, i, scratch)));
+        _mm_storeu_ps(row + (size_t)i * 3, border_at(&r, border_splat_at(wu, i, scratch)));
     }
 }
 #endif
 
 /* Overwrites the grid's border with each edge curve evaluated from its own
- * control points, so that neighbouring patches produce the same bits there;
- * row 0 only when asked (the forward differences start from it exactly). */
-static void grid_exact_edges(const border_curve e[4], const weight_table *wu, const weight_table *wv, bool row0,
-                             float *pos)
+ * control points, so that neighbouring patches produce the same bits there. */
+static void grid_exact_edges(const border_curve e[4], const weight_table *wu, const weight_table *wv, float *pos)
 {
     uint32_t nu = wu->n, nv = wv->n;
     size_t cols = (size_t)nu + 1;
@@ -1124,13 +1193,12 @@ static void grid_exact_edges(const border_curve e[4], const weight_table *wu, co
         border_regs r2 = border_load(&e[2]), r3 = border_load(&e[3]);
         for (uint32_t k = 1; k < nv; k++) {
             _Alignas(16) float scratch[16];
-            const float *w = splat_at(wv, k, scratch);
+            const float *w = border_splat_at(wv, k, scratch);
             float *o = pos + (size_t)k * cols * 3;
             store3(o, border_at(&r2, w));
             _mm_storeu_ps(o + (size_t)nu * 3, border_at(&r3, w));
         }
-        if (row0)
-            border_row(&e[0], wu, pos);
+        border_row(&e[0], wu, pos);
         border_row(&e[1], wu, pos + (size_t)nv * cols * 3);
     }
 #else
@@ -1143,8 +1211,7 @@ static void grid_exact_edges(const border_curve e[4], const weight_table *wu, co
     for (uint32_t i = 1; i < nu; i++) {
         float scratch[4];
         const float *w = weights_at(wu, i, scratch);
-        if (row0)
-            border_point(&e[0], w, pos + (size_t)i * 3);
+        border_point(&e[0], w, pos + (size_t)i * 3);
         border_point(&e[1], w, pos + ((size_t)nv * cols + i) * 3);
     }
 #endif
@@ -1186,7 +1253,8 @@ static void bezier_differences(__m128 q0, __m128 q1, __m128 q2, __m128 q3, __m12
 static border_regs border_from(__m128 q0, __m128 q1, __m128 q2, __m128 q3)
 {
     __m128 an = _mm_mul_ps(_mm_add_ps(q0, q3), _mm_set1_ps(0.5f));
-    border_regs r = {an, _mm_sub_ps(q0, an), _mm_sub_ps(q1, an), _mm_sub_ps(q2, an), _mm_sub_ps(q3, an)};
+    __m128 o0 = _mm_sub_ps(q0, an), o1 = _mm_sub_ps(q1, an), o2 = _mm_sub_ps(q2, an), o3 = _mm_sub_ps(q3, an);
+    border_regs r = {an, _mm_add_ps(o0, o3), _mm_add_ps(o1, o2), _mm_sub_ps(o0, o3), _mm_sub_ps(o1, o2)};
     return r;
 }
 
@@ -1255,16 +1323,28 @@ static void grid_small(const weight_table *wu, const weight_table *wv, const dou
 #define P(a, b) _mm_load_ps(p[a][b])
 
     /* The border, edge 0 (v = 0, P_a0) and 1 (v = 1, P_a3) first: the
-     * interior's stores never reach rows 0 and nv; each four-float store's
-     * spill lands on the next point, the last on a corner written after.
-     * The splat tables are always filled at these sizes. */
+     * interior's stores never reach rows 0 and nv. Points j and n - j come
+     * as a pair (border_pair); the left one's four-float store spills onto
+     * a point written after it (the next pair's, the middle one, or its own
+     * partner), the right one's and the middle one's could not, so they
+     * store three. The border tables are always filled at these sizes. */
     {
         border_regs e0 = border_from(P(0, 0), P(1, 0), P(2, 0), P(3, 0));
         border_regs e1 = border_from(P(0, 3), P(1, 3), P(2, 3), P(3, 3));
-        for (uint32_t j = 1; j < nu; j++) {
-            const float *w = wu->splat[j];
-            _mm_storeu_ps(pos + (size_t)j * 3, border_at(&e0, w));
-            _mm_storeu_ps(last + (size_t)j * 3, border_at(&e1, w));
+        uint32_t j = 1;
+        for (; 2 * j < nu; j++) {
+            const float *b = wu->border[j];
+            __m128 l0, r0, l1, r1;
+            border_pair(&e0, b, &l0, &r0);
+            border_pair(&e1, b, &l1, &r1);
+            _mm_storeu_ps(pos + (size_t)j * 3, l0);
+            store3(pos + (size_t)(nu - j) * 3, r0);
+            _mm_storeu_ps(last + (size_t)j * 3, l1);
+            store3(last + (size_t)(nu - j) * 3, r1);
+        }
+        if (2 * j == nu) {
+            store3(pos + (size_t)j * 3, border_at(&e0, wu->border[j]));
+            store3(last + (size_t)j * 3, border_at(&e1, wu->border[j]));
         }
     }
 
@@ -1289,16 +1369,29 @@ static void grid_small(const weight_table *wu, const weight_table *wv, const dou
     }
 
     /* edges 2 (u = 0, P_0b) and 3 (u = 1, P_3b) after the interior, whose
-     * last column spills onto u = 1; u = 1's own spill lands on the next
-     * row's u = 0 point, written next (the last on a corner, written last) */
+     * last column spills onto u = 1; u = 0 stores three floats (a spill
+     * would land on the interior), and so does u = 1 but for the upper
+     * point of each pair, whose spill lands on the next row's u = 0 point,
+     * written after it (the last on a corner, written last) */
     {
         border_regs e2 = border_from(P(0, 0), P(0, 1), P(0, 2), P(0, 3));
         border_regs e3 = border_from(P(3, 0), P(3, 1), P(3, 2), P(3, 3));
-        for (uint32_t k = 1; k < nv; k++) {
-            const float *w = wv->splat[k];
+        uint32_t k = 1;
+        for (; 2 * k < nv; k++) {
+            const float *b = wv->border[k];
+            __m128 l2, r2, l3, r3;
+            border_pair(&e2, b, &l2, &r2);
+            border_pair(&e3, b, &l3, &r3);
+            float *o = pos + (size_t)k * stride, *q = pos + (size_t)(nv - k) * stride;
+            _mm_storeu_ps(o + (size_t)nu * 3, l3);
+            store3(o, l2);
+            store3(q, r2);
+            store3(q + (size_t)nu * 3, r3);
+        }
+        if (2 * k == nv) {
             float *o = pos + (size_t)k * stride;
-            store3(o, border_at(&e2, w));
-            _mm_storeu_ps(o + (size_t)nu * 3, border_at(&e3, w));
+            store3(o, border_at(&e2, wv->border[k]));
+            store3(o + (size_t)nu * 3, border_at(&e3, wv->border[k]));
         }
     }
     /* the corners are the control points themselves */
@@ -1363,7 +1456,7 @@ static void grid_forward_difference(const fd_plan *plan, const double *cp, float
     if (nv < 4 || nv > fd_rows_per_block(nv))
         patch_control_curves(cp, c);
     fd_grid((const double(*)[12])c, (const float(*)[16])first, e[0].anchor, wu, nv, false, pos);
-    grid_exact_edges(e, wu, wv, false, pos);
+    grid_exact_edges(e, wu, wv, pos);
     if (du)
         grid_derivatives(wu, nv, cp, du, dv);
 }
@@ -1422,7 +1515,7 @@ static void grid_exact_edges_n(const double *cp, uint32_t nu, uint32_t nv, float
     border_curve e[4];
     patch_controls_f(cp, p);
     border_curves((const float(*)[4][4])p, e);
-    grid_exact_edges(e, &wu, &wv, true, pos);
+    grid_exact_edges(e, &wu, &wv, pos);
 }
 
 /* Output under construction in plain arrays sized from the estimate up
