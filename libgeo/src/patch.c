@@ -1291,10 +1291,10 @@ static void column_one(__m128 a0, __m128 a1, __m128 a2, __m128 a3, float *o, siz
     }
 }
 
-/* Steps the table D[m][p] one column along u. */
+/* Steps the table D[m][p] (m = 1..3) one column along u. */
 static void table_step(__m128 d[4][4])
 {
-    for (int m = 0; m < 4; m++) {
+    for (int m = 1; m < 4; m++) {
         d[m][0] = _mm_add_ps(d[m][0], d[m][1]);
         d[m][1] = _mm_add_ps(d[m][1], d[m][2]);
         d[m][2] = _mm_add_ps(d[m][2], d[m][3]);
@@ -1306,10 +1306,12 @@ static void table_step(__m128 d[4][4])
  * gets its differences Δv^m at v = 0; for each m the four of them are the
  * control points of a cubic in u, whose differences Δu^p give the table
  * D[m][p] = Δu^p Δv^m P(0, 0). Stepping the table along u gives, column by
- * column, the value and v-differences of that column, which the book's loop
- * then steps down the rows. Only the interior is kept: the border is each
- * edge curve evaluated exactly from its own control points, as
- * grid_exact_edges evaluates it, so that neighbours share its bits. */
+ * column, the v-differences of that column; with its value on the v = 0
+ * edge, the book's loop then steps it down the rows. Only the interior is
+ * kept: the border is each edge curve evaluated exactly from its own
+ * control points, as grid_exact_edges evaluates it, so that neighbours
+ * share its bits; and the columns start from the v = 0 edge's points
+ * (m = 0 needs no table row). */
 static void grid_small(const weight_table *wu, const weight_table *wv, const double *cp, float *pos)
 {
     uint32_t nu = wu->n, nv = wv->n;
@@ -1328,6 +1330,7 @@ static void grid_small(const weight_table *wu, const weight_table *wv, const dou
      * a point written after it (the next pair's, the middle one, or its own
      * partner), the right one's and the middle one's could not, so they
      * store three. The border tables are always filled at these sizes. */
+    _Alignas(16) float edge0[FD_SMALL + 1][4]; /* the v = 0 points again, where the columns read them */
     {
         border_regs e0 = border_from(P(0, 0), P(1, 0), P(2, 0), P(3, 0));
         border_regs e1 = border_from(P(0, 3), P(1, 3), P(2, 3), P(3, 3));
@@ -1337,13 +1340,17 @@ static void grid_small(const weight_table *wu, const weight_table *wv, const dou
             __m128 l0, r0, l1, r1;
             border_pair(&e0, b, &l0, &r0);
             border_pair(&e1, b, &l1, &r1);
+            _mm_store_ps(edge0[j], l0);
+            _mm_store_ps(edge0[nu - j], r0);
             _mm_storeu_ps(pos + (size_t)j * 3, l0);
             store3(pos + (size_t)(nu - j) * 3, r0);
             _mm_storeu_ps(last + (size_t)j * 3, l1);
             store3(last + (size_t)(nu - j) * 3, r1);
         }
         if (2 * j == nu) {
-            store3(pos + (size_t)j * 3, border_at(&e0, wu->border[j]));
+            __m128 m0 = border_at(&e0, wu->border[j]);
+            _mm_store_ps(edge0[j], m0);
+            store3(pos + (size_t)j * 3, m0);
             store3(last + (size_t)j * 3, border_at(&e1, wu->border[j]));
         }
     }
@@ -1353,19 +1360,20 @@ static void grid_small(const weight_table *wu, const weight_table *wv, const dou
     for (int a = 0; a < 4; a++)
         bezier_differences(P(a, 0), P(a, 1), P(a, 2), P(a, 3), _mm_set1_ps(3 * hv), _mm_set1_ps(3 * hv * hv),
                            _mm_set1_ps(hv * hv * hv), s[a]);
-    for (int m = 0; m < 4; m++)
+    for (int m = 1; m < 4; m++)
         bezier_differences(s[0][m], s[1][m], s[2][m], s[3][m], _mm_set1_ps(3 * hu), _mm_set1_ps(3 * hu * hu),
                            _mm_set1_ps(hu * hu * hu), d[m]);
     uint32_t i = 1;
     for (; i + 1 < nu; i += 2) {
         table_step(d);
-        __m128 a0 = d[0][0], a1 = d[1][0], a2 = d[2][0], a3 = d[3][0];
+        __m128 a1 = d[1][0], a2 = d[2][0], a3 = d[3][0];
         table_step(d);
-        column_pair(a0, a1, a2, a3, d[0][0], d[1][0], d[2][0], d[3][0], pos + (size_t)i * 3, stride, nv);
+        column_pair(_mm_load_ps(edge0[i]), a1, a2, a3, _mm_load_ps(edge0[i + 1]), d[1][0], d[2][0], d[3][0],
+                    pos + (size_t)i * 3, stride, nv);
     }
     if (i < nu) {
         table_step(d);
-        column_one(d[0][0], d[1][0], d[2][0], d[3][0], pos + (size_t)i * 3, stride, nv);
+        column_one(_mm_load_ps(edge0[i]), d[1][0], d[2][0], d[3][0], pos + (size_t)i * 3, stride, nv);
     }
 
     /* edges 2 (u = 0, P_0b) and 3 (u = 1, P_3b) after the interior, whose
