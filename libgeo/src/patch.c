@@ -1167,14 +1167,70 @@ static void store3(float *o, __m128 v)
     _mm_store_ss(o + 2, _mm_movehl_ps(v, v));
 }
 
-/* Interior points of a row edge (i = 1..n-1), four-float stores whose spill
- * the next point, and at the end the corner, overwrites. */
-static void border_row(const border_curve *e, const weight_table *wu, float *row)
+/* The interior points of the row edges v = 0 (e0, into row0) and v = 1
+ * (e1, into row1), points t and n - t as a pair (border_pair). The left
+ * one's four-float store spills onto a point written after it (the next
+ * pair's, the middle one, or its own partner), the right one's and the
+ * middle one's could not, so they store three. `copy`, when given, also
+ * receives e0's points as (x, y, z, 0). */
+static inline void border_rows(const border_regs *e0, const border_regs *e1, const weight_table *wu, float *row0,
+                               float *row1, float (*copy)[4])
 {
-    border_regs r = border_load(e);
-    for (uint32_t i = 1; i < wu->n; i++) {
+    uint32_t n = wu->n, t = 1;
+    for (; 2 * t < n; t++) {
         _Alignas(16) float scratch[16];
-        _mm_storeu_ps(row + (size_t)i * 3, border_at(&r, border_splat_at(wu, i, scratch)));
+        const float *b = border_splat_at(wu, t, scratch);
+        __m128 l0, r0, l1, r1;
+        border_pair(e0, b, &l0, &r0);
+        border_pair(e1, b, &l1, &r1);
+        if (copy) {
+            _mm_store_ps(copy[t], l0);
+            _mm_store_ps(copy[n - t], r0);
+        }
+        _mm_storeu_ps(row0 + (size_t)t * 3, l0);
+        store3(row0 + (size_t)(n - t) * 3, r0);
+        _mm_storeu_ps(row1 + (size_t)t * 3, l1);
+        store3(row1 + (size_t)(n - t) * 3, r1);
+    }
+    if (2 * t == n) {
+        _Alignas(16) float scratch[16];
+        const float *b = border_splat_at(wu, t, scratch);
+        __m128 m0 = border_at(e0, b);
+        if (copy)
+            _mm_store_ps(copy[t], m0);
+        store3(row0 + (size_t)t * 3, m0);
+        store3(row1 + (size_t)t * 3, border_at(e1, b));
+    }
+}
+
+/* The interior points of the column edges u = 0 (e2) and u = 1 (e3) of a
+ * grid of nu + 1 columns at pos, paired likewise. u = 0 stores three
+ * floats (a spill would land on the interior), and so does u = 1 but for
+ * the lower point of each pair, whose spill lands on the next row's u = 0
+ * point, written after it (the last on a corner, written last). */
+static inline void border_columns(const border_regs *e2, const border_regs *e3, const weight_table *wv, uint32_t nu,
+                                  float *pos)
+{
+    uint32_t n = wv->n, t = 1;
+    size_t stride = ((size_t)nu + 1) * 3;
+    for (; 2 * t < n; t++) {
+        _Alignas(16) float scratch[16];
+        const float *b = border_splat_at(wv, t, scratch);
+        __m128 l2, r2, l3, r3;
+        border_pair(e2, b, &l2, &r2);
+        border_pair(e3, b, &l3, &r3);
+        float *o = pos + (size_t)t * stride, *q = pos + (size_t)(n - t) * stride;
+        _mm_storeu_ps(o + (size_t)nu * 3, l3);
+        store3(o, l2);
+        store3(q, r2);
+        store3(q + (size_t)nu * 3, r3);
+    }
+    if (2 * t == n) {
+        _Alignas(16) float scratch[16];
+        const float *b = border_splat_at(wv, t, scratch);
+        float *o = pos + (size_t)t * stride;
+        store3(o, border_at(e2, b));
+        store3(o + (size_t)nu * 3, border_at(e3, b));
     }
 }
 #endif
@@ -1187,19 +1243,11 @@ static void grid_exact_edges(const border_curve e[4], const weight_table *wu, co
     size_t cols = (size_t)nu + 1;
 #if defined(__SSE2__)
     {
-        /* columns u = 0 and u = 1 share their weights; u = 1's four-float
-         * store spills into the next row's u = 0 point, written next (the
-         * last into a corner, written last) */
-        border_regs r2 = border_load(&e[2]), r3 = border_load(&e[3]);
-        for (uint32_t k = 1; k < nv; k++) {
-            _Alignas(16) float scratch[16];
-            const float *w = border_splat_at(wv, k, scratch);
-            float *o = pos + (size_t)k * cols * 3;
-            store3(o, border_at(&r2, w));
-            _mm_storeu_ps(o + (size_t)nu * 3, border_at(&r3, w));
-        }
-        border_row(&e[0], wu, pos);
-        border_row(&e[1], wu, pos + (size_t)nv * cols * 3);
+        border_regs r[4];
+        for (int c = 0; c < 4; c++)
+            r[c] = border_load(&e[c]);
+        border_columns(&r[2], &r[3], wv, nu, pos);
+        border_rows(&r[0], &r[1], wu, pos, pos + (size_t)nv * cols * 3, NULL);
     }
 #else
     for (uint32_t k = 1; k < nv; k++) {
@@ -1325,34 +1373,12 @@ static void grid_small(const weight_table *wu, const weight_table *wv, const dou
 #define P(a, b) _mm_load_ps(p[a][b])
 
     /* The border, edge 0 (v = 0, P_a0) and 1 (v = 1, P_a3) first: the
-     * interior's stores never reach rows 0 and nv. Points j and n - j come
-     * as a pair (border_pair); the left one's four-float store spills onto
-     * a point written after it (the next pair's, the middle one, or its own
-     * partner), the right one's and the middle one's could not, so they
-     * store three. The border tables are always filled at these sizes. */
+     * interior's stores never reach rows 0 and nv. */
     _Alignas(16) float edge0[FD_SMALL + 1][4]; /* the v = 0 points again, where the columns read them */
     {
         border_regs e0 = border_from(P(0, 0), P(1, 0), P(2, 0), P(3, 0));
         border_regs e1 = border_from(P(0, 3), P(1, 3), P(2, 3), P(3, 3));
-        uint32_t j = 1;
-        for (; 2 * j < nu; j++) {
-            const float *b = wu->border[j];
-            __m128 l0, r0, l1, r1;
-            border_pair(&e0, b, &l0, &r0);
-            border_pair(&e1, b, &l1, &r1);
-            _mm_store_ps(edge0[j], l0);
-            _mm_store_ps(edge0[nu - j], r0);
-            _mm_storeu_ps(pos + (size_t)j * 3, l0);
-            store3(pos + (size_t)(nu - j) * 3, r0);
-            _mm_storeu_ps(last + (size_t)j * 3, l1);
-            store3(last + (size_t)(nu - j) * 3, r1);
-        }
-        if (2 * j == nu) {
-            __m128 m0 = border_at(&e0, wu->border[j]);
-            _mm_store_ps(edge0[j], m0);
-            store3(pos + (size_t)j * 3, m0);
-            store3(last + (size_t)j * 3, border_at(&e1, wu->border[j]));
-        }
+        border_rows(&e0, &e1, wu, pos, last, edge0);
     }
 
     float hu = 1.0f / (float)nu, hv = 1.0f / (float)nv;
@@ -1377,30 +1403,11 @@ static void grid_small(const weight_table *wu, const weight_table *wv, const dou
     }
 
     /* edges 2 (u = 0, P_0b) and 3 (u = 1, P_3b) after the interior, whose
-     * last column spills onto u = 1; u = 0 stores three floats (a spill
-     * would land on the interior), and so does u = 1 but for the upper
-     * point of each pair, whose spill lands on the next row's u = 0 point,
-     * written after it (the last on a corner, written last) */
+     * last column spills onto u = 1 */
     {
         border_regs e2 = border_from(P(0, 0), P(0, 1), P(0, 2), P(0, 3));
         border_regs e3 = border_from(P(3, 0), P(3, 1), P(3, 2), P(3, 3));
-        uint32_t k = 1;
-        for (; 2 * k < nv; k++) {
-            const float *b = wv->border[k];
-            __m128 l2, r2, l3, r3;
-            border_pair(&e2, b, &l2, &r2);
-            border_pair(&e3, b, &l3, &r3);
-            float *o = pos + (size_t)k * stride, *q = pos + (size_t)(nv - k) * stride;
-            _mm_storeu_ps(o + (size_t)nu * 3, l3);
-            store3(o, l2);
-            store3(q, r2);
-            store3(q + (size_t)nu * 3, r3);
-        }
-        if (2 * k == nv) {
-            float *o = pos + (size_t)k * stride;
-            store3(o, border_at(&e2, wv->border[k]));
-            store3(o + (size_t)nu * 3, border_at(&e3, wv->border[k]));
-        }
+        border_columns(&e2, &e3, wv, nu, pos);
     }
     /* the corners are the control points themselves */
     store3(pos, P(0, 0));
