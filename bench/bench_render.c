@@ -240,12 +240,13 @@ static void phases(const char *input)
     printf("   %-28s %8.3f %8.3f\n", "sum", cold, warm);
 }
 
-/* Frames of a turntable in an 800x600 4x MSAA target, as geo-view draws them. */
-static void frame_loop(const geo_mesh *mesh, const char *label, geo_render_reorder reorder)
+/* Frames of a turntable in an 800x600 target with `samples` samples per
+ * pixel (4: what a still frame of geo-view costs, 0: a moving one). */
+static void frame_loop(const geo_mesh *mesh, const char *label, geo_render_reorder reorder, uint32_t samples)
 {
     enum { FRAMES = 12 };
     geo_render_context *ctx;
-    if (geo_render_context_create(GEO_RENDER_BACKEND_AUTO, 800, 600, 4, &ctx))
+    if (geo_render_context_create(GEO_RENDER_BACKEND_AUTO, 800, 600, samples, &ctx))
         return;
     geo_renderer *r;
     if (geo_renderer_create(geo_render_context_gl(ctx), &r)) {
@@ -283,9 +284,32 @@ static void frames(const char *input)
     printf("-- interactive frames, %u triangles, 800x600, 4 samples per pixel (median of 12 turntable frames)\n",
            mesh->face_count);
     printf("   %-34s %9s %9s %9s\n", "index order", "wall ms", "CPU ms", "upload s");
-    frame_loop(mesh, "as read, reorder never", GEO_RENDER_REORDER_NEVER);
-    frame_loop(mesh, "as read, reorder auto", GEO_RENDER_REORDER_AUTO);
-    frame_loop(mesh, "as read, reorder always", GEO_RENDER_REORDER_ALWAYS);
+    frame_loop(mesh, "as read, reorder never", GEO_RENDER_REORDER_NEVER, 4);
+    frame_loop(mesh, "as read, reorder auto", GEO_RENDER_REORDER_AUTO, 4);
+    frame_loop(mesh, "as read, reorder always", GEO_RENDER_REORDER_ALWAYS, 4);
+    /* What geo-view draws while the camera moves: one sample per pixel, and
+     * above --reduce-above triangles the simplified mesh it made at load. */
+    printf("   moving-frame variants (reorder auto; simplify s = geo_lod_simplify of the full mesh)\n");
+    frame_loop(mesh, "full mesh, 1 sample", GEO_RENDER_REORDER_AUTO, 0);
+    static const uint64_t reduced[] = {75000, 150000, 250000};
+    for (size_t i = 0; i < sizeof reduced / sizeof reduced[0]; i++) {
+        geo_mesh *copy;
+        if (geo_mesh_copy(mesh, &copy))
+            break;
+        geo_lod_options lo = geo_lod_options_default();
+        lo.target_triangles = reduced[i];
+        double c0 = bench_cpu_seconds();
+        geo_status s = geo_lod_simplify(copy, &lo, NULL);
+        double simplify = bench_cpu_seconds() - c0;
+        if (!s) {
+            char label[96];
+            snprintf(label, sizeof label, "reduced %uk, 1 sample (%.1f s)", (unsigned)(reduced[i] / 1000), simplify);
+            frame_loop(copy, label, GEO_RENDER_REORDER_AUTO, 0);
+            snprintf(label, sizeof label, "reduced %uk, 4 samples", (unsigned)(reduced[i] / 1000));
+            frame_loop(copy, label, GEO_RENDER_REORDER_AUTO, 4);
+        }
+        geo_mesh_destroy(copy);
+    }
     /* Triangles shuffled (a seeded Fisher-Yates): the order a file written
      * without locality has. */
     uint64_t state = 0x9e3779b97f4a7c15ull;
@@ -297,8 +321,8 @@ static void frames(const char *input)
         memcpy(mesh->indices + 3 * (size_t)i, mesh->indices + 3 * (size_t)j, sizeof tmp);
         memcpy(mesh->indices + 3 * (size_t)j, tmp, sizeof tmp);
     }
-    frame_loop(mesh, "shuffled, reorder never", GEO_RENDER_REORDER_NEVER);
-    frame_loop(mesh, "shuffled, reorder auto", GEO_RENDER_REORDER_AUTO);
+    frame_loop(mesh, "shuffled, reorder never", GEO_RENDER_REORDER_NEVER, 4);
+    frame_loop(mesh, "shuffled, reorder auto", GEO_RENDER_REORDER_AUTO, 4);
     geo_mesh_destroy(mesh);
 }
 #endif
@@ -357,6 +381,20 @@ static void cache_order(const char *path, const char *label, bool shuffle)
     geo_mesh_destroy(mesh);
 }
 
+/* GEO_BENCH_SECTIONS: a comma-separated subset of phases, order, frames,
+ * view, end (default: all). */
+static bool section(const char *name)
+{
+    const char *list = getenv("GEO_BENCH_SECTIONS");
+    if (!list || !*list)
+        return true;
+    size_t n = strlen(name);
+    for (const char *p = list; (p = strstr(p, name)) != NULL; p += n)
+        if ((p == list || p[-1] == ',') && (p[n] == 0 || p[n] == ','))
+            return true;
+    return false;
+}
+
 int main(int argc, char **argv)
 {
     char input[PATH_MAX];
@@ -367,8 +405,10 @@ int main(int argc, char **argv)
         return 1;
     }
 #ifdef GEO_BENCH_HAVE_RENDER
-    phases(input); /* first, while the process's memory is still fresh */
+    if (section("phases"))
+        phases(input); /* first, while the process's memory is still fresh */
 #endif
+    if (section("order")) {
     printf("-- vertex cache order: FIFO-16 ACMR of the input, libgeo (Forsyth, LRU 32) and meshopt_optimizeVertexCache\n");
     printf("   %-24s %9s %7s %7s %7s %7s %7s %7s %6s %6s %6s\n", "mesh", "tris", "input", "geo", "atvr", "geo/mo",
            "meshopt", "atvr", "geo s", "mo s", "ratio");
@@ -378,10 +418,13 @@ int main(int argc, char **argv)
     cache_order(bunny, "bunny00 shuffled", true);
     cache_order(input, "bunny00 loop 2", false);
     cache_order(input, "bunny00 loop 2 shuffled", true);
+    }
 #ifdef GEO_BENCH_HAVE_RENDER
-    frames(input);
+    if (section("frames"))
+        frames(input);
 #endif
-    end_to_end(input);
+    if (section("end"))
+        end_to_end(input);
     printf("peak RSS of the bench process itself: %.1f MB\n", bench_peak_rss_mb());
     return 0;
 }

@@ -3,15 +3,24 @@
  * turntable orbiting, pan, zoom, fit-to-view and standard views; picking by
  * ray casting in model coordinates (§6.9.1); a stats overlay in a built-in
  * bitmap font (§11.5); watch mode, drag-and-drop, a level-of-detail slider
- * for progressive meshes and a reduced mesh while the camera moves on very
- * large ones. `--script FILE` replays commands (key and mouse events,
- * screenshots), so tests can drive it under Xvfb. */
+ * for progressive meshes and a reduced mesh while the camera moves on large
+ * ones. `--script FILE` replays commands (key and mouse events,
+ * screenshots), so tests can drive it under Xvfb.
+ *
+ * Frames come in two qualities. While the camera moves: one sample per
+ * pixel straight into the window, and the simplified mesh on large models.
+ * Once it stops: the full mesh, antialiased, into an offscreen target that
+ * is then copied to the window; that image is kept, so a frame whose scene
+ * has not changed (the overlay, a pick, the pointer passing over the window)
+ * costs a copy instead of a redraw. */
 #define _POSIX_C_SOURCE 200809L
 /* Our own GL 3.3 core declarations (gl.h), not the compatibility GL/gl.h. */
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 #include <getopt.h>
 #include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,7 +42,8 @@
 static void usage(FILE *out)
 {
     fprintf(out,
-            "Usage: geo-view FILE [--size WxH] [--view V] [--watch] [--reduce-above N] [--script FILE]\n\n"
+            "Usage: geo-view FILE [--size WxH] [--view V] [--watch] [--reduce-above N] [--samples N]\n"
+            "                [--script FILE]\n\n"
             "FILE is a mesh (obj, off, ply, stl, ...) or a progressive mesh (.pm from\n"
             "geo simplify --progressive), whose level of detail the LOD slider chooses.\n\n"
             "Mouse: left drag rotates (virtual trackball, or turntable in orbit mode)\n"
@@ -50,19 +60,73 @@ static void usage(FILE *out)
             "       [ / ] coarser / finer level of detail   Home / End coarsest / finest\n"
             "       P screenshot (geo-view-NNN.png)   Q / Esc quit\n\n"
             "--watch            reload FILE when it changes (the camera stays)\n"
-            "--reduce-above N   above N triangles (default 2000000) draw a simplified mesh,\n"
-            "                   made once at load, while the camera moves\n"
+            "--reduce-above N   above N triangles (default 300000) draw a simplified mesh\n"
+            "                   (N/4 triangles, at most 250000) while the camera moves; it is\n"
+            "                   made once per file, in the background (the full mesh, one\n"
+            "                   sample per pixel, is drawn until it is ready)\n"
+            "--samples N        antialiasing of the still frame: 0 or 1 none, 2 or more four\n"
+            "                   samples per pixel (2x2 supersampling on a software rasteriser,\n"
+            "                   MSAA elsewhere); default 4, 0 with --script. Frames drawn while\n"
+            "                   the camera moves have one sample per pixel.\n"
             "--script FILE runs one command a line, then exits (the overlay starts off):\n"
             "       view NAME | key K | drag X0 Y0 X1 Y1 | pan DX DY | zoom FACTOR |\n"
             "       press X Y [left|right|middle] | move X Y | release X Y | click X Y |\n"
-            "       lod FRACTION | stats | drop PATH | wait-reload SECONDS | screenshot PATH\n"
+            "       lod FRACTION | stats | timing | drop PATH | wait-reload SECONDS |\n"
+            "       screenshot PATH\n"
             "       (coordinates in window pixels; # starts a comment; key takes a letter,\n"
             "       digit, [ ] + - or space, left, right, up, down, home, end). click, lod\n"
-            "       and stats print one line on stdout.\n"
+            "       and stats print one line on stdout; timing prints the median CPU ms\n"
+            "       (user+sys of the process) and wall ms of the moving, still and reused\n"
+            "       frames since the last timing (draw, overlay and swap) and starts anew.\n"
             "Exit codes: 0 ok, 1 bad data, 2 usage, 3 I/O, 4 no display or GL 3.3.\n");
 }
 
-enum { DEFAULT_REDUCE_ABOVE = 2000000, REDUCED_TRIANGLES = 250000 };
+/* On llvmpipe (2 cores, 800x600) a moving frame of 1.2 M triangles costs
+ * about 130 CPU-ms at one sample per pixel, and 15 with the 75 000-triangle
+ * simplification this threshold gives it (bench_render); below 300 000
+ * triangles the full mesh stays under about 40 ms. */
+enum { DEFAULT_REDUCE_ABOVE = 300000, REDUCED_TRIANGLES = 250000, DEFAULT_SAMPLES = 4 };
+
+/* The reduced mesh is simplified on its own thread so a large file shows
+ * (and turns, at full detail) at once instead of after seconds of edge
+ * collapses. The thread owns `mesh` until it sets state to DONE; a job the
+ * viewer no longer wants is ABANDONED, and whichever side comes last frees it. */
+enum { JOB_RUNNING = 0, JOB_DONE = 1, JOB_ABANDONED = 2 };
+typedef struct reduce_job {
+    pthread_t thread;
+    geo_mesh *mesh; /* a copy of the full mesh, simplified in place */
+    geo_lod_options options;
+    geo_lod_stats stats;
+    geo_status status;
+    char error[512];
+    uint64_t source_triangles;
+    double started;
+    bool threaded; /* else it ran on the main thread */
+    atomic_int state;
+} reduce_job;
+
+/* Where still frames are drawn: `fbo` at scale x the window's size with
+ * `samples` (0: one), resolved into `resolve_fbo` when either is above one;
+ * the resolved image is kept with the key it was drawn for. */
+typedef struct scene_key {
+    geo_render_options options;
+    int width, height;
+    uint64_t generation;
+} scene_key;
+typedef struct scene_target {
+    GLuint fbo, color, depth, resolve_fbo, resolve_color;
+    int width, height, scale, samples;
+    bool failed; /* could not be made: still frames go to the window */
+    bool valid;
+    scene_key key;
+} scene_target;
+
+/* Per-frame times for the script's `timing` command. */
+enum { FRAME_MOVING = 0, FRAME_STILL, FRAME_REUSED, FRAME_KINDS, TIMING_CAPACITY = 4096 };
+typedef struct frame_times {
+    double cpu_ms[FRAME_KINDS][TIMING_CAPACITY], wall_ms[FRAME_KINDS][TIMING_CAPACITY];
+    unsigned count[FRAME_KINDS];
+} frame_times;
 
 typedef struct file_stamp {
     long long mtime_sec, mtime_nsec, size, inode;
@@ -84,6 +148,8 @@ typedef struct viewer {
     uint32_t level;               /* pm: vertices of the current level */
     uint64_t reduce_above;        /* draw the reduced mesh while moving above this many triangles */
     uint64_t reduced_triangles;   /* 0: no reduced mesh */
+    reduce_job *job;              /* the reduced mesh being made, or NULL */
+    uint64_t generation;          /* counts the meshes shown (keys the kept still frame) */
     geo_pick *pick;               /* built on the first click after a change */
 
     /* Watch mode. */
@@ -110,12 +176,27 @@ typedef struct viewer {
     bool has_hit;
     geo_pick_hit hit;
     int screenshots;
+
+    /* Still frames. */
+    unsigned samples;
+    bool software; /* a CPU rasteriser: antialias by supersampling */
+    scene_target scene;
+    int last_kind; /* FRAME_* of the last draw */
+    frame_times *times; /* scripts only */
 } viewer;
 
 static double now_seconds(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* User + sys of the whole process: llvmpipe's rasteriser threads included. */
+static double cpu_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -311,35 +392,97 @@ static int exit_code(geo_status s)
 }
 
 /* The reduced mesh drawn while the camera moves: a real simplification
- * (quadric edge collapse, §13.8) computed once, here, rather than every k-th
- * triangle, so the silhouette holds while dragging. */
+ * (quadric edge collapse, §13.8) computed once per file rather than every
+ * k-th triangle, so the silhouette holds while dragging. */
+static void *reduce_thread(void *arg)
+{
+    reduce_job *job = arg;
+    job->status = geo_lod_simplify(job->mesh, &job->options, &job->stats);
+    if (job->status)
+        snprintf(job->error, sizeof job->error, "%s", geo_last_error());
+    if (atomic_exchange(&job->state, JOB_DONE) == JOB_ABANDONED) {
+        geo_mesh_destroy(job->mesh);
+        free(job);
+    }
+    return NULL;
+}
+
+/* Forgets the job without waiting for it. */
+static void reduce_abandon(viewer *v)
+{
+    reduce_job *job = v->job;
+    if (!job)
+        return;
+    v->job = NULL;
+    if (atomic_exchange(&job->state, JOB_ABANDONED) == JOB_DONE) {
+        if (job->threaded)
+            pthread_join(job->thread, NULL);
+        geo_mesh_destroy(job->mesh);
+        free(job);
+    } else {
+        pthread_detach(job->thread);
+    }
+}
+
+/* Takes over a finished job's mesh (waiting for it with `wait`); whether
+ * the reduced mesh changed. Needs the GL context. */
+static bool reduce_collect(viewer *v, bool wait)
+{
+    reduce_job *job = v->job;
+    if (!job || (!wait && atomic_load(&job->state) != JOB_DONE))
+        return false;
+    if (job->threaded)
+        pthread_join(job->thread, NULL);
+    v->job = NULL;
+    geo_status s = job->status;
+    if (s)
+        geo_fail(s, "%s", job->error);
+    if (!s && !v->reduced_renderer)
+        s = geo_renderer_create(&v->gl, &v->reduced_renderer);
+    if (!s)
+        s = geo_renderer_upload(v->reduced_renderer, job->mesh);
+    if (s) {
+        fprintf(stderr, "geo-view: no reduced mesh: %s\n", geo_last_error());
+    } else {
+        v->reduced_triangles = job->stats.triangles_out;
+        fprintf(stderr, "geo-view: %llu triangles: drawing %llu while the camera moves (simplified in %.2f s)\n",
+                (unsigned long long)job->source_triangles, (unsigned long long)job->stats.triangles_out,
+                now_seconds() - job->started);
+    }
+    geo_mesh_destroy(job->mesh);
+    free(job);
+    return true;
+}
+
 static geo_status make_reduced(viewer *v, const geo_mesh *mesh, uint64_t triangles)
 {
+    reduce_abandon(v);
     v->reduced_triangles = 0;
     if (triangles <= v->reduce_above)
         return GEO_OK;
     uint64_t target = v->reduce_above / 4 < REDUCED_TRIANGLES ? v->reduce_above / 4 : REDUCED_TRIANGLES;
     if (target < 4)
         target = 4;
-    geo_mesh *copy;
-    geo_status s = geo_mesh_copy(mesh, &copy);
-    if (s)
+    reduce_job *job = calloc(1, sizeof *job);
+    if (!job)
+        return geo_fail_oom();
+    geo_status s = geo_mesh_copy(mesh, &job->mesh);
+    if (s) {
+        free(job);
         return s;
-    geo_lod_options lo = geo_lod_options_default();
-    lo.target_triangles = target;
-    geo_lod_stats stats;
-    double t0 = now_seconds();
-    s = geo_lod_simplify(copy, &lo, &stats);
-    if (!s && !v->reduced_renderer)
-        s = geo_renderer_create(&v->gl, &v->reduced_renderer);
-    if (!s)
-        s = geo_renderer_upload(v->reduced_renderer, copy);
-    geo_mesh_destroy(copy);
-    if (s)
-        return s;
-    v->reduced_triangles = stats.triangles_out;
-    fprintf(stderr, "geo-view: %llu triangles: drawing %llu while the camera moves (simplified in %.2f s)\n",
-            (unsigned long long)triangles, (unsigned long long)stats.triangles_out, now_seconds() - t0);
+    }
+    job->options = geo_lod_options_default();
+    job->options.target_triangles = target;
+    job->source_triangles = triangles;
+    job->started = now_seconds();
+    atomic_init(&job->state, JOB_RUNNING);
+    job->threaded = pthread_create(&job->thread, NULL, reduce_thread, job) == 0;
+    v->job = job;
+    if (!job->threaded) /* no thread to be had: simplify here, at load */
+        reduce_thread(job);
+    /* Scripts see the same frames every run: the reduced mesh is there from the first command. */
+    if (v->scripted)
+        reduce_collect(v, true);
     return GEO_OK;
 }
 
@@ -351,6 +494,7 @@ static geo_status show_mesh(viewer *v, geo_mesh *mesh)
         return s;
     geo_mesh_destroy(v->mesh);
     v->mesh = mesh;
+    v->generation++;
     geo_pick_destroy(v->pick);
     v->pick = NULL;
     v->has_hit = false;
@@ -662,19 +806,148 @@ static void draw_overlay(viewer *v, int w, int h)
     }
 }
 
+static void scene_target_release(viewer *v)
+{
+    scene_target *t = &v->scene;
+    const geo_gl *gl = &v->gl;
+    if (t->fbo) {
+        gl->DeleteFramebuffers(1, &t->fbo);
+        gl->DeleteRenderbuffers(1, &t->color);
+        gl->DeleteRenderbuffers(1, &t->depth);
+    }
+    if (t->resolve_fbo) {
+        gl->DeleteFramebuffers(1, &t->resolve_fbo);
+        gl->DeleteRenderbuffers(1, &t->resolve_color);
+    }
+    bool failed = t->failed;
+    memset(t, 0, sizeof *t);
+    t->failed = failed;
+}
+
+/* The offscreen target for still frames at the window's size. As in geo
+ * render: four samples per pixel are 2x2 supersampling on a CPU rasteriser
+ * (llvmpipe's MSAA costs more than shading four times the pixels, and its
+ * box-filtered resolve is the same), MSAA elsewhere. */
+static bool scene_target_ready(viewer *v, int w, int h)
+{
+    scene_target *t = &v->scene;
+    if (t->failed)
+        return false;
+    if (t->fbo && t->width == w && t->height == h)
+        return true;
+    scene_target_release(v);
+    const geo_gl *gl = &v->gl;
+    GLint max_samples = 0, max_size = 0;
+    gl->GetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    gl->GetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
+    t->scale = 1;
+    t->samples = v->samples >= 2 ? (int)v->samples : 0;
+    if (t->samples && v->software && 2 * w <= max_size && 2 * h <= max_size) {
+        t->scale = 2;
+        t->samples = 0;
+    }
+    if (t->samples > max_samples)
+        t->samples = max_samples >= 2 ? max_samples : 0;
+    t->width = w;
+    t->height = h;
+    GLsizei sw = (GLsizei)(w * t->scale), sh = (GLsizei)(h * t->scale);
+    gl->GenFramebuffers(1, &t->fbo);
+    gl->GenRenderbuffers(1, &t->color);
+    gl->GenRenderbuffers(1, &t->depth);
+    gl->BindFramebuffer(GL_FRAMEBUFFER, t->fbo);
+    gl->BindRenderbuffer(GL_RENDERBUFFER, t->color);
+    gl->RenderbufferStorageMultisample(GL_RENDERBUFFER, t->samples, GL_RGBA8, sw, sh);
+    gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t->color);
+    gl->BindRenderbuffer(GL_RENDERBUFFER, t->depth);
+    gl->RenderbufferStorageMultisample(GL_RENDERBUFFER, t->samples, GL_DEPTH_COMPONENT24, sw, sh);
+    gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t->depth);
+    bool ok = gl->CheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    if (ok && (t->scale > 1 || t->samples)) {
+        gl->GenFramebuffers(1, &t->resolve_fbo);
+        gl->GenRenderbuffers(1, &t->resolve_color);
+        gl->BindFramebuffer(GL_FRAMEBUFFER, t->resolve_fbo);
+        gl->BindRenderbuffer(GL_RENDERBUFFER, t->resolve_color);
+        gl->RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+        gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t->resolve_color);
+        ok = gl->CheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    }
+    gl->BindRenderbuffer(GL_RENDERBUFFER, 0);
+    gl->BindFramebuffer(GL_FRAMEBUFFER, 0);
+    if (gl->GetError() != GL_NO_ERROR || !ok) {
+        fprintf(stderr, "geo-view: no %dx%d offscreen target: still frames are not antialiased\n", w, h);
+        scene_target_release(v);
+        t->failed = true;
+        return false;
+    }
+    return true;
+}
+
+/* The still frame for the current scene into the offscreen target, unless
+ * the one kept there is already it; whether it was drawn. */
+static geo_status draw_still(viewer *v, int w, int h, bool *drew)
+{
+    scene_target *t = &v->scene;
+    scene_key key;
+    memset(&key, 0, sizeof key);
+    memcpy(&key.options, &v->options, sizeof key.options);
+    key.width = w;
+    key.height = h;
+    key.generation = v->generation;
+    *drew = false;
+    if (t->valid && memcmp(&key, &t->key, sizeof key) == 0)
+        return GEO_OK;
+    const geo_gl *gl = &v->gl;
+    t->valid = false;
+    gl->BindFramebuffer(GL_FRAMEBUFFER, t->fbo);
+    v->gl.pixel_scale = (unsigned)t->scale;
+    geo_status s = geo_renderer_draw(v->renderer, &v->options, (uint32_t)w, (uint32_t)h);
+    v->gl.pixel_scale = 0;
+    if (s)
+        return s;
+    if (t->resolve_fbo) {
+        /* A 2:1 linear blit averages each 2x2 block (every destination
+         * pixel centre falls on the corner the four share). */
+        gl->BindFramebuffer(GL_READ_FRAMEBUFFER, t->fbo);
+        gl->BindFramebuffer(GL_DRAW_FRAMEBUFFER, t->resolve_fbo);
+        gl->BlitFramebuffer(0, 0, w * t->scale, h * t->scale, 0, 0, w, h, GL_COLOR_BUFFER_BIT,
+                            t->scale > 1 ? GL_LINEAR : GL_NEAREST);
+    }
+    t->key = key;
+    t->valid = true;
+    *drew = true;
+    return GEO_OK;
+}
+
 static int draw(viewer *v)
 {
     int w, h;
     glfwGetFramebufferSize(v->window, &w, &h);
     if (w < 1 || h < 1)
         return 0;
-    v->gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    reduce_collect(v, false);
     bool reduced;
     drawn_triangles(v, &reduced);
     double t0 = now_seconds();
-    geo_status s = geo_renderer_draw(reduced ? v->reduced_renderer : v->renderer, &v->options, (uint32_t)w,
-                                     (uint32_t)h);
-    if (!s && (v->show_stats || v->scripted)) {
+    geo_status s = GEO_OK;
+    if (camera_moving(v) || !scene_target_ready(v, w, h)) {
+        /* Moving: one sample per pixel, the reduced mesh on large models,
+         * straight into the window. */
+        v->gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+        s = geo_renderer_draw(reduced ? v->reduced_renderer : v->renderer, &v->options, (uint32_t)w, (uint32_t)h);
+        v->last_kind = camera_moving(v) ? FRAME_MOVING : FRAME_STILL;
+    } else {
+        bool drew;
+        s = draw_still(v, w, h, &drew);
+        v->last_kind = drew ? FRAME_STILL : FRAME_REUSED;
+        if (!s) {
+            const geo_gl *gl = &v->gl;
+            gl->BindFramebuffer(GL_READ_FRAMEBUFFER, v->scene.resolve_fbo ? v->scene.resolve_fbo : v->scene.fbo);
+            gl->BindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+            gl->BlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+            gl->BindFramebuffer(GL_FRAMEBUFFER, 0);
+        }
+    }
+    if (!s && v->last_kind != FRAME_REUSED && (v->show_stats || v->scripted)) {
         /* Only when the figure is shown: waiting for the GPU costs the overlap of CPU and GPU. */
         v->gl.Finish();
         double ms = 1000.0 * (now_seconds() - t0);
@@ -944,6 +1217,54 @@ static void print_stats(viewer *v)
     fflush(stdout);
 }
 
+static int compare_doubles(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static double median(double *values, unsigned count)
+{
+    if (count == 0)
+        return 0.0;
+    qsort(values, count, sizeof *values, compare_doubles);
+    return count % 2 ? values[count / 2] : 0.5 * (values[count / 2 - 1] + values[count / 2]);
+}
+
+static void print_timing(viewer *v)
+{
+    static const char *const names[FRAME_KINDS] = {"moving", "still", "reused"};
+    frame_times *t = v->times;
+    printf("timing");
+    for (int k = 0; k < FRAME_KINDS; k++) {
+        unsigned n = t->count[k];
+        double cpu = median(t->cpu_ms[k], n), wall = median(t->wall_ms[k], n);
+        printf(" %s %u cpu_ms %.3f wall_ms %.3f", names[k], n, cpu, wall);
+        t->count[k] = 0;
+    }
+    printf("\n");
+    fflush(stdout);
+}
+
+/* One frame of a script: drawn, swapped and waited for, timed by its kind. */
+static int script_frame(viewer *v)
+{
+    double c0 = cpu_seconds(), w0 = now_seconds();
+    int rc = draw(v);
+    if (rc)
+        return rc;
+    glfwSwapBuffers(v->window);
+    v->gl.Finish();
+    frame_times *t = v->times;
+    unsigned *n = &t->count[v->last_kind];
+    if (*n < TIMING_CAPACITY) {
+        t->cpu_ms[v->last_kind][*n] = 1000.0 * (cpu_seconds() - c0);
+        t->wall_ms[v->last_kind][*n] = 1000.0 * (now_seconds() - w0);
+        ++*n;
+    }
+    return 0;
+}
+
 static int run_script(viewer *v, const char *path)
 {
     FILE *f = fopen(path, "r");
@@ -999,6 +1320,8 @@ static int run_script(viewer *v, const char *path)
             print_lod(v);
         } else if (strcmp(cmd, "stats") == 0) {
             print_stats(v);
+        } else if (strcmp(cmd, "timing") == 0) {
+            print_timing(v);
         } else if (strcmp(cmd, "drop") == 0 && sscanf(line, "%*s %3999s", arg) == 1) {
             drop_file(v, arg);
         } else if (strcmp(cmd, "wait-reload") == 0 && sscanf(line, "%*s %lf", &a[0]) == 1 && a[0] >= 0 &&
@@ -1022,8 +1345,8 @@ static int run_script(viewer *v, const char *path)
             fprintf(stderr, "geo-view: %s:%u: cannot parse '%s'\n", path, number, cmd);
             rc = 2;
         }
-        if (!rc && (rc = draw(v)) == 0)
-            glfwSwapBuffers(v->window);
+        if (!rc)
+            rc = script_frame(v);
     }
     fclose(f);
     return rc;
@@ -1053,8 +1376,8 @@ static void interactive_loop(viewer *v)
         bool moving = camera_moving(v);
         if (v->spinning || (moving && v->show_stats))
             glfwPollEvents();
-        else if (moving || v->watch)
-            glfwWaitEventsTimeout(moving ? 0.05 : 0.25);
+        else if (moving || v->watch || v->job)
+            glfwWaitEventsTimeout(moving ? 0.05 : 0.25); /* a reduced mesh in the making is looked for too */
         else
             glfwWaitEvents();
         if (v->watch && now_seconds() - last_watch >= 0.25) {
@@ -1072,18 +1395,20 @@ static void on_glfw_error(int code, const char *text)
 
 int main(int argc, char **argv)
 {
-    enum { O_WATCH = 256, O_REDUCE };
+    enum { O_WATCH = 256, O_REDUCE, O_SAMPLES };
     static const struct option longopts[] = {{"size", required_argument, 0, 's'},
                                              {"view", required_argument, 0, 'v'},
                                              {"script", required_argument, 0, 'S'},
                                              {"watch", no_argument, 0, O_WATCH},
                                              {"reduce-above", required_argument, 0, O_REDUCE},
+                                             {"samples", required_argument, 0, O_SAMPLES},
                                              {"help", no_argument, 0, 'h'},
                                              {0, 0, 0, 0}};
     int width = 800, height = 600, c;
     const char *script = NULL;
     bool watch = false;
     unsigned long long reduce_above = DEFAULT_REDUCE_ABOVE;
+    long samples = -1;
     geo_render_view initial = GEO_VIEW_ISO;
     while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
         switch (c) {
@@ -1107,6 +1432,15 @@ int main(int argc, char **argv)
             reduce_above = strtoull(optarg, &end, 10);
             if (end == optarg || *end || optarg[0] == '-') {
                 fprintf(stderr, "geo-view: --reduce-above wants a triangle count\n");
+                return 2;
+            }
+            break;
+        }
+        case O_SAMPLES: {
+            char *end;
+            samples = strtol(optarg, &end, 10);
+            if (end == optarg || *end || samples < 0 || samples > 64) {
+                fprintf(stderr, "geo-view: --samples wants 0..64\n");
                 return 2;
             }
             break;
@@ -1140,18 +1474,29 @@ int main(int argc, char **argv)
     glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
     glfwWindowHint(GLFW_DOUBLEBUFFER, GLFW_TRUE);
     glfwWindowHint(GLFW_RESIZABLE, script ? GLFW_FALSE : GLFW_TRUE);
-    glfwWindowHint(GLFW_SAMPLES, script ? 0 : 4); /* scripted screenshots match geo render --samples 0 */
+    /* Antialiasing is the offscreen still frame's; moving frames go to the window at one sample. */
+    glfwWindowHint(GLFW_SAMPLES, 0);
     viewer v;
     memset(&v, 0, sizeof v);
     v.scripted = script != NULL;
     v.watch = watch;
     v.reduce_above = reduce_above;
+    /* Scripted screenshots match geo render --samples 0 unless asked otherwise. */
+    v.samples = samples >= 0 ? (unsigned)samples : script ? 0u : (unsigned)DEFAULT_SAMPLES;
+    if (script && !(v.times = calloc(1, sizeof *v.times))) {
+        geo_mesh_destroy(first.mesh);
+        geo_progressive_destroy(first.pm);
+        glfwTerminate();
+        fprintf(stderr, "geo-view: out of memory\n");
+        return 1;
+    }
     v.show_stats = !script;
     v.wheel_clock = -1e9;
     v.window = glfwCreateWindow(width, height, "geo-view", NULL, NULL);
     if (!v.window) {
         geo_mesh_destroy(first.mesh);
         geo_progressive_destroy(first.pm);
+        free(v.times);
         glfwTerminate();
         fprintf(stderr, "geo-view: cannot open an OpenGL 3.3 core window\n");
         return 4;
@@ -1161,7 +1506,13 @@ int main(int argc, char **argv)
     const char *missing = NULL;
     int rc = 0;
     v.options = geo_render_options_default();
-    if (!geo_gl_load(&v.gl, glfw_proc, NULL, &missing)) {
+    bool loaded = geo_gl_load(&v.gl, glfw_proc, NULL, &missing);
+    if (loaded) {
+        const GLubyte *name = v.gl.GetString(GL_RENDERER);
+        const char *renderer = name ? (const char *)name : "";
+        v.software = strstr(renderer, "llvmpipe") || strstr(renderer, "softpipe") || strstr(renderer, "swrast");
+    }
+    if (!loaded) {
         fprintf(stderr, "geo-view: no %s in the GL library\n", missing);
         rc = 4;
         geo_mesh_destroy(first.mesh);
@@ -1183,6 +1534,9 @@ int main(int argc, char **argv)
         else
             interactive_loop(&v);
     }
+    reduce_abandon(&v);
+    if (loaded)
+        scene_target_release(&v);
     geo_pick_destroy(v.pick);
     geo_overlay_destroy(v.overlay);
     geo_renderer_destroy(v.reduced_renderer);
@@ -1192,5 +1546,6 @@ int main(int argc, char **argv)
     geo_mesh_destroy(v.mesh);
     geo_progressive_destroy(v.pm);
     free(v.path);
+    free(v.times);
     return rc;
 }
