@@ -264,6 +264,8 @@ struct geo_renderer {
     GLuint line_program, line_vao, line_buffer; /* grid and axes */
     GLint line_mvp;
     float center[3], radius, box_min[3];
+    float line_width;  /* last set; 0: not yet */
+    bool no_wide_lines; /* LineWidth above 1 fails here */
 };
 
 static geo_status compile(const geo_gl *gl, GLenum kind, const char *defines, const char *source, GLuint *out)
@@ -986,7 +988,16 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
 
     const unsigned scale = gl->pixel_scale ? gl->pixel_scale : 1;
     gl->Viewport(0, 0, (GLsizei)(width * scale), (GLsizei)(height * scale));
-    gl->LineWidth((float)scale);
+    /* Lines one image pixel wide in a supersampled target. A forward-compatible
+     * context (geo-view's) refuses widths above 1: its lines stay thinner. */
+    if (r->line_width != (float)scale && !(scale > 1 && r->no_wide_lines)) {
+        gl->GetError(); /* earlier errors are not this call's */
+        gl->LineWidth((float)scale);
+        if (gl->GetError() == GL_NO_ERROR)
+            r->line_width = (float)scale;
+        else
+            r->no_wide_lines = true;
+    }
     if (o->has_background)
         gl->ClearColor(o->background[0], o->background[1], o->background[2], 1.0f);
     else
