@@ -276,6 +276,8 @@ static void frame_loop(const geo_mesh *mesh, const char *label, geo_render_reord
     geo_render_context_destroy(ctx);
 }
 
+static bool section(const char *name);
+
 static void frames(const char *input)
 {
     geo_mesh *mesh;
@@ -284,15 +286,17 @@ static void frames(const char *input)
     printf("-- interactive frames, %u triangles, 800x600, 4 samples per pixel (median of 12 turntable frames)\n",
            mesh->face_count);
     printf("   %-34s %9s %9s %9s\n", "index order", "wall ms", "CPU ms", "upload s");
-    frame_loop(mesh, "as read, reorder never", GEO_RENDER_REORDER_NEVER, 4);
+    if (section("order")) {
+        frame_loop(mesh, "as read, reorder never", GEO_RENDER_REORDER_NEVER, 4);
+        frame_loop(mesh, "as read, reorder always", GEO_RENDER_REORDER_ALWAYS, 4);
+    }
     frame_loop(mesh, "as read, reorder auto", GEO_RENDER_REORDER_AUTO, 4);
-    frame_loop(mesh, "as read, reorder always", GEO_RENDER_REORDER_ALWAYS, 4);
     /* What geo-view draws while the camera moves: one sample per pixel, and
      * above --reduce-above triangles the simplified mesh it made at load. */
     printf("   moving-frame variants (reorder auto; simplify s = geo_lod_simplify of the full mesh)\n");
     frame_loop(mesh, "full mesh, 1 sample", GEO_RENDER_REORDER_AUTO, 0);
     static const uint64_t reduced[] = {75000, 150000, 250000};
-    for (size_t i = 0; i < sizeof reduced / sizeof reduced[0]; i++) {
+    for (size_t i = 0; section("reduced") && i < sizeof reduced / sizeof reduced[0]; i++) {
         geo_mesh *copy;
         if (geo_mesh_copy(mesh, &copy))
             break;
@@ -310,6 +314,10 @@ static void frames(const char *input)
         }
         geo_mesh_destroy(copy);
     }
+    if (!section("order")) {
+        geo_mesh_destroy(mesh);
+        return;
+    }
     /* Triangles shuffled (a seeded Fisher-Yates): the order a file written
      * without locality has. */
     uint64_t state = 0x9e3779b97f4a7c15ull;
@@ -326,6 +334,104 @@ static void frames(const char *input)
     geo_mesh_destroy(mesh);
 }
 #endif
+
+/* geo-view's own loop under Xvfb: a script drags the camera (press, three
+ * moves, release) twelve times; geo-view's `timing` command reports the
+ * median CPU ms (user+sys of the process, llvmpipe's threads included) and
+ * wall ms of the moving frames, the still frames drawn when the drag ends,
+ * and the frames that reused a kept still image. Each configuration runs
+ * VIEW_RUNS times; the table gives the median of the runs' medians. */
+static const char *find_view(void)
+{
+    static char path[PATH_MAX];
+    const char *env = getenv("GEO_BENCH_VIEW");
+    if (env)
+        return env;
+    snprintf(path, sizeof path, "%s", find_geo());
+    char *slash = strrchr(path, '/');
+    if (!slash)
+        return "geo-view";
+    *slash = 0;
+    slash = strrchr(path, '/');
+    if (slash)
+        *slash = 0;
+    strcat(path, "/viewer/geo-view");
+    return path;
+}
+
+static void view_loop(const char *input)
+{
+    enum { VIEW_RUNS = 3, KINDS = 3 };
+    const char *view = find_view();
+    if (!exists(view) || !on_path("xvfb-run")) {
+        printf("-- geo-view loop: skipped (no %s or no xvfb-run)\n", view);
+        return;
+    }
+    char script[PATH_MAX];
+    snprintf(script, sizeof script, "%s/bench_view.txt", bench_cache_dir());
+    FILE *f = fopen(script, "w");
+    if (!f)
+        return;
+    /* A first drag compiles both paths' shaders; its frames are not counted. */
+    fprintf(f, "view iso\npress 400 300\nmove 410 300\nrelease 410 300\ntiming\n");
+    for (int i = 0; i < 12; i++) {
+        fprintf(f, "press 400 300\n");
+        for (int k = 1; k <= 3; k++)
+            fprintf(f, "move %d %d\n", 400 + 15 * k, 300 + 4 * k);
+        fprintf(f, "release 445 312\nkey s\nkey s\n"); /* the overlay toggled: the still image is reused */
+    }
+    fprintf(f, "timing\n");
+    fclose(f);
+    static const struct {
+        const char *label, *args;
+    } configs[] = {{"defaults (reduced mesh, 4 samples still)", ""},
+                   {"--reduce-above 1e9 (full mesh moving)", "--reduce-above 1000000000"},
+                   {"--samples 0 (still frames 1 sample)", "--samples 0"}};
+    printf("-- geo-view loop under xvfb-run, %s, 800x600: median CPU ms / wall ms per frame (median of %d runs)\n",
+           input, VIEW_RUNS);
+    printf("   %-42s %15s %15s %15s\n", "geo-view options", "moving cpu/wall", "still cpu/wall", "reused cpu/wall");
+    for (size_t c = 0; c < sizeof configs / sizeof configs[0]; c++) {
+        double cpu[KINDS][VIEW_RUNS], wall[KINDS][VIEW_RUNS];
+        int runs = 0;
+        for (int run = 0; run < VIEW_RUNS; run++) {
+            char cmd[4 * PATH_MAX];
+            snprintf(cmd, sizeof cmd,
+                     "xvfb-run -a -s '-screen 0 1024x768x24' '%s' '%s' --size 800x600 --samples 4 %s --script '%s' "
+                     "2>/dev/null",
+                     view, input, configs[c].args, script);
+            fflush(stdout);
+            FILE *p = popen(cmd, "r");
+            if (!p)
+                break;
+            char line[512];
+            bool got = false;
+            while (fgets(line, sizeof line, p)) {
+                unsigned n[KINDS];
+                double v[KINDS][2];
+                if (sscanf(line, "timing moving %u cpu_ms %lf wall_ms %lf still %u cpu_ms %lf wall_ms %lf reused %u "
+                                 "cpu_ms %lf wall_ms %lf",
+                           &n[0], &v[0][0], &v[0][1], &n[1], &v[1][0], &v[1][1], &n[2], &v[2][0], &v[2][1]) == 9 &&
+                    n[0] >= 12) {
+                    for (int k = 0; k < KINDS; k++) {
+                        cpu[k][runs] = v[k][0];
+                        wall[k][runs] = v[k][1];
+                    }
+                    got = true;
+                }
+            }
+            if (pclose(p) == 0 && got)
+                runs++;
+        }
+        if (runs == 0) {
+            printf("   %-42s %15s\n", configs[c].label, "n/a");
+            continue;
+        }
+        printf("   %-42s", configs[c].label);
+        for (int k = 0; k < KINDS; k++)
+            printf("   %6.1f %6.1f", bench_median(cpu[k], (size_t)runs), bench_median(wall[k], (size_t)runs));
+        printf("\n");
+    }
+}
 
 static void cache_order(const char *path, const char *label, bool shuffle)
 {
@@ -381,8 +487,9 @@ static void cache_order(const char *path, const char *label, bool shuffle)
     geo_mesh_destroy(mesh);
 }
 
-/* GEO_BENCH_SECTIONS: a comma-separated subset of phases, order, frames,
- * view, end (default: all). */
+/* GEO_BENCH_SECTIONS: a comma-separated subset of phases, order (vertex
+ * cache order, and the frames of other orders), frames, reduced (frames of
+ * simplified meshes), view (geo-view's own loop), end (default: all). */
 static bool section(const char *name)
 {
     const char *list = getenv("GEO_BENCH_SECTIONS");
@@ -423,6 +530,8 @@ int main(int argc, char **argv)
     if (section("frames"))
         frames(input);
 #endif
+    if (section("view"))
+        view_loop(input);
     if (section("end"))
         end_to_end(input);
     printf("peak RSS of the bench process itself: %.1f MB\n", bench_peak_rss_mb());
