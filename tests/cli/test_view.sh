@@ -6,7 +6,8 @@
 # picking (face, position and barycentrics against the ray computed here),
 # the stats overlay's text pixels, watch-mode reloads, the LOD slider
 # (triangle counts against the .pm file's levels), the reduced mesh while
-# dragging, drag-and-drop, turntable mode and fit-to-view.
+# dragging, drag-and-drop, turntable mode and fit-to-view, and the two frame
+# qualities (antialiased still frames, one-sample moving frames).
 set -euo pipefail
 : "${GEO:?}" "${GEO_TEST_TMP:?}" "${GEO_BUILD_DIR:?}"
 VIEW=$GEO_BUILD_DIR/viewer/geo-view
@@ -356,6 +357,50 @@ assert differing(ref, fit, 8) <= 0.002 * w * h, "fit to view did not restore the
 assert differing(fit, tt, 8) > 0.01 * w * h, "the turntable drag did not turn the view"
 PY
 grep -q "opened cube.off" interact.err
+
+# ---- still and moving frames. With --samples 4 the still frame is geo
+# render's antialiased image of the same view; a frame drawn mid-drag has one
+# sample per pixel (the image --samples 0 gives at that camera); a frame whose
+# scene did not change (only the overlay did) reuses the kept still image; the
+# timing command counts each kind.
+"$GEO" render torus.obj -o ref_aa.png --size 160x120 --view front -q
+cat > frames.txt <<'SCRIPT'
+view front
+screenshot still_aa.png
+press 20 20
+move 60 40
+screenshot moving.png
+release 60 40
+screenshot after_aa.png
+key s                  # the overlay on and off: the scene is not drawn again
+key s
+timing
+SCRIPT
+run_view frames.out frames.err torus.obj --size 160x120 --samples 4 --script frames.txt
+printf 'view front\npress 20 20\nmove 60 40\nrelease 60 40\nscreenshot after_1.png\n' > frames1.txt
+run_view frames1.out frames1.err torus.obj --size 160x120 --script frames1.txt
+python3 - <<'PY'
+from png import load, differing
+w, h, ref_aa = load("ref_aa.png"); _, _, ref = load("ref.png")
+_, _, still = load("still_aa.png"); _, _, moving = load("moving.png")
+_, _, after_aa = load("after_aa.png"); _, _, after_1 = load("after_1.png")
+total = w * h
+assert differing(still, ref_aa, 8) <= 0.002 * total, "the antialiased still frame is not geo render's"
+assert differing(still, ref, 8) > 40, "--samples 4 did not antialias the still frame"
+assert differing(moving, after_1, 8) <= 0.002 * total, "a moving frame is not the one-sample image"
+assert differing(moving, after_aa, 8) > 40, "the frame after the drag was not antialiased again"
+t = open("frames.out").read().split()
+i = t.index("timing")
+counts = {t[k]: (int(t[k + 1]), float(t[k + 3]), float(t[k + 5])) for k in range(i + 1, len(t), 6)}
+assert set(counts) == {"moving", "still", "reused"}, counts
+assert counts["moving"][0] >= 2 and counts["still"][0] >= 2 and counts["reused"][0] >= 2, counts
+assert all(n == 0 or (cpu >= 0 and wall > 0) for n, cpu, wall in counts.values()), counts
+PY
+set +e
+"$VIEW" torus.obj --samples x 2> samples.err; rc=$?
+set -e
+[ $rc -eq 2 ] || { echo "--samples x: exit $rc"; exit 1; }
+"$VIEW" --help | grep -q -- "--samples" || { echo "--help does not mention --samples"; exit 1; }
 
 # ---- a corrupt progressive mesh: exit 1 naming the line, with or without a display.
 printf 'geopm 1\nvertices 2 base 1 triangles 0\nv 0 0 0 0\nv 1 0 0 1\n' > bad.pm
