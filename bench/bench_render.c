@@ -2,8 +2,11 @@
  * end (CPU-s medians and peak RSS of the whole process, llvmpipe threads
  * included), beside f3d when it is installed (run under xvfb-run: it needs a
  * display); the same path in phases in-process; the interactive frame time
- * on that mesh; and vertex cache order against meshoptimizer (ACMR / ATVR
- * on a 16-entry FIFO, and the time each optimiser takes).
+ * on that mesh (still frames, and the one-sample and simplified frames
+ * geo-view draws while the camera moves); geo-view's own loop under Xvfb
+ * (moving, still and reused frames, from its `timing` script command); and
+ * vertex cache order against meshoptimizer (ACMR / ATVR on a 16-entry FIFO,
+ * and the time each optimiser takes).
  *
  * The mesh is CGAL's bunny00 refined twice with Loop subdivision (cached as
  * binary PLY), or the file given as the first argument. GEO_BENCH_GEO names
