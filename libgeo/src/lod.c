@@ -111,6 +111,8 @@ typedef struct collapse_record {
     uint32_t removed, kept;
 } collapse_record;
 
+struct source_grid;
+
 typedef struct lod {
     geo_lod_options opt;
     const geo_mesh *src;
@@ -137,7 +139,7 @@ typedef struct lod {
     /* Big faces can fold over thin parts while every local test passes, so
      * coarse results are also checked against the original surface nearest
      * each face's centroid, through a BVH of the source built on first need. */
-    geo_mesh_bvh *bvh;
+    struct source_grid *grid;
     float *fan_normal; /* per fan triangle of the source, in the BVH's numbering */
     bool deep;         /* collapses also check their new faces against the source */
     /* Attribute error in the quadric (Hoppe 1999): per vertex and attribute
@@ -174,7 +176,7 @@ static void lod_free(lod *s)
     free(s->border);
     free(s->dead);
     free(s->records);
-    geo_mesh_bvh_destroy(s->bvh);
+    free(s->grid);
     free(s->fan_normal);
     free(s->attr_q);
 }
@@ -639,7 +641,7 @@ static bool tri_dead(const lod *s, uint32_t t)
 }
 
 static bool agrees_with_source_at(const lod *s, const double n[3], const double p[3], const float *pu,
-                                  const float *pw);
+                                  const float *pw, const uint32_t hint[3]);
 
 /* Whether moving `v` to p keeps every triangle around v (except those also
  * containing `other`, which vanish) within 90° of its normal and non-degenerate. */
@@ -678,7 +680,8 @@ static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const do
         double n1[3] = {n1f[0], n1f[1], n1f[2]};
         if (!(orig > 0))
             return false;
-        if (s->deep && !agrees_with_source_at(s, n1, p, pu, pw))
+        uint32_t hint[3] = {v, u, w};
+        if (s->deep && !agrees_with_source_at(s, n1, p, pu, pw, hint))
             return false;
     }
     return true;
@@ -763,30 +766,221 @@ static void lerp_attributes(lod *s, uint32_t keep, uint32_t gone, const double p
     }
 }
 
-/* The BVH of the source and the normal of each of its fan triangles. */
+/* Nearest source triangles, for comparing a face with the surface it
+ * replaces the way a mesh comparison does (the normal of the source triangle
+ * nearest the face's centroid). A uniform grid of the source's fan triangles,
+ * binned by centroid: it is built in a few linear passes (a BVH costs ten
+ * times as much) and the queries come from few suspicious faces, each
+ * starting with a good bound (the source position of one of its vertices). */
+typedef struct source_grid {
+    float lo[3], inv_h, h, reach; /* reach: largest centroid-to-corner distance */
+    uint32_t dim[3], tri_count;
+    uint32_t *cell_start; /* dim0 dim1 dim2 + 1 */
+    uint32_t *cell_tri;   /* triangles by cell */
+    uint32_t *corner;     /* 3 per triangle: source vertex ids */
+} source_grid;
+
+static uint32_t grid_coord(const source_grid *g, float x, int k)
+{
+    float f = (x - g->lo[k]) * g->inv_h;
+    if (!(f > 0))
+        return 0;
+    return f >= (float)(g->dim[k] - 1) ? g->dim[k] - 1 : (uint32_t)f;
+}
+
+/* The grid and the normal of each source fan triangle (in fan_normal). */
 static bool prepare_deep_test(lod *s)
 {
     const geo_mesh *m = s->src;
     uint64_t fans = geo_mesh_triangle_count(m);
-    s->fan_normal = malloc(((size_t)fans + 1) * 3 * sizeof *s->fan_normal);
-    if (!s->fan_normal || geo_mesh_bvh_create(m, &s->bvh) != GEO_OK) {
+    if (fans > UINT32_MAX / 4)
+        return false;
+    uint32_t n = (uint32_t)fans;
+    float lo[3] = {FLT_MAX, FLT_MAX, FLT_MAX}, hi[3] = {-FLT_MAX, -FLT_MAX, -FLT_MAX};
+    for (uint32_t v = 0; v < m->vertex_count; v++)
+        for (int k = 0; k < 3; k++) {
+            float x = m->positions[(size_t)v * 3 + k];
+            lo[k] = x < lo[k] ? x : lo[k];
+            hi[k] = x > hi[k] ? x : hi[k];
+        }
+    /* Cells about twice a typical triangle, at most about two per triangle. */
+    double area = geo_mesh_area(m), ext[3], volume = 1;
+    for (int k = 0; k < 3; k++) {
+        ext[k] = fmax((double)hi[k] - lo[k], 1e-30);
+        volume *= ext[k];
+    }
+    double h = 2 * sqrt(area / (n ? n : 1));
+    h = fmax(h, cbrt(volume / (2.0 * (n ? n : 1))));
+    h = fmax(h, fmax(ext[0], fmax(ext[1], ext[2])) / 1024);
+    if (!(h > 0) || !isfinite(h))
+        return false;
+    uint32_t dim[3];
+    size_t cells = 1;
+    for (int k = 0; k < 3; k++) {
+        dim[k] = (uint32_t)fmin(ext[k] / h + 1, 1024);
+        cells *= dim[k];
+    }
+    size_t bytes = sizeof(source_grid) + (cells + 1 + (size_t)n * 4) * sizeof(uint32_t);
+    source_grid *g = malloc(bytes);
+    s->fan_normal = malloc(((size_t)n + 1) * 3 * sizeof *s->fan_normal);
+    uint32_t *cell_of = malloc(((size_t)n + 1) * sizeof *cell_of);
+    if (!g || !s->fan_normal || !cell_of) {
+        free(g);
         free(s->fan_normal);
+        free(cell_of);
         s->fan_normal = NULL;
-        s->bvh = NULL;
         return false;
     }
+    g->cell_start = (uint32_t *)(g + 1);
+    g->cell_tri = g->cell_start + cells + 1;
+    g->corner = g->cell_tri + n;
+    for (int k = 0; k < 3; k++)
+        g->lo[k] = lo[k], g->dim[k] = dim[k];
+    g->h = (float)h;
+    g->inv_h = (float)(1 / h);
+    g->tri_count = n;
+    memset(g->cell_start, 0, (cells + 1) * sizeof *g->cell_start);
+    float reach = 0;
     size_t t = 0;
     for (uint32_t f = 0; f < m->face_count; f++) {
         const uint32_t *c = geo_mesh_face(m, f);
         for (uint32_t i = 1; i + 1 < geo_mesh_face_size(m, f); i++, t++) {
-            const float *p0 = m->positions + (size_t)c[0] * 3, *p1 = m->positions + (size_t)c[i] * 3,
-                        *p2 = m->positions + (size_t)c[i + 1] * 3;
+            uint32_t v[3] = {c[0], c[i], c[i + 1]};
+            const float *p0 = m->positions + (size_t)v[0] * 3, *p1 = m->positions + (size_t)v[1] * 3,
+                        *p2 = m->positions + (size_t)v[2] * 3;
             double e1[3] = {(double)p1[0] - p0[0], (double)p1[1] - p0[1], (double)p1[2] - p0[2]};
             double e2[3] = {(double)p2[0] - p0[0], (double)p2[1] - p0[1], (double)p2[2] - p0[2]};
             s->fan_normal[t * 3] = (float)(e1[1] * e2[2] - e1[2] * e2[1]);
             s->fan_normal[t * 3 + 1] = (float)(e1[2] * e2[0] - e1[0] * e2[2]);
             s->fan_normal[t * 3 + 2] = (float)(e1[0] * e2[1] - e1[1] * e2[0]);
+            float ctr[3];
+            for (int k = 0; k < 3; k++)
+                ctr[k] = (p0[k] + p1[k] + p2[k]) / 3;
+            for (int j = 0; j < 3; j++) {
+                const float *pj = m->positions + (size_t)v[j] * 3;
+                float d[3] = {pj[0] - ctr[0], pj[1] - ctr[1], pj[2] - ctr[2]};
+                float r = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                reach = r > reach ? r : reach;
+                g->corner[t * 3 + j] = v[j];
+            }
+            uint32_t cell = (grid_coord(g, ctr[2], 2) * dim[1] + grid_coord(g, ctr[1], 1)) * dim[0] +
+                            grid_coord(g, ctr[0], 0);
+            cell_of[t] = cell;
+            g->cell_start[cell + 1]++;
         }
+    }
+    g->reach = reach * (1 + 1e-5f);
+    for (size_t c = 0; c < cells; c++)
+        g->cell_start[c + 1] += g->cell_start[c];
+    for (uint32_t i = 0; i < n; i++)
+        g->cell_tri[g->cell_start[cell_of[i]]++] = i;
+    for (size_t c = cells; c > 0; c--)
+        g->cell_start[c] = g->cell_start[c - 1];
+    g->cell_start[0] = 0;
+    free(cell_of);
+    s->grid = g;
+    return true;
+}
+
+/* Squared distance from p to triangle abc (Ericson, Real-Time Collision
+ * Detection, 5.1.5: the Voronoi region of the closest feature). */
+static double triangle_distance2(const double p[3], const float *fa, const float *fb, const float *fc)
+{
+    double a[3] = {fa[0], fa[1], fa[2]}, ab[3], ac[3], ap[3], q[3];
+    for (int k = 0; k < 3; k++) {
+        ab[k] = (double)fb[k] - a[k];
+        ac[k] = (double)fc[k] - a[k];
+        ap[k] = p[k] - a[k];
+    }
+#define DOT3(x, y) ((x)[0] * (y)[0] + (x)[1] * (y)[1] + (x)[2] * (y)[2])
+    double d1 = DOT3(ab, ap), d2 = DOT3(ac, ap);
+    if (d1 <= 0 && d2 <= 0) {
+        memcpy(q, a, sizeof q);
+    } else {
+        double bp[3] = {p[0] - fb[0], p[1] - fb[1], p[2] - fb[2]};
+        double d3 = DOT3(ab, bp), d4 = DOT3(ac, bp);
+        double cp[3] = {p[0] - fc[0], p[1] - fc[1], p[2] - fc[2]};
+        double d5 = DOT3(ab, cp), d6 = DOT3(ac, cp);
+        double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
+        if (d3 >= 0 && d4 <= d3) {
+            q[0] = fb[0], q[1] = fb[1], q[2] = fb[2];
+        } else if (d6 >= 0 && d5 <= d6) {
+            q[0] = fc[0], q[1] = fc[1], q[2] = fc[2];
+        } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+            double v = d1 / (d1 - d3);
+            for (int k = 0; k < 3; k++)
+                q[k] = a[k] + v * ab[k];
+        } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+            double w = d2 / (d2 - d6);
+            for (int k = 0; k < 3; k++)
+                q[k] = a[k] + w * ac[k];
+        } else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
+            double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+            for (int k = 0; k < 3; k++)
+                q[k] = fb[k] + w * ((double)fc[k] - fb[k]);
+        } else {
+            double den = va + vb + vc;
+            double v = den != 0 ? vb / den : 0, w = den != 0 ? vc / den : 0;
+            for (int k = 0; k < 3; k++)
+                q[k] = a[k] + ab[k] * v + ac[k] * w;
+        }
+    }
+#undef DOT3
+    double d[3] = {p[0] - q[0], p[1] - q[1], p[2] - q[2]};
+    return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+}
+
+/* Whether a face with (unnormalised) normal n and centroid c faces the same
+ * way as the original surface nearest c. The source positions of `hint`
+ * (the face's vertices) bound the search. Ties count against: when several source triangles
+ * are (nearly) equally near, as at a crease, every one of them must agree,
+ * since a comparison may pick any of them. */
+static bool agrees_with_source_near(const lod *s, const float n[3], const float c[3], const uint32_t hint[3])
+{
+    const source_grid *g = s->grid;
+    const float *pos = s->src->positions;
+    double p[3] = {c[0], c[1], c[2]};
+    double best = INFINITY;
+    for (int j = 0; j < 3; j++) {
+        const float *ph = pos + (size_t)hint[j] * 3;
+        double d[3] = {(double)ph[0] - p[0], (double)ph[1] - p[1], (double)ph[2] - p[2]};
+        double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        best = d2 < best ? d2 : best;
+    }
+    double nn = (double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2];
+    if (!(nn > 0))
+        return false;
+    /* Two sweeps over the cells within reach: the nearest distance, then
+     * every triangle within a hair of it. */
+    for (int sweep = 0; sweep < 2; sweep++) {
+        double limit = sweep == 0 ? best : best * (1 + 1e-4) + 1e-14 * s->diag * s->diag;
+        double r = sqrt(limit) + g->reach;
+        uint32_t c0[3], c1[3];
+        for (int k = 0; k < 3; k++) {
+            c0[k] = grid_coord(g, (float)(p[k] - r), k);
+            c1[k] = grid_coord(g, (float)(p[k] + r), k);
+        }
+        for (uint32_t z = c0[2]; z <= c1[2]; z++)
+            for (uint32_t y = c0[1]; y <= c1[1]; y++) {
+                uint32_t row = (z * g->dim[1] + y) * g->dim[0];
+                for (uint32_t i = g->cell_start[row + c0[0]], e = g->cell_start[row + c1[0] + 1]; i < e; i++) {
+                    uint32_t t = g->cell_tri[i];
+                    const uint32_t *v = g->corner + (size_t)t * 3;
+                    double d2 = triangle_distance2(p, pos + (size_t)v[0] * 3, pos + (size_t)v[1] * 3,
+                                                   pos + (size_t)v[2] * 3);
+                    if (sweep == 0) {
+                        best = d2 < best ? d2 : best;
+                        continue;
+                    }
+                    if (d2 > limit)
+                        continue;
+                    const float *nf = s->fan_normal + (size_t)t * 3;
+                    double dot = n[0] * nf[0] + n[1] * nf[1] + n[2] * nf[2];
+                    double ff = (double)nf[0] * nf[0] + (double)nf[1] * nf[1] + (double)nf[2] * nf[2];
+                    if (ff > 0 && !(dot > 1e-4 * sqrt(nn * ff)))
+                        return false;
+                }
+            }
     }
     return true;
 }
@@ -910,25 +1104,14 @@ static bool is_boundary_edge(const lod *s, uint32_t a, uint32_t b)
 
 /* ---- fold repair ------------------------------------------------------- */
 
-/* Whether a face with (unnormalised) normal n and centroid c faces the same
- * way as the original surface nearest c. */
-static bool agrees_with_source(const lod *s, const float n[3], const float c[3])
-{
-    uint32_t near;
-    float closest[3];
-    geo_mesh_bvh_nearest(s->bvh, c, &near, closest);
-    const float *nf = s->fan_normal + (size_t)near * 3;
-    return n[0] * nf[0] + n[1] * nf[1] + n[2] * nf[2] > 0;
-}
-
 static bool agrees_with_source_at(const lod *s, const double n[3], const double p[3], const float *pu,
-                                  const float *pw)
+                                  const float *pw, const uint32_t hint[3])
 {
     float nf[3] = {(float)n[0], (float)n[1], (float)n[2]};
     float c[3];
     for (int k = 0; k < 3; k++)
         c[k] = ((float)p[k] + pu[k] + pw[k]) / 3;
-    return agrees_with_source(s, nf, c);
+    return agrees_with_source_near(s, nf, c, hint);
 }
 
 static void face_normal_centroid(const lod *s, uint32_t x, uint32_t y, uint32_t z, float n[3], float c[3])
@@ -948,7 +1131,7 @@ static bool face_agrees(const lod *s, uint32_t t)
     const uint32_t *x = s->tri + (size_t)t * 3;
     float n[3], c[3];
     face_normal_centroid(s, x[0], x[1], x[2], n, c);
-    return agrees_with_source(s, n, c);
+    return agrees_with_source_near(s, n, c, x);
 }
 
 /* Moves corner c from its vertex's list to v's. */
@@ -1011,7 +1194,8 @@ static bool flip_repairs(lod *s, uint32_t t, uint32_t j)
     face_normal_centroid(s, y, w, x, n2, c2);
     face_normal_centroid(s, u, w, x, no, co);
     float d = n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2];
-    if (!(d > 0) || !agrees_with_source(s, n1, c1) || !agrees_with_source(s, n2, c2))
+    uint32_t h1[3] = {u, y, x}, h2[3] = {y, w, x};
+    if (!(d > 0) || !agrees_with_source_near(s, n1, c1, h1) || !agrees_with_source_near(s, n2, c2, h2))
         return false;
     move_corner(s, c1w, y);
     move_corner(s, c2u, x);
@@ -1024,27 +1208,59 @@ static bool flip_repairs(lod *s, uint32_t t, uint32_t j)
     return true;
 }
 
-/* Final check of a coarse result: faces that turned against the source are
- * repaired by swapping one of their edges where that helps. Progressive
- * meshes are left alone (their records know only collapses). Costs a BVH
- * query per face, so only coarse targets (at most 1/32 of the input) are
- * checked: that is where folds appear. */
+/* Whether a face could be turned against the surface it replaces: its
+ * normal is more than 60° from the original surface one of its corners
+ * stands for. Faces that pass have each corner's own region facing their
+ * way, and in the data sets measured none of them disagreed with the
+ * source nearest its centroid; the exact test is left for the few that fail. */
+static bool face_suspicious(const lod *s, const uint32_t x[3])
+{
+    float n[3], c[3];
+    face_normal_centroid(s, x[0], x[1], x[2], n, c);
+    float nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    for (int k = 0; k < 3; k++) {
+        const float *a = s->area_normal + (size_t)x[k] * 3;
+        float d = n[0] * a[0] + n[1] * a[1] + n[2] * a[2];
+        float aa = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+        if (!(d > 0) || d * d < 0.25f * nn * aa)
+            return true;
+    }
+    return false;
+}
+
+/* Final check of the result: faces that turned against the source are
+ * repaired by swapping one of their edges, or collapsing one away, where
+ * that helps. Progressive meshes are left alone (their records know only
+ * collapses). Coarse results (at most 1/32 of the input, where big faces
+ * fold over thin parts) have every face tested against the source; finer
+ * ones only the faces that face_suspicious picks, so the source grid is
+ * built only when some face needs it. */
 static geo_status repair_folds(lod *s, uint64_t target)
 {
-    if (s->records || target * 32 > s->nt || s->live_tris == 0)
+    if (s->records || s->live_tris == 0)
         return GEO_OK;
-    if (!s->bvh && !prepare_deep_test(s))
-        return geo_fail_oom();
-    /* Every face is queried once; later rounds revisit the ones left (a
-     * repair checks the faces it makes itself). */
+    bool every = target * 32 <= s->nt;
     uint32_t *bad = NULL, bad_count = 0;
     for (uint32_t t = 0; t < s->nt; t++) {
-        if (s->tri[t * 3] == NONE || face_agrees(s, t))
+        if (s->tri[t * 3] == NONE || (!every && !face_suspicious(s, s->tri + (size_t)t * 3)))
             continue;
         if (!bad && !(bad = malloc(((size_t)s->live_tris + 1) * sizeof *bad)))
             return geo_fail_oom();
         bad[bad_count++] = t;
     }
+    if (bad_count == 0)
+        return GEO_OK;
+    if (!s->grid && !prepare_deep_test(s)) {
+        free(bad);
+        return geo_fail_oom();
+    }
+    /* Every candidate is queried once; later rounds revisit the ones left
+     * (a repair checks the faces it makes itself). */
+    uint32_t kept = 0;
+    for (uint32_t i = 0; i < bad_count; i++)
+        if (!face_agrees(s, bad[i]))
+            bad[kept++] = bad[i];
+    bad_count = kept;
     for (int round = 0; round < 4 && bad_count; round++) {
         uint32_t repaired = 0, left = 0;
         for (uint32_t i = 0; i < bad_count; i++) {
@@ -1087,6 +1303,8 @@ static geo_status repair_folds(lod *s, uint64_t target)
     free(bad);
     return GEO_OK;
 }
+
+
 
 /* Orders ids [0, n) by their non-negative float costs (given as bits):
  * two 11-bit counting passes over the top 22 bits (exponent and 14 bits of
