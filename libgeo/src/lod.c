@@ -700,10 +700,31 @@ static void prune_corners(lod *s, uint32_t v)
     }
 }
 
+/* Whether a has a live triangle over the two vertices of x other than b
+ * (x being one of b's triangles). */
+static bool has_triangle_over(const lod *s, uint32_t a, uint32_t b, const uint32_t *x)
+{
+    for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
+        const uint32_t *y = s->tri + (size_t)(c / 3) * 3;
+        if (y[0] == NONE)
+            continue;
+        int common = 0;
+        for (int i = 0; i < 3; i++)
+            for (int k = 0; k < 3; k++)
+                common += y[i] == x[k] && x[k] != b;
+        if (common == 2)
+            return true;
+    }
+    return false;
+}
+
 /* Link condition (Dey et al.): the vertices adjacent to both a and b must be
  * exactly the apexes of the triangles on edge ab; anything else pinches the
  * surface. Also refuses collapses that would stack two triangles on the same
- * three vertices (a tetrahedron's). */
+ * three vertices (a tetrahedron's): b of valence three, whose last triangle
+ * (b, c, d) would become (a, c, d) where a has that one already. Anywhere
+ * else removing a vertex of valence three is valid (its three triangles
+ * become one), and coarse results cannot do without it. */
 static bool link_condition(lod *s, uint32_t a, uint32_t b, uint32_t *shared, uint32_t *shared_count)
 {
     uint32_t tag_a = ++s->tag, tag_apex = ++s->tag;
@@ -734,7 +755,7 @@ static bool link_condition(lod *s, uint32_t a, uint32_t b, uint32_t *shared, uin
                 return false; /* a common neighbour that is no apex */
             apexes += s->mark[x[k]] == tag_apex;
         }
-        if (apexes == 2)
+        if (apexes == 2 && has_triangle_over(s, a, b, x))
             return false; /* b's triangle over both apexes would double a's */
     }
     return *shared_count > 0;
