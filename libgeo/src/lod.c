@@ -678,7 +678,9 @@ static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const do
         float orig = n1f[0] * (ov[0] + ou[0] + ow[0]) + n1f[1] * (ov[1] + ou[1] + ow[1]) +
                      n1f[2] * (ov[2] + ou[2] + ow[2]);
         double n1[3] = {n1f[0], n1f[1], n1f[2]};
-        if (!(orig > 0))
+        /* In the deep test the source itself is asked instead (coarse
+         * vertices stand for regions whose normals nearly cancel). */
+        if (!(orig > 0) && !s->deep)
             return false;
         uint32_t hint[3] = {v, u, w};
         if (s->deep && !agrees_with_source_at(s, n1, p, pu, pw, hint))
@@ -1249,6 +1251,67 @@ static bool face_suspicious(const lod *s, const uint32_t x[3])
     return false;
 }
 
+typedef struct deep_candidate {
+    double cost;
+    uint32_t a, b;
+} deep_candidate;
+
+static int deep_candidate_order(const void *x, const void *y)
+{
+    const deep_candidate *p = x, *q = y;
+    if (p->cost != q->cost)
+        return p->cost < q->cost ? -1 : 1;
+    return p->a != q->a ? (p->a < q->a ? -1 : 1) : (p->b < q->b ? -1 : (p->b > q->b));
+}
+
+/* When every remaining collapse was refused short of the target, the
+ * refusals were made by the cheap orientation proxy; the collapses are tried
+ * again, cheapest first, with their new faces asked against the source
+ * (only small, coarse meshes get here, so the queries are few). */
+static geo_status finish_deep(lod *s, uint64_t target)
+{
+    if (s->max_error_abs > 0 || s->live_tris <= target)
+        return GEO_OK; /* an error limit may have stopped the run */
+    if (!s->grid && !prepare_deep_test(s))
+        return geo_fail_oom();
+    deep_candidate *list = malloc(((size_t)s->live_tris * 3 + 1) * sizeof *list);
+    if (!list)
+        return geo_fail_oom();
+    geo_status st = GEO_OK;
+    for (int round = 0; round < 16 && s->live_tris > target && !st; round++) {
+        size_t n = 0;
+        for (uint32_t t = 0; t < s->nt; t++) {
+            if (tri_dead(s, t))
+                continue;
+            for (uint32_t k = 0; k < 3; k++) {
+                uint32_t a = s->tri[t * 3 + k], b = s->tri[t * 3 + (k == 2 ? 0 : k + 1)];
+                if (a > b && !is_boundary_edge(s, a, b))
+                    continue; /* interior edges once */
+                double p[3];
+                uint32_t keep;
+                double cost = edge_cost(s, a, b, p, &keep);
+                if (isfinite(cost))
+                    list[n++] = (deep_candidate){cost, a, b};
+            }
+        }
+        qsort(list, n, sizeof *list, deep_candidate_order);
+        uint64_t before = s->live_tris;
+        for (size_t i = 0; i < n && s->live_tris > target && !st; i++) {
+            if (s->dead[list[i].a] || s->dead[list[i].b])
+                continue;
+            candidate c = {0, list[i].a, list[i].b, s->clock};
+            bool stop, refused;
+            s->deep = true;
+            st = try_collapse(s, c, &stop, &refused);
+            s->deep = false;
+        }
+        if (s->live_tris == before)
+            break;
+    }
+    free(list);
+    return st;
+}
+
 /* Final check of the result: faces that turned against the source are
  * repaired by swapping one of their edges, or collapsing one away, where
  * that helps. Progressive meshes are left alone (their records know only
@@ -1260,6 +1323,9 @@ static geo_status repair_folds(lod *s, uint64_t target)
 {
     if (s->records || s->live_tris == 0)
         return GEO_OK;
+    geo_status st = finish_deep(s, target);
+    if (st)
+        return st;
     bool every = target * 32 <= s->nt;
     uint32_t *bad = NULL, bad_count = 0;
     for (uint32_t t = 0; t < s->nt; t++) {
@@ -1300,9 +1366,12 @@ static geo_status repair_folds(lod *s, uint64_t target)
                 bool stop, refused;
                 uint64_t before = s->live_tris;
                 double limit = s->max_error_abs;
-                s->max_error_abs = s->worst; /* no worse than what the target already cost */
+                /* No worse than what the target already cost, unless the
+                 * target is still ahead. */
+                if (s->live_tris <= target || limit == 0)
+                    s->max_error_abs = s->live_tris <= target ? s->worst : 0;
                 s->deep = true;
-                geo_status st = try_collapse(s, c, &stop, &refused);
+                st = try_collapse(s, c, &stop, &refused);
                 s->deep = false;
                 s->max_error_abs = limit;
                 if (st) {
