@@ -2,8 +2,10 @@
 #include "testutil.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "geo/compare.h"
 #include "geo/io.h"
@@ -255,6 +257,67 @@ static void test_coarse_torus_has_no_folds(void **state)
     geo_mesh_destroy(m);
 }
 
+/* One mesh of CGAL's data archive, extracted into the test temp dir (NULL
+ * when the archive is absent). */
+static geo_mesh *load_cgal_mesh(const char *name)
+{
+    const char *tar = getenv("CGAL_DATA_TAR");
+    if (!tar || access(tar, R_OK) != 0)
+        return NULL;
+    char dir[4096], path[8192], cmd[16384];
+    test_tmp_path("cgal", dir, sizeof dir);
+    snprintf(path, sizeof path, "%s/data/meshes/%s", dir, name);
+    if (access(path, R_OK) != 0) {
+        snprintf(cmd, sizeof cmd, "mkdir -p '%s' && tar xzf '%s' -C '%s' 'data/meshes/%s' 2>/dev/null", dir, tar, dir,
+                 name);
+        if (system(cmd) != 0 || access(path, R_OK) != 0)
+            return NULL;
+    }
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_read(path, NULL, &m, NULL));
+    return m;
+}
+
+/* Real meshes whose thin parts (ears, legs, a tail) used to end with faces
+ * turned against the source nearest them, or stall short of the target
+ * when every collapse left was refused: no face of the result may face
+ * against the original (measured as geo compare does), the result stays
+ * manifold, close, and reaches the target. */
+static void test_real_meshes_have_no_flips(void **state)
+{
+    (void)state;
+    const struct {
+        const char *name;
+        double ratio, max_hausdorff;
+    } cases[] = {{"elephant.off", 0.1, 0.03}, {"camel.off", 0.01, 0.06}};
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        geo_mesh *orig = load_cgal_mesh(cases[i].name);
+        if (!orig) {
+            skip();
+            return;
+        }
+        geo_mesh *m;
+        assert_geo_ok(geo_mesh_copy(orig, &m));
+        geo_lod_options o = geo_lod_options_default();
+        o.target_ratio = cases[i].ratio;
+        geo_lod_stats st;
+        assert_geo_ok(geo_lod_simplify(m, &o, &st));
+        geo_compare_stats cs;
+        geo_compare_options co = geo_compare_options_default();
+        co.samples = 20000;
+        assert_geo_ok(geo_mesh_compare(orig, m, &co, &cs));
+        uint32_t target = (uint32_t)llround(cases[i].ratio * orig->face_count);
+        print_message("%s %g: %u faces (target %u), %u flips, hausdorff %.4f, repaired %u\n", cases[i].name,
+                      cases[i].ratio, m->face_count, target, cs.flips, cs.hausdorff_rel, st.repaired_folds);
+        assert_int_equal(cs.flips, 0);
+        assert_true(cs.manifold_a && cs.manifold_b);
+        assert_true(m->face_count <= target + 1);
+        assert_true(cs.hausdorff_rel < cases[i].max_hausdorff);
+        geo_mesh_destroy(orig);
+        geo_mesh_destroy(m);
+    }
+}
+
 /* Colour error in the quadric: a flat grid whose colour varies along x
  * only. Geometry alone cannot tell where to keep vertices; with a colour
  * weight, the result must follow the colour field more closely (measured
@@ -402,6 +465,7 @@ int main(void)
         cmocka_unit_test(test_compare_measures_known_distances),
         cmocka_unit_test(test_bvh_nearest_matches_brute_force),
         cmocka_unit_test(test_coarse_torus_has_no_folds),
+        cmocka_unit_test(test_real_meshes_have_no_flips),
         cmocka_unit_test(test_colour_weight_follows_the_field),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_textured_seams),
