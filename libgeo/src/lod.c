@@ -826,8 +826,36 @@ static bool prepare_deep_test(lod *s)
             lo[k] = x < lo[k] ? x : lo[k];
             hi[k] = x > hi[k] ? x : hi[k];
         }
+    s->fan_normal = malloc(((size_t)n + 1) * 3 * sizeof *s->fan_normal);
+    uint32_t *cell_of = malloc(((size_t)n + 1) * 4 * sizeof *cell_of);
+    if (!s->fan_normal || !cell_of) {
+        free(s->fan_normal);
+        free(cell_of);
+        s->fan_normal = NULL;
+        return false;
+    }
+    /* Normals, corners and the total area first: the area sets the cell size. */
+    uint32_t *corner = cell_of + n;
+    double area = 0;
+    size_t t = 0;
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        const uint32_t *c = geo_mesh_face(m, f);
+        for (uint32_t i = 1; i + 1 < geo_mesh_face_size(m, f); i++, t++) {
+            const float *p0 = m->positions + (size_t)c[0] * 3, *p1 = m->positions + (size_t)c[i] * 3,
+                        *p2 = m->positions + (size_t)c[i + 1] * 3;
+            float e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+            float e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+            float *nf = s->fan_normal + t * 3;
+            nf[0] = e1[1] * e2[2] - e1[2] * e2[1];
+            nf[1] = e1[2] * e2[0] - e1[0] * e2[2];
+            nf[2] = e1[0] * e2[1] - e1[1] * e2[0];
+            area += sqrtf(nf[0] * nf[0] + nf[1] * nf[1] + nf[2] * nf[2]);
+            corner[t * 3] = c[0], corner[t * 3 + 1] = c[i], corner[t * 3 + 2] = c[i + 1];
+        }
+    }
+    area *= 0.5;
     /* Cells about twice a typical triangle, at most about two per triangle. */
-    double area = geo_mesh_area(m), ext[3], volume = 1;
+    double ext[3], volume = 1;
     for (int k = 0; k < 3; k++) {
         ext[k] = fmax((double)hi[k] - lo[k], 1e-30);
         volume *= ext[k];
@@ -835,20 +863,15 @@ static bool prepare_deep_test(lod *s)
     double h = 2 * sqrt(area / (n ? n : 1));
     h = fmax(h, cbrt(volume / (2.0 * (n ? n : 1))));
     h = fmax(h, fmax(ext[0], fmax(ext[1], ext[2])) / 1024);
-    if (!(h > 0) || !isfinite(h))
-        return false;
-    uint32_t dim[3];
+    uint32_t dim[3] = {1, 1, 1};
     size_t cells = 1;
-    for (int k = 0; k < 3; k++) {
+    for (int k = 0; k < 3 && h > 0 && isfinite(h); k++) {
         dim[k] = (uint32_t)fmin(ext[k] / h + 1, 1024);
         cells *= dim[k];
     }
     size_t bytes = sizeof(source_grid) + (cells + 1 + (size_t)n * 4) * sizeof(uint32_t);
-    source_grid *g = malloc(bytes);
-    s->fan_normal = malloc(((size_t)n + 1) * 3 * sizeof *s->fan_normal);
-    uint32_t *cell_of = malloc(((size_t)n + 1) * sizeof *cell_of);
-    if (!g || !s->fan_normal || !cell_of) {
-        free(g);
+    source_grid *g = h > 0 && isfinite(h) ? malloc(bytes) : NULL;
+    if (!g) {
         free(s->fan_normal);
         free(cell_of);
         s->fan_normal = NULL;
@@ -857,41 +880,33 @@ static bool prepare_deep_test(lod *s)
     g->cell_start = (uint32_t *)(g + 1);
     g->cell_tri = g->cell_start + cells + 1;
     g->corner = g->cell_tri + n;
+    memcpy(g->corner, corner, (size_t)n * 3 * sizeof *corner);
     for (int k = 0; k < 3; k++)
         g->lo[k] = lo[k], g->dim[k] = dim[k];
     g->h = (float)h;
     g->inv_h = (float)(1 / h);
     g->tri_count = n;
     memset(g->cell_start, 0, (cells + 1) * sizeof *g->cell_start);
-    float reach = 0;
-    size_t t = 0;
-    for (uint32_t f = 0; f < m->face_count; f++) {
-        const uint32_t *c = geo_mesh_face(m, f);
-        for (uint32_t i = 1; i + 1 < geo_mesh_face_size(m, f); i++, t++) {
-            uint32_t v[3] = {c[0], c[i], c[i + 1]};
-            const float *p0 = m->positions + (size_t)v[0] * 3, *p1 = m->positions + (size_t)v[1] * 3,
-                        *p2 = m->positions + (size_t)v[2] * 3;
-            double e1[3] = {(double)p1[0] - p0[0], (double)p1[1] - p0[1], (double)p1[2] - p0[2]};
-            double e2[3] = {(double)p2[0] - p0[0], (double)p2[1] - p0[1], (double)p2[2] - p0[2]};
-            s->fan_normal[t * 3] = (float)(e1[1] * e2[2] - e1[2] * e2[1]);
-            s->fan_normal[t * 3 + 1] = (float)(e1[2] * e2[0] - e1[0] * e2[2]);
-            s->fan_normal[t * 3 + 2] = (float)(e1[0] * e2[1] - e1[1] * e2[0]);
-            float ctr[3];
-            for (int k = 0; k < 3; k++)
-                ctr[k] = (p0[k] + p1[k] + p2[k]) / 3;
-            for (int j = 0; j < 3; j++) {
-                const float *pj = m->positions + (size_t)v[j] * 3;
-                float d[3] = {pj[0] - ctr[0], pj[1] - ctr[1], pj[2] - ctr[2]};
-                float r = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-                reach = r > reach ? r : reach;
-                g->corner[t * 3 + j] = v[j];
-            }
-            uint32_t cell = (grid_coord(g, ctr[2], 2) * dim[1] + grid_coord(g, ctr[1], 1)) * dim[0] +
-                            grid_coord(g, ctr[0], 0);
-            cell_of[t] = cell;
-            g->cell_start[cell + 1]++;
+    float reach2 = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        const uint32_t *v = g->corner + (size_t)i * 3;
+        const float *p0 = m->positions + (size_t)v[0] * 3, *p1 = m->positions + (size_t)v[1] * 3,
+                    *p2 = m->positions + (size_t)v[2] * 3;
+        float ctr[3];
+        for (int k = 0; k < 3; k++)
+            ctr[k] = (p0[k] + p1[k] + p2[k]) / 3;
+        const float *pj[3] = {p0, p1, p2};
+        for (int j = 0; j < 3; j++) {
+            float d[3] = {pj[j][0] - ctr[0], pj[j][1] - ctr[1], pj[j][2] - ctr[2]};
+            float r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            reach2 = r2 > reach2 ? r2 : reach2;
         }
+        uint32_t cell = (grid_coord(g, ctr[2], 2) * dim[1] + grid_coord(g, ctr[1], 1)) * dim[0] +
+                        grid_coord(g, ctr[0], 0);
+        cell_of[i] = cell;
+        g->cell_start[cell + 1]++;
     }
+    float reach = sqrtf(reach2);
     g->reach = reach * (1 + 1e-5f);
     for (size_t c = 0; c < cells; c++)
         g->cell_start[c + 1] += g->cell_start[c];
