@@ -1249,8 +1249,9 @@ static bool flip_repairs(lod *s, uint32_t t, uint32_t j)
 /* Whether a face could be turned against the surface it replaces: its
  * normal is more than 60° from the original surface one of its corners
  * stands for. Faces that pass have each corner's own region facing their
- * way, and in the data sets measured none of them disagreed with the
- * source nearest its centroid; the exact test is left for the few that fail. */
+ * way; the exact test is left for the few that fail. (A face that passes can
+ * still disagree where its centroid lies nearer the far side of a sheet
+ * thinner than its own error: one face of camel at 50% does.) */
 static bool face_suspicious(const lod *s, const uint32_t x[3])
 {
     float n[3], c[3];
