@@ -1328,6 +1328,25 @@ static geo_status finish_deep(lod *s, uint64_t target)
     return st;
 }
 
+/* One collapse made to repair a fold: no worse than what the target already
+ * cost (unless the target is still ahead), with the new faces checked
+ * against the source. *ok says whether it collapsed. */
+static geo_status repair_collapse(lod *s, uint32_t a, uint32_t b, uint64_t target, bool *ok)
+{
+    candidate c = {0, a, b, s->clock};
+    bool stop, refused;
+    uint64_t before = s->live_tris;
+    double limit = s->max_error_abs;
+    if (s->live_tris <= target || limit == 0)
+        s->max_error_abs = s->live_tris <= target ? s->worst : 0;
+    s->deep = true;
+    geo_status st = try_collapse(s, c, &stop, &refused);
+    s->deep = false;
+    s->max_error_abs = limit;
+    *ok = s->live_tris < before;
+    return st;
+}
+
 /* Final check of the result: faces that turned against the source are
  * repaired by swapping one of their edges, or collapsing one away, where
  * that helps. Progressive meshes are left alone (their records know only
@@ -1365,7 +1384,7 @@ static geo_status repair_folds(lod *s, uint64_t target)
             bad[kept++] = bad[i];
     bad_count = kept;
     for (int round = 0; round < 4 && bad_count; round++) {
-        uint32_t repaired = 0, left = 0;
+        uint32_t repaired = 0, left = 0, clock = s->clock;
         for (uint32_t i = 0; i < bad_count; i++) {
             uint32_t t = bad[i];
             if (s->tri[t * 3] == NONE || (round > 0 && face_agrees(s, t)))
@@ -1374,37 +1393,41 @@ static geo_status repair_folds(lod *s, uint64_t target)
             for (uint32_t j = 0; j < 3 && !ok; j++)
                 ok = flip_repairs(s, t, j);
             /* Otherwise collapse one of its edges away (two faces under
-             * the target) if that costs no more than the worst collapse so
-             * far, the new faces checked against the source too. */
+             * the target), or failing that one of the edges around its
+             * corners, the new faces checked against the source too. */
             for (uint32_t j = 0; j < 3 && !ok && s->tri[t * 3] != NONE; j++) {
                 const uint32_t *x = s->tri + (size_t)t * 3;
-                candidate c = {0, x[j], x[j == 2 ? 0 : j + 1], s->clock};
-                bool stop, refused;
-                uint64_t before = s->live_tris;
-                double limit = s->max_error_abs;
-                /* No worse than what the target already cost, unless the
-                 * target is still ahead. */
-                if (s->live_tris <= target || limit == 0)
-                    s->max_error_abs = s->live_tris <= target ? s->worst : 0;
-                s->deep = true;
-                st = try_collapse(s, c, &stop, &refused);
-                s->deep = false;
-                s->max_error_abs = limit;
+                geo_status st = repair_collapse(s, x[j], x[j == 2 ? 0 : j + 1], target, &ok);
                 if (st) {
                     free(bad);
                     return st;
                 }
-                ok = s->live_tris < before;
             }
+            uint32_t corners[3] = {s->tri[t * 3], s->tri[t * 3 + 1], s->tri[t * 3 + 2]};
+            for (uint32_t j = 0; j < 3 && !ok && s->tri[t * 3] != NONE; j++) {
+                for (uint32_t c = s->first_corner[corners[j]]; c != NONE && !ok; c = s->next_corner[c]) {
+                    const uint32_t *y = s->tri + (size_t)(c / 3) * 3;
+                    if (y[0] == NONE || c / 3 == t)
+                        continue;
+                    uint32_t k = c % 3;
+                    geo_status st = repair_collapse(s, y[k], y[k == 2 ? 0 : k + 1], target, &ok);
+                    if (st) {
+                        free(bad);
+                        return st;
+                    }
+                }
+            }
+            /* A collapse around the face may leave it as it was. */
+            ok = ok && (s->tri[t * 3] == NONE || face_agrees(s, t));
             repaired += ok;
-            if (!ok)
+            if (!ok && s->tri[t * 3] != NONE)
                 bad[left++] = t;
         }
         bad_count = left;
         if (s->stats)
             s->stats->repaired_folds += repaired;
-        if (repaired == 0)
-            break;
+        if (s->clock == clock)
+            break; /* nothing changed: the next round would do the same */
     }
     free(bad);
     return GEO_OK;
