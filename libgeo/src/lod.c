@@ -137,10 +137,10 @@ typedef struct lod {
     double max_error_abs, diag;
     geo_lod_stats *stats;
     /* Big faces can fold over thin parts while every local test passes, so
-     * coarse results are also checked against the original surface nearest
-     * each face's centroid, through a BVH of the source built on first need. */
+     * results are also checked against the original surface nearest each
+     * face's centroid, through a grid of the source built on first need. */
     struct source_grid *grid;
-    float *fan_normal; /* per fan triangle of the source, in the BVH's numbering */
+    float *fan_normal; /* per fan triangle of the source, in fan order */
     bool deep;         /* collapses also check their new faces against the source */
     /* Attribute error in the quadric (Hoppe 1999): per vertex and attribute
      * channel j, the area-weighted sums G_j (3) and D_j of the faces' linear
