@@ -111,6 +111,8 @@ typedef struct collapse_record {
     uint32_t removed, kept;
 } collapse_record;
 
+struct source_grid;
+
 typedef struct lod {
     geo_lod_options opt;
     const geo_mesh *src;
@@ -135,10 +137,10 @@ typedef struct lod {
     double max_error_abs, diag;
     geo_lod_stats *stats;
     /* Big faces can fold over thin parts while every local test passes, so
-     * coarse results are also checked against the original surface nearest
-     * each face's centroid, through a BVH of the source built on first need. */
-    geo_mesh_bvh *bvh;
-    float *fan_normal; /* per fan triangle of the source, in the BVH's numbering */
+     * results are also checked against the original surface nearest each
+     * face's centroid, through a grid of the source built on first need. */
+    struct source_grid *grid;
+    float *fan_normal; /* per fan triangle of the source, in fan order */
     bool deep;         /* collapses also check their new faces against the source */
     /* Attribute error in the quadric (Hoppe 1999): per vertex and attribute
      * channel j, the area-weighted sums G_j (3) and D_j of the faces' linear
@@ -174,7 +176,7 @@ static void lod_free(lod *s)
     free(s->border);
     free(s->dead);
     free(s->records);
-    geo_mesh_bvh_destroy(s->bvh);
+    free(s->grid);
     free(s->fan_normal);
     free(s->attr_q);
 }
@@ -639,7 +641,7 @@ static bool tri_dead(const lod *s, uint32_t t)
 }
 
 static bool agrees_with_source_at(const lod *s, const double n[3], const double p[3], const float *pu,
-                                  const float *pw);
+                                  const float *pw, const uint32_t hint[3]);
 
 /* Whether moving `v` to p keeps every triangle around v (except those also
  * containing `other`, which vanish) within 90° of its normal and non-degenerate. */
@@ -676,9 +678,12 @@ static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const do
         float orig = n1f[0] * (ov[0] + ou[0] + ow[0]) + n1f[1] * (ov[1] + ou[1] + ow[1]) +
                      n1f[2] * (ov[2] + ou[2] + ow[2]);
         double n1[3] = {n1f[0], n1f[1], n1f[2]};
-        if (!(orig > 0))
+        /* In the deep test the source itself is asked instead (coarse
+         * vertices stand for regions whose normals nearly cancel). */
+        if (!(orig > 0) && !s->deep)
             return false;
-        if (s->deep && !agrees_with_source_at(s, n1, p, pu, pw))
+        uint32_t hint[3] = {v, u, w};
+        if (s->deep && !agrees_with_source_at(s, n1, p, pu, pw, hint))
             return false;
     }
     return true;
@@ -697,10 +702,31 @@ static void prune_corners(lod *s, uint32_t v)
     }
 }
 
+/* Whether a has a live triangle over the two vertices of x other than b
+ * (x being one of b's triangles). */
+static bool has_triangle_over(const lod *s, uint32_t a, uint32_t b, const uint32_t *x)
+{
+    for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
+        const uint32_t *y = s->tri + (size_t)(c / 3) * 3;
+        if (y[0] == NONE)
+            continue;
+        int common = 0;
+        for (int i = 0; i < 3; i++)
+            for (int k = 0; k < 3; k++)
+                common += y[i] == x[k] && x[k] != b;
+        if (common == 2)
+            return true;
+    }
+    return false;
+}
+
 /* Link condition (Dey et al.): the vertices adjacent to both a and b must be
  * exactly the apexes of the triangles on edge ab; anything else pinches the
  * surface. Also refuses collapses that would stack two triangles on the same
- * three vertices (a tetrahedron's). */
+ * three vertices (a tetrahedron's): b of valence three, whose last triangle
+ * (b, c, d) would become (a, c, d) where a has that one already. Anywhere
+ * else removing a vertex of valence three is valid (its three triangles
+ * become one), and coarse results cannot do without it. */
 static bool link_condition(lod *s, uint32_t a, uint32_t b, uint32_t *shared, uint32_t *shared_count)
 {
     uint32_t tag_a = ++s->tag, tag_apex = ++s->tag;
@@ -731,7 +757,7 @@ static bool link_condition(lod *s, uint32_t a, uint32_t b, uint32_t *shared, uin
                 return false; /* a common neighbour that is no apex */
             apexes += s->mark[x[k]] == tag_apex;
         }
-        if (apexes == 2)
+        if (apexes == 2 && has_triangle_over(s, a, b, x))
             return false; /* b's triangle over both apexes would double a's */
     }
     return *shared_count > 0;
@@ -763,30 +789,236 @@ static void lerp_attributes(lod *s, uint32_t keep, uint32_t gone, const double p
     }
 }
 
-/* The BVH of the source and the normal of each of its fan triangles. */
+/* Nearest source triangles, for comparing a face with the surface it
+ * replaces the way a mesh comparison does (the normal of the source triangle
+ * nearest the face's centroid). A uniform grid of the source's fan triangles,
+ * binned by centroid: it is built in a few linear passes (a BVH costs ten
+ * times as much) and the queries come from few suspicious faces, each
+ * starting with a good bound (the source position of one of its vertices). */
+typedef struct source_grid {
+    float lo[3], inv_h, h, reach; /* reach: largest centroid-to-corner distance */
+    uint32_t dim[3], tri_count;
+    uint32_t *cell_start; /* dim0 dim1 dim2 + 1 */
+    uint32_t *cell_tri;   /* triangles by cell */
+    uint32_t *corner;     /* 3 per triangle: source vertex ids */
+} source_grid;
+
+static uint32_t grid_coord(const source_grid *g, float x, int k)
+{
+    float f = (x - g->lo[k]) * g->inv_h;
+    if (!(f > 0))
+        return 0;
+    return f >= (float)(g->dim[k] - 1) ? g->dim[k] - 1 : (uint32_t)f;
+}
+
+/* The grid and the normal of each source fan triangle (in fan_normal). */
 static bool prepare_deep_test(lod *s)
 {
     const geo_mesh *m = s->src;
     uint64_t fans = geo_mesh_triangle_count(m);
-    s->fan_normal = malloc(((size_t)fans + 1) * 3 * sizeof *s->fan_normal);
-    if (!s->fan_normal || geo_mesh_bvh_create(m, &s->bvh) != GEO_OK) {
+    if (fans > UINT32_MAX / 4)
+        return false;
+    uint32_t n = (uint32_t)fans;
+    float lo[3] = {FLT_MAX, FLT_MAX, FLT_MAX}, hi[3] = {-FLT_MAX, -FLT_MAX, -FLT_MAX};
+    for (uint32_t v = 0; v < m->vertex_count; v++)
+        for (int k = 0; k < 3; k++) {
+            float x = m->positions[(size_t)v * 3 + k];
+            lo[k] = x < lo[k] ? x : lo[k];
+            hi[k] = x > hi[k] ? x : hi[k];
+        }
+    s->fan_normal = malloc(((size_t)n + 1) * 3 * sizeof *s->fan_normal);
+    uint32_t *cell_of = malloc(((size_t)n + 1) * 4 * sizeof *cell_of);
+    if (!s->fan_normal || !cell_of) {
         free(s->fan_normal);
+        free(cell_of);
         s->fan_normal = NULL;
-        s->bvh = NULL;
         return false;
     }
+    /* Normals, corners and the total area first: the area sets the cell size. */
+    uint32_t *corner = cell_of + n;
+    double area = 0;
     size_t t = 0;
     for (uint32_t f = 0; f < m->face_count; f++) {
         const uint32_t *c = geo_mesh_face(m, f);
         for (uint32_t i = 1; i + 1 < geo_mesh_face_size(m, f); i++, t++) {
             const float *p0 = m->positions + (size_t)c[0] * 3, *p1 = m->positions + (size_t)c[i] * 3,
                         *p2 = m->positions + (size_t)c[i + 1] * 3;
-            double e1[3] = {(double)p1[0] - p0[0], (double)p1[1] - p0[1], (double)p1[2] - p0[2]};
-            double e2[3] = {(double)p2[0] - p0[0], (double)p2[1] - p0[1], (double)p2[2] - p0[2]};
-            s->fan_normal[t * 3] = (float)(e1[1] * e2[2] - e1[2] * e2[1]);
-            s->fan_normal[t * 3 + 1] = (float)(e1[2] * e2[0] - e1[0] * e2[2]);
-            s->fan_normal[t * 3 + 2] = (float)(e1[0] * e2[1] - e1[1] * e2[0]);
+            float e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+            float e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+            float *nf = s->fan_normal + t * 3;
+            nf[0] = e1[1] * e2[2] - e1[2] * e2[1];
+            nf[1] = e1[2] * e2[0] - e1[0] * e2[2];
+            nf[2] = e1[0] * e2[1] - e1[1] * e2[0];
+            area += sqrtf(nf[0] * nf[0] + nf[1] * nf[1] + nf[2] * nf[2]);
+            corner[t * 3] = c[0], corner[t * 3 + 1] = c[i], corner[t * 3 + 2] = c[i + 1];
         }
+    }
+    area *= 0.5;
+    /* Cells about twice a typical triangle, at most about two per triangle. */
+    double ext[3], volume = 1;
+    for (int k = 0; k < 3; k++) {
+        ext[k] = fmax((double)hi[k] - lo[k], 1e-30);
+        volume *= ext[k];
+    }
+    double h = 2 * sqrt(area / (n ? n : 1));
+    h = fmax(h, cbrt(volume / (2.0 * (n ? n : 1))));
+    h = fmax(h, fmax(ext[0], fmax(ext[1], ext[2])) / 1024);
+    uint32_t dim[3] = {1, 1, 1};
+    size_t cells = 1;
+    for (int k = 0; k < 3 && h > 0 && isfinite(h); k++) {
+        dim[k] = (uint32_t)fmin(ext[k] / h + 1, 1024);
+        cells *= dim[k];
+    }
+    size_t bytes = sizeof(source_grid) + (cells + 1 + (size_t)n * 4) * sizeof(uint32_t);
+    source_grid *g = h > 0 && isfinite(h) ? malloc(bytes) : NULL;
+    if (!g) {
+        free(s->fan_normal);
+        free(cell_of);
+        s->fan_normal = NULL;
+        return false;
+    }
+    g->cell_start = (uint32_t *)(g + 1);
+    g->cell_tri = g->cell_start + cells + 1;
+    g->corner = g->cell_tri + n;
+    memcpy(g->corner, corner, (size_t)n * 3 * sizeof *corner);
+    for (int k = 0; k < 3; k++)
+        g->lo[k] = lo[k], g->dim[k] = dim[k];
+    g->h = (float)h;
+    g->inv_h = (float)(1 / h);
+    g->tri_count = n;
+    memset(g->cell_start, 0, (cells + 1) * sizeof *g->cell_start);
+    float reach2 = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        const uint32_t *v = g->corner + (size_t)i * 3;
+        const float *p0 = m->positions + (size_t)v[0] * 3, *p1 = m->positions + (size_t)v[1] * 3,
+                    *p2 = m->positions + (size_t)v[2] * 3;
+        float ctr[3];
+        for (int k = 0; k < 3; k++)
+            ctr[k] = (p0[k] + p1[k] + p2[k]) / 3;
+        const float *pj[3] = {p0, p1, p2};
+        for (int j = 0; j < 3; j++) {
+            float d[3] = {pj[j][0] - ctr[0], pj[j][1] - ctr[1], pj[j][2] - ctr[2]};
+            float r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            reach2 = r2 > reach2 ? r2 : reach2;
+        }
+        uint32_t cell = (grid_coord(g, ctr[2], 2) * dim[1] + grid_coord(g, ctr[1], 1)) * dim[0] +
+                        grid_coord(g, ctr[0], 0);
+        cell_of[i] = cell;
+        g->cell_start[cell + 1]++;
+    }
+    float reach = sqrtf(reach2);
+    g->reach = reach * (1 + 1e-5f);
+    for (size_t c = 0; c < cells; c++)
+        g->cell_start[c + 1] += g->cell_start[c];
+    for (uint32_t i = 0; i < n; i++)
+        g->cell_tri[g->cell_start[cell_of[i]]++] = i;
+    for (size_t c = cells; c > 0; c--)
+        g->cell_start[c] = g->cell_start[c - 1];
+    g->cell_start[0] = 0;
+    free(cell_of);
+    s->grid = g;
+    return true;
+}
+
+/* Squared distance from p to triangle abc (Ericson, Real-Time Collision
+ * Detection, 5.1.5: the Voronoi region of the closest feature). */
+static double triangle_distance2(const double p[3], const float *fa, const float *fb, const float *fc)
+{
+    double a[3] = {fa[0], fa[1], fa[2]}, ab[3], ac[3], ap[3], q[3];
+    for (int k = 0; k < 3; k++) {
+        ab[k] = (double)fb[k] - a[k];
+        ac[k] = (double)fc[k] - a[k];
+        ap[k] = p[k] - a[k];
+    }
+#define DOT3(x, y) ((x)[0] * (y)[0] + (x)[1] * (y)[1] + (x)[2] * (y)[2])
+    double d1 = DOT3(ab, ap), d2 = DOT3(ac, ap);
+    if (d1 <= 0 && d2 <= 0) {
+        memcpy(q, a, sizeof q);
+    } else {
+        double bp[3] = {p[0] - fb[0], p[1] - fb[1], p[2] - fb[2]};
+        double d3 = DOT3(ab, bp), d4 = DOT3(ac, bp);
+        double cp[3] = {p[0] - fc[0], p[1] - fc[1], p[2] - fc[2]};
+        double d5 = DOT3(ab, cp), d6 = DOT3(ac, cp);
+        double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
+        if (d3 >= 0 && d4 <= d3) {
+            q[0] = fb[0], q[1] = fb[1], q[2] = fb[2];
+        } else if (d6 >= 0 && d5 <= d6) {
+            q[0] = fc[0], q[1] = fc[1], q[2] = fc[2];
+        } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+            double v = d1 / (d1 - d3);
+            for (int k = 0; k < 3; k++)
+                q[k] = a[k] + v * ab[k];
+        } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+            double w = d2 / (d2 - d6);
+            for (int k = 0; k < 3; k++)
+                q[k] = a[k] + w * ac[k];
+        } else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
+            double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+            for (int k = 0; k < 3; k++)
+                q[k] = fb[k] + w * ((double)fc[k] - fb[k]);
+        } else {
+            double den = va + vb + vc;
+            double v = den != 0 ? vb / den : 0, w = den != 0 ? vc / den : 0;
+            for (int k = 0; k < 3; k++)
+                q[k] = a[k] + ab[k] * v + ac[k] * w;
+        }
+    }
+#undef DOT3
+    double d[3] = {p[0] - q[0], p[1] - q[1], p[2] - q[2]};
+    return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+}
+
+/* Whether a face with (unnormalised) normal n and centroid c faces the same
+ * way as the original surface nearest c. The source positions of `hint`
+ * (the face's vertices) bound the search. Ties count against: when several source triangles
+ * are (nearly) equally near, as at a crease, every one of them must agree,
+ * since a comparison may pick any of them. */
+static bool agrees_with_source_near(const lod *s, const float n[3], const float c[3], const uint32_t hint[3])
+{
+    const source_grid *g = s->grid;
+    const float *pos = s->src->positions;
+    double p[3] = {c[0], c[1], c[2]};
+    double best = INFINITY;
+    for (int j = 0; j < 3; j++) {
+        const float *ph = pos + (size_t)hint[j] * 3;
+        double d[3] = {(double)ph[0] - p[0], (double)ph[1] - p[1], (double)ph[2] - p[2]};
+        double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        best = d2 < best ? d2 : best;
+    }
+    double nn = (double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2];
+    if (!(nn > 0))
+        return false;
+    /* Two sweeps over the cells within reach: the nearest distance, then
+     * every triangle within a hair of it. */
+    for (int sweep = 0; sweep < 2; sweep++) {
+        double limit = sweep == 0 ? best : best * (1 + 1e-4) + 1e-14 * s->diag * s->diag;
+        double r = sqrt(limit) + g->reach;
+        uint32_t c0[3], c1[3];
+        for (int k = 0; k < 3; k++) {
+            c0[k] = grid_coord(g, (float)(p[k] - r), k);
+            c1[k] = grid_coord(g, (float)(p[k] + r), k);
+        }
+        for (uint32_t z = c0[2]; z <= c1[2]; z++)
+            for (uint32_t y = c0[1]; y <= c1[1]; y++) {
+                uint32_t row = (z * g->dim[1] + y) * g->dim[0];
+                for (uint32_t i = g->cell_start[row + c0[0]], e = g->cell_start[row + c1[0] + 1]; i < e; i++) {
+                    uint32_t t = g->cell_tri[i];
+                    const uint32_t *v = g->corner + (size_t)t * 3;
+                    double d2 = triangle_distance2(p, pos + (size_t)v[0] * 3, pos + (size_t)v[1] * 3,
+                                                   pos + (size_t)v[2] * 3);
+                    if (sweep == 0) {
+                        best = d2 < best ? d2 : best;
+                        continue;
+                    }
+                    if (d2 > limit)
+                        continue;
+                    const float *nf = s->fan_normal + (size_t)t * 3;
+                    double dot = n[0] * nf[0] + n[1] * nf[1] + n[2] * nf[2];
+                    double ff = (double)nf[0] * nf[0] + (double)nf[1] * nf[1] + (double)nf[2] * nf[2];
+                    if (ff > 0 && !(dot > 1e-4 * sqrt(nn * ff)))
+                        return false;
+                }
+            }
     }
     return true;
 }
@@ -910,25 +1142,14 @@ static bool is_boundary_edge(const lod *s, uint32_t a, uint32_t b)
 
 /* ---- fold repair ------------------------------------------------------- */
 
-/* Whether a face with (unnormalised) normal n and centroid c faces the same
- * way as the original surface nearest c. */
-static bool agrees_with_source(const lod *s, const float n[3], const float c[3])
-{
-    uint32_t near;
-    float closest[3];
-    geo_mesh_bvh_nearest(s->bvh, c, &near, closest);
-    const float *nf = s->fan_normal + (size_t)near * 3;
-    return n[0] * nf[0] + n[1] * nf[1] + n[2] * nf[2] > 0;
-}
-
 static bool agrees_with_source_at(const lod *s, const double n[3], const double p[3], const float *pu,
-                                  const float *pw)
+                                  const float *pw, const uint32_t hint[3])
 {
     float nf[3] = {(float)n[0], (float)n[1], (float)n[2]};
     float c[3];
     for (int k = 0; k < 3; k++)
         c[k] = ((float)p[k] + pu[k] + pw[k]) / 3;
-    return agrees_with_source(s, nf, c);
+    return agrees_with_source_near(s, nf, c, hint);
 }
 
 static void face_normal_centroid(const lod *s, uint32_t x, uint32_t y, uint32_t z, float n[3], float c[3])
@@ -948,7 +1169,7 @@ static bool face_agrees(const lod *s, uint32_t t)
     const uint32_t *x = s->tri + (size_t)t * 3;
     float n[3], c[3];
     face_normal_centroid(s, x[0], x[1], x[2], n, c);
-    return agrees_with_source(s, n, c);
+    return agrees_with_source_near(s, n, c, x);
 }
 
 /* Moves corner c from its vertex's list to v's. */
@@ -1011,7 +1232,8 @@ static bool flip_repairs(lod *s, uint32_t t, uint32_t j)
     face_normal_centroid(s, y, w, x, n2, c2);
     face_normal_centroid(s, u, w, x, no, co);
     float d = n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2];
-    if (!(d > 0) || !agrees_with_source(s, n1, c1) || !agrees_with_source(s, n2, c2))
+    uint32_t h1[3] = {u, y, x}, h2[3] = {y, w, x};
+    if (!(d > 0) || !agrees_with_source_near(s, n1, c1, h1) || !agrees_with_source_near(s, n2, c2, h2))
         return false;
     move_corner(s, c1w, y);
     move_corner(s, c2u, x);
@@ -1024,29 +1246,145 @@ static bool flip_repairs(lod *s, uint32_t t, uint32_t j)
     return true;
 }
 
-/* Final check of a coarse result: faces that turned against the source are
- * repaired by swapping one of their edges where that helps. Progressive
- * meshes are left alone (their records know only collapses). Costs a BVH
- * query per face, so only coarse targets (at most 1/32 of the input) are
- * checked: that is where folds appear. */
+/* Whether a face could be turned against the surface it replaces: its
+ * normal is more than 60° from the original surface one of its corners
+ * stands for. Faces that pass have each corner's own region facing their
+ * way; the exact test is left for the few that fail. (A face that passes can
+ * still disagree where its centroid lies nearer the far side of a sheet
+ * thinner than its own error: one face of camel at 50% does.) */
+static bool face_suspicious(const lod *s, const uint32_t x[3])
+{
+    float n[3], c[3];
+    face_normal_centroid(s, x[0], x[1], x[2], n, c);
+    float nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    for (int k = 0; k < 3; k++) {
+        const float *a = s->area_normal + (size_t)x[k] * 3;
+        float d = n[0] * a[0] + n[1] * a[1] + n[2] * a[2];
+        float aa = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+        if (!(d > 0) || d * d < 0.25f * nn * aa)
+            return true;
+    }
+    return false;
+}
+
+typedef struct deep_candidate {
+    double cost;
+    uint32_t a, b;
+} deep_candidate;
+
+static int deep_candidate_order(const void *x, const void *y)
+{
+    const deep_candidate *p = x, *q = y;
+    if (p->cost != q->cost)
+        return p->cost < q->cost ? -1 : 1;
+    return p->a != q->a ? (p->a < q->a ? -1 : 1) : (p->b < q->b ? -1 : (p->b > q->b));
+}
+
+/* When every remaining collapse was refused short of the target, the
+ * refusals were made by the cheap orientation proxy; the collapses are tried
+ * again, cheapest first, with their new faces asked against the source
+ * (only small, coarse meshes get here, so the queries are few). */
+static geo_status finish_deep(lod *s, uint64_t target)
+{
+    if (s->max_error_abs > 0 || s->live_tris <= target)
+        return GEO_OK; /* an error limit may have stopped the run */
+    if (!s->grid && !prepare_deep_test(s))
+        return geo_fail_oom();
+    deep_candidate *list = malloc(((size_t)s->live_tris * 3 + 1) * sizeof *list);
+    if (!list)
+        return geo_fail_oom();
+    geo_status st = GEO_OK;
+    for (int round = 0; round < 16 && s->live_tris > target && !st; round++) {
+        size_t n = 0;
+        for (uint32_t t = 0; t < s->nt; t++) {
+            if (tri_dead(s, t))
+                continue;
+            for (uint32_t k = 0; k < 3; k++) {
+                uint32_t a = s->tri[t * 3 + k], b = s->tri[t * 3 + (k == 2 ? 0 : k + 1)];
+                if (a > b && !is_boundary_edge(s, a, b))
+                    continue; /* interior edges once */
+                double p[3];
+                uint32_t keep;
+                double cost = edge_cost(s, a, b, p, &keep);
+                if (isfinite(cost))
+                    list[n++] = (deep_candidate){cost, a, b};
+            }
+        }
+        qsort(list, n, sizeof *list, deep_candidate_order);
+        uint64_t before = s->live_tris;
+        for (size_t i = 0; i < n && s->live_tris > target && !st; i++) {
+            if (s->dead[list[i].a] || s->dead[list[i].b])
+                continue;
+            candidate c = {0, list[i].a, list[i].b, s->clock};
+            bool stop, refused;
+            s->deep = true;
+            st = try_collapse(s, c, &stop, &refused);
+            s->deep = false;
+        }
+        if (s->live_tris == before)
+            break;
+    }
+    free(list);
+    return st;
+}
+
+/* One collapse made to repair a fold: no worse than what the target already
+ * cost (unless the target is still ahead), with the new faces checked
+ * against the source. *ok says whether it collapsed. */
+static geo_status repair_collapse(lod *s, uint32_t a, uint32_t b, uint64_t target, bool *ok)
+{
+    candidate c = {0, a, b, s->clock};
+    bool stop, refused;
+    uint64_t before = s->live_tris;
+    double limit = s->max_error_abs;
+    if (s->live_tris <= target || limit == 0)
+        s->max_error_abs = s->live_tris <= target ? s->worst : 0;
+    s->deep = true;
+    geo_status st = try_collapse(s, c, &stop, &refused);
+    s->deep = false;
+    s->max_error_abs = limit;
+    *ok = s->live_tris < before;
+    return st;
+}
+
+/* Final check of the result: faces that turned against the source are
+ * repaired by swapping one of their edges, or collapsing one away, where
+ * that helps. Progressive meshes are left alone (their records know only
+ * collapses). Coarse results (at most 1/32 of the input, where big faces
+ * fold over thin parts) have every face tested against the source; finer
+ * ones only the faces that face_suspicious picks, so the source grid is
+ * built only when some face needs it. */
 static geo_status repair_folds(lod *s, uint64_t target)
 {
-    if (s->records || target * 32 > s->nt || s->live_tris == 0)
+    if (s->records || s->live_tris == 0)
         return GEO_OK;
-    if (!s->bvh && !prepare_deep_test(s))
-        return geo_fail_oom();
-    /* Every face is queried once; later rounds revisit the ones left (a
-     * repair checks the faces it makes itself). */
+    geo_status st = finish_deep(s, target);
+    if (st)
+        return st;
+    bool every = target * 32 <= s->nt;
     uint32_t *bad = NULL, bad_count = 0;
     for (uint32_t t = 0; t < s->nt; t++) {
-        if (s->tri[t * 3] == NONE || face_agrees(s, t))
+        if (s->tri[t * 3] == NONE || (!every && !face_suspicious(s, s->tri + (size_t)t * 3)))
             continue;
         if (!bad && !(bad = malloc(((size_t)s->live_tris + 1) * sizeof *bad)))
             return geo_fail_oom();
         bad[bad_count++] = t;
     }
+    if (bad_count == 0)
+        return GEO_OK;
+    if (!s->grid && !prepare_deep_test(s)) {
+        free(bad);
+        return geo_fail_oom();
+    }
+    /* Every candidate is queried once; later rounds revisit the ones left
+     * (a repair checks the faces it makes itself). */
+    uint32_t kept = 0;
+    for (uint32_t i = 0; i < bad_count; i++)
+        if (!face_agrees(s, bad[i]))
+            bad[kept++] = bad[i];
+    bad_count = kept;
     for (int round = 0; round < 4 && bad_count; round++) {
-        uint32_t repaired = 0, left = 0;
+        uint32_t repaired = 0, left = 0, clock = s->clock;
         for (uint32_t i = 0; i < bad_count; i++) {
             uint32_t t = bad[i];
             if (s->tri[t * 3] == NONE || (round > 0 && face_agrees(s, t)))
@@ -1055,38 +1393,47 @@ static geo_status repair_folds(lod *s, uint64_t target)
             for (uint32_t j = 0; j < 3 && !ok; j++)
                 ok = flip_repairs(s, t, j);
             /* Otherwise collapse one of its edges away (two faces under
-             * the target) if that costs no more than the worst collapse so
-             * far, the new faces checked against the source too. */
+             * the target), or failing that one of the edges around its
+             * corners, the new faces checked against the source too. */
             for (uint32_t j = 0; j < 3 && !ok && s->tri[t * 3] != NONE; j++) {
                 const uint32_t *x = s->tri + (size_t)t * 3;
-                candidate c = {0, x[j], x[j == 2 ? 0 : j + 1], s->clock};
-                bool stop, refused;
-                uint64_t before = s->live_tris;
-                double limit = s->max_error_abs;
-                s->max_error_abs = s->worst; /* no worse than what the target already cost */
-                s->deep = true;
-                geo_status st = try_collapse(s, c, &stop, &refused);
-                s->deep = false;
-                s->max_error_abs = limit;
+                geo_status st = repair_collapse(s, x[j], x[j == 2 ? 0 : j + 1], target, &ok);
                 if (st) {
                     free(bad);
                     return st;
                 }
-                ok = s->live_tris < before;
             }
+            uint32_t corners[3] = {s->tri[t * 3], s->tri[t * 3 + 1], s->tri[t * 3 + 2]};
+            for (uint32_t j = 0; j < 3 && !ok && s->tri[t * 3] != NONE; j++) {
+                for (uint32_t c = s->first_corner[corners[j]]; c != NONE && !ok; c = s->next_corner[c]) {
+                    const uint32_t *y = s->tri + (size_t)(c / 3) * 3;
+                    if (y[0] == NONE || c / 3 == t)
+                        continue;
+                    uint32_t k = c % 3;
+                    geo_status st = repair_collapse(s, y[k], y[k == 2 ? 0 : k + 1], target, &ok);
+                    if (st) {
+                        free(bad);
+                        return st;
+                    }
+                }
+            }
+            /* A collapse around the face may leave it as it was. */
+            ok = ok && (s->tri[t * 3] == NONE || face_agrees(s, t));
             repaired += ok;
-            if (!ok)
+            if (!ok && s->tri[t * 3] != NONE)
                 bad[left++] = t;
         }
         bad_count = left;
         if (s->stats)
             s->stats->repaired_folds += repaired;
-        if (repaired == 0)
-            break;
+        if (s->clock == clock)
+            break; /* nothing changed: the next round would do the same */
     }
     free(bad);
     return GEO_OK;
 }
+
+
 
 /* Orders ids [0, n) by their non-negative float costs (given as bits):
  * two 11-bit counting passes over the top 22 bits (exponent and 14 bits of
