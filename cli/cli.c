@@ -251,3 +251,31 @@ int cli_write_mesh(const char *command, const char *path, const char *format, co
     geo_status s = geo_mesh_write(path, mesh, &o);
     return s ? cli_fail(command, s) : CLI_EXIT_OK;
 }
+
+bool cli_mesh_filter_option(cli_mesh_filter *filter, int option, const char *arg)
+{
+    switch (option) {
+    case 'f': filter->format = arg; return true;
+    case 'o': filter->out_path = arg; return true;
+    case 'j': filter->json = true; return true;
+    case 'q': filter->quiet = true; return true;
+    }
+    return false;
+}
+
+int cli_mesh_filter_read(const char *command, const cli_mesh_filter *filter, int operand_count, char **operands,
+                         geo_mesh **in)
+{
+    if (operand_count != 1)
+        return cli_usage_error(command, "expected exactly one input file");
+    if (!filter->out_path)
+        return cli_usage_error(command, "-o is required");
+    return cli_read_mesh(command, operands[0], filter->format, filter->quiet || filter->json, in, NULL);
+}
+
+int cli_mesh_filter_write(const char *command, const cli_mesh_filter *filter, geo_mesh *out)
+{
+    int rc = cli_write_mesh(command, filter->out_path, NULL, out, NULL);
+    geo_mesh_destroy(out);
+    return rc;
+}

@@ -68,6 +68,21 @@ void cli_json_int(cli_json *j, const char *key, long long value);
 void cli_json_bool(cli_json *j, const char *key, bool value);
 void cli_json_null(cli_json *j, const char *key);
 
+/* The input, output and reporting options every mesh filter (`geo CMD IN [options] -o OUT`) takes:
+ * getopt_long values 'f' (--format), 'o' (-o, --output), 'j' (--json) and 'q' (-q, --quiet). */
+struct geo_mesh;
+typedef struct cli_mesh_filter {
+    const char *format, *out_path;
+    bool json, quiet;
+} cli_mesh_filter;
+/* Takes one of those options; false for any other. */
+bool cli_mesh_filter_option(cli_mesh_filter *filter, int option, const char *arg);
+/* After the options: checks for one operand (the input) and -o, then reads the input. Returns an exit code. */
+int cli_mesh_filter_read(const char *command, const cli_mesh_filter *filter, int operand_count, char **operands,
+                         struct geo_mesh **in);
+/* Writes the result to -o and destroys it. Returns an exit code. */
+int cli_mesh_filter_write(const char *command, const cli_mesh_filter *filter, struct geo_mesh *out);
+
 #endif
 
 struct geo_mesh;

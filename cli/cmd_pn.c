@@ -38,10 +38,11 @@ static int run(int argc, char **argv)
         {"quiet", no_argument, 0, 'q'},       {"help", no_argument, 0, 'h'},
         {0, 0, 0, 0}};
     geo_pn_options o = geo_pn_options_default();
-    bool json = false, quiet = false;
-    const char *out_path = NULL, *format = NULL;
+    cli_mesh_filter io = {0};
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
+        if (cli_mesh_filter_option(&io, c, optarg))
+            continue;
         switch (c) {
         case 'l':
             if (!cli_parse_uint("pn", "--level", optarg, 1, UINT32_MAX - 1, &o.level))
@@ -49,20 +50,12 @@ static int run(int argc, char **argv)
             break;
         case 'L': o.linear_normals = true; break;
         case 'N': o.no_normals = true; break;
-        case 'f': format = optarg; break;
-        case 'o': out_path = optarg; break;
-        case 'j': json = true; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("pn", "unknown option");
         }
     }
-    if (optind + 1 != argc)
-        return cli_usage_error("pn", "expected exactly one input file");
-    if (!out_path)
-        return cli_usage_error("pn", "-o is required");
     geo_mesh *in;
-    int rc = cli_read_mesh("pn", argv[optind], format, quiet || json, &in, NULL);
+    int rc = cli_mesh_filter_read("pn", &io, argc - optind, argv + optind, &in);
     if (rc)
         return rc;
     geo_mesh *out;
@@ -71,11 +64,10 @@ static int run(int argc, char **argv)
     geo_mesh_destroy(in);
     if (s)
         return cli_fail("pn", s);
-    rc = cli_write_mesh("pn", out_path, NULL, out, NULL);
-    geo_mesh_destroy(out);
+    rc = cli_mesh_filter_write("pn", &io, out);
     if (rc)
         return rc;
-    if (json) {
+    if (io.json) {
         cli_json j;
         cli_json_begin(&j, stdout);
         cli_json_int(&j, "triangles_in", st.triangles_in);
@@ -86,9 +78,9 @@ static int run(int argc, char **argv)
         cli_json_number(&j, "seconds", st.seconds);
         cli_json_end(&j);
     }
-    if (!quiet)
+    if (!io.quiet)
         fprintf(stderr, "geo pn: %u triangles at level %u -> %u vertices, %u triangles -> %s\n", st.triangles_in,
-                o.level, st.vertices, st.faces, out_path);
+                o.level, st.vertices, st.faces, io.out_path);
     return CLI_EXIT_OK;
 }
 

@@ -33,10 +33,11 @@ static int run(int argc, char **argv)
         {"json", no_argument, 0, 'j'},         {"quiet", no_argument, 0, 'q'},
         {"help", no_argument, 0, 'h'},         {0, 0, 0, 0}};
     geo_subdivide_options o = geo_subdivide_options_default();
-    bool json = false, quiet = false;
-    const char *out_path = NULL, *format = NULL;
+    cli_mesh_filter io = {0};
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
+        if (cli_mesh_filter_option(&io, c, optarg))
+            continue;
         switch (c) {
         case 's':
             if (strcmp(optarg, "catmark") == 0 || strcmp(optarg, "catmull-clark") == 0)
@@ -61,20 +62,12 @@ static int run(int argc, char **argv)
             else
                 return cli_usage_error("subdivide", "--backend: expected auto, builtin or opensubdiv");
             break;
-        case 'f': format = optarg; break;
-        case 'o': out_path = optarg; break;
-        case 'j': json = true; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("subdivide", "unknown option");
         }
     }
-    if (optind + 1 != argc)
-        return cli_usage_error("subdivide", "expected exactly one input file");
-    if (!out_path)
-        return cli_usage_error("subdivide", "-o is required");
     geo_mesh *in;
-    int rc = cli_read_mesh("subdivide", argv[optind], format, quiet || json, &in, NULL);
+    int rc = cli_mesh_filter_read("subdivide", &io, argc - optind, argv + optind, &in);
     if (rc)
         return rc;
     geo_mesh *out;
@@ -84,11 +77,10 @@ static int run(int argc, char **argv)
     geo_mesh_destroy(in);
     if (s)
         return cli_fail("subdivide", s);
-    rc = cli_write_mesh("subdivide", out_path, NULL, out, NULL);
-    geo_mesh_destroy(out);
+    rc = cli_mesh_filter_write("subdivide", &io, out);
     if (rc)
         return rc;
-    if (json) {
+    if (io.json) {
         cli_json j;
         cli_json_begin(&j, stdout);
         cli_json_string(&j, "scheme", o.scheme == GEO_SUBDIVISION_LOOP ? "loop" : "catmark");
@@ -101,10 +93,10 @@ static int run(int argc, char **argv)
         cli_json_number(&j, "seconds", st.seconds);
         cli_json_end(&j);
     }
-    if (!quiet)
+    if (!io.quiet)
         fprintf(stderr, "geo subdivide: %u faces -> %s level %u (%s) -> %u vertices, %u faces -> %s\n", faces_in,
                 o.scheme == GEO_SUBDIVISION_LOOP ? "Loop" : "Catmull-Clark", o.level, st.backend, st.vertices,
-                st.faces, out_path);
+                st.faces, io.out_path);
     return CLI_EXIT_OK;
 }
 
