@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include "geo/bsp.h"
+#include "internal/enum_names.h"
 #include "internal/error.h"
 #ifdef GEO_HAVE_CGAL
 #include "geo/cgal.h"
@@ -581,25 +582,20 @@ static double cpu_seconds(void)
     return (double)clock() / CLOCKS_PER_SEC;
 }
 
+static const char *const strategy_names[] = {[GEO_BSP_BALANCED] = "balanced", [GEO_BSP_FIRST] = "first",
+                                             [GEO_BSP_RANDOM] = "random"};
+
 const char *geo_bsp_strategy_name(geo_bsp_strategy strategy)
 {
-    switch (strategy) {
-    case GEO_BSP_BALANCED: return "balanced";
-    case GEO_BSP_FIRST: return "first";
-    case GEO_BSP_RANDOM: return "random";
-    }
-    return "unknown";
+    return geo_enum_name(strategy_names, GEO_COUNT_OF(strategy_names), (int)strategy);
 }
 
 bool geo_bsp_strategy_parse(const char *name, geo_bsp_strategy *out)
 {
-    static const geo_bsp_strategy all[] = {GEO_BSP_BALANCED, GEO_BSP_FIRST, GEO_BSP_RANDOM};
-    for (int i = 0; i < 3; i++)
-        if (strcmp(name, geo_bsp_strategy_name(all[i])) == 0) {
-            *out = all[i];
-            return true;
-        }
-    return false;
+    int value = geo_enum_parse(strategy_names, GEO_COUNT_OF(strategy_names), name);
+    if (value >= 0)
+        *out = (geo_bsp_strategy)value;
+    return value >= 0;
 }
 
 geo_bsp_options geo_bsp_options_default(void)
@@ -1089,25 +1085,20 @@ static bool csg_all_polygons(geo_bsp *b, int32_t root, id_list *out)
     return !b->failed;
 }
 
+static const char *const csg_op_names[] = {[GEO_CSG_UNION] = "union", [GEO_CSG_INTERSECTION] = "intersection",
+                                           [GEO_CSG_DIFFERENCE] = "difference"};
+
 const char *geo_csg_op_name(geo_csg_op op)
 {
-    switch (op) {
-    case GEO_CSG_UNION: return "union";
-    case GEO_CSG_INTERSECTION: return "intersection";
-    case GEO_CSG_DIFFERENCE: return "difference";
-    }
-    return "unknown";
+    return geo_enum_name(csg_op_names, GEO_COUNT_OF(csg_op_names), (int)op);
 }
 
 bool geo_csg_op_parse(const char *name, geo_csg_op *out)
 {
-    static const geo_csg_op all[] = {GEO_CSG_UNION, GEO_CSG_INTERSECTION, GEO_CSG_DIFFERENCE};
-    for (int i = 0; i < 3; i++)
-        if (strcmp(name, geo_csg_op_name(all[i])) == 0) {
-            *out = all[i];
-            return true;
-        }
-    return false;
+    int value = geo_enum_parse(csg_op_names, GEO_COUNT_OF(csg_op_names), name);
+    if (value >= 0)
+        *out = (geo_csg_op)value;
+    return value >= 0;
 }
 
 /* A solid must be closed; inward-facing solids are flipped. */

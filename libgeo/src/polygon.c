@@ -8,6 +8,7 @@
 
 #include "geo/polygon.h"
 #include "internal/alloc.h"
+#include "internal/enum_names.h"
 #include "internal/error.h"
 #include "internal/float_text.h"
 #ifdef GEO_HAVE_CGAL
@@ -1849,27 +1850,20 @@ done:
 
 /* ---- 2D entry point ------------------------------------------------------ */
 
+static const char *const method_names[] = {[GEO_TRIANGULATE_EAR] = "ear", [GEO_TRIANGULATE_CDT] = "cdt",
+                                           [GEO_TRIANGULATE_FAN] = "fan", [GEO_TRIANGULATE_VECTOR] = "vector"};
+
 const char *geo_triangulate_method_name(geo_triangulate_method method)
 {
-    switch (method) {
-    case GEO_TRIANGULATE_EAR: return "ear";
-    case GEO_TRIANGULATE_CDT: return "cdt";
-    case GEO_TRIANGULATE_FAN: return "fan";
-    case GEO_TRIANGULATE_VECTOR: return "vector";
-    }
-    return "unknown";
+    return geo_enum_name(method_names, GEO_COUNT_OF(method_names), (int)method);
 }
 
 bool geo_triangulate_method_parse(const char *name, geo_triangulate_method *out)
 {
-    static const geo_triangulate_method all[] = {GEO_TRIANGULATE_EAR, GEO_TRIANGULATE_CDT, GEO_TRIANGULATE_FAN,
-                                                 GEO_TRIANGULATE_VECTOR};
-    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
-        if (strcmp(name, geo_triangulate_method_name(all[i])) == 0) {
-            *out = all[i];
-            return true;
-        }
-    return false;
+    int value = geo_enum_parse(method_names, GEO_COUNT_OF(method_names), name);
+    if (value >= 0)
+        *out = (geo_triangulate_method)value;
+    return value >= 0;
 }
 
 geo_triangulate_options geo_triangulate_options_default(void)
