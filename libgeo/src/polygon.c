@@ -2133,6 +2133,51 @@ static geo_status json_expect(json_cursor *c, char ch, const char *what)
     return GEO_OK;
 }
 
+/* Opens an array: takes its '[' and, when the array is empty, its ']' too. */
+static geo_status json_array_begin(json_cursor *c, const char *what, bool *more)
+{
+    geo_status s = json_expect(c, '[', what);
+    *more = !s && !json_peek(c, ']');
+    if (!s && !*more)
+        c->p++;
+    return s;
+}
+
+/* After an element: takes the ',' before the next one, or else the closing ']'. */
+static geo_status json_array_next(json_cursor *c, const char *end_what, bool *more)
+{
+    *more = json_peek(c, ',');
+    if (!*more)
+        return json_expect(c, ']', end_what);
+    c->p++;
+    return GEO_OK;
+}
+
+/* A point [x, y]; coordinates past the second are read and ignored. */
+static geo_status json_point(json_cursor *c, double v[2])
+{
+    geo_status s = json_expect(c, '[', "a point [x, y]");
+    if (s)
+        return s;
+    v[0] = v[1] = 0;
+    int k = 0;
+    for (bool more = true; more; k++) {
+        json_skip(c);
+        double value;
+        const char *next;
+        if (!geo_parse_double(c->p, c->end, &value, &next))
+            return geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: expected a finite number", c->name, json_line(c));
+        c->p = next;
+        if (k < 2)
+            v[k] = value;
+        if ((s = json_array_next(c, "end of point", &more)))
+            return s;
+    }
+    if (k < 2)
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: a point needs two coordinates", c->name, json_line(c));
+    return GEO_OK;
+}
+
 geo_status geo_polygon2d_parse_json(const char *text, size_t size, const char *name, double **xy_out,
                                     uint32_t **offsets_out, uint32_t *ring_count_out)
 {
@@ -2145,78 +2190,34 @@ geo_status geo_polygon2d_parse_json(const char *text, size_t size, const char *n
     *ring_count_out = 0;
     if (!list_push(&offsets, 0))
         return geo_fail_oom();
-    if ((s = json_expect(&c, '[', "an array of rings")))
+    bool more_rings, more_points;
+    if ((s = json_array_begin(&c, "an array of rings", &more_rings)))
         goto fail;
-    if (json_peek(&c, ']')) {
-        c.p++;
-    } else {
-        for (;;) {
-            if ((s = json_expect(&c, '[', "a ring: an array of [x, y] points")))
+    while (more_rings) {
+        if ((s = json_array_begin(&c, "a ring: an array of [x, y] points", &more_points)))
+            goto fail;
+        while (more_points) {
+            double v[2];
+            if ((s = json_point(&c, v)))
                 goto fail;
-            if (json_peek(&c, ']')) {
-                c.p++;
-            } else {
-                for (;;) {
-                    if ((s = json_expect(&c, '[', "a point [x, y]")))
-                        goto fail;
-                    double v[2] = {0, 0};
-                    int k = 0;
-                    for (;;) {
-                        json_skip(&c);
-                        double value;
-                        const char *next;
-                        if (!geo_parse_double(c.p, c.end, &value, &next)) {
-                            s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: expected a finite number", c.name,
-                                         json_line(&c));
-                            goto fail;
-                        }
-                        c.p = next;
-                        if (k < 2)
-                            v[k] = value;
-                        k++;
-                        if (json_peek(&c, ',')) {
-                            c.p++;
-                            continue;
-                        }
-                        break;
-                    }
-                    if ((s = json_expect(&c, ']', "end of point")))
-                        goto fail;
-                    if (k < 2) {
-                        s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: a point needs two coordinates", c.name,
-                                     json_line(&c));
-                        goto fail;
-                    }
-                    if (pts.n >= UINT32_MAX / 2) {
-                        s = geo_fail(GEO_ERR_LIMIT, "%s: too many points", c.name);
-                        goto fail;
-                    }
-                    uint32_t idx;
-                    if (!points_push(&pts, v[0], v[1], &idx)) {
-                        s = geo_fail_oom();
-                        goto fail;
-                    }
-                    if (json_peek(&c, ',')) {
-                        c.p++;
-                        continue;
-                    }
-                    if ((s = json_expect(&c, ']', "end of ring")))
-                        goto fail;
-                    break;
-                }
+            if (pts.n >= UINT32_MAX / 2) {
+                s = geo_fail(GEO_ERR_LIMIT, "%s: too many points", c.name);
+                goto fail;
             }
-            if (!list_push(&offsets, (uint32_t)pts.n)) {
+            uint32_t idx;
+            if (!points_push(&pts, v[0], v[1], &idx)) {
                 s = geo_fail_oom();
                 goto fail;
             }
-            if (json_peek(&c, ',')) {
-                c.p++;
-                continue;
-            }
-            if ((s = json_expect(&c, ']', "end of the ring list")))
+            if ((s = json_array_next(&c, "end of ring", &more_points)))
                 goto fail;
-            break;
         }
+        if (!list_push(&offsets, (uint32_t)pts.n)) {
+            s = geo_fail_oom();
+            goto fail;
+        }
+        if ((s = json_array_next(&c, "end of the ring list", &more_rings)))
+            goto fail;
     }
     json_skip(&c);
     if (c.p != c.end) {
