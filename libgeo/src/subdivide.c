@@ -231,6 +231,7 @@ static void ring_free(vertex_ring *r)
     free(r->n);
     free(r->nb);
     free(r->nf);
+    memset(r, 0, sizeof *r);
 }
 
 /* A boundary vertex of a single face is a corner and stays put
@@ -274,6 +275,39 @@ static geo_status ring_build(const level_mesh *m, const edge_table *e, vertex_ri
     return GEO_OK;
 }
 
+/* The edges and the vertices' one-rings, which every stencil reads. */
+static geo_status neighbourhood_build(const level_mesh *m, edge_table *e, vertex_ring *r)
+{
+    memset(r, 0, sizeof *r);
+    geo_status s = edges_build(m, e);
+    if (!s && (s = ring_build(m, e, r)))
+        edges_free(e);
+    return s;
+}
+
+static void neighbourhood_free(edge_table *e, vertex_ring *r)
+{
+    ring_free(r);
+    edges_free(e);
+}
+
+/* The vertex rules outside a scheme's interior, the same for Loop and
+ * Catmull-Clark: a vertex on the boundary curve follows the curve's cubic
+ * B-spline (refinement mask 1/8 3/4 1/8, limit mask 1/6 4/6 1/6); a corner
+ * or non-manifold vertex stays put. */
+static void boundary_vertex_point(const vertex_ring *r, uint32_t v, const double *p, bool limit, double *q)
+{
+    const double *bsum = r->bsum + (size_t)v * 3;
+    if (!on_boundary_curve(r, v))
+        memcpy(q, p, 3 * sizeof(double));
+    else if (limit)
+        for (int d = 0; d < 3; d++)
+            q[d] = (4.0 * p[d] + bsum[d]) / 6.0;
+    else
+        for (int d = 0; d < 3; d++)
+            q[d] = 0.75 * p[d] + 0.125 * bsum[d];
+}
+
 /* Loop's weight for the one-ring of an interior vertex of valence n. */
 static double loop_beta(uint32_t n)
 {
@@ -302,30 +336,24 @@ static geo_status alloc_level(level_mesh *o, uint32_t nv, uint32_t nf, uint64_t 
 static geo_status loop_level(const level_mesh *m, level_mesh *o)
 {
     edge_table e;
-    geo_status s = edges_build(m, &e);
+    vertex_ring r;
+    geo_status s = neighbourhood_build(m, &e, &r);
     if (s)
         return s;
-    vertex_ring r = {0};
-    s = ring_build(m, &e, &r);
-    if (!s)
-        s = alloc_level(o, m->nv + e.ne, m->nf * 4, (uint64_t)m->nf * 12, m->uv != NULL);
+    s = alloc_level(o, m->nv + e.ne, m->nf * 4, (uint64_t)m->nf * 12, m->uv != NULL);
     if (s) {
-        ring_free(&r);
-        edges_free(&e);
+        neighbourhood_free(&e, &r);
         return s;
     }
     for (uint32_t v = 0; v < m->nv; v++) {
         const double *p = m->p + (size_t)v * 3;
         double *q = o->p + (size_t)v * 3;
-        if (on_boundary_curve(&r, v)) {
-            for (int d = 0; d < 3; d++)
-                q[d] = 0.75 * p[d] + 0.125 * r.bsum[(size_t)v * 3 + d];
-        } else if (r.nb[v] == 0 && r.n[v] > 0) {
+        if (r.nb[v] == 0 && r.n[v] > 0) {
             double beta = loop_beta(r.n[v]);
             for (int d = 0; d < 3; d++)
                 q[d] = (1.0 - r.n[v] * beta) * p[d] + beta * r.nsum[(size_t)v * 3 + d];
         } else {
-            memcpy(q, p, 3 * sizeof(double));
+            boundary_vertex_point(&r, v, p, false, q);
         }
     }
     for (uint32_t i = 0; i < e.ne; i++) {
@@ -362,31 +390,25 @@ static geo_status loop_level(const level_mesh *m, level_mesh *o)
     }
     for (uint32_t f = 0; f <= o->nf; f++)
         o->off[f] = f * 3;
-    ring_free(&r);
-    edges_free(&e);
+    neighbourhood_free(&e, &r);
     return GEO_OK;
 }
 
 static geo_status catmark_level(const level_mesh *m, level_mesh *o)
 {
     edge_table e;
-    geo_status s = edges_build(m, &e);
+    vertex_ring r;
+    geo_status s = neighbourhood_build(m, &e, &r);
     if (s)
         return s;
-    vertex_ring r = {0};
-    s = ring_build(m, &e, &r);
     uint32_t nc = m->off[m->nf];
     double *fsum = calloc((size_t)m->nv * 3 + 1, sizeof(double)); /* sum of adjacent face points */
     uint32_t *fcount = calloc((size_t)m->nv + 1, 4);
-    if (!s && (!fsum || !fcount))
-        s = geo_fail_oom();
-    if (!s)
-        s = alloc_level(o, m->nv + e.ne + m->nf, nc, (uint64_t)nc * 4, m->uv != NULL);
+    s = !fsum || !fcount ? geo_fail_oom() : alloc_level(o, m->nv + e.ne + m->nf, nc, (uint64_t)nc * 4, m->uv != NULL);
     if (s) {
         free(fsum);
         free(fcount);
-        ring_free(&r);
-        edges_free(&e);
+        neighbourhood_free(&e, &r);
         return s;
     }
     uint32_t fp0 = m->nv + e.ne;
@@ -423,15 +445,12 @@ static geo_status catmark_level(const level_mesh *m, level_mesh *o)
         const double *p = m->p + (size_t)v * 3;
         double *q = o->p + (size_t)v * 3;
         uint32_t n = r.n[v];
-        if (on_boundary_curve(&r, v)) {
-            for (int d = 0; d < 3; d++)
-                q[d] = 0.75 * p[d] + 0.125 * r.bsum[(size_t)v * 3 + d];
-        } else if (r.nb[v] == 0 && n > 0 && fcount[v] == n) {
+        if (r.nb[v] == 0 && n > 0 && fcount[v] == n) {
             /* ((n-2) P + Q + F) / n with Q, F the averages of the neighbours and face points */
             for (int d = 0; d < 3; d++)
                 q[d] = ((double)(n - 2) * p[d] + r.nsum[(size_t)v * 3 + d] / n + fsum[(size_t)v * 3 + d] / n) / n;
         } else {
-            memcpy(q, p, 3 * sizeof(double));
+            boundary_vertex_point(&r, v, p, false, q);
         }
     }
     uint32_t oc = 0;
@@ -461,8 +480,7 @@ static geo_status catmark_level(const level_mesh *m, level_mesh *o)
         o->off[f] = f * 4;
     free(fsum);
     free(fcount);
-    ring_free(&r);
-    edges_free(&e);
+    neighbourhood_free(&e, &r);
     return GEO_OK;
 }
 
@@ -470,21 +488,17 @@ static geo_status catmark_level(const level_mesh *m, level_mesh *o)
 static geo_status builtin_limit(level_mesh *m, bool loop)
 {
     edge_table e;
-    geo_status s = edges_build(m, &e);
+    vertex_ring r;
+    geo_status s = neighbourhood_build(m, &e, &r);
     if (s)
         return s;
-    vertex_ring r = {0};
-    s = ring_build(m, &e, &r);
     double *diag = loop ? NULL : calloc((size_t)m->nv * 3 + 1, sizeof(double));
     double *out = malloc((size_t)m->nv * 3 * sizeof(double) + 8);
-    if (!s && ((!loop && !diag) || !out))
-        s = geo_fail_oom();
-    if (s) {
+    if ((!loop && !diag) || !out) {
         free(diag);
         free(out);
-        ring_free(&r);
-        edges_free(&e);
-        return s;
+        neighbourhood_free(&e, &r);
+        return geo_fail_oom();
     }
     if (!loop) /* sum of the opposite corner of every quad around each vertex */
         for (uint32_t f = 0; f < m->nf; f++)
@@ -497,10 +511,7 @@ static geo_status builtin_limit(level_mesh *m, bool loop)
         const double *p = m->p + (size_t)v * 3;
         double *q = out + (size_t)v * 3;
         uint32_t n = r.n[v];
-        if (on_boundary_curve(&r, v)) {
-            for (int d = 0; d < 3; d++) /* the cubic B-spline limit of the boundary curve */
-                q[d] = (4.0 * p[d] + r.bsum[(size_t)v * 3 + d]) / 6.0;
-        } else if (r.nb[v] == 0 && n > 0) {
+        if (r.nb[v] == 0 && n > 0) {
             if (loop) {
                 double chi = 1.0 / (3.0 / (8.0 * loop_beta(n)) + n);
                 for (int d = 0; d < 3; d++)
@@ -511,14 +522,13 @@ static geo_status builtin_limit(level_mesh *m, bool loop)
                            ((double)n * (n + 5));
             }
         } else {
-            memcpy(q, p, 3 * sizeof(double));
+            boundary_vertex_point(&r, v, p, true, q);
         }
     }
     free(m->p);
     m->p = out;
     free(diag);
-    ring_free(&r);
-    edges_free(&e);
+    neighbourhood_free(&e, &r);
     return GEO_OK;
 }
 
