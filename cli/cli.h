@@ -75,6 +75,15 @@ typedef struct cli_mesh_filter {
     const char *format, *out_path;
     bool json, quiet;
 } cli_mesh_filter;
+/* Their getopt_long entries and --help lines, for the filter's own table and usage text. */
+#define CLI_MESH_FILTER_LONGOPTS                                                                  \
+    {"format", required_argument, 0, 'f'}, {"output", required_argument, 0, 'o'},                 \
+        {"json", no_argument, 0, 'j'}, {"quiet", no_argument, 0, 'q'}
+#define CLI_MESH_FILTER_HELP                                                                      \
+    "  --format FMT       input format (default: from the extension)\n"                            \
+    "  -o, --output OUT   output mesh\n"                                                           \
+    "  --json             statistics as JSON on stdout\n"                                          \
+    "  -q, --quiet        no summary on stderr\n"
 /* Takes one of those options; false for any other. */
 bool cli_mesh_filter_option(cli_mesh_filter *filter, int option, const char *arg);
 /* After the options: checks for one operand (the input) and -o, then reads the input. Returns an exit code. */

@@ -23,20 +23,15 @@ static void usage(FILE *out)
             "  --level N          segments per edge (default 4)\n"
             "  --linear-normals   interpolate normals linearly instead of quadratically\n"
             "  --no-normals       write no normals\n"
-            "  --format FMT       input format (default: from the extension)\n"
-            "  -o, --output OUT   output mesh\n"
-            "  --json             statistics as JSON on stdout\n"
-            "  -q, --quiet        no summary on stderr\n");
+            CLI_MESH_FILTER_HELP);
 }
 
 static int run(int argc, char **argv)
 {
     static const struct option longopts[] = {
         {"level", required_argument, 0, 'l'}, {"linear-normals", no_argument, 0, 'L'},
-        {"no-normals", no_argument, 0, 'N'},  {"format", required_argument, 0, 'f'},
-        {"output", required_argument, 0, 'o'}, {"json", no_argument, 0, 'j'},
-        {"quiet", no_argument, 0, 'q'},       {"help", no_argument, 0, 'h'},
-        {0, 0, 0, 0}};
+        {"no-normals", no_argument, 0, 'N'},  CLI_MESH_FILTER_LONGOPTS,
+        {"help", no_argument, 0, 'h'},        {0, 0, 0, 0}};
     geo_pn_options o = geo_pn_options_default();
     cli_mesh_filter io = {0};
     int c;

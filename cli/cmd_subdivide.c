@@ -18,10 +18,7 @@ static void usage(FILE *out)
             "  --level L          refinement levels (default 1)\n"
             "  --limit            move the result onto the limit surface, with limit normals\n"
             "  --backend B        auto (default) | builtin | opensubdiv\n"
-            "  --format FMT       input format (default: from the extension)\n"
-            "  -o, --output OUT   output mesh\n"
-            "  --json             statistics as JSON on stdout\n"
-            "  -q, --quiet        no summary on stderr\n");
+            CLI_MESH_FILTER_HELP);
 }
 
 static int run(int argc, char **argv)
@@ -29,9 +26,8 @@ static int run(int argc, char **argv)
     static const struct option longopts[] = {
         {"scheme", required_argument, 0, 's'}, {"level", required_argument, 0, 'l'},
         {"limit", no_argument, 0, 'L'},        {"backend", required_argument, 0, 'b'},
-        {"format", required_argument, 0, 'f'}, {"output", required_argument, 0, 'o'},
-        {"json", no_argument, 0, 'j'},         {"quiet", no_argument, 0, 'q'},
-        {"help", no_argument, 0, 'h'},         {0, 0, 0, 0}};
+        CLI_MESH_FILTER_LONGOPTS,              {"help", no_argument, 0, 'h'},
+        {0, 0, 0, 0}};
     geo_subdivide_options o = geo_subdivide_options_default();
     cli_mesh_filter io = {0};
     int c;
