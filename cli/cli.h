@@ -68,6 +68,30 @@ void cli_json_int(cli_json *j, const char *key, long long value);
 void cli_json_bool(cli_json *j, const char *key, bool value);
 void cli_json_null(cli_json *j, const char *key);
 
+/* The input, output and reporting options every mesh filter (`geo CMD IN [options] -o OUT`) takes:
+ * getopt_long values 'f' (--format), 'o' (-o, --output), 'j' (--json) and 'q' (-q, --quiet). */
+struct geo_mesh;
+typedef struct cli_mesh_filter {
+    const char *format, *out_path;
+    bool json, quiet;
+} cli_mesh_filter;
+/* Their getopt_long entries and --help lines, for the filter's own table and usage text. */
+#define CLI_MESH_FILTER_LONGOPTS                                                                  \
+    {"format", required_argument, 0, 'f'}, {"output", required_argument, 0, 'o'},                 \
+        {"json", no_argument, 0, 'j'}, {"quiet", no_argument, 0, 'q'}
+#define CLI_MESH_FILTER_HELP                                                                      \
+    "  --format FMT       input format (default: from the extension)\n"                            \
+    "  -o, --output OUT   output mesh\n"                                                           \
+    "  --json             statistics as JSON on stdout\n"                                          \
+    "  -q, --quiet        no summary on stderr\n"
+/* Takes one of those options; false for any other. */
+bool cli_mesh_filter_option(cli_mesh_filter *filter, int option, const char *arg);
+/* After the options: checks for one operand (the input) and -o, then reads the input. Returns an exit code. */
+int cli_mesh_filter_read(const char *command, const cli_mesh_filter *filter, int operand_count, char **operands,
+                         struct geo_mesh **in);
+/* Writes the result to -o and destroys it. Returns an exit code. */
+int cli_mesh_filter_write(const char *command, const cli_mesh_filter *filter, struct geo_mesh *out);
+
 #endif
 
 struct geo_mesh;
