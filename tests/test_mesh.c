@@ -1017,6 +1017,9 @@ static void test_empty_meshes(void **state)
     (void)state;
     geo_mesh *m;
     assert_geo_ok(geo_mesh_create(NULL, &m));
+    /* No faces to add is a no-op, even with no index array (a triangulator
+     * that produced nothing passes exactly that). */
+    assert_geo_ok(geo_mesh_add_faces(m, NULL, 0, 3));
     geo_mesh_report r = validate(m);
     assert_int_equal(r.faces, 0);
     assert_int_equal(r.components, 0);

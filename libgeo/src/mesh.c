@@ -357,6 +357,8 @@ geo_status geo_mesh_add_faces(geo_mesh *m, const uint32_t *indices, uint32_t fac
     if (corners_per_face < 3)
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "a face needs at least 3 corners, got %u",
                         corners_per_face);
+    if (face_count == 0)
+        return GEO_OK; /* indices may be NULL then, and memcpy must not see it */
     uint64_t n = (uint64_t)face_count * corners_per_face;
     uint64_t total = (uint64_t)m->face_offsets[m->face_count] + n;
     geo_status s = check_indices(m, indices, n);
