@@ -107,6 +107,10 @@ typedef struct candidate {
 
 /* ---- working state ----------------------------------------------------- */
 
+/* Corner j's successor and predecessor in its triangle: table look-ups
+ * rather than conditionals, which the walks over corners mispredict. */
+static const uint8_t next_in_tri[3] = {1, 2, 0}, prev_in_tri[3] = {2, 0, 1};
+
 typedef struct collapse_record {
     uint32_t removed, kept;
 } collapse_record;
@@ -369,15 +373,54 @@ static void attribute_place(lod *s, uint32_t keep, uint32_t gone, const double p
         qk[i] += qg[i];
 }
 
+/* The common case of edge_cost: both ends free, collapse mode, no
+ * attribute channels, in registers without building the summed quadric; a
+ * singular or far-off optimum takes the general path. (The full evaluation
+ * rather than c + b.p at the optimum: that shortcut cancels worse, and the
+ * order of near-equal costs matters to the result.) */
+static inline bool edge_cost_free(const lod *s, uint32_t a, uint32_t b, double p[3], double *cost)
+{
+    const quadric *x = &s->q[a], *y = &s->q[b];
+    double a00 = x->a00 + y->a00, a01 = x->a01 + y->a01, a02 = x->a02 + y->a02;
+    double a11 = x->a11 + y->a11, a12 = x->a12 + y->a12, a22 = x->a22 + y->a22;
+    double b0 = x->b0 + y->b0, b1 = x->b1 + y->b1, b2 = x->b2 + y->b2, c = x->c + y->c;
+    double c00 = a11 * a22 - a12 * a12, c01 = a02 * a12 - a01 * a22, c02 = a01 * a12 - a02 * a11;
+    double det = a00 * c00 + a01 * c01 + a02 * c02;
+    double scale = a00 + a11 + a22;
+    if (!(fabs(det) > 1e-9 * scale * scale * scale))
+        return false;
+    double c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12, c22 = a00 * a11 - a01 * a01;
+    double inv = -1.0 / det;
+    double p0 = inv * (c00 * b0 + c01 * b1 + c02 * b2);
+    double p1 = inv * (c01 * b0 + c11 * b1 + c12 * b2);
+    double p2 = inv * (c02 * b0 + c12 * b1 + c22 * b2);
+    const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
+    float d0 = pb[0] - pa[0], d1 = pb[1] - pa[1], d2 = pb[2] - pa[2];
+    float o0 = (float)(2 * p0) - pa[0] - pb[0], o1 = (float)(2 * p1) - pa[1] - pb[1],
+          o2 = (float)(2 * p2) - pa[2] - pb[2];
+    if (!(o0 * o0 + o1 * o1 + o2 * o2 <= 4 * (d0 * d0 + d1 * d1 + d2 * d2)))
+        return false; /* also NaN */
+    p[0] = p0, p[1] = p1, p[2] = p2;
+    double e = a00 * p0 * p0 + a11 * p1 * p1 + a22 * p2 * p2 + 2 * (a01 * p0 * p1 + a02 * p0 * p2 + a12 * p1 * p2) +
+               2 * (b0 * p0 + b1 * p1 + b2 * p2) + c;
+    *cost = e > 0 ? e : 0;
+    return true;
+}
+
 /* Cost and placement of collapsing edge (a, b); *keep is the surviving index. */
 static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint32_t *keep)
 {
-    quadric q;
-    quadric_sum(&q, &s->q[a], &s->q[b]);
-    const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
     bool la = s->locked[a], lb = s->locked[b];
     if (la && lb)
         return INFINITY;
+    double fast;
+    if (!la && !lb && !s->attr_channels && s->opt.mode != GEO_LOD_HALFEDGE && edge_cost_free(s, a, b, p, &fast)) {
+        *keep = a;
+        return fast;
+    }
+    quadric q;
+    quadric_sum(&q, &s->q[a], &s->q[b]);
+    const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
     if (s->opt.mode == GEO_LOD_HALFEDGE || la || lb) {
         /* The survivor keeps its position and its attributes. */
         double ea = lb ? INFINITY : quadric_eval(&q, pa[0], pa[1], pa[2]); /* b moves onto a */
@@ -572,24 +615,25 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         uint32_t tag = ++s->tag;
         for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
             uint32_t t = c / 3, j = c - t * 3;
-            uint32_t ends[2] = {s->tri[t * 3 + (j == 2 ? 0 : j + 1)], s->tri[t * 3 + (j == 0 ? 2 : j - 1)]};
+            uint32_t ends[2] = {s->tri[t * 3 + next_in_tri[j]], s->tri[t * 3 + prev_in_tri[j]]};
             for (int k = 0; k < 2; k++) {
                 uint32_t b = ends[k];
-                if (s->mark[b] != tag) {
-                    s->mark[b] = tag;
-                    uses[b] = 0;
-                }
-                uses[b]++;
+                uses[b] = (s->mark[b] == tag ? uses[b] : 0) + 1; /* first meeting starts the count */
+                s->mark[b] = tag;
                 via[b] = t;
             }
         }
         for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
             uint32_t t = c / 3, j = c - t * 3;
-            uint32_t ends[2] = {s->tri[t * 3 + (j == 2 ? 0 : j + 1)], s->tri[t * 3 + (j == 0 ? 2 : j - 1)]};
+            uint32_t ends[2] = {s->tri[t * 3 + next_in_tri[j]], s->tri[t * 3 + prev_in_tri[j]]};
             for (int k = 0; k < 2; k++) {
                 uint32_t b = ends[k];
-                if (b < a || s->mark[b] != tag)
-                    continue; /* each edge once, from its lower end */
+                /* Each edge once, from its lower end: only an edge used once
+                 * (boundary) or thrice or more (non-manifold) needs work. */
+                if (b < a || s->mark[b] != tag || uses[b] == 2) {
+                    s->mark[b] = b < a ? s->mark[b] : 0;
+                    continue;
+                }
                 s->mark[b] = 0;
                 if (uses[b] > 2)
                     s->locked[a] = s->locked[b] = 1;
@@ -880,7 +924,7 @@ static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
         /* Every edge at keep is in one of these faces, named by keep's
          * corner (keep -> next) or the one before it (prev -> keep). */
         s->corner_cost[cn] = NAN;
-        s->corner_cost[t * 3 + (j == 0 ? 2 : j - 1)] = NAN;
+        s->corner_cost[t * 3 + prev_in_tri[j]] = NAN;
     }
     if (s->records) {
         s->records[s->record_count].removed = gone;
@@ -1150,34 +1194,51 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
          * whichever way it runs. Its cost is reused while neither end has
          * changed since it was computed; an edge refused before is skipped
          * until something around it changes. */
-        uint32_t m = 0, kept = 0;
+        /* First the corners that name an edge, gathered without branching
+         * on a < b (a coin toss for the branch predictor), then their costs. */
+        uint32_t named = 0, kept = 0;
         for (uint32_t i = 0; i < live_count; i++) {
             uint32_t t = live[i];
-            if (tri_dead(s, t))
+            const uint32_t *x = s->tri + (size_t)t * 3;
+            if (x[0] == NONE)
                 continue;
             live[kept++] = t;
-            const uint32_t *x = s->tri + (size_t)t * 3;
-            for (uint32_t k = 0; k < 3; k++) {
-                uint32_t a = x[k], b = x[k == 2 ? 0 : k + 1];
-                if (!(a < b || (s->border[a] && s->border[b] && is_boundary_edge(s, a, b))))
-                    continue;
-                uint32_t corner = t * 3 + k;
-                uint32_t refused = s->corner_refused[corner];
-                if (refused != NONE && refused >= s->ring_touched[a] && refused >= s->ring_touched[b])
-                    continue;
-                float f = s->corner_cost[corner];
-                if (f != f) {
-                    double p[3];
-                    uint32_t keep;
-                    double c = edge_cost(s, a, b, p, &keep);
-                    f = isfinite(c) && c < (double)FLT_MAX ? (float)c : INFINITY;
-                    s->corner_cost[corner] = f;
+            uint32_t x0 = x[0], x1 = x[1], x2 = x[2];
+            corners[named] = t * 3;
+            named += x0 < x1;
+            corners[named] = t * 3 + 1;
+            named += x1 < x2;
+            corners[named] = t * 3 + 2;
+            named += x2 < x0;
+            /* A boundary edge only has one direction: take it whichever way it runs. */
+            if ((s->border[x0] & s->border[x1] & (x0 > x1)) | (s->border[x1] & s->border[x2] & (x1 > x2)) |
+                (s->border[x2] & s->border[x0] & (x2 > x0))) {
+                for (uint32_t k = 0; k < 3; k++) {
+                    uint32_t a = x[k], b = x[next_in_tri[k]];
+                    if (a > b && s->border[a] && s->border[b] && is_boundary_edge(s, a, b))
+                        corners[named++] = t * 3 + k;
                 }
-                if (!isfinite(f))
-                    continue;
-                memcpy(&bits[m], &f, sizeof f); /* non-negative floats sort like their bits */
-                corners[m++] = corner;
             }
+        }
+        uint32_t m = 0;
+        for (uint32_t i = 0; i < named; i++) {
+            uint32_t corner = corners[i];
+            uint32_t a = s->tri[corner], b = s->tri[corner - corner % 3 + next_in_tri[corner % 3]];
+            uint32_t refused = s->corner_refused[corner];
+            if (refused != NONE && refused >= s->ring_touched[a] && refused >= s->ring_touched[b])
+                continue;
+            float f = s->corner_cost[corner];
+            if (f != f) {
+                double p[3];
+                uint32_t keep;
+                double c = edge_cost(s, a, b, p, &keep);
+                f = isfinite(c) && c < (double)FLT_MAX ? (float)c : INFINITY;
+                s->corner_cost[corner] = f;
+            }
+            if (!isfinite(f))
+                continue;
+            memcpy(&bits[m], &f, sizeof f); /* non-negative floats sort like their bits */
+            corners[m++] = corner;
         }
         live_count = kept;
         if (m == 0) {
@@ -1209,7 +1270,7 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
             if (tri_dead(s, corner / 3))
                 continue; /* removed by an earlier collapse of this pass */
             const uint32_t *x = s->tri + (size_t)(corner / 3) * 3;
-            candidate c = {f, x[corner % 3], x[corner % 3 == 2 ? 0 : corner % 3 + 1], stamp};
+            candidate c = {f, x[corner % 3], x[next_in_tri[corner % 3]], stamp};
             bool stop, refused;
             uint64_t tris = s->live_tris;
             st = try_collapse(s, c, &stop, &refused);
