@@ -139,6 +139,7 @@ typedef struct lod {
     collapse_record *records;
     uint32_t record_count;
     double max_error_abs, diag;
+    float box_lo[3], box_hi[3]; /* the source's bounding box */
     geo_lod_stats *stats;
     /* Big faces can fold over thin parts while every local test passes, so
      * results are also checked against the original surface nearest each
@@ -555,8 +556,28 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         s->first_corner[v] = c;
     }
 
+    /* The diagonal as geo_mesh_diagonal gives it, without the bounding
+     * sphere geo_mesh_bounds also fits; the box is kept for the source grid. */
+    {
+        float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+        if (s->nv) {
+            memcpy(lo, s->pos, sizeof lo);
+            memcpy(hi, s->pos, sizeof hi);
+        }
+        for (uint32_t v = 1; v < s->nv; v++)
+            for (int k = 0; k < 3; k++) {
+                float x = s->pos[(size_t)v * 3 + k];
+                lo[k] = x < lo[k] ? x : lo[k];
+                hi[k] = x > hi[k] ? x : hi[k];
+            }
+        double d = 0;
+        for (int k = 0; k < 3; k++) {
+            d += ((double)hi[k] - lo[k]) * ((double)hi[k] - lo[k]);
+            s->box_lo[k] = lo[k], s->box_hi[k] = hi[k];
+        }
+        s->diag = sqrt(d);
+    }
     /* Attribute channels that enter the quadric (Hoppe 1999). */
-    s->diag = geo_mesh_diagonal(m);
     {
         const float weights[3] = {s->opt.attribute_weights[0], s->opt.attribute_weights[1],
                                   s->opt.attribute_weights[2]};
@@ -592,14 +613,19 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         if (len == 0)
             continue;
         double area = 0.5 * len;
+        const float half_n[3] = {(float)(0.5 * n[0]), (float)(0.5 * n[1]), (float)(0.5 * n[2])};
         for (int k = 0; k < 3; k++)
             for (int j = 0; j < 3; j++)
-                s->area_normal[(size_t)s->tri[i * 3 + k] * 3 + j] += (float)(0.5 * n[j]);
+                s->area_normal[(size_t)s->tri[i * 3 + k] * 3 + j] += half_n[j];
         for (int k = 0; k < 3; k++)
             n[k] /= len;
         double d = -(n[0] * p0[0] + n[1] * p0[1] + n[2] * p0[2]);
+        /* One plane quadric, added to each corner (the same terms
+         * quadric_add_plane would form three times). */
+        quadric plane = {0};
+        quadric_add_plane(&plane, n[0], n[1], n[2], d, area);
         for (int k = 0; k < 3; k++)
-            quadric_add_plane(&s->q[s->tri[i * 3 + k]], n[0], n[1], n[2], d, area);
+            quadric_sum(&s->q[s->tri[i * 3 + k]], &s->q[s->tri[i * 3 + k]], &plane);
         if (s->attr_channels)
             attribute_add_face(s, s->tri + (size_t)i * 3, area);
     }
@@ -863,13 +889,7 @@ static bool prepare_deep_test(lod *s)
     if (fans > UINT32_MAX / 4)
         return false;
     uint32_t n = (uint32_t)fans;
-    float lo[3] = {FLT_MAX, FLT_MAX, FLT_MAX}, hi[3] = {-FLT_MAX, -FLT_MAX, -FLT_MAX};
-    for (uint32_t v = 0; v < m->vertex_count; v++)
-        for (int k = 0; k < 3; k++) {
-            float x = m->positions[(size_t)v * 3 + k];
-            lo[k] = x < lo[k] ? x : lo[k];
-            hi[k] = x > hi[k] ? x : hi[k];
-        }
+    const float *lo = s->box_lo, *hi = s->box_hi;
     s->fan_normal = malloc(((size_t)n + 1) * 3 * sizeof *s->fan_normal);
     uint32_t *cell_of = malloc(((size_t)n + 1) * 4 * sizeof *cell_of);
     if (!s->fan_normal || !cell_of) {
