@@ -410,17 +410,12 @@ static inline bool edge_cost_free(const lod *s, uint32_t a, uint32_t b, double p
     return true;
 }
 
-/* Cost and placement of collapsing edge (a, b); *keep is the surviving index. */
-static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint32_t *keep)
+/* edge_cost when edge_cost_free does not apply or gave up. */
+static double edge_cost_general(const lod *s, uint32_t a, uint32_t b, double p[3], uint32_t *keep)
 {
     bool la = s->locked[a], lb = s->locked[b];
     if (la && lb)
         return INFINITY;
-    double fast;
-    if (!la && !lb && !s->attr_channels && s->opt.mode != GEO_LOD_HALFEDGE && edge_cost_free(s, a, b, p, &fast)) {
-        *keep = a;
-        return fast;
-    }
     quadric q;
     quadric_sum(&q, &s->q[a], &s->q[b]);
     const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
@@ -467,6 +462,20 @@ static double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint3
         }
     }
     return best;
+}
+
+/* Cost and placement of collapsing edge (a, b); *keep is the surviving
+ * index. The common case stays inline: the general path's register saves
+ * cost more than the free case's arithmetic. */
+static inline double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3], uint32_t *keep)
+{
+    double fast;
+    if (!s->locked[a] && !s->locked[b] && !s->attr_channels && s->opt.mode != GEO_LOD_HALFEDGE &&
+        edge_cost_free(s, a, b, p, &fast)) {
+        *keep = a;
+        return fast;
+    }
+    return edge_cost_general(s, a, b, p, keep);
 }
 
 /* ---- set-up ------------------------------------------------------------ */
@@ -718,18 +727,18 @@ static bool agrees_with_source_at(const lod *s, const double n[3], const double 
 static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const double p[3])
 {
     const float *pv = s->pos + (size_t)v * 3;
+    /* Single precision is plenty for signs and a 1e-6 ratio of areas. */
+    const float q[3] = {(float)p[0], (float)p[1], (float)p[2]};
     for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
         uint32_t t = c / 3, j = c - t * 3;
         const uint32_t *x = s->tri + (size_t)t * 3;
         if (x[0] == NONE)
             continue;
         /* v's corner and the two after it, in the triangle's winding. */
-        uint32_t u = x[j == 2 ? 0 : j + 1], w = x[j == 0 ? 2 : j - 1];
+        uint32_t u = x[next_in_tri[j]], w = x[prev_in_tri[j]];
         if (u == other || w == other)
             continue;
-        /* Single precision is plenty for signs and a 1e-6 ratio of areas. */
         const float *pu = s->pos + (size_t)u * 3, *pw = s->pos + (size_t)w * 3;
-        float q[3] = {(float)p[0], (float)p[1], (float)p[2]};
         float e1[3] = {pu[0] - pv[0], pu[1] - pv[1], pu[2] - pv[2]};
         float e2[3] = {pw[0] - pv[0], pw[1] - pv[1], pw[2] - pv[2]};
         float f1[3] = {pu[0] - q[0], pu[1] - q[1], pu[2] - q[2]};
@@ -747,13 +756,16 @@ static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const do
                     *ow = s->area_normal + (size_t)w * 3;
         float orig = n1f[0] * (ov[0] + ou[0] + ow[0]) + n1f[1] * (ov[1] + ou[1] + ow[1]) +
                      n1f[2] * (ov[2] + ou[2] + ow[2]);
-        double n1[3] = {n1f[0], n1f[1], n1f[2]};
         /* In the deep test the source itself is asked instead (coarse
          * vertices stand for regions whose normals nearly cancel). */
-        if (!(orig > 0) && !s->deep)
-            return false;
+        if (!s->deep) {
+            if (!(orig > 0))
+                return false;
+            continue;
+        }
+        double n1[3] = {n1f[0], n1f[1], n1f[2]};
         uint32_t hint[3] = {v, u, w};
-        if (s->deep && !agrees_with_source_at(s, n1, p, pu, pw, hint))
+        if (!agrees_with_source_at(s, n1, p, pu, pw, hint))
             return false;
     }
     return true;
