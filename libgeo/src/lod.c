@@ -650,16 +650,27 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     }
     for (uint32_t a = 0; a < s->nv; a++) {
         uint32_t tag = ++s->tag;
+        /* Neighbours met an odd number of times, and whether one was met
+         * thrice: when every edge at a is used twice there is nothing to
+         * do, and the second walk is skipped (most vertices of a closed
+         * surface). */
+        int odd = 0;
+        bool over = false;
         for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
             uint32_t t = c / 3, j = c - t * 3;
             uint32_t ends[2] = {s->tri[t * 3 + next_in_tri[j]], s->tri[t * 3 + prev_in_tri[j]]};
             for (int k = 0; k < 2; k++) {
                 uint32_t b = ends[k];
-                uses[b] = (s->mark[b] == tag ? uses[b] : 0) + 1; /* first meeting starts the count */
+                uint32_t count = (s->mark[b] == tag ? uses[b] : 0) + 1; /* first meeting starts the count */
+                uses[b] = count;
+                odd += (int)(count & 1) * 2 - 1;
+                over |= count > 2;
                 s->mark[b] = tag;
                 via[b] = t;
             }
         }
+        if (odd == 0 && !over)
+            continue;
         for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
             uint32_t t = c / 3, j = c - t * 3;
             uint32_t ends[2] = {s->tri[t * 3 + next_in_tri[j]], s->tri[t * 3 + prev_in_tri[j]]};
