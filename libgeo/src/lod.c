@@ -1661,6 +1661,10 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
                 continue; /* removed by an earlier collapse of this pass */
             const uint32_t *x = s->tri + (size_t)(corner / 3) * 3;
             candidate c = {f, x[corner % 3], x[next_in_tri[corner % 3]], stamp};
+            /* try_collapse's own first test, here so the common stale
+             * candidate costs no call. */
+            if (s->touched[c.a] > stamp || s->touched[c.b] > stamp)
+                continue;
             bool stop, refused;
             uint64_t tris = s->live_tris;
             st = try_collapse(s, c, &stop, &refused);
