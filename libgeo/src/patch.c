@@ -1333,19 +1333,35 @@ static void store3(float *o, __m128 v)
     _mm_store_ss(o + 2, _mm_movehl_ps(v, v));
 }
 
+/* The small kernel's pieces are inlined into it with n a constant (see
+ * grid_small), so that their loops unroll and the table look-ups fold. */
+#if defined(__GNUC__)
+#define FD_INLINE __attribute__((always_inline)) inline
+#else
+#define FD_INLINE inline
+#endif
+
+/* The border weights at t of a table of n steps: n < FD_WEIGHT_TABLE is
+ * the table's own test for being filled, spelled so that it folds where n
+ * is a constant. */
+static FD_INLINE const float *border_weights_at(const weight_table *w, uint32_t n, uint32_t t, float *scratch)
+{
+    return n < FD_WEIGHT_TABLE ? w->border[t] : border_splat_at(w, t, scratch);
+}
+
 /* The interior points of the row edges v = 0 (e0, into row0) and v = 1
  * (e1, into row1), points t and n - t as a pair (border_pair). The left
  * one's four-float store spills onto a point written after it (the next
  * pair's, the middle one, or its own partner), the right one's and the
  * middle one's could not, so they store three. `copy`, when given, also
  * receives e0's points as (x, y, z, 0). */
-static inline void border_rows(const border_regs *e0, const border_regs *e1, const weight_table *wu, float *row0,
-                               float *row1, float (*copy)[4])
+static FD_INLINE void border_rows(const border_regs *e0, const border_regs *e1, const weight_table *wu, uint32_t n,
+                                  float *row0, float *row1, float (*copy)[4])
 {
-    uint32_t n = wu->n, t = 1;
+    uint32_t t = 1;
     for (; 2 * t < n; t++) {
         _Alignas(16) float scratch[16];
-        const float *b = border_splat_at(wu, t, scratch);
+        const float *b = border_weights_at(wu, n, t, scratch);
         __m128 l0, r0, l1, r1;
         border_pair(e0, b, &l0, &r0);
         border_pair(e1, b, &l1, &r1);
@@ -1360,7 +1376,7 @@ static inline void border_rows(const border_regs *e0, const border_regs *e1, con
     }
     if (2 * t == n) {
         _Alignas(16) float scratch[16];
-        const float *b = border_splat_at(wu, t, scratch);
+        const float *b = border_weights_at(wu, n, t, scratch);
         __m128 m0 = border_at(e0, b);
         if (copy)
             _mm_store_ps(copy[t], m0);
@@ -1374,14 +1390,14 @@ static inline void border_rows(const border_regs *e0, const border_regs *e1, con
  * floats (a spill would land on the interior), and so does u = 1 but for
  * the lower point of each pair, whose spill lands on the next row's u = 0
  * point, written after it (the last on a corner, written last). */
-static inline void border_columns(const border_regs *e2, const border_regs *e3, const weight_table *wv, uint32_t nu,
-                                  float *pos)
+static FD_INLINE void border_columns(const border_regs *e2, const border_regs *e3, const weight_table *wv, uint32_t n,
+                                     uint32_t nu, float *pos)
 {
-    uint32_t n = wv->n, t = 1;
+    uint32_t t = 1;
     size_t stride = ((size_t)nu + 1) * 3;
     for (; 2 * t < n; t++) {
         _Alignas(16) float scratch[16];
-        const float *b = border_splat_at(wv, t, scratch);
+        const float *b = border_weights_at(wv, n, t, scratch);
         __m128 l2, r2, l3, r3;
         border_pair(e2, b, &l2, &r2);
         border_pair(e3, b, &l3, &r3);
@@ -1393,7 +1409,7 @@ static inline void border_columns(const border_regs *e2, const border_regs *e3, 
     }
     if (2 * t == n) {
         _Alignas(16) float scratch[16];
-        const float *b = border_splat_at(wv, t, scratch);
+        const float *b = border_weights_at(wv, n, t, scratch);
         float *o = pos + (size_t)t * stride;
         store3(o, border_at(e2, b));
         store3(o + (size_t)nu * 3, border_at(e3, b));
@@ -1412,8 +1428,8 @@ static void grid_exact_edges(const border_curve e[4], const weight_table *wu, co
         border_regs r[4];
         for (int c = 0; c < 4; c++)
             r[c] = border_load(&e[c]);
-        border_columns(&r[2], &r[3], wv, nu, pos);
-        border_rows(&r[0], &r[1], wu, pos, pos + (size_t)nv * cols * 3, NULL);
+        border_columns(&r[2], &r[3], wv, nv, nu, pos);
+        border_rows(&r[0], &r[1], wu, nu, pos, pos + (size_t)nv * cols * 3, NULL);
     }
 #else
     for (uint32_t k = 1; k < nv; k++) {
@@ -1478,7 +1494,7 @@ static border_regs border_from(__m128 q0, __m128 q1, __m128 q2, __m128 q3)
  * lands on the next column, written after this one, or on the u = 1
  * border, written after the interior). Two columns at a time share the
  * loop. */
-static void column_pair(__m128 a0, __m128 a1, __m128 a2, __m128 a3, __m128 b0, __m128 b1, __m128 b2, __m128 b3,
+static FD_INLINE void column_pair(__m128 a0, __m128 a1, __m128 a2, __m128 a3, __m128 b0, __m128 b1, __m128 b2, __m128 b3,
                         float *o, size_t stride, uint32_t rows)
 {
     for (uint32_t k = 1; k < rows; k++) {
@@ -1494,7 +1510,7 @@ static void column_pair(__m128 a0, __m128 a1, __m128 a2, __m128 a3, __m128 b0, _
     }
 }
 
-static void column_one(__m128 a0, __m128 a1, __m128 a2, __m128 a3, float *o, size_t stride, uint32_t rows)
+static FD_INLINE void column_one(__m128 a0, __m128 a1, __m128 a2, __m128 a3, float *o, size_t stride, uint32_t rows)
 {
     for (uint32_t k = 1; k < rows; k++) {
         o += stride;
@@ -1506,7 +1522,7 @@ static void column_one(__m128 a0, __m128 a1, __m128 a2, __m128 a3, float *o, siz
 }
 
 /* Steps the table D[m][p] (m = 1..3) one column along u. */
-static void table_step(__m128 d[4][4])
+static FD_INLINE void table_step(__m128 d[4][4])
 {
     for (int m = 1; m < 4; m++) {
         d[m][0] = _mm_add_ps(d[m][0], d[m][1]);
@@ -1526,9 +1542,9 @@ static void table_step(__m128 d[4][4])
  * control points, as grid_exact_edges evaluates it, so that neighbours
  * share its bits; and the columns start from the v = 0 edge's points
  * (m = 0 needs no table row). */
-static void grid_small(const weight_table *wu, const weight_table *wv, const double *cp, float *pos)
+static FD_INLINE void grid_small_n(const weight_table *wu, const weight_table *wv, uint32_t nu, uint32_t nv,
+                                   const double *cp, float *pos)
 {
-    uint32_t nu = wu->n, nv = wv->n;
     size_t stride = ((size_t)nu + 1) * 3;
     float *last = pos + (size_t)nv * stride;
     _Alignas(16) float p[4][4][4]; /* P_ab as (x, y, z, 0), zeros made +0 as patch_controls_f makes them */
@@ -1544,7 +1560,7 @@ static void grid_small(const weight_table *wu, const weight_table *wv, const dou
     {
         border_regs e0 = border_from(P(0, 0), P(1, 0), P(2, 0), P(3, 0));
         border_regs e1 = border_from(P(0, 3), P(1, 3), P(2, 3), P(3, 3));
-        border_rows(&e0, &e1, wu, pos, last, edge0);
+        border_rows(&e0, &e1, wu, nu, pos, last, edge0);
     }
 
     float hu = 1.0f / (float)nu, hv = 1.0f / (float)nv;
@@ -1573,7 +1589,7 @@ static void grid_small(const weight_table *wu, const weight_table *wv, const dou
     {
         border_regs e2 = border_from(P(0, 0), P(0, 1), P(0, 2), P(0, 3));
         border_regs e3 = border_from(P(3, 0), P(3, 1), P(3, 2), P(3, 3));
-        border_columns(&e2, &e3, wv, nu, pos);
+        border_columns(&e2, &e3, wv, nv, nu, pos);
     }
     /* the corners are the control points themselves */
     store3(pos, P(0, 0));
@@ -1581,6 +1597,17 @@ static void grid_small(const weight_table *wu, const weight_table *wv, const dou
     store3(last, P(0, 3));
     store3(last + (size_t)nu * 3, P(3, 3));
 #undef P
+}
+
+/* N = 8, the common small level, gets its own copy of the kernel with the
+ * sizes constant: every loop unrolls and every offset is fixed. The same
+ * operations in the same order, so the same bits as the general copy. */
+static void grid_small(const weight_table *wu, const weight_table *wv, const double *cp, float *pos)
+{
+    if (wu->n == 8 && wv->n == 8)
+        grid_small_n(wu, wv, 8, 8, cp, pos);
+    else
+        grid_small_n(wu, wv, wu->n, wv->n, cp, pos);
 }
 #endif
 
