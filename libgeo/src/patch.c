@@ -1571,15 +1571,19 @@ static FD_INLINE void grid_small_n(const weight_table *wu, const weight_table *w
     for (int m = 1; m < 4; m++)
         bezier_differences(s[0][m], s[1][m], s[2][m], s[3][m], _mm_set1_ps(3 * hu), _mm_set1_ps(3 * hu * hu),
                            _mm_set1_ps(hu * hu * hu), d[m]);
+    /* Column pairs share the loops of the general copy; in the unrolled one
+     * (N = 8) they would only add to the twelve registers of the table, so
+     * there each column goes alone. */
     uint32_t i = 1;
-    for (; i + 1 < nu; i += 2) {
-        table_step(d);
-        __m128 a1 = d[1][0], a2 = d[2][0], a3 = d[3][0];
-        table_step(d);
-        column_pair(_mm_load_ps(edge0[i]), a1, a2, a3, _mm_load_ps(edge0[i + 1]), d[1][0], d[2][0], d[3][0],
-                    pos + (size_t)i * 3, stride, nv);
-    }
-    if (i < nu) {
+    if (nu != 8)
+        for (; i + 1 < nu; i += 2) {
+            table_step(d);
+            __m128 a1 = d[1][0], a2 = d[2][0], a3 = d[3][0];
+            table_step(d);
+            column_pair(_mm_load_ps(edge0[i]), a1, a2, a3, _mm_load_ps(edge0[i + 1]), d[1][0], d[2][0], d[3][0],
+                        pos + (size_t)i * 3, stride, nv);
+        }
+    for (; i < nu; i++) {
         table_step(d);
         column_one(_mm_load_ps(edge0[i]), d[1][0], d[2][0], d[3][0], pos + (size_t)i * 3, stride, nv);
     }
