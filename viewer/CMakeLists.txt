@@ -22,7 +22,7 @@ target_compile_definitions(geo_cli PRIVATE GEO_HAVE_RENDER=1)
 # itself at run time; nothing here links it.
 pkg_check_modules(GEO_GLFW QUIET glfw3)
 if(GEO_GLFW_FOUND)
-  add_executable(geo_view view.c pick.c overlay.c font.c progressive.c)
+  add_executable(geo_view view.c pick.c overlay.c font.c progressive.c cluster.c)
   set_target_properties(geo_view PROPERTIES OUTPUT_NAME geo-view)
   target_include_directories(geo_view PRIVATE ${GEO_GLFW_INCLUDE_DIRS} ${PROJECT_SOURCE_DIR}/libgeo/src)
   # A thread makes the reduced mesh while the full one is already shown.

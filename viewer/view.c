@@ -32,6 +32,7 @@
 #include "geo/mesh.h"
 #include "geo/raster.h"
 #include "geo/vecmath.h"
+#include "cluster.h"
 #include "gl.h"
 #include "internal/error.h"
 #include "overlay.h"
@@ -61,9 +62,10 @@ static void usage(FILE *out)
             "       P screenshot (geo-view-NNN.png)   Q / Esc quit\n\n"
             "--watch            reload FILE when it changes (the camera stays)\n"
             "--reduce-above N   above N triangles (default 300000) draw a simplified mesh\n"
-            "                   (N/4 triangles, at most 250000) while the camera moves; it is\n"
-            "                   made once per file, in the background (the full mesh, one\n"
-            "                   sample per pixel, is drawn until it is ready)\n"
+            "                   (N/4 triangles, at most 250000) while the camera moves: at\n"
+            "                   once a vertex-clustered one, replaced by a quadric\n"
+            "                   simplification made in the background when it is ready\n"
+            "                   (with --script only after the command simplified)\n"
             "--samples N        antialiasing of the still frame: 0 or 1 none; 2 or more:\n"
             "                   2x2 supersampling on a software rasteriser (as geo render),\n"
             "                   N-sample MSAA elsewhere; default 4, 0 with --script. Frames\n"
@@ -72,7 +74,7 @@ static void usage(FILE *out)
             "       view NAME | key K | drag X0 Y0 X1 Y1 | pan DX DY | zoom FACTOR |\n"
             "       press X Y [left|right|middle] | move X Y | release X Y | click X Y |\n"
             "       lod FRACTION | stats | timing | drop PATH | wait-reload SECONDS |\n"
-            "       screenshot PATH\n"
+            "       simplified (waits for the simplified moving mesh) | screenshot PATH\n"
             "       (coordinates in window pixels; # starts a comment; key takes a letter,\n"
             "       digit, [ ] + - or space, left, right, up, down, home, end). click, lod\n"
             "       and stats print one line on stdout; timing prints the median CPU ms\n"
@@ -149,6 +151,7 @@ typedef struct viewer {
     uint64_t reduce_above;        /* draw the reduced mesh while moving above this many triangles */
     uint64_t reduced_triangles;   /* 0: no reduced mesh */
     reduce_job *job;              /* the reduced mesh being made, or NULL */
+    uint64_t simplify_target;     /* --script: the simplification `simplified` makes (0: none) */
     uint64_t generation;          /* counts the meshes shown (keys the kept still frame) */
     geo_pick *pick;               /* built on the first click after a change */
 
@@ -454,15 +457,30 @@ static bool reduce_collect(viewer *v, bool wait)
     return true;
 }
 
-static geo_status make_reduced(viewer *v, const geo_mesh *mesh, uint64_t triangles)
+/* The clustered preview (cluster.h), shown until the simplification is in:
+ * a tenth of a second where the edge collapses take seconds. */
+static void show_clustered(viewer *v, const geo_mesh *mesh, uint64_t source_triangles, uint64_t target)
 {
-    reduce_abandon(v);
-    v->reduced_triangles = 0;
-    if (triangles <= v->reduce_above)
-        return GEO_OK;
-    uint64_t target = v->reduce_above / 4 < REDUCED_TRIANGLES ? v->reduce_above / 4 : REDUCED_TRIANGLES;
-    if (target < 4)
-        target = 4;
+    double t0 = now_seconds();
+    geo_mesh *clustered = NULL;
+    geo_status s = geo_view_cluster(mesh, target, &clustered);
+    if (!s && !v->reduced_renderer)
+        s = geo_renderer_create(&v->gl, &v->reduced_renderer);
+    if (!s)
+        s = geo_renderer_upload(v->reduced_renderer, clustered);
+    if (s) {
+        fprintf(stderr, "geo-view: no clustered preview: %s\n", geo_last_error());
+    } else {
+        v->reduced_triangles = geo_mesh_triangle_count(clustered);
+        fprintf(stderr, "geo-view: %llu triangles: drawing %llu while the camera moves (clustered in %.3f s)\n",
+                (unsigned long long)source_triangles, (unsigned long long)v->reduced_triangles,
+                now_seconds() - t0);
+    }
+    geo_mesh_destroy(clustered);
+}
+
+static geo_status start_simplify(viewer *v, const geo_mesh *mesh, uint64_t triangles, uint64_t target)
+{
     reduce_job *job = calloc(1, sizeof *job);
     if (!job)
         return geo_fail_oom();
@@ -480,10 +498,43 @@ static geo_status make_reduced(viewer *v, const geo_mesh *mesh, uint64_t triangl
     v->job = job;
     if (!job->threaded) /* no thread to be had: simplify here, at load */
         reduce_thread(job);
-    /* Scripts see the same frames every run: the reduced mesh is there from the first command. */
-    if (v->scripted)
-        reduce_collect(v, true);
     return GEO_OK;
+}
+
+static geo_status make_reduced(viewer *v, const geo_mesh *mesh, uint64_t triangles)
+{
+    reduce_abandon(v);
+    v->reduced_triangles = 0;
+    v->simplify_target = 0;
+    if (triangles <= v->reduce_above)
+        return GEO_OK;
+    uint64_t target = v->reduce_above / 4 < REDUCED_TRIANGLES ? v->reduce_above / 4 : REDUCED_TRIANGLES;
+    if (target < 4)
+        target = 4;
+    show_clustered(v, mesh, triangles, target);
+    /* Scripts see the same frames every run: the clustered mesh until the
+     * script asks for the simplified one, which is then made in the
+     * foreground (and no thread competes with the frames it times). */
+    if (v->scripted) {
+        v->simplify_target = target;
+        return GEO_OK;
+    }
+    return start_simplify(v, mesh, triangles, target);
+}
+
+/* The script's `simplified`: the quadric simplification replaces the clustered mesh. */
+static void script_simplify(viewer *v)
+{
+    if (!v->simplify_target)
+        return;
+    uint64_t target = v->simplify_target;
+    v->simplify_target = 0;
+    const geo_mesh *full = v->pm ? v->pm->mesh : v->mesh;
+    geo_status s = start_simplify(v, v->mesh, geo_mesh_triangle_count(full), target);
+    if (s)
+        fprintf(stderr, "geo-view: no simplified mesh: %s\n", geo_last_error());
+    else
+        reduce_collect(v, true);
 }
 
 /* Replaces the drawn mesh; on failure everything stays as it was. */
@@ -1322,6 +1373,8 @@ static int run_script(viewer *v, const char *path)
             print_stats(v);
         } else if (strcmp(cmd, "timing") == 0) {
             print_timing(v);
+        } else if (strcmp(cmd, "simplified") == 0) {
+            script_simplify(v);
         } else if (strcmp(cmd, "drop") == 0 && sscanf(line, "%*s %3999s", arg) == 1) {
             drop_file(v, arg);
         } else if (strcmp(cmd, "wait-reload") == 0 && sscanf(line, "%*s %lf", &a[0]) == 1 && a[0] >= 0 &&
