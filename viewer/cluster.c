@@ -36,7 +36,8 @@ static uint64_t cell_coordinate(float p, float lo, double inverse)
 }
 
 /* Cell of every vertex as a dense cluster id (first-seen order, so the same
- * mesh gives the same preview); the number of cells. */
+ * mesh gives the same preview); the number of cells, or UINT32_MAX when they
+ * would fill more than half the table (the grid is far too fine). */
 static uint32_t assign_cells(const geo_mesh *mesh, const float lo[3], double cell, cell_table *t, uint32_t *cluster)
 {
     memset(t->keys, 0, (t->mask + 1) * sizeof *t->keys);
@@ -51,6 +52,8 @@ static uint32_t assign_cells(const geo_mesh *mesh, const float lo[3], double cel
         while (t->keys[slot] && t->keys[slot] != key)
             slot = (slot + 1) & t->mask;
         if (!t->keys[slot]) {
+            if (cells >= t->mask / 2)
+                return UINT32_MAX;
             t->keys[slot] = key;
             t->ids[slot] = cells++;
         }
@@ -120,8 +123,13 @@ geo_status geo_view_cluster(const geo_mesh *mesh, uint64_t target_triangles, geo
     double cell = area > 0.0 ? sqrt(3.0 * area / (double)target_triangles) : extent / cbrt((double)target_triangles);
     cell = fmax(cell, extent / (double)((1u << CELL_BITS) - 2));
 
-    size_t capacity = 1;
-    while (capacity < 2 * (size_t)mesh->vertex_count)
+    /* The table is sized for the cells, not the vertices: a closed surface of
+     * T triangles has about T / 2 vertices, and a small table stays in cache
+     * (sized by the vertices it was twice as slow). */
+    size_t capacity = 1024, cells_bound = (size_t)target_triangles < (size_t)mesh->vertex_count
+                                              ? (size_t)target_triangles
+                                              : (size_t)mesh->vertex_count;
+    while (capacity < 4 * cells_bound)
         capacity <<= 1;
     cell_table t = {malloc(capacity * sizeof *t.keys), malloc(capacity * sizeof *t.ids), capacity - 1};
     uint32_t *cluster = malloc((size_t)mesh->vertex_count * sizeof *cluster);
@@ -140,9 +148,15 @@ geo_status geo_view_cluster(const geo_mesh *mesh, uint64_t target_triangles, geo
     double best = 0.0, last = 0.0;
     uint64_t best_kept = 0;
     for (int pass = 0; pass < MAX_PASSES; pass++) {
-        cells = assign_cells(mesh, lo, cell, &t, cluster);
-        kept = count_kept(mesh, cluster, NULL);
+#ifdef CLUSTER_TRACE
+        fprintf(stderr, "pass %d cell %g\n", pass, cell);
+#endif
         last = cell;
+        if ((cells = assign_cells(mesh, lo, cell, &t, cluster)) == UINT32_MAX) {
+            cell *= 2.0;
+            continue;
+        }
+        kept = count_kept(mesh, cluster, NULL);
         double ratio = (double)kept / (double)target_triangles;
         if (kept > 0 && kept <= target_triangles && kept > best_kept) {
             best = cell;

@@ -464,6 +464,7 @@ static void show_clustered(viewer *v, const geo_mesh *mesh, uint64_t source_tria
     double t0 = now_seconds();
     geo_mesh *clustered = NULL;
     geo_status s = geo_view_cluster(mesh, target, &clustered);
+    double clustered_at = now_seconds();
     if (!s && !v->reduced_renderer)
         s = geo_renderer_create(&v->gl, &v->reduced_renderer);
     if (!s)
@@ -472,9 +473,11 @@ static void show_clustered(viewer *v, const geo_mesh *mesh, uint64_t source_tria
         fprintf(stderr, "geo-view: no clustered preview: %s\n", geo_last_error());
     } else {
         v->reduced_triangles = geo_mesh_triangle_count(clustered);
-        fprintf(stderr, "geo-view: %llu triangles: drawing %llu while the camera moves (clustered in %.3f s)\n",
-                (unsigned long long)source_triangles, (unsigned long long)v->reduced_triangles,
-                now_seconds() - t0);
+        fprintf(stderr,
+                "geo-view: %llu triangles: drawing %llu while the camera moves (clustered in %.3f s, uploaded in "
+                "%.3f s)\n",
+                (unsigned long long)source_triangles, (unsigned long long)v->reduced_triangles, clustered_at - t0,
+                now_seconds() - clustered_at);
     }
     geo_mesh_destroy(clustered);
 }
