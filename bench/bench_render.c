@@ -341,7 +341,8 @@ static void frames(const char *input)
 /* geo-view's own loop under Xvfb: a script drags the camera (press, three
  * moves, release) twelve times; geo-view's `timing` command reports the
  * median CPU ms (user+sys of the process, llvmpipe's threads included) and
- * wall ms of the moving frames, the still frames drawn when the drag ends,
+ * wall ms of the moving frames (on the clustered preview, or on the
+ * simplified mesh after the script's `simplified`), the still frames drawn when the drag ends,
  * and the frames that reused a kept still image. Each configuration runs
  * VIEW_RUNS times; the table gives the median of the runs' medians. */
 static const char *find_view(void)
@@ -364,32 +365,41 @@ static const char *find_view(void)
 
 static void view_loop(const char *input)
 {
-    enum { VIEW_RUNS = 3, KINDS = 3 };
+    enum { VIEW_RUNS = 5, KINDS = 3 };
     const char *view = find_view();
     if (!exists(view) || !on_path("xvfb-run")) {
         printf("-- geo-view loop: skipped (no %s or no xvfb-run)\n", view);
         return;
     }
-    char script[PATH_MAX];
-    snprintf(script, sizeof script, "%s/bench_view.txt", bench_cache_dir());
-    FILE *f = fopen(script, "w");
-    if (!f)
-        return;
-    /* A first drag compiles both paths' shaders; its frames are not counted. */
-    fprintf(f, "view iso\npress 400 300\nmove 410 300\nrelease 410 300\ntiming\n");
-    for (int i = 0; i < 12; i++) {
-        fprintf(f, "press 400 300\n");
-        for (int k = 1; k <= 3; k++)
-            fprintf(f, "move %d %d\n", 400 + 15 * k, 300 + 4 * k);
-        fprintf(f, "release 445 312\nkey s\nkey s\n"); /* the overlay toggled: the still image is reused */
+    /* Two scripts: the same drags on the clustered preview geo-view shows at
+     * once, and after `simplified` on the quadric simplification that
+     * replaces it. */
+    char scripts[2][PATH_MAX];
+    for (int k = 0; k < 2; k++) {
+        snprintf(scripts[k], sizeof scripts[k], "%s/bench_view%s.txt", bench_cache_dir(), k ? "_simplified" : "");
+        FILE *f = fopen(scripts[k], "w");
+        if (!f)
+            return;
+        if (k)
+            fprintf(f, "simplified\n");
+        /* A first drag compiles both paths' shaders; its frames are not counted. */
+        fprintf(f, "view iso\npress 400 300\nmove 410 300\nrelease 410 300\ntiming\n");
+        for (int i = 0; i < 12; i++) {
+            fprintf(f, "press 400 300\n");
+            for (int m = 1; m <= 3; m++)
+                fprintf(f, "move %d %d\n", 400 + 15 * m, 300 + 4 * m);
+            fprintf(f, "release 445 312\nkey s\nkey s\n"); /* the overlay toggled: the still image is reused */
+        }
+        fprintf(f, "timing\n");
+        fclose(f);
     }
-    fprintf(f, "timing\n");
-    fclose(f);
     static const struct {
         const char *label, *args;
-    } configs[] = {{"defaults (reduced mesh, 4 samples still)", ""},
-                   {"--reduce-above 1e9 (full mesh moving)", "--reduce-above 1000000000"},
-                   {"--samples 0 (still frames 1 sample)", "--samples 0"}};
+        int script;
+    } configs[] = {{"defaults (clustered mesh, 4 samples still)", "", 0},
+                   {"after `simplified` (QEM mesh moving)", "", 1},
+                   {"--reduce-above 1e9 (full mesh moving)", "--reduce-above 1000000000", 0},
+                   {"--samples 0 (still frames 1 sample)", "--samples 0", 0}};
     printf("-- geo-view loop under xvfb-run, %s, 800x600: median CPU ms / wall ms per frame (median of %d runs)\n",
            input, VIEW_RUNS);
     printf("   %-42s %15s %15s %15s\n", "geo-view options", "moving cpu/wall", "still cpu/wall", "reused cpu/wall");
@@ -401,7 +411,7 @@ static void view_loop(const char *input)
             snprintf(cmd, sizeof cmd,
                      "xvfb-run -a -s '-screen 0 1024x768x24' '%s' '%s' --size 800x600 --samples 4 %s --script '%s' "
                      "2>/dev/null",
-                     view, input, configs[c].args, script);
+                     view, input, configs[c].args, scripts[configs[c].script]);
             fflush(stdout);
             FILE *p = popen(cmd, "r");
             if (!p)
