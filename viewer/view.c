@@ -8,7 +8,8 @@
  * screenshots), so tests can drive it under Xvfb.
  *
  * Frames come in two qualities. While the camera moves: one sample per
- * pixel straight into the window, and the simplified mesh on large models.
+ * pixel straight into the window, and a reduced mesh on large models (first
+ * vertex-clustered, then simplified).
  * Once it stops: the full mesh, antialiased, into an offscreen target that
  * is then copied to the window; that image is kept, so a frame whose scene
  * has not changed (the overlay, a pick, the pointer passing over the window)
@@ -90,8 +91,8 @@ static void usage(FILE *out)
 enum { DEFAULT_REDUCE_ABOVE = 300000, REDUCED_TRIANGLES = 250000, DEFAULT_SAMPLES = 4 };
 
 /* The reduced mesh is simplified on its own thread so a large file shows
- * (and turns, at full detail) at once instead of after seconds of edge
- * collapses. The thread owns `mesh` until it sets state to DONE; a job the
+ * at once instead of after seconds of edge collapses; until it is ready the
+ * camera turns a vertex-clustered mesh of the same budget (cluster.h). The thread owns `mesh` until it sets state to DONE; a job the
  * viewer no longer wants is ABANDONED, and whichever side comes last frees it. */
 enum { JOB_RUNNING = 0, JOB_DONE = 1, JOB_ABANDONED = 2 };
 typedef struct reduce_job {

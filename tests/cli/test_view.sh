@@ -358,6 +358,43 @@ assert differing(fit, tt, 8) > 0.01 * w * h, "the turntable drag did not turn th
 PY
 grep -q "opened cube.off" interact.err
 
+# ---- the moving mesh of a large model: at once a vertex-clustered one, after
+# `simplified` the quadric simplification. Both stay within the budget
+# (--reduce-above / 4) and look like the full mesh drawn while moving.
+"$GEO" subdivide torus.obj --scheme loop --level 2 -o fine.obj -q
+cat > reduced.txt <<'SCRIPT'
+view front
+press 40 40
+move 70 55
+stats
+screenshot moving_reduced.png
+release 70 55
+simplified
+press 40 40
+move 70 55
+stats
+screenshot moving_simplified.png
+release 70 55
+SCRIPT
+run_view reduced.out reduced.err fine.obj --size 160x120 --reduce-above 8000 --script reduced.txt
+sed 's/moving_/full_/' reduced.txt > full.txt
+run_view full.out full.err fine.obj --size 160x120 --reduce-above 1000000000 --script full.txt
+python3 - <<'PY'
+from png import load, differing
+s = [l.split() for l in open("reduced.out") if l.startswith("stats")]
+full = int(s[0][4])
+assert full == 36864, s[0]
+for row in s:
+    assert "reduced" in row and 1000 <= int(row[6]) <= 2000, row
+for name in ("reduced", "simplified"):
+    w, h, mine = load("moving_%s.png" % name)
+    _, _, full = load("full_%s.png" % name)
+    d = differing(mine, full, 24)
+    print("moving %s: %d of %d pixels differ from the full mesh's" % (name, d, w * h))
+    assert d <= 0.03 * w * h, name
+PY
+grep -q "clustered in" reduced.err
+grep -q "simplified in" reduced.err
 # ---- still and moving frames. With --samples 4 the still frame is geo
 # render's antialiased image of the same view; a frame drawn mid-drag has one
 # sample per pixel (the image --samples 0 gives at that camera); a frame whose
