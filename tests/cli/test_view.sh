@@ -391,7 +391,7 @@ for name in ("reduced", "simplified"):
     _, _, full = load("full_%s.png" % name)
     d = differing(mine, full, 24)
     print("moving %s: %d of %d pixels differ from the full mesh's" % (name, d, w * h))
-    assert d <= 0.03 * w * h, name
+    assert d <= 0.02 * w * h, name
 PY
 grep -q "clustered in" reduced.err
 grep -q "simplified in" reduced.err
