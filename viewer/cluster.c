@@ -148,9 +148,6 @@ geo_status geo_view_cluster(const geo_mesh *mesh, uint64_t target_triangles, geo
     double best = 0.0, last = 0.0;
     uint64_t best_kept = 0;
     for (int pass = 0; pass < MAX_PASSES; pass++) {
-#ifdef CLUSTER_TRACE
-        fprintf(stderr, "pass %d cell %g\n", pass, cell);
-#endif
         last = cell;
         if ((cells = assign_cells(mesh, lo, cell, &t, cluster)) == UINT32_MAX) {
             cell *= 2.0;

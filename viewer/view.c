@@ -92,8 +92,9 @@ enum { DEFAULT_REDUCE_ABOVE = 300000, REDUCED_TRIANGLES = 250000, DEFAULT_SAMPLE
 
 /* The reduced mesh is simplified on its own thread so a large file shows
  * at once instead of after seconds of edge collapses; until it is ready the
- * camera turns a vertex-clustered mesh of the same budget (cluster.h). The thread owns `mesh` until it sets state to DONE; a job the
- * viewer no longer wants is ABANDONED, and whichever side comes last frees it. */
+ * camera turns a vertex-clustered mesh of the same budget (cluster.h). The
+ * thread owns `mesh` until it sets state to DONE; a job the viewer no
+ * longer wants is ABANDONED, and whichever side comes last frees it. */
 enum { JOB_RUNNING = 0, JOB_DONE = 1, JOB_ABANDONED = 2 };
 typedef struct reduce_job {
     pthread_t thread;
@@ -523,7 +524,9 @@ static geo_status make_reduced(viewer *v, const geo_mesh *mesh, uint64_t triangl
         v->simplify_target = target;
         return GEO_OK;
     }
-    return start_simplify(v, mesh, triangles, target);
+    if (start_simplify(v, mesh, triangles, target)) /* the clustered mesh stays */
+        fprintf(stderr, "geo-view: no simplified mesh: %s\n", geo_last_error());
+    return GEO_OK;
 }
 
 /* The script's `simplified`: the quadric simplification replaces the clustered mesh. */
