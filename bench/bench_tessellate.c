@@ -198,8 +198,10 @@ static void run_tessellate(void *c)
 
 static double proc_status_kb(const char *field);
 
-/* Peak RSS growth (MB) of one call of fn in a forked child with a fresh
- * heap for large blocks (as child_peak_mb below does for subdivision). */
+/* Peak RSS growth (MB) of one call of fn in a forked child: the child hands
+ * the inherited free heap back, maps large blocks afresh, resets its
+ * high-water mark (clear_refs 5) and reports VmHWM minus its RSS before the
+ * call. */
 static double fork_peak_mb(work_fn fn, void *ctx)
 {
     int fd[2];
@@ -536,41 +538,6 @@ static double proc_status_kb(const char *field)
     return kb;
 }
 
-/* Peak RSS growth (MB) of one run in a forked child: the child hands the
- * inherited free heap back, maps large blocks afresh, resets its high-water
- * mark (clear_refs 5) and reports VmHWM minus its RSS before the run. */
-static double child_peak_mb(subdiv_job *j)
-{
-    int fd[2];
-    if (pipe(fd) != 0)
-        return -1;
-    pid_t pid = fork();
-    if (pid == 0) {
-        close(fd[0]);
-        malloc_trim(0);
-        mallopt(M_MMAP_THRESHOLD, 64 * 1024);
-        FILE *c = fopen("/proc/self/clear_refs", "w");
-        if (c) {
-            fputs("5", c);
-            fclose(c);
-        }
-        double base = proc_status_kb("VmRSS:");
-        run_subdiv(j);
-        double mb = (proc_status_kb("VmHWM:") - base) / 1024.0;
-        if (write(fd[1], &mb, sizeof mb) != (ssize_t)sizeof mb)
-            _exit(1);
-        _exit(0);
-    }
-    close(fd[1]);
-    double mb = -1;
-    if (read(fd[0], &mb, sizeof mb) != (ssize_t)sizeof mb)
-        mb = -1;
-    close(fd[0]);
-    int status;
-    waitpid(pid, &status, 0);
-    return mb;
-}
-
 static void bench_subdivision(const geo_patch_set *set)
 {
     printf("\nuniform subdivision: libgeo C vs OpenSubdiv Far (both through geo_mesh_subdivide, same input/output)\n");
@@ -594,7 +561,7 @@ static void bench_subdivision(const geo_patch_set *set)
                 subdiv_job j = {m, (geo_subdivision_scheme)scheme, level,
                                 b ? GEO_SUBDIVISION_OPENSUBDIV : GEO_SUBDIVISION_BUILTIN};
                 t[b] = measure(run_subdiv, &j);
-                mem[b] = child_peak_mb(&j);
+                mem[b] = fork_peak_mb(run_subdiv, &j);
             }
             for (int b = 0; b < 2; b++) {
                 if (b == 1 && !geo_opensubdiv_available())
