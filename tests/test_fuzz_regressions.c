@@ -66,13 +66,24 @@ static void replay(const char *path, const char *name)
         s = geo_points_read_memory(data, size, name, NULL, &points, &count);
         for (uint32_t i = 0; s == GEO_OK && i < count * 3; i++)
             assert_true(isfinite(points[i]));
-        geo_curve_options c = geo_curve_options_default();
-        c.type = GEO_CURVE_CATMULL_ROM;
-        geo_curve *curve = NULL;
-        if (s == GEO_OK && geo_curve_create((geo_stream){points, 0}, count, &c, NULL, &curve) == GEO_OK) {
-            assert_geo_ok(geo_mesh_create(NULL, &mesh));
-            if (geo_curve_to_polyline(curve, 4, NULL, mesh, NULL) == GEO_OK)
-                assert_geo_ok(geo_mesh_check(mesh));
+        /* every curve type, uniform then adaptive, as fuzz_pts runs them */
+        geo_flatten_options flatten = geo_flatten_options_default();
+        flatten.max_depth = 6;
+        static const geo_curve_type types[] = {GEO_CURVE_BEZIER,  GEO_CURVE_CATMULL_ROM, GEO_CURVE_CARDINAL,
+                                               GEO_CURVE_BSPLINE, GEO_CURVE_NATURAL,     GEO_CURVE_HERMITE};
+        for (size_t t = 0; s == GEO_OK && t < sizeof types / sizeof types[0]; t++) {
+            geo_curve_options c = geo_curve_options_default();
+            c.type = types[t];
+            c.parameterization = (geo_curve_parameterization)(count % 3);
+            geo_curve *curve = NULL;
+            if (geo_curve_create((geo_stream){points, 0}, count, &c, NULL, &curve) != GEO_OK)
+                continue;
+            geo_mesh *line;
+            assert_geo_ok(geo_mesh_create(NULL, &line));
+            if (geo_curve_to_polyline(curve, 4, NULL, line, NULL) == GEO_OK &&
+                geo_curve_to_polyline(curve, 0, &flatten, line, NULL) == GEO_OK)
+                assert_geo_ok(geo_mesh_check(line));
+            geo_mesh_destroy(line);
             geo_curve_destroy(curve);
         }
         geo_points_free(NULL, points, count);

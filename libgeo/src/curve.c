@@ -903,6 +903,10 @@ geo_status geo_curve_to_polyline(const geo_curve *c, uint32_t steps, const geo_f
         max_error = st.max_error;
     }
     uint32_t count = mesh->vertex_count - first;
+    /* Finite control points near the float limit can still evaluate past it. */
+    for (size_t i = (size_t)first * 3; !s && i < (size_t)mesh->vertex_count * 3; i++)
+        if (!isfinite(mesh->positions[i]))
+            s = geo_fail(GEO_ERR_INVALID_DATA, "curve: polyline point %zu overflows the float range", i / 3 - first);
     if (!s) {
         uint32_t *idx = geo_alloc(NULL, geo_array_bytes(count, sizeof(uint32_t)));
         if (!idx)
