@@ -11,6 +11,9 @@
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
+#if defined(__GNUC__)
+#include <immintrin.h>
+#endif
 #endif
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -931,10 +934,16 @@ static const float *border_splat_at(const weight_table *t, uint32_t i, float *sc
 typedef struct fd_plan {
     weight_table wu, wv_own;
     const weight_table *wv;
+    bool avx; /* grid_small's kernel can run */
 } fd_plan;
 
 static void fd_plan_init(fd_plan *plan, uint32_t nu, uint32_t nv)
 {
+#if defined(__SSE2__) && defined(__GNUC__)
+    plan->avx = __builtin_cpu_supports("avx");
+#else
+    plan->avx = false;
+#endif
     weight_table_init(&plan->wu, nu);
     plan->wv = &plan->wu;
     if (nv != nu) {
@@ -1353,10 +1362,9 @@ static FD_INLINE const float *border_weights_at(const weight_table *w, uint32_t 
  * (e1, into row1), points t and n - t as a pair (border_pair). The left
  * one's four-float store spills onto a point written after it (the next
  * pair's, the middle one, or its own partner), the right one's and the
- * middle one's could not, so they store three. `copy`, when given, also
- * receives e0's points as (x, y, z, 0). */
-static FD_INLINE void border_rows(const border_regs *e0, const border_regs *e1, const weight_table *wu, uint32_t n,
-                                  float *row0, float *row1, float (*copy)[4])
+ * middle one's could not, so they store three. */
+static void border_rows(const border_regs *e0, const border_regs *e1, const weight_table *wu, uint32_t n, float *row0,
+                        float *row1)
 {
     uint32_t t = 1;
     for (; 2 * t < n; t++) {
@@ -1365,10 +1373,6 @@ static FD_INLINE void border_rows(const border_regs *e0, const border_regs *e1, 
         __m128 l0, r0, l1, r1;
         border_pair(e0, b, &l0, &r0);
         border_pair(e1, b, &l1, &r1);
-        if (copy) {
-            _mm_store_ps(copy[t], l0);
-            _mm_store_ps(copy[n - t], r0);
-        }
         _mm_storeu_ps(row0 + (size_t)t * 3, l0);
         store3(row0 + (size_t)(n - t) * 3, r0);
         _mm_storeu_ps(row1 + (size_t)t * 3, l1);
@@ -1377,10 +1381,7 @@ static FD_INLINE void border_rows(const border_regs *e0, const border_regs *e1, 
     if (2 * t == n) {
         _Alignas(16) float scratch[16];
         const float *b = border_weights_at(wu, n, t, scratch);
-        __m128 m0 = border_at(e0, b);
-        if (copy)
-            _mm_store_ps(copy[t], m0);
-        store3(row0 + (size_t)t * 3, m0);
+        store3(row0 + (size_t)t * 3, border_at(e0, b));
         store3(row1 + (size_t)t * 3, border_at(e1, b));
     }
 }
@@ -1390,8 +1391,8 @@ static FD_INLINE void border_rows(const border_regs *e0, const border_regs *e1, 
  * floats (a spill would land on the interior), and so does u = 1 but for
  * the lower point of each pair, whose spill lands on the next row's u = 0
  * point, written after it (the last on a corner, written last). */
-static FD_INLINE void border_columns(const border_regs *e2, const border_regs *e3, const weight_table *wv, uint32_t n,
-                                     uint32_t nu, float *pos)
+static void border_columns(const border_regs *e2, const border_regs *e3, const weight_table *wv, uint32_t n,
+                           uint32_t nu, float *pos)
 {
     uint32_t t = 1;
     size_t stride = ((size_t)nu + 1) * 3;
@@ -1429,7 +1430,7 @@ static void grid_exact_edges(const border_curve e[4], const weight_table *wu, co
         for (int c = 0; c < 4; c++)
             r[c] = border_load(&e[c]);
         border_columns(&r[2], &r[3], wv, nv, nu, pos);
-        border_rows(&r[0], &r[1], wu, nu, pos, pos + (size_t)nv * cols * 3, NULL);
+        border_rows(&r[0], &r[1], wu, nu, pos, pos + (size_t)nv * cols * 3);
     }
 #else
     for (uint32_t k = 1; k < nv; k++) {
@@ -1452,7 +1453,8 @@ static void grid_exact_edges(const border_curve e[4], const weight_table *wu, co
     }
 }
 
-#if defined(__SSE2__)
+#if defined(__SSE2__) && defined(__GNUC__)
+#define FD_HAVE_AVX_KERNEL 1
 /* Grids of at most this many steps each way take grid_small: at such sizes
  * the per-patch setup of the row-wise path (control curves in double, the
  * block state, its Bernstein sums per column) costs as much as the
@@ -1461,73 +1463,83 @@ static void grid_exact_edges(const border_curve e[4], const weight_table *wu, co
  * inside the 2e-6 x extent bound. */
 #define FD_SMALL 16
 
+/* The small kernel runs with AVX where the processor has it (checked once
+ * per grid call): two points per register, one in each 128-bit lane, halve
+ * its arithmetic. Each lane does the same operations in the same order on
+ * every processor (no fused multiply-add: the build contracts nothing), so
+ * the bits are the same everywhere AVX is; without it the row-wise path
+ * runs, with the same border bits (shared edges still match) and interior
+ * points that may differ in their last bits. */
+#define FD_AVX __attribute__((target("avx"), always_inline)) inline
+
+/* Two points (x, y, z, 0), lo in the low lane. */
+static FD_AVX __m256 lane_pair(const float *lo, const float *hi)
+{
+    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(lo)), _mm_load_ps(hi), 1);
+}
+
+static FD_AVX __m128 high_lane(__m256 v)
+{
+    return _mm256_extractf128_ps(v, 1);
+}
+
 /* The forward differences (§8.14) at t = 0 of the cubic Bézier with control
  * points q0..q3 and step h (h3 = 3h, h3h = 3h^2, hhh = h^3): d[0] the value,
- * d[1..3] Δ, Δ², Δ³. The power-form coefficients are 3(q1 - q0),
- * 3(q2 - 2q1 + q0) and q3 - 3q2 + 3q1 - q0, as differences of differences. */
-static void bezier_differences(__m128 q0, __m128 q1, __m128 q2, __m128 q3, __m128 h3, __m128 h3h, __m128 hhh,
-                               __m128 d[4])
+ * d[1..3] Δ, Δ², Δ³, as first_state computes them. The power-form
+ * coefficients are 3(q1 - q0), 3(q2 - 2q1 + q0) and q3 - 3q2 + 3q1 - q0, as
+ * differences of differences. */
+static FD_AVX void bezier_differences(__m256 q0, __m256 q1, __m256 q2, __m256 q3, float h, __m256 d[4])
 {
-    __m128 d0 = _mm_sub_ps(q1, q0), d1 = _mm_sub_ps(q2, q1), d2 = _mm_sub_ps(q3, q2);
-    __m128 e1 = _mm_sub_ps(d1, d0), e2 = _mm_sub_ps(d2, d1);
-    __m128 g1 = _mm_mul_ps(d0, h3), g2 = _mm_mul_ps(e1, h3h), g3 = _mm_mul_ps(_mm_sub_ps(e2, e1), hhh);
-    __m128 g36 = _mm_mul_ps(_mm_set1_ps(6.0f), g3);
+    __m256 h3 = _mm256_set1_ps(3 * h), h3h = _mm256_set1_ps(3 * h * h), hhh = _mm256_set1_ps(h * h * h);
+    __m256 d0 = _mm256_sub_ps(q1, q0), d1 = _mm256_sub_ps(q2, q1), d2 = _mm256_sub_ps(q3, q2);
+    __m256 e1 = _mm256_sub_ps(d1, d0), e2 = _mm256_sub_ps(d2, d1);
+    __m256 g1 = _mm256_mul_ps(d0, h3), g2 = _mm256_mul_ps(e1, h3h), g3 = _mm256_mul_ps(_mm256_sub_ps(e2, e1), hhh);
+    __m256 g36 = _mm256_mul_ps(_mm256_set1_ps(6.0f), g3);
     d[0] = q0;
-    d[1] = _mm_add_ps(_mm_add_ps(g1, g2), g3);
-    d[2] = _mm_add_ps(_mm_add_ps(g2, g2), g36);
+    d[1] = _mm256_add_ps(_mm256_add_ps(g1, g2), g3);
+    d[2] = _mm256_add_ps(_mm256_add_ps(g2, g2), g36);
     d[3] = g36;
 }
 
-/* A border curve's registers straight from its control points, the same
- * operations as border_curves (so the same bits as the row-wise path). */
-static border_regs border_from(__m128 q0, __m128 q1, __m128 q2, __m128 q3)
+/* Two border curves side by side, as border_curves forms one. */
+typedef struct border_pair_regs {
+    __m256 an, s0, s1, d0, d1;
+} border_pair_regs;
+
+static FD_AVX border_pair_regs border_pair_from(__m256 q0, __m256 q1, __m256 q2, __m256 q3)
 {
-    __m128 an = _mm_mul_ps(_mm_add_ps(q0, q3), _mm_set1_ps(0.5f));
-    __m128 o0 = _mm_sub_ps(q0, an), o1 = _mm_sub_ps(q1, an), o2 = _mm_sub_ps(q2, an), o3 = _mm_sub_ps(q3, an);
-    border_regs r = {an, _mm_add_ps(o0, o3), _mm_add_ps(o1, o2), _mm_sub_ps(o0, o3), _mm_sub_ps(o1, o2)};
+    __m256 an = _mm256_mul_ps(_mm256_add_ps(q0, q3), _mm256_set1_ps(0.5f));
+    __m256 o0 = _mm256_sub_ps(q0, an), o1 = _mm256_sub_ps(q1, an), o2 = _mm256_sub_ps(q2, an),
+           o3 = _mm256_sub_ps(q3, an);
+    border_pair_regs r = {an, _mm256_add_ps(o0, o3), _mm256_add_ps(o1, o2), _mm256_sub_ps(o0, o3),
+                          _mm256_sub_ps(o1, o2)};
     return r;
 }
 
-/* One column of the interior (rows 1..nv-1, every stride floats from o)
- * from its value and v-differences at v = 0: the book's loop, f += Δ,
- * Δ += Δ², Δ² += Δ³, storing four floats where three belong (the spill
- * lands on the next column, written after this one, or on the u = 1
- * border, written after the interior). Two columns at a time share the
- * loop. */
-static FD_INLINE void column_pair(__m128 a0, __m128 a1, __m128 a2, __m128 a3, __m128 b0, __m128 b1, __m128 b2, __m128 b3,
-                        float *o, size_t stride, uint32_t rows)
+/* Both curves' interior points t = 1..n-1 into out[t], as border_pair
+ * computes them: t and n - t from the weights at t. */
+static FD_AVX void border_pair_points(const border_pair_regs *r, const weight_table *w, uint32_t n, __m256 *out)
 {
-    for (uint32_t k = 1; k < rows; k++) {
-        o += stride;
-        a0 = _mm_add_ps(a0, a1);
-        a1 = _mm_add_ps(a1, a2);
-        a2 = _mm_add_ps(a2, a3);
-        b0 = _mm_add_ps(b0, b1);
-        b1 = _mm_add_ps(b1, b2);
-        b2 = _mm_add_ps(b2, b3);
-        _mm_storeu_ps(o, a0);
-        _mm_storeu_ps(o + 3, b0);
+    for (uint32_t t = 1; 2 * t <= n; t++) {
+        _Alignas(16) float scratch[16];
+        const float *b = border_weights_at(w, n, t, scratch);
+        __m256 even = _mm256_add_ps(_mm256_mul_ps(_mm256_broadcast_ss(b), r->s0),
+                                    _mm256_mul_ps(_mm256_broadcast_ss(b + 4), r->s1));
+        __m256 odd = _mm256_add_ps(_mm256_mul_ps(_mm256_broadcast_ss(b + 8), r->d0),
+                                   _mm256_mul_ps(_mm256_broadcast_ss(b + 12), r->d1));
+        out[t] = _mm256_add_ps(r->an, _mm256_add_ps(even, odd));
+        if (2 * t < n)
+            out[n - t] = _mm256_add_ps(r->an, _mm256_sub_ps(even, odd));
     }
 }
 
-static FD_INLINE void column_one(__m128 a0, __m128 a1, __m128 a2, __m128 a3, float *o, size_t stride, uint32_t rows)
+/* Steps the table one column along u: x[p] = D[1..2][p] side by side,
+ * y[p] = D[3][p] in the low lane. */
+static FD_AVX void table_step(__m256 x[4], __m256 y[4])
 {
-    for (uint32_t k = 1; k < rows; k++) {
-        o += stride;
-        a0 = _mm_add_ps(a0, a1);
-        a1 = _mm_add_ps(a1, a2);
-        a2 = _mm_add_ps(a2, a3);
-        _mm_storeu_ps(o, a0);
-    }
-}
-
-/* Steps the table D[m][p] (m = 1..3) one column along u. */
-static FD_INLINE void table_step(__m128 d[4][4])
-{
-    for (int m = 1; m < 4; m++) {
-        d[m][0] = _mm_add_ps(d[m][0], d[m][1]);
-        d[m][1] = _mm_add_ps(d[m][1], d[m][2]);
-        d[m][2] = _mm_add_ps(d[m][2], d[m][3]);
+    for (int p = 0; p < 3; p++) {
+        x[p] = _mm256_add_ps(x[p], x[p + 1]);
+        y[p] = _mm256_add_ps(y[p], y[p + 1]);
     }
 }
 
@@ -1537,76 +1549,117 @@ static FD_INLINE void table_step(__m128 d[4][4])
  * control points of a cubic in u, whose differences Δu^p give the table
  * D[m][p] = Δu^p Δv^m P(0, 0). Stepping the table along u gives, column by
  * column, the v-differences of that column; with its value on the v = 0
- * edge, the book's loop then steps it down the rows. Only the interior is
- * kept: the border is each edge curve evaluated exactly from its own
- * control points, as grid_exact_edges evaluates it, so that neighbours
- * share its bits; and the columns start from the v = 0 edge's points
- * (m = 0 needs no table row). */
-static FD_INLINE void grid_small_n(const weight_table *wu, const weight_table *wv, uint32_t nu, uint32_t nv,
-                                   const double *cp, float *pos)
+ * edge, the book's loop (f += Δ; Δ += Δ²; Δ² += Δ³) then steps it down the
+ * rows, two columns at a time. Only the interior is kept: the border is
+ * each edge curve evaluated exactly from its own control points, as
+ * grid_exact_edges evaluates it, so that neighbours share its bits.
+ *
+ * Stores write four floats where three belong, in an order where the spill
+ * lands on a point written after it; where none is, three. */
+static FD_AVX void grid_small_n(const weight_table *wu, const weight_table *wv, uint32_t nu, uint32_t nv,
+                                const double *cp, float *pos)
 {
     size_t stride = ((size_t)nu + 1) * 3;
     float *last = pos + (size_t)nv * stride;
-    _Alignas(16) float p[4][4][4]; /* P_ab as (x, y, z, 0), zeros made +0 as patch_controls_f makes them */
-    for (int k = 0; k < 16; k++) {
-        __m128 xy = _mm_cvtpd_ps(_mm_loadu_pd(cp + k * 3)), z = _mm_cvtpd_ps(_mm_load_sd(cp + k * 3 + 2));
-        _mm_store_ps(p[k / 4][k % 4], _mm_add_ps(_mm_movelh_ps(xy, z), _mm_setzero_ps()));
-    }
-#define P(a, b) _mm_load_ps(p[a][b])
-
-    /* The border, edge 0 (v = 0, P_a0) and 1 (v = 1, P_a3) first: the
-     * interior's stores never reach rows 0 and nv. */
-    _Alignas(16) float edge0[FD_SMALL + 1][4]; /* the v = 0 points again, where the columns read them */
+    _Alignas(16) float p[4][4][4];
     {
-        border_regs e0 = border_from(P(0, 0), P(1, 0), P(2, 0), P(3, 0));
-        border_regs e1 = border_from(P(0, 3), P(1, 3), P(2, 3), P(3, 3));
-        border_rows(&e0, &e1, wu, nu, pos, last, edge0);
-    }
-
-    float hu = 1.0f / (float)nu, hv = 1.0f / (float)nv;
-    __m128 s[4][4], d[4][4];
-    for (int a = 0; a < 4; a++)
-        bezier_differences(P(a, 0), P(a, 1), P(a, 2), P(a, 3), _mm_set1_ps(3 * hv), _mm_set1_ps(3 * hv * hv),
-                           _mm_set1_ps(hv * hv * hv), s[a]);
-    for (int m = 1; m < 4; m++)
-        bezier_differences(s[0][m], s[1][m], s[2][m], s[3][m], _mm_set1_ps(3 * hu), _mm_set1_ps(3 * hu * hu),
-                           _mm_set1_ps(hu * hu * hu), d[m]);
-    /* Column pairs share the loops of the general copy; in the unrolled one
-     * (N = 8) they would only add to the twelve registers of the table, so
-     * there each column goes alone. */
-    uint32_t i = 1;
-    if (nu != 8)
-        for (; i + 1 < nu; i += 2) {
-            table_step(d);
-            __m128 a1 = d[1][0], a2 = d[2][0], a3 = d[3][0];
-            table_step(d);
-            column_pair(_mm_load_ps(edge0[i]), a1, a2, a3, _mm_load_ps(edge0[i + 1]), d[1][0], d[2][0], d[3][0],
-                        pos + (size_t)i * 3, stride, nv);
+        /* patch_controls_f four doubles at a time; the last point's read
+         * would run past the patch */
+        __m128 zero = _mm_setzero_ps();
+        for (int k = 0; k < 15; k++) {
+            __m128 v = _mm256_cvtpd_ps(_mm256_loadu_pd(cp + k * 3));
+            _mm_store_ps(p[k / 4][k % 4], _mm_add_ps(_mm_blend_ps(v, zero, 8), zero));
         }
-    for (; i < nu; i++) {
-        table_step(d);
-        column_one(_mm_load_ps(edge0[i]), d[1][0], d[2][0], d[3][0], pos + (size_t)i * 3, stride, nv);
+        __m128 xy = _mm_cvtpd_ps(_mm_loadu_pd(cp + 45)), z = _mm_cvtpd_ps(_mm_load_sd(cp + 47));
+        _mm_store_ps(p[3][3], _mm_add_ps(_mm_movelh_ps(xy, z), zero));
+    }
+#define PAIR(a0, b0, a1, b1) lane_pair(p[a0][b0], p[a1][b1])
+
+    /* edges v = 0 (P_a0) and v = 1 (P_a3), rows 0 and nv, in address
+     * order: the last point's spill lands on a corner, written last */
+    __m256 rows[FD_SMALL + 1];
+    {
+        border_pair_regs e = border_pair_from(PAIR(0, 0, 0, 3), PAIR(1, 0, 1, 3), PAIR(2, 0, 2, 3), PAIR(3, 0, 3, 3));
+        border_pair_points(&e, wu, nu, rows);
+        for (uint32_t t = 1; t < nu; t++) {
+            _mm_storeu_ps(pos + (size_t)t * 3, _mm256_castps256_ps128(rows[t]));
+            _mm_storeu_ps(last + (size_t)t * 3, high_lane(rows[t]));
+        }
     }
 
-    /* edges 2 (u = 0, P_0b) and 3 (u = 1, P_3b) after the interior, whose
-     * last column spills onto u = 1 */
+    /* s01[m] = Δv^m of control curves 0 and 1, s23[m] of 2 and 3; then the
+     * table's x (m = 1, 2) and y (m = 3) from them along u */
+    float hu = 1.0f / (float)nu, hv = 1.0f / (float)nv;
+    __m256 s01[4], s23[4], x[4], y[4];
+    bezier_differences(PAIR(0, 0, 1, 0), PAIR(0, 1, 1, 1), PAIR(0, 2, 1, 2), PAIR(0, 3, 1, 3), hv, s01);
+    bezier_differences(PAIR(2, 0, 3, 0), PAIR(2, 1, 3, 1), PAIR(2, 2, 3, 2), PAIR(2, 3, 3, 3), hv, s23);
+    bezier_differences(_mm256_permute2f128_ps(s01[1], s01[2], 0x20), _mm256_permute2f128_ps(s01[1], s01[2], 0x31),
+                       _mm256_permute2f128_ps(s23[1], s23[2], 0x20), _mm256_permute2f128_ps(s23[1], s23[2], 0x31), hu,
+                       x);
+    bezier_differences(s01[3], _mm256_permute2f128_ps(s01[3], s01[3], 0x01), s23[3],
+                       _mm256_permute2f128_ps(s23[3], s23[3], 0x01), hu, y);
+#undef PAIR
+
+    /* the interior, columns i and i + 1 together: each store's spill lands
+     * on the next column, or on u = 1, written after */
+    uint32_t i = 1;
+    for (; i + 1 < nu; i += 2) {
+        table_step(x, y);
+        __m256 x0 = x[0], y0 = y[0];
+        table_step(x, y);
+        __m256 f = _mm256_permute2f128_ps(rows[i], rows[i + 1], 0x20);
+        __m256 d1 = _mm256_permute2f128_ps(x0, x[0], 0x20), d2 = _mm256_permute2f128_ps(x0, x[0], 0x31),
+               d3 = _mm256_permute2f128_ps(y0, y[0], 0x20);
+        float *o = pos + (size_t)i * 3;
+        for (uint32_t k = 1; k < nv; k++) {
+            o += stride;
+            f = _mm256_add_ps(f, d1);
+            d1 = _mm256_add_ps(d1, d2);
+            d2 = _mm256_add_ps(d2, d3);
+            _mm_storeu_ps(o, _mm256_castps256_ps128(f));
+            _mm_storeu_ps(o + 3, high_lane(f));
+        }
+    }
+    if (i < nu) {
+        table_step(x, y);
+        __m128 f = _mm256_castps256_ps128(rows[i]), d1 = _mm256_castps256_ps128(x[0]), d2 = high_lane(x[0]),
+               d3 = _mm256_castps256_ps128(y[0]);
+        float *o = pos + (size_t)i * 3;
+        for (uint32_t k = 1; k < nv; k++) {
+            o += stride;
+            f = _mm_add_ps(f, d1);
+            d1 = _mm_add_ps(d1, d2);
+            d2 = _mm_add_ps(d2, d3);
+            _mm_storeu_ps(o, f);
+        }
+    }
+
+    /* edges u = 0 (P_0b) and u = 1 (P_3b), row by row: u = 0 stores three
+     * (its spill would land on the interior), u = 1 four, its spill
+     * landing on the next row's u = 0 point or, last, on a corner */
     {
-        border_regs e2 = border_from(P(0, 0), P(0, 1), P(0, 2), P(0, 3));
-        border_regs e3 = border_from(P(3, 0), P(3, 1), P(3, 2), P(3, 3));
-        border_columns(&e2, &e3, wv, nv, nu, pos);
+        border_pair_regs e = border_pair_from(lane_pair(p[0][0], p[3][0]), lane_pair(p[0][1], p[3][1]),
+                                              lane_pair(p[0][2], p[3][2]), lane_pair(p[0][3], p[3][3]));
+        __m256 cols[FD_SMALL + 1];
+        border_pair_points(&e, wv, nv, cols);
+        for (uint32_t t = 1; t < nv; t++) {
+            float *o = pos + (size_t)t * stride;
+            store3(o, _mm256_castps256_ps128(cols[t]));
+            _mm_storeu_ps(o + (size_t)nu * 3, high_lane(cols[t]));
+        }
     }
     /* the corners are the control points themselves */
-    store3(pos, P(0, 0));
-    store3(pos + (size_t)nu * 3, P(3, 0));
-    store3(last, P(0, 3));
-    store3(last + (size_t)nu * 3, P(3, 3));
-#undef P
+    store3(pos, _mm_load_ps(p[0][0]));
+    store3(pos + (size_t)nu * 3, _mm_load_ps(p[3][0]));
+    store3(last, _mm_load_ps(p[0][3]));
+    store3(last + (size_t)nu * 3, _mm_load_ps(p[3][3]));
 }
 
 /* N = 8, the common small level, gets its own copy of the kernel with the
  * sizes constant: every loop unrolls and every offset is fixed. The same
  * operations in the same order, so the same bits as the general copy. */
-static void grid_small(const weight_table *wu, const weight_table *wv, const double *cp, float *pos)
+__attribute__((target("avx"))) static void grid_small(const weight_table *wu, const weight_table *wv, const double *cp,
+                                                      float *pos)
 {
     if (wu->n == 8 && wv->n == 8)
         grid_small_n(wu, wv, 8, 8, cp, pos);
@@ -1650,8 +1703,8 @@ static void grid_forward_difference(const fd_plan *plan, const double *cp, float
 {
     const weight_table *wu = &plan->wu, *wv = plan->wv;
     uint32_t nv = wv->n;
-#if defined(__SSE2__)
-    if (wu->n <= FD_SMALL && nv <= FD_SMALL) {
+#if defined(FD_HAVE_AVX_KERNEL)
+    if (plan->avx && wu->n <= FD_SMALL && nv <= FD_SMALL) {
         grid_small(wu, wv, cp, pos);
         if (du)
             grid_derivatives(wu, nv, cp, du, dv);
