@@ -1831,8 +1831,12 @@ static void push_face(mesh_builder *b, const uint32_t *c, uint32_t n)
     b->face_size[b->nf++] = (uint8_t)n;
 }
 
-/* Adds a cell's face(s), dropping corners repeated by collapsed edges. */
-static void add_cell(mesh_builder *b, const uint32_t *c, uint32_t n, bool split_quads)
+/* The faces of a cell once corners repeated by collapsed edges are
+ * dropped, a quad split in two if asked: their corners in f, size[k] of
+ * face k; faces that vanished are counted into *vanished. Returns how many
+ * faces remain (0, 1 or 2). */
+static uint32_t cell_faces(const uint32_t *c, uint32_t n, bool split_quads, uint32_t f[2][4], uint32_t size[2],
+                           uint32_t *vanished)
 {
     uint32_t u[4], m = 0;
     for (uint32_t k = 0; k < n; k++) {
@@ -1843,18 +1847,27 @@ static void add_cell(mesh_builder *b, const uint32_t *c, uint32_t n, bool split_
             u[m++] = c[k];
     }
     if (m < 3) {
-        b->degenerate_faces++;
-        return;
+        (*vanished)++;
+        return 0;
     }
     if (m == 4 && split_quads) {
-        uint32_t t1[3] = {u[0], u[1], u[2]}, t2[3] = {u[0], u[2], u[3]};
-        push_face(b, t1, 3);
-        push_face(b, t2, 3);
-        return;
+        uint32_t t[2][4] = {{u[0], u[1], u[2]}, {u[0], u[2], u[3]}};
+        memcpy(f, t, sizeof t);
+        size[0] = size[1] = 3;
+        return 2;
     }
     if (m == 3 && n == 4 && split_quads)
-        b->degenerate_faces++; /* a quad with one collapsed side: one of its triangles vanished */
-    push_face(b, u, m);
+        (*vanished)++; /* a quad with one collapsed side: one of its triangles vanished */
+    memcpy(f[0], u, m * sizeof *u);
+    size[0] = m;
+    return 1;
+}
+
+static void add_cell(mesh_builder *b, const uint32_t *c, uint32_t n, bool split_quads)
+{
+    uint32_t f[2][4], size[2], faces = cell_faces(c, n, split_quads, f, size, &b->degenerate_faces);
+    for (uint32_t k = 0; k < faces; k++)
+        push_face(b, f[k], size[k]);
 }
 
 /* Adds a grid point as a vertex; border points go through the welder. */
@@ -2018,27 +2031,9 @@ static void writer_cell(mesh_writer *b, const uint32_t *c, uint32_t n)
         writer_face(b, t + 3, 3);
         return;
     }
-    uint32_t u[4], m = 0;
-    for (uint32_t k = 0; k < n; k++) {
-        bool dup = false;
-        for (uint32_t q = 0; q < m; q++)
-            dup = dup || u[q] == c[k];
-        if (!dup)
-            u[m++] = c[k];
-    }
-    if (m < 3) {
-        b->degenerate_faces++;
-        return;
-    }
-    if (m == 4 && b->split_quads) {
-        uint32_t t1[3] = {u[0], u[1], u[2]}, t2[3] = {u[0], u[2], u[3]};
-        writer_face(b, t1, 3);
-        writer_face(b, t2, 3);
-        return;
-    }
-    if (m == 3 && n == 4 && b->split_quads)
-        b->degenerate_faces++; /* a quad with one collapsed side: one of its triangles vanished */
-    writer_face(b, u, m);
+    uint32_t f[2][4], size[2], faces = cell_faces(c, n, b->split_quads, f, size, &b->degenerate_faces);
+    for (uint32_t q = 0; q < faces; q++)
+        writer_face(b, f[q], size[q]);
 }
 
 /* A border grid point's contribution to its vertex: the first point to
