@@ -1600,14 +1600,16 @@ static FD_AVX void grid_small_n(const weight_table *wu, const weight_table *wv, 
                        _mm256_permute2f128_ps(s23[3], s23[3], 0x01), hu, y);
 #undef PAIR
 
-    /* the interior, columns i and i + 1 together: each store's spill lands
-     * on the next column, or on u = 1, written after */
-    uint32_t i = 1;
-    for (; i + 1 < nu; i += 2) {
+    /* the interior, columns i and i + 1 together (the last alone, in both
+     * lanes, where their count is odd): each store's spill lands on the
+     * next column, or on u = 1, written after */
+    for (uint32_t i = 1; i < nu; i += 2) {
+        bool pair = i + 1 < nu;
         table_step(x, y);
         __m256 x0 = x[0], y0 = y[0];
-        table_step(x, y);
-        __m256 f = _mm256_permute2f128_ps(rows[i], rows[i + 1], 0x20);
+        if (pair)
+            table_step(x, y);
+        __m256 f = _mm256_permute2f128_ps(rows[i], rows[pair ? i + 1 : i], 0x20);
         __m256 d1 = _mm256_permute2f128_ps(x0, x[0], 0x20), d2 = _mm256_permute2f128_ps(x0, x[0], 0x31),
                d3 = _mm256_permute2f128_ps(y0, y[0], 0x20);
         float *o = pos + (size_t)i * 3;
@@ -1617,20 +1619,8 @@ static FD_AVX void grid_small_n(const weight_table *wu, const weight_table *wv, 
             d1 = _mm256_add_ps(d1, d2);
             d2 = _mm256_add_ps(d2, d3);
             _mm_storeu_ps(o, _mm256_castps256_ps128(f));
-            _mm_storeu_ps(o + 3, high_lane(f));
-        }
-    }
-    if (i < nu) {
-        table_step(x, y);
-        __m128 f = _mm256_castps256_ps128(rows[i]), d1 = _mm256_castps256_ps128(x[0]), d2 = high_lane(x[0]),
-               d3 = _mm256_castps256_ps128(y[0]);
-        float *o = pos + (size_t)i * 3;
-        for (uint32_t k = 1; k < nv; k++) {
-            o += stride;
-            f = _mm_add_ps(f, d1);
-            d1 = _mm_add_ps(d1, d2);
-            d2 = _mm_add_ps(d2, d3);
-            _mm_storeu_ps(o, f);
+            if (pair)
+                _mm_storeu_ps(o + 3, high_lane(f));
         }
     }
 
