@@ -611,7 +611,33 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         }
     }
 
-    /* Face quadrics, area-weighted. */
+    /* Face quadrics. Area-weighted planes fit the surface best on average
+     * (RMS), but let small features with big normal changes (creases, tips,
+     * thin parts: finely tessellated in the source) be cut: their faces carry
+     * little area. Down to 1/32 of the input, where the worst distance is
+     * made at such features, every face weighs the same (as in Garland and
+     * Heckbert's original); coarser results are shaped by the large regions,
+     * and there area weights keep folds and big deviations away. The common
+     * weight is the mean area, so the costs keep their scale. Attribute
+     * errors are area integrals: with them the planes stay area-weighted too,
+     * so the user's weights keep their meaning. */
+    uint64_t goal = s->opt.target_triangles;
+    if (s->opt.target_ratio > 0) {
+        uint64_t r = (uint64_t)llround(s->opt.target_ratio * (double)s->nt);
+        goal = goal > r ? goal : r;
+    }
+    double face_weight = 0; /* 0: by area */
+    if (goal * 32 > s->nt && !s->attr_channels) {
+        for (uint32_t i = 0; i < s->nt; i++) {
+            const float *p0 = s->pos + (size_t)s->tri[i * 3] * 3, *p1 = s->pos + (size_t)s->tri[i * 3 + 1] * 3,
+                        *p2 = s->pos + (size_t)s->tri[i * 3 + 2] * 3;
+            float e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+            float e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+            float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+            face_weight += 0.5 * sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
+        }
+        face_weight /= s->nt ? s->nt : 1;
+    }
     for (uint32_t i = 0; i < s->nt; i++) {
         const float *p0 = s->pos + (size_t)s->tri[i * 3] * 3, *p1 = s->pos + (size_t)s->tri[i * 3 + 1] * 3,
                     *p2 = s->pos + (size_t)s->tri[i * 3 + 2] * 3;
@@ -632,7 +658,7 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         /* One plane quadric, added to each corner (the same terms
          * quadric_add_plane would form three times). */
         quadric plane = {0};
-        quadric_add_plane(&plane, n[0], n[1], n[2], d, area);
+        quadric_add_plane(&plane, n[0], n[1], n[2], d, face_weight > 0 ? face_weight : area);
         for (int k = 0; k < 3; k++)
             quadric_sum(&s->q[s->tri[i * 3 + k]], &s->q[s->tri[i * 3 + k]], &plane);
         if (s->attr_channels)
