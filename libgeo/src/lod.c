@@ -1884,6 +1884,7 @@ geo_status geo_lod_simplify(geo_mesh *mesh, const geo_lod_options *options, geo_
         ratio = 0.5;
     if (ratio == 0)
         ratio = 1e-300; /* the other criteria decide; a ratio of ~0 never binds */
+    o.target_ratio = ratio; /* set-up weighs the planes by the target */
     geo_mesh *r;
     geo_status st = geo_lod_simplify_levels(mesh, &o, &ratio, 1, &r, stats);
     if (st)

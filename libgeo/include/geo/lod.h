@@ -2,7 +2,9 @@
  *
  * Edges are collapsed cheapest first, the cost being the quadric error metric
  * of Garland and Heckbert (1997): each vertex accumulates the planes of its
- * faces (area-weighted), and a collapse costs the summed squared distance of
+ * faces (each face weighing the same down to 1/32 of the input, which keeps
+ * creases, tips and thin parts; area-weighted for coarser targets or with
+ * attribute weights), and a collapse costs the summed squared distance of
  * its new position to those planes. In GEO_LOD_COLLAPSE mode the new vertex
  * goes to the position minimising that error (solving the 3x3 system), which
  * compensates the volume loss the book warns about; GEO_LOD_HALFEDGE moves
