@@ -318,6 +318,37 @@ static void test_real_meshes_have_no_flips(void **state)
     }
 }
 
+/* Camel's hooves have a sharp rim and its ears are thin: with area-weighted
+ * planes the small faces there carried little weight and halving the mesh
+ * cut them by 0.00094 of the diagonal (the worst distance, at a hoof's rim
+ * vertex). CGAL's edge_collapse with Garland-Heckbert planes keeps them
+ * within 0.00048 under the same measure; the result must stay near that,
+ * with no face against the source. */
+static void test_half_camel_keeps_its_creases(void **state)
+{
+    (void)state;
+    geo_mesh *orig = load_cgal_mesh("camel.off");
+    if (!orig) {
+        skip();
+        return;
+    }
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_copy(orig, &m));
+    geo_lod_options o = geo_lod_options_default();
+    o.target_ratio = 0.5;
+    assert_geo_ok(geo_lod_simplify(m, &o, NULL));
+    geo_compare_stats cs;
+    geo_compare_options co = geo_compare_options_default();
+    co.samples = 20000;
+    assert_geo_ok(geo_mesh_compare(orig, m, &co, &cs));
+    print_message("camel 50%%: %u faces, hausdorff %.6f, rms %.7f\n", m->face_count, cs.hausdorff_rel, cs.rms_rel);
+    assert_int_equal(m->face_count, (uint32_t)llround(0.5 * orig->face_count));
+    assert_true(cs.hausdorff_rel < 0.0006);
+    assert_true(cs.manifold_b);
+    geo_mesh_destroy(orig);
+    geo_mesh_destroy(m);
+}
+
 /* Colour error in the quadric: a flat grid whose colour varies along x
  * only. Geometry alone cannot tell where to keep vertices; with a colour
  * weight, the result must follow the colour field more closely (measured
@@ -466,6 +497,7 @@ int main(void)
         cmocka_unit_test(test_bvh_nearest_matches_brute_force),
         cmocka_unit_test(test_coarse_torus_has_no_folds),
         cmocka_unit_test(test_real_meshes_have_no_flips),
+        cmocka_unit_test(test_half_camel_keeps_its_creases),
         cmocka_unit_test(test_colour_weight_follows_the_field),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_textured_seams),
