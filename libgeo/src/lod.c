@@ -894,6 +894,7 @@ typedef struct source_grid {
     uint32_t *cell_start; /* dim0 dim1 dim2 + 1 */
     uint32_t *cell_tri;   /* triangles by cell */
     uint32_t *corner;     /* 3 per triangle: source vertex ids */
+    float *sphere;        /* 4 per cell_tri slot: a ball around that triangle (centre, radius) */
 } source_grid;
 
 static uint32_t grid_coord(const source_grid *g, float x, int k)
@@ -956,7 +957,7 @@ static bool prepare_deep_test(lod *s)
         dim[k] = (uint32_t)fmin(ext[k] / h + 1, 1024);
         cells *= dim[k];
     }
-    size_t bytes = sizeof(source_grid) + (cells + 1 + (size_t)n * 4) * sizeof(uint32_t);
+    size_t bytes = sizeof(source_grid) + (cells + 1 + (size_t)n * 4) * sizeof(uint32_t) + (size_t)n * 4 * sizeof(float);
     source_grid *g = h > 0 && isfinite(h) ? malloc(bytes) : NULL;
     if (!g) {
         free(s->fan_normal);
@@ -967,6 +968,7 @@ static bool prepare_deep_test(lod *s)
     g->cell_start = (uint32_t *)(g + 1);
     g->cell_tri = g->cell_start + cells + 1;
     g->corner = g->cell_tri + n;
+    g->sphere = (float *)(g->corner + (size_t)n * 3);
     memcpy(g->corner, corner, (size_t)n * 3 * sizeof *corner);
     for (int k = 0; k < 3; k++)
         g->lo[k] = lo[k], g->dim[k] = dim[k];
@@ -1002,6 +1004,24 @@ static bool prepare_deep_test(lod *s)
     for (size_t c = cells; c > 0; c--)
         g->cell_start[c] = g->cell_start[c - 1];
     g->cell_start[0] = 0;
+    /* Each triangle's ball, in cell order (the queries scan it in that
+     * order): its rounded centroid, and a radius from there to the corners,
+     * rounded up, so that the ball surely holds the triangle. */
+    for (uint32_t i = 0; i < n; i++) {
+        const uint32_t *v = g->corner + (size_t)g->cell_tri[i] * 3;
+        const float *pj[3] = {m->positions + (size_t)v[0] * 3, m->positions + (size_t)v[1] * 3,
+                              m->positions + (size_t)v[2] * 3};
+        float *sp = g->sphere + (size_t)i * 4;
+        for (int k = 0; k < 3; k++)
+            sp[k] = (float)(((double)pj[0][k] + pj[1][k] + pj[2][k]) / 3);
+        double r2 = 0;
+        for (int j = 0; j < 3; j++) {
+            double d[3] = {(double)pj[j][0] - sp[0], (double)pj[j][1] - sp[1], (double)pj[j][2] - sp[2]};
+            double e = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            r2 = e > r2 ? e : r2;
+        }
+        sp[3] = (float)(sqrt(r2) * (1 + 1e-6));
+    }
     free(cell_of);
     s->grid = g;
     return true;
@@ -1076,10 +1096,15 @@ static bool agrees_with_source_near(const lod *s, const float n[3], const float 
     if (!(nn > 0))
         return false;
     /* Two sweeps over the cells within reach: the nearest distance, then
-     * every triangle within a hair of it. */
+     * every triangle within a hair of it. A triangle whose ball lies
+     * farther than that (with a margin far above the rounding of either
+     * distance) can neither be nearer nor within the hair, so it is passed
+     * over without its exact distance. */
+    double slack = 1e-6 * s->diag + 1e-30;
     for (int sweep = 0; sweep < 2; sweep++) {
         double limit = sweep == 0 ? best : best * (1 + 1e-4) + 1e-14 * s->diag * s->diag;
         double r = sqrt(limit) + g->reach;
+        double bound = r - g->reach + slack;
         uint32_t c0[3], c1[3];
         for (int k = 0; k < 3; k++) {
             c0[k] = grid_coord(g, (float)(p[k] - r), k);
@@ -1089,12 +1114,19 @@ static bool agrees_with_source_near(const lod *s, const float n[3], const float 
             for (uint32_t y = c0[1]; y <= c1[1]; y++) {
                 uint32_t row = (z * g->dim[1] + y) * g->dim[0];
                 for (uint32_t i = g->cell_start[row + c0[0]], e = g->cell_start[row + c1[0] + 1]; i < e; i++) {
+                    const float *sp = g->sphere + (size_t)i * 4;
+                    double dx = p[0] - sp[0], dy = p[1] - sp[1], dz = p[2] - sp[2], rr = sp[3] + bound;
+                    if (dx * dx + dy * dy + dz * dz > rr * rr)
+                        continue;
                     uint32_t t = g->cell_tri[i];
                     const uint32_t *v = g->corner + (size_t)t * 3;
                     double d2 = triangle_distance2(p, pos + (size_t)v[0] * 3, pos + (size_t)v[1] * 3,
                                                    pos + (size_t)v[2] * 3);
                     if (sweep == 0) {
-                        best = d2 < best ? d2 : best;
+                        if (d2 < best) {
+                            best = d2;
+                            bound = sqrt(best) + slack;
+                        }
                         continue;
                     }
                     if (d2 > limit)
