@@ -916,9 +916,11 @@ static bool prepare_deep_test(lod *s)
     const float *lo = s->box_lo, *hi = s->box_hi;
     s->fan_normal = malloc(((size_t)n + 1) * 3 * sizeof *s->fan_normal);
     uint32_t *cell_of = malloc(((size_t)n + 1) * 4 * sizeof *cell_of);
-    if (!s->fan_normal || !cell_of) {
+    float *ball = malloc(((size_t)n + 1) * 4 * sizeof *ball); /* g->sphere in triangle order */
+    if (!s->fan_normal || !cell_of || !ball) {
         free(s->fan_normal);
         free(cell_of);
+        free(ball);
         s->fan_normal = NULL;
         return false;
     }
@@ -962,6 +964,7 @@ static bool prepare_deep_test(lod *s)
     if (!g) {
         free(s->fan_normal);
         free(cell_of);
+        free(ball);
         s->fan_normal = NULL;
         return false;
     }
@@ -985,11 +988,17 @@ static bool prepare_deep_test(lod *s)
         for (int k = 0; k < 3; k++)
             ctr[k] = (p0[k] + p1[k] + p2[k]) / 3;
         const float *pj[3] = {p0, p1, p2};
+        float own2 = 0;
         for (int j = 0; j < 3; j++) {
             float d[3] = {pj[j][0] - ctr[0], pj[j][1] - ctr[1], pj[j][2] - ctr[2]};
             float r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            reach2 = r2 > reach2 ? r2 : reach2;
+            own2 = r2 > own2 ? r2 : own2;
         }
+        reach2 = own2 > reach2 ? own2 : reach2;
+        /* The triangle's ball: the radius rounded up well past the few
+         * ulps the float distances may be off, so it surely holds it. */
+        float *b = ball + (size_t)i * 4;
+        b[0] = ctr[0], b[1] = ctr[1], b[2] = ctr[2], b[3] = sqrtf(own2) * (1 + 1e-5f);
         uint32_t cell = (grid_coord(g, ctr[2], 2) * dim[1] + grid_coord(g, ctr[1], 1)) * dim[0] +
                         grid_coord(g, ctr[0], 0);
         cell_of[i] = cell;
@@ -999,30 +1008,16 @@ static bool prepare_deep_test(lod *s)
     g->reach = reach * (1 + 1e-5f);
     for (size_t c = 0; c < cells; c++)
         g->cell_start[c + 1] += g->cell_start[c];
-    for (uint32_t i = 0; i < n; i++)
-        g->cell_tri[g->cell_start[cell_of[i]]++] = i;
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t slot = g->cell_start[cell_of[i]]++;
+        g->cell_tri[slot] = i;
+        memcpy(g->sphere + (size_t)slot * 4, ball + (size_t)i * 4, 4 * sizeof *ball);
+    }
     for (size_t c = cells; c > 0; c--)
         g->cell_start[c] = g->cell_start[c - 1];
     g->cell_start[0] = 0;
-    /* Each triangle's ball, in cell order (the queries scan it in that
-     * order): its rounded centroid, and a radius from there to the corners,
-     * rounded up, so that the ball surely holds the triangle. */
-    for (uint32_t i = 0; i < n; i++) {
-        const uint32_t *v = g->corner + (size_t)g->cell_tri[i] * 3;
-        const float *pj[3] = {m->positions + (size_t)v[0] * 3, m->positions + (size_t)v[1] * 3,
-                              m->positions + (size_t)v[2] * 3};
-        float *sp = g->sphere + (size_t)i * 4;
-        for (int k = 0; k < 3; k++)
-            sp[k] = (float)(((double)pj[0][k] + pj[1][k] + pj[2][k]) / 3);
-        double r2 = 0;
-        for (int j = 0; j < 3; j++) {
-            double d[3] = {(double)pj[j][0] - sp[0], (double)pj[j][1] - sp[1], (double)pj[j][2] - sp[2]};
-            double e = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            r2 = e > r2 ? e : r2;
-        }
-        sp[3] = (float)(sqrt(r2) * (1 + 1e-6));
-    }
     free(cell_of);
+    free(ball);
     s->grid = g;
     return true;
 }
