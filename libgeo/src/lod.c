@@ -820,13 +820,20 @@ static bool has_triangle_over(const lod *s, uint32_t a, uint32_t b, const uint32
  * (b, c, d) would become (a, c, d) where a has that one already. Anywhere
  * else removing a vertex of valence three is valid (its three triangles
  * become one), and coarse results cannot do without it. */
+/* The walks also prune dead triangles' corners from both lists, as
+ * prune_corners would (a walk cut short leaves the rest for later). */
 static bool link_condition(lod *s, uint32_t a, uint32_t b, uint32_t *shared, uint32_t *shared_count)
 {
     uint32_t tag_a = ++s->tag, tag_apex = ++s->tag;
     *shared_count = 0;
-    for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
+    for (uint32_t *link = &s->first_corner[a], c; (c = *link) != NONE;) {
         uint32_t t = c / 3;
         const uint32_t *x = s->tri + t * 3;
+        if (x[0] == NONE) {
+            *link = s->next_corner[c];
+            continue;
+        }
+        link = &s->next_corner[c];
         bool has_b = x[0] == b || x[1] == b || x[2] == b;
         for (int k = 0; k < 3; k++)
             if (x[k] != a && x[k] != b && s->mark[x[k]] != tag_apex)
@@ -837,9 +844,14 @@ static bool link_condition(lod *s, uint32_t a, uint32_t b, uint32_t *shared, uin
             shared[(*shared_count)++] = t;
         }
     }
-    for (uint32_t c = s->first_corner[b]; c != NONE; c = s->next_corner[c]) {
+    for (uint32_t *link = &s->first_corner[b], c; (c = *link) != NONE;) {
         uint32_t t = c / 3;
         const uint32_t *x = s->tri + t * 3;
+        if (x[0] == NONE) {
+            *link = s->next_corner[c];
+            continue;
+        }
+        link = &s->next_corner[c];
         if (x[0] == a || x[1] == a || x[2] == a)
             continue;
         int apexes = 0;
@@ -1153,8 +1165,6 @@ static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
     if (!isfinite(cost))
         return GEO_OK;
     uint32_t gone = keep == a ? b : a;
-    prune_corners(s, a);
-    prune_corners(s, b);
     uint32_t shared[2], shared_count;
     /* An interior edge joining two boundary vertices would pinch the surface. */
     if (!link_condition(s, a, b, shared, &shared_count) || (s->border[a] && s->border[b] && shared_count == 2)) {
