@@ -13,6 +13,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "geo/compare.h"
 #include "geo/lod.h"
@@ -501,11 +504,12 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     s->nv = m->vertex_count;
     s->nt = (uint32_t)nt;
     size_t nv = s->nv ? s->nv : 1, ntri = s->nt ? s->nt : 1;
-    s->pos = malloc(nv * 3 * sizeof *s->pos);
+    /* One float of padding: keeps_orientation loads a position 4 wide. */
+    s->pos = malloc((nv * 3 + 1) * sizeof *s->pos);
     s->tri = malloc(ntri * 3 * sizeof *s->tri);
     s->tri_face = malloc(ntri * sizeof *s->tri_face);
     s->q = calloc(nv, sizeof *s->q);
-    s->area_normal = calloc(nv * 3, sizeof *s->area_normal);
+    s->area_normal = calloc(nv * 3 + 1, sizeof *s->area_normal);
     s->first_corner = malloc(nv * sizeof *s->first_corner);
     s->next_corner = malloc(ntri * 3 * sizeof *s->next_corner);
     s->touched = calloc(nv, sizeof *s->touched);
@@ -522,6 +526,8 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         s->uvs = malloc(nv * 2 * sizeof(float));
     if (m->colors)
         s->colors = malloc(nv * 4 * sizeof(float));
+    if (s->pos)
+        s->pos[nv * 3] = 0;
     if (!s->pos || !s->tri || !s->tri_face || !s->q || !s->area_normal || !s->first_corner || !s->next_corner || !s->touched || !s->corner_cost || !s->corner_refused || !s->ring_touched ||
         !s->mark || !s->locked || !s->border || !s->dead || (m->normals && !s->normals) || (m->uvs && !s->uvs) ||
         (m->colors && !s->colors))
@@ -735,11 +741,58 @@ static bool agrees_with_source_at(const lod *s, const double n[3], const double 
 
 /* Whether moving `v` to p keeps every triangle around v (except those also
  * containing `other`, which vanish) within 90° of its normal and non-degenerate. */
+#if defined(__SSE2__)
+/* The lanes of x y z (w ignored) as the scalar code forms them: cross
+ * products lane by lane, dot products summed x, y, then z. */
+static inline __m128 cross_ps(__m128 a, __m128 b)
+{
+    __m128 a_yzx = _mm_shuffle_ps(a, a, _MM_SHUFFLE(3, 0, 2, 1)), b_zxy = _mm_shuffle_ps(b, b, _MM_SHUFFLE(3, 1, 0, 2));
+    __m128 a_zxy = _mm_shuffle_ps(a, a, _MM_SHUFFLE(3, 1, 0, 2)), b_yzx = _mm_shuffle_ps(b, b, _MM_SHUFFLE(3, 0, 2, 1));
+    return _mm_sub_ps(_mm_mul_ps(a_yzx, b_zxy), _mm_mul_ps(a_zxy, b_yzx));
+}
+
+static inline float dot3_ps(__m128 a, __m128 b)
+{
+    __m128 m = _mm_mul_ps(a, b);
+    __m128 xy = _mm_add_ss(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 1, 1, 1)));
+    return _mm_cvtss_f32(_mm_add_ss(xy, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 2, 2, 2))));
+}
+#endif
+
 static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const double p[3])
 {
     const float *pv = s->pos + (size_t)v * 3;
     /* Single precision is plenty for signs and a 1e-6 ratio of areas. */
     const float q[3] = {(float)p[0], (float)p[1], (float)p[2]};
+#if defined(__SSE2__)
+    /* The same float operations four lanes wide (positions and area
+     * normals are padded for the fourth); the deep test takes the scalar
+     * path below. */
+    if (!s->deep) {
+        const __m128 vv = _mm_loadu_ps(pv), vq = _mm_set_ps(0, q[2], q[1], q[0]);
+        const __m128 ov = _mm_loadu_ps(s->area_normal + (size_t)v * 3);
+        for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
+            uint32_t t = c / 3, j = c - t * 3;
+            const uint32_t *x = s->tri + (size_t)t * 3;
+            if (x[0] == NONE)
+                continue;
+            uint32_t u = x[next_in_tri[j]], w = x[prev_in_tri[j]];
+            if (u == other || w == other)
+                continue;
+            __m128 vu = _mm_loadu_ps(s->pos + (size_t)u * 3), vw = _mm_loadu_ps(s->pos + (size_t)w * 3);
+            __m128 n0 = cross_ps(_mm_sub_ps(vu, vv), _mm_sub_ps(vw, vv));
+            __m128 n1 = cross_ps(_mm_sub_ps(vu, vq), _mm_sub_ps(vw, vq));
+            float dot = dot3_ps(n0, n1), l0 = dot3_ps(n0, n0), l1 = dot3_ps(n1, n1);
+            if (!(dot > 0) || l1 <= 1e-12f * l0)
+                return false;
+            __m128 o = _mm_add_ps(_mm_add_ps(ov, _mm_loadu_ps(s->area_normal + (size_t)u * 3)),
+                                  _mm_loadu_ps(s->area_normal + (size_t)w * 3));
+            if (!(dot3_ps(n1, o) > 0))
+                return false;
+        }
+        return true;
+    }
+#endif
     for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
         uint32_t t = c / 3, j = c - t * 3;
         const uint32_t *x = s->tri + (size_t)t * 3;
