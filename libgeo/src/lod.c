@@ -960,6 +960,7 @@ typedef struct source_grid {
     uint32_t *cell_tri;   /* triangles by cell */
     uint32_t *corner;     /* 3 per triangle: source vertex ids */
     float *sphere;        /* 4 per cell_tri slot: a ball around that triangle (centre, radius) */
+    float *row_reach;     /* per row of cells (along x): the largest radius of its triangles' balls */
 } source_grid;
 
 static uint32_t grid_coord(const source_grid *g, float x, int k)
@@ -1024,7 +1025,8 @@ static bool prepare_deep_test(lod *s)
         dim[k] = (uint32_t)fmin(ext[k] / h + 1, 1024);
         cells *= dim[k];
     }
-    size_t bytes = sizeof(source_grid) + (cells + 1 + (size_t)n * 4) * sizeof(uint32_t) + (size_t)n * 4 * sizeof(float);
+    size_t bytes = sizeof(source_grid) + (cells + 1 + (size_t)n * 4) * sizeof(uint32_t) +
+                   ((size_t)n * 4 + cells / dim[0]) * sizeof(float);
     source_grid *g = h > 0 && isfinite(h) ? malloc(bytes) : NULL;
     if (!g) {
         free(s->fan_normal);
@@ -1037,6 +1039,8 @@ static bool prepare_deep_test(lod *s)
     g->cell_tri = g->cell_start + cells + 1;
     g->corner = g->cell_tri + n;
     g->sphere = (float *)(g->corner + (size_t)n * 3);
+    g->row_reach = g->sphere + (size_t)n * 4;
+    memset(g->row_reach, 0, cells / dim[0] * sizeof *g->row_reach);
     memcpy(g->corner, corner, (size_t)n * 3 * sizeof *corner);
     for (int k = 0; k < 3; k++)
         g->lo[k] = lo[k], g->dim[k] = dim[k];
@@ -1068,6 +1072,8 @@ static bool prepare_deep_test(lod *s)
                         grid_coord(g, ctr[0], 0);
         cell_of[i] = cell;
         g->cell_start[cell + 1]++;
+        float *row_reach = g->row_reach + cell / dim[0];
+        *row_reach = b[3] > *row_reach ? b[3] : *row_reach;
     }
     float reach = sqrtf(reach2);
     g->reach = reach * (1 + 1e-5f);
@@ -1135,6 +1141,15 @@ static double triangle_distance2(const double p[3], const float *fa, const float
     return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
 }
 
+/* Squared distance from coordinate x to the slab of cells i along axis k,
+ * widened by a thousandth of a cell and open at the grid's ends. */
+static inline double slab_distance2(const source_grid *g, double x, uint32_t i, int k)
+{
+    double lo = g->lo[k] + ((double)i - 1e-3) * g->h, hi = g->lo[k] + ((double)i + 1 + 1e-3) * g->h;
+    double d = i > 0 && x < lo ? lo - x : (i + 1 < g->dim[k] && x > hi ? x - hi : 0);
+    return d * d;
+}
+
 /* Whether a face with (unnormalised) normal n and centroid c faces the same
  * way as the original surface nearest c. The source positions of `hint`
  * (the face's vertices) bound the search. Ties count against: when several source triangles
@@ -1173,6 +1188,13 @@ static bool agrees_with_source_near(const lod *s, const float n[3], const float 
         for (uint32_t z = c0[2]; z <= c1[2]; z++)
             for (uint32_t y = c0[1]; y <= c1[1]; y++) {
                 uint32_t row = (z * g->dim[1] + y) * g->dim[0];
+                /* A row whose box (a little wider, for the rounding of the
+                 * binning; open outwards at the grid's sides, which take
+                 * what lies beyond) is farther than its largest ball plus
+                 * the bound holds nothing nearer. */
+                double rr = g->row_reach[row / g->dim[0]] + bound;
+                if (slab_distance2(g, p[1], y, 1) + slab_distance2(g, p[2], z, 2) > rr * rr)
+                    continue;
                 for (uint32_t i = g->cell_start[row + c0[0]], e = g->cell_start[row + c1[0] + 1]; i < e; i++) {
                     const float *sp = g->sphere + (size_t)i * 4;
                     double dx = p[0] - sp[0], dy = p[1] - sp[1], dz = p[2] - sp[2], rr = sp[3] + bound;
