@@ -1676,6 +1676,8 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
     for (uint32_t t = 0; t < s->nt; t++)
         if (!tri_dead(s, t))
             live[live_count++] = t;
+    /* Closed surfaces skip the boundary-edge test of every triangle. */
+    bool any_border = s->nv > 0 && memchr(s->border, 1, s->nv) != NULL;
     while (s->live_tris > target && !st) {
         size_t need = (size_t)s->live_tris * 3;
         if (need > cap) {
@@ -1713,7 +1715,7 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
             corners[named] = t * 3 + 2;
             named += x2 < x0;
             /* A boundary edge only has one direction: take it whichever way it runs. */
-            if ((s->border[x0] & s->border[x1] & (x0 > x1)) | (s->border[x1] & s->border[x2] & (x1 > x2)) |
+            if (any_border && (s->border[x0] & s->border[x1] & (x0 > x1)) | (s->border[x1] & s->border[x2] & (x1 > x2)) |
                 (s->border[x2] & s->border[x0] & (x2 > x0))) {
                 for (uint32_t k = 0; k < 3; k++) {
                     uint32_t a = x[k], b = x[next_in_tri[k]];
