@@ -560,8 +560,11 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         stats->vertices_in = s->nv;
     }
 
+    /* NaN: not costed yet; NONE (all bits set): not refused. Two loops, so
+     * that each is a plain fill. */
     for (size_t c = 0; c < (size_t)s->nt * 3; c++)
-        s->corner_cost[c] = NAN, s->corner_refused[c] = NONE; /* NaN: not costed yet */
+        s->corner_cost[c] = NAN;
+    memset(s->corner_refused, 0xff, (size_t)s->nt * 3 * sizeof *s->corner_refused);
     /* Corner lists. */
     for (uint32_t v = 0; v < s->nv; v++)
         s->first_corner[v] = NONE;
@@ -648,12 +651,9 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     /* Edges, from each vertex's corners: an edge used by one triangle is a
      * boundary (constraint plane), by more than two non-manifold (its
      * vertices are locked: the collapse cannot be made safe there). */
-    uint32_t *uses = malloc(((size_t)s->nv + 1) * sizeof *uses), *via = malloc(((size_t)s->nv + 1) * sizeof *via);
-    if (!uses || !via) {
-        free(uses);
-        free(via);
+    uint32_t *uses = malloc(((size_t)s->nv + 1) * sizeof *uses);
+    if (!uses)
         return geo_fail_oom();
-    }
     for (uint32_t a = 0; a < s->nv; a++) {
         uint32_t tag = ++s->tag;
         /* Neighbours met an odd number of times, and whether one was met
@@ -672,7 +672,6 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
                 odd += (int)(count & 1) * 2 - 1;
                 over |= count > 2;
                 s->mark[b] = tag;
-                via[b] = t;
             }
         }
         if (odd == 0 && !over)
@@ -694,8 +693,9 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
                 if (uses[b] != 1)
                     continue;
                 s->border[a] = s->border[b] = 1;
-                /* Boundary constraint plane: through the edge, perpendicular to its face. */
-                const uint32_t *x = s->tri + (size_t)via[b] * 3;
+                /* Boundary constraint plane: through the edge, perpendicular
+                 * to its face (t: the edge's only face at a). */
+                const uint32_t *x = s->tri + (size_t)t * 3;
                 uint32_t other = x[0] != a && x[0] != b ? x[0] : (x[1] != a && x[1] != b ? x[1] : x[2]);
                 const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
                 const float *pc = s->pos + (size_t)other * 3;
@@ -716,7 +716,6 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         }
     }
     free(uses);
-    free(via);
     if (s->opt.lock_border)
         for (uint32_t v = 0; v < s->nv; v++)
             s->locked[v] |= s->border[v];
