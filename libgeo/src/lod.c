@@ -1247,7 +1247,8 @@ static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
         *refused = true;
         return GEO_OK;
     }
-    double error = sqrt(cost / fmax(s->q[a].w + s->q[b].w, 1e-300));
+    double weight = s->q[a].w + s->q[b].w;
+    double error = sqrt(cost / (weight > 1e-300 ? weight : 1e-300)); /* fmax, without the call */
     if (!keeps_orientation(s, gone, keep, p) || !keeps_orientation(s, keep, gone, p)) {
         if (s->stats)
             s->stats->rejected_flip++;
