@@ -622,8 +622,8 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
 
     /* Face quadrics, area-weighted. */
     for (uint32_t i = 0; i < s->nt; i++) {
-        const float *p0 = s->pos + (size_t)s->tri[i * 3] * 3, *p1 = s->pos + (size_t)s->tri[i * 3 + 1] * 3,
-                    *p2 = s->pos + (size_t)s->tri[i * 3 + 2] * 3;
+        const uint32_t v[3] = {s->tri[i * 3], s->tri[i * 3 + 1], s->tri[i * 3 + 2]};
+        const float *p0 = s->pos + (size_t)v[0] * 3, *p1 = s->pos + (size_t)v[1] * 3, *p2 = s->pos + (size_t)v[2] * 3;
         double e1[3] = {(double)p1[0] - p0[0], (double)p1[1] - p0[1], (double)p1[2] - p0[2]};
         double e2[3] = {(double)p2[0] - p0[0], (double)p2[1] - p0[1], (double)p2[2] - p0[2]};
         double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
@@ -632,9 +632,11 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
             continue;
         double area = 0.5 * len;
         const float half_n[3] = {(float)(0.5 * n[0]), (float)(0.5 * n[1]), (float)(0.5 * n[2])};
-        for (int k = 0; k < 3; k++)
+        for (int k = 0; k < 3; k++) {
+            float *an = s->area_normal + (size_t)v[k] * 3;
             for (int j = 0; j < 3; j++)
-                s->area_normal[(size_t)s->tri[i * 3 + k] * 3 + j] += half_n[j];
+                an[j] += half_n[j];
+        }
         for (int k = 0; k < 3; k++)
             n[k] /= len;
         double d = -(n[0] * p0[0] + n[1] * p0[1] + n[2] * p0[2]);
@@ -643,7 +645,7 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         quadric plane = {0};
         quadric_add_plane(&plane, n[0], n[1], n[2], d, area);
         for (int k = 0; k < 3; k++)
-            quadric_sum(&s->q[s->tri[i * 3 + k]], &s->q[s->tri[i * 3 + k]], &plane);
+            quadric_sum(&s->q[v[k]], &s->q[v[k]], &plane);
         if (s->attr_channels)
             attribute_add_face(s, s->tri + (size_t)i * 3, area);
     }
