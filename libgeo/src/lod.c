@@ -148,7 +148,7 @@ typedef struct lod {
      * results are also checked against the original surface nearest each
      * face's centroid, through a grid of the source built on first need. */
     struct source_grid *grid;
-    float *fan_normal; /* per fan triangle of the source, in fan order */
+    uint32_t *grid_corner; /* the grid's corners (3 per fan triangle of the source), kept apart from it */
     bool deep;         /* collapses also check their new faces against the source */
     /* Attribute error in the quadric (Hoppe 1999): per vertex and attribute
      * channel j, the area-weighted sums G_j (3) and D_j of the faces' linear
@@ -185,7 +185,7 @@ static void lod_free(lod *s)
     free(s->dead);
     free(s->records);
     free(s->grid);
-    free(s->fan_normal);
+    free(s->grid_corner);
     free(s->attr_q);
 }
 
@@ -972,7 +972,8 @@ static uint32_t grid_coord(const source_grid *g, float x, int k)
     return f >= (float)(g->dim[k] - 1) ? g->dim[k] - 1 : (uint32_t)f;
 }
 
-/* The grid and the normal of each source fan triangle (in fan_normal). */
+/* The grid of the source fan triangles. (Their normals are formed again
+ * where a query needs one: few are asked for, and the memory is not touched.) */
 static bool prepare_deep_test(lod *s)
 {
     const geo_mesh *m = s->src;
@@ -981,18 +982,16 @@ static bool prepare_deep_test(lod *s)
         return false;
     uint32_t n = (uint32_t)fans;
     const float *lo = s->box_lo, *hi = s->box_hi;
-    s->fan_normal = malloc(((size_t)n + 1) * 3 * sizeof *s->fan_normal);
-    uint32_t *cell_of = malloc(((size_t)n + 1) * 4 * sizeof *cell_of);
+    uint32_t *corner = malloc(((size_t)n + 1) * 3 * sizeof *corner);
+    uint32_t *cell_of = malloc(((size_t)n + 1) * sizeof *cell_of);
     float *ball = malloc(((size_t)n + 1) * 4 * sizeof *ball); /* g->sphere in triangle order */
-    if (!s->fan_normal || !cell_of || !ball) {
-        free(s->fan_normal);
+    if (!corner || !cell_of || !ball) {
+        free(corner);
         free(cell_of);
         free(ball);
-        s->fan_normal = NULL;
         return false;
     }
-    /* Normals, corners and the total area first: the area sets the cell size. */
-    uint32_t *corner = cell_of + n;
+    /* Corners and the total area first: the area sets the cell size. */
     double area = 0;
     size_t t = 0;
     for (uint32_t f = 0; f < m->face_count; f++) {
@@ -1002,7 +1001,7 @@ static bool prepare_deep_test(lod *s)
                         *p2 = m->positions + (size_t)c[i + 1] * 3;
             float e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
             float e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
-            float *nf = s->fan_normal + t * 3;
+            float nf[3];
             nf[0] = e1[1] * e2[2] - e1[2] * e2[1];
             nf[1] = e1[2] * e2[0] - e1[0] * e2[2];
             nf[2] = e1[0] * e2[1] - e1[1] * e2[0];
@@ -1026,23 +1025,22 @@ static bool prepare_deep_test(lod *s)
         dim[k] = (uint32_t)fmin(ext[k] / h + 1, 1024);
         cells *= dim[k];
     }
-    size_t bytes = sizeof(source_grid) + (cells + 1 + (size_t)n * 4) * sizeof(uint32_t) +
+    size_t bytes = sizeof(source_grid) + (cells + 1 + (size_t)n) * sizeof(uint32_t) +
                    ((size_t)n * 4 + cells / dim[0]) * sizeof(float);
     source_grid *g = h > 0 && isfinite(h) ? malloc(bytes) : NULL;
     if (!g) {
-        free(s->fan_normal);
+        free(corner);
         free(cell_of);
         free(ball);
-        s->fan_normal = NULL;
         return false;
     }
     g->cell_start = (uint32_t *)(g + 1);
     g->cell_tri = g->cell_start + cells + 1;
-    g->corner = g->cell_tri + n;
-    g->sphere = (float *)(g->corner + (size_t)n * 3);
+    g->corner = corner;
+    s->grid_corner = corner;
+    g->sphere = (float *)(g->cell_tri + n);
     g->row_reach = g->sphere + (size_t)n * 4;
     memset(g->row_reach, 0, cells / dim[0] * sizeof *g->row_reach);
-    memcpy(g->corner, corner, (size_t)n * 3 * sizeof *corner);
     for (int k = 0; k < 3; k++)
         g->lo[k] = lo[k], g->dim[k] = dim[k];
     g->h = (float)h;
@@ -1214,7 +1212,13 @@ static bool agrees_with_source_near(const lod *s, const float n[3], const float 
                     }
                     if (d2 > limit)
                         continue;
-                    const float *nf = s->fan_normal + (size_t)t * 3;
+                    /* The source triangle's normal as the grid's first
+                     * pass formed it for the area. */
+                    const float *q0 = pos + (size_t)v[0] * 3, *q1 = pos + (size_t)v[1] * 3, *q2 = pos + (size_t)v[2] * 3;
+                    float e1[3] = {q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]};
+                    float e2[3] = {q2[0] - q0[0], q2[1] - q0[1], q2[2] - q0[2]};
+                    const float nf[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                                         e1[0] * e2[1] - e1[1] * e2[0]};
                     double dot = n[0] * nf[0] + n[1] * nf[1] + n[2] * nf[2];
                     double ff = (double)nf[0] * nf[0] + (double)nf[1] * nf[1] + (double)nf[2] * nf[2];
                     if (ff > 0 && !(dot > 1e-4 * sqrt(nn * ff)))
