@@ -960,7 +960,7 @@ typedef struct source_grid {
     uint32_t *cell_start; /* dim0 dim1 dim2 + 1 */
     uint32_t *cell_tri;   /* triangles by cell */
     uint32_t *corner;     /* 3 per triangle: source vertex ids */
-    float *sphere;        /* 4 per cell_tri slot: a ball around that triangle (centre, radius) */
+    float *sphere;        /* 4 per triangle: a ball around it (centre, radius) */
     float *row_reach;     /* per row of cells (along x): the largest radius of its triangles' balls */
 } source_grid;
 
@@ -984,11 +984,9 @@ static bool prepare_deep_test(lod *s)
     const float *lo = s->box_lo, *hi = s->box_hi;
     uint32_t *corner = malloc(((size_t)n + 1) * 3 * sizeof *corner);
     uint32_t *cell_of = malloc(((size_t)n + 1) * sizeof *cell_of);
-    float *ball = malloc(((size_t)n + 1) * 4 * sizeof *ball); /* g->sphere in triangle order */
-    if (!corner || !cell_of || !ball) {
+    if (!corner || !cell_of) {
         free(corner);
         free(cell_of);
-        free(ball);
         return false;
     }
     /* Corners and the total area first: the area sets the cell size. */
@@ -1031,7 +1029,6 @@ static bool prepare_deep_test(lod *s)
     if (!g) {
         free(corner);
         free(cell_of);
-        free(ball);
         return false;
     }
     g->cell_start = (uint32_t *)(g + 1);
@@ -1065,7 +1062,7 @@ static bool prepare_deep_test(lod *s)
         reach2 = own2 > reach2 ? own2 : reach2;
         /* The triangle's ball: the radius rounded up well past the few
          * ulps the float distances may be off, so it surely holds it. */
-        float *b = ball + (size_t)i * 4;
+        float *b = g->sphere + (size_t)i * 4;
         b[0] = ctr[0], b[1] = ctr[1], b[2] = ctr[2], b[3] = sqrtf(own2) * (1 + 1e-5f);
         uint32_t cell = (grid_coord(g, ctr[2], 2) * dim[1] + grid_coord(g, ctr[1], 1)) * dim[0] +
                         grid_coord(g, ctr[0], 0);
@@ -1079,15 +1076,12 @@ static bool prepare_deep_test(lod *s)
     for (size_t c = 0; c < cells; c++)
         g->cell_start[c + 1] += g->cell_start[c];
     for (uint32_t i = 0; i < n; i++) {
-        uint32_t slot = g->cell_start[cell_of[i]]++;
-        g->cell_tri[slot] = i;
-        memcpy(g->sphere + (size_t)slot * 4, ball + (size_t)i * 4, 4 * sizeof *ball);
+        g->cell_tri[g->cell_start[cell_of[i]]++] = i;
     }
     for (size_t c = cells; c > 0; c--)
         g->cell_start[c] = g->cell_start[c - 1];
     g->cell_start[0] = 0;
     free(cell_of);
-    free(ball);
     s->grid = g;
     return true;
 }
@@ -1195,11 +1189,11 @@ static bool agrees_with_source_near(const lod *s, const float n[3], const float 
                 if (slab_distance2(g, p[1], y, 1) + slab_distance2(g, p[2], z, 2) > rr * rr)
                     continue;
                 for (uint32_t i = g->cell_start[row + c0[0]], e = g->cell_start[row + c1[0] + 1]; i < e; i++) {
-                    const float *sp = g->sphere + (size_t)i * 4;
+                    uint32_t t = g->cell_tri[i];
+                    const float *sp = g->sphere + (size_t)t * 4;
                     double dx = p[0] - sp[0], dy = p[1] - sp[1], dz = p[2] - sp[2], rr = sp[3] + bound;
                     if (dx * dx + dy * dy + dz * dz > rr * rr)
                         continue;
-                    uint32_t t = g->cell_tri[i];
                     const uint32_t *v = g->corner + (size_t)t * 3;
                     double d2 = triangle_distance2(p, pos + (size_t)v[0] * 3, pos + (size_t)v[1] * 3,
                                                    pos + (size_t)v[2] * 3);
