@@ -740,8 +740,6 @@ static bool tri_dead(const lod *s, uint32_t t)
 static bool agrees_with_source_at(const lod *s, const double n[3], const double p[3], const float *pu,
                                   const float *pw, const uint32_t hint[3]);
 
-/* Whether moving `v` to p keeps every triangle around v (except those also
- * containing `other`, which vanish) within 90° of its normal and non-degenerate. */
 #if defined(__SSE2__)
 /* The lanes of x y z (w ignored) as the scalar code forms them: cross
  * products lane by lane, dot products summed x, y, then z. */
@@ -760,6 +758,8 @@ static inline float dot3_ps(__m128 a, __m128 b)
 }
 #endif
 
+/* Whether moving `v` to p keeps every triangle around v (except those also
+ * containing `other`, which vanish) within 90° of its normal and non-degenerate. */
 static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const double p[3])
 {
     const float *pv = s->pos + (size_t)v * 3;
@@ -873,9 +873,9 @@ static bool has_triangle_over(const lod *s, uint32_t a, uint32_t b, const uint32
  * three vertices (a tetrahedron's): b of valence three, whose last triangle
  * (b, c, d) would become (a, c, d) where a has that one already. Anywhere
  * else removing a vertex of valence three is valid (its three triangles
- * become one), and coarse results cannot do without it. */
-/* The walks also prune dead triangles' corners from both lists, as
- * prune_corners would (a walk cut short leaves the rest for later). */
+ * become one), and coarse results cannot do without it. The walks also prune
+ * dead triangles' corners from both lists, as prune_corners would (a walk
+ * cut short leaves the rest for later). */
 static bool link_condition(lod *s, uint32_t a, uint32_t b, uint32_t *shared, uint32_t *shared_count)
 {
     uint32_t tag_a = ++s->tag, tag_apex = ++s->tag;
@@ -1075,9 +1075,8 @@ static bool prepare_deep_test(lod *s)
     g->reach = reach * (1 + 1e-5f);
     for (size_t c = 0; c < cells; c++)
         g->cell_start[c + 1] += g->cell_start[c];
-    for (uint32_t i = 0; i < n; i++) {
+    for (uint32_t i = 0; i < n; i++)
         g->cell_tri[g->cell_start[cell_of[i]]++] = i;
-    }
     for (size_t c = cells; c > 0; c--)
         g->cell_start[c] = g->cell_start[c - 1];
     g->cell_start[0] = 0;
@@ -1171,8 +1170,8 @@ static bool agrees_with_source_near(const lod *s, const float n[3], const float 
     double slack = 1e-6 * s->diag + 1e-30;
     for (int sweep = 0; sweep < 2; sweep++) {
         double limit = sweep == 0 ? best : best * (1 + 1e-4) + 1e-14 * s->diag * s->diag;
-        double r = sqrt(limit) + g->reach;
-        double bound = r - g->reach + slack;
+        double root = sqrt(limit), r = root + g->reach;
+        double bound = root + slack;
         uint32_t c0[3], c1[3];
         for (int k = 0; k < 3; k++) {
             c0[k] = grid_coord(g, (float)(p[k] - r), k);
@@ -1180,12 +1179,12 @@ static bool agrees_with_source_near(const lod *s, const float n[3], const float 
         }
         for (uint32_t z = c0[2]; z <= c1[2]; z++)
             for (uint32_t y = c0[1]; y <= c1[1]; y++) {
-                uint32_t row = (z * g->dim[1] + y) * g->dim[0];
+                uint32_t row_id = z * g->dim[1] + y, row = row_id * g->dim[0];
                 /* A row whose box (a little wider, for the rounding of the
                  * binning; open outwards at the grid's sides, which take
                  * what lies beyond) is farther than its largest ball plus
                  * the bound holds nothing nearer. */
-                double rr = g->row_reach[row / g->dim[0]] + bound;
+                double rr = g->row_reach[row_id] + bound;
                 if (slab_distance2(g, p[1], y, 1) + slab_distance2(g, p[2], z, 2) > rr * rr)
                     continue;
                 for (uint32_t i = g->cell_start[row + c0[0]], e = g->cell_start[row + c1[0] + 1]; i < e; i++) {
