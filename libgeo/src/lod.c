@@ -13,6 +13,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "geo/compare.h"
 #include "geo/lod.h"
@@ -145,7 +148,7 @@ typedef struct lod {
      * results are also checked against the original surface nearest each
      * face's centroid, through a grid of the source built on first need. */
     struct source_grid *grid;
-    float *fan_normal; /* per fan triangle of the source, in fan order */
+    uint32_t *grid_corner; /* the grid's corners (3 per fan triangle of the source), kept apart from it */
     bool deep;         /* collapses also check their new faces against the source */
     /* Attribute error in the quadric (Hoppe 1999): per vertex and attribute
      * channel j, the area-weighted sums G_j (3) and D_j of the faces' linear
@@ -182,7 +185,7 @@ static void lod_free(lod *s)
     free(s->dead);
     free(s->records);
     free(s->grid);
-    free(s->fan_normal);
+    free(s->grid_corner);
     free(s->attr_q);
 }
 
@@ -501,11 +504,12 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     s->nv = m->vertex_count;
     s->nt = (uint32_t)nt;
     size_t nv = s->nv ? s->nv : 1, ntri = s->nt ? s->nt : 1;
-    s->pos = malloc(nv * 3 * sizeof *s->pos);
+    /* One float of padding: keeps_orientation loads a position 4 wide. */
+    s->pos = malloc((nv * 3 + 1) * sizeof *s->pos);
     s->tri = malloc(ntri * 3 * sizeof *s->tri);
     s->tri_face = malloc(ntri * sizeof *s->tri_face);
     s->q = calloc(nv, sizeof *s->q);
-    s->area_normal = calloc(nv * 3, sizeof *s->area_normal);
+    s->area_normal = calloc(nv * 3 + 1, sizeof *s->area_normal);
     s->first_corner = malloc(nv * sizeof *s->first_corner);
     s->next_corner = malloc(ntri * 3 * sizeof *s->next_corner);
     s->touched = calloc(nv, sizeof *s->touched);
@@ -522,6 +526,8 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         s->uvs = malloc(nv * 2 * sizeof(float));
     if (m->colors)
         s->colors = malloc(nv * 4 * sizeof(float));
+    if (s->pos)
+        s->pos[nv * 3] = 0;
     if (!s->pos || !s->tri || !s->tri_face || !s->q || !s->area_normal || !s->first_corner || !s->next_corner || !s->touched || !s->corner_cost || !s->corner_refused || !s->ring_touched ||
         !s->mark || !s->locked || !s->border || !s->dead || (m->normals && !s->normals) || (m->uvs && !s->uvs) ||
         (m->colors && !s->colors))
@@ -554,8 +560,11 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         stats->vertices_in = s->nv;
     }
 
+    /* NaN: not costed yet; NONE (all bits set): not refused. Two loops, so
+     * that each is a plain fill. */
     for (size_t c = 0; c < (size_t)s->nt * 3; c++)
-        s->corner_cost[c] = NAN, s->corner_refused[c] = NONE; /* NaN: not costed yet */
+        s->corner_cost[c] = NAN;
+    memset(s->corner_refused, 0xff, (size_t)s->nt * 3 * sizeof *s->corner_refused);
     /* Corner lists. */
     for (uint32_t v = 0; v < s->nv; v++)
         s->first_corner[v] = NONE;
@@ -639,8 +648,8 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         face_weight /= s->nt ? s->nt : 1;
     }
     for (uint32_t i = 0; i < s->nt; i++) {
-        const float *p0 = s->pos + (size_t)s->tri[i * 3] * 3, *p1 = s->pos + (size_t)s->tri[i * 3 + 1] * 3,
-                    *p2 = s->pos + (size_t)s->tri[i * 3 + 2] * 3;
+        const uint32_t v[3] = {s->tri[i * 3], s->tri[i * 3 + 1], s->tri[i * 3 + 2]};
+        const float *p0 = s->pos + (size_t)v[0] * 3, *p1 = s->pos + (size_t)v[1] * 3, *p2 = s->pos + (size_t)v[2] * 3;
         double e1[3] = {(double)p1[0] - p0[0], (double)p1[1] - p0[1], (double)p1[2] - p0[2]};
         double e2[3] = {(double)p2[0] - p0[0], (double)p2[1] - p0[1], (double)p2[2] - p0[2]};
         double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
@@ -649,9 +658,11 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
             continue;
         double area = 0.5 * len;
         const float half_n[3] = {(float)(0.5 * n[0]), (float)(0.5 * n[1]), (float)(0.5 * n[2])};
-        for (int k = 0; k < 3; k++)
+        for (int k = 0; k < 3; k++) {
+            float *an = s->area_normal + (size_t)v[k] * 3;
             for (int j = 0; j < 3; j++)
-                s->area_normal[(size_t)s->tri[i * 3 + k] * 3 + j] += half_n[j];
+                an[j] += half_n[j];
+        }
         for (int k = 0; k < 3; k++)
             n[k] /= len;
         double d = -(n[0] * p0[0] + n[1] * p0[1] + n[2] * p0[2]);
@@ -660,7 +671,7 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         quadric plane = {0};
         quadric_add_plane(&plane, n[0], n[1], n[2], d, face_weight > 0 ? face_weight : area);
         for (int k = 0; k < 3; k++)
-            quadric_sum(&s->q[s->tri[i * 3 + k]], &s->q[s->tri[i * 3 + k]], &plane);
+            quadric_sum(&s->q[v[k]], &s->q[v[k]], &plane);
         if (s->attr_channels)
             attribute_add_face(s, s->tri + (size_t)i * 3, area);
     }
@@ -668,12 +679,9 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     /* Edges, from each vertex's corners: an edge used by one triangle is a
      * boundary (constraint plane), by more than two non-manifold (its
      * vertices are locked: the collapse cannot be made safe there). */
-    uint32_t *uses = malloc(((size_t)s->nv + 1) * sizeof *uses), *via = malloc(((size_t)s->nv + 1) * sizeof *via);
-    if (!uses || !via) {
-        free(uses);
-        free(via);
+    uint32_t *uses = malloc(((size_t)s->nv + 1) * sizeof *uses);
+    if (!uses)
         return geo_fail_oom();
-    }
     for (uint32_t a = 0; a < s->nv; a++) {
         uint32_t tag = ++s->tag;
         /* Neighbours met an odd number of times, and whether one was met
@@ -692,7 +700,6 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
                 odd += (int)(count & 1) * 2 - 1;
                 over |= count > 2;
                 s->mark[b] = tag;
-                via[b] = t;
             }
         }
         if (odd == 0 && !over)
@@ -714,8 +721,9 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
                 if (uses[b] != 1)
                     continue;
                 s->border[a] = s->border[b] = 1;
-                /* Boundary constraint plane: through the edge, perpendicular to its face. */
-                const uint32_t *x = s->tri + (size_t)via[b] * 3;
+                /* Boundary constraint plane: through the edge, perpendicular
+                 * to its face (t: the edge's only face at a). */
+                const uint32_t *x = s->tri + (size_t)t * 3;
                 uint32_t other = x[0] != a && x[0] != b ? x[0] : (x[1] != a && x[1] != b ? x[1] : x[2]);
                 const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
                 const float *pc = s->pos + (size_t)other * 3;
@@ -736,7 +744,6 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         }
     }
     free(uses);
-    free(via);
     if (s->opt.lock_border)
         for (uint32_t v = 0; v < s->nv; v++)
             s->locked[v] |= s->border[v];
@@ -759,6 +766,24 @@ static bool tri_dead(const lod *s, uint32_t t)
 static bool agrees_with_source_at(const lod *s, const double n[3], const double p[3], const float *pu,
                                   const float *pw, const uint32_t hint[3]);
 
+#if defined(__SSE2__)
+/* The lanes of x y z (w ignored) as the scalar code forms them: cross
+ * products lane by lane, dot products summed x, y, then z. */
+static inline __m128 cross_ps(__m128 a, __m128 b)
+{
+    __m128 a_yzx = _mm_shuffle_ps(a, a, _MM_SHUFFLE(3, 0, 2, 1)), b_zxy = _mm_shuffle_ps(b, b, _MM_SHUFFLE(3, 1, 0, 2));
+    __m128 a_zxy = _mm_shuffle_ps(a, a, _MM_SHUFFLE(3, 1, 0, 2)), b_yzx = _mm_shuffle_ps(b, b, _MM_SHUFFLE(3, 0, 2, 1));
+    return _mm_sub_ps(_mm_mul_ps(a_yzx, b_zxy), _mm_mul_ps(a_zxy, b_yzx));
+}
+
+static inline float dot3_ps(__m128 a, __m128 b)
+{
+    __m128 m = _mm_mul_ps(a, b);
+    __m128 xy = _mm_add_ss(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 1, 1, 1)));
+    return _mm_cvtss_f32(_mm_add_ss(xy, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 2, 2, 2))));
+}
+#endif
+
 /* Whether moving `v` to p keeps every triangle around v (except those also
  * containing `other`, which vanish) within 90° of its normal and non-degenerate. */
 static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const double p[3])
@@ -766,6 +791,35 @@ static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const do
     const float *pv = s->pos + (size_t)v * 3;
     /* Single precision is plenty for signs and a 1e-6 ratio of areas. */
     const float q[3] = {(float)p[0], (float)p[1], (float)p[2]};
+#if defined(__SSE2__)
+    /* The same float operations four lanes wide (positions and area
+     * normals are padded for the fourth); the deep test takes the scalar
+     * path below. */
+    if (!s->deep) {
+        const __m128 vv = _mm_loadu_ps(pv), vq = _mm_set_ps(0, q[2], q[1], q[0]);
+        const __m128 ov = _mm_loadu_ps(s->area_normal + (size_t)v * 3);
+        for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
+            uint32_t t = c / 3, j = c - t * 3;
+            const uint32_t *x = s->tri + (size_t)t * 3;
+            if (x[0] == NONE)
+                continue;
+            uint32_t u = x[next_in_tri[j]], w = x[prev_in_tri[j]];
+            if (u == other || w == other)
+                continue;
+            __m128 vu = _mm_loadu_ps(s->pos + (size_t)u * 3), vw = _mm_loadu_ps(s->pos + (size_t)w * 3);
+            __m128 n0 = cross_ps(_mm_sub_ps(vu, vv), _mm_sub_ps(vw, vv));
+            __m128 n1 = cross_ps(_mm_sub_ps(vu, vq), _mm_sub_ps(vw, vq));
+            float dot = dot3_ps(n0, n1), l0 = dot3_ps(n0, n0), l1 = dot3_ps(n1, n1);
+            if (!(dot > 0) || l1 <= 1e-12f * l0)
+                return false;
+            __m128 o = _mm_add_ps(_mm_add_ps(ov, _mm_loadu_ps(s->area_normal + (size_t)u * 3)),
+                                  _mm_loadu_ps(s->area_normal + (size_t)w * 3));
+            if (!(dot3_ps(n1, o) > 0))
+                return false;
+        }
+        return true;
+    }
+#endif
     for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
         uint32_t t = c / 3, j = c - t * 3;
         const uint32_t *x = s->tri + (size_t)t * 3;
@@ -845,14 +899,21 @@ static bool has_triangle_over(const lod *s, uint32_t a, uint32_t b, const uint32
  * three vertices (a tetrahedron's): b of valence three, whose last triangle
  * (b, c, d) would become (a, c, d) where a has that one already. Anywhere
  * else removing a vertex of valence three is valid (its three triangles
- * become one), and coarse results cannot do without it. */
+ * become one), and coarse results cannot do without it. The walks also prune
+ * dead triangles' corners from both lists, as prune_corners would (a walk
+ * cut short leaves the rest for later). */
 static bool link_condition(lod *s, uint32_t a, uint32_t b, uint32_t *shared, uint32_t *shared_count)
 {
     uint32_t tag_a = ++s->tag, tag_apex = ++s->tag;
     *shared_count = 0;
-    for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
+    for (uint32_t *link = &s->first_corner[a], c; (c = *link) != NONE;) {
         uint32_t t = c / 3;
         const uint32_t *x = s->tri + t * 3;
+        if (x[0] == NONE) {
+            *link = s->next_corner[c];
+            continue;
+        }
+        link = &s->next_corner[c];
         bool has_b = x[0] == b || x[1] == b || x[2] == b;
         for (int k = 0; k < 3; k++)
             if (x[k] != a && x[k] != b && s->mark[x[k]] != tag_apex)
@@ -863,9 +924,14 @@ static bool link_condition(lod *s, uint32_t a, uint32_t b, uint32_t *shared, uin
             shared[(*shared_count)++] = t;
         }
     }
-    for (uint32_t c = s->first_corner[b]; c != NONE; c = s->next_corner[c]) {
+    for (uint32_t *link = &s->first_corner[b], c; (c = *link) != NONE;) {
         uint32_t t = c / 3;
         const uint32_t *x = s->tri + t * 3;
+        if (x[0] == NONE) {
+            *link = s->next_corner[c];
+            continue;
+        }
+        link = &s->next_corner[c];
         if (x[0] == a || x[1] == a || x[2] == a)
             continue;
         int apexes = 0;
@@ -920,6 +986,8 @@ typedef struct source_grid {
     uint32_t *cell_start; /* dim0 dim1 dim2 + 1 */
     uint32_t *cell_tri;   /* triangles by cell */
     uint32_t *corner;     /* 3 per triangle: source vertex ids */
+    float *sphere;        /* 4 per triangle: a ball around it (centre, radius) */
+    float *row_reach;     /* per row of cells (along x): the largest radius of its triangles' balls */
 } source_grid;
 
 static uint32_t grid_coord(const source_grid *g, float x, int k)
@@ -930,7 +998,8 @@ static uint32_t grid_coord(const source_grid *g, float x, int k)
     return f >= (float)(g->dim[k] - 1) ? g->dim[k] - 1 : (uint32_t)f;
 }
 
-/* The grid and the normal of each source fan triangle (in fan_normal). */
+/* The grid of the source fan triangles. (Their normals are formed again
+ * where a query needs one: few are asked for, and the memory is not touched.) */
 static bool prepare_deep_test(lod *s)
 {
     const geo_mesh *m = s->src;
@@ -939,16 +1008,14 @@ static bool prepare_deep_test(lod *s)
         return false;
     uint32_t n = (uint32_t)fans;
     const float *lo = s->box_lo, *hi = s->box_hi;
-    s->fan_normal = malloc(((size_t)n + 1) * 3 * sizeof *s->fan_normal);
-    uint32_t *cell_of = malloc(((size_t)n + 1) * 4 * sizeof *cell_of);
-    if (!s->fan_normal || !cell_of) {
-        free(s->fan_normal);
+    uint32_t *corner = malloc(((size_t)n + 1) * 3 * sizeof *corner);
+    uint32_t *cell_of = malloc(((size_t)n + 1) * sizeof *cell_of);
+    if (!corner || !cell_of) {
+        free(corner);
         free(cell_of);
-        s->fan_normal = NULL;
         return false;
     }
-    /* Normals, corners and the total area first: the area sets the cell size. */
-    uint32_t *corner = cell_of + n;
+    /* Corners and the total area first: the area sets the cell size. */
     double area = 0;
     size_t t = 0;
     for (uint32_t f = 0; f < m->face_count; f++) {
@@ -958,7 +1025,7 @@ static bool prepare_deep_test(lod *s)
                         *p2 = m->positions + (size_t)c[i + 1] * 3;
             float e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
             float e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
-            float *nf = s->fan_normal + t * 3;
+            float nf[3];
             nf[0] = e1[1] * e2[2] - e1[2] * e2[1];
             nf[1] = e1[2] * e2[0] - e1[0] * e2[2];
             nf[2] = e1[0] * e2[1] - e1[1] * e2[0];
@@ -982,18 +1049,21 @@ static bool prepare_deep_test(lod *s)
         dim[k] = (uint32_t)fmin(ext[k] / h + 1, 1024);
         cells *= dim[k];
     }
-    size_t bytes = sizeof(source_grid) + (cells + 1 + (size_t)n * 4) * sizeof(uint32_t);
+    size_t bytes = sizeof(source_grid) + (cells + 1 + (size_t)n) * sizeof(uint32_t) +
+                   ((size_t)n * 4 + cells / dim[0]) * sizeof(float);
     source_grid *g = h > 0 && isfinite(h) ? malloc(bytes) : NULL;
     if (!g) {
-        free(s->fan_normal);
+        free(corner);
         free(cell_of);
-        s->fan_normal = NULL;
         return false;
     }
     g->cell_start = (uint32_t *)(g + 1);
     g->cell_tri = g->cell_start + cells + 1;
-    g->corner = g->cell_tri + n;
-    memcpy(g->corner, corner, (size_t)n * 3 * sizeof *corner);
+    g->corner = corner;
+    s->grid_corner = corner;
+    g->sphere = (float *)(g->cell_tri + n);
+    g->row_reach = g->sphere + (size_t)n * 4;
+    memset(g->row_reach, 0, cells / dim[0] * sizeof *g->row_reach);
     for (int k = 0; k < 3; k++)
         g->lo[k] = lo[k], g->dim[k] = dim[k];
     g->h = (float)h;
@@ -1009,15 +1079,23 @@ static bool prepare_deep_test(lod *s)
         for (int k = 0; k < 3; k++)
             ctr[k] = (p0[k] + p1[k] + p2[k]) / 3;
         const float *pj[3] = {p0, p1, p2};
+        float own2 = 0;
         for (int j = 0; j < 3; j++) {
             float d[3] = {pj[j][0] - ctr[0], pj[j][1] - ctr[1], pj[j][2] - ctr[2]};
             float r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            reach2 = r2 > reach2 ? r2 : reach2;
+            own2 = r2 > own2 ? r2 : own2;
         }
+        reach2 = own2 > reach2 ? own2 : reach2;
+        /* The triangle's ball: the radius rounded up well past the few
+         * ulps the float distances may be off, so it surely holds it. */
+        float *b = g->sphere + (size_t)i * 4;
+        b[0] = ctr[0], b[1] = ctr[1], b[2] = ctr[2], b[3] = sqrtf(own2) * (1 + 1e-5f);
         uint32_t cell = (grid_coord(g, ctr[2], 2) * dim[1] + grid_coord(g, ctr[1], 1)) * dim[0] +
                         grid_coord(g, ctr[0], 0);
         cell_of[i] = cell;
         g->cell_start[cell + 1]++;
+        float *row_reach = g->row_reach + cell / dim[0];
+        *row_reach = b[3] > *row_reach ? b[3] : *row_reach;
     }
     float reach = sqrtf(reach2);
     g->reach = reach * (1 + 1e-5f);
@@ -1081,6 +1159,15 @@ static double triangle_distance2(const double p[3], const float *fa, const float
     return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
 }
 
+/* Squared distance from coordinate x to the slab of cells i along axis k,
+ * widened by a thousandth of a cell and open at the grid's ends. */
+static inline double slab_distance2(const source_grid *g, double x, uint32_t i, int k)
+{
+    double lo = g->lo[k] + ((double)i - 1e-3) * g->h, hi = g->lo[k] + ((double)i + 1 + 1e-3) * g->h;
+    double d = i > 0 && x < lo ? lo - x : (i + 1 < g->dim[k] && x > hi ? x - hi : 0);
+    return d * d;
+}
+
 /* Whether a face with (unnormalised) normal n and centroid c faces the same
  * way as the original surface nearest c. The source positions of `hint`
  * (the face's vertices) bound the search. Ties count against: when several source triangles
@@ -1102,10 +1189,15 @@ static bool agrees_with_source_near(const lod *s, const float n[3], const float 
     if (!(nn > 0))
         return false;
     /* Two sweeps over the cells within reach: the nearest distance, then
-     * every triangle within a hair of it. */
+     * every triangle within a hair of it. A triangle whose ball lies
+     * farther than that (with a margin far above the rounding of either
+     * distance) can neither be nearer nor within the hair, so it is passed
+     * over without its exact distance. */
+    double slack = 1e-6 * s->diag + 1e-30;
     for (int sweep = 0; sweep < 2; sweep++) {
         double limit = sweep == 0 ? best : best * (1 + 1e-4) + 1e-14 * s->diag * s->diag;
-        double r = sqrt(limit) + g->reach;
+        double root = sqrt(limit), r = root + g->reach;
+        double bound = root + slack;
         uint32_t c0[3], c1[3];
         for (int k = 0; k < 3; k++) {
             c0[k] = grid_coord(g, (float)(p[k] - r), k);
@@ -1113,19 +1205,39 @@ static bool agrees_with_source_near(const lod *s, const float n[3], const float 
         }
         for (uint32_t z = c0[2]; z <= c1[2]; z++)
             for (uint32_t y = c0[1]; y <= c1[1]; y++) {
-                uint32_t row = (z * g->dim[1] + y) * g->dim[0];
+                uint32_t row_id = z * g->dim[1] + y, row = row_id * g->dim[0];
+                /* A row whose box (a little wider, for the rounding of the
+                 * binning; open outwards at the grid's sides, which take
+                 * what lies beyond) is farther than its largest ball plus
+                 * the bound holds nothing nearer. */
+                double rr = g->row_reach[row_id] + bound;
+                if (slab_distance2(g, p[1], y, 1) + slab_distance2(g, p[2], z, 2) > rr * rr)
+                    continue;
                 for (uint32_t i = g->cell_start[row + c0[0]], e = g->cell_start[row + c1[0] + 1]; i < e; i++) {
                     uint32_t t = g->cell_tri[i];
+                    const float *sp = g->sphere + (size_t)t * 4;
+                    double dx = p[0] - sp[0], dy = p[1] - sp[1], dz = p[2] - sp[2], rr = sp[3] + bound;
+                    if (dx * dx + dy * dy + dz * dz > rr * rr)
+                        continue;
                     const uint32_t *v = g->corner + (size_t)t * 3;
                     double d2 = triangle_distance2(p, pos + (size_t)v[0] * 3, pos + (size_t)v[1] * 3,
                                                    pos + (size_t)v[2] * 3);
                     if (sweep == 0) {
-                        best = d2 < best ? d2 : best;
+                        if (d2 < best) {
+                            best = d2;
+                            bound = sqrt(best) + slack;
+                        }
                         continue;
                     }
                     if (d2 > limit)
                         continue;
-                    const float *nf = s->fan_normal + (size_t)t * 3;
+                    /* The source triangle's normal as the grid's first
+                     * pass formed it for the area. */
+                    const float *q0 = pos + (size_t)v[0] * 3, *q1 = pos + (size_t)v[1] * 3, *q2 = pos + (size_t)v[2] * 3;
+                    float e1[3] = {q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]};
+                    float e2[3] = {q2[0] - q0[0], q2[1] - q0[1], q2[2] - q0[2]};
+                    const float nf[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                                         e1[0] * e2[1] - e1[1] * e2[0]};
                     double dot = n[0] * nf[0] + n[1] * nf[1] + n[2] * nf[2];
                     double ff = (double)nf[0] * nf[0] + (double)nf[1] * nf[1] + (double)nf[2] * nf[2];
                     if (ff > 0 && !(dot > 1e-4 * sqrt(nn * ff)))
@@ -1152,8 +1264,6 @@ static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
     if (!isfinite(cost))
         return GEO_OK;
     uint32_t gone = keep == a ? b : a;
-    prune_corners(s, a);
-    prune_corners(s, b);
     uint32_t shared[2], shared_count;
     /* An interior edge joining two boundary vertices would pinch the surface. */
     if (!link_condition(s, a, b, shared, &shared_count) || (s->border[a] && s->border[b] && shared_count == 2)) {
@@ -1162,7 +1272,8 @@ static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
         *refused = true;
         return GEO_OK;
     }
-    double error = sqrt(cost / fmax(s->q[a].w + s->q[b].w, 1e-300));
+    double weight = s->q[a].w + s->q[b].w;
+    double error = sqrt(cost / (weight > 1e-300 ? weight : 1e-300)); /* fmax, without the call */
     if (!keeps_orientation(s, gone, keep, p) || !keeps_orientation(s, keep, gone, p)) {
         if (s->stats)
             s->stats->rejected_flip++;
@@ -1590,6 +1701,8 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
     for (uint32_t t = 0; t < s->nt; t++)
         if (!tri_dead(s, t))
             live[live_count++] = t;
+    /* Closed surfaces skip the boundary-edge test of every triangle. */
+    bool any_border = s->nv > 0 && memchr(s->border, 1, s->nv) != NULL;
     while (s->live_tris > target && !st) {
         size_t need = (size_t)s->live_tris * 3;
         if (need > cap) {
@@ -1627,7 +1740,7 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
             corners[named] = t * 3 + 2;
             named += x2 < x0;
             /* A boundary edge only has one direction: take it whichever way it runs. */
-            if ((s->border[x0] & s->border[x1] & (x0 > x1)) | (s->border[x1] & s->border[x2] & (x1 > x2)) |
+            if (any_border && (s->border[x0] & s->border[x1] & (x0 > x1)) | (s->border[x1] & s->border[x2] & (x1 > x2)) |
                 (s->border[x2] & s->border[x0] & (x2 > x0))) {
                 for (uint32_t k = 0; k < 3; k++) {
                     uint32_t a = x[k], b = x[next_in_tri[k]];
