@@ -278,6 +278,21 @@ static geo_mesh *load_cgal_mesh(const char *name)
     return m;
 }
 
+/* A copy of orig simplified to `ratio` with the default options, and its
+ * distance from orig measured as geo compare measures it. */
+static geo_mesh *simplified_and_compared(const geo_mesh *orig, double ratio, geo_lod_stats *st, geo_compare_stats *cs)
+{
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_copy(orig, &m));
+    geo_lod_options o = geo_lod_options_default();
+    o.target_ratio = ratio;
+    assert_geo_ok(geo_lod_simplify(m, &o, st));
+    geo_compare_options co = geo_compare_options_default();
+    co.samples = 20000;
+    assert_geo_ok(geo_mesh_compare(orig, m, &co, cs));
+    return m;
+}
+
 /* Real meshes whose thin parts (ears, legs, a tail) used to end with faces
  * turned against the source nearest them, or stall short of the target
  * when every collapse left was refused: no face of the result may face
@@ -296,16 +311,9 @@ static void test_real_meshes_have_no_flips(void **state)
             skip();
             return;
         }
-        geo_mesh *m;
-        assert_geo_ok(geo_mesh_copy(orig, &m));
-        geo_lod_options o = geo_lod_options_default();
-        o.target_ratio = cases[i].ratio;
         geo_lod_stats st;
-        assert_geo_ok(geo_lod_simplify(m, &o, &st));
         geo_compare_stats cs;
-        geo_compare_options co = geo_compare_options_default();
-        co.samples = 20000;
-        assert_geo_ok(geo_mesh_compare(orig, m, &co, &cs));
+        geo_mesh *m = simplified_and_compared(orig, cases[i].ratio, &st, &cs);
         uint32_t target = (uint32_t)llround(cases[i].ratio * orig->face_count);
         print_message("%s %g: %u faces (target %u), %u flips, hausdorff %.4f, repaired %u\n", cases[i].name,
                       cases[i].ratio, m->face_count, target, cs.flips, cs.hausdorff_rel, st.repaired_folds);
@@ -332,15 +340,9 @@ static void test_half_camel_keeps_its_creases(void **state)
         skip();
         return;
     }
-    geo_mesh *m;
-    assert_geo_ok(geo_mesh_copy(orig, &m));
-    geo_lod_options o = geo_lod_options_default();
-    o.target_ratio = 0.5;
-    assert_geo_ok(geo_lod_simplify(m, &o, NULL));
+    geo_lod_stats st;
     geo_compare_stats cs;
-    geo_compare_options co = geo_compare_options_default();
-    co.samples = 20000;
-    assert_geo_ok(geo_mesh_compare(orig, m, &co, &cs));
+    geo_mesh *m = simplified_and_compared(orig, 0.5, &st, &cs);
     print_message("camel 50%%: %u faces, hausdorff %.6f, rms %.7f\n", m->face_count, cs.hausdorff_rel, cs.rms_rel);
     assert_int_equal(m->face_count, (uint32_t)llround(0.5 * orig->face_count));
     assert_true(cs.hausdorff_rel < 0.0006);
