@@ -137,6 +137,10 @@ void run_openmesh(const geo_mesh *src, double ratio, Pos &pos, Tri &tri, double 
     for (uint32_t f = 0; f < src->face_count; f++)
         mesh.add_face(v[src->indices[f * 3]], v[src->indices[f * 3 + 1]], v[src->indices[f * 3 + 2]]);
     double t0 = cpu_now();
+    // ModNormalFlipping needs face normals and prints a notice when it has
+    // to compute them itself: the same work, timed, without the notice.
+    mesh.request_face_normals();
+    mesh.update_face_normals();
     OpenMesh::Decimater::DecimaterT<Mesh> decimater(mesh);
     OpenMesh::Decimater::ModQuadricT<Mesh>::Handle quadric;
     OpenMesh::Decimater::ModNormalFlippingT<Mesh>::Handle flipping;
