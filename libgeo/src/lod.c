@@ -1470,6 +1470,68 @@ static bool flip_repairs(lod *s, uint32_t t, uint32_t j)
     return true;
 }
 
+/* Last resort for a folded face whose swaps and collapses are all refused
+ * (at coarse levels of a surface of higher genus most collapses fail the
+ * link condition): one of its corners moves instead, no face is added or
+ * removed, back towards the source position of that vertex (which lies on
+ * the surface), taken only when every face around the vertex then agrees
+ * with the source and none degenerates. */
+static bool move_repairs(lod *s, uint32_t t)
+{
+    for (uint32_t j = 0; j < 3; j++) {
+        uint32_t v = s->tri[t * 3 + j];
+        if (s->locked[v] || s->border[v])
+            continue;
+        const float *src = s->src->positions + (size_t)v * 3, *cur = s->pos + (size_t)v * 3;
+        for (int step = 0; step < 4; step++) {
+            /* The source position, then less of the way back to it. */
+            const float w = 1.0f - 0.25f * (float)step;
+            const float q[3] = {cur[0] + w * (src[0] - cur[0]), cur[1] + w * (src[1] - cur[1]),
+                                cur[2] + w * (src[2] - cur[2])};
+            bool fits = true;
+            for (uint32_t c = s->first_corner[v]; c != NONE && fits; c = s->next_corner[c]) {
+                uint32_t f = c / 3, k = c - f * 3;
+                const uint32_t *x = s->tri + (size_t)f * 3;
+                if (x[0] == NONE)
+                    continue;
+                uint32_t u = x[next_in_tri[k]], o = x[prev_in_tri[k]];
+                const float *pu = s->pos + (size_t)u * 3, *po = s->pos + (size_t)o * 3;
+                float e1[3] = {pu[0] - q[0], pu[1] - q[1], pu[2] - q[2]};
+                float e2[3] = {po[0] - q[0], po[1] - q[1], po[2] - q[2]};
+                float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                              e1[0] * e2[1] - e1[1] * e2[0]};
+                float l0[3], c0[3];
+                face_normal_centroid(s, v, u, o, l0, c0);
+                float nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+                float ll = l0[0] * l0[0] + l0[1] * l0[1] + l0[2] * l0[2];
+                float centroid[3] = {(q[0] + pu[0] + po[0]) / 3, (q[1] + pu[1] + po[1]) / 3,
+                                     (q[2] + pu[2] + po[2]) / 3};
+                uint32_t hint[3] = {v, u, o};
+                fits = nn > 1e-12f * ll && agrees_with_source_near(s, n, centroid, hint);
+            }
+            if (!fits)
+                continue;
+            for (int k = 0; k < 3; k++)
+                s->pos[(size_t)v * 3 + k] = q[k];
+            s->clock++;
+            s->touched[v] = s->ring_touched[v] = s->clock;
+            for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
+                uint32_t f = c / 3, k = c - f * 3;
+                const uint32_t *x = s->tri + (size_t)f * 3;
+                if (x[0] == NONE)
+                    continue;
+                for (int i = 0; i < 3; i++)
+                    s->ring_touched[x[i]] = s->clock;
+                s->corner_cost[c] = NAN;
+                s->corner_cost[f * 3 + prev_in_tri[k]] = NAN;
+                s->corner_cost[f * 3 + next_in_tri[k]] = NAN;
+            }
+            return true;
+        }
+    }
+    return false;
+}
+
 /* Whether a face could be turned against the surface it replaces: its
  * normal is more than 60° from the original surface one of its corners
  * stands for. Faces that pass have each corner's own region facing their
@@ -1643,6 +1705,8 @@ static geo_status repair_folds(lod *s, uint64_t target)
             }
             /* A collapse around the face may leave it as it was. */
             ok = ok && (s->tri[t * 3] == NONE || face_agrees(s, t));
+            if (!ok && s->tri[t * 3] != NONE)
+                ok = move_repairs(s, t);
             repaired += ok;
             if (!ok && s->tri[t * 3] != NONE)
                 bad[left++] = t;
