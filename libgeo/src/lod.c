@@ -1482,12 +1482,27 @@ static bool move_repairs(lod *s, uint32_t t)
         uint32_t v = s->tri[t * 3 + j];
         if (s->locked[v] || s->border[v])
             continue;
-        const float *src = s->src->positions + (size_t)v * 3, *cur = s->pos + (size_t)v * 3;
-        for (int step = 0; step < 4; step++) {
-            /* The source position, then less of the way back to it. */
-            const float w = 1.0f - 0.25f * (float)step;
-            const float q[3] = {cur[0] + w * (src[0] - cur[0]), cur[1] + w * (src[1] - cur[1]),
-                                cur[2] + w * (src[2] - cur[2])};
+        const float *cur = s->pos + (size_t)v * 3;
+        /* The centroid of v's ring (a fold over its neighbours unfolds
+         * there) as the second aim. */
+        float ring[3] = {0, 0, 0}, corners = 0;
+        for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
+            uint32_t f = c / 3, k = c - f * 3;
+            if (s->tri[f * 3] == NONE)
+                continue;
+            const float *pu = s->pos + (size_t)s->tri[f * 3 + next_in_tri[k]] * 3;
+            for (int i = 0; i < 3; i++)
+                ring[i] += pu[i];
+            corners++;
+        }
+        for (int i = 0; i < 3; i++)
+            ring[i] /= corners > 0 ? corners : 1;
+        for (int step = 0; step < 8; step++) {
+            /* Each aim in full, then less of the way to it. */
+            const float *aim = step < 4 ? s->src->positions + (size_t)v * 3 : ring;
+            const float w = 1.0f - 0.25f * (float)(step % 4);
+            const float q[3] = {cur[0] + w * (aim[0] - cur[0]), cur[1] + w * (aim[1] - cur[1]),
+                                cur[2] + w * (aim[2] - cur[2])};
             bool fits = true;
             for (uint32_t c = s->first_corner[v]; c != NONE && fits; c = s->next_corner[c]) {
                 uint32_t f = c / 3, k = c - f * 3;
