@@ -326,6 +326,31 @@ static void test_real_meshes_have_no_flips(void **state)
     }
 }
 
+/* Elephant (genus 3) at 1% ends with every collapse refused some faces
+ * short of the target, most by the link condition; two folded faces were
+ * left there that no swap or collapse could repair. The result must still
+ * have no face against the source, stay manifold, and not stop far short. */
+static void test_stalled_elephant_has_no_flips(void **state)
+{
+    (void)state;
+    geo_mesh *orig = load_cgal_mesh("elephant.off");
+    if (!orig) {
+        skip();
+        return;
+    }
+    geo_lod_stats st;
+    geo_compare_stats cs;
+    geo_mesh *m = simplified_and_compared(orig, 0.01, &st, &cs);
+    uint32_t target = (uint32_t)llround(0.01 * orig->face_count);
+    print_message("elephant 0.01: %u faces (target %u), %u flips, hausdorff %.4f, repaired %u\n", m->face_count, target,
+                  cs.flips, cs.hausdorff_rel, st.repaired_folds);
+    assert_int_equal(cs.flips, 0);
+    assert_true(cs.manifold_a && cs.manifold_b);
+    assert_true(m->face_count <= target + target / 2);
+    geo_mesh_destroy(orig);
+    geo_mesh_destroy(m);
+}
+
 /* Camel's hooves have a sharp rim and its ears are thin: with area-weighted
  * planes the small faces there carried little weight and halving the mesh
  * cut them by 0.00094 of the diagonal (the worst distance, at a hoof's rim
@@ -499,6 +524,7 @@ int main(void)
         cmocka_unit_test(test_bvh_nearest_matches_brute_force),
         cmocka_unit_test(test_coarse_torus_has_no_folds),
         cmocka_unit_test(test_real_meshes_have_no_flips),
+        cmocka_unit_test(test_stalled_elephant_has_no_flips),
         cmocka_unit_test(test_half_camel_keeps_its_creases),
         cmocka_unit_test(test_colour_weight_follows_the_field),
         cmocka_unit_test(test_bad_input),
