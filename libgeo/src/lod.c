@@ -1474,10 +1474,12 @@ static bool flip_repairs(lod *s, uint32_t t, uint32_t j)
  * (at coarse levels of a surface of higher genus most collapses fail the
  * link condition): one of its corners moves instead, no face is added or
  * removed, back towards the source position of that vertex (which lies on
- * the surface), taken only when every face around the vertex then agrees
- * with the source and none degenerates. */
+ * the surface) or towards the centroid of its ring, taken only when every
+ * face around the vertex then agrees with the source and none degenerates. */
 static bool move_repairs(lod *s, uint32_t t)
 {
+    if (s->opt.mode == GEO_LOD_HALFEDGE)
+        return false; /* its vertices keep their original data */
     for (uint32_t j = 0; j < 3; j++) {
         uint32_t v = s->tri[t * 3 + j];
         if (s->locked[v] || s->border[v])
