@@ -297,14 +297,17 @@ static geo_mesh *simplified_and_compared(const geo_mesh *orig, double ratio, geo
  * turned against the source nearest them, or stall short of the target
  * when every collapse left was refused: no face of the result may face
  * against the original (measured as geo compare does), the result stays
- * manifold, close, and reaches the target. */
+ * manifold, close, and reaches the target. Elephant (genus 3) at 1% still
+ * ends some faces short, every collapse left refused (most by the link
+ * condition), and two folded faces there could be neither swapped nor
+ * collapsed: they must still be repaired. */
 static void test_real_meshes_have_no_flips(void **state)
 {
     (void)state;
     const struct {
         const char *name;
-        double ratio, max_hausdorff;
-    } cases[] = {{"elephant.off", 0.1, 0.03}, {"camel.off", 0.01, 0.06}};
+        double ratio, max_hausdorff, over_target; /* how far above the target it may end, as a fraction of it */
+    } cases[] = {{"elephant.off", 0.1, 0.03, 0}, {"camel.off", 0.01, 0.06, 0}, {"elephant.off", 0.01, 0.3, 0.5}};
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         geo_mesh *orig = load_cgal_mesh(cases[i].name);
         if (!orig) {
@@ -319,36 +322,11 @@ static void test_real_meshes_have_no_flips(void **state)
                       cases[i].ratio, m->face_count, target, cs.flips, cs.hausdorff_rel, st.repaired_folds);
         assert_int_equal(cs.flips, 0);
         assert_true(cs.manifold_a && cs.manifold_b);
-        assert_true(m->face_count <= target + 1);
+        assert_true(m->face_count <= target + 1 + cases[i].over_target * target);
         assert_true(cs.hausdorff_rel < cases[i].max_hausdorff);
         geo_mesh_destroy(orig);
         geo_mesh_destroy(m);
     }
-}
-
-/* Elephant (genus 3) at 1% ends with every collapse refused some faces
- * short of the target, most by the link condition; two folded faces were
- * left there that no swap or collapse could repair. The result must still
- * have no face against the source, stay manifold, and not stop far short. */
-static void test_stalled_elephant_has_no_flips(void **state)
-{
-    (void)state;
-    geo_mesh *orig = load_cgal_mesh("elephant.off");
-    if (!orig) {
-        skip();
-        return;
-    }
-    geo_lod_stats st;
-    geo_compare_stats cs;
-    geo_mesh *m = simplified_and_compared(orig, 0.01, &st, &cs);
-    uint32_t target = (uint32_t)llround(0.01 * orig->face_count);
-    print_message("elephant 0.01: %u faces (target %u), %u flips, hausdorff %.4f, repaired %u\n", m->face_count, target,
-                  cs.flips, cs.hausdorff_rel, st.repaired_folds);
-    assert_int_equal(cs.flips, 0);
-    assert_true(cs.manifold_a && cs.manifold_b);
-    assert_true(m->face_count <= target + target / 2);
-    geo_mesh_destroy(orig);
-    geo_mesh_destroy(m);
 }
 
 /* Camel's hooves have a sharp rim and its ears are thin: with area-weighted
@@ -524,7 +502,6 @@ int main(void)
         cmocka_unit_test(test_bvh_nearest_matches_brute_force),
         cmocka_unit_test(test_coarse_torus_has_no_folds),
         cmocka_unit_test(test_real_meshes_have_no_flips),
-        cmocka_unit_test(test_stalled_elephant_has_no_flips),
         cmocka_unit_test(test_half_camel_keeps_its_creases),
         cmocka_unit_test(test_colour_weight_follows_the_field),
         cmocka_unit_test(test_bad_input),
