@@ -96,23 +96,7 @@ geo_status geo_view_cluster(const geo_mesh *mesh, uint64_t target_triangles, geo
             lo[k] = x < lo[k] ? x : lo[k];
             hi[k] = x > hi[k] ? x : hi[k];
         }
-    double area = 0.0;
-    for (uint32_t f = 0; f < mesh->face_count; f++) {
-        const uint32_t *c = mesh->indices + mesh->face_offsets[f];
-        const uint32_t n = mesh->face_offsets[f + 1] - mesh->face_offsets[f];
-        const float *p0 = mesh->positions + 3 * (size_t)c[0];
-        for (uint32_t i = 1; i + 1 < n; i++) {
-            const float *p1 = mesh->positions + 3 * (size_t)c[i], *p2 = mesh->positions + 3 * (size_t)c[i + 1];
-            double e1[3], e2[3];
-            for (int k = 0; k < 3; k++) {
-                e1[k] = (double)p1[k] - p0[k];
-                e2[k] = (double)p2[k] - p0[k];
-            }
-            double x = e1[1] * e2[2] - e1[2] * e2[1], y = e1[2] * e2[0] - e1[0] * e2[2],
-                   z = e1[0] * e2[1] - e1[1] * e2[0];
-            area += 0.5 * sqrt(x * x + y * y + z * z);
-        }
-    }
+    double area = geo_mesh_area(mesh);
     double extent = 0.0;
     for (int k = 0; k < 3; k++)
         extent = fmax(extent, (double)hi[k] - lo[k]);
