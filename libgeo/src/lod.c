@@ -8,6 +8,7 @@
  * edge is costed and the edges sorted by cost once per pass (see run_until). */
 #define _POSIX_C_SOURCE 200809L
 #include <float.h>
+#include <stddef.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -39,6 +40,7 @@ geo_lod_options geo_lod_options_default(void)
 typedef struct quadric {
     double a00, a01, a02, a11, a12, a22, b0, b1, b2, c, w;
 } quadric;
+_Static_assert(offsetof(quadric, w) == 10 * sizeof(double), "quadric_sum adds the ten terms in pairs");
 
 static void quadric_add_plane(quadric *q, double nx, double ny, double nz, double d, double w)
 {
@@ -57,6 +59,16 @@ static void quadric_add_plane(quadric *q, double nx, double ny, double nz, doubl
 
 static void quadric_sum(quadric *out, const quadric *x, const quadric *y)
 {
+#if defined(__SSE2__)
+    /* The same eleven additions, two a time: sums run for every face
+     * corner and every collapse. */
+    const char *a = (const char *)x, *b = (const char *)y;
+    char *o = (char *)out;
+    for (size_t at = 0; at < offsetof(quadric, w); at += sizeof(__m128d))
+        _mm_storeu_pd((double *)(o + at),
+                      _mm_add_pd(_mm_loadu_pd((const double *)(a + at)), _mm_loadu_pd((const double *)(b + at))));
+    out->w = x->w + y->w;
+#else
     out->a00 = x->a00 + y->a00;
     out->a01 = x->a01 + y->a01;
     out->a02 = x->a02 + y->a02;
@@ -68,6 +80,7 @@ static void quadric_sum(quadric *out, const quadric *x, const quadric *y)
     out->b2 = x->b2 + y->b2;
     out->c = x->c + y->c;
     out->w = x->w + y->w;
+#endif
 }
 
 static double quadric_eval(const quadric *q, double x, double y, double z)
@@ -142,13 +155,14 @@ typedef struct lod {
     collapse_record *records;
     uint32_t record_count;
     double max_error_abs, diag;
+    double area; /* of the source's triangles */
     float box_lo[3], box_hi[3]; /* the source's bounding box */
     geo_lod_stats *stats;
     /* Big faces can fold over thin parts while every local test passes, so
      * results are also checked against the original surface nearest each
      * face's centroid, through a grid of the source built on first need. */
     struct source_grid *grid;
-    uint32_t *grid_corner; /* the grid's corners (3 per fan triangle of the source), kept apart from it */
+    uint32_t *grid_corner; /* the grid's corners when the source has polygons (3 per fan triangle) */
     bool deep;         /* collapses also check their new faces against the source */
     /* Attribute error in the quadric (Hoppe 1999): per vertex and attribute
      * channel j, the area-weighted sums G_j (3) and D_j of the faces' linear
@@ -657,6 +671,7 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         if (len == 0)
             continue;
         double area = 0.5 * len;
+        s->area += area;
         const float half_n[3] = {(float)(0.5 * n[0]), (float)(0.5 * n[1]), (float)(0.5 * n[2])};
         for (int k = 0; k < 3; k++) {
             float *an = s->area_normal + (size_t)v[k] * 3;
@@ -950,6 +965,8 @@ static bool link_condition(lod *s, uint32_t a, uint32_t b, uint32_t *shared, uin
 
 static void lerp_attributes(lod *s, uint32_t keep, uint32_t gone, const double p[3])
 {
+    if (!s->uvs && !s->colors && !s->normals)
+        return;
     const float *pk = s->pos + (size_t)keep * 3, *pg = s->pos + (size_t)gone * 3;
     double d[3] = {(double)pg[0] - pk[0], (double)pg[1] - pk[1], (double)pg[2] - pk[2]};
     double len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
@@ -985,7 +1002,7 @@ typedef struct source_grid {
     uint32_t dim[3], tri_count;
     uint32_t *cell_start; /* dim0 dim1 dim2 + 1 */
     uint32_t *cell_tri;   /* triangles by cell */
-    uint32_t *corner;     /* 3 per triangle: source vertex ids */
+    const uint32_t *corner; /* 3 per triangle: source vertex ids */
     float *sphere;        /* 4 per triangle: a ball around it (centre, radius) */
     float *row_reach;     /* per row of cells (along x): the largest radius of its triangles' balls */
 } source_grid;
@@ -995,11 +1012,14 @@ static uint32_t grid_coord(const source_grid *g, float x, int k)
     float f = (x - g->lo[k]) * g->inv_h;
     if (!(f > 0))
         return 0;
-    return f >= (float)(g->dim[k] - 1) ? g->dim[k] - 1 : (uint32_t)f;
+    /* Converted as signed (one instruction; the value is in range). */
+    return f >= (float)(g->dim[k] - 1) ? g->dim[k] - 1 : (uint32_t)(int32_t)f;
 }
 
 /* The grid of the source fan triangles. (Their normals are formed again
- * where a query needs one: few are asked for, and the memory is not touched.) */
+ * where a query needs one: few are asked for, and the memory is not touched.)
+ * The grid only speeds the queries up, whose answers do not depend on how
+ * the triangles are binned: the cell size comes from lod_init's area. */
 static bool prepare_deep_test(lod *s)
 {
     const geo_mesh *m = s->src;
@@ -1008,39 +1028,30 @@ static bool prepare_deep_test(lod *s)
         return false;
     uint32_t n = (uint32_t)fans;
     const float *lo = s->box_lo, *hi = s->box_hi;
-    uint32_t *corner = malloc(((size_t)n + 1) * 3 * sizeof *corner);
-    uint32_t *cell_of = malloc(((size_t)n + 1) * sizeof *cell_of);
-    if (!corner || !cell_of) {
-        free(corner);
-        free(cell_of);
-        return false;
-    }
-    /* Corners and the total area first: the area sets the cell size. */
-    double area = 0;
-    size_t t = 0;
-    for (uint32_t f = 0; f < m->face_count; f++) {
-        const uint32_t *c = geo_mesh_face(m, f);
-        for (uint32_t i = 1; i + 1 < geo_mesh_face_size(m, f); i++, t++) {
-            const float *p0 = m->positions + (size_t)c[0] * 3, *p1 = m->positions + (size_t)c[i] * 3,
-                        *p2 = m->positions + (size_t)c[i + 1] * 3;
-            float e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
-            float e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
-            float nf[3];
-            nf[0] = e1[1] * e2[2] - e1[2] * e2[1];
-            nf[1] = e1[2] * e2[0] - e1[0] * e2[2];
-            nf[2] = e1[0] * e2[1] - e1[1] * e2[0];
-            area += sqrtf(nf[0] * nf[0] + nf[1] * nf[1] + nf[2] * nf[2]);
-            corner[t * 3] = c[0], corner[t * 3 + 1] = c[i], corner[t * 3 + 2] = c[i + 1];
+    /* A triangle mesh's index array already lists the corners. */
+    const uint32_t *corner = m->indices;
+    if (fans != m->face_count) {
+        uint32_t *fan = malloc(((size_t)n + 1) * 3 * sizeof *fan);
+        if (!fan)
+            return false;
+        size_t t = 0;
+        for (uint32_t f = 0; f < m->face_count; f++) {
+            const uint32_t *c = geo_mesh_face(m, f);
+            for (uint32_t i = 1; i + 1 < geo_mesh_face_size(m, f); i++, t++)
+                fan[t * 3] = c[0], fan[t * 3 + 1] = c[i], fan[t * 3 + 2] = c[i + 1];
         }
+        corner = s->grid_corner = fan;
     }
-    area *= 0.5;
+    uint32_t *cell_of = malloc(((size_t)n + 1) * sizeof *cell_of);
+    if (!cell_of)
+        return false;
     /* Cells about twice a typical triangle, at most about two per triangle. */
     double ext[3], volume = 1;
     for (int k = 0; k < 3; k++) {
         ext[k] = fmax((double)hi[k] - lo[k], 1e-30);
         volume *= ext[k];
     }
-    double h = 2 * sqrt(area / (n ? n : 1));
+    double h = 2 * sqrt(s->area / (n ? n : 1));
     h = fmax(h, cbrt(volume / (2.0 * (n ? n : 1))));
     h = fmax(h, fmax(ext[0], fmax(ext[1], ext[2])) / 1024);
     uint32_t dim[3] = {1, 1, 1};
@@ -1053,14 +1064,12 @@ static bool prepare_deep_test(lod *s)
                    ((size_t)n * 4 + cells / dim[0]) * sizeof(float);
     source_grid *g = h > 0 && isfinite(h) ? malloc(bytes) : NULL;
     if (!g) {
-        free(corner);
         free(cell_of);
         return false;
     }
     g->cell_start = (uint32_t *)(g + 1);
     g->cell_tri = g->cell_start + cells + 1;
     g->corner = corner;
-    s->grid_corner = corner;
     g->sphere = (float *)(g->cell_tri + n);
     g->row_reach = g->sphere + (size_t)n * 4;
     memset(g->row_reach, 0, cells / dim[0] * sizeof *g->row_reach);
@@ -1077,7 +1086,7 @@ static bool prepare_deep_test(lod *s)
                     *p2 = m->positions + (size_t)v[2] * 3;
         float ctr[3];
         for (int k = 0; k < 3; k++)
-            ctr[k] = (p0[k] + p1[k] + p2[k]) / 3;
+            ctr[k] = (p0[k] + p1[k] + p2[k]) * (1.0f / 3);
         const float *pj[3] = {p0, p1, p2};
         float own2 = 0;
         for (int j = 0; j < 3; j++) {
