@@ -1982,25 +1982,35 @@ static geo_status snapshot(const lod *s, geo_mesh **out)
         if (!r->face_materials)
             st = geo_fail_oom();
     }
-    uint32_t group = 0;
-    for (uint32_t t = 0; t < s->nt && !st; t++) {
-        if (tri_dead(s, t))
+    /* The triangles in runs between group starts, each added at once. */
+    uint32_t *run = st ? NULL : malloc(((size_t)s->live_tris * 4 + 1) * sizeof *run);
+    if (!st && !run)
+        st = geo_fail_oom();
+    uint32_t *run_material = run ? run + (size_t)s->live_tris * 3 : NULL, run_count = 0, group = 0;
+    for (uint32_t t = 0; t <= s->nt && !st; t++) {
+        uint32_t f = t < s->nt ? s->tri_face[t] : UINT32_MAX;
+        if (t < s->nt && tri_dead(s, t))
             continue;
-        uint32_t f = s->tri_face[t];
-        /* Open the groups whose range starts at or before this face. */
-        while (group < m->group_count && m->groups[group].first_face <= f) {
-            st = geo_mesh_begin_group(r, m->groups[group].name);
-            group++;
-            if (st)
-                break;
+        bool opens = t == s->nt || (group < m->group_count && m->groups[group].first_face <= f);
+        if (opens && run_count) {
+            uint32_t first = r->face_count;
+            st = geo_mesh_add_faces(r, run, run_count, 3);
+            for (uint32_t i = 0; i < run_count && !st && r->face_materials; i++)
+                r->face_materials[first + i] = run_material[i];
+            run_count = 0;
         }
-        if (st)
+        /* Open the groups whose range starts at or before this face. */
+        while (!st && t < s->nt && group < m->group_count && m->groups[group].first_face <= f)
+            st = geo_mesh_begin_group(r, m->groups[group++].name);
+        if (t == s->nt || st)
             break;
-        uint32_t tri[3] = {remap[s->tri[t * 3]], remap[s->tri[t * 3 + 1]], remap[s->tri[t * 3 + 2]]};
-        st = geo_mesh_add_face(r, tri, 3);
-        if (!st && r->face_materials)
-            r->face_materials[r->face_count - 1] = m->face_materials[f];
+        for (int k = 0; k < 3; k++)
+            run[run_count * 3 + k] = remap[s->tri[t * 3 + k]];
+        if (r->face_materials)
+            run_material[run_count] = m->face_materials[f];
+        run_count++;
     }
+    free(run);
     if (!st && m->material_library) {
         size_t n = strlen(m->material_library) + 1;
         r->material_library = malloc(n);
