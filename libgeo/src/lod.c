@@ -140,7 +140,7 @@ typedef struct lod {
     float *pos;          /* 3 nv, updated by collapses */
     float *normals, *uvs, *colors; /* copies of the source attributes, or NULL */
     uint32_t *tri;       /* 3 nt; tri[3t] == NONE when dead */
-    uint32_t *tri_face;  /* source face of each triangle */
+    uint32_t *tri_face;  /* source face of each triangle, kept when the source has groups or materials */
     quadric *q;
     float *area_normal; /* 3 nv: area-weighted normals of the original faces each vertex stands for */
     uint32_t *first_corner, *next_corner;
@@ -521,7 +521,8 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     /* One float of padding: keeps_orientation loads a position 4 wide. */
     s->pos = malloc((nv * 3 + 1) * sizeof *s->pos);
     s->tri = malloc(ntri * 3 * sizeof *s->tri);
-    s->tri_face = malloc(ntri * sizeof *s->tri_face);
+    if (m->group_count || m->face_materials)
+        s->tri_face = malloc(ntri * sizeof *s->tri_face);
     s->q = calloc(nv, sizeof *s->q);
     s->area_normal = calloc(nv * 3 + 1, sizeof *s->area_normal);
     s->first_corner = malloc(nv * sizeof *s->first_corner);
@@ -542,7 +543,7 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         s->colors = malloc(nv * 4 * sizeof(float));
     if (s->pos)
         s->pos[nv * 3] = 0;
-    if (!s->pos || !s->tri || !s->tri_face || !s->q || !s->area_normal || !s->first_corner || !s->next_corner || !s->touched || !s->corner_cost || !s->corner_refused || !s->ring_touched ||
+    if (!s->pos || !s->tri || ((m->group_count || m->face_materials) && !s->tri_face) || !s->q || !s->area_normal || !s->first_corner || !s->next_corner || !s->touched || !s->corner_cost || !s->corner_refused || !s->ring_touched ||
         !s->mark || !s->locked || !s->border || !s->dead || (m->normals && !s->normals) || (m->uvs && !s->uvs) ||
         (m->colors && !s->colors))
         return geo_fail_oom();
@@ -563,7 +564,9 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
             if (x == y || y == z || x == z)
                 continue;
             s->tri[t * 3] = x, s->tri[t * 3 + 1] = y, s->tri[t * 3 + 2] = z;
-            s->tri_face[t++] = f;
+            if (s->tri_face)
+                s->tri_face[t] = f;
+            t++;
         }
     }
     s->nt = t;
@@ -1988,7 +1991,7 @@ static geo_status snapshot(const lod *s, geo_mesh **out)
         st = geo_fail_oom();
     uint32_t *run_material = run ? run + (size_t)s->live_tris * 3 : NULL, run_count = 0, group = 0;
     for (uint32_t t = 0; t <= s->nt && !st; t++) {
-        uint32_t f = t < s->nt ? s->tri_face[t] : UINT32_MAX;
+        uint32_t f = t < s->nt && s->tri_face ? s->tri_face[t] : UINT32_MAX;
         if (t < s->nt && tri_dead(s, t))
             continue;
         bool opens = t == s->nt || (group < m->group_count && m->groups[group].first_face <= f);
