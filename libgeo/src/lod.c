@@ -1928,6 +1928,17 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
     return st;
 }
 
+enum { SNAPSHOT_RUN = 1024 };
+
+static geo_status add_run(geo_mesh *r, const uint32_t *tri, const uint32_t *material, uint32_t count)
+{
+    uint32_t first = r->face_count;
+    geo_status st = geo_mesh_add_faces(r, tri, count, 3);
+    for (uint32_t i = 0; i < count && !st && r->face_materials; i++)
+        r->face_materials[first + i] = material[i];
+    return st;
+}
+
 /* The current state as a compact mesh: live triangles in their original
  * order (so groups stay contiguous), referenced vertices in theirs. */
 static geo_status snapshot(const lod *s, geo_mesh **out)
@@ -1985,35 +1996,26 @@ static geo_status snapshot(const lod *s, geo_mesh **out)
         if (!r->face_materials)
             st = geo_fail_oom();
     }
-    /* The triangles in runs between group starts, each added at once. */
-    uint32_t *run = st ? NULL : malloc(((size_t)s->live_tris * 4 + 1) * sizeof *run);
-    if (!st && !run)
-        st = geo_fail_oom();
-    uint32_t *run_material = run ? run + (size_t)s->live_tris * 3 : NULL, run_count = 0, group = 0;
-    for (uint32_t t = 0; t <= s->nt && !st; t++) {
-        uint32_t f = t < s->nt && s->tri_face ? s->tri_face[t] : UINT32_MAX;
-        if (t < s->nt && tri_dead(s, t))
+    /* The triangles in runs (ending at group starts), each added at once. */
+    uint32_t run[SNAPSHOT_RUN * 3], run_material[SNAPSHOT_RUN], run_count = 0, group = 0;
+    for (uint32_t t = 0; t < s->nt && !st; t++) {
+        if (tri_dead(s, t))
             continue;
-        bool opens = t == s->nt || (group < m->group_count && m->groups[group].first_face <= f);
-        if (opens && run_count) {
-            uint32_t first = r->face_count;
-            st = geo_mesh_add_faces(r, run, run_count, 3);
-            for (uint32_t i = 0; i < run_count && !st && r->face_materials; i++)
-                r->face_materials[first + i] = run_material[i];
+        uint32_t f = s->tri_face ? s->tri_face[t] : 0;
+        bool opens = group < m->group_count && m->groups[group].first_face <= f;
+        if (opens || run_count == SNAPSHOT_RUN) {
+            st = add_run(r, run, run_material, run_count);
             run_count = 0;
         }
         /* Open the groups whose range starts at or before this face. */
-        while (!st && t < s->nt && group < m->group_count && m->groups[group].first_face <= f)
+        while (!st && group < m->group_count && m->groups[group].first_face <= f)
             st = geo_mesh_begin_group(r, m->groups[group++].name);
-        if (t == s->nt || st)
-            break;
         for (int k = 0; k < 3; k++)
             run[run_count * 3 + k] = remap[s->tri[t * 3 + k]];
-        if (r->face_materials)
-            run_material[run_count] = m->face_materials[f];
-        run_count++;
+        run_material[run_count++] = m->face_materials ? m->face_materials[f] : 0;
     }
-    free(run);
+    if (!st)
+        st = add_run(r, run, run_material, run_count);
     if (!st && m->material_library) {
         size_t n = strlen(m->material_library) + 1;
         r->material_library = malloc(n);
