@@ -968,8 +968,6 @@ static bool link_condition(lod *s, uint32_t a, uint32_t b, uint32_t *shared, uin
 
 static void lerp_attributes(lod *s, uint32_t keep, uint32_t gone, const double p[3])
 {
-    if (!s->uvs && !s->colors && !s->normals)
-        return;
     const float *pk = s->pos + (size_t)keep * 3, *pg = s->pos + (size_t)gone * 3;
     double d[3] = {(double)pg[0] - pk[0], (double)pg[1] - pk[1], (double)pg[2] - pk[2]};
     double len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
