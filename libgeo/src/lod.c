@@ -234,11 +234,11 @@ static bool radix_sort(uint64_t *keys, size_t n, int lo, int hi, uint64_t *tmp)
 static geo_status mark_seams(lod *s)
 {
     uint32_t n = s->nv;
-    uint32_t *order = malloc((size_t)n * sizeof *order);
-    uint64_t *hash = malloc((size_t)n * sizeof *hash);
-    if (!order || !hash) {
-        free(order);
+    uint64_t *hash = malloc((size_t)(n ? n : 1) * sizeof *hash);
+    uint64_t *tmp = malloc((size_t)(n ? n : 1) * sizeof *tmp);
+    if (!hash || !tmp) {
         free(hash);
+        free(tmp);
         return geo_fail_oom();
     }
     /* Sort vertex ids by a hash of their position bits, then compare runs exactly. */
@@ -250,28 +250,23 @@ static geo_status mark_seams(lod *s)
             h = (h ^ (bits[k] == 0x80000000u ? 0 : bits[k])) * 1099511628211ull;
         hash[v] = (h & ~0xffffffffull) | v; /* 32 hash bits + the id: sort once */
     }
-    uint64_t *tmp = malloc((size_t)(n ? n : 1) * sizeof *tmp);
-    bool ok = tmp != NULL;
-    if (ok)
-        radix_sort(hash, n, 32, 64, tmp);
+    radix_sort(hash, n, 32, 64, tmp);
     free(tmp);
-    for (uint32_t i = 0; ok && i < n; i++)
-        order[i] = (uint32_t)hash[i];
-    for (uint32_t i = 0; ok && i < n;) {
+    for (uint32_t i = 0; i < n;) {
         uint32_t j = i + 1;
         while (j < n && (hash[j] >> 32) == (hash[i] >> 32))
             j++;
         for (uint32_t x = i; x < j; x++)
             for (uint32_t y = x + 1; y < j; y++) {
-                const float *p = s->pos + (size_t)order[x] * 3, *r = s->pos + (size_t)order[y] * 3;
+                uint32_t a = (uint32_t)hash[x], b = (uint32_t)hash[y];
+                const float *p = s->pos + (size_t)a * 3, *r = s->pos + (size_t)b * 3;
                 if (p[0] == r[0] && p[1] == r[1] && p[2] == r[2])
-                    s->locked[order[x]] = s->locked[order[y]] = 1;
+                    s->locked[a] = s->locked[b] = 1;
             }
         i = j;
     }
-    free(order);
     free(hash);
-    return ok ? GEO_OK : geo_fail_oom();
+    return GEO_OK;
 }
 
 /* ---- attribute quadrics ---------------------------------------------- */
