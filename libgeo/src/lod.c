@@ -15,6 +15,9 @@
 #include <time.h>
 #if defined(__SSE2__)
 #include <emmintrin.h>
+#if defined(__GNUC__)
+#include <immintrin.h>
+#endif
 #endif
 
 #include "geo/compare.h"
@@ -479,6 +482,146 @@ static inline double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3]
         return fast;
     }
     return edge_cost_general(s, a, b, p, keep);
+}
+
+/* The cost of each listed corner's edge into s->corner_cost, as run_until
+ * caches it: a float, infinite for edges that cannot or should not go. */
+static inline void store_corner_cost(lod *s, uint32_t corner, double c)
+{
+    s->corner_cost[corner] = isfinite(c) && c < (double)FLT_MAX ? (float)c : INFINITY;
+}
+
+static inline void corner_ends(const lod *s, uint32_t corner, uint32_t *a, uint32_t *b)
+{
+    *a = s->tri[corner];
+    *b = s->tri[corner - corner % 3 + next_in_tri[corner % 3]];
+}
+
+static void cost_corners_scalar(lod *s, const uint32_t *corners, uint32_t n)
+{
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t a, b, keep;
+        double p[3];
+        corner_ends(s, corners[i], &a, &b);
+        store_corner_cost(s, corners[i], edge_cost(s, a, b, p, &keep));
+    }
+}
+
+#if defined(__SSE2__) && defined(__GNUC__)
+#define LOD_HAVE_AVX_COSTS 1
+#define LOD_AVX __attribute__((target("avx"), always_inline)) inline
+
+/* Rows r0..r3 (one edge each) to columns (one quadric term each). */
+static LOD_AVX void transpose4_pd(__m256d r[4])
+{
+    __m256d t0 = _mm256_unpacklo_pd(r[0], r[1]), t1 = _mm256_unpackhi_pd(r[0], r[1]);
+    __m256d t2 = _mm256_unpacklo_pd(r[2], r[3]), t3 = _mm256_unpackhi_pd(r[2], r[3]);
+    r[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+    r[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+    r[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+    r[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/* edge_cost_free for four edges, one per lane: each lane does the scalar
+ * code's operations in its order (the build contracts no multiply-add), so
+ * the costs have the same bits. Returns the lanes where the fast path
+ * applied as a bit mask; the others are left to edge_cost_general, as in
+ * edge_cost. */
+static LOD_AVX int edge_cost_free4(const lod *s, const uint32_t a[4], const uint32_t b[4], double cost[4])
+{
+    /* A quadric's terms in three 4-wide loads at offsets 0, 4 and 7 (b1
+     * twice), all inside its 11 doubles. */
+    __m256d q[3][4];
+    __m128 pa[4], pb[4];
+    for (int l = 0; l < 4; l++) {
+        const double *x = &s->q[a[l]].a00, *y = &s->q[b[l]].a00;
+        q[0][l] = _mm256_add_pd(_mm256_loadu_pd(x), _mm256_loadu_pd(y));
+        q[1][l] = _mm256_add_pd(_mm256_loadu_pd(x + 4), _mm256_loadu_pd(y + 4));
+        q[2][l] = _mm256_add_pd(_mm256_loadu_pd(x + 7), _mm256_loadu_pd(y + 7));
+        /* The position array has a float of padding for the 4th lane. */
+        pa[l] = _mm_loadu_ps(s->pos + (size_t)a[l] * 3);
+        pb[l] = _mm_loadu_ps(s->pos + (size_t)b[l] * 3);
+    }
+    transpose4_pd(q[0]);
+    transpose4_pd(q[1]);
+    transpose4_pd(q[2]);
+    _MM_TRANSPOSE4_PS(pa[0], pa[1], pa[2], pa[3]);
+    _MM_TRANSPOSE4_PS(pb[0], pb[1], pb[2], pb[3]);
+    __m256d a00 = q[0][0], a01 = q[0][1], a02 = q[0][2], a11 = q[0][3];
+    __m256d a12 = q[1][0], a22 = q[1][1], b0 = q[1][2], b1 = q[1][3];
+    __m256d b2 = q[2][1], c = q[2][2];
+#define MUL _mm256_mul_pd
+#define ADD _mm256_add_pd
+#define SUB _mm256_sub_pd
+    __m256d c00 = SUB(MUL(a11, a22), MUL(a12, a12)), c01 = SUB(MUL(a02, a12), MUL(a01, a22)),
+            c02 = SUB(MUL(a01, a12), MUL(a02, a11));
+    __m256d det = ADD(ADD(MUL(a00, c00), MUL(a01, c01)), MUL(a02, c02));
+    __m256d scale = ADD(ADD(a00, a11), a22);
+    __m256d absdet = _mm256_andnot_pd(_mm256_set1_pd(-0.0), det);
+    __m256d tol = MUL(MUL(MUL(_mm256_set1_pd(1e-9), scale), scale), scale);
+    __m256d regular = _mm256_cmp_pd(absdet, tol, _CMP_GT_OQ); /* false for NaN, as !(x > y) wants */
+    __m256d c11 = SUB(MUL(a00, a22), MUL(a02, a02)), c12 = SUB(MUL(a01, a02), MUL(a00, a12)),
+            c22 = SUB(MUL(a00, a11), MUL(a01, a01));
+    __m256d inv = _mm256_div_pd(_mm256_set1_pd(-1.0), det);
+    __m256d p0 = MUL(inv, ADD(ADD(MUL(c00, b0), MUL(c01, b1)), MUL(c02, b2)));
+    __m256d p1 = MUL(inv, ADD(ADD(MUL(c01, b0), MUL(c11, b1)), MUL(c12, b2)));
+    __m256d p2 = MUL(inv, ADD(ADD(MUL(c02, b0), MUL(c12, b1)), MUL(c22, b2)));
+    /* The distance check in float, as the scalar code does it. */
+    __m256d two = _mm256_set1_pd(2);
+    __m128 d0 = _mm_sub_ps(pb[0], pa[0]), d1 = _mm_sub_ps(pb[1], pa[1]), d2 = _mm_sub_ps(pb[2], pa[2]);
+    __m128 o0 = _mm_sub_ps(_mm_sub_ps(_mm256_cvtpd_ps(MUL(two, p0)), pa[0]), pb[0]);
+    __m128 o1 = _mm_sub_ps(_mm_sub_ps(_mm256_cvtpd_ps(MUL(two, p1)), pa[1]), pb[1]);
+    __m128 o2 = _mm_sub_ps(_mm_sub_ps(_mm256_cvtpd_ps(MUL(two, p2)), pa[2]), pb[2]);
+    __m128 off = _mm_add_ps(_mm_add_ps(_mm_mul_ps(o0, o0), _mm_mul_ps(o1, o1)), _mm_mul_ps(o2, o2));
+    __m128 len = _mm_add_ps(_mm_add_ps(_mm_mul_ps(d0, d0), _mm_mul_ps(d1, d1)), _mm_mul_ps(d2, d2));
+    __m128 near = _mm_cmp_ps(off, _mm_mul_ps(_mm_set1_ps(4), len), _CMP_LE_OQ); /* also false for NaN */
+    int ok = _mm256_movemask_pd(regular) & _mm_movemask_ps(near);
+    __m256d e = ADD(ADD(ADD(MUL(MUL(a00, p0), p0), MUL(MUL(a11, p1), p1)), MUL(MUL(a22, p2), p2)),
+                    MUL(two, ADD(ADD(MUL(MUL(a01, p0), p1), MUL(MUL(a02, p0), p2)), MUL(MUL(a12, p1), p2))));
+    e = ADD(ADD(e, MUL(two, ADD(ADD(MUL(b0, p0), MUL(b1, p1)), MUL(b2, p2)))), c);
+    /* e > 0 ? e : 0, NaN included. */
+    _mm256_storeu_pd(cost, _mm256_and_pd(e, _mm256_cmp_pd(e, _mm256_setzero_pd(), _CMP_GT_OQ)));
+#undef MUL
+#undef ADD
+#undef SUB
+    return ok;
+}
+
+/* cost_corners_scalar four edges at a time. */
+__attribute__((target("avx"))) static void cost_corners_avx(lod *s, const uint32_t *corners, uint32_t n)
+{
+    uint32_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        uint32_t a[4], b[4];
+        double cost[4];
+        for (int l = 0; l < 4; l++)
+            corner_ends(s, corners[i + l], &a[l], &b[l]);
+        int ok = edge_cost_free4(s, a, b, cost);
+        for (int l = 0; l < 4; l++) {
+            if (!(ok >> l & 1) || s->locked[a[l]] || s->locked[b[l]]) {
+                double p[3];
+                uint32_t keep;
+                cost[l] = edge_cost_general(s, a[l], b[l], p, &keep);
+            }
+            store_corner_cost(s, corners[i + l], cost[l]);
+        }
+    }
+    cost_corners_scalar(s, corners + i, n - i);
+}
+#endif
+
+/* Costs the listed corners' edges. The four-wide path covers edge_cost's
+ * fast case only, so it runs only where that case can apply. */
+static void cost_corners(lod *s, const uint32_t *corners, uint32_t n, bool avx)
+{
+#if defined(LOD_HAVE_AVX_COSTS)
+    if (avx && !s->attr_channels && s->opt.mode != GEO_LOD_HALFEDGE) {
+        cost_corners_avx(s, corners, n);
+        return;
+    }
+#endif
+    (void)avx;
+    cost_corners_scalar(s, corners, n);
 }
 
 /* ---- set-up ------------------------------------------------------------ */
@@ -1784,6 +1927,11 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
             live[live_count++] = t;
     /* Closed surfaces skip the boundary-edge test of every triangle. */
     bool any_border = s->nv > 0 && memchr(s->border, 1, s->nv) != NULL;
+#if defined(LOD_HAVE_AVX_COSTS)
+    bool avx = __builtin_cpu_supports("avx");
+#else
+    bool avx = false;
+#endif
     while (s->live_tris > target && !st) {
         size_t need = (size_t)s->live_tris * 3;
         if (need > cap) {
@@ -1830,21 +1978,25 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
                 }
             }
         }
-        uint32_t m = 0;
+        /* Drop the refused edges and list those without a cost (in `order`,
+         * free until the sort), cost those in a batch, then keep the finite. */
+        uint32_t open = 0, uncosted = 0;
         for (uint32_t i = 0; i < named; i++) {
-            uint32_t corner = corners[i];
-            uint32_t a = s->tri[corner], b = s->tri[corner - corner % 3 + next_in_tri[corner % 3]];
+            uint32_t corner = corners[i], a, b;
+            corner_ends(s, corner, &a, &b);
             uint32_t refused = s->corner_refused[corner];
             if (refused != NONE && refused >= s->ring_touched[a] && refused >= s->ring_touched[b])
                 continue;
+            corners[open++] = corner;
             float f = s->corner_cost[corner];
-            if (f != f) {
-                double p[3];
-                uint32_t keep;
-                double c = edge_cost(s, a, b, p, &keep);
-                f = isfinite(c) && c < (double)FLT_MAX ? (float)c : INFINITY;
-                s->corner_cost[corner] = f;
-            }
+            if (f != f)
+                order[uncosted++] = corner;
+        }
+        cost_corners(s, order, uncosted, avx);
+        uint32_t m = 0;
+        for (uint32_t i = 0; i < open; i++) {
+            uint32_t corner = corners[i];
+            float f = s->corner_cost[corner];
             if (!isfinite(f))
                 continue;
             memcpy(&bits[m], &f, sizeof f); /* non-negative floats sort like their bits */
