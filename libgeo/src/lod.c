@@ -484,11 +484,11 @@ static inline double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3]
     return edge_cost_general(s, a, b, p, keep);
 }
 
-/* The cost of each listed corner's edge into s->corner_cost, as run_until
- * caches it: a float, infinite for edges that cannot or should not go. */
-static inline void store_corner_cost(lod *s, uint32_t corner, double c)
+/* An edge's cost as run_until caches it per corner: a float, infinite for
+ * edges that cannot or should not go. */
+static inline float cached_cost(double c)
 {
-    s->corner_cost[corner] = isfinite(c) && c < (double)FLT_MAX ? (float)c : INFINITY;
+    return isfinite(c) && c < (double)FLT_MAX ? (float)c : INFINITY;
 }
 
 static inline void corner_ends(const lod *s, uint32_t corner, uint32_t *a, uint32_t *b)
@@ -497,13 +497,13 @@ static inline void corner_ends(const lod *s, uint32_t corner, uint32_t *a, uint3
     *b = s->tri[corner - corner % 3 + next_in_tri[corner % 3]];
 }
 
-static void cost_corners_scalar(lod *s, const uint32_t *corners, uint32_t n)
+/* Fills s->corner_cost[corner[i]] for the edges (a[i], b[i]) leaving them. */
+static void cost_corners_scalar(lod *s, const uint32_t *corner, const uint32_t *a, const uint32_t *b, uint32_t n)
 {
     for (uint32_t i = 0; i < n; i++) {
-        uint32_t a, b, keep;
+        uint32_t keep;
         double p[3];
-        corner_ends(s, corners[i], &a, &b);
-        store_corner_cost(s, corners[i], edge_cost(s, a, b, p, &keep));
+        s->corner_cost[corner[i]] = cached_cost(edge_cost(s, a[i], b[i], p, &keep));
     }
 }
 
@@ -522,12 +522,12 @@ static LOD_AVX void transpose4_pd(__m256d r[4])
     r[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
 }
 
-/* edge_cost_free for four edges, one per lane: each lane does the scalar
- * code's operations in its order (the build contracts no multiply-add), so
- * the costs have the same bits. Returns the lanes where the fast path
- * applied as a bit mask; the others are left to edge_cost_general, as in
- * edge_cost. */
-static LOD_AVX int edge_cost_free4(const lod *s, const uint32_t a[4], const uint32_t b[4], double cost[4])
+/* edge_cost_free for four edges, one per lane, with cached_cost applied:
+ * each lane does the scalar code's operations in its order (the build
+ * contracts no multiply-add), so the costs have the same bits. Returns the
+ * lanes where the fast path held as a bit mask; the others are left to
+ * edge_cost_general, as edge_cost leaves them. */
+static LOD_AVX int edge_cost_free4(const lod *s, const uint32_t *a, const uint32_t *b, float cost[4])
 {
     /* A quadric's terms in three 4-wide loads at offsets 0, 4 and 7 (b1
      * twice), all inside its 11 doubles. */
@@ -538,7 +538,7 @@ static LOD_AVX int edge_cost_free4(const lod *s, const uint32_t a[4], const uint
         q[0][l] = _mm256_add_pd(_mm256_loadu_pd(x), _mm256_loadu_pd(y));
         q[1][l] = _mm256_add_pd(_mm256_loadu_pd(x + 4), _mm256_loadu_pd(y + 4));
         q[2][l] = _mm256_add_pd(_mm256_loadu_pd(x + 7), _mm256_loadu_pd(y + 7));
-        /* The position array has a float of padding for the 4th lane. */
+        /* The position array has a float of padding for the last one. */
         pa[l] = _mm_loadu_ps(s->pos + (size_t)a[l] * 3);
         pb[l] = _mm_loadu_ps(s->pos + (size_t)b[l] * 3);
     }
@@ -575,53 +575,58 @@ static LOD_AVX int edge_cost_free4(const lod *s, const uint32_t a[4], const uint
     __m128 off = _mm_add_ps(_mm_add_ps(_mm_mul_ps(o0, o0), _mm_mul_ps(o1, o1)), _mm_mul_ps(o2, o2));
     __m128 len = _mm_add_ps(_mm_add_ps(_mm_mul_ps(d0, d0), _mm_mul_ps(d1, d1)), _mm_mul_ps(d2, d2));
     __m128 near = _mm_cmp_ps(off, _mm_mul_ps(_mm_set1_ps(4), len), _CMP_LE_OQ); /* also false for NaN */
-    int ok = _mm256_movemask_pd(regular) & _mm_movemask_ps(near);
     __m256d e = ADD(ADD(ADD(MUL(MUL(a00, p0), p0), MUL(MUL(a11, p1), p1)), MUL(MUL(a22, p2), p2)),
                     MUL(two, ADD(ADD(MUL(MUL(a01, p0), p1), MUL(MUL(a02, p0), p2)), MUL(MUL(a12, p1), p2))));
     e = ADD(ADD(e, MUL(two, ADD(ADD(MUL(b0, p0), MUL(b1, p1)), MUL(b2, p2)))), c);
-    /* e > 0 ? e : 0, NaN included. */
-    _mm256_storeu_pd(cost, _mm256_and_pd(e, _mm256_cmp_pd(e, _mm256_setzero_pd(), _CMP_GT_OQ)));
 #undef MUL
 #undef ADD
 #undef SUB
-    return ok;
+    /* e > 0 ? e : 0 (NaN included), then cached_cost, whose isfinite test
+     * only infinity can fail here. */
+    e = _mm256_and_pd(e, _mm256_cmp_pd(e, _mm256_setzero_pd(), _CMP_GT_OQ));
+    __m256d fits = _mm256_cmp_pd(e, _mm256_set1_pd(FLT_MAX), _CMP_LT_OQ);
+    _mm_storeu_ps(cost, _mm256_cvtpd_ps(_mm256_blendv_pd(_mm256_set1_pd(INFINITY), e, fits)));
+    return _mm256_movemask_pd(regular) & _mm_movemask_ps(near);
 }
 
 /* cost_corners_scalar four edges at a time. */
-__attribute__((target("avx"))) static void cost_corners_avx(lod *s, const uint32_t *corners, uint32_t n)
+__attribute__((target("avx"))) static void cost_corners_avx(lod *s, const uint32_t *corner, const uint32_t *a,
+                                                            const uint32_t *b, uint32_t n)
 {
+    /* Most meshes have no locked vertex: then no lane needs the look-ups. */
+    const uint8_t *locked = s->nv > 0 && memchr(s->locked, 1, s->nv) ? s->locked : NULL;
     uint32_t i = 0;
     for (; i + 4 <= n; i += 4) {
-        uint32_t a[4], b[4];
-        double cost[4];
-        for (int l = 0; l < 4; l++)
-            corner_ends(s, corners[i + l], &a[l], &b[l]);
-        int ok = edge_cost_free4(s, a, b, cost);
+        float cost[4];
+        int ok = edge_cost_free4(s, a + i, b + i, cost);
+        if (locked) /* the flags are 0 or 1 */
+            ok &= ~((locked[a[i]] | locked[b[i]]) | (locked[a[i + 1]] | locked[b[i + 1]]) << 1 |
+                    (locked[a[i + 2]] | locked[b[i + 2]]) << 2 | (locked[a[i + 3]] | locked[b[i + 3]]) << 3);
         for (int l = 0; l < 4; l++) {
-            if (!(ok >> l & 1) || s->locked[a[l]] || s->locked[b[l]]) {
-                double p[3];
+            if (!(ok >> l & 1)) {
                 uint32_t keep;
-                cost[l] = edge_cost_general(s, a[l], b[l], p, &keep);
+                double p[3];
+                cost[l] = cached_cost(edge_cost_general(s, a[i + l], b[i + l], p, &keep));
             }
-            store_corner_cost(s, corners[i + l], cost[l]);
+            s->corner_cost[corner[i + l]] = cost[l];
         }
     }
-    cost_corners_scalar(s, corners + i, n - i);
+    cost_corners_scalar(s, corner + i, a + i, b + i, n - i);
 }
 #endif
 
-/* Costs the listed corners' edges. The four-wide path covers edge_cost's
- * fast case only, so it runs only where that case can apply. */
-static void cost_corners(lod *s, const uint32_t *corners, uint32_t n, bool avx)
+/* Costs the listed edges. The four-wide path covers edge_cost's fast case
+ * only, so it runs only where that case can apply. */
+static void cost_corners(lod *s, const uint32_t *corner, const uint32_t *a, const uint32_t *b, uint32_t n, bool avx)
 {
 #if defined(LOD_HAVE_AVX_COSTS)
     if (avx && !s->attr_channels && s->opt.mode != GEO_LOD_HALFEDGE) {
-        cost_corners_avx(s, corners, n);
+        cost_corners_avx(s, corner, a, b, n);
         return;
     }
 #endif
     (void)avx;
-    cost_corners_scalar(s, corners, n);
+    cost_corners_scalar(s, corner, a, b, n);
 }
 
 /* ---- set-up ------------------------------------------------------------ */
@@ -1978,9 +1983,11 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
                 }
             }
         }
-        /* Drop the refused edges and list those without a cost (in `order`,
-         * free until the sort), cost those in a batch, then keep the finite. */
+        /* Drop the refused edges and list those without a cost, cost those
+         * in a batch, then keep the finite. (The list's corners and ends go
+         * in `order`, `scratch` and `bits`, free until the sort.) */
         uint32_t open = 0, uncosted = 0;
+        uint32_t *uncosted_corner = order, *uncosted_a = scratch, *uncosted_b = bits;
         for (uint32_t i = 0; i < named; i++) {
             uint32_t corner = corners[i], a, b;
             corner_ends(s, corner, &a, &b);
@@ -1989,10 +1996,13 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
                 continue;
             corners[open++] = corner;
             float f = s->corner_cost[corner];
-            if (f != f)
-                order[uncosted++] = corner;
+            if (f != f) {
+                uncosted_corner[uncosted] = corner;
+                uncosted_a[uncosted] = a;
+                uncosted_b[uncosted++] = b;
+            }
         }
-        cost_corners(s, order, uncosted, avx);
+        cost_corners(s, uncosted_corner, uncosted_a, uncosted_b, uncosted, avx);
         uint32_t m = 0;
         for (uint32_t i = 0; i < open; i++) {
             uint32_t corner = corners[i];
