@@ -9,6 +9,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <float.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -525,8 +526,11 @@ static LOD_AVX void transpose4_pd(__m256d r[4])
 /* edge_cost_free for four edges, one per lane, with cached_cost applied:
  * each lane does the scalar code's operations in its order (the build
  * contracts no multiply-add), so the costs have the same bits. Returns the
- * lanes where the fast path held as a bit mask; the others are left to
- * edge_cost_general, as edge_cost leaves them. */
+ * lanes where the fast path held as a bit mask; the others' costs are
+ * meaningless, left to edge_cost_general as edge_cost leaves them. */
+_Static_assert(offsetof(quadric, b1) == 7 * sizeof(double) && sizeof(quadric) == 11 * sizeof(double),
+               "edge_cost_free4 loads a quadric as doubles 0-3, 4-7 and 7-10");
+
 static LOD_AVX int edge_cost_free4(const lod *s, const uint32_t *a, const uint32_t *b, float cost[4])
 {
     /* A quadric's terms in three 4-wide loads at offsets 0, 4 and 7 (b1
