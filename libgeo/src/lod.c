@@ -767,59 +767,100 @@ static bool agrees_with_source_at(const lod *s, const double n[3], const double 
                                   const float *pw, const uint32_t hint[3]);
 
 #if defined(__SSE2__)
-/* The lanes of x y z (w ignored) as the scalar code forms them: cross
- * products lane by lane, dot products summed x, y, then z. */
+/* The lanes of x y z (w ignored) as the scalar code forms them: each lane
+ * the same two products and difference, with one shuffle fewer (the
+ * difference is formed one lane early and rotated into place). */
 static inline __m128 cross_ps(__m128 a, __m128 b)
 {
-    __m128 a_yzx = _mm_shuffle_ps(a, a, _MM_SHUFFLE(3, 0, 2, 1)), b_zxy = _mm_shuffle_ps(b, b, _MM_SHUFFLE(3, 1, 0, 2));
-    __m128 a_zxy = _mm_shuffle_ps(a, a, _MM_SHUFFLE(3, 1, 0, 2)), b_yzx = _mm_shuffle_ps(b, b, _MM_SHUFFLE(3, 0, 2, 1));
-    return _mm_sub_ps(_mm_mul_ps(a_yzx, b_zxy), _mm_mul_ps(a_zxy, b_yzx));
+    __m128 a_yzx = _mm_shuffle_ps(a, a, _MM_SHUFFLE(3, 0, 2, 1)), b_yzx = _mm_shuffle_ps(b, b, _MM_SHUFFLE(3, 0, 2, 1));
+    __m128 c = _mm_sub_ps(_mm_mul_ps(a, b_yzx), _mm_mul_ps(a_yzx, b));
+    return _mm_shuffle_ps(c, c, _MM_SHUFFLE(3, 0, 2, 1));
 }
 
-static inline float dot3_ps(__m128 a, __m128 b)
+/* The dot products of four pairs, each summed x, y, then z like the
+ * scalar code, lane i holding pair i's. */
+static inline __m128 dot3x4_ps(__m128 a0, __m128 b0, __m128 a1, __m128 b1, __m128 a2, __m128 b2, __m128 a3,
+                               __m128 b3)
 {
-    __m128 m = _mm_mul_ps(a, b);
-    __m128 xy = _mm_add_ss(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 1, 1, 1)));
-    return _mm_cvtss_f32(_mm_add_ss(xy, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 2, 2, 2))));
+    __m128 m0 = _mm_mul_ps(a0, b0), m1 = _mm_mul_ps(a1, b1), m2 = _mm_mul_ps(a2, b2), m3 = _mm_mul_ps(a3, b3);
+    __m128 xy01 = _mm_unpacklo_ps(m0, m1), xy23 = _mm_unpacklo_ps(m2, m3);
+    __m128 zw01 = _mm_unpackhi_ps(m0, m1), zw23 = _mm_unpackhi_ps(m2, m3);
+    __m128 x = _mm_movelh_ps(xy01, xy23), y = _mm_movehl_ps(xy23, xy01), z = _mm_movelh_ps(zw01, zw23);
+    return _mm_add_ps(_mm_add_ps(x, y), z);
 }
 #endif
 
-/* Whether moving `v` to p keeps every triangle around v (except those also
- * containing `other`, which vanish) within 90° of its normal and non-degenerate. */
-static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const double p[3])
+/* Moving a vertex from `from` to `to`, what the test of each of its
+ * triangles reads again: loaded once per walk over the vertex's corners. */
+typedef struct vertex_move {
+#if defined(__SSE2__)
+    __m128 from, to, normal;
+#else
+    const float *from, *normal;
+    float to[3];
+#endif
+} vertex_move;
+
+static inline vertex_move vertex_move_of(const lod *s, uint32_t v, const float to[3])
+{
+    vertex_move m;
+#if defined(__SSE2__)
+    /* Positions and area normals are padded for the fourth lane. */
+    m.from = _mm_loadu_ps(s->pos + (size_t)v * 3);
+    m.to = _mm_set_ps(0, to[2], to[1], to[0]);
+    m.normal = _mm_loadu_ps(s->area_normal + (size_t)v * 3);
+#else
+    m.from = s->pos + (size_t)v * 3;
+    m.normal = s->area_normal + (size_t)v * 3;
+    for (int k = 0; k < 3; k++)
+        m.to[k] = to[k];
+#endif
+    return m;
+}
+
+/* Whether the moving vertex's triangle (v, u, w), in that winding, stays
+ * within 90° of its normal, non-degenerate, and facing the way of the
+ * original surface its corners stand for (many small turns can add up to a
+ * flip). Single precision is plenty for signs and a 1e-6 ratio of areas. */
+static inline bool turn_keeps_orientation(const lod *s, const vertex_move *m, uint32_t u, uint32_t w)
+{
+#if defined(__SSE2__)
+    __m128 vu = _mm_loadu_ps(s->pos + (size_t)u * 3), vw = _mm_loadu_ps(s->pos + (size_t)w * 3);
+    __m128 n0 = cross_ps(_mm_sub_ps(vu, m->from), _mm_sub_ps(vw, m->from));
+    __m128 n1 = cross_ps(_mm_sub_ps(vu, m->to), _mm_sub_ps(vw, m->to));
+    __m128 o = _mm_add_ps(_mm_add_ps(m->normal, _mm_loadu_ps(s->area_normal + (size_t)u * 3)),
+                          _mm_loadu_ps(s->area_normal + (size_t)w * 3));
+    float d[4]; /* n0.n1, n0.n0, n1.n1, n1.o */
+    _mm_storeu_ps(d, dot3x4_ps(n0, n1, n0, n0, n1, n1, n1, o));
+    return d[0] > 0 && !(d[2] <= 1e-12f * d[1]) && d[3] > 0;
+#else
+    const float *pv = m->from, *q = m->to, *pu = s->pos + (size_t)u * 3, *pw = s->pos + (size_t)w * 3;
+    float e1[3] = {pu[0] - pv[0], pu[1] - pv[1], pu[2] - pv[2]};
+    float e2[3] = {pw[0] - pv[0], pw[1] - pv[1], pw[2] - pv[2]};
+    float f1[3] = {pu[0] - q[0], pu[1] - q[1], pu[2] - q[2]};
+    float f2[3] = {pw[0] - q[0], pw[1] - q[1], pw[2] - q[2]};
+    float n0[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    float n1[3] = {f1[1] * f2[2] - f1[2] * f2[1], f1[2] * f2[0] - f1[0] * f2[2], f1[0] * f2[1] - f1[1] * f2[0]};
+    float dot = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
+    float l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+    float l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
+    if (!(dot > 0) || l1 <= 1e-12f * l0)
+        return false;
+    const float *ov = m->normal, *ou = s->area_normal + (size_t)u * 3, *ow = s->area_normal + (size_t)w * 3;
+    return n1[0] * (ov[0] + ou[0] + ow[0]) + n1[1] * (ov[1] + ou[1] + ow[1]) + n1[2] * (ov[2] + ou[2] + ow[2]) > 0;
+#endif
+}
+
+/* The deep test's orientation test: whether moving `v` to p keeps every
+ * triangle around v (except those also containing `other`, which vanish)
+ * within 90° of its normal and non-degenerate, and agreeing with the source
+ * itself rather than with the area normals (coarse vertices stand for
+ * regions whose normals nearly cancel). The shallow test is folded into
+ * link_condition's walks. */
+static bool keeps_orientation_deep(const lod *s, uint32_t v, uint32_t other, const double p[3])
 {
     const float *pv = s->pos + (size_t)v * 3;
-    /* Single precision is plenty for signs and a 1e-6 ratio of areas. */
     const float q[3] = {(float)p[0], (float)p[1], (float)p[2]};
-#if defined(__SSE2__)
-    /* The same float operations four lanes wide (positions and area
-     * normals are padded for the fourth); the deep test takes the scalar
-     * path below. */
-    if (!s->deep) {
-        const __m128 vv = _mm_loadu_ps(pv), vq = _mm_set_ps(0, q[2], q[1], q[0]);
-        const __m128 ov = _mm_loadu_ps(s->area_normal + (size_t)v * 3);
-        for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
-            uint32_t t = c / 3, j = c - t * 3;
-            const uint32_t *x = s->tri + (size_t)t * 3;
-            if (x[0] == NONE)
-                continue;
-            uint32_t u = x[next_in_tri[j]], w = x[prev_in_tri[j]];
-            if (u == other || w == other)
-                continue;
-            __m128 vu = _mm_loadu_ps(s->pos + (size_t)u * 3), vw = _mm_loadu_ps(s->pos + (size_t)w * 3);
-            __m128 n0 = cross_ps(_mm_sub_ps(vu, vv), _mm_sub_ps(vw, vv));
-            __m128 n1 = cross_ps(_mm_sub_ps(vu, vq), _mm_sub_ps(vw, vq));
-            float dot = dot3_ps(n0, n1), l0 = dot3_ps(n0, n0), l1 = dot3_ps(n1, n1);
-            if (!(dot > 0) || l1 <= 1e-12f * l0)
-                return false;
-            __m128 o = _mm_add_ps(_mm_add_ps(ov, _mm_loadu_ps(s->area_normal + (size_t)u * 3)),
-                                  _mm_loadu_ps(s->area_normal + (size_t)w * 3));
-            if (!(dot3_ps(n1, o) > 0))
-                return false;
-        }
-        return true;
-    }
-#endif
     for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
         uint32_t t = c / 3, j = c - t * 3;
         const uint32_t *x = s->tri + (size_t)t * 3;
@@ -841,19 +882,6 @@ static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const do
         float l1 = n1f[0] * n1f[0] + n1f[1] * n1f[1] + n1f[2] * n1f[2];
         if (!(dot > 0) || l1 <= 1e-12f * l0)
             return false;
-        /* Many small turns can add up to a flip: also compare with the
-         * original surface the triangle's corners stand for. */
-        const float *ov = s->area_normal + (size_t)v * 3, *ou = s->area_normal + (size_t)u * 3,
-                    *ow = s->area_normal + (size_t)w * 3;
-        float orig = n1f[0] * (ov[0] + ou[0] + ow[0]) + n1f[1] * (ov[1] + ou[1] + ow[1]) +
-                     n1f[2] * (ov[2] + ou[2] + ow[2]);
-        /* In the deep test the source itself is asked instead (coarse
-         * vertices stand for regions whose normals nearly cancel). */
-        if (!s->deep) {
-            if (!(orig > 0))
-                return false;
-            continue;
-        }
         double n1[3] = {n1f[0], n1f[1], n1f[2]};
         uint32_t hint[3] = {v, u, w};
         if (!agrees_with_source_at(s, n1, p, pu, pw, hint))
@@ -862,17 +890,32 @@ static bool keeps_orientation(const lod *s, uint32_t v, uint32_t other, const do
     return true;
 }
 
-/* Removes dead triangles' corners from v's list (so walks stay short). */
-static void prune_corners(lod *s, uint32_t v)
+/* Drops dead triangles' corners from the list at *link on, and marks the
+ * rest changed: each vertex of their triangles sees its refusals expire,
+ * and both of the triangle's edges at the corner's vertex are to be
+ * costed again. Corners of the removed vertex (repoint) are pointed at
+ * keep first. Returns the list's end. */
+static inline uint32_t *refresh_corners(lod *s, uint32_t *link, uint32_t keep, bool repoint)
 {
-    uint32_t *link = &s->first_corner[v];
-    while (*link != NONE) {
-        uint32_t c = *link;
-        if (tri_dead(s, c / 3))
-            *link = s->next_corner[c];
-        else
-            link = &s->next_corner[c];
+    for (uint32_t cn; (cn = *link) != NONE;) {
+        uint32_t t = cn / 3, j = cn - t * 3;
+        uint32_t *x = s->tri + (size_t)t * 3;
+        if (x[0] == NONE) {
+            *link = s->next_corner[cn];
+            continue;
+        }
+        link = &s->next_corner[cn];
+        if (repoint)
+            x[j] = keep;
+        /* keep's own is stamped already */
+        s->ring_touched[x[next_in_tri[j]]] = s->clock;
+        s->ring_touched[x[prev_in_tri[j]]] = s->clock;
+        /* Every edge at keep is in one of these faces, named by keep's
+         * corner (keep -> next) or the one before it (prev -> keep). */
+        s->corner_cost[cn] = NAN;
+        s->corner_cost[t * 3 + prev_in_tri[j]] = NAN;
     }
+    return link;
 }
 
 /* Whether a has a live triangle over the two vertices of x other than b
@@ -900,51 +943,66 @@ static bool has_triangle_over(const lod *s, uint32_t a, uint32_t b, const uint32
  * (b, c, d) would become (a, c, d) where a has that one already. Anywhere
  * else removing a vertex of valence three is valid (its three triangles
  * become one), and coarse results cannot do without it. The walks also prune
- * dead triangles' corners from both lists, as prune_corners would (a walk
- * cut short leaves the rest for later). */
-static bool link_condition(lod *s, uint32_t a, uint32_t b, uint32_t *shared, uint32_t *shared_count)
+ * dead triangles' corners from both lists (a walk cut short leaves the rest
+ * for later). With test_turns they also visit every triangle that survives
+ * the collapse, with a or b moving to `to`: *turns_ok says whether all of
+ * them keep their orientation (turn_keeps_orientation), which spares two
+ * more walks over the same corners. */
+static bool link_condition(lod *s, uint32_t a, uint32_t b, const float to[3], bool test_turns, bool *turns_ok,
+                           uint32_t *shared, uint32_t *shared_count)
 {
     uint32_t tag_a = ++s->tag, tag_apex = ++s->tag;
     *shared_count = 0;
+    bool flipped = false;
+    vertex_move m = vertex_move_of(s, a, to);
     for (uint32_t *link = &s->first_corner[a], c; (c = *link) != NONE;) {
-        uint32_t t = c / 3;
+        uint32_t t = c / 3, j = c - t * 3;
         const uint32_t *x = s->tri + t * 3;
         if (x[0] == NONE) {
             *link = s->next_corner[c];
             continue;
         }
         link = &s->next_corner[c];
-        bool has_b = x[0] == b || x[1] == b || x[2] == b;
-        for (int k = 0; k < 3; k++)
-            if (x[k] != a && x[k] != b && s->mark[x[k]] != tag_apex)
-                s->mark[x[k]] = has_b ? tag_apex : tag_a;
+        /* x[j] is a: the other two corners are the ones to look at. */
+        uint32_t ends[2] = {x[next_in_tri[j]], x[prev_in_tri[j]]};
+        bool has_b = ends[0] == b || ends[1] == b;
+        for (int k = 0; k < 2; k++)
+            if (ends[k] != a && ends[k] != b && s->mark[ends[k]] != tag_apex)
+                s->mark[ends[k]] = has_b ? tag_apex : tag_a;
         if (has_b) {
             if (*shared_count == 2)
                 return false; /* non-manifold edge */
             shared[(*shared_count)++] = t;
+        } else if (test_turns && !flipped) {
+            flipped = !turn_keeps_orientation(s, &m, ends[0], ends[1]);
         }
     }
+    m = vertex_move_of(s, b, to);
     for (uint32_t *link = &s->first_corner[b], c; (c = *link) != NONE;) {
-        uint32_t t = c / 3;
+        uint32_t t = c / 3, j = c - t * 3;
         const uint32_t *x = s->tri + t * 3;
         if (x[0] == NONE) {
             *link = s->next_corner[c];
             continue;
         }
         link = &s->next_corner[c];
-        if (x[0] == a || x[1] == a || x[2] == a)
+        uint32_t ends[2] = {x[next_in_tri[j]], x[prev_in_tri[j]]}; /* x[j] is b */
+        if (ends[0] == a || ends[1] == a)
             continue;
         int apexes = 0;
-        for (int k = 0; k < 3; k++) {
-            if (x[k] == b)
+        for (int k = 0; k < 2; k++) {
+            if (ends[k] == b)
                 continue;
-            if (s->mark[x[k]] == tag_a)
+            if (s->mark[ends[k]] == tag_a)
                 return false; /* a common neighbour that is no apex */
-            apexes += s->mark[x[k]] == tag_apex;
+            apexes += s->mark[ends[k]] == tag_apex;
         }
         if (apexes == 2 && has_triangle_over(s, a, b, x))
             return false; /* b's triangle over both apexes would double a's */
+        if (test_turns && !flipped)
+            flipped = !turn_keeps_orientation(s, &m, ends[0], ends[1]);
     }
+    *turns_ok = !flipped;
     return *shared_count > 0;
 }
 
@@ -1265,8 +1323,11 @@ static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
         return GEO_OK;
     uint32_t gone = keep == a ? b : a;
     uint32_t shared[2], shared_count;
+    const float to[3] = {(float)p[0], (float)p[1], (float)p[2]};
+    bool turns_ok;
     /* An interior edge joining two boundary vertices would pinch the surface. */
-    if (!link_condition(s, a, b, shared, &shared_count) || (s->border[a] && s->border[b] && shared_count == 2)) {
+    if (!link_condition(s, a, b, to, !s->deep, &turns_ok, shared, &shared_count) ||
+        (s->border[a] && s->border[b] && shared_count == 2)) {
         if (s->stats)
             s->stats->rejected_topology++;
         *refused = true;
@@ -1274,7 +1335,9 @@ static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
     }
     double weight = s->q[a].w + s->q[b].w;
     double error = sqrt(cost / (weight > 1e-300 ? weight : 1e-300)); /* fmax, without the call */
-    if (!keeps_orientation(s, gone, keep, p) || !keeps_orientation(s, keep, gone, p)) {
+    if (s->deep && turns_ok)
+        turns_ok = keeps_orientation_deep(s, gone, keep, p) && keeps_orientation_deep(s, keep, gone, p);
+    if (!turns_ok) {
         if (s->stats)
             s->stats->rejected_flip++;
         *refused = true;
@@ -1312,32 +1375,18 @@ static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
     for (uint32_t i = 0; i < shared_count; i++)
         s->tri[shared[i] * 3] = NONE;
     s->live_tris -= shared_count;
-    /* Re-point the removed vertex's corners and splice its list onto keep's. */
-    uint32_t last = NONE;
-    for (uint32_t cn = s->first_corner[gone]; cn != NONE; cn = s->next_corner[cn]) {
-        if (!tri_dead(s, cn / 3))
-            s->tri[cn] = keep;
-        last = cn;
-    }
-    if (last != NONE) {
-        s->next_corner[last] = s->first_corner[keep];
-        s->first_corner[keep] = s->first_corner[gone];
-    }
-    s->first_corner[gone] = NONE;
-    prune_corners(s, keep);
-    /* Whether a collapse is valid depends on the triangles around its ends,
-     * so every vertex of keep's new ring sees its refusals expire. */
+    /* The removed vertex's corners, pointed at keep, go in front of keep's
+     * own; the walks drop the removed triangles' corners on the way (all
+     * the dead ones left, link_condition having pruned the rest). Whether
+     * a collapse is valid depends on the triangles around its ends, so
+     * every vertex of keep's new ring sees its refusals expire. */
     s->ring_touched[keep] = s->clock;
-    for (uint32_t cn = s->first_corner[keep]; cn != NONE; cn = s->next_corner[cn]) {
-        uint32_t t = cn / 3, j = cn - t * 3;
-        const uint32_t *x = s->tri + (size_t)t * 3;
-        for (int k = 0; k < 3; k++)
-            s->ring_touched[x[k]] = s->clock;
-        /* Every edge at keep is in one of these faces, named by keep's
-         * corner (keep -> next) or the one before it (prev -> keep). */
-        s->corner_cost[cn] = NAN;
-        s->corner_cost[t * 3 + prev_in_tri[j]] = NAN;
-    }
+    uint32_t keep_list = s->first_corner[keep];
+    s->first_corner[keep] = s->first_corner[gone];
+    s->first_corner[gone] = NONE;
+    uint32_t *end = refresh_corners(s, &s->first_corner[keep], keep, true);
+    *end = keep_list;
+    refresh_corners(s, end, keep, false);
     if (s->records) {
         s->records[s->record_count].removed = gone;
         s->records[s->record_count].kept = keep;
