@@ -830,9 +830,12 @@ static inline bool turn_keeps_orientation(const lod *s, const vertex_move *m, ui
     __m128 n1 = cross_ps(_mm_sub_ps(vu, m->to), _mm_sub_ps(vw, m->to));
     __m128 o = _mm_add_ps(_mm_add_ps(m->normal, _mm_loadu_ps(s->area_normal + (size_t)u * 3)),
                           _mm_loadu_ps(s->area_normal + (size_t)w * 3));
-    float d[4]; /* n0.n1, n0.n0, n1.n1, n1.o */
-    _mm_storeu_ps(d, dot3x4_ps(n0, n1, n0, n0, n1, n1, n1, o));
-    return d[0] > 0 && !(d[2] <= 1e-12f * d[1]) && d[3] > 0;
+    __m128 d = dot3x4_ps(n0, n1, n0, n0, n1, n1, n1, o); /* n0.n1, n0.n0, n1.n1, n1.o */
+    /* n0.n1 > 0 and n1.o > 0 (lanes 0 and 3), and not n1.n1 <= 1e-12 n0.n0
+     * (lane 2), tested all at once. */
+    __m128 tiny = _mm_mul_ps(_mm_shuffle_ps(d, d, _MM_SHUFFLE(1, 1, 1, 1)), _mm_set1_ps(1e-12f));
+    int pass = (_mm_movemask_ps(_mm_cmpgt_ps(d, _mm_setzero_ps())) & 9) | (_mm_movemask_ps(_mm_cmpnle_ps(d, tiny)) & 4);
+    return pass == 13;
 #else
     const float *pv = m->from, *q = m->to, *pu = s->pos + (size_t)u * 3, *pw = s->pos + (size_t)w * 3;
     float e1[3] = {pu[0] - pv[0], pu[1] - pv[1], pu[2] - pv[2]};
@@ -1352,7 +1355,7 @@ static geo_status try_collapse(lod *s, candidate c, bool *done, bool *refused)
     s->worst = error > s->worst ? error : s->worst;
 
     s->clock++;
-    if (s->opt.mode == GEO_LOD_COLLAPSE)
+    if (s->opt.mode == GEO_LOD_COLLAPSE && (s->uvs || s->colors || s->normals)) /* else nothing to blend */
         lerp_attributes(s, keep, gone, p);
     if (s->attr_channels) {
         if (s->opt.mode == GEO_LOD_COLLAPSE && !s->locked[keep]) {
