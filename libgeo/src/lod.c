@@ -966,7 +966,8 @@ static bool link_condition(lod *s, uint32_t a, uint32_t b, const float to[3], bo
             continue;
         }
         link = &s->next_corner[c];
-        /* x[j] is a: the other two corners are the ones to look at. */
+        /* x[j] is a (a live triangle's corner in v's list sits at v), so
+         * the other two corners are the ones to look at. */
         uint32_t ends[2] = {x[next_in_tri[j]], x[prev_in_tri[j]]};
         bool has_b = ends[0] == b || ends[1] == b;
         for (int k = 0; k < 2; k++)
