@@ -665,7 +665,7 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     s->nv = m->vertex_count;
     s->nt = (uint32_t)nt;
     size_t nv = s->nv ? s->nv : 1, ntri = s->nt ? s->nt : 1;
-    /* One float of padding: keeps_orientation loads a position 4 wide. */
+    /* One float of padding: the orientation test and the four-wide costing load a position 4 wide. */
     s->pos = malloc((nv * 3 + 1) * sizeof *s->pos);
     s->tri = malloc(ntri * 3 * sizeof *s->tri);
     if (m->group_count || m->face_materials)
