@@ -1981,7 +1981,7 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
 {
     *exhausted = false;
     uint32_t *corners = NULL, *bits = NULL, *order = NULL, *scratch = NULL, *live = NULL;
-    size_t cap = 0;
+    size_t cap = 0, list_cap = 0;
     bool rescue = false;
     geo_status st = GEO_OK;
     /* Live triangles, compacted as each pass walks them. */
@@ -2002,13 +2002,9 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
     while (s->live_tris > target && !st) {
         size_t need = (size_t)s->live_tris * 3;
         if (need > cap) {
-            free(corners), free(bits), free(order), free(scratch);
+            free(corners);
             cap = need;
-            corners = malloc(cap * sizeof *corners);
-            bits = malloc(cap * sizeof *bits);
-            order = malloc(cap * sizeof *order);
-            scratch = malloc(cap * sizeof *scratch);
-            if (!corners || !bits || !order || !scratch) {
+            if (!(corners = malloc(cap * sizeof *corners))) {
                 st = geo_fail_oom();
                 break;
             }
@@ -2043,6 +2039,19 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
                     if (a > b && s->border[a] && s->border[b] && is_boundary_edge(s, a, b))
                         corners[named++] = t * 3 + k;
                 }
+            }
+        }
+        /* The edges' lists, sized for the edges named (about half the
+         * corners) rather than every corner. */
+        if (named > list_cap) {
+            free(bits), free(order), free(scratch);
+            list_cap = named;
+            bits = malloc(list_cap * sizeof *bits);
+            order = malloc(list_cap * sizeof *order);
+            scratch = malloc(list_cap * sizeof *scratch);
+            if (!bits || !order || !scratch) {
+                st = geo_fail_oom();
+                break;
             }
         }
         /* Drop the refused edges and list those without a cost, cost those
