@@ -160,6 +160,7 @@ typedef struct lod {
     uint32_t record_count;
     double max_error_abs, diag;
     double area; /* of the source's triangles */
+    double longest_edge; /* how far a source triangle reaches from its first corner; set for queries without the grid */
     float box_lo[3], box_hi[3]; /* the source's bounding box */
     geo_lod_stats *stats;
     /* Big faces can fold over thin parts while every local test passes, so
@@ -1387,82 +1388,121 @@ static inline double slab_distance2(const source_grid *g, double x, uint32_t i, 
     return d * d;
 }
 
+/* One query of agrees_with_source_near: the centroid, the face's normal,
+ * and the sweep's running bounds. */
+typedef struct near_query {
+    const float *pos;
+    double p[3], nn;
+    float n[3]; /* float, as the products of the normals' dot are formed */
+    double best, bound, limit, slack;
+    int sweep;
+} near_query;
+
+/* One source triangle of a sweep: the first lowers the nearest distance,
+ * the second asks every triangle within a hair of it. False: one of those
+ * disagrees. */
+static inline bool near_visit(near_query *q, const uint32_t v[3])
+{
+    const float *q0 = q->pos + (size_t)v[0] * 3, *q1 = q->pos + (size_t)v[1] * 3, *q2 = q->pos + (size_t)v[2] * 3;
+    double d2 = triangle_distance2(q->p, q0, q1, q2);
+    if (q->sweep == 0) {
+        if (d2 < q->best) {
+            q->best = d2;
+            q->bound = sqrt(d2) + q->slack;
+        }
+        return true;
+    }
+    if (d2 > q->limit)
+        return true;
+    float e1[3] = {q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]};
+    float e2[3] = {q2[0] - q0[0], q2[1] - q0[1], q2[2] - q0[2]};
+    const float nf[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    double dot = q->n[0] * nf[0] + q->n[1] * nf[1] + q->n[2] * nf[2];
+    double ff = (double)nf[0] * nf[0] + (double)nf[1] * nf[1] + (double)nf[2] * nf[2];
+    return !(ff > 0) || dot > 1e-4 * sqrt(q->nn * ff);
+}
+
+/* A sweep over the grid's cells within reach. A triangle whose ball lies
+ * farther than the bound (with a margin far above the rounding of either
+ * distance) can neither be nearer nor within the hair, so it is passed over
+ * without its exact distance. */
+static bool near_sweep_grid(const source_grid *g, near_query *q)
+{
+    const double *p = q->p;
+    double r = sqrt(q->limit) + g->reach;
+    uint32_t c0[3], c1[3];
+    for (int k = 0; k < 3; k++) {
+        c0[k] = grid_coord(g, (float)(p[k] - r), k);
+        c1[k] = grid_coord(g, (float)(p[k] + r), k);
+    }
+    for (uint32_t z = c0[2]; z <= c1[2]; z++)
+        for (uint32_t y = c0[1]; y <= c1[1]; y++) {
+            uint32_t row_id = z * g->dim[1] + y, row = row_id * g->dim[0];
+            /* A row whose box (a little wider, for the rounding of the
+             * binning; open outwards at the grid's sides, which take what
+             * lies beyond) is farther than its largest ball plus the bound
+             * holds nothing nearer. */
+            double rr = g->row_reach[row_id] + q->bound;
+            if (slab_distance2(g, p[1], y, 1) + slab_distance2(g, p[2], z, 2) > rr * rr)
+                continue;
+            for (uint32_t i = g->cell_start[row + c0[0]], e = g->cell_start[row + c1[0] + 1]; i < e; i++) {
+                uint32_t t = g->cell_tri[i];
+                const float *sp = g->sphere + (size_t)t * 4;
+                double dx = p[0] - sp[0], dy = p[1] - sp[1], dz = p[2] - sp[2], br = sp[3] + q->bound;
+                if (dx * dx + dy * dy + dz * dz > br * br)
+                    continue;
+                if (!near_visit(q, g->corner + (size_t)t * 3))
+                    return false;
+            }
+        }
+    return true;
+}
+
+/* The same sweep over every source triangle of a triangle mesh, without the
+ * grid (cheaper for a query or two): a triangle lies within its longer edge
+ * at its first corner of that corner, so one whose first corner is farther
+ * than the bound plus the longest such edge is passed over. */
+static bool near_sweep_all(const lod *s, near_query *q)
+{
+    const uint32_t *v = s->src->indices;
+    double reach = q->bound + s->longest_edge;
+    for (uint32_t t = 0; t < s->src->face_count; t++, v += 3) {
+        const float *a = q->pos + (size_t)v[0] * 3;
+        double dx = q->p[0] - a[0], dy = q->p[1] - a[1], dz = q->p[2] - a[2];
+        if (dx * dx + dy * dy + dz * dz > reach * reach)
+            continue;
+        if (!near_visit(q, v))
+            return false;
+        reach = q->bound + s->longest_edge;
+    }
+    return true;
+}
+
 /* Whether a face with (unnormalised) normal n and centroid c faces the same
  * way as the original surface nearest c. The source positions of `hint`
  * (the face's vertices) bound the search. Ties count against: when several source triangles
  * are (nearly) equally near, as at a crease, every one of them must agree,
- * since a comparison may pick any of them. */
+ * since a comparison may pick any of them. Two sweeps: the nearest distance,
+ * then every triangle within a hair of it. The answer depends neither on
+ * the order the triangles are met in nor on whether the grid is there. */
 static bool agrees_with_source_near(const lod *s, const float n[3], const float c[3], const uint32_t hint[3])
 {
-    const source_grid *g = s->grid;
-    const float *pos = s->src->positions;
-    double p[3] = {c[0], c[1], c[2]};
-    double best = INFINITY;
+    near_query q = {.pos = s->src->positions, .p = {c[0], c[1], c[2]}, .n = {n[0], n[1], n[2]}, .best = INFINITY};
     for (int j = 0; j < 3; j++) {
-        const float *ph = pos + (size_t)hint[j] * 3;
-        double d[3] = {(double)ph[0] - p[0], (double)ph[1] - p[1], (double)ph[2] - p[2]};
+        const float *ph = q.pos + (size_t)hint[j] * 3;
+        double d[3] = {(double)ph[0] - q.p[0], (double)ph[1] - q.p[1], (double)ph[2] - q.p[2]};
         double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        best = d2 < best ? d2 : best;
+        q.best = d2 < q.best ? d2 : q.best;
     }
-    double nn = (double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2];
-    if (!(nn > 0))
+    q.nn = (double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2];
+    if (!(q.nn > 0))
         return false;
-    /* Two sweeps over the cells within reach: the nearest distance, then
-     * every triangle within a hair of it. A triangle whose ball lies
-     * farther than that (with a margin far above the rounding of either
-     * distance) can neither be nearer nor within the hair, so it is passed
-     * over without its exact distance. */
-    double slack = 1e-6 * s->diag + 1e-30;
-    for (int sweep = 0; sweep < 2; sweep++) {
-        double limit = sweep == 0 ? best : best * (1 + 1e-4) + 1e-14 * s->diag * s->diag;
-        double root = sqrt(limit), r = root + g->reach;
-        double bound = root + slack;
-        uint32_t c0[3], c1[3];
-        for (int k = 0; k < 3; k++) {
-            c0[k] = grid_coord(g, (float)(p[k] - r), k);
-            c1[k] = grid_coord(g, (float)(p[k] + r), k);
-        }
-        for (uint32_t z = c0[2]; z <= c1[2]; z++)
-            for (uint32_t y = c0[1]; y <= c1[1]; y++) {
-                uint32_t row_id = z * g->dim[1] + y, row = row_id * g->dim[0];
-                /* A row whose box (a little wider, for the rounding of the
-                 * binning; open outwards at the grid's sides, which take
-                 * what lies beyond) is farther than its largest ball plus
-                 * the bound holds nothing nearer. */
-                double rr = g->row_reach[row_id] + bound;
-                if (slab_distance2(g, p[1], y, 1) + slab_distance2(g, p[2], z, 2) > rr * rr)
-                    continue;
-                for (uint32_t i = g->cell_start[row + c0[0]], e = g->cell_start[row + c1[0] + 1]; i < e; i++) {
-                    uint32_t t = g->cell_tri[i];
-                    const float *sp = g->sphere + (size_t)t * 4;
-                    double dx = p[0] - sp[0], dy = p[1] - sp[1], dz = p[2] - sp[2], rr = sp[3] + bound;
-                    if (dx * dx + dy * dy + dz * dz > rr * rr)
-                        continue;
-                    const uint32_t *v = g->corner + (size_t)t * 3;
-                    double d2 = triangle_distance2(p, pos + (size_t)v[0] * 3, pos + (size_t)v[1] * 3,
-                                                   pos + (size_t)v[2] * 3);
-                    if (sweep == 0) {
-                        if (d2 < best) {
-                            best = d2;
-                            bound = sqrt(best) + slack;
-                        }
-                        continue;
-                    }
-                    if (d2 > limit)
-                        continue;
-                    /* The source triangle's normal as the grid's first
-                     * pass formed it for the area. */
-                    const float *q0 = pos + (size_t)v[0] * 3, *q1 = pos + (size_t)v[1] * 3, *q2 = pos + (size_t)v[2] * 3;
-                    float e1[3] = {q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]};
-                    float e2[3] = {q2[0] - q0[0], q2[1] - q0[1], q2[2] - q0[2]};
-                    const float nf[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                                         e1[0] * e2[1] - e1[1] * e2[0]};
-                    double dot = n[0] * nf[0] + n[1] * nf[1] + n[2] * nf[2];
-                    double ff = (double)nf[0] * nf[0] + (double)nf[1] * nf[1] + (double)nf[2] * nf[2];
-                    if (ff > 0 && !(dot > 1e-4 * sqrt(nn * ff)))
-                        return false;
-                }
-            }
+    q.slack = 1e-6 * s->diag + 1e-30;
+    for (q.sweep = 0; q.sweep < 2; q.sweep++) {
+        q.limit = q.sweep == 0 ? q.best : q.best * (1 + 1e-4) + 1e-14 * s->diag * s->diag;
+        q.bound = sqrt(q.limit) + q.slack;
+        if (!(s->grid ? near_sweep_grid(s->grid, &q) : near_sweep_all(s, &q)))
+            return false;
     }
     return true;
 }
@@ -1860,6 +1900,32 @@ static geo_status repair_collapse(lod *s, uint32_t a, uint32_t b, uint64_t targe
     return st;
 }
 
+static bool triangle_source(const lod *s)
+{
+    return geo_mesh_triangle_count(s->src) == s->src->face_count;
+}
+
+/* For near_sweep_all: how far a source triangle reaches from its first
+ * corner, at most (the longer of the two edges there); false when there is
+ * nothing to go by. */
+static bool measure_longest_edge(lod *s)
+{
+    const geo_mesh *m = s->src;
+    float longest2 = 0;
+    for (uint32_t t = 0; t < m->face_count; t++) {
+        const uint32_t *v = m->indices + (size_t)t * 3;
+        const float *a = m->positions + (size_t)v[0] * 3, *b = m->positions + (size_t)v[1] * 3,
+                    *c = m->positions + (size_t)v[2] * 3;
+        float e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, f[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        float ee = e[0] * e[0] + e[1] * e[1] + e[2] * e[2], ff = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
+        float l2 = ee > ff ? ee : ff;
+        longest2 = l2 > longest2 ? l2 : longest2;
+    }
+    /* Widened far past the rounding of the distances it bounds. */
+    s->longest_edge = sqrt((double)longest2) * (1 + 1e-5) + 1e-6 * s->diag;
+    return s->longest_edge > 0 && isfinite(s->longest_edge);
+}
+
 /* Final check of the result: faces that turned against the source are
  * repaired by swapping one of their edges, or collapsing one away, where
  * that helps. Progressive meshes are left alone (their records know only
@@ -1885,17 +1951,22 @@ static geo_status repair_folds(lod *s, uint64_t target)
     }
     if (bad_count == 0)
         return GEO_OK;
-    if (!s->grid && !prepare_deep_test(s)) {
+    /* Every candidate is queried once; later rounds revisit the ones left
+     * (a repair checks the faces it makes itself). A query or two on a
+     * triangle mesh costs less without the grid than building it. */
+    if (!s->grid && (bad_count > 2 || !triangle_source(s) || !measure_longest_edge(s)) && !prepare_deep_test(s)) {
         free(bad);
         return geo_fail_oom();
     }
-    /* Every candidate is queried once; later rounds revisit the ones left
-     * (a repair checks the faces it makes itself). */
     uint32_t kept = 0;
     for (uint32_t i = 0; i < bad_count; i++)
         if (!face_agrees(s, bad[i]))
             bad[kept++] = bad[i];
     bad_count = kept;
+    if (bad_count && !s->grid && !prepare_deep_test(s)) {
+        free(bad);
+        return geo_fail_oom();
+    }
     for (int round = 0; round < 4 && bad_count; round++) {
         uint32_t repaired = 0, left = 0, clock = s->clock;
         for (uint32_t i = 0; i < bad_count; i++) {
