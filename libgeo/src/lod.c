@@ -8,7 +8,6 @@
  * edge is costed and the edges sorted by cost once per pass (see run_until). */
 #define _POSIX_C_SOURCE 200809L
 #include <float.h>
-#include <stddef.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
