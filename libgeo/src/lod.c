@@ -2043,6 +2043,15 @@ static void sort_by_cost(const uint32_t *bits, uint32_t n, uint32_t *order, uint
     }
 }
 
+static inline void prefetch(const void *p)
+{
+#if defined(__GNUC__)
+    __builtin_prefetch(p);
+#else
+    (void)p;
+#endif
+}
+
 /* Collapses until the triangle count reaches `target` (or the error limit),
  * in passes (as meshoptimizer does): each pass costs every edge, sorts them,
  * and collapses them cheapest first while neither end has moved in this
@@ -2174,6 +2183,21 @@ static geo_status run_until(lod *s, uint64_t target, bool *exhausted)
         uint64_t allowed = rescue ? goal / 16 + 1 : goal;
         uint32_t stamp = s->clock, done_here = 0;
         for (uint32_t i = 0; i < m && s->live_tris > target && done_here < allowed; i++) {
+            /* The candidates come in cost order, scattered over the mesh:
+             * fetch a later one's triangle, and a nearer one's vertex
+             * data, while this one is tried. */
+            if (i + 16 < m)
+                prefetch(s->tri + corners[order[i + 16]] / 3 * 3);
+            if (i + 8 < m) {
+                uint32_t ahead = corners[order[i + 8]];
+                const uint32_t *y = s->tri + ahead / 3 * 3;
+                uint32_t ya = y[ahead % 3], yb = y[next_in_tri[ahead % 3]];
+                if (ya != NONE && yb != NONE) {
+                    prefetch(&s->q[ya]), prefetch(&s->q[yb]);
+                    prefetch(&s->first_corner[ya]), prefetch(&s->first_corner[yb]);
+                    prefetch(s->pos + (size_t)ya * 3), prefetch(s->pos + (size_t)yb * 3);
+                }
+            }
             uint32_t id = order[i];
             float f;
             memcpy(&f, &bits[id], sizeof f);
