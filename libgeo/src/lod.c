@@ -494,6 +494,15 @@ static inline double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3]
     return edge_cost_general(s, a, b, p, keep);
 }
 
+static inline void prefetch(const void *p)
+{
+#if defined(__GNUC__)
+    __builtin_prefetch(p);
+#else
+    (void)p;
+#endif
+}
+
 /* An edge's cost as run_until caches it per corner: a float, infinite for
  * edges that cannot or should not go. */
 static inline float cached_cost(double c)
@@ -610,6 +619,11 @@ __attribute__((target("avx"))) static void cost_corners_avx(lod *s, const uint32
     const uint8_t *locked = s->nv > 0 && memchr(s->locked, 1, s->nv) ? s->locked : NULL;
     uint32_t i = 0;
     for (; i + 4 <= n; i += 4) {
+        /* The ends' quadrics (two cache lines each) for a later batch. */
+        for (uint32_t l = i + 16; l < i + 20 && l < n; l++) {
+            const char *qa = (const char *)&s->q[a[l]], *qb = (const char *)&s->q[b[l]];
+            prefetch(qa), prefetch(qa + 64), prefetch(qb), prefetch(qb + 64);
+        }
         float cost[4];
         int ok = edge_cost_free4(s, a + i, b + i, cost);
         if (locked) /* the flags are 0 or 1 */
@@ -2041,15 +2055,6 @@ static void sort_by_cost(const uint32_t *bits, uint32_t n, uint32_t *order, uint
         uint32_t id = tmp[i];
         order[hi[(bits[id] >> 20) & 2047]++] = id;
     }
-}
-
-static inline void prefetch(const void *p)
-{
-#if defined(__GNUC__)
-    __builtin_prefetch(p);
-#else
-    (void)p;
-#endif
 }
 
 /* Collapses until the triangle count reaches `target` (or the error limit),
