@@ -1472,9 +1472,10 @@ static bool near_sweep_grid(const source_grid *g, near_query *q)
 }
 
 /* The same sweep over every source triangle of a triangle mesh, without the
- * grid (cheaper for a query or two): a triangle lies within its longer edge
- * at its first corner of that corner, so one whose first corner is farther
- * than the bound plus the longest such edge is passed over. */
+ * grid (cheaper for a query or two). Every point of a triangle lies within
+ * the longer of its two edges at its first corner of that corner, so a
+ * triangle whose first corner is farther than the bound plus the longest
+ * such edge is passed over. */
 static bool near_sweep_all(const lod *s, near_query *q)
 {
     const uint32_t *v = s->src->indices;
