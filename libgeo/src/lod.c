@@ -746,7 +746,11 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     /* Corner lists. */
     for (uint32_t v = 0; v < s->nv; v++)
         s->first_corner[v] = NONE;
+    /* (Big meshes' vertices lie scattered in memory: the loops over
+     * triangles fetch the vertex data a few triangles ahead.) */
     for (uint32_t c = s->nt * 3; c-- > 0;) {
+        if (c >= 32)
+            prefetch(&s->first_corner[s->tri[c - 32]]);
         uint32_t v = s->tri[c];
         s->next_corner[c] = s->first_corner[v];
         s->first_corner[v] = c;
@@ -826,6 +830,12 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
         face_weight /= s->nt ? s->nt : 1;
     }
     for (uint32_t i = 0; i < s->nt; i++) {
+        for (uint32_t k = 0; i + 8 < s->nt && k < 3; k++) {
+            uint32_t ahead = s->tri[(i + 8) * 3 + k];
+            const char *q = (const char *)&s->q[ahead];
+            prefetch(q), prefetch(q + 64), prefetch(s->area_normal + (size_t)ahead * 3);
+            prefetch(s->pos + (size_t)ahead * 3);
+        }
         const uint32_t v[3] = {s->tri[i * 3], s->tri[i * 3 + 1], s->tri[i * 3 + 2]};
         const float *p0 = s->pos + (size_t)v[0] * 3, *p1 = s->pos + (size_t)v[1] * 3, *p2 = s->pos + (size_t)v[2] * 3;
         double e1[3] = {(double)p1[0] - p0[0], (double)p1[1] - p0[1], (double)p1[2] - p0[2]};
@@ -862,6 +872,8 @@ static geo_status lod_init(lod *s, const geo_mesh *m, const geo_lod_options *opt
     if (!uses)
         return geo_fail_oom();
     for (uint32_t a = 0; a < s->nv; a++) {
+        if (a + 8 < s->nv && s->first_corner[a + 8] != NONE)
+            prefetch(s->tri + s->first_corner[a + 8] / 3 * 3);
         uint32_t tag = ++s->tag;
         /* Neighbours met an odd number of times, and whether one was met
          * thrice: when every edge at a is used twice there is nothing to
