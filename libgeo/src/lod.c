@@ -1009,10 +1009,30 @@ static inline vertex_move vertex_move_of(const lod *s, uint32_t v, const float t
     return m;
 }
 
+/* Whether triangle (v, u, w), with v moving from `from` to `to`, keeps
+ * within 90° of its normal and does not degenerate; n1 is its new normal
+ * (unnormalised). Single precision is plenty for signs and a 1e-6 ratio of
+ * areas. */
+static inline bool turn_is_small(const float *from, const float *to, const float *pu, const float *pw, float n1[3])
+{
+    float e1[3] = {pu[0] - from[0], pu[1] - from[1], pu[2] - from[2]};
+    float e2[3] = {pw[0] - from[0], pw[1] - from[1], pw[2] - from[2]};
+    float f1[3] = {pu[0] - to[0], pu[1] - to[1], pu[2] - to[2]};
+    float f2[3] = {pw[0] - to[0], pw[1] - to[1], pw[2] - to[2]};
+    float n0[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    n1[0] = f1[1] * f2[2] - f1[2] * f2[1];
+    n1[1] = f1[2] * f2[0] - f1[0] * f2[2];
+    n1[2] = f1[0] * f2[1] - f1[1] * f2[0];
+    float dot = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
+    float l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+    float l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
+    return dot > 0 && !(l1 <= 1e-12f * l0);
+}
+
 /* Whether the moving vertex's triangle (v, u, w), in that winding, stays
  * within 90° of its normal, non-degenerate, and facing the way of the
  * original surface its corners stand for (many small turns can add up to a
- * flip). Single precision is plenty for signs and a 1e-6 ratio of areas. */
+ * flip). */
 static inline bool turn_keeps_orientation(const lod *s, const vertex_move *m, uint32_t u, uint32_t w)
 {
 #if defined(__SSE2__)
@@ -1028,17 +1048,8 @@ static inline bool turn_keeps_orientation(const lod *s, const vertex_move *m, ui
     int pass = (_mm_movemask_ps(_mm_cmpgt_ps(d, _mm_setzero_ps())) & 9) | (_mm_movemask_ps(_mm_cmpnle_ps(d, tiny)) & 4);
     return pass == 13;
 #else
-    const float *pv = m->from, *q = m->to, *pu = s->pos + (size_t)u * 3, *pw = s->pos + (size_t)w * 3;
-    float e1[3] = {pu[0] - pv[0], pu[1] - pv[1], pu[2] - pv[2]};
-    float e2[3] = {pw[0] - pv[0], pw[1] - pv[1], pw[2] - pv[2]};
-    float f1[3] = {pu[0] - q[0], pu[1] - q[1], pu[2] - q[2]};
-    float f2[3] = {pw[0] - q[0], pw[1] - q[1], pw[2] - q[2]};
-    float n0[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-    float n1[3] = {f1[1] * f2[2] - f1[2] * f2[1], f1[2] * f2[0] - f1[0] * f2[2], f1[0] * f2[1] - f1[1] * f2[0]};
-    float dot = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
-    float l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
-    float l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
-    if (!(dot > 0) || l1 <= 1e-12f * l0)
+    float n1[3];
+    if (!turn_is_small(m->from, m->to, s->pos + (size_t)u * 3, s->pos + (size_t)w * 3, n1))
         return false;
     const float *ov = m->normal, *ou = s->area_normal + (size_t)u * 3, *ow = s->area_normal + (size_t)w * 3;
     return n1[0] * (ov[0] + ou[0] + ow[0]) + n1[1] * (ov[1] + ou[1] + ow[1]) + n1[2] * (ov[2] + ou[2] + ow[2]) > 0;
@@ -1065,16 +1076,8 @@ static bool keeps_orientation_deep(const lod *s, uint32_t v, uint32_t other, con
         if (u == other || w == other)
             continue;
         const float *pu = s->pos + (size_t)u * 3, *pw = s->pos + (size_t)w * 3;
-        float e1[3] = {pu[0] - pv[0], pu[1] - pv[1], pu[2] - pv[2]};
-        float e2[3] = {pw[0] - pv[0], pw[1] - pv[1], pw[2] - pv[2]};
-        float f1[3] = {pu[0] - q[0], pu[1] - q[1], pu[2] - q[2]};
-        float f2[3] = {pw[0] - q[0], pw[1] - q[1], pw[2] - q[2]};
-        float n0[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-        float n1f[3] = {f1[1] * f2[2] - f1[2] * f2[1], f1[2] * f2[0] - f1[0] * f2[2], f1[0] * f2[1] - f1[1] * f2[0]};
-        float dot = n0[0] * n1f[0] + n0[1] * n1f[1] + n0[2] * n1f[2];
-        float l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
-        float l1 = n1f[0] * n1f[0] + n1f[1] * n1f[1] + n1f[2] * n1f[2];
-        if (!(dot > 0) || l1 <= 1e-12f * l0)
+        float n1f[3];
+        if (!turn_is_small(pv, q, pu, pw, n1f))
             return false;
         double n1[3] = {n1f[0], n1f[1], n1f[2]};
         uint32_t hint[3] = {v, u, w};
