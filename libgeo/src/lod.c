@@ -1417,37 +1417,63 @@ static inline double slab_distance2(const source_grid *g, double x, uint32_t i, 
 }
 
 /* One query of agrees_with_source_near: the centroid, the face's normal,
- * and the sweep's running bounds. */
+ * the sweep's running bounds, and the triangles met within a hair of the
+ * nearest distance so far (the hair: `limit`, a little over `best`). */
+enum { NEAR_KEEP = 32 };
 typedef struct near_query {
     const float *pos;
     double p[3], nn;
     float n[3]; /* float, as the products of the normals' dot are formed */
-    double best, bound, limit, slack;
+    double best, bound, limit, slack, hair;
     int sweep;
+    uint32_t kept;
+    bool overflow;
+    const uint32_t *near[NEAR_KEEP];
+    double near_d2[NEAR_KEEP];
 } near_query;
 
-/* One source triangle of a sweep: the first lowers the nearest distance,
- * the second asks every triangle within a hair of it. False: one of those
- * disagrees. */
-static inline bool near_visit(near_query *q, const uint32_t v[3])
+static inline void near_set_best(near_query *q, double d2)
+{
+    q->best = d2;
+    q->limit = d2 * (1 + 1e-4) + q->hair;
+    q->bound = sqrt(q->limit) + q->slack;
+}
+
+/* Whether source triangle v faces the query's way. */
+static inline bool near_agrees(const near_query *q, const uint32_t v[3])
 {
     const float *q0 = q->pos + (size_t)v[0] * 3, *q1 = q->pos + (size_t)v[1] * 3, *q2 = q->pos + (size_t)v[2] * 3;
-    double d2 = triangle_distance2(q->p, q0, q1, q2);
-    if (q->sweep == 0) {
-        if (d2 < q->best) {
-            q->best = d2;
-            q->bound = sqrt(d2) + q->slack;
-        }
-        return true;
-    }
-    if (d2 > q->limit)
-        return true;
     float e1[3] = {q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]};
     float e2[3] = {q2[0] - q0[0], q2[1] - q0[1], q2[2] - q0[2]};
     const float nf[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
     double dot = q->n[0] * nf[0] + q->n[1] * nf[1] + q->n[2] * nf[2];
     double ff = (double)nf[0] * nf[0] + (double)nf[1] * nf[1] + (double)nf[2] * nf[2];
     return !(ff > 0) || dot > 1e-4 * sqrt(q->nn * ff);
+}
+
+/* One source triangle of a sweep. The first lowers the nearest distance
+ * and keeps the triangles within the hair of it so far; every triangle
+ * within the final hair is among them, since the hair only shrinks. The
+ * second sweep, needed only when more were met than fit, asks every
+ * triangle within the hair. False: one of those disagrees. */
+static inline bool near_visit(near_query *q, const uint32_t v[3])
+{
+    const float *q0 = q->pos + (size_t)v[0] * 3, *q1 = q->pos + (size_t)v[1] * 3, *q2 = q->pos + (size_t)v[2] * 3;
+    double d2 = triangle_distance2(q->p, q0, q1, q2);
+    if (q->sweep == 0) {
+        if (d2 < q->best)
+            near_set_best(q, d2);
+        if (d2 <= q->limit) {
+            if (q->kept < NEAR_KEEP) {
+                q->near[q->kept] = v;
+                q->near_d2[q->kept++] = d2;
+            } else {
+                q->overflow = true;
+            }
+        }
+        return true;
+    }
+    return d2 > q->limit || near_agrees(q, v);
 }
 
 /* A sweep over the grid's cells within reach. A triangle whose ball lies
@@ -1486,6 +1512,40 @@ static bool near_sweep_grid(const source_grid *g, near_query *q)
     return true;
 }
 
+/* Lowers the nearest distance from the cells around p, shell by shell,
+ * before the first sweep sizes its box by it. That bound starts at the
+ * source positions of the face's corners: a coarse face's corners stood for
+ * points far from its centroid, and a box that wide takes in much of the
+ * mesh. Only the bound changes, the sweep still finds the nearest triangle,
+ * so the answer stays the same. */
+static void near_seed_grid(const source_grid *g, near_query *q)
+{
+    int32_t c[3];
+    for (int k = 0; k < 3; k++)
+        c[k] = (int32_t)grid_coord(g, (float)q->p[k], k);
+    q->sweep = 0;
+    for (int32_t ring = 0; ring <= 3; ring++) {
+        /* Nearer than the shell's inner side (or than a cell, to begin
+         * with): what lies beyond is rarely nearer. */
+        if (sqrt(q->best) <= (ring > 0 ? ring : 1) * (double)g->h)
+            break;
+        for (int32_t z = c[2] - ring; z <= c[2] + ring; z++) {
+            for (int32_t y = c[1] - ring; y <= c[1] + ring; y++) {
+                if (z < 0 || y < 0 || z >= (int32_t)g->dim[2] || y >= (int32_t)g->dim[1])
+                    continue;
+                bool side = z == c[2] - ring || z == c[2] + ring || y == c[1] - ring || y == c[1] + ring;
+                for (int32_t x = c[0] - ring; x <= c[0] + ring; x += side ? 1 : 2 * ring) {
+                    if (x < 0 || x >= (int32_t)g->dim[0])
+                        continue;
+                    uint32_t cell = ((uint32_t)z * g->dim[1] + (uint32_t)y) * g->dim[0] + (uint32_t)x;
+                    for (uint32_t i = g->cell_start[cell]; i < g->cell_start[cell + 1]; i++)
+                        near_visit(q, g->corner + (size_t)g->cell_tri[i] * 3);
+                }
+            }
+        }
+    }
+}
+
 /* The same sweep over every source triangle of a triangle mesh, without the
  * grid (cheaper for a query or two). Every point of a triangle lies within
  * the longer of its two edges at its first corner of that corner, so a
@@ -1509,11 +1569,13 @@ static bool near_sweep_all(const lod *s, near_query *q)
 
 /* Whether a face with (unnormalised) normal n and centroid c faces the same
  * way as the original surface nearest c. The source positions of `hint`
- * (the face's vertices) bound the search. Ties count against: when several source triangles
- * are (nearly) equally near, as at a crease, every one of them must agree,
- * since a comparison may pick any of them. Two sweeps: the nearest distance,
- * then every triangle within a hair of it. The answer depends neither on
- * the order the triangles are met in nor on whether the grid is there. */
+ * (the face's vertices) bound the search. Ties count against: when several
+ * source triangles are (nearly) equally near, as at a crease, every one of
+ * them must agree, since a comparison may pick any of them. One sweep finds
+ * the nearest distance and the triangles within a hair of it (a second
+ * asks them only when they were too many to keep). The answer depends
+ * neither on the order the triangles are met in nor on whether the grid is
+ * there. */
 static bool agrees_with_source_near(const lod *s, const float n[3], const float c[3], const uint32_t hint[3])
 {
     near_query q = {.pos = s->src->positions, .p = {c[0], c[1], c[2]}, .n = {n[0], n[1], n[2]}, .best = INFINITY};
@@ -1527,13 +1589,25 @@ static bool agrees_with_source_near(const lod *s, const float n[3], const float 
     if (!(q.nn > 0))
         return false;
     q.slack = 1e-6 * s->diag + 1e-30;
-    for (q.sweep = 0; q.sweep < 2; q.sweep++) {
-        q.limit = q.sweep == 0 ? q.best : q.best * (1 + 1e-4) + 1e-14 * s->diag * s->diag;
-        q.bound = sqrt(q.limit) + q.slack;
-        if (!(s->grid ? near_sweep_grid(s->grid, &q) : near_sweep_all(s, &q)))
-            return false;
+    q.hair = 1e-14 * s->diag * s->diag;
+    near_set_best(&q, q.best);
+    if (s->grid) {
+        near_seed_grid(s->grid, &q);
+        q.kept = 0, q.overflow = false; /* the sweep meets them again */
     }
-    return true;
+    q.sweep = 0;
+    if (s->grid)
+        near_sweep_grid(s->grid, &q);
+    else
+        near_sweep_all(s, &q);
+    if (!q.overflow) {
+        for (uint32_t i = 0; i < q.kept; i++)
+            if (q.near_d2[i] <= q.limit && !near_agrees(&q, q.near[i]))
+                return false;
+        return true;
+    }
+    q.sweep = 1;
+    return s->grid ? near_sweep_grid(s->grid, &q) : near_sweep_all(s, &q);
 }
 
 /* Tries the popped candidate; true when it collapsed. */
