@@ -1,5 +1,6 @@
 /* geo simplify IN -o OUT: edge-collapse LOD (§13.8). */
 #include <getopt.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -37,8 +38,10 @@ static void usage(FILE *out)
             "                      own quadrics (area-weighted for openmesh, unweighted for cgal)\n"
             "  --from FMT, --to FMT   formats for stdin/stdout\n"
             "  --json              statistics on stdout: triangles_in, triangles_out, error, seconds\n"
-            "  -q, --quiet         no summary\n"
-            "Vertices on texture seams stay in place, so textured meshes keep their atlas.\n");
+            "  -q, --quiet         no summary or warnings\n"
+            "Vertices on texture seams stay in place, so textured meshes keep their atlas. A mesh\n"
+            "that cannot come down to the target (every collapse left would make it non-manifold or\n"
+            "turn a face over) is written as far as it came, with a warning.\n");
 }
 
 static bool parse_ratio(const char *text, double *out)
@@ -104,6 +107,25 @@ static void print_stats(const geo_lod_stats *st, geo_lod_backend backend, const 
                 (unsigned long long)st->triangles_in, (unsigned long long)st->triangles_out, st->error,
                 st->error_relative, st->seconds, output);
     }
+}
+
+/* A run without an error limit that ends above its triangle target (the
+ * larger of --triangles and the ratio's count, as the library aims) had
+ * every collapse left refused: say so rather than pass it off as the target. */
+static void warn_short_of_target(const geo_lod_stats *st, const geo_lod_options *o, double ratio, bool quiet)
+{
+    if (quiet || o->max_error > 0)
+        return;
+    uint64_t target = o->target_triangles;
+    if (ratio > 0) {
+        uint64_t r = (uint64_t)llround(ratio * (double)st->triangles_in);
+        target = target > r ? target : r;
+    }
+    if (target && target < st->triangles_in && st->triangles_out > target)
+        fprintf(stderr,
+                "geo simplify: warning: stopped at %llu triangles, above the target of %llu: every collapse left "
+                "would make the surface non-manifold or turn a face over\n",
+                (unsigned long long)st->triangles_out, (unsigned long long)target);
 }
 
 static int run(int argc, char **argv)
@@ -228,8 +250,10 @@ static int run(int argc, char **argv)
             char path[4096];
             snprintf(path, sizeof path, output, (int)i);
             rc = rc ? rc : cli_write_mesh("simplify", path, to, out[i], NULL);
-            if (!rc)
+            if (!rc) {
                 print_stats(&st[i], backend, path, json, quiet);
+                warn_short_of_target(&st[i], &o, levels[i], quiet);
+            }
         }
         for (uint32_t i = 0; i < level_count && !s; i++)
             geo_mesh_destroy(out[i]);
@@ -238,8 +262,12 @@ static int run(int argc, char **argv)
         s = geo_lod_peer_simplify(mesh, backend, &o, &st);
         if (!s) {
             rc = cli_write_mesh("simplify", output, to, mesh, NULL);
-            if (!rc)
+            if (!rc) {
                 print_stats(&st, backend, output, json, quiet);
+                /* With no criterion the library halves the mesh. */
+                bool none = !o.target_ratio && !o.target_triangles && !o.max_error;
+                warn_short_of_target(&st, &o, none ? 0.5 : o.target_ratio, quiet);
+            }
         }
     }
     if (!s && !rc && pm_path) {

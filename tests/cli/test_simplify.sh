@@ -21,6 +21,13 @@ assert c["manifold_b"] and c["hausdorff_rel"] < 0.02, c
 PY
 "$GEO" info "$dir/s10.obj" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["boundary_edges"] == 0 and d["euler"] == 2, d'
 
+# A target the surface cannot reach (a closed surface ends as a tetrahedron)
+# is said to be missed; one that is reached is not.
+"$GEO" simplify "$dir/sphere.obj" --triangles 1 -o "$dir/s1.obj" 2> "$dir/s1.err"
+grep -q "warning: stopped at 4 triangles, above the target of 1" "$dir/s1.err" || { cat "$dir/s1.err"; exit 1; }
+"$GEO" simplify "$dir/sphere.obj" --ratio 0.1 -o "$dir/s10b.obj" 2> "$dir/s10.err"
+if grep -q warning "$dir/s10.err"; then cat "$dir/s10.err"; exit 1; fi
+
 "$GEO" simplify "$dir/sphere.obj" --levels 0.5,0.1,0.01 -o "$dir/lv_%d.obj" -q --progressive "$dir/sphere.pm"
 for i in 0 1 2; do test -s "$dir/lv_$i.obj"; done
 head -1 "$dir/sphere.pm" | grep -qx "geopm 1"
