@@ -110,13 +110,16 @@ static void print_stats(const geo_lod_stats *st, geo_lod_backend backend, const 
 }
 
 /* A run without an error limit that ends above its triangle target (the
- * larger of --triangles and the ratio's count, as the library aims) had
- * every collapse left refused: say so rather than pass it off as the target. */
+ * larger of --triangles and the ratio's count, as the library aims; with
+ * neither, half the input) had every collapse left refused: say so rather
+ * than pass it off as the target. */
 static void warn_short_of_target(const geo_lod_stats *st, const geo_lod_options *o, double ratio, bool quiet)
 {
     if (quiet || o->max_error > 0)
         return;
     uint64_t target = o->target_triangles;
+    if (!ratio && !target)
+        ratio = 0.5;
     if (ratio > 0) {
         uint64_t r = (uint64_t)llround(ratio * (double)st->triangles_in);
         target = target > r ? target : r;
@@ -264,9 +267,7 @@ static int run(int argc, char **argv)
             rc = cli_write_mesh("simplify", output, to, mesh, NULL);
             if (!rc) {
                 print_stats(&st, backend, output, json, quiet);
-                /* With no criterion the library halves the mesh. */
-                bool none = !o.target_ratio && !o.target_triangles && !o.max_error;
-                warn_short_of_target(&st, &o, none ? 0.5 : o.target_ratio, quiet);
+                warn_short_of_target(&st, &o, o.target_ratio, quiet);
             }
         }
     }
