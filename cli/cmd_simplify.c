@@ -1,6 +1,5 @@
 /* geo simplify IN -o OUT: edge-collapse LOD (§13.8). */
 #include <getopt.h>
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -109,22 +108,13 @@ static void print_stats(const geo_lod_stats *st, geo_lod_backend backend, const 
     }
 }
 
-/* A run without an error limit that ends above its triangle target (the
- * larger of --triangles and the ratio's count, as the library aims; with
- * neither, half the input) had every collapse left refused: say so rather
- * than pass it off as the target. */
-static void warn_short_of_target(const geo_lod_stats *st, const geo_lod_options *o, double ratio, bool quiet)
+/* A run without an error limit that ends above its triangle target had
+ * every collapse left refused: say so rather than pass the count off as
+ * the target. */
+static void warn_short_of_target(const geo_lod_stats *st, const geo_lod_options *o, bool quiet)
 {
-    if (quiet || o->max_error > 0)
-        return;
-    uint64_t target = o->target_triangles;
-    if (!ratio && !target)
-        ratio = 0.5;
-    if (ratio > 0) {
-        uint64_t r = (uint64_t)llround(ratio * (double)st->triangles_in);
-        target = target > r ? target : r;
-    }
-    if (target && target < st->triangles_in && st->triangles_out > target)
+    uint64_t target = st->triangles_target;
+    if (!quiet && o->max_error == 0 && target && target < st->triangles_in && st->triangles_out > target)
         fprintf(stderr,
                 "geo simplify: warning: stopped at %llu triangles, above the target of %llu: every collapse left "
                 "would make the surface non-manifold or turn a face over\n",
@@ -255,7 +245,7 @@ static int run(int argc, char **argv)
             rc = rc ? rc : cli_write_mesh("simplify", path, to, out[i], NULL);
             if (!rc) {
                 print_stats(&st[i], backend, path, json, quiet);
-                warn_short_of_target(&st[i], &o, levels[i], quiet);
+                warn_short_of_target(&st[i], &o, quiet);
             }
         }
         for (uint32_t i = 0; i < level_count && !s; i++)
@@ -267,7 +257,7 @@ static int run(int argc, char **argv)
             rc = cli_write_mesh("simplify", output, to, mesh, NULL);
             if (!rc) {
                 print_stats(&st, backend, output, json, quiet);
-                warn_short_of_target(&st, &o, o.target_ratio, quiet);
+                warn_short_of_target(&st, &o, quiet);
             }
         }
     }

@@ -42,6 +42,7 @@ static void test_sphere_keeps_shape_and_topology(void **state)
     assert_geo_ok(geo_lod_simplify(m, &o, &st));
     assert_true(m->face_count <= target + 1 && m->face_count + 2 >= target);
     assert_int_equal(st.triangles_out, m->face_count);
+    assert_int_equal(st.triangles_target, target);
     geo_mesh_report after;
     assert_geo_ok(geo_mesh_validate(m, &after));
     assert_true(after.closed && after.manifold && after.oriented);
@@ -120,6 +121,7 @@ static void test_levels_and_progressive(void **state)
     assert_geo_ok(geo_lod_simplify_levels(m, NULL, ratios, 3, out, st));
     for (int i = 0; i < 3; i++) {
         uint64_t want = (uint64_t)llround(ratios[i] * m->face_count);
+        assert_int_equal(st[i].triangles_target, want);
         assert_true(out[i]->face_count <= want + 1);
         if (i)
             assert_true(out[i]->face_count < out[i - 1]->face_count);

@@ -123,6 +123,7 @@ static void test_sphere(void **state)
         assert_geo_ok(geo_lod_peer_simplify(m, peers[p], &o, &st));
         assert_int_equal(st.triangles_out, m->face_count);
         assert_int_equal(st.triangles_in, orig->face_count);
+        assert_int_equal(st.triangles_target, o.target_triangles);
         assert_true(m->face_count <= o.target_triangles && m->face_count + 2 >= o.target_triangles);
         assert_true(st.collapses > 0 && st.error > 0 && st.error < 0.05);
         geo_mesh_report r;

@@ -2492,6 +2492,7 @@ geo_status geo_lod_simplify_levels(const geo_mesh *mesh, const geo_lod_options *
             st = snapshot(&s, &out[i]);
         if (!st && stats) {
             stats[i] = running;
+            stats[i].triangles_target = target_of(&s, ratios[i]);
             finish_stats(&s, out[i], &stats[i], t0);
         }
     }

@@ -167,6 +167,7 @@ geo_status geo_lod_peer_simplify(geo_mesh *mesh, geo_lod_backend backend, const 
         uint64_t r = (uint64_t)llround(o.target_ratio * (double)st.triangles_in);
         target = target > r ? target : r;
     }
+    st.triangles_target = target;
     double diag = geo_mesh_diagonal(mesh);
     if (st.triangles_in == 0 || (target >= st.triangles_in && o.max_error == 0)) {
         st.triangles_out = st.triangles_in;

@@ -64,6 +64,8 @@ geo_lod_options geo_lod_options_default(void);
 
 typedef struct geo_lod_stats {
     uint64_t triangles_in, triangles_out;
+    uint64_t triangles_target; /* the count aimed at (0: an error limit only); ending above it with no
+                                * error limit means every collapse left was refused */
     uint32_t vertices_in, vertices_out;
     uint32_t collapses;
     uint32_t rejected_flip, rejected_topology; /* candidate collapses refused */
