@@ -31,6 +31,7 @@
 #include "geo/curve.h"
 #include "geo/opensubdiv.h"
 #include "geo/patch.h"
+#include "geo/pn.h"
 #include "geo/subdivide.h"
 
 #define RUNS 5

@@ -10,6 +10,7 @@
 #include "geo/io.h"
 #include "geo/mesh.h"
 #include "geo/patch.h"
+#include "geo/pn.h"
 
 static void usage(FILE *out)
 {

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "geo/patch.h"
+#include "geo/pn.h"
 
 typedef struct edge_counts {
     uint64_t edges, boundary, nonmanifold, inconsistent;
@@ -730,6 +731,113 @@ static geo_mesh *octahedron(bool separate)
 /* With the corner normals of a flat triangle, the PN patch is that triangle
  * with its linear parameterisation: b(u,v) = w P1 + u P2 + v P3. This pins
  * the b201 term the book misprints (a second b210 there breaks it). */
+/* A block's size kept in front of it, so every free can be checked against it. */
+typedef struct tracking {
+    long long live_bytes;
+    long long blocks, allocations;
+    int mismatches;
+} tracking;
+
+static void *track_alloc(void *user, size_t size)
+{
+    tracking *t = user;
+    size_t *p = malloc(size + 16);
+    if (!p)
+        return NULL;
+    p[0] = size;
+    t->live_bytes += (long long)size;
+    t->blocks++;
+    t->allocations++;
+    return (char *)p + 16;
+}
+
+static void track_free(void *user, void *ptr, size_t size)
+{
+    tracking *t = user;
+    if (!ptr)
+        return;
+    size_t *p = (size_t *)((char *)ptr - 16);
+    if (p[0] != size) {
+        print_message("free of %zu bytes allocated as %zu\n", size, p[0]);
+        t->mismatches++;
+    }
+    t->live_bytes -= (long long)p[0];
+    t->blocks--;
+    free(p);
+}
+
+static void *track_realloc(void *user, void *ptr, size_t old_size, size_t new_size)
+{
+    tracking *t = user;
+    if (!ptr)
+        return track_alloc(user, new_size);
+    size_t *p = (size_t *)((char *)ptr - 16);
+    if (p[0] != old_size) {
+        print_message("realloc from %zu bytes allocated as %zu\n", old_size, p[0]);
+        t->mismatches++;
+    }
+    size_t was = p[0];
+    size_t *q = realloc(p, new_size + 16);
+    if (!q)
+        return NULL;
+    q[0] = new_size;
+    t->live_bytes += (long long)new_size - (long long)was;
+    t->allocations++;
+    return (char *)q + 16;
+}
+
+/* core.h's promise: a patch set created with an allocator has its reading
+ * scratch, its tessellations (scratch and output mesh) and the PN
+ * tessellation of such a mesh all go through it, every block freed with the
+ * size it was allocated with. */
+static void test_allocator_everywhere(void **state)
+{
+    (void)state;
+    tracking t = {0, 0, 0, 0};
+    geo_allocator a = {track_alloc, track_realloc, track_free, &t};
+    /* one bicubic patch in Newell's indexed format, the indices reversed */
+    char text[2048];
+    int len = snprintf(text, sizeof text, "1\n");
+    for (int k = 16; k >= 1; k--)
+        len += snprintf(text + len, sizeof text - (size_t)len, "%d%s", k, k > 1 ? "," : "\n");
+    len += snprintf(text + len, sizeof text - (size_t)len, "16\n");
+    for (int k = 0; k < 16; k++)
+        len += snprintf(text + len, sizeof text - (size_t)len, "%d,%d,%g\n", k / 4, k % 4, 0.1 * (k % 5));
+    geo_patch_set *newell, *example;
+    long long before = t.allocations;
+    assert_geo_ok(geo_patch_set_read_memory(text, (size_t)len, "one.teaset", &a, &newell));
+    assert_true(t.allocations >= before + 5); /* the set, its control points and the reader's three arrays */
+    assert_geo_ok(geo_patch_set_example(&a, &example));
+    const geo_eval_method methods[] = {GEO_EVAL_FORWARD_DIFFERENCE, GEO_EVAL_HORNER, GEO_EVAL_CASTELJAU};
+    for (int variant = 0; variant < 5; variant++) {
+        geo_tessellate_options o = geo_tessellate_options_default();
+        o.level = 6;
+        o.method = methods[variant % 3];
+        o.uvs = variant == 1;
+        o.quads = variant == 2;
+        o.no_weld = variant == 3;
+        o.tolerance = variant == 4 ? 0.01 : 0;
+        geo_mesh *m, *pn;
+        before = t.allocations;
+        assert_geo_ok(geo_patch_set_tessellate(variant % 2 ? newell : example, &o, &m, NULL));
+        assert_ptr_equal(m->allocator, &a);
+        assert_true(t.allocations > before + 5);
+        geo_pn_options po = geo_pn_options_default();
+        po.level = 2;
+        before = t.allocations;
+        assert_geo_ok(geo_pn_tessellate(m, &po, &pn, NULL));
+        assert_ptr_equal(pn->allocator, &a);
+        assert_true(t.allocations > before + 5);
+        geo_mesh_destroy(pn);
+        geo_mesh_destroy(m);
+    }
+    geo_patch_set_destroy(newell);
+    geo_patch_set_destroy(example);
+    assert_int_equal(t.blocks, 0);
+    assert_int_equal(t.live_bytes, 0);
+    assert_int_equal(t.mismatches, 0);
+}
+
 static void test_pn_flat(void **state)
 {
     (void)state;
@@ -927,7 +1035,8 @@ int main(void)
         cmocka_unit_test(test_formats_agree),    cmocka_unit_test(test_uniform_matches_direct),
         cmocka_unit_test(test_example_watertight), cmocka_unit_test(test_teapot_watertight),
         cmocka_unit_test(test_adaptive),         cmocka_unit_test(test_bad_input),
-        cmocka_unit_test(test_bpt_roundtrip),    cmocka_unit_test(test_pn_flat),
+        cmocka_unit_test(test_bpt_roundtrip),    cmocka_unit_test(test_allocator_everywhere),
+        cmocka_unit_test(test_pn_flat),
         cmocka_unit_test(test_pn_octahedron),    cmocka_unit_test(test_pn_quadratic_normals),
         cmocka_unit_test(test_pn_grid_matches_direct), cmocka_unit_test(test_pn_bad_input),
         cmocka_unit_test(test_grid_long_runs),   cmocka_unit_test(test_grid_shared_edge_bits),

@@ -18,6 +18,7 @@
 #include "geo/fractal.h"
 #include "geo/curve.h"
 #include "geo/patch.h"
+#include "geo/pn.h"
 #include "geo/subdivide.h"
 #include "geo/opensubdiv.h"
 #include "geo/lod.h"
