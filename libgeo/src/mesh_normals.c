@@ -143,6 +143,160 @@ static geo_status normals_smooth(geo_mesh *m, geo_normal_weight weight, const ui
     return GEO_OK;
 }
 
+/* Joins the corners of each position across every edge shared by exactly
+ * two faces whose normals are at most the crease apart: cluster[] is a
+ * union-find over corners. */
+static void join_smooth_corners(const geo_mesh *m, const corner_ring *ring, const edge_buckets *eb,
+                                const uint32_t *rep, const uint32_t *corner_face, const face_frame *frames,
+                                float cos_crease, uint32_t *cluster)
+{
+    const uint32_t nv = m->vertex_count, ni = m->face_offsets[m->face_count];
+    const uint32_t *idx = m->indices;
+    for (uint32_t c = 0; c < ni; c++)
+        cluster[c] = c;
+    for (uint32_t u = 0; u < nv; u++) {
+        uint32_t b = eb->offsets[u], e = eb->offsets[u + 1];
+        while (b < e) {
+            uint32_t run = b + 1;
+            while (run < e && (eb->entries[run] >> 32) == (eb->entries[b] >> 32))
+                run++;
+            if (run - b == 2) {
+                uint32_t c1 = (uint32_t)eb->entries[b], c2 = (uint32_t)eb->entries[b + 1];
+                uint32_t f1 = corner_face ? corner_face[c1] : c1 / 3;
+                uint32_t f2 = corner_face ? corner_face[c2] : c2 / 3;
+                const float *n1 = frames[f1].n, *n2 = frames[f2].n;
+                bool smooth = !vec_is_zero(n1) && !vec_is_zero(n2) &&
+                              n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2] >= cos_crease;
+                if (smooth) {
+                    bool forward1 = rep[idx[c1]] == u, forward2 = rep[idx[c2]] == u;
+                    if (forward1 != forward2) {
+                        geo_uf_union(cluster, c1, ring_next(ring, c2));
+                        geo_uf_union(cluster, ring_next(ring, c1), c2);
+                    } else {
+                        geo_uf_union(cluster, c1, c2);
+                        geo_uf_union(cluster, ring_next(ring, c1), ring_next(ring, c2));
+                    }
+                }
+            }
+            b = run;
+        }
+    }
+}
+
+/* Numbers the clusters in place and returns their count: roots are their
+ * sets' smallest corner, so one ascending pass sees every root before its
+ * members. */
+static uint32_t number_clusters(uint32_t *cluster, uint32_t ni)
+{
+    uint32_t clusters = 0;
+    for (uint32_t c = 0; c < ni; c++)
+        cluster[c] = geo_uf_find(cluster, c);
+    for (uint32_t c = 0; c < ni; c++)
+        cluster[c] = cluster[c] == c ? clusters++ : cluster[cluster[c]];
+    return clusters;
+}
+
+/* Each cluster's weighted sum of its faces' normals into acc (3 per cluster, zeroed). */
+static void sum_cluster_normals(const geo_mesh *m, geo_normal_weight weight, const face_frame *frames,
+                                const uint32_t *cluster, uint32_t clusters, float *acc)
+{
+    memset(acc, 0, (size_t)clusters * 12);
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        const uint32_t *c = geo_mesh_face(m, f);
+        uint32_t n = geo_mesh_face_size(m, f), base = m->face_offsets[f];
+        for (uint32_t i = 0; i < n; i++) {
+            float w = corner_weight(m, weight, &frames[f], c, n, i);
+            float *d = acc + (size_t)cluster[base + i] * 3;
+            d[0] += w * frames[f].n[0];
+            d[1] += w * frames[f].n[1];
+            d[2] += w * frames[f].n[2];
+        }
+    }
+}
+
+/* Corners grouped by vertex (counting sort): vertex v's corners are
+ * vertex_corners[vertex_start[v] .. vertex_start[v + 1]). */
+static void group_corners_by_vertex(const geo_mesh *m, uint32_t *vertex_start, uint32_t *vertex_corners)
+{
+    const uint32_t nv = m->vertex_count, ni = m->face_offsets[m->face_count];
+    const uint32_t *idx = m->indices;
+    memset(vertex_start, 0, ((size_t)nv + 1) * 4);
+    for (uint32_t c = 0; c < ni; c++)
+        vertex_start[idx[c] + 1]++;
+    for (uint32_t v = 0; v < nv; v++)
+        vertex_start[v + 1] += vertex_start[v];
+    for (uint32_t c = 0; c < ni; c++)
+        vertex_corners[vertex_start[idx[c]]++] = c;
+    memmove(vertex_start + 1, vertex_start, (size_t)nv * 4);
+    vertex_start[0] = 0;
+}
+
+/* What splitting vertices by cluster works from: the first nv vertices
+ * are the mesh's own, copies go after them. */
+typedef struct cluster_split {
+    uint32_t nv, clusters;
+    const uint32_t *cluster, *vertex_start, *vertex_corners;
+    const float *acc;
+    uint32_t *stamp, *assign;
+} cluster_split;
+
+/* One pass over each vertex's clusters. The first cluster met at a vertex
+ * keeps the vertex's own index; a cluster with no normal (degenerate
+ * faces) joins the vertex's first real one. Counting (assign false)
+ * returns how many copies are needed; assigning writes the copies, the
+ * clusters' unit normals and the corners' new indices. */
+static uint64_t split_by_cluster(geo_mesh *m, const cluster_split *sp, bool assign_pass)
+{
+    const uint32_t nv = sp->nv, *cluster = sp->cluster, *vertex_start = sp->vertex_start;
+    const uint32_t *vertex_corners = sp->vertex_corners;
+    const float *acc = sp->acc;
+    uint32_t *stamp = sp->stamp, *assign = sp->assign, *idx = m->indices;
+    uint64_t extra = 0;
+    memset(stamp, 0, (size_t)sp->clusters * 4);
+    uint32_t next_new = nv;
+    for (uint32_t v = 0; v < nv; v++) {
+        uint32_t b = vertex_start[v], e = vertex_start[v + 1];
+        if (b == e)
+            continue;
+        uint32_t main_cluster = cluster[vertex_corners[b]];
+        for (uint32_t i = b; i < e; i++)
+            if (!vec_is_zero(acc + (size_t)cluster[vertex_corners[i]] * 3)) {
+                main_cluster = cluster[vertex_corners[i]];
+                break;
+            }
+        bool first = true;
+        for (uint32_t i = b; i < e; i++) {
+            uint32_t c = vertex_corners[i], k = cluster[c];
+            if (vec_is_zero(acc + (size_t)k * 3))
+                k = main_cluster;
+            if (stamp[k] != v + 1) {
+                stamp[k] = v + 1;
+                if (!assign_pass) {
+                    extra += !first;
+                } else {
+                    uint32_t out = v;
+                    if (!first) {
+                        out = next_new++;
+                        memcpy(m->positions + (size_t)out * 3, m->positions + (size_t)v * 3, 12);
+                        if (m->uvs)
+                            memcpy(m->uvs + (size_t)out * 2, m->uvs + (size_t)v * 2, 8);
+                        if (m->colors)
+                            memcpy(m->colors + (size_t)out * 4, m->colors + (size_t)v * 4, 16);
+                        if (m->vertex_origin)
+                            m->vertex_origin[out] = m->vertex_origin[v];
+                    }
+                    assign[k] = out;
+                    store_unit(m->normals + (size_t)out * 3, acc + (size_t)k * 3);
+                }
+                first = false;
+            }
+            if (assign_pass)
+                idx[c] = assign[k];
+        }
+    }
+    return extra;
+}
+
 /* Normals with creases. Around each position the corners of its faces are
  * joined across every edge shared by exactly two faces whose normals are at
  * most the crease angle apart (a union-find over corners); each resulting
@@ -157,7 +311,6 @@ static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const f
 {
     const geo_allocator *a = m->allocator;
     const uint32_t nv = m->vertex_count, nf = m->face_count, ni = m->face_offsets[nf];
-    uint32_t *idx = m->indices;
     const bool triangles = ni == (uint64_t)nf * 3;
     const float cos_crease = cosf(crease_degrees * (float)(3.14159265358979323846 / 180.0));
     geo_status s = GEO_OK;
@@ -167,10 +320,7 @@ static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const f
         return s;
     uint32_t *cluster = geo_alloc_array(a, ni, 4);
     uint32_t *corner_face = triangles ? NULL : geo_alloc_array(a, ni, 4);
-    uint32_t *vertex_start = NULL, *vertex_corners = NULL;
-    float *acc = NULL;
-    uint32_t *stamp = NULL, *assign = NULL, clusters = 0;
-    void *block = NULL; /* vertex_corners, acc, stamp, assign */
+    void *block = NULL; /* acc, stamp, assign, vertex_corners */
     size_t block_bytes = 0;
     edge_buckets eb = {0, NULL, NULL, 0};
     if (!cluster || (!triangles && !corner_face)) {
@@ -181,52 +331,18 @@ static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const f
         for (uint32_t f = 0; f < nf; f++)
             for (uint32_t c = m->face_offsets[f]; c < m->face_offsets[f + 1]; c++)
                 corner_face[c] = f;
+    /* edges between positions, found by bucketing half-edges */
     s = geo_edge_buckets_build(m, &ring, rep, nv, &eb);
     if (s)
         goto done;
-
-    for (uint32_t c = 0; c < ni; c++)
-        cluster[c] = c;
-    for (uint32_t u = 0; u < nv; u++) {
-        uint32_t b = eb.offsets[u], e = eb.offsets[u + 1];
-        while (b < e) {
-            uint32_t run = b + 1;
-            while (run < e && (eb.entries[run] >> 32) == (eb.entries[b] >> 32))
-                run++;
-            if (run - b == 2) {
-                uint32_t c1 = (uint32_t)eb.entries[b], c2 = (uint32_t)eb.entries[b + 1];
-                uint32_t f1 = triangles ? c1 / 3 : corner_face[c1];
-                uint32_t f2 = triangles ? c2 / 3 : corner_face[c2];
-                const float *n1 = frames[f1].n, *n2 = frames[f2].n;
-                bool smooth = !vec_is_zero(n1) && !vec_is_zero(n2) &&
-                              n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2] >= cos_crease;
-                if (smooth) {
-                    bool forward1 = rep[idx[c1]] == u, forward2 = rep[idx[c2]] == u;
-                    if (forward1 != forward2) {
-                        geo_uf_union(cluster, c1, ring_next(&ring, c2));
-                        geo_uf_union(cluster, ring_next(&ring, c1), c2);
-                    } else {
-                        geo_uf_union(cluster, c1, c2);
-                        geo_uf_union(cluster, ring_next(&ring, c1), ring_next(&ring, c2));
-                    }
-                }
-            }
-            b = run;
-        }
-    }
+    /* corners joined across smooth edges, then the clusters numbered */
+    join_smooth_corners(m, &ring, &eb, rep, corner_face, frames, cos_crease, cluster);
     geo_corner_ring_free(m, &ring);
-
-    /* Number the clusters in place: roots are their sets' smallest corner, so
-     * one ascending pass sees every root before its members. */
-    for (uint32_t c = 0; c < ni; c++)
-        cluster[c] = geo_uf_find(cluster, c);
-    for (uint32_t c = 0; c < ni; c++)
-        cluster[c] = cluster[c] == c ? clusters++ : cluster[cluster[c]];
+    uint32_t clusters = number_clusters(cluster, ni);
 
     /* The edge buckets are done with; their memory, already paged in, holds
      * the per-vertex corner lists and the per-cluster sums when it is big
      * enough (it usually is: one cluster per vertex or so). */
-    vertex_start = eb.offsets;
     block_bytes = (size_t)ni * 4 + (size_t)clusters * 20;
     if (block_bytes <= (size_t)eb.count * 8) {
         block = eb.entries;
@@ -234,93 +350,28 @@ static geo_status normals_creased(geo_mesh *m, geo_normal_weight weight, const f
         s = geo_fail_oom();
         goto done;
     }
-    acc = block;
-    stamp = (uint32_t *)(acc + (size_t)clusters * 3);
-    assign = stamp + clusters;
-    vertex_corners = assign + clusters;
-    memset(acc, 0, (size_t)clusters * 12);
-    for (uint32_t f = 0; f < nf; f++) {
-        const uint32_t *c = geo_mesh_face(m, f);
-        uint32_t n = geo_mesh_face_size(m, f), base = m->face_offsets[f];
-        for (uint32_t i = 0; i < n; i++) {
-            float w = corner_weight(m, weight, &frames[f], c, n, i);
-            float *d = acc + (size_t)cluster[base + i] * 3;
-            d[0] += w * frames[f].n[0];
-            d[1] += w * frames[f].n[1];
-            d[2] += w * frames[f].n[2];
-        }
+    cluster_split sp = {nv, clusters, cluster, eb.offsets, NULL, block, NULL, NULL};
+    sp.stamp = (uint32_t *)((float *)block + (size_t)clusters * 3);
+    sp.assign = sp.stamp + clusters;
+    uint32_t *vertex_corners = sp.assign + clusters;
+    sp.vertex_corners = vertex_corners;
+    /* each cluster's normal sum */
+    sum_cluster_normals(m, weight, frames, cluster, clusters, (float *)block);
+    /* corners grouped by vertex */
+    group_corners_by_vertex(m, eb.offsets, vertex_corners);
+    /* the copies the creases need, and room for them */
+    uint64_t extra = split_by_cluster(m, &sp, false);
+    if ((uint64_t)nv + extra > UINT32_MAX) {
+        s = geo_fail(GEO_ERR_LIMIT, "normals: splitting creases needs %llu vertices, over the 32-bit limit",
+                     (unsigned long long)(nv + extra));
+        goto done;
     }
-
-    /* Corners grouped by vertex (counting sort). */
-    memset(vertex_start, 0, ((size_t)nv + 1) * 4);
-    for (uint32_t c = 0; c < ni; c++)
-        vertex_start[idx[c] + 1]++;
-    for (uint32_t v = 0; v < nv; v++)
-        vertex_start[v + 1] += vertex_start[v];
-    for (uint32_t c = 0; c < ni; c++)
-        vertex_corners[vertex_start[idx[c]]++] = c;
-    memmove(vertex_start + 1, vertex_start, (size_t)nv * 4);
-    vertex_start[0] = 0;
-
-    /* Two passes over each vertex's clusters: count the copies needed, grow
-     * the vertex arrays once, then assign. The first cluster met at a vertex
-     * keeps the vertex's own index. */
-    uint64_t extra = 0;
-    for (int pass = 0; pass < 2; pass++) {
-        memset(stamp, 0, (size_t)clusters * 4);
-        uint32_t next_new = nv;
-        for (uint32_t v = 0; v < nv; v++) {
-            uint32_t b = vertex_start[v], e = vertex_start[v + 1];
-            if (b == e)
-                continue;
-            uint32_t main_cluster = cluster[vertex_corners[b]];
-            for (uint32_t i = b; i < e; i++)
-                if (!vec_is_zero(acc + (size_t)cluster[vertex_corners[i]] * 3)) {
-                    main_cluster = cluster[vertex_corners[i]];
-                    break;
-                }
-            bool first = true;
-            for (uint32_t i = b; i < e; i++) {
-                uint32_t c = vertex_corners[i], k = cluster[c];
-                if (vec_is_zero(acc + (size_t)k * 3))
-                    k = main_cluster;
-                if (stamp[k] != v + 1) {
-                    stamp[k] = v + 1;
-                    if (pass == 0) {
-                        extra += !first;
-                    } else {
-                        uint32_t out = v;
-                        if (!first) {
-                            out = next_new++;
-                            memcpy(m->positions + (size_t)out * 3, m->positions + (size_t)v * 3, 12);
-                            if (m->uvs)
-                                memcpy(m->uvs + (size_t)out * 2, m->uvs + (size_t)v * 2, 8);
-                            if (m->colors)
-                                memcpy(m->colors + (size_t)out * 4, m->colors + (size_t)v * 4, 16);
-                            if (m->vertex_origin)
-                                m->vertex_origin[out] = m->vertex_origin[v];
-                        }
-                        assign[k] = out;
-                        store_unit(m->normals + (size_t)out * 3, acc + (size_t)k * 3);
-                    }
-                    first = false;
-                }
-                if (pass == 1)
-                    idx[c] = assign[k];
-            }
-        }
-        if (pass == 0) {
-            if ((uint64_t)nv + extra > UINT32_MAX) {
-                s = geo_fail(GEO_ERR_LIMIT, "normals: splitting creases needs %llu vertices, over the 32-bit limit",
-                             (unsigned long long)(nv + extra));
-                goto done;
-            }
-            s = geo_mesh_add_vertices(m, (uint32_t)extra, NULL);
-            if (s)
-                goto done;
-            memset(m->normals, 0, (size_t)nv * 12); /* unreferenced vertices keep (0, 0, 0) */
-        }
-    }
+    s = geo_mesh_add_vertices(m, (uint32_t)extra, NULL);
+    if (s)
+        goto done;
+    memset(m->normals, 0, (size_t)nv * 12); /* unreferenced vertices keep (0, 0, 0) */
+    /* one vertex per cluster, with the cluster's normal */
+    split_by_cluster(m, &sp, true);
 done:
     if (block && block != (void *)eb.entries)
         geo_free_array(a, block, block_bytes, 1);

@@ -182,6 +182,82 @@ static geo_status count_degenerate_and_duplicate(const geo_mesh *m, geo_mesh_rep
     return GEO_OK;
 }
 
+/* Edges. Two faces sharing an edge join their corners at both endpoints
+ * into one fan (fan[] is a union-find over corners); a vertex whose corners
+ * end up in several fans is a non-manifold ("bow-tie") vertex. Edges used
+ * by 3+ faces join nothing, so their endpoints are non-manifold too. */
+static void count_edges_join_fans(const geo_mesh *m, const corner_ring *ring, const edge_buckets *eb, uint32_t *fan,
+                                  geo_mesh_report *out)
+{
+    const uint32_t nv = m->vertex_count, ni = m->face_offsets[m->face_count];
+    const uint32_t *idx = m->indices;
+    for (uint32_t c = 0; c < ni; c++)
+        fan[c] = c;
+    for (uint32_t u = 0; u < nv; u++) {
+        uint32_t b = eb->offsets[u], e = eb->offsets[u + 1];
+        while (b < e) {
+            uint32_t run = b + 1;
+            while (run < e && (eb->entries[run] >> 32) == (eb->entries[b] >> 32))
+                run++;
+            uint32_t uses = run - b;
+            out->edges++;
+            if (uses == 1) {
+                out->boundary_edges++;
+            } else if (uses == 2) {
+                uint32_t c1 = (uint32_t)eb->entries[b], c2 = (uint32_t)eb->entries[b + 1];
+                bool forward1 = idx[c1] == u, forward2 = idx[c2] == u;
+                if (forward1 == forward2) {
+                    out->inconsistent_edges++;
+                    geo_uf_union(fan, c1, c2);
+                    geo_uf_union(fan, ring_next(ring, c1), ring_next(ring, c2));
+                } else {
+                    geo_uf_union(fan, c1, ring_next(ring, c2));
+                    geo_uf_union(fan, ring_next(ring, c1), c2);
+                }
+            } else {
+                out->nonmanifold_edges++;
+            }
+            b = run;
+        }
+    }
+}
+
+/* Fans per vertex (0, 1 or "2 or more") into fans_at; counts the
+ * non-manifold and unreferenced vertices and returns the referenced ones. */
+static uint32_t count_fans(const geo_mesh *m, const uint32_t *fan, uint8_t *fans_at, geo_mesh_report *out)
+{
+    const uint32_t nv = m->vertex_count, ni = m->face_offsets[m->face_count];
+    const uint32_t *idx = m->indices;
+    memset(fans_at, 0, nv);
+    for (uint32_t c = 0; c < ni; c++)
+        if (fan[c] == c && fans_at[idx[c]] < 2)
+            fans_at[idx[c]]++;
+    uint32_t referenced = 0;
+    for (uint32_t v = 0; v < nv; v++) {
+        referenced += fans_at[v] != 0;
+        out->nonmanifold_vertices += fans_at[v] > 1;
+    }
+    out->unreferenced_vertices = nv - referenced;
+    return referenced;
+}
+
+/* Components: faces connected through shared vertices (component[] a
+ * union-find over vertices). */
+static void count_components(const geo_mesh *m, const uint8_t *fans_at, uint32_t *component, geo_mesh_report *out)
+{
+    const uint32_t nv = m->vertex_count, nf = m->face_count;
+    const uint32_t *idx = m->indices;
+    for (uint32_t v = 0; v < nv; v++)
+        component[v] = v;
+    for (uint32_t f = 0; f < nf; f++) {
+        uint32_t b = m->face_offsets[f], e = m->face_offsets[f + 1];
+        for (uint32_t c = b + 1; c < e; c++)
+            geo_uf_union(component, idx[b], idx[c]);
+    }
+    for (uint32_t v = 0; v < nv; v++)
+        out->components += fans_at[v] != 0 && component[v] == v;
+}
+
 geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
 {
     memset(out, 0, sizeof *out);
@@ -190,7 +266,6 @@ geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
         return s;
     const geo_allocator *a = m->allocator;
     const uint32_t nv = m->vertex_count, nf = m->face_count, ni = m->face_offsets[nf];
-    const uint32_t *idx = m->indices;
     out->vertices = nv;
     out->faces = nf;
 
@@ -205,57 +280,16 @@ geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
     edge_buckets eb = {0, NULL, NULL, 0};
     if (!fan || !fans_at)
         s = geo_fail_oom();
+    /* half-edges bucketed into edges */
     if (!s)
         s = geo_edge_buckets_build(m, &ring, NULL, nv, &eb);
     if (s)
         goto done;
-
-    /* Edges. Two faces sharing an edge join their corners at both endpoints
-     * into one fan; a vertex whose corners end up in several fans is a
-     * non-manifold ("bow-tie") vertex. Edges used by 3+ faces join nothing,
-     * so their endpoints are non-manifold too. */
-    for (uint32_t c = 0; c < ni; c++)
-        fan[c] = c;
-    for (uint32_t u = 0; u < nv; u++) {
-        uint32_t b = eb.offsets[u], e = eb.offsets[u + 1];
-        while (b < e) {
-            uint32_t run = b + 1;
-            while (run < e && (eb.entries[run] >> 32) == (eb.entries[b] >> 32))
-                run++;
-            uint32_t uses = run - b;
-            out->edges++;
-            if (uses == 1) {
-                out->boundary_edges++;
-            } else if (uses == 2) {
-                uint32_t c1 = (uint32_t)eb.entries[b], c2 = (uint32_t)eb.entries[b + 1];
-                bool forward1 = idx[c1] == u, forward2 = idx[c2] == u;
-                if (forward1 == forward2) {
-                    out->inconsistent_edges++;
-                    geo_uf_union(fan, c1, c2);
-                    geo_uf_union(fan, ring_next(&ring, c1), ring_next(&ring, c2));
-                } else {
-                    geo_uf_union(fan, c1, ring_next(&ring, c2));
-                    geo_uf_union(fan, ring_next(&ring, c1), c2);
-                }
-            } else {
-                out->nonmanifold_edges++;
-            }
-            b = run;
-        }
-    }
-    memset(fans_at, 0, nv);
-    for (uint32_t c = 0; c < ni; c++)
-        if (fan[c] == c && fans_at[idx[c]] < 2)
-            fans_at[idx[c]]++;
-    uint32_t referenced = 0;
-    for (uint32_t v = 0; v < nv; v++) {
-        referenced += fans_at[v] != 0;
-        out->nonmanifold_vertices += fans_at[v] > 1;
-    }
-    out->unreferenced_vertices = nv - referenced;
-
-    /* Components: faces connected through shared vertices. The corner
-     * union-find is done with, so its memory serves when large enough. */
+    /* edge counts, and the fans around each vertex */
+    count_edges_join_fans(m, &ring, &eb, fan, out);
+    uint32_t referenced = count_fans(m, fan, fans_at, out);
+    /* components; the corner union-find is done with, so its memory serves
+     * when large enough */
     if (ni >= nv) {
         component = fan;
         component_in_fan = true;
@@ -263,16 +297,8 @@ geo_status geo_mesh_validate(const geo_mesh *m, geo_mesh_report *out)
         s = geo_fail_oom();
         goto done;
     }
-    for (uint32_t v = 0; v < nv; v++)
-        component[v] = v;
-    for (uint32_t f = 0; f < nf; f++) {
-        uint32_t b = m->face_offsets[f], e = m->face_offsets[f + 1];
-        for (uint32_t c = b + 1; c < e; c++)
-            geo_uf_union(component, idx[b], idx[c]);
-    }
-    for (uint32_t v = 0; v < nv; v++)
-        out->components += fans_at[v] != 0 && component[v] == v;
-
+    count_components(m, fans_at, component, out);
+    /* degenerate and duplicate faces */
     s = count_degenerate_and_duplicate(m, out, eb.offsets, eb.entries, eb.count);
     if (s)
         goto done;
