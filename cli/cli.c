@@ -7,20 +7,6 @@
 #include "cli.h"
 #include "geo/io.h"
 
-int cli_exit_code(geo_status status)
-{
-    switch (status) {
-    case GEO_OK: return CLI_EXIT_OK;
-    case GEO_ERR_INVALID_ARGUMENT: return CLI_EXIT_USAGE;
-    case GEO_ERR_IO: return CLI_EXIT_IO;
-    case GEO_ERR_UNSUPPORTED: return CLI_EXIT_UNSUPPORTED;
-    case GEO_ERR_INVALID_DATA:
-    case GEO_ERR_OUT_OF_MEMORY:
-    case GEO_ERR_LIMIT: return CLI_EXIT_DATA;
-    }
-    return CLI_EXIT_DATA;
-}
-
 int cli_fail(const char *command, geo_status status)
 {
     fprintf(stderr, "geo %s: %s\n", command, geo_last_error());
@@ -201,14 +187,32 @@ void cli_json_null(cli_json *j, const char *key)
     fputs("null", j->out);
 }
 
-static bool resolve_format(const char *command, const char *format, geo_format *out)
+bool cli_io_option(cli_io *io, int option, const char *arg)
+{
+    switch (option) {
+    case CLI_OPT_FROM: io->from = arg; return true;
+    case CLI_OPT_TO: io->to = arg; return true;
+    case 'o': io->output = arg; return true;
+    case 'j': io->json = true; return true;
+    case 'q': io->quiet = true; return true;
+    case 'f':
+        if (io->old_format == CLI_OLD_FORMAT_FROM)
+            io->from = arg;
+        else if (io->old_format == CLI_OLD_FORMAT_TO)
+            io->to = arg;
+        return io->old_format != CLI_OLD_FORMAT_NONE;
+    }
+    return false;
+}
+
+/* `option` names the flag the name came from in the message. */
+static bool resolve_format(const char *command, const char *option, const char *format, geo_format *out)
 {
     *out = GEO_FORMAT_AUTO;
     if (!format)
         return true;
-    *out = geo_format_from_name(format);
-    if (*out == GEO_FORMAT_AUTO) {
-        cli_usage_error(command, "--format: unknown format '%s' (obj, off, ply, stl)", format);
+    if (geo_format_from_name(format, out)) {
+        cli_usage_error(command, "%s: %s", option, geo_last_error());
         return false;
     }
     return true;
@@ -221,10 +225,10 @@ int cli_read_mesh(const char *command, const char *path, const char *format, boo
     geo_read_stats local;
     if (!stats)
         stats = &local;
-    if (!resolve_format(command, format, &options.format))
+    if (!resolve_format(command, "--from", format, &options.format))
         return CLI_EXIT_USAGE;
     if (strcmp(path, "-") == 0 && !format)
-        return cli_usage_error(command, "reading stdin needs --format");
+        return cli_usage_error(command, "reading stdin needs --from");
     geo_status s = geo_mesh_read(path, &options, out, stats);
     if (s)
         return cli_fail(command, s);
@@ -244,38 +248,27 @@ int cli_write_mesh(const char *command, const char *path, const char *format, co
     geo_write_options o = options ? *options : geo_write_options_default();
     if (!o.temp_file_hook)
         o.temp_file_hook = cli_track_temp_file;
-    if (format && !resolve_format(command, format, &o.format))
+    if (format && !resolve_format(command, "--to", format, &o.format))
         return CLI_EXIT_USAGE;
     if (strcmp(path, "-") == 0 && o.format == GEO_FORMAT_AUTO)
-        return cli_usage_error(command, "writing stdout needs --format");
+        return cli_usage_error(command, "writing stdout needs --to");
     geo_status s = geo_mesh_write(path, mesh, &o);
     return s ? cli_fail(command, s) : CLI_EXIT_OK;
 }
 
-bool cli_mesh_filter_option(cli_mesh_filter *filter, int option, const char *arg)
-{
-    switch (option) {
-    case 'f': filter->format = arg; return true;
-    case 'o': filter->out_path = arg; return true;
-    case 'j': filter->json = true; return true;
-    case 'q': filter->quiet = true; return true;
-    }
-    return false;
-}
-
-int cli_mesh_filter_read(const char *command, const cli_mesh_filter *filter, int operand_count, char **operands,
+int cli_mesh_filter_read(const char *command, const cli_io *io, int operand_count, char **operands,
                          geo_mesh **in)
 {
     if (operand_count != 1)
         return cli_usage_error(command, "expected exactly one input file");
-    if (!filter->out_path)
+    if (!io->output)
         return cli_usage_error(command, "-o is required");
-    return cli_read_mesh(command, operands[0], filter->format, filter->quiet || filter->json, in, NULL);
+    return cli_read_mesh(command, operands[0], io->from, io->quiet || io->json, in, NULL);
 }
 
-int cli_mesh_filter_write(const char *command, const cli_mesh_filter *filter, geo_mesh *out)
+int cli_mesh_filter_write(const char *command, const cli_io *io, geo_mesh *out)
 {
-    int rc = cli_write_mesh(command, filter->out_path, NULL, out, NULL);
+    int rc = cli_write_mesh(command, io->output, io->to, out, NULL);
     geo_mesh_destroy(out);
     return rc;
 }

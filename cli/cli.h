@@ -9,14 +9,7 @@
 
 #include "geo/core.h"
 
-/* Exit codes (ARCHITECTURE.md): */
-enum {
-    CLI_EXIT_OK = 0,
-    CLI_EXIT_DATA = 1,        /* bad input data */
-    CLI_EXIT_USAGE = 2,       /* bad command line */
-    CLI_EXIT_IO = 3,          /* cannot read or write a file */
-    CLI_EXIT_UNSUPPORTED = 4  /* format, feature or backend not available */
-};
+#include "exit_codes.h" /* CLI_EXIT_*, cli_exit_code(): shared with geo-view */
 
 typedef struct geo_cli_command {
     const char *name;
@@ -30,7 +23,6 @@ typedef struct geo_cli_command {
 
 /* Prints "geo NAME: <geo_last_error()>" on stderr and returns the exit code for `status`. */
 int cli_fail(const char *command, geo_status status);
-int cli_exit_code(geo_status status);
 /* Prints "geo NAME: message" and a hint to use --help; returns CLI_EXIT_USAGE. */
 int cli_usage_error(const char *command, const char *format, ...)
 #if defined(__GNUC__)
@@ -68,40 +60,65 @@ void cli_json_int(cli_json *j, const char *key, long long value);
 void cli_json_bool(cli_json *j, const char *key, bool value);
 void cli_json_null(cli_json *j, const char *key);
 
-/* The input, output and reporting options every mesh filter (`geo CMD IN [options] -o OUT`) takes:
- * getopt_long values 'f' (--format), 'o' (-o, --output), 'j' (--json) and 'q' (-q, --quiet). */
-struct geo_mesh;
-typedef struct cli_mesh_filter {
-    const char *format, *out_path;
+/* ---- the options every subcommand spells the same way -------------------
+ * --from FMT        input mesh format  (every command that reads a mesh)
+ * --to FMT          output mesh format (every command that writes one)
+ * -o, --output OUT  the output; --json statistics on stdout; -q, --quiet
+ * A command puts the CLI_LONGOPT_* entries it takes in its getopt_long
+ * table, the CLI_HELP_* lines in its --help, and hands every option to
+ * cli_io_option() before its own switch. Their getopt_long values are
+ * CLI_OPT_FROM, CLI_OPT_TO, 'o', 'j', 'q' and 'f' (the old --format). */
+enum { CLI_OPT_FROM = 0x1000, CLI_OPT_TO };
+
+/* What a command's --format meant before --from and --to existed: kept so
+ * scripts written then still work. */
+typedef enum cli_old_format {
+    CLI_OLD_FORMAT_NONE = 0, /* the command never had --format */
+    CLI_OLD_FORMAT_FROM,     /* it was the input format */
+    CLI_OLD_FORMAT_TO        /* it was the output format (geo shape) */
+} cli_old_format;
+
+typedef struct cli_io {
+    const char *from, *to, *output;
     bool json, quiet;
-} cli_mesh_filter;
-/* Their getopt_long entries and --help lines, for the filter's own table and usage text. */
-#define CLI_MESH_FILTER_LONGOPTS                                                                  \
-    {"format", required_argument, 0, 'f'}, {"output", required_argument, 0, 'o'},                 \
-        {"json", no_argument, 0, 'j'}, {"quiet", no_argument, 0, 'q'}
-#define CLI_MESH_FILTER_HELP                                                                      \
-    "  --format FMT       input format (default: from the extension)\n"                            \
-    "  -o, --output OUT   output mesh\n"                                                           \
-    "  --json             statistics as JSON on stdout\n"                                          \
-    "  -q, --quiet        no summary on stderr\n"
-/* Takes one of those options; false for any other. */
-bool cli_mesh_filter_option(cli_mesh_filter *filter, int option, const char *arg);
-/* After the options: checks for one operand (the input) and -o, then reads the input. Returns an exit code. */
-int cli_mesh_filter_read(const char *command, const cli_mesh_filter *filter, int operand_count, char **operands,
-                         struct geo_mesh **in);
-/* Writes the result to -o and destroys it. Returns an exit code. */
-int cli_mesh_filter_write(const char *command, const cli_mesh_filter *filter, struct geo_mesh *out);
+    cli_old_format old_format; /* set by the command before parsing */
+} cli_io;
 
-#endif
+#define CLI_LONGOPT_FROM {"from", required_argument, 0, CLI_OPT_FROM}
+#define CLI_LONGOPT_TO {"to", required_argument, 0, CLI_OPT_TO}
+#define CLI_LONGOPT_OUTPUT {"output", required_argument, 0, 'o'}
+#define CLI_LONGOPT_JSON {"json", no_argument, 0, 'j'}
+#define CLI_LONGOPT_QUIET {"quiet", no_argument, 0, 'q'}
+#define CLI_LONGOPT_OLD_FORMAT {"format", required_argument, 0, 'f'}
 
+/* The --help lines, the same words in every command (and in `geo --help`). */
+#define CLI_HELP_FROM "  --from FMT         input format obj|off|ply|stl|drc; default from the extension\n"
+#define CLI_HELP_TO "  --to FMT           output format obj|off|ply|stl|drc; default from the extension\n"
+#define CLI_HELP_OUTPUT "  -o, --output OUT   output mesh ('-' for stdout, with --to)\n"
+#define CLI_HELP_JSON "  --json             statistics as JSON on stdout\n"
+#define CLI_HELP_QUIET "  -q, --quiet        no summary or warnings on stderr\n"
+#define CLI_HELP_OLD_FORMAT_FROM "  --format FMT       the old spelling of --from\n"
+#define CLI_HELP_OLD_FORMAT_TO "  --format FMT       the old spelling of --to\n"
+
+/* Takes one of the shared options (the old --format only where the command
+ * had it); false for any other, which the command then handles. */
+bool cli_io_option(cli_io *io, int option, const char *arg);
+
+/* A mesh filter (`geo CMD IN [options] -o OUT`): checks for one operand (the
+ * input) and -o, then reads the input. Returns an exit code. */
 struct geo_mesh;
+int cli_mesh_filter_read(const char *command, const cli_io *io, int operand_count, char **operands,
+                         struct geo_mesh **in);
+/* Writes the filter's result to -o (in --to's format) and destroys it. Returns an exit code. */
+int cli_mesh_filter_write(const char *command, const cli_io *io, struct geo_mesh *out);
+
 struct geo_read_stats;
 struct geo_write_options;
 /* Reads a mesh, printing the reader's warnings on stderr unless quiet.
- * `format` may be NULL (from the extension). Returns an exit code. */
+ * `format` (--from) may be NULL: from the extension. Returns an exit code. */
 int cli_read_mesh(const char *command, const char *path, const char *format, bool quiet,
                   struct geo_mesh **out, struct geo_read_stats *stats);
-/* Writes a mesh atomically; `format` may be NULL. Returns an exit code. */
+/* Writes a mesh atomically; `format` (--to) may be NULL. Returns an exit code. */
 int cli_write_mesh(const char *command, const char *path, const char *format,
                    const struct geo_mesh *mesh, const struct geo_write_options *options);
 /* geo_temp_file_hook for every write: remembers the temporary file so that
@@ -109,3 +126,5 @@ int cli_write_mesh(const char *command, const char *path, const char *format,
 void cli_track_temp_file(void *user, const char *temp_path);
 /* The commands table, for `geo demo`. */
 const geo_cli_command *const *cli_commands(size_t *count);
+
+#endif

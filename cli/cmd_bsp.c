@@ -19,17 +19,15 @@ static void usage(FILE *out)
             "Builds a BSP tree of the mesh's polygons and prints nodes, fragments, splits,\n"
             "growth (fragments / polygons), depths and build time. With --eye and -o, writes the\n"
             "fragments in drawing order for that eye point (painter's algorithm, back to front).\n\n"
-            "  -s, --strategy S     splitter choice: balanced (default: splits x %g + |front - back|\n"
-            "                       over %d sampled candidates), first (the book's), random\n"
-            "      --seed S         seed for random and balanced (default 0)\n"
-            "      --candidates K   balanced: candidates per node\n"
-            "      --eye X,Y,Z      eye point for the drawing order\n"
-            "      --front-to-back  reverse the order\n"
-            "  -o, --output OUT     write the ordered fragments (needs --eye)\n"
-            "      --memory-limit MB  stop when the tree would need more (default 1024)\n"
-            "      --format FMT     input format (default from the extension)\n"
-            "      --json           statistics as JSON on stdout\n"
-            "  -q, --quiet          no summary on stderr\n",
+            "  -s, --strategy S   splitter choice: balanced (default: splits x %g + |front - back|\n"
+            "                     over %d sampled candidates), first (the book's), random\n"
+            "  --seed S           seed for random and balanced (default 0)\n"
+            "  --candidates K     balanced: candidates per node\n"
+            "  --eye X,Y,Z        eye point for the drawing order\n"
+            "  --front-to-back    reverse the order\n"
+            "  --memory-limit MB  stop when the tree would need more (default 1024)\n"
+            "  -o, --output OUT   write the ordered fragments (needs --eye)\n"
+            CLI_HELP_FROM CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET CLI_HELP_OLD_FORMAT_FROM,
             (double)GEO_BSP_DEFAULT_SPLIT_WEIGHT, GEO_BSP_DEFAULT_CANDIDATES);
 }
 
@@ -41,24 +39,28 @@ static int run(int argc, char **argv)
                                              {"candidates", required_argument, 0, OPT_CANDIDATES},
                                              {"eye", required_argument, 0, OPT_EYE},
                                              {"front-to-back", no_argument, 0, OPT_F2B},
-                                             {"output", required_argument, 0, 'o'},
                                              {"memory-limit", required_argument, 0, OPT_MEMORY},
-                                             {"format", required_argument, 0, 'f'},
-                                             {"json", no_argument, 0, 'j'},
-                                             {"quiet", no_argument, 0, 'q'},
+                                             CLI_LONGOPT_OUTPUT,
+                                             CLI_LONGOPT_FROM,
+                                             CLI_LONGOPT_TO,
+                                             CLI_LONGOPT_JSON,
+                                             CLI_LONGOPT_QUIET,
+                                             CLI_LONGOPT_OLD_FORMAT,
                                              {"help", no_argument, 0, 'h'},
                                              {0, 0, 0, 0}};
     geo_bsp_options options = geo_bsp_options_default();
-    const char *output = NULL, *format = NULL;
-    bool json = false, quiet = false, have_eye = false, f2b = false;
+    cli_io io = {.old_format = CLI_OLD_FORMAT_FROM};
+    bool have_eye = false, f2b = false;
     float eye[3] = {0, 0, 0};
     uint32_t value;
     int c;
     while ((c = getopt_long(argc, argv, "s:o:f:jqh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
         case 's':
-            if (!geo_bsp_strategy_parse(optarg, &options.strategy))
-                return cli_usage_error("bsp", "unknown strategy '%s' (first, random, balanced)", optarg);
+            if (geo_bsp_strategy_from_name(optarg, &options.strategy))
+                return cli_usage_error("bsp", "--strategy: %s", geo_last_error());
             break;
         case OPT_SEED:
             if (!cli_parse_uint("bsp", "--seed", optarg, 0, UINT32_MAX, &value))
@@ -80,21 +82,19 @@ static int run(int argc, char **argv)
             have_eye = true;
             break;
         case OPT_F2B: f2b = true; break;
-        case 'o': output = optarg; break;
-        case 'f': format = optarg; break;
-        case 'j': json = true; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("bsp", "unknown option");
         }
     }
     if (optind + 1 != argc)
         return cli_usage_error("bsp", "expected exactly one input file");
+    const char *output = io.output;
+    bool json = io.json, quiet = io.quiet;
     if (output && !have_eye)
         return cli_usage_error("bsp", "-o needs --eye X,Y,Z (the drawing order depends on it)");
     const char *input = argv[optind];
     geo_mesh *mesh;
-    int rc = cli_read_mesh("bsp", input, format, quiet || json, &mesh, NULL);
+    int rc = cli_read_mesh("bsp", input, io.from, quiet || json, &mesh, NULL);
     if (rc)
         return rc;
     geo_bsp *bsp;
@@ -121,7 +121,7 @@ static int run(int argc, char **argv)
             geo_bsp_destroy(bsp);
             return cli_fail("bsp", s);
         }
-        rc = cli_write_mesh("bsp", output, NULL, frags, NULL);
+        rc = cli_write_mesh("bsp", output, io.to, frags, NULL);
         geo_mesh_destroy(frags);
         if (rc) {
             geo_bsp_destroy(bsp);

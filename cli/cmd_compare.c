@@ -13,21 +13,23 @@ static void usage(FILE *out)
                  "dense area-proportional sampling (plus every vertex) and an AABB tree; figures\n"
                  "also relative to A's bounding-box diagonal. Flips count the faces of B whose\n"
                  "normal points against the nearest face of A.\n\n"
-                 "  --samples N   samples per surface (default 1000000)\n"
-                 "  --seed S      sampling seed (default 0)\n"
-                 "  --json        machine-readable output on stdout\n");
+                 "  --samples N        samples per surface (default 1000000)\n"
+                 "  --seed S           sampling seed (default 0)\n"
+                 CLI_HELP_FROM CLI_HELP_JSON CLI_HELP_QUIET);
 }
 
 static int run(int argc, char **argv)
 {
     static const struct option longopts[] = {
         {"samples", required_argument, 0, 'n'}, {"seed", required_argument, 0, 's'},
-        {"json", no_argument, 0, 'j'}, {"quiet", no_argument, 0, 'q'}, {"help", no_argument, 0, 'h'},
+        CLI_LONGOPT_FROM, CLI_LONGOPT_JSON, CLI_LONGOPT_QUIET, {"help", no_argument, 0, 'h'},
         {0, 0, 0, 0}};
     geo_compare_options o = geo_compare_options_default();
-    bool json = false, quiet = false;
+    cli_io io = {0};
     int c;
     while ((c = getopt_long(argc, argv, "n:s:jqh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
         case 'n':
             if (!cli_parse_uint("compare", "--samples", optarg, 1, 100000000, &o.samples))
@@ -40,19 +42,18 @@ static int run(int argc, char **argv)
             o.seed = seed;
             break;
         }
-        case 'j': json = true; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("compare", "unknown option");
         }
     }
     if (optind + 2 != argc)
         return cli_usage_error("compare", "expected two mesh files");
+    bool json = io.json, quiet = io.quiet;
     geo_mesh *a, *b;
-    int rc = cli_read_mesh("compare", argv[optind], NULL, quiet || json, &a, NULL);
+    int rc = cli_read_mesh("compare", argv[optind], io.from, quiet || json, &a, NULL);
     if (rc)
         return rc;
-    rc = cli_read_mesh("compare", argv[optind + 1], NULL, quiet || json, &b, NULL);
+    rc = cli_read_mesh("compare", argv[optind + 1], io.from, quiet || json, &b, NULL);
     if (rc) {
         geo_mesh_destroy(a);
         return rc;

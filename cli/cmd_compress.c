@@ -14,36 +14,35 @@ static void usage(FILE *out)
                  "Compresses a mesh with Draco (Edgebreaker connectivity, quantised attributes).\n"
                  "Positions are kept within (bounding box extent) / 2^qp per coordinate.\n"
                  "Read .drc back with any command, e.g. geo convert OUT.drc OUT.obj.\n\n"
-                 "  -o, --output FILE  output (.drc; '-' for stdout)\n"
-                 "  --qp BITS       position quantisation, 1..30 (default 11)\n"
-                 "  --qt BITS       texture coordinate quantisation, 1..30 (default 10)\n"
-                 "  --qn BITS       normal quantisation, 1..30 (default 8)\n"
-                 "  --cl LEVEL      compression level 0..10, higher is smaller and slower (default 7)\n"
-                 "  --from FMT      input format (needed for stdin '-')\n"
-                 "  --no-normals, --no-uvs   drop attributes\n"
-                 "  --json          stats on stdout\n"
-                 "  -q, --quiet     no summary or warnings\n");
+                 "  --qp BITS          position quantisation, 1..30 (default 11)\n"
+                 "  --qt BITS          texture coordinate quantisation, 1..30 (default 10)\n"
+                 "  --qn BITS          normal quantisation, 1..30 (default 8)\n"
+                 "  --cl LEVEL         compression level 0..10, higher is smaller and slower\n"
+                 "                     (default 7)\n"
+                 "  --no-normals, --no-uvs  drop attributes\n"
+                 "  -o, --output OUT   output (.drc; '-' for stdout)\n"
+                 CLI_HELP_FROM CLI_HELP_JSON CLI_HELP_QUIET);
 }
 
 static int run(int argc, char **argv)
 {
-    enum { O_QP = 256, O_QT, O_QN, O_CL, O_FROM, O_NN, O_NU, O_JSON };
+    enum { O_QP = 256, O_QT, O_QN, O_CL, O_NN, O_NU };
     static const struct option longopts[] = {
-        {"output", required_argument, 0, 'o'}, {"qp", required_argument, 0, O_QP},
-        {"qt", required_argument, 0, O_QT},     {"qn", required_argument, 0, O_QN},
-        {"cl", required_argument, 0, O_CL},     {"from", required_argument, 0, O_FROM},
-        {"no-normals", no_argument, 0, O_NN},   {"no-uvs", no_argument, 0, O_NU},
-        {"json", no_argument, 0, O_JSON},       {"quiet", no_argument, 0, 'q'},
-        {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
-    const char *from = NULL, *output = NULL;
-    bool quiet = false, json = false;
+        CLI_LONGOPT_OUTPUT,                   {"qp", required_argument, 0, O_QP},
+        {"qt", required_argument, 0, O_QT},   {"qn", required_argument, 0, O_QN},
+        {"cl", required_argument, 0, O_CL},   CLI_LONGOPT_FROM,
+        {"no-normals", no_argument, 0, O_NN}, {"no-uvs", no_argument, 0, O_NU},
+        CLI_LONGOPT_JSON,                     CLI_LONGOPT_QUIET,
+        {"help", no_argument, 0, 'h'},        {0, 0, 0, 0}};
+    cli_io io = {0};
     geo_draco_options o = geo_draco_options_default();
     o.temp_file_hook = cli_track_temp_file;
     uint32_t value;
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
-        case 'o': output = optarg; break;
         case O_QP:
         case O_QT:
         case O_QN:
@@ -56,15 +55,14 @@ static int run(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             o.compression_level = value ? (int)value : GEO_DRACO_LEVEL_FASTEST;
             break;
-        case O_FROM: from = optarg; break;
         case O_NN: o.no_normals = true; break;
         case O_NU: o.no_uvs = true; break;
-        case O_JSON: json = true; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("compress", "unknown option");
         }
     }
+    const char *output = io.output;
+    bool quiet = io.quiet, json = io.json;
     if (optind + 1 != argc || !output)
         return cli_usage_error("compress", "expected one input file and -o OUTPUT");
     if (!geo_draco_available()) {
@@ -73,7 +71,7 @@ static int run(int argc, char **argv)
     }
     geo_mesh *mesh;
     geo_read_stats rs;
-    int rc = cli_read_mesh("compress", argv[optind], from, quiet || json, &mesh, &rs);
+    int rc = cli_read_mesh("compress", argv[optind], io.from, quiet || json, &mesh, &rs);
     if (rc)
         return rc;
     geo_draco_stats st;

@@ -13,37 +13,34 @@ static void usage(FILE *out)
     fprintf(out, "Usage: geo convert IN OUT [options]\n"
                  "       geo convert IN -o OUT [options]\n\n"
                  "Converts between OBJ (+MTL), OFF, PLY and STL; formats from the extensions.\n\n"
-                 "  --from FMT      input format (needed for stdin '-')\n"
-                 "  --to FMT        output format (needed for stdout '-')\n"
-                 "  --ascii         PLY/STL: write text (default for STL and PLY: binary)\n"
-                 "  --big-endian    binary PLY: big-endian\n"
-                 "  --no-normals, --no-uvs, --no-colors, --no-materials   drop attributes\n"
-                 "  --optimize-order  triangles in vertex cache order, then vertices in first-use\n"
-                 "                  order (triangle meshes; groups keep their faces)\n"
-                 "  -q, --quiet     no warnings\n");
+                 "  --ascii            PLY/STL: write text (default for STL and PLY: binary)\n"
+                 "  --big-endian       binary PLY: big-endian\n"
+                 "  --no-normals, --no-uvs, --no-colors, --no-materials  drop attributes\n"
+                 "  --optimize-order   triangles in vertex cache order, then vertices in first-use\n"
+                 "                     order (triangle meshes; groups keep their faces)\n"
+                 CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_QUIET);
 }
 
 static int run(int argc, char **argv)
 {
-    enum { O_FROM = 256, O_TO, O_ASCII, O_BIG, O_NN, O_NU, O_NC, O_NM, O_ORDER };
+    enum { O_ASCII = 256, O_BIG, O_NN, O_NU, O_NC, O_NM, O_ORDER };
     static const struct option longopts[] = {
-        {"output", required_argument, 0, 'o'}, {"from", required_argument, 0, O_FROM},
-        {"to", required_argument, 0, O_TO},     {"ascii", no_argument, 0, O_ASCII},
+        CLI_LONGOPT_OUTPUT,                     CLI_LONGOPT_FROM,
+        CLI_LONGOPT_TO,                         {"ascii", no_argument, 0, O_ASCII},
         {"big-endian", no_argument, 0, O_BIG},  {"no-normals", no_argument, 0, O_NN},
         {"no-uvs", no_argument, 0, O_NU},       {"no-colors", no_argument, 0, O_NC},
-        {"no-materials", no_argument, 0, O_NM}, {"quiet", no_argument, 0, 'q'},
+        {"no-materials", no_argument, 0, O_NM}, CLI_LONGOPT_QUIET,
         {"optimize-order", no_argument, 0, O_ORDER},
         {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
-    const char *from = NULL, *to = NULL, *output = NULL;
-    bool quiet = false, optimize_order = false;
+    cli_io io = {0};
+    bool optimize_order = false;
     geo_write_options w = geo_write_options_default();
     w.binary = true;
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
-        case 'o': output = optarg; break;
-        case O_FROM: from = optarg; break;
-        case O_TO: to = optarg; break;
         case O_ASCII: w.binary = false; break;
         case O_BIG: w.big_endian = true; break;
         case O_NN: w.no_normals = true; break;
@@ -51,18 +48,18 @@ static int run(int argc, char **argv)
         case O_NC: w.no_colors = true; break;
         case O_NM: w.no_materials = true; break;
         case O_ORDER: optimize_order = true; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("convert", "unknown option");
         }
     }
+    const char *output = io.output;
     int rest = argc - optind;
     if (!output && rest == 2)
         output = argv[optind + 1];
     else if (!(output && rest == 1))
         return cli_usage_error("convert", "expected an input and an output file");
     geo_mesh *mesh;
-    int rc = cli_read_mesh("convert", argv[optind], from, quiet, &mesh, NULL);
+    int rc = cli_read_mesh("convert", argv[optind], io.from, io.quiet, &mesh, NULL);
     if (rc)
         return rc;
     if (optimize_order) {
@@ -72,7 +69,7 @@ static int run(int argc, char **argv)
             return cli_fail("convert", st);
         }
     }
-    rc = cli_write_mesh("convert", output, to, mesh, &w);
+    rc = cli_write_mesh("convert", output, io.to, mesh, &w);
     geo_mesh_destroy(mesh);
     return rc;
 }

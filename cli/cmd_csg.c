@@ -17,29 +17,30 @@ static void usage(FILE *out)
                  "Boolean operation on two closed meshes (difference is A minus B). The bsp backend\n"
                  "clips solid BSP trees against each other (csg.js's algorithm); cgal uses CGAL's\n"
                  "corefinement (triangle meshes; built only with GEO_WITH_CGAL).\n\n"
-                 "  -o, --output OUT   result mesh\n"
                  "  -b, --backend B    bsp (default) or cgal\n"
-                 "      --json         volumes and counts as JSON on stdout\n"
-                 "  -q, --quiet        no summary on stderr\n");
+                 CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO
+                 CLI_HELP_JSON CLI_HELP_QUIET);
 }
 
 static int run(int argc, char **argv)
 {
-    static const struct option longopts[] = {{"output", required_argument, 0, 'o'},
-                                             {"backend", required_argument, 0, 'b'},
-                                             {"json", no_argument, 0, 'j'},
-                                             {"quiet", no_argument, 0, 'q'},
+    static const struct option longopts[] = {{"backend", required_argument, 0, 'b'},
+                                             CLI_LONGOPT_OUTPUT,
+                                             CLI_LONGOPT_FROM,
+                                             CLI_LONGOPT_TO,
+                                             CLI_LONGOPT_JSON,
+                                             CLI_LONGOPT_QUIET,
                                              {"help", no_argument, 0, 'h'},
                                              {0, 0, 0, 0}};
-    const char *output = NULL;
+    cli_io io = {0};
     geo_csg_options options;
     memset(&options, 0, sizeof options);
     options.bsp = geo_bsp_options_default();
-    bool json = false, quiet = false;
     int c;
     while ((c = getopt_long(argc, argv, "o:b:jqh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
-        case 'o': output = optarg; break;
         case 'b':
             if (strcmp(optarg, "bsp") == 0)
                 options.backend = GEO_CSG_BSP;
@@ -48,24 +49,24 @@ static int run(int argc, char **argv)
             else
                 return cli_usage_error("csg", "unknown backend '%s' (bsp, cgal)", optarg);
             break;
-        case 'j': json = true; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("csg", "unknown option");
         }
     }
     if (optind + 3 != argc)
         return cli_usage_error("csg", "expected an operation and two input files");
+    const char *output = io.output;
+    bool json = io.json, quiet = io.quiet;
     geo_csg_op op;
-    if (!geo_csg_op_parse(argv[optind], &op))
-        return cli_usage_error("csg", "unknown operation '%s' (union, intersection, difference)", argv[optind]);
+    if (geo_csg_op_from_name(argv[optind], &op))
+        return cli_usage_error("csg", "%s", geo_last_error());
     if (!output)
         return cli_usage_error("csg", "missing -o OUTPUT");
     geo_mesh *a, *b;
-    int rc = cli_read_mesh("csg", argv[optind + 1], NULL, quiet || json, &a, NULL);
+    int rc = cli_read_mesh("csg", argv[optind + 1], io.from, quiet || json, &a, NULL);
     if (rc)
         return rc;
-    rc = cli_read_mesh("csg", argv[optind + 2], NULL, quiet || json, &b, NULL);
+    rc = cli_read_mesh("csg", argv[optind + 2], io.from, quiet || json, &b, NULL);
     if (rc) {
         geo_mesh_destroy(a);
         return rc;
@@ -77,7 +78,7 @@ static int run(int argc, char **argv)
     geo_mesh_destroy(b);
     if (s)
         return cli_fail("csg", s);
-    rc = cli_write_mesh("csg", output, NULL, result, NULL);
+    rc = cli_write_mesh("csg", output, io.to, result, NULL);
     geo_mesh_destroy(result);
     if (rc)
         return rc;

@@ -14,19 +14,19 @@ static void usage(FILE *out)
     fprintf(out,
             "Usage: geo curve --type TYPE --points FILE [options] -o OUT\n\n"
             "Builds a spline from a plain text point list (one \"x y [z]\" per line) and writes\n"
-            "it as a polyline: OBJ (`l` element) or SVG (x/y projection), by OUT's extension.\n\n"
-            "  --type TYPE       bezier | catmull-rom | cardinal | bspline | natural | hermite\n"
-            "                    (hermite: lines alternate position, tangent)\n"
-            "  --points FILE     input points ('-' for stdin)\n"
-            "  --degree D        bezier: segment degree (default 3; the file holds D*k + 1 points)\n"
-            "  --tension T       cardinal: 0 = Catmull-Rom, 1 = zero tangents (default 0)\n"
-            "  --param P         catmull-rom/cardinal/natural knots: uniform | centripetal | chordal\n"
-            "  --closed          closed loop (catmull-rom, cardinal, bspline)\n"
-            "  --segments N      N uniform steps per segment, by forward differencing\n"
-            "  --tolerance T     adaptive halving until flat within T (default: 1e-3 of the extent)\n"
-            "  -o, --output OUT  output file (.obj, .svg, ...)\n"
-            "  --json            statistics as JSON on stdout\n"
-            "  -q, --quiet       no summary on stderr\n");
+            "it as a polyline: OBJ (`l` element) or SVG (x/y projection), by OUT's extension\n"
+            "(--to writes the polyline in that mesh format instead).\n\n"
+            "  --type TYPE        bezier | catmull-rom | cardinal | bspline | natural | hermite\n"
+            "                     (hermite: lines alternate position, tangent)\n"
+            "  --points FILE      input points ('-' for stdin)\n"
+            "  --degree D         bezier: segment degree (default 3; the file holds D*k + 1 points)\n"
+            "  --tension T        cardinal: 0 = Catmull-Rom, 1 = zero tangents (default 0)\n"
+            "  --param P          catmull-rom/cardinal/natural knots: uniform | centripetal | chordal\n"
+            "  --closed           closed loop (catmull-rom, cardinal, bspline)\n"
+            "  --segments N       N uniform steps per segment, by forward differencing\n"
+            "  --tolerance T      adaptive halving until flat within T (default: 1e-3 of the extent)\n"
+            "  -o, --output OUT   output file (.obj, .svg, ...)\n"
+            CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET);
 }
 
 static bool parse_type(const char *s, geo_curve_type *t)
@@ -81,13 +81,19 @@ static int build(const char *command, const float *pts, uint32_t count, const ge
     return CLI_EXIT_OK;
 }
 
-static int write_output(const char *command, const char *path, const geo_mesh *m)
+/* SVG by the extension unless a mesh format (--to) is asked for. */
+static int write_output_as(const char *command, const char *path, const char *to, const geo_mesh *m)
 {
-    if (is_svg(path)) {
+    if (!to && is_svg(path)) {
         geo_status s = geo_polyline_write_svg(path, m, 512);
         return s ? cli_fail(command, s) : CLI_EXIT_OK;
     }
-    return cli_write_mesh(command, path, NULL, m, NULL);
+    return cli_write_mesh(command, path, to, m, NULL);
+}
+
+static int write_output(const char *command, const char *path, const geo_mesh *m)
+{
+    return write_output_as(command, path, NULL, m);
 }
 
 static int run(int argc, char **argv)
@@ -97,16 +103,19 @@ static int run(int argc, char **argv)
         {"degree", required_argument, 0, 'd'},   {"tension", required_argument, 0, 'T'},
         {"param", required_argument, 0, 'P'},    {"closed", no_argument, 0, 'c'},
         {"segments", required_argument, 0, 'n'}, {"tolerance", required_argument, 0, 'e'},
-        {"output", required_argument, 0, 'o'},   {"json", no_argument, 0, 'j'},
-        {"quiet", no_argument, 0, 'q'},          {"help", no_argument, 0, 'h'},
-        {0, 0, 0, 0}};
+        CLI_LONGOPT_OUTPUT,                      CLI_LONGOPT_TO,
+        CLI_LONGOPT_JSON,                        CLI_LONGOPT_QUIET,
+        {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     geo_curve_options o = geo_curve_options_default();
-    const char *points_path = NULL, *out_path = NULL;
-    bool json = false, quiet = false, have_type = false, have_segments = false, have_tol = false;
+    const char *points_path = NULL;
+    cli_io io = {0};
+    bool have_type = false, have_segments = false, have_tol = false;
     uint32_t segments = 0;
     float tolerance = 0;
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
         case 't':
             if (!parse_type(optarg, &o.type))
@@ -145,13 +154,12 @@ static int run(int argc, char **argv)
                 return cli_usage_error("curve", "--tolerance must be positive");
             have_tol = true;
             break;
-        case 'o': out_path = optarg; break;
-        case 'j': json = true; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("curve", "unknown option");
         }
     }
+    const char *out_path = io.output;
+    bool json = io.json, quiet = io.quiet;
     if (optind != argc)
         return cli_usage_error("curve", "unexpected argument '%s'", argv[optind]);
     if (!have_type)
@@ -173,11 +181,12 @@ static int run(int argc, char **argv)
     geo_mesh *m = NULL;
     geo_curve_stats st;
     uint32_t segs = 0;
-    int rc = build("curve", pts, count, &o, segments, tolerance, is_svg(out_path), &m, &st, &segs);
+    bool svg = !io.to && is_svg(out_path);
+    int rc = build("curve", pts, count, &o, segments, tolerance, svg, &m, &st, &segs);
     geo_points_free(NULL, pts, count);
     if (rc)
         return rc;
-    rc = write_output("curve", out_path, m);
+    rc = write_output_as("curve", out_path, io.to, m);
     geo_mesh_destroy(m);
     if (rc)
         return rc;

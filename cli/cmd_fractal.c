@@ -24,17 +24,20 @@ static void usage(FILE *out)
             "  mandelbrot, julia escape-time images (-o .png or .ppm)\n"
             "  dimension         box-counting dimension of a polyline (svg, obj) or of the\n"
             "                    dark pixels of an image (--invert: light pixels)\n\n"
-            "  --depth D         koch: recursion depth (default 5, at most 10); tree: levels (default 6)\n"
-            "  --seed S          tree: random seed (default 1)\n"
-            "  --branches B      tree: children per branch (default 3)\n"
-            "  --spread DEG      tree: branching angle (default 32)\n"
-            "  --randomness R    tree: jitter 0..1 (default 0.3; 0 = exactly self-similar)\n"
-            "  --no-leaves       tree: no leaves on the last level\n"
-            "  --size WxH        sets: image size (default 800x600)\n"
-            "  --iterations N    sets: maximum iterations (default 256)\n"
-            "  --center X,Y      sets: view centre   --scale W  view width\n"
-            "  --c RE,IM         julia: the constant (default 0,1 as in the book's Figure 95)\n"
-            "  --json            stats on stdout     -q, --quiet  no summary\n");
+            "  --depth D          koch: recursion depth (default 5, at most 10); tree: levels (default 6)\n"
+            "  --seed S           tree: random seed (default 1)\n"
+            "  --branches B       tree: children per branch (default 3)\n"
+            "  --spread DEG       tree: branching angle (default 32)\n"
+            "  --randomness R     tree: jitter 0..1 (default 0.3; 0 = exactly self-similar)\n"
+            "  --no-leaves        tree: no leaves on the last level\n"
+            "  --size WxH         sets: image size (default 800x600)\n"
+            "  --iterations N     sets: maximum iterations (default 256)\n"
+            "  --center X,Y       sets: view centre   --scale W  view width\n"
+            "  --c RE,IM          julia: the constant (default 0,1 as in the book's Figure 95)\n"
+            "  -o, --output OUT   output file (mesh, .svg or image, by the extension)\n"
+            CLI_HELP_FROM CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET
+            "--from reads the dimension's input as a mesh whatever its extension; --to writes\n"
+            "koch and tree as a mesh in that format.\n");
 }
 
 typedef struct fractal_args {
@@ -44,6 +47,7 @@ typedef struct fractal_args {
     double center[2], scale, c[2];
     bool have_center;
     const char *output;
+    const char *from, *to; /* NULL: by the extension */
 } fractal_args;
 
 static bool parse_pair(const char *opt, const char *text, double out[2])
@@ -65,13 +69,13 @@ static bool has_ext(const char *path, const char *ext)
     return dot && !strcasecmp(dot + 1, ext);
 }
 
-static int write_lines(const char *path, const geo_mesh *m)
+static int write_lines(const char *path, const char *to, const geo_mesh *m)
 {
-    if (has_ext(path, "svg")) {
+    if (!to && has_ext(path, "svg")) {
         geo_status s = geo_polylines_write_svg(path, m);
         return s ? cli_fail("fractal", s) : CLI_EXIT_OK;
     }
-    return cli_write_mesh("fractal", path, NULL, m, NULL);
+    return cli_write_mesh("fractal", path, to, m, NULL);
 }
 
 static int run_koch(const fractal_args *a, bool snowflake)
@@ -80,7 +84,7 @@ static int run_koch(const fractal_args *a, bool snowflake)
     geo_status s = geo_fractal_koch(a->depth ? a->depth : 5, snowflake, &m);
     if (s)
         return cli_fail("fractal", s);
-    int rc = write_lines(a->output, m);
+    int rc = write_lines(a->output, a->to, m);
     if (!rc && a->json) {
         cli_json j;
         cli_json_begin(&j, stdout);
@@ -113,7 +117,7 @@ static int run_tree(const fractal_args *a)
     geo_status s = geo_fractal_tree(&o, &m, &st);
     if (s)
         return cli_fail("fractal", s);
-    int rc = cli_write_mesh("fractal", a->output, NULL, m, NULL);
+    int rc = cli_write_mesh("fractal", a->output, a->to, m, NULL);
     if (!rc && a->json) {
         cli_json j;
         cli_json_begin(&j, stdout);
@@ -175,14 +179,15 @@ static int run_dimension(const fractal_args *a, const char *path)
 {
     geo_dimension_stats st;
     geo_status s;
-    if (has_ext(path, "svg")) {
+    if (!a->from && has_ext(path, "svg")) {
         geo_mesh *m;
         s = geo_polylines_read_svg(path, &m);
         if (!s) {
             s = geo_fractal_dimension_lines(m, &st);
             geo_mesh_destroy(m);
         }
-    } else if (has_ext(path, "png") || has_ext(path, "pgm") || has_ext(path, "ppm") || has_ext(path, "pfm")) {
+    } else if (!a->from &&
+               (has_ext(path, "png") || has_ext(path, "pgm") || has_ext(path, "ppm") || has_ext(path, "pfm"))) {
         geo_image *im;
         s = geo_image_read(path, 0, &im);
         if (!s) {
@@ -191,7 +196,7 @@ static int run_dimension(const fractal_args *a, const char *path)
         }
     } else {
         geo_mesh *m;
-        int rc = cli_read_mesh("fractal", path, NULL, a->quiet || a->json, &m, NULL);
+        int rc = cli_read_mesh("fractal", path, a->from, a->quiet || a->json, &m, NULL);
         if (rc)
             return rc;
         s = geo_fractal_dimension_lines(m, &st);
@@ -226,15 +231,19 @@ static int run(int argc, char **argv)
         {"size", required_argument, 0, O_SIZE},         {"iterations", required_argument, 0, O_ITER},
         {"center", required_argument, 0, O_CENTER},     {"scale", required_argument, 0, O_SCALE},
         {"c", required_argument, 0, O_C},               {"invert", no_argument, 0, O_INVERT},
-        {"output", required_argument, 0, 'o'},          {"json", no_argument, 0, 'j'},
-        {"quiet", no_argument, 0, 'q'},                 {"help", no_argument, 0, 'h'},
+        CLI_LONGOPT_OUTPUT,                             CLI_LONGOPT_FROM,
+        CLI_LONGOPT_TO,                                 CLI_LONGOPT_JSON,
+        CLI_LONGOPT_QUIET,                              {"help", no_argument, 0, 'h'},
         {0, 0, 0, 0}};
     fractal_args a;
     memset(&a, 0, sizeof a);
     a.seed = 1;
+    cli_io io = {0};
     const char *cmd = "fractal";
     int c;
     while ((c = getopt_long(argc, argv, "o:jqh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
         case O_DEPTH:
             if (!cli_parse_uint(cmd, "--depth", optarg, 0, 12, &a.depth))
@@ -295,13 +304,15 @@ static int run(int argc, char **argv)
             a.have_c = true;
             break;
         case O_INVERT: a.invert = true; break;
-        case 'o': a.output = optarg; break;
-        case 'j': a.json = true; break;
-        case 'q': a.quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error(cmd, "unknown option");
         }
     }
+    a.output = io.output;
+    a.from = io.from;
+    a.to = io.to;
+    a.json = io.json;
+    a.quiet = io.quiet;
     if (optind >= argc)
         return cli_usage_error(cmd, "expected koch, snowflake, tree, mandelbrot, julia or dimension");
     const char *what = argv[optind++];

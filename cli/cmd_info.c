@@ -9,27 +9,23 @@
 
 static void usage(FILE *out)
 {
-    fprintf(out, "Usage: geo info FILE [--json] [--format FMT]\n\n"
+    fprintf(out, "Usage: geo info FILE [--json] [--from FMT]\n\n"
                  "Prints vertex/face counts, bounds, area, volume (closed meshes) and topology:\n"
                  "boundary and non-manifold edges, components, Euler characteristic.\n\n"
-                 "  --json          machine-readable output on stdout\n"
-                 "  --format FMT    input format (obj, off, ply, stl); default from the extension\n"
-                 "  -q, --quiet     no warnings\n");
+                 CLI_HELP_FROM CLI_HELP_JSON CLI_HELP_QUIET CLI_HELP_OLD_FORMAT_FROM);
 }
 
 static int run(int argc, char **argv)
 {
-    static const struct option longopts[] = {
-        {"json", no_argument, 0, 'j'}, {"format", required_argument, 0, 'f'},
-        {"quiet", no_argument, 0, 'q'}, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
-    bool json = false, quiet = false;
-    const char *format = NULL;
+    static const struct option longopts[] = {CLI_LONGOPT_FROM,       CLI_LONGOPT_JSON,
+                                             CLI_LONGOPT_QUIET,      CLI_LONGOPT_OLD_FORMAT,
+                                             {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
+    cli_io io = {.old_format = CLI_OLD_FORMAT_FROM};
     int c;
     while ((c = getopt_long(argc, argv, "jf:qh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
-        case 'j': json = true; break;
-        case 'f': format = optarg; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("info", "unknown option");
         }
@@ -40,7 +36,8 @@ static int run(int argc, char **argv)
 
     geo_mesh *mesh;
     geo_read_stats stats;
-    int rc = cli_read_mesh("info", path, format, quiet || json, &mesh, &stats);
+    bool json = io.json;
+    int rc = cli_read_mesh("info", path, io.from, io.quiet || json, &mesh, &stats);
     if (rc)
         return rc;
     geo_mesh_report report;

@@ -11,29 +11,27 @@ static void usage(FILE *out)
 {
     fprintf(out, "Usage: geo normals IN -o OUT [--weight area|angle|uniform] [--crease DEG]\n\n"
                  "Computes per-vertex normals from the faces around each vertex.\n\n"
-                 "  --weight W      face weighting: area (default), angle, uniform\n"
-                 "  --crease DEG    split vertices where faces meet at more than DEG degrees\n"
-                 "                  (0 = smooth everywhere, the default)\n"
-                 "  --from FMT, --to FMT   formats for stdin/stdout\n"
-                 "  --json          statistics on stdout\n"
-                 "  -q, --quiet     no warnings\n");
+                 "  --weight W         face weighting: area (default), angle, uniform\n"
+                 "  --crease DEG       split vertices where faces meet at more than DEG degrees\n"
+                 "                     (0 = smooth everywhere, the default)\n"
+                 CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET);
 }
 
 static int run(int argc, char **argv)
 {
-    enum { O_WEIGHT = 256, O_CREASE, O_FROM, O_TO };
+    enum { O_WEIGHT = 256, O_CREASE };
     static const struct option longopts[] = {
-        {"output", required_argument, 0, 'o'}, {"weight", required_argument, 0, O_WEIGHT},
-        {"crease", required_argument, 0, O_CREASE}, {"from", required_argument, 0, O_FROM},
-        {"to", required_argument, 0, O_TO}, {"json", no_argument, 0, 'j'},
-        {"quiet", no_argument, 0, 'q'}, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
-    const char *output = NULL, *from = NULL, *to = NULL;
-    bool quiet = false, json = false;
+        CLI_LONGOPT_OUTPUT, {"weight", required_argument, 0, O_WEIGHT},
+        {"crease", required_argument, 0, O_CREASE}, CLI_LONGOPT_FROM,
+        CLI_LONGOPT_TO, CLI_LONGOPT_JSON,
+        CLI_LONGOPT_QUIET, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
+    cli_io io = {0};
     geo_normal_options opt = geo_normal_options_default();
     int c;
     while ((c = getopt_long(argc, argv, "o:jqh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
-        case 'o': output = optarg; break;
         case O_WEIGHT:
             if (strcmp(optarg, "area") == 0)
                 opt.weight = GEO_NORMAL_WEIGHT_AREA;
@@ -50,18 +48,16 @@ static int run(int argc, char **argv)
             if (opt.crease_angle_degrees < 0 || opt.crease_angle_degrees > 180)
                 return cli_usage_error("normals", "--crease: expected 0 to 180 degrees, got '%s'", optarg);
             break;
-        case O_FROM: from = optarg; break;
-        case O_TO: to = optarg; break;
-        case 'j': json = true; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("normals", "unknown option");
         }
     }
+    const char *output = io.output;
+    bool quiet = io.quiet, json = io.json;
     if (optind + 1 != argc || !output)
         return cli_usage_error("normals", "expected one input file and -o OUTPUT");
     geo_mesh *mesh;
-    int rc = cli_read_mesh("normals", argv[optind], from, quiet, &mesh, NULL);
+    int rc = cli_read_mesh("normals", argv[optind], io.from, quiet, &mesh, NULL);
     if (rc)
         return rc;
     uint32_t before = mesh->vertex_count;
@@ -70,7 +66,7 @@ static int run(int argc, char **argv)
         geo_mesh_destroy(mesh);
         return cli_fail("normals", s);
     }
-    rc = cli_write_mesh("normals", output, to, mesh, NULL);
+    rc = cli_write_mesh("normals", output, io.to, mesh, NULL);
     if (!rc && json) {
         cli_json j;
         cli_json_begin(&j, stdout);

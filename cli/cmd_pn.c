@@ -23,20 +23,23 @@ static void usage(FILE *out)
             "  --level N          segments per edge (default 4)\n"
             "  --linear-normals   interpolate normals linearly instead of quadratically\n"
             "  --no-normals       write no normals\n"
-            CLI_MESH_FILTER_HELP);
+            CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET CLI_HELP_OLD_FORMAT_FROM);
 }
 
 static int run(int argc, char **argv)
 {
     static const struct option longopts[] = {
         {"level", required_argument, 0, 'l'}, {"linear-normals", no_argument, 0, 'L'},
-        {"no-normals", no_argument, 0, 'N'},  CLI_MESH_FILTER_LONGOPTS,
-        {"help", no_argument, 0, 'h'},        {0, 0, 0, 0}};
+        {"no-normals", no_argument, 0, 'N'},  CLI_LONGOPT_OUTPUT,
+        CLI_LONGOPT_FROM,                     CLI_LONGOPT_TO,
+        CLI_LONGOPT_JSON,                     CLI_LONGOPT_QUIET,
+        CLI_LONGOPT_OLD_FORMAT,               {"help", no_argument, 0, 'h'},
+        {0, 0, 0, 0}};
     geo_pn_options o = geo_pn_options_default();
-    cli_mesh_filter io = {0};
+    cli_io io = {.old_format = CLI_OLD_FORMAT_FROM};
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
-        if (cli_mesh_filter_option(&io, c, optarg))
+        if (cli_io_option(&io, c, optarg))
             continue;
         switch (c) {
         case 'l':
@@ -75,7 +78,7 @@ static int run(int argc, char **argv)
     }
     if (!io.quiet)
         fprintf(stderr, "geo pn: %u triangles at level %u -> %u vertices, %u triangles -> %s\n", st.triangles_in,
-                o.level, st.vertices, st.faces, io.out_path);
+                o.level, st.vertices, st.faces, io.output);
     return CLI_EXIT_OK;
 }
 

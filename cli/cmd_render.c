@@ -21,27 +21,25 @@ static void usage(FILE *out)
             "Usage: geo render IN -o OUT.png [options]\n\n"
             "Renders a mesh offscreen (no display needed): Blinn-Phong lighting, back faces\n"
             "culled, depth-tested. The camera frames the bounding box unless --camera is given.\n\n"
-            "  -o, --output OUT.png   image to write (atomically)\n"
-            "  --size WxH             image size (default 512x512)\n"
-            "  --view V               iso|front|back|left|right|top|bottom (default iso; Y up)\n"
-            "  --camera E,T,U         eye, target and up: nine numbers x,y,z,x,y,z,x,y,z\n"
-            "  --fov DEG              vertical field of view (default 35)\n"
+            "  -o, --output OUT.png  image to write (atomically)\n"
+            "  --size WxH         image size (default 512x512)\n"
+            "  --view V           iso|front|back|left|right|top|bottom (default iso; Y up)\n"
+            "  --camera E,T,U     eye, target and up: nine numbers x,y,z,x,y,z,x,y,z\n"
+            "  --fov DEG          vertical field of view (default 35)\n"
             "  --shading flat|smooth  face normals or interpolated vertex normals (default smooth)\n"
-            "  --wireframe            draw the edges over the surface\n"
-            "  --normals              draw vertex normals as short segments\n"
-            "  --uv-checker           8x8 checker texture from the UVs (magenta without UVs)\n"
-            "  --no-cull              draw back faces too\n"
-            "  --grid                 a ground grid under the model (round world spacing)\n"
-            "  --axes                 an orientation triad in the lower-left corner (X red, Y green, Z blue)\n"
-            "  --background R,G,B     background colour, 0..1 each (default 0.32,0.34,0.38)\n"
-            "  --samples N            antialiasing samples per pixel (default 4; 0 = off); on a\n"
-            "                         software rasteriser (llvmpipe) 4 samples are 2x2 supersampling\n"
-            "  --turntable N          N frames rotating about the up axis: OUT_000.png ...\n"
-            "  --backend egl|osmesa   GL backend (default: EGL, then OSMesa)\n"
-            "  --format FMT           input format (obj, off, ply, stl); default from the extension\n"
-            "  --json                 statistics on stdout\n"
-            "  -q, --quiet            no summary on stderr\n\n"
-            "Exit code 4 when no GL backend can start.\n");
+            "  --wireframe        draw the edges over the surface\n"
+            "  --normals          draw vertex normals as short segments\n"
+            "  --uv-checker       8x8 checker texture from the UVs (magenta without UVs)\n"
+            "  --no-cull          draw back faces too\n"
+            "  --grid             a ground grid under the model (round world spacing)\n"
+            "  --axes             an orientation triad in the lower-left corner (X red, Y green, Z blue)\n"
+            "  --background R,G,B  background colour, 0..1 each (default 0.32,0.34,0.38)\n"
+            "  --samples N        antialiasing samples per pixel (default 4; 0 = off); on a\n"
+            "                     software rasteriser (llvmpipe) 4 samples are 2x2 supersampling\n"
+            "  --turntable N      N frames rotating about the up axis: OUT_000.png ...\n"
+            "  --backend egl|osmesa  GL backend (default: EGL, then OSMesa)\n"
+            CLI_HELP_FROM CLI_HELP_JSON CLI_HELP_QUIET CLI_HELP_OLD_FORMAT_FROM
+            "\nExit code 4 when no GL backend can start.\n");
 }
 
 #ifdef GEO_HAVE_RENDER
@@ -151,36 +149,36 @@ static geo_status render_to_file(render_target *s, const geo_render_options *o, 
 static int run(int argc, char **argv)
 {
     enum { OPT_SIZE = 256, OPT_VIEW, OPT_CAMERA, OPT_FOV, OPT_SHADING, OPT_WIREFRAME, OPT_NORMALS, OPT_UV_CHECKER, OPT_NO_CULL,
-           OPT_BACKGROUND, OPT_SAMPLES, OPT_TURNTABLE, OPT_BACKEND, OPT_FORMAT, OPT_JSON, OPT_GRID, OPT_AXES };
+           OPT_BACKGROUND, OPT_SAMPLES, OPT_TURNTABLE, OPT_BACKEND, OPT_GRID, OPT_AXES };
     static const struct option longopts[] = {
-        {"output", required_argument, 0, 'o'},       {"size", required_argument, 0, OPT_SIZE},
+        CLI_LONGOPT_OUTPUT,                          {"size", required_argument, 0, OPT_SIZE},
         {"view", required_argument, 0, OPT_VIEW},    {"camera", required_argument, 0, OPT_CAMERA},
         {"fov", required_argument, 0, OPT_FOV},      {"shading", required_argument, 0, OPT_SHADING},
         {"wireframe", no_argument, 0, OPT_WIREFRAME}, {"uv-checker", no_argument, 0, OPT_UV_CHECKER},
         {"normals", no_argument, 0, OPT_NORMALS},
         {"no-cull", no_argument, 0, OPT_NO_CULL},    {"background", required_argument, 0, OPT_BACKGROUND},
         {"samples", required_argument, 0, OPT_SAMPLES}, {"turntable", required_argument, 0, OPT_TURNTABLE},
-        {"backend", required_argument, 0, OPT_BACKEND}, {"format", required_argument, 0, OPT_FORMAT},
-        {"json", no_argument, 0, OPT_JSON},          {"quiet", no_argument, 0, 'q'},
+        {"backend", required_argument, 0, OPT_BACKEND}, CLI_LONGOPT_FROM,
+        CLI_LONGOPT_OLD_FORMAT,                      CLI_LONGOPT_JSON,
+        CLI_LONGOPT_QUIET,
         {"grid", no_argument, 0, OPT_GRID},          {"axes", no_argument, 0, OPT_AXES},
         {"help", no_argument, 0, 'h'},               {0, 0, 0, 0}};
     geo_render_options o = geo_render_options_default();
     geo_render_backend backend = GEO_RENDER_BACKEND_AUTO;
     uint32_t width = 512, height = 512, samples = 4, frames = 0;
-    const char *output = NULL, *format = NULL;
-    bool json = false, quiet = false;
+    cli_io io = {.old_format = CLI_OLD_FORMAT_FROM};
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
-        case 'o': output = optarg; break;
         case OPT_SIZE:
             if (!parse_size(optarg, &width, &height))
                 return cli_usage_error("render", "--size wants WxH with sides 1..16384, not '%s'", optarg);
             break;
         case OPT_VIEW:
-            if (!geo_render_view_from_name(optarg, &o.view))
-                return cli_usage_error("render", "unknown view '%s' (iso, front, back, left, right, top, bottom)",
-                                       optarg);
+            if (geo_render_view_from_name(optarg, &o.view))
+                return cli_usage_error("render", "--view: %s", geo_last_error());
             break;
         case OPT_CAMERA:
             if (!parse_camera(optarg, &o))
@@ -224,16 +222,15 @@ static int run(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             break;
         case OPT_BACKEND:
-            if (!geo_render_backend_from_name(optarg, &backend))
-                return cli_usage_error("render", "--backend is egl or osmesa, not '%s'", optarg);
+            if (geo_render_backend_from_name(optarg, &backend))
+                return cli_usage_error("render", "--backend: %s", geo_last_error());
             break;
-        case OPT_FORMAT: format = optarg; break;
-        case OPT_JSON: json = true; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("render", "unknown option");
         }
     }
+    const char *output = io.output;
+    bool json = io.json, quiet = io.quiet;
     if (optind + 1 != argc)
         return cli_usage_error("render", "expected exactly one input file");
     if (!output)
@@ -243,7 +240,7 @@ static int run(int argc, char **argv)
 
     double t0 = seconds();
     geo_mesh *mesh;
-    int rc = cli_read_mesh("render", argv[optind], format, quiet || json, &mesh, NULL);
+    int rc = cli_read_mesh("render", argv[optind], io.from, quiet || json, &mesh, NULL);
     if (rc)
         return rc;
     if (mesh->face_count == 0) {

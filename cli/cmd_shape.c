@@ -16,23 +16,22 @@ static void usage(FILE *out)
             "Writes a shape as a triangle mesh with normals and UVs, centred at the origin with\n"
             "Z as its axis. Closed shapes are watertight (one vertex per position); --seams\n"
             "duplicates vertices along UV seams and creases for texturing and sharp edges.\n\n"
-            "  --segments N     divisions around the axis (default 32; torus 48), per box edge\n"
-            "                   (default 1) or along the grid's X (default 10)\n"
-            "  --rings N        sphere/ellipsoid stacks (default segments/2), torus tube segments\n"
-            "                   (default segments/2), cone/cylinder stacks (default 1), grid Y cells\n"
-            "  --level L        icosphere subdivisions (default 3, 0 = icosahedron)\n"
-            "  --radius R       sphere, icosphere, cone, cylinder (default 1)\n"
-            "  --radii A,B,C    ellipsoid semi-axes (default 1,0.75,0.5)\n"
-            "  --major R        torus radius to the tube's centre (default 1)\n"
-            "  --minor r        torus tube radius, less than --major (default 0.25)\n"
-            "  --height H       cone, cylinder (default 2)\n"
-            "  --size X,Y,Z     box extents (default 1,1,1); grid takes X,Y (default 1,1)\n"
-            "  --seams          split vertices at UV seams and creases (GPU layout)\n"
-            "  --no-caps        cone, cylinder: leave the ends open\n"
-            "  -o, --output OUT output file (format from the extension; '-' with --format)\n"
-            "  --format FMT     output format (obj, off, ply, stl)\n"
-            "  --json           statistics on stdout: vertices, faces, area, volume\n"
-            "  -q, --quiet      no summary on stderr\n");
+            "  --segments N       divisions around the axis (default 32; torus 48), per box edge\n"
+            "                     (default 1) or along the grid's X (default 10)\n"
+            "  --rings N          sphere/ellipsoid stacks (default segments/2), torus tube segments\n"
+            "                     (default segments/2), cone/cylinder stacks (default 1), grid Y cells\n"
+            "  --level L          icosphere subdivisions (default 3, 0 = icosahedron)\n"
+            "  --radius R         sphere, icosphere, cone, cylinder (default 1)\n"
+            "  --radii A,B,C      ellipsoid semi-axes (default 1,0.75,0.5)\n"
+            "  --major R          torus radius to the tube's centre (default 1)\n"
+            "  --minor r          torus tube radius, less than --major (default 0.25)\n"
+            "  --height H         cone, cylinder (default 2)\n"
+            "  --size X,Y,Z       box extents (default 1,1,1); grid takes X,Y (default 1,1)\n"
+            "  --seams            split vertices at UV seams and creases (GPU layout)\n"
+            "  --no-caps          cone, cylinder: leave the ends open\n"
+            CLI_HELP_OUTPUT CLI_HELP_TO
+            "  --json             statistics as JSON on stdout: vertices, faces, area, volume\n"
+            CLI_HELP_QUIET CLI_HELP_OLD_FORMAT_TO);
 }
 
 /* Which options each shape reads, so a misplaced one is reported, not ignored. */
@@ -93,23 +92,25 @@ static bool parse_size(const char *text, bool allow_two, float out[3])
 static int run(int argc, char **argv)
 {
     enum { O_SEGMENTS = 256, O_RINGS, O_LEVEL, O_RADIUS, O_RADII, O_MAJOR, O_MINOR, O_HEIGHT, O_SIZE,
-           O_SEAMS, O_NO_CAPS, O_FORMAT };
+           O_SEAMS, O_NO_CAPS };
     static const struct option longopts[] = {
         {"segments", required_argument, 0, O_SEGMENTS}, {"rings", required_argument, 0, O_RINGS},
         {"level", required_argument, 0, O_LEVEL},       {"radius", required_argument, 0, O_RADIUS},
         {"radii", required_argument, 0, O_RADII},       {"major", required_argument, 0, O_MAJOR},
         {"minor", required_argument, 0, O_MINOR},       {"height", required_argument, 0, O_HEIGHT},
         {"size", required_argument, 0, O_SIZE},         {"seams", no_argument, 0, O_SEAMS},
-        {"no-caps", no_argument, 0, O_NO_CAPS},         {"output", required_argument, 0, 'o'},
-        {"format", required_argument, 0, O_FORMAT},     {"json", no_argument, 0, 'j'},
-        {"quiet", no_argument, 0, 'q'},                 {"help", no_argument, 0, 'h'},
-        {0, 0, 0, 0}};
+        {"no-caps", no_argument, 0, O_NO_CAPS},         CLI_LONGOPT_OUTPUT,
+        CLI_LONGOPT_TO,                                 CLI_LONGOPT_JSON,
+        CLI_LONGOPT_QUIET,                              CLI_LONGOPT_OLD_FORMAT,
+        {"help", no_argument, 0, 'h'},                  {0, 0, 0, 0}};
     geo_shape_options o = geo_shape_options_default();
-    const char *output = NULL, *format = NULL, *size_text = NULL;
-    bool json = false, quiet = false;
+    const char *size_text = NULL;
+    cli_io io = {.old_format = CLI_OLD_FORMAT_TO};
     unsigned given = 0;
     int c;
     while ((c = getopt_long(argc, argv, "o:jqh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
         case O_SEGMENTS:
             if (!cli_parse_uint("shape", "--segments", optarg, 1, UINT32_MAX, &o.segments))
@@ -165,21 +166,18 @@ static int run(int argc, char **argv)
             o.no_caps = true;
             given |= USE_CAPS;
             break;
-        case 'o': output = optarg; break;
-        case O_FORMAT: format = optarg; break;
-        case 'j': json = true; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("shape", "unknown option");
         }
     }
+    const char *output = io.output;
+    bool json = io.json, quiet = io.quiet;
     if (optind + 1 != argc)
         return cli_usage_error("shape", "expected one shape: sphere, icosphere, ellipsoid, torus, cone, "
                                         "cylinder, box or grid");
     geo_shape_kind kind;
-    if (!geo_shape_kind_from_name(argv[optind], &kind))
-        return cli_usage_error("shape", "unknown shape '%s' (sphere, icosphere, ellipsoid, torus, cone, "
-                                        "cylinder, box, grid)", argv[optind]);
+    if (geo_shape_kind_from_name(argv[optind], &kind))
+        return cli_usage_error("shape", "%s", geo_last_error());
     if (!output)
         return cli_usage_error("shape", "missing -o OUTPUT");
     if (json && strcmp(output, "-") == 0)
@@ -198,7 +196,7 @@ static int run(int argc, char **argv)
     geo_status s = geo_shape_create(kind, &o, &mesh);
     if (s)
         return cli_fail("shape", s);
-    int rc = cli_write_mesh("shape", output, format, mesh, NULL);
+    int rc = cli_write_mesh("shape", output, io.to, mesh, NULL);
     if (!rc) {
         bool closed = geo_shape_is_closed(kind, &o);
         double area = geo_mesh_area(mesh), volume = closed ? geo_mesh_volume(mesh) : 0.0;

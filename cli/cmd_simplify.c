@@ -16,28 +16,29 @@ static void usage(FILE *out)
     fprintf(out,
             "Usage: geo simplify IN -o OUT (--ratio R | --triangles N | --error E) [options]\n\n"
             "Simplifies a mesh by collapsing edges cheapest first under the quadric error metric.\n\n"
-            "  --ratio R           keep this fraction of the triangles (default 0.5)\n"
-            "  --triangles N       keep this many triangles\n"
-            "  --error E           stop before the error exceeds E x the bounding-box diagonal\n"
-            "  --mode M            collapse (optimal placement, default) or halfedge (vertices keep\n"
-            "                      their original data, the book's vertex removal)\n"
-            "  --lock-border       boundary vertices never move\n"
+            "  --ratio R          keep this fraction of the triangles (default 0.5)\n"
+            "  --triangles N      keep this many triangles\n"
+            "  --error E          stop before the error exceeds E x the bounding-box diagonal\n"
+            "  --mode M           collapse (optimal placement, default) or halfedge (vertices keep\n"
+            "                     their original data, the book's vertex removal)\n"
+            "  --lock-border      boundary vertices never move\n"
             "  --attribute-weights uv=W,normal=W,color=W\n"
             "                      let these attributes' error enter the quadric with weight W\n"
             "                      (0, the default, leaves an attribute out)\n"
             "  --levels R1,R2,...  write several levels from one pass; -o takes a %%d for the level\n"
-            "                      number, e.g. -o out_%%d.obj\n"
-            "  --progressive F     also write the progressive mesh (collapse records) to F\n"
-            "  --backend B         geo (default), or a peer for cross-checking: openmesh (Decimater,\n"
-            "                      ModQuadric + ModNormalFlipping) or cgal (edge_collapse with the\n"
-            "                      Garland-Heckbert plane policies). Peers need an oriented manifold\n"
-            "                      input, keep positions only, place vertices their own way (no\n"
-            "                      --mode) and take neither --levels nor --progressive. Their error\n"
-            "                      is the RMS distance to the planes of the worst collapse in their\n"
-            "                      own quadrics (area-weighted for openmesh, unweighted for cgal)\n"
-            "  --from FMT, --to FMT   formats for stdin/stdout\n"
-            "  --json              statistics on stdout: triangles_in, triangles_out, error, seconds\n"
-            "  -q, --quiet         no summary or warnings\n"
+            "                     number, e.g. -o out_%%d.obj\n"
+            "  --progressive F    also write the progressive mesh (collapse records) to F\n"
+            "  --backend B        geo (default), or a peer for cross-checking: openmesh (Decimater,\n"
+            "                     ModQuadric + ModNormalFlipping) or cgal (edge_collapse with the\n"
+            "                     Garland-Heckbert plane policies). Peers need an oriented manifold\n"
+            "                     input, keep positions only, place vertices their own way (no\n"
+            "                     --mode) and take neither --levels nor --progressive. Their error\n"
+            "                     is the RMS distance to the planes of the worst collapse in their\n"
+            "                     own quadrics (area-weighted for openmesh, unweighted for cgal)\n"
+            CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO
+            "  --json             statistics as JSON on stdout: triangles_in, triangles_out,\n"
+            "                     error, seconds\n"
+            CLI_HELP_QUIET
             "Vertices on texture seams stay in place, so textured meshes keep their atlas. A mesh\n"
             "that cannot come down to the target (every collapse left would make it non-manifold or\n"
             "turn a face over) is written as far as it came, with a warning.\n");
@@ -123,24 +124,25 @@ static void warn_short_of_target(const geo_lod_stats *st, const geo_lod_options 
 
 static int run(int argc, char **argv)
 {
-    enum { O_RATIO = 256, O_TRIS, O_ERROR, O_MODE, O_LOCK, O_LEVELS, O_PM, O_FROM, O_TO, O_BACKEND, O_WEIGHTS };
+    enum { O_RATIO = 256, O_TRIS, O_ERROR, O_MODE, O_LOCK, O_LEVELS, O_PM, O_BACKEND, O_WEIGHTS };
     static const struct option longopts[] = {
-        {"output", required_argument, 0, 'o'},      {"ratio", required_argument, 0, O_RATIO},
+        CLI_LONGOPT_OUTPUT,                          {"ratio", required_argument, 0, O_RATIO},
         {"triangles", required_argument, 0, O_TRIS}, {"error", required_argument, 0, O_ERROR},
         {"mode", required_argument, 0, O_MODE},      {"lock-border", no_argument, 0, O_LOCK},
         {"levels", required_argument, 0, O_LEVELS},  {"progressive", required_argument, 0, O_PM},
-        {"from", required_argument, 0, O_FROM},      {"to", required_argument, 0, O_TO},
+        CLI_LONGOPT_FROM,                            CLI_LONGOPT_TO,
         {"backend", required_argument, 0, O_BACKEND}, {"attribute-weights", required_argument, 0, O_WEIGHTS},
-        {"json", no_argument, 0, 'j'},               {"quiet", no_argument, 0, 'q'},
+        CLI_LONGOPT_JSON,                            CLI_LONGOPT_QUIET,
         {"help", no_argument, 0, 'h'},               {0, 0, 0, 0}};
     geo_lod_options o = geo_lod_options_default();
-    const char *output = NULL, *from = NULL, *to = NULL, *levels_text = NULL, *pm_path = NULL;
-    bool json = false, quiet = false;
+    const char *levels_text = NULL, *pm_path = NULL;
+    cli_io io = {0};
     geo_lod_backend backend = GEO_LOD_BACKEND_GEO;
     int c;
     while ((c = getopt_long(argc, argv, "o:jqh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
-        case 'o': output = optarg; break;
         case O_RATIO:
             if (!parse_ratio(optarg, &o.target_ratio))
                 return cli_usage_error("simplify", "--ratio: expected a number in (0, 1], got '%s'", optarg);
@@ -181,14 +183,12 @@ static int run(int argc, char **argv)
             if (geo_lod_backend_parse(optarg, &backend))
                 return cli_usage_error("simplify", "--backend: expected geo, openmesh or cgal, got '%s'", optarg);
             break;
-        case O_FROM: from = optarg; break;
-        case O_TO: to = optarg; break;
-        case 'j': json = true; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("simplify", "unknown option");
         }
     }
+    const char *output = io.output, *to = io.to;
+    bool json = io.json, quiet = io.quiet;
     if (optind + 1 != argc || !output)
         return cli_usage_error("simplify", "expected one input file and -o OUTPUT");
     if (backend != GEO_LOD_BACKEND_GEO && (levels_text || pm_path))
@@ -218,7 +218,7 @@ static int run(int argc, char **argv)
     }
 
     geo_mesh *mesh;
-    int rc = cli_read_mesh("simplify", argv[optind], from, quiet, &mesh, NULL);
+    int rc = cli_read_mesh("simplify", argv[optind], io.from, quiet, &mesh, NULL);
     if (rc)
         return rc;
     geo_mesh_report report;

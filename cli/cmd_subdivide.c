@@ -18,7 +18,7 @@ static void usage(FILE *out)
             "  --level L          refinement levels (default 1)\n"
             "  --limit            move the result onto the limit surface, with limit normals\n"
             "  --backend B        auto (default) | builtin | opensubdiv\n"
-            CLI_MESH_FILTER_HELP);
+            CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET CLI_HELP_OLD_FORMAT_FROM);
 }
 
 static int run(int argc, char **argv)
@@ -26,13 +26,15 @@ static int run(int argc, char **argv)
     static const struct option longopts[] = {
         {"scheme", required_argument, 0, 's'}, {"level", required_argument, 0, 'l'},
         {"limit", no_argument, 0, 'L'},        {"backend", required_argument, 0, 'b'},
-        CLI_MESH_FILTER_LONGOPTS,              {"help", no_argument, 0, 'h'},
-        {0, 0, 0, 0}};
+        CLI_LONGOPT_OUTPUT,                    CLI_LONGOPT_FROM,
+        CLI_LONGOPT_TO,                        CLI_LONGOPT_JSON,
+        CLI_LONGOPT_QUIET,                     CLI_LONGOPT_OLD_FORMAT,
+        {"help", no_argument, 0, 'h'},         {0, 0, 0, 0}};
     geo_subdivide_options o = geo_subdivide_options_default();
-    cli_mesh_filter io = {0};
+    cli_io io = {.old_format = CLI_OLD_FORMAT_FROM};
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
-        if (cli_mesh_filter_option(&io, c, optarg))
+        if (cli_io_option(&io, c, optarg))
             continue;
         switch (c) {
         case 's':
@@ -92,7 +94,7 @@ static int run(int argc, char **argv)
     if (!io.quiet)
         fprintf(stderr, "geo subdivide: %u faces -> %s level %u (%s) -> %u vertices, %u faces -> %s\n", faces_in,
                 o.scheme == GEO_SUBDIVISION_LOOP ? "Loop" : "Catmull-Clark", o.level, st.backend, st.vertices,
-                st.faces, io.out_path);
+                st.faces, io.output);
     return CLI_EXIT_OK;
 }
 

@@ -32,24 +32,28 @@ static void usage(FILE *out)
             "  --pyramid          square-square: also write every level k of its resolution pyramid\n"
             "                     (2^k x 2^k) to OUT_k.ext beside -o OUT.ext\n"
             "  --frequency F      noise: base cells across the map (default 8)\n"
-            "  --octaves K --lacunarity L --gain G   noise octaves (default 6, 2, 0.5)\n"
+            "  --octaves K --lacunarity L --gain G  noise octaves (default 6, 2, 0.5)\n"
             "  --tile             seamless: diamond-square wrap, periodic noise (fft and\n"
             "                     square-square always tile)\n"
-            "  --erode thermal|hydraulic --iterations I   erosion (iterations, or droplets for hydraulic)\n"
+            "  --erode thermal|hydraulic --iterations I  erosion (iterations, or droplets for hydraulic)\n"
             "  -o, --output OUT   heightmap: .png/.pgm/.r16 16-bit normalised to min..max, .pfm/.r32 raw floats\n"
             "  --mesh OUT         grid mesh with normals and UVs (heights normalised to 0..--height)\n"
+            CLI_HELP_TO
+            "                     (of the --mesh file)\n"
             "  --height H         mesh height of the highest sample (default size/8)\n"
             "  --lod-eye X,Y,Z    build the geomipmapped LOD mesh for a camera at X,Y,Z instead\n"
             "  --lod-error E      allowed screen-space error in pixels (default 1, 1080p, 60 degrees)\n"
             "  --patch P          LOD patch size, 2^p+1 (default 33)\n"
             "  --memory-limit MB  refuse sizes needing more (default 1024)\n"
-            "  --json             stats on stdout: size, min, max, mean, beta_measured, seconds\n"
-            "  -q, --quiet        no summary or warnings on stderr\n");
+            "  --json             statistics as JSON on stdout: size, min, max, mean, beta_measured,\n"
+            "                     seconds\n"
+            CLI_HELP_QUIET);
 }
 
 typedef struct terrain_args {
     geo_terrain_options gen;
     const char *output, *mesh, *erode;
+    const char *mesh_to; /* --to: the --mesh file's format, NULL for its extension */
     uint32_t iterations, patch;
     float height, lod_error, eye[3];
     bool lod, json, quiet, have_height, pyramid;
@@ -136,7 +140,7 @@ static int write_mesh(const terrain_args *a, geo_heightfield *f, const geo_heigh
     geo_heightfield_destroy(n);
     if (s)
         return cli_fail("terrain", s);
-    int rc = cli_write_mesh("terrain", a->mesh, NULL, m, NULL);
+    int rc = cli_write_mesh("terrain", a->mesh, a->mesh_to, m, NULL);
     if (!rc && j) {
         cli_json_object_begin(j, "mesh");
         cli_json_string(j, "file", a->mesh);
@@ -178,19 +182,22 @@ static int parse(int argc, char **argv, terrain_args *a)
         {"mesh", required_argument, 0, O_MESH},     {"height", required_argument, 0, O_HEIGHT},
         {"lod-eye", required_argument, 0, O_EYE},   {"lod-error", required_argument, 0, O_LODERR},
         {"patch", required_argument, 0, O_PATCH},   {"memory-limit", required_argument, 0, O_MEM},
-        {"strict-size", no_argument, 0, O_STRICT},  {"output", required_argument, 0, 'o'},
-        {"pyramid", no_argument, 0, O_PYRAMID},
-        {"json", no_argument, 0, 'j'},              {"quiet", no_argument, 0, 'q'},
+        {"strict-size", no_argument, 0, O_STRICT},  CLI_LONGOPT_OUTPUT,
+        {"pyramid", no_argument, 0, O_PYRAMID},     CLI_LONGOPT_TO,
+        CLI_LONGOPT_JSON,                           CLI_LONGOPT_QUIET,
         {"help", no_argument, 0, 'h'},              {0, 0, 0, 0}};
+    cli_io io = {0};
     const char *cmd = "terrain";
     uint32_t u, mem = 1024;
     int c;
     a->gen.seed = 1;
     while ((c = getopt_long(argc, argv, "o:jqh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
         case O_METHOD:
-            if (!geo_terrain_method_from_name(optarg, &a->gen.method))
-                return cli_usage_error(cmd, "--method: unknown method '%s'", optarg);
+            if (geo_terrain_method_from_name(optarg, &a->gen.method))
+                return cli_usage_error(cmd, "--method: %s", geo_last_error());
             break;
         case O_SIZE:
             if (!cli_parse_uint(cmd, "--size", optarg, 2, GEO_TERRAIN_MAX_SIZE, &a->gen.size))
@@ -272,15 +279,16 @@ static int parse(int argc, char **argv, terrain_args *a)
                 return CLI_EXIT_USAGE;
             break;
         case O_STRICT: a->gen.reject_bad_size = true; break;
-        case 'o': a->output = optarg; break;
         case O_PYRAMID: a->pyramid = true; break;
-        case 'j': a->json = true; break;
-        case 'q': a->quiet = true; break;
         case 'h': usage(stdout); return -1;
         default: return cli_usage_error(cmd, "unknown option");
         }
     }
     (void)u;
+    a->output = io.output;
+    a->mesh_to = io.to;
+    a->json = io.json;
+    a->quiet = io.quiet;
     a->gen.memory_limit = (uint64_t)mem << 20;
     if (optind != argc)
         return cli_usage_error(cmd, "unexpected argument '%s'", argv[optind]);

@@ -14,20 +14,18 @@
 static void usage(FILE *out)
 {
     fprintf(out,
-            "Usage: geo tessellate IN [--level N | --tolerance T] [options] -o OUT\n\n"
-            "Tessellates bicubic Bézier patches read from IN (.bpt, or Newell's indexed teaset\n"
+            "Usage: geo tessellate PATCHES [--level N | --tolerance T] [options] -o OUT\n\n"
+            "Tessellates bicubic Bézier patches read from PATCHES (.bpt, or Newell's indexed teaset\n"
             "format) into a watertight mesh: shared patch edges get bit-identical, welded vertices.\n\n"
-            "  --level N         N x N quads per patch (default 8), by forward differencing\n"
-            "  --tolerance T     adaptive: steps per patch direction from a flatness bound so the\n"
-            "                    triangles stay within T of the surface (--level then caps them)\n"
-            "  --method M        fd (default) | casteljau | bernstein | horner\n"
-            "  --flip            reverse winding and normals (Newell's tea set faces inwards)\n"
-            "  --quads           quads instead of triangles\n"
-            "  --no-normals      no vertex normals\n"
-            "  --uvs             per-patch (u, v) texture coordinates\n"
-            "  -o, --output OUT  output mesh (format from the extension)\n"
-            "  --json            statistics as JSON on stdout\n"
-            "  -q, --quiet       no summary on stderr\n");
+            "  --level N          N x N quads per patch (default 8), by forward differencing\n"
+            "  --tolerance T      adaptive: steps per patch direction from a flatness bound so the\n"
+            "                     triangles stay within T of the surface (--level then caps them)\n"
+            "  --method M         fd (default) | casteljau | bernstein | horner\n"
+            "  --flip             reverse winding and normals (Newell's tea set faces inwards)\n"
+            "  --quads            quads instead of triangles\n"
+            "  --no-normals       no vertex normals\n"
+            "  --uvs              per-patch (u, v) texture coordinates\n"
+            CLI_HELP_OUTPUT CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET);
 }
 
 static int write_stats(const char *in, const geo_tessellate_stats *st, uint32_t patches, bool json, bool quiet,
@@ -58,18 +56,21 @@ static int run(int argc, char **argv)
 {
     static const struct option longopts[] = {
         {"level", required_argument, 0, 'l'}, {"tolerance", required_argument, 0, 't'},
-        {"method", required_argument, 0, 'm'}, {"flip", no_argument, 0, 'f'},
+        {"method", required_argument, 0, 'm'}, {"flip", no_argument, 0, 'F'},
         {"quads", no_argument, 0, 'Q'},        {"no-normals", no_argument, 0, 'N'},
-        {"uvs", no_argument, 0, 'u'},          {"output", required_argument, 0, 'o'},
-        {"json", no_argument, 0, 'j'},         {"quiet", no_argument, 0, 'q'},
-        {"help", no_argument, 0, 'h'},         {0, 0, 0, 0}};
+        {"uvs", no_argument, 0, 'u'},          CLI_LONGOPT_OUTPUT,
+        CLI_LONGOPT_TO,                        CLI_LONGOPT_JSON,
+        CLI_LONGOPT_QUIET,                     {"help", no_argument, 0, 'h'},
+        {0, 0, 0, 0}};
     geo_tessellate_options o = geo_tessellate_options_default();
     o.level = 8;
-    bool json = false, quiet = false, have_level = false;
-    const char *out_path = NULL;
+    bool have_level = false;
+    cli_io io = {0};
     float tol = 0;
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
         case 'l':
             /* the limit on the output is checked by the library, from its estimate */
@@ -96,17 +97,16 @@ static int run(int argc, char **argv)
             else
                 return cli_usage_error("tessellate", "--method: expected fd, casteljau, bernstein or horner");
             break;
-        case 'f': o.flip = true; break;
+        case 'F': o.flip = true; break;
         case 'Q': o.quads = true; break;
         case 'N': o.no_normals = true; break;
         case 'u': o.uvs = true; break;
-        case 'o': out_path = optarg; break;
-        case 'j': json = true; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("tessellate", "unknown option");
         }
     }
+    const char *out_path = io.output;
+    bool json = io.json, quiet = io.quiet;
     if (optind + 1 != argc)
         return cli_usage_error("tessellate", "expected exactly one input file");
     if (!out_path)
@@ -125,7 +125,7 @@ static int run(int argc, char **argv)
     geo_patch_set_destroy(set);
     if (s)
         return cli_fail("tessellate", s);
-    int rc = cli_write_mesh("tessellate", out_path, NULL, mesh, NULL);
+    int rc = cli_write_mesh("tessellate", out_path, io.to, mesh, NULL);
     geo_mesh_destroy(mesh);
     if (rc)
         return rc;

@@ -26,13 +26,12 @@ static void usage(FILE *out)
             "IN may also be a\n"
             "planar polygon with holes as JSON (.json): an array of rings, each an array of\n"
             "[x, y] points, ring 0 the outline, the others holes, open or closed, any winding.\n\n"
-            "  -o, --output OUT   output mesh (format from the extension; .obj for polygons)\n"
             "  -m, --method M     ear (default: ear clipping with hole bridging), cdt\n"
             "                     (constrained Delaunay, needs CGAL), fan (convex only),\n"
             "                     vector (the book's concave-corner splitting)\n"
-            "      --format FMT   input mesh format (default from the extension)\n"
-            "      --json         statistics as JSON on stdout\n"
-            "  -q, --quiet        no summary or warnings on stderr\n");
+            CLI_HELP_OUTPUT CLI_HELP_FROM
+            "                     (or json: a polygon with holes, as for a .json file)\n"
+            CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET CLI_HELP_OLD_FORMAT_FROM);
 }
 
 static bool has_suffix(const char *s, const char *suffix)
@@ -192,31 +191,32 @@ static int run_polygon(const char *input, geo_triangulate_method method, geo_mes
 
 static int run(int argc, char **argv)
 {
-    static const struct option longopts[] = {{"output", required_argument, 0, 'o'},
-                                             {"method", required_argument, 0, 'm'},
-                                             {"format", required_argument, 0, 'f'},
-                                             {"json", no_argument, 0, 'j'},
-                                             {"quiet", no_argument, 0, 'q'},
+    static const struct option longopts[] = {{"method", required_argument, 0, 'm'},
+                                             CLI_LONGOPT_OUTPUT,
+                                             CLI_LONGOPT_FROM,
+                                             CLI_LONGOPT_TO,
+                                             CLI_LONGOPT_JSON,
+                                             CLI_LONGOPT_QUIET,
+                                             CLI_LONGOPT_OLD_FORMAT,
                                              {"help", no_argument, 0, 'h'},
                                              {0, 0, 0, 0}};
-    const char *output = NULL, *format = NULL;
+    cli_io io = {.old_format = CLI_OLD_FORMAT_FROM};
     geo_triangulate_method method = GEO_TRIANGULATE_EAR;
-    bool json = false, quiet = false;
     int c;
     while ((c = getopt_long(argc, argv, "o:m:f:jqh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
-        case 'o': output = optarg; break;
         case 'm':
-            if (!geo_triangulate_method_parse(optarg, &method))
-                return cli_usage_error("triangulate", "unknown method '%s' (ear, cdt, fan, vector)", optarg);
+            if (geo_triangulate_method_from_name(optarg, &method))
+                return cli_usage_error("triangulate", "--method: %s", geo_last_error());
             break;
-        case 'f': format = optarg; break;
-        case 'j': json = true; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("triangulate", "unknown option");
         }
     }
+    const char *output = io.output, *format = io.from;
+    bool json = io.json, quiet = io.quiet;
     if (optind + 1 != argc)
         return cli_usage_error("triangulate", "expected exactly one input file");
     if (!output)
@@ -230,7 +230,6 @@ static int run(int argc, char **argv)
         rc = run_polygon(input, method, &mesh, &st);
         if (rc)
             return rc;
-        format = NULL;
     } else {
         rc = cli_read_mesh("triangulate", input, format, quiet || json, &mesh, NULL);
         if (rc)
@@ -241,9 +240,8 @@ static int run(int argc, char **argv)
             geo_mesh_destroy(mesh);
             return cli_fail("triangulate", s);
         }
-        format = NULL;
     }
-    rc = cli_write_mesh("triangulate", output, format, mesh, NULL);
+    rc = cli_write_mesh("triangulate", output, io.to, mesh, NULL);
     geo_mesh_destroy(mesh);
     if (rc)
         return rc;

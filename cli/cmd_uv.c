@@ -16,16 +16,16 @@ static void usage(FILE *out)
             "Generates texture coordinates by projecting the mesh onto a plane, cylinder, sphere\n"
             "or box. Faces across the 0/2pi cut get duplicated vertices, pole vertices one\n"
             "duplicate per face, so every face spans less than half the texture.\n\n"
-            "  --map M          projection (default: spherical)\n"
-            "  --axis A         x, y, z or X,Y,Z: pole axis / planar direction (default z)\n"
-            "  --center X,Y,Z   centre of the projection (default: bounding-box centre)\n"
-            "  --scale S        repeat the texture S times (or SU,SV)\n"
-            "  --offset U,V     shift the coordinates\n"
-            "  --no-seams       raw coordinates, no duplication (to inspect the problem)\n"
-            "  --from FMT, --to FMT   formats for stdin/stdout\n"
-            "  --json           statistics on stdout: duplicated_vertices, max_u_span, max_v_span,\n"
-            "                   stretch_l2, stretch_linf, ...\n"
-            "  -q, --quiet      no summary\n"
+            "  --map M            projection (default: spherical)\n"
+            "  --axis A           x, y, z or X,Y,Z: pole axis / planar direction (default z)\n"
+            "  --center X,Y,Z     centre of the projection (default: bounding-box centre)\n"
+            "  --scale S          repeat the texture S times (or SU,SV)\n"
+            "  --offset U,V       shift the coordinates\n"
+            "  --no-seams         raw coordinates, no duplication (to inspect the problem)\n"
+            CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO
+            "  --json             statistics as JSON on stdout: duplicated_vertices, max_u_span,\n"
+            "                     max_v_span, stretch_l2, stretch_linf, ...\n"
+            CLI_HELP_QUIET
             "Vertices on the axis of a cylindrical or spherical map (poles, cap centres) take the\n"
             "mean s of each incident face's other corners.\n");
 }
@@ -106,22 +106,22 @@ static void print_stats(const geo_uv_stats *st, bool json)
 
 static int run(int argc, char **argv)
 {
-    enum { O_MAP = 256, O_AXIS, O_CENTER, O_SCALE, O_OFFSET, O_NOSEAMS, O_FROM, O_TO };
+    enum { O_MAP = 256, O_AXIS, O_CENTER, O_SCALE, O_OFFSET, O_NOSEAMS };
     static const struct option longopts[] = {
-        {"output", required_argument, 0, 'o'}, {"map", required_argument, 0, O_MAP},
+        CLI_LONGOPT_OUTPUT,                     {"map", required_argument, 0, O_MAP},
         {"axis", required_argument, 0, O_AXIS}, {"center", required_argument, 0, O_CENTER},
         {"scale", required_argument, 0, O_SCALE}, {"offset", required_argument, 0, O_OFFSET},
-        {"no-seams", no_argument, 0, O_NOSEAMS}, {"from", required_argument, 0, O_FROM},
-        {"to", required_argument, 0, O_TO}, {"json", no_argument, 0, 'j'},
-        {"quiet", no_argument, 0, 'q'}, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
+        {"no-seams", no_argument, 0, O_NOSEAMS}, CLI_LONGOPT_FROM,
+        CLI_LONGOPT_TO, CLI_LONGOPT_JSON,
+        CLI_LONGOPT_QUIET, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
     geo_uv_options o = geo_uv_options_default();
     o.map = GEO_UV_SPHERICAL;
-    const char *output = NULL, *from = NULL, *to = NULL;
-    bool json = false, quiet = false;
+    cli_io io = {0};
     int c;
     while ((c = getopt_long(argc, argv, "o:jqh", longopts, NULL)) != -1) {
+        if (cli_io_option(&io, c, optarg))
+            continue;
         switch (c) {
-        case 'o': output = optarg; break;
         case O_MAP:
             if (!parse_map(optarg, &o.map))
                 return cli_usage_error("uv", "--map: expected planar, cylindrical, spherical, box or lscm, got '%s'",
@@ -147,18 +147,16 @@ static int run(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             break;
         case O_NOSEAMS: o.no_seams = true; break;
-        case O_FROM: from = optarg; break;
-        case O_TO: to = optarg; break;
-        case 'j': json = true; break;
-        case 'q': quiet = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("uv", "unknown option");
         }
     }
+    const char *output = io.output;
+    bool json = io.json, quiet = io.quiet;
     if (optind + 1 != argc || !output)
         return cli_usage_error("uv", "expected one input file and -o OUTPUT");
     geo_mesh *mesh;
-    int rc = cli_read_mesh("uv", argv[optind], from, quiet, &mesh, NULL);
+    int rc = cli_read_mesh("uv", argv[optind], io.from, quiet, &mesh, NULL);
     if (rc)
         return rc;
     geo_uv_stats st;
@@ -167,7 +165,7 @@ static int run(int argc, char **argv)
         geo_mesh_destroy(mesh);
         return cli_fail("uv", s);
     }
-    rc = cli_write_mesh("uv", output, to, mesh, NULL);
+    rc = cli_write_mesh("uv", output, io.to, mesh, NULL);
     if (!rc && (json || !quiet))
         print_stats(&st, json);
     geo_mesh_destroy(mesh);

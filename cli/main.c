@@ -85,7 +85,11 @@ static void usage(FILE *out)
     for (size_t i = 0; i < command_count; i++)
         fprintf(out, "  %-12s %s\n", commands[i]->name, commands[i]->summary);
     fprintf(out,
-            "\nInput '-' reads stdin and '-o -' writes stdout (give --format).\n"
+            "\nOptions spelled the same in every subcommand that takes them:\n"
+            CLI_HELP_FROM CLI_HELP_TO
+            "  -o, --output OUT   output file ('-' for stdout)\n"
+            CLI_HELP_JSON CLI_HELP_QUIET
+            "Input '-' reads stdin (give --from) and '-o -' writes stdout (give --to).\n"
             "Exit codes: 0 ok, 1 bad input data, 2 usage error, 3 I/O error, 4 unsupported.\n");
 }
 

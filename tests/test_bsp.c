@@ -605,6 +605,31 @@ static void test_csg_bad_input(void **state)
     geo_mesh_destroy(closed);
 }
 
+/* Every name maps back to its value; an unknown one is refused, *out left
+ * alone, and the message lists the names that would have worked. */
+static void test_names(void **state)
+{
+    (void)state;
+    for (int v = GEO_BSP_BALANCED; v <= GEO_BSP_RANDOM; v++) {
+        geo_bsp_strategy back = GEO_BSP_RANDOM;
+        assert_int_equal(geo_bsp_strategy_from_name(geo_bsp_strategy_name((geo_bsp_strategy)v), &back), GEO_OK);
+        assert_int_equal(back, v);
+    }
+    geo_bsp_strategy strategy = GEO_BSP_FIRST;
+    assert_int_equal(geo_bsp_strategy_from_name("best", &strategy), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(strategy, GEO_BSP_FIRST);
+    assert_string_equal(geo_last_error(), "unknown strategy 'best' (expected balanced, first or random)");
+    for (int v = GEO_CSG_UNION; v <= GEO_CSG_DIFFERENCE; v++) {
+        geo_csg_op back = GEO_CSG_UNION;
+        assert_int_equal(geo_csg_op_from_name(geo_csg_op_name((geo_csg_op)v), &back), GEO_OK);
+        assert_int_equal(back, v);
+    }
+    geo_csg_op op = GEO_CSG_UNION;
+    assert_int_equal(geo_csg_op_from_name("xor", &op), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(op, GEO_CSG_UNION);
+    assert_string_equal(geo_last_error(), "unknown operation 'xor' (expected union, intersection or difference)");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -615,6 +640,7 @@ int main(void)
         cmocka_unit_test(test_limits_and_bad_input),
         cmocka_unit_test(test_csg_volumes),
         cmocka_unit_test(test_csg_bad_input),
+        cmocka_unit_test(test_names),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

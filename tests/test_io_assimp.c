@@ -292,7 +292,8 @@ static void note(report *r, bool failure, const char *fmt, ...)
 
 static geo_format folder_format(const char *dir)
 {
-    return geo_format_from_name(dir); /* "OBJ", "OFF", "PLY", "STL"; AUTO for "invalid" */
+    geo_format f = GEO_FORMAT_AUTO; /* "OBJ", "OFF", "PLY", "STL"; AUTO for "invalid" */
+    return geo_format_from_name(dir, &f) == GEO_OK ? f : GEO_FORMAT_AUTO;
 }
 
 static void check_file(const char *root, const char *dir, const char *name, report *r)

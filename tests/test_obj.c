@@ -1033,10 +1033,32 @@ static void test_writer(void **state)
     geo_mesh_destroy(g);
 }
 
+/* Format names: case-insensitive as extensions are, both ways; an unknown
+ * name is refused with the list of valid ones and leaves *out alone. */
+static void test_format_names(void **state)
+{
+    (void)state;
+    for (int f = GEO_FORMAT_OBJ; f <= GEO_FORMAT_DRC; f++) {
+        geo_format back = GEO_FORMAT_AUTO;
+        assert_int_equal(geo_format_from_name(geo_format_name((geo_format)f), &back), GEO_OK);
+        assert_int_equal(back, f);
+    }
+    geo_format f = GEO_FORMAT_AUTO;
+    assert_int_equal(geo_format_from_name("PLY", &f), GEO_OK);
+    assert_int_equal(f, GEO_FORMAT_PLY);
+    assert_int_equal(geo_format_from_name("gltf", &f), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(f, GEO_FORMAT_PLY);
+    assert_string_equal(geo_last_error(), "unknown format 'gltf' (expected obj, off, ply, stl or drc)");
+    assert_string_equal(geo_format_name(GEO_FORMAT_AUTO), "auto");
+    assert_int_equal(geo_format_from_path("a/b.Off"), GEO_FORMAT_OFF);
+    assert_int_equal(geo_format_from_path("a.d/b"), GEO_FORMAT_AUTO);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_vertex_and_face_forms),
+        cmocka_unit_test(test_format_names),
         cmocka_unit_test(test_negative_indices),
         cmocka_unit_test(test_polygons_lines_points),
         cmocka_unit_test(test_text_variants),

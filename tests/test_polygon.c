@@ -665,10 +665,27 @@ static void test_mesh_triangulate_nonplanar(void **state)
     }
 }
 
+/* Names and values agree both ways; an unknown name lists the valid ones. */
+static void test_method_names(void **state)
+{
+    (void)state;
+    for (int v = GEO_TRIANGULATE_EAR; v <= GEO_TRIANGULATE_VECTOR; v++) {
+        geo_triangulate_method back = GEO_TRIANGULATE_EAR;
+        assert_int_equal(
+            geo_triangulate_method_from_name(geo_triangulate_method_name((geo_triangulate_method)v), &back), GEO_OK);
+        assert_int_equal(back, v);
+    }
+    geo_triangulate_method m = GEO_TRIANGULATE_FAN;
+    assert_int_equal(geo_triangulate_method_from_name("Ear", &m), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(m, GEO_TRIANGULATE_FAN);
+    assert_string_equal(geo_last_error(), "unknown method 'Ear' (expected ear, cdt, fan or vector)");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_newell_plane),
+        cmocka_unit_test(test_method_names),
         cmocka_unit_test(test_exact_orientation),
         cmocka_unit_test(test_intersections),
         cmocka_unit_test(test_polygon_split),

@@ -984,11 +984,14 @@ static void test_defaults_and_determinism(void **state)
         geo_mesh_destroy(a);
         geo_mesh_destroy(b);
         geo_shape_kind back;
-        assert_true(geo_shape_kind_from_name(geo_shape_kind_name(kind), &back));
+        assert_int_equal(geo_shape_kind_from_name(geo_shape_kind_name(kind), &back), GEO_OK);
         assert_int_equal(back, kind);
     }
-    geo_shape_kind unused;
-    assert_false(geo_shape_kind_from_name("teapot", &unused));
+    geo_shape_kind unused = GEO_SHAPE_BOX;
+    assert_int_equal(geo_shape_kind_from_name("teapot", &unused), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(unused, GEO_SHAPE_BOX); /* left alone */
+    assert_non_null(strstr(geo_last_error(), "'teapot'"));
+    assert_non_null(strstr(geo_last_error(), "sphere, icosphere, ellipsoid, torus, cone, cylinder, box or grid"));
     /* the documented defaults */
     geo_mesh *m = make(GEO_SHAPE_SPHERE, NULL);
     assert_int_equal(m->vertex_count, 32 * 15 + 2);

@@ -675,12 +675,29 @@ static void test_png_roundtrip(void **state)
     geo_image_destroy(im);
 }
 
+/* Names and values agree both ways; an unknown name lists the valid ones. */
+static void test_method_names(void **state)
+{
+    (void)state;
+    for (int v = GEO_TERRAIN_FFT; v <= GEO_TERRAIN_TURBULENCE; v++) {
+        geo_terrain_method back = GEO_TERRAIN_FFT;
+        assert_int_equal(geo_terrain_method_from_name(geo_terrain_method_name((geo_terrain_method)v), &back), GEO_OK);
+        assert_int_equal(back, v);
+    }
+    geo_terrain_method m = GEO_TERRAIN_FBM;
+    assert_int_equal(geo_terrain_method_from_name("plasma", &m), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(m, GEO_TERRAIN_FBM);
+    assert_non_null(strstr(geo_last_error(), "unknown method 'plasma' (expected fft, diamond-square,"));
+    assert_non_null(strstr(geo_last_error(), "ridged or turbulence)"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_determinism_across_optimisation),
         cmocka_unit_test(test_known_hashes),
         cmocka_unit_test(test_slope_estimator),
+        cmocka_unit_test(test_method_names),
         cmocka_unit_test(test_spectral_slopes),
         cmocka_unit_test(test_square_square_pyramid),
         cmocka_unit_test(test_tiling),

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "gl.h"
+#include "internal/enum_names.h"
 #include "internal/error.h"
 #include "render.h"
 
@@ -311,14 +312,13 @@ const char *geo_render_backend_name(geo_render_backend backend)
     return (unsigned)backend < 3 ? backend_names[backend] : "?";
 }
 
-bool geo_render_backend_from_name(const char *name, geo_render_backend *out)
+geo_status geo_render_backend_from_name(const char *name, geo_render_backend *out)
 {
-    for (int b = 0; b < 3; b++)
-        if (strcmp(name, backend_names[b]) == 0) {
-            *out = (geo_render_backend)b;
-            return true;
-        }
-    return false;
+    int value = 0;
+    geo_status s = geo_enum_from_name(backend_names, GEO_COUNT_OF(backend_names), "backend", name, &value);
+    if (!s)
+        *out = (geo_render_backend)value;
+    return s;
 }
 
 static bool start(geo_render_context *c, geo_render_backend backend, char *why, size_t size)

@@ -30,8 +30,10 @@ typedef enum geo_render_view {
     GEO_VIEW_BOTTOM   /* eye on -Y, +Z up */
 } geo_render_view;
 #define GEO_VIEW_COUNT 7
+/* "iso", "front", ...; from_name returns GEO_ERR_INVALID_ARGUMENT for any
+ * other name (*out unchanged; the message lists the valid names). */
 const char *geo_render_view_name(geo_render_view view);
-bool geo_render_view_from_name(const char *name, geo_render_view *out);
+geo_status geo_render_view_from_name(const char *name, geo_render_view *out);
 
 typedef enum geo_render_shading {
     GEO_SHADING_SMOOTH = 0, /* per-vertex normals interpolated, lit per fragment (Phong, §7.8) */
@@ -119,8 +121,9 @@ typedef enum geo_render_backend {
     GEO_RENDER_BACKEND_EGL,
     GEO_RENDER_BACKEND_OSMESA
 } geo_render_backend;
+/* "auto", "egl", "osmesa"; from_name: GEO_ERR_INVALID_ARGUMENT for any other. */
 const char *geo_render_backend_name(geo_render_backend backend);
-bool geo_render_backend_from_name(const char *name, geo_render_backend *out);
+geo_status geo_render_backend_from_name(const char *name, geo_render_backend *out);
 
 typedef struct geo_render_context geo_render_context;
 

@@ -14,6 +14,7 @@
 #include "geo/mesh_order.h"
 #include "geo/vecmath.h"
 #include "gl.h"
+#include "internal/enum_names.h"
 #include "internal/error.h"
 #include "render.h"
 
@@ -648,14 +649,13 @@ const char *geo_render_view_name(geo_render_view view)
     return (unsigned)view < GEO_VIEW_COUNT ? view_names[view] : "?";
 }
 
-bool geo_render_view_from_name(const char *name, geo_render_view *out)
+geo_status geo_render_view_from_name(const char *name, geo_render_view *out)
 {
-    for (int v = 0; v < GEO_VIEW_COUNT; v++)
-        if (strcmp(name, view_names[v]) == 0) {
-            *out = (geo_render_view)v;
-            return true;
-        }
-    return false;
+    int value = 0;
+    geo_status s = geo_enum_from_name(view_names, GEO_VIEW_COUNT, "view", name, &value);
+    if (!s)
+        *out = (geo_render_view)value;
+    return s;
 }
 
 geo_render_options geo_render_options_default(void)

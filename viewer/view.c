@@ -33,6 +33,7 @@
 #include "geo/mesh.h"
 #include "geo/raster.h"
 #include "geo/vecmath.h"
+#include "../cli/exit_codes.h" /* the same status-to-exit-code table as geo */
 #include "cluster.h"
 #include "gl.h"
 #include "internal/error.h"
@@ -389,11 +390,6 @@ static bool same_stamp(const file_stamp *a, const file_stamp *b)
 {
     return a->exists == b->exists && a->mtime_sec == b->mtime_sec && a->mtime_nsec == b->mtime_nsec &&
            a->size == b->size && a->inode == b->inode;
-}
-
-static int exit_code(geo_status s)
-{
-    return s == GEO_ERR_IO ? 3 : s == GEO_ERR_UNSUPPORTED ? 4 : 1;
 }
 
 /* The reduced mesh drawn while the camera moves: a real simplification
@@ -1018,7 +1014,7 @@ static int draw(viewer *v)
     }
     if (s) {
         fprintf(stderr, "geo-view: %s\n", geo_last_error());
-        return 4;
+        return CLI_EXIT_UNSUPPORTED;
     }
     return 0;
 }
@@ -1041,7 +1037,7 @@ static int screenshot(viewer *v, const char *path)
     }
     if (s) {
         fprintf(stderr, "geo-view: %s\n", geo_last_error());
-        return s == GEO_ERR_IO ? 3 : 4;
+        return s == GEO_ERR_IO ? CLI_EXIT_IO : CLI_EXIT_UNSUPPORTED;
     }
     return 0;
 }
@@ -1328,7 +1324,7 @@ static int run_script(viewer *v, const char *path)
     FILE *f = fopen(path, "r");
     if (!f) {
         fprintf(stderr, "geo-view: %s: cannot open script\n", path);
-        return 3;
+        return CLI_EXIT_IO;
     }
     char line[4096];
     int rc = 0;
@@ -1347,9 +1343,9 @@ static int run_script(viewer *v, const char *path)
         poll_watch(v);
         if (strcmp(cmd, "view") == 0 && sscanf(line, "%*s %31s", arg) == 1) {
             geo_render_view view;
-            if (!geo_render_view_from_name(arg, &view)) {
-                fprintf(stderr, "geo-view: %s:%u: unknown view '%s'\n", path, number, arg);
-                rc = 2;
+            if (geo_render_view_from_name(arg, &view)) {
+                fprintf(stderr, "geo-view: %s:%u: %s\n", path, number, geo_last_error());
+                rc = CLI_EXIT_USAGE;
             } else {
                 set_view(v, view);
             }
@@ -1397,13 +1393,13 @@ static int run_script(viewer *v, const char *path)
             if (!reloaded) {
                 fprintf(stderr, "geo-view: %s:%u: no reload within %g s%s\n", path, number, a[0],
                         v->watch ? "" : " (not in --watch mode)");
-                rc = 1;
+                rc = CLI_EXIT_DATA;
             }
         } else if (strcmp(cmd, "screenshot") == 0 && sscanf(line, "%*s %3999s", arg) == 1) {
             rc = screenshot(v, arg);
         } else {
             fprintf(stderr, "geo-view: %s:%u: cannot parse '%s'\n", path, number, cmd);
-            rc = 2;
+            rc = CLI_EXIT_USAGE;
         }
         if (!rc)
             rc = script_frame(v);
@@ -1476,13 +1472,13 @@ int main(int argc, char **argv)
             if (sscanf(optarg, "%dx%d", &width, &height) != 2 || width < 1 || height < 1 || width > 16384 ||
                 height > 16384) {
                 fprintf(stderr, "geo-view: --size wants WxH\n");
-                return 2;
+                return CLI_EXIT_USAGE;
             }
             break;
         case 'v':
-            if (!geo_render_view_from_name(optarg, &initial)) {
-                fprintf(stderr, "geo-view: unknown view '%s'\n", optarg);
-                return 2;
+            if (geo_render_view_from_name(optarg, &initial)) {
+                fprintf(stderr, "geo-view: --view: %s\n", geo_last_error());
+                return CLI_EXIT_USAGE;
             }
             break;
         case 'S': script = optarg; break;
@@ -1492,7 +1488,7 @@ int main(int argc, char **argv)
             reduce_above = strtoull(optarg, &end, 10);
             if (end == optarg || *end || optarg[0] == '-') {
                 fprintf(stderr, "geo-view: --reduce-above wants a triangle count\n");
-                return 2;
+                return CLI_EXIT_USAGE;
             }
             break;
         }
@@ -1501,17 +1497,17 @@ int main(int argc, char **argv)
             samples = strtol(optarg, &end, 10);
             if (end == optarg || *end || samples < 0 || samples > 64) {
                 fprintf(stderr, "geo-view: --samples wants 0..64\n");
-                return 2;
+                return CLI_EXIT_USAGE;
             }
             break;
         }
         case 'h': usage(stdout); return 0;
-        default: fprintf(stderr, "geo-view: see --help\n"); return 2;
+        default: fprintf(stderr, "geo-view: see --help\n"); return CLI_EXIT_USAGE;
         }
     }
     if (optind + 1 != argc) {
         fprintf(stderr, "geo-view: expected one mesh file (see --help)\n");
-        return 2;
+        return CLI_EXIT_USAGE;
     }
     /* The file is read before a window opens, so bad input fails the same
      * way with or without a display. */
@@ -1519,14 +1515,14 @@ int main(int argc, char **argv)
     geo_status s = read_model(argv[optind], &first);
     if (s) {
         fprintf(stderr, "geo-view: %s\n", geo_last_error());
-        return exit_code(s);
+        return cli_exit_code(s);
     }
     glfwSetErrorCallback(on_glfw_error);
     if (!glfwInit()) {
         geo_mesh_destroy(first.mesh);
         geo_progressive_destroy(first.pm);
         fprintf(stderr, "geo-view: no display (use geo render for headless images)\n");
-        return 4;
+        return CLI_EXIT_UNSUPPORTED;
     }
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
@@ -1550,7 +1546,7 @@ int main(int argc, char **argv)
         geo_progressive_destroy(first.pm);
         glfwTerminate();
         fprintf(stderr, "geo-view: out of memory\n");
-        return 1;
+        return CLI_EXIT_DATA;
     }
     v.show_stats = !script;
     v.wheel_clock = -1e9;
@@ -1561,7 +1557,7 @@ int main(int argc, char **argv)
         free(v.times);
         glfwTerminate();
         fprintf(stderr, "geo-view: cannot open an OpenGL 3.3 core window\n");
-        return 4;
+        return CLI_EXIT_UNSUPPORTED;
     }
     glfwMakeContextCurrent(v.window);
     glfwSetWindowUserPointer(v.window, &v);
@@ -1576,17 +1572,17 @@ int main(int argc, char **argv)
     }
     if (!loaded) {
         fprintf(stderr, "geo-view: no %s in the GL library\n", missing);
-        rc = 4;
+        rc = CLI_EXIT_UNSUPPORTED;
         geo_mesh_destroy(first.mesh);
         geo_progressive_destroy(first.pm);
     } else if ((s = geo_renderer_create(&v.gl, &v.renderer)) || (s = geo_overlay_create(&v.gl, &v.overlay))) {
         fprintf(stderr, "geo-view: %s\n", geo_last_error());
-        rc = 4;
+        rc = CLI_EXIT_UNSUPPORTED;
         geo_mesh_destroy(first.mesh);
         geo_progressive_destroy(first.pm);
     } else if ((s = install_model(&v, argv[optind], &first, false, initial))) {
         fprintf(stderr, "geo-view: %s\n", geo_last_error());
-        rc = exit_code(s);
+        rc = cli_exit_code(s);
     }
 
     if (!rc) {

@@ -590,12 +590,13 @@ const char *geo_bsp_strategy_name(geo_bsp_strategy strategy)
     return geo_enum_name(strategy_names, GEO_COUNT_OF(strategy_names), (int)strategy);
 }
 
-bool geo_bsp_strategy_parse(const char *name, geo_bsp_strategy *out)
+geo_status geo_bsp_strategy_from_name(const char *name, geo_bsp_strategy *out)
 {
-    int value = geo_enum_parse(strategy_names, GEO_COUNT_OF(strategy_names), name);
-    if (value >= 0)
+    int value = 0;
+    geo_status s = geo_enum_from_name(strategy_names, GEO_COUNT_OF(strategy_names), "strategy", name, &value);
+    if (!s)
         *out = (geo_bsp_strategy)value;
-    return value >= 0;
+    return s;
 }
 
 geo_bsp_options geo_bsp_options_default(void)
@@ -1093,12 +1094,13 @@ const char *geo_csg_op_name(geo_csg_op op)
     return geo_enum_name(csg_op_names, GEO_COUNT_OF(csg_op_names), (int)op);
 }
 
-bool geo_csg_op_parse(const char *name, geo_csg_op *out)
+geo_status geo_csg_op_from_name(const char *name, geo_csg_op *out)
 {
-    int value = geo_enum_parse(csg_op_names, GEO_COUNT_OF(csg_op_names), name);
-    if (value >= 0)
+    int value = 0;
+    geo_status s = geo_enum_from_name(csg_op_names, GEO_COUNT_OF(csg_op_names), "operation", name, &value);
+    if (!s)
         *out = (geo_csg_op)value;
-    return value >= 0;
+    return s;
 }
 
 /* A solid must be closed; inward-facing solids are flipped. */

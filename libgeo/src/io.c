@@ -7,24 +7,33 @@
 
 #include "geo/io.h"
 #include "internal/draco_io.h"
+#include "internal/enum_names.h"
 #include "internal/error.h"
 #include "internal/formats.h"
 #include "internal/output.h"
 
-static const struct {
-    const char *name;
-    geo_format format;
-} format_names[] = {
-    {"obj", GEO_FORMAT_OBJ}, {"off", GEO_FORMAT_OFF}, {"ply", GEO_FORMAT_PLY},
-    {"stl", GEO_FORMAT_STL}, {"drc", GEO_FORMAT_DRC},
-};
+/* Indexed by geo_format from GEO_FORMAT_OBJ on (AUTO is no format's name). */
+static const char *const format_names[] = {"obj", "off", "ply", "stl", "drc"};
 
-geo_format geo_format_from_name(const char *name)
+/* Case-insensitive, as extensions are; GEO_FORMAT_AUTO when unknown. */
+static geo_format lookup_format(const char *name)
 {
-    for (size_t i = 0; i < sizeof format_names / sizeof format_names[0]; i++)
-        if (strcasecmp(name, format_names[i].name) == 0)
-            return format_names[i].format;
+    for (size_t i = 0; i < GEO_COUNT_OF(format_names); i++)
+        if (strcasecmp(name, format_names[i]) == 0)
+            return (geo_format)(GEO_FORMAT_OBJ + i);
     return GEO_FORMAT_AUTO;
+}
+
+geo_status geo_format_from_name(const char *name, geo_format *out)
+{
+    geo_format f = lookup_format(name);
+    if (f == GEO_FORMAT_AUTO) {
+        char list[128];
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "unknown format '%s' (expected %s)", name,
+                        geo_enum_list(format_names, GEO_COUNT_OF(format_names), list, sizeof list));
+    }
+    *out = f;
+    return GEO_OK;
 }
 
 geo_format geo_format_from_path(const char *path)
@@ -33,15 +42,14 @@ geo_format geo_format_from_path(const char *path)
     const char *slash = strrchr(path, '/');
     if (!dot || (slash && dot < slash))
         return GEO_FORMAT_AUTO;
-    return geo_format_from_name(dot + 1);
+    return lookup_format(dot + 1);
 }
 
 const char *geo_format_name(geo_format format)
 {
-    for (size_t i = 0; i < sizeof format_names / sizeof format_names[0]; i++)
-        if (format_names[i].format == format)
-            return format_names[i].name;
-    return "auto";
+    return format >= GEO_FORMAT_OBJ && (size_t)(format - GEO_FORMAT_OBJ) < GEO_COUNT_OF(format_names)
+               ? format_names[format - GEO_FORMAT_OBJ]
+               : "auto";
 }
 
 geo_read_options geo_read_options_default(void)

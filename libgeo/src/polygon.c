@@ -1858,12 +1858,13 @@ const char *geo_triangulate_method_name(geo_triangulate_method method)
     return geo_enum_name(method_names, GEO_COUNT_OF(method_names), (int)method);
 }
 
-bool geo_triangulate_method_parse(const char *name, geo_triangulate_method *out)
+geo_status geo_triangulate_method_from_name(const char *name, geo_triangulate_method *out)
 {
-    int value = geo_enum_parse(method_names, GEO_COUNT_OF(method_names), name);
-    if (value >= 0)
+    int value = 0;
+    geo_status s = geo_enum_from_name(method_names, GEO_COUNT_OF(method_names), "method", name, &value);
+    if (!s)
         *out = (geo_triangulate_method)value;
-    return value >= 0;
+    return s;
 }
 
 geo_triangulate_options geo_triangulate_options_default(void)

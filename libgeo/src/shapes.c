@@ -16,6 +16,7 @@
 
 #include "geo/shapes.h"
 #include "internal/alloc.h"
+#include "internal/enum_names.h"
 #include "internal/error.h"
 
 #define PI 3.14159265358979323846
@@ -28,14 +29,13 @@ const char *geo_shape_kind_name(geo_shape_kind kind)
     return (unsigned)kind < GEO_SHAPE_KIND_COUNT ? kind_names[kind] : "unknown";
 }
 
-bool geo_shape_kind_from_name(const char *name, geo_shape_kind *out)
+geo_status geo_shape_kind_from_name(const char *name, geo_shape_kind *out)
 {
-    for (unsigned k = 0; k < GEO_SHAPE_KIND_COUNT; k++)
-        if (strcmp(name, kind_names[k]) == 0) {
-            *out = (geo_shape_kind)k;
-            return true;
-        }
-    return false;
+    int value = 0;
+    geo_status s = geo_enum_from_name(kind_names, GEO_SHAPE_KIND_COUNT, "shape", name, &value);
+    if (!s)
+        *out = (geo_shape_kind)value;
+    return s;
 }
 
 geo_shape_options geo_shape_options_default(void)

@@ -17,6 +17,7 @@
 
 #include "geo/terrain.h"
 #include "internal/alloc.h"
+#include "internal/enum_names.h"
 #include "internal/error.h"
 
 #if defined(GEO_HAVE_FFTW)
@@ -848,14 +849,13 @@ geo_status geo_terrain_erode_hydraulic(geo_heightfield *f, const geo_hydraulic_o
 static const char *const method_names[] = {"fft", "diamond-square", "square-square", "midpoint", "perlin",
                                            "simplex", "fbm", "ridged", "turbulence"};
 
-bool geo_terrain_method_from_name(const char *name, geo_terrain_method *out)
+geo_status geo_terrain_method_from_name(const char *name, geo_terrain_method *out)
 {
-    for (size_t i = 0; i < sizeof method_names / sizeof *method_names; i++)
-        if (!strcmp(name, method_names[i])) {
-            *out = (geo_terrain_method)i;
-            return true;
-        }
-    return false;
+    int value = 0;
+    geo_status s = geo_enum_from_name(method_names, GEO_COUNT_OF(method_names), "method", name, &value);
+    if (!s)
+        *out = (geo_terrain_method)value;
+    return s;
 }
 
 const char *geo_terrain_method_name(geo_terrain_method m)

@@ -35,8 +35,11 @@ typedef enum geo_bsp_strategy {
     GEO_BSP_RANDOM = 2  /* a seeded random polygon of the node's list */
 } geo_bsp_strategy;
 
+/* "balanced", "first", "random". geo_bsp_strategy_from_name returns
+ * GEO_ERR_INVALID_ARGUMENT for any other name (*out unchanged; the message
+ * lists the valid names), as every geo_X_from_name does. */
 const char *geo_bsp_strategy_name(geo_bsp_strategy strategy);
-bool geo_bsp_strategy_parse(const char *name, geo_bsp_strategy *out);
+geo_status geo_bsp_strategy_from_name(const char *name, geo_bsp_strategy *out);
 
 #define GEO_BSP_DEFAULT_CANDIDATES 24
 #define GEO_BSP_DEFAULT_SPLIT_WEIGHT 8.0f
@@ -108,8 +111,9 @@ geo_side geo_bsp_classify_point(const geo_bsp *bsp, const double p[3]);
 typedef enum geo_csg_op { GEO_CSG_UNION = 0, GEO_CSG_INTERSECTION = 1, GEO_CSG_DIFFERENCE = 2 } geo_csg_op;
 typedef enum geo_csg_backend { GEO_CSG_BSP = 0, GEO_CSG_CGAL = 1 } geo_csg_backend;
 
+/* "union", "intersection", "difference"; from_name: GEO_ERR_INVALID_ARGUMENT for any other. */
 const char *geo_csg_op_name(geo_csg_op op);
-bool geo_csg_op_parse(const char *name, geo_csg_op *out);
+geo_status geo_csg_op_from_name(const char *name, geo_csg_op *out);
 
 typedef struct geo_csg_options {
     geo_csg_backend backend;  /* 0: the BSP algorithm */

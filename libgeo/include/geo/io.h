@@ -30,8 +30,10 @@ typedef enum geo_format {
 
 /* Format from a path's extension (case-insensitive); GEO_FORMAT_AUTO when unknown. */
 geo_format geo_format_from_path(const char *path);
-/* Format from a name such as "obj" or "ply"; GEO_FORMAT_AUTO when unknown. */
-geo_format geo_format_from_name(const char *name);
+/* Format from a name such as "obj" or "ply" (case-insensitive, as
+ * extensions are); GEO_ERR_INVALID_ARGUMENT for any other name (*out
+ * unchanged; the message lists the valid names). */
+geo_status geo_format_from_name(const char *name, geo_format *out);
 const char *geo_format_name(geo_format format);
 
 typedef struct geo_read_options {

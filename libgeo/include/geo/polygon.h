@@ -141,9 +141,10 @@ typedef enum geo_triangulate_method {
     GEO_TRIANGULATE_VECTOR = 3 /* the book's vector method: split at concave corners, then fan */
 } geo_triangulate_method;
 
-/* "ear", "cdt", "fan", "vector"; parse returns false for an unknown name. */
+/* "ear", "cdt", "fan", "vector"; from_name returns GEO_ERR_INVALID_ARGUMENT
+ * for any other name (*out unchanged; the message lists the valid names). */
 const char *geo_triangulate_method_name(geo_triangulate_method method);
-bool geo_triangulate_method_parse(const char *name, geo_triangulate_method *out);
+geo_status geo_triangulate_method_from_name(const char *name, geo_triangulate_method *out);
 
 typedef struct geo_triangulate_options {
     geo_triangulate_method method; /* 0: ear clipping */

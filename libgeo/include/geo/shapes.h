@@ -125,8 +125,9 @@ bool geo_shape_is_closed(geo_shape_kind kind, const geo_shape_options *options);
 
 /* "sphere", "icosphere", "ellipsoid", "torus", "cone", "cylinder", "box", "grid". */
 const char *geo_shape_kind_name(geo_shape_kind kind);
-/* The kind with that name (case-sensitive); false when there is none. */
-bool geo_shape_kind_from_name(const char *name, geo_shape_kind *out);
+/* The kind with that name (case-sensitive); GEO_ERR_INVALID_ARGUMENT when
+ * there is none (*out unchanged; the message lists the valid names). */
+geo_status geo_shape_kind_from_name(const char *name, geo_shape_kind *out);
 
 #ifdef __cplusplus
 }

@@ -159,8 +159,9 @@ typedef enum geo_terrain_method {
     GEO_TERRAIN_TURBULENCE
 } geo_terrain_method;
 
-/* Parses "fft", "diamond-square", ...; returns false when unknown. */
-bool geo_terrain_method_from_name(const char *name, geo_terrain_method *out);
+/* "fft", "diamond-square", ...; GEO_ERR_INVALID_ARGUMENT for any other name
+ * (*out unchanged; the message lists the valid names). */
+geo_status geo_terrain_method_from_name(const char *name, geo_terrain_method *out);
 const char *geo_terrain_method_name(geo_terrain_method method);
 
 typedef struct geo_terrain_options {
