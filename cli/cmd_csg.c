@@ -42,12 +42,8 @@ static int run(int argc, char **argv)
             continue;
         switch (c) {
         case 'b':
-            if (strcmp(optarg, "bsp") == 0)
-                options.backend = GEO_CSG_BSP;
-            else if (strcmp(optarg, "cgal") == 0)
-                options.backend = GEO_CSG_CGAL;
-            else
-                return cli_usage_error("csg", "unknown backend '%s' (bsp, cgal)", optarg);
+            if (geo_csg_backend_from_name(optarg, &options.backend))
+                return cli_usage_error("csg", "--backend: %s", geo_last_error());
             break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("csg", "unknown option");
@@ -82,7 +78,7 @@ static int run(int argc, char **argv)
     geo_mesh_destroy(result);
     if (rc)
         return rc;
-    const char *backend = options.backend == GEO_CSG_CGAL ? "cgal" : "bsp";
+    const char *backend = geo_csg_backend_name(options.backend);
     if (json) {
         cli_json j;
         cli_json_begin(&j, stdout);

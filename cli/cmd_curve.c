@@ -29,19 +29,6 @@ static void usage(FILE *out)
             CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET);
 }
 
-static bool parse_type(const char *s, geo_curve_type *t)
-{
-    static const struct { const char *name; geo_curve_type type; } types[] = {
-        {"bezier", GEO_CURVE_BEZIER},   {"catmull-rom", GEO_CURVE_CATMULL_ROM}, {"cardinal", GEO_CURVE_CARDINAL},
-        {"bspline", GEO_CURVE_BSPLINE}, {"natural", GEO_CURVE_NATURAL},         {"hermite", GEO_CURVE_HERMITE}};
-    for (size_t i = 0; i < sizeof types / sizeof types[0]; i++)
-        if (strcmp(s, types[i].name) == 0) {
-            *t = types[i].type;
-            return true;
-        }
-    return false;
-}
-
 static bool is_svg(const char *path)
 {
     size_t n = strlen(path);
@@ -118,8 +105,8 @@ static int run(int argc, char **argv)
             continue;
         switch (c) {
         case 't':
-            if (!parse_type(optarg, &o.type))
-                return cli_usage_error("curve", "--type: unknown type '%s'", optarg);
+            if (geo_curve_type_from_name(optarg, &o.type))
+                return cli_usage_error("curve", "--type: %s", geo_last_error());
             have_type = true;
             break;
         case 'p': points_path = optarg; break;
@@ -132,14 +119,8 @@ static int run(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             break;
         case 'P':
-            if (strcmp(optarg, "uniform") == 0)
-                o.parameterization = GEO_PARAM_UNIFORM;
-            else if (strcmp(optarg, "centripetal") == 0)
-                o.parameterization = GEO_PARAM_CENTRIPETAL;
-            else if (strcmp(optarg, "chordal") == 0)
-                o.parameterization = GEO_PARAM_CHORDAL;
-            else
-                return cli_usage_error("curve", "--param: expected uniform, centripetal or chordal");
+            if (geo_curve_parameterization_from_name(optarg, &o.parameterization))
+                return cli_usage_error("curve", "--param: %s", geo_last_error());
             break;
         case 'c': o.closed = true; break;
         case 'n':

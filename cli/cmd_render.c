@@ -192,12 +192,8 @@ static int run(int argc, char **argv)
                 return cli_usage_error("render", "--fov must be between 1 and 170 degrees");
             break;
         case OPT_SHADING:
-            if (strcmp(optarg, "flat") == 0)
-                o.shading = GEO_SHADING_FLAT;
-            else if (strcmp(optarg, "smooth") == 0)
-                o.shading = GEO_SHADING_SMOOTH;
-            else
-                return cli_usage_error("render", "--shading is flat or smooth, not '%s'", optarg);
+            if (geo_render_shading_from_name(optarg, &o.shading))
+                return cli_usage_error("render", "--shading: %s", geo_last_error());
             break;
         case OPT_WIREFRAME: o.wireframe = true; break;
         case OPT_UV_CHECKER: o.uv_checker = true; break;

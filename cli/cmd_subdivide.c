@@ -38,12 +38,8 @@ static int run(int argc, char **argv)
             continue;
         switch (c) {
         case 's':
-            if (strcmp(optarg, "catmark") == 0 || strcmp(optarg, "catmull-clark") == 0)
-                o.scheme = GEO_SUBDIVISION_CATMULL_CLARK;
-            else if (strcmp(optarg, "loop") == 0)
-                o.scheme = GEO_SUBDIVISION_LOOP;
-            else
-                return cli_usage_error("subdivide", "--scheme: expected catmark or loop");
+            if (geo_subdivision_scheme_from_name(optarg, &o.scheme))
+                return cli_usage_error("subdivide", "--scheme: %s", geo_last_error());
             break;
         case 'l':
             if (!cli_parse_uint("subdivide", "--level", optarg, 1, 1000, &o.level))
@@ -51,14 +47,8 @@ static int run(int argc, char **argv)
             break;
         case 'L': o.limit = true; break;
         case 'b':
-            if (strcmp(optarg, "auto") == 0)
-                o.backend = GEO_SUBDIVISION_AUTO;
-            else if (strcmp(optarg, "builtin") == 0)
-                o.backend = GEO_SUBDIVISION_BUILTIN;
-            else if (strcmp(optarg, "opensubdiv") == 0)
-                o.backend = GEO_SUBDIVISION_OPENSUBDIV;
-            else
-                return cli_usage_error("subdivide", "--backend: expected auto, builtin or opensubdiv");
+            if (geo_subdivision_backend_from_name(optarg, &o.backend))
+                return cli_usage_error("subdivide", "--backend: %s", geo_last_error());
             break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("subdivide", "unknown option");
@@ -81,7 +71,7 @@ static int run(int argc, char **argv)
     if (io.json) {
         cli_json j;
         cli_json_begin(&j, stdout);
-        cli_json_string(&j, "scheme", o.scheme == GEO_SUBDIVISION_LOOP ? "loop" : "catmark");
+        cli_json_string(&j, "scheme", geo_subdivision_scheme_name(o.scheme));
         cli_json_int(&j, "level", o.level);
         cli_json_bool(&j, "limit", o.limit);
         cli_json_string(&j, "backend", st.backend);

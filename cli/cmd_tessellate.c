@@ -86,16 +86,8 @@ static int run(int argc, char **argv)
             o.tolerance = tol;
             break;
         case 'm':
-            if (strcmp(optarg, "fd") == 0)
-                o.method = GEO_EVAL_FORWARD_DIFFERENCE;
-            else if (strcmp(optarg, "casteljau") == 0)
-                o.method = GEO_EVAL_CASTELJAU;
-            else if (strcmp(optarg, "bernstein") == 0)
-                o.method = GEO_EVAL_BERNSTEIN;
-            else if (strcmp(optarg, "horner") == 0)
-                o.method = GEO_EVAL_HORNER;
-            else
-                return cli_usage_error("tessellate", "--method: expected fd, casteljau, bernstein or horner");
+            if (geo_eval_method_from_name(optarg, &o.method))
+                return cli_usage_error("tessellate", "--method: %s", geo_last_error());
             break;
         case 'F': o.flip = true; break;
         case 'Q': o.quads = true; break;

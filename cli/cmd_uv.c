@@ -30,17 +30,6 @@ static void usage(FILE *out)
             "mean s of each incident face's other corners.\n");
 }
 
-static bool parse_map(const char *text, geo_uv_map *out)
-{
-    static const char *names[] = {"planar", "cylindrical", "spherical", "box", "lscm"};
-    for (int i = 0; i < 5; i++)
-        if (strcmp(text, names[i]) == 0) {
-            *out = (geo_uv_map)i;
-            return true;
-        }
-    return false;
-}
-
 static bool parse_axis(const char *text, float out[3])
 {
     out[0] = out[1] = out[2] = 0;
@@ -123,9 +112,8 @@ static int run(int argc, char **argv)
             continue;
         switch (c) {
         case O_MAP:
-            if (!parse_map(optarg, &o.map))
-                return cli_usage_error("uv", "--map: expected planar, cylindrical, spherical, box or lscm, got '%s'",
-                                       optarg);
+            if (geo_uv_map_from_name(optarg, &o.map))
+                return cli_usage_error("uv", "--map: %s", geo_last_error());
             break;
         case O_AXIS:
             if (!parse_axis(optarg, o.axis))

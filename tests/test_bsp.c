@@ -628,6 +628,12 @@ static void test_names(void **state)
     assert_int_equal(geo_csg_op_from_name("xor", &op), GEO_ERR_INVALID_ARGUMENT);
     assert_int_equal(op, GEO_CSG_UNION);
     assert_string_equal(geo_last_error(), "unknown operation 'xor' (expected union, intersection or difference)");
+    geo_csg_backend backend = GEO_CSG_BSP;
+    assert_int_equal(geo_csg_backend_from_name("cgal", &backend), GEO_OK);
+    assert_int_equal(backend, GEO_CSG_CGAL);
+    assert_string_equal(geo_csg_backend_name(backend), "cgal");
+    assert_int_equal(geo_csg_backend_from_name("manifold", &backend), GEO_ERR_INVALID_ARGUMENT);
+    assert_string_equal(geo_last_error(), "unknown backend 'manifold' (expected bsp or cgal)");
 }
 
 int main(void)

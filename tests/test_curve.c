@@ -381,9 +381,41 @@ static void test_bad_input(void **state)
     assert_null(c);
 }
 
+/* Type, knot spacing and evaluation-method names both ways; unknown ones refused. */
+static void test_names(void **state)
+{
+    (void)state;
+    for (int v = GEO_CURVE_BEZIER; v <= GEO_CURVE_HERMITE; v++) {
+        geo_curve_type back = GEO_CURVE_BEZIER;
+        assert_int_equal(geo_curve_type_from_name(geo_curve_type_name((geo_curve_type)v), &back), GEO_OK);
+        assert_int_equal(back, v);
+    }
+    for (int v = GEO_PARAM_UNIFORM; v <= GEO_PARAM_CHORDAL; v++) {
+        geo_curve_parameterization back = GEO_PARAM_UNIFORM;
+        assert_int_equal(
+            geo_curve_parameterization_from_name(geo_curve_parameterization_name((geo_curve_parameterization)v), &back),
+            GEO_OK);
+        assert_int_equal(back, v);
+    }
+    for (int v = GEO_EVAL_FORWARD_DIFFERENCE; v <= GEO_EVAL_HORNER; v++) {
+        geo_eval_method back = GEO_EVAL_FORWARD_DIFFERENCE;
+        assert_int_equal(geo_eval_method_from_name(geo_eval_method_name((geo_eval_method)v), &back), GEO_OK);
+        assert_int_equal(back, v);
+    }
+    geo_curve_type t = GEO_CURVE_NATURAL;
+    assert_int_equal(geo_curve_type_from_name("nurbs", &t), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(t, GEO_CURVE_NATURAL);
+    assert_string_equal(geo_last_error(),
+                        "unknown type 'nurbs' (expected bezier, catmull-rom, cardinal, bspline, natural or hermite)");
+    geo_eval_method m = GEO_EVAL_HORNER;
+    assert_int_equal(geo_eval_method_from_name("FD", &m), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(m, GEO_EVAL_HORNER);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_names),
         cmocka_unit_test(test_bezier_precision),
         cmocka_unit_test(test_bezier_split_and_derivative),
         cmocka_unit_test(test_forward_difference_error),

@@ -337,9 +337,31 @@ static void test_bad_input(void **state)
     geo_mesh_destroy(empty);
 }
 
+/* Scheme and backend names both ways; "catmull-clark" is read as catmark. */
+static void test_names(void **state)
+{
+    (void)state;
+    geo_subdivision_scheme s = GEO_SUBDIVISION_LOOP;
+    assert_int_equal(geo_subdivision_scheme_from_name("catmull-clark", &s), GEO_OK);
+    assert_int_equal(s, GEO_SUBDIVISION_CATMULL_CLARK);
+    assert_string_equal(geo_subdivision_scheme_name(s), "catmark");
+    assert_int_equal(geo_subdivision_scheme_from_name("loop", &s), GEO_OK);
+    assert_int_equal(s, GEO_SUBDIVISION_LOOP);
+    assert_int_equal(geo_subdivision_scheme_from_name("doo-sabin", &s), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(s, GEO_SUBDIVISION_LOOP);
+    assert_string_equal(geo_last_error(), "unknown scheme 'doo-sabin' (expected catmark or loop)");
+    for (int v = GEO_SUBDIVISION_AUTO; v <= GEO_SUBDIVISION_OPENSUBDIV; v++) {
+        geo_subdivision_backend back = GEO_SUBDIVISION_AUTO;
+        assert_int_equal(geo_subdivision_backend_from_name(geo_subdivision_backend_name((geo_subdivision_backend)v), &back),
+                         GEO_OK);
+        assert_int_equal(back, v);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_names),
         cmocka_unit_test(test_topology),     cmocka_unit_test(test_against_opensubdiv),
         cmocka_unit_test(test_boundary),     cmocka_unit_test(test_face_varying_uvs),
         cmocka_unit_test(test_bad_input),

@@ -469,9 +469,25 @@ static void test_spot_cylindrical(void **state)
     map_model("models/spot/spot_triangulated.obj", GEO_UV_CYLINDRICAL);
 }
 
+/* Map names: both ways, and an unknown one refused with the valid ones listed. */
+static void test_map_names(void **state)
+{
+    (void)state;
+    for (int v = GEO_UV_PLANAR; v <= GEO_UV_LSCM; v++) {
+        geo_uv_map back = GEO_UV_PLANAR;
+        assert_int_equal(geo_uv_map_from_name(geo_uv_map_name((geo_uv_map)v), &back), GEO_OK);
+        assert_int_equal(back, v);
+    }
+    geo_uv_map m = GEO_UV_BOX;
+    assert_int_equal(geo_uv_map_from_name("cubic", &m), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(m, GEO_UV_BOX);
+    assert_string_equal(geo_last_error(), "unknown map 'cubic' (expected planar, cylindrical, spherical, box or lscm)");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_map_names),
         cmocka_unit_test(test_sphere_seam_and_poles), cmocka_unit_test(test_cylinder_caps),
         cmocka_unit_test(test_planar_stretch_is_exact), cmocka_unit_test(test_box_cube),
         cmocka_unit_test(test_bad_input),           cmocka_unit_test(test_lscm_disk),

@@ -39,6 +39,9 @@ typedef enum geo_render_shading {
     GEO_SHADING_SMOOTH = 0, /* per-vertex normals interpolated, lit per fragment (Phong, §7.8) */
     GEO_SHADING_FLAT        /* one normal per face (§7.6) */
 } geo_render_shading;
+/* "smooth", "flat"; from_name: GEO_ERR_INVALID_ARGUMENT for any other. */
+const char *geo_render_shading_name(geo_render_shading shading);
+geo_status geo_render_shading_from_name(const char *name, geo_render_shading *out);
 
 typedef struct geo_render_options {
     geo_render_view view;

@@ -658,6 +658,22 @@ geo_status geo_render_view_from_name(const char *name, geo_render_view *out)
     return s;
 }
 
+static const char *const shading_names[] = {[GEO_SHADING_SMOOTH] = "smooth", [GEO_SHADING_FLAT] = "flat"};
+
+const char *geo_render_shading_name(geo_render_shading shading)
+{
+    return geo_enum_name(shading_names, GEO_COUNT_OF(shading_names), (int)shading);
+}
+
+geo_status geo_render_shading_from_name(const char *name, geo_render_shading *out)
+{
+    int value = 0;
+    geo_status s = geo_enum_from_name(shading_names, GEO_COUNT_OF(shading_names), "shading", name, &value);
+    if (!s)
+        *out = (geo_render_shading)value;
+    return s;
+}
+
 geo_render_options geo_render_options_default(void)
 {
     geo_render_options o;

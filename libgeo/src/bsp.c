@@ -1103,6 +1103,22 @@ geo_status geo_csg_op_from_name(const char *name, geo_csg_op *out)
     return s;
 }
 
+static const char *const csg_backend_names[] = {[GEO_CSG_BSP] = "bsp", [GEO_CSG_CGAL] = "cgal"};
+
+const char *geo_csg_backend_name(geo_csg_backend backend)
+{
+    return geo_enum_name(csg_backend_names, GEO_COUNT_OF(csg_backend_names), (int)backend);
+}
+
+geo_status geo_csg_backend_from_name(const char *name, geo_csg_backend *out)
+{
+    int value = 0;
+    geo_status s = geo_enum_from_name(csg_backend_names, GEO_COUNT_OF(csg_backend_names), "backend", name, &value);
+    if (!s)
+        *out = (geo_csg_backend)value;
+    return s;
+}
+
 /* A solid must be closed; inward-facing solids are flipped. */
 static geo_status check_solid(const geo_mesh *m, const char *name, bool *inward)
 {

@@ -12,6 +12,7 @@
 
 #include "geo/curve.h"
 #include "internal/alloc.h"
+#include "internal/enum_names.h"
 #include "internal/error.h"
 #include "internal/format_io.h"
 #include "internal/float_text.h"
@@ -322,6 +323,56 @@ void geo_hermite_to_bezier(const double p0[3], const double m0[3], const double 
 }
 
 /* ---- building chains ----------------------------------------------------------- */
+
+static const char *const type_names[] = {[GEO_CURVE_BEZIER] = "bezier",   [GEO_CURVE_CATMULL_ROM] = "catmull-rom",
+                                         [GEO_CURVE_CARDINAL] = "cardinal", [GEO_CURVE_BSPLINE] = "bspline",
+                                         [GEO_CURVE_NATURAL] = "natural",   [GEO_CURVE_HERMITE] = "hermite"};
+static const char *const param_names[] = {[GEO_PARAM_UNIFORM] = "uniform", [GEO_PARAM_CENTRIPETAL] = "centripetal",
+                                          [GEO_PARAM_CHORDAL] = "chordal"};
+static const char *const eval_names[] = {[GEO_EVAL_FORWARD_DIFFERENCE] = "fd", [GEO_EVAL_CASTELJAU] = "casteljau",
+                                         [GEO_EVAL_BERNSTEIN] = "bernstein", [GEO_EVAL_HORNER] = "horner"};
+
+const char *geo_curve_type_name(geo_curve_type type)
+{
+    return geo_enum_name(type_names, GEO_COUNT_OF(type_names), (int)type);
+}
+
+geo_status geo_curve_type_from_name(const char *name, geo_curve_type *out)
+{
+    int value = 0;
+    geo_status s = geo_enum_from_name(type_names, GEO_COUNT_OF(type_names), "type", name, &value);
+    if (!s)
+        *out = (geo_curve_type)value;
+    return s;
+}
+
+const char *geo_curve_parameterization_name(geo_curve_parameterization parameterization)
+{
+    return geo_enum_name(param_names, GEO_COUNT_OF(param_names), (int)parameterization);
+}
+
+geo_status geo_curve_parameterization_from_name(const char *name, geo_curve_parameterization *out)
+{
+    int value = 0;
+    geo_status s = geo_enum_from_name(param_names, GEO_COUNT_OF(param_names), "parameterization", name, &value);
+    if (!s)
+        *out = (geo_curve_parameterization)value;
+    return s;
+}
+
+const char *geo_eval_method_name(geo_eval_method method)
+{
+    return geo_enum_name(eval_names, GEO_COUNT_OF(eval_names), (int)method);
+}
+
+geo_status geo_eval_method_from_name(const char *name, geo_eval_method *out)
+{
+    int value = 0;
+    geo_status s = geo_enum_from_name(eval_names, GEO_COUNT_OF(eval_names), "method", name, &value);
+    if (!s)
+        *out = (geo_eval_method)value;
+    return s;
+}
 
 geo_curve_options geo_curve_options_default(void)
 {

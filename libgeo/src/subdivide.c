@@ -7,6 +7,7 @@
 
 #include "geo/opensubdiv.h"
 #include "geo/subdivide.h"
+#include "internal/enum_names.h"
 #include "internal/error.h"
 
 #define DEFAULT_MAX_FACES (1ull << 26)
@@ -16,6 +17,42 @@ static double cpu_seconds(void)
     struct timespec t;
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
     return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
+}
+
+static const char *const scheme_names[] = {[GEO_SUBDIVISION_CATMULL_CLARK] = "catmark",
+                                           [GEO_SUBDIVISION_LOOP] = "loop"};
+static const char *const backend_names[] = {[GEO_SUBDIVISION_AUTO] = "auto", [GEO_SUBDIVISION_BUILTIN] = "builtin",
+                                            [GEO_SUBDIVISION_OPENSUBDIV] = "opensubdiv"};
+
+const char *geo_subdivision_scheme_name(geo_subdivision_scheme scheme)
+{
+    return geo_enum_name(scheme_names, GEO_COUNT_OF(scheme_names), (int)scheme);
+}
+
+geo_status geo_subdivision_scheme_from_name(const char *name, geo_subdivision_scheme *out)
+{
+    /* OpenSubdiv's name for the scheme, and the one people say */
+    if (strcmp(name, "catmull-clark") == 0)
+        name = "catmark";
+    int value = 0;
+    geo_status s = geo_enum_from_name(scheme_names, GEO_COUNT_OF(scheme_names), "scheme", name, &value);
+    if (!s)
+        *out = (geo_subdivision_scheme)value;
+    return s;
+}
+
+const char *geo_subdivision_backend_name(geo_subdivision_backend backend)
+{
+    return geo_enum_name(backend_names, GEO_COUNT_OF(backend_names), (int)backend);
+}
+
+geo_status geo_subdivision_backend_from_name(const char *name, geo_subdivision_backend *out)
+{
+    int value = 0;
+    geo_status s = geo_enum_from_name(backend_names, GEO_COUNT_OF(backend_names), "backend", name, &value);
+    if (!s)
+        *out = (geo_subdivision_backend)value;
+    return s;
 }
 
 geo_subdivide_options geo_subdivide_options_default(void)

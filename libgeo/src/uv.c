@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "geo/uv.h"
+#include "internal/enum_names.h"
 #include "internal/error.h"
 
 #ifdef GEO_HAVE_CGAL_UV
@@ -15,6 +16,24 @@
 
 #define PI 3.14159265358979323846
 #define NONE UINT32_MAX
+
+static const char *const map_names[] = {[GEO_UV_PLANAR] = "planar", [GEO_UV_CYLINDRICAL] = "cylindrical",
+                                        [GEO_UV_SPHERICAL] = "spherical", [GEO_UV_BOX] = "box",
+                                        [GEO_UV_LSCM] = "lscm"};
+
+const char *geo_uv_map_name(geo_uv_map map)
+{
+    return geo_enum_name(map_names, GEO_COUNT_OF(map_names), (int)map);
+}
+
+geo_status geo_uv_map_from_name(const char *name, geo_uv_map *out)
+{
+    int value = 0;
+    geo_status s = geo_enum_from_name(map_names, GEO_COUNT_OF(map_names), "map", name, &value);
+    if (!s)
+        *out = (geo_uv_map)value;
+    return s;
+}
 
 geo_uv_options geo_uv_options_default(void)
 {

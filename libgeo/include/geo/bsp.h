@@ -111,9 +111,12 @@ geo_side geo_bsp_classify_point(const geo_bsp *bsp, const double p[3]);
 typedef enum geo_csg_op { GEO_CSG_UNION = 0, GEO_CSG_INTERSECTION = 1, GEO_CSG_DIFFERENCE = 2 } geo_csg_op;
 typedef enum geo_csg_backend { GEO_CSG_BSP = 0, GEO_CSG_CGAL = 1 } geo_csg_backend;
 
-/* "union", "intersection", "difference"; from_name: GEO_ERR_INVALID_ARGUMENT for any other. */
+/* "union", "intersection", "difference"; and "bsp", "cgal". from_name:
+ * GEO_ERR_INVALID_ARGUMENT for any other name. */
 const char *geo_csg_op_name(geo_csg_op op);
 geo_status geo_csg_op_from_name(const char *name, geo_csg_op *out);
+const char *geo_csg_backend_name(geo_csg_backend backend);
+geo_status geo_csg_backend_from_name(const char *name, geo_csg_backend *out);
 
 typedef struct geo_csg_options {
     geo_csg_backend backend;  /* 0: the BSP algorithm */

@@ -76,6 +76,15 @@ typedef enum geo_curve_parameterization {
     GEO_PARAM_CHORDAL       /* steps ∝ chord length */
 } geo_curve_parameterization;
 
+/* "bezier", "catmull-rom", "cardinal", "bspline", "natural", "hermite"; and
+ * "uniform", "centripetal", "chordal". from_name returns
+ * GEO_ERR_INVALID_ARGUMENT for any other name (*out unchanged; the message
+ * lists the valid names). */
+const char *geo_curve_type_name(geo_curve_type type);
+geo_status geo_curve_type_from_name(const char *name, geo_curve_type *out);
+const char *geo_curve_parameterization_name(geo_curve_parameterization parameterization);
+geo_status geo_curve_parameterization_from_name(const char *name, geo_curve_parameterization *out);
+
 typedef struct geo_curve_options {
     geo_curve_type type;
     /* GEO_CURVE_BEZIER: segment degree (0: 3). */
@@ -119,6 +128,9 @@ typedef enum geo_eval_method {
     GEO_EVAL_BERNSTEIN,
     GEO_EVAL_HORNER
 } geo_eval_method;
+/* "fd", "casteljau", "bernstein", "horner"; from_name: GEO_ERR_INVALID_ARGUMENT for any other. */
+const char *geo_eval_method_name(geo_eval_method method);
+geo_status geo_eval_method_from_name(const char *name, geo_eval_method *out);
 
 /* Point at global parameter t in [0, segment_count] (clamped). */
 void geo_curve_evaluate(const geo_curve *curve, double t, double out[3]);

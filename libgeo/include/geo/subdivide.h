@@ -33,6 +33,14 @@ typedef enum geo_subdivision_backend {
     GEO_SUBDIVISION_OPENSUBDIV  /* GEO_ERR_UNSUPPORTED when not built in */
 } geo_subdivision_backend;
 
+/* "catmark" (also read as "catmull-clark"), "loop"; and "auto", "builtin",
+ * "opensubdiv". from_name returns GEO_ERR_INVALID_ARGUMENT for any other
+ * name (*out unchanged; the message lists the valid names). */
+const char *geo_subdivision_scheme_name(geo_subdivision_scheme scheme);
+geo_status geo_subdivision_scheme_from_name(const char *name, geo_subdivision_scheme *out);
+const char *geo_subdivision_backend_name(geo_subdivision_backend backend);
+geo_status geo_subdivision_backend_from_name(const char *name, geo_subdivision_backend *out);
+
 typedef struct geo_subdivide_options {
     geo_subdivision_scheme scheme;
     uint32_t level;     /* uniform refinement levels, >= 1 */

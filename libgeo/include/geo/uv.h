@@ -34,6 +34,10 @@ typedef enum geo_uv_map {
     GEO_UV_BOX,         /* each face along its dominant normal axis, into its own atlas cell */
     GEO_UV_LSCM         /* least-squares conformal map of a disk-like mesh (CGAL) */
 } geo_uv_map;
+/* "planar", "cylindrical", "spherical", "box", "lscm"; from_name returns GEO_ERR_INVALID_ARGUMENT for any other name
+ * (*out unchanged; the message lists the valid names). */
+const char *geo_uv_map_name(geo_uv_map map);
+geo_status geo_uv_map_from_name(const char *name, geo_uv_map *out);
 
 typedef struct geo_uv_options {
     geo_uv_map map;
