@@ -18,7 +18,7 @@ static void usage(FILE *out)
             "  --level L          refinement levels (default 1)\n"
             "  --limit            move the result onto the limit surface, with limit normals\n"
             "  --backend B        auto (default) | builtin | opensubdiv\n"
-            CLI_MESH_FILTER_HELP);
+            CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET CLI_HELP_OLD_FORMAT_FROM);
 }
 
 static int run(int argc, char **argv)
@@ -26,22 +26,20 @@ static int run(int argc, char **argv)
     static const struct option longopts[] = {
         {"scheme", required_argument, 0, 's'}, {"level", required_argument, 0, 'l'},
         {"limit", no_argument, 0, 'L'},        {"backend", required_argument, 0, 'b'},
-        CLI_MESH_FILTER_LONGOPTS,              {"help", no_argument, 0, 'h'},
-        {0, 0, 0, 0}};
+        CLI_LONGOPT_OUTPUT,                    CLI_LONGOPT_FROM,
+        CLI_LONGOPT_TO,                        CLI_LONGOPT_JSON,
+        CLI_LONGOPT_QUIET,                     CLI_LONGOPT_OLD_FORMAT,
+        {"help", no_argument, 0, 'h'},         {0, 0, 0, 0}};
     geo_subdivide_options o = geo_subdivide_options_default();
-    cli_mesh_filter io = {0};
+    cli_io io = {.old_format = CLI_OLD_FORMAT_FROM};
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
-        if (cli_mesh_filter_option(&io, c, optarg))
+        if (cli_io_option(&io, c, optarg))
             continue;
         switch (c) {
         case 's':
-            if (strcmp(optarg, "catmark") == 0 || strcmp(optarg, "catmull-clark") == 0)
-                o.scheme = GEO_SUBDIVISION_CATMULL_CLARK;
-            else if (strcmp(optarg, "loop") == 0)
-                o.scheme = GEO_SUBDIVISION_LOOP;
-            else
-                return cli_usage_error("subdivide", "--scheme: expected catmark or loop");
+            if (geo_subdivision_scheme_from_name(optarg, &o.scheme))
+                return cli_usage_error("subdivide", "--scheme: %s", geo_last_error());
             break;
         case 'l':
             if (!cli_parse_uint("subdivide", "--level", optarg, 1, 1000, &o.level))
@@ -49,14 +47,8 @@ static int run(int argc, char **argv)
             break;
         case 'L': o.limit = true; break;
         case 'b':
-            if (strcmp(optarg, "auto") == 0)
-                o.backend = GEO_SUBDIVISION_AUTO;
-            else if (strcmp(optarg, "builtin") == 0)
-                o.backend = GEO_SUBDIVISION_BUILTIN;
-            else if (strcmp(optarg, "opensubdiv") == 0)
-                o.backend = GEO_SUBDIVISION_OPENSUBDIV;
-            else
-                return cli_usage_error("subdivide", "--backend: expected auto, builtin or opensubdiv");
+            if (geo_subdivision_backend_from_name(optarg, &o.backend))
+                return cli_usage_error("subdivide", "--backend: %s", geo_last_error());
             break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("subdivide", "unknown option");
@@ -79,7 +71,7 @@ static int run(int argc, char **argv)
     if (io.json) {
         cli_json j;
         cli_json_begin(&j, stdout);
-        cli_json_string(&j, "scheme", o.scheme == GEO_SUBDIVISION_LOOP ? "loop" : "catmark");
+        cli_json_string(&j, "scheme", geo_subdivision_scheme_name(o.scheme));
         cli_json_int(&j, "level", o.level);
         cli_json_bool(&j, "limit", o.limit);
         cli_json_string(&j, "backend", st.backend);
@@ -92,7 +84,7 @@ static int run(int argc, char **argv)
     if (!io.quiet)
         fprintf(stderr, "geo subdivide: %u faces -> %s level %u (%s) -> %u vertices, %u faces -> %s\n", faces_in,
                 o.scheme == GEO_SUBDIVISION_LOOP ? "Loop" : "Catmull-Clark", o.level, st.backend, st.vertices,
-                st.faces, io.out_path);
+                st.faces, io.output);
     return CLI_EXIT_OK;
 }
 
