@@ -51,6 +51,8 @@ find_package(PkgConfig REQUIRED)
 
 add_subdirectory(libgeo)
 add_subdirectory(cli)
+# The project's own assets (README: data/), which `geo demo` reads.
+install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/libgeo)
 if(GEO_WITH_VIEWER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/viewer/CMakeLists.txt)
   add_subdirectory(viewer)
 endif()
