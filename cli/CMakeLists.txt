@@ -11,9 +11,18 @@ foreach(src ${GEO_CLI_COMMANDS})
 endforeach()
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/commands.inc CONTENT "${GEO_CLI_TABLE}")
 
-add_executable(geo_cli main.c cli.c ${GEO_CLI_COMMANDS})
+add_executable(geo_cli main.c cli.c demo_inputs.c ${GEO_CLI_COMMANDS})
 set_target_properties(geo_cli PROPERTIES OUTPUT_NAME geo)
 target_include_directories(geo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_definitions(geo_cli PRIVATE ${GEO_PRIVATE_DEFINES})
 target_link_libraries(geo_cli PRIVATE geo)
+# `geo demo` finds the project's data/ from the executable, or where the
+# build was configured from and installs to; zlib reads Debian's .tar.gz data.
+target_compile_definitions(geo_cli PRIVATE GEO_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                                           GEO_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/libgeo")
+find_package(ZLIB QUIET)
+if(ZLIB_FOUND)
+  target_compile_definitions(geo_cli PRIVATE GEO_HAVE_ZLIB=1)
+  target_link_libraries(geo_cli PRIVATE ZLIB::ZLIB)
+endif()
 install(TARGETS geo_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

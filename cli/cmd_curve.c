@@ -5,6 +5,7 @@
 #include <strings.h>
 
 #include "cli.h"
+#include "demo_inputs.h"
 #include "geo/curve.h"
 #include "geo/io.h"
 #include "geo/mesh.h"
@@ -200,35 +201,50 @@ static int run(int argc, char **argv)
     return CLI_EXIT_OK;
 }
 
-/* A wavy open path through 8 points, drawn as Catmull-Rom (uniform and
- * centripetal), B-spline and an adaptive Bézier chain. */
+/* `geo demo`: the project's heart outline (data/heart.txt) as closed
+ * Catmull-Rom (uniform and centripetal), cardinal and B-spline loops. */
 static int demo(const char *dir, FILE *log)
 {
-    static const float pts[] = {0, 0, 0, 1, 2, 0, 2, 2.2f, 0, 3, -1, 0, 4, 0.5f, 0, 4.3f, 0.6f, 0, 6, -1.5f, 0, 7, 1, 0};
-    static const struct { const char *file; geo_curve_type type; geo_curve_parameterization param; const char *what; } items[] = {
-        {"curve_catmull_rom.svg", GEO_CURVE_CATMULL_ROM, GEO_PARAM_UNIFORM, "uniform Catmull-Rom through 8 points"},
-        {"curve_centripetal.svg", GEO_CURVE_CATMULL_ROM, GEO_PARAM_CENTRIPETAL,
-         "centripetal Catmull-Rom (no loop at the close pair)"},
-        {"curve_bspline.svg", GEO_CURVE_BSPLINE, GEO_PARAM_UNIFORM, "uniform cubic B-spline, approximating"},
-        {"curve_natural.svg", GEO_CURVE_NATURAL, GEO_PARAM_UNIFORM, "natural cubic spline (C2)"}};
+    static const cli_demo_want want = {"the heart point set", "heart.txt", NULL, NULL, NULL, NULL};
+    static const struct { const char *file; geo_curve_type type; geo_curve_parameterization param; float tension; const char *what; } items[] = {
+        {"curve_catmull_rom.svg", GEO_CURVE_CATMULL_ROM, GEO_PARAM_UNIFORM, 0, "closed uniform Catmull-Rom through"},
+        {"curve_centripetal.svg", GEO_CURVE_CATMULL_ROM, GEO_PARAM_CENTRIPETAL, 0,
+         "closed centripetal Catmull-Rom (no loop at the close pairs) through"},
+        {"curve_cardinal.svg", GEO_CURVE_CARDINAL, GEO_PARAM_UNIFORM, 0.5f, "closed cardinal spline (tension 0.5) through"},
+        {"curve_bspline.svg", GEO_CURVE_BSPLINE, GEO_PARAM_UNIFORM, 0, "closed uniform cubic B-spline approximating"}};
+    cli_demo_input in;
+    if (!cli_demo_input_load(&want, "curve_*.svg", log, &in))
+        return CLI_DEMO_MISSING_INPUT;
+    float *pts;
+    uint32_t count;
+    geo_status s = geo_points_read_memory(in.data, in.size, in.origin, NULL, &pts, &count);
+    if (s) {
+        cli_demo_input_free(&in);
+        return cli_fail("curve", s);
+    }
     char path[4096];
-    for (size_t i = 0; i < sizeof items / sizeof items[0]; i++) {
+    int rc = CLI_EXIT_OK;
+    for (size_t i = 0; i < sizeof items / sizeof items[0] && !rc; i++) {
         geo_curve_options o = geo_curve_options_default();
         o.type = items[i].type;
         o.parameterization = items[i].param;
+        o.tension = items[i].tension;
+        o.closed = true;
         geo_mesh *m = NULL;
         geo_curve_stats st;
         uint32_t segs = 0;
-        int rc = build("curve", pts, 8, &o, 0, 0.002, true, &m, &st, &segs);
+        rc = build("curve", pts, count, &o, 0, 0.002, true, &m, &st, &segs);
         if (rc)
-            return rc;
+            break;
         rc = write_output("curve", cli_path(path, sizeof path, dir, items[i].file), m);
         geo_mesh_destroy(m);
-        if (rc)
-            return rc;
-        fprintf(log, "%s: %s, %u adaptive points\n", items[i].file, items[i].what, st.points);
+        if (!rc)
+            fprintf(log, "%s: %s the %u points of %s, %u adaptive points\n", items[i].file, items[i].what,
+                    count, in.origin, st.points);
     }
-    return CLI_EXIT_OK;
+    geo_points_free(NULL, pts, count);
+    cli_demo_input_free(&in);
+    return rc;
 }
 
 const geo_cli_command geo_cli_cmd_curve = {"curve", "spline through points (Bézier, Catmull-Rom, B-spline, ...) to OBJ/SVG",

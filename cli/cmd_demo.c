@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include "cli.h"
+#include "demo_inputs.h"
 #include "geo/io.h"
 #include "geo/mesh.h"
 #include "geo/raster.h"
@@ -23,8 +24,13 @@ static void usage(FILE *out)
 {
     fprintf(out, "Usage: geo demo [-o DIR]\n\n"
                  "Writes a gallery of generated and processed models into DIR (default: geo-demo)\n"
-                 "and prints what each file shows; then renders every model into DIR/gallery.png,\n"
-                 "a contact sheet with the file names (when a GL backend can start).\n");
+                 "and prints what each file shows and where its input came from; then renders every\n"
+                 "model into DIR/gallery.png, a contact sheet with the file names (when a GL backend\n"
+                 "can start). Inputs come from the project's data/ (found from the executable: a\n"
+                 "build tree's data/ or the installed share/libgeo), the Debian data packages\n"
+                 "scripts/setup installs (libcgal-demo), else ../shared/data (GEO_SHARED_DATA). An\n"
+                 "input found nowhere is reported as MISSING and its outputs are not written; the\n"
+                 "rest still are, and the exit status is 3.\n");
 }
 
 
@@ -232,7 +238,7 @@ static int run(int argc, char **argv)
     }
     size_t count;
     const geo_cli_command *const *commands = cli_commands(&count);
-    int worst = CLI_EXIT_OK, ran = 0;
+    int worst = CLI_EXIT_OK, ran = 0, incomplete = 0;
     printf("geo demo: writing into %s/\n", dir);
     for (size_t i = 0; i < count; i++) {
         if (!commands[i]->demo)
@@ -242,12 +248,17 @@ static int run(int argc, char **argv)
         int rc = commands[i]->demo(dir, stdout);
         clock_gettime(CLOCK_MONOTONIC, &t1);
         double ms = (t1.tv_sec - t0.tv_sec) * 1e3 + (t1.tv_nsec - t0.tv_nsec) / 1e6;
-        if (rc) {
+        if (rc == CLI_DEMO_MISSING_INPUT) {
+            fprintf(stderr, "geo demo: %s example incomplete: an input is missing (see above)\n", commands[i]->name);
+            incomplete++;
+        } else if (rc) {
             fprintf(stderr, "geo demo: %s example failed (exit %d)\n", commands[i]->name, rc);
-            worst = rc;
         } else {
-            printf("  (%s: %.0f ms)\n", commands[i]->name, ms);
+            /* timings on stderr: stdout lists what was made, the same on every run */
+            fprintf(stderr, "  (%s: %.0f ms)\n", commands[i]->name, ms);
         }
+        if (rc && (!worst || worst == CLI_DEMO_MISSING_INPUT))
+            worst = rc;
         ran++;
     }
 #ifdef GEO_HAVE_RENDER
@@ -255,7 +266,11 @@ static int run(int argc, char **argv)
     if (gallery)
         worst = gallery;
 #endif
-    printf("geo demo: %d example sets %s\n", ran, worst ? "with failures" : "done");
+    if (incomplete)
+        printf("geo demo: %d example sets, %d of them INCOMPLETE for want of an input (see stderr)\n", ran,
+               incomplete);
+    else
+        printf("geo demo: %d example sets %s\n", ran, worst ? "with failures" : "done");
     return worst;
 }
 

@@ -4,9 +4,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "cli.h"
+#include "demo_inputs.h"
 #include "geo/io.h"
 #include "geo/mesh.h"
 #include "geo/patch.h"
@@ -104,7 +104,7 @@ static geo_status octahedron(geo_mesh **out)
 
 static int demo(const char *dir, FILE *log)
 {
-    char path[4096], src[4096];
+    char path[4096];
     geo_mesh *low, *smooth;
     geo_pn_options o = geo_pn_options_default();
     o.level = 12;
@@ -123,23 +123,20 @@ static int demo(const char *dir, FILE *log)
     fprintf(log, "pn_octahedron_low.obj: the 8-triangle input, normals pointing away from the centre\n");
     fprintf(log, "pn_octahedron.obj: the same 8 triangles as PN triangles at level 12, a rounded closed surface\n");
 
-    /* A coarse teapot (3x3 quads per patch) rounded again by PN triangles. */
-    const char *root = getenv("GEO_SHARED_DATA");
-    const char *roots[] = {root, "../shared/data", "../../shared/data"};
-    const char *teapot = NULL;
-    for (size_t i = 0; i < 3 && !teapot; i++)
-        if (roots[i]) {
-            snprintf(src, sizeof src, "%s/patches/teapot", roots[i]);
-            if (access(src, R_OK) == 0)
-                teapot = src;
-        }
+    /* A coarse teapot (2x2 quads per patch) rounded again by PN triangles. */
+    static const cli_demo_want want = {"Newell's teapot", "teapot.bpt", NULL, NULL, NULL, "patches/teapot"};
+    cli_demo_input in;
+    if (!cli_demo_input_load(&want, "pn_teapot_low.obj, pn_teapot.obj", log, &in))
+        return CLI_DEMO_MISSING_INPUT;
     geo_patch_set *set;
-    s = teapot ? geo_patch_set_read(teapot, NULL, &set) : geo_patch_set_example(NULL, &set);
-    if (s)
+    s = geo_patch_set_read_memory(in.data, in.size, in.origin, NULL, &set);
+    if (s) {
+        cli_demo_input_free(&in);
         return cli_fail("pn", s);
+    }
     geo_tessellate_options to = geo_tessellate_options_default();
     to.level = 2;
-    to.flip = teapot != NULL;
+    to.flip = true; /* the tea set's patches face inwards */
     s = geo_patch_set_tessellate(set, &to, &low, NULL);
     geo_patch_set_destroy(set);
     o.level = 6;
@@ -148,18 +145,18 @@ static int demo(const char *dir, FILE *log)
     if (s) {
         if (low)
             geo_mesh_destroy(low);
+        cli_demo_input_free(&in);
         return cli_fail("pn", s);
     }
-    const char *name_low = teapot ? "pn_teapot_low.obj" : "pn_sheet_low.obj";
-    const char *name = teapot ? "pn_teapot.obj" : "pn_sheet.obj";
-    rc = cli_write_mesh("pn", cli_path(path, sizeof path, dir, name_low), NULL, low, NULL);
+    rc = cli_write_mesh("pn", cli_path(path, sizeof path, dir, "pn_teapot_low.obj"), NULL, low, NULL);
     if (!rc)
-        rc = cli_write_mesh("pn", cli_path(path, sizeof path, dir, name), NULL, smooth, NULL);
+        rc = cli_write_mesh("pn", cli_path(path, sizeof path, dir, "pn_teapot.obj"), NULL, smooth, NULL);
     if (!rc) {
-        fprintf(log, "%s: %s tessellated coarsely (%u triangles)\n", name_low,
-                teapot ? "Newell's teapot" : "the built-in patch sheet", low->face_count);
-        fprintf(log, "%s: its triangles as PN triangles at level 6 (%u triangles)\n", name, smooth->face_count);
+        fprintf(log, "pn_teapot_low.obj: Newell's teapot (%s) tessellated coarsely (%u triangles)\n", in.origin,
+                low->face_count);
+        fprintf(log, "pn_teapot.obj: its triangles as PN triangles at level 6 (%u triangles)\n", smooth->face_count);
     }
+    cli_demo_input_free(&in);
     geo_mesh_destroy(low);
     geo_mesh_destroy(smooth);
     return rc;

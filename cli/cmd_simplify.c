@@ -5,11 +5,11 @@
 #include <string.h>
 
 #include "cli.h"
+#include "demo_inputs.h"
 #include "geo/io.h"
 #include "geo/lod.h"
 #include "geo/lod_peer.h"
 #include "geo/mesh.h"
-#include "geo/shapes.h"
 
 static void usage(FILE *out)
 {
@@ -276,23 +276,25 @@ static int run(int argc, char **argv)
     return rc;
 }
 
-/* `geo demo`: an LOD chain of the Stanford bunny when the shared data set is
- * beside the checkout, else of a finely tessellated torus. */
+/* `geo demo`: an LOD chain of the Stanford bunny, as CGAL's demo data
+ * (libcgal-demo) ships it. */
 static int demo(const char *dir, FILE *log)
 {
-    const char *env = getenv("GEO_SHARED_DATA");
-    char source[4096];
-    snprintf(source, sizeof source, "%s/models/stanford-bunny.obj", env ? env : "../shared/data");
+    static const cli_demo_want want = {"the Stanford bunny", NULL, "libcgal-demo",
+                                       "/usr/share/doc/libcgal-dev/data.tar.gz", "data/meshes/bunny00.off",
+                                       "models/stanford-bunny.obj"};
+    cli_demo_input in;
+    if (!cli_demo_input_load(&want, "lod_0.obj, lod_1.obj, lod_2.obj", log, &in))
+        return CLI_DEMO_MISSING_INPUT;
     geo_mesh *mesh = NULL;
-    const char *what = "Stanford bunny";
-    if (geo_mesh_read(source, NULL, &mesh, NULL) != GEO_OK) {
-        geo_shape_options so = geo_shape_options_default();
-        so.segments = 256;
-        geo_status s = geo_shape_create(GEO_SHAPE_TORUS, &so, &mesh);
-        if (s)
-            return cli_fail("simplify", s);
-        what = "torus";
+    geo_status rs = geo_mesh_read_memory(in.data, in.size, in.name, NULL, &mesh, NULL);
+    if (rs) {
+        cli_demo_input_free(&in);
+        return cli_fail("simplify", rs);
     }
+    char what[600];
+    snprintf(what, sizeof what, "Stanford bunny (%s)", in.origin);
+    cli_demo_input_free(&in);
     const double ratios[3] = {0.25, 0.05, 0.01};
     geo_mesh *out[3];
     geo_lod_stats st[3];
@@ -307,8 +309,8 @@ static int demo(const char *dir, FILE *log)
         if (!rc)
             rc = cli_write_mesh("simplify", cli_path(path, sizeof path, dir, name), NULL, out[i], NULL);
         if (!rc)
-            fprintf(log, "  %s: %s at %g%% of its %llu triangles by quadric edge collapse (error %.2g of the size)\n",
-                    path, what, ratios[i] * 100, (unsigned long long)st[i].triangles_in, st[i].error_relative);
+            fprintf(log, "%s: %s at %g%% of its %llu triangles by quadric edge collapse (error %.2g of the size)\n",
+                    name, what, ratios[i] * 100, (unsigned long long)st[i].triangles_in, st[i].error_relative);
         geo_mesh_destroy(out[i]);
     }
     return rc;

@@ -4,9 +4,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "cli.h"
+#include "demo_inputs.h"
 #include "geo/io.h"
 #include "geo/mesh.h"
 #include "geo/patch.h"
@@ -132,64 +132,70 @@ static int run(int argc, char **argv)
     return write_stats(in, &st, patches, json, quiet, out_path);
 }
 
-/* Newell's teapot from the shared data when a copy is reachable, else the built-in patch sheet. */
-static const char *find_teapot(char *buf, size_t size)
+/* Writes one tessellation of `set` into DIR/NAME and describes it; returns an exit code. */
+static int write_tessellation(const char *dir, const char *name, const geo_patch_set *set,
+                              const geo_tessellate_options *o, geo_tessellate_stats *st)
 {
-    const char *roots[] = {getenv("GEO_SHARED_DATA"), "../shared/data", "../../shared/data"};
-    for (size_t i = 0; i < sizeof roots / sizeof roots[0]; i++) {
-        if (!roots[i])
-            continue;
-        snprintf(buf, size, "%s/patches/teapot", roots[i]);
-        if (access(buf, R_OK) == 0)
-            return buf;
-    }
-    return NULL;
-}
-
-static int demo(const char *dir, FILE *log)
-{
-    char src[4096], path[4096];
-    const char *teapot = find_teapot(src, sizeof src);
-    geo_patch_set *set;
-    geo_status s = teapot ? geo_patch_set_read(teapot, NULL, &set) : geo_patch_set_example(NULL, &set);
+    geo_mesh *mesh;
+    geo_status s = geo_patch_set_tessellate(set, o, &mesh, st);
     if (s)
         return cli_fail("tessellate", s);
-    geo_tessellate_options o = geo_tessellate_options_default();
-    o.level = 16;
-    o.flip = teapot != NULL;
-    geo_mesh *mesh;
-    geo_tessellate_stats st;
-    const char *name = teapot ? "teapot.obj" : "patch_sheet.obj";
-    s = geo_patch_set_tessellate(set, &o, &mesh, &st);
-    if (!s) {
-        int rc = cli_write_mesh("tessellate", cli_path(path, sizeof path, dir, name), NULL, mesh, NULL);
-        geo_mesh_destroy(mesh);
-        if (rc) {
-            geo_patch_set_destroy(set);
-            return rc;
+    char path[4096];
+    int rc = cli_write_mesh("tessellate", cli_path(path, sizeof path, dir, name), NULL, mesh, NULL);
+    geo_mesh_destroy(mesh);
+    return rc;
+}
+
+/* `geo demo`: Newell's tea set from the project's data/, by forward
+ * differencing (§8.14), and the teapot again adaptively. */
+static int demo(const char *dir, FILE *log)
+{
+    static const struct {
+        const char *obj, *adaptive;
+        cli_demo_want want;
+    } pieces[] = {
+        {"teapot.obj", "teapot_adaptive.obj", {"Newell's teapot", "teapot.bpt", NULL, NULL, NULL, "patches/teapot"}},
+        {"teacup.obj", NULL, {"Newell's teacup", "teacup.bpt", NULL, NULL, NULL, "patches/teacup"}},
+        {"teaspoon.obj", NULL, {"Newell's teaspoon", "teaspoon.bpt", NULL, NULL, NULL, "patches/teaspoon"}},
+    };
+    int missing = 0;
+    for (size_t i = 0; i < sizeof pieces / sizeof pieces[0]; i++) {
+        cli_demo_input in;
+        char outputs[128];
+        snprintf(outputs, sizeof outputs, "%s%s%s", pieces[i].obj, pieces[i].adaptive ? ", " : "",
+                 pieces[i].adaptive ? pieces[i].adaptive : "");
+        if (!cli_demo_input_load(&pieces[i].want, outputs, log, &in)) {
+            missing++;
+            continue;
         }
-        fprintf(log, "%s: %s, %u patches at 16x16 by forward differencing, watertight (%u vertices, %u triangles)\n",
-                name, teapot ? "Newell's teapot" : "built-in 2x2 Bézier patch sheet", set->patch_count, st.vertices,
-                st.faces);
-    }
-    if (!s) {
-        o.level = 0;
-        o.tolerance = teapot ? 2e-3 : 1e-3;
-        s = geo_patch_set_tessellate(set, &o, &mesh, &st);
-    }
-    if (!s) {
-        name = teapot ? "teapot_adaptive.obj" : "patch_sheet_adaptive.obj";
-        int rc = cli_write_mesh("tessellate", cli_path(path, sizeof path, dir, name), NULL, mesh, NULL);
-        geo_mesh_destroy(mesh);
-        if (rc) {
-            geo_patch_set_destroy(set);
-            return rc;
+        geo_patch_set *set;
+        geo_status s = geo_patch_set_read_memory(in.data, in.size, in.origin, NULL, &set);
+        if (s) {
+            cli_demo_input_free(&in);
+            return cli_fail("tessellate", s);
         }
-        fprintf(log, "%s: adaptive within %g, %u..%u steps per patch direction (%u triangles)\n", name, o.tolerance,
-                st.min_steps, st.max_steps, st.faces);
+        geo_tessellate_options o = geo_tessellate_options_default();
+        o.level = 16;
+        o.flip = true; /* the tea set's patches face inwards */
+        geo_tessellate_stats st;
+        int rc = write_tessellation(dir, pieces[i].obj, set, &o, &st);
+        if (!rc)
+            fprintf(log, "%s: %s (%s), %u patches at 16x16 by forward differencing, welded (%u vertices, %u triangles)\n",
+                    pieces[i].obj, pieces[i].want.what, in.origin, set->patch_count, st.vertices, st.faces);
+        if (!rc && pieces[i].adaptive) {
+            o.level = 0;
+            o.tolerance = 2e-3;
+            rc = write_tessellation(dir, pieces[i].adaptive, set, &o, &st);
+            if (!rc)
+                fprintf(log, "%s: the same, adaptive within %g, %u..%u steps per patch direction (%u triangles)\n",
+                        pieces[i].adaptive, o.tolerance, st.min_steps, st.max_steps, st.faces);
+        }
+        geo_patch_set_destroy(set);
+        cli_demo_input_free(&in);
+        if (rc)
+            return rc;
     }
-    geo_patch_set_destroy(set);
-    return s ? cli_fail("tessellate", s) : CLI_EXIT_OK;
+    return missing ? CLI_DEMO_MISSING_INPUT : CLI_EXIT_OK;
 }
 
 const geo_cli_command geo_cli_cmd_tessellate = {"tessellate", "tessellate Bézier patches (.bpt, teaset) into a watertight mesh",

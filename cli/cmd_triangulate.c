@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "demo_inputs.h"
 #include "geo/io.h"
 #include "geo/mesh.h"
 #include "geo/polygon.h"
@@ -251,49 +252,39 @@ static int run(int argc, char **argv)
     return CLI_EXIT_OK;
 }
 
-/* Demo: earcut's own "dude" drawing would need the shared data; build a
- * polygon with two holes here instead, and triangulate it by ear clipping
- * and (when CGAL is in) by constrained Delaunay, for comparison. */
+/* `geo demo`: the project's gear outline with six holes (data/gear.json),
+ * triangulated by ear clipping and (when CGAL is in) by constrained
+ * Delaunay, for comparison. */
 static int demo(const char *dir, FILE *log)
 {
-    double xy[2 * 64];
-    uint32_t offsets[4];
-    uint32_t n = 0;
-    offsets[0] = 0;
-    /* outline: a 24-point star */
-    for (int i = 0; i < 24; i++) {
-        double a = i * 3.14159265358979323846 / 12, r = (i % 2) ? 6.0 : 10.0;
-        xy[2 * n] = r * cos(a);
-        xy[2 * n + 1] = r * sin(a);
-        n++;
-    }
-    offsets[1] = n;
-    /* hole: a square, and a triangle */
-    double sq[][2] = {{-2, -2}, {-2, 2}, {2, 2}, {2, -2}};
-    for (int i = 0; i < 4; i++, n++) {
-        xy[2 * n] = sq[i][0] - 1;
-        xy[2 * n + 1] = sq[i][1];
-    }
-    offsets[2] = n;
-    double tr[][2] = {{3, -1}, {4.5, 1}, {3, 2}};
-    for (int i = 0; i < 3; i++, n++) {
-        xy[2 * n] = tr[i][0];
-        xy[2 * n + 1] = tr[i][1];
-    }
-    offsets[3] = n;
-    geo_polygon2d poly = {xy, offsets, 3};
+    static const cli_demo_want want = {"the gear polygon", "gear.json", NULL, NULL, NULL, NULL};
+    cli_demo_input in;
+    if (!cli_demo_input_load(&want, "triangulate-ear.obj, triangulate-cdt.obj", log, &in))
+        return CLI_DEMO_MISSING_INPUT;
+    double *xy;
+    uint32_t *offsets, rings;
+    geo_status ps = geo_polygon2d_parse_json(in.data, in.size, in.origin, &xy, &offsets, &rings);
+    char origin[sizeof in.origin];
+    memcpy(origin, in.origin, sizeof origin);
+    cli_demo_input_free(&in);
+    if (ps)
+        return cli_fail("triangulate", ps);
+    geo_polygon2d poly = {xy, offsets, rings};
+    int rc = CLI_EXIT_OK;
     const geo_triangulate_method methods[] = {GEO_TRIANGULATE_EAR, GEO_TRIANGULATE_CDT};
-    for (int k = 0; k < 2; k++) {
+    for (int k = 0; k < 2 && !rc; k++) {
         geo_triangulate_options o = {methods[k]};
         geo_triangulation t;
         geo_triangulate_stats st;
         geo_status s = geo_polygon2d_triangulate(&poly, &o, &t, &st);
         if (s == GEO_ERR_UNSUPPORTED) {
-            fprintf(log, "  triangulate-cdt: skipped (%s)\n", geo_last_error());
+            fprintf(log, "triangulate-cdt.obj: skipped (%s)\n", geo_last_error());
             continue;
         }
-        if (s)
-            return cli_fail("triangulate", s);
+        if (s) {
+            rc = cli_fail("triangulate", s);
+            break;
+        }
         geo_mesh *mesh;
         s = geo_mesh_create(NULL, &mesh);
         uint32_t first;
@@ -310,20 +301,22 @@ static int demo(const char *dir, FILE *log)
         geo_triangulation_free(&t);
         if (s) {
             geo_mesh_destroy(mesh);
-            return cli_fail("triangulate", s);
+            rc = cli_fail("triangulate", s);
+            break;
         }
         char name[64], path[4096];
         snprintf(name, sizeof name, "triangulate-%s.obj", geo_triangulate_method_name(methods[k]));
-        int rc = cli_write_mesh("triangulate", cli_path(path, sizeof path, dir, name), NULL, mesh, NULL);
+        rc = cli_write_mesh("triangulate", cli_path(path, sizeof path, dir, name), NULL, mesh, NULL);
         geo_mesh_destroy(mesh);
-        if (rc)
-            return rc;
-        fprintf(log, "  %s: star with two holes, %llu triangles by %s, area %.6g (deviation %.2g)\n", name,
-                (unsigned long long)st.triangles,
-                methods[k] == GEO_TRIANGULATE_EAR ? "ear clipping" : "constrained Delaunay", st.area_after,
-                st.deviation);
+        if (!rc)
+            fprintf(log, "%s: gear with six holes (%s), %llu triangles by %s, area %.6g (deviation %.2g)\n", name,
+                    origin, (unsigned long long)st.triangles,
+                    methods[k] == GEO_TRIANGULATE_EAR ? "ear clipping" : "constrained Delaunay", st.area_after,
+                    st.deviation);
     }
-    return CLI_EXIT_OK;
+    free(xy);
+    free(offsets);
+    return rc;
 }
 
 const geo_cli_command geo_cli_cmd_triangulate = {"triangulate", "triangulate polygons (ear clipping, CDT, fan, vector)",

@@ -1,11 +1,15 @@
 /* geo uv IN --map ... -o OUT: generate texture coordinates (§10.2). */
 #include <getopt.h>
+#include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
 #include "geo/io.h"
 #include "geo/mesh.h"
+#include "geo/noise.h"
+#include "geo/raster.h"
 #include "geo/shapes.h"
 #include "geo/uv.h"
 
@@ -174,6 +178,119 @@ static int run(int argc, char **argv)
     return rc;
 }
 
+/* A colour for a normalised height h in [0, 1] at latitude lat (0 at the
+ * equator, 1 at the poles): sea, beach, lowland, mountain, snow, and ice caps. */
+static void planet_colour(float h, float lat, unsigned char rgb[3])
+{
+    static const struct {
+        float h;
+        unsigned char c[3];
+    } ramp[] = {{0.0f, {8, 24, 80}},      {0.52f, {40, 100, 170}}, {0.53f, {210, 200, 140}},
+                {0.56f, {60, 130, 50}},   {0.72f, {110, 140, 60}}, {0.82f, {120, 95, 70}},
+                {0.92f, {235, 235, 240}}, {1.0f, {255, 255, 255}}};
+    if (lat + 0.25f * h > 0.93f) { /* ice caps, ragged by the height */
+        rgb[0] = rgb[1] = 240;
+        rgb[2] = 250;
+        return;
+    }
+    size_t k = 1;
+    while (k + 1 < sizeof ramp / sizeof ramp[0] && h > ramp[k].h)
+        k++;
+    float t = (h - ramp[k - 1].h) / (ramp[k].h - ramp[k - 1].h);
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    for (int c = 0; c < 3; c++)
+        rgb[c] = (unsigned char)(ramp[k - 1].c[c] + t * (ramp[k].c[c] - ramp[k - 1].c[c]) + 0.5f);
+}
+
+/* A 2:1 planet texture from periodic fBm (§13.5): the noise wraps in x, so
+ * the sphere's u = 0/1 seam does not show. */
+static int planet_texture(uint32_t width, uint32_t height, geo_image **out)
+{
+    *out = NULL;
+    float *h = malloc((size_t)width * height * sizeof *h);
+    if (!h) {
+        fprintf(stderr, "geo uv: out of memory for the planet texture\n");
+        return CLI_EXIT_DATA;
+    }
+    geo_fbm_options fo = geo_fbm_options_default();
+    fo.octaves = 7;
+    fo.period = 6;
+    const float dx = 6.0f / (float)width;
+    geo_status s = geo_fbm2_grid(NULL, 0.5f * dx, dx, 0.5f * dx, dx, width, height, &fo, 11, h, width);
+    geo_image *img = NULL;
+    if (!s)
+        s = geo_image_create(NULL, width, height, 3, GEO_PIXEL_U8, 0, &img);
+    if (!s) {
+        float lo = h[0], hi = h[0];
+        for (size_t i = 1; i < (size_t)width * height; i++) {
+            lo = h[i] < lo ? h[i] : lo;
+            hi = h[i] > hi ? h[i] : hi;
+        }
+        for (uint32_t y = 0; y < height; y++) {
+            unsigned char *row = geo_image_row(img, y);
+            float lat = fabsf(((float)y + 0.5f) / (float)height - 0.5f) * 2;
+            for (uint32_t x = 0; x < width; x++)
+                planet_colour((h[(size_t)y * width + x] - lo) / (hi - lo), lat, row + 3 * x);
+        }
+    }
+    free(h);
+    if (s) {
+        geo_image_destroy(img);
+        return cli_fail("uv", s);
+    }
+    *out = img;
+    return CLI_EXIT_OK;
+}
+
+/* A UV sphere (seams split, so every face has continuous UVs) wearing the
+ * planet texture through an MTL file: uv_planet.obj, .mtl and .png. */
+static int demo_textured(const char *dir, FILE *log)
+{
+    char path[4096];
+    geo_image *img;
+    int rc = planet_texture(512, 256, &img);
+    if (rc)
+        return rc;
+    geo_status s = geo_image_write(cli_path(path, sizeof path, dir, "uv_planet.png"), img, GEO_IMAGE_PNG);
+    geo_image_destroy(img);
+    if (s)
+        return cli_fail("uv", s);
+    geo_shape_options so = geo_shape_options_default();
+    so.segments = 64;
+    so.seams = true;
+    geo_mesh *mesh = NULL;
+    s = geo_shape_create(GEO_SHAPE_SPHERE, &so, &mesh);
+    geo_material m;
+    geo_material_init(&m);
+    m.name = "planet";
+    m.map_diffuse = "uv_planet.png";
+    m.diffuse[0] = m.diffuse[1] = m.diffuse[2] = 1;
+    uint32_t id = 0;
+    if (!s)
+        s = geo_mesh_add_material(mesh, &m, &id);
+    if (s) {
+        geo_mesh_destroy(mesh);
+        return cli_fail("uv", s);
+    }
+    /* No call assigns faces to a material after they are built; the array is
+     * the mesh's public field, sized to its face capacity as libgeo keeps it. */
+    if (!mesh->face_materials &&
+        !(mesh->face_materials = malloc((size_t)(mesh->face_capacity ? mesh->face_capacity : 1) * sizeof(uint32_t)))) {
+        geo_mesh_destroy(mesh);
+        fprintf(stderr, "geo uv: out of memory\n");
+        return CLI_EXIT_DATA;
+    }
+    for (uint32_t f = 0; f < mesh->face_count; f++)
+        mesh->face_materials[f] = id;
+    rc = cli_write_mesh("uv", cli_path(path, sizeof path, dir, "uv_planet.obj"), NULL, mesh, NULL);
+    if (!rc)
+        fprintf(log, "uv_planet.obj: UV sphere (%u triangles) textured through uv_planet.mtl (map_Kd uv_planet.png: "
+                     "a 512x256 planet geo made from tileable fBm noise, seamless at u = 0/1)\n",
+                mesh->face_count);
+    geo_mesh_destroy(mesh);
+    return rc;
+}
+
 /* `geo demo`: a sphere and a torus mapped from scratch, seams and poles handled. */
 static int demo(const char *dir, FILE *log)
 {
@@ -208,7 +325,7 @@ static int demo(const char *dir, FILE *log)
         if (rc)
             return rc;
     }
-    return CLI_EXIT_OK;
+    return demo_textured(dir, log);
 }
 
 const geo_cli_command geo_cli_cmd_uv = {"uv", "generate texture coordinates with seam and pole duplication", run,
