@@ -226,7 +226,8 @@ static bool load_tar_member(const char *archive, const char *member, cli_demo_in
         if (long_name[0]) {
             join(name, sizeof name, long_name, NULL, NULL);
         } else {
-            const char *prefix = memcmp(h + 257, "ustar", 5) == 0 ? (const char *)h + 345 : "";
+            /* POSIX ustar ("ustar\0") has a name prefix; GNU's "ustar  " keeps times there */
+            const char *prefix = memcmp(h + 257, "ustar", 6) == 0 ? (const char *)h + 345 : "";
             snprintf(name, sizeof name, "%.*s%s%.*s", (int)strnlen(prefix, 155), prefix, prefix[0] ? "/" : "",
                      (int)strnlen((const char *)h, 100), (const char *)h);
         }
