@@ -205,7 +205,7 @@ static int run(int argc, char **argv)
  * Catmull-Rom (uniform and centripetal), cardinal and B-spline loops. */
 static int demo(const char *dir, FILE *log)
 {
-    static const cli_demo_want want = {"the heart point set", "heart.txt", NULL, NULL, NULL, NULL};
+    static const cli_demo_want want = {.what = "the heart point set", .asset = "heart.txt"};
     static const struct { const char *file; geo_curve_type type; geo_curve_parameterization param; float tension; const char *what; } items[] = {
         {"curve_catmull_rom.svg", GEO_CURVE_CATMULL_ROM, GEO_PARAM_UNIFORM, 0, "closed uniform Catmull-Rom through"},
         {"curve_centripetal.svg", GEO_CURVE_CATMULL_ROM, GEO_PARAM_CENTRIPETAL, 0,

@@ -124,7 +124,7 @@ static int demo(const char *dir, FILE *log)
     fprintf(log, "pn_octahedron.obj: the same 8 triangles as PN triangles at level 12, a rounded closed surface\n");
 
     /* A coarse teapot (2x2 quads per patch) rounded again by PN triangles. */
-    static const cli_demo_want want = {"Newell's teapot", "teapot.bpt", NULL, NULL, NULL, "patches/teapot"};
+    static const cli_demo_want want = {.what = "Newell's teapot", .asset = "teapot.bpt", .shared = "patches/teapot"};
     cli_demo_input in;
     if (!cli_demo_input_load(&want, "pn_teapot_low.obj, pn_teapot.obj", log, &in))
         return CLI_DEMO_MISSING_INPUT;

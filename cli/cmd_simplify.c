@@ -280,9 +280,14 @@ static int run(int argc, char **argv)
  * (libcgal-demo) ships it. */
 static int demo(const char *dir, FILE *log)
 {
-    static const cli_demo_want want = {"the Stanford bunny", NULL, "libcgal-demo",
-                                       "/usr/share/doc/libcgal-dev/data.tar.gz", "data/meshes/bunny00.off",
-                                       "models/stanford-bunny.obj"};
+    static const cli_demo_want want = {
+        .what = "the Stanford bunny",
+        .package = "libcgal-demo",
+        .archive = "/usr/share/doc/libcgal-dev/data.tar.gz",
+        .archive_env = "CGAL_DATA_TAR",
+        .file = "data/meshes/bunny00.off",
+        .shared = "models/stanford-bunny.obj",
+    };
     cli_demo_input in;
     if (!cli_demo_input_load(&want, "lod_0.obj, lod_1.obj, lod_2.obj", log, &in))
         return CLI_DEMO_MISSING_INPUT;

@@ -154,9 +154,10 @@ static int demo(const char *dir, FILE *log)
         const char *obj, *adaptive;
         cli_demo_want want;
     } pieces[] = {
-        {"teapot.obj", "teapot_adaptive.obj", {"Newell's teapot", "teapot.bpt", NULL, NULL, NULL, "patches/teapot"}},
-        {"teacup.obj", NULL, {"Newell's teacup", "teacup.bpt", NULL, NULL, NULL, "patches/teacup"}},
-        {"teaspoon.obj", NULL, {"Newell's teaspoon", "teaspoon.bpt", NULL, NULL, NULL, "patches/teaspoon"}},
+        {"teapot.obj", "teapot_adaptive.obj",
+         {.what = "Newell's teapot", .asset = "teapot.bpt", .shared = "patches/teapot"}},
+        {"teacup.obj", NULL, {.what = "Newell's teacup", .asset = "teacup.bpt", .shared = "patches/teacup"}},
+        {"teaspoon.obj", NULL, {.what = "Newell's teaspoon", .asset = "teaspoon.bpt", .shared = "patches/teaspoon"}},
     };
     int missing = 0;
     for (size_t i = 0; i < sizeof pieces / sizeof pieces[0]; i++) {

@@ -257,7 +257,7 @@ static int run(int argc, char **argv)
  * Delaunay, for comparison. */
 static int demo(const char *dir, FILE *log)
 {
-    static const cli_demo_want want = {"the gear polygon", "gear.json", NULL, NULL, NULL, NULL};
+    static const cli_demo_want want = {.what = "the gear polygon", .asset = "gear.json"};
     cli_demo_input in;
     if (!cli_demo_input_load(&want, "triangulate-ear.obj, triangulate-cdt.obj", log, &in))
         return CLI_DEMO_MISSING_INPUT;

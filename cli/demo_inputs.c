@@ -281,10 +281,12 @@ bool cli_demo_input_load(const cli_demo_want *want, const char *outputs, FILE *l
 {
     memset(in, 0, sizeof *in);
     const char *name = NULL;
+    const char *env = want->archive_env ? getenv(want->archive_env) : NULL;
+    const char *archive = env && env[0] ? env : want->archive;
     if (want->asset && load_asset(want->asset, in)) {
         name = want->asset;
     } else if (want->package && want->file &&
-               (want->archive ? load_tar_member(want->archive, want->file, in) : read_file(want->file, in))) {
+               (archive ? load_tar_member(archive, want->file, in) : read_file(want->file, in))) {
         name = want->file;
         join(in->origin, sizeof in->origin, want->package, ": ", base_name(want->file));
     } else if (want->shared && load_shared(want->shared, in)) {
@@ -303,8 +305,7 @@ bool cli_demo_input_load(const cli_demo_want *want, const char *outputs, FILE *l
                               want->asset);
     if (want->package && want->file && n < sizeof looked)
         n += (size_t)snprintf(looked + n, sizeof looked - n, "%s%s's %s%s%s", n ? ", " : "", want->package,
-                              want->archive ? want->archive : want->file, want->archive ? ":" : "",
-                              want->archive ? want->file : "");
+                              archive ? archive : want->file, archive ? ":" : "", archive ? want->file : "");
     if (want->shared && n < sizeof looked)
         snprintf(looked + n, sizeof looked - n, "%s$GEO_SHARED_DATA or ../shared/data: %s", n ? ", " : "",
                  want->shared);

@@ -17,6 +17,7 @@ typedef struct cli_demo_want {
     const char *asset;   /* a file of the project's data/: "teapot.bpt" */
     const char *package; /* a Debian package holding it: "libcgal-demo" */
     const char *archive; /* in it, a .tar.gz holding the file, or NULL when `file` is a plain path */
+    const char *archive_env; /* an environment variable that, when set, names the archive's copy to read */
     const char *file;    /* the archive's member, or the package's file */
     const char *shared;  /* a path under ../shared/data: "models/stanford-bunny.obj" */
 } cli_demo_want;

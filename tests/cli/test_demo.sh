@@ -32,6 +32,19 @@ fi
 [ $rc -eq 0 ] || { echo "geo demo: exit $rc"; cat demo.err; exit 1; }
 bash "$check" geo-demo demo.log $gallery_flag
 
+# No stand-in for a missing input: with the bunny's archive named elsewhere
+# (and no ../shared), the demo says so on stderr and in its log, writes the
+# rest, and exits 3.
+mkdir nobunny
+rc=0
+(cd nobunny && CGAL_DATA_TAR=/nonexistent/data.tar.gz "$GEO" demo -o geo-demo > demo.log 2> demo.err) || rc=$?
+[ $rc -eq 3 ] || { echo "demo with the bunny missing: exit $rc, expected 3"; cat nobunny/demo.err; exit 1; }
+grep -q "MISSING INPUT: the Stanford bunny not found in libcgal-demo's /nonexistent/data.tar.gz" nobunny/demo.err
+grep -q "lod_0.obj, lod_1.obj, lod_2.obj: MISSING INPUT" nobunny/demo.log
+grep -q "INCOMPLETE" nobunny/demo.log
+[ ! -e nobunny/geo-demo/lod_0.obj ]
+[ -s nobunny/geo-demo/teapot.obj ] && [ -s nobunny/geo-demo/uv_planet.png ]
+
 # Installed: bin/geo finds share/libgeo beside it.
 cmake --install "$GEO_BUILD_DIR" --prefix "$work/prefix" > /dev/null
 [ -s "$work/prefix/share/libgeo/teapot.bpt" ] && [ -s "$work/prefix/share/libgeo/SOURCES.md" ]
