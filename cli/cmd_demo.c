@@ -28,9 +28,10 @@ static void usage(FILE *out)
                  "model into DIR/gallery.png, a contact sheet with the file names (when a GL backend\n"
                  "can start). Inputs come from the project's data/ (found from the executable: a\n"
                  "build tree's data/ or the installed share/libgeo), the Debian data packages\n"
-                 "scripts/setup installs (libcgal-demo), else ../shared/data (GEO_SHARED_DATA). An\n"
-                 "input found nowhere is reported as MISSING and its outputs are not written; the\n"
-                 "rest still are, and the exit status is 3.\n");
+                 "scripts/setup installs (libcgal-demo's data.tar.gz, or the copy CGAL_DATA_TAR\n"
+                 "names), else ../shared/data (GEO_SHARED_DATA). An input found nowhere is reported\n"
+                 "as MISSING and its outputs are not written; the rest still are, and the exit\n"
+                 "status is 3.\n");
 }
 
 

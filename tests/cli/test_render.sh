@@ -42,7 +42,8 @@ PY
 
 # geo demo renders every model it wrote onto a contact sheet: one tile per
 # model with faces, in a square-ish grid of 160 px tiles with 4 px gaps.
-"$GEO" demo -o "$dir/demo" > "$dir/demo.log"
+# (Exit 3: an input such as libcgal-demo's bunny is not on this machine; the rest is still drawn.)
+"$GEO" demo -o "$dir/demo" > "$dir/demo.log" || [ $? -eq 3 ]
 grep -q "gallery.png: contact sheet of the [0-9]* models" "$dir/demo.log"
 python3 - "$dir/demo" <<'PY'
 import math, os, re, struct, sys
