@@ -252,7 +252,7 @@ static int run(int argc, char **argv)
     return CLI_EXIT_OK;
 }
 
-/* `geo demo`: the project's gear outline with six holes (data/gear.json),
+/* `geo demo`: the project's gear outline with five holes (data/gear.json),
  * triangulated by ear clipping and (when CGAL is in) by constrained
  * Delaunay, for comparison. */
 static int demo(const char *dir, FILE *log)
@@ -309,7 +309,7 @@ static int demo(const char *dir, FILE *log)
         rc = cli_write_mesh("triangulate", cli_path(path, sizeof path, dir, name), NULL, mesh, NULL);
         geo_mesh_destroy(mesh);
         if (!rc)
-            fprintf(log, "%s: gear with six holes (%s), %llu triangles by %s, area %.6g (deviation %.2g)\n", name,
+            fprintf(log, "%s: gear with five holes (%s), %llu triangles by %s, area %.6g (deviation %.2g)\n", name,
                     origin, (unsigned long long)st.triangles,
                     methods[k] == GEO_TRIANGULATE_EAR ? "ear clipping" : "constrained Delaunay", st.area_after,
                     st.deviation);

@@ -52,5 +52,5 @@ mkdir elsewhere && cd elsewhere
 "$work/prefix/bin/geo" demo -o geo-demo > demo.log 2> demo.err || { cat demo.err; exit 1; }
 grep -qF "teapot.obj: Newell's teapot ($work/prefix/share/libgeo/teapot.bpt)" demo.log ||
     { echo "installed geo demo did not read share/libgeo:"; grep teapot demo.log; exit 1; }
-grep -qF "triangulate-ear.obj: gear with six holes ($work/prefix/share/libgeo/gear.json)" demo.log
+grep -qF "triangulate-ear.obj: gear with five holes ($work/prefix/share/libgeo/gear.json)" demo.log
 echo "demo: the full gallery from the build tree's data/ and from the installed share/libgeo"
