@@ -178,7 +178,7 @@ static int run(int argc, char **argv)
         case O_LEVELS: levels_text = optarg; break;
         case O_PM: pm_path = optarg; break;
         case O_BACKEND:
-            if (geo_lod_backend_parse(optarg, &backend))
+            if (geo_lod_backend_from_name(optarg, &backend))
                 return cli_usage_error("simplify", "--backend: expected geo, openmesh or cgal, got '%s'", optarg);
             break;
         case O_FROM: from = optarg; break;
@@ -265,7 +265,7 @@ static int run(int argc, char **argv)
         geo_progressive_mesh *pm;
         s = geo_lod_progressive(original ? original : mesh, &o, &pm, NULL);
         if (!s) {
-            s = geo_progressive_write(pm, pm_path);
+            s = geo_pm_write(pm, pm_path);
             geo_progressive_destroy(pm);
         }
     }

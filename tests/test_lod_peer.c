@@ -80,11 +80,11 @@ static void test_backend_names(void **state)
     (void)state;
     for (int b = 0; b < 3; b++) {
         geo_lod_backend parsed;
-        assert_geo_ok(geo_lod_backend_parse(geo_lod_backend_name((geo_lod_backend)b), &parsed));
+        assert_geo_ok(geo_lod_backend_from_name(geo_lod_backend_name((geo_lod_backend)b), &parsed));
         assert_int_equal(parsed, b);
     }
     geo_lod_backend parsed;
-    assert_int_equal(geo_lod_backend_parse("meshlab", &parsed), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(geo_lod_backend_from_name("meshlab", &parsed), GEO_ERR_INVALID_ARGUMENT);
     assert_true(geo_lod_backend_available(GEO_LOD_BACKEND_GEO));
 #ifdef GEO_HAVE_OPENMESH
     assert_true(geo_lod_backend_available(GEO_LOD_BACKEND_OPENMESH));

@@ -1,7 +1,7 @@
 /* The viewer's GL-free parts: ray picking through the hierarchy (checked
  * against a brute-force pass over every triangle with the library's
  * ray-triangle test), unprojection (against points projected forward), the
- * progressive-mesh reader (round trip through geo_progressive_write, and
+ * progressive-mesh reader (round trip through geo_pm_write, and
  * corrupt files refused with file:line), and the bitmap font's coverage. */
 #include "testutil.h"
 
@@ -263,10 +263,10 @@ static void test_progressive_round_trip(void **state)
     assert_geo_ok(geo_lod_progressive(m, &lo, &pm, NULL));
     char path[4096];
     test_tmp_path("viewer_round_trip.pm", path, sizeof path);
-    assert_geo_ok(geo_progressive_write(pm, path));
+    assert_geo_ok(geo_pm_write(pm, path));
     assert_true(geo_view_is_progressive(path));
     geo_progressive_mesh *back;
-    assert_geo_ok(geo_view_progressive_read(path, &back));
+    assert_geo_ok(geo_pm_read(path, NULL, &back));
     assert_int_equal(back->mesh->vertex_count, pm->mesh->vertex_count);
     assert_int_equal(back->mesh->face_count, pm->mesh->face_count);
     assert_int_equal(back->base_vertices, pm->base_vertices);
@@ -302,7 +302,7 @@ static void expect_refused(const char *name, const char *text, const char *where
     fputs(text, f);
     fclose(f);
     geo_progressive_mesh *pm = (geo_progressive_mesh *)&pm;
-    geo_status s = geo_view_progressive_read(path, &pm);
+    geo_status s = geo_pm_read(path, NULL, &pm);
     assert_int_equal(s, GEO_ERR_INVALID_DATA);
     assert_null(pm);
     char want[4200];

@@ -1,6 +1,6 @@
-/* Reading the progressive-mesh records `geo simplify --progressive` writes
- * (geo_progressive_write's "geopm 1" text), so geo-view can choose a level
- * of detail continuously. */
+/* Progressive meshes in geo-view: `geo simplify --progressive` writes them
+ * (geo_pm_write's "geopm 1" text) and geo_pm_read reads them, so geo-view
+ * can choose a level of detail continuously. */
 #ifndef GEO_VIEWER_PROGRESSIVE_H
 #define GEO_VIEWER_PROGRESSIVE_H
 
@@ -11,9 +11,5 @@
 
 /* Whether the file starts with the "geopm" signature. */
 bool geo_view_is_progressive(const char *path);
-/* Parses and validates the whole record (collapse targets below their
- * vertex, triangle levels ascending, indices in range); errors name
- * file:line. Free with geo_progressive_destroy. */
-geo_status geo_view_progressive_read(const char *path, geo_progressive_mesh **out);
 
 #endif

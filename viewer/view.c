@@ -624,7 +624,7 @@ static geo_status read_model(const char *path, model_file *out)
     out->stamp = stamp_of(path);
     geo_status s;
     if (geo_view_is_progressive(path)) {
-        s = geo_view_progressive_read(path, &out->pm);
+        s = geo_pm_read(path, NULL, &out->pm);
         if (!s)
             s = geo_progressive_extract(out->pm, out->pm->mesh->vertex_count, &out->mesh);
     } else {

@@ -108,10 +108,17 @@ geo_status geo_lod_progressive(const geo_mesh *mesh, const geo_lod_options *opti
 uint32_t geo_progressive_triangle_count(const geo_progressive_mesh *pm, uint32_t vertex_count);
 /* Extracts level `vertex_count` as a standalone mesh. */
 geo_status geo_progressive_extract(const geo_progressive_mesh *pm, uint32_t vertex_count, geo_mesh **out);
-/* Writes the progressive mesh as text: "geopm 1", counts, then per vertex
- * "v x y z collapse_to", per triangle "f a b c level" (0-based). */
-geo_status geo_progressive_write(const geo_progressive_mesh *pm, const char *path);
 void geo_progressive_destroy(geo_progressive_mesh *pm);
+
+/* The .pm text format of a progressive mesh: "geopm 1", "vertices N base B
+ * triangles T", then per vertex "v x y z collapse_to" and per triangle
+ * "f a b c level" (0-based). geo_pm_write writes it; geo_pm_read parses and
+ * validates it (collapse targets below their vertex, triangle levels
+ * ascending, indices in range), its errors naming file:line, the result
+ * allocated with `allocator` (NULL: the C library). Free it with
+ * geo_progressive_destroy. */
+geo_status geo_pm_write(const geo_progressive_mesh *pm, const char *path);
+geo_status geo_pm_read(const char *path, const geo_allocator *allocator, geo_progressive_mesh **out);
 
 #ifdef __cplusplus
 }

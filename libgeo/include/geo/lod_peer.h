@@ -38,8 +38,9 @@ typedef enum geo_lod_backend {
 bool geo_lod_backend_available(geo_lod_backend backend);
 /* "geo", "openmesh", "cgal". */
 const char *geo_lod_backend_name(geo_lod_backend backend);
-/* The inverse of geo_lod_backend_name; GEO_ERR_INVALID_ARGUMENT for other names. */
-geo_status geo_lod_backend_parse(const char *name, geo_lod_backend *out);
+/* The inverse of geo_lod_backend_name; GEO_ERR_INVALID_ARGUMENT, with a
+ * message listing the valid names, for other names. */
+geo_status geo_lod_backend_from_name(const char *name, geo_lod_backend *out);
 
 /* Simplifies `mesh` in place with `backend`; GEO_LOD_BACKEND_GEO is
  * geo_lod_simplify.

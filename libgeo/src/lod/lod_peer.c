@@ -2,15 +2,16 @@
  * geo_mesh <-> triangle list conversion shared by both peers. The peers run
  * in the shim (internal/lod_peer.h); built without one, its entry point here
  * reports GEO_ERR_UNSUPPORTED. */
-#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "geo/lod_peer.h"
+#include "internal/alloc.h"
+#include "internal/enum_names.h"
 #include "internal/error.h"
 #include "internal/lod_peer.h"
+#include "lod/lod_options.h"
 
 #ifndef GEO_HAVE_OPENMESH
 geo_status geo_openmesh_lod_run(geo_lod_peer_job *job)
@@ -46,24 +47,17 @@ bool geo_lod_backend_available(geo_lod_backend backend)
 
 const char *geo_lod_backend_name(geo_lod_backend backend)
 {
-    return (unsigned)backend < sizeof backend_names / sizeof backend_names[0] ? backend_names[backend] : "unknown";
+    return geo_enum_name(backend_names, GEO_COUNT_OF(backend_names), (int)backend);
 }
 
-geo_status geo_lod_backend_parse(const char *name, geo_lod_backend *out)
+geo_status geo_lod_backend_from_name(const char *name, geo_lod_backend *out)
 {
-    for (unsigned i = 0; i < sizeof backend_names / sizeof backend_names[0]; i++)
-        if (strcmp(name, backend_names[i]) == 0) {
-            *out = (geo_lod_backend)i;
-            return GEO_OK;
-        }
-    return geo_fail(GEO_ERR_INVALID_ARGUMENT, "simplify: unknown backend '%s' (expected geo, openmesh or cgal)", name);
-}
-
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
+    int i = geo_enum_parse(backend_names, GEO_COUNT_OF(backend_names), name);
+    if (i < 0)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "simplify: unknown backend '%s' (expected geo, openmesh or cgal)",
+                        name);
+    *out = (geo_lod_backend)i;
+    return GEO_OK;
 }
 
 /* The peers' half-edge structures hold an oriented 2-manifold only; OpenMesh
@@ -85,13 +79,20 @@ static geo_status check_topology(const geo_mesh *mesh, const char *peer)
                     (unsigned long long)r.inconsistent_edges);
 }
 
-/* Fan-triangulates the faces, leaving out triangles with a repeated corner. */
+static size_t triangle_list_bytes(uint64_t n)
+{
+    return ((size_t)n + 1) * 3 * sizeof(uint32_t);
+}
+
+/* Fan-triangulates the faces, leaving out triangles with a repeated corner,
+ * into an array from the mesh's allocator (triangle_list_bytes of the fan
+ * count). */
 static geo_status triangle_list(const geo_mesh *mesh, uint32_t **out, uint32_t *count)
 {
     uint64_t n = geo_mesh_triangle_count(mesh);
     if (n > UINT32_MAX / 3)
         return geo_fail(GEO_ERR_LIMIT, "simplify: %llu triangles exceed the limit", (unsigned long long)n);
-    uint32_t *t = malloc(((size_t)n + 1) * 3 * sizeof *t);
+    uint32_t *t = geo_alloc(mesh->allocator, triangle_list_bytes(n));
     if (!t)
         return geo_fail_oom();
     uint32_t k = 0;
@@ -141,38 +142,29 @@ geo_status geo_lod_peer_simplify(geo_mesh *mesh, geo_lod_backend backend, const 
         return geo_lod_simplify(mesh, options, stats);
     if (backend != GEO_LOD_BACKEND_OPENMESH && backend != GEO_LOD_BACKEND_CGAL)
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "simplify: unknown backend %d", (int)backend);
-    double t0 = now_seconds();
-    geo_lod_options o = options ? *options : geo_lod_options_default();
+    double t0 = geo_lod_seconds();
     const char *peer = geo_lod_backend_name(backend);
     if (!geo_lod_backend_available(backend))
         return backend == GEO_LOD_BACKEND_OPENMESH ? geo_openmesh_lod_run(NULL) : geo_cgal_lod_run(NULL);
     geo_status s = geo_mesh_check(mesh);
     if (s)
         return s;
-    if (!isfinite(o.target_ratio) || o.target_ratio < 0 || o.target_ratio > 1)
-        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "simplify: the ratio must be in [0, 1]");
-    if (!isfinite(o.max_error) || o.max_error < 0)
-        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "simplify: the error must be finite and non-negative");
-    if (o.target_ratio == 0 && o.target_triangles == 0 && o.max_error == 0)
-        o.target_ratio = 0.5;
-
     geo_lod_stats st;
     memset(&st, 0, sizeof st);
     st.triangles_in = geo_mesh_triangle_count(mesh);
     st.vertices_in = mesh->vertex_count;
-    /* As geo_lod_simplify: with several criteria the first reached stops, so
-     * the larger triangle count wins. */
-    uint64_t target = o.target_triangles;
-    if (o.target_ratio > 0) {
-        uint64_t r = (uint64_t)llround(o.target_ratio * (double)st.triangles_in);
-        target = target > r ? target : r;
-    }
+    /* geo_lod_simplify's rules: the same validation, default and target. */
+    geo_lod_options o;
+    uint64_t target;
+    s = geo_lod_options_resolve(options, st.triangles_in, true, &o, &target);
+    if (s)
+        return s;
     st.triangles_target = target;
     double diag = geo_mesh_diagonal(mesh);
     if (st.triangles_in == 0 || (target >= st.triangles_in && o.max_error == 0)) {
         st.triangles_out = st.triangles_in;
         st.vertices_out = st.vertices_in;
-        st.seconds = now_seconds() - t0;
+        st.seconds = geo_lod_seconds() - t0;
         if (stats)
             *stats = st;
         return GEO_OK;
@@ -194,7 +186,7 @@ geo_status geo_lod_peer_simplify(geo_mesh *mesh, geo_lod_backend backend, const 
     job.max_error = o.max_error * diag;
     job.lock_border = o.lock_border;
     s = backend == GEO_LOD_BACKEND_OPENMESH ? geo_openmesh_lod_run(&job) : geo_cgal_lod_run(&job);
-    free(triangles);
+    geo_free(mesh->allocator, triangles, triangle_list_bytes(geo_mesh_triangle_count(mesh)));
     geo_mesh *r = NULL;
     if (!s)
         s = result_mesh(mesh, &job, &r);
@@ -214,7 +206,7 @@ geo_status geo_lod_peer_simplify(geo_mesh *mesh, geo_lod_backend backend, const 
     st.locked_vertices = job.locked_vertices;
     st.error = job.error;
     st.error_relative = diag > 0 ? job.error / diag : 0;
-    st.seconds = now_seconds() - t0;
+    st.seconds = geo_lod_seconds() - t0;
     if (stats)
         *stats = st;
     return GEO_OK;
