@@ -1,10 +1,231 @@
-/* The collapse loop (book §13.8): one collapse applied to the state, and
- * run_until's passes, each costing every edge, sorting the edges and
- * collapsing them cheapest first (as meshoptimizer does). */
+/* One collapse (book §13.8, Figures 144-145): whether it may be made -- the
+ * link condition (Dey et al.), the flip test of every surviving triangle and,
+ * in the deep rule, the test of the new faces against the source -- and
+ * making it. The tests sit beside the collapse they guard so that the
+ * compiler can specialise them into it (they run for every candidate). */
 #include <string.h>
 
 #include "internal/error.h"
 #include "lod/lod_state.h"
+
+#if defined(__SSE2__)
+/* The lanes of x y z (w ignored) as the scalar code forms them: each lane
+ * the same two products and difference, with one shuffle fewer (the
+ * difference is formed one lane early and rotated into place). */
+static inline __m128 cross_ps(__m128 a, __m128 b)
+{
+    __m128 a_yzx = _mm_shuffle_ps(a, a, _MM_SHUFFLE(3, 0, 2, 1)), b_yzx = _mm_shuffle_ps(b, b, _MM_SHUFFLE(3, 0, 2, 1));
+    __m128 c = _mm_sub_ps(_mm_mul_ps(a, b_yzx), _mm_mul_ps(a_yzx, b));
+    return _mm_shuffle_ps(c, c, _MM_SHUFFLE(3, 0, 2, 1));
+}
+
+/* The dot products of four pairs, each summed x, y, then z like the
+ * scalar code, lane i holding pair i's. */
+static inline __m128 dot3x4_ps(__m128 a0, __m128 b0, __m128 a1, __m128 b1, __m128 a2, __m128 b2, __m128 a3,
+                               __m128 b3)
+{
+    __m128 m0 = _mm_mul_ps(a0, b0), m1 = _mm_mul_ps(a1, b1), m2 = _mm_mul_ps(a2, b2), m3 = _mm_mul_ps(a3, b3);
+    __m128 xy01 = _mm_unpacklo_ps(m0, m1), xy23 = _mm_unpacklo_ps(m2, m3);
+    __m128 zw01 = _mm_unpackhi_ps(m0, m1), zw23 = _mm_unpackhi_ps(m2, m3);
+    __m128 x = _mm_movelh_ps(xy01, xy23), y = _mm_movehl_ps(xy23, xy01), z = _mm_movelh_ps(zw01, zw23);
+    return _mm_add_ps(_mm_add_ps(x, y), z);
+}
+#endif
+
+/* Moving a vertex from `from` to `to`, what the test of each of its
+ * triangles reads again: loaded once per walk over the vertex's corners. */
+typedef struct vertex_move {
+#if defined(__SSE2__)
+    __m128 from, to, normal;
+#else
+    const float *from, *normal;
+    float to[3];
+#endif
+} vertex_move;
+
+static inline vertex_move vertex_move_of(const lod *s, uint32_t v, const float to[3])
+{
+    vertex_move m;
+#if defined(__SSE2__)
+    /* Positions and area normals are padded for the fourth lane. */
+    m.from = _mm_loadu_ps(s->pos + (size_t)v * 3);
+    m.to = _mm_set_ps(0, to[2], to[1], to[0]);
+    m.normal = _mm_loadu_ps(s->area_normal + (size_t)v * 3);
+#else
+    m.from = s->pos + (size_t)v * 3;
+    m.normal = s->area_normal + (size_t)v * 3;
+    for (int k = 0; k < 3; k++)
+        m.to[k] = to[k];
+#endif
+    return m;
+}
+
+/* Whether triangle (v, u, w), with v moving from `from` to `to`, keeps
+ * within 90° of its normal and does not degenerate; n1 is its new normal
+ * (unnormalised). Single precision is plenty for signs and a 1e-6 ratio of
+ * areas. */
+static inline bool turn_is_small(const float *from, const float *to, const float *pu, const float *pw, float n1[3])
+{
+    float e1[3] = {pu[0] - from[0], pu[1] - from[1], pu[2] - from[2]};
+    float e2[3] = {pw[0] - from[0], pw[1] - from[1], pw[2] - from[2]};
+    float f1[3] = {pu[0] - to[0], pu[1] - to[1], pu[2] - to[2]};
+    float f2[3] = {pw[0] - to[0], pw[1] - to[1], pw[2] - to[2]};
+    float n0[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    n1[0] = f1[1] * f2[2] - f1[2] * f2[1];
+    n1[1] = f1[2] * f2[0] - f1[0] * f2[2];
+    n1[2] = f1[0] * f2[1] - f1[1] * f2[0];
+    float dot = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
+    float l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+    float l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
+    return dot > 0 && !(l1 <= LOD_DEGENERATE_AREA2 * l0);
+}
+
+/* Whether the moving vertex's triangle (v, u, w), in that winding, stays
+ * within 90° of its normal, non-degenerate, and facing the way of the
+ * original surface its corners stand for (many small turns can add up to a
+ * flip). */
+static inline bool turn_keeps_orientation(const lod *s, const vertex_move *m, uint32_t u, uint32_t w)
+{
+#if defined(__SSE2__)
+    __m128 vu = _mm_loadu_ps(s->pos + (size_t)u * 3), vw = _mm_loadu_ps(s->pos + (size_t)w * 3);
+    __m128 n0 = cross_ps(_mm_sub_ps(vu, m->from), _mm_sub_ps(vw, m->from));
+    __m128 n1 = cross_ps(_mm_sub_ps(vu, m->to), _mm_sub_ps(vw, m->to));
+    __m128 o = _mm_add_ps(_mm_add_ps(m->normal, _mm_loadu_ps(s->area_normal + (size_t)u * 3)),
+                          _mm_loadu_ps(s->area_normal + (size_t)w * 3));
+    __m128 d = dot3x4_ps(n0, n1, n0, n0, n1, n1, n1, o); /* n0.n1, n0.n0, n1.n1, n1.o */
+    /* n0.n1 > 0 and n1.o > 0 (lanes 0 and 3), and not n1.n1 <= 1e-12 n0.n0
+     * (lane 2), tested all at once. */
+    __m128 tiny = _mm_mul_ps(_mm_shuffle_ps(d, d, _MM_SHUFFLE(1, 1, 1, 1)), _mm_set1_ps(LOD_DEGENERATE_AREA2));
+    int pass = (_mm_movemask_ps(_mm_cmpgt_ps(d, _mm_setzero_ps())) & 9) | (_mm_movemask_ps(_mm_cmpnle_ps(d, tiny)) & 4);
+    return pass == 13;
+#else
+    float n1[3];
+    if (!turn_is_small(m->from, m->to, s->pos + (size_t)u * 3, s->pos + (size_t)w * 3, n1))
+        return false;
+    const float *ov = m->normal, *ou = s->area_normal + (size_t)u * 3, *ow = s->area_normal + (size_t)w * 3;
+    return n1[0] * (ov[0] + ou[0] + ow[0]) + n1[1] * (ov[1] + ou[1] + ow[1]) + n1[2] * (ov[2] + ou[2] + ow[2]) > 0;
+#endif
+}
+
+/* The deep test's orientation test: whether moving `v` to p keeps every
+ * triangle around v (except those also containing `other`, which vanish)
+ * within 90° of its normal and non-degenerate, and agreeing with the source
+ * itself rather than with the area normals (coarse vertices stand for
+ * regions whose normals nearly cancel). The shallow test is folded into
+ * link_condition's walks. */
+static bool keeps_orientation_deep(const lod *s, uint32_t v, uint32_t other, const double p[3])
+{
+    const float *pv = s->pos + (size_t)v * 3;
+    const float q[3] = {(float)p[0], (float)p[1], (float)p[2]};
+    for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
+        uint32_t t = c / 3, j = c - t * 3;
+        const uint32_t *x = s->tri + (size_t)t * 3;
+        if (x[0] == NONE)
+            continue;
+        /* v's corner and the two after it, in the triangle's winding. */
+        uint32_t u = x[next_in_tri[j]], w = x[prev_in_tri[j]];
+        if (u == other || w == other)
+            continue;
+        const float *pu = s->pos + (size_t)u * 3, *pw = s->pos + (size_t)w * 3;
+        float n1f[3];
+        if (!turn_is_small(pv, q, pu, pw, n1f))
+            return false;
+        double n1[3] = {n1f[0], n1f[1], n1f[2]};
+        uint32_t hint[3] = {v, u, w};
+        if (!geo_lod_agrees_with_source_at(s, n1, p, pu, pw, hint))
+            return false;
+    }
+    return true;
+}
+
+/* Whether a has a live triangle over the two vertices of x other than b
+ * (x being one of b's triangles). */
+static bool has_triangle_over(const lod *s, uint32_t a, uint32_t b, const uint32_t *x)
+{
+    for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
+        const uint32_t *y = s->tri + (size_t)(c / 3) * 3;
+        if (y[0] == NONE)
+            continue;
+        int common = 0;
+        for (int i = 0; i < 3; i++)
+            for (int k = 0; k < 3; k++)
+                common += y[i] == x[k] && x[k] != b;
+        if (common == 2)
+            return true;
+    }
+    return false;
+}
+
+/* Link condition (Dey et al.): the vertices adjacent to both a and b must be
+ * exactly the apexes of the triangles on edge ab; anything else pinches the
+ * surface. Also refuses collapses that would stack two triangles on the same
+ * three vertices (a tetrahedron's): b of valence three, whose last triangle
+ * (b, c, d) would become (a, c, d) where a has that one already. Anywhere
+ * else removing a vertex of valence three is valid (its three triangles
+ * become one), and coarse results cannot do without it. The walks also prune
+ * dead triangles' corners from both lists (a walk cut short leaves the rest
+ * for later). With test_turns they also visit every triangle that survives
+ * the collapse, with a or b moving to `to`: *turns_ok says whether all of
+ * them keep their orientation (turn_keeps_orientation), which spares two
+ * more walks over the same corners. */
+static bool link_condition(lod *s, uint32_t a, uint32_t b, const float to[3], bool test_turns, bool *turns_ok,
+                           uint32_t *shared, uint32_t *shared_count)
+{
+    uint32_t tag_a = ++s->tag, tag_apex = ++s->tag;
+    *shared_count = 0;
+    bool flipped = false;
+    vertex_move m = vertex_move_of(s, a, to);
+    for (uint32_t *link = &s->first_corner[a], c; (c = *link) != NONE;) {
+        uint32_t t = c / 3, j = c - t * 3;
+        const uint32_t *x = s->tri + t * 3;
+        if (x[0] == NONE) {
+            *link = s->next_corner[c];
+            continue;
+        }
+        link = &s->next_corner[c];
+        /* x[j] is a (a live triangle's corner in v's list sits at v), so
+         * the other two corners are the ones to look at. */
+        uint32_t ends[2] = {x[next_in_tri[j]], x[prev_in_tri[j]]};
+        bool has_b = ends[0] == b || ends[1] == b;
+        for (int k = 0; k < 2; k++)
+            if (ends[k] != a && ends[k] != b && s->mark[ends[k]] != tag_apex)
+                s->mark[ends[k]] = has_b ? tag_apex : tag_a;
+        if (has_b) {
+            if (*shared_count == 2)
+                return false; /* non-manifold edge */
+            shared[(*shared_count)++] = t;
+        } else if (test_turns && !flipped) {
+            flipped = !turn_keeps_orientation(s, &m, ends[0], ends[1]);
+        }
+    }
+    m = vertex_move_of(s, b, to);
+    for (uint32_t *link = &s->first_corner[b], c; (c = *link) != NONE;) {
+        uint32_t t = c / 3, j = c - t * 3;
+        const uint32_t *x = s->tri + t * 3;
+        if (x[0] == NONE) {
+            *link = s->next_corner[c];
+            continue;
+        }
+        link = &s->next_corner[c];
+        uint32_t ends[2] = {x[next_in_tri[j]], x[prev_in_tri[j]]}; /* x[j] is b */
+        if (ends[0] == a || ends[1] == a)
+            continue;
+        int apexes = 0;
+        for (int k = 0; k < 2; k++) {
+            if (ends[k] == b)
+                continue;
+            if (s->mark[ends[k]] == tag_a)
+                return false; /* a common neighbour that is no apex */
+            apexes += s->mark[ends[k]] == tag_apex;
+        }
+        if (apexes == 2 && has_triangle_over(s, a, b, x))
+            return false; /* b's triangle over both apexes would double a's */
+        if (test_turns && !flipped)
+            flipped = !turn_keeps_orientation(s, &m, ends[0], ends[1]);
+    }
+    *turns_ok = !flipped;
+    return *shared_count > 0;
+}
 
 /* Drops dead triangles' corners from the list at *link on, and marks the
  * rest changed: each vertex of their triangles sees its refusals expire,
@@ -80,7 +301,7 @@ geo_status geo_lod_try_collapse(lod *s, candidate c, collapse_rule rule, bool *d
     const float to[3] = {(float)p[0], (float)p[1], (float)p[2]};
     bool turns_ok;
     /* An interior edge joining two boundary vertices would pinch the surface. */
-    if (!geo_lod_link_condition(s, a, b, to, !rule.deep, &turns_ok, shared, &shared_count) ||
+    if (!link_condition(s, a, b, to, !rule.deep, &turns_ok, shared, &shared_count) ||
         (s->border[a] && s->border[b] && shared_count == 2)) {
         if (s->stats)
             s->stats->rejected_topology++;
@@ -90,7 +311,7 @@ geo_status geo_lod_try_collapse(lod *s, candidate c, collapse_rule rule, bool *d
     double weight = s->q[a].w + s->q[b].w;
     double error = sqrt(cost / (weight > LOD_WEIGHT_FLOOR ? weight : LOD_WEIGHT_FLOOR)); /* fmax, without the call */
     if (rule.deep && turns_ok)
-        turns_ok = geo_lod_keeps_orientation_deep(s, gone, keep, p) && geo_lod_keeps_orientation_deep(s, keep, gone, p);
+        turns_ok = keeps_orientation_deep(s, gone, keep, p) && keeps_orientation_deep(s, keep, gone, p);
     if (!turns_ok) {
         if (s->stats)
             s->stats->rejected_flip++;
@@ -150,219 +371,4 @@ geo_status geo_lod_try_collapse(lod *s, candidate c, collapse_rule rule, bool *d
         s->stats->collapses++;
     *done = false;
     return GEO_OK;
-}
-
-/* Orders ids [0, n) by their non-negative float costs (given as bits):
- * two 11-bit counting passes over the top 22 bits (exponent and 14 bits of
- * mantissa, ties in id order). Finer differences than 1 part in 16384 do not
- * matter to a pass that takes everything up to 1.5 x its goal's cost. */
-static void sort_by_cost(const uint32_t *bits, uint32_t n, uint32_t *order, uint32_t *tmp)
-{
-    uint32_t lo[2049] = {0}, hi[2049] = {0};
-    for (uint32_t i = 0; i < n; i++) {
-        lo[((bits[i] >> 9) & 2047) + 1]++;
-        hi[((bits[i] >> 20) & 2047) + 1]++;
-    }
-    for (int i = 0; i < 2048; i++) {
-        lo[i + 1] += lo[i];
-        hi[i + 1] += hi[i];
-    }
-    for (uint32_t i = 0; i < n; i++)
-        tmp[lo[(bits[i] >> 9) & 2047]++] = i;
-    for (uint32_t i = 0; i < n; i++) {
-        uint32_t id = tmp[i];
-        order[hi[(bits[id] >> 20) & 2047]++] = id;
-    }
-}
-
-/* Collapses until the triangle count reaches `target` (or the error limit),
- * in passes (as meshoptimizer does): each pass costs every edge, sorts them,
- * and collapses them cheapest first while neither end has moved in this
- * pass. Greedy within a pass, sequential in memory, no heap to maintain. */
-geo_status geo_lod_run_until(lod *s, uint64_t target, double max_error, bool *exhausted)
-{
-    *exhausted = false;
-    uint32_t *corners = NULL, *bits = NULL, *order = NULL, *scratch = NULL, *live = NULL;
-    size_t cap = 0, list_cap = 0;
-    bool rescue = false;
-    geo_status st = GEO_OK;
-    /* Live triangles, compacted as each pass walks them. */
-    uint32_t live_count = 0;
-    const geo_allocator *al = s->allocator;
-    size_t live_bytes = ((size_t)s->nt + 1) * sizeof *live;
-    live = geo_alloc(al, live_bytes);
-    if (!live)
-        return geo_fail_oom();
-    for (uint32_t t = 0; t < s->nt; t++)
-        if (!tri_dead(s, t))
-            live[live_count++] = t;
-    /* Closed surfaces skip the boundary-edge test of every triangle. */
-    bool any_border = s->nv > 0 && memchr(s->border, 1, s->nv) != NULL;
-    bool avx = geo_lod_cpu_has_avx();
-    collapse_rule rule = {max_error, false};
-    while (s->live_tris > target && !st) {
-        size_t need = (size_t)s->live_tris * 3;
-        if (need > cap) {
-            geo_free(al, corners, cap * sizeof *corners);
-            cap = need;
-            if (!(corners = geo_alloc(al, cap * sizeof *corners))) {
-                st = geo_fail_oom();
-                break;
-            }
-        }
-        /* Every live edge once, named by the corner it leaves: a manifold
-         * interior edge is met once in each direction, so take it where
-         * a < b; a boundary edge only has one direction, so take it there
-         * whichever way it runs. Its cost is reused while neither end has
-         * changed since it was computed; an edge refused before is skipped
-         * until something around it changes. */
-        /* First the corners that name an edge, gathered without branching
-         * on a < b (a coin toss for the branch predictor), then their costs. */
-        uint32_t named = 0, kept = 0;
-        for (uint32_t i = 0; i < live_count; i++) {
-            uint32_t t = live[i];
-            const uint32_t *x = s->tri + (size_t)t * 3;
-            if (x[0] == NONE)
-                continue;
-            live[kept++] = t;
-            uint32_t x0 = x[0], x1 = x[1], x2 = x[2];
-            corners[named] = t * 3;
-            named += x0 < x1;
-            corners[named] = t * 3 + 1;
-            named += x1 < x2;
-            corners[named] = t * 3 + 2;
-            named += x2 < x0;
-            /* A boundary edge only has one direction: take it whichever way it runs. */
-            if (any_border && (s->border[x0] & s->border[x1] & (x0 > x1)) | (s->border[x1] & s->border[x2] & (x1 > x2)) |
-                (s->border[x2] & s->border[x0] & (x2 > x0))) {
-                for (uint32_t k = 0; k < 3; k++) {
-                    uint32_t a = x[k], b = x[next_in_tri[k]];
-                    if (a > b && s->border[a] && s->border[b] && geo_lod_is_boundary_edge(s, a, b))
-                        corners[named++] = t * 3 + k;
-                }
-            }
-        }
-        /* The edges' lists, sized for the edges named (about half the
-         * corners) rather than every corner. */
-        if (named > list_cap) {
-            geo_free(al, bits, list_cap * sizeof *bits);
-            geo_free(al, order, list_cap * sizeof *order);
-            geo_free(al, scratch, list_cap * sizeof *scratch);
-            list_cap = named;
-            bits = geo_alloc(al, list_cap * sizeof *bits);
-            order = geo_alloc(al, list_cap * sizeof *order);
-            scratch = geo_alloc(al, list_cap * sizeof *scratch);
-            if (!bits || !order || !scratch) {
-                st = geo_fail_oom();
-                break;
-            }
-        }
-        /* Drop the refused edges and list those without a cost, cost those
-         * in a batch, then keep the finite. (The list's corners and ends go
-         * in `order`, `scratch` and `bits`, free until the sort.) */
-        uint32_t open = 0, uncosted = 0;
-        uint32_t *uncosted_corner = order, *uncosted_a = scratch, *uncosted_b = bits;
-        for (uint32_t i = 0; i < named; i++) {
-            uint32_t corner = corners[i], a, b;
-            corner_ends(s, corner, &a, &b);
-            uint32_t refused = s->corner_refused[corner];
-            if (refused != NONE && refused >= s->ring_touched[a] && refused >= s->ring_touched[b])
-                continue;
-            corners[open++] = corner;
-            float f = s->corner_cost[corner];
-            if (f != f) {
-                uncosted_corner[uncosted] = corner;
-                uncosted_a[uncosted] = a;
-                uncosted_b[uncosted++] = b;
-            }
-        }
-        geo_lod_cost_corners(s, uncosted_corner, uncosted_a, uncosted_b, uncosted, avx);
-        uint32_t m = 0;
-        for (uint32_t i = 0; i < open; i++) {
-            uint32_t corner = corners[i];
-            float f = s->corner_cost[corner];
-            if (!isfinite(f))
-                continue;
-            memcpy(&bits[m], &f, sizeof f); /* non-negative floats sort like their bits */
-            corners[m++] = corner;
-        }
-        live_count = kept;
-        if (m == 0) {
-            *exhausted = true;
-            break;
-        }
-        sort_by_cost(bits, m, order, scratch);
-        /* The pass aims at the whole excess (each collapse removes about two
-         * triangles), but only takes collapses up to 1.5 x the cost of the
-         * one at its goal: many cheap candidates are refused (shared
-         * vertices, flips), and those far past the goal must wait for a pass
-         * that has seen the new costs. When every candidate under the limit
-         * is refused, a rescue pass takes a few of the cheapest that are
-         * allowed, whatever their cost. */
-        uint64_t excess = s->live_tris - target;
-        uint64_t goal = excess / 2 + 1;
-        float goal_cost;
-        memcpy(&goal_cost, &bits[order[goal < m ? goal : m - 1]], sizeof goal_cost);
-        float limit = rescue || goal >= m ? INFINITY : LOD_PASS_COST_FACTOR * goal_cost;
-        uint64_t allowed = rescue ? goal / LOD_RESCUE_DIVISOR + 1 : goal;
-        uint32_t stamp = s->clock, done_here = 0;
-        for (uint32_t i = 0; i < m && s->live_tris > target && done_here < allowed; i++) {
-            /* The candidates come in cost order, scattered over the mesh:
-             * fetch a later one's triangle, and a nearer one's vertex
-             * data, while this one is tried. */
-            if (i + 16 < m)
-                prefetch(s->tri + corners[order[i + 16]] / 3 * 3);
-            if (i + 8 < m) {
-                uint32_t ahead = corners[order[i + 8]];
-                const uint32_t *y = s->tri + ahead / 3 * 3;
-                uint32_t ya = y[ahead % 3], yb = y[next_in_tri[ahead % 3]];
-                if (ya != NONE && yb != NONE) {
-                    prefetch(&s->q[ya]), prefetch(&s->q[yb]);
-                    prefetch(&s->first_corner[ya]), prefetch(&s->first_corner[yb]);
-                    prefetch(s->pos + (size_t)ya * 3), prefetch(s->pos + (size_t)yb * 3);
-                }
-            }
-            uint32_t id = order[i];
-            float f;
-            memcpy(&f, &bits[id], sizeof f);
-            if (f > limit)
-                break;
-            uint32_t corner = corners[id];
-            if (tri_dead(s, corner / 3))
-                continue; /* removed by an earlier collapse of this pass */
-            const uint32_t *x = s->tri + (size_t)(corner / 3) * 3;
-            candidate c = {f, x[corner % 3], x[next_in_tri[corner % 3]], stamp};
-            /* try_collapse's own first test, here so the common stale
-             * candidate costs no call. */
-            if (s->touched[c.a] > stamp || s->touched[c.b] > stamp)
-                continue;
-            bool stop, refused;
-            uint64_t tris = s->live_tris;
-            st = geo_lod_try_collapse(s, c, rule, &stop, &refused);
-            if (st)
-                break;
-            if (refused)
-                s->corner_refused[corner] = s->clock;
-            if (stop) {
-                *exhausted = true;
-                break;
-            }
-            done_here += s->live_tris < tris;
-        }
-        if (*exhausted)
-            break;
-        if (done_here == 0 && rescue) {
-            *exhausted = true;
-            break;
-        }
-        rescue = done_here == 0;
-    }
-    geo_free(al, corners, cap * sizeof *corners);
-    geo_free(al, bits, list_cap * sizeof *bits);
-    geo_free(al, order, list_cap * sizeof *order);
-    geo_free(al, scratch, list_cap * sizeof *scratch);
-    geo_free(al, live, live_bytes);
-    if (!st)
-        st = geo_lod_repair_folds(s, target, max_error);
-    return st;
 }

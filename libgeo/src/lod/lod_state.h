@@ -3,8 +3,8 @@
  *
  *   quadric.c      quadrics, attribute quadrics and edge costs (with the AVX batch)
  *   setup.c        lod_init: the state built from a mesh, step by step
- *   collapse.c     one collapse and the pass loop (run_until)
- *   topology.c     link condition and orientation tests of a collapse
+ *   collapse.c     one collapse: its link condition and orientation tests, then the update
+ *   loop.c         the collapse loop (run_until's passes)
  *   repair.c       fold repair of the result against the source
  *   source_grid.c  the nearest-surface search over the source
  *   progressive.c  progressive meshes (Hoppe 1996) built from the collapses
@@ -244,6 +244,22 @@ static inline bool tri_dead(const lod *s, uint32_t t)
     return s->tri[t * 3] == NONE;
 }
 
+/* Whether directed edge a->b has no twin b->a in a live triangle (inline: the
+ * loop asks it of every border edge of every pass). */
+static inline bool geo_lod_is_boundary_edge(const lod *s, uint32_t a, uint32_t b)
+{
+    for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
+        uint32_t t = c / 3;
+        if (tri_dead(s, t))
+            continue;
+        /* a sits at corner c; the edge arriving at a comes from the previous corner. */
+        uint32_t prev = s->tri[t * 3 + (c % 3 + 2) % 3];
+        if (prev == b)
+            return false;
+    }
+    return true;
+}
+
 static inline void prefetch(const void *p)
 {
 #if defined(__GNUC__)
@@ -336,20 +352,13 @@ void geo_lod_attribute_place(lod *s, uint32_t keep, uint32_t gone, const double 
 geo_status geo_lod_init(lod *s, const geo_mesh *m, const geo_lod_options *options, geo_lod_stats *stats);
 void geo_lod_free(lod *s);
 
-/* ---- collapses (collapse.c, topology.c) --------------------------------- */
+/* ---- collapses (collapse.c, loop.c) -------------------------------------- */
 
 /* Tries a candidate; *done asks the caller to stop (error limit), *refused
  * says the collapse was invalid where it stands (topology or orientation). */
 geo_status geo_lod_try_collapse(lod *s, candidate c, collapse_rule rule, bool *done, bool *refused);
 /* Collapses until `target` triangles (or the error limit max_error, absolute), then repairs folds. */
 geo_status geo_lod_run_until(lod *s, uint64_t target, double max_error, bool *exhausted);
-/* The link condition and, with test_turns, the orientation of every surviving triangle (topology.c). */
-bool geo_lod_link_condition(lod *s, uint32_t a, uint32_t b, const float to[3], bool test_turns, bool *turns_ok,
-                            uint32_t *shared, uint32_t *shared_count);
-/* The deep orientation test: every triangle around v, v moved to p, agrees with the source. */
-bool geo_lod_keeps_orientation_deep(const lod *s, uint32_t v, uint32_t other, const double p[3]);
-/* Whether directed edge a->b has no twin b->a in a live triangle. */
-bool geo_lod_is_boundary_edge(const lod *s, uint32_t a, uint32_t b);
 
 /* ---- fold repair (repair.c) --------------------------------------------- */
 

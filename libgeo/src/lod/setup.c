@@ -3,15 +3,19 @@
  * and boundary quadrics, and the vertices that never move (non-manifold,
  * seams, and with lock_border the boundary). Every array comes from the
  * source mesh's allocator. */
+#include <stdlib.h>
 #include <string.h>
 
 #include "internal/error.h"
 #include "lod/lod_options.h"
 #include "lod/lod_state.h"
 
-/* Zeroed memory from the state's allocator. */
+/* Zeroed memory from the state's allocator (the C library's calloc without
+ * one, which gets fresh pages zeroed for free). */
 static void *lod_calloc(const lod *s, size_t bytes)
 {
+    if (!s->allocator)
+        return calloc(1, bytes ? bytes : 1);
     void *p = geo_alloc(s->allocator, bytes);
     if (p)
         memset(p, 0, bytes);
