@@ -493,6 +493,98 @@ static void test_textured_seams_with_attribute_weights(void **state)
     check_textured_seams(1, 0.1f);
 }
 
+/* ---- the mesh's allocator ---------------------------------------------- */
+
+/* Checks that every free names the size its block was allocated with and
+ * that nothing leaks, for lod's working state, its results and the .pm
+ * reader. */
+typedef struct tracking {
+    long long live_bytes, mismatches;
+} tracking;
+
+static void *track_alloc(void *user, size_t size)
+{
+    tracking *t = user;
+    size_t *p = malloc(size + 16);
+    if (!p)
+        return NULL;
+    p[0] = size;
+    t->live_bytes += (long long)size;
+    return (char *)p + 16;
+}
+
+static void track_free(void *user, void *ptr, size_t size)
+{
+    tracking *t = user;
+    if (!ptr)
+        return;
+    size_t *p = (size_t *)((char *)ptr - 16);
+    if (p[0] != size) {
+        print_message("free of %zu bytes allocated as %zu\n", size, p[0]);
+        t->mismatches++;
+    }
+    t->live_bytes -= (long long)p[0];
+    free(p);
+}
+
+static void *track_realloc(void *user, void *ptr, size_t old_size, size_t new_size)
+{
+    tracking *t = user;
+    if (!ptr)
+        return track_alloc(user, new_size);
+    size_t *p = (size_t *)((char *)ptr - 16);
+    if (p[0] != old_size) {
+        print_message("realloc from %zu bytes allocated as %zu\n", old_size, p[0]);
+        t->mismatches++;
+    }
+    size_t was = p[0];
+    size_t *q = realloc(p, new_size + 16);
+    if (!q)
+        return NULL;
+    q[0] = new_size;
+    t->live_bytes += (long long)new_size - (long long)was;
+    return (char *)q + 16;
+}
+
+static void test_allocator_throughout(void **state)
+{
+    (void)state;
+    tracking t = {0, 0};
+    geo_allocator a = {track_alloc, track_realloc, track_free, &t};
+    geo_mesh *sphere = test_make_sphere(16, 32), *m;
+    assert_geo_ok(geo_mesh_create(&a, &m));
+    assert_geo_ok(geo_mesh_append(m, sphere));
+    geo_mesh_destroy(sphere);
+    /* Coarse enough for the fold repair to build the source grid. */
+    geo_lod_options o = geo_lod_options_default();
+    o.target_ratio = 0.02;
+    geo_mesh *copy;
+    assert_geo_ok(geo_mesh_copy(m, &copy));
+    assert_geo_ok(geo_lod_simplify(copy, &o, NULL));
+    assert_ptr_equal(copy->allocator, &a);
+    geo_mesh_destroy(copy);
+    const double ratios[2] = {0.5, 0.1};
+    geo_mesh *out[2];
+    assert_geo_ok(geo_lod_simplify_levels(m, NULL, ratios, 2, out, NULL));
+    geo_mesh_destroy(out[0]);
+    geo_mesh_destroy(out[1]);
+    geo_progressive_mesh *pm, *back;
+    assert_geo_ok(geo_lod_progressive(m, &o, &pm, NULL));
+    char path[4096];
+    test_tmp_path("allocator.pm", path, sizeof path);
+    assert_geo_ok(geo_pm_write(pm, path));
+    assert_geo_ok(geo_pm_read(path, &a, &back));
+    assert_int_equal(back->mesh->vertex_count, pm->mesh->vertex_count);
+    assert_int_equal(back->base_vertices, pm->base_vertices);
+    assert_memory_equal(back->collapse_to, pm->collapse_to, pm->mesh->vertex_count * sizeof *pm->collapse_to);
+    geo_progressive_destroy(back);
+    geo_progressive_destroy(pm);
+    remove(path);
+    geo_mesh_destroy(m);
+    assert_int_equal(t.mismatches, 0);
+    assert_int_equal(t.live_bytes, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -509,6 +601,7 @@ int main(void)
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_textured_seams),
         cmocka_unit_test(test_textured_seams_with_attribute_weights),
+        cmocka_unit_test(test_allocator_throughout),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
