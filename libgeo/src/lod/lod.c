@@ -10,6 +10,7 @@
 /* A ratio that never binds, for a run whose other criteria decide (the levels need a ratio > 0). */
 #define LOD_RATIO_UNBOUND 1e-300
 
+/* snapshot adds triangles in runs of this many (one call each, on the stack). */
 enum { SNAPSHOT_RUN = 1024 };
 
 static geo_status add_run(geo_mesh *r, const uint32_t *tri, const uint32_t *material, uint32_t count)

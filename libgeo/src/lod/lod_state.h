@@ -2,19 +2,21 @@
  * (book §13.8; Garland & Heckbert 1997):
  *
  *   quadric.c      quadrics, attribute quadrics and edge costs (with the AVX batch)
- *   setup.c        lod_init: the state built from a mesh, step by step
+ *   options.c      the option rules shared with the peers (lod_options.h)
+ *   setup.c        geo_lod_init: the state built from a mesh, step by step
  *   collapse.c     one collapse: its link condition and orientation tests, then the update
- *   loop.c         the collapse loop (run_until's passes)
+ *   loop.c         the collapse loop (geo_lod_run_until's passes)
  *   repair.c       fold repair of the result against the source
  *   source_grid.c  the nearest-surface search over the source
  *   progressive.c  progressive meshes (Hoppe 1996) built from the collapses
  *   pm_file.c      the .pm text format, written and read
  *   lod.c          the public entry points
+ *   lod_peer.c     the peer simplifiers behind the same options (geo/lod_peer.h)
  *
  * Working state: triangles as index triples, per-vertex quadrics, and per
  * vertex a singly linked list of the corners that use it (so a collapse
  * re-points b's corners to a in O(degree)). Collapses run in passes: every
- * edge is costed and the edges sorted by cost once per pass (see run_until). */
+ * edge is costed and the edges sorted by cost once per pass (see geo_lod_run_until). */
 #ifndef GEO_LOD_STATE_H
 #define GEO_LOD_STATE_H
 
@@ -47,7 +49,7 @@
 #define LOD_BORDER_WEIGHT_DEFAULT 10
 /* Down to 1/32 of the input every face weighs the same; coarser targets weigh planes by area
  * (creases and thin parts are cut otherwise; see set_face_quadrics). Also the level below which
- * repair_folds tests every face. */
+ * geo_lod_repair_folds tests every face. */
 #define LOD_UNIFORM_WEIGHT_DIVISOR 32
 /* Seam detection hashes positions with FNV-1a (offset basis and prime). */
 #define LOD_FNV_OFFSET 1469598103934665603ull
@@ -108,6 +110,24 @@ enum { NEAR_KEEP = 32 };
 #define LOD_GRID_SLAB_MARGIN 1e-3
 /* Shells of cells around the centroid that seed a query's bound. */
 #define LOD_GRID_SEED_RINGS 3
+
+/* Sorting and memory. */
+enum {
+    /* The counting sorts' digit: 2048 counters stay in the L1 cache. */
+    LOD_RADIX_BITS = 11,
+    LOD_RADIX_SIZE = 1 << LOD_RADIX_BITS,
+    LOD_RADIX_MASK = LOD_RADIX_SIZE - 1,
+    /* sort_by_cost's low digit starts at bit 9 of a float cost, so its two digits cover bits 9-30
+     * (exponent and 14 bits of mantissa; the sign is 0). */
+    LOD_COST_SORT_SHIFT = 9,
+    /* Prefetch distances (in loop iterations) of the walks over scattered vertex data: far enough
+     * ahead for the fetch to land, near enough that it is still cached when used. */
+    LOD_PREFETCH_NEAR = 8,
+    LOD_PREFETCH_FAR = 16,
+    LOD_PREFETCH_CORNERS = 32,
+    /* A quadric (88 bytes) spans two cache lines of this size. */
+    LOD_CACHE_LINE = 64
+};
 
 /* ---- quadrics ----------------------------------------------------------- */
 
@@ -322,7 +342,7 @@ static inline double edge_cost(const lod *s, uint32_t a, uint32_t b, double p[3]
     return geo_lod_edge_cost_general(s, a, b, p, keep);
 }
 
-/* An edge's cost as run_until caches it per corner: a float, infinite for
+/* An edge's cost as geo_lod_run_until caches it per corner: a float, infinite for
  * edges that cannot or should not go. */
 static inline float cached_cost(double c)
 {

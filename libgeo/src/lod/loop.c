@@ -1,4 +1,4 @@
-/* The collapse loop (book §13.8): run_until's passes, each costing every
+/* The collapse loop (book §13.8): geo_lod_run_until's passes, each costing every
  * edge, sorting the edges and collapsing them cheapest first (as
  * meshoptimizer does), then the fold repair of the result. */
 #include <string.h>
@@ -12,20 +12,20 @@
  * matter to a pass that takes everything up to 1.5 x its goal's cost. */
 static void sort_by_cost(const uint32_t *bits, uint32_t n, uint32_t *order, uint32_t *tmp)
 {
-    uint32_t lo[2049] = {0}, hi[2049] = {0};
+    uint32_t lo[LOD_RADIX_SIZE + 1] = {0}, hi[LOD_RADIX_SIZE + 1] = {0};
     for (uint32_t i = 0; i < n; i++) {
-        lo[((bits[i] >> 9) & 2047) + 1]++;
-        hi[((bits[i] >> 20) & 2047) + 1]++;
+        lo[((bits[i] >> LOD_COST_SORT_SHIFT) & LOD_RADIX_MASK) + 1]++;
+        hi[((bits[i] >> (LOD_COST_SORT_SHIFT + LOD_RADIX_BITS)) & LOD_RADIX_MASK) + 1]++;
     }
-    for (int i = 0; i < 2048; i++) {
+    for (int i = 0; i < LOD_RADIX_SIZE; i++) {
         lo[i + 1] += lo[i];
         hi[i + 1] += hi[i];
     }
     for (uint32_t i = 0; i < n; i++)
-        tmp[lo[(bits[i] >> 9) & 2047]++] = i;
+        tmp[lo[(bits[i] >> LOD_COST_SORT_SHIFT) & LOD_RADIX_MASK]++] = i;
     for (uint32_t i = 0; i < n; i++) {
         uint32_t id = tmp[i];
-        order[hi[(bits[id] >> 20) & 2047]++] = id;
+        order[hi[(bits[id] >> (LOD_COST_SORT_SHIFT + LOD_RADIX_BITS)) & LOD_RADIX_MASK]++] = id;
     }
 }
 
@@ -164,10 +164,10 @@ geo_status geo_lod_run_until(lod *s, uint64_t target, double max_error, bool *ex
             /* The candidates come in cost order, scattered over the mesh:
              * fetch a later one's triangle, and a nearer one's vertex
              * data, while this one is tried. */
-            if (i + 16 < m)
-                prefetch(s->tri + corners[order[i + 16]] / 3 * 3);
-            if (i + 8 < m) {
-                uint32_t ahead = corners[order[i + 8]];
+            if (i + LOD_PREFETCH_FAR < m)
+                prefetch(s->tri + corners[order[i + LOD_PREFETCH_FAR]] / 3 * 3);
+            if (i + LOD_PREFETCH_NEAR < m) {
+                uint32_t ahead = corners[order[i + LOD_PREFETCH_NEAR]];
                 const uint32_t *y = s->tri + ahead / 3 * 3;
                 uint32_t ya = y[ahead % 3], yb = y[next_in_tri[ahead % 3]];
                 if (ya != NONE && yb != NONE) {
@@ -186,7 +186,7 @@ geo_status geo_lod_run_until(lod *s, uint64_t target, double max_error, bool *ex
                 continue; /* removed by an earlier collapse of this pass */
             const uint32_t *x = s->tri + (size_t)(corner / 3) * 3;
             candidate c = {f, x[corner % 3], x[next_in_tri[corner % 3]], stamp};
-            /* try_collapse's own first test, here so the common stale
+            /* geo_lod_try_collapse's own first test, here so the common stale
              * candidate costs no call. */
             if (s->touched[c.a] > stamp || s->touched[c.b] > stamp)
                 continue;

@@ -308,9 +308,9 @@ __attribute__((target("avx"))) static void cost_corners_avx(lod *s, const uint32
     uint32_t i = 0;
     for (; i + 4 <= n; i += 4) {
         /* The ends' quadrics (two cache lines each) for a later batch. */
-        for (uint32_t l = i + 16; l < i + 20 && l < n; l++) {
+        for (uint32_t l = i + LOD_PREFETCH_FAR; l < i + LOD_PREFETCH_FAR + 4 && l < n; l++) {
             const char *qa = (const char *)&s->q[a[l]], *qb = (const char *)&s->q[b[l]];
-            prefetch(qa), prefetch(qa + 64), prefetch(qb), prefetch(qb + 64);
+            prefetch(qa), prefetch(qa + LOD_CACHE_LINE), prefetch(qb), prefetch(qb + LOD_CACHE_LINE);
         }
         float cost[4];
         int ok = edge_cost_free4(s, a + i, b + i, cost);

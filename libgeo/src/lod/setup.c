@@ -57,16 +57,16 @@ static bool radix_sort(uint64_t *keys, size_t n, int lo, int hi, uint64_t *tmp)
     if (n < 2)
         return true;
     uint64_t *from = keys, *to = tmp;
-    for (int shift = lo; shift < hi; shift += 11) {
-        size_t count[2049] = {0};
+    for (int shift = lo; shift < hi; shift += LOD_RADIX_BITS) {
+        size_t count[LOD_RADIX_SIZE + 1] = {0};
         for (size_t i = 0; i < n; i++)
-            count[((from[i] >> shift) & 2047) + 1]++;
-        if (count[((from[0] >> shift) & 2047) + 1] == n)
+            count[((from[i] >> shift) & LOD_RADIX_MASK) + 1]++;
+        if (count[((from[0] >> shift) & LOD_RADIX_MASK) + 1] == n)
             continue; /* this digit is the same everywhere */
-        for (int i = 0; i < 2048; i++)
+        for (int i = 0; i < LOD_RADIX_SIZE; i++)
             count[i + 1] += count[i];
         for (size_t i = 0; i < n; i++)
-            to[count[(from[i] >> shift) & 2047]++] = from[i];
+            to[count[(from[i] >> shift) & LOD_RADIX_MASK]++] = from[i];
         uint64_t *t = from;
         from = to;
         to = t;
@@ -195,8 +195,8 @@ static void link_corners(lod *s)
     /* (Big meshes' vertices lie scattered in memory: the loops over
      * triangles fetch the vertex data a few triangles ahead.) */
     for (uint32_t c = s->nt * 3; c-- > 0;) {
-        if (c >= 32)
-            prefetch(&s->first_corner[s->tri[c - 32]]);
+        if (c >= LOD_PREFETCH_CORNERS)
+            prefetch(&s->first_corner[s->tri[c - LOD_PREFETCH_CORNERS]]);
         uint32_t v = s->tri[c];
         s->next_corner[c] = s->first_corner[v];
         s->first_corner[v] = c;
@@ -280,10 +280,10 @@ static void face_quadrics(lod *s)
         face_weight /= s->nt ? s->nt : 1;
     }
     for (uint32_t i = 0; i < s->nt; i++) {
-        for (uint32_t k = 0; i + 8 < s->nt && k < 3; k++) {
-            uint32_t ahead = s->tri[(i + 8) * 3 + k];
+        for (uint32_t k = 0; i + LOD_PREFETCH_NEAR < s->nt && k < 3; k++) {
+            uint32_t ahead = s->tri[(i + LOD_PREFETCH_NEAR) * 3 + k];
             const char *q = (const char *)&s->q[ahead];
-            prefetch(q), prefetch(q + 64), prefetch(s->area_normal + (size_t)ahead * 3);
+            prefetch(q), prefetch(q + LOD_CACHE_LINE), prefetch(s->area_normal + (size_t)ahead * 3);
             prefetch(s->pos + (size_t)ahead * 3);
         }
         const uint32_t v[3] = {s->tri[i * 3], s->tri[i * 3 + 1], s->tri[i * 3 + 2]};
@@ -326,8 +326,8 @@ static geo_status border_edges(lod *s)
     if (!uses)
         return geo_fail_oom();
     for (uint32_t a = 0; a < s->nv; a++) {
-        if (a + 8 < s->nv && s->first_corner[a + 8] != NONE)
-            prefetch(s->tri + s->first_corner[a + 8] / 3 * 3);
+        if (a + LOD_PREFETCH_NEAR < s->nv && s->first_corner[a + LOD_PREFETCH_NEAR] != NONE)
+            prefetch(s->tri + s->first_corner[a + LOD_PREFETCH_NEAR] / 3 * 3);
         uint32_t tag = ++s->tag;
         /* Neighbours met an odd number of times, and whether one was met
          * thrice: when every edge at a is used twice there is nothing to

@@ -34,7 +34,7 @@ static uint32_t grid_coord(const source_grid *g, float x, int k)
 /* The grid of the source fan triangles. (Their normals are formed again
  * where a query needs one: few are asked for, and the memory is not touched.)
  * The grid only speeds the queries up, whose answers do not depend on how
- * the triangles are binned: the cell size comes from lod_init's area. */
+ * the triangles are binned: the cell size comes from geo_lod_init's area. */
 bool geo_lod_grid_build(lod *s)
 {
     const geo_mesh *m = s->src;
@@ -197,7 +197,7 @@ static inline double slab_distance2(const source_grid *g, double x, uint32_t i, 
     return d * d;
 }
 
-/* One query of agrees_with_source_near: the centroid, the face's normal,
+/* One query of geo_lod_agrees_with_source_near: the centroid, the face's normal,
  * the sweep's running bounds, and the triangles met within a hair of the
  * nearest distance so far (the hair: `limit`, a little over `best`). */
 typedef struct near_query {
