@@ -1,7 +1,7 @@
 # The C library: one source per public header under src/, the C++ shim
 # files under shim/ only when their backend is enabled and installed.
 file(GLOB GEO_C_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c)
-foreach(f lod lod_peer options setup quadric collapse loop repair source_grid progressive pm_file)
+foreach(f lod lod_peer options setup quadric loop repair source_grid progressive pm_file)
   list(APPEND GEO_C_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/lod/${f}.c)
 endforeach()
 set(GEO_SHIM_SOURCES)

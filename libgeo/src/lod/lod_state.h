@@ -4,8 +4,8 @@
  *   quadric.c      quadrics, attribute quadrics and edge costs (with the AVX batch)
  *   options.c      the option rules shared with the peers (lod_options.h)
  *   setup.c        geo_lod_init: the state built from a mesh, step by step
- *   collapse.c     one collapse: its link condition and orientation tests, then the update
- *   loop.c         the collapse loop (geo_lod_run_until's passes)
+ *   topology.h     link condition and orientation tests of a collapse (inline into loop.c)
+ *   loop.c         the collapse loop: one collapse, and geo_lod_run_until's passes
  *   repair.c       fold repair of the result against the source
  *   source_grid.c  the nearest-surface search over the source
  *   progressive.c  progressive meshes (Hoppe 1996) built from the collapses
@@ -372,7 +372,7 @@ void geo_lod_attribute_place(lod *s, uint32_t keep, uint32_t gone, const double 
 geo_status geo_lod_init(lod *s, const geo_mesh *m, const geo_lod_options *options, geo_lod_stats *stats);
 void geo_lod_free(lod *s);
 
-/* ---- collapses (collapse.c, loop.c) -------------------------------------- */
+/* ---- collapses (loop.c) ------------------------------------------------- */
 
 /* Tries a candidate; *done asks the caller to stop (error limit), *refused
  * says the collapse was invalid where it stands (topology or orientation). */

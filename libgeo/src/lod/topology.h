@@ -1,11 +1,11 @@
-/* One collapse (book §13.8, Figures 144-145): whether it may be made -- the
- * link condition (Dey et al.), the flip test of every surviving triangle and,
- * in the deep rule, the test of the new faces against the source -- and
- * making it. The tests sit beside the collapse they guard so that the
- * compiler can specialise them into it (they run for every candidate). */
-#include <string.h>
+/* Whether a collapse keeps the surface a surface and its faces facing their
+ * way (book §13.8): the link condition (Dey et al.), the flip test of every
+ * surviving triangle, and the deep test of the new faces against the source.
+ * Inline, for the one collapse in loop.c that asks them of every candidate:
+ * the compiler specialises them into it. */
+#ifndef GEO_LOD_TOPOLOGY_H
+#define GEO_LOD_TOPOLOGY_H
 
-#include "internal/error.h"
 #include "lod/lod_state.h"
 
 #if defined(__SSE2__)
@@ -113,7 +113,7 @@ static inline bool turn_keeps_orientation(const lod *s, const vertex_move *m, ui
  * itself rather than with the area normals (coarse vertices stand for
  * regions whose normals nearly cancel). The shallow test is folded into
  * link_condition's walks. */
-static bool keeps_orientation_deep(const lod *s, uint32_t v, uint32_t other, const double p[3])
+static inline bool keeps_orientation_deep(const lod *s, uint32_t v, uint32_t other, const double p[3])
 {
     const float *pv = s->pos + (size_t)v * 3;
     const float q[3] = {(float)p[0], (float)p[1], (float)p[2]};
@@ -140,7 +140,7 @@ static bool keeps_orientation_deep(const lod *s, uint32_t v, uint32_t other, con
 
 /* Whether a has a live triangle over the two vertices of x other than b
  * (x being one of b's triangles). */
-static bool has_triangle_over(const lod *s, uint32_t a, uint32_t b, const uint32_t *x)
+static inline bool has_triangle_over(const lod *s, uint32_t a, uint32_t b, const uint32_t *x)
 {
     for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
         const uint32_t *y = s->tri + (size_t)(c / 3) * 3;
@@ -168,8 +168,8 @@ static bool has_triangle_over(const lod *s, uint32_t a, uint32_t b, const uint32
  * the collapse, with a or b moving to `to`: *turns_ok says whether all of
  * them keep their orientation (turn_keeps_orientation), which spares two
  * more walks over the same corners. */
-static bool link_condition(lod *s, uint32_t a, uint32_t b, const float to[3], bool test_turns, bool *turns_ok,
-                           uint32_t *shared, uint32_t *shared_count)
+static inline bool link_condition(lod *s, uint32_t a, uint32_t b, const float to[3], bool test_turns,
+                                  bool *turns_ok, uint32_t *shared, uint32_t *shared_count)
 {
     uint32_t tag_a = ++s->tag, tag_apex = ++s->tag;
     *shared_count = 0;
@@ -227,148 +227,4 @@ static bool link_condition(lod *s, uint32_t a, uint32_t b, const float to[3], bo
     return *shared_count > 0;
 }
 
-/* Drops dead triangles' corners from the list at *link on, and marks the
- * rest changed: each vertex of their triangles sees its refusals expire,
- * and both of the triangle's edges at the corner's vertex are to be
- * costed again. Corners of the removed vertex (repoint) are pointed at
- * keep first. Returns the list's end. */
-static inline uint32_t *refresh_corners(lod *s, uint32_t *link, uint32_t keep, bool repoint)
-{
-    for (uint32_t cn; (cn = *link) != NONE;) {
-        uint32_t t = cn / 3, j = cn - t * 3;
-        uint32_t *x = s->tri + (size_t)t * 3;
-        if (x[0] == NONE) {
-            *link = s->next_corner[cn];
-            continue;
-        }
-        link = &s->next_corner[cn];
-        if (repoint)
-            x[j] = keep;
-        /* keep's own is stamped already */
-        s->ring_touched[x[next_in_tri[j]]] = s->clock;
-        s->ring_touched[x[prev_in_tri[j]]] = s->clock;
-        /* Every edge at keep is in one of these faces, named by keep's
-         * corner (keep -> next) or the one before it (prev -> keep). */
-        s->corner_cost[cn] = NAN;
-        s->corner_cost[t * 3 + prev_in_tri[j]] = NAN;
-    }
-    return link;
-}
-
-static void lerp_attributes(lod *s, uint32_t keep, uint32_t gone, const double p[3])
-{
-    const float *pk = s->pos + (size_t)keep * 3, *pg = s->pos + (size_t)gone * 3;
-    double d[3] = {(double)pg[0] - pk[0], (double)pg[1] - pk[1], (double)pg[2] - pk[2]};
-    double len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    double t = len2 > 0 ? ((p[0] - pk[0]) * d[0] + (p[1] - pk[1]) * d[1] + (p[2] - pk[2]) * d[2]) / len2 : 0;
-    t = t < 0 ? 0 : (t > 1 ? 1 : t);
-    float u = (float)t;
-    if (s->uvs)
-        for (int k = 0; k < 2; k++)
-            s->uvs[(size_t)keep * 2 + k] += u * (s->uvs[(size_t)gone * 2 + k] - s->uvs[(size_t)keep * 2 + k]);
-    if (s->colors)
-        for (int k = 0; k < 4; k++)
-            s->colors[(size_t)keep * 4 + k] += u * (s->colors[(size_t)gone * 4 + k] - s->colors[(size_t)keep * 4 + k]);
-    if (s->normals) {
-        float *n = s->normals + (size_t)keep * 3;
-        const float *g = s->normals + (size_t)gone * 3;
-        for (int k = 0; k < 3; k++)
-            n[k] += u * (g[k] - n[k]);
-        float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        if (len > 0)
-            for (int k = 0; k < 3; k++)
-                n[k] /= len;
-    }
-}
-
-/* Tries a candidate under `rule`; *done asks the caller to stop (error
- * limit), *refused says the collapse was invalid where it stands (topology
- * or orientation). */
-geo_status geo_lod_try_collapse(lod *s, candidate c, collapse_rule rule, bool *done, bool *refused)
-{
-    *done = false;
-    *refused = false;
-    uint32_t a = c.a, b = c.b;
-    if (s->dead[a] || s->dead[b] || s->touched[a] > c.stamp || s->touched[b] > c.stamp)
-        return GEO_OK; /* stale */
-    double p[3];
-    uint32_t keep;
-    double cost = edge_cost(s, a, b, p, &keep);
-    if (!isfinite(cost))
-        return GEO_OK;
-    uint32_t gone = keep == a ? b : a;
-    uint32_t shared[2], shared_count;
-    const float to[3] = {(float)p[0], (float)p[1], (float)p[2]};
-    bool turns_ok;
-    /* An interior edge joining two boundary vertices would pinch the surface. */
-    if (!link_condition(s, a, b, to, !rule.deep, &turns_ok, shared, &shared_count) ||
-        (s->border[a] && s->border[b] && shared_count == 2)) {
-        if (s->stats)
-            s->stats->rejected_topology++;
-        *refused = true;
-        return GEO_OK;
-    }
-    double weight = s->q[a].w + s->q[b].w;
-    double error = sqrt(cost / (weight > LOD_WEIGHT_FLOOR ? weight : LOD_WEIGHT_FLOOR)); /* fmax, without the call */
-    if (rule.deep && turns_ok)
-        turns_ok = keeps_orientation_deep(s, gone, keep, p) && keeps_orientation_deep(s, keep, gone, p);
-    if (!turns_ok) {
-        if (s->stats)
-            s->stats->rejected_flip++;
-        *refused = true;
-        return GEO_OK;
-    }
-    if (rule.max_error > 0 && error > rule.max_error) {
-        *done = true; /* signals the caller to stop */
-        return GEO_OK;
-    }
-    if (s->stats && error > s->stats->error)
-        s->stats->error = error;
-    s->worst = error > s->worst ? error : s->worst;
-
-    s->clock++;
-    if (s->opt.mode == GEO_LOD_COLLAPSE && (s->uvs || s->colors || s->normals)) /* else nothing to blend */
-        lerp_attributes(s, keep, gone, p);
-    if (s->attr_channels) {
-        if (s->opt.mode == GEO_LOD_COLLAPSE && !s->locked[keep]) {
-            geo_lod_attribute_place(s, keep, gone, p);
-        } else {
-            double *qk = s->attr_q + (size_t)keep * s->attr_stride;
-            const double *qg = s->attr_q + (size_t)gone * s->attr_stride;
-            for (uint32_t i = 0; i < s->attr_stride; i++)
-                qk[i] += qg[i];
-        }
-    }
-    for (int k = 0; k < 3; k++)
-        s->pos[(size_t)keep * 3 + k] = (float)p[k];
-    quadric_sum(&s->q[keep], &s->q[keep], &s->q[gone]);
-    for (int k = 0; k < 3; k++)
-        s->area_normal[(size_t)keep * 3 + k] += s->area_normal[(size_t)gone * 3 + k];
-    s->border[keep] |= s->border[gone];
-    s->dead[gone] = 1;
-    s->touched[keep] = s->clock;
-    for (uint32_t i = 0; i < shared_count; i++)
-        s->tri[shared[i] * 3] = NONE;
-    s->live_tris -= shared_count;
-    /* The removed vertex's corners, pointed at keep, go in front of keep's
-     * own; the walks drop the removed triangles' corners on the way (all
-     * the dead ones left, link_condition having pruned the rest). Whether
-     * a collapse is valid depends on the triangles around its ends, so
-     * every vertex of keep's new ring sees its refusals expire. */
-    s->ring_touched[keep] = s->clock;
-    uint32_t keep_list = s->first_corner[keep];
-    s->first_corner[keep] = s->first_corner[gone];
-    s->first_corner[gone] = NONE;
-    uint32_t *end = refresh_corners(s, &s->first_corner[keep], keep, true);
-    *end = keep_list;
-    refresh_corners(s, end, keep, false);
-    if (s->records) {
-        s->records[s->record_count].removed = gone;
-        s->records[s->record_count].kept = keep;
-        s->record_count++;
-    }
-    if (s->stats)
-        s->stats->collapses++;
-    *done = false;
-    return GEO_OK;
-}
+#endif
