@@ -108,6 +108,9 @@ geo_status geo_lod_progressive(const geo_mesh *mesh, const geo_lod_options *opti
 uint32_t geo_progressive_triangle_count(const geo_progressive_mesh *pm, uint32_t vertex_count);
 /* Extracts level `vertex_count` as a standalone mesh. */
 geo_status geo_progressive_extract(const geo_progressive_mesh *pm, uint32_t vertex_count, geo_mesh **out);
+/* Frees the progressive mesh, which with its arrays comes from its mesh's
+ * allocator (the arrays sized by the mesh's vertex and face counts, so those
+ * must not change while it lives). */
 void geo_progressive_destroy(geo_progressive_mesh *pm);
 
 /* The .pm text format of a progressive mesh: "geopm 1", "vertices N base B
