@@ -3,6 +3,9 @@
 file(GLOB GEO_C_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c)
 # Private helpers with code of their own (src/internal/), listed one by one.
 list(APPEND GEO_C_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/internal/hash_table.c)
+foreach(f lod lod_peer options setup quadric loop repair source_grid progressive pm_file)
+  list(APPEND GEO_C_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/lod/${f}.c)
+endforeach()
 set(GEO_SHIM_SOURCES)
 set(GEO_PRIVATE_LIBS m)   # plain library names, so the exported targets stay relocatable
 set(GEO_PRIVATE_DEFINES)
