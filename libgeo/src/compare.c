@@ -7,6 +7,7 @@
 #include <time.h>
 
 #include "geo/compare.h"
+#include "internal/closest_point.h"
 #include "internal/error.h"
 
 geo_compare_options geo_compare_options_default(void)
@@ -217,68 +218,6 @@ void geo_mesh_bvh_destroy(geo_mesh_bvh *b)
     free(b);
 }
 
-/* Closest point on triangle abc to p (Ericson, Real-Time Collision
- * Detection, 5.1.5), in double; returns the squared distance. */
-static double closest_on_triangle(const double p[3], const float *t, double q[3])
-{
-    double a[3], b[3], c[3], ab[3], ac[3], ap[3];
-    for (int k = 0; k < 3; k++) {
-        a[k] = t[k], b[k] = t[3 + k], c[k] = t[6 + k];
-        ab[k] = b[k] - a[k], ac[k] = c[k] - a[k], ap[k] = p[k] - a[k];
-    }
-#define DOT(x, y) ((x)[0] * (y)[0] + (x)[1] * (y)[1] + (x)[2] * (y)[2])
-    double d1 = DOT(ab, ap), d2 = DOT(ac, ap);
-    double v, w;
-    if (d1 <= 0 && d2 <= 0) {
-        memcpy(q, a, sizeof a);
-        goto done;
-    }
-    double bp[3] = {p[0] - b[0], p[1] - b[1], p[2] - b[2]};
-    double d3 = DOT(ab, bp), d4 = DOT(ac, bp);
-    if (d3 >= 0 && d4 <= d3) {
-        memcpy(q, b, sizeof b);
-        goto done;
-    }
-    double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-        v = d1 / (d1 - d3);
-        for (int k = 0; k < 3; k++)
-            q[k] = a[k] + v * ab[k];
-        goto done;
-    }
-    double cp[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]};
-    double d5 = DOT(ab, cp), d6 = DOT(ac, cp);
-    if (d6 >= 0 && d5 <= d6) {
-        memcpy(q, c, sizeof c);
-        goto done;
-    }
-    double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-        w = d2 / (d2 - d6);
-        for (int k = 0; k < 3; k++)
-            q[k] = a[k] + w * ac[k];
-        goto done;
-    }
-    double va = d3 * d6 - d5 * d4;
-    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-        w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        for (int k = 0; k < 3; k++)
-            q[k] = b[k] + w * (c[k] - b[k]);
-        goto done;
-    }
-    {
-        double denom = 1.0 / (va + vb + vc);
-        v = vb * denom;
-        w = vc * denom;
-        for (int k = 0; k < 3; k++)
-            q[k] = a[k] + ab[k] * v + ac[k] * w;
-    }
-done:;
-    double d[3] = {p[0] - q[0], p[1] - q[1], p[2] - q[2]};
-    return DOT(d, d);
-#undef DOT
-}
-
 static double box_distance2(const bvh_node *n, const double p[3])
 {
     double d2 = 0;
@@ -304,7 +243,8 @@ static double nearest2(const geo_mesh_bvh *b, const float pf[3], uint32_t *slot,
         if (n->count) {
             for (uint32_t i = n->first; i < n->first + n->count; i++) {
                 double q[3];
-                double d2 = closest_on_triangle(p, b->tri + (size_t)i * 9, q);
+                const float *t = b->tri + (size_t)i * 9;
+                double d2 = geo_closest_point_triangle(p, t, t + 3, t + 6, q);
                 if (d2 < best) {
                     best = d2;
                     best_tri = i;
