@@ -66,29 +66,29 @@ int main(void)
         int runs = files[f].binary ? RUNS : 3;
         uint32_t vertices = 0, faces = 0, peer_vertices = 0;
         for (int r = 0; r < runs; r++) {
-            double t = bench_cpu_seconds();
+            double t = geo_cpu_seconds();
             if (geo_mesh_write(path, m, &wo)) {
                 fprintf(stderr, "bench_formats: %s\n", geo_last_error());
                 return 1;
             }
-            write[r] = bench_cpu_seconds() - t;
-            t = bench_cpu_seconds();
+            write[r] = geo_cpu_seconds() - t;
+            t = geo_cpu_seconds();
             geo_mesh *back;
             if (geo_mesh_read(path, NULL, &back, NULL)) {
                 fprintf(stderr, "bench_formats: %s\n", geo_last_error());
                 return 1;
             }
-            read[r] = bench_cpu_seconds() - t;
+            read[r] = geo_cpu_seconds() - t;
             vertices = back->vertex_count;
             faces = back->face_count;
             geo_mesh_destroy(back);
-            t = bench_cpu_seconds();
+            t = geo_cpu_seconds();
             const struct aiScene *s = aiImportFile(path, 0);
-            peer[r] = bench_cpu_seconds() - t;
+            peer[r] = geo_cpu_seconds() - t;
             aiReleaseImport(s);
-            t = bench_cpu_seconds();
+            t = geo_cpu_seconds();
             s = aiImportFile(path, aiProcess_JoinIdenticalVertices);
-            peer_join[r] = bench_cpu_seconds() - t;
+            peer_join[r] = geo_cpu_seconds() - t;
             peer_vertices = s && s->mNumMeshes ? s->mMeshes[0]->mNumVertices : 0;
             aiReleaseImport(s);
         }

@@ -408,9 +408,9 @@ Sample run_child(const std::function<void(Sample &)> &fn)
 }
 
 struct Clock {
-    double cpu = bench_cpu_seconds(), wall = bench_wall_seconds();
-    double cpu_elapsed() const { return bench_cpu_seconds() - cpu; }
-    double wall_elapsed() const { return bench_wall_seconds() - wall; }
+    double cpu = geo_cpu_seconds(), wall = geo_wall_seconds();
+    double cpu_elapsed() const { return geo_cpu_seconds() - cpu; }
+    double wall_elapsed() const { return geo_wall_seconds() - wall; }
 };
 
 double mb(uint64_t bytes) { return bytes / (1024.0 * 1024.0); }
@@ -639,7 +639,7 @@ Sample run_convert(const std::string &geo, const std::string &in, const std::str
     s.verified = -1;
     fflush(stdout);
     fflush(stderr);
-    double w0 = bench_wall_seconds();
+    double w0 = geo_wall_seconds();
     pid_t pid = fork();
     if (pid == 0) {
         int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -660,7 +660,7 @@ Sample run_convert(const std::string &geo, const std::string &in, const std::str
     int status = 0;
     struct rusage ru;
     wait4(pid, &status, 0, &ru);
-    s.wall = bench_wall_seconds() - w0;
+    s.wall = geo_wall_seconds() - w0;
     s.cpu = ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6 + ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6;
     s.rss_mb = ru.ru_maxrss / 1024.0;
     s.written_bytes = file_size(out);

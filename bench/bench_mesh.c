@@ -87,10 +87,10 @@ static void report(const char *name, timing *t, double peer)
 
 #define MEASURE(t, r, body)                                                      \
     do {                                                                         \
-        double c0_ = bench_cpu_seconds(), w0_ = bench_wall_seconds();            \
+        double c0_ = geo_cpu_seconds(), w0_ = geo_wall_seconds();                \
         body;                                                                    \
-        (t).cpu[r] = bench_cpu_seconds() - c0_;                                  \
-        (t).wall[r] = bench_wall_seconds() - w0_;                                \
+        (t).cpu[r] = geo_cpu_seconds() - c0_;                                    \
+        (t).wall[r] = geo_wall_seconds() - w0_;                                  \
     } while (0)
 
 int main(void)

@@ -193,36 +193,36 @@ static void phases(const char *input)
     char out[PATH_MAX];
     snprintf(out, sizeof out, "%s/bench_render_phases.png", bench_cache_dir());
     for (int run = 0; run < RUNS; run++) {
-        double c0 = bench_cpu_seconds();
+        double c0 = geo_cpu_seconds();
         geo_mesh *mesh;
         if (geo_mesh_read(input, NULL, &mesh, NULL))
             return;
-        double c1 = bench_cpu_seconds();
+        double c1 = geo_cpu_seconds();
         geo_render_context *ctx;
         if (geo_render_context_create(GEO_RENDER_BACKEND_AUTO, 512, 512, 4, &ctx)) {
             printf("-- phases: skipped (%s)\n", geo_last_error());
             geo_mesh_destroy(mesh);
             return;
         }
-        double c2 = bench_cpu_seconds();
+        double c2 = geo_cpu_seconds();
         geo_renderer *r;
         if (geo_renderer_create(geo_render_context_gl(ctx), &r))
             return;
-        double c3 = bench_cpu_seconds();
+        double c3 = geo_cpu_seconds();
         if (geo_renderer_upload(r, mesh))
             return;
-        double c4 = bench_cpu_seconds();
+        double c4 = geo_cpu_seconds();
         geo_render_context_bind(ctx);
         geo_render_options o = geo_render_options_default();
         geo_renderer_draw(r, &o, 512, 512);
         geo_render_context_gl(ctx)->Finish();
-        double c5 = bench_cpu_seconds();
+        double c5 = geo_cpu_seconds();
         geo_image *img;
         if (geo_render_context_read(ctx, &img))
             return;
-        double c6 = bench_cpu_seconds();
+        double c6 = geo_cpu_seconds();
         geo_image_write(out, img, GEO_IMAGE_PNG);
-        double c7 = bench_cpu_seconds();
+        double c7 = geo_cpu_seconds();
         geo_image_destroy(img);
         geo_renderer_destroy(r);
         geo_render_context_destroy(ctx);
@@ -257,21 +257,21 @@ static void frame_loop(const geo_mesh *mesh, const char *label, geo_render_reord
         return;
     }
     geo_renderer_set_reorder(r, reorder);
-    double u0 = bench_cpu_seconds();
+    double u0 = geo_cpu_seconds();
     geo_renderer_upload(r, mesh);
-    double upload = bench_cpu_seconds() - u0;
+    double upload = geo_cpu_seconds() - u0;
     geo_render_context_bind(ctx);
     const geo_gl *gl = geo_render_context_gl(ctx);
     double wall[FRAMES], cpu[FRAMES];
     for (int f = -1; f < FRAMES; f++) { /* frame -1 compiles the shaders */
         geo_render_options o = geo_render_options_default();
         o.spin_degrees = 360.0f * (float)(f + 1) / FRAMES;
-        double w0 = bench_wall_seconds(), c0 = bench_cpu_seconds();
+        double w0 = geo_wall_seconds(), c0 = geo_cpu_seconds();
         geo_renderer_draw(r, &o, 800, 600);
         gl->Finish();
         if (f >= 0) {
-            wall[f] = (bench_wall_seconds() - w0) * 1e3;
-            cpu[f] = (bench_cpu_seconds() - c0) * 1e3;
+            wall[f] = (geo_wall_seconds() - w0) * 1e3;
+            cpu[f] = (geo_cpu_seconds() - c0) * 1e3;
         }
     }
     printf("   %-34s %9.1f %9.1f %9.3f\n", label, bench_median(wall, FRAMES), bench_median(cpu, FRAMES), upload);
@@ -305,9 +305,9 @@ static void frames(const char *input)
             break;
         geo_lod_options lo = geo_lod_options_default();
         lo.target_triangles = reduced[i];
-        double c0 = bench_cpu_seconds();
+        double c0 = geo_cpu_seconds();
         geo_status s = geo_lod_simplify(copy, &lo, NULL);
-        double simplify = bench_cpu_seconds() - c0;
+        double simplify = geo_cpu_seconds() - c0;
         if (!s) {
             char label[96];
             snprintf(label, sizeof label, "reduced %uk, 1 sample (%.1f s)", (unsigned)(reduced[i] / 1000), simplify);
@@ -470,13 +470,13 @@ static void cache_order(const char *path, const char *label, bool shuffle)
     uint32_t *ours = malloc(n * sizeof *ours), *peer = malloc(n * sizeof *peer);
     double t_ours[RUNS], t_peer[RUNS];
     for (int i = 0; i < RUNS; i++) {
-        double c0 = bench_cpu_seconds();
+        double c0 = geo_cpu_seconds();
         geo_mesh_optimize_vertex_cache(ours, mesh->indices, n, nv, NULL, NULL);
-        t_ours[i] = bench_cpu_seconds() - c0;
+        t_ours[i] = geo_cpu_seconds() - c0;
 #ifdef GEO_BENCH_HAVE_MESHOPT
-        c0 = bench_cpu_seconds();
+        c0 = geo_cpu_seconds();
         meshopt_optimizeVertexCache(peer, mesh->indices, n, nv);
-        t_peer[i] = bench_cpu_seconds() - c0;
+        t_peer[i] = geo_cpu_seconds() - c0;
 #else
         t_peer[i] = 0;
 #endif

@@ -51,7 +51,7 @@ int main(int argc, char **argv)
         runs = 1;
     double t[16], c0, sink = 0.0;
     geo_heightfield *map;
-    double before = bench_cpu_seconds();
+    double before = geo_cpu_seconds();
     if (geo_heightfield_create(NULL, N, N, 0, &map)) {
         fprintf(stderr, "bench_terrain: %s\n", geo_last_error());
         return 1;
@@ -60,70 +60,70 @@ int main(int argc, char **argv)
     perlin.octaves = 1;
     fbm.octaves = 6;
     /* The first run pays the page faults of the fresh 64 MiB map. */
-    c0 = bench_cpu_seconds();
+    c0 = geo_cpu_seconds();
     geo_terrain_noise(map, &perlin, 16.0f, false, 1);
-    double first = bench_cpu_seconds() - c0 + (c0 - before);
+    double first = geo_cpu_seconds() - c0 + (c0 - before);
     sink += checksum(map->data, (size_t)N * N);
 
     printf("%-34s %12s %12s %10s\n", "4096^2 float map, 1 thread", "libgeo ms", "stb_perlin ms", "ratio");
     for (int i = 0; i < runs; i++) {
-        c0 = bench_cpu_seconds();
+        c0 = geo_cpu_seconds();
         geo_terrain_noise(map, &perlin, 16.0f, false, 1);
-        t[i] = (bench_cpu_seconds() - c0) * 1e3;
+        t[i] = (geo_cpu_seconds() - c0) * 1e3;
     }
     sink += checksum(map->data, (size_t)N * N);
     double geo_perlin = median_of(t, runs);
     int stb_runs = runs < 3 ? runs : 3;
     for (int i = 0; i < stb_runs; i++) {
-        c0 = bench_cpu_seconds();
+        c0 = geo_cpu_seconds();
         stb_fill(map->data, 0);
-        t[i] = (bench_cpu_seconds() - c0) * 1e3;
+        t[i] = (geo_cpu_seconds() - c0) * 1e3;
     }
     sink += checksum(map->data, (size_t)N * N);
     double stb_perlin = median_of(t, stb_runs);
     printf("%-34s %12.1f %12.1f %9.1fx\n", "Perlin 2D fill", geo_perlin, stb_perlin, stb_perlin / geo_perlin);
 
     for (int i = 0; i < runs; i++) {
-        c0 = bench_cpu_seconds();
+        c0 = geo_cpu_seconds();
         geo_terrain_noise(map, &fbm, 16.0f, false, 1);
-        t[i] = (bench_cpu_seconds() - c0) * 1e3;
+        t[i] = (geo_cpu_seconds() - c0) * 1e3;
     }
     sink += checksum(map->data, (size_t)N * N);
     double geo_fbm = median_of(t, runs);
     int stb_fbm_runs = runs < 2 ? runs : 2;
     for (int i = 0; i < stb_fbm_runs; i++) {
-        c0 = bench_cpu_seconds();
+        c0 = geo_cpu_seconds();
         stb_fill(map->data, 1);
-        t[i] = (bench_cpu_seconds() - c0) * 1e3;
+        t[i] = (geo_cpu_seconds() - c0) * 1e3;
     }
     sink += checksum(map->data, (size_t)N * N);
     double stb_fbm = median_of(t, stb_fbm_runs);
     printf("%-34s %12.1f %12.1f %9.1fx\n", "fBm, 6 octaves", geo_fbm, stb_fbm, stb_fbm / geo_fbm);
 
     for (int i = 0; i < runs; i++) {
-        c0 = bench_cpu_seconds();
+        c0 = geo_cpu_seconds();
         if (geo_terrain_fft(map, 2.0f, 1)) {
             fprintf(stderr, "bench_terrain: %s\n", geo_last_error());
             return 1;
         }
-        t[i] = (bench_cpu_seconds() - c0) * 1e3;
+        t[i] = (geo_cpu_seconds() - c0) * 1e3;
     }
     sink += checksum(map->data, (size_t)N * N);
     printf("%-34s %12.1f %12s\n", "FFT 1/f^2 synthesis (ESTIMATE plan)", median_of(t, runs), "-");
     geo_heightfield_destroy(map);
 
     geo_heightfield *ds;
-    c0 = bench_cpu_seconds();
+    c0 = geo_cpu_seconds();
     if (geo_heightfield_create(NULL, N + 1, N + 1, 0, &ds)) {
         fprintf(stderr, "bench_terrain: %s\n", geo_last_error());
         return 1;
     }
     geo_terrain_diamond_square(ds, 4.0f, false, 1);
-    double ds_first = (bench_cpu_seconds() - c0) * 1e3;
+    double ds_first = (geo_cpu_seconds() - c0) * 1e3;
     for (int i = 0; i < runs; i++) {
-        c0 = bench_cpu_seconds();
+        c0 = geo_cpu_seconds();
         geo_terrain_diamond_square(ds, 4.0f, false, 1 + i);
-        t[i] = (bench_cpu_seconds() - c0) * 1e3;
+        t[i] = (geo_cpu_seconds() - c0) * 1e3;
     }
     sink += checksum(ds->data, (size_t)(N + 1) * (N + 1));
     printf("%-34s %12.1f %12s\n", "diamond-square 4097^2", median_of(t, runs), "-");

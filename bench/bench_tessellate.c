@@ -127,13 +127,13 @@ static double measure(work_fn fn, void *ctx)
     for (int r = 0; r < RUNS; r++) {
         /* batches that double, so reading the clock (a system call) stays out of short calls */
         uint64_t reps = 0, batch = 1;
-        double t0 = bench_cpu_seconds(), t1;
+        double t0 = geo_cpu_seconds(), t1;
         do {
             for (uint64_t i = 0; i < batch; i++)
                 fn(ctx);
             reps += batch;
             batch *= 2;
-            t1 = bench_cpu_seconds();
+            t1 = geo_cpu_seconds();
         } while (t1 - t0 < 0.03);
         t[r] = (t1 - t0) / (double)reps;
     }
@@ -473,7 +473,7 @@ static void bench_pn(void)
         /* direct evaluation of the paper's sums, as the reference */
         double td;
         {
-            double t0 = bench_cpu_seconds(), t1;
+            double t0 = geo_cpu_seconds(), t1;
             uint32_t reps = 0;
             do {
                 for (uint32_t t = 0; t < count; t++)
@@ -484,7 +484,7 @@ static void bench_pn(void)
                             sink += (float)(q[0] + qn[0]);
                         }
                 reps++;
-                t1 = bench_cpu_seconds();
+                t1 = geo_cpu_seconds();
             } while (t1 - t0 < 0.1);
             td = (t1 - t0) / reps;
         }

@@ -70,19 +70,19 @@ int main()
                 m->face_count, runs);
     double geo_validate[runs], om_build[runs], geo_normals[runs], om_normals[runs];
     for (int r = 0; r < runs; r++) {
-        double t = bench_cpu_seconds();
+        double t = geo_cpu_seconds();
         geo_mesh_report rep;
         geo_mesh_validate(m, &rep);
-        geo_validate[r] = bench_cpu_seconds() - t;
+        geo_validate[r] = geo_cpu_seconds() - t;
 
-        t = bench_cpu_seconds();
+        t = geo_cpu_seconds();
         {
             OMesh om;
             build(m, om);
             size_t boundary = 0;
             for (auto e : om.edges())
                 boundary += om.is_boundary(e);
-            om_build[r] = bench_cpu_seconds() - t;
+            om_build[r] = geo_cpu_seconds() - t;
             if (boundary != rep.boundary_edges || om.n_edges() != rep.edges) {
                 std::fprintf(stderr, "edge counts disagree: %zu/%zu vs %llu/%llu\n", boundary, om.n_edges(),
                              (unsigned long long)rep.boundary_edges, (unsigned long long)rep.edges);
@@ -90,14 +90,14 @@ int main()
             }
             om.request_face_normals();
             om.request_vertex_normals();
-            t = bench_cpu_seconds();
+            t = geo_cpu_seconds();
             om.update_normals();
-            om_normals[r] = bench_cpu_seconds() - t;
+            om_normals[r] = geo_cpu_seconds() - t;
         }
         geo_normal_options no = geo_normal_options_default();
-        t = bench_cpu_seconds();
+        t = geo_cpu_seconds();
         geo_mesh_compute_normals(m, &no);
-        geo_normals[r] = bench_cpu_seconds() - t;
+        geo_normals[r] = geo_cpu_seconds() - t;
     }
     double gv = bench_median(geo_validate, runs), ob = bench_median(om_build, runs);
     double gn = bench_median(geo_normals, runs), on = bench_median(om_normals, runs);

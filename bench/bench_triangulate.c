@@ -188,9 +188,9 @@ int main(void)
         for (int i = 0; i < n; i++) {
             double t[RUNS];
             for (int r = 0; r < RUNS; r++) {
-                double c0 = bench_cpu_seconds();
+                double c0 = geo_cpu_seconds();
                 run_libgeo(fx + i, 1, GEO_TRIANGULATE_EAR);
-                t[r] = bench_cpu_seconds() - c0;
+                t[r] = geo_cpu_seconds() - c0;
             }
             printf("  %-24s %8u points %8.3f ms\n", fx[i].name, fx[i].offsets[fx[i].rings], bench_median(t, RUNS) * 1e3);
         }
@@ -217,18 +217,18 @@ int main(void)
     long ear_tris = 0, cdt_tris = 0;
     double ear_t[RUNS], cdt_t[RUNS];
     for (int r = 0; r < RUNS; r++) {
-        double c0 = bench_cpu_seconds();
+        double c0 = geo_cpu_seconds();
         ear_tris = run_libgeo(fx, n, GEO_TRIANGULATE_EAR);
-        double c1 = bench_cpu_seconds();
+        double c1 = geo_cpu_seconds();
         ear_t[r] = c1 - c0;
         if (have_cdt) {
             cdt_tris = run_libgeo(fx, n, GEO_TRIANGULATE_CDT);
-            cdt_t[r] = bench_cpu_seconds() - c1;
+            cdt_t[r] = geo_cpu_seconds() - c1;
         }
 #ifdef GEO_BENCH_HAVE_GLU
-        double c2 = bench_cpu_seconds();
+        double c2 = geo_cpu_seconds();
         glu_tris = run_glu(fx, n, xyz);
-        glu_t[r] = bench_cpu_seconds() - c2;
+        glu_t[r] = geo_cpu_seconds() - c2;
 #endif
     }
     double ear = bench_median(ear_t, RUNS);

@@ -9,7 +9,6 @@
 #include <string.h>
 #include <strings.h>
 #include <sys/stat.h>
-#include <time.h>
 
 #include "cli.h"
 #include "geo/io.h"
@@ -237,11 +236,9 @@ static int run(int argc, char **argv)
     for (size_t i = 0; i < count; i++) {
         if (!commands[i]->demo)
             continue;
-        struct timespec t0, t1;
-        clock_gettime(CLOCK_MONOTONIC, &t0);
+        double t0 = geo_wall_seconds();
         int rc = commands[i]->demo(dir, stdout);
-        clock_gettime(CLOCK_MONOTONIC, &t1);
-        double ms = (t1.tv_sec - t0.tv_sec) * 1e3 + (t1.tv_nsec - t0.tv_nsec) / 1e6;
+        double ms = (geo_wall_seconds() - t0) * 1e3;
         if (rc) {
             fprintf(stderr, "geo demo: %s example failed (exit %d)\n", commands[i]->name, rc);
             worst = rc;

@@ -5,7 +5,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "cli.h"
 #include "geo/mesh.h"
@@ -97,14 +96,6 @@ static void frame_path(char *buf, size_t size, const char *path, uint32_t frame)
     if (!dot || (slash && dot < slash))
         dot = path + strlen(path);
     snprintf(buf, size, "%.*s_%03u%s", (int)(dot - path), path, frame, dot);
-}
-
-/* CPU time of the whole process, GL driver threads included. */
-static double seconds(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
 }
 
 /* One context and renderer for a batch of images. */
@@ -241,7 +232,7 @@ static int run(int argc, char **argv)
     if (strcmp(output, "-") == 0 && frames)
         return cli_usage_error("render", "--turntable writes several files; give a file name");
 
-    double t0 = seconds();
+    double t0 = geo_cpu_seconds(); /* the whole process, GL driver threads included */
     geo_mesh *mesh;
     int rc = cli_read_mesh("render", argv[optind], format, quiet || json, &mesh, NULL);
     if (rc)
@@ -251,16 +242,16 @@ static int run(int argc, char **argv)
         geo_mesh_destroy(mesh);
         return CLI_EXIT_DATA;
     }
-    double t_read = seconds();
+    double t_read = geo_cpu_seconds();
     render_target s;
     geo_status st = target_start(&s, backend, width, height, samples);
     if (st) {
         geo_mesh_destroy(mesh);
         return cli_fail("render", st);
     }
-    double t_context = seconds();
+    double t_context = geo_cpu_seconds();
     st = geo_renderer_upload(s.renderer, mesh);
-    double t_upload = seconds();
+    double t_upload = geo_cpu_seconds();
     uint64_t triangles = geo_mesh_triangle_count(mesh);
     geo_render_upload_stats upload_stats;
     geo_renderer_upload_stats(s.renderer, &upload_stats);
@@ -280,7 +271,7 @@ static int run(int argc, char **argv)
         if (!st)
             written++;
     }
-    double t_done = seconds();
+    double t_done = geo_cpu_seconds();
     geo_render_backend used = geo_render_context_backend(s.context);
     char renderer_name[256];
     snprintf(renderer_name, sizeof renderer_name, "%s", geo_render_context_renderer(s.context));

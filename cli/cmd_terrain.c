@@ -6,7 +6,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "cli.h"
 #include "geo/io.h"
@@ -381,8 +380,7 @@ static int write_pyramid(const terrain_args *a, uint32_t size, cli_json *j)
 
 static int run_terrain(const terrain_args *a)
 {
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    double t0 = geo_wall_seconds();
     geo_heightfield *f;
     geo_terrain_stats st;
     geo_status s = geo_terrain_generate(&a->gen, &f, &st);
@@ -407,8 +405,7 @@ static int run_terrain(const terrain_args *a)
         geo_heightfield_destroy(f);
         return cli_fail("terrain", s);
     }
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    double seconds = (double)(t1.tv_sec - t0.tv_sec) + (double)(t1.tv_nsec - t0.tv_nsec) * 1e-9;
+    double seconds = geo_wall_seconds() - t0;
     geo_heightfield_summary sum;
     geo_heightfield_summarize(f, &sum);
     double beta = NAN;

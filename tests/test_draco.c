@@ -8,7 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -336,11 +335,11 @@ static double slowest_decode;
 static void decode_any(const void *data, size_t size, uint32_t *accepted)
 {
     geo_mesh *d;
-    clock_t t0 = clock();
+    double t0 = geo_cpu_seconds();
     geo_read_options o = geo_read_options_default();
     o.memory_limit = 64u << 20;
     geo_status s = geo_draco_decode(data, size, "bad.drc", &o, &d);
-    double dt = (double)(clock() - t0) / CLOCKS_PER_SEC;
+    double dt = geo_cpu_seconds() - t0;
     if (dt > slowest_decode)
         slowest_decode = dt;
     if (s == GEO_OK) {
@@ -399,9 +398,9 @@ static void test_malformed(void **state)
     /* a header declaring 10^9 faces fails before anything is allocated */
     static const unsigned char huge[] = {'D', 'R', 'A', 'C', 'O', 2, 2, 1, 1, 0, 0, 2,
                                          0x80, 0x80, 0x80, 0x01, 0x80, 0x94, 0xeb, 0xdc, 0x03, 0, 0, 0};
-    clock_t t0 = clock();
+    double t0 = geo_cpu_seconds();
     assert_int_equal(geo_draco_decode(huge, sizeof huge, "huge.drc", NULL, &m), GEO_ERR_LIMIT);
-    assert_true(clock() - t0 < CLOCKS_PER_SEC / 10);
+    assert_true(geo_cpu_seconds() - t0 < 0.1);
     assert_non_null(strstr(geo_last_error(), "1000000000 faces"));
 
     /* through the generic reader */

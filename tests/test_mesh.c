@@ -9,7 +9,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "geo/vecmath.h"
 
@@ -183,11 +182,6 @@ static geo_mesh_report validate(const geo_mesh *m)
     geo_mesh_report r;
     assert_geo_ok(geo_mesh_validate(m, &r));
     return r;
-}
-
-static double cpu_seconds(void)
-{
-    return (double)clock() / CLOCKS_PER_SEC;
 }
 
 static double angle_between(const float *a, const double *b)
@@ -1189,36 +1183,36 @@ static void test_big_grid(void **state)
     uint32_t n = SANITIZED ? 354 : 708;
     geo_mesh *m = make_grid(n, n);
     uint64_t tris = (uint64_t)2 * n * n;
-    double t0 = cpu_seconds();
+    double t0 = geo_cpu_seconds();
     geo_mesh_report r = validate(m);
-    double t_validate = cpu_seconds() - t0;
+    double t_validate = geo_cpu_seconds() - t0;
     assert_int_equal(r.boundary_edges, 4 * n);
     assert_int_equal(r.euler, 1);
     assert_int_equal(r.components, 1);
     assert_int_equal(r.faces, tris);
 
     geo_mesh *soup = make_soup(m);
-    t0 = cpu_seconds();
+    t0 = geo_cpu_seconds();
     geo_weld_stats st;
     assert_geo_ok(geo_mesh_weld(soup, NULL, NULL, &st));
-    double t_weld = cpu_seconds() - t0;
+    double t_weld = geo_cpu_seconds() - t0;
     assert_int_equal(st.vertices_after, m->vertex_count);
     geo_mesh_destroy(soup);
 
     soup = make_soup(m);
     geo_weld_options o = geo_weld_options_default();
     o.epsilon = 1e-6f;
-    t0 = cpu_seconds();
+    t0 = geo_cpu_seconds();
     assert_geo_ok(geo_mesh_weld(soup, &o, NULL, &st));
-    double t_weld_eps = cpu_seconds() - t0;
+    double t_weld_eps = geo_cpu_seconds() - t0;
     assert_int_equal(st.vertices_after, m->vertex_count);
     geo_mesh_destroy(soup);
 
     geo_normal_options no = geo_normal_options_default();
     no.crease_angle_degrees = 30;
-    t0 = cpu_seconds();
+    t0 = geo_cpu_seconds();
     assert_geo_ok(geo_mesh_compute_normals(m, &no));
-    double t_normals = cpu_seconds() - t0;
+    double t_normals = geo_cpu_seconds() - t0;
     assert_int_equal(m->vertex_count, (n + 1) * (n + 1));
     print_message("%llu triangles: validate %.3f s, weld exact %.3f s, weld eps %.3f s, normals+crease %.3f s (CPU)\n",
                   (unsigned long long)tris, t_validate, t_weld, t_weld_eps, t_normals);

@@ -190,21 +190,6 @@ typedef struct viewer {
     frame_times *times; /* scripts only */
 } viewer;
 
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-/* User + sys of the whole process: llvmpipe's rasteriser threads included. */
-static double cpu_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static geo_gl_proc glfw_proc(void *user, const char *name)
 {
     (void)user;
@@ -452,7 +437,7 @@ static bool reduce_collect(viewer *v, bool wait)
         v->reduced_triangles = job->stats.triangles_out;
         fprintf(stderr, "geo-view: %llu triangles: drawing %llu while the camera moves (simplified in %.2f s)\n",
                 (unsigned long long)job->source_triangles, (unsigned long long)job->stats.triangles_out,
-                now_seconds() - job->started);
+                geo_wall_seconds() - job->started);
     }
     geo_mesh_destroy(job->mesh);
     free(job);
@@ -463,10 +448,10 @@ static bool reduce_collect(viewer *v, bool wait)
  * a tenth of a second where the edge collapses take seconds. */
 static void show_clustered(viewer *v, const geo_mesh *mesh, uint64_t source_triangles, uint64_t target)
 {
-    double t0 = now_seconds();
+    double t0 = geo_wall_seconds();
     geo_mesh *clustered = NULL;
     geo_status s = geo_view_cluster(mesh, target, &clustered);
-    double clustered_at = now_seconds();
+    double clustered_at = geo_wall_seconds();
     if (!s && !v->reduced_renderer)
         s = geo_renderer_create(&v->gl, &v->reduced_renderer);
     if (!s)
@@ -479,7 +464,7 @@ static void show_clustered(viewer *v, const geo_mesh *mesh, uint64_t source_tria
                 "geo-view: %llu triangles: drawing %llu while the camera moves (clustered in %.3f s, uploaded in "
                 "%.3f s)\n",
                 (unsigned long long)source_triangles, (unsigned long long)v->reduced_triangles, clustered_at - t0,
-                now_seconds() - clustered_at);
+                geo_wall_seconds() - clustered_at);
     }
     geo_mesh_destroy(clustered);
 }
@@ -497,7 +482,7 @@ static geo_status start_simplify(viewer *v, const geo_mesh *mesh, uint64_t trian
     job->options = geo_lod_options_default();
     job->options.target_triangles = target;
     job->source_triangles = triangles;
-    job->started = now_seconds();
+    job->started = geo_wall_seconds();
     atomic_init(&job->state, JOB_RUNNING);
     job->threaded = pthread_create(&job->thread, NULL, reduce_thread, job) == 0;
     v->job = job;
@@ -757,7 +742,7 @@ static bool pick_at(viewer *v, double x, double y)
 
 static bool camera_moving(const viewer *v)
 {
-    return v->rotating || v->panning || v->spinning || now_seconds() - v->wheel_clock < 0.3;
+    return v->rotating || v->panning || v->spinning || geo_wall_seconds() - v->wheel_clock < 0.3;
 }
 
 static uint64_t drawn_triangles(const viewer *v, bool *reduced)
@@ -985,7 +970,7 @@ static int draw(viewer *v)
     reduce_collect(v, false);
     bool reduced;
     drawn_triangles(v, &reduced);
-    double t0 = now_seconds();
+    double t0 = geo_wall_seconds();
     geo_status s = GEO_OK;
     if (camera_moving(v) || !scene_target_ready(v, w, h)) {
         /* Moving: one sample per pixel, the reduced mesh on large models,
@@ -1008,7 +993,7 @@ static int draw(viewer *v)
     if (!s && v->last_kind != FRAME_REUSED && (v->show_stats || v->scripted)) {
         /* Only when the figure is shown: waiting for the GPU costs the overlap of CPU and GPU. */
         v->gl.Finish();
-        double ms = 1000.0 * (now_seconds() - t0);
+        double ms = 1000.0 * (geo_wall_seconds() - t0);
         v->frame_ms = v->frame_ms > 0.0 ? 0.8 * v->frame_ms + 0.2 * ms : ms;
         v->last_frame_ms = ms;
     }
@@ -1064,7 +1049,7 @@ static void key(viewer *v, int k, int mods)
     case GLFW_KEY_O: v->turntable = !v->turntable; break;
     case GLFW_KEY_SPACE:
         v->spinning = !v->spinning;
-        v->spin_clock = now_seconds();
+        v->spin_clock = geo_wall_seconds();
         break;
     case GLFW_KEY_LEFT: pan(v, -0.05 * w, 0); break;
     case GLFW_KEY_RIGHT: pan(v, 0.05 * w, 0); break;
@@ -1195,7 +1180,7 @@ static void on_scroll(GLFWwindow *window, double dx, double dy)
 {
     (void)dx;
     viewer *v = glfwGetWindowUserPointer(window);
-    v->wheel_clock = now_seconds();
+    v->wheel_clock = geo_wall_seconds();
     zoom(v, powf(1.1f, (float)dy));
 }
 
@@ -1307,7 +1292,7 @@ static void print_timing(viewer *v)
 /* One frame of a script: drawn, swapped and waited for, timed by its kind. */
 static int script_frame(viewer *v)
 {
-    double c0 = cpu_seconds(), w0 = now_seconds();
+    double c0 = geo_cpu_seconds(), w0 = geo_wall_seconds();
     int rc = draw(v);
     if (rc)
         return rc;
@@ -1316,8 +1301,8 @@ static int script_frame(viewer *v)
     frame_times *t = v->times;
     unsigned *n = &t->count[v->last_kind];
     if (*n < TIMING_CAPACITY) {
-        t->cpu_ms[v->last_kind][*n] = 1000.0 * (cpu_seconds() - c0);
-        t->wall_ms[v->last_kind][*n] = 1000.0 * (now_seconds() - w0);
+        t->cpu_ms[v->last_kind][*n] = 1000.0 * (geo_cpu_seconds() - c0);
+        t->wall_ms[v->last_kind][*n] = 1000.0 * (geo_wall_seconds() - w0);
         ++*n;
     }
     return 0;
@@ -1386,9 +1371,9 @@ static int run_script(viewer *v, const char *path)
             drop_file(v, arg);
         } else if (strcmp(cmd, "wait-reload") == 0 && sscanf(line, "%*s %lf", &a[0]) == 1 && a[0] >= 0 &&
                    a[0] <= 3600) {
-            double deadline = now_seconds() + a[0];
+            double deadline = geo_wall_seconds() + a[0];
             bool reloaded = false;
-            while (!reloaded && now_seconds() < deadline) {
+            while (!reloaded && geo_wall_seconds() < deadline) {
                 struct timespec pause = {0, 50 * 1000 * 1000};
                 nanosleep(&pause, NULL);
                 glfwPollEvents();
@@ -1425,7 +1410,7 @@ static void interactive_loop(viewer *v)
     while (!glfwWindowShouldClose(v->window)) {
         if (v->spinning) {
             /* Turntable spin: a quarter turn every two seconds about the world's up axis. */
-            double t = now_seconds();
+            double t = geo_wall_seconds();
             rotate_camera(v, (float)(-(t - v->spin_clock) * 0.25 * 3.14159265), geo_v3(0, 1, 0));
             v->spin_clock = t;
             update_camera(v);
@@ -1440,8 +1425,8 @@ static void interactive_loop(viewer *v)
             glfwWaitEventsTimeout(moving ? 0.05 : 0.25); /* a reduced mesh in the making is looked for too */
         else
             glfwWaitEvents();
-        if (v->watch && now_seconds() - last_watch >= 0.25) {
-            last_watch = now_seconds();
+        if (v->watch && geo_wall_seconds() - last_watch >= 0.25) {
+            last_watch = geo_wall_seconds();
             poll_watch(v);
         }
     }

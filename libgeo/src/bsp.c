@@ -9,7 +9,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "geo/bsp.h"
 #include "internal/enum_names.h"
@@ -577,11 +576,6 @@ static geo_status add_mesh_polys(geo_bsp *b, const geo_mesh *mesh, id_list *ids,
     return b->failed ? b->fail_status : GEO_OK;
 }
 
-static double cpu_seconds(void)
-{
-    return (double)clock() / CLOCKS_PER_SEC;
-}
-
 static const char *const strategy_names[] = {[GEO_BSP_BALANCED] = "balanced", [GEO_BSP_FIRST] = "first",
                                              [GEO_BSP_RANDOM] = "random"};
 
@@ -645,7 +639,7 @@ geo_status geo_bsp_build(const geo_mesh *mesh, const geo_bsp_options *options, g
                          geo_bsp_stats *stats)
 {
     *out = NULL;
-    double t0 = cpu_seconds();
+    double t0 = geo_cpu_seconds();
     geo_bsp *b = bsp_create(options, geo_mesh_diagonal(mesh));
     if (!b)
         return geo_fail_oom();
@@ -690,7 +684,7 @@ geo_status geo_bsp_build(const geo_mesh *mesh, const geo_bsp_options *options, g
         }
         stats->mean_leaf_depth = leaves ? (double)leaf_depth / leaves : 0;
         stats->memory_bytes = b->peak;
-        stats->seconds = cpu_seconds() - t0;
+        stats->seconds = geo_cpu_seconds() - t0;
     }
     *out = b;
     return GEO_OK;
@@ -1271,7 +1265,7 @@ geo_status geo_csg(geo_csg_op op, const geo_mesh *a, const geo_mesh *b, const ge
         options = &defaults;
     if ((unsigned)op > GEO_CSG_DIFFERENCE)
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "csg: unknown operation %d", (int)op);
-    double t0 = cpu_seconds();
+    double t0 = geo_cpu_seconds();
     bool inward;
     geo_status s = check_solid(a, "A", &inward);
     if (!s)
@@ -1294,7 +1288,7 @@ geo_status geo_csg(geo_csg_op op, const geo_mesh *a, const geo_mesh *b, const ge
         stats->volume_a = fabs(geo_mesh_volume(a));
         stats->volume_b = fabs(geo_mesh_volume(b));
         stats->volume_out = geo_mesh_volume(*out);
-        stats->seconds = cpu_seconds() - t0;
+        stats->seconds = geo_cpu_seconds() - t0;
     }
     return GEO_OK;
 }

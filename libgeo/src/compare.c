@@ -1,10 +1,8 @@
 /* Surface distances between meshes (Metro-style) over an AABB tree. */
-#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "geo/compare.h"
 #include "internal/closest_point.h"
@@ -364,8 +362,7 @@ static void triangle_normal(const float *t, double n[3])
 geo_status geo_mesh_compare(const geo_mesh *a, const geo_mesh *b, const geo_compare_options *options,
                             geo_compare_stats *out)
 {
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    double t0 = geo_wall_seconds();
     geo_compare_options o = options ? *options : geo_compare_options_default();
     uint32_t samples = o.samples ? o.samples : 1000000;
     memset(out, 0, sizeof *out);
@@ -423,7 +420,6 @@ geo_status geo_mesh_compare(const geo_mesh *a, const geo_mesh *b, const geo_comp
         out->manifold_b = rb.manifold;
     geo_mesh_bvh_destroy(ta);
     geo_mesh_bvh_destroy(tb);
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    out->seconds = (t1.tv_sec - t0.tv_sec) + (t1.tv_nsec - t0.tv_nsec) * 1e-9;
+    out->seconds = geo_wall_seconds() - t0;
     return GEO_OK;
 }

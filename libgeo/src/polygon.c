@@ -4,7 +4,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "geo/polygon.h"
 #include "internal/alloc.h"
@@ -1953,11 +1952,6 @@ double geo_polygon2d_deviation(const geo_polygon2d *poly, const geo_triangulatio
     return fabs((tri_area - polygon_area) / polygon_area);
 }
 
-static double cpu_seconds(void)
-{
-    return (double)clock() / CLOCKS_PER_SEC;
-}
-
 static geo_status check_polygon(const geo_polygon2d *poly)
 {
     if (!poly || !poly->ring_offsets || (poly->ring_count > 0 && !poly->xy))
@@ -1984,7 +1978,7 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
     geo_status status = check_polygon(poly);
     if (status)
         return status;
-    double t0 = cpu_seconds();
+    double t0 = geo_cpu_seconds();
     uint32_t total = poly->ring_count ? poly->ring_offsets[poly->ring_count] : 0;
     uint64_t steiner = 0;
     if (poly->ring_count == 0) {
@@ -2077,7 +2071,7 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
         memcpy(out->points, poly->xy, (size_t)total * 2 * sizeof(double));
         out->point_count = total;
     }
-    double t1 = cpu_seconds();
+    double t1 = geo_cpu_seconds();
     if (stats) {
         memset(stats, 0, sizeof *stats);
         stats->polygons = 1;
@@ -2274,7 +2268,7 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
     geo_status s = geo_mesh_check(mesh);
     if (s)
         return s;
-    double t0 = cpu_seconds();
+    double t0 = geo_cpu_seconds();
     double surface_after = 0, nonplanar_area = 0, nonplanar_surface = 0;
     double eps = geo_plane_tolerance(geo_mesh_diagonal(mesh));
     uint32_t old_faces = mesh->face_count;
@@ -2504,7 +2498,7 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
     st.nonplanar_surface_area = nonplanar_surface;
     st.deviation = st.area_before > 0 ? fabs(st.area_after - st.area_before) / st.area_before
                                       : (st.area_after > 0 ? 1.0 : 0.0);
-    st.seconds = cpu_seconds() - t0;
+    st.seconds = geo_cpu_seconds() - t0;
     if (stats)
         *stats = st;
     s = GEO_OK;

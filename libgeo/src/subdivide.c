@@ -3,20 +3,12 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "geo/opensubdiv.h"
 #include "geo/subdivide.h"
 #include "internal/error.h"
 
 #define DEFAULT_MAX_FACES (1ull << 26)
-
-static double cpu_seconds(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
-}
 
 geo_subdivide_options geo_subdivide_options_default(void)
 {
@@ -741,7 +733,7 @@ geo_status geo_mesh_subdivide(const geo_mesh *mesh, const geo_subdivide_options 
     free(posid);
     geo_subdivision_result res;
     memset(&res, 0, sizeof res);
-    double t0 = cpu_seconds();
+    double t0 = geo_cpu_seconds();
     if (!s && use_osd) {
         float *pf = malloc((size_t)npos * 12 + 4), *uvf = lm.uv ? malloc((size_t)nc * 8 + 4) : NULL;
         if (!pf || (lm.uv && !uvf))
@@ -758,7 +750,7 @@ geo_status geo_mesh_subdivide(const geo_mesh *mesh, const geo_subdivide_options 
     } else if (!s) {
         s = builtin_refine(o.scheme == GEO_SUBDIVISION_LOOP, o.level, o.limit, &lm, &res);
     }
-    double t1 = cpu_seconds();
+    double t1 = geo_cpu_seconds();
     level_free(&lm);
     geo_mesh_destroy(tri);
     if (!s)

@@ -56,6 +56,13 @@ typedef struct geo_stream {
     size_t stride; /* bytes between consecutive elements */
 } geo_stream;
 
+/* The clocks behind the `seconds` fields of the stats structs, for callers
+ * that time their own steps on the same footing: CPU time of the whole
+ * process (every thread), and a monotonic wall clock. Seconds from an
+ * arbitrary origin; only differences mean anything. */
+double geo_cpu_seconds(void);
+double geo_wall_seconds(void);
+
 #ifdef __cplusplus
 }
 #endif
