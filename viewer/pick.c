@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "geo/polygon.h"
+#include "geo/vecmath.h"
 #include "internal/error.h"
 #include "pick.h"
 
@@ -260,7 +261,7 @@ static double box_entry(const pick_node *n, const double o[3], const double inv[
 bool geo_pick_ray(const geo_pick *p, const double origin[3], const double dir_in[3], bool cull_back,
                   geo_pick_hit *hit)
 {
-    double len = sqrt(dir_in[0] * dir_in[0] + dir_in[1] * dir_in[1] + dir_in[2] * dir_in[2]);
+    double len = geo_d3_length(dir_in);
     if (!(len > 0.0) || !isfinite(len) || p->triangle_count == 0)
         return false;
     const double dir[3] = {dir_in[0] / len, dir_in[1] / len, dir_in[2] / len};

@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "geo/bsp.h"
+#include "geo/vecmath.h"
 #include "internal/enum_names.h"
 #include "internal/error.h"
 #ifdef GEO_HAVE_CGAL
@@ -160,7 +161,7 @@ static uint32_t bsp_add_poly(geo_bsp *b, const geo_poly_vertex *v, uint32_t n, u
     } else {
         double nn[3];
         newell(v, n, nn);
-        double len = sqrt(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
+        double len = geo_d3_length(nn);
         if (!(len > 0))
             return UINT32_MAX;
         double c[3] = {0, 0, 0};
@@ -169,7 +170,7 @@ static uint32_t bsp_add_poly(geo_bsp *b, const geo_poly_vertex *v, uint32_t n, u
                 c[k] += v[i].position[k];
         for (int k = 0; k < 3; k++)
             pl.n[k] = nn[k] / len;
-        pl.d = -(pl.n[0] * c[0] + pl.n[1] * c[1] + pl.n[2] * c[2]) / n;
+        pl.d = -geo_d3_dot(pl.n, c) / n;
     }
     if (!bsp_grow(b, (void **)&b->verts, &b->vert_capacity, b->vert_count + n, sizeof(geo_poly_vertex)) ||
         !bsp_grow(b, (void **)&b->polys, &b->poly_capacity, b->poly_count + 1, sizeof(bsp_poly)))
@@ -198,8 +199,9 @@ static unsigned classify_poly(const geo_bsp *b, uint32_t id, const geo_plane *pl
     if (coplanar)
         return 0;
     const double *n = p->plane.n, *m = plane->n;
-    double c[3] = {n[1] * m[2] - n[2] * m[1], n[2] * m[0] - n[0] * m[2], n[0] * m[1] - n[1] * m[0]};
-    double sine = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    double c[3];
+    geo_d3_cross(n, m, c);
+    double sine = geo_d3_length(c);
     double eps = b->epsilon * (sine < 1 ? sine : 1);
     unsigned sides = 0;
     for (uint32_t i = 0; i < p->count; i++) {
@@ -234,7 +236,7 @@ static part_kind partition_poly(geo_bsp *b, uint32_t id, const geo_plane *plane,
     *front_id = *back_id = UINT32_MAX;
     if (sides == 0) {
         const geo_plane *own = &b->polys[id].plane;
-        double dot = own->n[0] * plane->n[0] + own->n[1] * plane->n[1] + own->n[2] * plane->n[2];
+        double dot = geo_d3_dot(own->n, plane->n);
         return dot >= 0 ? PART_COPLANAR_FRONT : PART_COPLANAR_BACK;
     }
     if (sides == GEO_SIDE_FRONT)
@@ -458,7 +460,7 @@ static bool is_planar(const geo_poly_vertex *v, uint32_t n, double eps)
 {
     double nn[3], c[3] = {0, 0, 0};
     newell(v, n, nn);
-    double len = sqrt(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
+    double len = geo_d3_length(nn);
     if (!(len > 0))
         return true; /* degenerate: dropped later */
     for (uint32_t i = 0; i < n; i++)

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "geo/compare.h"
+#include "geo/vecmath.h"
 #include "internal/closest_point.h"
 #include "internal/error.h"
 
@@ -330,9 +331,9 @@ static void sample_distances(const geo_mesh *from, const geo_mesh_bvh *to, uint3
                 e1[k] = (double)b[k] - a[k];
                 e2[k] = (double)cc[k] - a[k];
             }
-            double x = e1[1] * e2[2] - e1[2] * e2[1], y = e1[2] * e2[0] - e1[0] * e2[2],
-                   z = e1[0] * e2[1] - e1[1] * e2[0];
-            double share = samples * 0.5 * sqrt(x * x + y * y + z * z) / total + carry;
+            double normal[3];
+            geo_d3_cross(e1, e2, normal);
+            double share = samples * 0.5 * geo_d3_length(normal) / total + carry;
             uint32_t n = (uint32_t)share;
             carry = share - n;
             for (uint32_t s = 0; s < n; s++) {
@@ -354,9 +355,7 @@ static void triangle_normal(const float *t, double n[3])
 {
     double e1[3] = {(double)t[3] - t[0], (double)t[4] - t[1], (double)t[5] - t[2]};
     double e2[3] = {(double)t[6] - t[0], (double)t[7] - t[1], (double)t[8] - t[2]};
-    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
-    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
-    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    geo_d3_cross(e1, e2, n);
 }
 
 geo_status geo_mesh_compare(const geo_mesh *a, const geo_mesh *b, const geo_compare_options *options,
@@ -410,7 +409,7 @@ geo_status geo_mesh_compare(const geo_mesh *a, const geo_mesh *b, const geo_comp
         double nb[3], na[3];
         triangle_normal(t, nb);
         triangle_normal(ta->tri + (size_t)slot * 9, na);
-        if (na[0] * nb[0] + na[1] * nb[1] + na[2] * nb[2] < 0)
+        if (geo_d3_dot(na, nb) < 0)
             out->flips++;
     }
     geo_mesh_report ra, rb;

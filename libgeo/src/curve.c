@@ -11,6 +11,7 @@
 #endif
 
 #include "geo/curve.h"
+#include "geo/vecmath.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
 #include "internal/format_io.h"
@@ -673,11 +674,10 @@ geo_continuity geo_curve_join_continuity(const geo_curve *c, uint32_t segment, d
     /* C1: equal derivative vectors (same degree, so equal control-polygon legs). */
     if (fabs(u[0] - v[0]) <= tol && fabs(u[1] - v[1]) <= tol && fabs(u[2] - v[2]) <= tol)
         return GEO_CONTINUITY_C1;
-    double cx = u[1] * v[2] - u[2] * v[1], cy = u[2] * v[0] - u[0] * v[2], cz = u[0] * v[1] - u[1] * v[0];
-    double lu = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-    double lv = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    double dot = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
-    if (lu > 0 && lv > 0 && dot > 0 && sqrt(cx * cx + cy * cy + cz * cz) <= tol * (lu > lv ? lu : lv))
+    double uxv[3];
+    geo_d3_cross(u, v, uxv);
+    double lu = geo_d3_length(u), lv = geo_d3_length(v), dot = geo_d3_dot(u, v);
+    if (lu > 0 && lv > 0 && dot > 0 && geo_d3_length(uxv) <= tol * (lu > lv ? lu : lv))
         return GEO_CONTINUITY_G1;
     return GEO_CONTINUITY_C0;
 }

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "geo/polygon.h"
+#include "geo/vecmath.h"
 #include "internal/alloc.h"
 #include "internal/enum_names.h"
 #include "internal/error.h"
@@ -34,29 +35,30 @@ geo_status geo_plane_from_polygon(const float *positions, const uint32_t *index,
         for (int k = 0; k < 3; k++)
             c[k] += p[k];
     }
-    double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    double len = geo_d3_length(n);
     if (!(len > 0) || !isfinite(len))
         return geo_fail(GEO_ERR_INVALID_DATA, "polygon has no area");
     for (int k = 0; k < 3; k++) {
         out->n[k] = n[k] / len;
         c[k] /= count;
     }
-    out->d = -(out->n[0] * c[0] + out->n[1] * c[1] + out->n[2] * c[2]);
+    out->d = -geo_d3_dot(out->n, c);
     return GEO_OK;
 }
 
 geo_status geo_plane_from_points(const double a[3], const double b[3], const double c[3], geo_plane *out)
 {
-    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-    double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    double u[3], v[3], n[3];
+    geo_d3_sub(b, a, u);
+    geo_d3_sub(c, a, v);
+    geo_d3_cross(u, v, n);
+    double len = geo_d3_length(n);
     memset(out, 0, sizeof *out);
     if (!(len > 0) || !isfinite(len))
         return geo_fail(GEO_ERR_INVALID_DATA, "points are collinear");
     for (int k = 0; k < 3; k++)
         out->n[k] = n[k] / len;
-    out->d = -(out->n[0] * a[0] + out->n[1] * a[1] + out->n[2] * a[2]);
+    out->d = -geo_d3_dot(out->n, a);
     return GEO_OK;
 }
 
@@ -100,12 +102,13 @@ geo_status geo_orient2d_exact(const double a[2], const double b[2], const double
 bool geo_segment_plane_intersect(const double a[3], const double b[3], const geo_plane *plane, double *mu,
                                  double point[3])
 {
-    double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    double denom = plane->n[0] * ab[0] + plane->n[1] * ab[1] + plane->n[2] * ab[2];
+    double ab[3];
+    geo_d3_sub(b, a, ab);
+    double denom = geo_d3_dot(plane->n, ab);
     if (denom == 0.0)
         return false;
     /* §4.8: mu = (-D - n·a) / (n·ab) */
-    double m = (-plane->d - (plane->n[0] * a[0] + plane->n[1] * a[1] + plane->n[2] * a[2])) / denom;
+    double m = (-plane->d - geo_d3_dot(plane->n, a)) / denom;
     if (!(m >= 0.0 && m <= 1.0))
         return false;
     if (mu)
@@ -123,23 +126,24 @@ bool geo_ray_triangle_intersect(const double origin[3], const double dir[3], con
      * mu2) at once (Cramer's rule on the 3x3 system, Möller–Trumbore's
      * arrangement), which is the book's barycentric test without forming
      * the plane first. */
-    double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    double p[3] = {dir[1] * e2[2] - dir[2] * e2[1], dir[2] * e2[0] - dir[0] * e2[2],
-                   dir[0] * e2[1] - dir[1] * e2[0]};
-    double det = e1[0] * p[0] + e1[1] * p[1] + e1[2] * p[2];
+    double e1[3], e2[3], p[3];
+    geo_d3_sub(b, a, e1);
+    geo_d3_sub(c, a, e2);
+    geo_d3_cross(dir, e2, p);
+    double det = geo_d3_dot(e1, p);
     if (det == 0.0 || !isfinite(det))
         return false;
     double inv = 1.0 / det;
-    double s[3] = {origin[0] - a[0], origin[1] - a[1], origin[2] - a[2]};
-    double mu1 = (s[0] * p[0] + s[1] * p[1] + s[2] * p[2]) * inv;
+    double s[3], q[3];
+    geo_d3_sub(origin, a, s);
+    double mu1 = geo_d3_dot(s, p) * inv;
     if (mu1 < 0.0 || mu1 > 1.0)
         return false;
-    double q[3] = {s[1] * e1[2] - s[2] * e1[1], s[2] * e1[0] - s[0] * e1[2], s[0] * e1[1] - s[1] * e1[0]};
-    double mu2 = (dir[0] * q[0] + dir[1] * q[1] + dir[2] * q[2]) * inv;
+    geo_d3_cross(s, e1, q);
+    double mu2 = geo_d3_dot(dir, q) * inv;
     if (mu2 < 0.0 || mu1 + mu2 > 1.0)
         return false;
-    double tt = (e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]) * inv;
+    double tt = geo_d3_dot(e2, q) * inv;
     if (tt < 0.0)
         return false;
     if (t)
@@ -156,12 +160,13 @@ int geo_line_sphere_intersect(const double origin[3], const double dir[3], const
 {
     /* §4.11 without assuming |v| = 1: mu^2 (v·v) - 2 mu (a·v) + a·a - r^2 = 0
      * with a = c - p0. */
-    double a[3] = {center[0] - origin[0], center[1] - origin[1], center[2] - origin[2]};
-    double vv = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
+    double a[3];
+    geo_d3_sub(center, origin, a);
+    double vv = geo_d3_dot(dir, dir);
     if (!(vv > 0))
         return 0;
-    double av = a[0] * dir[0] + a[1] * dir[1] + a[2] * dir[2];
-    double aa = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+    double av = geo_d3_dot(a, dir);
+    double aa = geo_d3_dot(a, a);
     double disc = av * av - vv * (aa - radius * radius);
     if (disc < 0)
         return 0;
@@ -239,11 +244,12 @@ static void newell_normal_d(const geo_poly_vertex *p, uint32_t n, double out[3])
 static double inplane_epsilon(const double polygon_normal[3], const geo_plane *plane, double epsilon)
 {
     const double *n = polygon_normal, *m = plane->n;
-    double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    double len = geo_d3_length(n);
     if (!(len > 0))
         return epsilon;
-    double c[3] = {n[1] * m[2] - n[2] * m[1], n[2] * m[0] - n[0] * m[2], n[0] * m[1] - n[1] * m[0]};
-    double sine = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) / len;
+    double c[3];
+    geo_d3_cross(n, m, c);
+    double sine = geo_d3_length(c) / len;
     return epsilon * (sine < 1 ? sine : 1);
 }
 
@@ -261,7 +267,7 @@ geo_split_result geo_polygon_split(const geo_poly_vertex *polygon, uint32_t coun
     for (uint32_t i = 0; i < count && coplanar; i++)
         coplanar = fabs(geo_plane_distance(plane, polygon[i].position)) <= epsilon;
     if (coplanar) {
-        bool facing = n[0] * plane->n[0] + n[1] * plane->n[1] + n[2] * plane->n[2] >= 0;
+        bool facing = geo_d3_dot(n, plane->n) >= 0;
         geo_poly_vertex *dst = facing ? front : back;
         uint32_t *dst_count = facing ? front_count : back_count;
         for (uint32_t i = 0; i < count; i++)
@@ -2246,15 +2252,11 @@ static void face_vector_area2(const float *positions, const uint32_t *corners, u
         const float *p = positions + 3 * (size_t)corners[i], *q = positions + 3 * (size_t)corners[i + 1];
         double a[3] = {(double)p[0] - o[0], (double)p[1] - o[1], (double)p[2] - o[2]};
         double b[3] = {(double)q[0] - o[0], (double)q[1] - o[1], (double)q[2] - o[2]};
-        out[0] += a[1] * b[2] - a[2] * b[1];
-        out[1] += a[2] * b[0] - a[0] * b[2];
-        out[2] += a[0] * b[1] - a[1] * b[0];
+        double c[3];
+        geo_d3_cross(a, b, c);
+        for (int k = 0; k < 3; k++)
+            out[k] += c[k];
     }
-}
-
-static double vec_length(const double v[3])
-{
-    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
 }
 
 geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *options,
@@ -2302,7 +2304,7 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
         tris.n = 0;
         double normal2[3];
         face_vector_area2(mesh->positions, corners, n, normal2);
-        double face_area = vec_length(normal2) / 2;
+        double face_area = geo_d3_length(normal2) / 2;
         st.area_before += face_area;
         if (n == 3) {
             if (!list_push(&tris, corners[0]) || !list_push(&tris, corners[1]) || !list_push(&tris, corners[2])) {
@@ -2355,15 +2357,11 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
                         least = k;
                 double e[3] = {0, 0, 0};
                 e[least] = 1;
-                t1[0] = nn[1] * e[2] - nn[2] * e[1];
-                t1[1] = nn[2] * e[0] - nn[0] * e[2];
-                t1[2] = nn[0] * e[1] - nn[1] * e[0];
-                double len = vec_length(t1);
+                geo_d3_cross(nn, e, t1);
+                double len = geo_d3_length(t1);
                 for (int k = 0; k < 3; k++)
                     t1[k] /= len;
-                t2[0] = nn[1] * t1[2] - nn[2] * t1[1];
-                t2[1] = nn[2] * t1[0] - nn[0] * t1[2];
-                t2[2] = nn[0] * t1[1] - nn[1] * t1[0];
+                geo_d3_cross(nn, t1, t2);
                 const float *o = mesh->positions + 3 * (size_t)corners[0];
                 for (int k = 0; k < 3; k++)
                     origin[k] = o[k];
@@ -2463,8 +2461,8 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
             for (size_t k = 0; k < tris.n; k += 3) {
                 double cross[3];
                 face_vector_area2(mesh->positions, tris.v + k, 3, cross);
-                double planar = fabs(cross[0] * unit[0] + cross[1] * unit[1] + cross[2] * unit[2]) / 2;
-                double spatial = vec_length(cross) / 2;
+                double planar = fabs(geo_d3_dot(cross, unit)) / 2;
+                double spatial = geo_d3_length(cross) / 2;
                 st.area_after += planar;
                 surface_after += spatial;
                 if (worst > eps)

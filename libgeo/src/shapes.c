@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "geo/shapes.h"
+#include "geo/vecmath.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
 
@@ -262,14 +263,6 @@ static double angle_around(uint32_t i, uint32_t n)
     return -PI + 2.0 * PI * (double)(i % n) / (double)n;
 }
 
-static void normalize3(double v[3])
-{
-    double len = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    if (len > 0)
-        for (int k = 0; k < 3; k++)
-            v[k] /= len;
-}
-
 /* ---- surfaces of revolution: the book's parametric forms ------------- */
 
 /* A parametric surface sampled on an (iu, iv) grid: iu runs around the Z
@@ -309,7 +302,7 @@ static void eval_ellipsoid(const surface *s, uint32_t iu, uint32_t iv, double po
     normal[0] = cp * ct / r[0];
     normal[1] = cp * st / r[1];
     normal[2] = sp / r[2];
-    normalize3(normal);
+    geo_d3_normalize(normal);
 }
 
 static void pole_normal_ellipsoid(const surface *s, uint32_t iu, bool high, double normal[3])
@@ -598,7 +591,7 @@ static uint32_t midpoint(uint32_t *slots, double *pos, uint32_t *count, uint32_t
     double *pm = pos + (size_t)m * 3;
     for (int k = 0; k < 3; k++)
         pm[k] = 0.5 * (pos[(size_t)a * 3 + k] + pos[(size_t)b * 3 + k]);
-    normalize3(pm); /* project the edge midpoint onto the sphere */
+    geo_d3_normalize(pm); /* project the edge midpoint onto the sphere */
     s[2 * i] = b;
     s[2 * i + 1] = m;
     return m;
@@ -899,7 +892,7 @@ static geo_status weld_positions(geo_mesh *m)
     for (size_t i = 0; i < copy_count; i++) {
         float *nf = m->normals + (size_t)copies[i * 2 + 1] * 3;
         double d[3] = {nf[0], nf[1], nf[2]};
-        normalize3(d); /* idempotent for first copies met twice, up to rounding */
+        geo_d3_normalize(d); /* idempotent for first copies met twice, up to rounding */
         for (int k = 0; k < 3; k++)
             nf[k] = (float)d[k];
     }

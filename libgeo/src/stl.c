@@ -13,6 +13,7 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "geo/vecmath.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
 #include "internal/format_io.h"
@@ -363,10 +364,8 @@ static void triangle_normal(const float *a, const float *b, const float *c, floa
         u[i] = (double)b[i] - a[i];
         v[i] = (double)c[i] - a[i];
     }
-    n[0] = u[1] * v[2] - u[2] * v[1];
-    n[1] = u[2] * v[0] - u[0] * v[2];
-    n[2] = u[0] * v[1] - u[1] * v[0];
-    double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    geo_d3_cross(u, v, n);
+    double len = geo_d3_length(n);
     for (int i = 0; i < 3; i++)
         out[i] = len > 0 ? (float)(n[i] / len) : 0.0f;
 }

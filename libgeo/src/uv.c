@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "geo/uv.h"
+#include "geo/vecmath.h"
 #include "internal/error.h"
 
 #ifdef GEO_HAVE_CGAL_UV
@@ -28,20 +29,6 @@ typedef struct frame {
     double center[3], e1[3], e2[3], axis[3];
 } frame;
 
-static void normalize3(double v[3])
-{
-    double len = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    for (int k = 0; k < 3; k++)
-        v[k] /= len;
-}
-
-static void cross3(const double a[3], const double b[3], double out[3])
-{
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 /* Change of basis (§10.2.1): the axis and two perpendicular directions. For
  * the default +z axis this is the identity, so the book's formulas apply
  * literally: s from atan2(y, x), t from z. */
@@ -49,13 +36,13 @@ static geo_status make_frame(const geo_mesh *mesh, const geo_uv_options *o, fram
 {
     memset(f, 0, sizeof *f);
     double a[3] = {o->axis[0], o->axis[1], o->axis[2]};
-    double len = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    double len = geo_d3_length(a);
     if (!isfinite(len))
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "uv: the axis must be finite");
     if (len == 0) {
         a[0] = 0, a[1] = 0, a[2] = 1;
     }
-    normalize3(a);
+    geo_d3_normalize(a);
     /* e1: the world axis least aligned with the pole, made perpendicular. */
     double ref[3] = {0, 0, 0};
     int k = fabs(a[0]) <= fabs(a[1]) && fabs(a[0]) <= fabs(a[2]) ? 0 : (fabs(a[1]) <= fabs(a[2]) ? 1 : 2);
@@ -63,11 +50,11 @@ static geo_status make_frame(const geo_mesh *mesh, const geo_uv_options *o, fram
     if (a[2] == 1 || a[2] == -1) { /* the book's frame for ±z */
         ref[0] = 1, ref[1] = 0, ref[2] = 0;
     }
-    double d = ref[0] * a[0] + ref[1] * a[1] + ref[2] * a[2];
+    double d = geo_d3_dot(ref, a);
     for (int i = 0; i < 3; i++)
         f->e1[i] = ref[i] - d * a[i];
-    normalize3(f->e1);
-    cross3(a, f->e1, f->e2);
+    geo_d3_normalize(f->e1);
+    geo_d3_cross(a, f->e1, f->e2);
     memcpy(f->axis, a, sizeof a);
     if (o->has_center) {
         for (int i = 0; i < 3; i++) {
@@ -87,9 +74,9 @@ static geo_status make_frame(const geo_mesh *mesh, const geo_uv_options *o, fram
 static void to_frame(const frame *f, const float *p, double out[3])
 {
     double d[3] = {p[0] - f->center[0], p[1] - f->center[1], p[2] - f->center[2]};
-    out[0] = d[0] * f->e1[0] + d[1] * f->e1[1] + d[2] * f->e1[2];
-    out[1] = d[0] * f->e2[0] + d[1] * f->e2[1] + d[2] * f->e2[2];
-    out[2] = d[0] * f->axis[0] + d[1] * f->axis[1] + d[2] * f->axis[2];
+    out[0] = geo_d3_dot(d, f->e1);
+    out[1] = geo_d3_dot(d, f->e2);
+    out[2] = geo_d3_dot(d, f->axis);
 }
 
 /* Within this distance of the axis a point counts as on it: a millionth of
@@ -100,7 +87,7 @@ static double axis_epsilon(const geo_mesh *m, const frame *f)
     for (uint32_t v = 0; v < m->vertex_count; v++) {
         double q[3];
         to_frame(f, m->positions + (size_t)v * 3, q);
-        rmax = fmax(rmax, sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]));
+        rmax = fmax(rmax, geo_d3_length(q));
     }
     return 1e-6 * (rmax > 0 ? rmax : 1);
 }
@@ -335,7 +322,7 @@ static geo_status add_blended_vertex(geo_mesh *m, const double position[3], cons
             color[k] += weights[i] * m->colors[(size_t)from[i] * 4 + k];
     }
     if (m->normals) {
-        double len = sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+        double len = geo_d3_length(normal);
         for (int k = 0; k < 3; k++)
             m->normals[(size_t)p * 3 + k] = len > 0 ? (float)(normal[k] / len) : 0.0f;
     }
@@ -360,7 +347,7 @@ static geo_status add_pierce_point(geo_mesh *m, const frame *fr, const uint32_t 
         for (int k = 0; k < 3; k++)
             centroid[k] += (double)a[k] / n;
     }
-    double denom = nrm[0] * fr->axis[0] + nrm[1] * fr->axis[1] + nrm[2] * fr->axis[2], t = 0;
+    double denom = geo_d3_dot(nrm, fr->axis), t = 0;
     if (denom != 0)
         t = (nrm[0] * (centroid[0] - fr->center[0]) + nrm[1] * (centroid[1] - fr->center[1]) +
              nrm[2] * (centroid[2] - fr->center[2])) / denom;
@@ -644,12 +631,10 @@ geo_status geo_uv_measure(const geo_mesh *m, geo_uv_stats *st)
                     tt[j] = m->uvs[(size_t)t[j] * 2 + 1] * norm;
                 }
                 double e1[3], e2[3], cr[3];
-                for (int k = 0; k < 3; k++) {
-                    e1[k] = q[1][k] - q[0][k];
-                    e2[k] = q[2][k] - q[0][k];
-                }
-                cross3(e1, e2, cr);
-                double area3 = 0.5 * sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]);
+                geo_d3_sub(q[1], q[0], e1);
+                geo_d3_sub(q[2], q[0], e2);
+                geo_d3_cross(e1, e2, cr);
+                double area3 = 0.5 * geo_d3_length(cr);
                 double area2 = 0.5 * ((s[1] - s[0]) * (tt[2] - tt[0]) - (s[2] - s[0]) * (tt[1] - tt[0]));
                 if (pass == 0) {
                     sum_area3 += area3;

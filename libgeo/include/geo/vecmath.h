@@ -46,6 +46,36 @@ static inline geo_vec3 geo_v3_normalize(geo_vec3 a)
     return len > 0.0f ? geo_v3_scale(a, 1.0f / len) : geo_v3(0.0f, 0.0f, 0.0f);
 }
 
+/* The same in double on plain arrays, for the library's double-precision
+ * paths (planes, frames, normals). Each is the textbook expression in the
+ * textbook order, left to right, so a caller that spelled it out gets the
+ * same bits from the helper. */
+static inline double geo_d3_dot(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+static inline double geo_d3_length(const double a[3]) { return sqrt(geo_d3_dot(a, a)); }
+static inline void geo_d3_sub(const double a[3], const double b[3], double out[3])
+{
+    double x = a[0] - b[0], y = a[1] - b[1], z = a[2] - b[2];
+    out[0] = x, out[1] = y, out[2] = z;
+}
+/* out may be a or b. */
+static inline void geo_d3_cross(const double a[3], const double b[3], double out[3])
+{
+    double x = a[1] * b[2] - a[2] * b[1], y = a[2] * b[0] - a[0] * b[2], z = a[0] * b[1] - a[1] * b[0];
+    out[0] = x, out[1] = y, out[2] = z;
+}
+/* Divides by the length (not a multiply by its inverse); a zero vector
+ * stays zero. */
+static inline void geo_d3_normalize(double v[3])
+{
+    double len = geo_d3_length(v);
+    if (len > 0)
+        for (int k = 0; k < 3; k++)
+            v[k] /= len;
+}
+
 static inline geo_mat4 geo_m4_identity(void)
 {
     geo_mat4 r = {{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}};

@@ -6,6 +6,8 @@
 #ifndef GEO_INTERNAL_CLOSEST_POINT_H
 #define GEO_INTERNAL_CLOSEST_POINT_H
 
+#include "geo/vecmath.h"
+
 /* Below this sin² of the triangle's smallest angle (up to a constant
  * factor: the scale below is the longest edge's within 2x) the barycentric
  * solve of the interior case is mostly rounding: the triangle is narrower
@@ -13,20 +15,18 @@
  * degenerates (collinear corners, repeated corners) land here too. */
 #define GEO_CLOSEST_SLIVER 1e-12
 
-#define GEO_CP_DOT(x, y) ((x)[0] * (y)[0] + (x)[1] * (y)[1] + (x)[2] * (y)[2])
-
 /* Closest point to p on segment a + t (b - a), t in [0, 1], into q; the
  * squared distance. A zero-length segment is its point. */
 static inline double geo_closest_point_segment(const double p[3], const double a[3], const double b[3], double q[3])
 {
     double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
     double ap[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
-    double len2 = GEO_CP_DOT(ab, ab), t = GEO_CP_DOT(ab, ap);
+    double len2 = geo_d3_dot(ab, ab), t = geo_d3_dot(ab, ap);
     t = len2 > 0 ? (t <= 0 ? 0 : (t >= len2 ? 1 : t / len2)) : 0;
     for (int k = 0; k < 3; k++)
         q[k] = a[k] + t * ab[k];
     double d[3] = {p[0] - q[0], p[1] - q[1], p[2] - q[2]};
-    return GEO_CP_DOT(d, d);
+    return geo_d3_dot(d, d);
 }
 
 /* The triangle reduced to its boundary: the nearest of its three edges. */
@@ -68,14 +68,14 @@ static inline double geo_closest_point_triangle(const double p[3], const float *
         a[k] = fa[k], b[k] = fb[k], c[k] = fc[k];
         ab[k] = b[k] - a[k], ac[k] = c[k] - a[k], ap[k] = p[k] - a[k];
     }
-    double d1 = GEO_CP_DOT(ab, ap), d2 = GEO_CP_DOT(ac, ap);
+    double d1 = geo_d3_dot(ab, ap), d2 = geo_d3_dot(ac, ap);
     double v, w;
     if (d1 <= 0 && d2 <= 0) {
         q[0] = a[0], q[1] = a[1], q[2] = a[2];
         goto done;
     }
     double bp[3] = {p[0] - b[0], p[1] - b[1], p[2] - b[2]};
-    double d3 = GEO_CP_DOT(ab, bp), d4 = GEO_CP_DOT(ac, bp);
+    double d3 = geo_d3_dot(ab, bp), d4 = geo_d3_dot(ac, bp);
     if (d3 >= 0 && d4 <= d3) {
         q[0] = b[0], q[1] = b[1], q[2] = b[2];
         goto done;
@@ -88,7 +88,7 @@ static inline double geo_closest_point_triangle(const double p[3], const float *
         goto done;
     }
     double cp[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]};
-    double d5 = GEO_CP_DOT(ab, cp), d6 = GEO_CP_DOT(ac, cp);
+    double d5 = geo_d3_dot(ab, cp), d6 = geo_d3_dot(ac, cp);
     if (d6 >= 0 && d5 <= d6) {
         q[0] = c[0], q[1] = c[1], q[2] = c[2];
         goto done;
@@ -121,9 +121,7 @@ static inline double geo_closest_point_triangle(const double p[3], const float *
     }
 done:;
     double d[3] = {p[0] - q[0], p[1] - q[1], p[2] - q[2]};
-    return GEO_CP_DOT(d, d);
+    return geo_d3_dot(d, d);
 }
-
-#undef GEO_CP_DOT
 
 #endif
