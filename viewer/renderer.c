@@ -757,7 +757,7 @@ static float grid_reach(const geo_renderer *r)
     grid_layout g = layout_grid(r);
     float dx = fabsf(g.cx - r->center[0]) + g.half, dz = fabsf(g.cz - r->center[2]) + g.half;
     float dy = r->center[1] - g.y;
-    float d = sqrtf(dx * dx + dy * dy + dz * dz);
+    float d = geo_v3_length(geo_v3(dx, dy, dz));
     return d > r->radius ? d : r->radius;
 }
 
