@@ -1,12 +1,12 @@
 /* Surface distances between meshes (Metro-style) over an AABB tree. */
-#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "geo/compare.h"
+#include "geo/vecmath.h"
+#include "internal/closest_point.h"
 #include "internal/error.h"
 
 geo_compare_options geo_compare_options_default(void)
@@ -217,68 +217,6 @@ void geo_mesh_bvh_destroy(geo_mesh_bvh *b)
     free(b);
 }
 
-/* Closest point on triangle abc to p (Ericson, Real-Time Collision
- * Detection, 5.1.5), in double; returns the squared distance. */
-static double closest_on_triangle(const double p[3], const float *t, double q[3])
-{
-    double a[3], b[3], c[3], ab[3], ac[3], ap[3];
-    for (int k = 0; k < 3; k++) {
-        a[k] = t[k], b[k] = t[3 + k], c[k] = t[6 + k];
-        ab[k] = b[k] - a[k], ac[k] = c[k] - a[k], ap[k] = p[k] - a[k];
-    }
-#define DOT(x, y) ((x)[0] * (y)[0] + (x)[1] * (y)[1] + (x)[2] * (y)[2])
-    double d1 = DOT(ab, ap), d2 = DOT(ac, ap);
-    double v, w;
-    if (d1 <= 0 && d2 <= 0) {
-        memcpy(q, a, sizeof a);
-        goto done;
-    }
-    double bp[3] = {p[0] - b[0], p[1] - b[1], p[2] - b[2]};
-    double d3 = DOT(ab, bp), d4 = DOT(ac, bp);
-    if (d3 >= 0 && d4 <= d3) {
-        memcpy(q, b, sizeof b);
-        goto done;
-    }
-    double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-        v = d1 / (d1 - d3);
-        for (int k = 0; k < 3; k++)
-            q[k] = a[k] + v * ab[k];
-        goto done;
-    }
-    double cp[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]};
-    double d5 = DOT(ab, cp), d6 = DOT(ac, cp);
-    if (d6 >= 0 && d5 <= d6) {
-        memcpy(q, c, sizeof c);
-        goto done;
-    }
-    double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-        w = d2 / (d2 - d6);
-        for (int k = 0; k < 3; k++)
-            q[k] = a[k] + w * ac[k];
-        goto done;
-    }
-    double va = d3 * d6 - d5 * d4;
-    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-        w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        for (int k = 0; k < 3; k++)
-            q[k] = b[k] + w * (c[k] - b[k]);
-        goto done;
-    }
-    {
-        double denom = 1.0 / (va + vb + vc);
-        v = vb * denom;
-        w = vc * denom;
-        for (int k = 0; k < 3; k++)
-            q[k] = a[k] + ab[k] * v + ac[k] * w;
-    }
-done:;
-    double d[3] = {p[0] - q[0], p[1] - q[1], p[2] - q[2]};
-    return DOT(d, d);
-#undef DOT
-}
-
 static double box_distance2(const bvh_node *n, const double p[3])
 {
     double d2 = 0;
@@ -304,7 +242,8 @@ static double nearest2(const geo_mesh_bvh *b, const float pf[3], uint32_t *slot,
         if (n->count) {
             for (uint32_t i = n->first; i < n->first + n->count; i++) {
                 double q[3];
-                double d2 = closest_on_triangle(p, b->tri + (size_t)i * 9, q);
+                const float *t = b->tri + (size_t)i * 9;
+                double d2 = geo_closest_point_triangle(p, t, t + 3, t + 6, q);
                 if (d2 < best) {
                     best = d2;
                     best_tri = i;
@@ -392,9 +331,9 @@ static void sample_distances(const geo_mesh *from, const geo_mesh_bvh *to, uint3
                 e1[k] = (double)b[k] - a[k];
                 e2[k] = (double)cc[k] - a[k];
             }
-            double x = e1[1] * e2[2] - e1[2] * e2[1], y = e1[2] * e2[0] - e1[0] * e2[2],
-                   z = e1[0] * e2[1] - e1[1] * e2[0];
-            double share = samples * 0.5 * sqrt(x * x + y * y + z * z) / total + carry;
+            double normal[3];
+            geo_d3_cross(e1, e2, normal);
+            double share = samples * 0.5 * geo_d3_length(normal) / total + carry;
             uint32_t n = (uint32_t)share;
             carry = share - n;
             for (uint32_t s = 0; s < n; s++) {
@@ -416,16 +355,13 @@ static void triangle_normal(const float *t, double n[3])
 {
     double e1[3] = {(double)t[3] - t[0], (double)t[4] - t[1], (double)t[5] - t[2]};
     double e2[3] = {(double)t[6] - t[0], (double)t[7] - t[1], (double)t[8] - t[2]};
-    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
-    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
-    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    geo_d3_cross(e1, e2, n);
 }
 
 geo_status geo_mesh_compare(const geo_mesh *a, const geo_mesh *b, const geo_compare_options *options,
                             geo_compare_stats *out)
 {
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    double t0 = geo_wall_seconds();
     geo_compare_options o = options ? *options : geo_compare_options_default();
     uint32_t samples = o.samples ? o.samples : 1000000;
     memset(out, 0, sizeof *out);
@@ -473,7 +409,7 @@ geo_status geo_mesh_compare(const geo_mesh *a, const geo_mesh *b, const geo_comp
         double nb[3], na[3];
         triangle_normal(t, nb);
         triangle_normal(ta->tri + (size_t)slot * 9, na);
-        if (na[0] * nb[0] + na[1] * nb[1] + na[2] * nb[2] < 0)
+        if (geo_d3_dot(na, nb) < 0)
             out->flips++;
     }
     geo_mesh_report ra, rb;
@@ -483,7 +419,6 @@ geo_status geo_mesh_compare(const geo_mesh *a, const geo_mesh *b, const geo_comp
         out->manifold_b = rb.manifold;
     geo_mesh_bvh_destroy(ta);
     geo_mesh_bvh_destroy(tb);
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    out->seconds = (t1.tv_sec - t0.tv_sec) + (t1.tv_nsec - t0.tv_nsec) * 1e-9;
+    out->seconds = geo_wall_seconds() - t0;
     return GEO_OK;
 }
