@@ -48,13 +48,6 @@ namespace {
 const int kReps = 5;
 const char *const kPeers[] = {"libgeo", "meshopt", "cgal_gh", "openmesh"};
 
-double cpu_now()
-{
-    struct rusage u;
-    getrusage(RUSAGE_SELF, &u);
-    return u.ru_utime.tv_sec + u.ru_utime.tv_usec * 1e-6 + u.ru_stime.tv_sec + u.ru_stime.tv_usec * 1e-6;
-}
-
 geo_mesh *make_mesh(const std::vector<float> &pos, const std::vector<uint32_t> &tri)
 {
     geo_mesh *m;
@@ -77,9 +70,9 @@ void run_libgeo(const geo_mesh *src, double ratio, Pos &pos, Tri &tri, double &c
     geo_mesh_copy(src, &m);
     geo_lod_options o = geo_lod_options_default();
     o.target_ratio = ratio;
-    double t0 = cpu_now();
+    double t0 = geo_cpu_seconds();
     geo_lod_simplify(m, &o, nullptr);
-    cpu = cpu_now() - t0;
+    cpu = geo_cpu_seconds() - t0;
     pos.assign(m->positions, m->positions + (size_t)m->vertex_count * 3);
     tri.assign(m->indices, m->indices + (size_t)m->face_count * 3);
     geo_mesh_destroy(m);
@@ -91,10 +84,10 @@ void run_meshopt(const geo_mesh *src, double ratio, Pos &pos, Tri &tri, double &
     std::vector<unsigned> out(n);
     size_t target = (size_t)std::llround(ratio * src->face_count) * 3;
     float err = 0;
-    double t0 = cpu_now();
+    double t0 = geo_cpu_seconds();
     size_t k = meshopt_simplify(out.data(), src->indices, n, src->positions, src->vertex_count, 12, target, 1.0f,
                                 0, &err);
-    cpu = cpu_now() - t0;
+    cpu = geo_cpu_seconds() - t0;
     pos.assign(src->positions, src->positions + (size_t)src->vertex_count * 3);
     tri.assign(out.begin(), out.begin() + k);
 }
@@ -110,11 +103,11 @@ void run_cgal(const geo_mesh *src, double ratio, Pos &pos, Tri &tri, double &cpu
         v[i] = sm.add_vertex(K::Point_3(src->positions[i * 3], src->positions[i * 3 + 1], src->positions[i * 3 + 2]));
     for (uint32_t f = 0; f < src->face_count; f++)
         sm.add_face(v[src->indices[f * 3]], v[src->indices[f * 3 + 1]], v[src->indices[f * 3 + 2]]);
-    double t0 = cpu_now();
+    double t0 = geo_cpu_seconds();
     SMS::Count_ratio_stop_predicate<SM> stop(ratio);
     SMS::GarlandHeckbert_plane_policies<SM, K> policies(sm);
     SMS::edge_collapse(sm, stop, CGAL::parameters::get_cost(policies.get_cost()).get_placement(policies.get_placement()));
-    cpu = cpu_now() - t0;
+    cpu = geo_cpu_seconds() - t0;
     sm.collect_garbage();
     pos.clear();
     tri.clear();
@@ -136,7 +129,7 @@ void run_openmesh(const geo_mesh *src, double ratio, Pos &pos, Tri &tri, double 
         v[i] = mesh.add_vertex(Mesh::Point(src->positions[i * 3], src->positions[i * 3 + 1], src->positions[i * 3 + 2]));
     for (uint32_t f = 0; f < src->face_count; f++)
         mesh.add_face(v[src->indices[f * 3]], v[src->indices[f * 3 + 1]], v[src->indices[f * 3 + 2]]);
-    double t0 = cpu_now();
+    double t0 = geo_cpu_seconds();
     // ModNormalFlipping needs face normals and prints a notice when it has
     // to compute them itself: the same work, timed, without the notice.
     mesh.request_face_normals();
@@ -149,7 +142,7 @@ void run_openmesh(const geo_mesh *src, double ratio, Pos &pos, Tri &tri, double 
     decimater.initialize();
     decimater.decimate_to_faces(0, (size_t)std::llround(ratio * src->face_count));
     mesh.garbage_collection();
-    cpu = cpu_now() - t0;
+    cpu = geo_cpu_seconds() - t0;
     pos.clear();
     tri.clear();
     for (auto vh : mesh.vertices()) {

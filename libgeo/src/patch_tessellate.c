@@ -13,7 +13,6 @@
 
 #include "geo/patch.h"
 #include "internal/alloc.h"
-#include "internal/cpu_time.h"
 #include "internal/error.h"
 #include "internal/mesh_build.h"
 #include "internal/patch.h"

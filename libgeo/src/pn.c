@@ -14,7 +14,6 @@
 #include "geo/curve.h"
 #include "geo/pn.h"
 #include "internal/alloc.h"
-#include "internal/cpu_time.h"
 #include "internal/error.h"
 #include "internal/mesh_build.h"
 

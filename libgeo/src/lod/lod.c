@@ -127,7 +127,7 @@ static void finish_stats(const lod *s, const geo_mesh *r, geo_lod_stats *stats, 
     stats->triangles_out = r->face_count;
     stats->vertices_out = r->vertex_count;
     stats->error_relative = s->diag > 0 ? stats->error / s->diag : 0;
-    stats->seconds = geo_lod_seconds() - t0;
+    stats->seconds = geo_wall_seconds() - t0;
 }
 
 static geo_status check_level_ratios(const double *ratios, uint32_t count, geo_mesh **out)
@@ -152,7 +152,7 @@ static void destroy_levels(geo_mesh **out, uint32_t count)
 geo_status geo_lod_simplify_levels(const geo_mesh *mesh, const geo_lod_options *options, const double *ratios,
                                    uint32_t count, geo_mesh **out, geo_lod_stats *stats)
 {
-    double t0 = geo_lod_seconds();
+    double t0 = geo_wall_seconds();
     geo_status st = check_level_ratios(ratios, count, out);
     if (st)
         return st;

@@ -32,7 +32,4 @@ static inline uint64_t geo_lod_target_count(uint64_t target_triangles, double ra
 geo_status geo_lod_options_resolve(const geo_lod_options *options, uint64_t triangles, bool default_ratio,
                                    geo_lod_options *out, uint64_t *target);
 
-/* A monotonic clock in seconds, for the stats' timings. */
-double geo_lod_seconds(void);
-
 #endif

@@ -142,7 +142,7 @@ geo_status geo_lod_peer_simplify(geo_mesh *mesh, geo_lod_backend backend, const 
         return geo_lod_simplify(mesh, options, stats);
     if (backend != GEO_LOD_BACKEND_OPENMESH && backend != GEO_LOD_BACKEND_CGAL)
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "simplify: unknown backend %d", (int)backend);
-    double t0 = geo_lod_seconds();
+    double t0 = geo_wall_seconds();
     const char *peer = geo_lod_backend_name(backend);
     if (!geo_lod_backend_available(backend))
         return backend == GEO_LOD_BACKEND_OPENMESH ? geo_openmesh_lod_run(NULL) : geo_cgal_lod_run(NULL);
@@ -164,7 +164,7 @@ geo_status geo_lod_peer_simplify(geo_mesh *mesh, geo_lod_backend backend, const 
     if (st.triangles_in == 0 || (target >= st.triangles_in && o.max_error == 0)) {
         st.triangles_out = st.triangles_in;
         st.vertices_out = st.vertices_in;
-        st.seconds = geo_lod_seconds() - t0;
+        st.seconds = geo_wall_seconds() - t0;
         if (stats)
             *stats = st;
         return GEO_OK;
@@ -206,7 +206,7 @@ geo_status geo_lod_peer_simplify(geo_mesh *mesh, geo_lod_backend backend, const 
     st.locked_vertices = job.locked_vertices;
     st.error = job.error;
     st.error_relative = diag > 0 ? job.error / diag : 0;
-    st.seconds = geo_lod_seconds() - t0;
+    st.seconds = geo_wall_seconds() - t0;
     if (stats)
         *stats = st;
     return GEO_OK;

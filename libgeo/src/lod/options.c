@@ -1,7 +1,6 @@
 /* The option rules shared by geo_lod_simplify and its peers (lod_options.h). */
 #define _POSIX_C_SOURCE 200809L
 #include <string.h>
-#include <time.h>
 
 #include "internal/error.h"
 #include "lod/lod_options.h"
@@ -27,11 +26,4 @@ geo_status geo_lod_options_resolve(const geo_lod_options *options, uint64_t tria
     if (target)
         *target = geo_lod_target_count(o.target_triangles, o.target_ratio, triangles);
     return GEO_OK;
-}
-
-double geo_lod_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
 }

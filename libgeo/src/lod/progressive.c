@@ -201,7 +201,7 @@ geo_status geo_lod_pm_assemble(geo_mesh *mesh, uint32_t *collapse_to, uint32_t *
 geo_status geo_lod_progressive(const geo_mesh *mesh, const geo_lod_options *options, geo_progressive_mesh **out,
                                geo_lod_stats *stats)
 {
-    double t0 = geo_lod_seconds();
+    double t0 = geo_wall_seconds();
     *out = NULL;
     geo_lod_options o = options ? *options : geo_lod_options_default();
     o.mode = GEO_LOD_HALFEDGE; /* vertices must keep their data across levels */
@@ -244,7 +244,7 @@ geo_status geo_lod_progressive(const geo_mesh *mesh, const geo_lod_options *opti
         stats->triangles_out = geo_progressive_triangle_count(*out, (*out)->base_vertices);
         stats->vertices_out = (*out)->base_vertices;
         stats->error_relative = s.diag > 0 ? stats->error / s.diag : 0;
-        stats->seconds = geo_lod_seconds() - t0;
+        stats->seconds = geo_wall_seconds() - t0;
     }
     pm_parts_free(&p);
     geo_lod_free(&s);
