@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "geo/draco.h"
+#include "internal/alloc.h"
 #include "internal/draco_io.h"
 #include "internal/error.h"
 #include "internal/output.h"
@@ -123,8 +124,9 @@ geo_status geo_drc_read_stream(FILE *in, const char *name, const geo_read_option
                                geo_read_stats *stats)
 {
     uint64_t limit = options && options->memory_limit ? options->memory_limit : (uint64_t)16 << 30;
+    const geo_allocator *a = mesh->allocator;
     size_t capacity = 1 << 16, size = 0;
-    unsigned char *data = malloc(capacity);
+    unsigned char *data = geo_alloc(a, capacity);
     if (!data)
         return geo_fail_oom();
     for (;;) {
@@ -133,19 +135,19 @@ geo_status geo_drc_read_stream(FILE *in, const char *name, const geo_read_option
         if (size < capacity) {
             if (ferror(in)) {
                 int err = errno;
-                free(data);
+                geo_free(a, data, capacity);
                 return geo_fail(GEO_ERR_IO, "%s: read failed: %s", name, strerror(err));
             }
             break;
         }
         if ((uint64_t)capacity * 2 > limit) {
-            free(data);
+            geo_free(a, data, capacity);
             return geo_fail(GEO_ERR_LIMIT, "%s: Draco file larger than the memory limit (%llu bytes)", name,
                             (unsigned long long)limit);
         }
-        unsigned char *grown = realloc(data, capacity * 2);
+        unsigned char *grown = geo_realloc(a, data, capacity, capacity * 2);
         if (!grown) {
-            free(data);
+            geo_free(a, data, capacity);
             return geo_fail_oom();
         }
         data = grown;
@@ -154,7 +156,7 @@ geo_status geo_drc_read_stream(FILE *in, const char *name, const geo_read_option
     if (stats)
         stats->bytes = size;
     geo_status s = geo_draco_decode_into(data, size, name, limit, mesh);
-    free(data);
+    geo_free(a, data, capacity);
     return s;
 }
 

@@ -419,13 +419,14 @@ geo_status geo_check_attributes_finite(const geo_mesh *mesh, const geo_write_opt
 
 /* ---- writing ------------------------------------------------------------ */
 
-geo_status geo_sink_open(geo_sink *sink, FILE *out, const char *path)
+geo_status geo_sink_open(geo_sink *sink, FILE *out, const char *path, const geo_allocator *allocator)
 {
     memset(sink, 0, sizeof *sink);
     sink->file = out;
     sink->name = path ? path : "-";
+    sink->allocator = allocator;
     sink->capacity = (size_t)1 << 18;
-    sink->buf = malloc(sink->capacity);
+    sink->buf = geo_alloc(allocator, sink->capacity);
     if (!sink->buf)
         return geo_fail_oom();
     return GEO_OK;
@@ -441,7 +442,7 @@ void geo_sink_flush_buffer(geo_sink *sink)
 geo_status geo_sink_close(geo_sink *sink)
 {
     geo_sink_flush_buffer(sink);
-    free(sink->buf);
+    geo_free(sink->allocator, sink->buf, sink->capacity);
     sink->buf = NULL;
     if (sink->failed || ferror(sink->file))
         return geo_fail(GEO_ERR_IO, "%s: write error: %s", sink->name, strerror(errno));
@@ -470,13 +471,21 @@ void geo_sink_float(geo_sink *sink, float value)
 
 geo_status geo_read_whole_file(const char *path, unsigned limit_gib, char **data, size_t *size)
 {
+    size_t capacity;
+    return geo_read_whole_file_using(NULL, path, limit_gib, data, size, &capacity);
+}
+
+geo_status geo_read_whole_file_using(const geo_allocator *allocator, const char *path, unsigned limit_gib,
+                                     char **data, size_t *size, size_t *capacity)
+{
     *data = NULL;
     *size = 0;
+    *capacity = 0;
     FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
     if (!f)
         return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
     size_t cap = 1 << 16, len = 0;
-    char *buf = malloc(cap);
+    char *buf = geo_alloc(allocator, cap);
     geo_status s = GEO_OK;
     while (buf) {
         if (len == cap) {
@@ -484,9 +493,9 @@ geo_status geo_read_whole_file(const char *path, unsigned limit_gib, char **data
                 s = geo_fail(GEO_ERR_LIMIT, "%s: file larger than %u GiB", path, limit_gib);
                 break;
             }
-            char *grown = realloc(buf, cap * 2);
+            char *grown = geo_realloc(allocator, buf, cap, cap * 2);
             if (!grown) {
-                free(buf);
+                geo_free(allocator, buf, cap);
                 buf = NULL;
                 break;
             }
@@ -505,10 +514,11 @@ geo_status geo_read_whole_file(const char *path, unsigned limit_gib, char **data
     if (f != stdin)
         fclose(f);
     if (s) {
-        free(buf);
+        geo_free(allocator, buf, cap);
         return s;
     }
     *data = buf;
     *size = len;
+    *capacity = cap;
     return GEO_OK;
 }

@@ -106,6 +106,7 @@ static const char *token_text(const char *p, char *buf, size_t size)
 typedef struct text_buffer {
     char *data;
     size_t size, capacity;
+    const geo_allocator *allocator;
 } text_buffer;
 
 static geo_status read_rest(const char **pp, uint64_t *line, text_buffer *t)
@@ -121,7 +122,7 @@ static geo_status read_rest(const char **pp, uint64_t *line, text_buffer *t)
             size_t cap = t->capacity ? t->capacity : 64;
             while (cap < t->size + n + 2)
                 cap *= 2;
-            char *d = realloc(t->data, cap);
+            char *d = geo_realloc(t->allocator, t->data, t->capacity, cap);
             if (!d)
                 return geo_fail_oom();
             t->data = d;
@@ -355,7 +356,7 @@ static geo_status parse_mtl_text(const char *text, const char *end, const char *
     geo_material m;
     geo_material_init(&m);
     bool open = false;
-    text_buffer t = {NULL, 0, 0};
+    text_buffer t = {NULL, 0, 0, a};
     uint64_t line = 1, unknown = 0, unknown_line = 0;
     char unknown_kw[32] = "";
     geo_status s = GEO_OK;
@@ -467,7 +468,7 @@ static geo_status parse_mtl_text(const char *text, const char *end, const char *
         s = commit_material(mesh, &m);
     else
         free_material_strings(a, &m);
-    free(t.data);
+    geo_free(a, t.data, t.capacity);
     if (!s && unknown && stats)
         add_warning(stats, "%s:%llu: skipped %llu unknown statement(s), the first '%s'", name,
                     (unsigned long long)unknown_line, (unsigned long long)unknown, unknown_kw);
@@ -481,13 +482,14 @@ geo_status geo_mtl_read_memory(const void *data, size_t size, const char *name, 
         name = "<memory>";
     /* A private copy ending in "\n\0" lets the scanners stop on the
      * terminator instead of checking bounds. */
-    char *text = malloc(size + 3);
+    const geo_allocator *a = mesh->allocator;
+    char *text = geo_alloc(a, size + 3);
     if (!text)
         return geo_fail_oom();
     if (size)
         memcpy(text, data, size);
     if (memchr(text, '\0', size)) {
-        free(text);
+        geo_free(a, text, size + 3);
         return geo_fail(GEO_ERR_INVALID_DATA, "%s: NUL byte in material library (UTF-16 is not supported)", name);
     }
     /* two line breaks: a final '\' continuation still ends in one */
@@ -495,7 +497,7 @@ geo_status geo_mtl_read_memory(const void *data, size_t size, const char *name, 
     text[size + 1] = '\n';
     text[size + 2] = '\0';
     geo_status s = parse_mtl_text(text, text + size + 2, name, mesh, stats);
-    free(text);
+    geo_free(a, text, size + 3);
     return s;
 }
 
@@ -660,13 +662,13 @@ static geo_status add_position(obj_reader *r, const float *v, int n)
         if (!resize(a, (void **)&r->pos, old, cap, 12) || !resize(a, (void **)&r->col, old, cap, 16))
             return geo_fail_oom();
         if (r->state) {
-            uint8_t *st = realloc(r->state, cap);
+            uint8_t *st = geo_realloc(a, r->state, old, cap);
             if (!st)
                 return geo_fail_oom();
             r->state = st;
         }
         if (r->own) {
-            uint32_t(*own)[2] = realloc(r->own, cap * sizeof *own);
+            uint32_t(*own)[2] = geo_realloc(a, r->own, old * sizeof *own, cap * sizeof *own);
             if (!own)
                 return geo_fail_oom();
             r->own = own;
@@ -708,11 +710,15 @@ static geo_status start_welding(obj_reader *r)
     r->direct = false;
     r->any_uv = r->shape_uv;
     r->any_normal = r->shape_normal;
-    r->state = calloc(r->pos_cap ? r->pos_cap : 1, 1);
-    r->table_cap = 1024;
-    r->table = malloc(r->table_cap * sizeof *r->table);
-    if (!r->state || !r->table)
+    r->state = r->alloc ? geo_alloc(r->alloc, r->pos_cap) : calloc(r->pos_cap ? r->pos_cap : 1, 1);
+    if (!r->state)
         return geo_fail_oom();
+    if (r->alloc)
+        memset(r->state, 0, r->pos_cap);
+    r->table = geo_alloc(r->alloc, 1024 * sizeof *r->table);
+    if (!r->table)
+        return geo_fail_oom();
+    r->table_cap = 1024;
     for (size_t i = 0; i < r->table_cap; i++)
         r->table[i].vertex = NONE;
     const uint32_t *lists[4] = {m->indices, m->line_indices, m->point_indices, r->pending};
@@ -747,7 +753,7 @@ static geo_status table_insert(obj_reader *r, uint32_t v, uint32_t t, uint32_t n
 {
     if ((r->table_count + 1) * 2 > r->table_cap) {
         size_t cap = r->table_cap * 2;
-        triple_entry *old = r->table, *table = malloc(cap * sizeof *table);
+        triple_entry *old = r->table, *table = geo_alloc(r->alloc, cap * sizeof *table);
         if (!table)
             return geo_fail_oom();
         for (size_t i = 0; i < cap; i++)
@@ -759,7 +765,7 @@ static geo_status table_insert(obj_reader *r, uint32_t v, uint32_t t, uint32_t n
                     j = (j + 1) & (cap - 1);
                 table[j] = old[i];
             }
-        free(old);
+        geo_free(r->alloc, old, r->table_cap * sizeof *old);
         r->table = table;
         r->table_cap = cap;
     }
@@ -777,7 +783,7 @@ static geo_status table_insert(obj_reader *r, uint32_t v, uint32_t t, uint32_t n
 /* Moves the own triples out of the table into the per-position array. */
 static geo_status move_own_triples(obj_reader *r)
 {
-    r->own = malloc((r->pos_cap ? r->pos_cap : 1) * sizeof *r->own);
+    r->own = geo_alloc(r->alloc, r->pos_cap * sizeof *r->own);
     if (!r->own)
         return geo_fail_oom();
     for (size_t i = 0; i < r->table_cap; i++) {
@@ -832,7 +838,7 @@ static geo_status weld_other(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, 
     }
     if (r->extra_count == EXTRA_BIT - 1)
         return fail_at(r, "too many vertices (the limit is %u when vt/vn indices differ from v)", EXTRA_BIT);
-    if (!grow_array(NULL, (void **)&r->extra, &r->extra_cap, r->extra_count + 1, sizeof(triple_entry)))
+    if (!grow_array(r->alloc, (void **)&r->extra, &r->extra_cap, r->extra_count + 1, sizeof(triple_entry)))
         return geo_fail_oom();
     uint32_t id = EXTRA_BIT | (uint32_t)r->extra_count;
     triple_entry *e = &r->extra[r->extra_count++];
@@ -1061,7 +1067,7 @@ static geo_status parse_line_or_points(obj_reader *r, const char **pp, bool line
         p = skip_blanks(p, &r->line);
         if (is_eol(*p))
             break;
-        if (!grow_array(NULL, (void **)&corners, &cap, count + 1, 4)) {
+        if (!grow_array(r->alloc, (void **)&corners, &cap, count + 1, 4)) {
             s = geo_fail_oom();
             break;
         }
@@ -1087,7 +1093,7 @@ static geo_status parse_line_or_points(obj_reader *r, const char **pp, bool line
         s = append_points(r, corners, (uint32_t)count);
         r->stats->points += count;
     }
-    free(corners);
+    geo_free(r->alloc, corners, cap * 4);
     *pp = p;
     return s;
 }
@@ -1138,29 +1144,30 @@ static geo_status use_material(obj_reader *r, const char *name)
         if (s)
             return s;
     }
-    char *copy = dup_text(NULL, name);
+    char *copy = dup_text(r->alloc, name);
     if (!copy)
         return geo_fail_oom();
-    free(r->material_name);
+    free_text(r->alloc, r->material_name);
     r->material_name = copy;
     r->material = id;
     return GEO_OK;
 }
 
-static geo_status read_file_whole(const char *path, char **data, size_t *size)
+static geo_status read_file_whole(const geo_allocator *a, const char *path, char **data, size_t *size,
+                                  size_t *capacity)
 {
     FILE *f = fopen(path, "rb");
     if (!f)
         return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
     size_t cap = 1 << 16, n = 0;
-    char *buf = malloc(cap);
+    char *buf = geo_alloc(a, cap);
     while (buf) {
         n += fread(buf + n, 1, cap - n, f);
         if (n < cap)
             break;
-        char *b = realloc(buf, cap * 2);
+        char *b = geo_realloc(a, buf, cap, cap * 2);
         if (!b) {
-            free(buf);
+            geo_free(a, buf, cap);
             buf = NULL;
             break;
         }
@@ -1172,34 +1179,40 @@ static geo_status read_file_whole(const char *path, char **data, size_t *size)
     if (!buf)
         return geo_fail_oom();
     if (failed) {
-        free(buf);
+        geo_free(a, buf, cap);
         return geo_fail(GEO_ERR_IO, "%s: read error", path);
     }
     *data = buf;
     *size = n;
+    *capacity = cap;
     return GEO_OK;
 }
 
 static geo_status load_library(obj_reader *r, const char *dir, size_t dir_len, const char *file, bool *found)
 {
+    const geo_allocator *a = r->alloc;
     size_t n = strlen(file);
-    char *path = malloc(dir_len + n + 1);
+    char *path = geo_alloc(a, dir_len + n + 1);
     if (!path)
         return geo_fail_oom();
     memcpy(path, dir, dir_len);
     memcpy(path + dir_len, file, n + 1);
     char *data = NULL;
-    size_t size = 0;
+    size_t size = 0, capacity = 0;
     *found = false;
-    if (read_file_whole(path, &data, &size) == GEO_OK) {
+    /* A library that cannot be read or parsed only costs the materials, but
+     * running out of memory fails the whole read. */
+    geo_status s = read_file_whole(a, path, &data, &size, &capacity);
+    if (s == GEO_OK) {
         *found = true;
-        if (geo_mtl_read_memory(data, size, path, r->mesh, r->stats) != GEO_OK)
+        s = geo_mtl_read_memory(data, size, path, r->mesh, r->stats);
+        if (s && s != GEO_ERR_OUT_OF_MEMORY)
             add_warning(r->stats, "%s:%llu: material library not used: %s", r->name, (unsigned long long)r->line,
                         geo_last_error());
-        free(data);
+        geo_free(a, data, capacity);
     }
-    free(path);
-    return GEO_OK;
+    geo_free(a, path, dir_len + n + 1);
+    return s == GEO_ERR_OUT_OF_MEMORY ? s : GEO_OK;
 }
 
 /* mtllib: relative to the OBJ's directory. The whole text is tried as one
@@ -1225,7 +1238,7 @@ static geo_status parse_mtllib(obj_reader *r, const char *text)
     geo_status s = load_library(r, r->name, dir_len, text, &found);
     if (s || found || !strpbrk(text, " \t"))
         goto done;
-    char *list = dup_text(NULL, text);
+    char *list = dup_text(r->alloc, text);
     if (!list)
         return geo_fail_oom();
     bool all = true;
@@ -1235,7 +1248,7 @@ static geo_status parse_mtllib(obj_reader *r, const char *text)
         all &= one;
         found |= one;
     }
-    free(list);
+    geo_free(r->alloc, list, strlen(text) + 1);
     if (found && !all)
         add_warning(r->stats, "%s:%llu: some of the material libraries '%s' were not found", r->name,
                     (unsigned long long)r->line, text);
@@ -1415,12 +1428,12 @@ static void free_reader(obj_reader *r)
     geo_free(a, r->col, r->pos_cap * 16);
     geo_free(a, r->tex, r->tex_cap * 8);
     geo_free(a, r->nrm, r->nrm_cap * 12);
-    free(r->state);
-    free(r->own);
-    free(r->table);
-    free(r->extra);
-    free(r->material_name);
-    free(r->text.data);
+    geo_free(a, r->state, r->pos_cap);
+    geo_free(a, r->own, r->pos_cap * sizeof *r->own);
+    geo_free(a, r->table, r->table_cap * sizeof *r->table);
+    geo_free(a, r->extra, r->extra_cap * sizeof *r->extra);
+    free_text(a, r->material_name);
+    geo_free(a, r->text.data, r->text.capacity);
 }
 
 /* Takes *array (capacity `old` elements) for the mesh, resized to `count`;
@@ -1458,13 +1471,14 @@ static geo_status finish_mesh(obj_reader *r)
     for (size_t i = 0; !r->direct && !gather && i < r->table_cap; i++)
         np_own += r->table[i].vertex < EXTRA_BIT;
     const size_t k = gather ? 0 : np_own + ne;
-    uint32_t *patch_vertex = k ? malloc(k * 4) : NULL;
-    float *patch_uv = k && has_uv ? malloc(k * 8) : NULL;
-    float *patch_nrm = k && has_normal ? malloc(k * 12) : NULL;
+    const geo_allocator *a = r->alloc;
+    uint32_t *patch_vertex = k ? geo_alloc(a, k * 4) : NULL;
+    float *patch_uv = k && has_uv ? geo_alloc(a, k * 8) : NULL;
+    float *patch_nrm = k && has_normal ? geo_alloc(a, k * 12) : NULL;
     if (k && (!patch_vertex || (has_uv && !patch_uv) || (has_normal && !patch_nrm))) {
-        free(patch_vertex);
-        free(patch_uv);
-        free(patch_nrm);
+        geo_free(a, patch_vertex, k * 4);
+        geo_free(a, patch_uv, k * 8);
+        geo_free(a, patch_nrm, k * 12);
         return geo_fail_oom();
     }
     size_t j = 0;
@@ -1535,9 +1549,9 @@ static geo_status finish_mesh(obj_reader *r)
     m->vertex_capacity = (uint32_t)(nv ? nv : 1);
     if (!pos || (r->col && !col) || (has_uv && !uv) || (has_normal && !nrm) || (ne && !origin)) {
         m->vertex_count = 0;
-        free(patch_vertex);
-        free(patch_uv);
-        free(patch_nrm);
+        geo_free(a, patch_vertex, k * 4);
+        geo_free(a, patch_uv, k * 8);
+        geo_free(a, patch_nrm, k * 12);
         return geo_fail_oom();
     }
     if (!r->direct && !gather)
@@ -1556,9 +1570,9 @@ static geo_status finish_mesh(obj_reader *r)
         if (nrm)
             memcpy(nrm + v * 3, patch_nrm + i * 3, 12);
     }
-    free(patch_vertex);
-    free(patch_uv);
-    free(patch_nrm);
+    geo_free(a, patch_vertex, k * 4);
+    geo_free(a, patch_uv, k * 8);
+    geo_free(a, patch_nrm, k * 12);
     for (size_t e = 0; e < ne; e++) {
         size_t i = np + e, v = r->extra[e].v;
         memcpy(pos + i * 3, pos + v * 3, 12);
@@ -1593,6 +1607,7 @@ geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_option
     r.mesh = mesh;
     r.stats = stats;
     r.alloc = mesh->allocator;
+    r.text.allocator = mesh->allocator;
     r.line = 1;
     r.material = GEO_NO_MATERIAL;
     r.direct = true;
@@ -1602,7 +1617,7 @@ geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_option
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "%s: mesh not created by geo_mesh_create", name);
 
     size_t cap = READ_CHUNK, len = 0;
-    char *buf = malloc(cap + 4); /* room for added line breaks and a terminator */
+    char *buf = geo_alloc(r.alloc, cap + 4); /* room for added line breaks and a terminator */
     if (!buf)
         return geo_fail_oom();
     geo_status s = GEO_OK;
@@ -1610,7 +1625,7 @@ geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_option
     while (!s && !eof) {
         if (len == cap) {
             /* a single line longer than the buffer */
-            char *b = realloc(buf, cap * 2 + 4);
+            char *b = geo_realloc(r.alloc, buf, cap + 4, cap * 2 + 4);
             if (!b) {
                 s = geo_fail_oom();
                 break;
@@ -1675,7 +1690,7 @@ geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_option
         memmove(buf, buf + cut, len - cut);
         len -= cut;
     }
-    free(buf);
+    geo_free(r.alloc, buf, cap + 4);
     stats->lines = r.line > 1 ? r.line - 1 : 0;
     if (!s && r.pos_count == 0)
         s = geo_fail(GEO_ERR_INVALID_DATA, "%s: no vertices (an empty file or not an OBJ file)", name);
@@ -1874,13 +1889,13 @@ static geo_status write_mtl(const char *mtl_path, const geo_mesh *mesh, char *bu
 }
 
 /* "<dir>/<stem>.mtl" beside `path`. */
-static char *mtl_path_for(const char *path)
+static char *mtl_path_for(const geo_allocator *a, const char *path)
 {
     size_t n = strlen(path);
     const char *slash = strrchr(path, '/');
     const char *dot = strrchr(path, '.');
     size_t stem = (dot && (!slash || dot > slash)) ? (size_t)(dot - path) : n;
-    char *p = malloc(stem + 5);
+    char *p = geo_alloc(a, stem + 5);
     if (p) {
         memcpy(p, path, stem);
         memcpy(p + stem, ".mtl", 5);
@@ -1908,8 +1923,10 @@ geo_status geo_obj_write_stream(FILE *out, const char *path, const geo_mesh *mes
         (colors && !all_finite(mesh->colors, nv * 4)))
         return geo_fail(GEO_ERR_INVALID_DATA, "%s: mesh has a non-finite normal, uv or colour", name);
 
-    char *buf = malloc(WRITE_CHUNK + WRITE_SLACK);
-    const geo_group **groups = malloc(((size_t)mesh->group_count + 1) * sizeof *groups);
+    const geo_allocator *a = mesh->allocator;
+    const size_t groups_bytes = ((size_t)mesh->group_count + 1) * sizeof(const geo_group *);
+    char *buf = geo_alloc(a, WRITE_CHUNK + WRITE_SLACK);
+    const geo_group **groups = geo_alloc(a, groups_bytes);
     char *mtl_path = NULL;
     geo_status s = GEO_OK;
     if (!buf || !groups) {
@@ -1919,7 +1936,7 @@ geo_status geo_obj_write_stream(FILE *out, const char *path, const geo_mesh *mes
     obj_writer w = {out, buf, 0, false};
     put_text(&w, "# libgeo " GEO_VERSION_STRING "\n");
     if (materials && path) {
-        mtl_path = mtl_path_for(path);
+        mtl_path = mtl_path_for(a, path);
         if (!mtl_path) {
             s = geo_fail_oom();
             goto done;
@@ -2026,8 +2043,8 @@ geo_status geo_obj_write_stream(FILE *out, const char *path, const geo_mesh *mes
     if (w.failed)
         s = geo_fail(GEO_ERR_IO, "%s: write failed: %s", name, strerror(errno));
 done:
-    free(buf);
-    free(groups);
-    free(mtl_path);
+    geo_free(a, buf, WRITE_CHUNK + WRITE_SLACK);
+    geo_free(a, (void *)groups, groups_bytes);
+    free_text(a, mtl_path);
     return s;
 }

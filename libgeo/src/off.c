@@ -419,7 +419,7 @@ geo_status geo_off_write_stream(FILE *out, const char *path, const geo_mesh *mes
     bool colors = mesh->colors && !options->no_colors;
     bool uvs = mesh->uvs && !options->no_uvs;
     geo_sink sink;
-    geo_status s = geo_sink_open(&sink, out, path);
+    geo_status s = geo_sink_open(&sink, out, path, mesh->allocator);
     if (s)
         return s;
     if (uvs)

@@ -12,6 +12,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "internal/alloc.h"
 #include "internal/error.h"
 #include "internal/output.h"
 
@@ -119,7 +120,21 @@ geo_status geo_output_open(geo_output *out, const char *path)
 
 geo_status geo_output_open_hooked(geo_output *out, const char *path, geo_temp_file_hook hook, void *user)
 {
+    return geo_output_open_using(out, path, hook, user, NULL);
+}
+
+/* Frees the two paths (either may be NULL). */
+static void free_paths(geo_output *out)
+{
+    geo_free(out->allocator, out->final_path, out->path_length + 1);
+    geo_free(out->allocator, out->temp_path, out->path_length + TEMP_EXTRA);
+}
+
+geo_status geo_output_open_using(geo_output *out, const char *path, geo_temp_file_hook hook, void *user,
+                                 const geo_allocator *allocator)
+{
     memset(out, 0, sizeof *out);
+    out->allocator = allocator;
     out->hook = hook;
     out->hook_user = user;
     if (strcmp(path, "-") == 0) {
@@ -127,11 +142,11 @@ geo_status geo_output_open_hooked(geo_output *out, const char *path, geo_temp_fi
         return GEO_OK;
     }
     size_t len = strlen(path);
-    out->final_path = malloc(len + 1);
-    out->temp_path = malloc(len + TEMP_EXTRA);
+    out->path_length = len;
+    out->final_path = geo_alloc(allocator, len + 1);
+    out->temp_path = geo_alloc(allocator, len + TEMP_EXTRA);
     if (!out->final_path || !out->temp_path) {
-        free(out->final_path);
-        free(out->temp_path);
+        free_paths(out);
         memset(out, 0, sizeof *out);
         return geo_fail_oom();
     }
@@ -143,8 +158,7 @@ geo_status geo_output_open_hooked(geo_output *out, const char *path, geo_temp_fi
         fd = open_named(out, path, len + TEMP_EXTRA);
     if (fd < 0) {
         int err = errno;
-        free(out->final_path);
-        free(out->temp_path);
+        free_paths(out);
         memset(out, 0, sizeof *out);
         return geo_fail(GEO_ERR_IO, "%s: cannot create: %s", path, strerror(err));
     }
@@ -159,8 +173,7 @@ geo_status geo_output_open_hooked(geo_output *out, const char *path, geo_temp_fi
             unlink(out->temp_path);
             tell(out, NULL);
         }
-        free(out->final_path);
-        free(out->temp_path);
+        free_paths(out);
         memset(out, 0, sizeof *out);
         return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", path, strerror(err));
     }
@@ -281,12 +294,11 @@ geo_status geo_output_commit(geo_output *out)
             tell(out, NULL);
         if (!failed)
             sync_directory(out->final_path);
-        free(out->temp_path);
     }
     geo_status status = GEO_OK;
     if (failed)
         status = geo_fail(GEO_ERR_IO, "%s: write failed: %s", name, strerror(err));
-    free(out->final_path);
+    free_paths(out);
     memset(out, 0, sizeof *out);
     return status;
 }
@@ -299,10 +311,9 @@ void geo_output_abort(geo_output *out)
             unlink(out->temp_path);
             tell(out, NULL);
         }
-        free(out->temp_path);
     } else if (out->file) {
         fflush(out->file);
     }
-    free(out->final_path);
+    free_paths(out);
     memset(out, 0, sizeof *out);
 }

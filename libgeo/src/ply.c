@@ -770,7 +770,7 @@ geo_status geo_ply_write_stream(FILE *out, const char *path, const geo_mesh *mes
     bool signed_indices = mesh->vertex_count <= (uint32_t)INT32_MAX;
 
     geo_sink sink;
-    geo_status s = geo_sink_open(&sink, out, path);
+    geo_status s = geo_sink_open(&sink, out, path, mesh->allocator);
     if (s)
         return s;
     geo_sink_str(&sink, "ply\nformat ");

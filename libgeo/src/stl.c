@@ -378,7 +378,7 @@ geo_status geo_stl_write_stream(FILE *out, const char *path, const geo_mesh *mes
         return geo_fail(GEO_ERR_LIMIT, "%s: %llu triangles do not fit a binary STL", path ? path : "-",
                         (unsigned long long)triangles);
     geo_sink sink;
-    geo_status s = geo_sink_open(&sink, out, path);
+    geo_status s = geo_sink_open(&sink, out, path, mesh->allocator);
     if (s)
         return s;
     if (options->binary) {

@@ -38,6 +38,10 @@ typedef struct geo_source {
  * small text formats parsed from memory (point lists, patch files). Files
  * above `limit_gib` GiB fail with GEO_ERR_LIMIT before growing further. */
 geo_status geo_read_whole_file(const char *path, unsigned limit_gib, char **data, size_t *size);
+/* The same through `allocator`; the buffer is *capacity bytes (the size to
+ * free it with). */
+geo_status geo_read_whole_file_using(const geo_allocator *allocator, const char *path, unsigned limit_gib,
+                                     char **data, size_t *size, size_t *capacity);
 
 /* Determines the input size (fstat or seek for files and memory streams;
  * a pipe is read whole, within memory_limit) and prepares the buffer. */
@@ -156,11 +160,13 @@ typedef struct geo_sink {
     char *buf;
     size_t capacity, used;
     bool failed;
+    const geo_allocator *allocator; /* of buf */
 } geo_sink;
 
 #define GEO_SINK_RESERVE 64 /* bytes a single put may write without checking */
 
-geo_status geo_sink_open(geo_sink *sink, FILE *out, const char *path);
+/* The buffer comes from `allocator` (the written mesh's; NULL: the C library). */
+geo_status geo_sink_open(geo_sink *sink, FILE *out, const char *path, const geo_allocator *allocator);
 void geo_sink_flush_buffer(geo_sink *sink);
 /* Flushes and frees; returns GEO_ERR_IO naming the file when any write failed. */
 geo_status geo_sink_close(geo_sink *sink);
