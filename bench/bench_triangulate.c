@@ -71,7 +71,7 @@ static int load(const char *dir, fixture *out)
 static long run_libgeo(const fixture *fx, int n, geo_triangulate_method method)
 {
     long total = 0;
-    geo_triangulate_options o = {method};
+    geo_triangulate_options o = {.method = method};
     for (int i = 0; i < n; i++) {
         geo_polygon2d p = {fx[i].xy, fx[i].offsets, fx[i].rings};
         geo_triangulation t;

@@ -159,7 +159,7 @@ static int run_polygon(const char *input, geo_triangulate_method method, geo_mes
     if (s)
         return cli_fail("triangulate", s);
     geo_polygon2d poly = {xy, offsets, rings};
-    geo_triangulate_options o = {method};
+    geo_triangulate_options o = {.method = method};
     geo_triangulation t;
     s = geo_polygon2d_triangulate(&poly, &o, &t, stats);
     free(xy);
@@ -235,7 +235,7 @@ static int run(int argc, char **argv)
         rc = cli_read_mesh("triangulate", input, format, quiet || json, &mesh, NULL);
         if (rc)
             return rc;
-        geo_triangulate_options o = {method};
+        geo_triangulate_options o = {.method = method};
         geo_status s = geo_mesh_triangulate(mesh, &o, &st);
         if (s) {
             geo_mesh_destroy(mesh);
@@ -284,7 +284,7 @@ static int demo(const char *dir, FILE *log)
     geo_polygon2d poly = {xy, offsets, 3};
     const geo_triangulate_method methods[] = {GEO_TRIANGULATE_EAR, GEO_TRIANGULATE_CDT};
     for (int k = 0; k < 2; k++) {
-        geo_triangulate_options o = {methods[k]};
+        geo_triangulate_options o = {.method = methods[k]};
         geo_triangulation t;
         geo_triangulate_stats st;
         geo_status s = geo_polygon2d_triangulate(&poly, &o, &t, &st);

@@ -226,7 +226,7 @@ static bool inside_rings(const geo_polygon2d *p, double x, double y)
 
 static void check_triangulation(const geo_polygon2d *poly, geo_triangulate_method method, double max_dev)
 {
-    geo_triangulate_options o = {method};
+    geo_triangulate_options o = {.method = method};
     geo_triangulation t;
     geo_triangulate_stats st;
     assert_geo_ok(geo_polygon2d_triangulate(poly, &o, &t, &st));
@@ -258,7 +258,7 @@ static void test_methods_simple_polygons(void **state)
     assert_float_equal(geo_polygon2d_area(&poly), 5 * 4 - 2 * 3, 1e-12);
     check_triangulation(&poly, GEO_TRIANGULATE_EAR, 0);
     check_triangulation(&poly, GEO_TRIANGULATE_VECTOR, 1e-12);
-    geo_triangulate_options o = {GEO_TRIANGULATE_EAR};
+    geo_triangulate_options o = {.method = GEO_TRIANGULATE_EAR};
     geo_triangulation t;
     geo_triangulate_stats st;
     assert_geo_ok(geo_polygon2d_triangulate(&poly, &o, &t, &st));
@@ -268,7 +268,7 @@ static void test_methods_simple_polygons(void **state)
     assert_geo_ok(geo_polygon2d_triangulate(&poly, &o, &t, &st));
     assert_true(st.steiner_points > 0); /* the book's method adds split points */
     geo_triangulation_free(&t);
-    if (geo_polygon2d_triangulate(&poly, &(geo_triangulate_options){GEO_TRIANGULATE_CDT}, &t, &st) == GEO_OK) {
+    if (geo_polygon2d_triangulate(&poly, &(geo_triangulate_options){.method = GEO_TRIANGULATE_CDT}, &t, &st) == GEO_OK) {
         assert_int_equal(t.triangle_count, 10);
         assert_true(st.deviation < 1e-15);
         geo_triangulation_free(&t);
@@ -460,7 +460,7 @@ static void run_fixtures(geo_triangulate_method method)
         uint32_t *off, rings;
         assert_geo_ok(geo_polygon2d_parse_json(text, size, path, &xy, &off, &rings));
         geo_polygon2d p = {xy, off, rings};
-        geo_triangulate_options o = {method};
+        geo_triangulate_options o = {.method = method};
         geo_triangulation t;
         geo_triangulate_stats st;
         geo_status s = geo_polygon2d_triangulate(&p, &o, &t, &st);
@@ -552,7 +552,7 @@ static void test_mesh_triangulate(void **state)
     for (int method = 0; method < 4; method++) {
         geo_mesh *c;
         assert_geo_ok(geo_mesh_copy(m, &c));
-        geo_triangulate_options o = {(geo_triangulate_method)method};
+        geo_triangulate_options o = {.method = (geo_triangulate_method)method};
         geo_triangulate_stats st;
         geo_status s = geo_mesh_triangulate(c, &o, &st);
         if (s == GEO_ERR_UNSUPPORTED) {
@@ -599,7 +599,7 @@ static void test_mesh_triangulate_planar_area(void **state)
         }
         uint32_t face[8] = {0, 1, 2, 3, 4, 5, 6, 7};
         assert_geo_ok(geo_mesh_add_face(m, face, 8));
-        geo_triangulate_options o = {(geo_triangulate_method)method};
+        geo_triangulate_options o = {.method = (geo_triangulate_method)method};
         geo_triangulate_stats st;
         geo_status s = geo_mesh_triangulate(m, &o, &st);
         if (s == GEO_ERR_UNSUPPORTED) {
@@ -642,7 +642,7 @@ static void test_mesh_triangulate_nonplanar(void **state)
             assert_geo_ok(geo_mesh_add_vertex(m, (float)q[i][0], (float)q[i][1], (float)q[i][2], NULL));
         uint32_t face[4] = {0, 1, 2, 3};
         assert_geo_ok(geo_mesh_add_face(m, face, 4));
-        geo_triangulate_options o = {(geo_triangulate_method)method};
+        geo_triangulate_options o = {.method = (geo_triangulate_method)method};
         geo_triangulate_stats st;
         geo_status s = geo_mesh_triangulate(m, &o, &st);
         if (s == GEO_ERR_UNSUPPORTED) {

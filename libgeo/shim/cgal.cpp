@@ -24,6 +24,7 @@
 #include "geo/cgal.h"
 
 extern "C" {
+#include "internal/alloc.h"
 #include "internal/error.h"
 }
 
@@ -169,8 +170,8 @@ extern "C" int geo_cgal_orient2d(const double a[2], const double b[2], const dou
 }
 
 extern "C" geo_status geo_cgal_cdt(const double *xy, const uint32_t *ring_offsets, uint32_t ring_count,
-                                   uint32_t **triangles_out, uint32_t *triangle_count, double **points_out,
-                                   uint32_t *point_count)
+                                   const geo_allocator *allocator, uint32_t **triangles_out,
+                                   uint32_t *triangle_count, double **points_out, uint32_t *point_count)
 {
     *triangles_out = nullptr;
     *points_out = nullptr;
@@ -219,11 +220,13 @@ extern "C" geo_status geo_cgal_cdt(const double *xy, const uint32_t *ring_offset
             if (f->info().in_domain())
                 for (int k = 0; k < 3; k++)
                     tris.push_back(f->vertex(k)->info().index);
-        uint32_t *t = static_cast<uint32_t *>(std::malloc((tris.size() ? tris.size() : 1) * sizeof(uint32_t)));
-        double *p = static_cast<double *>(std::malloc(((size_t)next_index ? next_index : 1) * 2 * sizeof(double)));
+        // the results leave the shim through the caller's allocator
+        const size_t t_bytes = tris.size() * sizeof(uint32_t), p_bytes = (size_t)next_index * 2 * sizeof(double);
+        uint32_t *t = static_cast<uint32_t *>(geo_alloc(allocator, t_bytes));
+        double *p = static_cast<double *>(geo_alloc(allocator, p_bytes));
         if (!t || !p) {
-            std::free(t);
-            std::free(p);
+            geo_free(allocator, t, t_bytes);
+            geo_free(allocator, p, p_bytes);
             return geo_fail_oom();
         }
         if (!tris.empty())

@@ -369,7 +369,9 @@ typedef struct ec_zentry {
 typedef struct ec_chunk {
     struct ec_chunk *next;
     size_t used, capacity;
-    char pad[64 - sizeof(void *) - 2 * sizeof(size_t)];
+    void *raw;         /* the allocation holding this chunk */
+    size_t raw_bytes;  /* its size */
+    char pad[64 - 2 * sizeof(void *) - 3 * sizeof(size_t)];
     ec_node nodes[];
 } ec_chunk;
 
@@ -427,6 +429,10 @@ typedef struct ec_ctx {
     double strip_min_y, strip_scale;
     double min_x, min_y, inv_size;
     bool failed; /* out of memory */
+    const geo_allocator *allocator;
+    /* allocated sizes of the arrays that grow in pairs (one may grow
+     * without the other when memory runs out) */
+    size_t zindex_bytes, zscratch_bytes, blocks_bytes, stamps_bytes;
 } ec_ctx;
 
 static ec_node *ec_alloc(ec_ctx *c, uint32_t i, double x, double y)
@@ -435,11 +441,16 @@ static ec_node *ec_alloc(ec_ctx *c, uint32_t i, double x, double y)
     if (!ch || ch->used == ch->capacity) {
         size_t cap = c->chunk_size;
         size_t bytes = (sizeof(ec_chunk) + cap * sizeof(ec_node) + 63) / 64 * 64;
-        ec_chunk *n = aligned_alloc(64, bytes);
-        if (!n) {
+        /* cache-line aligned; an allocator promises less, so it gets the slack */
+        size_t raw_bytes = c->allocator ? bytes + 63 : bytes;
+        void *raw = c->allocator ? geo_alloc(c->allocator, raw_bytes) : aligned_alloc(64, bytes);
+        if (!raw) {
             c->failed = true;
             return NULL;
         }
+        ec_chunk *n = (ec_chunk *)(((uintptr_t)raw + 63) & ~(uintptr_t)63);
+        n->raw = raw;
+        n->raw_bytes = raw_bytes;
         n->next = ch;
         n->used = 0;
         n->capacity = cap;
@@ -459,21 +470,22 @@ static ec_node *ec_alloc(ec_ctx *c, uint32_t i, double x, double y)
 
 static void ec_free(ec_ctx *c)
 {
+    const geo_allocator *a = c->allocator;
     while (c->chunks) {
         ec_chunk *n = c->chunks->next;
-        free(c->chunks);
+        geo_free(a, c->chunks->raw, c->chunks->raw_bytes);
         c->chunks = n;
     }
-    free(c->stack);
-    free(c->blocks);
-    free(c->groups);
-    free(c->zscratch);
-    free(c->zindex);
-    free(c->cand);
+    geo_free(a, c->stack, c->stack_capacity * sizeof *c->stack);
+    geo_free(a, c->blocks, c->blocks_bytes);
+    geo_free(a, c->groups, c->group_capacity * sizeof *c->groups);
+    geo_free(a, c->zscratch, c->zscratch_bytes);
+    geo_free(a, c->zindex, c->zindex_bytes);
+    geo_free(a, c->cand, c->cand_capacity * sizeof *c->cand);
     for (uint32_t s = 0; s < c->strip_count; s++)
-        free(c->strips[s].blocks);
-    free(c->strips);
-    free(c->stamps);
+        geo_free(a, c->strips[s].blocks, (size_t)c->strips[s].capacity * sizeof *c->strips[s].blocks);
+    geo_free(a, c->strips, (size_t)c->strip_count * sizeof *c->strips);
+    geo_free(a, c->stamps, c->stamps_bytes);
 }
 
 static uint32_t ec_strip_of(const ec_ctx *c, double y)
@@ -493,7 +505,7 @@ static void ec_strips_add(ec_ctx *c, uint32_t index, uint32_t first, uint32_t la
         ec_strip *st = &c->strips[s];
         if (st->count == st->capacity) {
             uint32_t cap = st->capacity ? st->capacity * 2 : 16;
-            uint32_t *v = realloc(st->blocks, (size_t)cap * sizeof *v);
+            uint32_t *v = geo_realloc(c->allocator, st->blocks, (size_t)st->capacity * sizeof *v, (size_t)cap * sizeof *v);
             if (!v) {
                 c->failed = true;
                 return;
@@ -509,7 +521,8 @@ static void ec_emit(ec_ctx *c, const ec_node *a, const ec_node *b, const ec_node
 {
     if (c->tri_count == c->tri_capacity) {
         size_t cap = c->tri_capacity ? c->tri_capacity * 2 : 64;
-        uint32_t *t = realloc(c->tris, geo_array_bytes(cap, 3 * sizeof(uint32_t)));
+        uint32_t *t = geo_realloc(c->allocator, c->tris, c->tri_capacity * 3 * sizeof(uint32_t),
+                                  geo_array_bytes(cap, 3 * sizeof(uint32_t)));
         if (!t) {
             c->failed = true;
             return;
@@ -1053,7 +1066,7 @@ static void ec_push(ec_ctx *c, ec_node *ear)
 {
     if (c->stack_count == c->stack_capacity) {
         size_t cap = c->stack_capacity ? c->stack_capacity * 2 : 16;
-        ec_node **s = realloc(c->stack, cap * sizeof *s);
+        ec_node **s = geo_realloc(c->allocator, c->stack, c->stack_capacity * sizeof *s, cap * sizeof *s);
         if (!s) {
             c->failed = true;
             return;
@@ -1094,12 +1107,16 @@ static bool ec_reserve_index(ec_ctx *c, size_t n)
         return true;
     /* the first ring indexed is the largest but for a few bridge copies */
     size_t cap = n + n / 8 + 16;
-    ec_zentry *a = realloc(c->zindex, cap * sizeof *a);
-    if (a)
+    ec_zentry *a = geo_realloc(c->allocator, c->zindex, c->zindex_bytes, cap * sizeof *a);
+    if (a) {
         c->zindex = a;
-    ec_zentry *b = realloc(c->zscratch, cap * sizeof *b);
-    if (b)
+        c->zindex_bytes = cap * sizeof *a;
+    }
+    ec_zentry *b = a ? geo_realloc(c->allocator, c->zscratch, c->zscratch_bytes, cap * sizeof *b) : NULL;
+    if (b) {
         c->zscratch = b;
+        c->zscratch_bytes = cap * sizeof *b;
+    }
     if (!a || !b) {
         c->failed = true;
         return false;
@@ -1260,17 +1277,19 @@ static void ec_index_segment(ec_ctx *c, ec_node *head, ec_node *stop)
     do {
         if (c->block_count == c->block_capacity) {
             size_t cap = c->block_capacity ? c->block_capacity * 2 : 64;
-            ec_block *b = realloc(c->blocks, cap * sizeof *b);
+            ec_block *b = geo_realloc(c->allocator, c->blocks, c->blocks_bytes, cap * sizeof *b);
             if (!b) {
                 c->failed = true;
                 return;
             }
             c->blocks = b;
-            uint32_t *st = realloc(c->stamps, cap * sizeof *st);
+            c->blocks_bytes = cap * sizeof *b;
+            uint32_t *st = geo_realloc(c->allocator, c->stamps, c->stamps_bytes, cap * sizeof *st);
             if (!st) {
                 c->failed = true;
                 return;
             }
+            c->stamps_bytes = cap * sizeof *st;
             memset(st + c->block_capacity, 0, (cap - c->block_capacity) * sizeof *st);
             c->stamps = st;
             c->block_capacity = cap;
@@ -1278,7 +1297,7 @@ static void ec_index_segment(ec_ctx *c, ec_node *head, ec_node *stop)
         size_t group = c->block_count / EC_GROUP;
         if (group >= c->group_capacity) {
             size_t cap = c->group_capacity ? c->group_capacity * 2 : 16;
-            ec_box *g = realloc(c->groups, cap * sizeof *g);
+            ec_box *g = geo_realloc(c->allocator, c->groups, c->group_capacity * sizeof *g, cap * sizeof *g);
             if (!g) {
                 c->failed = true;
                 return;
@@ -1341,7 +1360,7 @@ static bool ec_push_candidate(ec_ctx *c, size_t *count, double max_x, uint32_t i
 {
     if (*count == c->cand_capacity) {
         size_t cap = c->cand_capacity ? c->cand_capacity * 2 : 64;
-        ec_candidate *n = realloc(c->cand, cap * sizeof *n);
+        ec_candidate *n = geo_realloc(c->allocator, c->cand, c->cand_capacity * sizeof *n, cap * sizeof *n);
         if (!n) {
             c->failed = true;
             return false;
@@ -1528,7 +1547,7 @@ static int ec_compare_holes(const void *pa, const void *pb)
 static ec_node *ec_eliminate_holes(ec_ctx *c, const geo_polygon2d *poly, ec_node *outer)
 {
     uint32_t holes = poly->ring_count - 1;
-    ec_hole *queue = malloc((holes ? holes : 1) * sizeof *queue);
+    ec_hole *queue = geo_alloc(c->allocator, (size_t)holes * sizeof *queue);
     if (!queue) {
         c->failed = true;
         return outer;
@@ -1561,11 +1580,13 @@ static ec_node *ec_eliminate_holes(ec_ctx *c, const geo_polygon2d *poly, ec_node
         uint32_t strips = max_y > min_y ? total / 32 + 1 : 1;
         if (strips > 4096)
             strips = 4096;
-        c->strips = calloc(strips, sizeof *c->strips);
-        if (!c->strips)
+        c->strips = geo_alloc(c->allocator, (size_t)strips * sizeof *c->strips);
+        if (!c->strips) {
             c->failed = true;
-        else
+        } else {
+            memset(c->strips, 0, (size_t)strips * sizeof *c->strips);
             c->strip_count = strips;
+        }
         c->strip_min_y = min_y;
         c->strip_scale = max_y > min_y ? strips / (max_y - min_y) : 0;
     }
@@ -1586,20 +1607,22 @@ static ec_node *ec_eliminate_holes(ec_ctx *c, const geo_polygon2d *poly, ec_node
         outer = ec_filter(c, bridge, bridge->next);
     }
     c->index_active = false;
-    free(queue);
+    geo_free(c->allocator, queue, (size_t)holes * sizeof *queue);
     return c->failed ? outer : ec_filter(c, outer, NULL);
 }
 
 /* Triangles as earcut emits them: counter-clockwise with y up. */
-static geo_status earcut_triangulate(const geo_polygon2d *poly, uint32_t **tris, size_t *tri_count)
+static geo_status earcut_triangulate(const geo_polygon2d *poly, const geo_allocator *allocator, uint32_t **tris,
+                                     size_t *tri_count, size_t *tri_bytes)
 {
     ec_ctx c;
     memset(&c, 0, sizeof c);
+    c.allocator = allocator;
     uint32_t total = poly->ring_offsets[poly->ring_count];
     c.chunk_size = (size_t)total + 2 * poly->ring_count + 64;
     /* a triangle per node at most: no reallocation in the common case */
     c.tri_capacity = c.chunk_size;
-    c.tris = malloc(geo_array_bytes(c.tri_capacity, 3 * sizeof(uint32_t)));
+    c.tris = geo_alloc(allocator, geo_array_bytes(c.tri_capacity, 3 * sizeof(uint32_t)));
     if (!c.tris)
         return geo_fail_oom();
     *tris = NULL;
@@ -1629,11 +1652,12 @@ static geo_status earcut_triangulate(const geo_polygon2d *poly, uint32_t **tris,
     }
     ec_free(&c);
     if (c.failed) {
-        free(c.tris);
+        geo_free(allocator, c.tris, c.tri_capacity * 3 * sizeof(uint32_t));
         return geo_fail_oom();
     }
     *tris = c.tris;
     *tri_count = c.tri_count;
+    *tri_bytes = c.tri_capacity * 3 * sizeof(uint32_t);
     return GEO_OK;
 }
 
@@ -1648,13 +1672,14 @@ static double tri_area2(const double *xy, uint32_t a, uint32_t b, uint32_t c)
 typedef struct index_list {
     uint32_t *v;
     size_t n, cap;
+    const geo_allocator *allocator; /* NULL: the C library */
 } index_list;
 
 static bool list_push(index_list *l, uint32_t x)
 {
     if (l->n == l->cap) {
         size_t cap = l->cap ? l->cap * 2 : 16;
-        uint32_t *v = realloc(l->v, cap * sizeof *v);
+        uint32_t *v = geo_realloc(l->allocator, l->v, l->cap * sizeof *v, cap * sizeof *v);
         if (!v)
             return false;
         l->v = v;
@@ -1667,13 +1692,14 @@ static bool list_push(index_list *l, uint32_t x)
 typedef struct point_list {
     double *xy;
     size_t n, cap;
+    const geo_allocator *allocator; /* NULL: the C library */
 } point_list;
 
 static bool points_push(point_list *l, double x, double y, uint32_t *index)
 {
     if (l->n == l->cap) {
         size_t cap = l->cap ? l->cap * 2 : 64;
-        double *v = realloc(l->xy, cap * 2 * sizeof *v);
+        double *v = geo_realloc(l->allocator, l->xy, l->cap * 2 * sizeof *v, cap * 2 * sizeof *v);
         if (!v)
             return false;
         l->xy = v;
@@ -1708,8 +1734,9 @@ static geo_status vector_triangulate(point_list *pts, const uint32_t *ring_in, s
 {
     geo_status status = GEO_OK;
     /* pieces as a stack of index rings */
-    index_list pending = {0}; /* concatenated rings */
-    index_list sizes = {0};
+    const geo_allocator *a = tris->allocator;
+    index_list pending = {.allocator = a}; /* concatenated rings */
+    index_list sizes = {.allocator = a};
     for (size_t i = 0; i < n_in; i++)
         if (!list_push(&pending, ring_in[i]))
             goto oom;
@@ -1718,7 +1745,8 @@ static geo_status vector_triangulate(point_list *pts, const uint32_t *ring_in, s
     size_t guard = 0, guard_max = 8 * n_in + 64;
     while (sizes.n > 0) {
         size_t n = sizes.v[--sizes.n];
-        uint32_t *ring = malloc((n ? n : 1) * sizeof *ring);
+        const size_t ring_bytes = n * sizeof(uint32_t);
+        uint32_t *ring = geo_alloc(a, ring_bytes);
         if (!ring)
             goto oom;
         memcpy(ring, pending.v + pending.n - n, n * sizeof *ring);
@@ -1731,7 +1759,7 @@ static geo_status vector_triangulate(point_list *pts, const uint32_t *ring_in, s
             area += xy[2 * ring[i]] * xy[2 * ring[j] + 1] - xy[2 * ring[j]] * xy[2 * ring[i] + 1];
         }
         if (n < 3 || area == 0) {
-            free(ring);
+            geo_free(a, ring, ring_bytes);
             continue;
         }
         double orient = area > 0 ? 1.0 : -1.0;
@@ -1743,13 +1771,13 @@ static geo_status vector_triangulate(point_list *pts, const uint32_t *ring_in, s
         }
         if (concave == n) {
             bool ok = fan_emit(xy, ring, n, tris);
-            free(ring);
+            geo_free(a, ring, ring_bytes);
             if (!ok)
                 goto oom;
             continue;
         }
         if (++guard > guard_max) {
-            free(ring);
+            geo_free(a, ring, ring_bytes);
             status = geo_fail(GEO_ERR_INVALID_DATA, "vector method: polygon is not simple");
             goto done;
         }
@@ -1778,7 +1806,7 @@ static geo_status vector_triangulate(point_list *pts, const uint32_t *ring_in, s
             }
         }
         if (best_edge == n) {
-            free(ring);
+            geo_free(a, ring, ring_bytes);
             status = geo_fail(GEO_ERR_INVALID_DATA, "vector method: polygon is not simple");
             goto done;
         }
@@ -1792,7 +1820,7 @@ static geo_status vector_triangulate(point_list *pts, const uint32_t *ring_in, s
             double hx = xy[2 * ring[e0]] + best_s * (xy[2 * ring[e1]] - xy[2 * ring[e0]]);
             double hy = xy[2 * ring[e0] + 1] + best_s * (xy[2 * ring[e1] + 1] - xy[2 * ring[e0] + 1]);
             if (!points_push(pts, hx, hy, &hit)) {
-                free(ring);
+                geo_free(a, ring, ring_bytes);
                 goto oom;
             }
             (*steiner)++;
@@ -1801,7 +1829,7 @@ static geo_status vector_triangulate(point_list *pts, const uint32_t *ring_in, s
         size_t count_a = 0, count_b = 0;
         for (size_t k = concave;; k = (k + 1) % n) {
             if (!list_push(&pending, ring[k])) {
-                free(ring);
+                geo_free(a, ring, ring_bytes);
                 goto oom;
             }
             count_a++;
@@ -1810,32 +1838,32 @@ static geo_status vector_triangulate(point_list *pts, const uint32_t *ring_in, s
         }
         if (hit != ring[e0]) {
             if (!list_push(&pending, hit)) {
-                free(ring);
+                geo_free(a, ring, ring_bytes);
                 goto oom;
             }
             count_a++;
         }
         if (!list_push(&sizes, (uint32_t)count_a)) {
-            free(ring);
+            geo_free(a, ring, ring_bytes);
             goto oom;
         }
         if (hit != ring[e1]) {
             if (!list_push(&pending, hit)) {
-                free(ring);
+                geo_free(a, ring, ring_bytes);
                 goto oom;
             }
             count_b++;
         }
         for (size_t k = e1;; k = (k + 1) % n) {
             if (!list_push(&pending, ring[k])) {
-                free(ring);
+                geo_free(a, ring, ring_bytes);
                 goto oom;
             }
             count_b++;
             if (k == concave)
                 break;
         }
-        free(ring);
+        geo_free(a, ring, ring_bytes);
         if (!list_push(&sizes, (uint32_t)count_b))
             goto oom;
     }
@@ -1843,8 +1871,8 @@ static geo_status vector_triangulate(point_list *pts, const uint32_t *ring_in, s
 oom:
     status = geo_fail_oom();
 done:
-    free(pending.v);
-    free(sizes.v);
+    geo_free(a, pending.v, pending.cap * sizeof *pending.v);
+    geo_free(a, sizes.v, sizes.cap * sizeof *sizes.v);
     return status;
 }
 
@@ -1877,8 +1905,8 @@ void geo_triangulation_free(geo_triangulation *t)
 {
     if (!t)
         return;
-    free(t->triangles);
-    free(t->points);
+    geo_free(t->allocator, t->triangles, t->triangles_bytes);
+    geo_free(t->allocator, t->points, t->points_bytes);
     memset(t, 0, sizeof *t);
 }
 
@@ -1981,6 +2009,8 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
     if (!options)
         options = &defaults;
     memset(out, 0, sizeof *out);
+    const geo_allocator *a = options->allocator;
+    out->allocator = a;
     geo_status status = check_polygon(poly);
     if (status)
         return status;
@@ -1991,14 +2021,16 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
         /* nothing to do */
     } else if (options->method == GEO_TRIANGULATE_EAR) {
         size_t count;
-        status = earcut_triangulate(poly, &out->triangles, &count);
+        status = earcut_triangulate(poly, a, &out->triangles, &count, &out->triangles_bytes);
         if (status)
             return status;
         out->triangle_count = (uint32_t)count;
     } else if (options->method == GEO_TRIANGULATE_CDT) {
 #ifdef GEO_HAVE_CGAL
-        status = geo_cgal_cdt(poly->xy, poly->ring_offsets, poly->ring_count, &out->triangles,
+        status = geo_cgal_cdt(poly->xy, poly->ring_offsets, poly->ring_count, a, &out->triangles,
                               &out->triangle_count, &out->points, &out->point_count);
+        out->triangles_bytes = (size_t)out->triangle_count * 3 * sizeof(uint32_t);
+        out->points_bytes = (size_t)out->point_count * 2 * sizeof(double);
         if (status)
             return status;
         steiner = out->point_count > total ? out->point_count - total : 0;
@@ -2012,7 +2044,8 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
                             geo_triangulate_method_name(options->method));
         uint32_t n = poly->ring_offsets[1];
         /* drop a closing duplicate and consecutive duplicates */
-        uint32_t *ring = malloc((n ? n : 1) * sizeof *ring);
+        const size_t ring_bytes = (size_t)n * sizeof(uint32_t);
+        uint32_t *ring = geo_alloc(a, ring_bytes);
         if (!ring)
             return geo_fail_oom();
         uint32_t m = 0;
@@ -2039,37 +2072,40 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
                     ring[m - 1 - i] = tmp;
                 }
         }
-        point_list pts = {0};
-        pts.cap = (size_t)total + 16;
-        pts.xy = malloc(pts.cap * 2 * sizeof(double));
+        point_list pts = {.allocator = a};
+        pts.xy = geo_alloc(a, ((size_t)total + 16) * 2 * sizeof(double));
         if (!pts.xy) {
-            free(ring);
+            geo_free(a, ring, ring_bytes);
             return geo_fail_oom();
         }
+        pts.cap = (size_t)total + 16;
         memcpy(pts.xy, poly->xy, (size_t)total * 2 * sizeof(double));
         pts.n = total;
-        index_list tris = {0};
+        index_list tris = {.allocator = a};
         if (m >= 3) {
             if (options->method == GEO_TRIANGULATE_FAN)
                 status = fan_emit(pts.xy, ring, m, &tris) ? GEO_OK : geo_fail_oom();
             else
                 status = vector_triangulate(&pts, ring, m, &tris, &steiner);
         }
-        free(ring);
+        geo_free(a, ring, ring_bytes);
         if (status) {
-            free(pts.xy);
-            free(tris.v);
+            geo_free(a, pts.xy, pts.cap * 2 * sizeof(double));
+            geo_free(a, tris.v, tris.cap * sizeof(uint32_t));
             return status;
         }
         out->triangles = tris.v;
+        out->triangles_bytes = tris.cap * sizeof(uint32_t);
         out->triangle_count = (uint32_t)(tris.n / 3);
         out->points = pts.xy;
+        out->points_bytes = pts.cap * 2 * sizeof(double);
         out->point_count = (uint32_t)pts.n;
     } else {
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "unknown triangulation method %d", (int)options->method);
     }
     if (!out->points) {
-        out->points = malloc(((size_t)total ? total : 1) * 2 * sizeof(double));
+        out->points_bytes = (size_t)total * 2 * sizeof(double);
+        out->points = geo_alloc(a, out->points_bytes);
         if (!out->points) {
             geo_triangulation_free(out);
             return geo_fail_oom();
@@ -2279,13 +2315,21 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
     double eps = geo_plane_tolerance(geo_mesh_diagonal(mesh));
     uint32_t old_faces = mesh->face_count;
     uint32_t old_index_count = mesh->face_offsets[old_faces];
-    uint32_t *old_offsets = malloc(((size_t)old_faces + 1) * sizeof(uint32_t));
-    uint32_t *old_indices = malloc(((size_t)old_index_count + 1) * sizeof(uint32_t));
-    uint32_t *old_materials = mesh->face_materials ? malloc(((size_t)old_faces + 1) * sizeof(uint32_t)) : NULL;
-    uint32_t *old_smoothing = mesh->face_smoothing ? malloc(((size_t)old_faces + 1) * sizeof(uint32_t)) : NULL;
-    uint32_t *face_map = malloc(((size_t)old_faces + 1) * sizeof(uint32_t));
-    index_list tris = {0};
-    point_list ring2d = {0};
+    const geo_allocator *a = mesh->allocator;
+    /* the faces' 2D triangulations use the mesh's allocator too */
+    geo_triangulate_options face_options = *options;
+    face_options.allocator = a;
+    options = &face_options;
+    const size_t face_bytes = ((size_t)old_faces + 1) * sizeof(uint32_t);
+    const size_t index_bytes = ((size_t)old_index_count + 1) * sizeof(uint32_t);
+    const bool had_materials = mesh->face_materials, had_smoothing = mesh->face_smoothing;
+    uint32_t *old_offsets = geo_alloc(a, face_bytes);
+    uint32_t *old_indices = geo_alloc(a, index_bytes);
+    uint32_t *old_materials = had_materials ? geo_alloc(a, face_bytes) : NULL;
+    uint32_t *old_smoothing = had_smoothing ? geo_alloc(a, face_bytes) : NULL;
+    uint32_t *face_map = geo_alloc(a, face_bytes);
+    index_list tris = {.allocator = a};
+    point_list ring2d = {.allocator = a};
     uint32_t ring_offsets[2] = {0, 0};
     if (!old_offsets || !old_indices || !face_map || (mesh->face_materials && !old_materials) ||
         (mesh->face_smoothing && !old_smoothing)) {
@@ -2397,7 +2441,7 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
             if (s == GEO_ERR_INVALID_DATA && options->method == GEO_TRIANGULATE_VECTOR) {
                 /* the vector method takes simple polygons only; a face that
                  * crosses itself (in its plane) is ear-clipped, and counted */
-                geo_triangulate_options ear = {GEO_TRIANGULATE_EAR};
+                geo_triangulate_options ear = {.method = GEO_TRIANGULATE_EAR, .allocator = a};
                 s = geo_polygon2d_triangulate(&poly, &ear, &t, &fst);
                 st.fallbacks++;
             }
@@ -2529,12 +2573,12 @@ restore:
         s = geo_fail(keep, "%s", message);
     }
 done:
-    free(old_offsets);
-    free(old_indices);
-    free(old_materials);
-    free(old_smoothing);
-    free(face_map);
-    free(tris.v);
-    free(ring2d.xy);
+    geo_free(a, old_offsets, face_bytes);
+    geo_free(a, old_indices, index_bytes);
+    geo_free(a, old_materials, face_bytes);
+    geo_free(a, old_smoothing, face_bytes);
+    geo_free(a, face_map, face_bytes);
+    geo_free(a, tris.v, tris.cap * sizeof *tris.v);
+    geo_free(a, ring2d.xy, ring2d.cap * 2 * sizeof *ring2d.xy);
     return s;
 }

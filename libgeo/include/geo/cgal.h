@@ -25,12 +25,14 @@ int geo_cgal_orient2d(const double a[2], const double b[2], const double c[2]);
  * segment is a constraint, faces are kept by nesting depth (odd depth from
  * the unbounded face is inside), so holes and islands in holes work for any
  * winding. Constraints that cross create intersection points, appended after
- * the input points. Outputs are malloc'ed (free with free()); triangles are
- * counter-clockwise and index the output points, whose first entries are
- * the input points. Duplicate input points share one index (the first). */
+ * the input points. Outputs come from `allocator` (NULL: malloc), sized
+ * 3 * triangle_count uint32_t and 2 * point_count doubles; CGAL's own
+ * working memory is the C++ heap's. Triangles are counter-clockwise and
+ * index the output points, whose first entries are the input points.
+ * Duplicate input points share one index (the first). */
 geo_status geo_cgal_cdt(const double *xy, const uint32_t *ring_offsets, uint32_t ring_count,
-                        uint32_t **triangles, uint32_t *triangle_count, double **points,
-                        uint32_t *point_count);
+                        const geo_allocator *allocator, uint32_t **triangles, uint32_t *triangle_count,
+                        double **points, uint32_t *point_count);
 
 /* Boolean operation on two closed, oriented triangle meshes by CGAL's
  * Polygon Mesh Processing corefinement. op: 0 union, 1 intersection,

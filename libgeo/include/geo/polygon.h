@@ -147,6 +147,9 @@ bool geo_triangulate_method_parse(const char *name, geo_triangulate_method *out)
 
 typedef struct geo_triangulate_options {
     geo_triangulate_method method; /* 0: ear clipping */
+    /* For a 2D triangulation's result and scratch (NULL: the C library);
+     * geo_mesh_triangulate uses the mesh's own allocator. */
+    const geo_allocator *allocator;
 } geo_triangulate_options;
 geo_triangulate_options geo_triangulate_options_default(void);
 
@@ -201,6 +204,8 @@ typedef struct geo_triangulation {
     uint32_t *triangles; /* 3 * triangle_count, counter-clockwise */
     uint32_t point_count;
     double *points; /* 2 * point_count */
+    const geo_allocator *allocator; /* the options' allocator, which geo_triangulation_free uses */
+    size_t triangles_bytes, points_bytes; /* private: the sizes allocated */
 } geo_triangulation;
 void geo_triangulation_free(geo_triangulation *t);
 
