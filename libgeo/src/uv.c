@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "geo/uv.h"
+#include "internal/alloc.h"
 #include "internal/error.h"
 
 #ifdef GEO_HAVE_CGAL_UV
@@ -170,14 +171,16 @@ static geo_status angle_coordinates(geo_mesh *m, const frame *f, bool spherical,
  * corners get a duplicate per face at the mean s of the other corners. */
 static geo_status fix_seams_and_poles(geo_mesh *m, const uint8_t *pole, geo_uv_stats *st)
 {
+    const geo_allocator *al = m->allocator;
     uint32_t n0 = m->vertex_count;
-    uint32_t *shifted = malloc((size_t)n0 * sizeof *shifted); /* the placeholder array of §10.2.4 */
-    uint8_t *pole_used = calloc(n0 ? n0 : 1, 1);
+    uint32_t *shifted = geo_alloc(al, (size_t)n0 * sizeof *shifted); /* the placeholder array of §10.2.4 */
+    uint8_t *pole_used = geo_alloc(al, n0);
     if (!shifted || !pole_used) {
-        free(shifted);
-        free(pole_used);
+        geo_free(al, shifted, (size_t)n0 * sizeof *shifted);
+        geo_free(al, pole_used, n0);
         return geo_fail_oom();
     }
+    memset(pole_used, 0, n0);
     for (uint32_t v = 0; v < n0; v++)
         shifted[v] = NONE;
     geo_status s = GEO_OK;
@@ -236,8 +239,8 @@ static geo_status fix_seams_and_poles(geo_mesh *m, const uint8_t *pole, geo_uv_s
             }
         }
     }
-    free(shifted);
-    free(pole_used);
+    geo_free(al, shifted, (size_t)n0 * sizeof *shifted);
+    geo_free(al, pole_used, n0);
     return s;
 }
 
@@ -375,7 +378,8 @@ static geo_status add_pierce_point(geo_mesh *m, const frame *fr, const uint32_t 
 
 /* Finds every edge the axis passes through, in canonical direction, and
  * adds its split vertex. */
-static geo_status split_edges_on_axis(geo_mesh *m, const frame *fr, double eps, edge_split **out, size_t *count)
+static geo_status split_edges_on_axis(geo_mesh *m, const frame *fr, double eps, edge_split **out, size_t *count,
+                                      size_t *capacity)
 {
     edge_split *splits = NULL;
     size_t n = 0, cap = 0;
@@ -393,9 +397,9 @@ static geo_status split_edges_on_axis(geo_mesh *m, const frame *fr, double eps, 
                 continue;
             if (n == cap) {
                 cap = cap ? cap * 2 : 16;
-                edge_split *grown = realloc(splits, cap * sizeof *grown);
+                edge_split *grown = geo_realloc(m->allocator, splits, n * sizeof *grown, cap * sizeof *grown);
                 if (!grown) {
-                    free(splits);
+                    geo_free(m->allocator, splits, n * sizeof *grown);
                     return geo_fail_oom();
                 }
                 splits = grown;
@@ -420,6 +424,7 @@ static geo_status split_edges_on_axis(geo_mesh *m, const frame *fr, double eps, 
     }
     *out = splits;
     *count = unique;
+    *capacity = cap;
     return s;
 }
 
@@ -427,15 +432,16 @@ static geo_status split_faces_on_axis(geo_mesh *m, const frame *fr, geo_uv_stats
 {
     double eps = axis_epsilon(m, fr);
     uint32_t nf = m->face_count, v0 = m->vertex_count;
+    const geo_allocator *al = m->allocator;
     edge_split *splits = NULL;
-    size_t split_count = 0;
-    geo_status s = split_edges_on_axis(m, fr, eps, &splits, &split_count);
+    size_t split_count = 0, split_capacity = 0;
+    geo_status s = split_edges_on_axis(m, fr, eps, &splits, &split_count, &split_capacity);
     uint32_t pierced = 0;
     for (uint32_t f = 0; f < nf && !s && !split_count; f++)
         pierced += encircles_axis(m, fr, m->indices + m->face_offsets[f],
                                   m->face_offsets[f + 1] - m->face_offsets[f], eps);
     if (s || (!split_count && !pierced)) {
-        free(splits);
+        geo_free(al, splits, split_capacity * sizeof *splits);
         return s;
     }
     size_t ni = m->face_offsets[nf];
@@ -443,12 +449,14 @@ static geo_status split_faces_on_axis(geo_mesh *m, const frame *fr, geo_uv_stats
     for (uint32_t f = 0; f < nf; f++)
         if (m->face_offsets[f + 1] - m->face_offsets[f] > max_corners)
             max_corners = m->face_offsets[f + 1] - m->face_offsets[f];
-    uint32_t *offsets = malloc(((size_t)nf + 1) * sizeof *offsets);
-    uint32_t *indices = malloc((ni ? ni : 1) * sizeof *indices);
-    uint32_t *ring = malloc((size_t)max_corners * 2 * sizeof *ring);
-    uint32_t *materials = m->face_materials ? malloc((size_t)nf * sizeof *materials) : NULL;
-    uint32_t *smoothing = m->face_smoothing ? malloc((size_t)nf * sizeof *smoothing) : NULL;
-    uint32_t *new_first = malloc(((size_t)nf + 1) * sizeof *new_first);
+    const size_t face_bytes = (size_t)nf * 4, ring_bytes = (size_t)max_corners * 2 * 4;
+    const bool has_materials = m->face_materials, has_smoothing = m->face_smoothing;
+    uint32_t *offsets = geo_alloc(al, face_bytes + 4);
+    uint32_t *indices = geo_alloc(al, ni * 4);
+    uint32_t *ring = geo_alloc(al, ring_bytes);
+    uint32_t *materials = has_materials ? geo_alloc(al, face_bytes) : NULL;
+    uint32_t *smoothing = has_smoothing ? geo_alloc(al, face_bytes) : NULL;
+    uint32_t *new_first = geo_alloc(al, face_bytes + 4);
     if (!offsets || !indices || !ring || !new_first || (m->face_materials && !materials) ||
         (m->face_smoothing && !smoothing)) {
         s = geo_fail_oom();
@@ -512,13 +520,13 @@ static geo_status split_faces_on_axis(geo_mesh *m, const frame *fr, geo_uv_stats
     st->pierced_faces = pierced;
     st->axis_points = m->vertex_count - v0;
 done:
-    free(splits);
-    free(offsets);
-    free(indices);
-    free(ring);
-    free(materials);
-    free(smoothing);
-    free(new_first);
+    geo_free(al, splits, split_capacity * sizeof *splits);
+    geo_free(al, offsets, face_bytes + 4);
+    geo_free(al, indices, ni * 4);
+    geo_free(al, ring, ring_bytes);
+    geo_free(al, materials, face_bytes);
+    geo_free(al, smoothing, face_bytes);
+    geo_free(al, new_first, face_bytes + 4);
     return s;
 }
 
@@ -551,18 +559,22 @@ static geo_status box_coordinates(geo_mesh *m, geo_uv_stats *st)
     uint32_t n0 = m->vertex_count;
     geo_bounds b;
     geo_mesh_bounds(m, &b);
-    uint32_t *copy = malloc((size_t)n0 * 6 * sizeof *copy);
-    float *fn = malloc(((size_t)m->face_count * 3 + 1) * sizeof *fn);
+    const geo_allocator *al = m->allocator;
+    const size_t copy_bytes = (size_t)n0 * 6 * sizeof(uint32_t), fn_bytes = ((size_t)m->face_count * 3 + 1) * 4;
+    uint32_t *copy = geo_alloc(al, copy_bytes);
+    float *fn = geo_alloc(al, fn_bytes);
     if (!copy || !fn) {
-        free(copy);
-        free(fn);
+        geo_free(al, copy, copy_bytes);
+        geo_free(al, fn, fn_bytes);
         return geo_fail_oom();
     }
     for (size_t i = 0; i < (size_t)n0 * 6; i++)
         copy[i] = NONE;
     geo_mesh_face_normals(m, fn);
-    uint8_t *used = calloc(n0 ? n0 : 1, 1); /* whether the original slot is taken */
+    uint8_t *used = geo_alloc(al, n0); /* whether the original slot is taken */
     geo_status s = used ? GEO_OK : geo_fail_oom();
+    if (used)
+        memset(used, 0, n0);
     /* A margin keeps neighbouring cells from bleeding into each other when a
      * texture is filtered. */
     const double margin = 0.02;
@@ -598,9 +610,9 @@ static geo_status box_coordinates(geo_mesh *m, geo_uv_stats *st)
     }
     if (!s)
         st->seam_vertices = m->vertex_count - n0;
-    free(used);
-    free(copy);
-    free(fn);
+    geo_free(al, used, n0);
+    geo_free(al, copy, copy_bytes);
+    geo_free(al, fn, fn_bytes);
     return s;
 }
 
@@ -728,22 +740,25 @@ geo_status geo_mesh_generate_uvs(geo_mesh *m, const geo_uv_options *options, geo
         break;
     case GEO_UV_CYLINDRICAL:
     case GEO_UV_SPHERICAL: {
-        uint8_t *pole = malloc(m->vertex_count ? m->vertex_count : 1);
+        size_t pole_bytes = m->vertex_count;
+        uint8_t *pole = geo_alloc(m->allocator, pole_bytes);
         if (!pole)
             return geo_fail_oom();
         s = o.no_seams ? GEO_OK : split_faces_on_axis(m, &f, st);
         if (!s) {
-            uint8_t *grown_pole = realloc(pole, m->vertex_count ? m->vertex_count : 1);
-            if (!grown_pole)
+            uint8_t *grown_pole = geo_realloc(m->allocator, pole, pole_bytes, m->vertex_count);
+            if (!grown_pole) {
                 s = geo_fail_oom();
-            else
+            } else {
                 pole = grown_pole;
+                pole_bytes = m->vertex_count;
+            }
         }
         if (!s)
             s = angle_coordinates(m, &f, o.map == GEO_UV_SPHERICAL, pole, &st->pole_vertices);
         if (!s && !o.no_seams)
             s = fix_seams_and_poles(m, pole, st);
-        free(pole);
+        geo_free(m->allocator, pole, pole_bytes);
         break;
     }
     case GEO_UV_BOX:
