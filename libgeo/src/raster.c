@@ -131,7 +131,7 @@ static geo_status write_pnm(FILE *out, const geo_image *im, const char *path)
     fprintf(out, "P%c\n%u %u\n%u\n", im->channels == 1 ? '5' : '6', im->width, im->height,
             im->type == GEO_PIXEL_U8 ? 255u : 65535u);
     size_t samples = (size_t)im->width * im->channels;
-    uint8_t *buf = malloc(samples * 2);
+    uint8_t *buf = geo_alloc(im->allocator, samples * 2);
     if (!buf)
         return geo_fail_oom();
     for (uint32_t y = 0; y < im->height; y++) {
@@ -147,7 +147,7 @@ static geo_status write_pnm(FILE *out, const geo_image *im, const char *path)
         }
         fwrite(buf, 2, samples, out);
     }
-    free(buf);
+    geo_free(im->allocator, buf, samples * 2);
     return GEO_OK;
 }
 
@@ -163,7 +163,7 @@ static geo_status write_samples_le(FILE *out, const geo_image *im, uint32_t y)
 {
     size_t samples = (size_t)im->width * im->channels, size = geo_pixel_type_size(im->type);
     const void *row = geo_image_row(im, y);
-    uint8_t *buf = malloc(samples * size);
+    uint8_t *buf = geo_alloc(im->allocator, samples * size);
     if (!buf)
         return geo_fail_oom();
     for (size_t i = 0; i < samples; i++) {
@@ -180,7 +180,7 @@ static geo_status write_samples_le(FILE *out, const geo_image *im, uint32_t y)
         }
     }
     fwrite(buf, size, samples, out);
-    free(buf);
+    geo_free(im->allocator, buf, samples * size);
     return GEO_OK;
 }
 
@@ -240,7 +240,7 @@ static geo_status write_png(FILE *out, const geo_image *im, const char *path)
     }
     if (setjmp(png_jmpbuf(png))) {
         png_destroy_write_struct(&png, &info);
-        free(buf);
+        geo_free(im->allocator, buf, (size_t)im->width * im->channels * 2);
         return geo_fail(GEO_ERR_IO, "%s: PNG: %s", path, message);
     }
     png_init_io(png, out);
@@ -249,7 +249,7 @@ static geo_status write_png(FILE *out, const geo_image *im, const char *path)
     png_set_compression_level(png, 6);
     png_write_info(png, info);
     size_t samples = (size_t)im->width * im->channels;
-    buf = malloc(samples * 2);
+    buf = geo_alloc(im->allocator, samples * 2);
     if (!buf)
         png_error(png, "out of memory");
     for (uint32_t y = 0; y < im->height; y++) {
@@ -267,7 +267,7 @@ static geo_status write_png(FILE *out, const geo_image *im, const char *path)
     }
     png_write_end(png, NULL);
     png_destroy_write_struct(&png, &info);
-    free(buf);
+    geo_free(im->allocator, buf, samples * 2);
     return GEO_OK;
 }
 #endif

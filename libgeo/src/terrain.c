@@ -931,7 +931,7 @@ geo_status geo_terrain_generate(const geo_terrain_options *options, geo_heightfi
     if (s)
         return s;
     geo_heightfield *f;
-    s = geo_heightfield_create(NULL, size, height, o.memory_limit, &f);
+    s = geo_heightfield_create(o.allocator, size, height, o.memory_limit, &f);
     if (s)
         return s;
     geo_fbm_options fbm = o.fbm;
@@ -1021,7 +1021,7 @@ geo_status geo_heightfield_to_mesh(const geo_heightfield *f, const geo_terrain_m
     float cell, scale;
     mesh_defaults(options, &cell, &scale);
     geo_mesh *m;
-    if ((s = geo_mesh_create(NULL, &m)))
+    if ((s = geo_mesh_create(f->allocator, &m)))
         return s;
     s = geo_mesh_reserve(m, (uint32_t)verts, (uint32_t)tris, (uint32_t)(tris * 3));
     uint32_t first = 0;
@@ -1030,7 +1030,8 @@ geo_status geo_heightfield_to_mesh(const geo_heightfield *f, const geo_terrain_m
     if (!s)
         s = geo_mesh_add_vertices(m, (uint32_t)verts, &first);
     uint32_t *row = NULL;
-    if (!s && !(row = malloc((size_t)(w - 1) * 6 * sizeof(uint32_t))))
+    const size_t row_bytes = (size_t)(w - 1) * 6 * sizeof(uint32_t);
+    if (!s && !(row = geo_alloc(f->allocator, row_bytes)))
         s = geo_fail_oom();
     for (uint32_t y = 0; y < h && !s; y++)
         for (uint32_t x = 0; x < w; x++)
@@ -1044,7 +1045,7 @@ geo_status geo_heightfield_to_mesh(const geo_heightfield *f, const geo_terrain_m
         }
         s = geo_mesh_add_faces(m, row, 2 * (w - 1), 3);
     }
-    free(row);
+    geo_free(f->allocator, row, row_bytes);
     if (s) {
         geo_mesh_destroy(m);
         return s;
@@ -1227,10 +1228,12 @@ geo_status geo_terrain_lod_mesh(const geo_heightfield *f, const geo_terrain_lod_
         return s;
     float cell, scale;
     mesh_defaults(&o.mesh, &cell, &scale);
-    float *err = malloc(patches * g.levels * sizeof(float));
-    uint8_t *level = malloc(patches);
-    float *allowed = malloc(patches * sizeof(float));
-    uint32_t *map = malloc((size_t)f->width * f->height * sizeof(uint32_t));
+    const geo_allocator *a = f->allocator;
+    const size_t err_bytes = patches * g.levels * sizeof(float), map_bytes = (size_t)f->width * f->height * 4;
+    float *err = geo_alloc(a, err_bytes);
+    uint8_t *level = geo_alloc(a, patches);
+    float *allowed = geo_alloc(a, patches * sizeof(float));
+    uint32_t *map = geo_alloc(a, map_bytes);
     geo_mesh *m = NULL;
     if (!err || !level || !allowed || !map) {
         s = geo_fail_oom();
@@ -1287,7 +1290,7 @@ geo_status geo_terrain_lod_mesh(const geo_heightfield *f, const geo_terrain_lod_
                 }
             }
     }
-    if ((s = geo_mesh_create(NULL, &m)))
+    if ((s = geo_mesh_create(f->allocator, &m)))
         goto done;
     if ((s = geo_mesh_enable_attributes(m, GEO_ATTR_NORMAL | GEO_ATTR_UV)))
         goto done;
@@ -1340,9 +1343,9 @@ geo_status geo_terrain_lod_mesh(const geo_heightfield *f, const geo_terrain_lod_
     m = NULL;
 done:
     geo_mesh_destroy(m);
-    free(err);
-    free(level);
-    free(allowed);
-    free(map);
+    geo_free(a, err, err_bytes);
+    geo_free(a, level, patches);
+    geo_free(a, allowed, patches * sizeof(float));
+    geo_free(a, map, map_bytes);
     return s;
 }

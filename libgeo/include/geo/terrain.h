@@ -176,6 +176,7 @@ typedef struct geo_terrain_options {
     bool tile;            /* seamless: diamond-square wrap, periodic noise (fft, square-square always) */
     bool reject_bad_size; /* fail on a size the method cannot use instead of rounding it up */
     uint64_t memory_limit;/* 0: GEO_TERRAIN_MEMORY_LIMIT_DEFAULT */
+    const geo_allocator *allocator; /* for the heightfield and scratch; NULL: the C library */
 } geo_terrain_options;
 geo_terrain_options geo_terrain_options_default(void);
 
