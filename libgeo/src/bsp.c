@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include "geo/bsp.h"
+#include "internal/alloc.h"
 #include "internal/enum_names.h"
 #include "internal/error.h"
 #ifdef GEO_HAVE_CGAL
@@ -49,6 +50,7 @@ struct geo_bsp {
     /* the fragment list of the finished tree, for geo_bsp_fragment */
     uint32_t *fragments;
     uint32_t fragment_count;
+    const geo_allocator *allocator; /* the source mesh's, for every array here and the meshes made */
 };
 
 typedef struct id_list {
@@ -87,7 +89,7 @@ static bool bsp_grow(geo_bsp *b, void **array, size_t *capacity, size_t needed, 
         cap *= 2;
     if (!bsp_charge(b, (int64_t)((cap - *capacity) * elem)))
         return false;
-    void *p = realloc(*array, cap * elem);
+    void *p = geo_realloc(b->allocator, *array, *capacity * elem, cap * elem);
     if (!p) {
         if (!b->failed)
             b->fail_status = geo_fail_oom();
@@ -105,7 +107,7 @@ static bool list_push(geo_bsp *b, id_list *l, uint32_t id)
         uint32_t cap = l->cap ? l->cap * 2 : 8;
         if (!bsp_charge(b, (int64_t)(cap - l->cap) * 4))
             return false;
-        uint32_t *v = realloc(l->v, (size_t)cap * 4);
+        uint32_t *v = geo_realloc(b->allocator, l->v, (size_t)l->cap * 4, (size_t)cap * 4);
         if (!v) {
             if (!b->failed)
                 b->fail_status = geo_fail_oom();
@@ -122,7 +124,7 @@ static bool list_push(geo_bsp *b, id_list *l, uint32_t id)
 static void list_free(geo_bsp *b, id_list *l)
 {
     bsp_charge(b, -(int64_t)l->cap * 4);
-    free(l->v);
+    geo_free(b->allocator, l->v, (size_t)l->cap * 4);
     l->v = NULL;
     l->n = l->cap = 0;
 }
@@ -341,7 +343,7 @@ static bool bsp_insert(geo_bsp *b, int32_t *root, id_list list)
     for (size_t i = 0; i < b->poly_count; i++)
         if (b->polys[i].count > max_corners)
             max_corners = b->polys[i].count;
-    geo_poly_vertex *scratch = malloc((size_t)4 * max_corners * sizeof *scratch);
+    geo_poly_vertex *scratch = geo_alloc(b->allocator, (size_t)4 * max_corners * sizeof *scratch);
     if (!scratch) {
         list_free(b, &list);
         b->fail_status = geo_fail_oom();
@@ -389,7 +391,8 @@ static bool bsp_insert(geo_bsp *b, int32_t *root, id_list list)
             uint32_t id = it.list.v[i], fid, bid;
             uint32_t corners = b->polys[id].count;
             if (corners > max_corners) {
-                geo_poly_vertex *s2 = realloc(scratch, (size_t)4 * corners * sizeof *s2);
+                geo_poly_vertex *s2 = geo_realloc(b->allocator, scratch, (size_t)4 * max_corners * sizeof *s2,
+                                                  (size_t)4 * corners * sizeof *s2);
                 if (!s2) {
                     b->fail_status = geo_fail_oom();
                     b->failed = true;
@@ -428,16 +431,18 @@ static bool bsp_insert(geo_bsp *b, int32_t *root, id_list list)
     while (stack.n > 0)
         list_free(b, &stack.v[--stack.n].list);
     bsp_charge(b, -(int64_t)(stack.cap * sizeof *stack.v));
-    free(stack.v);
-    free(scratch);
+    geo_free(b->allocator, stack.v, stack.cap * sizeof *stack.v);
+    geo_free(b->allocator, scratch, (size_t)4 * max_corners * sizeof *scratch);
     return !b->failed;
 }
 
-static geo_bsp *bsp_create(const geo_bsp_options *options, double diagonal)
+static geo_bsp *bsp_create(const geo_allocator *allocator, const geo_bsp_options *options, double diagonal)
 {
-    geo_bsp *b = calloc(1, sizeof *b);
+    geo_bsp *b = geo_alloc(allocator, sizeof *b);
     if (!b)
         return NULL;
+    memset(b, 0, sizeof *b);
+    b->allocator = allocator;
     b->options = options ? *options : geo_bsp_options_default();
     if (!b->options.candidates)
         b->options.candidates = GEO_BSP_DEFAULT_CANDIDATES;
@@ -486,7 +491,7 @@ static geo_status add_triangulated(geo_bsp *b, const geo_poly_vertex *v, uint32_
         if (fabs(nn[k]) > fabs(nn[axis]))
             axis = k;
     int u = (axis + 1) % 3, w = (axis + 2) % 3;
-    double *xy = malloc((size_t)n * 2 * sizeof *xy);
+    double *xy = geo_alloc(b->allocator, (size_t)n * 2 * sizeof *xy);
     if (!xy)
         return geo_fail_oom();
     for (uint32_t i = 0; i < n; i++) {
@@ -496,8 +501,9 @@ static geo_status add_triangulated(geo_bsp *b, const geo_poly_vertex *v, uint32_
     uint32_t offsets[2] = {0, n};
     geo_polygon2d poly = {xy, offsets, 1};
     geo_triangulation t;
-    geo_status s = geo_polygon2d_triangulate(&poly, NULL, &t, NULL);
-    free(xy);
+    geo_triangulate_options to = {.method = GEO_TRIANGULATE_EAR, .allocator = b->allocator};
+    geo_status s = geo_polygon2d_triangulate(&poly, &to, &t, NULL);
+    geo_free(b->allocator, xy, (size_t)n * 2 * sizeof *xy);
     if (s)
         return s;
     for (uint32_t k = 0; k < t.triangle_count && !b->failed; k++) {
@@ -534,9 +540,10 @@ static geo_status add_mesh_polys(geo_bsp *b, const geo_mesh *mesh, id_list *ids,
     for (uint32_t f = 0; f < mesh->face_count; f++)
         if (geo_mesh_face_size(mesh, f) > max_corners)
             max_corners = geo_mesh_face_size(mesh, f);
-    geo_poly_vertex *v = calloc(max_corners, sizeof *v);
+    geo_poly_vertex *v = geo_alloc(b->allocator, (size_t)max_corners * sizeof *v);
     if (!v)
         return geo_fail_oom();
+    memset(v, 0, (size_t)max_corners * sizeof *v);
     *degenerate = 0;
     *nonplanar = 0;
     for (uint32_t f = 0; f < mesh->face_count && !b->failed; f++) {
@@ -571,7 +578,7 @@ static geo_status add_mesh_polys(geo_bsp *b, const geo_mesh *mesh, id_list *ids,
         }
         list_push(b, ids, id);
     }
-    free(v);
+    geo_free(b->allocator, v, (size_t)max_corners * sizeof *v);
     if (s)
         return s;
     return b->failed ? b->fail_status : GEO_OK;
@@ -614,13 +621,14 @@ void geo_bsp_destroy(geo_bsp *b)
 {
     if (!b)
         return;
+    const geo_allocator *a = b->allocator;
     for (size_t i = 0; i < b->node_count; i++)
-        free(b->nodes[i].polys);
-    free(b->nodes);
-    free(b->polys);
-    free(b->verts);
-    free(b->fragments);
-    free(b);
+        geo_free(a, b->nodes[i].polys, (size_t)b->nodes[i].capacity * 4);
+    geo_free(a, b->nodes, b->node_capacity * sizeof *b->nodes);
+    geo_free(a, b->polys, b->poly_capacity * sizeof *b->polys);
+    geo_free(a, b->verts, b->vert_capacity * sizeof *b->verts);
+    geo_free(a, b->fragments, (size_t)b->fragment_count * sizeof *b->fragments);
+    geo_free(a, b, sizeof *b);
 }
 
 /* Lists the polygons stored in the tree (in node order) as its fragments. */
@@ -629,8 +637,9 @@ static geo_status collect_fragments(geo_bsp *b)
     uint64_t total = 0;
     for (size_t i = 0; i < b->node_count; i++)
         total += b->nodes[i].count;
-    free(b->fragments);
-    b->fragments = malloc((size_t)(total ? total : 1) * sizeof(uint32_t));
+    geo_free(b->allocator, b->fragments, (size_t)b->fragment_count * sizeof *b->fragments);
+    b->fragment_count = 0;
+    b->fragments = geo_alloc(b->allocator, (size_t)total * sizeof(uint32_t));
     if (!b->fragments)
         return geo_fail_oom();
     uint32_t k = 0;
@@ -646,14 +655,14 @@ geo_status geo_bsp_build(const geo_mesh *mesh, const geo_bsp_options *options, g
 {
     *out = NULL;
     double t0 = cpu_seconds();
-    geo_bsp *b = bsp_create(options, geo_mesh_diagonal(mesh));
+    geo_bsp *b = bsp_create(mesh->allocator, options, geo_mesh_diagonal(mesh));
     if (!b)
         return geo_fail_oom();
     id_list ids = {0};
     uint32_t degenerate = 0, nonplanar = 0;
     geo_status s = add_mesh_polys(b, mesh, &ids, &degenerate, &nonplanar);
     if (s) {
-        free(ids.v);
+        geo_free(b->allocator, ids.v, (size_t)ids.cap * 4);
         geo_bsp_destroy(b);
         return s;
     }
@@ -728,11 +737,12 @@ geo_status geo_bsp_order(const geo_bsp *b, const double eye[3], bool front_to_ba
     if (b->root < 0)
         return GEO_OK;
     /* fragment index of each pool polygon, to report fragment numbers */
-    uint32_t *index_of = malloc(b->poly_count * sizeof *index_of);
-    walk_item *stack = malloc((2 * b->node_count + 2) * sizeof *stack);
+    const size_t index_bytes = b->poly_count * sizeof(uint32_t), stack_bytes = (2 * b->node_count + 2) * sizeof(walk_item);
+    uint32_t *index_of = geo_alloc(b->allocator, index_bytes);
+    walk_item *stack = geo_alloc(b->allocator, stack_bytes);
     if (!index_of || !stack) {
-        free(index_of);
-        free(stack);
+        geo_free(b->allocator, index_of, index_bytes);
+        geo_free(b->allocator, stack, stack_bytes);
         return geo_fail_oom();
     }
     for (uint32_t f = 0; f < b->fragment_count; f++)
@@ -783,15 +793,15 @@ geo_status geo_bsp_order(const geo_bsp *b, const double eye[3], bool front_to_ba
             order[j] = t;
         }
     *count = k;
-    free(index_of);
-    free(stack);
+    geo_free(b->allocator, index_of, index_bytes);
+    geo_free(b->allocator, stack, stack_bytes);
     return GEO_OK;
 }
 
 static geo_status polys_to_mesh(const geo_bsp *b, const uint32_t *ids, uint32_t count, geo_mesh **out)
 {
     geo_mesh *m;
-    geo_status s = geo_mesh_create(NULL, &m);
+    geo_status s = geo_mesh_create(b->allocator, &m);
     if (s)
         return s;
     uint64_t corners = 0;
@@ -813,7 +823,7 @@ static geo_status polys_to_mesh(const geo_bsp *b, const uint32_t *ids, uint32_t 
         if (s)
             break;
         if (p->count > face_cap) {
-            uint32_t *f2 = realloc(face, p->count * sizeof *f2);
+            uint32_t *f2 = geo_realloc(b->allocator, face, face_cap * sizeof *f2, p->count * sizeof *f2);
             if (!f2) {
                 s = geo_fail_oom();
                 break;
@@ -834,7 +844,7 @@ static geo_status polys_to_mesh(const geo_bsp *b, const uint32_t *ids, uint32_t 
         }
         s = geo_mesh_add_face(m, face, p->count);
     }
-    free(face);
+    geo_free(b->allocator, face, face_cap * sizeof *face);
     if (s) {
         geo_mesh_destroy(m);
         return s;
@@ -846,14 +856,15 @@ static geo_status polys_to_mesh(const geo_bsp *b, const uint32_t *ids, uint32_t 
 geo_status geo_bsp_fragments_mesh(const geo_bsp *b, const uint32_t *order, uint32_t count, geo_mesh **out)
 {
     *out = NULL;
-    uint32_t *ids = malloc(((size_t)(order ? count : b->fragment_count) + 1) * sizeof *ids);
+    const size_t ids_bytes = ((size_t)(order ? count : b->fragment_count) + 1) * sizeof(uint32_t);
+    uint32_t *ids = geo_alloc(b->allocator, ids_bytes);
     if (!ids)
         return geo_fail_oom();
     uint32_t n = 0;
     if (order) {
         for (uint32_t i = 0; i < count; i++) {
             if (order[i] >= b->fragment_count) {
-                free(ids);
+                geo_free(b->allocator, ids, ids_bytes);
                 return geo_fail(GEO_ERR_INVALID_ARGUMENT, "BSP: fragment %u out of range (%u fragments)", order[i],
                                 b->fragment_count);
             }
@@ -864,7 +875,7 @@ geo_status geo_bsp_fragments_mesh(const geo_bsp *b, const uint32_t *order, uint3
         n = b->fragment_count;
     }
     geo_status s = polys_to_mesh(b, ids, n, out);
-    free(ids);
+    geo_free(b->allocator, ids, ids_bytes);
     return s;
 }
 
@@ -874,7 +885,8 @@ geo_side geo_bsp_classify_point(const geo_bsp *b, const double p[3])
         return GEO_SIDE_FRONT;
     /* Points in a node's plane descend both ways; they are on the surface
      * when the two ways disagree. */
-    int32_t *stack = malloc((b->node_count + 1) * sizeof *stack);
+    const size_t stack_bytes = (b->node_count + 1) * sizeof(int32_t);
+    int32_t *stack = geo_alloc(b->allocator, stack_bytes);
     if (!stack)
         return GEO_SIDE_ON;
     size_t top = 0;
@@ -897,7 +909,7 @@ geo_side geo_bsp_classify_point(const geo_bsp *b, const double p[3])
                 seen |= GEO_SIDE_BACK;
         }
     }
-    free(stack);
+    geo_free(b->allocator, stack, stack_bytes);
     return seen == GEO_SIDE_FRONT ? GEO_SIDE_FRONT : seen == GEO_SIDE_BACK ? GEO_SIDE_BACK : GEO_SIDE_ON;
 }
 
@@ -996,7 +1008,8 @@ static bool csg_clip_polygons(geo_bsp *b, int32_t root, id_list in, id_list *out
             uint32_t id = it.list.v[i], fid, bid;
             uint32_t corners = b->polys[id].count;
             if (corners > *scratch_corners) {
-                geo_poly_vertex *s2 = realloc(*scratch, (size_t)4 * corners * sizeof *s2);
+                geo_poly_vertex *s2 = geo_realloc(b->allocator, *scratch, (size_t)4 * *scratch_corners * sizeof *s2,
+                                                  (size_t)4 * corners * sizeof *s2);
                 if (!s2) {
                     b->fail_status = geo_fail_oom();
                     b->failed = true;
@@ -1042,7 +1055,7 @@ static bool csg_clip_polygons(geo_bsp *b, int32_t root, id_list in, id_list *out
     while (top > 0)
         list_free(b, &stack[--top].list);
     bsp_charge(b, -(int64_t)(cap * sizeof *stack));
-    free(stack);
+    geo_free(b->allocator, stack, cap * sizeof *stack);
     return !b->failed;
 }
 
@@ -1066,7 +1079,7 @@ static bool csg_clip_to(geo_bsp *b, int32_t a, int32_t other)
         n->count = out.n;
         n->capacity = out.cap;
     }
-    free(scratch);
+    geo_free(b->allocator, scratch, (size_t)4 * scratch_corners * sizeof *scratch);
     list_free(b, &nodes);
     return !b->failed;
 }
@@ -1127,7 +1140,7 @@ static geo_status csg_bsp(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb,
                           geo_mesh **out)
 {
     double diag = geo_mesh_diagonal(ma) > geo_mesh_diagonal(mb) ? geo_mesh_diagonal(ma) : geo_mesh_diagonal(mb);
-    geo_bsp *b = bsp_create(options, diag);
+    geo_bsp *b = bsp_create(ma->allocator, options, diag);
     if (!b)
         return geo_fail_oom();
     id_list la = {0}, lb = {0}, result = {0};
@@ -1137,8 +1150,8 @@ static geo_status csg_bsp(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb,
     if (!s)
         s = add_mesh_polys(b, mb, &lb, &degenerate, &nonplanar);
     if (s) {
-        free(la.v);
-        free(lb.v);
+        geo_free(b->allocator, la.v, (size_t)la.cap * 4);
+        geo_free(b->allocator, lb.v, (size_t)lb.cap * 4);
         geo_bsp_destroy(b);
         return s;
     }
@@ -1235,7 +1248,7 @@ static geo_status csg_cgal(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb
     if (s)
         return s;
     geo_mesh *m;
-    s = geo_mesh_create(NULL, &m);
+    s = geo_mesh_create(ma->allocator, &m);
     uint32_t first;
     if (!s && nv)
         s = geo_mesh_add_vertices(m, nv, &first);

@@ -7,6 +7,7 @@
 #include <time.h>
 
 #include "geo/compare.h"
+#include "internal/alloc.h"
 #include "internal/error.h"
 
 geo_compare_options geo_compare_options_default(void)
@@ -29,6 +30,8 @@ struct geo_mesh_bvh {
     float *tri;        /* 9 floats per triangle, in tree order */
     uint32_t *tri_id;  /* tree order -> triangle index */
     bvh_node *nodes;
+    uint32_t node_capacity;
+    const geo_allocator *allocator; /* the mesh's, for every array here */
 };
 
 #define LEAF_SIZE 4
@@ -52,7 +55,7 @@ static uint32_t spread3(uint32_t x)
 /* Orders items along a Morton curve of their centroids (30-bit codes, LSD
  * radix sort, ties in input order): halving a run of this order splits
  * space about as well as a median split, in linear time. */
-static bool morton_order(build_item *items, uint32_t n)
+static bool morton_order(const geo_allocator *al, build_item *items, uint32_t n)
 {
     float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (uint32_t i = 0; i < n; i++)
@@ -61,11 +64,11 @@ static bool morton_order(build_item *items, uint32_t n)
             lo[k] = c < lo[k] ? c : lo[k];
             hi[k] = c > hi[k] ? c : hi[k];
         }
-    uint32_t *code = malloc((size_t)n * 2 * sizeof *code);
-    build_item *tmp = malloc((size_t)n * sizeof *tmp);
+    uint32_t *code = geo_alloc(al, (size_t)n * 2 * sizeof *code);
+    build_item *tmp = geo_alloc(al, (size_t)n * sizeof *tmp);
     if (!code || !tmp) {
-        free(code);
-        free(tmp);
+        geo_free(al, code, (size_t)n * 2 * sizeof *code);
+        geo_free(al, tmp, (size_t)n * sizeof *tmp);
         return false;
     }
     for (uint32_t i = 0; i < n; i++) {
@@ -100,8 +103,8 @@ static bool morton_order(build_item *items, uint32_t n)
     }
     if (from != items)
         memcpy(items, from, (size_t)n * sizeof *items);
-    free(code);
-    free(tmp);
+    geo_free(al, code, (size_t)n * 2 * sizeof *code);
+    geo_free(al, tmp, (size_t)n * sizeof *tmp);
     return true;
 }
 
@@ -114,15 +117,25 @@ geo_status geo_mesh_bvh_create(const geo_mesh *m, geo_mesh_bvh **out)
     if (nt64 > UINT32_MAX / 9)
         return geo_fail(GEO_ERR_LIMIT, "compare: too many triangles");
     uint32_t nt = (uint32_t)nt64;
-    geo_mesh_bvh *b = calloc(1, sizeof *b);
-    float *tri = malloc((size_t)nt * 9 * sizeof *tri);
-    build_item *items = malloc((size_t)nt * sizeof *items);
+    const geo_allocator *al = m->allocator;
+    const size_t tri_bytes = (size_t)nt * 9 * sizeof(float), items_bytes = (size_t)nt * sizeof(build_item);
+    const size_t stack_bytes = sizeof(uint32_t[3]) * 128;
     /* A median-split tree over n leaves of <= LEAF_SIZE has < 2n/LEAF_SIZE*2 nodes. */
     uint32_t max_nodes = 2 * nt + 1;
-    bvh_node *nodes = malloc((size_t)max_nodes * sizeof *nodes);
-    uint32_t (*stack)[3] = malloc(sizeof(uint32_t[3]) * 128);
+    const size_t nodes_bytes = (size_t)max_nodes * sizeof(bvh_node);
+    geo_mesh_bvh *b = geo_alloc(al, sizeof *b);
+    if (b)
+        memset(b, 0, sizeof *b);
+    float *tri = geo_alloc(al, tri_bytes);
+    build_item *items = geo_alloc(al, items_bytes);
+    bvh_node *nodes = geo_alloc(al, nodes_bytes);
+    uint32_t (*stack)[3] = geo_alloc(al, stack_bytes);
+#define FREE_SCRATCH()                                                                                       \
+    (geo_free(al, tri, tri_bytes), geo_free(al, items, items_bytes), geo_free(al, stack, stack_bytes))
     if (!b || !tri || !items || !nodes || !stack) {
-        free(b), free(tri), free(items), free(nodes), free(stack);
+        FREE_SCRATCH();
+        geo_free(al, nodes, nodes_bytes);
+        geo_free(al, b, sizeof *b);
         return geo_fail_oom();
     }
     uint32_t t = 0;
@@ -138,8 +151,10 @@ geo_status geo_mesh_bvh_create(const geo_mesh *m, geo_mesh_bvh **out)
                     (tri[(size_t)t * 9 + k] + tri[(size_t)t * 9 + 3 + k] + tri[(size_t)t * 9 + 6 + k]) / 3;
         }
     }
-    if (!morton_order(items, nt)) {
-        free(b), free(tri), free(items), free(nodes), free(stack);
+    if (!morton_order(al, items, nt)) {
+        FREE_SCRATCH();
+        geo_free(al, nodes, nodes_bytes);
+        geo_free(al, b, sizeof *b);
         return geo_fail_oom();
     }
     /* Iterative build: (node, first item, count); every child gets a higher
@@ -187,19 +202,24 @@ geo_status geo_mesh_bvh_create(const geo_mesh *m, geo_mesh_bvh **out)
         }
     }
     /* Triangles in tree order, for locality in queries. */
-    b->tri = malloc((size_t)nt * 9 * sizeof *b->tri);
-    b->tri_id = malloc((size_t)nt * sizeof *b->tri_id);
+    b->tri = geo_alloc(al, tri_bytes);
+    b->tri_id = geo_alloc(al, (size_t)nt * sizeof *b->tri_id);
     if (!b->tri || !b->tri_id) {
-        free(tri), free(items), free(nodes), free(stack), free(b->tri), free(b->tri_id), free(b);
+        FREE_SCRATCH();
+        geo_free(al, nodes, nodes_bytes);
+        geo_free(al, b->tri, tri_bytes);
+        geo_free(al, b->tri_id, (size_t)nt * sizeof *b->tri_id);
+        geo_free(al, b, sizeof *b);
         return geo_fail_oom();
     }
     for (uint32_t i = 0; i < nt; i++) {
         memcpy(b->tri + (size_t)i * 9, tri + (size_t)items[i].id * 9, 36);
         b->tri_id[i] = items[i].id;
     }
-    free(tri);
-    free(items);
-    free(stack);
+    FREE_SCRATCH();
+#undef FREE_SCRATCH
+    b->allocator = al;
+    b->node_capacity = max_nodes;
     b->nodes = nodes;
     b->node_count = node_count;
     b->tri_count = nt;
@@ -211,10 +231,11 @@ void geo_mesh_bvh_destroy(geo_mesh_bvh *b)
 {
     if (!b)
         return;
-    free(b->tri);
-    free(b->tri_id);
-    free(b->nodes);
-    free(b);
+    const geo_allocator *al = b->allocator;
+    geo_free(al, b->tri, (size_t)b->tri_count * 9 * sizeof *b->tri);
+    geo_free(al, b->tri_id, (size_t)b->tri_count * sizeof *b->tri_id);
+    geo_free(al, b->nodes, (size_t)b->node_capacity * sizeof *b->nodes);
+    geo_free(al, b, sizeof *b);
 }
 
 /* Closest point on triangle abc to p (Ericson, Real-Time Collision

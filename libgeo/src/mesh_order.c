@@ -81,9 +81,11 @@ static inline float vertex_score(const score_tables *t, int32_t cache_position, 
     return t->position[cache_position + 1] + valence;
 }
 
-geo_status geo_mesh_optimize_vertex_cache(uint32_t *destination, const uint32_t *indices, size_t index_count,
-                                          size_t vertex_count, const geo_vertex_cache_options *options,
-                                          uint32_t *triangle_order)
+/* geo_mesh_optimize_vertex_cache with its scratch from `al`, so a mesh's
+ * reordering allocates through the mesh's allocator. */
+static geo_status optimize_vertex_cache(const geo_allocator *al, uint32_t *destination, const uint32_t *indices,
+                                        size_t index_count, size_t vertex_count,
+                                        const geo_vertex_cache_options *options, uint32_t *triangle_order)
 {
     geo_status s = check_indices("vertex cache order", indices, index_count, vertex_count);
     if (s)
@@ -99,14 +101,21 @@ geo_status geo_mesh_optimize_vertex_cache(uint32_t *destination, const uint32_t 
 
     /* Per vertex: its triangles (CSR, live ones first), live count, cache
      * position (-1 outside) and score. Per triangle: score, drawn flag. */
-    uint32_t *offsets = calloc(nv + 1, sizeof *offsets);
-    uint32_t *live = calloc(nv + 1, sizeof *live);
-    uint32_t *adjacency = malloc(index_count * sizeof *adjacency);
-    int32_t *position = malloc((nv + 1) * sizeof *position);
-    float *vscore = malloc((nv + 1) * sizeof *vscore);
-    float *tscore = malloc(triangles * sizeof *tscore);
-    unsigned char *drawn = calloc(triangles, 1);
-    uint32_t *out = destination == indices ? malloc(index_count * sizeof *out) : destination;
+    const size_t vertex_bytes = (nv + 1) * 4, index_bytes = index_count * 4;
+    uint32_t *offsets = geo_alloc(al, vertex_bytes);
+    uint32_t *live = geo_alloc(al, vertex_bytes);
+    uint32_t *adjacency = geo_alloc(al, index_bytes);
+    int32_t *position = geo_alloc(al, vertex_bytes);
+    float *vscore = geo_alloc(al, vertex_bytes);
+    float *tscore = geo_alloc(al, triangles * sizeof *tscore);
+    unsigned char *drawn = geo_alloc(al, triangles);
+    uint32_t *out = destination == indices ? geo_alloc(al, index_bytes) : destination;
+    if (offsets)
+        memset(offsets, 0, vertex_bytes);
+    if (live)
+        memset(live, 0, vertex_bytes);
+    if (drawn)
+        memset(drawn, 0, triangles);
     if (!offsets || !live || !adjacency || !position || !vscore || !tscore || !drawn || !out) {
         s = geo_fail_oom();
         goto done;
@@ -218,15 +227,22 @@ geo_status geo_mesh_optimize_vertex_cache(uint32_t *destination, const uint32_t 
         memcpy(destination, out, index_count * sizeof *out);
 done:
     if (out != destination)
-        free(out);
-    free(offsets);
-    free(live);
-    free(adjacency);
-    free(position);
-    free(vscore);
-    free(tscore);
-    free(drawn);
+        geo_free(al, out, index_bytes);
+    geo_free(al, offsets, vertex_bytes);
+    geo_free(al, live, vertex_bytes);
+    geo_free(al, adjacency, index_bytes);
+    geo_free(al, position, vertex_bytes);
+    geo_free(al, vscore, vertex_bytes);
+    geo_free(al, tscore, triangles * sizeof *tscore);
+    geo_free(al, drawn, triangles);
     return s;
+}
+
+geo_status geo_mesh_optimize_vertex_cache(uint32_t *destination, const uint32_t *indices, size_t index_count,
+                                          size_t vertex_count, const geo_vertex_cache_options *options,
+                                          uint32_t *triangle_order)
+{
+    return optimize_vertex_cache(NULL, destination, indices, index_count, vertex_count, options, triangle_order);
 }
 
 geo_status geo_mesh_optimize_vertex_fetch_remap(uint32_t *remap, uint32_t *indices, size_t index_count,
@@ -301,7 +317,7 @@ static geo_status order_range(geo_mesh *mesh, uint32_t first, uint32_t last, con
 {
     size_t n = (size_t)(last - first);
     uint32_t *tri = mesh->indices + 3 * (size_t)first;
-    geo_status s = geo_mesh_optimize_vertex_cache(tri, tri, 3 * n, mesh->vertex_count, options, order);
+    geo_status s = optimize_vertex_cache(mesh->allocator, tri, tri, 3 * n, mesh->vertex_count, options, order);
     if (s)
         return s;
     uint32_t *per_face[2] = {mesh->face_materials, mesh->face_smoothing};
@@ -338,10 +354,11 @@ geo_status geo_mesh_optimize_order(geo_mesh *mesh, const geo_vertex_cache_option
     /* Faces only move within ranges no group boundary crosses, so every
      * group keeps exactly its faces. */
     size_t cut_count = 2 + 2 * (size_t)mesh->group_count;
-    uint32_t *cuts = malloc(cut_count * sizeof *cuts);
-    uint32_t *order = malloc((size_t)faces * sizeof *order);
-    uint32_t *scratch = malloc(((size_t)faces > nv ? (size_t)faces : nv) * 4 * sizeof *scratch + 4);
-    uint32_t *remap = malloc((nv + 1) * sizeof *remap);
+    const size_t scratch_bytes = ((size_t)faces > nv ? (size_t)faces : nv) * 4 * sizeof(uint32_t) + 4;
+    uint32_t *cuts = geo_alloc(al, cut_count * sizeof *cuts);
+    uint32_t *order = geo_alloc(al, (size_t)faces * sizeof *order);
+    uint32_t *scratch = geo_alloc(al, scratch_bytes);
+    uint32_t *remap = geo_alloc(al, (nv + 1) * sizeof *remap);
     float *moved = NULL;
     if (!cuts || !order || !scratch || !remap) {
         s = geo_fail_oom();
@@ -396,9 +413,9 @@ geo_status geo_mesh_optimize_order(geo_mesh *mesh, const geo_vertex_cache_option
     }
 done:
     geo_free(al, moved, geo_array_bytes(nv, 4 * sizeof(float)));
-    free(cuts);
-    free(order);
-    free(scratch);
-    free(remap);
+    geo_free(al, cuts, cut_count * sizeof *cuts);
+    geo_free(al, order, (size_t)faces * sizeof *order);
+    geo_free(al, scratch, scratch_bytes);
+    geo_free(al, remap, (nv + 1) * sizeof *remap);
     return s;
 }

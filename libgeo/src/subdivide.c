@@ -571,10 +571,11 @@ static geo_status builtin_refine(int scheme, uint32_t level, bool limit, level_m
 /* ---- the public entry ---------------------------------------------------------- */
 
 /* Output vertices: one per distinct (position vertex, uv) pair. */
-static geo_status build_mesh(const geo_subdivision_result *r, geo_mesh **out)
+/* The result belongs with its source: it is made with the source mesh's allocator. */
+static geo_status build_mesh(const geo_subdivision_result *r, const geo_allocator *allocator, geo_mesh **out)
 {
     geo_mesh *m;
-    geo_status s = geo_mesh_create(NULL, &m);
+    geo_status s = geo_mesh_create(allocator, &m);
     if (s)
         return s;
     uint32_t nc = r->face_offsets[r->face_count];
@@ -762,7 +763,7 @@ geo_status geo_mesh_subdivide(const geo_mesh *mesh, const geo_subdivide_options 
     level_free(&lm);
     geo_mesh_destroy(tri);
     if (!s)
-        s = build_mesh(&res, out);
+        s = build_mesh(&res, mesh->allocator, out);
     geo_subdivision_result_free(&res);
     if (!s && o.limit && !(*out)->normals) {
         geo_normal_options no = geo_normal_options_default();
