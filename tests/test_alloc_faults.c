@@ -116,6 +116,7 @@ typedef struct fault_alloc {
     long live_blocks;
     long long live_bytes;
     unsigned long bad_frees; /* deallocate of a block this allocator did not hand out */
+    struct block_header *freed; /* freed blocks, kept until the run ends (see below) */
 } fault_alloc;
 
 /* A free of a block this allocator never handed out; GEO_ALLOC_FAULTS_ABORT=1
@@ -127,13 +128,33 @@ static void note_bad_free(fault_alloc *fa)
         abort();
 }
 
-/* Each block carries its size and a tag in front, so frees can be checked. */
+/* Each block carries its size and a tag in front, so frees can be checked.
+ * Freed blocks stay allocated (tagged as freed) until the run ends, so a
+ * second free of one is reported here instead of touching freed memory. */
 #define BLOCK_TAG 0x67656f61u
+#define FREED_TAG 0x66726565u
 typedef struct block_header {
     size_t size;
+    struct block_header *next_freed;
     uint32_t tag;
-    uint32_t pad;
+    uint32_t pad[3]; /* keeps the block behind it 16-byte aligned */
 } block_header;
+
+static void quarantine(fault_alloc *fa, block_header *h)
+{
+    h->tag = FREED_TAG;
+    h->next_freed = fa->freed;
+    fa->freed = h;
+}
+
+static void fault_release(fault_alloc *fa)
+{
+    while (fa->freed) {
+        block_header *next = fa->freed->next_freed;
+        __real_free(fa->freed);
+        fa->freed = next;
+    }
+}
 
 static bool fault_now(fault_alloc *fa)
 {
@@ -175,10 +196,9 @@ static void fa_deallocate(void *user, void *ptr, size_t size)
         note_bad_free(fa);
         return;
     }
-    h->tag = 0;
     fa->live_blocks--;
     fa->live_bytes -= (long long)h->size;
-    __real_free(h);
+    quarantine(fa, h);
 }
 
 static void *fa_reallocate(void *user, void *ptr, size_t old_size, size_t new_size)
@@ -197,10 +217,13 @@ static void *fa_reallocate(void *user, void *ptr, size_t old_size, size_t new_si
     if (new_size > SIZE_MAX - sizeof(block_header))
         return NULL;
     size_t before = h->size;
-    block_header *n = __real_realloc(h, sizeof *n + new_size);
+    block_header *n = __real_malloc(sizeof *n + new_size);
     if (!n)
         return NULL;
+    memcpy(n + 1, h + 1, before < new_size ? before : new_size);
     n->size = new_size;
+    n->tag = BLOCK_TAG;
+    quarantine(fa, h);
     fa->live_bytes += (long long)new_size - (long long)before;
     return n + 1;
 }
@@ -289,6 +312,7 @@ static void run_once(const fault_case *c, unsigned long fail_at, run_result *r)
     r->outside_live = outside_live;
     r->outside_first = outside_first;
     snprintf(r->message, sizeof r->message, "%s", geo_last_error());
+    fault_release(&fa);
 }
 
 /* What is wrong with a run, or NULL. */
@@ -299,7 +323,8 @@ static const char *judge(const run_result *r, bool backend_heap, bool expect_fai
         return buf;
     }
     if (r->bad_frees) {
-        snprintf(buf, size, "%lu frees of blocks the allocator did not hand out", r->bad_frees);
+        snprintf(buf, size, "%lu frees of blocks not live in the allocator (freed twice or never handed out)",
+                 r->bad_frees);
         return buf;
     }
     if (r->outside && !backend_heap) {
