@@ -251,7 +251,8 @@ extern "C" geo_status geo_cgal_boolean(int op, const float *a_positions, uint32_
                                        const uint32_t *a_triangles, uint32_t a_triangle_count,
                                        const float *b_positions, uint32_t b_vertex_count,
                                        const uint32_t *b_triangles, uint32_t b_triangle_count,
-                                       double **out_positions, uint32_t *out_vertex_count,
+                                       const geo_allocator *allocator, double **out_positions,
+                                       uint32_t *out_vertex_count,
                                        uint32_t **out_triangles, uint32_t *out_triangle_count)
 {
     *out_positions = nullptr;
@@ -275,11 +276,12 @@ extern "C" geo_status geo_cgal_boolean(int op, const float *a_positions, uint32_
         PMP::triangulate_faces(out);
         out.collect_garbage();
         size_t nv = out.number_of_vertices(), nf = out.number_of_faces();
-        double *p = static_cast<double *>(std::malloc((nv ? nv : 1) * 3 * sizeof(double)));
-        uint32_t *t = static_cast<uint32_t *>(std::malloc((nf ? nf : 1) * 3 * sizeof(uint32_t)));
+        const size_t p_bytes = nv * 3 * sizeof(double), t_bytes = nf * 3 * sizeof(uint32_t);
+        double *p = static_cast<double *>(geo_alloc(allocator, p_bytes));
+        uint32_t *t = static_cast<uint32_t *>(geo_alloc(allocator, t_bytes));
         if (!p || !t) {
-            std::free(p);
-            std::free(t);
+            geo_free(allocator, p, p_bytes);
+            geo_free(allocator, t, t_bytes);
             return geo_fail_oom();
         }
         for (Mesh::Vertex_index v : out.vertices()) {

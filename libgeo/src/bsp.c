@@ -1242,7 +1242,7 @@ static geo_status csg_cgal(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb
     uint32_t *tris = NULL, nv = 0, nt = 0;
     if (!s)
         s = geo_cgal_boolean((int)op, ta->positions, ta->vertex_count, ta->indices, ta->face_count, tb->positions,
-                             tb->vertex_count, tb->indices, tb->face_count, &pos, &nv, &tris, &nt);
+                             tb->vertex_count, tb->indices, tb->face_count, ma->allocator, &pos, &nv, &tris, &nt);
     geo_mesh_destroy(ta);
     geo_mesh_destroy(tb);
     if (s)
@@ -1257,8 +1257,8 @@ static geo_status csg_cgal(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb
             m->positions[i] = (float)pos[i];
         s = geo_mesh_add_faces(m, tris, nt, 3);
     }
-    free(pos);
-    free(tris);
+    geo_free(ma->allocator, pos, 3 * (size_t)nv * sizeof *pos);
+    geo_free(ma->allocator, tris, 3 * (size_t)nt * sizeof *tris);
     if (s) {
         geo_mesh_destroy(m);
         return s;

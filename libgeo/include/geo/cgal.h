@@ -37,12 +37,13 @@ geo_status geo_cgal_cdt(const double *xy, const uint32_t *ring_offsets, uint32_t
 /* Boolean operation on two closed, oriented triangle meshes by CGAL's
  * Polygon Mesh Processing corefinement. op: 0 union, 1 intersection,
  * 2 difference (a minus b). Inputs are xyz floats and triangle indices;
- * outputs (malloc'ed) are positions (xyz double) and triangle indices. */
+ * outputs are positions (xyz double, 3 * vertex_count) and triangle indices
+ * (3 * triangle_count) from `allocator` (NULL: malloc). */
 geo_status geo_cgal_boolean(int op, const float *a_positions, uint32_t a_vertex_count,
                             const uint32_t *a_triangles, uint32_t a_triangle_count,
                             const float *b_positions, uint32_t b_vertex_count,
                             const uint32_t *b_triangles, uint32_t b_triangle_count,
-                            double **out_positions, uint32_t *out_vertex_count,
+                            const geo_allocator *allocator, double **out_positions, uint32_t *out_vertex_count,
                             uint32_t **out_triangles, uint32_t *out_triangle_count);
 
 #ifdef __cplusplus
