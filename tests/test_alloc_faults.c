@@ -9,10 +9,6 @@
  * with the N-th allocation failing. malloc/calloc/realloc/free/strdup are
  * interposed at link time (-Wl,--wrap, see test_alloc_faults.cmake) so that a
  * call to the C library allocator made while a case runs is caught too.
- *
- * Cases whose code still allocates outside the allocator in files being
- * rewritten elsewhere are listed in KNOWN_FAILING below and skipped with a
- * message naming those files; GEO_ALLOC_FAULTS_ALL=1 runs them anyway.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <stdbool.h>
@@ -25,23 +21,12 @@
 #include "geo/lod.h"
 #include "geo/mesh.h"
 #include "geo/patch.h"
+#include "geo/pn.h"
 #include "geo/polygon.h"
 #include "geo/shapes.h"
 #include "geo/terrain.h"
 #include "geo/uv.h"
 #include "testutil.h"
-
-/* Case-name prefixes skipped until the named files allocate through the
- * geo_allocator (each entry: prefix, then the files that must be fixed). */
-static const char *const KNOWN_FAILING[][2] = {
-    {"simplify", "libgeo/src/lod.c, libgeo/src/lod_peer.c"},
-    {"tessellate", "libgeo/src/patch.c"},
-    {"pn", "libgeo/src/patch.c"},
-    /* geo_mesh_validate: when edge_buckets_build's second allocation fails
-     * it frees the offsets but leaves the pointer, and edge_buckets_free
-     * frees them again */
-    {"uv_lscm", "libgeo/src/mesh.c (edge_buckets_build)"},
-};
 
 /* ---- the C library allocator, interposed -------------------------------- */
 
@@ -259,16 +244,6 @@ typedef struct fault_case {
     bool backend_heap;
 } fault_case;
 
-static const char *known_failing_files(const char *name)
-{
-    if (getenv("GEO_ALLOC_FAULTS_ALL") && strcmp(getenv("GEO_ALLOC_FAULTS_ALL"), "1") == 0)
-        return NULL;
-    for (size_t i = 0; i < sizeof KNOWN_FAILING / sizeof KNOWN_FAILING[0]; i++)
-        if (strncmp(name, KNOWN_FAILING[i][0], strlen(KNOWN_FAILING[i][0])) == 0)
-            return KNOWN_FAILING[i][1];
-    return NULL;
-}
-
 /* A failure leaves a message of its own: start each run from a known one. */
 static const char SENTINEL_PATH[] = "/nonexistent-geo-alloc-faults/sentinel.off";
 
@@ -357,12 +332,6 @@ static const char *judge(const run_result *r, bool backend_heap, bool expect_fai
 static void run_case(void **state)
 {
     const fault_case *c = *state;
-    const char *files = known_failing_files(c->name);
-    if (files) {
-        print_message("skip: %s still allocates outside the geo_allocator in %s (GEO_ALLOC_FAULTS_ALL=1 runs it)\n",
-                      c->name, files);
-        skip();
-    }
     char why[512];
     run_result counted;
     run_once(c, 0, &counted);

@@ -1062,11 +1062,11 @@ geo_status geo_points_read(const char *path, const geo_allocator *allocator, flo
     *points = NULL;
     *count = 0;
     char *buf;
-    size_t len;
-    geo_status s = geo_read_whole_file(path, 4, &buf, &len);
+    size_t len, capacity;
+    geo_status s = geo_read_whole_file(allocator, path, 4, &buf, &len, &capacity);
     if (!s)
         s = geo_points_read_memory(buf, len, path, allocator, points, count);
-    free(buf);
+    geo_free(allocator, buf, capacity);
     return s;
 }
 
@@ -1086,7 +1086,7 @@ geo_status geo_polyline_write_svg(const char *path, const geo_mesh *mesh, uint32
     double span = fmax(hi[0] - lo[0], hi[1] - lo[1]);
     double margin = 8, scale = span > 0 ? (size - 2 * margin) / span : 1;
     geo_output out;
-    geo_status s = geo_output_open(&out, path);
+    geo_status s = geo_output_open(&out, path, mesh->allocator);
     if (s)
         return s;
     FILE *f = out.file;

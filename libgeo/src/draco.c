@@ -105,7 +105,7 @@ geo_status geo_draco_write(const char *path, const geo_mesh *mesh, const geo_dra
     if (s)
         return s;
     geo_output out;
-    s = geo_output_open_hooked(&out, path, options ? options->temp_file_hook : NULL,
+    s = geo_output_open_hooked(&out, path, mesh->allocator, options ? options->temp_file_hook : NULL,
                                options ? options->temp_file_user : NULL);
     if (s) {
         geo_draco_free(data);

@@ -469,13 +469,7 @@ void geo_sink_float(geo_sink *sink, float value)
     sink->used += (size_t)geo_format_float(p, value);
 }
 
-geo_status geo_read_whole_file(const char *path, unsigned limit_gib, char **data, size_t *size)
-{
-    size_t capacity;
-    return geo_read_whole_file_using(NULL, path, limit_gib, data, size, &capacity);
-}
-
-geo_status geo_read_whole_file_using(const geo_allocator *allocator, const char *path, unsigned limit_gib,
+geo_status geo_read_whole_file(const geo_allocator *allocator, const char *path, unsigned limit_gib,
                                      char **data, size_t *size, size_t *capacity)
 {
     *data = NULL;

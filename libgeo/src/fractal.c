@@ -534,7 +534,7 @@ geo_status geo_polylines_write_svg(const char *path, const geo_mesh *m)
     }
     float w = maxx - minx, h = maxy - miny, pad = 0.02f * fmaxf(w, h) + 1e-6f;
     geo_output out;
-    geo_status s = geo_output_open(&out, path);
+    geo_status s = geo_output_open(&out, path, m->allocator);
     if (s)
         return s;
     fprintf(out.file,

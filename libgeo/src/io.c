@@ -161,7 +161,7 @@ geo_status geo_mesh_write(const char *path, const geo_mesh *mesh, const geo_writ
     if (s)
         return s;
     geo_output out;
-    s = geo_output_open_using(&out, path, options->temp_file_hook, options->temp_file_user, mesh->allocator);
+    s = geo_output_open_hooked(&out, path, mesh->allocator, options->temp_file_hook, options->temp_file_user);
     if (s)
         return s;
     const char *final_path = out.temp_path ? path : NULL;

@@ -83,6 +83,7 @@ geo_status geo_edge_buckets_build(const geo_mesh *m, const corner_ring *ring, co
     eb->entries = geo_alloc_array(a, eb->count, 8);
     if (!eb->entries) {
         geo_free_array(a, eb->offsets, (uint64_t)keys + 1, 4);
+        eb->offsets = NULL; /* the caller's edge_buckets_free must not free it again */
         return geo_fail_oom();
     }
     /* Scatter with offsets[k] as a cursor; afterwards offsets[k] is the end

@@ -1852,7 +1852,7 @@ static geo_status write_mtl(const char *mtl_path, const geo_mesh *mesh, char *bu
             return geo_fail(GEO_ERR_INVALID_DATA, "%s: material '%s' has a non-finite value", mtl_path, m->name);
     }
     geo_output out;
-    geo_status s = geo_output_open(&out, mtl_path);
+    geo_status s = geo_output_open(&out, mtl_path, mesh->allocator);
     if (s)
         return s;
     obj_writer w = {out.file, buf, 0, false};

@@ -113,14 +113,9 @@ static int open_unnamed(const char *path)
 #endif
 }
 
-geo_status geo_output_open(geo_output *out, const char *path)
+geo_status geo_output_open(geo_output *out, const char *path, const geo_allocator *allocator)
 {
-    return geo_output_open_hooked(out, path, NULL, NULL);
-}
-
-geo_status geo_output_open_hooked(geo_output *out, const char *path, geo_temp_file_hook hook, void *user)
-{
-    return geo_output_open_using(out, path, hook, user, NULL);
+    return geo_output_open_hooked(out, path, allocator, NULL, NULL);
 }
 
 /* Frees the two paths (either may be NULL). */
@@ -130,8 +125,8 @@ static void free_paths(geo_output *out)
     geo_free(out->allocator, out->temp_path, out->path_length + TEMP_EXTRA);
 }
 
-geo_status geo_output_open_using(geo_output *out, const char *path, geo_temp_file_hook hook, void *user,
-                                 const geo_allocator *allocator)
+geo_status geo_output_open_hooked(geo_output *out, const char *path, const geo_allocator *allocator,
+                                  geo_temp_file_hook hook, void *user)
 {
     memset(out, 0, sizeof *out);
     out->allocator = allocator;

@@ -246,18 +246,18 @@ geo_status geo_patch_set_read(const char *path, const geo_allocator *allocator, 
 {
     *out = NULL;
     char *buf;
-    size_t len;
-    geo_status s = geo_read_whole_file(path, 2, &buf, &len);
+    size_t len, capacity;
+    geo_status s = geo_read_whole_file(allocator, path, 2, &buf, &len, &capacity);
     if (!s)
         s = geo_patch_set_read_memory(buf, len, path, allocator, out);
-    free(buf);
+    geo_free(allocator, buf, capacity);
     return s;
 }
 
 geo_status geo_patch_set_write_bpt(const char *path, const geo_patch_set *set)
 {
     geo_output out;
-    geo_status s = geo_output_open(&out, path);
+    geo_status s = geo_output_open(&out, path, set->allocator);
     if (s)
         return s;
     fprintf(out.file, "%u\n", set->patch_count);

@@ -288,7 +288,7 @@ geo_status geo_image_write(const char *path, const geo_image *im, geo_image_form
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "%s: PNG needs 8 or 16-bit samples (use .pfm or .r32 for float)",
                         path);
     geo_output out;
-    geo_status s = geo_output_open(&out, path);
+    geo_status s = geo_output_open(&out, path, im->allocator);
     if (s)
         return s;
     switch (format) {

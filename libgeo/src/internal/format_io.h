@@ -34,13 +34,11 @@ typedef struct geo_source {
     uint64_t memory_limit;
 } geo_source;
 
-/* Reads a whole file (or stdin for "-") into a malloc'ed buffer, for the
- * small text formats parsed from memory (point lists, patch files). Files
- * above `limit_gib` GiB fail with GEO_ERR_LIMIT before growing further. */
-geo_status geo_read_whole_file(const char *path, unsigned limit_gib, char **data, size_t *size);
-/* The same through `allocator`; the buffer is *capacity bytes (the size to
- * free it with). */
-geo_status geo_read_whole_file_using(const geo_allocator *allocator, const char *path, unsigned limit_gib,
+/* Reads a whole file (or stdin for "-") into a buffer from `allocator`, for
+ * the small text formats parsed from memory (point lists, patch files); the
+ * buffer is *capacity bytes, the size to free it with. Files above
+ * `limit_gib` GiB fail with GEO_ERR_LIMIT before growing further. */
+geo_status geo_read_whole_file(const geo_allocator *allocator, const char *path, unsigned limit_gib,
                                      char **data, size_t *size, size_t *capacity);
 
 /* Determines the input size (fstat or seek for files and memory streams;

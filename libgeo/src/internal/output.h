@@ -40,13 +40,12 @@ typedef struct geo_output {
     size_t path_length;             /* strlen(final_path) */
 } geo_output;
 
-geo_status geo_output_open(geo_output *out, const char *path);
+/* Opens the temporary file for `path`; its paths are allocated through
+ * `allocator` (the written object's; NULL: the C library). */
+geo_status geo_output_open(geo_output *out, const char *path, const geo_allocator *allocator);
 /* As geo_output_open, telling `hook` (may be NULL) the temp file's name. */
-geo_status geo_output_open_hooked(geo_output *out, const char *path, geo_temp_file_hook hook, void *user);
-/* As geo_output_open_hooked, the paths allocated through `allocator` (the
- * written object's; NULL: the C library). */
-geo_status geo_output_open_using(geo_output *out, const char *path, geo_temp_file_hook hook, void *user,
-                                 const geo_allocator *allocator);
+geo_status geo_output_open_hooked(geo_output *out, const char *path, const geo_allocator *allocator,
+                                  geo_temp_file_hook hook, void *user);
 /* Flushes, syncs, closes and renames; on any failure removes the temp file. */
 geo_status geo_output_commit(geo_output *out);
 /* Closes and removes the temp file (after an error while writing). */

@@ -23,7 +23,7 @@
 geo_status geo_pm_write(const geo_progressive_mesh *pm, const char *path)
 {
     geo_output out;
-    geo_status st = geo_output_open(&out, path);
+    geo_status st = geo_output_open(&out, path, pm->mesh->allocator);
     if (st)
         return st;
     const geo_mesh *m = pm->mesh;
