@@ -11,7 +11,6 @@
 #include "geo/uv.h"
 #include "geo/draco.h"
 #include "geo/shapes.h"
-#include "geo/uv.h"
 #include "geo/raster.h"
 #include "geo/noise.h"
 #include "geo/terrain.h"
