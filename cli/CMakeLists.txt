@@ -16,4 +16,10 @@ set_target_properties(geo_cli PROPERTIES OUTPUT_NAME geo)
 target_include_directories(geo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_definitions(geo_cli PRIVATE ${GEO_PRIVATE_DEFINES})
 target_link_libraries(geo_cli PRIVATE geo)
+# `geo render` and `geo demo --render` use the GL renderer the viewer
+# directory builds (added before this one); without it they report it.
+if(TARGET geo_render)
+  target_link_libraries(geo_cli PRIVATE geo_render)
+  target_compile_definitions(geo_cli PRIVATE GEO_HAVE_RENDER=1)
+endif()
 install(TARGETS geo_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

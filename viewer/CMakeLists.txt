@@ -1,4 +1,5 @@
-# The GL renderer (headless `geo render`, and the core `geo-view` builds on).
+# The GL renderer (headless `geo render`, and the core `geo-view` builds on):
+# the target geo_render, which cli/CMakeLists.txt links when it exists.
 # Only headers are needed at build time: libEGL and libOSMesa are opened at
 # run time, so no GL library is linked (see gl.h for why that matters).
 find_path(GEO_EGL_INCLUDE_DIR EGL/egl.h)
@@ -12,11 +13,8 @@ endif()
 add_library(geo_render STATIC renderer.c headless.c)
 target_include_directories(geo_render
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-  PRIVATE ${PROJECT_SOURCE_DIR}/libgeo/src ${GEO_EGL_INCLUDE_DIR} ${GEO_OSMESA_INCLUDE_DIR})
+  PRIVATE ${GEO_EGL_INCLUDE_DIR} ${GEO_OSMESA_INCLUDE_DIR})
 target_link_libraries(geo_render PUBLIC geo ${CMAKE_DL_LIBS})
-
-target_link_libraries(geo_cli PRIVATE geo_render)
-target_compile_definitions(geo_cli PRIVATE GEO_HAVE_RENDER=1)
 
 # geo-view: the interactive viewer, when GLFW is installed. GLFW opens libGL
 # itself at run time; nothing here links it.
@@ -24,7 +22,7 @@ pkg_check_modules(GEO_GLFW QUIET glfw3)
 if(GEO_GLFW_FOUND)
   add_executable(geo_view view.c pick.c overlay.c font.c progressive.c cluster.c)
   set_target_properties(geo_view PROPERTIES OUTPUT_NAME geo-view)
-  target_include_directories(geo_view PRIVATE ${GEO_GLFW_INCLUDE_DIRS} ${PROJECT_SOURCE_DIR}/libgeo/src)
+  target_include_directories(geo_view PRIVATE ${GEO_GLFW_INCLUDE_DIRS})
   # A thread makes the reduced mesh while the full one is already shown.
   find_package(Threads REQUIRED)
   target_link_libraries(geo_view PRIVATE geo_render ${GEO_GLFW_LIBRARIES} Threads::Threads)

@@ -2,7 +2,6 @@
 
 #include <geo/core.h>
 
-#include "internal/error.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -11,8 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "geo/core.h"
 #include "gl.h"
-#include "internal/error.h"
 #include "render.h"
 
 /* The part of GL/osmesa.h used here, declared locally because that header

@@ -9,8 +9,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "geo/core.h"
 #include "font.h"
-#include "internal/error.h"
 #include "overlay.h"
 
 enum { ATTR_XY = 0, ATTR_RGBA = 1, FLOATS_PER_VERTEX = 6 };

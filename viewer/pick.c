@@ -10,8 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "geo/core.h"
 #include "geo/polygon.h"
-#include "internal/error.h"
 #include "pick.h"
 
 enum { LEAF_SIZE = 4, STACK_DEPTH = 96 };

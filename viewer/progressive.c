@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "internal/error.h"
+#include "geo/core.h"
 #include "progressive.h"
 
 bool geo_view_is_progressive(const char *path)

@@ -11,10 +11,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "geo/core.h"
 #include "geo/mesh_order.h"
 #include "geo/vecmath.h"
 #include "gl.h"
-#include "internal/error.h"
 #include "render.h"
 
 bool geo_gl_load(geo_gl *gl, geo_gl_get_proc get_proc, void *user, const char **missing)

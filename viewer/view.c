@@ -28,6 +28,7 @@
 #include <sys/stat.h>
 #include <time.h>
 
+#include "geo/core.h"
 #include "geo/io.h"
 #include "geo/lod.h"
 #include "geo/mesh.h"
@@ -35,7 +36,6 @@
 #include "geo/vecmath.h"
 #include "cluster.h"
 #include "gl.h"
-#include "internal/error.h"
 #include "overlay.h"
 #include "pick.h"
 #include "progressive.h"

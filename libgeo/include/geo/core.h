@@ -33,6 +33,21 @@ typedef enum geo_status {
  * Valid until the next failing libgeo call on the same thread; never NULL. */
 const char *geo_last_error(void);
 
+#if defined(__GNUC__)
+#define GEO_PRINTF(f, a) __attribute__((format(printf, f, a)))
+#else
+#define GEO_PRINTF(f, a)
+#endif
+
+/* Records the calling thread's message (printf-style) and returns `status`,
+ * so code built on libgeo (geo-view's renderer, an embedding application)
+ * reports through geo_last_error() as libgeo does:
+ * `return geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: ...", ...)`. */
+geo_status geo_fail(geo_status status, const char *format, ...) GEO_PRINTF(2, 3);
+
+/* geo_fail(GEO_ERR_OUT_OF_MEMORY, ...) with a standard message. */
+geo_status geo_fail_oom(void);
+
 /* Short stable identifier of a status ("ok", "invalid-data", ...). */
 const char *geo_status_name(geo_status status);
 
