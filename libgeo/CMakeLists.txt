@@ -1,25 +1,69 @@
-# The C library: one source per public header under src/, the C++ shim
-# files under shim/ only when their backend is enabled and installed.
-file(GLOB GEO_C_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c)
-set(GEO_SHIM_SOURCES)
+# The C library: every source is listed here, one per line and sorted, so a
+# missing file stops the configure instead of dropping a module. The C++
+# shim files under shim/ are added by backends.cmake, each with the C file
+# that stands in for it when its backend is off.
+set(GEO_C_SOURCES
+  src/bsp.c
+  src/compare.c
+  src/curve.c
+  src/draco.c
+  src/error.c
+  src/float_text.c
+  src/format_io.c
+  src/fractal.c
+  src/io.c
+  src/lod.c
+  src/lod_peer.c
+  src/mesh.c
+  src/mesh_order.c
+  src/noise.c
+  src/obj.c
+  src/off.c
+  src/output.c
+  src/patch.c
+  src/ply.c
+  src/polygon.c
+  src/raster.c
+  src/shapes.c
+  src/stl.c
+  src/subdivide.c
+  src/terrain.c
+  src/uv.c)
 set(GEO_PRIVATE_LIBS m)   # plain library names, so the exported targets stay relocatable
 set(GEO_PRIVATE_DEFINES)
 set(GEO_PRIVATE_INCLUDES)
+set(GEO_BACKEND_SOURCES)
+set(GEO_SHIM_SOURCES)
 
-# Backends: each shim file is compiled only when its option is on and its
-# package is found; the C code asks for it through GEO_HAVE_<NAME>.
-macro(geo_backend NAME OPTION FILE)
-  if(${OPTION} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/shim/${FILE})
-    list(APPEND GEO_SHIM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/shim/${FILE})
+# Every optional backend is handled one way: its shim file shim/SHIM when
+# FOUND (the option is on and its package is installed), otherwise
+# src/MISSING, which defines the same functions returning
+# GEO_ERR_UNSUPPORTED with the build option to turn on. Either way every
+# public header links, and GEO_HAVE_<NAME> tells the C code which one it got.
+# FOUND names a variable. MISSING is "" only for the peer simplifiers, whose
+# stand-ins live in src/lod_peer.c beside the code that calls them.
+# GEO_BACKENDS records "NAME=ON|OFF" for the install test.
+set(GEO_BACKENDS)
+macro(geo_backend NAME FOUND SHIM MISSING)
+  if(${FOUND})
+    list(APPEND GEO_SHIM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/shim/${SHIM})
     list(APPEND GEO_PRIVATE_DEFINES GEO_HAVE_${NAME}=1)
     set(GEO_HAVE_${NAME} ON)
+    list(APPEND GEO_BACKENDS "${NAME}=ON")
+  else()
+    if(NOT "${MISSING}" STREQUAL "")
+      list(APPEND GEO_BACKEND_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/${MISSING})
+    endif()
+    set(GEO_HAVE_${NAME} OFF)
+    list(APPEND GEO_BACKENDS "${NAME}=OFF")
   endif()
 endmacro()
 
 add_library(geo_objects OBJECT ${GEO_C_SOURCES})
 
-include(backends.cmake OPTIONAL)
+include(backends.cmake)
 
+target_sources(geo_objects PRIVATE ${GEO_BACKEND_SOURCES})
 if(GEO_SHIM_SOURCES)
   target_sources(geo_objects PRIVATE ${GEO_SHIM_SOURCES})
   list(APPEND GEO_PRIVATE_LIBS stdc++)
@@ -29,12 +73,31 @@ if(GEO_SHIM_SOURCES)
     set_property(SOURCE ${GEO_SHIM_SOURCES} APPEND PROPERTY COMPILE_OPTIONS -Wno-maybe-uninitialized)
   endif()
 endif()
+string(JOIN "\n" GEO_BACKENDS_TEXT ${GEO_BACKENDS})
+file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/backends.txt CONTENT "${GEO_BACKENDS_TEXT}\n")
 
 set_target_properties(geo_objects PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET default)
 target_include_directories(geo_objects
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${GEO_PRIVATE_INCLUDES})
 target_compile_definitions(geo_objects PRIVATE ${GEO_PRIVATE_DEFINES})
+# A fuzzing build (tests/fuzz) instruments the library for coverage, or the
+# fuzzer would see only the harness and mutate blindly.
+if(GEO_FUZZ)
+  target_compile_options(geo_objects PRIVATE -fsanitize=fuzzer-no-link)
+endif()
+
+# The seeded generators again, compiled at -O0, for the determinism test
+# (tests/terrain_bits.c): objects linked ahead of the static library take the
+# place of its noise.c and terrain.c, so the same program built twice shows
+# whether the two optimisation levels give the same bits.
+if(GEO_BUILD_TESTS)
+  add_library(geo_terrain_o0 OBJECT src/noise.c src/terrain.c)
+  target_compile_options(geo_terrain_o0 PRIVATE -O0)
+  target_compile_definitions(geo_terrain_o0 PRIVATE ${GEO_PRIVATE_DEFINES})
+  target_include_directories(geo_terrain_o0 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
+                             ${CMAKE_CURRENT_SOURCE_DIR}/src ${GEO_PRIVATE_INCLUDES})
+endif()
 
 add_library(geo STATIC $<TARGET_OBJECTS:geo_objects>)
 add_library(geo_shared SHARED $<TARGET_OBJECTS:geo_objects>)
@@ -50,8 +113,16 @@ target_link_libraries(geo_shared PRIVATE ${GEO_PRIVATE_LIBS})
 add_library(libgeo::geo ALIAS geo_shared)
 add_library(libgeo::geo_static ALIAS geo)
 
-# Private include dirs and definitions for the tests that look inside.
+# The build's GEO_HAVE_* definitions, for the CLI and tests that adapt to it.
 set(GEO_PRIVATE_DEFINES ${GEO_PRIVATE_DEFINES} PARENT_SCOPE)
+set(GEO_BACKENDS ${GEO_BACKENDS} PARENT_SCOPE)
+
+# The one door into the library's internals: tests of internal helpers (the
+# float text conversion) link this target to include "internal/NAME.h";
+# nothing else reaches into src/.
+add_library(geo_internal_test INTERFACE)
+target_include_directories(geo_internal_test INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(geo_internal_test INTERFACE geo)
 
 # ---- install: headers, libraries, pkg-config, CMake package ----
 install(DIRECTORY include/geo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,15 +1,22 @@
-# Unit tests: every tests/test_MODULE.c is a cmocka executable run by ctest.
-# CLI tests: every tests/cli/test_NAME.sh runs with $GEO pointing at the binary.
+# Every test is listed here, so a missing file stops the configure.
+# Unit tests: each tests/NAME.c is a cmocka executable run by ctest.
+# CLI tests: each tests/cli/NAME.sh runs with $GEO pointing at the binary.
 # Data: GEO_SHARED_DATA (../shared/data beside the checkout) and the Debian
 # data packages; tests that need them skip with a message when absent.
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
+# The byte-identity hashes were recorded with every backend and the renderer.
+set(GEO_TEST_ALL_BACKENDS 1)
+if("${GEO_BACKENDS}" MATCHES "=OFF" OR NOT TARGET geo_render)
+  set(GEO_TEST_ALL_BACKENDS 0)
+endif()
 get_filename_component(GEO_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
 set(GEO_TEST_ENV
   "GEO=$<TARGET_FILE:geo_cli>"
   "GEO_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   "GEO_BUILD_DIR=${PROJECT_BINARY_DIR}"
   "GEO_TEST_SANITIZE=$<BOOL:${GEO_SANITIZE}>"
+  "GEO_TEST_ALL_BACKENDS=${GEO_TEST_ALL_BACKENDS}"
   "GEO_SHARED_DATA=${GEO_SHARED_DATA}"
   "GEO_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp"
   "ASSIMP_MODELS=/usr/share/assimp/models"
@@ -20,23 +27,117 @@ add_library(geo_testutil STATIC testutil.c)
 target_include_directories(geo_testutil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(geo_testutil PUBLIC geo PkgConfig::CMOCKA)
 
-file(GLOB GEO_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
-foreach(src ${GEO_UNIT_TESTS})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/libgeo/src)
+# The tests see libgeo through its public headers; the build's GEO_HAVE_*
+# definitions tell them which backends to expect.
+set(GEO_UNIT_TESTS
+  test_bsp
+  test_curve
+  test_draco
+  test_float_text
+  test_formats
+  test_fractal
+  test_fuzz_regressions
+  test_io_assimp
+  test_lod
+  test_lod_peer
+  test_mesh
+  test_mesh_order
+  test_noise
+  test_obj
+  test_patch
+  test_polygon
+  test_render
+  test_shapes
+  test_subdivide
+  test_terrain
+  test_threads
+  test_uv
+  test_viewer)
+foreach(name ${GEO_UNIT_TESTS})
+  add_executable(${name} ${name}.c)
   target_compile_definitions(${name} PRIVATE ${GEO_PRIVATE_DEFINES})
   target_link_libraries(${name} PRIVATE geo_testutil)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/${name}.cmake OPTIONAL) # extra links (e.g. a peer library) for one test
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "${GEO_TEST_ENV}" SKIP_RETURN_CODE 77 TIMEOUT 900)
 endforeach()
 
-file(GLOB GEO_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.sh)
-foreach(src ${GEO_CLI_TESTS})
-  get_filename_component(name ${src} NAME_WE)
-  add_test(NAME cli_${name} COMMAND bash ${src})
+# test_float_text checks the internal float conversion: the one test that
+# looks inside the library, through libgeo's geo_internal_test target.
+target_link_libraries(test_float_text PRIVATE geo_internal_test)
+
+# test_formats and test_io_assimp compare their counts with assimp's (Debian
+# libassimp-dev) when present; without it they still check that every sample
+# file loads or fails cleanly.
+pkg_check_modules(ASSIMP QUIET IMPORTED_TARGET assimp)
+if(ASSIMP_FOUND)
+  foreach(name test_formats test_io_assimp)
+    target_link_libraries(${name} PRIVATE PkgConfig::ASSIMP)
+    target_compile_definitions(${name} PRIVATE GEO_TEST_HAVE_ASSIMP=1)
+  endforeach()
+endif()
+
+# test_mesh_order checks the vertex cache order against meshoptimizer (Debian
+# libmeshoptimizer-dev) when it is installed.
+find_library(GEO_TEST_MESHOPT_LIB meshoptimizer)
+if(GEO_TEST_MESHOPT_LIB)
+  target_link_libraries(test_mesh_order PRIVATE ${GEO_TEST_MESHOPT_LIB} m)
+  target_compile_definitions(test_mesh_order PRIVATE GEO_TEST_HAVE_MESHOPT=1)
+endif()
+
+# test_render drives the GL renderer when it is built (GEO_WITH_VIEWER); otherwise it skips.
+if(TARGET geo_render)
+  target_link_libraries(test_render PRIVATE geo_render)
+  target_compile_definitions(test_render PRIVATE GEO_TEST_HAVE_RENDER=1)
+endif()
+
+find_package(Threads REQUIRED)
+target_link_libraries(test_threads PRIVATE Threads::Threads)
+
+# The viewer's GL-free modules (picking, the progressive-mesh reader, the
+# bitmap font) are compiled into their test directly: they need no context.
+target_sources(test_viewer PRIVATE ${PROJECT_SOURCE_DIR}/viewer/pick.c ${PROJECT_SOURCE_DIR}/viewer/progressive.c
+                                   ${PROJECT_SOURCE_DIR}/viewer/font.c)
+target_include_directories(test_viewer PRIVATE ${PROJECT_SOURCE_DIR}/viewer)
+
+# Determinism across optimisation levels: terrain_bits writes the bits of
+# every seeded generator; terrain_bits_o0 is the same program with libgeo's
+# noise.c and terrain.c replaced by their -O0 copy (libgeo's geo_terrain_o0).
+# The test fails unless both write the same bytes.
+add_executable(terrain_bits terrain_bits.c)
+target_compile_definitions(terrain_bits PRIVATE ${GEO_PRIVATE_DEFINES})
+target_link_libraries(terrain_bits PRIVATE geo)
+add_executable(terrain_bits_o0 terrain_bits.c $<TARGET_OBJECTS:geo_terrain_o0>)
+target_compile_definitions(terrain_bits_o0 PRIVATE ${GEO_PRIVATE_DEFINES})
+target_link_libraries(terrain_bits_o0 PRIVATE geo)
+add_test(NAME test_terrain_o0
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/terrain_o0.sh $<TARGET_FILE:terrain_bits>
+                 $<TARGET_FILE:terrain_bits_o0> ${CMAKE_CURRENT_BINARY_DIR}/tmp/terrain_o0)
+set_tests_properties(test_terrain_o0 PROPERTIES TIMEOUT 900)
+
+set(GEO_CLI_TESTS
+  test_bsp
+  test_compress
+  test_curve
+  test_faults
+  test_formats
+  test_identity
+  test_install
+  test_output_temp
+  test_render
+  test_shape
+  test_simplify
+  test_simplify_backends
+  test_terrain
+  test_triangulate
+  test_uv
+  test_view)
+foreach(name ${GEO_CLI_TESTS})
+  set(script ${CMAKE_CURRENT_SOURCE_DIR}/cli/${name}.sh)
+  # add_test takes any path, so check that the script is there now rather
+  # than when the test runs.
+  if(NOT EXISTS ${script})
+    message(FATAL_ERROR "tests/CMakeLists.txt lists cli/${name}.sh, which does not exist")
+  endif()
+  add_test(NAME cli_${name} COMMAND bash ${script})
   set_tests_properties(cli_${name} PROPERTIES ENVIRONMENT "${GEO_TEST_ENV}" SKIP_RETURN_CODE 77 TIMEOUT 900)
 endforeach()
-
-include(extra.cmake OPTIONAL)

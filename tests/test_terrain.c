@@ -1,6 +1,7 @@
-/* Heightfield generators: determinism (-O0 copy vs the optimised library),
- * spectral slopes, seamless tiling, size limits, erosion, meshes and the
- * geomipmapping LOD mesh (crack-free, error within bound). */
+/* Heightfield generators: fixed hashes, spectral slopes, seamless tiling,
+ * size limits, erosion, meshes and the geomipmapping LOD mesh (crack-free,
+ * error within bound). Determinism across optimisation levels is
+ * tests/terrain_bits.c. */
 #include "testutil.h"
 
 #include <math.h>
@@ -11,23 +12,6 @@
 #include "geo/noise.h"
 #include "geo/raster.h"
 #include "geo/terrain.h"
-
-/* The -O0 copy of noise.c and terrain.c (tests/cmake/terrain.cmake). */
-void o0_geo_perlin2_row(float x0, float dx, float y, uint32_t count, uint32_t period_x, uint32_t period_y,
-                        uint32_t seed, float *out);
-geo_status o0_geo_fbm2_row(float x0, float dx, float y, uint32_t count, const geo_fbm_options *options,
-                           uint32_t seed, float *out, float *scratch);
-float o0_geo_perlin3(float x, float y, float z, uint32_t seed);
-float o0_geo_simplex2(float x, float y, uint32_t seed);
-float o0_geo_simplex3(float x, float y, float z, uint32_t seed);
-geo_status o0_geo_terrain_diamond_square(geo_heightfield *field, float beta, bool wrap, uint32_t seed);
-geo_status o0_geo_terrain_square_square(geo_heightfield *field, float beta, uint32_t seed);
-geo_status o0_geo_terrain_fft(geo_heightfield *field, float beta, uint32_t seed);
-geo_status o0_geo_terrain_midpoint_1d(float *out, uint32_t count, float roughness, uint32_t seed);
-geo_status o0_geo_terrain_erode_thermal(geo_heightfield *field, const geo_thermal_options *options);
-geo_status o0_geo_terrain_erode_hydraulic(geo_heightfield *field, const geo_hydraulic_options *options);
-geo_status o0_geo_terrain_noise(geo_heightfield *field, const geo_fbm_options *options, float frequency, bool tile,
-                                uint32_t seed);
 
 static uint64_t fnv1a(const void *data, size_t size)
 {
@@ -45,84 +29,9 @@ static geo_heightfield *field(uint32_t w, uint32_t h)
     return f;
 }
 
-static void assert_same_field(const geo_heightfield *a, const geo_heightfield *b, const char *what)
-{
-    size_t n = (size_t)a->width * a->height;
-    for (size_t i = 0; i < n; i++)
-        if (memcmp(&a->data[i], &b->data[i], 4))
-            fail_msg("%s: sample %zu differs between -O0 and the library: %.9g vs %.9g", what, i,
-                     (double)b->data[i], (double)a->data[i]);
-}
-
-static void test_determinism_across_optimisation(void **state)
-{
-    (void)state;
-    float r1[777], r2[777], scratch[777];
-    geo_perlin2_row(-3.1f, 0.173f, 2.9f, 777, 0, 0, 5, r1);
-    o0_geo_perlin2_row(-3.1f, 0.173f, 2.9f, 777, 0, 0, 5, r2);
-    assert_memory_equal(r1, r2, sizeof r1);
-    for (int kind = 0; kind < 3; kind++) {
-        geo_fbm_options o = geo_fbm_options_default();
-        o.kind = (geo_fbm_kind)kind;
-        o.octaves = 7;
-        assert_geo_ok(geo_fbm2_row(0.25f, 0.011f, 1.5f, 777, &o, 9, r1, scratch));
-        assert_geo_ok(o0_geo_fbm2_row(0.25f, 0.011f, 1.5f, 777, &o, 9, r2, scratch));
-        assert_memory_equal(r1, r2, sizeof r1);
-    }
-    for (int i = 0; i < 500; i++) {
-        float x = (float)i * 0.0731f - 9.0f, y = (float)i * 0.0377f, z = (float)i * 0.011f;
-        assert_true(geo_perlin3(x, y, z, 3) == o0_geo_perlin3(x, y, z, 3));
-        assert_true(geo_simplex2(x, y, 3) == o0_geo_simplex2(x, y, 3));
-        assert_true(geo_simplex3(x, y, z, 3) == o0_geo_simplex3(x, y, z, 3));
-    }
-
-    geo_heightfield *a = field(257, 257), *b = field(257, 257);
-    for (int wrap = 0; wrap < 2; wrap++) {
-        assert_geo_ok(geo_terrain_diamond_square(a, 3.6f, wrap, 77));
-        assert_geo_ok(o0_geo_terrain_diamond_square(b, 3.6f, wrap, 77));
-        assert_same_field(a, b, "diamond-square");
-    }
-    geo_thermal_options th = {20, 0.01f, 0.5f};
-    assert_geo_ok(geo_terrain_erode_thermal(a, &th));
-    assert_geo_ok(o0_geo_terrain_erode_thermal(b, &th));
-    assert_same_field(a, b, "thermal erosion");
-    geo_hydraulic_options hy;
-    memset(&hy, 0, sizeof hy);
-    hy.droplets = 3000;
-    hy.seed = 4;
-    assert_geo_ok(geo_terrain_erode_hydraulic(a, &hy));
-    assert_geo_ok(o0_geo_terrain_erode_hydraulic(b, &hy));
-    assert_same_field(a, b, "hydraulic erosion");
-    float p1[257], p2[257];
-    assert_geo_ok(geo_terrain_midpoint_1d(p1, 257, 0.6f, 8));
-    assert_geo_ok(o0_geo_terrain_midpoint_1d(p2, 257, 0.6f, 8));
-    assert_memory_equal(p1, p2, sizeof p1);
-    geo_heightfield_destroy(a);
-    geo_heightfield_destroy(b);
-
-    a = field(256, 256);
-    b = field(256, 256);
-    assert_geo_ok(geo_terrain_square_square(a, 3.4f, 12));
-    assert_geo_ok(o0_geo_terrain_square_square(b, 3.4f, 12));
-    assert_same_field(a, b, "square-square");
-    geo_fbm_options o = geo_fbm_options_default();
-    assert_geo_ok(geo_terrain_noise(a, &o, 4, true, 3));
-    assert_geo_ok(o0_geo_terrain_noise(b, &o, 4, true, 3));
-    assert_same_field(a, b, "fbm terrain");
-#if defined(GEO_HAVE_FFTW)
-    for (int k = 0; k < 2; k++) {
-        float beta = k ? 2.3f : 2.0f; /* the sqrt-only path and the series pow */
-        assert_geo_ok(geo_terrain_fft(a, beta, 21));
-        assert_geo_ok(o0_geo_terrain_fft(b, beta, 21));
-        assert_same_field(a, b, "fft");
-    }
-#endif
-    geo_heightfield_destroy(a);
-    geo_heightfield_destroy(b);
-}
-
 /* Fixed hashes: the bits must not change between builds or machines. They
- * were produced by this code on x86-64 (and agree with the -O0 copy above). */
+ * were produced by this code on x86-64 (and agree with the -O0 copy that
+ * tests/terrain_bits.c compares with the library). */
 static void test_known_hashes(void **state)
 {
     (void)state;
@@ -678,7 +587,6 @@ static void test_png_roundtrip(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_determinism_across_optimisation),
         cmocka_unit_test(test_known_hashes),
         cmocka_unit_test(test_slope_estimator),
         cmocka_unit_test(test_spectral_slopes),

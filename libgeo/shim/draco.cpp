@@ -292,3 +292,22 @@ extern "C" geo_status geo_draco_decode_into(const void *data, size_t size, const
         return geo_fail(GEO_ERR_INVALID_DATA, "%s: corrupt Draco data: %s", name, e.what());
     }
 }
+
+extern "C" bool geo_draco_available(void) { return true; }
+
+extern "C" geo_status geo_draco_decode(const void *data, size_t size, const char *name,
+                                       const geo_read_options *options, geo_mesh **out)
+{
+    *out = nullptr;
+    geo_mesh *mesh;
+    geo_status s = geo_mesh_create(options ? options->allocator : nullptr, &mesh);
+    if (s)
+        return s;
+    s = geo_draco_decode_into(data, size, name, options ? options->memory_limit : 0, mesh);
+    if (s) {
+        geo_mesh_destroy(mesh);
+        return s;
+    }
+    *out = mesh;
+    return GEO_OK;
+}

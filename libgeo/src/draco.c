@@ -1,6 +1,6 @@
 /* Draco: options, atomic writing and the .drc stream reader/writer. The
- * coding itself is in shim/draco.cpp; without it every call reports
- * GEO_ERR_UNSUPPORTED. */
+ * coding itself is in shim/draco.cpp; without it draco_missing.c stands in
+ * and every call reports GEO_ERR_UNSUPPORTED. */
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,73 +20,6 @@ geo_draco_options geo_draco_options_default(void)
     o.compression_level = 7;
     return o;
 }
-
-#ifdef GEO_HAVE_DRACO
-
-bool geo_draco_available(void)
-{
-    return true;
-}
-
-geo_status geo_draco_decode(const void *data, size_t size, const char *name, const geo_read_options *options,
-                            geo_mesh **out)
-{
-    *out = NULL;
-    geo_mesh *mesh;
-    geo_status s = geo_mesh_create(options ? options->allocator : NULL, &mesh);
-    if (s)
-        return s;
-    s = geo_draco_decode_into(data, size, name, options ? options->memory_limit : 0, mesh);
-    if (s) {
-        geo_mesh_destroy(mesh);
-        return s;
-    }
-    *out = mesh;
-    return GEO_OK;
-}
-
-#else
-
-static geo_status not_built(void)
-{
-    return geo_fail(GEO_ERR_UNSUPPORTED, "draco: Draco support is not built in (GEO_WITH_DRACO=OFF)");
-}
-
-bool geo_draco_available(void)
-{
-    return false;
-}
-
-geo_status geo_draco_encode(const geo_mesh *mesh, const geo_draco_options *options, void **data, size_t *size,
-                            geo_draco_stats *stats)
-{
-    (void)mesh, (void)options, (void)stats;
-    *data = NULL;
-    *size = 0;
-    return not_built();
-}
-
-void geo_draco_free(void *data)
-{
-    free(data);
-}
-
-geo_status geo_draco_decode_into(const void *data, size_t size, const char *name, uint64_t memory_limit,
-                                 geo_mesh *mesh)
-{
-    (void)data, (void)size, (void)name, (void)memory_limit, (void)mesh;
-    return not_built();
-}
-
-geo_status geo_draco_decode(const void *data, size_t size, const char *name, const geo_read_options *options,
-                            geo_mesh **out)
-{
-    (void)data, (void)size, (void)name, (void)options;
-    *out = NULL;
-    return not_built();
-}
-
-#endif
 
 static geo_status write_encoded(FILE *out, const char *name, const void *data, size_t size)
 {

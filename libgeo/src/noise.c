@@ -4,10 +4,6 @@
  * with FMA contraction off; the SSE2 row kernel performs exactly the scalar
  * operations lane by lane, so rows and points agree bit for bit.
  */
-#ifdef GEO_O0_COPY
-#include "internal/o0_rename.h"
-#endif
-
 #include <math.h>
 #include <string.h>
 

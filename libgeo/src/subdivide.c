@@ -38,19 +38,6 @@ void geo_subdivision_result_free(geo_subdivision_result *r)
     memset(r, 0, sizeof *r);
 }
 
-#ifndef GEO_HAVE_OPENSUBDIV
-bool geo_opensubdiv_available(void) { return false; }
-geo_status geo_opensubdiv_refine(int scheme, uint32_t level, bool limit, uint32_t vertex_count, const float *positions,
-                                 uint32_t face_count, const uint32_t *face_offsets, const uint32_t *indices,
-                                 const float *corner_uvs, geo_subdivision_result *out)
-{
-    (void)scheme; (void)level; (void)limit; (void)vertex_count; (void)positions; (void)face_count;
-    (void)face_offsets; (void)indices; (void)corner_uvs;
-    memset(out, 0, sizeof *out);
-    return geo_fail(GEO_ERR_UNSUPPORTED, "subdivide: libgeo was built without OpenSubdiv (GEO_WITH_OPENSUBDIV=OFF)");
-}
-#endif
-
 uint64_t geo_subdivide_estimate(const geo_mesh *m, geo_subdivision_scheme scheme, uint32_t level)
 {
     uint64_t faces;

@@ -6,10 +6,6 @@
  * exp2/log2 (no libm transcendental functions, whose last bits differ
  * between C libraries); FMA contraction is off for the whole build.
  */
-#ifdef GEO_O0_COPY
-#include "internal/o0_rename.h"
-#endif
-
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -1,8 +1,10 @@
-/* The CGAL backend (libgeo/shim/cgal.cpp), behind a C API. Present only in
- * builds with GEO_WITH_CGAL; libgeo's own modules call it through their
- * public functions (geo_orient3d_exact, GEO_TRIANGULATE_CDT, the cgal CSG
- * backend) and report GEO_ERR_UNSUPPORTED when it is absent, so most
- * programs never include this header. */
+/* The CGAL backend (libgeo/shim/cgal.cpp), behind a C API. libgeo's own
+ * modules call it through their public functions (geo_orient3d_exact,
+ * GEO_TRIANGULATE_CDT, the cgal CSG backend), so most programs never include
+ * this header. It links in every build: without CGAL (GEO_WITH_CGAL=OFF or
+ * libcgal-dev missing) the functions returning geo_status report
+ * GEO_ERR_UNSUPPORTED, and the orientation tests return 0 with the same
+ * message in geo_last_error(). */
 #ifndef GEO_CGAL_H
 #define GEO_CGAL_H
 

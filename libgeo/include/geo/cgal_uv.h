@@ -1,5 +1,6 @@
 /* CGAL-backed surface parameterization (CGAL's Surface_mesh_parameterization).
- * Available when libgeo is built with GEO_WITH_CGAL. */
+ * Works when libgeo is built with GEO_WITH_CGAL and CGAL's Eigen support;
+ * other builds link it too and report GEO_ERR_UNSUPPORTED. */
 #ifndef GEO_CGAL_UV_H
 #define GEO_CGAL_UV_H
 

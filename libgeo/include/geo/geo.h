@@ -26,5 +26,7 @@
 #include "geo/polygon.h"
 #include "geo/bsp.h"
 #include "geo/mesh_order.h"
+#include "geo/cgal.h"
+#include "geo/cgal_uv.h"
 
 #endif /* GEO_GEO_H */
