@@ -1,12 +1,31 @@
 # `geo`: one executable, one file per subcommand. Every cli/cmd_NAME.c defines
 # `const geo_cli_command geo_cli_cmd_NAME`; the command table is generated
-# from the file list, so adding a subcommand touches no shared file.
-file(GLOB GEO_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.c)
-list(SORT GEO_CLI_COMMANDS)
+# from this list (sorted, as `geo --help` prints it), so adding a subcommand
+# is one line here and no other shared file.
+set(GEO_CLI_COMMAND_NAMES
+  bsp
+  compare
+  compress
+  convert
+  csg
+  curve
+  demo
+  fractal
+  info
+  normals
+  pn
+  render
+  shape
+  simplify
+  subdivide
+  terrain
+  tessellate
+  triangulate
+  uv)
+set(GEO_CLI_COMMANDS)
 set(GEO_CLI_TABLE "")
-foreach(src ${GEO_CLI_COMMANDS})
-  get_filename_component(name ${src} NAME_WE)
-  string(REGEX REPLACE "^cmd_" "" name ${name})
+foreach(name ${GEO_CLI_COMMAND_NAMES})
+  list(APPEND GEO_CLI_COMMANDS cmd_${name}.c)
   string(APPEND GEO_CLI_TABLE "GEO_CLI_COMMAND(${name})\n")
 endforeach()
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/commands.inc CONTENT "${GEO_CLI_TABLE}")
@@ -20,9 +39,12 @@ target_link_libraries(geo_cli PRIVATE geo)
 # build was configured from and installs to; zlib reads Debian's .tar.gz data.
 target_compile_definitions(geo_cli PRIVATE GEO_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
                                            GEO_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/libgeo")
-find_package(ZLIB QUIET)
-if(ZLIB_FOUND)
-  target_compile_definitions(geo_cli PRIVATE GEO_HAVE_ZLIB=1)
-  target_link_libraries(geo_cli PRIVATE ZLIB::ZLIB)
+find_package(ZLIB REQUIRED)
+target_link_libraries(geo_cli PRIVATE ZLIB::ZLIB)
+# `geo render` and `geo demo --render` use the GL renderer the viewer
+# directory builds (added before this one); without it they report it.
+if(TARGET geo_render)
+  target_link_libraries(geo_cli PRIVATE geo_render)
+  target_compile_definitions(geo_cli PRIVATE GEO_HAVE_RENDER=1)
 endif()
 install(TARGETS geo_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

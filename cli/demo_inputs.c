@@ -7,9 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
-#ifdef GEO_HAVE_ZLIB
 #include <zlib.h>
-#endif
 
 /* Inputs are small assets and Debian sample meshes; anything this big is not one. */
 #define INPUT_SIZE_MAX ((size_t)1 << 30)
@@ -130,7 +128,6 @@ static bool load_asset(const char *asset, cli_demo_input *in)
     return false;
 }
 
-#ifdef GEO_HAVE_ZLIB
 /* A ustar header's octal number (or GNU base-256 for big sizes). */
 static uint64_t tar_number(const unsigned char *field, size_t width)
 {
@@ -252,13 +249,6 @@ static bool load_tar_member(const char *archive, const char *member, cli_demo_in
     gzclose(g);
     return found;
 }
-#else
-static bool load_tar_member(const char *archive, const char *member, cli_demo_input *in)
-{
-    (void)archive, (void)member, (void)in;
-    return false; /* built without zlib: the packaged archives cannot be opened */
-}
-#endif
 
 static bool load_shared(const char *rel, cli_demo_input *in)
 {

@@ -10,9 +10,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "geo/core.h"
 #include "geo/polygon.h"
 #include "geo/vecmath.h"
-#include "internal/error.h"
 #include "pick.h"
 
 enum { LEAF_SIZE = 4, STACK_DEPTH = 96 };

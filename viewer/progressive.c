@@ -3,6 +3,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "geo/core.h"
 #include "progressive.h"
 
 bool geo_view_is_progressive(const char *path)

@@ -28,6 +28,7 @@
 #include <sys/stat.h>
 #include <time.h>
 
+#include "geo/core.h"
 #include "geo/io.h"
 #include "geo/lod.h"
 #include "geo/mesh.h"
@@ -36,7 +37,6 @@
 #include "../cli/exit_codes.h" /* the same status-to-exit-code table as geo */
 #include "cluster.h"
 #include "gl.h"
-#include "internal/error.h"
 #include "overlay.h"
 #include "pick.h"
 #include "progressive.h"

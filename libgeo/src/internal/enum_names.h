@@ -1,5 +1,5 @@
-/* Names of a public enum whose values count from 0: one table, indexed by
- * value, serves both its geo_xxx_name() and its geo_xxx_from_name(). */
+/* Name tables of public enums (geo_enum_name / geo_enum_from_name in
+ * geo/core.h): the lookups the library's own parsers need besides those. */
 #ifndef GEO_INTERNAL_ENUM_NAMES_H
 #define GEO_INTERNAL_ENUM_NAMES_H
 
@@ -7,15 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "internal/error.h"
-
-#define GEO_COUNT_OF(array) (sizeof(array) / sizeof((array)[0]))
-
-/* names[value], or "unknown" for a value outside the table. */
-static inline const char *geo_enum_name(const char *const *names, size_t count, int value)
-{
-    return value >= 0 && (size_t)value < count ? names[value] : "unknown";
-}
+#include "geo/core.h"
 
 /* The value called `name`, or -1. */
 static inline int geo_enum_parse(const char *const *names, size_t count, const char *name)
@@ -39,22 +31,6 @@ static inline const char *geo_enum_list(const char *const *names, size_t count, 
         used += (size_t)n;
     }
     return buf;
-}
-
-/* The value called `name` into *value (left alone otherwise), or
- * GEO_ERR_INVALID_ARGUMENT with a message that lists the valid names:
- * "unknown strategy 'x' (expected balanced, first or random)". */
-static inline geo_status geo_enum_from_name(const char *const *names, size_t count, const char *what,
-                                            const char *name, int *value)
-{
-    int v = geo_enum_parse(names, count, name);
-    if (v >= 0) {
-        *value = v;
-        return GEO_OK;
-    }
-    char list[512];
-    return geo_fail(GEO_ERR_INVALID_ARGUMENT, "unknown %s '%s' (expected %s)", what, name,
-                    geo_enum_list(names, count, list, sizeof list));
 }
 
 #endif
