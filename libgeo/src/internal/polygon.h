@@ -1,0 +1,79 @@
+/* What the polygon modules share and nobody else sees: the growable lists
+ * the triangulations build their output in, and the methods behind
+ * geo_polygon2d_triangulate (polygon_triangulate.c). The public entry points
+ * are in geo/polygon.h. */
+#ifndef GEO_INTERNAL_POLYGON_H
+#define GEO_INTERNAL_POLYGON_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "geo/polygon.h"
+#include "internal/alloc.h"
+
+/* ---- growable lists ------------------------------------------------------ */
+
+typedef struct index_list {
+    uint32_t *v;
+    size_t n, cap;
+    const geo_allocator *allocator; /* NULL: the C library */
+} index_list;
+
+static inline bool list_push(index_list *l, uint32_t x)
+{
+    if (l->n == l->cap) {
+        size_t cap = l->cap ? l->cap * 2 : 16;
+        uint32_t *v = geo_realloc(l->allocator, l->v, l->cap * sizeof *v, cap * sizeof *v);
+        if (!v)
+            return false;
+        l->v = v;
+        l->cap = cap;
+    }
+    l->v[l->n++] = x;
+    return true;
+}
+
+typedef struct point_list {
+    double *xy;
+    size_t n, cap;
+    const geo_allocator *allocator; /* NULL: the C library */
+} point_list;
+
+static inline bool points_push(point_list *l, double x, double y, uint32_t *index)
+{
+    if (l->n == l->cap) {
+        size_t cap = l->cap ? l->cap * 2 : 64;
+        double *v = geo_realloc(l->allocator, l->xy, l->cap * 2 * sizeof *v, cap * 2 * sizeof *v);
+        if (!v)
+            return false;
+        l->xy = v;
+        l->cap = cap;
+    }
+    l->xy[2 * l->n] = x;
+    l->xy[2 * l->n + 1] = y;
+    *index = (uint32_t)l->n++;
+    return true;
+}
+
+/* ---- ear clipping (polygon_earcut.c) ------------------------------------- */
+
+/* Triangles as earcut emits them: counter-clockwise with y up, 3 indices
+ * into poly's points each; *tris (*tri_bytes long) is the allocator's. */
+geo_status geo_earcut_triangulate(const geo_polygon2d *poly, const geo_allocator *allocator, uint32_t **tris,
+                                  size_t *tri_count, size_t *tri_bytes);
+
+/* ---- the book's convex fan and vector method, §4.13 (polygon_vector.c) --- */
+
+/* Fan from the first corner, dropping zero-area triangles (collinear
+ * corners of a convex piece); false when out of memory. */
+bool geo_fan_triangulate(const double *xy, const uint32_t *ring, size_t n, index_list *tris);
+
+/* The vector method on the ring ring_in (n_in indices into pts, without
+ * repeated consecutive corners): the points where it cuts edges are
+ * appended to pts and counted in *steiner; a ring it cannot cut (one that
+ * is not simple) is GEO_ERR_INVALID_DATA. */
+geo_status geo_vector_triangulate(point_list *pts, const uint32_t *ring_in, size_t n_in, index_list *tris,
+                                  uint64_t *steiner);
+
+#endif

@@ -1,0 +1,266 @@
+/* Triangulating a 2D polygon: the entry point that checks the polygon and
+ * dispatches on the method (ear clipping, CGAL's constrained Delaunay, the
+ * book's fan and vector method, §4.13), the method names, and the area
+ * sums the stats and geo_polygon2d_deviation report. See geo/polygon.h. */
+#include <math.h>
+#include <string.h>
+
+#include "geo/polygon.h"
+#include "internal/alloc.h"
+#include "internal/enum_names.h"
+#include "internal/error.h"
+#include "internal/polygon.h"
+#ifdef GEO_HAVE_CGAL
+#include "geo/cgal.h"
+#endif
+
+static const char *const method_names[] = {[GEO_TRIANGULATE_EAR] = "ear", [GEO_TRIANGULATE_CDT] = "cdt",
+                                           [GEO_TRIANGULATE_FAN] = "fan", [GEO_TRIANGULATE_VECTOR] = "vector"};
+
+const char *geo_triangulate_method_name(geo_triangulate_method method)
+{
+    return geo_enum_name(method_names, GEO_COUNT_OF(method_names), (int)method);
+}
+
+geo_status geo_triangulate_method_from_name(const char *name, geo_triangulate_method *out)
+{
+    int value = 0;
+    geo_status s = geo_enum_from_name(method_names, GEO_COUNT_OF(method_names), "method", name, &value);
+    if (!s)
+        *out = (geo_triangulate_method)value;
+    return s;
+}
+
+geo_triangulate_options geo_triangulate_options_default(void)
+{
+    geo_triangulate_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+void geo_triangulation_free(geo_triangulation *t)
+{
+    if (!t)
+        return;
+    geo_free(t->allocator, t->triangles, t->triangles_bytes);
+    geo_free(t->allocator, t->points, t->points_bytes);
+    memset(t, 0, sizeof *t);
+}
+
+/* Areas are summed relative to the first point (smaller products, less
+ * cancellation for map coordinates far from the origin) in long double with
+ * Neumaier's compensation, so an exact tiling reports a deviation at the
+ * level of the input's own rounding, not of the summation's. */
+typedef struct area_sum {
+    long double sum, c;
+} area_sum;
+
+static void area_add(area_sum *s, long double v)
+{
+    long double t = s->sum + v;
+    if (fabsl(s->sum) >= fabsl(v))
+        s->c += (s->sum - t) + v;
+    else
+        s->c += (v - t) + s->sum;
+    s->sum = t;
+}
+
+static long double ring_area2(const double *xy, uint32_t start, uint32_t end, double ox, double oy)
+{
+    area_sum s = {0, 0};
+    for (uint32_t i = start, j = end - 1; i < end; j = i++) {
+        long double xj = (long double)xy[2 * j] - ox, yj = (long double)xy[2 * j + 1] - oy;
+        long double xi = (long double)xy[2 * i] - ox, yi = (long double)xy[2 * i + 1] - oy;
+        area_add(&s, xj * yi - xi * yj);
+    }
+    return s.sum + s.c;
+}
+
+double geo_polygon2d_area(const geo_polygon2d *poly)
+{
+    if (poly->ring_count == 0 || poly->ring_offsets[1] == 0)
+        return 0;
+    double ox = poly->xy[0], oy = poly->xy[1];
+    area_sum s = {0, 0};
+    area_add(&s, fabsl(ring_area2(poly->xy, poly->ring_offsets[0], poly->ring_offsets[1], ox, oy)));
+    for (uint32_t r = 1; r < poly->ring_count; r++)
+        if (poly->ring_offsets[r + 1] > poly->ring_offsets[r])
+            area_add(&s, -fabsl(ring_area2(poly->xy, poly->ring_offsets[r], poly->ring_offsets[r + 1], ox, oy)));
+    long double area = s.sum + s.c;
+    /* holes larger than the outline (a collapsed outline) leave nothing to cover */
+    return area > 0 ? (double)(area / 2) : 0;
+}
+
+static double triangles_area(const double *xy, const uint32_t *t, size_t count, double ox, double oy)
+{
+    area_sum s = {0, 0};
+    for (size_t k = 0; k < count; k++) {
+        const double *a = xy + 2 * t[3 * k], *b = xy + 2 * t[3 * k + 1], *c = xy + 2 * t[3 * k + 2];
+        long double ax = (long double)a[0] - ox, ay = (long double)a[1] - oy;
+        long double bx = (long double)b[0] - ox, by = (long double)b[1] - oy;
+        long double cx = (long double)c[0] - ox, cy = (long double)c[1] - oy;
+        area_add(&s, fabsl((bx - ax) * (cy - ay) - (by - ay) * (cx - ax)));
+    }
+    return (double)((s.sum + s.c) / 2);
+}
+
+double geo_polygon2d_deviation(const geo_polygon2d *poly, const geo_triangulation *t)
+{
+    double polygon_area = geo_polygon2d_area(poly);
+    double ox = 0, oy = 0;
+    if (poly->ring_count > 0 && poly->ring_offsets[1] > 0) {
+        ox = poly->xy[0];
+        oy = poly->xy[1];
+    }
+    double tri_area = triangles_area(t->points, t->triangles, t->triangle_count, ox, oy);
+    if (polygon_area == 0 && tri_area == 0)
+        return 0;
+    return fabs((tri_area - polygon_area) / polygon_area);
+}
+
+static geo_status check_polygon(const geo_polygon2d *poly)
+{
+    if (!poly || !poly->ring_offsets || (poly->ring_count > 0 && !poly->xy))
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "polygon: NULL arrays");
+    if (poly->ring_offsets[0] != 0)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "polygon: ring_offsets[0] must be 0");
+    for (uint32_t r = 0; r < poly->ring_count; r++)
+        if (poly->ring_offsets[r + 1] < poly->ring_offsets[r])
+            return geo_fail(GEO_ERR_INVALID_ARGUMENT, "polygon: ring %u has a negative size", r);
+    uint32_t total = poly->ring_offsets[poly->ring_count];
+    for (uint32_t i = 0; i < total; i++)
+        if (!isfinite(poly->xy[2 * i]) || !isfinite(poly->xy[2 * i + 1]))
+            return geo_fail(GEO_ERR_INVALID_DATA, "polygon: point %u has a non-finite coordinate", i);
+    return GEO_OK;
+}
+
+geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triangulate_options *options,
+                                     geo_triangulation *out, geo_triangulate_stats *stats)
+{
+    geo_triangulate_options defaults = geo_triangulate_options_default();
+    if (!options)
+        options = &defaults;
+    memset(out, 0, sizeof *out);
+    const geo_allocator *a = options->allocator;
+    out->allocator = a;
+    geo_status status = check_polygon(poly);
+    if (status)
+        return status;
+    double t0 = geo_cpu_seconds();
+    uint32_t total = poly->ring_count ? poly->ring_offsets[poly->ring_count] : 0;
+    uint64_t steiner = 0;
+    if (poly->ring_count == 0) {
+        /* nothing to do */
+    } else if (options->method == GEO_TRIANGULATE_EAR) {
+        size_t count;
+        status = geo_earcut_triangulate(poly, a, &out->triangles, &count, &out->triangles_bytes);
+        if (status)
+            return status;
+        out->triangle_count = (uint32_t)count;
+    } else if (options->method == GEO_TRIANGULATE_CDT) {
+#ifdef GEO_HAVE_CGAL
+        status = geo_cgal_cdt(poly->xy, poly->ring_offsets, poly->ring_count, a, &out->triangles,
+                              &out->triangle_count, &out->points, &out->point_count);
+        out->triangles_bytes = (size_t)out->triangle_count * 3 * sizeof(uint32_t);
+        out->points_bytes = (size_t)out->point_count * 2 * sizeof(double);
+        if (status)
+            return status;
+        steiner = out->point_count > total ? out->point_count - total : 0;
+#else
+        return geo_fail(GEO_ERR_UNSUPPORTED, "constrained Delaunay triangulation needs CGAL "
+                                             "(built with GEO_WITH_CGAL=OFF)");
+#endif
+    } else if (options->method == GEO_TRIANGULATE_FAN || options->method == GEO_TRIANGULATE_VECTOR) {
+        if (poly->ring_count > 1)
+            return geo_fail(GEO_ERR_UNSUPPORTED, "the %s method takes no holes (use ear or cdt)",
+                            geo_triangulate_method_name(options->method));
+        uint32_t n = poly->ring_offsets[1];
+        /* drop a closing duplicate and consecutive duplicates */
+        const size_t ring_bytes = (size_t)n * sizeof(uint32_t);
+        uint32_t *ring = geo_alloc(a, ring_bytes);
+        if (!ring)
+            return geo_fail_oom();
+        uint32_t m = 0;
+        for (uint32_t i = 0; i < n; i++) {
+            if (m > 0 && poly->xy[2 * i] == poly->xy[2 * ring[m - 1]] &&
+                poly->xy[2 * i + 1] == poly->xy[2 * ring[m - 1] + 1])
+                continue;
+            ring[m++] = i;
+        }
+        while (m > 1 && poly->xy[2 * ring[m - 1]] == poly->xy[2 * ring[0]] &&
+               poly->xy[2 * ring[m - 1] + 1] == poly->xy[2 * ring[0] + 1])
+            m--;
+        /* counter-clockwise order */
+        if (m >= 3) {
+            double area = 0;
+            for (uint32_t i = 0; i < m; i++) {
+                uint32_t a = ring[i], b = ring[(i + 1) % m];
+                area += poly->xy[2 * a] * poly->xy[2 * b + 1] - poly->xy[2 * b] * poly->xy[2 * a + 1];
+            }
+            if (area < 0)
+                for (uint32_t i = 0; i < m / 2; i++) {
+                    uint32_t tmp = ring[i];
+                    ring[i] = ring[m - 1 - i];
+                    ring[m - 1 - i] = tmp;
+                }
+        }
+        point_list pts = {.allocator = a};
+        pts.xy = geo_alloc(a, ((size_t)total + 16) * 2 * sizeof(double));
+        if (!pts.xy) {
+            geo_free(a, ring, ring_bytes);
+            return geo_fail_oom();
+        }
+        pts.cap = (size_t)total + 16;
+        memcpy(pts.xy, poly->xy, (size_t)total * 2 * sizeof(double));
+        pts.n = total;
+        index_list tris = {.allocator = a};
+        if (m >= 3) {
+            if (options->method == GEO_TRIANGULATE_FAN)
+                status = geo_fan_triangulate(pts.xy, ring, m, &tris) ? GEO_OK : geo_fail_oom();
+            else
+                status = geo_vector_triangulate(&pts, ring, m, &tris, &steiner);
+        }
+        geo_free(a, ring, ring_bytes);
+        if (status) {
+            geo_free(a, pts.xy, pts.cap * 2 * sizeof(double));
+            geo_free(a, tris.v, tris.cap * sizeof(uint32_t));
+            return status;
+        }
+        out->triangles = tris.v;
+        out->triangles_bytes = tris.cap * sizeof(uint32_t);
+        out->triangle_count = (uint32_t)(tris.n / 3);
+        out->points = pts.xy;
+        out->points_bytes = pts.cap * 2 * sizeof(double);
+        out->point_count = (uint32_t)pts.n;
+    } else {
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "unknown triangulation method %d", (int)options->method);
+    }
+    if (!out->points) {
+        out->points_bytes = (size_t)total * 2 * sizeof(double);
+        out->points = geo_alloc(a, out->points_bytes);
+        if (!out->points) {
+            geo_triangulation_free(out);
+            return geo_fail_oom();
+        }
+        memcpy(out->points, poly->xy, (size_t)total * 2 * sizeof(double));
+        out->point_count = total;
+    }
+    double t1 = geo_cpu_seconds();
+    if (stats) {
+        memset(stats, 0, sizeof *stats);
+        stats->polygons = 1;
+        stats->triangles = out->triangle_count;
+        stats->steiner_points = steiner;
+        /* the same sums as geo_polygon2d_deviation, each taken once */
+        double before = geo_polygon2d_area(poly);
+        double after = triangles_area(out->points, out->triangles, out->triangle_count,
+                                      total && poly->ring_offsets[1] ? poly->xy[0] : 0,
+                                      total && poly->ring_offsets[1] ? poly->xy[1] : 0);
+        stats->area_before = before;
+        stats->area_after = after;
+        stats->deviation = before == 0 && after == 0 ? 0 : fabs((after - before) / before);
+        stats->degenerate = out->triangle_count == 0 ? 1 : 0;
+        stats->seconds = t1 - t0;
+    }
+    return GEO_OK;
+}
