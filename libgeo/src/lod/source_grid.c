@@ -4,6 +4,7 @@
  * query or two on a triangle mesh, one sweep over every triangle). */
 #include <string.h>
 
+#include "internal/closest_point.h"
 #include "lod/lod_state.h"
 
 /* Nearest source triangles, for comparing a face with the surface it
@@ -139,54 +140,6 @@ bool geo_lod_grid_build(lod *s)
     return true;
 }
 
-/* Squared distance from p to triangle abc (Ericson, Real-Time Collision
- * Detection, 5.1.5: the Voronoi region of the closest feature). */
-static double triangle_distance2(const double p[3], const float *fa, const float *fb, const float *fc)
-{
-    double a[3] = {fa[0], fa[1], fa[2]}, ab[3], ac[3], ap[3], q[3];
-    for (int k = 0; k < 3; k++) {
-        ab[k] = (double)fb[k] - a[k];
-        ac[k] = (double)fc[k] - a[k];
-        ap[k] = p[k] - a[k];
-    }
-#define DOT3(x, y) ((x)[0] * (y)[0] + (x)[1] * (y)[1] + (x)[2] * (y)[2])
-    double d1 = DOT3(ab, ap), d2 = DOT3(ac, ap);
-    if (d1 <= 0 && d2 <= 0) {
-        memcpy(q, a, sizeof q);
-    } else {
-        double bp[3] = {p[0] - fb[0], p[1] - fb[1], p[2] - fb[2]};
-        double d3 = DOT3(ab, bp), d4 = DOT3(ac, bp);
-        double cp[3] = {p[0] - fc[0], p[1] - fc[1], p[2] - fc[2]};
-        double d5 = DOT3(ab, cp), d6 = DOT3(ac, cp);
-        double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
-        if (d3 >= 0 && d4 <= d3) {
-            q[0] = fb[0], q[1] = fb[1], q[2] = fb[2];
-        } else if (d6 >= 0 && d5 <= d6) {
-            q[0] = fc[0], q[1] = fc[1], q[2] = fc[2];
-        } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-            double v = d1 / (d1 - d3);
-            for (int k = 0; k < 3; k++)
-                q[k] = a[k] + v * ab[k];
-        } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-            double w = d2 / (d2 - d6);
-            for (int k = 0; k < 3; k++)
-                q[k] = a[k] + w * ac[k];
-        } else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
-            double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-            for (int k = 0; k < 3; k++)
-                q[k] = fb[k] + w * ((double)fc[k] - fb[k]);
-        } else {
-            double den = va + vb + vc;
-            double v = den != 0 ? vb / den : 0, w = den != 0 ? vc / den : 0;
-            for (int k = 0; k < 3; k++)
-                q[k] = a[k] + ab[k] * v + ac[k] * w;
-        }
-    }
-#undef DOT3
-    double d[3] = {p[0] - q[0], p[1] - q[1], p[2] - q[2]};
-    return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-}
-
 /* Squared distance from coordinate x to the slab of cells i along axis k,
  * widened by a thousandth of a cell and open at the grid's ends. */
 static inline double slab_distance2(const source_grid *g, double x, uint32_t i, int k)
@@ -243,7 +196,8 @@ static inline bool near_agrees(const near_query *q, const uint32_t v[3])
 static inline bool near_visit(near_query *q, const uint32_t v[3])
 {
     const float *q0 = q->pos + (size_t)v[0] * 3, *q1 = q->pos + (size_t)v[1] * 3, *q2 = q->pos + (size_t)v[2] * 3;
-    double d2 = triangle_distance2(q->p, q0, q1, q2);
+    double closest[3];
+    double d2 = geo_closest_point_triangle(q->p, q0, q1, q2, closest);
     if (q->sweep == 0) {
         if (d2 < q->best)
             near_set_best(q, d2);
