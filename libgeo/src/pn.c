@@ -13,6 +13,7 @@
 
 #include "geo/curve.h"
 #include "geo/pn.h"
+#include "geo/vecmath.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
 #include "internal/mesh_build.h"
@@ -57,14 +58,6 @@ static void pn_edge_normal(const double a[3], const double na[3], const double b
         out[d] = n[d] * l;
 }
 
-static void normalize3(double n[3])
-{
-    double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (l > 0)
-        for (int d = 0; d < 3; d++)
-            n[d] /= l;
-}
-
 void geo_pn_control_points(const float p[9], const float n[9], geo_pn_triangle *t)
 {
     double P[3][3], N[3][3];
@@ -75,7 +68,7 @@ void geo_pn_control_points(const float p[9], const float n[9], geo_pn_triangle *
             N[k][d] = n[k * 3 + d];
         }
     for (int k = 0; k < 3; k++)
-        normalize3(N[k]);
+        geo_d3_normalize(N[k]);
     for (int d = 0; d < 3; d++) {
         b[B300][d] = P[0][d];
         b[B030][d] = P[1][d];
@@ -120,7 +113,7 @@ void geo_pn_evaluate(const geo_pn_triangle *t, double u, double v, double positi
                         nq[N011][d] * u * v + nq[N101][d] * w * v;
     }
     if (normal)
-        normalize3(normal);
+        geo_d3_normalize(normal);
 }
 
 /* A PN triangle's rows v = const as polynomials in u (w = s - u,
@@ -479,8 +472,8 @@ static void pn_canonical_edge(const float pa[3], const float na[3], const float 
         NA[d] = n0[d];
         NB[d] = n1[d];
     }
-    normalize3(NA);
-    normalize3(NB);
+    geo_d3_normalize(NA);
+    geo_d3_normalize(NB);
     memcpy(c, A, sizeof A);
     pn_edge_point(A, NA, B, c + 3);
     pn_edge_point(B, NB, A, c + 6);
@@ -491,7 +484,7 @@ static void pn_canonical_edge(const float pa[3], const float na[3], const float 
         geo_bezier_eval_cubic(c, t, p);
         for (int d = 0; d < 3; d++)
             n[d] = linear_normals ? s * NA[d] + t * NB[d] : NA[d] * s * s + NB[d] * t * t + nm[d] * s * t;
-        normalize3(n);
+        geo_d3_normalize(n);
         uint32_t idx = swap ? level - k : k;
         if (reverse_out)
             idx = level - idx;
