@@ -46,7 +46,12 @@ set(GEO_C_SOURCES
   src/patch_tessellate.c
   src/ply.c
   src/pn.c
-  src/polygon.c
+  src/polygon_earcut.c
+  src/polygon_json.c
+  src/polygon_mesh.c
+  src/polygon_plane.c
+  src/polygon_triangulate.c
+  src/polygon_vector.c
   src/raster.c
   src/shapes.c
   src/stl.c
