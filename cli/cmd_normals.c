@@ -33,14 +33,8 @@ static int run(int argc, char **argv)
             continue;
         switch (c) {
         case O_WEIGHT:
-            if (strcmp(optarg, "area") == 0)
-                opt.weight = GEO_NORMAL_WEIGHT_AREA;
-            else if (strcmp(optarg, "angle") == 0)
-                opt.weight = GEO_NORMAL_WEIGHT_ANGLE;
-            else if (strcmp(optarg, "uniform") == 0)
-                opt.weight = GEO_NORMAL_WEIGHT_UNIFORM;
-            else
-                return cli_usage_error("normals", "--weight: expected area, angle or uniform, got '%s'", optarg);
+            if (geo_normal_weight_from_name(optarg, &opt.weight))
+                return cli_usage_error("normals", "--weight: %s", geo_last_error());
             break;
         case O_CREASE:
             if (!cli_parse_float("normals", "--crease", optarg, &opt.crease_angle_degrees))

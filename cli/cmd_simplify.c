@@ -164,12 +164,8 @@ static int run(int argc, char **argv)
             break;
         }
         case O_MODE:
-            if (strcmp(optarg, "collapse") == 0)
-                o.mode = GEO_LOD_COLLAPSE;
-            else if (strcmp(optarg, "halfedge") == 0)
-                o.mode = GEO_LOD_HALFEDGE;
-            else
-                return cli_usage_error("simplify", "--mode: expected collapse or halfedge, got '%s'", optarg);
+            if (geo_lod_mode_from_name(optarg, &o.mode))
+                return cli_usage_error("simplify", "--mode: %s", geo_last_error());
             break;
         case O_LOCK: o.lock_border = true; break;
         case O_WEIGHTS:
@@ -181,7 +177,7 @@ static int run(int argc, char **argv)
         case O_PM: pm_path = optarg; break;
         case O_BACKEND:
             if (geo_lod_backend_from_name(optarg, &backend))
-                return cli_usage_error("simplify", "--backend: expected geo, openmesh or cgal, got '%s'", optarg);
+                return cli_usage_error("simplify", "--backend: %s", geo_last_error());
             break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("simplify", "unknown option");

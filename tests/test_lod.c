@@ -10,6 +10,7 @@
 #include "geo/compare.h"
 #include "geo/io.h"
 #include "geo/lod.h"
+#include "geo/lod_peer.h"
 #include "geo/shapes.h"
 
 /* A flat square grid (open), z = 0. */
@@ -585,6 +586,26 @@ static void test_allocator_throughout(void **state)
     assert_int_equal(t.live_bytes, 0);
 }
 
+/* Every mode and backend name maps back to its value; an unknown one is
+ * refused, *out left alone, and the message lists the valid names. */
+static void test_names(void **state)
+{
+    (void)state;
+    for (int v = GEO_LOD_COLLAPSE; v <= GEO_LOD_HALFEDGE; v++) {
+        geo_lod_mode back = GEO_LOD_COLLAPSE;
+        assert_int_equal(geo_lod_mode_from_name(geo_lod_mode_name((geo_lod_mode)v), &back), GEO_OK);
+        assert_int_equal(back, v);
+    }
+    geo_lod_mode mode = GEO_LOD_HALFEDGE;
+    assert_int_equal(geo_lod_mode_from_name("vertex", &mode), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(mode, GEO_LOD_HALFEDGE);
+    assert_string_equal(geo_last_error(), "unknown mode 'vertex' (expected collapse or halfedge)");
+    geo_lod_backend backend = GEO_LOD_BACKEND_CGAL;
+    assert_int_equal(geo_lod_backend_from_name("meshopt", &backend), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(backend, GEO_LOD_BACKEND_CGAL);
+    assert_string_equal(geo_last_error(), "unknown backend 'meshopt' (expected geo, openmesh or cgal)");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -602,6 +623,7 @@ int main(void)
         cmocka_unit_test(test_textured_seams),
         cmocka_unit_test(test_textured_seams_with_attribute_weights),
         cmocka_unit_test(test_allocator_throughout),
+        cmocka_unit_test(test_names),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1224,6 +1224,22 @@ static void test_big_grid(void **state)
     geo_mesh_destroy(m);
 }
 
+/* Every weight name maps back to its value; an unknown one is refused, *out
+ * left alone, and the message lists the names that would have worked. */
+static void test_normal_weight_names(void **state)
+{
+    (void)state;
+    for (int v = GEO_NORMAL_WEIGHT_AREA; v <= GEO_NORMAL_WEIGHT_UNIFORM; v++) {
+        geo_normal_weight back = GEO_NORMAL_WEIGHT_AREA;
+        assert_int_equal(geo_normal_weight_from_name(geo_normal_weight_name((geo_normal_weight)v), &back), GEO_OK);
+        assert_int_equal(back, v);
+    }
+    geo_normal_weight w = GEO_NORMAL_WEIGHT_ANGLE;
+    assert_int_equal(geo_normal_weight_from_name("mean", &w), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(w, GEO_NORMAL_WEIGHT_ANGLE);
+    assert_string_equal(geo_last_error(), "unknown weight 'mean' (expected area, angle or uniform)");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1250,6 +1266,7 @@ int main(void)
         cmocka_unit_test(test_transform_projective),
         cmocka_unit_test(test_real_models),
         cmocka_unit_test(test_big_grid),
+        cmocka_unit_test(test_normal_weight_names),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

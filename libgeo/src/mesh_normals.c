@@ -18,6 +18,23 @@ geo_normal_options geo_normal_options_default(void)
     return o;
 }
 
+static const char *const weight_names[] = {[GEO_NORMAL_WEIGHT_AREA] = "area", [GEO_NORMAL_WEIGHT_ANGLE] = "angle",
+                                           [GEO_NORMAL_WEIGHT_UNIFORM] = "uniform"};
+
+const char *geo_normal_weight_name(geo_normal_weight weight)
+{
+    return geo_enum_name(weight_names, GEO_COUNT_OF(weight_names), (int)weight);
+}
+
+geo_status geo_normal_weight_from_name(const char *name, geo_normal_weight *out)
+{
+    int value = 0;
+    geo_status s = geo_enum_from_name(weight_names, GEO_COUNT_OF(weight_names), "weight", name, &value);
+    if (!s)
+        *out = (geo_normal_weight)value;
+    return s;
+}
+
 void geo_mesh_face_normals(const geo_mesh *m, float *out)
 {
     for (uint32_t f = 0; f < m->face_count; f++) {

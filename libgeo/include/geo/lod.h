@@ -61,6 +61,10 @@ typedef struct geo_lod_options {
     float attribute_weights[3];
 } geo_lod_options;
 geo_lod_options geo_lod_options_default(void);
+/* "collapse", "halfedge"; from_name: GEO_ERR_INVALID_ARGUMENT naming the
+ * valid names, as every geo_X_from_name does. */
+const char *geo_lod_mode_name(geo_lod_mode mode);
+geo_status geo_lod_mode_from_name(const char *name, geo_lod_mode *out);
 
 typedef struct geo_lod_stats {
     uint64_t triangles_in, triangles_out;

@@ -240,6 +240,10 @@ typedef struct geo_normal_options {
     float crease_angle_degrees;
 } geo_normal_options;
 geo_normal_options geo_normal_options_default(void);
+/* "area", "angle", "uniform"; from_name: GEO_ERR_INVALID_ARGUMENT naming the
+ * valid names, as every geo_X_from_name does. */
+const char *geo_normal_weight_name(geo_normal_weight weight);
+geo_status geo_normal_weight_from_name(const char *name, geo_normal_weight *out);
 
 /* Computes per-vertex normals (allocating `normals` if needed). Vertices at
  * the same position share a normal even when split by uv or colour seams.

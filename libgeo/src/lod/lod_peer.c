@@ -8,7 +8,6 @@
 
 #include "geo/lod_peer.h"
 #include "internal/alloc.h"
-#include "internal/enum_names.h"
 #include "internal/error.h"
 #include "internal/lod_peer.h"
 #include "lod/lod_options.h"
@@ -52,12 +51,11 @@ const char *geo_lod_backend_name(geo_lod_backend backend)
 
 geo_status geo_lod_backend_from_name(const char *name, geo_lod_backend *out)
 {
-    int i = geo_enum_parse(backend_names, GEO_COUNT_OF(backend_names), name);
-    if (i < 0)
-        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "simplify: unknown backend '%s' (expected geo, openmesh or cgal)",
-                        name);
-    *out = (geo_lod_backend)i;
-    return GEO_OK;
+    int value = 0;
+    geo_status s = geo_enum_from_name(backend_names, GEO_COUNT_OF(backend_names), "backend", name, &value);
+    if (!s)
+        *out = (geo_lod_backend)value;
+    return s;
 }
 
 /* The peers' half-edge structures hold an oriented 2-manifold only; OpenMesh

@@ -12,6 +12,22 @@ geo_lod_options geo_lod_options_default(void)
     return o;
 }
 
+static const char *const mode_names[] = {[GEO_LOD_COLLAPSE] = "collapse", [GEO_LOD_HALFEDGE] = "halfedge"};
+
+const char *geo_lod_mode_name(geo_lod_mode mode)
+{
+    return geo_enum_name(mode_names, GEO_COUNT_OF(mode_names), (int)mode);
+}
+
+geo_status geo_lod_mode_from_name(const char *name, geo_lod_mode *out)
+{
+    int value = 0;
+    geo_status s = geo_enum_from_name(mode_names, GEO_COUNT_OF(mode_names), "mode", name, &value);
+    if (!s)
+        *out = (geo_lod_mode)value;
+    return s;
+}
+
 geo_status geo_lod_options_resolve(const geo_lod_options *options, uint64_t triangles, bool default_ratio,
                                    geo_lod_options *out, uint64_t *target)
 {
