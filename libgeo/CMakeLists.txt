@@ -69,8 +69,7 @@ set(GEO_SHIM_SOURCES)
 # src/MISSING, which defines the same functions returning
 # GEO_ERR_UNSUPPORTED with the build option to turn on. Either way every
 # public header links, and GEO_HAVE_<NAME> tells the C code which one it got.
-# FOUND names a variable. MISSING is "" only for the peer simplifiers, whose
-# stand-ins live in src/lod/lod_peer.c beside the code that calls them.
+# FOUND names a variable.
 # GEO_BACKENDS records "NAME=ON|OFF" for the install test.
 set(GEO_BACKENDS)
 macro(geo_backend NAME FOUND SHIM MISSING)
@@ -80,9 +79,7 @@ macro(geo_backend NAME FOUND SHIM MISSING)
     set(GEO_HAVE_${NAME} ON)
     list(APPEND GEO_BACKENDS "${NAME}=ON")
   else()
-    if(NOT "${MISSING}" STREQUAL "")
-      list(APPEND GEO_BACKEND_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/${MISSING})
-    endif()
+    list(APPEND GEO_BACKEND_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/${MISSING})
     set(GEO_HAVE_${NAME} OFF)
     list(APPEND GEO_BACKENDS "${NAME}=OFF")
   endif()

@@ -99,7 +99,7 @@ static void test_backend_names(void **state)
         geo_mesh *m = test_make_sphere(8, 16);
         uint32_t faces = m->face_count;
         assert_int_equal(geo_lod_peer_simplify(m, peers[p], NULL, NULL), GEO_ERR_UNSUPPORTED);
-        assert_non_null(strstr(geo_last_error(), "built without"));
+        assert_non_null(strstr(geo_last_error(), "needs a build with GEO_WITH_"));
         assert_int_equal(m->face_count, faces);
         geo_mesh_destroy(m);
     }

@@ -1,7 +1,8 @@
 /* Peer simplifiers for cross-checking geo_lod_simplify: the checks and the
  * geo_mesh <-> triangle list conversion shared by both peers. The peers run
- * in the shim (internal/lod_peer.h); built without one, its entry point here
- * reports GEO_ERR_UNSUPPORTED. */
+ * in the shim (internal/lod_peer.h); built without one, its stand-in
+ * (src/openmesh_lod_missing.c, src/cgal_uv_missing.c) reports
+ * GEO_ERR_UNSUPPORTED. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,22 +12,6 @@
 #include "internal/error.h"
 #include "internal/lod_peer.h"
 #include "lod/lod_options.h"
-
-#ifndef GEO_HAVE_OPENMESH
-geo_status geo_openmesh_lod_run(geo_lod_peer_job *job)
-{
-    (void)job;
-    return geo_fail(GEO_ERR_UNSUPPORTED, "simplify: libgeo was built without OpenMesh (GEO_WITH_OPENMESH=OFF)");
-}
-#endif
-
-#ifndef GEO_HAVE_CGAL_LOD
-geo_status geo_cgal_lod_run(geo_lod_peer_job *job)
-{
-    (void)job;
-    return geo_fail(GEO_ERR_UNSUPPORTED, "simplify: libgeo was built without CGAL (GEO_WITH_CGAL=OFF)");
-}
-#endif
 
 static const char *const backend_names[] = {"geo", "openmesh", "cgal"};
 
