@@ -1,4 +1,4 @@
-/* Wavefront OBJ reader and writer, and the MTL material library (book §8.2).
+/* Wavefront OBJ reading (book §8.2); the MTL libraries it names are read by mtl.c.
  *
  * Reading streams the file through a fixed-size buffer: only complete logical
  * lines (a trailing '\' joins the next physical line) are parsed, the partial
@@ -21,487 +21,17 @@
  */
 #define _DEFAULT_SOURCE /* madvise, MADV_HUGEPAGE */
 #include <errno.h>
-#include <math.h>
 #include <stdarg.h>
-#include <stdio.h>
 #include <stdlib.h>
-#include <string.h>
 #include <sys/mman.h>
 
 #include "geo/io.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
-#include "internal/float_text.h"
 #include "internal/formats.h"
-#include "internal/output.h"
+#include "internal/obj_text.h"
 
-#define NONE UINT32_MAX
 #define READ_CHUNK ((size_t)1 << 18) /* stays in L2 between read() and parsing */
-
-/* ---- shared text helpers ----------------------------------------------- */
-
-static inline bool is_eol(char c) { return c == '\n' || c == '\r'; }
-static inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; }
-static inline bool is_digit(char c) { return (unsigned char)(c - '0') < 10; }
-
-/* Length of the line break at p (1 or 2 for CRLF); p points at '\r' or '\n'. */
-static inline int eol_length(const char *p) { return (p[0] == '\r' && p[1] == '\n') ? 2 : 1; }
-
-/* Skips blanks and '\'-newline continuations (counting the lines they join). */
-static const char *skip_blanks_slow(const char *p, uint64_t *line)
-{
-    for (;;) {
-        while (is_space(*p))
-            p++;
-        if (p[0] == '\\' && is_eol(p[1])) {
-            p += 1 + eol_length(p + 1);
-            ++*line;
-            continue;
-        }
-        return p;
-    }
-}
-
-static inline const char *skip_blanks(const char *p, uint64_t *line)
-{
-    while (*p == ' ' || *p == '\t')
-        p++;
-    if (*p == '\\' || is_space(*p))
-        p = skip_blanks_slow(p, line);
-    return p;
-}
-
-/* Skips to the end of the logical line (continuations included), not past it. */
-static const char *skip_to_eol(const char *p, uint64_t *line)
-{
-    for (;;) {
-        while (!is_eol(*p))
-            p++;
-        if (p[-1] == '\\') {
-            p += eol_length(p);
-            ++*line;
-            continue;
-        }
-        return p;
-    }
-}
-
-static inline bool ends_token(char c) { return is_space(c) || is_eol(c) || c == '\\'; }
-
-/* A short printable copy of the token at p for messages. */
-static const char *token_text(const char *p, char *buf, size_t size)
-{
-    size_t n = 0;
-    while (n + 1 < size && !is_space(p[n]) && !is_eol(p[n]) && p[n] != '\0') {
-        unsigned char c = (unsigned char)p[n];
-        buf[n] = (c < 32 || c == 127) ? '?' : (char)c;
-        n++;
-    }
-    buf[n] = '\0';
-    return buf;
-}
-
-/* Copies the rest of the logical line (continuations become a space),
- * trimmed, into a growable text buffer; *p is left at the line break. */
-typedef struct text_buffer {
-    char *data;
-    size_t size, capacity;
-    const geo_allocator *allocator;
-} text_buffer;
-
-static geo_status read_rest(const char **pp, uint64_t *line, text_buffer *t)
-{
-    const char *p = skip_blanks(*pp, line);
-    t->size = 0;
-    for (;;) {
-        const char *start = p;
-        while (!is_eol(*p) && !(p[0] == '\\' && is_eol(p[1])))
-            p++;
-        size_t n = (size_t)(p - start);
-        if (t->size + n + 2 > t->capacity) {
-            size_t cap = t->capacity ? t->capacity : 64;
-            while (cap < t->size + n + 2)
-                cap *= 2;
-            char *d = geo_realloc(t->allocator, t->data, t->capacity, cap);
-            if (!d)
-                return geo_fail_oom();
-            t->data = d;
-            t->capacity = cap;
-        }
-        memcpy(t->data + t->size, start, n);
-        t->size += n;
-        if (*p == '\\') {
-            p += 1 + eol_length(p + 1);
-            ++*line;
-            t->data[t->size++] = ' ';
-            continue;
-        }
-        break;
-    }
-    while (t->size > 0 && is_space(t->data[t->size - 1]))
-        t->size--;
-    t->data[t->size] = '\0';
-    *pp = p;
-    return GEO_OK;
-}
-
-static void add_warning(geo_read_stats *stats, const char *format, ...) GEO_PRINTF(2, 3);
-static void add_warning(geo_read_stats *stats, const char *format, ...)
-{
-    if (stats->warning_count < GEO_MAX_WARNINGS) {
-        va_list ap;
-        va_start(ap, format);
-        vsnprintf(stats->warnings[stats->warning_count], sizeof stats->warnings[0], format, ap);
-        va_end(ap);
-    }
-    stats->warning_count++;
-}
-
-static char *dup_text(const geo_allocator *a, const char *s)
-{
-    size_t n = strlen(s) + 1;
-    char *p = geo_alloc(a, n);
-    if (p)
-        memcpy(p, s, n);
-    return p;
-}
-
-static void free_text(const geo_allocator *a, char *s)
-{
-    if (s)
-        geo_free(a, s, strlen(s) + 1);
-}
-
-/* Parses floats up to the end of the line into vals (at most max);
- * returns the count or -1 after recording an error. */
-static int parse_floats(const char **pp, const char *end, uint64_t *line, const char *name, float *vals, int max)
-{
-    const char *p = *pp;
-    int n = 0;
-    for (;;) {
-        p = skip_blanks(p, line);
-        if (is_eol(*p))
-            break;
-        const char *q;
-        char tok[40];
-        if (n == max) {
-            geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: too many numbers (at most %d) at '%s'", name,
-                     (unsigned long long)*line, max, token_text(p, tok, sizeof tok));
-            return -1;
-        }
-        if (!geo_parse_float_inline(p, end, &vals[n], &q) || !ends_token(*q)) {
-            const char *t = token_text(p, tok, sizeof tok);
-            const char *s = t + (*t == '-' || *t == '+');
-            bool nonfinite = (s[0] | 0x20) == 'n' || (s[0] | 0x20) == 'i';
-            double wide;
-            const char *wq;
-            bool too_large = geo_parse_double(p, end, &wide, &wq) && ends_token(*wq);
-            geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: %s '%s'", name, (unsigned long long)*line,
-                     nonfinite ? "non-finite number" : too_large ? "number out of float range" : "malformed number",
-                     t);
-            return -1;
-        }
-        p = q;
-        n++;
-    }
-    *pp = p;
-    return n;
-}
-
-/* ---- MTL ---------------------------------------------------------------- */
-
-static bool keyword_is(const char *kw, size_t n, const char *word)
-{
-    return strlen(word) == n && memcmp(kw, word, n) == 0;
-}
-
-/* Number of arguments each map_* option takes (-o/-s/-t take up to 3 numbers). */
-static int map_option_arguments(const char *opt, size_t n, bool *variable)
-{
-    static const struct {
-        const char *name;
-        int count;
-    } table[] = {{"-blendu", 1}, {"-blendv", 1}, {"-cc", 1}, {"-clamp", 1}, {"-mm", 2}, {"-texres", 1},
-                 {"-bm", 1}, {"-boost", 1}, {"-imfchan", 1}, {"-type", 1}, {"-o", 3}, {"-s", 3}, {"-t", 3}};
-    for (size_t i = 0; i < sizeof table / sizeof table[0]; i++)
-        if (keyword_is(opt, n, table[i].name)) {
-            *variable = table[i].count == 3;
-            return table[i].count;
-        }
-    return -1;
-}
-
-/* The file name of a map_* statement: options skipped, the rest (which may
- * hold spaces) kept as written. */
-static const char *map_file_name(const char *text)
-{
-    const char *p = text;
-    for (;;) {
-        while (is_space(*p))
-            p++;
-        if (*p != '-')
-            return p;
-        const char *o = p;
-        while (*p && !is_space(*p))
-            p++;
-        bool variable = false;
-        int count = map_option_arguments(o, (size_t)(p - o), &variable);
-        if (count < 0)
-            return o; /* not an option: a name starting with '-' */
-        for (int i = 0; i < count; i++) {
-            while (is_space(*p))
-                p++;
-            const char *a = p;
-            if (!*a)
-                return a;
-            if (variable && i > 0) {
-                float v;
-                const char *q;
-                if (!geo_parse_float(a, a + strlen(a), &v, &q) || !(is_space(*q) || !*q))
-                    break;
-            }
-            while (*p && !is_space(*p))
-                p++;
-        }
-    }
-}
-
-static geo_status set_map(const geo_allocator *a, char **field, const char *text)
-{
-    const char *file = map_file_name(text);
-    char *copy = dup_text(a, file);
-    if (!copy)
-        return geo_fail_oom();
-    free_text(a, *field);
-    *field = copy;
-    return GEO_OK;
-}
-
-static void free_material_strings(const geo_allocator *a, geo_material *m)
-{
-    free_text(a, m->name);
-    free_text(a, m->map_ambient);
-    free_text(a, m->map_diffuse);
-    free_text(a, m->map_specular);
-    free_text(a, m->map_shininess);
-    free_text(a, m->map_opacity);
-    free_text(a, m->map_bump);
-}
-
-static uint32_t find_material(const geo_mesh *mesh, const char *name)
-{
-    for (uint32_t i = 0; i < mesh->material_count; i++)
-        if (strcmp(mesh->materials[i].name, name) == 0)
-            return i;
-    return NONE;
-}
-
-/* Stores the material being parsed into the mesh (replacing an earlier one of
- * the same name, as a later definition wins in renderers). */
-static geo_status commit_material(geo_mesh *mesh, geo_material *m)
-{
-    uint32_t existing = find_material(mesh, m->name);
-    geo_status s;
-    if (existing != NONE) {
-        geo_material *dst = &mesh->materials[existing];
-        char *name = dst->name;
-        dst->name = NULL;
-        free_material_strings(mesh->allocator, dst);
-        *dst = *m;
-        free_text(mesh->allocator, dst->name);
-        dst->name = name;
-        s = GEO_OK;
-    } else {
-        s = geo_mesh_add_material(mesh, m, NULL);
-        free_material_strings(mesh->allocator, m);
-    }
-    geo_material_init(m);
-    return s;
-}
-
-static geo_status parse_color(const char **p, const char *end, uint64_t *line, const char *name, float rgb[3])
-{
-    const char *q = skip_blanks(*p, line);
-    if (strncmp(q, "spectral", 8) == 0 || strncmp(q, "xyz", 3) == 0) {
-        *p = skip_to_eol(q, line); /* rare CIE forms: keep the default colour */
-        return GEO_OK;
-    }
-    float v[3];
-    int n = parse_floats(p, end, line, name, v, 3);
-    if (n < 0)
-        return GEO_ERR_INVALID_DATA;
-    if (n != 1 && n != 3)
-        return geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: expected 1 or 3 colour components, got %d", name,
-                        (unsigned long long)*line, n);
-    for (int i = 0; i < 3; i++)
-        rgb[i] = v[n == 3 ? i : 0];
-    return GEO_OK;
-}
-
-static geo_status parse_scalar(const char **p, const char *end, uint64_t *line, const char *name, float *out)
-{
-    float v[1];
-    int n = parse_floats(p, end, line, name, v, 1);
-    if (n < 0)
-        return GEO_ERR_INVALID_DATA;
-    if (n != 1)
-        return geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: expected a number", name, (unsigned long long)*line);
-    *out = v[0];
-    return GEO_OK;
-}
-
-static geo_status parse_mtl_text(const char *text, const char *end, const char *name, geo_mesh *mesh, geo_read_stats *stats)
-{
-    const geo_allocator *a = mesh->allocator;
-    geo_material m;
-    geo_material_init(&m);
-    bool open = false;
-    text_buffer t = {NULL, 0, 0, a};
-    uint64_t line = 1, unknown = 0, unknown_line = 0;
-    char unknown_kw[32] = "";
-    geo_status s = GEO_OK;
-    const char *p = text;
-    if ((unsigned char)p[0] == 0xef && (unsigned char)p[1] == 0xbb && (unsigned char)p[2] == 0xbf)
-        p += 3;
-    while (*p && !s) {
-        p = skip_blanks(p, &line);
-        if (is_eol(*p)) {
-            p += eol_length(p);
-            line++;
-            continue;
-        }
-        if (*p == '\0')
-            break;
-        if (*p == '#') {
-            p = skip_to_eol(p, &line);
-            continue;
-        }
-        const char *kw = p;
-        while (!ends_token(*p) && *p)
-            p++;
-        size_t n = (size_t)(p - kw);
-        float *rgb = NULL;
-        char **map = NULL;
-        if (keyword_is(kw, n, "newmtl")) {
-            s = read_rest(&p, &line, &t);
-            if (!s && open)
-                s = commit_material(mesh, &m);
-            if (!s) {
-                m.name = dup_text(a, t.size ? t.data : "default");
-                if (!m.name)
-                    s = geo_fail_oom();
-                open = true;
-            }
-        } else if (!open) {
-            s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: '%.*s' before the first newmtl", name,
-                         (unsigned long long)line, (int)(n < 32 ? n : 32), kw);
-        } else if (keyword_is(kw, n, "Ka")) {
-            rgb = m.ambient;
-        } else if (keyword_is(kw, n, "Kd")) {
-            rgb = m.diffuse;
-        } else if (keyword_is(kw, n, "Ks")) {
-            rgb = m.specular;
-        } else if (keyword_is(kw, n, "Ke")) {
-            rgb = m.emissive;
-        } else if (keyword_is(kw, n, "Ns")) {
-            s = parse_scalar(&p, end, &line, name, &m.shininess);
-        } else if (keyword_is(kw, n, "d")) {
-            const char *q = skip_blanks(p, &line);
-            if (strncmp(q, "-halo", 5) == 0 && ends_token(q[5]))
-                p = q + 5;
-            s = parse_scalar(&p, end, &line, name, &m.opacity);
-        } else if (keyword_is(kw, n, "Tr")) {
-            float tr = 0;
-            s = parse_scalar(&p, end, &line, name, &tr);
-            m.opacity = 1.0f - tr;
-        } else if (keyword_is(kw, n, "Ni")) {
-            s = parse_scalar(&p, end, &line, name, &m.ior);
-        } else if (keyword_is(kw, n, "illum")) {
-            float v = 0;
-            s = parse_scalar(&p, end, &line, name, &v);
-            if (!s && (v != floorf(v) || v < 0 || v > 10))
-                s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: illum must be an integer 0..10", name,
-                             (unsigned long long)line);
-            else if (!s)
-                m.illum = (int)v;
-        } else if (keyword_is(kw, n, "map_Ka")) {
-            map = &m.map_ambient;
-        } else if (keyword_is(kw, n, "map_Kd")) {
-            map = &m.map_diffuse;
-        } else if (keyword_is(kw, n, "map_Ks")) {
-            map = &m.map_specular;
-        } else if (keyword_is(kw, n, "map_Ns")) {
-            map = &m.map_shininess;
-        } else if (keyword_is(kw, n, "map_d")) {
-            map = &m.map_opacity;
-        } else if (keyword_is(kw, n, "map_bump") || keyword_is(kw, n, "bump") || keyword_is(kw, n, "map_Bump")) {
-            map = &m.map_bump;
-        } else if (keyword_is(kw, n, "Tf") || keyword_is(kw, n, "sharpness") || keyword_is(kw, n, "disp") ||
-                   keyword_is(kw, n, "decal") || keyword_is(kw, n, "refl") || keyword_is(kw, n, "map_aat") ||
-                   (n >= 2 && kw[0] == 'P') || keyword_is(kw, n, "aniso") || keyword_is(kw, n, "anisor") ||
-                   keyword_is(kw, n, "norm") || keyword_is(kw, n, "map_Ke") || (n > 4 && memcmp(kw, "map_", 4) == 0)) {
-            p = skip_to_eol(p, &line); /* known statements libgeo does not model */
-        } else {
-            if (!unknown++) {
-                unknown_line = line;
-                snprintf(unknown_kw, sizeof unknown_kw, "%.*s", (int)(n < 24 ? n : 24), kw);
-            }
-            p = skip_to_eol(p, &line);
-        }
-        if (!s && rgb)
-            s = parse_color(&p, end, &line, name, rgb);
-        if (!s && map) {
-            s = read_rest(&p, &line, &t);
-            if (!s && t.size)
-                s = set_map(a, map, t.data);
-        }
-        if (!s) {
-            p = skip_blanks(p, &line);
-            if (*p && !is_eol(*p)) {
-                char tok[40];
-                s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: unexpected '%s'", name, (unsigned long long)line,
-                             token_text(p, tok, sizeof tok));
-            }
-        }
-    }
-    if (!s && open)
-        s = commit_material(mesh, &m);
-    else
-        free_material_strings(a, &m);
-    geo_free(a, t.data, t.capacity);
-    if (!s && unknown && stats)
-        add_warning(stats, "%s:%llu: skipped %llu unknown statement(s), the first '%s'", name,
-                    (unsigned long long)unknown_line, (unsigned long long)unknown, unknown_kw);
-    return s;
-}
-
-geo_status geo_mtl_read_memory(const void *data, size_t size, const char *name, geo_mesh *mesh,
-                               geo_read_stats *stats)
-{
-    if (!name)
-        name = "<memory>";
-    /* A private copy ending in "\n\0" lets the scanners stop on the
-     * terminator instead of checking bounds. */
-    const geo_allocator *a = mesh->allocator;
-    char *text = geo_alloc(a, size + 3);
-    if (!text)
-        return geo_fail_oom();
-    if (size)
-        memcpy(text, data, size);
-    if (memchr(text, '\0', size)) {
-        geo_free(a, text, size + 3);
-        return geo_fail(GEO_ERR_INVALID_DATA, "%s: NUL byte in material library (UTF-16 is not supported)", name);
-    }
-    /* two line breaks: a final '\' continuation still ends in one */
-    text[size] = '\n';
-    text[size + 1] = '\n';
-    text[size + 2] = '\0';
-    geo_status s = parse_mtl_text(text, text + size + 2, name, mesh, stats);
-    geo_free(a, text, size + 3);
-    return s;
-}
-
-/* ---- OBJ reading -------------------------------------------------------- */
 
 /* A welded triple other than a position's usual one (see obj_reader). */
 typedef struct triple_entry {
@@ -894,7 +424,7 @@ static inline geo_status parse_index(obj_reader *r, const char **pp, uint32_t co
     }
     if (!is_digit(*p)) {
         char tok[40];
-        return fail_at(r, "malformed %s index '%s'", what, token_text(*pp, tok, sizeof tok));
+        return fail_at(r, "malformed %s index '%s'", what, geo_obj_token_text(*pp, tok, sizeof tok));
     }
     while (*p == '0' && is_digit(p[1]))
         p++;
@@ -911,7 +441,7 @@ static inline geo_status parse_index(obj_reader *r, const char **pp, uint32_t co
         if (v == UINT64_MAX)
         {
             char tok[40];
-            return fail_at(r, "%s index %s out of range (%u %s)", what, token_text(start, tok, sizeof tok),
+            return fail_at(r, "%s index %s out of range (%u %s)", what, geo_obj_token_text(start, tok, sizeof tok),
                            count, plural);
         }
         return fail_at(r, "%s index %s%llu out of range (%u %s)", what, negative ? "-" : "",
@@ -946,7 +476,7 @@ static inline geo_status parse_corner(obj_reader *r, const char **pp, uint32_t *
     }
     if (!ends_token(*p)) {
         char tok[40];
-        return fail_at(r, "malformed corner '%s'", token_text(start, tok, sizeof tok));
+        return fail_at(r, "malformed corner '%s'", geo_obj_token_text(start, tok, sizeof tok));
     }
     *pp = p;
     return resolve_corner(r, v, t, n, out);
@@ -1104,7 +634,7 @@ static geo_status begin_group(obj_reader *r, const char *name)
     /* A group that got no faces (a `g` right after an `o`, say) is replaced. */
     if (m->group_count && m->groups[m->group_count - 1].face_count == 0) {
         m->group_count--;
-        free_text(m->allocator, m->groups[m->group_count].name);
+        geo_obj_free_text(m->allocator, m->groups[m->group_count].name);
     }
     return geo_mesh_begin_group(m, name);
 }
@@ -1125,10 +655,10 @@ static geo_status use_material(obj_reader *r, const char *name)
     geo_mesh *m = r->mesh;
     if (r->material_name && strcmp(r->material_name, name) == 0)
         return GEO_OK;
-    uint32_t id = find_material(m, name);
+    uint32_t id = geo_mtl_find(m, name);
     if (id == NONE) {
         if (!r->warned_undefined_material) {
-            add_warning(r->stats, "%s:%llu: material '%s' is not defined in a material library", r->name,
+            geo_obj_warn(r->stats, "%s:%llu: material '%s' is not defined in a material library", r->name,
                         (unsigned long long)r->line, name);
             r->warned_undefined_material = true;
         }
@@ -1144,10 +674,10 @@ static geo_status use_material(obj_reader *r, const char *name)
         if (s)
             return s;
     }
-    char *copy = dup_text(r->alloc, name);
+    char *copy = geo_obj_dup_text(r->alloc, name);
     if (!copy)
         return geo_fail_oom();
-    free_text(r->alloc, r->material_name);
+    geo_obj_free_text(r->alloc, r->material_name);
     r->material_name = copy;
     r->material = id;
     return GEO_OK;
@@ -1207,7 +737,7 @@ static geo_status load_library(obj_reader *r, const char *dir, size_t dir_len, c
         *found = true;
         s = geo_mtl_read_memory(data, size, path, r->mesh, r->stats);
         if (s && s != GEO_ERR_OUT_OF_MEMORY)
-            add_warning(r->stats, "%s:%llu: material library not used: %s", r->name, (unsigned long long)r->line,
+            geo_obj_warn(r->stats, "%s:%llu: material library not used: %s", r->name, (unsigned long long)r->line,
                         geo_last_error());
         geo_free(a, data, capacity);
     }
@@ -1221,14 +751,14 @@ static geo_status parse_mtllib(obj_reader *r, const char *text)
 {
     geo_mesh *m = r->mesh;
     if (!m->material_library) {
-        m->material_library = dup_text(m->allocator, text);
+        m->material_library = geo_obj_dup_text(m->allocator, text);
         if (!m->material_library)
             return geo_fail_oom();
     }
     if (r->options->skip_materials)
         return GEO_OK;
     if (strcmp(r->name, "-") == 0 || strcmp(r->name, "<memory>") == 0) {
-        add_warning(r->stats, "%s:%llu: material library '%s' not loaded (no directory to look in)", r->name,
+        geo_obj_warn(r->stats, "%s:%llu: material library '%s' not loaded (no directory to look in)", r->name,
                     (unsigned long long)r->line, text);
         return GEO_OK;
     }
@@ -1238,7 +768,7 @@ static geo_status parse_mtllib(obj_reader *r, const char *text)
     geo_status s = load_library(r, r->name, dir_len, text, &found);
     if (s || found || !strpbrk(text, " \t"))
         goto done;
-    char *list = dup_text(r->alloc, text);
+    char *list = geo_obj_dup_text(r->alloc, text);
     if (!list)
         return geo_fail_oom();
     bool all = true;
@@ -1250,13 +780,13 @@ static geo_status parse_mtllib(obj_reader *r, const char *text)
     }
     geo_free(r->alloc, list, strlen(text) + 1);
     if (found && !all)
-        add_warning(r->stats, "%s:%llu: some of the material libraries '%s' were not found", r->name,
+        geo_obj_warn(r->stats, "%s:%llu: some of the material libraries '%s' were not found", r->name,
                     (unsigned long long)r->line, text);
     if (found)
         return s;
 done:
     if (!s && !found)
-        add_warning(r->stats, "%s:%llu: material library '%s' not found", r->name, (unsigned long long)r->line, text);
+        geo_obj_warn(r->stats, "%s:%llu: material library '%s' not found", r->name, (unsigned long long)r->line, text);
     return s;
 }
 
@@ -1285,7 +815,7 @@ static geo_status parse_smoothing(obj_reader *r, const char *text)
 static geo_status parse_vertex_statement(obj_reader *r, const char **p, int kind)
 {
     float v[7];
-    int n = parse_floats(p, r->end, &r->line, r->name, v, kind == 0 ? 7 : 3);
+    int n = geo_obj_parse_floats(p, r->end, &r->line, r->name, v, kind == 0 ? 7 : 3);
     if (n < 0)
         return GEO_ERR_INVALID_DATA;
     if (kind == 0) {
@@ -1346,7 +876,7 @@ static geo_status parse_lines(obj_reader *r, const char *p, const char *end)
             p += 2;
             s = parse_vertex_statement(r, &p, 2);
         } else if (c == '#') {
-            p = skip_to_eol(p, &r->line);
+            p = geo_obj_skip_to_eol(p, &r->line);
         } else {
             const char *kw = p;
             while (!ends_token(*p))
@@ -1355,19 +885,19 @@ static geo_status parse_lines(obj_reader *r, const char *p, const char *end)
             if (keyword_is(kw, n, "l") || keyword_is(kw, n, "p")) {
                 s = parse_line_or_points(r, &p, kw[0] == 'l');
             } else if (keyword_is(kw, n, "g") || keyword_is(kw, n, "o")) {
-                s = read_rest(&p, &r->line, &r->text);
+                s = geo_obj_read_rest(&p, &r->line, &r->text);
                 if (!s)
                     s = begin_group(r, r->text.size ? r->text.data : "default");
             } else if (keyword_is(kw, n, "usemtl")) {
-                s = read_rest(&p, &r->line, &r->text);
+                s = geo_obj_read_rest(&p, &r->line, &r->text);
                 if (!s)
                     s = use_material(r, r->text.size ? r->text.data : "default");
             } else if (keyword_is(kw, n, "mtllib")) {
-                s = read_rest(&p, &r->line, &r->text);
+                s = geo_obj_read_rest(&p, &r->line, &r->text);
                 if (!s && r->text.size)
                     s = parse_mtllib(r, r->text.data);
             } else if (keyword_is(kw, n, "s")) {
-                s = read_rest(&p, &r->line, &r->text);
+                s = geo_obj_read_rest(&p, &r->line, &r->text);
                 if (!s)
                     s = parse_smoothing(r, r->text.data);
             } else {
@@ -1375,7 +905,7 @@ static geo_status parse_lines(obj_reader *r, const char *p, const char *end)
                     r->unknown_line = r->line;
                     snprintf(r->unknown_kw, sizeof r->unknown_kw, "%.*s", (int)(n < 24 ? n : 24), kw);
                 }
-                p = skip_to_eol(p, &r->line);
+                p = geo_obj_skip_to_eol(p, &r->line);
             }
         }
         if (s)
@@ -1383,7 +913,7 @@ static geo_status parse_lines(obj_reader *r, const char *p, const char *end)
         p = skip_blanks(p, &r->line);
         if (!is_eol(*p)) {
             char tok[40];
-            return fail_at(r, "unexpected '%s'", token_text(p, tok, sizeof tok));
+            return fail_at(r, "unexpected '%s'", geo_obj_token_text(p, tok, sizeof tok));
         }
     }
     return GEO_OK;
@@ -1432,7 +962,7 @@ static void free_reader(obj_reader *r)
     geo_free(a, r->own, r->pos_cap * sizeof *r->own);
     geo_free(a, r->table, r->table_cap * sizeof *r->table);
     geo_free(a, r->extra, r->extra_cap * sizeof *r->extra);
-    free_text(a, r->material_name);
+    geo_obj_free_text(a, r->material_name);
     geo_free(a, r->text.data, r->text.capacity);
 }
 
@@ -1697,354 +1227,8 @@ geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_option
     if (!s)
         s = finish_mesh(&r);
     if (!s && r.unknown)
-        add_warning(stats, "%s:%llu: skipped %llu unknown statement(s), the first '%s'", name,
+        geo_obj_warn(stats, "%s:%llu: skipped %llu unknown statement(s), the first '%s'", name,
                     (unsigned long long)r.unknown_line, (unsigned long long)r.unknown, r.unknown_kw);
     free_reader(&r);
-    return s;
-}
-
-/* ---- OBJ writing -------------------------------------------------------- */
-
-/* Text is formatted into a large buffer and written in big chunks. */
-#define WRITE_CHUNK ((size_t)1 << 20)
-#define WRITE_SLACK 4096 /* room for one statement's fixed part */
-
-typedef struct obj_writer {
-    FILE *out;
-    char *buf;
-    size_t len;
-    bool failed;
-} obj_writer;
-
-static void flush_out(obj_writer *w)
-{
-    if (w->len && !w->failed && fwrite(w->buf, 1, w->len, w->out) != w->len)
-        w->failed = true;
-    w->len = 0;
-}
-
-static inline void reserve_out(obj_writer *w, size_t n)
-{
-    if (w->len + n > WRITE_CHUNK + WRITE_SLACK - 64)
-        flush_out(w);
-}
-
-static void put_text(obj_writer *w, const char *text)
-{
-    size_t n = strlen(text);
-    while (n) {
-        reserve_out(w, 1);
-        size_t room = WRITE_CHUNK + WRITE_SLACK - 64 - w->len;
-        size_t k = n < room ? n : room;
-        memcpy(w->buf + w->len, text, k);
-        w->len += k;
-        text += k;
-        n -= k;
-    }
-}
-
-static inline void put_char(obj_writer *w, char c) { w->buf[w->len++] = c; }
-
-static inline void put_float(obj_writer *w, float v)
-{
-    w->len += (size_t)geo_format_float(w->buf + w->len, v);
-}
-
-/* Decimal digits of v into tmp (right-aligned in 10 bytes); returns the count. */
-static inline int u32_digits(uint32_t v, char tmp[10])
-{
-    static const char pairs[] = "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
-                                "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
-                                "8081828384858687888990919293949596979899";
-    char *p = tmp + 10;
-    while (v >= 100) {
-        uint32_t r = v % 100;
-        v /= 100;
-        p -= 2;
-        memcpy(p, pairs + 2 * r, 2);
-    }
-    if (v >= 10) {
-        p -= 2;
-        memcpy(p, pairs + 2 * v, 2);
-    } else {
-        *--p = (char)('0' + v);
-    }
-    return (int)(tmp + 10 - p);
-}
-
-static inline void put_u32(obj_writer *w, uint32_t v)
-{
-    char tmp[10];
-    int n = u32_digits(v, tmp);
-    memcpy(w->buf + w->len, tmp + 10 - n, (size_t)n);
-    w->len += (size_t)n;
-}
-
-/* One corner in the form shared by f, l and p: i, i/i, i//i or i/i/i (the
- * same welded index for v, vt and vn), formatted once. */
-static inline void put_corner(obj_writer *w, uint32_t index, bool uvs, bool normals)
-{
-    char tmp[10];
-    int n = u32_digits(index + 1, tmp);
-    const char *d = tmp + 10 - n;
-    char *p = w->buf + w->len;
-    memcpy(p, d, (size_t)n);
-    p += n;
-    if (uvs || normals) {
-        *p++ = '/';
-        if (uvs) {
-            memcpy(p, d, (size_t)n);
-            p += n;
-        }
-        if (normals) {
-            *p++ = '/';
-            memcpy(p, d, (size_t)n);
-            p += n;
-        }
-    }
-    w->len = (size_t)(p - w->buf);
-}
-
-static void put_floats_line(obj_writer *w, const char *keyword, const float *v, int n)
-{
-    reserve_out(w, 16 + (size_t)n * GEO_FLOAT_TEXT_MAX);
-    for (const char *k = keyword; *k; k++)
-        put_char(w, *k);
-    for (int i = 0; i < n; i++) {
-        put_char(w, ' ');
-        put_float(w, v[i]);
-    }
-    put_char(w, '\n');
-}
-
-static bool all_finite(const float *v, size_t n)
-{
-    for (size_t i = 0; i < n; i++)
-        if (!isfinite(v[i]))
-            return false;
-    return true;
-}
-
-/* The name newmtl and usemtl use: an empty name would not read back. */
-static const char *material_name(const geo_material *m) { return m->name && m->name[0] ? m->name : "default"; }
-
-static void put_mtl_color(obj_writer *w, const char *keyword, const float *rgb)
-{
-    put_floats_line(w, keyword, rgb, 3);
-}
-
-static void put_mtl_map(obj_writer *w, const char *keyword, const char *file)
-{
-    if (!file)
-        return;
-    put_text(w, keyword);
-    put_text(w, " ");
-    put_text(w, file);
-    put_text(w, "\n");
-}
-
-static geo_status write_mtl(const char *mtl_path, const geo_mesh *mesh, char *buf)
-{
-    for (uint32_t i = 0; i < mesh->material_count; i++) {
-        const geo_material *m = &mesh->materials[i];
-        if (!all_finite(m->ambient, 3) || !all_finite(m->diffuse, 3) || !all_finite(m->specular, 3) ||
-            !all_finite(m->emissive, 3) || !isfinite(m->shininess) || !isfinite(m->opacity) || !isfinite(m->ior))
-            return geo_fail(GEO_ERR_INVALID_DATA, "%s: material '%s' has a non-finite value", mtl_path, m->name);
-    }
-    geo_output out;
-    geo_status s = geo_output_open(&out, mtl_path, mesh->allocator);
-    if (s)
-        return s;
-    obj_writer w = {out.file, buf, 0, false};
-    put_text(&w, "# libgeo " GEO_VERSION_STRING "\n");
-    for (uint32_t i = 0; i < mesh->material_count; i++) {
-        const geo_material *m = &mesh->materials[i];
-        put_text(&w, "\nnewmtl ");
-        put_text(&w, material_name(m));
-        put_text(&w, "\n");
-        put_mtl_color(&w, "Ka", m->ambient);
-        put_mtl_color(&w, "Kd", m->diffuse);
-        put_mtl_color(&w, "Ks", m->specular);
-        put_mtl_color(&w, "Ke", m->emissive);
-        put_floats_line(&w, "Ns", &m->shininess, 1);
-        put_floats_line(&w, "d", &m->opacity, 1);
-        put_floats_line(&w, "Ni", &m->ior, 1);
-        reserve_out(&w, 32);
-        put_text(&w, "illum ");
-        put_u32(&w, (uint32_t)(m->illum < 0 ? 0 : m->illum));
-        put_char(&w, '\n');
-        put_mtl_map(&w, "map_Ka", m->map_ambient);
-        put_mtl_map(&w, "map_Kd", m->map_diffuse);
-        put_mtl_map(&w, "map_Ks", m->map_specular);
-        put_mtl_map(&w, "map_Ns", m->map_shininess);
-        put_mtl_map(&w, "map_d", m->map_opacity);
-        put_mtl_map(&w, "map_bump", m->map_bump);
-    }
-    flush_out(&w);
-    if (w.failed) {
-        geo_output_abort(&out);
-        return geo_fail(GEO_ERR_IO, "%s: write failed", mtl_path);
-    }
-    return geo_output_commit(&out);
-}
-
-/* "<dir>/<stem>.mtl" beside `path`. */
-static char *mtl_path_for(const geo_allocator *a, const char *path)
-{
-    size_t n = strlen(path);
-    const char *slash = strrchr(path, '/');
-    const char *dot = strrchr(path, '.');
-    size_t stem = (dot && (!slash || dot > slash)) ? (size_t)(dot - path) : n;
-    char *p = geo_alloc(a, stem + 5);
-    if (p) {
-        memcpy(p, path, stem);
-        memcpy(p + stem, ".mtl", 5);
-    }
-    return p;
-}
-
-static int compare_groups(const void *a, const void *b)
-{
-    const geo_group *x = *(const geo_group *const *)a, *y = *(const geo_group *const *)b;
-    if (x->first_face != y->first_face)
-        return x->first_face < y->first_face ? -1 : 1;
-    return x < y ? -1 : x > y;
-}
-
-geo_status geo_obj_write_stream(FILE *out, const char *path, const geo_mesh *mesh, const geo_write_options *options)
-{
-    const char *name = path ? path : "<stdout>";
-    const bool normals = mesh->normals && !options->no_normals;
-    const bool uvs = mesh->uvs && !options->no_uvs;
-    const bool colors = mesh->colors && !options->no_colors;
-    const bool materials = mesh->material_count && !options->no_materials;
-    const size_t nv = mesh->vertex_count;
-    if ((normals && !all_finite(mesh->normals, nv * 3)) || (uvs && !all_finite(mesh->uvs, nv * 2)) ||
-        (colors && !all_finite(mesh->colors, nv * 4)))
-        return geo_fail(GEO_ERR_INVALID_DATA, "%s: mesh has a non-finite normal, uv or colour", name);
-
-    const geo_allocator *a = mesh->allocator;
-    const size_t groups_bytes = ((size_t)mesh->group_count + 1) * sizeof(const geo_group *);
-    char *buf = geo_alloc(a, WRITE_CHUNK + WRITE_SLACK);
-    const geo_group **groups = geo_alloc(a, groups_bytes);
-    char *mtl_path = NULL;
-    geo_status s = GEO_OK;
-    if (!buf || !groups) {
-        s = geo_fail_oom();
-        goto done;
-    }
-    obj_writer w = {out, buf, 0, false};
-    put_text(&w, "# libgeo " GEO_VERSION_STRING "\n");
-    if (materials && path) {
-        mtl_path = mtl_path_for(a, path);
-        if (!mtl_path) {
-            s = geo_fail_oom();
-            goto done;
-        }
-        s = write_mtl(mtl_path, mesh, buf);
-        if (s)
-            goto done;
-        const char *slash = strrchr(mtl_path, '/');
-        put_text(&w, "mtllib ");
-        put_text(&w, slash ? slash + 1 : mtl_path);
-        put_text(&w, "\n");
-    }
-
-    for (size_t i = 0; i < nv; i++) {
-        const float *p = mesh->positions + i * 3;
-        reserve_out(&w, 8 + 6 * GEO_FLOAT_TEXT_MAX);
-        put_char(&w, 'v');
-        put_char(&w, ' ');
-        put_float(&w, p[0]);
-        put_char(&w, ' ');
-        put_float(&w, p[1]);
-        put_char(&w, ' ');
-        put_float(&w, p[2]);
-        if (colors) {
-            const float *c = mesh->colors + i * 4;
-            for (int k = 0; k < 3; k++) {
-                put_char(&w, ' ');
-                put_float(&w, c[k]);
-            }
-        }
-        put_char(&w, '\n');
-    }
-    if (uvs)
-        for (size_t i = 0; i < nv; i++)
-            put_floats_line(&w, "vt", mesh->uvs + i * 2, 2);
-    if (normals)
-        for (size_t i = 0; i < nv; i++)
-            put_floats_line(&w, "vn", mesh->normals + i * 3, 3);
-
-    for (uint32_t g = 0; g < mesh->group_count; g++)
-        groups[g] = &mesh->groups[g];
-    qsort(groups, mesh->group_count, sizeof *groups, compare_groups);
-    uint32_t next_group = 0;
-    uint32_t material = GEO_NO_MATERIAL, smoothing = 0;
-    const bool face_materials = materials && mesh->face_materials;
-    for (uint32_t f = 0; f < mesh->face_count; f++) {
-        while (next_group < mesh->group_count && groups[next_group]->first_face <= f) {
-            const geo_group *g = groups[next_group++];
-            if (g->first_face < f || (g->face_count == 0 && next_group < mesh->group_count &&
-                                      groups[next_group]->first_face == f))
-                continue; /* overlapping or empty ranges cannot be expressed */
-            put_text(&w, "g ");
-            put_text(&w, g->name && g->name[0] ? g->name : "default");
-            put_text(&w, "\n");
-        }
-        if (face_materials && mesh->face_materials[f] != material) {
-            material = mesh->face_materials[f];
-            if (material < mesh->material_count) {
-                put_text(&w, "usemtl ");
-                put_text(&w, material_name(&mesh->materials[material]));
-                put_text(&w, "\n");
-            }
-        }
-        if (mesh->face_smoothing && mesh->face_smoothing[f] != smoothing) {
-            smoothing = mesh->face_smoothing[f];
-            reserve_out(&w, 16);
-            put_char(&w, 's');
-            put_char(&w, ' ');
-            if (smoothing)
-                put_u32(&w, smoothing);
-            else
-                put_text(&w, "off");
-            put_char(&w, '\n');
-        }
-        const uint32_t *c = geo_mesh_face(mesh, f);
-        uint32_t n = geo_mesh_face_size(mesh, f);
-        reserve_out(&w, 4);
-        put_char(&w, 'f');
-        for (uint32_t k = 0; k < n; k++) {
-            reserve_out(&w, 40);
-            put_char(&w, ' ');
-            put_corner(&w, c[k], uvs, normals);
-        }
-        put_char(&w, '\n');
-    }
-    for (uint32_t l = 0; l < mesh->line_count; l++) {
-        reserve_out(&w, 4);
-        put_char(&w, 'l');
-        for (uint32_t i = mesh->line_offsets[l]; i < mesh->line_offsets[l + 1]; i++) {
-            reserve_out(&w, 40);
-            put_char(&w, ' ');
-            put_corner(&w, mesh->line_indices[i], uvs, normals);
-        }
-        put_char(&w, '\n');
-    }
-    for (uint32_t i = 0; i < mesh->point_count; i++) {
-        reserve_out(&w, 40);
-        put_char(&w, 'p');
-        put_char(&w, ' ');
-        put_corner(&w, mesh->point_indices[i], uvs, normals);
-        put_char(&w, '\n');
-    }
-    flush_out(&w);
-    if (w.failed)
-        s = geo_fail(GEO_ERR_IO, "%s: write failed: %s", name, strerror(errno));
-done:
-    geo_free(a, buf, WRITE_CHUNK + WRITE_SLACK);
-    geo_free(a, (void *)groups, groups_bytes);
-    free_text(a, mtl_path);
     return s;
 }
