@@ -19,6 +19,7 @@
 #include "internal/alloc.h"
 #include "internal/enum_names.h"
 #include "internal/error.h"
+#include "internal/hash_table.h"
 
 #define PI 3.14159265358979323846
 
@@ -554,18 +555,6 @@ static void build_grid(builder *b, const shape_params *p)
 
 /* ---- icosphere --------------------------------------------------------- */
 
-static uint64_t mix64(uint64_t x)
-{
-    /* SplitMix64 finaliser: spreads nearby keys over a hash table */
-    x ^= x >> 30;
-    x *= 0xbf58476d1ce4e5b9ull;
-    x ^= x >> 27;
-    x *= 0x94d049bb133111ebull;
-    return x ^ (x >> 31);
-}
-
-/* ---- icosphere --------------------------------------------------------- */
-
 /* Midpoints are shared between the two faces of an edge, so the subdivided
  * mesh stays watertight. Edge (a, b) with a < b is recorded in one of a's
  * slots as (b, midpoint): no vertex of a subdivided icosahedron has more
@@ -782,16 +771,41 @@ done:
 
 /* ---- welding the seam layout into the watertight one -------------------- */
 
-static uint64_t position_hash(const float *p)
+/* Equality by value: -0 and +0 are one position (hash_position folds them
+ * too) and a NaN is never equal to anything. */
+static inline bool same_position(const void *context, uint32_t v, const void *key)
 {
-    uint64_t h = 0;
-    for (int k = 0; k < 3; k++) {
-        float c = p[k] == 0.0f ? 0.0f : p[k]; /* -0 and +0 are one position */
-        uint32_t bits;
-        memcpy(&bits, &c, sizeof bits);
-        h = mix64(h ^ bits);
-    }
-    return h;
+    const float *q = (const float *)context + (size_t)v * 3, *p = key;
+    return q[0] == p[0] && q[1] == p[1] && q[2] == p[2];
+}
+
+static uint64_t position_rehash(const void *context, uint32_t v)
+{
+    return hash_position((const float *)context + (size_t)v * 3);
+}
+
+/* A copy's (new index, normal bits), for the set of normals already met per vertex. */
+typedef struct normal_key {
+    const geo_mesh *mesh;
+    const uint32_t *remap;
+} normal_key;
+
+static inline uint64_t normal_hash(const normal_key *k, uint32_t v)
+{
+    uint32_t w[4] = {k->remap[v]};
+    memcpy(w + 1, k->mesh->normals + (size_t)v * 3, 12);
+    return hash_words(w, 4);
+}
+
+static uint64_t normal_rehash(const void *context, uint32_t v) { return normal_hash(context, v); }
+
+/* Same vertex and the same normal, bit for bit. */
+static inline bool same_normal(const void *context, uint32_t e, const void *key)
+{
+    const normal_key *k = context;
+    uint32_t v = *(const uint32_t *)key;
+    return k->remap[e] == k->remap[v] &&
+           memcmp(k->mesh->normals + (size_t)e * 3, k->mesh->normals + (size_t)v * 3, 12) == 0;
 }
 
 /* Merges vertices with equal positions, keeping the first copy's UV and the
@@ -803,35 +817,25 @@ static geo_status weld_positions(geo_mesh *m)
 {
     const geo_allocator *al = m->allocator;
     uint32_t n = m->vertex_count;
-    size_t size = 64, seen_size = 64, copy_capacity = 0, copy_count = 0;
-    while (size < (size_t)n * 2)
-        size *= 2;
-    uint32_t *table = geo_alloc(al, size * sizeof(uint32_t));
+    size_t copy_capacity = 0, copy_count = 0;
+    id_table table = {NULL, 0, 0, al, NULL, NULL}, seen = {NULL, 0, 0, al, NULL, NULL};
     uint32_t *remap = geo_alloc(al, (size_t)n * sizeof(uint32_t));
     uint32_t *copies = NULL; /* pairs: copy, its first copy (old indices) */
-    uint32_t *seen = NULL;
-    geo_status status = GEO_OK;
-    if (!table || !remap) {
-        status = geo_fail_oom();
+    geo_status status = remap ? geo_id_table_init(&table, al, n, position_rehash, m->positions) : geo_fail_oom();
+    if (status)
         goto done;
-    }
-    memset(table, 0xff, size * sizeof(uint32_t));
     uint32_t kept = 0;
     for (uint32_t v = 0; v < n; v++) {
         const float *p = m->positions + (size_t)v * 3;
-        size_t slot = (size_t)position_hash(p) & (size - 1);
-        while (table[slot] != UINT32_MAX) {
-            const float *q = m->positions + (size_t)table[slot] * 3;
-            if (q[0] == p[0] && q[1] == p[1] && q[2] == p[2])
-                break;
-            slot = (slot + 1) & (size - 1);
-        }
-        if (table[slot] == UINT32_MAX) {
-            table[slot] = v;
+        uint64_t h = hash_position(p);
+        size_t slot;
+        uint32_t first = id_table_find(&table, h, same_position, m->positions, p, &slot);
+        if (first == UINT32_MAX) {
+            id_table_put_at(&table, slot, h, v); /* sized for all n: never grows */
             remap[v] = kept++;
             continue;
         }
-        remap[v] = remap[table[slot]];
+        remap[v] = remap[first];
         if (copy_count == copy_capacity) {
             size_t grown = copy_capacity ? copy_capacity * 2 : 256;
             uint32_t *c = geo_realloc(al, copies, copy_capacity * 2 * sizeof(uint32_t),
@@ -844,7 +848,7 @@ static geo_status weld_positions(geo_mesh *m)
             copy_capacity = grown;
         }
         copies[copy_count * 2] = v;
-        copies[copy_count * 2 + 1] = table[slot];
+        copies[copy_count * 2 + 1] = first;
         copy_count++;
     }
 
@@ -853,35 +857,18 @@ static geo_status weld_positions(geo_mesh *m)
      * seam copy repeats its side's normal, a crease brings a new one. The
      * decisions read the original normals, so they are all made before any
      * sum is written; a copy's slot in `copies` is cleared when it repeats. */
-    while (seen_size < copy_count * 4)
-        seen_size *= 2;
-    seen = geo_alloc(al, seen_size * sizeof(uint32_t));
-    if (!seen) {
-        status = geo_fail_oom();
+    normal_key nk = {m, remap};
+    if ((status = geo_id_table_init(&seen, al, copy_count * 2, normal_rehash, &nk)))
         goto done;
-    }
-    memset(seen, 0xff, seen_size * sizeof(uint32_t));
     for (size_t i = 0; i < copy_count * 2; i++) {
         /* visit every first copy before the copies, so theirs is never dropped */
         size_t c = i < copy_count ? i * 2 + 1 : (i - copy_count) * 2;
         uint32_t v = copies[c];
-        const float *nv = m->normals + (size_t)v * 3;
-        uint32_t bits[3];
-        memcpy(bits, nv, sizeof bits);
-        uint32_t w = remap[v];
-        size_t slot = (size_t)mix64(mix64(mix64(w ^ ((uint64_t)bits[0] << 32)) ^ bits[1]) ^ bits[2]) &
-                      (seen_size - 1);
-        bool repeated = false;
-        while (seen[slot] != UINT32_MAX) {
-            uint32_t e = seen[slot];
-            if (remap[e] == w && memcmp(m->normals + (size_t)e * 3, nv, sizeof bits) == 0) {
-                repeated = true;
-                break;
-            }
-            slot = (slot + 1) & (seen_size - 1);
-        }
+        uint64_t h = normal_hash(&nk, v);
+        size_t slot;
+        bool repeated = id_table_find(&seen, h, same_normal, &nk, &v, &slot) != UINT32_MAX;
         if (!repeated)
-            seen[slot] = v;
+            id_table_put_at(&seen, slot, h, v); /* at most copy_count * 2: never grows */
         else if (i >= copy_count)
             copies[c] = UINT32_MAX;
     }
@@ -913,10 +900,12 @@ static geo_status weld_positions(geo_mesh *m)
         m->indices[i] = remap[m->indices[i]];
     m->vertex_count = kept; /* only shrinks: capacities stay valid */
 done:
-    geo_free(al, table, size * sizeof(uint32_t));
+    if (table.slots)
+        geo_id_table_free(&table);
+    if (seen.slots)
+        geo_id_table_free(&seen);
     geo_free(al, remap, (size_t)n * sizeof(uint32_t));
     geo_free(al, copies, copy_capacity * 2 * sizeof(uint32_t));
-    geo_free(al, seen, seen_size * sizeof(uint32_t));
     return status;
 }
 

@@ -18,14 +18,22 @@
 #include "internal/error.h"
 #include "internal/format_io.h"
 #include "internal/formats.h"
+#include "internal/hash_table.h"
 
 /* ---- welding ------------------------------------------------------------ */
 
-typedef struct stl_weld {
-    const geo_allocator *allocator;
-    uint32_t *table; /* vertex index + 1, 0 = empty */
-    size_t mask;
-} stl_weld;
+/* Vertices are hashed by their stored (canonical) positions; the mesh, not
+ * its positions array, is the context, as the array moves when it grows. */
+static uint64_t stl_rehash(const void *context, uint32_t v)
+{
+    return hash_position(((const geo_mesh *)context)->positions + (size_t)v * 3);
+}
+
+/* Bitwise equality of the canonical bits. */
+static inline bool stl_same(const void *context, uint32_t v, const void *key)
+{
+    return memcmp(((const geo_mesh *)context)->positions + (size_t)v * 3, key, 12) == 0;
+}
 
 static inline uint32_t canonical_bits(float f)
 {
@@ -34,70 +42,22 @@ static inline uint32_t canonical_bits(float f)
     return b == 0x80000000u ? 0u : b;
 }
 
-static inline size_t hash_position(const uint32_t k[3])
+static geo_status weld_init(id_table *w, const geo_allocator *a, geo_mesh *m, uint64_t expected)
 {
-    uint64_t h = k[0] * UINT64_C(0x9E3779B97F4A7C15);
-    h ^= (h >> 29) ^ k[1] * UINT64_C(0xC2B2AE3D27D4EB4F);
-    h ^= (h >> 31) ^ k[2] * UINT64_C(0x165667B19E3779F9);
-    h ^= h >> 32;
-    return (size_t)h;
-}
-
-static geo_status weld_init(stl_weld *w, const geo_allocator *a, uint64_t expected)
-{
-    size_t cap = 64;
-    while (cap < expected * 2 && cap < ((size_t)1 << 31))
-        cap *= 2;
-    w->allocator = a;
-    w->table = geo_alloc(a, cap * 4);
-    if (!w->table)
-        return geo_fail_oom();
-    memset(w->table, 0, cap * 4);
-    w->mask = cap - 1;
-    return GEO_OK;
-}
-
-static void weld_free(stl_weld *w)
-{
-    geo_free(w->allocator, w->table, (w->mask + 1) * 4);
-    w->table = NULL;
-}
-
-static geo_status weld_grow(stl_weld *w, const geo_mesh *m)
-{
-    size_t cap = (w->mask + 1) * 2;
-    uint32_t *t = geo_alloc(w->allocator, geo_array_bytes(cap, 4));
-    if (!t)
-        return geo_fail_oom();
-    memset(t, 0, cap * 4);
-    for (uint32_t v = 0; v < m->vertex_count; v++) {
-        uint32_t k[3];
-        memcpy(k, m->positions + (size_t)v * 3, 12);
-        size_t h = hash_position(k) & (cap - 1);
-        while (t[h])
-            h = (h + 1) & (cap - 1);
-        t[h] = v + 1;
-    }
-    geo_free(w->allocator, w->table, (w->mask + 1) * 4);
-    w->table = t;
-    w->mask = cap - 1;
-    return GEO_OK;
+    size_t cap = expected < ((size_t)1 << 30) ? (size_t)expected : ((size_t)1 << 30);
+    return geo_id_table_init(w, a, cap, stl_rehash, m);
 }
 
 /* The index of the vertex at position p, adding it when new. */
-static inline geo_status weld_vertex(stl_weld *w, geo_mesh *m, const float p[3], uint32_t *index)
+static inline geo_status weld_vertex(id_table *w, geo_mesh *m, const float p[3], uint32_t *index)
 {
     uint32_t k[3] = {canonical_bits(p[0]), canonical_bits(p[1]), canonical_bits(p[2])};
-    size_t h = hash_position(k) & w->mask;
-    for (;;) {
-        uint32_t e = w->table[h];
-        if (!e)
-            break;
-        if (memcmp(m->positions + (size_t)(e - 1) * 3, k, 12) == 0) {
-            *index = e - 1;
-            return GEO_OK;
-        }
-        h = (h + 1) & w->mask;
+    uint64_t h = hash_position_bits(k);
+    size_t slot;
+    uint32_t found = id_table_find(w, h, stl_same, m, k, &slot);
+    if (found != UINT32_MAX) {
+        *index = found;
+        return GEO_OK;
     }
     if (m->vertex_count == UINT32_MAX - 1)
         return geo_fail(GEO_ERR_LIMIT, "mesh too large: more than 2^32 vertices");
@@ -108,11 +68,8 @@ static inline geo_status weld_vertex(stl_weld *w, geo_mesh *m, const float p[3],
     }
     uint32_t v = m->vertex_count++;
     memcpy(m->positions + (size_t)v * 3, k, 12); /* canonical: -0 stored as +0 */
-    w->table[h] = v + 1;
     *index = v;
-    if ((uint64_t)m->vertex_count * 2 > w->mask + 1)
-        return weld_grow(w, m);
-    return GEO_OK;
+    return id_table_insert_at(w, slot, h, v);
 }
 
 /* ---- binary ------------------------------------------------------------- */
@@ -139,8 +96,8 @@ static geo_status read_binary(geo_source *src, geo_mesh *mesh, geo_read_stats *s
     src->pos += 84;
     if ((s = geo_mesh_start(mesh, 0, 0, count, (uint64_t)count * 3)))
         return s;
-    stl_weld weld;
-    if ((s = weld_init(&weld, src->allocator, (uint64_t)count / 2 + 8)))
+    id_table weld;
+    if ((s = weld_init(&weld, src->allocator, mesh, (uint64_t)count / 2 + 8)))
         return s;
     const size_t batch_max = ((size_t)1 << 20) / 50;
     uint32_t done = 0;
@@ -170,7 +127,7 @@ static geo_status read_binary(geo_source *src, geo_mesh *mesh, geo_read_stats *s
         src->pos += batch * 50;
         done += (uint32_t)batch;
     }
-    weld_free(&weld);
+    geo_id_table_free(&weld);
     if (stats)
         stats->positions = (uint64_t)count * 3;
     return s;
@@ -197,9 +154,9 @@ static geo_status read_ascii(geo_source *src, geo_mesh *mesh, geo_read_stats *st
     geo_status s = geo_mesh_start(mesh, 0, 0, 0, 0);
     if (s)
         return s;
-    stl_weld weld;
+    id_table weld;
     /* an ASCII facet takes at least ~100 bytes */
-    if ((s = weld_init(&weld, src->allocator, geo_source_remaining(src) / 200 + 8)))
+    if ((s = weld_init(&weld, src->allocator, mesh, geo_source_remaining(src) / 200 + 8)))
         return s;
     geo_token tok;
     uint32_t *corners = NULL;
@@ -302,7 +259,7 @@ static geo_status read_ascii(geo_source *src, geo_mesh *mesh, geo_read_stats *st
         geo_read_warn(stats, "%s: %llu facets with unreadable normals (facet normals are not kept)", src->name,
                       (unsigned long long)bad_normals);
     geo_free(src->allocator, corners, corner_capacity * 4);
-    weld_free(&weld);
+    geo_id_table_free(&weld);
     if (stats)
         stats->positions = corner_total;
     return s;

@@ -1,5 +1,10 @@
-/* Hashing and an open-addressing hash set of element ids, for the mesh
- * processing that finds vertex identity by hashing (weld, normals). */
+/* Hashing and an open-addressing hash set of element ids: the one kernel
+ * behind every lookup of vertex identity by hashing (the mesh's weld and
+ * normals, the STL reader's and the shapes' welds, the PN builder's border
+ * welder, the OBJ reader's v/vt/vn triples). The table stores ids only; each
+ * caller keeps its elements and says, through its equality test, which ones
+ * are the same, so callers differ in what "equal" means (bitwise, by value)
+ * but not in how the table probes, grows or orders anything. */
 #ifndef GEO_INTERNAL_HASH_TABLE_H
 #define GEO_INTERNAL_HASH_TABLE_H
 
@@ -49,6 +54,26 @@ static inline uint32_t float_key(float f)
     return u;
 }
 
+/* The hash of a position given as three key words (float bits, zeros
+ * already canonical): three independent products rather than hash_words'
+ * chain, as the readers and builders hash every corner they weld. The high
+ * half (the table's tag) comes straight from the products, the low half (the
+ * slot) has the high bits folded in. */
+static inline uint64_t hash_position_bits(const uint32_t k[3])
+{
+    uint64_t h = ((uint64_t)k[0] * 0x9e3779b97f4a7c15ULL) ^ ((uint64_t)k[1] * 0xc2b2ae3d27d4eb4fULL) ^
+                 ((uint64_t)k[2] * 0x165667b19e3779f9ULL);
+    return h ^ (h >> 29);
+}
+
+/* The same by float_key, so +0 and -0 hash alike: right for bitwise equality
+ * over canonical zeros and for equality by value. */
+static inline uint64_t hash_position(const float *p)
+{
+    uint32_t k[3] = {float_key(p[0]), float_key(p[1]), float_key(p[2])};
+    return hash_position_bits(k);
+}
+
 /* Open-addressing hash set of element ids. Each slot holds (tag << 32 | id)
  * so most mismatches are rejected without touching the element; the table
  * doubles at half load, recomputing hashes through `rehash`. */
@@ -78,10 +103,38 @@ static inline geo_status id_table_insert_at(id_table *t, size_t slot, uint64_t h
     return GEO_OK;
 }
 
+/* Stores `id` in the free slot `slot` of a table sized up front for every
+ * id it will hold (init's `expected`), which therefore never grows. */
+static inline void id_table_put_at(id_table *t, size_t slot, uint64_t hash, uint32_t id)
+{
+    t->slots[slot] = (hash & 0xffffffff00000000ULL) | id;
+    t->used++;
+}
+
 static inline uint32_t slot_id(uint64_t e) { return (uint32_t)e; }
 static inline bool slot_tag_matches(uint64_t e, uint64_t hash)
 {
     return (e >> 32) == (hash >> 32);
+}
+
+/* The id of the first element, in probe order, with this hash that `equal`
+ * accepts for `key` (*slot its slot), or UINT32_MAX with *slot the free
+ * slot where it belongs.
+ * Inline, so a static `equal` is inlined into the probe loop. */
+static inline uint32_t id_table_find(const id_table *t, uint64_t hash,
+                                     bool (*equal)(const void *context, uint32_t id, const void *key),
+                                     const void *context, const void *key, size_t *slot)
+{
+    size_t i = (size_t)hash & t->mask;
+    for (; t->slots[i] != ID_EMPTY; i = (i + 1) & t->mask) {
+        uint64_t e = t->slots[i];
+        if (slot_tag_matches(e, hash) && equal(context, slot_id(e), key)) {
+            *slot = i;
+            return slot_id(e);
+        }
+    }
+    *slot = i;
+    return UINT32_MAX;
 }
 
 
