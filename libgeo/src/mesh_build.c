@@ -15,14 +15,9 @@
 
 /* ---- mesh_builder ---------------------------------------------------------------- */
 
-static geo_status welder_init(welder *w, const geo_allocator *a, uint64_t expected)
+static uint64_t welder_rehash(const void *positions, uint32_t v)
 {
-    uint64_t cap = 64;
-    while (cap < expected * 2)
-        cap *= 2;
-    w->slots = geo_alloc_zeroed(a, (size_t)cap * sizeof(uint32_t));
-    w->mask = cap - 1;
-    return w->slots ? GEO_OK : geo_fail_oom();
+    return welder_hash((const float *)positions + (size_t)v * 3);
 }
 
 geo_status geo_mesh_builder_init(mesh_builder *b, const geo_allocator *allocator, uint64_t vertices, uint64_t faces,
@@ -45,7 +40,7 @@ geo_status geo_mesh_builder_init(mesh_builder *b, const geo_allocator *allocator
     b->map = geo_alloc(a, (size_t)grid * 4 + 4);
     if (!b->pos || (normals && !b->normal_sum) || (uvs && !b->uv) || !b->idx || !b->face_size || !b->map)
         return geo_fail_oom();
-    return weld ? welder_init(&b->weld, a, weld_expected) : GEO_OK;
+    return weld ? geo_id_table_init(&b->weld, a, (size_t)weld_expected, welder_rehash, b->pos) : GEO_OK;
 }
 
 void geo_mesh_builder_free(mesh_builder *b)
@@ -58,7 +53,7 @@ void geo_mesh_builder_free(mesh_builder *b)
     geo_free(a, b->face_size, (size_t)b->face_capacity + 1);
     geo_free(a, b->map, (size_t)b->map_capacity * 4 + 4);
     if (b->weld.slots)
-        geo_free(a, b->weld.slots, (size_t)(b->weld.mask + 1) * sizeof(uint32_t));
+        geo_id_table_free(&b->weld);
     memset(b, 0, sizeof *b);
 }
 

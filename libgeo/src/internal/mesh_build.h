@@ -22,36 +22,24 @@
 #include <string.h>
 
 #include "geo/mesh.h"
+#include "internal/hash_table.h"
 
 /* ---- exact vertex welding ------------------------------------------------------------ */
 
-/* Open-addressing table from a position's bit pattern to a vertex index.
- * Only exactly equal positions merge: shared edges are made bit-identical
- * beforehand, so no epsilon (and none of its false merges) is needed. */
-typedef struct welder {
-    uint32_t *slots; /* vertex index + 1, 0 = empty */
-    uint64_t mask;
-} welder;
+/* Border points weld through the id table of internal/hash_table.h, keyed
+ * by a position's bit pattern: only exactly equal positions merge. Shared
+ * edges are made bit-identical beforehand, so no epsilon (and none of its
+ * false merges) is needed. */
+static inline bool welder_same(const void *positions, uint32_t v, const void *p)
+{
+    return memcmp((const float *)positions + (size_t)v * 3, p, 3 * sizeof(float)) == 0;
+}
 
 static inline uint64_t welder_hash(const float p[3])
 {
-    uint32_t b[3];
-    memcpy(b, p, sizeof b);
-    uint64_t h = ((uint64_t)b[0] * 0x9e3779b97f4a7c15ull) ^ ((uint64_t)b[1] * 0xc2b2ae3d27d4eb4full) ^
-                 ((uint64_t)b[2] * 0x165667b19e3779f9ull);
-    return h ^ (h >> 29);
-}
-
-/* The slot for p: an existing vertex at exactly p among `positions`, or the empty slot to claim. */
-static inline uint32_t *welder_slot(welder *w, const float *positions, const float p[3])
-{
-    uint64_t h = welder_hash(p) & w->mask;
-    for (;;) {
-        uint32_t *slot = &w->slots[h];
-        if (*slot == 0 || memcmp(positions + (size_t)(*slot - 1) * 3, p, 3 * sizeof(float)) == 0)
-            return slot;
-        h = (h + 1) & w->mask;
-    }
+    uint32_t k[3];
+    memcpy(k, p, sizeof k);
+    return hash_position_bits(k);
 }
 
 /* -0 and +0 must weld: a point about to be welded gets +0. */
@@ -100,7 +88,7 @@ static inline uint32_t cell_faces(const uint32_t *c, uint32_t n, bool split_quad
 
 typedef struct mesh_builder {
     const geo_allocator *allocator;
-    welder weld;
+    id_table weld; /* over pos, sized for weld_expected points: never grows */
     bool use_weld;
     uint32_t nv, nf, ni;
     float *pos, *normal_sum, *uv; /* 3, 3, 2 per vertex; normal_sum/uv may be NULL */
@@ -138,9 +126,16 @@ static inline void mesh_builder_cell(mesh_builder *b, const uint32_t *c, uint32_
 static inline void mesh_builder_vertex(mesh_builder *b, const float *p, const float *n, const float *uv, bool border,
                                        uint32_t *index)
 {
-    uint32_t *slot = border && b->use_weld ? welder_slot(&b->weld, b->pos, p) : NULL;
-    if (slot && *slot) {
-        *index = *slot - 1;
+    bool weld = border && b->use_weld;
+    uint64_t h = 0;
+    size_t slot = 0;
+    uint32_t found = UINT32_MAX;
+    if (weld) {
+        h = welder_hash(p);
+        found = id_table_find(&b->weld, h, welder_same, b->pos, p, &slot);
+    }
+    if (found != UINT32_MAX) {
+        *index = found;
         if (n) {
             float *sum = b->normal_sum + (size_t)*index * 3;
             sum[0] += n[0];
@@ -155,8 +150,8 @@ static inline void mesh_builder_vertex(mesh_builder *b, const float *p, const fl
         memcpy(b->normal_sum + (size_t)v * 3, n, 12);
     if (uv)
         memcpy(b->uv + (size_t)v * 2, uv, 8);
-    if (slot)
-        *slot = v + 1;
+    if (weld)
+        id_table_put_at(&b->weld, slot, h, v);
     *index = v;
 }
 
