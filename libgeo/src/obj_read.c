@@ -29,6 +29,7 @@
 #include "internal/alloc.h"
 #include "internal/error.h"
 #include "internal/formats.h"
+#include "internal/hash_table.h"
 #include "internal/obj_text.h"
 
 #define READ_CHUNK ((size_t)1 << 18) /* stays in L2 between read() and parsing */
@@ -74,19 +75,20 @@ typedef struct obj_reader {
      * positions. Most files index vt and vn like v nearly everywhere (seams
      * are the exception), so a position's "usual" triple is the shape above
      * with v: state[v] says whether vertex v has it (V_USUAL), has another
-     * triple of its own (V_OWN_TRIPLE, kept in the table) or is unused. Only
-     * the exceptions and extra vertices go into an open-addressing table, so
-     * the per-corner check is one byte, and at the end the file's vt/vn
-     * arrays become the mesh's, patched where vertices differ. */
+     * triple of its own (V_OWN_TRIPLE, listed in `owned`) or is unused. Only
+     * the exceptions and extra vertices go into the id table (its ids: an
+     * index into owned, or an extra vertex's EXTRA_BIT | number), so the
+     * per-corner check is one byte, and at the end the file's vt/vn arrays
+     * become the mesh's, patched where vertices differ. */
     uint8_t *state; /* per v */
-    triple_entry *table;
-    size_t table_count, table_cap; /* power of two */
-    triple_entry *extra;           /* extra vertices in order */
+    id_table table;
+    triple_entry *owned; /* own triples in the table, in order */
+    size_t owned_count, owned_cap;
+    triple_entry *extra; /* extra vertices in order */
     /* When many positions have triples of their own (vt/vn numbered apart
      * from v, as many exporters do), those move from the table into a
      * per-position array: one direct load per corner instead of a hash. */
-    uint32_t (*own)[2];            /* per v: t, n of vertex v's own triple; NULL until needed */
-    size_t own_in_table;
+    uint32_t (*own)[2]; /* per v: t, n of vertex v's own triple; NULL until needed */
     size_t extra_count, extra_cap;
     bool any_uv, any_normal; /* some triple names a vt / vn */
     const uint32_t *pending; /* corners of the statement being read, not yet in the mesh */
@@ -231,6 +233,30 @@ static geo_status add_position(obj_reader *r, const float *v, int n)
     return GEO_OK;
 }
 
+/* The triple behind a table id. */
+static inline const triple_entry *triple_of(const obj_reader *r, uint32_t id)
+{
+    return id & EXTRA_BIT ? &r->extra[id & ~EXTRA_BIT] : &r->owned[id];
+}
+
+static inline uint64_t triple_hash(uint32_t v, uint32_t t, uint32_t n)
+{
+    uint32_t k[3] = {v, t, n};
+    return hash_words3(k);
+}
+
+static uint64_t triple_rehash(const void *context, uint32_t id)
+{
+    const triple_entry *e = triple_of(context, id);
+    return triple_hash(e->v, e->t, e->n);
+}
+
+static inline bool triple_is(const void *context, uint32_t id, const void *key)
+{
+    const triple_entry *e = triple_of(context, id), *k = key;
+    return e->v == k->v && e->t == k->t && e->n == k->n;
+}
+
 /* Leaves direct mode: every v a corner named so far has its usual triple. */
 static geo_status start_welding(obj_reader *r)
 {
@@ -245,12 +271,9 @@ static geo_status start_welding(obj_reader *r)
         return geo_fail_oom();
     if (r->alloc)
         memset(r->state, 0, r->pos_cap);
-    r->table = geo_alloc(r->alloc, 1024 * sizeof *r->table);
-    if (!r->table)
-        return geo_fail_oom();
-    r->table_cap = 1024;
-    for (size_t i = 0; i < r->table_cap; i++)
-        r->table[i].vertex = NONE;
+    geo_status s = geo_id_table_init(&r->table, r->alloc, 512, triple_rehash, r);
+    if (s)
+        return s;
     const uint32_t *lists[4] = {m->indices, m->line_indices, m->point_indices, r->pending};
     uint64_t counts[4] = {m->face_offsets[m->face_count], m->line_count ? m->line_offsets[m->line_count] : 0,
                           m->point_count, r->pending_count};
@@ -260,54 +283,22 @@ static geo_status start_welding(obj_reader *r)
     return GEO_OK;
 }
 
-static inline size_t triple_hash(uint32_t v, uint32_t t, uint32_t n)
+/* The vertex of triple (v, t, n) in the table, or NONE with *hash and
+ * *slot where to insert it. */
+static inline uint32_t table_find(const obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint64_t *hash, size_t *slot)
 {
-    uint64_t h = ((uint64_t)v * 0x9e3779b97f4a7c15u) ^ ((uint64_t)t * 0xc2b2ae3d27d4eb4fu) ^
-                 ((uint64_t)n * 0x165667b19e3779f9u);
-    return (size_t)(h ^ (h >> 29));
+    triple_entry key = {v, t, n, 0};
+    *hash = triple_hash(v, t, n);
+    uint32_t id = id_table_find(&r->table, *hash, triple_is, r, &key, slot);
+    return id == UINT32_MAX ? NONE : triple_of(r, id)->vertex;
 }
 
-static uint32_t table_find(const obj_reader *r, uint32_t v, uint32_t t, uint32_t n)
+/* Adds the triple of table id `id`, known not to be in the table yet. */
+static geo_status table_insert_new(obj_reader *r, uint32_t id)
 {
-    size_t mask = r->table_cap - 1;
-    for (size_t i = triple_hash(v, t, n) & mask;; i = (i + 1) & mask) {
-        const triple_entry *e = &r->table[i];
-        if (e->vertex == NONE)
-            return NONE;
-        if (e->v == v && e->t == t && e->n == n)
-            return e->vertex;
-    }
-}
-
-static geo_status table_insert(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32_t vertex)
-{
-    if ((r->table_count + 1) * 2 > r->table_cap) {
-        size_t cap = r->table_cap * 2;
-        triple_entry *old = r->table, *table = geo_alloc(r->alloc, cap * sizeof *table);
-        if (!table)
-            return geo_fail_oom();
-        for (size_t i = 0; i < cap; i++)
-            table[i].vertex = NONE;
-        for (size_t i = 0; i < r->table_cap; i++)
-            if (old[i].vertex != NONE) {
-                size_t j = triple_hash(old[i].v, old[i].t, old[i].n) & (cap - 1);
-                while (table[j].vertex != NONE)
-                    j = (j + 1) & (cap - 1);
-                table[j] = old[i];
-            }
-        geo_free(r->alloc, old, r->table_cap * sizeof *old);
-        r->table = table;
-        r->table_cap = cap;
-    }
-    size_t mask = r->table_cap - 1, i = triple_hash(v, t, n) & mask;
-    while (r->table[i].vertex != NONE)
-        i = (i + 1) & mask;
-    r->table[i].v = v;
-    r->table[i].t = t;
-    r->table[i].n = n;
-    r->table[i].vertex = vertex;
-    r->table_count++;
-    return GEO_OK;
+    const triple_entry *e = triple_of(r, id);
+    uint64_t h = triple_hash(e->v, e->t, e->n);
+    return id_table_insert_at(&r->table, id_table_free_slot(&r->table, h), h, id);
 }
 
 /* Moves the own triples out of the table into the per-position array. */
@@ -316,19 +307,18 @@ static geo_status move_own_triples(obj_reader *r)
     r->own = geo_alloc(r->alloc, r->pos_cap * sizeof *r->own);
     if (!r->own)
         return geo_fail_oom();
-    for (size_t i = 0; i < r->table_cap; i++) {
-        const triple_entry *e = &r->table[i];
-        if (e->vertex < EXTRA_BIT) {
-            r->own[e->vertex][0] = e->t;
-            r->own[e->vertex][1] = e->n;
-        }
-        r->table[i].vertex = NONE;
+    for (size_t i = 0; i < r->owned_count; i++) {
+        const triple_entry *e = &r->owned[i];
+        r->own[e->vertex][0] = e->t;
+        r->own[e->vertex][1] = e->n;
     }
-    r->table_count = 0;
-    r->own_in_table = 0;
+    geo_free(r->alloc, r->owned, r->owned_cap * sizeof *r->owned);
+    r->owned = NULL;
+    r->owned_count = r->owned_cap = 0;
+    memset(r->table.slots, 0xff, (r->table.mask + 1) * sizeof *r->table.slots);
+    r->table.used = 0;
     for (size_t i = 0; i < r->extra_count; i++) {
-        const triple_entry *e = &r->extra[i];
-        geo_status s = table_insert(r, e->v, e->t, e->n, e->vertex);
+        geo_status s = table_insert_new(r, r->extra[i].vertex);
         if (s)
             return s;
     }
@@ -356,12 +346,19 @@ static geo_status weld_other(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, 
             r->own[v][1] = n;
             return GEO_OK;
         }
-        geo_status s = table_insert(r, v, t, n, v);
-        if (!s && ++r->own_in_table > 4096 && r->own_in_table > r->pos_count / 16)
+        if (!grow_array(r->alloc, (void **)&r->owned, &r->owned_cap, r->owned_count + 1, sizeof(triple_entry)))
+            return geo_fail_oom();
+        uint32_t id = (uint32_t)r->owned_count;
+        r->owned[r->owned_count++] = (triple_entry){v, t, n, v};
+        /* no triple with this v is in the table: extras come after the first */
+        geo_status s = table_insert_new(r, id);
+        if (!s && r->owned_count > 4096 && r->owned_count > r->pos_count / 16)
             s = move_own_triples(r);
         return s;
     }
-    uint32_t found = table_find(r, v, t, n);
+    uint64_t hash;
+    size_t slot;
+    uint32_t found = table_find(r, v, t, n, &hash, &slot);
     if (found != NONE) {
         *out = found;
         return GEO_OK;
@@ -377,7 +374,7 @@ static geo_status weld_other(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, 
     e->n = n;
     e->vertex = id;
     *out = id;
-    return table_insert(r, v, t, n, id);
+    return id_table_insert_at(&r->table, slot, hash, id);
 }
 
 static inline geo_status weld(obj_reader *r, uint32_t v, uint32_t t, uint32_t n, uint32_t *out)
@@ -960,7 +957,9 @@ static void free_reader(obj_reader *r)
     geo_free(a, r->nrm, r->nrm_cap * 12);
     geo_free(a, r->state, r->pos_cap);
     geo_free(a, r->own, r->pos_cap * sizeof *r->own);
-    geo_free(a, r->table, r->table_cap * sizeof *r->table);
+    if (r->table.slots)
+        geo_id_table_free(&r->table);
+    geo_free(a, r->owned, r->owned_cap * sizeof *r->owned);
     geo_free(a, r->extra, r->extra_cap * sizeof *r->extra);
     geo_obj_free_text(a, r->material_name);
     geo_free(a, r->text.data, r->text.capacity);
@@ -997,9 +996,7 @@ static geo_status finish_mesh(obj_reader *r)
     /* With many own triples (r->own) the attributes are gathered into new
      * arrays; otherwise the few differing vertices are patched. */
     const bool gather = r->own != NULL;
-    size_t np_own = 0;
-    for (size_t i = 0; !r->direct && !gather && i < r->table_cap; i++)
-        np_own += r->table[i].vertex < EXTRA_BIT;
+    const size_t np_own = r->direct || gather ? 0 : r->owned_count;
     const size_t k = gather ? 0 : np_own + ne;
     const geo_allocator *a = r->alloc;
     uint32_t *patch_vertex = k ? geo_alloc(a, k * 4) : NULL;
@@ -1013,12 +1010,10 @@ static geo_status finish_mesh(obj_reader *r)
     }
     size_t j = 0;
     for (size_t pass = 0; pass < 2; pass++) {
-        const triple_entry *list = pass == 0 ? r->table : r->extra;
-        size_t count = r->direct || gather ? 0 : pass == 0 ? r->table_cap : ne;
+        const triple_entry *list = pass == 0 ? r->owned : r->extra;
+        size_t count = r->direct || gather ? 0 : pass == 0 ? np_own : ne;
         for (size_t i = 0; i < count; i++) {
             const triple_entry *e = &list[i];
-            if (pass == 0 && e->vertex >= EXTRA_BIT)
-                continue; /* empty slot, or an extra vertex (the second pass) */
             patch_vertex[j] = e->vertex < EXTRA_BIT ? e->vertex : (uint32_t)(np + (e->vertex & ~EXTRA_BIT));
             if (patch_uv) {
                 patch_uv[j * 2] = e->t != NONE ? r->tex[(size_t)e->t * 2] : 0.0f;

@@ -52,7 +52,7 @@ static geo_status weld_init(id_table *w, const geo_allocator *a, geo_mesh *m, ui
 static inline geo_status weld_vertex(id_table *w, geo_mesh *m, const float p[3], uint32_t *index)
 {
     uint32_t k[3] = {canonical_bits(p[0]), canonical_bits(p[1]), canonical_bits(p[2])};
-    uint64_t h = hash_position_bits(k);
+    uint64_t h = hash_words3(k);
     size_t slot;
     uint32_t found = id_table_find(w, h, stl_same, m, k, &slot);
     if (found != UINT32_MAX) {

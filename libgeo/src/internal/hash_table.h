@@ -54,12 +54,12 @@ static inline uint32_t float_key(float f)
     return u;
 }
 
-/* The hash of a position given as three key words (float bits, zeros
- * already canonical): three independent products rather than hash_words'
- * chain, as the readers and builders hash every corner they weld. The high
+/* The hash of three key words (a position's float bits with canonical
+ * zeros, an OBJ v/vt/vn triple): three independent products rather than
+ * hash_words' chain, as the readers and builders hash every corner they weld. The high
  * half (the table's tag) comes straight from the products, the low half (the
  * slot) has the high bits folded in. */
-static inline uint64_t hash_position_bits(const uint32_t k[3])
+static inline uint64_t hash_words3(const uint32_t k[3])
 {
     uint64_t h = ((uint64_t)k[0] * 0x9e3779b97f4a7c15ULL) ^ ((uint64_t)k[1] * 0xc2b2ae3d27d4eb4fULL) ^
                  ((uint64_t)k[2] * 0x165667b19e3779f9ULL);
@@ -71,7 +71,7 @@ static inline uint64_t hash_position_bits(const uint32_t k[3])
 static inline uint64_t hash_position(const float *p)
 {
     uint32_t k[3] = {float_key(p[0]), float_key(p[1]), float_key(p[2])};
-    return hash_position_bits(k);
+    return hash_words3(k);
 }
 
 /* Open-addressing hash set of element ids. Each slot holds (tag << 32 | id)
@@ -115,6 +115,15 @@ static inline uint32_t slot_id(uint64_t e) { return (uint32_t)e; }
 static inline bool slot_tag_matches(uint64_t e, uint64_t hash)
 {
     return (e >> 32) == (hash >> 32);
+}
+
+/* The free slot for an element known not to be in the table. */
+static inline size_t id_table_free_slot(const id_table *t, uint64_t hash)
+{
+    size_t i = (size_t)hash & t->mask;
+    while (t->slots[i] != ID_EMPTY)
+        i = (i + 1) & t->mask;
+    return i;
 }
 
 /* The id of the first element, in probe order, with this hash that `equal`

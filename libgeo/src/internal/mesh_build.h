@@ -39,7 +39,7 @@ static inline uint64_t welder_hash(const float p[3])
 {
     uint32_t k[3];
     memcpy(k, p, sizeof k);
-    return hash_position_bits(k);
+    return hash_words3(k);
 }
 
 /* -0 and +0 must weld: a point about to be welded gets +0. */
