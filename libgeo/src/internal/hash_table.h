@@ -56,9 +56,9 @@ static inline uint32_t float_key(float f)
 
 /* The hash of three key words (a position's float bits with canonical
  * zeros, an OBJ v/vt/vn triple): three independent products rather than
- * hash_words' chain, as the readers and builders hash every corner they weld. The high
- * half (the table's tag) comes straight from the products, the low half (the
- * slot) has the high bits folded in. */
+ * hash_words' chain, as the readers and builders hash every corner they
+ * weld. The high half (the table's tag) comes straight from the products,
+ * the low half (the slot) has the high bits folded in. */
 static inline uint64_t hash_words3(const uint32_t k[3])
 {
     uint64_t h = ((uint64_t)k[0] * 0x9e3779b97f4a7c15ULL) ^ ((uint64_t)k[1] * 0xc2b2ae3d27d4eb4fULL) ^
