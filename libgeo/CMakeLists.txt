@@ -34,8 +34,11 @@ set(GEO_C_SOURCES
   src/mesh_transform.c
   src/mesh_validate.c
   src/mesh_weld.c
+  src/mtl.c
   src/noise.c
-  src/obj.c
+  src/obj_read.c
+  src/obj_text.c
+  src/obj_write.c
   src/off.c
   src/output.c
   src/patch.c
