@@ -894,63 +894,11 @@ static void test_bounds(void **state)
 
 /* ---- allocator bookkeeping and empty meshes ---------------------------- */
 
-/* Checks that every free and realloc names the size the block was allocated
- * with, and that nothing leaks. */
-typedef struct tracking {
-    long long live_bytes, blocks, mismatches;
-} tracking;
-
-static void *track_alloc(void *user, size_t size)
-{
-    tracking *t = user;
-    size_t *p = malloc(size + 16);
-    if (!p)
-        return NULL;
-    p[0] = size;
-    t->live_bytes += (long long)size;
-    t->blocks++;
-    return (char *)p + 16;
-}
-
-static void track_free(void *user, void *ptr, size_t size)
-{
-    tracking *t = user;
-    if (!ptr)
-        return;
-    size_t *p = (size_t *)((char *)ptr - 16);
-    if (p[0] != size) {
-        print_message("free of %zu bytes allocated as %zu\n", size, p[0]);
-        t->mismatches++;
-    }
-    t->live_bytes -= (long long)p[0];
-    t->blocks--;
-    free(p);
-}
-
-static void *track_realloc(void *user, void *ptr, size_t old_size, size_t new_size)
-{
-    tracking *t = user;
-    if (!ptr)
-        return track_alloc(user, new_size);
-    size_t *p = (size_t *)((char *)ptr - 16);
-    if (p[0] != old_size) {
-        print_message("realloc from %zu bytes allocated as %zu\n", old_size, p[0]);
-        t->mismatches++;
-    }
-    size_t was = p[0];
-    size_t *q = realloc(p, new_size + 16);
-    if (!q)
-        return NULL;
-    q[0] = new_size;
-    t->live_bytes += (long long)new_size - (long long)was;
-    return (char *)q + 16;
-}
-
 static void test_allocator_sizes(void **state)
 {
     (void)state;
-    tracking t = {0, 0, 0};
-    geo_allocator a = {track_alloc, track_realloc, track_free, &t};
+    test_tracking t;
+    geo_allocator a = test_tracking_allocator(&t);
     geo_mesh *m, *c;
     assert_geo_ok(geo_mesh_create(&a, &m));
     geo_mesh *cube = make_cube(false);

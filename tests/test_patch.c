@@ -731,61 +731,6 @@ static geo_mesh *octahedron(bool separate)
 /* With the corner normals of a flat triangle, the PN patch is that triangle
  * with its linear parameterisation: b(u,v) = w P1 + u P2 + v P3. This pins
  * the b201 term the book misprints (a second b210 there breaks it). */
-/* A block's size kept in front of it, so every free can be checked against it. */
-typedef struct tracking {
-    long long live_bytes;
-    long long blocks, allocations;
-    int mismatches;
-} tracking;
-
-static void *track_alloc(void *user, size_t size)
-{
-    tracking *t = user;
-    size_t *p = malloc(size + 16);
-    if (!p)
-        return NULL;
-    p[0] = size;
-    t->live_bytes += (long long)size;
-    t->blocks++;
-    t->allocations++;
-    return (char *)p + 16;
-}
-
-static void track_free(void *user, void *ptr, size_t size)
-{
-    tracking *t = user;
-    if (!ptr)
-        return;
-    size_t *p = (size_t *)((char *)ptr - 16);
-    if (p[0] != size) {
-        print_message("free of %zu bytes allocated as %zu\n", size, p[0]);
-        t->mismatches++;
-    }
-    t->live_bytes -= (long long)p[0];
-    t->blocks--;
-    free(p);
-}
-
-static void *track_realloc(void *user, void *ptr, size_t old_size, size_t new_size)
-{
-    tracking *t = user;
-    if (!ptr)
-        return track_alloc(user, new_size);
-    size_t *p = (size_t *)((char *)ptr - 16);
-    if (p[0] != old_size) {
-        print_message("realloc from %zu bytes allocated as %zu\n", old_size, p[0]);
-        t->mismatches++;
-    }
-    size_t was = p[0];
-    size_t *q = realloc(p, new_size + 16);
-    if (!q)
-        return NULL;
-    q[0] = new_size;
-    t->live_bytes += (long long)new_size - (long long)was;
-    t->allocations++;
-    return (char *)q + 16;
-}
-
 /* core.h's promise: a patch set created with an allocator has its reading
  * scratch, its tessellations (scratch and output mesh) and the PN
  * tessellation of such a mesh all go through it, every block freed with the
@@ -793,8 +738,8 @@ static void *track_realloc(void *user, void *ptr, size_t old_size, size_t new_si
 static void test_allocator_everywhere(void **state)
 {
     (void)state;
-    tracking t = {0, 0, 0, 0};
-    geo_allocator a = {track_alloc, track_realloc, track_free, &t};
+    test_tracking t;
+    geo_allocator a = test_tracking_allocator(&t);
     /* one bicubic patch in Newell's indexed format, the indices reversed */
     char text[2048];
     int len = snprintf(text, sizeof text, "1\n");

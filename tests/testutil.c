@@ -38,3 +38,57 @@ geo_mesh *test_make_sphere(int stacks, int slices)
     geo_mesh_drop_attributes(m, GEO_ATTR_NORMAL | GEO_ATTR_UV);
     return m;
 }
+
+static void *track_alloc(void *user, size_t size)
+{
+    test_tracking *t = user;
+    size_t *p = malloc(size + 16);
+    if (!p)
+        return NULL;
+    p[0] = size;
+    t->live_bytes += (long long)size;
+    t->blocks++;
+    t->allocations++;
+    return (char *)p + 16;
+}
+
+static void track_free(void *user, void *ptr, size_t size)
+{
+    test_tracking *t = user;
+    if (!ptr)
+        return;
+    size_t *p = (size_t *)((char *)ptr - 16);
+    if (p[0] != size) {
+        print_message("free of %zu bytes allocated as %zu\n", size, p[0]);
+        t->mismatches++;
+    }
+    t->live_bytes -= (long long)p[0];
+    t->blocks--;
+    free(p);
+}
+
+static void *track_realloc(void *user, void *ptr, size_t old_size, size_t new_size)
+{
+    test_tracking *t = user;
+    if (!ptr)
+        return track_alloc(user, new_size);
+    size_t *p = (size_t *)((char *)ptr - 16);
+    if (p[0] != old_size) {
+        print_message("realloc from %zu bytes allocated as %zu\n", old_size, p[0]);
+        t->mismatches++;
+    }
+    size_t was = p[0];
+    size_t *q = realloc(p, new_size + 16);
+    if (!q)
+        return NULL;
+    q[0] = new_size;
+    t->live_bytes += (long long)new_size - (long long)was;
+    t->allocations++;
+    return (char *)q + 16;
+}
+
+geo_allocator test_tracking_allocator(test_tracking *t)
+{
+    *t = (test_tracking){0, 0, 0, 0};
+    return (geo_allocator){track_alloc, track_realloc, track_free, t};
+}

@@ -18,6 +18,15 @@ const char *test_tmp_path(const char *name, char *buf, size_t size);
 /* A closed, watertight unit sphere (geo's built-in shape, positions only):
  * `slices` around, `stacks` pole to pole. */
 geo_mesh *test_make_sphere(int stacks, int slices);
+/* An allocator that checks core.h's promise: every free and realloc names
+ * the size its block was allocated with (a mismatch is printed and counted),
+ * and live_bytes / blocks return to 0 once everything is freed. */
+typedef struct test_tracking {
+    long long live_bytes, blocks, allocations, mismatches;
+} test_tracking;
+/* Zeroes *t and returns an allocator that reports into it. */
+geo_allocator test_tracking_allocator(test_tracking *t);
+
 /* Asserts the call returned GEO_OK, printing geo_last_error() otherwise. */
 #define assert_geo_ok(call)                                                         \
     do {                                                                            \
