@@ -242,12 +242,22 @@ int cli_read_mesh(const char *command, const char *path, const char *format, boo
     return CLI_EXIT_OK;
 }
 
+/* The library's write warnings (a replaced side file), on stderr. */
+static void print_write_warning(void *user, const char *message)
+{
+    fprintf(stderr, "geo %s: warning: %s\n", (const char *)user, message);
+}
+
 int cli_write_mesh(const char *command, const char *path, const char *format, const geo_mesh *mesh,
                    const geo_write_options *options)
 {
     geo_write_options o = options ? *options : geo_write_options_default();
     if (!o.temp_file_hook)
         o.temp_file_hook = cli_track_temp_file;
+    if (!o.warning_hook) {
+        o.warning_hook = print_write_warning;
+        o.warning_user = (void *)(uintptr_t)command;
+    }
     if (format && !resolve_format(command, "--to", format, &o.format))
         return CLI_EXIT_USAGE;
     if (strcmp(path, "-") == 0 && o.format == GEO_FORMAT_AUTO)

@@ -1,5 +1,6 @@
 /* `geo SUBCOMMAND [options] INPUT... -o OUTPUT` */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <getopt.h>
 #include <signal.h>
 #include <stdio.h>
@@ -93,9 +94,35 @@ static void usage(FILE *out)
             "Exit codes: 0 ok, 1 bad input data, 2 usage error, 3 I/O error, 4 unsupported.\n");
 }
 
-int main(int argc, char **argv)
+/* Every subcommand writes its reports (--json, info, stdout outputs) through
+ * stdio; a write error may only show at the final flush (a full disk, a
+ * closed pipe, /dev/full), so it is checked once here, for all of them:
+ * data that never arrived is an I/O error, exit 3, not success. */
+static int finish_stdout(const char *command, int rc)
 {
-    install_signal_handlers();
+    bool failed = ferror(stdout) != 0;
+    int err = 0;
+    errno = 0;
+    if (fflush(stdout) != 0) {
+        failed = true;
+        err = errno;
+    }
+    if (fclose(stdout) != 0 && !failed) {
+        failed = true;
+        err = errno;
+    }
+    if (!failed || rc != CLI_EXIT_OK)
+        return rc; /* a failed command has said what went wrong (often this very write) */
+    if (err)
+        fprintf(stderr, "geo%s%s: error writing standard output: %s\n", command ? " " : "", command ? command : "",
+                strerror(err));
+    else
+        fprintf(stderr, "geo%s%s: error writing standard output\n", command ? " " : "", command ? command : "");
+    return CLI_EXIT_IO;
+}
+
+static int run(int argc, char **argv)
+{
     if (argc < 2) {
         usage(stderr);
         return CLI_EXIT_USAGE;
@@ -116,4 +143,15 @@ int main(int argc, char **argv)
     fprintf(stderr, "geo: unknown subcommand '%s'\n\n", argv[1]);
     usage(stderr);
     return CLI_EXIT_USAGE;
+}
+
+int main(int argc, char **argv)
+{
+    install_signal_handlers();
+    int rc = run(argc, argv);
+    const char *command = NULL;
+    for (size_t i = 0; argc >= 2 && i < command_count; i++)
+        if (strcmp(argv[1], commands[i]->name) == 0)
+            command = commands[i]->name;
+    return finish_stdout(command, rc);
 }

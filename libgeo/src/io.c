@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 
 #include "geo/io.h"
 #include "internal/draco_io.h"
@@ -148,6 +149,29 @@ geo_status geo_mesh_read_memory(const void *data, size_t size, const char *name,
     return s;
 }
 
+/* The .mtl an OBJ writer puts beside `path` ("<dir>/<stem>.mtl", the rule
+ * of obj.c's mtl_path_for) replaces no existing file unannounced: a file
+ * this write did not produce may be the user's own. */
+static void warn_replaced_mtl(const char *path, const geo_mesh *mesh, const geo_write_options *options)
+{
+    if (!options->warning_hook || !mesh->material_count || options->no_materials)
+        return;
+    char buf[4096];
+    const char *slash = strrchr(path, '/');
+    const char *dot = strrchr(path, '.');
+    size_t stem = (dot && (!slash || dot > slash)) ? (size_t)(dot - path) : strlen(path);
+    if (stem + 5 > sizeof buf)
+        return;
+    memcpy(buf, path, stem);
+    memcpy(buf + stem, ".mtl", 5);
+    struct stat st;
+    if (lstat(buf, &st) != 0)
+        return;
+    char message[4096 + 96];
+    snprintf(message, sizeof message, "%s: replacing an existing file with the material library of %s", buf, path);
+    options->warning_hook(options->warning_user, message);
+}
+
 geo_status geo_mesh_write(const char *path, const geo_mesh *mesh, const geo_write_options *options)
 {
     geo_write_options defaults = geo_write_options_default();
@@ -164,7 +188,11 @@ geo_status geo_mesh_write(const char *path, const geo_mesh *mesh, const geo_writ
     s = geo_output_open_hooked(&out, path, mesh->allocator, options->temp_file_hook, options->temp_file_user);
     if (s)
         return s;
-    const char *final_path = out.temp_path ? path : NULL;
+    /* Only a file of its own gets side files: stdout and written-through
+     * devices or FIFOs are streams (an OBJ there names no .mtl). */
+    const char *final_path = geo_output_is_file(&out) ? path : NULL;
+    if (format == GEO_FORMAT_OBJ && final_path)
+        warn_replaced_mtl(path, mesh, options);
     switch (format) {
     case GEO_FORMAT_OBJ: s = geo_obj_write_stream(out.file, final_path, mesh, options); break;
     case GEO_FORMAT_OFF: s = geo_off_write_stream(out.file, final_path, mesh, options); break;

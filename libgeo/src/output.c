@@ -8,7 +8,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -121,8 +123,127 @@ geo_status geo_output_open(geo_output *out, const char *path, const geo_allocato
 /* Frees the two paths (either may be NULL). */
 static void free_paths(geo_output *out)
 {
-    geo_free(out->allocator, out->final_path, out->path_length + 1);
-    geo_free(out->allocator, out->temp_path, out->path_length + TEMP_EXTRA);
+    if (out->final_path)
+        geo_free(out->allocator, out->final_path, out->path_length + 1);
+    if (out->temp_path)
+        geo_free(out->allocator, out->temp_path, out->path_length + TEMP_EXTRA);
+}
+
+/* The file a chain of symbolic links at `path` ends in (the name itself
+ * when it is no link), into `buf`: a write replaces that file and keeps the
+ * links. A dangling link names the file to create. Only the last component
+ * is followed here; the kernel resolves the directories. 0 or an errno. */
+static int follow_links(const char *path, char *buf, size_t size)
+{
+    if (strlen(path) >= size)
+        return ENAMETOOLONG;
+    strcpy(buf, path);
+    for (int depth = 0; depth < 40; depth++) {
+        struct stat st;
+        if (lstat(buf, &st) != 0 || !S_ISLNK(st.st_mode))
+            return 0;
+        char target[4096];
+        ssize_t n = readlink(buf, target, sizeof target - 1);
+        if (n < 0)
+            return errno;
+        target[n] = '\0';
+        if (target[0] == '/') {
+            if ((size_t)n >= size)
+                return ENAMETOOLONG;
+            memcpy(buf, target, (size_t)n + 1);
+            continue;
+        }
+        /* relative to the link's own directory */
+        const char *base = base_of(buf);
+        size_t dir = (size_t)(base - buf);
+        if (dir + (size_t)n >= size)
+            return ENAMETOOLONG;
+        memmove(buf + dir, target, (size_t)n + 1);
+    }
+    return ELOOP;
+}
+
+/* A Unix socket is written through by connecting to it (open() cannot). */
+static int connect_socket(const char *path)
+{
+    struct sockaddr_un addr;
+    memset(&addr, 0, sizeof addr);
+    addr.sun_family = AF_UNIX;
+    if (strlen(path) >= sizeof addr.sun_path) {
+        errno = ENAMETOOLONG;
+        return -1;
+    }
+    strcpy(addr.sun_path, path);
+    int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (fd < 0)
+        return -1;
+    if (connect(fd, (const struct sockaddr *)&addr, sizeof addr) != 0) {
+        int err = errno;
+        close(fd);
+        errno = err;
+        return -1;
+    }
+    return fd;
+}
+
+/* An existing output that is not a regular file (a device, a FIFO, a
+ * socket; a directory fails to open) is written through, never replaced:
+ * replacing /dev/null by a file, or a pipe a reader waits on, destroys what
+ * the user named. There is no temp file, so nothing to rename. */
+static geo_status open_direct(geo_output *out, const char *path, const struct stat *st)
+{
+    int fd = S_ISSOCK(st->st_mode) ? connect_socket(path) : open(path, O_WRONLY | O_CLOEXEC | O_NOCTTY);
+    if (fd < 0)
+        return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    out->file = fdopen(fd, "wb");
+    if (!out->file) {
+        int err = errno;
+        close(fd);
+        return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", path, strerror(err));
+    }
+    out->direct = true;
+    size_t len = strlen(path);
+    out->final_path = geo_alloc(out->allocator, len + 1); /* for messages; NULL: "<output>" */
+    if (out->final_path) {
+        memcpy(out->final_path, path, len + 1);
+        out->path_length = len;
+    }
+    return GEO_OK;
+}
+
+/* The mode a new file gets from open(…, 0666): 0666 & ~umask. The umask is
+ * read from /proc (umask() can only be read by changing it, which would race
+ * with other threads creating files); without /proc, 0644. */
+static mode_t new_file_mode(void)
+{
+    mode_t mask = 022;
+    FILE *f = fopen("/proc/self/status", "re");
+    if (f) {
+        char line[256];
+        while (fgets(line, sizeof line, f))
+            if (strncmp(line, "Umask:", 6) == 0) {
+                mask = (mode_t)strtoul(line + 6, NULL, 8) & 0777;
+                break;
+            }
+        fclose(f);
+    }
+    return 0666 & ~mask;
+}
+
+/* Gives the temp file (created 0600, so nobody else reads it half-written)
+ * the mode and, where allowed, the owner the target will have: an existing
+ * file's own, or a new file's 0666 & ~umask. Called before it gets its
+ * final name. */
+static void set_final_mode(int fd, const char *final_path)
+{
+    struct stat st;
+    if (stat(final_path, &st) == 0 && S_ISREG(st.st_mode)) {
+        if (st.st_uid != geteuid() || st.st_gid != getegid())
+            (void)!fchown(fd, st.st_uid, st.st_gid); /* best effort: only root may give a file away */
+        fchmod(fd, st.st_mode & 07777);             /* after fchown, which clears set-id bits */
+    } else {
+        fchmod(fd, new_file_mode());
+    }
 }
 
 geo_status geo_output_open_hooked(geo_output *out, const char *path, const geo_allocator *allocator,
@@ -136,7 +257,14 @@ geo_status geo_output_open_hooked(geo_output *out, const char *path, const geo_a
         out->file = stdout;
         return GEO_OK;
     }
-    size_t len = strlen(path);
+    struct stat st;
+    if (stat(path, &st) == 0 && !S_ISREG(st.st_mode))
+        return open_direct(out, path, &st);
+    char target[4096];
+    int err = follow_links(path, target, sizeof target);
+    if (err)
+        return geo_fail(GEO_ERR_IO, "%s: cannot create: %s", path, strerror(err));
+    size_t len = strlen(target);
     out->path_length = len;
     out->final_path = geo_alloc(allocator, len + 1);
     out->temp_path = geo_alloc(allocator, len + TEMP_EXTRA);
@@ -145,24 +273,21 @@ geo_status geo_output_open_hooked(geo_output *out, const char *path, const geo_a
         memset(out, 0, sizeof *out);
         return geo_fail_oom();
     }
-    memcpy(out->final_path, path, len + 1);
+    memcpy(out->final_path, target, len + 1);
     out->temp_path[0] = '\0';
-    int fd = open_unnamed(path);
+    int fd = open_unnamed(target);
     out->unnamed = fd >= 0;
     if (fd < 0)
-        fd = open_named(out, path, len + TEMP_EXTRA);
+        fd = open_named(out, target, len + TEMP_EXTRA);
     if (fd < 0) {
-        int err = errno;
+        err = errno;
         free_paths(out);
         memset(out, 0, sizeof *out);
         return geo_fail(GEO_ERR_IO, "%s: cannot create: %s", path, strerror(err));
     }
-    /* The temp file is 0600; give it the target's mode, or the usual 0644. */
-    struct stat st;
-    fchmod(fd, stat(path, &st) == 0 ? (st.st_mode & 07777) : 0644);
     out->file = fdopen(fd, "wb");
     if (!out->file) {
-        int err = errno;
+        err = errno;
         close(fd);
         if (!out->unnamed) {
             unlink(out->temp_path);
@@ -174,6 +299,8 @@ geo_status geo_output_open_hooked(geo_output *out, const char *path, const geo_a
     }
     return GEO_OK;
 }
+
+bool geo_output_is_file(const geo_output *out) { return out->temp_path != NULL; }
 
 /* Gives the unnamed file the name temp_path (a fresh one if that is taken). */
 static int link_unnamed(geo_output *out)
@@ -252,18 +379,25 @@ static void remove_stale_temps(const char *path)
 
 geo_status geo_output_commit(geo_output *out)
 {
-    const char *name = out->final_path ? out->final_path : "<stdout>";
+    const char *name = out->final_path ? out->final_path : out->direct ? "<output>" : "<stdout>";
     int failed = ferror(out->file);
     int err = failed ? EIO : 0;
     if (fflush(out->file) != 0 && !failed) {
         failed = 1;
         err = errno;
     }
-    if (out->temp_path) {
+    if (out->direct) {
+        if (fclose(out->file) != 0 && !failed) {
+            failed = 1;
+            err = errno;
+        }
+    } else if (out->temp_path) {
         if (!failed && fsync(fileno(out->file)) != 0 && errno != EINVAL) {
             failed = 1;
             err = errno;
         }
+        if (!failed)
+            set_final_mode(fileno(out->file), out->final_path);
         bool named = !out->unnamed;
         if (!failed && out->unnamed) {
             err = link_unnamed(out);
@@ -300,7 +434,9 @@ geo_status geo_output_commit(geo_output *out)
 
 void geo_output_abort(geo_output *out)
 {
-    if (out->temp_path) {
+    if (out->direct) {
+        fclose(out->file);
+    } else if (out->temp_path) {
         fclose(out->file);
         if (!out->unnamed) {
             unlink(out->temp_path);

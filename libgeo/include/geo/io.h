@@ -71,6 +71,10 @@ geo_status geo_mesh_read_memory(const void *data, size_t size, const char *name,
  * can remove it. Called on the writing thread. */
 typedef void (*geo_temp_file_hook)(void *user, const char *temp_path);
 
+/* Told each warning of a write (a side file such as an OBJ's .mtl replacing
+ * an existing file), as "path: message"; the library never prints. */
+typedef void (*geo_write_warning_hook)(void *user, const char *message);
+
 typedef struct geo_write_options {
     geo_format format;           /* 0: from the extension */
     bool binary;                 /* PLY, STL: binary instead of ASCII */
@@ -79,11 +83,15 @@ typedef struct geo_write_options {
     bool no_materials;           /* OBJ: write no .mtl file nor usemtl */
     geo_temp_file_hook temp_file_hook; /* may be NULL */
     void *temp_file_user;
+    geo_write_warning_hook warning_hook; /* may be NULL: warnings are dropped */
+    void *warning_user;
 } geo_write_options;
 geo_write_options geo_write_options_default(void);
 
 /* Writes a mesh atomically (or to stdout for "-"). OBJ with materials also
- * writes `<basename>.mtl` beside it. */
+ * writes `<basename>.mtl` beside it; replacing an existing file there is
+ * reported through options->warning_hook. An existing device, FIFO or socket
+ * is written through (and gets no .mtl); a symbolic link is followed. */
 geo_status geo_mesh_write(const char *path, const geo_mesh *mesh, const geo_write_options *options);
 
 /* Parses an MTL file's text, appending its materials to `mesh`. */

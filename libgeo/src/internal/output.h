@@ -8,6 +8,16 @@
  * O_TMPFILE, or with GEO_OUTPUT_NAMED_TEMP=1 in the environment (how the
  * tests reach this path), it is a named file from the start.
  *
+ * Targets: an existing output that is not a regular file (a character or
+ * block device, a FIFO, a socket) is written through directly, with no temp
+ * file and no rename, so /dev/null stays a device and a FIFO's reader gets
+ * the data; its write errors (ENOSPC on /dev/full) are the commit's. A
+ * symbolic link is followed (every link of the chain, a dangling one naming
+ * the file to create) and the file it ends in is replaced, the temp file in
+ * that file's directory; the link stays. The temp file is created 0600 and
+ * given, before it gets its final name, an existing target's mode (and owner,
+ * where allowed) or a new file's 0666 & ~umask.
+ *
  * Temporary names are DIR/.BASE.geo-tmp-PID-N for the target DIR/BASE (BASE
  * cut to 200 bytes, so the name fits NAME_MAX).
  * Policy: a failed write (any error up to and including the rename) removes
@@ -34,6 +44,7 @@ typedef struct geo_output {
     char *temp_path;  /* the temporary file's name (not yet linked while `unnamed`); NULL for stdout */
     char *final_path;
     bool unnamed;     /* O_TMPFILE: no directory entry until commit */
+    bool direct;      /* an existing device, FIFO or socket: written through, no temp file */
     geo_temp_file_hook hook;
     void *hook_user;
     const geo_allocator *allocator; /* of the two paths */
@@ -46,6 +57,10 @@ geo_status geo_output_open(geo_output *out, const char *path, const geo_allocato
 /* As geo_output_open, telling `hook` (may be NULL) the temp file's name. */
 geo_status geo_output_open_hooked(geo_output *out, const char *path, const geo_allocator *allocator,
                                   geo_temp_file_hook hook, void *user);
+/* True when the output is a file of its own name (a temp file to be renamed):
+ * false for stdout and for written-through devices, FIFOs and sockets, which
+ * get no side files (an OBJ's .mtl). */
+bool geo_output_is_file(const geo_output *out);
 /* Flushes, syncs, closes and renames; on any failure removes the temp file. */
 geo_status geo_output_commit(geo_output *out);
 /* Closes and removes the temp file (after an error while writing). */
