@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "internal/float_text.h"
+#include "internal/int_text.h"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define SCALE 5
@@ -327,6 +328,59 @@ static void test_format_round_trip(void **state)
     }
 }
 
+/* The checked integer parse: every digit string either is its value or is
+ * reported as overflowing, never wrapped modulo 2^64. */
+static void test_parse_integers(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *text;
+        geo_int_result u, s;
+        uint64_t uv;
+        int64_t sv;
+    } cases[] = {
+        {"0", GEO_INT_OK, GEO_INT_OK, 0, 0},
+        {"+7", GEO_INT_OK, GEO_INT_OK, 7, 7},
+        {"-7", GEO_INT_MALFORMED, GEO_INT_OK, 0, -7},
+        {"0018", GEO_INT_OK, GEO_INT_OK, 18, 18},
+        {"9223372036854775807", GEO_INT_OK, GEO_INT_OK, INT64_MAX, INT64_MAX},
+        {"9223372036854775808", GEO_INT_OK, GEO_INT_OVERFLOW, UINT64_C(9223372036854775808), 0},
+        {"-9223372036854775808", GEO_INT_MALFORMED, GEO_INT_OK, 0, INT64_MIN},
+        {"-9223372036854775809", GEO_INT_MALFORMED, GEO_INT_OVERFLOW, 0, 0},
+        {"18446744073709551615", GEO_INT_OK, GEO_INT_OVERFLOW, UINT64_MAX, 0},
+        {"18446744073709551616", GEO_INT_OVERFLOW, GEO_INT_OVERFLOW, 0, 0},
+        {"18446744073709551619", GEO_INT_OVERFLOW, GEO_INT_OVERFLOW, 0, 0},
+        {"99999999999999999999999999", GEO_INT_OVERFLOW, GEO_INT_OVERFLOW, 0, 0},
+        {"", GEO_INT_MALFORMED, GEO_INT_MALFORMED, 0, 0},
+        {"+", GEO_INT_MALFORMED, GEO_INT_MALFORMED, 0, 0},
+        {"-+1", GEO_INT_MALFORMED, GEO_INT_MALFORMED, 0, 0},
+        {"x1", GEO_INT_MALFORMED, GEO_INT_MALFORMED, 0, 0},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        const char *t = cases[i].text, *end = t + strlen(t), *next;
+        uint64_t u = 12345;
+        int64_t v = 12345;
+        geo_int_result r = geo_parse_uint64(t, end, &u, &next);
+        if (r != cases[i].u || (r == GEO_INT_OK && (u != cases[i].uv || next != end)))
+            fail_msg("uint64 '%s': result %d value %llu", t, (int)r, (unsigned long long)u);
+        if (r == GEO_INT_OVERFLOW && next != end)
+            fail_msg("uint64 '%s': overflow stops before the end of the number", t);
+        r = geo_parse_int64(t, end, &v, &next);
+        if (r != cases[i].s || (r == GEO_INT_OK && (v != cases[i].sv || next != end)))
+            fail_msg("int64 '%s': result %d value %lld", t, (int)r, (long long)v);
+    }
+    /* the end pointer bounds the scan, and a non-digit ends the number */
+    const char *t = "123456", *next;
+    uint64_t u;
+    assert_int_equal(geo_parse_uint64(t, t + 3, &u, &next), GEO_INT_OK);
+    assert_int_equal(u, 123);
+    assert_ptr_equal(next, t + 3);
+    t = "42/7";
+    assert_int_equal(geo_parse_uint64(t, t + 4, &u, &next), GEO_INT_OK);
+    assert_int_equal(u, 42);
+    assert_ptr_equal(next, t + 2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -335,6 +389,7 @@ int main(void)
         cmocka_unit_test(test_parse_halfway_cases),
         cmocka_unit_test(test_parse_ignores_locale),
         cmocka_unit_test(test_format_round_trip),
+        cmocka_unit_test(test_parse_integers),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

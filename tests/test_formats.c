@@ -1091,6 +1091,64 @@ static void test_cgal_data(void **state)
     }
 }
 
+/* Integers past 64 bits are errors with file:line, never values modulo 2^64:
+ * 18446744073709551616 once read as 0 and 18446744073709551619 as 3. */
+static void test_integer_overflow(void **state)
+{
+    (void)state;
+    expect_failure(TEXT("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 18446744073709551616\n"), "index.off",
+                   GEO_ERR_INVALID_DATA, "index.off:6: vertex index out of range");
+    expect_failure(TEXT("OFF\n18446744073709551619 0 0\n0 0 0\n1 0 0\n0 1 0\n"), "nv.off", GEO_ERR_INVALID_DATA,
+                   "nv.off:2: vertex count out of range");
+    expect_failure(TEXT("18446744073709551619 1 0\n0 0 0\n"), "bare.off", GEO_ERR_INVALID_DATA,
+                   "bare.off:1: vertex count out of range");
+    expect_failure(TEXT("OFF\n3 18446744073709551617 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), "nf.off",
+                   GEO_ERR_INVALID_DATA, "nf.off:2: face count out of range");
+    expect_failure(TEXT("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n18446744073709551619 0 1 2\n"), "corners.off",
+                   GEO_ERR_INVALID_DATA, "corners.off:6: face corner count out of range");
+    expect_failure(TEXT("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                        "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                        "0 0 0\n1 0 0\n0 1 0\n3 0 1 18446744073709551616\n"),
+                   "index.ply", GEO_ERR_INVALID_DATA, "index.ply:13: vertex index out of range");
+    expect_failure(TEXT("ply\nformat ascii 1.0\nelement vertex 18446744073709551619\nproperty float x\n"
+                        "property float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n"),
+                   "count.ply", GEO_ERR_INVALID_DATA, "count.ply:3: element count out of range");
+    expect_failure(TEXT("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                        "property float z\nelement face 18446744073709551617\nproperty list uchar int "
+                        "vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+                   "faces.ply", GEO_ERR_INVALID_DATA, "faces.ply:7: element count out of range");
+    /* the largest values still parse (and fail only on their meaning) */
+    expect_failure(TEXT("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9223372036854775807\n"), "max.off",
+                   GEO_ERR_INVALID_DATA, "max.off:6:");
+}
+
+/* What a truncated binary file is, with a byte offset rather than "line 0". */
+static void test_binary_messages(void **state)
+{
+    (void)state;
+    unsigned char header[80];
+    memset(header, 0, sizeof header);
+    expect_failure((const char *)header, sizeof header, "header.stl", GEO_ERR_INVALID_DATA,
+                   "header.stl: 80 bytes of binary data: a binary STL cut short");
+    memcpy(header, "solid x", 7);
+    expect_failure((const char *)header, sizeof header, "solid80.stl", GEO_ERR_INVALID_DATA, "binary STL cut short");
+    expect_failure(TEXT("hello"), "text.stl", GEO_ERR_INVALID_DATA, "text.stl:1: expected 'solid', got 'hello'");
+    /* binary OFF, homogeneous (big-endian counts 3 1 0, then x y z w per
+     * vertex): vertex 0 has w = 0, reported at its byte offset */
+    unsigned char off[12 + 12 + 48 + 20];
+    memset(off, 0, sizeof off);
+    memcpy(off, "4OFF BINARY\n", 12);
+    off[15] = 3;
+    off[19] = 1;
+    for (int v = 1; v < 3; v++)
+        memcpy(off + 24 + 16 * v + 12, "\x3f\x80\x00\x00", 4); /* w = 1.0f */
+    off[72 + 3] = 3;
+    off[72 + 11] = 1;
+    off[72 + 15] = 2;
+    expect_failure((const char *)off, sizeof off, "w0.off", GEO_ERR_INVALID_DATA,
+                   "w0.off: byte 24: vertex 0 has homogeneous coordinate w = 0");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1099,6 +1157,8 @@ int main(void)
         cmocka_unit_test(test_stl_detection_and_counts),
         cmocka_unit_test(test_huge_counts_fail_fast),
         cmocka_unit_test(test_bad_indices_and_numbers),
+        cmocka_unit_test(test_integer_overflow),
+        cmocka_unit_test(test_binary_messages),
         cmocka_unit_test(test_truncated_files),
         cmocka_unit_test(test_mutated_inputs),
         cmocka_unit_test(test_off_variants),

@@ -26,6 +26,7 @@
 #include <string.h>
 
 #include "internal/float_text.h"
+#include "internal/int_text.h"
 
 /* ---- parsing ------------------------------------------------------------ */
 
@@ -607,4 +608,48 @@ int geo_format_float(char *buf, float value)
     }
     *p = '\0';
     return (int)(p - buf);
+}
+
+/* ---- integers (internal/int_text.h) ------------------------------------- */
+
+geo_int_result geo_parse_uint64(const char *p, const char *end, uint64_t *out, const char **next)
+{
+    if (p < end && *p == '+')
+        p++;
+    if (p >= end || !is_digit(*p)) {
+        *next = p;
+        return GEO_INT_MALFORMED;
+    }
+    uint64_t v = 0;
+    bool overflow = false;
+    for (; p < end && is_digit(*p); p++) {
+        unsigned d = (unsigned)(*p - '0');
+        if (v > (UINT64_MAX - d) / 10)
+            overflow = true; /* keep scanning: *next ends the whole number */
+        else
+            v = v * 10 + d;
+    }
+    *next = p;
+    if (overflow)
+        return GEO_INT_OVERFLOW;
+    *out = v;
+    return GEO_INT_OK;
+}
+
+geo_int_result geo_parse_int64(const char *p, const char *end, int64_t *out, const char **next)
+{
+    bool negative = p < end && *p == '-';
+    if (negative && p + 1 < end && p[1] == '+') {
+        *next = p + 1;
+        return GEO_INT_MALFORMED; /* "-+5" */
+    }
+    uint64_t v;
+    geo_int_result r = geo_parse_uint64(negative ? p + 1 : p, end, &v, next);
+    if (r)
+        return r;
+    uint64_t limit = negative ? (uint64_t)INT64_MAX + 1 : (uint64_t)INT64_MAX;
+    if (v > limit)
+        return GEO_INT_OVERFLOW;
+    *out = !negative ? (int64_t)v : v > (uint64_t)INT64_MAX ? INT64_MIN : -(int64_t)v;
+    return GEO_INT_OK;
 }

@@ -13,6 +13,7 @@
 #include "internal/alloc.h"
 #include "internal/float_text.h"
 #include "internal/format_io.h"
+#include "internal/int_text.h"
 
 /* Large enough that binary readers issue few reads, small enough that a
  * streamed file does not double the reader's memory. */
@@ -288,24 +289,19 @@ bool geo_token_double(const geo_token *tok, double *out)
 
 bool geo_token_int64(const geo_token *tok, int64_t *out)
 {
-    const char *p = tok->text, *end = p + tok->length;
-    bool negative = false;
-    if (p < end && (*p == '-' || *p == '+'))
-        negative = *p++ == '-';
-    if (p == end)
+    const char *end = tok->text + tok->length, *next;
+    int64_t v;
+    if (geo_parse_int64(tok->text, end, &v, &next) != GEO_INT_OK || next != end)
         return false;
-    uint64_t v = 0;
-    for (; p < end; p++) {
-        if (*p < '0' || *p > '9')
-            return false;
-        if (v > (UINT64_C(1) << 62))
-            return false;
-        v = v * 10 + (uint64_t)(*p - '0');
-    }
-    if (v > (uint64_t)INT64_MAX)
-        return false;
-    *out = negative ? -(int64_t)v : (int64_t)v;
+    *out = v;
     return true;
+}
+
+bool geo_token_int_overflows(const geo_token *tok)
+{
+    const char *end = tok->text + tok->length, *next;
+    int64_t v;
+    return geo_parse_int64(tok->text, end, &v, &next) == GEO_INT_OVERFLOW && next == end;
 }
 
 const char *geo_token_quote(const geo_token *tok, char *buf, size_t size)
@@ -335,6 +331,9 @@ geo_status geo_token_fail(const geo_source *src, const geo_token *tok, const cha
         p++;
     if (p < end && (*p == 'n' || *p == 'N' || *p == 'i' || *p == 'I'))
         return geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: %s must be a finite number, got %s", src->name,
+                        (unsigned long long)tok->line, expected, quoted);
+    if (geo_token_int_overflows(tok))
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: %s out of range: %s (past a 64-bit integer)", src->name,
                         (unsigned long long)tok->line, expected, quoted);
     double d;
     if (geo_token_double(tok, &d) && (d > FLT_MAX || d < -FLT_MAX))

@@ -55,10 +55,20 @@ static bool parse_keyword(const geo_token *tok, off_layout *l)
     return end - p == 3 && memcmp(p, "OFF", 3) == 0;
 }
 
+/* "name:LINE" for text, "name: byte OFFSET" for binary OFF (which has no
+ * lines: a "name:0:" would point nowhere). */
+static const char *location(char *buf, size_t size, const geo_source *src, bool binary, uint64_t at)
+{
+    snprintf(buf, size, binary ? "%s: byte %llu" : "%s:%llu", src->name, (unsigned long long)at);
+    return buf;
+}
+
+/* `at`: the vertex's line (text) or byte offset (binary). */
 static geo_status store_vertex(geo_source *src, const off_layout *l, geo_mesh *mesh, uint32_t v,
-                               const float *vals, uint32_t count, uint64_t line, geo_read_stats *stats,
+                               const float *vals, uint32_t count, uint64_t at, geo_read_stats *stats,
                                uint32_t *extra_warnings)
 {
+    char where[4200];
     uint32_t need = off_vertex_values(l);
     uint32_t k = 0;
     float *pos = mesh->positions + (size_t)v * 3;
@@ -68,13 +78,13 @@ static geo_status store_vertex(geo_source *src, const off_layout *l, geo_mesh *m
     if (l->homogeneous) {
         float w = vals[k++];
         if (w == 0.0f)
-            return geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: vertex %u has homogeneous coordinate w = 0",
-                            src->name, (unsigned long long)line, v);
+            return geo_fail(GEO_ERR_INVALID_DATA, "%s: vertex %u has homogeneous coordinate w = 0",
+                            location(where, sizeof where, src, l->binary, at), v);
         for (uint32_t i = 0; i < 3; i++)
             pos[i] /= w;
         if (!isfinite(pos[0]) || !isfinite(pos[1]) || !isfinite(pos[2]))
-            return geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: vertex %u: x/w overflows", src->name,
-                            (unsigned long long)line, v);
+            return geo_fail(GEO_ERR_INVALID_DATA, "%s: vertex %u: x/w overflows",
+                            location(where, sizeof where, src, l->binary, at), v);
     }
     if (l->normals) {
         memcpy(mesh->normals + (size_t)v * 3, vals + k, 12);
@@ -104,8 +114,8 @@ static geo_status store_vertex(geo_source *src, const off_layout *l, geo_mesh *m
         k += 2;
     }
     if (extra > 0 && (*extra_warnings)++ == 0)
-        geo_read_warn(stats, "%s:%llu: extra values after vertex %u ignored", src->name,
-                      (unsigned long long)line, v);
+        geo_read_warn(stats, "%s: extra values after vertex %u ignored",
+                      location(where, sizeof where, src, l->binary, at), v);
     return GEO_OK;
 }
 
@@ -275,7 +285,7 @@ static geo_status read_binary_body(geo_source *src, off_layout *l, geo_mesh *mes
                 return geo_fail(GEO_ERR_INVALID_DATA, "%s: byte %llu: vertex %d has a non-finite value",
                                 src->name, (unsigned long long)at, v);
         }
-        if ((s = store_vertex(src, l, mesh, (uint32_t)v, vals, need, 0, stats, &extra_warnings)))
+        if ((s = store_vertex(src, l, mesh, (uint32_t)v, vals, need, at, stats, &extra_warnings)))
             return s;
     }
     uint32_t coloured = 0;
@@ -341,6 +351,10 @@ geo_status geo_off_read_stream(FILE *in, const char *name, const geo_read_option
     if (!parse_keyword(&tok, &layout)) {
         int64_t probe;
         if (!geo_token_int64(&tok, &probe)) {
+            if (geo_token_int_overflows(&tok)) {
+                s = geo_token_fail(&src, &tok, "vertex count");
+                goto done;
+            }
             char q[48];
             s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: not an OFF file (header %s)", name,
                          (unsigned long long)tok.line, geo_token_quote(&tok, q, sizeof q));

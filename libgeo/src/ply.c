@@ -213,6 +213,8 @@ static geo_status read_header(ply_reader *r)
         } else if (word_is(w[0], n[0], "element")) {
             geo_token t = {w[count > 2 ? 2 : 0], n[count > 2 ? 2 : 0], line};
             int64_t c;
+            if (count == 3 && geo_token_int_overflows(&t))
+                return header_fail(r, line, "element count out of range (past a 64-bit integer):", w[2], n[2]);
             if (count != 3 || !geo_token_int64(&t, &c) || c < 0)
                 return header_fail(r, line, "malformed element line", NULL, 0);
             geo_status s = add_element(r, w[1], n[1], (uint64_t)c, line);

@@ -332,6 +332,26 @@ static bool looks_binary(geo_source *src)
     return size >= 84;
 }
 
+/* Under 84 bytes with binary bytes (control characters), or an 80..83-byte
+ * file that does not start with "solid": what is left of a binary STL, which
+ * the ASCII reader would report as "expected 'solid', got '????'". */
+static bool short_binary(geo_source *src)
+{
+    uint64_t size = geo_source_remaining(src);
+    if (size >= 84)
+        return false;
+    size_t have = geo_source_need(src, 84);
+    const unsigned char *p = src->buf + src->pos;
+    for (size_t k = 0; k < have; k++)
+        if (p[k] < 9 || (p[k] > 13 && p[k] < 32) || p[k] == 127)
+            return true;
+    size_t i = 0;
+    while (i < have && (p[i] == ' ' || p[i] == '\t' || p[i] == '\r' || p[i] == '\n'))
+        i++;
+    geo_token t = {(const char *)p + i, 5, 1};
+    return size >= 80 && !(have - i >= 5 && geo_token_is_nocase(&t, "solid"));
+}
+
 geo_status geo_stl_read_stream(FILE *in, const char *name, const geo_read_options *options, geo_mesh *mesh,
                                geo_read_stats *stats)
 {
@@ -343,6 +363,11 @@ geo_status geo_stl_read_stream(FILE *in, const char *name, const geo_read_option
         s = geo_fail(GEO_ERR_INVALID_DATA, "%s: empty file", name);
     else if (looks_binary(&src))
         s = read_binary(&src, mesh, stats);
+    else if (short_binary(&src))
+        s = geo_fail(GEO_ERR_INVALID_DATA,
+                     "%s: %llu bytes of binary data: a binary STL cut short (it needs an 80-byte header and a "
+                     "4-byte triangle count, 84 bytes at least) or not an STL file",
+                     name, (unsigned long long)geo_source_remaining(&src));
     else
         s = read_ascii(&src, mesh, stats);
     if (stats) {

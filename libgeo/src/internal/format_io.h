@@ -94,6 +94,9 @@ bool geo_token_is_nocase(const geo_token *tok, const char *word);     /* ASCII c
 bool geo_token_float(const geo_token *tok, float *out);
 bool geo_token_double(const geo_token *tok, double *out);
 bool geo_token_int64(const geo_token *tok, int64_t *out);
+/* True when the token is a whole decimal integer past int64 (so messages say
+ * "out of range" rather than "expected"). */
+bool geo_token_int_overflows(const geo_token *tok);
 /* Fails with "name:line: expected EXPECTED, got 'token'" (or a message
  * saying the number is not finite / out of range when that is the cause). */
 geo_status geo_token_fail(const geo_source *src, const geo_token *tok, const char *expected);
