@@ -113,17 +113,17 @@ static int run(int argc, char **argv)
             continue;
         switch (c) {
         case O_SEGMENTS:
-            if (!cli_parse_uint("shape", "--segments", optarg, 1, UINT32_MAX, &o.segments))
+            if (!cli_parse_uint("shape", "--segments", optarg, 1, GEO_SHAPE_MAX_SEGMENTS, &o.segments))
                 return CLI_EXIT_USAGE;
             given |= USE_SEGMENTS;
             break;
         case O_RINGS:
-            if (!cli_parse_uint("shape", "--rings", optarg, 1, UINT32_MAX, &o.rings))
+            if (!cli_parse_uint("shape", "--rings", optarg, 1, GEO_SHAPE_MAX_SEGMENTS, &o.rings))
                 return CLI_EXIT_USAGE;
             given |= USE_RINGS;
             break;
         case O_LEVEL:
-            if (!cli_parse_uint("shape", "--level", optarg, 0, UINT32_MAX - 1, &o.level))
+            if (!cli_parse_uint("shape", "--level", optarg, 0, GEO_SHAPE_MAX_LEVEL, &o.level))
                 return CLI_EXIT_USAGE;
             if (o.level == 0)
                 o.level = GEO_SHAPE_LEVEL_ZERO;
@@ -194,6 +194,11 @@ static int run(int argc, char **argv)
 
     geo_mesh *mesh;
     geo_status s = geo_shape_create(kind, &o, &mesh);
+    /* A shape reads no data: a vertex count over the limit comes from the
+     * option values alone, so it is a usage error like any out-of-range
+     * value (README, exit codes), found before anything is allocated. */
+    if (s == GEO_ERR_LIMIT)
+        return cli_usage_error("shape", "%s", geo_last_error());
     if (s)
         return cli_fail("shape", s);
     int rc = cli_write_mesh("shape", output, io.to, mesh, NULL);

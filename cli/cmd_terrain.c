@@ -310,6 +310,32 @@ static int parse(int argc, char **argv, terrain_args *a)
             return cli_usage_error(cmd, "%s: beta %g (--beta, or 2 * --roughness + 2) outside [2, %g]",
                                    geo_terrain_method_name(a->gen.method), (double)beta, (double)max);
     }
+    /* The size the method will use, and the field it needs, are known now:
+     * a size past the maximum or the memory limit is a bad option value
+     * (exit 2 here), not a failure after the work has started. */
+    uint32_t requested = a->gen.size ? a->gen.size
+                         : (a->gen.method == GEO_TERRAIN_DIAMOND_SQUARE || a->gen.method == GEO_TERRAIN_MIDPOINT)
+                             ? 257u
+                             : 256u;
+    uint32_t size = geo_terrain_valid_size(a->gen.method, requested);
+    if (size != requested && a->gen.reject_bad_size)
+        return cli_usage_error(cmd, "--size %u: %s needs another size (see --help) and --strict-size is given",
+                               requested, geo_terrain_method_name(a->gen.method));
+    if (size > GEO_TERRAIN_MAX_SIZE)
+        return cli_usage_error(cmd, "--size %u: %s needs %u, over the largest size %u", requested,
+                               geo_terrain_method_name(a->gen.method), size, GEO_TERRAIN_MAX_SIZE);
+    uint64_t rows = a->gen.method == GEO_TERRAIN_MIDPOINT ? 1 : size;
+    uint64_t bytes = (uint64_t)size * rows * sizeof(float) * (a->gen.method == GEO_TERRAIN_SQUARE_SQUARE ? 2 : 1);
+    if (bytes > a->gen.memory_limit)
+        return cli_usage_error(cmd, "--size %u needs at least %llu MiB, over the --memory-limit of %u MiB", size,
+                               (unsigned long long)(bytes >> 20), mem);
+    if (a->lod && a->gen.method != GEO_TERRAIN_MIDPOINT) {
+        /* the rule lod_field applies to the generated field, known now */
+        uint32_t p = (a->patch ? a->patch : 33) - 1;
+        if ((size - 1) % p != 0 && !(is_periodic(a) && size % p == 0))
+            return cli_usage_error(cmd, "--lod-eye: the LOD mesh needs a size of k*%u + 1 (e.g. 2^n + 1), got %u", p,
+                                   size);
+    }
     if (a->gen.method == GEO_TERRAIN_MIDPOINT && (a->mesh || a->erode))
         return cli_usage_error(cmd, "midpoint makes a 1D profile: no --mesh or --erode");
     if (a->output && geo_image_format_from_path(a->output) == GEO_IMAGE_AUTO)

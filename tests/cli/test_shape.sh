@@ -77,7 +77,9 @@ PY
 # Standard output.
 "$GEO" shape icosphere --level 1 -o - --format obj | grep -c '^f ' | grep -qx 80
 
-# Usage errors exit 2, limits exit 1; there is a message and nothing is written.
+# Usage errors exit 2, and so do sizes past a limit: a shape reads no data, so
+# only its option values can ask for too much (README, exit codes); there is a
+# message and nothing is written.
 expect() {
     local want=$1 out=$2; shift 2
     set +e
@@ -97,9 +99,9 @@ expect 2 bad6.obj torus --major 1 --minor 1
 expect 2 bad7.obj box --size 1,2
 expect 2 bad8.obj cylinder --radius nan
 expect 2 bad9.obj sphere --frobnicate
-expect 1 big1.obj sphere --segments 100000 --rings 100000
-expect 1 big2.obj icosphere --level 12
-expect 1 big3.obj torus --segments 4000000000
+expect 2 big1.obj sphere --segments 100000 --rings 100000
+expect 2 big2.obj icosphere --level 12
+expect 2 big3.obj torus --segments 4000000000
 grep -q "exceed" "$dir/big1.obj.err"
 set +e
 "$GEO" shape sphere 2>/dev/null; rc=$?

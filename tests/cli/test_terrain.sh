@@ -100,7 +100,7 @@ set +e
 "$GEO" terrain --method diamond-square --size 100 --strict-size -o "$dir/x3.png" 2>/dev/null; rc=$?
 [ $rc -eq 2 ] || { echo "strict size: exit $rc"; exit 1; }
 "$GEO" terrain --method fft --size 40000 -o "$dir/x4.png" 2>"$dir/err.txt"; rc=$?
-[ $rc -eq 1 ] || { echo "memory limit: exit $rc"; exit 1; }
+[ $rc -eq 2 ] || { echo "memory limit (a bad --size for it, found at parse time): exit $rc"; exit 1; }
 grep -q "limit" "$dir/err.txt"
 "$GEO" terrain --method fft --beta nan -o "$dir/x5.png" 2>/dev/null; rc=$?
 [ $rc -eq 2 ] || { echo "nan beta: exit $rc"; exit 1; }
