@@ -127,6 +127,7 @@ set_tests_properties(test_terrain_o0 PROPERTIES TIMEOUT 900)
 
 set(GEO_CLI_TESTS
   test_bsp
+  test_checked_input
   test_compress
   test_curve
   test_demo
@@ -136,6 +137,7 @@ set(GEO_CLI_TESTS
   test_identity
   test_install
   test_layers
+  test_output_targets
   test_output_temp
   test_render
   test_shape
