@@ -84,20 +84,74 @@ static void free_material_strings(const geo_allocator *a, geo_material *m)
     geo_obj_free_text(a, m->map_bump);
 }
 
-uint32_t geo_mtl_find(const geo_mesh *mesh, const char *name)
+static uint64_t material_rehash(const void *context, uint32_t id)
 {
-    for (uint32_t i = 0; i < mesh->material_count; i++)
-        if (strcmp(mesh->materials[i].name, name) == 0)
-            return i;
-    return NONE;
+    const geo_material_index *ix = context;
+    return hash_string(ix->mesh->materials[id].name);
+}
+
+static bool material_equal(const void *context, uint32_t id, const void *key)
+{
+    const geo_material_index *ix = context;
+    return strcmp(ix->mesh->materials[id].name, key) == 0;
+}
+
+void geo_material_index_init(geo_material_index *ix, const geo_mesh *mesh)
+{
+    memset(ix, 0, sizeof *ix);
+    ix->mesh = mesh;
+}
+
+void geo_material_index_free(geo_material_index *ix)
+{
+    if (ix->ready)
+        geo_id_table_free(&ix->table);
+    ix->ready = false;
+    ix->indexed = 0;
+}
+
+geo_status geo_material_index_find(geo_material_index *ix, const char *name, uint32_t *out)
+{
+    const geo_mesh *mesh = ix->mesh;
+    *out = NONE;
+    if (!ix->ready) {
+        geo_status s = geo_id_table_init(&ix->table, mesh->allocator, mesh->material_count, material_rehash, ix);
+        if (s)
+            return s;
+        ix->ready = true;
+        ix->indexed = 0;
+    }
+    ix->table.context = ix; /* the index may have moved since the table was made */
+    size_t slot;
+    for (; ix->indexed < mesh->material_count; ix->indexed++) {
+        const char *n = mesh->materials[ix->indexed].name;
+        if (!n)
+            continue; /* never matched by name */
+        uint64_t h = hash_string(n);
+        if (id_table_find(&ix->table, h, material_equal, ix, n, &slot) != UINT32_MAX)
+            continue; /* a later duplicate: the first one keeps the name */
+        geo_status s = id_table_insert_at(&ix->table, slot, h, ix->indexed);
+        if (s) {
+            ix->indexed++; /* stored; only the growth failed */
+            return s;
+        }
+    }
+    uint32_t id = id_table_find(&ix->table, hash_string(name), material_equal, ix, name, &slot);
+    *out = id == UINT32_MAX ? NONE : id;
+    return GEO_OK;
 }
 
 /* Stores the material being parsed into the mesh (replacing an earlier one of
  * the same name, as a later definition wins in renderers). */
-static geo_status commit_material(geo_mesh *mesh, geo_material *m)
+static geo_status commit_material(geo_mesh *mesh, geo_material_index *ix, geo_material *m)
 {
-    uint32_t existing = geo_mtl_find(mesh, m->name);
-    geo_status s;
+    uint32_t existing;
+    geo_status s = geo_material_index_find(ix, m->name, &existing);
+    if (s) {
+        free_material_strings(mesh->allocator, m);
+        geo_material_init(m);
+        return s;
+    }
     if (existing != NONE) {
         geo_material *dst = &mesh->materials[existing];
         char *name = dst->name;
@@ -146,7 +200,8 @@ static geo_status parse_scalar(const char **p, const char *end, uint64_t *line, 
     return GEO_OK;
 }
 
-static geo_status parse_mtl_text(const char *text, const char *end, const char *name, geo_mesh *mesh, geo_read_stats *stats)
+static geo_status parse_mtl_text(const char *text, const char *end, const char *name, geo_mesh *mesh,
+                                 geo_read_stats *stats, geo_material_index *ix)
 {
     const geo_allocator *a = mesh->allocator;
     geo_material m;
@@ -181,7 +236,7 @@ static geo_status parse_mtl_text(const char *text, const char *end, const char *
         if (keyword_is(kw, n, "newmtl")) {
             s = geo_obj_read_rest(&p, &line, &t);
             if (!s && open)
-                s = commit_material(mesh, &m);
+                s = commit_material(mesh, ix, &m);
             if (!s) {
                 m.name = geo_obj_dup_text(a, t.size ? t.data : "default");
                 if (!m.name)
@@ -189,8 +244,12 @@ static geo_status parse_mtl_text(const char *text, const char *end, const char *
                 open = true;
             }
         } else if (!open) {
-            s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: '%.*s' before the first newmtl", name,
-                         (unsigned long long)line, (int)(n < 32 ? n : 32), kw);
+            if (geo_obj_token_is_plain(kw, n))
+                s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: '%.*s' before the first newmtl", name,
+                             (unsigned long long)line, (int)n, kw);
+            else /* not a statement at all: say so without echoing the line */
+                s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%llu: not a material library statement before the first newmtl",
+                             name, (unsigned long long)line);
         } else if (keyword_is(kw, n, "Ka")) {
             rgb = m.ambient;
         } else if (keyword_is(kw, n, "Kd")) {
@@ -240,7 +299,8 @@ static geo_status parse_mtl_text(const char *text, const char *end, const char *
         } else {
             if (!unknown++) {
                 unknown_line = line;
-                snprintf(unknown_kw, sizeof unknown_kw, "%.*s", (int)(n < 24 ? n : 24), kw);
+                if (geo_obj_token_is_plain(kw, n))
+                    snprintf(unknown_kw, sizeof unknown_kw, "%.*s", (int)n, kw);
             }
             p = geo_obj_skip_to_eol(p, &line);
         }
@@ -261,18 +321,31 @@ static geo_status parse_mtl_text(const char *text, const char *end, const char *
         }
     }
     if (!s && open)
-        s = commit_material(mesh, &m);
+        s = commit_material(mesh, ix, &m);
     else
         free_material_strings(a, &m);
     geo_free(a, t.data, t.capacity);
-    if (!s && unknown && stats)
+    if (!s && unknown && stats && unknown_kw[0])
         geo_obj_warn(stats, "%s:%llu: skipped %llu unknown statement(s), the first '%s'", name,
                     (unsigned long long)unknown_line, (unsigned long long)unknown, unknown_kw);
+    else if (!s && unknown && stats) /* a keyword not fit to quote (binary, a foreign file's line) */
+        geo_obj_warn(stats, "%s:%llu: skipped %llu unknown statement(s)", name, (unsigned long long)unknown_line,
+                     (unsigned long long)unknown);
     return s;
 }
 
 geo_status geo_mtl_read_memory(const void *data, size_t size, const char *name, geo_mesh *mesh,
                                geo_read_stats *stats)
+{
+    geo_material_index ix;
+    geo_material_index_init(&ix, mesh);
+    geo_status s = geo_mtl_read_indexed(data, size, name, mesh, stats, &ix);
+    geo_material_index_free(&ix);
+    return s;
+}
+
+geo_status geo_mtl_read_indexed(const void *data, size_t size, const char *name, geo_mesh *mesh,
+                                geo_read_stats *stats, geo_material_index *ix)
 {
     if (!name)
         name = "<memory>";
@@ -292,7 +365,7 @@ geo_status geo_mtl_read_memory(const void *data, size_t size, const char *name, 
     text[size] = '\n';
     text[size + 1] = '\n';
     text[size + 2] = '\0';
-    geo_status s = parse_mtl_text(text, text + size + 2, name, mesh, stats);
+    geo_status s = parse_mtl_text(text, text + size + 2, name, mesh, stats, ix);
     geo_free(a, text, size + 3);
     return s;
 }

@@ -23,11 +23,15 @@
 #include <errno.h>
 #include <stdarg.h>
 #include <stdlib.h>
+#include <fcntl.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "geo/io.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
+#include "internal/int_text.h"
 #include "internal/formats.h"
 #include "internal/hash_table.h"
 #include "internal/obj_text.h"
@@ -98,6 +102,7 @@ typedef struct obj_reader {
     uint32_t material;
     uint32_t smoothing;
     char *material_name; /* of the current usemtl, to skip repeats */
+    geo_material_index materials; /* usemtl and every library's newmtl */
 
     uint64_t unknown, unknown_line;
     char unknown_kw[32];
@@ -425,13 +430,12 @@ static inline geo_status parse_index(obj_reader *r, const char **pp, uint32_t co
     }
     while (*p == '0' && is_digit(p[1]))
         p++;
-    const char *first = p;
+    const char *first = p, *next = p;
     uint64_t v = 0;
-    while (is_digit(*p))
-        v = v * 10 + (uint64_t)(*p++ - '0'); /* wraps only past 19 digits, caught below */
-    *pp = p;
-    if (p - first > 10)
+    /* more than 10 significant digits is past any uint32 count: quoted as written */
+    if (geo_parse_uint64(p, r->end, &v, &next) != GEO_INT_OK || next - first > 10)
         v = UINT64_MAX;
+    *pp = next;
     if (v == 0)
         return fail_at(r, "%s index 0 is invalid (OBJ indices start at 1)", what);
     if (v > count) {
@@ -652,7 +656,10 @@ static geo_status use_material(obj_reader *r, const char *name)
     geo_mesh *m = r->mesh;
     if (r->material_name && strcmp(r->material_name, name) == 0)
         return GEO_OK;
-    uint32_t id = geo_mtl_find(m, name);
+    uint32_t id;
+    geo_status found = geo_material_index_find(&r->materials, name, &id);
+    if (found)
+        return found;
     if (id == NONE) {
         if (!r->warned_undefined_material) {
             geo_obj_warn(r->stats, "%s:%llu: material '%s' is not defined in a material library", r->name,
@@ -680,39 +687,120 @@ static geo_status use_material(obj_reader *r, const char *name)
     return GEO_OK;
 }
 
-static geo_status read_file_whole(const geo_allocator *a, const char *path, char **data, size_t *size,
-                                  size_t *capacity)
+/* The largest material library mtllib may name. Real libraries are a few
+ * kilobytes and 64 MiB holds about a million materials; the cap keeps a
+ * reference to something that is not a library (a huge file, a file that
+ * grows while read) from taking the machine's memory. */
+#define MTL_MAX_BYTES ((size_t)64 << 20)
+
+typedef enum library_file {
+    LIBRARY_READ,     /* *data holds the whole file */
+    LIBRARY_MISSING,  /* cannot be opened */
+    LIBRARY_SPECIAL,  /* not a regular file (a device, a FIFO, a directory) */
+    LIBRARY_TOO_LARGE,
+    LIBRARY_READ_ERROR
+} library_file;
+
+/* Reads a library named by mtllib, which need not be one: the open does not
+ * block (O_NONBLOCK, so a FIFO with no writer returns at once) and fstat
+ * decides before any byte is read, so a device (/dev/zero, a terminal) is
+ * never read; the cap is checked against the size and again while reading. */
+static geo_status read_library_file(const geo_allocator *a, const char *path, char **data, size_t *size,
+                                    size_t *capacity, library_file *result)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
-    size_t cap = 1 << 16, n = 0;
+    *result = LIBRARY_MISSING;
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+    if (fd < 0)
+        return GEO_OK;
+    struct stat st;
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        close(fd);
+        *result = LIBRARY_SPECIAL;
+        return GEO_OK;
+    }
+    if (st.st_size < 0 || (uint64_t)st.st_size > MTL_MAX_BYTES) {
+        close(fd);
+        *result = LIBRARY_TOO_LARGE;
+        return GEO_OK;
+    }
+    /* one byte more than the size, so a file that grew is seen */
+    size_t cap = (size_t)st.st_size + 1, n = 0;
     char *buf = geo_alloc(a, cap);
-    while (buf) {
-        n += fread(buf + n, 1, cap - n, f);
-        if (n < cap)
-            break;
-        char *b = geo_realloc(a, buf, cap, cap * 2);
-        if (!b) {
-            geo_free(a, buf, cap);
-            buf = NULL;
+    if (!buf) {
+        close(fd);
+        return geo_fail_oom();
+    }
+    for (;;) {
+        if (n == cap) {
+            if (cap > MTL_MAX_BYTES) {
+                *result = LIBRARY_TOO_LARGE;
+                break;
+            }
+            size_t grown = cap * 2 > MTL_MAX_BYTES + 1 ? MTL_MAX_BYTES + 1 : cap * 2;
+            char *b = geo_realloc(a, buf, cap, grown);
+            if (!b) {
+                geo_free(a, buf, cap);
+                close(fd);
+                return geo_fail_oom();
+            }
+            buf = b;
+            cap = grown;
+        }
+        ssize_t got = read(fd, buf + n, cap - n);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got < 0) {
+            *result = LIBRARY_READ_ERROR;
             break;
         }
-        buf = b;
-        cap *= 2;
+        if (got == 0) {
+            *result = LIBRARY_READ;
+            break;
+        }
+        n += (size_t)got;
     }
-    bool failed = ferror(f);
-    fclose(f);
-    if (!buf)
-        return geo_fail_oom();
-    if (failed) {
+    close(fd);
+    if (*result != LIBRARY_READ) {
         geo_free(a, buf, cap);
-        return geo_fail(GEO_ERR_IO, "%s: read error", path);
+        return GEO_OK;
     }
     *data = buf;
     *size = n;
     *capacity = cap;
     return GEO_OK;
+}
+
+/* A library's parse error for a warning about the OBJ: the library is a
+ * file the OBJ pointed at, so a quoted token is kept only when it is
+ * plainly a token (geo_obj_token_is_plain); anything else, such as a line of
+ * a file that is no library at all, is left out. `path` leads the message
+ * and is the OBJ's own text, kept as it is. */
+static void plain_library_error(const char *error, const char *path, char *out, size_t size)
+{
+    size_t o = 0, plen = strlen(path);
+    const char *p = error;
+    if (strncmp(error, path, plen) == 0) {
+        size_t k = plen < size - 1 ? plen : size - 1;
+        memcpy(out, error, k);
+        o = k;
+        p = error + plen;
+    }
+    while (*p && o + 1 < size) {
+        const char *close_quote = *p == '\'' ? strchr(p + 1, '\'') : NULL;
+        if (!close_quote) {
+            out[o++] = *p++;
+            continue;
+        }
+        size_t n = (size_t)(close_quote - p - 1);
+        const char *shown = geo_obj_token_is_plain(p + 1, n) ? NULL : "(text not shown)";
+        size_t len = shown ? strlen(shown) : n + 2;
+        if (o + len >= size)
+            break;
+        memcpy(out + o, shown ? shown : p, len);
+        o += len;
+        p = close_quote + 1;
+    }
+    out[o] = '\0';
 }
 
 static geo_status load_library(obj_reader *r, const char *dir, size_t dir_len, const char *file, bool *found)
@@ -726,16 +814,26 @@ static geo_status load_library(obj_reader *r, const char *dir, size_t dir_len, c
     memcpy(path + dir_len, file, n + 1);
     char *data = NULL;
     size_t size = 0, capacity = 0;
-    *found = false;
+    library_file result;
     /* A library that cannot be read or parsed only costs the materials, but
      * running out of memory fails the whole read. */
-    geo_status s = read_file_whole(a, path, &data, &size, &capacity);
-    if (s == GEO_OK) {
-        *found = true;
-        s = geo_mtl_read_memory(data, size, path, r->mesh, r->stats);
-        if (s && s != GEO_ERR_OUT_OF_MEMORY)
-            geo_obj_warn(r->stats, "%s:%llu: material library not used: %s", r->name, (unsigned long long)r->line,
-                        geo_last_error());
+    geo_status s = read_library_file(a, path, &data, &size, &capacity, &result);
+    *found = !s && result != LIBRARY_MISSING;
+    unsigned long long line = (unsigned long long)r->line;
+    if (!s && result == LIBRARY_SPECIAL)
+        geo_obj_warn(r->stats, "%s:%llu: material library '%s' is not a regular file (not read)", r->name, line, path);
+    else if (!s && result == LIBRARY_TOO_LARGE)
+        geo_obj_warn(r->stats, "%s:%llu: material library '%s' is larger than the %zu MiB limit (not read)", r->name,
+                     line, path, MTL_MAX_BYTES >> 20);
+    else if (!s && result == LIBRARY_READ_ERROR)
+        geo_obj_warn(r->stats, "%s:%llu: material library '%s' could not be read (not used)", r->name, line, path);
+    if (!s && result == LIBRARY_READ) {
+        s = geo_mtl_read_indexed(data, size, path, r->mesh, r->stats, &r->materials);
+        if (s && s != GEO_ERR_OUT_OF_MEMORY) {
+            char error[1024];
+            plain_library_error(geo_last_error(), path, error, sizeof error);
+            geo_obj_warn(r->stats, "%s:%llu: material library not used: %s", r->name, line, error);
+        }
         geo_free(a, data, capacity);
     }
     geo_free(a, path, dir_len + n + 1);
@@ -793,10 +891,10 @@ static geo_status parse_smoothing(obj_reader *r, const char *text)
     if (strcmp(text, "off") == 0 || strcmp(text, "0") == 0 || text[0] == '\0') {
         id = 0;
     } else {
-        char *end;
-        errno = 0;
-        unsigned long long v = is_digit(text[0]) ? strtoull(text, &end, 10) : 0;
-        if (!is_digit(text[0]) || *end || errno || v > UINT32_MAX)
+        const char *end = text;
+        uint64_t v = 0;
+        if (!is_digit(text[0]) || geo_parse_uint64(text, text + strlen(text), &v, &end) != GEO_INT_OK || *end ||
+            v > UINT32_MAX)
             return fail_at(r, "malformed smoothing group '%.40s'", text);
         id = (uint32_t)v;
     }
@@ -962,6 +1060,7 @@ static void free_reader(obj_reader *r)
     geo_free(a, r->owned, r->owned_cap * sizeof *r->owned);
     geo_free(a, r->extra, r->extra_cap * sizeof *r->extra);
     geo_obj_free_text(a, r->material_name);
+    geo_material_index_free(&r->materials);
     geo_free(a, r->text.data, r->text.capacity);
 }
 
@@ -1135,6 +1234,7 @@ geo_status geo_obj_read_stream(FILE *in, const char *name, const geo_read_option
     r.text.allocator = mesh->allocator;
     r.line = 1;
     r.material = GEO_NO_MATERIAL;
+    geo_material_index_init(&r.materials, mesh);
     r.direct = true;
     r.face_cap = mesh->face_capacity;
     r.index_cap = mesh->index_capacity;

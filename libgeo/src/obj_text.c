@@ -165,3 +165,16 @@ void geo_obj_put_text(obj_writer *w, const char *text)
         n -= k;
     }
 }
+
+bool geo_obj_token_is_plain(const char *s, size_t n)
+{
+    if (n == 0 || n > 24)
+        return false;
+    for (size_t i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)s[i];
+        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '.' ||
+              c == ',' || c == '+' || c == '-'))
+            return false;
+    }
+    return true;
+}

@@ -1,7 +1,8 @@
 /* Hashing and an open-addressing hash set of element ids: the one kernel
  * behind every lookup of vertex identity by hashing (the mesh's weld and
  * normals, the STL reader's and the shapes' welds, the PN builder's border
- * welder, the OBJ reader's v/vt/vn triples). The table stores ids only; each
+ * welder, the OBJ reader's v/vt/vn triples, the material names of OBJ
+ * usemtl and MTL newmtl). The table stores ids only; each
  * caller keeps its elements and says, through its equality test, which ones
  * are the same, so callers differ in what "equal" means (bitwise, by value)
  * but not in how the table probes, grows or orders anything. */
@@ -30,6 +31,17 @@ static inline uint64_t hash_words(const uint32_t *w, unsigned n)
     uint64_t h = 0x243f6a8885a308d3ULL;
     for (unsigned i = 0; i < n; i++)
         h = (h ^ w[i]) * 0x9e3779b97f4a7c15ULL;
+    return hash_mix(h);
+}
+
+/* The hash of a NUL-terminated string (material names): FNV-1a over the
+ * bytes, then the same final mix as hash_words, so the table's tag (high
+ * half) and slot (low half) both depend on every byte. */
+static inline uint64_t hash_string(const char *s)
+{
+    uint64_t h = 0xcbf29ce484222325ULL;
+    for (const unsigned char *p = (const unsigned char *)s; *p; p++)
+        h = (h ^ *p) * 0x100000001b3ULL;
     return hash_mix(h);
 }
 

@@ -21,6 +21,7 @@
 #include "geo/io.h"
 #include "internal/error.h"
 #include "internal/float_text.h"
+#include "internal/hash_table.h"
 
 #define NONE UINT32_MAX
 
@@ -80,8 +81,35 @@ void geo_obj_free_text(const geo_allocator *a, char *s);
 
 /* ---- materials (mtl.c) ----------------------------------------------------- */
 
-/* The index of the material called `name`, or NONE. */
-uint32_t geo_mtl_find(const geo_mesh *mesh, const char *name);
+/* Material names to ids over a mesh's materials, hashed: an OBJ with 160k
+ * usemtl names or an MTL with 100k newmtl must not scan the list once per
+ * lookup. Materials are only ever appended while reading, so the index
+ * catches up on the ones added since its last use (by geo_mesh_add_material
+ * or anyone else); the first material of a name wins, as a scan from the
+ * front would find it. */
+typedef struct geo_material_index {
+    id_table table;
+    const geo_mesh *mesh;
+    uint32_t indexed; /* materials [0, indexed) are in the table */
+    bool ready;       /* table allocated (on the first lookup) */
+} geo_material_index;
+
+void geo_material_index_init(geo_material_index *ix, const geo_mesh *mesh);
+void geo_material_index_free(geo_material_index *ix);
+/* *out: the index of the material called `name`, or NONE. Fails only when
+ * out of memory. */
+geo_status geo_material_index_find(geo_material_index *ix, const char *name, uint32_t *out);
+
+/* geo_mtl_read_memory with the caller's index over `mesh` (the OBJ reader
+ * keeps one for usemtl and every library it loads). */
+geo_status geo_mtl_read_indexed(const void *data, size_t size, const char *name, geo_mesh *mesh,
+                                geo_read_stats *stats, geo_material_index *ix);
+
+/* Whether n bytes at s may be quoted in a message about a file libgeo was
+ * pointed at by another (an MTL named by mtllib): short, and only letters,
+ * digits and "_.,+-", so no line of a foreign file (a password entry, a
+ * terminal escape) is ever echoed. */
+bool geo_obj_token_is_plain(const char *s, size_t n);
 
 /* Writes the mesh's materials to `mtl_path` (atomically), formatting
  * through `buf`, a writer buffer the caller owns. */

@@ -12,6 +12,7 @@
 
 #include "internal/error.h"
 #include "internal/float_text.h"
+#include "internal/int_text.h"
 #include "internal/output.h"
 #include "lod/lod_state.h"
 
@@ -77,13 +78,31 @@ static bool parse_u32(char **s, uint32_t *out)
         (*s)++;
     if (**s < '0' || **s > '9')
         return false;
-    char *end;
-    errno = 0;
-    unsigned long long v = strtoull(*s, &end, 10);
-    if (errno || v > UINT32_MAX)
+    const char *end = *s;
+    uint64_t v = 0;
+    if (geo_parse_uint64(*s, *s + strlen(*s), &v, &end) != GEO_INT_OK || v > UINT32_MAX)
         return false;
-    *s = end;
+    *s = (char *)(uintptr_t)end;
     *out = (uint32_t)v;
+    return true;
+}
+
+/* "vertices N base B triangles T": each keyword (blanks before it
+ * optional, as in a scanf format) and a checked count after it, so a count
+ * past 2^32 is an error rather than a value modulo 2^32. */
+static bool parse_header_counts(char *s, uint32_t counts[3])
+{
+    static const char *const keywords[3] = {"vertices", "base", "triangles"};
+    for (int i = 0; i < 3; i++) {
+        while (*s == ' ' || *s == '\t')
+            s++;
+        size_t n = strlen(keywords[i]);
+        if (strncmp(s, keywords[i], n) != 0)
+            return false;
+        s += n;
+        if (!parse_u32(&s, &counts[i]))
+            return false;
+    }
     return true;
 }
 
@@ -113,10 +132,11 @@ static geo_status parse(cursor *c, pm_parts_read *pm)
     char *s = next_line(c);
     if (!s || strncmp(s, "geopm 1", 7) != 0 || !at_line_end(s + 7))
         return geo_fail(GEO_ERR_INVALID_DATA, "%s:1: not a progressive mesh (no 'geopm 1' line)", c->path);
-    uint32_t vertices, base, triangles;
+    uint32_t counts[3];
     s = next_line(c);
-    if (!s || sscanf(s, "vertices %u base %u triangles %u", &vertices, &base, &triangles) != 3)
+    if (!s || !parse_header_counts(s, counts))
         return geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: expected 'vertices N base B triangles T'", c->path, c->line);
+    uint32_t vertices = counts[0], base = counts[1], triangles = counts[2];
     /* Every record line takes at least 10 bytes: counts beyond what the
      * file can hold are corrupt, and are refused before allocating. */
     size_t left = (size_t)(c->end - c->p);
