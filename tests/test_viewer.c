@@ -319,6 +319,9 @@ static void test_progressive_corrupt_files(void **state)
     expect_refused("pm_signature.pm", "geopx 1\n", "1:");
     expect_refused("pm_counts.pm", "geopm 1\nvertices 3 base two\n", "2:");
     expect_refused("pm_huge.pm", "geopm 1\nvertices 4000000000 base 1 triangles 4000000000\nv 0 0 0 0\n", "2:");
+    /* 2^32 + 3 vertices: refused, not read as 3 */
+    expect_refused("pm_wrap.pm",
+                   "geopm 1\nvertices 4294967299 base 2 triangles 1\nv 0 0 0 0\nv 1 0 0 1\nv 0 1 0 0\nf 0 1 2 3\n", "2:");
     expect_refused("pm_base.pm", "geopm 1\nvertices 1 base 2 triangles 0\nv 0 0 0 0\n", "2:");
     snprintf(text, sizeof text, "%sv 0 0 0 0\nv 1 0 0 1\nv 0 1 0 3\nf 0 1 2 3\n", head);
     expect_refused("pm_forward_collapse.pm", text, "5:");
