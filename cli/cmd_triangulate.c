@@ -107,6 +107,10 @@ static void print_stats(bool json, bool quiet, bool mesh, const char *input, geo
         cli_json_int(&j, "steiner_points", (long long)st->steiner_points);
         if (mesh)
             cli_json_int(&j, "fallbacks", (long long)st->fallbacks);
+        if (st->budget_fallbacks) {
+            cli_json_int(&j, "budget_fallbacks", (long long)st->budget_fallbacks);
+            cli_json_string(&j, "fallback_method", geo_triangulate_method_name(st->fallback_method));
+        }
         cli_json_number(&j, "area_before", st->area_before);
         cli_json_number(&j, "area_after", st->area_after);
         cli_json_number(&j, "deviation", st->deviation);
@@ -125,6 +129,10 @@ static void print_stats(bool json, bool quiet, bool mesh, const char *input, geo
         if (st->degenerate)
             fprintf(stderr, "geo triangulate: warning: %llu degenerate polygons dropped\n",
                     (unsigned long long)st->degenerate);
+        if (st->budget_fallbacks)
+            fprintf(stderr, "geo triangulate: note: %llu polygons past the %s method's work budget, %s instead\n",
+                    (unsigned long long)st->budget_fallbacks, geo_triangulate_method_name(method),
+                    geo_triangulate_method_name(st->fallback_method));
         if (st->fallbacks)
             fprintf(stderr, "geo triangulate: warning: %llu faces cross themselves, ear-clipped instead\n",
                     (unsigned long long)st->fallbacks);

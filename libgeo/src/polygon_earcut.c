@@ -117,6 +117,12 @@ typedef struct ec_ctx {
     double strip_min_y, strip_scale;
     double min_x, min_y, inv_size;
     bool failed; /* out of memory */
+    /* ear tests and diagonal tries so far, and the limit past which the
+     * caller would rather use another method (0: none). Spirals and combs
+     * have ears only at their tips, so every clip can cost a lap of the
+     * ring: the budget keeps such input from going quadratic. */
+    uint64_t work, budget;
+    bool exhausted;
     const geo_allocator *allocator;
     /* allocated sizes of the arrays that grow in pairs (one may grow
      * without the other when memory runs out) */
@@ -773,6 +779,10 @@ static void ec_split_earcut(ec_ctx *c, ec_node *start)
     do {
         ec_node *b = a->next->next;
         while (b != a->prev) {
+            if (c->budget && ++c->work > c->budget) {
+                c->exhausted = true;
+                return;
+            }
             if (a->i != b->i && ec_is_valid_diagonal(a, b)) {
                 ec_node *d = ec_split_polygon(c, a, b);
                 if (!d)
@@ -902,7 +912,7 @@ static void ec_index_curve(ec_ctx *c, ec_node *start)
 static void ec_run(ec_ctx *c, ec_node *first)
 {
     ec_push(c, first);
-    while (c->stack_count > 0 && !c->failed) {
+    while (c->stack_count > 0 && !c->failed && !c->exhausted) {
         ec_node *ear = c->stack[--c->stack_count];
         if (!ear)
             continue;
@@ -911,6 +921,10 @@ static void ec_run(ec_ctx *c, ec_node *first)
         ec_node *stop = ear;
         bool cured = false;
         while (ear->prev != ear->next && !c->failed) {
+            if (c->budget && ++c->work > c->budget) {
+                c->exhausted = true;
+                break;
+            }
             ec_node *prev = ear->prev, *next = ear->next;
             if (ec_area(prev, ear, next) < 0 && (c->inv_size != 0 ? ec_is_ear_hashed(c, ear) : ec_is_ear(ear))) {
                 ec_emit(c, prev, ear, next);
@@ -1299,12 +1313,14 @@ static ec_node *ec_eliminate_holes(ec_ctx *c, const geo_polygon2d *poly, ec_node
     return c->failed ? outer : ec_filter(c, outer, NULL);
 }
 
-geo_status geo_earcut_triangulate(const geo_polygon2d *poly, const geo_allocator *allocator, uint32_t **tris,
-                                  size_t *tri_count, size_t *tri_bytes)
+geo_status geo_earcut_triangulate(const geo_polygon2d *poly, const geo_allocator *allocator, uint64_t budget,
+                                  uint32_t **tris, size_t *tri_count, size_t *tri_bytes, bool *exhausted)
 {
     ec_ctx c;
     memset(&c, 0, sizeof c);
     c.allocator = allocator;
+    c.budget = budget;
+    *exhausted = false;
     uint32_t total = poly->ring_offsets[poly->ring_count];
     c.chunk_size = (size_t)total + 2 * poly->ring_count + 64;
     /* a triangle per node at most: no reallocation in the common case */
@@ -1341,6 +1357,11 @@ geo_status geo_earcut_triangulate(const geo_polygon2d *poly, const geo_allocator
     if (c.failed) {
         geo_free(allocator, c.tris, c.tri_capacity * 3 * sizeof(uint32_t));
         return geo_fail_oom();
+    }
+    if (c.exhausted) {
+        geo_free(allocator, c.tris, c.tri_capacity * 3 * sizeof(uint32_t));
+        *exhausted = true;
+        return GEO_OK;
     }
     *tris = c.tris;
     *tri_count = c.tri_count;

@@ -134,6 +134,46 @@ static geo_status check_polygon(const geo_polygon2d *poly)
     return GEO_OK;
 }
 
+/* Ear clipping within its work budget, else (and for the CDT method) CGAL's
+ * constrained Delaunay triangulation, which has no quadratic worst case.
+ * Without CGAL ear clipping runs to the end, however long that takes. */
+static geo_status ear_or_cdt(const geo_polygon2d *poly, geo_triangulate_method method, const geo_allocator *a,
+                             geo_triangulation *out, uint64_t *steiner, geo_triangulate_method *fallback)
+{
+    geo_status status;
+    uint32_t total = poly->ring_offsets[poly->ring_count];
+    if (method == GEO_TRIANGULATE_EAR) {
+        uint64_t budget = 0;
+#ifdef GEO_HAVE_CGAL
+        budget = GEO_EARCUT_BUDGET(total);
+#endif
+        size_t count;
+        bool exhausted;
+        status = geo_earcut_triangulate(poly, a, budget, &out->triangles, &count, &out->triangles_bytes, &exhausted);
+        if (status || !exhausted) {
+            out->triangle_count = (uint32_t)count;
+            return status;
+        }
+        out->triangles = NULL;
+        out->triangles_bytes = 0;
+        *fallback = GEO_TRIANGULATE_CDT;
+    }
+#ifdef GEO_HAVE_CGAL
+    status = geo_cgal_cdt(poly->xy, poly->ring_offsets, poly->ring_count, a, &out->triangles, &out->triangle_count,
+                          &out->points, &out->point_count);
+    out->triangles_bytes = (size_t)out->triangle_count * 3 * sizeof(uint32_t);
+    out->points_bytes = (size_t)out->point_count * 2 * sizeof(double);
+    if (status)
+        return status;
+    *steiner = out->point_count > total ? out->point_count - total : 0;
+    return GEO_OK;
+#else
+    (void)steiner;
+    return geo_fail(GEO_ERR_UNSUPPORTED, "constrained Delaunay triangulation needs CGAL "
+                                         "(built with GEO_WITH_CGAL=OFF)");
+#endif
+}
+
 geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triangulate_options *options,
                                      geo_triangulation *out, geo_triangulate_stats *stats)
 {
@@ -149,27 +189,14 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
     double t0 = geo_cpu_seconds();
     uint32_t total = poly->ring_count ? poly->ring_offsets[poly->ring_count] : 0;
     uint64_t steiner = 0;
+    /* the method that took over from one past its work budget, if any */
+    geo_triangulate_method fallback = options->method;
     if (poly->ring_count == 0) {
         /* nothing to do */
-    } else if (options->method == GEO_TRIANGULATE_EAR) {
-        size_t count;
-        status = geo_earcut_triangulate(poly, a, &out->triangles, &count, &out->triangles_bytes);
+    } else if (options->method == GEO_TRIANGULATE_EAR || options->method == GEO_TRIANGULATE_CDT) {
+        status = ear_or_cdt(poly, options->method, a, out, &steiner, &fallback);
         if (status)
             return status;
-        out->triangle_count = (uint32_t)count;
-    } else if (options->method == GEO_TRIANGULATE_CDT) {
-#ifdef GEO_HAVE_CGAL
-        status = geo_cgal_cdt(poly->xy, poly->ring_offsets, poly->ring_count, a, &out->triangles,
-                              &out->triangle_count, &out->points, &out->point_count);
-        out->triangles_bytes = (size_t)out->triangle_count * 3 * sizeof(uint32_t);
-        out->points_bytes = (size_t)out->point_count * 2 * sizeof(double);
-        if (status)
-            return status;
-        steiner = out->point_count > total ? out->point_count - total : 0;
-#else
-        return geo_fail(GEO_ERR_UNSUPPORTED, "constrained Delaunay triangulation needs CGAL "
-                                             "(built with GEO_WITH_CGAL=OFF)");
-#endif
     } else if (options->method == GEO_TRIANGULATE_FAN || options->method == GEO_TRIANGULATE_VECTOR) {
         if (poly->ring_count > 1)
             return geo_fail(GEO_ERR_UNSUPPORTED, "the %s method takes no holes (use ear or cdt)",
@@ -251,6 +278,8 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
         stats->polygons = 1;
         stats->triangles = out->triangle_count;
         stats->steiner_points = steiner;
+        stats->budget_fallbacks = fallback != options->method ? 1 : 0;
+        stats->fallback_method = fallback;
         /* the same sums as geo_polygon2d_deviation, each taken once */
         double before = geo_polygon2d_area(poly);
         double after = triangles_area(out->points, out->triangles, out->triangle_count,

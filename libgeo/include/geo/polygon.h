@@ -185,6 +185,12 @@ typedef struct geo_triangulate_stats {
     double surface_area_after;     /* sum of the triangles' areas in space */
     double nonplanar_area;         /* vector area of the non-planar faces */
     double nonplanar_surface_area; /* area in space of their triangles (>= nonplanar_area) */
+    /* Polygons that ran past their method's work budget (ear clipping on a
+     * spiral or comb, whose ears are only at the tips, or the vector method's
+     * repeated splits) and were triangulated by fallback_method instead: CDT
+     * when built with CGAL, or ear clipping for the vector method. */
+    uint64_t budget_fallbacks;
+    geo_triangulate_method fallback_method; /* the method asked for when budget_fallbacks is 0 */
 } geo_triangulate_stats;
 
 /* A planar polygon with holes: ring r has the points

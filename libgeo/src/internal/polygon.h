@@ -59,9 +59,16 @@ static inline bool points_push(point_list *l, double x, double y, uint32_t *inde
 /* ---- ear clipping (polygon_earcut.c) ------------------------------------- */
 
 /* Triangles as earcut emits them: counter-clockwise with y up, 3 indices
- * into poly's points each; *tris (*tri_bytes long) is the allocator's. */
-geo_status geo_earcut_triangulate(const geo_polygon2d *poly, const geo_allocator *allocator, uint32_t **tris,
-                                  size_t *tri_count, size_t *tri_bytes);
+ * into poly's points each; *tris (*tri_bytes long) is the allocator's.
+ * With a nonzero budget, a polygon that needs more than that many ear
+ * tests gives GEO_OK with *exhausted set and no triangles, so the caller
+ * can take a method without the quadratic worst case. */
+geo_status geo_earcut_triangulate(const geo_polygon2d *poly, const geo_allocator *allocator, uint64_t budget,
+                                  uint32_t **tris, size_t *tri_count, size_t *tri_bytes, bool *exhausted);
+
+/* The ear-test budget geo_polygon2d_triangulate gives ear clipping before
+ * it falls back to CDT: ordinary polygons use a few tests per corner. */
+#define GEO_EARCUT_BUDGET(points) (64 * (uint64_t)(points) + 100000)
 
 /* ---- the book's convex fan and vector method, §4.13 (polygon_vector.c) --- */
 
