@@ -266,7 +266,9 @@ static void test_methods_simple_polygons(void **state)
     geo_triangulation_free(&t);
     o.method = GEO_TRIANGULATE_VECTOR;
     assert_geo_ok(geo_polygon2d_triangulate(&poly, &o, &t, &st));
-    assert_true(st.steiner_points > 0); /* the book's method adds split points */
+    /* cuts run corner to corner: a split point on an edge that another
+     * piece shares would be a crack */
+    assert_int_equal(st.steiner_points, 0);
     geo_triangulation_free(&t);
     if (geo_polygon2d_triangulate(&poly, &(geo_triangulate_options){.method = GEO_TRIANGULATE_CDT}, &t, &st) == GEO_OK) {
         assert_int_equal(t.triangle_count, 10);
@@ -681,6 +683,136 @@ static void test_method_names(void **state)
     assert_string_equal(geo_last_error(), "unknown method 'Ear' (expected ear, cdt, fan or vector)");
 }
 
+static int compare_edge(const void *pa, const void *pb)
+{
+    uint64_t x = *(const uint64_t *)pa, y = *(const uint64_t *)pb;
+    return x < y ? -1 : x > y;
+}
+
+/* The tiling invariants of a simple polygon's triangulation: no point
+ * added on top of another, no flat or clockwise triangle, the polygon's
+ * area covered, and exactly the polygon's n edges on the boundary (a crack
+ * or a T-junction adds boundary edges). */
+static void check_tiling(const double *xy, uint32_t n, geo_triangulate_method method)
+{
+    uint32_t off[2] = {0, n};
+    geo_polygon2d poly = {xy, off, 1};
+    geo_triangulate_options o = {.method = method};
+    geo_triangulation t;
+    geo_triangulate_stats st;
+    assert_geo_ok(geo_polygon2d_triangulate(&poly, &o, &t, &st));
+    assert_true(st.deviation < 1e-9);
+    for (uint32_t i = n; i < t.point_count; i++)
+        for (uint32_t j = 0; j < i; j++)
+            assert_false(t.points[2 * i] == t.points[2 * j] && t.points[2 * i + 1] == t.points[2 * j + 1]);
+    size_t ne = 3 * (size_t)t.triangle_count;
+    uint64_t *edges = malloc(ne * sizeof *edges + 1);
+    assert_non_null(edges);
+    for (uint32_t k = 0; k < t.triangle_count; k++) {
+        assert_true(signed_tri_area(t.points, t.triangles + 3 * k) > 0);
+        for (int e = 0; e < 3; e++) {
+            uint64_t a = t.triangles[3 * k + e], b = t.triangles[3 * k + (e + 1) % 3];
+            edges[3 * k + e] = a < b ? a << 32 | b : b << 32 | a;
+        }
+    }
+    qsort(edges, ne, sizeof *edges, compare_edge);
+    size_t boundary = 0;
+    for (size_t i = 0; i < ne;) {
+        size_t j = i;
+        while (j < ne && edges[j] == edges[i])
+            j++;
+        assert_true(j - i <= 2);
+        boundary += j - i == 1;
+        i = j;
+    }
+    assert_int_equal(boundary, n);
+    free(edges);
+    geo_triangulation_free(&t);
+}
+
+static void test_vector_method_tiles(void **state)
+{
+    (void)state;
+    double xy[2 * 400];
+    /* stars of 5..50 points, starting on a tip and off it */
+    for (uint32_t k = 5; k <= 50; k++)
+        for (int phase = 0; phase < 2; phase++) {
+            for (uint32_t i = 0; i < 2 * k; i++) {
+                double r = i % 2 ? 0.4 : 1.0, a = M_PI * i / k + phase * 0.3;
+                xy[2 * i] = r * cos(a);
+                xy[2 * i + 1] = r * sin(a);
+            }
+            check_tiling(xy, 2 * k, GEO_TRIANGULATE_VECTOR);
+            check_tiling(xy, 2 * k, GEO_TRIANGULATE_EAR);
+        }
+    /* combs of 2..60 teeth, both windings */
+    for (uint32_t teeth = 2; teeth <= 60; teeth += 3) {
+        uint32_t n = 0;
+        xy[2 * n] = 0, xy[2 * n + 1] = 0, n++;
+        xy[2 * n] = 2.0 * teeth - 1, xy[2 * n + 1] = 0, n++;
+        for (int i = (int)teeth - 1; i >= 0; i--) {
+            xy[2 * n] = 2.0 * i + 1, xy[2 * n + 1] = 5, n++;
+            xy[2 * n] = 2.0 * i, xy[2 * n + 1] = 5, n++;
+            if (i > 0) {
+                xy[2 * n] = 2.0 * i, xy[2 * n + 1] = 1, n++;
+                xy[2 * n] = 2.0 * i - 1, xy[2 * n + 1] = 1, n++;
+            }
+        }
+        check_tiling(xy, n, GEO_TRIANGULATE_VECTOR);
+        for (uint32_t i = 0; i < n / 2; i++)
+            for (int c = 0; c < 2; c++) {
+                double tmp = xy[2 * i + c];
+                xy[2 * i + c] = xy[2 * (n - 1 - i) + c];
+                xy[2 * (n - 1 - i) + c] = tmp;
+            }
+        check_tiling(xy, n, GEO_TRIANGULATE_VECTOR);
+    }
+    /* random star-shaped (so simple) polygons: sorted angles, random radii */
+    uint32_t seed = 12345;
+    for (int round = 0; round < 200; round++) {
+        uint32_t n = 3 + round % 60;
+        double angle = 0;
+        for (uint32_t i = 0; i < n; i++) {
+            seed = seed * 1664525u + 1013904223u;
+            double r = 0.2 + (seed >> 8) / 16777216.0;
+            angle = 2 * M_PI * i / n;
+            xy[2 * i] = r * cos(angle);
+            xy[2 * i + 1] = r * sin(angle);
+        }
+        check_tiling(xy, n, GEO_TRIANGULATE_VECTOR);
+    }
+}
+
+/* A strip wound as a spiral has ears only at its two tips, so each clip
+ * used to cost a lap of the ring: 160k corners took 9 s of CPU. */
+static void test_ear_spiral_near_linear(void **state)
+{
+    (void)state;
+    const uint32_t k = 80000, n = 2 * k;
+    double *xy = malloc((size_t)n * 2 * sizeof *xy);
+    assert_non_null(xy);
+    for (uint32_t i = 0; i < k; i++) {
+        double t = (double)i / (k - 1) * 200 * 2 * M_PI, r = 1 + t;
+        xy[2 * i] = (r + 0.5) * cos(t);
+        xy[2 * i + 1] = (r + 0.5) * sin(t);
+        xy[2 * (n - 1 - i)] = r * cos(t);
+        xy[2 * (n - 1 - i) + 1] = r * sin(t);
+    }
+    uint32_t off[2] = {0, n};
+    geo_polygon2d poly = {xy, off, 1};
+    geo_triangulation t;
+    geo_triangulate_stats st;
+    double t0 = geo_cpu_seconds();
+    assert_geo_ok(geo_polygon2d_triangulate(&poly, NULL, &t, &st));
+    double seconds = geo_cpu_seconds() - t0;
+    assert_true(seconds < 3.0);
+    assert_true(st.deviation < 1e-9);
+    if (st.budget_fallbacks)
+        assert_int_equal(st.fallback_method, GEO_TRIANGULATE_CDT);
+    geo_triangulation_free(&t);
+    free(xy);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -690,6 +822,8 @@ int main(void)
         cmocka_unit_test(test_intersections),
         cmocka_unit_test(test_polygon_split),
         cmocka_unit_test(test_methods_simple_polygons),
+        cmocka_unit_test(test_vector_method_tiles),
+        cmocka_unit_test(test_ear_spiral_near_linear),
         cmocka_unit_test(test_json_rings),
         cmocka_unit_test(test_earcut_fixtures),
         cmocka_unit_test(test_cdt_fixtures),

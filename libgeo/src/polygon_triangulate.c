@@ -3,6 +3,7 @@
  * book's fan and vector method, §4.13), the method names, and the area
  * sums the stats and geo_polygon2d_deviation report. See geo/polygon.h. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "geo/polygon.h"
@@ -174,6 +175,94 @@ static geo_status ear_or_cdt(const geo_polygon2d *poly, geo_triangulate_method m
 #endif
 }
 
+static double orient(const double *xy, uint32_t a, uint32_t b, uint32_t c)
+{
+    return (xy[2 * b] - xy[2 * a]) * (xy[2 * c + 1] - xy[2 * a + 1]) -
+           (xy[2 * b + 1] - xy[2 * a + 1]) * (xy[2 * c] - xy[2 * a]);
+}
+
+static bool segments_touch(const double *xy, uint32_t p, uint32_t q, uint32_t r, uint32_t s)
+{
+    double o1 = orient(xy, p, q, r), o2 = orient(xy, p, q, s);
+    double o3 = orient(xy, r, s, p), o4 = orient(xy, r, s, q);
+    if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0)))
+        return true;
+    /* a corner on the other segment */
+    const double *P = xy + 2 * p, *Q = xy + 2 * q, *R = xy + 2 * r, *S = xy + 2 * s;
+#define ON(o, A, B, C) ((o) == 0 && fmin(A[0], B[0]) <= C[0] && C[0] <= fmax(A[0], B[0]) && \
+                        fmin(A[1], B[1]) <= C[1] && C[1] <= fmax(A[1], B[1]))
+    bool on = ON(o1, P, Q, R) || ON(o2, P, Q, S) || ON(o3, R, S, P) || ON(o4, R, S, Q);
+#undef ON
+    return on;
+}
+
+/* Pairwise check that no two edges of the ring meet but at their shared
+ * corner: quadratic, so only for rings the caller knows are small. */
+static bool ring_is_simple(const double *xy, const uint32_t *ring, size_t m)
+{
+    for (size_t i = 0; i < m; i++)
+        for (size_t j = i + 2; j < m; j++) {
+            if (i == 0 && j == m - 1)
+                continue;
+            if (segments_touch(xy, ring[i], ring[i + 1], ring[j], ring[(j + 1) % m]))
+                return false;
+        }
+    return true;
+}
+
+static int compare_u64(const void *pa, const void *pb)
+{
+    uint64_t x = *(const uint64_t *)pa, y = *(const uint64_t *)pb;
+    return x < y ? -1 : x > y;
+}
+
+static bool has_key(const uint64_t *keys, size_t n, uint64_t key)
+{
+    return bsearch(&key, keys, n, sizeof *keys, compare_u64) != NULL;
+}
+
+/* Whether triangles tile the counter-clockwise ring ring[0..m) without a
+ * crack, an overlap or a flipped or flat triangle: every triangle turns
+ * left, no directed edge is used twice, and the edges without a twin are
+ * exactly the ring's. 1 yes, 0 no, -1 out of memory. */
+static int tiles_ring(const geo_allocator *a, const double *xy, const uint32_t *ring, size_t m,
+                      const uint32_t *t, size_t count)
+{
+    for (size_t k = 0; k < count; k++) {
+        const double *p = xy + 2 * t[3 * k], *q = xy + 2 * t[3 * k + 1], *r = xy + 2 * t[3 * k + 2];
+        if ((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]) <= 0)
+            return 0;
+    }
+    size_t ne = 3 * count, bytes = (ne + m) * sizeof(uint64_t);
+    uint64_t *keys = geo_alloc(a, bytes ? bytes : 1);
+    if (!keys)
+        return -1;
+    uint64_t *ring_keys = keys + ne;
+    for (size_t k = 0; k < count; k++)
+        for (int e = 0; e < 3; e++)
+            keys[3 * k + e] = (uint64_t)t[3 * k + e] << 32 | t[3 * k + (e + 1) % 3];
+    for (size_t i = 0; i < m; i++)
+        ring_keys[i] = (uint64_t)ring[i] << 32 | ring[(i + 1) % m];
+    qsort(keys, ne, sizeof *keys, compare_u64);
+    qsort(ring_keys, m, sizeof *keys, compare_u64);
+    int ok = 1;
+    size_t unpaired = 0;
+    for (size_t i = 0; i < ne && ok; i++) {
+        if (i > 0 && keys[i] == keys[i - 1])
+            ok = 0;
+        uint64_t twin = keys[i] << 32 | keys[i] >> 32;
+        if (!has_key(keys, ne, twin)) {
+            unpaired++;
+            if (!has_key(ring_keys, m, keys[i]))
+                ok = 0;
+        }
+    }
+    if (unpaired != m)
+        ok = 0;
+    geo_free(a, keys, bytes ? bytes : 1);
+    return ok;
+}
+
 geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triangulate_options *options,
                                      geo_triangulation *out, geo_triangulate_stats *stats)
 {
@@ -241,13 +330,47 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
         memcpy(pts.xy, poly->xy, (size_t)total * 2 * sizeof(double));
         pts.n = total;
         index_list tris = {.allocator = a};
+        bool redo_by_ear = false;
         if (m >= 3) {
             if (options->method == GEO_TRIANGULATE_FAN)
                 status = geo_fan_triangulate(pts.xy, ring, m, &tris) ? GEO_OK : geo_fail_oom();
             else
-                status = geo_vector_triangulate(&pts, ring, m, &tris, &steiner);
+            {
+                bool exhausted = false;
+                status = geo_vector_triangulate(&pts, ring, m, &tris, &steiner,
+                                                GEO_VECTOR_BUDGET(m), &exhausted);
+                if (!status && !exhausted) {
+                    int ok = tiles_ring(a, pts.xy, ring, m, tris.v, tris.n / 3);
+                    if (ok < 0)
+                        status = geo_fail_oom();
+                    exhausted = ok == 0;
+                }
+                /* a cut the rounding defeats (or a ring that is not simple)
+                 * leaves no ray hit or no corner to cut to: ear clipping
+                 * takes any ring; a ring that truly crosses itself (checked
+                 * pairwise while that is cheap) stays an error the caller
+                 * can count */
+                if (status == GEO_ERR_INVALID_DATA && !(m <= 4096 && !ring_is_simple(pts.xy, ring, m))) {
+                    status = GEO_OK;
+                    exhausted = true;
+                }
+                if (!status && exhausted)
+                    redo_by_ear = true;
+            }
         }
         geo_free(a, ring, ring_bytes);
+        if (redo_by_ear) {
+            /* past the budget, or (on input that rounding defeats) a tiling
+             * with a crack or a flipped triangle: ear clipping instead */
+            geo_free(a, pts.xy, pts.cap * 2 * sizeof(double));
+            geo_free(a, tris.v, tris.cap * sizeof(uint32_t));
+            steiner = 0;
+            fallback = GEO_TRIANGULATE_EAR;
+            status = ear_or_cdt(poly, GEO_TRIANGULATE_EAR, a, out, &steiner, &fallback);
+            if (status)
+                return status;
+            goto measured;
+        }
         if (status) {
             geo_free(a, pts.xy, pts.cap * 2 * sizeof(double));
             geo_free(a, tris.v, tris.cap * sizeof(uint32_t));
@@ -262,6 +385,7 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
     } else {
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "unknown triangulation method %d", (int)options->method);
     }
+measured:
     if (!out->points) {
         out->points_bytes = (size_t)total * 2 * sizeof(double);
         out->points = geo_alloc(a, out->points_bytes);

@@ -33,8 +33,11 @@ bool geo_fan_triangulate(const double *xy, const uint32_t *ring, size_t n, index
  * segment, which leaves the corner convex in both pieces. Repeat on the
  * pieces until all are convex, then fan them. */
 geo_status geo_vector_triangulate(point_list *pts, const uint32_t *ring_in, size_t n_in, index_list *tris,
-                                  uint64_t *steiner)
+                                  uint64_t *steiner, uint64_t budget, bool *exhausted)
 {
+    *exhausted = false;
+    (void)steiner;
+    uint64_t work = 0;
     geo_status status = GEO_OK;
     /* pieces as a stack of index rings */
     const geo_allocator *a = tris->allocator;
@@ -52,6 +55,14 @@ geo_status geo_vector_triangulate(point_list *pts, const uint32_t *ring_in, size
         uint32_t *ring = geo_alloc(a, ring_bytes);
         if (!ring)
             goto oom;
+        /* each piece costs a pass over its corners: a comb's teeth make that
+         * quadratic, so past the budget the caller takes another method */
+        work += n;
+        if (budget && work > budget) {
+            geo_free(a, ring, ring_bytes);
+            *exhausted = true;
+            goto done;
+        }
         memcpy(ring, pending.v + pending.n - n, n * sizeof *ring);
         pending.n -= n;
         const double *xy = pts->xy;
@@ -113,22 +124,53 @@ geo_status geo_vector_triangulate(point_list *pts, const uint32_t *ring_in, size
             status = geo_fail(GEO_ERR_INVALID_DATA, "vector method: polygon is not simple");
             goto done;
         }
+        /* Cut along a diagonal to a corner rather than to the hit point: a
+         * point on the hit edge would be a T-junction whenever that edge is
+         * a cut shared with another piece. The corner is found as in
+         * Eberly's hole bridging: an end of the hit edge, unless corners lie
+         * in the triangle (v, hit, end), then the one of those closest in
+         * angle to the ray, which nothing can hide from v. */
         size_t e0 = best_edge, e1 = (best_edge + 1) % n;
-        uint32_t hit;
-        if (best_s == 0) {
-            hit = ring[e0];
-        } else if (best_s == 1) {
-            hit = ring[e1];
+        size_t prev_k = (concave + n - 1) % n, next_k = (concave + 1) % n;
+        size_t w;
+        if (best_s == 0 && e0 != prev_k && e0 != next_k) {
+            w = e0;
+        } else if (best_s == 1 && e1 != prev_k && e1 != next_k) {
+            w = e1;
         } else {
-            double hx = xy[2 * ring[e0]] + best_s * (xy[2 * ring[e1]] - xy[2 * ring[e0]]);
-            double hy = xy[2 * ring[e0] + 1] + best_s * (xy[2 * ring[e1] + 1] - xy[2 * ring[e0] + 1]);
-            if (!points_push(pts, hx, hy, &hit)) {
-                geo_free(a, ring, ring_bytes);
-                goto oom;
+            size_t m_k = e0 == next_k ? e1 : e1 == prev_k ? e0 : (best_s < 0.5 ? e0 : e1);
+            double px = ox + best_t * dx, py = oy + best_t * dy;
+            double mx = xy[2 * ring[m_k]], my = xy[2 * ring[m_k] + 1];
+            double side = (px - ox) * (my - oy) - (py - oy) * (mx - ox);
+            w = m_k;
+            double best_angle = INFINITY, best_d = INFINITY;
+            for (size_t k = 0; k < n; k++) {
+                if (k == concave || k == prev_k || k == next_k || ring[k] == v)
+                    continue;
+                double qx = xy[2 * ring[k]], qy = xy[2 * ring[k] + 1];
+                double s1 = (px - ox) * (qy - oy) - (py - oy) * (qx - ox);
+                double s2 = (mx - px) * (qy - py) - (my - py) * (qx - px);
+                double s3 = (ox - mx) * (qy - my) - (oy - my) * (qx - mx);
+                bool inside = side > 0 ? (s1 >= 0 && s2 >= 0 && s3 >= 0) : (s1 <= 0 && s2 <= 0 && s3 <= 0);
+                if (!inside)
+                    continue;
+                double ql = hypot(qx - ox, qy - oy);
+                if (ql == 0)
+                    continue;
+                double angle = atan2(fabs(s1), (qx - ox) * (px - ox) + (qy - oy) * (py - oy));
+                if (angle < best_angle || (angle == best_angle && ql < best_d)) {
+                    best_angle = angle;
+                    best_d = ql;
+                    w = k;
+                }
             }
-            (*steiner)++;
         }
-        /* piece A: v .. ring[e0], hit   piece B: hit, ring[e1] .. v */
+        if (w == prev_k || w == next_k || w == concave) {
+            geo_free(a, ring, ring_bytes);
+            status = geo_fail(GEO_ERR_INVALID_DATA, "vector method: polygon is not simple");
+            goto done;
+        }
+        /* piece A: v .. ring[w]   piece B: ring[w] .. v */
         size_t count_a = 0, count_b = 0;
         for (size_t k = concave;; k = (k + 1) % n) {
             if (!list_push(&pending, ring[k])) {
@@ -136,28 +178,14 @@ geo_status geo_vector_triangulate(point_list *pts, const uint32_t *ring_in, size
                 goto oom;
             }
             count_a++;
-            if (k == e0)
+            if (k == w)
                 break;
-        }
-        if (hit != ring[e0]) {
-            if (!list_push(&pending, hit)) {
-                geo_free(a, ring, ring_bytes);
-                goto oom;
-            }
-            count_a++;
         }
         if (!list_push(&sizes, (uint32_t)count_a)) {
             geo_free(a, ring, ring_bytes);
             goto oom;
         }
-        if (hit != ring[e1]) {
-            if (!list_push(&pending, hit)) {
-                geo_free(a, ring, ring_bytes);
-                goto oom;
-            }
-            count_b++;
-        }
-        for (size_t k = e1;; k = (k + 1) % n) {
+        for (size_t k = w;; k = (k + 1) % n) {
             if (!list_push(&pending, ring[k])) {
                 geo_free(a, ring, ring_bytes);
                 goto oom;

@@ -142,6 +142,40 @@ check "fan with holes: exit 4" [ $? = 4 ]
 "$GEO" triangulate --help > /dev/null
 check "--help: exit 0" [ $? = 0 ]
 
+# a 160k-corner spiral strip: ears only at its tips, so ear clipping once
+# took 9 s of CPU; now it stays near-linear (CDT past its budget, said so)
+awk 'BEGIN { k = 80000; pi = atan2(0, -1); printf "[["
+    for (i = 0; i < k; i++) { t = i / (k - 1) * 400 * pi; r = 1 + t
+        printf "%s[%.17g,%.17g]", i ? "," : "", (r + 0.5) * cos(t), (r + 0.5) * sin(t) }
+    for (i = k - 1; i >= 0; i--) { t = i / (k - 1) * 400 * pi; r = 1 + t
+        printf ",[%.17g,%.17g]", r * cos(t), r * sin(t) }
+    print "]]" }' > "$tmp/spiral.json"
+"$GEO" triangulate "$tmp/spiral.json" -o "$tmp/spiral.obj" --json -q > "$tmp/spiral.txt"
+check "spiral: exit 0" [ $? = 0 ]
+secs=$(json_value "$tmp/spiral.txt" seconds)
+check "spiral: ear clipping in $secs s < 3 s" awk -v s="$secs" 'BEGIN { exit !(s < 3) }'
+check "spiral: 159998 triangles" [ "$(json_value "$tmp/spiral.txt" triangles)" = 159998 ]
+if [ -n "$(json_value "$tmp/spiral.txt" budget_fallbacks)" ]; then
+    check "spiral: fallback named" [ "$(json_value "$tmp/spiral.txt" fallback_method)" = cdt ]
+fi
+
+# the vector method on stars: no split points, so no duplicates, cracks or
+# flipped triangles; the boundary is the star's own 2k edges
+for k in 5 10 17 50; do
+    awk -v k=$k 'BEGIN { pi = atan2(0, -1); printf "[["
+        for (i = 0; i < 2 * k; i++) { r = i % 2 ? 0.4 : 1; a = pi * i / k
+            printf "%s[%.17g,%.17g]", i ? "," : "", r * cos(a), r * sin(a) }
+        print "]]" }' > "$tmp/star$k.json"
+    "$GEO" triangulate "$tmp/star$k.json" -o "$tmp/star$k.obj" --method vector --json > "$tmp/star$k.txt" 2> "$tmp/star$k.err"
+    check "star $k vector: exit 0" [ $? = 0 ]
+    check "star $k vector: $((2 * k - 2)) triangles" [ "$(grep -c '^f ' "$tmp/star$k.obj")" = $((2 * k - 2)) ]
+    check "star $k vector: no point added" [ "$(grep -c '^v ' "$tmp/star$k.obj")" = $((2 * k)) ]
+    check "star $k vector: no warning" sh -c "! grep -q warning \"$tmp/star$k.err\""
+    boundary=$(awk '/^f / { for (i = 2; i <= 4; i++) { a = $i; b = $(i == 4 ? 2 : i + 1); sub(/\/.*/, "", a); sub(/\/.*/, "", b)
+        e = a < b ? a " " b : b " " a; n[e]++ } } END { c = 0; for (e in n) if (n[e] == 1) c++; print c }' "$tmp/star$k.obj")
+    check "star $k vector: $boundary boundary edges = $((2 * k))" [ "$boundary" = $((2 * k)) ]
+done
+
 if [ $failures -ne 0 ]; then
     echo "$failures checks failed"
     exit 1

@@ -77,10 +77,16 @@ geo_status geo_earcut_triangulate(const geo_polygon2d *poly, const geo_allocator
 bool geo_fan_triangulate(const double *xy, const uint32_t *ring, size_t n, index_list *tris);
 
 /* The vector method on the ring ring_in (n_in indices into pts, without
- * repeated consecutive corners): the points where it cuts edges are
- * appended to pts and counted in *steiner; a ring it cannot cut (one that
- * is not simple) is GEO_ERR_INVALID_DATA. */
+ * repeated consecutive corners): cuts run along diagonals between corners,
+ * so no point is added (pts and *steiner are kept for the interface); a
+ * ring it cannot cut (one that is not simple) is GEO_ERR_INVALID_DATA.
+ * With a nonzero budget, a ring whose pieces together have more corners
+ * than that gives GEO_OK with *exhausted set (tris then partial). */
 geo_status geo_vector_triangulate(point_list *pts, const uint32_t *ring_in, size_t n_in, index_list *tris,
-                                  uint64_t *steiner);
+                                  uint64_t *steiner, uint64_t budget, bool *exhausted);
+
+/* The vector method's budget: a few passes per corner suffice unless the
+ * cuts peel one tooth at a time off a comb. */
+#define GEO_VECTOR_BUDGET(points) (32 * (uint64_t)(points) + 100000)
 
 #endif
