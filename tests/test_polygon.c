@@ -805,7 +805,11 @@ static void test_ear_spiral_near_linear(void **state)
     double t0 = geo_cpu_seconds();
     assert_geo_ok(geo_polygon2d_triangulate(&poly, NULL, &t, &st));
     double seconds = geo_cpu_seconds() - t0;
-    assert_true(seconds < 3.0);
+    /* quadratic work took 4 to 9 s; the sanitizers slow the linear path a few times */
+    const char *sanitized = getenv("GEO_TEST_SANITIZE");
+    double limit = sanitized && strcmp(sanitized, "1") == 0 ? 15.0 : 3.0;
+    if (seconds >= limit)
+        fail_msg("160k-corner spiral: %.2f s of CPU, limit %.0f s", seconds, limit);
     assert_true(st.deviation < 1e-9);
     if (st.budget_fallbacks)
         assert_int_equal(st.fallback_method, GEO_TRIANGULATE_CDT);

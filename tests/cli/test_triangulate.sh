@@ -153,7 +153,8 @@ awk 'BEGIN { k = 80000; pi = atan2(0, -1); printf "[["
 "$GEO" triangulate "$tmp/spiral.json" -o "$tmp/spiral.obj" --json -q > "$tmp/spiral.txt"
 check "spiral: exit 0" [ $? = 0 ]
 secs=$(json_value "$tmp/spiral.txt" seconds)
-check "spiral: ear clipping in $secs s < 3 s" awk -v s="$secs" 'BEGIN { exit !(s < 3) }'
+limit=3; [ "${GEO_TEST_SANITIZE:-0}" = 1 ] && limit=15 # the sanitizers slow the linear path a few times
+check "spiral: ear clipping in $secs s < $limit s" awk -v s="$secs" -v l="$limit" 'BEGIN { exit !(s < l) }'
 check "spiral: 159998 triangles" [ "$(json_value "$tmp/spiral.txt" triangles)" = 159998 ]
 if [ -n "$(json_value "$tmp/spiral.txt" budget_fallbacks)" ]; then
     check "spiral: fallback named" [ "$(json_value "$tmp/spiral.txt" fallback_method)" = cdt ]
