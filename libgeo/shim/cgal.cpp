@@ -137,18 +137,34 @@ namespace PMP = CGAL::Polygon_mesh_processing;
 geo_status build_mesh(const float *positions, uint32_t vertex_count, const uint32_t *triangles,
                       uint32_t triangle_count, const char *name, Mesh &mesh)
 {
-    std::vector<Mesh::Vertex_index> v(vertex_count);
-    for (uint32_t i = 0; i < vertex_count; i++)
-        v[i] = mesh.add_vertex(K::Point_3(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]));
+    // Only the vertices some triangle uses enter the Surface_mesh: an
+    // isolated vertex has no halfedge, and the volume tests behind
+    // does_bound_a_volume walk every vertex's halfedge (a crash, not an
+    // error, with CGAL's assertions compiled out).
+    if (triangle_count == 0)
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s: mesh has no triangles", name);
+    std::vector<Mesh::Vertex_index> v(vertex_count, Mesh::null_vertex());
     for (uint32_t t = 0; t < triangle_count; t++) {
         uint32_t a = triangles[3 * t], b = triangles[3 * t + 1], c = triangles[3 * t + 2];
         if (a >= vertex_count || b >= vertex_count || c >= vertex_count)
             return geo_fail(GEO_ERR_INVALID_DATA, "%s: triangle %u indexes a missing vertex", name, t);
+        if (a == b || b == c || a == c)
+            return geo_fail(GEO_ERR_INVALID_DATA, "%s: triangle %u repeats a vertex", name, t);
+        for (uint32_t i : {a, b, c})
+            if (v[i] == Mesh::null_vertex())
+                v[i] = mesh.add_vertex(K::Point_3(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]));
         if (mesh.add_face(v[a], v[b], v[c]) == Mesh::null_face())
             return geo_fail(GEO_ERR_INVALID_DATA, "%s: triangle %u makes the mesh non-manifold", name, t);
     }
     if (!CGAL::is_closed(mesh))
         return geo_fail(GEO_ERR_INVALID_DATA, "%s: mesh is not closed", name);
+    for (Mesh::Face_index f : mesh.faces()) {
+        Mesh::Halfedge_index h = mesh.halfedge(f);
+        if (CGAL::collinear(mesh.point(mesh.source(h)), mesh.point(mesh.target(h)),
+                            mesh.point(mesh.target(mesh.next(h)))))
+            return geo_fail(GEO_ERR_INVALID_DATA, "%s: triangle %u has zero area (collinear corners)", name,
+                            (uint32_t)f);
+    }
     if (PMP::does_self_intersect(mesh))
         return geo_fail(GEO_ERR_INVALID_DATA, "%s: mesh intersects itself", name);
     if (!PMP::does_bound_a_volume(mesh))
@@ -160,13 +176,21 @@ geo_status build_mesh(const float *positions, uint32_t vertex_count, const uint3
 
 extern "C" int geo_cgal_orient3d(const double a[3], const double b[3], const double c[3], const double d[3])
 {
-    return sign_of(CGAL::orientation(K::Point_3(a[0], a[1], a[2]), K::Point_3(b[0], b[1], b[2]),
-                                     K::Point_3(c[0], c[1], c[2]), K::Point_3(d[0], d[1], d[2])));
+    try {
+        return sign_of(CGAL::orientation(K::Point_3(a[0], a[1], a[2]), K::Point_3(b[0], b[1], b[2]),
+                                         K::Point_3(c[0], c[1], c[2]), K::Point_3(d[0], d[1], d[2])));
+    } catch (...) {
+        return 0; // no exception may cross into C; a failed predicate reads as degenerate
+    }
 }
 
 extern "C" int geo_cgal_orient2d(const double a[2], const double b[2], const double c[2])
 {
-    return sign_of(CGAL::orientation(K::Point_2(a[0], a[1]), K::Point_2(b[0], b[1]), K::Point_2(c[0], c[1])));
+    try {
+        return sign_of(CGAL::orientation(K::Point_2(a[0], a[1]), K::Point_2(b[0], b[1]), K::Point_2(c[0], c[1])));
+    } catch (...) {
+        return 0;
+    }
 }
 
 extern "C" geo_status geo_cgal_cdt(const double *xy, const uint32_t *ring_offsets, uint32_t ring_count,
@@ -186,8 +210,17 @@ extern "C" geo_status geo_cgal_cdt(const double *xy, const uint32_t *ring_offset
             if (v->info().index == UINT32_MAX)
                 v->info().index = i;
             handles[i] = v;
-            hint = v->face();
+            if (cdt.dimension() == 2)
+                hint = v->face();
         }
+        // Points that are all coincident or collinear span no area: there
+        // is nothing to triangulate, and the constraint and flood-fill
+        // passes below assume a 2D triangulation (a crash otherwise, with
+        // CGAL's assertions compiled out). No triangles, as ear clipping
+        // gives; the caller counts the polygon as degenerate.
+        const bool flat = cdt.dimension() < 2;
+        if (flat)
+            ring_count = 0;
         for (uint32_t r = 0; r < ring_count; r++) {
             uint32_t s = ring_offsets[r], e = ring_offsets[r + 1];
             for (uint32_t i = s; i < e; i++) {
@@ -214,7 +247,8 @@ extern "C" geo_status geo_cgal_cdt(const double *xy, const uint32_t *ring_offset
                     count_segment(cdt, handles[i], handles[j], counts);
             }
         }
-        mark_domains(cdt, counts);
+        if (!flat)
+            mark_domains(cdt, counts);
         std::vector<uint32_t> tris;
         for (CDT::Face_handle f : cdt.finite_face_handles())
             if (f->info().in_domain())
@@ -244,6 +278,8 @@ extern "C" geo_status geo_cgal_cdt(const double *xy, const uint32_t *ring_offset
         return geo_fail_oom();
     } catch (const std::exception &e) {
         return geo_fail(GEO_ERR_INVALID_DATA, "constrained Delaunay triangulation failed: %s", e.what());
+    } catch (...) {
+        return geo_fail(GEO_ERR_INVALID_DATA, "constrained Delaunay triangulation failed (unknown exception)");
     }
 }
 
@@ -307,5 +343,7 @@ extern "C" geo_status geo_cgal_boolean(int op, const float *a_positions, uint32_
         return geo_fail_oom();
     } catch (const std::exception &e) {
         return geo_fail(GEO_ERR_INVALID_DATA, "boolean failed: %s", e.what());
+    } catch (...) {
+        return geo_fail(GEO_ERR_INVALID_DATA, "boolean failed (unknown exception)");
     }
 }

@@ -50,17 +50,33 @@ extern "C" geo_status geo_cgal_uv_lscm(geo_mesh *m)
                             "1); this one has %u components, %llu boundary edges, Euler %lld",
                             report.components, (unsigned long long)report.boundary_edges,
                             (long long)report.euler);
+        // Only the vertices the faces use enter the Surface_mesh: LSCM's
+        // solver numbers the vertices of the border's component, and an
+        // isolated vertex ahead of them was written past the end of its
+        // arrays. The unused ones are mapped back to UV (0, 0) below.
         Mesh sm;
-        std::vector<VertexIndex> vertex(m->vertex_count);
-        for (uint32_t v = 0; v < m->vertex_count; v++) {
-            const float *p = m->positions + (size_t)v * 3;
-            vertex[v] = sm.add_vertex(Kernel::Point_3(p[0], p[1], p[2]));
-        }
-        std::vector<VertexIndex> corners;
+        std::vector<VertexIndex> vertex(m->vertex_count, Mesh::null_vertex());
+        for (uint32_t f = 0; f < m->face_count; f++)
+            for (uint32_t k = m->face_offsets[f]; k < m->face_offsets[f + 1]; k++) {
+                uint32_t v = m->indices[k];
+                if (vertex[v] == Mesh::null_vertex()) {
+                    const float *p = m->positions + (size_t)v * 3;
+                    vertex[v] = sm.add_vertex(Kernel::Point_3(p[0], p[1], p[2]));
+                }
+            }
         for (uint32_t f = 0; f < m->face_count; f++) {
             const uint32_t *c = m->indices + m->face_offsets[f];
             uint32_t n = m->face_offsets[f + 1] - m->face_offsets[f];
             for (uint32_t i = 1; i + 1 < n; i++) { // LSCM works on triangles: fan each polygon
+                if (c[0] == c[i] || c[i] == c[i + 1] || c[0] == c[i + 1])
+                    return geo_fail(GEO_ERR_INVALID_DATA, "uv: face %u repeats a vertex", f);
+                const Kernel::Point_3 &a = sm.point(vertex[c[0]]), &b = sm.point(vertex[c[i]]),
+                                      &d = sm.point(vertex[c[i + 1]]);
+                if (CGAL::collinear(a, b, d))
+                    return geo_fail(GEO_ERR_INVALID_DATA,
+                                    "uv: face %u has zero area (coincident or collinear corners); LSCM needs "
+                                    "every triangle to span an area",
+                                    f);
                 if (sm.add_face(vertex[c[0]], vertex[c[i]], vertex[c[i + 1]]) == Mesh::null_face())
                     return geo_fail(GEO_ERR_INVALID_DATA, "uv: face %u cannot join a manifold surface", f);
             }
@@ -72,6 +88,8 @@ extern "C" geo_status geo_cgal_uv_lscm(geo_mesh *m)
             return geo_fail(GEO_ERR_INVALID_DATA, "uv: LSCM failed: %s", SMP::get_error_message(err));
         double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
         for (uint32_t v = 0; v < m->vertex_count; v++) {
+            if (vertex[v] == Mesh::null_vertex())
+                continue;
             Kernel::Point_2 q = uv[vertex[v]];
             lo[0] = std::fmin(lo[0], q.x()), hi[0] = std::fmax(hi[0], q.x());
             lo[1] = std::fmin(lo[1], q.y()), hi[1] = std::fmax(hi[1], q.y());
@@ -83,6 +101,10 @@ extern "C" geo_status geo_cgal_uv_lscm(geo_mesh *m)
         if (s)
             return s;
         for (uint32_t v = 0; v < m->vertex_count; v++) {
+            if (vertex[v] == Mesh::null_vertex()) {
+                m->uvs[(size_t)v * 2 + 0] = m->uvs[(size_t)v * 2 + 1] = 0.0f;
+                continue;
+            }
             Kernel::Point_2 q = uv[vertex[v]];
             m->uvs[(size_t)v * 2 + 0] = (float)((q.x() - lo[0]) / extent);
             m->uvs[(size_t)v * 2 + 1] = (float)((q.y() - lo[1]) / extent);
@@ -92,6 +114,8 @@ extern "C" geo_status geo_cgal_uv_lscm(geo_mesh *m)
         return geo_fail_oom();
     } catch (const std::exception &e) {
         return geo_fail(GEO_ERR_INVALID_DATA, "uv: LSCM failed: %s", e.what());
+    } catch (...) {
+        return geo_fail(GEO_ERR_INVALID_DATA, "uv: LSCM failed (unknown exception)");
     }
 }
 
@@ -224,5 +248,7 @@ extern "C" geo_status geo_cgal_lod_run(geo_lod_peer_job *job)
         return geo_fail_oom();
     } catch (const std::exception &e) {
         return geo_fail(GEO_ERR_INVALID_DATA, "simplify: CGAL's edge collapse failed: %s", e.what());
+    } catch (...) {
+        return geo_fail(GEO_ERR_INVALID_DATA, "simplify: CGAL's edge collapse failed (unknown exception)");
     }
 }
