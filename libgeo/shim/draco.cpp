@@ -219,6 +219,8 @@ extern "C" geo_status geo_draco_encode(const geo_mesh *m, const geo_draco_option
         return geo_fail_oom();
     } catch (const std::exception &e) {
         return geo_fail(GEO_ERR_INVALID_DATA, "draco: %s", e.what());
+    } catch (...) {
+        return geo_fail(GEO_ERR_INVALID_DATA, "draco: encoding failed (unknown exception)");
     }
 }
 
@@ -290,6 +292,8 @@ extern "C" geo_status geo_draco_decode_into(const void *data, size_t size, const
         return geo_fail_oom();
     } catch (const std::exception &e) {
         return geo_fail(GEO_ERR_INVALID_DATA, "%s: corrupt Draco data: %s", name, e.what());
+    } catch (...) {
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s: corrupt Draco data (unknown exception)", name);
     }
 }
 

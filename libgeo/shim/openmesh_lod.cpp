@@ -157,5 +157,7 @@ extern "C" geo_status geo_openmesh_lod_run(geo_lod_peer_job *job)
         return geo_fail_oom();
     } catch (const std::exception &e) {
         return geo_fail(GEO_ERR_INVALID_DATA, "simplify: OpenMesh failed: %s", e.what());
+    } catch (...) {
+        return geo_fail(GEO_ERR_INVALID_DATA, "simplify: OpenMesh failed (unknown exception)");
     }
 }
