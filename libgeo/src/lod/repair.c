@@ -64,7 +64,10 @@ static bool flip_repairs(lod *s, uint32_t t, uint32_t j)
             twins++; /* w -> u the other way round: not a simple interior edge */
         }
     }
-    if (twins != 1 || y == x)
+    /* The one twin may be the reversed one (w -> u, found only on faces
+     * folded onto each other, as in collinear or coincident input), which
+     * leaves no y to swap to. */
+    if (twins != 1 || c2u == NONE || y == x)
         return false;
     /* u and w each lose a face: at three they would be left with two faces
      * on the same two neighbours. */
