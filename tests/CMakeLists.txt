@@ -128,6 +128,7 @@ set_tests_properties(test_terrain_o0 PROPERTIES TIMEOUT 900)
 set(GEO_CLI_TESTS
   test_bsp
   test_checked_input
+  test_degenerate
   test_compress
   test_curve
   test_demo
