@@ -128,9 +128,9 @@ set_tests_properties(test_terrain_o0 PROPERTIES TIMEOUT 900)
 set(GEO_CLI_TESTS
   test_bsp
   test_checked_input
-  test_obj_refs
   test_compress
   test_curve
+  test_degenerate
   test_demo
   test_faults
   test_formats
@@ -138,6 +138,7 @@ set(GEO_CLI_TESTS
   test_identity
   test_install
   test_layers
+  test_obj_refs
   test_output_targets
   test_output_temp
   test_render
