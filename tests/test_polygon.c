@@ -788,6 +788,10 @@ static void test_vector_method_tiles(void **state)
 static void test_ear_spiral_near_linear(void **state)
 {
     (void)state;
+#ifndef GEO_HAVE_CGAL
+    print_message("skip: without CGAL ear clipping has no CDT to fall back on past its budget\n");
+    skip();
+#endif
     const uint32_t k = 80000, n = 2 * k;
     double *xy = malloc((size_t)n * 2 * sizeof *xy);
     assert_non_null(xy);

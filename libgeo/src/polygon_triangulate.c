@@ -6,14 +6,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "geo/cgal.h"
 #include "geo/polygon.h"
 #include "internal/alloc.h"
 #include "internal/enum_names.h"
 #include "internal/error.h"
 #include "internal/polygon.h"
-#ifdef GEO_HAVE_CGAL
-#include "geo/cgal.h"
-#endif
 
 static const char *const method_names[] = {[GEO_TRIANGULATE_EAR] = "ear", [GEO_TRIANGULATE_CDT] = "cdt",
                                            [GEO_TRIANGULATE_FAN] = "fan", [GEO_TRIANGULATE_VECTOR] = "vector"};
@@ -159,7 +157,7 @@ static geo_status ear_or_cdt(const geo_polygon2d *poly, geo_triangulate_method m
         out->triangles_bytes = 0;
         *fallback = GEO_TRIANGULATE_CDT;
     }
-#ifdef GEO_HAVE_CGAL
+    /* without CGAL its stand-in says which build option brings it */
     status = geo_cgal_cdt(poly->xy, poly->ring_offsets, poly->ring_count, a, &out->triangles, &out->triangle_count,
                           &out->points, &out->point_count);
     out->triangles_bytes = (size_t)out->triangle_count * 3 * sizeof(uint32_t);
@@ -168,11 +166,6 @@ static geo_status ear_or_cdt(const geo_polygon2d *poly, geo_triangulate_method m
         return status;
     *steiner = out->point_count > total ? out->point_count - total : 0;
     return GEO_OK;
-#else
-    (void)steiner;
-    return geo_fail(GEO_ERR_UNSUPPORTED, "constrained Delaunay triangulation needs CGAL "
-                                         "(built with GEO_WITH_CGAL=OFF)");
-#endif
 }
 
 static double orient(const double *xy, uint32_t a, uint32_t b, uint32_t c)

@@ -143,21 +143,27 @@ check "fan with holes: exit 4" [ $? = 4 ]
 check "--help: exit 0" [ $? = 0 ]
 
 # a 160k-corner spiral strip: ears only at its tips, so ear clipping once
-# took 9 s of CPU; now it stays near-linear (CDT past its budget, said so)
-awk 'BEGIN { k = 80000; pi = atan2(0, -1); printf "[["
-    for (i = 0; i < k; i++) { t = i / (k - 1) * 400 * pi; r = 1 + t
-        printf "%s[%.17g,%.17g]", i ? "," : "", (r + 0.5) * cos(t), (r + 0.5) * sin(t) }
-    for (i = k - 1; i >= 0; i--) { t = i / (k - 1) * 400 * pi; r = 1 + t
-        printf ",[%.17g,%.17g]", r * cos(t), r * sin(t) }
-    print "]]" }' > "$tmp/spiral.json"
-"$GEO" triangulate "$tmp/spiral.json" -o "$tmp/spiral.obj" --json -q > "$tmp/spiral.txt"
-check "spiral: exit 0" [ $? = 0 ]
-secs=$(json_value "$tmp/spiral.txt" seconds)
-limit=3; [ "${GEO_TEST_SANITIZE:-0}" = 1 ] && limit=15 # the sanitizers slow the linear path a few times
-check "spiral: ear clipping in $secs s < $limit s" awk -v s="$secs" -v l="$limit" 'BEGIN { exit !(s < l) }'
-check "spiral: 159998 triangles" [ "$(json_value "$tmp/spiral.txt" triangles)" = 159998 ]
-if [ -n "$(json_value "$tmp/spiral.txt" budget_fallbacks)" ]; then
-    check "spiral: fallback named" [ "$(json_value "$tmp/spiral.txt" fallback_method)" = cdt ]
+# took 9 s of CPU; now it stays near-linear (CDT past its budget, said so);
+# without CGAL there is nothing to fall back on, so only builds with it are timed
+"$GEO" triangulate "$tmp/square.json" -o "$tmp/x.obj" --method cdt -q 2> /dev/null
+if [ $? = 4 ]; then
+    echo "skip: spiral timing (cdt unsupported in this build)"
+else
+    awk 'BEGIN { k = 80000; pi = atan2(0, -1); printf "[["
+        for (i = 0; i < k; i++) { t = i / (k - 1) * 400 * pi; r = 1 + t
+            printf "%s[%.17g,%.17g]", i ? "," : "", (r + 0.5) * cos(t), (r + 0.5) * sin(t) }
+        for (i = k - 1; i >= 0; i--) { t = i / (k - 1) * 400 * pi; r = 1 + t
+            printf ",[%.17g,%.17g]", r * cos(t), r * sin(t) }
+        print "]]" }' > "$tmp/spiral.json"
+    "$GEO" triangulate "$tmp/spiral.json" -o "$tmp/spiral.obj" --json -q > "$tmp/spiral.txt"
+    check "spiral: exit 0" [ $? = 0 ]
+    secs=$(json_value "$tmp/spiral.txt" seconds)
+    limit=3; [ "${GEO_TEST_SANITIZE:-0}" = 1 ] && limit=15 # the sanitizers slow the linear path a few times
+    check "spiral: ear clipping in $secs s < $limit s" awk -v s="$secs" -v l="$limit" 'BEGIN { exit !(s < l) }'
+    check "spiral: 159998 triangles" [ "$(json_value "$tmp/spiral.txt" triangles)" = 159998 ]
+    if [ -n "$(json_value "$tmp/spiral.txt" budget_fallbacks)" ]; then
+        check "spiral: fallback named" [ "$(json_value "$tmp/spiral.txt" fallback_method)" = cdt ]
+    fi
 fi
 
 # the vector method on stars: no split points, so no duplicates, cracks or
