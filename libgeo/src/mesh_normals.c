@@ -174,9 +174,7 @@ static void join_smooth_corners(const geo_mesh *m, const corner_ring *ring, cons
     for (uint32_t u = 0; u < nv; u++) {
         uint32_t b = eb->offsets[u], e = eb->offsets[u + 1];
         while (b < e) {
-            uint32_t run = b + 1;
-            while (run < e && (eb->entries[run] >> 32) == (eb->entries[b] >> 32))
-                run++;
+            uint32_t run = key_run_end(eb->entries, b, e);
             if (run - b == 2) {
                 uint32_t c1 = (uint32_t)eb->entries[b], c2 = (uint32_t)eb->entries[b + 1];
                 uint32_t f1 = corner_face ? corner_face[c1] : c1 / 3;

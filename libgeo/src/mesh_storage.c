@@ -5,6 +5,7 @@
 #include "geo/mesh.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
+#include "internal/mesh_storage.h"
 
 /* ---- growable arrays --------------------------------------------------- */
 
@@ -126,23 +127,6 @@ static geo_status grow_faces(geo_mesh *m, uint64_t faces)
     return GEO_OK;
 }
 
-static char *dup_string(const geo_allocator *a, const char *s)
-{
-    if (!s)
-        return NULL;
-    size_t n = strlen(s) + 1;
-    char *p = geo_alloc(a, n);
-    if (p)
-        memcpy(p, s, n);
-    return p;
-}
-
-static void free_string(const geo_allocator *a, char *s)
-{
-    if (s)
-        geo_free(a, s, strlen(s) + 1);
-}
-
 /* ---- lifetime ---------------------------------------------------------- */
 
 geo_status geo_mesh_create(const geo_allocator *allocator, geo_mesh **out)
@@ -162,25 +146,25 @@ geo_status geo_mesh_create(const geo_allocator *allocator, geo_mesh **out)
     return GEO_OK;
 }
 
-static void free_material(const geo_allocator *a, geo_material *mat)
+void geo_material_free_strings(const geo_allocator *a, geo_material *mat)
 {
-    free_string(a, mat->name);
-    free_string(a, mat->map_ambient);
-    free_string(a, mat->map_diffuse);
-    free_string(a, mat->map_specular);
-    free_string(a, mat->map_shininess);
-    free_string(a, mat->map_opacity);
-    free_string(a, mat->map_bump);
+    geo_strfree(a, mat->name);
+    geo_strfree(a, mat->map_ambient);
+    geo_strfree(a, mat->map_diffuse);
+    geo_strfree(a, mat->map_specular);
+    geo_strfree(a, mat->map_shininess);
+    geo_strfree(a, mat->map_opacity);
+    geo_strfree(a, mat->map_bump);
 }
 
 static void free_groups_and_materials(geo_mesh *m)
 {
     const geo_allocator *a = m->allocator;
     for (uint32_t i = 0; i < m->group_count; i++)
-        free_string(a, m->groups[i].name);
+        geo_strfree(a, m->groups[i].name);
     for (uint32_t i = 0; i < m->material_count; i++)
-        free_material(a, &m->materials[i]);
-    free_string(a, m->material_library);
+        geo_material_free_strings(a, &m->materials[i]);
+    geo_strfree(a, m->material_library);
     m->material_library = NULL;
     m->group_count = 0;
     m->material_count = 0;
@@ -237,7 +221,7 @@ geo_status geo_mesh_copy(const geo_mesh *src, geo_mesh **out)
             memcpy(m->vertex_origin, src->vertex_origin, (size_t)src->vertex_count * 4);
     }
     if (!s && src->material_library) {
-        m->material_library = dup_string(m->allocator, src->material_library);
+        m->material_library = geo_strdup(m->allocator, src->material_library);
         if (!m->material_library)
             s = geo_fail_oom();
     }
@@ -426,7 +410,7 @@ geo_status geo_mesh_begin_group(geo_mesh *m, const char *name)
                         (uint64_t)m->group_count + 1, sizeof(geo_group));
     if (s)
         return s;
-    char *copy = dup_string(m->allocator, name ? name : "");
+    char *copy = geo_strdup(m->allocator, name ? name : "");
     if (!copy)
         return geo_fail_oom();
     geo_group *g = &m->groups[m->group_count++];
@@ -459,17 +443,17 @@ geo_status geo_mesh_add_material(geo_mesh *m, const geo_material *src, uint32_t 
         return s;
     const geo_allocator *a = m->allocator;
     geo_material mat = *src;
-    mat.name = dup_string(a, src->name ? src->name : "");
-    mat.map_ambient = dup_string(a, src->map_ambient);
-    mat.map_diffuse = dup_string(a, src->map_diffuse);
-    mat.map_specular = dup_string(a, src->map_specular);
-    mat.map_shininess = dup_string(a, src->map_shininess);
-    mat.map_opacity = dup_string(a, src->map_opacity);
-    mat.map_bump = dup_string(a, src->map_bump);
+    mat.name = geo_strdup(a, src->name ? src->name : "");
+    mat.map_ambient = geo_strdup(a, src->map_ambient);
+    mat.map_diffuse = geo_strdup(a, src->map_diffuse);
+    mat.map_specular = geo_strdup(a, src->map_specular);
+    mat.map_shininess = geo_strdup(a, src->map_shininess);
+    mat.map_opacity = geo_strdup(a, src->map_opacity);
+    mat.map_bump = geo_strdup(a, src->map_bump);
     if (!mat.name || (src->map_ambient && !mat.map_ambient) || (src->map_diffuse && !mat.map_diffuse) ||
         (src->map_specular && !mat.map_specular) || (src->map_shininess && !mat.map_shininess) ||
         (src->map_opacity && !mat.map_opacity) || (src->map_bump && !mat.map_bump)) {
-        free_material(a, &mat);
+        geo_material_free_strings(a, &mat);
         return geo_fail_oom();
     }
     m->materials[m->material_count] = mat;

@@ -157,9 +157,7 @@ static geo_status count_degenerate_and_duplicate(const geo_mesh *m, geo_mesh_rep
             continue;
         geo_sort_u64(entries + b, e - b);
         while (b < e) {
-            uint32_t run = b + 1;
-            while (run < e && (entries[run] >> 32) == (entries[b] >> 32))
-                run++;
+            uint32_t run = key_run_end(entries, b, e);
             /* Within a run faces ascend, so "an earlier face" is an earlier entry. */
             for (uint32_t i = b + 1; i < run; i++) {
                 uint32_t f = (uint32_t)entries[i];
@@ -196,9 +194,7 @@ static void count_edges_join_fans(const geo_mesh *m, const corner_ring *ring, co
     for (uint32_t u = 0; u < nv; u++) {
         uint32_t b = eb->offsets[u], e = eb->offsets[u + 1];
         while (b < e) {
-            uint32_t run = b + 1;
-            while (run < e && (eb->entries[run] >> 32) == (eb->entries[b] >> 32))
-                run++;
+            uint32_t run = key_run_end(eb->entries, b, e);
             uint32_t uses = run - b;
             out->edges++;
             if (uses == 1) {

@@ -6,6 +6,7 @@
 #include "geo/io.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
+#include "internal/mesh_storage.h"
 #include "internal/obj_text.h"
 #include "internal/output.h"
 
@@ -65,23 +66,12 @@ static const char *map_file_name(const char *text)
 static geo_status set_map(const geo_allocator *a, char **field, const char *text)
 {
     const char *file = map_file_name(text);
-    char *copy = geo_obj_dup_text(a, file);
+    char *copy = geo_strdup(a, file);
     if (!copy)
         return geo_fail_oom();
-    geo_obj_free_text(a, *field);
+    geo_strfree(a, *field);
     *field = copy;
     return GEO_OK;
-}
-
-static void free_material_strings(const geo_allocator *a, geo_material *m)
-{
-    geo_obj_free_text(a, m->name);
-    geo_obj_free_text(a, m->map_ambient);
-    geo_obj_free_text(a, m->map_diffuse);
-    geo_obj_free_text(a, m->map_specular);
-    geo_obj_free_text(a, m->map_shininess);
-    geo_obj_free_text(a, m->map_opacity);
-    geo_obj_free_text(a, m->map_bump);
 }
 
 static uint64_t material_rehash(const void *context, uint32_t id)
@@ -148,7 +138,7 @@ static geo_status commit_material(geo_mesh *mesh, geo_material_index *ix, geo_ma
     uint32_t existing;
     geo_status s = geo_material_index_find(ix, m->name, &existing);
     if (s) {
-        free_material_strings(mesh->allocator, m);
+        geo_material_free_strings(mesh->allocator, m);
         geo_material_init(m);
         return s;
     }
@@ -156,14 +146,14 @@ static geo_status commit_material(geo_mesh *mesh, geo_material_index *ix, geo_ma
         geo_material *dst = &mesh->materials[existing];
         char *name = dst->name;
         dst->name = NULL;
-        free_material_strings(mesh->allocator, dst);
+        geo_material_free_strings(mesh->allocator, dst);
         *dst = *m;
-        geo_obj_free_text(mesh->allocator, dst->name);
+        geo_strfree(mesh->allocator, dst->name);
         dst->name = name;
         s = GEO_OK;
     } else {
         s = geo_mesh_add_material(mesh, m, NULL);
-        free_material_strings(mesh->allocator, m);
+        geo_material_free_strings(mesh->allocator, m);
     }
     geo_material_init(m);
     return s;
@@ -238,7 +228,7 @@ static geo_status parse_mtl_text(const char *text, const char *end, const char *
             if (!s && open)
                 s = commit_material(mesh, ix, &m);
             if (!s) {
-                m.name = geo_obj_dup_text(a, t.size ? t.data : "default");
+                m.name = geo_strdup(a, t.size ? t.data : "default");
                 if (!m.name)
                     s = geo_fail_oom();
                 open = true;
@@ -323,7 +313,7 @@ static geo_status parse_mtl_text(const char *text, const char *end, const char *
     if (!s && open)
         s = commit_material(mesh, ix, &m);
     else
-        free_material_strings(a, &m);
+        geo_material_free_strings(a, &m);
     geo_free(a, t.data, t.capacity);
     if (!s && unknown && stats && unknown_kw[0])
         geo_obj_warn(stats, "%s:%llu: skipped %llu unknown statement(s), the first '%s'", name,

@@ -635,7 +635,7 @@ static geo_status begin_group(obj_reader *r, const char *name)
     /* A group that got no faces (a `g` right after an `o`, say) is replaced. */
     if (m->group_count && m->groups[m->group_count - 1].face_count == 0) {
         m->group_count--;
-        geo_obj_free_text(m->allocator, m->groups[m->group_count].name);
+        geo_strfree(m->allocator, m->groups[m->group_count].name);
     }
     return geo_mesh_begin_group(m, name);
 }
@@ -678,10 +678,10 @@ static geo_status use_material(obj_reader *r, const char *name)
         if (s)
             return s;
     }
-    char *copy = geo_obj_dup_text(r->alloc, name);
+    char *copy = geo_strdup(r->alloc, name);
     if (!copy)
         return geo_fail_oom();
-    geo_obj_free_text(r->alloc, r->material_name);
+    geo_strfree(r->alloc, r->material_name);
     r->material_name = copy;
     r->material = id;
     return GEO_OK;
@@ -846,7 +846,7 @@ static geo_status parse_mtllib(obj_reader *r, const char *text)
 {
     geo_mesh *m = r->mesh;
     if (!m->material_library) {
-        m->material_library = geo_obj_dup_text(m->allocator, text);
+        m->material_library = geo_strdup(m->allocator, text);
         if (!m->material_library)
             return geo_fail_oom();
     }
@@ -863,7 +863,7 @@ static geo_status parse_mtllib(obj_reader *r, const char *text)
     geo_status s = load_library(r, r->name, dir_len, text, &found);
     if (s || found || !strpbrk(text, " \t"))
         goto done;
-    char *list = geo_obj_dup_text(r->alloc, text);
+    char *list = geo_strdup(r->alloc, text);
     if (!list)
         return geo_fail_oom();
     bool all = true;
@@ -1059,7 +1059,7 @@ static void free_reader(obj_reader *r)
         geo_id_table_free(&r->table);
     geo_free(a, r->owned, r->owned_cap * sizeof *r->owned);
     geo_free(a, r->extra, r->extra_cap * sizeof *r->extra);
-    geo_obj_free_text(a, r->material_name);
+    geo_strfree(a, r->material_name);
     geo_material_index_free(&r->materials);
     geo_free(a, r->text.data, r->text.capacity);
 }

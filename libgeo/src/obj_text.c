@@ -94,21 +94,6 @@ void geo_obj_warn(geo_read_stats *stats, const char *format, ...)
     stats->warning_count++;
 }
 
-char *geo_obj_dup_text(const geo_allocator *a, const char *s)
-{
-    size_t n = strlen(s) + 1;
-    char *p = geo_alloc(a, n);
-    if (p)
-        memcpy(p, s, n);
-    return p;
-}
-
-void geo_obj_free_text(const geo_allocator *a, char *s)
-{
-    if (s)
-        geo_free(a, s, strlen(s) + 1);
-}
-
 int geo_obj_parse_floats(const char **pp, const char *end, uint64_t *line, const char *name, float *vals, int max)
 {
     const char *p = *pp;

@@ -193,7 +193,7 @@ geo_status geo_obj_write_stream(FILE *out, const char *path, const geo_mesh *mes
 done:
     geo_free(a, buf, WRITE_CHUNK + WRITE_SLACK);
     geo_free(a, (void *)groups, groups_bytes);
-    geo_obj_free_text(a, mtl_path);
+    geo_strfree(a, mtl_path);
     return s;
 }
 

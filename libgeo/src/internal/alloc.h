@@ -72,4 +72,23 @@ static inline void geo_free_array(const geo_allocator *a, void *p, uint64_t coun
     geo_free(a, p, bytes ? bytes : 1); /* geo_alloc rounds 0 up to 1 */
 }
 
+/* NUL-terminated strings owned through an allocator; the size handed back
+ * to it is strlen + 1, as allocated. NULL passes through both. */
+static inline char *geo_strdup(const geo_allocator *a, const char *s)
+{
+    if (!s)
+        return NULL;
+    size_t n = strlen(s) + 1;
+    char *p = (char *)geo_alloc(a, n);
+    if (p)
+        memcpy(p, s, n);
+    return p;
+}
+
+static inline void geo_strfree(const geo_allocator *a, char *s)
+{
+    if (s)
+        geo_free(a, s, strlen(s) + 1);
+}
+
 #endif

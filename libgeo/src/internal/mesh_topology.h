@@ -47,6 +47,18 @@ geo_status geo_edge_buckets_build(const geo_mesh *m, const corner_ring *ring, co
                                   edge_buckets *eb);
 void geo_edge_buckets_free(const geo_mesh *m, edge_buckets *eb);
 
+/* Where the run starting at entries[b] ends (exclusive, at most e): the
+ * sorted entries of a bucket whose high words (the other endpoint, or
+ * another key) equal entries[b]'s. In edge buckets a run is one undirected
+ * edge and its length the number of faces using it. */
+static inline uint32_t key_run_end(const uint64_t *entries, uint32_t b, uint32_t e)
+{
+    uint32_t run = b + 1;
+    while (run < e && (entries[run] >> 32) == (entries[b] >> 32))
+        run++;
+    return run;
+}
+
 /* Ascending; insertion sort for the tiny runs of a bucket, qsort beyond. */
 void geo_sort_u64(uint64_t *v, uint32_t n);
 

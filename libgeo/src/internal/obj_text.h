@@ -76,8 +76,6 @@ int geo_obj_parse_floats(const char **pp, const char *end, uint64_t *line, const
 void geo_obj_warn(geo_read_stats *stats, const char *format, ...) GEO_PRINTF(2, 3);
 
 /* NUL-terminated copies through an allocator; free_text(NULL) is a no-op. */
-char *geo_obj_dup_text(const geo_allocator *a, const char *s);
-void geo_obj_free_text(const geo_allocator *a, char *s);
 
 /* ---- materials (mtl.c) ----------------------------------------------------- */
 
