@@ -38,6 +38,15 @@ bool cli_parse_uint(const char *command, const char *option, const char *text, u
     return true;
 }
 
+bool cli_parse_memory_limit(const char *command, const char *text, uint64_t *bytes)
+{
+    uint32_t mb;
+    if (!cli_parse_uint(command, "--memory-limit", text, 1, 1u << 20, &mb))
+        return false;
+    *bytes = (uint64_t)mb << 20;
+    return true;
+}
+
 bool cli_parse_float(const char *command, const char *option, const char *text, float *out)
 {
     char *end;

@@ -100,6 +100,28 @@ typedef struct cli_io {
 #define CLI_HELP_OLD_FORMAT_FROM "  --format FMT       the old spelling of --from\n"
 #define CLI_HELP_OLD_FORMAT_TO "  --format FMT       the old spelling of --to\n"
 
+/* --memory-limit MB (also spelled --max-memory), the same in every command
+ * that makes something whose size the options or the data set: the output
+ * and working memory the command may take, estimated before any work and
+ * refused at once over it (exit 2 when the options alone pass it, 1 when
+ * the data do: README, exit codes). The default is the library's,
+ * GEO_MEMORY_LIMIT_DEFAULT (1024 MiB): with several commands at once it
+ * leaves room on a machine of a few GiB. A command puts
+ * CLI_LONGOPT_MEMORY_LIMIT in its getopt_long table (its value is
+ * CLI_OPT_MEMORY_LIMIT), CLI_HELP_MEMORY_LIMIT in its --help, and hands the
+ * value to cli_parse_memory_limit(). */
+enum { CLI_OPT_MEMORY_LIMIT = 0x1100 };
+#define CLI_MEMORY_LIMIT_DEFAULT_MB 1024u
+#define CLI_LONGOPT_MEMORY_LIMIT                                                                                      \
+    {"memory-limit", required_argument, 0, CLI_OPT_MEMORY_LIMIT}, {"max-memory", required_argument, 0, CLI_OPT_MEMORY_LIMIT}
+#define CLI_HELP_MEMORY_LIMIT                                                                                         \
+    "  --memory-limit MB  refuse at once work whose output and working memory would pass MB MiB\n"                  \
+    "                     (default 1024; also spelled --max-memory)\n"
+/* MB (1 .. 2^20) into bytes; a usage error naming the option otherwise. */
+bool cli_parse_memory_limit(const char *command, const char *text, uint64_t *bytes);
+/* The default in bytes. */
+#define CLI_MEMORY_LIMIT_DEFAULT ((uint64_t)CLI_MEMORY_LIMIT_DEFAULT_MB << 20)
+
 /* Takes one of the shared options (the old --format only where the command
  * had it); false for any other, which the command then handles. */
 bool cli_io_option(cli_io *io, int option, const char *arg);

@@ -25,7 +25,8 @@ static void usage(FILE *out)
             "  --candidates K     balanced: candidates per node\n"
             "  --eye X,Y,Z        eye point for the drawing order\n"
             "  --front-to-back    reverse the order\n"
-            "  --memory-limit MB  stop when the tree would need more (default 1024)\n"
+            CLI_HELP_MEMORY_LIMIT
+            "                     (the tree's growth depends on the input: stops with exit 1)\n"
             "  -o, --output OUT   write the ordered fragments (needs --eye)\n"
             CLI_HELP_FROM CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET CLI_HELP_OLD_FORMAT_FROM,
             (double)GEO_BSP_DEFAULT_SPLIT_WEIGHT, GEO_BSP_DEFAULT_CANDIDATES);
@@ -33,13 +34,13 @@ static void usage(FILE *out)
 
 static int run(int argc, char **argv)
 {
-    enum { OPT_SEED = 256, OPT_EYE, OPT_F2B, OPT_CANDIDATES, OPT_MEMORY };
+    enum { OPT_SEED = 256, OPT_EYE, OPT_F2B, OPT_CANDIDATES };
     static const struct option longopts[] = {{"strategy", required_argument, 0, 's'},
                                              {"seed", required_argument, 0, OPT_SEED},
                                              {"candidates", required_argument, 0, OPT_CANDIDATES},
                                              {"eye", required_argument, 0, OPT_EYE},
                                              {"front-to-back", no_argument, 0, OPT_F2B},
-                                             {"memory-limit", required_argument, 0, OPT_MEMORY},
+                                             CLI_LONGOPT_MEMORY_LIMIT,
                                              CLI_LONGOPT_OUTPUT,
                                              CLI_LONGOPT_FROM,
                                              CLI_LONGOPT_TO,
@@ -71,10 +72,9 @@ static int run(int argc, char **argv)
             if (!cli_parse_uint("bsp", "--candidates", optarg, 1, 100000, &options.candidates))
                 return CLI_EXIT_USAGE;
             break;
-        case OPT_MEMORY:
-            if (!cli_parse_uint("bsp", "--memory-limit", optarg, 1, 1u << 20, &value))
+        case CLI_OPT_MEMORY_LIMIT:
+            if (!cli_parse_memory_limit("bsp", optarg, &options.memory_limit))
                 return CLI_EXIT_USAGE;
-            options.memory_limit = (uint64_t)value << 20;
             break;
         case OPT_EYE:
             if (!cli_parse_vec3("bsp", "--eye", optarg, eye))

@@ -34,6 +34,8 @@ static void usage(FILE *out)
             "  --iterations N     sets: maximum iterations (default 256)\n"
             "  --center X,Y       sets: view centre   --scale W  view width\n"
             "  --c RE,IM          julia: the constant (default 0,1 as in the book's Figure 95)\n"
+            CLI_HELP_MEMORY_LIMIT
+            "                     (the output's size comes from the options alone: exit 2)\n"
             "  -o, --output OUT   output file (mesh, .svg or image, by the extension)\n"
             CLI_HELP_FROM CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET
             "--from reads the dimension's input as a mesh whatever its extension; --to writes\n"
@@ -48,6 +50,7 @@ typedef struct fractal_args {
     bool have_center;
     const char *output;
     const char *from, *to; /* NULL: by the extension */
+    uint64_t memory_limit; /* 0: the library's default */
 } fractal_args;
 
 static bool parse_pair(const char *opt, const char *text, double out[2])
@@ -102,16 +105,22 @@ static int run_koch(const fractal_args *a, bool snowflake)
     return rc;
 }
 
+static void tree_options(const fractal_args *a, geo_tree_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->depth = a->depth;
+    o->seed = a->seed;
+    o->branches = a->branches;
+    o->spread_degrees = a->spread;
+    o->randomness = a->have_randomness ? (a->randomness == 0.0f ? -1.0f : a->randomness) : 0.0f;
+    o->no_leaves = a->no_leaves;
+    o->memory_limit = a->memory_limit;
+}
+
 static int run_tree(const fractal_args *a)
 {
     geo_tree_options o;
-    memset(&o, 0, sizeof o);
-    o.depth = a->depth;
-    o.seed = a->seed;
-    o.branches = a->branches;
-    o.spread_degrees = a->spread;
-    o.randomness = a->have_randomness ? (a->randomness == 0.0f ? -1.0f : a->randomness) : 0.0f;
-    o.no_leaves = a->no_leaves;
+    tree_options(a, &o);
     geo_mesh *m;
     geo_tree_stats st;
     geo_status s = geo_fractal_tree(&o, &m, &st);
@@ -135,23 +144,29 @@ static int run_tree(const fractal_args *a)
     return rc;
 }
 
+static void escape_options(const fractal_args *a, bool julia, geo_escape_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->width = a->width;
+    o->height = a->height;
+    o->max_iterations = a->iterations;
+    o->julia = julia;
+    o->scale = a->scale;
+    if (a->have_center) {
+        o->center[0] = a->center[0];
+        o->center[1] = a->center[1];
+        if (o->scale == 0.0)
+            o->scale = julia ? 3.2 : 3.5;
+    }
+    o->c[0] = a->have_c ? a->c[0] : 0.0;
+    o->c[1] = a->have_c ? a->c[1] : 1.0;
+    o->memory_limit = a->memory_limit;
+}
+
 static int run_escape(const fractal_args *a, bool julia)
 {
     geo_escape_options o;
-    memset(&o, 0, sizeof o);
-    o.width = a->width;
-    o.height = a->height;
-    o.max_iterations = a->iterations;
-    o.julia = julia;
-    o.scale = a->scale;
-    if (a->have_center) {
-        o.center[0] = a->center[0];
-        o.center[1] = a->center[1];
-        if (o.scale == 0.0)
-            o.scale = julia ? 3.2 : 3.5;
-    }
-    o.c[0] = a->have_c ? a->c[0] : 0.0;
-    o.c[1] = a->have_c ? a->c[1] : 1.0;
+    escape_options(a, julia, &o);
     geo_image *im;
     geo_escape_stats st;
     geo_status s = geo_fractal_escape(&o, &im, &st);
@@ -233,11 +248,12 @@ static int run(int argc, char **argv)
         {"c", required_argument, 0, O_C},               {"invert", no_argument, 0, O_INVERT},
         CLI_LONGOPT_OUTPUT,                             CLI_LONGOPT_FROM,
         CLI_LONGOPT_TO,                                 CLI_LONGOPT_JSON,
-        CLI_LONGOPT_QUIET,                              {"help", no_argument, 0, 'h'},
-        {0, 0, 0, 0}};
+        CLI_LONGOPT_QUIET,                              CLI_LONGOPT_MEMORY_LIMIT,
+        {"help", no_argument, 0, 'h'},                  {0, 0, 0, 0}};
     fractal_args a;
     memset(&a, 0, sizeof a);
     a.seed = 1;
+    a.memory_limit = CLI_MEMORY_LIMIT_DEFAULT;
     cli_io io = {0};
     const char *cmd = "fractal";
     int c;
@@ -304,6 +320,10 @@ static int run(int argc, char **argv)
             a.have_c = true;
             break;
         case O_INVERT: a.invert = true; break;
+        case CLI_OPT_MEMORY_LIMIT:
+            if (!cli_parse_memory_limit(cmd, optarg, &a.memory_limit))
+                return CLI_EXIT_USAGE;
+            break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error(cmd, "unknown option");
         }
@@ -331,6 +351,28 @@ static int run(int argc, char **argv)
         return cli_usage_error(cmd, "--depth: koch allows at most %d", GEO_KOCH_MAX_DEPTH);
     if (set && !has_ext(a.output, "png") && !has_ext(a.output, "ppm"))
         return cli_usage_error(cmd, "%s: %s images are written as .png or .ppm", a.output, what);
+    /* The output's size follows from the options: a request past the
+     * memory limit is a bad option value, refused before any work. */
+    bool tree = !strcmp(what, "tree");
+    geo_status s = GEO_OK;
+    if (koch) {
+        uint32_t depth = a.depth ? a.depth : 5;
+        char n[32];
+        s = geo_check_memory(geo_fractal_koch_bytes(depth, !strcmp(what, "snowflake")), a.memory_limit,
+                             "%s: depth %u would make %s points", what, depth,
+                             geo_count_text(((uint64_t)1 << (2 * depth)) * (strcmp(what, "snowflake") ? 1 : 3) + 1,
+                                            n, sizeof n));
+    } else if (tree) {
+        geo_tree_options o;
+        tree_options(&a, &o);
+        s = geo_fractal_tree_check(&o);
+    } else if (set) {
+        geo_escape_options o;
+        escape_options(&a, !strcmp(what, "julia"), &o);
+        s = geo_fractal_escape_check(&o);
+    }
+    if (s)
+        return cli_usage_error(cmd, "%s", geo_last_error());
     if (koch)
         return run_koch(&a, !strcmp(what, "snowflake"));
     if (!strcmp(what, "tree"))

@@ -24,6 +24,9 @@ static void usage(FILE *out)
             "  --level N          segments per edge (default 4)\n"
             "  --linear-normals   interpolate normals linearly instead of quadratically\n"
             "  --no-normals       write no normals\n"
+            CLI_HELP_MEMORY_LIMIT
+            "                     (the output's size comes from the level and the triangle count,\n"
+            "                     so a level past it is refused once the mesh is read: exit 1)\n"
             CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET CLI_HELP_OLD_FORMAT_FROM);
 }
 
@@ -31,12 +34,14 @@ static int run(int argc, char **argv)
 {
     static const struct option longopts[] = {
         {"level", required_argument, 0, 'l'}, {"linear-normals", no_argument, 0, 'L'},
-        {"no-normals", no_argument, 0, 'N'},  CLI_LONGOPT_OUTPUT,
+        {"no-normals", no_argument, 0, 'N'},  CLI_LONGOPT_MEMORY_LIMIT,
+        CLI_LONGOPT_OUTPUT,
         CLI_LONGOPT_FROM,                     CLI_LONGOPT_TO,
         CLI_LONGOPT_JSON,                     CLI_LONGOPT_QUIET,
         CLI_LONGOPT_OLD_FORMAT,               {"help", no_argument, 0, 'h'},
         {0, 0, 0, 0}};
     geo_pn_options o = geo_pn_options_default();
+    o.memory_limit = CLI_MEMORY_LIMIT_DEFAULT;
     cli_io io = {.old_format = CLI_OLD_FORMAT_FROM};
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
@@ -49,6 +54,10 @@ static int run(int argc, char **argv)
             break;
         case 'L': o.linear_normals = true; break;
         case 'N': o.no_normals = true; break;
+        case CLI_OPT_MEMORY_LIMIT:
+            if (!cli_parse_memory_limit("pn", optarg, &o.memory_limit))
+                return CLI_EXIT_USAGE;
+            break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("pn", "unknown option");
         }

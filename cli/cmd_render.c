@@ -37,6 +37,8 @@ static void usage(FILE *out)
             "                     software rasteriser (llvmpipe) 4 samples are 2x2 supersampling\n"
             "  --turntable N      N frames rotating about the up axis: OUT_000.png ...\n"
             "  --backend egl|osmesa  GL backend (default: EGL, then OSMesa)\n"
+            CLI_HELP_MEMORY_LIMIT
+            "                     (the framebuffer: --size x --samples, known from the options: exit 2)\n"
             CLI_HELP_FROM CLI_HELP_JSON CLI_HELP_QUIET CLI_HELP_OLD_FORMAT_FROM
             "\nExit code 4 when no GL backend can start.\n");
 }
@@ -153,10 +155,12 @@ static int run(int argc, char **argv)
         CLI_LONGOPT_OLD_FORMAT,                      CLI_LONGOPT_JSON,
         CLI_LONGOPT_QUIET,
         {"grid", no_argument, 0, OPT_GRID},          {"axes", no_argument, 0, OPT_AXES},
+        CLI_LONGOPT_MEMORY_LIMIT,
         {"help", no_argument, 0, 'h'},               {0, 0, 0, 0}};
     geo_render_options o = geo_render_options_default();
     geo_render_backend backend = GEO_RENDER_BACKEND_AUTO;
     uint32_t width = 512, height = 512, samples = 4, frames = 0;
+    uint64_t memory_limit = CLI_MEMORY_LIMIT_DEFAULT;
     cli_io io = {.old_format = CLI_OLD_FORMAT_FROM};
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
@@ -212,10 +216,21 @@ static int run(int argc, char **argv)
             if (geo_render_backend_from_name(optarg, &backend))
                 return cli_usage_error("render", "--backend: %s", geo_last_error());
             break;
+        case CLI_OPT_MEMORY_LIMIT:
+            if (!cli_parse_memory_limit("render", optarg, &memory_limit))
+                return CLI_EXIT_USAGE;
+            break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("render", "unknown option");
         }
     }
+    /* The framebuffer as the context will size it (colour and depth, 4
+     * bytes each per sample, plus the resolve and read-back copies), from
+     * the options alone: over the limit it is a bad option value. */
+    uint64_t framebuffer = (uint64_t)width * height * 8u * (samples > 1 ? samples : 1u) + (uint64_t)width * height * 11u;
+    if (geo_check_memory(framebuffer, memory_limit, "--size %ux%u with --samples %u needs a framebuffer", width,
+                         height, samples))
+        return cli_usage_error("render", "%s", geo_last_error());
     const char *output = io.output;
     bool json = io.json, quiet = io.quiet;
     if (optind + 1 != argc)

@@ -18,6 +18,9 @@ static void usage(FILE *out)
             "  --level L          refinement levels (default 1)\n"
             "  --limit            move the result onto the limit surface, with limit normals\n"
             "  --backend B        auto (default) | builtin | opensubdiv\n"
+            CLI_HELP_MEMORY_LIMIT
+            "                     (the output's size comes from the level and the face count,\n"
+            "                     so a level past it is refused once the mesh is read: exit 1)\n"
             CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET CLI_HELP_OLD_FORMAT_FROM);
 }
 
@@ -26,11 +29,13 @@ static int run(int argc, char **argv)
     static const struct option longopts[] = {
         {"scheme", required_argument, 0, 's'}, {"level", required_argument, 0, 'l'},
         {"limit", no_argument, 0, 'L'},        {"backend", required_argument, 0, 'b'},
+        CLI_LONGOPT_MEMORY_LIMIT,
         CLI_LONGOPT_OUTPUT,                    CLI_LONGOPT_FROM,
         CLI_LONGOPT_TO,                        CLI_LONGOPT_JSON,
         CLI_LONGOPT_QUIET,                     CLI_LONGOPT_OLD_FORMAT,
         {"help", no_argument, 0, 'h'},         {0, 0, 0, 0}};
     geo_subdivide_options o = geo_subdivide_options_default();
+    o.memory_limit = CLI_MEMORY_LIMIT_DEFAULT;
     cli_io io = {.old_format = CLI_OLD_FORMAT_FROM};
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
@@ -50,6 +55,10 @@ static int run(int argc, char **argv)
             if (geo_subdivision_backend_from_name(optarg, &o.backend))
                 return cli_usage_error("subdivide", "--backend: %s", geo_last_error());
             break;
+        case CLI_OPT_MEMORY_LIMIT:
+            if (!cli_parse_memory_limit("subdivide", optarg, &o.memory_limit))
+                return CLI_EXIT_USAGE;
+            break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("subdivide", "unknown option");
         }
@@ -63,6 +72,11 @@ static int run(int argc, char **argv)
     geo_status s = geo_mesh_subdivide(in, &o, &out, &st);
     uint32_t faces_in = in->face_count;
     geo_mesh_destroy(in);
+    if (s == GEO_ERR_INVALID_DATA || s == GEO_ERR_LIMIT) {
+        /* the input's fault: named, so it is never taken for the output's */
+        fprintf(stderr, "geo subdivide: %s: %s\n", argv[optind], geo_last_error());
+        return cli_exit_code(s);
+    }
     if (s)
         return cli_fail("subdivide", s);
     rc = cli_mesh_filter_write("subdivide", &io, out);

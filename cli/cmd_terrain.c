@@ -43,7 +43,8 @@ static void usage(FILE *out)
             "  --lod-eye X,Y,Z    build the geomipmapped LOD mesh for a camera at X,Y,Z instead\n"
             "  --lod-error E      allowed screen-space error in pixels (default 1, 1080p, 60 degrees)\n"
             "  --patch P          LOD patch size, 2^p+1 (default 33)\n"
-            "  --memory-limit MB  refuse sizes needing more (default 1024)\n"
+            CLI_HELP_MEMORY_LIMIT
+            "                     (the heightmap and --mesh sizes come from --size alone: exit 2)\n"
             "  --json             statistics as JSON on stdout: size, min, max, mean, beta_measured,\n"
             "                     seconds\n"
             CLI_HELP_QUIET);
@@ -128,12 +129,13 @@ static int write_mesh(const terrain_args *a, geo_heightfield *f, const geo_heigh
             o.pixel_error = a->lod_error;
             o.patch_size = a->patch;
             o.mesh.height_scale = height;
+            o.mesh.memory_limit = a->gen.memory_limit;
             s = geo_terrain_lod_mesh(g, &o, &m, &st, NULL, NULL);
             if (copied)
                 geo_heightfield_destroy(g);
         }
     } else {
-        geo_terrain_mesh_options o = {1.0f, height};
+        geo_terrain_mesh_options o = {.cell_size = 1.0f, .height_scale = height, .memory_limit = a->gen.memory_limit};
         s = geo_heightfield_to_mesh(n, &o, &m);
     }
     geo_heightfield_destroy(n);
@@ -170,7 +172,7 @@ static int write_mesh(const terrain_args *a, geo_heightfield *f, const geo_heigh
 static int parse(int argc, char **argv, terrain_args *a)
 {
     enum { O_METHOD = 256, O_SIZE, O_SEED, O_BETA, O_ROUGH, O_FREQ, O_OCT, O_LAC, O_GAIN, O_TILE, O_ERODE, O_ITER,
-           O_MESH, O_HEIGHT, O_EYE, O_LODERR, O_PATCH, O_MEM, O_STRICT, O_PYRAMID };
+           O_MESH, O_HEIGHT, O_EYE, O_LODERR, O_PATCH, O_STRICT, O_PYRAMID };
     static const struct option longopts[] = {
         {"method", required_argument, 0, O_METHOD}, {"size", required_argument, 0, O_SIZE},
         {"seed", required_argument, 0, O_SEED},     {"beta", required_argument, 0, O_BETA},
@@ -180,14 +182,15 @@ static int parse(int argc, char **argv, terrain_args *a)
         {"erode", required_argument, 0, O_ERODE},   {"iterations", required_argument, 0, O_ITER},
         {"mesh", required_argument, 0, O_MESH},     {"height", required_argument, 0, O_HEIGHT},
         {"lod-eye", required_argument, 0, O_EYE},   {"lod-error", required_argument, 0, O_LODERR},
-        {"patch", required_argument, 0, O_PATCH},   {"memory-limit", required_argument, 0, O_MEM},
+        {"patch", required_argument, 0, O_PATCH},   CLI_LONGOPT_MEMORY_LIMIT,
         {"strict-size", no_argument, 0, O_STRICT},  CLI_LONGOPT_OUTPUT,
         {"pyramid", no_argument, 0, O_PYRAMID},     CLI_LONGOPT_TO,
         CLI_LONGOPT_JSON,                           CLI_LONGOPT_QUIET,
         {"help", no_argument, 0, 'h'},              {0, 0, 0, 0}};
     cli_io io = {0};
     const char *cmd = "terrain";
-    uint32_t u, mem = 1024;
+    uint32_t u;
+    uint64_t mem = CLI_MEMORY_LIMIT_DEFAULT;
     int c;
     a->gen.seed = 1;
     while ((c = getopt_long(argc, argv, "o:jqh", longopts, NULL)) != -1) {
@@ -273,8 +276,8 @@ static int parse(int argc, char **argv, terrain_args *a)
             if ((a->patch - 1) & (a->patch - 2))
                 return cli_usage_error(cmd, "--patch: expected 2^p + 1, got %u", a->patch);
             break;
-        case O_MEM:
-            if (!cli_parse_uint(cmd, "--memory-limit", optarg, 1, 1u << 20, &mem))
+        case CLI_OPT_MEMORY_LIMIT:
+            if (!cli_parse_memory_limit(cmd, optarg, &mem))
                 return CLI_EXIT_USAGE;
             break;
         case O_STRICT: a->gen.reject_bad_size = true; break;
@@ -288,7 +291,7 @@ static int parse(int argc, char **argv, terrain_args *a)
     a->mesh_to = io.to;
     a->json = io.json;
     a->quiet = io.quiet;
-    a->gen.memory_limit = (uint64_t)mem << 20;
+    a->gen.memory_limit = mem;
     if (optind != argc)
         return cli_usage_error(cmd, "unexpected argument '%s'", argv[optind]);
     if (!a->output && !a->mesh)
@@ -326,9 +329,15 @@ static int parse(int argc, char **argv, terrain_args *a)
                                geo_terrain_method_name(a->gen.method), size, GEO_TERRAIN_MAX_SIZE);
     uint64_t rows = a->gen.method == GEO_TERRAIN_MIDPOINT ? 1 : size;
     uint64_t bytes = (uint64_t)size * rows * sizeof(float) * (a->gen.method == GEO_TERRAIN_SQUARE_SQUARE ? 2 : 1);
-    if (bytes > a->gen.memory_limit)
-        return cli_usage_error(cmd, "--size %u needs at least %llu MiB, over the --memory-limit of %u MiB", size,
-                               (unsigned long long)(bytes >> 20), mem);
+    /* --mesh: a normalised copy of the field and the grid mesh (the LOD
+     * mesh is at most the grid; its own work is checked when it runs) */
+    if (a->erode) /* thermal erosion's per-sample change */
+        bytes += (uint64_t)size * rows * sizeof(float);
+    if (a->mesh && rows > 1)
+        bytes += (uint64_t)size * rows * sizeof(float) + geo_terrain_mesh_bytes(size, (uint32_t)rows);
+    if (geo_check_memory(bytes, mem, "needs a %ux%llu field%s", size, (unsigned long long)rows,
+                         a->mesh && rows > 1 ? " and its grid mesh" : ""))
+        return cli_usage_error(cmd, "--size %u %s", size, geo_last_error());
     if (a->lod && a->gen.method != GEO_TERRAIN_MIDPOINT) {
         /* the rule lod_field applies to the generated field, known now */
         uint32_t p = (a->patch ? a->patch : 33) - 1;

@@ -25,6 +25,9 @@ static void usage(FILE *out)
             "  --quads            quads instead of triangles\n"
             "  --no-normals       no vertex normals\n"
             "  --uvs              per-patch (u, v) texture coordinates\n"
+            CLI_HELP_MEMORY_LIMIT
+            "                     (the output's size comes from the level and the patch count,\n"
+            "                     so a level past it is refused once the patches are read: exit 1)\n"
             CLI_HELP_OUTPUT CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET);
 }
 
@@ -58,12 +61,14 @@ static int run(int argc, char **argv)
         {"level", required_argument, 0, 'l'}, {"tolerance", required_argument, 0, 't'},
         {"method", required_argument, 0, 'm'}, {"flip", no_argument, 0, 'F'},
         {"quads", no_argument, 0, 'Q'},        {"no-normals", no_argument, 0, 'N'},
-        {"uvs", no_argument, 0, 'u'},          CLI_LONGOPT_OUTPUT,
+        {"uvs", no_argument, 0, 'u'},          CLI_LONGOPT_MEMORY_LIMIT,
+        CLI_LONGOPT_OUTPUT,
         CLI_LONGOPT_TO,                        CLI_LONGOPT_JSON,
         CLI_LONGOPT_QUIET,                     {"help", no_argument, 0, 'h'},
         {0, 0, 0, 0}};
     geo_tessellate_options o = geo_tessellate_options_default();
     o.level = 8;
+    o.memory_limit = CLI_MEMORY_LIMIT_DEFAULT;
     bool have_level = false;
     cli_io io = {0};
     float tol = 0;
@@ -73,7 +78,7 @@ static int run(int argc, char **argv)
             continue;
         switch (c) {
         case 'l':
-            /* the limit on the output is checked by the library, from its estimate */
+            /* the limits on the output are checked by the library, from its estimate */
             if (!cli_parse_uint("tessellate", "--level", optarg, 1, UINT32_MAX - 1, &o.level))
                 return CLI_EXIT_USAGE;
             have_level = true;
@@ -93,6 +98,10 @@ static int run(int argc, char **argv)
         case 'Q': o.quads = true; break;
         case 'N': o.no_normals = true; break;
         case 'u': o.uvs = true; break;
+        case CLI_OPT_MEMORY_LIMIT:
+            if (!cli_parse_memory_limit("tessellate", optarg, &o.memory_limit))
+                return CLI_EXIT_USAGE;
+            break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("tessellate", "unknown option");
         }

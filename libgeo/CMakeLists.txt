@@ -25,6 +25,7 @@ set(GEO_C_SOURCES
   src/lod/repair.c
   src/lod/setup.c
   src/lod/source_grid.c
+  src/memory_limit.c
   src/mesh_build.c
   src/mesh_normals.c
   src/mesh_order.c

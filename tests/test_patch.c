@@ -665,7 +665,7 @@ static void test_bad_input(void **state)
     assert_non_null(strstr(geo_last_error(), "level"));
     o.level = 1u << 20;
     assert_int_equal(geo_patch_set_tessellate(ex, &o, &m, NULL), GEO_ERR_LIMIT);
-    assert_non_null(strstr(geo_last_error(), "4398054899716 vertices"));
+    assert_non_null(strstr(geo_last_error(), "4,398,054,899,716 vertices"));
     o.level = 100;
     o.max_vertices = 1000;
     assert_int_equal(geo_patch_set_tessellate(ex, &o, &m, NULL), GEO_ERR_LIMIT);
@@ -962,7 +962,7 @@ static void test_pn_bad_input(void **state)
     assert_int_equal(geo_pn_tessellate(oct, &o, &out, NULL), GEO_ERR_INVALID_ARGUMENT);
     o.level = 100000;
     assert_int_equal(geo_pn_tessellate(oct, &o, &out, NULL), GEO_ERR_LIMIT);
-    assert_non_null(strstr(geo_last_error(), "40001200008 vertices"));
+    assert_non_null(strstr(geo_last_error(), "40,001,200,008 vertices"));
     o.level = 4;
     oct->positions[4] = NAN;
     assert_int_equal(geo_pn_tessellate(oct, &o, &out, NULL), GEO_ERR_INVALID_DATA);

@@ -319,7 +319,7 @@ static void test_bad_input(void **state)
     assert_int_equal(geo_mesh_subdivide(c, &o, &out, NULL), GEO_ERR_INVALID_ARGUMENT);
     o.level = 20;
     assert_int_equal(geo_mesh_subdivide(c, &o, &out, NULL), GEO_ERR_LIMIT);
-    assert_non_null(strstr(geo_last_error(), "6597069766656 faces"));
+    assert_non_null(strstr(geo_last_error(), "6,597,069,766,656 quads"));
     o.level = 1000;
     assert_int_equal(geo_mesh_subdivide(c, &o, &out, NULL), GEO_ERR_LIMIT);
     assert_null(out);

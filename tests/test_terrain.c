@@ -386,7 +386,7 @@ static void test_grid_mesh(void **state)
     for (uint32_t i = 0; i < 17 * 9; i++)
         f->data[i] = 0.25f * (float)(i % 17);
     geo_mesh *m;
-    geo_terrain_mesh_options mo = {2.0f, 1.0f};
+    geo_terrain_mesh_options mo = {.cell_size = 2.0f, .height_scale = 1.0f};
     assert_geo_ok(geo_heightfield_to_mesh(f, &mo, &m));
     assert_int_equal(m->vertex_count, 17 * 9);
     assert_int_equal(m->face_count, 2 * 16 * 8);

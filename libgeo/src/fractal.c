@@ -11,6 +11,7 @@
 #include "geo/io.h"
 #include "geo/vecmath.h"
 #include "internal/error.h"
+#include "internal/memory_limit.h"
 #include "internal/output.h"
 
 /* ---- Koch curve ----------------------------------------------------------- */
@@ -33,6 +34,15 @@ static void koch_segment(double ax, double ay, double bx, double by, uint32_t de
     koch_segment(p3x, p3y, p4x, p4y, depth - 1, xy, n);
     koch_segment(p4x, p4y, p5x, p5y, depth - 1, xy, n);
     koch_segment(p5x, p5y, bx, by, depth - 1, xy, n);
+}
+
+uint64_t geo_fractal_koch_bytes(uint32_t depth, bool snowflake)
+{
+    if (depth > GEO_KOCH_MAX_DEPTH)
+        return UINT64_MAX;
+    uint64_t count = ((uint64_t)1 << (2 * depth)) * (snowflake ? 3 : 1) + 1;
+    /* xy scratch and line indices, then positions, the line's indices again and its offsets (doubled as they grow) */
+    return count * (8 + 4) + count * 12 + count * 4 * 2 + 64;
 }
 
 geo_status geo_fractal_koch(uint32_t depth, bool snowflake, geo_mesh **out)
@@ -207,9 +217,10 @@ static geo_status grow(tree_builder *b, branch_task t, uint32_t *budget)
     return s;
 }
 
-geo_status geo_fractal_tree(const geo_tree_options *options, geo_mesh **out, geo_tree_stats *stats)
+/* The options with their defaults filled in; their ranges, the part count
+ * and the mesh's bytes checked. */
+static geo_status tree_resolve(const geo_tree_options *options, geo_tree_options *out)
 {
-    *out = NULL;
     tree_builder b;
     memset(&b, 0, sizeof b);
     if (options)
@@ -234,10 +245,44 @@ geo_status geo_fractal_tree(const geo_tree_options *options, geo_mesh **out, geo
     if (total > 2e6)
         return geo_fail(GEO_ERR_LIMIT, "tree: %u levels of %u branches make %.0f parts (limit 2e6)", b.o.depth,
                         b.o.branches, total);
+    /* Every part but the leaves is a cylinder of 2 * sides vertices (position
+     * and normal) and 2 * sides triangles, a leaf 4 vertices and 2
+     * triangles; the mesh grows by doubling, so it may hold twice that. */
+    uint64_t tips = 1, parts = 0;
+    for (uint32_t l = 0; l < b.o.depth; l++, tips *= b.o.branches)
+        parts += tips;
+    uint64_t branches = b.o.no_leaves ? parts + tips : parts, leaves = b.o.no_leaves ? 0 : tips;
+    uint64_t verts = branches * 2 * b.o.sides + leaves * 4, tris = branches * 2 * b.o.sides + leaves * 2;
+    char v[32], t[32];
+    geo_status s = geo_check_memory(2 * (verts * 24 + tris * 16), b.o.memory_limit,
+                                    "tree: %u levels of %u branches with %u sides would make %s vertices and %s "
+                                    "triangles",
+                                    b.o.depth, b.o.branches, b.o.sides, geo_count_text(verts, v, sizeof v),
+                                    geo_count_text(tris, t, sizeof t));
+    if (s)
+        return s;
+    *out = b.o;
+    return GEO_OK;
+}
+
+geo_status geo_fractal_tree_check(const geo_tree_options *options)
+{
+    geo_tree_options o;
+    return tree_resolve(options, &o);
+}
+
+geo_status geo_fractal_tree(const geo_tree_options *options, geo_mesh **out, geo_tree_stats *stats)
+{
+    *out = NULL;
+    tree_builder b;
+    memset(&b, 0, sizeof b);
+    geo_status s = tree_resolve(options, &b.o);
+    if (s)
+        return s;
     b.rng = (uint64_t)b.o.seed * 0x9E3779B97F4A7C15ull + 1;
     float last = powf(b.o.length_ratio, (float)(b.o.depth - 1));
     b.leaf_size = b.o.leaf_size > 0.0f ? b.o.leaf_size : 0.6f * last;
-    geo_status s = geo_mesh_create(NULL, &b.m);
+    s = geo_mesh_create(NULL, &b.m);
     if (!s)
         s = geo_mesh_enable_attributes(b.m, GEO_ATTR_NORMAL);
     uint32_t budget = 2000000;
@@ -256,9 +301,9 @@ geo_status geo_fractal_tree(const geo_tree_options *options, geo_mesh **out, geo
 
 /* ---- Mandelbrot and Julia ---------------------------------------------------- */
 
-geo_status geo_fractal_escape(const geo_escape_options *options, geo_image **out, geo_escape_stats *stats)
+/* The options with their defaults filled in, checked. */
+static geo_status escape_resolve(const geo_escape_options *options, geo_escape_options *out)
 {
-    *out = NULL;
     geo_escape_options o;
     if (options)
         o = *options;
@@ -276,8 +321,32 @@ geo_status geo_fractal_escape(const geo_escape_options *options, geo_image **out
     if (!(o.scale > 0.0 && isfinite(o.scale)) || !(o.radius >= 2.0 && o.radius < 1e6) || o.max_iterations > 1000000 ||
         !isfinite(o.center[0]) || !isfinite(o.center[1]) || !isfinite(o.c[0]) || !isfinite(o.c[1]))
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "escape set: scale > 0, radius >= 2, iterations <= 1e6, finite values");
+    /* the RGB image, and a row of the writer's */
+    uint64_t bytes = (uint64_t)o.width * o.height * 3 + (uint64_t)o.width * 6;
+    geo_status s = geo_check_memory(bytes, o.memory_limit, "%s: a %ux%u RGB image", o.julia ? "julia" : "mandelbrot",
+                                    o.width, o.height);
+    if (s)
+        return s;
+    *out = o;
+    return GEO_OK;
+}
+
+geo_status geo_fractal_escape_check(const geo_escape_options *options)
+{
+    geo_escape_options o;
+    return escape_resolve(options, &o);
+}
+
+geo_status geo_fractal_escape(const geo_escape_options *options, geo_image **out, geo_escape_stats *stats)
+{
+    *out = NULL;
+    geo_escape_options o;
+    memset(&o, 0, sizeof o);
+    geo_status s = escape_resolve(options, &o);
+    if (s)
+        return s;
     geo_image *im;
-    geo_status s = geo_image_create(NULL, o.width, o.height, 3, GEO_PIXEL_U8, 0, &im);
+    s = geo_image_create(NULL, o.width, o.height, 3, GEO_PIXEL_U8, o.memory_limit, &im);
     if (s)
         return s;
     const double step = o.scale / o.width, r2 = o.radius * o.radius;

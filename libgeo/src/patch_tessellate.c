@@ -4,6 +4,7 @@
  * normals and cells straight into the output mesh. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -14,6 +15,7 @@
 #include "geo/patch.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
+#include "internal/memory_limit.h"
 #include "internal/mesh_build.h"
 #include "internal/patch.h"
 
@@ -28,7 +30,44 @@ geo_tessellate_options geo_tessellate_options_default(void)
 
 uint64_t geo_patch_set_estimate(const geo_patch_set *set, uint32_t level)
 {
-    return (uint64_t)set->patch_count * ((uint64_t)level + 1) * ((uint64_t)level + 1);
+    uint64_t side = (uint64_t)level + 1;
+    return geo_sat_mul(set->patch_count, geo_sat_mul(side, side));
+}
+
+/* Bytes a tessellation takes at its peak: the output mesh for `grid` grid
+ * points (the vertices before welding, an upper bound on those after) and
+ * `cells` cells, plus the working memory: the per-patch plan and edge
+ * welder, one patch's grid and derivatives (`max_grid` points), and the
+ * welded border's normal sums (`border` points at most). */
+static uint64_t tessellation_bytes(const geo_tessellate_options *o, uint32_t patches, uint64_t grid, uint64_t cells,
+                                   uint64_t max_grid, uint64_t border)
+{
+    bool normals = !o->no_normals;
+    uint64_t per_vertex = 12 + (normals ? 12 : 0) + (o->uvs ? 8 : 0);
+    uint64_t faces = geo_sat_mul(cells, o->quads ? 1 : 2), corners = geo_sat_mul(cells, o->quads ? 4 : 6);
+    uint64_t b = geo_sat_mul(grid, per_vertex);
+    b = geo_sat_mul_add(b, faces, 4);   /* face_offsets */
+    b = geo_sat_mul_add(b, corners, 4); /* indices */
+    b = geo_sat_mul_add(b, patches, 2 * 4 + 4 * 21 + 4); /* steps, edge welder */
+    b = geo_sat_mul_add(b, max_grid, normals ? 36 : 12);  /* one patch's grid (and du, dv) */
+    b = geo_sat_mul_add(b, border, (normals ? 24 : 0) + 1);
+    return b;
+}
+
+/* "level 16 on 32 patches would make 8,704 vertices and 16,384 triangles" */
+static geo_status check_memory(const geo_tessellate_options *o, uint32_t patches, uint64_t grid, uint64_t cells,
+                               uint64_t max_grid, uint64_t border)
+{
+    char how[64], v[32], f[32];
+    if (o->tolerance > 0)
+        snprintf(how, sizeof how, "tolerance %g", o->tolerance);
+    else
+        snprintf(how, sizeof how, "level %u", o->level);
+    return geo_check_memory(tessellation_bytes(o, patches, grid, cells, max_grid, border), o->memory_limit,
+                            "tessellate: %s on %u patches would make %s vertices and %s %s", how, patches,
+                            geo_count_text(grid, v, sizeof v),
+                            geo_count_text(geo_sat_mul(cells, o->quads ? 1 : 2), f, sizeof f),
+                            o->quads ? "quads" : "triangles");
 }
 
 /* Vertex ids of one patch's grid points: the border from the edge_welder (or
@@ -290,6 +329,15 @@ static geo_status check_request(const tessellation *t, uint64_t *limit)
         if (!isfinite(set->control[i]))
             return geo_fail(GEO_ERR_INVALID_DATA, "tessellate: patch %llu has a non-finite control point",
                             (unsigned long long)(i / 48));
+    if (!adaptive) {
+        /* the uniform plan is known from the level: its estimate before any allocation */
+        uint64_t side = (uint64_t)o->level + 1, n = set->patch_count;
+        geo_status s = check_memory(o, set->patch_count, geo_patch_set_estimate(set, o->level),
+                                    geo_sat_mul(n, geo_sat_mul(o->level, o->level)), geo_sat_mul(side, side),
+                                    geo_sat_mul(n, geo_sat_mul(4, side)));
+        if (s)
+            return s;
+    }
     if (!adaptive && geo_patch_set_estimate(set, o->level) > *limit)
         return geo_fail(GEO_ERR_LIMIT,
                         "tessellate: level %u gives %llu vertices for %u patches (limit %llu); use a lower level",
@@ -316,16 +364,22 @@ static geo_status plan_steps(tessellation *t, uint64_t limit)
         for (uint32_t i = 0; i < set->patch_count * 2; i++)
             t->steps[i] = t->o.level;
     t->st.min_steps = UINT32_MAX;
+    uint64_t cells = 0, border = 0;
     for (uint32_t p = 0; p < set->patch_count && !s; p++) {
         const uint32_t *st = t->steps + 2 * p;
         uint64_t g = ((uint64_t)st[0] + 1) * ((uint64_t)st[1] + 1);
-        t->total += g;
+        t->total = geo_sat_add(t->total, g);
+        cells = geo_sat_add(cells, (uint64_t)st[0] * st[1]);
+        border = geo_sat_add(border, 2 * ((uint64_t)st[0] + st[1] + 2));
         t->max_grid = g > t->max_grid ? g : t->max_grid;
         for (int d = 0; d < 2; d++) {
             t->st.min_steps = st[d] < t->st.min_steps ? st[d] : t->st.min_steps;
             t->st.max_steps = st[d] > t->st.max_steps ? st[d] : t->st.max_steps;
         }
     }
+    /* the adaptive plan is known only now; the uniform one was checked before */
+    if (!s && adaptive)
+        s = check_memory(&t->o, set->patch_count, t->total, cells, t->max_grid, border);
     if (!s && t->total > limit)
         s = geo_fail(GEO_ERR_LIMIT, "tessellate: tolerance %g needs %llu vertices (limit %llu)", t->o.tolerance,
                      (unsigned long long)t->total, (unsigned long long)limit);

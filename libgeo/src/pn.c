@@ -16,6 +16,7 @@
 #include "geo/vecmath.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
+#include "internal/memory_limit.h"
 #include "internal/mesh_build.h"
 
 #define DEFAULT_MAX_VERTICES (1ull << 28) /* geo_pn_options.max_vertices = 0 */
@@ -518,7 +519,27 @@ static geo_status pn_prepare(const geo_mesh *in, geo_mesh **work)
     return s;
 }
 
-/* The level is usable and the output stays within the vertex limit. */
+/* Bytes at the peak of a tessellation of `tris` triangles: the working copy
+ * of the input (triangulated, with normals), the builder's arrays and weld
+ * table sized for every point, one triangle's grid, and the output mesh the
+ * builder's arrays are copied into. Vertices are counted before welding,
+ * an upper bound. */
+static uint64_t pn_bytes(const geo_mesh *mesh, uint64_t tris, const geo_pn_options *o)
+{
+    uint64_t L = o->level, per = geo_sat_mul(L + 1, L + 2) / 2, normals = o->no_normals ? 0 : 12;
+    uint64_t points = geo_sat_mul(tris, per), small = geo_sat_mul(tris, L * L);
+    uint64_t b = geo_sat_mul_add(0, mesh->vertex_count, 32);          /* the working copy */
+    b = geo_sat_mul_add(b, tris, 16);
+    b = geo_sat_mul_add(b, points, 12 + normals);                    /* builder: vertices */
+    b = geo_sat_mul_add(b, small, 3 * 4 + 1);                        /* builder: corners, face sizes */
+    b = geo_sat_mul_add(b, geo_sat_mul(tris, 3 * L), 4 * 8);         /* builder: weld table */
+    b = geo_sat_mul_add(b, per, 4 + 24);                             /* grid map, one triangle's grid */
+    b = geo_sat_mul_add(b, points, 12 + normals);                    /* the output mesh */
+    b = geo_sat_mul_add(b, small, 3 * 4 + 4);
+    return b;
+}
+
+/* The level is usable and the output stays within the vertex and memory limits. */
 static geo_status pn_check(const geo_mesh *mesh, const geo_pn_options *o)
 {
     if (o->level == 0)
@@ -532,7 +553,14 @@ static geo_status pn_check(const geo_mesh *mesh, const geo_pn_options *o)
     uint64_t tris = geo_mesh_triangle_count(mesh);
     if (tris == 0)
         return geo_fail(GEO_ERR_INVALID_DATA, "pn: the mesh has no faces");
-    uint64_t per = ((uint64_t)o->level + 1) * ((uint64_t)o->level + 2) / 2;
+    uint64_t per = geo_sat_mul((uint64_t)o->level + 1, (uint64_t)o->level + 2) / 2;
+    char v[32], f[32];
+    s = geo_check_memory(pn_bytes(mesh, tris, o), o->memory_limit,
+                         "pn: level %u on %llu triangles would make %s vertices and %s triangles", o->level,
+                         (unsigned long long)tris, geo_count_text(geo_sat_mul(tris, per), v, sizeof v),
+                         geo_count_text(geo_sat_mul(tris, (uint64_t)o->level * o->level), f, sizeof f));
+    if (s)
+        return s;
     if (o->level > (1u << 20) || tris * per > limit)
         return geo_fail(GEO_ERR_LIMIT, "pn: level %u gives %llu vertices for %llu triangles (limit %llu); use a lower level",
                         o->level, (unsigned long long)(o->level > (1u << 20) ? UINT64_MAX : tris * per),

@@ -8,6 +8,7 @@
 #include "geo/subdivide.h"
 #include "internal/enum_names.h"
 #include "internal/error.h"
+#include "internal/memory_limit.h"
 
 #define DEFAULT_MAX_FACES (1ull << 26)
 
@@ -86,6 +87,30 @@ uint64_t geo_subdivide_estimate(const geo_mesh *m, geo_subdivision_scheme scheme
         }
     }
     return faces;
+}
+
+/* Bytes at the peak of a refinement to `faces` faces: the working levels
+ * (the last and the one before it, doubles, with their topology tables),
+ * the refined soup and the output mesh built from it. Vertices are bounded
+ * from the faces: a Catmull-Clark level adds at most an edge point and a
+ * face point per quad corner, so V <= V0 + 2F; Loop adds an edge point per
+ * edge, V <= V0 + F. With UVs the output splits vertices per corner. */
+static uint64_t subdivide_bytes(const geo_mesh *m, geo_subdivision_scheme scheme, uint64_t faces)
+{
+    bool loop = scheme == GEO_SUBDIVISION_LOOP, uv = m->uvs != NULL;
+    uint64_t corners = geo_sat_mul(faces, loop ? 3 : 4);
+    uint64_t verts = geo_sat_add(m->vertex_count, geo_sat_mul(faces, loop ? 1 : 2));
+    uint64_t level = geo_sat_mul(verts, 24);
+    level = geo_sat_mul_add(level, corners, 4 + 16 + (uv ? 16 : 0)); /* indices, rings and edges, uvs */
+    level = geo_sat_mul_add(level, faces, 4);
+    uint64_t b = geo_sat_add(level, level / 4);                      /* this level and the previous one */
+    b = geo_sat_mul_add(b, verts, 24);                               /* the soup: positions, normals */
+    b = geo_sat_mul_add(b, corners, 4 + 8 + (uv ? 8 : 0));           /* indices, corner map, uvs */
+    b = geo_sat_mul_add(b, faces, 4);
+    b = geo_sat_mul_add(b, uv ? corners : verts, 12 + 12 + (uv ? 8 : 0)); /* the output mesh */
+    b = geo_sat_mul_add(b, corners, 4);
+    b = geo_sat_mul_add(b, faces, 4);
+    return b;
 }
 
 /* ---- the C implementation ----------------------------------------------------- */
@@ -682,6 +707,28 @@ static geo_status build_mesh(const geo_subdivision_result *r, const geo_allocato
     return GEO_OK;
 }
 
+/* A refined vertex or normal that is not finite comes from the input:
+ * coordinates so large that the refinement's (or the limit tangents') float
+ * arithmetic overflows. Said here, about the input, so a writer never
+ * reports it as a fault of the output file. */
+static geo_status check_finite(const geo_mesh *in, const geo_mesh *m)
+{
+    for (uint32_t v = 0; v < m->vertex_count; v++)
+        for (int d = 0; d < 3; d++) {
+            bool pos = isfinite(m->positions[(size_t)v * 3 + d]);
+            if (pos && (!m->normals || isfinite(m->normals[(size_t)v * 3 + d])))
+                continue;
+            double big = 0;
+            for (size_t i = 0; i < (size_t)in->vertex_count * 3; i++)
+                big = fabs(in->positions[i]) > big ? fabs(in->positions[i]) : big;
+            return geo_fail(GEO_ERR_INVALID_DATA,
+                            "subdivide: the input's coordinates (up to %g) overflow float arithmetic: refined "
+                            "vertex %u has a non-finite %s; scale the mesh down",
+                            big, v, pos ? "limit normal" : "position");
+        }
+    return GEO_OK;
+}
+
 geo_status geo_mesh_subdivide(const geo_mesh *mesh, const geo_subdivide_options *options, geo_mesh **out,
                               geo_subdivide_stats *stats)
 {
@@ -698,6 +745,13 @@ geo_status geo_mesh_subdivide(const geo_mesh *mesh, const geo_subdivide_options 
         return geo_fail(GEO_ERR_INVALID_DATA, "subdivide: the mesh has no faces");
     uint64_t limit = o.max_faces ? o.max_faces : DEFAULT_MAX_FACES;
     uint64_t est = o.level > 32 ? UINT64_MAX : geo_subdivide_estimate(mesh, o.scheme, o.level);
+    char f[32];
+    s = geo_check_memory(subdivide_bytes(mesh, o.scheme, est), o.memory_limit,
+                         "subdivide: level %u on %u faces would make %s%s %s", o.level, mesh->face_count,
+                         est == UINT64_MAX ? "more than " : "", geo_count_text(est, f, sizeof f),
+                         o.scheme == GEO_SUBDIVISION_LOOP ? "triangles" : "quads");
+    if (s)
+        return s;
     if (est > limit)
         return geo_fail(GEO_ERR_LIMIT, "subdivide: level %u gives %s%llu faces (limit %llu); use a lower level",
                         o.level, est == UINT64_MAX ? "more than " : "",
@@ -790,8 +844,13 @@ geo_status geo_mesh_subdivide(const geo_mesh *mesh, const geo_subdivide_options 
             *out = NULL;
         }
     }
-    if (s)
+    if (!s)
+        s = check_finite(mesh, *out);
+    if (s) {
+        geo_mesh_destroy(*out);
+        *out = NULL;
         return s;
+    }
     if (stats) {
         stats->vertices = (*out)->vertex_count;
         stats->faces = (*out)->face_count;

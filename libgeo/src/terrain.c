@@ -1000,6 +1000,13 @@ static void set_grid_vertex(geo_mesh *m, uint32_t v, const geo_heightfield *f, u
     m->uvs[(size_t)v * 2 + 1] = f->height > 1 ? (float)y / (float)(f->height - 1) : 0.0f;
 }
 
+uint64_t geo_terrain_mesh_bytes(uint32_t width, uint32_t height)
+{
+    /* positions, normals, uvs per vertex; 3 indices and an offset per triangle; one row of faces */
+    uint64_t verts = (uint64_t)width * height, tris = 2ull * (width ? width - 1 : 0) * (height ? height - 1 : 0);
+    return verts * 32 + tris * 16 + (uint64_t)width * 24;
+}
+
 geo_status geo_heightfield_to_mesh(const geo_heightfield *f, const geo_terrain_mesh_options *options,
                                    geo_mesh **out)
 {
@@ -1010,8 +1017,9 @@ geo_status geo_heightfield_to_mesh(const geo_heightfield *f, const geo_terrain_m
     uint64_t verts = (uint64_t)w * h, tris = 2ull * (w - 1) * (h - 1);
     if (verts >= UINT32_MAX || tris * 3 >= UINT32_MAX)
         return geo_fail(GEO_ERR_LIMIT, "terrain mesh: %ux%u exceeds 32-bit indices", w, h);
-    uint64_t bytes = verts * 32 + tris * 12;
-    geo_status s = check_bytes(bytes, 0, "terrain mesh");
+    geo_status s = geo_check_memory(geo_terrain_mesh_bytes(w, h), options ? options->memory_limit : 0,
+                                    "terrain mesh: a %ux%u grid makes %llu vertices and %llu triangles", w, h,
+                                    (unsigned long long)verts, (unsigned long long)tris);
     if (s)
         return s;
     float cell, scale;
@@ -1219,7 +1227,7 @@ geo_status geo_terrain_lod_mesh(const geo_heightfield *f, const geo_terrain_lod_
     g.py = (f->height - 1) / g.patch;
     const size_t patches = (size_t)g.px * g.py;
     uint64_t bytes = (uint64_t)f->width * f->height * 4 + patches * (g.levels * 4 + 8);
-    geo_status s = check_bytes(bytes, 0, "lod mesh");
+    geo_status s = check_bytes(bytes, o.mesh.memory_limit, "lod mesh");
     if (s)
         return s;
     float cell, scale;

@@ -18,7 +18,7 @@ LAYER_NAMES = ["core", "mesh", "formats", "algorithms"]
 HEADER_MODULE = {
     "core": "core", "vecmath": "core", "alloc": "core", "error": "core", "enum_names": "core",
     "float_text": "core", "int_text": "core", "closest_point": "core",
-    "union_find": "core", "hash_table": "core", "forward_difference": "core",
+    "union_find": "core", "hash_table": "core", "forward_difference": "core", "memory_limit": "core",
     "mesh": "mesh", "mesh_topology": "mesh", "mesh_build": "mesh", "raster": "raster",
     "io": "io", "formats": "io", "output": "io", "format_io": "io", "obj_text": "io", "draco_io": "io", "draco": "io", "obj": "io", "mtl": "io",
     "lod_peer": "lod", "lod_state": "lod", "lod_options": "lod", "topology": "lod",

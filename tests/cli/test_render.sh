@@ -131,8 +131,9 @@ printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n' > "$dir/badindex.obj"
 printf 'v 0 0 0\nv 1 0 0\nl 1 2\n' > "$dir/nofaces.obj"
 "$GEO" render "$dir/nofaces.obj" -o "$dir/bad.png" 2>/dev/null; rc=$?
 [ $rc -eq 1 ] || { echo "no faces: exit $rc"; exit 1; }
+# the framebuffer's size comes from the options alone: a usage error, before the mesh is read
 "$GEO" render "$dir/torus.obj" -o "$dir/bad.png" --size 16384x16384 2>/dev/null; rc=$?
-[ $rc -eq 1 ] || { echo "oversized image: exit $rc"; exit 1; }
+[ $rc -eq 2 ] || { echo "oversized image: exit $rc"; exit 1; }
 "$GEO" render "$dir/missing.obj" -o "$dir/bad.png" 2>/dev/null; rc=$?
 [ $rc -eq 3 ] || { echo "missing input: exit $rc"; exit 1; }
 "$GEO" render "$dir/torus.obj" -o "$dir/no/such/dir/out.png" 2>/dev/null; rc=$?

@@ -48,6 +48,25 @@ geo_status geo_fail(geo_status status, const char *format, ...) GEO_PRINTF(2, 3)
 /* geo_fail(GEO_ERR_OUT_OF_MEMORY, ...) with a standard message. */
 geo_status geo_fail_oom(void);
 
+/* The memory limit of every generator whose options say 0 (tessellation, PN
+ * triangles, subdivision, terrain, images, fractals): 1 GiB, the `geo`
+ * tool's --memory-limit default. Each estimates the bytes of its output and
+ * working memory before it allocates, and refuses a request over its limit
+ * with GEO_ERR_LIMIT. */
+#define GEO_MEMORY_LIMIT_DEFAULT (1ull << 30)
+
+/* When `bytes` exceed `limit` (0: GEO_MEMORY_LIMIT_DEFAULT), records
+ * "<what> (~12.3 GiB), over the memory limit of 1024 MiB", `what` given
+ * printf-style ("level 2000 on 32 patches would make 256,064,000
+ * triangles"), and returns GEO_ERR_LIMIT; GEO_OK otherwise. */
+geo_status geo_check_memory(uint64_t bytes, uint64_t limit, const char *format, ...) GEO_PRINTF(3, 4);
+
+/* Figures for such messages: "256,064,000" and "12.3 GiB" ("more than 16
+ * EiB" for a saturated estimate), into `buf` (24 bytes are enough), which
+ * is returned. */
+const char *geo_count_text(uint64_t count, char *buf, size_t size);
+const char *geo_bytes_text(uint64_t bytes, char *buf, size_t size);
+
 /* Name tables of enums whose values count from 0 (names[value]), behind every
  * geo_X_name / geo_X_from_name pair, for code built on libgeo too.
  * geo_enum_name gives names[value], or "unknown" outside the table.

@@ -24,6 +24,9 @@ extern "C" {
  * snowflake, whose initiator is an equilateral triangle (closed polyline,
  * first vertex repeated at the end). One polyline in `out` (z = 0), no faces. */
 geo_status geo_fractal_koch(uint32_t depth, bool snowflake, geo_mesh **out);
+/* Bytes geo_fractal_koch takes at its peak (its points twice over, the
+ * polyline), known from the depth alone; UINT64_MAX past GEO_KOCH_MAX_DEPTH. */
+uint64_t geo_fractal_koch_bytes(uint32_t depth, bool snowflake);
 
 /* Statistically self-similar branching tree (§9.2 Figures 87-89) whose last
  * level is replaced by leaves (§9.5 graftals). Zero fields mean defaults. */
@@ -38,6 +41,7 @@ typedef struct geo_tree_options {
     uint32_t sides;        /* sides of the generalised cylinders, 0: 6 */
     bool no_leaves;        /* keep the last level as branches */
     float leaf_size;       /* 0: 0.6 of the last branch's length */
+    uint64_t memory_limit; /* bytes of the mesh as it grows; 0: GEO_MEMORY_LIMIT_DEFAULT (1 GiB) */
 } geo_tree_options;
 
 typedef struct geo_tree_stats {
@@ -48,6 +52,12 @@ typedef struct geo_tree_stats {
  * length 1 and radius 0.05; branches are tapered generalised cylinders
  * (open at both ends), leaves are quads (two triangles). */
 geo_status geo_fractal_tree(const geo_tree_options *options, geo_mesh **out, geo_tree_stats *stats);
+/* The checks geo_fractal_tree makes before it builds anything, on their
+ * own: options in range (GEO_ERR_INVALID_ARGUMENT), the part count and the
+ * mesh's estimated bytes within their limits (GEO_ERR_LIMIT, the estimate
+ * in the message). The mesh's size follows from the options alone, so a
+ * caller can refuse a request before any work. */
+geo_status geo_fractal_tree_check(const geo_tree_options *options);
 
 /* Self-squaring fractals (§9.4): z <- z^2 + c, Mandelbrot (c = the pixel,
  * z0 = 0) or Julia (c fixed, z0 = the pixel), coloured by the smoothed
@@ -60,6 +70,7 @@ typedef struct geo_escape_options {
     double radius;            /* escape radius, 0: 2 (the book's R^2 ~ 10 also works) */
     bool julia;
     double c[2];              /* Julia constant; the book's Figure 95 uses (0, 1) */
+    uint64_t memory_limit;    /* bytes of the image; 0: GEO_MEMORY_LIMIT_DEFAULT (1 GiB) */
 } geo_escape_options;
 
 typedef struct geo_escape_stats {
@@ -68,6 +79,9 @@ typedef struct geo_escape_stats {
 
 /* An RGB 8-bit image. */
 geo_status geo_fractal_escape(const geo_escape_options *options, geo_image **out, geo_escape_stats *stats);
+/* geo_fractal_escape's checks of its options and of the image's size
+ * against memory_limit, on their own (see geo_fractal_tree_check). */
+geo_status geo_fractal_escape_check(const geo_escape_options *options);
 
 /* Box-counting dimension (§9.3, D = ln n / ln(1/s) for exact self-similar
  * sets): the least-squares slope of log N(s) against log(1/s), N(s) being

@@ -71,6 +71,10 @@ typedef struct geo_tessellate_options {
      * winding and normals (Newell's tea set needs it: its patches face inwards). */
     bool flip;
     uint64_t max_vertices;   /* refuse larger outputs before allocating; 0: 2^28 */
+    /* Bytes of the output mesh and working memory, estimated from the step
+     * counts before anything big is allocated; over it GEO_ERR_LIMIT with
+     * the estimate in the message. 0: GEO_MEMORY_LIMIT_DEFAULT (1 GiB). */
+    uint64_t memory_limit;
 } geo_tessellate_options;
 geo_tessellate_options geo_tessellate_options_default(void);
 
@@ -83,15 +87,17 @@ typedef struct geo_tessellate_stats {
     double seconds;                    /* CPU time of the evaluation */
 } geo_tessellate_stats;
 
-/* Output vertex count of a uniform tessellation before welding (patches * (level+1)^2). */
+/* Output vertex count of a uniform tessellation before welding (patches * (level+1)^2,
+ * UINT64_MAX when that does not fit). */
 uint64_t geo_patch_set_estimate(const geo_patch_set *set, uint32_t level);
 
 /* Tessellates the patches into a new mesh. Normals: at a corner where a
  * patch edge collapses to a point (teapot lid and bottom) the cross product
  * vanishes; the normal is then taken a short way (1e-3 in u and v) inside
  * the patch, which converges to the limit normal, and merged vertices
- * average their patches' normals. Level 0, or an output over max_vertices,
- * fails before anything is allocated. */
+ * average their patches' normals. Level 0, or an output over max_vertices
+ * or memory_limit, fails before anything is allocated (an adaptive plan
+ * first takes 8 bytes per patch). */
 geo_status geo_patch_set_tessellate(const geo_patch_set *set, const geo_tessellate_options *options,
                                     geo_mesh **out, geo_tessellate_stats *stats);
 

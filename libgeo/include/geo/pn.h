@@ -28,6 +28,11 @@ typedef struct geo_pn_options {
     bool linear_normals;  /* interpolate normals linearly instead of the quadratic field */
     bool no_normals;
     uint64_t max_vertices; /* 0: 2^28 */
+    /* Bytes of the output mesh and working memory, estimated from the level
+     * and the triangle count before anything is allocated; over it
+     * GEO_ERR_LIMIT with the estimate in the message. 0:
+     * GEO_MEMORY_LIMIT_DEFAULT (1 GiB). */
+    uint64_t memory_limit;
 } geo_pn_options;
 geo_pn_options geo_pn_options_default(void);
 

@@ -37,7 +37,7 @@ typedef struct geo_image {
 size_t geo_pixel_type_size(geo_pixel_type type);
 
 /* Default limit on an image's bytes (1 GiB); checked before allocating. */
-#define GEO_IMAGE_MEMORY_LIMIT_DEFAULT (1ull << 30)
+#define GEO_IMAGE_MEMORY_LIMIT_DEFAULT GEO_MEMORY_LIMIT_DEFAULT
 
 /* A zeroed image; channels 1..4, sides 1..65535. memory_limit 0: the default. */
 geo_status geo_image_create(const geo_allocator *allocator, uint32_t width, uint32_t height, uint32_t channels,

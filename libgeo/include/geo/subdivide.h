@@ -49,6 +49,11 @@ typedef struct geo_subdivide_options {
     bool limit;
     geo_subdivision_backend backend;
     uint64_t max_faces; /* refuse larger outputs before allocating; 0: 2^26 */
+    /* Bytes of the output mesh and working memory, estimated from the level
+     * and the input's counts before anything is allocated; over it
+     * GEO_ERR_LIMIT with the estimate in the message. 0:
+     * GEO_MEMORY_LIMIT_DEFAULT (1 GiB). */
+    uint64_t memory_limit;
 } geo_subdivide_options;
 geo_subdivide_options geo_subdivide_options_default(void);
 

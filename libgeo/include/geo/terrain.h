@@ -35,7 +35,7 @@ typedef struct geo_heightfield {
 } geo_heightfield;
 
 /* Default limit on the bytes a terrain operation may allocate (1 GiB). */
-#define GEO_TERRAIN_MEMORY_LIMIT_DEFAULT (1ull << 30)
+#define GEO_TERRAIN_MEMORY_LIMIT_DEFAULT GEO_MEMORY_LIMIT_DEFAULT
 /* Largest side accepted by any generator. */
 #define GEO_TERRAIN_MAX_SIZE 65537u
 
@@ -214,7 +214,13 @@ geo_status geo_heightfield_spectral_slope_range(const geo_heightfield *field, ui
 typedef struct geo_terrain_mesh_options {
     float cell_size;    /* horizontal spacing of samples, 0: 1 */
     float height_scale; /* vertical scale, 0: 1 */
+    uint64_t memory_limit; /* bytes of the mesh (or the LOD mesh's work), 0: GEO_TERRAIN_MEMORY_LIMIT_DEFAULT */
 } geo_terrain_mesh_options;
+
+/* Bytes of geo_heightfield_to_mesh's result for a width x height field,
+ * checked against memory_limit before it allocates; known from the size
+ * alone, so a caller can refuse a request before generating the field. */
+uint64_t geo_terrain_mesh_bytes(uint32_t width, uint32_t height);
 
 /* The full grid: vertex (x, y) at (x * cell, h * height_scale, y * cell)
  * (y up), with normals from central differences and UVs in [0, 1]; two
