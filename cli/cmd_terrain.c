@@ -329,14 +329,22 @@ static int parse(int argc, char **argv, terrain_args *a)
                                geo_terrain_method_name(a->gen.method), size, GEO_TERRAIN_MAX_SIZE);
     uint64_t rows = a->gen.method == GEO_TERRAIN_MIDPOINT ? 1 : size;
     uint64_t bytes = (uint64_t)size * rows * sizeof(float) * (a->gen.method == GEO_TERRAIN_SQUARE_SQUARE ? 2 : 1);
-    /* --mesh: a normalised copy of the field and the grid mesh (the LOD
-     * mesh is at most the grid; its own work is checked when it runs) */
-    if (a->erode) /* thermal erosion's per-sample change */
-        bytes += (uint64_t)size * rows * sizeof(float);
-    if (a->mesh && rows > 1)
-        bytes += (uint64_t)size * rows * sizeof(float) + geo_terrain_mesh_bytes(size, (uint32_t)rows);
+    /* The field lives through the run; beside it, one stage at a time:
+     * erosion's per-sample change, the spectral slope's FFT buffers, the
+     * 16-bit (or float) heightmap image, the pyramid's levels, or the
+     * normalised copy and the grid mesh for --mesh (the LOD mesh is at most
+     * the grid; its own work is checked when it runs). */
+    uint64_t samples = (uint64_t)size * rows, stage = 0, n = size & ~1u;
+    uint64_t spectral = rows > 1 && size >= 16 ? n * n * 4 + n * (n / 2 + 1) * 8 : 0;
+    uint64_t image = a->output ? samples * 4 : 0;
+    uint64_t pyramid = a->pyramid ? (uint64_t)size * size * 4 / 3 * 4 : 0;
+    uint64_t mesh = a->mesh && rows > 1 ? samples * sizeof(float) + geo_terrain_mesh_bytes(size, (uint32_t)rows) : 0;
+    const uint64_t stages[] = {a->erode ? samples * sizeof(float) : 0, spectral, image, pyramid, mesh};
+    for (size_t k = 0; k < sizeof stages / sizeof stages[0]; k++)
+        stage = stages[k] > stage ? stages[k] : stage;
+    bytes += stage;
     if (geo_check_memory(bytes, mem, "needs a %ux%llu field%s", size, (unsigned long long)rows,
-                         a->mesh && rows > 1 ? " and its grid mesh" : ""))
+                         mesh && stage == mesh ? " and its grid mesh" : ""))
         return cli_usage_error(cmd, "--size %u %s", size, geo_last_error());
     if (a->lod && a->gen.method != GEO_TERRAIN_MIDPOINT) {
         /* the rule lod_field applies to the generated field, known now */

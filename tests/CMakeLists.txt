@@ -138,6 +138,7 @@ set(GEO_CLI_TESTS
   test_identity
   test_install
   test_layers
+  test_limits
   test_obj_refs
   test_output_targets
   test_output_temp

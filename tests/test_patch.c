@@ -601,6 +601,52 @@ static char *bpt_text(int patches_declared, int patches, int points_in_last, con
     return buf;
 }
 
+/* The memory estimates: refused before allocating, the figures in the
+ * message, and a limit at the estimate produces the mesh. */
+static void test_memory_limit(void **state)
+{
+    (void)state;
+    char buf[32];
+    assert_string_equal(geo_count_text(0, buf, sizeof buf), "0");
+    assert_string_equal(geo_count_text(999, buf, sizeof buf), "999");
+    assert_string_equal(geo_count_text(1000, buf, sizeof buf), "1,000");
+    assert_string_equal(geo_count_text(256000000, buf, sizeof buf), "256,000,000");
+    assert_string_equal(geo_count_text(UINT64_MAX, buf, sizeof buf), "18,446,744,073,709,551,615");
+    assert_string_equal(geo_bytes_text(512, buf, sizeof buf), "512 bytes");
+    assert_string_equal(geo_bytes_text(3u << 20, buf, sizeof buf), "3.0 MiB");
+    assert_string_equal(geo_bytes_text((uint64_t)123 << 30, buf, sizeof buf), "123 GiB");
+    assert_string_equal(geo_bytes_text(UINT64_MAX, buf, sizeof buf), "more than 16 EiB");
+    assert_int_equal(geo_check_memory(GEO_MEMORY_LIMIT_DEFAULT, 0, "x"), GEO_OK);
+    assert_int_equal(geo_check_memory(GEO_MEMORY_LIMIT_DEFAULT + 1, 0, "%d things", 7), GEO_ERR_LIMIT);
+    assert_string_equal(geo_last_error(), "7 things (~1.0 GiB), over the memory limit of 1024 MiB");
+
+    geo_patch_set *ex;
+    assert_geo_ok(geo_patch_set_example(NULL, &ex));
+    geo_tessellate_options o = geo_tessellate_options_default();
+    o.level = 64;
+    o.memory_limit = 1u << 20;
+    geo_mesh *m = NULL;
+    assert_int_equal(geo_patch_set_tessellate(ex, &o, &m, NULL), GEO_ERR_LIMIT);
+    assert_null(m);
+    assert_non_null(strstr(geo_last_error(), "level 64 on 4 patches would make 16,900 vertices and 32,768 triangles"));
+    assert_non_null(strstr(geo_last_error(), "over the memory limit of 1 MiB"));
+    /* a saturated estimate is still refused, never wrapped round to a small one */
+    o.level = UINT32_MAX - 1;
+    o.memory_limit = UINT64_MAX - 1;
+    assert_int_equal(geo_patch_set_tessellate(ex, &o, &m, NULL), GEO_ERR_LIMIT);
+    assert_non_null(strstr(geo_last_error(), "more than 16 EiB"));
+    o.level = 64;
+    o.memory_limit = 2u << 20;
+    assert_geo_ok(geo_patch_set_tessellate(ex, &o, &m, NULL));
+    geo_mesh_destroy(m);
+    o.level = 0;
+    o.tolerance = 1e-9; /* adaptive: planned, then refused */
+    o.memory_limit = 1u << 20;
+    assert_int_equal(geo_patch_set_tessellate(ex, &o, &m, NULL), GEO_ERR_LIMIT);
+    assert_non_null(strstr(geo_last_error(), "tolerance 1e-09 on 4 patches"));
+    geo_patch_set_destroy(ex);
+}
+
 static void test_bad_input(void **state)
 {
     (void)state;
@@ -980,6 +1026,7 @@ int main(void)
         cmocka_unit_test(test_formats_agree),    cmocka_unit_test(test_uniform_matches_direct),
         cmocka_unit_test(test_example_watertight), cmocka_unit_test(test_teapot_watertight),
         cmocka_unit_test(test_adaptive),         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_memory_limit),
         cmocka_unit_test(test_bpt_roundtrip),    cmocka_unit_test(test_allocator_everywhere),
         cmocka_unit_test(test_pn_flat),
         cmocka_unit_test(test_pn_octahedron),    cmocka_unit_test(test_pn_quadratic_normals),

@@ -51,7 +51,7 @@ static uint64_t tessellation_bytes(const geo_tessellate_options *o, uint32_t pat
     b = geo_sat_mul_add(b, patches, 2 * 4 + 4 * 21 + 4); /* steps, edge welder */
     b = geo_sat_mul_add(b, max_grid, normals ? 36 : 12);  /* one patch's grid (and du, dv) */
     b = geo_sat_mul_add(b, border, (normals ? 24 : 0) + 1);
-    return b;
+    return geo_sat_add(b, b / 32); /* the allocator's rounding and the pages it keeps: measured under 3% */
 }
 
 /* "level 16 on 32 patches would make 8,704 vertices and 16,384 triangles" */

@@ -536,7 +536,7 @@ static uint64_t pn_bytes(const geo_mesh *mesh, uint64_t tris, const geo_pn_optio
     b = geo_sat_mul_add(b, per, 4 + 24);                             /* grid map, one triangle's grid */
     b = geo_sat_mul_add(b, points, 12 + normals);                    /* the output mesh */
     b = geo_sat_mul_add(b, small, 3 * 4 + 4);
-    return b;
+    return geo_sat_add(b, b / 32); /* the allocator's rounding and the pages it keeps: measured under 3% */
 }
 
 /* The level is usable and the output stays within the vertex and memory limits. */
