@@ -35,7 +35,7 @@ measure() {
     local cap=""
     [ "$sanitize" = 1 ] || cap="ulimit -v $((6 * 1024 * 1024));"
     local start end
-    start=$(date +%s.%N)
+    start=$(date +%s%N)
     if [ $have_time = 1 ]; then
         bash -c "$cap"' exec /usr/bin/time -f "%M" -o "$0.rss" timeout 120 "$@"' "$dir/$name" "$GEO" "$@" \
             > "$dir/$name.out" 2> "$dir/$name.err"
@@ -47,8 +47,9 @@ measure() {
         rc=$?
         kb=0
     fi
-    end=$(date +%s.%N)
-    secs=$(echo "$end - $start" | bc -l 2>/dev/null || echo 0)
+    end=$(date +%s%N)
+    local ms=$(((end - start) / 1000000))
+    secs=$(printf '%d.%03d' $((ms / 1000)) $((ms % 1000)))
 }
 
 # refuses NAME EXIT TEXT ARGS...: refused with exit EXIT, TEXT and the
@@ -89,7 +90,6 @@ refuses fractal_tree 2 "tree: 12 levels of 3 branches with 6 sides would make" \
 refuses fractal_mandelbrot 2 "mandelbrot: a 16384x16384 RGB image" \
     fractal mandelbrot --size 16384x16384 --memory-limit 500 -o "$dir/out.png"
 refuses fractal_koch 2 "koch: depth 10 would make" fractal koch --depth 10 --memory-limit 10 -o "$dir/out.svg"
-measure render_probe render --help
 if "$GEO" render "$dir/ico.obj" -o "$dir/probe.png" --size 8x8 -q 2> /dev/null; then
     refuses render_size 2 "--size 16384x16384 with --samples 4 needs a framebuffer" \
         render "$dir/ico.obj" --size 16384x16384 --samples 4 -o "$dir/out.png"
@@ -166,6 +166,27 @@ if [ $have_render = 1 ]; then
     rc=$?
     [ $rc -eq 2 ] || fail "render one MiB under its estimate: exit $rc"
 fi
+
+# ---- a fault of the input is named as the input's, never the output's ----
+# Coordinates near float's range overflow the limit tangents (OpenSubdiv) or
+# the refinement: the message names the input file, exit 1, nothing written.
+printf 'v 1e38 1e38 0\nv 1e38 -1e38 0\nv -1e38 1e38 1e38\nv 1e38 0 -1e38\nf 1 2 3\nf 1 3 4\nf 2 4 3\nf 1 4 2\n' \
+    > "$dir/huge.obj"
+for scheme in catmark loop; do
+    "$GEO" subdivide "$dir/huge.obj" --scheme $scheme --level 3 --limit -o "$dir/out.obj" -q 2> "$dir/huge.err"
+    rc=$?
+    err=$(head -c 400 "$dir/huge.err")
+    if [ $rc -ne 0 ]; then
+        [ $rc -eq 1 ] || fail "subdivide --limit, huge coordinates ($scheme): exit $rc: $err"
+        grep -qF "geo subdivide: $dir/huge.obj: " "$dir/huge.err" || fail "subdivide --limit ($scheme) blames: $err"
+        grep -qF "out.obj" "$dir/huge.err" && fail "subdivide --limit ($scheme) names the output: $err"
+        [ ! -e "$dir/out.obj" ] || fail "subdivide --limit ($scheme) left an output"
+    fi
+    rm -f "$dir/out.obj"
+done
+"$GEO" subdivide "$dir/ico.obj" --level 12 --limit -o "$dir/out.obj" 2> "$dir/blame.err"
+grep -qF "geo subdivide: $dir/ico.obj: subdivide: level 12" "$dir/blame.err" ||
+    fail "subdivide past its limit does not name the input: $(head -c 300 "$dir/blame.err")"
 
 [ $failures -eq 0 ] || { echo "$failures failure(s)"; exit 1; }
 echo "limits: all checks passed"
