@@ -105,6 +105,10 @@ for cmd in "tessellate $teapot" "pn $dir/ico.obj" "subdivide $dir/ico.obj" "terr
     # shellcheck disable=SC2086
     "$GEO" $cmd --memory-limit 0 -o "$dir/out.x" > /dev/null 2> "$dir/range.err"
     rc=$?
+    if [ $rc -eq 4 ] && grep -qF "built without the renderer" "$dir/range.err"; then
+        echo "skip: $cmd --memory-limit 0 (built without the renderer)"
+        continue
+    fi
     [ $rc -eq 2 ] || fail "$cmd --memory-limit 0: exit $rc, expected 2"
     grep -qF -- "--memory-limit: expected a whole number from 1 to 1048576" "$dir/range.err" ||
         fail "$cmd --memory-limit 0: $(head -c 300 "$dir/range.err")"
