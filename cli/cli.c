@@ -230,7 +230,15 @@ static bool resolve_format(const char *command, const char *option, const char *
 int cli_read_mesh(const char *command, const char *path, const char *format, bool quiet, geo_mesh **out,
                   geo_read_stats *stats)
 {
+    return cli_read_mesh_within(command, path, format, quiet, 0, out, stats);
+}
+
+int cli_read_mesh_within(const char *command, const char *path, const char *format, bool quiet,
+                         uint64_t memory_limit, geo_mesh **out, geo_read_stats *stats)
+{
     geo_read_options options = geo_read_options_default();
+    if (memory_limit)
+        options.memory_limit = memory_limit;
     geo_read_stats local;
     if (!stats)
         stats = &local;
@@ -282,7 +290,8 @@ int cli_mesh_filter_read(const char *command, const cli_io *io, int operand_coun
         return cli_usage_error(command, "expected exactly one input file");
     if (!io->output)
         return cli_usage_error(command, "-o is required");
-    return cli_read_mesh(command, operands[0], io->from, io->quiet || io->json, in, NULL);
+    return cli_read_mesh_within(command, operands[0], io->from, io->quiet || io->json, io->read_memory_limit, in,
+                                NULL);
 }
 
 int cli_mesh_filter_write(const char *command, const cli_io *io, geo_mesh *out)

@@ -82,6 +82,9 @@ typedef struct cli_io {
     const char *from, *to, *output;
     bool json, quiet;
     cli_old_format old_format; /* set by the command before parsing */
+    /* the reader's geo_read_options.memory_limit for cli_mesh_filter_read
+     * (a command's --memory-limit), 0: the reader's default */
+    uint64_t read_memory_limit;
 } cli_io;
 
 #define CLI_LONGOPT_FROM {"from", required_argument, 0, CLI_OPT_FROM}
@@ -140,6 +143,9 @@ struct geo_write_options;
  * `format` (--from) may be NULL: from the extension. Returns an exit code. */
 int cli_read_mesh(const char *command, const char *path, const char *format, bool quiet,
                   struct geo_mesh **out, struct geo_read_stats *stats);
+/* The same with the reader's memory limit (0: its default). */
+int cli_read_mesh_within(const char *command, const char *path, const char *format, bool quiet,
+                         uint64_t memory_limit, struct geo_mesh **out, struct geo_read_stats *stats);
 /* Writes a mesh atomically; `format` (--to) may be NULL. Returns an exit code. */
 int cli_write_mesh(const char *command, const char *path, const char *format,
                    const struct geo_mesh *mesh, const struct geo_write_options *options);

@@ -204,14 +204,14 @@ static int run_dimension(const fractal_args *a, const char *path)
     } else if (!a->from &&
                (has_ext(path, "png") || has_ext(path, "pgm") || has_ext(path, "ppm") || has_ext(path, "pfm"))) {
         geo_image *im;
-        s = geo_image_read(path, 0, &im);
+        s = geo_image_read(path, a->memory_limit, &im);
         if (!s) {
             s = geo_fractal_dimension_image(im, a->invert, &st);
             geo_image_destroy(im);
         }
     } else {
         geo_mesh *m;
-        int rc = cli_read_mesh("fractal", path, a->from, a->quiet || a->json, &m, NULL);
+        int rc = cli_read_mesh_within("fractal", path, a->from, a->quiet || a->json, a->memory_limit, &m, NULL);
         if (rc)
             return rc;
         s = geo_fractal_dimension_lines(m, &st);

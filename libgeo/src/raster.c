@@ -32,10 +32,11 @@ geo_status geo_image_create(const geo_allocator *allocator, uint32_t width, uint
                         (int)type);
     uint64_t stride = (uint64_t)width * channels * geo_pixel_type_size(type);
     uint64_t bytes = stride * height;
-    uint64_t limit = memory_limit ? memory_limit : GEO_IMAGE_MEMORY_LIMIT_DEFAULT;
-    if (bytes > limit)
-        return geo_fail(GEO_ERR_LIMIT, "image: %ux%u x %u channels needs %llu MiB, over the %llu MiB limit", width,
-                        height, channels, (unsigned long long)(bytes >> 20), (unsigned long long)(limit >> 20));
+    geo_status s = geo_check_memory(bytes, memory_limit ? memory_limit : GEO_IMAGE_MEMORY_LIMIT_DEFAULT,
+                                    "image: %ux%u with %u channels of %zu bytes", width, height, channels,
+                                    geo_pixel_type_size(type));
+    if (s)
+        return s;
     geo_image *im = geo_alloc(allocator, sizeof *im);
     if (!im)
         return geo_fail_oom();

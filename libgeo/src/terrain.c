@@ -104,12 +104,10 @@ static uint64_t resolve_limit(uint64_t limit)
     return limit ? limit : GEO_TERRAIN_MEMORY_LIMIT_DEFAULT;
 }
 
+/* "what" names the request: "heightfield: a 65537x65537 field". */
 static geo_status check_bytes(uint64_t bytes, uint64_t limit, const char *what)
 {
-    if (bytes > resolve_limit(limit))
-        return geo_fail(GEO_ERR_LIMIT, "%s needs %llu MiB, over the %llu MiB limit", what,
-                        (unsigned long long)(bytes >> 20), (unsigned long long)(resolve_limit(limit) >> 20));
-    return GEO_OK;
+    return geo_check_memory(bytes, resolve_limit(limit), "%s", what);
 }
 
 geo_status geo_heightfield_create(const geo_allocator *allocator, uint32_t width, uint32_t height,
@@ -121,7 +119,9 @@ geo_status geo_heightfield_create(const geo_allocator *allocator, uint32_t width
     if (width > GEO_TERRAIN_MAX_SIZE || height > GEO_TERRAIN_MAX_SIZE)
         return geo_fail(GEO_ERR_LIMIT, "heightfield: size %ux%u exceeds %u", width, height, GEO_TERRAIN_MAX_SIZE);
     uint64_t bytes = field_floats(width, height) * sizeof(float) + 64;
-    geo_status s = check_bytes(bytes, memory_limit, "heightfield");
+    char what[96];
+    snprintf(what, sizeof what, "heightfield: a %ux%u field", width, height);
+    geo_status s = check_bytes(bytes, memory_limit, what);
     if (s)
         return s;
     geo_heightfield *f = geo_alloc(allocator, sizeof *f);
@@ -444,7 +444,9 @@ geo_status geo_terrain_square_square_pyramid(const geo_allocator *allocator, uin
     uint64_t bytes = sizeof(geo_terrain_pyramid) + (p.levels + 1) * (uint64_t)sizeof(geo_heightfield *);
     for (uint32_t k = 0; k <= p.levels; k++)
         bytes += field_floats(1u << k, 1u << k) * sizeof(float) + 64 + sizeof(geo_heightfield);
-    s = check_bytes(bytes, memory_limit, "square-square pyramid");
+    char what[96];
+    snprintf(what, sizeof what, "square-square: the pyramid of a %ux%u field", size, size);
+    s = check_bytes(bytes, memory_limit, what);
     if (s)
         return s;
     geo_terrain_pyramid *py = geo_alloc(allocator, sizeof *py);
@@ -923,7 +925,9 @@ geo_status geo_terrain_generate(const geo_terrain_options *options, geo_heightfi
     if (o.method == GEO_TERRAIN_SQUARE_SQUARE)
         bytes += (uint64_t)size * size * sizeof(float);
     st.bytes = bytes;
-    geo_status s = check_bytes(bytes, o.memory_limit, "terrain");
+    char what[96];
+    snprintf(what, sizeof what, "terrain %s: a %ux%u field", name, size, height);
+    geo_status s = check_bytes(bytes, o.memory_limit, what);
     if (s)
         return s;
     geo_heightfield *f;
@@ -1227,7 +1231,9 @@ geo_status geo_terrain_lod_mesh(const geo_heightfield *f, const geo_terrain_lod_
     g.py = (f->height - 1) / g.patch;
     const size_t patches = (size_t)g.px * g.py;
     uint64_t bytes = (uint64_t)f->width * f->height * 4 + patches * (g.levels * 4 + 8);
-    geo_status s = check_bytes(bytes, o.mesh.memory_limit, "lod mesh");
+    char what[96];
+    snprintf(what, sizeof what, "lod mesh: the patch errors and vertex map of a %ux%u field", f->width, f->height);
+    geo_status s = check_bytes(bytes, o.mesh.memory_limit, what);
     if (s)
         return s;
     float cell, scale;
