@@ -611,7 +611,8 @@ static void test_memory_limit(void **state)
     assert_string_equal(geo_count_text(999, buf, sizeof buf), "999");
     assert_string_equal(geo_count_text(1000, buf, sizeof buf), "1,000");
     assert_string_equal(geo_count_text(256000000, buf, sizeof buf), "256,000,000");
-    assert_string_equal(geo_count_text(UINT64_MAX, buf, sizeof buf), "18,446,744,073,709,551,615");
+    assert_string_equal(geo_count_text(UINT64_MAX - 1, buf, sizeof buf), "18,446,744,073,709,551,614");
+    assert_string_equal(geo_count_text(UINT64_MAX, buf, sizeof buf), "more than 1.8e19");
     assert_string_equal(geo_bytes_text(512, buf, sizeof buf), "512 bytes");
     assert_string_equal(geo_bytes_text(3u << 20, buf, sizeof buf), "3.0 MiB");
     assert_string_equal(geo_bytes_text((uint64_t)123 << 30, buf, sizeof buf), "123 GiB");

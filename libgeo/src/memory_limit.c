@@ -9,6 +9,10 @@
 
 const char *geo_count_text(uint64_t count, char *buf, size_t size)
 {
+    if (count == UINT64_MAX) { /* a saturated estimate */
+        snprintf(buf, size, "more than 1.8e19");
+        return buf;
+    }
     char digits[24];
     int n = snprintf(digits, sizeof digits, "%llu", (unsigned long long)count);
     size_t o = 0;
@@ -58,6 +62,6 @@ geo_status geo_check_memory(uint64_t bytes, uint64_t limit, const char *format, 
         snprintf(cap, sizeof cap, "%llu MiB", (unsigned long long)(limit >> 20));
     else
         geo_bytes_text(limit, cap, sizeof cap);
-    return geo_fail(GEO_ERR_LIMIT, "%s (~%s), over the memory limit of %s", what,
+    return geo_fail(GEO_ERR_LIMIT, "%s (%s%s), over the memory limit of %s", what, bytes == UINT64_MAX ? "" : "~",
                     geo_bytes_text(bytes, estimate, sizeof estimate), cap);
 }

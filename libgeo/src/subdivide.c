@@ -747,8 +747,8 @@ geo_status geo_mesh_subdivide(const geo_mesh *mesh, const geo_subdivide_options 
     uint64_t est = o.level > 32 ? UINT64_MAX : geo_subdivide_estimate(mesh, o.scheme, o.level);
     char f[32];
     s = geo_check_memory(subdivide_bytes(mesh, o.scheme, est), o.memory_limit,
-                         "subdivide: level %u on %u faces would make %s%s %s", o.level, mesh->face_count,
-                         est == UINT64_MAX ? "more than " : "", geo_count_text(est, f, sizeof f),
+                         "subdivide: level %u on %u faces would make %s %s", o.level, mesh->face_count,
+                         geo_count_text(est, f, sizeof f),
                          o.scheme == GEO_SUBDIVISION_LOOP ? "triangles" : "quads");
     if (s)
         return s;

@@ -61,9 +61,9 @@ geo_status geo_fail_oom(void);
  * triangles"), and returns GEO_ERR_LIMIT; GEO_OK otherwise. */
 geo_status geo_check_memory(uint64_t bytes, uint64_t limit, const char *format, ...) GEO_PRINTF(3, 4);
 
-/* Figures for such messages: "256,064,000" and "12.3 GiB" ("more than 16
- * EiB" for a saturated estimate), into `buf` (24 bytes are enough), which
- * is returned. */
+/* Figures for such messages: "256,064,000" and "12.3 GiB" ("more than
+ * 1.8e19" and "more than 16 EiB" for UINT64_MAX, a saturated estimate),
+ * into `buf` (32 bytes are enough), which is returned. */
 const char *geo_count_text(uint64_t count, char *buf, size_t size);
 const char *geo_bytes_text(uint64_t bytes, char *buf, size_t size);
 
