@@ -335,14 +335,19 @@ static int parse(int argc, char **argv, terrain_args *a)
      * normalised copy and the grid mesh for --mesh (the LOD mesh is at most
      * the grid; its own work is checked when it runs). */
     uint64_t samples = (uint64_t)size * rows, stage = 0, n = size & ~1u;
-    uint64_t spectral = rows > 1 && size >= 16 ? n * n * 4 + n * (n / 2 + 1) * 8 : 0;
+    /* FFTW's plans take scratch of their transform's size beside the buffers */
+    uint64_t spectral = rows > 1 && size >= 16 ? 2 * (n * n * 4 + n * (n / 2 + 1) * 8) : 0;
+    uint64_t fft = a->gen.method == GEO_TERRAIN_FFT ? samples * 8 : 0;
     uint64_t image = a->output ? samples * 4 : 0;
     uint64_t pyramid = a->pyramid ? (uint64_t)size * size * 4 / 3 * 4 : 0;
     uint64_t mesh = a->mesh && rows > 1 ? samples * sizeof(float) + geo_terrain_mesh_bytes(size, (uint32_t)rows) : 0;
-    const uint64_t stages[] = {a->erode ? samples * sizeof(float) : 0, spectral, image, pyramid, mesh};
+    const uint64_t stages[] = {fft, a->erode ? samples * sizeof(float) : 0, spectral, image, pyramid, mesh};
     for (size_t k = 0; k < sizeof stages / sizeof stages[0]; k++)
         stage = stages[k] > stage ? stages[k] : stage;
     bytes += stage;
+    /* the allocator's rounding, and the libraries' own state (FFTW's plans,
+     * libpng's and zlib's buffers): measured under 3% and 4 MiB */
+    bytes += bytes / 32 + (4u << 20);
     if (geo_check_memory(bytes, mem, "needs a %ux%llu field%s", size, (unsigned long long)rows,
                          mesh && stage == mesh ? " and its grid mesh" : ""))
         return cli_usage_error(cmd, "--size %u %s", size, geo_last_error());

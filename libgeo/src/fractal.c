@@ -321,8 +321,9 @@ static geo_status escape_resolve(const geo_escape_options *options, geo_escape_o
     if (!(o.scale > 0.0 && isfinite(o.scale)) || !(o.radius >= 2.0 && o.radius < 1e6) || o.max_iterations > 1000000 ||
         !isfinite(o.center[0]) || !isfinite(o.center[1]) || !isfinite(o.c[0]) || !isfinite(o.c[1]))
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "escape set: scale > 0, radius >= 2, iterations <= 1e6, finite values");
-    /* the RGB image, and a row of the writer's */
-    uint64_t bytes = (uint64_t)o.width * o.height * 3 + (uint64_t)o.width * 6;
+    /* the RGB image, a row of the writer's, and the PNG writer's own state
+     * (libpng's and zlib's buffers: under 1 MiB) */
+    uint64_t bytes = (uint64_t)o.width * o.height * 3 + (uint64_t)o.width * 6 + (1u << 20);
     geo_status s = geo_check_memory(bytes, o.memory_limit, "%s: a %ux%u RGB image", o.julia ? "julia" : "mandelbrot",
                                     o.width, o.height);
     if (s)

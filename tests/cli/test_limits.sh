@@ -6,7 +6,8 @@
 # render, fractal), 1 when the data take part (tessellate, pn, subdivide).
 # A refusal must be fast and small (it allocates nothing big); a run whose
 # estimate is just under the limit must succeed, and its peak memory stay
-# within the limit (unchecked under the sanitizers, whose own memory would
+# within the limit, beyond what the process takes before any work, to 2 MiB
+# (unchecked under the sanitizers, whose own memory would
 # dominate).
 set -uo pipefail
 : "${GEO:?}" "${GEO_TEST_TMP:?}" "${GEO_SOURCE_DIR:?}"
@@ -146,7 +147,7 @@ fits() {
     measure "$name" "$@" --memory-limit "$mib"
     [ $rc -eq 0 ] || { fail "$name: at its estimate, $mib MiB: exit $rc: $(head -c 300 "$dir/$name.err")"; return; }
     if [ "$sanitize" = 0 ] && [ "$kb" -gt 0 ]; then
-        local allowed=$((mib * 1024 + base + 8 * 1024))
+        local allowed=$((mib * 1024 + base + 2 * 1024))
         [ "$kb" -le "$allowed" ] || fail "$name: peak RSS $kb KB over the $mib MiB limit (+ $base KB to start)"
     fi
     echo "ok: $name: estimate $mib MiB, produced in ${secs}s, peak RSS $kb KB (start $base KB)"
