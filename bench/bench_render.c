@@ -199,7 +199,7 @@ static void phases(const char *input)
             return;
         double c1 = geo_cpu_seconds();
         geo_render_context *ctx;
-        if (geo_render_context_create(GEO_RENDER_BACKEND_AUTO, 512, 512, 4, &ctx)) {
+        if (geo_render_context_create(GEO_RENDER_BACKEND_AUTO, 512, 512, 4, 0, &ctx)) {
             printf("-- phases: skipped (%s)\n", geo_last_error());
             geo_mesh_destroy(mesh);
             return;
@@ -249,7 +249,7 @@ static void frame_loop(const geo_mesh *mesh, const char *label, geo_render_reord
 {
     enum { FRAMES = 12 };
     geo_render_context *ctx;
-    if (geo_render_context_create(GEO_RENDER_BACKEND_AUTO, 800, 600, samples, &ctx))
+    if (geo_render_context_create(GEO_RENDER_BACKEND_AUTO, 800, 600, samples, 0, &ctx))
         return;
     geo_renderer *r;
     if (geo_renderer_create(geo_render_context_gl(ctx), &r)) {

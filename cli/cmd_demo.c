@@ -143,7 +143,7 @@ static int write_gallery(const char *dir, FILE *log)
     geo_render_context *ctx = NULL;
     geo_renderer *renderer = NULL;
     geo_image *sheet = NULL;
-    geo_status st = geo_render_context_create(GEO_RENDER_BACKEND_AUTO, TILE, TILE, 4, &ctx);
+    geo_status st = geo_render_context_create(GEO_RENDER_BACKEND_AUTO, TILE, TILE, 4, 0, &ctx);
     if (!st)
         st = geo_renderer_create(geo_render_context_gl(ctx), &renderer);
     if (st) {

@@ -104,10 +104,11 @@ typedef struct render_target {
     geo_renderer *renderer;
 } render_target;
 
-static geo_status target_start(render_target *s, geo_render_backend backend, uint32_t w, uint32_t h, uint32_t samples)
+static geo_status target_start(render_target *s, geo_render_backend backend, uint32_t w, uint32_t h, uint32_t samples,
+                               uint64_t memory_limit)
 {
     s->renderer = NULL;
-    geo_status st = geo_render_context_create(backend, w, h, samples, &s->context);
+    geo_status st = geo_render_context_create(backend, w, h, samples, memory_limit, &s->context);
     if (st)
         return st;
     st = geo_renderer_create(geo_render_context_gl(s->context), &s->renderer);
@@ -224,11 +225,9 @@ static int run(int argc, char **argv)
         default: return cli_usage_error("render", "unknown option");
         }
     }
-    /* The framebuffer as the context will size it (colour and depth, 4
-     * bytes each per sample, plus the resolve and read-back copies), from
-     * the options alone: over the limit it is a bad option value. */
-    uint64_t framebuffer = (uint64_t)width * height * 8u * (samples > 1 ? samples : 1u) + (uint64_t)width * height * 11u;
-    if (geo_check_memory(framebuffer, memory_limit, "--size %ux%u with --samples %u needs a framebuffer", width,
+    /* The framebuffer as the context will size it, from the options alone:
+     * over the limit it is a bad option value. */
+    if (geo_check_memory(geo_render_framebuffer_bytes(width, height, samples), memory_limit, "--size %ux%u with --samples %u needs a framebuffer", width,
                          height, samples))
         return cli_usage_error("render", "%s", geo_last_error());
     const char *output = io.output;
@@ -252,7 +251,7 @@ static int run(int argc, char **argv)
     }
     double t_read = geo_cpu_seconds();
     render_target s;
-    geo_status st = target_start(&s, backend, width, height, samples);
+    geo_status st = target_start(&s, backend, width, height, samples, memory_limit);
     if (st) {
         geo_mesh_destroy(mesh);
         return cli_fail("render", st);
@@ -329,7 +328,7 @@ static int demo(const char *dir, FILE *log)
         {"render_cylinder.png", GEO_SHAPE_CYLINDER, GEO_SHADING_FLAT, true, false, "capped cylinder, flat + wire"},
     };
     render_target s;
-    geo_status st = target_start(&s, GEO_RENDER_BACKEND_AUTO, 384, 384, 4);
+    geo_status st = target_start(&s, GEO_RENDER_BACKEND_AUTO, 384, 384, 4, 0);
     if (st) {
         fprintf(log, "render: skipped, %s\n", geo_last_error());
         return CLI_EXIT_OK;

@@ -89,7 +89,7 @@ static void usage(FILE *out)
             "\nOptions spelled the same in every subcommand that takes them:\n"
             CLI_HELP_FROM CLI_HELP_TO
             "  -o, --output OUT   output file ('-' for stdout)\n"
-            CLI_HELP_JSON CLI_HELP_QUIET
+            CLI_HELP_JSON CLI_HELP_QUIET CLI_HELP_MEMORY_LIMIT
             "Input '-' reads stdin (give --from) and '-o -' writes stdout (give --to).\n"
             "Exit codes: 0 ok, 1 bad input data, 2 usage error, 3 I/O error, 4 unsupported.\n");
 }

@@ -492,11 +492,11 @@ static void test_backends_agree(void **state)
 {
     (void)state;
     geo_render_context *egl, *osmesa;
-    if (geo_render_context_create(GEO_RENDER_BACKEND_EGL, SIZE, SIZE, 4, &egl) != GEO_OK) {
+    if (geo_render_context_create(GEO_RENDER_BACKEND_EGL, SIZE, SIZE, 4, 0, &egl) != GEO_OK) {
         print_message("skip: %s\n", geo_last_error());
         skip();
     }
-    if (geo_render_context_create(GEO_RENDER_BACKEND_OSMESA, SIZE, SIZE, 4, &osmesa) != GEO_OK) {
+    if (geo_render_context_create(GEO_RENDER_BACKEND_OSMESA, SIZE, SIZE, 4, 0, &osmesa) != GEO_OK) {
         geo_render_context_destroy(egl);
         print_message("skip: %s\n", geo_last_error());
         skip();
@@ -536,7 +536,7 @@ static void test_bad_mesh_rejected(void **state)
     assert_int_equal(geo_renderer_upload(plain_renderer, m), GEO_ERR_INVALID_DATA);
     geo_mesh_destroy(m);
     geo_render_context *ctx;
-    assert_int_equal(geo_render_context_create(GEO_RENDER_BACKEND_AUTO, 0, 10, 0, &ctx), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(geo_render_context_create(GEO_RENDER_BACKEND_AUTO, 0, 10, 0, 0, &ctx), GEO_ERR_INVALID_ARGUMENT);
     assert_null(ctx);
 }
 
@@ -547,7 +547,7 @@ static void test_no_backend(void **state)
     setenv("GEO_RENDER_LIBEGL", "/nonexistent/libEGL.so.1", 1);
     setenv("GEO_RENDER_LIBOSMESA", "/nonexistent/libOSMesa.so.8", 1);
     geo_render_context *ctx;
-    geo_status s = geo_render_context_create(GEO_RENDER_BACKEND_AUTO, 64, 64, 0, &ctx);
+    geo_status s = geo_render_context_create(GEO_RENDER_BACKEND_AUTO, 64, 64, 0, 0, &ctx);
     unsetenv("GEO_RENDER_LIBEGL");
     unsetenv("GEO_RENDER_LIBOSMESA");
     assert_int_equal(s, GEO_ERR_UNSUPPORTED);
@@ -786,8 +786,8 @@ static int teardown(void **state)
 int main(void)
 {
     /* Contexts are made current in turn; the renderer binds its own objects each draw. */
-    if (geo_render_context_create(GEO_RENDER_BACKEND_AUTO, SIZE, SIZE, 0, &plain_context) != GEO_OK ||
-        geo_render_context_create(GEO_RENDER_BACKEND_AUTO, SIZE, SIZE, 4, &msaa_context) != GEO_OK) {
+    if (geo_render_context_create(GEO_RENDER_BACKEND_AUTO, SIZE, SIZE, 0, 0, &plain_context) != GEO_OK ||
+        geo_render_context_create(GEO_RENDER_BACKEND_AUTO, SIZE, SIZE, 4, 0, &msaa_context) != GEO_OK) {
         printf("skip: %s\n", geo_last_error());
         geo_render_context_destroy(plain_context);
         return 77;

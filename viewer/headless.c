@@ -346,18 +346,21 @@ static bool start(geo_render_context *c, geo_render_backend backend, char *why, 
     return false;
 }
 
+uint64_t geo_render_framebuffer_bytes(uint32_t width, uint32_t height, uint32_t samples)
+{
+    /* Colour and depth, 4 bytes each per sample, plus the resolve and read-back copies. */
+    return (uint64_t)width * height * 8u * (samples > 1 ? samples : 1u) + (uint64_t)width * height * 11u;
+}
+
 geo_status geo_render_context_create(geo_render_backend backend, uint32_t width, uint32_t height, uint32_t samples,
-                                     geo_render_context **out)
+                                     uint64_t memory_limit, geo_render_context **out)
 {
     *out = NULL;
     if (width < 1 || height < 1 || width > 16384 || height > 16384)
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "image size %ux%u outside 1..16384", width, height);
-    /* Colour and depth, 4 bytes each per sample, plus the resolve and read-back copies. */
-    uint64_t bytes = (uint64_t)width * height * 8u * (samples > 1 ? samples : 1u) + (uint64_t)width * height * 11u;
-    if (bytes > GEO_IMAGE_MEMORY_LIMIT_DEFAULT)
-        return geo_fail(GEO_ERR_LIMIT, "a %ux%u image with %u samples needs %llu MiB (limit %llu MiB)", width, height,
-                        samples, (unsigned long long)(bytes >> 20),
-                        (unsigned long long)(GEO_IMAGE_MEMORY_LIMIT_DEFAULT >> 20));
+    if (geo_check_memory(geo_render_framebuffer_bytes(width, height, samples), memory_limit,
+                         "a %ux%u image with %u samples needs a framebuffer", width, height, samples))
+        return GEO_ERR_LIMIT;
     if ((unsigned)backend > GEO_RENDER_BACKEND_OSMESA)
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "unknown render backend %d", (int)backend);
     geo_render_context *c = calloc(1, sizeof *c);

@@ -135,9 +135,14 @@ typedef struct geo_render_context geo_render_context;
  * When no backend can start: GEO_ERR_UNSUPPORTED with the reasons in
  * geo_last_error(). The libraries are opened at run time, so a machine
  * without them still runs everything else. The environment variables
- * GEO_RENDER_LIBEGL / GEO_RENDER_LIBOSMESA name other library files. */
+ * GEO_RENDER_LIBEGL / GEO_RENDER_LIBOSMESA name other library files.
+ * The framebuffer (geo_render_framebuffer_bytes) must fit memory_limit
+ * (0: GEO_MEMORY_LIMIT_DEFAULT), or GEO_ERR_LIMIT before anything starts. */
 geo_status geo_render_context_create(geo_render_backend backend, uint32_t width, uint32_t height, uint32_t samples,
-                                     geo_render_context **out);
+                                     uint64_t memory_limit, geo_render_context **out);
+/* Bytes of the offscreen target: colour and depth per sample, the resolve
+ * and read-back copies. */
+uint64_t geo_render_framebuffer_bytes(uint32_t width, uint32_t height, uint32_t samples);
 void geo_render_context_destroy(geo_render_context *context);
 /* The backend that started (EGL or OSMesa) and the GL renderer string. */
 geo_render_backend geo_render_context_backend(const geo_render_context *context);
