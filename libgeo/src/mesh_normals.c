@@ -97,14 +97,35 @@ typedef struct face_frame {
     float area;
 } face_frame;
 
-static inline void face_frame_of(const geo_mesh *m, uint32_t f, face_frame *out)
+/* Face areas are kept times a power of two that brings the squared
+ * bounding-box diagonal into [0.5, 1): the area weights of a mesh at 1e20
+ * (areas near 1e40) or at 1e-25 would overflow or vanish in float. A power
+ * of two scales every weighted sum exactly, so the normals keep their bits. */
+static double area_scale(const geo_mesh *m)
+{
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (size_t i = 0; i < (size_t)m->vertex_count * 3; i++) {
+        double x = m->positions[i];
+        lo[i % 3] = x < lo[i % 3] ? x : lo[i % 3];
+        hi[i % 3] = x > hi[i % 3] ? x : hi[i % 3];
+    }
+    double diag2 = 0;
+    for (int d = 0; d < 3 && m->vertex_count; d++)
+        diag2 += (hi[d] - lo[d]) * (hi[d] - lo[d]);
+    int e = 0;
+    if (diag2 > 0)
+        frexp(diag2, &e);
+    return ldexp(1.0, -e);
+}
+
+static inline void face_frame_of(const geo_mesh *m, uint32_t f, double scale, face_frame *out)
 {
     double n[3];
     face_vector_area(m->positions, geo_mesh_face(m, f), geo_mesh_face_size(m, f), n);
     double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     for (int k = 0; k < 3; k++)
         out->n[k] = len > 0 ? (float)(n[k] / len) : 0.0f;
-    out->area = (float)(0.5 * len);
+    out->area = (float)(0.5 * len * scale);
 }
 
 /* Weight of the face's normal at corner i: its area, the corner angle
@@ -136,13 +157,14 @@ static void store_unit(float *dst, const float *v)
 /* Smooth normals shared by all vertices at one position. */
 static geo_status normals_smooth(geo_mesh *m, geo_normal_weight weight, const uint32_t *rep)
 {
+    const double scale = area_scale(m);
     float *acc = m->normals;
     memset(acc, 0, (size_t)m->vertex_count * 12);
     for (uint32_t f = 0; f < m->face_count; f++) {
         const uint32_t *c = geo_mesh_face(m, f);
         uint32_t n = geo_mesh_face_size(m, f);
         face_frame frame;
-        face_frame_of(m, f, &frame);
+        face_frame_of(m, f, scale, &frame);
         for (uint32_t i = 0; i < n; i++) {
             float w = corner_weight(m, weight, &frame, c, n, i);
             float *d = acc + (size_t)rep[c[i]] * 3;
@@ -422,8 +444,9 @@ geo_status geo_mesh_compute_normals(geo_mesh *m, const geo_normal_options *optio
     if (!s)
         s = position_representatives(m, rep);
     if (!s && creased) {
+        const double scale = area_scale(m);
         for (uint32_t f = 0; f < nf; f++)
-            face_frame_of(m, f, &frames[f]);
+            face_frame_of(m, f, scale, &frames[f]);
         s = normals_creased(m, o.weight, frames, rep, o.crease_angle_degrees);
     } else if (!s) {
         s = normals_smooth(m, o.weight, rep);
