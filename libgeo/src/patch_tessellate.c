@@ -20,6 +20,7 @@
 #include "internal/patch.h"
 
 #define DEFAULT_MAX_VERTICES (1ull << 28) /* geo_tessellate_options.max_vertices = 0 */
+#define MAX_CONTROL_COORDINATE 0x1p120 /* FLT_MAX / 2^8, for the float grid and derivatives */
 
 geo_tessellate_options geo_tessellate_options_default(void)
 {
@@ -325,10 +326,19 @@ static geo_status check_request(const tessellation *t, uint64_t *limit)
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "tessellate: level must be at least 1");
     if (set->patch_count == 0)
         return geo_fail(GEO_ERR_INVALID_DATA, "tessellate: no patches");
-    for (uint64_t i = 0; i < (uint64_t)set->patch_count * 48; i++)
+    /* The grid, its forward differences and the partial derivatives are
+     * float: a difference of control points, times the cubic's 3 and the
+     * differencing's sums, reaches some 64 times the largest coordinate. */
+    for (uint64_t i = 0; i < (uint64_t)set->patch_count * 48; i++) {
         if (!isfinite(set->control[i]))
             return geo_fail(GEO_ERR_INVALID_DATA, "tessellate: patch %llu has a non-finite control point",
                             (unsigned long long)(i / 48));
+        if (fabs(set->control[i]) > MAX_CONTROL_COORDINATE)
+            return geo_fail(GEO_ERR_INVALID_DATA,
+                            "tessellate: patch %llu has a control point coordinate %g, beyond the %g float "
+                            "tessellation can take; scale the patches down",
+                            (unsigned long long)(i / 48), set->control[i], MAX_CONTROL_COORDINATE);
+    }
     if (!adaptive) {
         /* the uniform plan is known from the level: its estimate before any allocation */
         uint64_t side = (uint64_t)o->level + 1, n = set->patch_count;
