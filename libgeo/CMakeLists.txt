@@ -6,6 +6,7 @@ set(GEO_C_SOURCES
   src/bsp.c
   src/clock.c
   src/compare.c
+  src/csg_repair.c
   src/curve.c
   src/draco.c
   src/enum_names.c

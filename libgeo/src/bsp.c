@@ -13,6 +13,7 @@
 #include "geo/bsp.h"
 #include "geo/vecmath.h"
 #include "internal/alloc.h"
+#include "internal/csg_repair.h"
 #include "internal/enum_names.h"
 #include "internal/error.h"
 #ifdef GEO_HAVE_CGAL
@@ -1150,11 +1151,129 @@ static geo_status check_solid(const geo_mesh *m, const char *name, bool *inward)
     return GEO_OK;
 }
 
-static geo_status csg_bsp(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb, const geo_bsp_options *options,
-                          geo_mesh **out)
+/* The plane thickness of a CSG's trees: csg.js's 1e-5, but relative to the
+ * smaller operand's size, not the larger's. A tolerance taken from the
+ * larger one swallows a small operand whole (a unit sphere minus a box of
+ * 1e-5 lost half the sphere). It may not fall below the rounding of the
+ * larger operand's coordinates carried through chains of splits
+ * (CSG_ROUNDING_FLOOR of the largest coordinate, some 4500 double ulps):
+ * such a pair is refused rather than cut by noise. */
+#define CSG_RELATIVE_EPSILON GEO_PLANE_RELATIVE_EPSILON
+#define CSG_ROUNDING_FLOOR 1e-12
+
+/* Where faces of the two operands nearly coincide, or meet at a grazing
+ * angle, a BSP tolerance can fall between the two readings of one
+ * configuration and cut it inconsistently; the result then fails its check
+ * (csg_check_result). Such near-coincidences are specific to one
+ * tolerance, so a failed result is made again with a thinner plane, down
+ * to CSG_EPSILON_STEPS times, each CSG_EPSILON_FACTOR of the last, while it
+ * stays above the rounding floor. */
+#define CSG_EPSILON_STEPS 3
+#define CSG_EPSILON_FACTOR 0.25
+
+/* The weld and T-junction tolerance, in plane thicknesses: a corner the
+ * tree put on a plane is within one thickness of it along each of the two
+ * fragments that meet there, so two copies of one point can lie up to
+ * about two thicknesses apart. */
+#define CSG_REPAIR_THICKNESSES 4.0
+
+static double mesh_reach(const geo_mesh *m)
 {
-    double diag = geo_mesh_diagonal(ma) > geo_mesh_diagonal(mb) ? geo_mesh_diagonal(ma) : geo_mesh_diagonal(mb);
-    geo_bsp *b = bsp_create(ma->allocator, options, diag);
+    geo_bounds bb;
+    geo_mesh_bounds(m, &bb);
+    double r = 0;
+    for (int k = 0; k < 3; k++) {
+        r = fmax(r, fabs((double)bb.min[k]));
+        r = fmax(r, fabs((double)bb.max[k]));
+    }
+    return r;
+}
+
+/* The tolerance and the floor it may not go below. */
+static geo_status csg_epsilon(const geo_mesh *ma, const geo_mesh *mb, double *eps, double *floor_eps)
+{
+    double da = geo_mesh_diagonal(ma), db = geo_mesh_diagonal(mb);
+    double small = fmin(da, db), reach = fmax(mesh_reach(ma), mesh_reach(mb));
+    *eps = CSG_RELATIVE_EPSILON * small;
+    *floor_eps = reach * CSG_ROUNDING_FLOOR;
+    if (!(small > 0) || !(*eps >= *floor_eps))
+        return geo_fail(GEO_ERR_LIMIT,
+                        "csg (bsp): the operands differ too much in scale for double precision (sizes %.3g and %.3g, "
+                        "coordinates up to %.3g): the tolerance the smaller one needs (%.3g) is below the rounding "
+                        "of the larger (%.3g); use the cgal backend (--backend cgal), which is exact",
+                        da, db, reach, *eps, *floor_eps);
+    return GEO_OK;
+}
+
+/* The result's fragments as one polygon soup (corner positions in
+ * doubles), welded and rid of T-junctions (internal/csg_repair.h). */
+static geo_status csg_result_mesh(geo_bsp *b, const id_list *result, geo_mesh **out)
+{
+    uint64_t corners = 0;
+    for (uint32_t i = 0; i < result->n; i++)
+        corners += b->polys[result->v[i]].count;
+    if (corners > UINT32_MAX)
+        return geo_fail(GEO_ERR_LIMIT, "csg (bsp): too many fragment corners for one mesh");
+    double *xyz = geo_alloc_array(b->allocator, 3 * corners, sizeof *xyz);
+    uint32_t *offsets = geo_alloc_array(b->allocator, (uint64_t)result->n + 1, sizeof *offsets);
+    geo_status s = GEO_OK;
+    if (!xyz || !offsets) {
+        s = geo_fail_oom();
+    } else {
+        uint32_t k = 0;
+        for (uint32_t i = 0; i < result->n; i++) {
+            const bsp_poly *p = &b->polys[result->v[i]];
+            offsets[i] = k;
+            for (uint32_t c = 0; c < p->count; c++, k++)
+                memcpy(xyz + 3 * (size_t)k, b->verts[p->first + c].position, 3 * sizeof *xyz);
+        }
+        offsets[result->n] = k;
+        s = geo_csg_repair(b->allocator, xyz, offsets, result->n, CSG_REPAIR_THICKNESSES * b->epsilon, out, NULL);
+    }
+    geo_free_array(b->allocator, xyz, 3 * corners, sizeof *xyz);
+    geo_free_array(b->allocator, offsets, (uint64_t)result->n + 1, sizeof *offsets);
+    return s;
+}
+
+/* Never a silently wrong solid: the repaired result must be closed and
+ * consistently oriented, and its volume within what the operation allows
+ * (union between the larger operand and the sum, intersection between 0
+ * and the smaller, difference between va - vb and va). CSG_VOLUME_SLACK of
+ * the larger volume allows for the rounding to floats; the check catches
+ * lost or inverted parts, not small errors. */
+#define CSG_VOLUME_SLACK 1e-5
+
+static geo_status csg_check_result(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb, const geo_mesh *m)
+{
+    geo_mesh_report r;
+    geo_status s = geo_mesh_validate(m, &r);
+    if (s)
+        return s;
+    if (!r.closed || !r.oriented)
+        return geo_fail(GEO_ERR_INVALID_DATA,
+                        "csg (bsp): the result is not a closed, oriented solid (%llu boundary edges, %llu non-manifold "
+                        "edges%s): faces too close to coincide or to be told apart at the BSP's tolerance; use the "
+                        "cgal backend (--backend cgal)",
+                        (unsigned long long)r.boundary_edges, (unsigned long long)r.nonmanifold_edges,
+                        r.oriented ? "" : ", inconsistent orientation");
+    double va = fabs(geo_mesh_volume(ma)), vb = fabs(geo_mesh_volume(mb)), v = geo_mesh_volume(m);
+    double lo = op == GEO_CSG_UNION ? fmax(va, vb) : op == GEO_CSG_INTERSECTION ? 0 : va - vb;
+    double hi = op == GEO_CSG_UNION ? va + vb : op == GEO_CSG_INTERSECTION ? fmin(va, vb) : va;
+    double slack = CSG_VOLUME_SLACK * fmax(va, vb);
+    if (!(v >= lo - slack && v <= hi + slack))
+        return geo_fail(GEO_ERR_INVALID_DATA,
+                        "csg (bsp): the result's volume %.9g is outside what a %s of volumes %.9g and %.9g can give "
+                        "([%.9g, %.9g]): the BSP's tolerance misjudged the operands; use the cgal backend "
+                        "(--backend cgal)",
+                        v, geo_csg_op_name(op), va, vb, lo, hi);
+    return GEO_OK;
+}
+
+/* One run of csg.js's clip-and-invert at one tolerance, and the repair. */
+static geo_status csg_bsp_run(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb, const geo_bsp_options *tree,
+                              geo_mesh **out)
+{
+    geo_bsp *b = bsp_create(ma->allocator, tree, 0);
     if (!b)
         return geo_fail_oom();
     id_list la = {0}, lb = {0}, result = {0};
@@ -1208,23 +1327,40 @@ static geo_status csg_bsp(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb,
         geo_bsp_destroy(b);
         return s;
     }
+    /* §8.6: every edge of the result lies on an edge of an operand or where
+     * two faces cross; the fragments meet there only up to T-junctions and
+     * rounding, which the repair closes */
     geo_mesh *m = NULL;
-    s = polys_to_mesh(b, result.v, result.n, &m);
+    s = csg_result_mesh(b, &result, &m);
     list_free(b, &result);
     geo_bsp_destroy(b);
-    if (s)
-        return s;
-    /* one vertex per position, so the result reads as a connected surface */
-    geo_mesh_drop_attributes(m, GEO_ATTR_NORMAL | GEO_ATTR_UV | GEO_ATTR_COLOR);
-    geo_weld_options w = geo_weld_options_default();
-    w.positions_only = true;
-    s = geo_mesh_weld(m, &w, NULL, NULL);
+    if (!s)
+        s = csg_check_result(op, ma, mb, m);
     if (s) {
         geo_mesh_destroy(m);
         return s;
     }
     *out = m;
     return GEO_OK;
+}
+
+static geo_status csg_bsp(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb, const geo_bsp_options *options,
+                          geo_mesh **out)
+{
+    geo_bsp_options tree = options ? *options : geo_bsp_options_default();
+    if (tree.epsilon > 0) /* the caller's tolerance: no second try */
+        return csg_bsp_run(op, ma, mb, &tree, out);
+    double eps, floor_eps;
+    geo_status s = csg_epsilon(ma, mb, &eps, &floor_eps);
+    if (s)
+        return s;
+    for (int step = 0; step <= CSG_EPSILON_STEPS; step++, eps *= CSG_EPSILON_FACTOR) {
+        tree.epsilon = eps;
+        s = csg_bsp_run(op, ma, mb, &tree, out);
+        if (s != GEO_ERR_INVALID_DATA || eps * CSG_EPSILON_FACTOR < floor_eps)
+            break;
+    }
+    return s;
 }
 
 #ifdef GEO_HAVE_CGAL

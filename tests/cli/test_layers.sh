@@ -21,6 +21,7 @@ HEADER_MODULE = {
     "union_find": "core", "hash_table": "core", "forward_difference": "core",
     "mesh": "mesh", "mesh_topology": "mesh", "mesh_build": "mesh", "raster": "raster",
     "io": "io", "formats": "io", "output": "io", "format_io": "io", "obj_text": "io", "draco_io": "io", "draco": "io", "obj": "io", "mtl": "io",
+    "csg_repair": "bsp",
     "lod_peer": "lod", "lod_state": "lod", "lod_options": "lod", "topology": "lod",
     "cgal": "backends", "cgal_uv": "backends", "opensubdiv": "backends",
     "geo": "umbrella",
