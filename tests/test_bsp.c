@@ -13,6 +13,7 @@
 
 #include "geo/bsp.h"
 #include "geo/io.h"
+#include "geo/shapes.h"
 
 /* Extracts one mesh of CGAL's data archive into the test temp dir. */
 static const char *cgal_mesh(const char *name, char *buf, size_t size)
@@ -519,6 +520,16 @@ static double csg_volume(geo_csg_op op, const geo_mesh *a, const geo_mesh *b, ge
         return 0;
     }
     assert_geo_ok(s);
+    /* a closed, consistently oriented 2-manifold, whichever the backend */
+    geo_mesh_report r;
+    assert_geo_ok(geo_mesh_validate(out, &r));
+    if (r.boundary_edges || r.nonmanifold_edges || r.inconsistent_edges)
+        print_message("%s (%s): %llu boundary, %llu non-manifold, %llu inconsistent edges\n", geo_csg_op_name(op),
+                      geo_csg_backend_name(backend), (unsigned long long)r.boundary_edges,
+                      (unsigned long long)r.nonmanifold_edges, (unsigned long long)r.inconsistent_edges);
+    assert_int_equal(r.boundary_edges, 0);
+    assert_int_equal(r.nonmanifold_edges, 0);
+    assert_int_equal(r.inconsistent_edges, 0);
     /* an independent volume: the result's own faces by the divergence theorem */
     double v = geo_mesh_volume(out);
     assert_float_equal(v, st.volume_out, 1e-9 * fabs(v) + 1e-12);
@@ -563,12 +574,153 @@ static void check_pair(const char *na, const char *nb, const float offset_b[3], 
         double rel = fabs(bsp - cgal) / cgal;
         print_message("%s %s %s: bsp %.6g, cgal %.6g, relative difference %.2e\n", na, geo_csg_op_name(ops[k]), nb,
                       bsp, cgal, rel);
-        assert_true(rel <= 0.005);
+        assert_true(rel <= 1e-6);
     }
     if (v_union >= 0 && v_inter >= 0) /* inclusion-exclusion */
         assert_float_equal(v_union + v_inter, va + vb, 1e-3 * (va + vb));
     geo_mesh_destroy(a);
     geo_mesh_destroy(b);
+}
+
+/* csg.js's picture, as `geo demo` makes it: a cube of quads minus a UV
+ * sphere of quads (not quite planar in floats) that pokes through every
+ * face, so every cut leaves T-junctions. */
+static void add_demo_cube(geo_mesh *m)
+{
+    uint32_t first;
+    assert_geo_ok(geo_mesh_add_vertices(m, 8, &first));
+    for (int i = 0; i < 8; i++)
+        for (int k = 0; k < 3; k++)
+            m->positions[3 * (first + i) + k] = (i >> k) & 1 ? 1.0f : -1.0f;
+    static const uint32_t quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                         {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    for (int f = 0; f < 6; f++)
+        assert_geo_ok(geo_mesh_add_face(m, quads[f], 4));
+}
+
+static void add_demo_sphere(geo_mesh *m, float r, int rings, int segments)
+{
+    uint32_t first, count = 2 + (uint32_t)(rings - 1) * (uint32_t)segments;
+    assert_geo_ok(geo_mesh_add_vertices(m, count, &first));
+    float *p = m->positions;
+    p[0] = p[1] = 0, p[2] = r;
+    for (int i = 1; i < rings; i++)
+        for (int j = 0; j < segments; j++) {
+            double th = 3.14159265358979323846 * i / rings, ph = 2 * 3.14159265358979323846 * j / segments;
+            float *q = p + 3 * (1 + (i - 1) * segments + j);
+            q[0] = r * (float)(sin(th) * cos(ph));
+            q[1] = r * (float)(sin(th) * sin(ph));
+            q[2] = r * (float)cos(th);
+        }
+    uint32_t south = count - 1, n = (uint32_t)segments;
+    p[3 * south] = p[3 * south + 1] = 0, p[3 * south + 2] = -r;
+    for (uint32_t j = 0; j < n; j++) {
+        uint32_t t[3] = {0, 1 + j, 1 + (j + 1) % n};
+        assert_geo_ok(geo_mesh_add_face(m, t, 3));
+    }
+    for (uint32_t i = 1; i + 1 < (uint32_t)rings; i++)
+        for (uint32_t j = 0; j < n; j++) {
+            uint32_t a = 1 + (i - 1) * n + j, b = 1 + (i - 1) * n + (j + 1) % n;
+            uint32_t q[4] = {a, a + n, b + n, b};
+            assert_geo_ok(geo_mesh_add_face(m, q, 4));
+        }
+    for (uint32_t j = 0; j < n; j++) {
+        uint32_t a = 1 + ((uint32_t)rings - 2) * n + j, b = 1 + ((uint32_t)rings - 2) * n + (j + 1) % n;
+        uint32_t t[3] = {a, south, b};
+        assert_geo_ok(geo_mesh_add_face(m, t, 3));
+    }
+}
+
+static void scale_mesh(geo_mesh *m, float s, const float offset[3])
+{
+    float mat[16] = {s, 0, 0, 0, 0, s, 0, 0, 0, 0, s, 0, offset[0], offset[1], offset[2], 1};
+    assert_geo_ok(geo_mesh_transform(m, mat));
+}
+
+/* check_ops: every operation closed (csg_volume checks), the volume within
+ * 1e-6 of CGAL's where it is built, and of `expected` (one per operation,
+ * < 0: none) in any build. */
+static void check_ops(const char *what, const geo_mesh *a, const geo_mesh *b, const double expected[3])
+{
+    for (int op = GEO_CSG_UNION; op <= GEO_CSG_DIFFERENCE; op++) {
+        bool unsupported = false;
+        double bsp = csg_volume((geo_csg_op)op, a, b, GEO_CSG_BSP, &unsupported);
+        double cgal = csg_volume((geo_csg_op)op, a, b, GEO_CSG_CGAL, &unsupported);
+        if (expected && expected[op] >= 0)
+            assert_float_equal(bsp, expected[op], 1e-6 * expected[op]);
+        if (unsupported) {
+            print_message("%s %s: bsp volume %.9g (cgal backend absent)\n", what, geo_csg_op_name((geo_csg_op)op),
+                          bsp);
+            continue;
+        }
+        print_message("%s %s: bsp %.9g, cgal %.9g, relative difference %.2e\n", what,
+                      geo_csg_op_name((geo_csg_op)op), bsp, cgal, fabs(bsp - cgal) / cgal);
+        assert_float_equal(bsp, cgal, 1e-6 * cgal);
+    }
+}
+
+static void test_csg_closed(void **state)
+{
+    (void)state;
+    geo_mesh *cube, *sphere;
+    assert_geo_ok(geo_mesh_create(NULL, &cube));
+    assert_geo_ok(geo_mesh_create(NULL, &sphere));
+    add_demo_cube(cube);
+    add_demo_sphere(sphere, 1.3f, 12, 24);
+    check_ops("demo cube, sphere", cube, sphere, NULL);
+    /* box minus box, no face shared: 8 + 1 - overlap, overlap, 8 - overlap */
+    geo_mesh *small;
+    assert_geo_ok(geo_mesh_copy(cube, &small));
+    const float at[3] = {0.9f, 0.8f, 0.7f};
+    scale_mesh(small, 0.5f, at);
+    double overlap = (1.0 - 0.4) * (1.0 - 0.3) * (1.0 - 0.2);
+    const double boxes[3] = {8 + 1 - overlap, overlap, 8 - overlap};
+    check_ops("cube, small cube", cube, small, boxes);
+    geo_mesh_destroy(small);
+    geo_mesh_destroy(cube);
+    geo_mesh_destroy(sphere);
+}
+
+/* Scale ratios up to 1e6 come out right; 1e-30 against 1 is refused, with
+ * the cgal backend named, never answered wrongly. */
+static void test_csg_scale(void **state)
+{
+    (void)state;
+    geo_shape_options so = geo_shape_options_default();
+    so.level = 2;
+    geo_mesh *sphere, *box, *tiny;
+    assert_geo_ok(geo_shape_create(GEO_SHAPE_ICOSPHERE, &so, &sphere));
+    geo_mesh_drop_attributes(sphere, GEO_ATTR_NORMAL | GEO_ATTR_UV | GEO_ATTR_COLOR);
+    double vs = geo_mesh_volume(sphere);
+    const float centre[3] = {0.01f, 0.02f, 0.03f};
+    for (int e = 2; e <= 6; e += 2) {
+        so = geo_shape_options_default();
+        assert_geo_ok(geo_shape_create(GEO_SHAPE_BOX, &so, &box));
+        geo_mesh_drop_attributes(box, GEO_ATTR_NORMAL | GEO_ATTR_UV | GEO_ATTR_COLOR);
+        float side = powf(10.0f, (float)-e);
+        scale_mesh(box, side, centre);
+        double vb = geo_mesh_volume(box);
+        /* the box is inside: union = sphere, intersection = box, difference = sphere - box */
+        const double expected[3] = {vs, vb, vs - vb};
+        char what[64];
+        snprintf(what, sizeof what, "unit sphere, box 1e-%d", e);
+        check_ops(what, sphere, box, expected);
+        geo_mesh_destroy(box);
+    }
+    assert_geo_ok(geo_mesh_create(NULL, &tiny));
+    uint32_t first;
+    assert_geo_ok(geo_mesh_add_vertices(tiny, 4, &first));
+    memset(tiny->positions, 0, 12 * sizeof(float));
+    tiny->positions[3] = tiny->positions[7] = tiny->positions[11] = 1e-30f;
+    static const uint32_t tris[4][3] = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+    for (int f = 0; f < 4; f++)
+        assert_geo_ok(geo_mesh_add_face(tiny, tris[f], 3));
+    geo_mesh *out = (geo_mesh *)1;
+    assert_int_equal(geo_csg(GEO_CSG_DIFFERENCE, tiny, sphere, NULL, &out, NULL), GEO_ERR_LIMIT);
+    assert_null(out);
+    assert_non_null(strstr(geo_last_error(), "--backend cgal"));
+    geo_mesh_destroy(tiny);
+    geo_mesh_destroy(sphere);
 }
 
 static void test_csg_volumes(void **state)
@@ -644,6 +796,8 @@ int main(void)
         cmocka_unit_test(test_front_to_back_and_culling),
         cmocka_unit_test(test_classify_point),
         cmocka_unit_test(test_limits_and_bad_input),
+        cmocka_unit_test(test_csg_closed),
+        cmocka_unit_test(test_csg_scale),
         cmocka_unit_test(test_csg_volumes),
         cmocka_unit_test(test_csg_bad_input),
         cmocka_unit_test(test_names),

@@ -64,6 +64,78 @@ else
     check "csg cgal union: volume 15" near "$(json_value "$tmp/cgal.txt" volume)" 15 1e-5
 fi
 
+# csg output is a closed, consistently oriented solid: no boundary, no
+# non-manifold edge, no inconsistent edge (geo info's counts)
+closed() { # FILE: geo info agrees the mesh is a closed 2-manifold
+    "$GEO" info "$1" --json -q > "$1.info" || return 1
+    [ "$(json_value "$1.info" boundary_edges)" = 0 ] && [ "$(json_value "$1.info" nonmanifold_edges)" = 0 ] &&
+        [ "$(json_value "$1.info" inconsistent_edges)" = 0 ]
+}
+# bsp_vs_cgal NAME OP A B [ANALYTIC [TOL]]: the bsp result is closed; its
+# volume is within TOL (1e-6) of the cgal backend's (when built) and of
+# ANALYTIC (when given, "-" for none)
+have_cgal=1
+bsp_vs_cgal() {
+    local name=$1 op=$2 a=$3 b=$4 analytic=${5:--} tol=${6:-1e-6}
+    "$GEO" csg $op "$a" "$b" -o "$tmp/$name.off" --json -q > "$tmp/$name.txt"
+    check "csg $name: exit 0" [ $? = 0 ]
+    check "csg $name: closed and oriented" closed "$tmp/$name.off"
+    local v
+    v=$(json_value "$tmp/$name.txt" volume)
+    if [ "$analytic" != - ]; then
+        check "csg $name: volume $v is $analytic" near "$v" "$analytic" "$tol"
+    fi
+    "$GEO" csg $op "$a" "$b" -o "$tmp/$name-cgal.off" --backend cgal --json -q > "$tmp/$name-cgal.txt" 2> /dev/null
+    local rc=$?
+    if [ $rc = 4 ]; then
+        have_cgal=0
+        return
+    fi
+    check "csg $name cgal: exit 0" [ $rc = 0 ]
+    local c
+    c=$(json_value "$tmp/$name-cgal.txt" volume)
+    check "csg $name: volume $v matches cgal's $c" near "$v" "$c" "$tol"
+}
+for op in union intersection difference; do
+    check "csg $op of cubes: closed and oriented" closed "$tmp/$op.obj"
+done
+"$GEO" shape box -o "$tmp/box.off" -q
+"$GEO" shape sphere --radius 0.7 -o "$tmp/s07.off" -q
+"$GEO" shape icosphere -o "$tmp/ico.off" -q
+"$GEO" info "$tmp/ico.off" --json -q > "$tmp/ico.info"
+ico_volume=$(json_value "$tmp/ico.info" volume)
+# the sphere pokes through all six faces: T-junctions on every cut
+bsp_vs_cgal box-sphere difference "$tmp/box.off" "$tmp/s07.off"
+bsp_vs_cgal box-sphere-union union "$tmp/box.off" "$tmp/s07.off"
+# scale: a cavity of 1e-5 and of 1e-6 (scale ratio 1e6) inside a unit sphere
+for size in 1e-5 1e-6; do
+    "$GEO" shape box --size $size,$size,$size -o "$tmp/box$size.off" -q
+    cavity=$(awk -v v="$ico_volume" -v s=$size 'BEGIN { printf "%.17g", v - s * s * s }')
+    bsp_vs_cgal ico-box$size difference "$tmp/ico.off" "$tmp/box$size.off" "$cavity"
+done
+# a box of 1e-4 straddling a cube's corner: overlap (5e-5)^3 of volume 8
+cube c 1.99995 1.99995 1.99995 1e-4
+bsp_vs_cgal cube-corner difference "$tmp/a.obj" "$tmp/c.obj" 7.999999999999875
+# ... and a box of 1e-3 straddling the sphere's surface, at a face's centre
+awk 'NR == 2 { nv = $1 } NR > 2 && NR <= nv + 2 { x[NR - 3] = $1; y[NR - 3] = $2; z[NR - 3] = $3 }
+     NR == nv + 3 { printf "%.9g %.9g %.9g\n", (x[$2] + x[$3] + x[$4]) / 3, (y[$2] + y[$3] + y[$4]) / 3,
+                    (z[$2] + z[$3] + z[$4]) / 3; exit }' "$tmp/ico.off" > "$tmp/centre.txt"
+read -r cx cy cz < "$tmp/centre.txt"
+cube d "$(awk -v c="$cx" 'BEGIN { print c - 5e-4 }')" "$(awk -v c="$cy" 'BEGIN { print c - 5e-4 }')" \
+    "$(awk -v c="$cz" 'BEGIN { print c - 5e-4 }')" 1e-3
+bsp_vs_cgal ico-surface-union union "$tmp/ico.off" "$tmp/d.obj"
+bsp_vs_cgal ico-surface-difference difference "$tmp/ico.off" "$tmp/d.obj"
+# the intersection is the small box's size itself, and float coordinates
+# near 1 resolve it only to ~6e-5 of its side (both backends write floats)
+bsp_vs_cgal ico-surface-intersection intersection "$tmp/ico.off" "$tmp/d.obj" - 1e-4
+[ $have_cgal = 0 ] && echo "skip: cgal backend not in this build (volumes checked against analytic ones only)"
+# 1e-30 against 1: past double precision, refused with a pointer to cgal
+printf 'v 0 0 0\nv 1e-30 0 0\nv 0 1e-30 0\nv 0 0 1e-30\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n' > "$tmp/tiny.obj"
+"$GEO" csg difference "$tmp/tiny.obj" "$tmp/ico.off" -o "$tmp/tiny-out.off" 2> "$tmp/tiny.err"
+check "csg 1e-30 against 1: exit 1" [ $? = 1 ]
+check "csg 1e-30 against 1: suggests the cgal backend" grep -q -- "--backend cgal" "$tmp/tiny.err"
+check "csg 1e-30 against 1: no output" [ ! -e "$tmp/tiny-out.off" ]
+
 # errors
 head -n 13 "$tmp/a.obj" > "$tmp/open.obj" # drop a face
 "$GEO" csg union "$tmp/open.obj" "$tmp/b.obj" -o "$tmp/bad.obj" 2> "$tmp/open.err"
