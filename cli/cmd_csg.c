@@ -15,8 +15,11 @@ static void usage(FILE *out)
 {
     fprintf(out, "Usage: geo csg union|intersection|difference A B -o OUT [--backend bsp|cgal] [--json]\n\n"
                  "Boolean operation on two closed meshes (difference is A minus B). The bsp backend\n"
-                 "clips solid BSP trees against each other (csg.js's algorithm); cgal uses CGAL's\n"
-                 "corefinement (triangle meshes; built only with GEO_WITH_CGAL).\n\n"
+                 "clips solid BSP trees against each other (csg.js's algorithm), with a tolerance\n"
+                 "taken from the smaller operand, then welds the pieces and splits T-junctions so\n"
+                 "the result is a closed solid; operands too different in scale for doubles, or\n"
+                 "faces too close to tell apart, are refused (exit 1). cgal uses CGAL's exact\n"
+                 "corefinement (built only with GEO_WITH_CGAL).\n\n"
                  "  -b, --backend B    bsp (default) or cgal\n"
                  CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO
                  CLI_HELP_JSON CLI_HELP_QUIET);

@@ -1364,11 +1364,15 @@ static geo_status csg_bsp(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb,
 }
 
 #ifdef GEO_HAVE_CGAL
+/* A triangle copy, turned outward: corefinement reads an inward-facing
+ * mesh as the space around it, where the BSP backend flips it. */
 static geo_status triangulated_copy(const geo_mesh *m, geo_mesh **out)
 {
     geo_status s = geo_mesh_copy(m, out);
     if (s)
         return s;
+    if (geo_mesh_volume(*out) < 0)
+        geo_mesh_flip(*out);
     if (!geo_mesh_is_triangles(*out)) {
         s = geo_mesh_triangulate(*out, NULL, NULL);
         if (s) {

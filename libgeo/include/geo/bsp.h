@@ -53,7 +53,7 @@ typedef struct geo_bsp_options {
     uint32_t candidates;    /* balanced: splitters tried per node (0: GEO_BSP_DEFAULT_CANDIDATES) */
     float split_weight;     /* balanced: k in splits * k + |front - back| (0: GEO_BSP_DEFAULT_SPLIT_WEIGHT) */
     uint32_t score_sample;  /* balanced: polygons scored per candidate (0: GEO_BSP_DEFAULT_SCORE_SAMPLE) */
-    double epsilon;         /* plane thickness (0: geo_plane_tolerance of the mesh diagonal) */
+    double epsilon;         /* plane thickness (0: geo_plane_tolerance of the mesh diagonal; CSG: see geo_csg) */
     uint64_t memory_limit;  /* bytes of fragments, nodes and work lists (0: GEO_BSP_DEFAULT_MEMORY_LIMIT) */
     uint32_t max_depth;     /* GEO_ERR_LIMIT past this depth (0: GEO_BSP_DEFAULT_MAX_DEPTH) */
 } geo_bsp_options;
@@ -129,9 +129,26 @@ typedef struct geo_csg_stats {
     double seconds;
 } geo_csg_stats;
 
-/* A op B for closed, oriented meshes; an open mesh is GEO_ERR_INVALID_DATA
- * naming it. The result is a polygon mesh (triangulate it for a triangle
- * mesh). The CGAL backend (corefinement) needs triangle meshes. */
+/* A op B for closed, oriented meshes (inward-facing ones are turned
+ * outward); an open mesh is GEO_ERR_INVALID_DATA naming it. The result is a
+ * closed, consistently oriented polygon mesh (triangulate it for a triangle
+ * mesh), positions only. The CGAL backend (corefinement, exact) triangulates
+ * the operands first.
+ *
+ * The BSP backend cuts with a plane thickness of GEO_PLANE_RELATIVE_EPSILON
+ * of the smaller operand's diagonal (options->bsp.epsilon > 0: that one),
+ * then welds the fragments and splits their T-junctions (§8.6: the result's
+ * edges are the operands' edges and crossings). It never returns a wrong
+ * solid silently:
+ *   GEO_ERR_LIMIT         the operands' scales differ past what doubles
+ *                         resolve (the thickness the smaller needs is
+ *                         below the rounding of the larger's coordinates,
+ *                         e.g. 1e-30 against 1; ratios up to 1e6 work);
+ *   GEO_ERR_INVALID_DATA  the result is not a closed, oriented solid, or
+ *                         its volume is outside what the operation can give,
+ *                         at the default thickness and at thinner retries
+ *                         (nearly coincident faces).
+ * Both messages suggest the cgal backend. */
 geo_status geo_csg(geo_csg_op op, const geo_mesh *a, const geo_mesh *b, const geo_csg_options *options,
                    geo_mesh **out, geo_csg_stats *stats);
 
