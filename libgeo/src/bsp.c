@@ -1151,25 +1151,31 @@ static geo_status check_solid(const geo_mesh *m, const char *name, bool *inward)
     return GEO_OK;
 }
 
-/* The plane thickness of a CSG's trees: csg.js's 1e-5, but relative to the
- * smaller operand's size, not the larger's. A tolerance taken from the
- * larger one swallows a small operand whole (a unit sphere minus a box of
- * 1e-5 lost half the sphere). It may not fall below the rounding of the
- * larger operand's coordinates carried through chains of splits
- * (CSG_ROUNDING_FLOOR of the largest coordinate, some 4500 double ulps):
- * such a pair is refused rather than cut by noise. */
-#define CSG_RELATIVE_EPSILON GEO_PLANE_RELATIVE_EPSILON
+/* The plane thickness of a CSG's trees is relative to the smaller
+ * operand's size, not the larger's: a tolerance taken from the larger one
+ * swallows a small operand whole (a unit sphere minus a box of 1e-5 lost
+ * half the sphere). It may not fall below the rounding of the larger
+ * operand's coordinates carried through chains of splits
+ * (CSG_ROUNDING_FLOOR of the largest coordinate, some 4500 double ulps),
+ * and it may not rise above csg.js's 1e-5 of the smaller size
+ * (CSG_MAX_RELATIVE): a pair whose floor is above that is refused rather
+ * than cut by noise. */
+#define CSG_MAX_RELATIVE GEO_PLANE_RELATIVE_EPSILON
 #define CSG_ROUNDING_FLOOR 1e-12
 
 /* Where faces of the two operands nearly coincide, or meet at a grazing
  * angle, a BSP tolerance can fall between the two readings of one
  * configuration and cut it inconsistently; the result then fails its check
- * (csg_check_result). Such near-coincidences are specific to one
- * tolerance, so a failed result is made again with a thinner plane, down
- * to CSG_EPSILON_STEPS times, each CSG_EPSILON_FACTOR of the last, while it
- * stays above the rounding floor. */
-#define CSG_EPSILON_STEPS 3
-#define CSG_EPSILON_FACTOR 0.25
+ * (csg_check_result). Such near-coincidences are specific to a tolerance,
+ * so a failed result is made again at the next one of these (times the
+ * smaller operand's diagonal, clamped to the floor). First the thinnest
+ * plane still above the rounding of float coordinates (2^-24, 6e-8 of the
+ * operand): it sees the fewest near-coincidences. Where float noise in
+ * faces meant to be planar or coplanar defeats it, csg.js's 1e-5 absorbs
+ * the noise; two between them as the last tries. On CGAL's data and
+ * shapes offset against them the first try serves 36 cases in 39, and
+ * every case in the tests is served by one of the four. */
+static const double csg_try_relative[] = {1e-7, 1e-5, 1e-6, 3e-6};
 
 /* The weld and T-junction tolerance, in plane thicknesses: a corner the
  * tree put on a plane is within one thickness of it along each of the two
@@ -1189,19 +1195,20 @@ static double mesh_reach(const geo_mesh *m)
     return r;
 }
 
-/* The tolerance and the floor it may not go below. */
-static geo_status csg_epsilon(const geo_mesh *ma, const geo_mesh *mb, double *eps, double *floor_eps)
+/* The smaller operand's diagonal and the rounding floor; refuses a pair
+ * whose floor is above CSG_MAX_RELATIVE of that size. */
+static geo_status csg_scales(const geo_mesh *ma, const geo_mesh *mb, double *small, double *floor_eps)
 {
     double da = geo_mesh_diagonal(ma), db = geo_mesh_diagonal(mb);
-    double small = fmin(da, db), reach = fmax(mesh_reach(ma), mesh_reach(mb));
-    *eps = CSG_RELATIVE_EPSILON * small;
+    double reach = fmax(mesh_reach(ma), mesh_reach(mb));
+    *small = fmin(da, db);
     *floor_eps = reach * CSG_ROUNDING_FLOOR;
-    if (!(small > 0) || !(*eps >= *floor_eps))
+    if (!(*small > 0) || !(CSG_MAX_RELATIVE * *small >= *floor_eps))
         return geo_fail(GEO_ERR_LIMIT,
                         "csg (bsp): the operands differ too much in scale for double precision (sizes %.3g and %.3g, "
                         "coordinates up to %.3g): the tolerance the smaller one needs (%.3g) is below the rounding "
                         "of the larger (%.3g); use the cgal backend (--backend cgal), which is exact",
-                        da, db, reach, *eps, *floor_eps);
+                        da, db, reach, CSG_MAX_RELATIVE * *small, *floor_eps);
     return GEO_OK;
 }
 
@@ -1350,14 +1357,23 @@ static geo_status csg_bsp(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb,
     geo_bsp_options tree = options ? *options : geo_bsp_options_default();
     if (tree.epsilon > 0) /* the caller's tolerance: no second try */
         return csg_bsp_run(op, ma, mb, &tree, out);
-    double eps, floor_eps;
-    geo_status s = csg_epsilon(ma, mb, &eps, &floor_eps);
+    double small, floor_eps;
+    geo_status s = csg_scales(ma, mb, &small, &floor_eps);
     if (s)
         return s;
-    for (int step = 0; step <= CSG_EPSILON_STEPS; step++, eps *= CSG_EPSILON_FACTOR) {
+    double tried[GEO_COUNT_OF(csg_try_relative)];
+    size_t n = 0;
+    for (size_t k = 0; k < GEO_COUNT_OF(csg_try_relative); k++) {
+        double eps = fmax(csg_try_relative[k] * small, floor_eps);
+        bool seen = false;
+        for (size_t j = 0; j < n; j++)
+            seen = seen || tried[j] == eps;
+        if (seen) /* clamped to the floor like an earlier one */
+            continue;
+        tried[n++] = eps;
         tree.epsilon = eps;
         s = csg_bsp_run(op, ma, mb, &tree, out);
-        if (s != GEO_ERR_INVALID_DATA || eps * CSG_EPSILON_FACTOR < floor_eps)
+        if (s != GEO_ERR_INVALID_DATA)
             break;
     }
     return s;

@@ -135,19 +135,20 @@ typedef struct geo_csg_stats {
  * mesh), positions only. The CGAL backend (corefinement, exact) triangulates
  * the operands first.
  *
- * The BSP backend cuts with a plane thickness of GEO_PLANE_RELATIVE_EPSILON
- * of the smaller operand's diagonal (options->bsp.epsilon > 0: that one),
- * then welds the fragments and splits their T-junctions (§8.6: the result's
- * edges are the operands' edges and crossings). It never returns a wrong
- * solid silently:
+ * The BSP backend cuts with a plane thickness relative to the smaller
+ * operand's diagonal (1e-7 of it first; options->bsp.epsilon > 0: that one
+ * only), then welds the fragments and splits their T-junctions (§8.6: the
+ * result's edges are the operands' edges and crossings). A result that is
+ * not a closed solid of a possible volume is made again at up to three
+ * other thicknesses (up to GEO_PLANE_RELATIVE_EPSILON of that diagonal). It
+ * never returns a wrong solid silently:
  *   GEO_ERR_LIMIT         the operands' scales differ past what doubles
  *                         resolve (the thickness the smaller needs is
  *                         below the rounding of the larger's coordinates,
  *                         e.g. 1e-30 against 1; ratios up to 1e6 work);
  *   GEO_ERR_INVALID_DATA  the result is not a closed, oriented solid, or
  *                         its volume is outside what the operation can give,
- *                         at the default thickness and at thinner retries
- *                         (nearly coincident faces).
+ *                         at every thickness tried (nearly coincident faces).
  * Both messages suggest the cgal backend. */
 geo_status geo_csg(geo_csg_op op, const geo_mesh *a, const geo_mesh *b, const geo_csg_options *options,
                    geo_mesh **out, geo_csg_stats *stats);
