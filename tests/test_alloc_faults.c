@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "geo/bsp.h"
 #include "geo/draco.h"
 #include "geo/io.h"
 #include "geo/lod.h"
@@ -698,6 +699,31 @@ static geo_status case_terrain_step(fault_alloc *fa, const void *param)
 
 /* ---- the list ------------------------------------------------------------- */
 
+/* ---- csg ----------------------------------------------------------------- */
+
+/* A box minus an icosahedron that pokes through its faces: the trees, the
+ * clipping, the weld and the T-junction repair all allocate. */
+static geo_status case_csg(fault_alloc *fa, const void *param)
+{
+    (void)param;
+    geo_mesh *box = small_shape(&fa->hooks, GEO_SHAPE_BOX, 1);
+    geo_shape_options o = geo_shape_options_default();
+    o.level = GEO_SHAPE_LEVEL_ZERO;
+    o.radius = 0.7f;
+    o.allocator = &fa->hooks;
+    geo_mesh *ico = NULL;
+    assert_geo_ok(geo_shape_create(GEO_SHAPE_ICOSPHERE, &o, &ico));
+    geo_mesh *out = NULL;
+    arm(fa);
+    geo_status s = geo_csg(GEO_CSG_DIFFERENCE, box, ico, NULL, &out, NULL);
+    disarm(fa);
+    if (s == GEO_OK)
+        geo_mesh_destroy(out);
+    geo_mesh_destroy(box);
+    geo_mesh_destroy(ico);
+    return s;
+}
+
 #define CASE(name_, body_, param_) {name_, body_, param_, false}
 #define BACKEND_CASE(name_, body_, param_) {name_, body_, param_, true}
 static const fault_case cases[] = {
@@ -718,6 +744,7 @@ static const fault_case cases[] = {
     CASE("simplify_progressive", case_simplify, &simplify_kinds[SIMPLIFY_PROGRESSIVE]),
     CASE("tessellate_patches", case_tessellate, NULL),
     CASE("pn_triangles", case_pn, NULL),
+    CASE("csg_difference", case_csg, NULL),
     CASE("uv_planar", case_uv, &uv_maps[0]),
     CASE("uv_cylindrical", case_uv, &uv_maps[1]),
     CASE("uv_spherical", case_uv, &uv_maps[2]),

@@ -934,22 +934,23 @@ static void bsp_flip_poly(geo_bsp *b, uint32_t id)
     p->plane.d = -p->plane.d;
 }
 
-/* Node indices of the tree, parents first. */
+/* Node indices of the tree, parents first; on failure *out is freed. */
 static bool tree_nodes(geo_bsp *b, int32_t root, id_list *out)
 {
     out->n = 0;
     if (root < 0)
         return true;
-    if (!list_push(b, out, (uint32_t)root))
-        return false;
-    for (uint32_t i = 0; i < out->n; i++) {
+    bool ok = list_push(b, out, (uint32_t)root);
+    for (uint32_t i = 0; ok && i < out->n; i++) {
         const bsp_node *n = &b->nodes[out->v[i]];
-        if (n->front >= 0 && !list_push(b, out, (uint32_t)n->front))
-            return false;
-        if (n->back >= 0 && !list_push(b, out, (uint32_t)n->back))
-            return false;
+        if (n->front >= 0)
+            ok = list_push(b, out, (uint32_t)n->front);
+        if (ok && n->back >= 0)
+            ok = list_push(b, out, (uint32_t)n->back);
     }
-    return true;
+    if (!ok)
+        list_free(b, out);
+    return ok;
 }
 
 static bool csg_invert(geo_bsp *b, int32_t root)
@@ -1034,8 +1035,11 @@ static bool csg_clip_polygons(geo_bsp *b, int32_t root, id_list in, id_list *out
         if (front.n == 0)
             list_free(b, &front);
         else if (fchild >= 0) {
-            if (!bsp_grow(b, (void **)&stack, &cap, top + 1, sizeof *stack))
+            if (!bsp_grow(b, (void **)&stack, &cap, top + 1, sizeof *stack)) {
+                list_free(b, &front);
+                list_free(b, &back);
                 break;
+            }
             stack[top++] = (clip_item){fchild, front};
         } else {
             for (uint32_t i = 0; i < front.n; i++)
@@ -1043,8 +1047,10 @@ static bool csg_clip_polygons(geo_bsp *b, int32_t root, id_list in, id_list *out
             list_free(b, &front);
         }
         if (back.n > 0 && bchild >= 0) {
-            if (!bsp_grow(b, (void **)&stack, &cap, top + 1, sizeof *stack))
+            if (!bsp_grow(b, (void **)&stack, &cap, top + 1, sizeof *stack)) {
+                list_free(b, &back);
                 break;
+            }
             stack[top++] = (clip_item){bchild, back};
         } else {
             list_free(b, &back); /* inside the solid */
@@ -1070,8 +1076,10 @@ static bool csg_clip_to(geo_bsp *b, int32_t a, int32_t other)
         id_list in = {n->polys, n->count, n->capacity}, out = {0};
         n->polys = NULL;
         n->count = n->capacity = 0;
-        if (!csg_clip_polygons(b, other, in, &out, &scratch, &scratch_corners))
+        if (!csg_clip_polygons(b, other, in, &out, &scratch, &scratch_corners)) {
+            list_free(b, &out);
             break;
+        }
         n = &b->nodes[nodes.v[i]];
         n->polys = out.v;
         n->count = out.n;
@@ -1082,17 +1090,22 @@ static bool csg_clip_to(geo_bsp *b, int32_t a, int32_t other)
     return !b->failed;
 }
 
+/* Every polygon of the tree into *out; on failure *out is freed. */
 static bool csg_all_polygons(geo_bsp *b, int32_t root, id_list *out)
 {
     id_list nodes = {0};
-    if (!tree_nodes(b, root, &nodes))
+    if (!tree_nodes(b, root, &nodes)) {
+        list_free(b, out);
         return false;
+    }
     for (uint32_t i = 0; i < nodes.n && !b->failed; i++) {
         const bsp_node *n = &b->nodes[nodes.v[i]];
         for (uint32_t k = 0; k < n->count; k++)
             list_push(b, out, n->polys[k]);
     }
     list_free(b, &nodes);
+    if (b->failed)
+        list_free(b, out);
     return !b->failed;
 }
 
@@ -1295,16 +1308,27 @@ static geo_status csg_bsp_run(geo_csg_op op, const geo_mesh *ma, const geo_mesh 
         geo_bsp_destroy(b);
         return s;
     }
-    bool ia, ib;
-    check_solid(ma, "A", &ia);
-    check_solid(mb, "B", &ib);
+    bool ia = false, ib = false;
+    s = check_solid(ma, "A", &ia);
+    if (!s)
+        s = check_solid(mb, "B", &ib);
+    if (s) {
+        geo_free(b->allocator, la.v, (size_t)la.cap * 4);
+        geo_free(b->allocator, lb.v, (size_t)lb.cap * 4);
+        geo_bsp_destroy(b);
+        return s;
+    }
     if (ia)
         for (uint32_t i = 0; i < la.n; i++)
             bsp_flip_poly(b, la.v[i]);
     if (ib)
         for (uint32_t i = 0; i < lb.n; i++)
             bsp_flip_poly(b, lb.v[i]);
-    bool ok = bsp_insert(b, &a, la) && bsp_insert(b, &t, lb);
+    bool ok = bsp_insert(b, &a, la);
+    if (ok)
+        ok = bsp_insert(b, &t, lb);
+    else
+        list_free(b, &lb); /* bsp_insert consumes its list, but B's was never handed over */
     if (ok) {
         switch (op) {
         case GEO_CSG_UNION:
