@@ -4,7 +4,8 @@
  * The steps, each its own function:
  *   weld            corners within the tolerance become one vertex
  *   clean           repeated corners and spikes (a b a) go, and polygons
- *                   with no area (thinner than the tolerance)
+ *                   with no area (every corner within half the tolerance of
+ *                   one line)
  *   split_tjunctions every edge not matched by an opposite edge gets the
  *                   vertices of unmatched edges that lie on it
  *   cancel_opposite a polygon and its reversed copy cancel
