@@ -13,6 +13,7 @@
 #include "geo/bsp.h"
 #include "geo/vecmath.h"
 #include "internal/alloc.h"
+#include "internal/csg_repair.h"
 #include "internal/enum_names.h"
 #include "internal/error.h"
 #ifdef GEO_HAVE_CGAL
@@ -933,22 +934,23 @@ static void bsp_flip_poly(geo_bsp *b, uint32_t id)
     p->plane.d = -p->plane.d;
 }
 
-/* Node indices of the tree, parents first. */
+/* Node indices of the tree, parents first; on failure *out is freed. */
 static bool tree_nodes(geo_bsp *b, int32_t root, id_list *out)
 {
     out->n = 0;
     if (root < 0)
         return true;
-    if (!list_push(b, out, (uint32_t)root))
-        return false;
-    for (uint32_t i = 0; i < out->n; i++) {
+    bool ok = list_push(b, out, (uint32_t)root);
+    for (uint32_t i = 0; ok && i < out->n; i++) {
         const bsp_node *n = &b->nodes[out->v[i]];
-        if (n->front >= 0 && !list_push(b, out, (uint32_t)n->front))
-            return false;
-        if (n->back >= 0 && !list_push(b, out, (uint32_t)n->back))
-            return false;
+        if (n->front >= 0)
+            ok = list_push(b, out, (uint32_t)n->front);
+        if (ok && n->back >= 0)
+            ok = list_push(b, out, (uint32_t)n->back);
     }
-    return true;
+    if (!ok)
+        list_free(b, out);
+    return ok;
 }
 
 static bool csg_invert(geo_bsp *b, int32_t root)
@@ -1033,8 +1035,11 @@ static bool csg_clip_polygons(geo_bsp *b, int32_t root, id_list in, id_list *out
         if (front.n == 0)
             list_free(b, &front);
         else if (fchild >= 0) {
-            if (!bsp_grow(b, (void **)&stack, &cap, top + 1, sizeof *stack))
+            if (!bsp_grow(b, (void **)&stack, &cap, top + 1, sizeof *stack)) {
+                list_free(b, &front);
+                list_free(b, &back);
                 break;
+            }
             stack[top++] = (clip_item){fchild, front};
         } else {
             for (uint32_t i = 0; i < front.n; i++)
@@ -1042,8 +1047,10 @@ static bool csg_clip_polygons(geo_bsp *b, int32_t root, id_list in, id_list *out
             list_free(b, &front);
         }
         if (back.n > 0 && bchild >= 0) {
-            if (!bsp_grow(b, (void **)&stack, &cap, top + 1, sizeof *stack))
+            if (!bsp_grow(b, (void **)&stack, &cap, top + 1, sizeof *stack)) {
+                list_free(b, &back);
                 break;
+            }
             stack[top++] = (clip_item){bchild, back};
         } else {
             list_free(b, &back); /* inside the solid */
@@ -1069,8 +1076,10 @@ static bool csg_clip_to(geo_bsp *b, int32_t a, int32_t other)
         id_list in = {n->polys, n->count, n->capacity}, out = {0};
         n->polys = NULL;
         n->count = n->capacity = 0;
-        if (!csg_clip_polygons(b, other, in, &out, &scratch, &scratch_corners))
+        if (!csg_clip_polygons(b, other, in, &out, &scratch, &scratch_corners)) {
+            list_free(b, &out);
             break;
+        }
         n = &b->nodes[nodes.v[i]];
         n->polys = out.v;
         n->count = out.n;
@@ -1081,17 +1090,22 @@ static bool csg_clip_to(geo_bsp *b, int32_t a, int32_t other)
     return !b->failed;
 }
 
+/* Every polygon of the tree into *out; on failure *out is freed. */
 static bool csg_all_polygons(geo_bsp *b, int32_t root, id_list *out)
 {
     id_list nodes = {0};
-    if (!tree_nodes(b, root, &nodes))
+    if (!tree_nodes(b, root, &nodes)) {
+        list_free(b, out);
         return false;
+    }
     for (uint32_t i = 0; i < nodes.n && !b->failed; i++) {
         const bsp_node *n = &b->nodes[nodes.v[i]];
         for (uint32_t k = 0; k < n->count; k++)
             list_push(b, out, n->polys[k]);
     }
     list_free(b, &nodes);
+    if (b->failed)
+        list_free(b, out);
     return !b->failed;
 }
 
@@ -1150,11 +1164,136 @@ static geo_status check_solid(const geo_mesh *m, const char *name, bool *inward)
     return GEO_OK;
 }
 
-static geo_status csg_bsp(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb, const geo_bsp_options *options,
-                          geo_mesh **out)
+/* The plane thickness of a CSG's trees is relative to the smaller
+ * operand's size, not the larger's: a tolerance taken from the larger one
+ * swallows a small operand whole (a unit sphere minus a box of 1e-5 lost
+ * half the sphere). It may not fall below the rounding of the larger
+ * operand's coordinates carried through chains of splits
+ * (CSG_ROUNDING_FLOOR of the largest coordinate, some 4500 double ulps),
+ * and it may not rise above csg.js's 1e-5 of the smaller size
+ * (CSG_MAX_RELATIVE): a pair whose floor is above that is refused rather
+ * than cut by noise. */
+#define CSG_MAX_RELATIVE GEO_PLANE_RELATIVE_EPSILON
+#define CSG_ROUNDING_FLOOR 1e-12
+
+/* Where faces of the two operands nearly coincide, or meet at a grazing
+ * angle, a BSP tolerance can fall between the two readings of one
+ * configuration and cut it inconsistently; the result then fails its check
+ * (csg_check_result). Such near-coincidences are specific to a tolerance,
+ * so a failed result is made again at the next one of these (times the
+ * smaller operand's diagonal, clamped to the floor). First the thinnest
+ * plane still above the rounding of float coordinates (2^-24, 6e-8 of the
+ * operand): it sees the fewest near-coincidences. Where float noise in
+ * faces meant to be planar or coplanar defeats it, csg.js's 1e-5 absorbs
+ * the noise; two between them as the last tries. On CGAL's data and
+ * shapes offset against them the first try serves 36 cases in 39, and
+ * every case in the tests is served by one of the four. */
+static const double csg_try_relative[] = {1e-7, 1e-5, 1e-6, 3e-6};
+
+/* The weld and T-junction tolerance, in plane thicknesses: a corner the
+ * tree put on a plane is within one thickness of it along each of the two
+ * fragments that meet there, so two copies of one point can lie up to
+ * about two thicknesses apart. */
+#define CSG_REPAIR_THICKNESSES 4.0
+
+static double mesh_reach(const geo_mesh *m)
 {
-    double diag = geo_mesh_diagonal(ma) > geo_mesh_diagonal(mb) ? geo_mesh_diagonal(ma) : geo_mesh_diagonal(mb);
-    geo_bsp *b = bsp_create(ma->allocator, options, diag);
+    geo_bounds bb;
+    geo_mesh_bounds(m, &bb);
+    double r = 0;
+    for (int k = 0; k < 3; k++) {
+        r = fmax(r, fabs((double)bb.min[k]));
+        r = fmax(r, fabs((double)bb.max[k]));
+    }
+    return r;
+}
+
+/* The smaller operand's diagonal and the rounding floor; refuses a pair
+ * whose floor is above CSG_MAX_RELATIVE of that size. */
+static geo_status csg_scales(const geo_mesh *ma, const geo_mesh *mb, double *small, double *floor_eps)
+{
+    double da = geo_mesh_diagonal(ma), db = geo_mesh_diagonal(mb);
+    double reach = fmax(mesh_reach(ma), mesh_reach(mb));
+    *small = fmin(da, db);
+    *floor_eps = reach * CSG_ROUNDING_FLOOR;
+    if (!(*small > 0) || !(CSG_MAX_RELATIVE * *small >= *floor_eps))
+        return geo_fail(GEO_ERR_LIMIT,
+                        "csg (bsp): the operands differ too much in scale for double precision (sizes %.3g and %.3g, "
+                        "coordinates up to %.3g): the tolerance the smaller one needs (%.3g) is below the rounding "
+                        "of the larger (%.3g); use the cgal backend (--backend cgal), which is exact",
+                        da, db, reach, CSG_MAX_RELATIVE * *small, *floor_eps);
+    return GEO_OK;
+}
+
+/* The result's fragments as one polygon soup (corner positions in
+ * doubles), welded and rid of T-junctions (internal/csg_repair.h). */
+static geo_status csg_result_mesh(geo_bsp *b, const id_list *result, geo_mesh **out)
+{
+    uint64_t corners = 0;
+    for (uint32_t i = 0; i < result->n; i++)
+        corners += b->polys[result->v[i]].count;
+    if (corners > UINT32_MAX)
+        return geo_fail(GEO_ERR_LIMIT, "csg (bsp): too many fragment corners for one mesh");
+    double *xyz = geo_alloc_array(b->allocator, 3 * corners, sizeof *xyz);
+    uint32_t *offsets = geo_alloc_array(b->allocator, (uint64_t)result->n + 1, sizeof *offsets);
+    geo_status s = GEO_OK;
+    if (!xyz || !offsets) {
+        s = geo_fail_oom();
+    } else {
+        uint32_t k = 0;
+        for (uint32_t i = 0; i < result->n; i++) {
+            const bsp_poly *p = &b->polys[result->v[i]];
+            offsets[i] = k;
+            for (uint32_t c = 0; c < p->count; c++, k++)
+                memcpy(xyz + 3 * (size_t)k, b->verts[p->first + c].position, 3 * sizeof *xyz);
+        }
+        offsets[result->n] = k;
+        s = geo_csg_repair(b->allocator, xyz, offsets, result->n, CSG_REPAIR_THICKNESSES * b->epsilon, out, NULL);
+    }
+    geo_free_array(b->allocator, xyz, 3 * corners, sizeof *xyz);
+    geo_free_array(b->allocator, offsets, (uint64_t)result->n + 1, sizeof *offsets);
+    return s;
+}
+
+/* Never a silently wrong solid: the repaired result must be closed and
+ * consistently oriented, and its volume within what the operation allows
+ * (union between the larger operand and the sum, intersection between 0
+ * and the smaller, difference between va - vb and va). CSG_VOLUME_SLACK of
+ * the larger volume allows for the rounding to floats; the check catches
+ * lost or inverted parts, not small errors. */
+#define CSG_VOLUME_SLACK 1e-5
+
+static geo_status csg_check_result(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb, const geo_mesh *m)
+{
+    geo_mesh_report r;
+    geo_status s = geo_mesh_validate(m, &r);
+    if (s)
+        return s;
+    if (!r.closed || !r.oriented)
+        return geo_fail(GEO_ERR_INVALID_DATA,
+                        "csg (bsp): the result is not a closed, oriented solid (%llu boundary edges, %llu non-manifold "
+                        "edges%s): faces too close to coincide or to be told apart at the BSP's tolerance; use the "
+                        "cgal backend (--backend cgal)",
+                        (unsigned long long)r.boundary_edges, (unsigned long long)r.nonmanifold_edges,
+                        r.oriented ? "" : ", inconsistent orientation");
+    double va = fabs(geo_mesh_volume(ma)), vb = fabs(geo_mesh_volume(mb)), v = geo_mesh_volume(m);
+    double lo = op == GEO_CSG_UNION ? fmax(va, vb) : op == GEO_CSG_INTERSECTION ? 0 : va - vb;
+    double hi = op == GEO_CSG_UNION ? va + vb : op == GEO_CSG_INTERSECTION ? fmin(va, vb) : va;
+    double slack = CSG_VOLUME_SLACK * fmax(va, vb);
+    if (!(v >= lo - slack && v <= hi + slack))
+        return geo_fail(GEO_ERR_INVALID_DATA,
+                        "csg (bsp): the result's volume %.9g is outside what a %s of volumes %.9g and %.9g can give "
+                        "([%.9g, %.9g]): the BSP's tolerance misjudged the operands; use the cgal backend "
+                        "(--backend cgal)",
+                        v, geo_csg_op_name(op), va, vb, lo, hi);
+    return GEO_OK;
+}
+
+/* One run of csg.js's clip-and-invert at one tolerance, and the repair. */
+static geo_status csg_bsp_run(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb, const geo_bsp_options *tree,
+                              geo_mesh **out)
+{
+    geo_bsp *b = bsp_create(ma->allocator, tree, 0);
     if (!b)
         return geo_fail_oom();
     id_list la = {0}, lb = {0}, result = {0};
@@ -1169,16 +1308,27 @@ static geo_status csg_bsp(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb,
         geo_bsp_destroy(b);
         return s;
     }
-    bool ia, ib;
-    check_solid(ma, "A", &ia);
-    check_solid(mb, "B", &ib);
+    bool ia = false, ib = false;
+    s = check_solid(ma, "A", &ia);
+    if (!s)
+        s = check_solid(mb, "B", &ib);
+    if (s) {
+        geo_free(b->allocator, la.v, (size_t)la.cap * 4);
+        geo_free(b->allocator, lb.v, (size_t)lb.cap * 4);
+        geo_bsp_destroy(b);
+        return s;
+    }
     if (ia)
         for (uint32_t i = 0; i < la.n; i++)
             bsp_flip_poly(b, la.v[i]);
     if (ib)
         for (uint32_t i = 0; i < lb.n; i++)
             bsp_flip_poly(b, lb.v[i]);
-    bool ok = bsp_insert(b, &a, la) && bsp_insert(b, &t, lb);
+    bool ok = bsp_insert(b, &a, la);
+    if (ok)
+        ok = bsp_insert(b, &t, lb);
+    else
+        list_free(b, &lb); /* bsp_insert consumes its list, but B's was never handed over */
     if (ok) {
         switch (op) {
         case GEO_CSG_UNION:
@@ -1208,17 +1358,15 @@ static geo_status csg_bsp(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb,
         geo_bsp_destroy(b);
         return s;
     }
+    /* §8.6: every edge of the result lies on an edge of an operand or where
+     * two faces cross; the fragments meet there only up to T-junctions and
+     * rounding, which the repair closes */
     geo_mesh *m = NULL;
-    s = polys_to_mesh(b, result.v, result.n, &m);
+    s = csg_result_mesh(b, &result, &m);
     list_free(b, &result);
     geo_bsp_destroy(b);
-    if (s)
-        return s;
-    /* one vertex per position, so the result reads as a connected surface */
-    geo_mesh_drop_attributes(m, GEO_ATTR_NORMAL | GEO_ATTR_UV | GEO_ATTR_COLOR);
-    geo_weld_options w = geo_weld_options_default();
-    w.positions_only = true;
-    s = geo_mesh_weld(m, &w, NULL, NULL);
+    if (!s)
+        s = csg_check_result(op, ma, mb, m);
     if (s) {
         geo_mesh_destroy(m);
         return s;
@@ -1227,12 +1375,44 @@ static geo_status csg_bsp(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb,
     return GEO_OK;
 }
 
+static geo_status csg_bsp(geo_csg_op op, const geo_mesh *ma, const geo_mesh *mb, const geo_bsp_options *options,
+                          geo_mesh **out)
+{
+    geo_bsp_options tree = options ? *options : geo_bsp_options_default();
+    if (tree.epsilon > 0) /* the caller's tolerance: no second try */
+        return csg_bsp_run(op, ma, mb, &tree, out);
+    double small, floor_eps;
+    geo_status s = csg_scales(ma, mb, &small, &floor_eps);
+    if (s)
+        return s;
+    double tried[GEO_COUNT_OF(csg_try_relative)];
+    size_t n = 0;
+    for (size_t k = 0; k < GEO_COUNT_OF(csg_try_relative); k++) {
+        double eps = fmax(csg_try_relative[k] * small, floor_eps);
+        bool seen = false;
+        for (size_t j = 0; j < n; j++)
+            seen = seen || tried[j] == eps;
+        if (seen) /* clamped to the floor like an earlier one */
+            continue;
+        tried[n++] = eps;
+        tree.epsilon = eps;
+        s = csg_bsp_run(op, ma, mb, &tree, out);
+        if (s != GEO_ERR_INVALID_DATA)
+            break;
+    }
+    return s;
+}
+
 #ifdef GEO_HAVE_CGAL
+/* A triangle copy, turned outward: corefinement reads an inward-facing
+ * mesh as the space around it, where the BSP backend flips it. */
 static geo_status triangulated_copy(const geo_mesh *m, geo_mesh **out)
 {
     geo_status s = geo_mesh_copy(m, out);
     if (s)
         return s;
+    if (geo_mesh_volume(*out) < 0)
+        geo_mesh_flip(*out);
     if (!geo_mesh_is_triangles(*out)) {
         s = geo_mesh_triangulate(*out, NULL, NULL);
         if (s) {
