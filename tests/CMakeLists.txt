@@ -48,6 +48,7 @@ set(GEO_UNIT_TESTS
   test_obj
   test_patch
   test_polygon
+  test_property
   test_render
   test_shapes
   test_subdivide

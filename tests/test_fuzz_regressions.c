@@ -2,8 +2,10 @@
  * targets) through the reader its extension names (.bpt: patches, either
  * format; .pts: a `geo curve --points` list): each must fail cleanly or give
  * a result that passes the same checks as in its fuzz target; a crash or
- * sanitizer report fails the test. NAME.txt beside an input describes the
- * finding (its stack). */
+ * sanitizer report fails the test. Findings of the algorithm targets
+ * (.simplify, .uv, .csg, .triangulate, .surface) run through the very harness
+ * of their target (fuzz/algo_harness.h), whose invariants abort when broken.
+ * NAME.txt beside an input describes the finding (its stack). */
 #define _POSIX_C_SOURCE 200809L
 #include "testutil.h"
 
@@ -17,6 +19,8 @@
 #include "geo/curve.h"
 #include "geo/io.h"
 #include "geo/patch.h"
+
+#include "fuzz/algo_harness.h"
 
 static void *slurp(const char *path, size_t *size)
 {
@@ -47,6 +51,13 @@ static void replay(const char *path, const char *name)
     const char *dot = strrchr(name, '.');
     geo_mesh *mesh = NULL;
     geo_status s;
+    fz_target_fn algorithm = dot ? fz_target_by_name(dot + 1) : NULL;
+    if (algorithm) {
+        algorithm(data, size);
+        print_message("  %-40s %zu bytes: invariants hold\n", name, size);
+        free(data);
+        return;
+    }
     if (dot && strcasecmp(dot, ".bpt") == 0) {
         geo_patch_set *set = NULL;
         s = geo_patch_set_read_memory(data, size, name, NULL, &set);
@@ -94,7 +105,8 @@ static void replay(const char *path, const char *name)
         geo_read_options o = geo_read_options_default();
         o.format = geo_format_from_path(name);
         if (o.format == GEO_FORMAT_AUTO)
-            fail_msg("%s: name it after its format (.obj, .mtl, .off, .ply, .stl, .drc, .bpt, .pts)", path);
+            fail_msg("%s: name it after its format (.obj, .mtl, .off, .ply, .stl, .drc, .bpt, .pts) or its "
+                     "algorithm target (.simplify, .uv, .csg, .triangulate, .surface)", path);
         o.skip_materials = true;
         o.memory_limit = 256u << 20;
         s = geo_mesh_read_memory(data, size, name, &o, &mesh, NULL);
