@@ -120,9 +120,21 @@ geo_status refine(int scheme, uint32_t level, bool limit, uint32_t vertex_count,
             float n[3] = {x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]};
             float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
             float inv = len > 0 ? 1.0f / len : 0.0f;
+            for (int d = 0; d < 3; d++)
+                n[d] *= inv;
+            // Tangents of a mesh near float's range overflow the float cross
+            // product (an infinite length, NaN normals) or underflow it (a
+            // zero one): such vertices are redone in double.
+            if (!(len > 0) || !std::isfinite(len)) {
+                double m[3] = {(double)x[1] * y[2] - (double)x[2] * y[1], (double)x[2] * y[0] - (double)x[0] * y[2],
+                               (double)x[0] * y[1] - (double)x[1] * y[0]};
+                double l = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+                for (int d = 0; d < 3; d++)
+                    n[d] = l > 0 && std::isfinite(l) ? (float)(m[d] / l) : 0.0f;
+            }
             for (int d = 0; d < 3; d++) {
                 out->positions[v * 3 + d] = pos[v].v[d];
-                out->normals[v * 3 + d] = n[d] * inv;
+                out->normals[v * 3 + d] = n[d];
             }
         }
     } else {
