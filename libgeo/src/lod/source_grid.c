@@ -2,6 +2,7 @@
  * surface nearest its centroid, the way a mesh comparison judges it. A
  * uniform grid of the source's fan triangles answers the queries (or, for a
  * query or two on a triangle mesh, one sweep over every triangle). */
+#include <float.h>
 #include <string.h>
 
 #include "internal/closest_point.h"
@@ -75,9 +76,21 @@ bool geo_lod_grid_build(lod *s)
     h = fmax(h, fmax(ext[0], fmax(ext[1], ext[2])) / LOD_GRID_MAX_DIM);
     uint32_t dim[3] = {1, 1, 1};
     size_t cells = 1;
-    for (int k = 0; k < 3 && h > 0 && isfinite(h); k++) {
-        dim[k] = (uint32_t)fmin(ext[k] / h + 1, LOD_GRID_MAX_DIM);
-        cells *= dim[k];
+    /* A few huge triangles among small ones (one vertex far out) leave the
+     * area per triangle no guide, and the extent alone sizes the cells: a
+     * grid of mostly empty rows that every query walks. Coarser cells keep
+     * it within a multiple of the triangle count (the answers do not
+     * depend on the binning). */
+    double max_cells = LOD_GRID_MAX_CELLS_PER_TRIANGLE * (n ? n : 1) + LOD_GRID_MAX_DIM;
+    for (;;) {
+        cells = 1;
+        for (int k = 0; k < 3 && h > 0 && isfinite(h); k++) {
+            dim[k] = (uint32_t)fmin(ext[k] / h + 1, LOD_GRID_MAX_DIM);
+            cells *= dim[k];
+        }
+        if (cells <= max_cells || !(h > 0 && isfinite(h)))
+            break;
+        h *= 2;
     }
     size_t bytes = sizeof(source_grid) + (cells + 1 + (size_t)n) * sizeof(uint32_t) +
                    ((size_t)n * 4 + cells / dim[0]) * sizeof(float);
@@ -98,7 +111,7 @@ bool geo_lod_grid_build(lod *s)
     g->inv_h = (float)(1 / h);
     g->tri_count = n;
     memset(g->cell_start, 0, (cells + 1) * sizeof *g->cell_start);
-    float reach2 = 0;
+    float reach = 0;
     for (uint32_t i = 0; i < n; i++) {
         const uint32_t *v = g->corner + (size_t)i * 3;
         const float *p0 = m->positions + (size_t)v[0] * 3, *p1 = m->positions + (size_t)v[1] * 3,
@@ -113,11 +126,28 @@ bool geo_lod_grid_build(lod *s)
             float r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
             own2 = r2 > own2 ? r2 : own2;
         }
-        reach2 = own2 > reach2 ? own2 : reach2;
+        float radius = sqrtf(own2);
+        if (!(own2 <= FLT_MAX) || !isfinite(ctr[0] + ctr[1] + ctr[2])) {
+            /* Past about 1e19 the squares overflow float (past FLT_MAX / 3
+             * the centroid's sum does): an infinite ball would send every
+             * query over the whole grid. Such triangles are measured in
+             * double. */
+            double cd[3], o2 = 0;
+            for (int k = 0; k < 3; k++) {
+                cd[k] = ((double)p0[k] + p1[k] + p2[k]) / 3;
+                ctr[k] = (float)cd[k];
+            }
+            for (int j = 0; j < 3; j++) {
+                double d[3] = {pj[j][0] - (double)ctr[0], pj[j][1] - (double)ctr[1], pj[j][2] - (double)ctr[2]};
+                o2 = fmax(o2, d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            }
+            radius = (float)sqrt(o2);
+        }
+        reach = radius > reach ? radius : reach;
         /* The triangle's ball: the radius rounded up well past the few
          * ulps the float distances may be off, so it surely holds it. */
         float *b = g->sphere + (size_t)i * 4;
-        b[0] = ctr[0], b[1] = ctr[1], b[2] = ctr[2], b[3] = sqrtf(own2) * (1 + LOD_RADIUS_ROUNDING_F);
+        b[0] = ctr[0], b[1] = ctr[1], b[2] = ctr[2], b[3] = radius * (1 + LOD_RADIUS_ROUNDING_F);
         uint32_t cell = (grid_coord(g, ctr[2], 2) * dim[1] + grid_coord(g, ctr[1], 1)) * dim[0] +
                         grid_coord(g, ctr[0], 0);
         cell_of[i] = cell;
@@ -125,7 +155,6 @@ bool geo_lod_grid_build(lod *s)
         float *row_reach = g->row_reach + cell / dim[0];
         *row_reach = b[3] > *row_reach ? b[3] : *row_reach;
     }
-    float reach = sqrtf(reach2);
     g->reach = reach * (1 + LOD_RADIUS_ROUNDING_F);
     for (size_t c = 0; c < cells; c++)
         g->cell_start[c + 1] += g->cell_start[c];
