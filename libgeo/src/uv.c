@@ -557,6 +557,15 @@ static void planar_coordinates(geo_mesh *m, const frame *f)
     }
 }
 
+/* p - lo as the map has always formed it (in float), or in double where
+ * float overflows (a mesh spanning more than FLT_MAX), which would give an
+ * infinite texture coordinate. */
+static double box_offset(float p, float lo)
+{
+    float d = p - lo;
+    return isfinite(d) ? d : (double)p - lo;
+}
+
 /* Box map: each face goes to the atlas cell of its dominant normal direction
  * (3 columns for x, y, z; 2 rows for + and −), projected on the other two
  * axes. A vertex used by faces of several cells gets one copy per cell. */
@@ -603,8 +612,8 @@ static geo_status box_coordinates(geo_mesh *m, geo_uv_stats *st)
                         break;
                 }
                 const float *p = m->positions + (size_t)v * 3;
-                double du = b.max[ua] > b.min[ua] ? (p[ua] - b.min[ua]) / ((double)b.max[ua] - b.min[ua]) : 0.5;
-                double dv = b.max[va] > b.min[va] ? (p[va] - b.min[va]) / ((double)b.max[va] - b.min[va]) : 0.5;
+                double du = b.max[ua] > b.min[ua] ? box_offset(p[ua], b.min[ua]) / ((double)b.max[ua] - b.min[ua]) : 0.5;
+                double dv = b.max[va] > b.min[va] ? box_offset(p[va], b.min[va]) / ((double)b.max[va] - b.min[va]) : 0.5;
                 if (negative) /* seen from the negative side the u axis runs the other way */
                     du = 1 - du;
                 double cu = axis / 3.0, cv = negative / 2.0;
