@@ -111,9 +111,13 @@ target_include_directories(geo_objects
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${GEO_PRIVATE_INCLUDES})
 target_compile_definitions(geo_objects PRIVATE ${GEO_PRIVATE_DEFINES})
 # A fuzzing build (tests/fuzz) instruments the library for coverage, or the
-# fuzzer would see only the harness and mutate blindly.
+# fuzzer would see only the harness and mutate blindly. The C sources only:
+# CGAL's and OpenMesh's templates in the shims would add tens of thousands of
+# coverage features and a comparison hook at every predicate, which slows the
+# algorithm targets many times over and the shim build too; the shims still
+# run under ASan + UBSan.
 if(GEO_FUZZ)
-  target_compile_options(geo_objects PRIVATE -fsanitize=fuzzer-no-link)
+  set_property(SOURCE ${GEO_C_SOURCES} APPEND PROPERTY COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
 endif()
 
 # The seeded generators again, compiled at -O0, for the determinism test

@@ -51,6 +51,13 @@
 /* Run the C++ peers too (CGAL, OpenMesh, OpenSubdiv): the fuzz targets always
  * do; the property test only on a subset of its cases, as they are slow. */
 #define FZ_PEERS 1u
+/* Or only part k of a group (the fuzz targets let a byte choose, so that one
+ * iteration stays cheap; 0 there, and in the property test, runs them all). */
+#define FZ_ONLY(k) ((unsigned)(k) << 8)
+static inline bool fz_part(unsigned flags, unsigned k)
+{
+    return (flags >> 8) == 0 || (flags >> 8) == k + 1;
+}
 
 #define FZ_REQUIRE(cond, what) FZ_REQUIRE_IN("", cond, what)
 /* The same, naming the call whose result broke it. */
@@ -327,6 +334,64 @@ static inline void fz_check_simplified(geo_status s, const geo_mesh *m, uint64_t
     FZ_REQUIRE_IN(what, !(st->error < 0) && !(st->error_relative < 0), "error >= 0");
 }
 
+static inline void fz_simplify_levels(const geo_mesh *in, fz_bytes *b, const geo_lod_options *options, uint8_t c,
+                                      uint64_t triangles_in, bool finite)
+{
+    /* several levels in one pass, ratios decreasing (or, now and then, not) */
+    double ratios[3];
+    uint32_t count = 1 + fz_u8(b) % 3;
+    ratios[0] = 1.0 - fz_u8(b) / 512.0;
+    for (uint32_t i = 1; i < count; i++)
+        ratios[i] = ratios[i - 1] * (fz_u8(b) + 1) / 256.0;
+    if (c & 0x80)
+        ratios[count - 1] = fz_u8(b) & 1 ? 0.0 : 2.0;
+    geo_mesh *levels[3] = {NULL, NULL, NULL};
+    geo_lod_stats level_stats[3];
+    geo_status s = geo_lod_simplify_levels(in, options, ratios, count, levels, level_stats);
+    for (uint32_t i = 0; i < count; i++) {
+        fz_check_simplified(s, levels[i], triangles_in, finite, &level_stats[i], "geo_lod_simplify_levels",
+                            UINT32_MAX);
+        if (s == GEO_OK && i > 0 && levels[i]->face_count > levels[i - 1]->face_count) {
+            fprintf(stderr, "levels of %llu triangles: ratio %.17g gave %u, ratio %.17g gave %u\n",
+                    (unsigned long long)triangles_in, ratios[i - 1], levels[i - 1]->face_count, ratios[i],
+                    levels[i]->face_count);
+            FZ_REQUIRE(false, "coarser levels have no more faces");
+        }
+    }
+    for (uint32_t i = 0; i < count; i++)
+        geo_mesh_destroy(levels[i]);
+}
+
+static inline void fz_progressive(const geo_mesh *in, const geo_lod_options *options, bool finite)
+{
+    /* the progressive mesh and some of its levels */
+    geo_progressive_mesh *pm = NULL;
+    geo_lod_stats st;
+    geo_status s = geo_lod_progressive(in, options, &pm, &st);
+    if (fz_outcome(s, pm ? pm->mesh : NULL, finite, "geo_lod_progressive")) {
+        const geo_mesh *pmm = pm->mesh;
+        FZ_REQUIRE(pm->base_vertices <= pmm->vertex_count, "base <= vertices");
+        for (uint32_t v = 0; v < pmm->vertex_count; v++) {
+            FZ_REQUIRE(pm->collapse_to[v] <= v, "collapse targets come first");
+            FZ_REQUIRE((pm->collapse_to[v] == v) == (v < pm->base_vertices), "only base vertices stay");
+        }
+        for (uint32_t f = 1; f < pmm->face_count; f++)
+            FZ_REQUIRE(pm->face_level[f - 1] <= pm->face_level[f], "triangles sorted by level");
+        uint32_t previous = 0;
+        for (uint32_t n = pm->base_vertices; n <= pmm->vertex_count; n += 1 + pmm->vertex_count / 4) {
+            uint32_t t = geo_progressive_triangle_count(pm, n);
+            FZ_REQUIRE(t >= previous && t <= pmm->face_count, "finer levels have more triangles");
+            previous = t;
+            geo_mesh *level = NULL;
+            s = geo_progressive_extract(pm, n, &level);
+            if (fz_outcome(s, level, true, "geo_progressive_extract"))
+                FZ_REQUIRE(level->face_count <= t, "a level has its triangles");
+            geo_mesh_destroy(level);
+        }
+    }
+    geo_progressive_destroy(pm);
+}
+
 static inline void fz_simplify(const geo_mesh *in, fz_bytes *b, unsigned flags)
 {
     bool finite = fz_mesh_finite(in);
@@ -352,64 +417,22 @@ static inline void fz_simplify(const geo_mesh *in, fz_bytes *b, unsigned flags)
         o.border_weight = fz_u8(b) / 8.0f;
 
     geo_lod_stats st;
-    geo_mesh *m = fz_copy(in);
-    geo_status s = geo_lod_simplify(m, &o, &st);
-    fz_check_simplified(s, m, triangles_in, finite, &st, "geo_lod_simplify", UINT32_MAX);
-    if (s == GEO_OK)
-        fz_compare_pair(in, m, b, finite);
-    geo_mesh_destroy(m);
-
-    /* several levels in one pass, ratios decreasing (or, now and then, not) */
-    double ratios[3];
-    uint32_t count = 1 + fz_u8(b) % 3;
-    ratios[0] = 1.0 - fz_u8(b) / 512.0;
-    for (uint32_t i = 1; i < count; i++)
-        ratios[i] = ratios[i - 1] * (fz_u8(b) + 1) / 256.0;
-    if (c & 0x80)
-        ratios[count - 1] = fz_u8(b) & 1 ? 0.0 : 2.0;
-    geo_mesh *levels[3] = {NULL, NULL, NULL};
-    geo_lod_stats level_stats[3];
-    s = geo_lod_simplify_levels(in, &o, ratios, count, levels, level_stats);
-    for (uint32_t i = 0; i < count; i++) {
-        fz_check_simplified(s, levels[i], triangles_in, finite, &level_stats[i], "geo_lod_simplify_levels",
-                            UINT32_MAX);
-        if (s == GEO_OK && i > 0 && levels[i]->face_count > levels[i - 1]->face_count) {
-            fprintf(stderr, "levels of %llu triangles: ratio %.17g gave %u, ratio %.17g gave %u\n",
-                    (unsigned long long)triangles_in, ratios[i - 1], levels[i - 1]->face_count, ratios[i],
-                    levels[i]->face_count);
-            FZ_REQUIRE(false, "coarser levels have no more faces");
-        }
+    geo_mesh *m;
+    geo_status s;
+    if (fz_part(flags, 0)) {
+        m = fz_copy(in);
+        s = geo_lod_simplify(m, &o, &st);
+        fz_check_simplified(s, m, triangles_in, finite, &st, "geo_lod_simplify", UINT32_MAX);
+        if (s == GEO_OK)
+            fz_compare_pair(in, m, b, finite);
+        geo_mesh_destroy(m);
     }
-    for (uint32_t i = 0; i < count; i++)
-        geo_mesh_destroy(levels[i]);
+    if (fz_part(flags, 1))
+        fz_simplify_levels(in, b, &o, c, triangles_in, finite);
+    if (fz_part(flags, 2))
+        fz_progressive(in, &o, finite);
 
-    /* the progressive mesh and some of its levels */
-    geo_progressive_mesh *pm = NULL;
-    s = geo_lod_progressive(in, &o, &pm, &st);
-    if (fz_outcome(s, pm ? pm->mesh : NULL, finite, "geo_lod_progressive")) {
-        const geo_mesh *pmm = pm->mesh;
-        FZ_REQUIRE(pm->base_vertices <= pmm->vertex_count, "base <= vertices");
-        for (uint32_t v = 0; v < pmm->vertex_count; v++) {
-            FZ_REQUIRE(pm->collapse_to[v] <= v, "collapse targets come first");
-            FZ_REQUIRE((pm->collapse_to[v] == v) == (v < pm->base_vertices), "only base vertices stay");
-        }
-        for (uint32_t f = 1; f < pmm->face_count; f++)
-            FZ_REQUIRE(pm->face_level[f - 1] <= pm->face_level[f], "triangles sorted by level");
-        uint32_t previous = 0;
-        for (uint32_t n = pm->base_vertices; n <= pmm->vertex_count; n += 1 + pmm->vertex_count / 4) {
-            uint32_t t = geo_progressive_triangle_count(pm, n);
-            FZ_REQUIRE(t >= previous && t <= pmm->face_count, "finer levels have more triangles");
-            previous = t;
-            geo_mesh *level = NULL;
-            s = geo_progressive_extract(pm, n, &level);
-            if (fz_outcome(s, level, true, "geo_progressive_extract"))
-                FZ_REQUIRE(level->face_count <= t, "a level has its triangles");
-            geo_mesh_destroy(level);
-        }
-    }
-    geo_progressive_destroy(pm);
-
-    if (flags & FZ_PEERS) {
+    if ((flags & FZ_PEERS) && fz_part(flags, 3)) {
         static const geo_lod_backend peers[] = {GEO_LOD_BACKEND_OPENMESH, GEO_LOD_BACKEND_CGAL};
         for (size_t i = 0; i < 2; i++) {
             m = fz_copy(in);
@@ -428,7 +451,7 @@ static inline void fz_uv(const geo_mesh *in, fz_bytes *b, unsigned flags)
 {
     bool finite = fz_mesh_finite(in);
     for (int map = GEO_UV_PLANAR; map <= GEO_UV_LSCM; map++) {
-        if (map == GEO_UV_LSCM && !(flags & FZ_PEERS))
+        if ((map == GEO_UV_LSCM && !(flags & FZ_PEERS)) || !fz_part(flags, (unsigned)map))
             continue;
         geo_uv_options o = geo_uv_options_default();
         o.map = (geo_uv_map)map;
@@ -463,7 +486,7 @@ static inline void fz_uv(const geo_mesh *in, fz_bytes *b, unsigned flags)
         }
         geo_mesh_destroy(m);
     }
-    if (flags & FZ_PEERS) {
+    if ((flags & FZ_PEERS) && fz_part(flags, 5)) {
         geo_mesh *m = fz_copy(in);
         geo_status s = geo_cgal_uv_lscm(m);
         if (fz_outcome(s, m, finite, "geo_cgal_uv_lscm"))
@@ -541,9 +564,10 @@ static inline void fz_bsp(const geo_mesh *in, fz_bytes *b)
 static inline void fz_csg(const geo_mesh *a, const geo_mesh *b_mesh, fz_bytes *b, unsigned flags)
 {
     bool finite = fz_mesh_finite(a) && fz_mesh_finite(b_mesh);
-    fz_bsp(a, b);
+    if (fz_part(flags, 0))
+        fz_bsp(a, b);
     for (int backend = GEO_CSG_BSP; backend <= GEO_CSG_CGAL; backend++) {
-        if (backend == GEO_CSG_CGAL && !(flags & FZ_PEERS))
+        if ((backend == GEO_CSG_CGAL && !(flags & FZ_PEERS)) || !fz_part(flags, 1u + (unsigned)backend))
             continue;
         geo_csg_options o;
         memset(&o, 0, sizeof o);
@@ -835,26 +859,29 @@ static inline void fz_patches(fz_bytes *b)
 static inline void fz_target_simplify(const uint8_t *data, size_t size)
 {
     fz_bytes b = {data, size, 0};
-    geo_mesh *m = fz_mesh(&b, (fz_u8(&b) & 1) != 0);
-    fz_simplify(m, &b, FZ_PEERS);
+    uint8_t head = fz_u8(&b);
+    geo_mesh *m = fz_mesh(&b, (head & 1) != 0);
+    fz_simplify(m, &b, FZ_PEERS | FZ_ONLY((head >> 1) % 5));
     geo_mesh_destroy(m);
 }
 
 static inline void fz_target_uv(const uint8_t *data, size_t size)
 {
     fz_bytes b = {data, size, 0};
-    geo_mesh *m = fz_mesh(&b, (fz_u8(&b) & 1) != 0);
-    fz_uv(m, &b, FZ_PEERS);
+    uint8_t head = fz_u8(&b);
+    geo_mesh *m = fz_mesh(&b, (head & 1) != 0);
+    fz_uv(m, &b, FZ_PEERS | FZ_ONLY((head >> 1) % 7));
     geo_mesh_destroy(m);
 }
 
 static inline void fz_target_csg(const uint8_t *data, size_t size)
 {
     fz_bytes b = {data, size, 0};
-    bool polygons = (fz_u8(&b) & 1) != 0;
+    uint8_t head = fz_u8(&b);
+    bool polygons = (head & 1) != 0;
     geo_mesh *a = fz_mesh(&b, polygons);
     geo_mesh *other = fz_mesh(&b, polygons);
-    fz_csg(a, other, &b, FZ_PEERS);
+    fz_csg(a, other, &b, FZ_PEERS | FZ_ONLY((head >> 1) % 4));
     geo_mesh_destroy(other);
     geo_mesh_destroy(a);
 }
@@ -880,9 +907,13 @@ static inline void fz_target_surface(const uint8_t *data, size_t size)
         return;
     }
     geo_mesh *m = fz_mesh(&b, which % 4 == 2);
-    fz_normals(m, &b);
-    fz_pn(m, &b);
-    fz_subdivide(m, &b, FZ_PEERS);
+    unsigned only = (which >> 2) % 4; /* 0: all three */
+    if (only == 0 || only == 1)
+        fz_normals(m, &b);
+    if (only == 0 || only == 2)
+        fz_pn(m, &b);
+    if (only == 0 || only == 3)
+        fz_subdivide(m, &b, FZ_PEERS);
     geo_mesh_destroy(m);
 }
 
