@@ -106,8 +106,9 @@ enum { NEAR_KEEP = 32 };
 #define LOD_GRID_CELL_SIDES 2
 /* ...and at most about two cells per triangle. */
 #define LOD_GRID_CELLS_PER_TRIANGLE 2.0
-/* ...whatever the rules above give, never more than this many per triangle (plus LOD_GRID_MAX_DIM). */
-#define LOD_GRID_MAX_CELLS_PER_TRIANGLE 64.0
+/* ...whatever the rules above give, never more than this many per triangle (plus LOD_GRID_MIN_CELLS). */
+#define LOD_GRID_MAX_CELLS_PER_TRIANGLE 8.0
+#define LOD_GRID_MIN_CELLS 64.0
 /* Slabs of cells are widened by this fraction of a cell, for the rounding of the binning. */
 #define LOD_GRID_SLAB_MARGIN 1e-3
 /* Shells of cells around the centroid that seed a query's bound. */

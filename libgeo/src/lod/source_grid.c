@@ -81,7 +81,7 @@ bool geo_lod_grid_build(lod *s)
      * grid of mostly empty rows that every query walks. Coarser cells keep
      * it within a multiple of the triangle count (the answers do not
      * depend on the binning). */
-    double max_cells = LOD_GRID_MAX_CELLS_PER_TRIANGLE * (n ? n : 1) + LOD_GRID_MAX_DIM;
+    double max_cells = LOD_GRID_MAX_CELLS_PER_TRIANGLE * (n ? n : 1) + LOD_GRID_MIN_CELLS;
     for (;;) {
         cells = 1;
         for (int k = 0; k < 3 && h > 0 && isfinite(h); k++) {
