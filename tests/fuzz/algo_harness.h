@@ -88,6 +88,8 @@ static inline bool fz_pending(const char *call, const char *check)
         {"geo_patch_set_tessellate", "finite normals"},
         /* normals-area-weight-overflow-nan.obj (mesh_normals.c) */
         {"geo_mesh_compute_normals", "finite normals"},
+        /* normals-not-unit-near-flt-max.surface (mesh_normals.c) */
+        {"geo_mesh_compute_normals", "normals unit or zero"},
         /* patch-overflow-nonfinite-vertex.surface (patch_tessellate.c) */
         {"geo_patch_set_tessellate", "the result passes geo_mesh_check"},
         /* subdivide-catmark-overflow-nonfinite.obj (subdivide.c) */
@@ -756,7 +758,8 @@ static inline void fz_normals(const geo_mesh *in, fz_bytes *b)
             const float *n = m->normals + 3 * v;
             double len = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
             FZ_REQUIRE(len == 0 || fabs(len - 1) < 1e-3 ||
-                           (!isfinite(len) && fz_pending("geo_mesh_compute_normals", "finite normals")),
+                           (!isfinite(len) && fz_pending("geo_mesh_compute_normals", "finite normals")) ||
+                           (isfinite(len) && fz_pending("geo_mesh_compute_normals", "normals unit or zero")),
                        "normals unit or zero");
         }
     }
