@@ -140,6 +140,17 @@ geo_status refine(int scheme, uint32_t level, bool limit, uint32_t vertex_count,
     } else {
         std::memcpy(out->positions, a.data(), (size_t)nv * 12);
     }
+    // OpenSubdiv refines in float: the weighted sums of coordinates near
+    // FLT_MAX overflow it. Such a surface is refused, not handed back with
+    // infinite points.
+    for (size_t i = 0; i < (size_t)nv * 3; i++)
+        if (!std::isfinite(out->positions[i])) {
+            delete refiner;
+            geo_subdivision_result_free(out);
+            return geo_fail(GEO_ERR_INVALID_DATA,
+                            "subdivide: refined vertex %zu does not fit in float (coordinates too near FLT_MAX)",
+                            i / 3);
+        }
     size_t c = 0;
     out->face_offsets[0] = 0;
     for (uint32_t f = 0; f < nf; f++) {

@@ -3,9 +3,10 @@
 #   cmake --build build-fuzz --target fuzz_obj && build-fuzz/tests/fuzz/fuzz_obj -max_total_time=600 CORPUS_DIR
 # tests/fuzz/run builds them all (with the CGAL, OpenMesh and OpenSubdiv
 # back ends, which the algorithm targets exercise) and runs each for a fixed
-# time on seed corpora. The library carries libFuzzer's coverage
+# time on seed corpora. The library's C sources carry libFuzzer's coverage
 # instrumentation in such a build (libgeo/CMakeLists.txt, GEO_FUZZ), or the
-# fuzzer would see only the harness.
+# fuzzer would see only the harness; the C++ shims are built with ASan and
+# UBSan only (CGAL's templates would swamp the coverage map).
 # Parser targets, one per format: the bytes are a file of that format.
 set(GEO_FUZZ_PARSERS
     fuzz_bpt
@@ -16,9 +17,12 @@ set(GEO_FUZZ_PARSERS
     fuzz_ply
     fuzz_pts
     fuzz_stl)
-# Algorithm targets: the bytes build small meshes and polygons (algo_harness.h)
-# that every algorithm runs on with every back end; grouped so one run of each
-# stays affordable:
+# Algorithm targets: the bytes build small meshes and polygons (algo_harness.h,
+# at most 64 vertices and 96 faces) that every algorithm runs on with every
+# back end, checked by implementation-independent invariants; the first byte
+# picks one part of the group per iteration (0: all), so an iteration stays
+# cheap. Their findings replay through the same harness (NAME.simplify ... in
+# regressions/), and test_property feeds it seeded random meshes. Groups:
 #   fuzz_simplify     every LOD mode and peer back end, then geo_mesh_compare
 #   fuzz_uv           every uv map, LSCM through CGAL
 #   fuzz_csg          BSP build, order and classification; CSG with bsp and cgal
