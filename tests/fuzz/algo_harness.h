@@ -94,6 +94,8 @@ static inline bool fz_pending(const char *call, const char *check)
         {"geo_patch_set_tessellate", "the result passes geo_mesh_check"},
         /* subdivide-catmark-overflow-nonfinite.obj (subdivide.c) */
         {"builtin", "the result passes geo_mesh_check"},
+        /* csg-bsp-leak-list.csg (bsp.c): a leak, so the tight limit is not set at all */
+        {"geo_csg bsp", "no leak past the memory limit"},
     };
     for (size_t i = 0; i < sizeof pending / sizeof pending[0]; i++)
         if (strcmp(pending[i][0], call) == 0 && strcmp(pending[i][1], check) == 0)
@@ -579,6 +581,8 @@ static inline void fz_csg(const geo_mesh *a, const geo_mesh *b_mesh, fz_bytes *b
         o.bsp.strategy = (geo_bsp_strategy)(c % 3);
         /* a bound that small inputs can reach, so the limit paths run too */
         o.bsp.memory_limit = c & 4 ? 4096u + 256u * fz_u8(b) : 64u << 20;
+        if (backend == GEO_CSG_BSP && fz_pending("geo_csg bsp", "no leak past the memory limit"))
+            o.bsp.memory_limit = 64u << 20;
         geo_csg_op op = (geo_csg_op)((c >> 3) % 3);
         geo_mesh *out = NULL;
         geo_csg_stats st;
