@@ -25,7 +25,9 @@
 #include "geo/io.h"
 
 #define CASES 10000u
+#ifndef PEER_EVERY
 #define PEER_EVERY 16u
+#endif
 #define SEED 0x67656f70726f70ull /* "geoprop" */
 
 /* The case under test, for the abort handler (an invariant aborts). */
