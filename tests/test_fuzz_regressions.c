@@ -4,7 +4,8 @@
  * a result that passes the same checks as in its fuzz target; a crash or
  * sanitizer report fails the test. Findings of the algorithm targets
  * (.simplify, .uv, .csg, .triangulate, .surface) run through the very harness
- * of their target (fuzz/algo_harness.h), whose invariants abort when broken.
+ * of their target (fuzz/algo_harness.h), whose invariants abort when broken;
+ * a mesh file that reads goes on through its normals and subdivision checks.
  * NAME.txt beside an input describes the finding (its stack). */
 #define _POSIX_C_SOURCE 200809L
 #include "testutil.h"
@@ -42,6 +43,26 @@ static void *slurp(const char *path, size_t *size)
     fclose(f);
     *size = n;
     return data;
+}
+
+/* A mesh that reads goes on through the surface harness of fuzz_surface:
+ * vertex normals with every weighting, smooth and creased (the byte is the
+ * weighting, bit 4 a crease angle from the next byte), and subdivision with
+ * both schemes at levels 1 and 2, limit or not (the byte's bits as
+ * fz_subdivide reads them, one byte per backend). */
+static void surface_algorithms(const geo_mesh *mesh)
+{
+    for (uint8_t c = 0; c < 8; c++) {
+        uint8_t normals[2] = {c, 40};
+        fz_bytes b = {normals, sizeof normals, 0};
+        fz_normals(mesh, &b);
+    }
+    static const uint8_t levels[] = {2, 3, 4, 5, 10, 11, 12, 13};
+    for (size_t i = 0; i < sizeof levels; i++) {
+        uint8_t subdivide[2] = {levels[i], levels[i]};
+        fz_bytes b = {subdivide, sizeof subdivide, 0};
+        fz_subdivide(mesh, &b, FZ_PEERS);
+    }
 }
 
 static void replay(const char *path, const char *name)
@@ -110,8 +131,10 @@ static void replay(const char *path, const char *name)
         o.skip_materials = true;
         o.memory_limit = 256u << 20;
         s = geo_mesh_read_memory(data, size, name, &o, &mesh, NULL);
-        if (s == GEO_OK)
+        if (s == GEO_OK) {
             assert_geo_ok(geo_mesh_check(mesh));
+            surface_algorithms(mesh);
+        }
     }
     print_message("  %-40s %zu bytes: %s%s%s\n", name, size, geo_status_name(s), s ? ": " : "",
                   s ? geo_last_error() : "");

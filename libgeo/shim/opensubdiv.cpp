@@ -136,15 +136,6 @@ geo_status refine(int scheme, uint32_t level, bool limit, uint32_t vertex_count,
                 out->positions[v * 3 + d] = pos[v].v[d];
                 out->normals[v * 3 + d] = n[d];
             }
-            if (!std::isfinite(len)) {
-                /* tangents of coordinates near float's range overflow the
-                 * float cross product: the same normal, in double */
-                double e[3] = {(double)x[1] * y[2] - (double)x[2] * y[1], (double)x[2] * y[0] - (double)x[0] * y[2],
-                               (double)x[0] * y[1] - (double)x[1] * y[0]};
-                double l = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-                for (int d = 0; d < 3; d++)
-                    out->normals[v * 3 + d] = (float)(l > 0 ? e[d] / l : 0.0);
-            }
         }
     } else {
         std::memcpy(out->positions, a.data(), (size_t)nv * 12);

@@ -648,6 +648,26 @@ static geo_status collect_fragments(geo_bsp *b)
     return GEO_OK;
 }
 
+/* The largest coordinate's magnitude: what the rounding of planes and
+ * split points scales with. */
+static double mesh_reach(const geo_mesh *m)
+{
+    geo_bounds bb;
+    geo_mesh_bounds(m, &bb);
+    double r = 0;
+    for (int k = 0; k < 3; k++) {
+        r = fmax(r, fabs((double)bb.min[k]));
+        r = fmax(r, fabs((double)bb.max[k]));
+    }
+    return r;
+}
+
+/* The thinnest plane the double arithmetic can honour: the rounding of
+ * coordinates of magnitude r carried through chains of splits stays below
+ * BSP_ROUNDING_FLOOR * r (some 4500 double ulps). A thinner tolerance
+ * splits every polygon on rounding noise until the memory limit. */
+#define BSP_ROUNDING_FLOOR 1e-12
+
 geo_status geo_bsp_build(const geo_mesh *mesh, const geo_bsp_options *options, geo_bsp **out,
                          geo_bsp_stats *stats)
 {
@@ -656,6 +676,7 @@ geo_status geo_bsp_build(const geo_mesh *mesh, const geo_bsp_options *options, g
     geo_bsp *b = bsp_create(mesh->allocator, options, geo_mesh_diagonal(mesh));
     if (!b)
         return geo_fail_oom();
+    b->epsilon = fmax(b->epsilon, BSP_ROUNDING_FLOOR * mesh_reach(mesh));
     id_list ids = {0};
     uint32_t degenerate = 0, nonplanar = 0;
     geo_status s = add_mesh_polys(b, mesh, &ids, &degenerate, &nonplanar);
@@ -1169,12 +1190,11 @@ static geo_status check_solid(const geo_mesh *m, const char *name, bool *inward)
  * swallows a small operand whole (a unit sphere minus a box of 1e-5 lost
  * half the sphere). It may not fall below the rounding of the larger
  * operand's coordinates carried through chains of splits
- * (CSG_ROUNDING_FLOOR of the largest coordinate, some 4500 double ulps),
+ * (BSP_ROUNDING_FLOOR of the largest coordinate),
  * and it may not rise above csg.js's 1e-5 of the smaller size
  * (CSG_MAX_RELATIVE): a pair whose floor is above that is refused rather
  * than cut by noise. */
 #define CSG_MAX_RELATIVE GEO_PLANE_RELATIVE_EPSILON
-#define CSG_ROUNDING_FLOOR 1e-12
 
 /* Where faces of the two operands nearly coincide, or meet at a grazing
  * angle, a BSP tolerance can fall between the two readings of one
@@ -1196,18 +1216,6 @@ static const double csg_try_relative[] = {1e-7, 1e-5, 1e-6, 3e-6};
  * about two thicknesses apart. */
 #define CSG_REPAIR_THICKNESSES 4.0
 
-static double mesh_reach(const geo_mesh *m)
-{
-    geo_bounds bb;
-    geo_mesh_bounds(m, &bb);
-    double r = 0;
-    for (int k = 0; k < 3; k++) {
-        r = fmax(r, fabs((double)bb.min[k]));
-        r = fmax(r, fabs((double)bb.max[k]));
-    }
-    return r;
-}
-
 /* The smaller operand's diagonal and the rounding floor; refuses a pair
  * whose floor is above CSG_MAX_RELATIVE of that size. */
 static geo_status csg_scales(const geo_mesh *ma, const geo_mesh *mb, double *small, double *floor_eps)
@@ -1215,7 +1223,7 @@ static geo_status csg_scales(const geo_mesh *ma, const geo_mesh *mb, double *sma
     double da = geo_mesh_diagonal(ma), db = geo_mesh_diagonal(mb);
     double reach = fmax(mesh_reach(ma), mesh_reach(mb));
     *small = fmin(da, db);
-    *floor_eps = reach * CSG_ROUNDING_FLOOR;
+    *floor_eps = reach * BSP_ROUNDING_FLOOR;
     if (!(*small > 0) || !(CSG_MAX_RELATIVE * *small >= *floor_eps))
         return geo_fail(GEO_ERR_LIMIT,
                         "csg (bsp): the operands differ too much in scale for double precision (sizes %.3g and %.3g, "

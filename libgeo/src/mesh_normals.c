@@ -148,10 +148,20 @@ static float corner_weight(const geo_mesh *m, geo_normal_weight weight, const fa
 
 static inline bool vec_is_zero(const float *v) { return v[0] == 0 && v[1] == 0 && v[2] == 0; }
 
+/* A sum of normals that nearly cancel (or is huge) is first brought near
+ * length 1 by an exact power of two, so its squared length is neither a
+ * float denormal (which would leave the result 1% off unit) nor infinite. */
 static void store_unit(float *dst, const float *v)
 {
-    geo_vec3 n = geo_v3_normalize(geo_v3_load(v));
-    geo_v3_store(n, dst);
+    geo_vec3 a = geo_v3_load(v);
+    double len2 = (double)a.x * a.x + (double)a.y * a.y + (double)a.z * a.z;
+    if (len2 > 0 && (len2 < 0x1p-100 || len2 > 0x1p100)) {
+        int e;
+        frexp(sqrt(len2), &e);
+        double k = ldexp(1.0, -e); /* up to 2^150: in double, not float */
+        a = geo_v3((float)(a.x * k), (float)(a.y * k), (float)(a.z * k));
+    }
+    geo_v3_store(geo_v3_normalize(a), dst);
 }
 
 /* Smooth normals shared by all vertices at one position. */

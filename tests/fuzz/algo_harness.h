@@ -70,40 +70,6 @@ static inline bool fz_part(unsigned flags, unsigned k)
         }                                                                                                 \
     } while (0)
 
-/* Known findings in code that is being reworked elsewhere, each kept as a
- * reproducer in tests/fuzz/regressions-pending/ (not replayed): the check a
- * finding breaks is skipped for that call only, so the fuzz targets and
- * test_property look past it at everything else. Build with -DFZ_STRICT to
- * check them all (to see whether a fix holds); delete the entry with its fix
- * and move the reproducer to tests/fuzz/regressions/. */
-static inline bool fz_pending(const char *call, const char *check)
-{
-#ifdef FZ_STRICT
-    (void)call;
-    (void)check;
-    return false;
-#else
-    static const char *const pending[][2] = {
-        /* patch-degenerate-normals-nan.surface (patch_tessellate.c) */
-        {"geo_patch_set_tessellate", "finite normals"},
-        /* normals-area-weight-overflow-nan.obj (mesh_normals.c) */
-        {"geo_mesh_compute_normals", "finite normals"},
-        /* normals-not-unit-near-flt-max.surface (mesh_normals.c) */
-        {"geo_mesh_compute_normals", "normals unit or zero"},
-        /* patch-overflow-nonfinite-vertex.surface (patch_tessellate.c) */
-        {"geo_patch_set_tessellate", "the result passes geo_mesh_check"},
-        /* subdivide-catmark-overflow-nonfinite.obj (subdivide.c) */
-        {"builtin", "the result passes geo_mesh_check"},
-        /* csg-bsp-leak-list.csg (bsp.c): a leak, so the tight limit is not set at all */
-        {"geo_csg bsp", "no leak past the memory limit"},
-    };
-    for (size_t i = 0; i < sizeof pending / sizeof pending[0]; i++)
-        if (strcmp(pending[i][0], call) == 0 && strcmp(pending[i][1], check) == 0)
-            return true;
-    return false;
-#endif
-}
-
 /* ---- reading the bytes --------------------------------------------------- */
 
 typedef struct fz_bytes {
@@ -267,13 +233,10 @@ static inline void fz_failed(geo_status s)
 static inline void fz_check_mesh(const geo_mesh *m, const char *what)
 {
     FZ_REQUIRE_IN(what, m != NULL, "a result");
-    if (geo_mesh_check(m) != GEO_OK) {
-        if (fz_pending(what, "the result passes geo_mesh_check"))
-            return;
+    if (geo_mesh_check(m) != GEO_OK)
         fprintf(stderr, "%s: %s\n", what, geo_last_error());
-    }
     FZ_REQUIRE_IN(what, geo_mesh_check(m) == GEO_OK, "the result passes geo_mesh_check");
-    FZ_REQUIRE_IN(what, fz_floats_finite(m->normals, (size_t)m->vertex_count * 3) || fz_pending(what, "finite normals"),
+    FZ_REQUIRE_IN(what, fz_floats_finite(m->normals, (size_t)m->vertex_count * 3),
                   "finite normals");
     FZ_REQUIRE_IN(what, fz_floats_finite(m->uvs, (size_t)m->vertex_count * 2), "finite uvs");
     FZ_REQUIRE_IN(what, fz_floats_finite(m->colors, (size_t)m->vertex_count * 4), "finite colours");
@@ -581,8 +544,6 @@ static inline void fz_csg(const geo_mesh *a, const geo_mesh *b_mesh, fz_bytes *b
         o.bsp.strategy = (geo_bsp_strategy)(c % 3);
         /* a bound that small inputs can reach, so the limit paths run too */
         o.bsp.memory_limit = c & 4 ? 4096u + 256u * fz_u8(b) : 64u << 20;
-        if (backend == GEO_CSG_BSP && fz_pending("geo_csg bsp", "no leak past the memory limit"))
-            o.bsp.memory_limit = 64u << 20;
         geo_csg_op op = (geo_csg_op)((c >> 3) % 3);
         geo_mesh *out = NULL;
         geo_csg_stats st;
@@ -761,10 +722,7 @@ static inline void fz_normals(const geo_mesh *in, fz_bytes *b)
         for (uint32_t v = 0; v < m->vertex_count; v++) {
             const float *n = m->normals + 3 * v;
             double len = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
-            FZ_REQUIRE(len == 0 || fabs(len - 1) < 1e-3 ||
-                           (!isfinite(len) && fz_pending("geo_mesh_compute_normals", "finite normals")) ||
-                           (isfinite(len) && fz_pending("geo_mesh_compute_normals", "normals unit or zero")),
-                       "normals unit or zero");
+            FZ_REQUIRE(len == 0 || fabs(len - 1) < 1e-3, "normals unit or zero");
         }
     }
     geo_mesh_destroy(m);

@@ -53,7 +53,8 @@ typedef struct geo_bsp_options {
     uint32_t candidates;    /* balanced: splitters tried per node (0: GEO_BSP_DEFAULT_CANDIDATES) */
     float split_weight;     /* balanced: k in splits * k + |front - back| (0: GEO_BSP_DEFAULT_SPLIT_WEIGHT) */
     uint32_t score_sample;  /* balanced: polygons scored per candidate (0: GEO_BSP_DEFAULT_SCORE_SAMPLE) */
-    double epsilon;         /* plane thickness (0: geo_plane_tolerance of the mesh diagonal; CSG: see geo_csg) */
+    double epsilon;         /* plane thickness (0: geo_plane_tolerance of the mesh diagonal; never below 1e-12 of
+                             * the largest coordinate, which rounding reaches; CSG: see geo_csg) */
     uint64_t memory_limit;  /* bytes of fragments, nodes and work lists (0: GEO_BSP_DEFAULT_MEMORY_LIMIT) */
     uint32_t max_depth;     /* GEO_ERR_LIMIT past this depth (0: GEO_BSP_DEFAULT_MAX_DEPTH) */
 } geo_bsp_options;
