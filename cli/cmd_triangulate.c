@@ -1,4 +1,4 @@
-/* geo triangulate IN -o OUT [--method ear|cdt|fan|vector] [--json]:
+/* geo triangulate IN -o OUT [--method ear|cdt|fan|vector] [--strict] [--json]:
  * triangulates every n-gon of a mesh, or a planar polygon with holes given
  * as JSON rings (the earcut fixture format), writing triangles. */
 #define _POSIX_C_SOURCE 200809L
@@ -18,7 +18,7 @@
 static void usage(FILE *out)
 {
     fprintf(out,
-            "Usage: geo triangulate IN -o OUT [--method ear|cdt|fan|vector] [--json]\n\n"
+            "Usage: geo triangulate IN -o OUT [--method ear|cdt|fan|vector] [--strict] [--json]\n\n"
             "Triangulates every face of more than three corners (faces are projected on their\n"
             "dominant plane; faces without area are dropped and counted). A non-planar face has\n"
             "no single area: it is measured on its best plane (its vector area), where every\n"
@@ -26,10 +26,15 @@ static void usage(FILE *out)
             "(surface_area_after, nonplanar_area, nonplanar_surface_area), with a warning.\n"
             "IN may also be a\n"
             "planar polygon with holes as JSON (.json): an array of rings, each an array of\n"
-            "[x, y] points, ring 0 the outline, the others holes, open or closed, any winding.\n\n"
+            "[x, y] points, ring 0 the outline, the others holes, open or closed, any winding.\n"
+            "Its rings are checked: a ring crossing itself or another, a hole outside the\n"
+            "outline or inside another hole is a warning naming the ring, and the triangles\n"
+            "still cover only the outline minus its holes (crossing rings: by CDT, or ear\n"
+            "clipping without CGAL, trimmed to that domain).\n\n"
             "  -m, --method M     ear (default: ear clipping with hole bridging), cdt\n"
             "                     (constrained Delaunay, needs CGAL), fan (convex only),\n"
             "                     vector (the book's concave-corner splitting)\n"
+            "      --strict       a polygon's ring problems are an error (exit 1), not warnings\n"
             CLI_HELP_OUTPUT CLI_HELP_FROM
             "                     (or json: a polygon with holes, as for a .json file)\n"
             CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET CLI_HELP_OLD_FORMAT_FROM);
@@ -107,10 +112,15 @@ static void print_stats(bool json, bool quiet, bool mesh, const char *input, geo
         cli_json_int(&j, "steiner_points", (long long)st->steiner_points);
         if (mesh)
             cli_json_int(&j, "fallbacks", (long long)st->fallbacks);
-        if (st->budget_fallbacks) {
-            cli_json_int(&j, "budget_fallbacks", (long long)st->budget_fallbacks);
+        if (st->budget_fallbacks || st->crossing_fallbacks) {
+            if (st->budget_fallbacks)
+                cli_json_int(&j, "budget_fallbacks", (long long)st->budget_fallbacks);
+            if (st->crossing_fallbacks)
+                cli_json_int(&j, "crossing_fallbacks", (long long)st->crossing_fallbacks);
             cli_json_string(&j, "fallback_method", geo_triangulate_method_name(st->fallback_method));
         }
+        if (st->warning_count)
+            cli_json_int(&j, "warnings", (long long)st->warning_count);
         cli_json_number(&j, "area_before", st->area_before);
         cli_json_number(&j, "area_after", st->area_after);
         cli_json_number(&j, "deviation", st->deviation);
@@ -123,6 +133,12 @@ static void print_stats(bool json, bool quiet, bool mesh, const char *input, geo
         cli_json_end(&j);
     }
     if (!quiet) {
+        uint32_t shown = st->warning_count < GEO_TRIANGULATE_MAX_WARNINGS ? st->warning_count
+                                                                           : GEO_TRIANGULATE_MAX_WARNINGS;
+        for (uint32_t i = 0; i < shown; i++)
+            fprintf(stderr, "geo triangulate: warning: %s: %s\n", input, st->warnings[i]);
+        if (st->warning_count > shown)
+            fprintf(stderr, "geo triangulate: %s: %u more warnings\n", input, st->warning_count - shown);
         fprintf(stderr, "geo triangulate: %s: %llu triangles (%s), area %.9g -> %.9g (deviation %.3g)\n", input,
                 (unsigned long long)st->triangles, geo_triangulate_method_name(method), st->area_before,
                 st->area_after, st->deviation);
@@ -132,6 +148,9 @@ static void print_stats(bool json, bool quiet, bool mesh, const char *input, geo
         if (st->budget_fallbacks)
             fprintf(stderr, "geo triangulate: note: %llu polygons past the %s method's work budget, %s instead\n",
                     (unsigned long long)st->budget_fallbacks, geo_triangulate_method_name(method),
+                    geo_triangulate_method_name(st->fallback_method));
+        if (st->crossing_fallbacks)
+            fprintf(stderr, "geo triangulate: note: crossing rings, %s trimmed to the outline minus the holes\n",
                     geo_triangulate_method_name(st->fallback_method));
         if (st->fallbacks)
             fprintf(stderr, "geo triangulate: warning: %llu faces cross themselves, ear-clipped instead\n",
@@ -152,7 +171,7 @@ static void print_stats(bool json, bool quiet, bool mesh, const char *input, geo
 }
 
 /* Polygon with holes from JSON -> triangle mesh in the z = 0 plane. */
-static int run_polygon(const char *input, geo_triangulate_method method, geo_mesh **mesh_out,
+static int run_polygon(const char *input, geo_triangulate_method method, bool strict, geo_mesh **mesh_out,
                        geo_triangulate_stats *stats)
 {
     char *text;
@@ -167,11 +186,16 @@ static int run_polygon(const char *input, geo_triangulate_method method, geo_mes
     if (s)
         return cli_fail("triangulate", s);
     geo_polygon2d poly = {xy, offsets, rings};
-    geo_triangulate_options o = {.method = method};
+    geo_triangulate_options o = {.method = method, .strict = strict};
     geo_triangulation t;
     s = geo_polygon2d_triangulate(&poly, &o, &t, stats);
     free(xy);
     free(offsets);
+    if (s == GEO_ERR_INVALID_DATA) {
+        /* the library's ring messages do not know the file */
+        fprintf(stderr, "geo triangulate: %s: %s\n", input, geo_last_error());
+        return cli_exit_code(s);
+    }
     if (s)
         return cli_fail("triangulate", s);
     geo_mesh *mesh;
@@ -201,6 +225,7 @@ static int run_polygon(const char *input, geo_triangulate_method method, geo_mes
 static int run(int argc, char **argv)
 {
     static const struct option longopts[] = {{"method", required_argument, 0, 'm'},
+                                             {"strict", no_argument, 0, 'S'},
                                              CLI_LONGOPT_OUTPUT,
                                              CLI_LONGOPT_FROM,
                                              CLI_LONGOPT_TO,
@@ -211,6 +236,7 @@ static int run(int argc, char **argv)
                                              {0, 0, 0, 0}};
     cli_io io = {.old_format = CLI_OLD_FORMAT_FROM};
     geo_triangulate_method method = GEO_TRIANGULATE_EAR;
+    bool strict = false;
     int c;
     while ((c = getopt_long(argc, argv, "o:m:f:jqh", longopts, NULL)) != -1) {
         if (cli_io_option(&io, c, optarg))
@@ -220,6 +246,7 @@ static int run(int argc, char **argv)
             if (geo_triangulate_method_from_name(optarg, &method))
                 return cli_usage_error("triangulate", "--method: %s", geo_last_error());
             break;
+        case 'S': strict = true; break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("triangulate", "unknown option");
         }
@@ -236,7 +263,7 @@ static int run(int argc, char **argv)
     int rc;
     bool polygon = has_suffix(input, ".json") || (format && strcmp(format, "json") == 0);
     if (polygon) {
-        rc = run_polygon(input, method, &mesh, &st);
+        rc = run_polygon(input, method, strict, &mesh, &st);
         if (rc)
             return rc;
     } else {

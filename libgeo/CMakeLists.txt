@@ -54,6 +54,7 @@ set(GEO_C_SOURCES
   src/polygon_mesh.c
   src/polygon_plane.c
   src/polygon_triangulate.c
+  src/polygon_validate.c
   src/polygon_vector.c
   src/raster.c
   src/shapes.c

@@ -319,6 +319,20 @@ static void test_json_rings(void **state)
     assert_int_equal(geo_polygon2d_parse_json(bad, strlen(bad), "bad.json", &xy, &off, &rings),
                      GEO_ERR_INVALID_DATA);
     assert_non_null(strstr(geo_last_error(), "bad.json:2"));
+    /* finite in double, past a float: refused at its line and column, not
+     * later as a mesh vertex that no longer knows where it came from */
+    const char *huge[] = {"[[[0,0],[1,0],\n [1e308,1]]]", "[[[0,0],[1,0],\n [1,-4e38]]]"};
+    const char *where[] = {"big.json:2:3: coordinate 1e+308 is out of range", "big.json:2:5: coordinate -3.9999999999999999e+38 is out of range"};
+    for (int k = 0; k < 2; k++) {
+        assert_int_equal(geo_polygon2d_parse_json(huge[k], strlen(huge[k]), "big.json", &xy, &off, &rings),
+                         GEO_ERR_INVALID_DATA);
+        if (!strstr(geo_last_error(), where[k]))
+            fail_msg("\"%s\" lacks \"%s\"", geo_last_error(), where[k]);
+    }
+    const char *edge = "[[[0,0],[3.4e38,0],[0,-3.4e38]]]";
+    assert_geo_ok(geo_polygon2d_parse_json(edge, strlen(edge), "edge.json", &xy, &off, &rings));
+    free(xy);
+    free(off);
 }
 
 
@@ -365,6 +379,32 @@ static bool inside_ring(const geo_polygon2d *p, uint32_t r, double x, double y)
             in = !in;
     }
     return in;
+}
+
+/* What bounds a triangulation of a polygon whose rings cross: the
+ * outline's own area (shoelace). A self-crossing outline's even-odd area
+ * differs from that by its loops' area, but the fixtures' loops are small
+ * next to their holes (the results cover 0.12 to 0.99996 of it). */
+static double outline_bound(const geo_polygon2d *p)
+{
+    return fabs(ring_area(p, 0));
+}
+
+/* Every triangle of t inside the outline and outside every hole (even-odd
+ * per ring, by its centroid): a result trimmed to the domain. */
+static bool covered_in_domain(const geo_polygon2d *p, const geo_triangulation *t)
+{
+    for (uint32_t k = 0; k < t->triangle_count; k++) {
+        const double *a = t->points + 2 * t->triangles[3 * k], *b = t->points + 2 * t->triangles[3 * k + 1],
+                     *c = t->points + 2 * t->triangles[3 * k + 2];
+        double x = (a[0] + b[0] + c[0]) / 3, y = (a[1] + b[1] + c[1]) / 3;
+        if (!inside_ring(p, 0, x, y))
+            return false;
+        for (uint32_t r = 1; r < p->ring_count; r++)
+            if (inside_ring(p, r, x, y))
+                return false;
+    }
+    return true;
 }
 
 /* A polygon with holes is valid here when its outline has area, its area
@@ -474,6 +514,22 @@ static void run_fixtures(geo_triangulate_method method)
             bool ok = st.triangles == (uint64_t)want_tris ||
                       (st.triangles < (uint64_t)want_tris && st.deviation <= want_dev);
             ok = ok && st.deviation <= want_dev;
+            if (st.warning_count > 0) {
+                /* Ring problems (bad-hole, issue142, simplified-us-border
+                 * and the water fixtures have rings that cross, checked
+                 * exactly; issue83 and issue107 a hole outside): earcut's
+                 * count does not apply. Where rings cross, earcut's triangles
+                 * reach across them, so with CGAL the result is CDT's
+                 * trimmed to the domain, without it earcut's kept by their
+                 * centroids; either way inside the outline, whose area
+                 * bounds it. */
+                ok = st.area_after <= outline_bound(&p) * (1 + 1e-12);
+#ifdef GEO_HAVE_CGAL
+                ok = ok && covered_in_domain(&p, &t);
+                if (st.crossing_fallbacks)
+                    ok = ok && st.fallback_method == GEO_TRIANGULATE_CDT;
+#endif
+            }
             if (!ok) {
                 print_message("%s: %llu triangles (expected %.0f), deviation %g (allowed %g)\n", id,
                               (unsigned long long)st.triangles, want_tris, st.deviation, want_dev);
@@ -783,6 +839,240 @@ static void test_vector_method_tiles(void **state)
     }
 }
 
+/* ---- ring problems: crossings, holes outside or nested ------------------- */
+
+static double shoelace(const double *xy, uint32_t n)
+{
+    double s = 0;
+    for (uint32_t i = 0, j = n - 1; i < n; j = i++)
+        s += xy[2 * j] * xy[2 * i + 1] - xy[2 * i] * xy[2 * j + 1];
+    return fabs(s) / 2;
+}
+
+typedef struct ring_case {
+    const char *name, *json;
+    const char *warning; /* a substring of the first warning; NULL: a valid polygon */
+    bool crossing;       /* rings cross: exact only by CDT (CGAL) */
+    double area;         /* the domain's area, by the shoelace formula below */
+} ring_case;
+
+static void check_ring_case(const ring_case *c, geo_triangulate_method method)
+{
+    double *xy;
+    uint32_t *off, rings;
+    assert_geo_ok(geo_polygon2d_parse_json(c->json, strlen(c->json), c->name, &xy, &off, &rings));
+    geo_polygon2d p = {xy, off, rings};
+    geo_triangulate_options o = {.method = method};
+    geo_triangulation t;
+    geo_triangulate_stats st;
+    geo_status s = geo_polygon2d_triangulate(&p, &o, &t, &st);
+    if (s == GEO_ERR_UNSUPPORTED) {
+        /* CDT without CGAL, or fan/vector with holes */
+        free(xy), free(off);
+        return;
+    }
+    assert_geo_ok(s);
+    if (!c->warning) {
+        assert_int_equal(st.warning_count, 0);
+    } else {
+        if (st.warning_count == 0 || !strstr(st.warnings[0], c->warning))
+            fail_msg("%s (%s): warning \"%s\" expected, got %u: \"%s\"", c->name, geo_triangulate_method_name(method),
+                     c->warning, st.warning_count, st.warning_count ? st.warnings[0] : "");
+    }
+    /* never outside the outline nor inside a hole; the whole domain where
+     * the method can reach it exactly */
+    assert_true(covered_in_domain(&p, &t));
+    for (uint32_t k = 0; k < t.triangle_count; k++)
+        assert_true(signed_tri_area(t.points, t.triangles + 3 * k) > 0);
+    bool exact = !c->crossing;
+#ifdef GEO_HAVE_CGAL
+    exact = true;
+#endif
+    /* without CDT, ear clipping's triangles across a crossing ring are
+     * kept by their centroid: inside the outline, never more than it */
+    double bound = exact ? c->area : fmax(c->area, fabs(ring_area(&p, 0)));
+    if (exact ? fabs(st.area_after - c->area) > 1e-12 : st.area_after > bound + 1e-12)
+        fail_msg("%s (%s): area %.17g, the domain's %.17g", c->name, geo_triangulate_method_name(method),
+                 st.area_after, c->area);
+    geo_triangulation_free(&t);
+    /* strict: the first problem is the error */
+    o.strict = true;
+    s = geo_polygon2d_triangulate(&p, &o, &t, &st);
+    if (c->warning) {
+        assert_int_equal(s, GEO_ERR_INVALID_DATA);
+        assert_non_null(strstr(geo_last_error(), c->warning));
+    } else {
+        assert_geo_ok(s);
+        geo_triangulation_free(&t);
+    }
+    free(xy);
+    free(off);
+}
+
+static void test_ring_problems(void **state)
+{
+    (void)state;
+    /* the domains, as simple polygons whose shoelace area is the answer */
+    const double square[] = {0, 0, 1, 0, 1, 1, 0, 1};
+    const double cut[] = {0.5, 0.25, 1, 0.25, 1, 0.75, 0.5, 0.75};
+    const double two[] = {0.2, 0.2, 0.6, 0.2, 0.6, 0.4, 0.8, 0.4, 0.8, 0.8, 0.4, 0.8, 0.4, 0.6, 0.2, 0.6};
+    const double lobe[] = {0, 0, 0.5, 0.5, 0, 1};
+    const double hole_lobe[] = {0.2, 0.2, 0.5, 0.5, 0.2, 0.8};
+    const double big_hole[] = {0.1, 0.1, 0.9, 0.1, 0.9, 0.9, 0.1, 0.9};
+    const double through[] = {0.5, 0.4, 1, 0.3, 1, 0.7, 0.5, 0.6};
+    double one = shoelace(square, 4);
+    const ring_case cases[] = {
+        {"hole-outside.json", "[[[0,0],[1,0],[1,1],[0,1]],[[2,0.25],[2.5,0.25],[2.5,0.75],[2,0.75]]]",
+         "ring 1 (hole 0) lies outside the outline", false, one},
+        {"hole-crossing.json", "[[[0,0],[1,0],[1,1],[0,1]],[[0.5,0.25],[1.5,0.25],[1.5,0.75],[0.5,0.75]]]",
+         "ring 1 (hole 0) crosses ring 0 (the outline)", true, one - shoelace(cut, 4)},
+        {"holes-crossing.json",
+         "[[[0,0],[1,0],[1,1],[0,1]],[[0.2,0.2],[0.6,0.2],[0.6,0.6],[0.2,0.6]],[[0.4,0.4],[0.8,0.4],[0.8,0.8],"
+         "[0.4,0.8]]]",
+         "ring 2 (hole 1) crosses ring 1 (hole 0)", true, one - shoelace(two, 8)},
+        {"bowtie.json", "[[[0,0],[1,1],[1,0],[0,1]]]", "ring 0 (the outline) crosses itself at edge 0", true,
+         2 * shoelace(lobe, 3)},
+        {"bowtie-hole.json", "[[[0,0],[1,0],[1,1],[0,1]],[[0.2,0.2],[0.8,0.8],[0.8,0.2],[0.2,0.8]]]",
+         "ring 1 (hole 0) crosses itself at edge 0", true, one - 2 * shoelace(hole_lobe, 3)},
+        {"nested.json",
+         "[[[0,0],[1,0],[1,1],[0,1]],[[0.1,0.1],[0.9,0.1],[0.9,0.9],[0.1,0.9]],[[0.3,0.3],[0.7,0.3],[0.7,0.7],"
+         "[0.3,0.7]]]",
+         "ring 2 (hole 1) lies inside ring 1 (hole 0)", false, one - shoelace(big_hole, 4)},
+        {"around.json", "[[[0,0],[1,0],[1,1],[0,1]],[[-1,-1],[2,-1],[2,2],[-1,2]]]",
+         "ring 1 (hole 0) contains the outline", false, 0},
+        {"through-corners.json", "[[[0,0],[1,0],[1,1],[0,1]],[[0.5,0.4],[1,0.3],[1.5,0.5],[1,0.7],[0.5,0.6]]]",
+         "ring 1 (hole 0) crosses ring 0 (the outline) at edge 1", true, one - shoelace(through, 4)},
+        /* touching is allowed: a hole with an edge on the outline's, and
+         * holes sharing a corner */
+        {"touching.json", "[[[0,0],[1,0],[1,1],[0,1]],[[0.5,0.4],[1,0.3],[1,0.7],[0.5,0.6]]]", NULL, false,
+         one - shoelace(through, 4)},
+        {"corner.json",
+         "[[[0,0],[1,0],[1,1],[0,1]],[[0.2,0.2],[0.5,0.2],[0.5,0.5],[0.2,0.5]],[[0.5,0.5],[0.8,0.5],[0.8,0.8],"
+         "[0.5,0.8]]]",
+         NULL, false, one - 2 * 0.09},
+    };
+    const geo_triangulate_method methods[] = {GEO_TRIANGULATE_EAR, GEO_TRIANGULATE_CDT, GEO_TRIANGULATE_VECTOR};
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
+        for (size_t m = 0; m < 3; m++)
+            check_ring_case(&cases[i], methods[m]);
+}
+
+/* A grid of 20 x 20 square holes, valid, then with one hole moved across
+ * its neighbour and one out of the outline: exactly those are told. */
+static void test_ring_problems_many_holes(void **state)
+{
+    (void)state;
+    const uint32_t g = 20, rings = 1 + g * g;
+    double *xy = malloc((size_t)rings * 4 * 2 * sizeof *xy);
+    uint32_t *off = malloc((rings + 1) * sizeof *off);
+    assert_non_null(xy);
+    assert_non_null(off);
+    const double box[] = {0, 0, 0, 1, 1, 1, 1, 0}; /* clockwise, as holes may be */
+    for (int k = 0; k < 4; k++)
+        xy[2 * k] = box[2 * k] * (2 * g + 1), xy[2 * k + 1] = box[2 * k + 1] * (2 * g + 1);
+    off[0] = 0, off[1] = 4;
+    for (uint32_t h = 0; h < g * g; h++) {
+        double x = 1 + 2.0 * (h % g), y = 1 + 2.0 * (h / g);
+        for (int k = 0; k < 4; k++) {
+            xy[2 * (4 + 4 * h + k)] = x + box[2 * k];
+            xy[2 * (4 + 4 * h + k) + 1] = y + box[2 * k + 1];
+        }
+        off[h + 2] = 4 + 4 * (h + 1);
+    }
+    geo_polygon2d p = {xy, off, rings};
+    geo_triangulation t;
+    geo_triangulate_stats st;
+    assert_geo_ok(geo_polygon2d_triangulate(&p, NULL, &t, &st));
+    assert_int_equal(st.warning_count, 0);
+    assert_true(st.deviation < 1e-12);
+    geo_triangulation_free(&t);
+    /* hole 41 (ring 42) moved by (1.5, 0.5) across hole 42; hole 399 far
+     * out. (Moved by (1.5, 0) it would overlap hole 42 along collinear
+     * edges only, which the checks take for touching.) */
+    for (int k = 0; k < 4; k++)
+        xy[2 * (4 + 4 * 41 + k)] += 1.5, xy[2 * (4 + 4 * 41 + k) + 1] += 0.5;
+    for (int k = 0; k < 4; k++)
+        xy[2 * (4 + 4 * 399 + k)] += 100;
+    assert_geo_ok(geo_polygon2d_triangulate(&p, NULL, &t, &st));
+    /* (a third, without CGAL: ear clipping's triangles across the crossing) */
+    assert_true(st.warning_count >= 2);
+    assert_string_equal(st.warnings[0], "ring 43 (hole 42) crosses ring 42 (hole 41) at edge 0 (edge 3 of ring 42)");
+    assert_string_equal(st.warnings[1], "ring 400 (hole 399) lies outside the outline");
+    assert_true(covered_in_domain(&p, &t));
+    geo_triangulation_free(&t);
+    free(xy);
+    free(off);
+}
+
+/* The checks are near-linear: a 400k-corner ring (a star with random
+ * radii in [0.999, 1], so simple) is checked and ear-clipped in about a
+ * second, where trying every pair of its edges (8e10 tests) would take
+ * minutes. (The grid's weak case is many long edges close together: radii
+ * in [0.5, 1] put ~100 edges in each cell of the annulus.) */
+static void test_ring_check_near_linear(void **state)
+{
+    (void)state;
+    const uint32_t n = 400000;
+    double *xy = malloc((size_t)n * 2 * sizeof *xy);
+    assert_non_null(xy);
+    uint32_t seed = 99;
+    for (uint32_t i = 0; i < n; i++) {
+        seed = seed * 1664525u + 1013904223u;
+        double r = 0.999 + (seed >> 8) / 16777216000.0, a = 2 * M_PI * i / n;
+        xy[2 * i] = r * cos(a);
+        xy[2 * i + 1] = r * sin(a);
+    }
+    uint32_t off[2] = {0, n};
+    geo_polygon2d p = {xy, off, 1};
+    geo_triangulation t;
+    geo_triangulate_stats st;
+    double t0 = geo_cpu_seconds();
+    assert_geo_ok(geo_polygon2d_triangulate(&p, NULL, &t, &st));
+    double seconds = geo_cpu_seconds() - t0;
+    assert_int_equal(st.warning_count, 0);
+    assert_true(st.deviation < 1e-9);
+    geo_triangulation_free(&t);
+    const char *sanitized = getenv("GEO_TEST_SANITIZE");
+    double limit = sanitized && strcmp(sanitized, "1") == 0 ? 30.0 : 6.0;
+    if (seconds >= limit)
+        fail_msg("400k-corner star: %.2f s of CPU, limit %.0f s", seconds, limit);
+    /* a bow-tie of the same size: one crossing, found */
+    for (uint32_t i = 0; i < n / 2; i++)
+        xy[2 * i] = -xy[2 * i] - 3;
+    assert_geo_ok(geo_polygon2d_triangulate(&p, NULL, &t, &st));
+    assert_true(st.warning_count >= 1);
+    assert_non_null(strstr(st.warnings[0], "ring 0 (the outline) crosses itself"));
+    assert_true(covered_in_domain(&p, &t) || t.triangle_count == 0);
+    geo_triangulation_free(&t);
+    free(xy);
+}
+
+/* Random x-monotone polygons (simple without being star-shaped): the vector
+ * method tiles them too. */
+static void test_vector_method_monotone(void **state)
+{
+    (void)state;
+    double xy[2 * 200];
+    uint32_t seed = 777;
+    for (int round = 0; round < 200; round++) {
+        uint32_t n = 4 + round % 90, k = 0;
+        /* lower chain left to right, upper chain right to left, x spread evenly */
+        uint32_t lower = n / 2;
+        for (uint32_t i = 0; i < lower; i++, k++) {
+            seed = seed * 1664525u + 1013904223u;
+            xy[2 * k] = (double)i / (lower - 1) * 10;
+            xy[2 * k + 1] = -(0.1 + (seed >> 8) / 16777216.0);
+        }
+        for (uint32_t i = 0; i < n - lower; i++, k++) {
+            seed = seed * 1664525u + 1013904223u;
+            xy[2 * k] = 10 - (i + 0.5) / (n - lower) * 10;
+            xy[2 * k + 1] = 0.1 + (seed >> 8) / 16777216.0;
+        }
+        check_tiling(xy, n, GEO_TRIANGULATE_VECTOR);
+        check_tiling(xy, n, GEO_TRIANGULATE_EAR);
+    }
+}
+
 /* A strip wound as a spiral has ears only at its two tips, so each clip
  * used to cost a lap of the ring: 160k corners took 9 s of CPU. */
 static void test_ear_spiral_near_linear(void **state)
@@ -832,6 +1122,10 @@ int main(void)
         cmocka_unit_test(test_methods_simple_polygons),
         cmocka_unit_test(test_vector_method_tiles),
         cmocka_unit_test(test_ear_spiral_near_linear),
+        cmocka_unit_test(test_ring_problems),
+        cmocka_unit_test(test_ring_problems_many_holes),
+        cmocka_unit_test(test_ring_check_near_linear),
+        cmocka_unit_test(test_vector_method_monotone),
         cmocka_unit_test(test_json_rings),
         cmocka_unit_test(test_earcut_fixtures),
         cmocka_unit_test(test_cdt_fixtures),

@@ -1,6 +1,9 @@
 /* Polygon rings from JSON text (the earcut fixture format): an array of
  * rings, each an array of [x, y] points, the first ring the outline and the
  * rest its holes. See geo_polygon2d_parse_json in geo/polygon.h. */
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 #include "geo/polygon.h"
@@ -13,12 +16,23 @@ typedef struct json_cursor {
     const char *name;
 } json_cursor;
 
-static unsigned json_line(const json_cursor *c)
+/* "line:column" of the cursor (both from 1, the column in bytes), for
+ * messages; only computed on the way to an error. */
+typedef struct json_where {
+    char text[48];
+} json_where;
+
+static json_where json_at(const json_cursor *c)
 {
-    unsigned line = 1;
-    for (const char *q = c->start; q < c->p; q++)
-        line += *q == '\n';
-    return line;
+    unsigned long line = 1, column = 1;
+    for (const char *q = c->start; q < c->p; q++) {
+        column++;
+        if (*q == '\n')
+            line++, column = 1;
+    }
+    json_where w;
+    snprintf(w.text, sizeof w.text, "%lu:%lu", line, column);
+    return w;
 }
 
 static void json_skip(json_cursor *c)
@@ -37,7 +51,7 @@ static geo_status json_expect(json_cursor *c, char ch, const char *what)
 {
     json_skip(c);
     if (c->p >= c->end || *c->p != ch)
-        return geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: expected '%c' (%s)", c->name, json_line(c), ch, what);
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s:%s: expected '%c' (%s)", c->name, json_at(c).text, ch, what);
     c->p++;
     return GEO_OK;
 }
@@ -75,7 +89,13 @@ static geo_status json_point(json_cursor *c, double v[2])
         double value;
         const char *next;
         if (!geo_parse_double(c->p, c->end, &value, &next))
-            return geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: expected a finite number", c->name, json_line(c));
+            return geo_fail(GEO_ERR_INVALID_DATA, "%s:%s: expected a finite number", c->name, json_at(c).text);
+        /* a finite double can still be past what a triangulation can take:
+         * its points become float mesh positions, and 1e308 is inf there
+         * (then an error that no longer knows the line) */
+        if (k < 2 && !(fabs(value) <= FLT_MAX))
+            return geo_fail(GEO_ERR_INVALID_DATA, "%s:%s: coordinate %.17g is out of range (at most %g in size)",
+                            c->name, json_at(c).text, value, (double)FLT_MAX);
         c->p = next;
         if (k < 2)
             v[k] = value;
@@ -83,7 +103,7 @@ static geo_status json_point(json_cursor *c, double v[2])
             return s;
     }
     if (k < 2)
-        return geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: a point needs two coordinates", c->name, json_line(c));
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s:%s: a point needs two coordinates", c->name, json_at(c).text);
     return GEO_OK;
 }
 
@@ -130,7 +150,7 @@ geo_status geo_polygon2d_parse_json(const char *text, size_t size, const char *n
     }
     json_skip(&c);
     if (c.p != c.end) {
-        s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%u: unexpected text after the ring list", c.name, json_line(&c));
+        s = geo_fail(GEO_ERR_INVALID_DATA, "%s:%s: unexpected text after the ring list", c.name, json_at(&c).text);
         goto fail;
     }
     if (!pts.xy && !(pts.xy = malloc(2 * sizeof(double)))) {

@@ -163,12 +163,12 @@ geo_status geo_mesh_triangulate(geo_mesh *mesh, const geo_triangulate_options *o
             geo_polygon2d poly = {ring2d.xy, ring_offsets, 1};
             geo_triangulation t;
             geo_triangulate_stats fst;
-            s = geo_polygon2d_triangulate(&poly, options, &t, &fst);
+            s = geo_polygon2d_triangulate_unchecked(&poly, options, &t, &fst);
             if (s == GEO_ERR_INVALID_DATA && options->method == GEO_TRIANGULATE_VECTOR) {
                 /* the vector method takes simple polygons only; a face that
                  * crosses itself (in its plane) is ear-clipped, and counted */
                 geo_triangulate_options ear = {.method = GEO_TRIANGULATE_EAR, .allocator = a};
-                s = geo_polygon2d_triangulate(&poly, &ear, &t, &fst);
+                s = geo_polygon2d_triangulate_unchecked(&poly, &ear, &t, &fst);
                 st.fallbacks++;
             }
             if (s)

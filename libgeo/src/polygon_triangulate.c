@@ -3,6 +3,7 @@
  * book's fan and vector method, §4.13), the method names, and the area
  * sums the stats and geo_polygon2d_deviation report. See geo/polygon.h. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -256,8 +257,9 @@ static int tiles_ring(const geo_allocator *a, const double *xy, const uint32_t *
     return ok;
 }
 
-geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triangulate_options *options,
-                                     geo_triangulation *out, geo_triangulate_stats *stats)
+/* The triangulation proper, without the ring checks (see internal/polygon.h). */
+geo_status geo_polygon2d_triangulate_unchecked(const geo_polygon2d *poly, const geo_triangulate_options *options,
+                                               geo_triangulation *out, geo_triangulate_stats *stats)
 {
     geo_triangulate_options defaults = geo_triangulate_options_default();
     if (!options)
@@ -409,4 +411,231 @@ measured:
         stats->seconds = t1 - t0;
     }
     return GEO_OK;
+}
+
+/* The polygon without the holes that remove nothing (outside the outline,
+ * or inside another hole), and the map from its points to the input's. */
+typedef struct kept_rings {
+    geo_polygon2d poly;
+    double *xy;
+    uint32_t *offsets, *map;
+    size_t xy_bytes, offsets_bytes, map_bytes;
+} kept_rings;
+
+static void kept_free(const geo_allocator *a, kept_rings *k)
+{
+    geo_free(a, k->xy, k->xy_bytes);
+    geo_free(a, k->offsets, k->offsets_bytes);
+    geo_free(a, k->map, k->map_bytes);
+}
+
+static geo_status keep_rings(const geo_polygon2d *poly, const geo_ring_index *ix, const geo_allocator *a,
+                             kept_rings *k)
+{
+    memset(k, 0, sizeof *k);
+    uint32_t total = poly->ring_offsets[poly->ring_count];
+    k->xy_bytes = (size_t)total * 2 * sizeof(double);
+    k->offsets_bytes = ((size_t)poly->ring_count + 1) * sizeof(uint32_t);
+    k->map_bytes = (size_t)total * sizeof(uint32_t);
+    k->xy = geo_alloc(a, k->xy_bytes);
+    k->offsets = geo_alloc(a, k->offsets_bytes);
+    k->map = geo_alloc(a, k->map_bytes);
+    if (!k->xy || !k->offsets || !k->map) {
+        kept_free(a, k);
+        return geo_fail_oom();
+    }
+    uint32_t rings = 0, n = 0;
+    k->offsets[0] = 0;
+    for (uint32_t r = 0; r < poly->ring_count; r++) {
+        if (r > 0 && (ix->rings[r].outside || ix->rings[r].inside_hole))
+            continue;
+        for (uint32_t i = poly->ring_offsets[r]; i < poly->ring_offsets[r + 1]; i++) {
+            k->xy[2 * n] = poly->xy[2 * i];
+            k->xy[2 * n + 1] = poly->xy[2 * i + 1];
+            k->map[n++] = i;
+        }
+        k->offsets[++rings] = n;
+    }
+    k->poly = (geo_polygon2d){k->xy, k->offsets, rings};
+    return GEO_OK;
+}
+
+/* Moves a triangulation of the kept rings onto the input's numbering
+ * (points the method added follow the input points), keeping only the
+ * triangles with keep[f] set (all when keep is NULL). */
+static geo_status renumber(const geo_polygon2d *poly, const kept_rings *k, const uint8_t *keep,
+                           const geo_allocator *a, geo_triangulation *t, geo_triangulation *out)
+{
+    uint32_t total = poly->ring_offsets[poly->ring_count], kept = k->poly.ring_offsets[k->poly.ring_count];
+    uint32_t extra = t->point_count > kept ? t->point_count - kept : 0;
+    memset(out, 0, sizeof *out);
+    out->allocator = a;
+    out->point_count = total + extra;
+    out->points_bytes = (size_t)out->point_count * 2 * sizeof(double);
+    out->triangles_bytes = (size_t)t->triangle_count * 3 * sizeof(uint32_t);
+    out->points = geo_alloc(a, out->points_bytes);
+    out->triangles = geo_alloc(a, out->triangles_bytes);
+    if (!out->points || !out->triangles) {
+        geo_triangulation_free(out);
+        return geo_fail_oom();
+    }
+    memcpy(out->points, poly->xy, (size_t)total * 2 * sizeof(double));
+    if (extra)
+        memcpy(out->points + 2 * (size_t)total, t->points + 2 * (size_t)kept, (size_t)extra * 2 * sizeof(double));
+    uint32_t n = 0;
+    for (uint32_t f = 0; f < t->triangle_count; f++) {
+        const uint32_t *v = t->triangles + 3 * (size_t)f;
+        if (keep && !keep[f])
+            continue;
+        for (int e = 0; e < 3; e++)
+            out->triangles[3 * (size_t)n + e] = v[e] < kept ? k->map[v[e]] : v[e] - kept + total;
+        n++;
+    }
+    out->triangle_count = n;
+    return GEO_OK;
+}
+
+/* Which triangles of t to keep on a polygon whose rings cross: those in
+ * the domain. With `whole`, each triangle is tested whole (ear clipping's
+ * may reach across a ring; *straddling counts those),
+ * else by its centroid (CDT's, which has a point at every crossing, are on
+ * one side of every ring). */
+static uint8_t *choose_triangles(geo_ring_index *ix, const geo_triangulation *t, bool whole, const geo_allocator *a,
+                                 size_t *bytes, uint32_t *straddling)
+{
+    *bytes = (size_t)t->triangle_count;
+    *straddling = 0;
+    uint8_t *keep = geo_alloc(a, *bytes);
+    if (!keep)
+        return NULL;
+    for (uint32_t f = 0; f < t->triangle_count; f++) {
+        const uint32_t *v = t->triangles + 3 * (size_t)f;
+        const double *p = t->points + 2 * (size_t)v[0], *q = t->points + 2 * (size_t)v[1],
+                     *r = t->points + 2 * (size_t)v[2];
+        if (whole) {
+            /* a triangle across a ring stays when its centroid is inside:
+             * dropping it would leave a hole where nothing takes over */
+            int place = geo_ring_index_triangle_place(ix, p, q, r);
+            keep[f] = place != 0;
+            *straddling += place < 0;
+        } else {
+            double c[2] = {(p[0] + q[0] + r[0]) / 3, (p[1] + q[1] + r[1]) / 3};
+            keep[f] = geo_ring_index_in_domain(ix, c);
+        }
+    }
+    return keep;
+}
+
+geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triangulate_options *options,
+                                     geo_triangulation *out, geo_triangulate_stats *stats)
+{
+    geo_triangulate_options defaults = geo_triangulate_options_default();
+    if (!options)
+        options = &defaults;
+    memset(out, 0, sizeof *out);
+    const geo_allocator *a = options->allocator;
+    out->allocator = a;
+    geo_status status = check_polygon(poly);
+    if (status)
+        return status;
+    if (poly->ring_count > 1 &&
+        (options->method == GEO_TRIANGULATE_FAN || options->method == GEO_TRIANGULATE_VECTOR))
+        return geo_fail(GEO_ERR_UNSUPPORTED, "the %s method takes no holes (use ear or cdt)",
+                        geo_triangulate_method_name(options->method));
+    double t0 = geo_cpu_seconds();
+    geo_ring_index ix;
+    if (poly->ring_count == 0)
+        return geo_polygon2d_triangulate_unchecked(poly, options, out, stats);
+    if ((status = geo_ring_index_build(poly, a, &ix)))
+        return status;
+    if (geo_ring_index_check(&ix) == 0) {
+        geo_ring_index_free(&ix);
+        double checked = geo_cpu_seconds() - t0;
+        status = geo_polygon2d_triangulate_unchecked(poly, options, out, stats);
+        if (!status && stats)
+            stats->seconds += checked;
+        return status;
+    }
+    if (options->strict) {
+        char first[1][GEO_TRIANGULATE_WARNING_SIZE];
+        uint32_t n = geo_ring_index_messages(&ix, first, 1);
+        geo_ring_index_free(&ix);
+        return geo_fail(GEO_ERR_INVALID_DATA, "%s%s", first[0], n > 1 ? " (and more problems)" : "");
+    }
+    bool empty = false;
+    for (uint32_t r = 1; r < poly->ring_count; r++)
+        empty |= ix.rings[r].contains_outline;
+    kept_rings k;
+    if ((status = keep_rings(poly, &ix, a, &k))) {
+        geo_ring_index_free(&ix);
+        return status;
+    }
+    /* Crossing rings: CDT, which puts a point at every crossing, trimmed
+     * to the domain; ear clipping (also for the fan and the vector method,
+     * which need a simple ring) kept where none of its triangles reaches
+     * across a ring, else CDT where CGAL is built in, else its triangles
+     * whose centroid is in the domain (those across a ring counted in a
+     * warning). */
+    geo_triangulate_options o = *options;
+    o.strict = false;
+    if (ix.any_crossing && o.method != GEO_TRIANGULATE_CDT)
+        o.method = GEO_TRIANGULATE_EAR;
+    geo_triangulation t;
+    uint8_t *keep = NULL;
+    size_t keep_bytes = 0;
+    uint32_t straddling = 0;
+    status = geo_polygon2d_triangulate_unchecked(&k.poly, &o, &t, stats);
+    if (!status && empty)
+        t.triangle_count = 0;
+    if (!status && ix.any_crossing) {
+        keep = choose_triangles(&ix, &t, o.method != GEO_TRIANGULATE_CDT, a, &keep_bytes, &straddling);
+        if (!keep)
+            status = geo_fail_oom();
+#ifdef GEO_HAVE_CGAL
+        if (!status && straddling) {
+            geo_triangulation_free(&t);
+            geo_free(a, keep, keep_bytes);
+            keep = NULL;
+            o.method = GEO_TRIANGULATE_CDT;
+            status = geo_polygon2d_triangulate_unchecked(&k.poly, &o, &t, stats);
+            if (!status && !(keep = choose_triangles(&ix, &t, false, a, &keep_bytes, &straddling)))
+                status = geo_fail_oom();
+        }
+#endif
+    }
+    if (!status) {
+        status = renumber(poly, &k, keep, a, &t, out);
+        geo_triangulation_free(&t);
+    }
+    if (!status && stats) {
+        if (o.method != options->method) {
+            stats->crossing_fallbacks = 1;
+            stats->fallback_method = o.method;
+        }
+        if (empty)
+            stats->area_before = 0;
+        uint32_t total = poly->ring_offsets[poly->ring_count];
+        stats->triangles = out->triangle_count;
+        stats->steiner_points = out->point_count - total;
+        stats->area_after = triangles_area(out->points, out->triangles, out->triangle_count,
+                                           total && poly->ring_offsets[1] ? poly->xy[0] : 0,
+                                           total && poly->ring_offsets[1] ? poly->xy[1] : 0);
+        double before = stats->area_before, after = stats->area_after;
+        stats->deviation = before == 0 && after == 0 ? 0 : fabs((after - before) / before);
+        stats->degenerate = out->triangle_count == 0 ? 1 : 0;
+        uint32_t n = geo_ring_index_messages(&ix, stats->warnings, GEO_TRIANGULATE_MAX_WARNINGS);
+        if (straddling) {
+            if (n < GEO_TRIANGULATE_MAX_WARNINGS)
+                snprintf(stats->warnings[n], GEO_TRIANGULATE_WARNING_SIZE,
+                         "%u ear-clipped triangles reach across a crossing ring (kept where their centroid "
+                         "is inside; CDT, in a build with CGAL, would split them)", straddling);
+            n++;
+        }
+        stats->warning_count = n;
+        stats->seconds = geo_cpu_seconds() - t0;
+    }
+    geo_free(a, keep, keep_bytes);
+    kept_free(a, &k);
+    geo_ring_index_free(&ix);
+    return status;
 }

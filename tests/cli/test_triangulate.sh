@@ -37,10 +37,58 @@ fixture="${GEO_SHARED_DATA:-}/polygons/fixtures/water.json"
 if [ -r "$fixture" ]; then
     "$GEO" triangulate "$fixture" -o "$tmp/water.obj" --json -q > "$tmp/water.txt"
     check "water: exit 0" [ $? = 0 ]
-    check "water: earcut's 2482 triangles" [ "$(json_value "$tmp/water.txt" triangles)" = 2482 ]
+    # its outline and hole 8 cross themselves (checked exactly), so the
+    # result is not earcut's 2482 triangles, whose reach across them, but
+    # CDT's trimmed to the domain (ear clipping's own where CGAL is off)
+    check "water: ring warnings" awk -v n="$(json_value "$tmp/water.txt" warnings)" 'BEGIN { exit !(n >= 2) }'
     dev=$(json_value "$tmp/water.txt" deviation)
     check "water: deviation $dev <= 0.0009" awk -v d="$dev" 'BEGIN { exit !(d <= 0.0009) }'
+    "$GEO" triangulate "$fixture" -o "$tmp/water.obj" --strict -q 2> "$tmp/water.err"
+    check "water --strict: exit 1" [ $? = 1 ]
+    check "water --strict: names the ring" grep -q 'water.json: ring 0 (the outline) crosses itself at edge 1' "$tmp/water.err"
 fi
+
+# ring problems on a unit square: warnings naming the ring, the area of the
+# domain (outline minus holes) and never more; --strict makes them errors
+cdt_ok=1
+"$GEO" triangulate "$tmp/square.json" -o "$tmp/x.obj" --method cdt -q 2> /dev/null || cdt_ok=0
+ring_case() { # name json warning area exact(1: in every build, 0: only with CDT)
+    local name=$1 json=$2 warning=$3 area=$4 exact=$5
+    printf '%s\n' "$json" > "$tmp/$name.json"
+    for method in ear cdt; do
+        [ $method = cdt ] && [ $cdt_ok = 0 ] && continue
+        "$GEO" triangulate "$tmp/$name.json" -o "$tmp/$name.obj" --method $method --json > "$tmp/$name.txt" 2> "$tmp/$name.err"
+        check "$name $method: exit 0" [ $? = 0 ]
+        check "$name $method: warns '$warning'" grep -qF "warning: $tmp/$name.json: $warning" "$tmp/$name.err"
+        after=$(json_value "$tmp/$name.txt" area_after)
+        if [ "$exact" = 1 ] || [ $cdt_ok = 1 ]; then
+            check "$name $method: area $after = $area" near "$after" "$area" 1e-12
+        else
+            # ear clipping's triangles across a crossing ring stay by their centroid: within the outline
+            check "$name $method: area $after <= the outline's 1" awk -v a="$after" 'BEGIN { exit !(a <= 1 + 1e-12) }'
+        fi
+        "$GEO" triangulate "$tmp/$name.json" -o "$tmp/$name-strict.obj" --method $method --strict 2> "$tmp/$name.err"
+        check "$name $method --strict: exit 1" [ $? = 1 ]
+        check "$name $method --strict: names the ring" grep -qF "$tmp/$name.json: $warning" "$tmp/$name.err"
+        check "$name $method --strict: no output" [ ! -e "$tmp/$name-strict.obj" ]
+    done
+}
+ring_case hole-outside '[[[0,0],[1,0],[1,1],[0,1]],[[2,0.25],[2.5,0.25],[2.5,0.75],[2,0.75]]]' \
+    'ring 1 (hole 0) lies outside the outline' 1 1
+ring_case hole-crossing '[[[0,0],[1,0],[1,1],[0,1]],[[0.5,0.25],[1.5,0.25],[1.5,0.75],[0.5,0.75]]]' \
+    'ring 1 (hole 0) crosses ring 0 (the outline)' 0.75 0
+ring_case holes-crossing '[[[0,0],[1,0],[1,1],[0,1]],[[0.2,0.2],[0.6,0.2],[0.6,0.6],[0.2,0.6]],[[0.4,0.4],[0.8,0.4],[0.8,0.8],[0.4,0.8]]]' \
+    'ring 2 (hole 1) crosses ring 1 (hole 0)' 0.72 0
+ring_case bowtie '[[[0,0],[1,1],[1,0],[0,1]]]' 'ring 0 (the outline) crosses itself at edge 0' 0.5 0
+ring_case nested '[[[0,0],[1,0],[1,1],[0,1]],[[0.1,0.1],[0.9,0.1],[0.9,0.9],[0.1,0.9]],[[0.3,0.3],[0.7,0.3],[0.7,0.7],[0.3,0.7]]]' \
+    'ring 2 (hole 1) lies inside ring 1 (hole 0)' 0.36 1
+"$GEO" triangulate "$tmp/bowtie.json" -o "$tmp/bowtie-vector.obj" --method vector --json > "$tmp/bowtie-vector.txt" 2> /dev/null
+check "bowtie vector: exit 0" [ $? = 0 ]
+check "bowtie vector: fallback named" [ -n "$(json_value "$tmp/bowtie-vector.txt" fallback_method)" ]
+"$GEO" triangulate "$tmp/square.json" -o "$tmp/x.obj" --strict 2> "$tmp/valid.err"
+check "valid polygon --strict: exit 0" [ $? = 0 ]
+check "valid polygon: no warning" sh -c "! grep -q warning \"$tmp/valid.err\""
+check "--help names --strict" sh -c "\"$GEO\" triangulate --help | grep -q -- --strict"
 
 # mesh n-gons: an L-shaped hexagon and a quad (OBJ)
 cat > "$tmp/ngons.obj" <<'OBJ'
@@ -131,6 +179,10 @@ check "malformed JSON: no output" [ ! -e "$tmp/bad.obj" ]
 printf '[[[0,0],[1,0],[1,1e999]]]' > "$tmp/inf.json"
 "$GEO" triangulate "$tmp/inf.json" -o "$tmp/inf.obj" 2> /dev/null
 check "non-finite coordinate: exit 1" [ $? = 1 ]
+printf '[[[0,0],[1,0],\n [1e308,1]]]' > "$tmp/huge.json"
+"$GEO" triangulate "$tmp/huge.json" -o "$tmp/huge.obj" 2> "$tmp/huge.err"
+check "1e308 coordinate: exit 1" [ $? = 1 ]
+check "1e308 coordinate: names file:line:column" grep -q 'huge.json:2:3: coordinate 1e+308 is out of range' "$tmp/huge.err"
 "$GEO" triangulate "$tmp/square.json" -o "$tmp/x.obj" --method nope 2> /dev/null
 check "unknown method: exit 2" [ $? = 2 ]
 "$GEO" triangulate "$tmp/square.json" 2> /dev/null

@@ -148,6 +148,10 @@ geo_status geo_triangulate_method_from_name(const char *name, geo_triangulate_me
 
 typedef struct geo_triangulate_options {
     geo_triangulate_method method; /* 0: ear clipping */
+    /* 2D polygons: rings that cross, holes outside the outline or inside
+     * another hole are an error (GEO_ERR_INVALID_DATA with the first
+     * problem) instead of warnings in the stats. */
+    bool strict;
     /* For a 2D triangulation's result and scratch (NULL: the C library);
      * geo_mesh_triangulate uses the mesh's own allocator. */
     const geo_allocator *allocator;
@@ -170,6 +174,8 @@ geo_triangulate_options geo_triangulate_options_default(void);
  * nonplanar_area (their vector areas) against nonplanar_surface_area (the
  * area of their triangles in space), which depends on the diagonals the
  * method chose. */
+#define GEO_TRIANGULATE_MAX_WARNINGS 8
+#define GEO_TRIANGULATE_WARNING_SIZE 160
 typedef struct geo_triangulate_stats {
     uint64_t polygons;      /* polygons (faces of more than 3 corners, or rings sets) triangulated */
     uint64_t triangles;     /* triangles produced */
@@ -191,6 +197,16 @@ typedef struct geo_triangulate_stats {
      * when built with CGAL, or ear clipping for the vector method. */
     uint64_t budget_fallbacks;
     geo_triangulate_method fallback_method; /* the method asked for when budget_fallbacks is 0 */
+    /* 2D polygons whose rings cross (the outline or a hole crosses itself
+     * or another ring): triangulated by fallback_method (CDT with CGAL,
+     * else ear clipping) and trimmed to the triangles inside the outline
+     * and outside every hole. */
+    uint64_t crossing_fallbacks;
+    /* Problems found in a 2D polygon's rings (see geo_polygon2d_triangulate),
+     * each a message such as "ring 2 (hole 1) lies outside the outline";
+     * the first GEO_TRIANGULATE_MAX_WARNINGS are kept. */
+    uint32_t warning_count;
+    char warnings[GEO_TRIANGULATE_MAX_WARNINGS][GEO_TRIANGULATE_WARNING_SIZE];
 } geo_triangulate_stats;
 
 /* A planar polygon with holes: ring r has the points
@@ -223,7 +239,19 @@ void geo_triangulation_free(geo_triangulation *t);
  * is left it filters collinear/duplicate points, cures small local self-
  * intersections and finally splits the remainder along a valid diagonal.
  * Fan and vector accept no holes (GEO_ERR_UNSUPPORTED). Coordinates must be
- * finite (GEO_ERR_INVALID_DATA naming the point otherwise). */
+ * finite (GEO_ERR_INVALID_DATA naming the point otherwise).
+ *
+ * The rings are checked first, in near-linear time (a grid over the
+ * segments, exact orientation tests): a ring crossing itself, two rings
+ * crossing, a hole outside the outline, a hole inside another hole, a hole
+ * around the outline. Touching is allowed (a shared corner, a corner on an
+ * edge, shared edges). Each problem is a warning in the stats (or, with
+ * options->strict, the error). The result never covers the outside of the
+ * outline nor the inside of a hole: holes that remove nothing (outside, or
+ * inside another hole) are left out, a hole around the outline leaves no
+ * triangles, and crossing rings are triangulated as described for
+ * crossing_fallbacks; area_before is then the area of the polygon without
+ * the holes left out. */
 geo_status geo_polygon2d_triangulate(const geo_polygon2d *polygon, const geo_triangulate_options *options,
                                      geo_triangulation *out, geo_triangulate_stats *stats);
 
@@ -237,7 +265,9 @@ double geo_polygon2d_deviation(const geo_polygon2d *polygon, const geo_triangula
 /* Reads a polygon with holes from JSON text: an array of rings, each an
  * array of [x, y] (extra coordinates ignored) — the earcut fixture format.
  * Allocates *xy and *ring_offsets (free with free()). `name` is used in
- * messages ("name:line: ..."). */
+ * messages ("name:line:column: ..."). Coordinates must be finite and at
+ * most FLT_MAX in size (triangulations become float meshes); others are
+ * GEO_ERR_INVALID_DATA at their line and column. */
 geo_status geo_polygon2d_parse_json(const char *text, size_t size, const char *name, double **xy,
                                     uint32_t **ring_offsets, uint32_t *ring_count);
 

@@ -89,4 +89,67 @@ geo_status geo_vector_triangulate(point_list *pts, const uint32_t *ring_in, size
  * cuts peel one tooth at a time off a comb. */
 #define GEO_VECTOR_BUDGET(points) (32 * (uint64_t)(points) + 100000)
 
+/* geo_polygon2d_triangulate without the ring checks: mesh faces
+ * (polygon_mesh.c) keep their own handling of faces that cross themselves
+ * (ear clipping, counted), and a checked polygon is not checked twice. */
+geo_status geo_polygon2d_triangulate_unchecked(const geo_polygon2d *poly, const geo_triangulate_options *options,
+                                               geo_triangulation *out, geo_triangulate_stats *stats);
+
+/* ---- ring checks (polygon_validate.c) ------------------------------------ */
+
+/* Exact sign of (b - a) x (c - a): +1 when c is left of a->b. */
+int geo_orient2d_sign(const double *a, const double *b, const double *c);
+
+/* What the checks found about one ring (edges numbered from the ring's
+ * first point: edge e runs from point e to point e + 1). */
+typedef struct geo_ring_report {
+    bool crosses_itself;   /* self_edge and self_other_edge (> self_edge) cross */
+    bool crosses_ring;     /* its cross_edge crosses cross_other_edge of the earlier ring cross_ring */
+    bool crossed;          /* a later ring crosses it */
+    bool outside;          /* a hole that lies outside the outline */
+    bool inside_hole;      /* a hole inside the hole hole_ring */
+    bool contains_outline; /* a hole around the whole outline */
+    uint32_t self_edge, self_other_edge, cross_ring, cross_edge, cross_other_edge, hole_ring;
+} geo_ring_report;
+
+/* The ring segments of a polygon in a uniform grid, for the crossing
+ * checks and for point-in-domain queries. Borrows the polygon's arrays. */
+typedef struct geo_ring_index {
+    const double *xy;
+    const uint32_t *ring_offsets;
+    uint32_t ring_count;
+    uint32_t seg_count;
+    uint32_t *seg_start, *seg_end, *seg_ring; /* point indices and ring of each segment */
+    double x0, y0, inv_w, inv_h;
+    uint32_t nx, ny;
+    uint32_t *cell_start, *cell_fill, *cell_seg; /* CSR: the segments of each cell */
+    uint32_t *stamp, query;                     /* a segment's last query, so each counts once */
+    uint32_t *touched;                          /* rings whose parity a query set */
+    size_t touched_count;
+    uint8_t *parity; /* per ring: the query point is inside it (even-odd) */
+    geo_ring_report *rings;
+    uint32_t problem_count;
+    bool any_crossing; /* some ring crosses itself or another */
+    const geo_allocator *allocator;
+    size_t seg_bytes, cell_bytes, entry_bytes, ring_bytes, parity_bytes;
+} geo_ring_index;
+
+geo_status geo_ring_index_build(const geo_polygon2d *poly, const geo_allocator *a, geo_ring_index *ix);
+void geo_ring_index_free(geo_ring_index *ix);
+/* Finds crossings (grid pairs, exact predicates) and, for the rings that
+ * cross nothing, where each lies (one corner against the other rings);
+ * returns the number of problems, each one of the messages below. */
+uint32_t geo_ring_index_check(geo_ring_index *ix);
+/* Writes up to max messages ("ring 2 (hole 1) lies outside the outline");
+ * returns how many problems there are. */
+uint32_t geo_ring_index_messages(const geo_ring_index *ix, char (*messages)[GEO_TRIANGULATE_WARNING_SIZE],
+                                 uint32_t max);
+/* Whether pt is inside the outline and outside every hole (even-odd per
+ * ring, so a crossing ring still has an inside). */
+bool geo_ring_index_in_domain(geo_ring_index *ix, const double pt[2]);
+/* Where a triangle lies: 1 wholly in the domain, 0 outside it (by its
+ * centroid), -1 across a ring (a ring segment crosses an edge, or a ring
+ * corner is inside it). */
+int geo_ring_index_triangle_place(geo_ring_index *ix, const double *a, const double *b, const double *c);
+
 #endif
