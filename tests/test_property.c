@@ -11,7 +11,7 @@
  * (CGAL, OpenMesh, OpenSubdiv) are slow next to the rest and run on every
  * PEER_EVERY-th case only. Deterministic: a fixed seed, and every case
  * seeded by its index, so a failure names the case that reproduces it
- * (GEO_PROPERTY_CASE=N runs that case alone). */
+ * (GEO_PROPERTY_CASE=N runs that case alone, GEO_PROPERTY_GROUP=NAME one group). */
 #define _POSIX_C_SOURCE 200809L
 #include "testutil.h"
 
@@ -262,6 +262,10 @@ typedef void (*group_fn)(uint64_t *s, uint32_t c, unsigned flags);
 static void run_group(const char *name, group_fn fn)
 {
     current_group = name;
+    /* GEO_PROPERTY_GROUP=NAME runs that group alone */
+    const char *group = getenv("GEO_PROPERTY_GROUP");
+    if (group && strcmp(group, name) != 0)
+        skip();
     signal(SIGABRT, on_abort);
     /* GEO_PROPERTY_CASE=N runs case N alone (to debug what a failure named) */
     const char *only = getenv("GEO_PROPERTY_CASE");

@@ -508,10 +508,19 @@ static geo_status add_triangulated(geo_bsp *b, const geo_poly_vertex *v, uint32_
     geo_free(b->allocator, xy, (size_t)n * 2 * sizeof *xy);
     if (s)
         return s;
+    bool dropped = false;
     for (uint32_t k = 0; k < t.triangle_count && !b->failed; k++) {
+        /* A projection that crosses itself gets points at the crossings
+         * (CDT): they have no corner of the face to take attributes from,
+         * so their triangles are left out as degenerate. */
+        const uint32_t *c3 = t.triangles + 3 * (size_t)k;
+        if (c3[0] >= n || c3[1] >= n || c3[2] >= n) {
+            dropped = true;
+            continue;
+        }
         geo_poly_vertex tri[3];
         for (int c = 0; c < 3; c++)
-            tri[c] = v[t.triangles[3 * k + c]];
+            tri[c] = v[c3[c]];
         /* keep the face's winding: the projection may have mirrored it */
         if (nn[axis] < 0) {
             geo_poly_vertex tmp = tri[1];
@@ -520,13 +529,13 @@ static geo_status add_triangulated(geo_bsp *b, const geo_poly_vertex *v, uint32_
         }
         uint32_t id = bsp_add_poly(b, tri, 3, source, NULL);
         if (id == UINT32_MAX) {
-            if (!b->failed)
-                (*degenerate)++;
+            dropped |= !b->failed;
             continue;
         }
         list_push(b, ids, id);
     }
     geo_triangulation_free(&t);
+    *degenerate += dropped; /* a face counts once, whatever of it was lost */
     return b->failed ? b->fail_status : GEO_OK;
 }
 

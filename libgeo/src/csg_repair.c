@@ -147,7 +147,8 @@ static geo_status weld(soup *s, const double *corners, uint32_t n, uint32_t *ver
         e[i].id = i;
         parent[i] = i;
     }
-    qsort(e, n, sizeof *e, cmp_cell);
+    if (n > 1) /* qsort takes no NULL, even for nothing */
+        qsort(e, n, sizeof *e, cmp_cell);
     const double tol2 = s->tol * s->tol;
     for (size_t x = 0; x < n; x++) {
         const uint32_t i = e[x].id;
@@ -355,7 +356,8 @@ static geo_status split_tjunctions(soup *s, uint32_t *inserted)
             h[k++] = a < b ? (half_edge){a, b, 1} : (half_edge){b, a, -1};
         }
     }
-    qsort(h, ne, sizeof *h, cmp_half);
+    if (ne > 1) /* qsort takes no NULL, even for nothing */
+        qsort(h, ne, sizeof *h, cmp_half);
     /* the open pairs, compacted to the front of h (sorted) */
     for (size_t i = 0; i < ne;) {
         size_t j = i;
@@ -378,7 +380,8 @@ static geo_status split_tjunctions(soup *s, uint32_t *inserted)
         verts[nvx++] = (vx){s->pos[3 * (size_t)h[i].lo], h[i].lo};
         verts[nvx++] = (vx){s->pos[3 * (size_t)h[i].hi], h[i].hi};
     }
-    qsort(verts, nvx, sizeof *verts, cmp_vx);
+    if (nvx > 1) /* qsort takes no NULL, even for nothing */
+        qsort(verts, nvx, sizeof *verts, cmp_vx);
     {
         size_t u = 0;
         for (size_t i = 0; i < nvx; i++)
@@ -446,7 +449,8 @@ static geo_status split_tjunctions(soup *s, uint32_t *inserted)
             }
             if (st)
                 break;
-            qsort(hits, nh, sizeof *hits, cmp_hit);
+            if (nh > 1)
+                qsort(hits, nh, sizeof *hits, cmp_hit);
             for (size_t j = 0; j < nh; j++)
                 if (!vec_push(s->a, &idx, hits[j].id)) {
                     st = geo_fail_oom();
@@ -545,7 +549,8 @@ static geo_status cancel_opposite(soup *s)
     }
     for (uint32_t p = 0; p < np; p++)
         k[p] = make_key(s, p);
-    qsort(k, np, sizeof *k, cmp_key);
+    if (np > 1) /* qsort takes no NULL, even for nothing */
+        qsort(k, np, sizeof *k, cmp_key);
     bool any = false;
     for (uint32_t i = 0; i < np; i++) {
         if (drop[k[i].id])

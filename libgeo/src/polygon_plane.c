@@ -177,6 +177,33 @@ int geo_line_sphere_intersect(const double origin[3], const double dir[3], const
 
 /* ---- splitting a polygon ------------------------------------------------ */
 
+static bool attributes_finite(const geo_poly_vertex *v)
+{
+    float sum = 0; /* a non-finite term makes it NaN or infinite */
+    for (int k = 0; k < 3; k++)
+        sum += v->normal[k] * 0.0f;
+    for (int k = 0; k < 2; k++)
+        sum += v->uv[k] * 0.0f;
+    for (int k = 0; k < 4; k++)
+        sum += v->color[k] * 0.0f;
+    return sum == 0.0f;
+}
+
+static void lerp_attributes_double(const geo_poly_vertex *a, const geo_poly_vertex *b, double t, geo_poly_vertex *out)
+{
+    double n[3], len = 0;
+    for (int k = 0; k < 3; k++) {
+        n[k] = a->normal[k] + ((double)b->normal[k] - a->normal[k]) * t;
+        len += n[k] * n[k];
+    }
+    for (int k = 0; k < 3; k++)
+        out->normal[k] = len > 0 && isfinite(len) ? (float)(n[k] / sqrt(len)) : 0.0f;
+    for (int k = 0; k < 2; k++)
+        out->uv[k] = (float)(a->uv[k] + ((double)b->uv[k] - a->uv[k]) * t);
+    for (int k = 0; k < 4; k++)
+        out->color[k] = (float)(a->color[k] + ((double)b->color[k] - a->color[k]) * t);
+}
+
 static void poly_vertex_lerp(const geo_poly_vertex *a, const geo_poly_vertex *b, double t, geo_poly_vertex *out)
 {
     float tf = (float)t;
@@ -196,6 +223,11 @@ static void poly_vertex_lerp(const geo_poly_vertex *a, const geo_poly_vertex *b,
         out->uv[k] = a->uv[k] + (b->uv[k] - a->uv[k]) * tf;
     for (int k = 0; k < 4; k++)
         out->color[k] = a->color[k] + (b->color[k] - a->color[k]) * tf;
+    /* Attributes of opposite signs near float's range overflow the float
+     * difference: those are taken again in double (ordinary ones keep the
+     * float expression's bits). */
+    if (!attributes_finite(out))
+        lerp_attributes_double(a, b, t, out);
 }
 
 static bool same_position(const geo_poly_vertex *a, const geo_poly_vertex *b)
