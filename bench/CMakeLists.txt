@@ -25,7 +25,7 @@ add_dependencies(bench_io geo_cli)
 
 geo_bench(lod bench_lod.cpp)
 # Peers of bench_lod: meshoptimizer, CGAL (header-only, gmp/mpfr, Eigen for
-# the Garland-Heckbert policies) and OpenMesh. Found by library and header
+# the Garland-Heckbert policies), OpenMesh, and for the textured table gltfpack. Found by library and header
 # so that configuring never depends on them; the bench needs all three.
 find_library(GEO_LOD_MESHOPT_LIB meshoptimizer)
 find_library(GEO_LOD_OPENMESH_CORE OpenMeshCore)
@@ -39,6 +39,10 @@ if(GEO_LOD_MESHOPT_LIB AND GEO_LOD_OPENMESH_CORE AND GEO_LOD_OPENMESH_TOOLS AND 
   target_include_directories(bench_lod SYSTEM PRIVATE ${GEO_LOD_EIGEN} ${GEO_LOD_CGAL})
   target_link_libraries(bench_lod PRIVATE ${GEO_LOD_MESHOPT_LIB} ${GEO_LOD_OPENMESH_TOOLS}
                         ${GEO_LOD_OPENMESH_CORE} ${GEO_LOD_MPFR} ${GEO_LOD_GMP})
+  # The textured table reads glTF inputs and gltfpack's output through assimp
+  # (Debian libassimp-dev); gltfpack (Debian gltfpack) runs as a program.
+  pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
+  target_link_libraries(bench_lod PRIVATE PkgConfig::ASSIMP)
   target_compile_definitions(bench_lod PRIVATE _USE_MATH_DEFINES CGAL_EIGEN3_ENABLED)
   # CGAL's interval arithmetic needs the rounding mode honoured; OpenMesh's
   # property vectors trip GCC 12's maybe-uninitialized inside libstdc++.

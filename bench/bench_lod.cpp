@@ -9,7 +9,15 @@
 // reads the child's peak RSS from wait4 and measures the result's quality
 // with geo_mesh_compare (the same measure for every library): Hausdorff and
 // RMS distance relative to the bounding-box diagonal, and normal flips.
+//
+// A second table, on textured assets (`bench_lod textured [INPUT...]`, or
+// GEO_BENCH_LOD_TABLE=textured under bench/run), puts libgeo beside gltfpack
+// (meshoptimizer's glTF pipeline, run as a program) and meshopt_simplify on
+// meshes whose uv (and normal) seams split vertices: what a simplifier does
+// to the seams shows in the result welded by position (cracks: new boundary
+// or non-manifold edges) and in the uv stretch.
 
+#include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -20,8 +28,15 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <set>
 #include <string>
+#include <unordered_map>
 #include <vector>
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
 
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
@@ -41,6 +56,7 @@ extern "C" {
 #include "geo/lod.h"
 #include "geo/mesh.h"
 #include "geo/subdivide.h"
+#include "geo/uv.h"
 }
 
 namespace {
@@ -228,6 +244,528 @@ bool extract_cgal_meshes(const std::string &dir)
     return system(cmd.c_str()) == 0 && access(probe.c_str(), R_OK) == 0;
 }
 
+// ---- the textured table ---------------------------------------------------
+
+const char *const kTexPeers[] = {"libgeo", "libgeo-aw", "meshopt", "gltfpack"};
+enum { TEX_LIBGEO, TEX_LIBGEO_AW, TEX_MESHOPT, TEX_GLTFPACK, TEX_PEERS };
+// The CLI's --attribute-weights uv=1,normal=0.1 (uv, normal, colour).
+const float kTexWeights[3] = {1.0f, 0.1f, 0.0f};
+// Inputs this small say nothing at 1%.
+const uint32_t kTexMinTriangles = 500;
+
+struct TexInput {
+    std::string name, origin;
+    geo_mesh *mesh = nullptr;
+};
+
+// A copy of src's vertices (every attribute) with these triangles, unreferenced vertices dropped.
+geo_mesh *with_triangles(const geo_mesh *src, const uint32_t *tri, size_t count)
+{
+    geo_mesh *m;
+    if (geo_mesh_create(nullptr, &m) != GEO_OK)
+        return nullptr;
+    geo_mesh_enable_attributes(m, geo_mesh_attributes(src));
+    geo_mesh_add_vertices(m, src->vertex_count, nullptr);
+    size_t n = src->vertex_count;
+    std::copy(src->positions, src->positions + n * 3, m->positions);
+    if (src->normals)
+        std::copy(src->normals, src->normals + n * 3, m->normals);
+    if (src->uvs)
+        std::copy(src->uvs, src->uvs + n * 2, m->uvs);
+    if (src->colors)
+        std::copy(src->colors, src->colors + n * 4, m->colors);
+    geo_mesh_add_faces(m, tri, (uint32_t)count, 3);
+    geo_mesh_remove_unreferenced(m, nullptr);
+    return m;
+}
+
+// A triangle mesh through assimp (glTF inputs, and gltfpack's output): the
+// scene's meshes with their node transforms applied, one after the other;
+// lines and points are left out. Null when the file does not load.
+geo_mesh *read_assimp(const std::string &path, bool *all_uvs)
+{
+    Assimp::Importer importer;
+    const aiScene *scene =
+        importer.ReadFile(path, aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_JoinIdenticalVertices);
+    if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE))
+        return nullptr;
+    bool uvs = true, normals = true, any = false;
+    for (unsigned i = 0; i < scene->mNumMeshes; i++) {
+        const aiMesh *am = scene->mMeshes[i];
+        if (!(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE))
+            continue;
+        any = true;
+        uvs &= am->HasTextureCoords(0);
+        normals &= am->HasNormals();
+    }
+    *all_uvs = any && uvs;
+    geo_mesh *m;
+    if (!any || geo_mesh_create(nullptr, &m) != GEO_OK)
+        return nullptr;
+    geo_mesh_enable_attributes(m, (uvs ? (unsigned)GEO_ATTR_UV : 0u) | (normals ? (unsigned)GEO_ATTR_NORMAL : 0u));
+    std::vector<uint32_t> tri;
+    for (unsigned i = 0; i < scene->mNumMeshes; i++) {
+        const aiMesh *am = scene->mMeshes[i];
+        if (!(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE))
+            continue;
+        uint32_t base;
+        geo_mesh_add_vertices(m, am->mNumVertices, &base);
+        for (unsigned v = 0; v < am->mNumVertices; v++) {
+            size_t k = (size_t)base + v;
+            const aiVector3D &p = am->mVertices[v];
+            m->positions[k * 3] = p.x, m->positions[k * 3 + 1] = p.y, m->positions[k * 3 + 2] = p.z;
+            if (uvs)
+                m->uvs[k * 2] = am->mTextureCoords[0][v].x, m->uvs[k * 2 + 1] = am->mTextureCoords[0][v].y;
+            if (normals) {
+                const aiVector3D &n = am->mNormals[v];
+                m->normals[k * 3] = n.x, m->normals[k * 3 + 1] = n.y, m->normals[k * 3 + 2] = n.z;
+            }
+        }
+        tri.clear();
+        for (unsigned f = 0; f < am->mNumFaces; f++)
+            if (am->mFaces[f].mNumIndices == 3)
+                for (int c = 0; c < 3; c++)
+                    tri.push_back(base + am->mFaces[f].mIndices[c]);
+        geo_mesh_add_faces(m, tri.data(), (uint32_t)(tri.size() / 3), 3);
+    }
+    geo_mesh_remove_unreferenced(m, nullptr);
+    return m;
+}
+
+// The seam figures of a mesh: its edges after welding by position (boundary
+// and non-manifold: a simplifier that tears a seam open adds boundary
+// edges), whether the welded mesh is manifold, and the seam edges: edges
+// used by one face in index space whose welded edge has two faces or more.
+struct SeamReport {
+    uint64_t boundary = 0, nonmanifold = 0, seam = 0;
+    bool manifold = false, ok = false;
+};
+
+uint64_t edge_key(uint32_t a, uint32_t b)
+{
+    return a < b ? (uint64_t)a << 32 | b : (uint64_t)b << 32 | a;
+}
+
+SeamReport seam_report(const geo_mesh *m)
+{
+    SeamReport r;
+    geo_mesh *w;
+    if (geo_mesh_copy(m, &w) != GEO_OK)
+        return r;
+    std::vector<uint32_t> remap(m->vertex_count);
+    geo_weld_options wo = geo_weld_options_default();
+    wo.positions_only = true;
+    geo_mesh_report rep;
+    if (geo_mesh_weld(w, &wo, remap.data(), nullptr) == GEO_OK && geo_mesh_validate(w, &rep) == GEO_OK) {
+        r.boundary = rep.boundary_edges;
+        r.nonmanifold = rep.nonmanifold_edges;
+        r.manifold = rep.manifold;
+        r.ok = true;
+    }
+    geo_mesh_destroy(w);
+    std::unordered_map<uint64_t, uint32_t> index_uses, welded_uses;
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        const uint32_t *c = geo_mesh_face(m, f);
+        uint32_t n = geo_mesh_face_size(m, f);
+        for (uint32_t i = 0; i < n; i++) {
+            uint32_t a = c[i], b = c[(i + 1) % n];
+            index_uses[edge_key(a, b)]++;
+            if (remap[a] != remap[b])
+                welded_uses[edge_key(remap[a], remap[b])]++;
+        }
+    }
+    for (const auto &e : index_uses) {
+        if (e.second != 1)
+            continue;
+        uint32_t a = (uint32_t)(e.first >> 32), b = (uint32_t)e.first;
+        auto it = welded_uses.find(edge_key(remap[a], remap[b]));
+        r.seam += it != welded_uses.end() && it->second >= 2;
+    }
+    return r;
+}
+
+// The .uv beside armadillo_seam.off: one "u v" line per OFF vertex.
+bool read_uv_file(const std::string &path, geo_mesh *m)
+{
+    FILE *f = fopen(path.c_str(), "r");
+    if (!f)
+        return false;
+    geo_mesh_enable_attributes(m, GEO_ATTR_UV);
+    uint32_t n = 0;
+    float u, v;
+    while (n < m->vertex_count && fscanf(f, "%f %f", &u, &v) == 2)
+        m->uvs[(size_t)n * 2] = u, m->uvs[(size_t)n * 2 + 1] = v, n++;
+    fclose(f);
+    return n == m->vertex_count;
+}
+
+// Whether the mesh's uvs are a map at all (one shared vt is not).
+bool has_real_uvs(const geo_mesh *m)
+{
+    if (!m->uvs)
+        return false;
+    std::set<std::pair<float, float>> seen;
+    for (uint32_t v = 0; v < m->vertex_count && seen.size() < 3; v++)
+        seen.insert({m->uvs[(size_t)v * 2], m->uvs[(size_t)v * 2 + 1]});
+    return seen.size() >= 3;
+}
+
+bool prepare(geo_mesh *m)
+{
+    return geo_mesh_triangulate_fan(m) == GEO_OK && geo_mesh_remove_unreferenced(m, nullptr) == GEO_OK &&
+           geo_mesh_triangle_count(m) >= kTexMinTriangles;
+}
+
+// Every textured input, in table order: Spot, the spider, the armadillo with
+// its seam, CGAL's meshes under libgeo's cylindrical and spherical maps, then
+// the other textured OBJ and glTF models of assimp-testmodels.
+std::vector<TexInput> textured_inputs(const std::string &cache, const char *shared)
+{
+    std::vector<TexInput> in;
+    std::set<std::string> taken;
+    auto add = [&](const std::string &name, const std::string &origin, geo_mesh *m) {
+        if (m && prepare(m) && has_real_uvs(m)) {
+            in.push_back({name, origin, m});
+            taken.insert(origin);
+        } else {
+            geo_mesh_destroy(m);
+        }
+    };
+    auto read = [](const std::string &path) {
+        geo_mesh *m = nullptr;
+        return geo_mesh_read(path.c_str(), nullptr, &m, nullptr) == GEO_OK ? m : nullptr;
+    };
+    std::string data = shared ? shared : "";
+    add("spot", data + "/models/spot/spot_triangulated.obj", read(data + "/models/spot/spot_triangulated.obj"));
+    add("spider", "/usr/share/assimp/models/OBJ/spider.obj", read("/usr/share/assimp/models/OBJ/spider.obj"));
+    std::string seam = data + "/lod/armadillo_seam.off";
+    geo_mesh *arm = read(seam);
+    if (arm && !read_uv_file(seam + ".uv", arm)) {
+        geo_mesh_destroy(arm);
+        arm = nullptr;
+    }
+    add("armadillo_seam", seam, arm);
+    for (const char *name : {"bunny00", "camel", "elephant", "armadillo", "fandisk"}) {
+        std::string path = cache + "/data/meshes/" + name + ".off";
+        for (geo_uv_map map : {GEO_UV_CYLINDRICAL, GEO_UV_SPHERICAL}) {
+            geo_mesh *m = read(path);
+            geo_uv_options uo = geo_uv_options_default();
+            uo.map = map;
+            if (m && geo_mesh_generate_uvs(m, &uo, nullptr) != GEO_OK) {
+                geo_mesh_destroy(m);
+                m = nullptr;
+            }
+            add(std::string(name) + (map == GEO_UV_CYLINDRICAL ? "-cyl" : "-sph"), path + " " + geo_uv_map_name(map),
+                m);
+        }
+    }
+    // assimp-testmodels: textured OBJ (libgeo's reader) and glTF (assimp), one of each model name.
+    namespace fs = std::filesystem;
+    std::vector<std::string> files;
+    std::error_code ec;
+    for (const char *dir : {"/usr/share/assimp/models/OBJ", "/usr/share/assimp/models/glTF",
+                            "/usr/share/assimp/models/glTF2"})
+        for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+             it.increment(ec)) {
+            std::string ext = it->path().extension().string();
+            if (ext == ".obj" || ext == ".gltf" || ext == ".glb")
+                files.push_back(it->path().string());
+        }
+    std::sort(files.begin(), files.end());
+    std::set<std::string> stems;
+    for (const std::string &path : files) {
+        std::string stem = fs::path(path).stem().string();
+        if (taken.count(path) || stems.count(stem))
+            continue;
+        geo_mesh *m = nullptr;
+        bool uvs = false;
+        if (fs::path(path).extension() == ".obj") {
+            m = read(path);
+            uvs = m && m->uvs;
+        } else {
+            m = read_assimp(path, &uvs);
+        }
+        if (!m || !uvs) {
+            geo_mesh_destroy(m);
+            continue;
+        }
+        size_t before = in.size();
+        add(stem, path, m);
+        if (in.size() > before)
+            stems.insert(stem);
+    }
+    return in;
+}
+
+struct TexResult {
+    bool ok = false;
+    double cpu = NAN; // median; gltfpack: its process less the same process at -si 1
+    uint32_t tris = 0;
+    geo_compare_stats q{};
+    geo_uv_stats uv{};
+    SeamReport seams;
+};
+
+void tex_measure_result(const geo_mesh *input, const geo_mesh *res, TexResult &r)
+{
+    r.tris = (uint32_t)geo_mesh_triangle_count(res);
+    geo_compare_options co = geo_compare_options_default();
+    co.samples = 1000000;
+    r.ok = geo_mesh_compare(input, res, &co, &r.q) == GEO_OK;
+    if (geo_uv_measure(res, &r.uv) != GEO_OK)
+        r.uv.stretch_l2 = NAN;
+    r.seams = seam_report(res);
+}
+
+// libgeo (two option sets) and meshopt_simplify in a forked child, kReps
+// times; the last result written as OBJ (uvs and normals kept) and read back.
+TexResult tex_measure_library(const geo_mesh *mesh, double ratio, int peer, const std::string &out_path)
+{
+    TexResult r;
+    int fd[2];
+    if (pipe(fd) != 0)
+        return r;
+    pid_t pid = fork();
+    if (pid == 0) {
+        close(fd[0]);
+        std::vector<double> times;
+        geo_mesh *res = nullptr;
+        for (int rep = 0; rep < kReps; rep++) {
+            geo_mesh_destroy(res);
+            res = nullptr;
+            double t0 = 0, cpu = -1;
+            if (peer == TEX_MESHOPT) {
+                size_t n = (size_t)mesh->face_count * 3;
+                std::vector<unsigned> out(n);
+                size_t target = (size_t)std::llround(ratio * mesh->face_count) * 3;
+                float err = 0;
+                t0 = geo_cpu_seconds();
+                size_t k = meshopt_simplify(out.data(), mesh->indices, n, mesh->positions, mesh->vertex_count, 12,
+                                            target, 1.0f, 0, &err);
+                cpu = geo_cpu_seconds() - t0;
+                res = with_triangles(mesh, out.data(), k / 3);
+            } else {
+                geo_mesh_copy(mesh, &res);
+                geo_lod_options o = geo_lod_options_default();
+                o.target_ratio = ratio;
+                if (peer == TEX_LIBGEO_AW)
+                    std::copy(kTexWeights, kTexWeights + 3, o.attribute_weights);
+                t0 = geo_cpu_seconds();
+                geo_status s = geo_lod_simplify(res, &o, nullptr);
+                cpu = s == GEO_OK ? geo_cpu_seconds() - t0 : -1;
+            }
+            if (cpu < 0 || !res)
+                _exit(1);
+            times.push_back(cpu);
+        }
+        geo_status s = geo_mesh_write(out_path.c_str(), res, nullptr);
+        geo_mesh_destroy(res);
+        double med = s == GEO_OK ? bench_median(times.data(), times.size()) : -1.0;
+        if (write(fd[1], &med, sizeof med) != (ssize_t)sizeof med)
+            _exit(1);
+        _exit(0);
+    }
+    close(fd[1]);
+    double med = -1;
+    ssize_t got = read(fd[0], &med, sizeof med);
+    close(fd[0]);
+    int status;
+    waitpid(pid, &status, 0);
+    if (got != (ssize_t)sizeof med || med < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        return r;
+    geo_mesh *res;
+    if (geo_mesh_read(out_path.c_str(), nullptr, &res, nullptr) != GEO_OK)
+        return r;
+    tex_measure_result(mesh, res, r);
+    r.cpu = med;
+    geo_mesh_destroy(res);
+    return r;
+}
+
+// One gltfpack run: user+sys CPU of the process, or -1 when it failed.
+double run_gltfpack(const std::string &in, const std::string &out, double ratio)
+{
+    char r[32];
+    snprintf(r, sizeof r, "%.17g", ratio);
+    pid_t pid = fork();
+    if (pid == 0) {
+        int null = open("/dev/null", O_WRONLY);
+        if (null >= 0) {
+            dup2(null, 1);
+            dup2(null, 2);
+        }
+        execlp("gltfpack", "gltfpack", "-i", in.c_str(), "-o", out.c_str(), "-si", r, "-noq", (char *)nullptr);
+        _exit(127);
+    }
+    if (pid < 0)
+        return -1;
+    int status;
+    struct rusage u;
+    if (wait4(pid, &status, 0, &u) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        return -1;
+    return (double)u.ru_utime.tv_sec + u.ru_utime.tv_usec * 1e-6 + (double)u.ru_stime.tv_sec +
+           u.ru_stime.tv_usec * 1e-6;
+}
+
+// Median CPU of kReps gltfpack runs at this ratio; -1 when one failed.
+double gltfpack_median(const std::string &in, const std::string &out, double ratio)
+{
+    std::vector<double> times;
+    for (int rep = 0; rep < kReps; rep++) {
+        double t = run_gltfpack(in, out, ratio);
+        if (t < 0)
+            return -1;
+        times.push_back(t);
+    }
+    return bench_median(times.data(), times.size());
+}
+
+std::string read_text(const std::string &path)
+{
+    std::string text;
+    FILE *f = fopen(path.c_str(), "rb");
+    if (!f)
+        return text;
+    char buf[65536];
+    for (size_t n; (n = fread(buf, 1, sizeof buf, f)) > 0;)
+        text.append(buf, n);
+    fclose(f);
+    return text;
+}
+
+bool write_text(const std::string &path, const std::string &text)
+{
+    FILE *f = fopen(path.c_str(), "wb");
+    if (!f)
+        return false;
+    bool ok = fwrite(text.data(), 1, text.size(), f) == text.size();
+    return fclose(f) == 0 && ok;
+}
+
+// The input as gltfpack reads it: OBJ with every material textured by
+// `texture`. gltfpack keeps uvs only for textured materials, and a map it
+// cannot read becomes a glTF image without a source that assimp refuses, so
+// every map (the spider's Windows paths, regr01's none) names one that is there.
+bool write_gltfpack_input(const geo_mesh *mesh, const std::string &obj, const std::string &texture)
+{
+    if (geo_mesh_write(obj.c_str(), mesh, nullptr) != GEO_OK)
+        return false;
+    std::string mtl = obj.substr(0, obj.rfind('.')) + ".mtl", map = "map_Kd " + texture + "\n";
+    if (!mesh->material_count) {
+        std::string name = mtl.substr(mtl.rfind('/') + 1);
+        return write_text(mtl, "newmtl textured\n" + map) &&
+               write_text(obj, "mtllib " + name + "\nusemtl textured\n" + read_text(obj));
+    }
+    std::string in = read_text(mtl), out;
+    for (size_t at = 0; at < in.size();) {
+        size_t end = in.find('\n', at);
+        end = end == std::string::npos ? in.size() : end + 1;
+        std::string line = in.substr(at, end - at);
+        at = end;
+        if (line.compare(0, 4, "map_") == 0 || line.compare(0, 4, "bump") == 0)
+            continue;
+        out += line;
+        if (line.compare(0, 7, "newmtl ") == 0)
+            out += map;
+    }
+    return write_text(mtl, out);
+}
+
+bool gltfpack_available()
+{
+    return system("gltfpack -v >/dev/null 2>&1") == 0;
+}
+
+void textured_table(const std::string &cache, const std::vector<std::string> &only_names)
+{
+    const char *shared = getenv("GEO_SHARED_DATA");
+    if (!shared)
+        shared = "/work/shared/data";
+    std::vector<TexInput> inputs = textured_inputs(cache, shared);
+    // Spot's atlas, beside the files gltfpack reads (it looks for a map
+    // there, whatever its path), as the texture of every input.
+    std::string texture = "lodtex-texture.png";
+    write_text(cache + "/" + texture, read_text(std::string(shared) + "/models/spot/spot_texture.png"));
+    const char *only = getenv("GEO_BENCH_LOD_PEERS");
+    bool have_gltfpack = gltfpack_available();
+    printf("textured assets: libgeo simplify (CLI defaults; -aw: --attribute-weights uv=1,normal=0.1) vs gltfpack "
+           "-si R -noq%s and meshopt_simplify %d.%d\n",
+           have_gltfpack ? "" : " (not installed: scripts/setup)", MESHOPTIMIZER_VERSION / 1000,
+           MESHOPTIMIZER_VERSION % 1000 / 10);
+    printf("CPU = median user+sys of %d runs of the simplification alone; gltfpack's = its process at -si R less\n"
+           "its process at -si 1 (OBJ read, glb write), its glb read back through assimp. Quality by geo compare\n"
+           "(1e6 samples): Hausdorff and RMS / bbox diagonal, flips = faces facing against the input; stretch = L2\n"
+           "texture stretch (Sander 2001, 1 = isometric up to scale), uvflip = triangles with reversed uv winding.\n"
+           "Welded by position: mfd = manifold, wbnd/wnm = boundary/non-manifold edges (more than the input's:\n"
+           "seam cracks); seam = edges open in index space but closed after welding.\n\n",
+           kReps);
+    printf("%-16s %5s %-9s %7s %8s %8s %9s %9s %7s %5s %6s %4s %5s %4s %5s\n", "mesh", "ratio", "library", "tris",
+           "CPU ms", "x gltfpk", "hausdorff", "rms", "stretch", "flips", "uvflip", "mfd", "wbnd", "wnm", "seam");
+    const double ratios[] = {0.5, 0.1, 0.01};
+    for (TexInput &in : inputs) {
+        if (!only_names.empty() && std::find(only_names.begin(), only_names.end(), in.name) == only_names.end()) {
+            geo_mesh_destroy(in.mesh);
+            continue;
+        }
+        geo_uv_stats uv0{};
+        geo_uv_measure(in.mesh, &uv0);
+        SeamReport s0 = seam_report(in.mesh);
+        std::string obj = cache + "/lodtex-" + in.name + ".obj", glb = cache + "/lodtex-" + in.name + ".glb";
+        bool gp = have_gltfpack && (!only || strstr(only, "gltfpack")) &&
+                  write_gltfpack_input(in.mesh, obj, texture);
+        double gp_base = gp ? gltfpack_median(obj, glb, 1.0) : -1;
+        gp = gp && gp_base >= 0;
+        printf("%-16s %5s %-9s %7llu %8s %8s %9s %9s %7.3f %5s %6u %4s %5llu %4llu %5llu   %s\n", in.name.c_str(), "-",
+               "input", (unsigned long long)geo_mesh_triangle_count(in.mesh), "-", "-", "-", "-", uv0.stretch_l2, "-",
+               uv0.flipped_faces, s0.manifold ? "yes" : "no", (unsigned long long)s0.boundary,
+               (unsigned long long)s0.nonmanifold, (unsigned long long)s0.seam, in.origin.c_str());
+        if (gp)
+            printf("%-16s %5s %-9s gltfpack -si 1 (read + write only): %.1f ms\n", in.name.c_str(), "-", "",
+                   gp_base * 1e3);
+        fflush(stdout);
+        for (double ratio : ratios) {
+            TexResult res[TEX_PEERS];
+            for (int peer = 0; peer < TEX_PEERS; peer++) {
+                if (peer == TEX_GLTFPACK) {
+                    if (!gp)
+                        continue;
+                    double t = gltfpack_median(obj, glb, ratio);
+                    bool uvs = false;
+                    geo_mesh *out = t >= 0 ? read_assimp(glb, &uvs) : nullptr;
+                    if (out) {
+                        tex_measure_result(in.mesh, out, res[peer]);
+                        res[peer].cpu = t - gp_base;
+                    }
+                    geo_mesh_destroy(out);
+                } else {
+                    if (only && peer > TEX_LIBGEO && !strstr(only, kTexPeers[peer]))
+                        continue;
+                    std::string out = cache + "/lodtex-" + in.name + "-" + kTexPeers[peer] + ".obj";
+                    res[peer] = tex_measure_library(in.mesh, ratio, peer, out);
+                }
+            }
+            for (int peer = 0; peer < TEX_PEERS; peer++) {
+                const TexResult &r = res[peer];
+                bool ran = peer != TEX_GLTFPACK ? !only || peer == TEX_LIBGEO || strstr(only, kTexPeers[peer]) : gp;
+                if (!ran)
+                    continue;
+                if (!r.ok) {
+                    printf("%-16s %5.2f %-9s failed\n", in.name.c_str(), ratio, kTexPeers[peer]);
+                    continue;
+                }
+                double x = res[TEX_GLTFPACK].ok ? r.cpu / res[TEX_GLTFPACK].cpu : NAN;
+                printf("%-16s %5.2f %-9s %7u %8.2f %8.2f %9.6f %9.7f %7.3f %5u %6u %4s %5llu %4llu %5llu\n",
+                       in.name.c_str(), ratio, kTexPeers[peer], r.tris, r.cpu * 1e3, x, r.q.hausdorff_rel, r.q.rms_rel,
+                       r.uv.stretch_l2, r.q.flips, r.uv.flipped_faces, r.seams.manifold ? "yes" : "no",
+                       (unsigned long long)r.seams.boundary, (unsigned long long)r.seams.nonmanifold,
+                       (unsigned long long)r.seams.seam);
+            }
+            fflush(stdout);
+        }
+        geo_mesh_destroy(in.mesh);
+    }
+}
+
 } // namespace
 
 int main(int argc, char **argv)
@@ -237,6 +775,19 @@ int main(int argc, char **argv)
         printf("bench lod: skipped: CGAL's data set (libcgal-demo) is not installed\n");
         return 0;
     }
+    // `bench_lod textured [INPUT...]` or GEO_BENCH_LOD_TABLE=textured runs the
+    // textured table alone, GEO_BENCH_LOD_TABLE=cgal (or mesh names) CGAL's.
+    const char *table = getenv("GEO_BENCH_LOD_TABLE");
+    if (table && strcmp(table, "textured") != 0 && strcmp(table, "cgal") != 0) {
+        fprintf(stderr, "bench lod: GEO_BENCH_LOD_TABLE: expected cgal or textured, got '%s'\n", table);
+        return 2;
+    }
+    if ((argc > 1 && strcmp(argv[1], "textured") == 0) || (table && strcmp(table, "textured") == 0)) {
+        int first = argc > 1 && strcmp(argv[1], "textured") == 0 ? 2 : 1;
+        textured_table(cache, std::vector<std::string>(argv + std::min(first, argc), argv + argc));
+        return 0;
+    }
+    bool with_textured = argc == 1 && !table;
     std::vector<std::string> names = {"elephant", "fandisk", "camel", "armadillo", "bunny00", "bunny00-loop2"};
     if (argc > 1)
         names.assign(argv + 1, argv + argc);
@@ -299,6 +850,10 @@ int main(int argc, char **argv)
             }
         }
         geo_mesh_destroy(mesh);
+    }
+    if (with_textured) {
+        printf("\n");
+        textured_table(cache, {});
     }
     return 0;
 }
