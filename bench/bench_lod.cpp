@@ -699,7 +699,7 @@ void textured_table(const std::string &cache, const std::vector<std::string> &on
            "Welded by position: mfd = manifold, wbnd/wnm = boundary/non-manifold edges (more than the input's:\n"
            "seam cracks); seam = edges open in index space but closed after welding.\n\n",
            kReps);
-    printf("%-16s %5s %-9s %7s %8s %8s %9s %9s %7s %5s %6s %4s %5s %4s %5s\n", "mesh", "ratio", "library", "tris",
+    printf("%-16s %5s %-9s %7s %8s %8s %9s %9s %9s %5s %6s %4s %5s %4s %5s\n", "mesh", "ratio", "library", "tris",
            "CPU ms", "x gltfpk", "hausdorff", "rms", "stretch", "flips", "uvflip", "mfd", "wbnd", "wnm", "seam");
     const double ratios[] = {0.5, 0.1, 0.01};
     for (TexInput &in : inputs) {
@@ -715,7 +715,7 @@ void textured_table(const std::string &cache, const std::vector<std::string> &on
                   write_gltfpack_input(in.mesh, obj, texture);
         double gp_base = gp ? gltfpack_median(obj, glb, 1.0) : -1;
         gp = gp && gp_base >= 0;
-        printf("%-16s %5s %-9s %7llu %8s %8s %9s %9s %7.3f %5s %6u %4s %5llu %4llu %5llu   %s\n", in.name.c_str(), "-",
+        printf("%-16s %5s %-9s %7llu %8s %8s %9s %9s %9.4g %5s %6u %4s %5llu %4llu %5llu   %s\n", in.name.c_str(), "-",
                "input", (unsigned long long)geo_mesh_triangle_count(in.mesh), "-", "-", "-", "-", uv0.stretch_l2, "-",
                uv0.flipped_faces, s0.manifold ? "yes" : "no", (unsigned long long)s0.boundary,
                (unsigned long long)s0.nonmanifold, (unsigned long long)s0.seam, in.origin.c_str());
@@ -754,7 +754,7 @@ void textured_table(const std::string &cache, const std::vector<std::string> &on
                     continue;
                 }
                 double x = res[TEX_GLTFPACK].ok ? r.cpu / res[TEX_GLTFPACK].cpu : NAN;
-                printf("%-16s %5.2f %-9s %7u %8.2f %8.2f %9.6f %9.7f %7.3f %5u %6u %4s %5llu %4llu %5llu\n",
+                printf("%-16s %5.2f %-9s %7u %8.2f %8.2f %9.6f %9.7f %9.4g %5u %6u %4s %5llu %4llu %5llu\n",
                        in.name.c_str(), ratio, kTexPeers[peer], r.tris, r.cpu * 1e3, x, r.q.hausdorff_rel, r.q.rms_rel,
                        r.uv.stretch_l2, r.q.flips, r.uv.flipped_faces, r.seams.manifold ? "yes" : "no",
                        (unsigned long long)r.seams.boundary, (unsigned long long)r.seams.nonmanifold,
