@@ -43,6 +43,9 @@ if(GEO_LOD_MESHOPT_LIB AND GEO_LOD_OPENMESH_CORE AND GEO_LOD_OPENMESH_TOOLS AND 
   # (Debian libassimp-dev); gltfpack (Debian gltfpack) runs as a program.
   pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
   target_link_libraries(bench_lod PRIVATE PkgConfig::ASSIMP)
+  # ...and times the `geo` binary end to end beside it.
+  target_compile_definitions(bench_lod PRIVATE "GEO_CLI_PATH=\"$<TARGET_FILE:geo_cli>\"")
+  add_dependencies(bench_lod geo_cli)
   target_compile_definitions(bench_lod PRIVATE _USE_MATH_DEFINES CGAL_EIGEN3_ENABLED)
   # CGAL's interval arithmetic needs the rounding mode honoured; OpenMesh's
   # property vectors trip GCC 12's maybe-uninitialized inside libstdc++.

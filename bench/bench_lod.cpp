@@ -499,7 +499,8 @@ std::vector<TexInput> textured_inputs(const std::string &cache, const char *shar
 
 struct TexResult {
     bool ok = false;
-    double cpu = NAN; // median; gltfpack: its process less the same process at -si 1
+    double cpu = NAN;  // median of the simplification alone (not separable in gltfpack)
+    double proc = NAN; // median of the whole process: geo simplify or gltfpack, OBJ in, result out
     uint32_t tris = 0;
     geo_compare_stats q{};
     geo_uv_stats uv{};
@@ -582,11 +583,13 @@ TexResult tex_measure_library(const geo_mesh *mesh, double ratio, int peer, cons
     return r;
 }
 
-// One gltfpack run: user+sys CPU of the process, or -1 when it failed.
-double run_gltfpack(const std::string &in, const std::string &out, double ratio)
+// One run of a program (its output to /dev/null): user+sys CPU of the process, or -1 when it failed.
+double run_program(const std::vector<std::string> &args)
 {
-    char r[32];
-    snprintf(r, sizeof r, "%.17g", ratio);
+    std::vector<char *> argv;
+    for (const std::string &a : args)
+        argv.push_back(const_cast<char *>(a.c_str()));
+    argv.push_back(nullptr);
     pid_t pid = fork();
     if (pid == 0) {
         int null = open("/dev/null", O_WRONLY);
@@ -594,7 +597,7 @@ double run_gltfpack(const std::string &in, const std::string &out, double ratio)
             dup2(null, 1);
             dup2(null, 2);
         }
-        execlp("gltfpack", "gltfpack", "-i", in.c_str(), "-o", out.c_str(), "-si", r, "-noq", (char *)nullptr);
+        execvp(argv[0], argv.data());
         _exit(127);
     }
     if (pid < 0)
@@ -607,12 +610,12 @@ double run_gltfpack(const std::string &in, const std::string &out, double ratio)
            u.ru_stime.tv_usec * 1e-6;
 }
 
-// Median CPU of kReps gltfpack runs at this ratio; -1 when one failed.
-double gltfpack_median(const std::string &in, const std::string &out, double ratio)
+// Median CPU of kReps runs of a program; -1 when one failed.
+double program_median(const std::vector<std::string> &args)
 {
     std::vector<double> times;
     for (int rep = 0; rep < kReps; rep++) {
-        double t = run_gltfpack(in, out, ratio);
+        double t = run_program(args);
         if (t < 0)
             return -1;
         times.push_back(t);
@@ -692,15 +695,15 @@ void textured_table(const std::string &cache, const std::vector<std::string> &on
            "-si R -noq%s and meshopt_simplify %d.%d\n",
            have_gltfpack ? "" : " (not installed: scripts/setup)", MESHOPTIMIZER_VERSION / 1000,
            MESHOPTIMIZER_VERSION % 1000 / 10);
-    printf("CPU = median user+sys of %d runs of the simplification alone; gltfpack's = its process at -si R less\n"
-           "its process at -si 1 (OBJ read, glb write), its glb read back through assimp. Quality by geo compare\n"
-           "(1e6 samples): Hausdorff and RMS / bbox diagonal, flips = faces facing against the input; stretch = L2\n"
+    printf("CPU = median user+sys of %d runs of the simplification alone (nan: not separable); proc = median\n"
+           "user+sys of the whole program on the same OBJ (geo simplify, OBJ out; gltfpack, glb out, read back through\n"
+           "assimp), x gltfpk = proc / gltfpack's proc. Quality by geo compare (1e6 samples): Hausdorff and RMS / bbox diagonal, flips = faces facing against the input; stretch = L2\n"
            "texture stretch (Sander 2001, 1 = isometric up to scale), uvflip = triangles with reversed uv winding.\n"
            "Welded by position: mfd = manifold, wbnd/wnm = boundary/non-manifold edges (more than the input's:\n"
            "seam cracks); seam = edges open in index space but closed after welding.\n\n",
            kReps);
-    printf("%-16s %5s %-9s %7s %8s %8s %9s %9s %9s %5s %6s %4s %5s %4s %5s\n", "mesh", "ratio", "library", "tris",
-           "CPU ms", "x gltfpk", "hausdorff", "rms", "stretch", "flips", "uvflip", "mfd", "wbnd", "wnm", "seam");
+    printf("%-16s %5s %-9s %7s %8s %8s %8s %9s %9s %9s %5s %6s %4s %5s %4s %5s\n", "mesh", "ratio", "library",
+           "tris", "CPU ms", "proc ms", "x gltfpk", "hausdorff", "rms", "stretch", "flips", "uvflip", "mfd", "wbnd", "wnm", "seam");
     const double ratios[] = {0.5, 0.1, 0.01};
     for (TexInput &in : inputs) {
         if (!only_names.empty() && std::find(only_names.begin(), only_names.end(), in.name) == only_names.end()) {
@@ -711,30 +714,27 @@ void textured_table(const std::string &cache, const std::vector<std::string> &on
         geo_uv_measure(in.mesh, &uv0);
         SeamReport s0 = seam_report(in.mesh);
         std::string obj = cache + "/lodtex-" + in.name + ".obj", glb = cache + "/lodtex-" + in.name + ".glb";
-        bool gp = have_gltfpack && (!only || strstr(only, "gltfpack")) &&
-                  write_gltfpack_input(in.mesh, obj, texture);
-        double gp_base = gp ? gltfpack_median(obj, glb, 1.0) : -1;
-        gp = gp && gp_base >= 0;
-        printf("%-16s %5s %-9s %7llu %8s %8s %9s %9s %9.4g %5s %6u %4s %5llu %4llu %5llu   %s\n", in.name.c_str(), "-",
-               "input", (unsigned long long)geo_mesh_triangle_count(in.mesh), "-", "-", "-", "-", uv0.stretch_l2, "-",
+        bool cli = write_gltfpack_input(in.mesh, obj, texture);
+        bool gp = have_gltfpack && (!only || strstr(only, "gltfpack")) && cli;
+        printf("%-16s %5s %-9s %7llu %8s %8s %8s %9s %9s %9.4g %5s %6u %4s %5llu %4llu %5llu   %s\n", in.name.c_str(), "-",
+               "input", (unsigned long long)geo_mesh_triangle_count(in.mesh), "-", "-", "-", "-", "-", uv0.stretch_l2, "-",
                uv0.flipped_faces, s0.manifold ? "yes" : "no", (unsigned long long)s0.boundary,
                (unsigned long long)s0.nonmanifold, (unsigned long long)s0.seam, in.origin.c_str());
-        if (gp)
-            printf("%-16s %5s %-9s gltfpack -si 1 (read + write only): %.1f ms\n", in.name.c_str(), "-", "",
-                   gp_base * 1e3);
         fflush(stdout);
         for (double ratio : ratios) {
             TexResult res[TEX_PEERS];
+            char ratio_text[32];
+            snprintf(ratio_text, sizeof ratio_text, "%g", ratio);
             for (int peer = 0; peer < TEX_PEERS; peer++) {
                 if (peer == TEX_GLTFPACK) {
                     if (!gp)
                         continue;
-                    double t = gltfpack_median(obj, glb, ratio);
+                    double t = program_median({"gltfpack", "-i", obj, "-o", glb, "-si", ratio_text, "-noq"});
                     bool uvs = false;
                     geo_mesh *out = t >= 0 ? read_assimp(glb, &uvs) : nullptr;
                     if (out) {
                         tex_measure_result(in.mesh, out, res[peer]);
-                        res[peer].cpu = t - gp_base;
+                        res[peer].proc = t;
                     }
                     geo_mesh_destroy(out);
                 } else {
@@ -742,6 +742,14 @@ void textured_table(const std::string &cache, const std::vector<std::string> &on
                         continue;
                     std::string out = cache + "/lodtex-" + in.name + "-" + kTexPeers[peer] + ".obj";
                     res[peer] = tex_measure_library(in.mesh, ratio, peer, out);
+                    if (peer != TEX_MESHOPT && cli && res[peer].ok) {
+                        std::vector<std::string> args = {GEO_CLI_PATH, "simplify", obj, "-o", cache + "/lodtex-cli.obj",
+                                                         "--ratio", ratio_text, "-q"};
+                        if (peer == TEX_LIBGEO_AW)
+                            args.insert(args.end(), {"--attribute-weights", "uv=1,normal=0.1"});
+                        double t = program_median(args);
+                        res[peer].proc = t >= 0 ? t : NAN;
+                    }
                 }
             }
             for (int peer = 0; peer < TEX_PEERS; peer++) {
@@ -753,9 +761,9 @@ void textured_table(const std::string &cache, const std::vector<std::string> &on
                     printf("%-16s %5.2f %-9s failed\n", in.name.c_str(), ratio, kTexPeers[peer]);
                     continue;
                 }
-                double x = res[TEX_GLTFPACK].ok ? r.cpu / res[TEX_GLTFPACK].cpu : NAN;
-                printf("%-16s %5.2f %-9s %7u %8.2f %8.2f %9.6f %9.7f %9.4g %5u %6u %4s %5llu %4llu %5llu\n",
-                       in.name.c_str(), ratio, kTexPeers[peer], r.tris, r.cpu * 1e3, x, r.q.hausdorff_rel, r.q.rms_rel,
+                double x = res[TEX_GLTFPACK].ok ? r.proc / res[TEX_GLTFPACK].proc : NAN;
+                printf("%-16s %5.2f %-9s %7u %8.2f %8.2f %8.2f %9.6f %9.7f %9.4g %5u %6u %4s %5llu %4llu %5llu\n",
+                       in.name.c_str(), ratio, kTexPeers[peer], r.tris, r.cpu * 1e3, r.proc * 1e3, x, r.q.hausdorff_rel, r.q.rms_rel,
                        r.uv.stretch_l2, r.q.flips, r.uv.flipped_faces, r.seams.manifold ? "yes" : "no",
                        (unsigned long long)r.seams.boundary, (unsigned long long)r.seams.nonmanifold,
                        (unsigned long long)r.seams.seam);
