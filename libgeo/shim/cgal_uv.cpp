@@ -91,6 +91,11 @@ extern "C" geo_status geo_cgal_uv_lscm(geo_mesh *m)
             if (vertex[v] == Mesh::null_vertex())
                 continue;
             Kernel::Point_2 q = uv[vertex[v]];
+            // the solve of a nearly degenerate patch can return NaN without
+            // an error code (and fmin/fmax would pass it over)
+            if (!std::isfinite(q.x()) || !std::isfinite(q.y()))
+                return geo_fail(GEO_ERR_INVALID_DATA, "uv: LSCM gave a non-finite coordinate at vertex %u (the "
+                                                      "surface is too degenerate for the least-squares solve)", v);
             lo[0] = std::fmin(lo[0], q.x()), hi[0] = std::fmax(hi[0], q.x());
             lo[1] = std::fmin(lo[1], q.y()), hi[1] = std::fmax(hi[1], q.y());
         }

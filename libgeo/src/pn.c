@@ -663,6 +663,16 @@ static void pn_triangle(const geo_mesh *work, uint32_t f, const geo_pn_options *
     pn_emit(b, sc, o->level, !o->no_normals);
 }
 
+static bool mesh_finite(const geo_mesh *m)
+{
+    float sum = 0; /* a non-finite term makes it NaN or infinite */
+    for (size_t i = 0; i < (size_t)m->vertex_count * 3; i++)
+        sum += m->positions[i] * 0.0f + (m->normals ? m->normals[i] * 0.0f : 0.0f);
+    for (size_t i = 0; m->uvs && i < (size_t)m->vertex_count * 2; i++)
+        sum += m->uvs[i] * 0.0f;
+    return sum == 0.0f;
+}
+
 geo_status geo_pn_tessellate(const geo_mesh *mesh, const geo_pn_options *options, geo_mesh **out, geo_pn_stats *stats)
 {
     *out = NULL;
@@ -706,6 +716,14 @@ geo_status geo_pn_tessellate(const geo_mesh *mesh, const geo_pn_options *options
     pn_scratch_free(&sc);
     geo_mesh_builder_free(&b);
     geo_mesh_destroy(work);
+    /* The cubic patches reach past the control net's hull by the normals'
+     * offsets: near float's range a point or normal may overflow. That is
+     * the input's doing, said here rather than by a writer later. */
+    if (!s && !mesh_finite(result)) {
+        geo_mesh_destroy(result);
+        s = geo_fail(GEO_ERR_INVALID_DATA, "pn: the input's coordinates overflow float in the curved triangles; "
+                                           "scale the mesh down");
+    }
     if (s)
         return s;
     st.vertices = result->vertex_count;
