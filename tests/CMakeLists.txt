@@ -39,6 +39,7 @@ set(GEO_UNIT_TESTS
   test_formats
   test_fractal
   test_fuzz_regressions
+  test_growable
   test_io_assimp
   test_lod
   test_lod_peer
@@ -65,11 +66,13 @@ foreach(name ${GEO_UNIT_TESTS})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "${GEO_TEST_ENV}" SKIP_RETURN_CODE 77 TIMEOUT 900)
 endforeach()
 
-# test_float_text and test_closest_point check internal kernels (the float
-# conversion, the closest point on a triangle): the tests that look inside
-# the library, through libgeo's geo_internal_test target.
+# test_float_text, test_closest_point and test_growable check internal
+# kernels (the float conversion, the closest point on a triangle, the
+# growable-array step): the tests that look inside the library, through
+# libgeo's geo_internal_test target.
 target_link_libraries(test_float_text PRIVATE geo_internal_test)
 target_link_libraries(test_closest_point PRIVATE geo_internal_test)
+target_link_libraries(test_growable PRIVATE geo_internal_test)
 
 # test_alloc_faults interposes the C library allocator (for this executable
 # only) to catch calls that bypass the geo_allocator; libgeo is linked

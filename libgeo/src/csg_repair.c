@@ -22,6 +22,7 @@
 #include "internal/alloc.h"
 #include "internal/csg_repair.h"
 #include "internal/error.h"
+#include "internal/growable.h"
 #include "internal/union_find.h"
 
 /* Rounds of clean + split: each round settles the edges opened by the
@@ -35,17 +36,7 @@ typedef struct u32vec {
 
 static bool vec_reserve(const geo_allocator *a, u32vec *l, size_t need)
 {
-    if (need <= l->cap)
-        return true;
-    size_t cap = l->cap ? l->cap : 64;
-    while (cap < need)
-        cap *= 2;
-    uint32_t *v = geo_realloc(a, l->v, l->cap * sizeof *v, cap * sizeof *v);
-    if (!v)
-        return false;
-    l->v = v;
-    l->cap = cap;
-    return true;
+    return geo_grow(a, (void **)&l->v, &l->cap, need, sizeof *l->v, 64);
 }
 
 static bool vec_push(const geo_allocator *a, u32vec *l, uint32_t x)
@@ -435,15 +426,9 @@ static geo_status split_tjunctions(soup *s, uint32_t *inserted)
                 double c[3] = {pa[0] + t * d[0], pa[1] + t * d[1], pa[2] + t * d[2]};
                 if (dist2(pv, c) > tol2)
                     continue;
-                if (nh == hit_cap) {
-                    size_t cap = hit_cap ? 2 * hit_cap : 16;
-                    hit *h2 = geo_realloc(s->a, hits, hit_cap * sizeof *hits, cap * sizeof *hits);
-                    if (!h2) {
-                        st = geo_fail_oom();
-                        break;
-                    }
-                    hits = h2;
-                    hit_cap = cap;
+                if (!geo_grow(s->a, (void **)&hits, &hit_cap, nh + 1, sizeof *hits, 16)) {
+                    st = geo_fail_oom();
+                    break;
                 }
                 hits[nh++] = (hit){t, v};
             }

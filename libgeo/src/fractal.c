@@ -11,6 +11,7 @@
 #include "geo/io.h"
 #include "geo/vecmath.h"
 #include "internal/error.h"
+#include "internal/growable.h"
 #include "internal/memory_limit.h"
 #include "internal/output.h"
 
@@ -674,14 +675,9 @@ geo_status geo_polylines_read_svg(const char *path, geo_mesh **out)
             s = geo_mesh_add_vertex(m, (float)x, (float)-y, 0.0f, &v);
             if (s)
                 break;
-            if (n == idx_cap) {
-                idx_cap = idx_cap ? 2 * idx_cap : 1024;
-                uint32_t *grown = realloc(idx, idx_cap * sizeof *idx);
-                if (!grown) {
-                    s = geo_fail_oom();
-                    break;
-                }
-                idx = grown;
+            if (!geo_grow(NULL, (void **)&idx, &idx_cap, n + 1, sizeof *idx, 1024)) {
+                s = geo_fail_oom();
+                break;
             }
             idx[n++] = v;
         }

@@ -2,7 +2,7 @@
  * copies, number lists, and the writer buffer's flush. */
 #include <stdarg.h>
 
-#include "internal/alloc.h"
+#include "internal/growable.h"
 #include "internal/obj_text.h"
 
 /* ---- scanning ------------------------------------------------------------ */
@@ -56,16 +56,8 @@ geo_status geo_obj_read_rest(const char **pp, uint64_t *line, text_buffer *t)
         while (!is_eol(*p) && !(p[0] == '\\' && is_eol(p[1])))
             p++;
         size_t n = (size_t)(p - start);
-        if (t->size + n + 2 > t->capacity) {
-            size_t cap = t->capacity ? t->capacity : 64;
-            while (cap < t->size + n + 2)
-                cap *= 2;
-            char *d = geo_realloc(t->allocator, t->data, t->capacity, cap);
-            if (!d)
-                return geo_fail_oom();
-            t->data = d;
-            t->capacity = cap;
-        }
+        if (!geo_grow(t->allocator, (void **)&t->data, &t->capacity, t->size + n + 2, 1, 64))
+            return geo_fail_oom();
         memcpy(t->data + t->size, start, n);
         t->size += n;
         if (*p == '\\') {

@@ -17,6 +17,7 @@
 #include "internal/error.h"
 #include "internal/format_io.h"
 #include "internal/formats.h"
+#include "internal/growable.h"
 
 typedef enum ply_type { T_NONE, T_I8, T_U8, T_I16, T_U16, T_I32, T_U32, T_F32, T_F64 } ply_type;
 
@@ -65,7 +66,8 @@ typedef struct ply_element {
     uint64_t line;
     int kind;
     ply_property *props;
-    uint32_t prop_count, prop_capacity;
+    uint32_t prop_count;
+    size_t prop_capacity;
     uint32_t fixed_size; /* sum of scalar sizes when there is no list */
     bool has_lists;
 } ply_element;
@@ -79,7 +81,8 @@ typedef struct ply_reader {
     const geo_allocator *allocator;
     ply_encoding encoding;
     ply_element *elements;
-    uint32_t element_count, element_capacity;
+    uint32_t element_count;
+    size_t element_capacity;
     uint64_t vertex_count; /* declared by the vertex element */
     uint32_t *scratch;     /* one list's indices */
     size_t scratch_capacity;
@@ -131,14 +134,9 @@ static geo_status header_fail(ply_reader *r, uint64_t line, const char *message,
 
 static geo_status add_element(ply_reader *r, const char *name, size_t n, uint64_t count, uint64_t line)
 {
-    if (r->element_count == r->element_capacity) {
-        uint32_t cap = r->element_capacity ? r->element_capacity * 2 : 8;
-        ply_element *p = geo_realloc(r->allocator, r->elements, r->element_capacity * sizeof *p, cap * sizeof *p);
-        if (!p)
-            return geo_fail_oom();
-        r->elements = p;
-        r->element_capacity = cap;
-    }
+    if (!geo_grow(r->allocator, (void **)&r->elements, &r->element_capacity, (size_t)r->element_count + 1,
+                  sizeof *r->elements, 8))
+        return geo_fail_oom();
     ply_element *e = &r->elements[r->element_count++];
     memset(e, 0, sizeof *e);
     size_t k = n < sizeof e->name - 1 ? n : sizeof e->name - 1;
@@ -151,14 +149,8 @@ static geo_status add_element(ply_reader *r, const char *name, size_t n, uint64_
 static geo_status add_property(ply_reader *r, ply_element *e, const char *name, size_t n, ply_type type,
                                ply_type count_type)
 {
-    if (e->prop_count == e->prop_capacity) {
-        uint32_t cap = e->prop_capacity ? e->prop_capacity * 2 : 8;
-        ply_property *p = geo_realloc(r->allocator, e->props, e->prop_capacity * sizeof *p, cap * sizeof *p);
-        if (!p)
-            return geo_fail_oom();
-        e->props = p;
-        e->prop_capacity = cap;
-    }
+    if (!geo_grow(r->allocator, (void **)&e->props, &e->prop_capacity, (size_t)e->prop_count + 1, sizeof *e->props, 8))
+        return geo_fail_oom();
     ply_property *p = &e->props[e->prop_count++];
     memset(p, 0, sizeof *p);
     size_t k = n < sizeof p->name - 1 ? n : sizeof p->name - 1;
@@ -430,16 +422,8 @@ static geo_status non_finite(ply_reader *r, const char *where, uint64_t at, uint
 
 static geo_status scratch_reserve(ply_reader *r, size_t n)
 {
-    if (n <= r->scratch_capacity)
-        return GEO_OK;
-    size_t cap = r->scratch_capacity ? r->scratch_capacity : 64;
-    while (cap < n)
-        cap *= 2;
-    uint32_t *p = geo_realloc(r->allocator, r->scratch, r->scratch_capacity * 4, geo_array_bytes(cap, 4));
-    if (!p)
+    if (!geo_grow(r->allocator, (void **)&r->scratch, &r->scratch_capacity, n, sizeof *r->scratch, 64))
         return geo_fail_oom();
-    r->scratch = p;
-    r->scratch_capacity = cap;
     return GEO_OK;
 }
 

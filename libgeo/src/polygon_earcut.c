@@ -8,6 +8,7 @@
 
 #include "internal/alloc.h"
 #include "internal/error.h"
+#include "internal/growable.h"
 #include "internal/polygon.h"
 
 static inline double min2(double a, double b)
@@ -84,7 +85,8 @@ typedef struct ec_box {
  * bridge ray at height y only meets blocks listed in y's strip. */
 typedef struct ec_strip {
     uint32_t *blocks;
-    uint32_t count, capacity;
+    uint32_t count;
+    size_t capacity;
 } ec_strip;
 
 typedef struct ec_candidate {
@@ -177,7 +179,7 @@ static void ec_free(ec_ctx *c)
     geo_free(a, c->zindex, c->zindex_bytes);
     geo_free(a, c->cand, c->cand_capacity * sizeof *c->cand);
     for (uint32_t s = 0; s < c->strip_count; s++)
-        geo_free(a, c->strips[s].blocks, (size_t)c->strips[s].capacity * sizeof *c->strips[s].blocks);
+        geo_free(a, c->strips[s].blocks, c->strips[s].capacity * sizeof *c->strips[s].blocks);
     geo_free(a, c->strips, (size_t)c->strip_count * sizeof *c->strips);
     geo_free(a, c->stamps, c->stamps_bytes);
 }
@@ -197,15 +199,10 @@ static void ec_strips_add(ec_ctx *c, uint32_t index, uint32_t first, uint32_t la
 {
     for (uint32_t s = first; s <= last && s < c->strip_count; s++) {
         ec_strip *st = &c->strips[s];
-        if (st->count == st->capacity) {
-            uint32_t cap = st->capacity ? st->capacity * 2 : 16;
-            uint32_t *v = geo_realloc(c->allocator, st->blocks, (size_t)st->capacity * sizeof *v, (size_t)cap * sizeof *v);
-            if (!v) {
-                c->failed = true;
-                return;
-            }
-            st->blocks = v;
-            st->capacity = cap;
+        if (!geo_grow(c->allocator, (void **)&st->blocks, &st->capacity, (size_t)st->count + 1, sizeof *st->blocks,
+                      16)) {
+            c->failed = true;
+            return;
         }
         st->blocks[st->count++] = index;
     }
@@ -213,16 +210,9 @@ static void ec_strips_add(ec_ctx *c, uint32_t index, uint32_t first, uint32_t la
 
 static void ec_emit(ec_ctx *c, const ec_node *a, const ec_node *b, const ec_node *d)
 {
-    if (c->tri_count == c->tri_capacity) {
-        size_t cap = c->tri_capacity ? c->tri_capacity * 2 : 64;
-        uint32_t *t = geo_realloc(c->allocator, c->tris, c->tri_capacity * 3 * sizeof(uint32_t),
-                                  geo_array_bytes(cap, 3 * sizeof(uint32_t)));
-        if (!t) {
-            c->failed = true;
-            return;
-        }
-        c->tris = t;
-        c->tri_capacity = cap;
+    if (!geo_grow(c->allocator, (void **)&c->tris, &c->tri_capacity, c->tri_count + 1, 3 * sizeof(uint32_t), 64)) {
+        c->failed = true;
+        return;
     }
     uint32_t *t = c->tris + 3 * c->tri_count++;
     t[0] = a->i;
@@ -758,15 +748,9 @@ static ec_node *ec_cure_local_intersections(ec_ctx *c, ec_node *start)
 
 static void ec_push(ec_ctx *c, ec_node *ear)
 {
-    if (c->stack_count == c->stack_capacity) {
-        size_t cap = c->stack_capacity ? c->stack_capacity * 2 : 16;
-        ec_node **s = geo_realloc(c->allocator, c->stack, c->stack_capacity * sizeof *s, cap * sizeof *s);
-        if (!s) {
-            c->failed = true;
-            return;
-        }
-        c->stack = s;
-        c->stack_capacity = cap;
+    if (!geo_grow(c->allocator, (void **)&c->stack, &c->stack_capacity, c->stack_count + 1, sizeof *c->stack, 16)) {
+        c->failed = true;
+        return;
     }
     c->stack[c->stack_count++] = ear;
 }
@@ -997,15 +981,9 @@ static void ec_index_segment(ec_ctx *c, ec_node *head, ec_node *stop)
             c->block_capacity = cap;
         }
         size_t group = c->block_count / EC_GROUP;
-        if (group >= c->group_capacity) {
-            size_t cap = c->group_capacity ? c->group_capacity * 2 : 16;
-            ec_box *g = geo_realloc(c->allocator, c->groups, c->group_capacity * sizeof *g, cap * sizeof *g);
-            if (!g) {
-                c->failed = true;
-                return;
-            }
-            c->groups = g;
-            c->group_capacity = cap;
+        if (!geo_grow(c->allocator, (void **)&c->groups, &c->group_capacity, group + 1, sizeof *c->groups, 16)) {
+            c->failed = true;
+            return;
         }
         size_t index = c->block_count++;
         ec_block *b = &c->blocks[index];
@@ -1060,15 +1038,9 @@ static ec_node *ec_live_head(ec_block *b)
 
 static bool ec_push_candidate(ec_ctx *c, size_t *count, double max_x, uint32_t index)
 {
-    if (*count == c->cand_capacity) {
-        size_t cap = c->cand_capacity ? c->cand_capacity * 2 : 64;
-        ec_candidate *n = geo_realloc(c->allocator, c->cand, c->cand_capacity * sizeof *n, cap * sizeof *n);
-        if (!n) {
-            c->failed = true;
-            return false;
-        }
-        c->cand = n;
-        c->cand_capacity = cap;
+    if (!geo_grow(c->allocator, (void **)&c->cand, &c->cand_capacity, *count + 1, sizeof *c->cand, 64)) {
+        c->failed = true;
+        return false;
     }
     c->cand[*count].max_x = max_x;
     c->cand[*count].index = index;

@@ -19,6 +19,7 @@
 #include "internal/alloc.h"
 #include "internal/enum_names.h"
 #include "internal/error.h"
+#include "internal/growable.h"
 #include "internal/hash_table.h"
 
 #define PI 3.14159265358979323846
@@ -836,16 +837,9 @@ static geo_status weld_positions(geo_mesh *m)
             continue;
         }
         remap[v] = remap[first];
-        if (copy_count == copy_capacity) {
-            size_t grown = copy_capacity ? copy_capacity * 2 : 256;
-            uint32_t *c = geo_realloc(al, copies, copy_capacity * 2 * sizeof(uint32_t),
-                                      grown * 2 * sizeof(uint32_t));
-            if (!c) {
-                status = geo_fail_oom();
-                goto done;
-            }
-            copies = c;
-            copy_capacity = grown;
+        if (!geo_grow(al, (void **)&copies, &copy_capacity, copy_count + 1, 2 * sizeof(uint32_t), 256)) {
+            status = geo_fail_oom();
+            goto done;
         }
         copies[copy_count * 2] = v;
         copies[copy_count * 2 + 1] = first;

@@ -18,6 +18,7 @@
 #include "internal/error.h"
 #include "internal/format_io.h"
 #include "internal/formats.h"
+#include "internal/growable.h"
 #include "internal/hash_table.h"
 
 /* ---- welding ------------------------------------------------------------ */
@@ -220,15 +221,9 @@ static geo_status read_ascii(geo_source *src, geo_mesh *mesh, geo_read_stats *st
             }
             if (s)
                 break;
-            if (n == corner_capacity) {
-                size_t cap = corner_capacity ? corner_capacity * 2 : 8;
-                uint32_t *c = geo_realloc(src->allocator, corners, corner_capacity * 4, cap * 4);
-                if (!c) {
-                    s = geo_fail_oom();
-                    break;
-                }
-                corners = c;
-                corner_capacity = cap;
+            if (!geo_grow(src->allocator, (void **)&corners, &corner_capacity, n + 1, sizeof *corners, 8)) {
+                s = geo_fail_oom();
+                break;
             }
             if ((s = weld_vertex(&weld, mesh, p, &corners[n])))
                 break;

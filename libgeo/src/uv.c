@@ -11,6 +11,7 @@
 #include "internal/alloc.h"
 #include "internal/enum_names.h"
 #include "internal/error.h"
+#include "internal/growable.h"
 
 #ifdef GEO_HAVE_CGAL_UV
 #include "geo/cgal_uv.h"
@@ -401,14 +402,9 @@ static geo_status split_edges_on_axis(geo_mesh *m, const frame *fr, double eps, 
             double t = axis_crossing(pa, pb, eps);
             if (t < 0)
                 continue;
-            if (n == cap) {
-                cap = cap ? cap * 2 : 16;
-                edge_split *grown = geo_realloc(m->allocator, splits, n * sizeof *grown, cap * sizeof *grown);
-                if (!grown) {
-                    geo_free(m->allocator, splits, n * sizeof *grown);
-                    return geo_fail_oom();
-                }
-                splits = grown;
+            if (!geo_grow(m->allocator, (void **)&splits, &cap, n + 1, sizeof *splits, 16)) {
+                geo_free(m->allocator, splits, cap * sizeof *splits);
+                return geo_fail_oom();
             }
             splits[n].edge = edge_key(lo, hi);
             splits[n].t = t;

@@ -10,7 +10,7 @@
 #include <stdint.h>
 
 #include "geo/polygon.h"
-#include "internal/alloc.h"
+#include "internal/growable.h"
 
 /* ---- growable lists ------------------------------------------------------ */
 
@@ -22,14 +22,8 @@ typedef struct index_list {
 
 static inline bool list_push(index_list *l, uint32_t x)
 {
-    if (l->n == l->cap) {
-        size_t cap = l->cap ? l->cap * 2 : 16;
-        uint32_t *v = geo_realloc(l->allocator, l->v, l->cap * sizeof *v, cap * sizeof *v);
-        if (!v)
-            return false;
-        l->v = v;
-        l->cap = cap;
-    }
+    if (!geo_grow(l->allocator, (void **)&l->v, &l->cap, l->n + 1, sizeof *l->v, 16))
+        return false;
     l->v[l->n++] = x;
     return true;
 }
@@ -42,14 +36,8 @@ typedef struct point_list {
 
 static inline bool points_push(point_list *l, double x, double y, uint32_t *index)
 {
-    if (l->n == l->cap) {
-        size_t cap = l->cap ? l->cap * 2 : 64;
-        double *v = geo_realloc(l->allocator, l->xy, l->cap * 2 * sizeof *v, cap * 2 * sizeof *v);
-        if (!v)
-            return false;
-        l->xy = v;
-        l->cap = cap;
-    }
+    if (!geo_grow(l->allocator, (void **)&l->xy, &l->cap, l->n + 1, 2 * sizeof *l->xy, 64))
+        return false;
     l->xy[2 * l->n] = x;
     l->xy[2 * l->n + 1] = y;
     *index = (uint32_t)l->n++;

@@ -12,6 +12,7 @@
 
 #include "internal/error.h"
 #include "internal/float_text.h"
+#include "internal/growable.h"
 #include "internal/int_text.h"
 #include "internal/output.h"
 #include "lod/lod_state.h"
@@ -219,16 +220,10 @@ static geo_status read_text(const char *path, const geo_allocator *a, char **out
     char *text = NULL;
     size_t n_total = 0, cap = 0;
     for (;;) {
-        if (n_total + PM_READ_CHUNK + 1 > cap) {
-            size_t grown_capacity = cap ? 2 * cap : PM_READ_CHUNK * 4;
-            char *grown = geo_realloc(a, text, cap, grown_capacity);
-            if (!grown) {
-                geo_free(a, text, cap);
-                fclose(f);
-                return geo_fail_oom();
-            }
-            text = grown;
-            cap = grown_capacity;
+        if (!geo_grow(a, (void **)&text, &cap, n_total + PM_READ_CHUNK + 1, 1, PM_READ_CHUNK * 4)) {
+            geo_free(a, text, cap);
+            fclose(f);
+            return geo_fail_oom();
         }
         size_t n = fread(text + n_total, 1, PM_READ_CHUNK, f);
         n_total += n;
