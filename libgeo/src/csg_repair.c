@@ -15,7 +15,6 @@
  * rounded to the mesh's floats only at the end, after the topology is
  * fixed, so the rounding can move points but not open the surface. */
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "geo/vecmath.h"
@@ -23,6 +22,7 @@
 #include "internal/csg_repair.h"
 #include "internal/error.h"
 #include "internal/growable.h"
+#include "internal/sort.h"
 #include "internal/union_find.h"
 
 /* Rounds of clean + split: each round settles the edges opened by the
@@ -138,8 +138,7 @@ static geo_status weld(soup *s, const double *corners, uint32_t n, uint32_t *ver
         e[i].id = i;
         parent[i] = i;
     }
-    if (n > 1) /* qsort takes no NULL, even for nothing */
-        qsort(e, n, sizeof *e, cmp_cell);
+    geo_sort(e, n, sizeof *e, cmp_cell);
     const double tol2 = s->tol * s->tol;
     for (size_t x = 0; x < n; x++) {
         const uint32_t i = e[x].id;
@@ -347,8 +346,7 @@ static geo_status split_tjunctions(soup *s, uint32_t *inserted)
             h[k++] = a < b ? (half_edge){a, b, 1} : (half_edge){b, a, -1};
         }
     }
-    if (ne > 1) /* qsort takes no NULL, even for nothing */
-        qsort(h, ne, sizeof *h, cmp_half);
+    geo_sort(h, ne, sizeof *h, cmp_half);
     /* the open pairs, compacted to the front of h (sorted) */
     for (size_t i = 0; i < ne;) {
         size_t j = i;
@@ -371,8 +369,7 @@ static geo_status split_tjunctions(soup *s, uint32_t *inserted)
         verts[nvx++] = (vx){s->pos[3 * (size_t)h[i].lo], h[i].lo};
         verts[nvx++] = (vx){s->pos[3 * (size_t)h[i].hi], h[i].hi};
     }
-    if (nvx > 1) /* qsort takes no NULL, even for nothing */
-        qsort(verts, nvx, sizeof *verts, cmp_vx);
+    geo_sort(verts, nvx, sizeof *verts, cmp_vx);
     {
         size_t u = 0;
         for (size_t i = 0; i < nvx; i++)
@@ -434,8 +431,7 @@ static geo_status split_tjunctions(soup *s, uint32_t *inserted)
             }
             if (st)
                 break;
-            if (nh > 1)
-                qsort(hits, nh, sizeof *hits, cmp_hit);
+            geo_sort(hits, nh, sizeof *hits, cmp_hit);
             for (size_t j = 0; j < nh; j++)
                 if (!vec_push(s->a, &idx, hits[j].id)) {
                     st = geo_fail_oom();
@@ -534,8 +530,7 @@ static geo_status cancel_opposite(soup *s)
     }
     for (uint32_t p = 0; p < np; p++)
         k[p] = make_key(s, p);
-    if (np > 1) /* qsort takes no NULL, even for nothing */
-        qsort(k, np, sizeof *k, cmp_key);
+    geo_sort(k, np, sizeof *k, cmp_key);
     bool any = false;
     for (uint32_t i = 0; i < np; i++) {
         if (drop[k[i].id])

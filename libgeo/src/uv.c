@@ -12,6 +12,7 @@
 #include "internal/enum_names.h"
 #include "internal/error.h"
 #include "internal/growable.h"
+#include "internal/sort.h"
 
 #ifdef GEO_HAVE_CGAL_UV
 #include "geo/cgal_uv.h"
@@ -410,8 +411,7 @@ static geo_status split_edges_on_axis(geo_mesh *m, const frame *fr, double eps, 
             splits[n].t = t;
             n++;
         }
-    if (n)
-        qsort(splits, n, sizeof *splits, compare_splits);
+    geo_sort(splits, n, sizeof *splits, compare_splits);
     size_t unique = 0;
     for (size_t i = 0; i < n; i++)
         if (unique == 0 || splits[unique - 1].edge != splits[i].edge)
