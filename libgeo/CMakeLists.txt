@@ -51,6 +51,7 @@ set(GEO_C_SOURCES
   src/patch_tessellate.c
   src/ply.c
   src/pn.c
+  src/polygon_crossings.c
   src/polygon_earcut.c
   src/polygon_json.c
   src/polygon_mesh.c

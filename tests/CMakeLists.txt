@@ -51,6 +51,7 @@ set(GEO_UNIT_TESTS
   test_polygon
   test_property
   test_render
+  test_ring_crossings
   test_shapes
   test_sort
   test_subdivide
@@ -67,14 +68,16 @@ foreach(name ${GEO_UNIT_TESTS})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "${GEO_TEST_ENV}" SKIP_RETURN_CODE 77 TIMEOUT 900)
 endforeach()
 
-# test_float_text, test_closest_point, test_growable and test_sort check
-# internal kernels (the float conversion, the closest point on a triangle,
-# the growable-array step, the sort wrapper): the tests that look inside the
+# test_float_text, test_closest_point, test_growable, test_sort and
+# test_ring_crossings check internal kernels (the float conversion, the
+# closest point on a triangle, the growable-array step, the sort wrapper,
+# the crossing-ring sweep): the tests that look inside the
 # library, through libgeo's geo_internal_test target.
 target_link_libraries(test_float_text PRIVATE geo_internal_test)
 target_link_libraries(test_closest_point PRIVATE geo_internal_test)
 target_link_libraries(test_growable PRIVATE geo_internal_test)
 target_link_libraries(test_sort PRIVATE geo_internal_test)
+target_link_libraries(test_ring_crossings PRIVATE geo_internal_test)
 
 # test_alloc_faults interposes the C library allocator (for this executable
 # only) to catch calls that bypass the geo_allocator; libgeo is linked

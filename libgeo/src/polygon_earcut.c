@@ -122,8 +122,11 @@ typedef struct ec_ctx {
     /* ear tests and diagonal tries so far, and the limit past which the
      * caller would rather use another method (0: none). Spirals and combs
      * have ears only at their tips, so every clip can cost a lap of the
-     * ring: the budget keeps such input from going quadratic. */
-    uint64_t work, budget;
+     * ring: the budget keeps such input from going quadratic. The points
+     * the ear tests look at count too (GEO_EARCUT_SCAN_FACTOR of them per
+     * unit of budget): on a star of random radii every ear's box holds a
+     * long run of the z-order, so few ear tests can cost O(n^2). */
+    uint64_t work, budget, scanned;
     bool exhausted;
     const geo_allocator *allocator;
     /* allocated sizes of the arrays that grow in pairs (one may grow
@@ -555,7 +558,7 @@ static size_t ec_z_lower_bound_back(const ec_zentry *zi, size_t at, int32_t z)
  * skips the cells between them, all outside the box. The skipping needs
  * codes that are plain 15-bit interleaves (every point in the grid, the
  * usual case: z_exact); otherwise the two-way walk goes on to the end. */
-static bool ec_is_ear_hashed(const ec_ctx *ctx, ec_node *ear)
+static bool ec_is_ear_hashed(ec_ctx *ctx, ec_node *ear)
 {
     const ec_node *a = ear->prev, *b = ear, *c = ear->next;
     double x0 = min3(a->x, b->x, c->x), y0 = min3(a->y, b->y, c->y);
@@ -579,6 +582,7 @@ static bool ec_is_ear_hashed(const ec_ctx *ctx, ec_node *ear)
     bool low_done = false, high_done = false;
     for (size_t k = slot; k-- > first;) {
         const ec_zentry *e = &zi[k];
+        ctx->scanned++;
         if (e->z < min_z) {
             if (e->live) {
                 low_done = true;
@@ -593,6 +597,7 @@ static bool ec_is_ear_hashed(const ec_ctx *ctx, ec_node *ear)
     }
     for (size_t k = slot + 1; k <= last; k++) {
         const ec_zentry *e = &zi[k];
+        ctx->scanned++;
         if (e->z > max_z) {
             if (e->live) {
                 high_done = true;
@@ -619,6 +624,7 @@ static bool ec_is_ear_hashed(const ec_ctx *ctx, ec_node *ear)
         if (r > 0)
             k = ec_z_lower_bound(zi, k, count, lo);
         for (; k < count && zi[k].z <= hi; k++) {
+            ctx->scanned++;
             if (k >= first && k <= last) {
                 if (high_done)
                     return true;
@@ -905,7 +911,7 @@ static void ec_run(ec_ctx *c, ec_node *first)
         ec_node *stop = ear;
         bool cured = false;
         while (ear->prev != ear->next && !c->failed) {
-            if (c->budget && ++c->work > c->budget) {
+            if (c->budget && (++c->work > c->budget || c->scanned / GEO_EARCUT_SCAN_FACTOR > c->budget)) {
                 c->exhausted = true;
                 break;
             }

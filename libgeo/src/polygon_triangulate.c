@@ -546,9 +546,14 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
     geo_ring_index ix;
     if (poly->ring_count == 0)
         return geo_polygon2d_triangulate_unchecked(poly, options, out, stats);
+    uint32_t problems = 0;
     if ((status = geo_ring_index_build(poly, a, &ix)))
         return status;
-    if (geo_ring_index_check(&ix) == 0) {
+    if ((status = geo_ring_index_check(&ix, &problems))) {
+        geo_ring_index_free(&ix);
+        return status;
+    }
+    if (problems == 0) {
         geo_ring_index_free(&ix);
         double checked = geo_cpu_seconds() - t0;
         status = geo_polygon2d_triangulate_unchecked(poly, options, out, stats);

@@ -1,15 +1,14 @@
 /* Checking the rings of a polygon with holes before it is triangulated:
- * rings that cross themselves or each other, holes outside the outline or
- * inside another hole, and the point-in-domain test that trims a
- * triangulation of such a polygon back to the outline minus its holes.
- * See internal/polygon.h.
+ * holes outside the outline or inside another hole, and the
+ * point-in-domain test that trims a triangulation of a polygon whose rings
+ * cross back to the outline minus its holes (the crossings themselves are
+ * found by polygon_crossings.c). See internal/polygon.h.
  *
  * Every decision is taken by an exact orientation test (a floating-point
  * filter, then an exact expansion sum as in Shewchuk's predicates), so a
  * near-tangent hole is never called crossing by rounding, nor the reverse.
- * Candidate pairs come from a uniform grid over the ring segments, so a
- * polygon whose segments are spread evenly costs O(n) pair tests instead
- * of the O(n^2) of trying every pair. */
+ * The rays of the point queries meet the segments through a uniform grid
+ * over them. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -106,16 +105,6 @@ static uint32_t cell_y(const geo_ring_index *ix, double y)
     return f >= ix->ny ? ix->ny - 1 : (uint32_t)f;
 }
 
-static const double *seg_a(const geo_ring_index *ix, uint32_t s)
-{
-    return ix->xy + 2 * (size_t)ix->seg_start[s];
-}
-
-static const double *seg_b(const geo_ring_index *ix, uint32_t s)
-{
-    return ix->xy + 2 * (size_t)ix->seg_end[s];
-}
-
 /* Calls visit(ctx, cell) for every cell segment s passes through: column
  * by column, the rows its y spans there (one more row on each side, so
  * that rounding in the interpolation never leaves out a cell it touches;
@@ -123,7 +112,7 @@ static const double *seg_b(const geo_ring_index *ix, uint32_t s)
  * whole bounding box would put it in (length / cell)^2 cells instead. */
 static void seg_cells(const geo_ring_index *ix, uint32_t s, void (*visit)(void *, size_t), void *ctx)
 {
-    const double *a = seg_a(ix, s), *b = seg_b(ix, s);
+    const double *a = geo_ring_seg_a(ix, s), *b = geo_ring_seg_b(ix, s);
     if (a[0] > b[0]) {
         const double *t = a;
         a = b, b = t;
@@ -282,135 +271,6 @@ oom:
     return geo_fail_oom();
 }
 
-/* ---- crossings ----------------------------------------------------------- */
-
-/* p strictly between a and b, given that it is on their line */
-static bool strictly_between(const double *a, const double *b, const double *p)
-{
-    if ((p[0] == a[0] && p[1] == a[1]) || (p[0] == b[0] && p[1] == b[1]))
-        return false;
-    return fmin(a[0], b[0]) <= p[0] && p[0] <= fmax(a[0], b[0]) && fmin(a[1], b[1]) <= p[1] &&
-           p[1] <= fmax(a[1], b[1]);
-}
-
-/* The ring point before point i that is not at its position (i itself
- * when the whole ring is one point). */
-static uint32_t prev_distinct(const geo_ring_index *ix, uint32_t ring, uint32_t i)
-{
-    uint32_t s = ix->ring_offsets[ring], e = ix->ring_offsets[ring + 1];
-    const double *p = ix->xy + 2 * (size_t)i;
-    uint32_t k = i;
-    for (uint32_t step = 0; step < e - s; step++) {
-        k = k > s ? k - 1 : e - 1;
-        const double *q = ix->xy + 2 * (size_t)k;
-        if (q[0] != p[0] || q[1] != p[1])
-            return k;
-    }
-    return i;
-}
-
-/* Whether segments s and t cross: their interiors meet at one point, or a
- * corner of one lies inside the other and its ring passes from one side
- * to the other there. Touching (a shared corner, a corner on an edge the
- * ring then leaves on the same side, edges along each other) is allowed:
- * earcut's inputs use it for holes touching the outline or each other. */
-static bool segments_cross(const geo_ring_index *ix, uint32_t s, uint32_t t)
-{
-    const double *p = seg_a(ix, s), *q = seg_b(ix, s), *r = seg_a(ix, t), *u = seg_b(ix, t);
-    int o1 = geo_orient2d_sign(p, q, r), o2 = geo_orient2d_sign(p, q, u);
-    int o3 = geo_orient2d_sign(r, u, p), o4 = geo_orient2d_sign(r, u, q);
-    if (o1 * o2 < 0 && o3 * o4 < 0)
-        return true;
-    /* the ring of t passes through segment s at t's first corner */
-    if (o1 == 0 && o2 != 0 && strictly_between(p, q, r)) {
-        uint32_t k = prev_distinct(ix, ix->seg_ring[t], ix->seg_start[t]);
-        if (geo_orient2d_sign(p, q, ix->xy + 2 * (size_t)k) * o2 < 0)
-            return true;
-    }
-    if (o3 == 0 && o4 != 0 && strictly_between(r, u, p)) {
-        uint32_t k = prev_distinct(ix, ix->seg_ring[s], ix->seg_start[s]);
-        if (geo_orient2d_sign(r, u, ix->xy + 2 * (size_t)k) * o4 < 0)
-            return true;
-    }
-    return false;
-}
-
-static uint32_t edge_of(const geo_ring_index *ix, uint32_t s)
-{
-    return ix->seg_start[s] - ix->ring_offsets[ix->seg_ring[s]];
-}
-
-static void note_crossing(geo_ring_index *ix, uint32_t s, uint32_t t)
-{
-    uint32_t rs = ix->seg_ring[s], rt = ix->seg_ring[t];
-    uint32_t es = edge_of(ix, s), et = edge_of(ix, t);
-    if (rs == rt) {
-        geo_ring_report *rep = &ix->rings[rs];
-        uint32_t e = es < et ? es : et, f = es < et ? et : es;
-        if (!rep->crosses_itself || e < rep->self_edge || (e == rep->self_edge && f < rep->self_other_edge)) {
-            rep->crosses_itself = true;
-            rep->self_edge = e;
-            rep->self_other_edge = f;
-        }
-        return;
-    }
-    /* told on the later ring, against the earliest ring it crosses */
-    if (rs < rt) {
-        uint32_t x = rs;
-        rs = rt, rt = x;
-        x = es;
-        es = et, et = x;
-    }
-    geo_ring_report *rep = &ix->rings[rs];
-    if (!rep->crosses_ring || rt < rep->cross_ring ||
-        (rt == rep->cross_ring && (es < rep->cross_edge || (es == rep->cross_edge && et < rep->cross_other_edge)))) {
-        rep->crosses_ring = true;
-        rep->cross_ring = rt;
-        rep->cross_edge = es;
-        rep->cross_other_edge = et;
-    }
-    ix->rings[rt].crossed = true;
-}
-
-typedef struct pair_ctx {
-    geo_ring_index *ix;
-    uint32_t s;
-} pair_ctx;
-
-/* Tests segment s against the later segments of one of its cells, each
- * pair once (stamp[t] = s + 1 once tested). */
-static void pair_visit(void *p, size_t cell)
-{
-    pair_ctx *c = p;
-    geo_ring_index *ix = c->ix;
-    uint32_t s = c->s;
-    const double *a = seg_a(ix, s), *b = seg_b(ix, s);
-    for (uint32_t k = ix->cell_start[cell]; k < ix->cell_start[cell + 1]; k++) {
-        uint32_t t = ix->cell_seg[k];
-        if (t <= s || ix->stamp[t] == s + 1)
-            continue;
-        ix->stamp[t] = s + 1;
-        const double *r = seg_a(ix, t), *u = seg_b(ix, t);
-        if (fmax(a[0], b[0]) < fmin(r[0], u[0]) || fmax(r[0], u[0]) < fmin(a[0], b[0]) ||
-            fmax(a[1], b[1]) < fmin(r[1], u[1]) || fmax(r[1], u[1]) < fmin(a[1], b[1]))
-            continue;
-        if (segments_cross(ix, s, t))
-            note_crossing(ix, s, t);
-    }
-}
-
-static void find_crossings(geo_ring_index *ix)
-{
-    pair_ctx c = {ix, 0};
-    for (uint32_t s = 0; s < ix->seg_count; s++) {
-        c.s = s;
-        seg_cells(ix, s, pair_visit, &c);
-    }
-    /* the stamps go back to the queries */
-    memset(ix->stamp, 0, ix->seg_bytes);
-    ix->query = 0;
-}
-
 /* ---- containment --------------------------------------------------------- */
 
 /* Toggles ix->parity[r] for every ring r whose boundary the ray from pt
@@ -436,7 +296,7 @@ static bool ray_parity(geo_ring_index *ix, const double *pt, uint32_t own)
             if (ix->stamp[s] == ix->query)
                 continue;
             ix->stamp[s] = ix->query;
-            const double *a = seg_a(ix, s), *b = seg_b(ix, s);
+            const double *a = geo_ring_seg_a(ix, s), *b = geo_ring_seg_b(ix, s);
             int o = geo_orient2d_sign(a, b, pt);
             if (o == 0 && ix->seg_ring[s] != own && fmin(a[0], b[0]) <= pt[0] && pt[0] <= fmax(a[0], b[0]) &&
                 fmin(a[1], b[1]) <= pt[1] && pt[1] <= fmax(a[1], b[1]))
@@ -503,9 +363,11 @@ static void find_containment(geo_ring_index *ix)
     clear_parity(ix);
 }
 
-uint32_t geo_ring_index_check(geo_ring_index *ix)
+geo_status geo_ring_index_check(geo_ring_index *ix, uint32_t *problem_count)
 {
-    find_crossings(ix);
+    geo_status status = geo_ring_index_find_crossings(ix);
+    if (status)
+        return status;
     find_containment(ix);
     uint32_t problems = 0;
     for (uint32_t r = 0; r < ix->ring_count; r++) {
@@ -514,7 +376,8 @@ uint32_t geo_ring_index_check(geo_ring_index *ix)
         ix->any_crossing |= rep->crosses_itself || rep->crosses_ring;
     }
     ix->problem_count = problems;
-    return problems;
+    *problem_count = problems;
+    return GEO_OK;
 }
 
 static void ring_name(char *buf, size_t size, uint32_t r)
@@ -598,7 +461,7 @@ int geo_ring_index_triangle_place(geo_ring_index *ix, const double *a, const dou
                 if (ix->stamp[s] == ix->query)
                     continue;
                 ix->stamp[s] = ix->query;
-                const double *p = seg_a(ix, s), *q = seg_b(ix, s);
+                const double *p = geo_ring_seg_a(ix, s), *q = geo_ring_seg_b(ix, s);
                 /* p strictly inside */
                 int o0 = geo_orient2d_sign(a, b, p) * turn, o1 = geo_orient2d_sign(b, c, p) * turn,
                     o2 = geo_orient2d_sign(c, a, p) * turn;

@@ -57,6 +57,8 @@ geo_status geo_earcut_triangulate(const geo_polygon2d *poly, const geo_allocator
 /* The ear-test budget geo_polygon2d_triangulate gives ear clipping before
  * it falls back to CDT: ordinary polygons use a few tests per corner. */
 #define GEO_EARCUT_BUDGET(points) (64 * (uint64_t)(points) + 100000)
+/* Points looked at by the ear tests, per unit of that budget. */
+#define GEO_EARCUT_SCAN_FACTOR 16
 
 /* ---- the book's convex fan and vector method, §4.13 (polygon_vector.c) --- */
 
@@ -122,12 +124,26 @@ typedef struct geo_ring_index {
     size_t seg_bytes, cell_bytes, entry_bytes, ring_bytes, parity_bytes;
 } geo_ring_index;
 
+static inline const double *geo_ring_seg_a(const geo_ring_index *ix, uint32_t s)
+{
+    return ix->xy + 2 * (size_t)ix->seg_start[s];
+}
+
+static inline const double *geo_ring_seg_b(const geo_ring_index *ix, uint32_t s)
+{
+    return ix->xy + 2 * (size_t)ix->seg_end[s];
+}
+
 geo_status geo_ring_index_build(const geo_polygon2d *poly, const geo_allocator *a, geo_ring_index *ix);
 void geo_ring_index_free(geo_ring_index *ix);
-/* Finds crossings (grid pairs, exact predicates) and, for the rings that
- * cross nothing, where each lies (one corner against the other rings);
- * returns the number of problems, each one of the messages below. */
-uint32_t geo_ring_index_check(geo_ring_index *ix);
+/* Finds crossings (polygon_crossings.c: a sweep, exact predicates; one
+ * told per ring) and, for the rings that cross nothing, where each lies
+ * (one corner against the other rings); *problem_count is the number of
+ * problems, each one of the messages below. */
+geo_status geo_ring_index_check(geo_ring_index *ix, uint32_t *problem_count);
+/* The crossing part of geo_ring_index_check: sets the crossing fields of
+ * ix->rings. */
+geo_status geo_ring_index_find_crossings(geo_ring_index *ix);
 /* Writes up to max messages ("ring 2 (hole 1) lies outside the outline");
  * returns how many problems there are. */
 uint32_t geo_ring_index_messages(const geo_ring_index *ix, char (*messages)[GEO_TRIANGULATE_WARNING_SIZE],
