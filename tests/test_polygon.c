@@ -1004,21 +1004,23 @@ static void test_ring_problems_many_holes(void **state)
     free(off);
 }
 
-/* The checks are near-linear: a 400k-corner ring (a star with random
- * radii in [0.999, 1], so simple) is checked and ear-clipped in about a
- * second, where trying every pair of its edges (8e10 tests) would take
- * minutes. (The grid's weak case is many long edges close together: radii
- * in [0.5, 1] put ~100 edges in each cell of the annulus.) */
-static void test_ring_check_near_linear(void **state)
+/* The checks are near-linear: 400k-corner rings are checked and
+ * triangulated in a few seconds, where trying every pair of their edges
+ * (8e10 tests) would take minutes: a star with random radii in [0.05, 1]
+ * (simple, but its long edges lie packed close together, which defeats a
+ * grid), and a bow-tie of two half-disks (one crossing; its triangles are
+ * trimmed to the domain). Ear clipping alone, with no CDT to fall back
+ * on, is itself quadratic on the wide star and slow on the big bow-tie:
+ * without CGAL the star's radii are in [0.999, 1] and the bow-tie has 20k
+ * corners. */
+/* CPU seconds to check and triangulate an n-corner star with random radii
+ * in [1 - spread, 1] (into xy, room for n points). */
+static double star_seconds(double *xy, uint32_t n, double spread)
 {
-    (void)state;
-    const uint32_t n = 400000;
-    double *xy = malloc((size_t)n * 2 * sizeof *xy);
-    assert_non_null(xy);
     uint32_t seed = 99;
     for (uint32_t i = 0; i < n; i++) {
         seed = seed * 1664525u + 1013904223u;
-        double r = 0.999 + (seed >> 8) / 16777216000.0, a = 2 * M_PI * i / n;
+        double r = 1 - spread * ((seed >> 8) / 16777216.0), a = 2 * M_PI * i / n;
         xy[2 * i] = r * cos(a);
         xy[2 * i + 1] = r * sin(a);
     }
@@ -1032,26 +1034,63 @@ static void test_ring_check_near_linear(void **state)
     assert_int_equal(st.warning_count, 0);
     assert_true(st.deviation < 1e-9);
     geo_triangulation_free(&t);
+    return seconds;
+}
+
+static void test_ring_check_near_linear(void **state)
+{
+    (void)state;
+    const uint32_t n = 400000;
+#ifdef GEO_HAVE_CGAL
+    const double spread = 0.95;
+    const uint32_t bowtie_max = n;
+#else
+    const double spread = 0.001;
+    const uint32_t bowtie_max = 20000;
+#endif
+    double *xy = malloc((size_t)n * 2 * sizeof *xy);
+    assert_non_null(xy);
+    /* 8 times the corners: near-linear takes about 9 times as long,
+     * quadratic 64 times (the smaller one timed twice, for the noise) */
+    double small = fmin(star_seconds(xy, n / 8, spread), star_seconds(xy, n / 8, spread));
+    double big = star_seconds(xy, n, spread);
+    if (big > 1 && big > 24 * small)
+        fail_msg("star: %.2f s of CPU at %u corners, %.2f s at %u", big, n, small, n / 8);
     const char *sanitized = getenv("GEO_TEST_SANITIZE");
-    double limit = sanitized && strcmp(sanitized, "1") == 0 ? 30.0 : 6.0;
-    if (seconds >= limit)
-        fail_msg("400k-corner star: %.2f s of CPU, limit %.0f s", seconds, limit);
-    /* a bow-tie: one crossing, found (at 20k corners: trimming a crossing
-     * polygon's triangles to its domain is not near-linear yet) */
-    const uint32_t nb = 20000;
-    for (uint32_t i = 0; i < nb; i++) {
-        double a = 2 * M_PI * i / nb;
-        xy[2 * i] = cos(a) + (i < nb / 2 ? -3 : 0);
-        xy[2 * i + 1] = sin(a);
+    double limit = sanitized && strcmp(sanitized, "1") == 0 ? 60.0 : 15.0;
+    uint32_t off[2] = {0, n};
+    geo_polygon2d p = {xy, off, 1};
+    geo_triangulation t;
+    geo_triangulate_stats st;
+    double t0, seconds;
+    /* the bow-tie, whose domain is its two lobes: checked triangle by
+     * triangle against the rings at 20k corners (that check is quadratic),
+     * timed and its area checked at 400k */
+    for (uint32_t nb = 20000; nb <= bowtie_max; nb *= 20) {
+        for (uint32_t i = 0; i < nb; i++) {
+            double a = 2 * M_PI * i / nb;
+            xy[2 * i] = cos(a) + (i < nb / 2 ? -3 : 0);
+            xy[2 * i + 1] = sin(a);
+        }
+        for (uint32_t i = 0; i < nb / 2; i++)
+            xy[2 * i] = -xy[2 * i] - 3;
+        off[1] = nb;
+        t0 = geo_cpu_seconds();
+        assert_geo_ok(geo_polygon2d_triangulate(&p, NULL, &t, &st));
+        seconds = geo_cpu_seconds() - t0;
+        if (seconds >= limit)
+            fail_msg("%u-corner bow-tie: %.2f s of CPU, limit %.0f s", nb, seconds, limit);
+        assert_true(st.warning_count >= 1);
+        assert_non_null(strstr(st.warnings[0], "ring 0 (the outline) crosses itself"));
+        if (nb == 20000)
+            assert_true(covered_in_domain(&p, &t) || t.triangle_count == 0);
+#ifdef GEO_HAVE_CGAL
+        double lobes = fabs(shoelace(xy, nb / 2)) + fabs(shoelace(xy + nb, nb / 2));
+        if (fabs(st.area_after - lobes) > 1e-9 * lobes)
+            fail_msg("%u-corner bow-tie: area %.12g, its lobes %.12g", nb, st.area_after, lobes);
+#endif
+        geo_triangulation_free(&t);
     }
-    for (uint32_t i = 0; i < nb / 2; i++)
-        xy[2 * i] = -xy[2 * i] - 3;
-    off[1] = nb;
-    assert_geo_ok(geo_polygon2d_triangulate(&p, NULL, &t, &st));
-    assert_true(st.warning_count >= 1);
-    assert_non_null(strstr(st.warnings[0], "ring 0 (the outline) crosses itself"));
-    assert_true(covered_in_domain(&p, &t) || t.triangle_count == 0);
-    geo_triangulation_free(&t);
     free(xy);
 }
 

@@ -13,6 +13,8 @@
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Spatial_sort_traits_adapter_2.h>
+#include <CGAL/spatial_sort.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 #include <CGAL/Surface_mesh.h>
@@ -54,6 +56,9 @@ typedef CGAL::Triangulation_data_structure_2<Vb, Fb> Tds;
 // Exact_predicates_tag: crossing constraints (invalid polygons) get an
 // intersection vertex instead of an exception.
 typedef CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predicates_tag> CDT;
+
+// Crossing points the CDT may add beyond one per corner.
+constexpr int CDT_EXTRA_CROSSINGS = 1 << 20;
 
 // How many ring segments run along each constrained edge: rings that share
 // an edge (a hole on the outline, two holes side by side) put two there.
@@ -204,11 +209,24 @@ extern "C" geo_status geo_cgal_cdt(const double *xy, const uint32_t *ring_offset
         CDT cdt;
         uint32_t total = ring_count ? ring_offsets[ring_count] : 0;
         std::vector<CDT::Vertex_handle> handles(total);
-        CDT::Face_handle hint;
+        // Points inserted in CGAL's spatial order (a Hilbert curve over a
+        // shuffle, "biased randomized insertion order", from a fixed seed so
+        // the same input gives the same triangulation): in ring order, points
+        // along a long straight edge make each insertion flip O(n) edges.
+        std::vector<K::Point_2> points(total);
+        std::vector<std::ptrdiff_t> order(total);
         for (uint32_t i = 0; i < total; i++) {
-            CDT::Vertex_handle v = cdt.insert(K::Point_2(xy[2 * i], xy[2 * i + 1]), hint);
-            if (v->info().index == UINT32_MAX)
-                v->info().index = i;
+            points[i] = K::Point_2(xy[2 * i], xy[2 * i + 1]);
+            order[i] = i;
+        }
+        if (total)
+            CGAL::spatial_sort(order.begin(), order.end(),
+                               CGAL::Spatial_sort_traits_adapter_2<K, K::Point_2 *>(points.data()));
+        CDT::Face_handle hint;
+        for (std::ptrdiff_t i : order) {
+            CDT::Vertex_handle v = cdt.insert(points[i], hint);
+            if (v->info().index == UINT32_MAX || (uint32_t)i < v->info().index)
+                v->info().index = (uint32_t)i; // a repeated point keeps its first index
             handles[i] = v;
             if (cdt.dimension() == 2)
                 hint = v->face();
@@ -221,12 +239,23 @@ extern "C" geo_status geo_cgal_cdt(const double *xy, const uint32_t *ring_offset
         const bool flat = cdt.dimension() < 2;
         if (flat)
             ring_count = 0;
+        // Every crossing of two ring segments adds a point; a polygon of
+        // random points crosses itself ~n^2/10 times, so past a number of
+        // crossings linear in the corners the polygon is refused instead
+        // of taking quadratic time and memory.
+        const size_t crossing_limit = (size_t)total + CDT_EXTRA_CROSSINGS;
+        const size_t vertex_limit = cdt.number_of_vertices() + crossing_limit;
         for (uint32_t r = 0; r < ring_count; r++) {
             uint32_t s = ring_offsets[r], e = ring_offsets[r + 1];
             for (uint32_t i = s; i < e; i++) {
                 uint32_t j = i + 1 < e ? i + 1 : s;
                 if (handles[i] != handles[j])
                     cdt.insert_constraint(handles[i], handles[j]);
+                if (cdt.number_of_vertices() > vertex_limit)
+                    return geo_fail(GEO_ERR_INVALID_DATA,
+                                    "polygon: its rings cross in more than %zu places (as many as its %u corners "
+                                    "plus %d), too many to triangulate; ring %u crosses at edge %u",
+                                    crossing_limit, total, CDT_EXTRA_CROSSINGS, r, i - s);
             }
         }
         uint32_t next_index = total;

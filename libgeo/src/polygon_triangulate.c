@@ -575,16 +575,22 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
         geo_ring_index_free(&ix);
         return status;
     }
-    /* Crossing rings: CDT, which puts a point at every crossing, trimmed
-     * to the domain; ear clipping (also for the fan and the vector method,
-     * which need a simple ring) kept where none of its triangles reaches
-     * across a ring, else CDT where CGAL is built in, else its triangles
-     * whose centroid is in the domain (those across a ring counted in a
-     * warning). */
+    /* Crossing rings: CDT where CGAL is built in, which puts a point at
+     * every crossing and keeps the faces inside an odd number of rings;
+     * with holes, trimmed to the outline minus the holes (a point inside
+     * two holes, or inside a hole outside the outline, is out). Without
+     * CGAL, ear clipping (also for the fan and the vector method, which
+     * need a simple ring), its triangles kept where their centroid is in
+     * the domain, those reaching across a ring counted in a warning. */
     geo_triangulate_options o = *options;
     o.strict = false;
-    if (ix.any_crossing && o.method != GEO_TRIANGULATE_CDT)
+#ifdef GEO_HAVE_CGAL
+    if (ix.any_crossing)
+        o.method = GEO_TRIANGULATE_CDT;
+#else
+    if (ix.any_crossing)
         o.method = GEO_TRIANGULATE_EAR;
+#endif
     geo_triangulation t;
     uint8_t *keep = NULL;
     size_t keep_bytes = 0;
@@ -592,21 +598,10 @@ geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triang
     status = geo_polygon2d_triangulate_unchecked(&k.poly, &o, &t, stats);
     if (!status && empty)
         t.triangle_count = 0;
-    if (!status && ix.any_crossing) {
+    if (!status && ix.any_crossing && (o.method != GEO_TRIANGULATE_CDT || k.poly.ring_count > 1)) {
         keep = choose_triangles(&ix, &t, o.method != GEO_TRIANGULATE_CDT, a, &keep_bytes, &straddling);
         if (!keep)
             status = geo_fail_oom();
-#ifdef GEO_HAVE_CGAL
-        if (!status && straddling) {
-            geo_triangulation_free(&t);
-            geo_free(a, keep, keep_bytes);
-            keep = NULL;
-            o.method = GEO_TRIANGULATE_CDT;
-            status = geo_polygon2d_triangulate_unchecked(&k.poly, &o, &t, stats);
-            if (!status && !(keep = choose_triangles(&ix, &t, false, a, &keep_bytes, &straddling)))
-                status = geo_fail_oom();
-        }
-#endif
     }
     if (!status) {
         status = renumber(poly, &k, keep, a, &t, out);
