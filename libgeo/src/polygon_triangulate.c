@@ -258,18 +258,34 @@ static int tiles_ring(const geo_allocator *a, const double *xy, const uint32_t *
 }
 
 /* The triangulation proper, without the ring checks (see internal/polygon.h). */
+/* What both entry points do first: the defaults for NULL options, an
+ * empty result on the caller's allocator, and the checks of the polygon
+ * itself and of its method. */
+static geo_status begin_triangulation(const geo_polygon2d *poly, const geo_triangulate_options **options,
+                                      geo_triangulate_options *defaults, geo_triangulation *out)
+{
+    if (!*options) {
+        *defaults = geo_triangulate_options_default();
+        *options = defaults;
+    }
+    memset(out, 0, sizeof *out);
+    out->allocator = (*options)->allocator;
+    geo_status status = check_polygon(poly);
+    geo_triangulate_method method = (*options)->method;
+    if (!status && poly->ring_count > 1 && (method == GEO_TRIANGULATE_FAN || method == GEO_TRIANGULATE_VECTOR))
+        status = geo_fail(GEO_ERR_UNSUPPORTED, "the %s method takes no holes (use ear or cdt)",
+                          geo_triangulate_method_name(method));
+    return status;
+}
+
 geo_status geo_polygon2d_triangulate_unchecked(const geo_polygon2d *poly, const geo_triangulate_options *options,
                                                geo_triangulation *out, geo_triangulate_stats *stats)
 {
-    geo_triangulate_options defaults = geo_triangulate_options_default();
-    if (!options)
-        options = &defaults;
-    memset(out, 0, sizeof *out);
-    const geo_allocator *a = options->allocator;
-    out->allocator = a;
-    geo_status status = check_polygon(poly);
+    geo_triangulate_options defaults;
+    geo_status status = begin_triangulation(poly, &options, &defaults, out);
     if (status)
         return status;
+    const geo_allocator *a = options->allocator;
     double t0 = geo_cpu_seconds();
     uint32_t total = poly->ring_count ? poly->ring_offsets[poly->ring_count] : 0;
     uint64_t steiner = 0;
@@ -282,9 +298,6 @@ geo_status geo_polygon2d_triangulate_unchecked(const geo_polygon2d *poly, const 
         if (status)
             return status;
     } else if (options->method == GEO_TRIANGULATE_FAN || options->method == GEO_TRIANGULATE_VECTOR) {
-        if (poly->ring_count > 1)
-            return geo_fail(GEO_ERR_UNSUPPORTED, "the %s method takes no holes (use ear or cdt)",
-                            geo_triangulate_method_name(options->method));
         uint32_t n = poly->ring_offsets[1];
         /* drop a closing duplicate and consecutive duplicates */
         const size_t ring_bytes = (size_t)n * sizeof(uint32_t);
@@ -529,19 +542,11 @@ static uint8_t *choose_triangles(geo_ring_index *ix, const geo_triangulation *t,
 geo_status geo_polygon2d_triangulate(const geo_polygon2d *poly, const geo_triangulate_options *options,
                                      geo_triangulation *out, geo_triangulate_stats *stats)
 {
-    geo_triangulate_options defaults = geo_triangulate_options_default();
-    if (!options)
-        options = &defaults;
-    memset(out, 0, sizeof *out);
-    const geo_allocator *a = options->allocator;
-    out->allocator = a;
-    geo_status status = check_polygon(poly);
+    geo_triangulate_options defaults;
+    geo_status status = begin_triangulation(poly, &options, &defaults, out);
     if (status)
         return status;
-    if (poly->ring_count > 1 &&
-        (options->method == GEO_TRIANGULATE_FAN || options->method == GEO_TRIANGULATE_VECTOR))
-        return geo_fail(GEO_ERR_UNSUPPORTED, "the %s method takes no holes (use ear or cdt)",
-                        geo_triangulate_method_name(options->method));
+    const geo_allocator *a = options->allocator;
     double t0 = geo_cpu_seconds();
     geo_ring_index ix;
     if (poly->ring_count == 0)
