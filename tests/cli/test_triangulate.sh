@@ -235,6 +235,17 @@ for k in 5 10 17 50; do
     check "star $k vector: $boundary boundary edges = $((2 * k))" [ "$boundary" = $((2 * k)) ]
 done
 
+# a polygon of 20k random points crosses itself ~4e7 times: refused at once
+# (CDT would need a point at each crossing), not minutes and gigabytes
+if [ $cdt_ok = 1 ]; then
+    awk 'BEGIN { srand(1); printf "[["; for (i = 0; i < 20000; i++) printf "%s[%.6f,%.6f]", i ? "," : "", rand(), rand(); print "]]" }' \
+        > "$tmp/random.json"
+    timeout 60 "$GEO" triangulate "$tmp/random.json" -o "$tmp/random.obj" 2> "$tmp/random.err"
+    check "random polygon: exit 1" [ $? = 1 ]
+    check "random polygon: says why" grep -q "too many to triangulate; ring 0 crosses at edge" "$tmp/random.err"
+    check "random polygon: no output" [ ! -e "$tmp/random.obj" ]
+fi
+
 if [ $failures -ne 0 ]; then
     echo "$failures checks failed"
     exit 1
