@@ -95,7 +95,7 @@ typedef struct cli_io {
 #define CLI_LONGOPT_OLD_FORMAT {"format", required_argument, 0, 'f'}
 
 /* The --help lines, the same words in every command (and in `geo --help`). */
-#define CLI_HELP_FROM "  --from FMT         input format obj|off|ply|stl|drc; default from the extension\n"
+#define CLI_HELP_FROM "  --from FMT         input format obj|off|ply|stl|drc|gltf|glb; default from the extension\n"
 #define CLI_HELP_TO "  --to FMT           output format obj|off|ply|stl|drc; default from the extension\n"
 #define CLI_HELP_OUTPUT "  -o, --output OUT   output mesh ('-' for stdout, with --to)\n"
 #define CLI_HELP_JSON "  --json             statistics as JSON on stdout\n"

@@ -59,11 +59,27 @@ set(GEO_C_SOURCES
   src/polygon_validate.c
   src/polygon_vector.c
   src/raster.c
+  src/scene.c
+  src/scene_flatten.c
   src/shapes.c
   src/stl.c
   src/subdivide.c
   src/terrain.c
   src/uv.c)
+# The glTF reader, built when jansson is found (backends.cmake); listed
+# here like every source, so a missing file still stops the configure.
+set(GEO_GLTF_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_accessor.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_buffers.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_json.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_material.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_mesh.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_read.c)
+foreach(f ${GEO_GLTF_SOURCES})
+  if(NOT EXISTS ${f})
+    message(FATAL_ERROR "libgeo/CMakeLists.txt lists ${f}, which does not exist")
+  endif()
+endforeach()
 set(GEO_PRIVATE_LIBS m)   # plain library names, so the exported targets stay relocatable
 set(GEO_PRIVATE_DEFINES)
 set(GEO_PRIVATE_INCLUDES)
@@ -120,7 +136,7 @@ target_compile_definitions(geo_objects PRIVATE ${GEO_PRIVATE_DEFINES})
 # algorithm targets many times over and the shim build too; the shims still
 # run under ASan + UBSan.
 if(GEO_FUZZ)
-  set_property(SOURCE ${GEO_C_SOURCES} APPEND PROPERTY COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+  set_property(SOURCE ${GEO_C_SOURCES} ${GEO_GLTF_SOURCES} APPEND PROPERTY COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
 endif()
 
 # The seeded generators again, compiled at -O0, for the determinism test

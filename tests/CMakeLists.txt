@@ -39,6 +39,7 @@ set(GEO_UNIT_TESTS
   test_formats
   test_fractal
   test_fuzz_regressions
+  test_gltf
   test_io_assimp
   test_lod
   test_lod_peer
@@ -70,6 +71,9 @@ endforeach()
 # the library, through libgeo's geo_internal_test target.
 target_link_libraries(test_float_text PRIVATE geo_internal_test)
 target_link_libraries(test_closest_point PRIVATE geo_internal_test)
+# test_gltf checks the accessor decoder inside the glTF reader, whose
+# header includes jansson's.
+target_link_libraries(test_gltf PRIVATE geo_internal_test)
 
 # test_alloc_faults interposes the C library allocator (for this executable
 # only) to catch calls that bypass the geo_allocator; libgeo is linked

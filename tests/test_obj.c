@@ -1038,7 +1038,7 @@ static void test_writer(void **state)
 static void test_format_names(void **state)
 {
     (void)state;
-    for (int f = GEO_FORMAT_OBJ; f <= GEO_FORMAT_DRC; f++) {
+    for (int f = GEO_FORMAT_OBJ; f <= GEO_FORMAT_GLB; f++) {
         geo_format back = GEO_FORMAT_AUTO;
         assert_int_equal(geo_format_from_name(geo_format_name((geo_format)f), &back), GEO_OK);
         assert_int_equal(back, f);
@@ -1046,9 +1046,9 @@ static void test_format_names(void **state)
     geo_format f = GEO_FORMAT_AUTO;
     assert_int_equal(geo_format_from_name("PLY", &f), GEO_OK);
     assert_int_equal(f, GEO_FORMAT_PLY);
-    assert_int_equal(geo_format_from_name("gltf", &f), GEO_ERR_INVALID_ARGUMENT);
+    assert_int_equal(geo_format_from_name("fbx", &f), GEO_ERR_INVALID_ARGUMENT);
     assert_int_equal(f, GEO_FORMAT_PLY);
-    assert_string_equal(geo_last_error(), "unknown format 'gltf' (expected obj, off, ply, stl or drc)");
+    assert_string_equal(geo_last_error(), "unknown format 'fbx' (expected obj, off, ply, stl, drc, gltf or glb)");
     assert_string_equal(geo_format_name(GEO_FORMAT_AUTO), "auto");
     assert_int_equal(geo_format_from_path("a/b.Off"), GEO_FORMAT_OFF);
     assert_int_equal(geo_format_from_path("a.d/b"), GEO_FORMAT_AUTO);

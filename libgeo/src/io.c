@@ -11,10 +11,11 @@
 #include "internal/enum_names.h"
 #include "internal/error.h"
 #include "internal/formats.h"
+#include "internal/gltf_io.h"
 #include "internal/output.h"
 
 /* Indexed by geo_format from GEO_FORMAT_OBJ on (AUTO is no format's name). */
-static const char *const format_names[] = {"obj", "off", "ply", "stl", "drc"};
+static const char *const format_names[] = {"obj", "off", "ply", "stl", "drc", "gltf", "glb"};
 
 /* Case-insensitive, as extensions are; GEO_FORMAT_AUTO when unknown. */
 static geo_format lookup_format(const char *name)
@@ -71,7 +72,8 @@ static geo_status resolve_format(geo_format requested, const char *name, geo_for
 {
     geo_format f = requested ? requested : geo_format_from_path(name);
     if (f == GEO_FORMAT_AUTO)
-        return geo_fail(GEO_ERR_UNSUPPORTED, "%s: unknown file format (use .obj, .off, .ply or .stl)", name);
+        return geo_fail(GEO_ERR_UNSUPPORTED,
+                        "%s: unknown file format (use .obj, .off, .ply, .stl, .drc, .gltf or .glb)", name);
 #ifndef GEO_HAVE_DRACO
     if (f == GEO_FORMAT_DRC)
         return geo_fail(GEO_ERR_UNSUPPORTED, "%s: Draco support is not built in", name);
@@ -108,6 +110,8 @@ static geo_status read_stream(FILE *in, const char *name, const geo_read_options
 #ifdef GEO_HAVE_DRACO
     case GEO_FORMAT_DRC: s = geo_drc_read_stream(in, name, options, mesh, stats); break;
 #endif
+    case GEO_FORMAT_GLTF:
+    case GEO_FORMAT_GLB: s = geo_gltf_read_stream(in, name, options, mesh, stats); break;
     default: s = geo_fail(GEO_ERR_UNSUPPORTED, "%s: unsupported format", name); break;
     }
     if (s) {
@@ -181,6 +185,8 @@ geo_status geo_mesh_write(const char *path, const geo_mesh *mesh, const geo_writ
     geo_status s = resolve_format(options->format, path, &format);
     if (s)
         return s;
+    if (format == GEO_FORMAT_GLTF || format == GEO_FORMAT_GLB)
+        return geo_fail(GEO_ERR_UNSUPPORTED, "%s: writing glTF is not supported yet (it is read only)", path);
     s = geo_mesh_check(mesh);
     if (s)
         return s;

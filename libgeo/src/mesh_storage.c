@@ -463,7 +463,7 @@ geo_status geo_mesh_add_material(geo_mesh *m, const geo_material *src, uint32_t 
     return GEO_OK;
 }
 
-static geo_status enable_face_materials(geo_mesh *m)
+geo_status geo_mesh_enable_face_materials(geo_mesh *m)
 {
     if (m->face_materials)
         return GEO_OK;
@@ -500,7 +500,7 @@ geo_status geo_mesh_append(geo_mesh *dst, const geo_mesh *src)
     if (!s)
         s = grow(dst->allocator, (void **)&dst->indices, &dst->index_capacity, ni, 4);
     if (!s && src->face_materials)
-        s = enable_face_materials(dst);
+        s = geo_mesh_enable_face_materials(dst);
     if (!s && src->face_smoothing && !dst->face_smoothing) {
         dst->face_smoothing = geo_alloc(dst->allocator, (size_t)dst->face_capacity * 4);
         if (!dst->face_smoothing)

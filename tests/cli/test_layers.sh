@@ -21,6 +21,7 @@ HEADER_MODULE = {
     "union_find": "core", "hash_table": "core", "forward_difference": "core", "memory_limit": "core",
     "mesh": "mesh", "mesh_topology": "mesh", "mesh_build": "mesh", "mesh_storage": "mesh", "raster": "raster",
     "io": "io", "formats": "io", "output": "io", "format_io": "io", "obj_text": "io", "draco_io": "io", "draco": "io", "obj": "io", "mtl": "io",
+    "scene": "io", "gltf": "io", "gltf_io": "io",
     "csg_repair": "bsp",
     "lod_peer": "lod", "lod_state": "lod", "lod_options": "lod", "topology": "lod",
     "cgal": "backends", "cgal_uv": "backends", "opensubdiv": "backends",
@@ -44,7 +45,7 @@ def source_module(rel):
         return "io"
     if stem.startswith("mesh_") and stem != "mesh_order":
         return "mesh"
-    if stem in ("obj", "off", "ply", "stl", "io", "draco") or stem.startswith(("obj_", "mtl")):
+    if stem in ("obj", "off", "ply", "stl", "io", "draco") or stem.startswith(("obj_", "mtl", "gltf", "scene")):
         return "io"
     if stem.startswith("patch"):
         return "patch"

@@ -81,5 +81,11 @@ int main(void)
     options.target_triangles = 2;
     failed |= report("OPENMESH", geo_lod_peer_simplify(mesh, GEO_LOD_BACKEND_OPENMESH, &options, NULL));
     geo_mesh_destroy(mesh);
+
+    /* geo/scene.h: the glTF reader */
+    static const char gltf[] = "{\"asset\":{\"version\":\"2.0\"}}";
+    geo_scene *scene = NULL;
+    failed |= report("GLTF", geo_scene_read_memory(gltf, sizeof gltf - 1, "empty.gltf", NULL, &scene, NULL));
+    geo_scene_destroy(scene);
     return failed;
 }

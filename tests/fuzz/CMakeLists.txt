@@ -11,6 +11,8 @@
 set(GEO_FUZZ_PARSERS
     fuzz_bpt
     fuzz_drc
+    fuzz_glb
+    fuzz_gltf
     fuzz_mtl
     fuzz_obj
     fuzz_off

@@ -8,6 +8,7 @@
 #include "geo/vecmath.h"
 #include "geo/mesh.h"
 #include "geo/io.h"
+#include "geo/scene.h"
 #include "geo/uv.h"
 #include "geo/draco.h"
 #include "geo/shapes.h"

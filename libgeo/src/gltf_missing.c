@@ -1,0 +1,36 @@
+/* Without jansson (GEO_WITH_GLTF off or libjansson-dev missing) the glTF
+ * reader is not built: every entry point says so. */
+#include <stdio.h>
+
+#include "geo/scene.h"
+#include "internal/error.h"
+#include "internal/gltf_io.h"
+
+static geo_status missing(const char *name)
+{
+    return geo_fail(GEO_ERR_UNSUPPORTED, "%s: glTF support is not built in (GEO_WITH_GLTF=ON and libjansson-dev)",
+                    name ? name : "<memory>");
+}
+
+geo_status geo_scene_read(const char *path, const geo_read_options *options, geo_scene **out,
+                          geo_read_stats *stats)
+{
+    (void)options, (void)stats;
+    *out = NULL;
+    return missing(path);
+}
+
+geo_status geo_scene_read_memory(const void *data, size_t size, const char *name, const geo_read_options *options,
+                                 geo_scene **out, geo_read_stats *stats)
+{
+    (void)data, (void)size, (void)options, (void)stats;
+    *out = NULL;
+    return missing(name);
+}
+
+geo_status geo_gltf_read_stream(FILE *in, const char *name, const geo_read_options *options, geo_mesh *mesh,
+                                geo_read_stats *stats)
+{
+    (void)in, (void)options, (void)mesh, (void)stats;
+    return missing(name);
+}
