@@ -139,6 +139,7 @@ set(GEO_CLI_TESTS
   test_demo
   test_faults
   test_formats
+  test_gltf
   test_help
   test_identity
   test_install

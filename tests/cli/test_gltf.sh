@@ -1,0 +1,81 @@
+#!/bin/bash
+# glTF input through the CLI: every file of assimp's glTF2 samples gives exit 0
+# or the exit code of its error (1 bad data, 3 a missing .bin, 4 an extension
+# not supported), never a crash; `geo info` lists the scene (text and --json);
+# the flattened scene converts to the other formats; writing glTF is refused.
+set -u
+: "${GEO:?GEO must point at the geo binary}"
+tmp="${GEO_TEST_TMP:-/tmp}/cli_gltf"
+rm -rf "$tmp" && mkdir -p "$tmp" || exit 1
+fail() { echo "FAIL: $*" >&2; exit 1; }
+models="${ASSIMP_MODELS:-/usr/share/assimp/models}/glTF2"
+
+printf '{"asset":{"version":"2.0"}}' > "$tmp/empty.gltf"
+"$GEO" info "$tmp/empty.gltf" > /dev/null 2> "$tmp/err"
+rc=$?
+if [ $rc -eq 4 ] && grep -q GEO_WITH_GLTF "$tmp/err"; then
+    echo "glTF not built in: reading reports unsupported (exit 4)"
+    exit 0
+fi
+[ $rc -eq 0 ] || fail "empty glTF: exit $rc: $(cat "$tmp/err")"
+
+: > "$tmp/nothing.fbx"
+"$GEO" info "$tmp/nothing.fbx" 2> "$tmp/err"; [ $? -eq 4 ] || fail "unknown format: exit"
+grep -q "use .obj, .off, .ply, .stl, .drc, .gltf or .glb" "$tmp/err" || fail "unknown format message: $(cat "$tmp/err")"
+
+printf '{"asset":{"version":"2.0"},\n"nodes":[{]}' > "$tmp/broken.gltf"
+"$GEO" info "$tmp/broken.gltf" 2> "$tmp/err"; [ $? -eq 1 ] || fail "malformed JSON: exit"
+grep -q "broken.gltf:2:.*malformed JSON" "$tmp/err" || fail "malformed JSON message: $(cat "$tmp/err")"
+
+if [ ! -d "$models" ]; then
+    echo "$models missing (Debian package assimp-testmodels): sample files skipped"
+    echo ok
+    exit 0
+fi
+
+# Expected exit codes; every other sample loads.
+expected_exit() {
+    case $1 in
+    */MissingBin/*) echo 3 ;;
+    */draco/* | *techniqueWebGL*) echo 4 ;;
+    */IndexOutOfRange/* | */SchemaFailures/* | */wrongTypes/* | */RecursiveNodes/* | */BoxWithInfinites* | \
+        */IncorrectVertexArrays/* | */NoScene.gltf | */issue_3269/*) echo 1 ;;
+    *) echo 0 ;;
+    esac
+}
+count=0
+while IFS= read -r f; do
+    count=$((count + 1))
+    "$GEO" info "$f" > "$tmp/out" 2> "$tmp/err"
+    rc=$?
+    want=$(expected_exit "$f")
+    [ $rc -eq "$want" ] || fail "$f: exit $rc, expected $want: $(cat "$tmp/err")"
+    if [ "$want" -ne 0 ]; then
+        grep -q "$f" "$tmp/err" || fail "$f: the message does not name the file: $(cat "$tmp/err")"
+    else
+        grep -q "^  scene " "$tmp/out" || fail "$f: info lists no scene"
+        "$GEO" info "$f" --json > "$tmp/out.json" || fail "$f: info --json"
+        python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); assert "meshes" in d["scene"]' \
+            "$tmp/out.json" || fail "$f: info --json is not JSON with a scene"
+    fi
+done < <(find "$models" \( -name '*.gltf' -o -name '*.glb' \) | sort)
+[ $count -gt 0 ] || fail "no sample found under $models"
+grep -q "BoxTextured0.bin" < <("$GEO" info "$models/MissingBin/BoxTextured.gltf" 2>&1) || fail "missing .bin not named"
+
+box="$models/BoxTextured-glTF-Binary/BoxTextured.glb"
+"$GEO" info "$box" > "$tmp/box.txt" || fail "info box"
+grep -q 'material 0   "Texture": base colour \[1 1 1 1\], base colour texture 0' "$tmp/box.txt" ||
+    fail "box material: $(cat "$tmp/box.txt")"
+grep -q 'texture 0    image 0, sampler 0: [0-9]* bytes embedded (image/png)' "$tmp/box.txt" ||
+    fail "box texture: $(cat "$tmp/box.txt")"
+"$GEO" info "$box" --json | grep -q '"format":"glb"' || fail "format glb"
+"$GEO" convert "$box" "$tmp/box.ply" -q || fail "convert glb to ply"
+"$GEO" info "$tmp/box.ply" --json | grep -q '"faces":12' || fail "converted box faces"
+"$GEO" convert "$models/BoxTextured-glTF/BoxTextured.gltf" "$tmp/box.obj" -q || fail "convert gltf to obj"
+grep -q "^usemtl Texture" "$tmp/box.obj" || fail "obj keeps no material"
+grep -q "^map_Kd CesiumLogoFlat.png" "$tmp/box.mtl" || fail "mtl keeps no texture: $(cat "$tmp/box.mtl")"
+"$GEO" convert "$tmp/box.obj" "$tmp/box.glb" 2> "$tmp/err"; [ $? -eq 4 ] || fail "writing glb: exit"
+grep -q "not supported yet" "$tmp/err" || fail "writing glb: message $(cat "$tmp/err")"
+[ ! -e "$tmp/box.glb" ] || fail "a refused write left a file"
+"$GEO" info - --from glb < "$box" -q > /dev/null || fail "glb from stdin"
+echo ok
