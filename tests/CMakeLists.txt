@@ -40,6 +40,7 @@ set(GEO_UNIT_TESTS
   test_fractal
   test_fuzz_regressions
   test_gltf
+  test_gltf_assimp
   test_io_assimp
   test_lod
   test_lod_peer
@@ -86,7 +87,7 @@ target_link_options(test_alloc_faults PRIVATE
 # file loads or fails cleanly.
 pkg_check_modules(ASSIMP QUIET IMPORTED_TARGET assimp)
 if(ASSIMP_FOUND)
-  foreach(name test_formats test_io_assimp)
+  foreach(name test_formats test_gltf_assimp test_io_assimp)
     target_link_libraries(${name} PRIVATE PkgConfig::ASSIMP)
     target_compile_definitions(${name} PRIVATE GEO_TEST_HAVE_ASSIMP=1)
   endforeach()
