@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "geo/draco.h"
 #include "geo/io.h"
 #include "geo/scene.h"
 #include "testutil.h"
@@ -472,8 +473,8 @@ static void test_bad_json_and_schema(void **state)
     expect_failure("{}", 2, GEO_ERR_INVALID_DATA, "asset: missing");
     const char *v1 = "{\"asset\":{\"version\":\"1.0\"}}";
     expect_failure(v1, strlen(v1), GEO_ERR_UNSUPPORTED, "glTF 1.0");
-    const char *req = "{\"asset\":{\"version\":\"2.0\"},\"extensionsRequired\":[\"KHR_draco_mesh_compression\"]}";
-    expect_failure(req, strlen(req), GEO_ERR_UNSUPPORTED, "KHR_draco_mesh_compression");
+    const char *req = "{\"asset\":{\"version\":\"2.0\"},\"extensionsRequired\":[\"EXT_meshopt_compression\"]}";
+    expect_failure(req, strlen(req), GEO_ERR_UNSUPPORTED, "extension EXT_meshopt_compression is not supported");
     expect_quad_failure(",\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":\"0\"}}]}]",
                         GEO_ERR_INVALID_DATA, "meshes[0].primitives[0].attributes.POSITION: expected an index");
     expect_quad_failure(",\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"mode\":7}]}]",
@@ -632,6 +633,66 @@ static void test_glb(void **state)
     free(glb);
 }
 
+/* KHR_draco_mesh_compression: a Draco bitstream in a buffer view, the
+ * accessors without data; a corrupt bitstream fails naming the primitive. */
+static void test_draco(void **state)
+{
+    (void)state;
+    SKIP_WITHOUT_GLTF();
+#ifndef GEO_HAVE_DRACO
+    print_message("built without GEO_WITH_DRACO: skipped\n");
+    skip();
+#else
+    geo_mesh *quad;
+    assert_geo_ok(geo_mesh_create(NULL, &quad));
+    const float p[12] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+    for (int i = 0; i < 4; i++)
+        assert_geo_ok(geo_mesh_add_vertex(quad, p[3 * i], p[3 * i + 1], p[3 * i + 2], NULL));
+    const uint32_t tris[6] = {0, 1, 2, 0, 2, 3};
+    assert_geo_ok(geo_mesh_add_faces(quad, tris, 2, 3));
+    void *data;
+    size_t size;
+    assert_geo_ok(geo_draco_encode(quad, NULL, &data, &size, NULL));
+    geo_mesh_destroy(quad);
+    char *b64 = malloc(size * 2 + 8), *text = malloc(size * 2 + 2048);
+    assert_non_null(b64);
+    assert_non_null(text);
+    for (int corrupt = 0; corrupt < 2; corrupt++) {
+        if (corrupt)
+            memset((unsigned char *)data + size / 2, 0xff, size - size / 2);
+        base64(data, size, b64);
+        sprintf(text,
+                "{\"asset\":{\"version\":\"2.0\"},\"extensionsUsed\":[\"KHR_draco_mesh_compression\"],"
+                "\"extensionsRequired\":[\"KHR_draco_mesh_compression\"],"
+                "\"buffers\":[{\"byteLength\":%zu,\"uri\":\"data:;base64,%s\"}],"
+                "\"bufferViews\":[{\"buffer\":0,\"byteLength\":%zu}],"
+                "\"accessors\":[{\"componentType\":5126,\"count\":4,\"type\":\"VEC3\"},"
+                "{\"componentType\":5125,\"count\":6,\"type\":\"SCALAR\"}],"
+                "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1,"
+                "\"extensions\":{\"KHR_draco_mesh_compression\":{\"bufferView\":0,\"attributes\":{\"POSITION\":0}}}}]}]}",
+                size, b64, size);
+        geo_scene *scene;
+        geo_status s = read_text(text, &scene);
+        if (corrupt) {
+            assert_int_not_equal(s, GEO_OK);
+            assert_non_null(strstr(geo_last_error(), "t.gltf: meshes[0].primitives[0].extensions.KHR_draco_mesh_compression"));
+            continue;
+        }
+        assert_geo_ok(s);
+        const geo_mesh *m = scene->meshes[0].primitives[0].mesh;
+        assert_int_equal(m->vertex_count, 4);
+        assert_int_equal(m->face_count, 2);
+        geo_bounds b;
+        geo_mesh_bounds(m, &b);
+        assert_true(fabsf(b.max[0] - 1) < 1e-3f && fabsf(b.max[1] - 1) < 1e-3f && fabsf(b.min[0]) < 1e-3f);
+        geo_scene_destroy(scene);
+    }
+    free(b64);
+    free(text);
+    geo_draco_free(data);
+#endif
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -647,6 +708,7 @@ int main(void)
         cmocka_unit_test(test_bad_json_and_schema),
         cmocka_unit_test(test_bad_data),
         cmocka_unit_test(test_glb),
+        cmocka_unit_test(test_draco),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

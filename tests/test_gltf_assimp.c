@@ -58,7 +58,9 @@ static const struct {
     {"SchemaFailures/sceneWrongType.gltf", "scene: expected an index", GEO_ERR_INVALID_DATA},
     {"TestNoRootNode/NoScene.gltf", "scene: scene 0 out of range (0 scenes)", GEO_ERR_INVALID_DATA},
     {"issue_3269/texcoord_crash.gltf", "attributes: TEXCOORD_1 without TEXCOORD_0", GEO_ERR_INVALID_DATA},
+#ifndef GEO_HAVE_DRACO
     {"draco/2CylinderEngine.gltf", "extension KHR_draco_mesh_compression is not supported", GEO_ERR_UNSUPPORTED},
+#endif
     {"wrongTypes/badArray.gltf", "meshes[0].primitives: expected an array", GEO_ERR_INVALID_DATA},
     {"wrongTypes/badExtension.gltf", "KHR_texture_transform: expected an object", GEO_ERR_INVALID_DATA},
     {"wrongTypes/badNumber.gltf", "normalTexture.scale: expected a number", GEO_ERR_INVALID_DATA},

@@ -199,15 +199,32 @@ static geo_status read_primitive(geo_gltf_ctx *c, json_t *obj, const char *path,
     uint32_t nv = (uint32_t)pa.count;
     unsigned attrs = (normal >= 0 ? GEO_ATTR_NORMAL : 0) | (uv >= 0 ? GEO_ATTR_UV : 0) |
                      (color >= 0 ? GEO_ATTR_COLOR : 0);
+    char where[160];
     geo_mesh *m;
     s = geo_mesh_create(c->allocator, &m);
     if (s)
         return s;
     p->mesh = m;
+#ifdef GEO_HAVE_DRACO
+    /* Compressed geometry replaces the accessors' (which then have no
+     * data, or an uncompressed fallback when the extension is optional). */
+    json_t *ext = json_object_get(obj, "extensions");
+    json_t *draco = json_is_object(ext) ? json_object_get(ext, "KHR_draco_mesh_compression") : NULL;
+    if (draco) {
+        if (!json_is_object(draco))
+            return geo_gltf_fail(c, GEO_ERR_INVALID_DATA, path, "extensions.KHR_draco_mesh_compression: expected an object");
+        if (p->mode != GEO_PRIMITIVE_TRIANGLES && p->mode != GEO_PRIMITIVE_TRIANGLE_STRIP &&
+            p->mode != GEO_PRIMITIVE_TRIANGLE_FAN)
+            return geo_gltf_fail(c, GEO_ERR_UNSUPPORTED, path, "Draco-compressed %s",
+                                 geo_primitive_mode_name(p->mode));
+        s = geo_gltf_read_draco_primitive(c, draco, path, pa.count, m);
+        snprintf(where, sizeof where, "%s.POSITION", apath);
+        return s ? s : check_finite(c, m->positions, (uint64_t)m->vertex_count * 3, where);
+    }
+#endif
     s = geo_mesh_enable_attributes(m, attrs);
     if (!s)
         s = geo_mesh_add_vertices(m, nv, NULL);
-    char where[160];
     snprintf(where, sizeof where, "%s.POSITION", apath);
     if (!s)
         s = read_attribute(c, position, where, 3, 3, 3, 0, nv, m->positions);

@@ -27,6 +27,10 @@ static bool is_supported(const char *name)
     for (size_t i = 0; i < GEO_COUNT_OF(supported_extensions); i++)
         if (strcmp(name, supported_extensions[i]) == 0)
             return true;
+#ifdef GEO_HAVE_DRACO
+    if (strcmp(name, "KHR_draco_mesh_compression") == 0)
+        return true;
+#endif
     return false;
 }
 

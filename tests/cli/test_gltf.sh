@@ -33,11 +33,15 @@ if [ ! -d "$models" ]; then
     exit 0
 fi
 
-# Expected exit codes; every other sample loads.
+# Expected exit codes; every other sample loads (KHR_draco_mesh_compression
+# where the build has Draco).
+draco=4
+grep -q '^DRACO=ON' "${GEO_BUILD_DIR:-.}/backends.txt" 2>/dev/null && draco=0
 expected_exit() {
     case $1 in
     */MissingBin/*) echo 3 ;;
-    */draco/* | *techniqueWebGL*) echo 4 ;;
+    */draco/*) echo $draco ;;
+    *techniqueWebGL*) echo 4 ;;
     */IndexOutOfRange/* | */SchemaFailures/* | */wrongTypes/* | */RecursiveNodes/* | */BoxWithInfinites* | \
         */IncorrectVertexArrays/* | */NoScene.gltf | */issue_3269/*) echo 1 ;;
     *) echo 0 ;;

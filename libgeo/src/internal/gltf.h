@@ -147,5 +147,9 @@ geo_status geo_gltf_read_samplers(geo_gltf_ctx *c, geo_scene *scene);
 geo_status geo_gltf_read_textures(geo_gltf_ctx *c, geo_scene *scene);
 geo_status geo_gltf_read_materials(geo_gltf_ctx *c, geo_scene *scene);
 geo_status geo_gltf_read_meshes(geo_gltf_ctx *c, geo_scene *scene);
+/* A KHR_draco_mesh_compression primitive (the extension object `draco`)
+ * decoded into an empty mesh (gltf_draco.c). */
+geo_status geo_gltf_read_draco_primitive(geo_gltf_ctx *c, json_t *draco, const char *path, uint64_t vertex_count,
+                                         geo_mesh *mesh);
 
 #endif
