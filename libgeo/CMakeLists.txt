@@ -75,6 +75,7 @@ set(GEO_GLTF_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_json.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_material.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_mesh.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_meshopt.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_read.c)
 foreach(f ${GEO_GLTF_SOURCES})
   if(NOT EXISTS ${f})

@@ -473,8 +473,8 @@ static void test_bad_json_and_schema(void **state)
     expect_failure("{}", 2, GEO_ERR_INVALID_DATA, "asset: missing");
     const char *v1 = "{\"asset\":{\"version\":\"1.0\"}}";
     expect_failure(v1, strlen(v1), GEO_ERR_UNSUPPORTED, "glTF 1.0");
-    const char *req = "{\"asset\":{\"version\":\"2.0\"},\"extensionsRequired\":[\"EXT_meshopt_compression\"]}";
-    expect_failure(req, strlen(req), GEO_ERR_UNSUPPORTED, "extension EXT_meshopt_compression is not supported");
+    const char *req = "{\"asset\":{\"version\":\"2.0\"},\"extensionsRequired\":[\"KHR_materials_variants\"]}";
+    expect_failure(req, strlen(req), GEO_ERR_UNSUPPORTED, "extension KHR_materials_variants is not supported");
     expect_quad_failure(",\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":\"0\"}}]}]",
                         GEO_ERR_INVALID_DATA, "meshes[0].primitives[0].attributes.POSITION: expected an index");
     expect_quad_failure(",\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"mode\":7}]}]",
@@ -693,6 +693,39 @@ static void test_draco(void **state)
 #endif
 }
 
+/* EXT_meshopt_compression: a view whose compressed bytes are malformed, or
+ * whose declared size is not the view's, fails naming the view. */
+static void test_meshopt(void **state)
+{
+    (void)state;
+    SKIP_WITHOUT_GLTF();
+    const char *ext = "{\"asset\":{\"version\":\"2.0\"},\"extensionsRequired\":[\"EXT_meshopt_compression\"]}";
+    geo_scene *scene;
+    if (read_text(ext, &scene) == GEO_ERR_UNSUPPORTED) {
+        print_message("built without meshoptimizer: skipped\n");
+        skip();
+    }
+    geo_scene_destroy(scene);
+    const char *head = "{\"asset\":{\"version\":\"2.0\"},\"extensionsUsed\":[\"EXT_meshopt_compression\"],"
+                       "\"buffers\":[{\"byteLength\":12,\"uri\":\"data:;base64,oAAAAAAAAAAAAAAA\"},"
+                       "{\"byteLength\":48,\"extensions\":{\"EXT_meshopt_compression\":{\"fallback\":true}}}],"
+                       "\"bufferViews\":[{\"buffer\":1,\"byteLength\":%d,\"extensions\":{\"EXT_meshopt_compression\":"
+                       "{\"buffer\":0,\"byteLength\":12,\"byteStride\":12,\"count\":4,\"mode\":\"%s\"}}}]}";
+    char text[1024];
+    snprintf(text, sizeof text, head, 48, "ATTRIBUTES");
+    expect_failure(text, strlen(text), GEO_ERR_INVALID_DATA,
+                   "bufferViews[0].extensions.EXT_meshopt_compression: malformed ATTRIBUTES data");
+    snprintf(text, sizeof text, head, 40, "ATTRIBUTES");
+    expect_failure(text, strlen(text), GEO_ERR_INVALID_DATA, "count 4 x byteStride 12 is not the view's byteLength 40");
+    snprintf(text, sizeof text, head, 48, "TRIANGLES");
+    expect_failure(text, strlen(text), GEO_ERR_INVALID_DATA, "byteStride 12 for mode TRIANGLES");
+    /* a plain view on the fallback buffer has no data */
+    const char *plain = "{\"asset\":{\"version\":\"2.0\"},"
+                        "\"buffers\":[{\"byteLength\":48,\"extensions\":{\"EXT_meshopt_compression\":{\"fallback\":true}}}],"
+                        "\"bufferViews\":[{\"buffer\":0,\"byteLength\":48}]}";
+    expect_failure(plain, strlen(plain), GEO_ERR_INVALID_DATA, "bufferViews[0]: refers to buffer 0, a fallback");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -709,6 +742,7 @@ int main(void)
         cmocka_unit_test(test_bad_data),
         cmocka_unit_test(test_glb),
         cmocka_unit_test(test_draco),
+        cmocka_unit_test(test_meshopt),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -202,6 +202,14 @@ static geo_status load_buffer(geo_gltf_ctx *c, json_t *obj, uint32_t index)
         return s;
     char uri_path[80];
     snprintf(uri_path, sizeof uri_path, "%s.uri", path);
+    if (!uri && geo_gltf_is_meshopt_fallback(obj)) {
+        /* EXT_meshopt_compression's placeholder: its views are decoded from
+         * other buffers, and a view that is not has no data. */
+        b->fallback = true;
+        b->bytes.data = NULL;
+        b->bytes.size = length;
+        return GEO_OK;
+    }
     if (!uri) {
         if (index != 0 || !c->glb_bin.data)
             return geo_gltf_fail(c, GEO_ERR_INVALID_DATA, path, "no uri and no GLB BIN chunk to refer to");
@@ -247,9 +255,17 @@ static geo_status load_view(geo_gltf_ctx *c, json_t *obj, uint32_t index)
         return geo_gltf_fail(c, GEO_ERR_INVALID_DATA, path,
                              "bytes %llu to %llu beyond buffer %d (%llu bytes)", (unsigned long long)offset,
                              (unsigned long long)(offset + length), buffer, (unsigned long long)in->size);
-    c->views[index].bytes.data = in->data + offset;
-    c->views[index].bytes.size = length;
-    c->views[index].stride = (uint32_t)stride;
+    geo_gltf_view *v = &c->views[index];
+    v->stride = (uint32_t)stride;
+    json_t *ext = json_object_get(obj, "extensions");
+    json_t *meshopt = json_is_object(ext) ? json_object_get(ext, "EXT_meshopt_compression") : NULL;
+    if (meshopt && geo_gltf_meshopt_supported())
+        return geo_gltf_decode_meshopt_view(c, meshopt, path, length, v);
+    if (c->buffers[buffer].fallback)
+        return geo_gltf_fail(c, GEO_ERR_INVALID_DATA, path,
+                             "refers to buffer %d, a fallback without data, and is not compressed", buffer);
+    v->bytes.data = in->data + offset;
+    v->bytes.size = length;
     return GEO_OK;
 }
 
@@ -283,6 +299,8 @@ void geo_gltf_free_buffers(geo_gltf_ctx *c)
 {
     for (uint32_t i = 0; i < c->buffer_count; i++)
         geo_free(c->allocator, c->buffers[i].owned, c->buffers[i].owned_size);
+    for (uint32_t i = 0; i < c->view_count; i++)
+        geo_free(c->allocator, c->views[i].owned, c->views[i].owned_size);
     geo_free_array(c->allocator, c->buffers, c->buffer_count, sizeof *c->buffers);
     geo_free_array(c->allocator, c->views, c->view_count, sizeof *c->views);
     c->buffers = NULL;

@@ -31,6 +31,8 @@ static bool is_supported(const char *name)
     if (strcmp(name, "KHR_draco_mesh_compression") == 0)
         return true;
 #endif
+    if (strcmp(name, "EXT_meshopt_compression") == 0)
+        return geo_gltf_meshopt_supported();
     return false;
 }
 

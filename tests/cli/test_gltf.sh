@@ -82,4 +82,36 @@ grep -q "^map_Kd CesiumLogoFlat.png" "$tmp/box.mtl" || fail "mtl keeps no textur
 grep -q "not supported yet" "$tmp/err" || fail "writing glb: message $(cat "$tmp/err")"
 [ ! -e "$tmp/box.glb" ] || fail "a refused write left a file"
 "$GEO" info - --from glb < "$box" -q > /dev/null || fail "glb from stdin"
+
+# Files made by gltfpack (meshoptimizer 0.18): with EXT_meshopt_compression
+# (-c, and -cc with its filters) they read as the same geometry as gltfpack's
+# uncompressed output of the same model (both KHR_mesh_quantization).
+if ! command -v gltfpack > /dev/null; then
+    echo "gltfpack not installed (Debian package gltfpack): compressed files skipped"
+elif ! grep -q '^GEO_MESHOPT_LIBRARY:FILEPATH=/' "${GEO_BUILD_DIR:-.}/CMakeCache.txt" 2>/dev/null; then
+    echo "built without meshoptimizer: EXT_meshopt_compression files skipped"
+else
+    for model in BoxTextured-glTF-Binary/BoxTextured.glb 2CylinderEngine-glTF-Binary/2CylinderEngine.glb; do
+        name=$(basename "$model" .glb)
+        gltfpack -i "$models/$model" -o "$tmp/$name-plain.glb" > /dev/null 2>&1 || fail "gltfpack $model"
+        "$GEO" info "$tmp/$name-plain.glb" --json > "$tmp/$name-plain.json" || fail "$name-plain.glb"
+        for flag in -c -cc; do
+            gltfpack -i "$models/$model" -o "$tmp/$name$flag.glb" $flag > /dev/null 2>&1 || fail "gltfpack $flag $model"
+            "$GEO" info "$tmp/$name$flag.glb" --json > "$tmp/$name$flag.json" 2> "$tmp/err" ||
+                fail "$name$flag.glb: $(cat "$tmp/err")"
+            grep -q EXT_meshopt_compression "$tmp/$name$flag.json" || fail "$name$flag.glb is not meshopt-compressed"
+            python3 - "$tmp/$name-plain.json" "$tmp/$name$flag.json" <<'PY' || fail "$name$flag.glb differs from plain"
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+for key in ("vertices", "faces", "edges", "components"):
+    assert a[key] == b[key], (key, a[key], b[key])
+tol = 1e-3 * max(a["diagonal"], 1e-9)
+for side in ("min", "max"):
+    for x, y in zip(a["bbox"][side], b["bbox"][side]):
+        assert abs(x - y) <= tol, (side, x, y)
+PY
+        done
+    done
+    echo "gltfpack -c and -cc outputs read as their uncompressed counterparts"
+fi
 echo ok

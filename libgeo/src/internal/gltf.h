@@ -34,13 +34,16 @@ typedef struct geo_gltf_bytes {
 
 typedef struct geo_gltf_view {
     geo_gltf_bytes bytes;
-    uint32_t stride; /* byteStride, 0 when not given */
+    uint32_t stride;      /* byteStride, 0 when not given */
+    unsigned char *owned; /* decompressed (EXT_meshopt_compression), freed with owned_size */
+    size_t owned_size;
 } geo_gltf_view;
 
 typedef struct geo_gltf_buffer {
     geo_gltf_bytes bytes;
     unsigned char *owned; /* decoded data URI or external file, freed with owned_size */
     size_t owned_size;
+    bool fallback;        /* EXT_meshopt_compression's placeholder: no data */
 } geo_gltf_buffer;
 
 typedef struct geo_gltf_ctx {
@@ -107,6 +110,15 @@ geo_status geo_gltf_read_uri_file(const geo_gltf_ctx *c, const char *uri, const 
 /* Loads buffers and buffer views into c. */
 geo_status geo_gltf_load_buffers(geo_gltf_ctx *c);
 void geo_gltf_free_buffers(geo_gltf_ctx *c);
+
+/* EXT_meshopt_compression (gltf_meshopt.c, with libmeshoptimizer's
+ * decoders and filters): whether the build has them, whether a buffer is
+ * the extension's data-less fallback, and a view's bytes decoded from the
+ * extension object `ext` into v->owned. */
+bool geo_gltf_meshopt_supported(void);
+bool geo_gltf_is_meshopt_fallback(json_t *buffer);
+geo_status geo_gltf_decode_meshopt_view(geo_gltf_ctx *c, json_t *ext, const char *path, uint64_t byte_length,
+                                        geo_gltf_view *v);
 
 /* ---- accessors (gltf_accessor.c) ---------------------------------------- */
 
