@@ -96,7 +96,7 @@ typedef struct cli_io {
 
 /* The --help lines, the same words in every command (and in `geo --help`). */
 #define CLI_HELP_FROM "  --from FMT         input format obj|off|ply|stl|drc|gltf|glb; default from the extension\n"
-#define CLI_HELP_TO "  --to FMT           output format obj|off|ply|stl|drc; default from the extension\n"
+#define CLI_HELP_TO "  --to FMT           output format obj|off|ply|stl|drc|gltf|glb; default from the extension\n"
 #define CLI_HELP_OUTPUT "  -o, --output OUT   output mesh ('-' for stdout, with --to)\n"
 #define CLI_HELP_JSON "  --json             statistics as JSON on stdout\n"
 #define CLI_HELP_QUIET "  -q, --quiet        no summary or warnings on stderr\n"

@@ -76,7 +76,8 @@ set(GEO_GLTF_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_material.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_mesh.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_meshopt.c
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_read.c)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_read.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_write.c)
 foreach(f ${GEO_GLTF_SOURCES})
   if(NOT EXISTS ${f})
     message(FATAL_ERROR "libgeo/CMakeLists.txt lists ${f}, which does not exist")

@@ -726,6 +726,52 @@ static void test_meshopt(void **state)
     expect_failure(plain, strlen(plain), GEO_ERR_INVALID_DATA, "bufferViews[0]: refers to buffer 0, a fallback");
 }
 
+/* The writer: OBJ with materials and a texture (assimp's spider) to .glb and
+ * .gltf (+ .bin) and back keeps positions, normals and uvs bit-exact, each
+ * material's triangles, the material names and the map_Kd reference. */
+static void test_write_round_trip(void **state)
+{
+    (void)state;
+    SKIP_WITHOUT_GLTF();
+    const char *models = getenv("ASSIMP_MODELS");
+    char obj[1024];
+    snprintf(obj, sizeof obj, "%s/OBJ/spider.obj", models ? models : "/usr/share/assimp/models");
+    geo_mesh *in;
+    if (geo_mesh_read(obj, NULL, &in, NULL) != GEO_OK) {
+        print_message("%s: %s (Debian package assimp-testmodels): skipped\n", obj, geo_last_error());
+        skip();
+    }
+    assert_true(in->material_count > 1 && in->uvs && in->normals);
+    const char *names[] = {"round_trip.glb", "round_trip.gltf"};
+    for (int k = 0; k < 2; k++) {
+        char path[1024];
+        test_tmp_path(names[k], path, sizeof path);
+        assert_geo_ok(geo_mesh_write(path, in, NULL));
+        geo_mesh *out;
+        assert_geo_ok(geo_mesh_read(path, NULL, &out, NULL));
+        assert_int_equal(out->vertex_count, in->vertex_count);
+        assert_memory_equal(out->positions, in->positions, (size_t)in->vertex_count * 12);
+        assert_memory_equal(out->normals, in->normals, (size_t)in->vertex_count * 12);
+        assert_memory_equal(out->uvs, in->uvs, (size_t)in->vertex_count * 8);
+        assert_int_equal(out->face_count, geo_mesh_triangle_count(in));
+        assert_int_equal(out->material_count, in->material_count);
+        for (uint32_t m = 0; m < in->material_count; m++) {
+            assert_string_equal(out->materials[m].name, in->materials[m].name);
+            if (in->materials[m].map_diffuse)
+                assert_string_equal(out->materials[m].map_diffuse, in->materials[m].map_diffuse);
+            assert_true(out->materials[m].diffuse[1] == in->materials[m].diffuse[1]);
+            uint64_t a = 0, b = 0;
+            for (uint32_t f = 0; f < in->face_count; f++)
+                a += in->face_materials[f] == m ? geo_mesh_face_size(in, f) - 2 : 0;
+            for (uint32_t f = 0; f < out->face_count; f++)
+                b += out->face_materials[f] == m;
+            assert_int_equal(a, b);
+        }
+        geo_mesh_destroy(out);
+    }
+    geo_mesh_destroy(in);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -743,6 +789,7 @@ int main(void)
         cmocka_unit_test(test_glb),
         cmocka_unit_test(test_draco),
         cmocka_unit_test(test_meshopt),
+        cmocka_unit_test(test_write_round_trip),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -244,6 +244,23 @@ static void check_file(const char *root, const char *rel, report *r)
              (unsigned long long)flat_vertices, (unsigned long long)in.triangles, (unsigned long long)in.vertices,
              box, diag);
         aiReleaseImport(as);
+        /* Our writer's GLB of the flattened scene, read by assimp: the same
+         * triangles (assimp repeats shared vertices per primitive, so
+         * vertices are not compared). */
+        char out[1024];
+        test_tmp_path("gltf_assimp_out.glb", out, sizeof out);
+        geo_status ws = geo_mesh_write(out, flat, NULL);
+        const struct aiScene *back = ws ? NULL : aiImportFile(out, 0);
+        if (ws || !back) {
+            note(r, true, "%s: written as GLB: %s", rel, ws ? geo_last_error() : aiGetErrorString());
+        } else {
+            tally t;
+            assimp_tally(back, &t);
+            if (t.triangles != flat->face_count)
+                note(r, true, "%s: written as GLB, assimp reads %llu triangles of %u", rel,
+                     (unsigned long long)t.triangles, flat->face_count);
+            aiReleaseImport(back);
+        }
     }
 #else
     note(r, false, "%s: %llu triangles, %llu vertices (assimp not available to compare)", rel,

@@ -154,8 +154,14 @@ static geo_status check_attributes(geo_gltf_ctx *c, json_t *attributes, const ch
     return GEO_OK;
 }
 
+/* The accessors a primitive's vertices come from, to find primitives that share them. */
+typedef struct vertex_key {
+    int32_t accessor[4]; /* POSITION, NORMAL, TEXCOORD_0, COLOR_0 */
+    bool compressed;
+} vertex_key;
+
 static geo_status read_primitive(geo_gltf_ctx *c, json_t *obj, const char *path, const geo_scene *scene,
-                                 geo_scene_primitive *p)
+                                 geo_scene_primitive *p, vertex_key *key)
 {
     json_t *attributes;
     uint64_t mode = GEO_PRIMITIVE_TRIANGLES;
@@ -184,6 +190,8 @@ static geo_status read_primitive(geo_gltf_ctx *c, json_t *obj, const char *path,
     if (s)
         return s;
     p->mode = (geo_primitive_mode)mode;
+    key->accessor[0] = position, key->accessor[1] = normal, key->accessor[2] = uv, key->accessor[3] = color;
+    key->compressed = json_object_get(obj, "extensions") != NULL;
     if (position < 0)
         return geo_gltf_fail(c, GEO_ERR_INVALID_DATA, apath, "no POSITION");
     if (json_object_get(obj, "targets"))
@@ -317,16 +325,29 @@ geo_status geo_gltf_read_meshes(geo_gltf_ctx *c, geo_scene *scene)
             break;
         }
         mesh->primitive_count = (uint32_t)np;
+        vertex_key *keys = geo_alloc_array(c->allocator, np, sizeof *keys);
+        if (!keys) {
+            s = geo_fail_oom();
+            break;
+        }
         for (uint32_t p = 0; p < np && !s; p++) {
             char ppath[96];
             snprintf(ppath, sizeof ppath, "%s.primitives[%u]", path, p);
-            mesh->primitives[p].material = GEO_SCENE_NONE;
+            geo_scene_primitive *pr = &mesh->primitives[p];
+            pr->material = pr->vertex_source = GEO_SCENE_NONE;
             json_t *po = json_array_get(prims, p);
             if (!json_is_object(po))
                 s = geo_gltf_fail(c, GEO_ERR_INVALID_DATA, ppath, "expected an object");
             else
-                s = read_primitive(c, po, ppath, scene, &mesh->primitives[p]);
+                s = read_primitive(c, po, ppath, scene, pr, &keys[p]);
+            for (uint32_t q = 0; q < p && !s && !keys[p].compressed; q++)
+                if (!keys[q].compressed && memcmp(keys[q].accessor, keys[p].accessor, sizeof keys[p].accessor) == 0) {
+                    pr->vertex_source = mesh->primitives[q].vertex_source >= 0 ? mesh->primitives[q].vertex_source
+                                                                               : (int32_t)q;
+                    break;
+                }
         }
+        geo_free_array(c->allocator, keys, np, sizeof *keys);
     }
     return s;
 }

@@ -34,3 +34,10 @@ geo_status geo_gltf_read_stream(FILE *in, const char *name, const geo_read_optio
     (void)in, (void)options, (void)mesh, (void)stats;
     return missing(name);
 }
+
+geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *mesh, const geo_write_options *options,
+                                 bool glb)
+{
+    (void)out, (void)mesh, (void)options, (void)glb;
+    return missing(path);
+}

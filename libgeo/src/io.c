@@ -185,8 +185,6 @@ geo_status geo_mesh_write(const char *path, const geo_mesh *mesh, const geo_writ
     geo_status s = resolve_format(options->format, path, &format);
     if (s)
         return s;
-    if (format == GEO_FORMAT_GLTF || format == GEO_FORMAT_GLB)
-        return geo_fail(GEO_ERR_UNSUPPORTED, "%s: writing glTF is not supported yet (it is read only)", path);
     s = geo_mesh_check(mesh);
     if (s)
         return s;
@@ -207,6 +205,10 @@ geo_status geo_mesh_write(const char *path, const geo_mesh *mesh, const geo_writ
 #ifdef GEO_HAVE_DRACO
     case GEO_FORMAT_DRC: s = geo_drc_write_stream(out.file, final_path, mesh, options); break;
 #endif
+    case GEO_FORMAT_GLTF:
+    case GEO_FORMAT_GLB:
+        s = geo_gltf_write_stream(out.file, final_path, mesh, options, format == GEO_FORMAT_GLB);
+        break;
     default: s = geo_fail(GEO_ERR_UNSUPPORTED, "%s: unsupported format", path); break;
     }
     if (s) {

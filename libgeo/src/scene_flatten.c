@@ -79,6 +79,45 @@ static geo_status add_materials(const geo_scene *scene, geo_mesh *out)
 
 /* Appends one primitive under `world`: faces through geo_mesh_append, lines
  * and points after it with the same vertex offset. */
+/* The faces, lines and points of a primitive whose vertices an earlier
+ * primitive of the same instance appended from v0 on. */
+static geo_status add_shared(const geo_scene *scene, const geo_scene_primitive *p, uint32_t v0, geo_mesh *out)
+{
+    const geo_mesh *m = p->mesh;
+    if (v0 > UINT32_MAX - m->vertex_count || v0 + m->vertex_count > out->vertex_count)
+        return geo_fail(GEO_ERR_INVALID_DATA, "primitive shares vertices it does not have");
+    uint32_t f0 = out->face_count;
+    geo_status s = GEO_OK;
+    for (uint32_t f = 0; f < m->face_count && !s; f++) {
+        uint32_t n = geo_mesh_face_size(m, f), corners[3];
+        const uint32_t *c = geo_mesh_face(m, f);
+        if (n != 3)
+            return geo_fail(GEO_ERR_INVALID_DATA, "primitive face of %u corners", n);
+        for (int k = 0; k < 3; k++)
+            corners[k] = c[k] + v0;
+        s = geo_mesh_add_face(out, corners, 3);
+    }
+    if (!s && out->face_materials) {
+        uint32_t id = p->material >= 0 && (uint32_t)p->material < scene->material_count ? (uint32_t)p->material
+                                                                                        : GEO_NO_MATERIAL;
+        for (uint32_t f = f0; f < out->face_count; f++)
+            out->face_materials[f] = id;
+    }
+    for (uint32_t l = 0; l < m->line_count && !s; l++) {
+        uint32_t begin = m->line_offsets[l], n = m->line_offsets[l + 1] - begin;
+        uint32_t *line = geo_alloc_array(out->allocator, n, sizeof *line);
+        if (!line)
+            return geo_fail_oom();
+        for (uint32_t i = 0; i < n; i++)
+            line[i] = m->line_indices[begin + i] + v0;
+        s = geo_mesh_add_line(out, line, n);
+        geo_free_array(out->allocator, line, n, sizeof *line);
+    }
+    for (uint32_t i = 0; i < m->point_count && !s; i++)
+        s = geo_mesh_add_point(out, m->point_indices[i] + v0);
+    return s;
+}
+
 static geo_status add_primitive(const geo_scene *scene, const geo_scene_primitive *p, const double world[16],
                                 geo_mesh *out)
 {
@@ -121,6 +160,42 @@ static geo_status add_primitive(const geo_scene *scene, const geo_scene_primitiv
     return s;
 }
 
+/* Whether two primitives' vertex arrays hold the same bits, so one copy
+ * serves both (a hint that lied would otherwise move faces to wrong vertices). */
+static bool same_vertices(const geo_mesh *a, const geo_mesh *b)
+{
+    if (!a || !b || a->vertex_count != b->vertex_count || geo_mesh_attributes(a) != geo_mesh_attributes(b))
+        return false;
+    size_t n = a->vertex_count;
+    return memcmp(a->positions, b->positions, n * 12) == 0 && (!a->normals || !memcmp(a->normals, b->normals, n * 12)) &&
+           (!a->uvs || !memcmp(a->uvs, b->uvs, n * 8)) && (!a->colors || !memcmp(a->colors, b->colors, n * 16));
+}
+
+/* A mesh's primitives under one transform; a primitive that shares an
+ * earlier one's vertices (vertex_source) adds only its elements. */
+static geo_status add_mesh(const geo_scene *scene, const geo_scene_mesh *mesh, const double world[16], geo_mesh *out)
+{
+    uint32_t *first = geo_alloc_array(out->allocator, mesh->primitive_count, sizeof *first);
+    if (!first)
+        return geo_fail_oom();
+    geo_status s = GEO_OK;
+    /* first[p]: where primitive p's own vertices start, UINT32_MAX when it shared another's */
+    for (uint32_t p = 0; p < mesh->primitive_count && !s; p++) {
+        const geo_scene_primitive *pr = &mesh->primitives[p];
+        int32_t src = pr->vertex_source;
+        if (src >= 0 && (uint32_t)src < p && first[src] != UINT32_MAX &&
+            same_vertices(mesh->primitives[src].mesh, pr->mesh)) {
+            first[p] = UINT32_MAX;
+            s = add_shared(scene, pr, first[src], out);
+        } else {
+            first[p] = out->vertex_count;
+            s = add_primitive(scene, pr, world, out);
+        }
+    }
+    geo_free_array(out->allocator, first, mesh->primitive_count, sizeof *first);
+    return s;
+}
+
 static geo_status add_node(const geo_scene *scene, uint32_t index, const double world[16], geo_mesh *out)
 {
     const geo_scene_node *node = &scene->nodes[index];
@@ -133,8 +208,7 @@ static geo_status add_node(const geo_scene *scene, uint32_t index, const double 
     const geo_scene_mesh *mesh = &scene->meshes[node->mesh];
     const char *group = node->name && node->name[0] ? node->name : mesh->name;
     geo_status s = group && group[0] ? geo_mesh_begin_group(out, group) : GEO_OK;
-    for (uint32_t p = 0; p < mesh->primitive_count && !s; p++)
-        s = add_primitive(scene, &mesh->primitives[p], world, out);
+    s = s ? s : add_mesh(scene, mesh, world, out);
     if (s == GEO_ERR_INVALID_DATA) {
         char message[400];
         snprintf(message, sizeof message, "%s", geo_last_error());
@@ -227,8 +301,7 @@ geo_status geo_scene_flatten(const geo_scene *scene, int32_t scene_index, geo_me
     } else if (!s) {
         static const double identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
         for (uint32_t m = 0; m < scene->mesh_count && !s; m++)
-            for (uint32_t p = 0; p < scene->meshes[m].primitive_count && !s; p++)
-                s = add_primitive(scene, &scene->meshes[m].primitives[p], identity, mesh);
+            s = add_mesh(scene, &scene->meshes[m], identity, mesh);
     }
     if (s) {
         geo_mesh_destroy(mesh);

@@ -2,7 +2,7 @@
 # glTF input through the CLI: every file of assimp's glTF2 samples gives exit 0
 # or the exit code of its error (1 bad data, 3 a missing .bin, 4 an extension
 # not supported), never a crash; `geo info` lists the scene (text and --json);
-# the flattened scene converts to the other formats; writing glTF is refused.
+# the flattened scene converts to the other formats and back to glTF.
 set -u
 : "${GEO:?GEO must point at the geo binary}"
 tmp="${GEO_TEST_TMP:-/tmp}/cli_gltf"
@@ -78,9 +78,21 @@ grep -q 'texture 0    image 0, sampler 0: [0-9]* bytes embedded (image/png)' "$t
 "$GEO" convert "$models/BoxTextured-glTF/BoxTextured.gltf" "$tmp/box.obj" -q || fail "convert gltf to obj"
 grep -q "^usemtl Texture" "$tmp/box.obj" || fail "obj keeps no material"
 grep -q "^map_Kd CesiumLogoFlat.png" "$tmp/box.mtl" || fail "mtl keeps no texture: $(cat "$tmp/box.mtl")"
-"$GEO" convert "$tmp/box.obj" "$tmp/box.glb" 2> "$tmp/err"; [ $? -eq 4 ] || fail "writing glb: exit"
-grep -q "not supported yet" "$tmp/err" || fail "writing glb: message $(cat "$tmp/err")"
-[ ! -e "$tmp/box.glb" ] || fail "a refused write left a file"
+# Written glTF: read back by libgeo, accepted by gltfpack; a .gltf has its .bin beside it.
+"$GEO" convert "$tmp/box.obj" "$tmp/box.glb" -q || fail "obj to glb"
+"$GEO" convert "$tmp/box.glb" "$tmp/box2.obj" -q || fail "glb to obj"
+"$GEO" info "$tmp/box2.obj" --json | grep -q '"faces":12' || fail "obj -> glb -> obj faces"
+grep -q "^map_Kd CesiumLogoFlat.png" "$tmp/box2.mtl" || fail "obj -> glb -> obj texture"
+"$GEO" convert "$tmp/box.obj" "$tmp/out dir.gltf" -q || fail "obj to gltf"
+[ -s "$tmp/out dir.bin" ] || fail "no .bin beside the .gltf"
+grep -q '"uri":"out%20dir.bin"' "$tmp/out dir.gltf" || fail ".bin URI not percent-encoded"
+"$GEO" info "$tmp/out dir.gltf" --json | grep -q '"faces":12' || fail "gltf read back"
+"$GEO" convert "$tmp/box.obj" - --to gltf | "$GEO" info - --from gltf -q > /dev/null || fail "gltf through a pipe"
+if command -v gltfpack > /dev/null; then
+    gltfpack -i "$tmp/box.glb" -o "$tmp/gp.glb" > /dev/null 2>&1 || fail "gltfpack refuses our glb"
+fi
+"$GEO" convert "$tmp/broken.gltf" "$tmp/never.glb" 2> /dev/null; [ $? -eq 1 ] || fail "bad input: exit"
+[ ! -e "$tmp/never.glb" ] || fail "bad input left an output"
 "$GEO" info - --from glb < "$box" -q > /dev/null || fail "glb from stdin"
 
 # Files made by gltfpack (meshoptimizer 0.18): with EXT_meshopt_compression

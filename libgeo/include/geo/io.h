@@ -1,6 +1,7 @@
 /* Mesh file I/O: Wavefront OBJ (+ MTL), OFF, PLY and STL (book §8.2); Draco
  * .drc and glTF 2.0 .gltf / .glb (read as their scene flattened, see
- * geo/scene.h) when built with those backends.
+ * geo/scene.h; written as one node with a primitive per material, a .gltf
+ * with its <stem>.bin beside it) when built with those backends.
  *
  * Readers never trust the file: every index, count and number is checked and
  * a failure is reported as "path:line: message" through geo_last_error().
@@ -28,8 +29,8 @@ typedef enum geo_format {
     GEO_FORMAT_PLY,
     GEO_FORMAT_STL,
     GEO_FORMAT_DRC, /* Draco, when built with GEO_WITH_DRACO */
-    GEO_FORMAT_GLTF, /* glTF 2.0 JSON (+ .bin), read only, when built with GEO_WITH_GLTF */
-    GEO_FORMAT_GLB   /* glTF 2.0 binary, read only, when built with GEO_WITH_GLTF */
+    GEO_FORMAT_GLTF, /* glTF 2.0 JSON (+ .bin), when built with GEO_WITH_GLTF */
+    GEO_FORMAT_GLB   /* glTF 2.0 binary, when built with GEO_WITH_GLTF */
 } geo_format;
 
 /* Format from a path's extension (case-insensitive); GEO_FORMAT_AUTO when unknown. */

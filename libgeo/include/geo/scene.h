@@ -107,6 +107,11 @@ typedef struct geo_scene_primitive {
     geo_mesh *mesh;     /* triangles for the triangle modes, lines or points otherwise */
     int32_t material;   /* GEO_SCENE_NONE: the default material */
     geo_primitive_mode mode; /* the mode in the file (strips and fans are stored as triangles) */
+    /* An earlier primitive of the same mesh with the same vertices (the
+     * same attribute accessors, as writers that split a mesh by material
+     * make them), or GEO_SCENE_NONE; flattening then shares its vertices
+     * instead of repeating them (after checking they hold the same bits). */
+    int32_t vertex_source;
 } geo_scene_primitive;
 
 typedef struct geo_scene_mesh {
