@@ -374,6 +374,9 @@ static void run_case(void **state)
 
 static char path_obj[512], path_mtl[512], path_off[512], path_ply_ascii[512], path_ply_binary[512],
     path_stl_ascii[512], path_stl_binary[512], path_drc[512], path_bpt[512];
+#ifdef GEO_HAVE_GLTF
+static char path_gltf[512], path_glb[512];
+#endif
 
 static void write_text(const char *path, const char *text)
 {
@@ -427,6 +430,16 @@ static int make_inputs(void **state)
     if (geo_draco_available())
         assert_geo_ok(geo_draco_write(path_drc, box, NULL, NULL));
     geo_mesh_destroy(box);
+#ifdef GEO_HAVE_GLTF
+    /* the OBJ above (materials, a texture, lines, points) as .gltf + .bin and .glb */
+    geo_mesh *obj;
+    assert_geo_ok(geo_mesh_read(path_obj, NULL, &obj, NULL));
+    test_tmp_path("alloc_faults.gltf", path_gltf, sizeof path_gltf);
+    assert_geo_ok(geo_mesh_write(path_gltf, obj, NULL));
+    test_tmp_path("alloc_faults.glb", path_glb, sizeof path_glb);
+    assert_geo_ok(geo_mesh_write(path_glb, obj, NULL));
+    geo_mesh_destroy(obj);
+#endif
 
     geo_patch_set *ex = NULL;
     assert_geo_ok(geo_patch_set_example(NULL, &ex));
@@ -736,6 +749,12 @@ static const fault_case cases[] = {
     CASE("read_stl_binary", case_read, path_stl_binary),
 #ifdef GEO_HAVE_DRACO
     CASE("read_drc", case_read, path_drc),
+#endif
+#ifdef GEO_HAVE_GLTF
+    /* jansson allocates its JSON tree from the C library (its allocator
+     * hooks are process-wide): balanced, everything else through ours */
+    BACKEND_CASE("read_gltf", case_read, path_gltf),
+    BACKEND_CASE("read_glb", case_read, path_glb),
 #endif
     CASE("simplify_collapse", case_simplify, &simplify_kinds[SIMPLIFY_COLLAPSE]),
     CASE("simplify_halfedge", case_simplify, &simplify_kinds[SIMPLIFY_HALFEDGE]),
