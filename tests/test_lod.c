@@ -12,6 +12,7 @@
 #include "geo/lod.h"
 #include "geo/lod_peer.h"
 #include "geo/shapes.h"
+#include "geo/uv.h"
 
 /* A flat square grid (open), z = 0. */
 static geo_mesh *make_grid(int n)
@@ -434,64 +435,159 @@ static void test_bad_input(void **state)
     geo_mesh_destroy(m);
 }
 
-/* A textured real model: seam vertices (several vertices at one position)
- * keep their positions and uvs, so the atlas stays valid. */
-static void check_textured_seams(float uv_weight, float normal_weight)
+/* The seam figures of a mesh welded by position: its boundary and
+ * non-manifold edges (a seam torn open adds boundary edges, slivers on its
+ * sides non-manifold ones), and its seam edges (open in index space, closed
+ * after welding). */
+typedef struct seam_figures {
+    uint32_t boundary, nonmanifold, seam;
+} seam_figures;
+
+static int compare_u64(const void *x, const void *y)
+{
+    uint64_t a = *(const uint64_t *)x, b = *(const uint64_t *)y;
+    return a < b ? -1 : a > b;
+}
+
+static uint64_t undirected(uint32_t a, uint32_t b)
+{
+    return a < b ? (uint64_t)a << 32 | b : (uint64_t)b << 32 | a;
+}
+
+/* How many times key occurs in the sorted keys. */
+static uint32_t occurrences(const uint64_t *keys, size_t n, uint64_t key)
+{
+    size_t lo = 0, hi = n;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (keys[mid] < key)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    uint32_t count = 0;
+    while (lo + count < n && keys[lo + count] == key)
+        count++;
+    return count;
+}
+
+static seam_figures measure_seams(const geo_mesh *m)
+{
+    seam_figures f = {0, 0, 0};
+    geo_mesh *w;
+    assert_geo_ok(geo_mesh_copy(m, &w));
+    uint32_t *remap = malloc(((size_t)m->vertex_count + 1) * sizeof *remap);
+    assert_non_null(remap);
+    geo_weld_options wo = geo_weld_options_default();
+    wo.positions_only = true;
+    assert_geo_ok(geo_mesh_weld(w, &wo, remap, NULL));
+    geo_mesh_report r;
+    assert_geo_ok(geo_mesh_validate(w, &r));
+    f.boundary = (uint32_t)r.boundary_edges;
+    f.nonmanifold = (uint32_t)r.nonmanifold_edges;
+    geo_mesh_destroy(w);
+    size_t n = (size_t)m->face_count * 3;
+    uint64_t *index = malloc((n + 1) * sizeof *index), *welded = malloc((n + 1) * sizeof *welded);
+    assert_true(index && welded);
+    for (size_t i = 0; i < n; i++) {
+        uint32_t a = m->indices[i], b = m->indices[i - i % 3 + (i % 3 + 1) % 3];
+        index[i] = undirected(a, b);
+        welded[i] = undirected(remap[a], remap[b]);
+    }
+    qsort(index, n, sizeof *index, compare_u64);
+    qsort(welded, n, sizeof *welded, compare_u64);
+    for (size_t i = 0; i < n; i++) {
+        if (occurrences(index, n, index[i]) != 1)
+            continue;
+        uint32_t a = (uint32_t)(index[i] >> 32), b = (uint32_t)index[i];
+        f.seam += remap[a] != remap[b] && occurrences(welded, n, undirected(remap[a], remap[b])) >= 2;
+    }
+    free(index);
+    free(welded);
+    free(remap);
+    return f;
+}
+
+/* Simplifies a textured mesh to `ratio` and checks the seams: the welded
+ * surface keeps its boundary and non-manifold edge counts (no crack, no
+ * sliver), the seam edges shrink with the mesh (they move along the seam
+ * in pairs rather than staying put), and no face flips. */
+static void check_seams_simplify(geo_mesh *m, double ratio, float uv_weight, float normal_weight, uint32_t fixed,
+                                 const char *name)
+{
+    seam_figures before = measure_seams(m);
+    assert_true(before.seam > 0);
+    geo_mesh *orig;
+    assert_geo_ok(geo_mesh_copy(m, &orig));
+    geo_lod_options o = geo_lod_options_default();
+    o.target_ratio = ratio;
+    o.attribute_weights[0] = uv_weight;
+    o.attribute_weights[1] = normal_weight;
+    geo_lod_stats st;
+    assert_geo_ok(geo_lod_simplify(m, &o, &st));
+    seam_figures after = measure_seams(m);
+    print_message("%s at %g (uv weight %g, normal weight %g): %llu -> %llu triangles, seam edges %u -> %u, "
+                  "welded boundary %u -> %u, non-manifold %u -> %u\n",
+                  name, ratio, uv_weight, normal_weight, (unsigned long long)st.triangles_in,
+                  (unsigned long long)st.triangles_out, before.seam, after.seam, before.boundary, after.boundary,
+                  before.nonmanifold, after.nonmanifold);
+    assert_true(st.triangles_out <= st.triangles_target + st.triangles_target / 10 + 8);
+    assert_int_equal(after.boundary, before.boundary);
+    assert_int_equal(after.nonmanifold, before.nonmanifold);
+    /* Seams shrink like a curve on the surface does: with the square root of
+     * the triangle count (but for `fixed` edges between locked vertices). */
+    assert_true(after.seam >= fixed);
+    double left = after.seam - fixed, had = before.seam - fixed;
+    assert_true(left * left < 2 * ratio * had * had + 64);
+    geo_compare_options co = geo_compare_options_default();
+    co.samples = 20000;
+    geo_compare_stats cs;
+    assert_geo_ok(geo_mesh_compare(orig, m, &co, &cs));
+    assert_int_equal(cs.flips, 0);
+    geo_mesh_destroy(orig);
+}
+
+/* A sphere with a cylindrical map: one seam along a meridian, made here so
+ * the test needs no data. Each pole is split per face (a vertex with many
+ * wedges, which stays), so its fan's 2 x slices seam edges stay too. */
+static void test_uv_sphere_seam_simplifies(void **state)
+{
+    (void)state;
+    const float weights[2][2] = {{0, 0}, {1, 0.1f}};
+    for (int i = 0; i < 2; i++) {
+        geo_mesh *m = test_make_sphere(32, 64);
+        geo_uv_options uo = geo_uv_options_default();
+        uo.map = GEO_UV_CYLINDRICAL;
+        assert_geo_ok(geo_mesh_generate_uvs(m, &uo, NULL));
+        check_seams_simplify(m, 0.1, weights[i][0], weights[i][1], 2 * 2 * 64, "uv sphere");
+        geo_mesh_destroy(m);
+    }
+}
+
+/* Spot with its own atlas (576 seam edges), which stalled at its seams. */
+static void check_spot(double ratio, float uv_weight, float normal_weight)
 {
     char path[1024];
     if (!test_shared_data("models/spot/spot_triangulated.obj", path, sizeof path))
         skip();
     geo_mesh *m;
     assert_geo_ok(geo_mesh_read(path, NULL, &m, NULL));
-    geo_mesh *orig;
-    assert_geo_ok(geo_mesh_copy(m, &orig));
-    geo_lod_options o = geo_lod_options_default();
-    o.target_ratio = 0.1;
-    o.attribute_weights[0] = uv_weight;
-    o.attribute_weights[1] = normal_weight;
-    geo_lod_stats st;
-    assert_geo_ok(geo_lod_simplify(m, &o, &st));
-    print_message("spot 10%% (uv weight %g, normal weight %g): %llu -> %llu triangles, %u seam vertices locked\n",
-                  uv_weight, normal_weight, (unsigned long long)st.triangles_in, (unsigned long long)st.triangles_out, st.locked_vertices);
-    assert_true(st.locked_vertices > 0);
-    assert_true(st.triangles_out <= st.triangles_in / 10 + st.locked_vertices);
-    /* Each output vertex at a seam position equals an input seam vertex exactly. */
-    uint32_t checked = 0;
-    for (uint32_t v = 0; v < m->vertex_count; v++) {
-        const float *p = m->positions + (size_t)v * 3;
-        uint32_t same_pos = 0;
-        bool match = false;
-        for (uint32_t w = 0; w < orig->vertex_count; w++) {
-            const float *q = orig->positions + (size_t)w * 3;
-            if (p[0] != q[0] || p[1] != q[1] || p[2] != q[2])
-                continue;
-            same_pos++;
-            match |= m->uvs[v * 2] == orig->uvs[w * 2] && m->uvs[v * 2 + 1] == orig->uvs[w * 2 + 1];
-        }
-        if (same_pos > 1) {
-            assert_true(match);
-            checked++;
-        }
-    }
-    assert_true(checked > 0);
-    geo_mesh_report r;
-    assert_geo_ok(geo_mesh_validate(m, &r));
-    assert_int_equal(r.nonmanifold_edges, 0);
-    geo_mesh_destroy(orig);
+    check_seams_simplify(m, ratio, uv_weight, normal_weight, 0, "spot");
     geo_mesh_destroy(m);
 }
 
 static void test_textured_seams(void **state)
 {
     (void)state;
-    check_textured_seams(0, 0);
+    check_spot(0.1, 0, 0);
+    check_spot(0.01, 0, 0);
 }
 
-/* The attribute quadrics must not move seams either. */
+/* The attribute quadrics must not tear seams either. */
 static void test_textured_seams_with_attribute_weights(void **state)
 {
     (void)state;
-    check_textured_seams(1, 0.1f);
+    check_spot(0.1, 1, 0.1f);
 }
 
 /* ---- the mesh's allocator ---------------------------------------------- */
@@ -571,6 +667,7 @@ int main(void)
         cmocka_unit_test(test_half_camel_keeps_its_creases),
         cmocka_unit_test(test_colour_weight_follows_the_field),
         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_uv_sphere_seam_simplifies),
         cmocka_unit_test(test_textured_seams),
         cmocka_unit_test(test_textured_seams_with_attribute_weights),
         cmocka_unit_test(test_allocator_throughout),

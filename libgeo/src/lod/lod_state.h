@@ -192,6 +192,10 @@ static inline double quadric_eval(const quadric *q, double x, double y, double z
 
 /* ---- working state ------------------------------------------------------ */
 
+/* What locked[v] holds: a free vertex (0), one that never moves, or one on a
+ * seam, which moves only along it together with its twin (setup.c). */
+enum { LOD_LOCKED = 1, LOD_SEAM = 2 };
+
 typedef struct candidate {
     float cost;
     uint32_t a, b;
@@ -226,7 +230,11 @@ typedef struct lod {
     uint32_t *corner_refused; /* clock when that edge's collapse was refused (NONE: not) */
     uint32_t *ring_touched;   /* clock of the last change in each vertex's 1-ring */
     uint32_t *mark;      /* scratch tags for neighbourhood tests */
-    uint8_t *locked, *border, *dead;
+    uint8_t *locked, *border, *dead; /* locked: 0, LOD_LOCKED or LOD_SEAM */
+    /* Vertices sharing a position (NULL when none does): remap[v] is the
+     * lowest index at v's position, wedge[] cycles through them. */
+    uint32_t *remap, *wedge;
+    bool any_seam; /* some vertex is LOD_SEAM */
     uint32_t clock, tag;
     uint64_t live_tris;
     collapse_record *records; /* cap_v + 1 of them when a progressive mesh is built, else NULL */
@@ -327,6 +335,11 @@ static inline bool edge_cost_free(const lod *s, uint32_t a, uint32_t b, double p
     *cost = e > 0 ? e : 0;
     return true;
 }
+
+/* For edge (a, b) with a seam vertex at an end: whether it runs along the
+ * seam (open in index space, both ends on the seam or a seam vertex and a
+ * locked one), with its twin edge (a2, b2) on the other side of the seam. */
+bool geo_lod_seam_twin(const lod *s, uint32_t a, uint32_t b, uint32_t *a2, uint32_t *b2);
 
 /* edge_cost when edge_cost_free does not apply or gave up. */
 double geo_lod_edge_cost_general(const lod *s, uint32_t a, uint32_t b, double p[3], uint32_t *keep);

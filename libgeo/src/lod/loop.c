@@ -63,55 +63,15 @@ static void lerp_attributes(lod *s, uint32_t keep, uint32_t gone, const double p
     }
 }
 
-/* Tries a candidate under `rule`; *done asks the caller to stop (error
- * limit), *refused says the collapse was invalid where it stands (topology
- * or orientation). */
-geo_status geo_lod_try_collapse(lod *s, candidate c, collapse_rule rule, bool *done, bool *refused)
+/* Applies the collapse of `gone` onto `keep` at p (its tests passed). */
+static void apply_collapse(lod *s, uint32_t keep, uint32_t gone, const double p[3], const uint32_t *shared,
+                           uint32_t shared_count)
 {
-    *done = false;
-    *refused = false;
-    uint32_t a = c.a, b = c.b;
-    if (s->dead[a] || s->dead[b] || s->touched[a] > c.stamp || s->touched[b] > c.stamp)
-        return GEO_OK; /* stale */
-    double p[3];
-    uint32_t keep;
-    double cost = edge_cost(s, a, b, p, &keep);
-    if (!isfinite(cost))
-        return GEO_OK;
-    uint32_t gone = keep == a ? b : a;
-    uint32_t shared[2], shared_count;
-    const float to[3] = {(float)p[0], (float)p[1], (float)p[2]};
-    bool turns_ok;
-    /* An interior edge joining two boundary vertices would pinch the surface. */
-    if (!link_condition(s, a, b, to, !rule.deep, &turns_ok, shared, &shared_count) ||
-        (s->border[a] && s->border[b] && shared_count == 2)) {
-        if (s->stats)
-            s->stats->rejected_topology++;
-        *refused = true;
-        return GEO_OK;
-    }
-    double weight = s->q[a].w + s->q[b].w;
-    double error = sqrt(cost / (weight > LOD_WEIGHT_FLOOR ? weight : LOD_WEIGHT_FLOOR)); /* fmax, without the call */
-    if (rule.deep && turns_ok)
-        turns_ok = keeps_orientation_deep(s, gone, keep, p) && keeps_orientation_deep(s, keep, gone, p);
-    if (!turns_ok) {
-        if (s->stats)
-            s->stats->rejected_flip++;
-        *refused = true;
-        return GEO_OK;
-    }
-    if (rule.max_error > 0 && error > rule.max_error) {
-        *done = true; /* signals the caller to stop */
-        return GEO_OK;
-    }
-    if (s->stats && error > s->stats->error)
-        s->stats->error = error;
-    s->worst = error > s->worst ? error : s->worst;
-
     s->clock++;
     if (s->opt.mode == GEO_LOD_COLLAPSE && (s->uvs || s->colors || s->normals)) /* else nothing to blend */
         lerp_attributes(s, keep, gone, p);
     if (s->attr_channels) {
+        /* Seam vertices keep the interpolated attributes: both sides stay on their seam. */
         if (s->opt.mode == GEO_LOD_COLLAPSE && !s->locked[keep]) {
             geo_lod_attribute_place(s, keep, gone, p);
         } else {
@@ -151,6 +111,79 @@ geo_status geo_lod_try_collapse(lod *s, candidate c, collapse_rule rule, bool *d
     }
     if (s->stats)
         s->stats->collapses++;
+}
+
+/* Tries a candidate under `rule`; *done asks the caller to stop (error
+ * limit), *refused says the collapse was invalid where it stands (topology
+ * or orientation). A collapse along a seam moves both sides at once (the
+ * twin edge's too), and is made only when both pass every test. */
+geo_status geo_lod_try_collapse(lod *s, candidate c, collapse_rule rule, bool *done, bool *refused)
+{
+    *done = false;
+    *refused = false;
+    uint32_t a = c.a, b = c.b;
+    if (s->dead[a] || s->dead[b] || s->touched[a] > c.stamp || s->touched[b] > c.stamp)
+        return GEO_OK; /* stale */
+    double p[3];
+    uint32_t keep;
+    double cost = edge_cost(s, a, b, p, &keep);
+    if (!isfinite(cost))
+        return GEO_OK;
+    uint32_t gone = keep == a ? b : a;
+    /* The twin collapse, gone2 onto keep2, of a seam edge. */
+    uint32_t keep2 = NONE, gone2 = NONE;
+    if (s->any_seam && s->locked[a] && s->locked[b]) {
+        uint32_t a2, b2;
+        if (!geo_lod_seam_twin(s, a, b, &a2, &b2))
+            return GEO_OK; /* cannot happen: the cost was finite */
+        /* geo_lod_seam_twin pairs the seam end first. */
+        uint32_t first = s->locked[a] == LOD_SEAM ? a : b;
+        uint32_t twin_a = first == a ? a2 : b2, twin_b = first == a ? b2 : a2;
+        keep2 = keep == a ? twin_a : twin_b;
+        gone2 = keep == a ? twin_b : twin_a;
+    }
+    uint32_t shared[2], shared_count, shared2[2], shared2_count = 0;
+    const float to[3] = {(float)p[0], (float)p[1], (float)p[2]};
+    bool turns_ok, turns2_ok = true;
+    /* An interior edge joining two boundary vertices would pinch the surface. */
+    bool topology_ok = link_condition(s, a, b, to, !rule.deep, &turns_ok, shared, &shared_count) &&
+                       !(s->border[a] && s->border[b] && shared_count == 2);
+    if (topology_ok && keep2 != NONE)
+        topology_ok = link_condition(s, keep2, gone2, to, !rule.deep, &turns2_ok, shared2, &shared2_count) &&
+                      shared2_count == 1;
+    if (topology_ok && s->remap && (s->wedge[a] != a || s->wedge[b] != b))
+        topology_ok = welded_link_condition(s, a, b);
+    if (!topology_ok) {
+        if (s->stats)
+            s->stats->rejected_topology++;
+        *refused = true;
+        return GEO_OK;
+    }
+    double weight = s->q[a].w + s->q[b].w;
+    if (keep2 != NONE)
+        weight += s->q[keep2].w + s->q[gone2].w;
+    double error = sqrt(cost / (weight > LOD_WEIGHT_FLOOR ? weight : LOD_WEIGHT_FLOOR)); /* fmax, without the call */
+    turns_ok = turns_ok && turns2_ok;
+    if (rule.deep && turns_ok)
+        turns_ok = keeps_orientation_deep(s, gone, keep, p) && keeps_orientation_deep(s, keep, gone, p);
+    if (rule.deep && turns_ok && keep2 != NONE)
+        turns_ok = keeps_orientation_deep(s, gone2, keep2, p) && keeps_orientation_deep(s, keep2, gone2, p);
+    if (!turns_ok) {
+        if (s->stats)
+            s->stats->rejected_flip++;
+        *refused = true;
+        return GEO_OK;
+    }
+    if (rule.max_error > 0 && error > rule.max_error) {
+        *done = true; /* signals the caller to stop */
+        return GEO_OK;
+    }
+    if (s->stats && error > s->stats->error)
+        s->stats->error = error;
+    s->worst = error > s->worst ? error : s->worst;
+    apply_collapse(s, keep, gone, p, shared, shared_count);
+    if (keep2 != NONE)
+        apply_collapse(s, keep2, gone2, p, shared2, shared2_count);
     *done = false;
     return GEO_OK;
 }

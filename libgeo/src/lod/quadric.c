@@ -150,12 +150,132 @@ void geo_lod_attribute_place(lod *s, uint32_t keep, uint32_t gone, const double 
 }
 
 
+/* Whether a live face at x has y as its next or previous corner (open edge: only one of them). */
+static bool has_edge(const lod *s, uint32_t x, uint32_t y, bool *open)
+{
+    bool out = false, in = false;
+    for (uint32_t c = s->first_corner[x]; c != NONE; c = s->next_corner[c]) {
+        uint32_t t = c / 3, j = c - t * 3;
+        if (s->tri[t * 3] == NONE)
+            continue;
+        out |= s->tri[t * 3 + next_in_tri[j]] == y;
+        in |= s->tri[t * 3 + prev_in_tri[j]] == y;
+    }
+    *open = out != in;
+    return out || in;
+}
+
+bool geo_lod_seam_twin(const lod *s, uint32_t a, uint32_t b, uint32_t *a2, uint32_t *b2)
+{
+    if (s->locked[a] != LOD_SEAM) {
+        uint32_t t = a;
+        a = b, b = t;
+    }
+    if (s->locked[a] != LOD_SEAM || !s->locked[b])
+        return false;
+    bool open;
+    if (!has_edge(s, a, b, &open) || !open)
+        return false; /* a chord across the seam */
+    *a2 = s->wedge[a];
+    if (s->locked[b] == LOD_SEAM) {
+        *b2 = s->wedge[b];
+    } else {
+        /* b locked: its wedge next to a's twin. */
+        *b2 = NONE;
+        for (uint32_t x = s->wedge[b]; x != b && *b2 == NONE; x = s->wedge[x])
+            if (has_edge(s, *a2, x, &open) && open)
+                *b2 = x;
+        if (*b2 == NONE)
+            return false;
+    }
+    return *a2 != b && *b2 != a && has_edge(s, *a2, *b2, &open) && open;
+}
+
+/* The quadric's value without the clamp at 0 (a parabola's samples must be exact). */
+static double quadric_eval_raw(const quadric *q, double x, double y, double z)
+{
+    return q->a00 * x * x + q->a11 * y * y + q->a22 * z * z + 2 * (q->a01 * x * y + q->a02 * x * z + q->a12 * y * z) +
+           2 * (q->b0 * x + q->b1 * y + q->b2 * z) + q->c;
+}
+
+/* The attribute terms of the summed quadric of a and b at p with the
+ * survivor's attributes interpolated t of the way from a's to b's (as
+ * lerp_attributes sets them): sum_j -2 s_j (G_j.p + D_j) + s_j^2 W_j. */
+static double attribute_lerp_terms(const lod *s, uint32_t a, uint32_t b, const double p[3], double t)
+{
+    const double *qa = s->attr_q + (size_t)a * s->attr_stride, *qb = s->attr_q + (size_t)b * s->attr_stride;
+    double area = qa[s->attr_stride - 1] + qb[s->attr_stride - 1];
+    double e = 0;
+    for (uint32_t j = 0; j < s->attr_channels; j++) {
+        double va = s->attr_src[j][(size_t)a * s->attr_step[j]], vb = s->attr_src[j][(size_t)b * s->attr_step[j]];
+        double value = va + t * (vb - va);
+        double fit = (qa[j * 4] + qb[j * 4]) * p[0] + (qa[j * 4 + 1] + qb[j * 4 + 1]) * p[1] +
+                     (qa[j * 4 + 2] + qb[j * 4 + 2]) * p[2] + qa[j * 4 + 3] + qb[j * 4 + 3];
+        e += -2 * value * fit + value * value * s->attr_w[j] * area;
+    }
+    return e;
+}
+
+/* A seam collapse: a and its twin a2 move with b and b2 to a point of the
+ * segment a-b, each side's attributes interpolated along it at the same t.
+ * Its error is the position quadric of both sides plus each side's
+ * attribute error, a parabola in t (position and attributes are linear in
+ * t): sampled at 0, 1/2, 1 and minimised on [0, 1]. t = 1 (onto b) is the
+ * only choice when b is locked; halfedge mode takes an end. */
+static double seam_edge_cost(const lod *s, uint32_t a, uint32_t b, uint32_t a2, uint32_t b2, double p[3],
+                             uint32_t *keep)
+{
+    quadric q, q2;
+    quadric_sum(&q, &s->q[a], &s->q[b]);
+    quadric_sum(&q2, &s->q[a2], &s->q[b2]);
+    quadric_sum(&q, &q, &q2);
+    const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
+    double e[3];
+    const double ts[3] = {0, 0.5, 1};
+    for (int i = 0; i < 3; i++) {
+        double x[3];
+        for (int k = 0; k < 3; k++)
+            x[k] = pa[k] + ts[i] * ((double)pb[k] - pa[k]);
+        e[i] = quadric_eval_raw(&q, x[0], x[1], x[2]);
+        if (s->attr_channels)
+            e[i] += attribute_lerp_terms(s, a, b, x, ts[i]) + attribute_lerp_terms(s, a2, b2, x, ts[i]);
+    }
+    bool b_fixed = s->locked[b] != LOD_SEAM, a_fixed = s->locked[a] != LOD_SEAM;
+    double t, cost;
+    if (b_fixed || a_fixed || s->opt.mode == GEO_LOD_HALFEDGE) {
+        t = a_fixed || (!b_fixed && e[0] < e[2]) ? 0 : 1;
+        cost = t == 0 ? e[0] : e[2];
+    } else {
+        double curve = 2 * (e[0] + e[2] - 2 * e[1]), slope = e[2] - e[0] - curve;
+        t = curve > 0 ? -slope / (2 * curve) : (e[0] < e[2] ? 0 : 1);
+        t = t < 0 ? 0 : (t > 1 ? 1 : t);
+        cost = e[0] + t * (slope + t * curve);
+        if (e[0] < cost)
+            t = 0, cost = e[0];
+        if (e[2] < cost)
+            t = 1, cost = e[2];
+    }
+    /* The survivors: a's side when the point is a itself, else b's. */
+    *keep = t == 0 ? a : b;
+    for (int k = 0; k < 3; k++)
+        p[k] = t == 0 ? pa[k] : (t == 1 ? pb[k] : pa[k] + t * ((double)pb[k] - pa[k]));
+    return cost > 0 ? cost : 0;
+}
+
 /* edge_cost when edge_cost_free does not apply or gave up. */
 double geo_lod_edge_cost_general(const lod *s, uint32_t a, uint32_t b, double p[3], uint32_t *keep)
 {
     bool la = s->locked[a], lb = s->locked[b];
-    if (la && lb)
-        return INFINITY;
+    if (la && lb) {
+        uint32_t a2, b2;
+        if ((s->locked[a] == LOD_SEAM || s->locked[b] == LOD_SEAM) && geo_lod_seam_twin(s, a, b, &a2, &b2)) {
+            /* Oriented so that a is a seam vertex (it moves). */
+            if (s->locked[a] != LOD_SEAM)
+                return seam_edge_cost(s, b, a, b2, a2, p, keep);
+            return seam_edge_cost(s, a, b, a2, b2, p, keep);
+        }
+        return INFINITY; /* locked, or across a seam */
+    }
     quadric q;
     quadric_sum(&q, &s->q[a], &s->q[b]);
     const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
@@ -303,8 +423,8 @@ static LOD_AVX int edge_cost_free4(const lod *s, const uint32_t *a, const uint32
 __attribute__((target("avx"))) static void cost_corners_avx(lod *s, const uint32_t *corner, const uint32_t *a,
                                                             const uint32_t *b, uint32_t n)
 {
-    /* Most meshes have no locked vertex: then no lane needs the look-ups. */
-    const uint8_t *locked = s->nv > 0 && memchr(s->locked, 1, s->nv) ? s->locked : NULL;
+    /* Most meshes have no locked or seam vertex: then no lane needs the look-ups. */
+    const uint8_t *locked = s->nv > 0 && (s->any_seam || memchr(s->locked, LOD_LOCKED, s->nv)) ? s->locked : NULL;
     uint32_t i = 0;
     for (; i + 4 <= n; i += 4) {
         /* The ends' quadrics (two cache lines each) for a later batch. */
@@ -314,9 +434,10 @@ __attribute__((target("avx"))) static void cost_corners_avx(lod *s, const uint32
         }
         float cost[4];
         int ok = edge_cost_free4(s, a + i, b + i, cost);
-        if (locked) /* the flags are 0 or 1 */
-            ok &= ~((locked[a[i]] | locked[b[i]]) | (locked[a[i + 1]] | locked[b[i + 1]]) << 1 |
-                    (locked[a[i + 2]] | locked[b[i + 2]]) << 2 | (locked[a[i + 3]] | locked[b[i + 3]]) << 3);
+        if (locked) /* any kind but free takes the general path */
+            ok &= ~((int)((locked[a[i]] | locked[b[i]]) != 0) | (int)((locked[a[i + 1]] | locked[b[i + 1]]) != 0) << 1 |
+                    (int)((locked[a[i + 2]] | locked[b[i + 2]]) != 0) << 2 |
+                    (int)((locked[a[i + 3]] | locked[b[i + 3]]) != 0) << 3);
         for (int l = 0; l < 4; l++) {
             if (!(ok >> l & 1)) {
                 uint32_t keep;

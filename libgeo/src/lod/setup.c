@@ -48,6 +48,8 @@ void geo_lod_free(lod *s)
     geo_free(a, s->grid, s->grid_bytes);
     geo_free(a, s->grid_corner, s->grid_corner_bytes);
     geo_free(a, s->attr_q, nv * s->attr_stride * sizeof *s->attr_q);
+    geo_free(a, s->remap, nv * sizeof *s->remap);
+    geo_free(a, s->wedge, nv * sizeof *s->wedge);
 }
 
 /* LSD radix sort of 64-bit keys on bits [lo, hi), 11 bits a pass: edge
@@ -76,9 +78,11 @@ static bool radix_sort(uint64_t *keys, size_t n, int lo, int hi, uint64_t *tmp)
     return true;
 }
 
-/* Seam vertices: several vertices at one position (texture or normal seams
- * split them). They stay where they are so the atlas stays valid. */
-static geo_status mark_seams(lod *s)
+/* The vertices that share a position (Hoppe's wedges: texture, normal and
+ * colour seams split a vertex): remap[v] is the lowest-index vertex at v's
+ * position and wedge[] links the vertices of one position in a cycle. NULL
+ * arrays when every position has one vertex. */
+static geo_status build_position_remap(lod *s)
 {
     uint32_t n = s->nv;
     size_t bytes = (size_t)(n ? n : 1) * sizeof(uint64_t);
@@ -100,21 +104,103 @@ static geo_status mark_seams(lod *s)
     }
     radix_sort(hash, n, 32, 64, tmp);
     geo_free(s->allocator, tmp, bytes);
-    for (uint32_t i = 0; i < n;) {
+    geo_status st = GEO_OK;
+    for (uint32_t i = 0; i < n && !st;) {
         uint32_t j = i + 1;
         while (j < n && (hash[j] >> 32) == (hash[i] >> 32))
             j++;
+        /* Within a run ids ascend (the sort is stable), so the first match is the lowest index. */
         for (uint32_t x = i; x < j; x++)
             for (uint32_t y = x + 1; y < j; y++) {
                 uint32_t a = (uint32_t)hash[x], b = (uint32_t)hash[y];
                 const float *p = s->pos + (size_t)a * 3, *r = s->pos + (size_t)b * 3;
-                if (p[0] == r[0] && p[1] == r[1] && p[2] == r[2])
-                    s->locked[a] = s->locked[b] = 1;
+                if (p[0] != r[0] || p[1] != r[1] || p[2] != r[2])
+                    continue;
+                if (!s->remap) {
+                    s->remap = geo_alloc(s->allocator, s->cap_v * sizeof *s->remap);
+                    s->wedge = geo_alloc(s->allocator, s->cap_v * sizeof *s->wedge);
+                    if (!s->remap || !s->wedge) {
+                        st = geo_fail_oom();
+                        break;
+                    }
+                    for (uint32_t v = 0; v < n; v++)
+                        s->remap[v] = s->wedge[v] = v;
+                }
+                if (s->remap[b] != b)
+                    continue; /* already in a's cycle through an earlier match */
+                s->remap[b] = s->remap[a];
+                /* Insert b after the position's first vertex. */
+                uint32_t first = s->remap[a];
+                s->wedge[b] = s->wedge[first];
+                s->wedge[first] = b;
             }
         i = j;
     }
     geo_free(s->allocator, hash, bytes);
-    return GEO_OK;
+    return st;
+}
+
+/* The single open edge (one face, in index space) leaving v and the one
+ * arriving at it: NONE when there is none, v itself when there are several. */
+static void open_edges(const lod *s, uint32_t v, uint32_t *out, uint32_t *in)
+{
+    *out = *in = NONE;
+    for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
+        uint32_t t = c / 3, j = c - t * 3;
+        uint32_t next = s->tri[t * 3 + next_in_tri[j]], prev = s->tri[t * 3 + prev_in_tri[j]];
+        if (geo_lod_is_boundary_edge(s, v, next))
+            *out = *out == NONE ? next : v;
+        if (geo_lod_is_boundary_edge(s, prev, v))
+            *in = *in == NONE ? prev : v;
+    }
+}
+
+/* The kind of every vertex that shares its position (meshoptimizer's
+ * classifyVertices, Hoppe's wedges): a position with exactly two wedges,
+ * each with one open edge in and one out whose far ends pair up by
+ * position, is a seam (LOD_SEAM: it moves only along the seam, with its
+ * twin); anything else shared (junctions and end points of seams, more
+ * wedges, cuts that do not pair) never moves (LOD_LOCKED). Material
+ * boundaries and normal or colour creases split vertices the same way. */
+static void classify_vertices(lod *s)
+{
+    for (uint32_t v = 0; v < s->nv; v++) {
+        if (s->remap[v] != v || s->wedge[v] == v)
+            continue; /* each position once, from its first vertex; alone at its position: free */
+        uint32_t w = s->wedge[v];
+        uint8_t kind = LOD_LOCKED;
+        if (s->wedge[w] == v) {
+            uint32_t ov, iv, ow, iw;
+            open_edges(s, v, &ov, &iv);
+            open_edges(s, w, &ow, &iw);
+            bool single = ov != NONE && ov != v && iv != NONE && iv != v && ow != NONE && ow != w && iw != NONE &&
+                          iw != w;
+            if (single && s->remap[iv] == s->remap[ow] && s->remap[ov] == s->remap[iw] &&
+                s->remap[iv] != s->remap[ov])
+                kind = LOD_SEAM;
+        }
+        uint32_t x = v;
+        do {
+            s->locked[x] = kind;
+            x = s->wedge[x];
+        } while (x != v);
+    }
+}
+
+/* Whether the open edge (a, b) is closed by another wedge's face after
+ * welding by position (a seam edge, not a boundary). */
+static bool welded_closed(const lod *s, uint32_t a, uint32_t b)
+{
+    if (!s->remap || s->wedge[a] == a || s->wedge[b] == b)
+        return false;
+    uint32_t rb = s->remap[b];
+    for (uint32_t x = s->wedge[a]; x != a; x = s->wedge[x])
+        for (uint32_t c = s->first_corner[x]; c != NONE; c = s->next_corner[c]) {
+            uint32_t t = c / 3, j = c - t * 3;
+            if (s->remap[s->tri[t * 3 + next_in_tri[j]]] == rb || s->remap[s->tri[t * 3 + prev_in_tri[j]]] == rb)
+                return true;
+        }
+    return false;
 }
 
 /* The arrays, sized for the source's vertices and fan triangles, and the
@@ -362,10 +448,14 @@ static geo_status border_edges(lod *s)
                 }
                 s->mark[b] = 0;
                 if (uses[b] > 2)
-                    s->locked[a] = s->locked[b] = 1;
+                    s->locked[a] = s->locked[b] = LOD_LOCKED;
                 if (uses[b] != 1)
                     continue;
                 s->border[a] = s->border[b] = 1;
+                /* A seam edge is open in index space only: the surface welded
+                 * by position goes on, so no boundary plane. */
+                if (welded_closed(s, a, b))
+                    continue;
                 /* Boundary constraint plane: through the edge, perpendicular
                  * to its face (t: the edge's only face at a). */
                 const uint32_t *x = s->tri + (size_t)t * 3;
@@ -426,16 +516,26 @@ geo_status geo_lod_init(lod *s, const geo_mesh *m, const geo_lod_options *option
     if ((st = attribute_channels(s)))
         return st;
     face_quadrics(s);
+    /* Vertices sharing a position: seams move in pairs, the rest stays. */
+    if (!s->opt.keep_seams_free && (st = build_position_remap(s)))
+        return st;
+    if (s->remap)
+        classify_vertices(s);
     if ((st = border_edges(s)))
         return st;
-    if (s->opt.lock_border)
-        for (uint32_t v = 0; v < s->nv; v++)
-            s->locked[v] |= s->border[v];
-    st = s->opt.keep_seams_free ? GEO_OK : mark_seams(s);
-    if (st)
-        return st;
+    if (s->remap)
+        for (uint32_t v = 0; v < s->nv; v++) /* a seam vertex with a non-manifold edge locks its twin too */
+            if (s->locked[v] == LOD_LOCKED && s->wedge[v] != v)
+                for (uint32_t x = s->wedge[v]; x != v; x = s->wedge[x])
+                    s->locked[x] = LOD_LOCKED;
+    for (uint32_t v = 0; v < s->nv; v++) {
+        s->any_seam |= s->locked[v] == LOD_SEAM;
+        /* Seam vertices are open in index space only: lock_border leaves them to the seam rules. */
+        if (s->opt.lock_border && s->border[v] && s->locked[v] != LOD_SEAM)
+            s->locked[v] = LOD_LOCKED;
+    }
     if (stats)
         for (uint32_t v = 0; v < s->nv; v++)
-            stats->locked_vertices += s->locked[v];
+            stats->locked_vertices += s->locked[v] == LOD_LOCKED;
     return GEO_OK;
 }

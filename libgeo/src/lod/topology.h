@@ -227,4 +227,48 @@ static inline bool link_condition(lod *s, uint32_t a, uint32_t b, const float to
     return *shared_count > 0;
 }
 
+/* The link condition in position space, for collapses next to vertices that
+ * share their position: the common neighbours of a's and b's positions (over
+ * every wedge, through remap) must be the apexes of the faces on the edge.
+ * Otherwise two wedges would each get a face on one welded edge, which the
+ * index-space test cannot see (slivers on the two sides of a seam weld
+ * into a non-manifold edge). */
+static inline bool welded_link_condition(lod *s, uint32_t a, uint32_t b)
+{
+    uint32_t ra = s->remap[a], rb = s->remap[b];
+    uint32_t tag_a = ++s->tag, tag_apex = ++s->tag;
+    uint32_t w = a;
+    do {
+        for (uint32_t c = s->first_corner[w]; c != NONE; c = s->next_corner[c]) {
+            uint32_t t = c / 3, j = c - t * 3;
+            const uint32_t *x = s->tri + t * 3;
+            if (x[0] == NONE)
+                continue;
+            uint32_t ends[2] = {s->remap[x[next_in_tri[j]]], s->remap[x[prev_in_tri[j]]]};
+            bool has_b = ends[0] == rb || ends[1] == rb;
+            for (int k = 0; k < 2; k++)
+                if (ends[k] != ra && ends[k] != rb && s->mark[ends[k]] != tag_apex)
+                    s->mark[ends[k]] = has_b ? tag_apex : tag_a;
+        }
+        w = s->wedge[w];
+    } while (w != a);
+    w = b;
+    do {
+        for (uint32_t c = s->first_corner[w]; c != NONE; c = s->next_corner[c]) {
+            uint32_t t = c / 3, j = c - t * 3;
+            const uint32_t *x = s->tri + t * 3;
+            if (x[0] == NONE)
+                continue;
+            uint32_t ends[2] = {s->remap[x[next_in_tri[j]]], s->remap[x[prev_in_tri[j]]]};
+            if (ends[0] == ra || ends[1] == ra)
+                continue;
+            for (int k = 0; k < 2; k++)
+                if (ends[k] != rb && s->mark[ends[k]] == tag_a)
+                    return false;
+        }
+        w = s->wedge[w];
+    } while (w != b);
+    return true;
+}
+
 #endif
