@@ -23,8 +23,12 @@ static void usage(FILE *out)
             "                     their original data, the book's vertex removal)\n"
             "  --lock-border      boundary vertices never move\n"
             "  --attribute-weights uv=W,normal=W,color=W\n"
-            "                      let these attributes' error enter the quadric with weight W\n"
-            "                      (0, the default, leaves an attribute out)\n"
+            "                      let these attributes' error enter the quadric with weight W,\n"
+            "                      relative to each attribute's range: 1 counts a change over the\n"
+            "                      whole atlas (or a normal turned around) like a distance of the\n"
+            "                      bounding-box diagonal. 0, the default, leaves an attribute out:\n"
+            "                      on the textured benchmark every uv weight tried cost Hausdorff\n"
+            "                      distance for little less texture stretch\n"
             "  --levels R1,R2,...  write several levels from one pass; -o takes a %%d for the level\n"
             "                     number, e.g. -o out_%%d.obj\n"
             "  --progressive F    also write the progressive mesh (collapse records) to F\n"
@@ -39,7 +43,9 @@ static void usage(FILE *out)
             "  --json             statistics as JSON on stdout: triangles_in, triangles_out,\n"
             "                     error, seconds\n"
             CLI_HELP_QUIET
-            "Vertices on texture seams stay in place, so textured meshes keep their atlas. A mesh\n"
+            "Texture, normal and colour seams (vertices split at one position) simplify along\n"
+            "themselves: both sides collapse together, each keeping its own attributes, so the\n"
+            "surface welded by position opens no crack; seam ends and junctions stay. A mesh\n"
             "that cannot come down to the target (every collapse left would make it non-manifold or\n"
             "turn a face over) is written as far as it came, with a warning.\n");
 }

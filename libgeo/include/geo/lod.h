@@ -16,9 +16,16 @@
  *
  * Collapses that would flip a face by more than 90°, make an edge or vertex
  * non-manifold, or fold the mesh are rejected. Boundaries are kept by
- * perpendicular constraint planes (or locked); vertices on texture seams
- * (split vertices sharing a position, see geo_mesh.vertex_origin, or marked
- * by their uv discontinuity) never move, so a textured mesh keeps its seams.
+ * perpendicular constraint planes (or locked). Vertices that share a
+ * position (texture, normal and colour seams, material boundaries: Hoppe's
+ * wedges) are classified as meshoptimizer does: a position with two wedges
+ * whose open edges pair up is a seam, and moves only along the seam
+ * together with its twin (both sides pass every test or neither collapses),
+ * each side keeping its own attributes, interpolated along the seam; seam
+ * end points, junctions and anything more complex never move. No collapse
+ * runs across a seam, and the link condition is also tested on the surface
+ * welded by position, so that surface keeps its boundary and non-manifold
+ * edges (no cracks, no slivers).
  */
 #ifndef GEO_LOD_H
 #define GEO_LOD_H
@@ -50,10 +57,11 @@ typedef struct geo_lod_options {
     double max_error;
     bool lock_border;        /* boundary vertices never move (default: constrained by planes) */
     float border_weight;     /* weight of the boundary constraint planes; 0: 10 */
-    bool keep_seams_free;    /* let seam vertices move (breaks the texture atlas; off by default) */
+    bool keep_seams_free;    /* treat split vertices as unrelated (seams may tear open; off by default) */
     /* Attribute error in the quadric (Garland & Heckbert 1998, Hoppe 1999):
      * weights of the uv, normal and colour error, {uv, normal, color}. A
-     * weight w counts an attribute difference of 1 like a distance of
+     * weight w counts an attribute difference of the attribute's range (the
+     * largest of its components' ranges over the mesh) like a distance of
      * sqrt(w) bounding-box diagonals; 0 leaves the attribute out (it is
      * still interpolated). In collapse mode the new vertex takes each
      * attribute's best value for its position; in halfedge mode the
@@ -74,7 +82,8 @@ typedef struct geo_lod_stats {
     uint32_t collapses;
     uint32_t rejected_flip, rejected_topology; /* candidate collapses refused */
     uint32_t repaired_folds;                   /* faces turned against the source, fixed by an edge swap */
-    uint32_t locked_vertices;                  /* seam (and, with lock_border, boundary) vertices */
+    uint32_t locked_vertices;                  /* vertices that never move: seam ends and junctions, non-manifold
+                                                * ones (and, with lock_border, boundary vertices) */
     double error;          /* largest collapse error (absolute distance, RMS to the quadric's planes) */
     double error_relative; /* error / bounding-box diagonal */
     double seconds;
@@ -108,9 +117,12 @@ typedef struct geo_progressive_mesh {
 
 geo_status geo_lod_progressive(const geo_mesh *mesh, const geo_lod_options *options, geo_progressive_mesh **out,
                                geo_lod_stats *stats);
-/* Triangles of level `vertex_count` (the count of faces whose level is below it). */
+/* Triangles of level `vertex_count` (the count of faces whose level is below
+ * it), the level rounded as geo_progressive_extract does. */
 uint32_t geo_progressive_triangle_count(const geo_progressive_mesh *pm, uint32_t vertex_count);
-/* Extracts level `vertex_count` as a standalone mesh. */
+/* Extracts level `vertex_count` as a standalone mesh. A level that would
+ * split the twin collapses of a seam (two removed vertices at one position)
+ * is taken one vertex finer, so no level has a seam half collapsed. */
 geo_status geo_progressive_extract(const geo_progressive_mesh *pm, uint32_t vertex_count, geo_mesh **out);
 /* Frees the progressive mesh, which with its arrays comes from its mesh's
  * allocator (the arrays sized by the mesh's vertex and face counts, so those

@@ -45,6 +45,8 @@
 #define LOD_WEIGHT_FLOOR 1e-300
 
 /* Set-up. */
+/* Attribute ranges below this (a constant attribute) count as this. */
+#define LOD_ATTRIBUTE_RANGE_MIN 1e-6
 /* Boundary constraint planes weigh this much by default (border_weight 0), as meshoptimizer's. */
 #define LOD_BORDER_WEIGHT_DEFAULT 10
 /* Down to 1/32 of the input every face weighs the same; coarser targets weigh planes by area
@@ -58,6 +60,10 @@
 /* Orientation tests. */
 /* A triangle whose squared normal shrinks below this fraction of its old one degenerates. */
 #define LOD_DEGENERATE_AREA2 1e-12f
+/* A face's uv area may not shrink below this fraction of its old one (nor
+ * change sign): a face squeezed to a line in the atlas stretches its texels
+ * without bound. */
+#define LOD_UV_AREA_KEEP 1e-2
 /* Cosine² of 60°: a face further than that from a corner's original normal is suspicious. */
 #define LOD_SUSPICIOUS_COS2 0.25f
 

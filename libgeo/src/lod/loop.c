@@ -63,6 +63,65 @@ static void lerp_attributes(lod *s, uint32_t keep, uint32_t gone, const double p
     }
 }
 
+/* The uv the survivor of gone onto keep at p gets (as apply_collapse sets it). */
+static void predict_uv(const lod *s, uint32_t keep, uint32_t gone, const double p[3], float uv[2])
+{
+    const float *uk = s->uvs + (size_t)keep * 2, *ug = s->uvs + (size_t)gone * 2;
+    uv[0] = uk[0], uv[1] = uk[1];
+    if (s->opt.mode != GEO_LOD_COLLAPSE)
+        return;
+    if (s->attr_channels && s->attr_src[0] == s->uvs && !s->locked[keep]) {
+        /* The uv channels (the first two) at their best value for p. */
+        const double *qk = s->attr_q + (size_t)keep * s->attr_stride, *qg = s->attr_q + (size_t)gone * s->attr_stride;
+        double area = qk[s->attr_stride - 1] + qg[s->attr_stride - 1];
+        for (uint32_t j = 0; j < 2 && area > 0; j++) {
+            float value = (float)(((qk[j * 4] + qg[j * 4]) * p[0] + (qk[j * 4 + 1] + qg[j * 4 + 1]) * p[1] +
+                                   (qk[j * 4 + 2] + qg[j * 4 + 2]) * p[2] + qk[j * 4 + 3] + qg[j * 4 + 3]) /
+                                  (s->attr_w[j] * area));
+            if (isfinite(value))
+                uv[j] = value;
+        }
+        return;
+    }
+    const float *pk = s->pos + (size_t)keep * 3, *pg = s->pos + (size_t)gone * 3;
+    double d[3] = {(double)pg[0] - pk[0], (double)pg[1] - pk[1], (double)pg[2] - pk[2]};
+    double len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    double t = len2 > 0 ? ((p[0] - pk[0]) * d[0] + (p[1] - pk[1]) * d[1] + (p[2] - pk[2]) * d[2]) / len2 : 0;
+    float u = (float)(t < 0 ? 0 : (t > 1 ? 1 : t));
+    for (int k = 0; k < 2; k++)
+        uv[k] += u * (ug[k] - uv[k]);
+}
+
+/* Whether the faces around v (but those with `other`, which vanish) keep
+ * the sign of their uv area, and enough of it, with v's uv moved to uv. */
+static bool uv_turns_ok(const lod *s, uint32_t v, uint32_t other, const float uv[2])
+{
+    const float *uo = s->uvs + (size_t)v * 2;
+    for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
+        uint32_t t = c / 3, j = c - t * 3;
+        const uint32_t *x = s->tri + (size_t)t * 3;
+        if (x[0] == NONE)
+            continue;
+        uint32_t u = x[next_in_tri[j]], w = x[prev_in_tri[j]];
+        if (u == other || w == other)
+            continue;
+        const float *uu = s->uvs + (size_t)u * 2, *uw = s->uvs + (size_t)w * 2;
+        double before = ((double)uu[0] - uo[0]) * ((double)uw[1] - uo[1]) - ((double)uu[1] - uo[1]) * ((double)uw[0] - uo[0]);
+        double after = ((double)uu[0] - uv[0]) * ((double)uw[1] - uv[1]) - ((double)uu[1] - uv[1]) * ((double)uw[0] - uv[0]);
+        if (before > 0 ? !(after > LOD_UV_AREA_KEEP * before) : (before < 0 && !(after < LOD_UV_AREA_KEEP * before)))
+            return false;
+    }
+    return true;
+}
+
+/* Whether the collapse of gone onto keep at p keeps every face's uv orientation. */
+static bool uvs_hold(const lod *s, uint32_t keep, uint32_t gone, const double p[3])
+{
+    float uv[2];
+    predict_uv(s, keep, gone, p, uv);
+    return uv_turns_ok(s, gone, keep, uv) && uv_turns_ok(s, keep, gone, uv);
+}
+
 /* Applies the collapse of `gone` onto `keep` at p (its tests passed). */
 static void apply_collapse(lod *s, uint32_t keep, uint32_t gone, const double p[3], const uint32_t *shared,
                            uint32_t shared_count)
@@ -164,6 +223,8 @@ geo_status geo_lod_try_collapse(lod *s, candidate c, collapse_rule rule, bool *d
         weight += s->q[keep2].w + s->q[gone2].w;
     double error = sqrt(cost / (weight > LOD_WEIGHT_FLOOR ? weight : LOD_WEIGHT_FLOOR)); /* fmax, without the call */
     turns_ok = turns_ok && turns2_ok;
+    if (turns_ok && s->uvs && s->remap)
+        turns_ok = uvs_hold(s, keep, gone, p) && (keep2 == NONE || uvs_hold(s, keep2, gone2, p));
     if (rule.deep && turns_ok)
         turns_ok = keeps_orientation_deep(s, gone, keep, p) && keeps_orientation_deep(s, keep, gone, p);
     if (rule.deep && turns_ok && keep2 != NONE)

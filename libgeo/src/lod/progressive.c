@@ -251,9 +251,31 @@ geo_status geo_lod_progressive(const geo_mesh *mesh, const geo_lod_options *opti
     return st;
 }
 
+static bool same_position(const geo_mesh *m, uint32_t a, uint32_t b)
+{
+    const float *p = m->positions + (size_t)a * 3, *q = m->positions + (size_t)b * 3;
+    return p[0] == q[0] && p[1] == q[1] && p[2] == q[2];
+}
+
+/* A seam collapses in twin pairs, recorded one after the other, so the two
+ * removed vertices sit side by side in level order, at one position, going
+ * to targets at one position: a level between them would open the seam, and
+ * is taken one vertex finer. */
+static uint32_t seam_pair_level(const geo_progressive_mesh *pm, uint32_t n)
+{
+    const geo_mesh *m = pm->mesh;
+    if (n <= pm->base_vertices || n >= m->vertex_count)
+        return n;
+    uint32_t x = n - 1, y = n; /* y goes first when coarsening: it was removed before x */
+    if (same_position(m, x, y) && same_position(m, pm->collapse_to[x], pm->collapse_to[y]))
+        return n + 1;
+    return n;
+}
+
 uint32_t geo_progressive_triangle_count(const geo_progressive_mesh *pm, uint32_t vertex_count)
 {
     /* face_level is ascending: count the levels below vertex_count. */
+    vertex_count = seam_pair_level(pm, vertex_count);
     uint32_t lo = 0, hi = pm->mesh->face_count;
     while (lo < hi) {
         uint32_t mid = lo + (hi - lo) / 2;
@@ -271,6 +293,7 @@ geo_status geo_progressive_extract(const geo_progressive_mesh *pm, uint32_t vert
     if (vertex_count < pm->base_vertices || vertex_count > m->vertex_count)
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "progressive mesh: level %u outside [%u, %u]", vertex_count,
                         pm->base_vertices, m->vertex_count);
+    vertex_count = seam_pair_level(pm, vertex_count);
     geo_mesh *r;
     geo_status st = geo_mesh_create(m->allocator, &r);
     if (!st)

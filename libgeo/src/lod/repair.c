@@ -78,12 +78,22 @@ static bool flip_repairs(lod *s, uint32_t t, uint32_t j)
         faces_w += s->tri[(c / 3) * 3] != NONE;
     if (faces_u <= LOD_SWAP_MIN_FACES || faces_w <= LOD_SWAP_MIN_FACES || s->border[u] || s->border[w])
         return false;
-    /* The new diagonal x-y must not exist already. */
-    for (uint32_t c = s->first_corner[x]; c != NONE; c = s->next_corner[c]) {
-        const uint32_t *z = s->tri + (size_t)(c / 3) * 3;
-        if (z[0] != NONE && (z[0] == y || z[1] == y || z[2] == y))
-            return false;
-    }
+    /* The new diagonal x-y must not exist already, in position space too
+     * (through every wedge of x's position) where vertices share positions. */
+    uint32_t wx = x;
+    do {
+        for (uint32_t c = s->first_corner[wx]; c != NONE; c = s->next_corner[c]) {
+            const uint32_t *z = s->tri + (size_t)(c / 3) * 3;
+            if (z[0] == NONE)
+                continue;
+            if (z[0] == y || z[1] == y || z[2] == y)
+                return false;
+            if (s->remap && (s->remap[z[0]] == s->remap[y] || s->remap[z[1]] == s->remap[y] ||
+                             s->remap[z[2]] == s->remap[y]))
+                return false;
+        }
+        wx = s->remap ? s->wedge[wx] : x;
+    } while (wx != x);
     /* New faces (u, y, x) and (y, w, x): both must face the way of the
      * source and of the old pair (no fold of the quad). */
     float n1[3], c1[3], n2[3], c2[3], no[3], co[3];

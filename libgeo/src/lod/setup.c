@@ -312,7 +312,28 @@ static void measure_box(lod *s)
     s->diag = sqrt(d);
 }
 
-/* Attribute channels that enter the quadric (Hoppe 1999). */
+/* The extent of an attribute over the vertices: the largest of its
+ * components' ranges (one scale for the kind, so that its error stays
+ * isotropic), at least LOD_ATTRIBUTE_RANGE_MIN. */
+static double attribute_range(const float *base, uint32_t width, uint32_t nv)
+{
+    double range = 0;
+    for (uint32_t k = 0; k < width && nv; k++) {
+        float lo = base[k], hi = base[k];
+        for (uint32_t v = 1; v < nv; v++) {
+            float x = base[(size_t)v * width + k];
+            lo = x < lo ? x : lo;
+            hi = x > hi ? x : hi;
+        }
+        range = (double)hi - lo > range ? (double)hi - lo : range;
+    }
+    return isfinite(range) && range > LOD_ATTRIBUTE_RANGE_MIN ? range : LOD_ATTRIBUTE_RANGE_MIN;
+}
+
+/* Attribute channels that enter the quadric (Hoppe 1999). A weight is
+ * relative to the attribute's range: weight 1 counts a change over the
+ * whole range (the atlas, a normal turned around) like a distance of the
+ * diagonal, whatever the attribute's units. */
 static geo_status attribute_channels(lod *s)
 {
     size_t nv = s->cap_v;
@@ -323,11 +344,12 @@ static geo_status attribute_channels(lod *s)
     for (int kind = 0; kind < 3; kind++) {
         if (!base[kind] || !(weights[kind] > 0) || !isfinite(weights[kind]))
             continue;
+        double range = attribute_range(base[kind], width[kind], s->nv);
         for (uint32_t k = 0; k < width[kind]; k++) {
             uint32_t j = s->attr_channels++;
             s->attr_src[j] = base[kind] + k;
             s->attr_step[j] = width[kind];
-            s->attr_w[j] = (double)weights[kind] * (s->diag > 0 ? s->diag * s->diag : 1);
+            s->attr_w[j] = (double)weights[kind] * (s->diag > 0 ? s->diag * s->diag : 1) / (range * range);
         }
         s->attr_normals |= kind == 1;
     }

@@ -187,9 +187,13 @@ static inline bool link_condition(lod *s, uint32_t a, uint32_t b, const float to
          * the other two corners are the ones to look at. */
         uint32_t ends[2] = {x[next_in_tri[j]], x[prev_in_tri[j]]};
         bool has_b = ends[0] == b || ends[1] == b;
-        for (int k = 0; k < 2; k++)
-            if (ends[k] != a && ends[k] != b && s->mark[ends[k]] != tag_apex)
-                s->mark[ends[k]] = has_b ? tag_apex : tag_a;
+        for (int k = 0; k < 2; k++) {
+            /* Neighbours are told apart by position where vertices share one:
+             * two wedges of one position are the same neighbour once welded. */
+            uint32_t key = s->remap ? s->remap[ends[k]] : ends[k];
+            if (ends[k] != a && ends[k] != b && s->mark[key] != tag_apex)
+                s->mark[key] = has_b ? tag_apex : tag_a;
+        }
         if (has_b) {
             if (*shared_count == 2)
                 return false; /* non-manifold edge */
@@ -214,9 +218,10 @@ static inline bool link_condition(lod *s, uint32_t a, uint32_t b, const float to
         for (int k = 0; k < 2; k++) {
             if (ends[k] == b)
                 continue;
-            if (s->mark[ends[k]] == tag_a)
+            uint32_t key = s->remap ? s->remap[ends[k]] : ends[k];
+            if (s->mark[key] == tag_a)
                 return false; /* a common neighbour that is no apex */
-            apexes += s->mark[ends[k]] == tag_apex;
+            apexes += s->mark[key] == tag_apex;
         }
         if (apexes == 2 && has_triangle_over(s, a, b, x))
             return false; /* b's triangle over both apexes would double a's */
