@@ -177,47 +177,63 @@ struct Result {
     bool ok = false;
 };
 
-// Child: simplify kReps times, write the last result; pipe back the CPU median.
-Result measure(const std::string &mesh_path, const geo_mesh *mesh, double ratio, int peer, const std::string &out_path)
+// Runs body in a forked child, which pipes back two figures: body's result
+// (the CPU median of its runs, < 0 when it failed) and one it stores in
+// *extra. The parent receives them in msg and the child's resource use in
+// *usage; false when the child failed.
+template <typename Body> bool run_in_child(Body body, double msg[2], struct rusage *usage)
 {
-    Result r;
     int fd[2];
     if (pipe(fd) != 0)
-        return r;
+        return false;
     pid_t pid = fork();
     if (pid == 0) {
         close(fd[0]);
-        std::vector<double> times;
-        Pos pos;
-        Tri tri;
-        for (int rep = 0; rep < kReps; rep++) {
-            double cpu = 0;
-            switch (peer) {
-            case 0: run_libgeo(mesh, ratio, pos, tri, cpu); break;
-            case 1: run_meshopt(mesh, ratio, pos, tri, cpu); break;
-            case 2: run_cgal(mesh, ratio, pos, tri, cpu); break;
-            default: run_openmesh(mesh, ratio, pos, tri, cpu); break;
-            }
-            times.push_back(cpu);
-        }
-        geo_mesh *m = make_mesh(pos, tri);
-        geo_status s = geo_mesh_write(out_path.c_str(), m, nullptr);
-        double med = bench_median(times.data(), times.size());
-        uint32_t tris = m->face_count;
-        geo_mesh_destroy(m);
-        double msg[2] = {s == GEO_OK ? med : -1.0, (double)tris};
-        if (write(fd[1], msg, sizeof msg) != (ssize_t)sizeof msg)
+        double out[2] = {-1, 0};
+        out[0] = body(&out[1]);
+        if (write(fd[1], out, sizeof out) != (ssize_t)sizeof out)
             _exit(1);
         _exit(0);
     }
     close(fd[1]);
-    double msg[2] = {-1, 0};
-    ssize_t got = read(fd[0], msg, sizeof msg);
+    msg[0] = -1, msg[1] = 0;
+    ssize_t got = read(fd[0], msg, 2 * sizeof *msg);
     close(fd[0]);
     int status;
+    wait4(pid, &status, 0, usage);
+    return got == (ssize_t)(2 * sizeof *msg) && msg[0] >= 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+// Child: simplify kReps times, write the last result; pipe back the CPU median.
+Result measure(const std::string &mesh_path, const geo_mesh *mesh, double ratio, int peer, const std::string &out_path)
+{
+    Result r;
+    double msg[2];
     struct rusage u;
-    wait4(pid, &status, 0, &u);
-    if (got != (ssize_t)sizeof msg || msg[0] < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    bool ran = run_in_child(
+        [&](double *tris) {
+            std::vector<double> times;
+            Pos pos;
+            Tri tri;
+            for (int rep = 0; rep < kReps; rep++) {
+                double cpu = 0;
+                switch (peer) {
+                case 0: run_libgeo(mesh, ratio, pos, tri, cpu); break;
+                case 1: run_meshopt(mesh, ratio, pos, tri, cpu); break;
+                case 2: run_cgal(mesh, ratio, pos, tri, cpu); break;
+                default: run_openmesh(mesh, ratio, pos, tri, cpu); break;
+                }
+                times.push_back(cpu);
+            }
+            geo_mesh *m = make_mesh(pos, tri);
+            geo_status s = geo_mesh_write(out_path.c_str(), m, nullptr);
+            double med = bench_median(times.data(), times.size());
+            *tris = m->face_count;
+            geo_mesh_destroy(m);
+            return s == GEO_OK ? med : -1.0;
+        },
+        msg, &u);
+    if (!ran)
         return r;
     r.cpu_median = msg[0];
     r.tris = (uint32_t)msg[1];
@@ -523,62 +539,52 @@ void tex_measure_result(const geo_mesh *input, const geo_mesh *res, TexResult &r
 TexResult tex_measure_library(const geo_mesh *mesh, double ratio, int peer, const std::string &out_path)
 {
     TexResult r;
-    int fd[2];
-    if (pipe(fd) != 0)
-        return r;
-    pid_t pid = fork();
-    if (pid == 0) {
-        close(fd[0]);
-        std::vector<double> times;
-        geo_mesh *res = nullptr;
-        for (int rep = 0; rep < kReps; rep++) {
-            geo_mesh_destroy(res);
-            res = nullptr;
-            double t0 = 0, cpu = -1;
-            if (peer == TEX_MESHOPT) {
-                size_t n = (size_t)mesh->face_count * 3;
-                std::vector<unsigned> out(n);
-                size_t target = (size_t)std::llround(ratio * mesh->face_count) * 3;
-                float err = 0;
-                t0 = geo_cpu_seconds();
-                size_t k = meshopt_simplify(out.data(), mesh->indices, n, mesh->positions, mesh->vertex_count, 12,
-                                            target, 1.0f, 0, &err);
-                cpu = geo_cpu_seconds() - t0;
-                res = with_triangles(mesh, out.data(), k / 3);
-            } else {
-                geo_mesh_copy(mesh, &res);
-                geo_lod_options o = geo_lod_options_default();
-                o.target_ratio = ratio;
-                if (peer == TEX_LIBGEO_AW)
-                    std::copy(kTexWeights, kTexWeights + 3, o.attribute_weights);
-                t0 = geo_cpu_seconds();
-                geo_status s = geo_lod_simplify(res, &o, nullptr);
-                cpu = s == GEO_OK ? geo_cpu_seconds() - t0 : -1;
+    double msg[2];
+    struct rusage u;
+    bool ran = run_in_child(
+        [&](double *) {
+            std::vector<double> times;
+            geo_mesh *res = nullptr;
+            for (int rep = 0; rep < kReps; rep++) {
+                geo_mesh_destroy(res);
+                res = nullptr;
+                double t0 = 0, cpu = -1;
+                if (peer == TEX_MESHOPT) {
+                    size_t n = (size_t)mesh->face_count * 3;
+                    std::vector<unsigned> out(n);
+                    size_t target = (size_t)std::llround(ratio * mesh->face_count) * 3;
+                    float err = 0;
+                    t0 = geo_cpu_seconds();
+                    size_t k = meshopt_simplify(out.data(), mesh->indices, n, mesh->positions, mesh->vertex_count, 12,
+                                                target, 1.0f, 0, &err);
+                    cpu = geo_cpu_seconds() - t0;
+                    res = with_triangles(mesh, out.data(), k / 3);
+                } else {
+                    geo_mesh_copy(mesh, &res);
+                    geo_lod_options o = geo_lod_options_default();
+                    o.target_ratio = ratio;
+                    if (peer == TEX_LIBGEO_AW)
+                        std::copy(kTexWeights, kTexWeights + 3, o.attribute_weights);
+                    t0 = geo_cpu_seconds();
+                    geo_status s = geo_lod_simplify(res, &o, nullptr);
+                    cpu = s == GEO_OK ? geo_cpu_seconds() - t0 : -1;
+                }
+                if (cpu < 0 || !res)
+                    _exit(1);
+                times.push_back(cpu);
             }
-            if (cpu < 0 || !res)
-                _exit(1);
-            times.push_back(cpu);
-        }
-        geo_status s = geo_mesh_write(out_path.c_str(), res, nullptr);
-        geo_mesh_destroy(res);
-        double med = s == GEO_OK ? bench_median(times.data(), times.size()) : -1.0;
-        if (write(fd[1], &med, sizeof med) != (ssize_t)sizeof med)
-            _exit(1);
-        _exit(0);
-    }
-    close(fd[1]);
-    double med = -1;
-    ssize_t got = read(fd[0], &med, sizeof med);
-    close(fd[0]);
-    int status;
-    waitpid(pid, &status, 0);
-    if (got != (ssize_t)sizeof med || med < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+            geo_status s = geo_mesh_write(out_path.c_str(), res, nullptr);
+            geo_mesh_destroy(res);
+            return s == GEO_OK ? bench_median(times.data(), times.size()) : -1.0;
+        },
+        msg, &u);
+    if (!ran)
         return r;
     geo_mesh *res;
     if (geo_mesh_read(out_path.c_str(), nullptr, &res, nullptr) != GEO_OK)
         return r;
     tex_measure_result(mesh, res, r);
-    r.cpu = med;
+    r.cpu = msg[0];
     geo_mesh_destroy(res);
     return r;
 }
