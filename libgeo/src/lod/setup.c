@@ -160,8 +160,10 @@ static void open_edges(const lod *s, uint32_t v, uint32_t *out, uint32_t *in)
  * each with one open edge in and one out whose far ends pair up by
  * position, is a seam (LOD_SEAM: it moves only along the seam, with its
  * twin); anything else shared (junctions and end points of seams, more
- * wedges, cuts that do not pair) never moves (LOD_LOCKED). Material
- * boundaries and normal or colour creases split vertices the same way. */
+ * wedges, cuts that do not pair) never moves (LOD_LOCKED). Normal and
+ * colour creases, and material boundaries whose faces do not share
+ * vertices, split vertices the same way and are seams too. (A material
+ * boundary over shared vertices is not told apart here: it moves freely.) */
 static void classify_vertices(lod *s)
 {
     for (uint32_t v = 0; v < s->nv; v++) {
