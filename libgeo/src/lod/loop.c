@@ -70,11 +70,13 @@ static void predict_uv(const lod *s, uint32_t keep, uint32_t gone, const double 
     uv[0] = uk[0], uv[1] = uk[1];
     if (s->opt.mode != GEO_LOD_COLLAPSE)
         return;
-    if (s->attr_channels && s->attr_src[0] == s->uvs && !s->locked[keep]) {
-        /* The uv channels (the first two) at their best value for p. */
-        const double *qk = s->attr_q + (size_t)keep * s->attr_stride, *qg = s->attr_q + (size_t)gone * s->attr_stride;
-        double area = qk[s->attr_stride - 1] + qg[s->attr_stride - 1];
-        for (uint32_t j = 0; j < 2 && area > 0; j++) {
+    const double *qk = s->attr_channels ? s->attr_q + (size_t)keep * s->attr_stride : NULL;
+    const double *qg = s->attr_channels ? s->attr_q + (size_t)gone * s->attr_stride : NULL;
+    double area = s->attr_channels ? qk[s->attr_stride - 1] + qg[s->attr_stride - 1] : 0;
+    if (s->attr_channels && s->attr_src[0] == s->uvs && !s->locked[keep] && area > 0) {
+        /* The uv channels (the first two) at their best value for p
+         * (geo_lod_attribute_place; without area it leaves the lerp). */
+        for (uint32_t j = 0; j < 2; j++) {
             float value = (float)(((qk[j * 4] + qg[j * 4]) * p[0] + (qk[j * 4 + 1] + qg[j * 4 + 1]) * p[1] +
                                    (qk[j * 4 + 2] + qg[j * 4 + 2]) * p[2] + qk[j * 4 + 3] + qg[j * 4 + 3]) /
                                   (s->attr_w[j] * area));
