@@ -45,6 +45,8 @@
 #define LOD_WEIGHT_FLOOR 1e-300
 
 /* Set-up. */
+/* Attribute ranges below this (a constant attribute) count as this. */
+#define LOD_ATTRIBUTE_RANGE_MIN 1e-6
 /* Boundary constraint planes weigh this much by default (border_weight 0), as meshoptimizer's. */
 #define LOD_BORDER_WEIGHT_DEFAULT 10
 /* Down to 1/32 of the input every face weighs the same; coarser targets weigh planes by area
@@ -58,6 +60,10 @@
 /* Orientation tests. */
 /* A triangle whose squared normal shrinks below this fraction of its old one degenerates. */
 #define LOD_DEGENERATE_AREA2 1e-12f
+/* A face's uv area may not shrink below this fraction of its old one (nor
+ * change sign): a face squeezed to a line in the atlas stretches its texels
+ * without bound. */
+#define LOD_UV_AREA_KEEP 1e-2
 /* Cosine² of 60°: a face further than that from a corner's original normal is suspicious. */
 #define LOD_SUSPICIOUS_COS2 0.25f
 
@@ -192,6 +198,10 @@ static inline double quadric_eval(const quadric *q, double x, double y, double z
 
 /* ---- working state ------------------------------------------------------ */
 
+/* What locked[v] holds: a free vertex (0), one that never moves, or one on a
+ * seam, which moves only along it together with its twin (setup.c). */
+enum { LOD_LOCKED = 1, LOD_SEAM = 2 };
+
 typedef struct candidate {
     float cost;
     uint32_t a, b;
@@ -226,7 +236,11 @@ typedef struct lod {
     uint32_t *corner_refused; /* clock when that edge's collapse was refused (NONE: not) */
     uint32_t *ring_touched;   /* clock of the last change in each vertex's 1-ring */
     uint32_t *mark;      /* scratch tags for neighbourhood tests */
-    uint8_t *locked, *border, *dead;
+    uint8_t *locked, *border, *dead; /* locked: 0, LOD_LOCKED or LOD_SEAM */
+    /* Vertices sharing a position (NULL when none does): remap[v] is the
+     * lowest index at v's position, wedge[] cycles through them. */
+    uint32_t *remap, *wedge;
+    bool any_seam; /* some vertex is LOD_SEAM */
     uint32_t clock, tag;
     uint64_t live_tris;
     collapse_record *records; /* cap_v + 1 of them when a progressive mesh is built, else NULL */
@@ -327,6 +341,11 @@ static inline bool edge_cost_free(const lod *s, uint32_t a, uint32_t b, double p
     *cost = e > 0 ? e : 0;
     return true;
 }
+
+/* For edge (a, b) with a seam vertex at an end: whether it runs along the
+ * seam (open in index space, both ends on the seam or a seam vertex and a
+ * locked one), with its twin edge (a2, b2) on the other side of the seam. */
+bool geo_lod_seam_twin(const lod *s, uint32_t a, uint32_t b, uint32_t *a2, uint32_t *b2);
 
 /* edge_cost when edge_cost_free does not apply or gave up. */
 double geo_lod_edge_cost_general(const lod *s, uint32_t a, uint32_t b, double p[3], uint32_t *keep);

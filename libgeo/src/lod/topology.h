@@ -187,9 +187,13 @@ static inline bool link_condition(lod *s, uint32_t a, uint32_t b, const float to
          * the other two corners are the ones to look at. */
         uint32_t ends[2] = {x[next_in_tri[j]], x[prev_in_tri[j]]};
         bool has_b = ends[0] == b || ends[1] == b;
-        for (int k = 0; k < 2; k++)
-            if (ends[k] != a && ends[k] != b && s->mark[ends[k]] != tag_apex)
-                s->mark[ends[k]] = has_b ? tag_apex : tag_a;
+        for (int k = 0; k < 2; k++) {
+            /* Neighbours are told apart by position where vertices share one:
+             * two wedges of one position are the same neighbour once welded. */
+            uint32_t key = s->remap ? s->remap[ends[k]] : ends[k];
+            if (ends[k] != a && ends[k] != b && s->mark[key] != tag_apex)
+                s->mark[key] = has_b ? tag_apex : tag_a;
+        }
         if (has_b) {
             if (*shared_count == 2)
                 return false; /* non-manifold edge */
@@ -214,9 +218,10 @@ static inline bool link_condition(lod *s, uint32_t a, uint32_t b, const float to
         for (int k = 0; k < 2; k++) {
             if (ends[k] == b)
                 continue;
-            if (s->mark[ends[k]] == tag_a)
+            uint32_t key = s->remap ? s->remap[ends[k]] : ends[k];
+            if (s->mark[key] == tag_a)
                 return false; /* a common neighbour that is no apex */
-            apexes += s->mark[ends[k]] == tag_apex;
+            apexes += s->mark[key] == tag_apex;
         }
         if (apexes == 2 && has_triangle_over(s, a, b, x))
             return false; /* b's triangle over both apexes would double a's */
@@ -225,6 +230,50 @@ static inline bool link_condition(lod *s, uint32_t a, uint32_t b, const float to
     }
     *turns_ok = !flipped;
     return *shared_count > 0;
+}
+
+/* The link condition in position space, for collapses next to vertices that
+ * share their position: the common neighbours of a's and b's positions (over
+ * every wedge, through remap) must be the apexes of the faces on the edge.
+ * Otherwise two wedges would each get a face on one welded edge, which the
+ * index-space test cannot see (slivers on the two sides of a seam weld
+ * into a non-manifold edge). */
+static inline bool welded_link_condition(lod *s, uint32_t a, uint32_t b)
+{
+    uint32_t ra = s->remap[a], rb = s->remap[b];
+    uint32_t tag_a = ++s->tag, tag_apex = ++s->tag;
+    uint32_t w = a;
+    do {
+        for (uint32_t c = s->first_corner[w]; c != NONE; c = s->next_corner[c]) {
+            uint32_t t = c / 3, j = c - t * 3;
+            const uint32_t *x = s->tri + t * 3;
+            if (x[0] == NONE)
+                continue;
+            uint32_t ends[2] = {s->remap[x[next_in_tri[j]]], s->remap[x[prev_in_tri[j]]]};
+            bool has_b = ends[0] == rb || ends[1] == rb;
+            for (int k = 0; k < 2; k++)
+                if (ends[k] != ra && ends[k] != rb && s->mark[ends[k]] != tag_apex)
+                    s->mark[ends[k]] = has_b ? tag_apex : tag_a;
+        }
+        w = s->wedge[w];
+    } while (w != a);
+    w = b;
+    do {
+        for (uint32_t c = s->first_corner[w]; c != NONE; c = s->next_corner[c]) {
+            uint32_t t = c / 3, j = c - t * 3;
+            const uint32_t *x = s->tri + t * 3;
+            if (x[0] == NONE)
+                continue;
+            uint32_t ends[2] = {s->remap[x[next_in_tri[j]]], s->remap[x[prev_in_tri[j]]]};
+            if (ends[0] == ra || ends[1] == ra)
+                continue;
+            for (int k = 0; k < 2; k++)
+                if (ends[k] != rb && s->mark[ends[k]] == tag_a)
+                    return false;
+        }
+        w = s->wedge[w];
+    } while (w != b);
+    return true;
 }
 
 #endif
