@@ -149,6 +149,7 @@ set(GEO_CLI_TESTS
   test_faults
   test_formats
   test_gltf
+  test_gltf_validator
   test_help
   test_identity
   test_install
