@@ -12,7 +12,10 @@ static void usage(FILE *out)
 {
     fprintf(out, "Usage: geo convert IN OUT [options]\n"
                  "       geo convert IN -o OUT [options]\n\n"
-                 "Converts between OBJ (+MTL), OFF, PLY and STL; formats from the extensions.\n\n"
+                 "Converts between OBJ (+MTL), OFF, PLY, STL, .drc, .gltf and .glb; formats from the\n"
+                 "extensions. Texture maps are found against IN's directory and copied beside OUT\n"
+                 "(OBJ/MTL, .gltf; never over a different file: the copy gets a numbered name) or\n"
+                 "embedded in a .glb; a missing image is a warning.\n\n"
                  "  --ascii            PLY/STL: write text (default for STL and PLY: binary)\n"
                  "  --big-endian       binary PLY: big-endian\n"
                  "  --no-normals, --no-uvs, --no-colors, --no-materials  drop attributes\n"
@@ -69,9 +72,11 @@ static int run(int argc, char **argv)
             return cli_fail("convert", st);
         }
     }
+    /* texture maps are relative to the input: the output gets copies of the images they name */
+    w.source_path = strcmp(argv[optind], "-") ? argv[optind] : NULL;
     rc = cli_write_mesh("convert", output, io.to, mesh, &w);
     geo_mesh_destroy(mesh);
     return rc;
 }
 
-const geo_cli_command geo_cli_cmd_convert = {"convert", "convert a mesh between OBJ, OFF, PLY and STL", run, NULL};
+const geo_cli_command geo_cli_cmd_convert = {"convert", "convert a mesh between OBJ, OFF, PLY, STL, .drc and glTF", run, NULL};

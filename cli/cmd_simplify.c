@@ -39,7 +39,8 @@ static void usage(FILE *out)
             "  --json             statistics as JSON on stdout: triangles_in, triangles_out,\n"
             "                     error, seconds\n"
             CLI_HELP_QUIET
-            "Vertices on texture seams stay in place, so textured meshes keep their atlas. A mesh\n"
+            "Vertices on texture seams stay in place, so textured meshes keep their atlas; their\n"
+            "images are copied beside the output (or embedded in a .glb), as geo convert does. A mesh\n"
             "that cannot come down to the target (every collapse left would make it non-manifold or\n"
             "turn a face over) is written as far as it came, with a warning.\n");
 }
@@ -226,6 +227,9 @@ static int run(int argc, char **argv)
     if (!quiet && o.target_triangles >= in_tris && o.target_triangles)
         fprintf(stderr, "geo simplify: warning: target %llu triangles is not below the input's %llu; nothing to do\n",
                 (unsigned long long)o.target_triangles, (unsigned long long)in_tris);
+    /* texture maps are relative to the input: the outputs get copies of the images they name */
+    geo_write_options wo = geo_write_options_default();
+    wo.source_path = strcmp(argv[optind], "-") ? argv[optind] : NULL;
     geo_status s;
     /* The progressive mesh is built from the input, so keep it when the
      * simplification below works in place. */
@@ -238,7 +242,7 @@ static int run(int argc, char **argv)
         for (uint32_t i = 0; i < level_count && !s; i++) {
             char path[4096];
             snprintf(path, sizeof path, output, (int)i);
-            rc = rc ? rc : cli_write_mesh("simplify", path, to, out[i], NULL);
+            rc = rc ? rc : cli_write_mesh("simplify", path, to, out[i], &wo);
             if (!rc) {
                 print_stats(&st[i], backend, path, json, quiet);
                 warn_short_of_target(&st[i], &o, quiet);
@@ -250,7 +254,7 @@ static int run(int argc, char **argv)
         geo_lod_stats st;
         s = geo_lod_peer_simplify(mesh, backend, &o, &st);
         if (!s) {
-            rc = cli_write_mesh("simplify", output, to, mesh, NULL);
+            rc = cli_write_mesh("simplify", output, to, mesh, &wo);
             if (!rc) {
                 print_stats(&st, backend, output, json, quiet);
                 warn_short_of_target(&st, &o, quiet);

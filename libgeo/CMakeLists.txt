@@ -66,6 +66,7 @@ set(GEO_C_SOURCES
   src/stl.c
   src/subdivide.c
   src/terrain.c
+  src/texture_files.c
   src/uv.c)
 # The glTF reader, built when jansson is found (backends.cmake); listed
 # here like every source, so a missing file still stops the configure.

@@ -25,10 +25,14 @@ async function validate(file) {
         }),
     });
     const issues = report.issues;
+    let shown = 0;
     for (const m of issues.messages) {
         if (m.severity > 1) continue; // 0 error, 1 warning; infos and hints are not reported
+        if (++shown > 10) break;
         console.log(`${file}: ${m.severity === 0 ? 'error' : 'warning'} ${m.code} at ${m.pointer || '-'}: ${m.message}`);
     }
+    if (issues.numErrors || issues.numWarnings)
+        console.log(`${file}: ${issues.numErrors} errors, ${issues.numWarnings} warnings`);
     return issues.numErrors;
 }
 

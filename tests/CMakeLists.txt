@@ -163,6 +163,7 @@ set(GEO_CLI_TESTS
   test_simplify
   test_simplify_backends
   test_terrain
+  test_texture_paths
   test_triangulate
   test_uv
   test_view)

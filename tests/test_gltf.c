@@ -727,7 +727,7 @@ static void test_meshopt(void **state)
 }
 
 /* The writer: OBJ with materials and a texture (assimp's spider) to .glb and
- * .gltf (+ .bin) and back keeps positions, normals and uvs bit-exact, each
+ * .gltf (+ .bin) and back keeps positions, (unit) normals and uvs bit-exact, each
  * material's triangles, the material names and the map_Kd reference. */
 static void test_write_round_trip(void **state)
 {
@@ -751,7 +751,16 @@ static void test_write_round_trip(void **state)
         assert_geo_ok(geo_mesh_read(path, NULL, &out, NULL));
         assert_int_equal(out->vertex_count, in->vertex_count);
         assert_memory_equal(out->positions, in->positions, (size_t)in->vertex_count * 12);
-        assert_memory_equal(out->normals, in->normals, (size_t)in->vertex_count * 12);
+        /* bit-exact but for the spider's zero normals, which glTF's unit
+         * normals make +Z */
+        for (uint32_t v = 0; v < in->vertex_count; v++) {
+            const float *a = in->normals + (size_t)v * 3, *b = out->normals + (size_t)v * 3;
+            if (a[0] == 0 && a[1] == 0 && a[2] == 0) {
+                assert_true(b[0] == 0 && b[1] == 0 && b[2] == 1);
+            } else {
+                assert_memory_equal(a, b, 12);
+            }
+        }
         assert_memory_equal(out->uvs, in->uvs, (size_t)in->vertex_count * 8);
         assert_int_equal(out->face_count, geo_mesh_triangle_count(in));
         assert_int_equal(out->material_count, in->material_count);

@@ -9,6 +9,7 @@
  * map_Kd → a base colour texture whose image URI is the path as written. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -76,6 +77,7 @@ typedef struct writer {
     byte_buffer bin;
     json_t *root, *views, *accessors;
     json_int_t position, normal, uv, color; /* accessor ids, -1 when absent */
+    bool embed_images; /* a .glb of a mesh with a source: maps are image files to embed */
 } writer;
 
 static geo_status add_attribute(writer *w, const float *data, uint32_t width, const char *kind, json_int_t *id)
@@ -109,6 +111,40 @@ static geo_status add_attribute(writer *w, const float *data, uint32_t width, co
         json_decref(max);
     }
     return s;
+}
+
+/* glTF requires unit NORMALs (the validator allows 5e-5 of error); a mesh's
+ * normals may be of any length (OBJ's vn are not normalized by the reader).
+ * Normals further than 1e-5 from unit length are normalized in a copy, zero
+ * or non-finite ones written as +Z; the others stay bit-exact. *fixed is
+ * NULL when none needed it. */
+static geo_status unit_normals(writer *w, float **fixed, size_t *changed, size_t *zero)
+{
+    const geo_mesh *m = w->mesh;
+    *fixed = NULL;
+    *changed = *zero = 0;
+    for (uint32_t i = 0; i < m->vertex_count; i++) {
+        const float *n = m->normals + (size_t)i * 3;
+        double len = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
+        if (fabs(len - 1.0) <= 1e-5)
+            continue;
+        if (!*fixed) {
+            *fixed = geo_alloc_array(m->allocator, (uint64_t)m->vertex_count * 3, sizeof **fixed);
+            if (!*fixed)
+                return geo_fail_oom();
+            memcpy(*fixed, m->normals, (size_t)m->vertex_count * 3 * sizeof **fixed);
+        }
+        float *f = *fixed + (size_t)i * 3;
+        (*changed)++;
+        if (!(len > 1e-30) || !isfinite(len)) {
+            (*zero)++;
+            f[0] = 0.0f, f[1] = 0.0f, f[2] = 1.0f;
+        } else {
+            for (int k = 0; k < 3; k++)
+                f[k] = (float)(n[k] / len);
+        }
+    }
+    return GEO_OK;
 }
 
 /* A primitive of `count` indices in `mode` with material `material` (or none). */
@@ -206,6 +242,62 @@ static geo_status add_lines_and_points(writer *w, json_t *primitives)
     return s;
 }
 
+/* An image file's bytes, verbatim, as a buffer view of the BIN chunk; none
+ * (with a warning) for a file that is neither PNG nor JPEG, the two image
+ * types of core glTF. */
+static geo_status embedded_image(writer *w, const char *file, json_t **image)
+{
+    *image = NULL;
+    FILE *in = fopen(file, "rb");
+    if (!in)
+        return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", file, strerror(errno));
+    long size = fseek(in, 0, SEEK_END) == 0 ? ftell(in) : -1;
+    if (size < 0 || fseek(in, 0, SEEK_SET) != 0) {
+        fclose(in);
+        return geo_fail(GEO_ERR_IO, "%s: cannot read: %s", file, strerror(errno));
+    }
+    if ((unsigned long)size > UINT32_MAX) {
+        fclose(in);
+        return geo_fail(GEO_ERR_LIMIT, "%s: %ld bytes do not fit a GLB", file, size);
+    }
+    unsigned char *bytes = geo_alloc(w->bin.a, (size_t)size + 1);
+    if (!bytes) {
+        fclose(in);
+        return geo_fail_oom();
+    }
+    size_t n = fread(bytes, 1, (size_t)size, in);
+    fclose(in);
+    geo_status s = n == (size_t)size ? GEO_OK : geo_fail(GEO_ERR_IO, "%s: read failed", file);
+    const char *mime = NULL;
+    if (n >= 8 && memcmp(bytes, "\x89PNG\r\n\x1a\n", 8) == 0)
+        mime = "image/png";
+    else if (n >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF)
+        mime = "image/jpeg";
+    if (!s && !mime && w->options->warning_hook) {
+        char message[4200];
+        snprintf(message, sizeof message, "texture %s is neither PNG nor JPEG: left out of the .glb", file);
+        w->options->warning_hook(w->options->warning_user, message);
+    }
+    if (!s && mime) {
+        size_t offset = w->bin.size;
+        s = bb_append(&w->bin, bytes, n);
+        if (!s)
+            s = add_view(w->views, offset, n, 0);
+        if (!s) {
+            /* the file's base name as the image's name: reading the .glb back
+             * into OBJ/MTL names the texture by it again */
+            const char *base = strrchr(file, '/');
+            *image = json_pack("{s:I,s:s}", "bufferView", (json_int_t)json_array_size(w->views) - 1, "mimeType", mime);
+            if (*image)
+                json_object_set_new(*image, "name", json_string(base ? base + 1 : file));
+            if (!*image)
+                s = geo_fail_oom();
+        }
+    }
+    geo_free(w->bin.a, bytes, (size_t)size + 1);
+    return s;
+}
+
 static geo_status add_materials(writer *w)
 {
     const geo_mesh *m = w->mesh;
@@ -233,7 +325,14 @@ static geo_status add_materials(writer *w)
         if (mt->opacity < 1.0f)
             json_object_set_new(o, "alphaMode", json_string("BLEND"));
         /* json_pack refuses a path that is not UTF-8: such a map is left out */
-        json_t *image = mt->map_diffuse ? json_pack("{s:s}", "uri", mt->map_diffuse) : NULL;
+        json_t *image = NULL;
+        if (mt->map_diffuse && w->embed_images) {
+            geo_status s = embedded_image(w, mt->map_diffuse, &image);
+            if (s)
+                return s;
+        } else if (mt->map_diffuse) {
+            image = json_pack("{s:s}", "uri", mt->map_diffuse);
+        }
         if (image) {
             json_int_t t = (json_int_t)json_array_size(textures);
             json_array_append_new(images, image);
@@ -334,6 +433,7 @@ geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *me
     w.options = options;
     w.bin.a = mesh->allocator;
     w.position = w.normal = w.uv = w.color = -1;
+    w.embed_images = glb && path && options->source_path;
     w.root = json_pack("{s:{s:s,s:s}}", "asset", "version", "2.0", "generator", "libgeo");
     w.views = json_array();
     w.accessors = json_array();
@@ -341,8 +441,22 @@ geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *me
     geo_status s = w.root && w.views && w.accessors && primitives ? GEO_OK : geo_fail_oom();
     if (!s && mesh->vertex_count) {
         s = add_attribute(&w, mesh->positions, 3, "VEC3", &w.position);
-        if (!s && mesh->normals && !options->no_normals)
-            s = add_attribute(&w, mesh->normals, 3, "VEC3", &w.normal);
+        if (!s && mesh->normals && !options->no_normals) {
+            float *fixed;
+            size_t changed, zero;
+            s = unit_normals(&w, &fixed, &changed, &zero);
+            if (!s)
+                s = add_attribute(&w, fixed ? fixed : mesh->normals, 3, "VEC3", &w.normal);
+            if (fixed && options->warning_hook) {
+                char message[256];
+                snprintf(message, sizeof message,
+                         "%zu normals not of unit length (glTF requires unit normals) were normalized, "
+                         "%zu of them zero or not finite written as +Z", changed, zero);
+                options->warning_hook(options->warning_user, message);
+            }
+            if (fixed)
+                geo_free_array(mesh->allocator, fixed, (uint64_t)mesh->vertex_count * 3, sizeof *fixed);
+        }
         if (!s && mesh->uvs && !options->no_uvs)
             s = add_attribute(&w, mesh->uvs, 2, "VEC2", &w.uv);
         if (!s && mesh->colors && !options->no_colors)

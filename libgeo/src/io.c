@@ -13,6 +13,7 @@
 #include "internal/formats.h"
 #include "internal/gltf_io.h"
 #include "internal/output.h"
+#include "internal/texture_files.h"
 
 /* Indexed by geo_format from GEO_FORMAT_OBJ on (AUTO is no format's name). */
 static const char *const format_names[] = {"obj", "off", "ply", "stl", "drc", "gltf", "glb"};
@@ -197,6 +198,20 @@ geo_status geo_mesh_write(const char *path, const geo_mesh *mesh, const geo_writ
     const char *final_path = geo_output_is_file(&out) ? path : NULL;
     if (format == GEO_FORMAT_OBJ && final_path)
         warn_replaced_mtl(path, mesh, options);
+    /* Texture maps resolve from the output: copies beside it, or in a .glb
+     * the image bytes (only the maps the format writes). */
+    const geo_mesh *original = mesh;
+    geo_mesh placed = *mesh;
+    bool textured = final_path && options->source_path && !options->no_materials &&
+                    (format == GEO_FORMAT_OBJ || format == GEO_FORMAT_GLTF || format == GEO_FORMAT_GLB);
+    if (textured) {
+        s = geo_textures_place(mesh, path, options, format == GEO_FORMAT_GLB, format != GEO_FORMAT_OBJ, &placed);
+        if (s) {
+            geo_output_abort(&out);
+            return s;
+        }
+        mesh = &placed;
+    }
     switch (format) {
     case GEO_FORMAT_OBJ: s = geo_obj_write_stream(out.file, final_path, mesh, options); break;
     case GEO_FORMAT_OFF: s = geo_off_write_stream(out.file, final_path, mesh, options); break;
@@ -211,6 +226,8 @@ geo_status geo_mesh_write(const char *path, const geo_mesh *mesh, const geo_writ
         break;
     default: s = geo_fail(GEO_ERR_UNSUPPORTED, "%s: unsupported format", path); break;
     }
+    if (textured)
+        geo_textures_release(original, &placed);
     if (s) {
         geo_output_abort(&out);
         return s;

@@ -1,10 +1,12 @@
 /* geo_scene_flatten: every primitive a scene's nodes instance, in one mesh
  * with world transforms applied (§7.11 for the normals, through
  * geo_mesh_transform) and each face keeping its primitive's material. */
+#define _POSIX_C_SOURCE 200809L
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <strings.h>
 
 #include "geo/scene.h"
 #include "internal/alloc.h"
@@ -43,7 +45,16 @@ static char *texture_file(const geo_scene *scene, const geo_texture_ref *ref)
     int32_t image = scene->textures[ref->texture].image;
     if (image < 0 || (uint32_t)image >= scene->image_count)
         return NULL;
-    return scene->images[image].uri;
+    const geo_scene_image *im = &scene->images[image];
+    if (im->uri)
+        return im->uri;
+    /* Embedded bytes have no file; a name that is an image file's (as
+     * libgeo's .glb writer gives them) still names the texture. */
+    size_t n = im->name ? strlen(im->name) : 0;
+    if (im->data && n > 4 && (strcasecmp(im->name + n - 4, ".png") == 0 || strcasecmp(im->name + n - 4, ".jpg") == 0 ||
+                              (n > 5 && strcasecmp(im->name + n - 5, ".jpeg") == 0)))
+        return im->name;
+    return NULL;
 }
 
 /* The scene's materials as the mesh's (OBJ's subset); names made unique,

@@ -30,6 +30,14 @@ out "$tmp/box.obj" "$tmp/box-from-obj.glb"
 out "$tmp/box.obj" "$tmp/box-from-obj.gltf"
 out "$models/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb" "$tmp/box-from-glb.gltf"
 
+# assimp's spider (OBJ + MTL, five JPEG maps named with backslashes) into
+# another directory: images embedded in the .glb, copied beside the .gltf.
+if [ -f "$models/OBJ/spider.obj" ]; then
+    mkdir -p "$tmp/spider"
+    out "$models/OBJ/spider.obj" "$tmp/spider/sp.glb"
+    out "$models/OBJ/spider.obj" "$tmp/spider/sp.gltf"
+fi
+
 # Scenes with a node hierarchy, several meshes and materials.
 out "$models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb" "$tmp/engine.glb"
 out "$models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb" "$tmp/engine.gltf"

@@ -90,6 +90,16 @@ typedef struct geo_write_options {
     void *temp_file_user;
     geo_write_warning_hook warning_hook; /* may be NULL: warnings are dropped */
     void *warning_user;
+    /* The file the mesh was read from, or NULL. When set and the output is a
+     * file, each texture map (OBJ/MTL; glTF's base colour texture) is looked
+     * up against this file's directory (backslashes read as separators) and
+     * the output refers to a copy beside it (a sanitized base name; an
+     * existing different file there is never replaced: a warning names it
+     * and the copy takes a numbered name), or, in a .glb, to the image's
+     * bytes embedded verbatim. A map not found is a warning naming it, not
+     * a failure (kept as written; left out of a .glb). NULL: maps are
+     * written as they are. */
+    const char *source_path;
 } geo_write_options;
 geo_write_options geo_write_options_default(void);
 

@@ -1,0 +1,18 @@
+/* Texture maps that resolve from a written mesh: see geo_write_options'
+ * source_path (geo/io.h) for the policy. */
+#ifndef GEO_INTERNAL_TEXTURE_FILES_H
+#define GEO_INTERNAL_TEXTURE_FILES_H
+#include <stdbool.h>
+#include "geo/io.h"
+#include "geo/mesh.h"
+
+/* Fills `view` with `mesh` (sharing every array) but materials of its own
+ * whose maps name, for out_path, the copies placed beside it, or with
+ * `embed` (a .glb) the source image files themselves. Only the maps the
+ * format writes are handled: every map for OBJ, the diffuse one for glTF
+ * (`diffuse_only`). Release `view` with geo_textures_release. */
+geo_status geo_textures_place(const geo_mesh *mesh, const char *out_path, const geo_write_options *options,
+                              bool embed, bool diffuse_only, geo_mesh *view);
+void geo_textures_release(const geo_mesh *mesh, geo_mesh *view);
+
+#endif
