@@ -6,7 +6,9 @@
  * the buffer as its BIN chunk; a .gltf names `<stem>.bin` beside it (written
  * first, atomically), or on stdout embeds the buffer as a data URI.
  * Materials map OBJ's subset: Kd and d → baseColorFactor, Ke → emissive,
- * map_Kd → a base colour texture whose image URI is the path as written. */
+ * map_Kd → a base colour texture and map_bump → a normal texture (their
+ * image URIs the paths as written, or the images embedded in a .glb written
+ * with a source path). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <math.h>
@@ -324,20 +326,27 @@ static geo_status add_materials(writer *w)
                                                                (double)mt->emissive[1], (double)mt->emissive[2]));
         if (mt->opacity < 1.0f)
             json_object_set_new(o, "alphaMode", json_string("BLEND"));
-        /* json_pack refuses a path that is not UTF-8: such a map is left out */
-        json_t *image = NULL;
-        if (mt->map_diffuse && w->embed_images) {
-            geo_status s = embedded_image(w, mt->map_diffuse, &image);
-            if (s)
-                return s;
-        } else if (mt->map_diffuse) {
-            image = json_pack("{s:s}", "uri", mt->map_diffuse);
-        }
-        if (image) {
+        /* map_Kd → baseColorTexture, map_bump → normalTexture */
+        const char *maps[2] = {mt->map_diffuse, mt->map_bump};
+        for (int k = 0; k < 2; k++) {
+            json_t *image = NULL;
+            if (maps[k] && w->embed_images) {
+                geo_status s = embedded_image(w, maps[k], &image);
+                if (s)
+                    return s;
+            } else if (maps[k]) {
+                /* json_pack refuses a path that is not UTF-8: such a map is left out */
+                image = json_pack("{s:s}", "uri", maps[k]);
+            }
+            if (!image)
+                continue;
             json_int_t t = (json_int_t)json_array_size(textures);
             json_array_append_new(images, image);
             json_array_append_new(textures, json_pack("{s:I}", "source", t));
-            json_object_set_new(pbr, "baseColorTexture", json_pack("{s:I}", "index", t));
+            if (k == 0)
+                json_object_set_new(pbr, "baseColorTexture", json_pack("{s:I}", "index", t));
+            else
+                json_object_set_new(o, "normalTexture", json_pack("{s:I}", "index", t));
         }
         if (json_array_append_new(materials, o))
             return geo_fail_oom();

@@ -128,7 +128,7 @@ static void sanitized_base(const char *map, char *out, size_t size)
 /* The reference the output gets for `map` into *result: NULL keeps the map
  * as it is (not found, or for a .glb not embeddable), else a new string. */
 static geo_status place_map(const char *map, const char *out_path, const geo_write_options *o, bool embed,
-                            const geo_allocator *a, char **result, bool *drop)
+                            bool gltf, const geo_allocator *a, char **result, bool *drop)
 {
     *result = NULL;
     *drop = false;
@@ -151,10 +151,12 @@ static geo_status place_map(const char *map, const char *out_path, const geo_wri
         snprintf(src, sizeof src, "%.*s%s", (int)dir_length(o->source_path), o->source_path, r);
     struct stat st;
     if (stat(src, &st) != 0 || !S_ISREG(st.st_mode)) {
+        /* MTL readers pass over a map they cannot open; in glTF an image
+         * that does not resolve makes the file invalid */
         snprintf(message, sizeof message, "texture '%s' not found (as %s): %s", map, src,
-                 embed ? "left out" : "the reference is kept as written");
+                 gltf ? "left out" : "the reference is kept as written");
         warn(o, message);
-        *drop = embed;
+        *drop = gltf;
         return GEO_OK;
     }
     if (embed) {
@@ -195,7 +197,7 @@ static geo_status place_map(const char *map, const char *out_path, const geo_wri
 }
 
 geo_status geo_textures_place(const geo_mesh *mesh, const char *out_path, const geo_write_options *options,
-                              bool embed, bool diffuse_only, geo_mesh *view)
+                              bool embed, bool gltf, geo_mesh *view)
 {
     *view = *mesh;
     if (!mesh->material_count || !options->source_path)
@@ -210,13 +212,13 @@ geo_status geo_textures_place(const geo_mesh *mesh, const char *out_path, const 
     for (uint32_t i = 0; i < mesh->material_count && !s; i++) {
         char **maps[] = {&copy[i].map_diffuse, &copy[i].map_ambient, &copy[i].map_specular,
                          &copy[i].map_shininess, &copy[i].map_opacity, &copy[i].map_bump};
-        size_t count = diffuse_only ? 1 : sizeof maps / sizeof *maps;
-        for (size_t k = 0; k < count && !s; k++) {
-            if (!*maps[k])
+        for (size_t k = 0; k < sizeof maps / sizeof *maps && !s; k++) {
+            /* glTF has only the base colour and normal maps of these */
+            if (!*maps[k] || (gltf && maps[k] != &copy[i].map_diffuse && maps[k] != &copy[i].map_bump))
                 continue;
             char *placed;
             bool drop;
-            s = place_map(*maps[k], out_path, options, embed, a, &placed, &drop);
+            s = place_map(*maps[k], out_path, options, embed, gltf, a, &placed, &drop);
             if (placed)
                 *maps[k] = placed;
             else if (drop)

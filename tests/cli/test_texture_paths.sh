@@ -26,8 +26,9 @@ check_mtl() { # MTL
 
 # A small textured quad whose maps use a subdirectory, a backslash and a
 # missing file.
-printf '\x89PNG\r\n\x1a\nfirst' > "$tmp/in/textures/a.png"
-printf '\x89PNG\r\n\x1a\nsecond' > "$tmp/in/b.png"
+golden="${GEO_SOURCE_DIR:-.}/tests/golden"
+cp "$golden/torus_smooth.png" "$tmp/in/textures/a.png" || exit 1
+cp "$golden/box_vertex_colors.png" "$tmp/in/b.png" || exit 1
 cat > "$tmp/in/quad.mtl" <<'M'
 newmtl one
 Kd 1 0.5 0.25
@@ -81,7 +82,7 @@ grep -q '^map_Kd a.png$' "$tmp/in/q2.mtl" || fail "same directory map"
 
 if [ $gltf = 1 ]; then
     "$GEO" convert "$tmp/in/quad.obj" "$tmp/out/q.glb" 2> "$tmp/err" || fail "quad to glb"
-    grep -q "missing.png" "$tmp/err" && fail "glb writes no normal texture, yet warns: $(cat "$tmp/err")"
+    grep -q "missing.png.*left out" "$tmp/err" || fail "glb: missing normal map not named: $(cat "$tmp/err")"
     python3 - "$tmp/out/q.glb" "$tmp/in/textures/a.png" "$tmp/in/b.png" <<'PY' || fail "glb images not embedded"
 import json, struct, sys
 d = open(sys.argv[1], "rb").read()
@@ -96,8 +97,30 @@ for image, src in zip(images, sys.argv[2:]):
     data = d[bin0 + v.get("byteOffset", 0):bin0 + v.get("byteOffset", 0) + v["byteLength"]]
     assert data == open(src, "rb").read(), src
 PY
-    "$GEO" convert "$tmp/in/quad.obj" "$tmp/out/q.gltf" -q || fail "quad to gltf"
+    # map_Bump (any of its spellings) is the normal texture
+    mkdir -p "$tmp/bump"
+    cp "$golden/sphere_uv_checker.png" "$tmp/bump/n.png" || exit 1
+    sed 's/missing.png/n.png/; s/^map_bump/map_Bump/' "$tmp/in/quad.mtl" > "$tmp/bump/quad.mtl"
+    cp "$tmp/in/quad.obj" "$tmp/in/b.png" "$tmp/bump/" && mkdir -p "$tmp/bump/textures" &&
+        cp "$tmp/in/textures/a.png" "$tmp/bump/textures/"
+    "$GEO" convert "$tmp/bump/quad.obj" "$tmp/out/bump.glb" -q || fail "bump quad to glb"
+    python3 - "$tmp/out/bump.glb" <<'PY' || fail "normal texture"
+import json, struct, sys
+d = open(sys.argv[1], "rb").read()
+jl = struct.unpack("<I", d[12:16])[0]
+j = json.loads(d[20:20 + jl])
+m = j["materials"][1]
+image = j["images"][j["textures"][m["normalTexture"]["index"]]["source"]]
+assert image["name"] == "n.png", image
+PY
+    "$GEO" convert "$tmp/in/quad.obj" "$tmp/out/q.gltf" 2> "$tmp/err" || fail "quad to gltf"
     grep -q '"uri":"a.png"' "$tmp/out/q.gltf" || fail "gltf image uri"
+    grep -q "missing.png.*left out" "$tmp/err" || fail "gltf: missing normal map not named: $(cat "$tmp/err")"
+    grep -q "missing.png" "$tmp/out/q.gltf" && fail "gltf names the missing image"
+    if [ -f "${GEO_SOURCE_DIR:-.}/tools/node_modules/gltf-validator/package.json" ] && command -v node > /dev/null; then
+        node "${GEO_SOURCE_DIR:-.}/scripts/gltf-validate.js" "$tmp/out/q.glb" "$tmp/out/q.gltf" "$tmp/out/bump.glb" ||
+            fail "quad outputs not valid"
+    fi
 fi
 
 # assimp's spider: map_Kd .\wal67ar_small.jpg and four more, relative to the
@@ -128,5 +151,53 @@ PY
     echo "spider: 5 textures resolve from the OBJ/MTL output and are embedded in the .glb"
 else
     echo "assimp-testmodels not installed: spider skipped"
+fi
+# Spot (Keenan Crane's cow, OBJ + spot_texture.png; an MTL naming the
+# texture is added here): the .glb embeds the PNG as the base colour texture,
+# and OBJ -> GLB -> OBJ keeps positions, normals and uvs bit-exact and the
+# material with its texture reference.
+spot=""
+for d in "${GEO_SHARED_DATA:-}" /work/shared/data; do
+    [ -n "$d" ] && [ -r "$d/models/spot/spot_triangulated.obj" ] && { spot="$d/models/spot"; break; }
+done
+if [ $gltf = 1 ] && [ -n "$spot" ]; then
+    mkdir -p "$tmp/spot/in" "$tmp/spot/out"
+    { echo "mtllib plain.mtl"; echo "usemtl spot"; cat "$spot/spot_triangulated.obj"; } > "$tmp/spot/in/plain.obj"
+    printf 'newmtl spot\nKd 0.9 0.8 0.7\nd 0.5\nmap_Kd spot_texture.png\n' > "$tmp/spot/in/plain.mtl"
+    cp "$spot/spot_texture.png" "$tmp/spot/in/"
+    # Spot has uvs but no normals: give it some, so all three are compared
+    "$GEO" normals "$tmp/spot/in/plain.obj" -o "$tmp/spot/in/spot.obj" -q || fail "spot normals"
+    grep -q '^vn ' "$tmp/spot/in/spot.obj" || fail "spot has no normals"
+    "$GEO" convert "$tmp/spot/in/spot.obj" "$tmp/spot/out/spot.glb" -q || fail "spot to glb"
+    python3 - "$tmp/spot/out/spot.glb" "$spot/spot_texture.png" <<'PY' || fail "spot glb"
+import json, struct, sys
+d = open(sys.argv[1], "rb").read()
+jl = struct.unpack("<I", d[12:16])[0]
+j = json.loads(d[20:20 + jl])
+(m,) = j["materials"]
+pbr = m["pbrMetallicRoughness"]
+assert pbr["baseColorFactor"] == [0.9, 0.8, 0.7, 0.5] or all(
+    abs(a - b) < 1e-6 for a, b in zip(pbr["baseColorFactor"], [0.9, 0.8, 0.7, 0.5])), pbr
+assert m["alphaMode"] == "BLEND", m
+image = j["images"][j["textures"][pbr["baseColorTexture"]["index"]]["source"]]
+assert image["mimeType"] == "image/png" and "uri" not in image, image
+v = j["bufferViews"][image["bufferView"]]
+start = 20 + jl + 8 + v.get("byteOffset", 0)
+assert d[start:start + v["byteLength"]] == open(sys.argv[2], "rb").read(), "embedded bytes differ"
+PY
+    "$GEO" convert "$tmp/spot/in/spot.obj" "$tmp/spot/out/direct.obj" -q || fail "spot to obj"
+    "$GEO" convert "$tmp/spot/out/spot.glb" "$tmp/spot/out/back.obj" 2> "$tmp/err" || fail "spot glb to obj"
+    for k in v vt vn; do
+        cmp -s <(grep "^$k " "$tmp/spot/out/direct.obj") <(grep "^$k " "$tmp/spot/out/back.obj") ||
+            fail "spot OBJ -> GLB -> OBJ changed the $k lines"
+    done
+    grep -q '^usemtl spot$' "$tmp/spot/out/back.obj" || fail "spot material lost"
+    grep -q '^map_Kd spot_texture.png$' "$tmp/spot/out/back.mtl" || fail "spot texture reference lost"
+    if [ -f "${GEO_SOURCE_DIR:-.}/tools/node_modules/gltf-validator/package.json" ] && command -v node > /dev/null; then
+        node "${GEO_SOURCE_DIR:-.}/scripts/gltf-validate.js" "$tmp/spot/out/spot.glb" || fail "spot.glb not valid"
+    fi
+    echo "spot: texture embedded in the .glb; OBJ -> GLB -> OBJ keeps v, vt, vn lines and the texture reference"
+else
+    echo "no glTF or no shared data (models/spot): Spot skipped"
 fi
 echo ok

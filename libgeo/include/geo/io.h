@@ -97,7 +97,7 @@ typedef struct geo_write_options {
      * existing different file there is never replaced: a warning names it
      * and the copy takes a numbered name), or, in a .glb, to the image's
      * bytes embedded verbatim. A map not found is a warning naming it, not
-     * a failure (kept as written; left out of a .glb). NULL: maps are
+     * a failure (kept as written in an MTL; left out of glTF). NULL: maps are
      * written as they are. */
     const char *source_path;
 } geo_write_options;

@@ -9,10 +9,10 @@
 /* Fills `view` with `mesh` (sharing every array) but materials of its own
  * whose maps name, for out_path, the copies placed beside it, or with
  * `embed` (a .glb) the source image files themselves. Only the maps the
- * format writes are handled: every map for OBJ, the diffuse one for glTF
- * (`diffuse_only`). Release `view` with geo_textures_release. */
+ * format writes are handled: every map for OBJ, the diffuse and bump ones
+ * for glTF (`gltf`). Release `view` with geo_textures_release. */
 geo_status geo_textures_place(const geo_mesh *mesh, const char *out_path, const geo_write_options *options,
-                              bool embed, bool diffuse_only, geo_mesh *view);
+                              bool embed, bool gltf, geo_mesh *view);
 void geo_textures_release(const geo_mesh *mesh, geo_mesh *view);
 
 #endif
