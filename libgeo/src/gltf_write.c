@@ -311,14 +311,21 @@ static geo_status add_materials(writer *w)
         return geo_fail_oom();
     }
     json_object_set_new(w->root, "materials", materials);
-    for (uint32_t i = 0; i < m->material_count; i++) {
+    /* each material's base colour and normal texture ids, -1 for none */
+    json_int_t *texture_of = geo_alloc_array(m->allocator, (uint64_t)m->material_count * 2, sizeof *texture_of);
+    geo_status s = texture_of ? GEO_OK : geo_fail_oom();
+    for (uint64_t i = 0; texture_of && i < (uint64_t)m->material_count * 2; i++)
+        texture_of[i] = -1;
+    for (uint32_t i = 0; !s && i < m->material_count; i++) {
         const geo_material *mt = &m->materials[i];
         json_t *pbr = json_pack("{s:[f,f,f,f],s:f,s:f}", "baseColorFactor", (double)mt->diffuse[0],
                                 (double)mt->diffuse[1], (double)mt->diffuse[2], (double)mt->opacity,
                                 "metallicFactor", 0.0, "roughnessFactor", 1.0);
         json_t *o = pbr ? json_pack("{s:o}", "pbrMetallicRoughness", pbr) : NULL;
-        if (!o)
-            return geo_fail_oom();
+        if (!o) {
+            s = geo_fail_oom();
+            break;
+        }
         if (mt->name)
             json_object_set_new(o, "name", json_string(mt->name));
         if (mt->emissive[0] || mt->emissive[1] || mt->emissive[2])
@@ -329,18 +336,36 @@ static geo_status add_materials(writer *w)
         /* map_Kd → baseColorTexture, map_bump → normalTexture */
         const char *maps[2] = {mt->map_diffuse, mt->map_bump};
         for (int k = 0; k < 2; k++) {
+            /* materials sharing an image share its texture (and its bytes in a .glb) */
+            json_int_t t = -1;
+            for (uint32_t j = 0; maps[k] && j <= i && t < 0; j++) {
+                const geo_material *other = &m->materials[j];
+                const char *seen[2] = {other->map_diffuse, other->map_bump};
+                for (int q = 0; q < (j < i ? 2 : k) && t < 0; q++)
+                    if (seen[q] && strcmp(seen[q], maps[k]) == 0)
+                        t = texture_of[j * 2 + (uint32_t)q];
+            }
+            if (t >= 0) {
+                texture_of[i * 2 + (uint32_t)k] = t;
+                if (k == 0)
+                    json_object_set_new(pbr, "baseColorTexture", json_pack("{s:I}", "index", t));
+                else
+                    json_object_set_new(o, "normalTexture", json_pack("{s:I}", "index", t));
+                continue;
+            }
             json_t *image = NULL;
             if (maps[k] && w->embed_images) {
-                geo_status s = embedded_image(w, maps[k], &image);
+                s = embedded_image(w, maps[k], &image);
                 if (s)
-                    return s;
+                    break;
             } else if (maps[k]) {
                 /* json_pack refuses a path that is not UTF-8: such a map is left out */
                 image = json_pack("{s:s}", "uri", maps[k]);
             }
             if (!image)
                 continue;
-            json_int_t t = (json_int_t)json_array_size(textures);
+            t = (json_int_t)json_array_size(textures);
+            texture_of[i * 2 + (uint32_t)k] = t;
             json_array_append_new(images, image);
             json_array_append_new(textures, json_pack("{s:I}", "source", t));
             if (k == 0)
@@ -348,17 +373,20 @@ static geo_status add_materials(writer *w)
             else
                 json_object_set_new(o, "normalTexture", json_pack("{s:I}", "index", t));
         }
-        if (json_array_append_new(materials, o))
-            return geo_fail_oom();
+        if (s)
+            json_decref(o);
+        else if (json_array_append_new(materials, o))
+            s = geo_fail_oom();
     }
-    if (json_array_size(images)) {
+    geo_free_array(m->allocator, texture_of, (uint64_t)m->material_count * 2, sizeof *texture_of);
+    if (!s && json_array_size(images)) {
         json_object_set_new(w->root, "images", images);
         json_object_set_new(w->root, "textures", textures);
     } else {
         json_decref(images);
         json_decref(textures);
     }
-    return GEO_OK;
+    return s;
 }
 
 static void percent_encode(const char *in, char *out, size_t size)

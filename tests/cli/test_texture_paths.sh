@@ -113,6 +113,19 @@ m = j["materials"][1]
 image = j["images"][j["textures"][m["normalTexture"]["index"]]["source"]]
 assert image["name"] == "n.png", image
 PY
+    # materials sharing an image share one texture and its bytes
+    mkdir -p "$tmp/shared"
+    sed 's|^map_Kd .*|map_Kd b.png|' "$tmp/in/quad.mtl" > "$tmp/shared/quad.mtl"
+    cp "$tmp/in/quad.obj" "$tmp/in/b.png" "$tmp/shared/"
+    "$GEO" convert "$tmp/shared/quad.obj" "$tmp/out/shared.glb" -q || fail "shared quad to glb"
+    python3 - "$tmp/out/shared.glb" <<'PY' || fail "shared image embedded twice"
+import json, struct, sys
+d = open(sys.argv[1], "rb").read()
+jl = struct.unpack("<I", d[12:16])[0]
+j = json.loads(d[20:20 + jl])
+assert len(j["images"]) == 1 and len(j["textures"]) == 1, (j["images"], j["textures"])
+assert [m["pbrMetallicRoughness"]["baseColorTexture"]["index"] for m in j["materials"]] == [0, 0]
+PY
     "$GEO" convert "$tmp/in/quad.obj" "$tmp/out/q.gltf" 2> "$tmp/err" || fail "quad to gltf"
     grep -q '"uri":"a.png"' "$tmp/out/q.gltf" || fail "gltf image uri"
     grep -q "missing.png.*left out" "$tmp/err" || fail "gltf: missing normal map not named: $(cat "$tmp/err")"
