@@ -296,7 +296,10 @@ int cli_mesh_filter_read(const char *command, const cli_io *io, int operand_coun
 
 int cli_mesh_filter_write(const char *command, const cli_io *io, geo_mesh *out)
 {
-    int rc = cli_write_mesh(command, io->output, io->to, out, NULL);
+    /* texture maps are relative to the input: the output gets copies of the images they name */
+    geo_write_options o = geo_write_options_default();
+    o.source_path = io->input && strcmp(io->input, "-") ? io->input : NULL;
+    int rc = cli_write_mesh(command, io->output, io->to, out, &o);
     geo_mesh_destroy(out);
     return rc;
 }

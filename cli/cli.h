@@ -85,6 +85,9 @@ typedef struct cli_io {
     /* the reader's geo_read_options.memory_limit for cli_mesh_filter_read
      * (a command's --memory-limit), 0: the reader's default */
     uint64_t read_memory_limit;
+    /* the mesh read by cli_mesh_filter_read ("-" for stdin), whose directory
+     * the texture maps of the written mesh are relative to */
+    const char *input;
 } cli_io;
 
 #define CLI_LONGOPT_FROM {"from", required_argument, 0, CLI_OPT_FROM}

@@ -60,7 +60,9 @@ static int run(int argc, char **argv)
         geo_mesh_destroy(mesh);
         return cli_fail("normals", s);
     }
-    rc = cli_write_mesh("normals", output, io.to, mesh, NULL);
+    geo_write_options wo = geo_write_options_default(); /* maps relative to the input: copied beside */
+    wo.source_path = strcmp(argv[optind], "-") ? argv[optind] : NULL;
+    rc = cli_write_mesh("normals", output, io.to, mesh, &wo);
     if (!rc && json) {
         cli_json j;
         cli_json_begin(&j, stdout);

@@ -66,6 +66,7 @@ static int run(int argc, char **argv)
     geo_mesh *in;
     io.read_memory_limit = o.memory_limit; /* the input counts against the limit too */
     int rc = cli_mesh_filter_read("subdivide", &io, argc - optind, argv + optind, &in);
+    io.input = argv[optind];
     if (rc)
         return rc;
     geo_mesh *out;

@@ -157,7 +157,9 @@ static int run(int argc, char **argv)
         geo_mesh_destroy(mesh);
         return cli_fail("uv", s);
     }
-    rc = cli_write_mesh("uv", output, io.to, mesh, NULL);
+    geo_write_options wo = geo_write_options_default(); /* maps relative to the input: copied beside */
+    wo.source_path = strcmp(argv[optind], "-") ? argv[optind] : NULL;
+    rc = cli_write_mesh("uv", output, io.to, mesh, &wo);
     if (!rc && (json || !quiet))
         print_stats(&st, json);
     geo_mesh_destroy(mesh);

@@ -75,6 +75,16 @@ grep -q "clash/a.png exists" "$tmp/err" || fail "clash not named: $(cat "$tmp/er
 grep -q '^map_Kd a-1.png$' "$tmp/clash/q.mtl" || fail "clash copy name: $(cat "$tmp/clash/q.mtl")"
 cmp -s "$tmp/clash/a-1.png" "$tmp/in/textures/a.png" || fail "clash copy bytes"
 
+# The other commands that write the mesh they read with its materials do the
+# same (pn and subdivide write no materials yet).
+for cmd in "normals" "uv --map planar"; do
+    name=${cmd%% *}
+    mkdir -p "$tmp/cmd-$name"
+    "$GEO" $cmd "$tmp/in/quad.obj" -o "$tmp/cmd-$name/q.obj" -q || fail "$cmd"
+    cmp -s "$tmp/cmd-$name/a.png" "$tmp/in/textures/a.png" || fail "$cmd: a.png not copied"
+    grep -q '^map_Kd a.png$' "$tmp/cmd-$name/q.mtl" || fail "$cmd: a.png reference"
+done
+
 # Written into the input's own directory, the maps are the input's files.
 cp "$tmp/in/textures/a.png" "$tmp/in/a.png"
 "$GEO" convert "$tmp/in/quad.obj" "$tmp/in/q2.obj" -q || fail "same directory"
