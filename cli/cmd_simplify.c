@@ -45,7 +45,8 @@ static void usage(FILE *out)
             CLI_HELP_QUIET
             "Texture, normal and colour seams (vertices split at one position) simplify along\n"
             "themselves: both sides collapse together, each keeping its own attributes, so the\n"
-            "surface welded by position opens no crack; seam ends and junctions stay. A mesh\n"
+            "surface welded by position opens no crack; seam ends and junctions stay. Texture\n"
+            "images are copied beside the output (or embedded in a .glb), as geo convert does. A mesh\n"
             "that cannot come down to the target (every collapse left would make it non-manifold or\n"
             "turn a face over) is written as far as it came, with a warning.\n");
 }
@@ -232,6 +233,9 @@ static int run(int argc, char **argv)
     if (!quiet && o.target_triangles >= in_tris && o.target_triangles)
         fprintf(stderr, "geo simplify: warning: target %llu triangles is not below the input's %llu; nothing to do\n",
                 (unsigned long long)o.target_triangles, (unsigned long long)in_tris);
+    /* texture maps are relative to the input: the outputs get copies of the images they name */
+    geo_write_options wo = geo_write_options_default();
+    wo.source_path = strcmp(argv[optind], "-") ? argv[optind] : NULL;
     geo_status s;
     /* The progressive mesh is built from the input, so keep it when the
      * simplification below works in place. */
@@ -244,7 +248,7 @@ static int run(int argc, char **argv)
         for (uint32_t i = 0; i < level_count && !s; i++) {
             char path[4096];
             snprintf(path, sizeof path, output, (int)i);
-            rc = rc ? rc : cli_write_mesh("simplify", path, to, out[i], NULL);
+            rc = rc ? rc : cli_write_mesh("simplify", path, to, out[i], &wo);
             if (!rc) {
                 print_stats(&st[i], backend, path, json, quiet);
                 warn_short_of_target(&st[i], &o, quiet);
@@ -256,7 +260,7 @@ static int run(int argc, char **argv)
         geo_lod_stats st;
         s = geo_lod_peer_simplify(mesh, backend, &o, &st);
         if (!s) {
-            rc = cli_write_mesh("simplify", output, to, mesh, NULL);
+            rc = cli_write_mesh("simplify", output, to, mesh, &wo);
             if (!rc) {
                 print_stats(&st, backend, output, json, quiet);
                 warn_short_of_target(&st, &o, quiet);

@@ -149,6 +149,7 @@ set(GEO_CLI_TESTS
   test_faults
   test_formats
   test_gltf
+  test_gltf_validator
   test_help
   test_identity
   test_install
@@ -162,6 +163,7 @@ set(GEO_CLI_TESTS
   test_simplify
   test_simplify_backends
   test_terrain
+  test_texture_paths
   test_triangulate
   test_uv
   test_view)
