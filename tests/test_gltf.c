@@ -514,10 +514,10 @@ static void test_bad_data(void **state)
     char *q = quad_gltf("");
     char *at = strstr(q, "\"count\":3");
     memcpy(at, "\"count\":5", 9); /* 5 shorts in a view of 8 bytes */
-    strcat(q, "");
     char *end = q + strlen(q) - 1;
     strcpy(end, ",\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":2}]}]}");
     expect_failure(q, strlen(q), GEO_ERR_INVALID_DATA, "accessors[2]: data: 5 elements of 2 bytes");
+    free(q);
     /* a count whose byte size overflows */
     q = quad_gltf("");
     at = strstr(q, "\"count\":4");
