@@ -9,6 +9,7 @@
 #include "internal/alloc.h"
 #include "internal/draco_io.h"
 #include "internal/error.h"
+#include "internal/format_io.h"
 #include "internal/output.h"
 
 geo_draco_options geo_draco_options_default(void)
@@ -58,37 +59,14 @@ geo_status geo_drc_read_stream(FILE *in, const char *name, const geo_read_option
 {
     uint64_t limit = options && options->memory_limit ? options->memory_limit : (uint64_t)16 << 30;
     const geo_allocator *a = mesh->allocator;
-    size_t capacity = 1 << 16, size = 0;
-    unsigned char *data = geo_alloc(a, capacity);
-    if (!data)
-        return geo_fail_oom();
-    for (;;) {
-        size_t got = fread(data + size, 1, capacity - size, in);
-        size += got;
-        if (size < capacity) {
-            if (ferror(in)) {
-                int err = errno;
-                geo_free(a, data, capacity);
-                return geo_fail(GEO_ERR_IO, "%s: read failed: %s", name, strerror(err));
-            }
-            break;
-        }
-        if ((uint64_t)capacity * 2 > limit) {
-            geo_free(a, data, capacity);
-            return geo_fail(GEO_ERR_LIMIT, "%s: Draco file larger than the memory limit (%llu bytes)", name,
-                            (unsigned long long)limit);
-        }
-        unsigned char *grown = geo_realloc(a, data, capacity, capacity * 2);
-        if (!grown) {
-            geo_free(a, data, capacity);
-            return geo_fail_oom();
-        }
-        data = grown;
-        capacity *= 2;
-    }
+    unsigned char *data;
+    size_t size, capacity;
+    geo_status s = geo_read_whole_stream(in, name, a, limit, &data, &size, &capacity);
+    if (s)
+        return s;
     if (stats)
         stats->bytes = size;
-    geo_status s = geo_draco_decode_into(data, size, name, limit, mesh);
+    s = geo_draco_decode_into(data, size, name, limit, mesh);
     geo_free(a, data, capacity);
     return s;
 }

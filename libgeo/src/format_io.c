@@ -468,50 +468,57 @@ void geo_sink_float(geo_sink *sink, float value)
     sink->used += (size_t)geo_format_float(p, value);
 }
 
+geo_status geo_read_whole_stream(FILE *in, const char *name, const geo_allocator *allocator, uint64_t limit,
+                                 unsigned char **data, size_t *size, size_t *capacity)
+{
+    *data = NULL;
+    *size = *capacity = 0;
+    size_t cap = 1 << 16, n = 0;
+    unsigned char *buf = geo_alloc(allocator, cap);
+    if (!buf)
+        return geo_fail_oom();
+    for (;;) {
+        n += fread(buf + n, 1, cap - n, in);
+        if (n < cap) {
+            if (ferror(in)) {
+                int err = errno;
+                geo_free(allocator, buf, cap);
+                return geo_fail(GEO_ERR_IO, "%s: read failed: %s", name, strerror(err));
+            }
+            break;
+        }
+        if ((uint64_t)cap * 2 > limit) {
+            geo_free(allocator, buf, cap);
+            return geo_fail(GEO_ERR_LIMIT, "%s: file larger than the memory limit (%llu bytes)", name,
+                            (unsigned long long)limit);
+        }
+        unsigned char *grown = geo_realloc(allocator, buf, cap, cap * 2);
+        if (!grown) {
+            geo_free(allocator, buf, cap);
+            return geo_fail_oom();
+        }
+        buf = grown;
+        cap *= 2;
+    }
+    *data = buf;
+    *size = n;
+    *capacity = cap;
+    return GEO_OK;
+}
+
 geo_status geo_read_whole_file(const geo_allocator *allocator, const char *path, unsigned limit_gib,
                                      char **data, size_t *size, size_t *capacity)
 {
     *data = NULL;
-    *size = 0;
-    *capacity = 0;
+    *size = *capacity = 0;
     FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
     if (!f)
         return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
-    size_t cap = 1 << 16, len = 0;
-    char *buf = geo_alloc(allocator, cap);
-    geo_status s = GEO_OK;
-    while (buf) {
-        if (len == cap) {
-            if (cap >= ((size_t)limit_gib << 30)) {
-                s = geo_fail(GEO_ERR_LIMIT, "%s: file larger than %u GiB", path, limit_gib);
-                break;
-            }
-            char *grown = geo_realloc(allocator, buf, cap, cap * 2);
-            if (!grown) {
-                geo_free(allocator, buf, cap);
-                buf = NULL;
-                break;
-            }
-            buf = grown;
-            cap *= 2;
-        }
-        size_t got = fread(buf + len, 1, cap - len, f);
-        len += got;
-        if (got == 0)
-            break;
-    }
-    if (!buf)
-        s = geo_fail_oom();
-    else if (!s && ferror(f))
-        s = geo_fail(GEO_ERR_IO, "%s: read error", path);
+    unsigned char *buf;
+    geo_status s = geo_read_whole_stream(f, path, allocator, (uint64_t)limit_gib << 30, &buf, size, capacity);
     if (f != stdin)
         fclose(f);
-    if (s) {
-        geo_free(allocator, buf, cap);
-        return s;
-    }
-    *data = buf;
-    *size = len;
-    *capacity = cap;
-    return GEO_OK;
+    if (!s)
+        *data = (char *)buf;
+    return s;
 }

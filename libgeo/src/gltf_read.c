@@ -356,43 +356,6 @@ geo_status geo_scene_read_memory(const void *data, size_t size, const char *name
     return GEO_OK;
 }
 
-/* The whole stream, bounded by the memory limit (GLB and JSON are parsed in memory). */
-static geo_status read_all(FILE *in, const char *name, const geo_allocator *a, uint64_t limit, unsigned char **out,
-                           size_t *size, size_t *capacity)
-{
-    size_t cap = 1 << 16, n = 0;
-    unsigned char *data = geo_alloc(a, cap);
-    if (!data)
-        return geo_fail_oom();
-    for (;;) {
-        n += fread(data + n, 1, cap - n, in);
-        if (n < cap) {
-            if (ferror(in)) {
-                int err = errno;
-                geo_free(a, data, cap);
-                return geo_fail(GEO_ERR_IO, "%s: read failed: %s", name, strerror(err));
-            }
-            break;
-        }
-        if ((uint64_t)cap * 2 > limit) {
-            geo_free(a, data, cap);
-            return geo_fail(GEO_ERR_LIMIT, "%s: file larger than the memory limit (%llu bytes)", name,
-                            (unsigned long long)limit);
-        }
-        unsigned char *grown = geo_realloc(a, data, cap, cap * 2);
-        if (!grown) {
-            geo_free(a, data, cap);
-            return geo_fail_oom();
-        }
-        data = grown;
-        cap *= 2;
-    }
-    *out = data;
-    *size = n;
-    *capacity = cap;
-    return GEO_OK;
-}
-
 static geo_status read_scene_stream(FILE *in, const char *name, const geo_read_options *options, geo_scene **out,
                                     geo_read_stats *stats)
 {
@@ -400,7 +363,7 @@ static geo_status read_scene_stream(FILE *in, const char *name, const geo_read_o
     uint64_t limit = options && options->memory_limit ? options->memory_limit : GEO_DEFAULT_MEMORY_LIMIT;
     unsigned char *data = NULL;
     size_t size = 0, capacity = 0;
-    geo_status s = read_all(in, name, a, limit, &data, &size, &capacity);
+    geo_status s = geo_read_whole_stream(in, name, a, limit, &data, &size, &capacity);
     if (s)
         return s;
     s = geo_scene_read_memory(data, size, name, options, out, stats);

@@ -34,6 +34,13 @@ typedef struct geo_source {
     uint64_t memory_limit;
 } geo_source;
 
+/* Reads the rest of a stream into a buffer from `allocator` (*capacity
+ * bytes, the size to free it with), for the formats parsed from memory;
+ * one that would need more than `limit` bytes fails with GEO_ERR_LIMIT
+ * before growing further. */
+geo_status geo_read_whole_stream(FILE *in, const char *name, const geo_allocator *allocator, uint64_t limit,
+                                 unsigned char **data, size_t *size, size_t *capacity);
+
 /* Reads a whole file (or stdin for "-") into a buffer from `allocator`, for
  * the small text formats parsed from memory (point lists, patch files); the
  * buffer is *capacity bytes, the size to free it with. Files above
