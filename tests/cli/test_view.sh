@@ -19,12 +19,16 @@ command -v xvfb-run > /dev/null || { echo "skip: xvfb-run not installed"; exit 7
 export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 # xvfb-run under a time limit. Exit 5 is xvfb-run's own failure to clean up
 # its temporary directory after the program ran (seen under load), never
-# geo-view's: run again then.
+# geo-view's, and it hides the program's status: the program's own status
+# is kept in a file, and used when xvfb-run says 5; without one (the program
+# did not get to run), run again.
 xrun() {
     local rc attempt
     for attempt in 1 2 3; do
-        timeout 120 xvfb-run -a -s "-screen 0 640x480x24" "$@"
+        rm -f "$XRUN_STATUS"
+        timeout 120 xvfb-run -a -s "-screen 0 640x480x24" sh -c '"$@"; s=$?; echo $s > "$XRUN_STATUS"; exit $s' xrun "$@"
         rc=$?
+        [ $rc -eq 5 ] && [ -s "$XRUN_STATUS" ] && rc=$(cat "$XRUN_STATUS")
         [ $rc -eq 5 ] || return $rc
         echo "xvfb-run could not clean up (attempt $attempt); again" >&2
     done
@@ -32,6 +36,7 @@ xrun() {
 }
 dir=$GEO_TEST_TMP/cli_view
 rm -rf "$dir" && mkdir -p "$dir"
+export XRUN_STATUS="$dir/.xrun-status"
 cd "$dir"
 
 "$GEO" shape torus -o torus.obj -q
