@@ -140,9 +140,28 @@ static uint64_t sparse_index(const geo_gltf_accessor *a, uint64_t i)
     return (uint64_t)component(p + i * is, a->sparse_index_type, false);
 }
 
-geo_status geo_gltf_accessor_floats(const geo_gltf_ctx *c, const geo_gltf_accessor *a, const char *path, float *out)
+/* The accessor's bounds, and its sparse indices in range and increasing
+ * (checked before anything is written, so the decoders can trust them). */
+static geo_status check_with_sparse(const geo_gltf_ctx *c, const geo_gltf_accessor *a, const char *path)
 {
     geo_status s = geo_gltf_accessor_check(c, a, path);
+    if (s)
+        return s;
+    uint64_t previous = 0;
+    for (uint64_t i = 0; i < a->sparse_count; i++) {
+        uint64_t target = sparse_index(a, i);
+        if (target >= a->count || (i && target <= previous))
+            return geo_gltf_fail(c, GEO_ERR_INVALID_DATA, path,
+                                 "sparse.indices[%llu] = %llu is out of range (%llu elements) or not increasing",
+                                 (unsigned long long)i, (unsigned long long)target, (unsigned long long)a->count);
+        previous = target;
+    }
+    return GEO_OK;
+}
+
+geo_status geo_gltf_accessor_floats(const geo_gltf_ctx *c, const geo_gltf_accessor *a, const char *path, float *out)
+{
+    geo_status s = check_with_sparse(c, a, path);
     if (s)
         return s;
     uint64_t elem = element_size(a), stride = a->stride ? a->stride : elem;
@@ -152,16 +171,8 @@ geo_status geo_gltf_accessor_floats(const geo_gltf_ctx *c, const geo_gltf_access
             decode_element(a, a->data.data + i * stride, out + i * n);
     else
         memset(out, 0, (size_t)a->count * n * sizeof *out);
-    uint64_t previous = 0;
-    for (uint64_t i = 0; i < a->sparse_count; i++) {
-        uint64_t target = sparse_index(a, i);
-        if (target >= a->count || (i && target <= previous))
-            return geo_gltf_fail(c, GEO_ERR_INVALID_DATA, path,
-                                 "sparse.indices[%llu] = %llu is out of range (%llu elements) or not increasing",
-                                 (unsigned long long)i, (unsigned long long)target, (unsigned long long)a->count);
-        previous = target;
-        decode_element(a, a->sparse_values.data + i * elem, out + target * n);
-    }
+    for (uint64_t i = 0; i < a->sparse_count; i++)
+        decode_element(a, a->sparse_values.data + i * elem, out + sparse_index(a, i) * n);
     return GEO_OK;
 }
 
@@ -177,7 +188,7 @@ geo_status geo_gltf_accessor_uints(const geo_gltf_ctx *c, const geo_gltf_accesso
                              a->component_type);
     if (a->normalized)
         return geo_gltf_fail(c, GEO_ERR_INVALID_DATA, path, "normalized indices");
-    geo_status s = geo_gltf_accessor_check(c, a, path);
+    geo_status s = check_with_sparse(c, a, path);
     if (s)
         return s;
     uint64_t elem = geo_gltf_component_size(a->component_type), stride = a->stride ? a->stride : elem;
@@ -186,16 +197,8 @@ geo_status geo_gltf_accessor_uints(const geo_gltf_ctx *c, const geo_gltf_accesso
             out[i] = (uint32_t)component(a->data.data + i * stride, a->component_type, false);
     else
         memset(out, 0, (size_t)a->count * sizeof *out);
-    uint64_t previous = 0;
-    for (uint64_t i = 0; i < a->sparse_count; i++) {
-        uint64_t target = sparse_index(a, i);
-        if (target >= a->count || (i && target <= previous))
-            return geo_gltf_fail(c, GEO_ERR_INVALID_DATA, path,
-                                 "sparse.indices[%llu] = %llu is out of range (%llu elements) or not increasing",
-                                 (unsigned long long)i, (unsigned long long)target, (unsigned long long)a->count);
-        previous = target;
-        out[target] = (uint32_t)component(a->sparse_values.data + i * elem, a->component_type, false);
-    }
+    for (uint64_t i = 0; i < a->sparse_count; i++)
+        out[sparse_index(a, i)] = (uint32_t)component(a->sparse_values.data + i * elem, a->component_type, false);
     return GEO_OK;
 }
 

@@ -209,6 +209,17 @@ geo_status geo_gltf_top_array(const geo_gltf_ctx *c, const char *key, json_t **o
     return GEO_OK;
 }
 
+geo_status geo_gltf_alloc_array(const geo_gltf_ctx *c, uint32_t count, size_t size, const char *what, void **out)
+{
+    *out = NULL;
+    if (!count)
+        return GEO_OK;
+    if (geo_array_bytes(count, size) > c->memory_limit)
+        return geo_fail(GEO_ERR_LIMIT, "%s: %u %s are above the memory limit", c->name, count, what);
+    *out = geo_alloc_zeroed(c->allocator, geo_array_bytes(count, size));
+    return *out ? GEO_OK : geo_fail_oom();
+}
+
 geo_status geo_gltf_strdup(const geo_gltf_ctx *c, const char *s, char **out)
 {
     *out = NULL;

@@ -8,18 +8,6 @@
 #include "internal/gltf.h"
 
 /* A zeroed array of `count` elements for the scene (NULL for none). */
-static geo_status scene_array(const geo_gltf_ctx *c, uint32_t count, size_t elem, void **out)
-{
-    *out = NULL;
-    if (!count)
-        return GEO_OK;
-    if (geo_array_bytes(count, elem) > c->memory_limit)
-        return geo_fail(GEO_ERR_LIMIT, "%s: %u scene elements of %zu bytes are above the memory limit", c->name,
-                        count, elem);
-    *out = geo_alloc_zeroed(c->allocator, geo_array_bytes(count, elem));
-    return *out ? GEO_OK : geo_fail_oom();
-}
-
 static geo_status read_image(geo_gltf_ctx *c, json_t *obj, uint32_t index, geo_scene_image *im)
 {
     char path[64];
@@ -70,7 +58,7 @@ geo_status geo_gltf_read_images(geo_gltf_ctx *c, geo_scene *scene)
     uint32_t n;
     geo_status s = geo_gltf_top_array(c, "images", &arr, &n);
     if (!s)
-        s = scene_array(c, n, sizeof *scene->images, (void **)&scene->images);
+        s = geo_gltf_alloc_array(c, n, sizeof *scene->images, "images", (void **)&scene->images);
     if (s)
         return s;
     scene->image_count = n;
@@ -87,7 +75,7 @@ geo_status geo_gltf_read_samplers(geo_gltf_ctx *c, geo_scene *scene)
     uint32_t n;
     geo_status s = geo_gltf_top_array(c, "samplers", &arr, &n);
     if (!s)
-        s = scene_array(c, n, sizeof *scene->samplers, (void **)&scene->samplers);
+        s = geo_gltf_alloc_array(c, n, sizeof *scene->samplers, "samplers", (void **)&scene->samplers);
     if (s)
         return s;
     scene->sampler_count = n;
@@ -123,7 +111,7 @@ geo_status geo_gltf_read_textures(geo_gltf_ctx *c, geo_scene *scene)
     uint32_t n;
     geo_status s = geo_gltf_top_array(c, "textures", &arr, &n);
     if (!s)
-        s = scene_array(c, n, sizeof *scene->textures, (void **)&scene->textures);
+        s = geo_gltf_alloc_array(c, n, sizeof *scene->textures, "textures", (void **)&scene->textures);
     if (s)
         return s;
     scene->texture_count = n;
@@ -251,7 +239,7 @@ geo_status geo_gltf_read_materials(geo_gltf_ctx *c, geo_scene *scene)
     uint32_t n;
     geo_status s = geo_gltf_top_array(c, "materials", &arr, &n);
     if (!s)
-        s = scene_array(c, n, sizeof *scene->materials, (void **)&scene->materials);
+        s = geo_gltf_alloc_array(c, n, sizeof *scene->materials, "materials", (void **)&scene->materials);
     if (s)
         return s;
     scene->material_count = n;

@@ -293,11 +293,8 @@ geo_status geo_gltf_read_meshes(geo_gltf_ctx *c, geo_scene *scene)
     geo_status s = geo_gltf_top_array(c, "meshes", &arr, &n);
     if (s || !n)
         return s;
-    if (geo_array_bytes(n, sizeof *scene->meshes) > c->memory_limit)
-        return geo_fail(GEO_ERR_LIMIT, "%s: %u meshes are above the memory limit", c->name, n);
-    scene->meshes = geo_alloc_zeroed(c->allocator, geo_array_bytes(n, sizeof *scene->meshes));
-    if (!scene->meshes)
-        return geo_fail_oom();
+    if ((s = geo_gltf_alloc_array(c, n, sizeof *scene->meshes, "meshes", (void **)&scene->meshes)))
+        return s;
     scene->mesh_count = n;
     for (uint32_t i = 0; i < n && !s; i++) {
         json_t *obj = json_array_get(arr, i), *prims;

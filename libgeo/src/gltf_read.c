@@ -214,11 +214,8 @@ static geo_status read_nodes(geo_gltf_ctx *c, geo_scene *scene)
     geo_status s = geo_gltf_top_array(c, "nodes", &arr, &n);
     if (s || !n)
         return s;
-    if (geo_array_bytes(n, sizeof *scene->nodes) > c->memory_limit)
-        return geo_fail(GEO_ERR_LIMIT, "%s: %u nodes are above the memory limit", c->name, n);
-    scene->nodes = geo_alloc_zeroed(c->allocator, geo_array_bytes(n, sizeof *scene->nodes));
-    if (!scene->nodes)
-        return geo_fail_oom();
+    if ((s = geo_gltf_alloc_array(c, n, sizeof *scene->nodes, "nodes", (void **)&scene->nodes)))
+        return s;
     scene->node_count = n;
     for (uint32_t i = 0; i < n; i++)
         geo_scene_node_init(&scene->nodes[i]);
@@ -234,14 +231,9 @@ static geo_status read_scenes(geo_gltf_ctx *c, geo_scene *scene)
     geo_status s = geo_gltf_top_array(c, "scenes", &arr, &n);
     if (s)
         return s;
-    if (n) {
-        if (geo_array_bytes(n, sizeof *scene->scenes) > c->memory_limit)
-            return geo_fail(GEO_ERR_LIMIT, "%s: %u scenes are above the memory limit", c->name, n);
-        scene->scenes = geo_alloc_zeroed(c->allocator, geo_array_bytes(n, sizeof *scene->scenes));
-        if (!scene->scenes)
-            return geo_fail_oom();
-        scene->scene_count = n;
-    }
+    if ((s = geo_gltf_alloc_array(c, n, sizeof *scene->scenes, "scenes", (void **)&scene->scenes)))
+        return s;
+    scene->scene_count = n;
     for (uint32_t i = 0; i < n && !s; i++) {
         json_t *obj = json_array_get(arr, i);
         geo_scene_root *r = &scene->scenes[i];

@@ -92,6 +92,9 @@ geo_status geo_gltf_get_floats(const geo_gltf_ctx *c, json_t *obj, const char *k
 /* The top-level array `key` of objects (NULL when absent) and its length. */
 geo_status geo_gltf_top_array(const geo_gltf_ctx *c, const char *key, json_t **out, uint32_t *count);
 /* A copy of a string through the context's allocator (NULL stays NULL). */
+/* A zeroed array of `count` items (NULL for none), refused past the memory
+ * limit before anything is allocated; `what` names the items ("nodes"). */
+geo_status geo_gltf_alloc_array(const geo_gltf_ctx *c, uint32_t count, size_t size, const char *what, void **out);
 geo_status geo_gltf_strdup(const geo_gltf_ctx *c, const char *s, char **out);
 
 /* ---- container, URIs, buffers (gltf_buffers.c) -------------------------- */
