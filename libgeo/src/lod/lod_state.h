@@ -64,6 +64,12 @@
  * change sign): a face squeezed to a line in the atlas stretches its texels
  * without bound. */
 #define LOD_UV_AREA_KEEP 1e-2
+/* A face's texture stretch (|Ss|² + |St|²) may not grow more than this
+ * factor (4 in the stretch itself) in one collapse, unless it stays within
+ * that of an isometric map: faces stretched over thin uv triangles dominate
+ * the L2 stretch. Chosen on bench/run lod's textured table: 4 left some
+ * coarse levels short of their target, and at 64 Spot's atlas stretches. */
+#define LOD_UV_STRETCH_GROWTH 16.0
 /* Cosine² of 60°: a face further than that from a corner's original normal is suspicious. */
 #define LOD_SUSPICIOUS_COS2 0.25f
 
@@ -241,6 +247,10 @@ typedef struct lod {
      * lowest index at v's position, wedge[] cycles through them. */
     uint32_t *remap, *wedge;
     bool any_seam; /* some vertex is LOD_SEAM */
+    /* |Ss|² + |St|² (Sander et al. 2001) of the source's map were it
+     * isometric up to scale: below it a face's stretch is no concern. 0
+     * without uvs. */
+    double uv_stretch_ref;
     uint32_t clock, tag;
     uint64_t live_tris;
     collapse_record *records; /* cap_v + 1 of them when a progressive mesh is built, else NULL */
@@ -275,6 +285,27 @@ typedef struct collapse_rule {
     double max_error; /* absolute error a collapse may not exceed; 0: no limit */
     bool deep;        /* test the new faces against the source itself rather than the area normals */
 } collapse_rule;
+
+/* Texture stretch of triangle (q0, q1, q2) with uvs (t0, t1, t2): |Ss|² +
+ * |St|², Ss and St the columns of the uv-to-surface Jacobian (Sander et al.
+ * 2001; twice its L2 stretch squared). Infinite for a face with no uv area.
+ * *uv_area2 gets twice its signed uv area. */
+static inline double lod_uv_stretch2(const double q0[3], const float q1[3], const float q2[3], const float t0[2],
+                                     const float t1[2], const float t2[2], double *uv_area2)
+{
+    double a2 = ((double)t1[0] - t0[0]) * ((double)t2[1] - t0[1]) - ((double)t2[0] - t0[0]) * ((double)t1[1] - t0[1]);
+    *uv_area2 = a2;
+    if (a2 == 0)
+        return INFINITY;
+    double ss = 0, st = 0;
+    for (int k = 0; k < 3; k++) {
+        double s_k = q0[k] * ((double)t1[1] - t2[1]) + q1[k] * ((double)t2[1] - t0[1]) + q2[k] * ((double)t0[1] - t1[1]);
+        double t_k = q0[k] * ((double)t2[0] - t1[0]) + q1[k] * ((double)t0[0] - t2[0]) + q2[k] * ((double)t1[0] - t0[0]);
+        ss += s_k * s_k;
+        st += t_k * t_k;
+    }
+    return (ss + st) / (a2 * a2);
+}
 
 static inline bool tri_dead(const lod *s, uint32_t t)
 {

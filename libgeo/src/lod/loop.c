@@ -95,10 +95,13 @@ static void predict_uv(const lod *s, uint32_t keep, uint32_t gone, const double 
 }
 
 /* Whether the faces around v (but those with `other`, which vanish) keep
- * the sign of their uv area, and enough of it, with v's uv moved to uv. */
-static bool uv_turns_ok(const lod *s, uint32_t v, uint32_t other, const float uv[2])
+ * the sign of their uv area, and enough of it, and do not stretch their
+ * texture much more than before (or than the source's mean), with v moved
+ * to p and its uv to uv. */
+static bool uv_turns_ok(const lod *s, uint32_t v, uint32_t other, const double p[3], const float uv[2])
 {
-    const float *uo = s->uvs + (size_t)v * 2;
+    const float *uo = s->uvs + (size_t)v * 2, *pv = s->pos + (size_t)v * 3;
+    const double from[3] = {pv[0], pv[1], pv[2]};
     for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
         uint32_t t = c / 3, j = c - t * 3;
         const uint32_t *x = s->tri + (size_t)t * 3;
@@ -108,9 +111,13 @@ static bool uv_turns_ok(const lod *s, uint32_t v, uint32_t other, const float uv
         if (u == other || w == other)
             continue;
         const float *uu = s->uvs + (size_t)u * 2, *uw = s->uvs + (size_t)w * 2;
-        double before = ((double)uu[0] - uo[0]) * ((double)uw[1] - uo[1]) - ((double)uu[1] - uo[1]) * ((double)uw[0] - uo[0]);
-        double after = ((double)uu[0] - uv[0]) * ((double)uw[1] - uv[1]) - ((double)uu[1] - uv[1]) * ((double)uw[0] - uv[0]);
+        const float *pu = s->pos + (size_t)u * 3, *pw = s->pos + (size_t)w * 3;
+        double before, after;
+        double stretch_before = lod_uv_stretch2(from, pu, pw, uo, uu, uw, &before);
+        double stretch_after = lod_uv_stretch2(p, pu, pw, uv, uu, uw, &after);
         if (before > 0 ? !(after > LOD_UV_AREA_KEEP * before) : (before < 0 && !(after < LOD_UV_AREA_KEEP * before)))
+            return false;
+        if (stretch_after > LOD_UV_STRETCH_GROWTH * stretch_before && stretch_after > s->uv_stretch_ref)
             return false;
     }
     return true;
@@ -121,7 +128,7 @@ static bool uvs_hold(const lod *s, uint32_t keep, uint32_t gone, const double p[
 {
     float uv[2];
     predict_uv(s, keep, gone, p, uv);
-    return uv_turns_ok(s, gone, keep, uv) && uv_turns_ok(s, keep, gone, uv);
+    return uv_turns_ok(s, gone, keep, p, uv) && uv_turns_ok(s, keep, gone, p, uv);
 }
 
 /* Applies the collapse of `gone` onto `keep` at p (its tests passed). */

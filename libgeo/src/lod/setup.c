@@ -249,6 +249,29 @@ static geo_status alloc_arrays(lod *s, const geo_mesh *m)
     return GEO_OK;
 }
 
+/* s->uv_stretch_ref: the stretch of a map that is isometric up to scale,
+ * 2 A3 / A2 for the source's surface area A3 and uv area A2. */
+static void measure_uv_stretch(lod *s)
+{
+    double area3 = 0, area2 = 0;
+    for (uint32_t t = 0; t < s->nt; t++) {
+        const uint32_t *x = s->tri + (size_t)t * 3;
+        if (x[0] == NONE)
+            continue;
+        const float *p0 = s->pos + (size_t)x[0] * 3, *p1 = s->pos + (size_t)x[1] * 3, *p2 = s->pos + (size_t)x[2] * 3;
+        const float *t0 = s->uvs + (size_t)x[0] * 2, *t1 = s->uvs + (size_t)x[1] * 2, *t2 = s->uvs + (size_t)x[2] * 2;
+        double e1[3], e2[3];
+        for (int k = 0; k < 3; k++) {
+            e1[k] = (double)p1[k] - p0[k];
+            e2[k] = (double)p2[k] - p0[k];
+        }
+        double cx = e1[1] * e2[2] - e1[2] * e2[1], cy = e1[2] * e2[0] - e1[0] * e2[2], cz = e1[0] * e2[1] - e1[1] * e2[0];
+        area3 += sqrt(cx * cx + cy * cy + cz * cz);
+        area2 += fabs(((double)t1[0] - t0[0]) * ((double)t2[1] - t0[1]) - ((double)t2[0] - t0[0]) * ((double)t1[1] - t0[1]));
+    }
+    s->uv_stretch_ref = area2 > 0 ? 2 * area3 / area2 : 0;
+}
+
 /* Fan-triangulates the source into s->tri (and the source face of each). */
 static void fan_triangulate(lod *s, const geo_mesh *m)
 {
@@ -545,6 +568,8 @@ geo_status geo_lod_init(lod *s, const geo_mesh *m, const geo_lod_options *option
         return st;
     if (s->remap)
         classify_vertices(s);
+    if (s->remap && s->uvs)
+        measure_uv_stretch(s);
     if ((st = border_edges(s)))
         return st;
     if (s->remap)
