@@ -167,6 +167,32 @@ foreach(t geo geo_shared)
 endforeach()
 target_link_libraries(geo PUBLIC ${GEO_PRIVATE_LIBS})
 target_link_libraries(geo_shared PRIVATE ${GEO_PRIVATE_LIBS})
+# The shared library exports the public API only: the functions the headers
+# in include/geo/ declare, read from them at configure time (so a new public
+# function needs no second list). Internal helpers (src/internal/*.h) and the
+# C++ backends' template instances (CGAL, Boost, OpenMesh) stay local, so a
+# program or a binding loading libgeo.so sees geo_* entry points and nothing
+# it could bind to by mistake. The static library is left as it is.
+file(GLOB GEO_PUBLIC_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/geo/*.h)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${GEO_PUBLIC_HEADERS})
+set(GEO_PUBLIC_SYMBOLS)
+foreach(h ${GEO_PUBLIC_HEADERS})
+  file(STRINGS ${h} lines REGEX "geo_[a-z0-9_]+\\(")
+  foreach(line ${lines})
+    string(REGEX MATCHALL "geo_[a-z0-9_]+\\(" calls "${line}")
+    list(APPEND GEO_PUBLIC_SYMBOLS ${calls})
+  endforeach()
+endforeach()
+list(TRANSFORM GEO_PUBLIC_SYMBOLS REPLACE "\\($" "")
+list(REMOVE_DUPLICATES GEO_PUBLIC_SYMBOLS)
+list(SORT GEO_PUBLIC_SYMBOLS)
+string(JOIN ";\n  " GEO_PUBLIC_SYMBOLS_TEXT ${GEO_PUBLIC_SYMBOLS})
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/libgeo.map
+     CONTENT "{\n global:\n  ${GEO_PUBLIC_SYMBOLS_TEXT};\n local: *;\n};\n")
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  target_link_options(geo_shared PRIVATE "LINKER:--version-script=${CMAKE_CURRENT_BINARY_DIR}/libgeo.map")
+  set_target_properties(geo_shared PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/libgeo.map)
+endif()
 add_library(libgeo::geo ALIAS geo_shared)
 add_library(libgeo::geo_static ALIAS geo)
 
