@@ -7,6 +7,7 @@ option(GEO_WITH_OPENSUBDIV "Build the OpenSubdiv shim (subdivision surfaces)" ON
 option(GEO_WITH_DRACO "Build the Draco shim (compression)" ON)
 option(GEO_WITH_GLTF "Build the glTF 2.0 reader (needs jansson, libjansson-dev)" ON)
 option(GEO_WITH_VIEWER "Build geo-view and the GL renderer" ON)
+option(GEO_WITH_PYTHON "Install the Python package geo (python/, ctypes over libgeo.so) and test it" ON)
 option(GEO_BUILD_TESTS "Build the test suite" ON)
 option(GEO_WERROR "Treat warnings as errors" ON)
 option(GEO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
@@ -56,6 +57,10 @@ if(GEO_WITH_VIEWER)
   add_subdirectory(viewer)
 endif()
 add_subdirectory(cli)
+# The Python package: pure Python over the shared library (python/README.md).
+if(GEO_WITH_PYTHON)
+  add_subdirectory(python)
+endif()
 # The project's own assets (README: data/), which `geo demo` reads.
 install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/libgeo)
 if(GEO_BUILD_TESTS)

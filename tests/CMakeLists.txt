@@ -177,3 +177,31 @@ foreach(name ${GEO_CLI_TESTS})
   add_test(NAME cli_${name} COMMAND bash ${script})
   set_tests_properties(cli_${name} PROPERTIES ENVIRONMENT "${GEO_TEST_ENV}" SKIP_RETURN_CODE 77 TIMEOUT 900)
 endforeach()
+
+# The Python package's pytest suite (python/tests), run by the interpreter
+# python/CMakeLists.txt found (Debian's python3 with numpy and pytest), over
+# the shared library and the CLI of this build. Without numpy or pytest, or
+# with the package off, it skips (77) saying why.
+get_filename_component(GEO_CC_PATH "${CMAKE_C_COMPILER}" ABSOLUTE)
+set(GEO_PYTHON_TEST_ENV ${GEO_TEST_ENV}
+  "GEO_LIBRARY=$<TARGET_FILE:geo_shared>"
+  "PYTHONPATH=${PROJECT_SOURCE_DIR}/python"
+  "PYTHONDONTWRITEBYTECODE=1"
+  "GEO_C_COMPILER=${GEO_CC_PATH}"
+  "CMAKE_COMMAND=${CMAKE_COMMAND}")
+if(GEO_SANITIZE)
+  # an instrumented libgeo.so in an uninstrumented interpreter needs the
+  # runtime first; the interpreter's own allocations are not ours to report
+  execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE GEO_ASAN_RUNTIME
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+  list(APPEND GEO_PYTHON_TEST_ENV "LD_PRELOAD=${GEO_ASAN_RUNTIME}" "ASAN_OPTIONS=detect_leaks=0")
+endif()
+if(GEO_WITH_PYTHON AND GEO_PYTHON_EXECUTABLE AND GEO_PYTHON_HAVE_PYTEST)
+  add_test(NAME python_geo
+           COMMAND ${GEO_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_CURRENT_BINARY_DIR}/tmp/pytest
+                   ${PROJECT_SOURCE_DIR}/python/tests)
+else()
+  add_test(NAME python_geo COMMAND sh -c
+           "echo 'python_geo: skipped: GEO_WITH_PYTHON is off or no python3 with numpy and pytest was found (apt-get install python3-numpy python3-pytest)'; exit 77")
+endif()
+set_tests_properties(python_geo PROPERTIES ENVIRONMENT "${GEO_PYTHON_TEST_ENV}" SKIP_RETURN_CODE 77 TIMEOUT 900)
