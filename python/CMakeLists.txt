@@ -12,6 +12,7 @@ set(GEO_PYTHON_PACKAGE_FILES
   geo/__init__.py
   geo/__init__.pyi
   geo/_errors.py
+  geo/_extra.py
   geo/_lib.py
   geo/_mesh.py
   geo/_ops.py

@@ -170,6 +170,12 @@ class Mesh:
     def indices(self) -> _U32: ...
     @property
     def faces(self) -> _U32: ...
+    @property
+    def line_offsets(self) -> _U32: ...
+    @property
+    def line_indices(self) -> _U32: ...
+    @property
+    def point_indices(self) -> _U32: ...
     def bounds(self) -> Tuple[_F32, _F32, _F32, float]: ...
     def area(self) -> float: ...
     def volume(self) -> float: ...
@@ -251,3 +257,52 @@ def fbm_grid(width: int, height: int, *, x0: float = ..., dx: float = ..., y0: f
              seed: int = ..., kind: str = ..., basis: str = ..., octaves: int = ..., lacunarity: float = ...,
              gain: float = ..., octave_offsets: bool = ..., period: int = ...,
              out: Optional[_F32] = ...) -> _F32: ...
+
+class SubdivideStats(Stats):
+    vertices: int
+    faces: int
+    estimated_faces: int
+    backend: str
+    seconds: float
+
+class PnStats(Stats):
+    triangles_in: int
+    points_evaluated: int
+    vertices: int
+    faces: int
+    seconds: float
+
+class BspStats(Stats):
+    input_polygons: int
+    fragments: int
+    splits: int
+    nodes: int
+    growth: float
+    max_depth: int
+    seconds: float
+
+class CsgStats(Stats):
+    polygons_a: int
+    polygons_b: int
+    polygons_out: int
+    volume_a: float
+    volume_b: float
+    volume_out: float
+    seconds: float
+
+def subdivide(mesh: Mesh, *, scheme: str = ..., level: int = ..., limit: bool = ..., backend: str = ...,
+              max_faces: int = ..., memory_limit: int = ...) -> Mesh: ...
+def pn_triangles(mesh: Mesh, *, level: int = ..., linear_normals: bool = ..., normals: bool = ...,
+                 max_vertices: int = ..., memory_limit: int = ...) -> Mesh: ...
+def bsp_order(mesh: Mesh, eye: Sequence[float], *, front_to_back: bool = ..., strategy: str = ..., seed: int = ...,
+              epsilon: float = ...) -> Mesh: ...
+def csg(op: str, a: Mesh, b: Mesh, *, backend: str = ..., strategy: str = ..., seed: int = ...,
+        epsilon: float = ...) -> Mesh: ...
+def koch(depth: int, *, snowflake: bool = ...) -> Mesh: ...
+def fractal_tree(*, depth: int = ..., seed: int = ..., branches: int = ..., length_ratio: float = ...,
+                 radius_ratio: float = ..., spread: float = ..., randomness: float = ..., sides: int = ...,
+                 leaves: bool = ..., leaf_size: float = ..., memory_limit: int = ...) -> Mesh: ...
+def escape_fractal(*, width: int = ..., height: int = ..., center: Sequence[float] = ..., scale: float = ...,
+                   max_iterations: int = ..., radius: float = ..., julia: bool = ..., c: Sequence[float] = ...,
+                   memory_limit: int = ...) -> npt.NDArray[np.uint8]: ...
+def write_image(path: _Path, image: npt.NDArray[Any]) -> None: ...

@@ -353,6 +353,26 @@ class Mesh:
         s = self._s
         return shared_array(self._h, s.indices, (s.face_count, 3), np.uint32, False)
 
+    @property
+    def line_offsets(self):
+        """CSR offsets of the polylines (OBJ `l`), line_count + 1 uint32 (read-only view)."""
+        s = self._s
+        return shared_array(self._h, s.line_offsets, (s.line_count + 1 if s.line_offsets else 0,), np.uint32,
+                            False)
+
+    @property
+    def line_indices(self):
+        """The polylines' vertex indices (read-only view)."""
+        s = self._s
+        count = s.line_offsets[s.line_count] if s.line_offsets else 0
+        return shared_array(self._h, s.line_indices, (count,), np.uint32, False)
+
+    @property
+    def point_indices(self):
+        """The point primitives' vertex indices (OBJ `p`, read-only view)."""
+        s = self._s
+        return shared_array(self._h, s.point_indices, (s.point_count,), np.uint32, False)
+
     # ---- queries ---------------------------------------------------------
 
     def bounds(self):
