@@ -46,6 +46,7 @@ def test_pip_install_offline(tmp):
     lib = os.environ.get("GEO_LIBRARY")
     if not lib:
         pytest.skip("GEO_LIBRARY not set: nothing to bundle")
+    lib = os.path.abspath(lib)
     r = subprocess.run([sys.executable, "-m", "pip", "--version"], capture_output=True, text=True)
     if r.returncode:
         pytest.skip("pip is not installed for this interpreter")
