@@ -298,3 +298,112 @@ def write_image(path, image):
         check(lib.geo_image_write(os.fsencode(os.fspath(path)), im, fmt))
     finally:
         lib.geo_image_destroy(im)
+
+
+# ---- progressive meshes (lod.h) ----------------------------------------------------
+
+class ProgressiveMeshStruct(Structure):
+    _fields_ = [("mesh", L.MeshP), ("collapse_to", L.c_u32_p), ("face_level", L.c_u32_p),
+                ("base_vertices", c_uint32)]
+
+
+L.STRUCTS["geo_progressive_mesh"] = ProgressiveMeshStruct
+_PmP = POINTER(ProgressiveMeshStruct)
+for _name, (_res, _args) in {
+    "geo_lod_progressive": (_S, [L.MeshP, POINTER(L.LodOptions), POINTER(_PmP), POINTER(L.LodStats)]),
+    "geo_progressive_triangle_count": (c_uint32, [_PmP, c_uint32]),
+    "geo_progressive_extract": (_S, [_PmP, c_uint32, POINTER(L.MeshP)]),
+    "geo_progressive_destroy": (None, [_PmP]),
+    "geo_pm_write": (_S, [_PmP, c_char_p]),
+    "geo_pm_read": (_S, [c_char_p, c_void_p, POINTER(_PmP)]),
+}.items():
+    _f = getattr(lib, _name)
+    _f.restype, _f.argtypes = _res, _args
+    L._PROTOS[_name] = (_res, _args)
+
+
+class _PmOwner:
+    __slots__ = ("ptr", "__weakref__")
+
+    def __init__(self, ptr):
+        self.ptr = ptr
+
+    def __del__(self):
+        ptr, self.ptr = self.ptr, None
+        if ptr and lib is not None:
+            lib.geo_progressive_destroy(ptr)
+
+
+class ProgressiveMesh:
+    """A progressive mesh (Hoppe 1996) in vertex-collapse form: level n keeps
+    vertices [0, n); `collapse_to[v]` (< v) is where v goes when removed;
+    triangles are ordered by `face_level`, the vertex count below which each
+    vanishes. `stats` is the build's SimplifyStats."""
+
+    def __init__(self, ptr, stats=None):
+        self._o = _PmOwner(ptr)
+        self.stats = stats
+
+    @classmethod
+    def read(cls, path):
+        """Reads a .pm file (geo_pm_read, errors naming file:line)."""
+        import os
+        out = _PmP()
+        check(lib.geo_pm_read(os.fsencode(os.fspath(path)), None, ctypes.byref(out)))
+        return cls(out)
+
+    @property
+    def vertex_count(self):
+        return self._o.ptr.contents.mesh.contents.vertex_count
+
+    @property
+    def base_vertices(self):
+        return self._o.ptr.contents.base_vertices
+
+    @property
+    def collapse_to(self):
+        s = self._o.ptr.contents
+        return shared_array(self._o, s.collapse_to, (s.mesh.contents.vertex_count,), np.uint32, False)
+
+    @property
+    def face_level(self):
+        s = self._o.ptr.contents
+        return shared_array(self._o, s.face_level, (s.mesh.contents.face_count,), np.uint32, False)
+
+    @property
+    def mesh(self):
+        """A copy of the full mesh, vertices and triangles in progressive order."""
+        out = L.MeshP()
+        check(lib.geo_mesh_copy(self._o.ptr.contents.mesh, ctypes.byref(out)))
+        return Mesh._adopt(out)
+
+    def triangle_count(self, vertex_count):
+        return int(lib.geo_progressive_triangle_count(self._o.ptr, int(vertex_count)))
+
+    def extract(self, vertex_count):
+        """Level `vertex_count` as a standalone mesh (rounded so no seam is half collapsed)."""
+        n = int(vertex_count)
+        if n < 0 or n > 2**32 - 1:
+            raise InvalidArgumentError(f"vertex_count: expected an unsigned 32-bit value, got {vertex_count!r}")
+        out = L.MeshP()
+        check(lib.geo_progressive_extract(self._o.ptr, n, ctypes.byref(out)))
+        return Mesh._adopt(out)
+
+    def write(self, path):
+        """Writes the .pm text format `geo simplify --progressive` writes."""
+        import os
+        check(lib.geo_pm_write(self._o.ptr, os.fsencode(os.fspath(path))))
+
+
+def progressive(mesh, *, ratio=None, triangles=None, error=None, lock_border=False, border_weight=0.0,
+                keep_seams_free=False, attribute_weights=None):
+    """Builds the progressive mesh of `mesh` (halfedge collapses, so every
+    vertex keeps its data) down to the same stopping criteria as simplify;
+    the input is left as it is."""
+    from ._ops import SimplifyStats, _lod_options
+    _mesh(mesh)
+    o = _lod_options(ratio, triangles, error, "collapse", lock_border, border_weight, keep_seams_free,
+                     attribute_weights)
+    out, st = _PmP(), L.LodStats()
+    check(lib.geo_lod_progressive(mesh._ptr, ctypes.byref(o), ctypes.byref(out), ctypes.byref(st)))
+    return ProgressiveMesh(out, SimplifyStats._from(st))

@@ -173,3 +173,23 @@ def test_shape_matches_cli(cli, tmp):
         run_cli(cli, "shape", kind, *args, "-o", want)
         geo.write(geo.shape(kind, **kwargs), got)
         assert same_bytes(want, got), kind
+
+
+def test_simplify_levels_and_progressive_match_cli(cli, tmp, torus_obj):
+    run_cli(cli, "simplify", torus_obj, "--levels", "0.5,0.2,0.05", "-o", tmp / "cli_%d.obj",
+            "--progressive", tmp / "cli.pm")
+    # --levels with --progressive builds the progressive mesh from the input, as progressive() does
+    levels = geo.simplify_levels(geo.read(torus_obj), [0.5, 0.2, 0.05])
+    for i, (m, st) in enumerate(levels):
+        assert st.triangles_out == m.face_count
+        geo.write(m, tmp / f"py_{i}.obj")
+        assert same_bytes(tmp / f"cli_{i}.obj", tmp / f"py_{i}.obj"), f"level {i}"
+    pm = geo.progressive(geo.read(torus_obj))
+    pm.write(tmp / "py.pm")
+    assert same_bytes(tmp / "cli.pm", tmp / "py.pm")
+    back = geo.ProgressiveMesh.read(tmp / "py.pm")
+    assert back.base_vertices == pm.base_vertices
+    assert np.array_equal(back.collapse_to, pm.collapse_to)
+    coarse = pm.extract(pm.base_vertices + 10)
+    assert coarse.vertex_count >= pm.base_vertices
+    assert np.all(pm.collapse_to <= np.arange(pm.vertex_count))
