@@ -20,7 +20,7 @@ import ctypes
 import ctypes.util
 import os
 from ctypes import (POINTER, Structure, c_bool, c_char, c_char_p, c_double, c_float, c_int, c_int64, c_size_t,
-                    c_uint8, c_uint32, c_uint64, c_void_p)
+                    c_uint32, c_uint64, c_void_p)
 
 c_enum = c_int  # C enums are int-sized on the platforms libgeo supports
 c_float_p = POINTER(c_float)

@@ -8,7 +8,7 @@ import numpy as np
 from . import _lib as L
 from ._errors import InvalidArgumentError, InvalidDataError, LimitError, check
 from ._lib import lib
-from ._mesh import Mesh, _float_rows, _index_array, shared_array
+from ._mesh import Mesh, shared_array
 
 
 class Stats:

@@ -1,6 +1,4 @@
 """Bad input raises a geo.Error subclass with the library's message and never crashes."""
-import os
-
 import numpy as np
 import pytest
 
@@ -242,5 +240,30 @@ def test_random_bytes_into_readers_never_crash():
             data[int(rng.integers(len(data)))] = int(rng.integers(256))
         try:
             geo.read_bytes(bytes(data), format=str(rng.choice(["obj", "off", "ply", "stl"])))
+        except geo.Error:
+            pass
+
+
+def test_random_generator_options_never_crash():
+    rng = np.random.default_rng(31)
+    methods = ["fft", "diamond-square", "square-square", "midpoint", "perlin", "simplex", "fbm", "ridged",
+               "turbulence"]
+    for i in range(150):
+        kwargs = dict(size=int(rng.integers(0, 80)), seed=int(rng.integers(0, 2**32)),
+                      beta=float(rng.choice([0, rng.uniform(-1, 9)])), roughness=float(rng.choice([0, rng.uniform(-1, 3)])),
+                      frequency=float(rng.choice([0, rng.uniform(-2, 50)])), octaves=int(rng.integers(0, 30)),
+                      lacunarity=float(rng.choice([0, rng.uniform(-1, 20)])), gain=float(rng.choice([0, rng.uniform(-1, 2)])),
+                      tile=bool(rng.random() < 0.5))
+        try:
+            f = geo.terrain(str(rng.choice(methods)), **kwargs)
+            assert f.ndim == 2 and f.dtype == np.float32
+        except geo.Error:
+            pass
+    for i in range(100):
+        control = rng.normal(size=(int(rng.integers(1, 4)), 4, 4, 3))
+        ps = geo.PatchSet.from_array(control)
+        ps.control[0, 0, 0, 0] = rng.choice([np.nan, np.inf, 1e300, 0.0])  # written through the shared view
+        try:
+            geo.tessellate(ps, level=int(rng.integers(1, 12)), tolerance=float(rng.choice([0, 0.01])))
         except geo.Error:
             pass
