@@ -26,16 +26,19 @@ import geo  # noqa: E402
 from geo import _lib as L  # noqa: E402
 
 
-def cpu_median(fn, setup, repeats, inner):
-    """Median over `repeats` of the CPU seconds per call of fn(state), state from setup() (untimed)."""
-    samples = []
+def cpu_medians(fn_c, fn_geo, setup, repeats, inner):
+    """Medians over `repeats` of the CPU seconds per call of fn_c(state) and
+    fn_geo(state), states from setup() (untimed). The two alternate within
+    each repeat, so a change in the machine's load falls on both alike."""
+    samples = ([], [])
     for _ in range(repeats):
-        states = [setup() for _ in range(inner)]
-        t0 = time.process_time()
-        for s in states:
-            fn(s)
-        samples.append((time.process_time() - t0) / inner)
-    return statistics.median(samples)
+        for k, fn in enumerate((fn_c, fn_geo)):
+            states = [setup() for _ in range(inner)]
+            t0 = time.process_time()
+            for s in states:
+                fn(s)
+            samples[k].append((time.process_time() - t0) / inner)
+    return statistics.median(samples[0]), statistics.median(samples[1])
 
 
 def raw_simplify(ratio):
@@ -50,28 +53,27 @@ def raw_simplify(ratio):
 
 
 def row(name, c, py):
-    print(f"| {name:<34} | {c * 1e6:>11.2f} | {py * 1e6:>11.2f} | {(py - c) * 1e6:>+10.2f} | "
+    print(f"| {name:<38} | {c * 1e6:>11.2f} | {py * 1e6:>11.2f} | {(py - c) * 1e6:>+10.2f} | "
           f"{100 * (py - c) / c:>+7.1f}% |")
 
 
 def header(title):
     print(f"\n{title}\n")
-    print(f"| {'call':<34} | {'C call (us)':>11} | {'geo (us)':>11} | {'overhead':>10} | {'':>8} |")
-    print(f"|{'-' * 36}|{'-' * 13}|{'-' * 13}|{'-' * 12}|{'-' * 10}|")
+    print(f"| {'call':<38} | {'C call (us)':>11} | {'geo (us)':>11} | {'overhead':>10} | {'':>8} |")
+    print(f"|{'-' * 40}|{'-' * 13}|{'-' * 13}|{'-' * 12}|{'-' * 10}|")
 
 
 def main():
     box = geo.shape("box")
     header(f"Per call, a {box.face_count}-triangle box (medians of 15 x 2,000 calls)")
-    row("area", cpu_median(lambda m: L.lib.geo_mesh_area(m._ptr), lambda: box, 15, 2000),
-        cpu_median(lambda m: m.area(), lambda: box, 15, 2000))
+    row("area", *cpu_medians(lambda m: L.lib.geo_mesh_area(m._ptr), lambda m: m.area(), lambda: box, 15, 2000))
     rep = L.MeshReport()
-    row("validate", cpu_median(lambda m: L.lib.geo_mesh_validate(m._ptr, ctypes.byref(rep)), lambda: box, 15, 2000),
-        cpu_median(geo.validate, lambda: box, 15, 2000))
-    row("positions view (n x 3 array)", cpu_median(lambda m: m._s.positions, lambda: box, 15, 2000),
-        cpu_median(lambda m: m.positions, lambda: box, 15, 2000))
-    row("simplify ratio 0.5", cpu_median(raw_simplify(0.5), box.copy, 15, 2000),
-        cpu_median(lambda m: geo.simplify(m, ratio=0.5), box.copy, 15, 2000))
+    row("validate", *cpu_medians(lambda m: L.lib.geo_mesh_validate(m._ptr, ctypes.byref(rep)), geo.validate,
+                                 lambda: box, 15, 2000))
+    row("positions (struct field / n x 3 view)", *cpu_medians(lambda m: m._s.positions, lambda m: m.positions,
+                                                              lambda: box, 15, 2000))
+    row("simplify ratio 0.5", *cpu_medians(raw_simplify(0.5), lambda m: geo.simplify(m, ratio=0.5), box.copy, 15,
+                                           2000))
 
     path = sys.argv[1] if len(sys.argv) > 1 else None
     if not path:
@@ -82,10 +84,9 @@ def main():
                 break
     mesh = geo.read(path) if path else geo.shape("torus", segments=280, rings=126)
     name = os.path.basename(path) if path else "torus"
-    header(f"simplify {name} ({mesh.face_count:,} triangles) to 10% (medians of 7 runs)")
-    c = cpu_median(raw_simplify(0.1), mesh.copy, 7, 1)
-    py = cpu_median(lambda m: geo.simplify(m, ratio=0.1), mesh.copy, 7, 1)
-    row("simplify ratio 0.1", c, py)
+    header(f"simplify {name} ({mesh.face_count:,} triangles) to 10% (medians of 9 runs each)")
+    row("simplify ratio 0.1", *cpu_medians(raw_simplify(0.1), lambda m: geo.simplify(m, ratio=0.1), mesh.copy, 9,
+                                           1))
 
 
 if __name__ == "__main__":
