@@ -373,6 +373,36 @@ class Mesh:
         s = self._s
         return shared_array(self._h, s.point_indices, (s.point_count,), np.uint32, False)
 
+    @property
+    def face_materials(self):
+        """Per-face material ids (uint32, GEO_NO_MATERIAL = 2^32 - 1 for none; read-only view), or None."""
+        s = self._s
+        if not s.face_materials:
+            return None
+        return shared_array(self._h, s.face_materials, (s.face_count,), np.uint32, False)
+
+    @property
+    def materials(self):
+        """The materials (OBJ MTL subset) as a list of dicts, copied."""
+        s = self._s
+        out = []
+        for i in range(s.material_count):
+            m = s.materials[i]
+            d = {}
+            for name, _ in L.Material._fields_:
+                v = getattr(m, name)
+                d[name] = v.decode("utf-8", "replace") if isinstance(v, bytes) else (
+                    tuple(v) if isinstance(v, ctypes.Array) else v)
+            out.append(d)
+        return out
+
+    @property
+    def groups(self):
+        """The named face ranges (OBJ g / o) as (name, first_face, face_count) tuples."""
+        s = self._s
+        return [((s.groups[i].name or b"").decode("utf-8", "replace"), s.groups[i].first_face,
+                 s.groups[i].face_count) for i in range(s.group_count)]
+
     # ---- queries ---------------------------------------------------------
 
     def bounds(self):

@@ -139,3 +139,16 @@ def test_create_simplify_destroy_cycles_keep_rss_flat():
     bound = 1024 if os.environ.get("GEO_TEST_SANITIZE") not in ("1", "ON", "TRUE") else 65536
     assert growth < bound, f"RSS grew by {growth} KiB over 10,000 cycles"
     assert end - middle < bound / 2
+
+
+def test_materials_and_groups(tmp):
+    (tmp / "m.mtl").write_text("newmtl red\nKd 1 0 0\nmap_Kd red.png\nnewmtl blue\nKd 0 0 1\n")
+    (tmp / "m.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n"
+                               "g first\nusemtl red\nf 1 2 3\ng second\nusemtl blue\nf 2 4 3\n")
+    m = geo.read(tmp / "m.obj")
+    names = [d["name"] for d in m.materials]
+    assert names == ["red", "blue"]
+    assert m.materials[0]["diffuse"] == (1.0, 0.0, 0.0) and m.materials[0]["map_diffuse"] == "red.png"
+    assert list(m.face_materials) == [0, 1]
+    assert [g[0] for g in m.groups] == ["first", "second"]
+    assert geo.shape("box").face_materials is None
