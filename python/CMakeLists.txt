@@ -16,6 +16,7 @@ set(GEO_PYTHON_PACKAGE_FILES
   geo/_lib.py
   geo/_mesh.py
   geo/_ops.py
+  geo/_scene.py
   geo/_terrain.py
   geo/py.typed)
 foreach(f ${GEO_PYTHON_PACKAGE_FILES})

@@ -33,6 +33,7 @@ from ._ops import (CompareStats, Info, PatchSet, ReadStats, SimplifyStats, Stats
                    write)
 from ._extra import (BspStats, CsgStats, PnStats, ProgressiveMesh, SubdivideStats, progressive, bsp_order, csg, escape_fractal, fractal_tree,
                      koch, pn_triangles, subdivide, write_image)
+from ._scene import Scene, read_scene
 from ._terrain import (erode_hydraulic, erode_thermal, fbm2, fbm_grid, heightfield_to_mesh, normalize, perlin2,
                        perlin3, simplex2, simplex3, spectral_slope, summarize, terrain, write_heightmap)
 
@@ -47,6 +48,6 @@ __all__ = [
     "triangulate_polygon", "read_polygon", "read_patches", "tessellate", "terrain", "normalize", "summarize",
     "erode_thermal", "erode_hydraulic", "spectral_slope", "heightfield_to_mesh", "write_heightmap", "perlin2",
     "perlin3", "simplex2", "simplex3", "fbm2", "fbm_grid", "subdivide", "pn_triangles", "bsp_order", "csg", "koch",
-    "fractal_tree", "escape_fractal", "write_image", "progressive", "ProgressiveMesh", "SubdivideStats", "PnStats", "BspStats", "CsgStats",
+    "fractal_tree", "escape_fractal", "write_image", "progressive", "ProgressiveMesh", "Scene", "read_scene", "SubdivideStats", "PnStats", "BspStats", "CsgStats",
     "LIBRARY_PATH", "__version__",
 ]

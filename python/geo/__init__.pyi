@@ -335,3 +335,21 @@ def progressive(mesh: Mesh, *, ratio: Optional[float] = ..., triangles: Optional
                 error: Optional[float] = ..., lock_border: bool = ..., border_weight: float = ...,
                 keep_seams_free: bool = ...,
                 attribute_weights: Optional[Union[Mapping[str, float], Sequence[float]]] = ...) -> ProgressiveMesh: ...
+
+class Scene:
+    nodes: List[Dict[str, Any]]
+    meshes: List[Dict[str, Any]]
+    materials: List[Dict[str, Any]]
+    textures: List[Dict[str, Any]]
+    samplers: List[Dict[str, Any]]
+    images: List[Dict[str, Any]]
+    scenes: List[Dict[str, Any]]
+    default_scene: int
+    extensions_used: List[str]
+    extensions_required: List[str]
+    generator: Optional[str]
+    source_path: Optional[str]
+    stats: ReadStats
+    def flatten(self, scene: int = ...) -> Mesh: ...
+
+def read_scene(path: _Path, *, format: Optional[str] = ..., memory_limit: int = ...) -> Scene: ...
