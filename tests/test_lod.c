@@ -565,6 +565,95 @@ static void test_uv_sphere_seam_simplifies(void **state)
     }
 }
 
+/* The material boundary of m: vertices used by faces of two materials,
+ * counted, with their largest |z| and the number of boundary edges. */
+static void material_boundary(const geo_mesh *m, uint32_t *vertices, uint32_t *edges, double *max_z)
+{
+    uint32_t *seen = calloc(m->vertex_count, sizeof *seen);
+    assert_non_null(seen);
+    for (uint32_t f = 0; f < m->face_count; f++)
+        for (uint32_t i = m->face_offsets[f]; i < m->face_offsets[f + 1]; i++)
+            seen[m->indices[i]] |= 1u << m->face_materials[f];
+    *vertices = 0, *max_z = 0;
+    for (uint32_t v = 0; v < m->vertex_count; v++)
+        if (seen[v] == 3) {
+            ++*vertices;
+            *max_z = fmax(*max_z, fabs(m->positions[(size_t)v * 3 + 2]));
+        }
+    /* Edges from a material-0 face whose two ends are both on the boundary
+     * and whose face across is of material 1: each boundary edge once. */
+    *edges = 0;
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        if (m->face_materials[f] != 0)
+            continue;
+        for (uint32_t k = 0; k < 3; k++) {
+            uint32_t a = m->indices[f * 3 + k], b = m->indices[f * 3 + (k + 1) % 3];
+            for (uint32_t g = 0; g < m->face_count; g++) {
+                if (m->face_materials[g] != 1)
+                    continue;
+                const uint32_t *y = m->indices + g * 3;
+                for (uint32_t j = 0; j < 3; j++)
+                    *edges += y[j] == b && y[(j + 1) % 3] == a;
+            }
+        }
+    }
+    free(seen);
+}
+
+/* A sphere whose two hemispheres have different materials over shared
+ * vertices (no seam: the boundary is the equator's ring of vertices). The
+ * boundary vertices move only along it, so every one stays on the equator,
+ * the boundary stays one closed line (as many edges as vertices), and it
+ * shrinks with the surface. */
+static void test_material_boundary_simplifies(void **state)
+{
+    (void)state;
+    geo_mesh *m = test_make_sphere(32, 64);
+    assert_true(geo_mesh_is_triangles(m));
+    assert_geo_ok(geo_mesh_enable_face_materials(m));
+    geo_material mat;
+    geo_material_init(&mat);
+    uint32_t id;
+    for (int i = 0; i < 2; i++) {
+        mat.name = i ? "north" : "south";
+        assert_geo_ok(geo_mesh_add_material(m, &mat, &id));
+    }
+    for (uint32_t f = 0; f < m->face_count; f++) {
+        double z = 0;
+        for (uint32_t k = 0; k < 3; k++)
+            z += m->positions[(size_t)m->indices[f * 3 + k] * 3 + 2];
+        m->face_materials[f] = z > 0;
+    }
+    uint32_t vertices, edges;
+    double max_z;
+    material_boundary(m, &vertices, &edges, &max_z);
+    assert_int_equal(vertices, 64);
+    assert_int_equal(edges, 64);
+    assert_true(max_z < 1e-6);
+    geo_mesh *orig;
+    assert_geo_ok(geo_mesh_copy(m, &orig));
+    geo_lod_options o = geo_lod_options_default();
+    o.target_ratio = 0.1;
+    geo_lod_stats st;
+    assert_geo_ok(geo_lod_simplify(m, &o, &st));
+    material_boundary(m, &vertices, &edges, &max_z);
+    print_message("two-material sphere at 0.1: %llu -> %llu triangles, boundary 64 -> %u vertices, %u edges, "
+                  "max |z| %g\n",
+                  (unsigned long long)st.triangles_in, (unsigned long long)st.triangles_out, vertices, edges, max_z);
+    assert_true(st.triangles_out <= st.triangles_target + st.triangles_target / 10 + 8);
+    assert_true(max_z < 1e-5);
+    assert_int_equal(edges, vertices);
+    assert_true(vertices >= 3 && vertices < 40);
+    geo_compare_options co = geo_compare_options_default();
+    co.samples = 20000;
+    geo_compare_stats cs;
+    assert_geo_ok(geo_mesh_compare(orig, m, &co, &cs));
+    assert_int_equal(cs.flips, 0);
+    assert_true(cs.manifold_b);
+    geo_mesh_destroy(orig);
+    geo_mesh_destroy(m);
+}
+
 /* A progressive mesh of the uv sphere: seam collapses come in pairs, and no
  * level splits one (every level's welded surface stays closed). */
 static void test_progressive_keeps_seams_closed(void **state)
@@ -698,6 +787,7 @@ int main(void)
         cmocka_unit_test(test_colour_weight_follows_the_field),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_uv_sphere_seam_simplifies),
+        cmocka_unit_test(test_material_boundary_simplifies),
         cmocka_unit_test(test_progressive_keeps_seams_closed),
         cmocka_unit_test(test_textured_seams),
         cmocka_unit_test(test_textured_seams_with_attribute_weights),

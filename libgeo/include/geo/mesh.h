@@ -133,6 +133,9 @@ geo_status geo_mesh_begin_group(geo_mesh *mesh, const char *name);
 geo_status geo_mesh_add_material(geo_mesh *mesh, const geo_material *material, uint32_t *index);
 /* The material defaults: grey diffuse, opaque, no maps. */
 void geo_material_init(geo_material *material);
+/* Gives the mesh a face_materials array (every face GEO_NO_MATERIAL) if it
+ * has none, for assigning materials to faces already built. */
+geo_status geo_mesh_enable_face_materials(geo_mesh *mesh);
 
 /* Appends all of `src` to `dst`, offsetting indices; groups and materials are
  * carried over (materials with equal names are merged). Attributes present in

@@ -9,8 +9,4 @@
 /* Frees the name and map strings of *mat (not mat itself). */
 void geo_material_free_strings(const geo_allocator *a, geo_material *mat);
 
-/* Gives the mesh a face_materials array (every face GEO_NO_MATERIAL) if it
- * has none, for readers that assign materials after building faces. */
-geo_status geo_mesh_enable_face_materials(geo_mesh *m);
-
 #endif

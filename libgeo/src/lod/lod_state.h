@@ -204,9 +204,11 @@ static inline double quadric_eval(const quadric *q, double x, double y, double z
 
 /* ---- working state ------------------------------------------------------ */
 
-/* What locked[v] holds: a free vertex (0), one that never moves, or one on a
- * seam, which moves only along it together with its twin (setup.c). */
-enum { LOD_LOCKED = 1, LOD_SEAM = 2 };
+/* What locked[v] holds: a free vertex (0), one that never moves, one on a
+ * seam, which moves only along it together with its twin, or one inside a
+ * boundary between two materials whose faces share it, which moves only
+ * along that boundary (setup.c). */
+enum { LOD_LOCKED = 1, LOD_SEAM = 2, LOD_MATERIAL = 3 };
 
 typedef struct candidate {
     float cost;
@@ -242,7 +244,7 @@ typedef struct lod {
     uint32_t *corner_refused; /* clock when that edge's collapse was refused (NONE: not) */
     uint32_t *ring_touched;   /* clock of the last change in each vertex's 1-ring */
     uint32_t *mark;      /* scratch tags for neighbourhood tests */
-    uint8_t *locked, *border, *dead; /* locked: 0, LOD_LOCKED or LOD_SEAM */
+    uint8_t *locked, *border, *dead; /* locked: 0, LOD_LOCKED, LOD_SEAM or LOD_MATERIAL */
     /* Vertices sharing a position (NULL when none does): remap[v] is the
      * lowest index at v's position, wedge[] cycles through them. */
     uint32_t *remap, *wedge;
@@ -312,6 +314,12 @@ static inline bool tri_dead(const lod *s, uint32_t t)
     return s->tri[t * 3] == NONE;
 }
 
+/* The material of triangle t (GEO_NO_MATERIAL when the source has none). */
+static inline uint32_t tri_material(const lod *s, uint32_t t)
+{
+    return s->src->face_materials ? s->src->face_materials[s->tri_face[t]] : GEO_NO_MATERIAL;
+}
+
 /* Whether directed edge a->b has no twin b->a in a live triangle (inline: the
  * loop asks it of every border edge of every pass). */
 static inline bool geo_lod_is_boundary_edge(const lod *s, uint32_t a, uint32_t b)
@@ -377,6 +385,10 @@ static inline bool edge_cost_free(const lod *s, uint32_t a, uint32_t b, double p
  * seam (open in index space, both ends on the seam or a seam vertex and a
  * locked one), with its twin edge (a2, b2) on the other side of the seam. */
 bool geo_lod_seam_twin(const lod *s, uint32_t a, uint32_t b, uint32_t *a2, uint32_t *b2);
+
+/* Whether a and b share live faces of two different materials: an edge of
+ * a material boundary. */
+bool geo_lod_is_material_edge(const lod *s, uint32_t a, uint32_t b);
 
 /* edge_cost when edge_cost_free does not apply or gave up. */
 double geo_lod_edge_cost_general(const lod *s, uint32_t a, uint32_t b, double p[3], uint32_t *keep);

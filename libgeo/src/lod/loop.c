@@ -200,7 +200,8 @@ geo_status geo_lod_try_collapse(lod *s, candidate c, collapse_rule rule, bool *d
     uint32_t gone = keep == a ? b : a;
     /* The twin collapse, gone2 onto keep2, of a seam edge. */
     uint32_t keep2 = NONE, gone2 = NONE;
-    if (s->any_seam && s->locked[a] && s->locked[b]) {
+    if (s->any_seam && s->locked[a] && s->locked[b] && (s->locked[a] == LOD_SEAM || s->locked[b] == LOD_SEAM) &&
+        s->locked[a] != LOD_MATERIAL && s->locked[b] != LOD_MATERIAL) {
         uint32_t a2, b2;
         if (!geo_lod_seam_twin(s, a, b, &a2, &b2))
             return GEO_OK; /* cannot happen: the cost was finite */

@@ -216,19 +216,39 @@ static double attribute_lerp_terms(const lod *s, uint32_t a, uint32_t b, const d
     return e;
 }
 
-/* A seam collapse: a and its twin a2 move with b and b2 to a point of the
- * segment a-b, each side's attributes interpolated along it at the same t.
- * Its error is the position quadric of both sides plus each side's
- * attribute error, a parabola in t (position and attributes are linear in
- * t): sampled at 0, 1/2, 1 and minimised on [0, 1]. t = 1 (onto b) is the
- * only choice when b is locked; halfedge mode takes an end. */
-static double seam_edge_cost(const lod *s, uint32_t a, uint32_t b, uint32_t a2, uint32_t b2, double p[3],
-                             uint32_t *keep)
+bool geo_lod_is_material_edge(const lod *s, uint32_t a, uint32_t b)
+{
+    uint32_t first = GEO_NO_MATERIAL;
+    bool any = false;
+    for (uint32_t c = s->first_corner[a]; c != NONE; c = s->next_corner[c]) {
+        uint32_t t = c / 3, j = c - t * 3;
+        if (s->tri[t * 3] == NONE ||
+            (s->tri[t * 3 + next_in_tri[j]] != b && s->tri[t * 3 + prev_in_tri[j]] != b))
+            continue;
+        uint32_t m = tri_material(s, t);
+        if (any && m != first)
+            return true;
+        first = m, any = true;
+    }
+    return false;
+}
+
+/* A collapse along a line the surface must keep: a seam, where a and its
+ * twin a2 move with b and b2 (a2 = NONE: a material boundary, no twin), to
+ * a point of the segment a-b, each side's attributes interpolated along it
+ * at the same t. Its error is the position quadric of both sides plus each
+ * side's attribute error, a parabola in t (position and attributes are
+ * linear in t): sampled at 0, 1/2, 1 and minimised on [0, 1]. t = 1 (onto
+ * b) is the only choice when b may not move; halfedge mode takes an end. */
+static double line_edge_cost(const lod *s, uint32_t a, uint32_t b, uint32_t a2, uint32_t b2, bool b_fixed,
+                             double p[3], uint32_t *keep)
 {
     quadric q, q2;
     quadric_sum(&q, &s->q[a], &s->q[b]);
-    quadric_sum(&q2, &s->q[a2], &s->q[b2]);
-    quadric_sum(&q, &q, &q2);
+    if (a2 != NONE) {
+        quadric_sum(&q2, &s->q[a2], &s->q[b2]);
+        quadric_sum(&q, &q, &q2);
+    }
     const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
     double e[3];
     const double ts[3] = {0, 0.5, 1};
@@ -238,12 +258,11 @@ static double seam_edge_cost(const lod *s, uint32_t a, uint32_t b, uint32_t a2, 
             x[k] = pa[k] + ts[i] * ((double)pb[k] - pa[k]);
         e[i] = quadric_eval_raw(&q, x[0], x[1], x[2]);
         if (s->attr_channels)
-            e[i] += attribute_lerp_terms(s, a, b, x, ts[i]) + attribute_lerp_terms(s, a2, b2, x, ts[i]);
+            e[i] += attribute_lerp_terms(s, a, b, x, ts[i]) + (a2 != NONE ? attribute_lerp_terms(s, a2, b2, x, ts[i]) : 0);
     }
-    bool b_fixed = s->locked[b] != LOD_SEAM, a_fixed = s->locked[a] != LOD_SEAM;
     double t, cost;
-    if (b_fixed || a_fixed || s->opt.mode == GEO_LOD_HALFEDGE) {
-        t = a_fixed || (!b_fixed && e[0] < e[2]) ? 0 : 1;
+    if (b_fixed || s->opt.mode == GEO_LOD_HALFEDGE) {
+        t = !b_fixed && e[0] < e[2] ? 0 : 1;
         cost = t == 0 ? e[0] : e[2];
     } else {
         double curve = 2 * (e[0] + e[2] - 2 * e[1]), slope = e[2] - e[0] - curve;
@@ -271,10 +290,15 @@ double geo_lod_edge_cost_general(const lod *s, uint32_t a, uint32_t b, double p[
         if ((s->locked[a] == LOD_SEAM || s->locked[b] == LOD_SEAM) && geo_lod_seam_twin(s, a, b, &a2, &b2)) {
             /* Oriented so that a is a seam vertex (it moves). */
             if (s->locked[a] != LOD_SEAM)
-                return seam_edge_cost(s, b, a, b2, a2, p, keep);
-            return seam_edge_cost(s, a, b, a2, b2, p, keep);
+                return line_edge_cost(s, b, a, b2, a2, true, p, keep);
+            return line_edge_cost(s, a, b, a2, b2, s->locked[b] != LOD_SEAM, p, keep);
         }
-        return INFINITY; /* locked, or across a seam */
+        if ((s->locked[a] == LOD_MATERIAL || s->locked[b] == LOD_MATERIAL) && geo_lod_is_material_edge(s, a, b)) {
+            if (s->locked[a] != LOD_MATERIAL)
+                return line_edge_cost(s, b, a, NONE, NONE, true, p, keep);
+            return line_edge_cost(s, a, b, NONE, NONE, s->locked[b] != LOD_MATERIAL, p, keep);
+        }
+        return INFINITY; /* locked, or across a seam or a material boundary */
     }
     quadric q;
     quadric_sum(&q, &s->q[a], &s->q[b]);

@@ -69,6 +69,8 @@ static bool flip_repairs(lod *s, uint32_t t, uint32_t j)
      * leaves no y to swap to. */
     if (twins != 1 || c2u == NONE || y == x)
         return false;
+    if (tri_material(s, t) != tri_material(s, c2u / 3))
+        return false; /* the diagonal is a material boundary */
     /* u and w each lose a face: at three they would be left with two faces
      * on the same two neighbours. */
     uint32_t faces_u = 0, faces_w = 0;

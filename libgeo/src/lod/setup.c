@@ -162,8 +162,8 @@ static void open_edges(const lod *s, uint32_t v, uint32_t *out, uint32_t *in)
  * twin); anything else shared (junctions and end points of seams, more
  * wedges, cuts that do not pair) never moves (LOD_LOCKED). Normal and
  * colour creases, and material boundaries whose faces do not share
- * vertices, split vertices the same way and are seams too. (A material
- * boundary over shared vertices is not told apart here: it moves freely.) */
+ * vertices, split vertices the same way and are seams too (material
+ * boundaries over shared vertices: classify_material_boundaries). */
 static void classify_vertices(lod *s)
 {
     for (uint32_t v = 0; v < s->nv; v++) {
@@ -186,6 +186,70 @@ static void classify_vertices(lod *s)
             s->locked[x] = kind;
             x = s->wedge[x];
         } while (x != v);
+    }
+}
+
+/* A boundary constraint plane (Garland and Heckbert): through edge (a, b),
+ * perpendicular to its face t, so that moving the line the edge lies on
+ * costs what moving the surface would. */
+static void add_edge_plane(lod *s, uint32_t a, uint32_t b, uint32_t t)
+{
+    const uint32_t *x = s->tri + (size_t)t * 3;
+    uint32_t other = x[0] != a && x[0] != b ? x[0] : (x[1] != a && x[1] != b ? x[1] : x[2]);
+    const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
+    const float *pc = s->pos + (size_t)other * 3;
+    double e[3] = {(double)pb[0] - pa[0], (double)pb[1] - pa[1], (double)pb[2] - pa[2]};
+    double f[3] = {(double)pc[0] - pa[0], (double)pc[1] - pa[1], (double)pc[2] - pa[2]};
+    double n[3] = {e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]};
+    double m[3] = {e[1] * n[2] - e[2] * n[1], e[2] * n[0] - e[0] * n[2], e[0] * n[1] - e[1] * n[0]};
+    double len = sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+    if (len == 0)
+        return;
+    for (int i = 0; i < 3; i++)
+        m[i] /= len;
+    double d = -(m[0] * pa[0] + m[1] * pa[1] + m[2] * pa[2]);
+    double w = s->opt.border_weight * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    quadric_add_plane(&s->q[a], m[0], m[1], m[2], d, w);
+    quadric_add_plane(&s->q[b], m[0], m[1], m[2], d, w);
+}
+
+/* Vertices whose faces have different materials, as on a boundary between
+ * materials that share its vertices (where they do not, the boundary is a
+ * seam): inside a boundary between two materials (two boundary edges, not
+ * on the border) a vertex moves only along it (LOD_MATERIAL); junctions of
+ * more materials, ends on the border and seam vertices there never move. */
+static void classify_material_boundaries(lod *s)
+{
+    for (uint32_t v = 0; v < s->nv; v++) {
+        uint32_t first = GEO_NO_MATERIAL, second = GEO_NO_MATERIAL, kinds = 0, edge_ends = 0;
+        for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
+            uint32_t t = c / 3, j = c - t * 3;
+            if (s->tri[t * 3] == NONE)
+                continue;
+            uint32_t m = tri_material(s, t);
+            if (kinds == 0 || (m != first && (kinds == 1 || m != second))) {
+                kinds++;
+                *(kinds == 1 ? &first : &second) = m;
+            }
+            /* A boundary edge meets v in both its faces: once as the next
+             * corner, once as the previous. */
+            uint32_t u = s->tri[t * 3 + next_in_tri[j]];
+            bool out = geo_lod_is_material_edge(s, v, u);
+            edge_ends += out + geo_lod_is_material_edge(s, v, s->tri[t * 3 + prev_in_tri[j]]);
+            if (out && u > v)
+                add_edge_plane(s, v, u, t); /* each edge once: from its lower end, in the face it leaves that end in */
+        }
+        if (kinds < 2 || s->locked[v] == LOD_LOCKED)
+            continue;
+        if (s->locked[v] == LOD_SEAM) {
+            uint32_t x = v;
+            do {
+                s->locked[x] = LOD_LOCKED;
+                x = s->wedge[x];
+            } while (x != v);
+            continue;
+        }
+        s->locked[v] = kinds == 2 && edge_ends == 4 && !s->border[v] ? LOD_MATERIAL : LOD_LOCKED;
     }
 }
 
@@ -503,25 +567,7 @@ static geo_status border_edges(lod *s)
                  * by position goes on, so no boundary plane. */
                 if (welded_closed(s, a, b))
                     continue;
-                /* Boundary constraint plane: through the edge, perpendicular
-                 * to its face (t: the edge's only face at a). */
-                const uint32_t *x = s->tri + (size_t)t * 3;
-                uint32_t other = x[0] != a && x[0] != b ? x[0] : (x[1] != a && x[1] != b ? x[1] : x[2]);
-                const float *pa = s->pos + (size_t)a * 3, *pb = s->pos + (size_t)b * 3;
-                const float *pc = s->pos + (size_t)other * 3;
-                double e[3] = {(double)pb[0] - pa[0], (double)pb[1] - pa[1], (double)pb[2] - pa[2]};
-                double f[3] = {(double)pc[0] - pa[0], (double)pc[1] - pa[1], (double)pc[2] - pa[2]};
-                double n[3] = {e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]};
-                double m[3] = {e[1] * n[2] - e[2] * n[1], e[2] * n[0] - e[0] * n[2], e[0] * n[1] - e[1] * n[0]};
-                double len = sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
-                if (len == 0)
-                    continue;
-                for (int i = 0; i < 3; i++)
-                    m[i] /= len;
-                double d = -(m[0] * pa[0] + m[1] * pa[1] + m[2] * pa[2]);
-                double w = s->opt.border_weight * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-                quadric_add_plane(&s->q[a], m[0], m[1], m[2], d, w);
-                quadric_add_plane(&s->q[b], m[0], m[1], m[2], d, w);
+                add_edge_plane(s, a, b, t); /* t: the edge's only face at a */
             }
         }
     }
@@ -572,6 +618,8 @@ geo_status geo_lod_init(lod *s, const geo_mesh *m, const geo_lod_options *option
         measure_uv_stretch(s);
     if ((st = border_edges(s)))
         return st;
+    if (m->face_materials)
+        classify_material_boundaries(s);
     if (s->remap)
         for (uint32_t v = 0; v < s->nv; v++) /* a seam vertex with a non-manifold edge locks its twin too */
             if (s->locked[v] == LOD_LOCKED && s->wedge[v] != v)
