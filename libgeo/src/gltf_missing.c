@@ -41,3 +41,18 @@ geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *me
     (void)out, (void)mesh, (void)options, (void)glb;
     return missing(path);
 }
+
+geo_status geo_gltf_write_scene_stream(FILE *out, const char *path, const struct geo_scene *scene,
+                                       const geo_write_options *options, bool glb)
+{
+    (void)out, (void)scene, (void)options, (void)glb;
+    return missing(path);
+}
+
+geo_status geo_gltf_read_image_file(const geo_allocator *a, const char *file, unsigned char **data, size_t *size)
+{
+    (void)a;
+    *data = NULL;
+    *size = 0;
+    return missing(file);
+}

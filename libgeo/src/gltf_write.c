@@ -1,14 +1,22 @@
-/* The glTF 2.0 writer: a geo_mesh as one node, one mesh and a primitive per
- * material (triangles; lines and points as primitives of their own), its
- * attributes as float accessors (positions, normals, uvs, colours: written
- * bit-exact, never quantized), indices as unsigned ints, POSITION with its
- * min / max as the spec requires; every view 4-byte aligned. A .glb holds
- * the buffer as its BIN chunk; a .gltf names `<stem>.bin` beside it (written
- * first, atomically), or on stdout embeds the buffer as a data URI.
- * Materials map OBJ's subset: Kd and d → baseColorFactor, Ke → emissive,
- * map_Kd → a base colour texture and map_bump → a normal texture (their
- * image URIs the paths as written, or the images embedded in a .glb written
- * with a source path). */
+/* The glTF 2.0 writer: a geo_scene as nodes (TRS or matrix, hierarchy,
+ * names), scenes and the default scene, meshes whose primitives keep their
+ * mode and material, metallic-roughness materials (every factor, texture
+ * reference with texCoord / scale / strength and KHR_texture_transform,
+ * alpha mode and cutoff, double-sided, KHR_materials_unlit), textures,
+ * samplers and images (bytes verbatim, never re-encoded).
+ *
+ * Geometry: attributes as float accessors (positions, normals, uvs,
+ * colours: bit-exact, never quantized; normals made unit length where they
+ * are not, as the spec requires), indices as unsigned ints, POSITION with
+ * its min / max, every view 4-byte aligned and given its target (glTF 2.0
+ * §3.6.2). Primitives of a mesh that share their vertices (vertex_source)
+ * share their attribute accessors. A .glb holds the buffer as its BIN chunk
+ * and images as buffer views; a .gltf names `<stem>.bin` beside it (written
+ * first, atomically), or on stdout embeds the buffer and images as data
+ * URIs. Image files (a `uri`) are named as they are: placing them beside
+ * the output or reading them for a .glb is the caller's (scene_write.c,
+ * gltf_write_mesh.c). geo_mesh outputs come here as a one-node scene
+ * (gltf_write_mesh.c). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <math.h>
@@ -20,6 +28,8 @@
 #include "internal/gltf.h"
 #include "internal/gltf_io.h"
 #include "internal/output.h"
+
+enum { TARGET_ARRAY_BUFFER = 34962, TARGET_ELEMENT_ARRAY_BUFFER = 34963 };
 
 typedef struct byte_buffer {
     const geo_allocator *a;
@@ -42,58 +52,98 @@ static geo_status bb_append(byte_buffer *b, const void *data, size_t n)
         b->data = p;
         b->capacity = cap;
     }
-    memcpy(b->data + b->size, data, n);
+    if (n)
+        memcpy(b->data + b->size, data, n);
     b->size += n;
     while (b->size % 4) /* every view starts 4-byte aligned */
         b->data[b->size++] = 0;
     return GEO_OK;
 }
 
-/* A buffer view of the bytes appended by `append`, and its accessor. */
-static geo_status add_view(json_t *views, size_t offset, size_t length, int target)
+/* The accessors of one primitive's vertices, -1 when absent. */
+typedef struct vertex_ids {
+    json_int_t position, normal, uv, color;
+} vertex_ids;
+
+typedef struct writer {
+    const geo_scene *scene;
+    const geo_write_options *options;
+    const geo_allocator *a;
+    bool glb, to_stdout;
+    byte_buffer bin;
+    json_t *views, *accessors;
+    bool used_unlit, used_transform;
+    int32_t *texture_map; /* scene texture → written texture, -1 when left out */
+    int32_t *image_map;   /* scene image → written image, -1 when left out */
+} writer;
+
+static geo_status json_put(json_t *obj, const char *key, json_t *value)
+{
+    if (!value)
+        return geo_fail_oom();
+    return json_object_set_new(obj, key, value) ? geo_fail_oom() : GEO_OK;
+}
+
+static geo_status json_push(json_t *arr, json_t *value)
+{
+    if (!value)
+        return geo_fail_oom();
+    return json_array_append_new(arr, value) ? geo_fail_oom() : GEO_OK;
+}
+
+/* A buffer view of `length` bytes just appended at `offset`; its index. */
+static geo_status add_view(writer *w, size_t offset, size_t length, int target, json_int_t *index)
 {
     json_t *v = json_pack("{s:i,s:I,s:I}", "buffer", 0, "byteOffset", (json_int_t)offset, "byteLength",
                           (json_int_t)length);
-    if (!v || (target && json_object_set_new(v, "target", json_integer(target))) || json_array_append_new(views, v))
-        return geo_fail_oom();
-    return GEO_OK;
+    geo_status s = v ? GEO_OK : geo_fail_oom();
+    if (!s && target)
+        s = json_put(v, "target", json_integer(target));
+    if (s) {
+        json_decref(v);
+        return s;
+    }
+    *index = (json_int_t)json_array_size(w->views);
+    return json_push(w->views, v);
 }
 
-static geo_status add_accessor(json_t *accessors, size_t view, int type, size_t count, const char *kind,
-                               json_t *min, json_t *max)
+static geo_status add_accessor(writer *w, json_int_t view, int type, size_t count, const char *kind, json_t *min,
+                               json_t *max, json_int_t *id)
 {
-    json_t *a = json_pack("{s:I,s:i,s:I,s:s}", "bufferView", (json_int_t)view, "componentType", type, "count",
+    json_t *a = json_pack("{s:I,s:i,s:I,s:s}", "bufferView", view, "componentType", type, "count",
                           (json_int_t)count, "type", kind);
-    if (!a)
+    if (!a) {
+        json_decref(min);
+        json_decref(max);
         return geo_fail_oom();
+    }
     if (min && max) {
         json_object_set_new(a, "min", min);
         json_object_set_new(a, "max", max);
+    } else {
+        json_decref(min);
+        json_decref(max);
     }
-    return json_array_append_new(accessors, a) ? geo_fail_oom() : GEO_OK;
+    *id = (json_int_t)json_array_size(w->accessors);
+    return json_push(w->accessors, a);
 }
 
-typedef struct writer {
-    const geo_mesh *mesh;
-    const geo_write_options *options;
-    byte_buffer bin;
-    json_t *root, *views, *accessors;
-    json_int_t position, normal, uv, color; /* accessor ids, -1 when absent */
-    bool embed_images; /* a .glb of a mesh with a source: maps are image files to embed */
-} writer;
-
-static geo_status add_attribute(writer *w, const float *data, uint32_t width, const char *kind, json_int_t *id)
+static geo_status add_attribute(writer *w, const float *data, uint32_t count, uint32_t width, const char *kind,
+                                bool bounds, json_int_t *id)
 {
-    size_t offset = w->bin.size, n = (size_t)w->mesh->vertex_count * width;
+    size_t offset = w->bin.size, n = (size_t)count * width;
+    json_int_t view = 0;
     geo_status s = bb_append(&w->bin, data, n * sizeof(float));
     if (!s)
-        s = add_view(w->views, offset, n * sizeof(float), 34962 /* ARRAY_BUFFER */);
+        s = add_view(w, offset, n * sizeof(float), TARGET_ARRAY_BUFFER, &view);
+    if (s)
+        return s;
     json_t *min = NULL, *max = NULL;
-    if (!s && width == 3 && data == w->mesh->positions) {
+    if (bounds && count) { /* POSITION's min and max are required (§3.7.2.1) */
         float lo[3], hi[3];
         for (int k = 0; k < 3; k++)
             lo[k] = hi[k] = data[k];
-        for (size_t i = 0; i < w->mesh->vertex_count; i++)
+        for (size_t i = 0; i < count; i++)
             for (int k = 0; k < 3; k++) {
                 float x = data[i * 3 + k];
                 lo[k] = x < lo[k] ? x : lo[k];
@@ -101,18 +151,13 @@ static geo_status add_attribute(writer *w, const float *data, uint32_t width, co
             }
         min = json_pack("[f,f,f]", (double)lo[0], (double)lo[1], (double)lo[2]);
         max = json_pack("[f,f,f]", (double)hi[0], (double)hi[1], (double)hi[2]);
-        if (!min || !max)
-            s = geo_fail_oom();
+        if (!min || !max) {
+            json_decref(min);
+            json_decref(max);
+            return geo_fail_oom();
+        }
     }
-    if (!s) {
-        *id = (json_int_t)json_array_size(w->accessors);
-        s = add_accessor(w->accessors, json_array_size(w->views) - 1, GEO_GLTF_FLOAT, w->mesh->vertex_count, kind,
-                         min, max);
-    } else {
-        json_decref(min);
-        json_decref(max);
-    }
-    return s;
+    return add_accessor(w, view, GEO_GLTF_FLOAT, count, kind, min, max, id);
 }
 
 /* glTF requires unit NORMALs (the validator allows 5e-5 of error); a mesh's
@@ -120,9 +165,8 @@ static geo_status add_attribute(writer *w, const float *data, uint32_t width, co
  * Normals further than 1e-5 from unit length are normalized in a copy, zero
  * or non-finite ones written as +Z; the others stay bit-exact. *fixed is
  * NULL when none needed it. */
-static geo_status unit_normals(writer *w, float **fixed, size_t *changed, size_t *zero)
+static geo_status unit_normals(const geo_mesh *m, float **fixed, size_t *changed, size_t *zero)
 {
-    const geo_mesh *m = w->mesh;
     *fixed = NULL;
     *changed = *zero = 0;
     for (uint32_t i = 0; i < m->vertex_count; i++) {
@@ -149,62 +193,104 @@ static geo_status unit_normals(writer *w, float **fixed, size_t *changed, size_t
     return GEO_OK;
 }
 
-/* A primitive of `count` indices in `mode` with material `material` (or none). */
-static geo_status add_primitive(writer *w, json_t *primitives, const uint32_t *indices, size_t count, int mode,
-                                uint32_t material)
+static void warn(const writer *w, const char *message)
+{
+    if (w->options->warning_hook)
+        w->options->warning_hook(w->options->warning_user, message);
+}
+
+/* The vertices of a primitive's mesh as accessors. */
+static geo_status add_vertices(writer *w, const geo_mesh *m, vertex_ids *ids)
+{
+    const geo_write_options *o = w->options;
+    ids->position = ids->normal = ids->uv = ids->color = -1;
+    geo_status s = add_attribute(w, m->positions, m->vertex_count, 3, "VEC3", true, &ids->position);
+    if (!s && m->normals && !o->no_normals) {
+        float *fixed;
+        size_t changed, zero;
+        s = unit_normals(m, &fixed, &changed, &zero);
+        if (!s)
+            s = add_attribute(w, fixed ? fixed : m->normals, m->vertex_count, 3, "VEC3", false, &ids->normal);
+        if (fixed) {
+            char message[256];
+            snprintf(message, sizeof message,
+                     "%zu normals not of unit length (glTF requires unit normals) were normalized, "
+                     "%zu of them zero or not finite written as +Z",
+                     changed, zero);
+            warn(w, message);
+            geo_free_array(m->allocator, fixed, (uint64_t)m->vertex_count * 3, sizeof *fixed);
+        }
+    }
+    if (!s && m->uvs && !o->no_uvs)
+        s = add_attribute(w, m->uvs, m->vertex_count, 2, "VEC2", false, &ids->uv);
+    if (!s && m->colors && !o->no_colors)
+        s = add_attribute(w, m->colors, m->vertex_count, 4, "VEC4", false, &ids->color);
+    return s;
+}
+
+/* Whether two meshes hold the same vertices (the arrays the writer writes). */
+static bool same_array(const float *a, const float *b, size_t n)
+{
+    return a == b || (a && b && memcmp(a, b, n * sizeof *a) == 0);
+}
+
+static bool same_vertices(const geo_mesh *a, const geo_mesh *b)
+{
+    if (a->vertex_count != b->vertex_count || !a->normals != !b->normals || !a->uvs != !b->uvs ||
+        !a->colors != !b->colors)
+        return false;
+    size_t n = a->vertex_count;
+    return same_array(a->positions, b->positions, n * 3) && same_array(a->normals, b->normals, n * 3) &&
+           same_array(a->uvs, b->uvs, n * 2) && same_array(a->colors, b->colors, n * 4);
+}
+
+/* One glTF primitive of `count` indices in `mode`. */
+static geo_status add_primitive(writer *w, json_t *primitives, const vertex_ids *ids, const uint32_t *indices,
+                                size_t count, int mode, int32_t material)
 {
     if (!count)
         return GEO_OK;
     size_t offset = w->bin.size;
+    json_int_t view = 0, accessor = 0;
     geo_status s = bb_append(&w->bin, indices, count * sizeof *indices);
     if (!s)
-        s = add_view(w->views, offset, count * sizeof *indices, 34963 /* ELEMENT_ARRAY_BUFFER */);
-    json_int_t accessor = (json_int_t)json_array_size(w->accessors);
+        s = add_view(w, offset, count * sizeof *indices, TARGET_ELEMENT_ARRAY_BUFFER, &view);
     if (!s)
-        s = add_accessor(w->accessors, json_array_size(w->views) - 1, GEO_GLTF_UNSIGNED_INT, count, "SCALAR", NULL,
-                         NULL);
+        s = add_accessor(w, view, GEO_GLTF_UNSIGNED_INT, count, "SCALAR", NULL, NULL, &accessor);
     if (s)
         return s;
-    json_t *attributes = json_pack("{s:I}", "POSITION", w->position);
+    json_t *attributes = json_pack("{s:I}", "POSITION", ids->position);
     if (!attributes)
         return geo_fail_oom();
-    if (w->normal >= 0)
-        json_object_set_new(attributes, "NORMAL", json_integer(w->normal));
-    if (w->uv >= 0)
-        json_object_set_new(attributes, "TEXCOORD_0", json_integer(w->uv));
-    if (w->color >= 0)
-        json_object_set_new(attributes, "COLOR_0", json_integer(w->color));
+    if (ids->normal >= 0)
+        json_object_set_new(attributes, "NORMAL", json_integer(ids->normal));
+    if (ids->uv >= 0)
+        json_object_set_new(attributes, "TEXCOORD_0", json_integer(ids->uv));
+    if (ids->color >= 0)
+        json_object_set_new(attributes, "COLOR_0", json_integer(ids->color));
     json_t *p = json_pack("{s:o,s:I,s:i}", "attributes", attributes, "indices", accessor, "mode", mode);
     if (!p)
         return geo_fail_oom();
-    if (material != GEO_NO_MATERIAL && material < w->mesh->material_count)
+    if (material >= 0 && (uint32_t)material < w->scene->material_count && !w->options->no_materials)
         json_object_set_new(p, "material", json_integer(material));
-    return json_array_append_new(primitives, p) ? geo_fail_oom() : GEO_OK;
+    return json_push(primitives, p);
 }
 
-/* Faces fan-triangulated (§4.13), one primitive per material in the order
- * materials are first used. */
-static geo_status add_faces(writer *w, json_t *primitives)
+/* A scene primitive's elements: its faces fan-triangulated (§4.13) as
+ * TRIANGLES; its polylines as the LINE_STRIP or LINE_LOOP they were read
+ * from when there is one, else as LINES; its points as POINTS. */
+static geo_status add_elements(writer *w, json_t *primitives, const geo_scene_primitive *p, const vertex_ids *ids)
 {
-    const geo_mesh *m = w->mesh;
-    uint64_t total = geo_mesh_triangle_count(m) * 3;
-    if (!total)
-        return GEO_OK;
+    const geo_mesh *m = p->mesh;
     const geo_allocator *a = m->allocator;
-    uint32_t *idx = geo_alloc_array(a, total, sizeof *idx);
-    bool *done = geo_alloc_zeroed(a, (size_t)m->material_count + 1);
-    geo_status s = idx && done ? GEO_OK : geo_fail_oom();
-    for (uint32_t f0 = 0; f0 < m->face_count && !s; f0++) {
-        uint32_t mat = m->face_materials ? m->face_materials[f0] : GEO_NO_MATERIAL;
-        uint32_t slot = mat < m->material_count ? mat : m->material_count;
-        if (done[slot])
-            continue;
-        done[slot] = true;
+    uint64_t total = geo_mesh_triangle_count(m) * 3;
+    geo_status s = GEO_OK;
+    if (total) {
+        uint32_t *idx = geo_alloc_array(a, total, sizeof *idx);
+        if (!idx)
+            return geo_fail_oom();
         size_t n = 0;
-        for (uint32_t f = f0; f < m->face_count; f++) {
-            uint32_t fm = m->face_materials ? m->face_materials[f] : GEO_NO_MATERIAL;
-            if ((fm < m->material_count ? fm : m->material_count) != slot)
-                continue;
+        for (uint32_t f = 0; f < m->face_count; f++) {
             const uint32_t *c = geo_mesh_face(m, f);
             for (uint32_t k = 1; k + 1 < geo_mesh_face_size(m, f); k++) {
                 idx[n++] = c[0];
@@ -212,179 +298,375 @@ static geo_status add_faces(writer *w, json_t *primitives)
                 idx[n++] = c[k + 1];
             }
         }
-        s = add_primitive(w, primitives, idx, n, 4, slot < m->material_count ? slot : GEO_NO_MATERIAL);
+        s = add_primitive(w, primitives, ids, idx, n, GEO_PRIMITIVE_TRIANGLES, p->material);
+        geo_free_array(a, idx, total, sizeof *idx);
     }
-    geo_free_array(a, idx, total, sizeof *idx);
-    geo_free(a, done, (size_t)m->material_count + 1);
-    return s;
-}
-
-static geo_status add_lines_and_points(writer *w, json_t *primitives)
-{
-    const geo_mesh *m = w->mesh;
-    uint64_t segments = 0;
-    for (uint32_t l = 0; l < m->line_count; l++)
-        segments += m->line_offsets[l + 1] - m->line_offsets[l] - 1;
-    geo_status s = GEO_OK;
-    if (segments) {
-        uint32_t *idx = geo_alloc_array(m->allocator, segments * 2, sizeof *idx);
-        if (!idx)
-            return geo_fail_oom();
-        size_t n = 0;
-        for (uint32_t l = 0; l < m->line_count; l++)
-            for (uint32_t i = m->line_offsets[l]; i + 1 < m->line_offsets[l + 1]; i++) {
-                idx[n++] = m->line_indices[i];
-                idx[n++] = m->line_indices[i + 1];
-            }
-        s = add_primitive(w, primitives, idx, n, 1, GEO_NO_MATERIAL);
-        geo_free_array(m->allocator, idx, segments * 2, sizeof *idx);
+    if (!s && m->line_count) {
+        const uint32_t *li = m->line_indices, *lo = m->line_offsets;
+        uint32_t first = lo[0], length = lo[1] - lo[0];
+        if (m->line_count == 1 && p->mode == GEO_PRIMITIVE_LINE_STRIP) {
+            s = add_primitive(w, primitives, ids, li + first, length, GEO_PRIMITIVE_LINE_STRIP, p->material);
+        } else if (m->line_count == 1 && p->mode == GEO_PRIMITIVE_LINE_LOOP && length > 2 &&
+                   li[first] == li[first + length - 1]) {
+            s = add_primitive(w, primitives, ids, li + first, length - 1, GEO_PRIMITIVE_LINE_LOOP, p->material);
+        } else {
+            uint64_t segments = 0;
+            for (uint32_t l = 0; l < m->line_count; l++)
+                segments += lo[l + 1] - lo[l] - 1;
+            uint32_t *idx = geo_alloc_array(a, segments * 2, sizeof *idx);
+            if (!idx)
+                return geo_fail_oom();
+            size_t n = 0;
+            for (uint32_t l = 0; l < m->line_count; l++)
+                for (uint32_t k = lo[l]; k + 1 < lo[l + 1]; k++) {
+                    idx[n++] = li[k];
+                    idx[n++] = li[k + 1];
+                }
+            s = add_primitive(w, primitives, ids, idx, n, GEO_PRIMITIVE_LINES, p->material);
+            geo_free_array(a, idx, segments * 2, sizeof *idx);
+        }
     }
     if (!s && m->point_count)
-        s = add_primitive(w, primitives, m->point_indices, m->point_count, 0, GEO_NO_MATERIAL);
+        s = add_primitive(w, primitives, ids, m->point_indices, m->point_count, GEO_PRIMITIVE_POINTS, p->material);
     return s;
 }
 
-/* An image file's bytes, verbatim, as a buffer view of the BIN chunk; none
- * (with a warning) for a file that is neither PNG nor JPEG, the two image
- * types of core glTF. */
-static geo_status embedded_image(writer *w, const char *file, json_t **image)
+/* Every mesh of the scene; a mesh left with no primitive (no elements) is
+ * left out and mesh_map says so (-1), so no node refers to it. */
+static geo_status add_meshes(writer *w, json_t *meshes, int32_t *mesh_map)
 {
-    *image = NULL;
-    FILE *in = fopen(file, "rb");
-    if (!in)
-        return geo_fail(GEO_ERR_IO, "%s: cannot open: %s", file, strerror(errno));
-    long size = fseek(in, 0, SEEK_END) == 0 ? ftell(in) : -1;
-    if (size < 0 || fseek(in, 0, SEEK_SET) != 0) {
-        fclose(in);
-        return geo_fail(GEO_ERR_IO, "%s: cannot read: %s", file, strerror(errno));
-    }
-    if ((unsigned long)size > UINT32_MAX) {
-        fclose(in);
-        return geo_fail(GEO_ERR_LIMIT, "%s: %ld bytes do not fit a GLB", file, size);
-    }
-    unsigned char *bytes = geo_alloc(w->bin.a, (size_t)size + 1);
-    if (!bytes) {
-        fclose(in);
-        return geo_fail_oom();
-    }
-    size_t n = fread(bytes, 1, (size_t)size, in);
-    fclose(in);
-    geo_status s = n == (size_t)size ? GEO_OK : geo_fail(GEO_ERR_IO, "%s: read failed", file);
-    const char *mime = NULL;
-    if (n >= 8 && memcmp(bytes, "\x89PNG\r\n\x1a\n", 8) == 0)
-        mime = "image/png";
-    else if (n >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF)
-        mime = "image/jpeg";
-    if (!s && !mime && w->options->warning_hook) {
-        char message[4200];
-        snprintf(message, sizeof message, "texture %s is neither PNG nor JPEG: left out of the .glb", file);
-        w->options->warning_hook(w->options->warning_user, message);
-    }
-    if (!s && mime) {
-        size_t offset = w->bin.size;
-        s = bb_append(&w->bin, bytes, n);
-        if (!s)
-            s = add_view(w->views, offset, n, 0);
-        if (!s) {
-            /* the file's base name as the image's name: reading the .glb back
-             * into OBJ/MTL names the texture by it again */
-            const char *base = strrchr(file, '/');
-            *image = json_pack("{s:I,s:s}", "bufferView", (json_int_t)json_array_size(w->views) - 1, "mimeType", mime);
-            if (*image)
-                json_object_set_new(*image, "name", json_string(base ? base + 1 : file));
-            if (!*image)
-                s = geo_fail_oom();
+    const geo_scene *sc = w->scene;
+    geo_status s = GEO_OK;
+    for (uint32_t i = 0; i < sc->mesh_count && !s; i++) {
+        const geo_scene_mesh *mesh = &sc->meshes[i];
+        mesh_map[i] = -1;
+        vertex_ids *ids = geo_alloc_array(w->a, mesh->primitive_count ? mesh->primitive_count : 1, sizeof *ids);
+        json_t *primitives = json_array();
+        if (!ids || !primitives) {
+            json_decref(primitives);
+            geo_free_array(w->a, ids, mesh->primitive_count ? mesh->primitive_count : 1, sizeof *ids);
+            return geo_fail_oom();
         }
+        for (uint32_t p = 0; p < mesh->primitive_count && !s; p++) {
+            const geo_scene_primitive *pr = &mesh->primitives[p];
+            ids[p].position = -1;
+            if (!pr->mesh || !pr->mesh->vertex_count)
+                continue;
+            int32_t q = pr->vertex_source;
+            if (q >= 0 && (uint32_t)q < p && ids[q].position >= 0 && same_vertices(mesh->primitives[q].mesh, pr->mesh))
+                ids[p] = ids[q];
+            else if (geo_mesh_triangle_count(pr->mesh) || pr->mesh->line_count || pr->mesh->point_count)
+                s = add_vertices(w, pr->mesh, &ids[p]);
+            if (!s && ids[p].position >= 0)
+                s = add_elements(w, primitives, pr, &ids[p]);
+        }
+        geo_free_array(w->a, ids, mesh->primitive_count ? mesh->primitive_count : 1, sizeof *ids);
+        if (!s && json_array_size(primitives)) {
+            json_t *o = json_pack("{s:O}", "primitives", primitives);
+            if (o && mesh->name)
+                s = json_put(o, "name", json_string(mesh->name));
+            mesh_map[i] = (int32_t)json_array_size(meshes);
+            s = s ? s : json_push(meshes, o);
+        }
+        json_decref(primitives);
     }
-    geo_free(w->bin.a, bytes, (size_t)size + 1);
     return s;
 }
 
-static geo_status add_materials(writer *w)
+static bool is_identity_trs(const geo_scene_node *n, int which)
 {
-    const geo_mesh *m = w->mesh;
-    if (!m->material_count)
-        return GEO_OK;
-    json_t *materials = json_array(), *images = json_array(), *textures = json_array();
-    if (!materials || !images || !textures) {
-        json_decref(materials), json_decref(images), json_decref(textures);
-        return geo_fail_oom();
+    switch (which) {
+    case 0: return n->translation[0] == 0 && n->translation[1] == 0 && n->translation[2] == 0;
+    case 1: return n->rotation[0] == 0 && n->rotation[1] == 0 && n->rotation[2] == 0 && n->rotation[3] == 1;
+    default: return n->scale[0] == 1 && n->scale[1] == 1 && n->scale[2] == 1;
     }
-    json_object_set_new(w->root, "materials", materials);
-    /* each material's base colour and normal texture ids, -1 for none */
-    json_int_t *texture_of = geo_alloc_array(m->allocator, (uint64_t)m->material_count * 2, sizeof *texture_of);
-    geo_status s = texture_of ? GEO_OK : geo_fail_oom();
-    for (uint64_t i = 0; texture_of && i < (uint64_t)m->material_count * 2; i++)
-        texture_of[i] = -1;
-    for (uint32_t i = 0; !s && i < m->material_count; i++) {
-        const geo_material *mt = &m->materials[i];
-        json_t *pbr = json_pack("{s:[f,f,f,f],s:f,s:f}", "baseColorFactor", (double)mt->diffuse[0],
-                                (double)mt->diffuse[1], (double)mt->diffuse[2], (double)mt->opacity,
-                                "metallicFactor", 0.0, "roughnessFactor", 1.0);
-        json_t *o = pbr ? json_pack("{s:o}", "pbrMetallicRoughness", pbr) : NULL;
-        if (!o) {
-            s = geo_fail_oom();
+}
+
+static json_t *float_array(const float *v, size_t n)
+{
+    json_t *a = json_array();
+    for (size_t i = 0; a && i < n; i++)
+        if (json_array_append_new(a, json_real((double)v[i]))) {
+            json_decref(a);
+            return NULL;
+        }
+    return a;
+}
+
+static json_t *index_array(const uint32_t *v, uint32_t n)
+{
+    json_t *a = json_array();
+    for (uint32_t i = 0; a && i < n; i++)
+        if (json_array_append_new(a, json_integer(v[i]))) {
+            json_decref(a);
+            return NULL;
+        }
+    return a;
+}
+
+static geo_status add_nodes(writer *w, json_t *nodes, const int32_t *mesh_map)
+{
+    const geo_scene *sc = w->scene;
+    geo_status s = GEO_OK;
+    for (uint32_t i = 0; i < sc->node_count && !s; i++) {
+        const geo_scene_node *n = &sc->nodes[i];
+        json_t *o = json_object();
+        s = o ? GEO_OK : geo_fail_oom();
+        if (!s && n->name)
+            s = json_put(o, "name", json_string(n->name));
+        if (!s && n->mesh >= 0 && (uint32_t)n->mesh < sc->mesh_count && mesh_map[n->mesh] >= 0)
+            s = json_put(o, "mesh", json_integer(mesh_map[n->mesh]));
+        if (!s && n->child_count)
+            s = json_put(o, "children", index_array(n->children, n->child_count));
+        if (!s && n->has_matrix) {
+            s = json_put(o, "matrix", float_array(n->matrix, 16));
+        } else {
+            if (!s && !is_identity_trs(n, 0))
+                s = json_put(o, "translation", float_array(n->translation, 3));
+            if (!s && !is_identity_trs(n, 1))
+                s = json_put(o, "rotation", float_array(n->rotation, 4));
+            if (!s && !is_identity_trs(n, 2))
+                s = json_put(o, "scale", float_array(n->scale, 3));
+        }
+        s = s ? (json_decref(o), s) : json_push(nodes, o);
+    }
+    return s;
+}
+
+static geo_status add_scenes(writer *w, json_t *scenes)
+{
+    const geo_scene *sc = w->scene;
+    geo_status s = GEO_OK;
+    for (uint32_t i = 0; i < sc->scene_count && !s; i++) {
+        const geo_scene_root *r = &sc->scenes[i];
+        json_t *o = json_object();
+        s = o ? GEO_OK : geo_fail_oom();
+        if (!s && r->node_count) /* scene.nodes has at least one item when present */
+            s = json_put(o, "nodes", index_array(r->nodes, r->node_count));
+        if (!s && r->name)
+            s = json_put(o, "name", json_string(r->name));
+        s = s ? (json_decref(o), s) : json_push(scenes, o);
+    }
+    return s;
+}
+
+/* "image/png" or "image/jpeg" from the bytes' signature, NULL for neither. */
+static const char *sniff_mime(const unsigned char *b, size_t n)
+{
+    if (n >= 8 && memcmp(b, "\x89PNG\r\n\x1a\n", 8) == 0)
+        return "image/png";
+    if (n >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF)
+        return "image/jpeg";
+    return NULL;
+}
+
+static geo_status base64_data_uri(const geo_allocator *a, const char *mime, const unsigned char *data, size_t n,
+                                  json_t **out)
+{
+    static const char alphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    size_t head = strlen(mime) + 13, len = head + (n + 2) / 3 * 4 + 1;
+    char *text = geo_alloc(a, len);
+    if (!text)
+        return geo_fail_oom();
+    size_t o = (size_t)sprintf(text, "data:%s;base64,", mime);
+    for (size_t i = 0; i < n; i += 3) {
+        uint32_t v = (uint32_t)data[i] << 16 | (i + 1 < n ? (uint32_t)data[i + 1] << 8 : 0) |
+                     (i + 2 < n ? data[i + 2] : 0);
+        text[o++] = alphabet[v >> 18 & 63];
+        text[o++] = alphabet[v >> 12 & 63];
+        text[o++] = i + 1 < n ? alphabet[v >> 6 & 63] : '=';
+        text[o++] = i + 2 < n ? alphabet[v & 63] : '=';
+    }
+    text[o] = '\0';
+    *out = json_string(text);
+    geo_free(a, text, len);
+    return *out ? GEO_OK : geo_fail_oom();
+}
+
+/* Images: bytes as buffer views (a .glb, or a .gltf file whose caller left
+ * them in memory) or data URIs (a .gltf on stdout), files by their URI. An
+ * image with no bytes and no URI, or bytes that are neither PNG nor JPEG
+ * and come without a MIME type, is left out (with a warning) and so are the
+ * textures that use it. */
+static geo_status add_images(writer *w, json_t *images)
+{
+    const geo_scene *sc = w->scene;
+    geo_status s = GEO_OK;
+    for (uint32_t i = 0; i < sc->image_count && !s; i++) {
+        const geo_scene_image *im = &sc->images[i];
+        w->image_map[i] = -1;
+        json_t *o = json_object();
+        if (!o)
+            return geo_fail_oom();
+        if (im->data) {
+            const char *mime = im->mime_type ? im->mime_type : sniff_mime(im->data, im->size);
+            if (!mime) {
+                char message[512];
+                snprintf(message, sizeof message, "texture %s is neither PNG nor JPEG: left out of the %s",
+                         im->name ? im->name : im->uri ? im->uri : "(unnamed image)", w->glb ? ".glb" : ".gltf");
+                warn(w, message);
+                json_decref(o);
+                continue;
+            }
+            if (w->to_stdout && !w->glb) {
+                json_t *uri;
+                s = base64_data_uri(w->a, mime, im->data, im->size, &uri);
+                if (!s)
+                    s = json_put(o, "uri", uri);
+            } else {
+                size_t offset = w->bin.size;
+                json_int_t view = 0;
+                s = bb_append(&w->bin, im->data, im->size);
+                if (!s)
+                    s = add_view(w, offset, im->size, 0, &view);
+                if (!s)
+                    s = json_put(o, "bufferView", json_integer(view));
+            }
+            if (!s)
+                s = json_put(o, "mimeType", json_string(mime));
+        } else if (im->uri) {
+            /* json_string refuses a URI that is not UTF-8: such an image is left out */
+            json_t *uri = json_string(im->uri);
+            if (!uri) {
+                json_decref(o);
+                continue;
+            }
+            s = json_put(o, "uri", uri);
+            if (!s && im->mime_type)
+                s = json_put(o, "mimeType", json_string(im->mime_type));
+        } else {
+            json_decref(o);
+            continue;
+        }
+        if (!s && im->name)
+            s = json_put(o, "name", json_string(im->name));
+        if (s) {
+            json_decref(o);
             break;
         }
-        if (mt->name)
-            json_object_set_new(o, "name", json_string(mt->name));
-        if (mt->emissive[0] || mt->emissive[1] || mt->emissive[2])
-            json_object_set_new(o, "emissiveFactor", json_pack("[f,f,f]", (double)mt->emissive[0],
-                                                               (double)mt->emissive[1], (double)mt->emissive[2]));
-        if (mt->opacity < 1.0f)
-            json_object_set_new(o, "alphaMode", json_string("BLEND"));
-        /* map_Kd → baseColorTexture, map_bump → normalTexture */
-        const char *maps[2] = {mt->map_diffuse, mt->map_bump};
-        for (int k = 0; k < 2; k++) {
-            /* materials sharing an image share its texture (and its bytes in a .glb) */
-            json_int_t t = -1;
-            for (uint32_t j = 0; maps[k] && j <= i && t < 0; j++) {
-                const geo_material *other = &m->materials[j];
-                const char *seen[2] = {other->map_diffuse, other->map_bump};
-                for (int q = 0; q < (j < i ? 2 : k) && t < 0; q++)
-                    if (seen[q] && strcmp(seen[q], maps[k]) == 0)
-                        t = texture_of[j * 2 + (uint32_t)q];
-            }
-            if (t >= 0) {
-                texture_of[i * 2 + (uint32_t)k] = t;
-                if (k == 0)
-                    json_object_set_new(pbr, "baseColorTexture", json_pack("{s:I}", "index", t));
-                else
-                    json_object_set_new(o, "normalTexture", json_pack("{s:I}", "index", t));
-                continue;
-            }
-            json_t *image = NULL;
-            if (maps[k] && w->embed_images) {
-                s = embedded_image(w, maps[k], &image);
-                if (s)
-                    break;
-            } else if (maps[k]) {
-                /* json_pack refuses a path that is not UTF-8: such a map is left out */
-                image = json_pack("{s:s}", "uri", maps[k]);
-            }
-            if (!image)
-                continue;
-            t = (json_int_t)json_array_size(textures);
-            texture_of[i * 2 + (uint32_t)k] = t;
-            json_array_append_new(images, image);
-            json_array_append_new(textures, json_pack("{s:I}", "source", t));
-            if (k == 0)
-                json_object_set_new(pbr, "baseColorTexture", json_pack("{s:I}", "index", t));
-            else
-                json_object_set_new(o, "normalTexture", json_pack("{s:I}", "index", t));
-        }
-        if (s)
-            json_decref(o);
-        else if (json_array_append_new(materials, o))
-            s = geo_fail_oom();
+        w->image_map[i] = (int32_t)json_array_size(images);
+        s = json_push(images, o);
     }
-    geo_free_array(m->allocator, texture_of, (uint64_t)m->material_count * 2, sizeof *texture_of);
-    if (!s && json_array_size(images)) {
-        json_object_set_new(w->root, "images", images);
-        json_object_set_new(w->root, "textures", textures);
-    } else {
-        json_decref(images);
-        json_decref(textures);
+    return s;
+}
+
+static geo_status add_samplers(writer *w, json_t *samplers)
+{
+    const geo_scene *sc = w->scene;
+    geo_status s = GEO_OK;
+    for (uint32_t i = 0; i < sc->sampler_count && !s; i++) {
+        const geo_scene_sampler *sm = &sc->samplers[i];
+        json_t *o = json_object();
+        s = o ? GEO_OK : geo_fail_oom();
+        if (!s && sm->mag_filter >= 0)
+            s = json_put(o, "magFilter", json_integer(sm->mag_filter));
+        if (!s && sm->min_filter >= 0)
+            s = json_put(o, "minFilter", json_integer(sm->min_filter));
+        if (!s && sm->wrap_s >= 0 && sm->wrap_s != 10497)
+            s = json_put(o, "wrapS", json_integer(sm->wrap_s));
+        if (!s && sm->wrap_t >= 0 && sm->wrap_t != 10497)
+            s = json_put(o, "wrapT", json_integer(sm->wrap_t));
+        if (!s && sm->name)
+            s = json_put(o, "name", json_string(sm->name));
+        s = s ? (json_decref(o), s) : json_push(samplers, o);
+    }
+    return s;
+}
+
+/* A texture whose image was left out is left out too (a texture with no
+ * source at all stays: the spec allows it). */
+static geo_status add_textures(writer *w, json_t *textures)
+{
+    const geo_scene *sc = w->scene;
+    geo_status s = GEO_OK;
+    for (uint32_t i = 0; i < sc->texture_count && !s; i++) {
+        const geo_scene_texture *t = &sc->textures[i];
+        w->texture_map[i] = -1;
+        int32_t image = t->image >= 0 && (uint32_t)t->image < sc->image_count ? w->image_map[t->image] : -1;
+        if (t->image >= 0 && image < 0)
+            continue;
+        json_t *o = json_object();
+        s = o ? GEO_OK : geo_fail_oom();
+        if (!s && image >= 0)
+            s = json_put(o, "source", json_integer(image));
+        if (!s && t->sampler >= 0 && (uint32_t)t->sampler < sc->sampler_count)
+            s = json_put(o, "sampler", json_integer(t->sampler));
+        if (!s && t->name)
+            s = json_put(o, "name", json_string(t->name));
+        if (s) {
+            json_decref(o);
+            break;
+        }
+        w->texture_map[i] = (int32_t)json_array_size(textures);
+        s = json_push(textures, o);
+    }
+    return s;
+}
+
+/* A textureInfo (§3.9.2): index, texCoord, the normal texture's scale or
+ * the occlusion texture's strength (`scale_key`), KHR_texture_transform. */
+static geo_status add_texture_ref(writer *w, json_t *obj, const char *key, const geo_texture_ref *t,
+                                  const char *scale_key)
+{
+    const geo_scene *sc = w->scene;
+    if (t->texture < 0 || (uint32_t)t->texture >= sc->texture_count || w->texture_map[t->texture] < 0)
+        return GEO_OK;
+    json_t *o = json_pack("{s:i}", "index", w->texture_map[t->texture]);
+    geo_status s = o ? GEO_OK : geo_fail_oom();
+    if (!s && t->texcoord)
+        s = json_put(o, "texCoord", json_integer(t->texcoord));
+    if (!s && scale_key && t->scale != 1.0f)
+        s = json_put(o, scale_key, json_real((double)t->scale));
+    if (!s && t->has_transform) {
+        json_t *x = json_pack("{s:[f,f],s:f,s:[f,f]}", "offset", (double)t->offset[0], (double)t->offset[1],
+                              "rotation", (double)t->rotation, "scale", (double)t->uv_scale[0],
+                              (double)t->uv_scale[1]);
+        s = json_put(o, "extensions", x ? json_pack("{s:o}", "KHR_texture_transform", x) : NULL);
+        w->used_transform = true;
+    }
+    if (s) {
+        json_decref(o);
+        return s;
+    }
+    return json_put(obj, key, o);
+}
+
+static geo_status add_materials(writer *w, json_t *materials)
+{
+    const geo_scene *sc = w->scene;
+    geo_status s = GEO_OK;
+    for (uint32_t i = 0; i < sc->material_count && !s; i++) {
+        const geo_scene_material *m = &sc->materials[i];
+        json_t *pbr = json_pack("{s:[f,f,f,f],s:f,s:f}", "baseColorFactor", (double)m->base_color[0],
+                                (double)m->base_color[1], (double)m->base_color[2], (double)m->base_color[3],
+                                "metallicFactor", (double)m->metallic, "roughnessFactor", (double)m->roughness);
+        json_t *o = pbr ? json_pack("{s:o}", "pbrMetallicRoughness", pbr) : NULL;
+        if (!o)
+            return geo_fail_oom();
+        s = add_texture_ref(w, pbr, "baseColorTexture", &m->base_color_texture, NULL);
+        if (!s)
+            s = add_texture_ref(w, pbr, "metallicRoughnessTexture", &m->metallic_roughness_texture, NULL);
+        if (!s && m->name)
+            s = json_put(o, "name", json_string(m->name));
+        if (!s && (m->emissive[0] || m->emissive[1] || m->emissive[2]))
+            s = json_put(o, "emissiveFactor", float_array(m->emissive, 3));
+        if (!s && m->alpha_mode != GEO_ALPHA_OPAQUE)
+            s = json_put(o, "alphaMode", json_string(geo_alpha_mode_name(m->alpha_mode)));
+        if (!s && m->alpha_mode == GEO_ALPHA_MASK && m->alpha_cutoff != 0.5f)
+            s = json_put(o, "alphaCutoff", json_real((double)m->alpha_cutoff));
+        if (!s && m->double_sided)
+            s = json_put(o, "doubleSided", json_true());
+        if (!s)
+            s = add_texture_ref(w, o, "normalTexture", &m->normal_texture, "scale");
+        if (!s)
+            s = add_texture_ref(w, o, "occlusionTexture", &m->occlusion_texture, "strength");
+        if (!s)
+            s = add_texture_ref(w, o, "emissiveTexture", &m->emissive_texture, NULL);
+        if (!s && m->unlit) {
+            s = json_put(o, "extensions", json_pack("{s:{}}", "KHR_materials_unlit"));
+            w->used_unlit = true;
+        }
+        s = s ? (json_decref(o), s) : json_push(materials, o);
     }
     return s;
 }
@@ -460,96 +742,103 @@ static geo_status bin_path_for(const char *path, char *bin, size_t size, char *u
     return GEO_OK;
 }
 
-geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *mesh, const geo_write_options *options,
-                                 bool glb)
+/* The root object's members in glTF's customary order (the output is the
+ * same bytes for the same scene). */
+static geo_status build_root(writer *w, json_t *root)
+{
+    const geo_scene *sc = w->scene;
+    json_t *materials = json_array(), *images = json_array(), *textures = json_array(), *samplers = json_array(),
+           *meshes = json_array(), *nodes = json_array(), *scenes = json_array();
+    int32_t *mesh_map = geo_alloc_array(w->a, sc->mesh_count + 1, sizeof *mesh_map);
+    w->image_map = geo_alloc_array(w->a, sc->image_count + 1, sizeof *w->image_map);
+    w->texture_map = geo_alloc_array(w->a, sc->texture_count + 1, sizeof *w->texture_map);
+    geo_status s = materials && images && textures && samplers && meshes && nodes && scenes && mesh_map &&
+                           w->image_map && w->texture_map
+                       ? GEO_OK
+                       : geo_fail_oom();
+    /* geometry first in the buffer, images after it */
+    if (!s)
+        s = add_meshes(w, meshes, mesh_map);
+    if (!s)
+        s = add_nodes(w, nodes, mesh_map);
+    if (!s)
+        s = add_scenes(w, scenes);
+    bool with_materials = !w->options->no_materials;
+    if (!s && with_materials)
+        s = add_images(w, images);
+    if (!s && with_materials)
+        s = add_samplers(w, samplers);
+    if (!s && with_materials)
+        s = add_textures(w, textures);
+    if (!s && with_materials)
+        s = add_materials(w, materials);
+    struct {
+        const char *key;
+        json_t *value;
+    } order[] = {{"materials", materials}, {"images", images},   {"textures", textures},
+                 {"samplers", samplers},   {"meshes", meshes},   {"nodes", nodes}};
+    for (size_t i = 0; i < GEO_COUNT_OF(order); i++) {
+        if (!s && json_array_size(order[i].value))
+            s = json_put(root, order[i].key, json_incref(order[i].value));
+        json_decref(order[i].value);
+    }
+    if (!s && w->bin.size) {
+        json_t *buffer = json_pack("{s:I}", "byteLength", (json_int_t)w->bin.size);
+        s = json_put(root, "buffers", buffer ? json_pack("[o]", buffer) : NULL);
+        if (!s)
+            s = json_put(root, "bufferViews", json_incref(w->views));
+        if (!s && json_array_size(w->accessors))
+            s = json_put(root, "accessors", json_incref(w->accessors));
+    }
+    if (!s && json_array_size(scenes))
+        s = json_put(root, "scenes", json_incref(scenes));
+    json_decref(scenes);
+    if (!s && sc->default_scene >= 0 && (uint32_t)sc->default_scene < sc->scene_count)
+        s = json_put(root, "scene", json_integer(sc->default_scene));
+    if (!s && (w->used_unlit || w->used_transform)) {
+        json_t *used = json_array();
+        if (used && w->used_unlit)
+            json_array_append_new(used, json_string("KHR_materials_unlit"));
+        if (used && w->used_transform)
+            json_array_append_new(used, json_string("KHR_texture_transform"));
+        s = json_put(root, "extensionsUsed", used);
+    }
+    geo_free_array(w->a, mesh_map, sc->mesh_count + 1, sizeof *mesh_map);
+    return s;
+}
+
+geo_status geo_gltf_write_scene_stream(FILE *out, const char *path, const geo_scene *scene,
+                                       const geo_write_options *options, bool glb)
 {
     const char *name = path ? path : "<stdout>";
     writer w;
     memset(&w, 0, sizeof w);
-    w.mesh = mesh;
+    w.scene = scene;
     w.options = options;
-    w.bin.a = mesh->allocator;
-    w.position = w.normal = w.uv = w.color = -1;
-    w.embed_images = glb && path && options->source_path;
-    w.root = json_pack("{s:{s:s,s:s}}", "asset", "version", "2.0", "generator", "libgeo");
+    w.a = scene->allocator;
+    w.bin.a = scene->allocator;
+    w.glb = glb;
+    w.to_stdout = !path;
     w.views = json_array();
     w.accessors = json_array();
-    json_t *primitives = json_array();
-    geo_status s = w.root && w.views && w.accessors && primitives ? GEO_OK : geo_fail_oom();
-    if (!s && mesh->vertex_count) {
-        s = add_attribute(&w, mesh->positions, 3, "VEC3", &w.position);
-        if (!s && mesh->normals && !options->no_normals) {
-            float *fixed;
-            size_t changed, zero;
-            s = unit_normals(&w, &fixed, &changed, &zero);
-            if (!s)
-                s = add_attribute(&w, fixed ? fixed : mesh->normals, 3, "VEC3", &w.normal);
-            if (fixed && options->warning_hook) {
-                char message[256];
-                snprintf(message, sizeof message,
-                         "%zu normals not of unit length (glTF requires unit normals) were normalized, "
-                         "%zu of them zero or not finite written as +Z", changed, zero);
-                options->warning_hook(options->warning_user, message);
-            }
-            if (fixed)
-                geo_free_array(mesh->allocator, fixed, (uint64_t)mesh->vertex_count * 3, sizeof *fixed);
-        }
-        if (!s && mesh->uvs && !options->no_uvs)
-            s = add_attribute(&w, mesh->uvs, 2, "VEC2", &w.uv);
-        if (!s && mesh->colors && !options->no_colors)
-            s = add_attribute(&w, mesh->colors, 4, "VEC4", &w.color);
-        if (!s)
-            s = add_faces(&w, primitives);
-        if (!s)
-            s = add_lines_and_points(&w, primitives);
-    }
-    if (!s && !options->no_materials)
-        s = add_materials(&w);
+    json_t *root = json_pack("{s:{s:s,s:s}}", "asset", "version", "2.0", "generator", "libgeo");
+    geo_status s = root && w.views && w.accessors ? GEO_OK : geo_fail_oom();
+    if (!s)
+        s = build_root(&w, root);
     char bin_path[4096], uri[4096 * 3];
-    if (!s && !glb && path)
+    if (!s && !glb && path && w.bin.size)
         s = bin_path_for(path, bin_path, sizeof bin_path, uri, sizeof uri);
-    if (!s && json_array_size(primitives)) {
-        json_t *buffer = json_pack("{s:I}", "byteLength", (json_int_t)w.bin.size);
-        if (!glb && path)
-            json_object_set_new(buffer, "uri", json_string(uri));
-        json_object_set_new(w.root, "meshes", json_pack("[{s:O}]", "primitives", primitives));
-        json_object_set_new(w.root, "nodes", json_pack("[{s:i}]", "mesh", 0));
-        json_object_set_new(w.root, "buffers", json_pack("[o]", buffer));
-        json_object_set_new(w.root, "bufferViews", json_incref(w.views));
-        json_object_set_new(w.root, "accessors", json_incref(w.accessors));
-        if (!glb && !path) {
-            /* stdout has no side file: the buffer goes into the JSON as a data URI */
-            static const char alphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-            size_t n = w.bin.size, len = 37 + (n + 2) / 3 * 4 + 1;
-            char *text = geo_alloc(mesh->allocator, len);
-            if (!text) {
-                s = geo_fail_oom();
-            } else {
-                size_t o = (size_t)sprintf(text, "data:application/octet-stream;base64,");
-                for (size_t i = 0; i < n; i += 3) {
-                    uint32_t v = (uint32_t)w.bin.data[i] << 16 | (i + 1 < n ? (uint32_t)w.bin.data[i + 1] << 8 : 0) |
-                                 (i + 2 < n ? w.bin.data[i + 2] : 0);
-                    text[o++] = alphabet[v >> 18 & 63];
-                    text[o++] = alphabet[v >> 12 & 63];
-                    text[o++] = i + 1 < n ? alphabet[v >> 6 & 63] : '=';
-                    text[o++] = i + 2 < n ? alphabet[v & 63] : '=';
-                }
-                text[o] = '\0';
-                json_object_set_new(buffer, "uri", json_string(text));
-                geo_free(mesh->allocator, text, len);
-            }
-        }
+    json_t *buffer = s ? NULL : json_array_get(json_object_get(root, "buffers"), 0);
+    if (buffer && !glb && path) {
+        s = json_put(buffer, "uri", json_string(uri));
+    } else if (buffer && !glb) {
+        /* stdout has no side file: the buffer goes into the JSON as a data URI */
+        json_t *text;
+        s = base64_data_uri(w.a, "application/octet-stream", w.bin.data, w.bin.size, &text);
+        if (!s)
+            s = json_put(buffer, "uri", text);
     }
-    if (!json_array_size(primitives))
-        w.bin.size = 0; /* nothing refers to the vertices: no buffer */
-    json_decref(primitives);
-    if (!s)
-        json_object_set_new(w.root, "scenes", json_pack("[{s:[i]}]", "nodes", 0));
-    if (!s && !json_object_get(w.root, "nodes"))
-        json_object_set_new(w.root, "scenes", json_pack("[{}]"));
-    if (!s)
-        json_object_set_new(w.root, "scene", json_integer(0));
-    char *json = s ? NULL : json_dumps(w.root, JSON_COMPACT);
+    char *json = s ? NULL : json_dumps(root, JSON_COMPACT);
     if (!s && !json)
         s = geo_fail_oom();
     if (!s && glb) {
@@ -557,7 +846,7 @@ geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *me
     } else if (!s) {
         if (path && w.bin.size) {
             geo_output bout;
-            s = geo_output_open(&bout, bin_path, mesh->allocator);
+            s = geo_output_open_hooked(&bout, bin_path, w.a, options->temp_file_hook, options->temp_file_user);
             if (!s) {
                 s = write_all(bout.file, bin_path, w.bin.data, w.bin.size);
                 if (s)
@@ -572,9 +861,11 @@ geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *me
             s = write_all(out, name, "\n", 1);
     }
     free(json); /* jansson's own allocation */
-    json_decref(w.root);
+    json_decref(root);
     json_decref(w.views);
     json_decref(w.accessors);
+    geo_free_array(w.a, w.image_map, scene->image_count + 1, sizeof *w.image_map);
+    geo_free_array(w.a, w.texture_map, scene->texture_count + 1, sizeof *w.texture_map);
     geo_free(w.bin.a, w.bin.data, w.bin.capacity);
     return s;
 }

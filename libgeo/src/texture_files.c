@@ -90,7 +90,7 @@ static int hex_value(char c)
     return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
 }
 
-static void percent_decode(char *text)
+void geo_texture_percent_decode(char *text)
 {
     char *o = text;
     for (const char *p = text; *p; p++) {
@@ -108,7 +108,7 @@ static void percent_decode(char *text)
 /* The map's base name with every byte but [A-Za-z0-9._-] as '_' and no
  * leading dot, so it is one plain file name in the output's directory and
  * needs no quoting in MTL nor escaping in a URI. */
-static void sanitized_base(const char *map, char *out, size_t size)
+void geo_texture_sanitized_base(const char *map, char *out, size_t size)
 {
     const char *base = map;
     for (const char *p = map; *p; p++)
@@ -141,7 +141,7 @@ static geo_status place_map(const char *map, const char *out_path, const geo_wri
     bool uri = (sl > 5 && strcmp(o->source_path + sl - 5, ".gltf") == 0) ||
                (sl > 4 && strcmp(o->source_path + sl - 4, ".glb") == 0);
     if (uri) /* a glTF image URI is percent-encoded */
-        percent_decode(rel);
+        geo_texture_percent_decode(rel);
     const char *r = rel;
     while (r[0] == '.' && r[1] == '/')
         r += 2;
@@ -164,7 +164,7 @@ static geo_status place_map(const char *map, const char *out_path, const geo_wri
         return *result ? GEO_OK : geo_fail_oom();
     }
     char name[256], dest[PATH_BYTES * 2];
-    sanitized_base(r, name, sizeof name);
+    geo_texture_sanitized_base(r, name, sizeof name);
     size_t dir = dir_length(out_path);
     const char *dot = strrchr(name, '.');
     int stem = dot && dot > name ? (int)(dot - name) : (int)strlen(name);

@@ -1,7 +1,9 @@
 /* Mesh file I/O: Wavefront OBJ (+ MTL), OFF, PLY and STL (book §8.2); Draco
  * .drc and glTF 2.0 .gltf / .glb (read as their scene flattened, see
- * geo/scene.h; written as one node with a primitive per material, a .gltf
- * with its <stem>.bin beside it) when built with those backends.
+ * geo/scene.h; written as a one-node scene with a primitive per material
+ * through the scene writer, geo_scene_write, a .gltf with its <stem>.bin
+ * beside it) when built with those backends. Scenes keep their nodes,
+ * instancing and materials through geo_scene_read / geo_scene_write.
  *
  * Readers never trust the file: every index, count and number is checked and
  * a failure is reported as "path:line: message" through geo_last_error().

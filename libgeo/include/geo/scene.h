@@ -17,6 +17,7 @@
  * Entry points
  *   geo_scene_create, geo_scene_destroy
  *   geo_scene_read, geo_scene_read_memory   .gltf / .glb (GEO_WITH_GLTF)
+ *   geo_scene_write                         .gltf (+ .bin, images) / .glb (GEO_WITH_GLTF)
  *   geo_scene_node_matrix                   a node's local matrix
  *   geo_scene_flatten                       one geo_mesh, world transforms applied
  *   geo_primitive_mode_name, geo_alpha_mode_name
@@ -176,6 +177,29 @@ geo_status geo_scene_read(const char *path, const geo_read_options *options, geo
  * external buffers (NULL: none can be resolved). */
 geo_status geo_scene_read_memory(const void *data, size_t size, const char *name, const geo_read_options *options,
                                  geo_scene **out, geo_read_stats *stats);
+
+/* Writes a scene as a .gltf (with `<stem>.bin` and its images as files
+ * beside it) or a .glb (images embedded); the format comes from
+ * options->format or the extension (any other is GEO_ERR_UNSUPPORTED).
+ * Kept: nodes (names, matrix or TRS, children), every scene and the default
+ * one, meshes (names; each primitive with its material and mode: faces as
+ * TRIANGLES, polylines as the LINE_STRIP / LINE_LOOP read or as LINES,
+ * points as POINTS), materials (every field of geo_scene_material;
+ * KHR_materials_unlit and KHR_texture_transform where used), textures,
+ * samplers and images. Primitives of a mesh whose vertex_source holds the
+ * same vertices share their accessors. Geometry is written as float
+ * accessors, bit-exact (normals not of unit length normalized, with a
+ * warning), uint32 indices, POSITION's min / max, 4-byte aligned views with
+ * their targets. Image bytes are written verbatim: in a .glb as buffer
+ * views, beside a .gltf as files; an image file named by `uri` is found
+ * against options->source_path's directory (when set) and embedded or
+ * copied beside the output, a missing one left out with a warning naming
+ * it (through options->warning_hook). Side files never replace a different
+ * file (the copy takes a numbered name). A mesh with no faces, lines or
+ * points is left out (its nodes keep no mesh). The write is atomic; every
+ * cross reference is checked first (GEO_ERR_INVALID_ARGUMENT). no_normals,
+ * no_uvs, no_colors and no_materials drop what they name. */
+geo_status geo_scene_write(const char *path, const geo_scene *scene, const geo_write_options *options);
 
 /* The node's local matrix (column-major): its matrix, or T * R * S. */
 void geo_scene_node_matrix(const geo_scene_node *node, double out[16]);

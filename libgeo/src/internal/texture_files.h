@@ -15,4 +15,10 @@ geo_status geo_textures_place(const geo_mesh *mesh, const char *out_path, const 
                               bool embed, bool gltf, geo_mesh *view);
 void geo_textures_release(const geo_mesh *mesh, geo_mesh *view);
 
+/* The two rules the placement follows, shared with the scene writer
+ * (scene_write.c): a URI's %XX escapes decoded in place, and a map's base
+ * name made one plain file name ([A-Za-z0-9._-], no leading dot). */
+void geo_texture_percent_decode(char *text);
+void geo_texture_sanitized_base(const char *map, char *out, size_t size);
+
 #endif
