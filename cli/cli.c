@@ -6,6 +6,7 @@
 
 #include "cli.h"
 #include "geo/io.h"
+#include "geo/scene.h"
 
 int cli_fail(const char *command, geo_status status)
 {
@@ -302,4 +303,100 @@ int cli_mesh_filter_write(const char *command, const cli_io *io, geo_mesh *out)
     int rc = cli_write_mesh(command, io->output, io->to, out, &o);
     geo_mesh_destroy(out);
     return rc;
+}
+
+/* ---- glTF scenes --------------------------------------------------------- */
+
+static bool is_gltf(const char *path, const char *format)
+{
+    geo_format f = GEO_FORMAT_AUTO;
+    if (format) {
+        if (geo_format_from_name(format, &f))
+            return false; /* the command's own reading reports the bad name */
+    } else if (path) {
+        f = geo_format_from_path(path);
+    }
+    return f == GEO_FORMAT_GLTF || f == GEO_FORMAT_GLB;
+}
+
+bool cli_scene_route(const char *input, const char *from, const char *output, const char *to)
+{
+    return is_gltf(input, from) && is_gltf(output, to);
+}
+
+static void print_read_warnings(const char *command, const geo_read_stats *stats)
+{
+    uint32_t shown = stats->warning_count < GEO_MAX_WARNINGS ? stats->warning_count : GEO_MAX_WARNINGS;
+    for (uint32_t i = 0; i < shown; i++)
+        fprintf(stderr, "geo %s: warning: %s\n", command, stats->warnings[i]);
+    if (stats->warning_count > shown)
+        fprintf(stderr, "geo %s: %u more warnings\n", command, stats->warning_count - shown);
+}
+
+int cli_read_scene(const char *command, const char *path, const char *format, bool quiet, uint64_t memory_limit,
+                   geo_scene **out)
+{
+    geo_read_options options = geo_read_options_default();
+    if (memory_limit)
+        options.memory_limit = memory_limit;
+    if (!resolve_format(command, "--from", format, &options.format))
+        return CLI_EXIT_USAGE;
+    if (strcmp(path, "-") == 0 && !format)
+        return cli_usage_error(command, "reading stdin needs --from");
+    geo_read_stats stats;
+    geo_status s = geo_scene_read(path, &options, out, &stats);
+    if (s)
+        return cli_fail(command, s);
+    if (!quiet)
+        print_read_warnings(command, &stats);
+    return CLI_EXIT_OK;
+}
+
+int cli_scene_each_primitive(const char *command, geo_scene *scene, cli_primitive_fn fn, void *user,
+                             cli_scene_counts *counts)
+{
+    memset(counts, 0, sizeof *counts);
+    counts->meshes = scene->mesh_count;
+    for (uint32_t i = 0; i < scene->mesh_count; i++) {
+        geo_scene_mesh *mesh = &scene->meshes[i];
+        for (uint32_t p = 0; p < mesh->primitive_count; p++) {
+            geo_scene_primitive *pr = &mesh->primitives[p];
+            counts->primitives++;
+            if (!pr->mesh || !pr->mesh->face_count)
+                continue;
+            counts->triangles_in += geo_mesh_triangle_count(pr->mesh);
+            counts->vertices_in += pr->mesh->vertex_count;
+            geo_status s = fn(pr->mesh, counts->processed, user);
+            if (s) {
+                char message[1024];
+                snprintf(message, sizeof message, "%s", geo_last_error());
+                fprintf(stderr, "geo %s: meshes[%u].primitives[%u]%s%s: %s\n", command, i, p,
+                        mesh->name ? " " : "", mesh->name ? mesh->name : "", message);
+                return cli_exit_code(s);
+            }
+            pr->vertex_source = GEO_SCENE_NONE; /* its vertices are its own now */
+            counts->processed++;
+            counts->triangles_out += geo_mesh_triangle_count(pr->mesh);
+            counts->vertices_out += pr->mesh->vertex_count;
+        }
+    }
+    return CLI_EXIT_OK;
+}
+
+int cli_write_scene(const char *command, const char *path, const char *format, const geo_scene *scene,
+                    const geo_write_options *options)
+{
+    geo_write_options o = options ? *options : geo_write_options_default();
+    if (!o.temp_file_hook)
+        o.temp_file_hook = cli_track_temp_file;
+    if (!o.warning_hook) {
+        o.warning_hook = print_write_warning;
+        o.warning_user = (void *)(uintptr_t)command;
+    }
+    if (format && !resolve_format(command, "--to", format, &o.format))
+        return CLI_EXIT_USAGE;
+    if (strcmp(path, "-") == 0 && o.format == GEO_FORMAT_AUTO)
+        return cli_usage_error(command, "writing stdout needs --to");
+    geo_status s = geo_scene_write(path, scene, &o);
+    return s ? cli_fail(command, s) : CLI_EXIT_OK;
 }

@@ -152,6 +152,41 @@ int cli_read_mesh_within(const char *command, const char *path, const char *form
 /* Writes a mesh atomically; `format` (--to) may be NULL. Returns an exit code. */
 int cli_write_mesh(const char *command, const char *path, const char *format,
                    const struct geo_mesh *mesh, const struct geo_write_options *options);
+/* ---- glTF scenes through the mesh commands -------------------------------
+ * When both the input and the output are glTF (.gltf / .glb, by --from /
+ * --to or the extension), convert, simplify, normals and uv keep the scene:
+ * they read it with cli_read_scene, run their mesh operation on every
+ * primitive with cli_scene_each_primitive and write it with
+ * cli_write_scene, so nodes, transforms, instancing (a mesh several nodes
+ * use is processed once), materials, textures, samplers and names stay.
+ * Any other output takes the scene flattened, as cli_read_mesh reads it. */
+struct geo_scene;
+bool cli_scene_route(const char *input, const char *from, const char *output, const char *to);
+/* Reads a scene, printing the reader's warnings (what it does not keep:
+ * animations, skins, morph targets) on stderr unless quiet. */
+int cli_read_scene(const char *command, const char *path, const char *format, bool quiet, uint64_t memory_limit,
+                   struct geo_scene **out);
+/* What cli_scene_each_primitive did: every count over the processed
+ * primitives (those with faces; line and point primitives are left as they
+ * are), before and after. */
+typedef struct cli_scene_counts {
+    uint32_t meshes, primitives, processed;
+    uint64_t triangles_in, triangles_out, vertices_in, vertices_out;
+} cli_scene_counts;
+/* Calls `fn` on the mesh of each primitive that has faces, once per mesh
+ * however many nodes use it; `index` counts the calls from 0. A primitive
+ * processed no longer shares its vertices with another (vertex_source).
+ * Stops at the first failure, printed naming the primitive. Returns an
+ * exit code. */
+typedef geo_status (*cli_primitive_fn)(struct geo_mesh *mesh, uint32_t index, void *user);
+int cli_scene_each_primitive(const char *command, struct geo_scene *scene, cli_primitive_fn fn, void *user,
+                             cli_scene_counts *counts);
+/* Writes a scene atomically (its images placed as geo_scene_write does,
+ * relative to options->source_path); `format` (--to) may be NULL. Returns
+ * an exit code. */
+int cli_write_scene(const char *command, const char *path, const char *format, const struct geo_scene *scene,
+                    const struct geo_write_options *options);
+
 /* geo_temp_file_hook for every write: remembers the temporary file so that
  * SIGINT/SIGTERM/SIGHUP remove it before exiting with 128 + signal. */
 void cli_track_temp_file(void *user, const char *temp_path);

@@ -7,6 +7,7 @@
 #include "geo/io.h"
 #include "geo/mesh.h"
 #include "geo/mesh_order.h"
+#include "geo/scene.h"
 
 static void usage(FILE *out)
 {
@@ -18,12 +19,42 @@ static void usage(FILE *out)
                  "embedded in a .glb; a missing image is a warning (and left out of glTF). MTL's\n"
                  "Kd and d/Tr become glTF's baseColorFactor, map_Kd its baseColorTexture and\n"
                  "map_Bump/bump its normalTexture.\n\n"
+                 "glTF to glTF (.gltf/.glb both sides) keeps the scene: nodes with their names,\n"
+                 "transforms and hierarchy, every scene and the default one, instancing (meshes\n"
+                 "shared by nodes), primitives with their materials, textures, samplers and the\n"
+                 "image bytes as they are (embedded in a .glb, files beside a .gltf). Animations,\n"
+                 "skins and morph targets are not kept (a warning names them), nor are cameras.\n"
+                 "glTF to another format flattens the default scene, world transforms applied.\n\n"
                  "  --ascii            PLY/STL: write text (default for STL and PLY: binary)\n"
                  "  --big-endian       binary PLY: big-endian\n"
                  "  --no-normals, --no-uvs, --no-colors, --no-materials  drop attributes\n"
                  "  --optimize-order   triangles in vertex cache order, then vertices in first-use\n"
                  "                     order (triangle meshes; groups keep their faces)\n"
                  CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_QUIET);
+}
+
+static geo_status optimize_primitive(geo_mesh *mesh, uint32_t index, void *user)
+{
+    (void)index, (void)user;
+    return geo_mesh_optimize_order(mesh, NULL);
+}
+
+/* glTF to glTF: the scene as it is (each primitive reordered with --optimize-order). */
+static int convert_scene(const char *input, const char *output, const cli_io *io, bool optimize_order,
+                         geo_write_options *w)
+{
+    geo_scene *scene;
+    int rc = cli_read_scene("convert", input, io->from, io->quiet, 0, &scene);
+    if (rc)
+        return rc;
+    cli_scene_counts counts;
+    if (optimize_order)
+        rc = cli_scene_each_primitive("convert", scene, optimize_primitive, NULL, &counts);
+    w->source_path = strcmp(input, "-") ? input : NULL;
+    if (!rc)
+        rc = cli_write_scene("convert", output, io->to, scene, w);
+    geo_scene_destroy(scene);
+    return rc;
 }
 
 static int run(int argc, char **argv)
@@ -63,6 +94,8 @@ static int run(int argc, char **argv)
         output = argv[optind + 1];
     else if (!(output && rest == 1))
         return cli_usage_error("convert", "expected an input and an output file");
+    if (cli_scene_route(argv[optind], io.from, output, io.to))
+        return convert_scene(argv[optind], output, &io, optimize_order, &w);
     geo_mesh *mesh;
     int rc = cli_read_mesh("convert", argv[optind], io.from, io.quiet, &mesh, NULL);
     if (rc)

@@ -6,6 +6,7 @@
 #include "cli.h"
 #include "geo/io.h"
 #include "geo/mesh.h"
+#include "geo/scene.h"
 
 static void usage(FILE *out)
 {
@@ -14,7 +15,48 @@ static void usage(FILE *out)
                  "  --weight W         face weighting: area (default), angle, uniform\n"
                  "  --crease DEG       split vertices where faces meet at more than DEG degrees\n"
                  "                     (0 = smooth everywhere, the default)\n"
-                 CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET);
+                 CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET
+                 "glTF to glTF keeps the scene (nodes, transforms, instancing, materials, textures,\n"
+                 "samplers, names): each primitive's normals are computed in its own mesh, a mesh\n"
+                 "shared by several nodes once. Animations, skins and morph targets are dropped\n"
+                 "(named in a warning).\n");
+}
+
+static geo_status normals_primitive(geo_mesh *mesh, uint32_t index, void *user)
+{
+    (void)index;
+    return geo_mesh_compute_normals(mesh, user);
+}
+
+static int normals_scene(const char *input, const cli_io *io, const geo_normal_options *opt)
+{
+    geo_scene *scene;
+    int rc = cli_read_scene("normals", input, io->from, io->quiet, 0, &scene);
+    if (rc)
+        return rc;
+    cli_scene_counts n;
+    rc = cli_scene_each_primitive("normals", scene, normals_primitive, (void *)opt, &n);
+    geo_write_options wo = geo_write_options_default(); /* images relative to the input: placed beside */
+    wo.source_path = strcmp(input, "-") ? input : NULL;
+    if (!rc)
+        rc = cli_write_scene("normals", io->output, io->to, scene, &wo);
+    if (!rc && io->json) {
+        cli_json j;
+        cli_json_begin(&j, stdout);
+        cli_json_int(&j, "vertices_in", (long long)n.vertices_in);
+        cli_json_int(&j, "vertices_out", (long long)n.vertices_out);
+        cli_json_int(&j, "faces", (long long)n.triangles_out);
+        cli_json_int(&j, "meshes", n.meshes);
+        cli_json_int(&j, "primitives", n.processed);
+        cli_json_int(&j, "nodes", scene->node_count);
+        cli_json_end(&j);
+    } else if (!rc && !io->quiet) {
+        fprintf(stderr, "geo normals: %u primitive(s) of %u mesh(es), %llu vertices (%llu split on creases) -> %s\n",
+                n.processed, n.meshes, (unsigned long long)n.vertices_out,
+                (unsigned long long)(n.vertices_out - n.vertices_in), io->output);
+    }
+    geo_scene_destroy(scene);
+    return rc;
 }
 
 static int run(int argc, char **argv)
@@ -50,6 +92,8 @@ static int run(int argc, char **argv)
     bool quiet = io.quiet, json = io.json;
     if (optind + 1 != argc || !output)
         return cli_usage_error("normals", "expected one input file and -o OUTPUT");
+    if (cli_scene_route(argv[optind], io.from, output, io.to))
+        return normals_scene(argv[optind], &io, &opt);
     geo_mesh *mesh;
     int rc = cli_read_mesh("normals", argv[optind], io.from, quiet, &mesh, NULL);
     if (rc)

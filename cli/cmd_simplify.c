@@ -10,6 +10,7 @@
 #include "geo/lod.h"
 #include "geo/lod_peer.h"
 #include "geo/mesh.h"
+#include "geo/scene.h"
 
 static void usage(FILE *out)
 {
@@ -48,7 +49,13 @@ static void usage(FILE *out)
             "surface welded by position opens no crack; seam ends and junctions stay. Texture\n"
             "images are copied beside the output (or embedded in a .glb), as geo convert does. A mesh\n"
             "that cannot come down to the target (every collapse left would make it non-manifold or\n"
-            "turn a face over) is written as far as it came, with a warning.\n");
+            "turn a face over) is written as far as it came, with a warning.\n"
+            "glTF to glTF (without --levels or --progressive) keeps the scene: every primitive\n"
+            "is simplified on its own with the same options (--triangles N becomes the ratio\n"
+            "N / the scene's triangles), a mesh shared by several nodes once; nodes, transforms,\n"
+            "instancing, materials, textures, samplers and names stay. Animations, skins and\n"
+            "morph targets are dropped (named in a warning). Other outputs, and --levels or\n"
+            "--progressive, take the default scene flattened.\n");
 }
 
 static bool parse_ratio(const char *text, double *out)
@@ -127,6 +134,89 @@ static void warn_short_of_target(const geo_lod_stats *st, const geo_lod_options 
                 "geo simplify: warning: stopped at %llu triangles, above the target of %llu: every collapse left "
                 "would make the surface non-manifold or turn a face over\n",
                 (unsigned long long)st->triangles_out, (unsigned long long)target);
+}
+
+typedef struct simplify_scene_run {
+    geo_lod_backend backend;
+    const geo_lod_options *options;
+    geo_lod_stats total;
+    uint64_t nonmanifold_edges;
+    bool validate;
+} simplify_scene_run;
+
+static geo_status simplify_primitive(geo_mesh *mesh, uint32_t index, void *user)
+{
+    simplify_scene_run *r = user;
+    geo_mesh_report report;
+    if (r->validate && geo_mesh_validate(mesh, &report) == GEO_OK && !report.manifold)
+        r->nonmanifold_edges += report.nonmanifold_edges;
+    geo_lod_stats st;
+    geo_status s = geo_lod_peer_simplify(mesh, r->backend, r->options, &st);
+    if (s)
+        return s;
+    geo_lod_stats *t = &r->total;
+    if (index == 0) {
+        *t = st;
+        return GEO_OK;
+    }
+    t->triangles_in += st.triangles_in;
+    t->triangles_out += st.triangles_out;
+    t->triangles_target += st.triangles_target;
+    t->vertices_in += st.vertices_in;
+    t->vertices_out += st.vertices_out;
+    t->collapses += st.collapses;
+    t->rejected_flip += st.rejected_flip;
+    t->rejected_topology += st.rejected_topology;
+    t->repaired_folds += st.repaired_folds;
+    t->locked_vertices += st.locked_vertices;
+    t->error = st.error > t->error ? st.error : t->error;
+    t->error_relative = st.error_relative > t->error_relative ? st.error_relative : t->error_relative;
+    t->seconds += st.seconds;
+    return GEO_OK;
+}
+
+/* glTF to glTF: each primitive simplified in its own mesh, the scene kept. */
+static int simplify_scene(const char *input, const cli_io *io, geo_lod_backend backend, geo_lod_options o)
+{
+    geo_scene *scene;
+    int rc = cli_read_scene("simplify", input, io->from, io->quiet, 0, &scene);
+    if (rc)
+        return rc;
+    if (o.target_triangles) { /* a count for the whole scene: the same ratio for every primitive */
+        uint64_t total = 0;
+        for (uint32_t i = 0; i < scene->mesh_count; i++)
+            for (uint32_t p = 0; p < scene->meshes[i].primitive_count; p++)
+                total += geo_mesh_triangle_count(scene->meshes[i].primitives[p].mesh);
+        if (!io->quiet && o.target_triangles >= total)
+            fprintf(stderr, "geo simplify: warning: target %llu triangles is not below the input's %llu; nothing to do\n",
+                    (unsigned long long)o.target_triangles, (unsigned long long)total);
+        o.target_ratio = total && o.target_triangles < total ? (double)o.target_triangles / (double)total : 1.0;
+        o.target_triangles = 0;
+    }
+    simplify_scene_run r;
+    memset(&r, 0, sizeof r);
+    r.backend = backend;
+    r.options = &o;
+    r.validate = !io->quiet && backend == GEO_LOD_BACKEND_GEO;
+    cli_scene_counts n;
+    rc = cli_scene_each_primitive("simplify", scene, simplify_primitive, &r, &n);
+    if (!rc && r.nonmanifold_edges)
+        fprintf(stderr, "geo simplify: warning: the input is not manifold (%llu non-manifold edges); those parts are "
+                        "kept as they are\n",
+                (unsigned long long)r.nonmanifold_edges);
+    geo_write_options wo = geo_write_options_default(); /* images relative to the input: placed beside */
+    wo.source_path = strcmp(input, "-") ? input : NULL;
+    if (!rc)
+        rc = cli_write_scene("simplify", io->output, io->to, scene, &wo);
+    if (!rc) {
+        print_stats(&r.total, backend, io->output, io->json, io->quiet);
+        warn_short_of_target(&r.total, &o, io->quiet);
+        if (!io->quiet && !io->json)
+            fprintf(stderr, "geo simplify: %u primitive(s) of %u mesh(es) simplified, %u node(s) kept\n", n.processed,
+                    n.meshes, scene->node_count);
+    }
+    geo_scene_destroy(scene);
+    return rc;
 }
 
 static int run(int argc, char **argv)
@@ -220,6 +310,8 @@ static int run(int argc, char **argv)
             return cli_usage_error("simplify", "--levels: the output name needs a %%d for the level number");
     }
 
+    if (!level_count && !pm_path && cli_scene_route(argv[optind], io.from, output, to))
+        return simplify_scene(argv[optind], &io, backend, o);
     geo_mesh *mesh;
     int rc = cli_read_mesh("simplify", argv[optind], io.from, quiet, &mesh, NULL);
     if (rc)

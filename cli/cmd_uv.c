@@ -9,6 +9,7 @@
 #include "geo/io.h"
 #include "geo/mesh.h"
 #include "geo/noise.h"
+#include "geo/scene.h"
 #include "geo/raster.h"
 #include "geo/shapes.h"
 #include "geo/uv.h"
@@ -31,7 +32,12 @@ static void usage(FILE *out)
             "                     max_v_span, stretch_l2, stretch_linf, ...\n"
             CLI_HELP_QUIET
             "Vertices on the axis of a cylindrical or spherical map (poles, cap centres) take the\n"
-            "mean s of each incident face's other corners.\n");
+            "mean s of each incident face's other corners.\n"
+            "glTF to glTF keeps the scene (nodes, transforms, instancing, materials, textures,\n"
+            "samplers, names): each primitive is mapped in its own coordinates (the centre is\n"
+            "its bounding box's), a mesh shared by several nodes once; --json then gives the\n"
+            "sums of the counts and the worst primitive's spans and stretch. Animations, skins\n"
+            "and morph targets are dropped (named in a warning).\n");
 }
 
 static bool parse_axis(const char *text, float out[3])
@@ -97,6 +103,67 @@ static void print_stats(const geo_uv_stats *st, bool json)
     }
 }
 
+typedef struct uv_scene_run {
+    const geo_uv_options *options;
+    geo_uv_stats total;
+} uv_scene_run;
+
+static double max_of(double a, double b)
+{
+    return a > b ? a : b;
+}
+
+static geo_status uv_primitive(geo_mesh *mesh, uint32_t index, void *user)
+{
+    uv_scene_run *r = user;
+    geo_uv_stats st;
+    geo_status s = geo_mesh_generate_uvs(mesh, r->options, &st);
+    if (s)
+        return s;
+    geo_uv_stats *t = &r->total;
+    if (index == 0) {
+        *t = st;
+        return GEO_OK;
+    }
+    t->vertices_before += st.vertices_before;
+    t->vertices_after += st.vertices_after;
+    t->duplicated_vertices += st.duplicated_vertices;
+    t->seam_vertices += st.seam_vertices;
+    t->pole_vertices += st.pole_vertices;
+    t->seam_faces += st.seam_faces;
+    t->pierced_faces += st.pierced_faces;
+    t->axis_points += st.axis_points;
+    t->flipped_faces += st.flipped_faces;
+    t->degenerate_uv_faces += st.degenerate_uv_faces;
+    t->max_u_span = max_of(t->max_u_span, st.max_u_span);
+    t->max_v_span = max_of(t->max_v_span, st.max_v_span);
+    t->stretch_l2 = max_of(t->stretch_l2, st.stretch_l2);
+    t->stretch_linf = max_of(t->stretch_linf, st.stretch_linf);
+    t->area_distortion = max_of(t->area_distortion, st.area_distortion);
+    return GEO_OK;
+}
+
+static int uv_scene(const char *input, const cli_io *io, const geo_uv_options *o)
+{
+    geo_scene *scene;
+    int rc = cli_read_scene("uv", input, io->from, io->quiet, 0, &scene);
+    if (rc)
+        return rc;
+    uv_scene_run r;
+    memset(&r, 0, sizeof r);
+    r.options = o;
+    cli_scene_counts n;
+    rc = cli_scene_each_primitive("uv", scene, uv_primitive, &r, &n);
+    geo_write_options wo = geo_write_options_default(); /* images relative to the input: placed beside */
+    wo.source_path = strcmp(input, "-") ? input : NULL;
+    if (!rc)
+        rc = cli_write_scene("uv", io->output, io->to, scene, &wo);
+    if (!rc && (io->json || !io->quiet))
+        print_stats(&r.total, io->json);
+    geo_scene_destroy(scene);
+    return rc;
+}
+
 static int run(int argc, char **argv)
 {
     enum { O_MAP = 256, O_AXIS, O_CENTER, O_SCALE, O_OFFSET, O_NOSEAMS };
@@ -147,6 +214,8 @@ static int run(int argc, char **argv)
     bool json = io.json, quiet = io.quiet;
     if (optind + 1 != argc || !output)
         return cli_usage_error("uv", "expected one input file and -o OUTPUT");
+    if (cli_scene_route(argv[optind], io.from, output, io.to))
+        return uv_scene(argv[optind], &io, &o);
     geo_mesh *mesh;
     int rc = cli_read_mesh("uv", argv[optind], io.from, quiet, &mesh, NULL);
     if (rc)

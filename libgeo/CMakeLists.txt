@@ -62,7 +62,6 @@ set(GEO_C_SOURCES
   src/raster.c
   src/scene.c
   src/scene_flatten.c
-  src/scene_write.c
   src/shapes.c
   src/stl.c
   src/subdivide.c
@@ -81,7 +80,8 @@ set(GEO_GLTF_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_meshopt.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_read.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_write.c
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_write_mesh.c)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_write_mesh.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/scene_write.c)
 foreach(f ${GEO_GLTF_SOURCES})
   if(NOT EXISTS ${f})
     message(FATAL_ERROR "libgeo/CMakeLists.txt lists ${f}, which does not exist")

@@ -56,3 +56,9 @@ geo_status geo_gltf_read_image_file(const geo_allocator *a, const char *file, un
     *size = 0;
     return missing(file);
 }
+
+geo_status geo_scene_write(const char *path, const geo_scene *scene, const geo_write_options *options)
+{
+    (void)scene, (void)options;
+    return missing(path);
+}

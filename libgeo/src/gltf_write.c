@@ -450,8 +450,7 @@ static geo_status add_scenes(writer *w, json_t *scenes)
     return s;
 }
 
-/* "image/png" or "image/jpeg" from the bytes' signature, NULL for neither. */
-static const char *sniff_mime(const unsigned char *b, size_t n)
+const char *geo_gltf_image_mime(const unsigned char *b, size_t n)
 {
     if (n >= 8 && memcmp(b, "\x89PNG\r\n\x1a\n", 8) == 0)
         return "image/png";
@@ -499,7 +498,7 @@ static geo_status add_images(writer *w, json_t *images)
         if (!o)
             return geo_fail_oom();
         if (im->data) {
-            const char *mime = im->mime_type ? im->mime_type : sniff_mime(im->data, im->size);
+            const char *mime = im->mime_type ? im->mime_type : geo_gltf_image_mime(im->data, im->size);
             if (!mime) {
                 char message[512];
                 snprintf(message, sizeof message, "texture %s is neither PNG nor JPEG: left out of the %s",
@@ -606,15 +605,21 @@ static geo_status add_textures(writer *w, json_t *textures)
 /* A textureInfo (§3.9.2): index, texCoord, the normal texture's scale or
  * the occlusion texture's strength (`scale_key`), KHR_texture_transform. */
 static geo_status add_texture_ref(writer *w, json_t *obj, const char *key, const geo_texture_ref *t,
-                                  const char *scale_key)
+                                  const char *scale_key, const char *material)
 {
     const geo_scene *sc = w->scene;
     if (t->texture < 0 || (uint32_t)t->texture >= sc->texture_count || w->texture_map[t->texture] < 0)
         return GEO_OK;
     json_t *o = json_pack("{s:i}", "index", w->texture_map[t->texture]);
     geo_status s = o ? GEO_OK : geo_fail_oom();
-    if (!s && t->texcoord)
-        s = json_put(o, "texCoord", json_integer(t->texcoord));
+    if (!s && t->texcoord) {
+        /* the scene holds TEXCOORD_0 only: a binding to another set would
+         * name an attribute the primitives do not have */
+        char message[256];
+        snprintf(message, sizeof message, "%s of material %s used TEXCOORD_%u, which is not kept: it uses TEXCOORD_0",
+                 key, material, t->texcoord);
+        warn(w, message);
+    }
     if (!s && scale_key && t->scale != 1.0f)
         s = json_put(o, scale_key, json_real((double)t->scale));
     if (!s && t->has_transform) {
@@ -643,9 +648,11 @@ static geo_status add_materials(writer *w, json_t *materials)
         json_t *o = pbr ? json_pack("{s:o}", "pbrMetallicRoughness", pbr) : NULL;
         if (!o)
             return geo_fail_oom();
-        s = add_texture_ref(w, pbr, "baseColorTexture", &m->base_color_texture, NULL);
+        char label[160];
+        snprintf(label, sizeof label, "%u%s%.120s", i, m->name ? " " : "", m->name ? m->name : "");
+        s = add_texture_ref(w, pbr, "baseColorTexture", &m->base_color_texture, NULL, label);
         if (!s)
-            s = add_texture_ref(w, pbr, "metallicRoughnessTexture", &m->metallic_roughness_texture, NULL);
+            s = add_texture_ref(w, pbr, "metallicRoughnessTexture", &m->metallic_roughness_texture, NULL, label);
         if (!s && m->name)
             s = json_put(o, "name", json_string(m->name));
         if (!s && (m->emissive[0] || m->emissive[1] || m->emissive[2]))
@@ -657,11 +664,11 @@ static geo_status add_materials(writer *w, json_t *materials)
         if (!s && m->double_sided)
             s = json_put(o, "doubleSided", json_true());
         if (!s)
-            s = add_texture_ref(w, o, "normalTexture", &m->normal_texture, "scale");
+            s = add_texture_ref(w, o, "normalTexture", &m->normal_texture, "scale", label);
         if (!s)
-            s = add_texture_ref(w, o, "occlusionTexture", &m->occlusion_texture, "strength");
+            s = add_texture_ref(w, o, "occlusionTexture", &m->occlusion_texture, "strength", label);
         if (!s)
-            s = add_texture_ref(w, o, "emissiveTexture", &m->emissive_texture, NULL);
+            s = add_texture_ref(w, o, "emissiveTexture", &m->emissive_texture, NULL, label);
         if (!s && m->unlit) {
             s = json_put(o, "extensions", json_pack("{s:{}}", "KHR_materials_unlit"));
             w->used_unlit = true;

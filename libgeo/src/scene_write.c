@@ -4,7 +4,8 @@
  * against the source's directory), a .gltf names files beside it (bytes
  * from the scene written there, files copied there), each under a plain
  * name that never replaces a different file. The bytes are never decoded
- * or re-encoded. The glTF itself is gltf_write.c's. */
+ * or re-encoded. The glTF itself is gltf_write.c's. Built with GEO_WITH_GLTF
+ * (gltf_missing.c otherwise). */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <string.h>
@@ -106,6 +107,8 @@ static geo_status place_bytes(const char *out_path, const char *wanted, const ch
 {
     char name[256], dest[PATH_BYTES * 2], message[PATH_BYTES * 3];
     geo_texture_sanitized_base(wanted, name, sizeof name - 8);
+    if (!mime)
+        mime = geo_gltf_image_mime(data, size);
     if (!strchr(name, '.') && mime)
         strcat(name, strcmp(mime, "image/jpeg") == 0 ? ".jpg" : strcmp(mime, "image/png") == 0 ? ".png" : "");
     const char *dot = strrchr(name, '.');
@@ -257,10 +260,6 @@ geo_status geo_scene_write(const char *path, const geo_scene *scene, const geo_w
         return geo_fail(GEO_ERR_UNSUPPORTED, "%s: scenes are written as .gltf or .glb (other formats take the "
                                              "scene flattened, geo_scene_flatten)",
                         path);
-#ifndef GEO_HAVE_GLTF
-    return geo_fail(GEO_ERR_UNSUPPORTED, "%s: glTF support is not built in (GEO_WITH_GLTF=ON and libjansson-dev)",
-                    path);
-#else
     geo_status s = check_scene(path, scene);
     if (s)
         return s;
@@ -284,5 +283,4 @@ geo_status geo_scene_write(const char *path, const geo_scene *scene, const geo_w
         return s;
     }
     return geo_output_commit(&out);
-#endif
 }

@@ -25,6 +25,10 @@ struct geo_scene;
 geo_status geo_gltf_write_scene_stream(FILE *out, const char *path, const struct geo_scene *scene,
                                        const geo_write_options *options, bool glb);
 
+/* "image/png" or "image/jpeg" from the bytes' signature, NULL for neither
+ * (the two image types of core glTF). */
+const char *geo_gltf_image_mime(const unsigned char *data, size_t size);
+
 /* A whole image file into a new block of `a` (GEO_ERR_IO naming it). */
 geo_status geo_gltf_read_image_file(const geo_allocator *a, const char *file, unsigned char **data, size_t *size);
 
