@@ -324,13 +324,12 @@ bool cli_scene_route(const char *input, const char *from, const char *output, co
     return is_gltf(input, from) && is_gltf(output, to);
 }
 
-static void print_read_warnings(const char *command, const geo_read_stats *stats)
+/* The reader's notes on what geo_scene does not hold; on the scene path
+ * cli_scene_extras says whether they are kept or dropped, by name. */
+static bool is_extras_note(const char *w)
 {
-    uint32_t shown = stats->warning_count < GEO_MAX_WARNINGS ? stats->warning_count : GEO_MAX_WARNINGS;
-    for (uint32_t i = 0; i < shown; i++)
-        fprintf(stderr, "geo %s: warning: %s\n", command, stats->warnings[i]);
-    if (stats->warning_count > shown)
-        fprintf(stderr, "geo %s: %u more warnings\n", command, stats->warning_count - shown);
+    return strstr(w, "animations are not read") || strstr(w, "skins are not read") ||
+           strstr(w, "skin and morph weights are not read") || strstr(w, "morph targets are not read");
 }
 
 int cli_read_scene(const char *command, const char *path, const char *format, bool quiet, uint64_t memory_limit,
@@ -347,8 +346,12 @@ int cli_read_scene(const char *command, const char *path, const char *format, bo
     geo_status s = geo_scene_read(path, &options, out, &stats);
     if (s)
         return cli_fail(command, s);
-    if (!quiet)
-        print_read_warnings(command, &stats);
+    uint32_t shown = stats.warning_count < GEO_MAX_WARNINGS ? stats.warning_count : GEO_MAX_WARNINGS;
+    for (uint32_t i = 0; i < shown && !quiet; i++)
+        if (!is_extras_note(stats.warnings[i]))
+            fprintf(stderr, "geo %s: warning: %s\n", command, stats.warnings[i]);
+    if (!quiet && stats.warning_count > shown)
+        fprintf(stderr, "geo %s: %u more warnings\n", command, stats.warning_count - shown);
     return CLI_EXIT_OK;
 }
 
@@ -383,8 +386,29 @@ int cli_scene_each_primitive(const char *command, geo_scene *scene, cli_primitiv
     return CLI_EXIT_OK;
 }
 
+void cli_scene_extras(const char *command, const char *input, bool keep, bool quiet, geo_scene_extras **out)
+{
+    *out = NULL;
+    geo_scene_extras *x = NULL;
+    geo_status s = strcmp(input, "-") ? geo_scene_extras_read(input, NULL, &x) : GEO_OK;
+    if (s) {
+        if (!quiet)
+            fprintf(stderr, "geo %s: warning: animations, skins and morph targets dropped: %s\n", command,
+                    geo_last_error());
+        return;
+    }
+    if (x && !keep) {
+        if (!quiet)
+            fprintf(stderr, "geo %s: warning: dropped %s: the geometry they refer to changes\n", command,
+                    geo_scene_extras_description(x));
+        geo_scene_extras_destroy(x);
+        return;
+    }
+    *out = x;
+}
+
 int cli_write_scene(const char *command, const char *path, const char *format, const geo_scene *scene,
-                    const geo_write_options *options)
+                    const geo_scene_extras *extras, const geo_write_options *options)
 {
     geo_write_options o = options ? *options : geo_write_options_default();
     if (!o.temp_file_hook)
@@ -397,6 +421,11 @@ int cli_write_scene(const char *command, const char *path, const char *format, c
         return CLI_EXIT_USAGE;
     if (strcmp(path, "-") == 0 && o.format == GEO_FORMAT_AUTO)
         return cli_usage_error(command, "writing stdout needs --to");
-    geo_status s = geo_scene_write(path, scene, &o);
+    if (extras && !geo_scene_extras_fit(extras, scene)) {
+        fprintf(stderr, "geo %s: warning: dropped %s: the geometry they refer to changed\n", command,
+                geo_scene_extras_description(extras));
+        extras = NULL;
+    }
+    geo_status s = geo_scene_write_extras(path, scene, extras, &o);
     return s ? cli_fail(command, s) : CLI_EXIT_OK;
 }

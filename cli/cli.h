@@ -162,8 +162,9 @@ int cli_write_mesh(const char *command, const char *path, const char *format,
  * Any other output takes the scene flattened, as cli_read_mesh reads it. */
 struct geo_scene;
 bool cli_scene_route(const char *input, const char *from, const char *output, const char *to);
-/* Reads a scene, printing the reader's warnings (what it does not keep:
- * animations, skins, morph targets) on stderr unless quiet. */
+/* Reads a scene, printing the reader's warnings on stderr unless quiet
+ * (but its notes on animations, skins and morph targets, which
+ * cli_scene_extras reports more precisely). */
 int cli_read_scene(const char *command, const char *path, const char *format, bool quiet, uint64_t memory_limit,
                    struct geo_scene **out);
 /* What cli_scene_each_primitive did: every count over the processed
@@ -181,11 +182,19 @@ typedef struct cli_scene_counts {
 typedef geo_status (*cli_primitive_fn)(struct geo_mesh *mesh, uint32_t index, void *user);
 int cli_scene_each_primitive(const char *command, struct geo_scene *scene, cli_primitive_fn fn, void *user,
                              cli_scene_counts *counts);
+/* What the scene does not model (animations, skins, morph targets): read
+ * verbatim into *out when `keep` (the geometry stays as it is: convert),
+ * else named in a warning saying they are dropped. A file whose extras
+ * cannot be kept as bytes gets a warning saying why, and *out NULL; this
+ * never fails the command. */
+struct geo_scene_extras;
+void cli_scene_extras(const char *command, const char *input, bool keep, bool quiet, struct geo_scene_extras **out);
 /* Writes a scene atomically (its images placed as geo_scene_write does,
- * relative to options->source_path); `format` (--to) may be NULL. Returns
- * an exit code. */
+ * relative to options->source_path), with `extras` (may be NULL) when they
+ * still fit it, else naming them in a warning; `format` (--to) may be NULL.
+ * Returns an exit code. */
 int cli_write_scene(const char *command, const char *path, const char *format, const struct geo_scene *scene,
-                    const struct geo_write_options *options);
+                    const struct geo_scene_extras *extras, const struct geo_write_options *options);
 
 /* geo_temp_file_hook for every write: remembers the temporary file so that
  * SIGINT/SIGTERM/SIGHUP remove it before exiting with 128 + signal. */

@@ -22,8 +22,10 @@ static void usage(FILE *out)
                  "glTF to glTF (.gltf/.glb both sides) keeps the scene: nodes with their names,\n"
                  "transforms and hierarchy, every scene and the default one, instancing (meshes\n"
                  "shared by nodes), primitives with their materials, textures, samplers and the\n"
-                 "image bytes as they are (embedded in a .glb, files beside a .gltf). Animations,\n"
-                 "skins and morph targets are not kept (a warning names them), nor are cameras.\n"
+                 "image bytes as they are (embedded in a .glb, files beside a .gltf), and verbatim\n"
+                 "the animations, skins (with JOINTS_n/WEIGHTS_n) and morph targets (not with\n"
+                 "--optimize-order, which reorders the vertices they refer to: a warning names\n"
+                 "them). Cameras and TEXCOORD_1 and up are not kept.\n"
                  "glTF to another format flattens the default scene, world transforms applied.\n\n"
                  "  --ascii            PLY/STL: write text (default for STL and PLY: binary)\n"
                  "  --big-endian       binary PLY: big-endian\n"
@@ -47,12 +49,16 @@ static int convert_scene(const char *input, const char *output, const cli_io *io
     int rc = cli_read_scene("convert", input, io->from, io->quiet, 0, &scene);
     if (rc)
         return rc;
+    /* reordered vertices no longer match skin weights and morph targets */
+    geo_scene_extras *extras;
+    cli_scene_extras("convert", input, !optimize_order, io->quiet, &extras);
     cli_scene_counts counts;
     if (optimize_order)
         rc = cli_scene_each_primitive("convert", scene, optimize_primitive, NULL, &counts);
     w->source_path = strcmp(input, "-") ? input : NULL;
     if (!rc)
-        rc = cli_write_scene("convert", output, io->to, scene, w);
+        rc = cli_write_scene("convert", output, io->to, scene, extras, w);
+    geo_scene_extras_destroy(extras);
     geo_scene_destroy(scene);
     return rc;
 }

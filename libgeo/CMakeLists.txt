@@ -81,6 +81,7 @@ set(GEO_GLTF_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_read.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_write.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_write_mesh.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/scene_extras.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/scene_write.c)
 foreach(f ${GEO_GLTF_SOURCES})
   if(NOT EXISTS ${f})

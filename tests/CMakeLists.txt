@@ -84,6 +84,8 @@ target_link_libraries(test_ring_crossings PRIVATE geo_internal_test)
 # test_gltf checks the accessor decoder inside the glTF reader, whose
 # header includes jansson's.
 target_link_libraries(test_gltf PRIVATE geo_internal_test)
+# test_gltf_scene compares the bytes of the accessors kept verbatim (internal/gltf_io.h).
+target_link_libraries(test_gltf_scene PRIVATE geo_internal_test)
 
 # test_alloc_faults interposes the C library allocator (for this executable
 # only) to catch calls that bypass the geo_allocator; libgeo is linked

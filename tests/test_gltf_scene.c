@@ -20,6 +20,7 @@
 #include "geo/io.h"
 #include "geo/mesh.h"
 #include "geo/scene.h"
+#include "internal/gltf_io.h" /* the extras' accessors, to compare their bytes */
 #include "testutil.h"
 
 #ifdef GEO_TEST_HAVE_ASSIMP
@@ -569,10 +570,93 @@ static void test_assimp_peer(void **state)
 #endif
 }
 
+/* ---- animations, skins and morph targets, verbatim ---------------------------- */
+
+static const char *const animated[] = {
+    "simple_skin/simple_skin.gltf",
+    "glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf",
+};
+
+static void test_extras(void **state)
+{
+    (void)state;
+    char probe[4096];
+    snprintf(probe, sizeof probe, "%s/glTF2/%s", models_dir(), animated[0]);
+    if (!exists(probe)) {
+        printf("%s missing (Debian package assimp-testmodels): skipped\n", probe);
+        skip();
+    }
+    for (size_t i = 0; i < sizeof animated / sizeof *animated; i++) {
+        char in[4096], out[4096];
+        snprintf(in, sizeof in, "%s/glTF2/%s", models_dir(), animated[i]);
+        geo_scene *a = read_scene(in);
+        geo_scene_extras *x = NULL;
+        assert_geo_ok(geo_scene_extras_read(in, NULL, &x));
+        assert_non_null(x);
+        printf("%s: %s\n", animated[i], geo_scene_extras_description(x));
+        assert_non_null(strstr(geo_scene_extras_description(x), "1 animation"));
+        assert_true(geo_scene_extras_fit(x, a));
+        char name[64];
+        snprintf(name, sizeof name, "scene_extras_%zu.glb", i);
+        test_tmp_path(name, out, sizeof out);
+        assert_geo_ok(geo_scene_write_extras(out, a, x, NULL));
+        /* written again from what was written: the same extras */
+        geo_scene *b = read_scene(out);
+        compare_scenes(a, in, b, out);
+        geo_scene_extras *y = NULL;
+        assert_geo_ok(geo_scene_extras_read(out, NULL, &y));
+        assert_non_null(y);
+        assert_string_equal(geo_scene_extras_description(x), geo_scene_extras_description(y));
+        assert_int_equal(x->accessor_count, y->accessor_count);
+        for (uint32_t k = 0; k < x->accessor_count; k++) {
+            assert_int_equal(x->accessors[k].size, y->accessors[k].size);
+            assert_memory_equal(x->accessors[k].data, y->accessors[k].data, x->accessors[k].size);
+        }
+#ifdef GEO_TEST_HAVE_ASSIMP
+        const struct aiScene *p = aiImportFile(in, 0), *q = aiImportFile(out, 0);
+        assert_non_null(p);
+        if (!q)
+            fail_msg("assimp cannot import %s: %s", out, aiGetErrorString());
+        printf("  assimp: %u animations, %u meshes; written: %u, %u\n", p->mNumAnimations, p->mNumMeshes,
+               q->mNumAnimations, q->mNumMeshes);
+        assert_int_equal(p->mNumAnimations, q->mNumAnimations);
+        assert_int_equal(p->mNumMeshes, q->mNumMeshes);
+        for (unsigned m = 0; m < p->mNumMeshes; m++) {
+            assert_int_equal(p->mMeshes[m]->mNumBones, q->mMeshes[m]->mNumBones);
+            assert_int_equal(p->mMeshes[m]->mNumAnimMeshes, q->mMeshes[m]->mNumAnimMeshes);
+        }
+        for (unsigned k = 0; k < p->mNumAnimations; k++)
+            assert_int_equal(p->mAnimations[k]->mNumChannels + p->mAnimations[k]->mNumMorphMeshChannels,
+                             q->mAnimations[k]->mNumChannels + q->mAnimations[k]->mNumMorphMeshChannels);
+        aiReleaseImport(p);
+        aiReleaseImport(q);
+#endif
+        /* a scene whose primitives changed does not take them */
+        geo_mesh *g = a->meshes[0].primitives[0].mesh;
+        uint32_t v;
+        assert_geo_ok(geo_mesh_add_vertex(g, 0, 0, 0, &v));
+        assert_false(geo_scene_extras_fit(x, a));
+        snprintf(name, sizeof name, "scene_extras_bad_%zu.glb", i);
+        test_tmp_path(name, out, sizeof out);
+        assert_int_equal(geo_scene_write_extras(out, a, x, NULL), GEO_ERR_INVALID_ARGUMENT);
+        assert_false(exists(out));
+        geo_scene_extras_destroy(y);
+        geo_scene_extras_destroy(x);
+        geo_scene_destroy(b);
+        geo_scene_destroy(a);
+    }
+    /* a file with none has none */
+    snprintf(probe, sizeof probe, "%s/glTF2/%s", models_dir(), samples[1]);
+    geo_scene_extras *none = (geo_scene_extras *)1;
+    assert_geo_ok(geo_scene_extras_read(probe, NULL, &none));
+    assert_null(none);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_round_trip_samples),
+        cmocka_unit_test(test_extras),
         cmocka_unit_test(test_made_scene),
         cmocka_unit_test(test_bad_output),
         cmocka_unit_test(test_assimp_peer),

@@ -43,9 +43,10 @@ geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *me
 }
 
 geo_status geo_gltf_write_scene_stream(FILE *out, const char *path, const struct geo_scene *scene,
-                                       const geo_write_options *options, bool glb)
+                                       const struct geo_scene_extras *extras, const geo_write_options *options,
+                                       bool glb)
 {
-    (void)out, (void)scene, (void)options, (void)glb;
+    (void)out, (void)scene, (void)extras, (void)options, (void)glb;
     return missing(path);
 }
 
@@ -61,4 +62,35 @@ geo_status geo_scene_write(const char *path, const geo_scene *scene, const geo_w
 {
     (void)scene, (void)options;
     return missing(path);
+}
+
+geo_status geo_scene_write_extras(const char *path, const geo_scene *scene, const geo_scene_extras *extras,
+                                  const geo_write_options *options)
+{
+    (void)scene, (void)extras, (void)options;
+    return missing(path);
+}
+
+geo_status geo_scene_extras_read(const char *path, const geo_read_options *options, geo_scene_extras **out)
+{
+    (void)options;
+    *out = NULL;
+    return missing(path);
+}
+
+void geo_scene_extras_destroy(geo_scene_extras *extras)
+{
+    (void)extras;
+}
+
+const char *geo_scene_extras_description(const geo_scene_extras *extras)
+{
+    (void)extras;
+    return "";
+}
+
+bool geo_scene_extras_fit(const geo_scene_extras *extras, const geo_scene *scene)
+{
+    (void)scene;
+    return !extras;
 }

@@ -67,6 +67,7 @@ typedef struct vertex_ids {
 
 typedef struct writer {
     const geo_scene *scene;
+    const struct geo_scene_extras *extras; /* kept verbatim, or NULL */
     const geo_write_options *options;
     const geo_allocator *a;
     bool glb, to_stdout;
@@ -246,7 +247,7 @@ static bool same_vertices(const geo_mesh *a, const geo_mesh *b)
 
 /* One glTF primitive of `count` indices in `mode`. */
 static geo_status add_primitive(writer *w, json_t *primitives, const vertex_ids *ids, const uint32_t *indices,
-                                size_t count, int mode, int32_t material)
+                                size_t count, int mode, int32_t material, json_t *extra)
 {
     if (!count)
         return GEO_OK;
@@ -268,18 +269,32 @@ static geo_status add_primitive(writer *w, json_t *primitives, const vertex_ids 
         json_object_set_new(attributes, "TEXCOORD_0", json_integer(ids->uv));
     if (ids->color >= 0)
         json_object_set_new(attributes, "COLOR_0", json_integer(ids->color));
+    if (extra) { /* JOINTS_n / WEIGHTS_n kept verbatim */
+        const char *key;
+        json_t *value;
+        json_object_foreach(json_object_get(extra, "attributes"), key, value)
+        {
+            if (json_object_set(attributes, key, value)) {
+                json_decref(attributes);
+                return geo_fail_oom();
+            }
+        }
+    }
     json_t *p = json_pack("{s:o,s:I,s:i}", "attributes", attributes, "indices", accessor, "mode", mode);
     if (!p)
         return geo_fail_oom();
     if (material >= 0 && (uint32_t)material < w->scene->material_count && !w->options->no_materials)
         json_object_set_new(p, "material", json_integer(material));
+    if (extra && json_object_get(extra, "targets"))
+        json_object_set(p, "targets", json_object_get(extra, "targets"));
     return json_push(primitives, p);
 }
 
 /* A scene primitive's elements: its faces fan-triangulated (§4.13) as
  * TRIANGLES; its polylines as the LINE_STRIP or LINE_LOOP they were read
  * from when there is one, else as LINES; its points as POINTS. */
-static geo_status add_elements(writer *w, json_t *primitives, const geo_scene_primitive *p, const vertex_ids *ids)
+static geo_status add_elements(writer *w, json_t *primitives, const geo_scene_primitive *p, const vertex_ids *ids,
+                               json_t *extra)
 {
     const geo_mesh *m = p->mesh;
     const geo_allocator *a = m->allocator;
@@ -298,17 +313,18 @@ static geo_status add_elements(writer *w, json_t *primitives, const geo_scene_pr
                 idx[n++] = c[k + 1];
             }
         }
-        s = add_primitive(w, primitives, ids, idx, n, GEO_PRIMITIVE_TRIANGLES, p->material);
+        s = add_primitive(w, primitives, ids, idx, n, GEO_PRIMITIVE_TRIANGLES, p->material, extra);
         geo_free_array(a, idx, total, sizeof *idx);
     }
     if (!s && m->line_count) {
         const uint32_t *li = m->line_indices, *lo = m->line_offsets;
         uint32_t first = lo[0], length = lo[1] - lo[0];
         if (m->line_count == 1 && p->mode == GEO_PRIMITIVE_LINE_STRIP) {
-            s = add_primitive(w, primitives, ids, li + first, length, GEO_PRIMITIVE_LINE_STRIP, p->material);
+            s = add_primitive(w, primitives, ids, li + first, length, GEO_PRIMITIVE_LINE_STRIP, p->material, extra);
         } else if (m->line_count == 1 && p->mode == GEO_PRIMITIVE_LINE_LOOP && length > 2 &&
                    li[first] == li[first + length - 1]) {
-            s = add_primitive(w, primitives, ids, li + first, length - 1, GEO_PRIMITIVE_LINE_LOOP, p->material);
+            s = add_primitive(w, primitives, ids, li + first, length - 1, GEO_PRIMITIVE_LINE_LOOP, p->material,
+                              extra);
         } else {
             uint64_t segments = 0;
             for (uint32_t l = 0; l < m->line_count; l++)
@@ -322,12 +338,38 @@ static geo_status add_elements(writer *w, json_t *primitives, const geo_scene_pr
                     idx[n++] = li[k];
                     idx[n++] = li[k + 1];
                 }
-            s = add_primitive(w, primitives, ids, idx, n, GEO_PRIMITIVE_LINES, p->material);
+            s = add_primitive(w, primitives, ids, idx, n, GEO_PRIMITIVE_LINES, p->material, extra);
             geo_free_array(a, idx, segments * 2, sizeof *idx);
         }
     }
     if (!s && m->point_count)
-        s = add_primitive(w, primitives, ids, m->point_indices, m->point_count, GEO_PRIMITIVE_POINTS, p->material);
+        s = add_primitive(w, primitives, ids, m->point_indices, m->point_count, GEO_PRIMITIVE_POINTS, p->material,
+                          extra);
+    return s;
+}
+
+/* The accessors kept verbatim, first: their indices are the ones the kept
+ * JSON uses. */
+static geo_status add_extra_accessors(writer *w)
+{
+    const struct geo_scene_extras *x = w->extras;
+    geo_status s = GEO_OK;
+    for (uint32_t i = 0; i < x->accessor_count && !s; i++) {
+        const geo_extras_accessor *a = &x->accessors[i];
+        size_t offset = w->bin.size;
+        json_int_t view = 0;
+        s = bb_append(&w->bin, a->data, a->size);
+        if (!s)
+            s = add_view(w, offset, a->size, a->vertex ? TARGET_ARRAY_BUFFER : 0, &view);
+        if (!s && a->stride)
+            s = json_put(json_array_get(w->views, (size_t)view), "byteStride", json_integer(a->stride));
+        json_t *o = s ? NULL : json_deep_copy(a->json);
+        if (!s)
+            s = json_put(o, "bufferView", json_integer(view)); /* NULL o: json_put reports it */
+        if (!s)
+            s = json_push(w->accessors, json_incref(o));
+        json_decref(o);
+    }
     return s;
 }
 
@@ -358,13 +400,16 @@ static geo_status add_meshes(writer *w, json_t *meshes, int32_t *mesh_map)
             else if (geo_mesh_triangle_count(pr->mesh) || pr->mesh->line_count || pr->mesh->point_count)
                 s = add_vertices(w, pr->mesh, &ids[p]);
             if (!s && ids[p].position >= 0)
-                s = add_elements(w, primitives, pr, &ids[p]);
+                s = add_elements(w, primitives, pr, &ids[p], geo_scene_extras_primitive(w->extras, i, p));
         }
         geo_free_array(w->a, ids, mesh->primitive_count ? mesh->primitive_count : 1, sizeof *ids);
         if (!s && json_array_size(primitives)) {
             json_t *o = json_pack("{s:O}", "primitives", primitives);
             if (o && mesh->name)
                 s = json_put(o, "name", json_string(mesh->name));
+            json_t *weights = w->extras ? json_object_get(json_array_get(w->extras->meshes, i), "weights") : NULL;
+            if (!s && o && weights)
+                s = json_put(o, "weights", json_incref(weights));
             mesh_map[i] = (int32_t)json_array_size(meshes);
             s = s ? s : json_push(meshes, o);
         }
@@ -418,6 +463,11 @@ static geo_status add_nodes(writer *w, json_t *nodes, const int32_t *mesh_map)
             s = json_put(o, "mesh", json_integer(mesh_map[n->mesh]));
         if (!s && n->child_count)
             s = json_put(o, "children", index_array(n->children, n->child_count));
+        json_t *kept = w->extras ? json_array_get(w->extras->nodes, i) : NULL;
+        if (!s && json_object_get(kept, "skin"))
+            s = json_put(o, "skin", json_incref(json_object_get(kept, "skin")));
+        if (!s && json_object_get(kept, "weights"))
+            s = json_put(o, "weights", json_incref(json_object_get(kept, "weights")));
         if (!s && n->has_matrix) {
             s = json_put(o, "matrix", float_array(n->matrix, 16));
         } else {
@@ -763,7 +813,9 @@ static geo_status build_root(writer *w, json_t *root)
                            w->image_map && w->texture_map
                        ? GEO_OK
                        : geo_fail_oom();
-    /* geometry first in the buffer, images after it */
+    /* geometry first in the buffer (what is kept verbatim before it), images after it */
+    if (!s && w->extras)
+        s = add_extra_accessors(w);
     if (!s)
         s = add_meshes(w, meshes, mesh_map);
     if (!s)
@@ -797,6 +849,10 @@ static geo_status build_root(writer *w, json_t *root)
         if (!s && json_array_size(w->accessors))
             s = json_put(root, "accessors", json_incref(w->accessors));
     }
+    if (!s && w->extras && w->extras->animations)
+        s = json_put(root, "animations", json_incref(w->extras->animations));
+    if (!s && w->extras && w->extras->skins)
+        s = json_put(root, "skins", json_incref(w->extras->skins));
     if (!s && json_array_size(scenes))
         s = json_put(root, "scenes", json_incref(scenes));
     json_decref(scenes);
@@ -815,12 +871,14 @@ static geo_status build_root(writer *w, json_t *root)
 }
 
 geo_status geo_gltf_write_scene_stream(FILE *out, const char *path, const geo_scene *scene,
-                                       const geo_write_options *options, bool glb)
+                                       const struct geo_scene_extras *extras, const geo_write_options *options,
+                                       bool glb)
 {
     const char *name = path ? path : "<stdout>";
     writer w;
     memset(&w, 0, sizeof w);
     w.scene = scene;
+    w.extras = extras;
     w.options = options;
     w.a = scene->allocator;
     w.bin.a = scene->allocator;

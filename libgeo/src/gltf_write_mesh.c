@@ -266,7 +266,7 @@ geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *me
     if (!s && mesh->material_count && !options->no_materials)
         s = add_materials(&ms, mesh, glb && path && options->source_path);
     if (!s)
-        s = geo_gltf_write_scene_stream(out, path, sc, options, glb);
+        s = geo_gltf_write_scene_stream(out, path, sc, NULL, options, glb);
     mesh_scene_free(&ms, mesh);
     return s;
 }

@@ -252,6 +252,12 @@ static geo_status place_images(const geo_scene *sc, const char *final_path, bool
 
 geo_status geo_scene_write(const char *path, const geo_scene *scene, const geo_write_options *options)
 {
+    return geo_scene_write_extras(path, scene, NULL, options);
+}
+
+geo_status geo_scene_write_extras(const char *path, const geo_scene *scene, const geo_scene_extras *extras,
+                                  const geo_write_options *options)
+{
     geo_write_options defaults = geo_write_options_default();
     if (!options)
         options = &defaults;
@@ -263,6 +269,10 @@ geo_status geo_scene_write(const char *path, const geo_scene *scene, const geo_w
     geo_status s = check_scene(path, scene);
     if (s)
         return s;
+    if (!geo_scene_extras_fit(extras, scene))
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "%s: the scene's nodes, meshes or primitives are not the ones "
+                                                  "its animations, skins and morph targets were read with",
+                        path);
     geo_output out;
     s = geo_output_open_hooked(&out, path, scene->allocator, options->temp_file_hook, options->temp_file_user);
     if (s)
@@ -276,7 +286,7 @@ geo_status geo_scene_write(const char *path, const geo_scene *scene, const geo_w
     if (!s && placed.images)
         view.images = placed.images;
     if (!s)
-        s = geo_gltf_write_scene_stream(out.file, final_path, &view, options, glb);
+        s = geo_gltf_write_scene_stream(out.file, final_path, &view, extras, options, glb);
     placed_free(&placed, scene->allocator);
     if (s) {
         geo_output_abort(&out);

@@ -3,11 +3,12 @@
 # samples gives the same nodes (names, world matrices), meshes, primitives
 # (modes, materials, triangle counts), materials and image bytes (SHA-256),
 # read by an independent reader here (python3's json and struct, not
-# libgeo's); `geo simplify` per primitive keeps the nodes, their transforms
+# libgeo's), animations, skins and morph targets with the bytes of their
+# accessors; `geo simplify` per primitive keeps the nodes, their transforms
 # and the materials with fewer triangles; `geo normals` and `geo uv` keep
-# them too; the Khronos validator (when scripts/setup installed it) reports
-# 0 errors on all of these; what the scene model does not hold is named in a
-# warning; a non-glTF output still takes the scene flattened; an output that
+# them too, and name in a warning the animations, skins and morph targets
+# they drop; the Khronos validator (when scripts/setup installed it) reports
+# 0 errors on all of these; a non-glTF output still takes the scene flattened; an output that
 # cannot be written exits 3 and leaves nothing.
 set -u
 : "${GEO:?GEO must point at the geo binary}"
@@ -88,6 +89,10 @@ def summary(path):
     meshes = []
     for m in doc.get('meshes', []):
         meshes.append([(triangles(doc, p), p.get('material')) for p in m['primitives']])
+    def f32(v):  # the scene holds floats: a file's doubles compare as the floats they round to
+        if isinstance(v, float):
+            return struct.unpack('<f', struct.pack('<f', v))[0]
+        return tuple(f32(x) for x in v) if isinstance(v, (tuple, list)) else v
     mats = []
     for m in doc.get('materials', []):
         pbr = m.get('pbrMetallicRoughness', {})
@@ -100,18 +105,43 @@ def summary(path):
                      tuple(m.get('emissiveFactor', [0, 0, 0])), m.get('alphaMode', 'OPAQUE'),
                      m.get('alphaCutoff', 0.5) if m.get('alphaMode') == 'MASK' else None,
                      m.get('doubleSided', False), 'KHR_materials_unlit' in m.get('extensions', {})))
+    mats = [f32(m) for m in mats]
     images = []
     for im in doc.get('images', []):
         b = view_bytes(im['bufferView']) if 'bufferView' in im else uri_bytes(im['uri'])
         images.append(hashlib.sha256(b).hexdigest())
     samplers = [tuple(sorted(dict({'wrapS': 10497, 'wrapT': 10497}, **s).items())) for s in doc.get('samplers', [])]
     textures = [(t.get('source'), t.get('sampler')) for t in doc.get('textures', [])]
-    return dict(nodes=[(n.get('name'), n.get('mesh'), tuple(n.get('children', []))) for n in nodes],
+    sizes = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
+    comps = {'SCALAR': 1, 'VEC2': 2, 'VEC3': 3, 'VEC4': 4, 'MAT2': 4, 'MAT3': 9, 'MAT4': 16}
+    def acc(i):  # an accessor's elements as bytes, with its type
+        a = doc['accessors'][i]
+        elem = sizes[a['componentType']] * comps[a['type']]
+        if 'bufferView' not in a:
+            return (a['type'], a['componentType'], hashlib.sha256(bytes(elem * a['count'])).hexdigest())
+        v = doc['bufferViews'][a['bufferView']]
+        b = view_bytes(a['bufferView'])[a.get('byteOffset', 0):]
+        stride = v.get('byteStride', elem)
+        data = b''.join(b[k * stride:k * stride + elem] for k in range(a['count']))
+        return (a['type'], a['componentType'], a.get('normalized', False), hashlib.sha256(data).hexdigest())
+    def resolved(obj, keys):  # accessor indices replaced by their contents
+        return {k: (acc(v) if k in keys else v) for k, v in obj.items()}
+    anims = [dict(a, samplers=[resolved(x, ('input', 'output')) for x in a['samplers']])
+             for a in doc.get('animations', [])]
+    skins = [resolved(x, ('inverseBindMatrices',)) for x in doc.get('skins', [])]
+    kept = lambda k: k.startswith('JOINTS_') or k.startswith('WEIGHTS_')
+    morph = [(m.get('weights'), [({k: acc(v) for k, v in p['attributes'].items() if kept(k)},
+                                  [{k: acc(v) for k, v in t.items()} for t in p.get('targets', [])])
+                                 for p in m['primitives']]) for m in doc.get('meshes', [])]
+    extras = dict(animations=anims, skins=skins, morph=morph,
+                  nodes=[(n.get('skin'), n.get('weights')) for n in nodes])
+    return dict(extras=extras, nodes=[(n.get('name'), n.get('mesh'), tuple(n.get('children', []))) for n in nodes],
                 world=[w(i) for i in range(len(nodes))], meshes=meshes, materials=mats, images=images,
                 samplers=samplers, textures=textures, scenes=doc.get('scenes'), scene=doc.get('scene'))
 
-def close(a, b):
-    return all(abs(x - y) <= 1e-6 * (1 + abs(x)) for x, y in zip(a, b))
+def close(a, b):  # within float precision of the matrix's scale (the scene holds floats; a file may have doubles)
+    scale = max(1.0, max(abs(x) for x in a))
+    return all(abs(x - y) <= 1e-6 * scale for x, y in zip(a, b))
 
 def check(what, a, b):
     if a != b:
@@ -130,6 +160,10 @@ check('samplers', a['samplers'], b['samplers'])
 check('images (SHA-256)', a['images'], b['images'])
 check('mesh and primitive counts', [len(m) for m in a['meshes']], [len(m) for m in b['meshes']])
 check('primitive materials', [[p[1] for p in m] for m in a['meshes']], [[p[1] for p in m] for m in b['meshes']])
+if kind in ('same', 'kept'):
+    check('animations, skins and morph targets', a['extras'], b['extras'])
+elif b['extras']['animations'] or b['extras']['skins'] or any(w for w, _ in b['extras']['morph']):
+    sys.exit('animations, skins or morph weights written after the geometry changed')
 ta = [[p[0][0] for p in m] for m in a['meshes']]
 tb = [[p[0][0] for p in m] for m in b['meshes']]
 if kind == 'same':
@@ -185,14 +219,26 @@ compare any "$engine" "$tmp/engine-n.glb"
 compare any "$engine" "$tmp/engine-uv.glb"
 outputs+=("$tmp/engine-s.glb" "$tmp/gltf/engine-s.gltf" "$tmp/box-s.glb" "$tmp/engine-n.glb" "$tmp/engine-uv.glb")
 
-# what the scene does not hold is named
+# animations, skins and morph targets: kept verbatim by convert (their
+# accessors' bytes compared), named in a warning where the geometry changes
 skin="$models/simple_skin/simple_skin.gltf"
-if [ -f "$skin" ]; then
-    "$GEO" convert "$skin" "$tmp/skin.glb" 2> "$tmp/err" || fail "convert skin"
-    grep -q "animations are not read" "$tmp/err" && grep -q "skins are not read" "$tmp/err" ||
-        fail "no warning naming the dropped animation and skin: $(cat "$tmp/err")"
-    outputs+=("$tmp/skin.glb")
-fi
+morph="$models/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf"
+for f in "$skin" "$morph"; do
+    [ -f "$f" ] || continue
+    b=$(basename "$f" .gltf)
+    "$GEO" convert "$f" "$tmp/$b.glb" 2> "$tmp/err" || fail "convert $b"
+    [ -s "$tmp/err" ] && fail "convert $b warns: $(cat "$tmp/err")"
+    "$GEO" convert "$f" "$tmp/gltf/$b.gltf" -q || fail "convert $b to .gltf"
+    compare same "$f" "$tmp/$b.glb"
+    compare same "$f" "$tmp/gltf/$b.gltf"
+    "$GEO" normals "$f" -o "$tmp/$b-n.glb" 2> "$tmp/err" || fail "normals $b"
+    grep -q "warning: dropped 1 animation" "$tmp/err" || fail "no warning naming what normals dropped: $(cat "$tmp/err")"
+    compare any "$f" "$tmp/$b-n.glb"
+    "$GEO" convert "$f" "$tmp/$b-o.glb" --optimize-order 2> "$tmp/err" || fail "convert --optimize-order $b"
+    grep -q "warning: dropped" "$tmp/err" || fail "--optimize-order kept what refers to vertex order"
+    outputs+=("$tmp/$b.glb" "$tmp/gltf/$b.gltf" "$tmp/$b-n.glb" "$tmp/$b-o.glb")
+done
+[ -f "$morph" ] && { grep -q "morph targets of 1 mesh (Cube)" "$tmp/err" || fail "morph targets not named: $(cat "$tmp/err")"; }
 
 # a non-glTF output takes the scene flattened, as before
 "$GEO" simplify "$engine" --ratio 0.5 -o "$tmp/engine-s.obj" -q || fail "simplify to OBJ"

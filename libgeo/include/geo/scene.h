@@ -12,12 +12,15 @@
  *   forests (no node has two parents, no cycle).
  * - Images keep their bytes verbatim (never decoded or re-encoded): `data` for
  *   a buffer view or a data URI, `uri` (as written, not resolved) for a file.
- * - Animations, skins, morph targets and cameras are not held.
+ * - Animations, skins, morph targets and cameras are not held; the first
+ *   three can be carried verbatim beside a scene (geo_scene_extras).
  *
  * Entry points
  *   geo_scene_create, geo_scene_destroy
  *   geo_scene_read, geo_scene_read_memory   .gltf / .glb (GEO_WITH_GLTF)
  *   geo_scene_write                         .gltf (+ .bin, images) / .glb (GEO_WITH_GLTF)
+ *   geo_scene_extras_read, _destroy, _description, _fit, geo_scene_write_extras
+ *                                           animations, skins, morph targets kept verbatim
  *   geo_scene_node_matrix                   a node's local matrix
  *   geo_scene_flatten                       one geo_mesh, world transforms applied
  *   geo_primitive_mode_name, geo_alpha_mode_name
@@ -200,6 +203,31 @@ geo_status geo_scene_read_memory(const void *data, size_t size, const char *name
  * cross reference is checked first (GEO_ERR_INVALID_ARGUMENT). no_normals,
  * no_uvs, no_colors and no_materials drop what they name. */
 geo_status geo_scene_write(const char *path, const geo_scene *scene, const geo_write_options *options);
+
+/* What a glTF holds that the scene does not model, kept verbatim:
+ * animations and skins (their JSON as written), each node's skin and morph
+ * weights, each mesh's weights, each primitive's JOINTS_n / WEIGHTS_n and
+ * morph targets, and the bytes of every accessor they use. Written back
+ * (geo_scene_write_extras) only beside the scene they were read with, its
+ * geometry unchanged: they refer to nodes by index and to vertices by
+ * order. */
+typedef struct geo_scene_extras geo_scene_extras;
+/* Reads them from a .gltf / .glb; *out is NULL when it has none. What
+ * cannot be kept as bytes (a sparse accessor, a Draco-compressed skinned
+ * or morphed primitive, standard input) is GEO_ERR_UNSUPPORTED naming it. */
+geo_status geo_scene_extras_read(const char *path, const geo_read_options *options, geo_scene_extras **out);
+void geo_scene_extras_destroy(geo_scene_extras *extras);
+/* What they hold, for messages: "1 animation (Walk), 1 skin (#0), morph
+ * targets of 1 mesh (Cube)". */
+const char *geo_scene_extras_description(const geo_scene_extras *extras);
+/* Whether `scene` still has the nodes, meshes and primitives (each with
+ * its vertex count, as one glTF primitive) that `extras` refer to; true
+ * for NULL extras. */
+bool geo_scene_extras_fit(const geo_scene_extras *extras, const geo_scene *scene);
+/* geo_scene_write with the extras (NULL: none); GEO_ERR_INVALID_ARGUMENT
+ * when they do not fit the scene. */
+geo_status geo_scene_write_extras(const char *path, const geo_scene *scene, const geo_scene_extras *extras,
+                                  const geo_write_options *options);
 
 /* The node's local matrix (column-major): its matrix, or T * R * S. */
 void geo_scene_node_matrix(const geo_scene_node *node, double out[16]);

@@ -18,12 +18,42 @@ geo_status geo_gltf_read_stream(FILE *in, const char *name, const geo_read_optio
 geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *mesh, const geo_write_options *options,
                                  bool glb);
 
-/* Writes `scene` the same way (gltf_write.c). Images are written as the
+/* What geo_scene does not model, kept verbatim (scene_extras.c): JSON
+ * whose accessor indices are those of `accessors` (written first, so they
+ * keep their numbers), and the accessors' bytes, packed (a vertex
+ * attribute's elements padded to 4 bytes: `stride`, 0 when packed). */
+struct json_t;
+typedef struct geo_extras_accessor {
+    struct json_t *json; /* componentType, count, type, normalized, min, max, name */
+    unsigned char *data;
+    size_t size;
+    uint32_t stride;
+    bool vertex; /* a vertex attribute (ARRAY_BUFFER) */
+} geo_extras_accessor;
+
+struct geo_scene_extras {
+    const geo_allocator *allocator;
+    uint32_t node_count, mesh_count; /* of the file read */
+    struct json_t *animations, *skins; /* arrays, or NULL */
+    struct json_t *nodes;  /* per node: {skin, weights} (each optional) */
+    struct json_t *meshes; /* per mesh: {weights?, primitives: [{attributes: {JOINTS_n..}, targets?, vertices}]},
+                            * vertices -1 for a primitive with nothing kept */
+    geo_extras_accessor *accessors;
+    uint32_t accessor_count, accessor_capacity;
+    bool any;
+    char description[512];
+};
+/* The kept part of mesh `mesh`'s primitive `primitive`, or NULL. */
+struct json_t *geo_scene_extras_primitive(const struct geo_scene_extras *x, uint32_t mesh, uint32_t primitive);
+
+/* Writes `scene` the same way (gltf_write.c), with `extras` (may be NULL;
+ * the caller has checked geo_scene_extras_fit). Images are written as the
  * scene has them: bytes as buffer views (data URIs on a .gltf's stdout),
  * files by their URI. */
 struct geo_scene;
 geo_status geo_gltf_write_scene_stream(FILE *out, const char *path, const struct geo_scene *scene,
-                                       const geo_write_options *options, bool glb);
+                                       const struct geo_scene_extras *extras, const geo_write_options *options,
+                                       bool glb);
 
 /* "image/png" or "image/jpeg" from the bytes' signature, NULL for neither
  * (the two image types of core glTF). */
