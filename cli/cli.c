@@ -348,7 +348,7 @@ int cli_read_scene(const char *command, const char *path, const char *format, bo
         return cli_fail(command, s);
     uint32_t shown = stats.warning_count < GEO_MAX_WARNINGS ? stats.warning_count : GEO_MAX_WARNINGS;
     for (uint32_t i = 0; i < shown && !quiet; i++)
-        if (!is_extras_note(stats.warnings[i]))
+        if (!is_extras_note(stats.warnings[i]) || strcmp(path, "-") == 0) /* stdin is not read twice */
             fprintf(stderr, "geo %s: warning: %s\n", command, stats.warnings[i]);
     if (!quiet && stats.warning_count > shown)
         fprintf(stderr, "geo %s: %u more warnings\n", command, stats.warning_count - shown);
