@@ -398,11 +398,15 @@ void cli_scene_extras(const char *command, const char *input, bool keep, bool qu
         return;
     }
     if (x && !keep) {
-        if (!quiet)
-            fprintf(stderr, "geo %s: warning: dropped %s: the geometry they refer to changes\n", command,
-                    geo_scene_extras_description(x));
-        geo_scene_extras_destroy(x);
-        return;
+        char dropped[600];
+        bool left = geo_scene_extras_drop_geometry(x, dropped, sizeof dropped);
+        if (!quiet && dropped[0])
+            fprintf(stderr, "geo %s: warning: dropped %s: the geometry they refer to changes%s%s\n", command,
+                    dropped, left ? "; kept " : "", left ? geo_scene_extras_description(x) : "");
+        if (!left) {
+            geo_scene_extras_destroy(x);
+            return;
+        }
     }
     *out = x;
 }

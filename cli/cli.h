@@ -183,10 +183,11 @@ typedef geo_status (*cli_primitive_fn)(struct geo_mesh *mesh, uint32_t index, vo
 int cli_scene_each_primitive(const char *command, struct geo_scene *scene, cli_primitive_fn fn, void *user,
                              cli_scene_counts *counts);
 /* What the scene does not model (animations, skins, morph targets): read
- * verbatim into *out when `keep` (the geometry stays as it is: convert),
- * else named in a warning saying they are dropped. A file whose extras
- * cannot be kept as bytes gets a warning saying why, and *out NULL; this
- * never fails the command. */
+ * verbatim into *out. Unless `keep` (the geometry stays as it is:
+ * convert), what refers to vertices is dropped, named in a warning, and
+ * only the animations that move nodes stay (*out NULL when none). A file
+ * whose extras cannot be kept as bytes gets a warning saying why, and *out
+ * NULL; this never fails the command. */
 struct geo_scene_extras;
 void cli_scene_extras(const char *command, const char *input, bool keep, bool quiet, struct geo_scene_extras **out);
 /* Writes a scene atomically (its images placed as geo_scene_write does,

@@ -18,8 +18,9 @@ static void usage(FILE *out)
                  CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET
                  "glTF to glTF keeps the scene (nodes, transforms, instancing, materials, textures,\n"
                  "samplers, names): each primitive's normals are computed in its own mesh, a mesh\n"
-                 "shared by several nodes once. Animations, skins and morph targets are dropped,\n"
-                 "named in a warning (geo convert keeps them).\n");
+                 "shared by several nodes once. Skins, morph targets and the animations of morph\n"
+                 "weights are dropped, named in a warning (geo convert keeps them); animations\n"
+                 "that only move nodes are kept.\n");
 }
 
 static geo_status normals_primitive(geo_mesh *mesh, uint32_t index, void *user)
@@ -34,14 +35,14 @@ static int normals_scene(const char *input, const cli_io *io, const geo_normal_o
     int rc = cli_read_scene("normals", input, io->from, io->quiet, 0, &scene);
     if (rc)
         return rc;
-    geo_scene_extras *dropped;
-    cli_scene_extras("normals", input, false, io->quiet, &dropped); /* named in a warning */
+    geo_scene_extras *extras; /* what refers to vertices dropped (named in a warning), node animations kept */
+    cli_scene_extras("normals", input, false, io->quiet, &extras);
     cli_scene_counts n;
     rc = cli_scene_each_primitive("normals", scene, normals_primitive, (void *)opt, &n);
     geo_write_options wo = geo_write_options_default(); /* images relative to the input: placed beside */
     wo.source_path = strcmp(input, "-") ? input : NULL;
     if (!rc)
-        rc = cli_write_scene("normals", io->output, io->to, scene, NULL, &wo);
+        rc = cli_write_scene("normals", io->output, io->to, scene, extras, &wo);
     if (!rc && io->json) {
         cli_json j;
         cli_json_begin(&j, stdout);
@@ -57,6 +58,7 @@ static int normals_scene(const char *input, const cli_io *io, const geo_normal_o
                 n.processed, n.meshes, (unsigned long long)n.vertices_out,
                 (unsigned long long)(n.vertices_out - n.vertices_in), io->output);
     }
+    geo_scene_extras_destroy(extras);
     geo_scene_destroy(scene);
     return rc;
 }

@@ -53,9 +53,10 @@ static void usage(FILE *out)
             "glTF to glTF (without --levels or --progressive) keeps the scene: every primitive\n"
             "is simplified on its own with the same options (--triangles N becomes the ratio\n"
             "N / the scene's triangles), a mesh shared by several nodes once; nodes, transforms,\n"
-            "instancing, materials, textures, samplers and names stay. Animations, skins and\n"
-            "morph targets are dropped, named in a warning (geo convert keeps them). Other\n"
-            "outputs, and --levels or --progressive, take the default scene flattened.\n");
+            "instancing, materials, textures, samplers and names stay, and so do animations\n"
+            "that only move nodes; skins, morph targets and the animations of morph weights\n"
+            "are dropped, named in a warning (geo convert keeps them). Other outputs, and\n"
+            "--levels or --progressive, take the default scene flattened.\n");
 }
 
 static bool parse_ratio(const char *text, double *out)
@@ -182,8 +183,8 @@ static int simplify_scene(const char *input, const cli_io *io, geo_lod_backend b
     int rc = cli_read_scene("simplify", input, io->from, io->quiet, 0, &scene);
     if (rc)
         return rc;
-    geo_scene_extras *dropped;
-    cli_scene_extras("simplify", input, false, io->quiet, &dropped); /* named in a warning */
+    geo_scene_extras *extras; /* what refers to vertices dropped (named in a warning), node animations kept */
+    cli_scene_extras("simplify", input, false, io->quiet, &extras);
     if (o.target_triangles) { /* a count for the whole scene: the same ratio for every primitive */
         uint64_t total = 0;
         for (uint32_t i = 0; i < scene->mesh_count; i++)
@@ -209,7 +210,7 @@ static int simplify_scene(const char *input, const cli_io *io, geo_lod_backend b
     geo_write_options wo = geo_write_options_default(); /* images relative to the input: placed beside */
     wo.source_path = strcmp(input, "-") ? input : NULL;
     if (!rc)
-        rc = cli_write_scene("simplify", io->output, io->to, scene, NULL, &wo);
+        rc = cli_write_scene("simplify", io->output, io->to, scene, extras, &wo);
     if (!rc) {
         print_stats(&r.total, backend, io->output, io->json, io->quiet);
         warn_short_of_target(&r.total, &o, io->quiet);
@@ -217,6 +218,7 @@ static int simplify_scene(const char *input, const cli_io *io, geo_lod_backend b
             fprintf(stderr, "geo simplify: %u primitive(s) of %u mesh(es) simplified, %u node(s) kept\n", n.processed,
                     n.meshes, scene->node_count);
     }
+    geo_scene_extras_destroy(extras);
     geo_scene_destroy(scene);
     return rc;
 }

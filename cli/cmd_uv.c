@@ -36,8 +36,9 @@ static void usage(FILE *out)
             "glTF to glTF keeps the scene (nodes, transforms, instancing, materials, textures,\n"
             "samplers, names): each primitive is mapped in its own coordinates (the centre is\n"
             "its bounding box's), a mesh shared by several nodes once; --json then gives the\n"
-            "sums of the counts and the worst primitive's spans and stretch. Animations, skins\n"
-            "and morph targets are dropped, named in a warning (geo convert keeps them).\n");
+            "sums of the counts and the worst primitive's spans and stretch. Skins, morph\n"
+            "targets and the animations of morph weights are dropped, named in a warning (geo\n"
+            "convert keeps them); animations that only move nodes are kept.\n");
 }
 
 static bool parse_axis(const char *text, float out[3])
@@ -149,8 +150,8 @@ static int uv_scene(const char *input, const cli_io *io, const geo_uv_options *o
     int rc = cli_read_scene("uv", input, io->from, io->quiet, 0, &scene);
     if (rc)
         return rc;
-    geo_scene_extras *dropped;
-    cli_scene_extras("uv", input, false, io->quiet, &dropped); /* named in a warning */
+    geo_scene_extras *extras; /* what refers to vertices dropped (named in a warning), node animations kept */
+    cli_scene_extras("uv", input, false, io->quiet, &extras);
     uv_scene_run r;
     memset(&r, 0, sizeof r);
     r.options = o;
@@ -159,9 +160,10 @@ static int uv_scene(const char *input, const cli_io *io, const geo_uv_options *o
     geo_write_options wo = geo_write_options_default(); /* images relative to the input: placed beside */
     wo.source_path = strcmp(input, "-") ? input : NULL;
     if (!rc)
-        rc = cli_write_scene("uv", io->output, io->to, scene, NULL, &wo);
+        rc = cli_write_scene("uv", io->output, io->to, scene, extras, &wo);
     if (!rc && (io->json || !io->quiet))
         print_stats(&r.total, io->json);
+    geo_scene_extras_destroy(extras);
     geo_scene_destroy(scene);
     return rc;
 }

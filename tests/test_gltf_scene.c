@@ -640,6 +640,18 @@ static void test_extras(void **state)
         test_tmp_path(name, out, sizeof out);
         assert_int_equal(geo_scene_write_extras(out, a, x, NULL), GEO_ERR_INVALID_ARGUMENT);
         assert_false(exists(out));
+        /* geometry changed: what refers to vertices goes, node animations stay */
+        char dropped[600];
+        bool left = geo_scene_extras_drop_geometry(y, dropped, sizeof dropped);
+        printf("  dropped %s; left: %s\n", dropped, left ? geo_scene_extras_description(y) : "nothing");
+        assert_int_equal(left, i == 0); /* simple_skin's animation turns a joint, the cube's drives its weights */
+        if (left) {
+            assert_true(geo_scene_extras_fit(y, a)); /* refers to no vertex any more */
+            assert_string_equal(dropped, "1 skin (#0)");
+            assert_int_equal(y->accessor_count, 2); /* the animation's input and output */
+        } else {
+            assert_non_null(strstr(dropped, "morph targets of 1 mesh (Cube)"));
+        }
         geo_scene_extras_destroy(y);
         geo_scene_extras_destroy(x);
         geo_scene_destroy(b);

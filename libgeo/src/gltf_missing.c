@@ -94,3 +94,11 @@ bool geo_scene_extras_fit(const geo_scene_extras *extras, const geo_scene *scene
     (void)scene;
     return !extras;
 }
+
+bool geo_scene_extras_drop_geometry(geo_scene_extras *extras, char *dropped, size_t size)
+{
+    (void)extras;
+    if (size)
+        dropped[0] = '\0';
+    return false;
+}

@@ -497,7 +497,11 @@ bool geo_scene_extras_fit(const geo_scene_extras *x, const geo_scene *scene)
 {
     if (!x)
         return true;
-    if (x->node_count != scene->node_count || x->mesh_count != scene->mesh_count)
+    if (x->node_count != scene->node_count)
+        return false;
+    if (!x->meshes) /* nothing refers to vertices (geo_scene_extras_drop_geometry) */
+        return true;
+    if (x->mesh_count != scene->mesh_count)
         return false;
     for (uint32_t m = 0; m < scene->mesh_count; m++) {
         const geo_scene_mesh *mesh = &scene->meshes[m];
@@ -520,4 +524,91 @@ bool geo_scene_extras_fit(const geo_scene_extras *x, const geo_scene *scene)
 json_t *geo_scene_extras_primitive(const geo_scene_extras *x, uint32_t mesh, uint32_t primitive)
 {
     return x ? extras_primitive(x, mesh, primitive) : NULL;
+}
+
+/* An animation whose every channel moves a node (translation, rotation,
+ * scale) refers to no vertex: it stays right whatever the meshes become. */
+static bool moves_nodes_only(json_t *animation)
+{
+    json_t *channels = json_object_get(animation, "channels");
+    for (size_t k = 0; k < json_array_size(channels); k++) {
+        const char *path = json_string_value(json_object_get(json_object_get(json_array_get(channels, k), "target"), "path"));
+        if (!path || strcmp(path, "weights") == 0)
+            return false;
+    }
+    return true;
+}
+
+bool geo_scene_extras_drop_geometry(geo_scene_extras *x, char *dropped, size_t size)
+{
+    if (size)
+        dropped[0] = '\0';
+    /* what goes, described while it is still there */
+    json_t *gone = json_array(), *kept = json_array();
+    for (size_t i = 0; i < json_array_size(x->animations); i++) {
+        json_t *a = json_array_get(x->animations, i);
+        json_array_append(moves_nodes_only(a) ? kept : gone, a);
+    }
+    char old[sizeof x->description];
+    memcpy(old, x->description, sizeof old);
+    x->description[0] = '\0';
+    describe_list(x, gone, "animation of morph weights", "animations of morph weights");
+    describe_list(x, x->skins, "skin", "skins");
+    const char *morph = strstr(old, "morph targets of ");
+    if (morph)
+        describe_add(x, morph);
+    if (size)
+        snprintf(dropped, size, "%s", x->description[0] ? x->description : "morph weights");
+    /* what stays: the node animations, their accessors renumbered from 0 */
+    json_decref(x->skins);
+    x->skins = NULL;
+    json_decref(x->meshes);
+    x->meshes = NULL;
+    for (size_t i = 0; i < json_array_size(x->nodes); i++)
+        json_object_clear(json_array_get(x->nodes, i));
+    json_decref(x->animations);
+    x->animations = json_array_size(kept) ? kept : NULL;
+    if (!x->animations)
+        json_decref(kept);
+    json_decref(gone);
+    /* the accessors the node animations use, renumbered in order of use */
+    uint32_t n = x->accessor_count, used = 0;
+    int32_t *map = geo_alloc_array(x->allocator, n + 1, sizeof *map);
+    geo_extras_accessor *moved = geo_alloc_array(x->allocator, n + 1, sizeof *moved);
+    if (!map || !moved) { /* no memory to keep them: drop them too */
+        json_decref(x->animations);
+        x->animations = NULL;
+    }
+    for (uint32_t i = 0; map && i < n; i++)
+        map[i] = -1;
+    for (size_t i = 0; i < json_array_size(x->animations); i++) {
+        json_t *samplers = json_object_get(json_array_get(x->animations, i), "samplers");
+        for (size_t k = 0; k < json_array_size(samplers); k++)
+            for (int q = 0; q < 2; q++) {
+                json_t *sampler = json_array_get(samplers, k);
+                const char *key = q ? "output" : "input";
+                json_int_t at = json_integer_value(json_object_get(sampler, key));
+                if (!json_object_get(sampler, key) || at < 0 || at >= (json_int_t)n)
+                    continue;
+                if (map[at] < 0) {
+                    map[at] = (int32_t)used;
+                    moved[used++] = x->accessors[at];
+                }
+                json_object_set_new(sampler, key, json_integer(map[at]));
+            }
+    }
+    for (uint32_t i = 0; i < n; i++)
+        if (!map || map[i] < 0) {
+            geo_free(x->allocator, x->accessors[i].data, x->accessors[i].size);
+            json_decref(x->accessors[i].json);
+        }
+    if (moved)
+        memcpy(x->accessors, moved, used * sizeof *moved);
+    geo_free_array(x->allocator, map, n + 1, sizeof *map);
+    geo_free_array(x->allocator, moved, n + 1, sizeof *moved);
+    x->accessor_count = used;
+    x->description[0] = '\0';
+    describe_list(x, x->animations, "animation", "animations");
+    x->any = x->animations != NULL;
+    return x->any;
 }

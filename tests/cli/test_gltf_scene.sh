@@ -162,8 +162,12 @@ check('mesh and primitive counts', [len(m) for m in a['meshes']], [len(m) for m 
 check('primitive materials', [[p[1] for p in m] for m in a['meshes']], [[p[1] for p in m] for m in b['meshes']])
 if kind in ('same', 'kept'):
     check('animations, skins and morph targets', a['extras'], b['extras'])
-elif b['extras']['animations'] or b['extras']['skins'] or any(w for w, _ in b['extras']['morph']):
-    sys.exit('animations, skins or morph weights written after the geometry changed')
+else:  # the geometry changed: only the animations that move nodes stay, as they were
+    trs = [x for x in a['extras']['animations'] if all(c['target'].get('path') != 'weights' for c in x['channels'])]
+    check('node animations', trs, b['extras']['animations'])
+    if b['extras']['skins'] or any(w or any(j or t for j, t in p) for w, p in b['extras']['morph']) or \
+            any(sk is not None or w is not None for sk, w in b['extras']['nodes']):
+        sys.exit('skins or morph targets written after the geometry changed')
 ta = [[p[0][0] for p in m] for m in a['meshes']]
 tb = [[p[0][0] for p in m] for m in b['meshes']]
 if kind == 'same':
@@ -220,7 +224,8 @@ compare any "$engine" "$tmp/engine-uv.glb"
 outputs+=("$tmp/engine-s.glb" "$tmp/gltf/engine-s.gltf" "$tmp/box-s.glb" "$tmp/engine-n.glb" "$tmp/engine-uv.glb")
 
 # animations, skins and morph targets: kept verbatim by convert (their
-# accessors' bytes compared), named in a warning where the geometry changes
+# accessors' bytes compared); where the geometry changes, the animations
+# that move nodes stay and the rest is named in a warning
 skin="$models/simple_skin/simple_skin.gltf"
 morph="$models/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf"
 for f in "$skin" "$morph"; do
@@ -232,13 +237,24 @@ for f in "$skin" "$morph"; do
     compare same "$f" "$tmp/$b.glb"
     compare same "$f" "$tmp/gltf/$b.gltf"
     "$GEO" normals "$f" -o "$tmp/$b-n.glb" 2> "$tmp/err" || fail "normals $b"
-    grep -q "warning: dropped 1 animation" "$tmp/err" || fail "no warning naming what normals dropped: $(cat "$tmp/err")"
+    grep -q "warning: dropped" "$tmp/err" || fail "no warning naming what normals dropped: $(cat "$tmp/err")"
+    cp "$tmp/err" "$tmp/$b-n.err"
     compare any "$f" "$tmp/$b-n.glb"
+    "$GEO" simplify "$f" --ratio 0.5 -o "$tmp/$b-s.gltf" -q || fail "simplify $b"
+    compare any "$f" "$tmp/$b-s.gltf"
     "$GEO" convert "$f" "$tmp/$b-o.glb" --optimize-order 2> "$tmp/err" || fail "convert --optimize-order $b"
     grep -q "warning: dropped" "$tmp/err" || fail "--optimize-order kept what refers to vertex order"
-    outputs+=("$tmp/$b.glb" "$tmp/gltf/$b.gltf" "$tmp/$b-n.glb" "$tmp/$b-o.glb")
+    compare any "$f" "$tmp/$b-o.glb"
+    outputs+=("$tmp/$b.glb" "$tmp/gltf/$b.gltf" "$tmp/$b-n.glb" "$tmp/$b-s.gltf" "$tmp/$b-o.glb")
 done
-[ -f "$morph" ] && { grep -q "morph targets of 1 mesh (Cube)" "$tmp/err" || fail "morph targets not named: $(cat "$tmp/err")"; }
+if [ -f "$skin" ]; then # its animation turns joints: kept, the skin dropped
+    grep -q "dropped 1 skin (#0): the geometry they refer to changes; kept 1 animation (#0)" "$tmp/simple_skin-n.err" ||
+        fail "skin: $(cat "$tmp/simple_skin-n.err")"
+fi
+if [ -f "$morph" ]; then # its animation drives the morph weights: dropped with them
+    grep -q "dropped 1 animation of morph weights (Square), morph targets of 1 mesh (Cube)" \
+        "$tmp/AnimatedMorphCube-n.err" || fail "morph: $(cat "$tmp/AnimatedMorphCube-n.err")"
+fi
 
 # a non-glTF output takes the scene flattened, as before
 "$GEO" simplify "$engine" --ratio 0.5 -o "$tmp/engine-s.obj" -q || fail "simplify to OBJ"

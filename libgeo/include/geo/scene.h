@@ -19,7 +19,8 @@
  *   geo_scene_create, geo_scene_destroy
  *   geo_scene_read, geo_scene_read_memory   .gltf / .glb (GEO_WITH_GLTF)
  *   geo_scene_write                         .gltf (+ .bin, images) / .glb (GEO_WITH_GLTF)
- *   geo_scene_extras_read, _destroy, _description, _fit, geo_scene_write_extras
+ *   geo_scene_extras_read, _destroy, _description, _drop_geometry, _fit,
+ *   geo_scene_write_extras
  *                                           animations, skins, morph targets kept verbatim
  *   geo_scene_node_matrix                   a node's local matrix
  *   geo_scene_flatten                       one geo_mesh, world transforms applied
@@ -220,6 +221,12 @@ void geo_scene_extras_destroy(geo_scene_extras *extras);
 /* What they hold, for messages: "1 animation (Walk), 1 skin (#0), morph
  * targets of 1 mesh (Cube)". */
 const char *geo_scene_extras_description(const geo_scene_extras *extras);
+/* For a scene whose geometry changes (simplified, new normals or UVs):
+ * drops what refers to vertices (skins, skin weights, morph targets and
+ * weights, and the animations of morph weights), describing it into
+ * `dropped`, and keeps the animations that only move nodes. Returns
+ * whether anything is left (the description then names what). */
+bool geo_scene_extras_drop_geometry(geo_scene_extras *extras, char *dropped, size_t size);
 /* Whether `scene` still has the nodes, meshes and primitives (each with
  * its vertex count, as one glTF primitive) that `extras` refer to; true
  * for NULL extras. */
