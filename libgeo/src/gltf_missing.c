@@ -102,3 +102,11 @@ bool geo_scene_extras_drop_geometry(geo_scene_extras *extras, char *dropped, siz
         dropped[0] = '\0';
     return false;
 }
+
+geo_status geo_scene_extras_read_memory(const void *data, size_t size, const char *name,
+                                        const geo_read_options *options, geo_scene_extras **out)
+{
+    (void)data, (void)size, (void)options;
+    *out = NULL;
+    return missing(name);
+}

@@ -399,6 +399,21 @@ geo_status geo_scene_extras_read(const char *path, const geo_read_options *optio
     fclose(in);
     if (s)
         return s;
+    s = geo_scene_extras_read_memory(data, size, path, options, out);
+    geo_free(a, data, capacity);
+    return s;
+}
+
+geo_status geo_scene_extras_read_memory(const void *bytes, size_t size, const char *path,
+                                        const geo_read_options *options, geo_scene_extras **out)
+{
+    *out = NULL;
+    const geo_allocator *a = options ? options->allocator : NULL;
+    uint64_t limit = options && options->memory_limit ? options->memory_limit : GEO_DEFAULT_MEMORY_LIMIT;
+    const unsigned char *data = bytes;
+    geo_status s = GEO_OK;
+    if (!path)
+        path = "<memory>";
     geo_read_stats stats;
     memset(&stats, 0, sizeof stats);
     geo_gltf_ctx c;
@@ -471,7 +486,6 @@ geo_status geo_scene_extras_read(const char *path, const geo_read_options *optio
     geo_gltf_free_buffers(&c);
     if (c.root)
         json_decref(c.root);
-    geo_free(a, data, capacity);
     if (s || (x && !x->any)) {
         geo_scene_extras_destroy(x);
         return s;

@@ -19,7 +19,7 @@
  *   geo_scene_create, geo_scene_destroy
  *   geo_scene_read, geo_scene_read_memory   .gltf / .glb (GEO_WITH_GLTF)
  *   geo_scene_write                         .gltf (+ .bin, images) / .glb (GEO_WITH_GLTF)
- *   geo_scene_extras_read, _destroy, _description, _drop_geometry, _fit,
+ *   geo_scene_extras_read, _read_memory, _destroy, _description, _drop_geometry, _fit,
  *   geo_scene_write_extras
  *                                           animations, skins, morph targets kept verbatim
  *   geo_scene_node_matrix                   a node's local matrix
@@ -217,6 +217,10 @@ typedef struct geo_scene_extras geo_scene_extras;
  * cannot be kept as bytes (a sparse accessor, a Draco-compressed skinned
  * or morphed primitive, standard input) is GEO_ERR_UNSUPPORTED naming it. */
 geo_status geo_scene_extras_read(const char *path, const geo_read_options *options, geo_scene_extras **out);
+/* From memory; `name` is used in messages and its directory resolves
+ * external buffers (NULL: none can be resolved). */
+geo_status geo_scene_extras_read_memory(const void *data, size_t size, const char *name,
+                                        const geo_read_options *options, geo_scene_extras **out);
 void geo_scene_extras_destroy(geo_scene_extras *extras);
 /* What they hold, for messages: "1 animation (Walk), 1 skin (#0), morph
  * targets of 1 mesh (Cube)". */
