@@ -278,6 +278,13 @@ rc=$?
 [ $rc -eq 3 ] || fail "convert onto a directory: exit $rc: $(cat "$tmp/err")"
 [ -e "$tmp/taken.bin" ] && fail "a .bin was left beside the .gltf that failed"
 
+# a mesh written without its materials refers to none (it used to name materials it left out)
+spider="${ASSIMP_MODELS:-/usr/share/assimp/models}/OBJ/spider.obj"
+if [ -f "$spider" ]; then
+    "$GEO" convert "$spider" "$tmp/spider-nm.glb" --no-materials -q 2> /dev/null || fail "convert --no-materials"
+    outputs+=("$tmp/spider-nm.glb")
+fi
+
 # the Khronos validator on every output, when scripts/setup installed it
 if command -v node > /dev/null && [ -f "$src/tools/node_modules/gltf-validator/package.json" ]; then
     node "$src/scripts/gltf-validate.js" "${outputs[@]}" > "$tmp/report" 2>&1
