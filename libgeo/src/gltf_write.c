@@ -16,7 +16,9 @@
  * URIs. Image files (a `uri`) are named as they are: placing them beside
  * the output or reading them for a .glb is the caller's (scene_write.c,
  * gltf_write_mesh.c). geo_mesh outputs come here as a one-node scene
- * (gltf_write_mesh.c). */
+ * (gltf_write_mesh.c). What the scene does not model and was kept verbatim
+ * beside it (animations, skins, morph targets: scene_extras.c) goes back
+ * in: its accessors first, so that the kept JSON's indices hold. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <math.h>
