@@ -41,3 +41,72 @@ geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *me
     (void)out, (void)mesh, (void)options, (void)glb;
     return missing(path);
 }
+
+geo_status geo_gltf_write_scene_stream(FILE *out, const char *path, const struct geo_scene *scene,
+                                       const struct geo_scene_extras *extras, const geo_write_options *options,
+                                       bool glb)
+{
+    (void)out, (void)scene, (void)extras, (void)options, (void)glb;
+    return missing(path);
+}
+
+geo_status geo_gltf_read_image_file(const geo_allocator *a, const char *file, unsigned char **data, size_t *size)
+{
+    (void)a;
+    *data = NULL;
+    *size = 0;
+    return missing(file);
+}
+
+geo_status geo_scene_write(const char *path, const geo_scene *scene, const geo_write_options *options)
+{
+    (void)scene, (void)options;
+    return missing(path);
+}
+
+geo_status geo_scene_write_extras(const char *path, const geo_scene *scene, const geo_scene_extras *extras,
+                                  const geo_write_options *options)
+{
+    (void)scene, (void)extras, (void)options;
+    return missing(path);
+}
+
+geo_status geo_scene_extras_read(const char *path, const geo_read_options *options, geo_scene_extras **out)
+{
+    (void)options;
+    *out = NULL;
+    return missing(path);
+}
+
+void geo_scene_extras_destroy(geo_scene_extras *extras)
+{
+    (void)extras;
+}
+
+const char *geo_scene_extras_description(const geo_scene_extras *extras)
+{
+    (void)extras;
+    return "";
+}
+
+bool geo_scene_extras_fit(const geo_scene_extras *extras, const geo_scene *scene)
+{
+    (void)scene;
+    return !extras;
+}
+
+bool geo_scene_extras_drop_geometry(geo_scene_extras *extras, char *dropped, size_t size)
+{
+    (void)extras;
+    if (size)
+        dropped[0] = '\0';
+    return false;
+}
+
+geo_status geo_scene_extras_read_memory(const void *data, size_t size, const char *name,
+                                        const geo_read_options *options, geo_scene_extras **out)
+{
+    (void)data, (void)size, (void)options;
+    *out = NULL;
+    return missing(name);
+}
