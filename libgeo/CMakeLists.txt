@@ -14,6 +14,9 @@ set(GEO_C_SOURCES
   src/float_text.c
   src/format_io.c
   src/fractal.c
+  src/image.c
+  src/image_jpeg.c
+  src/image_png.c
   src/internal/hash_table.c
   src/io.c
   src/lod/lod.c
@@ -115,6 +118,24 @@ endmacro()
 add_library(geo_objects OBJECT ${GEO_C_SOURCES})
 
 include(backends.cmake)
+
+# JPEG textures (geo/image.h) through libjpeg-turbo (Debian
+# libjpeg62-turbo-dev), found when present; without it image_jpeg.c returns
+# GEO_ERR_UNSUPPORTED and the JPEG tests skip. PNG decoding uses the libpng
+# found above (GEO_HAVE_PNG).
+option(GEO_WITH_JPEG "Decode JPEG textures (needs libjpeg-turbo, libjpeg62-turbo-dev)" ON)
+set(GEO_HAVE_JPEG OFF)
+if(GEO_WITH_JPEG)
+  pkg_check_modules(GEO_LIBJPEG QUIET libjpeg)
+  if(GEO_LIBJPEG_FOUND)
+    list(APPEND GEO_PRIVATE_LIBS jpeg)
+    list(APPEND GEO_PRIVATE_INCLUDES ${GEO_LIBJPEG_INCLUDE_DIRS})
+    list(APPEND GEO_PRIVATE_DEFINES GEO_HAVE_JPEG=1)
+    set(GEO_HAVE_JPEG ON)
+  else()
+    message(STATUS "libgeo: libjpeg not found (libjpeg62-turbo-dev): JPEG textures disabled")
+  endif()
+endif()
 
 target_sources(geo_objects PRIVATE ${GEO_BACKEND_SOURCES})
 if(GEO_SHIM_SOURCES)

@@ -42,6 +42,7 @@ set(GEO_UNIT_TESTS
   test_gltf
   test_gltf_assimp
   test_growable
+  test_image
   test_io_assimp
   test_lod
   test_lod_peer

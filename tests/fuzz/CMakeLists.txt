@@ -13,10 +13,12 @@ set(GEO_FUZZ_PARSERS
     fuzz_drc
     fuzz_glb
     fuzz_gltf
+    fuzz_jpg
     fuzz_mtl
     fuzz_obj
     fuzz_off
     fuzz_ply
+    fuzz_png
     fuzz_pts
     fuzz_stl)
 # Algorithm targets: the bytes build small meshes and polygons (algo_harness.h,

@@ -13,6 +13,7 @@
 #include "geo/draco.h"
 #include "geo/shapes.h"
 #include "geo/raster.h"
+#include "geo/image.h"
 #include "geo/noise.h"
 #include "geo/terrain.h"
 #include "geo/fractal.h"
