@@ -9,8 +9,10 @@
 #include "cli.h"
 #include "geo/mesh.h"
 #include "geo/raster.h"
+#include "geo/scene.h"
 #include "geo/shapes.h"
 #ifdef GEO_HAVE_RENDER
+#include "materials.h"
 #include "render.h"
 #endif
 
@@ -19,7 +21,11 @@ static void usage(FILE *out)
     fprintf(out,
             "Usage: geo render IN -o OUT.png [options]\n\n"
             "Renders a mesh offscreen (no display needed): Blinn-Phong lighting, back faces\n"
-            "culled, depth-tested. The camera frames the bounding box unless --camera is given.\n\n"
+            "culled, depth-tested. The camera frames the bounding box unless --camera is given.\n"
+            "Materials are drawn: OBJ/MTL Kd and map_Kd, glTF baseColorFactor and\n"
+            "baseColorTexture (PNG, JPEG) with its sampler, times the vertex colours; textures\n"
+            "have MIP maps, trilinear and anisotropic filtering. A texture that cannot be\n"
+            "loaded is a warning and draws as a magenta checker.\n\n"
             "  -o, --output OUT.png  image to write (atomically)\n"
             "  --size WxH         image size (default 512x512)\n"
             "  --view V           iso|front|back|left|right|top|bottom (default iso; Y up)\n"
@@ -30,6 +36,10 @@ static void usage(FILE *out)
             "  --normals          draw vertex normals as short segments\n"
             "  --uv-checker       8x8 checker texture from the UVs (magenta without UVs)\n"
             "  --no-cull          draw back faces too\n"
+            "  --no-textures      materials' colours only, without their textures\n"
+            "  --texture FILE     a PNG or JPEG for the faces without a material (an OBJ with\n"
+            "                     UVs and no MTL, as Spot)\n"
+
             "  --grid             a ground grid under the model (round world spacing)\n"
             "  --axes             an orientation triad in the lower-left corner (X red, Y green, Z blue)\n"
             "  --background R,G,B  background colour, 0..1 each (default 0.32,0.34,0.38)\n"
@@ -140,10 +150,41 @@ static geo_status render_to_file(render_target *s, const geo_render_options *o, 
     return st;
 }
 
+static void print_warning(void *user, const char *message)
+{
+    (void)user;
+    fprintf(stderr, "geo render: warning: %s\n", message);
+}
+
+/* The mesh's materials and their textures; for a glTF file the scene is read
+ * again for its materials, images and samplers, which the mesh does not keep. */
+static int load_materials(const char *path, const char *from, const geo_mesh *mesh, const char *texture,
+                          uint64_t memory_limit, bool quiet, geo_render_material_set *out)
+{
+    geo_format format = GEO_FORMAT_AUTO;
+    if (from)
+        geo_format_from_name(from, &format);
+    else
+        format = geo_format_from_path(path);
+    geo_scene *scene = NULL;
+    if ((format == GEO_FORMAT_GLTF || format == GEO_FORMAT_GLB) && (mesh->material_count > 0 || texture)) {
+        geo_read_options ro = geo_read_options_default();
+        ro.format = format;
+        ro.memory_limit = memory_limit;
+        geo_status st = geo_scene_read(path, &ro, &scene, NULL);
+        if (st)
+            return cli_fail("render", st);
+    }
+    geo_status st = geo_render_materials_load(mesh, path, scene, texture, memory_limit, quiet ? NULL : print_warning,
+                                              NULL, out);
+    geo_scene_destroy(scene);
+    return st ? cli_fail("render", st) : CLI_EXIT_OK;
+}
+
 static int run(int argc, char **argv)
 {
     enum { OPT_SIZE = 256, OPT_VIEW, OPT_CAMERA, OPT_FOV, OPT_SHADING, OPT_WIREFRAME, OPT_NORMALS, OPT_UV_CHECKER, OPT_NO_CULL,
-           OPT_BACKGROUND, OPT_SAMPLES, OPT_TURNTABLE, OPT_BACKEND, OPT_GRID, OPT_AXES };
+           OPT_BACKGROUND, OPT_SAMPLES, OPT_TURNTABLE, OPT_BACKEND, OPT_GRID, OPT_AXES, OPT_NO_TEXTURES, OPT_TEXTURE };
     static const struct option longopts[] = {
         CLI_LONGOPT_OUTPUT,                          {"size", required_argument, 0, OPT_SIZE},
         {"view", required_argument, 0, OPT_VIEW},    {"camera", required_argument, 0, OPT_CAMERA},
@@ -156,12 +197,15 @@ static int run(int argc, char **argv)
         CLI_LONGOPT_OLD_FORMAT,                      CLI_LONGOPT_JSON,
         CLI_LONGOPT_QUIET,
         {"grid", no_argument, 0, OPT_GRID},          {"axes", no_argument, 0, OPT_AXES},
+        {"no-textures", no_argument, 0, OPT_NO_TEXTURES}, {"texture", required_argument, 0, OPT_TEXTURE},
+
         CLI_LONGOPT_MEMORY_LIMIT,
         {"help", no_argument, 0, 'h'},               {0, 0, 0, 0}};
     geo_render_options o = geo_render_options_default();
     geo_render_backend backend = GEO_RENDER_BACKEND_AUTO;
     uint32_t width = 512, height = 512, samples = 4, frames = 0;
     uint64_t memory_limit = CLI_MEMORY_LIMIT_DEFAULT;
+    const char *texture = NULL;
     cli_io io = {.old_format = CLI_OLD_FORMAT_FROM};
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
@@ -197,6 +241,8 @@ static int run(int argc, char **argv)
         case OPT_NO_CULL: o.no_cull = true; break;
         case OPT_GRID: o.grid = true; break;
         case OPT_AXES: o.axes = true; break;
+        case OPT_NO_TEXTURES: o.no_textures = true; break;
+        case OPT_TEXTURE: texture = optarg; break;
         case OPT_BACKGROUND:
             if (!cli_parse_vec3("render", "--background", optarg, o.background))
                 return CLI_EXIT_USAGE;
@@ -249,15 +295,34 @@ static int run(int argc, char **argv)
         geo_mesh_destroy(mesh);
         return CLI_EXIT_DATA;
     }
+    geo_status st = GEO_OK;
+    geo_render_material_set materials;
+    rc = load_materials(argv[optind], io.from, mesh, texture, memory_limit, quiet || json, &materials);
+    if (rc) {
+        geo_mesh_destroy(mesh);
+        return rc;
+    }
     double t_read = geo_cpu_seconds();
     render_target s;
-    geo_status st = target_start(&s, backend, width, height, samples, memory_limit);
+    st = target_start(&s, backend, width, height, samples, memory_limit);
     if (st) {
+        geo_render_materials_free(&materials);
         geo_mesh_destroy(mesh);
         return cli_fail("render", st);
     }
     double t_context = geo_cpu_seconds();
-    st = geo_renderer_upload(s.renderer, mesh);
+    if (materials.count) {
+        st = geo_renderer_set_materials(s.renderer, materials.materials, materials.count);
+        if (st == GEO_ERR_LIMIT) { /* that texture draws the fallback; the rest is fine */
+            if (!quiet && !json)
+                fprintf(stderr, "geo render: warning: %s\n", geo_last_error());
+            st = GEO_OK;
+        }
+    }
+    uint32_t material_count = materials.count, textures = materials.textures, missing = materials.missing;
+    geo_render_materials_free(&materials); /* the GPU has the texels */
+    if (!st)
+        st = geo_renderer_upload(s.renderer, mesh);
     double t_upload = geo_cpu_seconds();
     uint64_t triangles = geo_mesh_triangle_count(mesh);
     geo_render_upload_stats upload_stats;
@@ -293,6 +358,9 @@ static int run(int argc, char **argv)
         cli_json_int(&j, "height", height);
         cli_json_int(&j, "frames", written);
         cli_json_int(&j, "triangles", (long long)triangles);
+        cli_json_int(&j, "materials", material_count);
+        cli_json_int(&j, "textures", textures);
+        cli_json_int(&j, "textures_missing", missing);
         cli_json_bool(&j, "reordered", upload_stats.reordered);
         cli_json_number(&j, "acmr_before", upload_stats.acmr_before);
         cli_json_number(&j, "acmr_after", upload_stats.acmr_after);

@@ -10,7 +10,7 @@ if(NOT GEO_EGL_INCLUDE_DIR OR NOT GEO_OSMESA_INCLUDE_DIR OR NOT GEO_GLCOREARB_IN
   return()
 endif()
 
-add_library(geo_render STATIC renderer.c headless.c)
+add_library(geo_render STATIC renderer.c headless.c materials.c)
 target_include_directories(geo_render
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   PRIVATE ${GEO_EGL_INCLUDE_DIR} ${GEO_OSMESA_INCLUDE_DIR})

@@ -85,6 +85,12 @@
     X(PFNGLBINDTEXTUREPROC, BindTexture)                                                      \
     X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                                                  \
     X(PFNGLTEXBUFFERPROC, TexBuffer)                                                          \
+    X(PFNGLTEXIMAGE2DPROC, TexImage2D)                                                        \
+    X(PFNGLTEXPARAMETERIPROC, TexParameteri)                                                  \
+    X(PFNGLTEXPARAMETERFPROC, TexParameterf)                                                  \
+    X(PFNGLGENERATEMIPMAPPROC, GenerateMipmap)                                                \
+    X(PFNGLGETSTRINGIPROC, GetStringi)                                                        \
+    X(PFNGLGETFLOATVPROC, GetFloatv)                                                          \
     X(PFNGLBUFFERSUBDATAPROC, BufferSubData)                                                  \
     X(PFNGLMAPBUFFERRANGEPROC, MapBufferRange)                                                \
     X(PFNGLUNMAPBUFFERPROC, UnmapBuffer)

@@ -55,6 +55,7 @@ typedef struct geo_render_options {
     bool uv_checker;         /* 8x8 checker from the mesh's UVs (magenta where it has none) */
     bool no_cull;            /* draw back faces too (lit from behind) instead of culling them (§12.1) */
     bool no_vertex_colors;   /* ignore the mesh's vertex colours */
+    bool no_textures;        /* draw materials with their colours only, without their textures */
     bool has_background;     /* else a neutral grey */
     float background[3];     /* 0..1 */
     /* Rotation of the model about the camera's up axis through the bounds'
@@ -90,15 +91,52 @@ void geo_renderer_set_reorder(geo_renderer *renderer, geo_render_reorder mode);
 
 /* Copies the mesh's triangles (polygons fanned; the wireframe shows the
  * polygons' own edges, not the fan's diagonals), positions, normals
- * (area-weighted when the mesh has none), UVs and colours to the GPU.
- * Lines and points are not drawn. */
+ * (area-weighted when the mesh has none), UVs and colours to the GPU,
+ * the triangles grouped by face material (one draw range each, in id order,
+ * faces without a material last). Lines and points are not drawn. */
 geo_status geo_renderer_upload(geo_renderer *renderer, const geo_mesh *mesh);
+
+/* A material as the renderer draws it (book §7, §10): a colour times a
+ * texture. The renderer shades in display (sRGB-encoded) space, as its
+ * untextured look always has: `color` is an MTL Kd / d as written, or a glTF
+ * baseColorFactor encoded to sRGB by the caller; texels of an sRGB image are
+ * decoded by the GL (so filtering and MIP levels average light, not codes)
+ * and encoded again before they multiply the colour. */
+typedef struct geo_render_material {
+    float color[4];            /* RGBA 0..1; alpha is not drawn yet */
+    const geo_image *texture;  /* RGBA8 (geo/image.h), copied at geo_renderer_set_materials; NULL: none */
+    bool texture_srgb;         /* the texels are sRGB-encoded (geo_image_info.srgb) */
+    /* A texture was named but could not be loaded: the material draws a
+     * magenta checker through its UVs, so the gap is visible. */
+    bool texture_missing;
+    /* glTF's image origin is the top-left corner, OBJ's the bottom-left. */
+    bool uv_origin_top;
+    /* GL enums as glTF samplers give them; 0: REPEAT and trilinear (MTL's
+     * defaults). Invalid values fall back to the defaults. Anisotropic
+     * filtering is added to mipmapped minification where the GL has
+     * GL_EXT_texture_filter_anisotropic. */
+    int32_t wrap_s, wrap_t, mag_filter, min_filter;
+} geo_render_material;
+/* White, no texture, default sampling. */
+void geo_render_material_init(geo_render_material *material);
+
+/* The materials that faces name by their mesh's face_materials ids. Faces
+ * with GEO_NO_MATERIAL (or an id past the mesh's materials, or a mesh with
+ * no face_materials) use material number mesh->material_count when `count`
+ * reaches it (a texture given for an untextured mesh), else the default
+ * grey, as do ids >= count. Textures
+ * go up with MIP maps (glGenerateMipmap). May be called before or after
+ * geo_renderer_upload. A texture larger than the GL allows draws the
+ * fallback checker and makes the call return GEO_ERR_LIMIT naming it after
+ * all the others are uploaded, so a caller may warn and go on. */
+geo_status geo_renderer_set_materials(geo_renderer *renderer, const geo_render_material *materials, uint32_t count);
 
 typedef struct geo_render_upload_stats {
     uint64_t triangles;
     bool reordered;     /* the triangles went up in vertex cache order */
     double acmr_before; /* FIFO-32 cache misses per triangle of the mesh's own order */
     double acmr_after;  /* ... of the order uploaded */
+    uint32_t material_ranges; /* draw ranges, one per material the faces use */
 } geo_render_upload_stats;
 void geo_renderer_upload_stats(const geo_renderer *renderer, geo_render_upload_stats *out);
 /* Draws into the bound framebuffer of size width x height. */

@@ -142,6 +142,17 @@ static const char *const fragment_source =
     "uniform int u_flat;\n"
     "uniform int u_checker;\n"
     "uniform vec3 u_base_color;\n"
+    "#ifdef TEXTURE\n"
+    "uniform sampler2D u_texture;\n"
+    "uniform int u_uv_flip;\n"
+    /* The texture unit returns linear light for sRGB textures (and linear
+     * ones); the shading happens in display space, so encode again (the
+     * sRGB transfer function, IEC 61966-2-1). */
+    "vec3 srgb_encode(vec3 c) {\n"
+    "    c = clamp(c, 0.0, 1.0);\n"
+    "    return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));\n"
+    "}\n"
+    "#endif\n"
     "uniform float u_seam_stretch;\n"
     "uniform vec3 u_light;\n"      /* direction towards the light, eye space */
     "uniform vec3 u_ambient;\n"    /* the three components of §7.1 */
@@ -161,12 +172,17 @@ static const char *const fragment_source =
     "        n = normalize(fs_normal);\n"
     "        if (!gl_FrontFacing) n = -n;\n"
     "    }\n"
-    "#ifdef USE_COLOR\n"
-    "    vec3 base = fs_color.rgb;\n"
-    "#else\n"
+    /* The material's colour times the vertex colour (the default material
+     * is white when the mesh has colours) times the texture. */
     "    vec3 base = u_base_color;\n"
+    "#ifdef USE_COLOR\n"
+    "    base *= fs_color.rgb;\n"
     "#endif\n"
-    "#ifdef USE_UV\n"
+    "#ifdef TEXTURE\n"
+    "    vec2 st = vec2(fs_uv.x, u_uv_flip != 0 ? 1.0 - fs_uv.y : fs_uv.y);\n"
+    "    base *= srgb_encode(texture(u_texture, st).rgb);\n"
+    "#endif\n"
+    "#ifdef CHECKER\n"
     "    vec2 cell = floor(fs_uv * 8.0);\n"
     "    float odd = mod(cell.x + cell.y, 2.0);\n"
     "    base = mix(vec3(0.95, 0.95, 0.95), vec3(0.2, 0.35, 0.85), odd);\n"
@@ -241,16 +257,42 @@ static const char *const line_fragment_source =
  * a draw needs keeps llvmpipe's per-vertex outputs and triangle setup small. */
 enum { DRAW_BATCH_TRIANGLES = 16384 };
 
-enum { PROGRAM_WIREFRAME = 1, PROGRAM_UV = 2, PROGRAM_COLOR = 4, PROGRAM_COUNT = 8 };
+/* PROGRAM_UV: the UV checker; PROGRAM_TEXTURE: the material's texture. */
+enum { PROGRAM_WIREFRAME = 1, PROGRAM_UV = 2, PROGRAM_COLOR = 4, PROGRAM_TEXTURE = 8, PROGRAM_COUNT = 16 };
 
 typedef struct program {
     GLuint id;
     GLint model_view, projection, normal_matrix, viewport, edge_mask, use_edge_mask, primitive_base;
     GLint flat, checker, base_color, seam_stretch, light, ambient, diffuse, specular, shininess, wire_color;
+    GLint texture, uv_flip;
 } program;
+
+/* A material on the GPU: its colour, and a texture (its own, or the shared
+ * fallback checker when `fallback`). */
+typedef struct gpu_material {
+    float color[3];
+    GLuint texture;  /* 0: none */
+    bool fallback;   /* texture is the renderer's fallback checker, not owned */
+    bool uv_origin_top;
+} gpu_material;
+
+/* One contiguous run of triangles drawn with one material. */
+typedef struct draw_range {
+    /* Index into materials: the face material, or the mesh's material_count
+     * for faces without one; beyond the materials set, the default grey. */
+    uint32_t material;
+    GLsizei first, count; /* in indices */
+} draw_range;
 
 struct geo_renderer {
     const geo_gl *gl;
+    uint32_t material_count;
+    gpu_material *materials;
+    GLuint fallback_texture;
+    bool anisotropy_queried;
+    float max_anisotropy; /* 0: no GL_EXT_texture_filter_anisotropic */
+    uint32_t range_count;
+    draw_range *ranges;
     program programs[PROGRAM_COUNT];
     GLuint normals_program;
     GLint normals_model_view, normals_projection, normals_matrix, normals_length;
@@ -290,8 +332,10 @@ static geo_status build_program(const geo_gl *gl, unsigned variant, program *out
 {
     bool wireframe = variant & PROGRAM_WIREFRAME;
     char defines[512];
-    snprintf(defines, sizeof defines, "%s%s%s", wireframe ? "#define WIREFRAME 1\n" : "",
-             variant & PROGRAM_UV ? "#define USE_UV 1\n" : "", variant & PROGRAM_COLOR ? "#define USE_COLOR 1\n" : "");
+    snprintf(defines, sizeof defines, "%s%s%s%s%s", wireframe ? "#define WIREFRAME 1\n" : "",
+             variant & (PROGRAM_UV | PROGRAM_TEXTURE) ? "#define USE_UV 1\n" : "",
+             variant & PROGRAM_UV ? "#define CHECKER 1\n" : "", variant & PROGRAM_TEXTURE ? "#define TEXTURE 1\n" : "",
+             variant & PROGRAM_COLOR ? "#define USE_COLOR 1\n" : "");
     /* Without the geometry stage the vertex shader feeds the fragment shader directly. */
     char vs_defines[768];
     snprintf(vs_defines, sizeof vs_defines, "%s%s", defines,
@@ -351,6 +395,8 @@ static geo_status build_program(const geo_gl *gl, unsigned variant, program *out
     UNIFORM(specular, "u_specular");
     UNIFORM(shininess, "u_shininess");
     UNIFORM(wire_color, "u_wire_color");
+    UNIFORM(texture, "u_texture");
+    UNIFORM(uv_flip, "u_uv_flip");
 #undef UNIFORM
 done:
     for (int i = 0; i < count; i++)
@@ -416,6 +462,8 @@ geo_status geo_renderer_create(const geo_gl *gl, geo_renderer **out)
     return GEO_OK;
 }
 
+static void release_materials(geo_renderer *r);
+
 void geo_renderer_destroy(geo_renderer *r)
 {
     if (!r)
@@ -439,7 +487,164 @@ void geo_renderer_destroy(geo_renderer *r)
         gl->DeleteVertexArrays(1, &r->line_vao);
         gl->DeleteBuffers(1, &r->line_buffer);
     }
+    release_materials(r);
+    if (r->fallback_texture)
+        gl->DeleteTextures(1, &r->fallback_texture);
+    free(r->ranges);
     free(r);
+}
+
+/* ---- materials and textures (§10) ------------------------------------- */
+
+void geo_render_material_init(geo_render_material *m)
+{
+    memset(m, 0, sizeof *m);
+    m->color[0] = m->color[1] = m->color[2] = m->color[3] = 1.0f;
+}
+
+static void release_materials(geo_renderer *r)
+{
+    for (uint32_t i = 0; i < r->material_count; i++)
+        if (r->materials[i].texture && !r->materials[i].fallback)
+            r->gl->DeleteTextures(1, &r->materials[i].texture);
+    free(r->materials);
+    r->materials = NULL;
+    r->material_count = 0;
+}
+
+/* The largest anisotropy the GL allows, 0 without the extension (queried
+ * once: core profiles list extensions one by one). */
+static float max_anisotropy(geo_renderer *r)
+{
+    if (r->anisotropy_queried)
+        return r->max_anisotropy;
+    r->anisotropy_queried = true;
+    const geo_gl *gl = r->gl;
+    GLint n = 0;
+    gl->GetIntegerv(GL_NUM_EXTENSIONS, &n);
+    for (GLint i = 0; i < n; i++) {
+        const char *e = (const char *)gl->GetStringi(GL_EXTENSIONS, (GLuint)i);
+        if (e && (strcmp(e, "GL_EXT_texture_filter_anisotropic") == 0 ||
+                  strcmp(e, "GL_ARB_texture_filter_anisotropic") == 0)) {
+            GLfloat v = 0.0f;
+            gl->GetFloatv(0x84FF /* GL_MAX_TEXTURE_MAX_ANISOTROPY */, &v);
+            r->max_anisotropy = v >= 1.0f ? v : 0.0f;
+            break;
+        }
+    }
+    gl->GetError(); /* a GL without the query has said so; not this draw's error */
+    return r->max_anisotropy;
+}
+
+static GLint valid_wrap(int32_t v)
+{
+    return v == GL_CLAMP_TO_EDGE || v == GL_MIRRORED_REPEAT || v == GL_REPEAT ? v : GL_REPEAT;
+}
+
+/* Filters for a sampler; minification defaults to trilinear (§10.4: two
+ * MIP levels, each bilinearly filtered, blended by the footprint). */
+static void set_sampling(geo_renderer *r, const geo_render_material *m)
+{
+    const geo_gl *gl = r->gl;
+    GLint mag = m && (m->mag_filter == GL_NEAREST || m->mag_filter == GL_LINEAR) ? m->mag_filter : GL_LINEAR;
+    GLint min = GL_LINEAR_MIPMAP_LINEAR;
+    if (m && (m->min_filter == GL_NEAREST || m->min_filter == GL_LINEAR || m->min_filter == GL_NEAREST_MIPMAP_NEAREST ||
+              m->min_filter == GL_LINEAR_MIPMAP_NEAREST || m->min_filter == GL_NEAREST_MIPMAP_LINEAR ||
+              m->min_filter == GL_LINEAR_MIPMAP_LINEAR))
+        min = m->min_filter;
+    gl->TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, valid_wrap(m ? m->wrap_s : 0));
+    gl->TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, valid_wrap(m ? m->wrap_t : 0));
+    gl->TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, mag);
+    gl->TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, min);
+    float aniso = max_anisotropy(r);
+    if (aniso > 0.0f && (min == GL_LINEAR_MIPMAP_LINEAR || min == GL_LINEAR_MIPMAP_NEAREST))
+        gl->TexParameterf(GL_TEXTURE_2D, 0x84FE /* GL_TEXTURE_MAX_ANISOTROPY */, aniso < 16.0f ? aniso : 16.0f);
+}
+
+/* RGBA8 texels (rows top first, so image row 0 is t = 0) with a full MIP chain. */
+static GLuint make_texture(geo_renderer *r, const unsigned char *texels, size_t stride, uint32_t w, uint32_t h,
+                           bool srgb, const geo_render_material *m)
+{
+    const geo_gl *gl = r->gl;
+    GLuint t = 0;
+    gl->GenTextures(1, &t);
+    gl->ActiveTexture(GL_TEXTURE1);
+    gl->BindTexture(GL_TEXTURE_2D, t);
+    gl->PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    gl->PixelStorei(GL_UNPACK_ROW_LENGTH, (GLint)(stride / 4));
+    gl->TexImage2D(GL_TEXTURE_2D, 0, srgb ? GL_SRGB8_ALPHA8 : GL_RGBA8, (GLsizei)w, (GLsizei)h, 0, GL_RGBA,
+                   GL_UNSIGNED_BYTE, texels);
+    gl->PixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    gl->PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    gl->GenerateMipmap(GL_TEXTURE_2D);
+    set_sampling(r, m);
+    gl->BindTexture(GL_TEXTURE_2D, 0);
+    gl->ActiveTexture(GL_TEXTURE0);
+    return t;
+}
+
+/* Magenta and near-black cells, 8 x 8 across the texture, sampled nearest
+ * so the cells stay sharp: a texture that did not load is seen at once. */
+static GLuint fallback_texture(geo_renderer *r)
+{
+    if (r->fallback_texture)
+        return r->fallback_texture;
+    enum { SIDE = 64, CELL = 8 };
+    unsigned char *texels = malloc(SIDE * SIDE * 4);
+    if (!texels)
+        return 0;
+    unsigned char *p = texels;
+    for (int y = 0; y < SIDE; y++)
+        for (int x = 0; x < SIDE; x++, p += 4) {
+            bool odd = ((x / CELL) + (y / CELL)) % 2 != 0;
+            p[0] = odd ? 255 : 30, p[1] = odd ? 0 : 30, p[2] = odd ? 255 : 30, p[3] = 255;
+        }
+    geo_render_material m;
+    geo_render_material_init(&m);
+    m.mag_filter = GL_NEAREST;
+    r->fallback_texture = make_texture(r, texels, SIDE * 4, SIDE, SIDE, false, &m);
+    free(texels);
+    return r->fallback_texture;
+}
+
+geo_status geo_renderer_set_materials(geo_renderer *r, const geo_render_material *materials, uint32_t count)
+{
+    release_materials(r);
+    if (count == 0)
+        return GEO_OK;
+    r->materials = calloc(count, sizeof *r->materials);
+    if (!r->materials)
+        return geo_fail_oom();
+    r->material_count = count;
+    const geo_gl *gl = r->gl;
+    GLint max_size = 0;
+    gl->GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
+    geo_status result = GEO_OK;
+    for (uint32_t i = 0; i < count; i++) {
+        const geo_render_material *m = &materials[i];
+        gpu_material *g = &r->materials[i];
+        for (int k = 0; k < 3; k++)
+            g->color[k] = isfinite(m->color[k]) ? m->color[k] : 1.0f;
+        g->uv_origin_top = m->uv_origin_top;
+        const geo_image *im = m->texture;
+        bool usable = im && im->channels == 4 && im->type == GEO_PIXEL_U8 && im->stride % 4 == 0;
+        if (usable && (im->width > (uint32_t)max_size || im->height > (uint32_t)max_size)) {
+            if (!result)
+                result = geo_fail(GEO_ERR_LIMIT, "renderer: material %u: texture %ux%u exceeds the GL's %d texels a side",
+                                  i, im->width, im->height, max_size);
+            usable = false;
+        }
+        if (usable) {
+            g->texture = make_texture(r, im->data, im->stride, im->width, im->height, m->texture_srgb, m);
+        } else if (im || m->texture_missing) {
+            g->texture = fallback_texture(r);
+            g->fallback = true;
+        }
+    }
+    GLenum err = gl->GetError();
+    if (err == GL_OUT_OF_MEMORY)
+        return geo_fail(GEO_ERR_OUT_OF_MEMORY, "renderer: out of GPU memory for the textures");
+    return result;
 }
 
 /* ---- upload ------------------------------------------------------------- */
@@ -483,6 +688,91 @@ void geo_renderer_upload_stats(const geo_renderer *r, geo_render_upload_stats *o
  * a shuffled or badly exported mesh misses 2-3 times per triangle, and the
  * same bunny shuffled draws in half the time once reordered (bench_render). */
 #define REORDER_ACMR_THRESHOLD 1.2
+
+/* Sorts the triangles by face material, stably (counting sort: ids in
+ * order, faces without a material last, as id material_count), recording one draw range per
+ * material used. A mesh with one material or none keeps its order and gets
+ * one range. *upload may point into the mesh; a sorted copy goes to *tri
+ * (allocated here when NULL), and the edge masks follow their triangles. */
+static geo_status group_by_material(geo_renderer *r, const geo_mesh *mesh, const uint32_t **upload, uint32_t **tri,
+                                    unsigned char **edge_mask, size_t triangles)
+{
+    free(r->ranges);
+    r->ranges = NULL;
+    r->range_count = 0;
+    const uint32_t keys = mesh->material_count + 1; /* the last: no material */
+    uint32_t *key = NULL, *start = NULL, *sorted = NULL;
+    unsigned char *moved = NULL;
+    geo_status s = GEO_OK;
+    bool mixed = false;
+    if (mesh->face_materials && triangles > 0) {
+        key = malloc(triangles * sizeof *key);
+        start = calloc((size_t)keys + 1, sizeof *start);
+        if (!key || !start) {
+            s = geo_fail_oom();
+            goto done;
+        }
+        size_t t = 0;
+        for (uint32_t f = 0; f < mesh->face_count; f++) {
+            uint32_t n = geo_mesh_face_size(mesh, f), m = mesh->face_materials[f];
+            if (m >= mesh->material_count)
+                m = keys - 1;
+            for (uint32_t i = 1; i + 1 < n; i++)
+                key[t++] = m;
+        }
+        for (t = 0; t < triangles; t++) {
+            start[key[t] + 1]++;
+            mixed = mixed || key[t] != key[0];
+        }
+    }
+    if (!mixed) {
+        r->ranges = malloc(sizeof *r->ranges);
+        if (!r->ranges) {
+            s = geo_fail_oom();
+            goto done;
+        }
+        r->ranges[0] = (draw_range){key ? key[0] : mesh->material_count, 0, (GLsizei)(triangles * 3)};
+        r->range_count = 1;
+        goto done;
+    }
+    uint32_t used = 0;
+    for (uint32_t k = 0; k < keys; k++) {
+        used += start[k + 1] > 0;
+        start[k + 1] += start[k];
+    }
+    r->ranges = malloc(used * sizeof *r->ranges);
+    sorted = malloc(triangles * 3 * sizeof *sorted + 4);
+    if (*edge_mask)
+        moved = malloc(triangles + 1);
+    if (!r->ranges || !sorted || (*edge_mask && !moved)) {
+        s = geo_fail_oom();
+        goto done;
+    }
+    for (uint32_t k = 0; k < keys; k++)
+        if (start[k + 1] > start[k])
+            r->ranges[r->range_count++] = (draw_range){k, (GLsizei)(start[k] * 3), (GLsizei)((start[k + 1] - start[k]) * 3)};
+    for (size_t t = 0; t < triangles; t++) {
+        uint32_t d = start[key[t]]++;
+        memcpy(sorted + 3 * (size_t)d, *upload + 3 * t, 3 * sizeof *sorted);
+        if (moved)
+            moved[d] = (*edge_mask)[t];
+    }
+    free(*tri);
+    *tri = sorted;
+    *upload = sorted;
+    sorted = NULL;
+    if (moved) {
+        free(*edge_mask);
+        *edge_mask = moved;
+        moved = NULL;
+    }
+done:
+    free(key);
+    free(start);
+    free(sorted);
+    free(moved);
+    return s;
+}
 
 geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
 {
@@ -530,6 +820,11 @@ geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
     }
     memset(&r->upload_stats, 0, sizeof r->upload_stats);
     r->upload_stats.triangles = triangles;
+    /* One draw range per material, so each binds its texture once. */
+    s = group_by_material(r, mesh, &upload, &tri, &edge_mask, (size_t)triangles);
+    if (s)
+        goto done;
+    r->upload_stats.material_ranges = r->range_count;
     if (!mesh->normals) {
         normals = area_weighted_normals(mesh, upload, (size_t)triangles);
         if (!normals) {
@@ -558,7 +853,14 @@ geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
                 s = geo_fail_oom();
                 goto done;
             }
-            s = geo_mesh_optimize_vertex_cache(tri, upload, index_count, mesh->vertex_count, NULL, order);
+            /* Each material's range on its own, so the ranges stay contiguous. */
+            for (uint32_t g = 0; g < r->range_count && !s; g++) {
+                size_t first = (size_t)r->ranges[g].first, n = (size_t)r->ranges[g].count;
+                s = geo_mesh_optimize_vertex_cache(tri + first, upload + first, n, mesh->vertex_count, NULL,
+                                                   order ? order + first / 3 : NULL);
+                for (size_t t = 0; order && t < n / 3; t++)
+                    order[first / 3 + t] += (uint32_t)(first / 3);
+            }
             if (s)
                 goto done;
             upload = tri;
@@ -989,6 +1291,90 @@ static void normal_matrix(const geo_mat4 *a, float out[9])
             out[c * 3 + r] = cof[r][c] * inv;
 }
 
+/* What every program variant of one draw is given. */
+typedef struct draw_state {
+    const geo_mat4 *mv, *projection;
+    const float *nm;
+    uint32_t width, height;
+    const geo_render_options *o;
+} draw_state;
+
+/* Builds the variant on first use, binds it and sets the draw's camera,
+ * lighting and wireframe uniforms, and the vertex arrays it reads. */
+static geo_status use_program(geo_renderer *r, unsigned variant, const draw_state *st, program **out)
+{
+    const geo_gl *gl = r->gl;
+    const geo_render_options *o = st->o;
+    program *p = &r->programs[variant];
+    if (!p->id) {
+        geo_status s = build_program(gl, variant, p);
+        if (s)
+            return s;
+    }
+    gl->UseProgram(p->id);
+    gl->UniformMatrix4fv(p->model_view, 1, GL_FALSE, st->mv->m);
+    gl->UniformMatrix4fv(p->projection, 1, GL_FALSE, st->projection->m);
+    gl->UniformMatrix3fv(p->normal_matrix, 1, GL_FALSE, st->nm);
+    gl->Uniform2f(p->viewport, (float)st->width, (float)st->height);
+    if (variant & PROGRAM_WIREFRAME) {
+        gl->Uniform1i(p->use_edge_mask, r->has_edge_mask);
+        if (r->has_edge_mask) {
+            gl->ActiveTexture(GL_TEXTURE0);
+            gl->BindTexture(GL_TEXTURE_BUFFER, r->edge_texture);
+            gl->TexBuffer(GL_TEXTURE_BUFFER, GL_R8UI, r->edge_buffer);
+            gl->Uniform1i(p->edge_mask, 0);
+        }
+    }
+    gl->Uniform1i(p->flat, o->shading == GEO_SHADING_FLAT);
+    gl->Uniform1i(p->checker, o->uv_checker);
+    /* A UV map spreading [0,1] over the model changes UV by about 1/radius
+     * per unit length (about 0.35 on a UV sphere); above 1.5 / radius is a seam. */
+    gl->Uniform1f(p->seam_stretch, 1.5f / r->radius);
+    /* A key light above-left of the viewer, fixed in eye space. */
+    const float light[3] = {-0.35f, 0.55f, 0.75f};
+    const float ambient[3] = {0.18f, 0.18f, 0.2f}, diffuse[3] = {0.8f, 0.8f, 0.78f};
+    const float specular[3] = {0.25f, 0.25f, 0.25f}, wire[3] = {0.05f, 0.05f, 0.08f};
+    gl->Uniform3fv(p->light, 1, light);
+    gl->Uniform3fv(p->ambient, 1, ambient);
+    gl->Uniform3fv(p->diffuse, 1, diffuse);
+    gl->Uniform3fv(p->specular, 1, specular);
+    gl->Uniform1f(p->shininess, 48.0f);
+    gl->Uniform3fv(p->wire_color, 1, wire);
+    /* Arrays the variant does not read are switched off so they are not fetched. */
+    if (variant & (PROGRAM_UV | PROGRAM_TEXTURE))
+        gl->EnableVertexAttribArray(ATTR_UV);
+    else
+        gl->DisableVertexAttribArray(ATTR_UV);
+    if (variant & PROGRAM_COLOR)
+        gl->EnableVertexAttribArray(ATTR_COLOR);
+    else
+        gl->DisableVertexAttribArray(ATTR_COLOR);
+    *out = p;
+    return GEO_OK;
+}
+
+/* Large meshes go in batches with a flush after each: a software
+ * rasteriser such as llvmpipe bins a whole batch before rasterising it,
+ * and a million tiny triangles binned at once take a hundred megabytes
+ * of fresh memory (and its page faults) that a batch of this size
+ * recycles. Measured on llvmpipe with 1.2 M triangles: 30% less CPU. The
+ * image does not change: the triangles are drawn in the same order. */
+static void draw_range_batches(geo_renderer *r, const program *p, unsigned variant, GLsizei first_index,
+                               GLsizei count)
+{
+    const geo_gl *gl = r->gl;
+    for (GLsizei first = first_index; first < first_index + count; first += 3 * DRAW_BATCH_TRIANGLES) {
+        GLsizei n = first_index + count - first;
+        if (n > 3 * DRAW_BATCH_TRIANGLES)
+            n = 3 * DRAW_BATCH_TRIANGLES;
+        if (variant & PROGRAM_WIREFRAME)
+            gl->Uniform1i(p->primitive_base, first / 3); /* gl_PrimitiveIDIn restarts with every draw call */
+        gl->DrawElements(GL_TRIANGLES, n, GL_UNSIGNED_INT, (const void *)((size_t)first * sizeof(uint32_t)));
+        if (r->index_count > 3 * DRAW_BATCH_TRIANGLES)
+            gl->Flush();
+    }
+}
+
 geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint32_t width, uint32_t height)
 {
     const geo_gl *gl = r->gl;
@@ -1034,72 +1420,40 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
         return GEO_OK;
 
     bool use_color = r->has_color && !o->no_vertex_colors;
-    unsigned variant = (o->wireframe ? PROGRAM_WIREFRAME : 0u) | (o->uv_checker && r->has_uv ? PROGRAM_UV : 0u) |
-                       (use_color ? PROGRAM_COLOR : 0u);
-    program *p = &r->programs[variant];
-    if (!p->id) {
-        geo_status s = build_program(gl, variant, p);
-        if (s)
-            return s;
-    }
-    gl->UseProgram(p->id);
-    gl->UniformMatrix4fv(p->model_view, 1, GL_FALSE, mv.m);
-    gl->UniformMatrix4fv(p->projection, 1, GL_FALSE, cam.projection.m);
-    gl->UniformMatrix3fv(p->normal_matrix, 1, GL_FALSE, nm);
-    gl->Uniform2f(p->viewport, (float)width, (float)height);
-    if (variant & PROGRAM_WIREFRAME) {
-        gl->Uniform1i(p->use_edge_mask, r->has_edge_mask);
-        if (r->has_edge_mask) {
-            gl->ActiveTexture(GL_TEXTURE0);
-            gl->BindTexture(GL_TEXTURE_BUFFER, r->edge_texture);
-            gl->TexBuffer(GL_TEXTURE_BUFFER, GL_R8UI, r->edge_buffer);
-            gl->Uniform1i(p->edge_mask, 0);
-        }
-    }
-    gl->Uniform1i(p->flat, o->shading == GEO_SHADING_FLAT);
-    gl->Uniform1i(p->checker, o->uv_checker);
-    const float base_color[3] = {0.78f, 0.8f, 0.84f};
-    gl->Uniform3fv(p->base_color, 1, base_color);
-    /* A UV map spreading [0,1] over the model changes UV by about 1/radius
-     * per unit length (about 0.35 on a UV sphere); above 1.5 / radius is a seam. */
-    gl->Uniform1f(p->seam_stretch, 1.5f / r->radius);
-    /* A key light above-left of the viewer, fixed in eye space. */
-    const float light[3] = {-0.35f, 0.55f, 0.75f};
-    const float ambient[3] = {0.18f, 0.18f, 0.2f}, diffuse[3] = {0.8f, 0.8f, 0.78f};
-    const float specular[3] = {0.25f, 0.25f, 0.25f}, wire[3] = {0.05f, 0.05f, 0.08f};
-    gl->Uniform3fv(p->light, 1, light);
-    gl->Uniform3fv(p->ambient, 1, ambient);
-    gl->Uniform3fv(p->diffuse, 1, diffuse);
-    gl->Uniform3fv(p->specular, 1, specular);
-    gl->Uniform1f(p->shininess, 48.0f);
-    gl->Uniform3fv(p->wire_color, 1, wire);
-
+    unsigned common = (o->wireframe ? PROGRAM_WIREFRAME : 0u) | (o->uv_checker && r->has_uv ? PROGRAM_UV : 0u) |
+                      (use_color ? PROGRAM_COLOR : 0u);
+    bool textures = r->has_uv && !o->uv_checker && !o->no_textures;
+    draw_state st = {.mv = &mv, .projection = &cam.projection, .nm = nm, .width = width, .height = height, .o = o};
     gl->BindVertexArray(r->vao);
-    /* Arrays the variant does not read are switched off so they are not fetched. */
-    if (variant & PROGRAM_UV)
-        gl->EnableVertexAttribArray(ATTR_UV);
-    else
-        gl->DisableVertexAttribArray(ATTR_UV);
-    if (use_color)
-        gl->EnableVertexAttribArray(ATTR_COLOR);
-    else
-        gl->DisableVertexAttribArray(ATTR_COLOR);
-    /* Large meshes go in batches with a flush after each: a software
-     * rasteriser such as llvmpipe bins a whole batch before rasterising it,
-     * and a million tiny triangles binned at once take a hundred megabytes
-     * of fresh memory (and its page faults) that a batch of this size
-     * recycles. Measured on llvmpipe with 1.2 M triangles: 30% less CPU. The
-     * image does not change: the triangles are drawn in the same order. */
-    for (GLsizei first = 0; first < r->index_count; first += 3 * DRAW_BATCH_TRIANGLES) {
-        GLsizei n = r->index_count - first;
-        if (n > 3 * DRAW_BATCH_TRIANGLES)
-            n = 3 * DRAW_BATCH_TRIANGLES;
-        if (variant & PROGRAM_WIREFRAME)
-            gl->Uniform1i(p->primitive_base, first / 3); /* gl_PrimitiveIDIn restarts with every draw call */
-        gl->DrawElements(GL_TRIANGLES, n, GL_UNSIGNED_INT, (const void *)((size_t)first * sizeof(uint32_t)));
-        if (r->index_count > 3 * DRAW_BATCH_TRIANGLES)
-            gl->Flush();
+    program *p = NULL;
+    unsigned bound = ~0u;
+    for (uint32_t g = 0; g < r->range_count; g++) {
+        const draw_range *range = &r->ranges[g];
+        const gpu_material *m = range->material < r->material_count ? &r->materials[range->material] : NULL;
+        unsigned variant = common | (textures && m && m->texture ? PROGRAM_TEXTURE : 0u);
+        if (variant != bound) {
+            geo_status s = use_program(r, variant, &st, &p);
+            if (s) {
+                gl->BindVertexArray(0);
+                return s;
+            }
+            bound = variant;
+        }
+        /* The default material is the neutral grey, or white under vertex colours. */
+        static const float grey[3] = {0.78f, 0.8f, 0.84f}, white[3] = {1.0f, 1.0f, 1.0f};
+        gl->Uniform3fv(p->base_color, 1, m ? m->color : use_color ? white : grey);
+        if (variant & PROGRAM_TEXTURE) {
+            gl->ActiveTexture(GL_TEXTURE1);
+            gl->BindTexture(GL_TEXTURE_2D, m->texture);
+            gl->ActiveTexture(GL_TEXTURE0);
+            gl->Uniform1i(p->texture, 1);
+            gl->Uniform1i(p->uv_flip, !m->uv_origin_top);
+        }
+        draw_range_batches(r, p, variant, range->first, range->count);
     }
+    gl->ActiveTexture(GL_TEXTURE1);
+    gl->BindTexture(GL_TEXTURE_2D, 0);
+    gl->ActiveTexture(GL_TEXTURE0);
     if (o->normals) {
         if (!r->normals_program) {
             geo_status s = build_normals_program(r);

@@ -1,0 +1,329 @@
+/* Renderer materials from OBJ/MTL and glTF (book §7, §10); see materials.h. */
+#define _POSIX_C_SOURCE 200809L
+#include "materials.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define PATH_BYTES 4096
+
+float geo_render_srgb_encode(float c)
+{
+    if (!(c > 0.0f))
+        return 0.0f;
+    if (c >= 1.0f)
+        return 1.0f;
+    return c <= 0.0031308f ? 12.92f * c : 1.055f * powf(c, 1.0f / 2.4f) - 0.055f;
+}
+
+static void warnf(geo_render_warning_fn warn, void *user, const char *format, ...) GEO_PRINTF(3, 4);
+
+static void warnf(geo_render_warning_fn warn, void *user, const char *format, ...)
+{
+    if (!warn)
+        return;
+    char message[PATH_BYTES + 512];
+    va_list args;
+    va_start(args, format);
+    vsnprintf(message, sizeof message, format, args);
+    va_end(args);
+    warn(user, message);
+}
+
+/* Decoded images, found again by key (a resolved path, or "#N" for glTF image N). */
+typedef struct image_cache {
+    geo_render_material_set *set;
+    char **keys;
+    geo_image_info *info;
+    bool *failed;
+} image_cache;
+
+static geo_status cache_grow(image_cache *c)
+{
+    geo_render_material_set *s = c->set;
+    uint32_t n = s->image_count + 1;
+    geo_image **images = realloc(s->images, n * sizeof *images);
+    if (images)
+        s->images = images;
+    char **keys = realloc(c->keys, n * sizeof *keys);
+    if (keys)
+        c->keys = keys;
+    geo_image_info *info = realloc(c->info, n * sizeof *info);
+    if (info)
+        c->info = info;
+    bool *failed = realloc(c->failed, n * sizeof *failed);
+    if (failed)
+        c->failed = failed;
+    if (!images || !keys || !info || !failed)
+        return geo_fail_oom();
+    return GEO_OK;
+}
+
+/* Index of the cached entry for `key`, or -1. */
+static int cache_find(const image_cache *c, const char *key)
+{
+    for (uint32_t i = 0; i < c->set->image_count; i++)
+        if (strcmp(c->keys[i], key) == 0)
+            return (int)i;
+    return -1;
+}
+
+static geo_status cache_add(image_cache *c, const char *key, geo_image *im, const geo_image_info *info, int *index)
+{
+    geo_status s = cache_grow(c);
+    char *k = s ? NULL : strdup(key);
+    if (s || !k) {
+        geo_image_destroy(im);
+        return s ? s : geo_fail_oom();
+    }
+    uint32_t i = c->set->image_count++;
+    c->set->images[i] = im;
+    c->keys[i] = k;
+    c->failed[i] = im == NULL;
+    if (info)
+        c->info[i] = *info;
+    else
+        memset(&c->info[i], 0, sizeof c->info[i]);
+    *index = (int)i;
+    return GEO_OK;
+}
+
+static void directory_of(const char *path, char *dir, size_t size)
+{
+    dir[0] = '\0';
+    if (!path || strcmp(path, "-") == 0)
+        return;
+    const char *slash = strrchr(path, '/');
+    if (slash)
+        snprintf(dir, size, "%.*s", (int)(slash - path + 1), path);
+}
+
+static int hex_value(char c)
+{
+    return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
+}
+
+/* A glTF URI is percent-encoded (RFC 3986); an OBJ map is a file name. */
+static void percent_decode(char *text)
+{
+    char *w = text;
+    for (const char *r = text; *r; r++) {
+        int hi, lo;
+        if (r[0] == '%' && (hi = hex_value(r[1])) >= 0 && (lo = hex_value(r[2])) >= 0) {
+            *w++ = (char)(hi * 16 + lo);
+            r += 2;
+        } else {
+            *w++ = *r;
+        }
+    }
+    *w = '\0';
+}
+
+/* The file a map names: relative to the model's directory unless absolute,
+ * with Windows separators (".\\tex.jpg", as MilkShape writes) made '/'. */
+static void resolve(const char *dir, const char *map, bool uri, char *out, size_t size)
+{
+    char name[PATH_BYTES];
+    snprintf(name, sizeof name, "%s", map);
+    for (char *p = name; *p; p++)
+        if (*p == '\\')
+            *p = '/';
+    if (uri)
+        percent_decode(name);
+    const char *n = name;
+    while (n[0] == '.' && n[1] == '/')
+        n += 2;
+    if (n[0] == '/')
+        snprintf(out, size, "%s", n);
+    else
+        snprintf(out, size, "%s%s", dir, n);
+}
+
+/* The image for a file, decoded once; -1 (after a warning) when it cannot be. */
+static geo_status image_from_file(image_cache *c, const char *path, const char *what, uint64_t limit,
+                                  geo_render_warning_fn warn, void *user, int *index)
+{
+    *index = cache_find(c, path);
+    if (*index >= 0) {
+        if (c->failed[*index])
+            *index = -1;
+        return GEO_OK;
+    }
+    geo_image_decode_options o = geo_image_decode_options_default();
+    o.memory_limit = limit;
+    geo_image *im = NULL;
+    geo_image_info info;
+    geo_status s = geo_image_decode_file(path, &o, &im, &info);
+    if (s == GEO_ERR_OUT_OF_MEMORY)
+        return s;
+    if (s)
+        warnf(warn, user, "%s: texture not loaded, drawn as a magenta checker: %s", what, geo_last_error());
+    s = cache_add(c, path, s ? NULL : im, s ? NULL : &info, index);
+    if (!s && c->failed[*index])
+        *index = -1;
+    return s;
+}
+
+static void use_image(geo_render_material_set *set, const image_cache *c, int index, geo_render_material *m)
+{
+    if (index < 0) {
+        m->texture_missing = true;
+        set->missing++;
+        return;
+    }
+    m->texture = set->images[index];
+    m->texture_srgb = c->info[index].srgb;
+    set->textures++;
+}
+
+static geo_status obj_materials(const geo_mesh *mesh, const char *dir, image_cache *c, uint64_t limit,
+                                geo_render_warning_fn warn, void *user)
+{
+    geo_render_material_set *set = c->set;
+    for (uint32_t i = 0; i < mesh->material_count; i++) {
+        const geo_material *mm = &mesh->materials[i];
+        geo_render_material *m = &set->materials[i];
+        for (int k = 0; k < 3; k++)
+            m->color[k] = isfinite(mm->diffuse[k]) ? mm->diffuse[k] : 1.0f;
+        m->color[3] = isfinite(mm->opacity) ? mm->opacity : 1.0f;
+        if (!mm->map_diffuse)
+            continue;
+        char path[PATH_BYTES], what[PATH_BYTES + 128];
+        resolve(dir, mm->map_diffuse, false, path, sizeof path);
+        snprintf(what, sizeof what, "material '%s' map_Kd %s", mm->name ? mm->name : "?", mm->map_diffuse);
+        int index;
+        geo_status s = image_from_file(c, path, what, limit, warn, user, &index);
+        if (s)
+            return s;
+        use_image(set, c, index, m);
+    }
+    return GEO_OK;
+}
+
+static geo_status gltf_image(const geo_scene *scene, int32_t image, const char *dir, image_cache *c, uint64_t limit,
+                             geo_render_warning_fn warn, void *user, int *index)
+{
+    const geo_scene_image *im = &scene->images[image];
+    if (!im->data && im->uri) {
+        char path[PATH_BYTES], what[PATH_BYTES + 64];
+        resolve(dir, im->uri, true, path, sizeof path);
+        snprintf(what, sizeof what, "images[%d] %s", (int)image, im->uri);
+        return image_from_file(c, path, what, limit, warn, user, index);
+    }
+    char key[32];
+    snprintf(key, sizeof key, "#%d", (int)image);
+    *index = cache_find(c, key);
+    if (*index >= 0) {
+        if (c->failed[*index])
+            *index = -1;
+        return GEO_OK;
+    }
+    geo_image_decode_options o = geo_image_decode_options_default();
+    o.memory_limit = limit;
+    geo_image *decoded = NULL;
+    geo_image_info info;
+    char name[64];
+    snprintf(name, sizeof name, "images[%d]", (int)image);
+    geo_status s = im->data ? geo_image_decode(im->data, im->size, name, &o, &decoded, &info)
+                            : geo_fail(GEO_ERR_INVALID_DATA, "%s: no data and no uri", name);
+    if (s == GEO_ERR_OUT_OF_MEMORY)
+        return s;
+    if (s)
+        warnf(warn, user, "texture not loaded, drawn as a magenta checker: %s", geo_last_error());
+    s = cache_add(c, key, s ? NULL : decoded, s ? NULL : &info, index);
+    if (!s && c->failed[*index])
+        *index = -1;
+    return s;
+}
+
+static geo_status gltf_materials(const geo_scene *scene, const char *dir, image_cache *c, uint64_t limit,
+                                 geo_render_warning_fn warn, void *user)
+{
+    geo_render_material_set *set = c->set;
+    for (uint32_t i = 0; i < scene->material_count && i < set->count; i++) {
+        const geo_scene_material *sm = &scene->materials[i];
+        geo_render_material *m = &set->materials[i];
+        m->uv_origin_top = true;
+        /* baseColorFactor is linear; the renderer shades in display space */
+        for (int k = 0; k < 3; k++)
+            m->color[k] = isfinite(sm->base_color[k]) ? geo_render_srgb_encode(sm->base_color[k]) : 1.0f;
+        m->color[3] = isfinite(sm->base_color[3]) ? sm->base_color[3] : 1.0f;
+        int32_t t = sm->base_color_texture.texture;
+        if (t < 0 || (uint32_t)t >= scene->texture_count)
+            continue;
+        const geo_scene_texture *tex = &scene->textures[t];
+        if (sm->base_color_texture.texcoord != 0)
+            warnf(warn, user, "materials[%u]: baseColorTexture uses TEXCOORD_%u; drawn with TEXCOORD_0", i,
+                  sm->base_color_texture.texcoord);
+        if (tex->sampler >= 0 && (uint32_t)tex->sampler < scene->sampler_count) {
+            const geo_scene_sampler *sp = &scene->samplers[tex->sampler];
+            m->wrap_s = sp->wrap_s;
+            m->wrap_t = sp->wrap_t;
+            m->mag_filter = sp->mag_filter > 0 ? sp->mag_filter : 0;
+            m->min_filter = sp->min_filter > 0 ? sp->min_filter : 0;
+        }
+        if (tex->image < 0 || (uint32_t)tex->image >= scene->image_count) {
+            warnf(warn, user, "materials[%u]: textures[%d] has no image; drawn as a magenta checker", i, (int)t);
+            m->texture_missing = true;
+            set->missing++;
+            continue;
+        }
+        int index;
+        geo_status s = gltf_image(scene, tex->image, dir, c, limit, warn, user, &index);
+        if (s)
+            return s;
+        use_image(set, c, index, m);
+    }
+    return GEO_OK;
+}
+
+geo_status geo_render_materials_load(const geo_mesh *mesh, const char *source_path, const geo_scene *scene,
+                                     const char *default_texture, uint64_t memory_limit, geo_render_warning_fn warn,
+                                     void *user, geo_render_material_set *out)
+{
+    memset(out, 0, sizeof *out);
+    uint32_t count = mesh->material_count + (default_texture ? 1u : 0u);
+    if (count == 0)
+        return GEO_OK;
+    out->materials = calloc(count, sizeof *out->materials);
+    if (!out->materials)
+        return geo_fail_oom();
+    out->count = count;
+    for (uint32_t i = 0; i < count; i++)
+        geo_render_material_init(&out->materials[i]);
+    char dir[PATH_BYTES];
+    directory_of(source_path, dir, sizeof dir);
+    image_cache c = {out, NULL, NULL, NULL};
+    geo_status s = scene ? gltf_materials(scene, dir, &c, memory_limit, warn, user)
+                         : obj_materials(mesh, dir, &c, memory_limit, warn, user);
+    if (!s && default_texture) {
+        geo_render_material *m = &out->materials[count - 1];
+        m->uv_origin_top = scene != NULL;
+        char what[PATH_BYTES + 16];
+        snprintf(what, sizeof what, "--texture %s", default_texture);
+        int index;
+        s = image_from_file(&c, default_texture, what, memory_limit, warn, user, &index);
+        if (!s)
+            use_image(out, &c, index, m);
+    }
+    for (uint32_t i = 0; i < out->image_count; i++)
+        free(c.keys[i]);
+    free(c.keys);
+    free(c.info);
+    free(c.failed);
+    if (s)
+        geo_render_materials_free(out);
+    return s;
+}
+
+void geo_render_materials_free(geo_render_material_set *set)
+{
+    for (uint32_t i = 0; i < set->image_count; i++)
+        geo_image_destroy(set->images[i]);
+    free(set->images);
+    free(set->materials);
+    memset(set, 0, sizeof *set);
+}
