@@ -25,7 +25,8 @@ static void usage(FILE *out)
             "Materials are drawn: OBJ/MTL Kd and map_Kd, glTF baseColorFactor and\n"
             "baseColorTexture (PNG, JPEG) with its sampler, times the vertex colours; textures\n"
             "have MIP maps, trilinear and anisotropic filtering. A texture that cannot be\n"
-            "loaded is a warning and draws as a magenta checker.\n\n"
+            "loaded is a warning and draws as a magenta checker. A mesh without normals gets\n"
+            "them from its faces, split where faces meet at more than the crease angle.\n\n"
             "  -o, --output OUT.png  image to write (atomically)\n"
             "  --size WxH         image size (default 512x512)\n"
             "  --view V           iso|front|back|left|right|top|bottom (default iso; Y up)\n"
@@ -39,7 +40,8 @@ static void usage(FILE *out)
             "  --no-textures      materials' colours only, without their textures\n"
             "  --texture FILE     a PNG or JPEG for the faces without a material (an OBJ with\n"
             "                     UVs and no MTL, as Spot)\n"
-
+            "  --crease DEG       normals for a mesh without them: split at edges sharper\n"
+            "                     than DEG degrees (default 40; 0: smooth everywhere)\n"
             "  --grid             a ground grid under the model (round world spacing)\n"
             "  --axes             an orientation triad in the lower-left corner (X red, Y green, Z blue)\n"
             "  --background R,G,B  background colour, 0..1 each (default 0.32,0.34,0.38)\n"
@@ -150,6 +152,11 @@ static geo_status render_to_file(render_target *s, const geo_render_options *o, 
     return st;
 }
 
+/* Normals for meshes that have none: split where faces meet at more than
+ * this, so a cylinder's caps and a box's sides stay sharp while curved
+ * surfaces (whose neighbouring faces turn by far less) stay smooth. */
+#define DEFAULT_CREASE_DEGREES 40.0f
+
 static void print_warning(void *user, const char *message)
 {
     (void)user;
@@ -184,7 +191,8 @@ static int load_materials(const char *path, const char *from, const geo_mesh *me
 static int run(int argc, char **argv)
 {
     enum { OPT_SIZE = 256, OPT_VIEW, OPT_CAMERA, OPT_FOV, OPT_SHADING, OPT_WIREFRAME, OPT_NORMALS, OPT_UV_CHECKER, OPT_NO_CULL,
-           OPT_BACKGROUND, OPT_SAMPLES, OPT_TURNTABLE, OPT_BACKEND, OPT_GRID, OPT_AXES, OPT_NO_TEXTURES, OPT_TEXTURE };
+           OPT_BACKGROUND, OPT_SAMPLES, OPT_TURNTABLE, OPT_BACKEND, OPT_GRID, OPT_AXES, OPT_NO_TEXTURES, OPT_TEXTURE,
+           OPT_CREASE };
     static const struct option longopts[] = {
         CLI_LONGOPT_OUTPUT,                          {"size", required_argument, 0, OPT_SIZE},
         {"view", required_argument, 0, OPT_VIEW},    {"camera", required_argument, 0, OPT_CAMERA},
@@ -198,7 +206,7 @@ static int run(int argc, char **argv)
         CLI_LONGOPT_QUIET,
         {"grid", no_argument, 0, OPT_GRID},          {"axes", no_argument, 0, OPT_AXES},
         {"no-textures", no_argument, 0, OPT_NO_TEXTURES}, {"texture", required_argument, 0, OPT_TEXTURE},
-
+        {"crease", required_argument, 0, OPT_CREASE},
         CLI_LONGOPT_MEMORY_LIMIT,
         {"help", no_argument, 0, 'h'},               {0, 0, 0, 0}};
     geo_render_options o = geo_render_options_default();
@@ -206,6 +214,7 @@ static int run(int argc, char **argv)
     uint32_t width = 512, height = 512, samples = 4, frames = 0;
     uint64_t memory_limit = CLI_MEMORY_LIMIT_DEFAULT;
     const char *texture = NULL;
+    float crease = DEFAULT_CREASE_DEGREES;
     cli_io io = {.old_format = CLI_OLD_FORMAT_FROM};
     int c;
     while ((c = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
@@ -243,6 +252,12 @@ static int run(int argc, char **argv)
         case OPT_AXES: o.axes = true; break;
         case OPT_NO_TEXTURES: o.no_textures = true; break;
         case OPT_TEXTURE: texture = optarg; break;
+        case OPT_CREASE:
+            if (!cli_parse_float("render", "--crease", optarg, &crease))
+                return CLI_EXIT_USAGE;
+            if (!(crease >= 0.0f && crease <= 180.0f))
+                return cli_usage_error("render", "--crease must be between 0 and 180 degrees");
+            break;
         case OPT_BACKGROUND:
             if (!cli_parse_vec3("render", "--background", optarg, o.background))
                 return CLI_EXIT_USAGE;
@@ -296,6 +311,15 @@ static int run(int argc, char **argv)
         return CLI_EXIT_DATA;
     }
     geo_status st = GEO_OK;
+    if (!mesh->normals) {
+        geo_normal_options no = geo_normal_options_default();
+        no.crease_angle_degrees = crease;
+        st = geo_mesh_compute_normals(mesh, &no);
+        if (st) {
+            geo_mesh_destroy(mesh);
+            return cli_fail("render", st);
+        }
+    }
     geo_render_material_set materials;
     rc = load_materials(argv[optind], io.from, mesh, texture, memory_limit, quiet || json, &materials);
     if (rc) {

@@ -54,6 +54,7 @@ set(GEO_UNIT_TESTS
   test_polygon
   test_property
   test_render
+  test_render_textures
   test_ring_crossings
   test_shapes
   test_sort
@@ -114,6 +115,8 @@ endif()
 if(TARGET geo_render)
   target_link_libraries(test_render PRIVATE geo_render)
   target_compile_definitions(test_render PRIVATE GEO_TEST_HAVE_RENDER=1)
+  target_link_libraries(test_render_textures PRIVATE geo_render)
+  target_compile_definitions(test_render_textures PRIVATE GEO_TEST_HAVE_RENDER=1)
 endif()
 
 find_package(Threads REQUIRED)
@@ -160,6 +163,7 @@ set(GEO_CLI_TESTS
   test_output_targets
   test_output_temp
   test_render
+  test_render_materials
   test_shape
   test_simplify
   test_simplify_backends

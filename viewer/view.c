@@ -33,10 +33,12 @@
 #include "geo/lod.h"
 #include "geo/mesh.h"
 #include "geo/raster.h"
+#include "geo/scene.h"
 #include "geo/vecmath.h"
 #include "../cli/exit_codes.h" /* the same status-to-exit-code table as geo */
 #include "cluster.h"
 #include "gl.h"
+#include "materials.h"
 #include "overlay.h"
 #include "pick.h"
 #include "progressive.h"
@@ -59,9 +61,16 @@ static void usage(FILE *out)
             "       O trackball / turntable orbit mode   Space turntable spin on/off\n"
             "       arrows pan   + / - zoom\n"
             "       F flat/smooth shading   W wireframe   N normals   U UV checker   C culling\n"
+            "       T textures on/off (materials keep their colours)\n"
             "       S stats overlay (vertices, triangles, frame ms, fps)\n"
             "       [ / ] coarser / finer level of detail   Home / End coarsest / finest\n"
             "       P screenshot (geo-view-NNN.png)   Q / Esc quit\n\n"
+            "Materials are drawn as geo render draws them: OBJ/MTL Kd and map_Kd, glTF\n"
+            "baseColorFactor and baseColorTexture; a texture that cannot be loaded is a\n"
+            "warning and a magenta checker. A mesh without normals gets them split at\n"
+            "edges sharper than the crease angle.\n\n"
+            "--texture FILE     a PNG or JPEG for the faces without a material (Spot)\n"
+            "--crease DEG       crease angle for normals a mesh lacks (default 40; 0 smooth)\n"
             "--watch            reload FILE when it changes (the camera stays)\n"
             "--reduce-above N   above N triangles (default 300000) draw a simplified mesh\n"
             "                   (N/4 triangles, at most 250000) while the camera moves: at\n"
@@ -157,6 +166,11 @@ typedef struct viewer {
     uint64_t simplify_target;     /* --script: the simplification `simplified` makes (0: none) */
     uint64_t generation;          /* counts the meshes shown (keys the kept still frame) */
     geo_pick *pick;               /* built on the first click after a change */
+
+    /* Materials: a texture for faces without one, and the crease angle of
+     * normals made for meshes without them. */
+    const char *texture;
+    float crease;
 
     /* Watch mode. */
     bool watch;
@@ -528,7 +542,24 @@ static void script_simplify(viewer *v)
 /* Replaces the drawn mesh; on failure everything stays as it was. */
 static geo_status show_mesh(viewer *v, geo_mesh *mesh)
 {
-    geo_status s = geo_renderer_upload(v->renderer, mesh);
+    geo_status s = GEO_OK;
+    if (!mesh->normals) {
+        /* Normals split at creases, as geo render makes them, so both draw
+         * the same; on a copy, since splitting adds vertices and the stats
+         * and picking speak of the file's own. */
+        geo_mesh *lit = NULL;
+        s = geo_mesh_copy(mesh, &lit);
+        if (!s) {
+            geo_normal_options no = geo_normal_options_default();
+            no.crease_angle_degrees = v->crease;
+            s = geo_mesh_compute_normals(lit, &no);
+            if (!s)
+                s = geo_renderer_upload(v->renderer, lit);
+            geo_mesh_destroy(lit);
+        }
+    } else {
+        s = geo_renderer_upload(v->renderer, mesh);
+    }
     if (s)
         return s;
     geo_mesh_destroy(v->mesh);
@@ -596,9 +627,41 @@ typedef struct model_file {
     geo_mesh *mesh;           /* the full mesh (a progressive mesh's finest level) */
     geo_progressive_mesh *pm; /* NULL for a plain mesh */
     file_stamp stamp;
+    geo_render_material_set materials; /* decoded; uploaded when the model is shown */
 } model_file;
 
-static geo_status read_model(const char *path, model_file *out)
+static void print_warning(void *user, const char *message)
+{
+    (void)user;
+    fprintf(stderr, "geo-view: warning: %s\n", message);
+}
+
+/* The model's materials and textures (warnings on stderr); a glTF file's
+ * scene is read again for its materials, images and samplers. */
+static geo_status read_materials(const char *path, const char *texture, model_file *out)
+{
+    const geo_mesh *mesh = out->pm ? out->pm->mesh : out->mesh;
+    geo_format format = geo_format_from_path(path);
+    geo_scene *scene = NULL;
+    if ((format == GEO_FORMAT_GLTF || format == GEO_FORMAT_GLB) && (mesh->material_count > 0 || texture)) {
+        geo_status s = geo_scene_read(path, NULL, &scene, NULL);
+        if (s)
+            return s;
+    }
+    geo_status s = geo_render_materials_load(mesh, path, scene, texture, 0, print_warning, NULL, &out->materials);
+    geo_scene_destroy(scene);
+    return s;
+}
+
+static void drop_model(model_file *file)
+{
+    geo_mesh_destroy(file->mesh);
+    geo_progressive_destroy(file->pm);
+    geo_render_materials_free(&file->materials);
+    memset(file, 0, sizeof *file);
+}
+
+static geo_status read_model(const char *path, const char *texture, model_file *out)
 {
     memset(out, 0, sizeof *out);
     /* Stamped before reading: a change during the read is seen at the next poll. */
@@ -613,11 +676,10 @@ static geo_status read_model(const char *path, model_file *out)
     }
     if (!s)
         s = geo_mesh_check(out->mesh);
-    if (s) {
-        geo_mesh_destroy(out->mesh);
-        geo_progressive_destroy(out->pm);
-        memset(out, 0, sizeof *out);
-    }
+    if (!s)
+        s = read_materials(path, texture, out);
+    if (s)
+        drop_model(out);
     return s;
 }
 
@@ -631,10 +693,14 @@ static geo_status install_model(viewer *v, const char *path, model_file *file, b
     geo_status s = copy ? show_mesh(v, file->mesh) : geo_fail_oom();
     if (s) {
         free(copy);
-        geo_mesh_destroy(file->mesh);
-        geo_progressive_destroy(file->pm);
+        drop_model(file);
         return s;
     }
+    /* The GPU takes the texels; a texture too large for it draws the fallback. */
+    geo_status ms = geo_renderer_set_materials(v->renderer, file->materials.materials, file->materials.count);
+    if (ms)
+        fprintf(stderr, "geo-view: warning: %s\n", geo_last_error());
+    geo_render_materials_free(&file->materials);
     strcpy(copy, path);
     const geo_mesh *full = file->pm ? file->pm->mesh : file->mesh;
     uint64_t triangles = geo_mesh_triangle_count(full);
@@ -671,7 +737,7 @@ static geo_status install_model(viewer *v, const char *path, model_file *file, b
 static geo_status load_model(viewer *v, const char *path, bool keep_camera, geo_render_view initial)
 {
     model_file file;
-    geo_status s = read_model(path, &file);
+    geo_status s = read_model(path, v->texture, &file);
     return s ? s : install_model(v, path, &file, keep_camera, initial);
 }
 
@@ -1059,6 +1125,7 @@ static void key(viewer *v, int k, int mods)
     case GLFW_KEY_W: v->options.wireframe = !v->options.wireframe; break;
     case GLFW_KEY_N: v->options.normals = !v->options.normals; break;
     case GLFW_KEY_U: v->options.uv_checker = !v->options.uv_checker; break;
+    case GLFW_KEY_T: v->options.no_textures = !v->options.no_textures; break;
     case GLFW_KEY_C: v->options.no_cull = !v->options.no_cull; break;
     case GLFW_KEY_S: v->show_stats = !v->show_stats; break;
     case GLFW_KEY_LEFT_BRACKET: case GLFW_KEY_RIGHT_BRACKET: case GLFW_KEY_HOME: case GLFW_KEY_END:
@@ -1436,13 +1503,15 @@ static void on_glfw_error(int code, const char *text)
 
 int main(int argc, char **argv)
 {
-    enum { O_WATCH = 256, O_REDUCE, O_SAMPLES };
+    enum { O_WATCH = 256, O_REDUCE, O_SAMPLES, O_TEXTURE, O_CREASE };
     static const struct option longopts[] = {{"size", required_argument, 0, 's'},
                                              {"view", required_argument, 0, 'v'},
                                              {"script", required_argument, 0, 'S'},
                                              {"watch", no_argument, 0, O_WATCH},
                                              {"reduce-above", required_argument, 0, O_REDUCE},
                                              {"samples", required_argument, 0, O_SAMPLES},
+                                             {"texture", required_argument, 0, O_TEXTURE},
+                                             {"crease", required_argument, 0, O_CREASE},
                                              {"help", no_argument, 0, 'h'},
                                              {0, 0, 0, 0}};
     int width = 800, height = 600, c;
@@ -1450,6 +1519,8 @@ int main(int argc, char **argv)
     bool watch = false;
     unsigned long long reduce_above = DEFAULT_REDUCE_ABOVE;
     long samples = -1;
+    const char *texture = NULL;
+    float crease = 40.0f; /* geo render's default */
     geo_render_view initial = GEO_VIEW_ISO;
     while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
         switch (c) {
@@ -1486,6 +1557,16 @@ int main(int argc, char **argv)
             }
             break;
         }
+        case O_TEXTURE: texture = optarg; break;
+        case O_CREASE: {
+            char *end;
+            crease = strtof(optarg, &end);
+            if (end == optarg || *end || !(crease >= 0.0f && crease <= 180.0f)) {
+                fprintf(stderr, "geo-view: --crease wants degrees 0..180\n");
+                return CLI_EXIT_USAGE;
+            }
+            break;
+        }
         case 'h': usage(stdout); return 0;
         default: fprintf(stderr, "geo-view: see --help\n"); return CLI_EXIT_USAGE;
         }
@@ -1497,15 +1578,14 @@ int main(int argc, char **argv)
     /* The file is read before a window opens, so bad input fails the same
      * way with or without a display. */
     model_file first;
-    geo_status s = read_model(argv[optind], &first);
+    geo_status s = read_model(argv[optind], texture, &first);
     if (s) {
         fprintf(stderr, "geo-view: %s\n", geo_last_error());
         return cli_exit_code(s);
     }
     glfwSetErrorCallback(on_glfw_error);
     if (!glfwInit()) {
-        geo_mesh_destroy(first.mesh);
-        geo_progressive_destroy(first.pm);
+        drop_model(&first);
         fprintf(stderr, "geo-view: no display (use geo render for headless images)\n");
         return CLI_EXIT_UNSUPPORTED;
     }
@@ -1524,11 +1604,12 @@ int main(int argc, char **argv)
     v.scripted = script != NULL;
     v.watch = watch;
     v.reduce_above = reduce_above;
+    v.texture = texture;
+    v.crease = crease;
     /* Scripted screenshots match geo render --samples 0 unless asked otherwise. */
     v.samples = samples >= 0 ? (unsigned)samples : script ? 0u : (unsigned)DEFAULT_SAMPLES;
     if (script && !(v.times = calloc(1, sizeof *v.times))) {
-        geo_mesh_destroy(first.mesh);
-        geo_progressive_destroy(first.pm);
+        drop_model(&first);
         glfwTerminate();
         fprintf(stderr, "geo-view: out of memory\n");
         return CLI_EXIT_DATA;
@@ -1537,8 +1618,7 @@ int main(int argc, char **argv)
     v.wheel_clock = -1e9;
     v.window = glfwCreateWindow(width, height, "geo-view", NULL, NULL);
     if (!v.window) {
-        geo_mesh_destroy(first.mesh);
-        geo_progressive_destroy(first.pm);
+        drop_model(&first);
         free(v.times);
         glfwTerminate();
         fprintf(stderr, "geo-view: cannot open an OpenGL 3.3 core window\n");
@@ -1558,13 +1638,11 @@ int main(int argc, char **argv)
     if (!loaded) {
         fprintf(stderr, "geo-view: no %s in the GL library\n", missing);
         rc = CLI_EXIT_UNSUPPORTED;
-        geo_mesh_destroy(first.mesh);
-        geo_progressive_destroy(first.pm);
+        drop_model(&first);
     } else if ((s = geo_renderer_create(&v.gl, &v.renderer)) || (s = geo_overlay_create(&v.gl, &v.overlay))) {
         fprintf(stderr, "geo-view: %s\n", geo_last_error());
         rc = CLI_EXIT_UNSUPPORTED;
-        geo_mesh_destroy(first.mesh);
-        geo_progressive_destroy(first.pm);
+        drop_model(&first);
     } else if ((s = install_model(&v, argv[optind], &first, false, initial))) {
         fprintf(stderr, "geo-view: %s\n", geo_last_error());
         rc = cli_exit_code(s);
