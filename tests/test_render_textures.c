@@ -420,6 +420,193 @@ static void test_missing_and_broken(void **state)
     unload(&m);
 }
 
+/* ---- MIP selection (§10.4) --------------------------------------------------
+ * A plane receding from the eye, textured with three checkers: red in 1-texel
+ * cells, green in 2, blue in 4. MIP level k averages 2^k x 2^k blocks, so at
+ * level 0 every channel is black or white, at level 1 red is grey, at level
+ * 2 green too, from level 3 all three: the level each pixel was sampled from
+ * can be read off its colour. Nearest-level sampling must pick the level
+ * nearest log2 of the texel footprint (GL's lambda), computed here from the
+ * camera's rays through neighbouring pixels. Lighting and specular divide
+ * out: T = (textured - black) / (white - black), from three renders. */
+
+enum { MIP_TEX = 64 };
+
+static geo_mesh *receding_plane(void)
+{
+    geo_mesh *m;
+    assert_geo_ok(geo_mesh_create(NULL, &m));
+    const float p[4][3] = {{-20, 0, 2}, {20, 0, 2}, {20, 0, -60}, {-20, 0, -60}};
+    for (int i = 0; i < 4; i++) {
+        uint32_t v;
+        assert_geo_ok(geo_mesh_add_vertex(m, p[i][0], p[i][1], p[i][2], &v));
+    }
+    assert_geo_ok(geo_mesh_enable_attributes(m, GEO_ATTR_NORMAL | GEO_ATTR_UV));
+    for (int i = 0; i < 4; i++) {
+        m->normals[3 * i + 1] = 1.0f;
+        m->uvs[2 * i] = p[i][0] * 0.5f; /* half a texture per world unit */
+        m->uvs[2 * i + 1] = p[i][2] * 0.5f;
+    }
+    const uint32_t a[3] = {0, 1, 2}, b[3] = {0, 2, 3};
+    assert_geo_ok(geo_mesh_add_face(m, a, 3));
+    assert_geo_ok(geo_mesh_add_face(m, b, 3));
+    return m;
+}
+
+static const float mip_eye[3] = {0.0f, 0.5f, 1.5f}, mip_target[3] = {0.0f, 0.0f, -3.0f}, mip_up[3] = {0, 1, 0};
+#define MIP_FOV 35.0f
+
+static geo_image *draw_plane(const geo_mesh *plane, const geo_render_material *material, bool textures)
+{
+    geo_render_context_bind(context);
+    assert_geo_ok(geo_renderer_set_materials(renderer, material, 1));
+    assert_geo_ok(geo_renderer_upload(renderer, plane));
+    geo_render_options o = geo_render_options_default();
+    o.use_camera = true;
+    memcpy(o.eye, mip_eye, sizeof o.eye);
+    memcpy(o.target, mip_target, sizeof o.target);
+    memcpy(o.up, mip_up, sizeof o.up);
+    o.fov_degrees = MIP_FOV;
+    o.no_cull = true;
+    o.no_textures = !textures;
+    assert_geo_ok(geo_renderer_draw(renderer, &o, SIZE, SIZE));
+    geo_image *img;
+    assert_geo_ok(geo_render_context_read(context, &img));
+    return img;
+}
+
+/* Texel coordinates where the ray through image point (x, y) (pixels from the
+ * top left) meets the plane y = 0; false above the horizon. */
+static bool texel_at(double x, double y, double out[2])
+{
+    double f[3], s[3], u[3];
+    double len = 0.0;
+    for (int k = 0; k < 3; k++)
+        f[k] = mip_target[k] - mip_eye[k], len += f[k] * f[k];
+    for (int k = 0; k < 3; k++)
+        f[k] /= sqrt(len);
+    s[0] = f[1] * mip_up[2] - f[2] * mip_up[1], s[1] = f[2] * mip_up[0] - f[0] * mip_up[2],
+    s[2] = f[0] * mip_up[1] - f[1] * mip_up[0];
+    len = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+    for (int k = 0; k < 3; k++)
+        s[k] /= len;
+    u[0] = s[1] * f[2] - s[2] * f[1], u[1] = s[2] * f[0] - s[0] * f[2], u[2] = s[0] * f[1] - s[1] * f[0];
+    double t = tan(0.5 * MIP_FOV * 3.14159265358979 / 180.0);
+    double nx = (2.0 * x / SIZE - 1.0) * t, ny = (1.0 - 2.0 * y / SIZE) * t;
+    double d[3];
+    for (int k = 0; k < 3; k++)
+        d[k] = f[k] + nx * s[k] + ny * u[k];
+    if (d[1] >= -1e-9)
+        return false;
+    double hit = -mip_eye[1] / d[1];
+    out[0] = (mip_eye[0] + hit * d[0]) * 0.5 * MIP_TEX;
+    out[1] = (mip_eye[2] + hit * d[2]) * 0.5 * MIP_TEX;
+    return true;
+}
+
+/* GL's lambda at a pixel: log2 of the longer of the texel-space steps to
+ * the next pixel across and down. */
+static bool lambda_at(uint32_t px, uint32_t py, double *lambda)
+{
+    double c[2], r[2], d[2];
+    if (!texel_at(px + 0.5, py + 0.5, c) || !texel_at(px + 1.5, py + 0.5, r) || !texel_at(px + 0.5, py + 1.5, d))
+        return false;
+    double ax = hypot(r[0] - c[0], r[1] - c[1]), ay = hypot(d[0] - c[0], d[1] - c[1]);
+    *lambda = log2(ax > ay ? ax : ay);
+    return true;
+}
+
+static void test_mip_selection(void **state)
+{
+    (void)state;
+    geo_image *tex;
+    assert_geo_ok(geo_image_create(NULL, MIP_TEX, MIP_TEX, 4, GEO_PIXEL_U8, 0, &tex));
+    for (uint32_t y = 0; y < MIP_TEX; y++) {
+        unsigned char *row = geo_image_row(tex, y);
+        for (uint32_t x = 0; x < MIP_TEX; x++) {
+            row[4 * x] = ((x + y) & 1) ? 255 : 0;
+            row[4 * x + 1] = ((x / 2 + y / 2) & 1) ? 255 : 0;
+            row[4 * x + 2] = ((x / 4 + y / 4) & 1) ? 255 : 0;
+            row[4 * x + 3] = 255;
+        }
+    }
+    geo_mesh *plane = receding_plane();
+    geo_render_material m;
+    geo_render_material_init(&m);
+    m.texture = tex;
+    m.texture_srgb = false; /* the averages stay exact: grey is 0.5, drawn 0.735 */
+    m.mag_filter = 0x2600;  /* GL_NEAREST */
+    m.min_filter = 0x2700;  /* GL_NEAREST_MIPMAP_NEAREST: one level per pixel */
+    geo_image *textured = draw_plane(plane, &m, true), *white = draw_plane(plane, &m, false);
+    geo_render_material black = m;
+    black.color[0] = black.color[1] = black.color[2] = 0.0f;
+    black.texture = NULL;
+    geo_image *dark = draw_plane(plane, &black, false);
+    uint64_t checked = 0, agree = 0, agree_shifted = 0, unreadable = 0, per_level[4] = {0, 0, 0, 0};
+    for (uint32_t py = 0; py < SIZE; py++) {
+        const unsigned char *a = geo_image_row(textured, py), *b = geo_image_row(white, py),
+                            *c = geo_image_row(dark, py);
+        for (uint32_t px = 0; px < SIZE; px++) {
+            double lambda;
+            if (!lambda_at(px, py, &lambda) || lambda > 6.0)
+                continue;
+            int level = 0, k;
+            bool readable = true;
+            for (k = 0; k < 3; k++) {
+                int lit = b[3 * px + k] - c[3 * px + k];
+                if (lit < 60) {
+                    readable = false;
+                    break;
+                }
+                double t = (double)(a[3 * px + k] - c[3 * px + k]) / lit;
+                bool grey = t > 0.6 && t < 0.87, binary = t < 0.2 || t > 0.92;
+                if (!grey && !binary) {
+                    readable = false;
+                    break;
+                }
+                /* channel k is grey from level k + 1 on */
+                if (grey && level == k)
+                    level = k + 1;
+                else if (grey != (level > k))
+                    readable = false;
+            }
+            if (!readable) {
+                unreadable++;
+                continue;
+            }
+            /* the level GL's nearest-level rule picks, seen only up to 3 */
+            double expect = lambda <= 0.5 ? 0.0 : ceil(lambda + 0.5) - 1.0;
+            if (expect > 3.0)
+                expect = 3.0;
+            checked++;
+            per_level[level]++;
+            /* the rule's level, or within 0.6 of lambda (a rasteriser's
+             * lambda comes from 2 x 2 pixel quads, not from each pixel) */
+            double off = fabs((double)level - (lambda < 3.0 ? lambda : 3.0));
+            agree += level == (int)expect || off <= 0.6;
+            /* the same check against a footprint one level off must fail */
+            double shifted = lambda + 1.0 < 3.0 ? lambda + 1.0 : 3.0;
+            double expect_shifted = lambda + 1.0 <= 0.5 ? 0.0 : fmin(ceil(lambda + 1.5) - 1.0, 3.0);
+            agree_shifted += level == (int)expect_shifted || fabs((double)level - shifted) <= 0.6;
+        }
+    }
+    print_message("  MIP levels read at %llu pixels (%llu unreadable; levels 0, 1, 2, 3+ at %llu, %llu, %llu, %llu): "
+                  "%.2f%% at the level nearest log2 of the footprint (%.2f%% with a footprint twice as large)\n",
+                  (unsigned long long)checked, (unsigned long long)unreadable, (unsigned long long)per_level[0],
+                  (unsigned long long)per_level[1], (unsigned long long)per_level[2], (unsigned long long)per_level[3],
+                  100.0 * (double)agree / (double)checked, 100.0 * (double)agree_shifted / (double)checked);
+    assert_true(checked > 10000);
+    assert_true((double)agree_shifted < 0.8 * (double)checked);
+    for (int k = 0; k < 4; k++)
+        assert_true(per_level[k] > 500); /* every level is seen, so each transition is tested */
+    assert_true((double)agree >= 0.97 * (double)checked);
+    geo_image_destroy(textured);
+    geo_image_destroy(white);
+    geo_image_destroy(dark);
+    geo_image_destroy(tex);
+    geo_mesh_destroy(plane);
+}
+
 int main(void)
 {
     if (geo_render_context_create(GEO_RENDER_BACKEND_AUTO, SIZE, SIZE, 0, 0, &context) != GEO_OK ||
@@ -433,6 +620,7 @@ int main(void)
         cmocka_unit_test(test_spider),
         cmocka_unit_test(test_box_textured),
         cmocka_unit_test(test_missing_and_broken),
+        cmocka_unit_test(test_mip_selection),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     geo_render_context_bind(context);

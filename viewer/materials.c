@@ -186,9 +186,14 @@ static geo_status obj_materials(const geo_mesh *mesh, const char *dir, image_cac
     for (uint32_t i = 0; i < mesh->material_count; i++) {
         const geo_material *mm = &mesh->materials[i];
         geo_render_material *m = &set->materials[i];
-        for (int k = 0; k < 3; k++)
+        bool finite = isfinite(mm->opacity);
+        for (int k = 0; k < 3; k++) {
+            finite = finite && isfinite(mm->diffuse[k]);
             m->color[k] = isfinite(mm->diffuse[k]) ? mm->diffuse[k] : 1.0f;
+        }
         m->color[3] = isfinite(mm->opacity) ? mm->opacity : 1.0f;
+        if (!finite)
+            warnf(warn, user, "material '%s': Kd or d is not a finite number; drawn as 1", mm->name ? mm->name : "?");
         if (!mm->map_diffuse)
             continue;
         char path[PATH_BYTES], what[PATH_BYTES + 128];
@@ -248,9 +253,14 @@ static geo_status gltf_materials(const geo_scene *scene, const char *dir, image_
         geo_render_material *m = &set->materials[i];
         m->uv_origin_top = true;
         /* baseColorFactor is linear; the renderer shades in display space */
+        bool finite = true;
+        for (int k = 0; k < 4; k++)
+            finite = finite && isfinite(sm->base_color[k]);
         for (int k = 0; k < 3; k++)
             m->color[k] = isfinite(sm->base_color[k]) ? geo_render_srgb_encode(sm->base_color[k]) : 1.0f;
         m->color[3] = isfinite(sm->base_color[3]) ? sm->base_color[3] : 1.0f;
+        if (!finite)
+            warnf(warn, user, "materials[%u]: baseColorFactor is not finite; drawn as 1", i);
         int32_t t = sm->base_color_texture.texture;
         if (t < 0 || (uint32_t)t >= scene->texture_count)
             continue;

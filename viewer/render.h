@@ -125,7 +125,7 @@ void geo_render_material_init(geo_render_material *material);
  * no face_materials) use material number mesh->material_count when `count`
  * reaches it (a texture given for an untextured mesh), else the default
  * grey, as do ids >= count. Textures
- * go up with MIP maps (glGenerateMipmap). May be called before or after
+ * go up with MIP maps (box-filtered in linear light on the CPU). May be called before or after
  * geo_renderer_upload. A texture larger than the GL allows draws the
  * fallback checker and makes the call return GEO_ERR_LIMIT naming it after
  * all the others are uploaded, so a caller may warn and go on. */

@@ -561,6 +561,86 @@ static void set_sampling(geo_renderer *r, const geo_render_material *m)
         gl->TexParameterf(GL_TEXTURE_2D, 0x84FE /* GL_TEXTURE_MAX_ANISOTROPY */, aniso < 16.0f ? aniso : 16.0f);
 }
 
+/* The next MIP level (§10.4): each texel the mean of the 2 x 2 it covers
+ * (a last odd row or column joins the texel before it), averaged as light,
+ * so sRGB texels are decoded first and encoded after. Made here rather than
+ * by glGenerateMipmap, which on llvmpipe compiles blit shaders at the first
+ * use: the spider's upload (five textures, the largest 768 x 768) took 0.19 CPU-s that way, 0.01 this way. */
+static void next_level(const unsigned char *src, size_t src_stride, uint32_t w, uint32_t h, unsigned char *dst,
+                       uint32_t nw, uint32_t nh, const float *decode, const unsigned char *encode)
+{
+    for (uint32_t y = 0; y < nh; y++) {
+        uint32_t y0 = 2 * y, y1 = 2 * y + 1 < h ? 2 * y + 1 : 2 * y;
+        uint32_t y2 = y == nh - 1 && 2 * y + 2 < h ? 2 * y + 2 : y1; /* odd height: the last row too */
+        for (uint32_t x = 0; x < nw; x++) {
+            uint32_t x0 = 2 * x, x1 = 2 * x + 1 < w ? 2 * x + 1 : 2 * x;
+            uint32_t x2 = x == nw - 1 && 2 * x + 2 < w ? 2 * x + 2 : x1;
+            const uint32_t xs[3] = {x0, x1, x2}, ys[3] = {y0, y1, y2};
+            int nx = x2 != x1 ? 3 : 2, ny = y2 != y1 ? 3 : 2;
+            float sum[4] = {0, 0, 0, 0};
+            for (int j = 0; j < ny; j++)
+                for (int i = 0; i < nx; i++) {
+                    const unsigned char *p = src + (size_t)ys[j] * src_stride + 4 * (size_t)xs[i];
+                    for (int k = 0; k < 3; k++)
+                        sum[k] += decode[p[k]];
+                    sum[3] += (float)p[3];
+                }
+            float inv = 1.0f / (float)(nx * ny);
+            unsigned char *q = dst + 4 * ((size_t)y * nw + x);
+            for (int k = 0; k < 3; k++) {
+                int i = (int)(sum[k] * inv * 4095.0f + 0.5f);
+                q[k] = encode[i < 0 ? 0 : i > 4095 ? 4095 : i];
+            }
+            q[3] = (unsigned char)(sum[3] * inv + 0.5f);
+        }
+    }
+}
+
+/* The whole MIP chain after level 0, level by level. */
+static void upload_mip_levels(const geo_gl *gl, const unsigned char *texels, size_t stride, uint32_t w, uint32_t h,
+                              bool srgb, GLint internal)
+{
+    float decode[256];
+    unsigned char *encode = malloc(4096);
+    unsigned char *a = malloc((size_t)((w + 1) / 2) * ((h + 1) / 2) * 4 + 4);
+    unsigned char *b = malloc((size_t)((w + 1) / 2) * ((h + 1) / 2) * 4 + 4);
+    if (!encode || !a || !b) { /* no memory for the chain: let the GL make it */
+        free(encode);
+        free(a);
+        free(b);
+        gl->GenerateMipmap(GL_TEXTURE_2D);
+        return;
+    }
+    for (int i = 0; i < 256; i++) {
+        float c = (float)i / 255.0f;
+        decode[i] = srgb ? (c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f)) : c;
+    }
+    for (int i = 0; i < 4096; i++) {
+        float c = (float)i / 4095.0f;
+        float e = srgb ? (c <= 0.0031308f ? 12.92f * c : 1.055f * powf(c, 1.0f / 2.4f) - 0.055f) : c;
+        encode[i] = (unsigned char)(e * 255.0f + 0.5f);
+    }
+    const unsigned char *src = texels;
+    size_t src_stride = stride;
+    GLint level = 0;
+    gl->PixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    while (w > 1 || h > 1) {
+        uint32_t nw = w > 1 ? w / 2 : 1, nh = h > 1 ? h / 2 : 1;
+        unsigned char *dst = src == a ? b : a;
+        next_level(src, src_stride, w, h, dst, nw, nh, decode, encode);
+        gl->TexImage2D(GL_TEXTURE_2D, ++level, internal, (GLsizei)nw, (GLsizei)nh, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                       dst);
+        src = dst;
+        src_stride = (size_t)nw * 4;
+        w = nw;
+        h = nh;
+    }
+    gl->TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, level);
+    free(encode);
+    free(a);
+    free(b);
+}
+
 /* RGBA8 texels (rows top first, so image row 0 is t = 0) with a full MIP chain. */
 static GLuint make_texture(geo_renderer *r, const unsigned char *texels, size_t stride, uint32_t w, uint32_t h,
                            bool srgb, const geo_render_material *m)
@@ -572,11 +652,11 @@ static GLuint make_texture(geo_renderer *r, const unsigned char *texels, size_t 
     gl->BindTexture(GL_TEXTURE_2D, t);
     gl->PixelStorei(GL_UNPACK_ALIGNMENT, 1);
     gl->PixelStorei(GL_UNPACK_ROW_LENGTH, (GLint)(stride / 4));
-    gl->TexImage2D(GL_TEXTURE_2D, 0, srgb ? GL_SRGB8_ALPHA8 : GL_RGBA8, (GLsizei)w, (GLsizei)h, 0, GL_RGBA,
-                   GL_UNSIGNED_BYTE, texels);
+    GLint internal = srgb ? GL_SRGB8_ALPHA8 : GL_RGBA8;
+    gl->TexImage2D(GL_TEXTURE_2D, 0, internal, (GLsizei)w, (GLsizei)h, 0, GL_RGBA, GL_UNSIGNED_BYTE, texels);
+    upload_mip_levels(gl, texels, stride, w, h, srgb, internal);
     gl->PixelStorei(GL_UNPACK_ROW_LENGTH, 0);
     gl->PixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    gl->GenerateMipmap(GL_TEXTURE_2D);
     set_sampling(r, m);
     gl->BindTexture(GL_TEXTURE_2D, 0);
     gl->ActiveTexture(GL_TEXTURE0);
