@@ -252,6 +252,10 @@ static void measure(const model *m, render_figures *f)
 /* What every textured asset must show. */
 static void check_textured(const char *path, const char *texture, uint32_t textures)
 {
+    if (!geo_image_codec_available(GEO_IMAGE_CODEC_PNG)) {
+        print_message("skip: built without libpng\n");
+        skip();
+    }
     model m;
     load(path, texture, &m);
     assert_int_equal(m.set.textures, textures);
