@@ -171,6 +171,9 @@ typedef struct viewer {
      * normals made for meshes without them. */
     const char *texture;
     float crease;
+    /* The shown model's materials, kept (textures decoded) for the reduced
+     * mesh's renderer, which may be made later. */
+    geo_render_material_set materials;
 
     /* Watch mode. */
     bool watch;
@@ -391,6 +394,16 @@ static bool same_stamp(const file_stamp *a, const file_stamp *b)
            a->size == b->size && a->inode == b->inode;
 }
 
+/* The reduced meshes draw the model's materials too (a simplified mesh keeps
+ * its face materials and UVs; the clustered preview has neither, and shows
+ * the default material's colour). */
+static void set_reduced_materials(viewer *v)
+{
+    /* a texture too large for the GL was reported for the full mesh already */
+    if (v->reduced_renderer)
+        (void)geo_renderer_set_materials(v->reduced_renderer, v->materials.materials, v->materials.count);
+}
+
 /* The reduced mesh drawn while the camera moves: a real simplification
  * (quadric edge collapse, §13.8) computed once per file rather than every
  * k-th triangle, so the silhouette holds while dragging. */
@@ -437,8 +450,8 @@ static bool reduce_collect(viewer *v, bool wait)
     geo_status s = job->status;
     if (s)
         geo_fail(s, "%s", job->error);
-    if (!s && !v->reduced_renderer)
-        s = geo_renderer_create(&v->gl, &v->reduced_renderer);
+    if (!s && !v->reduced_renderer && !(s = geo_renderer_create(&v->gl, &v->reduced_renderer)))
+        set_reduced_materials(v);
     if (!s)
         s = geo_renderer_upload(v->reduced_renderer, job->mesh);
     if (s) {
@@ -462,8 +475,8 @@ static void show_clustered(viewer *v, const geo_mesh *mesh, uint64_t source_tria
     geo_mesh *clustered = NULL;
     geo_status s = geo_view_cluster(mesh, target, &clustered);
     double clustered_at = geo_wall_seconds();
-    if (!s && !v->reduced_renderer)
-        s = geo_renderer_create(&v->gl, &v->reduced_renderer);
+    if (!s && !v->reduced_renderer && !(s = geo_renderer_create(&v->gl, &v->reduced_renderer)))
+        set_reduced_materials(v);
     if (!s)
         s = geo_renderer_upload(v->reduced_renderer, clustered);
     if (s) {
@@ -697,10 +710,13 @@ static geo_status install_model(viewer *v, const char *path, model_file *file, b
         return s;
     }
     /* The GPU takes the texels; a texture too large for it draws the fallback. */
-    geo_status ms = geo_renderer_set_materials(v->renderer, file->materials.materials, file->materials.count);
+    geo_render_materials_free(&v->materials);
+    v->materials = file->materials;
+    memset(&file->materials, 0, sizeof file->materials);
+    geo_status ms = geo_renderer_set_materials(v->renderer, v->materials.materials, v->materials.count);
     if (ms)
         fprintf(stderr, "geo-view: warning: %s\n", geo_last_error());
-    geo_render_materials_free(&file->materials);
+    set_reduced_materials(v);
     strcpy(copy, path);
     const geo_mesh *full = file->pm ? file->pm->mesh : file->mesh;
     uint64_t triangles = geo_mesh_triangle_count(full);
@@ -1661,6 +1677,7 @@ int main(int argc, char **argv)
     geo_pick_destroy(v.pick);
     geo_overlay_destroy(v.overlay);
     geo_renderer_destroy(v.reduced_renderer);
+    geo_render_materials_free(&v.materials);
     geo_renderer_destroy(v.renderer);
     glfwDestroyWindow(v.window);
     glfwTerminate();
