@@ -265,6 +265,18 @@ static geo_status gltf_materials(const geo_scene *scene, const char *dir, image_
         if (t < 0 || (uint32_t)t >= scene->texture_count)
             continue;
         const geo_scene_texture *tex = &scene->textures[t];
+        const geo_texture_ref *ref = &sm->base_color_texture;
+        if (ref->has_transform) {
+            /* KHR_texture_transform: translation * rotation * scale. The
+             * rotation turns the UVs clockwise in (u, v) (u' = cos u + sin v),
+             * as the extension's TextureTransformTest model (assimp-testmodels)
+             * checks: its arrow points at the green marker, not the red. */
+            float c = cosf(ref->rotation), sn = sinf(ref->rotation);
+            m->has_uv_transform = true;
+            const float u[6] = {c * ref->uv_scale[0], sn * ref->uv_scale[1], ref->offset[0],
+                                -sn * ref->uv_scale[0], c * ref->uv_scale[1], ref->offset[1]};
+            memcpy(m->uv_transform, u, sizeof u);
+        }
         if (sm->base_color_texture.texcoord != 0)
             warnf(warn, user, "materials[%u]: baseColorTexture uses TEXCOORD_%u; drawn with TEXCOORD_0", i,
                   sm->base_color_texture.texcoord);

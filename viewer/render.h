@@ -116,6 +116,10 @@ typedef struct geo_render_material {
      * filtering is added to mipmapped minification where the GL has
      * GL_EXT_texture_filter_anisotropic. */
     int32_t wrap_s, wrap_t, mag_filter, min_filter;
+    /* KHR_texture_transform as an affine map of the UVs: u' = m[0] u + m[1] v
+     * + m[2], v' = m[3] u + m[4] v + m[5]; used when has_uv_transform. */
+    bool has_uv_transform;
+    float uv_transform[6];
 } geo_render_material;
 /* White, no texture, default sampling. */
 void geo_render_material_init(geo_render_material *material);

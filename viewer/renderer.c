@@ -145,6 +145,7 @@ static const char *const fragment_source =
     "#ifdef TEXTURE\n"
     "uniform sampler2D u_texture;\n"
     "uniform int u_uv_flip;\n"
+    "uniform mat3 u_uv_transform;\n" /* KHR_texture_transform, identity otherwise */
     /* The texture unit returns linear light for sRGB textures (and linear
      * ones); the shading happens in display space, so encode again (the
      * sRGB transfer function, IEC 61966-2-1). */
@@ -179,7 +180,8 @@ static const char *const fragment_source =
     "    base *= fs_color.rgb;\n"
     "#endif\n"
     "#ifdef TEXTURE\n"
-    "    vec2 st = vec2(fs_uv.x, u_uv_flip != 0 ? 1.0 - fs_uv.y : fs_uv.y);\n"
+    "    vec2 uv = (u_uv_transform * vec3(fs_uv, 1.0)).xy;\n"
+    "    vec2 st = vec2(uv.x, u_uv_flip != 0 ? 1.0 - uv.y : uv.y);\n"
     "    base *= srgb_encode(texture(u_texture, st).rgb);\n"
     "#endif\n"
     "#ifdef CHECKER\n"
@@ -264,7 +266,7 @@ typedef struct program {
     GLuint id;
     GLint model_view, projection, normal_matrix, viewport, edge_mask, use_edge_mask, primitive_base;
     GLint flat, checker, base_color, seam_stretch, light, ambient, diffuse, specular, shininess, wire_color;
-    GLint texture, uv_flip;
+    GLint texture, uv_flip, uv_transform;
 } program;
 
 /* A material on the GPU: its colour, and a texture (its own, or the shared
@@ -274,6 +276,7 @@ typedef struct gpu_material {
     GLuint texture;  /* 0: none */
     bool fallback;   /* texture is the renderer's fallback checker, not owned */
     bool uv_origin_top;
+    float uv_transform[9]; /* column-major mat3 */
 } gpu_material;
 
 /* One contiguous run of triangles drawn with one material. */
@@ -397,6 +400,7 @@ static geo_status build_program(const geo_gl *gl, unsigned variant, program *out
     UNIFORM(wire_color, "u_wire_color");
     UNIFORM(texture, "u_texture");
     UNIFORM(uv_flip, "u_uv_flip");
+    UNIFORM(uv_transform, "u_uv_transform");
 #undef UNIFORM
 done:
     for (int i = 0; i < count; i++)
@@ -706,6 +710,16 @@ geo_status geo_renderer_set_materials(geo_renderer *r, const geo_render_material
         for (int k = 0; k < 3; k++)
             g->color[k] = isfinite(m->color[k]) ? m->color[k] : 1.0f;
         g->uv_origin_top = m->uv_origin_top;
+        static const float identity[6] = {1, 0, 0, 0, 1, 0};
+        const float *t = identity;
+        if (m->has_uv_transform) {
+            bool finite = true;
+            for (int k = 0; k < 6; k++)
+                finite = finite && isfinite(m->uv_transform[k]);
+            t = finite ? m->uv_transform : identity;
+        }
+        const float columns[9] = {t[0], t[3], 0, t[1], t[4], 0, t[2], t[5], 1};
+        memcpy(g->uv_transform, columns, sizeof columns);
         const geo_image *im = m->texture;
         bool usable = im && im->channels == 4 && im->type == GEO_PIXEL_U8 && im->stride % 4 == 0;
         if (usable && (im->width > (uint32_t)max_size || im->height > (uint32_t)max_size)) {
@@ -1528,6 +1542,7 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
             gl->ActiveTexture(GL_TEXTURE0);
             gl->Uniform1i(p->texture, 1);
             gl->Uniform1i(p->uv_flip, !m->uv_origin_top);
+            gl->UniformMatrix3fv(p->uv_transform, 1, GL_FALSE, m->uv_transform);
         }
         draw_range_batches(r, p, variant, range->first, range->count);
     }
