@@ -43,6 +43,7 @@ set(GEO_UNIT_TESTS
   test_gltf_assimp
   test_gltf_scene
   test_growable
+  test_image
   test_io_assimp
   test_lod
   test_lod_peer
@@ -54,6 +55,7 @@ set(GEO_UNIT_TESTS
   test_polygon
   test_property
   test_render
+  test_render_textures
   test_ring_crossings
   test_shapes
   test_sort
@@ -116,6 +118,8 @@ endif()
 if(TARGET geo_render)
   target_link_libraries(test_render PRIVATE geo_render)
   target_compile_definitions(test_render PRIVATE GEO_TEST_HAVE_RENDER=1)
+  target_link_libraries(test_render_textures PRIVATE geo_render)
+  target_compile_definitions(test_render_textures PRIVATE GEO_TEST_HAVE_RENDER=1)
 endif()
 
 find_package(Threads REQUIRED)
@@ -163,6 +167,7 @@ set(GEO_CLI_TESTS
   test_output_targets
   test_output_temp
   test_render
+  test_render_materials
   test_shape
   test_simplify
   test_simplify_backends
