@@ -19,7 +19,10 @@ def _scene_or_skip(path):
 
 def test_written_glb_reads_back_as_a_scene(tmp):
     m = geo.shape("torus", segments=24, rings=12)
-    geo.write(m, tmp / "t.glb")
+    try:
+        geo.write(m, tmp / "t.glb")
+    except geo.UnsupportedError as e:
+        pytest.skip(str(e))  # a build without glTF
     s = _scene_or_skip(tmp / "t.glb")
     assert len(s.nodes) >= 1 and len(s.meshes) == 1
     prim = s.meshes[0]["primitives"][0]
