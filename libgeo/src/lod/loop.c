@@ -286,6 +286,57 @@ static void sort_by_cost(const uint32_t *bits, uint32_t n, uint32_t *order, uint
  * in passes (as meshoptimizer does): each pass costs every edge, sorts them,
  * and collapses them cheapest first while neither end has moved in this
  * pass. Greedy within a pass, sequential in memory, no heap to maintain. */
+/* Faces whose texture is stretched far beyond an isometric map's (a uv
+ * triangle squeezed nearly to a line) dominate the L2 stretch of the whole
+ * mesh: one face of a 52,000-face atlas can hold 80% of it. Once the loop
+ * is done they go, each through the cheapest of its edges that passes
+ * every test within the rule's error (the worst so far: the result's
+ * error stays), leaving the result a few faces under its target. */
+static geo_status collapse_stretched(lod *s, collapse_rule rule)
+{
+    if (!s->uvs || !s->remap || !(s->uv_stretch_ref > 0))
+        return GEO_OK;
+    for (uint32_t t = 0; t < s->nt; t++) {
+        const uint32_t *x = s->tri + (size_t)t * 3;
+        if (x[0] == NONE)
+            continue;
+        const float *p0 = s->pos + (size_t)x[0] * 3;
+        const double q0[3] = {p0[0], p0[1], p0[2]};
+        double uv_area2;
+        double st2 = lod_uv_stretch2(q0, s->pos + (size_t)x[1] * 3, s->pos + (size_t)x[2] * 3, s->uvs + (size_t)x[0] * 2,
+                                     s->uvs + (size_t)x[1] * 2, s->uvs + (size_t)x[2] * 2, &uv_area2);
+        if (!(st2 > LOD_UV_STRETCH_EXTREME * s->uv_stretch_ref))
+            continue;
+        uint32_t order[3] = {0, 1, 2};
+        double cost[3];
+        for (uint32_t k = 0; k < 3; k++) {
+            double p[3];
+            uint32_t keep;
+            cost[k] = edge_cost(s, x[k], x[k == 2 ? 0 : k + 1], p, &keep);
+        }
+        for (int i = 0; i < 3; i++)
+            for (int j = i + 1; j < 3; j++)
+                if (cost[order[j]] < cost[order[i]]) {
+                    uint32_t tmp = order[i];
+                    order[i] = order[j], order[j] = tmp;
+                }
+        for (int i = 0; i < 3 && x[0] != NONE; i++) {
+            uint32_t k = order[i];
+            if (!isfinite(cost[k]))
+                break;
+            candidate c = {0, x[k], x[k == 2 ? 0 : k + 1], s->clock};
+            bool done, refused;
+            uint64_t before = s->live_tris;
+            geo_status st = geo_lod_try_collapse(s, c, rule, &done, &refused);
+            if (st)
+                return st;
+            if (s->live_tris < before)
+                break;
+        }
+    }
+    return GEO_OK;
+}
+
 geo_status geo_lod_run_until(lod *s, uint64_t target, double max_error, bool *exhausted)
 {
     *exhausted = false;
@@ -469,6 +520,8 @@ geo_status geo_lod_run_until(lod *s, uint64_t target, double max_error, bool *ex
     geo_free(al, order, list_cap * sizeof *order);
     geo_free(al, scratch, list_cap * sizeof *scratch);
     geo_free(al, live, live_bytes);
+    if (!st && s->worst > 0)
+        st = collapse_stretched(s, (collapse_rule){s->worst, false});
     if (!st)
         st = geo_lod_repair_folds(s, target, max_error);
     return st;
