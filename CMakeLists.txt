@@ -7,6 +7,7 @@ option(GEO_WITH_OPENSUBDIV "Build the OpenSubdiv shim (subdivision surfaces)" ON
 option(GEO_WITH_DRACO "Build the Draco shim (compression)" ON)
 option(GEO_WITH_GLTF "Build the glTF 2.0 reader (needs jansson, libjansson-dev)" ON)
 option(GEO_WITH_VIEWER "Build geo-view and the GL renderer" ON)
+option(GEO_WITH_MPI "Run geo batch across MPI ranks when MPI is found (Debian libopenmpi-dev)" ON)
 option(GEO_WITH_PYTHON "Install the Python package geo (python/, ctypes over libgeo.so) and test it" ON)
 option(GEO_BUILD_TESTS "Build the test suite" ON)
 option(GEO_WERROR "Treat warnings as errors" ON)

@@ -3,6 +3,7 @@
 # from this list (sorted, as `geo --help` prints it), so adding a subcommand
 # is one line here and no other shared file.
 set(GEO_CLI_COMMAND_NAMES
+  batch
   bsp
   compare
   compress
@@ -30,7 +31,7 @@ foreach(name ${GEO_CLI_COMMAND_NAMES})
 endforeach()
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/commands.inc CONTENT "${GEO_CLI_TABLE}")
 
-add_executable(geo_cli main.c cli.c demo_inputs.c ${GEO_CLI_COMMANDS})
+add_executable(geo_cli main.c cli.c demo_inputs.c ${GEO_CLI_COMMANDS} batch_jobs.c batch_journal.c batch_pool.c)
 set_target_properties(geo_cli PROPERTIES OUTPUT_NAME geo)
 target_include_directories(geo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_definitions(geo_cli PRIVATE ${GEO_PRIVATE_DEFINES})
@@ -46,5 +47,17 @@ target_link_libraries(geo_cli PRIVATE ZLIB::ZLIB)
 if(TARGET geo_render)
   target_link_libraries(geo_cli PRIVATE geo_render)
   target_compile_definitions(geo_cli PRIVATE GEO_HAVE_RENDER=1)
+endif()
+# `geo batch` across MPI ranks (GEO_WITH_MPI, Debian libopenmpi-dev): only
+# batch_mpi.c sees mpi.h; without MPI the same command runs on one machine.
+if(GEO_WITH_MPI)
+  find_package(MPI COMPONENTS C)
+  if(MPI_C_FOUND)
+    target_sources(geo_cli PRIVATE batch_mpi.c)
+    target_link_libraries(geo_cli PRIVATE MPI::MPI_C)
+    target_compile_definitions(geo_cli PRIVATE GEO_HAVE_MPI=1)
+  else()
+    message(STATUS "geo batch: MPI not found (Debian libopenmpi-dev): it runs on one machine only")
+  endif()
 endif()
 install(TARGETS geo_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

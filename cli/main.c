@@ -4,6 +4,7 @@
 #include <getopt.h>
 #include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -145,8 +146,19 @@ static int run(int argc, char **argv)
     return CLI_EXIT_USAGE;
 }
 
+/* For the tests of `geo batch`, which must see a job crash and no real
+ * command crashes on purpose: GEO_TEST_ABORT_ON=WORD aborts a run whose last
+ * argument is WORD, before it does anything. */
+static void test_abort_hook(int argc, char **argv)
+{
+    const char *word = getenv("GEO_TEST_ABORT_ON");
+    if (word && *word && argc >= 3 && strcmp(argv[argc - 1], word) == 0)
+        abort();
+}
+
 int main(int argc, char **argv)
 {
+    test_abort_hook(argc, argv);
     install_signal_handlers();
     int rc = run(argc, argv);
     const char *command = NULL;
