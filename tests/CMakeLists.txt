@@ -147,6 +147,7 @@ add_test(NAME test_terrain_o0
 set_tests_properties(test_terrain_o0 PROPERTIES TIMEOUT 900)
 
 set(GEO_CLI_TESTS
+  test_batch
   test_bsp
   test_checked_input
   test_compress
