@@ -187,8 +187,12 @@ static void last_line(const batch_slot *s, char *out, size_t size)
             out[i] = ' ';
 }
 
-static void finish(batch_pool *pool, batch_slot *s, int status, batch_result *done)
+static void finish(batch_pool *pool, batch_slot *s, batch_result *done)
 {
+    kill(-s->pid, SIGKILL); /* anything the job left running in its group */
+    int status = 0;
+    while (waitpid(s->pid, &status, 0) < 0 && errno == EINTR)
+        ;
     drain(s);
     if (s->err_fd >= 0)
         close(s->err_fd);
@@ -208,7 +212,6 @@ static void finish(batch_pool *pool, batch_slot *s, int status, batch_result *do
         done->outcome = BATCH_EXITED;
         done->code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     }
-    kill(-s->pid, SIGKILL); /* anything the job left running in its group */
     s->pid = 0;
     s->err_fd = -1;
     pool->running--;
@@ -228,10 +231,12 @@ bool batch_pool_wait(batch_pool *pool, double max_wait, batch_result *done)
             batch_slot *s = &pool->slots[i];
             if (!s->pid)
                 continue;
-            int status;
-            pid_t r = waitpid(s->pid, &status, WNOHANG);
-            if (r == s->pid) {
-                finish(pool, s, status, done);
+            /* looked at without reaping, so the group (whose leader is still
+             * a zombie) cannot be a new process's when finish() kills it */
+            siginfo_t info;
+            info.si_pid = 0;
+            if (waitid(P_PID, (id_t)s->pid, &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == s->pid) {
+                finish(pool, s, done);
                 return true;
             }
             if (pool->limits.timeout > 0) {

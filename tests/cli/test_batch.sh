@@ -72,6 +72,19 @@ printf 'simplify in/bad.obj -o stop_a.obj\nsimplify in/teapot.obj --ratio 0.5 -o
 [ $rc -eq 1 ] && [ ! -e stop_b.obj ] && grep -q "1 failed, 1 not run" stop.err || fail "no --keep-going: exit $rc, $(cat stop.err)"
 echo "ok: jobs, failures and summary"
 
+# ---- a progress line on a terminal only
+grep -q $'\r' b1.err && fail "a progress line although stderr is no terminal"
+if command -v script > /dev/null; then
+    # script(1) gives the batch a pseudo-terminal; each job sleeps in a FIFO's open until the timeout
+    mkfifo in/slow.obj
+    printf 'info in/slow.obj\ninfo in/slow.obj --json\n' > tty.txt
+    script -qec "'$GEO' batch tty.txt -j 1 --timeout 0.6 --keep-going" /dev/null > tty.out 2>&1 < /dev/null
+    grep -q "geo batch: 0 done, 1 failed, 1 running, 2 total, .* jobs/s, ETA " tty.out ||
+        fail "no progress line on a terminal: $(tr '\r' '\n' < tty.out | head -5)"
+else
+    echo "note: script(1) not found: the progress line on a terminal is not checked"
+fi
+
 # ---- 2. JOBS is checked before anything runs
 printf 'simplify in/teapot.obj -o c1.obj\nfoo bar\nsimplify in/teapot.obj > c2.obj\nnormals "open\n' > bad_jobs.txt
 "$GEO" batch bad_jobs.txt 2> bad_jobs.err; rc=$?
