@@ -9,6 +9,13 @@ function(geo_bench name src)
   target_link_libraries(bench_${name} PRIVATE geo_benchutil)
 endfunction()
 
+geo_bench(batch bench_batch.c)
+# bench_batch runs `geo batch` against GNU parallel (Debian parallel) and, when
+# mpirun is there (Debian openmpi-bin), on MPI ranks: programs, found at run time.
+target_compile_definitions(bench_batch PRIVATE "GEO_CLI_PATH=\"$<TARGET_FILE:geo_cli>\""
+                                               "GEO_BENCH_DATA_DIR=\"${PROJECT_SOURCE_DIR}/data\"")
+add_dependencies(bench_batch geo_cli)
+
 geo_bench(formats bench_formats.c)
 # bench_formats compares with assimp (Debian libassimp-dev).
 pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
