@@ -109,6 +109,8 @@ int batch_run_finish(batch_run *run, const batch_result *result);
 /* Redraws the progress line (on a terminal only) with `running` jobs. */
 void batch_run_progress(batch_run *run, size_t running);
 const batch_job *batch_run_job(const batch_run *run, int32_t index);
+/* Says so when there are more worker ranks than jobs to run (the rest idle). */
+void batch_run_note_workers(const batch_run *run, size_t workers);
 /* Prints the failures and the summary, frees the run; returns the batch's exit code. */
 int batch_run_end(batch_run *run);
 

@@ -45,6 +45,8 @@ static int master(int size, batch_run *(*create)(void *, int *), void *user)
 {
     int rc = CLI_EXIT_OK;
     batch_run *run = create(user, &rc);
+    if (run)
+        batch_run_note_workers(run, (size_t)size - 1);
     int active = size - 1; /* workers not yet told to stop */
     size_t busy = 0;
     while (active > 0) {

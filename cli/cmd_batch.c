@@ -149,6 +149,13 @@ int batch_run_finish(batch_run *run, const batch_result *r)
     return run->rc;
 }
 
+void batch_run_note_workers(const batch_run *run, size_t workers)
+{
+    if (!run->quiet && workers > run->to_run)
+        fprintf(stderr, "geo batch: %zu worker rank(s) for %zu job(s) to run: %zu stay idle\n", workers,
+                run->to_run, workers - run->to_run);
+}
+
 static void describe(const batch_run *run, const batch_result *r)
 {
     const batch_job *job = &run->jobs.jobs[r->index];

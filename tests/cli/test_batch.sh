@@ -208,6 +208,7 @@ else
         printf 'simplify in/teapot.obj --ratio 0.5 -o one.obj -q\n' > one.txt
         "${mpi[@]}" "$GEO" batch one.txt > /dev/null 2> bm2.err || fail "3 ranks, 1 job: $(head -c 2000 bm2.err)"
         [ -s one.obj ] || fail "3 ranks, 1 job: no output"
+        grep -q "2 worker rank(s) for 1 job(s) to run: 1 stay idle" bm2.err || fail "3 ranks, 1 job: no note: $(head -c 2000 bm2.err)"
         echo "ok: mpirun -np 3 = -j 2 = -j 1"
     fi
 fi
