@@ -189,6 +189,8 @@ if ! command -v mpirun > /dev/null; then
     echo "note: mpirun not found (Debian openmpi-bin): the MPI run is skipped"
 else
     export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+    # Open MPI keeps allocations to its exit: LeakSanitizer would fail every rank
+    [ "$sanitize" = 1 ] || [ "$sanitize" = ON ] && export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
     mpi=(mpirun --oversubscribe -np 3)
     [ "$(id -u)" -eq 0 ] && mpi+=(--allow-run-as-root)
     mkdir -p outm
