@@ -55,6 +55,7 @@ set(GEO_UNIT_TESTS
   test_polygon
   test_property
   test_render
+  test_render_alpha
   test_render_textures
   test_ring_crossings
   test_shapes
@@ -120,6 +121,8 @@ if(TARGET geo_render)
   target_compile_definitions(test_render PRIVATE GEO_TEST_HAVE_RENDER=1)
   target_link_libraries(test_render_textures PRIVATE geo_render)
   target_compile_definitions(test_render_textures PRIVATE GEO_TEST_HAVE_RENDER=1)
+  target_link_libraries(test_render_alpha PRIVATE geo_render)
+  target_compile_definitions(test_render_alpha PRIVATE GEO_TEST_HAVE_RENDER=1)
 endif()
 
 find_package(Threads REQUIRED)

@@ -194,6 +194,9 @@ static geo_status obj_materials(const geo_mesh *mesh, const char *dir, image_cac
         m->color[3] = isfinite(mm->opacity) ? mm->opacity : 1.0f;
         if (!finite)
             warnf(warn, user, "material '%s': Kd or d is not a finite number; drawn as 1", mm->name ? mm->name : "?");
+        /* MTL has no alpha mode: a dissolve (d, or 1 - Tr) below 1 blends. */
+        if (m->color[3] < 1.0f)
+            m->alpha_mode = GEO_RENDER_ALPHA_BLEND;
         if (!mm->map_diffuse)
             continue;
         char path[PATH_BYTES], what[PATH_BYTES + 128];
@@ -261,6 +264,16 @@ static geo_status gltf_materials(const geo_scene *scene, const char *dir, image_
         m->color[3] = isfinite(sm->base_color[3]) ? sm->base_color[3] : 1.0f;
         if (!finite)
             warnf(warn, user, "materials[%u]: baseColorFactor is not finite; drawn as 1", i);
+        m->alpha_mode = sm->alpha_mode == GEO_ALPHA_MASK    ? GEO_RENDER_ALPHA_MASK
+                        : sm->alpha_mode == GEO_ALPHA_BLEND ? GEO_RENDER_ALPHA_BLEND
+                                                            : GEO_RENDER_ALPHA_OPAQUE;
+        m->alpha_cutoff = sm->alpha_cutoff;
+        if (!isfinite(sm->alpha_cutoff)) {
+            warnf(warn, user, "materials[%u]: alphaCutoff is not finite; 0.5 is used", i);
+            m->alpha_cutoff = 0.5f;
+        }
+        m->double_sided = sm->double_sided;
+        m->unlit = sm->unlit;
         int32_t t = sm->base_color_texture.texture;
         if (t < 0 || (uint32_t)t >= scene->texture_count)
             continue;

@@ -1,6 +1,7 @@
-/* Materials for the renderer from what a file says: OBJ/MTL's Kd, d and
- * map_Kd, or a glTF scene's baseColorFactor, baseColorTexture and samplers
- * (book §7, §10). Texture files are found against the model's directory and
+/* Materials for the renderer from what a file says: OBJ/MTL's Kd, d (or Tr;
+ * below 1 it blends) and map_Kd, or a glTF scene's baseColorFactor,
+ * baseColorTexture, samplers, alphaMode / alphaCutoff, doubleSided and
+ * KHR_materials_unlit (book §7, §10, §12.7). Texture files are found against the model's directory and
  * decoded with geo/image.h. Shared by `geo render` and `geo-view`, which
  * print the warnings (the library never does).
  *

@@ -67,6 +67,11 @@ typedef struct geo_render_options {
     bool grid;
     /* An orientation triad in the lower-left corner: X red, Y green, Z blue. */
     bool axes;
+    /* Transparent (BLEND) ranges sorted back to front by their centres
+     * instead of having their faces ordered by a BSP tree: the per-object
+     * sort that intersecting transparent surfaces defeat (§12.7). For
+     * comparison and tests; the BSP order is the default. */
+    bool transparency_per_object;
 } geo_render_options;
 geo_render_options geo_render_options_default(void);
 
@@ -102,8 +107,23 @@ geo_status geo_renderer_upload(geo_renderer *renderer, const geo_mesh *mesh);
  * baseColorFactor encoded to sRGB by the caller; texels of an sRGB image are
  * decoded by the GL (so filtering and MIP levels average light, not codes)
  * and encoded again before they multiply the colour. */
+/* How a material's alpha (colour alpha x vertex alpha x texel alpha) is
+ * drawn, glTF's alphaMode: ignored, a cut-out at alpha_cutoff, or blended
+ * over what is behind (§12.7). */
+typedef enum geo_render_alpha {
+    GEO_RENDER_ALPHA_OPAQUE = 0,
+    GEO_RENDER_ALPHA_MASK,
+    GEO_RENDER_ALPHA_BLEND
+} geo_render_alpha;
+
 typedef struct geo_render_material {
-    float color[4];            /* RGBA 0..1; alpha is not drawn yet */
+    float color[4];            /* RGBA 0..1; alpha drawn as alpha_mode says */
+    geo_render_alpha alpha_mode;
+    float alpha_cutoff;        /* MASK: fragments with alpha below are discarded (non-finite: 0.5) */
+    /* Back faces drawn (lit from their side) instead of culled; glTF's
+     * doubleSided. Options' no_cull draws every material's back faces. */
+    bool double_sided;
+    bool unlit;                /* the base colour as it is, without lighting (KHR_materials_unlit) */
     const geo_image *texture;  /* RGBA8 (geo/image.h), copied at geo_renderer_set_materials; NULL: none */
     bool texture_srgb;         /* the texels are sRGB-encoded (geo_image_info.srgb) */
     /* A texture was named but could not be loaded: the material draws a
@@ -121,7 +141,7 @@ typedef struct geo_render_material {
     bool has_uv_transform;
     float uv_transform[6];
 } geo_render_material;
-/* White, no texture, default sampling. */
+/* White, opaque (cutoff 0.5), single-sided, lit, no texture, default sampling. */
 void geo_render_material_init(geo_render_material *material);
 
 /* The materials that faces name by their mesh's face_materials ids. Faces
@@ -130,7 +150,12 @@ void geo_render_material_init(geo_render_material *material);
  * reaches it (a texture given for an untextured mesh), else the default
  * grey, as do ids >= count. Textures
  * go up with MIP maps (box-filtered in linear light on the CPU). May be called before or after
- * geo_renderer_upload. A texture larger than the GL allows draws the
+ * geo_renderer_upload. Faces of BLEND materials are drawn after all the
+ * others, without writing depth, back to front in the order of a BSP tree
+ * of those faces (geo/bsp.h, §12.5) for each draw's eye point, so
+ * transparent surfaces that cross each other blend in the right order; the
+ * tree is built at the first draw after an upload or a change of materials
+ * (and, when it cannot be, the ranges are sorted per object). A texture larger than the GL allows draws the
  * fallback checker and makes the call return GEO_ERR_LIMIT naming it after
  * all the others are uploaded, so a caller may warn and go on. */
 geo_status geo_renderer_set_materials(geo_renderer *renderer, const geo_render_material *materials, uint32_t count);

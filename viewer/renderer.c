@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "geo/bsp.h"
 #include "geo/core.h"
 #include "geo/mesh_order.h"
 #include "geo/vecmath.h"
@@ -142,6 +143,11 @@ static const char *const fragment_source =
     "uniform int u_flat;\n"
     "uniform int u_checker;\n"
     "uniform vec3 u_base_color;\n"
+    /* Alpha (§12.7): 0 opaque, 1 cut out below the cutoff, 2 blended. */
+    "uniform float u_alpha;\n"
+    "uniform int u_alpha_mode;\n"
+    "uniform float u_alpha_cutoff;\n"
+    "uniform int u_unlit;\n"
     "#ifdef TEXTURE\n"
     "uniform sampler2D u_texture;\n"
     "uniform int u_uv_flip;\n"
@@ -176,14 +182,19 @@ static const char *const fragment_source =
     /* The material's colour times the vertex colour (the default material
      * is white when the mesh has colours) times the texture. */
     "    vec3 base = u_base_color;\n"
+    "    float alpha = u_alpha;\n"
     "#ifdef USE_COLOR\n"
     "    base *= fs_color.rgb;\n"
+    "    alpha *= fs_color.a;\n"
     "#endif\n"
     "#ifdef TEXTURE\n"
     "    vec2 uv = (u_uv_transform * vec3(fs_uv, 1.0)).xy;\n"
     "    vec2 st = vec2(uv.x, u_uv_flip != 0 ? 1.0 - uv.y : uv.y);\n"
-    "    base *= srgb_encode(texture(u_texture, st).rgb);\n"
+    "    vec4 texel = texture(u_texture, st);\n"
+    "    base *= srgb_encode(texel.rgb);\n"
+    "    alpha *= texel.a;\n"
     "#endif\n"
+    "    if (u_alpha_mode == 1 && alpha < u_alpha_cutoff) discard;\n"
     "#ifdef CHECKER\n"
     "    vec2 cell = floor(fs_uv * 8.0);\n"
     "    float odd = mod(cell.x + cell.y, 2.0);\n"
@@ -201,13 +212,13 @@ static const char *const fragment_source =
     "    vec3 hv = normalize(l + v);\n"  /* Blinn's half vector */
     "    float diffuse = max(dot(n, l), 0.0);\n"
     "    float specular = diffuse > 0.0 ? pow(max(dot(n, hv), 0.0), u_shininess) : 0.0;\n"
-    "    vec3 c = base * (u_ambient + diffuse * u_diffuse) + specular * u_specular;\n"
+    "    vec3 c = u_unlit != 0 ? base : base * (u_ambient + diffuse * u_diffuse) + specular * u_specular;\n"
     "#ifdef WIREFRAME\n"
     "    float d = min(fs_edge.x, min(fs_edge.y, fs_edge.z));\n"
     "    float line = (1.0 - smoothstep(0.5, 1.5, d)) * fs_wire_weight;\n"
     "    c = mix(c, u_wire_color, line);\n"
     "#endif\n"
-    "    frag_color = vec4(clamp(c, 0.0, 1.0), 1.0);\n"
+    "    frag_color = vec4(clamp(c, 0.0, 1.0), u_alpha_mode == 2 ? clamp(alpha, 0.0, 1.0) : 1.0);\n"
     "}\n";
 
 /* Vertex normals as short line segments: each vertex, drawn as a point,
@@ -267,12 +278,16 @@ typedef struct program {
     GLint model_view, projection, normal_matrix, viewport, edge_mask, use_edge_mask, primitive_base;
     GLint flat, checker, base_color, seam_stretch, light, ambient, diffuse, specular, shininess, wire_color;
     GLint texture, uv_flip, uv_transform;
+    GLint alpha, alpha_mode, alpha_cutoff, unlit;
 } program;
 
 /* A material on the GPU: its colour, and a texture (its own, or the shared
  * fallback checker when `fallback`). */
 typedef struct gpu_material {
     float color[3];
+    float alpha, alpha_cutoff;
+    geo_render_alpha alpha_mode;
+    bool double_sided, unlit;
     GLuint texture;  /* 0: none */
     bool fallback;   /* texture is the renderer's fallback checker, not owned */
     bool uv_origin_top;
@@ -287,8 +302,24 @@ typedef struct draw_range {
     GLsizei first, count; /* in indices */
 } draw_range;
 
+/* The faces of BLEND materials as a BSP tree (§12.5, §12.7), with its
+ * fragments on the GPU as unshared vertices; each draw writes their
+ * triangles' indices in the tree's back-to-front order for its eye. */
+typedef struct transparent_set {
+    bool built;       /* for the current upload and materials */
+    bool per_object;  /* the tree could not be built: ranges sorted by centre */
+    geo_bsp *bsp;
+    uint32_t fragment_count;
+    uint32_t *first, *corners, *material; /* per fragment: first vertex, corner count, material */
+    uint32_t *order, *indices;
+    size_t index_count; /* fan triangles of all fragments, times 3 */
+    float *range_center; /* 3 per draw range: where the per-object sort measures from */
+    GLuint vao, buffers[5]; /* positions, normals, uvs, colors, indices */
+} transparent_set;
+
 struct geo_renderer {
     const geo_gl *gl;
+    transparent_set transparent;
     uint32_t material_count;
     gpu_material *materials;
     GLuint fallback_texture;
@@ -401,6 +432,10 @@ static geo_status build_program(const geo_gl *gl, unsigned variant, program *out
     UNIFORM(texture, "u_texture");
     UNIFORM(uv_flip, "u_uv_flip");
     UNIFORM(uv_transform, "u_uv_transform");
+    UNIFORM(alpha, "u_alpha");
+    UNIFORM(alpha_mode, "u_alpha_mode");
+    UNIFORM(alpha_cutoff, "u_alpha_cutoff");
+    UNIFORM(unlit, "u_unlit");
 #undef UNIFORM
 done:
     for (int i = 0; i < count; i++)
@@ -468,11 +503,35 @@ geo_status geo_renderer_create(const geo_gl *gl, geo_renderer **out)
 
 static void release_materials(geo_renderer *r);
 
+/* Forgets the transparent faces (a new upload or new materials); the GL
+ * objects stay for the next build. */
+static void transparent_reset(geo_renderer *r)
+{
+    transparent_set *t = &r->transparent;
+    geo_bsp_destroy(t->bsp);
+    free(t->first);
+    free(t->corners);
+    free(t->material);
+    free(t->order);
+    free(t->indices);
+    free(t->range_center);
+    GLuint vao = t->vao, buffers[5];
+    memcpy(buffers, t->buffers, sizeof buffers);
+    memset(t, 0, sizeof *t);
+    t->vao = vao;
+    memcpy(t->buffers, buffers, sizeof buffers);
+}
+
 void geo_renderer_destroy(geo_renderer *r)
 {
     if (!r)
         return;
     const geo_gl *gl = r->gl;
+    transparent_reset(r);
+    if (r->transparent.vao) {
+        gl->DeleteVertexArrays(1, &r->transparent.vao);
+        gl->DeleteBuffers(5, r->transparent.buffers);
+    }
     for (int p = 0; p < PROGRAM_COUNT; p++)
         if (r->programs[p].id)
             gl->DeleteProgram(r->programs[p].id);
@@ -504,6 +563,7 @@ void geo_render_material_init(geo_render_material *m)
 {
     memset(m, 0, sizeof *m);
     m->color[0] = m->color[1] = m->color[2] = m->color[3] = 1.0f;
+    m->alpha_cutoff = 0.5f;
 }
 
 static void release_materials(geo_renderer *r)
@@ -694,6 +754,7 @@ static GLuint fallback_texture(geo_renderer *r)
 geo_status geo_renderer_set_materials(geo_renderer *r, const geo_render_material *materials, uint32_t count)
 {
     release_materials(r);
+    transparent_reset(r);
     if (count == 0)
         return GEO_OK;
     r->materials = calloc(count, sizeof *r->materials);
@@ -709,6 +770,13 @@ geo_status geo_renderer_set_materials(geo_renderer *r, const geo_render_material
         gpu_material *g = &r->materials[i];
         for (int k = 0; k < 3; k++)
             g->color[k] = isfinite(m->color[k]) ? m->color[k] : 1.0f;
+        g->alpha = isfinite(m->color[3]) ? (m->color[3] < 0.0f ? 0.0f : m->color[3] > 1.0f ? 1.0f : m->color[3]) : 1.0f;
+        g->alpha_mode = m->alpha_mode == GEO_RENDER_ALPHA_MASK || m->alpha_mode == GEO_RENDER_ALPHA_BLEND
+                            ? m->alpha_mode
+                            : GEO_RENDER_ALPHA_OPAQUE;
+        g->alpha_cutoff = isfinite(m->alpha_cutoff) ? m->alpha_cutoff : 0.5f;
+        g->double_sided = m->double_sided;
+        g->unlit = m->unlit;
         g->uv_origin_top = m->uv_origin_top;
         static const float identity[6] = {1, 0, 0, 0, 1, 0};
         const float *t = identity;
@@ -873,6 +941,7 @@ geo_status geo_renderer_upload(geo_renderer *r, const geo_mesh *mesh)
     geo_status s = geo_mesh_check(mesh);
     if (s)
         return s;
+    transparent_reset(r);
     uint64_t triangles = 0;
     bool pure_triangles = true;
     for (uint32_t f = 0; f < mesh->face_count; f++) {
@@ -1469,6 +1538,344 @@ static void draw_range_batches(geo_renderer *r, const program *p, unsigned varia
     }
 }
 
+static const gpu_material *range_material(const geo_renderer *r, uint32_t material)
+{
+    return material < r->material_count ? &r->materials[material] : NULL;
+}
+
+static bool is_blend(const gpu_material *m) { return m && m->alpha_mode == GEO_RENDER_ALPHA_BLEND; }
+
+/* What a draw of one material shares: the variant, its uniforms and culling. */
+typedef struct material_pass {
+    const draw_state *st;
+    unsigned common;
+    bool textures, use_color;
+    program *p;
+    unsigned bound;
+} material_pass;
+
+static geo_status bind_material(geo_renderer *r, material_pass *mp, uint32_t material, bool own_edges)
+{
+    const geo_gl *gl = r->gl;
+    const gpu_material *m = range_material(r, material);
+    unsigned variant = mp->common | (mp->textures && m && m->texture ? PROGRAM_TEXTURE : 0u);
+    if (variant != mp->bound) {
+        geo_status s = use_program(r, variant, mp->st, &mp->p);
+        if (s)
+            return s;
+        mp->bound = variant;
+    }
+    program *p = mp->p;
+    if (variant & PROGRAM_WIREFRAME)
+        gl->Uniform1i(p->use_edge_mask, own_edges && r->has_edge_mask);
+    /* The default material is the neutral grey, or white under vertex colours. */
+    static const float grey[3] = {0.78f, 0.8f, 0.84f}, white[3] = {1.0f, 1.0f, 1.0f};
+    gl->Uniform3fv(p->base_color, 1, m ? m->color : mp->use_color ? white : grey);
+    gl->Uniform1f(p->alpha, m ? m->alpha : 1.0f);
+    gl->Uniform1i(p->alpha_mode, m ? (int)m->alpha_mode : 0);
+    gl->Uniform1f(p->alpha_cutoff, m ? m->alpha_cutoff : 0.5f);
+    gl->Uniform1i(p->unlit, m && m->unlit);
+    if (variant & PROGRAM_TEXTURE) {
+        gl->ActiveTexture(GL_TEXTURE1);
+        gl->BindTexture(GL_TEXTURE_2D, m->texture);
+        gl->ActiveTexture(GL_TEXTURE0);
+        gl->Uniform1i(p->texture, 1);
+        gl->Uniform1i(p->uv_flip, !m->uv_origin_top);
+        gl->UniformMatrix3fv(p->uv_transform, 1, GL_FALSE, m->uv_transform);
+    }
+    /* Back faces are culled (§12.1) unless the material is double-sided. */
+    if (mp->st->o->no_cull || (m && m->double_sided))
+        gl->Disable(GL_CULL_FACE);
+    else
+        gl->Enable(GL_CULL_FACE);
+    return GEO_OK;
+}
+
+/* A read-only view of a vertex buffer (NULL when it cannot be mapped). */
+static const void *map_read(const geo_gl *gl, GLenum target, GLuint buffer, size_t bytes)
+{
+    gl->BindBuffer(target, buffer);
+    return bytes ? gl->MapBufferRange(target, 0, (GLsizeiptr)bytes, GL_MAP_READ_BIT) : NULL;
+}
+
+/* The BLEND triangles read back from the uploaded buffers as a mesh (one
+ * face per triangle, unshared corners), with each face's material. */
+static geo_status transparent_mesh(geo_renderer *r, size_t triangles, geo_mesh **out, uint32_t **face_material)
+{
+    const geo_gl *gl = r->gl;
+    transparent_set *t = &r->transparent;
+    *out = NULL;
+    *face_material = NULL;
+    const size_t nv = (size_t)r->vertex_count;
+    gl->BindVertexArray(r->vao);
+    const uint32_t *idx = map_read(gl, GL_ELEMENT_ARRAY_BUFFER, r->buffers[4], (size_t)r->index_count * 4);
+    const float *pos = map_read(gl, GL_ARRAY_BUFFER, r->buffers[0], nv * 12);
+    const float *nor = map_read(gl, GL_ARRAY_BUFFER, r->buffers[1], nv * 12);
+    const float *uv = r->has_uv ? map_read(gl, GL_ARRAY_BUFFER, r->buffers[2], nv * 8) : NULL;
+    const float *col = r->has_color ? map_read(gl, GL_ARRAY_BUFFER, r->buffers[3], nv * 16) : NULL;
+    geo_status s = GEO_OK;
+    geo_mesh *mesh = NULL;
+    uint32_t *fm = NULL;
+    if (!idx || !pos || !nor || (r->has_uv && !uv) || (r->has_color && !col)) {
+        s = geo_fail(GEO_ERR_UNSUPPORTED, "renderer: the mesh's buffers cannot be read back");
+        goto done;
+    }
+    if ((s = geo_mesh_create(NULL, &mesh)))
+        goto done;
+    unsigned attributes = GEO_ATTR_NORMAL | (uv ? GEO_ATTR_UV : 0u) | (col ? GEO_ATTR_COLOR : 0u);
+    uint32_t first = 0;
+    if ((s = geo_mesh_reserve(mesh, (uint32_t)(3 * triangles), (uint32_t)triangles, (uint32_t)(3 * triangles))) ||
+        (s = geo_mesh_add_vertices(mesh, (uint32_t)(3 * triangles), &first)) ||
+        (s = geo_mesh_enable_attributes(mesh, attributes)))
+        goto done;
+    fm = malloc(triangles * sizeof *fm + 4);
+    if (!fm) {
+        s = geo_fail_oom();
+        goto done;
+    }
+    uint32_t v = 0, f = 0;
+    for (uint32_t g = 0; g < r->range_count && !s; g++) {
+        const draw_range *range = &r->ranges[g];
+        if (!is_blend(range_material(r, range->material)))
+            continue;
+        for (GLsizei i = 0; i < range->count && !s; i += 3) {
+            uint32_t corners[3];
+            for (int k = 0; k < 3; k++, v++) {
+                uint32_t src = idx[range->first + i + k];
+                corners[k] = v;
+                memcpy(mesh->positions + 3 * (size_t)v, pos + 3 * (size_t)src, 12);
+                memcpy(mesh->normals + 3 * (size_t)v, nor + 3 * (size_t)src, 12);
+                if (uv)
+                    memcpy(mesh->uvs + 2 * (size_t)v, uv + 2 * (size_t)src, 8);
+                if (col)
+                    memcpy(mesh->colors + 4 * (size_t)v, col + 4 * (size_t)src, 16);
+                for (int c = 0; c < 3; c++)
+                    t->range_center[3 * g + c] += pos[3 * (size_t)src + c] / (float)range->count;
+            }
+            s = geo_mesh_add_face(mesh, corners, 3);
+            fm[f++] = range->material;
+        }
+    }
+done:
+    gl->BindBuffer(GL_ARRAY_BUFFER, r->buffers[0]);
+    if (pos)
+        gl->UnmapBuffer(GL_ARRAY_BUFFER);
+    gl->BindBuffer(GL_ARRAY_BUFFER, r->buffers[1]);
+    if (nor)
+        gl->UnmapBuffer(GL_ARRAY_BUFFER);
+    gl->BindBuffer(GL_ARRAY_BUFFER, r->buffers[2]);
+    if (uv)
+        gl->UnmapBuffer(GL_ARRAY_BUFFER);
+    gl->BindBuffer(GL_ARRAY_BUFFER, r->buffers[3]);
+    if (col)
+        gl->UnmapBuffer(GL_ARRAY_BUFFER);
+    if (idx)
+        gl->UnmapBuffer(GL_ELEMENT_ARRAY_BUFFER);
+    gl->BindBuffer(GL_ARRAY_BUFFER, 0);
+    gl->BindVertexArray(0);
+    if (s) {
+        geo_mesh_destroy(mesh);
+        free(fm);
+        return s;
+    }
+    *out = mesh;
+    *face_material = fm;
+    return GEO_OK;
+}
+
+/* Builds the tree of the BLEND faces and uploads its fragments. Only
+ * running out of memory fails; a tree that cannot be built (past its
+ * limits) leaves the per-object sort. */
+static geo_status transparent_build(geo_renderer *r)
+{
+    const geo_gl *gl = r->gl;
+    transparent_set *t = &r->transparent;
+    t->built = true;
+    t->per_object = true;
+    size_t triangles = 0;
+    for (uint32_t g = 0; g < r->range_count; g++)
+        if (is_blend(range_material(r, r->ranges[g].material)))
+            triangles += (size_t)r->ranges[g].count / 3;
+    if (triangles == 0)
+        return GEO_OK;
+    t->range_center = calloc((size_t)r->range_count * 3, sizeof *t->range_center);
+    if (!t->range_center)
+        return geo_fail_oom();
+    geo_mesh *mesh;
+    uint32_t *face_material;
+    geo_status s = transparent_mesh(r, triangles, &mesh, &face_material);
+    if (s)
+        return s == GEO_ERR_OUT_OF_MEMORY ? s : GEO_OK;
+    geo_bsp_options bo = geo_bsp_options_default();
+    bo.memory_limit = (uint64_t)256 << 20;
+    s = geo_bsp_build(mesh, &bo, &t->bsp, NULL);
+    geo_mesh_destroy(mesh);
+    if (s) {
+        free(face_material);
+        geo_bsp_destroy(t->bsp);
+        t->bsp = NULL;
+        return s == GEO_ERR_OUT_OF_MEMORY ? s : GEO_OK;
+    }
+    uint32_t n = geo_bsp_fragment_count(t->bsp);
+    size_t corners = 0;
+    for (uint32_t f = 0; f < n; f++) {
+        uint32_t c, source;
+        geo_bsp_fragment(t->bsp, f, &c, &source);
+        corners += c;
+    }
+    t->first = malloc(n * sizeof *t->first + 4);
+    t->corners = malloc(n * sizeof *t->corners + 4);
+    t->material = malloc(n * sizeof *t->material + 4);
+    t->order = malloc(n * sizeof *t->order + 4);
+    float *data = malloc(corners * 12 * sizeof *data + 4);
+    if (!t->first || !t->corners || !t->material || !t->order || !data) {
+        free(face_material);
+        free(data);
+        return geo_fail_oom();
+    }
+    float *pos = data, *nor = data + corners * 3, *uv = data + corners * 6, *col = data + corners * 8;
+    size_t v = 0, fan = 0;
+    for (uint32_t f = 0; f < n; f++) {
+        uint32_t c, source;
+        const geo_poly_vertex *pv = geo_bsp_fragment(t->bsp, f, &c, &source);
+        t->first[f] = (uint32_t)v;
+        t->corners[f] = c;
+        t->material[f] = face_material[source];
+        fan += c >= 3 ? c - 2 : 0;
+        for (uint32_t k = 0; k < c; k++, v++) {
+            for (int j = 0; j < 3; j++) {
+                pos[3 * v + j] = (float)pv[k].position[j];
+                nor[3 * v + j] = pv[k].normal[j];
+            }
+            memcpy(uv + 2 * v, pv[k].uv, 8);
+            memcpy(col + 4 * v, pv[k].color, 16);
+        }
+    }
+    free(face_material);
+    t->fragment_count = n;
+    t->index_count = fan * 3;
+    t->indices = malloc(t->index_count * sizeof *t->indices + 4);
+    if (!t->indices) {
+        free(data);
+        return geo_fail_oom();
+    }
+    if (!t->vao) {
+        gl->GenVertexArrays(1, &t->vao);
+        gl->GenBuffers(5, t->buffers);
+    }
+    gl->BindVertexArray(t->vao);
+    const struct { GLuint attr; int size; const float *p; } arrays[4] = {
+        {ATTR_POSITION, 3, pos}, {ATTR_NORMAL, 3, nor}, {ATTR_UV, 2, uv}, {ATTR_COLOR, 4, col}};
+    for (int a = 0; a < 4; a++) {
+        gl->BindBuffer(GL_ARRAY_BUFFER, t->buffers[a]);
+        gl->BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(corners * (size_t)arrays[a].size * sizeof(float)), arrays[a].p,
+                       GL_STATIC_DRAW);
+        gl->VertexAttribPointer(arrays[a].attr, arrays[a].size, GL_FLOAT, GL_FALSE, 0, NULL);
+        gl->EnableVertexAttribArray(arrays[a].attr);
+    }
+    gl->BindBuffer(GL_ELEMENT_ARRAY_BUFFER, t->buffers[4]);
+    gl->BindVertexArray(0);
+    gl->BindBuffer(GL_ARRAY_BUFFER, 0);
+    free(data);
+    t->per_object = false;
+    return GEO_OK;
+}
+
+/* The eye in model coordinates: model-view is rigid (a look-at and a spin),
+ * so its inverse takes the origin to -R^T t. */
+static void model_eye(const geo_mat4 *mv, double eye[3])
+{
+    const float *m = mv->m;
+    for (int k = 0; k < 3; k++)
+        eye[k] = -((double)m[4 * k] * m[12] + (double)m[4 * k + 1] * m[13] + (double)m[4 * k + 2] * m[14]);
+}
+
+/* BLEND faces after everything else (§12.7): blended over what is drawn,
+ * depth tested but not written, back to front. */
+static geo_status draw_transparent(geo_renderer *r, material_pass *mp, const geo_mat4 *mv)
+{
+    const geo_gl *gl = r->gl;
+    transparent_set *t = &r->transparent;
+    if (!t->built) {
+        geo_status s = transparent_build(r);
+        if (s)
+            return s;
+    }
+    if (!t->range_center)
+        return GEO_OK; /* no BLEND faces */
+    double eye[3];
+    model_eye(mv, eye);
+    gl->Enable(GL_BLEND);
+    gl->BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    gl->DepthMask(GL_FALSE);
+    geo_status s = GEO_OK;
+    if (!t->per_object && !mp->st->o->transparency_per_object) {
+        uint32_t count = 0;
+        s = geo_bsp_order(t->bsp, eye, false, NULL, t->order, &count);
+        size_t k = 0;
+        for (uint32_t i = 0; !s && i < count; i++) {
+            uint32_t f = t->order[i];
+            for (uint32_t c = 1; c + 1 < t->corners[f]; c++) {
+                t->indices[k++] = t->first[f];
+                t->indices[k++] = t->first[f] + c;
+                t->indices[k++] = t->first[f] + c + 1;
+            }
+        }
+        gl->BindVertexArray(t->vao);
+        gl->BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(k * sizeof(uint32_t)), t->indices, GL_STREAM_DRAW);
+        /* One draw per run of fragments that share a material, in the tree's order. */
+        size_t run = 0, at = 0;
+        for (uint32_t i = 0; !s && i < count; i++) {
+            uint32_t f = t->order[i];
+            size_t n = t->corners[f] >= 3 ? 3 * (size_t)(t->corners[f] - 2) : 0;
+            bool last = i + 1 == count || t->material[t->order[i + 1]] != t->material[f];
+            at += n;
+            if (!last)
+                continue;
+            s = bind_material(r, mp, t->material[f], false);
+            if (!s && at > run) {
+                if (mp->bound & PROGRAM_WIREFRAME)
+                    gl->Uniform1i(mp->p->primitive_base, 0);
+                gl->DrawElements(GL_TRIANGLES, (GLsizei)(at - run), GL_UNSIGNED_INT,
+                                 (const void *)(run * sizeof(uint32_t)));
+            }
+            run = at;
+        }
+    } else {
+        /* Per object: the ranges by the distance of their centres, farthest first. */
+        uint32_t order[64], n = 0;
+        for (uint32_t g = 0; g < r->range_count && n < 64; g++)
+            if (is_blend(range_material(r, r->ranges[g].material)))
+                order[n++] = g;
+        double d[64];
+        for (uint32_t i = 0; i < n; i++) {
+            const float *c = t->range_center + 3 * order[i];
+            d[i] = (c[0] - eye[0]) * (c[0] - eye[0]) + (c[1] - eye[1]) * (c[1] - eye[1]) +
+                   (c[2] - eye[2]) * (c[2] - eye[2]);
+        }
+        for (uint32_t i = 1; i < n; i++) /* insertion sort, stable: few ranges */
+            for (uint32_t j = i; j > 0 && d[j] > d[j - 1]; j--) {
+                double td = d[j];
+                d[j] = d[j - 1];
+                d[j - 1] = td;
+                uint32_t to = order[j];
+                order[j] = order[j - 1];
+                order[j - 1] = to;
+            }
+        gl->BindVertexArray(r->vao);
+        for (uint32_t i = 0; i < n && !s; i++) {
+            const draw_range *range = &r->ranges[order[i]];
+            s = bind_material(r, mp, range->material, true);
+            if (!s)
+                draw_range_batches(r, mp->p, mp->bound, range->first, range->count);
+        }
+    }
+    gl->DepthMask(GL_TRUE);
+    gl->Disable(GL_BLEND);
+    gl->BindVertexArray(r->vao);
+    return s;
+}
+
 geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint32_t width, uint32_t height)
 {
     const geo_gl *gl = r->gl;
@@ -1519,32 +1926,27 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
     bool textures = r->has_uv && !o->uv_checker && !o->no_textures;
     draw_state st = {.mv = &mv, .projection = &cam.projection, .nm = nm, .width = width, .height = height, .o = o};
     gl->BindVertexArray(r->vao);
-    program *p = NULL;
-    unsigned bound = ~0u;
+    material_pass mp = {.st = &st, .common = common, .textures = textures, .use_color = use_color, .bound = ~0u};
+    bool any_blend = false;
     for (uint32_t g = 0; g < r->range_count; g++) {
         const draw_range *range = &r->ranges[g];
-        const gpu_material *m = range->material < r->material_count ? &r->materials[range->material] : NULL;
-        unsigned variant = common | (textures && m && m->texture ? PROGRAM_TEXTURE : 0u);
-        if (variant != bound) {
-            geo_status s = use_program(r, variant, &st, &p);
-            if (s) {
-                gl->BindVertexArray(0);
-                return s;
-            }
-            bound = variant;
+        if (is_blend(range_material(r, range->material))) {
+            any_blend = true;
+            continue;
         }
-        /* The default material is the neutral grey, or white under vertex colours. */
-        static const float grey[3] = {0.78f, 0.8f, 0.84f}, white[3] = {1.0f, 1.0f, 1.0f};
-        gl->Uniform3fv(p->base_color, 1, m ? m->color : use_color ? white : grey);
-        if (variant & PROGRAM_TEXTURE) {
-            gl->ActiveTexture(GL_TEXTURE1);
-            gl->BindTexture(GL_TEXTURE_2D, m->texture);
-            gl->ActiveTexture(GL_TEXTURE0);
-            gl->Uniform1i(p->texture, 1);
-            gl->Uniform1i(p->uv_flip, !m->uv_origin_top);
-            gl->UniformMatrix3fv(p->uv_transform, 1, GL_FALSE, m->uv_transform);
+        geo_status s = bind_material(r, &mp, range->material, true);
+        if (s) {
+            gl->BindVertexArray(0);
+            return s;
         }
-        draw_range_batches(r, p, variant, range->first, range->count);
+        draw_range_batches(r, mp.p, mp.bound, range->first, range->count);
+    }
+    if (any_blend) {
+        geo_status s = draw_transparent(r, &mp, &mv);
+        if (s) {
+            gl->BindVertexArray(0);
+            return s;
+        }
     }
     gl->ActiveTexture(GL_TEXTURE1);
     gl->BindTexture(GL_TEXTURE_2D, 0);
