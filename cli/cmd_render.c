@@ -22,15 +22,24 @@ static void usage(FILE *out)
             "Usage: geo render IN -o OUT.png [options]\n\n"
             "Renders a mesh offscreen (no display needed): Blinn-Phong lighting, back faces\n"
             "culled, depth-tested. The camera frames the bounding box unless --camera is given.\n"
-            "Materials are drawn: OBJ/MTL Kd and map_Kd, glTF baseColorFactor and\n"
-            "baseColorTexture (PNG, JPEG) with its sampler and KHR_texture_transform, times\n"
-            "the vertex colours; textures have MIP maps, trilinear and anisotropic filtering.\n"
+            "Materials are drawn: OBJ/MTL Kd, map_Kd and the Blinn-Phong highlight Ks / Ns;\n"
+            "glTF metallic-roughness (base colour, metallic-roughness, occlusion and emissive\n"
+            "factors and textures, with the base colour's sampler and KHR_texture_transform)\n"
+            "lit by a built-in sky (image-based light), tone mapped, sRGB output;\n"
+            "KHR_materials_unlit; times the vertex colours. Textures have MIP maps, trilinear\n"
+            "and anisotropic filtering. Alpha: glTF OPAQUE / MASK (alphaCutoff) / BLEND, MTL\n"
+            "d or Tr below 1 blends; blended faces are drawn last, back to front in the order\n"
+            "of a BSP tree of them, so crossing transparent surfaces come out right. Back\n"
+            "faces are culled unless the material is double-sided (glTF doubleSided).\n"
             "A texture that cannot be loaded is a warning and draws as a magenta checker.\n"
             "A mesh without normals gets them from its faces, split where faces meet at more\n"
             "than the crease angle.\n\n"
             "  -o, --output OUT.png  image to write (atomically)\n"
             "  --size WxH         image size (default 512x512)\n"
-            "  --view V           iso|front|back|left|right|top|bottom (default iso; Y up)\n"
+            "  --view V           camera: iso|front|back|left|right|top|bottom (default iso; Y up);\n"
+            "                     or debug view: base|normals|roughness|metallic|uv (unlit: base\n"
+            "                     colour, world normals, roughness / metallic as grey, UVs as\n"
+            "                     red/green), shaded (default); give --view twice for both\n"
             "  --camera E,T,U     eye, target and up: nine numbers x,y,z,x,y,z,x,y,z\n"
             "  --fov DEG          vertical field of view (default 35)\n"
             "  --shading flat|smooth  face normals or interpolated vertex normals (default smooth)\n"
@@ -226,9 +235,13 @@ static int run(int argc, char **argv)
             if (!parse_size(optarg, &width, &height))
                 return cli_usage_error("render", "--size wants WxH with sides 1..16384, not '%s'", optarg);
             break;
-        case OPT_VIEW:
+        case OPT_VIEW: /* a camera direction, or what the fragments show: both may be given */
+            if (geo_render_debug_from_name(optarg, &o.debug_view) == GEO_OK)
+                break;
             if (geo_render_view_from_name(optarg, &o.view))
-                return cli_usage_error("render", "--view: %s", geo_last_error());
+                return cli_usage_error("render", "--view: '%s' is neither a camera (iso, front, back, left, right, "
+                                                 "top, bottom) nor a debug view (shaded, base, normals, roughness, "
+                                                 "metallic, uv)", optarg);
             break;
         case OPT_CAMERA:
             if (!parse_camera(optarg, &o))

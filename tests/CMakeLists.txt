@@ -56,6 +56,8 @@ set(GEO_UNIT_TESTS
   test_property
   test_render
   test_render_alpha
+  test_render_normalmap
+  test_render_pbr
   test_render_textures
   test_ring_crossings
   test_shapes
@@ -121,8 +123,10 @@ if(TARGET geo_render)
   target_compile_definitions(test_render PRIVATE GEO_TEST_HAVE_RENDER=1)
   target_link_libraries(test_render_textures PRIVATE geo_render)
   target_compile_definitions(test_render_textures PRIVATE GEO_TEST_HAVE_RENDER=1)
-  target_link_libraries(test_render_alpha PRIVATE geo_render)
-  target_compile_definitions(test_render_alpha PRIVATE GEO_TEST_HAVE_RENDER=1)
+  foreach(name test_render_alpha test_render_normalmap test_render_pbr)
+    target_link_libraries(${name} PRIVATE geo_render)
+    target_compile_definitions(${name} PRIVATE GEO_TEST_HAVE_RENDER=1)
+  endforeach()
 endif()
 
 find_package(Threads REQUIRED)
@@ -171,6 +175,7 @@ set(GEO_CLI_TESTS
   test_output_temp
   test_render
   test_render_materials
+  test_render_pbr
   test_shape
   test_simplify
   test_simplify_backends

@@ -160,7 +160,8 @@ static geo_status image_from_file(image_cache *c, const char *path, const char *
     if (s == GEO_ERR_OUT_OF_MEMORY)
         return s;
     if (s)
-        warnf(warn, user, "%s: texture not loaded, drawn as a magenta checker: %s", what, geo_last_error());
+        warnf(warn, user, "%s: texture not loaded, drawn %s: %s", what,
+              strstr(what, "map_Bump") ? "without it" : "as a magenta checker", geo_last_error());
     s = cache_add(c, path, s ? NULL : im, s ? NULL : &info, index);
     if (!s && c->failed[*index])
         *index = -1;
@@ -179,6 +180,19 @@ static void use_image(geo_render_material_set *set, const image_cache *c, int in
     set->textures++;
 }
 
+/* An MTL bump map is usually a grey height map, sometimes a normal map
+ * (blue-dominant): the image decides. */
+static bool is_height_map(const geo_image *im)
+{
+    uint64_t grey = 0, n = 0;
+    for (uint32_t y = 0; y < im->height; y += 1 + im->height / 64)
+        for (uint32_t x = 0; x < im->width; x += 1 + im->width / 64, n++) {
+            const unsigned char *p = (const unsigned char *)im->data + (size_t)y * im->stride + 4 * (size_t)x;
+            grey += abs(p[0] - p[1]) <= 8 && abs(p[1] - p[2]) <= 8;
+        }
+    return grey * 10 >= n * 9;
+}
+
 static geo_status obj_materials(const geo_mesh *mesh, const char *dir, image_cache *c, uint64_t limit,
                                 geo_render_warning_fn warn, void *user)
 {
@@ -194,12 +208,39 @@ static geo_status obj_materials(const geo_mesh *mesh, const char *dir, image_cac
         m->color[3] = isfinite(mm->opacity) ? mm->opacity : 1.0f;
         if (!finite)
             warnf(warn, user, "material '%s': Kd or d is not a finite number; drawn as 1", mm->name ? mm->name : "?");
+        /* The book's Blinn-Phong highlight (§7): Ks and the exponent Ns. */
+        bool ks_finite = isfinite(mm->specular[0]) && isfinite(mm->specular[1]) && isfinite(mm->specular[2]) &&
+                         isfinite(mm->shininess);
+        m->has_specular = true;
+        for (int k = 0; k < 3; k++)
+            m->specular[k] = ks_finite ? mm->specular[k] : 0.0f;
+        m->shininess = ks_finite ? mm->shininess : 1.0f;
+        if (!ks_finite)
+            warnf(warn, user, "material '%s': Ks or Ns is not a finite number; drawn without a highlight",
+                  mm->name ? mm->name : "?");
         /* MTL has no alpha mode: a dissolve (d, or 1 - Tr) below 1 blends. */
         if (m->color[3] < 1.0f)
             m->alpha_mode = GEO_RENDER_ALPHA_BLEND;
+        char path[PATH_BYTES], what[PATH_BYTES + 128];
+        if (mm->map_bump) {
+            resolve(dir, mm->map_bump, false, path, sizeof path);
+            snprintf(what, sizeof what, "material '%s' map_Bump %s", mm->name ? mm->name : "?",
+                     mm->map_bump);
+            int index;
+            geo_status s = image_from_file(c, path, what, limit, warn, user, &index);
+            if (s)
+                return s;
+            if (index >= 0) {
+                m->normal_map = set->images[index];
+                m->normal_is_height = is_height_map(m->normal_map);
+                /* MTL's -bm multiplier is not kept: the full range of a
+                 * height map rises 1/64 of the map's width. */
+                if (m->normal_is_height)
+                    m->normal_scale = (float)m->normal_map->width / 64.0f;
+            }
+        }
         if (!mm->map_diffuse)
             continue;
-        char path[PATH_BYTES], what[PATH_BYTES + 128];
         resolve(dir, mm->map_diffuse, false, path, sizeof path);
         snprintf(what, sizeof what, "material '%s' map_Kd %s", mm->name ? mm->name : "?", mm->map_diffuse);
         int index;
@@ -247,6 +288,73 @@ static geo_status gltf_image(const geo_scene *scene, int32_t image, const char *
     return s;
 }
 
+/* The image of a texture reference, or NULL (after a warning when it is named but not loaded). */
+static geo_status gltf_ref_image(const geo_scene *scene, const geo_texture_ref *ref, const char *what, uint32_t i,
+                                 const char *dir, image_cache *c, uint64_t limit, geo_render_warning_fn warn,
+                                 void *user, const geo_image **out)
+{
+    *out = NULL;
+    int32_t t = ref->texture;
+    if (t < 0 || (uint32_t)t >= scene->texture_count)
+        return GEO_OK;
+    int32_t image = scene->textures[t].image;
+    if (image < 0 || (uint32_t)image >= scene->image_count) {
+        warnf(warn, user, "materials[%u]: %s textures[%d] has no image; drawn without it", i, what, (int)t);
+        return GEO_OK;
+    }
+    int index;
+    geo_status s = gltf_image(scene, image, dir, c, limit, warn, user, &index);
+    if (!s && index >= 0)
+        *out = c->set->images[index];
+    return s;
+}
+
+static float finite_or(float v, float fallback, bool *ok)
+{
+    if (isfinite(v))
+        return v;
+    *ok = false;
+    return fallback;
+}
+
+/* Metallic-roughness factors and textures, emissive and occlusion. */
+static geo_status pbr_factors(const geo_scene *scene, const geo_scene_material *sm, uint32_t i, const char *dir,
+                              image_cache *c, uint64_t limit, geo_render_warning_fn warn, void *user,
+                              geo_render_material *m)
+{
+    m->pbr = !sm->unlit;
+    bool ok = true;
+    m->metallic = finite_or(sm->metallic, 1.0f, &ok);
+    m->roughness = finite_or(sm->roughness, 1.0f, &ok);
+    if (!ok)
+        warnf(warn, user, "materials[%u]: metallicFactor or roughnessFactor is not finite; 1 is used", i);
+    ok = true;
+    for (int k = 0; k < 3; k++)
+        m->emissive[k] = finite_or(sm->emissive[k], 0.0f, &ok);
+    if (!ok)
+        warnf(warn, user, "materials[%u]: emissiveFactor is not finite; 0 is used", i);
+    ok = true;
+    m->occlusion_strength = finite_or(sm->occlusion_texture.scale, 1.0f, &ok);
+    if (!ok)
+        warnf(warn, user, "materials[%u]: occlusionTexture strength is not finite; 1 is used", i);
+    geo_status s = gltf_ref_image(scene, &sm->metallic_roughness_texture, "metallicRoughnessTexture", i, dir, c,
+                                  limit, warn, user, &m->metallic_roughness);
+    if (!s)
+        s = gltf_ref_image(scene, &sm->occlusion_texture, "occlusionTexture", i, dir, c, limit, warn, user,
+                           &m->occlusion);
+    if (!s)
+        s = gltf_ref_image(scene, &sm->emissive_texture, "emissiveTexture", i, dir, c, limit, warn, user,
+                           &m->emissive_texture);
+    if (!s)
+        s = gltf_ref_image(scene, &sm->normal_texture, "normalTexture", i, dir, c, limit, warn, user,
+                           &m->normal_map);
+    ok = true;
+    m->normal_scale = finite_or(sm->normal_texture.scale, 1.0f, &ok);
+    if (!ok)
+        warnf(warn, user, "materials[%u]: normalTexture scale is not finite; 1 is used", i);
+    return s;
+}
+
 static geo_status gltf_materials(const geo_scene *scene, const char *dir, image_cache *c, uint64_t limit,
                                  geo_render_warning_fn warn, void *user)
 {
@@ -274,6 +382,9 @@ static geo_status gltf_materials(const geo_scene *scene, const char *dir, image_
         }
         m->double_sided = sm->double_sided;
         m->unlit = sm->unlit;
+        geo_status ps = pbr_factors(scene, sm, i, dir, c, limit, warn, user, m);
+        if (ps)
+            return ps;
         int32_t t = sm->base_color_texture.texture;
         if (t < 0 || (uint32_t)t >= scene->texture_count)
             continue;

@@ -43,6 +43,25 @@ typedef enum geo_render_shading {
 const char *geo_render_shading_name(geo_render_shading shading);
 geo_status geo_render_shading_from_name(const char *name, geo_render_shading *out);
 
+/* What the fragments show: the shaded image, or one input of the shading
+ * unlit (base colour with texture and vertex colours; world-space normals
+ * as 0.5 + 0.5 n; roughness and metallic as grey, Blinn-Phong's Ns as the
+ * roughness of the GGX lobe as wide and metallic 0; UVs as (fract u,
+ * fract v, 0), magenta without UVs). */
+typedef enum geo_render_debug {
+    GEO_RENDER_DEBUG_NONE = 0, /* "shaded" */
+    GEO_RENDER_DEBUG_BASE,
+    GEO_RENDER_DEBUG_NORMALS,
+    GEO_RENDER_DEBUG_ROUGHNESS,
+    GEO_RENDER_DEBUG_METALLIC,
+    GEO_RENDER_DEBUG_UV
+} geo_render_debug;
+#define GEO_RENDER_DEBUG_COUNT 6
+/* "shaded", "base", "normals", "roughness", "metallic", "uv"; from_name:
+ * GEO_ERR_INVALID_ARGUMENT for any other. */
+const char *geo_render_debug_name(geo_render_debug view);
+geo_status geo_render_debug_from_name(const char *name, geo_render_debug *out);
+
 typedef struct geo_render_options {
     geo_render_view view;
     /* When set, eye/target/up replace `view` (world coordinates). */
@@ -72,6 +91,7 @@ typedef struct geo_render_options {
      * sort that intersecting transparent surfaces defeat (§12.7). For
      * comparison and tests; the BSP order is the default. */
     bool transparency_per_object;
+    geo_render_debug debug_view;
 } geo_render_options;
 geo_render_options geo_render_options_default(void);
 
@@ -124,6 +144,30 @@ typedef struct geo_render_material {
      * doubleSided. Options' no_cull draws every material's back faces. */
     bool double_sided;
     bool unlit;                /* the base colour as it is, without lighting (KHR_materials_unlit) */
+    /* Blinn-Phong (§7) with the material's own highlight (MTL Ks, Ns) when
+     * has_specular; otherwise the renderer's neutral highlight. */
+    bool has_specular;
+    float specular[3], shininess;
+    /* glTF metallic-roughness: shaded in linear light with the built-in
+     * sky's image-based light (pre-filtered diffuse irradiance and specular
+     * levels), tone mapped and encoded to sRGB. `color` stays sRGB-encoded
+     * as above; the textures below use the base colour's UVs and sampler. */
+    bool pbr;
+    float metallic, roughness;  /* 0..1 (non-finite: 1) */
+    float emissive[3];          /* linear */
+    float occlusion_strength;   /* 0..1 */
+    const geo_image *metallic_roughness; /* RGBA8: G roughness, B metallic (linear); NULL: none */
+    const geo_image *occlusion;          /* RGBA8: R (linear); NULL: none */
+    const geo_image *emissive_texture;   /* RGBA8, sRGB-encoded; NULL: none */
+    /* A tangent-space normal map (glTF normalTexture, MTL map_Bump holding
+     * one; RGB = 0.5 + 0.5 n, +Y up the image) or, when normal_is_height, a
+     * height map (MTL bump as usual: its red channel, slopes from finite
+     * differences); linear, with the base colour's UVs and sampler.
+     * normal_scale: glTF's scale on the map's X and Y, or for a height map
+     * the height of its full range in texel widths (non-finite: 1). */
+    const geo_image *normal_map;
+    bool normal_is_height;
+    float normal_scale;
     const geo_image *texture;  /* RGBA8 (geo/image.h), copied at geo_renderer_set_materials; NULL: none */
     bool texture_srgb;         /* the texels are sRGB-encoded (geo_image_info.srgb) */
     /* A texture was named but could not be loaded: the material draws a

@@ -39,6 +39,14 @@ bool geo_gl_load(geo_gl *gl, geo_gl_get_proc get_proc, void *user, const char **
 
 enum { ATTR_POSITION = 0, ATTR_NORMAL = 1, ATTR_UV = 2, ATTR_COLOR = 3 };
 
+/* The built-in sky's pre-filtered specular levels: SKY_LEVELS equirectangular
+ * maps of SKY_W x SKY_H texels, roughness 0 to 1, stacked in one texture. */
+#define SKY_LEVELS 5
+#define SKY_W 32
+#define SKY_H 16
+#define STRINGIFY_(x) #x
+#define GEO_STRINGIFY(x) STRINGIFY_(x)
+
 static const char *const vertex_source =
     "in vec3 a_position;\n"
     "in vec3 a_normal;\n"
@@ -127,7 +135,7 @@ static const char *const geometry_source =
     "    EndPrimitive();\n"
     "}\n";
 
-static const char *const fragment_source =
+static const char *const fragment_declarations =
     "in vec3 fs_position;\n"
     "in vec3 fs_normal;\n"
     "#ifdef USE_UV\n"
@@ -148,10 +156,13 @@ static const char *const fragment_source =
     "uniform int u_alpha_mode;\n"
     "uniform float u_alpha_cutoff;\n"
     "uniform int u_unlit;\n"
-    "#ifdef TEXTURE\n"
-    "uniform sampler2D u_texture;\n"
+    "#ifdef USE_UV\n"
     "uniform int u_uv_flip;\n"
     "uniform mat3 u_uv_transform;\n" /* KHR_texture_transform, identity otherwise */
+    "#endif\n"
+    "#ifdef TEXTURE\n"
+    "uniform sampler2D u_texture;\n"
+    "#endif\n"
     /* The texture unit returns linear light for sRGB textures (and linear
      * ones); the shading happens in display space, so encode again (the
      * sRGB transfer function, IEC 61966-2-1). */
@@ -159,7 +170,103 @@ static const char *const fragment_source =
     "    c = clamp(c, 0.0, 1.0);\n"
     "    return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));\n"
     "}\n"
-    "#endif\n"
+    "uniform mat3 u_view_to_world;\n"
+    /* Debug views: 1 base colour, 2 world normals, 3 roughness, 4 metallic, 5 UVs. */
+    "uniform int u_debug;\n"
+    "uniform float u_phong_roughness;\n" /* Blinn-Phong's Ns as a roughness, for view 3 */
+    "#ifdef PBR\n"
+    /* glTF metallic-roughness in linear light, lit by the built-in sky:
+     * diffuse from its irradiance as 9 spherical-harmonic terms (the cosine
+     * lobe folded in, Ramamoorthi and Hanrahan), specular from pre-filtered
+     * levels of the sky indexed by roughness and the split-sum
+     * approximation of the BRDF's integral (Karis' analytic fit), then ACES
+     * tone mapping (Narkowicz's fit) and sRGB encoding (§10.10). */
+    "uniform float u_metallic;\n"
+    "uniform float u_roughness;\n"
+    "uniform vec3 u_emissive;\n"
+    "uniform float u_occlusion_strength;\n"
+    "uniform int u_pbr_maps;\n" /* 1: metallic-roughness, 2: occlusion, 4: emissive */
+    "uniform sampler2D u_mr_texture;\n"
+    "uniform sampler2D u_occlusion_texture;\n"
+    "uniform sampler2D u_emissive_texture;\n"
+    "uniform sampler2D u_sky;\n"
+    "uniform vec3 u_sh[9];\n"
+    "const float SKY_LEVELS = " GEO_STRINGIFY(SKY_LEVELS) ".0;\n"
+    "vec3 srgb_decode(vec3 c) {\n"
+    "    return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), step(vec3(0.04045), c));\n"
+    "}\n"
+    "vec3 irradiance(vec3 n) {\n"
+    "    return max(u_sh[0] + u_sh[1] * n.y + u_sh[2] * n.z + u_sh[3] * n.x + u_sh[4] * (n.x * n.y)\n"
+    "             + u_sh[5] * (n.y * n.z) + u_sh[6] * (3.0 * n.z * n.z - 1.0) + u_sh[7] * (n.x * n.z)\n"
+    "             + u_sh[8] * (n.x * n.x - n.y * n.y), 0.0);\n"
+    "}\n"
+    "vec3 sky_level(vec3 d, float level) {\n"
+    "    vec2 e = vec2(atan(d.z, d.x) * 0.15915494 + 0.5, acos(clamp(d.y, -1.0, 1.0)) * 0.31830989);\n"
+    "    e.y = clamp(e.y, 0.5 / " GEO_STRINGIFY(SKY_H) ".0, 1.0 - 0.5 / " GEO_STRINGIFY(SKY_H) ".0);\n"
+    "    return texture(u_sky, vec2(e.x, (level + e.y) / SKY_LEVELS)).rgb;\n"
+    "}\n"
+    "vec3 sky_specular(vec3 d, float rough) {\n"
+    "    float l = rough * (SKY_LEVELS - 1.0), l0 = floor(l);\n"
+    "    return mix(sky_level(d, l0), sky_level(d, min(l0 + 1.0, SKY_LEVELS - 1.0)), l - l0);\n"
+    "}\n"
+    "vec3 env_brdf(vec3 f0, float rough, float nv) {\n"
+    "    vec4 r = rough * vec4(-1.0, -0.0275, -0.572, 0.022) + vec4(1.0, 0.0425, 1.04, -0.04);\n"
+    "    float a004 = min(r.x * r.x, exp2(-9.28 * nv)) * r.x + r.y;\n"
+    "    vec2 ab = vec2(-1.04, 1.04) * a004 + r.zw;\n"
+    "    return f0 * ab.x + ab.y;\n"
+    "}\n"
+    "vec3 aces(vec3 x) {\n"
+    "    return clamp(x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);\n"
+    "}\n"
+    "#endif\n";
+
+/* Normal mapping (§10.8) with the tangent frame of each triangle from the
+ * screen-space derivatives of position and texture coordinates, as the
+ * glTF sample viewer does for meshes without TANGENT: T = dP/du and B the
+ * image's up (-dP/dt, t running down the image rows), orthogonalised
+ * against the interpolated normal, all three turned for back faces. On a
+ * planar triangle this is exactly the per-corner basis MikkTSpace starts
+ * from; MikkTSpace then averages it over the corners that share a vertex,
+ * so on curved meshes whose maps were baked against MikkTSpace tangents
+ * the shading can differ slightly across triangles. */
+static const char *const normal_map_source =
+    "#ifdef NORMAL_MAP\n"
+    "uniform sampler2D u_normal_texture;\n"
+    "uniform float u_normal_scale;\n"
+    "uniform int u_height_map;\n"
+    "vec3 perturb_normal(vec3 n, vec2 st) {\n"
+    "    vec3 dpx = dFdx(fs_position), dpy = dFdy(fs_position);\n"
+    "    vec2 dx = dFdx(st), dy = dFdy(st);\n"
+    "    float det = dx.x * dy.y - dy.x * dx.y;\n"
+    "    if (abs(det) < 1e-20) return n;\n"
+    "    vec3 t = (dy.y * dpx - dx.y * dpy) / det;\n"
+    "    vec3 b = -(dx.x * dpy - dy.x * dpx) / det;\n"
+    "    t = normalize(t - n * dot(n, t));\n"
+    "    b = b - n * dot(n, b) - t * dot(t, b);\n"
+    "    b = length(b) > 0.0 ? normalize(b) : cross(n, t);\n"
+    "    if (!gl_FrontFacing && u_flat == 0) { t = -t; b = -b; }\n"
+    "    vec3 m;\n"
+    "    if (u_height_map != 0) {\n"
+    "        vec2 texel = 1.0 / vec2(textureSize(u_normal_texture, 0));\n"
+    "        float hx = texture(u_normal_texture, st + vec2(texel.x, 0.0)).r\n"
+    "                 - texture(u_normal_texture, st - vec2(texel.x, 0.0)).r;\n"
+    "        float hy = texture(u_normal_texture, st - vec2(0.0, texel.y)).r\n"
+    "                 - texture(u_normal_texture, st + vec2(0.0, texel.y)).r;\n"
+    /* The scale is the height of the map's full range in texel widths;
+     * hx and hy are differences across two texels. */
+    "        m = normalize(vec3(-0.5 * hx * u_normal_scale, -0.5 * hy * u_normal_scale, 1.0));\n"
+    "    } else {\n"
+    "        m = texture(u_normal_texture, st).xyz * 2.0 - 1.0;\n"
+    "        m.xy *= u_normal_scale;\n"
+    "    }\n"
+    "    vec3 r = mat3(t, b, n) * m;\n"
+    "    return length(r) > 0.0 ? normalize(r) : n;\n"
+    "}\n"
+    "#endif\n";
+
+/* The fragment shader's main, after its declarations (two strings: C99
+ * promises string literals of 4095 characters only). */
+static const char *const fragment_main =
     "uniform float u_seam_stretch;\n"
     "uniform vec3 u_light;\n"      /* direction towards the light, eye space */
     "uniform vec3 u_ambient;\n"    /* the three components of §7.1 */
@@ -183,16 +290,30 @@ static const char *const fragment_source =
      * is white when the mesh has colours) times the texture. */
     "    vec3 base = u_base_color;\n"
     "    float alpha = u_alpha;\n"
+    "#ifdef PBR\n"
+    "    vec3 linear_base = srgb_decode(u_base_color);\n"
+    "#endif\n"
     "#ifdef USE_COLOR\n"
     "    base *= fs_color.rgb;\n"
     "    alpha *= fs_color.a;\n"
+    "#ifdef PBR\n"
+    "    linear_base *= fs_color.rgb;\n" /* glTF's COLOR_0 is linear */
     "#endif\n"
-    "#ifdef TEXTURE\n"
+    "#endif\n"
+    "#ifdef USE_UV\n"
     "    vec2 uv = (u_uv_transform * vec3(fs_uv, 1.0)).xy;\n"
     "    vec2 st = vec2(uv.x, u_uv_flip != 0 ? 1.0 - uv.y : uv.y);\n"
+    "#endif\n"
+    "#ifdef NORMAL_MAP\n"
+    "    n = perturb_normal(n, st);\n"
+    "#endif\n"
+    "#ifdef TEXTURE\n"
     "    vec4 texel = texture(u_texture, st);\n"
     "    base *= srgb_encode(texel.rgb);\n"
     "    alpha *= texel.a;\n"
+    "#ifdef PBR\n"
+    "    linear_base *= texel.rgb;\n"
+    "#endif\n"
     "#endif\n"
     "    if (u_alpha_mode == 1 && alpha < u_alpha_cutoff) discard;\n"
     "#ifdef CHECKER\n"
@@ -213,6 +334,43 @@ static const char *const fragment_source =
     "    float diffuse = max(dot(n, l), 0.0);\n"
     "    float specular = diffuse > 0.0 ? pow(max(dot(n, hv), 0.0), u_shininess) : 0.0;\n"
     "    vec3 c = u_unlit != 0 ? base : base * (u_ambient + diffuse * u_diffuse) + specular * u_specular;\n"
+    "    float rough = u_phong_roughness, metal = 0.0;\n"
+    "#ifdef PBR\n"
+    "    float ao = 1.0;\n"
+    "    vec3 emit = u_emissive;\n"
+    "    rough = u_roughness;\n"
+    "    metal = u_metallic;\n"
+    "#ifdef USE_UV\n"
+    "    if ((u_pbr_maps & 1) != 0) {\n"
+    "        vec4 mr = texture(u_mr_texture, st);\n"
+    "        rough *= mr.g;\n"
+    "        metal *= mr.b;\n"
+    "    }\n"
+    "    if ((u_pbr_maps & 2) != 0) ao = 1.0 + u_occlusion_strength * (texture(u_occlusion_texture, st).r - 1.0);\n"
+    "    if ((u_pbr_maps & 4) != 0) emit *= texture(u_emissive_texture, st).rgb;\n"
+    "#endif\n"
+    "    rough = clamp(rough, 0.03, 1.0);\n"
+    "    metal = clamp(metal, 0.0, 1.0);\n"
+    "    if (u_unlit == 0) {\n"
+    "        vec3 nw = normalize(u_view_to_world * n), vw = normalize(u_view_to_world * v);\n"
+    "        float nv = max(dot(nw, vw), 1e-4);\n"
+    "        vec3 f0 = mix(vec3(0.04), linear_base, metal);\n"
+    "        vec3 hdr = linear_base * (1.0 - metal) * irradiance(nw)\n"
+    "                 + sky_specular(reflect(-vw, nw), rough) * env_brdf(f0, rough, nv);\n"
+    "        c = srgb_encode(aces(hdr * ao + emit));\n"
+    "    }\n"
+    "#endif\n"
+    "    if (u_debug == 1) c = base;\n"
+    "    else if (u_debug == 2) c = 0.5 + 0.5 * normalize(u_view_to_world * n);\n"
+    "    else if (u_debug == 3) c = vec3(rough);\n"
+    "    else if (u_debug == 4) c = vec3(metal);\n"
+    "    else if (u_debug == 5) {\n"
+    "#ifdef USE_UV\n"
+    "        c = vec3(fract(fs_uv), 0.0);\n"
+    "#else\n"
+    "        c = vec3(1.0, 0.0, 1.0);\n"
+    "#endif\n"
+    "    }\n"
     "#ifdef WIREFRAME\n"
     "    float d = min(fs_edge.x, min(fs_edge.y, fs_edge.z));\n"
     "    float line = (1.0 - smoothstep(0.5, 1.5, d)) * fs_wire_weight;\n"
@@ -270,15 +428,29 @@ static const char *const line_fragment_source =
  * a draw needs keeps llvmpipe's per-vertex outputs and triangle setup small. */
 enum { DRAW_BATCH_TRIANGLES = 16384 };
 
-/* PROGRAM_UV: the UV checker; PROGRAM_TEXTURE: the material's texture. */
-enum { PROGRAM_WIREFRAME = 1, PROGRAM_UV = 2, PROGRAM_COLOR = 4, PROGRAM_TEXTURE = 8, PROGRAM_COUNT = 16 };
+/* PROGRAM_UV: the UV checker; PROGRAM_TEXTURE: the material's texture;
+ * PROGRAM_PBR: metallic-roughness shading; PROGRAM_MAPS: the UVs for its
+ * metallic-roughness, occlusion and emissive textures. */
+enum {
+    PROGRAM_WIREFRAME = 1,
+    PROGRAM_UV = 2,
+    PROGRAM_COLOR = 4,
+    PROGRAM_TEXTURE = 8,
+    PROGRAM_PBR = 16,
+    PROGRAM_MAPS = 32,
+    PROGRAM_NORMAL_MAP = 64,
+    PROGRAM_COUNT = 128
+};
 
 typedef struct program {
     GLuint id;
     GLint model_view, projection, normal_matrix, viewport, edge_mask, use_edge_mask, primitive_base;
     GLint flat, checker, base_color, seam_stretch, light, ambient, diffuse, specular, shininess, wire_color;
     GLint texture, uv_flip, uv_transform;
-    GLint alpha, alpha_mode, alpha_cutoff, unlit;
+    GLint alpha, alpha_mode, alpha_cutoff, unlit, debug, phong_roughness;
+    GLint metallic, roughness, emissive, occlusion_strength, pbr_maps, mr_texture, occlusion_texture,
+        emissive_texture, sky, sh, view_to_world;
+    GLint normal_texture, normal_scale, height_map;
 } program;
 
 /* A material on the GPU: its colour, and a texture (its own, or the shared
@@ -288,6 +460,13 @@ typedef struct gpu_material {
     float alpha, alpha_cutoff;
     geo_render_alpha alpha_mode;
     bool double_sided, unlit;
+    bool has_specular, pbr;
+    float specular[3], shininess;
+    float metallic, roughness, emissive[3], occlusion_strength;
+    GLuint maps[3]; /* metallic-roughness, occlusion, emissive; 0: none */
+    GLuint normal_texture; /* 0: none */
+    float normal_scale;
+    bool height_map;
     GLuint texture;  /* 0: none */
     bool fallback;   /* texture is the renderer's fallback checker, not owned */
     bool uv_origin_top;
@@ -320,6 +499,8 @@ typedef struct transparent_set {
 struct geo_renderer {
     const geo_gl *gl;
     transparent_set transparent;
+    GLuint sky_texture; /* made at the first metallic-roughness draw */
+    float sky_sh[27];
     uint32_t material_count;
     gpu_material *materials;
     GLuint fallback_texture;
@@ -344,11 +525,12 @@ struct geo_renderer {
     bool no_wide_lines; /* LineWidth above 1 fails here */
 };
 
-static geo_status compile(const geo_gl *gl, GLenum kind, const char *defines, const char *source, GLuint *out)
+static geo_status compile3(const geo_gl *gl, GLenum kind, const char *defines, const char *source,
+                           const char *more, const char *last, GLuint *out)
 {
-    const char *parts[3] = {"#version 330 core\n", defines, source};
+    const char *parts[5] = {"#version 330 core\n", defines, source, more, last};
     GLuint shader = gl->CreateShader(kind);
-    gl->ShaderSource(shader, 3, parts, NULL);
+    gl->ShaderSource(shader, 5, parts, NULL);
     gl->CompileShader(shader);
     GLint ok = 0;
     gl->GetShaderiv(shader, GL_COMPILE_STATUS, &ok);
@@ -362,12 +544,19 @@ static geo_status compile(const geo_gl *gl, GLenum kind, const char *defines, co
     return GEO_OK;
 }
 
+static geo_status compile(const geo_gl *gl, GLenum kind, const char *defines, const char *source, GLuint *out)
+{
+    return compile3(gl, kind, defines, source, "", "", out);
+}
+
 static geo_status build_program(const geo_gl *gl, unsigned variant, program *out)
 {
     bool wireframe = variant & PROGRAM_WIREFRAME;
     char defines[512];
-    snprintf(defines, sizeof defines, "%s%s%s%s%s", wireframe ? "#define WIREFRAME 1\n" : "",
-             variant & (PROGRAM_UV | PROGRAM_TEXTURE) ? "#define USE_UV 1\n" : "",
+    snprintf(defines, sizeof defines, "%s%s%s%s%s%s%s", wireframe ? "#define WIREFRAME 1\n" : "",
+             variant & (PROGRAM_UV | PROGRAM_TEXTURE | PROGRAM_MAPS | PROGRAM_NORMAL_MAP) ? "#define USE_UV 1\n" : "",
+             variant & PROGRAM_NORMAL_MAP ? "#define NORMAL_MAP 1\n" : "",
+             variant & PROGRAM_PBR ? "#define PBR 1\n" : "",
              variant & PROGRAM_UV ? "#define CHECKER 1\n" : "", variant & PROGRAM_TEXTURE ? "#define TEXTURE 1\n" : "",
              variant & PROGRAM_COLOR ? "#define USE_COLOR 1\n" : "");
     /* Without the geometry stage the vertex shader feeds the fragment shader directly. */
@@ -388,7 +577,8 @@ static geo_status build_program(const geo_gl *gl, unsigned variant, program *out
             goto done;
         count++;
     }
-    s = compile(gl, GL_FRAGMENT_SHADER, fs_defines, fragment_source, &shaders[count]);
+    s = compile3(gl, GL_FRAGMENT_SHADER, fs_defines, fragment_declarations, normal_map_source, fragment_main,
+                 &shaders[count]);
     if (s)
         goto done;
     count++;
@@ -436,6 +626,22 @@ static geo_status build_program(const geo_gl *gl, unsigned variant, program *out
     UNIFORM(alpha_mode, "u_alpha_mode");
     UNIFORM(alpha_cutoff, "u_alpha_cutoff");
     UNIFORM(unlit, "u_unlit");
+    UNIFORM(debug, "u_debug");
+    UNIFORM(phong_roughness, "u_phong_roughness");
+    UNIFORM(metallic, "u_metallic");
+    UNIFORM(roughness, "u_roughness");
+    UNIFORM(emissive, "u_emissive");
+    UNIFORM(occlusion_strength, "u_occlusion_strength");
+    UNIFORM(pbr_maps, "u_pbr_maps");
+    UNIFORM(mr_texture, "u_mr_texture");
+    UNIFORM(occlusion_texture, "u_occlusion_texture");
+    UNIFORM(emissive_texture, "u_emissive_texture");
+    UNIFORM(sky, "u_sky");
+    UNIFORM(sh, "u_sh");
+    UNIFORM(view_to_world, "u_view_to_world");
+    UNIFORM(normal_texture, "u_normal_texture");
+    UNIFORM(normal_scale, "u_normal_scale");
+    UNIFORM(height_map, "u_height_map");
 #undef UNIFORM
 done:
     for (int i = 0; i < count; i++)
@@ -528,6 +734,8 @@ void geo_renderer_destroy(geo_renderer *r)
         return;
     const geo_gl *gl = r->gl;
     transparent_reset(r);
+    if (r->sky_texture)
+        gl->DeleteTextures(1, &r->sky_texture);
     if (r->transparent.vao) {
         gl->DeleteVertexArrays(1, &r->transparent.vao);
         gl->DeleteBuffers(5, r->transparent.buffers);
@@ -564,13 +772,22 @@ void geo_render_material_init(geo_render_material *m)
     memset(m, 0, sizeof *m);
     m->color[0] = m->color[1] = m->color[2] = m->color[3] = 1.0f;
     m->alpha_cutoff = 0.5f;
+    m->metallic = m->roughness = 1.0f; /* glTF's defaults, for a material made pbr */
+    m->occlusion_strength = 1.0f;
+    m->normal_scale = 1.0f;
 }
 
 static void release_materials(geo_renderer *r)
 {
-    for (uint32_t i = 0; i < r->material_count; i++)
+    for (uint32_t i = 0; i < r->material_count; i++) {
         if (r->materials[i].texture && !r->materials[i].fallback)
             r->gl->DeleteTextures(1, &r->materials[i].texture);
+        for (int k = 0; k < 3; k++)
+            if (r->materials[i].maps[k])
+                r->gl->DeleteTextures(1, &r->materials[i].maps[k]);
+        if (r->materials[i].normal_texture)
+            r->gl->DeleteTextures(1, &r->materials[i].normal_texture);
+    }
     free(r->materials);
     r->materials = NULL;
     r->material_count = 0;
@@ -777,6 +994,31 @@ geo_status geo_renderer_set_materials(geo_renderer *r, const geo_render_material
         g->alpha_cutoff = isfinite(m->alpha_cutoff) ? m->alpha_cutoff : 0.5f;
         g->double_sided = m->double_sided;
         g->unlit = m->unlit;
+        g->has_specular = m->has_specular;
+        for (int k = 0; k < 3; k++) {
+            g->specular[k] = m->has_specular && isfinite(m->specular[k]) ? m->specular[k] : 0.0f;
+            g->emissive[k] = isfinite(m->emissive[k]) && m->emissive[k] > 0.0f ? m->emissive[k] : 0.0f;
+        }
+        /* Ns below 1 would light the whole hemisphere; 1 is the broadest lobe. */
+        g->shininess = isfinite(m->shininess) && m->shininess > 1.0f ? m->shininess : 1.0f;
+        g->pbr = m->pbr && !m->unlit;
+        g->metallic = isfinite(m->metallic) ? m->metallic : 1.0f;
+        g->roughness = isfinite(m->roughness) ? m->roughness : 1.0f;
+        g->occlusion_strength = isfinite(m->occlusion_strength) ? m->occlusion_strength : 1.0f;
+        const geo_image *maps[3] = {m->metallic_roughness, m->occlusion, m->emissive_texture};
+        const geo_image *nm = m->normal_map;
+        if (nm && nm->channels == 4 && nm->type == GEO_PIXEL_U8 && nm->stride % 4 == 0 &&
+            nm->width <= (uint32_t)max_size && nm->height <= (uint32_t)max_size) {
+            g->normal_texture = make_texture(r, nm->data, nm->stride, nm->width, nm->height, false, m);
+            g->normal_scale = isfinite(m->normal_scale) ? m->normal_scale : 1.0f;
+            g->height_map = m->normal_is_height;
+        }
+        for (int k = 0; k < 3 && g->pbr; k++) {
+            const geo_image *mi = maps[k];
+            if (mi && mi->channels == 4 && mi->type == GEO_PIXEL_U8 && mi->stride % 4 == 0 &&
+                mi->width <= (uint32_t)max_size && mi->height <= (uint32_t)max_size)
+                g->maps[k] = make_texture(r, mi->data, mi->stride, mi->width, mi->height, k == 2, m);
+        }
         g->uv_origin_top = m->uv_origin_top;
         static const float identity[6] = {1, 0, 0, 0, 1, 0};
         const float *t = identity;
@@ -1122,6 +1364,23 @@ geo_status geo_render_view_from_name(const char *name, geo_render_view *out)
     return s;
 }
 
+static const char *const debug_names[GEO_RENDER_DEBUG_COUNT] = {"shaded", "base",     "normals",
+                                                                   "roughness", "metallic", "uv"};
+
+const char *geo_render_debug_name(geo_render_debug view)
+{
+    return geo_enum_name(debug_names, GEO_RENDER_DEBUG_COUNT, (int)view);
+}
+
+geo_status geo_render_debug_from_name(const char *name, geo_render_debug *out)
+{
+    int value = 0;
+    geo_status s = geo_enum_from_name(debug_names, GEO_RENDER_DEBUG_COUNT, "debug view", name, &value);
+    if (!s)
+        *out = (geo_render_debug)value;
+    return s;
+}
+
 static const char *const shading_names[] = {[GEO_SHADING_SMOOTH] = "smooth", [GEO_SHADING_FLAT] = "flat"};
 
 const char *geo_render_shading_name(geo_render_shading shading)
@@ -1458,6 +1717,7 @@ static void normal_matrix(const geo_mat4 *a, float out[9])
 typedef struct draw_state {
     const geo_mat4 *mv, *projection;
     const float *nm;
+    float view_to_world[9]; /* eye to world rotation, for the sky's directions */
     uint32_t width, height;
     const geo_render_options *o;
 } draw_state;
@@ -1504,7 +1764,7 @@ static geo_status use_program(geo_renderer *r, unsigned variant, const draw_stat
     gl->Uniform1f(p->shininess, 48.0f);
     gl->Uniform3fv(p->wire_color, 1, wire);
     /* Arrays the variant does not read are switched off so they are not fetched. */
-    if (variant & (PROGRAM_UV | PROGRAM_TEXTURE))
+    if (variant & (PROGRAM_UV | PROGRAM_TEXTURE | PROGRAM_MAPS | PROGRAM_NORMAL_MAP))
         gl->EnableVertexAttribArray(ATTR_UV);
     else
         gl->DisableVertexAttribArray(ATTR_UV);
@@ -1538,6 +1798,139 @@ static void draw_range_batches(geo_renderer *r, const program *p, unsigned varia
     }
 }
 
+/* ---- the built-in sky (§10.6, §10.10) ------------------------------------ */
+
+/* Linear radiance of the procedural sky in world direction d (y up): a
+ * blue zenith over a bright horizon, a darker warm ground, and a soft sun. */
+static void sky_radiance(const double d[3], double out[3])
+{
+    static const double zenith[3] = {0.32, 0.5, 0.95}, horizon[3] = {1.05, 1.02, 0.98};
+    static const double ground_near[3] = {0.45, 0.4, 0.36}, ground_far[3] = {0.18, 0.16, 0.14};
+    static const double sun[3] = {-0.42, 0.78, 0.46};
+    double y = d[1];
+    for (int k = 0; k < 3; k++) {
+        if (y >= 0.0) {
+            double t = sqrt(y);
+            out[k] = horizon[k] + (zenith[k] - horizon[k]) * t;
+        } else {
+            double t = sqrt(-y > 1.0 ? 1.0 : -y);
+            out[k] = ground_near[k] + (ground_far[k] - ground_near[k]) * t;
+        }
+    }
+    double sl = sqrt(sun[0] * sun[0] + sun[1] * sun[1] + sun[2] * sun[2]);
+    double c = (d[0] * sun[0] + d[1] * sun[1] + d[2] * sun[2]) / sl;
+    if (c > 0.0) {
+        double g = 8.0 * pow(c, 96.0);
+        out[0] += g, out[1] += 0.95 * g, out[2] += 0.85 * g;
+    }
+}
+
+/* The direction of equirectangular texel (x, y) of a w x h map, matching the
+ * shader's lookup: u = atan2(z, x) / 2pi + 1/2, v = acos(y) / pi. */
+static void texel_direction(double x, double y, int w, int h, double d[3], double *solid_angle)
+{
+    const double pi = 3.14159265358979323846;
+    double phi = ((x + 0.5) / w - 0.5) * 2.0 * pi, theta = (y + 0.5) / h * pi;
+    d[0] = sin(theta) * cos(phi);
+    d[1] = cos(theta);
+    d[2] = sin(theta) * sin(phi);
+    if (solid_angle)
+        *solid_angle = (2.0 * pi / w) * (pi / h) * sin(theta);
+}
+
+/* Irradiance as 9 spherical-harmonic terms with the cosine lobe and 1/pi
+ * folded in (Ramamoorthi and Hanrahan 2001), and SKY_LEVELS specular maps:
+ * level l is the sky convolved with a Phong lobe of the exponent that
+ * matches GGX at roughness l / (SKY_LEVELS - 1) (2 / alpha^2 - 2, alpha =
+ * roughness^2), level 0 the sky itself. About 4 M lobe evaluations, once. */
+static geo_status build_sky(geo_renderer *r)
+{
+    enum { SW = 64, SH = 32 };
+    double (*src)[4] = malloc(sizeof(double[4]) * SW * SH); /* radiance rgb, solid angle */
+    double (*dir)[3] = malloc(sizeof(double[3]) * SW * SH);
+    float *levels = malloc(sizeof(float) * 3 * SKY_W * SKY_H * SKY_LEVELS);
+    if (!src || !dir || !levels) {
+        free(src);
+        free(dir);
+        free(levels);
+        return geo_fail_oom();
+    }
+    const double pi = 3.14159265358979323846;
+    double sh[9][3];
+    memset(sh, 0, sizeof sh);
+    for (int y = 0; y < SH; y++)
+        for (int x = 0; x < SW; x++) {
+            int i = y * SW + x;
+            texel_direction(x, y, SW, SH, dir[i], &src[i][3]);
+            sky_radiance(dir[i], src[i]);
+            const double *d = dir[i];
+            const double basis[9] = {0.282095,
+                                     0.488603 * d[1],
+                                     0.488603 * d[2],
+                                     0.488603 * d[0],
+                                     1.092548 * d[0] * d[1],
+                                     1.092548 * d[1] * d[2],
+                                     0.315392 * (3.0 * d[2] * d[2] - 1.0),
+                                     1.092548 * d[0] * d[2],
+                                     0.546274 * (d[0] * d[0] - d[1] * d[1])};
+            for (int b = 0; b < 9; b++)
+                for (int k = 0; k < 3; k++)
+                    sh[b][k] += src[i][k] * basis[b] * src[i][3];
+        }
+    /* The shader's polynomial terms: A_l / pi times the basis constant. */
+    const double lobe[9] = {1.0, 2.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0, 0.25, 0.25, 0.25, 0.25, 0.25};
+    const double constant[9] = {0.282095, 0.488603, 0.488603, 0.488603, 1.092548, 1.092548, 0.315392, 1.092548, 0.546274};
+    for (int b = 0; b < 9; b++)
+        for (int k = 0; k < 3; k++)
+            r->sky_sh[3 * b + k] = (float)(sh[b][k] * lobe[b] * constant[b]);
+    for (int l = 0; l < SKY_LEVELS; l++) {
+        double rough = (double)l / (SKY_LEVELS - 1), alpha = rough * rough;
+        double n = l == 0 ? 0.0 : 2.0 / (alpha * alpha) - 2.0;
+        if (l > 0 && n < 1.0)
+            n = 1.0;
+        for (int y = 0; y < SKY_H; y++)
+            for (int x = 0; x < SKY_W; x++) {
+                double d[3], sum[3] = {0, 0, 0}, weight = 0.0;
+                texel_direction(x, y, SKY_W, SKY_H, d, NULL);
+                if (l == 0) {
+                    sky_radiance(d, sum);
+                    weight = 1.0;
+                } else {
+                    for (int i = 0; i < SW * SH; i++) {
+                        double c = d[0] * dir[i][0] + d[1] * dir[i][1] + d[2] * dir[i][2];
+                        if (c <= 0.0)
+                            continue;
+                        double w = pow(c, n) * src[i][3];
+                        weight += w;
+                        for (int k = 0; k < 3; k++)
+                            sum[k] += w * src[i][k];
+                    }
+                }
+                float *o = levels + 3 * ((size_t)(l * SKY_H + y) * SKY_W + x);
+                for (int k = 0; k < 3; k++)
+                    o[k] = (float)(weight > 0.0 ? sum[k] / weight : 0.0);
+            }
+    }
+    (void)pi;
+    const geo_gl *gl = r->gl;
+    gl->GenTextures(1, &r->sky_texture);
+    gl->ActiveTexture(GL_TEXTURE5);
+    gl->BindTexture(GL_TEXTURE_2D, r->sky_texture);
+    gl->PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    gl->TexImage2D(GL_TEXTURE_2D, 0, GL_RGB16F, SKY_W, SKY_H * SKY_LEVELS, 0, GL_RGB, GL_FLOAT, levels);
+    gl->TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    gl->TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    gl->TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    gl->TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    gl->TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+    gl->BindTexture(GL_TEXTURE_2D, 0);
+    gl->ActiveTexture(GL_TEXTURE0);
+    free(src);
+    free(dir);
+    free(levels);
+    return GEO_OK;
+}
+
 static const gpu_material *range_material(const geo_renderer *r, uint32_t material)
 {
     return material < r->material_count ? &r->materials[material] : NULL;
@@ -1558,7 +1951,19 @@ static geo_status bind_material(geo_renderer *r, material_pass *mp, uint32_t mat
 {
     const geo_gl *gl = r->gl;
     const gpu_material *m = range_material(r, material);
-    unsigned variant = mp->common | (mp->textures && m && m->texture ? PROGRAM_TEXTURE : 0u);
+    const geo_render_options *o = mp->st->o;
+    bool pbr = m && m->pbr && !o->uv_checker;
+    bool maps = (pbr && mp->textures && (m->maps[0] || m->maps[1] || m->maps[2])) ||
+                (o->debug_view == GEO_RENDER_DEBUG_UV && r->has_uv);
+    bool normal_map = m && m->normal_texture && r->has_uv && mp->textures;
+    unsigned variant = mp->common | (mp->textures && m && m->texture ? PROGRAM_TEXTURE : 0u) |
+                       (pbr ? PROGRAM_PBR : 0u) | (maps ? PROGRAM_MAPS : 0u) |
+                       (normal_map ? PROGRAM_NORMAL_MAP : 0u);
+    if (pbr && !r->sky_texture) {
+        geo_status s = build_sky(r);
+        if (s)
+            return s;
+    }
     if (variant != mp->bound) {
         geo_status s = use_program(r, variant, mp->st, &mp->p);
         if (s)
@@ -1575,14 +1980,62 @@ static geo_status bind_material(geo_renderer *r, material_pass *mp, uint32_t mat
     gl->Uniform1i(p->alpha_mode, m ? (int)m->alpha_mode : 0);
     gl->Uniform1f(p->alpha_cutoff, m ? m->alpha_cutoff : 0.5f);
     gl->Uniform1i(p->unlit, m && m->unlit);
+    /* The book's Blinn-Phong highlight (§7): the material's Ks and Ns under
+     * the key light, or the neutral one; the UV checker keeps the neutral. */
+    static const float neutral[3] = {0.25f, 0.25f, 0.25f};
+    float ks[3];
+    bool own = m && m->has_specular && !o->uv_checker;
+    for (int k = 0; k < 3; k++)
+        ks[k] = own ? 0.8f * m->specular[k] : neutral[k];
+    gl->Uniform3fv(p->specular, 1, ks);
+    gl->Uniform1f(p->shininess, own ? m->shininess : 48.0f);
+    if (normal_map) {
+        gl->ActiveTexture(GL_TEXTURE6);
+        gl->BindTexture(GL_TEXTURE_2D, m->normal_texture);
+        gl->ActiveTexture(GL_TEXTURE0);
+        gl->Uniform1i(p->normal_texture, 6);
+        gl->Uniform1f(p->normal_scale, m->normal_scale);
+        gl->Uniform1i(p->height_map, m->height_map);
+    }
+    if (variant & (PROGRAM_TEXTURE | PROGRAM_MAPS | PROGRAM_NORMAL_MAP)) {
+        static const float identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+        gl->Uniform1i(p->uv_flip, m && !m->uv_origin_top);
+        gl->UniformMatrix3fv(p->uv_transform, 1, GL_FALSE, m ? m->uv_transform : identity);
+    }
     if (variant & PROGRAM_TEXTURE) {
         gl->ActiveTexture(GL_TEXTURE1);
         gl->BindTexture(GL_TEXTURE_2D, m->texture);
         gl->ActiveTexture(GL_TEXTURE0);
         gl->Uniform1i(p->texture, 1);
-        gl->Uniform1i(p->uv_flip, !m->uv_origin_top);
-        gl->UniformMatrix3fv(p->uv_transform, 1, GL_FALSE, m->uv_transform);
     }
+    if (pbr) {
+        gl->Uniform1f(p->metallic, m->metallic);
+        gl->Uniform1f(p->roughness, m->roughness);
+        gl->Uniform3fv(p->emissive, 1, m->emissive);
+        gl->Uniform1f(p->occlusion_strength, m->occlusion_strength);
+        int used = 0;
+        for (int k = 0; k < 3; k++) {
+            if (!maps || !m->maps[k])
+                continue;
+            used |= 1 << k;
+            gl->ActiveTexture((GLenum)(GL_TEXTURE2 + k));
+            gl->BindTexture(GL_TEXTURE_2D, m->maps[k]);
+        }
+        gl->ActiveTexture(GL_TEXTURE5);
+        gl->BindTexture(GL_TEXTURE_2D, r->sky_texture);
+        gl->ActiveTexture(GL_TEXTURE0);
+        gl->Uniform1i(p->pbr_maps, used);
+        gl->Uniform1i(p->mr_texture, 2);
+        gl->Uniform1i(p->occlusion_texture, 3);
+        gl->Uniform1i(p->emissive_texture, 4);
+        gl->Uniform1i(p->sky, 5);
+        gl->Uniform3fv(p->sh, 9, r->sky_sh);
+    }
+    gl->UniformMatrix3fv(p->view_to_world, 1, GL_FALSE, mp->st->view_to_world);
+    gl->Uniform1i(p->debug, (int)o->debug_view);
+    /* Ns as the roughness of the GGX lobe as wide (Ns = 2 / alpha^2 - 2, alpha = roughness^2). */
+    float ns = own ? m->shininess : 48.0f;
+    gl->Uniform1f(p->phong_roughness, sqrtf(sqrtf(2.0f / (ns + 2.0f))));
     /* Back faces are culled (§12.1) unless the material is double-sided. */
     if (mp->st->o->no_cull || (m && m->double_sided))
         gl->Disable(GL_CULL_FACE);
@@ -1925,6 +2378,9 @@ geo_status geo_renderer_draw(geo_renderer *r, const geo_render_options *o, uint3
                       (use_color ? PROGRAM_COLOR : 0u);
     bool textures = r->has_uv && !o->uv_checker && !o->no_textures;
     draw_state st = {.mv = &mv, .projection = &cam.projection, .nm = nm, .width = width, .height = height, .o = o};
+    for (int row = 0; row < 3; row++)
+        for (int col = 0; col < 3; col++)
+            st.view_to_world[col * 3 + row] = cam.view.m[row * 4 + col];
     gl->BindVertexArray(r->vao);
     material_pass mp = {.st = &st, .common = common, .textures = textures, .use_color = use_color, .bound = ~0u};
     bool any_blend = false;

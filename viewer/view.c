@@ -62,12 +62,14 @@ static void usage(FILE *out)
             "       arrows pan   + / - zoom\n"
             "       F flat/smooth shading   W wireframe   N normals   U UV checker   C culling\n"
             "       T textures on/off (materials keep their colours)\n"
+            "       D debug view: shaded, base colour, normals, roughness, metallic, UVs (cycles)\n"
             "       S stats overlay (vertices, triangles, frame ms, fps)\n"
             "       [ / ] coarser / finer level of detail   Home / End coarsest / finest\n"
             "       P screenshot (geo-view-NNN.png)   Q / Esc quit\n\n"
-            "Materials are drawn as geo render draws them: OBJ/MTL Kd and map_Kd, glTF\n"
-            "baseColorFactor and baseColorTexture; a texture that cannot be loaded is a\n"
-            "warning and a magenta checker. A mesh without normals gets them split at\n"
+            "Materials are drawn as geo render draws them (see geo render --help): MTL\n"
+            "Blinn-Phong, glTF metallic-roughness under a built-in sky, alpha modes with\n"
+            "transparent faces in BSP order, double-sided; a texture that cannot be loaded\n"
+            "is a warning and a magenta checker. A mesh without normals gets them split at\n"
             "edges sharper than the crease angle.\n\n"
             "--texture FILE     a PNG or JPEG for the faces without a material (Spot)\n"
             "--crease DEG       crease angle for normals a mesh lacks (default 40; 0 smooth)\n"
@@ -1142,6 +1144,11 @@ static void key(viewer *v, int k, int mods)
     case GLFW_KEY_N: v->options.normals = !v->options.normals; break;
     case GLFW_KEY_U: v->options.uv_checker = !v->options.uv_checker; break;
     case GLFW_KEY_T: v->options.no_textures = !v->options.no_textures; break;
+    case GLFW_KEY_D:
+        v->options.debug_view = (geo_render_debug)((v->options.debug_view + 1) % GEO_RENDER_DEBUG_COUNT);
+        if (v->scripted)
+            printf("debug view %s\n", geo_render_debug_name(v->options.debug_view));
+        break;
     case GLFW_KEY_C: v->options.no_cull = !v->options.no_cull; break;
     case GLFW_KEY_S: v->show_stats = !v->show_stats; break;
     case GLFW_KEY_LEFT_BRACKET: case GLFW_KEY_RIGHT_BRACKET: case GLFW_KEY_HOME: case GLFW_KEY_END:
