@@ -143,7 +143,9 @@ static void resolve(const char *dir, const char *map, bool uri, char *out, size_
 }
 
 /* The image for a file, decoded once; -1 (after a warning) when it cannot be. */
-static geo_status image_from_file(image_cache *c, const char *path, const char *what, uint64_t limit,
+/* `checker`: the material draws the fallback checker without the image
+ * (a base colour texture), else it is drawn without it (the other maps). */
+static geo_status image_from_file(image_cache *c, const char *path, const char *what, bool checker, uint64_t limit,
                                   geo_render_warning_fn warn, void *user, int *index)
 {
     *index = cache_find(c, path);
@@ -160,8 +162,8 @@ static geo_status image_from_file(image_cache *c, const char *path, const char *
     if (s == GEO_ERR_OUT_OF_MEMORY)
         return s;
     if (s)
-        warnf(warn, user, "%s: texture not loaded, drawn %s: %s", what,
-              strstr(what, "map_Bump") ? "without it" : "as a magenta checker", geo_last_error());
+        warnf(warn, user, "%s: texture not loaded, drawn %s: %s", what, checker ? "as a magenta checker" : "without it",
+              geo_last_error());
     s = cache_add(c, path, s ? NULL : im, s ? NULL : &info, index);
     if (!s && c->failed[*index])
         *index = -1;
@@ -227,7 +229,7 @@ static geo_status obj_materials(const geo_mesh *mesh, const char *dir, image_cac
             snprintf(what, sizeof what, "material '%s' map_Bump %s", mm->name ? mm->name : "?",
                      mm->map_bump);
             int index;
-            geo_status s = image_from_file(c, path, what, limit, warn, user, &index);
+            geo_status s = image_from_file(c, path, what, false, limit, warn, user, &index);
             if (s)
                 return s;
             if (index >= 0) {
@@ -244,7 +246,7 @@ static geo_status obj_materials(const geo_mesh *mesh, const char *dir, image_cac
         resolve(dir, mm->map_diffuse, false, path, sizeof path);
         snprintf(what, sizeof what, "material '%s' map_Kd %s", mm->name ? mm->name : "?", mm->map_diffuse);
         int index;
-        geo_status s = image_from_file(c, path, what, limit, warn, user, &index);
+        geo_status s = image_from_file(c, path, what, true, limit, warn, user, &index);
         if (s)
             return s;
         use_image(set, c, index, m);
@@ -252,15 +254,15 @@ static geo_status obj_materials(const geo_mesh *mesh, const char *dir, image_cac
     return GEO_OK;
 }
 
-static geo_status gltf_image(const geo_scene *scene, int32_t image, const char *dir, image_cache *c, uint64_t limit,
-                             geo_render_warning_fn warn, void *user, int *index)
+static geo_status gltf_image(const geo_scene *scene, int32_t image, const char *dir, image_cache *c, bool checker,
+                             uint64_t limit, geo_render_warning_fn warn, void *user, int *index)
 {
     const geo_scene_image *im = &scene->images[image];
     if (!im->data && im->uri) {
         char path[PATH_BYTES], what[PATH_BYTES + 64];
         resolve(dir, im->uri, true, path, sizeof path);
         snprintf(what, sizeof what, "images[%d] %s", (int)image, im->uri);
-        return image_from_file(c, path, what, limit, warn, user, index);
+        return image_from_file(c, path, what, checker, limit, warn, user, index);
     }
     char key[32];
     snprintf(key, sizeof key, "#%d", (int)image);
@@ -281,7 +283,8 @@ static geo_status gltf_image(const geo_scene *scene, int32_t image, const char *
     if (s == GEO_ERR_OUT_OF_MEMORY)
         return s;
     if (s)
-        warnf(warn, user, "texture not loaded, drawn as a magenta checker: %s", geo_last_error());
+        warnf(warn, user, "texture not loaded, drawn %s: %s", checker ? "as a magenta checker" : "without it",
+              geo_last_error());
     s = cache_add(c, key, s ? NULL : decoded, s ? NULL : &info, index);
     if (!s && c->failed[*index])
         *index = -1;
@@ -303,7 +306,7 @@ static geo_status gltf_ref_image(const geo_scene *scene, const geo_texture_ref *
         return GEO_OK;
     }
     int index;
-    geo_status s = gltf_image(scene, image, dir, c, limit, warn, user, &index);
+    geo_status s = gltf_image(scene, image, dir, c, false, limit, warn, user, &index);
     if (!s && index >= 0)
         *out = c->set->images[index];
     return s;
@@ -418,7 +421,7 @@ static geo_status gltf_materials(const geo_scene *scene, const char *dir, image_
             continue;
         }
         int index;
-        geo_status s = gltf_image(scene, tex->image, dir, c, limit, warn, user, &index);
+        geo_status s = gltf_image(scene, tex->image, dir, c, true, limit, warn, user, &index);
         if (s)
             return s;
         use_image(set, c, index, m);
@@ -451,7 +454,7 @@ geo_status geo_render_materials_load(const geo_mesh *mesh, const char *source_pa
         char what[PATH_BYTES + 16];
         snprintf(what, sizeof what, "--texture %s", default_texture);
         int index;
-        s = image_from_file(&c, default_texture, what, memory_limit, warn, user, &index);
+        s = image_from_file(&c, default_texture, what, true, memory_limit, warn, user, &index);
         if (!s)
             use_image(out, &c, index, m);
     }
