@@ -1,8 +1,10 @@
+#define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "geo/io.h"
@@ -432,4 +434,17 @@ int cli_write_scene(const char *command, const char *path, const char *format, c
     }
     geo_status s = geo_scene_write_extras(path, scene, extras, &o);
     return s ? cli_fail(command, s) : CLI_EXIT_OK;
+}
+
+bool cli_executable_dir(char *buf, size_t size)
+{
+    ssize_t n = readlink("/proc/self/exe", buf, size - 1);
+    if (n <= 0 || (size_t)n >= size - 1)
+        return false;
+    buf[n] = '\0';
+    char *slash = strrchr(buf, '/');
+    if (!slash)
+        return false;
+    *slash = '\0';
+    return true;
 }

@@ -200,6 +200,8 @@ int cli_write_scene(const char *command, const char *path, const char *format, c
 /* geo_temp_file_hook for every write: remembers the temporary file so that
  * SIGINT/SIGTERM/SIGHUP remove it before exiting with 128 + signal. */
 void cli_track_temp_file(void *user, const char *temp_path);
+/* The directory of the running executable (Linux: /proc/self/exe), or false. */
+bool cli_executable_dir(char *buf, size_t size);
 /* The commands table, for `geo demo`. */
 const geo_cli_command *const *cli_commands(size_t *count);
 

@@ -292,6 +292,33 @@ static int run_local(const batch_options *o)
     return batch_run_end(run);
 }
 
+#ifndef GEO_HAVE_MPI
+/* Under an MPI launcher: the MPI build of geo installed beside this one
+ * (geo-mpi), which the plain geo is not linked with so that no other
+ * command pays for loading MPI's libraries. Returns only when there is
+ * none to run. */
+static void exec_mpi_build(int argc, char **argv)
+{
+#ifdef GEO_MPI_EXECUTABLE
+    char path[4096];
+    if (!cli_executable_dir(path, sizeof path) || strlen(path) + sizeof "/" GEO_MPI_EXECUTABLE > sizeof path)
+        return;
+    strcat(path, "/" GEO_MPI_EXECUTABLE);
+    char **args = calloc((size_t)argc + 2, sizeof *args);
+    if (!args)
+        return;
+    args[0] = path;
+    args[1] = "batch";
+    for (int i = 1; i < argc; i++)
+        args[i + 1] = argv[i];
+    execv(path, args);
+    free(args);
+#else
+    (void)argc, (void)argv;
+#endif
+}
+#endif
+
 /* ---- MPI launch detection ---- */
 /* The launchers' own variables: Open MPI's mpirun, PMIx (Open MPI 5, Slurm
  * with pmix) and PMI-1/2 (MPICH's hydra, Slurm's srun --mpi=pmi2). Looking
@@ -374,6 +401,7 @@ static int run(int argc, char **argv)
             return rc;
 #else
         if (launcher_value(size_vars) > 1) {
+            exec_mpi_build(argc, argv);
             if (launcher_value(rank_vars) <= 0)
                 fprintf(stderr, "geo batch: launched on %ld MPI ranks, but this geo is built without MPI "
                                 "(GEO_WITH_MPI, Debian libopenmpi-dev)\n",

@@ -2,6 +2,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "demo_inputs.h"
 
+#include "cli.h"
+
 #include <errno.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -65,20 +67,6 @@ static bool read_file(const char *path, cli_demo_input *in)
     return true;
 }
 
-/* The directory of the running executable (Linux: /proc/self/exe), or false. */
-static bool executable_dir(char *buf, size_t size)
-{
-    ssize_t n = readlink("/proc/self/exe", buf, size - 1);
-    if (n <= 0 || (size_t)n >= size - 1)
-        return false;
-    buf[n] = '\0';
-    char *slash = strrchr(buf, '/');
-    if (!slash)
-        return false;
-    *slash = '\0';
-    return true;
-}
-
 /* Cuts the last component off a directory path; false at the root. */
 static bool parent_dir(char *dir)
 {
@@ -95,7 +83,7 @@ static bool parent_dir(char *dir)
 static bool load_asset(const char *asset, cli_demo_input *in)
 {
     char tree[4096], prefix[4096], path[8192];
-    bool have_prefix = executable_dir(prefix, sizeof prefix) && parent_dir(prefix);
+    bool have_prefix = cli_executable_dir(prefix, sizeof prefix) && parent_dir(prefix);
     memcpy(tree, prefix, sizeof tree);
     bool have_tree = have_prefix && parent_dir(tree);
     struct {
