@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "geo/draco.h"
 #include "geo/io.h"
 #include "geo/scene.h"
 
@@ -205,6 +206,12 @@ bool cli_io_option(cli_io *io, int option, const char *arg)
     case 'o': io->output = arg; return true;
     case 'j': io->json = true; return true;
     case 'q': io->quiet = true; return true;
+    case CLI_OPT_DRACO: io->gltf.draco = true; return true;
+    case CLI_OPT_MESHOPT: io->gltf.meshopt = true; return true;
+    case CLI_OPT_QUANTIZE: io->gltf.quantize = true; return true;
+    case CLI_OPT_POSITION_BITS: io->gltf.position_bits = arg; return true;
+    case CLI_OPT_NORMAL_BITS: io->gltf.normal_bits = arg; return true;
+    case CLI_OPT_UV_BITS: io->gltf.uv_bits = arg; return true;
     case 'f':
         if (io->old_format == CLI_OLD_FORMAT_FROM)
             io->from = arg;
@@ -213,6 +220,59 @@ bool cli_io_option(cli_io *io, int option, const char *arg)
         return io->old_format != CLI_OLD_FORMAT_NONE;
     }
     return false;
+}
+
+static bool is_gltf(const char *path, const char *format);
+
+int cli_gltf_check(const char *command, const cli_io *io, const char *output)
+{
+    const char *flag = io->gltf.draco     ? "--draco"
+                       : io->gltf.meshopt ? "--meshopt"
+                       : io->gltf.quantize ? "--quantize"
+                                           : NULL;
+    const char *bits = io->gltf.position_bits ? "--position-bits"
+                       : io->gltf.normal_bits ? "--normal-bits"
+                       : io->gltf.uv_bits     ? "--uv-bits"
+                                              : NULL;
+    if (!flag && !bits)
+        return 0;
+    if (!flag)
+        return cli_usage_error(command, "%s needs --draco, --meshopt or --quantize", bits);
+    if (io->gltf.draco && io->gltf.meshopt)
+        return cli_usage_error(command, "--draco and --meshopt are two codecs for the same data: choose one");
+    if (io->gltf.draco && io->gltf.quantize)
+        return cli_usage_error(command, "--quantize does not combine with --draco, which quantizes itself "
+                                        "(give its bits with --position-bits, --normal-bits, --uv-bits)");
+    if (!output || !is_gltf(output, io->to))
+        return cli_usage_error(command, "%s needs a glTF output (.gltf or .glb, or --to gltf|glb)", flag);
+    uint32_t hi = io->gltf.draco ? 30 : 16, value;
+    if ((io->gltf.position_bits && !cli_parse_uint(command, "--position-bits", io->gltf.position_bits, 1, hi, &value)) ||
+        (io->gltf.normal_bits && !cli_parse_uint(command, "--normal-bits", io->gltf.normal_bits, 2, hi, &value)) ||
+        (io->gltf.uv_bits && !cli_parse_uint(command, "--uv-bits", io->gltf.uv_bits, 1, hi, &value)))
+        return CLI_EXIT_USAGE;
+    if (io->gltf.draco && !geo_draco_available()) {
+        fprintf(stderr, "geo %s: --draco: Draco support is not built in (GEO_WITH_DRACO=OFF)\n", command);
+        return CLI_EXIT_UNSUPPORTED;
+    }
+    return 0;
+}
+
+void cli_gltf_apply(const cli_io *io, geo_gltf_write_options *o)
+{
+    *o = geo_gltf_write_options_default();
+    o->compression = io->gltf.draco     ? GEO_GLTF_COMPRESS_DRACO
+                     : io->gltf.meshopt ? GEO_GLTF_COMPRESS_MESHOPT
+                                        : GEO_GLTF_COMPRESS_NONE;
+    o->quantize = io->gltf.quantize || io->gltf.meshopt;
+    /* checked by cli_gltf_check already */
+    o->position_bits = io->gltf.position_bits ? atoi(io->gltf.position_bits) : 0;
+    o->normal_bits = io->gltf.normal_bits ? atoi(io->gltf.normal_bits) : 0;
+    o->uv_bits = io->gltf.uv_bits ? atoi(io->gltf.uv_bits) : 0;
+}
+
+static bool gltf_packed(const geo_gltf_write_options *g)
+{
+    return g && (g->compression != GEO_GLTF_COMPRESS_NONE || g->quantize);
 }
 
 /* `option` names the flag the name came from in the message. */
@@ -269,6 +329,12 @@ static void print_write_warning(void *user, const char *message)
 int cli_write_mesh(const char *command, const char *path, const char *format, const geo_mesh *mesh,
                    const geo_write_options *options)
 {
+    return cli_write_mesh_gltf(command, path, format, mesh, options, NULL);
+}
+
+int cli_write_mesh_gltf(const char *command, const char *path, const char *format, const geo_mesh *mesh,
+                        const geo_write_options *options, const geo_gltf_write_options *gltf)
+{
     geo_write_options o = options ? *options : geo_write_options_default();
     if (!o.temp_file_hook)
         o.temp_file_hook = cli_track_temp_file;
@@ -280,7 +346,7 @@ int cli_write_mesh(const char *command, const char *path, const char *format, co
         return CLI_EXIT_USAGE;
     if (strcmp(path, "-") == 0 && o.format == GEO_FORMAT_AUTO)
         return cli_usage_error(command, "writing stdout needs --to");
-    geo_status s = geo_mesh_write(path, mesh, &o);
+    geo_status s = gltf_packed(gltf) ? geo_mesh_write_gltf(path, mesh, &o, gltf) : geo_mesh_write(path, mesh, &o);
     return s ? cli_fail(command, s) : CLI_EXIT_OK;
 }
 
@@ -414,6 +480,13 @@ void cli_scene_extras(const char *command, const char *input, bool keep, bool qu
 int cli_write_scene(const char *command, const char *path, const char *format, const geo_scene *scene,
                     const geo_scene_extras *extras, const geo_write_options *options)
 {
+    return cli_write_scene_gltf(command, path, format, scene, extras, options, NULL);
+}
+
+int cli_write_scene_gltf(const char *command, const char *path, const char *format, const geo_scene *scene,
+                         const geo_scene_extras *extras, const geo_write_options *options,
+                         const geo_gltf_write_options *gltf)
+{
     geo_write_options o = options ? *options : geo_write_options_default();
     if (!o.temp_file_hook)
         o.temp_file_hook = cli_track_temp_file;
@@ -430,6 +503,6 @@ int cli_write_scene(const char *command, const char *path, const char *format, c
                 geo_scene_extras_description(extras));
         extras = NULL;
     }
-    geo_status s = geo_scene_write_extras(path, scene, extras, &o);
+    geo_status s = geo_scene_write_gltf(path, scene, extras, &o, gltf);
     return s ? cli_fail(command, s) : CLI_EXIT_OK;
 }

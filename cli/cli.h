@@ -88,6 +88,12 @@ typedef struct cli_io {
     /* the mesh read by cli_mesh_filter_read ("-" for stdin), whose directory
      * the texture maps of the written mesh are relative to */
     const char *input;
+    /* glTF compression flags as given (CLI_LONGOPT_GLTF), checked by
+     * cli_gltf_check and handed to the writer by cli_gltf_apply */
+    struct {
+        bool draco, meshopt, quantize;
+        const char *position_bits, *normal_bits, *uv_bits;
+    } gltf;
 } cli_io;
 
 #define CLI_LONGOPT_FROM {"from", required_argument, 0, CLI_OPT_FROM}
@@ -127,6 +133,31 @@ enum { CLI_OPT_MEMORY_LIMIT = 0x1100 };
 bool cli_parse_memory_limit(const char *command, const char *text, uint64_t *bytes);
 /* The default in bytes. */
 #define CLI_MEMORY_LIMIT_DEFAULT ((uint64_t)CLI_MEMORY_LIMIT_DEFAULT_MB << 20)
+
+/* ---- glTF compression: --draco, --meshopt, --quantize -------------------
+ * Every command that writes glTF takes these: CLI_LONGOPT_GLTF in its
+ * getopt_long table (cli_io_option takes them), CLI_HELP_GLTF in its
+ * --help, cli_gltf_check once the options are parsed (exit 2 for a
+ * combination that cannot be: --draco with --meshopt or --quantize, bits out
+ * of range, any of them with an output that is not glTF; 4 for a codec this
+ * build lacks) and cli_gltf_apply on the geo_write_options it writes with.
+ * --meshopt quantizes too, as gltfpack -c does. */
+enum { CLI_OPT_DRACO = 0x1200, CLI_OPT_MESHOPT, CLI_OPT_QUANTIZE, CLI_OPT_POSITION_BITS, CLI_OPT_NORMAL_BITS,
+       CLI_OPT_UV_BITS };
+#define CLI_LONGOPT_GLTF                                                                                              \
+    {"draco", no_argument, 0, CLI_OPT_DRACO}, {"meshopt", no_argument, 0, CLI_OPT_MESHOPT},                          \
+        {"quantize", no_argument, 0, CLI_OPT_QUANTIZE}, {"position-bits", required_argument, 0, CLI_OPT_POSITION_BITS}, \
+        {"normal-bits", required_argument, 0, CLI_OPT_NORMAL_BITS}, {"uv-bits", required_argument, 0, CLI_OPT_UV_BITS}
+#define CLI_HELP_GLTF                                                                                                 \
+    "  --draco            glTF output: KHR_draco_mesh_compression (bits default 11/8/10)\n"                          \
+    "  --meshopt          glTF output: EXT_meshopt_compression, quantized as with --quantize\n"                      \
+    "  --quantize         glTF output: KHR_mesh_quantization (bits default 14/8/12)\n"                               \
+    "  --position-bits N, --normal-bits N, --uv-bits N\n"                                                             \
+    "                     quantisation bits of those (Draco 1..30; otherwise 1..16, normals 2..16)\n"
+/* Returns 0, or the exit code after printing why. */
+int cli_gltf_check(const char *command, const cli_io *io, const char *output);
+struct geo_gltf_write_options;
+void cli_gltf_apply(const cli_io *io, struct geo_gltf_write_options *gltf);
 
 /* Takes one of the shared options (the old --format only where the command
  * had it); false for any other, which the command then handles. */
@@ -196,6 +227,13 @@ void cli_scene_extras(const char *command, const char *input, bool keep, bool qu
  * Returns an exit code. */
 int cli_write_scene(const char *command, const char *path, const char *format, const struct geo_scene *scene,
                     const struct geo_scene_extras *extras, const struct geo_write_options *options);
+/* cli_write_mesh and cli_write_scene with glTF compression (`gltf` from
+ * cli_gltf_apply; none: the same as those). */
+int cli_write_mesh_gltf(const char *command, const char *path, const char *format, const struct geo_mesh *mesh,
+                        const struct geo_write_options *options, const struct geo_gltf_write_options *gltf);
+int cli_write_scene_gltf(const char *command, const char *path, const char *format, const struct geo_scene *scene,
+                         const struct geo_scene_extras *extras, const struct geo_write_options *options,
+                         const struct geo_gltf_write_options *gltf);
 
 /* geo_temp_file_hook for every write: remembers the temporary file so that
  * SIGINT/SIGTERM/SIGHUP remove it before exiting with 128 + signal. */

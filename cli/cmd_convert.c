@@ -32,7 +32,7 @@ static void usage(FILE *out)
                  "  --no-normals, --no-uvs, --no-colors, --no-materials  drop attributes\n"
                  "  --optimize-order   triangles in vertex cache order, then vertices in first-use\n"
                  "                     order (triangle meshes; groups keep their faces)\n"
-                 CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_QUIET);
+                 CLI_HELP_GLTF CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_QUIET);
 }
 
 static geo_status optimize_primitive(geo_mesh *mesh, uint32_t index, void *user)
@@ -56,8 +56,10 @@ static int convert_scene(const char *input, const char *output, const cli_io *io
     if (optimize_order)
         rc = cli_scene_each_primitive("convert", scene, optimize_primitive, NULL, &counts);
     w->source_path = strcmp(input, "-") ? input : NULL;
+    geo_gltf_write_options go;
+    cli_gltf_apply(io, &go);
     if (!rc)
-        rc = cli_write_scene("convert", output, io->to, scene, extras, w);
+        rc = cli_write_scene_gltf("convert", output, io->to, scene, extras, w, &go);
     geo_scene_extras_destroy(extras);
     geo_scene_destroy(scene);
     return rc;
@@ -72,7 +74,7 @@ static int run(int argc, char **argv)
         {"big-endian", no_argument, 0, O_BIG},  {"no-normals", no_argument, 0, O_NN},
         {"no-uvs", no_argument, 0, O_NU},       {"no-colors", no_argument, 0, O_NC},
         {"no-materials", no_argument, 0, O_NM}, CLI_LONGOPT_QUIET,
-        {"optimize-order", no_argument, 0, O_ORDER},
+        {"optimize-order", no_argument, 0, O_ORDER}, CLI_LONGOPT_GLTF,
         {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
     cli_io io = {0};
     bool optimize_order = false;
@@ -100,6 +102,11 @@ static int run(int argc, char **argv)
         output = argv[optind + 1];
     else if (!(output && rest == 1))
         return cli_usage_error("convert", "expected an input and an output file");
+    int bad = cli_gltf_check("convert", &io, output);
+    if (bad)
+        return bad;
+    geo_gltf_write_options go;
+    cli_gltf_apply(&io, &go);
     if (cli_scene_route(argv[optind], io.from, output, io.to))
         return convert_scene(argv[optind], output, &io, optimize_order, &w);
     geo_mesh *mesh;
@@ -115,7 +122,7 @@ static int run(int argc, char **argv)
     }
     /* texture maps are relative to the input: the output gets copies of the images they name */
     w.source_path = strcmp(argv[optind], "-") ? argv[optind] : NULL;
-    rc = cli_write_mesh("convert", output, io.to, mesh, &w);
+    rc = cli_write_mesh_gltf("convert", output, io.to, mesh, &w, &go);
     geo_mesh_destroy(mesh);
     return rc;
 }

@@ -15,7 +15,7 @@ static void usage(FILE *out)
                  "  --weight W         face weighting: area (default), angle, uniform\n"
                  "  --crease DEG       split vertices where faces meet at more than DEG degrees\n"
                  "                     (0 = smooth everywhere, the default)\n"
-                 CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_JSON CLI_HELP_QUIET
+                 CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_GLTF CLI_HELP_JSON CLI_HELP_QUIET
                  "glTF to glTF keeps the scene (nodes, transforms, instancing, materials, textures,\n"
                  "samplers, names): each primitive's normals are computed in its own mesh, a mesh\n"
                  "shared by several nodes once. Skins, morph targets and the animations of morph\n"
@@ -41,8 +41,10 @@ static int normals_scene(const char *input, const cli_io *io, const geo_normal_o
     rc = cli_scene_each_primitive("normals", scene, normals_primitive, (void *)opt, &n);
     geo_write_options wo = geo_write_options_default(); /* images relative to the input: placed beside */
     wo.source_path = strcmp(input, "-") ? input : NULL;
+    geo_gltf_write_options go;
+    cli_gltf_apply(io, &go);
     if (!rc)
-        rc = cli_write_scene("normals", io->output, io->to, scene, extras, &wo);
+        rc = cli_write_scene_gltf("normals", io->output, io->to, scene, extras, &wo, &go);
     if (!rc && io->json) {
         cli_json j;
         cli_json_begin(&j, stdout);
@@ -70,7 +72,7 @@ static int run(int argc, char **argv)
         CLI_LONGOPT_OUTPUT, {"weight", required_argument, 0, O_WEIGHT},
         {"crease", required_argument, 0, O_CREASE}, CLI_LONGOPT_FROM,
         CLI_LONGOPT_TO, CLI_LONGOPT_JSON,
-        CLI_LONGOPT_QUIET, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
+        CLI_LONGOPT_QUIET, CLI_LONGOPT_GLTF, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
     cli_io io = {0};
     geo_normal_options opt = geo_normal_options_default();
     int c;
@@ -96,6 +98,9 @@ static int run(int argc, char **argv)
     bool quiet = io.quiet, json = io.json;
     if (optind + 1 != argc || !output)
         return cli_usage_error("normals", "expected one input file and -o OUTPUT");
+    int bad = cli_gltf_check("normals", &io, output);
+    if (bad)
+        return bad;
     if (cli_scene_route(argv[optind], io.from, output, io.to))
         return normals_scene(argv[optind], &io, &opt);
     geo_mesh *mesh;
@@ -110,7 +115,9 @@ static int run(int argc, char **argv)
     }
     geo_write_options wo = geo_write_options_default(); /* maps relative to the input: copied beside */
     wo.source_path = strcmp(argv[optind], "-") ? argv[optind] : NULL;
-    rc = cli_write_mesh("normals", output, io.to, mesh, &wo);
+    geo_gltf_write_options go;
+    cli_gltf_apply(&io, &go);
+    rc = cli_write_mesh_gltf("normals", output, io.to, mesh, &wo, &go);
     if (!rc && json) {
         cli_json j;
         cli_json_begin(&j, stdout);

@@ -40,7 +40,7 @@ static void usage(FILE *out)
             "                     --mode) and take neither --levels nor --progressive. Their error\n"
             "                     is the RMS distance to the planes of the worst collapse in their\n"
             "                     own quadrics (area-weighted for openmesh, unweighted for cgal)\n"
-            CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO
+            CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_GLTF
             "  --json             statistics as JSON on stdout: triangles_in, triangles_out,\n"
             "                     error, seconds\n"
             CLI_HELP_QUIET
@@ -209,8 +209,10 @@ static int simplify_scene(const char *input, const cli_io *io, geo_lod_backend b
                 (unsigned long long)r.nonmanifold_edges);
     geo_write_options wo = geo_write_options_default(); /* images relative to the input: placed beside */
     wo.source_path = strcmp(input, "-") ? input : NULL;
+    geo_gltf_write_options go;
+    cli_gltf_apply(io, &go);
     if (!rc)
-        rc = cli_write_scene("simplify", io->output, io->to, scene, extras, &wo);
+        rc = cli_write_scene_gltf("simplify", io->output, io->to, scene, extras, &wo, &go);
     if (!rc) {
         print_stats(&r.total, backend, io->output, io->json, io->quiet);
         warn_short_of_target(&r.total, &o, io->quiet);
@@ -234,6 +236,7 @@ static int run(int argc, char **argv)
         CLI_LONGOPT_FROM,                            CLI_LONGOPT_TO,
         {"backend", required_argument, 0, O_BACKEND}, {"attribute-weights", required_argument, 0, O_WEIGHTS},
         CLI_LONGOPT_JSON,                            CLI_LONGOPT_QUIET,
+        CLI_LONGOPT_GLTF,
         {"help", no_argument, 0, 'h'},               {0, 0, 0, 0}};
     geo_lod_options o = geo_lod_options_default();
     const char *levels_text = NULL, *pm_path = NULL;
@@ -288,6 +291,9 @@ static int run(int argc, char **argv)
     bool json = io.json, quiet = io.quiet;
     if (optind + 1 != argc || !output)
         return cli_usage_error("simplify", "expected one input file and -o OUTPUT");
+    int bad = cli_gltf_check("simplify", &io, output);
+    if (bad)
+        return bad;
     if (backend != GEO_LOD_BACKEND_GEO && (levels_text || pm_path))
         return cli_usage_error("simplify", "--levels and --progressive need --backend geo");
     if (!geo_lod_backend_available(backend)) {
@@ -332,6 +338,8 @@ static int run(int argc, char **argv)
     /* texture maps are relative to the input: the outputs get copies of the images they name */
     geo_write_options wo = geo_write_options_default();
     wo.source_path = strcmp(argv[optind], "-") ? argv[optind] : NULL;
+    geo_gltf_write_options go;
+    cli_gltf_apply(&io, &go);
     geo_status s;
     /* The progressive mesh is built from the input, so keep it when the
      * simplification below works in place. */
@@ -344,7 +352,7 @@ static int run(int argc, char **argv)
         for (uint32_t i = 0; i < level_count && !s; i++) {
             char path[4096];
             snprintf(path, sizeof path, output, (int)i);
-            rc = rc ? rc : cli_write_mesh("simplify", path, to, out[i], &wo);
+            rc = rc ? rc : cli_write_mesh_gltf("simplify", path, to, out[i], &wo, &go);
             if (!rc) {
                 print_stats(&st[i], backend, path, json, quiet);
                 warn_short_of_target(&st[i], &o, quiet);
@@ -356,7 +364,7 @@ static int run(int argc, char **argv)
         geo_lod_stats st;
         s = geo_lod_peer_simplify(mesh, backend, &o, &st);
         if (!s) {
-            rc = cli_write_mesh("simplify", output, to, mesh, &wo);
+            rc = cli_write_mesh_gltf("simplify", output, to, mesh, &wo, &go);
             if (!rc) {
                 print_stats(&st, backend, output, json, quiet);
                 warn_short_of_target(&st, &o, quiet);

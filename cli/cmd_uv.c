@@ -27,7 +27,7 @@ static void usage(FILE *out)
             "  --scale S          repeat the texture S times (or SU,SV)\n"
             "  --offset U,V       shift the coordinates\n"
             "  --no-seams         raw coordinates, no duplication (to inspect the problem)\n"
-            CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO
+            CLI_HELP_OUTPUT CLI_HELP_FROM CLI_HELP_TO CLI_HELP_GLTF
             "  --json             statistics as JSON on stdout: duplicated_vertices, max_u_span,\n"
             "                     max_v_span, stretch_l2, stretch_linf, ...\n"
             CLI_HELP_QUIET
@@ -159,8 +159,10 @@ static int uv_scene(const char *input, const cli_io *io, const geo_uv_options *o
     rc = cli_scene_each_primitive("uv", scene, uv_primitive, &r, &n);
     geo_write_options wo = geo_write_options_default(); /* images relative to the input: placed beside */
     wo.source_path = strcmp(input, "-") ? input : NULL;
+    geo_gltf_write_options go;
+    cli_gltf_apply(io, &go);
     if (!rc)
-        rc = cli_write_scene("uv", io->output, io->to, scene, extras, &wo);
+        rc = cli_write_scene_gltf("uv", io->output, io->to, scene, extras, &wo, &go);
     if (!rc && (io->json || !io->quiet))
         print_stats(&r.total, io->json);
     geo_scene_extras_destroy(extras);
@@ -177,7 +179,7 @@ static int run(int argc, char **argv)
         {"scale", required_argument, 0, O_SCALE}, {"offset", required_argument, 0, O_OFFSET},
         {"no-seams", no_argument, 0, O_NOSEAMS}, CLI_LONGOPT_FROM,
         CLI_LONGOPT_TO, CLI_LONGOPT_JSON,
-        CLI_LONGOPT_QUIET, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
+        CLI_LONGOPT_QUIET, CLI_LONGOPT_GLTF, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
     geo_uv_options o = geo_uv_options_default();
     o.map = GEO_UV_SPHERICAL;
     cli_io io = {0};
@@ -218,6 +220,9 @@ static int run(int argc, char **argv)
     bool json = io.json, quiet = io.quiet;
     if (optind + 1 != argc || !output)
         return cli_usage_error("uv", "expected one input file and -o OUTPUT");
+    int bad = cli_gltf_check("uv", &io, output);
+    if (bad)
+        return bad;
     if (cli_scene_route(argv[optind], io.from, output, io.to))
         return uv_scene(argv[optind], &io, &o);
     geo_mesh *mesh;
@@ -232,7 +237,9 @@ static int run(int argc, char **argv)
     }
     geo_write_options wo = geo_write_options_default(); /* maps relative to the input: copied beside */
     wo.source_path = strcmp(argv[optind], "-") ? argv[optind] : NULL;
-    rc = cli_write_mesh("uv", output, io.to, mesh, &wo);
+    geo_gltf_write_options go;
+    cli_gltf_apply(&io, &go);
+    rc = cli_write_mesh_gltf("uv", output, io.to, mesh, &wo, &go);
     if (!rc && (json || !quiet))
         print_stats(&st, json);
     geo_mesh_destroy(mesh);

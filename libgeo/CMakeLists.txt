@@ -77,6 +77,7 @@ set(GEO_GLTF_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_accessor.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_buffers.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_draco.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_encode_meshopt.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_json.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_material.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_mesh.c

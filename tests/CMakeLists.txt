@@ -41,6 +41,7 @@ set(GEO_UNIT_TESTS
   test_fuzz_regressions
   test_gltf
   test_gltf_assimp
+  test_gltf_compress
   test_gltf_scene
   test_growable
   test_image
@@ -100,7 +101,7 @@ target_link_options(test_alloc_faults PRIVATE
 # file loads or fails cleanly.
 pkg_check_modules(ASSIMP QUIET IMPORTED_TARGET assimp)
 if(ASSIMP_FOUND)
-  foreach(name test_formats test_gltf_assimp test_gltf_scene test_io_assimp)
+  foreach(name test_formats test_gltf_assimp test_gltf_compress test_gltf_scene test_io_assimp)
     target_link_libraries(${name} PRIVATE PkgConfig::ASSIMP)
     target_compile_definitions(${name} PRIVATE GEO_TEST_HAVE_ASSIMP=1)
   endforeach()
@@ -156,6 +157,7 @@ set(GEO_CLI_TESTS
   test_faults
   test_formats
   test_gltf
+  test_gltf_pack
   test_gltf_scene
   test_gltf_validator
   test_help

@@ -1,6 +1,7 @@
 /* Without jansson (GEO_WITH_GLTF off or libjansson-dev missing) the glTF
  * reader is not built: every entry point says so. */
 #include <stdio.h>
+#include <string.h>
 
 #include "geo/scene.h"
 #include "internal/error.h"
@@ -44,9 +45,44 @@ geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *me
 
 geo_status geo_gltf_write_scene_stream(FILE *out, const char *path, const struct geo_scene *scene,
                                        const struct geo_scene_extras *extras, const geo_write_options *options,
-                                       bool glb)
+                                       const struct geo_gltf_write_options *gltf, bool glb)
 {
-    (void)out, (void)scene, (void)extras, (void)options, (void)glb;
+    (void)out, (void)scene, (void)extras, (void)options, (void)gltf, (void)glb;
+    return missing(path);
+}
+
+geo_status geo_gltf_write_mesh_stream(FILE *out, const char *path, const geo_mesh *mesh,
+                                      const geo_write_options *options, const struct geo_gltf_write_options *gltf,
+                                      bool glb)
+{
+    (void)out, (void)mesh, (void)options, (void)gltf, (void)glb;
+    return missing(path);
+}
+
+geo_gltf_write_options geo_gltf_write_options_default(void)
+{
+    geo_gltf_write_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+geo_status geo_gltf_write_options_check(const geo_gltf_write_options *gltf)
+{
+    (void)gltf;
+    return missing("compressed glTF");
+}
+
+geo_status geo_scene_write_gltf(const char *path, const geo_scene *scene, const geo_scene_extras *extras,
+                                const geo_write_options *options, const geo_gltf_write_options *gltf)
+{
+    (void)scene, (void)extras, (void)options, (void)gltf;
+    return missing(path);
+}
+
+geo_status geo_mesh_write_gltf(const char *path, const geo_mesh *mesh, const geo_write_options *options,
+                               const geo_gltf_write_options *gltf)
+{
+    (void)mesh, (void)options, (void)gltf;
     return missing(path);
 }
 

@@ -25,6 +25,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "geo/draco.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
 #include "internal/gltf.h"
@@ -67,10 +68,21 @@ typedef struct vertex_ids {
     json_int_t position, normal, uv, color;
 } vertex_ids;
 
+/* KHR_mesh_quantization's positions: q = round((p - offset) / scale), the
+ * mesh placed in a child node of translation offset and uniform scale
+ * `scale` (uniform, so normals keep their directions). */
+typedef struct mesh_grid {
+    bool on;
+    float offset[3];
+    float scale;
+    uint32_t steps; /* 2^bits - 1 */
+} mesh_grid;
+
 typedef struct writer {
     const geo_scene *scene;
     const struct geo_scene_extras *extras; /* kept verbatim, or NULL */
     const geo_write_options *options;
+    const geo_gltf_write_options *gltf; /* never NULL */
     const geo_allocator *a;
     bool glb, to_stdout;
     byte_buffer bin;
@@ -78,6 +90,12 @@ typedef struct writer {
     bool used_unlit, used_transform;
     int32_t *texture_map; /* scene texture → written texture, -1 when left out */
     int32_t *image_map;   /* scene image → written image, -1 when left out */
+    size_t fallback_size; /* EXT_meshopt_compression: the fallback buffer's length */
+    bool used_meshopt, used_draco, used_quantization, warned_colors;
+    mesh_grid *grids;     /* per scene mesh: its positions' quantisation grid */
+    const mesh_grid *grid; /* the mesh being written's */
+    json_t *grid_children; /* the child nodes holding quantised meshes */
+    uint32_t grid_nodes;
 } writer;
 
 static geo_status json_put(json_t *obj, const char *key, json_t *value)
@@ -131,14 +149,65 @@ static geo_status add_accessor(writer *w, json_int_t view, int type, size_t coun
     return json_push(w->accessors, a);
 }
 
+/* A buffer view of `count` elements of `stride` bytes: as they are, or
+ * (--meshopt) coded into the buffer with the view itself in the fallback
+ * buffer (1), which holds no data (EXT_meshopt_compression). `stride`
+ * becomes the view's byteStride when `set_stride` (padded elements). */
+static geo_status put_view(writer *w, const void *data, size_t count, size_t stride, geo_gltf_meshopt_mode mode,
+                           bool set_stride, json_int_t *index)
+{
+    size_t n = count * stride;
+    int target = mode == GEO_GLTF_MESHOPT_ATTRIBUTES ? TARGET_ARRAY_BUFFER : TARGET_ELEMENT_ARRAY_BUFFER;
+    geo_status s;
+    if (w->gltf->compression != GEO_GLTF_COMPRESS_MESHOPT) {
+        size_t offset = w->bin.size;
+        s = bb_append(&w->bin, data, n);
+        if (!s)
+            s = add_view(w, offset, n, target, index);
+        if (!s && set_stride)
+            s = json_put(json_array_get(w->views, (size_t)*index), "byteStride", json_integer((json_int_t)stride));
+        return s;
+    }
+    unsigned char *code;
+    size_t code_size, capacity;
+    s = geo_gltf_meshopt_encode(w->a, mode, data, count, stride, &code, &code_size, &capacity);
+    if (s)
+        return s;
+    size_t offset = w->bin.size;
+    s = bb_append(&w->bin, code, code_size);
+    geo_free(w->a, code, capacity);
+    static const char *const modes[] = {"ATTRIBUTES", "TRIANGLES", "INDICES"};
+    json_t *ext = s ? NULL
+                    : json_pack("{s:i,s:I,s:I,s:I,s:I,s:s}", "buffer", 0, "byteOffset", (json_int_t)offset,
+                                "byteLength", (json_int_t)code_size, "byteStride", (json_int_t)stride, "count",
+                                (json_int_t)count, "mode", modes[mode]);
+    json_t *v = ext ? json_pack("{s:i,s:I,s:I}", "buffer", 1, "byteOffset", (json_int_t)w->fallback_size,
+                                "byteLength", (json_int_t)n)
+                    : NULL;
+    if (!s && (!ext || !v))
+        s = geo_fail_oom();
+    if (!s && mode == GEO_GLTF_MESHOPT_ATTRIBUTES)
+        s = json_put(v, "byteStride", json_integer((json_int_t)stride));
+    if (!s)
+        s = json_put(v, "target", json_integer(target));
+    if (!s)
+        s = json_put(v, "extensions", json_pack("{s:O}", "EXT_meshopt_compression", ext));
+    json_decref(ext);
+    if (s) {
+        json_decref(v);
+        return s;
+    }
+    w->fallback_size += (n + 3) & ~(size_t)3;
+    w->used_meshopt = true;
+    *index = (json_int_t)json_array_size(w->views);
+    return json_push(w->views, v);
+}
+
 static geo_status add_attribute(writer *w, const float *data, uint32_t count, uint32_t width, const char *kind,
                                 bool bounds, json_int_t *id)
 {
-    size_t offset = w->bin.size, n = (size_t)count * width;
     json_int_t view = 0;
-    geo_status s = bb_append(&w->bin, data, n * sizeof(float));
-    if (!s)
-        s = add_view(w, offset, n * sizeof(float), TARGET_ARRAY_BUFFER, &view);
+    geo_status s = put_view(w, data, count, width * sizeof(float), GEO_GLTF_MESHOPT_ATTRIBUTES, false, &view);
     if (s)
         return s;
     json_t *min = NULL, *max = NULL;
@@ -202,17 +271,124 @@ static void warn(const writer *w, const char *message)
         w->options->warning_hook(w->options->warning_user, message);
 }
 
+/* A KHR_mesh_quantization attribute: `count` elements padded to `stride`
+ * bytes (vertex attributes are 4-byte aligned, glTF 2.0 §3.6.2.4). */
+static geo_status add_quantized(writer *w, const void *data, uint32_t count, size_t stride, int type, bool normalized,
+                                const char *kind, json_t *min, json_t *max, json_int_t *id)
+{
+    json_int_t view = 0;
+    geo_status s = put_view(w, data, count, stride, GEO_GLTF_MESHOPT_ATTRIBUTES, true, &view);
+    if (s) {
+        json_decref(min);
+        json_decref(max);
+        return s;
+    }
+    s = add_accessor(w, view, type, count, kind, min, max, id);
+    if (!s && normalized)
+        s = json_put(json_array_get(w->accessors, (size_t)*id), "normalized", json_true());
+    w->used_quantization = true;
+    return s;
+}
+
+static int bits_or(int bits, int fallback)
+{
+    return bits > 0 ? bits : fallback;
+}
+
+/* Positions on the mesh's grid as unsigned shorts, with their min / max. */
+static geo_status add_quantized_positions(writer *w, const geo_mesh *m, json_int_t *id)
+{
+    const mesh_grid *g = w->grid;
+    uint16_t *q = geo_alloc_array(w->a, (uint64_t)m->vertex_count * 4, sizeof *q);
+    if (!q)
+        return geo_fail_oom();
+    json_int_t lo[3] = {65535, 65535, 65535}, hi[3] = {0, 0, 0};
+    for (size_t i = 0; i < m->vertex_count; i++) {
+        for (int k = 0; k < 3; k++) {
+            double t = ((double)m->positions[i * 3 + k] - g->offset[k]) / g->scale;
+            long v = lround(t);
+            v = v < 0 ? 0 : v > (long)g->steps ? (long)g->steps : v;
+            q[i * 4 + k] = (uint16_t)v;
+            lo[k] = v < lo[k] ? v : lo[k];
+            hi[k] = v > hi[k] ? v : hi[k];
+        }
+        q[i * 4 + 3] = 0;
+    }
+    json_t *min = json_pack("[I,I,I]", lo[0], lo[1], lo[2]), *max = json_pack("[I,I,I]", hi[0], hi[1], hi[2]);
+    geo_status s = min && max ? add_quantized(w, q, m->vertex_count, 8, GEO_GLTF_UNSIGNED_SHORT, false, "VEC3", min,
+                                              max, id)
+                              : (json_decref(min), json_decref(max), geo_fail_oom());
+    geo_free_array(w->a, q, (uint64_t)m->vertex_count * 4, sizeof *q);
+    return s;
+}
+
+/* Unit normals on a grid of `bits` per component, stored as normalized
+ * bytes (shorts above 8 bits). */
+static geo_status add_quantized_normals(writer *w, const float *n, uint32_t count, json_int_t *id)
+{
+    int bits = bits_or(w->gltf->normal_bits, 8);
+    bool wide = bits > 8;
+    double steps = (double)((1 << (bits - 1)) - 1), full = wide ? 32767.0 : 127.0;
+    size_t stride = wide ? 8 : 4;
+    unsigned char *buf = geo_alloc_zeroed(w->a, geo_array_bytes(count ? count : 1, stride));
+    if (!buf)
+        return geo_fail_oom();
+    for (size_t i = 0; i < count; i++)
+        for (int k = 0; k < 3; k++) {
+            double x = n[i * 3 + k];
+            x = x < -1.0 ? -1.0 : x > 1.0 ? 1.0 : x;
+            long v = lround(round(x * steps) / steps * full);
+            if (wide) {
+                int16_t h = (int16_t)v;
+                memcpy(buf + i * stride + (size_t)k * 2, &h, 2);
+            } else {
+                buf[i * stride + (size_t)k] = (unsigned char)(int8_t)v;
+            }
+        }
+    geo_status s = add_quantized(w, buf, count, stride, wide ? GEO_GLTF_SHORT : GEO_GLTF_BYTE, true, "VEC3", NULL,
+                                 NULL, id);
+    geo_free(w->a, buf, geo_array_bytes(count ? count : 1, stride));
+    return s;
+}
+
+static bool in_unit_square(const float *uv, uint32_t count)
+{
+    for (size_t i = 0; i < (size_t)count * 2; i++)
+        if (!(uv[i] >= 0.0f && uv[i] <= 1.0f))
+            return false;
+    return true;
+}
+
+/* UVs inside [0, 1] on a grid of `bits`, as normalized unsigned shorts. */
+static geo_status add_quantized_uvs(writer *w, const float *uv, uint32_t count, json_int_t *id)
+{
+    double steps = (double)((1u << bits_or(w->gltf->uv_bits, 12)) - 1);
+    uint16_t *q = geo_alloc_array(w->a, (uint64_t)count * 2 + 1, sizeof *q);
+    if (!q)
+        return geo_fail_oom();
+    for (size_t i = 0; i < (size_t)count * 2; i++)
+        q[i] = (uint16_t)lround(round((double)uv[i] * steps) / steps * 65535.0);
+    geo_status s = add_quantized(w, q, count, 4, GEO_GLTF_UNSIGNED_SHORT, true, "VEC2", NULL, NULL, id);
+    geo_free_array(w->a, q, (uint64_t)count * 2 + 1, sizeof *q);
+    return s;
+}
+
 /* The vertices of a primitive's mesh as accessors. */
 static geo_status add_vertices(writer *w, const geo_mesh *m, vertex_ids *ids)
 {
     const geo_write_options *o = w->options;
     ids->position = ids->normal = ids->uv = ids->color = -1;
-    geo_status s = add_attribute(w, m->positions, m->vertex_count, 3, "VEC3", true, &ids->position);
+    bool quantize = w->gltf->quantize;
+    geo_status s = w->grid && w->grid->on
+                       ? add_quantized_positions(w, m, &ids->position)
+                       : add_attribute(w, m->positions, m->vertex_count, 3, "VEC3", true, &ids->position);
     if (!s && m->normals && !o->no_normals) {
         float *fixed;
         size_t changed, zero;
         s = unit_normals(m, &fixed, &changed, &zero);
-        if (!s)
+        if (!s && quantize)
+            s = add_quantized_normals(w, fixed ? fixed : m->normals, m->vertex_count, &ids->normal);
+        else if (!s)
             s = add_attribute(w, fixed ? fixed : m->normals, m->vertex_count, 3, "VEC3", false, &ids->normal);
         if (fixed) {
             char message[256];
@@ -224,7 +400,10 @@ static geo_status add_vertices(writer *w, const geo_mesh *m, vertex_ids *ids)
             geo_free_array(m->allocator, fixed, (uint64_t)m->vertex_count * 3, sizeof *fixed);
         }
     }
-    if (!s && m->uvs && !o->no_uvs)
+    /* UVs outside [0, 1] stay float: a normalized grid cannot hold them */
+    if (!s && m->uvs && !o->no_uvs && quantize && in_unit_square(m->uvs, m->vertex_count))
+        s = add_quantized_uvs(w, m->uvs, m->vertex_count, &ids->uv);
+    else if (!s && m->uvs && !o->no_uvs)
         s = add_attribute(w, m->uvs, m->vertex_count, 2, "VEC2", false, &ids->uv);
     if (!s && m->colors && !o->no_colors)
         s = add_attribute(w, m->colors, m->vertex_count, 4, "VEC4", false, &ids->color);
@@ -253,11 +432,10 @@ static geo_status add_primitive(writer *w, json_t *primitives, const vertex_ids 
 {
     if (!count)
         return GEO_OK;
-    size_t offset = w->bin.size;
     json_int_t view = 0, accessor = 0;
-    geo_status s = bb_append(&w->bin, indices, count * sizeof *indices);
-    if (!s)
-        s = add_view(w, offset, count * sizeof *indices, TARGET_ELEMENT_ARRAY_BUFFER, &view);
+    geo_status s = put_view(w, indices, count, sizeof *indices,
+                            mode == GEO_PRIMITIVE_TRIANGLES ? GEO_GLTF_MESHOPT_TRIANGLES : GEO_GLTF_MESHOPT_INDICES,
+                            false, &view);
     if (!s)
         s = add_accessor(w, view, GEO_GLTF_UNSIGNED_INT, count, "SCALAR", NULL, NULL, &accessor);
     if (s)
@@ -375,6 +553,140 @@ static geo_status add_extra_accessors(writer *w)
     return s;
 }
 
+/* A Draco accessor: no bufferView, the data is in the extension's
+ * bitstream (KHR_draco_mesh_compression). */
+static geo_status add_draco_accessor(writer *w, int type, size_t count, const char *kind, json_t *min, json_t *max,
+                                     json_int_t *id)
+{
+    geo_status s = add_accessor(w, 0, type, count, kind, min, max, id);
+    if (!s)
+        json_object_del(json_array_get(w->accessors, (size_t)*id), "bufferView");
+    return s;
+}
+
+/* A primitive's triangles as one KHR_draco_mesh_compression bitstream
+ * (geo_draco_encode). The stream is decoded again: its vertex count (Draco
+ * merges equal vertices) and quantised positions give the accessors' count
+ * and POSITION's min / max, and a stream that does not decode is never
+ * written. Attribute ids are the shim's order: position, texcoord, normal. */
+static geo_status add_draco_primitive(writer *w, json_t *primitives, const geo_scene_primitive *p)
+{
+    const geo_write_options *o = w->options;
+    geo_mesh tri = *p->mesh;
+    tri.line_count = tri.point_count = 0;
+    if (tri.colors && !o->no_colors && !w->warned_colors) {
+        warn(w, "colours are left out of Draco-compressed primitives");
+        w->warned_colors = true;
+    }
+    geo_draco_options d = geo_draco_options_default();
+    d.position_bits = w->gltf->position_bits;
+    d.normal_bits = w->gltf->normal_bits;
+    d.uv_bits = w->gltf->uv_bits;
+    d.no_normals = o->no_normals;
+    d.no_uvs = o->no_uvs;
+    void *data = NULL;
+    size_t size = 0;
+    geo_mesh *dec = NULL;
+    geo_status s = geo_draco_encode(&tri, &d, &data, &size, NULL);
+    if (!s) {
+        geo_read_options ro = geo_read_options_default();
+        ro.allocator = w->a;
+        s = geo_draco_decode(data, size, "KHR_draco_mesh_compression", &ro, &dec);
+    }
+    size_t offset = w->bin.size;
+    json_int_t view = 0, pos = -1, nrm = -1, uv = -1, idx = -1;
+    if (!s)
+        s = bb_append(&w->bin, data, size);
+    geo_draco_free(data);
+    if (!s)
+        s = add_view(w, offset, size, 0, &view);
+    if (!s) {
+        float lo[3], hi[3];
+        for (int k = 0; k < 3; k++)
+            lo[k] = hi[k] = dec->vertex_count ? dec->positions[k] : 0.0f;
+        for (size_t i = 0; i < dec->vertex_count; i++)
+            for (int k = 0; k < 3; k++) {
+                float x = dec->positions[i * 3 + k];
+                lo[k] = x < lo[k] ? x : lo[k];
+                hi[k] = x > hi[k] ? x : hi[k];
+            }
+        json_t *min = json_pack("[f,f,f]", (double)lo[0], (double)lo[1], (double)lo[2]);
+        json_t *max = json_pack("[f,f,f]", (double)hi[0], (double)hi[1], (double)hi[2]);
+        s = min && max ? add_draco_accessor(w, GEO_GLTF_FLOAT, dec->vertex_count, "VEC3", min, max, &pos)
+                       : (json_decref(min), json_decref(max), geo_fail_oom());
+    }
+    if (!s && dec->normals)
+        s = add_draco_accessor(w, GEO_GLTF_FLOAT, dec->vertex_count, "VEC3", NULL, NULL, &nrm);
+    if (!s && dec->uvs)
+        s = add_draco_accessor(w, GEO_GLTF_FLOAT, dec->vertex_count, "VEC2", NULL, NULL, &uv);
+    if (!s)
+        s = add_draco_accessor(w, GEO_GLTF_UNSIGNED_INT, (size_t)geo_mesh_triangle_count(dec) * 3, "SCALAR", NULL,
+                               NULL, &idx);
+    json_t *attributes = NULL, *ids = NULL, *prim = NULL;
+    if (!s) {
+        attributes = json_pack("{s:I}", "POSITION", pos);
+        ids = json_pack("{s:i}", "POSITION", 0);
+        s = attributes && ids ? GEO_OK : geo_fail_oom();
+    }
+    int next = 1;
+    if (!s && uv >= 0) {
+        s = json_put(attributes, "TEXCOORD_0", json_integer(uv));
+        if (!s)
+            s = json_put(ids, "TEXCOORD_0", json_integer(next++));
+    }
+    if (!s && nrm >= 0) {
+        s = json_put(attributes, "NORMAL", json_integer(nrm));
+        if (!s)
+            s = json_put(ids, "NORMAL", json_integer(next++));
+    }
+    if (!s) {
+        prim = json_pack("{s:O,s:I,s:i,s:{s:{s:I,s:O}}}", "attributes", attributes, "indices", idx, "mode",
+                         GEO_PRIMITIVE_TRIANGLES, "extensions", "KHR_draco_mesh_compression", "bufferView", view,
+                         "attributes", ids);
+        s = prim ? GEO_OK : geo_fail_oom();
+    }
+    if (!s && p->material >= 0 && (uint32_t)p->material < w->scene->material_count && !o->no_materials)
+        s = json_put(prim, "material", json_integer(p->material));
+    json_decref(attributes);
+    json_decref(ids);
+    if (dec)
+        geo_mesh_destroy(dec);
+    if (s) {
+        json_decref(prim);
+        return s;
+    }
+    w->used_draco = true;
+    return json_push(primitives, prim);
+}
+
+/* The quantisation grid of a mesh's positions: the bounding box of every
+ * primitive's vertices, its largest extent in 2^bits - 1 steps. */
+static void mesh_grid_for(const writer *w, const geo_scene_mesh *mesh, mesh_grid *g)
+{
+    memset(g, 0, sizeof *g);
+    int bits = bits_or(w->gltf->position_bits, 14);
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (uint32_t p = 0; p < mesh->primitive_count; p++) {
+        const geo_mesh *m = mesh->primitives[p].mesh;
+        for (size_t i = 0; m && i < m->vertex_count; i++)
+            for (int k = 0; k < 3; k++) {
+                double x = m->positions[i * 3 + k];
+                lo[k] = x < lo[k] ? x : lo[k];
+                hi[k] = x > hi[k] ? x : hi[k];
+            }
+    }
+    if (!(lo[0] <= hi[0]))
+        return;
+    double extent = 0;
+    for (int k = 0; k < 3; k++)
+        extent = hi[k] - lo[k] > extent ? hi[k] - lo[k] : extent;
+    g->on = true;
+    g->steps = (1u << bits) - 1;
+    g->scale = extent > 0 ? (float)(extent / g->steps) : 1.0f;
+    for (int k = 0; k < 3; k++)
+        g->offset[k] = (float)lo[k];
+}
+
 /* Every mesh of the scene; a mesh left with no primitive (no elements) is
  * left out and mesh_map says so (-1), so no node refers to it. */
 static geo_status add_meshes(writer *w, json_t *meshes, int32_t *mesh_map)
@@ -391,11 +703,36 @@ static geo_status add_meshes(writer *w, json_t *meshes, int32_t *mesh_map)
             geo_free_array(w->a, ids, mesh->primitive_count ? mesh->primitive_count : 1, sizeof *ids);
             return geo_fail_oom();
         }
+        /* skins and morph targets keep float positions: a skinned mesh
+         * ignores its node's transform, where the grid would go */
+        w->grid = NULL;
+        if (w->gltf->quantize && w->gltf->compression != GEO_GLTF_COMPRESS_DRACO &&
+            !(w->extras && w->extras->any)) {
+            mesh_grid_for(w, mesh, &w->grids[i]);
+            w->grid = &w->grids[i];
+        }
+        bool draco = w->gltf->compression == GEO_GLTF_COMPRESS_DRACO;
         for (uint32_t p = 0; p < mesh->primitive_count && !s; p++) {
             const geo_scene_primitive *pr = &mesh->primitives[p];
             ids[p].position = -1;
             if (!pr->mesh || !pr->mesh->vertex_count)
                 continue;
+            json_t *kept = geo_scene_extras_primitive(w->extras, i, p);
+            if (draco && !kept && geo_mesh_triangle_count(pr->mesh)) {
+                /* the triangles as Draco; lines and points stay as accessors of their own */
+                s = add_draco_primitive(w, primitives, pr);
+                if (s || (!pr->mesh->line_count && !pr->mesh->point_count))
+                    continue;
+                geo_mesh rest = *pr->mesh;
+                rest.face_count = 0;
+                geo_scene_primitive rp = *pr;
+                rp.mesh = &rest;
+                s = add_vertices(w, &rest, &ids[p]);
+                if (!s)
+                    s = add_elements(w, primitives, &rp, &ids[p], NULL);
+                ids[p].position = -1; /* its vertices are not the other primitives' */
+                continue;
+            }
             int32_t q = pr->vertex_source;
             if (q >= 0 && (uint32_t)q < p && ids[q].position >= 0 && same_vertices(mesh->primitives[q].mesh, pr->mesh))
                 ids[p] = ids[q];
@@ -451,20 +788,48 @@ static json_t *index_array(const uint32_t *v, uint32_t n)
     return a;
 }
 
+/* A node of a mesh with quantised positions holds the mesh through a
+ * child node (appended after the scene's nodes, so every kept index holds)
+ * whose transform is the grid's: translation offset, uniform scale. */
+static geo_status add_grid_node(writer *w, json_t *nodes, json_t *o, const geo_scene_node *n, int32_t mesh)
+{
+    const mesh_grid *g = &w->grids[n->mesh];
+    json_t *children = n->child_count ? index_array(n->children, n->child_count) : json_array();
+    json_int_t at = (json_int_t)(w->scene->node_count + w->grid_nodes);
+    json_t *child = json_pack("{s:i,s:[f,f,f],s:[f,f,f]}", "mesh", mesh, "translation", (double)g->offset[0],
+                              (double)g->offset[1], (double)g->offset[2], "scale", (double)g->scale,
+                              (double)g->scale, (double)g->scale);
+    geo_status s = children && child && !json_array_append_new(children, json_integer(at)) ? GEO_OK : geo_fail_oom();
+    if (!s)
+        s = json_put(o, "children", json_incref(children));
+    if (!s)
+        s = json_push(w->grid_children, json_incref(child));
+    json_decref(children);
+    json_decref(child);
+    (void)nodes;
+    w->grid_nodes++;
+    return s;
+}
+
 static geo_status add_nodes(writer *w, json_t *nodes, const int32_t *mesh_map)
 {
     const geo_scene *sc = w->scene;
-    geo_status s = GEO_OK;
+    geo_status s = w->grid_children ? GEO_OK : geo_fail_oom();
     for (uint32_t i = 0; i < sc->node_count && !s; i++) {
         const geo_scene_node *n = &sc->nodes[i];
         json_t *o = json_object();
         s = o ? GEO_OK : geo_fail_oom();
         if (!s && n->name)
             s = json_put(o, "name", json_string(n->name));
-        if (!s && n->mesh >= 0 && (uint32_t)n->mesh < sc->mesh_count && mesh_map[n->mesh] >= 0)
-            s = json_put(o, "mesh", json_integer(mesh_map[n->mesh]));
-        if (!s && n->child_count)
-            s = json_put(o, "children", index_array(n->children, n->child_count));
+        bool has_mesh = n->mesh >= 0 && (uint32_t)n->mesh < sc->mesh_count && mesh_map[n->mesh] >= 0;
+        if (!s && has_mesh && w->grids[n->mesh].on) {
+            s = add_grid_node(w, nodes, o, n, mesh_map[n->mesh]);
+        } else {
+            if (!s && has_mesh)
+                s = json_put(o, "mesh", json_integer(mesh_map[n->mesh]));
+            if (!s && n->child_count)
+                s = json_put(o, "children", index_array(n->children, n->child_count));
+        }
         json_t *kept = w->extras ? json_array_get(w->extras->nodes, i) : NULL;
         if (!s && json_object_get(kept, "skin"))
             s = json_put(o, "skin", json_incref(json_object_get(kept, "skin")));
@@ -482,6 +847,8 @@ static geo_status add_nodes(writer *w, json_t *nodes, const int32_t *mesh_map)
         }
         s = s ? (json_decref(o), s) : json_push(nodes, o);
     }
+    for (size_t i = 0; i < json_array_size(w->grid_children) && !s; i++)
+        s = json_push(nodes, json_incref(json_array_get(w->grid_children, i)));
     return s;
 }
 
@@ -811,8 +1178,10 @@ static geo_status build_root(writer *w, json_t *root)
     int32_t *mesh_map = geo_alloc_array(w->a, sc->mesh_count + 1, sizeof *mesh_map);
     w->image_map = geo_alloc_array(w->a, sc->image_count + 1, sizeof *w->image_map);
     w->texture_map = geo_alloc_array(w->a, sc->texture_count + 1, sizeof *w->texture_map);
+    w->grids = geo_alloc_zeroed(w->a, geo_array_bytes((uint64_t)sc->mesh_count + 1, sizeof *w->grids));
+    w->grid_children = json_array();
     geo_status s = materials && images && textures && samplers && meshes && nodes && scenes && mesh_map &&
-                           w->image_map && w->texture_map
+                           w->image_map && w->texture_map && w->grids
                        ? GEO_OK
                        : geo_fail_oom();
     /* geometry first in the buffer (what is kept verbatim before it), images after it */
@@ -845,7 +1214,11 @@ static geo_status build_root(writer *w, json_t *root)
     }
     if (!s && w->bin.size) {
         json_t *buffer = json_pack("{s:I}", "byteLength", (json_int_t)w->bin.size);
-        s = json_put(root, "buffers", buffer ? json_pack("[o]", buffer) : NULL);
+        json_t *buffers = buffer ? json_pack("[o]", buffer) : NULL;
+        if (buffers && w->used_meshopt) /* the views' uncompressed home: no data, the extension decodes into it */
+            json_array_append_new(buffers, json_pack("{s:I,s:{s:{s:b}}}", "byteLength", (json_int_t)w->fallback_size,
+                                                     "extensions", "EXT_meshopt_compression", "fallback", 1));
+        s = json_put(root, "buffers", buffers);
         if (!s)
             s = json_put(root, "bufferViews", json_incref(w->views));
         if (!s && json_array_size(w->accessors))
@@ -860,28 +1233,79 @@ static geo_status build_root(writer *w, json_t *root)
     json_decref(scenes);
     if (!s && sc->default_scene >= 0 && (uint32_t)sc->default_scene < sc->scene_count)
         s = json_put(root, "scene", json_integer(sc->default_scene));
-    if (!s && (w->used_unlit || w->used_transform)) {
-        json_t *used = json_array();
+    if (!s && (w->used_unlit || w->used_transform || w->used_draco || w->used_meshopt || w->used_quantization)) {
+        json_t *used = json_array(), *required = json_array();
         if (used && w->used_unlit)
             json_array_append_new(used, json_string("KHR_materials_unlit"));
         if (used && w->used_transform)
             json_array_append_new(used, json_string("KHR_texture_transform"));
+        /* the geometry extensions are required: their data is not there without them */
+        static const char *const geometry[] = {"KHR_draco_mesh_compression", "EXT_meshopt_compression",
+                                               "KHR_mesh_quantization"};
+        bool on[] = {w->used_draco, w->used_meshopt, w->used_quantization};
+        for (size_t i = 0; i < GEO_COUNT_OF(geometry) && used && required; i++)
+            if (on[i]) {
+                json_array_append_new(used, json_string(geometry[i]));
+                json_array_append_new(required, json_string(geometry[i]));
+            }
         s = json_put(root, "extensionsUsed", used);
+        if (!s && json_array_size(required))
+            s = json_put(root, "extensionsRequired", json_incref(required));
+        json_decref(required);
     }
     geo_free_array(w->a, mesh_map, sc->mesh_count + 1, sizeof *mesh_map);
+    geo_free(w->a, w->grids, geo_array_bytes((uint64_t)sc->mesh_count + 1, sizeof *w->grids));
+    w->grids = NULL;
+    json_decref(w->grid_children);
+    w->grid_children = NULL;
     return s;
+}
+
+geo_gltf_write_options geo_gltf_write_options_default(void)
+{
+    geo_gltf_write_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+geo_status geo_gltf_write_options_check(const geo_gltf_write_options *g)
+{
+    if (g->compression != GEO_GLTF_COMPRESS_NONE && g->compression != GEO_GLTF_COMPRESS_DRACO &&
+        g->compression != GEO_GLTF_COMPRESS_MESHOPT)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "glTF compression %d is none of none, Draco, meshopt",
+                        (int)g->compression);
+    int hi = g->compression == GEO_GLTF_COMPRESS_DRACO ? 30 : 16;
+    const int bits[] = {g->position_bits, g->normal_bits, g->uv_bits};
+    for (int i = 0; i < 3; i++)
+        if (bits[i] < 0 || bits[i] > hi || (i == 1 && bits[i] == 1))
+            return geo_fail(GEO_ERR_INVALID_ARGUMENT, "%s bits %d out of range (%s..%d)",
+                            i == 0 ? "position" : i == 1 ? "normal" : "uv", bits[i], i == 1 ? "2" : "1", hi);
+    if (g->quantize && g->compression == GEO_GLTF_COMPRESS_DRACO)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "KHR_mesh_quantization does not combine with Draco, which "
+                                                  "quantizes itself");
+    return GEO_OK;
 }
 
 geo_status geo_gltf_write_scene_stream(FILE *out, const char *path, const geo_scene *scene,
                                        const struct geo_scene_extras *extras, const geo_write_options *options,
-                                       bool glb)
+                                       const geo_gltf_write_options *gltf, bool glb)
 {
     const char *name = path ? path : "<stdout>";
+    geo_gltf_write_options plain = geo_gltf_write_options_default();
+    if (!gltf)
+        gltf = &plain;
+    geo_status s = geo_gltf_write_options_check(gltf);
+    if (s) {
+        char why[256];
+        snprintf(why, sizeof why, "%s", geo_last_error());
+        return geo_fail(s, "%s: %s", name, why);
+    }
     writer w;
     memset(&w, 0, sizeof w);
     w.scene = scene;
     w.extras = extras;
     w.options = options;
+    w.gltf = gltf;
     w.a = scene->allocator;
     w.bin.a = scene->allocator;
     w.glb = glb;
@@ -889,7 +1313,7 @@ geo_status geo_gltf_write_scene_stream(FILE *out, const char *path, const geo_sc
     w.views = json_array();
     w.accessors = json_array();
     json_t *root = json_pack("{s:{s:s,s:s}}", "asset", "version", "2.0", "generator", "libgeo");
-    geo_status s = root && w.views && w.accessors ? GEO_OK : geo_fail_oom();
+    s = root && w.views && w.accessors ? GEO_OK : geo_fail_oom();
     if (!s)
         s = build_root(&w, root);
     char bin_path[4096], uri[4096 * 3];

@@ -18,6 +18,8 @@
 #include "internal/alloc.h"
 #include "internal/error.h"
 #include "internal/gltf_io.h"
+#include "internal/output.h"
+#include "internal/texture_files.h"
 
 geo_status geo_gltf_read_image_file(const geo_allocator *a, const char *file, unsigned char **data, size_t *size)
 {
@@ -240,6 +242,12 @@ static geo_status add_materials(mesh_scene *ms, const geo_mesh *m, bool embed)
 geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *mesh, const geo_write_options *options,
                                  bool glb)
 {
+    return geo_gltf_write_mesh_stream(out, path, mesh, options, NULL, glb);
+}
+
+geo_status geo_gltf_write_mesh_stream(FILE *out, const char *path, const geo_mesh *mesh,
+                                      const geo_write_options *options, const geo_gltf_write_options *gltf, bool glb)
+{
     mesh_scene ms;
     memset(&ms, 0, sizeof ms);
     geo_scene *sc = &ms.scene;
@@ -266,7 +274,48 @@ geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *me
     if (!s && mesh->material_count && !options->no_materials)
         s = add_materials(&ms, mesh, glb && path && options->source_path);
     if (!s)
-        s = geo_gltf_write_scene_stream(out, path, sc, NULL, options, glb);
+        s = geo_gltf_write_scene_stream(out, path, sc, NULL, options, gltf, glb);
     mesh_scene_free(&ms, mesh);
     return s;
+}
+
+/* geo_mesh_write's glTF branch (io.c) with compression: the same checks,
+ * texture placement and atomic output. */
+geo_status geo_mesh_write_gltf(const char *path, const geo_mesh *mesh, const geo_write_options *options,
+                               const geo_gltf_write_options *gltf)
+{
+    geo_write_options defaults = geo_write_options_default();
+    if (!options)
+        options = &defaults;
+    geo_format format = options->format ? options->format : geo_format_from_path(path);
+    if (format != GEO_FORMAT_GLTF && format != GEO_FORMAT_GLB)
+        return geo_fail(GEO_ERR_INVALID_ARGUMENT, "%s: compressed output is glTF (.gltf or .glb)", path);
+    geo_status s = geo_mesh_check(mesh);
+    if (!s && gltf)
+        s = geo_gltf_write_options_check(gltf); /* before the output exists */
+    if (s)
+        return s;
+    geo_output out;
+    s = geo_output_open_hooked(&out, path, mesh->allocator, options->temp_file_hook, options->temp_file_user);
+    if (s)
+        return s;
+    const char *final_path = geo_output_is_file(&out) ? path : NULL;
+    geo_mesh placed = *mesh;
+    bool textured = final_path && options->source_path && !options->no_materials;
+    if (textured) {
+        s = geo_textures_place(mesh, path, options, format == GEO_FORMAT_GLB, true, &placed);
+        if (s) {
+            geo_output_abort(&out);
+            return s;
+        }
+    }
+    s = geo_gltf_write_mesh_stream(out.file, final_path, textured ? &placed : mesh, options, gltf,
+                                   format == GEO_FORMAT_GLB);
+    if (textured)
+        geo_textures_release(mesh, &placed);
+    if (s) {
+        geo_output_abort(&out);
+        return s;
+    }
+    return geo_output_commit(&out);
 }

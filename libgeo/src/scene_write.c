@@ -258,6 +258,12 @@ geo_status geo_scene_write(const char *path, const geo_scene *scene, const geo_w
 geo_status geo_scene_write_extras(const char *path, const geo_scene *scene, const geo_scene_extras *extras,
                                   const geo_write_options *options)
 {
+    return geo_scene_write_gltf(path, scene, extras, options, NULL);
+}
+
+geo_status geo_scene_write_gltf(const char *path, const geo_scene *scene, const geo_scene_extras *extras,
+                                const geo_write_options *options, const geo_gltf_write_options *gltf)
+{
     geo_write_options defaults = geo_write_options_default();
     if (!options)
         options = &defaults;
@@ -267,6 +273,8 @@ geo_status geo_scene_write_extras(const char *path, const geo_scene *scene, cons
                                              "scene flattened, geo_scene_flatten)",
                         path);
     geo_status s = check_scene(path, scene);
+    if (!s && gltf)
+        s = geo_gltf_write_options_check(gltf); /* before the output exists */
     if (s)
         return s;
     if (!geo_scene_extras_fit(extras, scene))
@@ -286,7 +294,7 @@ geo_status geo_scene_write_extras(const char *path, const geo_scene *scene, cons
     if (!s && placed.images)
         view.images = placed.images;
     if (!s)
-        s = geo_gltf_write_scene_stream(out.file, final_path, &view, extras, options, glb);
+        s = geo_gltf_write_scene_stream(out.file, final_path, &view, extras, options, gltf, glb);
     placed_free(&placed, scene->allocator);
     if (s) {
         geo_output_abort(&out);

@@ -205,6 +205,36 @@ geo_status geo_scene_read_memory(const void *data, size_t size, const char *name
  * no_uvs, no_colors and no_materials drop what they name. */
 geo_status geo_scene_write(const char *path, const geo_scene *scene, const geo_write_options *options);
 
+/* Geometry compression of a glTF output, beside geo_write_options.
+ * Draco codes each triangle primitive's vertices and triangles as one
+ * KHR_draco_mesh_compression stream with *_bits of quantisation (0: 11, 8,
+ * 10 as draco_encoder; 1..30) and leaves colours out of those primitives.
+ * Meshopt codes every vertex and index buffer view with meshoptimizer's
+ * codecs (EXT_meshopt_compression), the views in a fallback buffer that
+ * holds no data. `quantize` (KHR_mesh_quantization, not with Draco) stores
+ * positions as unsigned shorts on a uniform grid per mesh whose offset and
+ * scale go to a child node holding the mesh (the error at most half a grid
+ * step, extent / (2^bits - 1) / 2; positions stay float in a file that keeps
+ * skins or morph targets), normals as normalized bytes (shorts above 8 bits;
+ * with meshopt, bytes through its octahedral filter) and UVs inside [0, 1]
+ * as normalized unsigned shorts; bits 0: 14, 8, 12 as gltfpack's -vp -vn
+ * -vt (1..16, normals 2..16). The extensions used are also required. An
+ * encoder failure fails the write, which leaves no partial output. */
+typedef enum geo_gltf_compression {
+    GEO_GLTF_COMPRESS_NONE = 0,
+    GEO_GLTF_COMPRESS_DRACO,  /* needs GEO_WITH_DRACO */
+    GEO_GLTF_COMPRESS_MESHOPT /* needs libmeshoptimizer */
+} geo_gltf_compression;
+typedef struct geo_gltf_write_options {
+    geo_gltf_compression compression;
+    bool quantize;
+    int position_bits, normal_bits, uv_bits;
+} geo_gltf_write_options;
+geo_gltf_write_options geo_gltf_write_options_default(void);
+/* An impossible combination (Draco with quantize, bits out of range) is
+ * GEO_ERR_INVALID_ARGUMENT naming it. */
+geo_status geo_gltf_write_options_check(const geo_gltf_write_options *gltf);
+
 /* What a glTF holds that the scene does not model, kept verbatim:
  * animations and skins (their JSON as written), each node's skin and morph
  * weights, each mesh's weights, each primitive's JOINTS_n / WEIGHTS_n and
@@ -239,6 +269,13 @@ bool geo_scene_extras_fit(const geo_scene_extras *extras, const geo_scene *scene
  * when they do not fit the scene. */
 geo_status geo_scene_write_extras(const char *path, const geo_scene *scene, const geo_scene_extras *extras,
                                   const geo_write_options *options);
+/* geo_scene_write_extras with compression (`gltf` NULL: none). */
+geo_status geo_scene_write_gltf(const char *path, const geo_scene *scene, const geo_scene_extras *extras,
+                                const geo_write_options *options, const geo_gltf_write_options *gltf);
+/* geo_mesh_write to a .gltf / .glb (options->format or the extension; any
+ * other is GEO_ERR_INVALID_ARGUMENT) with compression (`gltf` NULL: none). */
+geo_status geo_mesh_write_gltf(const char *path, const geo_mesh *mesh, const geo_write_options *options,
+                               const geo_gltf_write_options *gltf);
 
 /* The node's local matrix (column-major): its matrix, or T * R * S. */
 void geo_scene_node_matrix(const geo_scene_node *node, double out[16]);

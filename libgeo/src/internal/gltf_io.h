@@ -17,6 +17,11 @@ geo_status geo_gltf_read_stream(FILE *in, const char *name, const geo_read_optio
  * goes beside it), NULL for stdout. */
 geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *mesh, const geo_write_options *options,
                                  bool glb);
+/* The same with compression (`gltf` NULL: none). */
+struct geo_gltf_write_options;
+geo_status geo_gltf_write_mesh_stream(FILE *out, const char *path, const geo_mesh *mesh,
+                                      const geo_write_options *options, const struct geo_gltf_write_options *gltf,
+                                      bool glb);
 
 /* What geo_scene does not model, kept verbatim (scene_extras.c): JSON
  * whose accessor indices are those of `accessors` (written first, so they
@@ -53,7 +58,7 @@ struct json_t *geo_scene_extras_primitive(const struct geo_scene_extras *x, uint
 struct geo_scene;
 geo_status geo_gltf_write_scene_stream(FILE *out, const char *path, const struct geo_scene *scene,
                                        const struct geo_scene_extras *extras, const geo_write_options *options,
-                                       bool glb);
+                                       const struct geo_gltf_write_options *gltf, bool glb);
 
 /* "image/png" or "image/jpeg" from the bytes' signature, NULL for neither
  * (the two image types of core glTF). */
@@ -61,5 +66,16 @@ const char *geo_gltf_image_mime(const unsigned char *data, size_t size);
 
 /* A whole image file into a new block of `a` (GEO_ERR_IO naming it). */
 geo_status geo_gltf_read_image_file(const geo_allocator *a, const char *file, unsigned char **data, size_t *size);
+
+/* EXT_meshopt_compression's modes (gltf_encode_meshopt.c). */
+typedef enum geo_gltf_meshopt_mode {
+    GEO_GLTF_MESHOPT_ATTRIBUTES,
+    GEO_GLTF_MESHOPT_TRIANGLES,
+    GEO_GLTF_MESHOPT_INDICES
+} geo_gltf_meshopt_mode;
+/* `count` elements of `stride` bytes (indices: uint32) coded into a new
+ * block of `a` of `capacity` bytes, `size` of them used. */
+geo_status geo_gltf_meshopt_encode(const geo_allocator *a, geo_gltf_meshopt_mode mode, const void *data, size_t count,
+                                   size_t stride, unsigned char **out, size_t *size, size_t *capacity);
 
 #endif
