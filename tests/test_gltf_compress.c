@@ -237,7 +237,12 @@ static void check_modes(const char *name, const geo_mesh *ref)
                         worst_n = d > worst_n ? d : worst_n;
                     }
                 }
-            assert_true(worst_n <= 1.0 / 127 + 1e-6);
+            /* bytes: half a step of 1/127 and the reader's renormalization;
+             * meshopt's octahedral filter (8-bit x and y over the
+             * octahedron, then rounded to bytes again) about twice that */
+            double normal_bound = modes[m].codec == GEO_GLTF_COMPRESS_MESHOPT ? 3.0 / 127 : 1.0 / 127;
+            if (worst_n > normal_bound)
+                fail_msg("%s %s: normal error %g over %g", name, modes[m].tag, worst_n, normal_bound);
             if (ref->uvs && got->uvs)
                 for (size_t i = 0; i < (size_t)ref->vertex_count * 2; i++) {
                     double d = fabs((double)ref->uvs[i] - got->uvs[i]);

@@ -54,3 +54,25 @@ geo_status geo_gltf_meshopt_encode(const geo_allocator *a, geo_gltf_meshopt_mode
                                          "(install libmeshoptimizer-dev and rebuild)");
 #endif
 }
+
+geo_status geo_gltf_meshopt_filter_oct(const geo_allocator *a, unsigned char *out, uint32_t count, const float *normals,
+                                       int bits)
+{
+#ifdef GEO_HAVE_MESHOPT
+    float *four = geo_alloc_array(a, (uint64_t)count * 4 + 4, sizeof *four);
+    if (!four)
+        return geo_fail_oom();
+    for (size_t i = 0; i < count; i++) {
+        for (int k = 0; k < 3; k++)
+            four[i * 4 + k] = normals[i * 3 + k];
+        four[i * 4 + 3] = 0.0f; /* normals have no w: the decoder keeps this byte as it is */
+    }
+    meshopt_encodeFilterOct(out, count, 4, bits, four);
+    geo_free_array(a, four, (uint64_t)count * 4 + 4, sizeof *four);
+    return GEO_OK;
+#else
+    (void)a, (void)out, (void)count, (void)normals, (void)bits;
+    return geo_fail(GEO_ERR_UNSUPPORTED, "EXT_meshopt_compression: this build has no libmeshoptimizer "
+                                         "(install libmeshoptimizer-dev and rebuild)");
+#endif
+}

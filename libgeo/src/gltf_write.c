@@ -154,7 +154,7 @@ static geo_status add_accessor(writer *w, json_int_t view, int type, size_t coun
  * buffer (1), which holds no data (EXT_meshopt_compression). `stride`
  * becomes the view's byteStride when `set_stride` (padded elements). */
 static geo_status put_view(writer *w, const void *data, size_t count, size_t stride, geo_gltf_meshopt_mode mode,
-                           bool set_stride, json_int_t *index)
+                           bool set_stride, const char *filter, json_int_t *index)
 {
     size_t n = count * stride;
     int target = mode == GEO_GLTF_MESHOPT_ATTRIBUTES ? TARGET_ARRAY_BUFFER : TARGET_ELEMENT_ARRAY_BUFFER;
@@ -186,6 +186,8 @@ static geo_status put_view(writer *w, const void *data, size_t count, size_t str
                     : NULL;
     if (!s && (!ext || !v))
         s = geo_fail_oom();
+    if (!s && filter) /* the data were filtered before coding (the filter's own encoder) */
+        s = json_put(ext, "filter", json_string(filter));
     if (!s && mode == GEO_GLTF_MESHOPT_ATTRIBUTES)
         s = json_put(v, "byteStride", json_integer((json_int_t)stride));
     if (!s)
@@ -207,7 +209,7 @@ static geo_status add_attribute(writer *w, const float *data, uint32_t count, ui
                                 bool bounds, json_int_t *id)
 {
     json_int_t view = 0;
-    geo_status s = put_view(w, data, count, width * sizeof(float), GEO_GLTF_MESHOPT_ATTRIBUTES, false, &view);
+    geo_status s = put_view(w, data, count, width * sizeof(float), GEO_GLTF_MESHOPT_ATTRIBUTES, false, NULL, &view);
     if (s)
         return s;
     json_t *min = NULL, *max = NULL;
@@ -274,10 +276,10 @@ static void warn(const writer *w, const char *message)
 /* A KHR_mesh_quantization attribute: `count` elements padded to `stride`
  * bytes (vertex attributes are 4-byte aligned, glTF 2.0 §3.6.2.4). */
 static geo_status add_quantized(writer *w, const void *data, uint32_t count, size_t stride, int type, bool normalized,
-                                const char *kind, json_t *min, json_t *max, json_int_t *id)
+                                const char *kind, json_t *min, json_t *max, const char *filter, json_int_t *id)
 {
     json_int_t view = 0;
-    geo_status s = put_view(w, data, count, stride, GEO_GLTF_MESHOPT_ATTRIBUTES, true, &view);
+    geo_status s = put_view(w, data, count, stride, GEO_GLTF_MESHOPT_ATTRIBUTES, true, filter, &view);
     if (s) {
         json_decref(min);
         json_decref(max);
@@ -316,7 +318,7 @@ static geo_status add_quantized_positions(writer *w, const geo_mesh *m, json_int
     }
     json_t *min = json_pack("[I,I,I]", lo[0], lo[1], lo[2]), *max = json_pack("[I,I,I]", hi[0], hi[1], hi[2]);
     geo_status s = min && max ? add_quantized(w, q, m->vertex_count, 8, GEO_GLTF_UNSIGNED_SHORT, false, "VEC3", min,
-                                              max, id)
+                                              max, NULL, id)
                               : (json_decref(min), json_decref(max), geo_fail_oom());
     geo_free_array(w->a, q, (uint64_t)m->vertex_count * 4, sizeof *q);
     return s;
@@ -345,30 +347,45 @@ static geo_status add_quantized_normals(writer *w, const float *n, uint32_t coun
                 buf[i * stride + (size_t)k] = (unsigned char)(int8_t)v;
             }
         }
-    geo_status s = add_quantized(w, buf, count, stride, wide ? GEO_GLTF_SHORT : GEO_GLTF_BYTE, true, "VEC3", NULL,
-                                 NULL, id);
+    geo_status s = GEO_OK;
+    const char *filter = NULL;
+    if (w->gltf->compression == GEO_GLTF_COMPRESS_MESHOPT && !wide) {
+        /* meshopt's octahedral filter: two components of `bits` and a sign,
+         * which its codec packs far better than three raw bytes */
+        s = geo_gltf_meshopt_filter_oct(w->a, buf, count, n, bits);
+        filter = "OCTAHEDRAL";
+    }
+    if (!s)
+        s = add_quantized(w, buf, count, stride, wide ? GEO_GLTF_SHORT : GEO_GLTF_BYTE, true, "VEC3", NULL, NULL,
+                          filter, id);
     geo_free(w->a, buf, geo_array_bytes(count ? count : 1, stride));
     return s;
 }
 
-static bool in_unit_square(const float *uv, uint32_t count)
+static bool in_range(const float *uv, uint32_t count, float lo)
 {
     for (size_t i = 0; i < (size_t)count * 2; i++)
-        if (!(uv[i] >= 0.0f && uv[i] <= 1.0f))
+        if (!(uv[i] >= lo && uv[i] <= 1.0f))
             return false;
     return true;
 }
 
-/* UVs inside [0, 1] on a grid of `bits`, as normalized unsigned shorts. */
+/* UVs on a grid of `bits` per unit: inside [0, 1] as normalized unsigned
+ * shorts, inside [-1, 1] (a map a little past its edges) as normalized
+ * shorts, 15 bits a unit. */
 static geo_status add_quantized_uvs(writer *w, const float *uv, uint32_t count, json_int_t *id)
 {
-    double steps = (double)((1u << bits_or(w->gltf->uv_bits, 12)) - 1);
+    bool unsigned_ = in_range(uv, count, 0.0f);
+    double steps = (double)((1u << bits_or(w->gltf->uv_bits, 12)) - 1), full = unsigned_ ? 65535.0 : 32767.0;
     uint16_t *q = geo_alloc_array(w->a, (uint64_t)count * 2 + 1, sizeof *q);
     if (!q)
         return geo_fail_oom();
-    for (size_t i = 0; i < (size_t)count * 2; i++)
-        q[i] = (uint16_t)lround(round((double)uv[i] * steps) / steps * 65535.0);
-    geo_status s = add_quantized(w, q, count, 4, GEO_GLTF_UNSIGNED_SHORT, true, "VEC2", NULL, NULL, id);
+    for (size_t i = 0; i < (size_t)count * 2; i++) {
+        long v = lround(round((double)uv[i] * steps) / steps * full);
+        q[i] = unsigned_ ? (uint16_t)v : (uint16_t)(int16_t)v;
+    }
+    geo_status s = add_quantized(w, q, count, 4, unsigned_ ? GEO_GLTF_UNSIGNED_SHORT : GEO_GLTF_SHORT, true, "VEC2",
+                                 NULL, NULL, NULL, id);
     geo_free_array(w->a, q, (uint64_t)count * 2 + 1, sizeof *q);
     return s;
 }
@@ -400,8 +417,8 @@ static geo_status add_vertices(writer *w, const geo_mesh *m, vertex_ids *ids)
             geo_free_array(m->allocator, fixed, (uint64_t)m->vertex_count * 3, sizeof *fixed);
         }
     }
-    /* UVs outside [0, 1] stay float: a normalized grid cannot hold them */
-    if (!s && m->uvs && !o->no_uvs && quantize && in_unit_square(m->uvs, m->vertex_count))
+    /* UVs outside [-1, 1] stay float: a normalized grid cannot hold them */
+    if (!s && m->uvs && !o->no_uvs && quantize && in_range(m->uvs, m->vertex_count, -1.0f))
         s = add_quantized_uvs(w, m->uvs, m->vertex_count, &ids->uv);
     else if (!s && m->uvs && !o->no_uvs)
         s = add_attribute(w, m->uvs, m->vertex_count, 2, "VEC2", false, &ids->uv);
@@ -435,7 +452,7 @@ static geo_status add_primitive(writer *w, json_t *primitives, const vertex_ids 
     json_int_t view = 0, accessor = 0;
     geo_status s = put_view(w, indices, count, sizeof *indices,
                             mode == GEO_PRIMITIVE_TRIANGLES ? GEO_GLTF_MESHOPT_TRIANGLES : GEO_GLTF_MESHOPT_INDICES,
-                            false, &view);
+                            false, NULL, &view);
     if (!s)
         s = add_accessor(w, view, GEO_GLTF_UNSIGNED_INT, count, "SCALAR", NULL, NULL, &accessor);
     if (s)

@@ -77,5 +77,9 @@ typedef enum geo_gltf_meshopt_mode {
  * block of `a` of `capacity` bytes, `size` of them used. */
 geo_status geo_gltf_meshopt_encode(const geo_allocator *a, geo_gltf_meshopt_mode mode, const void *data, size_t count,
                                    size_t stride, unsigned char **out, size_t *size, size_t *capacity);
+/* Unit normals through meshopt's octahedral filter into `out` (4 bytes an
+ * element, `bits` 2..8), the data of a view whose filter is OCTAHEDRAL. */
+geo_status geo_gltf_meshopt_filter_oct(const geo_allocator *a, unsigned char *out, uint32_t count, const float *normals,
+                                       int bits);
 
 #endif
