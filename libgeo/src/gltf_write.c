@@ -1346,7 +1346,11 @@ geo_status geo_gltf_write_scene_stream(FILE *out, const char *path, const geo_sc
         if (!s)
             s = json_put(buffer, "uri", text);
     }
-    char *json = s ? NULL : json_dumps(root, JSON_COMPACT);
+    /* compressed outputs print floats with 9 significant digits, which
+     * still give back every float32 exactly (plain outputs keep jansson's
+     * 17, byte for byte as they always were) */
+    bool packed = gltf->compression != GEO_GLTF_COMPRESS_NONE || gltf->quantize;
+    char *json = s ? NULL : json_dumps(root, JSON_COMPACT | (packed ? JSON_REAL_PRECISION(9) : 0));
     if (!s && !json)
         s = geo_fail_oom();
     if (!s && glb) {
