@@ -48,6 +48,20 @@ bool cli_parse_memory_limit(const char *command, const char *text, uint64_t *byt
     return true;
 }
 
+bool cli_parse_threads(const char *command, const char *text, uint32_t *out)
+{
+    return cli_parse_uint(command, "--threads", text, 0, CLI_THREADS_MAX, out);
+}
+
+bool cli_threads_default(const char *command, uint32_t *out)
+{
+    *out = 0;
+    const char *env = getenv("GEO_THREADS");
+    if (!env || !*env)
+        return true;
+    return cli_parse_uint(command, "GEO_THREADS", env, 0, CLI_THREADS_MAX, out);
+}
+
 bool cli_parse_float(const char *command, const char *option, const char *text, float *out)
 {
     char *end;

@@ -128,6 +128,22 @@ bool cli_parse_memory_limit(const char *command, const char *text, uint64_t *byt
 /* The default in bytes. */
 #define CLI_MEMORY_LIMIT_DEFAULT ((uint64_t)CLI_MEMORY_LIMIT_DEFAULT_MB << 20)
 
+/* --threads N, the same in every command with a parallel path: worker
+ * threads, 0 = every core; the output has the same bytes for any N. The
+ * default comes from GEO_THREADS in the environment (read here, never by the
+ * library), else 0. Both are checked at parse time: a value that is not a
+ * whole number from 0 to CLI_THREADS_MAX is a usage error (exit 2). */
+enum { CLI_OPT_THREADS = 0x1200 };
+#define CLI_THREADS_MAX 1024u
+#define CLI_LONGOPT_THREADS {"threads", required_argument, 0, CLI_OPT_THREADS}
+#define CLI_HELP_THREADS                                                                                              \
+    "  --threads N        worker threads, 0 = every core (default $GEO_THREADS, else 0);\n"                        \
+    "                     the output is the same for any N\n"
+bool cli_parse_threads(const char *command, const char *text, uint32_t *out);
+/* *out = GEO_THREADS, or 0 when it is unset or empty; false (a usage error
+ * printed) when it is set to something else than a valid --threads value. */
+bool cli_threads_default(const char *command, uint32_t *out);
+
 /* Takes one of the shared options (the old --format only where the command
  * had it); false for any other, which the command then handles. */
 bool cli_io_option(cli_io *io, int option, const char *arg);

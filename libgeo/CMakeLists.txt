@@ -70,6 +70,7 @@ set(GEO_C_SOURCES
   src/subdivide.c
   src/terrain.c
   src/texture_files.c
+  src/thread_pool.c
   src/uv.c)
 # The glTF reader, built when jansson is found (backends.cmake); listed
 # here like every source, so a missing file still stops the configure.
@@ -92,6 +93,8 @@ foreach(f ${GEO_GLTF_SOURCES})
   endif()
 endforeach()
 set(GEO_PRIVATE_LIBS m)   # plain library names, so the exported targets stay relocatable
+# The worker pool (src/thread_pool.c) runs on POSIX threads.
+list(APPEND GEO_PRIVATE_LIBS pthread)
 set(GEO_PRIVATE_DEFINES)
 set(GEO_PRIVATE_INCLUDES)
 set(GEO_BACKEND_SOURCES)

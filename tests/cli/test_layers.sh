@@ -19,7 +19,7 @@ HEADER_MODULE = {
     "core": "core", "vecmath": "core", "alloc": "core", "error": "core", "enum_names": "core",
     "float_text": "core", "int_text": "core", "closest_point": "core",
     "union_find": "core", "hash_table": "core", "forward_difference": "core", "memory_limit": "core",
-    "growable": "core", "sort": "core",
+    "growable": "core", "sort": "core", "thread_pool": "core",
     "mesh": "mesh", "mesh_topology": "mesh", "mesh_build": "mesh", "mesh_storage": "mesh", "raster": "raster",
     "io": "io", "formats": "io", "output": "io", "format_io": "io", "obj_text": "io", "draco_io": "io", "draco": "io", "obj": "io", "mtl": "io",
     "scene": "io", "gltf": "io", "gltf_io": "io", "texture_files": "io",
