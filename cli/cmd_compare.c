@@ -8,24 +8,26 @@
 
 static void usage(FILE *out)
 {
-    fprintf(out, "Usage: geo compare A B [--samples N] [--seed S] [--json]\n\n"
+    fprintf(out, "Usage: geo compare A B [--samples N] [--seed S] [--threads N] [--json]\n\n"
                  "Symmetric Hausdorff, mean and RMS distance between the surfaces of A and B, by\n"
                  "dense area-proportional sampling (plus every vertex) and an AABB tree; figures\n"
                  "also relative to A's bounding-box diagonal. Flips count the faces of B whose\n"
                  "normal points against the nearest face of A.\n\n"
                  "  --samples N        samples per surface (default 1000000)\n"
                  "  --seed S           sampling seed (default 0)\n"
-                 CLI_HELP_FROM CLI_HELP_JSON CLI_HELP_QUIET);
+                 CLI_HELP_THREADS CLI_HELP_FROM CLI_HELP_JSON CLI_HELP_QUIET);
 }
 
 static int run(int argc, char **argv)
 {
     static const struct option longopts[] = {
         {"samples", required_argument, 0, 'n'}, {"seed", required_argument, 0, 's'},
-        CLI_LONGOPT_FROM, CLI_LONGOPT_JSON, CLI_LONGOPT_QUIET, {"help", no_argument, 0, 'h'},
+        CLI_LONGOPT_THREADS, CLI_LONGOPT_FROM, CLI_LONGOPT_JSON, CLI_LONGOPT_QUIET, {"help", no_argument, 0, 'h'},
         {0, 0, 0, 0}};
     geo_compare_options o = geo_compare_options_default();
     cli_io io = {0};
+    if (!cli_threads_default("compare", &o.threads))
+        return CLI_EXIT_USAGE;
     int c;
     while ((c = getopt_long(argc, argv, "n:s:jqh", longopts, NULL)) != -1) {
         if (cli_io_option(&io, c, optarg))
@@ -42,6 +44,10 @@ static int run(int argc, char **argv)
             o.seed = seed;
             break;
         }
+        case CLI_OPT_THREADS:
+            if (!cli_parse_threads("compare", optarg, &o.threads))
+                return CLI_EXIT_USAGE;
+            break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default: return cli_usage_error("compare", "unknown option");
         }

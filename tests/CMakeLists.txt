@@ -61,6 +61,7 @@ set(GEO_UNIT_TESTS
   test_sort
   test_subdivide
   test_terrain
+  test_thread_pool
   test_threads
   test_uv
   test_vecmath
@@ -83,6 +84,8 @@ target_link_libraries(test_closest_point PRIVATE geo_internal_test)
 target_link_libraries(test_growable PRIVATE geo_internal_test)
 target_link_libraries(test_sort PRIVATE geo_internal_test)
 target_link_libraries(test_ring_crossings PRIVATE geo_internal_test)
+# test_thread_pool drives the worker pool itself (internal/thread_pool.h).
+target_link_libraries(test_thread_pool PRIVATE geo_internal_test)
 # test_gltf checks the accessor decoder inside the glTF reader, whose
 # header includes jansson's.
 target_link_libraries(test_gltf PRIVATE geo_internal_test)
@@ -173,6 +176,7 @@ set(GEO_CLI_TESTS
   test_simplify_backends
   test_terrain
   test_texture_paths
+  test_threads
   test_triangulate
   test_uv
   test_view)

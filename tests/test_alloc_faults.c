@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "geo/bsp.h"
+#include "geo/compare.h"
 #include "geo/draco.h"
 #include "geo/io.h"
 #include "geo/lod.h"
@@ -567,6 +568,26 @@ static geo_status case_pn(fault_alloc *fa, const void *param)
     return s;
 }
 
+/* ---- compare (threaded: the allocations are the caller's, the queries the pool's) */
+
+static const uint32_t compare_threads[] = {1, 3};
+
+static geo_status case_compare(fault_alloc *fa, const void *param)
+{
+    geo_mesh *a = small_shape(&fa->hooks, GEO_SHAPE_SPHERE, 12);
+    geo_mesh *b = small_shape(&fa->hooks, GEO_SHAPE_ICOSPHERE, 0);
+    geo_compare_options o = geo_compare_options_default();
+    o.samples = 5000;
+    o.threads = *(const uint32_t *)param;
+    geo_compare_stats st;
+    arm(fa);
+    geo_status s = geo_mesh_compare(a, b, &o, &st);
+    disarm(fa);
+    geo_mesh_destroy(a);
+    geo_mesh_destroy(b);
+    return s;
+}
+
 /* ---- uv ------------------------------------------------------------------ */
 
 static const geo_uv_map uv_maps[] = {GEO_UV_PLANAR, GEO_UV_CYLINDRICAL, GEO_UV_SPHERICAL, GEO_UV_BOX, GEO_UV_LSCM};
@@ -764,6 +785,8 @@ static const fault_case cases[] = {
     CASE("tessellate_patches", case_tessellate, NULL),
     CASE("pn_triangles", case_pn, NULL),
     CASE("csg_difference", case_csg, NULL),
+    CASE("compare_1_thread", case_compare, &compare_threads[0]),
+    CASE("compare_3_threads", case_compare, &compare_threads[1]),
     CASE("uv_planar", case_uv, &uv_maps[0]),
     CASE("uv_cylindrical", case_uv, &uv_maps[1]),
     CASE("uv_spherical", case_uv, &uv_maps[2]),

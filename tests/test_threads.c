@@ -1,5 +1,6 @@
-/* Thread safety: the OBJ reader, the simplifier (geo/lod.h) and the patch
- * tessellator run on two threads at once, each on its own inputs, and must
+/* Thread safety: the OBJ reader, the simplifier (geo/lod.h), the patch
+ * tessellator and the threaded compare (geo/compare.h, its own worker pool
+ * of 3 threads inside each job) run on two threads at once, each on its own inputs, and must
  * give bit-identical meshes to the same work done serially; each thread's
  * geo_last_error() must stay its own. Built under -DGEO_SANITIZE_THREAD=ON
  * (a CI step) ThreadSanitizer turns any data race inside those paths into a
@@ -16,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "geo/compare.h"
 #include "geo/io.h"
 #include "geo/lod.h"
 #include "geo/patch.h"
@@ -32,6 +34,7 @@ typedef struct job {
     char bad_name[32];     /* a malformed input this job reads; its error must name it */
     /* results */
     geo_mesh *read, *simplified, *tessellated;
+    geo_compare_stats compared; /* read against simplified, on the pool */
     geo_status status;
     char error[512];
     bool own_error;
@@ -73,6 +76,14 @@ static void job_run(job *j)
     lo.target_ratio = j->ratio;
     if ((s = geo_lod_simplify(j->simplified, &lo, NULL)) != GEO_OK) {
         job_fail(j, s, "simplify");
+        return;
+    }
+
+    geo_compare_options co = geo_compare_options_default();
+    co.samples = 100000; /* more than one window of the sampler */
+    co.threads = 3;
+    if ((s = geo_mesh_compare(j->read, j->simplified, &co, &j->compared)) != GEO_OK) {
+        job_fail(j, s, "compare");
         return;
     }
 
@@ -231,6 +242,10 @@ static void test_concurrent_matches_serial(void **state)
             assert_true(mesh_identical(serial[i].read, parallel[i].read, "OBJ read"));
             assert_true(mesh_identical(serial[i].simplified, parallel[i].simplified, "simplified"));
             assert_true(mesh_identical(serial[i].tessellated, parallel[i].tessellated, "tessellated"));
+            const geo_compare_stats *ca = &serial[i].compared, *cb = &parallel[i].compared;
+            assert_memory_equal(&ca->hausdorff, &cb->hausdorff, 9 * sizeof(double));
+            assert_int_equal(ca->flips, cb->flips);
+            assert_int_equal(ca->samples_a, cb->samples_a);
         }
     }
     for (int i = 0; i < 2; i++) {

@@ -9,6 +9,7 @@
 #include "internal/alloc.h"
 #include "internal/closest_point.h"
 #include "internal/error.h"
+#include "internal/thread_pool.h"
 
 geo_compare_options geo_compare_options_default(void)
 {
@@ -327,21 +328,83 @@ typedef struct one_sided {
     uint64_t count;
 } one_sided;
 
+/* The queries run in parallel, everything else serially and in the serial
+ * order: the points are made (one RNG stream, the carry of the systematic
+ * sampling) into a window, the window's distances are found piece by piece
+ * on the pool, and the sums then run over the window in sample order. So the
+ * figures have the bits of a one-thread run for any thread count, and the
+ * pieces (QUERY_PIECE points of a QUERY_WINDOW window) are fixed by the
+ * input alone. The serial part is a few ns per point against a tree query
+ * of a microsecond or more. */
+#define QUERY_WINDOW 65536u
+#define QUERY_PIECE 1024u
+
+typedef struct query_job {
+    const geo_mesh_bvh *to;
+    const float *points; /* xyz */
+    uint32_t count;
+    double *distance;
+} query_job;
+
+static geo_status query_piece(void *ctx, uint64_t piece)
+{
+    const query_job *q = ctx;
+    uint32_t first = (uint32_t)piece * QUERY_PIECE;
+    uint32_t last = first + QUERY_PIECE < q->count ? first + QUERY_PIECE : q->count;
+    for (uint32_t i = first; i < last; i++)
+        q->distance[i] = geo_mesh_bvh_nearest(q->to, q->points + (size_t)i * 3, NULL, NULL);
+    return GEO_OK;
+}
+
+static geo_status query_window(geo_thread_pool *pool, query_job *q)
+{
+    return geo_thread_pool_run(pool, (q->count + QUERY_PIECE - 1) / QUERY_PIECE, query_piece, q);
+}
+
+typedef struct sample_scratch {
+    float *points;
+    double *distance;
+} sample_scratch;
+
+/* Sums a window of surface samples in order, as the serial loop did. */
+static geo_status flush_samples(geo_thread_pool *pool, const geo_mesh_bvh *to, sample_scratch *w, uint32_t n,
+                                one_sided *r)
+{
+    query_job q = {to, w->points, n, w->distance};
+    geo_status s = query_window(pool, &q);
+    if (s)
+        return s;
+    for (uint32_t i = 0; i < n; i++) {
+        double d = w->distance[i];
+        r->max = fmax(r->max, d);
+        r->sum += d;
+        r->sum2 += d * d;
+        r->count++;
+    }
+    return GEO_OK;
+}
+
 /* Distances from samples of `from` (its vertices, then `samples` points
  * spread over its area) to the surface in `to`. */
-static void sample_distances(const geo_mesh *from, const geo_mesh_bvh *to, uint32_t samples, uint64_t seed,
-                             one_sided *r)
+static geo_status sample_distances(geo_thread_pool *pool, const geo_mesh *from, const geo_mesh_bvh *to,
+                                   uint32_t samples, uint64_t seed, sample_scratch *w, one_sided *r)
 {
     memset(r, 0, sizeof *r);
-    for (uint32_t v = 0; v < from->vertex_count; v++) {
-        double d = geo_mesh_bvh_nearest(to, from->positions + (size_t)v * 3, NULL, NULL);
-        r->max = fmax(r->max, d);
+    geo_status s;
+    for (uint32_t v0 = 0; v0 < from->vertex_count; v0 += QUERY_WINDOW) {
+        uint32_t n = from->vertex_count - v0 < QUERY_WINDOW ? from->vertex_count - v0 : QUERY_WINDOW;
+        query_job q = {to, from->positions + (size_t)v0 * 3, n, w->distance};
+        if ((s = query_window(pool, &q)) != GEO_OK)
+            return s;
+        for (uint32_t i = 0; i < n; i++)
+            r->max = fmax(r->max, w->distance[i]);
     }
     double total = geo_mesh_area(from);
     if (!(total > 0))
-        return;
+        return GEO_OK;
     uint64_t rng = seed ^ 0x5eedu;
     double carry = 0; /* systematic sampling: each triangle gets its share of the count */
+    uint32_t filled = 0;
     for (uint32_t f = 0; f < from->face_count; f++) {
         const uint32_t *c = geo_mesh_face(from, f);
         for (uint32_t i = 1; i + 1 < geo_mesh_face_size(from, f); i++) {
@@ -357,26 +420,62 @@ static void sample_distances(const geo_mesh *from, const geo_mesh_bvh *to, uint3
             double share = samples * 0.5 * geo_d3_length(normal) / total + carry;
             uint32_t n = (uint32_t)share;
             carry = share - n;
-            for (uint32_t s = 0; s < n; s++) {
+            for (uint32_t k0 = 0; k0 < n; k0++) {
                 double r1 = sqrt(uniform01(&rng)), r2 = uniform01(&rng);
-                float p[3];
+                float *p = w->points + (size_t)filled * 3;
                 for (int k = 0; k < 3; k++)
                     p[k] = (float)((1 - r1) * a[k] + r1 * (1 - r2) * b[k] + r1 * r2 * cc[k]);
-                double d = geo_mesh_bvh_nearest(to, p, NULL, NULL);
-                r->max = fmax(r->max, d);
-                r->sum += d;
-                r->sum2 += d * d;
-                r->count++;
+                if (++filled == QUERY_WINDOW) {
+                    if ((s = flush_samples(pool, to, w, filled, r)) != GEO_OK)
+                        return s;
+                    filled = 0;
+                }
             }
         }
     }
+    return flush_samples(pool, to, w, filled, r);
 }
+
+/* Faces of B facing against the nearest face of A, counted per piece of
+ * FLIP_PIECE triangles (an integer sum: any order gives the same count). */
+#define FLIP_PIECE 1024u
+
+typedef struct flip_job {
+    const geo_mesh_bvh *ta, *tb;
+    uint32_t *piece_flips;
+} flip_job;
 
 static void triangle_normal(const float *t, double n[3])
 {
     double e1[3] = {(double)t[3] - t[0], (double)t[4] - t[1], (double)t[5] - t[2]};
     double e2[3] = {(double)t[6] - t[0], (double)t[7] - t[1], (double)t[8] - t[2]};
     geo_d3_cross(e1, e2, n);
+}
+
+/* Flips: each triangle of B against the triangle of A nearest its centroid. */
+static geo_status flip_piece(void *ctx, uint64_t piece)
+{
+    const flip_job *j = ctx;
+    const geo_mesh_bvh *ta = j->ta, *tb = j->tb;
+    uint32_t first = (uint32_t)piece * FLIP_PIECE;
+    uint32_t last = first + FLIP_PIECE < tb->tri_count ? first + FLIP_PIECE : tb->tri_count;
+    uint32_t flips = 0;
+    for (uint32_t i = first; i < last; i++) {
+        const float *t = tb->tri + (size_t)i * 9;
+        float centroid[3];
+        for (int k = 0; k < 3; k++)
+            centroid[k] = (t[k] + t[3 + k] + t[6 + k]) / 3;
+        uint32_t slot;
+        double q[3];
+        nearest2(ta, centroid, &slot, q);
+        double nb[3], na[3];
+        triangle_normal(t, nb);
+        triangle_normal(ta->tri + (size_t)slot * 9, na);
+        if (geo_d3_dot(na, nb) < 0)
+            flips++;
+    }
+    j->piece_flips[piece] = flips;
+    return GEO_OK;
 }
 
 geo_status geo_mesh_compare(const geo_mesh *a, const geo_mesh *b, const geo_compare_options *options,
@@ -400,9 +499,37 @@ geo_status geo_mesh_compare(const geo_mesh *a, const geo_mesh *b, const geo_comp
         geo_mesh_bvh_destroy(ta);
         return s;
     }
+    /* One pool for every parallel step of the call. */
+    const geo_allocator *al = a->allocator;
+    geo_thread_pool *pool = NULL;
+    sample_scratch w = {geo_alloc_array(al, (uint64_t)QUERY_WINDOW * 3, sizeof(float)),
+                        geo_alloc_array(al, QUERY_WINDOW, sizeof(double))};
+    uint64_t flip_pieces = (tb->tri_count + (uint64_t)FLIP_PIECE - 1) / FLIP_PIECE;
+    uint32_t *piece_flips = geo_alloc_array(al, flip_pieces, sizeof *piece_flips);
     one_sided ab, ba;
-    sample_distances(a, tb, samples, o.seed, &ab);
-    sample_distances(b, ta, samples, o.seed + 1, &ba);
+    if (!w.points || !w.distance || !piece_flips)
+        s = geo_fail_oom();
+    if (!s)
+        s = geo_thread_pool_create(o.threads, al, &pool);
+    if (!s)
+        s = sample_distances(pool, a, tb, samples, o.seed, &w, &ab);
+    if (!s)
+        s = sample_distances(pool, b, ta, samples, o.seed + 1, &w, &ba);
+    flip_job fj = {ta, tb, piece_flips};
+    if (!s)
+        s = geo_thread_pool_run(pool, flip_pieces, flip_piece, &fj);
+    geo_thread_pool_destroy(pool);
+    geo_free_array(al, w.points, (uint64_t)QUERY_WINDOW * 3, sizeof(float));
+    geo_free_array(al, w.distance, QUERY_WINDOW, sizeof(double));
+    if (s) {
+        geo_free_array(al, piece_flips, flip_pieces, sizeof *piece_flips);
+        geo_mesh_bvh_destroy(ta);
+        geo_mesh_bvh_destroy(tb);
+        return s;
+    }
+    for (uint64_t i = 0; i < flip_pieces; i++)
+        out->flips += piece_flips[i];
+    geo_free_array(al, piece_flips, flip_pieces, sizeof *piece_flips);
     out->hausdorff_a_to_b = ab.max;
     out->hausdorff_b_to_a = ba.max;
     out->hausdorff = fmax(ab.max, ba.max);
@@ -418,28 +545,19 @@ geo_status geo_mesh_compare(const geo_mesh *a, const geo_mesh *b, const geo_comp
         out->mean_rel = out->mean / out->diag;
         out->rms_rel = out->rms / out->diag;
     }
-    /* Flips: each triangle of B against the triangle of A nearest its centroid. */
-    for (uint32_t i = 0; i < tb->tri_count; i++) {
-        const float *t = tb->tri + (size_t)i * 9;
-        float centroid[3];
-        for (int k = 0; k < 3; k++)
-            centroid[k] = (t[k] + t[3 + k] + t[6 + k]) / 3;
-        uint32_t slot;
-        double q[3];
-        nearest2(ta, centroid, &slot, q);
-        double nb[3], na[3];
-        triangle_normal(t, nb);
-        triangle_normal(ta->tri + (size_t)slot * 9, na);
-        if (geo_d3_dot(na, nb) < 0)
-            out->flips++;
-    }
-    geo_mesh_report ra, rb;
-    if (geo_mesh_validate(a, &ra) == GEO_OK)
-        out->manifold_a = ra.manifold;
-    if (geo_mesh_validate(b, &rb) == GEO_OK)
-        out->manifold_b = rb.manifold;
     geo_mesh_bvh_destroy(ta);
     geo_mesh_bvh_destroy(tb);
+    /* A mesh validate rejects is simply not manifold; running out of memory
+     * while checking is a failure of the call, not a "no". */
+    geo_mesh_report ra, rb;
+    if ((s = geo_mesh_validate(a, &ra)) == GEO_OK)
+        out->manifold_a = ra.manifold;
+    else if (s == GEO_ERR_OUT_OF_MEMORY)
+        return s;
+    if ((s = geo_mesh_validate(b, &rb)) == GEO_OK)
+        out->manifold_b = rb.manifold;
+    else if (s == GEO_ERR_OUT_OF_MEMORY)
+        return s;
     out->seconds = geo_wall_seconds() - t0;
     return GEO_OK;
 }

@@ -19,6 +19,10 @@ extern "C" {
 
 typedef struct geo_compare_options {
     uint32_t samples; /* surface samples per mesh; 0: 1,000,000 */
+    /* Worker threads, 0: every core; the figures have the same bits for any
+     * count. In what was padding, so the struct keeps its 16 bytes (returned
+     * in registers by geo_compare_options_default) and seed its offset. */
+    uint32_t threads;
     uint64_t seed;
 } geo_compare_options;
 geo_compare_options geo_compare_options_default(void);
