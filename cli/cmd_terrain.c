@@ -43,6 +43,7 @@ static void usage(FILE *out)
             "  --lod-eye X,Y,Z    build the geomipmapped LOD mesh for a camera at X,Y,Z instead\n"
             "  --lod-error E      allowed screen-space error in pixels (default 1, 1080p, 60 degrees)\n"
             "  --patch P          LOD patch size, 2^p+1 (default 33)\n"
+            CLI_HELP_THREADS
             CLI_HELP_MEMORY_LIMIT
             "                     (the heightmap and --mesh sizes come from --size alone: exit 2)\n"
             "  --json             statistics as JSON on stdout: size, min, max, mean, beta_measured,\n"
@@ -186,6 +187,7 @@ static int parse(int argc, char **argv, terrain_args *a)
         {"strict-size", no_argument, 0, O_STRICT},  CLI_LONGOPT_OUTPUT,
         {"pyramid", no_argument, 0, O_PYRAMID},     CLI_LONGOPT_TO,
         CLI_LONGOPT_JSON,                           CLI_LONGOPT_QUIET,
+        CLI_LONGOPT_THREADS,
         {"help", no_argument, 0, 'h'},              {0, 0, 0, 0}};
     cli_io io = {0};
     const char *cmd = "terrain";
@@ -193,6 +195,9 @@ static int parse(int argc, char **argv, terrain_args *a)
     uint64_t mem = CLI_MEMORY_LIMIT_DEFAULT;
     int c;
     a->gen.seed = 1;
+    uint32_t threads;
+    if (!cli_threads_default(cmd, &threads))
+        return CLI_EXIT_USAGE;
     while ((c = getopt_long(argc, argv, "o:jqh", longopts, NULL)) != -1) {
         if (cli_io_option(&io, c, optarg))
             continue;
@@ -282,11 +287,16 @@ static int parse(int argc, char **argv, terrain_args *a)
             break;
         case O_STRICT: a->gen.reject_bad_size = true; break;
         case O_PYRAMID: a->pyramid = true; break;
+        case CLI_OPT_THREADS:
+            if (!cli_parse_threads(cmd, optarg, &threads))
+                return CLI_EXIT_USAGE;
+            break;
         case 'h': usage(stdout); return -1;
         default: return cli_usage_error(cmd, "unknown option");
         }
     }
     (void)u;
+    a->gen.threads = (uint16_t)threads; /* CLI_THREADS_MAX fits */
     a->output = io.output;
     a->mesh_to = io.to;
     a->json = io.json;

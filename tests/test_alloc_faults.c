@@ -11,6 +11,7 @@
  * call to the C library allocator made while a case runs is caught too.
  */
 #define _POSIX_C_SOURCE 200809L
+#include <pthread.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -104,6 +105,7 @@ typedef struct fault_alloc {
     long long live_bytes;
     unsigned long bad_frees; /* deallocate of a block this allocator did not hand out */
     struct block_header *freed; /* freed blocks, kept until the run ends (see below) */
+    pthread_mutex_t lock;   /* the threaded calls allocate from their workers */
 } fault_alloc;
 
 /* A free of a block this allocator never handed out; GEO_ALLOC_FAULTS_ABORT=1
@@ -141,6 +143,7 @@ static void fault_release(fault_alloc *fa)
         __real_free(fa->freed);
         fa->freed = next;
     }
+    pthread_mutex_destroy(&fa->lock);
 }
 
 static bool fault_now(fault_alloc *fa)
@@ -215,12 +218,41 @@ static void *fa_reallocate(void *user, void *ptr, size_t old_size, size_t new_si
     return n + 1;
 }
 
+/* The hooks as the library sees them: one call at a time, whichever
+ * thread of a parallel call makes it. */
+static void *fa_allocate_locked(void *user, size_t size)
+{
+    fault_alloc *fa = user;
+    pthread_mutex_lock(&fa->lock);
+    void *p = fa_allocate(user, size);
+    pthread_mutex_unlock(&fa->lock);
+    return p;
+}
+
+static void fa_deallocate_locked(void *user, void *ptr, size_t size)
+{
+    fault_alloc *fa = user;
+    pthread_mutex_lock(&fa->lock);
+    fa_deallocate(user, ptr, size);
+    pthread_mutex_unlock(&fa->lock);
+}
+
+static void *fa_reallocate_locked(void *user, void *ptr, size_t old_size, size_t new_size)
+{
+    fault_alloc *fa = user;
+    pthread_mutex_lock(&fa->lock);
+    void *p = fa_reallocate(user, ptr, old_size, new_size);
+    pthread_mutex_unlock(&fa->lock);
+    return p;
+}
+
 static void fault_init(fault_alloc *fa, unsigned long fail_at)
 {
     memset(fa, 0, sizeof *fa);
-    fa->hooks.allocate = fa_allocate;
-    fa->hooks.reallocate = fa_reallocate;
-    fa->hooks.deallocate = fa_deallocate;
+    pthread_mutex_init(&fa->lock, NULL);
+    fa->hooks.allocate = fa_allocate_locked;
+    fa->hooks.reallocate = fa_reallocate_locked;
+    fa->hooks.deallocate = fa_deallocate_locked;
     fa->hooks.user = fa;
     fa->fail_at = fail_at;
 }
@@ -672,6 +704,7 @@ static geo_status case_terrain_generate(fault_alloc *fa, const void *param)
     o.method = *(const geo_terrain_method *)param;
     o.size = 17;
     o.seed = 3;
+    o.threads = 3; /* the noise methods: three bands of rows, each allocating on its own worker */
     o.allocator = &fa->hooks;
     geo_heightfield *field = NULL;
     arm(fa);

@@ -2,7 +2,7 @@
  * it: every piece runs exactly once for any thread count, a thread that
  * fails to start only means fewer threads, the lowest failing piece's error
  * reaches the caller with nothing leaked, and each parallel call gives the
- * same bytes with 1, 2, 3 and 8 threads. */
+ * same bytes with 1, 2, 3 and 8 threads (compare, the noise and diamond-square terrains). */
 #define _POSIX_C_SOURCE 200809L
 #include "testutil.h"
 
@@ -14,6 +14,7 @@
 
 #include "geo/compare.h"
 #include "geo/shapes.h"
+#include "geo/terrain.h"
 #include "internal/thread_pool.h"
 
 static const uint32_t thread_counts[] = {1, 2, 3, 8};
@@ -186,6 +187,40 @@ static void test_compare_any_thread_count(void **state)
     geo_mesh_destroy(b);
 }
 
+static void test_terrain_any_thread_count(void **state)
+{
+    (void)state;
+    static const geo_terrain_method methods[] = {GEO_TERRAIN_PERLIN, GEO_TERRAIN_SIMPLEX, GEO_TERRAIN_FBM,
+                                                 GEO_TERRAIN_RIDGED, GEO_TERRAIN_TURBULENCE,
+                                                 GEO_TERRAIN_DIAMOND_SQUARE};
+    for (size_t m = 0; m < sizeof methods / sizeof *methods; m++) {
+        for (int tile = 0; tile < 2; tile++) {
+            if (tile && methods[m] == GEO_TERRAIN_SIMPLEX)
+                continue; /* simplex has no periodic variant */
+            geo_heightfield *first = NULL;
+            for (size_t t = 0; t < THREAD_COUNTS; t++) {
+                geo_terrain_options o = geo_terrain_options_default();
+                o.method = methods[m];
+                o.size = 301; /* not a whole number of row bands (diamond-square: 513) */
+                o.seed = 11;
+                o.tile = tile;
+                o.threads = (uint16_t)thread_counts[t];
+                geo_heightfield *f;
+                assert_geo_ok(geo_terrain_generate(&o, &f, NULL));
+                if (!first) {
+                    first = f;
+                    continue;
+                }
+                if (memcmp(first->data, f->data, (size_t)f->width * f->height * sizeof(float)) != 0)
+                    fail_msg("terrain %s%s: %u threads differ from 1", geo_terrain_method_name(methods[m]),
+                             tile ? " --tile" : "", thread_counts[t]);
+                geo_heightfield_destroy(f);
+            }
+            geo_heightfield_destroy(first);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -193,6 +228,7 @@ int main(void)
         cmocka_unit_test(test_threads_that_fail_to_start),
         cmocka_unit_test(test_failing_pieces),
         cmocka_unit_test(test_compare_any_thread_count),
+        cmocka_unit_test(test_terrain_any_thread_count),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

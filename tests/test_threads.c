@@ -1,6 +1,7 @@
 /* Thread safety: the OBJ reader, the simplifier (geo/lod.h), the patch
- * tessellator and the threaded compare (geo/compare.h, its own worker pool
- * of 3 threads inside each job) run on two threads at once, each on its own inputs, and must
+ * tessellator, the threaded compare (geo/compare.h) and the threaded fBm
+ * terrain (geo/terrain.h), each with its own pool of 3 workers inside each
+ * job, run on two threads at once, each on its own inputs, and must
  * give bit-identical meshes to the same work done serially; each thread's
  * geo_last_error() must stay its own. Built under -DGEO_SANITIZE_THREAD=ON
  * (a CI step) ThreadSanitizer turns any data race inside those paths into a
@@ -22,6 +23,7 @@
 #include "geo/lod.h"
 #include "geo/patch.h"
 #include "geo/shapes.h"
+#include "geo/terrain.h"
 
 typedef struct job {
     /* inputs */
@@ -35,6 +37,7 @@ typedef struct job {
     /* results */
     geo_mesh *read, *simplified, *tessellated;
     geo_compare_stats compared; /* read against simplified, on the pool */
+    geo_heightfield *terrain;   /* fBm rows on the pool */
     geo_status status;
     char error[512];
     bool own_error;
@@ -51,7 +54,9 @@ static void job_clear(job *j)
     geo_mesh_destroy(j->read);
     geo_mesh_destroy(j->simplified);
     geo_mesh_destroy(j->tessellated);
+    geo_heightfield_destroy(j->terrain);
     j->read = j->simplified = j->tessellated = NULL;
+    j->terrain = NULL;
     j->status = GEO_OK;
     j->error[0] = '\0';
     j->own_error = false;
@@ -84,6 +89,16 @@ static void job_run(job *j)
     co.threads = 3;
     if ((s = geo_mesh_compare(j->read, j->simplified, &co, &j->compared)) != GEO_OK) {
         job_fail(j, s, "compare");
+        return;
+    }
+
+    geo_terrain_options tro = geo_terrain_options_default();
+    tro.method = GEO_TERRAIN_FBM;
+    tro.size = 200;
+    tro.seed = (uint32_t)j->level;
+    tro.threads = 3;
+    if ((s = geo_terrain_generate(&tro, &j->terrain, NULL)) != GEO_OK) {
+        job_fail(j, s, "terrain");
         return;
     }
 
@@ -219,7 +234,7 @@ static void test_concurrent_matches_serial(void **state)
 
     memcpy(parallel, serial, sizeof parallel);
     for (int i = 0; i < 2; i++)
-        parallel[i].read = parallel[i].simplified = parallel[i].tessellated = NULL;
+        parallel[i].read = parallel[i].simplified = parallel[i].tessellated = NULL, parallel[i].terrain = NULL;
     /* Several rounds: the threads start together, so their work overlaps. */
     for (int round = 0; round < 3; round++) {
         pthread_t threads[2];
@@ -246,6 +261,7 @@ static void test_concurrent_matches_serial(void **state)
             assert_memory_equal(&ca->hausdorff, &cb->hausdorff, 9 * sizeof(double));
             assert_int_equal(ca->flips, cb->flips);
             assert_int_equal(ca->samples_a, cb->samples_a);
+            assert_memory_equal(serial[i].terrain->data, parallel[i].terrain->data, 200 * 200 * sizeof(float));
         }
     }
     for (int i = 0; i < 2; i++) {

@@ -10,6 +10,8 @@
 #include "geo/noise.h"
 #include "internal/alloc.h"
 #include "internal/error.h"
+#include "internal/noise_grid.h"
+#include "internal/thread_pool.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -816,8 +818,76 @@ static void grid_row_octave(const grid_octave *g, const float *cells, const row_
 #undef GEO_GRID
 }
 
+/* The grid runs in bands of GRID_BAND rows, a piece each on the worker
+ * pool: every row depends only on its own y = y0 + j * dy and on the
+ * octave plans (made once, read by all), so a band gives the same bits on
+ * any thread, and the band height is a constant, never the thread count.
+ * Each band allocates its own row scratch. */
+#define GRID_BAND 8u
+
+typedef struct grid_job {
+    const geo_allocator *allocator;
+    float x0, dx, y0, dy;
+    uint32_t width, height;
+    const geo_fbm_options *o;
+    uint32_t seed;
+    float *out;
+    size_t stride;
+    /* the Perlin plan; NULL: row by row (simplex, or rows the plan does not cover) */
+    const grid_octave *oct;
+    row_mode mode;
+    uint32_t padded;
+} grid_job;
+
+static geo_status grid_band(void *ctx, uint64_t piece)
+{
+    const grid_job *jb = ctx;
+    const uint32_t j0 = (uint32_t)piece * GRID_BAND;
+    const uint32_t j1 = jb->height - j0 < GRID_BAND ? jb->height : j0 + GRID_BAND;
+    const geo_fbm_options *o = jb->o;
+    geo_status s = GEO_OK;
+    if (!jb->oct) {
+        float *scratch = geo_alloc(jb->allocator, geo_array_bytes(jb->width, sizeof(float)));
+        if (!scratch)
+            return geo_fail_oom();
+        for (uint32_t j = j0; j < j1 && !s; j++)
+            s = geo_fbm2_row(jb->x0, jb->dx, jb->y0 + (float)j * jb->dy, jb->width, o, jb->seed,
+                             jb->out + (size_t)j * jb->stride, scratch);
+        geo_free(jb->allocator, scratch, (size_t)jb->width * sizeof(float));
+        return s;
+    }
+    const size_t cell_bytes = 4 * (size_t)jb->padded * sizeof(float);
+    float *cells = geo_alloc(jb->allocator, cell_bytes);
+    if (!cells)
+        return geo_fail_oom();
+    row_mode m = jb->mode;
+    for (uint32_t j = j0; j < j1; j++) {
+        const float y = jb->y0 + (float)j * jb->dy;
+        float *row = jb->out + (size_t)j * jb->stride;
+        for (uint32_t k = 0; k < o->octaves; k++) {
+            const grid_octave *g = &jb->oct[k];
+            perlin_row r;
+            perlin_row_init(&r, y * g->frequency + g->oy, g->period, g->period, g->seed);
+            grid_row_cells(g, &r, cells);
+            m.first = k == 0;
+            m.last = k + 1 == o->octaves;
+            m.amplitude = g->amplitude;
+            grid_row_octave(g, cells, &m, jb->width, row);
+        }
+    }
+    geo_free(jb->allocator, cells, cell_bytes);
+    return GEO_OK;
+}
+
 geo_status geo_fbm2_grid(const geo_allocator *allocator, float x0, float dx, float y0, float dy, uint32_t width,
                          uint32_t height, const geo_fbm_options *options, uint32_t seed, float *out, size_t stride)
+{
+    return geo_fbm2_grid_threads(allocator, x0, dx, y0, dy, width, height, options, seed, out, stride, 1);
+}
+
+geo_status geo_fbm2_grid_threads(const geo_allocator *allocator, float x0, float dx, float y0, float dy,
+                                 uint32_t width, uint32_t height, const geo_fbm_options *options, uint32_t seed,
+                                 float *out, size_t stride, uint32_t threads)
 {
     geo_fbm_options o;
     geo_status s = geo_fbm_options_resolve(options, &o);
@@ -829,28 +899,21 @@ geo_status geo_fbm2_grid(const geo_allocator *allocator, float x0, float dx, flo
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "fbm grid: stride %zu below the width %u", stride, width);
     if (o.basis != GEO_NOISE_PERLIN || !(dx > 0.0f) || width > (1u << 24)) {
         /* Simplex, or rows that the plan does not cover: row by row. */
-        float *scratch = geo_alloc(allocator, geo_array_bytes(width, sizeof(float)));
-        if (!scratch)
-            return geo_fail_oom();
-        for (uint32_t j = 0; j < height && !s; j++)
-            s = geo_fbm2_row(x0, dx, y0 + (float)j * dy, width, &o, seed, out + (size_t)j * stride, scratch);
-        geo_free(allocator, scratch, (size_t)width * sizeof(float));
-        return s;
+        grid_job jb = {allocator, x0, dx, y0, dy, width, height, &o, seed, out, stride, NULL, {0}, 0};
+        return geo_parallel_for(threads, allocator, (height + GRID_BAND - 1) / GRID_BAND, grid_band, &jb);
     }
     const uint32_t padded = (width + 3u) & ~3u, groups = padded / 4;
     /* Per octave: fx and u (2 floats a sample), a run per sample and a
      * segment per group at most; one row of cells. */
     const size_t per_octave = 2 * (size_t)padded * sizeof(float) + (size_t)padded * sizeof(grid_run) +
                               (size_t)groups * sizeof(grid_segment);
-    const size_t bytes = o.octaves * (per_octave + sizeof(grid_octave)) + 4 * (size_t)padded * sizeof(float);
+    const size_t bytes = o.octaves * (per_octave + sizeof(grid_octave));
     char *block = geo_alloc(allocator, bytes);
     if (!block)
         return geo_fail_oom();
     /* Carved in order of decreasing alignment: floats and structs of ints. */
     grid_octave *oct = (grid_octave *)(void *)block;
     char *p = block + o.octaves * sizeof(grid_octave);
-    float *cells = (float *)(void *)p;
-    p += 4 * (size_t)padded * sizeof(float);
 
     const int mode = o.kind == GEO_FBM_TURBULENCE ? ROW_ADD_TURBULENCE
                      : o.kind == GEO_FBM_RIDGED   ? ROW_ADD_RIDGED
@@ -888,20 +951,8 @@ geo_status geo_fbm2_grid(const geo_allocator *allocator, float x0, float dx, flo
         frequency *= o.lacunarity;
         period *= (uint32_t)o.lacunarity;
     }
-    for (uint32_t j = 0; j < height; j++) {
-        const float y = y0 + (float)j * dy;
-        float *row = out + (size_t)j * stride;
-        for (uint32_t k = 0; k < o.octaves; k++) {
-            const grid_octave *g = &oct[k];
-            perlin_row r;
-            perlin_row_init(&r, y * g->frequency + g->oy, g->period, g->period, g->seed);
-            grid_row_cells(g, &r, cells);
-            m.first = k == 0;
-            m.last = k + 1 == o.octaves;
-            m.amplitude = g->amplitude;
-            grid_row_octave(g, cells, &m, width, row);
-        }
-    }
+    grid_job jb = {allocator, x0, dx, y0, dy, width, height, &o, seed, out, stride, oct, m, padded};
+    s = geo_parallel_for(threads, allocator, (height + GRID_BAND - 1) / GRID_BAND, grid_band, &jb);
     geo_free(allocator, block, bytes);
-    return GEO_OK;
+    return s;
 }

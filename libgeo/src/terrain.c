@@ -15,6 +15,8 @@
 #include "internal/alloc.h"
 #include "internal/enum_names.h"
 #include "internal/error.h"
+#include "internal/noise_grid.h"
+#include "internal/thread_pool.h"
 
 #if defined(GEO_HAVE_FFTW)
 #include <fftw3.h>
@@ -279,7 +281,86 @@ static geo_status resolve_fractal_beta(float *beta, float max, const char *what)
     return GEO_OK;
 }
 
-geo_status geo_terrain_diamond_square(geo_heightfield *f, float beta, bool wrap, uint32_t seed)
+/* Diamond-square rows: within one phase every row written reads only points
+ * of earlier phases (the corners, and in the square phase the diamond
+ * centres), so the rows of a phase are independent and run in bands of
+ * DS_BAND rows on the pool; the phases run in order. The bands are fixed by
+ * the size and the level, never by the thread count. */
+#define DS_BAND 16u
+
+typedef struct ds_job {
+    float *h;
+    uint32_t n, m, step, half;
+    bool wrap, square;
+    float amplitude;
+    uint64_t key;
+} ds_job;
+
+static void ds_diamond_row(const ds_job *j, uint32_t y)
+{
+    const uint32_t n = j->n, half = j->half, step = j->step;
+    const float *up = j->h + (size_t)(y - half) * n, *down = j->h + (size_t)(y + half) * n;
+    float *row = j->h + (size_t)y * n;
+    const uint64_t base = (uint64_t)y * n;
+    for (uint32_t x = half; x < n; x += step) {
+        float avg = ((up[x - half] + up[x + half]) + (down[x - half] + down[x + half])) * 0.25f;
+        row[x] = avg + j->amplitude * uniform_signed(draw(j->key, base + x));
+    }
+}
+
+static void ds_square_row(const ds_job *j, uint32_t y)
+{
+    const uint32_t n = j->n, m = j->m, half = j->half, step = j->step;
+    const bool wrap = j->wrap;
+    float *h = j->h;
+    const bool odd_row = (y / half) & 1;
+    const uint32_t x0 = odd_row ? 0 : half;
+    float *row = h + (size_t)y * n;
+    const float *up = y >= half ? h + (size_t)(y - half) * n : (wrap ? h + (size_t)(m - half) * n : NULL);
+    const float *down = y + half < n ? h + (size_t)(y + half) * n : (wrap ? h + (size_t)half * n : NULL);
+    const uint64_t base = (uint64_t)y * n;
+    for (uint32_t x = x0; x < n; x += step) {
+        if (wrap && x == m)
+            continue;
+        float sum = 0.0f, cnt = 0.0f;
+        if (x >= half) { sum += row[x - half]; cnt += 1.0f; }
+        else if (wrap) { sum += row[m - half]; cnt += 1.0f; }
+        if (x + half < n) { sum += row[x + half]; cnt += 1.0f; }
+        else if (wrap) { sum += row[half]; cnt += 1.0f; }
+        if (up) { sum += up[x]; cnt += 1.0f; }
+        if (down) { sum += down[x]; cnt += 1.0f; }
+        row[x] = sum / cnt + j->amplitude * uniform_signed(draw(j->key, base + x));
+    }
+    if (wrap && x0 == 0)
+        row[m] = row[0];
+}
+
+/* Rows of a phase: the diamond phase's are half, half + step, ... < n; the
+ * square phase's 0, half, 2 half, ... (< m when wrapping: the last row
+ * repeats the first). */
+static uint32_t ds_phase_rows(const ds_job *j)
+{
+    if (!j->square)
+        return (j->n - j->half + j->step - 1) / j->step;
+    const uint32_t end = j->wrap ? j->m : j->n;
+    return (end + j->half - 1) / j->half;
+}
+
+static geo_status ds_band(void *ctx, uint64_t piece)
+{
+    const ds_job *j = ctx;
+    const uint32_t rows = ds_phase_rows(j), r0 = (uint32_t)piece * DS_BAND;
+    const uint32_t r1 = rows - r0 < DS_BAND ? rows : r0 + DS_BAND;
+    for (uint32_t r = r0; r < r1; r++) {
+        if (j->square)
+            ds_square_row(j, r * j->half);
+        else
+            ds_diamond_row(j, j->half + r * j->step);
+    }
+    return GEO_OK;
+}
+
+static geo_status diamond_square(geo_heightfield *f, float beta, bool wrap, uint32_t seed, uint32_t threads)
 {
     geo_status s = check_ds_field(f, "diamond-square");
     if (s)
@@ -305,53 +386,35 @@ geo_status geo_terrain_diamond_square(geo_heightfield *f, float beta, bool wrap,
         h[(size_t)m * n] = uniform_signed(draw(key, (uint64_t)m * n));
         h[(size_t)m * n + m] = uniform_signed(draw(key, (uint64_t)m * n + m));
     }
+    /* One thread needs no pool (and the public entry point stays free of
+     * allocations); the pieces cannot fail, so the runs return GEO_OK. */
+    geo_thread_pool *pool = NULL;
+    if (geo_thread_count(threads) > 1 && (s = geo_thread_pool_create(threads, f->allocator, &pool)) != GEO_OK)
+        return s;
     for (uint32_t step = m; step > 1; step /= 2) {
         const uint32_t half = step / 2;
         const float level_scale = step == 2 ? cal.last : step == 4 ? cal.second : 1.0f;
+        ds_job j = {h, n, m, step, half, wrap, false, 0.0f, key};
         /* Diamond phase: the centre of every square, from its four corners. */
         amplitude *= phase_factor;
-        const float diamond_amplitude = amplitude * level_scale;
-        for (uint32_t y = half; y < n; y += step) {
-            const float *up = h + (size_t)(y - half) * n, *down = h + (size_t)(y + half) * n;
-            float *row = h + (size_t)y * n;
-            const uint64_t base = (uint64_t)y * n;
-            for (uint32_t x = half; x < n; x += step) {
-                float avg = ((up[x - half] + up[x + half]) + (down[x - half] + down[x + half])) * 0.25f;
-                row[x] = avg + diamond_amplitude * uniform_signed(draw(key, base + x));
-            }
-        }
+        j.amplitude = amplitude * level_scale;
+        (void)geo_thread_pool_run(pool, (ds_phase_rows(&j) + DS_BAND - 1) / DS_BAND, ds_band, &j);
         /* Square phase: the centre of every diamond, from its four tips
          * (three at the border unless wrapping). */
         amplitude *= phase_factor;
-        const float square_amplitude = amplitude * level_scale;
-        for (uint32_t y = 0; y < n; y += half) {
-            const bool odd_row = (y / half) & 1;
-            const uint32_t x0 = odd_row ? 0 : half;
-            float *row = h + (size_t)y * n;
-            const float *up = y >= half ? h + (size_t)(y - half) * n : (wrap ? h + (size_t)(m - half) * n : NULL);
-            const float *down = y + half < n ? h + (size_t)(y + half) * n : (wrap ? h + (size_t)half * n : NULL);
-            const uint64_t base = (uint64_t)y * n;
-            if (wrap && y == m)
-                break; /* the last row repeats the first */
-            for (uint32_t x = x0; x < n; x += step) {
-                if (wrap && x == m)
-                    continue;
-                float sum = 0.0f, cnt = 0.0f;
-                if (x >= half) { sum += row[x - half]; cnt += 1.0f; }
-                else if (wrap) { sum += row[m - half]; cnt += 1.0f; }
-                if (x + half < n) { sum += row[x + half]; cnt += 1.0f; }
-                else if (wrap) { sum += row[half]; cnt += 1.0f; }
-                if (up) { sum += up[x]; cnt += 1.0f; }
-                if (down) { sum += down[x]; cnt += 1.0f; }
-                row[x] = sum / cnt + square_amplitude * uniform_signed(draw(key, base + x));
-            }
-            if (wrap && x0 == 0)
-                row[m] = row[0];
-        }
+        j.amplitude = amplitude * level_scale;
+        j.square = true;
+        (void)geo_thread_pool_run(pool, (ds_phase_rows(&j) + DS_BAND - 1) / DS_BAND, ds_band, &j);
         if (wrap)
             memcpy(h + (size_t)m * n, h, (size_t)n * sizeof(float));
     }
+    geo_thread_pool_destroy(pool);
     return GEO_OK;
+}
+
+geo_status geo_terrain_diamond_square(geo_heightfield *f, float beta, bool wrap, uint32_t seed)
+{
+    return diamond_square(f, beta, wrap, seed, 1);
 }
 
 /* ---- square-square ------------------------------------------------------ */
@@ -673,8 +736,10 @@ geo_status geo_heightfield_spectral_slope_range(const geo_heightfield *f, uint32
 
 /* ---- noise terrain ------------------------------------------------------ */
 
-geo_status geo_terrain_noise(geo_heightfield *f, const geo_fbm_options *options, float frequency, bool tile,
-                             uint32_t seed)
+/* threads: as geo_terrain_options.threads; the rows are spread over the
+ * pool in bands fixed by the size (internal/noise_grid.h). */
+static geo_status terrain_noise(geo_heightfield *f, const geo_fbm_options *options, float frequency, bool tile,
+                                uint32_t seed, uint32_t threads)
 {
     geo_fbm_options o;
     geo_status s = geo_fbm_options_resolve(options, &o);
@@ -695,7 +760,14 @@ geo_status geo_terrain_noise(geo_heightfield *f, const geo_fbm_options *options,
             return s;
     }
     const float dx = frequency / (float)f->width;
-    return geo_fbm2_grid(f->allocator, 0.0f, dx, 0.0f, dx, f->width, f->height, &o, seed, f->data, f->width);
+    return geo_fbm2_grid_threads(f->allocator, 0.0f, dx, 0.0f, dx, f->width, f->height, &o, seed, f->data,
+                                 f->width, threads);
+}
+
+geo_status geo_terrain_noise(geo_heightfield *f, const geo_fbm_options *options, float frequency, bool tile,
+                             uint32_t seed)
+{
+    return terrain_noise(f, options, frequency, tile, seed, 1);
 }
 
 /* ---- erosion ------------------------------------------------------------ */
@@ -939,7 +1011,7 @@ geo_status geo_terrain_generate(const geo_terrain_options *options, geo_heightfi
     const float fractal_beta = o.beta != 0.0f ? o.beta : o.roughness != 0.0f ? 2.0f * o.roughness + 2.0f : 0.0f;
     switch (o.method) {
     case GEO_TERRAIN_FFT: s = geo_terrain_fft(f, o.beta, o.seed); break;
-    case GEO_TERRAIN_DIAMOND_SQUARE: s = geo_terrain_diamond_square(f, fractal_beta, o.tile, o.seed); break;
+    case GEO_TERRAIN_DIAMOND_SQUARE: s = diamond_square(f, fractal_beta, o.tile, o.seed, o.threads); break;
     case GEO_TERRAIN_SQUARE_SQUARE: s = geo_terrain_square_square(f, fractal_beta, o.seed); break;
     case GEO_TERRAIN_MIDPOINT: s = geo_terrain_midpoint_1d(f->data, size, o.roughness, o.seed); break;
     case GEO_TERRAIN_PERLIN:
@@ -947,13 +1019,13 @@ geo_status geo_terrain_generate(const geo_terrain_options *options, geo_heightfi
         fbm.octaves = 1;
         fbm.kind = GEO_FBM_SUM;
         fbm.basis = o.method == GEO_TERRAIN_SIMPLEX ? GEO_NOISE_SIMPLEX : GEO_NOISE_PERLIN;
-        s = geo_terrain_noise(f, &fbm, o.frequency, o.tile, o.seed);
+        s = terrain_noise(f, &fbm, o.frequency, o.tile, o.seed, o.threads);
         break;
     default:
         fbm.kind = o.method == GEO_TERRAIN_RIDGED ? GEO_FBM_RIDGED
                    : o.method == GEO_TERRAIN_TURBULENCE ? GEO_FBM_TURBULENCE
                                                         : GEO_FBM_SUM;
-        s = geo_terrain_noise(f, &fbm, o.frequency, o.tile, o.seed);
+        s = terrain_noise(f, &fbm, o.frequency, o.tile, o.seed, o.threads);
         break;
     }
     if (s) {

@@ -154,6 +154,16 @@ geo_status geo_thread_pool_run(geo_thread_pool *p, uint64_t pieces, geo_piece_fn
 {
     if (pieces == 0)
         return GEO_OK;
+    if (!p) {
+        /* No pool: the caller's thread alone, in piece order, stopping at the
+         * first failure (which is then the lowest). */
+        for (uint64_t i = 0; i < pieces; i++) {
+            geo_status s = fn(ctx, i);
+            if (s)
+                return s;
+        }
+        return GEO_OK;
+    }
     pthread_mutex_lock(&p->lock);
     p->fn = fn;
     p->ctx = ctx;
@@ -202,9 +212,9 @@ void geo_thread_pool_destroy(geo_thread_pool *p)
 geo_status geo_parallel_for(uint32_t threads, const geo_allocator *al, uint64_t pieces, geo_piece_fn fn,
                             void *ctx)
 {
-    geo_thread_pool *p;
-    geo_status s = geo_thread_pool_create(threads, al, &p);
-    if (s)
+    geo_thread_pool *p = NULL;
+    geo_status s = GEO_OK;
+    if (geo_thread_count(threads) > 1 && pieces > 1 && (s = geo_thread_pool_create(threads, al, &p)) != GEO_OK)
         return s;
     s = geo_thread_pool_run(p, pieces, fn, ctx);
     geo_thread_pool_destroy(p);

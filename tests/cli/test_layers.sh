@@ -23,7 +23,7 @@ HEADER_MODULE = {
     "mesh": "mesh", "mesh_topology": "mesh", "mesh_build": "mesh", "mesh_storage": "mesh", "raster": "raster",
     "io": "io", "formats": "io", "output": "io", "format_io": "io", "obj_text": "io", "draco_io": "io", "draco": "io", "obj": "io", "mtl": "io",
     "scene": "io", "gltf": "io", "gltf_io": "io", "texture_files": "io",
-    "csg_repair": "bsp",
+    "csg_repair": "bsp", "noise_grid": "noise",
     "lod_peer": "lod", "lod_state": "lod", "lod_options": "lod", "topology": "lod",
     "cgal": "backends", "cgal_uv": "backends", "opensubdiv": "backends",
     "geo": "umbrella",

@@ -37,6 +37,17 @@ for bad in -1 1025 abc; do
     expect_exit 2 env GEO_THREADS="$bad" "$GEO" compare "$dir/a.obj" "$dir/b.obj"
     grep -q "GEO_THREADS" "$dir/err" || fail "GEO_THREADS='$bad': the message does not name it"
 done
+# terrain: the noise methods' heightmaps, byte for byte.
+for m in fbm simplex diamond-square; do
+    "$GEO" terrain --method $m --size 300 --seed 5 --threads 1 -o "$dir/t1.pfm" -q
+    for n in 2 3 8; do
+        "$GEO" terrain --method $m --size 300 --seed 5 --threads $n -o "$dir/t$n.pfm" -q
+        cmp -s "$dir/t1.pfm" "$dir/t$n.pfm" || fail "terrain $m --threads $n differs from --threads 1"
+    done
+done
+expect_exit 2 "$GEO" terrain --method fbm --size 64 --threads x -o "$dir/t.pfm"
+[ ! -e "$dir/t.pfm" ] || fail "terrain --threads x left an output"
+
 # Empty means unset.
 GEO_THREADS= "$GEO" compare "$dir/a.obj" "$dir/b.obj" --samples 1000 -q > /dev/null
 echo "threads: ok"

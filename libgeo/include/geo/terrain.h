@@ -176,6 +176,10 @@ typedef struct geo_terrain_options {
     geo_fbm_options fbm;  /* noise octaves, lacunarity, gain (kind is set by the method) */
     bool tile;            /* seamless: diamond-square wrap, periodic noise (fft, square-square always) */
     bool reject_bad_size; /* fail on a size the method cannot use instead of rounding it up */
+    /* Worker threads for the noise methods, 0: every core; the field has the
+     * same bits for any count. 16 bits, in what was padding, so the struct
+     * keeps its size and every later field its offset. */
+    uint16_t threads;
     uint64_t memory_limit;/* 0: GEO_TERRAIN_MEMORY_LIMIT_DEFAULT */
     const geo_allocator *allocator; /* for the heightfield and scratch; NULL: the C library */
 } geo_terrain_options;

@@ -49,7 +49,9 @@ geo_status geo_thread_pool_create_limited(uint32_t threads, uint32_t max_started
 uint32_t geo_thread_pool_threads(const geo_thread_pool *pool);
 
 /* Runs fn(ctx, i) for every i in [0, pieces) and returns when all are done.
- * The calling thread runs pieces too. Not reentrant: one run at a time. */
+ * The calling thread runs pieces too. Not reentrant: one run at a time. A
+ * NULL pool runs them all on the calling thread (a one-thread call need not
+ * allocate a pool). */
 geo_status geo_thread_pool_run(geo_thread_pool *pool, uint64_t pieces, geo_piece_fn fn, void *ctx);
 
 void geo_thread_pool_destroy(geo_thread_pool *pool);
