@@ -7,7 +7,8 @@
  * 16 lattice cells across the map (256 samples per cell), lacunarity 2,
  * gain 0.5. A second table gives the threads column: the noise methods
  * through geo_terrain_generate with 1 thread and with every core (wall and
- * CPU medians; each run makes a fresh map, so both pay its page faults). */
+ * CPU medians; each run makes a fresh map, so both pay its page faults),
+ * and diamond-square the same way. */
 #define _POSIX_C_SOURCE 200809L /* sysconf */
 #define STB_PERLIN_IMPLEMENTATION
 #include <stb/stb_perlin.h>
@@ -45,7 +46,7 @@ static void stb_fill(float *out, int fbm)
     }
 }
 
-/* One geo_terrain_generate of a 4096^2 noise map; wall and CPU ms. */
+/* One geo_terrain_generate of a 4096^2 map (diamond-square: 4097^2); wall and CPU ms. */
 static int generate_once(geo_terrain_method method, uint16_t threads, double *wall_ms, double *cpu_ms, double *sink)
 {
     geo_terrain_options o = geo_terrain_options_default();
@@ -163,8 +164,9 @@ int main(int argc, char **argv)
     printf("%-34s %12.1f %12s\n", "diamond-square 4097^2", median_of(t, runs), "-");
     geo_heightfield_destroy(ds);
     /* The threads column: 1 thread and every core, in the same run. */
-    static const geo_terrain_method methods[] = {GEO_TERRAIN_PERLIN, GEO_TERRAIN_FBM};
-    static const char *const method_rows[] = {"Perlin 2D, generate", "fBm 6 octaves, generate"};
+    static const geo_terrain_method methods[] = {GEO_TERRAIN_PERLIN, GEO_TERRAIN_FBM, GEO_TERRAIN_DIAMOND_SQUARE};
+    static const char *const method_rows[] = {"Perlin 2D, generate", "fBm 6 octaves, generate",
+                                              "diamond-square 4097^2, generate"};
     printf("\n%-34s %10s %10s %10s %10s %8s\n", "4096^2 noise map, threads", "1: wall", "1: CPU", "all: wall",
            "all: CPU", "speedup");
     for (size_t m = 0; m < sizeof methods / sizeof *methods; m++) {
