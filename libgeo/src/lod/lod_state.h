@@ -75,11 +75,6 @@
  * Chosen on the textured table: at 10^3 armadillo_seam's Hausdorff
  * distance at 10% grows by a fifth. */
 #define LOD_UV_STRETCH_EXTREME 1e4
-/* The weight of a seam edge's boundary plane, relative to a border's: a
- * tenth of it lowered the Hausdorff distance of Spot, camel and
- * armadillo_seam on the textured table; a whole border weight kept
- * armadillo_seam's most stretched face and turned one of its faces. */
-#define LOD_SEAM_PLANE_WEIGHT 0.1
 /* Cosine² of 60°: a face further than that from a corner's original normal is suspicious. */
 #define LOD_SUSPICIOUS_COS2 0.25f
 

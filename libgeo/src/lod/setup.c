@@ -192,7 +192,7 @@ static void classify_vertices(lod *s)
 /* A boundary constraint plane (Garland and Heckbert): through edge (a, b),
  * perpendicular to its face t, so that moving the line the edge lies on
  * costs what moving the surface would. */
-static void add_edge_plane(lod *s, uint32_t a, uint32_t b, uint32_t t, double weight)
+static void add_edge_plane(lod *s, uint32_t a, uint32_t b, uint32_t t)
 {
     const uint32_t *x = s->tri + (size_t)t * 3;
     uint32_t other = x[0] != a && x[0] != b ? x[0] : (x[1] != a && x[1] != b ? x[1] : x[2]);
@@ -208,7 +208,7 @@ static void add_edge_plane(lod *s, uint32_t a, uint32_t b, uint32_t t, double we
     for (int i = 0; i < 3; i++)
         m[i] /= len;
     double d = -(m[0] * pa[0] + m[1] * pa[1] + m[2] * pa[2]);
-    double w = weight * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    double w = s->opt.border_weight * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
     quadric_add_plane(&s->q[a], m[0], m[1], m[2], d, w);
     quadric_add_plane(&s->q[b], m[0], m[1], m[2], d, w);
 }
@@ -237,7 +237,7 @@ static void classify_material_boundaries(lod *s)
             bool out = geo_lod_is_material_edge(s, v, u);
             edge_ends += out + geo_lod_is_material_edge(s, v, s->tri[t * 3 + prev_in_tri[j]]);
             if (out && u > v)
-                add_edge_plane(s, v, u, t, s->opt.border_weight); /* each edge once: from its lower end, in the face it leaves that end in */
+                add_edge_plane(s, v, u, t); /* each edge once: from its lower end, in the face it leaves that end in */
         }
         if (kinds < 2 || s->locked[v] == LOD_LOCKED)
             continue;
@@ -563,12 +563,14 @@ static geo_status border_edges(lod *s)
                 if (uses[b] != 1)
                     continue;
                 s->border[a] = s->border[b] = 1;
-                /* t: the edge's only face at a. A seam edge is open in index
-                 * space only: the surface welded by position goes on, so its
-                 * plane is weak, there only to keep the seam line from
-                 * straightening for free. */
-                double weight = welded_closed(s, a, b) ? LOD_SEAM_PLANE_WEIGHT : 1;
-                add_edge_plane(s, a, b, t, weight * s->opt.border_weight);
+                /* A seam edge is open in index space only: the surface welded
+                 * by position goes on, so no boundary plane. (Even a tenth of
+                 * a border's weight kept bunny00's cylindrical seam from
+                 * shrinking: 294 seam edges, 292 left at 50%, 230 at 10%,
+                 * against 210 and 88 without.) */
+                if (welded_closed(s, a, b))
+                    continue;
+                add_edge_plane(s, a, b, t); /* t: the edge's only face at a */
             }
         }
     }
