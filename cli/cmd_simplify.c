@@ -48,7 +48,7 @@ static void usage(FILE *out)
             "themselves: both sides collapse together, each keeping its own attributes, so the\n"
             "surface welded by position opens no crack; seam ends and junctions stay. Boundaries\n"
             "between materials over shared vertices move only along themselves too. No collapse\n"
-            "may stretch a face's texture more than 4x (beyond an isometric map's stretch). Texture\n"
+            "may stretch a face's texture more than 16x (beyond an isometric map's stretch). Texture\n"
             "images are copied beside the output (or embedded in a .glb), as geo convert does. A mesh\n"
             "that cannot come down to the target (every collapse left would make it non-manifold or\n"
             "turn a face over) is written as far as it came, with a warning.\n"

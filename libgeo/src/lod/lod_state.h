@@ -65,11 +65,12 @@
  * without bound. */
 #define LOD_UV_AREA_KEEP 1e-2
 /* A face's texture stretch (|Ss|² + |St|²) may not grow more than this
- * factor (4 in the stretch itself) in one collapse, unless it stays within
+ * factor (16 in the stretch itself) in one collapse, unless it stays within
  * that of an isometric map: faces stretched over thin uv triangles dominate
- * the L2 stretch. Chosen on bench/run lod's textured table: 4 left some
- * coarse levels short of their target, and at 64 Spot's atlas stretches. */
-#define LOD_UV_STRETCH_GROWTH 16.0
+ * the L2 stretch. Chosen on bench/run lod's textured table: at 16 and 64 the
+ * Hausdorff distance of armadillo-sph at 10% rose above gltfpack's (0.0046
+ * and 0.0049 against 0.0043), at 4 coarse levels stopped short. */
+#define LOD_UV_STRETCH_GROWTH 256.0
 /* Faces stretched more than this (|Ss|² + |St|² over an isometric map's;
  * 100x in the stretch itself) are collapsed away once the loop is done.
  * Chosen on the textured table: at 10^3 armadillo_seam's Hausdorff
