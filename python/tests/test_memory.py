@@ -121,6 +121,10 @@ def _cycle(pos, faces):
 
 
 def test_create_simplify_destroy_cycles_keep_rss_flat():
+    if os.environ.get("GEO_TEST_SANITIZE") in ("1", "ON", "TRUE"):
+        # AddressSanitizer's quarantine holds up to 256 MiB of freed blocks,
+        # so RSS tells nothing of leaks there (its own leak check does)
+        pytest.skip("RSS under AddressSanitizer")
     src = geo.shape("sphere", segments=12)
     pos, faces = src.positions.copy(), src.faces.copy()
     for _ in range(500):  # warm up the allocator and numpy's caches
@@ -136,7 +140,7 @@ def test_create_simplify_destroy_cycles_keep_rss_flat():
     growth = end - start
     print(f"RSS {start} KiB -> {middle} KiB (5,000) -> {end} KiB (10,000): growth {growth} KiB")
     # a leak of one mesh per cycle (~12 KiB here) would grow by ~120 MB
-    bound = 1024 if os.environ.get("GEO_TEST_SANITIZE") not in ("1", "ON", "TRUE") else 65536
+    bound = 1024
     assert growth < bound, f"RSS grew by {growth} KiB over 10,000 cycles"
     assert end - middle < bound / 2
 

@@ -86,7 +86,10 @@ if [ -r "$spider" ] && [ -x "$VIEW" ] && command -v xvfb-run >/dev/null; then
     "$GEO" render "$spider" -o ref.png --size 160x120 --view iso --samples 0 -q
     printf 'view iso\nscreenshot tex.png\nkey t\nscreenshot notex.png\n' > script.txt
     set +e
-    timeout 120 xvfb-run -a -s "-screen 0 640x480x24" "$VIEW" "$spider" --size 160x120 --script script.txt \
+    # The GL driver geo-view loads under Xvfb leaks from frames of an unloaded
+    # library (as in test_view.sh): leak checks stay with the headless tests.
+    ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" \
+        timeout 120 xvfb-run -a -s "-screen 0 640x480x24" "$VIEW" "$spider" --size 160x120 --script script.txt \
         >view.out 2>view.err; rc=$?
     set -e
     # exit 5: xvfb-run failing to clean up after geo-view finished

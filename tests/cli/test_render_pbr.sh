@@ -53,7 +53,10 @@ if [ -x "$VIEW" ] && command -v xvfb-run >/dev/null; then
     printf 'view front\nscreenshot shaded_view.png\nkey d\nscreenshot base_view.png\nkey d\nscreenshot normals_view.png\n' \
         > script.txt
     set +e
-    timeout 120 xvfb-run -a -s "-screen 0 640x480x24" "$VIEW" ball.obj --size 96x96 --script script.txt \
+    # The GL driver geo-view loads under Xvfb leaks from frames of an unloaded
+    # library (as in test_view.sh): leak checks stay with the headless tests.
+    ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" \
+        timeout 120 xvfb-run -a -s "-screen 0 640x480x24" "$VIEW" ball.obj --size 96x96 --script script.txt \
         >view.out 2>view.err; rc=$?
     set -e
     [ $rc -eq 0 ] || { [ $rc -eq 5 ] && [ -s normals_view.png ]; } || { echo "geo-view: exit $rc"; cat view.err; exit 1; }
