@@ -96,8 +96,8 @@ static void predict_uv(const lod *s, uint32_t keep, uint32_t gone, const double 
 
 /* Whether the faces around v (but those with `other`, which vanish) keep
  * the sign of their uv area, and enough of it, and do not stretch their
- * texture much more than before (or than the source's mean), with v moved
- * to p and its uv to uv. */
+ * texture much more than before (unless within an isometric map's
+ * stretch), with v moved to p and its uv to uv. */
 static bool uv_turns_ok(const lod *s, uint32_t v, uint32_t other, const double p[3], const float uv[2])
 {
     const float *uo = s->uvs + (size_t)v * 2, *pv = s->pos + (size_t)v * 3;
@@ -282,10 +282,6 @@ static void sort_by_cost(const uint32_t *bits, uint32_t n, uint32_t *order, uint
     }
 }
 
-/* Collapses until the triangle count reaches `target` (or the error limit),
- * in passes (as meshoptimizer does): each pass costs every edge, sorts them,
- * and collapses them cheapest first while neither end has moved in this
- * pass. Greedy within a pass, sequential in memory, no heap to maintain. */
 /* Faces whose texture is stretched far beyond an isometric map's (a uv
  * triangle squeezed nearly to a line) dominate the L2 stretch of the whole
  * mesh: one face of a 52,000-face atlas can hold 80% of it. Once the loop
@@ -337,6 +333,10 @@ static geo_status collapse_stretched(lod *s, collapse_rule rule)
     return GEO_OK;
 }
 
+/* Collapses until the triangle count reaches `target` (or the error limit),
+ * in passes (as meshoptimizer does): each pass costs every edge, sorts them,
+ * and collapses them cheapest first while neither end has moved in this
+ * pass. Greedy within a pass, sequential in memory, no heap to maintain. */
 geo_status geo_lod_run_until(lod *s, uint64_t target, double max_error, bool *exhausted)
 {
     *exhausted = false;
