@@ -26,11 +26,6 @@ static void warn(const geo_write_options *o, const char *message)
         o->warning_hook(o->warning_user, message);
 }
 
-static size_t dir_length(const char *path)
-{
-    const char *slash = strrchr(path, '/');
-    return slash ? (size_t)(slash - path) + 1 : 0;
-}
 
 /* Every cross reference in range, so the file written is valid glTF. */
 static geo_status check_scene(const char *path, const geo_scene *sc)
@@ -99,6 +94,18 @@ static geo_status write_file(const char *file, const unsigned char *data, size_t
     return geo_output_commit(&out);
 }
 
+/* geo_texture_free_name's test for image bytes: dest holds them. */
+typedef struct bytes_wanted {
+    const unsigned char *data;
+    size_t size;
+} bytes_wanted;
+
+static bool holds_bytes(const char *dest, const void *user)
+{
+    const bytes_wanted *w = user;
+    return file_holds(dest, w->data, w->size);
+}
+
 /* The name the image's bytes get beside `out_path`: `wanted` made plain,
  * with the extension of its MIME type when it has none; the same bytes
  * there already are shared, a different file gives a numbered name. */
@@ -111,35 +118,18 @@ static geo_status place_bytes(const char *out_path, const char *wanted, const ch
         mime = geo_gltf_image_mime(data, size);
     if (!strchr(name, '.') && mime)
         strcat(name, strcmp(mime, "image/jpeg") == 0 ? ".jpg" : strcmp(mime, "image/png") == 0 ? ".png" : "");
-    const char *dot = strrchr(name, '.');
-    int stem = dot && dot > name ? (int)(dot - name) : (int)strlen(name);
-    size_t dir = dir_length(out_path);
-    for (int attempt = 0; attempt < 1000; attempt++) {
-        char candidate[300];
-        if (attempt)
-            snprintf(candidate, sizeof candidate, "%.*s-%d%s", stem, name, attempt, name + stem);
-        else
-            snprintf(candidate, sizeof candidate, "%s", name);
-        snprintf(dest, sizeof dest, "%.*s%s", (int)dir, out_path, candidate);
-        struct stat st;
-        bool exists = lstat(dest, &st) == 0;
-        if (exists && !(S_ISREG(st.st_mode) && file_holds(dest, data, size))) {
-            if (!attempt) {
-                snprintf(message, sizeof message, "%s exists and is not image %s: the copy gets another name", dest,
-                         wanted);
-                warn(o, message);
-            }
-            continue;
-        }
-        if (!exists) {
-            geo_status s = write_file(dest, data, size, a, o);
-            if (s)
-                return s;
-        }
-        *result = geo_strdup(a, candidate);
-        return *result ? GEO_OK : geo_fail_oom();
-    }
-    return geo_fail(GEO_ERR_IO, "%s: no free name for image %s", out_path, wanted);
+    snprintf(message, sizeof message, "image %s", wanted);
+    const bytes_wanted want = {data, size};
+    char candidate[300];
+    bool exists;
+    geo_status s = geo_texture_free_name(out_path, name, holds_bytes, &want, message, o, candidate, sizeof candidate,
+                                         dest, sizeof dest, &exists);
+    if (!s && !exists)
+        s = write_file(dest, data, size, a, o);
+    if (s)
+        return s;
+    *result = geo_strdup(a, candidate);
+    return *result ? GEO_OK : geo_fail_oom();
 }
 
 /* An external image's file, found against the source's directory: its
@@ -150,13 +140,7 @@ static geo_status read_source_image(const geo_scene_image *im, const geo_write_o
     char rel[PATH_BYTES], src[PATH_BYTES * 2], message[PATH_BYTES * 4];
     snprintf(rel, sizeof rel, "%s", im->uri);
     geo_texture_percent_decode(rel);
-    const char *r = rel;
-    while (r[0] == '.' && r[1] == '/')
-        r += 2;
-    if (r[0] == '/')
-        snprintf(src, sizeof src, "%s", r);
-    else
-        snprintf(src, sizeof src, "%.*s%s", (int)dir_length(o->source_path), o->source_path, r);
+    geo_texture_source_file(o->source_path, rel, src, sizeof src);
     struct stat st;
     *data = NULL;
     *size = 0;

@@ -26,11 +26,49 @@ static void warn(const geo_write_options *o, const char *message)
         o->warning_hook(o->warning_user, message);
 }
 
-/* Length of path's directory part including its '/', 0 for none. */
-static size_t dir_length(const char *path)
+size_t geo_texture_dir_length(const char *path)
 {
     const char *slash = strrchr(path, '/');
     return slash ? (size_t)(slash - path) + 1 : 0;
+}
+
+const char *geo_texture_source_file(const char *source_path, const char *rel, char *src, size_t size)
+{
+    while (rel[0] == '.' && rel[1] == '/')
+        rel += 2;
+    if (rel[0] == '/')
+        snprintf(src, size, "%s", rel);
+    else
+        snprintf(src, size, "%.*s%s", (int)geo_texture_dir_length(source_path), source_path, rel);
+    return rel;
+}
+
+geo_status geo_texture_free_name(const char *out_path, const char *name, bool (*holds)(const char *dest, const void *user),
+                                 const void *user, const char *what, const geo_write_options *o, char *candidate,
+                                 size_t candidate_size, char *dest, size_t dest_size, bool *exists)
+{
+    const char *dot = strrchr(name, '.');
+    int stem = dot && dot > name ? (int)(dot - name) : (int)strlen(name);
+    size_t dir = geo_texture_dir_length(out_path);
+    for (int attempt = 0; attempt < 1000; attempt++) {
+        if (attempt)
+            snprintf(candidate, candidate_size, "%.*s-%d%s", stem, name, attempt, name + stem);
+        else
+            snprintf(candidate, candidate_size, "%s", name);
+        snprintf(dest, dest_size, "%.*s%s", (int)dir, out_path, candidate);
+        struct stat st;
+        *exists = lstat(dest, &st) == 0;
+        if (*exists && !(S_ISREG(st.st_mode) && holds(dest, user))) {
+            if (!attempt) {
+                char message[PATH_BYTES * 5];
+                snprintf(message, sizeof message, "%s exists and is not %s: the copy gets another name", dest, what);
+                warn(o, message);
+            }
+            continue;
+        }
+        return GEO_OK;
+    }
+    return geo_fail(GEO_ERR_IO, "%s: no free name for %s", out_path, what);
 }
 
 /* True when the two files hold the same bytes (or are the same file). */
@@ -57,6 +95,12 @@ static bool same_content(const char *a, const char *b)
     if (fb)
         fclose(fb);
     return same;
+}
+
+/* geo_texture_free_name's test for a copy: dest holds the bytes of file `user`. */
+static bool holds_copy_of(const char *dest, const void *user)
+{
+    return same_content(user, dest);
 }
 
 static geo_status copy_file(const char *from, const char *to, const geo_allocator *a, const geo_write_options *o)
@@ -142,13 +186,7 @@ static geo_status place_map(const char *map, const char *out_path, const geo_wri
                (sl > 4 && strcmp(o->source_path + sl - 4, ".glb") == 0);
     if (uri) /* a glTF image URI is percent-encoded */
         geo_texture_percent_decode(rel);
-    const char *r = rel;
-    while (r[0] == '.' && r[1] == '/')
-        r += 2;
-    if (r[0] == '/')
-        snprintf(src, sizeof src, "%s", r);
-    else
-        snprintf(src, sizeof src, "%.*s%s", (int)dir_length(o->source_path), o->source_path, r);
+    const char *r = geo_texture_source_file(o->source_path, rel, src, sizeof src);
     struct stat st;
     if (stat(src, &st) != 0 || !S_ISREG(st.st_mode)) {
         /* MTL readers pass over a map they cannot open; in glTF an image
@@ -163,37 +201,18 @@ static geo_status place_map(const char *map, const char *out_path, const geo_wri
         *result = geo_strdup(a, src);
         return *result ? GEO_OK : geo_fail_oom();
     }
-    char name[256], dest[PATH_BYTES * 2];
+    char name[256], dest[PATH_BYTES * 2], candidate[300];
     geo_texture_sanitized_base(r, name, sizeof name);
-    size_t dir = dir_length(out_path);
-    const char *dot = strrchr(name, '.');
-    int stem = dot && dot > name ? (int)(dot - name) : (int)strlen(name);
-    for (int attempt = 0; attempt < 1000; attempt++) {
-        char candidate[300];
-        if (attempt)
-            snprintf(candidate, sizeof candidate, "%.*s-%d%s", stem, name, attempt, name + stem);
-        else
-            snprintf(candidate, sizeof candidate, "%s", name);
-        snprintf(dest, sizeof dest, "%.*s%s", (int)dir, out_path, candidate);
-        struct stat dt;
-        bool exists = lstat(dest, &dt) == 0;
-        if (exists && !(S_ISREG(dt.st_mode) && same_content(src, dest))) {
-            if (!attempt) {
-                snprintf(message, sizeof message, "%s exists and is not texture %s: the copy gets another name",
-                         dest, src);
-                warn(o, message);
-            }
-            continue;
-        }
-        if (!exists) {
-            geo_status s = copy_file(src, dest, a, o);
-            if (s)
-                return s;
-        }
-        *result = geo_strdup(a, candidate);
-        return *result ? GEO_OK : geo_fail_oom();
-    }
-    return geo_fail(GEO_ERR_IO, "%s: no free name for a copy of texture %s", out_path, src);
+    snprintf(message, sizeof message, "texture %s", src);
+    bool exists;
+    geo_status s = geo_texture_free_name(out_path, name, holds_copy_of, src, message, o, candidate, sizeof candidate,
+                                         dest, sizeof dest, &exists);
+    if (!s && !exists)
+        s = copy_file(src, dest, a, o);
+    if (s)
+        return s;
+    *result = geo_strdup(a, candidate);
+    return *result ? GEO_OK : geo_fail_oom();
 }
 
 geo_status geo_textures_place(const geo_mesh *mesh, const char *out_path, const geo_write_options *options,
