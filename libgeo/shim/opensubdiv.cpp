@@ -112,6 +112,16 @@ geo_status refine(int scheme, uint32_t level, bool limit, uint32_t vertex_count,
         return geo_fail(GEO_ERR_OUT_OF_MEMORY, "out of memory");
     }
     if (limit) {
+        // OpenSubdiv's limit tangent masks assume a manifold fan of faces
+        // around each vertex: at a non-manifold one they write past their
+        // mask (a crease vertex with more faces than its fan).
+        for (uint32_t v = 0; v < nv; v++)
+            if (last.IsVertexNonManifold((int)v)) {
+                delete refiner;
+                geo_subdivision_result_free(out);
+                return geo_fail(GEO_ERR_UNSUPPORTED, "subdivide: OpenSubdiv's limit surface is not defined at "
+                                                     "non-manifold vertices (the builtin backend takes them)");
+            }
         std::vector<Point> pos(nv), du(nv), dv(nv);
         Point *src = a.data(), *p = pos.data(), *t1 = du.data(), *t2 = dv.data();
         primvar.Limit(src, p, t1, t2);
