@@ -223,14 +223,22 @@ static void classify_material_boundaries(lod *s)
     for (uint32_t v = 0; v < s->nv; v++) {
         uint32_t first = GEO_NO_MATERIAL, second = GEO_NO_MATERIAL, kinds = 0, edge_ends = 0;
         for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
+            if (s->tri[c / 3 * 3] == NONE)
+                continue;
+            uint32_t m = tri_material(s, c / 3);
+            if (kinds == 0)
+                first = m, kinds = 1;
+            else if (kinds == 1 && m != first)
+                second = m, kinds = 2;
+            else if (kinds == 2 && m != first && m != second)
+                kinds = 3; /* a junction: the count need go no further */
+        }
+        if (kinds < 2)
+            continue; /* most vertices: inside one material, no boundary edge at them */
+        for (uint32_t c = s->first_corner[v]; c != NONE; c = s->next_corner[c]) {
             uint32_t t = c / 3, j = c - t * 3;
             if (s->tri[t * 3] == NONE)
                 continue;
-            uint32_t m = tri_material(s, t);
-            if (kinds == 0 || (m != first && (kinds == 1 || m != second))) {
-                kinds++;
-                *(kinds == 1 ? &first : &second) = m;
-            }
             /* A boundary edge meets v in both its faces: once as the next
              * corner, once as the previous. */
             uint32_t u = s->tri[t * 3 + next_in_tri[j]];
@@ -239,7 +247,7 @@ static void classify_material_boundaries(lod *s)
             if (out && u > v)
                 add_edge_plane(s, v, u, t); /* each edge once: from its lower end, in the face it leaves that end in */
         }
-        if (kinds < 2 || s->locked[v] == LOD_LOCKED)
+        if (s->locked[v] == LOD_LOCKED)
             continue;
         if (s->locked[v] == LOD_SEAM) {
             uint32_t x = v;
@@ -314,26 +322,19 @@ static geo_status alloc_arrays(lod *s, const geo_mesh *m)
 }
 
 /* s->uv_stretch_ref: the stretch of a map that is isometric up to scale,
- * 2 A3 / A2 for the source's surface area A3 and uv area A2. */
+ * 2 A3 / A2 for the source's surface area A3 (s->area, which
+ * face_quadrics has summed) and uv area A2. */
 static void measure_uv_stretch(lod *s)
 {
-    double area3 = 0, area2 = 0;
+    double area2 = 0; /* twice A2 */
     for (uint32_t t = 0; t < s->nt; t++) {
         const uint32_t *x = s->tri + (size_t)t * 3;
         if (x[0] == NONE)
             continue;
-        const float *p0 = s->pos + (size_t)x[0] * 3, *p1 = s->pos + (size_t)x[1] * 3, *p2 = s->pos + (size_t)x[2] * 3;
         const float *t0 = s->uvs + (size_t)x[0] * 2, *t1 = s->uvs + (size_t)x[1] * 2, *t2 = s->uvs + (size_t)x[2] * 2;
-        double e1[3], e2[3];
-        for (int k = 0; k < 3; k++) {
-            e1[k] = (double)p1[k] - p0[k];
-            e2[k] = (double)p2[k] - p0[k];
-        }
-        double cx = e1[1] * e2[2] - e1[2] * e2[1], cy = e1[2] * e2[0] - e1[0] * e2[2], cz = e1[0] * e2[1] - e1[1] * e2[0];
-        area3 += sqrt(cx * cx + cy * cy + cz * cz);
         area2 += fabs(((double)t1[0] - t0[0]) * ((double)t2[1] - t0[1]) - ((double)t2[0] - t0[0]) * ((double)t1[1] - t0[1]));
     }
-    s->uv_stretch_ref = area2 > 0 ? 2 * area3 / area2 : 0;
+    s->uv_stretch_ref = area2 > 0 ? 4 * s->area / area2 : 0;
 }
 
 /* Fan-triangulates the source into s->tri (and the source face of each). */
