@@ -36,13 +36,6 @@ geo_status geo_gltf_read_stream(FILE *in, const char *name, const geo_read_optio
     return missing(name);
 }
 
-geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *mesh, const geo_write_options *options,
-                                 bool glb)
-{
-    (void)out, (void)mesh, (void)options, (void)glb;
-    return missing(path);
-}
-
 geo_status geo_gltf_write_scene_stream(FILE *out, const char *path, const struct geo_scene *scene,
                                        const struct geo_scene_extras *extras, const geo_write_options *options,
                                        const struct geo_gltf_write_options *gltf, bool glb)

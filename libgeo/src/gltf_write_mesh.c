@@ -239,12 +239,6 @@ static geo_status add_materials(mesh_scene *ms, const geo_mesh *m, bool embed)
     return s;
 }
 
-geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *mesh, const geo_write_options *options,
-                                 bool glb)
-{
-    return geo_gltf_write_mesh_stream(out, path, mesh, options, NULL, glb);
-}
-
 geo_status geo_gltf_write_mesh_stream(FILE *out, const char *path, const geo_mesh *mesh,
                                       const geo_write_options *options, const geo_gltf_write_options *gltf, bool glb)
 {
@@ -279,8 +273,6 @@ geo_status geo_gltf_write_mesh_stream(FILE *out, const char *path, const geo_mes
     return s;
 }
 
-/* geo_mesh_write's glTF branch (io.c) with compression: the same checks,
- * texture placement and atomic output. */
 geo_status geo_mesh_write_gltf(const char *path, const geo_mesh *mesh, const geo_write_options *options,
                                const geo_gltf_write_options *gltf)
 {
@@ -290,32 +282,5 @@ geo_status geo_mesh_write_gltf(const char *path, const geo_mesh *mesh, const geo
     geo_format format = options->format ? options->format : geo_format_from_path(path);
     if (format != GEO_FORMAT_GLTF && format != GEO_FORMAT_GLB)
         return geo_fail(GEO_ERR_INVALID_ARGUMENT, "%s: compressed output is glTF (.gltf or .glb)", path);
-    geo_status s = geo_mesh_check(mesh);
-    if (!s && gltf)
-        s = geo_gltf_write_options_check(gltf); /* before the output exists */
-    if (s)
-        return s;
-    geo_output out;
-    s = geo_output_open_hooked(&out, path, mesh->allocator, options->temp_file_hook, options->temp_file_user);
-    if (s)
-        return s;
-    const char *final_path = geo_output_is_file(&out) ? path : NULL;
-    geo_mesh placed = *mesh;
-    bool textured = final_path && options->source_path && !options->no_materials;
-    if (textured) {
-        s = geo_textures_place(mesh, path, options, format == GEO_FORMAT_GLB, true, &placed);
-        if (s) {
-            geo_output_abort(&out);
-            return s;
-        }
-    }
-    s = geo_gltf_write_mesh_stream(out.file, final_path, textured ? &placed : mesh, options, gltf,
-                                   format == GEO_FORMAT_GLB);
-    if (textured)
-        geo_textures_release(mesh, &placed);
-    if (s) {
-        geo_output_abort(&out);
-        return s;
-    }
-    return geo_output_commit(&out);
+    return geo_mesh_write_format(path, mesh, options, format, gltf);
 }

@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 
 #include "geo/io.h"
+#include "geo/scene.h"
 #include "internal/draco_io.h"
 #include "internal/enum_names.h"
 #include "internal/error.h"
@@ -184,9 +185,15 @@ geo_status geo_mesh_write(const char *path, const geo_mesh *mesh, const geo_writ
         options = &defaults;
     geo_format format = GEO_FORMAT_AUTO;
     geo_status s = resolve_format(options->format, path, &format);
-    if (s)
-        return s;
-    s = geo_mesh_check(mesh);
+    return s ? s : geo_mesh_write_format(path, mesh, options, format, NULL);
+}
+
+geo_status geo_mesh_write_format(const char *path, const geo_mesh *mesh, const geo_write_options *options,
+                                 geo_format format, const struct geo_gltf_write_options *gltf)
+{
+    geo_status s = geo_mesh_check(mesh);
+    if (!s && gltf)
+        s = geo_gltf_write_options_check(gltf); /* before the output exists */
     if (s)
         return s;
     geo_output out;
@@ -222,7 +229,7 @@ geo_status geo_mesh_write(const char *path, const geo_mesh *mesh, const geo_writ
 #endif
     case GEO_FORMAT_GLTF:
     case GEO_FORMAT_GLB:
-        s = geo_gltf_write_stream(out.file, final_path, mesh, options, format == GEO_FORMAT_GLB);
+        s = geo_gltf_write_mesh_stream(out.file, final_path, mesh, options, gltf, format == GEO_FORMAT_GLB);
         break;
     default: s = geo_fail(GEO_ERR_UNSUPPORTED, "%s: unsupported format", path); break;
     }

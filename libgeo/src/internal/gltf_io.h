@@ -13,15 +13,17 @@ geo_status geo_gltf_read_stream(FILE *in, const char *name, const geo_read_optio
                                 geo_read_stats *stats);
 
 /* Writes `mesh` as a .glb (glb) or .gltf to `out`, as a one-node scene
- * (gltf_write_mesh.c); `path` is the target's final path (a .gltf's .bin
- * goes beside it), NULL for stdout. */
-geo_status geo_gltf_write_stream(FILE *out, const char *path, const geo_mesh *mesh, const geo_write_options *options,
-                                 bool glb);
-/* The same with compression (`gltf` NULL: none). */
+ * (gltf_write_mesh.c), compressed as `gltf` says (NULL: not); `path` is the
+ * target's final path (a .gltf's .bin goes beside it), NULL for stdout. */
 struct geo_gltf_write_options;
 geo_status geo_gltf_write_mesh_stream(FILE *out, const char *path, const geo_mesh *mesh,
                                       const geo_write_options *options, const struct geo_gltf_write_options *gltf,
                                       bool glb);
+/* geo_mesh_write in `format`, resolved, with a glTF's compression (`gltf`,
+ * checked first; NULL: none) (io.c): checks, texture placement beside the
+ * output and the atomic write, for geo_mesh_write and geo_mesh_write_gltf. */
+geo_status geo_mesh_write_format(const char *path, const geo_mesh *mesh, const geo_write_options *options,
+                                 geo_format format, const struct geo_gltf_write_options *gltf);
 
 /* What geo_scene does not model, kept verbatim (scene_extras.c): JSON
  * whose accessor indices are those of `accessors` (written first, so they
