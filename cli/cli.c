@@ -342,6 +342,26 @@ static void print_write_warning(void *user, const char *message)
     fprintf(stderr, "geo %s: warning: %s\n", (const char *)user, message);
 }
 
+/* The options every write of the CLI takes: temporary files tracked (for
+ * SIGINT), warnings printed, --to resolved, stdout only with --to. Returns
+ * 0, or the exit code after printing why. */
+static int write_options(const char *command, const char *path, const char *format, const geo_write_options *options,
+                         geo_write_options *o)
+{
+    *o = options ? *options : geo_write_options_default();
+    if (!o->temp_file_hook)
+        o->temp_file_hook = cli_track_temp_file;
+    if (!o->warning_hook) {
+        o->warning_hook = print_write_warning;
+        o->warning_user = (void *)(uintptr_t)command;
+    }
+    if (format && !resolve_format(command, "--to", format, &o->format))
+        return CLI_EXIT_USAGE;
+    if (strcmp(path, "-") == 0 && o->format == GEO_FORMAT_AUTO)
+        return cli_usage_error(command, "writing stdout needs --to");
+    return 0;
+}
+
 int cli_write_mesh(const char *command, const char *path, const char *format, const geo_mesh *mesh,
                    const geo_write_options *options)
 {
@@ -351,17 +371,10 @@ int cli_write_mesh(const char *command, const char *path, const char *format, co
 int cli_write_mesh_gltf(const char *command, const char *path, const char *format, const geo_mesh *mesh,
                         const geo_write_options *options, const geo_gltf_write_options *gltf)
 {
-    geo_write_options o = options ? *options : geo_write_options_default();
-    if (!o.temp_file_hook)
-        o.temp_file_hook = cli_track_temp_file;
-    if (!o.warning_hook) {
-        o.warning_hook = print_write_warning;
-        o.warning_user = (void *)(uintptr_t)command;
-    }
-    if (format && !resolve_format(command, "--to", format, &o.format))
-        return CLI_EXIT_USAGE;
-    if (strcmp(path, "-") == 0 && o.format == GEO_FORMAT_AUTO)
-        return cli_usage_error(command, "writing stdout needs --to");
+    geo_write_options o;
+    int rc = write_options(command, path, format, options, &o);
+    if (rc)
+        return rc;
     geo_status s = gltf_packed(gltf) ? geo_mesh_write_gltf(path, mesh, &o, gltf) : geo_mesh_write(path, mesh, &o);
     return s ? cli_fail(command, s) : CLI_EXIT_OK;
 }
@@ -499,21 +512,24 @@ int cli_write_scene(const char *command, const char *path, const char *format, c
     return cli_write_scene_gltf(command, path, format, scene, extras, options, NULL);
 }
 
+int cli_write_scene_from(const char *command, const char *input, const char *output, const cli_io *io,
+                         const geo_scene *scene, const geo_scene_extras *extras, const geo_write_options *options)
+{
+    geo_write_options o = options ? *options : geo_write_options_default();
+    o.source_path = strcmp(input, "-") ? input : NULL;
+    geo_gltf_write_options go;
+    cli_gltf_apply(io, &go);
+    return cli_write_scene_gltf(command, output, io->to, scene, extras, &o, &go);
+}
+
 int cli_write_scene_gltf(const char *command, const char *path, const char *format, const geo_scene *scene,
                          const geo_scene_extras *extras, const geo_write_options *options,
                          const geo_gltf_write_options *gltf)
 {
-    geo_write_options o = options ? *options : geo_write_options_default();
-    if (!o.temp_file_hook)
-        o.temp_file_hook = cli_track_temp_file;
-    if (!o.warning_hook) {
-        o.warning_hook = print_write_warning;
-        o.warning_user = (void *)(uintptr_t)command;
-    }
-    if (format && !resolve_format(command, "--to", format, &o.format))
-        return CLI_EXIT_USAGE;
-    if (strcmp(path, "-") == 0 && o.format == GEO_FORMAT_AUTO)
-        return cli_usage_error(command, "writing stdout needs --to");
+    geo_write_options o;
+    int rc = write_options(command, path, format, options, &o);
+    if (rc)
+        return rc;
     if (extras && !geo_scene_extras_fit(extras, scene)) {
         fprintf(stderr, "geo %s: warning: dropped %s: the geometry they refer to changed\n", command,
                 geo_scene_extras_description(extras));

@@ -243,6 +243,12 @@ void cli_scene_extras(const char *command, const char *input, bool keep, bool qu
  * Returns an exit code. */
 int cli_write_scene(const char *command, const char *path, const char *format, const struct geo_scene *scene,
                     const struct geo_scene_extras *extras, const struct geo_write_options *options);
+/* The scene of a glTF to glTF command, read from `input`, written to
+ * `output` as cli_write_scene does, with its images placed relative to the
+ * input and compressed as io's glTF options say; `options` may be NULL. */
+int cli_write_scene_from(const char *command, const char *input, const char *output, const cli_io *io,
+                         const struct geo_scene *scene, const struct geo_scene_extras *extras,
+                         const struct geo_write_options *options);
 /* cli_write_mesh and cli_write_scene with glTF compression (`gltf` from
  * cli_gltf_apply; none: the same as those). */
 int cli_write_mesh_gltf(const char *command, const char *path, const char *format, const struct geo_mesh *mesh,

@@ -43,7 +43,7 @@ static geo_status optimize_primitive(geo_mesh *mesh, uint32_t index, void *user)
 
 /* glTF to glTF: the scene as it is (each primitive reordered with --optimize-order). */
 static int convert_scene(const char *input, const char *output, const cli_io *io, bool optimize_order,
-                         geo_write_options *w)
+                         const geo_write_options *w)
 {
     geo_scene *scene;
     int rc = cli_read_scene("convert", input, io->from, io->quiet, 0, &scene);
@@ -55,11 +55,8 @@ static int convert_scene(const char *input, const char *output, const cli_io *io
     cli_scene_counts counts;
     if (optimize_order)
         rc = cli_scene_each_primitive("convert", scene, optimize_primitive, NULL, &counts);
-    w->source_path = strcmp(input, "-") ? input : NULL;
-    geo_gltf_write_options go;
-    cli_gltf_apply(io, &go);
     if (!rc)
-        rc = cli_write_scene_gltf("convert", output, io->to, scene, extras, w, &go);
+        rc = cli_write_scene_from("convert", input, output, io, scene, extras, w);
     geo_scene_extras_destroy(extras);
     geo_scene_destroy(scene);
     return rc;

@@ -39,12 +39,8 @@ static int normals_scene(const char *input, const cli_io *io, const geo_normal_o
     cli_scene_extras("normals", input, false, io->quiet, &extras);
     cli_scene_counts n;
     rc = cli_scene_each_primitive("normals", scene, normals_primitive, (void *)opt, &n);
-    geo_write_options wo = geo_write_options_default(); /* images relative to the input: placed beside */
-    wo.source_path = strcmp(input, "-") ? input : NULL;
-    geo_gltf_write_options go;
-    cli_gltf_apply(io, &go);
     if (!rc)
-        rc = cli_write_scene_gltf("normals", io->output, io->to, scene, extras, &wo, &go);
+        rc = cli_write_scene_from("normals", input, io->output, io, scene, extras, NULL);
     if (!rc && io->json) {
         cli_json j;
         cli_json_begin(&j, stdout);

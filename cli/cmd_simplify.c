@@ -209,12 +209,8 @@ static int simplify_scene(const char *input, const cli_io *io, geo_lod_backend b
         fprintf(stderr, "geo simplify: warning: the input is not manifold (%llu non-manifold edges); those parts are "
                         "kept as they are\n",
                 (unsigned long long)r.nonmanifold_edges);
-    geo_write_options wo = geo_write_options_default(); /* images relative to the input: placed beside */
-    wo.source_path = strcmp(input, "-") ? input : NULL;
-    geo_gltf_write_options go;
-    cli_gltf_apply(io, &go);
     if (!rc)
-        rc = cli_write_scene_gltf("simplify", io->output, io->to, scene, extras, &wo, &go);
+        rc = cli_write_scene_from("simplify", input, io->output, io, scene, extras, NULL);
     if (!rc) {
         print_stats(&r.total, backend, io->output, io->json, io->quiet);
         warn_short_of_target(&r.total, &o, io->quiet);

@@ -157,12 +157,8 @@ static int uv_scene(const char *input, const cli_io *io, const geo_uv_options *o
     r.options = o;
     cli_scene_counts n;
     rc = cli_scene_each_primitive("uv", scene, uv_primitive, &r, &n);
-    geo_write_options wo = geo_write_options_default(); /* images relative to the input: placed beside */
-    wo.source_path = strcmp(input, "-") ? input : NULL;
-    geo_gltf_write_options go;
-    cli_gltf_apply(io, &go);
     if (!rc)
-        rc = cli_write_scene_gltf("uv", io->output, io->to, scene, extras, &wo, &go);
+        rc = cli_write_scene_from("uv", input, io->output, io, scene, extras, NULL);
     if (!rc && (io->json || !io->quiet))
         print_stats(&r.total, io->json);
     geo_scene_extras_destroy(extras);
