@@ -7,7 +7,7 @@ import numpy as np
 from . import _lib as L
 from ._errors import InvalidArgumentError, check
 from ._lib import c_enum, lib
-from ._mesh import Mesh, shared_array
+from ._mesh import Mesh, Owner, shared_array
 from ._ops import Stats, _enum, _mesh
 
 
@@ -234,17 +234,6 @@ def fractal_tree(*, depth=0, seed=0, branches=0, length_ratio=0.0, radius_ratio=
     return m
 
 
-class _ImageOwner:
-    __slots__ = ("ptr", "__weakref__")
-
-    def __init__(self, ptr):
-        self.ptr = ptr
-
-    def __del__(self):
-        ptr, self.ptr = self.ptr, None
-        if ptr and lib is not None:
-            lib.geo_image_destroy(ptr)
-
 
 _PIXEL_DTYPES = {0: np.uint8, 1: np.uint16, 2: np.float32}
 
@@ -254,7 +243,7 @@ def _image_array(ptr):
     dtype = np.dtype(_PIXEL_DTYPES[s.type])
     if s.stride != s.width * s.channels * dtype.itemsize:
         raise InvalidArgumentError("image rows are padded; not representable as a dense array")
-    return shared_array(_ImageOwner(ptr), s.data, (s.height, s.width, s.channels), dtype, True)
+    return shared_array(Owner(ptr, "geo_image_destroy"), s.data, (s.height, s.width, s.channels), dtype, True)
 
 
 def escape_fractal(*, width=0, height=0, center=(0.0, 0.0), scale=0.0, max_iterations=0, radius=0.0, julia=False,
@@ -322,17 +311,6 @@ for _name, (_res, _args) in {
     L._PROTOS[_name] = (_res, _args)
 
 
-class _PmOwner:
-    __slots__ = ("ptr", "__weakref__")
-
-    def __init__(self, ptr):
-        self.ptr = ptr
-
-    def __del__(self):
-        ptr, self.ptr = self.ptr, None
-        if ptr and lib is not None:
-            lib.geo_progressive_destroy(ptr)
-
 
 class ProgressiveMesh:
     """A progressive mesh (Hoppe 1996) in vertex-collapse form: level n keeps
@@ -341,7 +319,7 @@ class ProgressiveMesh:
     vanishes. `stats` is the build's SimplifyStats."""
 
     def __init__(self, ptr, stats=None):
-        self._o = _PmOwner(ptr)
+        self._o = Owner(ptr, "geo_progressive_destroy")
         self.stats = stats
 
     @classmethod

@@ -26,6 +26,22 @@ class _Handle:
             lib.geo_mesh_destroy(ptr)
 
 
+class Owner:
+    """Owns one library object other than a mesh (an image, a heightfield,
+    a scene, a patch set, a progressive mesh) for the arrays and wrappers
+    that use it; `destroy` names the library function that frees it when
+    the last of them goes."""
+    __slots__ = ("ptr", "destroy", "__weakref__")
+
+    def __init__(self, ptr, destroy):
+        self.ptr, self.destroy = ptr, destroy
+
+    def __del__(self):
+        ptr, self.ptr = self.ptr, None
+        if ptr and lib is not None:
+            getattr(lib, self.destroy)(ptr)
+
+
 class _View:
     """The base object of an array over library memory: it holds the owner
     (a _Handle or a heightfield), so the memory lives as long as the array

@@ -8,7 +8,7 @@ import numpy as np
 from . import _lib as L
 from ._errors import InvalidArgumentError, InvalidDataError, LimitError, check
 from ._lib import lib
-from ._mesh import Mesh, shared_array
+from ._mesh import Mesh, Owner, shared_array
 
 
 class Stats:
@@ -473,24 +473,13 @@ def read_polygon(path):
 
 # ---- bicubic patches -------------------------------------------------------------------
 
-class _PatchOwner:
-    __slots__ = ("ptr", "__weakref__")
-
-    def __init__(self, ptr):
-        self.ptr = ptr
-
-    def __del__(self):
-        ptr, self.ptr = self.ptr, None
-        if ptr and lib is not None:
-            lib.geo_patch_set_destroy(ptr)
-
 
 class PatchSet:
     """Bicubic Bézier patches (book §8.12): `control` is the (patches, 4, 4, 3)
     float64 array of control points P_ij (i along u, j along v), shared with the library."""
 
     def __init__(self, _ptr):
-        self._o = _PatchOwner(_ptr)
+        self._o = Owner(_ptr, "geo_patch_set_destroy")
 
     @classmethod
     def read(cls, path):

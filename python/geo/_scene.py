@@ -9,7 +9,7 @@ import numpy as np
 from . import _lib as L
 from ._errors import check
 from ._lib import c_enum, lib
-from ._mesh import Mesh
+from ._mesh import Mesh, Owner
 from ._ops import _format, _read_stats
 
 NONE = -1  # GEO_SCENE_NONE
@@ -109,17 +109,6 @@ def _plain(struct):
     return d
 
 
-class _SceneOwner:
-    __slots__ = ("ptr", "__weakref__")
-
-    def __init__(self, ptr):
-        self.ptr = ptr
-
-    def __del__(self):
-        ptr, self.ptr = self.ptr, None
-        if ptr and lib is not None:
-            lib.geo_scene_destroy(ptr)
-
 
 class Scene:
     """A glTF scene as read: `nodes` (dicts with name, mesh, children, the
@@ -130,7 +119,7 @@ class Scene:
     `extensions_required`, `generator`. Indices are -1 when absent."""
 
     def __init__(self, ptr, path=None):
-        self._o = _SceneOwner(ptr)
+        self._o = Owner(ptr, "geo_scene_destroy")
         self.source_path = path
         s = ptr.contents
         self.nodes = []

@@ -7,27 +7,16 @@ import numpy as np
 from . import _lib as L
 from ._errors import InvalidArgumentError, LimitError, check
 from ._lib import lib
-from ._mesh import Mesh, shared_array
+from ._mesh import Mesh, Owner, shared_array
 
 _FBM_KINDS = {"sum": 0, "fbm": 0, "ridged": 1, "turbulence": 2}
 _BASES = {"perlin": 0, "simplex": 1}
 
 
-class _FieldOwner:
-    __slots__ = ("ptr", "__weakref__")
-
-    def __init__(self, ptr):
-        self.ptr = ptr
-
-    def __del__(self):
-        ptr, self.ptr = self.ptr, None
-        if ptr and lib is not None:
-            lib.geo_heightfield_destroy(ptr)
-
 
 def _field_array(ptr):
     s = ptr.contents
-    return shared_array(_FieldOwner(ptr), s.data, (s.height, s.width), np.float32, True)
+    return shared_array(Owner(ptr, "geo_heightfield_destroy"), s.data, (s.height, s.width), np.float32, True)
 
 
 def _as_field(array, name="field", writable=False):
