@@ -91,57 +91,6 @@ static geo_status cache_add(image_cache *c, const char *key, geo_image *im, cons
     return GEO_OK;
 }
 
-static void directory_of(const char *path, char *dir, size_t size)
-{
-    dir[0] = '\0';
-    if (!path || strcmp(path, "-") == 0)
-        return;
-    const char *slash = strrchr(path, '/');
-    if (slash)
-        snprintf(dir, size, "%.*s", (int)(slash - path + 1), path);
-}
-
-static int hex_value(char c)
-{
-    return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
-}
-
-/* A glTF URI is percent-encoded (RFC 3986); an OBJ map is a file name. */
-static void percent_decode(char *text)
-{
-    char *w = text;
-    for (const char *r = text; *r; r++) {
-        int hi, lo;
-        if (r[0] == '%' && (hi = hex_value(r[1])) >= 0 && (lo = hex_value(r[2])) >= 0) {
-            *w++ = (char)(hi * 16 + lo);
-            r += 2;
-        } else {
-            *w++ = *r;
-        }
-    }
-    *w = '\0';
-}
-
-/* The file a map names: relative to the model's directory unless absolute,
- * with Windows separators (".\\tex.jpg", as MilkShape writes) made '/'. */
-static void resolve(const char *dir, const char *map, bool uri, char *out, size_t size)
-{
-    char name[PATH_BYTES];
-    snprintf(name, sizeof name, "%s", map);
-    for (char *p = name; *p; p++)
-        if (*p == '\\')
-            *p = '/';
-    if (uri)
-        percent_decode(name);
-    const char *n = name;
-    while (n[0] == '.' && n[1] == '/')
-        n += 2;
-    if (n[0] == '/')
-        snprintf(out, size, "%s", n);
-    else
-        snprintf(out, size, "%s%s", dir, n);
-}
-
 /* The image for a file, decoded once; -1 (after a warning) when it cannot be. */
 /* `checker`: the material draws the fallback checker without the image
  * (a base colour texture), else it is drawn without it (the other maps). */
@@ -195,7 +144,7 @@ static bool is_height_map(const geo_image *im)
     return grey * 10 >= n * 9;
 }
 
-static geo_status obj_materials(const geo_mesh *mesh, const char *dir, image_cache *c, uint64_t limit,
+static geo_status obj_materials(const geo_mesh *mesh, const char *model, image_cache *c, uint64_t limit,
                                 geo_render_warning_fn warn, void *user)
 {
     geo_render_material_set *set = c->set;
@@ -225,7 +174,7 @@ static geo_status obj_materials(const geo_mesh *mesh, const char *dir, image_cac
             m->alpha_mode = GEO_RENDER_ALPHA_BLEND;
         char path[PATH_BYTES], what[PATH_BYTES + 128];
         if (mm->map_bump) {
-            resolve(dir, mm->map_bump, false, path, sizeof path);
+            geo_texture_file(model, mm->map_bump, false, path, sizeof path);
             snprintf(what, sizeof what, "material '%s' map_Bump %s", mm->name ? mm->name : "?",
                      mm->map_bump);
             int index;
@@ -243,7 +192,7 @@ static geo_status obj_materials(const geo_mesh *mesh, const char *dir, image_cac
         }
         if (!mm->map_diffuse)
             continue;
-        resolve(dir, mm->map_diffuse, false, path, sizeof path);
+        geo_texture_file(model, mm->map_diffuse, false, path, sizeof path);
         snprintf(what, sizeof what, "material '%s' map_Kd %s", mm->name ? mm->name : "?", mm->map_diffuse);
         int index;
         geo_status s = image_from_file(c, path, what, true, limit, warn, user, &index);
@@ -254,13 +203,13 @@ static geo_status obj_materials(const geo_mesh *mesh, const char *dir, image_cac
     return GEO_OK;
 }
 
-static geo_status gltf_image(const geo_scene *scene, int32_t image, const char *dir, image_cache *c, bool checker,
+static geo_status gltf_image(const geo_scene *scene, int32_t image, const char *model, image_cache *c, bool checker,
                              uint64_t limit, geo_render_warning_fn warn, void *user, int *index)
 {
     const geo_scene_image *im = &scene->images[image];
     if (!im->data && im->uri) {
         char path[PATH_BYTES], what[PATH_BYTES + 64];
-        resolve(dir, im->uri, true, path, sizeof path);
+        geo_texture_file(model, im->uri, true, path, sizeof path);
         snprintf(what, sizeof what, "images[%d] %s", (int)image, im->uri);
         return image_from_file(c, path, what, checker, limit, warn, user, index);
     }
@@ -293,7 +242,7 @@ static geo_status gltf_image(const geo_scene *scene, int32_t image, const char *
 
 /* The image of a texture reference, or NULL (after a warning when it is named but not loaded). */
 static geo_status gltf_ref_image(const geo_scene *scene, const geo_texture_ref *ref, const char *what, uint32_t i,
-                                 const char *dir, image_cache *c, uint64_t limit, geo_render_warning_fn warn,
+                                 const char *model, image_cache *c, uint64_t limit, geo_render_warning_fn warn,
                                  void *user, const geo_image **out)
 {
     *out = NULL;
@@ -306,7 +255,7 @@ static geo_status gltf_ref_image(const geo_scene *scene, const geo_texture_ref *
         return GEO_OK;
     }
     int index;
-    geo_status s = gltf_image(scene, image, dir, c, false, limit, warn, user, &index);
+    geo_status s = gltf_image(scene, image, model, c, false, limit, warn, user, &index);
     if (!s && index >= 0)
         *out = c->set->images[index];
     return s;
@@ -321,7 +270,7 @@ static float finite_or(float v, float fallback, bool *ok)
 }
 
 /* Metallic-roughness factors and textures, emissive and occlusion. */
-static geo_status pbr_factors(const geo_scene *scene, const geo_scene_material *sm, uint32_t i, const char *dir,
+static geo_status pbr_factors(const geo_scene *scene, const geo_scene_material *sm, uint32_t i, const char *model,
                               image_cache *c, uint64_t limit, geo_render_warning_fn warn, void *user,
                               geo_render_material *m)
 {
@@ -340,16 +289,16 @@ static geo_status pbr_factors(const geo_scene *scene, const geo_scene_material *
     m->occlusion_strength = finite_or(sm->occlusion_texture.scale, 1.0f, &ok);
     if (!ok)
         warnf(warn, user, "materials[%u]: occlusionTexture strength is not finite; 1 is used", i);
-    geo_status s = gltf_ref_image(scene, &sm->metallic_roughness_texture, "metallicRoughnessTexture", i, dir, c,
+    geo_status s = gltf_ref_image(scene, &sm->metallic_roughness_texture, "metallicRoughnessTexture", i, model, c,
                                   limit, warn, user, &m->metallic_roughness);
     if (!s)
-        s = gltf_ref_image(scene, &sm->occlusion_texture, "occlusionTexture", i, dir, c, limit, warn, user,
+        s = gltf_ref_image(scene, &sm->occlusion_texture, "occlusionTexture", i, model, c, limit, warn, user,
                            &m->occlusion);
     if (!s)
-        s = gltf_ref_image(scene, &sm->emissive_texture, "emissiveTexture", i, dir, c, limit, warn, user,
+        s = gltf_ref_image(scene, &sm->emissive_texture, "emissiveTexture", i, model, c, limit, warn, user,
                            &m->emissive_texture);
     if (!s)
-        s = gltf_ref_image(scene, &sm->normal_texture, "normalTexture", i, dir, c, limit, warn, user,
+        s = gltf_ref_image(scene, &sm->normal_texture, "normalTexture", i, model, c, limit, warn, user,
                            &m->normal_map);
     ok = true;
     m->normal_scale = finite_or(sm->normal_texture.scale, 1.0f, &ok);
@@ -358,7 +307,7 @@ static geo_status pbr_factors(const geo_scene *scene, const geo_scene_material *
     return s;
 }
 
-static geo_status gltf_materials(const geo_scene *scene, const char *dir, image_cache *c, uint64_t limit,
+static geo_status gltf_materials(const geo_scene *scene, const char *model, image_cache *c, uint64_t limit,
                                  geo_render_warning_fn warn, void *user)
 {
     geo_render_material_set *set = c->set;
@@ -385,7 +334,7 @@ static geo_status gltf_materials(const geo_scene *scene, const char *dir, image_
         }
         m->double_sided = sm->double_sided;
         m->unlit = sm->unlit;
-        geo_status ps = pbr_factors(scene, sm, i, dir, c, limit, warn, user, m);
+        geo_status ps = pbr_factors(scene, sm, i, model, c, limit, warn, user, m);
         if (ps)
             return ps;
         int32_t t = sm->base_color_texture.texture;
@@ -421,7 +370,7 @@ static geo_status gltf_materials(const geo_scene *scene, const char *dir, image_
             continue;
         }
         int index;
-        geo_status s = gltf_image(scene, tex->image, dir, c, true, limit, warn, user, &index);
+        geo_status s = gltf_image(scene, tex->image, model, c, true, limit, warn, user, &index);
         if (s)
             return s;
         use_image(set, c, index, m);
@@ -443,11 +392,9 @@ geo_status geo_render_materials_load(const geo_mesh *mesh, const char *source_pa
     out->count = count;
     for (uint32_t i = 0; i < count; i++)
         geo_render_material_init(&out->materials[i]);
-    char dir[PATH_BYTES];
-    directory_of(source_path, dir, sizeof dir);
     image_cache c = {out, NULL, NULL, NULL};
-    geo_status s = scene ? gltf_materials(scene, dir, &c, memory_limit, warn, user)
-                         : obj_materials(mesh, dir, &c, memory_limit, warn, user);
+    geo_status s = scene ? gltf_materials(scene, source_path, &c, memory_limit, warn, user)
+                         : obj_materials(mesh, source_path, &c, memory_limit, warn, user);
     if (!s && default_texture) {
         geo_render_material *m = &out->materials[count - 1];
         m->uv_origin_top = scene != NULL;

@@ -43,6 +43,18 @@ const char *geo_texture_source_file(const char *source_path, const char *rel, ch
     return rel;
 }
 
+void geo_texture_file(const char *model_path, const char *map, bool uri, char *out, size_t size)
+{
+    char rel[PATH_BYTES];
+    snprintf(rel, sizeof rel, "%s", map);
+    for (char *p = rel; *p; p++)
+        if (*p == '\\') /* Windows exporters (3ds Max's `.\\wal67ar_small.jpg`) */
+            *p = '/';
+    if (uri)
+        geo_texture_percent_decode(rel);
+    geo_texture_source_file(model_path ? model_path : "", rel, out, size);
+}
+
 geo_status geo_texture_free_name(const char *out_path, const char *name, bool (*holds)(const char *dest, const void *user),
                                  const void *user, const char *what, const geo_write_options *o, char *candidate,
                                  size_t candidate_size, char *dest, size_t dest_size, bool *exists)
@@ -176,17 +188,11 @@ static geo_status place_map(const char *map, const char *out_path, const geo_wri
 {
     *result = NULL;
     *drop = false;
-    char rel[PATH_BYTES], src[PATH_BYTES * 2], message[PATH_BYTES * 5];
-    snprintf(rel, sizeof rel, "%s", map);
-    for (char *p = rel; *p; p++)
-        if (*p == '\\') /* Windows exporters (3ds Max's `.\\wal67ar_small.jpg`) */
-            *p = '/';
+    char src[PATH_BYTES * 2], message[PATH_BYTES * 5];
     size_t sl = strlen(o->source_path);
     bool uri = (sl > 5 && strcmp(o->source_path + sl - 5, ".gltf") == 0) ||
                (sl > 4 && strcmp(o->source_path + sl - 4, ".glb") == 0);
-    if (uri) /* a glTF image URI is percent-encoded */
-        geo_texture_percent_decode(rel);
-    const char *r = geo_texture_source_file(o->source_path, rel, src, sizeof src);
+    geo_texture_file(o->source_path, map, uri, src, sizeof src); /* a glTF image URI is percent-encoded */
     struct stat st;
     if (stat(src, &st) != 0 || !S_ISREG(st.st_mode)) {
         /* MTL readers pass over a map they cannot open; in glTF an image
@@ -202,7 +208,7 @@ static geo_status place_map(const char *map, const char *out_path, const geo_wri
         return *result ? GEO_OK : geo_fail_oom();
     }
     char name[256], dest[PATH_BYTES * 2], candidate[300];
-    geo_texture_sanitized_base(r, name, sizeof name);
+    geo_texture_sanitized_base(src, name, sizeof name); /* src's base name is the map's */
     snprintf(message, sizeof message, "texture %s", src);
     bool exists;
     geo_status s = geo_texture_free_name(out_path, name, holds_copy_of, src, message, o, candidate, sizeof candidate,

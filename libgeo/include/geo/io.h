@@ -111,6 +111,12 @@ geo_write_options geo_write_options_default(void);
  * is written through (and gets no .mtl); a symbolic link is followed. */
 geo_status geo_mesh_write(const char *path, const geo_mesh *mesh, const geo_write_options *options);
 
+/* The file a texture map names, as geo_mesh_write finds it (source_path
+ * above) and a renderer should: '\\' read as '/', a glTF URI's (`uri`) %XX
+ * escapes decoded, a leading "./" dropped, and a relative name taken beside
+ * model_path (NULL or "-": the working directory). Into out (size bytes). */
+void geo_texture_file(const char *model_path, const char *map, bool uri, char *out, size_t size);
+
 /* Parses an MTL file's text, appending its materials to `mesh`. */
 geo_status geo_mtl_read_memory(const void *data, size_t size, const char *name, geo_mesh *mesh,
                                geo_read_stats *stats);
